@@ -24,6 +24,9 @@ __all__ = [
     "NotAvailableError",
 ]
 
+#: the message of an error lists at most this many problems (``problems`` keeps all)
+MAX_PROBLEMS_SHOWN = 40
+
 
 class SymrideError(Exception):
     """Base class of all symride errors.
@@ -41,9 +44,10 @@ class SymrideError(Exception):
         if len(self.problems) == 1:
             message = self.problems[0]
         else:
-            message = f"{len(self.problems)} problems:\n" + "\n".join(
-                f"  - {p}" for p in self.problems
-            )
+            shown = self.problems[:MAX_PROBLEMS_SHOWN]
+            message = f"{len(self.problems)} problems:\n" + "\n".join(f"  - {p}" for p in shown)
+            if len(self.problems) > len(shown):
+                message += f"\n  ... and {len(self.problems) - len(shown)} more"
         super().__init__(message)
 
 

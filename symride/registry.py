@@ -14,7 +14,8 @@ import hashlib
 import runpy
 from pathlib import Path
 
-from .errors import ModelError, ModelNotFoundError
+from ._io import excerpt, read_user_file
+from .errors import ModelError, ModelFileError, ModelNotFoundError
 from .model import Model
 from .modelfile.builder import ModelBuilder
 from .modelfile.loader import bundled_dir, parse_model_text
@@ -48,13 +49,13 @@ def _resolve(name_or_path: str | Path) -> Path:
         if path.suffix == ".py":
             raise ModelNotFoundError(f"{path} is a Python model file: it is code, so load it explicitly "
                                      "with symride.load_python(path)")
-        if not path.is_file():
+        if not path.exists():
             raise ModelNotFoundError(f"no model file {path}")
         return path
     candidate = bundled_dir() / f"{text}.toml"
     if candidate.is_file():
         return candidate
-    raise ModelNotFoundError(f"unknown model {text!r}: not a bundled model (valid: {', '.join(bundled_models())}) "
+    raise ModelNotFoundError(f"unknown model {excerpt(text)}: not a bundled model (valid: {', '.join(bundled_models())}) "
                              "nor a model file path")
 
 
@@ -81,14 +82,10 @@ def load(name_or_path: str | Path) -> Model:
     True
     """
     path = _resolve(name_or_path)
-    raw = path.read_bytes()
-    key = (str(path.resolve()), hashlib.sha256(raw).hexdigest())
+    text = read_user_file(path, "model file", ModelFileError)
+    key = (str(path.resolve()), hashlib.sha256(text.encode()).hexdigest())
     model = _CACHE.get(key)
     if model is None:
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise ModelError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
         model = Model(parse_model_text(text, str(path)))
         _CACHE[key] = model
     return model

@@ -18,9 +18,10 @@
   the SEAT value of each axis whose floor (``[ride] floor``) is given;
 * the k-factor (eq. 1.1) of the worst band.
 
-The linear model is used: a seat's Coulomb friction, orifice dampers and
-stops are ignored (the assessment lists them), until the nonlinear
-methods exist.
+A model with nonlinear laws (Coulomb friction, orifice dampers, stops,
+semi-active dampers) is assessed on its Gaussian statistical linearization
+by default (``method="auto"``); ``method="linear"`` ignores those laws and
+lists them in ``ignored_nonlinear``, ``method="simulate"`` integrates.
 """
 
 from __future__ import annotations
@@ -197,11 +198,13 @@ def _ride_section(model: Model) -> Mapping:
     return ride
 
 
-#: how the operator spectra are computed
-METHODS = ("linear", "eqlin", "simulate")
+#: how the operator spectra are computed ("auto": eqlin for nonlinear models, else linear)
+METHODS = ("auto", "linear", "eqlin", "simulate")
+#: the most analysis frequencies a ride assessment takes
+MAX_RIDE_FREQS = 20_000
 
 
-def _spectra_source(num, psd, f, method, seed, duration):
+def _spectra_source(num, psd, f, method, seed, duration, fs=None):
     """A function (outputs, quantity) -> {output: PSD on f} for the chosen method, and the ignored laws."""
     if method == "linear":
         S_in = psd.input_matrix(num.inputs, f)
@@ -219,18 +222,19 @@ def _spectra_source(num, psd, f, method, seed, duration):
         return _spectra_source(num_lin, psd, f, "linear", seed, duration)[0], [], num_lin
     axes = [a for a in psd.axes if a + "0" in num.inputs]
     series = sine_series(psd, f_min=f[0], f_max=min(f[-1], 20.0), df=0.01, seed=seed, axes=axes)
-    fs = 64.0 if f[-1] <= 20.0 else 4 * f[-1]
+    if fs is None:
+        fs = 64.0 if f[-1] <= 20.0 else 4 * f[-1]
     result = Simulator(num).random(series, duration, fs)
 
     def source(outs, q="acceleration"):
-        est = welch(result.history(outs, q), nperseg=int(fs * 25))
+        est = welch(result.history(outs, q), nperseg=int(fs * min(25.0, duration / 4)))
         return {o: est.at(f).auto[o] for o in outs}
     return source, [], num
 
 
 def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, *, hours: float = 8.0,
-                n_freq: int = 1000, excitation_options: Mapping | None = None, method: str = "linear",
-                seed: int = 1, duration: float = 300.0, **overrides) -> RideAssessment:
+                n_freq: int = 1000, excitation_options: Mapping | None = None, method: str = "auto",
+                seed: int = 1, duration: float = 300.0, fs: float | None = None, **overrides) -> RideAssessment:
     """Assess the operator's ride (see the module notes).
 
     Parameters
@@ -240,16 +244,29 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     set : parameter set (default ``"nominal"``)
     hours : daily exposure for the health evaluation (10 min to 24 h)
     n_freq : number of log-spaced analysis frequencies
-    method : ``"linear"`` (linear links only), ``"eqlin"`` (Gaussian statistical
+    method : ``"auto"`` (default: ``"eqlin"`` when the model has nonlinear laws,
+        ``"linear"`` otherwise), ``"linear"`` (linear links only; the result lists
+        the nonlinear laws it ignored), ``"eqlin"`` (Gaussian statistical
         linearization of the nonlinear laws) or ``"simulate"`` (time integration
-        of a sine series of the excitation, *duration* seconds, seeded by *seed*,
-        spectra by Welch)
+        of a sine series of the excitation, *duration* seconds (10 to 3600),
+        seeded by *seed*, sampled at *fs* Hz (default 64, or 4 times the top
+        analysis frequency above 20 Hz; the integration step is chosen from the
+        model's highest natural frequency with the stops engaged), spectra by
+        Welch)
     excitation_options : options of the excitation (``{"speed": 5.0}`` for a road)
     **overrides : parameter values
     """
     ride = _ride_section(model)
     if method not in METHODS:
         raise RideError(f"unknown method {method!r} (valid: {', '.join(METHODS)})")
+    if not (isinstance(n_freq, int) and 16 <= n_freq <= MAX_RIDE_FREQS):
+        raise RideError(f"n_freq must be an integer from 16 to {MAX_RIDE_FREQS}, got {n_freq!r}")
+    if not (10.0 <= duration <= 3600.0):
+        raise RideError(f"duration must lie in [10, 3600] s, got {duration}")
+    if fs is not None and not (8.0 <= fs <= 2048.0):
+        raise RideError(f"fs must lie in [8, 2048] Hz, got {fs}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise RideError(f"seed must be a non-negative integer, got {seed!r}")
     iso97.health_caution_zone(hours)          # validates hours before any work
     opts = dict(excitation_options or {})
     psd = excitation if isinstance(excitation, PSD) else get_excitation(excitation, **opts)
@@ -260,11 +277,13 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     if not isinstance(excitation, PSD):
         psd = get_excitation(excitation, f, **opts)     # formulas evaluated on the grid, files interpolated
     num = model.numeric(set, **overrides)
+    if method == "auto":
+        method = "eqlin" if num.nonlinear_laws else "linear"
     used = [axis_of_input(i) for i in num.inputs if axis_of_input(i) in psd.auto]
     if not used:
         raise RideError(f"excitation {psd.name} (axes {', '.join(psd.axes)}) drives none of the inputs "
                         f"{', '.join(num.inputs)} of {model.name}")
-    source, ignored, num_used = _spectra_source(num, psd, f, method, seed, duration)
+    source, ignored, num_used = _spectra_source(num, psd, f, method, seed, duration, fs)
     operator = dict(ride["operator"])
     floor = dict(ride.get("floor", {}))
     out_psd = source(list(operator.values()))

@@ -57,7 +57,7 @@ def test_exposure_and_health_are_consistent(model_i):
 
 def test_relative_displacement_of_a_seat():
     model = symride.load("seat_bounce")
-    r = assess_ride(model, "iso_tractor_class2", "optimal")
+    r = assess_ride(model, "iso_tractor_class2", "optimal", method="linear")
     f, d, rms, unit = r.relative_displacement["suspension"]
     num = model.numeric("optimal")
     H = num.frequency_response(f, ["suspension"])[:, 0, 0]
@@ -120,5 +120,5 @@ def test_eqlin_and_simulated_ride_agree_for_the_bounce_seat():
 
 
 def test_unknown_ride_method():
-    with pytest.raises(RideError, match="valid: linear, eqlin, simulate"):
+    with pytest.raises(RideError, match="valid: auto, linear, eqlin, simulate"):
         assess_ride(symride.load("seat_bounce"), "silsoe_approx", method="fast")

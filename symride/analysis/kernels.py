@@ -9,13 +9,13 @@ on disk (``cache=True``), so only the first run on a machine compiles.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+from .._jit import njit
 
 __all__ = ["hermitian_sandwich"]
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _sandwich(H, S):  # pragma: no cover - compiled
     nf, no, ni = H.shape
     out = np.empty((nf, no, no), dtype=np.complex128)

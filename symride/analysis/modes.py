@@ -49,7 +49,9 @@ class Mode:
         Share of the modal kinetic energy per coordinate (sums to 1).
     eigenvalues : tuple of complex
         The root or roots the mode was built from.
-    kind : {"underdamped", "overdamped", "rigid"}
+    kind : {"undamped", "underdamped", "overdamped", "rigid"}
+        ``undamped``: a complex pair with damping ratio within
+        :data:`UNDAMPED_ZETA` of zero (reported as exactly 0).
     """
 
     frequency_hz: float
@@ -63,7 +65,7 @@ class Mode:
     @property
     def damped_frequency_hz(self) -> float:
         """``Im(lambda) / 2 pi``; 0 for an overdamped or rigid mode."""
-        return abs(self.eigenvalues[0].imag) / (2 * math.pi) if self.kind == "underdamped" else 0.0
+        return abs(self.eigenvalues[0].imag) / (2 * math.pi) if self.kind in ("underdamped", "undamped") else 0.0
 
     def as_dict(self) -> dict:
         """JSON-ready fields (the CLI's ``modes`` entries)."""
@@ -126,6 +128,19 @@ def _make_mode(lams, shape, M, names, kind, wn, zeta) -> Mode:
     return Mode(float(wn / (2 * math.pi)), float(zeta) + 0.0, scaled, names[k], frac, tuple(complex(l) for l in lams), kind)
 
 
+#: complex pairs with |damping ratio| at most this are "undamped" (rounding of an exact zero)
+UNDAMPED_ZETA = 1e-12
+
+
+def _frequency_scale(M, C, K) -> float:
+    """A frequency (rad/s) of the order of the model's highest: sqrt(max K_ii / M_ii), or max C_ii / M_ii."""
+    m = np.abs(np.diag(M))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ratios = np.concatenate([np.sqrt(np.abs(np.diag(K)) / m), np.abs(np.diag(C)) / m])
+    ratios = ratios[np.isfinite(ratios) & (ratios > 0)]
+    return float(np.max(ratios)) if ratios.size else 1.0
+
+
 def compute_modes(M, C, K, coordinates: Sequence[str], *, model: str = "",
                   imag_tol: float = 1e-9) -> ModalResult:
     """Modes of ``M q'' + C q' + K q = 0``.
@@ -149,16 +164,26 @@ def compute_modes(M, C, K, coordinates: Sequence[str], *, model: str = "",
     """
     M, C, K = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (M, C, K))
     n = M.shape[0]
-    A, *_ = state_matrices(M, C, K, np.zeros((n, 0)), np.zeros((n, 0)))
+    # Scale time so the state matrix is of order one: with s a frequency scale
+    # and the state [q, q'/s], A/s = [[0, I], [-M^-1 K / s^2, -M^-1 C / s]] has
+    # eigenvalues lambda / s.  Without it, stiffnesses of 1e150 or masses of
+    # 1e-15 kg put 1 and 1e300 in one matrix and the roots come out wrong.
+    s = _frequency_scale(M, C, K)
+    A, *_ = state_matrices(M, C / s, K / s**2, np.zeros((n, 0)), np.zeros((n, 0)))
     lam, vec = la.eig(A)
+    if not np.all(np.isfinite(lam)):
+        raise la.LinAlgError("the eigenvalues of the state matrix are not finite: the parameter values "
+                             "span too many orders of magnitude")
     shapes = vec[:n, :]
     modes: list[Mode] = []
     scale = np.maximum(np.abs(lam), 1e-300)
     complex_idx = [i for i in range(2 * n) if lam[i].imag > imag_tol * scale[i]]
     for i in complex_idx:
         wn = abs(lam[i])
-        modes.append(_make_mode([lam[i], np.conj(lam[i])], shapes[:, i], M, coordinates, "underdamped",
-                                wn, -lam[i].real / wn))
+        zeta = -lam[i].real / wn
+        kind = "undamped" if abs(zeta) <= UNDAMPED_ZETA else "underdamped"
+        modes.append(_make_mode([s * lam[i], s * np.conj(lam[i])], shapes[:, i], M, coordinates, kind,
+                                s * wn, 0.0 if kind == "undamped" else zeta))
     real_idx = [i for i in range(2 * n) if abs(lam[i].imag) <= imag_tol * scale[i]]
     real_idx.sort(key=lambda i: abs(lam[i].real))
     unpaired = list(real_idx)
@@ -175,11 +200,11 @@ def compute_modes(M, C, K, coordinates: Sequence[str], *, model: str = "",
         unpaired.remove(best)
         l1, l2 = lam[i].real, lam[best].real
         product = l1 * l2
-        if product <= 1e-12 * max(abs(l1), abs(l2), 1.0) ** 2:
-            modes.append(_make_mode([l1, l2], shapes[:, i].astype(complex), M, coordinates, "rigid",
+        if product <= 1e-12 * max(abs(l1), abs(l2), 1.0) ** 2:   # scaled roots: below 1e-6 of the scale
+            modes.append(_make_mode([s * l1, s * l2], shapes[:, i].astype(complex), M, coordinates, "rigid",
                                     0.0, float("nan")))
         else:
             wn = math.sqrt(product)
-            modes.append(_make_mode([l1, l2], shapes[:, i].astype(complex), M, coordinates, "overdamped",
-                                    wn, -(l1 + l2) / (2 * wn)))
+            modes.append(_make_mode([s * l1, s * l2], shapes[:, i].astype(complex), M, coordinates, "overdamped",
+                                    s * wn, -(l1 + l2) / (2 * wn)))
     return ModalResult(modes, coordinates, model)

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import write_text_atomic
+from .._io import clip, excerpt, read_user_file, write_text_atomic
 from .spectrum import PSD, PSD_UNITS, ExcitationError
 
 __all__ = ["read_psd_file", "parse_psd_text", "write_psd_file"]
@@ -52,6 +52,7 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
     units_line = None
     columns: list[str] | None = None
     rows: list[tuple[int, list[str]]] = []
+    text = text.removeprefix("\ufeff")  # a byte-order mark, as spreadsheets write
     for number, raw in enumerate(text.splitlines(), 1):
         line = raw.strip()
         if not line:
@@ -74,7 +75,8 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
     if columns is None:
         raise ExcitationError(f"{where}: no column line (expected 'f, axis1, axis2, ...')")
     if columns[0] != "f":
-        problems.append(f"{where}:{columns_line}: the first column must be 'f' (frequency, Hz), got {columns[0]!r}")
+        problems.append(f"{where}:{columns_line}: the first column must be 'f' (frequency, Hz), "
+                        f"got {excerpt(columns[0], 30)}")
     axes, cross = [], []
     for c in columns[1:]:
         m = _CROSS.match(c)
@@ -83,7 +85,8 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
         elif _AXIS.match(c):
             axes.append(c)
         else:
-            problems.append(f"{where}:{columns_line}: column {c!r} is neither an axis name nor Re(a,b)/Im(a,b)")
+            problems.append(f"{where}:{columns_line}: column {excerpt(c, 30)} is neither an axis name "
+                            "nor Re(a,b)/Im(a,b)")
     if len(set(columns)) != len(columns):
         problems.append(f"{where}:{columns_line}: duplicate column names")
     if not axes:
@@ -99,13 +102,13 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
             units = None
         else:
             if units[0] != "Hz":
-                problems.append(f"{where}:{units_line}: frequency unit must be 'Hz', got {units[0]!r}")
+                problems.append(f"{where}:{units_line}: frequency unit must be 'Hz', got {excerpt(units[0], 30)}")
             for c, u in zip(columns[1:], units[1:]):
                 if _CROSS.match(c):
                     if u != "-":
                         problems.append(f"{where}:{units_line}: cross-spectrum column {c} takes unit '-', got {u!r}")
                 elif u not in PSD_UNITS:
-                    problems.append(f"{where}:{units_line}: column {c}: unknown unit {u!r} "
+                    problems.append(f"{where}:{units_line}: column {clip(c)}: unknown unit {excerpt(u, 30)} "
                                     f"(valid: {', '.join(PSD_UNITS)})")
     for _, kind, a, b in cross:
         for axis in (a, b):
@@ -125,13 +128,13 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
             try:
                 value = float(cell)
             except ValueError:
-                problems.append(f"{where}:{number}: column {columns[c]}: not a number: {cell!r}")
+                problems.append(f"{where}:{number}: column {clip(columns[c])}: not a number: {excerpt(cell, 30)}")
                 continue
             if not math.isfinite(value):
-                problems.append(f"{where}:{number}: column {columns[c]}: {cell} is not finite")
+                problems.append(f"{where}:{number}: column {clip(columns[c])}: {clip(cell)} is not finite")
             elif value < 0 and (c == 0 or columns[c] in axes):
                 what = "frequency" if c == 0 else "PSD value"
-                problems.append(f"{where}:{number}: column {columns[c]}: negative {what} {cell}")
+                problems.append(f"{where}:{number}: column {clip(columns[c])}: negative {what} {clip(cell)}")
             data[r, c] = value
     if len(rows) < 2:
         problems.append(f"{where}: need at least 2 data rows, got {len(rows)}")
@@ -168,13 +171,7 @@ def read_psd_file(path: str | Path) -> PSD:
         Unreadable file or any format problem, each with file and line.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ExcitationError(f"{path}: cannot read PSD file: {exc.strerror}") from None
-    except UnicodeDecodeError as exc:
-        raise ExcitationError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    return parse_psd_text(text, str(path))
+    return parse_psd_text(read_user_file(path, "PSD file", ExcitationError), str(path))
 
 
 def write_psd_file(psd: PSD, path: str | Path) -> Path:

@@ -125,7 +125,12 @@ class PSD:
                 problems.append(f"axis {axis!r}: NaN or inf at {f[~np.isfinite(v)][:3]} Hz")
             elif np.any(v < 0):
                 problems.append(f"axis {axis!r}: negative PSD at {f[v < 0][:3]} Hz")
-            auto[axis] = v * scale
+            with np.errstate(over="ignore", invalid="ignore"):
+                scaled = v * scale
+            if np.all(np.isfinite(v)) and not np.all(np.isfinite(scaled)):
+                problems.append(f"axis {axis!r}: values overflow when converted from {unit} to SI "
+                                f"(largest {np.max(v):.3g})")
+            auto[axis] = scaled
             units[axis] = "(rad/s^2)^2/Hz" if unit == "(rad/s^2)^2/Hz" else \
                 ("(m/s^2)^2/Hz" if quantity == "acceleration" else unit)
         if len(quantities) > 1:

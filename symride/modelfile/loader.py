@@ -17,8 +17,9 @@ from collections.abc import Mapping
 import importlib.util
 from pathlib import Path
 
+from .._io import excerpt, read_user_file
 from ..errors import ModelError, ModelFileError
-from ..symbolic.quantities import QUANTITIES
+from ..symbolic.quantities import QUANTITIES, valid_name
 from .builder import LINK_LAW_KEYS, ModelBuilder
 from .spec import ModelSpec
 
@@ -45,12 +46,34 @@ def bundled_dir() -> Path:
 
 
 def _resolve_base(ref: str, child_source: str) -> Path:
-    if ref.endswith(".toml") or "/" in ref or "\\" in ref:
-        base = Path(ref)
-        if not base.is_absolute() and child_source not in ("<string>",):
-            base = Path(child_source).parent / base
+    """The file ``extends = ref`` names: a bundled model, or a path relative to the child's folder.
+
+    Absolute paths and relative paths that leave the child's folder (``..``)
+    are refused, as are paths in a model given as text (no folder).
+    """
+    if not (ref.endswith(".toml") or "/" in ref or "\\" in ref):
+        if not valid_name(ref):
+            raise ModelFileError(f"{child_source}: extends {excerpt(ref)}: not a bundled model name "
+                                 f"(valid: {', '.join(sorted(p.stem for p in bundled_dir().glob('*.toml')))}) "
+                                 "nor a .toml path")
+        base = bundled_dir() / f"{ref}.toml"
+        if not base.is_file():
+            raise ModelFileError(f"{child_source}: extends {ref!r}: no bundled model of that name (valid: "
+                                 f"{', '.join(sorted(p.stem for p in bundled_dir().glob('*.toml')))})")
         return base
-    return bundled_dir() / f"{ref}.toml"
+    rel = Path(ref.replace("\\", "/"))
+    if rel.is_absolute() or ".." in rel.parts:
+        raise ModelFileError(f"{child_source}: extends {excerpt(ref)}: must be a bundled model name or a path "
+                             "relative to the model file's folder, without '..' or a leading '/'")
+    if child_source.startswith("<"):
+        raise ModelFileError(f"{child_source}: extends {excerpt(ref)}: a model given as text can only extend "
+                             "a bundled model")
+    folder = Path(child_source).parent.resolve()
+    base = (folder / rel).resolve()
+    if not base.is_relative_to(folder):
+        raise ModelFileError(f"{child_source}: extends {excerpt(ref)}: resolves to {base}, outside the model "
+                             f"file's folder {folder}")
+    return base
 
 
 def _merge(base: Mapping, child: Mapping) -> dict:
@@ -97,10 +120,7 @@ def _read_with_bases(text: str, source: str, chain: tuple = ()) -> tuple[dict, b
     if str(base_path.resolve()) in chain or len(chain) >= MAX_EXTENDS_DEPTH:
         raise ModelFileError(f"{source}: extends {ref!r} makes a cycle or a chain deeper than "
                              f"{MAX_EXTENDS_DEPTH}: {' -> '.join(chain)}")
-    try:
-        base_text = base_path.read_text(encoding="utf-8")
-    except OSError:
-        raise ModelFileError(f"{source}: extends {ref!r}: no such model file {base_path}") from None
+    base_text = read_user_file(base_path, f"model file (extended by {source})", ModelFileError)
     base_data, base_bytes = _read_with_bases(base_text, str(base_path), chain + (str(base_path.resolve()),))
     return _merge(base_data, data), base_bytes + b"\0" + text.encode()
 _VAR_KEYS = {"name", "quantity", "description", "display"}
@@ -287,12 +307,4 @@ def load_model_file(path: str | Path) -> ModelSpec:
         model; the message names the file and line.
     """
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ModelFileError(f"{path}: cannot read model file: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ModelFileError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    return parse_model_text(text, str(path))
+    return parse_model_text(read_user_file(path, "model file", ModelFileError), str(path))

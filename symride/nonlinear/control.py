@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numba
 
 from ..errors import SymrideError
+from .._jit import njit
 
 __all__ = ["ControlLaw", "CONTROL_LAWS", "register_control_law", "control_law", "ControlLawError"]
 
@@ -33,22 +34,22 @@ class ControlLawError(SymrideError, ValueError):
     """Unknown control law or a law that is not a jitted function."""
 
 
-@numba.njit(cache=True)
+@njit()
 def _passive(v_abs, v_rel, d):  # pragma: no cover - compiled
     return 1.0
 
 
-@numba.njit(cache=True)
+@njit()
 def _skyhook(v_abs, v_rel, d):  # pragma: no cover - compiled
     return -1.0 if v_abs * v_rel > 0.0 else 0.0
 
 
-@numba.njit(cache=True)
+@njit()
 def _scheme1(v_abs, v_rel, d):  # pragma: no cover - compiled
     return 1.0 if v_abs * v_rel >= 0.0 else 0.0
 
 
-@numba.njit(cache=True)
+@njit()
 def _scheme2(v_abs, v_rel, d):  # pragma: no cover - compiled
     return 1.0 if v_rel * d <= 0.0 else 0.0
 

@@ -29,7 +29,6 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 from scipy.special import erfc
 
@@ -37,6 +36,7 @@ from .. import plotting
 from ..errors import SymrideError
 from ..numeric import NumericModel
 from .describing import C_EQ_MAX, coulomb_c_eq, orifice_c_eq, stop_k_eq
+from .._jit import njit
 
 __all__ = ["LinearizationError", "EqlinResult", "NonlinearLinks", "harmonic_linearization",
            "stochastic_linearization", "gaussian_linearization", "StochasticResult"]
@@ -168,7 +168,7 @@ def _receptance_with(num, G, G0, c, k, w):
     return np.linalg.solve(Z, Kf + 1j * w[:, None, None] * Cf)
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _single_link_kernel(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref):  # pragma: no cover
     """Per frequency: solve numer / |1 + (i w (c(U) - c_ref) + k(U)) a| = U (bracketed Illinois in log U)."""
     n = w.size

@@ -38,6 +38,7 @@ import numba
 import numpy as np
 from numba import types
 from numba.extending import overload
+from .._jit import njit
 
 __all__ = ["KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI", "rk4", "dopri", "accelerations",
            "base_motion", "base_table"]
@@ -45,7 +46,7 @@ __all__ = ["KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI", "rk4", "dop
 KIND_COULOMB, KIND_ORIFICE, KIND_STOP, KIND_SEMI = 1, 2, 3, 4
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def base_motion(t, w, ca, x0, v0, a0):  # pragma: no cover - compiled
     """Base displacement, velocity, acceleration of every input at time t.
 
@@ -99,7 +100,7 @@ def _apply_law_impl(law, v_abs, v_rel, d):  # pragma: no cover - compiled
     return call
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def base_table(t0, dt, n, w, ca):  # pragma: no cover - compiled
     """Base displacement, velocity, acceleration, jerk and snap of every input on a grid t0 + i dt.
 
@@ -149,7 +150,7 @@ def base_table(t0, dt, n, w, ca):  # pragma: no cover - compiled
     return X, V, A, J, Sn
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def _hermite5(f0, d0, c0, f1, d1, c1, s, dt):  # pragma: no cover - compiled
     """Quintic Hermite interpolation from values, first and second derivatives at both ends."""
     s2 = s * s
@@ -165,7 +166,7 @@ def _hermite5(f0, d0, c0, f1, d1, c1, s, dt):  # pragma: no cover - compiled
     return h0 * f0 + h1 * dt * d0 + h2 * dt * dt * c0 + h3 * dt * dt * c1 + h4 * dt * d1 + h5 * f1
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def _base(t, w, ca, table, x0, v0, a0):  # pragma: no cover - compiled
     """Base motion at t: from the table (quintic Hermite, exact derivatives) when there is one."""
     if table.shape[1] < 2:
@@ -188,7 +189,7 @@ def _base(t, w, ca, table, x0, v0, a0):  # pragma: no cover - compiled
         a0[j] = _hermite5(r0[2], r0[3], r0[4], r1[2], r1[3], r1[4], s, dt)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def _rhs(t, y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces, x0, v0, a0,
          table):
     # pragma: no cover - compiled
@@ -281,7 +282,7 @@ def _rhs(t, y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_s
         out[n + i] = acc
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def _record(o, forces, x0, v0, a0, fo, bx, bv, ba):  # pragma: no cover - compiled
     """Store the law forces and base motion of the last right-hand-side evaluation in row o."""
     for e in range(fo.shape[1]):
@@ -292,7 +293,7 @@ def _record(o, forces, x0, v0, a0, fo, bx, bv, ba):  # pragma: no cover - compil
         ba[o, j] = a0[j]
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table):
     # pragma: no cover - compiled
     """Fixed-step RK4; returns (times, states) every *every* steps (the first sample is t0)."""
@@ -350,7 +351,7 @@ _DP_P = np.array([
 ])
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick,
           law, table):  # pragma: no cover - compiled
     """Dormand-Prince 5(4) with error control; outputs by its 4th-order dense output.
@@ -459,7 +460,7 @@ def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, li
     return ys, steps, 0
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy")
 def accelerations(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table):
     # pragma: no cover - compiled
     """(q'', element forces, base x0, v0, a0) at the sampled states."""

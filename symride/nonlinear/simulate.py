@@ -35,10 +35,14 @@ from .control import ControlLaw, control_law
 from .eqlin import harmonic_linearization
 
 __all__ = ["SimulationError", "Integrator", "RK4", "DormandPrince", "INTEGRATORS", "Simulator",
-           "SimulationResult", "HarmonicResponse", "MAX_OMEGA_H"]
+           "SimulationResult", "HarmonicResponse", "MAX_OMEGA_H", "MAX_STEPS_PER_PERIOD", "MAX_RANDOM_STEPS"]
 
 #: largest w_max h accepted for the fixed-step RK4 (stability needs < 2.8; accuracy much less)
 MAX_OMEGA_H = 0.5
+#: a harmonic simulation refuses frequencies needing more fixed steps than this per period
+MAX_STEPS_PER_PERIOD = 400_000
+#: a random simulation refuses runs needing more fixed steps than this
+MAX_RANDOM_STEPS = 50_000_000
 #: base excitations with more harmonics than this are tabulated (see kernels)
 TABLE_MIN_HARMONICS = 8
 _NO_TABLE = np.zeros((1, 1, 5))
@@ -241,6 +245,10 @@ class Simulator:
                 f"(stops engaged) is {self.omega_max / (2 * math.pi):.3g} Hz, w h = {self.omega_max * h:.3g} > "
                 f"{MAX_OMEGA_H}; use h <= {MAX_OMEGA_H / self.omega_max:.3g} s")
 
+    def substeps_for(self, fs: float) -> int:
+        """RK4 steps per sample at rate *fs* that keep ``w_max h`` within :data:`MAX_OMEGA_H` (at least 4)."""
+        return max(4, int(math.ceil(self.omega_max / (fs * MAX_OMEGA_H))))
+
     def rigid_start(self, w, ca) -> np.ndarray:
         """Initial state: the model moving rigidly with the base at t = 0."""
         x0, v0, a0 = (np.zeros(ca.shape[1]) for _ in range(3))
@@ -293,8 +301,15 @@ class Simulator:
         ca[0, self.num.inputs.index(input)] = -1j * amplitude           # a0 = A sin(w t)
         T = 1.0 / freq_hz
         # at least 4 RK4 steps per sample: switching dampers chatter with coarser steps
-        integrator = integrator or RK4(substeps=max(4, int(math.ceil(T / samples_per_period * self.omega_max
-                                                                    / MAX_OMEGA_H))))
+        substeps = max(4, int(math.ceil(T / samples_per_period * self.omega_max / MAX_OMEGA_H)))
+        if integrator is None and substeps * samples_per_period > MAX_STEPS_PER_PERIOD:
+            f_low = self.omega_max / MAX_OMEGA_H / MAX_STEPS_PER_PERIOD
+            raise SimulationError(
+                f"frequency {freq_hz:.3g} Hz is too low to simulate: one period needs "
+                f"{substeps * samples_per_period:.3g} steps (limit {MAX_STEPS_PER_PERIOD}) for the model's highest "
+                f"natural frequency {self.omega_max / (2 * math.pi):.3g} Hz; use frequencies >= {f_low:.3g} Hz "
+                "or --method eqlin")
+        integrator = integrator or RK4(substeps=substeps)
         y = self.rigid_start(w, ca) if start == "rigid" else self._linearized_start(input, amplitude, freq_hz)
         history = []
         result = None
@@ -333,8 +348,15 @@ class Simulator:
     def random(self, series: SineSeries, duration: float, fs: float, *,
                integrator: Integrator | None = None) -> SimulationResult:
         """Response to a sine-series base excitation (axes mapped to inputs by name)."""
-        if not (duration > 0 and fs > 0):
-            raise SimulationError(f"need duration > 0 and fs > 0, got {duration}, {fs}")
+        if not (duration > 0 and fs > 0 and math.isfinite(duration) and math.isfinite(fs)):
+            raise SimulationError(f"need finite duration > 0 and fs > 0, got {duration}, {fs}")
+        if integrator is None:
+            integrator = RK4(substeps=self.substeps_for(fs))
+        if isinstance(integrator, RK4):
+            steps = duration * fs * integrator.substeps
+            if steps > MAX_RANDOM_STEPS:
+                raise SimulationError(f"{duration:g} s at fs = {fs:g} Hz needs {steps:.3g} integration steps "
+                                      f"(limit {MAX_RANDOM_STEPS:.3g}): shorten the duration or lower fs")
         m = len(self.num.inputs)
         ca = np.zeros((series.freqs_hz.size, m), dtype=complex)
         for j, inp in enumerate(self.num.inputs):

@@ -10,7 +10,8 @@ report.
 
 from __future__ import annotations
 
-import dataclasses
+import math
+import re
 import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -19,8 +20,9 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
-from .._io import write_text_atomic
+from .._io import atomic_folder, excerpt, read_user_file, write_text_atomic
 from .._version import __version__
+from ..errors import SymrideError
 from ..model import Model
 from ..criteria import iso2631_1997 as iso97
 from ..plotting import figure_svg
@@ -30,10 +32,23 @@ from ..ride import assess_ride
 from .nonlinear import nonlinear_context
 from ..symbolic import printing
 
-__all__ = ["ReportRecipe", "load_recipe", "render_report", "write_report", "write_atomic"]
+__all__ = ["ReportRecipe", "RecipeError", "load_recipe", "check_recipe", "render_report", "write_report",
+           "write_atomic"]
 
 _ENV = jinja2.Environment(loader=jinja2.PackageLoader("symride.report", "templates"),
                           autoescape=jinja2.select_autoescape(["html"]), keep_trailing_newline=True)
+
+
+class RecipeError(SymrideError, ValueError):
+    """A report recipe is malformed or does not fit its models (every problem at once)."""
+
+
+#: the largest recipe file read, bytes
+MAX_RECIPE_BYTES = 256 * 1024
+#: at most this many frequencies per transmissibility plot
+MAX_REPORT_FREQS = 20_000
+#: ride methods a recipe may name
+RIDE_METHODS = ("auto", "linear", "eqlin", "simulate")
 
 
 @dataclass(frozen=True)
@@ -46,23 +61,31 @@ class ReportRecipe:
     models : sequence of str
         Models to report on; empty for all bundled models (the CLI resolves it).
     sets : sequence of str
-        Parameter sets to analyse (those a model lacks are skipped).
+        Parameter sets to analyse; each model is analysed in those it has,
+        and each model must have at least one (checked by :func:`check_recipe`).
     freq_min, freq_max : float
-        Frequency range of the transmissibility plots, Hz.
+        Frequency range of the transmissibility plots, Hz (0 < freq_min < freq_max <= 1000).
     n_freq : int
-        Number of log-spaced frequencies.
+        Number of log-spaced frequencies (2 to :data:`MAX_REPORT_FREQS`).
     excitations : sequence of str
         Excitations of the ride section (names or PSD files); empty for none.
     ride_set : str
         Parameter set of the ride section.
     hours : float
-        Daily exposure of the ride section's health evaluation.
+        Daily exposure of the ride section's health evaluation (1 min to 24 h).
     ride_method : str
-        ``linear``, ``eqlin`` or ``simulate`` (see :func:`symride.assess_ride`).
+        ``auto`` (the default: ``eqlin`` for a model with nonlinear laws,
+        ``linear`` otherwise), ``linear``, ``eqlin`` or ``simulate`` (see
+        :func:`symride.assess_ride`).
     nonlinear_amplitude : float
         Base acceleration of the linearized-vs-integrated comparison, m/s^2.
     nonlinear_sets : sequence of str
         Parameter sets of that comparison (those a model has).
+
+    Raises
+    ------
+    RecipeError
+        Every value out of range, at once.
     """
 
     title: str = "symride report"
@@ -74,20 +97,45 @@ class ReportRecipe:
     excitations: Sequence[str] = ("silsoe_approx", "iso_tractor_class2")
     ride_set: str = "optimal"
     hours: float = 8.0
-    ride_method: str = "eqlin"
+    ride_method: str = "auto"
     nonlinear_amplitude: float = 2.0
     nonlinear_sets: Sequence[str] = ("optimal", "bostrom")
 
     def __post_init__(self):
         problems = []
-        if not (0 < self.freq_min < self.freq_max):
-            problems.append(f"need 0 < freq_min < freq_max, got {self.freq_min}, {self.freq_max}")
-        if self.n_freq < 2:
-            problems.append(f"n_freq must be >= 2, got {self.n_freq}")
+        finite = all(math.isfinite(x) for x in (self.freq_min, self.freq_max, self.hours,
+                                                 self.nonlinear_amplitude))
+        if not finite:
+            problems.append("freq_min, freq_max, hours and nonlinear_amplitude must be finite numbers")
+        elif not (0 < self.freq_min < self.freq_max <= 1000):
+            problems.append(f"need 0 < freq_min < freq_max <= 1000 Hz, got {self.freq_min}, {self.freq_max}")
+        if not 2 <= self.n_freq <= MAX_REPORT_FREQS:
+            problems.append(f"n_freq must be an integer from 2 to {MAX_REPORT_FREQS}, got {self.n_freq}")
         if not self.sets:
             problems.append("sets must name at least one parameter set")
+        if finite and not (1 / 60 <= self.hours <= 24):
+            problems.append(f"hours must lie in [1/60, 24] (ISO 2631 exposures), got {self.hours}")
+        if finite and not (0 < self.nonlinear_amplitude <= 1000):
+            problems.append(f"nonlinear_amplitude must lie in (0, 1000] m/s^2, got {self.nonlinear_amplitude}")
+        if self.ride_method not in RIDE_METHODS:
+            problems.append(f"unknown ride_method {self.ride_method!r} (valid: {', '.join(RIDE_METHODS)})")
         if problems:
-            raise ValueError("report recipe: " + "; ".join(problems))
+            raise RecipeError([f"report recipe: {p}" for p in problems])
+
+
+_RECIPE_TYPES = {"title": (str,), "models": (list, str), "sets": (list, str), "freq_min": (float,),
+                 "freq_max": (float,), "n_freq": (int,), "excitations": (list, str), "ride_set": (str,),
+                 "hours": (float,), "ride_method": (str,), "nonlinear_amplitude": (float,),
+                 "nonlinear_sets": (list, str)}
+
+
+def _key_lines(text: str) -> dict[str, int]:
+    lines = {}
+    for number, line in enumerate(text.splitlines(), 1):
+        match = re.match(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*=", line)
+        if match:
+            lines.setdefault(match.group(1), number)
+    return lines
 
 
 def load_recipe(path: str | Path) -> ReportRecipe:
@@ -95,30 +143,84 @@ def load_recipe(path: str | Path) -> ReportRecipe:
 
     Raises
     ------
-    ValueError
-        The file is not TOML, has unknown keys or values of the wrong type.
+    RecipeError
+        The file is not a regular UTF-8 TOML file of at most
+        :data:`MAX_RECIPE_BYTES`, or has unknown keys, values of the wrong type
+        or out of range; every problem at once, as ``file:line: key: reason``.
     """
     path = Path(path)
+    text = read_user_file(path, "report recipe", RecipeError, max_bytes=MAX_RECIPE_BYTES)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: cannot read report recipe: {exc}") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: not valid TOML: {exc}") from None
-    fields = {f.name: f for f in dataclasses.fields(ReportRecipe)}
-    unknown = sorted(set(data) - set(fields))
-    if unknown:
-        raise ValueError(f"{path}: unknown key(s) {', '.join(unknown)} (valid: {', '.join(fields)})")
-    kinds = {"title": str, "models": list, "sets": list, "freq_min": (int, float), "freq_max": (int, float),
-             "n_freq": int, "excitations": list, "ride_set": str, "hours": (int, float), "ride_method": str,
-             "nonlinear_amplitude": (int, float), "nonlinear_sets": list}
-    wrong = [k for k, v in data.items() if not isinstance(v, kinds[k]) or isinstance(v, bool)]
-    if wrong:
-        raise ValueError(f"{path}: wrong type for {', '.join(wrong)}")
-    for key in ("models", "sets", "excitations", "nonlinear_sets"):
-        if key in data:
-            data[key] = tuple(str(x) for x in data[key])
-    return ReportRecipe(**data)
+        raise RecipeError(f"{path}: not valid TOML: {exc}") from None
+    lines = _key_lines(text)
+    problems = []
+
+    def at(key):
+        return f"{path}:{lines.get(key, '?')}: {key}"
+
+    clean = {}
+    for key, value in data.items():
+        if key not in _RECIPE_TYPES:
+            problems.append(f"{at(key)}: unknown key (valid: {', '.join(_RECIPE_TYPES)})")
+            continue
+        kind = _RECIPE_TYPES[key]
+        if kind[0] is list:
+            if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
+                problems.append(f"{at(key)}: must be a list of strings, got {excerpt(repr(value))}")
+                continue
+            clean[key] = tuple(value)
+        elif kind[0] is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                problems.append(f"{at(key)}: must be a number, got {excerpt(repr(value))}")
+                continue
+            clean[key] = float(value)
+        elif kind[0] is int:
+            if isinstance(value, bool) or not isinstance(value, int):
+                problems.append(f"{at(key)}: must be an integer, got {excerpt(repr(value))}")
+                continue
+            clean[key] = value
+        else:
+            if not isinstance(value, str):
+                problems.append(f"{at(key)}: must be a string, got {excerpt(repr(value))}")
+                continue
+            clean[key] = value
+    if problems:
+        raise RecipeError(problems)
+    try:
+        return ReportRecipe(**clean)
+    except RecipeError as exc:
+        raise RecipeError([f"{path}: {p}" for p in exc.problems]) from None
+
+
+def check_recipe(recipe: ReportRecipe, models: Sequence[Model]) -> None:
+    """Check that *recipe* fits *models* before anything is computed.
+
+    Raises
+    ------
+    RecipeError
+        A model has none of the recipe's parameter sets, a set the recipe
+        names exists in no model, or an excitation is unknown.
+    """
+    problems = []
+    for model in models:
+        if not any(s in model.parameter_sets for s in recipe.sets):
+            problems.append(f"model {model.name!r} has none of the recipe's parameter sets "
+                            f"{', '.join(recipe.sets)} (its sets: {', '.join(model.parameter_sets)})")
+    for name in recipe.sets:
+        if models and not any(name in m.parameter_sets for m in models):
+            problems.append(f"parameter set {name!r} exists in none of the models "
+                            f"(their sets: {', '.join(sorted({s for m in models for s in m.parameter_sets}))})")
+    if recipe.excitations and models and not any(recipe.ride_set in m.parameter_sets for m in models):
+        problems.append(f"ride_set {recipe.ride_set!r} exists in none of the models")
+    for exc in recipe.excitations:
+        try:
+            get_excitation(exc)
+        except SymrideError as err:
+            problems.append(f"excitation {excerpt(exc)}: {err.problems[0]}")
+    if problems:
+        raise RecipeError([f"report recipe: {p}" for p in problems])
 
 
 def _fmt(x: float) -> str:

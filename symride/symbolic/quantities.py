@@ -22,9 +22,15 @@ __all__ = [
     "Parameter",
     "Coordinate",
     "valid_name",
+    "MAX_MAGNITUDE",
+    "MIN_POSITIVE",
 ]
 
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: largest magnitude of any parameter value (SI units)
+MAX_MAGNITUDE = 1e12
+#: smallest value of a positive quantity (mass, inertia, travel; SI units)
+MIN_POSITIVE = 1e-6
 
 
 def valid_name(name: str) -> bool:
@@ -71,6 +77,12 @@ class Quantity:
         what = f"a {self.name.replace('_', ' ')} in {self.unit}"
         if self.rule == "positive" and not value > 0:
             return f"must be > 0 ({what}), got {value}"
+        if abs(value) > MAX_MAGNITUDE:
+            return (f"must have magnitude <= {MAX_MAGNITUDE:g} ({what}), got {value:g}: beyond that the "
+                    "matrices mix too many orders of magnitude for double precision")
+        if self.rule == "positive" and value < MIN_POSITIVE:
+            return (f"must be >= {MIN_POSITIVE:g} ({what}), got {value:g}: smaller values put the model's "
+                    "natural frequencies out of numerical reach")
         if self.rule == "nonnegative" and not value >= 0:
             return f"must be >= 0 ({what}), got {value}"
         if self.rule == "fraction" and not 0 <= value <= 1:

@@ -1,0 +1,133 @@
+"""The compiled-code cache: per-user folder, never the package, corruption rebuilt, read-only tolerated."""
+
+import os
+import stat
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+import symride
+from symride import _jit
+
+KERNEL = textwrap.dedent("""
+    import warnings, sys
+    warnings.simplefilter("always")
+    from symride._jit import njit
+
+    @njit(nogil=True)
+    def triple(x):
+        return 3.0 * x
+
+    print(triple(2.0), triple.stats.cache_hits.get(triple.signatures[0], 0) if triple.signatures else 0)
+""")
+
+
+def _run(script: Path, env: dict) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=300)
+
+
+@pytest.fixture()
+def kernel(tmp_path):
+    src = tmp_path / "src"
+    src.mkdir()
+    script = src / "kern.py"
+    script.write_text(KERNEL)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    return script, env, tmp_path / "cache" / "symride" / "numba"
+
+
+def test_cache_goes_to_user_folder_not_beside_source(kernel):
+    script, env, folder = kernel
+    first = _run(script, env)
+    assert first.returncode == 0, first.stderr
+    assert first.stdout.split() == ["6.0", "0"]
+    assert list(folder.rglob("*.nbi")), "no index written to the user cache folder"
+    assert not list(script.parent.rglob("*.nbi")), "numba wrote beside the source file"
+    second = _run(script, env)
+    assert second.stdout.split() == ["6.0", "1"], second.stderr  # loaded from the cache
+
+
+def test_numba_cache_dir_is_respected(kernel, tmp_path):
+    script, env, folder = kernel
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "mine")
+    assert _run(script, env).returncode == 0
+    assert list((tmp_path / "mine" / "symride").rglob("*.nbi"))
+    assert not folder.exists()
+
+
+@pytest.mark.parametrize(("which", "garbage"), [("nbi", b""), ("nbi", b"\x80\x04garbage"),
+                                               ("nbc", b"not a pickle at all" * 10)],
+                         ids=["empty-index", "garbage-index", "garbage-data"])
+def test_corrupted_entry_is_rebuilt(kernel, garbage, which):
+    script, env, folder = kernel
+    assert _run(script, env).returncode == 0
+    files = list(folder.rglob(f"*.{which}"))
+    assert files
+    for path in files:
+        path.write_bytes(garbage)
+    again = _run(script, env)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.split()[0] == "6.0"
+    third = _run(script, env)  # rebuilt: a clean hit, no warning
+    assert third.returncode == 0 and third.stdout.split() == ["6.0", "1"], third.stderr
+    assert "discarded" not in third.stderr
+
+
+def test_truncated_data_file_is_rebuilt(kernel):
+    script, env, folder = kernel
+    assert _run(script, env).returncode == 0
+    for path in folder.rglob("*.nbc"):
+        path.write_bytes(path.read_bytes()[: len(path.read_bytes()) // 2])
+    again = _run(script, env)
+    assert again.returncode == 0, again.stderr
+    assert "discarded a corrupted compiled-code cache entry" in again.stderr
+    assert again.stdout.split()[0] == "6.0"
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders; the unwritable case uses /proc")
+def test_read_only_cache_folder_compiles_in_memory(kernel, tmp_path):  # pragma: no cover - non-root only
+    script, env, _ = kernel
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    env["XDG_CACHE_HOME"] = str(ro)
+    result = _run(script, env)
+    assert result.returncode == 0, result.stderr
+
+
+def test_unwritable_cache_folder_compiles_in_memory(kernel):
+    script, env, _ = kernel
+    env["XDG_CACHE_HOME"] = "/proc/symride-cannot-write-here"  # unwritable even for root
+    env["HOME"] = "/proc/symride-no-home"
+    result = _run(script, env)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["6.0", "0"]
+
+
+def test_import_with_unwritable_cache_and_source(tmp_path):
+    """``import symride`` and a compiled kernel work with nowhere to write."""
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env.update(XDG_CACHE_HOME="/proc/nowhere", HOME="/proc/nowhere")
+    code = ("import numpy as np, symride\n"
+            "from symride.analysis.kernels import hermitian_sandwich\n"
+            "H = np.ones((2, 1, 1), complex); S = np.ones((2, 1, 1), complex)\n"
+            "print(hermitian_sandwich(H, S).real.sum())")
+    result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300,
+                            cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "2.0"
+
+
+def test_package_kernels_use_the_user_cache():
+    from symride.nonlinear import kernels
+
+    path = kernels.rk4._cache.cache_path
+    if path is None:  # pragma: no cover - no writable cache folder on this machine
+        pytest.skip("no writable cache folder")
+    package = Path(symride.__file__).resolve().parent
+    assert package not in Path(path).resolve().parents
+    assert Path(path).resolve().is_relative_to(_jit.cache_dir().resolve())
