@@ -70,7 +70,7 @@ class CompiledModel:
         for p in derived:
             flat[p.symbol] = p.expr.xreplace(flat)
         self._derived_fn = sp.lambdify([prim_syms], [flat[p.symbol] for p in derived] or [sp.Integer(0)],
-                                       modules="numpy", cse=True)
+                                       modules="numpy", cse=True, dummify=True)
         all_syms = prim_syms + [p.symbol for p in derived]
         matrices = [sp.Matrix(getattr(symbolic, name)) for name in MATRIX_NAMES]
         #: every name output_rows accepts, in the row order of "Y" and "Y0"
@@ -89,7 +89,7 @@ class CompiledModel:
                     law_exprs.append(expr)
         self._shapes = [m.shape for m in matrices]
         self._matrix_fn = sp.lambdify([all_syms], matrices + [sp.Matrix(law_exprs or [0])],
-                                      modules="numpy", cse=True)
+                                      modules="numpy", cse=True, dummify=True)
 
     def derived_values(self, primary: np.ndarray) -> np.ndarray:
         """Values of the derived parameters from the primary ones (argument order)."""

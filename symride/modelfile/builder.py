@@ -141,7 +141,7 @@ class ModelBuilder:
             value = dict(value)
             if cls is SemiActiveDamper:
                 extra["form"] = value.pop("form", "orifice")
-                extra["control"] = value.pop("control", f"u_{loc[1]}")
+                extra["control"] = f"u_{loc[1]}"     # the control variable is named after the link
             unknown = sorted(set(value) - set(names))
             missing = sorted(set(names) - set(value))
             if unknown or missing:

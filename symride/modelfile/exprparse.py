@@ -18,16 +18,26 @@ SymPy only: this module never imports numpy.
 from __future__ import annotations
 
 import ast
+import difflib
+import math
+import unicodedata
 from collections.abc import Mapping
 
 import sympy as sp
 
+from .._io import excerpt
 from ..errors import ModelFileError, UnsafeExpressionError
 
-__all__ = ["parse_expression", "MAX_EXPRESSION_LENGTH"]
+__all__ = ["parse_expression", "MAX_EXPRESSION_LENGTH", "MAX_NODES", "MAX_DEPTH", "MAX_LITERAL", "MAX_EXPONENT"]
 
 #: Longer texts are refused outright (no expression in a model is this long).
 MAX_EXPRESSION_LENGTH = 2000
+#: most syntax-tree nodes and deepest nesting an expression may have
+MAX_NODES = 600
+MAX_DEPTH = 60
+#: largest number literal; exponents of ** must be literals within +-MAX_EXPONENT
+MAX_LITERAL = 1e15
+MAX_EXPONENT = 8
 
 _BINOPS = {
     ast.Add: lambda a, b: a + b,
@@ -89,16 +99,27 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
     """
     if not isinstance(text, str):
         if isinstance(text, (int, float)) and not isinstance(text, bool):
-            return sp.Float(text) if isinstance(text, float) else sp.Integer(text)
-        raise ModelFileError(f"{where}: expected an expression string or a number, got {type(text).__name__} {text!r}")
+            return _number(text, where, repr(text))
+        raise ModelFileError(f"{where}: expected an expression string or a number, got {type(text).__name__} "
+                             f"{excerpt(repr(text))}")
     if len(text) > MAX_EXPRESSION_LENGTH:
-        raise ModelFileError(f"{where}: expression longer than {MAX_EXPRESSION_LENGTH} characters")
+        raise ModelFileError(f"{where}: expression longer than {MAX_EXPRESSION_LENGTH} characters "
+                             f"({excerpt(text)})")
     if not text.strip():
         raise ModelFileError(f"{where}: empty expression")
+    if not text.isascii():
+        # Python's parser folds lookalike letters (fullwidth, mathematical bold) into ASCII names
+        bad = next(ch for ch in text if not ch.isascii())
+        raise ModelFileError(f"{where}: non-ASCII character {bad!r} (U+{ord(bad):04X} "
+                             f"{unicodedata.name(bad, 'unnamed')}) in {excerpt(text)}: names and operators "
+                             "must be ASCII")
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as exc:
-        raise ModelFileError(f"{where}: not a valid expression {text!r}: {exc.msg}") from None
+        raise ModelFileError(f"{where}: not a valid expression {excerpt(text)}: {exc.msg}") from None
+    except (RecursionError, MemoryError):
+        raise ModelFileError(f"{where}: expression nested too deeply: {excerpt(text)}") from None
+    _check_size(tree, where, text)
 
     def build(node: ast.AST) -> sp.Expr:
         if isinstance(node, ast.Expression):
@@ -106,24 +127,75 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
         if isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
                 raise UnsafeExpressionError(
-                    f"{where}: only numbers are allowed as constants, got {node.value!r} in {text!r}")
-            return sp.Integer(node.value) if isinstance(node.value, int) else sp.Float(node.value)
+                    f"{where}: only numbers are allowed as constants, got {excerpt(repr(node.value))} "
+                    f"in {excerpt(text)}")
+            return _number(node.value, where, text)
         if isinstance(node, ast.Name):
             if node.id in symbols:
                 return symbols[node.id]
             if node.id in _CONSTANTS:
                 return _CONSTANTS[node.id]
-            raise ModelFileError(f"{where}: unknown name {node.id!r} in {text!r} "
+            close = difflib.get_close_matches(node.id, list(symbols) + list(_CONSTANTS), n=3)
+            hint = f"; did you mean {' or '.join(close)}?" if close else ""
+            raise ModelFileError(f"{where}: unknown name {excerpt(node.id, 30)} in {excerpt(text)}{hint} "
                                  f"(valid: {', '.join(sorted(symbols))})")
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+            exponent = _literal(node.right)
+            if exponent is None or abs(exponent) > MAX_EXPONENT:
+                raise ModelFileError(f"{where}: the exponent of ** must be a number within "
+                                     f"+-{MAX_EXPONENT}, in {excerpt(text)}")
+            base = build(node.left)
+            if base.is_number and abs(exponent) > 1 and abs(float(base)) > MAX_LITERAL:
+                raise ModelFileError(f"{where}: number too large in {excerpt(text)}")
+            return base**build(node.right)
         if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
             return _BINOPS[type(node.op)](build(node.left), build(node.right))
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             return _UNARY[type(node.op)](build(node.operand))
         if isinstance(node, (ast.BinOp, ast.UnaryOp)):
             raise UnsafeExpressionError(
-                f"{where}: operator {type(node.op).__name__} is not allowed in {text!r} "
+                f"{where}: operator {type(node.op).__name__} is not allowed in {excerpt(text)} "
                 "(only + - * / ** are)")
         raise UnsafeExpressionError(
-            f"{where}: {_describe(node)} is not allowed in {text!r} (only numbers, names and + - * / ** are)")
+            f"{where}: {_describe(node)} is not allowed in {excerpt(text)} (only numbers, names and + - * / ** are)")
 
-    return build(tree)
+    expr = build(tree)
+    if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
+        raise ModelFileError(f"{where}: {excerpt(text)} is infinite or undefined (a division by zero)")
+    if expr.is_number and expr.is_finite and abs(float(expr)) > MAX_LITERAL**2:
+        raise ModelFileError(f"{where}: number too large in {excerpt(text)}")
+    return expr
+
+
+def _number(value, where: str, text: str) -> sp.Expr:
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ModelFileError(f"{where}: number out of range in {excerpt(text)}")
+    if abs(value) > MAX_LITERAL:
+        raise ModelFileError(f"{where}: number {excerpt(str(value), 30)} larger than {MAX_LITERAL:g} "
+                             f"in {excerpt(text)}")
+    return sp.Integer(value) if isinstance(value, int) else sp.Float(value)
+
+
+def _literal(node: ast.AST) -> float | None:
+    """The value of a number literal, optionally signed or parenthesised; None otherwise."""
+    sign = 1
+    while isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        sign = -sign if isinstance(node.op, ast.USub) else sign
+        node = node.operand
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        return sign * node.value if math.isfinite(node.value) and abs(node.value) <= MAX_LITERAL else None
+    return None
+
+
+def _check_size(tree: ast.AST, where: str, text: str) -> None:
+    """Refuse trees with more than MAX_NODES nodes or deeper than MAX_DEPTH (walked without recursion)."""
+    count = 0
+    stack = [(tree, 0)]
+    while stack:
+        node, depth = stack.pop()
+        count += 1
+        if depth > MAX_DEPTH:
+            raise ModelFileError(f"{where}: expression nested deeper than {MAX_DEPTH} levels: {excerpt(text)}")
+        if count > MAX_NODES:
+            raise ModelFileError(f"{where}: expression with more than {MAX_NODES} parts: {excerpt(text)}")
+        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node))

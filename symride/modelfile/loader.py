@@ -174,7 +174,64 @@ class _LineIndex:
 def _check_keys(table: Mapping, allowed: set, loc: tuple, problems: list) -> None:
     for key in table:
         if key not in allowed:
-            problems.append((loc + (key,), f"unknown key {key!r} (valid: {', '.join(sorted(allowed))})"))
+            problems.append((loc + (excerpt(str(key), 30),), f"unknown key {excerpt(str(key), 30)} "
+                             f"(valid: {', '.join(sorted(allowed))})"))
+
+
+_STR = (str,)
+_EXPR = (str, int, float)
+#: expected TOML types of the keys of each kind of entry
+_TYPES = {
+    "variable": {"name": _STR, "quantity": _STR, "description": _STR, "display": _STR},
+    "parameter": {"quantity": _STR, "description": _STR, "display": _STR, "derived": _EXPR, "unit": _STR},
+    "body": {"name": _STR, "mass": _EXPR, "translation": (list,), "rotation": (list,), "description": _STR},
+    "link": {"name": _STR, "deflection": _EXPR, "description": _STR},
+    "output": {"name": _STR, "expr": _EXPR, "quantity": _STR, "description": _STR},
+    "set": {"description": _STR, "base": _STR, "values": (Mapping,), "assumed": (Mapping,)},
+}
+_TYPE_NAMES = {str: "a string", int: "a number", float: "a number", list: "an array", Mapping: "a table"}
+
+
+def _types_ok(entry: Mapping, kind: str, loc: tuple, problems: list) -> bool:
+    """Check the TOML types of *entry*'s keys; False (with problems added) when one is wrong."""
+    ok = True
+    for key, types in _TYPES[kind].items():
+        if key not in entry:
+            continue
+        value = entry[key]
+        if isinstance(value, bool) or not isinstance(value, types):
+            wanted = " or ".join(dict.fromkeys(_TYPE_NAMES[t] for t in types))
+            problems.append((loc + (key,), f"must be {wanted}, got {type(value).__name__} {excerpt(repr(value))}"))
+            ok = False
+    if kind == "body":
+        for key in ("translation", "rotation"):
+            items = entry.get(key, [])
+            if not isinstance(items, list):
+                continue
+            for i, item in enumerate(items):
+                good = isinstance(item, _EXPR) and not isinstance(item, bool) if key == "translation" else \
+                    isinstance(item, list) and all(isinstance(x, _EXPR) and not isinstance(x, bool) for x in item)
+                if not good:
+                    what = "an expression string" if key == "translation" else "an [inertia, angle] pair of strings"
+                    problems.append((loc + (f"{key}[{i}]",), f"must be {what}, got {excerpt(repr(item))}"))
+                    ok = False
+    if kind == "set" and isinstance(entry.get("assumed", {}), Mapping):
+        for name, value in entry.get("assumed", {}).items():
+            if not isinstance(value, str):
+                problems.append((loc + ("assumed", name), f"must be a string (the reason for the value), "
+                                 f"got {excerpt(repr(value))}"))
+                ok = False
+    return ok
+
+
+def _name_ok(entry: Mapping, loc: tuple, problems: list) -> bool:
+    name = entry.get("name")
+    if name is None:
+        return False
+    if not isinstance(name, str):
+        problems.append((loc, f"name must be a string, got {type(name).__name__} {excerpt(repr(name))}"))
+        return False
+    return True
 
 
 def _entries(data: Mapping, key: str, problems: list) -> list:
@@ -187,11 +244,17 @@ def _entries(data: Mapping, key: str, problems: list) -> list:
 
 def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
     _check_keys(data, _TOP, (), problems)
+    for key in ("title", "description", "thesis"):
+        if key in data and not isinstance(data[key], str):
+            problems.append(((key,), f"must be a string, got {type(data[key]).__name__} {excerpt(repr(data[key]))}"))
     for kind, method in (("coordinates", builder.coordinate), ("inputs", builder.input)):
         for i, entry in enumerate(_entries(data, kind, problems)):
-            _check_keys(entry, _VAR_KEYS, (kind, entry.get("name", i)), problems)
+            loc = (kind, entry.get("name", i) if isinstance(entry.get("name"), str) else i)
+            _check_keys(entry, _VAR_KEYS, loc, problems)
             if "name" not in entry:
                 problems.append(((kind, i), "entry without a name"))
+                continue
+            if not _name_ok(entry, loc, problems) or not _types_ok(entry, "variable", loc, problems):
                 continue
             method(entry["name"], entry.get("quantity", "translation"), entry.get("description", ""),
                    entry.get("display"))
@@ -204,6 +267,8 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
             problems.append((("parameters", name), "must be a table with at least quantity = ..."))
             continue
         _check_keys(entry, _PARAM_KEYS, ("parameters", name), problems)
+        if not _types_ok(entry, "parameter", ("parameters", name), problems):
+            continue
         if "quantity" not in entry:
             problems.append((("parameters", name), "missing quantity"))
             continue
@@ -212,29 +277,44 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
         if "unit" in entry:
             from_quantity = builder_unit(entry["quantity"])
             if from_quantity is not None and entry["unit"] != from_quantity:
-                problems.append((("parameters", name, "unit"), f"unit {entry['unit']!r} does not match the "
-                                 f"quantity {entry['quantity']!r} (SI unit {from_quantity!r}); values are SI"))
-    for entry in _entries(data, "bodies", problems):
+                problems.append((("parameters", name, "unit"), f"unit {excerpt(entry['unit'], 30)} does not match "
+                                 f"the quantity {entry['quantity']!r} (SI unit {from_quantity!r}); values are SI"))
+    for i, entry in enumerate(_entries(data, "bodies", problems)):
         name = entry.get("name")
-        _check_keys(entry, _BODY_KEYS, ("bodies", name), problems)
+        loc = ("bodies", name if isinstance(name, str) else i)
+        _check_keys(entry, _BODY_KEYS, loc, problems)
         if name is None:
             problems.append((("bodies",), "body without a name"))
             continue
+        if not _name_ok(entry, loc, problems) or not _types_ok(entry, "body", loc, problems):
+            continue
         builder.body(name, mass=entry.get("mass"), translation=entry.get("translation", []),
                      rotation=entry.get("rotation", []), description=entry.get("description", ""))
-    for entry in _entries(data, "links", problems):
+    for i, entry in enumerate(_entries(data, "links", problems)):
         name = entry.get("name")
-        _check_keys(entry, _LINK_KEYS, ("links", name), problems)
+        loc = ("links", name if isinstance(name, str) else i)
+        _check_keys(entry, _LINK_KEYS, loc, problems)
         if name is None or "deflection" not in entry:
-            problems.append((("links", name), "a link needs a name and a deflection"))
+            problems.append((loc, "a link needs a name and a deflection"))
+            continue
+        if not _name_ok(entry, loc, problems) or not _types_ok(entry, "link", loc, problems):
             continue
         laws = {k: v for k, v in entry.items() if k in LINK_LAW_KEYS}
+        bad = [k for k, v in laws.items()
+               if isinstance(v, bool) or not isinstance(v, (str, int, float, Mapping))]
+        for k in bad:
+            problems.append((loc + (k,), f"must be a coefficient expression or a table, got {excerpt(repr(laws[k]))}"))
+        if bad:
+            continue
         builder.link(name, entry["deflection"], description=entry.get("description", ""), **laws)
-    for entry in _entries(data, "outputs", problems):
+    for i, entry in enumerate(_entries(data, "outputs", problems)):
         name = entry.get("name")
-        _check_keys(entry, _OUTPUT_KEYS, ("outputs", name), problems)
+        loc = ("outputs", name if isinstance(name, str) else i)
+        _check_keys(entry, _OUTPUT_KEYS, loc, problems)
         if name is None or "expr" not in entry:
-            problems.append((("outputs", name), "an output needs a name and an expr"))
+            problems.append((loc, "an output needs a name and an expr"))
+            continue
+        if not _name_ok(entry, loc, problems) or not _types_ok(entry, "output", loc, problems):
             continue
         builder.output(name, entry["expr"], entry.get("quantity", "translation"), entry.get("description", ""))
     sets = data.get("sets", {})
@@ -246,16 +326,62 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
             problems.append((("sets", name), "must be a table with a values table"))
             continue
         _check_keys(entry, _SET_KEYS, ("sets", name), problems)
+        if not _types_ok(entry, "set", ("sets", name), problems):
+            continue
         builder.parameter_set(name, entry.get("values", {}), base=entry.get("base"),
                               assumed=entry.get("assumed", {}), description=entry.get("description", ""))
-    builder.report = dict(data.get("report", {}))
+    report = data.get("report", {})
+    if _report_ok(report, problems):
+        builder.report = dict(report)
     ride = data.get("ride", {})
     if not isinstance(ride, Mapping):
         problems.append((("ride",), "must be a table (operator, floor, suspension)"))
-    else:
+    elif _ride_ok(ride, problems):
         builder.ride = dict(ride)
     notes = data.get("notes", {})
-    builder.notes = {k: (v if isinstance(v, list) else [v]) for k, v in notes.items()}
+    if not isinstance(notes, Mapping):
+        problems.append((("notes",), "must be a table of strings or arrays of strings"))
+        notes = {}
+    clean_notes = {}
+    for key, value in notes.items():
+        items = value if isinstance(value, list) else [value]
+        if not all(isinstance(x, str) for x in items):
+            problems.append((("notes", key), f"must be a string or an array of strings, got {excerpt(repr(value))}"))
+            continue
+        clean_notes[key] = items
+    builder.notes = clean_notes
+
+
+#: keys of a model file's [report] table
+_REPORT_KEYS = {"transmissibility"}
+
+
+def _report_ok(report, problems: list) -> bool:
+    if not isinstance(report, Mapping):
+        problems.append((("report",), "must be a table (transmissibility = [[input, output], ...])"))
+        return False
+    _check_keys(report, _REPORT_KEYS, ("report",), problems)
+    pairs = report.get("transmissibility", [])
+    if not isinstance(pairs, list) or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p)
+                                              for p in pairs):
+        problems.append((("report", "transmissibility"), "must be an array of [input, output] pairs of names, "
+                         f"got {excerpt(repr(pairs))}"))
+        return False
+    return not any(loc[:1] == ("report",) for loc, _ in problems)
+
+
+def _ride_ok(ride: Mapping, problems: list) -> bool:
+    ok = True
+    for part in ("operator", "floor"):
+        table = ride.get(part, {})
+        if not isinstance(table, Mapping) or not all(isinstance(v, str) for v in table.values()):
+            problems.append((("ride", part), f"must be a table of axis = \"output name\", got {excerpt(repr(table))}"))
+            ok = False
+    links = ride.get("suspension", [])
+    if not isinstance(links, list) or not all(isinstance(x, str) for x in links):
+        problems.append((("ride", "suspension"), f"must be an array of link names, got {excerpt(repr(links))}"))
+        ok = False
+    return ok
 
 
 def builder_unit(quantity: str) -> str | None:
@@ -275,8 +401,10 @@ def parse_model_text(text: str, source: str = "<string>") -> ModelSpec:
     problems: list[tuple[tuple, str]] = []
     name = data.get("name")
     if not isinstance(name, str):
-        raise ModelFileError(f"{source}:1: missing top-level name = \"...\"")
-    builder = ModelBuilder(name, title=str(data.get("title", "")), description=str(data.get("description", "")))
+        raise ModelFileError(f"{source}:1: missing top-level name = \"...\" (a string), got {excerpt(repr(name))}")
+    builder = ModelBuilder(name, title=data.get("title", "") if isinstance(data.get("title", ""), str) else "",
+                           description=data.get("description", "")
+                           if isinstance(data.get("description", ""), str) else "")
     builder.source = source
     builder.digest_source = digest_bytes
     _fill_builder(data, builder, problems)

@@ -23,6 +23,9 @@ from collections.abc import Mapping
 
 import sympy as sp
 
+from .._io import excerpt
+from .quantities import valid_name
+
 __all__ = [
     "ForceLaw",
     "Spring",
@@ -187,7 +190,9 @@ class SemiActiveDamper(ForceLaw):
 
     def __init__(self, form: str = "orifice", control: str = "u", **coefficients):
         if form not in ("orifice", "viscous"):
-            raise ValueError(f"semi-active damper form must be 'orifice' or 'viscous', got {form!r}")
+            raise ValueError(f"semi-active damper form must be 'orifice' or 'viscous', got {excerpt(repr(form))}")
+        if not valid_name(control):
+            raise ValueError(f"semi-active damper control variable must be a valid name, got {excerpt(repr(control))}")
         super().__init__(**coefficients)
         self.form = form
         if form == "viscous":

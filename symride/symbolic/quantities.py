@@ -22,11 +22,15 @@ __all__ = [
     "Parameter",
     "Coordinate",
     "valid_name",
+    "valid_display",
     "MAX_MAGNITUDE",
     "MIN_POSITIVE",
 ]
 
-_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+_DISPLAY = re.compile(r"[A-Za-z][A-Za-z0-9]{0,23}(?:[_^][A-Za-z0-9]{1,24}){0,4}")
+#: longest name of a symbol, body, link, output or model
+MAX_NAME_LENGTH = 64
 #: largest magnitude of any parameter value (SI units)
 MAX_MAGNITUDE = 1e12
 #: smallest value of a positive quantity (mass, inertia, travel; SI units)
@@ -41,7 +45,21 @@ def valid_name(name: str) -> bool:
     >>> valid_name("K1"), valid_name("1K"), valid_name("lambda")
     (True, False, False)
     """
-    return bool(_NAME.match(name)) and not keyword.iskeyword(name)
+    return isinstance(name, str) and bool(_NAME.fullmatch(name)) and not keyword.iskeyword(name) \
+        and len(name) <= MAX_NAME_LENGTH
+
+
+def valid_display(display: str) -> bool:
+    """Whether *display* is a display name: a SymPy-style name with ``_`` subscripts and ``^`` superscripts.
+
+    Display names reach LaTeX and MathML, so nothing else is accepted.
+
+    Examples
+    --------
+    >>> valid_display("K_s^z"), valid_display("phi_f"), valid_display("<b>K</b>")
+    (True, True, False)
+    """
+    return isinstance(display, str) and bool(_DISPLAY.fullmatch(display))
 
 
 @dataclass(frozen=True)

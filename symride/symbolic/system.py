@@ -23,10 +23,12 @@ from functools import cached_property
 
 import sympy as sp
 
+from .._io import excerpt
 from ..errors import ModelError
 from .elements import Body, Link, Output
+from .dimensions import DimensionError, describe, dimension_of, dimension_of_quantity
 from .laws import ForceLaw
-from .quantities import QUANTITIES, Coordinate, Parameter, valid_name
+from .quantities import MAX_NAME_LENGTH, QUANTITIES, Coordinate, Parameter, valid_display, valid_name
 
 __all__ = ["SymbolicModel"]
 
@@ -197,6 +199,9 @@ class SymbolicModel:
 
     def _validate(self, problems):
         add = problems.append
+        if not valid_name(self.name):
+            add((("name",), f"model name {excerpt(self.name)} is not a valid name (ASCII letters, digits, '_', "
+                 f"starting with a letter, at most {MAX_NAME_LENGTH} characters): it names files"))
         if not self.coordinates:
             add(((), "has no coordinates"))
         # names: valid, unique in their namespace
@@ -207,6 +212,9 @@ class SymbolicModel:
                 if not valid_name(item.name):
                     add(((kind, item.name), "is not a valid name (letters, digits, '_', "
                          "starting with a letter)"))
+                if item.display is not None and not valid_display(item.display):
+                    add(((kind, item.name, "display"), f"display {excerpt(str(item.display))} is not a display "
+                         "name (letters and digits with _subscripts and ^superscripts, e.g. K_s^z)"))
                 if item.name in symbol_names:
                     add(((kind, item.name), f"duplicate name (already one of the {symbol_names[item.name]})"))
                 symbol_names.setdefault(item.name, kind)
@@ -235,42 +243,96 @@ class SymbolicModel:
 
         q, q0 = set(self.q), set(self.q0)
         params = {p.symbol for p in self.parameters}
+        dims = self._symbol_dimensions()
+
+        def check(expr, quantity, where, what):
+            """Add a problem when *expr* (checked for unknown symbols already) lacks *quantity*'s dimension."""
+            if expr.free_symbols - set(dims):
+                return
+            self._check_dimension(expr, quantity, dims, where, what, add)
+
+        for p in self.parameters:
+            if p.expr is not None and p.quantity in QUANTITIES:
+                check(p.expr, p.quantity, ("parameters", p.name, "derived"), f"derived parameter {p.name}")
         for body in self.bodies:
             if not body.kinematic_terms():
                 add((("bodies", body.name), "has neither mass nor inertia"))
             if body.mass is not None:
+                n = len(problems)
                 self._check_coefficient(body.mass, params, ("bodies", body.name, "mass"), add)
+                if len(problems) == n:
+                    check(body.mass, "mass", ("bodies", body.name, "mass"), "mass")
             for i, x in enumerate(body.translation):
+                n = len(problems)
                 self._check_linear(x, q, params, ("bodies", body.name, f"translation[{i}]"), add,
                                    inputs=q0, inputs_allowed=False)
+                if len(problems) == n:
+                    check(x, "translation", ("bodies", body.name, f"translation[{i}]"), "translation")
             for i, (inertia, angle) in enumerate(body.rotation):
+                n = len(problems)
                 self._check_coefficient(inertia, params, ("bodies", body.name, f"rotation[{i}]"), add)
                 self._check_linear(angle, q, params, ("bodies", body.name, f"rotation[{i}]"), add,
                                    inputs=q0, inputs_allowed=False)
+                if len(problems) == n:
+                    check(inertia, "inertia", ("bodies", body.name, f"rotation[{i}]"), "inertia")
+                    check(angle, "rotation", ("bodies", body.name, f"rotation[{i}]"), "angle")
         for link in self.links:
+            n = len(problems)
             self._check_linear(link.deflection, q | q0, params, ("links", link.name, "deflection"), add)
             if not link.laws:
                 add((("links", link.name), "has no force law"))
             rotational = self.is_rotational(link)
+            if len(problems) == n:
+                check(link.deflection, "rotation" if rotational else "translation",
+                      ("links", link.name, "deflection"), f"{'rotational' if rotational else 'translational'} "
+                      "deflection")
             for law in link.laws:
                 for cname, expr in law.params.items():
                     where = ("links", link.name, law.kind, cname)
+                    n = len(problems)
                     self._check_coefficient(expr, params, where, add)
                     expected = law.coefficients[cname][1 if rotational else 0]
-                    if isinstance(expr, sp.Symbol) and expr in params:
-                        got = self._quantity_of(expr)
-                        if got != expected and got in QUANTITIES:
-                            add((where, f"{law.kind} coefficient {cname} = {expr} should be a "
-                                 f"{expected.replace('_', ' ')} on this {'rotational' if rotational else 'translational'} "
-                                 f"link, but {expr} is a {got.replace('_', ' ')}"))
+                    if len(problems) == n:
+                        check(expr, expected, where, f"{law.kind} coefficient {cname} on this "
+                              f"{'rotational' if rotational else 'translational'} link")
         for out in self.outputs:
+            n = len(problems)
             self._check_linear(out.expr, q | q0, params, ("outputs", out.name), add)
+            if len(problems) == n and out.quantity in ("translation", "rotation"):
+                check(out.expr, out.quantity, ("outputs", out.name), f"{out.quantity} output")
         if not problems:
             diag = self.M.diagonal()
             for c, m in zip(self.coordinates, diag):
                 if m == 0:
                     add((("coordinates", c.name), "has no inertia: no body moves with it, so the mass "
                          "matrix would be singular"))
+
+    def _symbol_dimensions(self) -> dict:
+        dims = {}
+        for p in self.parameters:
+            if p.quantity in QUANTITIES:
+                dims[p.symbol] = dimension_of_quantity(p.quantity)
+        for c in self.coordinates + self.inputs:
+            if c.quantity in ("translation", "rotation"):
+                dims[c.symbol] = dimension_of_quantity(c.quantity)
+        return dims
+
+    @staticmethod
+    def _check_dimension(expr, quantity, dims, where, what, add) -> None:
+        """Problem when *expr* (with symbols) does not have the dimension of *quantity*."""
+        if not expr.free_symbols:
+            return  # a pure number takes the unit of what it sets
+        expected = dimension_of_quantity(quantity)
+        try:
+            got = dimension_of(expr, dims)
+        except DimensionError as exc:
+            add((where, f"{expr} is not dimensionally consistent: it {exc}"))
+            return
+        if got != expected:
+            names = [q for q in QUANTITIES if dimension_of_quantity(q) == got]
+            called = f" (a {names[0].replace('_', ' ')})" if names else ""
+            add((where, f"{what} should be a {quantity.replace('_', ' ')} ({describe(expected)}), but {expr} "
+                 f"is in {describe(got)}{called}"))
 
     def _quantity_of(self, sym):
         for p in self.parameters:

@@ -1,0 +1,169 @@
+"""Physical dimensions of model expressions, on SymPy's SI dimension system.
+
+Every quantity of :data:`~symride.symbolic.quantities.QUANTITIES` has a
+dimension built from SymPy's ``mass``, ``length`` and ``time`` (angles are
+dimensionless, as the radian is in SI, so that a lever arm times an angle
+is a length and ``Ke*beta**2`` is a rotational stiffness).
+:func:`dimension_of` walks an expression (sums must add like dimensions;
+products and numeric powers combine them) and returns its dimension as
+SymPy's dependency mapping, so the validation can say "``Kx*0.05`` is a
+stiffness (N/m) where a damping (N s/m) is expected".
+
+Pure numbers take the dimension they are used with (``damper = "300"`` is
+300 N s/m), so only expressions with symbols are checked.
+
+SymPy only: this module never imports numpy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import sympy as sp
+from sympy.physics.units.definitions.dimension_definitions import force, length, mass, time
+from sympy.physics.units.systems.si import dimsys_SI
+
+__all__ = ["DimensionError", "QUANTITY_DIMENSIONS", "dimension_of", "dimension_of_quantity", "describe"]
+
+_ONE = sp.Integer(1)
+
+#: quantity name -> SymPy dimension (angles dimensionless)
+QUANTITY_DIMENSIONS = {
+    "mass": mass,
+    "inertia": mass * length**2,
+    "stiffness": force / length,
+    "rotational_stiffness": force * length,
+    "damping": force * time / length,
+    "rotational_damping": force * length * time,
+    "orifice": force * time**2 / length**2,
+    "rotational_orifice": force * length * time**2,
+    "force": force,
+    "torque": force * length,
+    "length": length,
+    "travel": length,
+    "angle": _ONE,
+    "fraction": _ONE,
+    "ratio": _ONE,
+    "translation": length,
+    "rotation": _ONE,
+}
+
+
+class DimensionError(ValueError):
+    """Terms of different dimensions are added, or a dimensioned quantity is raised to a symbolic power."""
+
+
+Dims = dict  # base dimension name -> exponent (sympy Rational)
+
+
+def _deps(dimension) -> Dims:
+    if dimension == _ONE:
+        return {}
+    deps = dimsys_SI.get_dimensional_dependencies(dimension)
+    return {str(k.name if hasattr(k, "name") else k): sp.nsimplify(v) for k, v in deps.items() if v != 0}
+
+
+def dimension_of_quantity(quantity: str) -> Dims:
+    """Dimension of a quantity as ``{"mass": 1, "time": -2}`` (empty: dimensionless).
+
+    Examples
+    --------
+    >>> dimension_of_quantity("stiffness")
+    {'mass': 1, 'time': -2}
+    """
+    return _deps(QUANTITY_DIMENSIONS[quantity])
+
+
+def _combine(a: Dims, b: Dims, sign: int = 1) -> Dims:
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = out.get(k, 0) + sign * v
+        if out[k] == 0:
+            del out[k]
+    return out
+
+
+def dimension_of(expr: sp.Expr, symbols: Mapping[sp.Symbol, Dims]) -> Dims:
+    """Dimension of *expr* given the dimension of each of its symbols.
+
+    Raises
+    ------
+    DimensionError
+        A sum of unlike dimensions, or a power whose exponent is not a
+        number applied to a dimensioned base.
+
+    Examples
+    --------
+    >>> k, c = sp.symbols("k c")
+    >>> dims = {k: dimension_of_quantity("stiffness"), c: dimension_of_quantity("damping")}
+    >>> describe(dimension_of(k * 0.05, dims))
+    'kg/s^2'
+    >>> dimension_of(k + c, dims)
+    Traceback (most recent call last):
+    ...
+    symride.symbolic.dimensions.DimensionError: adds kg/s (c) to kg/s^2 (k)
+    """
+    if expr.is_number:
+        return {}
+    if isinstance(expr, sp.Symbol):
+        if expr not in symbols:
+            raise DimensionError(f"no dimension known for {expr}")
+        return dict(symbols[expr])
+    if isinstance(expr, sp.Add):
+        terms = [t for t in expr.args if not t.is_number]
+        if not terms:
+            return {}
+        first = dimension_of(terms[0], symbols)
+        for term in terms[1:]:
+            other = dimension_of(term, symbols)
+            if other != first:
+                raise DimensionError(f"adds {describe(first)} ({terms[0]}) to {describe(other)} ({term})")
+        if len(terms) < len(expr.args) and first:
+            const = next(t for t in expr.args if t.is_number)
+            raise DimensionError(f"adds the pure number {const} to {describe(first)} ({terms[0]})")
+        return first
+    if isinstance(expr, sp.Mul):
+        out: Dims = {}
+        for factor in expr.args:
+            out = _combine(out, dimension_of(factor, symbols))
+        return out
+    if isinstance(expr, sp.Pow):
+        base = dimension_of(expr.base, symbols)
+        if not base:
+            if not expr.exp.is_number and dimension_of(expr.exp, symbols):
+                raise DimensionError(f"raises to a dimensioned power: {expr}")
+            return {}
+        if not expr.exp.is_number:
+            raise DimensionError(f"raises {describe(base)} to the symbolic power {expr.exp}")
+        exp = sp.nsimplify(expr.exp)
+        return {k: v * exp for k, v in base.items() if v * exp != 0}
+    if isinstance(expr, (sp.Abs, sp.sign)):
+        return dimension_of(expr.args[0], symbols) if isinstance(expr, sp.Abs) else {}
+    raise DimensionError(f"cannot tell the dimension of {expr}")
+
+
+_UNIT = {"mass": "kg", "length": "m", "time": "s"}
+
+
+def describe(dims: Dims) -> str:
+    """SI units of a dimension, as in the tables (``kg m^2``, ``kg/s^2``; ``1`` for none).
+
+    Examples
+    --------
+    >>> describe({"mass": 1, "length": 2}), describe({}), describe({"time": -1})
+    ('kg m^2', '1', '1/s')
+    """
+    if not dims:
+        return "1"
+
+    def part(items):
+        return " ".join(f"{_UNIT.get(k, k)}" + (f"^{v}" if v != 1 else "") for k, v in items)
+
+    order = ["mass", "length", "time"]
+    items = sorted(dims.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else 9)
+    num = [(k, v) for k, v in items if v > 0]
+    den = [(k, -v) for k, v in items if v < 0]
+    text = part(num) if num else "1"
+    if den:
+        text += "/" + (part(den) if len(den) == 1 else f"({part(den)})")
+    return text
