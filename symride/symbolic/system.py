@@ -330,9 +330,10 @@ class SymbolicModel:
             return
         if got != expected:
             names = [q for q in QUANTITIES if dimension_of_quantity(q) == got]
-            called = f" (a {names[0].replace('_', ' ')})" if names else ""
-            add((where, f"{what} should be a {quantity.replace('_', ' ')} ({describe(expected)}), but {expr} "
-                 f"is in {describe(got)}{called}"))
+            called = f"a {names[0].replace('_', ' ')} ({QUANTITIES[names[0]].unit})" if names \
+                else f"in {describe(got)}"
+            add((where, f"{what} should be a {quantity.replace('_', ' ')} ({QUANTITIES[quantity].unit}), but "
+                 f"{expr} is {called}"))
 
     def _quantity_of(self, sym):
         for p in self.parameters:
