@@ -192,7 +192,10 @@ class NumericModel:
         """:class:`FrequencyResponse` result (with ``.plot()``) for *outputs* (default: coordinates)."""
         f = self._freqs(freqs_hz)
         outputs = list(outputs) if outputs is not None else self.coordinates
-        return FrequencyResponse(f, self.frequency_response(f, outputs), outputs, self.inputs, self.name)
+        unit = {"translation": "m", "rotation": "rad"}
+        return FrequencyResponse(f, self.frequency_response(f, outputs), outputs, self.inputs, self.name,
+                                 [unit.get(self.symbolic.output_quantity(o), "?") for o in outputs],
+                                 [unit.get(c.quantity, "?") for c in self.symbolic.inputs])
 
     def transmissibility(self, freqs_hz, output: str, input: str) -> np.ndarray:
         """``|output acceleration / input acceleration|`` at each frequency."""

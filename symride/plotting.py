@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 
+import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -45,15 +46,25 @@ def plot_transmissibility(response, pairs, ax=None) -> Figure:
         for extra in flat[len(inputs):]:
             extra.set_visible(False)
         fig.suptitle(response.model)
+    units: dict = {}
     for out, inp in pairs:
-        axes[inp].plot(response.freqs_hz, response.transmissibility(out, inp), label=f"{out} / {inp}")
+        unit = response.ratio_unit(out, inp)
+        units.setdefault(inp, set()).add(unit)
+        label = f"{out} / {inp}" + ("" if unit == "1" else f" ({unit})")
+        axes[inp].plot(response.freqs_hz, response.transmissibility(out, inp), label=label)
     for inp, a in axes.items():
         a.set_xscale("log")
         a.set_xlabel("frequency (Hz)")
-        a.set_ylabel("transmissibility |H|")
-        a.axhline(1.0, color="0.6", lw=0.8, ls=":")
+        a.tick_params(labelbottom=True)      # every panel of a grid keeps its frequency labels
+        kinds = units.get(inp, {"1"})
+        if kinds == {"1"}:
+            a.set_ylabel("transmissibility |H| (-)")
+            a.axhline(1.0, color="0.6", lw=0.8, ls=":")
+        else:
+            a.set_ylabel("|H| (" + ", ".join(sorted(k if k != "1" else "-" for k in kinds)) + ")")
+        a.set_title(f"input {inp}", fontsize="medium")
         a.grid(True, which="both", alpha=0.3)
-        a.legend(fontsize="small", title=f"input {inp}", title_fontsize="small")
+        a.legend(fontsize="small")
     return fig
 
 
@@ -77,19 +88,35 @@ def plot_psd(response, outputs, ax=None) -> Figure:
     """Log-log auto-spectra of a PSDResponse's outputs."""
     fig, ax = _axes(ax)
     for name in outputs:
-        ax.loglog(response.freqs_hz, np.maximum(response.psd(name), 1e-300), label=name)
+        s = response.psd(name)
+        ax.loglog(response.freqs_hz, np.where(s > 0, s, np.nan), label=name)
+    _log_ylim(ax, [response.psd(name) for name in outputs])
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"{response.quantity} PSD")
+    units = sorted({response.units[response.outputs.index(name)] for name in outputs})
+    ax.set_ylabel(f"{response.quantity} PSD ({', '.join(units)})")
     ax.grid(True, which="both", alpha=0.3)
     ax.set_title(response.model)
     ax.legend(fontsize="small")
     return fig
 
 
+def _log_ylim(ax, arrays, decades: float = 8.0) -> None:
+    """Bottom of a log axis at the smallest positive value, at most *decades* below the largest."""
+    positive = np.concatenate([np.asarray(a, dtype=float).ravel() for a in arrays])
+    positive = positive[np.isfinite(positive) & (positive > 0)]
+    if positive.size:
+        top = float(positive.max())
+        ax.set_ylim(max(float(positive.min()), top * 10.0**-decades) / 2, top * 2)
+
+
 def figure_svg(fig: Figure) -> str:
-    """The figure as an inline SVG string (no XML declaration), for HTML reports."""
+    """The figure as an inline SVG string (no XML declaration), for HTML reports.
+
+    Element ids come from a fixed hash salt, so the same figure gives the same bytes in every run.
+    """
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", metadata={"Date": None})
+    with matplotlib.rc_context({"svg.hashsalt": "symride", "svg.fonttype": "path"}):
+        fig.savefig(buf, format="svg", metadata={"Date": None})
     text = buf.getvalue()
     start = text.find("<svg")
     return text[start:] if start >= 0 else text
@@ -99,9 +126,12 @@ def plot_excitation(psd, axes, ax=None) -> Figure:
     """Log-log auto-spectra of an excitation PSD."""
     fig, ax = _axes(ax)
     for name in axes:
-        ax.loglog(psd.freqs_hz, np.maximum(psd.auto[name], 1e-300), label=f"{name} [{psd.units[name]}]")
+        ax.loglog(psd.freqs_hz, np.where(psd.auto[name] > 0, psd.auto[name], np.nan),
+                  label=f"{name} [{psd.units[name]}]")
+    _log_ylim(ax, [psd.auto[name] for name in axes])
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"{psd.quantity} PSD")
+    units = sorted({psd.units[name] for name in axes})
+    ax.set_ylabel(f"{psd.quantity} PSD ({', '.join(units)})")
     ax.grid(True, which="both", alpha=0.3)
     ax.set_title(psd.name)
     ax.legend(fontsize="small")
@@ -130,14 +160,18 @@ def plot_ride_psd(assessment, hours) -> Figure:
     rows = _translational(assessment)
     fig, flat = _panel_grid(len(rows), 3.3)
     for ax, (axis, r, crit) in zip(flat, rows):
-        ax.loglog(r.freqs_hz, np.maximum(r.psd, 1e-300), color="C0", label=f"{r.output}")
+        ax.loglog(r.freqs_hz, np.where(r.psd > 0, r.psd, np.nan), color="C0", label=f"{r.output}")
+        limits = [r.psd]
         if crit is not None:
             fb = np.geomspace(1.0, 80.0, 60)
             for k, h in enumerate(hours):
                 ax.loglog(fb, boundary_psd(crit, h, fb), color=f"C{k + 1}", ls="--", lw=0.9, label=f"FDP {h:g} h")
+                limits.append(boundary_psd(crit, h, fb))
+        _log_ylim(ax, limits)
         ax.set_title(f"{axis}")
         ax.set_xlabel("frequency (Hz)")
-        ax.set_ylabel(f"PSD {r.unit}")
+        ax.tick_params(labelbottom=True)
+        ax.set_ylabel(f"PSD ({r.unit})")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="x-small")
     fig.suptitle(f"{assessment.model} ({assessment.parameter_set}) under {assessment.excitation}")
@@ -219,7 +253,9 @@ def plot_psd_comparison(curves, title, ylabel="acceleration PSD ((m/s^2)^2/Hz)",
     """Several spectra (label -> (f, S)) on log-log axes."""
     fig, ax = _axes(ax)
     for label, (f, s) in curves.items():
-        ax.loglog(f, np.maximum(s, 1e-300), label=label)
+        s = np.asarray(s, dtype=float)
+        ax.loglog(f, np.where(s > 0, s, np.nan), label=label)
+    _log_ylim(ax, [s for _, s in curves.values()])
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(ylabel)
     ax.grid(True, which="both", alpha=0.3)

@@ -12,7 +12,7 @@ acceleration transmissibility equals the displacement transmissibility.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -166,6 +166,9 @@ class FrequencyResponse:
         displacement = acceleration per acceleration).
     outputs, inputs : lists of names
     model : str
+    output_units, input_units : lists of str, optional
+        ``"m"`` or ``"rad"`` per output and input (empty when unknown); they
+        give the unit of each ratio (:meth:`ratio_unit`).
     """
 
     freqs_hz: np.ndarray
@@ -173,6 +176,23 @@ class FrequencyResponse:
     outputs: list
     inputs: list
     model: str = ""
+    output_units: list = field(default_factory=list)
+    input_units: list = field(default_factory=list)
+
+    def ratio_unit(self, output: str, input: str) -> str:
+        """Unit of ``|output / input|``: ``"1"`` for like quantities, else e.g. ``"m/rad"``.
+
+        Examples
+        --------
+        >>> r = FrequencyResponse(np.ones(1), np.ones((1, 2, 1)), ["z1", "y1"], ["phi0"], "", ["m", "rad"], ["rad"])
+        >>> r.ratio_unit("z1", "phi0"), r.ratio_unit("y1", "phi0")
+        ('m/rad', '1')
+        """
+        if not self.output_units or not self.input_units:
+            return "1"
+        out = self.output_units[self._index(self.outputs, output, "output")]
+        inp = self.input_units[self._index(self.inputs, input, "input")]
+        return "1" if out == inp else f"{out}/{inp}"
 
     def __getitem__(self, key: tuple[str, str]) -> np.ndarray:
         """``response[output, input]``: the complex response of one pair."""

@@ -11,19 +11,24 @@ report.
 from __future__ import annotations
 
 import math
+import os
 import re
 import tomllib
+from collections.abc import Callable
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import jinja2
 import numpy as np
+import sympy as sp
 
 from .._io import atomic_folder, excerpt, read_user_file, write_text_atomic
 from .._version import __version__
 from ..errors import SymrideError
 from ..model import Model
+from ..modelfile.loader import bundled_dir
+from ..symbolic.quantities import valid_name
 from ..criteria import iso2631_1997 as iso97
 from ..plotting import figure_svg
 from ..excitation.library import get_excitation
@@ -32,8 +37,8 @@ from ..ride import assess_ride
 from .nonlinear import nonlinear_context
 from ..symbolic import printing
 
-__all__ = ["ReportRecipe", "RecipeError", "load_recipe", "check_recipe", "render_report", "write_report",
-           "write_atomic"]
+__all__ = ["ReportRecipe", "RecipeError", "ReportOutputError", "load_recipe", "check_recipe", "render_report",
+           "write_report", "write_atomic", "check_output_folder", "page_names", "source_label", "MARKER"]
 
 _ENV = jinja2.Environment(loader=jinja2.PackageLoader("symride.report", "templates"),
                           autoescape=jinja2.select_autoescape(["html"]), keep_trailing_newline=True)
@@ -244,7 +249,8 @@ def _model_context(model: Model, recipe: ReportRecipe) -> dict:
         peaks = []
         for out, inp in pairs:
             f, h = response.peak(out, inp)
-            peaks.append({"pair": f"{out} / {inp}", "f": f, "h": h})
+            unit = response.ratio_unit(out, inp)
+            peaks.append({"pair": f"{out} / {inp}", "f": f, "h": h, "unit": "-" if unit == "1" else unit})
         results.append({
             "set": set_name,
             "modes": list(modes),
@@ -270,7 +276,8 @@ def _model_context(model: Model, recipe: ReportRecipe) -> dict:
     sets += [s for name, s in model.parameter_sets.items() if name not in recipe.sets]
     notes = {k: v for k, v in model.notes.items() if k != "thesis_reference"}
     return {
-        "name": model.name, "title": model.title, "description": model.description, "source": model.source,
+        "name": model.name, "title": model.title, "description": model.description,
+        "source": source_label(model.source),
         "thesis": "; ".join(model.notes.get("thesis_reference", [])),
         "coordinates": sym.coordinates, "inputs": sym.inputs,
         "parameters": sym.primary_parameters,
@@ -281,8 +288,9 @@ def _model_context(model: Model, recipe: ReportRecipe) -> dict:
         "matrices": printing.mathml_matrix_form(sym),
         "coordinate_names": ", ".join(c.name for c in sym.coordinates),
         "input_names": ", ".join(c.name for c in sym.inputs),
-        "nonlinear": [{"name": l.name, "kind": law.kind, "deflection": str(l.deflection)}
-                      for l, law in sym.nonlinear_elements],
+        "nonlinear_laws": [{"name": l.name, "kind": law.kind, "deflection": printing.mathml(l.deflection),
+                            "force": printing.mathml(law.force(sp.Symbol("d"), sp.Symbol("ddot")))}
+                           for l, law in sym.nonlinear_elements],
         "results": results,
         "rides": rides,
         "nonlinear": nonlinear_context(model, recipe.nonlinear_amplitude, list(recipe.nonlinear_sets)),
@@ -291,15 +299,54 @@ def _model_context(model: Model, recipe: ReportRecipe) -> dict:
     }
 
 
-def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None) -> dict[str, str]:
-    """Render every page in memory: file name -> HTML text."""
+def source_label(source: str) -> str:
+    """What a page says a model came from: the bundled file's name, or the user's file name, never a full path."""
+    if source.startswith("<"):
+        return source
+    path = Path(source)
+    try:
+        if path.resolve().is_relative_to(bundled_dir().resolve()):
+            return f"bundled model file {path.name}"
+    except OSError:
+        pass
+    return f"model file {path.name}"
+
+
+def page_names(models: Sequence[Model]) -> list[str]:
+    """One file name per model: ``NAME.html``, made unique, never ``index.html``, never a path."""
+    names, used = [], {"index.html"}
+    for model in models:
+        base = model.name if valid_name(model.name) else "model"
+        candidate, k = f"{base}.html", 2
+        while candidate in used:
+            candidate, k = f"{base}-{k}.html", k + 1
+        used.add(candidate)
+        names.append(candidate)
+    return names
+
+
+#: progress(model_name, index, count) is called before each model's page is computed
+Progress = Callable[[str, int, int], None]
+
+
+def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *,
+                  progress: Progress | None = None) -> dict[str, str]:
+    """Render every page in memory: file name -> HTML text.
+
+    Raises
+    ------
+    RecipeError
+        The recipe does not fit the models (checked before anything is computed).
+    """
     recipe = recipe or ReportRecipe()
+    check_recipe(recipe, models)
     css = (Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8")
     pages, rows = {}, []
     page = _ENV.get_template("model.html")
-    for model in models:
+    for k, (model, filename) in enumerate(zip(models, page_names(models))):
+        if progress is not None:
+            progress(model.name, k, len(models))
         ctx = _model_context(model, recipe)
-        filename = f"{model.name}.html"
         pages[filename] = page.render(m=ctx, css=css)
         rows.append({"name": model.name, "file": filename, "dof": model.dof, "title": model.title,
                      "freqs": {r["set"]: ", ".join(f"{md.frequency_hz:.2f}" for md in r["modes"])
@@ -314,10 +361,67 @@ def write_atomic(path: Path, text: str) -> None:
     write_text_atomic(path, text)
 
 
-def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRecipe | None = None) -> Path:
-    """Render the report for *models* and write it to *out_dir*; returns the index path."""
-    pages = render_report(models, recipe)
+class ReportOutputError(SymrideError, ValueError):
+    """The report's output folder cannot be used (a file, a device, read-only, someone else's folder)."""
+
+
+#: the file that marks a folder as a symride report (so it may be replaced whole)
+MARKER = ".symride-report"
+#: files an older report folder (without the marker) may hold
+_REPORT_SUFFIXES = {".html", ".csv", ".json", ".svg", ".css", ".tex", ".pdf"}
+
+
+def check_output_folder(out_dir: str | Path) -> Path:
+    """The folder a report may be written to, or raise :class:`ReportOutputError`.
+
+    It must not exist yet, be empty, or be a symride report folder (it is
+    replaced whole); its parent must be a writable folder.
+    """
     out = Path(out_dir)
-    for name, text in pages.items():
-        write_atomic(out / name, text)
+    if out.exists() or out.is_symlink():
+        if not out.is_dir():
+            raise ReportOutputError(f"--out {out}: exists and is not a folder (choose a folder for the report)")
+        entries = list(out.iterdir())
+        ours = (out / MARKER).is_file() or (entries and all(
+            e.is_file() and e.suffix in _REPORT_SUFFIXES for e in entries) and (out / "index.html").is_file())
+        if entries and not ours:
+            raise ReportOutputError(f"--out {out}: the folder holds files that are not a symride report; the "
+                                    "report replaces its folder whole, so choose an empty or new folder")
+    parent = out.absolute().parent
+    probe = parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise ReportOutputError(f"--out {out}: cannot write in {probe} (not a writable folder)")
+    return out
+
+
+def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRecipe | None = None, *,
+                 progress: Progress | None = None) -> Path:
+    """Render the report for *models* and write it to *out_dir*; returns the index path.
+
+    Every page is rendered in memory, written into a temporary folder beside
+    *out_dir* and swapped in whole: a failure or an interrupt leaves the
+    previous report as it was, never a mix.  Every path written is a plain
+    file name inside *out_dir*.
+
+    Raises
+    ------
+    ReportOutputError
+        *out_dir* is a file, a device, not writable, or a folder with other files.
+    RecipeError
+        The recipe does not fit the models.
+    """
+    out = check_output_folder(out_dir)
+    pages = render_report(models, recipe, progress=progress)
+    try:
+        with atomic_folder(out) as tmp:
+            for name, text in pages.items():
+                target = tmp / name
+                if target.parent != tmp or Path(name).name != name:
+                    raise ReportOutputError(f"report page name {name!r} is not a plain file name")
+                write_atomic(target, text)
+            write_atomic(tmp / MARKER, f"symride {__version__} report\n")
+    except OSError as exc:
+        raise ReportOutputError(f"--out {out}: cannot write the report: {exc.strerror or exc}") from None
     return out / "index.html"

@@ -62,7 +62,32 @@ def display_map(model: SymbolicModel) -> dict[sp.Symbol, sp.Symbol]:
 
 
 class _DotMathML(MathMLPresentationPrinter):
-    """Presentation MathML that draws ``xdot`` / ``xddot`` bases with accents."""
+    """Presentation MathML that draws ``xdot`` / ``xddot`` bases with accents, and piecewise laws as cases."""
+
+    def _print_Piecewise(self, expr):
+        """``{ value if condition; ... otherwise }`` as a brace and a two-column table."""
+        mrow = self.dom.createElement("mrow")
+        brace = self.dom.createElement("mo")
+        brace.setAttribute("stretchy", "true")
+        brace.appendChild(self.dom.createTextNode("{"))
+        mrow.appendChild(brace)
+        table = self.dom.createElement("mtable")
+        table.setAttribute("columnalign", "left left")
+        for value, cond in expr.args:
+            tr = self.dom.createElement("mtr")
+            td = self.dom.createElement("mtd")
+            td.appendChild(self._print(value))
+            tr.appendChild(td)
+            td = self.dom.createElement("mtd")
+            text = self.dom.createElement("mtext")
+            text.appendChild(self.dom.createTextNode("otherwise" if cond == sp.true else "if\u00a0"))
+            td.appendChild(text)
+            if cond != sp.true:
+                td.appendChild(self._print(cond))
+            tr.appendChild(td)
+            table.appendChild(tr)
+        mrow.appendChild(table)
+        return mrow
 
     def _print_Symbol(self, sym, style="plain"):
         base, sups, subs = split_super_sub(sym.name)
