@@ -19,55 +19,59 @@ Examples
 [0.39, 0.45, 1.04, 1.09, 1.32]
 """
 
+import importlib
+
+import lazy_loader
+
 from ._version import __version__
-from .analysis.frequency import FrequencyResponse
-from .analysis.modes import ModalResult, Mode
-from .analysis.spectra import PSDResponse
-from .codegen import CompiledModel, compile_model
-from .errors import (
-    ModelError,
-    ModelFileError,
-    ModelNotFoundError,
-    NotAvailableError,
-    NumericModelError,
-    ParameterError,
-    SymrideError,
-    UnknownParameterError,
-    UnsafeExpressionError,
-)
-from .model import Model
-from .modelfile.builder import ModelBuilder
-from .modelfile.spec import ModelSpec, ParameterSet
-from .numeric import NumericModel
-from .criteria import iso2631_1985, iso2631_1997
-from .criteria.iso2631_1985 import CriterionError
-from .excitation.datafile import read_psd_file, write_psd_file
-from .excitation.library import EXCITATIONS, ExcitationSource, get_excitation, register
-from .excitation.spectrum import PSD, ExcitationError
-from .excitation.timeseries import SineSeries, TimeHistory, sine_series, welch
-from .registry import bundled_models, clear_cache, load, load_python
-from .nonlinear.control import CONTROL_LAWS, ControlLaw, register_control_law
-from .nonlinear.eqlin import (EqlinResult, StochasticResult, gaussian_linearization, harmonic_linearization,
-                              stochastic_linearization)
-from .nonlinear.hardware import orifice_coefficient
-from .nonlinear.simulate import INTEGRATORS, HarmonicResponse, SimulationResult, Simulator
-from .ride import AxisRide, RideAssessment, assess_ride
-from .symbolic import (
-    FORCE_LAWS,
-    Body,
-    Coordinate,
-    CoulombFriction,
-    ForceLaw,
-    LimitStop,
-    Link,
-    OrificeDamper,
-    Output,
-    Parameter,
-    SemiActiveDamper,
-    Spring,
-    SymbolicModel,
-    ViscousDamper,
-)
+
+# The public API is re-exported here but imported on first use
+# (lazy_loader.attach: a module __getattr__), so ``import symride`` and the
+# command line start in a fraction of a second instead of importing SymPy,
+# python-control, scipy.signal, matplotlib and numba up front.
+_SUBMODULE_ATTRS = {
+    "analysis.frequency": ["FrequencyResponse"],
+    "analysis.modes": ["ModalResult", "Mode"],
+    "analysis.spectra": ["PSDResponse"],
+    "codegen": ["CompiledModel", "compile_model"],
+    "errors": ["ModelError", "ModelFileError", "ModelNotFoundError", "NotAvailableError", "NumericModelError",
+               "ParameterError", "SymrideError", "UnknownParameterError", "UnsafeExpressionError"],
+    "model": ["Model"],
+    "modelfile.builder": ["ModelBuilder"],
+    "modelfile.spec": ["ModelSpec", "ParameterSet"],
+    "numeric": ["NumericModel"],
+    "criteria.iso2631_1985": ["CriterionError"],
+    "excitation.datafile": ["read_psd_file", "write_psd_file"],
+    "excitation.library": ["EXCITATIONS", "ExcitationSource", "get_excitation", "register"],
+    "excitation.spectrum": ["PSD", "ExcitationError"],
+    "excitation.timeseries": ["SineSeries", "TimeHistory", "sine_series", "welch"],
+    "registry": ["bundled_models", "clear_cache", "load", "load_python"],
+    "nonlinear.control": ["CONTROL_LAWS", "ControlLaw", "register_control_law"],
+    "nonlinear.eqlin": ["EqlinResult", "StochasticResult", "gaussian_linearization", "harmonic_linearization",
+                        "stochastic_linearization"],
+    "nonlinear.hardware": ["orifice_coefficient"],
+    "nonlinear.simulate": ["INTEGRATORS", "HarmonicResponse", "SimulationResult", "Simulator"],
+    "ride": ["AxisRide", "RideAssessment", "assess_ride"],
+    "report.builder": ["RecipeError", "ReportOutputError"],
+    "_jit": ["cache_dir", "clear_jit_cache"],
+    "symbolic": ["FORCE_LAWS", "Body", "Coordinate", "CoulombFriction", "ForceLaw", "LimitStop", "Link",
+                 "OrificeDamper", "Output", "Parameter", "SemiActiveDamper", "Spring", "SymbolicModel",
+                 "ViscousDamper"],
+}
+_attr, _, _ = lazy_loader.attach(__name__, submod_attrs=_SUBMODULE_ATTRS)
+#: modules re-exported under a short name
+_MODULES = {"iso2631_1985": ".criteria.iso2631_1985", "iso2631_1997": ".criteria.iso2631_1997"}
+
+
+def __getattr__(name: str):
+    if name in _MODULES:
+        return importlib.import_module(_MODULES[name], __name__)
+    return _attr(name)
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
 
 __all__ = [
     "__version__",
@@ -140,4 +144,8 @@ __all__ = [
     "NotAvailableError",
     "ExcitationError",
     "CriterionError",
+    "RecipeError",
+    "ReportOutputError",
+    "cache_dir",
+    "clear_jit_cache",
 ]

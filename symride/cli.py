@@ -11,28 +11,39 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
+import time
+import traceback
 from collections.abc import Sequence
 
+from ._lazy import LazyModule
 import numpy as np
 
 from ._version import __version__
-from .errors import NotAvailableError, NumericModelError, SymrideError
-from .model import Model
-from .registry import bundled_models, load
-from .criteria import iso2631_1985 as iso85
-from .criteria import iso2631_1997 as iso97
-from .excitation.library import EXCITATIONS
-from .report.builder import ReportRecipe, load_recipe, write_report
-from .nonlinear.eqlin import harmonic_linearization
-from .nonlinear.control import control_law
-from .nonlinear.simulate import Simulator
-from .ride import assess_ride
+from ._io import clip, excerpt
+from .errors import SymrideError
+from .registry import bundled_models, bundled_summaries, load
 
-__all__ = ["main", "build_parser"]
+# Each command imports only what it uses: these load on first attribute access,
+# so `symride models` does not pay for python-control, scipy.signal, matplotlib
+# or numba (see docs/design.md, start-up time).
+iso85 = LazyModule("symride.criteria.iso2631_1985")
+iso97 = LazyModule("symride.criteria.iso2631_1997")
+_library = LazyModule("symride.excitation.library")
+_report = LazyModule("symride.report.builder")
+_eqlin = LazyModule("symride.nonlinear.eqlin")
+_control = LazyModule("symride.nonlinear.control")
+_simulate = LazyModule("symride.nonlinear.simulate")
+_ride = LazyModule("symride.ride")
+
+__all__ = ["main", "build_parser", "CLIError", "MAX_FREQS"]
 
 EXIT_INPUT = 2
 EXIT_NUMERIC = 1
+EXIT_INTERNAL = 3
+#: the most frequencies --freqs may ask for
+MAX_FREQS = 10_000
 
 
 class CLIError(SymrideError, ValueError):
@@ -68,32 +79,40 @@ def _parse_sets(items: Sequence[str] | None) -> dict[str, float]:
     out = {}
     for item in items or []:
         if "=" not in item:
-            raise CLIError(f"--set expects NAME=VALUE, got {item!r}")
+            raise CLIError(f"--set expects NAME=VALUE, got {excerpt(item)}")
         name, text = item.split("=", 1)
         try:
             value = float(text)
         except ValueError:
-            raise CLIError(f"--set {name}: value must be a plain number, got {text!r}") from None
+            raise CLIError(f"--set {clip(name)}: value must be a plain number, got {excerpt(text)}") from None
         if not math.isfinite(value):
-            raise CLIError(f"--set {name}: value must be finite, got {text!r}")
+            raise CLIError(f"--set {clip(name)}: value must be finite, got {excerpt(text)}")
         out[name.strip()] = value
     return out
 
 
 def _parse_freqs(text: str) -> np.ndarray:
-    """``F1,F2,...`` or ``START:STOP:N`` (N log-spaced points)."""
+    """``F1,F2,...`` or ``START:STOP:N`` (N log-spaced points), at most MAX_FREQS, within (0, 10 kHz]."""
+    shown = excerpt(text)
     try:
         if ":" in text:
             start, stop, num = text.split(":")
             start, stop, num = float(start), float(stop), int(num)
             if not (0 < start < stop) or num < 2:
                 raise ValueError
-            return np.geomspace(start, stop, num)
-        freqs = np.array([float(x) for x in text.split(",") if x.strip()])
+            if num > MAX_FREQS:
+                raise CLIError(f"--freqs asks for {num} frequencies; at most {MAX_FREQS}")
+            freqs = np.geomspace(start, stop, num)
+        else:
+            items = text.split(",")
+            if len(items) > MAX_FREQS:
+                raise CLIError(f"--freqs lists {len(items)} frequencies; at most {MAX_FREQS}")
+            freqs = np.array([float(x) for x in items if x.strip()])
     except ValueError:
-        raise CLIError(f"--freqs must be F1,F2,... or START:STOP:N with 0 < START < STOP, got {text!r}") from None
-    if freqs.size == 0 or not np.all(np.isfinite(freqs)) or np.any(freqs <= 0):
-        raise CLIError(f"--freqs: frequencies must be finite and > 0 Hz, got {text!r}")
+        raise CLIError(f"--freqs must be F1,F2,... or START:STOP:N with 0 < START < STOP and N >= 2, "
+                       f"got {shown}") from None
+    if freqs.size == 0 or not np.all(np.isfinite(freqs)) or np.any(freqs <= 0) or np.any(freqs > 1e4):
+        raise CLIError(f"--freqs: frequencies must be finite, > 0 and <= 10000 Hz, got {shown}")
     return freqs
 
 
@@ -108,16 +127,16 @@ def _matrix_strings(matrix) -> list[list[str]]:
 
 # ---------------------------------------------------------------- commands
 def cmd_models(args) -> None:
-    models = [load(name) for name in bundled_models()]
+    models = bundled_summaries()   # read from the files: listing derives nothing
     if args.json:
-        _emit({"models": [{"name": m.name, "dof": m.dof, "title": m.title} for m in models]})
+        _emit({"models": models})
         return
-    width = max(len(m.name) for m in models)
+    width = max(len(m["name"]) for m in models)
     for m in models:
-        print(f"{m.name:<{width}}  {m.dof} DOF  {m.title}")
+        print(f"{m['name']:<{width}}  {m['dof']} DOF  {m['title']}")
 
 
-def show_data(model: Model) -> dict:
+def show_data(model) -> dict:
     """The ``show --json`` document of a model."""
     sym = model.symbolic
     return {
@@ -191,33 +210,45 @@ def cmd_modes(args) -> None:
     if args.json:
         _emit({"model": model.name, "parameter_set": num.set_name, "modes": modes.as_dicts()})
         return
-    print(f"{model.name} ({num.set_name}): linear modes")
-    print(f"  {'f (Hz)':>9}  {'zeta':>7}  dominant  kind")
+    print(f"{model.name} ({num.set_name}): linear modes" + (" (linear links only)" if num.nonlinear_laws else ""))
+    print(f"  {'f (Hz)':>9}  {'zeta (-)':>8}  {'dominant':<10}  kind")
     for m in modes:
-        print(f"  {m.frequency_hz:9.4f}  {m.damping_ratio:7.4f}  {m.coordinate:<8}  {m.kind}")
+        zeta = "-" if m.damping_ratio != m.damping_ratio else f"{m.damping_ratio:.4f}"
+        print(f"  {m.frequency_hz:9.4f}  {zeta:>8}  {m.coordinate:<10}  {m.kind}")
+
+
+def _unit(model, name: str) -> str:
+    return "rad" if model.symbolic.output_quantity(name) == "rotation" else "m"
 
 
 def cmd_harmonic(args) -> None:
     model = load(args.model)
-    if not (args.amplitude > 0 and math.isfinite(args.amplitude)):
-        raise CLIError(f"--amplitude must be a finite number > 0 (m/s^2 or rad/s^2), got {args.amplitude}")
+    if not (args.amplitude > 0 and math.isfinite(args.amplitude) and args.amplitude <= 1e4):
+        raise CLIError(f"--amplitude must be a finite number in (0, 10000] (m/s^2 or rad/s^2), got {args.amplitude}")
     freqs = _parse_freqs(args.freqs)
     num = model.numeric(args.params, **_parse_sets(args.set))
     if args.input not in num.inputs:
-        raise CLIError(f"model {model.name!r} has no input {args.input!r} (valid: {', '.join(num.inputs)})")
+        raise CLIError(f"model {model.name!r} has no input {excerpt(args.input)} (valid: {', '.join(num.inputs)})")
     if args.output not in model.symbolic.output_names:
-        raise CLIError(f"model {model.name!r} has no output {args.output!r} "
+        raise CLIError(f"model {model.name!r} has no output {excerpt(args.output)} "
                        f"(valid: {', '.join(model.symbolic.output_names)})")
     semi = any(l.kind == "semiactive" for l in num.nonlinear_laws)
+    method = args.method or ("eqlin" if num.nonlinear_laws and not semi else
+                             "simulate" if semi and args.control else "linear" if not num.nonlinear_laws
+                             else "eqlin")
     if args.control is not None and not semi:
         raise CLIError(f"--control needs a semi-active damper; model {model.name!r} has none")
-    if args.control is not None and args.method != "simulate":
+    if args.control is not None and method != "simulate":
         raise CLIError("--control applies to --method simulate (the linearized damper is the passive one)")
     if args.control is not None:
-        control_law(args.control)
-    data = {"model": model.name, "method": args.method, "input": args.input, "output": args.output,
-            "amplitude": args.amplitude, "frequency_hz": freqs.tolist()}
-    if args.method == "linear":
+        _control.control_law(args.control)
+    in_unit = "rad/s^2" if model.symbolic.variable(args.input).quantity == "rotation" else "m/s^2"
+    out_unit = _unit(model, args.output)
+    ratio_unit = "-" if in_unit.startswith(out_unit + "/") else f"{out_unit}/{in_unit.split('/')[0]}"
+    data = {"model": model.name, "method": method, "input": args.input, "output": args.output,
+            "amplitude": args.amplitude, "amplitude_unit": in_unit, "transmissibility_unit": ratio_unit,
+            "frequency_hz": freqs.tolist()}
+    if method == "linear":
         t = num.transmissibility(freqs, args.output, args.input)
         ignored = [{"name": l.link, "kind": l.kind} for l in num.nonlinear_laws]
         if ignored:
@@ -225,14 +256,14 @@ def cmd_harmonic(args) -> None:
             print(f"symride: note: --method linear ignores the nonlinear laws {laws}", file=sys.stderr)
             data["ignored_nonlinear"] = ignored
         data["transmissibility"] = t.tolist()
-    elif args.method == "eqlin":
-        result = harmonic_linearization(num, args.input, args.amplitude, freqs, [args.output])
+    elif method == "eqlin":
+        result = _eqlin.harmonic_linearization(num, args.input, args.amplitude, freqs, [args.output])
         data["transmissibility"] = result.transmissibility(args.output).tolist()
         data["locked"] = result.locked.any(axis=1).tolist()
         data["converged"] = result.converged.tolist()
         data["status"], data["message"] = result.status, result.message
     else:
-        sim = Simulator(num, args.control or "passive")
+        sim = _simulate.Simulator(num, args.control or "passive")
         responses = [sim.harmonic(args.input, args.amplitude, f, args.output) for f in freqs]
         data["control"] = args.control or "passive"
         data["transmissibility"] = [r.transmissibility for r in responses]
@@ -244,12 +275,25 @@ def cmd_harmonic(args) -> None:
     if args.json:
         _emit(data)
         return
-    print(f"{model.name}: |{args.output} / {args.input}| ({args.method}, {args.amplitude:g} m/s^2)")
+    what = {"linear": "linear links only" if num.nonlinear_laws else "linear",
+            "eqlin": "equivalent linearization", "simulate": "time integration"}[method]
+    print(f"{model.name} ({num.set_name}): {args.output} / {args.input}, base acceleration amplitude "
+          f"{args.amplitude:g} {in_unit}, {what}")
+    head = f"  {'f (Hz)':>10}  {'|T| (' + ratio_unit + ')':>14}"
+    if "peak_on" in data:
+        head += f"  {'peak on':>9}  {'peak off':>9}"
+    if "locked" in data:
+        head += "  locked"
+    print(head)
     for i, f in enumerate(freqs):
-        extra = ""
+        line = f"  {f:10.4f}  {data['transmissibility'][i]:14.6g}"
         if "peak_on" in data:
-            extra = f"  on {data['peak_on'][i]:.4g}  off {data['peak_off'][i]:.4g}"
-        print(f"  {f:10.4f} Hz  {data['transmissibility'][i]:.6g}{extra}")
+            line += f"  {data['peak_on'][i]:9.4g}  {data['peak_off'][i]:9.4g}"
+        if "locked" in data:
+            line += "  yes" if data["locked"][i] else "  no"
+        print(line)
+    if data.get("status") not in (None, "ok"):
+        print(f"  status {data['status']}: {data['message']}")
 
 
 STANDARDS = ("iso2631-1985",)
@@ -257,7 +301,7 @@ STANDARDS = ("iso2631-1985",)
 
 def cmd_limits(args) -> None:
     if args.standard not in STANDARDS:
-        raise CLIError(f"unknown standard {args.standard!r} (valid: {', '.join(STANDARDS)})")
+        raise CLIError(f"unknown standard {excerpt(args.standard)} (valid: {', '.join(STANDARDS)})")
     data = iso85.limits_table(args.axis, args.hours, args.boundary)
     if args.json:
         _emit({"standard": args.standard, "axis": args.axis, "hours": args.hours, "boundary": args.boundary,
@@ -270,7 +314,7 @@ def cmd_limits(args) -> None:
 
 
 def cmd_excitations(args) -> None:
-    items = [src.as_dict() for src in EXCITATIONS.values()]
+    items = [src.as_dict() for src in _library.EXCITATIONS.values()]
     if args.json:
         _emit({"excitations": items})
         return
@@ -282,8 +326,9 @@ def cmd_excitations(args) -> None:
 def cmd_ride(args) -> None:
     model = load(args.model)
     options = {"speed": args.speed} if args.speed is not None else {}
-    result = assess_ride(model, args.excitation, args.params, hours=args.hours, method=args.method,
-                         excitation_options=options, **_parse_sets(args.set))
+    result = _ride.assess_ride(model, args.excitation, args.params, hours=args.hours, method=args.method,
+                               excitation_options=options, seed=args.seed, duration=args.duration, fs=args.fs,
+                               **_parse_sets(args.set))
     data = result.as_dict()
     if args.json:
         _emit(data)
@@ -302,107 +347,184 @@ def cmd_ride(args) -> None:
     for link, (_, _, rms, unit) in result.relative_displacement.items():
         print(f"  relative displacement {link}: rms {rms:.4g} ({unit.split('^')[0]})")
     if result.ignored_nonlinear:
-        print(f"  note: linear links only; ignored {', '.join(result.ignored_nonlinear)}")
+        print(f"  note: LINEAR VIEW of a nonlinear model: ignored {', '.join(result.ignored_nonlinear)} "
+              "(use --method eqlin or simulate)")
 
 
 def cmd_report(args) -> None:
-    recipe = load_recipe(args.recipe) if args.recipe else ReportRecipe()
+    recipe = _report.load_recipe(args.recipe) if args.recipe else _report.ReportRecipe()
     names = args.models or list(recipe.models) or bundled_models()
     models = [load(n) for n in names]  # every name checked before anything is written
-    index = write_report(models, args.out, recipe)
+    _report.check_recipe(recipe, models)
+    _report.check_output_folder(args.out)
+    started = time.perf_counter()
+    quiet = args.quiet or args.json
+
+    def progress(name, k, count):
+        if not quiet:
+            print(f"symride: [{k + 1}/{count}] {name} ({time.perf_counter() - started:.0f} s)", file=sys.stderr,
+                  flush=True)
+
+    index = _report.write_report(models, args.out, recipe, progress=progress)
+    if args.json:
+        _emit({"index": str(index), "models": [m.name for m in models], "out": str(args.out),
+               "seconds": time.perf_counter() - started})
+        return
     print(f"symride: report for {len(models)} model(s) written to {index}")
 
 
 # ------------------------------------------------------------------ parser
+_JSON_HELP = "print the result as JSON on stdout (the keys are in docs/cli.md)"
+
+
 def _add_params(p):
     p.add_argument("--params", default="nominal", metavar="SET", help="parameter set (default: nominal)")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a parameter (repeatable)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="override a parameter with a plain number in SI units (repeatable)")
+
+
+def _add_json(p):
+    p.add_argument("--json", action="store_true", help=_JSON_HELP)
+
+
+def _sub(sub, name, help, examples):
+    return sub.add_parser(name, help=help, description=help[0].upper() + help[1:] + ".",
+                          epilog="examples:\n" + "\n".join(f"  {e}" for e in examples),
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``symride`` command."""
-    parser = argparse.ArgumentParser(prog="symride", description="Ride analysis of operator suspensions.")
+    parser = argparse.ArgumentParser(
+        prog="symride", description="Ride analysis and design of off-road vehicle operator suspensions.",
+        epilog="examples:\n  symride models\n  symride modes cab_seat_bounce --params optimal\n"
+               "  symride report\n\nErrors go to stderr with exit status 2 (bad input) or 1 (numerical "
+               "failure).\nThe full contract of every command: docs/cli.md.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"symride {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("models", help="list the bundled models")
-    p.add_argument("--json", action="store_true")
+    p = _sub(sub, "models", "list the bundled models", ["symride models", "symride models --json"])
+    _add_json(p)
     p.set_defaults(func=cmd_models)
 
-    p = sub.add_parser("show", help="symbolic equations of motion of a model")
-    p.add_argument("model", help="bundled model name or model file path")
-    p.add_argument("--json", action="store_true")
+    p = _sub(sub, "show", "symbolic equations of motion of a model",
+             ["symride show cab5", "symride show cab5 --latex", "symride show my_seat.toml --json"])
+    p.add_argument("model", help="bundled model name or model file path (.toml)")
+    _add_json(p)
     p.add_argument("--latex", action="store_true", help="the equations of motion as LaTeX")
     p.set_defaults(func=cmd_show)
 
-    p = sub.add_parser("matrices", help="numeric M, C, K, Cf, Kf for a parameter set")
-    p.add_argument("model")
+    p = _sub(sub, "matrices", "numeric M, C, K, Cf, Kf for a parameter set",
+             ["symride matrices cab5 --params optimal --set K1=9000 --json"])
+    p.add_argument("model", help="bundled model name or model file path")
     _add_params(p)
-    p.add_argument("--json", action="store_true")
+    _add_json(p)
     p.set_defaults(func=cmd_matrices)
 
-    p = sub.add_parser("modes", help="natural frequencies and damping ratios")
-    p.add_argument("model")
+    p = _sub(sub, "modes", "natural frequencies and damping ratios",
+             ["symride modes cab_seat_bounce --params optimal", "symride modes seat_bounce --json"])
+    p.add_argument("model", help="bundled model name or model file path")
     _add_params(p)
-    p.add_argument("--json", action="store_true")
+    _add_json(p)
     p.set_defaults(func=cmd_modes)
 
-    p = sub.add_parser("harmonic", help="transmissibility under harmonic base acceleration")
-    p.add_argument("model")
+    p = _sub(sub, "harmonic", "transmissibility under harmonic base acceleration",
+             ["symride harmonic cab5 --input phi0 --output operator_y --freqs 0.2:10:50 --amplitude 1",
+              "symride harmonic seat_bounce --input z0 --output z1 --freqs 0.5:8:20 --amplitude 2 --method eqlin",
+              "symride harmonic seat_onoff --input z0 --output z1 --freqs 1.5,3 --amplitude 5 --method simulate "
+              "--control scheme2"])
+    p.add_argument("model", help="bundled model name or model file path")
     p.add_argument("--input", required=True, help="input name (e.g. z0)")
     p.add_argument("--output", required=True, help="coordinate, link or output name")
-    p.add_argument("--freqs", required=True, help="F1,F2,... or START:STOP:N (log-spaced), Hz")
-    p.add_argument("--amplitude", type=float, required=True, help="base acceleration amplitude (m/s^2 or rad/s^2)")
-    p.add_argument("--method", choices=["linear", "eqlin", "simulate"], default="linear")
+    p.add_argument("--freqs", required=True,
+                   help=f"F1,F2,... or START:STOP:N (N log-spaced), Hz; at most {MAX_FREQS}")
+    p.add_argument("--amplitude", type=float, required=True,
+                   help="base acceleration amplitude, m/s^2 (rad/s^2 for a rotational input)")
+    p.add_argument("--method", choices=["linear", "eqlin", "simulate"],
+                   help="linear (linear links only), eqlin (equivalent linearization) or simulate (time "
+                        "integration); default: eqlin for a model with nonlinear laws, else linear")
     p.add_argument("--control", help="control law of a semi-active damper: passive, skyhook, scheme1, scheme2")
     _add_params(p)
-    p.add_argument("--json", action="store_true")
+    _add_json(p)
     p.set_defaults(func=cmd_harmonic)
 
-    p = sub.add_parser("limits", help="ISO 2631 (1985) boundaries at one-third-octave centres")
+    p = _sub(sub, "limits", "ISO 2631 (1985) boundaries at one-third-octave centres",
+             ["symride limits --axis vertical --hours 4 --json"])
     p.add_argument("--standard", default="iso2631-1985", help=f"one of {', '.join(STANDARDS)}")
     p.add_argument("--axis", default="vertical", help="vertical or horizontal")
     p.add_argument("--hours", type=float, default=8.0, help="exposure duration, h (1 min to 24 h)")
     p.add_argument("--boundary", default="fdp", help="fdp, exposure (2 x FDP) or comfort (FDP / 3.15)")
-    p.add_argument("--json", action="store_true")
+    _add_json(p)
     p.set_defaults(func=cmd_limits)
 
-    p = sub.add_parser("excitations", help="list the bundled excitations")
-    p.add_argument("--json", action="store_true")
+    p = _sub(sub, "excitations", "list the bundled excitations", ["symride excitations --json"])
+    _add_json(p)
     p.set_defaults(func=cmd_excitations)
 
-    p = sub.add_parser("ride", help="ride assessment of a model under an excitation")
-    p.add_argument("model")
+    p = _sub(sub, "ride", "ride assessment of a model under an excitation",
+             ["symride ride cab_seat_bounce --excitation silsoe_approx --params optimal",
+              "symride ride seat_bounce --excitation examples/my_floor.psd --hours 4 --json",
+              "symride ride seat_bounce --excitation silsoe_approx --method simulate --duration 120 --seed 3"])
+    p.add_argument("model", help="bundled model name or model file path")
     p.add_argument("--excitation", required=True, help="excitation name (symride excitations) or PSD file")
     p.add_argument("--hours", type=float, default=8.0, help="daily exposure for the health evaluation, h")
-    p.add_argument("--speed", type=float, help="speed for road excitations, m/s")
-    p.add_argument("--method", default="linear", help="linear, eqlin (Gaussian linearization) or simulate")
+    p.add_argument("--speed", type=float, help="speed for road excitations (iso8608_*), m/s")
+    p.add_argument("--method", default="auto",
+                   help="auto (default: eqlin for a model with nonlinear laws, else linear), linear, eqlin "
+                        "(Gaussian linearization) or simulate (time integration)")
+    p.add_argument("--duration", type=float, default=300.0, help="simulated time for --method simulate, s "
+                   "(10 to 3600; default 300)")
+    p.add_argument("--fs", type=float, help="output sampling rate for --method simulate, Hz (8 to 2048; "
+                   "default 64); the integration step is chosen from the model")
+    p.add_argument("--seed", type=int, default=1, help="seed of the random phases for --method simulate "
+                   "(default 1)")
     _add_params(p)
-    p.add_argument("--json", action="store_true")
+    _add_json(p)
     p.set_defaults(func=cmd_ride)
 
-    p = sub.add_parser("report", help="write the HTML report")
-    p.add_argument("models", nargs="*", metavar="MODEL", help="models (default: all bundled models)")
-    p.add_argument("--out", default="reports/output", help="output folder (default: reports/output)")
+    p = _sub(sub, "report", "write the HTML report",
+             ["symride report", "symride report cab5 cab_seat_bounce --out reports/output",
+              "symride report --recipe reports/cab_study.toml"])
+    p.add_argument("models", nargs="*", metavar="MODEL", help="models (default: the recipe's, or all bundled)")
+    p.add_argument("--out", default="reports/output",
+                   help="output folder, replaced whole (default: reports/output)")
     p.add_argument("--recipe", metavar="FILE", help="report recipe (TOML, see reports/README.md)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    _add_json(p)
     p.set_defaults(func=cmd_report)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    Invalid input (a symride error, an unreadable or unwritable path, an
+    unknown keyword) exits with 2 and one ``symride: error:`` line; a
+    numerical failure with 1; anything else is a bug in symride and exits
+    with 3 after saying so (``SYMRIDE_DEBUG=1`` shows the traceback).
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         args.func(args)
-    except NumericModelError as exc:
-        print(f"symride: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
-    except (SymrideError, KeyError, ValueError) as exc:
-        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"symride: error: {message}", file=sys.stderr)
-        return EXIT_INPUT
     except np.linalg.LinAlgError as exc:
         print(f"symride: numerical failure: {exc}", file=sys.stderr)
         return EXIT_NUMERIC
+    except (SymrideError, ValueError, TypeError, KeyError, LookupError) as exc:
+        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"symride: error: {message}", file=sys.stderr)
+        return EXIT_INPUT
+    except OSError as exc:
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"symride: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except (KeyboardInterrupt, BrokenPipeError):
+        return 130
+    except Exception as exc:  # a bug: say so plainly instead of a traceback
+        if os.environ.get("SYMRIDE_DEBUG"):
+            traceback.print_exc()
+        print(f"symride: internal error: {type(exc).__name__}: {exc} (please report it; SYMRIDE_DEBUG=1 shows "
+              "the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
     return 0

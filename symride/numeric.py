@@ -15,8 +15,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-import control
+import lazy_loader
 import numpy as np
+
+control = lazy_loader.load("control")  # imported on first use (about a second)
 
 from .analysis.frequency import QUANTITY_ORDER, FrequencyResponse, apply_outputs, receptance, scale_to
 from .analysis.modes import ModalResult, compute_modes

@@ -8,11 +8,24 @@ into an existing axes instead.
 
 from __future__ import annotations
 
+import importlib
 import io
 
-import matplotlib
+from typing import TYPE_CHECKING
+
+import lazy_loader
 import numpy as np
-from matplotlib.figure import Figure
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.figure import Figure
+
+# matplotlib is imported on first plot, not when symride is (start-up time of the CLI)
+matplotlib = lazy_loader.load("matplotlib")
+
+
+def _new_figure(**options) -> Figure:
+    """A pyplot-free matplotlib Figure (importing matplotlib.figure on first use)."""
+    return importlib.import_module("matplotlib.figure").Figure(**options)
 
 from .criteria.iso2631_1985 import boundary_psd, flat_level
 
@@ -24,7 +37,7 @@ __all__ = ["plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation",
 def _axes(ax, size=(6.4, 4.0)):
     if ax is not None:
         return ax.figure, ax
-    fig = Figure(figsize=size, layout="constrained")
+    fig = _new_figure(figsize=size, layout="constrained")
     return fig, fig.add_subplot()
 
 
@@ -39,7 +52,7 @@ def plot_transmissibility(response, pairs, ax=None) -> Figure:
     else:
         cols = min(len(inputs), 2)
         rows = -(-len(inputs) // cols)
-        fig = Figure(figsize=(6.4 if cols == 1 else 10.0, 3.2 * rows + 0.6), layout="constrained")
+        fig = _new_figure(figsize=(6.4 if cols == 1 else 10.0, 3.2 * rows + 0.6), layout="constrained")
         grid = fig.subplots(rows, cols, squeeze=False, sharex=True)
         flat = list(grid.ravel())
         axes = dict(zip(inputs, flat))
@@ -148,7 +161,7 @@ def _panel_grid(n_panels: int, row_height: float):
     """A figure with n_panels axes in two columns; unused axes hidden."""
     cols = min(max(n_panels, 1), 2)
     nrows = -(-max(n_panels, 1) // cols)
-    fig = Figure(figsize=(6.4 if cols == 1 else 10.0, row_height * nrows + 0.6), layout="constrained")
+    fig = _new_figure(figsize=(6.4 if cols == 1 else 10.0, row_height * nrows + 0.6), layout="constrained")
     flat = list(fig.subplots(nrows, cols, squeeze=False).ravel())
     for extra in flat[n_panels:]:
         extra.set_visible(False)

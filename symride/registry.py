@@ -14,16 +14,26 @@ import hashlib
 import runpy
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
+from ._lazy import LazyModule
+
 from ._io import excerpt, read_user_file
 from .errors import ModelError, ModelFileError, ModelNotFoundError
-from .model import Model
-from .modelfile.builder import ModelBuilder
-from .modelfile.loader import bundled_dir, parse_model_text
-from .modelfile.spec import ModelSpec
+from .modelfile.files import bundled_dir, read_model_data
 
-__all__ = ["load", "load_python", "bundled_models", "clear_cache"]
+if TYPE_CHECKING:  # pragma: no cover
+    from .model import Model
 
-_CACHE: dict[tuple[str, str], Model] = {}
+# Building a model needs SymPy and numpy: loaded on first load(), not for listing names
+_model = LazyModule("symride.model")
+_builder = LazyModule("symride.modelfile.builder")
+_loader = LazyModule("symride.modelfile.loader")
+_spec = LazyModule("symride.modelfile.spec")
+
+__all__ = ["load", "load_python", "bundled_models", "bundled_summaries", "clear_cache"]
+
+_CACHE: dict = {}
 
 
 def bundled_models() -> list[str]:
@@ -35,6 +45,22 @@ def bundled_models() -> list[str]:
     True
     """
     return sorted(p.stem for p in bundled_dir().glob("*.toml"))
+
+
+def bundled_summaries() -> list[dict]:
+    """Name, DOF and title of each bundled model, read from the files without deriving anything.
+
+    Examples
+    --------
+    >>> next(s for s in bundled_summaries() if s["name"] == "cab5")["dof"]
+    5
+    """
+    out = []
+    for name in bundled_models():
+        path = bundled_dir() / f"{name}.toml"
+        data = read_model_data(read_user_file(path, "model file", ModelFileError), str(path))
+        out.append({"name": data["name"], "dof": len(data.get("coordinates", [])), "title": data.get("title", "")})
+    return out
 
 
 def clear_cache() -> None:
@@ -86,7 +112,7 @@ def load(name_or_path: str | Path) -> Model:
     key = (str(path.resolve()), hashlib.sha256(text.encode()).hexdigest())
     model = _CACHE.get(key)
     if model is None:
-        model = Model(parse_model_text(text, str(path)))
+        model = _model.Model(_loader.parse_model_text(text, str(path)))
         _CACHE[key] = model
     return model
 
@@ -113,10 +139,10 @@ def load_python(path: str | Path) -> Model:
     if not callable(build):
         raise ModelError(f"{path}: a Python model file must define build() returning a ModelBuilder")
     made = build()
-    if isinstance(made, ModelBuilder):
+    if isinstance(made, _builder.ModelBuilder):
         made = made.build()
-    if isinstance(made, ModelSpec):
-        return Model(made)
-    if isinstance(made, Model):
+    if isinstance(made, _spec.ModelSpec):
+        return _model.Model(made)
+    if isinstance(made, _model.Model):
         return made
     raise ModelError(f"{path}: build() returned {type(made).__name__}; expected ModelBuilder, ModelSpec or Model")

@@ -90,7 +90,7 @@ def test_harmonic_frequency_range_syntax(capsys):
 
 def test_harmonic_linear_notes_ignored_nonlinear_laws(capsys):
     code, out, err = run(capsys, "harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "1,2",
-                         "--amplitude", "1", "--json")
+                         "--amplitude", "1", "--method", "linear", "--json")
     assert code == 0 and "ignores the nonlinear laws" in err
     assert {x["kind"] for x in json.loads(out)["ignored_nonlinear"]} == {"coulomb", "orifice", "stop"}
 
@@ -105,14 +105,14 @@ def test_harmonic_linear_notes_ignored_nonlinear_laws(capsys):
     (["modes", "cab5", "--params", "best"], "no parameter set 'best'"),
     (["harmonic", "cab5", "--input", "q0", "--output", "z2", "--freqs", "1", "--amplitude", "1"], "valid: z0"),
     (["harmonic", "cab5", "--input", "z0", "--output", "zz", "--freqs", "1", "--amplitude", "1"], "valid: z2"),
-    (["harmonic", "cab5", "--input", "z0", "--output", "z2", "--freqs", "-1", "--amplitude", "1"], "> 0 Hz"),
+    (["harmonic", "cab5", "--input", "z0", "--output", "z2", "--freqs", "-1", "--amplitude", "1"], "> 0 and <= 10000 Hz"),
     (["harmonic", "cab5", "--input", "z0", "--output", "z2", "--freqs", "1", "--amplitude", "0"], "amplitude"),
     (["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "1", "--amplitude", "5",
       "--method", "simulate", "--control", "scheme3"], "valid: passive, skyhook, scheme1, scheme2"),
     (["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "1", "--amplitude", "5",
       "--method", "simulate", "--control", "scheme1"], "needs a semi-active damper"),
     (["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "0", "--amplitude", "5",
-      "--method", "eqlin"], "> 0 Hz"),
+      "--method", "eqlin"], "> 0 and <= 10000 Hz"),
     (["limits", "--axis", "sideways", "--hours", "4"], "valid: vertical, horizontal"),
     (["limits", "--axis", "vertical", "--hours", "0"], "positive number of hours"),
     (["limits", "--axis", "vertical", "--hours", "30"], "outside ISO 2631 (1985)"),
@@ -186,7 +186,8 @@ def test_ride_with_a_psd_file(capsys, tmp_path):
 def test_report_writes_pages(capsys, tmp_path):
     code, out, err = run(capsys, "report", "seat_onoff", "cab5", "--out", str(tmp_path / "r"))
     assert code == 0, err
-    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["cab5.html", "index.html", "seat_onoff.html"]
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == [".symride-report", "cab5.html", "index.html",
+                                                                  "seat_onoff.html"]
 
 
 def test_report_unknown_model_writes_nothing(capsys, tmp_path):

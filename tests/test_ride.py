@@ -7,6 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import symride
+import symride.modelfile.loader
 from symride.criteria import iso2631_1985 as iso85
 from symride.criteria import iso2631_1997 as iso97
 from symride.excitation.library import get_excitation

@@ -16,8 +16,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import control
+import lazy_loader
 import numpy as np
+
+# python-control (and scipy.signal behind it) takes about a second to import: loaded on first use
+control = lazy_loader.load("control")
 
 __all__ = ["state_matrices", "to_statespace"]
 

@@ -31,7 +31,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal as sig
+import lazy_loader
+
+sig = lazy_loader.load("scipy.signal", suppress_warning=True)  # imported on first use (start-up time)
 
 from .iso2631_1985 import CriterionError
 

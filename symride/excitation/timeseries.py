@@ -34,7 +34,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal as sig
+import lazy_loader
+
+sig = lazy_loader.load("scipy.signal", suppress_warning=True)  # imported on first use (start-up time)
 
 from .spectrum import PSD, ExcitationError
 

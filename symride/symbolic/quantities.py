@@ -10,11 +10,11 @@ SymPy only: this module never imports numpy.
 
 from __future__ import annotations
 
-import keyword
-import re
 from dataclasses import dataclass, field
 
 import sympy as sp
+
+from .._names import MAX_NAME_LENGTH, valid_display, valid_name
 
 __all__ = [
     "Quantity",
@@ -27,39 +27,10 @@ __all__ = [
     "MIN_POSITIVE",
 ]
 
-_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
-_DISPLAY = re.compile(r"[A-Za-z][A-Za-z0-9]{0,23}(?:[_^][A-Za-z0-9]{1,24}){0,4}")
-#: longest name of a symbol, body, link, output or model
-MAX_NAME_LENGTH = 64
 #: largest magnitude of any parameter value (SI units)
 MAX_MAGNITUDE = 1e12
 #: smallest value of a positive quantity (mass, inertia, travel; SI units)
 MIN_POSITIVE = 1e-6
-
-
-def valid_name(name: str) -> bool:
-    """Whether *name* can name a symbol: an ASCII identifier, not a keyword.
-
-    Examples
-    --------
-    >>> valid_name("K1"), valid_name("1K"), valid_name("lambda")
-    (True, False, False)
-    """
-    return isinstance(name, str) and bool(_NAME.fullmatch(name)) and not keyword.iskeyword(name) \
-        and len(name) <= MAX_NAME_LENGTH
-
-
-def valid_display(display: str) -> bool:
-    """Whether *display* is a display name: a SymPy-style name with ``_`` subscripts and ``^`` superscripts.
-
-    Display names reach LaTeX and MathML, so nothing else is accepted.
-
-    Examples
-    --------
-    >>> valid_display("K_s^z"), valid_display("phi_f"), valid_display("<b>K</b>")
-    (True, True, False)
-    """
-    return isinstance(display, str) and bool(_DISPLAY.fullmatch(display))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,42 @@
+"""Names and display names: what may name a symbol, a model or a file, and what may reach LaTeX/MathML.
+
+Plain Python with no dependencies, so file listing and the loaders can use
+it without importing SymPy.
+"""
+
+from __future__ import annotations
+
+import keyword
+import re
+
+__all__ = ["valid_name", "valid_display", "MAX_NAME_LENGTH"]
+
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+_DISPLAY = re.compile(r"[A-Za-z][A-Za-z0-9]{0,23}(?:[_^][A-Za-z0-9]{1,24}){0,4}")
+#: longest name of a symbol, body, link, output or model
+MAX_NAME_LENGTH = 64
+
+
+def valid_name(name: str) -> bool:
+    """Whether *name* can name a symbol: an ASCII identifier, not a keyword.
+
+    Examples
+    --------
+    >>> valid_name("K1"), valid_name("1K"), valid_name("lambda")
+    (True, False, False)
+    """
+    return isinstance(name, str) and bool(_NAME.fullmatch(name)) and not keyword.iskeyword(name) \
+        and len(name) <= MAX_NAME_LENGTH
+
+
+def valid_display(display: str) -> bool:
+    """Whether *display* is a display name: a SymPy-style name with ``_`` subscripts and ``^`` superscripts.
+
+    Display names reach LaTeX and MathML, so nothing else is accepted.
+
+    Examples
+    --------
+    >>> valid_display("K_s^z"), valid_display("phi_f"), valid_display("<b>K</b>")
+    (True, True, False)
+    """
+    return isinstance(display, str) and bool(_DISPLAY.fullmatch(display))
