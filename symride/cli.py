@@ -508,6 +508,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         args.func(args)
+    except BrokenPipeError:            # the reader went away (symride ... | head): not an error
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+    except KeyboardInterrupt:
+        return 130
     except np.linalg.LinAlgError as exc:
         print(f"symride: numerical failure: {exc}", file=sys.stderr)
         return EXIT_NUMERIC
@@ -519,8 +525,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f" {exc.filename}" if exc.filename else ""
         print(f"symride: error:{where} {exc.strerror or exc}", file=sys.stderr)
         return EXIT_INPUT
-    except (KeyboardInterrupt, BrokenPipeError):
-        return 130
     except Exception as exc:  # a bug: say so plainly instead of a traceback
         if os.environ.get("SYMRIDE_DEBUG"):
             traceback.print_exc()
