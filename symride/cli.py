@@ -353,6 +353,8 @@ def cmd_ride(args) -> None:
 
 def cmd_report(args) -> None:
     recipe = _report.load_recipe(args.recipe) if args.recipe else _report.ReportRecipe()
+    for name in recipe.models:     # the recipe's models are checked even when the command line replaces them
+        load(name)
     names = args.models or list(recipe.models) or bundled_models()
     models = [load(n) for n in names]  # every name checked before anything is written
     _report.check_recipe(recipe, models)
