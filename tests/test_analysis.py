@@ -5,6 +5,7 @@ import math
 import control
 import numpy as np
 import pytest
+import scipy.linalg as la
 from matplotlib.figure import Figure
 from numpy.testing import assert_allclose
 
@@ -213,3 +214,32 @@ def test_result_objects_plot(models):
     assert isinstance(num.modes().plot(), Figure)
     psd = num.output_psd(resp.freqs_hz, np.ones((50, 5)), ["z1"])
     assert isinstance(psd.plot(), Figure)
+
+
+# ---------------------------------------------------------- extreme values: scaled eigenproblem, stated range
+@pytest.mark.parametrize(("m", "k"), [(1e-6, 1e12), (1e9, 1e-3), (1.0, 1.0), (1e-6, 1e-3)],
+                         ids=["stiff-light", "soft-heavy", "unit", "soft-light"])
+def test_sdof_modes_at_the_ends_of_the_value_range(m, k):
+    zeta = 0.1
+    mode = sdof(m=m, k=k, c=2 * zeta * math.sqrt(k * m)).numeric().modes()[0]
+    assert mode.kind == "underdamped"
+    assert_allclose(mode.frequency_hz, math.sqrt(k / m) / (2 * math.pi), rtol=1e-10)
+    assert_allclose(mode.damping_ratio, zeta, rtol=1e-9)
+
+
+def test_widely_spread_chain_matches_the_generalized_eigenproblem():
+    M = np.diag([1e-3, 1.0, 1e3])
+    K = np.array([[2e6, -1e6, 0.0], [-1e6, 1.0e6 + 1e3, -1e3], [0.0, -1e3, 1e3 + 10.0]])
+    modes = compute_modes(M, np.zeros((3, 3)), K, ["a", "b", "c"])
+    expected = np.sqrt(la.eigh(K, M, eigvals_only=True)) / (2 * np.pi)
+    assert_allclose(modes.frequencies_hz, np.sort(expected), rtol=1e-9)
+    assert [m.kind for m in modes] == ["undamped"] * 3 and np.all(modes.damping_ratios == 0.0)
+
+
+@pytest.mark.parametrize(("name", "value", "message"), [
+    ("k", 1e150, "magnitude <= 1e\\+12"), ("k", 1e300, "magnitude <= 1e\\+12"),
+    ("m", 1e-15, ">= 1e-06"), ("m", 1e-300, ">= 1e-06"), ("c", -1.0, ">= 0"),
+], ids=["k-1e150", "k-1e300", "m-1e-15", "m-1e-300", "c-negative"])
+def test_values_outside_the_stated_range_are_refused(name, value, message):
+    with pytest.raises(symride.ParameterError, match=message):
+        sdof().numeric(**{name: value})

@@ -60,3 +60,29 @@ def test_malformed(text):
 
 def test_number_values_pass_through():
     assert parse_expression(3, NAMES) == 3 and parse_expression(0.5, NAMES) == sp.Float(0.5)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("10**10**10", "exponent of \\*\\* must be a number"),
+    ("a**a", "exponent of \\*\\* must be a number"),
+    ("a**100", "within \\+-8"),
+    ("+".join(["a"] * 1000), "longer than|nested deeper|more than"),
+    ("-" * 1500 + "a", "nested deeper"),
+    ("9" * 30, "larger than 1e\\+15"),
+    ("1e400", "out of range"),
+    ("a/0", "division by zero"),
+    ("0/0", "division by zero"),
+    ("\uff41", "non-ASCII character .* FULLWIDTH LATIN SMALL LETTER A"),
+    ("\U0001d41a*x", "MATHEMATICAL BOLD SMALL A"),
+    ("ab", "did you mean"),
+], ids=["tower", "symbolic-exponent", "big-exponent", "flat-chain", "unary-chain", "huge-int", "huge-float",
+        "div-zero", "zero-over-zero", "fullwidth", "math-bold", "did-you-mean"])
+def test_bounded_and_explained(text, message):
+    with pytest.raises(ModelFileError, match=message):
+        parse_expression(text, NAMES)
+
+
+def test_error_messages_quote_a_short_excerpt():
+    with pytest.raises(ModelFileError) as info:
+        parse_expression("a+" * 900 + "zz", NAMES)
+    assert len(str(info.value)) < 300

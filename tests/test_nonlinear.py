@@ -236,3 +236,17 @@ def test_three_paths_agree_on_a_linear_model():
     integ = np.array([sim.harmonic("z0", 1.0, x, "z2").first_harmonic for x in f])
     assert_allclose(eq, linear, rtol=1e-12)
     assert_allclose(integ, linear, rtol=1e-6)
+
+
+def test_harmonic_simulation_refuses_frequencies_it_cannot_finish():
+    sim = Simulator(symride.load("seat_bounce").numeric("optimal"))
+    with pytest.raises(SimulationError, match="too low to simulate.*use frequencies >="):
+        sim.harmonic("z0", 1.0, 1e-5, "z1")
+
+
+def test_random_simulation_bounds_the_work():
+    num = symride.load("seat_bounce").numeric("optimal")
+    series = symride.sine_series(symride.get_excitation("silsoe_approx"), f_min=0.5, f_max=10.0, df=0.1, seed=1,
+                                 axes=["z"])
+    with pytest.raises(SimulationError, match="integration steps"):
+        Simulator(num).random(series, 1e7, 64.0)

@@ -6,7 +6,8 @@ import xml.dom.minidom
 import pytest
 
 import symride
-from symride.report.builder import ReportRecipe, render_report, write_atomic, write_report
+from symride.report.builder import (MARKER, RecipeError, ReportOutputError, ReportRecipe, page_names, render_report,
+                                    write_atomic, write_report)
 
 
 @pytest.fixture(scope="module")
@@ -68,3 +69,96 @@ def test_failed_render_writes_nothing(tmp_path):
     with pytest.raises(ValueError):
         write_report([symride.load("cab5")], tmp_path / "r", ReportRecipe(freq_min=5.0, freq_max=1.0))
     assert not (tmp_path / "r").exists()
+
+
+# ----------------------------------------------------------------- hardening
+SMALL = ReportRecipe(n_freq=40, sets=("optimal",), excitations=())
+
+
+def test_page_names_are_plain_unique_and_never_the_index():
+    b = symride.ModelBuilder("index")
+    b.coordinate("x"); b.input("x0")
+    b.parameter("m", "mass"); b.parameter("k", "stiffness")
+    b.body("mass", mass="m", translation=["x"])
+    b.link("mount", "x - x0", spring="k")
+    b.parameter_set("optimal", {"m": 1.0, "k": 100.0})
+    index_model = symride.Model(b.build())
+    names = page_names([index_model, symride.load("cab5"), symride.load("cab5")])
+    assert names == ["index-2.html", "cab5.html", "cab5-2.html"]
+    pages = render_report([index_model], SMALL)
+    assert set(pages) == {"index.html", "index-2.html"} and 'href="index-2.html"' in pages["index.html"]
+
+
+def test_source_is_shown_without_machine_paths():
+    page = render_report([symride.load("seat_lateral")], SMALL)["seat_lateral.html"]
+    assert "bundled model file seat_lateral.toml" in page
+    assert str(symride.load("seat_lateral").source) not in page
+
+
+def test_report_swaps_in_whole_and_keeps_the_old_one_on_failure(tmp_path, monkeypatch):
+    out = tmp_path / "report"
+    write_report([symride.load("seat_lateral")], out, SMALL)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    calls = []
+
+    def failing(path, text):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device")
+        write_atomic(path, text)
+
+    monkeypatch.setattr("symride.report.builder.write_atomic", failing)
+    with pytest.raises(ReportOutputError, match="No space left"):
+        write_report([symride.load("seat_longitudinal"), symride.load("seat_lateral")], out, SMALL)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before     # old report untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]     # no temporary folder left
+    monkeypatch.undo()
+    write_report([symride.load("seat_longitudinal")], out, SMALL)
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "index.html", "seat_longitudinal.html"]
+
+
+def test_report_refuses_a_folder_of_other_files(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(ReportOutputError, match="not a symride report"):
+        write_report([symride.load("seat_lateral")], tmp_path, SMALL)
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_recipe_naming_sets_a_model_lacks_is_refused():
+    with pytest.raises(RecipeError, match="none of the recipe's parameter sets nope"):
+        render_report([symride.load("cab5")], ReportRecipe(sets=("nope",)))
+
+
+def test_identical_runs_give_identical_bytes():
+    recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",))
+    first = render_report([symride.load("seat_lateral")], recipe)
+    second = render_report([symride.load("seat_lateral")], recipe)
+    assert first == second
+
+
+@pytest.fixture(scope="module")
+def bounce_page():
+    recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",), nonlinear_sets=("optimal",))
+    return render_report([symride.load("seat_bounce")], recipe)["seat_bounce.html"]
+
+
+def test_nonlinear_laws_table_is_filled_and_piecewise_printed(bounce_page):
+    table = bounce_page.split("<h3>Nonlinear laws</h3>", 1)[1].split("</table>", 1)[0]
+    assert table.count("<tr>") == 1 + 3                      # header + coulomb, orifice, stop
+    assert "<mtable" in table and "otherwise" in table       # the stop law as cases
+    assert "piecewise" not in bounce_page
+    for block in re.findall(r"<math.*?</math>", bounce_page, flags=re.S):
+        xml.dom.minidom.parseString(block)
+
+
+def test_linear_view_of_nonlinear_model_is_marked(bounce_page):
+    assert "Linear view of a nonlinear model" in bounce_page
+    assert "Parameter set: optimal (linear links only)" in bounce_page
+    assert "(linear links only)" not in render_report([symride.load("cab5")], SMALL)["cab5.html"]
+    assert "Method: eqlin" in bounce_page                    # the ride sections default to the linearization
+
+
+def test_page_has_viewport_contents_and_scrolling_blocks(bounce_page):
+    assert '<meta name="viewport" content="width=device-width, initial-scale=1">' in bounce_page
+    assert '<nav class="toc"' in bounce_page and 'href="#equations"' in bounce_page and 'id="equations"' in bounce_page
+    assert 'class="scroll"' in bounce_page and "font-family: \"STIX Two Math\"" in bounce_page

@@ -123,3 +123,34 @@ def test_eqlin_and_simulated_ride_agree_for_the_bounce_seat():
 def test_unknown_ride_method():
     with pytest.raises(RideError, match="valid: auto, linear, eqlin, simulate"):
         assess_ride(symride.load("seat_bounce"), "silsoe_approx", method="fast")
+
+
+@pytest.mark.parametrize(("name", "expected"), [("seat_bounce", "eqlin"), ("seat_onoff", "eqlin"),
+                                                ("cab5", "linear"), ("seat_lateral", "eqlin"),
+                                                ("cab_seat_bounce", "linear")])
+def test_auto_method_linearizes_nonlinear_models(name, expected):
+    r = assess_ride(symride.load(name), "silsoe_approx", "optimal", n_freq=200)
+    assert r.method == expected and r.ignored_nonlinear == []
+
+
+def test_linear_view_of_nonlinear_model_lists_what_it_ignored():
+    r = assess_ride(symride.load("seat_onoff"), "silsoe_approx", "optimal", method="linear", n_freq=200)
+    assert r.method == "linear" and r.ignored_nonlinear == ["suspension.semiactive"]
+
+
+def test_simulation_chooses_its_step_from_the_model():
+    """The README's simulate example (stops engaged: the step must resolve their frequency)."""
+    model = symride.load("seat_bounce")
+    r = assess_ride(model, "silsoe_approx", "nominal", method="simulate", duration=60.0, seed=3, n_freq=200)
+    lin = assess_ride(model, "silsoe_approx", "nominal", method="eqlin", n_freq=200)
+    assert r.method == "simulate"
+    assert_allclose(r.axes["vertical"].rms, lin.axes["vertical"].rms, rtol=0.25)   # Gaussian linearization vs integration
+
+
+@pytest.mark.parametrize(("option", "value", "message"), [
+    ("duration", 1e9, "duration must lie"), ("fs", 1e7, "fs must lie"), ("seed", -1, "seed must be"),
+    ("n_freq", 10**8, "n_freq must be"), ("method", "fast", "unknown method"),
+], ids=["duration", "fs", "seed", "n_freq", "method"])
+def test_ride_options_are_bounded(option, value, message):
+    with pytest.raises(RideError, match=message):
+        assess_ride(symride.load("seat_bounce"), "silsoe_approx", **{option: value})
