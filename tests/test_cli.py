@@ -203,3 +203,51 @@ def test_console_script_runs_as_a_process():
     mode = json.loads(proc.stdout)["modes"][0]
     assert mode["frequency_hz"] == pytest.approx(math.sqrt(7167 / 89.5) / (2 * math.pi), rel=1e-12)
     assert mode["damping_ratio"] == 0.0
+
+
+HEAVY = ("sympy", "control", "scipy.signal", "matplotlib", "numba")
+
+
+@pytest.mark.parametrize(("command", "allowed"), [
+    (["models"], ()), (["excitations"], ("scipy.signal",)), (["limits", "--hours", "4"], ()),
+    (["--version"], ()), (["modes", "cab5"], ("sympy",)),
+], ids=["models", "excitations", "limits", "version", "modes"])
+def test_commands_import_only_what_they_use(command, allowed):
+    """Start-up: a command loads only the heavy libraries it needs (timed in benchmarks/bench_startup.py)."""
+    code = ("import sys\nfrom symride.cli import main\n"
+            f"try:\n    main({command!r})\nexcept SystemExit:\n    pass\n"
+            f"real = [m for m in {HEAVY!r} if m in sys.modules and type(sys.modules[m]).__name__ != '_LazyModule']\n"
+            "print('LOADED:' + ','.join(real))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    line = next(l for l in result.stdout.splitlines() if l.startswith("LOADED:"))
+    loaded = [m for m in line[len("LOADED:"):].split(",") if m]
+    assert set(loaded) <= set(allowed), f"{command} imported {loaded}"
+
+
+def test_help_has_examples_and_json_help(capsys):
+    for command in ("models", "show", "matrices", "modes", "harmonic", "limits", "excitations", "ride", "report"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        out = capsys.readouterr().out
+        assert "examples:" in out and f"symride {command}" in out, command
+        assert "--json" in out and "print the result as JSON" in out, command
+
+
+def test_harmonic_text_has_headers_and_the_right_units(capsys):
+    code, out, err = run(capsys, "harmonic", "cab5", "--input", "phi0", "--output", "operator_y", "--freqs", "1,2",
+                         "--amplitude", "1")
+    assert code == 0, err
+    assert "rad/s^2" in out.splitlines()[0] and "|T| (m/rad)" in out and "f (Hz)" in out
+
+
+def test_modes_text_calls_undamped_modes_undamped(capsys, tmp_path):
+    path = tmp_path / "u.toml"
+    path.write_text('name = "u"\n[[coordinates]]\nname = "x"\n[[inputs]]\nname = "x0"\n'
+                    '[parameters]\nm = { quantity = "mass" }\nk = { quantity = "stiffness" }\n'
+                    '[[bodies]]\nname = "b"\nmass = "m"\ntranslation = ["x"]\n'
+                    '[[links]]\nname = "l"\ndeflection = "x - x0"\nspring = "k"\n'
+                    '[sets.nominal]\nvalues = { m = 1.0, k = 39.47841760435743 }\n')
+    code, out, err = run(capsys, "modes", str(path))
+    assert code == 0, err
+    assert "undamped" in out and "underdamped" not in out and "1.0000" in out

@@ -18,7 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import plotting
-from .kernels import hermitian_sandwich
+from .._lazy import LazyModule
+
+# the compiled kernel module imports numba: loaded on the first spectrum, not at start-up
+_kernels = LazyModule("symride.analysis.kernels")
 
 __all__ = ["output_psd", "PSDResponse", "as_cross_spectra"]
 
@@ -71,7 +74,7 @@ def output_psd(H: np.ndarray, S_in: np.ndarray) -> np.ndarray:
     >>> output_psd(H, S).real.tolist()
     [[[5.0]]]
     """
-    return hermitian_sandwich(H, S_in)
+    return _kernels.hermitian_sandwich(H, S_in)
 
 
 @dataclass(frozen=True)

@@ -275,6 +275,7 @@ def _model_context(model: Model, recipe: ReportRecipe) -> dict:
     sets = [model.parameter_sets[s] for s in recipe.sets if s in model.parameter_sets]
     sets += [s for name, s in model.parameter_sets.items() if name not in recipe.sets]
     notes = {k: v for k, v in model.notes.items() if k != "thesis_reference"}
+    shown = printing.display_map(sym)
     return {
         "name": model.name, "title": model.title, "description": model.description,
         "source": source_label(model.source),
@@ -288,8 +289,9 @@ def _model_context(model: Model, recipe: ReportRecipe) -> dict:
         "matrices": printing.mathml_matrix_form(sym),
         "coordinate_names": ", ".join(c.name for c in sym.coordinates),
         "input_names": ", ".join(c.name for c in sym.inputs),
-        "nonlinear_laws": [{"name": l.name, "kind": law.kind, "deflection": printing.mathml(l.deflection),
-                            "force": printing.mathml(law.force(sp.Symbol("d"), sp.Symbol("ddot")))}
+        "nonlinear_laws": [{"name": l.name, "kind": law.kind,
+                            "deflection": printing.mathml(l.deflection.xreplace(shown)),
+                            "force": printing.mathml(law.force(sp.Symbol("d"), sp.Symbol("ddot")).xreplace(shown))}
                            for l, law in sym.nonlinear_elements],
         "results": results,
         "rides": rides,

@@ -1,0 +1,62 @@
+"""Start-up time of the command line, and the first (cold-cache) use of the compiled kernels.
+
+Each command runs as a fresh process, as a user runs it; medians of
+interleaved runs.  The peers in the same run: the bare interpreter (the
+floor) and importing the whole public API eagerly (what every command paid
+before the imports were made lazy).
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+from _common import write_result
+
+PY = sys.executable
+COMMANDS = {
+    "python -c pass (floor)": [PY, "-c", "pass"],
+    "import everything eagerly (peer: old start-up)":
+        [PY, "-c", "import symride\nfor n in symride.__all__: getattr(symride, n)"],
+    "symride --version": [PY, "-m", "symride", "--version"],
+    "symride models": [PY, "-m", "symride", "models"],
+    "symride excitations": [PY, "-m", "symride", "excitations"],
+    "symride show cab5 --json": [PY, "-m", "symride", "show", "cab5", "--json"],
+    "symride modes cab5": [PY, "-m", "symride", "modes", "cab5"],
+}
+KERNEL = [PY, "-m", "symride", "harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "0.5:8:20",
+          "--amplitude", "2", "--method", "eqlin"]
+
+
+def _time(cmd, env=None) -> float:
+    start = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
+    return time.perf_counter() - start
+
+
+def main(repeat: int = 7) -> dict:
+    samples = {name: [] for name in COMMANDS}
+    for _ in range(repeat):                      # interleaved
+        for name, cmd in COMMANDS.items():
+            samples[name].append(_time(cmd))
+    results = {name: statistics.median(v) for name, v in samples.items()}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        cold = _time(KERNEL, env)
+        warm = statistics.median(_time(KERNEL, env) for _ in range(3))
+    data = {"median_seconds": results, "kernel_first_use_cold_cache_s": cold, "kernel_use_warm_cache_s": warm,
+            "ratio_models_vs_eager_import": results["symride models"]
+            / results["import everything eagerly (peer: old start-up)"]}
+    path = write_result("startup", data)
+    for name, t in results.items():
+        print(f"{name:<50} {t * 1000:8.0f} ms")
+    print(f"harmonic --method eqlin, cold kernel cache: {cold:.2f} s; warm: {warm:.2f} s -> {path}")
+    return data
+
+
+if __name__ == "__main__":
+    main()
