@@ -6,10 +6,12 @@ it without importing SymPy.
 
 from __future__ import annotations
 
+import difflib
 import keyword
 import re
+from collections.abc import Iterable
 
-__all__ = ["valid_name", "valid_display", "MAX_NAME_LENGTH"]
+__all__ = ["valid_name", "valid_display", "did_you_mean", "MAX_NAME_LENGTH"]
 
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 _DISPLAY = re.compile(r"[A-Za-z][A-Za-z0-9]{0,23}(?:[_^][A-Za-z0-9]{1,24}){0,4}")
@@ -40,3 +42,17 @@ def valid_display(display: str) -> bool:
     (True, True, False)
     """
     return isinstance(display, str) and bool(_DISPLAY.fullmatch(display))
+
+
+def did_you_mean(name: str, choices: Iterable[str]) -> str:
+    """``"; did you mean X?"`` for the closest of *choices* to a misspelt *name*, or ``""``.
+
+    Examples
+    --------
+    >>> did_you_mean("Kzz", ["Kz", "Cz", "M0"])
+    '; did you mean Kz?'
+    >>> did_you_mean("zzzz", ["Kz"])
+    ''
+    """
+    close = difflib.get_close_matches(str(name)[:100], [str(c) for c in choices], n=3, cutoff=0.6)
+    return f"; did you mean {' or '.join(close)}?" if close else ""

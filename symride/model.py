@@ -12,6 +12,8 @@ from collections.abc import Mapping
 
 import sympy as sp
 
+from ._io import clip, excerpt
+from ._names import did_you_mean
 from .errors import ParameterError, UnknownParameterError
 from .modelfile.spec import ModelSpec, ParameterSet
 from .numeric import NumericModel
@@ -151,8 +153,8 @@ class Model:
         """
         set = DEFAULT_SET if set is None else set
         if set not in self.spec.sets:
-            raise ParameterError(f"model {self.name!r} has no parameter set {set!r} "
-                                 f"(valid: {', '.join(self.spec.sets)})")
+            raise ParameterError(f"model {self.name!r} has no parameter set {excerpt(str(set))}"
+                                 f"{did_you_mean(set, self.spec.sets)} (valid: {', '.join(self.spec.sets)})")
         primary = [p.name for p in self.symbolic.primary_parameters]
         derived = [p.name for p in self.symbolic.derived_parameters]
         unknown = [k for k in overrides if k not in primary]
@@ -160,8 +162,8 @@ class Model:
             hint = f"; {', '.join(u for u in unknown if u in derived)} derived, set what it is derived from" \
                 if any(u in derived for u in unknown) else ""
             raise UnknownParameterError(
-                f"model {self.name!r}: unknown parameter(s) {', '.join(unknown)}{hint} "
-                f"(valid: {', '.join(primary)})")
+                f"model {self.name!r}: unknown parameter(s) {', '.join(clip(u) for u in unknown)}{hint}"
+                f"{did_you_mean(unknown[0], primary)} (valid: {', '.join(primary)})")
         values = dict(self.spec.sets[set].values)
         values.update(overrides)
         return values

@@ -20,6 +20,8 @@ import numpy as np
 
 control = lazy_loader.load("control")  # imported on first use (about a second)
 
+from ._io import excerpt
+from ._names import did_you_mean
 from .analysis.frequency import QUANTITY_ORDER, FrequencyResponse, apply_outputs, receptance, scale_to
 from .analysis.modes import ModalResult, compute_modes
 from .analysis.spectra import PSDResponse, as_cross_spectra, output_psd
@@ -147,8 +149,8 @@ class NumericModel:
         index = []
         for name in names:
             if name not in self._output_index:
-                raise KeyError(f"model {self.name!r} has no output {name!r} "
-                               f"(valid: {', '.join(self._output_index)})")
+                raise KeyError(f"model {self.name!r} has no output {excerpt(str(name))}"
+                               f"{did_you_mean(name, self._output_index)} (valid: {', '.join(self._output_index)})")
             index.append(self._output_index[name])
         return self._Y[index], self._Y0[index]
 
@@ -202,7 +204,8 @@ class NumericModel:
     def transmissibility(self, freqs_hz, output: str, input: str) -> np.ndarray:
         """``|output acceleration / input acceleration|`` at each frequency."""
         if input not in self.inputs:
-            raise KeyError(f"model {self.name!r} has no input {input!r} (valid: {', '.join(self.inputs)})")
+            raise KeyError(f"model {self.name!r} has no input {excerpt(str(input))}{did_you_mean(input, self.inputs)} "
+                           f"(valid: {', '.join(self.inputs)})")
         H = self.frequency_response(freqs_hz, [output])
         return np.abs(H[:, 0, self.inputs.index(input)])
 

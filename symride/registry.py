@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 from ._lazy import LazyModule
 
 from ._io import excerpt, read_user_file
+from ._names import did_you_mean
 from .errors import ModelError, ModelFileError, ModelNotFoundError
 from .modelfile.files import bundled_dir, read_model_data
 
@@ -82,7 +83,7 @@ def _resolve(name_or_path: str | Path) -> Path:
     if candidate.is_file():
         return candidate
     raise ModelNotFoundError(f"unknown model {excerpt(text)}: not a bundled model (valid: {', '.join(bundled_models())}) "
-                             "nor a model file path")
+                             f"nor a model file path{did_you_mean(text, bundled_models())}")
 
 
 def load(name_or_path: str | Path) -> Model:

@@ -16,6 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .._io import excerpt, read_user_file
+from .._names import did_you_mean
 from ..errors import ModelError, ModelFileError
 from ..symbolic.quantities import QUANTITIES
 from .builder import LINK_LAW_KEYS, ModelBuilder
@@ -79,8 +80,8 @@ class _LineIndex:
 def _check_keys(table: Mapping, allowed: set, loc: tuple, problems: list) -> None:
     for key in table:
         if key not in allowed:
-            problems.append((loc + (excerpt(str(key), 30),), f"unknown key {excerpt(str(key), 30)} "
-                             f"(valid: {', '.join(sorted(allowed))})"))
+            problems.append((loc + (excerpt(str(key), 30),), f"unknown key {excerpt(str(key), 30)}"
+                             f"{did_you_mean(key, allowed)} (valid: {', '.join(sorted(allowed))})"))
 
 
 _STR = (str,)

@@ -24,6 +24,7 @@ from functools import cached_property
 import sympy as sp
 
 from .._io import excerpt
+from .._names import did_you_mean
 from ..errors import ModelError
 from .elements import Body, Link, Output
 from .dimensions import DimensionError, describe, dimension_of, dimension_of_quantity
@@ -224,8 +225,8 @@ class SymbolicModel:
                     add(((kind, item.name), f"quantity must be 'translation' or 'rotation', got {item.quantity!r}"))
         for p in self.parameters:
             if p.quantity not in QUANTITIES:
-                add((("parameters", p.name), f"unknown quantity {p.quantity!r} "
-                     f"(valid: {', '.join(sorted(QUANTITIES))})"))
+                add((("parameters", p.name), f"unknown quantity {excerpt(repr(p.quantity))}"
+                     f"{did_you_mean(p.quantity, QUANTITIES)} (valid: {', '.join(sorted(QUANTITIES))})"))
         out_names: dict[str, str] = {c.name: "coordinates" for c in self.coordinates}
         for kind, items in (("bodies", self.bodies), ("links", self.links), ("outputs", self.outputs)):
             seen = set()
