@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 import symride
 from symride.excitation.library import get_excitation
@@ -57,3 +58,22 @@ def test_gaussian_linearization_is_seeded_free_and_converges():
     num = symride.load("seat_pitch").numeric("optimal")
     r = gaussian_linearization(num, SILSOE, ["z1", "theta1"], F)
     assert r.linearization.status == "converged" and np.all(r.linearization.c_eq > 0)
+
+
+@pytest.mark.parametrize("quantity", ["displacement", "velocity"])
+def test_link_spectra_are_of_the_quantity_asked_for(quantity):
+    """A link's PSD is of its relative motion; displacement = acceleration / w^4, velocity / w^2."""
+    num = symride.load("seat_bounce").numeric("optimal")
+    psd = symride.get_excitation("silsoe_approx")
+    f = np.geomspace(0.5, 10.0, 200)
+    acc = symride.gaussian_linearization(num, psd, ["suspension", "z1"], f)
+    other = symride.gaussian_linearization(num, psd, ["suspension", "z1"], f, quantity=quantity)
+    power = {"displacement": 4, "velocity": 2}[quantity]
+    assert_allclose(other.psd["suspension"], acc.psd["suspension"] / (2 * np.pi * f) ** power, rtol=1e-10)
+    assert acc.units == {"suspension": "(m/s^2)^2/Hz", "z1": "(m/s^2)^2/Hz"}
+    assert other.units["suspension"] == {"displacement": "m^2/Hz", "velocity": "(m/s)^2/Hz"}[quantity]
+    if quantity == "displacement":   # the ride assessment's relative displacement is the same spectrum
+        ride = symride.assess_ride(symride.load("seat_bounce"), psd, "optimal", method="eqlin", n_freq=200)
+        f_r, d_r = ride.relative_displacement["suspension"][:2]
+        again = symride.gaussian_linearization(num, psd, ["suspension"], f_r, quantity="displacement")
+        assert_allclose(again.psd["suspension"], d_r, rtol=1e-6)

@@ -27,13 +27,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.special import erfc
 
 from .. import plotting
 from ..errors import SymrideError
+from ..analysis.frequency import QUANTITY_ORDER
 from ..numeric import NumericModel
 from .describing import C_EQ_MAX, coulomb_c_eq, orifice_c_eq, stop_k_eq
 from .._jit import njit
@@ -416,14 +417,19 @@ class StochasticResult:
 
     Attributes
     ----------
-    freqs_hz : harmonic frequencies
-    psd : dict output -> (n_f,) acceleration PSD (or displacement PSD for links)
+    freqs_hz : frequencies (the harmonics' for scheme A)
+    psd : dict output -> (n_f,) PSD of *quantity*: for a coordinate or output
+        its absolute motion, for a link its deflection (relative motion)
     linearization : EqlinResult at the harmonic amplitudes
+    quantity : ``"acceleration"`` (default), ``"velocity"`` or ``"displacement"``
+    units : dict output -> PSD unit (``(m/s^2)^2/Hz``, ``m^2/Hz``, ...)
     """
 
     freqs_hz: np.ndarray
     psd: dict
     linearization: EqlinResult
+    quantity: str = "acceleration"
+    units: dict = field(default_factory=dict)
 
     def mean_square(self, output: str, f_min: float | None = None, f_max: float | None = None) -> float:
         """Integral of an output PSD over the harmonics' bands (midpoint rule)."""
@@ -437,14 +443,25 @@ class StochasticResult:
         return float(np.sum(self.psd[output][sel]) * df)
 
 
+def _scale(Y, f, quantity):
+    """Acceleration-per-acceleration responses (..., n_f first) rescaled to *quantity* per base acceleration."""
+    if quantity not in QUANTITY_ORDER:
+        raise LinearizationError(f"quantity must be one of {', '.join(QUANTITY_ORDER)}, got {quantity!r}")
+    k = QUANTITY_ORDER[quantity] - QUANTITY_ORDER["acceleration"]
+    s = (2j * np.pi * f) ** k
+    return Y * s.reshape((-1,) + (1,) * (Y.ndim - 1))
+
+
 def stochastic_linearization(num: NumericModel, psd, input: str, outputs: Sequence[str], *, f_min: float,
-                             f_max: float, df: float, **kwargs) -> StochasticResult:
+                             f_max: float, df: float, quantity: str = "acceleration",
+                             **kwargs) -> StochasticResult:
     """Scheme A as the thesis does it (eq. 4.32-4.34): each harmonic linearized at its own amplitude.
 
     The excitation's auto-spectrum of *input*'s axis is split into
     harmonics of spacing *df* (amplitude ``sqrt(2 S df)``, as the sine series
     does); the model is linearized at every harmonic with that amplitude and
-    the output PSD is ``|H(f)|^2 S(f)``.
+    the output PSD is ``|H(f)|^2 S(f)``, of *quantity* (acceleration by
+    default; a link's is its relative acceleration, velocity or deflection).
 
     Caution: each harmonic is treated as if it acted alone, so the result
     depends on *df*: as ``df -> 0`` every harmonic becomes small and friction
@@ -464,12 +481,13 @@ def stochastic_linearization(num: NumericModel, psd, input: str, outputs: Sequen
     keep = S > 0
     amplitude = np.sqrt(2 * np.where(keep, S, 1e-30) * df)
     lin = harmonic_linearization(num, input, amplitude, f, outputs, **kwargs)
-    out = {o: np.abs(lin.H[:, i]) ** 2 * np.where(keep, S, 0.0) for i, o in enumerate(outputs)}
-    return StochasticResult(f, out, lin)
+    H = _scale(lin.H, f, quantity)
+    out = {o: np.abs(H[:, i]) ** 2 * np.where(keep, S, 0.0) for i, o in enumerate(outputs)}
+    return StochasticResult(f, out, lin, quantity, dict(zip(outputs, num.psd_units(list(outputs), quantity))))
 
 
 def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs_hz, *, rtol: float = 1e-6,
-                           max_iter: int = 200) -> StochasticResult:
+                           max_iter: int = 200, quantity: str = "acceleration") -> StochasticResult:
     """Gaussian statistical linearization under a (multi-axis) random excitation.
 
     Each nonlinear link gets one equivalent coefficient for the whole
@@ -478,7 +496,8 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
     stops ``Ks P(|d| > travel/2)``, with ``sigma_v``, ``sigma_d`` the rms
     deflection rate and deflection of the linearized model (a fixed point,
     iterated in log space with damping).  A semi-active damper is linearized
-    as always on.  Output spectra are ``H S_in H^H`` of the linearized model.
+    as always on.  Output spectra are ``H S_in H^H`` of the linearized model,
+    of *quantity* (acceleration by default; a link's is its relative motion).
     """
     f = np.asarray(freqs_hz, dtype=float).reshape(-1)
     if f.size < 2 or np.any(f <= 0) or np.any(np.diff(f) <= 0):
@@ -518,9 +537,10 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
     H = _receptance_with(num, nl.G, nl.G0, cc, kk, w)
     rows_q, rows_q0 = num.output_rows(list(outputs))
     Y = np.einsum("oi,fij->foj", rows_q, H) + rows_q0[None]
-    out = {o: np.einsum("fj,fjk,fk->f", Y[:, i], S_in, np.conj(Y[:, i])).real for i, o in enumerate(outputs)}
+    Yq = _scale(Y, f, quantity)
+    out = {o: np.einsum("fj,fjk,fk->f", Yq[:, i], S_in, np.conj(Yq[:, i])).real for i, o in enumerate(outputs)}
     lin = EqlinResult(f, "", float("nan"), list(outputs), Y[:, :, 0] if Y.shape[2] else Y[:, :, 0], nl.names,
                       np.broadcast_to(np.sqrt(2) * np.sqrt(np.maximum(var_d, 0)), (f.size, L)).copy(),
                       np.array(cc), np.array(kk), np.zeros((f.size, L), dtype=bool),
                       np.full(f.size, converged), it, num.name)
-    return StochasticResult(f, out, lin)
+    return StochasticResult(f, out, lin, quantity, dict(zip(outputs, num.psd_units(list(outputs), quantity))))
