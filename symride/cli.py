@@ -331,6 +331,8 @@ def cmd_ride(args) -> None:
                                **_parse_sets(args.set))
     data = result.as_dict()
     if args.json:
+        for warning in result.warnings:
+            print(f"symride: warning: {model.name}: {warning}", file=sys.stderr)
         _emit(data)
         return
     print(f"{model.name} ({result.parameter_set}) under {result.excitation}, daily exposure {result.hours:g} h, "
@@ -346,6 +348,8 @@ def cmd_ride(args) -> None:
               f"({lo:.2f}-{hi:.2f} m/s^2); estimated VDV {result.vdv_estimate:.2f} m/s^1.75")
     for link, (_, _, rms, unit) in result.relative_displacement.items():
         print(f"  relative displacement {link}: rms {rms:.4g} ({unit.split('^')[0]})")
+    for warning in result.warnings:
+        print(f"  WARNING: {warning}")
     if result.ignored_nonlinear:
         print(f"  note: LINEAR VIEW of a nonlinear model: ignored {', '.join(result.ignored_nonlinear)} "
               "(use --method eqlin or simulate)")

@@ -43,7 +43,7 @@ from .model import Model
 from .nonlinear.eqlin import gaussian_linearization
 from .nonlinear.simulate import Simulator
 
-__all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride"]
+__all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "LIGHT_DAMPING", "light_damping_warnings"]
 
 #: operator axes -> (1985 criterion axis or "rotational", 1997 weighting, 1997 health-factor axis)
 RIDE_AXES = {
@@ -153,6 +153,12 @@ class RideAssessment:
         ``1.4 a_v T^(1/4)`` for the daily exposure, m/s^1.75.
     ignored_nonlinear : list of str
         Nonlinear laws the linear assessment ignored.
+    method : str
+        How the spectra were computed (``linear``, ``eqlin``, ``simulate``).
+    warnings : list of str
+        Modes of the analysed (linear or linearized) model with a damping
+        ratio below :data:`LIGHT_DAMPING`: their resonances dominate the
+        spectra and are sensitive to every modelling assumption.
     """
 
     model: str
@@ -166,6 +172,7 @@ class RideAssessment:
     vdv_estimate: float | None
     ignored_nonlinear: list = field(default_factory=list)
     method: str = "linear"
+    warnings: list = field(default_factory=list)
 
     def as_dict(self) -> dict:
         """The ``symride ride --json`` document."""
@@ -180,6 +187,7 @@ class RideAssessment:
                                                                 "assessment": self.health},
             "vdv_estimate": self.vdv_estimate,
             "ignored_nonlinear": self.ignored_nonlinear,
+            "warnings": self.warnings,
         }
 
     def plot(self, hours=(1.0, 2.5, 4.0, 8.0)):
@@ -196,6 +204,21 @@ def _ride_section(model: Model) -> Mapping:
     if not ride or not ride.get("operator"):
         raise RideError(f"model {model.name!r} has no [ride] section naming the operator outputs")
     return ride
+
+
+#: modes damped below this ratio get a warning in ride results
+LIGHT_DAMPING = 0.01
+
+
+def light_damping_warnings(num) -> list[str]:
+    """One message per mode of *num* with ``0 <= damping ratio < LIGHT_DAMPING`` (rigid modes aside)."""
+    out = []
+    for mode in num.modes():
+        if mode.kind in ("undamped", "underdamped") and mode.damping_ratio < LIGHT_DAMPING:
+            out.append(f"lightly damped mode: {mode.frequency_hz:.3g} Hz ({mode.coordinate}), damping ratio "
+                       f"{mode.damping_ratio:.2g} < {LIGHT_DAMPING}: its resonance dominates the spectra and "
+                       "depends strongly on the damping assumed")
+    return out
 
 
 #: how the operator spectra are computed ("auto": eqlin for nonlinear models, else linear)
@@ -320,4 +343,4 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     health = iso97.health_assessment(vsum, hours) if vsum is not None else None
     vdv = iso97.estimated_vdv(vsum, hours * 3600) if vsum is not None else None
     return RideAssessment(model.name, num.set_name, psd.name, float(hours), axes, rel, vsum, health, vdv,
-                          ignored, method)
+                          ignored, method, light_damping_warnings(num_used))

@@ -162,3 +162,9 @@ def test_page_has_viewport_contents_and_scrolling_blocks(bounce_page):
     assert '<meta name="viewport" content="width=device-width, initial-scale=1">' in bounce_page
     assert '<nav class="toc"' in bounce_page and 'href="#equations"' in bounce_page and 'id="equations"' in bounce_page
     assert 'class="scroll"' in bounce_page and "font-family: \"STIX Two Math\"" in bounce_page
+
+
+def test_lightly_damped_modes_are_flagged_in_the_report():
+    page = render_report([symride.load("seat_roll")], ReportRecipe(n_freq=40, sets=("optimal",),
+                                                                   excitations=("silsoe_approx",)))["seat_roll.html"]
+    assert '<p class="warn">Warning: lightly damped mode' in page

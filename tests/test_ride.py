@@ -7,6 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import symride
+import symride.cli
 import symride.modelfile.loader
 from symride.criteria import iso2631_1985 as iso85
 from symride.criteria import iso2631_1997 as iso97
@@ -154,3 +155,17 @@ def test_simulation_chooses_its_step_from_the_model():
 def test_ride_options_are_bounded(option, value, message):
     with pytest.raises(RideError, match=message):
         assess_ride(symride.load("seat_bounce"), "silsoe_approx", **{option: value})
+
+
+def test_lightly_damped_modes_are_warned_about(capsys):
+    """The literal roll isolator (eq. 2.16-2.17) has a roll mode damped at about 0.0005: say so everywhere."""
+    r = assess_ride(symride.load("seat_roll"), "silsoe_approx", "optimal", n_freq=200)
+    assert any("lightly damped mode" in w and "(phi1)" in w for w in r.warnings)
+    assert r.as_dict()["warnings"] == r.warnings
+    assert symride.cli.main(["ride", "seat_roll", "--excitation", "silsoe_approx", "--params", "optimal"]) == 0
+    assert "WARNING: lightly damped mode" in capsys.readouterr().out
+    assert symride.cli.main(["ride", "seat_roll", "--excitation", "silsoe_approx", "--params", "optimal",
+                             "--json"]) == 0
+    assert "symride: warning: seat_roll: lightly damped mode" in capsys.readouterr().err
+    well_damped = assess_ride(symride.load("cab_seat_bounce"), "silsoe_approx", "optimal", n_freq=200)
+    assert well_damped.warnings == []
