@@ -224,8 +224,12 @@ def _unit(model, name: str) -> str:
 def cmd_harmonic(args) -> None:
     model = load(args.model)
     if not (args.amplitude > 0 and math.isfinite(args.amplitude) and args.amplitude <= 1e4):
-        raise CLIError(f"--amplitude must be a finite number in (0, 10000] (m/s^2 or rad/s^2), got {args.amplitude}")
+        raise CLIError(f"--amplitude must be a finite number in (0, 10000], got {args.amplitude}")
     freqs = _parse_freqs(args.freqs)
+    accel = _eqlin.base_acceleration_amplitude(args.amplitude, freqs, args.amplitude_kind)
+    if np.max(accel) > 1e4:
+        raise CLIError(f"--amplitude {args.amplitude:g} ({args.amplitude_kind}) means a base acceleration of "
+                       f"{np.max(accel):.3g} at {freqs[np.argmax(accel)]:.3g} Hz; at most 10000")
     num = model.numeric(args.params, **_parse_sets(args.set))
     if args.input not in num.inputs:
         raise CLIError(f"model {model.name!r} has no input {excerpt(args.input)} (valid: {', '.join(num.inputs)})")
@@ -245,9 +249,13 @@ def cmd_harmonic(args) -> None:
     in_unit = "rad/s^2" if model.symbolic.variable(args.input).quantity == "rotation" else "m/s^2"
     out_unit = _unit(model, args.output)
     ratio_unit = "-" if in_unit.startswith(out_unit + "/") else f"{out_unit}/{in_unit.split('/')[0]}"
+    disp_unit = in_unit.split("/")[0]
     data = {"model": model.name, "method": method, "input": args.input, "output": args.output,
-            "amplitude": args.amplitude, "amplitude_unit": in_unit, "transmissibility_unit": ratio_unit,
-            "frequency_hz": freqs.tolist()}
+            "amplitude": args.amplitude, "amplitude_kind": args.amplitude_kind,
+            "amplitude_unit": in_unit if args.amplitude_kind == "acceleration" else disp_unit,
+            "transmissibility_unit": ratio_unit, "frequency_hz": freqs.tolist()}
+    if args.amplitude_kind == "displacement":
+        data["acceleration_amplitude"] = accel.tolist()
     if method == "linear":
         t = num.transmissibility(freqs, args.output, args.input)
         ignored = [{"name": l.link, "kind": l.kind} for l in num.nonlinear_laws]
@@ -257,14 +265,14 @@ def cmd_harmonic(args) -> None:
             data["ignored_nonlinear"] = ignored
         data["transmissibility"] = t.tolist()
     elif method == "eqlin":
-        result = _eqlin.harmonic_linearization(num, args.input, args.amplitude, freqs, [args.output])
+        result = _eqlin.harmonic_linearization(num, args.input, accel, freqs, [args.output])
         data["transmissibility"] = result.transmissibility(args.output).tolist()
         data["locked"] = result.locked.any(axis=1).tolist()
         data["converged"] = result.converged.tolist()
         data["status"], data["message"] = result.status, result.message
     else:
         sim = _simulate.Simulator(num, args.control or "passive")
-        responses = [sim.harmonic(args.input, args.amplitude, f, args.output) for f in freqs]
+        responses = [sim.harmonic(args.input, a, f, args.output) for a, f in zip(accel, freqs)]
         data["control"] = args.control or "passive"
         data["transmissibility"] = [r.transmissibility for r in responses]
         data["first_harmonic"] = [r.first_harmonic for r in responses]
@@ -277,8 +285,8 @@ def cmd_harmonic(args) -> None:
         return
     what = {"linear": "linear links only" if num.nonlinear_laws else "linear",
             "eqlin": "equivalent linearization", "simulate": "time integration"}[method]
-    print(f"{model.name} ({num.set_name}): {args.output} / {args.input}, base acceleration amplitude "
-          f"{args.amplitude:g} {in_unit}, {what}")
+    print(f"{model.name} ({num.set_name}): {args.output} / {args.input}, base {args.amplitude_kind} amplitude "
+          f"{args.amplitude:g} {data['amplitude_unit']}, {what}")
     head = f"  {'f (Hz)':>10}  {'|T| (' + ratio_unit + ')':>14}"
     if "peak_on" in data:
         head += f"  {'peak on':>9}  {'peak off':>9}"
@@ -292,7 +300,7 @@ def cmd_harmonic(args) -> None:
         if "locked" in data:
             line += "  yes" if data["locked"][i] else "  no"
         print(line)
-    if data.get("status") not in (None, "ok"):
+    if data.get("status") not in (None, "ok", "converged"):
         print(f"  status {data['status']}: {data['message']}")
 
 
@@ -446,7 +454,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--freqs", required=True,
                    help=f"F1,F2,... or START:STOP:N (N log-spaced), Hz; at most {MAX_FREQS}")
     p.add_argument("--amplitude", type=float, required=True,
-                   help="base acceleration amplitude, m/s^2 (rad/s^2 for a rotational input)")
+                   help="base acceleration amplitude, m/s^2 (rad/s^2 for a rotational input); with "
+                        "--amplitude-kind displacement, a displacement amplitude in m (rad)")
+    p.add_argument("--amplitude-kind", choices=["acceleration", "displacement"], default="acceleration",
+                   help="what --amplitude measures: constant acceleration (default) or constant displacement "
+                        "over frequency")
     p.add_argument("--method", choices=["linear", "eqlin", "simulate"],
                    help="linear (linear links only), eqlin (equivalent linearization) or simulate (time "
                         "integration); default: eqlin for a model with nonlinear laws, else linear")

@@ -250,3 +250,22 @@ def test_random_simulation_bounds_the_work():
                                  axes=["z"])
     with pytest.raises(SimulationError, match="integration steps"):
         Simulator(num).random(series, 1e7, 64.0)
+
+
+@pytest.mark.parametrize("freq", [0.8, 1.5, 3.0])
+def test_displacement_amplitude_is_acceleration_times_w_squared(freq):
+    num = symride.load("seat_bounce").numeric("optimal")
+    X = 0.01
+    A = X * (2 * math.pi * freq) ** 2
+    by_x = harmonic_linearization(num, "z0", X, [freq], ["z1"], amplitude_kind="displacement")
+    by_a = harmonic_linearization(num, "z0", A, [freq], ["z1"])
+    assert_allclose(by_x.transmissibility("z1"), by_a.transmissibility("z1"), rtol=1e-12)
+    sim = Simulator(num)
+    hx = sim.harmonic("z0", X, freq, "z1", amplitude_kind="displacement")
+    assert hx.amplitude == pytest.approx(A, rel=1e-12)
+
+
+def test_unknown_amplitude_kind():
+    num = symride.load("seat_bounce").numeric("optimal")
+    with pytest.raises(LinearizationError, match="valid: acceleration, displacement"):
+        harmonic_linearization(num, "z0", 1.0, [1.0], amplitude_kind="velocity")

@@ -249,9 +249,28 @@ def _coefficients(nl, j, w, U, semi_passive):
     return np.minimum(c, C_EQ_MAX), k
 
 
+#: what a harmonic amplitude measures
+AMPLITUDE_KINDS = ("acceleration", "displacement")
+
+
+def base_acceleration_amplitude(amplitude, freqs_hz, kind: str = "acceleration") -> np.ndarray:
+    """Base acceleration amplitude per frequency for an *amplitude* of *kind* (displacement: ``X w^2``).
+
+    Examples
+    --------
+    >>> base_acceleration_amplitude(0.01, [1.0], "displacement").round(6).tolist()
+    [0.394784]
+    """
+    if kind not in AMPLITUDE_KINDS:
+        raise LinearizationError(f"unknown amplitude kind {kind!r} (valid: {', '.join(AMPLITUDE_KINDS)})")
+    f = np.asarray(freqs_hz, dtype=float).reshape(-1)
+    amp = np.broadcast_to(np.asarray(amplitude, dtype=float), f.shape)
+    return amp * (2 * np.pi * f) ** 2 if kind == "displacement" else np.array(amp)
+
+
 def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freqs_hz,
-                           outputs: Sequence[str] | None = None, *, rtol: float = 1e-8,
-                           max_iter: int = 200, _force_general: bool = False) -> EqlinResult:
+                           outputs: Sequence[str] | None = None, *, amplitude_kind: str = "acceleration",
+                           rtol: float = 1e-8, max_iter: int = 200, _force_general: bool = False) -> EqlinResult:
     """Equivalent linearization of *num* under harmonic base acceleration (see the module notes).
 
     Parameters
@@ -260,7 +279,9 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
     input : str
         Input carrying the excitation.
     amplitude : float or array (one per frequency)
-        Base acceleration amplitude (m/s^2 or rad/s^2), > 0.
+        Base acceleration amplitude (m/s^2 or rad/s^2), > 0; with
+        ``amplitude_kind="displacement"`` a base displacement amplitude (m or
+        rad), the same at every frequency (the acceleration grows as w^2).
     freqs_hz : array of frequencies, > 0
     outputs : outputs to report (default: the coordinates)
     rtol : relative tolerance on each link amplitude
@@ -277,7 +298,7 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
     f = np.asarray(freqs_hz, dtype=float).reshape(-1)
     if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f <= 0):
         raise LinearizationError("frequencies must be finite and > 0 Hz")
-    amp = np.broadcast_to(np.asarray(amplitude, dtype=float), f.shape)
+    amp = base_acceleration_amplitude(amplitude, f, amplitude_kind)
     if not np.all(np.isfinite(amp) & (amp > 0)):
         raise LinearizationError(f"amplitude must be a finite number > 0, got {amplitude}")
     outputs = list(outputs) if outputs is not None else num.coordinates

@@ -32,7 +32,7 @@ from ..excitation.timeseries import SineSeries, TimeHistory
 from ..numeric import NumericModel
 from . import kernels
 from .control import ControlLaw, control_law
-from .eqlin import harmonic_linearization
+from .eqlin import AMPLITUDE_KINDS, base_acceleration_amplitude, harmonic_linearization
 
 __all__ = ["SimulationError", "Integrator", "RK4", "DormandPrince", "INTEGRATORS", "Simulator",
            "SimulationResult", "HarmonicResponse", "MAX_OMEGA_H", "MAX_STEPS_PER_PERIOD", "MAX_RANDOM_STEPS"]
@@ -279,8 +279,13 @@ class Simulator:
     # ------------------------------------------------------------- harmonic
     def harmonic(self, input: str, amplitude: float, freq_hz: float, output: str, *,
                  samples_per_period: int = 400, tol: float = 1e-3, max_periods: int = 400,
-                 integrator: Integrator | None = None, start: str = "linearized") -> HarmonicResponse:
+                 integrator: Integrator | None = None, start: str = "linearized",
+                 amplitude_kind: str = "acceleration") -> HarmonicResponse:
         """Steady-state response to base acceleration ``amplitude sin(2 pi f t)`` on *input*.
+
+        With ``amplitude_kind="displacement"``, *amplitude* is the base
+        displacement amplitude and the acceleration amplitude is
+        ``amplitude (2 pi f)^2`` (the result records the acceleration).
 
         *start* ``"linearized"`` (default) begins at the equivalent-linear steady
         state, which excites little transient (important for lightly damped
@@ -295,6 +300,9 @@ class Simulator:
             raise SimulationError(f"amplitude must be a finite number > 0, got {amplitude}")
         if not (freq_hz > 0 and math.isfinite(freq_hz)):
             raise SimulationError(f"frequency must be a finite number > 0 Hz, got {freq_hz}")
+        if amplitude_kind not in AMPLITUDE_KINDS:
+            raise SimulationError(f"unknown amplitude kind {amplitude_kind!r} (valid: {', '.join(AMPLITUDE_KINDS)})")
+        amplitude = float(base_acceleration_amplitude(amplitude, [freq_hz], amplitude_kind)[0])
         self.num.output_rows([output])
         w = np.array([2 * math.pi * freq_hz])
         ca = np.zeros((1, len(self.num.inputs)), dtype=complex)
