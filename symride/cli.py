@@ -268,6 +268,7 @@ def cmd_harmonic(args) -> None:
         result = _eqlin.harmonic_linearization(num, args.input, accel, freqs, [args.output])
         data["transmissibility"] = result.transmissibility(args.output).tolist()
         data["locked"] = result.locked.any(axis=1).tolist()
+        data["stick_slip"] = result.stick_slip.any(axis=1).tolist()
         data["converged"] = result.converged.tolist()
         data["status"], data["message"] = result.status, result.message
     else:
@@ -291,14 +292,14 @@ def cmd_harmonic(args) -> None:
     if "peak_on" in data:
         head += f"  {'peak on':>9}  {'peak off':>9}"
     if "locked" in data:
-        head += "  locked"
+        head += "  friction"
     print(head)
     for i, f in enumerate(freqs):
         line = f"  {f:10.4f}  {data['transmissibility'][i]:14.6g}"
         if "peak_on" in data:
             line += f"  {data['peak_on'][i]:9.4g}  {data['peak_off'][i]:9.4g}"
         if "locked" in data:
-            line += "  yes" if data["locked"][i] else "  no"
+            line += "  locked" if data["locked"][i] else "  stick-slip" if data["stick_slip"][i] else "  sliding"
         print(line)
     if data.get("status") not in (None, "ok", "converged"):
         print(f"  status {data['status']}: {data['message']}")

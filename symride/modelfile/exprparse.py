@@ -25,7 +25,7 @@ from collections.abc import Mapping
 
 import sympy as sp
 
-from .._io import excerpt
+from .._io import clip, excerpt
 from ..errors import ModelFileError, UnsafeExpressionError
 
 __all__ = ["parse_expression", "MAX_EXPRESSION_LENGTH", "MAX_NODES", "MAX_DEPTH", "MAX_LITERAL", "MAX_EXPONENT"]
@@ -101,7 +101,7 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
         if isinstance(text, (int, float)) and not isinstance(text, bool):
             return _number(text, where, repr(text))
         raise ModelFileError(f"{where}: expected an expression string or a number, got {type(text).__name__} "
-                             f"{excerpt(repr(text))}")
+                             f"{clip(repr(text), 60)}")
     if len(text) > MAX_EXPRESSION_LENGTH:
         raise ModelFileError(f"{where}: expression longer than {MAX_EXPRESSION_LENGTH} characters "
                              f"({excerpt(text)})")
@@ -127,7 +127,7 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
         if isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
                 raise UnsafeExpressionError(
-                    f"{where}: only numbers are allowed as constants, got {excerpt(repr(node.value))} "
+                    f"{where}: only numbers are allowed as constants, got {clip(repr(node.value), 60)} "
                     f"in {excerpt(text)}")
             return _number(node.value, where, text)
         if isinstance(node, ast.Name):

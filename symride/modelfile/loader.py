@@ -15,7 +15,7 @@ import re
 from collections.abc import Mapping
 from pathlib import Path
 
-from .._io import excerpt, read_user_file
+from .._io import clip, excerpt, read_user_file
 from .._names import did_you_mean
 from ..errors import ModelError, ModelFileError
 from ..symbolic.quantities import QUANTITIES
@@ -107,7 +107,7 @@ def _types_ok(entry: Mapping, kind: str, loc: tuple, problems: list) -> bool:
         value = entry[key]
         if isinstance(value, bool) or not isinstance(value, types):
             wanted = " or ".join(dict.fromkeys(_TYPE_NAMES[t] for t in types))
-            problems.append((loc + (key,), f"must be {wanted}, got {type(value).__name__} {excerpt(repr(value))}"))
+            problems.append((loc + (key,), f"must be {wanted}, got {type(value).__name__} {clip(repr(value), 60)}"))
             ok = False
     if kind == "body":
         for key in ("translation", "rotation"):
@@ -119,13 +119,13 @@ def _types_ok(entry: Mapping, kind: str, loc: tuple, problems: list) -> bool:
                     isinstance(item, list) and all(isinstance(x, _EXPR) and not isinstance(x, bool) for x in item)
                 if not good:
                     what = "an expression string" if key == "translation" else "an [inertia, angle] pair of strings"
-                    problems.append((loc + (f"{key}[{i}]",), f"must be {what}, got {excerpt(repr(item))}"))
+                    problems.append((loc + (f"{key}[{i}]",), f"must be {what}, got {clip(repr(item), 60)}"))
                     ok = False
     if kind == "set" and isinstance(entry.get("assumed", {}), Mapping):
         for name, value in entry.get("assumed", {}).items():
             if not isinstance(value, str):
                 problems.append((loc + ("assumed", name), f"must be a string (the reason for the value), "
-                                 f"got {excerpt(repr(value))}"))
+                                 f"got {clip(repr(value), 60)}"))
                 ok = False
     return ok
 
@@ -135,7 +135,7 @@ def _name_ok(entry: Mapping, loc: tuple, problems: list) -> bool:
     if name is None:
         return False
     if not isinstance(name, str):
-        problems.append((loc, f"name must be a string, got {type(name).__name__} {excerpt(repr(name))}"))
+        problems.append((loc, f"name must be a string, got {type(name).__name__} {clip(repr(name), 60)}"))
         return False
     return True
 
@@ -152,7 +152,7 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
     _check_keys(data, _TOP, (), problems)
     for key in ("title", "description", "thesis"):
         if key in data and not isinstance(data[key], str):
-            problems.append(((key,), f"must be a string, got {type(data[key]).__name__} {excerpt(repr(data[key]))}"))
+            problems.append(((key,), f"must be a string, got {type(data[key]).__name__} {clip(repr(data[key]), 60)}"))
     for kind, method in (("coordinates", builder.coordinate), ("inputs", builder.input)):
         for i, entry in enumerate(_entries(data, kind, problems)):
             loc = (kind, entry.get("name", i) if isinstance(entry.get("name"), str) else i)
@@ -209,7 +209,7 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
         bad = [k for k, v in laws.items()
                if isinstance(v, bool) or not isinstance(v, (str, int, float, Mapping))]
         for k in bad:
-            problems.append((loc + (k,), f"must be a coefficient expression or a table, got {excerpt(repr(laws[k]))}"))
+            problems.append((loc + (k,), f"must be a coefficient expression or a table, got {clip(repr(laws[k]), 60)}"))
         if bad:
             continue
         builder.link(name, entry["deflection"], description=entry.get("description", ""), **laws)
@@ -252,7 +252,7 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
     for key, value in notes.items():
         items = value if isinstance(value, list) else [value]
         if not all(isinstance(x, str) for x in items):
-            problems.append((("notes", key), f"must be a string or an array of strings, got {excerpt(repr(value))}"))
+            problems.append((("notes", key), f"must be a string or an array of strings, got {clip(repr(value), 60)}"))
             continue
         clean_notes[key] = items
     builder.notes = clean_notes
@@ -271,7 +271,7 @@ def _report_ok(report, problems: list) -> bool:
     if not isinstance(pairs, list) or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p)
                                               for p in pairs):
         problems.append((("report", "transmissibility"), "must be an array of [input, output] pairs of names, "
-                         f"got {excerpt(repr(pairs))}"))
+                         f"got {clip(repr(pairs), 60)}"))
         return False
     return not any(loc[:1] == ("report",) for loc, _ in problems)
 
@@ -281,11 +281,11 @@ def _ride_ok(ride: Mapping, problems: list) -> bool:
     for part in ("operator", "floor"):
         table = ride.get(part, {})
         if not isinstance(table, Mapping) or not all(isinstance(v, str) for v in table.values()):
-            problems.append((("ride", part), f"must be a table of axis = \"output name\", got {excerpt(repr(table))}"))
+            problems.append((("ride", part), f"must be a table of axis = \"output name\", got {clip(repr(table), 60)}"))
             ok = False
     links = ride.get("suspension", [])
     if not isinstance(links, list) or not all(isinstance(x, str) for x in links):
-        problems.append((("ride", "suspension"), f"must be an array of link names, got {excerpt(repr(links))}"))
+        problems.append((("ride", "suspension"), f"must be an array of link names, got {clip(repr(links), 60)}"))
         ok = False
     return ok
 
@@ -307,7 +307,7 @@ def parse_model_text(text: str, source: str = "<string>") -> ModelSpec:
     problems: list[tuple[tuple, str]] = []
     name = data.get("name")
     if not isinstance(name, str):
-        raise ModelFileError(f"{source}:1: missing top-level name = \"...\" (a string), got {excerpt(repr(name))}")
+        raise ModelFileError(f"{source}:1: missing top-level name = \"...\" (a string), got {clip(repr(name), 60)}")
     builder = ModelBuilder(name, title=data.get("title", "") if isinstance(data.get("title", ""), str) else "",
                            description=data.get("description", "")
                            if isinstance(data.get("description", ""), str) else "")

@@ -109,9 +109,16 @@ class EqlinResult:
     c_eq, k_eq : (n_f, L) arrays
         Equivalent damping and stiffness.
     locked : (n_f, L) bool array
-        Friction lock-up.
+        Friction lock-up: the force the link must carry to stay rigid never
+        exceeds its friction force (thesis eq. 4.29); the link is rigid.
     converged : (n_f,) bool array
     iterations : int
+    stick_slip : (n_f, L) bool array
+        The link sticks and slips within each cycle: the drive exceeds the
+        friction force, but no sliding equivalent-linear solution exists (for
+        the seat, ``F < M A < 4 F / pi``).  The rigid-link response is
+        reported there; it matches the first harmonic of the exact response
+        (Den Hartog) within a few per cent, not its peak.
     """
 
     freqs_hz: np.ndarray
@@ -127,6 +134,11 @@ class EqlinResult:
     converged: np.ndarray
     iterations: int
     model: str = ""
+    stick_slip: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.stick_slip is None:
+            object.__setattr__(self, "stick_slip", np.zeros_like(self.locked))
 
     @property
     def status(self) -> str:
@@ -137,10 +149,14 @@ class EqlinResult:
     def message(self) -> str:
         """Which frequencies did not converge, if any."""
         bad = self.freqs_hz[~self.converged]
+        stick = self.freqs_hz[self.stick_slip.any(axis=1)]
+        note = "" if stick.size == 0 else (
+            f"; stick-slip (no sliding equivalent-linear solution, rigid-link response reported) at {stick.size} "
+            f"frequencies, {stick.min():.4g}-{stick.max():.4g} Hz")
         if bad.size == 0:
-            return f"converged at all {self.freqs_hz.size} frequencies in {self.iterations} iterations"
+            return f"converged at all {self.freqs_hz.size} frequencies in {self.iterations} iterations{note}"
         return (f"did not converge at {bad.size} frequencies: "
-                + ", ".join(f"{f:.4g} Hz" for f in bad[:10]) + (" ..." if bad.size > 10 else ""))
+                + ", ".join(f"{f:.4g} Hz" for f in bad[:10]) + (" ..." if bad.size > 10 else "") + note)
 
     def transmissibility(self, output: str) -> np.ndarray:
         """``|H|`` of one output."""
@@ -366,11 +382,24 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
                 break
         else:
             converged &= False
+    # No sliding root is not yet lock-up: friction holds the link only while the force it must carry
+    # with the link rigid stays within F (thesis eq. 4.29, M A < F for the seat).  Between that and the
+    # describing function's own limit (4 F / pi for the seat) the link sticks and slips each cycle
+    # (Den Hartog): no equivalent-linear solution exists, and the rigid response is reported, flagged.
+    stick_slip = np.zeros_like(locked)
+    for j in range(L):
+        if not np.any(locked[:, j]) or nl.coulomb[j] <= 0:
+            continue
+        rigid = c.copy()
+        rigid[:, j] = C_EQ_MAX
+        force = C_EQ_MAX * w * amplitudes(rigid, k)[0][:, j]
+        stick_slip[:, j] = locked[:, j] & (force > nl.coulomb[j] * (1.0 + 1e-9))
+    locked &= ~stick_slip
     H = _receptance_with(num, nl.G, nl.G0, c, k, w) if L else \
         _receptance_with(num, nl.G, nl.G0, np.zeros((f.size, 0)), np.zeros((f.size, 0)), w)
     Y = np.einsum("oi,fi->fo", rows_q, H[:, :, j_in]) + rows_q0[None, :, j_in]
     return EqlinResult(f, input, float(amp[0]) if np.all(amp == amp[0]) else amp.copy(), outputs, Y, nl.names,
-                       U, c, k, locked, converged, total_iter, num.name)
+                       U, c, k, locked, converged, total_iter, num.name, stick_slip)
 
 
 def _solve_link(j, nl, w, U, c, k, amplitudes, rtol, max_iter):

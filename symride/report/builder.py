@@ -23,7 +23,7 @@ import jinja2
 import numpy as np
 import sympy as sp
 
-from .._io import atomic_folder, excerpt, read_user_file, write_text_atomic
+from .._io import atomic_folder, clip, excerpt, read_user_file, write_text_atomic
 from .._version import __version__
 from ..errors import SymrideError
 from ..model import Model
@@ -173,22 +173,22 @@ def load_recipe(path: str | Path) -> ReportRecipe:
         kind = _RECIPE_TYPES[key]
         if kind[0] is list:
             if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
-                problems.append(f"{at(key)}: must be a list of strings, got {excerpt(repr(value))}")
+                problems.append(f"{at(key)}: must be a list of strings, got {clip(repr(value), 60)}")
                 continue
             clean[key] = tuple(value)
         elif kind[0] is float:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                problems.append(f"{at(key)}: must be a number, got {excerpt(repr(value))}")
+                problems.append(f"{at(key)}: must be a number, got {clip(repr(value), 60)}")
                 continue
             clean[key] = float(value)
         elif kind[0] is int:
             if isinstance(value, bool) or not isinstance(value, int):
-                problems.append(f"{at(key)}: must be an integer, got {excerpt(repr(value))}")
+                problems.append(f"{at(key)}: must be an integer, got {clip(repr(value), 60)}")
                 continue
             clean[key] = value
         else:
             if not isinstance(value, str):
-                problems.append(f"{at(key)}: must be a string, got {excerpt(repr(value))}")
+                problems.append(f"{at(key)}: must be a string, got {clip(repr(value), 60)}")
                 continue
             clean[key] = value
     if problems:

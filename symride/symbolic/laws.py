@@ -23,7 +23,7 @@ from collections.abc import Mapping
 
 import sympy as sp
 
-from .._io import excerpt
+from .._io import clip
 from .quantities import valid_name
 
 __all__ = [
@@ -190,9 +190,9 @@ class SemiActiveDamper(ForceLaw):
 
     def __init__(self, form: str = "orifice", control: str = "u", **coefficients):
         if form not in ("orifice", "viscous"):
-            raise ValueError(f"semi-active damper form must be 'orifice' or 'viscous', got {excerpt(repr(form))}")
+            raise ValueError(f"semi-active damper form must be 'orifice' or 'viscous', got {clip(repr(form), 60)}")
         if not valid_name(control):
-            raise ValueError(f"semi-active damper control variable must be a valid name, got {excerpt(repr(control))}")
+            raise ValueError(f"semi-active damper control variable must be a valid name, got {clip(repr(control), 60)}")
         super().__init__(**coefficients)
         self.form = form
         if form == "viscous":

@@ -23,6 +23,7 @@ __all__ = [
     "Coordinate",
     "valid_name",
     "valid_display",
+    "MAX_NAME_LENGTH",
     "MAX_MAGNITUDE",
     "MIN_POSITIVE",
 ]

@@ -23,7 +23,7 @@ from functools import cached_property
 
 import sympy as sp
 
-from .._io import excerpt
+from .._io import clip, excerpt
 from .._names import did_you_mean
 from ..errors import ModelError
 from .elements import Body, Link, Output
@@ -225,7 +225,7 @@ class SymbolicModel:
                     add(((kind, item.name), f"quantity must be 'translation' or 'rotation', got {item.quantity!r}"))
         for p in self.parameters:
             if p.quantity not in QUANTITIES:
-                add((("parameters", p.name), f"unknown quantity {excerpt(repr(p.quantity))}"
+                add((("parameters", p.name), f"unknown quantity {clip(repr(p.quantity), 60)}"
                      f"{did_you_mean(p.quantity, QUANTITIES)} (valid: {', '.join(sorted(QUANTITIES))})"))
         out_names: dict[str, str] = {c.name: "coordinates" for c in self.coordinates}
         for kind, items in (("bodies", self.bodies), ("links", self.links), ("outputs", self.outputs)):
