@@ -269,6 +269,9 @@ def cmd_harmonic(args) -> None:
         data["transmissibility"] = result.transmissibility(args.output).tolist()
         data["locked"] = result.locked.any(axis=1).tolist()
         data["stick_slip"] = result.stick_slip.any(axis=1).tolist()
+        data["multivalued"] = result.multivalued.tolist()
+        data["branches"] = [{"frequency_hz": b.freq_hz, "transmissibility": b.transmissibility[args.output],
+                             "stable": b.stable, "amplitude_U": b.U} for b in result.branches]
         data["converged"] = result.converged.tolist()
         data["status"], data["message"] = result.status, result.message
     else:
@@ -300,6 +303,10 @@ def cmd_harmonic(args) -> None:
             line += f"  {data['peak_on'][i]:9.4g}  {data['peak_off'][i]:9.4g}"
         if "locked" in data:
             line += "  locked" if data["locked"][i] else "  stick-slip" if data["stick_slip"][i] else "  sliding"
+            if data["multivalued"][i]:
+                others = [b for b in data["branches"] if b["frequency_hz"] == f]
+                line += "  JUMP: " + ", ".join(f"{b['transmissibility']:.4g} ({'stable' if b['stable'] else 'unstable'})"
+                                               for b in others)
         print(line)
     if data.get("status") not in (None, "ok", "converged"):
         print(f"  status {data['status']}: {data['message']}")

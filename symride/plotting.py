@@ -213,8 +213,14 @@ def plot_ride_bands(assessment, hours) -> Figure:
 def plot_eqlin(result, outputs, ax=None) -> Figure:
     """Transmissibility of an equivalent linearization; locked frequencies shaded."""
     fig, ax = _axes(ax)
-    for name in outputs:
-        ax.plot(result.freqs_hz, result.transmissibility(name), label=f"{name} / {result.input}")
+    for k, name in enumerate(outputs):
+        ax.plot(result.freqs_hz, result.transmissibility(name), color=f"C{k}", label=f"{name} / {result.input}")
+        stable = [(b.freq_hz, b.transmissibility[name]) for b in result.branches if b.stable]
+        unstable = [(b.freq_hz, b.transmissibility[name]) for b in result.branches if not b.stable]
+        if stable:
+            ax.plot(*zip(*stable), "o", color=f"C{k}", ms=3, label=f"{name}: stable branches (jump)")
+        if unstable:
+            ax.plot(*zip(*unstable), "x", color=f"C{k}", ms=4, label=f"{name}: unstable branch")
     if result.locked.size and np.any(result.locked[:, 0]):
         band = result.lockup_band()
         ax.axvspan(band[0], band[1], color="0.9", label="friction lock-up")

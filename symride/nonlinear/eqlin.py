@@ -36,6 +36,7 @@ from .. import plotting
 from ..errors import SymrideError
 from ..analysis.frequency import QUANTITY_ORDER
 from ..numeric import NumericModel
+from .branches import Branch
 from .describing import C_EQ_MAX, coulomb_c_eq, orifice_c_eq, stop_k_eq
 from .._jit import njit
 
@@ -113,6 +114,11 @@ class EqlinResult:
         exceeds its friction force (thesis eq. 4.29); the link is rigid.
     converged : (n_f,) bool array
     iterations : int
+    branches : tuple of Branch
+        With one nonlinear link: every root of the amplitude equation at the
+        frequencies where it has several (the jump near a friction-softened
+        resonance), with its stability; ``H`` holds the root the bracketed
+        solver found.  ``multivalued`` flags those frequencies.
     stick_slip : (n_f, L) bool array
         The link sticks and slips within each cycle: the drive exceeds the
         friction force, but no sliding equivalent-linear solution exists (for
@@ -135,6 +141,19 @@ class EqlinResult:
     iterations: int
     model: str = ""
     stick_slip: np.ndarray | None = None
+    branches: tuple = ()
+
+    @property
+    def multivalued(self) -> np.ndarray:
+        """(n_f,) bool: frequencies where the amplitude equation has several roots (a jump)."""
+        out = np.zeros(self.freqs_hz.size, dtype=bool)
+        for b in self.branches:
+            out[np.searchsorted(self.freqs_hz, b.freq_hz)] = True
+        return out
+
+    def branches_at(self, freq_hz: float) -> list:
+        """The branches (:class:`~symride.nonlinear.branches.Branch`) at one frequency of the result."""
+        return [b for b in self.branches if b.freq_hz == freq_hz]
 
     def __post_init__(self):
         if self.stick_slip is None:
@@ -153,6 +172,10 @@ class EqlinResult:
         note = "" if stick.size == 0 else (
             f"; stick-slip (no sliding equivalent-linear solution, rigid-link response reported) at {stick.size} "
             f"frequencies, {stick.min():.4g}-{stick.max():.4g} Hz")
+        multi = self.freqs_hz[self.multivalued]
+        if multi.size:
+            note += (f"; several amplitudes (a jump) at {multi.size} frequencies, {multi.min():.4g}-{multi.max():.4g} "
+                     "Hz: see branches")
         if bad.size == 0:
             return f"converged at all {self.freqs_hz.size} frequencies in {self.iterations} iterations{note}"
         return (f"did not converge at {bad.size} frequencies: "
@@ -186,6 +209,74 @@ def _receptance_with(num, G, G0, c, k, w):
 
 
 @njit(nogil=True)
+def _rho_single(U, wq, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref):  # pragma: no cover - compiled
+    """``Phi(U) / U`` of the single-link amplitude equation at one frequency (Sherman-Morrison form)."""
+    c = 8.0 * Cv * wq * U / (3.0 * math.pi)
+    if F > 0:
+        c += 4.0 * F / (math.pi * wq * U)
+    if c > c_max:
+        c = c_max
+    k = 0.0
+    if Ks > 0 and U > delta:
+        r = delta / U
+        k = Ks * (1.0 - (2.0 / math.pi) * (math.asin(r) + r * math.sqrt(1.0 - r * r)))
+    si = wq * (c - c_ref)
+    re = 1.0 + k * a_re - si * a_im
+    im = k * a_im + si * a_re
+    return numer / math.sqrt(re * re + im * im) / U
+
+
+@njit(nogil=True)
+def _single_link_roots(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref, lo, hi, n_grid,
+                       iterations):  # pragma: no cover - compiled
+    """The roots of rho(U) = 1 at frequencies where it has several (a jump), per frequency.
+
+    Samples log rho on a log grid from lo to hi; where it changes sign more than once, refines every
+    change by bisection in log U.  Returns (frequency index, U, stable) arrays, stable where rho falls
+    through 1 as U grows; at most 4 roots per frequency.
+    """
+    cap = w.size * 4
+    idx = np.empty(cap, dtype=np.int64)
+    amp = np.empty(cap)
+    stab = np.empty(cap, dtype=np.bool_)
+    xa_s = np.empty(4)
+    xb_s = np.empty(4)
+    ga_s = np.empty(4)
+    count = 0
+    for q in range(w.size):
+        x0, x1 = math.log(lo[q]), math.log(hi[q])
+        step = (x1 - x0) / (n_grid - 1)
+        g_prev = math.log(max(_rho_single(math.exp(x0), w[q], a_re[q], a_im[q], numer[q], F, Cv, Ks, delta,
+                                          c_max, c_ref), 1e-300))
+        found = 0
+        for i in range(1, n_grid):
+            xb = x0 + i * step
+            g = math.log(max(_rho_single(math.exp(xb), w[q], a_re[q], a_im[q], numer[q], F, Cv, Ks, delta,
+                                         c_max, c_ref), 1e-300))
+            if (g_prev > 0) != (g > 0) and found < 4:
+                xa_s[found], xb_s[found], ga_s[found] = xb - step, xb, g_prev
+                found += 1
+            g_prev = g
+        if found < 2:
+            continue                            # one root (the solver's) or none: no jump here
+        for r in range(found):
+            xa, xb, ga = xa_s[r], xb_s[r], ga_s[r]
+            for _ in range(iterations):
+                xm = 0.5 * (xa + xb)
+                gm = math.log(max(_rho_single(math.exp(xm), w[q], a_re[q], a_im[q], numer[q], F, Cv, Ks,
+                                              delta, c_max, c_ref), 1e-300))
+                if (gm > 0) == (ga > 0):
+                    xa, ga = xm, gm
+                else:
+                    xb = xm
+            idx[count] = q
+            amp[count] = math.exp(0.5 * (xa + xb))
+            stab[count] = ga_s[r] > 0
+            count += 1
+    return idx[:count], amp[:count], stab[:count]
+
+
+@njit(nogil=True)
 def _single_link_kernel(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref):  # pragma: no cover
     """Per frequency: solve numer / |1 + (i w (c(U) - c_ref) + k(U)) a| = U (bracketed Illinois in log U)."""
     n = w.size
@@ -197,20 +288,7 @@ def _single_link_kernel(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max
         wq = w[q]
 
         def rho(U):
-            c = 8.0 * Cv * wq * U / (3.0 * math.pi)
-            if F > 0:
-                c += 4.0 * F / (math.pi * wq * U)
-            if c > c_max:
-                c = c_max
-            k = 0.0
-            if Ks > 0 and U > delta:
-                r = delta / U
-                k = Ks * (1.0 - (2.0 / math.pi) * (math.asin(r) + r * math.sqrt(1.0 - r * r)))
-            sr = k
-            si = wq * (c - c_ref)
-            re = 1.0 + sr * a_re[q] - si * a_im[q]
-            im = sr * a_im[q] + si * a_re[q]
-            return numer[q] / math.sqrt(re * re + im * im) / U
+            return _rho_single(U, wq, a_re[q], a_im[q], numer[q], F, Cv, Ks, delta, c_max, c_ref)
 
         hi = max(numer[q], 1e-300) * 2.0
         r_hi = rho(hi)
@@ -264,6 +342,11 @@ def _coefficients(nl, j, w, U, semi_passive):
     k = stop_k_eq(nl.stop_k[j], nl.stop_travel[j], U) if nl.stop_k[j] > 0 else np.zeros_like(U)
     return np.minimum(c, C_EQ_MAX), k
 
+
+#: every root of the amplitude equation is looked for between 1/ROOT_SPAN and ROOT_SPAN times the
+#: solved amplitude, on ROOT_GRID log-spaced amplitudes (25 a decade)
+ROOT_SPAN = 20.0
+ROOT_GRID = 66
 
 #: what a harmonic amplitude measures
 AMPLITUDE_KINDS = ("acceleration", "displacement")
@@ -362,6 +445,16 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
         U[:, 0], locked[:, 0], converged = U1, lk, ok
         c[:, 0], k[:, 0] = _coefficients(nl, 0, w, np.where(lk, 0.0, U1), True)
         c[lk, 0] = C_EQ_MAX
+
+        # every root (a jump has three): they lie within a few times the solved amplitude (or the
+        # linear one where locked)
+        scale = np.where(U1 > 0, U1, num_sm)
+        floor = np.maximum(400.0 * nl.coulomb[0] / (math.pi * w * C_EQ_MAX), scale / ROOT_SPAN)
+        r_idx, r_U, r_stable = _single_link_roots(
+            w, a_sm.real.copy(), a_sm.imag.copy(), num_sm, nl.coulomb[0], nl.orifice[0] + nl.semi_on[0],
+            nl.stop_k[0], nl.stop_travel[0] / 2 if np.isfinite(nl.stop_travel[0]) else np.inf, C_EQ_MAX, c_ref,
+            np.maximum(floor, 1e-300), np.maximum(scale * ROOT_SPAN, floor * 10), ROOT_GRID, 45)
+        roots = (r_idx, r_U, r_stable)
     elif L:
         # start from the amplitudes with a reference damping on every nonlinear link (regular even
         # where the linear part alone is undamped)
@@ -395,11 +488,20 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
         force = C_EQ_MAX * w * amplitudes(rigid, k)[0][:, j]
         stick_slip[:, j] = locked[:, j] & (force > nl.coulomb[j] * (1.0 + 1e-9))
     locked &= ~stick_slip
+    branches = []
+    if L == 1 and not _force_general:
+        q, Ub, r_stable = roots                          # the kernel returns the jump frequencies only
+        if q.size:
+            cb, kb = _coefficients(nl, 0, w[q], Ub, True)
+            Hb = _receptance_with(num, nl.G, nl.G0, cb[:, None], kb[:, None], w[q])[:, :, j_in]
+            Yb = np.abs(Hb @ rows_q.T + rows_q0[None, :, j_in])
+            branches = [Branch(float(f[qq]), float(u), bool(st), dict(zip(outputs, y.tolist())))
+                        for qq, u, st, y in zip(q, Ub, r_stable, Yb)]
     H = _receptance_with(num, nl.G, nl.G0, c, k, w) if L else \
         _receptance_with(num, nl.G, nl.G0, np.zeros((f.size, 0)), np.zeros((f.size, 0)), w)
     Y = np.einsum("oi,fi->fo", rows_q, H[:, :, j_in]) + rows_q0[None, :, j_in]
     return EqlinResult(f, input, float(amp[0]) if np.all(amp == amp[0]) else amp.copy(), outputs, Y, nl.names,
-                       U, c, k, locked, converged, total_iter, num.name, stick_slip)
+                       U, c, k, locked, converged, total_iter, num.name, stick_slip, tuple(branches))
 
 
 def _solve_link(j, nl, w, U, c, k, amplitudes, rtol, max_iter):

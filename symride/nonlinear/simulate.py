@@ -289,10 +289,17 @@ class Simulator:
 
         *start* ``"linearized"`` (default) begins at the equivalent-linear steady
         state, which excites little transient (important for lightly damped
-        modes); ``"rigid"`` begins with the model moving with the base.
+        modes); ``"rigid"`` begins with the model moving with the base; an
+        array ``[q, q']`` begins there (see :meth:`sweep`).
         """
-        if start not in ("linearized", "rigid"):
-            raise SimulationError(f"start must be 'linearized' or 'rigid', got {start!r}")
+        state = None
+        if isinstance(start, np.ndarray):
+            state = np.asarray(start, dtype=float).reshape(-1)
+            if state.shape != (2 * len(self.num.coordinates),) or not np.all(np.isfinite(state)):
+                raise SimulationError(f"a start state must be {2 * len(self.num.coordinates)} finite numbers "
+                                      "(coordinates, then their rates)")
+        elif start not in ("linearized", "rigid"):
+            raise SimulationError(f"start must be 'linearized', 'rigid' or a state array, got {start!r}")
         if input not in self.num.inputs:
             raise SimulationError(f"model {self.num.name!r} has no input {input!r} "
                                   f"(valid: {', '.join(self.num.inputs)})")
@@ -318,7 +325,8 @@ class Simulator:
                 f"natural frequency {self.omega_max / (2 * math.pi):.3g} Hz; use frequencies >= {f_low:.3g} Hz "
                 "or --method eqlin")
         integrator = integrator or RK4(substeps=substeps)
-        y = self.rigid_start(w, ca) if start == "rigid" else self._linearized_start(input, amplitude, freq_hz)
+        y = state if state is not None else self.rigid_start(w, ca) if start == "rigid" \
+            else self._linearized_start(input, amplitude, freq_hz)
         history = []
         result = None
         for p in range(max_periods):
@@ -344,6 +352,23 @@ class Simulator:
         m = history[-1]
         return HarmonicResponse(float(freq_hz), float(amplitude), output, float(m[0]), float(m[1]) / amplitude,
                                 peak_on, peak_off, bool(converged), len(history), result)
+
+    def sweep(self, input: str, amplitude: float, freqs_hz, output: str, **options) -> list[HarmonicResponse]:
+        """Steady states along a slow frequency sweep, in the order of *freqs_hz*.
+
+        Each frequency starts from the state the previous one ended in (at a
+        whole number of periods, so the excitation's phase is continuous);
+        the first starts from the equivalent-linear steady state.  Sweeping
+        up and down through a jump lands on its two stable branches.
+        *options* go to :meth:`harmonic`.
+        """
+        out: list[HarmonicResponse] = []
+        start = options.pop("start", "linearized")
+        for f in np.asarray(freqs_hz, dtype=float).reshape(-1):
+            r = self.harmonic(input, amplitude, float(f), output, start=start, **options)
+            out.append(r)
+            start = np.concatenate([r.last_period.q[-1], r.last_period.qd[-1]])
+        return out
 
     def _linearized_start(self, input, amplitude, freq_hz):
         lin = harmonic_linearization(self.num, input, amplitude, [freq_hz], self.num.coordinates)
