@@ -53,7 +53,8 @@ def independent_matrices(name, p):
         kinetic += [(p["M0"], e["y1"]), (p["Iphs"], e["phi2"])]
         links.append((p["K8"], p["C8"], e["y1"] - e["y2"] - p["h1"] * e["phi2"], zero_in))
     elif name == "cab_seat_bounce_roll":
-        kinetic += [(p["M0"], e["y2"] + p["h3"] * e["phi2"] + p["h4"] * e["phi1"]), (p["Iphs"], e["phi1"])]
+        h4 = p["h1"] - p["h3"]                          # cg above the roll pivot, at the height h1
+        kinetic += [(p["M0"], e["y2"] + p["h3"] * e["phi2"] + h4 * e["phi1"]), (p["Iphs"], e["phi1"])]
         links.append((p["K9"], p["C9"], e["phi1"] - e["phi2"], zero_in))
     M = sum(mass * np.outer(r, r) for mass, r in kinetic)
     K = sum(k * np.outer(g, g) for k, _, g, _ in links)

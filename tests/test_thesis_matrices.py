@@ -188,3 +188,14 @@ def test_model_iii_stiffness_equals_print_but_one_sign(models):
     printed[6, 6] = K9
     derived = m.K.subs({a3: 0, b3: 0})
     assert _same(derived, printed.subs({a3: 0, b3: 0})) == [(2, 0)]
+
+
+@pytest.mark.parametrize("h3", [0.0, 0.2, 0.5])
+def test_model_iii_operator_is_one_rigid_body_for_any_pivot_height(models, h3):
+    """With no relative roll the operator's cg moves as at height h1, laterally as longitudinally."""
+    m = models["cab_seat_bounce_roll"]
+    num = m.numeric("optimal", h3=h3, h1=0.8)
+    a, b = num.output_rows(["operator_y", "operator_x"])
+    q = num.coordinates
+    assert a[0, q.index("phi1")] + a[0, q.index("phi2")] == pytest.approx(0.8)   # phi1 = phi2: arm h1
+    assert a[1, q.index("theta2")] == pytest.approx(0.8)
