@@ -16,6 +16,7 @@ import sys
 import time
 import traceback
 from collections.abc import Sequence
+from pathlib import Path
 
 from ._lazy import LazyModule
 import numpy as np
@@ -36,6 +37,8 @@ _eqlin = LazyModule("symride.nonlinear.eqlin")
 _control = LazyModule("symride.nonlinear.control")
 _simulate = LazyModule("symride.nonlinear.simulate")
 _ride = LazyModule("symride.ride")
+_identify = LazyModule("symride.identify")
+_datafile = LazyModule("symride.excitation.datafile")
 
 __all__ = ["main", "build_parser", "CLIError", "MAX_FREQS"]
 
@@ -395,6 +398,45 @@ def cmd_report(args) -> None:
     print(f"symride: report for {len(models)} model(s) written to {index}")
 
 
+def _parse_form(text: str):
+    """``AXIS:LO-HI[,LO-HI...]`` -> PeakForm (one peak per range, Hz)."""
+    try:
+        axis, ranges = text.split(":", 1)
+        peaks = tuple(tuple(float(x) for x in r.split("-")) for r in ranges.split(","))
+        if not axis or any(len(p) != 2 for p in peaks):
+            raise ValueError
+    except ValueError:
+        raise CLIError(f"--form must be AXIS:LOW-HIGH[,LOW-HIGH...] (peak centre ranges in Hz), got {excerpt(text)}") \
+            from None
+    return _identify.PeakForm(axis.strip(), peaks)
+
+
+def cmd_identify(args) -> None:
+    study = _identify.TABLE_5_1 if args.study == "table5.1" else args.study
+    data = _identify.read_study(study)
+    if not 0 <= args.holdout < 1:
+        raise CLIError(f"--holdout must be a fraction in [0, 1), got {args.holdout}")
+    if args.holdout > 0:
+        data = _identify.mark_holdout(data, args.holdout, args.seed)
+    forms = [_parse_form(f) for f in args.form] if args.form else [
+        _identify.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), _identify.PeakForm("x", ((0.8, 4.0),)),
+        _identify.PeakForm("y", ((0.5, 3.0),))]
+    result = _identify.identify_input(data, forms)
+    if args.write:
+        _datafile.write_psd_file(result.psd(name=Path(args.write).stem), args.write)
+    if args.json:
+        _emit(result.as_dict())
+        return
+    print(f"identified floor spectrum ({result.status}, {result.evaluations} evaluations): median error "
+          f"{100 * result.fit_error:.0f} % fitted, {100 * result.holdout_error:.0f} % held out; trends "
+          f"{100 * result.trend_agreement:.0f} % as stated")
+    for name, value in result.parameters.items():
+        print(f"  {name:<10} {value:12.5g}  +- {100 * result.relative_std[name]:.0f} %")
+    print(f"  {'row':<28} {'stated':>8} {'ours':>8}")
+    for r in result.rows:
+        print(f"  {r['label'][:28]:<28} {r['stated']:8.3g} {r['predicted']:8.3g}{'  (held out)' if r['holdout'] else ''}")
+
+
 # ------------------------------------------------------------------ parser
 _JSON_HELP = "print the result as JSON on stdout (the keys are in docs/cli.md)"
 
@@ -508,6 +550,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_params(p)
     _add_json(p)
     p.set_defaults(func=cmd_ride)
+
+    p = _sub(sub, "identify", "fit a floor spectrum to the stated responses of a study (input identification)",
+             ["symride identify table5.1", "symride identify table5.1 --holdout 0.33 --seed 1 --json",
+              "symride identify my_study.toml --form z:0.8-1.8,1.8-4 --write fitted.psd"])
+    p.add_argument("study", help="study file (TOML [[rows]]), or table5.1 for the thesis' Table 5.1")
+    p.add_argument("--form", action="append", metavar="AXIS:LO-HI[,LO-HI]",
+                   help="an excitation axis and the centre-frequency range of each of its peaks, Hz "
+                        "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3)")
+    p.add_argument("--holdout", type=float, default=0.0, help="fraction of rows left out of the fit and "
+                   "predicted (seeded)")
+    p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice (default 1)")
+    p.add_argument("--write", metavar="FILE.psd", help="write the fitted spectrum as a PSD data file")
+    _add_json(p)
+    p.set_defaults(func=cmd_identify)
 
     p = _sub(sub, "report", "write the HTML report",
              ["symride report", "symride report cab5 cab_seat_bounce --out reports/output",
