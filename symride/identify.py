@@ -41,7 +41,8 @@ from ._io import clip, read_user_file
 from .errors import SymrideError
 from .excitation.spectrum import PSD, PSD_UNITS
 from .registry import load
-from .ride import RIDE_AXES, assess_ride
+from .nonlinear.eqlin import gaussian_linearization
+from .ride import RIDE_AXES
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "Identification", "identify_input", "read_study",
            "mark_holdout", "peak_value", "TABLE_5_1"]
@@ -279,7 +280,7 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
 
 
 def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, method: str = "auto",
-                   n_freq: int = 300, max_nfev: int = 400) -> Identification:
+                   n_freq: int = 300, max_nfev: int = 200) -> Identification:
     """Fit the spectra of *forms* so that every fitted datum's model gives its stated peak PSD.
 
     Raises
@@ -294,6 +295,7 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
         raise IdentificationError(f"one form per excitation axis, got {axes}")
     models = {d.model: load(d.model) for d in data}
     fitted = [d for d in data if not d.holdout]
+    fitted_idx = [i for i, d in enumerate(data) if not d.holdout]
     names = [n for form in forms for n in form.names]
     if len(fitted) < len(names):
         raise IdentificationError(f"{len(fitted)} fitted data for {len(names)} parameters: hold out fewer rows "
@@ -302,23 +304,33 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
     hi = np.log([b for form in forms for b in form.bounds()[1]])
     x0 = np.clip(np.log([s for form in forms for s in form.start()]), lo + 1e-9, hi - 1e-9)
 
-    def predict(p, rows):
-        psd = _spectrum(forms, p, FIT_FREQS)
-        out = []
-        for d in rows:
-            r = assess_ride(models[d.model], psd, d.set, method=method, n_freq=n_freq, **d.overrides)
-            if d.axis not in r.axes:
-                raise IdentificationError(f"datum {d.label!r}: model {d.model!r} has no operator axis {d.axis!r} "
-                                          f"(its axes: {', '.join(r.axes)})")
-            out.append(peak_value(r.axes[d.axis].freqs_hz, r.axes[d.axis].psd))
-        return np.array(out)
+    if method not in ("auto", "linear", "eqlin"):
+        raise IdentificationError(f"method must be auto, linear or eqlin, got {method!r}")
+    f = np.geomspace(FIT_FREQS[0], FIT_FREQS[-1], n_freq)
+    setups = []
+    for d in data:                                   # numeric model and operator output of every datum, once
+        operator = models[d.model].spec.ride.get("operator", {})
+        if d.axis not in operator:
+            raise IdentificationError(f"datum {d.label!r}: model {d.model!r} has no operator axis {d.axis!r} "
+                                      f"(its axes: {', '.join(operator) or 'none'})")
+        setups.append((models[d.model].numeric(d.set, **d.overrides), operator[d.axis]))
+
+    def response(num, output, psd):
+        """Operator acceleration PSD as assess_ride computes it (eqlin for nonlinear models under auto)."""
+        if num.nonlinear_laws and method != "linear":
+            return gaussian_linearization(num, psd, [output], f).psd[output]
+        return num.output_psd(f, psd.input_matrix(num.inputs, f), [output]).psd(output)
+
+    def predict(p, which):
+        psd = _spectrum(forms, p, f)
+        return np.array([peak_value(f, response(*setups[i], psd)) for i in which])
 
     stated = np.log([d.value for d in fitted])
 
     def residuals(x):
-        return np.log(np.maximum(predict(np.exp(x), fitted), 1e-300)) - stated
+        return np.log(np.maximum(predict(np.exp(x), fitted_idx), 1e-300)) - stated
 
-    sol = least_squares(residuals, x0, bounds=(lo, hi), diff_step=1e-4, xtol=1e-10, ftol=1e-12, max_nfev=max_nfev)
+    sol = least_squares(residuals, x0, bounds=(lo, hi), diff_step=1e-4, xtol=1e-8, ftol=1e-10, max_nfev=max_nfev)
     p = np.exp(sol.x)
     dof = len(fitted) - len(names)
     rel_std = np.full(len(names), math.nan)
@@ -326,7 +338,7 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
         s2 = float(np.sum(sol.fun ** 2)) / dof
         cov = s2 * np.linalg.pinv(sol.jac.T @ sol.jac)
         rel_std = np.sqrt(np.maximum(np.diag(cov), 0.0))       # std of ln p = relative std of p
-    predicted = predict(p, list(data))
+    predicted = predict(p, range(len(data)))
     rows = [{"label": d.label, "model": d.model, "axis": d.axis,
              "parameter": next(iter(d.overrides)) if len(d.overrides) == 1 else None, "stated": d.value,
              "predicted": float(v), "ratio": float(v / d.value), "holdout": d.holdout}
