@@ -71,6 +71,14 @@ class ResponseDatum:
     set: str = "nominal"
     overrides: Mapping[str, float] = field(default_factory=dict)
     holdout: bool = False
+    varies: str | None = None
+
+    @property
+    def parameter(self) -> str | None:
+        """The parameter the row varies (for trends): ``varies``, or the only override."""
+        if self.varies is not None:
+            return self.varies
+        return next(iter(self.overrides)) if len(self.overrides) == 1 else None
 
 
 @dataclass(frozen=True)
@@ -158,17 +166,20 @@ class Identification:
         return _spectrum(self.forms, [self.parameters[n] for form in self.forms for n in form.names], f, name)
 
     def trends(self) -> list[dict]:
-        """Per pair of consecutive rows varying the same parameter of the same model: the direction
-        of the stated and of the predicted change (``up``, ``down``) and whether they agree."""
+        """Per pair of successive rows (in file order) varying the same parameter of the same model on
+        the same axis: the direction of the stated and of the predicted change (``up``, ``down``) and
+        whether they agree."""
+        groups: dict = {}
+        for r in self.rows:
+            if r["parameter"] is not None:
+                groups.setdefault((r["model"], r["axis"], r["parameter"]), []).append(r)
         out = []
-        for a, b in zip(self.rows, self.rows[1:]):
-            if (a["model"], a["axis"], a["parameter"]) != (b["model"], b["axis"], b["parameter"]) \
-                    or a["parameter"] is None:
-                continue
-            stated = "up" if b["stated"] > a["stated"] else "down"
-            predicted = "up" if b["predicted"] > a["predicted"] else "down"
-            out.append({"from": a["label"], "to": b["label"], "stated": stated, "predicted": predicted,
-                        "agrees": stated == predicted})
+        for rows in groups.values():
+            for a, b in zip(rows, rows[1:]):
+                stated = "up" if b["stated"] > a["stated"] else "down"
+                predicted = "up" if b["predicted"] > a["predicted"] else "down"
+                out.append({"from": a["label"], "to": b["label"], "stated": stated, "predicted": predicted,
+                            "agrees": stated == predicted})
         return out
 
     @property
@@ -236,12 +247,13 @@ def mark_holdout(data: Sequence[ResponseDatum], fraction: float = 1 / 3, seed: i
     rng = np.random.default_rng(seed)
     n = int(round(fraction * len(data)))
     chosen = set(rng.permutation(len(data))[:n].tolist())
-    return [ResponseDatum(d.label, d.model, d.axis, d.value, d.set, dict(d.overrides), i in chosen)
+    return [ResponseDatum(d.label, d.model, d.axis, d.value, d.set, dict(d.overrides), i in chosen, d.varies)
             for i, d in enumerate(data)]
 
 
 def read_study(path: str | Path) -> list[ResponseDatum]:
-    """Read a study file: ``[[rows]]`` with label, model, axis, value, and optional set, overrides, holdout."""
+    """Read a study file: ``[[rows]]`` with label, model, axis, value, and optional set, overrides,
+    holdout and varies (the parameter the row varies, when it overrides several)."""
     path = Path(path)
     try:
         data = tomllib.loads(read_user_file(path, "study file", IdentificationError, max_bytes=1024 * 1024))
@@ -250,7 +262,7 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
     rows = data.get("rows")
     if not isinstance(rows, list) or not rows:
         raise IdentificationError(f"{path}: needs [[rows]] entries")
-    allowed = {"label", "model", "axis", "value", "set", "overrides", "holdout", "note"}
+    allowed = {"label", "model", "axis", "value", "set", "overrides", "holdout", "note", "varies"}
     out, problems = [], []
     for i, row in enumerate(rows, 1):
         where = f"{path}: row {i}"
@@ -273,7 +285,8 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
         else:
             out.append(ResponseDatum(str(row["label"]), str(row["model"]), row["axis"], float(value),
                                      str(row.get("set", "nominal")), {k: float(v) for k, v in overrides.items()},
-                                     bool(row.get("holdout", False))))
+                                     bool(row.get("holdout", False)),
+                                     str(row["varies"]) if "varies" in row else None))
     if problems:
         raise IdentificationError(problems)
     return out
@@ -340,7 +353,7 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
         rel_std = np.sqrt(np.maximum(np.diag(cov), 0.0))       # std of ln p = relative std of p
     predicted = predict(p, range(len(data)))
     rows = [{"label": d.label, "model": d.model, "axis": d.axis,
-             "parameter": next(iter(d.overrides)) if len(d.overrides) == 1 else None, "stated": d.value,
+             "parameter": d.parameter, "stated": d.value,
              "predicted": float(v), "ratio": float(v / d.value), "holdout": d.holdout}
             for d, v in zip(data, predicted)]
     status = "converged" if sol.success else "not_converged"
