@@ -412,7 +412,7 @@ def _parse_form(text: str):
 
 
 def cmd_identify(args) -> None:
-    study = _identify.TABLE_5_1 if args.study == "table5.1" else args.study
+    study = {"table5.1": _identify.TABLE_5_1, "table5.2": _identify.TABLE_5_2}.get(args.study, args.study)
     data = _identify.read_study(study)
     if not 0 <= args.holdout < 1:
         raise CLIError(f"--holdout must be a fraction in [0, 1), got {args.holdout}")
@@ -554,7 +554,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _sub(sub, "identify", "fit a floor spectrum to the stated responses of a study (input identification)",
              ["symride identify table5.1", "symride identify table5.1 --holdout 0.33 --seed 1 --json",
               "symride identify my_study.toml --form z:0.8-1.8,1.8-4 --write fitted.psd"])
-    p.add_argument("study", help="study file (TOML [[rows]]), or table5.1 for the thesis' Table 5.1")
+    p.add_argument("study", help="study file (TOML [[rows]]), or table5.1 / table5.2 for the thesis' tables")
     p.add_argument("--form", action="append", metavar="AXIS:LO-HI[,LO-HI]",
                    help="an excitation axis and the centre-frequency range of each of its peaks, Hz "
                         "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3)")

@@ -22,8 +22,8 @@ afterwards.  The result reports every parameter with its standard error
 residual of every datum, the held-out errors, and the fitted spectrum as a
 :class:`~symride.excitation.spectrum.PSD`.
 
-Studies are TOML files (``[[rows]]`` of datum fields); the thesis' Table 5.1
-ships as ``symride.identify.TABLE_5_1``.
+Studies are TOML files (``[[rows]]`` of datum fields); the thesis' Tables 5.1
+and 5.2 ship as ``symride.identify.TABLE_5_1`` and ``TABLE_5_2``.
 """
 
 from __future__ import annotations
@@ -45,10 +45,12 @@ from .nonlinear.eqlin import gaussian_linearization
 from .ride import RIDE_AXES
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "Identification", "identify_input", "read_study",
-           "mark_holdout", "peak_value", "TABLE_5_1"]
+           "mark_holdout", "peak_value", "TABLE_5_1", "TABLE_5_2"]
 
 #: the thesis' Table 5.1 (translational seats) as a study file
 TABLE_5_1 = Path(__file__).parent / "excitation" / "data" / "thesis_table_5_1.toml"
+#: the thesis' Table 5.2 (rotational seats), rows read as the models' nominal sets
+TABLE_5_2 = Path(__file__).parent / "excitation" / "data" / "thesis_table_5_2.toml"
 #: frequency grid of the candidate spectra, Hz
 FIT_FREQS = np.geomspace(0.2, 20.0, 300)
 _BOUNDS_A = (1e-4, 1e3)
@@ -89,14 +91,17 @@ class PeakForm:
     ----------
     axis : excitation axis (``z``, ``x``, ``y``, ``theta``, ``phi``)
     peaks : one ``(f_low, f_high)`` range (Hz) per peak for its centre frequency
-    unit : PSD unit of the axis
+    unit : PSD unit of the axis (default: ``(rad/s^2)^2/Hz`` for ``theta`` and ``phi``,
+        ``(m/s^2)^2/Hz`` otherwise)
     """
 
     axis: str
     peaks: tuple
-    unit: str = "(m/s^2)^2/Hz"
+    unit: str | None = None
 
     def __post_init__(self):
+        if self.unit is None:
+            object.__setattr__(self, "unit", "(rad/s^2)^2/Hz" if self.axis in ("theta", "phi") else "(m/s^2)^2/Hz")
         problems = []
         if self.unit not in PSD_UNITS:
             problems.append(f"form {self.axis!r}: unknown unit {self.unit!r} (valid: {', '.join(PSD_UNITS)})")
