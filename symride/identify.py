@@ -334,7 +334,12 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
         setups.append((models[d.model].numeric(d.set, **d.overrides), operator[d.axis]))
 
     def response(num, output, psd):
-        """Operator acceleration PSD as assess_ride computes it (eqlin for nonlinear models under auto)."""
+        """Operator acceleration PSD as assess_ride computes it (eqlin for nonlinear models under auto).
+
+        Taken straight from the linearization rather than through assess_ride, which builds a
+        linearized NumericModel first: the same spectrum (to 1e-14; the exact-recovery test fits data
+        made by assess_ride) at a quarter of the cost, on the fit's hot path.
+        """
         if num.nonlinear_laws and method != "linear":
             return gaussian_linearization(num, psd, [output], f).psd[output]
         return num.output_psd(f, psd.input_matrix(num.inputs, f), [output]).psd(output)
