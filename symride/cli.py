@@ -240,9 +240,12 @@ def cmd_harmonic(args) -> None:
         raise CLIError(f"model {model.name!r} has no output {excerpt(args.output)} "
                        f"(valid: {', '.join(model.symbolic.output_names)})")
     semi = any(l.kind == "semiactive" for l in num.nonlinear_laws)
-    method = args.method or ("eqlin" if num.nonlinear_laws and not semi else
-                             "simulate" if semi and args.control else "linear" if not num.nonlinear_laws
-                             else "eqlin")
+    if args.method:
+        method = args.method
+    elif args.control:
+        method = "simulate"           # a control law acts only in the time domain
+    else:
+        method = "eqlin" if num.nonlinear_laws else "linear"
     if args.control is not None and not semi:
         raise CLIError(f"--control needs a semi-active damper; model {model.name!r} has none")
     if args.control is not None and method != "simulate":

@@ -266,6 +266,7 @@ def _report_ok(report, problems: list) -> bool:
     if not isinstance(report, Mapping):
         problems.append((("report",), "must be a table (transmissibility = [[input, output], ...])"))
         return False
+    before = len(problems)
     _check_keys(report, _REPORT_KEYS, ("report",), problems)
     pairs = report.get("transmissibility", [])
     if not isinstance(pairs, list) or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p)
@@ -273,7 +274,7 @@ def _report_ok(report, problems: list) -> bool:
         problems.append((("report", "transmissibility"), "must be an array of [input, output] pairs of names, "
                          f"got {clip(repr(pairs), 60)}"))
         return False
-    return not any(loc[:1] == ("report",) for loc, _ in problems)
+    return len(problems) == before
 
 
 def _ride_ok(ride: Mapping, problems: list) -> bool:
