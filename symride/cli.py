@@ -9,6 +9,7 @@ invalid input (unknown model or parameter, bad values, malformed files) and
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import sys
@@ -33,6 +34,7 @@ iso85 = LazyModule("symride.criteria.iso2631_1985")
 iso97 = LazyModule("symride.criteria.iso2631_1997")
 _library = LazyModule("symride.excitation.library")
 _report = LazyModule("symride.report.builder")
+_report_recipe = LazyModule("symride.report.recipe")
 _eqlin = LazyModule("symride.nonlinear.eqlin")
 _control = LazyModule("symride.nonlinear.control")
 _simulate = LazyModule("symride.nonlinear.simulate")
@@ -332,27 +334,44 @@ def cmd_ride(args) -> None:
 
 
 def cmd_report(args) -> None:
-    recipe = _report.load_recipe(args.recipe) if args.recipe else _report.ReportRecipe()
+    recipes = [a for a in args.models if _report_recipe.is_recipe_file(a)]
+    if args.recipe:
+        recipes.insert(0, args.recipe)
+    if len(recipes) > 1:
+        raise CLIError(f"one recipe per report, got {len(recipes)}: {', '.join(excerpt(r) for r in recipes)}")
+    recipe = _report.load_recipe(recipes[0]) if recipes else _report.ReportRecipe()
+    names = [a for a in args.models if a not in recipes]
     for name in recipe.models:     # the recipe's models are checked even when the command line replaces them
         load(name)
-    names = args.models or list(recipe.models) or bundled_models()
-    models = [load(n) for n in names]  # every name checked before anything is written
-    _report.check_recipe(recipe, models)
+    if names:                      # models named on the command line replace the recipe's, and its variants
+        recipe = dataclasses.replace(recipe, models=tuple(names), variants=())
+    overrides = _parse_sets(args.set)
+    if overrides:
+        recipe = dataclasses.replace(recipe, overrides={**recipe.overrides, **overrides})
+    models = [load(n) for n in (list(recipe.models) or (bundled_models() if recipe.bundled_default else []))]
+    variants = _report_recipe.plan_variants(recipe, models)   # every name checked before anything is written
     _report.check_output_folder(args.out)
+    if not 0 <= args.jobs <= _report.MAX_JOBS:
+        raise CLIError(f"--jobs must be from 0 (one per CPU) to {_report.MAX_JOBS}, got {args.jobs}")
+    jobs = args.jobs or min(os.cpu_count() or 1, len(variants)) or 1
     started = time.perf_counter()
     quiet = args.quiet or args.json
+    counts = {"cached": 0, "computed": 0}
 
-    def progress(name, k, count):
+    def progress(label, done, count, how):
+        counts[how] += 1
         if not quiet:
-            print(f"symride: [{k + 1}/{count}] {name} ({time.perf_counter() - started:.0f} s)", file=sys.stderr,
-                  flush=True)
+            print(f"symride: [{done}/{count}] {label} ({how}, {time.perf_counter() - started:.0f} s)",
+                  file=sys.stderr, flush=True)
 
-    index = _report.write_report(models, args.out, recipe, progress=progress)
+    index = _report.write_report(models, args.out, recipe, progress=progress, cache=not args.no_cache, jobs=jobs)
     if args.json:
-        _emit({"index": str(index), "models": [m.name for m in models], "out": str(args.out),
-               "seconds": time.perf_counter() - started})
+        _emit({"index": str(index), "models": [m.name for m in models], "variants": [v.label for v in variants],
+               "out": str(args.out), "seconds": time.perf_counter() - started, "pages_cached": counts["cached"],
+               "pages_computed": counts["computed"]})
         return
-    print(f"symride: report for {len(models)} model(s) written to {index}")
+    print(f"symride: report for {len(variants)} variant(s) written to {index} ({counts['computed']} computed, "
+          f"{counts['cached']} from the cache)")
 
 
 # ------------------------------------------------------------------ parser
@@ -454,11 +473,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _sub(sub, "report", "write the HTML report",
              ["symride report", "symride report cab5 cab_seat_bounce --out reports/output",
-              "symride report --recipe reports/cab_study.toml"])
-    p.add_argument("models", nargs="*", metavar="MODEL", help="models (default: the recipe's, or all bundled)")
+              "symride report reports/cab_study.toml", "symride report seat_bounce --set Kz=9000 --no-cache"])
+    p.add_argument("models", nargs="*", metavar="RECIPE|MODEL",
+                   help="a recipe file and/or models (names or model files; they replace the recipe's models); "
+                        "default: the recipe's models, or every bundled model")
     p.add_argument("--out", default="reports/output",
                    help="output folder, replaced whole (default: reports/output)")
     p.add_argument("--recipe", metavar="FILE", help="report recipe (TOML, see reports/README.md)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="override a parameter in every model and set (repeatable)")
+    p.add_argument("--jobs", type=int, default=0, help="worker processes for the pages not cached "
+                   "(0, the default: one per CPU; 1: in this process)")
+    p.add_argument("--no-cache", action="store_true", help="compute every page (the cache is neither read nor "
+                   "written)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     _add_json(p)
     p.set_defaults(func=cmd_report)

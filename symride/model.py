@@ -9,6 +9,7 @@ parameter set with overrides in microseconds.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 
 import sympy as sp
 
@@ -45,9 +46,11 @@ class Model:
     33000.0
     """
 
-    def __init__(self, spec: ModelSpec):
+    def __init__(self, spec: ModelSpec, overrides: Mapping[str, float] | None = None):
         self.spec = spec
         self.symbolic: SymbolicModel = spec.symbolic
+        #: parameter values this model overrides in every set (see :meth:`variant`)
+        self.overrides: dict[str, float] = dict(overrides or {})
 
     # --------------------------------------------------------------- naming
     @property
@@ -182,5 +185,40 @@ class Model:
         return NumericModel(self.symbolic, self.values(set_name, **overrides),
                             set_name if not overrides else f"{set_name} + overrides")
 
+    def variant(self, **overrides: float) -> Model:
+        """The same model with *overrides* applied to every parameter set.
+
+        The derivation is shared (nothing is derived again); the variant's
+        :attr:`overrides` accumulate over repeated calls, and its sets say
+        what was changed.  Every analysis that takes a model (ride, design,
+        reports) then sees the variant's values.
+
+        Raises
+        ------
+        UnknownParameterError, ParameterError
+            An override names no primary parameter or is not a finite number.
+
+        Examples
+        --------
+        >>> import symride
+        >>> stiff = symride.load("seat_bounce").variant(Kz=9000.0)
+        >>> stiff.overrides, stiff.values("optimal")["Kz"]
+        ({'Kz': 9000.0}, 9000.0)
+        """
+        first = next(iter(self.spec.sets))
+        self.values(first, **overrides)                 # names checked against the primary parameters
+        bad = [f"{k}={v!r}" for k, v in overrides.items()
+               if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v in (float("inf"), -float("inf"))]
+        if bad:
+            raise ParameterError(f"model {self.name!r}: override(s) {', '.join(clip(b) for b in bad)} must be "
+                                 "finite numbers")
+        changes = ", ".join(f"{k} = {v:g}" for k, v in overrides.items())
+        sets = {name: replace(s, values={**s.values, **{k: float(v) for k, v in overrides.items()}},
+                              assumed={k: why for k, why in s.assumed.items() if k not in overrides},
+                              description=f"{s.description} With {changes}." if changes else s.description)
+                for name, s in self.spec.sets.items()}
+        return Model(replace(self.spec, sets=sets), {**self.overrides, **{k: float(v) for k, v in overrides.items()}})
+
     def __repr__(self):
-        return f"<Model {self.name!r}: {self.dof} DOF, sets {', '.join(self.spec.sets)}>"
+        extra = f", overrides {self.overrides}" if self.overrides else ""
+        return f"<Model {self.name!r}: {self.dof} DOF, sets {', '.join(self.spec.sets)}{extra}>"

@@ -31,7 +31,7 @@ from .criteria.iso2631_1985 import boundary_psd, flat_level
 
 __all__ = ["plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation", "plot_ride_psd",
            "plot_ride_bands", "plot_eqlin", "plot_linearized_vs_integrated", "plot_force_traces",
-           "plot_psd_comparison", "figure_svg"]
+           "plot_psd_comparison", "plot_overlay", "figure_svg"]
 
 
 def _axes(ax, size=(6.4, 4.0)):
@@ -166,6 +166,32 @@ def _panel_grid(n_panels: int, row_height: float):
     for extra in flat[n_panels:]:
         extra.set_visible(False)
     return fig, flat
+
+
+#: at most this many curves get a legend entry in an overlay panel (the rest are drawn unlabelled)
+MAX_LEGEND = 12
+
+
+def plot_overlay(panels, title: str) -> Figure:
+    """The same quantity across variants: one log-log panel per entry of *panels*.
+
+    *panels* maps a panel title to ``{"ylabel": str, "curves": {label: (f, y)}}``.
+    """
+    fig, flat = _panel_grid(len(panels), 3.4)
+    for ax, (name, panel) in zip(flat, panels.items()):
+        arrays = []
+        for k, (label, (f, y)) in enumerate(panel["curves"].items()):
+            y = np.asarray(y, dtype=float)
+            ax.loglog(f, np.where(y > 0, y, np.nan), lw=1.0, label=label if k < MAX_LEGEND else None)
+            arrays.append(y)
+        _log_ylim(ax, arrays)
+        ax.set_title(name)
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel(panel["ylabel"])
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="xx-small")
+    fig.suptitle(title)
+    return fig
 
 
 def plot_ride_psd(assessment, hours) -> Figure:

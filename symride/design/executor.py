@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import inspect
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from ..errors import SymrideError
@@ -51,6 +51,14 @@ class Executor:
     def map(self, fn: Callable, tasks: Sequence, progress: Callable | None = None) -> list:
         raise NotImplementedError
 
+    def imap(self, fn: Callable, tasks: Sequence) -> Iterator[tuple[int, object]]:
+        """Yield ``(index, result)`` for each task as it finishes (in any order).
+
+        The default runs :meth:`map` and yields in task order; executors that
+        can report tasks one at a time override it.
+        """
+        yield from enumerate(self.map(fn, tasks))
+
     def close(self) -> None:
         """Release workers or connections (a no-op for the serial executor)."""
 
@@ -74,6 +82,10 @@ class SerialExecutor(Executor):
                 progress(i, len(tasks))
         return out
 
+    def imap(self, fn, tasks):
+        for i, task in enumerate(tasks):
+            yield i, fn(task)
+
 
 class ProcessExecutor(Executor):
     """A local pool of *workers* processes (default: the number of CPUs, at most :data:`MAX_WORKERS`)."""
@@ -95,6 +107,17 @@ class ProcessExecutor(Executor):
             for i, fut in enumerate(as_completed(futures), 1):
                 progress(i, len(futures))
         return [f.result() for f in futures]
+
+    def imap(self, fn, tasks):
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+        futures = {self._pool.submit(fn, t): i for i, t in enumerate(tasks)}
+        try:
+            for fut in as_completed(futures):
+                yield futures[fut], fut.result()
+        finally:
+            for fut in futures:
+                fut.cancel()
 
     def close(self):
         if self._pool is not None:

@@ -1,351 +1,107 @@
-"""The HTML report: one self-contained page per model and an index.
+"""The batch report: one self-contained page per variant, a comparison index, every number as data.
 
-The report only consumes analysis results (modes, frequency responses) and
-the plots they draw; it computes nothing of its own.  Pages embed their CSS,
-their equations as MathML and their plots as SVG, so they need no network.
-All pages are rendered in memory first and then written atomically (a
-temporary file renamed into place), so a failure leaves no half-written
-report.
+:func:`render_report` plans the variants of a recipe
+(:func:`~symride.report.recipe.plan_variants`), takes each page from the
+report cache when nothing it depends on changed
+(:mod:`symride.report.cache`), computes the others (in parallel worker
+processes with ``jobs > 1``), and builds the comparison index from the
+pages' summaries (:mod:`symride.report.index`).  :func:`write_report`
+writes the whole report into a temporary folder and swaps it in whole, so a
+failure or an interrupt leaves the previous report as it was.
+
+Pages embed their CSS, their equations as MathML and their plots as SVG,
+so they need no network.  The report only consumes analysis results and the
+plots they draw.
 """
 
 from __future__ import annotations
 
-import math
 import os
-import re
-import tomllib
-from collections.abc import Callable
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import jinja2
-import numpy as np
-import sympy as sp
-
-from .._io import atomic_folder, clip, excerpt, read_user_file, write_text_atomic
+from .._io import atomic_folder, write_text_atomic
 from .._version import __version__
+from ..design.executor import get_executor
 from ..errors import SymrideError
 from ..model import Model
-from ..modelfile.loader import bundled_dir
-from ..symbolic.quantities import valid_name
-from ..criteria import iso2631_1997 as iso97
-from ..plotting import figure_svg
-from ..excitation.library import get_excitation
-from ..excitation.spectrum import axis_of_input
-from ..ride import assess_ride
-from .design import design_context
-from .nonlinear import nonlinear_context
-from ..symbolic import printing
+from ..registry import load
+from .cache import ReportCache, page_key
+from .index import index_files
+from .page import PageResult, render_variant, source_label
+from .recipe import (RecipeError, ReportRecipe, ReportVariant, check_recipe, load_recipe, plan_variants)
 
 __all__ = ["ReportRecipe", "RecipeError", "ReportOutputError", "load_recipe", "check_recipe", "render_report",
-           "write_report", "write_atomic", "check_output_folder", "page_names", "source_label", "MARKER"]
+           "write_report", "write_atomic", "check_output_folder", "page_names", "source_label", "MARKER",
+           "MAX_JOBS"]
 
-_ENV = jinja2.Environment(loader=jinja2.PackageLoader("symride.report", "templates"),
-                          autoescape=jinja2.select_autoescape(["html"]), keep_trailing_newline=True)
-
-
-class RecipeError(SymrideError, ValueError):
-    """A report recipe is malformed or does not fit its models (every problem at once)."""
+#: the most worker processes a report starts
+MAX_JOBS = 64
 
 
-#: the largest recipe file read, bytes
-MAX_RECIPE_BYTES = 256 * 1024
-#: at most this many frequencies per transmissibility plot
-MAX_REPORT_FREQS = 20_000
-#: ride methods a recipe may name
-RIDE_METHODS = ("auto", "linear", "eqlin", "simulate")
+#: stems of the index's own files: no page takes them
+_RESERVED = ("index", "comparison", "report")
 
 
-@dataclass(frozen=True)
-class ReportRecipe:
-    """What a report shows.
+def page_names(stems: Sequence[str]) -> list[str]:
+    """One file name per stem: ``STEM.html``, made unique, never ``index.html``, never a path.
 
-    Parameters
-    ----------
-    title : str
-    models : sequence of str
-        Models to report on; empty for all bundled models (the CLI resolves it).
-    sets : sequence of str
-        Parameter sets to analyse; each model is analysed in those it has,
-        and each model must have at least one (checked by :func:`check_recipe`).
-    freq_min, freq_max : float
-        Frequency range of the transmissibility plots, Hz (0 < freq_min < freq_max <= 1000).
-    n_freq : int
-        Number of log-spaced frequencies (2 to :data:`MAX_REPORT_FREQS`).
-    excitations : sequence of str
-        Excitations of the ride section (names or PSD files); empty for none.
-    ride_set : str
-        Parameter set of the ride section.
-    hours : float
-        Daily exposure of the ride section's health evaluation (1 min to 24 h).
-    ride_method : str
-        ``auto`` (the default: ``eqlin`` for a model with nonlinear laws,
-        ``linear`` otherwise), ``linear``, ``eqlin`` or ``simulate`` (see
-        :func:`symride.assess_ride`).
-    nonlinear_amplitude : float
-        Base acceleration of the linearized-vs-integrated comparison, m/s^2.
-    nonlinear_sets : sequence of str
-        Parameter sets of that comparison (those a model has).
-    design : bool
-        Add the design section: the thesis' sensitivity rows for the model
-        under ``thesis_fit`` and the model's bundled optimisation problems
-        solved (one start each).
-
-    Raises
-    ------
-    RecipeError
-        Every value out of range, at once.
+    Examples
+    --------
+    >>> page_names(["cab5", "cab5", "index", "../x"])
+    ['cab5.html', 'cab5-2.html', 'index-2.html', 'x.html']
     """
-
-    title: str = "symride report"
-    models: Sequence[str] = ()
-    sets: Sequence[str] = ("nominal", "optimal")
-    freq_min: float = 0.1
-    freq_max: float = 20.0
-    n_freq: int = 400
-    excitations: Sequence[str] = ("thesis_fit", "iso_tractor_class2")
-    ride_set: str = "optimal"
-    hours: float = 8.0
-    ride_method: str = "auto"
-    nonlinear_amplitude: float = 2.0
-    nonlinear_sets: Sequence[str] = ("optimal", "bostrom")
-    design: bool = True
-
-    def __post_init__(self):
-        problems = []
-        finite = all(math.isfinite(x) for x in (self.freq_min, self.freq_max, self.hours,
-                                                 self.nonlinear_amplitude))
-        if not finite:
-            problems.append("freq_min, freq_max, hours and nonlinear_amplitude must be finite numbers")
-        elif not (0 < self.freq_min < self.freq_max <= 1000):
-            problems.append(f"need 0 < freq_min < freq_max <= 1000 Hz, got {self.freq_min}, {self.freq_max}")
-        if not 2 <= self.n_freq <= MAX_REPORT_FREQS:
-            problems.append(f"n_freq must be an integer from 2 to {MAX_REPORT_FREQS}, got {self.n_freq}")
-        if not self.sets:
-            problems.append("sets must name at least one parameter set")
-        if finite and not (1 / 60 <= self.hours <= 24):
-            problems.append(f"hours must lie in [1/60, 24] (ISO 2631 exposures), got {self.hours}")
-        if finite and not (0 < self.nonlinear_amplitude <= 1000):
-            problems.append(f"nonlinear_amplitude must lie in (0, 1000] m/s^2, got {self.nonlinear_amplitude}")
-        if self.ride_method not in RIDE_METHODS:
-            problems.append(f"unknown ride_method {self.ride_method!r} (valid: {', '.join(RIDE_METHODS)})")
-        if problems:
-            raise RecipeError([f"report recipe: {p}" for p in problems])
-
-
-_RECIPE_TYPES = {"title": (str,), "models": (list, str), "sets": (list, str), "freq_min": (float,),
-                 "freq_max": (float,), "n_freq": (int,), "excitations": (list, str), "ride_set": (str,),
-                 "hours": (float,), "ride_method": (str,), "nonlinear_amplitude": (float,),
-                 "nonlinear_sets": (list, str), "design": (bool,)}
-
-
-def _key_lines(text: str) -> dict[str, int]:
-    lines = {}
-    for number, line in enumerate(text.splitlines(), 1):
-        match = re.match(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*=", line)
-        if match:
-            lines.setdefault(match.group(1), number)
-    return lines
-
-
-def load_recipe(path: str | Path) -> ReportRecipe:
-    """Read a report recipe (TOML; see ``reports/README.md``).
-
-    Raises
-    ------
-    RecipeError
-        The file is not a regular UTF-8 TOML file of at most
-        :data:`MAX_RECIPE_BYTES`, or has unknown keys, values of the wrong type
-        or out of range; every problem at once, as ``file:line: key: reason``.
-    """
-    path = Path(path)
-    text = read_user_file(path, "report recipe", RecipeError, max_bytes=MAX_RECIPE_BYTES)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise RecipeError(f"{path}: not valid TOML: {exc}") from None
-    lines = _key_lines(text)
-    problems = []
-
-    def at(key):
-        return f"{path}:{lines.get(key, '?')}: {key}"
-
-    clean = {}
-    for key, value in data.items():
-        if key not in _RECIPE_TYPES:
-            problems.append(f"{at(key)}: unknown key (valid: {', '.join(_RECIPE_TYPES)})")
-            continue
-        kind = _RECIPE_TYPES[key]
-        if kind[0] is list:
-            if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
-                problems.append(f"{at(key)}: must be a list of strings, got {clip(repr(value), 60)}")
-                continue
-            clean[key] = tuple(value)
-        elif kind[0] is float:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                problems.append(f"{at(key)}: must be a number, got {clip(repr(value), 60)}")
-                continue
-            clean[key] = float(value)
-        elif kind[0] is int:
-            if isinstance(value, bool) or not isinstance(value, int):
-                problems.append(f"{at(key)}: must be an integer, got {clip(repr(value), 60)}")
-                continue
-            clean[key] = value
-        elif kind[0] is bool:
-            if not isinstance(value, bool):
-                problems.append(f"{at(key)}: must be true or false, got {clip(repr(value), 60)}")
-                continue
-            clean[key] = value
-        else:
-            if not isinstance(value, str):
-                problems.append(f"{at(key)}: must be a string, got {clip(repr(value), 60)}")
-                continue
-            clean[key] = value
-    if problems:
-        raise RecipeError(problems)
-    try:
-        return ReportRecipe(**clean)
-    except RecipeError as exc:
-        raise RecipeError([f"{path}: {p}" for p in exc.problems]) from None
-
-
-def check_recipe(recipe: ReportRecipe, models: Sequence[Model]) -> None:
-    """Check that *recipe* fits *models* before anything is computed.
-
-    Raises
-    ------
-    RecipeError
-        A model has none of the recipe's parameter sets, a set the recipe
-        names exists in no model, or an excitation is unknown.
-    """
-    problems = []
-    for model in models:
-        if not any(s in model.parameter_sets for s in recipe.sets):
-            problems.append(f"model {model.name!r} has none of the recipe's parameter sets "
-                            f"{', '.join(recipe.sets)} (its sets: {', '.join(model.parameter_sets)})")
-    for name in recipe.sets:
-        if models and not any(name in m.parameter_sets for m in models):
-            problems.append(f"parameter set {name!r} exists in none of the models "
-                            f"(their sets: {', '.join(sorted({s for m in models for s in m.parameter_sets}))})")
-    if recipe.excitations and models and not any(recipe.ride_set in m.parameter_sets for m in models):
-        problems.append(f"ride_set {recipe.ride_set!r} exists in none of the models")
-    for exc in recipe.excitations:
-        try:
-            get_excitation(exc)
-        except SymrideError as err:
-            problems.append(f"excitation {excerpt(exc)}: {err.problems[0]}")
-    if problems:
-        raise RecipeError([f"report recipe: {p}" for p in problems])
-
-
-def _fmt(x: float) -> str:
-    return "0" if x == 0 else f"{x:.6g}"
-
-
-def _model_context(model: Model, recipe: ReportRecipe) -> dict:
-    sym = model.symbolic
-    freqs = np.geomspace(recipe.freq_min, recipe.freq_max, recipe.n_freq)
-    # model files list [input, output] pairs; default: every coordinate to the first input
-    listed = model.spec.report.get("transmissibility", [])
-    pairs = [(out, inp) for inp, out in listed] or [(c.name, sym.inputs[0].name) for c in sym.coordinates]
-    results = []
-    for set_name in [s for s in recipe.sets if s in model.parameter_sets]:
-        num = model.numeric(set_name)
-        modes = num.modes()
-        outputs = sorted({o for o, _ in pairs}, key=[o for o, _ in pairs].index)
-        response = num.response(freqs, outputs)
-        fig = response.plot(pairs)
-        fig.suptitle(f"{model.name} ({set_name})")
-        peaks = []
-        for out, inp in pairs:
-            f, h = response.peak(out, inp)
-            unit = response.ratio_unit(out, inp)
-            peaks.append({"pair": f"{out} / {inp}", "f": f, "h": h, "unit": "-" if unit == "1" else unit})
-        results.append({
-            "set": set_name,
-            "modes": list(modes),
-            "matrices": {k: [[_fmt(x) for x in row] for row in getattr(num, k)] for k in ("M", "C", "K")},
-            "forced": {k: [[_fmt(x) for x in row] for row in getattr(num, k)] for k in ("Cf", "Kf")},
-            "plot": figure_svg(fig),
-            "peaks": peaks,
-        })
-    rides, not_applicable = [], []
-    if model.spec.ride and recipe.ride_set in model.parameter_sets:
-        inputs = {axis_of_input(c.name) for c in sym.inputs}
-        for exc in recipe.excitations:
-            axes = set(get_excitation(exc).axes)
-            if not axes & inputs:
-                not_applicable.append(f"{exc} (axes {', '.join(sorted(axes))}) drives none of the inputs "
-                                      f"{', '.join(c.name for c in sym.inputs)}")
-                continue
-            ride = assess_ride(model, exc, recipe.ride_set, hours=recipe.hours, method=recipe.ride_method)
-            rides.append({"result": ride, "psd_plot": figure_svg(ride.plot()),
-                          "bands_plot": figure_svg(ride.plot_bands()),
-                          "zone": iso97.health_caution_zone(recipe.hours)})
-    sets = [model.parameter_sets[s] for s in recipe.sets if s in model.parameter_sets]
-    sets += [s for name, s in model.parameter_sets.items() if name not in recipe.sets]
-    notes = {k: v for k, v in model.notes.items() if k != "thesis_reference"}
-    shown = printing.display_map(sym)
-    return {
-        "name": model.name, "title": model.title, "description": model.description,
-        "source": source_label(model.source),
-        "thesis": "; ".join(model.notes.get("thesis_reference", [])),
-        "coordinates": sym.coordinates, "inputs": sym.inputs,
-        "parameters": sym.primary_parameters,
-        "sets": [{"name": s.name, "vals": {k: _fmt(v) for k, v in s.values.items()}, "assumed": s.assumed,
-                  "description": s.description} for s in sets],
-        "derived": printing.mathml_derived(sym),
-        "equations": printing.mathml_equations(sym),
-        "matrices": printing.mathml_matrix_form(sym),
-        "coordinate_names": ", ".join(c.name for c in sym.coordinates),
-        "input_names": ", ".join(c.name for c in sym.inputs),
-        "nonlinear_laws": [{"name": l.name, "kind": law.kind,
-                            "deflection": printing.mathml(l.deflection.xreplace(shown)),
-                            "force": printing.mathml(law.force(sp.Symbol("d"), sp.Symbol("ddot")).xreplace(shown))}
-                           for l, law in sym.nonlinear_elements],
-        "results": results,
-        "rides": rides,
-        "nonlinear": nonlinear_context(model, recipe.nonlinear_amplitude, list(recipe.nonlinear_sets)),
-        "rides_not_applicable": not_applicable,
-        "design": design_context(model) if recipe.design else None,
-        "notes": notes,
-    }
-
-
-def source_label(source: str) -> str:
-    """What a page says a model came from: the bundled file's name, or the user's file name, never a full path."""
-    if source.startswith("<"):
-        return source
-    path = Path(source)
-    try:
-        if path.resolve().is_relative_to(bundled_dir().resolve()):
-            return f"bundled model file {path.name}"
-    except OSError:
-        pass
-    return f"model file {path.name}"
-
-
-def page_names(models: Sequence[Model]) -> list[str]:
-    """One file name per model: ``NAME.html``, made unique, never ``index.html``, never a path."""
-    names, used = [], {"index.html"}
-    for model in models:
-        base = model.name if valid_name(model.name) else "model"
+    names, used = [], {f"{r}.html" for r in _RESERVED}
+    for stem in stems:
+        base = "".join(c if c.isalnum() or c in "_.-" else "_" for c in Path(str(stem)).name).strip("_.-") \
+            or "model"
         candidate, k = f"{base}.html", 2
-        while candidate in used:
+        while candidate.lower() in used:
             candidate, k = f"{base}-{k}.html", k + 1
-        used.add(candidate)
+        used.add(candidate.lower())
         names.append(candidate)
     return names
 
 
-#: progress(model_name, index, count) is called before each model's page is computed
-Progress = Callable[[str, int, int], None]
+#: progress(label, done, count, how) is called as each page is ready; *how* is ``"cached"`` or ``"computed"``
+Progress = Callable[[str, int, int, str], None]
+
+
+def _worker_task(task) -> dict:
+    """Render one page in a worker process: the model is loaded from its file there (and kept)."""
+    source, overrides, label, page, recipe = task
+    base = load(source)
+    variant = ReportVariant(label, base.variant(**overrides) if overrides else base, overrides, base)
+    return render_variant(variant, recipe, page).as_dict()
+
+
+def _shippable(variant: ReportVariant) -> bool:
+    """A worker can rebuild the variant: its model came from a file that still holds the same content."""
+    source = variant.base.spec.source
+    return not source.startswith("<") and Path(source).is_file() and load(source) is variant.base
 
 
 def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *,
-                  progress: Progress | None = None) -> dict[str, str]:
-    """Render every page in memory: file name -> HTML text.
+                  progress: Progress | None = None, cache: bool | ReportCache = True,
+                  jobs: int = 1) -> dict[str, str]:
+    """Render every file of the report in memory: file name -> text.
+
+    Parameters
+    ----------
+    models : sequence of Model
+        The recipe's models (each becomes one page, or one per point of the
+        recipe's ``vary`` grid); the recipe's named variants are added.
+    recipe : ReportRecipe, optional
+        Default: :class:`ReportRecipe` ().
+    progress : callable, optional
+        ``progress(label, done, count, how)`` as each page is ready.
+    cache : bool or ReportCache
+        Take unchanged pages from the report cache and store new ones
+        (``False``: compute everything and store nothing).
+    jobs : int
+        Worker processes for the pages not cached (1 to :data:`MAX_JOBS`;
+        1 computes in this process).  Models built in Python (not from a
+        file) are always computed here.
 
     Raises
     ------
@@ -353,21 +109,47 @@ def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *
         The recipe does not fit the models (checked before anything is computed).
     """
     recipe = recipe or ReportRecipe()
-    check_recipe(recipe, models)
-    css = (Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8")
-    pages, rows = {}, []
-    page = _ENV.get_template("model.html")
-    for k, (model, filename) in enumerate(zip(models, page_names(models))):
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS:
+        raise RecipeError(f"jobs must be an integer from 1 to {MAX_JOBS}, got {jobs!r}")
+    variants = plan_variants(recipe, models)
+    pages = page_names([v.slug for v in variants])
+    store = cache if isinstance(cache, ReportCache) else ReportCache() if cache else None
+    keys = [page_key(v, recipe, p) for v, p in zip(variants, pages)]
+    results: list[PageResult | None] = [store.get(k) if store else None for k in keys]
+    done = 0
+
+    def finish(i: int, result: PageResult, how: str) -> None:
+        nonlocal done
+        results[i] = result
+        done += 1
+        if store is not None and how == "computed":
+            store.put(keys[i], result)
         if progress is not None:
-            progress(model.name, k, len(models))
-        ctx = _model_context(model, recipe)
-        pages[filename] = page.render(m=ctx, css=css)
-        rows.append({"name": model.name, "file": filename, "dof": model.dof, "title": model.title,
-                     "freqs": {r["set"]: ", ".join(f"{md.frequency_hz:.2f}" for md in r["modes"])
-                               for r in ctx["results"]}})
-    pages["index.html"] = _ENV.get_template("index.html").render(
-        title=recipe.title, rows=rows, set_names=list(recipe.sets), css=css, version=__version__)
-    return pages
+            progress(variants[i].label, done, len(variants), how)
+
+    for i, r in enumerate(results):
+        if r is not None:
+            finish(i, r, "cached")
+    todo = [i for i, r in enumerate(results) if r is None]
+    remote = [i for i in todo if jobs > 1 and _shippable(variants[i])]
+    if len(remote) > 1:
+        tasks = [(variants[i].base.spec.source, dict(variants[i].overrides), variants[i].label, pages[i], recipe)
+                 for i in remote]
+        with get_executor("processes", workers=min(jobs, len(remote))) as pool:
+            for k, data in pool.imap(_worker_task, tasks):
+                finish(remote[k], PageResult(**data), "computed")
+    for i in todo:
+        if results[i] is None:
+            finish(i, render_variant(variants[i], recipe, pages[i]), "computed")
+    files: dict[str, str] = {}
+    for r in results + [None]:
+        more = index_files(results, recipe) if r is None else {r.page: r.html, **r.files}
+        clash = sorted(set(more) & set(files))
+        if clash:
+            raise RecipeError(f"report recipe: two variants would write the same file {clash[0]} (rename one)")
+        files.update(more)
+    return files
+
 
 
 def write_atomic(path: Path, text: str) -> None:
@@ -411,8 +193,10 @@ def check_output_folder(out_dir: str | Path) -> Path:
 
 
 def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRecipe | None = None, *,
-                 progress: Progress | None = None) -> Path:
+                 progress: Progress | None = None, cache: bool | ReportCache = True, jobs: int = 1) -> Path:
     """Render the report for *models* and write it to *out_dir*; returns the index path.
+
+    *progress*, *cache* and *jobs* are those of :func:`render_report`.
 
     Every page is rendered in memory, written into a temporary folder beside
     *out_dir* and swapped in whole: a failure or an interrupt leaves the
@@ -427,7 +211,7 @@ def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRec
         The recipe does not fit the models.
     """
     out = check_output_folder(out_dir)
-    pages = render_report(models, recipe, progress=progress)
+    pages = render_report(models, recipe, progress=progress, cache=cache, jobs=jobs)
     try:
         with atomic_folder(out) as tmp:
             for name, text in pages.items():

@@ -1,0 +1,266 @@
+"""One page of a report: a variant's analyses, its HTML, its data files and its summary.
+
+:func:`render_variant` computes what the recipe asks for on one
+:class:`~symride.report.recipe.ReportVariant` (modes, transmissibility,
+ride, nonlinear comparison, design), renders the page, writes every table
+of it as CSV and the equations as LaTeX, and returns a
+:class:`PageResult` of plain text and JSON-ready numbers, which is what the
+report cache stores and what the comparison index reads.  The page only
+consumes analysis results and the plots they draw.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import jinja2
+import numpy as np
+import sympy as sp
+
+from .._io import json_safe
+from ..criteria import iso2631_1997 as iso97
+from ..excitation.library import get_excitation
+from ..excitation.spectrum import axis_of_input
+from ..modelfile.loader import bundled_dir
+from ..plotting import figure_svg
+from ..ride import assess_ride
+from ..symbolic import printing
+from .design import design_context
+from .nonlinear import nonlinear_context
+from .recipe import ReportRecipe, ReportVariant
+
+__all__ = ["PageResult", "render_variant", "source_label", "csv_text", "ENV", "CSS"]
+
+ENV = jinja2.Environment(loader=jinja2.PackageLoader("symride.report", "templates"),
+                         autoescape=jinja2.select_autoescape(["html"]), keep_trailing_newline=True)
+#: the style sheet every page embeds
+CSS = (Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8")
+
+
+@dataclass(frozen=True)
+class PageResult:
+    """A rendered variant page.
+
+    Attributes
+    ----------
+    page : str
+        File name of the page (``seat_bounce.html``).
+    html : str
+    files : dict of str to str
+        Data files beside the page: its tables as CSV, its equations as LaTeX.
+    summary : dict
+        JSON-ready numbers of the comparison index and ``report.json``: modes
+        and peak transmissibilities per set, ride results per excitation.
+    curves : dict
+        Spectra the index overlays: the main transmissibility, the ride PSDs.
+    """
+
+    page: str
+    html: str
+    files: dict = field(default_factory=dict)
+    summary: dict = field(default_factory=dict)
+    curves: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        """Plain data (what the cache stores)."""
+        return {"page": self.page, "html": self.html, "files": self.files, "summary": self.summary,
+                "curves": self.curves}
+
+
+def _fmt(x: float) -> str:
+    return "0" if x == 0 else f"{x:.6g}"
+
+
+def csv_text(header, rows) -> str:
+    """A CSV table (``\\n`` line ends, numbers as ``repr``-exact text) from a header and rows."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    for row in rows:
+        writer.writerow(["" if v is None else repr(float(v)) if isinstance(v, (float, np.floating)) else v
+                         for v in row])
+    return buf.getvalue()
+
+
+def source_label(source: str) -> str:
+    """What a page says a model came from: the bundled file's name, or the user's file name, never a full path."""
+    if source.startswith("<"):
+        return source
+    path = Path(source)
+    try:
+        if path.resolve().is_relative_to(bundled_dir().resolve()):
+            return f"bundled model file {path.name}"
+    except OSError:
+        pass
+    return f"model file {path.name}"
+
+
+def _pairs(model) -> list[tuple[str, str]]:
+    # model files list [input, output] pairs; default: every coordinate to the first input
+    listed = model.spec.report.get("transmissibility", [])
+    sym = model.symbolic
+    return [(out, inp) for inp, out in listed] or [(c.name, sym.inputs[0].name) for c in sym.coordinates]
+
+
+def _set_results(model, recipe: ReportRecipe) -> list[dict]:
+    freqs = np.geomspace(recipe.freq_min, recipe.freq_max, recipe.n_freq)
+    pairs = _pairs(model)
+    outputs = list(dict.fromkeys(o for o, _ in pairs))
+    results = []
+    for set_name in [s for s in recipe.sets if s in model.parameter_sets]:
+        num = model.numeric(set_name)
+        entry = {"set": set_name, "modes": [], "peaks": [], "plot": None, "matrices": {}, "forced": {},
+                 "curve": None}
+        if "modes" in recipe.analyses:
+            entry["modes"] = list(num.modes())
+            entry["matrices"] = {k: [[_fmt(x) for x in row] for row in getattr(num, k)] for k in ("M", "C", "K")}
+            entry["forced"] = {k: [[_fmt(x) for x in row] for row in getattr(num, k)] for k in ("Cf", "Kf")}
+        if "transmissibility" in recipe.analyses:
+            response = num.response(freqs, outputs)
+            fig = response.plot(pairs)
+            fig.suptitle(f"{model.name} ({set_name})")
+            entry["plot"] = figure_svg(fig)
+            for out, inp in pairs:
+                f, h = response.peak(out, inp)
+                unit = response.ratio_unit(out, inp)
+                entry["peaks"].append({"pair": f"{out} / {inp}", "output": out, "input": inp, "f": f, "h": h,
+                                       "unit": "-" if unit == "1" else unit})
+            out, inp = pairs[0]
+            entry["curve"] = {"pair": f"{out} / {inp}", "unit": entry["peaks"][0]["unit"],
+                              "f": freqs.tolist(), "h": response.transmissibility(out, inp).tolist()}
+        results.append(entry)
+    return results
+
+
+def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
+    rides, not_applicable = [], []
+    if "ride" not in recipe.analyses or not model.spec.ride or recipe.ride_set not in model.parameter_sets:
+        return rides, not_applicable
+    sym = model.symbolic
+    inputs = {axis_of_input(c.name) for c in sym.inputs}
+    for exc in recipe.excitations:
+        axes = set(get_excitation(exc).axes)
+        if not axes & inputs:
+            not_applicable.append(f"{exc} (axes {', '.join(sorted(axes))}) drives none of the inputs "
+                                  f"{', '.join(c.name for c in sym.inputs)}")
+            continue
+        ride = assess_ride(model, exc, recipe.ride_set, hours=recipe.hours, method=recipe.ride_method)
+        rides.append({"result": ride, "psd_plot": figure_svg(ride.plot()),
+                      "bands_plot": figure_svg(ride.plot_bands()),
+                      "zone": iso97.health_caution_zone(recipe.hours)})
+    return rides, not_applicable
+
+
+def _context(variant: ReportVariant, recipe: ReportRecipe, files: dict[str, str]) -> dict:
+    model = variant.model
+    sym = model.symbolic
+    results = _set_results(model, recipe)
+    rides, not_applicable = _rides(model, recipe)
+    sets = [model.parameter_sets[s] for s in recipe.sets if s in model.parameter_sets]
+    sets += [s for name, s in model.parameter_sets.items() if name not in recipe.sets]
+    notes = {k: v for k, v in model.notes.items() if k != "thesis_reference"}
+    shown = printing.display_map(sym)
+    nonlinear = nonlinear_context(model, recipe.nonlinear_amplitude, list(recipe.nonlinear_sets)) \
+        if "nonlinear" in recipe.analyses else None
+    design = design_context(model) if recipe.design and "design" in recipe.analyses and not variant.overrides \
+        else None
+    return {
+        "name": model.name, "label": variant.label, "overrides": dict(variant.overrides),
+        "title": model.title, "description": model.description,
+        "source": source_label(model.source),
+        "thesis": "; ".join(model.notes.get("thesis_reference", [])),
+        "coordinates": sym.coordinates, "inputs": sym.inputs,
+        "parameters": sym.primary_parameters,
+        "sets": [{"name": s.name, "vals": {k: _fmt(v) for k, v in s.values.items()}, "assumed": s.assumed,
+                  "description": s.description} for s in sets],
+        "derived": printing.mathml_derived(sym),
+        "equations": printing.mathml_equations(sym),
+        "matrices": printing.mathml_matrix_form(sym),
+        "coordinate_names": ", ".join(c.name for c in sym.coordinates),
+        "input_names": ", ".join(c.name for c in sym.inputs),
+        "nonlinear_laws": [{"name": l.name, "kind": law.kind,
+                            "deflection": printing.mathml(l.deflection.xreplace(shown)),
+                            "force": printing.mathml(law.force(sp.Symbol("d"), sp.Symbol("ddot")).xreplace(shown))}
+                           for l, law in sym.nonlinear_elements],
+        "results": results,
+        "rides": rides,
+        "nonlinear": nonlinear,
+        "rides_not_applicable": not_applicable,
+        "design": design,
+        "design_skipped": bool(recipe.design and "design" in recipe.analyses and variant.overrides),
+        "notes": notes,
+        "files": files,
+    }
+
+
+def _data_files(stem: str, ctx: dict, model) -> dict[str, str]:
+    files = {f"{stem}.tex": model.latex()}
+    params = ctx["parameters"]
+    files[f"{stem}-parameters.csv"] = csv_text(
+        ["parameter", "unit"] + [s["name"] for s in ctx["sets"]],
+        [[p.name, p.unit] + [s["vals"][p.name] for s in ctx["sets"]] for p in params])
+    if any(r["modes"] for r in ctx["results"]):
+        files[f"{stem}-modes.csv"] = csv_text(
+            ["set", "mode", "frequency_hz", "damping_ratio", "dominant_coordinate", "kind"],
+            [[r["set"], k, md.frequency_hz, md.damping_ratio, md.coordinate, md.kind]
+             for r in ctx["results"] for k, md in enumerate(r["modes"], 1)])
+    if any(r["peaks"] for r in ctx["results"]):
+        files[f"{stem}-transmissibility.csv"] = csv_text(
+            ["set", "output", "input", "peak_frequency_hz", "peak", "unit"],
+            [[r["set"], p["output"], p["input"], p["f"], p["h"], p["unit"]] for r in ctx["results"]
+             for p in r["peaks"]])
+    if ctx["rides"]:
+        files[f"{stem}-ride.csv"] = csv_text(
+            ["excitation", "set", "method", "axis", "output", "rms", "unit", "weighting_1997", "weighted_rms_1997",
+             "seat_value", "allowable_exposure_hours", "exposure_status", "vector_sum_1997", "health"],
+            [[r.excitation, r.parameter_set, r.method, axis, a.output, a.rms, a.rms_unit, a.weighting,
+              a.weighted_rms, a.seat_value, None if a.exposure is None else a.exposure.hours,
+              None if a.exposure is None else a.exposure.status, r.vector_sum, r.health]
+             for r in (rd["result"] for rd in ctx["rides"]) for axis, a in r.axes.items()])
+    return files
+
+
+def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[dict, dict]:
+    model = variant.model
+    per_set = {r["set"]: {"modes": [{"frequency_hz": md.frequency_hz, "damping_ratio": md.damping_ratio,
+                                     "coordinate": md.coordinate, "kind": md.kind} for md in r["modes"]],
+                          "peaks": [{k: p[k] for k in ("output", "input", "f", "h", "unit")} for p in r["peaks"]]}
+               for r in ctx["results"]}
+    rides = []
+    for rd in ctx["rides"]:
+        d = rd["result"].as_dict()
+        for a in d["axes"].values():
+            for k in ("band_center_hz", "band_rms", "weighted_band_rms_1985"):
+                a.pop(k)
+        rides.append(d)
+    main = recipe.ride_set if recipe.ride_set in per_set else next(iter(per_set), None)
+    summary = {"label": variant.label, "model": model.name, "title": model.title, "dof": model.dof,
+               "overrides": dict(variant.overrides), "source": source_label(model.source),
+               "sets": per_set, "main_set": main, "rides": rides,
+               "rides_not_applicable": ctx["rides_not_applicable"],
+               "design": None if ctx["design"] is None else {"trends_agree": ctx["design"]["trends_agree"],
+                                                            "trends": ctx["design"]["trends"]}}
+    curve = next((r["curve"] for r in ctx["results"] if r["set"] == main), None)
+    ride_curves = {rd["result"].excitation: {axis: {"output": a.output, "unit": a.unit, "f": a.freqs_hz.tolist(),
+                                                    "psd": a.psd.tolist()}
+                                             for axis, a in rd["result"].axes.items() if a.excited}
+                   for rd in ctx["rides"]}
+    return json_safe(summary), json_safe({"transmissibility": curve, "ride": ride_curves})
+
+
+def render_variant(variant: ReportVariant, recipe: ReportRecipe, page: str) -> PageResult:
+    """Compute and render one variant's page, named *page* (``NAME.html``), with its data files."""
+    stem = page.removesuffix(".html")
+    names = {"tex": f"{stem}.tex", "parameters": f"{stem}-parameters.csv", "modes": f"{stem}-modes.csv",
+             "transmissibility": f"{stem}-transmissibility.csv", "ride": f"{stem}-ride.csv"}
+    ctx = _context(variant, recipe, names)
+    files = _data_files(stem, ctx, variant.model)
+    ctx["files"] = {k: v for k, v in names.items() if v in files}
+    html = ENV.get_template("model.html").render(m=ctx, css=CSS)
+    summary, curves = _summary(variant, ctx, recipe)
+    summary["page"] = page
+    summary["files"] = sorted(files)
+    return PageResult(page, html, files, summary, curves)
