@@ -23,7 +23,7 @@ import numpy as np
 from ._version import __version__
 from ._io import excerpt
 from .errors import SymrideError
-from .registry import bundled_models, bundled_summaries, load
+from .registry import bundled_summaries, load
 from . import cli_studies as _studies
 from ._cli_common import CLIError, _add_json, _add_params, _emit, _parse_sets, _sub
 
@@ -341,14 +341,15 @@ def cmd_report(args) -> None:
         raise CLIError(f"one recipe per report, got {len(recipes)}: {', '.join(excerpt(r) for r in recipes)}")
     recipe = _report.load_recipe(recipes[0]) if recipes else _report.ReportRecipe()
     names = [a for a in args.models if a not in recipes]
-    for name in recipe.models:     # the recipe's models are checked even when the command line replaces them
-        load(name)
+    _report_recipe.recipe_models(recipe)  # the recipe's models are checked even when the command line replaces them
     if names:                      # models named on the command line replace the recipe's, and its variants
+        for name in names:
+            load(name)
         recipe = dataclasses.replace(recipe, models=tuple(names), variants=())
     overrides = _parse_sets(args.set)
     if overrides:
         recipe = dataclasses.replace(recipe, overrides={**recipe.overrides, **overrides})
-    models = [load(n) for n in (list(recipe.models) or (bundled_models() if recipe.bundled_default else []))]
+    models = _report_recipe.recipe_models(recipe)
     variants = _report_recipe.plan_variants(recipe, models)   # every name checked before anything is written
     _report.check_output_folder(args.out)
     if not 0 <= args.jobs <= _report.MAX_JOBS:

@@ -34,10 +34,31 @@ __all__ = ["plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation",
            "plot_psd_comparison", "plot_overlay", "figure_svg"]
 
 
+#: fixed margins of symride's figures, inches: left, right, bottom, top (single axes), top (panel grid),
+#: and the gaps between panels (horizontal, vertical).  A fixed layout renders about twice as fast as
+#: matplotlib's constrained layout and the labels are sized for it.
+MARGINS = {"left": 0.85, "right": 0.2, "bottom": 0.55, "top": 0.45, "top_grid": 0.8, "wspace": 0.95,
+           "hspace": 0.85}
+
+
+def _fixed_layout(fig, nrows: int, ncols: int, suptitle: bool = False) -> None:
+    """Place a figure's grid of axes with the fixed inch margins of :data:`MARGINS`."""
+    width, height = fig.get_size_inches()
+    m = MARGINS
+    top = m["top_grid"] if suptitle else m["top"]
+    avail_w = width - m["left"] - m["right"]
+    avail_h = height - m["bottom"] - top
+    ax_w = max((avail_w - (ncols - 1) * m["wspace"]) / ncols, 0.5)
+    ax_h = max((avail_h - (nrows - 1) * m["hspace"]) / nrows, 0.5)
+    fig.subplots_adjust(left=m["left"] / width, right=1 - m["right"] / width, bottom=m["bottom"] / height,
+                        top=1 - top / height, wspace=m["wspace"] / ax_w, hspace=m["hspace"] / ax_h)
+
+
 def _axes(ax, size=(6.4, 4.0)):
     if ax is not None:
         return ax.figure, ax
-    fig = _new_figure(figsize=size, layout="constrained")
+    fig = _new_figure(figsize=size)
+    _fixed_layout(fig, 1, 1)
     return fig, fig.add_subplot()
 
 
@@ -52,7 +73,8 @@ def plot_transmissibility(response, pairs, ax=None) -> Figure:
     else:
         cols = min(len(inputs), 2)
         rows = -(-len(inputs) // cols)
-        fig = _new_figure(figsize=(6.4 if cols == 1 else 10.0, 3.2 * rows + 0.6), layout="constrained")
+        fig = _new_figure(figsize=(6.4 if cols == 1 else 10.0, 3.2 * rows + 0.9))
+        _fixed_layout(fig, rows, cols, suptitle=True)
         grid = fig.subplots(rows, cols, squeeze=False, sharex=True)
         flat = list(grid.ravel())
         axes = dict(zip(inputs, flat))
@@ -122,13 +144,39 @@ def _log_ylim(ax, arrays, decades: float = 8.0) -> None:
         ax.set_ylim(max(float(positive.min()), top * 10.0**-decades) / 2, top * 2)
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def _decade_label(value: float, _pos=None) -> str:
+    """A log-axis label without math text: ``0.1``, ``10``, ``10\u207b\u2076``."""
+    if value <= 0:
+        return ""
+    exponent = int(round(np.log10(value)))
+    if -3 <= exponent <= 4:
+        return f"{value:g}"
+    return "10" + str(exponent).translate(_SUPERSCRIPT)
+
+
+def _plain_log_ticks(fig) -> None:
+    """Log axes labelled in plain text (math-text parsing of tick labels is most of a figure's render time)."""
+    ticker = importlib.import_module("matplotlib.ticker")
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            if axis.get_scale() == "log":
+                axis.set_major_formatter(ticker.FuncFormatter(_decade_label))
+                axis.set_minor_formatter(ticker.LogFormatter(labelOnlyBase=False, minor_thresholds=(1, 0.4)))
+
+
 def figure_svg(fig: Figure) -> str:
     """The figure as an inline SVG string (no XML declaration), for HTML reports.
 
-    Element ids come from a fixed hash salt, so the same figure gives the same bytes in every run.
+    Text stays text (titles and labels are searchable, the SVG is smaller), log axes are labelled
+    without math text, and element ids come from a fixed hash salt, so the same figure gives the same
+    bytes in every run.
     """
+    _plain_log_ticks(fig)
     buf = io.StringIO()
-    with matplotlib.rc_context({"svg.hashsalt": "symride", "svg.fonttype": "path"}):
+    with matplotlib.rc_context({"svg.hashsalt": "symride", "svg.fonttype": "none"}):
         fig.savefig(buf, format="svg", metadata={"Date": None})
     text = buf.getvalue()
     start = text.find("<svg")
@@ -161,7 +209,8 @@ def _panel_grid(n_panels: int, row_height: float):
     """A figure with n_panels axes in two columns; unused axes hidden."""
     cols = min(max(n_panels, 1), 2)
     nrows = -(-max(n_panels, 1) // cols)
-    fig = _new_figure(figsize=(6.4 if cols == 1 else 10.0, row_height * nrows + 0.6), layout="constrained")
+    fig = _new_figure(figsize=(6.4 if cols == 1 else 10.0, row_height * nrows + 0.9))
+    _fixed_layout(fig, nrows, cols, suptitle=True)
     flat = list(fig.subplots(nrows, cols, squeeze=False).ravel())
     for extra in flat[n_panels:]:
         extra.set_visible(False)

@@ -1,6 +1,12 @@
-"""Shared fixtures: bundled models loaded once per session."""
+"""Shared fixtures: bundled models loaded once per session; the report cache in a folder of the session."""
+
+import os
+import tempfile
 
 import pytest
+
+# the suite never reads or fills the user's report cache (subprocesses inherit it)
+os.environ["SYMRIDE_CACHE_DIR"] = tempfile.mkdtemp(prefix="symride-test-cache-")
 
 import symride
 

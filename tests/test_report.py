@@ -16,15 +16,29 @@ def pages():
                          ReportRecipe(n_freq=60))
 
 
-def test_pages_and_index(pages):
-    assert set(pages) == {"index.html", "cab_seat_bounce.html", "seat_pitch.html"}
+def test_pages_index_and_data_files(pages):
+    html = {n for n in pages if n.endswith(".html")}
+    assert html == {"index.html", "cab_seat_bounce.html", "seat_pitch.html"}
     assert 'href="cab_seat_bounce.html"' in pages["index.html"]
+    for stem in ("cab_seat_bounce", "seat_pitch"):
+        expected = {f"{stem}.tex", f"{stem}-parameters.csv", f"{stem}-modes.csv", f"{stem}-transmissibility.csv",
+                    f"{stem}-ride.csv"}
+        assert expected <= set(pages)
+        for name in expected:                              # every data file is linked from its page
+            assert f'href="{name}"' in pages[f"{stem}.html"]
+    assert {"comparison.csv", "report.json", "comparison-ride-thesis_fit.csv"} <= set(pages)
+
+
+def test_latex_file_is_the_models_latex(pages):
+    assert pages["seat_pitch.tex"] == symride.load("seat_pitch").latex()
 
 
 def test_self_contained(pages):
-    for text in pages.values():
-        assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text)
-        assert "<link" not in text and "<script" not in text
+    for name, text in pages.items():
+        if name.endswith(".html"):
+            assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text)
+            assert "<link" not in text and "<script src" not in text
+            assert ("<script" in text) == (name == "index.html")        # the index's inline sorting only
 
 
 def test_content(pages):
@@ -50,7 +64,9 @@ def test_the_main_job_covers_every_bundled_model():
     """`symride report` with no model: every bundled model renders, ride sections where they apply."""
     models = [symride.load(n) for n in symride.bundled_models()]
     pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",)))
-    assert len(pages) == len(models) + 1
+    assert sorted(n for n in pages if n.endswith(".html")) == sorted(["index.html"] + [f"{m.name}.html" for m in models])
+    for m in models:
+        assert f'href="{m.name}.html"' in pages["index.html"]
     assert "Ride not assessed: iso_tractor_class2 (axes z) drives none of the inputs y0" in pages["seat_lateral.html"]
     assert "Ride: thesis_fit (optimal)" in pages["seat_lateral.html"]
 
@@ -86,10 +102,11 @@ def test_page_names_are_plain_unique_and_never_the_index():
     b.link("mount", "x - x0", spring="k")
     b.parameter_set("optimal", {"m": 1.0, "k": 100.0})
     index_model = symride.Model(b.build())
-    names = page_names([index_model, symride.load("cab5"), symride.load("cab5")])
-    assert names == ["index-2.html", "cab5.html", "cab5-2.html"]
+    names = page_names(["index", "cab5", "cab5", "report", "../../etc/passwd", "Comparison"])
+    assert names == ["index-2.html", "cab5.html", "cab5-2.html", "report-2.html", "passwd.html", "Comparison-2.html"]
     pages = render_report([index_model], SMALL)
-    assert set(pages) == {"index.html", "index-2.html"} and 'href="index-2.html"' in pages["index.html"]
+    assert {n for n in pages if n.endswith(".html")} == {"index.html", "index-2.html"}
+    assert 'href="index-2.html"' in pages["index.html"]
 
 
 def test_source_is_shown_without_machine_paths():
@@ -117,7 +134,8 @@ def test_report_swaps_in_whole_and_keeps_the_old_one_on_failure(tmp_path, monkey
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]     # no temporary folder left
     monkeypatch.undo()
     write_report([symride.load("seat_longitudinal")], out, SMALL)
-    assert sorted(p.name for p in out.iterdir()) == [MARKER, "index.html", "seat_longitudinal.html"]
+    assert sorted(p.name for p in out.iterdir() if p.suffix == ".html" or p.name == MARKER) == [
+        MARKER, "index.html", "seat_longitudinal.html"]
 
 
 def test_report_refuses_a_folder_of_other_files(tmp_path):
@@ -134,8 +152,8 @@ def test_recipe_naming_sets_a_model_lacks_is_refused():
 
 def test_identical_runs_give_identical_bytes():
     recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",))
-    first = render_report([symride.load("seat_lateral")], recipe)
-    second = render_report([symride.load("seat_lateral")], recipe)
+    first = render_report([symride.load("seat_lateral")], recipe, cache=False)
+    second = render_report([symride.load("seat_lateral")], recipe, cache=False)
     assert first == second
 
 

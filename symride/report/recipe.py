@@ -25,11 +25,11 @@ from .._names import did_you_mean
 from ..errors import SymrideError
 from ..excitation.library import get_excitation
 from ..model import Model
-from ..registry import load
+from ..registry import bundled_models, load
 from ..symbolic.quantities import valid_name
 
 __all__ = ["ReportRecipe", "RecipeError", "ReportVariant", "VariantSpec", "load_recipe", "check_recipe",
-           "plan_variants", "is_recipe_file", "ANALYSES", "RIDE_METHODS", "MAX_RECIPE_BYTES", "MAX_REPORT_FREQS",
+           "plan_variants", "recipe_models", "is_recipe_file", "ANALYSES", "RIDE_METHODS", "MAX_RECIPE_BYTES", "MAX_REPORT_FREQS",
            "MAX_VARIANTS"]
 
 
@@ -130,6 +130,13 @@ class ReportRecipe:
     vary: Mapping[str, Sequence[float]] = field(default_factory=dict)
     variants: Sequence[VariantSpec] = ()
     analyses: Sequence[str] = ANALYSES
+    #: the file the recipe came from and the line of each key (error messages only)
+    path: str = field(default="", compare=False, repr=False)
+    lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
+
+    def where(self, key: str) -> str:
+        """``file:line: `` of *key* in the recipe file, or ``""`` for a recipe built in Python."""
+        return f"{self.path}:{self.lines.get(key, '?')}: " if self.path else ""
 
     def __post_init__(self):
         problems = []
@@ -224,20 +231,23 @@ def _variant_lines(text: str) -> list[int]:
 
 
 def is_recipe_file(path: str | Path) -> bool:
-    """True for a ``.toml`` file that is a report recipe (it has none of a model file's top-level keys).
+    """True for a ``.toml`` file that is a report recipe: it has none of a model file's top-level keys.
 
-    Unreadable or malformed files count as recipes when they have no model key, so that
-    :func:`load_recipe` reports what is wrong with them.
+    A file that cannot be read or parsed counts as a recipe unless it has a ``[[coordinates]]`` table, so
+    that :func:`load_recipe` (or the model loader) reports what is wrong with it.
     """
     path = Path(path)
     if path.suffix != ".toml" or not path.is_file():
         return False
     try:
-        head = path.read_text(encoding="utf-8", errors="replace")[:MAX_RECIPE_BYTES]
-    except OSError:
-        return True
-    keys = _key_lines(head)
-    return not any(k in keys for k in _MODEL_KEYS)
+        text = read_user_file(path, "report recipe", RecipeError, max_bytes=MAX_RECIPE_BYTES)
+        data = tomllib.loads(text)
+    except (RecipeError, tomllib.TOMLDecodeError):
+        try:
+            return "[[coordinates]]" not in path.read_text(encoding="utf-8", errors="replace")[:MAX_RECIPE_BYTES]
+        except OSError:
+            return True
+    return not any(k in data for k in _MODEL_KEYS)
 
 
 def _clean_numbers(value, at: str, problems: list, *, lists: bool) -> dict | None:
@@ -319,7 +329,7 @@ def load_recipe(path: str | Path) -> ReportRecipe:
     if problems:
         raise RecipeError(problems)
     try:
-        return ReportRecipe(**clean)
+        return ReportRecipe(**clean, path=str(path), lines=lines)
     except RecipeError as exc:
         raise RecipeError([f"{path}: {p}" for p in exc.problems]) from None
 
@@ -345,6 +355,27 @@ def _variants(value, path: Path, lines: list[int], problems: list) -> tuple[Vari
     return tuple(out)
 
 
+def recipe_models(recipe: ReportRecipe) -> list[Model]:
+    """The models a recipe names (every bundled model when it names neither models nor variants).
+
+    Raises
+    ------
+    RecipeError
+        A name is neither a bundled model nor a model file (``file:line``, the valid names), or a model file
+        is malformed; every problem at once.
+    """
+    names = list(recipe.models) or (bundled_models() if recipe.bundled_default else [])
+    models, problems = [], []
+    for name in names:
+        try:
+            models.append(load(name))
+        except SymrideError as err:
+            problems.append(f"{recipe.where('models')}models: {err.problems[0]}")
+    if problems:
+        raise RecipeError(problems)
+    return models
+
+
 def check_recipe(recipe: ReportRecipe, models: Sequence[Model]) -> None:
     """Check that *recipe* fits *models* (and its named variants' models) before anything is computed.
 
@@ -354,43 +385,47 @@ def check_recipe(recipe: ReportRecipe, models: Sequence[Model]) -> None:
         A model has none of the recipe's parameter sets, a set the recipe
         names exists in no model, an excitation is unknown, a variant's
         model cannot be loaded, or an override or grid parameter is not a
-        parameter of its model; every problem at once.
+        parameter of its model; every problem at once, with ``file:line``
+        for a recipe read from a file.
     """
     problems = []
     variant_models = []
+    at = recipe.where
     for spec in recipe.variants:
+        where = f"{recipe.path}:{spec.line or '?'}: " if recipe.path else ""
         try:
-            variant_models.append((spec, load(spec.model)))
+            variant_models.append((spec, load(spec.model), where))
         except SymrideError as err:
-            problems.append(f"variants (line {spec.line or '?'}): {spec.name}: {err.problems[0]}")
-    every = list(models) + [m for _, m in variant_models]
+            problems.append(f"{where}variants: {spec.name}: {err.problems[0]}")
+    every = list(models) + [m for _, m, _ in variant_models]
     for model in dict.fromkeys(every):
         if not any(s in model.parameter_sets for s in recipe.sets):
-            problems.append(f"model {model.name!r} has none of the recipe's parameter sets "
+            problems.append(f"{at('sets')}sets: model {model.name!r} has none of the recipe's parameter sets "
                             f"{', '.join(recipe.sets)} (its sets: {', '.join(model.parameter_sets)})")
     for name in recipe.sets:
         if every and not any(name in m.parameter_sets for m in every):
-            problems.append(f"parameter set {name!r} exists in none of the models "
-                            f"(their sets: {', '.join(sorted({s for m in every for s in m.parameter_sets}))})")
+            valid = sorted({s for m in every for s in m.parameter_sets})
+            problems.append(f"{at('sets')}sets: parameter set {name!r} exists in none of the models"
+                            f"{did_you_mean(name, valid)} (their sets: {', '.join(valid)})")
     if recipe.excitations and "ride" in recipe.analyses and every and \
             not any(recipe.ride_set in m.parameter_sets for m in every):
-        problems.append(f"ride_set {recipe.ride_set!r} exists in none of the models")
+        problems.append(f"{at('ride_set')}ride_set: {recipe.ride_set!r} exists in none of the models")
     for exc in recipe.excitations:
         try:
             get_excitation(exc)
         except SymrideError as err:
-            problems.append(f"excitation {excerpt(exc)}: {err.problems[0]}")
-    checks = [(m, "overrides", k) for m in every for k in recipe.overrides]
-    checks += [(m, "vary", k) for m in models for k in recipe.vary]
-    checks += [(m, f"variants (line {spec.line or '?'}): {spec.name}: overrides", k)
-               for spec, m in variant_models for k in spec.overrides]
+            problems.append(f"{at('excitations')}excitations: {excerpt(exc)}: {err.problems[0]}")
+    checks = [(m, f"{at('overrides')}overrides", k) for m in every for k in recipe.overrides]
+    checks += [(m, f"{at('vary')}vary", k) for m in models for k in recipe.vary]
+    checks += [(m, f"{where}variants: {spec.name}: overrides", k) for spec, m, where in variant_models
+               for k in spec.overrides]
     for model, what, key in checks:
         primary = [p.name for p in model.symbolic.primary_parameters]
         if key not in primary:
             problems.append(f"{what}: {clip(key)} is not a parameter of model {model.name!r}"
                             f"{did_you_mean(key, primary)} (valid: {', '.join(primary)})")
     if problems:
-        raise RecipeError([f"report recipe: {p}" for p in dict.fromkeys(problems)])
+        raise RecipeError([p if recipe.path else f"report recipe: {p}" for p in dict.fromkeys(problems)])
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,116 @@
+"""Report recipes: grids, overrides and named variants; every problem with its file:line before any work."""
+
+import pytest
+
+import symride
+from symride.report.recipe import (MAX_VARIANTS, RecipeError, ReportRecipe, is_recipe_file, load_recipe,
+                                   plan_variants, recipe_models)
+
+GRID = """
+title = "K7 x C7"
+models = ["cab_seat_bounce"]
+sets = ["optimal"]
+excitations = ["thesis_fit"]
+analyses = ["modes", "ride"]
+overrides = { M0 = 80 }
+vary = { K7 = [6000, 8000, 10000], C7 = [100, 200, 400] }
+
+[[variants]]
+name = "soft_seat"
+model = "seat_bounce"
+overrides = { Kz = 5000 }
+"""
+
+
+@pytest.fixture()
+def grid_file(tmp_path):
+    path = tmp_path / "grid.toml"
+    path.write_text(GRID)
+    return path
+
+
+def test_grid_overrides_and_variants_are_planned_in_order(grid_file):
+    recipe = load_recipe(grid_file)
+    variants = plan_variants(recipe, recipe_models(recipe))
+    assert len(variants) == 9 + 1
+    assert [v.label for v in variants[:2]] == ["cab_seat_bounce (K7=6000, C7=100)", "cab_seat_bounce (K7=6000, C7=200)"]
+    assert variants[0].slug == "cab_seat_bounce_K7-6000_C7-100"
+    v = variants[5]
+    assert v.overrides == {"M0": 80.0, "K7": 8000.0, "C7": 400.0}
+    assert v.model.values("optimal")["K7"] == 8000.0 and v.model.values("optimal")["M0"] == 80.0
+    assert v.base is symride.load("cab_seat_bounce") and v.model.symbolic is v.base.symbolic   # not derived again
+    last = variants[-1]
+    assert last.label == "soft_seat" and last.overrides == {"M0": 80.0, "Kz": 5000.0}
+
+
+def test_model_variant_applies_overrides_to_every_set_and_accumulates():
+    base = symride.load("seat_bounce")
+    v = base.variant(Kz=9000.0).variant(Cz=300.0)
+    assert v.overrides == {"Kz": 9000.0, "Cz": 300.0}
+    for name in base.parameter_sets:
+        assert v.values(name)["Kz"] == 9000.0 and v.values(name)["Cz"] == 300.0
+    assert base.values("optimal")["Kz"] != 9000.0                          # the base is untouched
+    assert "With Kz = 9000" in v.parameter_sets["optimal"].description
+
+
+@pytest.mark.parametrize("overrides, match", [
+    ({"Kq": 1.0}, "unknown parameter.*Kq.*valid: M0"),
+    ({"Kz": float("nan")}, "must be finite numbers"),
+    ({"Kz": True}, "must be finite numbers"),
+], ids=["unknown", "nan", "bool"])
+def test_model_variant_rejects_bad_overrides(overrides, match):
+    with pytest.raises(ValueError, match=match):
+        symride.load("seat_bounce").variant(**overrides)
+
+
+@pytest.mark.parametrize("text, match", [
+    ('models = ["nosuch"]', r":1: models: unknown model 'nosuch'.*valid: cab5"),
+    ('models = ["cab5"]\nsets = ["optimall"]', r":2: sets: parameter set 'optimall'.*did you mean optimal"),
+    ('models = ["cab5"]\nvary = { K9 = [1, 2] }', r":2: vary: K9 is not a parameter of model 'cab5'.*valid: Mc"),
+    ('models = ["cab5"]\noverrides = { K1 = "soft" }', r":2: overrides: K1 must be a finite number"),
+    ('models = ["cab5"]\nvary = { K1 = [] }', r"vary: K1 must be a list of 1 to 100"),
+    ('models = ["cab5"]\n\n[[variants]]\nname = "x"\nmodel = "nosuch"', r":3: variants: x: unknown model"),
+    ('models = ["cab5"]\n\n[[variants]]\nname = "x"\nmodel = "cab5"\noverrides = { Kz = 1 }',
+     r":3: variants: x: overrides: Kz is not a parameter of model 'cab5'"),
+    ('models = ["cab5"]\n\n[[variants]]\nname = "x y"\nmodel = "cab5"', r"must be a plain name"),
+    ('models = ["cab5"]\nanalyses = ["modes", "rides"]', r"unknown analyses rides; did you mean ride"),
+    ('modles = ["cab5"]', r":1: modles: unknown key; did you mean models"),
+    ('models = ["cab5"]\nexcitations = ["nope"]', r":2: excitations: 'nope'"),
+], ids=["model", "set", "vary-param", "override-type", "vary-empty", "variant-model", "variant-param",
+        "variant-name", "analysis", "key", "excitation"])
+def test_recipe_errors_name_file_line_and_valid_choices(tmp_path, text, match):
+    path = tmp_path / "r.toml"
+    path.write_text(text)
+    with pytest.raises(RecipeError, match=match):
+        recipe = load_recipe(path)
+        plan_variants(recipe, recipe_models(recipe))
+
+
+def test_every_problem_is_reported_at_once(tmp_path):
+    path = tmp_path / "r.toml"
+    path.write_text('models = ["cab5"]\nsets = ["nope"]\nvary = { K9 = [1] }\nexcitations = ["nope"]\n')
+    recipe = load_recipe(path)
+    with pytest.raises(RecipeError) as err:
+        plan_variants(recipe, recipe_models(recipe))
+    assert len(err.value.problems) >= 3
+
+
+def test_grid_size_is_bounded():
+    with pytest.raises(RecipeError, match=f"more than {MAX_VARIANTS} pages"):
+        ReportRecipe(models=("cab5",), vary={"K1": tuple(range(1, 30)), "K2": tuple(range(1, 30))})
+
+
+def test_recipe_and_model_files_are_told_apart(tmp_path, grid_file):
+    model = tmp_path / "m.toml"
+    model.write_text(open(symride.load("seat_bounce").source).read())
+    broken = tmp_path / "broken.toml"
+    broken.write_text("title = [")
+    assert is_recipe_file(grid_file) and not is_recipe_file(model) and is_recipe_file(broken)
+    assert not is_recipe_file(tmp_path / "absent.toml")
+
+
+def test_bundled_default_and_recipe_fields():
+    recipe = ReportRecipe()
+    assert recipe.bundled_default and [m.name for m in recipe_models(recipe)] == symride.bundled_models()
+    fields = ReportRecipe(models=("cab5",), vary={"K1": (1.0, 2.0)}).fields()
+    assert fields["vary"] == {"K1": [1.0, 2.0]} and fields["models"] == ["cab5"]
