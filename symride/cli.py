@@ -334,6 +334,8 @@ def cmd_ride(args) -> None:
 
 
 def cmd_report(args) -> None:
+    if not 0 <= args.jobs <= _report.MAX_JOBS:
+        raise CLIError(f"--jobs must be from 0 (one per CPU) to {_report.MAX_JOBS}, got {args.jobs}")
     recipes = [a for a in args.models if _report_recipe.is_recipe_file(a)]
     if args.recipe:
         recipes.insert(0, args.recipe)
@@ -347,13 +349,17 @@ def cmd_report(args) -> None:
             load(name)
         recipe = dataclasses.replace(recipe, models=tuple(names), variants=())
     overrides = _parse_sets(args.set)
+    models = _report_recipe.recipe_models(recipe)
+    for model in models + [load(v.model) for v in recipe.variants]:
+        primary = [str(p) for p in model.parameters]
+        for name in overrides:
+            if name not in primary:
+                raise CLIError(f"--set {excerpt(name)}: not a parameter of model {model.name!r} "
+                               f"(valid: {', '.join(primary)})")
     if overrides:
         recipe = dataclasses.replace(recipe, overrides={**recipe.overrides, **overrides})
-    models = _report_recipe.recipe_models(recipe)
     variants = _report_recipe.plan_variants(recipe, models)   # every name checked before anything is written
     _report.check_output_folder(args.out)
-    if not 0 <= args.jobs <= _report.MAX_JOBS:
-        raise CLIError(f"--jobs must be from 0 (one per CPU) to {_report.MAX_JOBS}, got {args.jobs}")
     jobs = args.jobs or min(os.cpu_count() or 1, len(variants)) or 1
     started = time.perf_counter()
     quiet = args.quiet or args.json

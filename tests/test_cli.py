@@ -1,6 +1,7 @@
 """The command-line contract of SPEC section 7 (in process, plus one real subprocess)."""
 
 import json
+import re
 import math
 import subprocess
 import sys
@@ -186,8 +187,60 @@ def test_ride_with_a_psd_file(capsys, tmp_path):
 def test_report_writes_pages(capsys, tmp_path):
     code, out, err = run(capsys, "report", "seat_onoff", "cab5", "--out", str(tmp_path / "r"))
     assert code == 0, err
-    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == [".symride-report", "cab5.html", "index.html",
-                                                                  "seat_onoff.html"]
+    names = {p.name for p in (tmp_path / "r").iterdir()}
+    assert sorted(n for n in names if n.endswith(".html")) == ["cab5.html", "index.html", "seat_onoff.html"]
+    assert {".symride-report", "report.json", "comparison.csv", "cab5.tex", "cab5-modes.csv"} <= names
+
+
+RECIPE = """title = "lateral seat"
+models = ["seat_lateral"]
+sets = ["optimal"]
+n_freq = 20
+excitations = ["thesis_fit"]
+analyses = ["modes", "ride"]
+vary = { My = [70, 90] }
+"""
+
+
+def test_report_runs_a_recipe_given_as_argument_then_from_the_cache(capsys, tmp_path):
+    recipe = tmp_path / "study.toml"
+    recipe.write_text(RECIPE.replace("vary = { My = [70, 90] }", "").replace('["seat_lateral"]',
+                                                                            '["seat_lateral", "seat_bounce"]'))
+    out = str(tmp_path / "r")
+    first = jrun(capsys, "report", str(recipe), "--out", out, "--jobs", "1")
+    assert first["variants"] == ["seat_lateral", "seat_bounce"] and first["pages_computed"] == 2
+    second = jrun(capsys, "report", str(recipe), "--out", out)
+    assert second["pages_cached"] == 2 and second["pages_computed"] == 0
+    third = jrun(capsys, "report", str(recipe), "seat_lateral", "--out", out, "--no-cache", "--set", "My=80")
+    assert third["pages_computed"] == 1
+    data = json.loads((tmp_path / "r" / "report.json").read_text())
+    assert data["recipe"]["overrides"] == {"My": 80.0}
+    assert [v["overrides"] for v in data["variants"]] == [{"My": 80.0}]
+
+
+def test_report_models_on_the_command_line_replace_the_recipes(capsys, tmp_path):
+    recipe = tmp_path / "study.toml"
+    recipe.write_text(RECIPE)
+    d = jrun(capsys, "report", str(recipe), "--out", str(tmp_path / "r"), "--jobs", "1")
+    assert d["variants"] == ["seat_lateral (My=70)", "seat_lateral (My=90)"]
+    recipe.write_text(RECIPE.replace("vary = { My = [70, 90] }", ""))
+    d = jrun(capsys, "report", str(recipe), "seat_bounce", "--out", str(tmp_path / "r"), "--jobs", "1")
+    assert d["variants"] == ["seat_bounce"]
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--jobs", "-1"], "--jobs must be from 0"),
+    (["--set", "Kq=1"], "--set 'Kq': not a parameter of model 'seat_lateral'"),
+    (["SECOND"], "one recipe per report, got 2"),
+], ids=["jobs", "set", "two-recipes"])
+def test_report_bad_arguments_write_nothing(capsys, tmp_path, extra, match):
+    recipe = tmp_path / "study.toml"
+    recipe.write_text(RECIPE)
+    (tmp_path / "second.toml").write_text(RECIPE)
+    extra = [str(tmp_path / "second.toml") if e == "SECOND" else e for e in extra]
+    code, _, err = run(capsys, "report", str(recipe), *extra, "--out", str(tmp_path / "r"))
+    assert code == 2 and re.search(match, err), err
+    assert not (tmp_path / "r").exists()
 
 
 def test_report_unknown_model_writes_nothing(capsys, tmp_path):

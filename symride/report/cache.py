@@ -3,7 +3,8 @@
 An entry is one :class:`~symride.report.page.PageResult` as JSON (text and
 numbers only: reading an entry never runs code), filed under a SHA-256 key of
 everything the page depends on: the model's content (its file bytes, with
-the files it extends), the variant's overrides and label, the recipe's
+the files it extends), the values of every parameter set, the variant's
+overrides and label, the recipe's
 analysis settings, the content of excitation files, the symride version and
 the digest of symride's own code and data (so an edited installation never
 serves a stale page).  Entries live in ``<user cache>/symride/report``
@@ -72,6 +73,7 @@ def page_key(variant: ReportVariant, recipe: ReportRecipe, page: str) -> str:
         "source": variant.model.spec.source if variant.model.spec.source.startswith("<") else
         Path(variant.model.spec.source).name,
         "overrides": sorted(variant.overrides.items()), "label": variant.label, "page": page,
+        "values": {name: sorted(s.values.items()) for name, s in variant.model.parameter_sets.items()},
         "recipe": {k: fields[k] for k in _PAGE_FIELDS},
         "excitations": [_excitation_identity(e) for e in recipe.excitations],
     }

@@ -136,7 +136,9 @@ class ReportRecipe:
 
     def where(self, key: str) -> str:
         """``file:line: `` of *key* in the recipe file, or ``""`` for a recipe built in Python."""
-        return f"{self.path}:{self.lines.get(key, '?')}: " if self.path else ""
+        if not self.path:
+            return ""
+        return f"{self.path}:{self.lines[key]}: " if key in self.lines else f"{self.path}: "
 
     def __post_init__(self):
         problems = []
@@ -477,8 +479,9 @@ def plan_variants(recipe: ReportRecipe, models: Sequence[Model]) -> list[ReportV
     for model in models:
         for point in grid:
             overrides = {**recipe.overrides, **point}
-            out.append(ReportVariant(_label(model.name, point), model.variant(**overrides) if overrides else model,
-                                     overrides, model))
+            shown = {**model.overrides, **point}          # a model passed as a variant keeps its overrides
+            out.append(ReportVariant(_label(model.name, shown), model.variant(**overrides) if overrides else model,
+                                     {**model.overrides, **overrides}, model))
     for spec, model in zip(recipe.variants, variant_models):
         overrides = {**recipe.overrides, **spec.overrides}
         out.append(ReportVariant(spec.name, model.variant(**overrides) if overrides else model, overrides, model))
