@@ -373,14 +373,14 @@ def plot_tornado(sensitivities, title, ax=None) -> Figure:
     return fig
 
 
-def plot_convergence(history, title, ax=None) -> Figure:
+def plot_convergence(history, title, ylabel="best feasible objective", ax=None) -> Figure:
     """Best feasible objective against the number of evaluations (step plot)."""
     fig, ax = _axes(ax)
     if history:
         n, f = zip(*history)
         ax.step(n, f, where="post")
     ax.set_xlabel("objective evaluations (-)")
-    ax.set_ylabel("best feasible objective")
+    ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True, alpha=0.4)
     return fig

@@ -76,6 +76,7 @@ class OptimizationResult:
     starts_at_best: int = 1
     thesis: dict | None = None
     dependencies: dict = field(default_factory=dict)
+    objective_unit: str = "-"
 
     def as_dict(self) -> dict:
         return json_safe({"problem": self.problem, "method": self.method, "optimum": self.optimum,
@@ -84,12 +85,13 @@ class OptimizationResult:
                       "iterations": self.iterations, "evaluations": self.evaluations, "seconds": self.seconds,
                       "status": self.status, "message": self.message, "starts": self.starts,
                       "distinct_optima": self.distinct_optima, "starts_at_best": self.starts_at_best,
-                      "thesis": self.thesis,
+                      "thesis": self.thesis, "objective_unit": self.objective_unit,
                       "dependencies": {k: v.as_dict() for k, v in self.dependencies.items()}})
 
     def plot(self, ax=None):
         """Best feasible objective against evaluations (convergence); returns the figure."""
-        return plotting.plot_convergence(self.history, f"{self.problem}: {self.method}", ax=ax)
+        return plotting.plot_convergence(self.history, f"{self.problem}: {self.method}",
+                                         f"best feasible objective ({self.objective_unit})", ax=ax)
 
 
 @dataclass(frozen=True)
@@ -216,7 +218,7 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
                               [{"start": dict(zip(names, (lo + np.array(r["u0"]) * (hi - lo)).tolist())),
                                 "optimum": r["x"], "objective": r["objective"], "feasible": r["feasible"],
                                 "status": r["status"], "evaluations": r["evaluations"]} for r in runs], distinct,
-                              len(at_best), thesis, dependencies)
+                              len(at_best), thesis, dependencies, p.objective.unit)
 
 
 def _distinct(runs) -> int:

@@ -85,6 +85,13 @@ class Objective:
     band: tuple = (0.2, 20.0)
     hours: float = 4.0
 
+    @property
+    def unit(self) -> str:
+        """Unit of the objective's value (an acceleration of a rotational axis in rad, else in m)."""
+        acc = "rad/s^2" if self.axis is not None and RIDE_AXES[self.axis][0] == "rotational" else "m/s^2"
+        return {"rss_iso": f"({acc})^2/Hz", "peak_psd": f"({acc})^2/Hz", "weighted_rms": acc,
+                "vdv": "m/s^1.75", "seat": "-"}.get(self.kind, "-")
+
 
 @dataclass(frozen=True)
 class Constraint:

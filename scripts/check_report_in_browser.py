@@ -1,0 +1,215 @@
+"""Check a written report in headless Chromium: what a reader's browser shows, at desktop and phone widths.
+
+Usage::
+
+    python scripts/check_report_in_browser.py reports/output [--screenshots DIR] [--chromium PATH]
+
+For every page of the report folder, at 1280 x 900 and 390 x 844 pixels, a
+copy of the page with two small scripts added (one first, recording console
+errors and failed loads; one last, measuring the rendered page) is opened in
+headless Chromium (``--dump-dom``), and the page must show:
+
+- MathML rendered as math (every ``<math>`` laid out with a math display type and a
+  non-zero size), and no raw LaTeX or MathML markup as visible text;
+- no console errors, uncaught exceptions or failed resource loads;
+- nothing wider than the viewport (the page never scrolls sideways; wide tables and
+  equations scroll inside their own boxes);
+- every figure with a title and both axis labels of every panel, each label with its
+  unit in parentheses;
+- every table with at least one non-empty data row.
+
+With ``--screenshots`` a PNG of each page at each width is written there.
+Exits 1 and lists every problem when a check fails, 2 when Chromium is missing.
+The test suite runs the same checks (``tests/test_browser.py``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import json
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+#: viewports the checks run at: (name, width, height) in CSS pixels
+VIEWPORTS = (("desktop", 1280, 900), ("phone", 390, 844))
+#: flags for a headless Chromium on a machine without network (no background connections)
+FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--hide-scrollbars", "--virtual-time-budget=4000", "--allow-file-access-from-files")
+
+_HOOK = """<script>
+window.__symrideProblems = [];
+(function () {
+  var record = function (what) { window.__symrideProblems.push(String(what)); };
+  var original = console.error;
+  console.error = function () { record("console error: " + Array.prototype.join.call(arguments, " "));
+                                 return original.apply(console, arguments); };
+  window.addEventListener("error", function (e) {
+    if (e.target && e.target !== window) { record("failed to load " + (e.target.src || e.target.href)); }
+    else { record("uncaught " + e.message); }
+  }, true);
+  window.addEventListener("unhandledrejection", function (e) { record("unhandled rejection " + e.reason); });
+})();
+</script>"""
+
+_CHECKS = r"""<script>
+window.addEventListener("load", function () {
+  var problems = window.__symrideProblems;
+  var out = {problems: problems, math: 0, figures: 0, tables: 0};
+  var width = window.innerWidth;
+  // MathML rendered as math
+  var maths = document.querySelectorAll("math");
+  out.math = maths.length;
+  Array.prototype.forEach.call(maths, function (m, i) {
+    var r = m.getBoundingClientRect(), display = getComputedStyle(m).display;
+    if (display.indexOf("math") < 0) problems.push("math #" + i + " not rendered as math (display " + display + ")");
+    if ((r.width === 0 || r.height === 0) && m.closest("details:not([open])") === null)
+      problems.push("math #" + i + " has no size");
+  });
+  var text = document.body.innerText;
+  [/\\(frac|left|right|begin|mathrm|dot|ddot)\b/, /<\/?(math|mi|mo|mn|mrow)\b/, /\$\$/].forEach(function (re) {
+    var hit = text.match(re);
+    if (hit) problems.push("raw markup visible as text: " + JSON.stringify(hit[0]));
+  });
+  // nothing wider than the viewport
+  if (document.documentElement.scrollWidth > width + 1)
+    problems.push("page scrolls sideways: " + document.documentElement.scrollWidth + " px wide in a " + width + " px viewport");
+  Array.prototype.forEach.call(document.body.querySelectorAll("*"), function (el) {
+    if (el.closest(".scroll, .math, .plot svg")) return;
+    var r = el.getBoundingClientRect();
+    if (r.width > 0 && r.right > width + 1)
+      problems.push("<" + el.tagName.toLowerCase() + "> reaches " + Math.round(r.right) + " px in a " + width + " px viewport");
+  });
+  // figures: title and labelled axes with units
+  var svgs = document.querySelectorAll(".plot svg");
+  out.figures = svgs.length;
+  Array.prototype.forEach.call(svgs, function (svg, i) {
+    var name = "figure #" + (i + 1);
+    var all = Array.prototype.map.call(svg.querySelectorAll("text"), function (t) { return t.textContent.trim(); });
+    if (all.length === 0) { problems.push(name + " has no text"); return; }
+    var panels = Array.prototype.filter.call(svg.querySelectorAll("g[id^='axes_']"), function (g) {
+      return g.querySelector("g[id^='matplotlib.axis']") !== null;
+    });
+    var suptitle = Array.prototype.some.call(svg.querySelectorAll(":scope > g > g[id^='text_'] text"),
+                                             function (t) { return t.textContent.trim() !== ""; });
+    panels.forEach(function (g, k) {
+      var labels = Array.prototype.map.call(g.querySelectorAll("g[id^='matplotlib.axis']"), function (axis) {
+        var own = Array.prototype.filter.call(axis.querySelectorAll("text"), function (t) {
+          return t.closest("g[id^='xtick_'], g[id^='ytick_']") === null;
+        });
+        return own.map(function (t) { return t.textContent.trim(); }).join(" ");
+      });
+      labels.forEach(function (label, a) {
+        var which = a === 0 ? "x" : "y";
+        if (!label) problems.push(name + " panel " + (k + 1) + ": no " + which + " axis label");
+        else if (!/\(.+\)/.test(label)) problems.push(name + " panel " + (k + 1) + ": " + which + " label " + JSON.stringify(label) + " has no unit");
+      });
+      var title = Array.prototype.some.call(g.querySelectorAll(":scope > g[id^='text_'] text"), function (t) {
+        return t.textContent.trim() !== "";
+      });
+      if (!title && !suptitle) problems.push(name + " panel " + (k + 1) + ": no title");
+    });
+    if (panels.length === 0) problems.push(name + " has no axes");
+  });
+  // tables: a non-empty data row
+  var tables = document.querySelectorAll("table");
+  out.tables = tables.length;
+  Array.prototype.forEach.call(tables, function (table, i) {
+    var ok = Array.prototype.some.call(table.querySelectorAll("tr"), function (tr) {
+      return Array.prototype.some.call(tr.querySelectorAll("td"), function (td) { return td.textContent.trim() !== ""; });
+    });
+    if (!ok) problems.push("table #" + (i + 1) + " (" + (table.caption ? table.caption.textContent : table.rows[0].textContent.slice(0, 40)) + ") has no data row");
+  });
+  var pre = document.createElement("pre");
+  pre.id = "symride-check";
+  pre.textContent = JSON.stringify(out);
+  document.body.appendChild(pre);
+});
+</script>"""
+
+
+def find_chromium(explicit: str | None = None) -> str | None:
+    """The Chromium executable: *explicit*, else ``chromium`` / ``chromium-browser`` / ``google-chrome`` on PATH."""
+    if explicit:
+        return explicit if Path(explicit).is_file() else shutil.which(explicit)
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+def check_page(chromium: str, page: Path, width: int, height: int, work: Path,
+               screenshot: Path | None = None) -> dict:
+    """Open an instrumented copy of *page* at *width* x *height*; returns the measurements and problems."""
+    text = page.read_text(encoding="utf-8")
+    text = text.replace("<head>", "<head>" + _HOOK, 1).replace("</body>", _CHECKS + "</body>", 1)
+    copy = work / page.name
+    copy.write_text(text, encoding="utf-8")
+    profile = tempfile.mkdtemp(dir=work)
+    args = [chromium, *FLAGS, f"--user-data-dir={profile}", f"--window-size={width},{height}"]
+    proc = subprocess.run([*args, "--dump-dom", copy.as_uri()], capture_output=True, text=True, timeout=180)
+    match = re.search(r'<pre id="symride-check">(.*?)</pre>', proc.stdout, flags=re.S)
+    if not match:
+        return {"problems": [f"the checks did not run (Chromium exit {proc.returncode}: "
+                             f"{proc.stderr.strip()[-300:]})"], "math": 0, "figures": 0, "tables": 0}
+    result = json.loads(html.unescape(match.group(1)))
+    if screenshot is not None:
+        subprocess.run([*args, f"--screenshot={screenshot}", page.resolve().as_uri()], capture_output=True,
+                       timeout=180)
+    return result
+
+
+def check_report(folder: str | Path, chromium: str, screenshots: str | Path | None = None,
+                 shoot: tuple[str, ...] | None = None) -> tuple[list, dict]:
+    """Every page of a report folder at every viewport: (problems as ``page @ viewport: problem``, counts).
+
+    With *screenshots*, a PNG per page and viewport goes there (only of the pages named in *shoot*, if given).
+    """
+    folder = Path(folder)
+    pages = sorted(folder.glob("*.html"))
+    if not pages:
+        return [f"{folder}: no HTML pages"], {}
+    shots = Path(screenshots) if screenshots else None
+    if shots:
+        shots.mkdir(parents=True, exist_ok=True)
+    problems, counts = [], {"pages": len(pages), "math": 0, "figures": 0, "tables": 0}
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        for page in pages:
+            for name, width, height in VIEWPORTS:
+                shot = shots / f"{page.stem}-{name}.png" if shots and (shoot is None or page.name in shoot) else None
+                result = check_page(chromium, page, width, height, work, shot)
+                problems += [f"{page.name} @ {name}: {p}" for p in result["problems"]]
+                if name == VIEWPORTS[0][0]:
+                    for key in ("math", "figures", "tables"):
+                        counts[key] += result[key]
+    return problems, counts
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("folder", help="a report folder (symride report --out FOLDER)")
+    parser.add_argument("--screenshots", metavar="DIR", help="write a PNG of each page at each width here")
+    parser.add_argument("--chromium", help="Chromium executable (default: chromium on PATH)")
+    args = parser.parse_args(argv)
+    chromium = find_chromium(args.chromium)
+    if chromium is None:
+        print("check_report_in_browser: Chromium not found (Debian: apt-get install chromium)", file=sys.stderr)
+        return 2
+    problems, counts = check_report(args.folder, chromium, args.screenshots)
+    for p in problems:
+        print(p)
+    print(f"{counts.get('pages', 0)} pages, {counts.get('math', 0)} equations, {counts.get('figures', 0)} figures, "
+          f"{counts.get('tables', 0)} tables at {len(VIEWPORTS)} widths: "
+          f"{'OK' if not problems else f'{len(problems)} problem(s)'}")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

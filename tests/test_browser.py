@@ -1,0 +1,91 @@
+"""The bundled report as a browser shows it: headless Chromium, desktop and phone widths.
+
+Runs ``symride report`` as the README does (in a fresh folder), then the
+checks of ``scripts/check_report_in_browser.py`` on every page.  Skips, with
+the reason, when Chromium is not installed (Debian: ``apt-get install
+chromium``; ``.ci/run`` installs it).
+"""
+
+import importlib.util
+import os
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import symride
+
+_SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "check_report_in_browser.py"
+_spec = importlib.util.spec_from_file_location("check_report_in_browser", _SCRIPT)
+browser = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(browser)
+
+CHROMIUM = browser.find_chromium(os.environ.get("SYMRIDE_CHROMIUM"))
+pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Chromium not found on PATH (Debian: apt-get install "
+                                "chromium); run scripts/check_report_in_browser.py by hand where it is")
+
+
+@pytest.fixture(scope="module")
+def bundled_report(tmp_path_factory):
+    """`symride report` verbatim, in a new folder: every bundled model and the comparison index."""
+    cwd = tmp_path_factory.mktemp("user")
+    proc = subprocess.run([sys.executable, "-m", "symride", "report", "--quiet"], cwd=cwd, capture_output=True,
+                          text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    return cwd / "reports" / "output"
+
+
+@pytest.fixture(scope="module")
+def checked(bundled_report, tmp_path_factory):
+    shots = tmp_path_factory.mktemp("shots")
+    problems, counts = browser.check_report(bundled_report, CHROMIUM, shots, shoot=("index.html", "cab5.html"))
+    return problems, counts, shots
+
+
+def test_every_bundled_model_has_a_page(bundled_report):
+    pages = {p.name for p in bundled_report.glob("*.html")}
+    assert pages == {"index.html"} | {f"{m}.html" for m in symride.bundled_models()}
+
+
+def test_the_browser_shows_no_problem(checked):
+    problems, counts, _ = checked
+    assert problems == []
+    assert counts["pages"] == 11 and counts["math"] > 100 and counts["figures"] > 50 and counts["tables"] > 100
+
+
+@pytest.mark.parametrize("page", ["index", "cab5"])
+@pytest.mark.parametrize("viewport", browser.VIEWPORTS, ids=[v[0] for v in browser.VIEWPORTS])
+def test_screenshots_at_desktop_and_phone_width(checked, page, viewport):
+    name, width, _ = viewport
+    png = checked[2] / f"{page}-{name}.png"
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    png_width, = struct.unpack(">I", data[16:20])
+    assert png_width == width
+
+
+BROKEN = """<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1"><title>broken</title></head><body>
+<p>\\frac{a}{b} as text</p>
+<div style="width: 3000px">too wide</div>
+<table><tr><th>head only</th></tr></table>
+<div class="plot"><svg xmlns="http://www.w3.org/2000/svg" width="100" height="50"><g id="figure_1">
+<g id="axes_1"><g id="matplotlib.axis_1"><g id="xtick_1"><text>1</text></g><g id="text_1"><text>frequency</text></g></g>
+<g id="matplotlib.axis_2"><g id="ytick_1"><text>1</text></g></g></g></g></svg></div>
+<img src="missing.png" alt="missing">
+<script>console.error("boom");</script>
+</body></html>"""
+
+
+def test_the_checks_can_fail(tmp_path):
+    """Each fault of a deliberately broken page is found (the checks are not vacuous)."""
+    (tmp_path / "broken.html").write_text(BROKEN)
+    problems, _ = browser.check_report(tmp_path, CHROMIUM)
+    desktop = [p for p in problems if "@ desktop" in p]
+    expected = ["raw markup visible as text", "page scrolls sideways", "has no data row",
+                'x label "frequency" has no unit', "no y axis label", "no title", "console error: boom",
+                "failed to load"]
+    for fault in expected:
+        assert any(fault in p for p in desktop), (fault, desktop)
