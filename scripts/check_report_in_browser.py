@@ -35,12 +35,13 @@ import sys
 import tempfile
 from pathlib import Path
 
+from symride.report.pdf import CHROMIUM_FLAGS
+from symride.report.pdf import find_chromium as default_chromium
+
 #: viewports the checks run at: (name, width, height) in CSS pixels
 VIEWPORTS = (("desktop", 1280, 900), ("phone", 390, 844))
-#: flags for a headless Chromium on a machine without network (no background connections)
-FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--hide-scrollbars", "--virtual-time-budget=4000", "--allow-file-access-from-files")
+#: Chromium's flags: symride's own (no network, no sandbox as root), and time for the page's scripts
+FLAGS = (*CHROMIUM_FLAGS, "--hide-scrollbars", "--virtual-time-budget=4000", "--allow-file-access-from-files")
 
 _HOOK = """<script>
 window.__symrideProblems = [];
@@ -134,14 +135,10 @@ window.addEventListener("load", function () {
 
 
 def find_chromium(explicit: str | None = None) -> str | None:
-    """The Chromium executable: *explicit*, else ``chromium`` / ``chromium-browser`` / ``google-chrome`` on PATH."""
+    """The Chromium executable: *explicit*, else what :func:`symride.report.pdf.find_chromium` finds."""
     if explicit:
         return explicit if Path(explicit).is_file() else shutil.which(explicit)
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        found = shutil.which(name)
-        if found:
-            return found
-    return None
+    return default_chromium()
 
 
 def check_page(chromium: str, page: Path, width: int, height: int, work: Path,
@@ -196,7 +193,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("folder", help="a report folder (symride report --out FOLDER)")
     parser.add_argument("--screenshots", metavar="DIR", help="write a PNG of each page at each width here")
-    parser.add_argument("--chromium", help="Chromium executable (default: chromium on PATH)")
+    parser.add_argument("--chromium", help="Chromium executable (default: SYMRIDE_CHROMIUM, else chromium on PATH)")
     args = parser.parse_args(argv)
     chromium = find_chromium(args.chromium)
     if chromium is None:

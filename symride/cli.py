@@ -371,7 +371,8 @@ def cmd_report(args) -> None:
             print(f"symride: [{done}/{count}] {label} ({how}, {time.perf_counter() - started:.0f} s)",
                   file=sys.stderr, flush=True)
 
-    index = _report.write_report(models, args.out, recipe, progress=progress, cache=not args.no_cache, jobs=jobs)
+    index = _report.write_report(models, args.out, recipe, progress=progress, cache=not args.no_cache, jobs=jobs,
+                                 pdf=args.pdf)
     if args.json:
         _emit({"index": str(index), "models": [m.name for m in models], "variants": [v.label for v in variants],
                "out": str(args.out), "seconds": time.perf_counter() - started, "pages_cached": counts["cached"],
@@ -491,6 +492,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a parameter in every model and set (repeatable)")
     p.add_argument("--jobs", type=int, default=0, help="worker processes for the pages not cached "
                    "(0, the default: one per CPU; 1: in this process)")
+    p.add_argument("--pdf", action="store_true", help="also print the whole report into report.pdf (needs "
+                   "Chromium: a page break before each variant)")
     p.add_argument("--no-cache", action="store_true", help="compute every page (the cache is neither read nor "
                    "written)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")

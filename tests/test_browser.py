@@ -7,7 +7,7 @@ chromium``; ``.ci/run`` installs it).
 """
 
 import importlib.util
-import os
+import re
 import struct
 import subprocess
 import sys
@@ -22,7 +22,7 @@ _spec = importlib.util.spec_from_file_location("check_report_in_browser", _SCRIP
 browser = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(browser)
 
-CHROMIUM = browser.find_chromium(os.environ.get("SYMRIDE_CHROMIUM"))
+CHROMIUM = browser.find_chromium()
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Chromium not found on PATH (Debian: apt-get install "
                                 "chromium); run scripts/check_report_in_browser.py by hand where it is")
 
@@ -89,3 +89,15 @@ def test_the_checks_can_fail(tmp_path):
                 "failed to load"]
     for fault in expected:
         assert any(fault in p for p in desktop), (fault, desktop)
+
+
+def test_pdf_has_a_page_break_before_each_variant(tmp_path):
+    from symride.report.builder import write_report
+    from symride.report.recipe import ReportRecipe
+    recipe = ReportRecipe(n_freq=30, sets=("optimal",), excitations=(), analyses=("modes",), design=False)
+    write_report([symride.load("seat_lateral"), symride.load("seat_longitudinal")], tmp_path / "r", recipe,
+                 pdf=True, cache=False)
+    data = (tmp_path / "r" / "report.pdf").read_bytes()
+    assert data.startswith(b"%PDF-")
+    pages = len(re.findall(rb"/Type\s*/Page(?!s)", data))
+    assert pages >= 3                                     # the index, then each variant from a new page

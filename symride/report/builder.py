@@ -29,6 +29,7 @@ from ..registry import load
 from .cache import ReportCache, page_key
 from .index import index_files
 from .page import PageResult, render_variant, source_label
+from .pdf import combined_html, find_chromium, html_to_pdf
 from .recipe import (RecipeError, ReportRecipe, ReportVariant, check_recipe, load_recipe, plan_variants)
 
 __all__ = ["ReportRecipe", "RecipeError", "ReportOutputError", "load_recipe", "check_recipe", "render_report",
@@ -193,10 +194,12 @@ def check_output_folder(out_dir: str | Path) -> Path:
 
 
 def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRecipe | None = None, *,
-                 progress: Progress | None = None, cache: bool | ReportCache = True, jobs: int = 1) -> Path:
+                 progress: Progress | None = None, cache: bool | ReportCache = True, jobs: int = 1,
+                 pdf: bool = False) -> Path:
     """Render the report for *models* and write it to *out_dir*; returns the index path.
 
-    *progress*, *cache* and *jobs* are those of :func:`render_report`.
+    *progress*, *cache* and *jobs* are those of :func:`render_report`.  With *pdf*, the index and
+    every page are also printed into ``report.pdf`` (headless Chromium, :mod:`symride.report.pdf`).
 
     Every page is rendered in memory, written into a temporary folder beside
     *out_dir* and swapped in whole: a failure or an interrupt leaves the
@@ -209,16 +212,27 @@ def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRec
         *out_dir* is a file, a device, not writable, or a folder with other files.
     RecipeError
         The recipe does not fit the models.
+    PDFError
+        *pdf* and no Chromium (checked before anything is computed), or Chromium failed.
     """
     out = check_output_folder(out_dir)
+    chromium = find_chromium() if pdf else None
+    if pdf and chromium is None:
+        html_to_pdf("", None)                             # raises PDFError saying how to get Chromium
     pages = render_report(models, recipe, progress=progress, cache=cache, jobs=jobs)
+    if pdf:
+        order = [n for n in pages if n.endswith(".html") and n != "index.html"]
+        pages["report.pdf"] = html_to_pdf(combined_html(pages, order, (recipe or ReportRecipe()).title), chromium)
     try:
         with atomic_folder(out) as tmp:
             for name, text in pages.items():
                 target = tmp / name
                 if target.parent != tmp or Path(name).name != name:
                     raise ReportOutputError(f"report page name {name!r} is not a plain file name")
-                write_atomic(target, text)
+                if isinstance(text, bytes):
+                    target.write_bytes(text)
+                else:
+                    write_atomic(target, text)
             write_atomic(tmp / MARKER, f"symride {__version__} report\n")
     except OSError as exc:
         raise ReportOutputError(f"--out {out}: cannot write the report: {exc.strerror or exc}") from None
