@@ -165,8 +165,10 @@ def _context(variant: ReportVariant, recipe: ReportRecipe, files: dict[str, str]
     shown = printing.display_map(sym)
     nonlinear = nonlinear_context(model, recipe.nonlinear_amplitude, list(recipe.nonlinear_sets)) \
         if "nonlinear" in recipe.analyses else None
-    design = design_context(model) if recipe.design and "design" in recipe.analyses and not variant.overrides \
-        else None
+    # the thesis' rows and the bundled problems are those of the bundled model, not of a variant or a user's file
+    own = not variant.overrides and source_label(model.source).startswith("bundled model file")
+    wanted = recipe.design and "design" in recipe.analyses
+    design = design_context(model) if wanted and own else None
     return {
         "name": model.name, "label": variant.label, "overrides": dict(variant.overrides),
         "title": model.title, "description": model.description,
@@ -190,7 +192,7 @@ def _context(variant: ReportVariant, recipe: ReportRecipe, files: dict[str, str]
         "nonlinear": nonlinear,
         "rides_not_applicable": not_applicable,
         "design": design,
-        "design_skipped": bool(recipe.design and "design" in recipe.analyses and variant.overrides),
+        "design_skipped": bool(wanted and not own),
         "notes": notes,
         "files": files,
     }
