@@ -1,0 +1,109 @@
+"""Every code block of the user guide (docs/*.md) runs, in order, as a reader would run it.
+
+Per document, in a fresh folder: a ``toml`` block whose first line is
+``# file: NAME`` is written to NAME; ``bash`` blocks run in a shell with the
+installed ``symride`` on PATH; ``python`` blocks run in one namespace
+(``>>>`` blocks as doctests, their printed output compared).  Blocks in
+other languages, and plain blocks, are formats and output shown, not code.
+The installation chapter's install commands are the README quick start,
+which ``.ci/run`` runs verbatim on a fresh machine; here they are checked to
+be those commands and not run again.
+"""
+
+import doctest
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import symride
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = sorted((ROOT / "docs").glob("*.md"))
+_FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.S | re.M)
+
+
+def blocks(path: Path) -> list[tuple[str, str]]:
+    return [(lang, body) for lang, body in _FENCE.findall(path.read_text(encoding="utf-8"))]
+
+
+RUNNABLE = [p for p in DOCS if any(lang in ("python", "bash") for lang, _ in blocks(p))]
+
+
+def quick_start() -> list[str]:
+    """The README quick start's commands (``.ci/run`` runs them on a fresh machine)."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Quick start", 1)[1].split("\n## ", 1)[0]
+    return [b for lang, b in _FENCE.findall(section) if lang == "bash"]
+
+
+def _run_bash(code: str, cwd: Path) -> None:
+    scripts = Path(sys.executable).parent
+    env = dict(os.environ, PATH=f"{scripts}{os.pathsep}{os.environ.get('PATH', '')}")
+    proc = subprocess.run(["bash", "-euo", "pipefail", "-c", code], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, f"{code}\n--- stderr:\n{proc.stderr}"
+    assert "Traceback" not in proc.stderr
+
+
+def _run_doctest(code: str, namespace: dict, name: str) -> None:
+    parser = doctest.DocTestParser()
+    test = parser.get_doctest(code, namespace, name, name, 0)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    out = []
+    runner.run(test, out=out.append, clear_globs=False)
+    assert runner.failures == 0, "".join(out)
+
+
+@pytest.mark.parametrize("path", RUNNABLE, ids=[p.name for p in RUNNABLE])
+def test_every_code_block_runs(path, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {"__name__": "__guide__"}
+    ran = 0
+    for k, (lang, body) in enumerate(blocks(path)):
+        first = body.splitlines()[0] if body.strip() else ""
+        if lang == "toml" and first.startswith("# file:"):
+            name = first.split(":", 1)[1].strip()
+            assert "/" not in name and name.endswith(".toml"), name
+            (tmp_path / name).write_text(body, encoding="utf-8")
+        elif lang == "bash" and body in quick_start():
+            continue                                        # installs: run by .ci/run, checked below
+        elif lang == "bash":
+            _run_bash(body, tmp_path)
+            ran += 1
+        elif lang == "python" and body.lstrip().startswith(">>>"):
+            _run_doctest(body, namespace, f"{path.name} block {k + 1}")
+            ran += 1
+        elif lang == "python":
+            exec(compile(body, f"{path.name} block {k + 1}", "exec"), namespace)
+            ran += 1
+    assert ran > 0
+
+
+def test_the_guide_covers_what_it_promises():
+    names = {p.name for p in DOCS}
+    assert {"README.md", "install.md", "tutorial.md", "model-files.md", "cli.md", "api.md", "thesis.md"} <= names
+    index = (ROOT / "docs" / "README.md").read_text(encoding="utf-8")
+    for name in names - {"README.md"}:
+        assert f"({name})" in index, f"docs/README.md does not link {name}"
+
+
+def test_install_commands_are_the_readme_quick_start():
+    install = [b for lang, b in blocks(ROOT / "docs" / "install.md") if lang == "bash" and "pip install" in b]
+    assert install and all(b in quick_start() for b in install)
+
+
+def test_api_reference_is_generated_from_the_current_docstrings():
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import api_reference
+    finally:
+        sys.path.pop(0)
+    assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == api_reference.render(), \
+        "docs/api.md is stale: run python scripts/api_reference.py"
+    for name in symride.__all__:
+        if not name.startswith("_"):
+            assert f"`{name}" in api_reference.render(), name
