@@ -114,3 +114,14 @@ def test_bundled_default_and_recipe_fields():
     assert recipe.bundled_default and [m.name for m in recipe_models(recipe)] == symride.bundled_models()
     fields = ReportRecipe(models=("cab5",), vary={"K1": (1.0, 2.0)}).fields()
     assert fields["vary"] == {"K1": [1.0, 2.0]} and fields["models"] == ["cab5"]
+
+
+def test_files_a_recipe_names_are_read_from_its_folder(tmp_path, monkeypatch):
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "mine.toml").write_text(open(symride.load("seat_lateral").source).read())
+    (study / "r.toml").write_text('models = ["mine.toml", "cab5"]\n\n[[variants]]\nname = "v"\nmodel = "mine.toml"\n')
+    monkeypatch.chdir(tmp_path)                             # not the recipe's folder
+    recipe = load_recipe(study / "r.toml")
+    assert recipe.models == (str(study / "mine.toml"), "cab5") and recipe.variants[0].model == str(study / "mine.toml")
+    assert [m.name for m in recipe_models(recipe)] == ["seat_lateral", "cab5"]

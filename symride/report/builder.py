@@ -29,7 +29,7 @@ from ..registry import load
 from .cache import ReportCache, page_key
 from .index import index_files
 from .page import PageResult, render_variant, source_label
-from .pdf import combined_html, find_chromium, html_to_pdf
+from .pdf import combined_html, html_to_pdf, require_chromium
 from .recipe import (RecipeError, ReportRecipe, ReportVariant, check_recipe, load_recipe, plan_variants)
 
 __all__ = ["ReportRecipe", "RecipeError", "ReportOutputError", "load_recipe", "check_recipe", "render_report",
@@ -216,9 +216,7 @@ def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRec
         *pdf* and no Chromium (checked before anything is computed), or Chromium failed.
     """
     out = check_output_folder(out_dir)
-    chromium = find_chromium() if pdf else None
-    if pdf and chromium is None:
-        html_to_pdf("", None)                             # raises PDFError saying how to get Chromium
+    chromium = require_chromium() if pdf else None        # before any work
     pages = render_report(models, recipe, progress=progress, cache=cache, jobs=jobs)
     if pdf:
         order = [n for n in pages if n.endswith(".html") and n != "index.html"]

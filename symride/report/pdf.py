@@ -22,7 +22,7 @@ from pathlib import Path
 
 from ..errors import SymrideError
 
-__all__ = ["PDFError", "find_chromium", "combined_html", "html_to_pdf", "CHROMIUM_FLAGS", "PDF_TIMEOUT"]
+__all__ = ["PDFError", "find_chromium", "require_chromium", "combined_html", "html_to_pdf", "CHROMIUM_FLAGS", "PDF_TIMEOUT"]
 
 #: flags of a headless Chromium on a machine without network (no background connections, no sandbox as root)
 CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -45,6 +45,15 @@ _PRINT_CSS = """
 
 class PDFError(SymrideError, RuntimeError):
     """The PDF cannot be printed: no Chromium, or Chromium failed."""
+
+
+def require_chromium() -> str:
+    """The Chromium executable, or raise :class:`PDFError` saying how to install one."""
+    chromium = find_chromium()
+    if chromium is None:
+        raise PDFError("--pdf needs Chromium and none was found (Debian: apt-get install chromium; or set "
+                       "SYMRIDE_CHROMIUM to the executable)")
+    return chromium
 
 
 def find_chromium() -> str | None:
@@ -94,10 +103,7 @@ def html_to_pdf(html: str, chromium: str | None = None) -> bytes:
     PDFError
         No Chromium (say how to install it), Chromium failed or timed out.
     """
-    chromium = chromium or find_chromium()
-    if chromium is None:
-        raise PDFError("--pdf needs Chromium and none was found (Debian: apt-get install chromium; or set "
-                       "SYMRIDE_CHROMIUM to the executable)")
+    chromium = chromium or require_chromium()
     with tempfile.TemporaryDirectory(prefix="symride-pdf-") as tmp:
         page = Path(tmp) / "report.html"
         page.write_text(html, encoding="utf-8")

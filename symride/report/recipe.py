@@ -12,6 +12,7 @@ parameter name before anything is computed.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import re
@@ -330,10 +331,24 @@ def load_recipe(path: str | Path) -> ReportRecipe:
             clean[key] = value
     if problems:
         raise RecipeError(problems)
+    base = path.parent
+    for key in ("models", "excitations"):
+        if key in clean:
+            clean[key] = tuple(_beside(v, base) for v in clean[key])
+    if "variants" in clean:
+        clean["variants"] = tuple(dataclasses.replace(v, model=_beside(v.model, base)) for v in clean["variants"])
     try:
         return ReportRecipe(**clean, path=str(path), lines=lines)
     except RecipeError as exc:
         raise RecipeError([f"{path}: {p}" for p in exc.problems]) from None
+
+
+def _beside(name: str, base: Path) -> str:
+    """A relative file path of a recipe, read from the recipe's folder when the file is there."""
+    path = Path(name)
+    if not path.is_absolute() and (base / path).is_file():
+        return str(base / path)
+    return name
 
 
 def _variants(value, path: Path, lines: list[int], problems: list) -> tuple[VariantSpec, ...]:
