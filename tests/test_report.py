@@ -63,7 +63,7 @@ def test_mathml_is_well_formed(pages):
 def test_the_main_job_covers_every_bundled_model():
     """`symride report` with no model: every bundled model renders, ride sections where they apply."""
     models = [symride.load(n) for n in symride.bundled_models()]
-    pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",)))
+    pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",), design=False))   # design: bounce_page
     assert sorted(n for n in pages if n.endswith(".html")) == sorted(["index.html"] + [f"{m.name}.html" for m in models])
     for m in models:
         assert f'href="{m.name}.html"' in pages["index.html"]
