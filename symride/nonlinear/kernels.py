@@ -311,7 +311,8 @@ def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1,
     v0 = np.empty(m)
     a0 = np.empty(m)
     ts[0] = t0
-    ys[0] = y
+    for i in range(y.size):          # element loops, not row assignment: no shape-checked copy to compile
+        ys[0, i] = y[i]
     t = t0
     out = 1
     for s in range(1, n_steps + 1):
@@ -333,7 +334,8 @@ def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1,
         t = t0 + s * h
         if s % every == 0:
             ts[out] = t
-            ys[out] = y
+            for i in range(y.size):
+                ys[out, i] = y[i]
             out += 1
     return ts, ys
 
@@ -370,7 +372,8 @@ def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, li
     size = y0.size
     ys = np.empty((t_out.size, size))
     y = y0.copy()
-    ys[0] = y
+    for i in range(size):            # element loops, not row assignment: no shape-checked copy to compile
+        ys[0, i] = y[i]
     k = np.empty((7, size))
     tmp = np.empty(size)
     ynew = np.empty(size)
