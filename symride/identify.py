@@ -500,7 +500,7 @@ class _Evaluator:
                     self.unconverged.add(key)
                 r = g.psd
             else:
-                resp = num.output_psd(f, psd.input_matrix(num.inputs, f), outputs, quantity=q)
+                resp = num.output_psd(f, psd.input_matrix(num.inputs, f), outputs, quantity=q, cross=False)
                 r = {o: resp.psd(o) for o in outputs}
             out.update({(key, o): r[o] for o in outputs})
         floor = lambda axis: psd.at(f).auto.get(axis, np.zeros(f.size))

@@ -22,9 +22,11 @@ control = lazy_loader.load("control")  # imported on first use (about a second)
 
 from ._io import excerpt
 from ._names import did_you_mean
-from .analysis.frequency import QUANTITY_ORDER, FrequencyResponse, apply_outputs, receptance, scale_to
+from .analysis.frequency import (QUANTITY_ORDER, FrequencyResponse, ModalBasis, apply_outputs, modal_basis,
+                                 receptance, scale_to)
+from ._blas import single_thread
 from .analysis.modes import ModalResult, compute_modes
-from .analysis.spectra import PSDResponse, as_cross_spectra, output_psd
+from .analysis.spectra import PSDResponse, as_cross_spectra, output_auto_psd, output_psd
 from .analysis.statespace import state_matrices, to_statespace
 from .codegen import LawCoefficients, compile_model
 from .errors import NumericModelError, ParameterError
@@ -173,8 +175,9 @@ class NumericModel:
                              rates=rates, name=self.name)
 
     def modes(self) -> ModalResult:
-        """Modes of the linear model, sorted by frequency."""
-        return compute_modes(self.M, self.C, self.K, self.coordinates, model=self.name)
+        """Modes of the linear model, sorted by frequency (on one BLAS thread: the matrices are small)."""
+        with single_thread():
+            return compute_modes(self.M, self.C, self.K, self.coordinates, model=self.name)
 
     @staticmethod
     def _freqs(freqs_hz) -> np.ndarray:
@@ -182,6 +185,26 @@ class NumericModel:
         if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f < 0):
             raise ValueError(f"frequencies must be finite and >= 0 Hz, got {f[:5]}{'...' if f.size > 5 else ''}")
         return f
+
+    def modal_basis(self) -> ModalBasis | None:
+        """The checked modal expansion of the receptance, computed once per numeric model (None when the
+        model needs the direct solve: a (nearly) defective state matrix, or checks that fail)."""
+        if "_modal_basis" not in self.__dict__:
+            self.__dict__["_modal_basis"] = modal_basis(self.M, self.C, self.K, self.Cf, self.Kf)
+        return self.__dict__["_modal_basis"]
+
+    def _receptance(self, f: np.ndarray) -> np.ndarray:
+        basis = self.modal_basis() if f.size >= 8 else None
+        if basis is not None:
+            w = 2 * np.pi * f
+            lo, hi = basis.checked
+            outside = [x for x in (w.min(), w.max()) if x < lo or x > hi]
+            H = basis.receptance(w)
+            if np.all(np.isfinite(H)) and (not outside or basis.agrees(self.M, self.C, self.K, self.Cf, self.Kf,
+                                                                         outside)):
+                return H
+        # small grids, defective models, an undamped resonance on the grid (the direct solve names it)
+        return receptance(self.M, self.C, self.K, self.Cf, self.Kf, f, method="direct")
 
     def frequency_response(self, freqs_hz, outputs: Sequence[str] | None = None) -> np.ndarray:
         """Complex response ``(n_freq, n_out, n_input)``: output displacement per unit input displacement.
@@ -191,7 +214,7 @@ class NumericModel:
         The same numbers are acceleration per unit input acceleration.
         """
         f = self._freqs(freqs_hz)
-        H = receptance(self.M, self.C, self.K, self.Cf, self.Kf, f)
+        H = self._receptance(f)
         if outputs is None or list(outputs) == self.coordinates:
             return H
         rows_q, rows_q0 = self.output_rows(list(outputs))
@@ -219,7 +242,8 @@ class NumericModel:
         return [_PSD_UNITS[(self.symbolic.output_quantity(o), quantity)] for o in outputs]
 
     def output_psd(self, freqs_hz, input_psd, outputs: Sequence[str] | None = None, *,
-                   quantity: str = "acceleration", input_quantity: str = "acceleration") -> PSDResponse:
+                   quantity: str = "acceleration", input_quantity: str = "acceleration",
+                   cross: bool = True) -> PSDResponse:
         """Output spectra ``H S_in H^H`` for input spectra at *freqs_hz*.
 
         Parameters
@@ -233,6 +257,10 @@ class NumericModel:
             What the output spectra are of.
         input_quantity : same choices
             What the input spectra are of.
+        cross : bool
+            Also compute the cross-spectra between the outputs (``S``); with
+            ``False`` only the auto-spectra, O(n_out) instead of O(n_out^2)
+            in time and memory (what ride assessments read).
         """
         for q in (quantity, input_quantity):
             if q not in ("acceleration", "velocity", "displacement"):
@@ -244,7 +272,10 @@ class NumericModel:
         outputs = list(outputs) if outputs is not None else self.coordinates
         S_in = as_cross_spectra(input_psd, f.size, len(self.inputs))
         H = scale_to(self.frequency_response(f, outputs), f, quantity, input_quantity)
-        return PSDResponse(f, output_psd(H, S_in), outputs, quantity, self.psd_units(outputs, quantity), self.name)
+        units = self.psd_units(outputs, quantity)
+        if not cross:
+            return PSDResponse(f, None, outputs, quantity, units, self.name, auto=output_auto_psd(H, S_in))
+        return PSDResponse(f, output_psd(H, S_in), outputs, quantity, units, self.name)
 
     def with_link_coefficients(self, damping=None, stiffness=None, label: str = "linearized") -> NumericModel:
         """A copy whose links carry extra viscous damping and stiffness (equivalent linearization).
@@ -260,6 +291,7 @@ class NumericModel:
             raise KeyError(f"model {self.name!r} has no links {unknown} (valid: {', '.join(names)})")
         new = object.__new__(NumericModel)
         new.__dict__.update(self.__dict__)
+        new.__dict__.pop("_modal_basis", None)          # other matrices, another expansion
         C, K, Cf, Kf = (getattr(self, k).copy() for k in ("C", "K", "Cf", "Kf"))
         for name, c in damping.items():
             i = names.index(name)

@@ -238,7 +238,7 @@ def _spectra_source(num, psd, f, method, seed, duration, fs=None):
         ignored = [f"{l.link}.{l.kind}" for l in num.nonlinear_laws]
 
         def linear_source(outs, q="acceleration"):
-            response = num.output_psd(f, S_in, outs, quantity=q)
+            response = num.output_psd(f, S_in, outs, quantity=q, cross=False)
             return {o: response.psd(o) for o in outs}
         return linear_source, ignored, num
     if method == "eqlin":

@@ -243,3 +243,56 @@ def test_widely_spread_chain_matches_the_generalized_eigenproblem():
 def test_values_outside_the_stated_range_are_refused(name, value, message):
     with pytest.raises(symride.ParameterError, match=message):
         sdof().numeric(**{name: value})
+
+
+@pytest.mark.parametrize("n_out, n_in", [(1, 1), (7, 5), (20, 3)], ids=["1x1", "7x5", "20x3"])
+def test_auto_spectra_kernel_is_the_diagonal_of_the_full_product(n_out, n_in):
+    from symride.analysis.spectra import output_auto_psd, output_psd
+    rng = np.random.default_rng(11)
+    H = rng.normal(size=(50, n_out, n_in)) + 1j * rng.normal(size=(50, n_out, n_in))
+    A = rng.normal(size=(50, n_in, n_in)) + 1j * rng.normal(size=(50, n_in, n_in))
+    S = A @ np.conj(np.swapaxes(A, 1, 2))
+    full = output_psd(H, S)
+    np.testing.assert_allclose(output_auto_psd(H, S), np.diagonal(full, axis1=1, axis2=2).real, rtol=1e-12)
+
+
+def test_output_psd_without_cross_spectra_gives_the_same_auto_spectra():
+    num = symride.load("cab_seat_bounce_lateral").numeric("optimal")
+    f = np.geomspace(0.1, 20.0, 200)
+    S_in = np.ones((f.size, len(num.inputs)))
+    full = num.output_psd(f, S_in, ["z1", "operator_y", "seat"])
+    auto = num.output_psd(f, S_in, ["z1", "operator_y", "seat"], cross=False)
+    assert auto.S is None and full.S.shape == (200, 3, 3)
+    for o in ("z1", "operator_y", "seat"):
+        np.testing.assert_allclose(auto.psd(o), full.psd(o), rtol=1e-12)
+    np.testing.assert_allclose(full.cross("z1", "seat"), np.conj(full.cross("seat", "z1")), rtol=1e-12)
+    with pytest.raises(ValueError, match="only the auto-spectra"):
+        auto.cross("z1", "seat")
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_cached_modal_expansion_equals_the_direct_solve(name):
+    num = symride.load(name).numeric("optimal")
+    f = np.geomspace(0.01, 100.0, 400)
+    direct = receptance(num.M, num.C, num.K, num.Cf, num.Kf, f, method="direct")
+    assert_allclose(num.frequency_response(f), direct, rtol=0, atol=1e-9 * np.abs(direct).max())
+
+
+def test_one_expansion_per_numeric_model_and_none_shared_with_a_linearized_copy():
+    num = symride.load("cab_seat_bounce").numeric("optimal")
+    basis = num.modal_basis()
+    assert basis is not None and num.modal_basis() is basis
+    f = np.geomspace(0.1, 20.0, 100)
+    stiffer = num.with_link_coefficients(damping={"seat": 500.0}, stiffness={"seat": 2000.0})
+    assert stiffer.modal_basis() is not basis
+    direct = receptance(stiffer.M, stiffer.C, stiffer.K, stiffer.Cf, stiffer.Kf, f, method="direct")
+    assert_allclose(stiffer.frequency_response(f), direct, rtol=0, atol=1e-9 * np.abs(direct).max())
+    assert not np.allclose(stiffer.frequency_response(f), num.frequency_response(f))
+
+
+def test_grids_beyond_the_checked_range_are_checked_too():
+    num = symride.load("seat_bounce").numeric("optimal")
+    lo, hi = num.modal_basis().checked
+    f = np.geomspace(lo / 2 / np.pi / 100, hi / 2 / np.pi * 100, 50)
+    direct = receptance(num.M, num.C, num.K, num.Cf, num.Kf, f, method="direct")
+    assert_allclose(num.frequency_response(f), direct, rtol=1e-8)

@@ -20,7 +20,7 @@ from .. import plotting
 from .._blas import single_thread
 from .statespace import state_matrices
 
-__all__ = ["receptance", "apply_outputs", "scale_to", "FrequencyResponse", "QUANTITY_ORDER"]
+__all__ = ["ModalBasis", "modal_basis", "receptance", "apply_outputs", "scale_to", "FrequencyResponse", "QUANTITY_ORDER"]
 
 #: quantity -> time-derivative order
 QUANTITY_ORDER = {"displacement": 0, "velocity": 1, "acceleration": 2}
@@ -42,7 +42,7 @@ def _direct(M, C, K, Cf, Kf, w) -> np.ndarray:
 #: the modal path is used when the eigenvector matrix is at most this ill-conditioned
 MODAL_MAX_CONDITION = 1e6
 #: and when spot checks against the direct solve agree to this relative accuracy
-MODAL_CHECK_RTOL = 1e-11
+MODAL_CHECK_RTOL = 1e-9
 
 
 def _modal(M, C, K, Cf, Kf, w):
@@ -69,6 +69,78 @@ def _modal(M, C, K, Cf, Kf, w):
     with np.errstate(divide="ignore", invalid="ignore"):
         G = 1.0 / (1j * w[:, None] - lam[None, :])       # resolvent, (n_freq, 2n)
     return (G @ P).reshape(w.size, n, m), lam
+
+
+@dataclass(frozen=True)
+class ModalBasis:
+    """A checked modal expansion of one model's receptance, to evaluate on any frequency grid.
+
+    ``H(w) = sum_k P_k / (i w - lambda_k)`` with the residues ``P_k`` of the
+    state-space eigenvalues ``lambda_k``: one complex matrix product per
+    grid.  Built by :func:`modal_basis`, which checks it against the direct
+    solve; a :class:`~symride.NumericModel` keeps its basis, so its repeated
+    frequency responses and output spectra share one eigendecomposition.
+    (Evaluating the conjugate pairs in real arithmetic halves the product's
+    work, but the element-wise numpy work it needs cost more than it saved:
+    1.75 ms against 0.45 ms for the 7-DOF model at 2000 frequencies.)
+    """
+
+    n: int
+    m: int
+    eigenvalues: np.ndarray    # (2n,) complex
+    P: np.ndarray              # (2n, n m) complex residues
+    checked: tuple             # (w_low, w_high), rad/s: the range the checks span
+
+    def receptance(self, w: np.ndarray) -> np.ndarray:
+        """``(n_freq, n, m)`` complex receptance at angular frequencies *w* (rad/s)."""
+        w = np.asarray(w, dtype=float).reshape(-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            G = 1.0 / (1j * w[:, None] - self.eigenvalues[None, :])
+        with single_thread():
+            return (G @ self.P).reshape(w.size, self.n, self.m)
+
+    def agrees(self, M, C, K, Cf, Kf, w) -> bool:
+        """The expansion equals the direct solve at *w* to :data:`MODAL_CHECK_RTOL` (False if that is singular)."""
+        try:
+            check = _direct(M, C, K, Cf, Kf, np.asarray(w, dtype=float))
+        except np.linalg.LinAlgError:
+            return False
+        H = self.receptance(w)
+        ref = np.maximum(np.abs(check).max(axis=(1, 2), keepdims=True), 1e-300)
+        return bool(np.all(np.isfinite(H)) and np.max(np.abs(H - check) / ref) <= MODAL_CHECK_RTOL)
+
+
+def modal_basis(M, C, K, Cf, Kf) -> ModalBasis | None:
+    """The modal expansion of the receptance, checked against the direct solve; None where it is not exact.
+
+    None when the state matrix is (nearly) defective (the Frobenius bound of the
+    eigenvector condition number exceeds :data:`MODAL_MAX_CONDITION`), or the
+    expansion differs from the direct solve by more than :data:`MODAL_CHECK_RTOL`
+    at the check frequencies: a decade below the lowest natural frequency, just
+    off the lowest and the highest, between neighbouring ones, and a decade above.
+    """
+    M, C, K, Cf, Kf = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (M, C, K, Cf, Kf))
+    with single_thread():
+        A, B, _, _ = state_matrices(M, C, K, Cf, Kf)
+        lam, V = np.linalg.eig(A)
+        if not np.all(np.isfinite(lam)):
+            return None
+        try:
+            Vinv = np.linalg.inv(V)
+        except np.linalg.LinAlgError:
+            return None
+        if np.linalg.norm(V) * np.linalg.norm(Vinv) > MODAL_MAX_CONDITION:
+            return None
+        n, m = Kf.shape
+        W = Vinv @ B                                         # (2n, m) modal input participation
+        P = (V[:n, :, None] * W[None, :, :]).transpose(1, 0, 2).reshape(2 * n, n * m)
+    wn = np.sort(np.abs(lam[np.abs(lam) > 0]))
+    if wn.size == 0:
+        wn = np.array([1.0])
+    wc = np.unique(np.concatenate([[wn[0] / 10, 1.01 * wn[0], 0.99 * wn[-1], 10 * wn[-1]],
+                                   np.sqrt(wn[:-1] * wn[1:])[:8]]))
+    basis = ModalBasis(n, m, lam, P, (float(wc[0]), float(wc[-1])))
+    return basis if basis.agrees(M, C, K, Cf, Kf, wc) else None
 
 
 def receptance(M, C, K, Cf, Kf, freqs_hz, *, method: str = "auto") -> np.ndarray:

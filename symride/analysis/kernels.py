@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from .._jit import njit
 
-__all__ = ["hermitian_sandwich"]
+__all__ = ["hermitian_sandwich", "sandwich_diagonal"]
 
 
 @njit(nogil=True)
@@ -57,3 +57,42 @@ def hermitian_sandwich(H: np.ndarray, S: np.ndarray) -> np.ndarray:
     if H.ndim != 3 or S.shape != (H.shape[0], H.shape[2], H.shape[2]):
         raise ValueError(f"shapes do not fit: H {H.shape}, S {S.shape}")
     return _sandwich(H, S)
+
+
+@njit(nogil=True)
+def _sandwich_diag(H, S):  # pragma: no cover - compiled
+    nf, no, ni = H.shape
+    out = np.empty((nf, no))
+    T = np.empty(ni, dtype=np.complex128)
+    for f in range(nf):
+        for a in range(no):
+            for j in range(ni):
+                acc = 0j
+                for i in range(ni):
+                    acc += H[f, a, i] * S[f, i, j]
+                T[j] = acc
+            acc = 0.0
+            for j in range(ni):
+                hb = H[f, a, j]
+                acc += T[j].real * hb.real + T[j].imag * hb.imag      # Re(T conj(h))
+            out[f, a] = acc
+    return out
+
+
+def sandwich_diagonal(H: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """The diagonal of ``H[f] S[f] H[f]^H`` (real, ``(n_f, n_out)``): the auto-spectra alone.
+
+    O(n_out n_in^2) per frequency instead of the full product's O(n_out^2 n_in), and n_out
+    numbers instead of n_out^2.
+
+    Examples
+    --------
+    >>> H = np.ones((1, 2, 1)); S = np.full((1, 1, 1), 3.0)
+    >>> sandwich_diagonal(H, S).tolist()
+    [[3.0, 3.0]]
+    """
+    H = np.ascontiguousarray(H, dtype=np.complex128)
+    S = np.ascontiguousarray(S, dtype=np.complex128)
+    if H.ndim != 3 or S.shape != (H.shape[0], H.shape[2], H.shape[2]):
+        raise ValueError(f"shapes do not fit: H {H.shape}, S {S.shape}")
+    return _sandwich_diag(H, S)

@@ -23,7 +23,7 @@ from .._lazy import LazyModule
 # the compiled kernel module imports numba: loaded on the first spectrum, not at start-up
 _kernels = LazyModule("symride.analysis.kernels")
 
-__all__ = ["output_psd", "PSDResponse", "as_cross_spectra"]
+__all__ = ["output_auto_psd", "output_psd", "PSDResponse", "as_cross_spectra"]
 
 
 def as_cross_spectra(S_in, n_freq: int, n_in: int) -> np.ndarray:
@@ -77,6 +77,18 @@ def output_psd(H: np.ndarray, S_in: np.ndarray) -> np.ndarray:
     return _kernels.hermitian_sandwich(H, S_in)
 
 
+def output_auto_psd(H: np.ndarray, S_in: np.ndarray) -> np.ndarray:
+    """The auto-spectra of :func:`output_psd` alone: ``(n_freq, n_out)`` real (compiled kernel).
+
+    Examples
+    --------
+    >>> H = np.ones((1, 1, 2)); S = np.diag([1.0, 4.0])[None]
+    >>> output_auto_psd(H, S).tolist()
+    [[5.0]]
+    """
+    return _kernels.sandwich_diagonal(H, S_in)
+
+
 @dataclass(frozen=True)
 class PSDResponse:
     """Output spectra of a model under an input spectrum.
@@ -84,29 +96,53 @@ class PSDResponse:
     Attributes
     ----------
     freqs_hz : (n_freq,) array
-    S : (n_freq, n_out, n_out) complex array
-        Auto-spectra on the diagonal, cross-spectra off it.
+    S : (n_freq, n_out, n_out) complex array, or None
+        Auto-spectra on the diagonal, cross-spectra off it; None when only
+        the auto-spectra were computed (``output_psd(..., cross=False)``).
     outputs : list of str
     quantity : str
         ``"acceleration"``, ``"velocity"`` or ``"displacement"``.
     units : list of str
         PSD unit per output.
     model : str
+    auto : (n_freq, n_out) real array
+        The auto-spectra (the diagonal of S); filled from S when not given.
     """
 
     freqs_hz: np.ndarray
-    S: np.ndarray
+    S: np.ndarray | None
     outputs: list
     quantity: str
     units: list
     model: str = ""
+    auto: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.auto is None:
+            if self.S is None:
+                raise ValueError("PSDResponse needs the cross-spectral matrix S or the auto-spectra")
+            object.__setattr__(self, "auto", np.ascontiguousarray(np.diagonal(self.S, axis1=1, axis2=2).real))
 
     def psd(self, output: str) -> np.ndarray:
         """Auto-spectrum (real) of one output."""
         if output not in self.outputs:
             raise KeyError(f"no output {output!r} (valid: {', '.join(self.outputs)})")
-        i = self.outputs.index(output)
-        return self.S[:, i, i].real
+        return self.auto[:, self.outputs.index(output)]
+
+    def cross(self, a: str, b: str) -> np.ndarray:
+        """Cross-spectrum of outputs *a* and *b* (complex).
+
+        Raises
+        ------
+        ValueError
+            Only the auto-spectra were computed.
+        """
+        if self.S is None:
+            raise ValueError("only the auto-spectra were computed: call output_psd(..., cross=True)")
+        for o in (a, b):
+            if o not in self.outputs:
+                raise KeyError(f"no output {o!r} (valid: {', '.join(self.outputs)})")
+        return self.S[:, self.outputs.index(a), self.outputs.index(b)]
 
     def mean_square(self, output: str) -> float:
         """Integral of the auto-spectrum over the frequency grid (trapezoidal)."""

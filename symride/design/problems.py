@@ -442,8 +442,8 @@ class ProblemEvaluator:
             g = gaussian_linearization(num, self.psd, [], self.f).linearization
             lin = num.with_link_coefficients(dict(zip(g.links, g.c_eq[0])), dict(zip(g.links, g.k_eq[0])),
                                              "Gaussian linearization")
-        acc = lin.output_psd(self.f, S_in, outputs) if outputs else None
-        dis = lin.output_psd(self.f, S_in, travel, quantity="displacement") if travel else None
+        acc = lin.output_psd(self.f, S_in, outputs, cross=False) if outputs else None
+        dis = lin.output_psd(self.f, S_in, travel, quantity="displacement", cross=False) if travel else None
         return lin, acc, dis
 
     def _wanted(self):
@@ -490,7 +490,7 @@ class ProblemEvaluator:
                 if floor is None:
                     raise ProblemError(f"problem {p.name!r}: SEAT needs the model's floor for axis {o.axis!r}")
                 sf = self.psd.input_matrix([floor], f)[:, 0, 0].real if floor in num.inputs else \
-                    lin.output_psd(f, self.psd.input_matrix(num.inputs, f), [floor]).psd(floor)
+                    lin.output_psd(f, self.psd.input_matrix(num.inputs, f), [floor], cross=False).psd(floor)
                 objective = iso97.seat_value(aw, iso97.weighted_rms_from_psd(wname, f, sf))
         cons = []
         modes = lin.modes() if any(c.kind == "natural_frequency" for c in p.constraints) else None
