@@ -45,13 +45,12 @@ MODAL_MAX_CONDITION = 1e6
 MODAL_CHECK_RTOL = 1e-9
 
 
-def _modal(M, C, K, Cf, Kf, w):
-    """``H = V diag(1/(s - lambda)) V^-1 B`` (y = q): one complex GEMM for all frequencies.
+def _decompose(M, C, K, Cf, Kf):
+    """``(eigenvalues, residues)`` of the state matrix, ``H(s) = sum_k P_k / (s - lambda_k)`` (y = q).
 
-    Returns ``(H, eigenvalues)``, or None when the state matrix is (nearly)
-    defective: the Frobenius
-    condition bound ``|V| |V^-1|`` (an upper bound of the 2-norm condition
-    number, no SVD needed) exceeds :data:`MODAL_MAX_CONDITION`.
+    None when the state matrix is (nearly) defective: the Frobenius condition
+    bound ``|V| |V^-1|`` (an upper bound of the 2-norm condition number, no
+    SVD needed) exceeds :data:`MODAL_MAX_CONDITION`.
     """
     A, B, _, _ = state_matrices(M, C, K, Cf, Kf)
     lam, V = np.linalg.eig(A)
@@ -65,7 +64,17 @@ def _modal(M, C, K, Cf, Kf, w):
         return None
     n, m = Kf.shape
     W = Vinv @ B                                         # (2n, m) modal input participation
-    P = (V[:n, :, None] * W[None, :, :]).transpose(1, 0, 2).reshape(2 * n, n * m)
+    return lam, (V[:n, :, None] * W[None, :, :]).transpose(1, 0, 2).reshape(2 * n, n * m)
+
+
+def _modal(M, C, K, Cf, Kf, w):
+    """``H = V diag(1/(s - lambda)) V^-1 B``: one complex GEMM for all frequencies; ``(H, eigenvalues)``
+    or None (see :func:`_decompose`)."""
+    parts = _decompose(M, C, K, Cf, Kf)
+    if parts is None:
+        return None
+    lam, P = parts
+    n, m = Kf.shape
     with np.errstate(divide="ignore", invalid="ignore"):
         G = 1.0 / (1j * w[:, None] - lam[None, :])       # resolvent, (n_freq, 2n)
     return (G @ P).reshape(w.size, n, m), lam
@@ -121,19 +130,11 @@ def modal_basis(M, C, K, Cf, Kf) -> ModalBasis | None:
     """
     M, C, K, Cf, Kf = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (M, C, K, Cf, Kf))
     with single_thread():
-        A, B, _, _ = state_matrices(M, C, K, Cf, Kf)
-        lam, V = np.linalg.eig(A)
-        if not np.all(np.isfinite(lam)):
-            return None
-        try:
-            Vinv = np.linalg.inv(V)
-        except np.linalg.LinAlgError:
-            return None
-        if np.linalg.norm(V) * np.linalg.norm(Vinv) > MODAL_MAX_CONDITION:
-            return None
-        n, m = Kf.shape
-        W = Vinv @ B                                         # (2n, m) modal input participation
-        P = (V[:n, :, None] * W[None, :, :]).transpose(1, 0, 2).reshape(2 * n, n * m)
+        parts = _decompose(M, C, K, Cf, Kf)
+    if parts is None:
+        return None
+    lam, P = parts
+    n, m = Kf.shape
     wn = np.sort(np.abs(lam[np.abs(lam) > 0]))
     if wn.size == 0:
         wn = np.array([1.0])

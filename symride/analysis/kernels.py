@@ -83,7 +83,8 @@ def sandwich_diagonal(H: np.ndarray, S: np.ndarray) -> np.ndarray:
     """The diagonal of ``H[f] S[f] H[f]^H`` (real, ``(n_f, n_out)``): the auto-spectra alone.
 
     O(n_out n_in^2) per frequency instead of the full product's O(n_out^2 n_in), and n_out
-    numbers instead of n_out^2.
+    numbers instead of n_out^2.  Its first loop repeats the full kernel's on purpose: a shared
+    compiled helper made the full product 10 % and this one 80 % slower (measured, bench_psd.py).
 
     Examples
     --------
