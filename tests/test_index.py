@@ -4,6 +4,7 @@ import csv
 import io
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -59,16 +60,18 @@ def test_grid_numbers_equal_a_separate_run(grid, k7, c7):
     assert_allclose([float(x) for x in modes_row["modes"].split()], freqs, rtol=1e-12)
 
 
+def _marked(html: str, section: str) -> list[float]:
+    """The values of the cells marked best in one section of the index."""
+    part = html.split(f'id="{section}"', 1)[1].split("<h2", 1)[0]
+    return [float(v) for v in re.findall(r'<td class="[^"]*\bbest\b[^"]*" data-v="([^"]+)"', part)]
+
+
 def test_best_marks_are_the_column_extremes(grid):
     rows = _rows(grid["comparison-ride-thesis_fit.csv"])
-    best = min(rows, key=lambda r: float(r["vertical:wrms"]))
-    html = grid["index.html"]
-    section = html.split('id="ride-thesis_fit"', 1)[1]
-    marked = [line for line in section.splitlines() if "best of this column" in line]
-    assert any(best["variant"] in line and f'data-v="{float(best["vertical:wrms"])!r}"' in line for line in marked) \
-        or any(f'data-v="{float(best["vertical:wrms"])}"' in line for line in marked)
-    exposure = max(float(r["vertical:exposure"]) for r in rows)
-    assert any(f'data-v="{exposure}"' in line for line in marked)
+    marked = _marked(grid["index.html"], "ride-thesis_fit")
+    assert min(float(r["vertical:wrms"]) for r in rows) in marked
+    assert max(float(r["vertical:exposure"]) for r in rows) in marked
+    assert max(float(r["vertical:wrms"]) for r in rows) not in marked
 
 
 def test_stiffer_seat_spring_raises_the_seat_mode(grid):
@@ -97,3 +100,13 @@ def test_index_is_sortable_and_self_contained(grid):
     assert html.count('<table class="sortable">') == 2 and "addEventListener" in html
     assert "<script src" not in html and "http" not in html.split("<script>", 1)[1]
     assert html.count("<svg") == 2                        # overlays: transmissibility, ride PSD
+
+
+def test_a_column_where_every_variant_ties_marks_none(grid):
+    """The seat's K7 and C7 do not change the cab's lateral ride: that column has no best."""
+    rows = _rows(grid["comparison-ride-thesis_fit.csv"])
+    lateral = [float(r["lateral:wrms"]) for r in rows]
+    assert max(lateral) - min(lateral) <= 1e-6 * max(lateral)
+    marked = _marked(grid["index.html"], "ride-thesis_fit")
+    assert not any(v in marked for v in lateral)
+    assert ">10000<" in grid["index.html"]                 # parameter values as numbers, not 1e+04

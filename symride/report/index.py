@@ -38,8 +38,14 @@ def _cell(value, unit: str = "", best: str | None = None, text: str | None = Non
     return {"v": value, "text": text, "data": data, "unit": unit, "best": best, "is_best": False}
 
 
+#: cells within this relative difference of the best are as good (ties), and a column whose cells all are
+#: marks none
+TIE_RTOL = 1e-6
+
+
 def _mark_best(rows: list[dict], columns: Sequence[str]) -> None:
-    """Mark in each column the best cell among the cells of the same unit (ties all marked)."""
+    """Mark in each column the best cell among the cells of the same unit (ties all marked; none when
+    every cell ties)."""
     for col in columns:
         groups: dict[str, list[dict]] = {}
         for row in rows:
@@ -51,8 +57,14 @@ def _mark_best(rows: list[dict], columns: Sequence[str]) -> None:
                 continue
             pick = min if cells[0]["best"] == "min" else max
             target = pick(c["v"] for c in cells)
-            for c in cells:
-                c["is_best"] = c["v"] == target
+            best = [c for c in cells if abs(c["v"] - target) <= TIE_RTOL * max(abs(target), 1e-300)]
+            if len(best) < len(cells):
+                for c in best:
+                    c["is_best"] = True
+
+
+def _parameter_cell(value) -> dict:
+    return _cell(value, text="" if value is None else f"{value:.6g}")
 
 
 def _exposure_cell(axis: dict) -> dict:
@@ -75,7 +87,7 @@ def _modes_rows(results: Sequence[PageResult]) -> tuple[list[dict], list[str]]:
         freqs = [m["frequency_hz"] for m in main["modes"]]
         zetas = [m["damping_ratio"] for m in main["modes"] if m["damping_ratio"] is not None]
         peak = main["peaks"][0] if main["peaks"] else None
-        cells = {p: _cell(s["overrides"].get(p)) for p in params}
+        cells = {p: _parameter_cell(s["overrides"].get(p)) for p in params}
         cells["dof"] = _cell(s["dof"], text=str(s["dof"]))
         cells["set"] = _cell(None, text=s["main_set"] or "")
         cells["modes"] = _cell(freqs[0] if freqs else None, text=", ".join(f"{f:.2f}" for f in freqs),
@@ -99,7 +111,7 @@ def _ride_tables(results: Sequence[PageResult], params: list[str]) -> list[dict]
         axes = [a for a in AXIS_ORDER if a in present] + sorted(present - set(AXIS_ORDER))
         rows = []
         for r, rd in found:
-            cells = {p: _cell(r.summary["overrides"].get(p)) for p in params}
+            cells = {p: _parameter_cell(r.summary["overrides"].get(p)) for p in params}
             for axis in axes:
                 a = rd["axes"].get(axis)
                 cells[f"{axis}:wrms"] = _cell(a["weighted_rms_1997"], a["unit"], "min") if a and a["excited"] \
