@@ -111,7 +111,7 @@ def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *
     """
     recipe = recipe or ReportRecipe()
     if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS:
-        raise RecipeError(f"jobs must be an integer from 1 to {MAX_JOBS}, got {jobs!r}")
+        raise ValueError(f"jobs must be an integer from 1 to {MAX_JOBS}, got {jobs!r}")
     variants = plan_variants(recipe, models)
     pages = page_names([v.slug for v in variants])
     store = cache if isinstance(cache, ReportCache) else ReportCache() if cache else None
