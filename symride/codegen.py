@@ -29,6 +29,12 @@ __all__ = ["CompiledModel", "compile_model", "LawCoefficients"]
 MATRIX_NAMES = ("M", "C", "K", "Cf", "Kf", "G", "G0")
 
 
+#: lambdify's namespace: the numpy module itself (its printer is chosen by the module's name).  The string
+#: "numpy" makes lambdify run ``from numpy import *``, which loads numpy's lazily imported submodules
+#: (testing, polynomial, random...): 0.09 s of every command that builds a numeric model.
+_NUMPY = [np]
+
+
 @dataclass(frozen=True)
 class LawCoefficients:
     """Numeric coefficients of one force law of one link."""
@@ -70,7 +76,7 @@ class CompiledModel:
         for p in derived:
             flat[p.symbol] = p.expr.xreplace(flat)
         self._derived_fn = sp.lambdify([prim_syms], [flat[p.symbol] for p in derived] or [sp.Integer(0)],
-                                       modules="numpy", cse=True, dummify=True)
+                                       modules=_NUMPY, cse=True, dummify=True)
         all_syms = prim_syms + [p.symbol for p in derived]
         matrices = [sp.Matrix(getattr(symbolic, name)) for name in MATRIX_NAMES]
         #: every name output_rows accepts, in the row order of "Y" and "Y0"
@@ -114,7 +120,7 @@ class CompiledModel:
             self._scatter.append((np.array([self._slots[k][1] for k in positions], dtype=np.intp),
                                   np.array(positions, dtype=np.intp)))
         self._matrix_fn = sp.lambdify([all_syms], exprs + law_exprs + [sp.Integer(0)],
-                                      modules="numpy", cse=True, dummify=True)
+                                      modules=_NUMPY, cse=True, dummify=True)
 
     def derived_values(self, primary: np.ndarray) -> np.ndarray:
         """Values of the derived parameters from the primary ones (argument order)."""
