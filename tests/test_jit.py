@@ -125,7 +125,7 @@ def test_import_with_unwritable_cache_and_source(tmp_path):
 def test_package_kernels_use_the_user_cache():
     from symride.nonlinear import kernels
 
-    path = kernels.rk4._cache.cache_path
+    path = kernels._rk4_kernel._cache.cache_path
     if path is None:  # pragma: no cover - no writable cache folder on this machine
         pytest.skip("no writable cache folder")
     package = Path(symride.__file__).resolve().parent

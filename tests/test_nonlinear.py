@@ -381,3 +381,21 @@ def test_base_table_off_a_grid_uses_the_harmonic_sum():
     from symride.nonlinear.simulate import _uniform_grid
     assert _uniform_grid(2 * np.pi * np.array([0.5, 0.7, 1.33])) is None      # 1.33 is not 0.5 + k 0.2
     assert _uniform_grid(2 * np.pi * np.array([0.5, 0.7, 1.3])) is not None   # gaps are fine: k = 0, 1, 4
+
+
+@pytest.mark.parametrize("model", ["seat_bounce", "cab_seat_bounce_lateral"])
+def test_rigid_start_is_the_base_motion_at_t0_carried_rigidly(model):
+    """The initial state (summed by numpy) is the compiled harmonic sum's base motion at t = 0, carried by
+    the static deflection shapes: K q = Kf x0 and K q' = Kf v0."""
+    from symride.nonlinear import kernels
+    num = symride.load(model).numeric("optimal")
+    sim = Simulator(num)
+    rng = np.random.default_rng(8)
+    m, n = num.Kf.shape[1], num.M.shape[0]
+    w = 2 * np.pi * rng.uniform(0.3, 12.0, size=40)
+    ca = rng.normal(size=(w.size, m)) + 1j * rng.normal(size=(w.size, m))
+    x0, v0, a0 = (np.zeros(m) for _ in range(3))
+    kernels.base_motion(0.0, w, ca, x0, v0, a0)
+    y0 = sim.rigid_start(w, ca)
+    assert_allclose(num.K @ y0[:n], num.Kf @ x0, rtol=1e-10, atol=1e-12 * np.abs(num.Kf).max())
+    assert_allclose(num.K @ y0[n:], num.Kf @ v0, rtol=1e-10, atol=1e-12 * np.abs(num.Kf).max())

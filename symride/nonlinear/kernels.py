@@ -30,6 +30,16 @@ may return a negative code (-1) meaning "skyhook force ``c_on |v_abs| v_abs``".
 
 Integrators: classical fixed-step RK4, and Dormand-Prince 5(4) with error
 control that steps exactly onto the output times.
+
+What a kernel costs to compile on first use (before numba's disk cache has
+it) shapes the code: the integrators take every array from their Python
+callers (:func:`rk4`, :func:`dopri`, :func:`accelerations`), so no numpy
+constructor is compiled and no reference counting is generated
+(``_nrt=False``); their stages are one loop with one call of the right-hand
+side, which numba inlines (``inline="always"``), so it is typed and optimized
+once, inside the integrator, and not also compiled on its own.  A compiled
+RK4 used to cost its right-hand side's compilation twice (alone, then again
+linked into the integrator) and seven numpy constructors.
 """
 
 from __future__ import annotations
@@ -47,7 +57,7 @@ __all__ = ["KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI", "rk4", "dop
 KIND_COULOMB, KIND_ORIFICE, KIND_STOP, KIND_SEMI = 1, 2, 3, 4
 
 
-@njit(nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy", inline="always")   # typed inside _rhs: no library of its own
 def base_motion(t, w, ca, x0, v0, a0):  # pragma: no cover - compiled
     """Base displacement, velocity, acceleration of every input at time t.
 
@@ -216,7 +226,7 @@ def _base_at_impl(t, w, ca, table, x0, v0, a0):  # pragma: no cover - compiled
 # last use, and LLVM's reference-count pruning cannot pair them across those loops: 22 atomic
 # operations an evaluation, 96 of its 174 ns (measured; Dormand-Prince 60 s of the bounce seat
 # 19 -> 10 ms in the kernel, results identical).
-@njit(nogil=True, error_model="numpy", _nrt=False)
+@njit(nogil=True, error_model="numpy", _nrt=False, inline="always")
 def _rhs(t, y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces, x0, v0, a0,
          table):
     # pragma: no cover - compiled
@@ -311,7 +321,7 @@ def _rhs(t, y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_s
         out[n + i] = acc
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)   # no allocation: no reference counting (see _rhs)
+@njit(nogil=True, error_model="numpy", _nrt=False, inline="always")
 def _record(o, forces, x0, v0, a0, fo, bx, bv, ba):  # pragma: no cover - compiled
     """Store the law forces and base motion of the last right-hand-side evaluation in row o."""
     for e in range(fo.shape[1]):
@@ -322,75 +332,88 @@ def _record(o, forces, x0, v0, a0, fo, bx, bv, ba):  # pragma: no cover - compil
         ba[o, j] = a0[j]
 
 
-@njit(nogil=True, error_model="numpy")
-def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table):
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
+def _rk4_kernel(y, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
+                table, ts, ys, qdd, fe, X0, V0, A0, k, tmp, forces, x0, v0, a0):
     # pragma: no cover - compiled
-    """Fixed-step RK4 every *every* steps (the first sample is t0): (times, states, q'', element forces, base
-    x0, v0, a0) at the samples.
+    """Fixed-step RK4 from the state *y* (overwritten) every *every* steps (the first sample is t0), into the
+    caller's arrays: times *ts*, states *ys*, q'' *qdd*, element forces *fe*, base *X0*, *V0*, *A0* at the
+    samples; the stages *k* (4 rows as long as y), *tmp*, *forces* (zeros, see :func:`_rhs`), *x0*, *v0*,
+    *a0* (one per input) are scratch space.
 
     The samples' accelerations, forces and base motion are the first stage of the step that starts there
     (and one more evaluation at the end), so no second pass over the samples is needed: they equal what
     :func:`accelerations` computes from the sampled states, bit for bit.
+
+    The four stages are one loop with one call of the right-hand side, which is inlined (typed and
+    optimized once, in this kernel: compiled on its own as well, and called from four places, it cost
+    twice the compile time).
     """
-    n_out = n_steps // every + 1
-    ts = np.empty(n_out)
-    ys = np.empty((n_out, y0.size))
-    m = ca.shape[1]
-    qdd = np.empty((n_out, n))
-    fe = np.empty((n_out, kind.size))
-    X0 = np.empty((n_out, m))
-    V0 = np.empty((n_out, m))
-    A0 = np.empty((n_out, m))
-    y = y0.copy()
-    k1 = np.empty(y0.size)
-    k2 = np.empty(y0.size)
-    k3 = np.empty(y0.size)
-    k4 = np.empty(y0.size)
-    tmp = np.empty(y0.size)
-    forces = np.zeros(kind.size + n + 3 * G.shape[0])
-    x0 = np.empty(m)
-    v0 = np.empty(m)
-    a0 = np.empty(m)
     ts[0] = t0
     for i in range(y.size):          # element loops, not row assignment: no shape-checked copy to compile
         ys[0, i] = y[i]
     t = t0
     out = 1
-    for s in range(1, n_steps + 1):
-        _rhs(t, y, k1, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces, x0, v0, a0, table)
-        if (s - 1) % every == 0:     # y is sample (s - 1) // every: record its first stage
+    s = 1                            # the step being taken (n_steps + 1: the last sample's evaluation)
+    st = 0                           # its stage
+    while True:
+        if st == 0:
+            src = y
+            tt = t
+        else:
+            c = h if st == 3 else 0.5 * h
+            for i in range(y.size):
+                tmp[i] = y[i] + c * k[st - 1, i]
+            src = tmp
+            tt = t + c
+        _rhs(tt, src, k[st], n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces, x0, v0,
+             a0, table)
+        if st == 0 and (s - 1) % every == 0:     # y is sample (s - 1) // every: record its first stage
             o = (s - 1) // every
             for i in range(n):
-                qdd[o, i] = k1[n + i]
+                qdd[o, i] = k[0, n + i]
             _record(o, forces, x0, v0, a0, fe, X0, V0, A0)
-        for i in range(y.size):
-            tmp[i] = y[i] + 0.5 * h * k1[i]
-        _rhs(t + 0.5 * h, tmp, k2, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces,
-             x0, v0, a0, table)
-        for i in range(y.size):
-            tmp[i] = y[i] + 0.5 * h * k2[i]
-        _rhs(t + 0.5 * h, tmp, k3, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces,
-             x0, v0, a0, table)
-        for i in range(y.size):
-            tmp[i] = y[i] + h * k3[i]
-        _rhs(t + h, tmp, k4, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces,
-             x0, v0, a0, table)
-        for i in range(y.size):
-            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        t = t0 + s * h
-        if s % every == 0:
-            ts[out] = t
+        if s > n_steps:
+            break
+        st += 1
+        if st == 4:
             for i in range(y.size):
-                ys[out, i] = y[i]
-            out += 1
-    if n_steps % every == 0:         # the last sample has no step after it
-        o = n_steps // every
-        _rhs(ts[o], ys[o], k1, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces,
-             x0, v0, a0, table)
-        for i in range(n):
-            qdd[o, i] = k1[n + i]
-        _record(o, forces, x0, v0, a0, fe, X0, V0, A0)
-    return ts, ys, qdd, fe, X0, V0, A0
+                y[i] += h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
+            t = t0 + s * h
+            if s % every == 0:
+                ts[out] = t
+                for i in range(y.size):
+                    ys[out, i] = y[i]
+                out += 1
+            s += 1
+            st = 0
+            if s > n_steps and n_steps % every != 0:     # the last sample is not one: no evaluation there
+                break
+
+
+def _work(n, m, kind, G):
+    """The right-hand side's scratch space: the forces buffer (zeros, see :func:`_rhs`) and the base motion
+    x0, v0, a0 of the *m* inputs."""
+    return np.zeros(kind.size + n + 3 * G.shape[0]), np.empty(m), np.empty(m), np.empty(m)
+
+
+def _sampled(n_out, n, m, kind):
+    """q'', element forces, base x0, v0, a0 at *n_out* samples (allocated for a kernel to fill)."""
+    return np.empty((n_out, n)), np.empty((n_out, kind.size)), *(np.empty((n_out, m)) for _ in range(3))
+
+
+def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table):
+    """Fixed-step RK4 every *every* steps (the first sample is t0): (times, states, q'', element forces, base
+    x0, v0, a0) at the samples (see :func:`_rk4_kernel`; the arrays are allocated here, not in compiled code:
+    each numpy constructor there is one more overload to compile on first use)."""
+    n_out = n_steps // every + 1
+    m = ca.shape[1]
+    ts, ys = np.empty(n_out), np.empty((n_out, y0.size))
+    sampled = _sampled(n_out, n, m, kind)
+    _rk4_kernel(np.array(y0, dtype=float), t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1,
+                p2, w, ca, v_stick, law, table, ts, ys, *sampled, np.empty((4, y0.size)), np.empty(y0.size),
+                *_work(n, m, kind, G))
+    return (ts, ys, *sampled)
 
 
 #: Dormand-Prince continuous extension (4th order): y(t + x h) = y + h sum_i K_i sum_j P[i, j] x^(j+1)
@@ -405,88 +428,74 @@ _DP_P = np.array([
 ])
 
 
-@njit(nogil=True, error_model="numpy")
-def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick,
-          law, table):  # pragma: no cover - compiled
-    """Dormand-Prince 5(4) with error control; outputs by its 4th-order dense output.
+#: Dormand-Prince 5(4): the stages' coefficients (row s: stage s from stages 0..s-1; row 6, the 5th-order
+#: solution, is the last stage's input: first same as last), their times, and the error weights
+_DP_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+])
+_DP_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+
+
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
+def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca,
+                  v_stick, law, table, ys, k, tmp, ynew, forces, x0, v0, a0):
+    # pragma: no cover - compiled
+    """Dormand-Prince 5(4) with error control from the state *y* (overwritten); outputs by its 4th-order dense
+    output into *ys*.
 
     Steps are not cut at the output times (as scipy's RK45 does): the
-    continuous extension gives the states in between.  Returns (states,
-    steps, status).
+    continuous extension gives the states in between.  The stages *k* (7 rows as long as y), *tmp*, *ynew*,
+    *forces*, *x0*, *v0*, *a0* are the caller's scratch space.  Returns (steps, status).
+
+    The stages are one loop with one call of the right-hand side, which is inlined (see :func:`_rk4_kernel`).
     """
-    a21 = 1 / 5
-    a31, a32 = 3 / 40, 9 / 40
-    a41, a42, a43 = 44 / 45, -56 / 15, 32 / 9
-    a51, a52, a53, a54 = 19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729
-    a61, a62, a63, a64, a65 = 9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656
-    b1, b3, b4, b5, b6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
-    e1, e3, e4, e5, e6, e7 = 71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40
-    P = _DP_P
-    size = y0.size
-    ys = np.empty((t_out.size, size))
-    y = y0.copy()
+    A, c, E, P = _DP_A, _DP_C, _DP_E, _DP_P
+    size = y.size
     for i in range(size):            # element loops, not row assignment: no shape-checked copy to compile
         ys[0, i] = y[i]
-    k0 = np.empty(size)             # stages as separate arrays: a row view k[i] costs reference counting
-    k1 = np.empty(size)
-    k2 = np.empty(size)
-    k3 = np.empty(size)
-    k4 = np.empty(size)
-    k5 = np.empty(size)
-    k6 = np.empty(size)
-    tmp = np.empty(size)
-    ynew = np.empty(size)
-    forces = np.zeros(kind.size + n + 3 * G.shape[0])
-    m = ca.shape[1]
-    x0 = np.empty(m)
-    v0 = np.empty(m)
-    a0 = np.empty(m)
     t = t_out[0]
     t_end = t_out[-1]
     h = h0
     steps = 0
     rejected = False
     o = 1
-    _rhs(t, y, k0, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces, x0, v0, a0, table)
+    first = 0                        # the first stage to evaluate: 0 (at y itself) only in the first step, then
+                                     # the last stage of the step before (first same as last)
     while o < t_out.size:
         if steps >= max_steps:
-            return ys, steps, 1
+            return steps, 1
         hh = min(h, t_end - t)
         if hh <= 0:
             break
-        for i in range(size):
-            tmp[i] = y[i] + hh * a21 * k0[i]
-        _rhs(t + hh / 5, tmp, k1, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
-             forces, x0, v0, a0, table)
-        for i in range(size):
-            tmp[i] = y[i] + hh * (a31 * k0[i] + a32 * k1[i])
-        _rhs(t + 3 * hh / 10, tmp, k2, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
-             forces, x0, v0, a0, table)
-        for i in range(size):
-            tmp[i] = y[i] + hh * (a41 * k0[i] + a42 * k1[i] + a43 * k2[i])
-        _rhs(t + 4 * hh / 5, tmp, k3, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
-             forces, x0, v0, a0, table)
-        for i in range(size):
-            tmp[i] = y[i] + hh * (a51 * k0[i] + a52 * k1[i] + a53 * k2[i] + a54 * k3[i])
-        _rhs(t + 8 * hh / 9, tmp, k4, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
-             forces, x0, v0, a0, table)
-        for i in range(size):
-            tmp[i] = y[i] + hh * (a61 * k0[i] + a62 * k1[i] + a63 * k2[i] + a64 * k3[i] + a65 * k4[i])
-        _rhs(t + hh, tmp, k5, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
-             forces, x0, v0, a0, table)
-        for i in range(size):
-            ynew[i] = y[i] + hh * (b1 * k0[i] + b3 * k2[i] + b4 * k3[i] + b5 * k4[i] + b6 * k5[i])
-        _rhs(t + hh, ynew, k6, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
-             forces, x0, v0, a0, table)
+        for st in range(first, 7):
+            z = ynew if st == 6 else tmp
+            for i in range(size):
+                acc = 0.0
+                for j in range(st):
+                    acc += A[st, j] * k[j, i]
+                z[i] = y[i] + hh * acc
+            _rhs(t + c[st] * hh, z, k[st], n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
+                 forces, x0, v0, a0, table)
+        first = 1
         err = 0.0
         for i in range(size):
-            ei = hh * (e1 * k0[i] + e3 * k2[i] + e4 * k3[i] + e5 * k4[i] + e6 * k5[i] + e7 * k6[i])
+            ei = 0.0
+            for j in range(7):
+                ei += E[j] * k[j, i]
+            ei *= hh
             sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
             err += (ei / sc) ** 2
         err = math.sqrt(err / size)
         steps += 1
         if not (err == err):
-            return ys, steps, 2
+            return steps, 2
         if err <= 1.0:
             t_new = t + hh
             # dense output at every output time within (t, t_new]
@@ -496,8 +505,8 @@ def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, li
                     acc = 0.0
                     xp = x
                     for j in range(4):
-                        q = (k0[i] * P[0, j] + k2[i] * P[2, j] + k3[i] * P[3, j] + k4[i] * P[4, j]
-                             + k5[i] * P[5, j] + k6[i] * P[6, j])          # (row 1 of P is zero)
+                        q = (k[0, i] * P[0, j] + k[2, i] * P[2, j] + k[3, i] * P[3, j] + k[4, i] * P[4, j]
+                             + k[5, i] * P[5, j] + k[6, i] * P[6, j])          # (row 1 of P is zero)
                         acc += q * xp
                         xp *= x
                     ys[o, i] = y[i] + hh * acc
@@ -505,7 +514,7 @@ def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, li
             t = t_new
             for i in range(size):
                 y[i] = ynew[i]
-                k0[i] = k6[i]
+                k[0, i] = k[6, i]
             fac = min(10.0, 0.9 * err ** -0.2) if err > 0 else 10.0
             if rejected:                 # no growth right after a rejection (as scipy does)
                 fac = min(fac, 1.0)
@@ -517,33 +526,41 @@ def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, li
         else:
             h = hh * max(0.2, 0.9 * err ** -0.2)
             rejected = True
-    return ys, steps, 0
+    return steps, 0
 
 
-@njit(nogil=True, error_model="numpy")
-def accelerations(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table):
-    # pragma: no cover - compiled
-    """(q'', element forces, base x0, v0, a0) at the sampled states."""
-    N = ts.size
-    m = ca.shape[1]
-    qdd = np.empty((N, n))
-    fe = np.empty((N, kind.size))
-    X0 = np.empty((N, m))
-    V0 = np.empty((N, m))
-    A0 = np.empty((N, m))
-    out = np.empty(2 * n)
-    forces = np.zeros(kind.size + n + 3 * G.shape[0])
-    x0 = np.empty(m)
-    v0 = np.empty(m)
-    a0 = np.empty(m)
-    y = np.empty(ys.shape[1])
-    for s in range(N):
-        for i in range(y.size):      # a copy, not the row view ys[s] (reference counted)
+def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick,
+          law, table):
+    """Dormand-Prince 5(4) with error control; outputs by its 4th-order dense output: (states, steps,
+    status), status 0 (done), 1 (more than *max_steps* steps) or 2 (NaN); see :func:`_dopri_kernel`."""
+    size = y0.size
+    ys = np.empty((t_out.size, size))
+    steps, status = _dopri_kernel(np.array(y0, dtype=float), t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf,
+                                  Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table, ys,
+                                  np.empty((7, size)), np.empty(size), np.empty(size),
+                                  *_work(n, ca.shape[1], kind, G))
+    return ys, steps, status
+
+
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
+def _accelerations_kernel(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table,
+                          qdd, fe, X0, V0, A0, y, out, forces, x0, v0, a0):  # pragma: no cover - compiled
+    """q'', element forces, base x0, v0, a0 at the sampled states into the caller's arrays (*y*, *out*,
+    *forces*, *x0*, *v0*, *a0* scratch space)."""
+    for s in range(ts.size):
+        for i in range(y.size):      # a copy, not the row view ys[s]
             y[i] = ys[s, i]
         _rhs(ts[s], y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces,
              x0, v0, a0, table)
         for i in range(n):
             qdd[s, i] = out[n + i]
         _record(s, forces, x0, v0, a0, fe, X0, V0, A0)
-    return qdd, fe, X0, V0, A0
 
+
+def accelerations(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table):
+    """(q'', element forces, base x0, v0, a0) at the sampled states."""
+    m = ca.shape[1]
+    sampled = _sampled(ts.size, n, m, kind)
+    _accelerations_kernel(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table,
+                          *sampled, np.empty(ys.shape[1]), np.empty(2 * n), *_work(n, m, kind, G))
+    return sampled

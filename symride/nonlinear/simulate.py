@@ -308,8 +308,12 @@ class Simulator:
 
     def rigid_start(self, w, ca) -> np.ndarray:
         """Initial state: the model moving rigidly with the base at t = 0."""
-        x0, v0, a0 = (np.zeros(ca.shape[1]) for _ in range(3))
-        kernels.base_motion(0.0, np.asarray(w, dtype=float), np.asarray(ca, dtype=complex), x0, v0, a0)
+        # the base motion at t = 0 (what kernels.base_motion sums at any t; numpy here, so that kernel is
+        # compiled only inside the right-hand side): x0 = Re sum ca / (i w)^2, v0 = Re sum ca / (i w)
+        w = np.asarray(w, dtype=float)[:, None]
+        ca = np.asarray(ca, dtype=complex)
+        x0 = -(ca.real / (w * w)).sum(axis=0)
+        v0 = (ca.imag / w).sum(axis=0)
         follow = np.linalg.solve(self.num.K, self.num.Kf) if np.linalg.matrix_rank(self.num.K) == self.num.K.shape[0] \
             else np.linalg.lstsq(self.num.K, self.num.Kf, rcond=None)[0]
         return np.concatenate([follow @ x0, follow @ v0])
