@@ -103,7 +103,7 @@ def _modulus_sq(U, wq, a_re, a_im, F, Cv, Ks, delta, c_max, c_ref):  # pragma: n
     return re * re + im * im
 
 
-@njit(nogil=True)
+@njit(nogil=True, _nrt=False)
 def _single_link_roots(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref, first, stop, u0, ratio, iterations,
                        idx, amp, stab, c_out, k_out, ug, cu, cf, kg, above_row, ua_s,
                        ub_s):  # pragma: no cover - compiled
@@ -177,7 +177,7 @@ def _single_link_roots(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref, fir
     return count
 
 
-@njit(nogil=True)
+@njit(nogil=True, _nrt=False)
 def _single_link_kernel(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, U_out, locked,
                         stick, ok, c_out, k_out):  # pragma: no cover - compiled
     """Per frequency: solve numer / |1 + (i w (c(U) - c_ref) + k(U)) a| = U (bracketed Illinois in log U).
