@@ -4,6 +4,12 @@ Each command runs as a fresh process, as a user runs it; medians of
 interleaved runs.  The peers in the same run: the bare interpreter (the
 floor) and importing the whole public API eagerly (what every command paid
 before the imports were made lazy).
+
+The first use of the kernels is timed two ways, each in a fresh cache
+folder: the whole command, process start to end; and the JIT compilation
+inside it (numba's compile events, outermost only), the cost issue 11
+counted.  ``import sympy`` in the same run tells how fast the machine was
+(its speed drifts by up to 2x here).
 """
 
 from __future__ import annotations
@@ -33,6 +39,30 @@ KERNEL = [PY, "-m", "symride", "harmonic", "seat_bounce", "--input", "z0", "--ou
 #: the integrator's first use (RK4 and its right-hand side)
 KERNEL_SIMULATE = KERNEL[:-1] + ["simulate"]
 KERNEL_SIMULATE[KERNEL_SIMULATE.index("0.5:8:20")] = "2"
+SYMPY = [PY, "-c", "import sympy"]
+
+#: runs a command in process with numba's compile events recorded: prints the seconds spent compiling
+#: (outermost compilations only: a kernel's callees compile inside it)
+_COMPILE_TIMER = """
+import io, contextlib, sys, time
+from numba.core import event
+class Outermost(event.Listener):
+    depth, start, total = 0, 0.0, 0.0
+    def on_start(self, ev):
+        if self.depth == 0:
+            self.start = time.perf_counter()
+        self.depth += 1
+    def on_end(self, ev):
+        self.depth -= 1
+        if self.depth == 0:
+            self.total += time.perf_counter() - self.start
+timer = Outermost()
+event.register("numba:compile", timer)
+from symride.cli import main
+with contextlib.redirect_stdout(io.StringIO()):
+    main(sys.argv[1:])
+print(timer.total)
+"""
 
 
 def _time(cmd, env=None) -> float:
@@ -48,25 +78,34 @@ def main(repeat: int = 7) -> dict:
             samples[name].append(_time(cmd))
     results = {name: statistics.median(v) for name, v in samples.items()}
     first = {}
+    sympy_s = []
     for name, cmd in (("eqlin", KERNEL), ("simulate", KERNEL_SIMULATE)):
-        colds = []
+        colds, compiles, warms = [], [], []
         for _ in range(3):                       # a fresh kernel cache each time
+            sympy_s.append(_time(SYMPY))
             with tempfile.TemporaryDirectory() as cache:
                 env = dict(os.environ, NUMBA_CACHE_DIR=cache)
                 colds.append(_time(cmd, env))
-                warm = statistics.median(_time(cmd, env) for _ in range(3))
-        first[name] = {"cold_cache_s": statistics.median(colds), "warm_cache_s": warm}
+                warms.append(statistics.median(_time(cmd, env) for _ in range(3)))
+            with tempfile.TemporaryDirectory() as cache:
+                env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+                out = subprocess.run([PY, "-c", _COMPILE_TIMER, *cmd[3:]], check=True, capture_output=True,
+                                     text=True, env=env).stdout
+                compiles.append(float(out.split()[-1]))
+        first[name] = {"cold_cache_s": statistics.median(colds), "warm_cache_s": statistics.median(warms),
+                       "jit_compile_cold_s": statistics.median(compiles), "cold_runs_s": colds}
     cold, warm = first["eqlin"]["cold_cache_s"], first["eqlin"]["warm_cache_s"]
     data = {"median_seconds": results, "kernel_first_use_cold_cache_s": cold, "kernel_use_warm_cache_s": warm,
-            "first_use": first, "goal_cold_cache_s": 3.0,
+            "first_use": first, "goal_cold_cache_s": 3.0, "import_sympy_s": statistics.median(sympy_s),
             "ratio_models_vs_eager_import": results["symride models"]
             / results["import everything eagerly (peer: old start-up)"]}
     path = write_result("startup", data)
     for name, t in results.items():
         print(f"{name:<50} {t * 1000:8.0f} ms")
     for name, v in first.items():
-        print(f"harmonic --method {name}, cold kernel cache (median of 3): {v['cold_cache_s']:.2f} s; "
-              f"warm: {v['warm_cache_s']:.2f} s (goal cold < 3 s)")
+        print(f"harmonic --method {name}, cold kernel cache (median of 3): {v['cold_cache_s']:.2f} s, of which "
+              f"JIT compilation {v['jit_compile_cold_s']:.2f} s; warm: {v['warm_cache_s']:.2f} s (goal cold < 3 s)")
+    print(f"import sympy (the machine's speed): {data['import_sympy_s']:.2f} s")
     print(f"-> {path}")
     return data
 
