@@ -20,21 +20,25 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 from _common import write_result
 
 PY = sys.executable
+#: the console script pip installed beside the interpreter (what a user runs), else ``python -m symride``
+_SCRIPT = Path(PY).with_name("symride")
+SYMRIDE = [str(_SCRIPT)] if _SCRIPT.exists() else [PY, "-m", "symride"]
 COMMANDS = {
     "python -c pass (floor)": [PY, "-c", "pass"],
     "import everything eagerly (peer: old start-up)":
         [PY, "-c", "import symride\nfor n in symride.__all__: getattr(symride, n)"],
-    "symride --version": [PY, "-m", "symride", "--version"],
-    "symride models": [PY, "-m", "symride", "models"],
-    "symride excitations": [PY, "-m", "symride", "excitations"],
-    "symride show cab5 --json": [PY, "-m", "symride", "show", "cab5", "--json"],
-    "symride modes cab5": [PY, "-m", "symride", "modes", "cab5"],
+    "symride --version": SYMRIDE + ["--version"],
+    "symride models": SYMRIDE + ["models"],
+    "symride excitations": SYMRIDE + ["excitations"],
+    "symride show cab5 --json": SYMRIDE + ["show", "cab5", "--json"],
+    "symride modes cab5": SYMRIDE + ["modes", "cab5"],
 }
-KERNEL = [PY, "-m", "symride", "harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "0.5:8:20",
+KERNEL = SYMRIDE + ["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "0.5:8:20",
           "--amplitude", "2", "--method", "eqlin"]
 #: the integrator's first use (RK4 and its right-hand side)
 KERNEL_SIMULATE = KERNEL[:-1] + ["simulate"]
@@ -89,7 +93,7 @@ def main(repeat: int = 7) -> dict:
                 warms.append(statistics.median(_time(cmd, env) for _ in range(3)))
             with tempfile.TemporaryDirectory() as cache:
                 env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-                out = subprocess.run([PY, "-c", _COMPILE_TIMER, *cmd[3:]], check=True, capture_output=True,
+                out = subprocess.run([PY, "-c", _COMPILE_TIMER, *cmd[len(SYMRIDE):]], check=True, capture_output=True,
                                      text=True, env=env).stdout
                 compiles.append(float(out.split()[-1]))
         first[name] = {"cold_cache_s": statistics.median(colds), "warm_cache_s": statistics.median(warms),
