@@ -20,20 +20,53 @@ no locator available"), so ``import symride`` fails.
   deleted and the function compiled again, with a :class:`RuntimeWarning`.
 
 :func:`cache_dir` tells where the cache is; :func:`clear_jit_cache` empties it.
+
+Shipped kernels
+---------------
+The package carries its kernels already compiled (``symride/_kernelcache``,
+read-only, never written at run time), so the first use of a command in a
+fresh environment loads code instead of spending seconds compiling it.  They
+are numba's own cache files, compiled for the generic CPU of the platform
+(``NUMBA_CPU_NAME=generic``, numba's documented way to make cached code
+portable between machines) by ``scripts/kernel_cache.py``.  A kernel is
+looked up in the per-user cache first, then among the shipped kernels, and is
+compiled (and cached per user) only when neither has it.  numba accepts a
+shipped entry only for the numba version, Python version and platform it was
+built with and for the bytecode of the function it was built from; on top of
+that every entry is stamped with :func:`kernel_source_stamp`, a hash of all
+the modules that hold compiled code (a kernel's callees live in other
+modules, so one file's hash, numba's own stamp, would not see them change).
+Anything else (another numba, a changed kernel module, another CPU
+architecture) compiles as before.  ``SYMRIDE_SHIPPED_KERNELS=0`` ignores the
+shipped kernels; a shipped entry that cannot be read is skipped with a
+:class:`RuntimeWarning`.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import os
 import shutil
 import warnings
 from pathlib import Path
 
 import numba
-from numba.core.caching import CompileResultCacheImpl, FunctionCache, UserProvidedCacheLocator
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, UserProvidedCacheLocator, _CacheLocator
 from platformdirs import user_cache_dir
 
-__all__ = ["njit", "cache_dir", "clear_jit_cache"]
+__all__ = ["njit", "cache_dir", "clear_jit_cache", "kernel_source_stamp", "SHIPPED_DIR", "KERNEL_SOURCES"]
+
+_PACKAGE = Path(__file__).resolve().parent
+#: the kernels shipped with the package (numba's cache files for the generic CPU; scripts/kernel_cache.py)
+SHIPPED_DIR = _PACKAGE / "_kernelcache"
+#: the modules holding compiled code, relative to the package: together they stamp the shipped kernels
+KERNEL_SOURCES = ("analysis/kernels.py", "nonlinear/control.py", "nonlinear/kernels.py",
+                  "nonlinear/single_link.py")
+#: set by scripts/kernel_cache.py only: the folder the shipped kernels are being built in
+_BUILD_ENV = "_SYMRIDE_KERNEL_CACHE_BUILD"
+#: "0" ignores the shipped kernels (documented in docs/cli.md)
+_SHIPPED_ENV = "SYMRIDE_SHIPPED_KERNELS"
 
 
 def cache_dir() -> Path:
@@ -51,8 +84,23 @@ def cache_dir() -> Path:
 
 
 def clear_jit_cache() -> None:
-    """Delete every cached compiled kernel (the next use compiles again)."""
+    """Delete every cached compiled kernel in the per-user cache (the shipped kernels are not touched)."""
     shutil.rmtree(cache_dir(), ignore_errors=True)
+
+
+@functools.cache
+def kernel_source_stamp() -> str:
+    """sha256 of the modules that hold compiled code (:data:`KERNEL_SOURCES`): the shipped kernels' stamp.
+
+    Examples
+    --------
+    >>> len(kernel_source_stamp())
+    64
+    """
+    digest = hashlib.sha256()
+    for rel in KERNEL_SOURCES:
+        digest.update(rel.encode() + b"\0" + (_PACKAGE / rel).read_bytes() + b"\0")
+    return digest.hexdigest()
 
 
 class _UserCacheLocator(UserProvidedCacheLocator):
@@ -83,6 +131,10 @@ class _SafeFunctionCache(FunctionCache):
 
     _impl_class = _UserCacheImpl
 
+    def __init__(self, py_func, shipped: FunctionCache | None = None):
+        super().__init__(py_func)
+        self._shipped = shipped
+
     def _discard(self, exc: BaseException) -> None:
         base = self._impl.filename_base
         folder = Path(self.cache_path)
@@ -96,10 +148,13 @@ class _SafeFunctionCache(FunctionCache):
 
     def load_overload(self, sig, target_context):
         try:
-            return super().load_overload(sig, target_context)
+            data = super().load_overload(sig, target_context)
         except Exception as exc:  # unpickling garbage raises anything: recover from all of it
             self._discard(exc)
-            return None
+            data = None
+        if data is None and self._shipped is not None:
+            data = self._shipped.load_overload(sig, target_context)
+        return data
 
     def save_overload(self, sig, data):
         try:
@@ -112,6 +167,88 @@ class _SafeFunctionCache(FunctionCache):
                 super().save_overload(sig, data)
             except Exception:
                 self.disable()
+
+
+def _shipped_root() -> Path:
+    return Path(os.environ[_BUILD_ENV]) if os.environ.get(_BUILD_ENV) else SHIPPED_DIR
+
+
+class _ShippedLocator(_CacheLocator):
+    """A package function's place among the shipped kernels: one folder per subpackage (``nonlinear``...),
+    stamped with :func:`kernel_source_stamp`; functions outside the package have none."""
+
+    def __init__(self, py_func, py_file):
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(_shipped_root() / Path(py_file).resolve().parent.relative_to(_PACKAGE))
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    def get_source_stamp(self):
+        return kernel_source_stamp()
+
+    def get_disambiguator(self):
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not Path(py_file).resolve().is_relative_to(_PACKAGE):
+            return None
+        return cls(py_func, py_file)
+
+
+class _ShippedCacheImpl(CompileResultCacheImpl):
+    _locator_classes = [_ShippedLocator]
+
+
+class _ShippedFunctionCache(FunctionCache):
+    """The shipped kernels of one function: read at run time; written only by scripts/kernel_cache.py,
+    in a process compiling for the generic CPU.  Keyed by the generic CPU whatever this machine's is
+    (the code runs on every CPU of the architecture)."""
+
+    _impl_class = _ShippedCacheImpl
+
+    def __init__(self, py_func, building: bool = False):
+        super().__init__(py_func)
+        self._building = building
+
+    def _index_key(self, sig, codegen):
+        sig, magic, hashes = super()._index_key(sig, codegen)
+        return sig, (magic[0], "generic", ""), hashes
+
+    def load_overload(self, sig, target_context):
+        try:
+            return super().load_overload(sig, target_context)
+        except Exception as exc:  # unpickling garbage raises anything; the package folder is not ours to mend
+            self.disable()
+            warnings.warn(f"symride: skipped the shipped compiled kernel {self._name} in {self.cache_path} "
+                          f"({type(exc).__name__}: {exc}); compiling it", RuntimeWarning, stacklevel=3)
+            return None
+
+    def save_overload(self, sig, data):
+        if self._building:  # never at run time: the package folder is read-only data
+            super().save_overload(sig, data)
+
+
+def _shipped_cache(py_func) -> _ShippedFunctionCache | None:
+    """The shipped kernels of *py_func* (None: switched off, none shipped, or not a package function)."""
+    if os.environ.get(_SHIPPED_ENV, "1") == "0" or not SHIPPED_DIR.is_dir():
+        return None
+    try:
+        return _ShippedFunctionCache(py_func)
+    except RuntimeError:  # no locator: the function is not in the package
+        return None
+
+
+def _building_cache(py_func) -> _ShippedFunctionCache | None:
+    """The cache scripts/kernel_cache.py builds (package functions only), compiled for the generic CPU."""
+    if str(numba.config.CPU_NAME).lower() != "generic":
+        raise RuntimeError(f"{_BUILD_ENV} is set but NUMBA_CPU_NAME is {numba.config.CPU_NAME!r}, not 'generic': "
+                           "the shipped kernels must run on every CPU (build them with scripts/kernel_cache.py)")
+    try:
+        return _ShippedFunctionCache(py_func, building=True)
+    except RuntimeError:
+        return None
 
 
 def njit(*, cache: bool = True, **options):
@@ -134,11 +271,15 @@ def njit(*, cache: bool = True, **options):
     """
     def decorate(func):
         dispatcher = numba.njit(cache=False, **options)(func)
-        if cache:
+        if cache and os.environ.get(_BUILD_ENV):
+            dispatcher._cache = _building_cache(dispatcher.py_func) or dispatcher._cache
+        elif cache:
+            shipped = _shipped_cache(dispatcher.py_func)
             try:
-                dispatcher._cache = _SafeFunctionCache(dispatcher.py_func)
-            except RuntimeError:
-                pass  # no writable cache folder: compile in memory, as numba does without cache=True
+                dispatcher._cache = _SafeFunctionCache(dispatcher.py_func, shipped)
+            except RuntimeError:  # no writable cache folder: compile in memory (as numba does without
+                if shipped is not None:  # cache=True), after a look among the shipped kernels
+                    dispatcher._cache = shipped
         return dispatcher
 
     return decorate

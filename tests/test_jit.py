@@ -7,6 +7,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import symride
@@ -131,3 +132,118 @@ def test_package_kernels_use_the_user_cache():
     package = Path(symride.__file__).resolve().parent
     assert package not in Path(path).resolve().parents
     assert Path(path).resolve().is_relative_to(_jit.cache_dir().resolve())
+
+
+# --- the shipped kernels (symride/_kernelcache, built by scripts/kernel_cache.py) ----------------------------
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _kernel_cache_script():
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import kernel_cache
+    finally:
+        sys.path.pop(0)
+    return kernel_cache
+
+
+def _shipped_usable() -> str | None:
+    """Why the shipped kernels cannot load here (None: they can)."""
+    import json
+    import platform
+    import sysconfig
+
+    import numba
+
+    found = json.loads((_jit.SHIPPED_DIR / "manifest.json").read_text())
+    here = {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
+            "platform": sysconfig.get_platform(), "machine": platform.machine()}
+    wrong = [f"{k} {found[k]} (here {v})" for k, v in here.items() if found[k] != v]
+    return f"the shipped kernels were built for {', '.join(wrong)}" if wrong else None
+
+
+def test_shipped_kernels_are_current():
+    assert _kernel_cache_script().problems() == []
+
+
+def test_kernel_sources_are_every_module_with_compiled_code():
+    package = Path(symride.__file__).resolve().parent
+    compiled = sorted(str(p.relative_to(package)) for p in package.rglob("*.py")
+                      if "_jit import njit" in p.read_text(encoding="utf-8"))
+    assert compiled == sorted(_jit.KERNEL_SOURCES)
+
+
+def test_building_the_shipped_kernels_requires_the_generic_cpu(monkeypatch):
+    import numba
+
+    monkeypatch.setattr(numba.config, "CPU_NAME", None)
+    with pytest.raises(RuntimeError, match="NUMBA_CPU_NAME is None, not 'generic'"):
+        _jit._building_cache(_jit.kernel_source_stamp)
+
+
+#: the harmonic simulation command in process, printing its JSON and the symride kernels numba compiled
+_COUNT_COMPILES = textwrap.dedent("""
+    import contextlib, io, json, sys
+    from numba.core import event
+    compiled = []
+    class Listener(event.Listener):
+        def on_start(self, ev):
+            compiled.append(ev.data["dispatcher"].py_func.__module__)
+        def on_end(self, ev):
+            pass
+    event.register("numba:compile", Listener())
+    {setup}
+    from symride.cli import main
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        status = main(["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "1.5,3",
+                       "--amplitude", "2", "--method", "simulate", "--json"])
+    print(json.dumps({{"status": status, "result": json.loads(out.getvalue()),
+                      "compiled": sorted(set(m for m in compiled if m.startswith("symride")))}}))
+""")
+
+
+def _simulate_in_fresh_cache(tmp_path, setup: str = "", **env_extra) -> dict:
+    import json
+
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "SYMRIDE_SHIPPED_KERNELS")}
+    env.update(XDG_CACHE_HOME=str(tmp_path / "cache"), **env_extra)
+    tmp_path.mkdir(exist_ok=True)
+    result = subprocess.run([sys.executable, "-c", _COUNT_COMPILES.format(setup=setup)], env=env,
+                            capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    return {**json.loads(result.stdout.splitlines()[-1]), "stderr": result.stderr}
+
+
+@pytest.fixture()
+def shipped_usable():
+    why = _shipped_usable()
+    if why:
+        pytest.skip(why)
+
+
+def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_path, shipped_usable):
+    before = {p: p.stat().st_mtime_ns for p in _jit.SHIPPED_DIR.rglob("*")}
+    shipped = _simulate_in_fresh_cache(tmp_path / "a")
+    assert shipped["status"] == 0 and shipped["compiled"] == []
+    compiled = _simulate_in_fresh_cache(tmp_path / "b", SYMRIDE_SHIPPED_KERNELS="0")
+    assert "symride.nonlinear.kernels" in compiled["compiled"]
+    # generic-CPU code and this CPU's compile of the same kernels give the same response
+    np.testing.assert_allclose(shipped["result"]["transmissibility"], compiled["result"]["transmissibility"],
+                               rtol=1e-12)
+    assert {p: p.stat().st_mtime_ns for p in _jit.SHIPPED_DIR.rglob("*")} == before
+
+
+def test_unreadable_shipped_kernel_is_skipped_and_compiled(tmp_path, shipped_usable):
+    import shutil
+
+    copy = tmp_path / "shipped"
+    shutil.copytree(_jit.SHIPPED_DIR, copy)
+    for path in copy.rglob("kernels._rk4_kernel-*.nbc"):
+        path.write_bytes(b"not a pickle at all" * 10)
+    setup = f"import symride._jit as j, pathlib; j.SHIPPED_DIR = pathlib.Path({str(copy)!r})"
+    run = _simulate_in_fresh_cache(tmp_path, setup)
+    assert run["status"] == 0
+    assert "skipped the shipped compiled kernel" in run["stderr"]
+    assert run["compiled"] == ["symride.nonlinear.kernels"]   # that kernel alone, the others loaded
