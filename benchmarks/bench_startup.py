@@ -8,8 +8,10 @@ before the imports were made lazy).
 The first use of the kernels is timed two ways, each in a fresh cache
 folder: the whole command, process start to end; and the JIT compilation
 inside it (numba's compile events, outermost only), the cost issue 11
-counted.  ``import sympy`` in the same run tells how fast the machine was
-(its speed drifts by up to 2x here).
+counted.  Both with the kernels shipped in the package (what a user gets)
+and with them switched off (``SYMRIDE_SHIPPED_KERNELS=0``: everything
+compiles, as before they were shipped).  ``import sympy`` in the same run
+tells how fast the machine was (its speed drifts by up to 2x here).
 """
 
 from __future__ import annotations
@@ -84,20 +86,25 @@ def main(repeat: int = 7) -> dict:
     first = {}
     sympy_s = []
     for name, cmd in (("eqlin", KERNEL), ("simulate", KERNEL_SIMULATE)):
-        colds, compiles, warms = [], [], []
+        runs = {key: [] for key in ("cold", "cold_no_shipped", "warm", "jit", "jit_no_shipped")}
         for _ in range(3):                       # a fresh kernel cache each time
             sympy_s.append(_time(SYMPY))
-            with tempfile.TemporaryDirectory() as cache:
-                env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-                colds.append(_time(cmd, env))
-                warms.append(statistics.median(_time(cmd, env) for _ in range(3)))
-            with tempfile.TemporaryDirectory() as cache:
-                env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-                out = subprocess.run([PY, "-c", _COMPILE_TIMER, *cmd[len(SYMRIDE):]], check=True, capture_output=True,
-                                     text=True, env=env).stdout
-                compiles.append(float(out.split()[-1]))
-        first[name] = {"cold_cache_s": statistics.median(colds), "warm_cache_s": statistics.median(warms),
-                       "jit_compile_cold_s": statistics.median(compiles), "cold_runs_s": colds}
+            for suffix, extra in (("", {}), ("_no_shipped", {"SYMRIDE_SHIPPED_KERNELS": "0"})):
+                with tempfile.TemporaryDirectory() as cache:
+                    env = dict(os.environ, NUMBA_CACHE_DIR=cache, **extra)
+                    runs["cold" + suffix].append(_time(cmd, env))
+                    if not suffix:
+                        runs["warm"].append(statistics.median(_time(cmd, env) for _ in range(3)))
+                with tempfile.TemporaryDirectory() as cache:
+                    env = dict(os.environ, NUMBA_CACHE_DIR=cache, **extra)
+                    out = subprocess.run([PY, "-c", _COMPILE_TIMER, *cmd[len(SYMRIDE):]], check=True,
+                                         capture_output=True, text=True, env=env).stdout
+                    runs["jit" + suffix].append(float(out.split()[-1]))
+        median = {key: statistics.median(v) for key, v in runs.items()}
+        first[name] = {"cold_cache_s": median["cold"], "warm_cache_s": median["warm"],
+                       "jit_compile_cold_s": median["jit"], "cold_runs_s": runs["cold"],
+                       "cold_cache_no_shipped_s": median["cold_no_shipped"],
+                       "jit_compile_no_shipped_s": median["jit_no_shipped"]}
     cold, warm = first["eqlin"]["cold_cache_s"], first["eqlin"]["warm_cache_s"]
     data = {"median_seconds": results, "kernel_first_use_cold_cache_s": cold, "kernel_use_warm_cache_s": warm,
             "first_use": first, "goal_cold_cache_s": 3.0, "import_sympy_s": statistics.median(sympy_s),
@@ -107,8 +114,10 @@ def main(repeat: int = 7) -> dict:
     for name, t in results.items():
         print(f"{name:<50} {t * 1000:8.0f} ms")
     for name, v in first.items():
-        print(f"harmonic --method {name}, cold kernel cache (median of 3): {v['cold_cache_s']:.2f} s, of which "
-              f"JIT compilation {v['jit_compile_cold_s']:.2f} s; warm: {v['warm_cache_s']:.2f} s (goal cold < 3 s)")
+        print(f"harmonic --method {name}, fresh kernel cache (median of 3): {v['cold_cache_s']:.2f} s, of which "
+              f"JIT compilation {v['jit_compile_cold_s']:.2f} s; warm: {v['warm_cache_s']:.2f} s (goal cold < 3 s); "
+              f"without the shipped kernels {v['cold_cache_no_shipped_s']:.2f} s, of which JIT compilation "
+              f"{v['jit_compile_no_shipped_s']:.2f} s")
     print(f"import sympy (the machine's speed): {data['import_sympy_s']:.2f} s")
     print(f"-> {path}")
     return data
