@@ -112,7 +112,8 @@ def build() -> dict:
 
     staging = Path(tempfile.mkdtemp(prefix="._kernelcache.new-", dir=TARGET.parent))
     try:
-        env = dict(os.environ, NUMBA_CPU_NAME="generic", NUMBA_CPU_FEATURES="",
+        # the generic CPU and no Intel SVML (a machine without icc_rt could not resolve its vector functions)
+        env = dict(os.environ, NUMBA_CPU_NAME="generic", NUMBA_CPU_FEATURES="", NUMBA_DISABLE_INTEL_SVML="1",
                    PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
         env[_jit._BUILD_ENV] = str(staging)
         env.pop("NUMBA_CACHE_DIR", None)
