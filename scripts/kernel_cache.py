@@ -1,7 +1,8 @@
 """Build, or check, the compiled kernels shipped with the package (``symride/_kernelcache``).
 
-They are numba's cache files for the generic CPU of this platform (see the
-"Shipped kernels" notes of :mod:`symride._jit`): the first use of a command
+They are numba's cache files compiled for a CPU level, x86-64-v3
+(``symride._jit.SHIPPED_CPU``; see the "Shipped kernels" notes of
+:mod:`symride._jit`): the first use of a command
 in a fresh environment loads them instead of compiling for seconds.  Rebuild
 them after changing a module that holds compiled code
 (``symride._jit.KERNEL_SOURCES``; the test suite fails until you do), from
@@ -11,8 +12,8 @@ the repository root (about a minute)::
     python scripts/kernel_cache.py --check    # exit 1 when they are stale
 
 The build runs :data:`WORKLOAD` (the report of every bundled model and the
-nonlinear commands and integrators) in a fresh process compiling for the
-generic CPU, every compiled kernel going into a new folder, which then
+nonlinear commands and integrators) in a fresh process compiling for that
+CPU level with none of this machine's own features, every compiled kernel going into a new folder, which then
 replaces the old one whole.  They are valid for the numba version, Python
 version and platform they were built with (``manifest.json``); elsewhere the
 kernels compile on first use as before.
@@ -107,13 +108,14 @@ def problems() -> list[str]:
 
 
 def build() -> dict:
-    """Compile the workload for the generic CPU into a new folder and swap it in for the shipped kernels."""
+    """Compile the workload for the shipped CPU level into a new folder and swap it in for the shipped kernels."""
     import numba
 
     staging = Path(tempfile.mkdtemp(prefix="._kernelcache.new-", dir=TARGET.parent))
     try:
-        # the generic CPU and no Intel SVML (a machine without icc_rt could not resolve its vector functions)
-        env = dict(os.environ, NUMBA_CPU_NAME="generic", NUMBA_CPU_FEATURES="", NUMBA_DISABLE_INTEL_SVML="1",
+        # the CPU level without this machine's features, and no Intel SVML (a machine without icc_rt could not
+        # resolve its vector functions)
+        env = dict(os.environ, NUMBA_CPU_NAME=_jit.SHIPPED_CPU, NUMBA_CPU_FEATURES="", NUMBA_DISABLE_INTEL_SVML="1",
                    PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
         env[_jit._BUILD_ENV] = str(staging)
         env.pop("NUMBA_CACHE_DIR", None)
@@ -121,7 +123,8 @@ def build() -> dict:
             subprocess.run([sys.executable, __file__, "--workload", work], env=env, cwd=work, check=True)
         kernels = sorted(str(p.relative_to(staging)) for p in staging.rglob("*.nbi"))
         record = {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
-                  "platform": sysconfig.get_platform(), "machine": platform.machine(), "cpu": "generic",
+                  "platform": sysconfig.get_platform(), "machine": platform.machine(), "cpu": _jit.SHIPPED_CPU,
+                  "cpu_features": sorted(_jit.SHIPPED_FEATURES),
                   "sources": _jit.kernel_source_stamp(), "indexes": kernels,
                   "entries": len(list(staging.rglob("*.nbc")))}
         (staging / MANIFEST).write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
@@ -153,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     record = build()
     size = sum(p.stat().st_size for p in TARGET.rglob("*") if p.is_file())
     print(f"{record['entries']} compiled kernels ({size / 1e6:.1f} MB) for numba {record['numba']}, Python "
-          f"{record['python']}, {record['platform']} (generic CPU) in {TARGET.relative_to(ROOT)}")
+          f"{record['python']}, {record['platform']} ({record['cpu']}) in {TARGET.relative_to(ROOT)}")
     return 0
 
 

@@ -26,18 +26,21 @@ Shipped kernels
 The package carries its kernels already compiled (``symride/_kernelcache``,
 read-only, never written at run time), so the first use of a command in a
 fresh environment loads code instead of spending seconds compiling it.  They
-are numba's own cache files, compiled for the generic CPU of the platform
-(``NUMBA_CPU_NAME=generic``, numba's documented way to make cached code
-portable between machines) by ``scripts/kernel_cache.py``.  A kernel is
-looked up in the per-user cache first, then among the shipped kernels, and is
-compiled (and cached per user) only when neither has it.  numba accepts a
+are numba's own cache files, compiled by ``scripts/kernel_cache.py`` for a
+CPU level rather than for the machine that built them (numba's
+``NUMBA_CPU_NAME``, its documented way to make cached code portable):
+:data:`SHIPPED_CPU`, x86-64-v3 (AVX2 and FMA: Intel since 2013, AMD since
+2015), and are used only on a CPU that has all of :data:`SHIPPED_FEATURES`
+(LLVM's view of this one).  A kernel is looked up in the per-user cache
+first, then among the shipped kernels, and is compiled (and cached per user)
+only when neither has it.  numba accepts a
 shipped entry only for the numba version, Python version and platform it was
 built with and for the bytecode of the function it was built from; on top of
 that every entry is stamped with :func:`kernel_source_stamp`, a hash of all
 the modules that hold compiled code (a kernel's callees live in other
 modules, so one file's hash, numba's own stamp, would not see them change).
-Anything else (another numba, a changed kernel module, another CPU
-architecture) compiles as before.  ``SYMRIDE_SHIPPED_KERNELS=0`` ignores the
+Anything else (another numba, a changed kernel module, an older CPU or
+another architecture) compiles as before.  ``SYMRIDE_SHIPPED_KERNELS=0`` ignores the
 shipped kernels; a shipped entry that cannot be read is skipped with a
 :class:`RuntimeWarning`.
 """
@@ -47,6 +50,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
+import platform
 import shutil
 import warnings
 from pathlib import Path
@@ -55,11 +59,17 @@ import numba
 from numba.core.caching import CompileResultCacheImpl, FunctionCache, UserProvidedCacheLocator, _CacheLocator
 from platformdirs import user_cache_dir
 
-__all__ = ["njit", "cache_dir", "clear_jit_cache", "kernel_source_stamp", "SHIPPED_DIR", "KERNEL_SOURCES"]
+__all__ = ["njit", "cache_dir", "clear_jit_cache", "kernel_source_stamp", "runs_shipped_kernels", "SHIPPED_DIR",
+           "SHIPPED_CPU", "SHIPPED_FEATURES", "KERNEL_SOURCES"]
 
 _PACKAGE = Path(__file__).resolve().parent
-#: the kernels shipped with the package (numba's cache files for the generic CPU; scripts/kernel_cache.py)
+#: the kernels shipped with the package (numba's cache files for SHIPPED_CPU; scripts/kernel_cache.py)
 SHIPPED_DIR = _PACKAGE / "_kernelcache"
+#: the CPU level the shipped kernels are compiled for (LLVM's name), and the features it requires of a CPU:
+#: x86-64-v3 of the x86-64 psABI (the generic x86-64 level ran the harmonic linearization's root scan 6 % slower)
+SHIPPED_CPU = "x86-64-v3"
+SHIPPED_FEATURES = frozenset({"cx16", "sahf", "popcnt", "sse3", "sse4.1", "sse4.2", "ssse3",          # v2
+                              "avx", "avx2", "bmi", "bmi2", "f16c", "fma", "lzcnt", "movbe", "xsave"})  # v3
 #: the modules holding compiled code, relative to the package: together they stamp the shipped kernels
 KERNEL_SOURCES = ("analysis/kernels.py", "nonlinear/control.py", "nonlinear/kernels.py",
                   "nonlinear/single_link.py")
@@ -203,8 +213,8 @@ class _ShippedCacheImpl(CompileResultCacheImpl):
 
 class _ShippedFunctionCache(FunctionCache):
     """The shipped kernels of one function: read at run time; written only by scripts/kernel_cache.py,
-    in a process compiling for the generic CPU.  Keyed by the generic CPU whatever this machine's is
-    (the code runs on every CPU of the architecture)."""
+    in a process compiling for :data:`SHIPPED_CPU`.  Keyed by that CPU level whatever this machine's name
+    is (:func:`_shipped_cache` has checked that it runs the code)."""
 
     _impl_class = _ShippedCacheImpl
 
@@ -214,7 +224,7 @@ class _ShippedFunctionCache(FunctionCache):
 
     def _index_key(self, sig, codegen):
         sig, magic, hashes = super()._index_key(sig, codegen)
-        return sig, (magic[0], "generic", ""), hashes
+        return sig, (magic[0], SHIPPED_CPU, ""), hashes
 
     def load_overload(self, sig, target_context):
         try:
@@ -230,9 +240,25 @@ class _ShippedFunctionCache(FunctionCache):
             super().save_overload(sig, data)
 
 
+@functools.cache
+def runs_shipped_kernels() -> bool:
+    """Whether this machine's CPU has every feature the shipped kernels' code uses (:data:`SHIPPED_FEATURES`).
+
+    Examples
+    --------
+    >>> isinstance(runs_shipped_kernels(), bool)
+    True
+    """
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        return False
+    host = numba.core.codegen.get_host_cpu_features()   # "+avx2,-avx512f,..." (LLVM's, with the OS's support)
+    return SHIPPED_FEATURES <= {f[1:] for f in host.split(",") if f.startswith("+")}
+
+
 def _shipped_cache(py_func) -> _ShippedFunctionCache | None:
-    """The shipped kernels of *py_func* (None: switched off, none shipped, or not a package function)."""
-    if os.environ.get(_SHIPPED_ENV, "1") == "0" or not SHIPPED_DIR.is_dir():
+    """The shipped kernels of *py_func* (None: switched off, none shipped, a CPU without their features, or
+    not a package function)."""
+    if os.environ.get(_SHIPPED_ENV, "1") == "0" or not SHIPPED_DIR.is_dir() or not runs_shipped_kernels():
         return None
     try:
         return _ShippedFunctionCache(py_func)
@@ -241,10 +267,12 @@ def _shipped_cache(py_func) -> _ShippedFunctionCache | None:
 
 
 def _building_cache(py_func) -> _ShippedFunctionCache | None:
-    """The cache scripts/kernel_cache.py builds (package functions only), compiled for the generic CPU."""
-    if str(numba.config.CPU_NAME).lower() != "generic":
-        raise RuntimeError(f"{_BUILD_ENV} is set but NUMBA_CPU_NAME is {numba.config.CPU_NAME!r}, not 'generic': "
-                           "the shipped kernels must run on every CPU (build them with scripts/kernel_cache.py)")
+    """The cache scripts/kernel_cache.py builds (package functions only), compiled for :data:`SHIPPED_CPU`."""
+    if (numba.config.CPU_NAME, numba.config.CPU_FEATURES) != (SHIPPED_CPU, ""):
+        raise RuntimeError(f"{_BUILD_ENV} is set but NUMBA_CPU_NAME, NUMBA_CPU_FEATURES are "
+                           f"{numba.config.CPU_NAME!r}, {numba.config.CPU_FEATURES!r}, not {SHIPPED_CPU!r}, '': the "
+                           "shipped kernels must not use this machine's features (build them with "
+                           "scripts/kernel_cache.py)")
     try:
         return _ShippedFunctionCache(py_func, building=True)
     except RuntimeError:

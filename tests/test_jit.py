@@ -160,7 +160,9 @@ def _shipped_usable() -> str | None:
     here = {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
             "platform": sysconfig.get_platform(), "machine": platform.machine()}
     wrong = [f"{k} {found[k]} (here {v})" for k, v in here.items() if found[k] != v]
-    return f"the shipped kernels were built for {', '.join(wrong)}" if wrong else None
+    if wrong:
+        return f"the shipped kernels were built for {', '.join(wrong)}"
+    return None if _jit.runs_shipped_kernels() else f"this CPU lacks features of {found['cpu']}"
 
 
 def test_shipped_kernels_are_current():
@@ -174,12 +176,32 @@ def test_kernel_sources_are_every_module_with_compiled_code():
     assert compiled == sorted(_jit.KERNEL_SOURCES)
 
 
-def test_building_the_shipped_kernels_requires_the_generic_cpu(monkeypatch):
+@pytest.mark.parametrize(("name", "features"), [(None, None), ("x86-64-v3", None), ("znver3", "")],
+                         ids=["this-machine", "level-with-this-machines-features", "other-cpu"])
+def test_building_the_shipped_kernels_requires_the_shipped_cpu_level(monkeypatch, name, features):
     import numba
 
-    monkeypatch.setattr(numba.config, "CPU_NAME", None)
-    with pytest.raises(RuntimeError, match="NUMBA_CPU_NAME is None, not 'generic'"):
+    monkeypatch.setattr(numba.config, "CPU_NAME", name)
+    monkeypatch.setattr(numba.config, "CPU_FEATURES", features)
+    with pytest.raises(RuntimeError, match=f"are {name!r}, {features!r}, not 'x86-64-v3', ''"):
         _jit._building_cache(_jit.kernel_source_stamp)
+
+
+def test_shipped_kernels_need_every_feature_of_their_cpu_level(monkeypatch):
+    import numba
+
+    _jit.runs_shipped_kernels.cache_clear()
+    monkeypatch.setattr(numba.core.codegen, "get_host_cpu_features", lambda: "+avx,-avx2,+fma,+sse4.2")
+    monkeypatch.setattr(_jit.platform, "machine", lambda: "x86_64")
+    try:
+        assert _jit.runs_shipped_kernels() is False
+        assert _jit._shipped_cache(_jit.kernel_source_stamp) is None
+        every = ",".join(f"+{f}" for f in sorted(_jit.SHIPPED_FEATURES)) + ",-avx512f"
+        monkeypatch.setattr(numba.core.codegen, "get_host_cpu_features", lambda: every)
+        _jit.runs_shipped_kernels.cache_clear()
+        assert _jit.runs_shipped_kernels() is True
+    finally:
+        _jit.runs_shipped_kernels.cache_clear()
 
 
 #: the harmonic simulation command in process, printing its JSON and the symride kernels numba compiled
@@ -229,7 +251,7 @@ def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_
     assert shipped["status"] == 0 and shipped["compiled"] == []
     compiled = _simulate_in_fresh_cache(tmp_path / "b", SYMRIDE_SHIPPED_KERNELS="0")
     assert "symride.nonlinear.kernels" in compiled["compiled"]
-    # generic-CPU code and this CPU's compile of the same kernels give the same response
+    # the CPU level's code and this CPU's compile of the same kernels give the same response
     np.testing.assert_allclose(shipped["result"]["transmissibility"], compiled["result"]["transmissibility"],
                                rtol=1e-12)
     assert {p: p.stat().st_mtime_ns for p in _jit.SHIPPED_DIR.rglob("*")} == before
