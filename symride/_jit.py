@@ -280,7 +280,7 @@ def _building_cache(py_func) -> _ShippedFunctionCache | None:
 
 
 def njit(*, cache: bool = True, **options):
-    """``numba.njit(**options)`` with symride's per-user disk cache (see the module notes).
+    """``numba.njit(**options)`` with symride's per-user disk cache, after the shipped kernels (module notes).
 
     Parameters
     ----------
