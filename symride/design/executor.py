@@ -10,6 +10,7 @@ seed; nothing depends on the order tasks finish in).
 ``serial``     in this process, one task after another (the default)
 ``processes``  a local pool of worker processes (``concurrent.futures``); each
                worker derives a model once and keeps it (the registry cache)
+               and runs BLAS on its share of the CPUs (see below)
 ``dask``       a ``dask.distributed`` cluster: ``scheduler="tcp://host:8786"``
                connects to a running scheduler, ``client=`` takes a ``Client``
                (for example one on a ``LocalCluster``); needs the ``dask``
@@ -17,6 +18,15 @@ seed; nothing depends on the order tasks finish in).
 =============  ==============================================================
 
 New executors subclass :class:`Executor` and go into :data:`EXECUTORS`.
+
+A worker process limits its BLAS libraries to ``cpu_count // workers``
+threads (at least one), the rule loky applies to joblib's workers: numpy
+calls BLAS and LAPACK on small matrices inside every design (the
+simulator's inverse and eigenvalues, the ride's modes), and with each
+worker's BLAS keeping threads for every CPU, those threads spin on the
+CPUs the other workers compute on.  Measured on 2 CPUs, a sweep of 64
+designs of the bounce seat by integration: the workers' busy time went from
+1.65-2.3 s each to 1.49-1.58 s (the serial sweep 2.9-3.0 s).
 """
 
 from __future__ import annotations
@@ -25,6 +35,8 @@ import inspect
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+
+from threadpoolctl import threadpool_limits
 
 from ..errors import SymrideError
 
@@ -37,6 +49,11 @@ MAX_WORKERS = 64
 
 class ExecutorError(SymrideError, ValueError):
     """An unknown executor or invalid executor options."""
+
+
+def _limit_blas(threads: int) -> None:
+    """A worker process's initializer: at most *threads* BLAS threads for the rest of its life."""
+    threadpool_limits(limits=threads, user_api="blas")
 
 
 class Executor:
@@ -99,19 +116,22 @@ class ProcessExecutor(Executor):
         self.workers = n
         self._pool: ProcessPoolExecutor | None = None
 
-    def map(self, fn, tasks, progress=None):
+    def _started(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers)
-        futures = [self._pool.submit(fn, t) for t in tasks]
+            threads = max(1, (os.cpu_count() or 1) // self.workers)
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_limit_blas, initargs=(threads,))
+        return self._pool
+
+    def map(self, fn, tasks, progress=None):
+        futures = [self._started().submit(fn, t) for t in tasks]
         if progress:
             for i, fut in enumerate(as_completed(futures), 1):
                 progress(i, len(futures))
         return [f.result() for f in futures]
 
     def imap(self, fn, tasks):
-        if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers)
-        futures = {self._pool.submit(fn, t): i for i, t in enumerate(tasks)}
+        pool = self._started()
+        futures = {pool.submit(fn, t): i for i, t in enumerate(tasks)}
         try:
             for fut in as_completed(futures):
                 yield futures[fut], fut.result()
