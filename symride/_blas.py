@@ -19,13 +19,31 @@ from functools import cache
 
 from threadpoolctl import ThreadpoolController
 
-__all__ = ["single_thread"]
+__all__ = ["single_thread", "limit_blas_threads", "blas_libraries"]
 
 
 @cache
-def _blas_libraries() -> tuple:
-    """threadpoolctl's controllers of the BLAS libraries loaded at first use (``lib_controllers``)."""
+def blas_libraries() -> tuple:
+    """threadpoolctl's controllers of the BLAS libraries loaded at first use (``lib_controllers``; a forked
+    process inherits them, found once)."""
     return tuple(ThreadpoolController().select(user_api="blas").lib_controllers)
+
+
+def limit_blas_threads(threads: int) -> None:
+    """At most *threads* threads in every BLAS library from now on (a worker process's setting).
+
+    Examples
+    --------
+    >>> before = [lib.num_threads for lib in blas_libraries()]
+    >>> limit_blas_threads(1)
+    >>> all(lib.num_threads == 1 for lib in blas_libraries())
+    True
+    >>> for lib, n in zip(blas_libraries(), before):
+    ...     _ = lib.set_num_threads(n)
+    """
+    for lib in blas_libraries():
+        if lib.num_threads > threads:
+            lib.set_num_threads(threads)
 
 
 class _SingleThread(contextlib.AbstractContextManager):
@@ -33,7 +51,7 @@ class _SingleThread(contextlib.AbstractContextManager):
 
     def __enter__(self):
         saved = []
-        for lib in _blas_libraries():
+        for lib in blas_libraries():
             n = lib.num_threads
             if n != 1:
                 lib.set_num_threads(1)

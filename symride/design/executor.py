@@ -26,7 +26,9 @@ simulator's inverse and eigenvalues, the ride's modes), and with each
 worker's BLAS keeping threads for every CPU, those threads spin on the
 CPUs the other workers compute on.  Measured on 2 CPUs, a sweep of 64
 designs of the bounce seat by integration: the workers' busy time went from
-1.65-2.3 s each to 1.49-1.58 s (the serial sweep 2.9-3.0 s).
+1.65-2.3 s each to 1.49-1.58 s (the serial sweep 2.9-3.0 s).  The parent
+finds the BLAS libraries (:func:`symride._blas.blas_libraries`) before it
+forks, so the workers do not search again (15 ms each).
 """
 
 from __future__ import annotations
@@ -36,8 +38,7 @@ import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
-from threadpoolctl import threadpool_limits
-
+from .._blas import blas_libraries, limit_blas_threads
 from ..errors import SymrideError
 
 __all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor", "EXECUTORS", "get_executor",
@@ -50,10 +51,6 @@ MAX_WORKERS = 64
 class ExecutorError(SymrideError, ValueError):
     """An unknown executor or invalid executor options."""
 
-
-def _limit_blas(threads: int) -> None:
-    """A worker process's initializer: at most *threads* BLAS threads for the rest of its life."""
-    threadpool_limits(limits=threads, user_api="blas")
 
 
 class Executor:
@@ -119,7 +116,9 @@ class ProcessExecutor(Executor):
     def _started(self) -> ProcessPoolExecutor:
         if self._pool is None:
             threads = max(1, (os.cpu_count() or 1) // self.workers)
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_limit_blas, initargs=(threads,))
+            blas_libraries()             # found here, once: forked workers inherit them (15 ms each otherwise)
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=limit_blas_threads,
+                                             initargs=(threads,))
         return self._pool
 
     def map(self, fn, tasks, progress=None):
