@@ -39,7 +39,14 @@ ROOT = Path(__file__).resolve().parents[1]
 if __name__ == "__main__":
     sys.path.insert(0, str(ROOT))    # the repository's package, not an installed one
 
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
+
+import symride  # noqa: E402
 from symride import _jit  # noqa: E402
+from symride.cli import main as symride_main  # noqa: E402
+from symride.excitation.timeseries import sine_series  # noqa: E402
+from symride.nonlinear.simulate import DormandPrince, Simulator  # noqa: E402
 
 TARGET = ROOT / "symride" / "_kernelcache"
 MANIFEST = "manifest.json"
@@ -59,12 +66,6 @@ WORKLOAD = [
 
 def _api_workload() -> None:
     """The integrators the command line does not choose: Dormand-Prince on one sine and on a sine series."""
-    import numpy as np
-
-    import symride
-    from symride.excitation.timeseries import sine_series
-    from symride.nonlinear.simulate import DormandPrince, Simulator
-
     sim = Simulator(symride.load("seat_bounce").numeric("optimal"))
     t = np.linspace(0.0, 2.0, 201)
     series = sine_series(symride.get_excitation("silsoe_approx"), f_min=0.1, f_max=10.0, n_sines=200, seed=1,
@@ -77,12 +78,10 @@ def _api_workload() -> None:
 
 def run_workload(out: Path) -> None:
     """Run :data:`WORKLOAD` in this process (the build's child)."""
-    from symride.cli import main
-
     for argv in WORKLOAD:
         argv = [a.format(out=out) for a in argv]
         with contextlib.redirect_stdout(io.StringIO()):
-            status = main(argv)
+            status = symride_main(argv)
         if status:
             raise SystemExit(f"kernel_cache: `symride {' '.join(argv)}` exited with {status}")
     _api_workload()
@@ -94,6 +93,23 @@ def manifest() -> dict | None:
         return json.loads((TARGET / MANIFEST).read_text(encoding="utf-8"))
     except FileNotFoundError:
         return None
+
+
+def this_environment() -> dict:
+    """What numba checks a cached entry against: numba and Python versions, platform, machine."""
+    return {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
+            "platform": sysconfig.get_platform(), "machine": platform.machine()}
+
+
+def unusable_here() -> str | None:
+    """Why the shipped kernels do not load in this environment (None: they do)."""
+    found = manifest()
+    if found is None:
+        return f"no shipped kernels in {TARGET}"
+    wrong = [f"{k} {found[k]} (here {v})" for k, v in this_environment().items() if found[k] != v]
+    if wrong:
+        return f"the shipped kernels were built for {', '.join(wrong)}"
+    return None if _jit.runs_shipped_kernels() else f"this CPU lacks features of {found['cpu']}"
 
 
 def problems() -> list[str]:
@@ -109,8 +125,6 @@ def problems() -> list[str]:
 
 def build() -> dict:
     """Compile the workload for the shipped CPU level into a new folder and swap it in for the shipped kernels."""
-    import numba
-
     staging = Path(tempfile.mkdtemp(prefix="._kernelcache.new-", dir=TARGET.parent))
     try:
         # the CPU level without this machine's features, and no Intel SVML (a machine without icc_rt could not
@@ -122,8 +136,7 @@ def build() -> dict:
         with tempfile.TemporaryDirectory() as work:
             subprocess.run([sys.executable, __file__, "--workload", work], env=env, cwd=work, check=True)
         kernels = sorted(str(p.relative_to(staging)) for p in staging.rglob("*.nbi"))
-        record = {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
-                  "platform": sysconfig.get_platform(), "machine": platform.machine(), "cpu": _jit.SHIPPED_CPU,
+        record = {**this_environment(), "cpu": _jit.SHIPPED_CPU,
                   "cpu_features": sorted(_jit.SHIPPED_FEATURES),
                   "sources": _jit.kernel_source_stamp(), "indexes": kernels,
                   "entries": len(list(staging.rglob("*.nbc")))}

@@ -1,7 +1,10 @@
 """Shared fixtures: bundled models loaded once per session; the report cache in a folder of the session."""
 
+import importlib
 import os
+import sys
 import tempfile
+from pathlib import Path
 
 import pytest
 
@@ -50,3 +53,12 @@ operator = {{ vertical = "z1" }}
 floor = {{ vertical = "z0" }}
 suspension = ["spring"]
 """
+
+
+def script_module(name: str):
+    """Import one of the repository's scripts/ as a module."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.pop(0)

@@ -11,7 +11,6 @@ be those commands and not run again.
 """
 
 import doctest
-import importlib
 import os
 import re
 import subprocess
@@ -21,6 +20,7 @@ from pathlib import Path
 import pytest
 
 import symride
+from conftest import script_module
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = sorted((ROOT / "docs").glob("*.md"))
@@ -97,17 +97,8 @@ def test_install_commands_are_the_readme_quick_start():
     assert install and all(b in quick_start() for b in install)
 
 
-def _script(name: str):
-    """Import one of scripts/ as a module."""
-    sys.path.insert(0, str(ROOT / "scripts"))
-    try:
-        return importlib.import_module(name)
-    finally:
-        sys.path.pop(0)
-
-
 def test_api_reference_is_generated_from_the_current_docstrings():
-    api_reference = _script("api_reference")
+    api_reference = script_module("api_reference")
     assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == api_reference.render(), \
         "docs/api.md is stale: run python scripts/api_reference.py"
     for name in symride.__all__:
@@ -118,5 +109,5 @@ def test_api_reference_is_generated_from_the_current_docstrings():
 @pytest.mark.parametrize("study", ["chain_study", "biodynamic_study"])
 def test_a_study_page_is_generated_from_the_current_code(study):
     page = study.replace("_", "-")
-    assert (ROOT / "docs" / f"{page}.md").read_text(encoding="utf-8") == _script(study).study(), \
+    assert (ROOT / "docs" / f"{page}.md").read_text(encoding="utf-8") == script_module(study).study(), \
         f"docs/{page}.md is stale: run python scripts/{study}.py"

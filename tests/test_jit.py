@@ -1,16 +1,20 @@
 """The compiled-code cache: per-user folder, never the package, corruption rebuilt, read-only tolerated."""
 
+import json
 import os
+import shutil
 import stat
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
 import symride
+from conftest import script_module
 from symride import _jit
 
 KERNEL = textwrap.dedent("""
@@ -136,37 +140,8 @@ def test_package_kernels_use_the_user_cache():
 
 # --- the shipped kernels (symride/_kernelcache, built by scripts/kernel_cache.py) ----------------------------
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _kernel_cache_script():
-    sys.path.insert(0, str(ROOT / "scripts"))
-    try:
-        import kernel_cache
-    finally:
-        sys.path.pop(0)
-    return kernel_cache
-
-
-def _shipped_usable() -> str | None:
-    """Why the shipped kernels cannot load here (None: they can)."""
-    import json
-    import platform
-    import sysconfig
-
-    import numba
-
-    found = json.loads((_jit.SHIPPED_DIR / "manifest.json").read_text())
-    here = {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
-            "platform": sysconfig.get_platform(), "machine": platform.machine()}
-    wrong = [f"{k} {found[k]} (here {v})" for k, v in here.items() if found[k] != v]
-    if wrong:
-        return f"the shipped kernels were built for {', '.join(wrong)}"
-    return None if _jit.runs_shipped_kernels() else f"this CPU lacks features of {found['cpu']}"
-
-
 def test_shipped_kernels_are_current():
-    assert _kernel_cache_script().problems() == []
+    assert script_module("kernel_cache").problems() == []
 
 
 def test_kernel_sources_are_every_module_with_compiled_code():
@@ -179,8 +154,6 @@ def test_kernel_sources_are_every_module_with_compiled_code():
 @pytest.mark.parametrize(("name", "features"), [(None, None), ("x86-64-v3", None), ("znver3", "")],
                          ids=["this-machine", "level-with-this-machines-features", "other-cpu"])
 def test_building_the_shipped_kernels_requires_the_shipped_cpu_level(monkeypatch, name, features):
-    import numba
-
     monkeypatch.setattr(numba.config, "CPU_NAME", name)
     monkeypatch.setattr(numba.config, "CPU_FEATURES", features)
     with pytest.raises(RuntimeError, match=f"are {name!r}, {features!r}, not 'x86-64-v3', ''"):
@@ -188,8 +161,6 @@ def test_building_the_shipped_kernels_requires_the_shipped_cpu_level(monkeypatch
 
 
 def test_shipped_kernels_need_every_feature_of_their_cpu_level(monkeypatch):
-    import numba
-
     _jit.runs_shipped_kernels.cache_clear()
     monkeypatch.setattr(numba.core.codegen, "get_host_cpu_features", lambda: "+avx,-avx2,+fma,+sse4.2")
     monkeypatch.setattr(_jit.platform, "machine", lambda: "x86_64")
@@ -227,8 +198,6 @@ _COUNT_COMPILES = textwrap.dedent("""
 
 
 def _simulate_in_fresh_cache(tmp_path, setup: str = "", **env_extra) -> dict:
-    import json
-
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "SYMRIDE_SHIPPED_KERNELS")}
     env.update(XDG_CACHE_HOME=str(tmp_path / "cache"), **env_extra)
     tmp_path.mkdir(exist_ok=True)
@@ -240,7 +209,7 @@ def _simulate_in_fresh_cache(tmp_path, setup: str = "", **env_extra) -> dict:
 
 @pytest.fixture()
 def shipped_usable():
-    why = _shipped_usable()
+    why = script_module("kernel_cache").unusable_here()
     if why:
         pytest.skip(why)
 
@@ -258,8 +227,6 @@ def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_
 
 
 def test_unreadable_shipped_kernel_is_skipped_and_compiled(tmp_path, shipped_usable):
-    import shutil
-
     copy = tmp_path / "shipped"
     shutil.copytree(_jit.SHIPPED_DIR, copy)
     for path in copy.rglob("kernels._rk4_kernel-*.nbc"):

@@ -52,7 +52,6 @@ class ExecutorError(SymrideError, ValueError):
     """An unknown executor or invalid executor options."""
 
 
-
 class Executor:
     """Maps a function over tasks; results come back in task order.
 
@@ -122,7 +121,8 @@ class ProcessExecutor(Executor):
         return self._pool
 
     def map(self, fn, tasks, progress=None):
-        futures = [self._started().submit(fn, t) for t in tasks]
+        pool = self._started()
+        futures = [pool.submit(fn, t) for t in tasks]
         if progress:
             for i, fut in enumerate(as_completed(futures), 1):
                 progress(i, len(futures))
