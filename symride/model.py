@@ -8,6 +8,7 @@ parameter set with overrides in microseconds.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import replace
 
@@ -19,6 +20,7 @@ from .errors import ParameterError, UnknownParameterError
 from .modelfile.spec import ModelSpec, ParameterSet
 from .numeric import NumericModel
 from .symbolic import printing
+from .symbolic.quantities import plain_number
 from .symbolic.system import SymbolicModel
 
 __all__ = ["Model"]
@@ -153,6 +155,8 @@ class Model:
         UnknownParameterError
             An override names no primary parameter (a ``TypeError`` and a
             ``ValueError``; the valid names are listed).
+        ParameterError
+            An override is not a plain number (a bool, text, a list).
         """
         set = DEFAULT_SET if set is None else set
         if set not in self.spec.sets:
@@ -167,6 +171,10 @@ class Model:
             raise UnknownParameterError(
                 f"model {self.name!r}: unknown parameter(s) {', '.join(clip(u) for u in unknown)}{hint}"
                 f"{did_you_mean(unknown[0], primary)} (valid: {', '.join(primary)})")
+        bad = [f"{k}={clip(repr(v), 40)} ({type(v).__name__})" for k, v in overrides.items() if not plain_number(v)]
+        if bad:
+            raise ParameterError(f"model {self.name!r}: override(s) {', '.join(bad)} must be finite numbers, "
+                                 "not booleans or text")
         values = dict(self.spec.sets[set].values)
         values.update(overrides)
         return values
@@ -207,8 +215,7 @@ class Model:
         """
         first = next(iter(self.spec.sets))
         self.values(first, **overrides)                 # names checked against the primary parameters
-        bad = [f"{k}={v!r}" for k, v in overrides.items()
-               if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v in (float("inf"), -float("inf"))]
+        bad = [f"{k}={v!r}" for k, v in overrides.items() if not math.isfinite(v)]
         if bad:
             raise ParameterError(f"model {self.name!r}: override(s) {', '.join(clip(b) for b in bad)} must be "
                                  "finite numbers")

@@ -20,7 +20,7 @@ import numpy as np
 
 control = lazy_loader.load("control")  # imported on first use (about a second)
 
-from ._io import excerpt
+from ._io import clip, excerpt
 from ._names import did_you_mean
 from .analysis.frequency import (QUANTITY_ORDER, FrequencyResponse, ModalBasis, apply_outputs, modal_basis,
                                  receptance, scale_to)
@@ -30,7 +30,7 @@ from .analysis.spectra import PSDResponse, as_cross_spectra, output_auto_psd, ou
 from .analysis.statespace import state_matrices, to_statespace
 from .codegen import LawCoefficients, compile_model
 from .errors import NumericModelError, ParameterError
-from .symbolic.quantities import QUANTITIES
+from .symbolic.quantities import QUANTITIES, plain_number
 from .symbolic.system import SymbolicModel
 
 __all__ = ["NumericModel"]
@@ -82,12 +82,12 @@ class NumericModel:
                 primary.append(np.nan)
                 continue
             v = values[p.name]
-            try:
-                v = float(v)
-            except (TypeError, ValueError):
-                problems.append(f"{p.name}: value must be a number, got {v!r}")
+            if not plain_number(v):
+                problems.append(f"{p.name}: value must be a plain number (not a boolean or text), got "
+                                f"{type(v).__name__} {clip(repr(v), 60)}")
                 primary.append(np.nan)
                 continue
+            v = float(v)
             reason = QUANTITIES[p.quantity].check(v)
             if reason:
                 problems.append(f"{p.name} {reason}")

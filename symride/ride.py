@@ -37,7 +37,7 @@ from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
 from .errors import SymrideError
 from .excitation.library import get_excitation
-from .excitation.spectrum import PSD, axis_of_input
+from .excitation.spectrum import PSD, axis_of_input, undriven_inputs
 from .excitation.timeseries import sine_series, welch
 from .model import Model
 from .nonlinear.eqlin import gaussian_linearized_model
@@ -312,8 +312,7 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         method = "eqlin" if num.nonlinear_laws else "linear"
     used = [axis_of_input(i) for i in num.inputs if axis_of_input(i) in psd.auto]
     if not used:
-        raise RideError(f"excitation {psd.name} (axes {', '.join(psd.axes)}) drives none of the inputs "
-                        f"{', '.join(num.inputs)} of {model.name}")
+        raise RideError(f"model {model.name}: excitation {undriven_inputs(psd.name, psd.axes, num.inputs)}")
     source, ignored, num_used = _spectra_source(num, psd, f, method, seed, duration, fs)
     operator = dict(ride["operator"])
     floor = dict(ride.get("floor", {}))

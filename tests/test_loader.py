@@ -6,6 +6,10 @@ import pytest
 
 import symride
 from symride.errors import ModelFileError, ModelNotFoundError, UnsafeExpressionError
+from symride._names import NAME_RULE
+from symride.errors import ModelError
+from symride.ride import RideError
+from symride.modelfile.builder import ModelBuilder
 from symride.modelfile.loader import parse_model_text
 
 GOOD = textwrap.dedent('''
@@ -142,3 +146,202 @@ def test_not_utf8(tmp_path):
     path.write_bytes(b"name = \"\xff\"\n")
     with pytest.raises(symride.ModelError, match="not UTF-8"):
         symride.load(path)
+
+
+# ---------------------------------------------------------------- issue 22: names, one pass, close matches
+RICH = textwrap.dedent('''
+    name = "sdof"
+    [[coordinates]]
+    name = "x"
+    [[inputs]]
+    name = "x0"
+    [parameters]
+    m = { quantity = "mass" }
+    k = { quantity = "stiffness" }
+    c = { quantity = "damping" }
+    kc = { quantity = "stiffness", derived = "2*k" }
+    [[bodies]]
+    name = "mass"
+    mass = "m"
+    translation = ["x"]
+    [[links]]
+    name = "mount"
+    deflection = "x - x0"
+    spring = "kc"
+    damper = "c"
+    [[outputs]]
+    name = "seat_x"
+    expr = "x"
+    [sets.nominal]
+    values = { m = 100.0, k = 40000.0, c = 400.0 }
+    [sets.stiff]
+    base = "nominal"
+    values = { k = 80000.0 }
+    [report]
+    transmissibility = [["x0", "seat_x"]]
+    [ride]
+    operator = { vertical = "seat_x" }
+    floor = { vertical = "x0" }
+    suspension = ["mount"]
+''')
+
+
+def _problems(text: str) -> list[str]:
+    with pytest.raises(ModelFileError) as info:
+        parse_model_text(text, "f.toml")
+    return info.value.problems
+
+
+def test_rich_model_loads():
+    model = symride.Model(parse_model_text(RICH))
+    assert sorted(model.parameter_sets) == ["nominal", "stiff"]
+    assert float(model.numeric("stiff").K[0, 0]) == 160000.0
+
+
+@pytest.mark.parametrize("set_name", [
+    "bad name", "=cmd|' /C calc'!A0", "<b>x</b>", "a=b", "", "1abc", "class", "x" * 65, "\u001b[31mred",
+    "\u00e9t\u00e9", "a.b", "+SUM(A1)", "@x", "-1", "a\tb",
+], ids=["space", "csv-formula", "markup", "equals", "empty", "digit-first", "keyword", "too-long", "escape",
+        "non-ascii", "dot", "plus", "at", "minus", "tab"])
+def test_parameter_set_names_follow_the_identifier_rule(set_name):
+    key = '"' + set_name.replace("\\", "\\\\").replace('"', '\\"').replace("\u001b", "\\u001b").replace("\t", "\\t") + '"'
+    text = RICH.replace("[sets.stiff]", f"[sets.{key}]")
+    problems = _problems(text)
+    assert len(problems) == 1, problems
+    line = text[:text.index(f"[sets.{key}]")].count("\n") + 1
+    assert problems[0].startswith(f"f.toml:{line}: ")
+    assert f"parameter set name {set_name[:60]!r}"[:40] in problems[0]
+    assert NAME_RULE in problems[0]
+    # what the file supplied is quoted: no raw control character or markup-only text reaches the message
+    assert "\u001b" not in problems[0] and "\t" not in problems[0]
+
+
+@pytest.mark.parametrize("set_name", ["bad name", "=cmd|' /C calc'!A0", "<i>", "", "lambda"],
+                         ids=["space", "csv-formula", "markup", "empty", "keyword"])
+def test_builder_parameter_set_names_follow_the_identifier_rule(set_name):
+    b = ModelBuilder("sdof")
+    b.coordinate("x"); b.input("x0")
+    b.parameter("m", "mass"); b.parameter("k", "stiffness")
+    b.body("mass", mass="m", translation=["x"])
+    b.link("mount", "x - x0", spring="k")
+    b.parameter_set("nominal", {"m": 1.0, "k": 1.0})
+    b.parameter_set(set_name, {"m": 1.0, "k": 1.0})
+    with pytest.raises(ModelError) as info:
+        b.build()
+    assert len(info.value.problems) == 1 and "parameter set name" in info.value.problems[0]
+    assert NAME_RULE in info.value.problems[0]
+
+
+@pytest.mark.parametrize("value", [True, False, "100", [100.0], {"v": 1.0}, None],
+                         ids=["true", "false", "text", "list", "table", "none"])
+def test_builder_parameter_set_values_are_plain_numbers(value):
+    b = ModelBuilder("sdof")
+    b.coordinate("x"); b.input("x0")
+    b.parameter("m", "mass"); b.parameter("k", "stiffness")
+    b.body("mass", mass="m", translation=["x"])
+    b.link("mount", "x - x0", spring="k")
+    b.parameter_set("nominal", {"m": value, "k": 1.0})
+    with pytest.raises(ModelError) as info:
+        b.build()
+    assert len(info.value.problems) == 1, info.value.problems      # not also "no value for m"
+    assert "values.m: value must be a plain number (not a boolean or text)" in info.value.problems[0]
+
+
+@pytest.mark.parametrize("toml_value", ["true", "false", '"100"', "[100.0]", "{ v = 1.0 }"],
+                         ids=["true", "false", "text", "array", "table"])
+def test_model_file_values_are_plain_numbers(toml_value):
+    problems = _problems(RICH.replace("c = 400.0", f"c = {toml_value}"))
+    assert len(problems) == 1, problems
+    assert "sets.nominal.values.c: value must be a plain number" in problems[0]
+
+
+#: one mistake per stage of validation: (old text, new text, what the error says)
+MISTAKES = {
+    "structure": ('name = "sdof"\n', 'name = "sdof"\ntitel = "x"\n', "unknown key 'titel'; did you mean title?"),
+    "type": ('expr = "x"', 'expr = ["x"]', "outputs.seat_x.expr: must be a string or a number, got list"),
+    "name": ('name = "mass"', 'name = "ma ss"', "bodies.'ma ss': is not a valid name"),
+    "expression": ('damper = "c"', 'damper = "cc"', "unknown name 'cc' in 'cc'; did you mean c"),
+    "dimension": ('mass = "m"', 'mass = "k"', "mass should be a mass (kg), but k is a stiffness (N/m)"),
+    "linearity": ('deflection = "x - x0"', 'deflection = "x*x - x0"', "is not linear in x"),
+    "link": ('suspension = ["mount"]', 'suspension = ["mont"]', "unknown link 'mont'; did you mean mount?"),
+    "input": ('[["x0", "seat_x"]]', '[["xr", "seat_x"]]', "unknown input 'xr'; did you mean x0?"),
+    "set-value": ("values = { k = 80000.0 }", "values = { k = 80000.0, q = 1.0 }", "unknown parameter 'q'"),
+    "set-name": ("[sets.stiff]", '[sets."stiff set"]', "parameter set name 'stiff set' is not a valid name"),
+    "set-bool": ("c = 400.0", "c = true", "value must be a plain number"),
+}
+
+
+@pytest.mark.parametrize("stages", [
+    ("structure", "expression", "dimension", "link", "set-value"),
+    ("name", "linearity", "input", "set-name"),
+    ("type", "set-bool", "expression", "link"),
+    ("structure", "dimension", "set-name"),
+    tuple(k for k in MISTAKES if k != "linearity"),
+    tuple(MISTAKES),
+], ids=["five-stages", "four-stages", "left-out-output", "three-stages", "ten-at-once", "all-eleven"])
+def test_every_stage_reports_in_one_pass(stages):
+    text = RICH
+    for stage in stages:
+        old, new, _ = MISTAKES[stage]
+        assert text.count(old) == 1, stage
+        text = text.replace(old, new)
+    problems = _problems(text)
+    for stage in stages:
+        assert any(MISTAKES[stage][2] in p for p in problems), (stage, problems)
+    assert len(problems) == len(stages), problems            # each mistake once, nothing that follows from one
+    lines = [int(p.split(":")[1]) for p in problems]
+    assert lines == sorted(lines) and all(p.startswith("f.toml:") for p in problems)
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('expr = "x"', 'expr = ["x"]', "outputs.seat_x.expr: must be"),                   # ride and report name it
+    ('derived = "2*k"', 'derived = "2*kk"', "unknown name 'kk'"),                      # the spring uses kc
+    ('k = { quantity = "stiffness" }', 'k = { quantity = 5 }', "parameters.k.quantity: must be a string"),
+    ('mass = "m"', "mass = true", "bodies.mass.mass: must be"),                        # no "has no inertia"
+    ('spring = "kc"', "spring = [1]", "links.mount.spring: must be a coefficient"),   # ride names the link
+    ("values = { m = 100.0, k = 40000.0, c = 400.0 }", "values = 5", "must be a table with a values table"),
+    ('[[coordinates]]\nname = "x"', '[[coordinates]]\nname = "x"\nquantity = 1', "coordinates.x.quantity: must be"),
+    ('name = "sdof"\n', "", "missing top-level name"),
+    ('[[bodies]]\nname = "mass"', "[[bodies]]", "entry without name"),
+    ('deflection = "x - x0"\n', "", "entry without deflection"),
+], ids=["output-type", "derived-expression", "quantity-type", "mass-type", "law-type", "set-values",
+        "coordinate-type", "no-model-name", "body-without-name", "link-without-deflection"])
+def test_a_left_out_entry_is_reported_once_and_nothing_that_uses_it(old, new, message):
+    assert RICH.count(old) == 1
+    problems = _problems(RICH.replace(old, new))
+    assert len(problems) == 1, problems
+    assert message in problems[0]
+
+
+@pytest.mark.parametrize("old, new, hint", [
+    ('spring = "kc"', 'spring = "kcc"', "did you mean kc"),
+    ('operator = { vertical = "seat_x" }', 'operator = { vertical = "seat_xx" }', "did you mean seat_x?"),
+    ('operator = { vertical = "seat_x" }', 'operator = { verticl = "seat_x" }', "did you mean vertical?"),
+    ('floor = { vertical = "x0" }', 'floor = { vertical = "xo" }', "did you mean x or x0?"),
+    ('base = "nominal"', 'base = "nominl"', "did you mean nominal?"),
+    ("values = { k = 80000.0 }", "values = { kk = 80000.0 }", "did you mean k"),
+    ('[sets.stiff]', '[sets.stiff.assumed]\nmm = "a guess"\n[sets.stiff]', "did you mean m?"),
+    ('k = { quantity = "stiffness" }', 'k = { quantity = "stifness" }', "did you mean stiffness?"),
+    ('[["x0", "seat_x"]]', '[["X0", "seat_x"]]', "did you mean x0?"),
+    ('[["x0", "seat_x"]]', '[["x0", "seatx"]]', "did you mean seat_x?"),
+    ('suspension = ["mount"]', 'suspension = ["Mount"]', "did you mean mount?"),
+    ('damper = "c"', 'dampr = "c"', "did you mean damper?"),
+], ids=["expression", "ride-output", "ride-axis", "ride-floor", "set-base", "set-value", "set-assumed",
+        "quantity", "report-input", "report-output", "ride-link", "law-key"])
+def test_unknown_names_get_the_closest_valid_ones(old, new, hint):
+    assert RICH.count(old) == 1
+    problems = _problems(RICH.replace(old, new))
+    assert any(hint in p for p in problems), problems
+
+
+@pytest.mark.parametrize("name, hint", [
+    ("zr", "did you mean z0 for zr?"), ("z_0", "did you mean z0 for z_0?"), ("Z0", "did you mean z0 for Z0?"),
+    ("zb", "did you mean z0 for zb?"), ("base", "drives an input named z0"), ("y0", "they take axis y"),
+], ids=["zr", "underscore", "capital", "zb", "no-close-name", "other-axis"])
+def test_an_input_no_excitation_drives_says_how_inputs_are_named(name, hint):
+    text = RICH.replace('"x0"', f'"{name}"').replace("x - x0", f"x - {name}")
+    model = symride.Model(parse_model_text(text))
+    with pytest.raises(RideError) as info:
+        symride.assess_ride(model, "iso_tractor_class2")
+    message = str(info.value)
+    assert f"drives none of the inputs {name}" in message and "z0 takes axis z" in message and hint in message

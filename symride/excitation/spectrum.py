@@ -26,15 +26,17 @@ axis get no excitation.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .. import plotting
+from .._names import did_you_mean
 from ..errors import SymrideError
 
-__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "axis_of_input"]
+__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "axis_of_input", "undriven_inputs"]
 
 
 class ExcitationError(SymrideError, ValueError):
@@ -56,6 +58,34 @@ PSD_UNITS: dict[str, tuple[float, str]] = {
 def axis_of_input(name: str) -> str:
     """Axis a model input takes its excitation from (``"theta0"`` -> ``"theta"``)."""
     return name[:-1] if name.endswith("0") and len(name) > 1 else name
+
+
+def undriven_inputs(excitation: str, axes: Sequence[str], inputs: Sequence[str]) -> str:
+    """Why an excitation with *axes* drives none of a model's *inputs*, and how inputs are named for it.
+
+    An input named like no axis (``zr`` without the trailing ``0``, ``z_0``,
+    ``Z0``) gets the closest name this excitation drives as a suggestion.
+
+    Examples
+    --------
+    >>> print(undriven_inputs("iso_tractor_class2", ["z"], ["zr"]))  # doctest: +NORMALIZE_WHITESPACE
+    iso_tractor_class2 (axes z) drives none of the inputs zr: an input takes the axis its name gives
+    before a trailing 0 (z0 takes axis z, theta0 axis theta), so this excitation drives an input named z0;
+    did you mean z0 for zr?
+    >>> print(undriven_inputs("thesis_fit", ["z"], ["y0"]))  # doctest: +NORMALIZE_WHITESPACE
+    thesis_fit (axes z) drives none of the inputs y0: they take axis y, and an input takes the axis its
+    name gives before a trailing 0 (z0 takes axis z, theta0 axis theta)
+    """
+    expected = [f"{axis}0" for axis in axes]
+    rule = "an input takes the axis its name gives before a trailing 0 (z0 takes axis z, theta0 axis theta)"
+    head = f"{excitation} (axes {', '.join(axes)}) drives none of the inputs {', '.join(inputs)}"
+    # named like no axis: no trailing 0 (zr), or not a lowercase axis name before it (z_0, Z0)
+    unnamed = [name for name in inputs if axis_of_input(name) == name or not re.fullmatch(r"[a-z]+", axis_of_input(name))]
+    if not unnamed:
+        taken = list(dict.fromkeys(axis_of_input(name) for name in inputs))
+        return f"{head}: they take {'axis' if len(taken) == 1 else 'axes'} {', '.join(taken)}, and {rule}"
+    hint = next((f"{h[:-1]} for {name}?" for name in unnamed for h in [did_you_mean(name, expected)] if h), "")
+    return f"{head}: {rule}, so this excitation drives an input named {' or '.join(expected)}{hint}"
 
 
 @dataclass(frozen=True)

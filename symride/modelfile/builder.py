@@ -28,13 +28,14 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
+from .._io import clip, excerpt
 from ..errors import ModelError, ModelFileError
-from .._names import did_you_mean, qualify
+from .._names import did_you_mean, name_problem, qualify, valid_qualified_name
 from ..symbolic.compose import Namespaced, compose_models, namespace_model
 from ..symbolic.dimensions import dimension_of_quantity
 from ..symbolic.elements import Body, Link, Output
 from ..symbolic.laws import FORCE_LAWS, SemiActiveDamper
-from ..symbolic.quantities import QUANTITIES, Coordinate, Parameter
+from ..symbolic.quantities import QUANTITIES, Coordinate, Parameter, plain_number
 from ..symbolic.system import SymbolicModel
 from .exprparse import parse_expression
 from .spec import RIDE_AXIS_NAMES, RIDE_KEYS, RIDE_POINTS, ModelSpec, ParameterSet
@@ -43,6 +44,13 @@ __all__ = ["ModelBuilder", "LINK_LAW_KEYS"]
 
 #: keys of a link entry that name force laws (the FORCE_LAWS kinds)
 LINK_LAW_KEYS = tuple(FORCE_LAWS)
+
+
+def _where(loc: tuple) -> str:
+    """A problem's location as ``links.seat.deflection``; a part that is no plain name (a set named
+    ``"a b"``, text with markup or control characters) is quoted and cut short."""
+    return ".".join(part if valid_qualified_name(part.split("[")[0]) else excerpt(part, 30)
+                    for part in map(str, loc))
 
 
 @dataclass
@@ -86,6 +94,14 @@ class ModelBuilder:
         self._set_sources: dict[str, dict[str, str]] = {}
         #: sub-models that could not be read (their problems are reported already)
         self.failed_prefixes: set[str] = set()
+        #: kind -> names of declarations that could not be used (see :meth:`leave_out`)
+        self._left_out: dict[str, set[str]] = {}
+        #: symbols of left-out parameters, coordinates and inputs (while building)
+        self._unusable: set[sp.Symbol] = set()
+        #: whether an element was left out (while building): the whole-model checks are skipped
+        self._partial = False
+        #: whether an entry without a usable name was left out
+        self._unnamed_left_out = False
 
     # ------------------------------------------------------------ declarations
     def coordinate(self, name: str, quantity: str = "translation", description: str = "",
@@ -139,9 +155,32 @@ class ModelBuilder:
         of the same name); *values* may then set namespaced parameters
         (``"seat.K7"``).
         """
+        if not isinstance(values, Mapping):
+            self.problems.append((("sets", name, "values"), f"must be a mapping of parameter name to value, "
+                                  f"got {type(values).__name__}"))
+            self.leave_out("sets", name)
+            return
         self._sets.append((name, dict(values), base, dict(assumed or {}), description))
         if submodels:
             self._set_sources[name] = dict(submodels)
+
+    def leave_out(self, kind: str, name: str | None) -> None:
+        """Note that the declaration *name* of *kind* could not be used (its problem is reported already).
+
+        *kind* is ``"coordinates"``, ``"inputs"``, ``"parameters"``, ``"bodies"``,
+        ``"links"``, ``"outputs"`` or ``"sets"``.  :meth:`build` still runs every
+        check that does not need it and skips those that do: an expression
+        naming a left-out symbol, a set value for a left-out parameter, a set
+        based on a left-out set, and the checks of the whole model (every
+        coordinate has inertia).  The TOML loader calls it for every entry it
+        cannot pass on, so that one pass reports every independent problem;
+        *name* is None for an entry without a usable name.
+        """
+        names = self._left_out.setdefault(kind, set())
+        if isinstance(name, str):
+            names.add(name)
+        else:
+            self._unnamed_left_out = True
 
     # ------------------------------------------------------------ composition
     def submodel(self, prefix: str, spec: ModelSpec) -> None:
@@ -221,72 +260,136 @@ class ModelBuilder:
                               self._connections, self._ties, self._set_sources], default=str, sort_keys=True)
         return hashlib.sha256(content.encode()).hexdigest()
 
-    def build(self) -> ModelSpec:
-        """Parse, validate and derive; raise one :class:`ModelError` with every problem."""
-        problems = self.problems
-        parts = self._namespaced_parts()
-        kin = {c.name: c.symbol for c in self._coordinates + self._inputs}
-        params: list[Parameter] = []
-        param_syms = {name: sp.Symbol(name, real=True) for name, *_ in self._parameters}
-        for part in parts:
-            param_syms.update({p.name: p.symbol for p in part.parameters})
-            kin.update({c.name: c.symbol for c in part.coordinates + part.inputs})
-        symbols = {**param_syms, **kin}
-        for part in parts:
-            symbols.update(part.symbols)
-        for name, quantity, desc, display, derived in self._parameters:
-            expr = self._parse(derived, param_syms, ("parameters", name, "derived")) if derived else None
-            params.append(Parameter(name, quantity, desc, display, expr))
-        overrides = self._tied_parameters(parts, param_syms)
-        connections = self._parsed_connections(parts, symbols)
+    def _usable(self, *exprs) -> bool:
+        """False (and the model partial) when one of *exprs* failed to parse or names a left-out symbol."""
+        if any(e is None or e.free_symbols & self._unusable for e in exprs):
+            self._partial = True
+            return False
+        return True
+
+    def _left_out_parameter(self, name: str) -> None:
+        self.leave_out("parameters", name)
+        self._unusable.add(sp.Symbol(name, real=True))
+
+    def _parameters_built(self, param_syms: Mapping) -> list[Parameter]:
+        """The declared parameters; a derived one whose expression failed, or names a left-out symbol
+        (in any order of derivation), is left out."""
+        exprs = {}
+        for name, _, _, _, derived in self._parameters:
+            if derived is not None:
+                exprs[name] = self._parse(derived, param_syms, ("parameters", name, "derived"))
+                if exprs[name] is None:
+                    self._left_out_parameter(name)
+        changed = True
+        while changed:
+            changed = False
+            for name, expr in exprs.items():
+                if expr is not None and expr.free_symbols & self._unusable:
+                    exprs[name] = None
+                    self._left_out_parameter(name)
+                    changed = True
+        return [Parameter(name, quantity, desc, display, exprs.get(name))
+                for name, quantity, desc, display, derived in self._parameters
+                if derived is None or exprs[name] is not None]
+
+    def _bodies_built(self, param_syms: Mapping, symbols: Mapping) -> list[Body]:
         bodies = []
         for pending in self._bodies:
             d, loc = pending.data, pending.loc
             mass = self._parse(d["mass"], param_syms, loc + ("mass",)) if d["mass"] is not None else None
             trans = [self._parse(x, symbols, loc + (f"translation[{i}]",)) for i, x in enumerate(d["translation"])]
-            rot = []
+            rot, whole = [], True
             for i, pair in enumerate(d["rotation"]):
                 if len(pair) != 2:
-                    problems.append((loc + (f"rotation[{i}]",), f"expected [inertia, angle], got {pair!r}"))
+                    self.problems.append((loc + (f"rotation[{i}]",), f"expected [inertia, angle], got {pair!r}"))
+                    whole = False
                     continue
                 rot.append((self._parse(pair[0], param_syms, loc + (f"rotation[{i}]",)),
                             self._parse(pair[1], symbols, loc + (f"rotation[{i}]",))))
-            if all(x is not None for x in trans) and all(a is not None and b is not None for a, b in rot) \
-                    and (d["mass"] is None or mass is not None):
+            exprs = [*trans, *(x for pair in rot for x in pair)] + ([mass] if d["mass"] is not None else [])
+            if self._usable(*exprs) and whole:
                 bodies.append(Body(d["name"], mass, trans, rot, d["description"]))
+            else:
+                self._partial = True
+        return bodies
+
+    def _links_built(self, param_syms: Mapping, symbols: Mapping) -> list[Link]:
+        """Each link with the force laws that could be read (a law that could not is left out, and with
+        it the link when it has none left)."""
         links = []
         for pending in self._links:
             d, loc = pending.data, pending.loc
             defl = self._parse(d["deflection"], symbols, loc + ("deflection",))
             laws = [self._build_law(kind, value, param_syms, loc + (kind,)) for kind, value in d["laws"].items()]
-            if defl is not None and all(l is not None for l in laws):
-                links.append(Link(d["name"], defl, laws, d["description"]))
+            usable = [law for law in laws if law is not None and self._usable(*law.params.values())]
+            if len(usable) < len(laws):
+                self._partial = True
+            if self._usable(defl) and (usable or not laws):
+                links.append(Link(d["name"], defl, usable, d["description"]))
+        return links
+
+    def _outputs_built(self, symbols: Mapping) -> list[Output]:
         outputs = []
         for pending in self._outputs:
             d, loc = pending.data, pending.loc
             expr = self._parse(d["expr"], symbols, loc + ("expr",))
-            if expr is not None:
+            if self._usable(expr):
                 outputs.append(Output(d["name"], expr, d["quantity"], d["description"]))
+        return outputs
+
+    def build(self) -> ModelSpec:
+        """Parse, validate and derive; raise one :class:`ModelError` with every problem.
+
+        Every check runs in one pass: names, expressions, dimensions, links,
+        outputs, inputs, the ride section and the parameter sets.  An element
+        whose expression cannot be read is left out of the checks that need
+        it (and of nothing else), so each problem is reported once.
+        """
+        problems = self.problems
+        left = self._left_out
+        self._unusable = {sp.Symbol(n, real=True) for kind in ("parameters", "coordinates", "inputs")
+                          for n in left.get(kind, ())}
+        self._partial = self._unnamed_left_out or \
+            any(left.get(kind) for kind in ("coordinates", "inputs", "parameters", "bodies", "links", "outputs"))
+        parts = self._namespaced_parts()
+        kin = {c.name: c.symbol for c in self._coordinates + self._inputs}
+        param_syms = {name: sp.Symbol(name, real=True) for name, *_ in self._parameters}
+        for part in parts:
+            param_syms.update({p.name: p.symbol for p in part.parameters})
+            kin.update({c.name: c.symbol for c in part.coordinates + part.inputs})
+        # left-out declarations still name their symbols, so what uses one is left out, not "unknown"
+        for kind, table in (("parameters", param_syms), ("coordinates", kin), ("inputs", kin)):
+            for name in left.get(kind, ()):
+                table.setdefault(name, sp.Symbol(name, real=True))
+        symbols = {**param_syms, **kin}
+        for part in parts:
+            symbols.update(part.symbols)
+        params = self._parameters_built(param_syms)
+        overrides = self._tied_parameters(parts, param_syms)
+        connections = self._parsed_connections(parts, symbols)
+        bodies = self._bodies_built(param_syms, symbols)
+        links = self._links_built(param_syms, symbols)
+        outputs = self._outputs_built(symbols)
         symbolic = None
-        if not problems:
-            try:
-                if parts:
-                    symbolic = compose_models(self.name, parts, connections, coordinates=self._coordinates,
-                                              inputs=self._inputs, parameters=params, bodies=bodies,
-                                              links=links, outputs=outputs, overrides=overrides,
-                                              title=self.title, description=self.description)
-                else:
-                    symbolic = SymbolicModel(self.name, self._coordinates, self._inputs, params, bodies, links,
-                                             outputs, title=self.title, description=self.description)
-            except ModelError as exc:
-                locations = getattr(exc, "locations", None) or [()] * len(exc.problems)
-                problems.extend(zip(locations, (p.split(": ", 2)[-1] for p in exc.problems)))
+        try:
+            if parts:
+                symbolic = compose_models(self.name, parts, connections, coordinates=self._coordinates,
+                                          inputs=self._inputs, parameters=params, bodies=bodies,
+                                          links=links, outputs=outputs, overrides=overrides,
+                                          title=self.title, description=self.description, partial=self._partial)
+            else:
+                symbolic = SymbolicModel(self.name, self._coordinates, self._inputs, params, bodies, links,
+                                         outputs, title=self.title, description=self.description,
+                                         partial=self._partial)
+        except ModelError as exc:
+            locations = getattr(exc, "locations", None) or [()] * len(exc.problems)
+            problems.extend(zip(locations, (p.split(": ", 2)[-1] for p in exc.problems)))
         all_params = params + [overrides.get(p.name, p) for part in parts for p in part.parameters]
         sets = self._build_sets(all_params, parts)
-        if symbolic is not None:
-            self._check_ride(symbolic)
+        self._check_ride(parts, connections)
+        self._check_report(parts, connections)
         if problems:
-            err = ModelError([f"model {self.name!r}: {'.'.join(map(str, loc))}: {msg}" if loc
+            err = ModelError([f"model {self.name!r}: {_where(loc)}: {msg}" if loc
                               else f"model {self.name!r}: {msg}" for loc, msg in problems])
             err.locations = [loc for loc, _ in problems]
             raise err
@@ -301,15 +404,28 @@ class ModelBuilder:
         if head:
             self.ride["head"] = dict(head)
 
-    def _check_ride(self, symbolic: SymbolicModel) -> None:
+    def _declared(self, parts: Sequence[Namespaced], connections: Mapping) -> tuple[list, list, list]:
+        """Names of the outputs (coordinates, links, outputs), inputs and links the model declares, the
+        left-out ones included (a ride or report entry naming one is not unknown)."""
+        left = self._left_out
+        links = [p.data["name"] for p in self._links] + sorted(left.get("links", ())) + \
+            [l.name for part in parts for l in part.links]
+        outputs = [c.name for c in self._coordinates] + sorted(left.get("coordinates", ())) + links + \
+            [o.data["name"] for o in self._outputs] + sorted(left.get("outputs", ())) + \
+            [c.name for part in parts for c in part.coordinates] + [o.name for part in parts for o in part.outputs]
+        inputs = [c.name for c in self._inputs] + sorted(left.get("inputs", ())) + \
+            [c.name for part in parts for c in part.inputs if c.symbol not in connections]
+        return list(dict.fromkeys(outputs)), list(dict.fromkeys(inputs)), list(dict.fromkeys(links))
+
+    def _check_ride(self, parts: Sequence[Namespaced], connections: Mapping) -> None:
         ride = self.ride
         if not ride:
             return
         unknown = sorted(set(ride) - set(RIDE_KEYS))
         if unknown:
-            self.problems.append((("ride",), f"unknown key(s) {unknown} (valid: {', '.join(RIDE_KEYS)})"))
-        outputs = set(symbolic.output_names)
-        inputs = {c.name for c in symbolic.inputs}
+            self.problems.append((("ride",), f"unknown key(s) {unknown}{did_you_mean(unknown[0], RIDE_KEYS)} "
+                                  f"(valid: {', '.join(RIDE_KEYS)})"))
+        outputs, inputs, links = self._declared(parts, connections)
         for part in RIDE_POINTS:
             table = ride.get(part, {})
             if not isinstance(table, Mapping):
@@ -317,32 +433,63 @@ class ModelBuilder:
                 continue
             for axis, name in table.items():
                 if axis not in RIDE_AXIS_NAMES:
-                    self.problems.append((("ride", part, axis), f"unknown axis {axis!r} "
+                    self.problems.append((("ride", part, axis), f"unknown axis {excerpt(str(axis), 30)}"
+                                          f"{did_you_mean(axis, RIDE_AXIS_NAMES)} "
                                           f"(valid: {', '.join(RIDE_AXIS_NAMES)})"))
-                valid = outputs | (inputs if part == "floor" else set())
+                valid = outputs + (inputs if part == "floor" else [])
                 if name not in valid:
-                    self.problems.append((("ride", part, axis), f"unknown output {name!r} "
-                                          f"(valid: {', '.join(sorted(valid))})"))
-        links = {l.name for l in symbolic.links}
+                    what = "output or input" if part == "floor" else "output"
+                    self.problems.append((("ride", part, axis), f"unknown {what} {excerpt(str(name), 30)}"
+                                          f"{did_you_mean(name, valid)} (valid: {', '.join(sorted(valid))})"))
         for name in ride.get("suspension", []):
             if name not in links:
-                self.problems.append((("ride", "suspension"), f"unknown link {name!r} "
-                                      f"(valid: {', '.join(sorted(links))})"))
+                self.problems.append((("ride", "suspension"), f"unknown link {excerpt(str(name), 30)}"
+                                      f"{did_you_mean(name, links)} (valid: {', '.join(sorted(links))})"))
+
+    def _check_report(self, parts: Sequence[Namespaced], connections: Mapping) -> None:
+        """The [report] transmissibility pairs name an input and an output of the model."""
+        pairs = self.report.get("transmissibility", []) if isinstance(self.report, Mapping) else []
+        outputs, inputs, _ = self._declared(parts, connections)
+        for i, pair in enumerate(pairs if isinstance(pairs, (list, tuple)) else []):
+            if not (isinstance(pair, (list, tuple)) and len(pair) == 2):
+                continue        # the loader reports the shape
+            loc = ("report", f"transmissibility[{i}]")
+            inp, out = pair
+            if inp not in inputs:
+                self.problems.append((loc, f"unknown input {excerpt(str(inp), 30)}{did_you_mean(inp, inputs)} "
+                                      f"(pairs are [input, output]; inputs: {', '.join(inputs) or 'none'})"))
+            if out not in outputs:
+                self.problems.append((loc, f"unknown output {excerpt(str(out), 30)}{did_you_mean(out, outputs)} "
+                                      f"(valid: {', '.join(outputs)})"))
 
     def _build_sets(self, params: list[Parameter], parts: Sequence[Namespaced] = ()) -> dict[str, ParameterSet]:
         primary = {p.name: p for p in params if p.expr is None}
         derived = {p.name for p in params if p.expr is not None}
+        left_params = self._left_out.get("parameters", set())
+        left_sets = self._left_out.get("sets", set())
         own_sets = self._sets
         if parts and not own_sets:
             common = [n for n in self._submodels[0][1].sets if all(n in spec.sets for _, spec, _ in self._submodels)]
             own_sets = [(n, {}, None, {}, "") for n in common]
-        declared = {s[0] for s in own_sets}
+        declared = [s[0] for s in own_sets]
+        for name in dict.fromkeys(declared + sorted(map(str, left_sets))):
+            reason = name_problem(name, "parameter set")
+            if reason:
+                self.problems.append((("sets", name), f"{reason}: set names reach file names, tables and "
+                                      "spreadsheets"))
+            if declared.count(name) > 1:
+                self.problems.append((("sets", name), f"parameter set {name!r} is declared "
+                                      f"{declared.count(name)} times"))
         resolved: dict[str, ParameterSet] = {}
         raw = {s[0]: s for s in own_sets}
-        if not own_sets:
+        if not own_sets and not left_sets:
             self.problems.append((("sets",), "no parameter set: a model needs at least one"
                                   + (" (the sub-models have no set name in common: declare [sets.NAME] with "
                                      "submodels = { prefix = \"set\", ... })" if parts else "")))
+        #: sets whose values are not all known (a base left out): their missing values are not reported
+        unknowable: set[str] = set()
+        #: per set, the parameters it or its bases give a value for (a wrong value is reported where it is)
+        given: dict[str, set] = {}
 
         def resolve(name, chain):
             if name in resolved:
@@ -356,23 +503,33 @@ class ModelBuilder:
                 merged_assumed.update(sub_assumed)
                 desc = desc or sub_desc
             if base is not None:
-                if base not in declared:
-                    self.problems.append((loc + ("base",), f"unknown base set {base!r} (valid: {sorted(declared)})"))
+                if base in left_sets:
+                    unknowable.add(name)
+                elif base not in raw:
+                    self.problems.append((loc + ("base",), f"unknown base set {excerpt(str(base), 30)}"
+                                          f"{did_you_mean(base, raw)} (valid: {', '.join(raw)})"))
                 elif base in chain:
                     self.problems.append((loc + ("base",), f"sets inherit in a cycle: {' -> '.join(chain + [base])}"))
                 else:
                     parent = resolve(base, chain + [base])
                     merged_values.update(parent.values)
                     merged_assumed.update(parent.assumed)
+                    given[name] = set(given.get(base, ()))
+                    if base in unknowable:
+                        unknowable.add(name)
+            given.setdefault(name, set()).update(values)
             for key, value in values.items():
+                if key in left_params:
+                    continue            # its declaration is reported: the value cannot be checked
                 if key in derived:
                     self.problems.append((loc + ("values", key), f"{key} is derived from other parameters "
                                           "and cannot be set"))
                 elif key not in primary:
-                    self.problems.append((loc + ("values", key), f"unknown parameter {key!r} "
-                                          f"(valid: {', '.join(primary)})"))
-                elif isinstance(value, bool) or not isinstance(value, (int, float)):
-                    self.problems.append((loc + ("values", key), f"value must be a plain number, got {value!r}"))
+                    self.problems.append((loc + ("values", key), f"unknown parameter {excerpt(str(key), 30)}"
+                                          f"{did_you_mean(key, primary)} (valid: {', '.join(primary)})"))
+                elif not plain_number(value):
+                    self.problems.append((loc + ("values", key), f"value must be a plain number (not a "
+                                          f"boolean or text), got {type(value).__name__} {clip(repr(value), 60)}"))
                 else:
                     reason = QUANTITIES[primary[key].quantity].check(float(value)) \
                         if primary[key].quantity in QUANTITIES else None
@@ -380,11 +537,13 @@ class ModelBuilder:
                         self.problems.append((loc + ("values", key), f"{key} {reason}"))
                     merged_values[key] = float(value)
             for key in assumed:
-                if key not in primary:
-                    self.problems.append((loc + ("assumed", key), f"assumption for unknown parameter {key!r}"))
+                if key not in primary and key not in left_params:
+                    self.problems.append((loc + ("assumed", key), f"assumption for unknown parameter "
+                                          f"{excerpt(str(key), 30)}{did_you_mean(key, primary)} "
+                                          f"(valid: {', '.join(primary)})"))
             merged_assumed.update(assumed)
-            missing = [p for p in primary if p not in merged_values]
-            if missing:
+            missing = [p for p in primary if p not in merged_values and p not in given[name]]
+            if missing and name not in unknowable:
                 self.problems.append((loc, f"no value for {', '.join(missing)}"))
             pset = ParameterSet(name, merged_values, merged_assumed, desc)
             resolved[name] = pset
@@ -424,7 +583,7 @@ class ModelBuilder:
                 continue
             old = by_name[name]
             expr = self._parse(text, param_syms, loc + ("derived",))
-            if expr is None:
+            if not self._usable(expr):
                 continue
             if old.symbol in expr.free_symbols:
                 self.problems.append((loc + ("derived",), f"{name} cannot be derived from itself"))
@@ -467,7 +626,7 @@ class ModelBuilder:
                     continue
                 first[name] = loc
                 expr = self._parse(text, symbols, where_to)
-                if expr is None:
+                if not self._usable(expr):
                     continue
                 coord = inputs[name]
                 reason = self._connection_problem(expr, coord, kinds, dims)
@@ -505,14 +664,15 @@ class ModelBuilder:
         prefixes = [p for p, _, _ in self._submodels]
         for prefix in sources:
             if prefix not in prefixes:
-                self.problems.append((loc + ("submodels", prefix), f"unknown sub-model {prefix!r} "
-                                      f"(valid: {', '.join(prefixes)})"))
+                self.problems.append((loc + ("submodels", prefix), f"unknown sub-model {excerpt(str(prefix), 30)}"
+                                      f"{did_you_mean(prefix, prefixes)} (valid: {', '.join(prefixes)})"))
         values, assumed, descs = {}, {}, []
         for prefix, spec, _ in self._submodels:
             set_name = sources.get(prefix, name)
             if set_name not in spec.sets:
                 self.problems.append((loc + ("submodels", prefix), f"sub-model {prefix} ({spec.symbolic.name}) "
-                                      f"has no set {set_name!r} (valid: {', '.join(spec.sets)}): name one with "
+                                      f"has no set {excerpt(str(set_name), 30)}{did_you_mean(set_name, spec.sets)} "
+                                      f"(valid: {', '.join(spec.sets)}): name one with "
                                       f"submodels = {{ {prefix} = \"...\" }}"))
                 continue
             pset = spec.sets[set_name]

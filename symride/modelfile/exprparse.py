@@ -20,7 +20,6 @@ SymPy only: this module never imports numpy.
 from __future__ import annotations
 
 import ast
-import difflib
 import math
 import re
 import unicodedata
@@ -29,6 +28,7 @@ from collections.abc import Mapping
 import sympy as sp
 
 from .._io import clip, excerpt
+from .._names import did_you_mean
 from ..errors import ModelFileError, UnsafeExpressionError
 
 __all__ = ["parse_expression", "MAX_EXPRESSION_LENGTH", "MAX_NODES", "MAX_DEPTH", "MAX_LITERAL", "MAX_EXPONENT"]
@@ -143,8 +143,7 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
                 return symbols[dotted]
             if dotted in _CONSTANTS:
                 return _CONSTANTS[dotted]
-            close = difflib.get_close_matches(dotted, list(symbols) + list(_CONSTANTS), n=3)
-            hint = f"; did you mean {' or '.join(close)}?" if close else ""
+            hint = did_you_mean(dotted, [*symbols, *_CONSTANTS])
             raise ModelFileError(f"{where}: unknown name {excerpt(dotted, 40)} in {excerpt(text)}{hint} "
                                  f"(valid: {', '.join(sorted(symbols))})")
         if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):

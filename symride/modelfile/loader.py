@@ -12,6 +12,7 @@ SymPy only: this module never imports numpy.
 from __future__ import annotations
 
 import re
+import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -36,9 +37,24 @@ _BODY_KEYS = {"name", "mass", "translation", "rotation", "description"}
 _LINK_KEYS = {"name", "deflection", "description", *LINK_LAW_KEYS}
 _OUTPUT_KEYS = {"name", "expr", "quantity", "description"}
 _SET_KEYS = {"description", "base", "values", "assumed", "submodels"}
-_KEY_LINE = re.compile(r"^\s*([A-Za-z0-9_.\"']+)\s*=")
+_BARE_OR_QUOTED = r"""(?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*')"""
+_KEY_LINE = re.compile(rf"^\s*({_BARE_OR_QUOTED}(?:\s*\.\s*{_BARE_OR_QUOTED})*)\s*=")
 #: arrays of tables whose entries are found by their name key
 _NAMED_SECTIONS = ("coordinates", "inputs", "bodies", "links", "outputs", "submodels")
+
+
+def _key_parts(text: str) -> tuple:
+    """The parts of a TOML dotted key, quotes and escapes resolved: ``sets."a b".values`` -> ``("sets", "a b",
+    "values")``."""
+    try:
+        data = tomllib.loads(f"{text} = 0")
+    except tomllib.TOMLDecodeError:
+        return tuple(part.strip().strip("\"'") for part in text.split("."))
+    parts = []
+    while isinstance(data, dict) and len(data) == 1:
+        (key, data), = data.items()
+        parts.append(key)
+    return tuple(parts)
 
 
 class _LineIndex:
@@ -51,7 +67,7 @@ class _LineIndex:
         for number, line in enumerate(text.splitlines(), 1):
             stripped = line.split("#", 1)[0].strip()
             if stripped.startswith("[["):
-                array = stripped.strip("[] ")
+                array = ".".join(_key_parts(stripped.strip("[] ")))
                 section = (array,)
                 self.index.setdefault(section, number)
                 # entries without a name (connections) are found by position: ("connections", "0")
@@ -61,35 +77,38 @@ class _LineIndex:
                 ordinals[array] = ordinals.get(array, 0) + 1
                 continue
             if stripped.startswith("["):
-                section = tuple(stripped.strip("[] ").split("."))
+                section = _key_parts(stripped.strip("[] "))
                 self.index.setdefault(section, number)
                 continue
             match = _KEY_LINE.match(stripped)
             if not match:
                 continue
-            key = match.group(1).strip("\"'")
-            if key == "name" and len(section) == 1 and section[0] in _NAMED_SECTIONS:
+            key = _key_parts(match.group(1))
+            if key == ("name",) and len(section) == 1 and section[0] in _NAMED_SECTIONS:
                 value = stripped.split("=", 1)[1].strip().strip("\"'")
                 section = (section[0], value)
                 self.index.setdefault(section, number)
                 continue
-            self.index.setdefault(section + (key,), number)
+            for n in range(1, len(key) + 1):
+                self.index.setdefault(section + key[:n], number)
             # inline tables: parameters.X = {...} or values = {K1 = 1, ...}
-            for inner in re.findall(r"([A-Za-z0-9_]+)\s*=", stripped.split("=", 1)[1]):
-                self.index.setdefault(section + (key, inner), number)
+            for inner in re.findall(r"([A-Za-z0-9_]+)\s*=", stripped[match.end():]):
+                self.index.setdefault(section + key + (inner,), number)
 
     def line(self, loc: tuple) -> int | None:
-        loc = tuple(str(x).split("[")[0] for x in loc)
+        loc = tuple(re.sub(r"\[\d+\]$", "", str(x)) for x in loc)      # translation[0] is at translation
+        # a namespaced name (seat.K7) is one part of a location, and two parts of a TOML key
         for n in range(len(loc), 0, -1):
-            if loc[:n] in self.index:
-                return self.index[loc[:n]]
+            for key in (tuple(part for x in loc[:n] for part in x.split(".")), loc[:n]):
+                if key in self.index:
+                    return self.index[key]
         return None
 
 
 def _check_keys(table: Mapping, allowed: set, loc: tuple, problems: list) -> None:
     for key in table:
         if key not in allowed:
-            problems.append((loc + (excerpt(str(key), 30),), f"unknown key {excerpt(str(key), 30)}"
+            problems.append((loc + (str(key),), f"unknown key {excerpt(str(key), 30)}"
                              f"{did_you_mean(key, allowed)} (valid: {', '.join(sorted(allowed))})"))
 
 
@@ -107,9 +126,13 @@ _TYPES = {
 _TYPE_NAMES = {str: "a string", int: "a number", float: "a number", list: "an array", Mapping: "a table"}
 
 
-def _types_ok(entry: Mapping, kind: str, loc: tuple, problems: list) -> bool:
-    """Check the TOML types of *entry*'s keys; False (with problems added) when one is wrong."""
-    ok = True
+#: the model name problems are reported under when the file has none
+_UNNAMED = "unnamed"
+
+
+def _bad_types(entry: Mapping, kind: str, loc: tuple, problems: list) -> set:
+    """Check the TOML types of *entry*'s keys; the keys whose value is wrong (each reported)."""
+    bad = set()
     for key, types in _TYPES[kind].items():
         if key not in entry:
             continue
@@ -117,7 +140,7 @@ def _types_ok(entry: Mapping, kind: str, loc: tuple, problems: list) -> bool:
         if isinstance(value, bool) or not isinstance(value, types):
             wanted = " or ".join(dict.fromkeys(_TYPE_NAMES[t] for t in types))
             problems.append((loc + (key,), f"must be {wanted}, got {type(value).__name__} {clip(repr(value), 60)}"))
-            ok = False
+            bad.add(key)
     if kind == "body":
         for key in ("translation", "rotation"):
             items = entry.get(key, [])
@@ -129,14 +152,25 @@ def _types_ok(entry: Mapping, kind: str, loc: tuple, problems: list) -> bool:
                 if not good:
                     what = "an expression string" if key == "translation" else "an [inertia, angle] pair of strings"
                     problems.append((loc + (f"{key}[{i}]",), f"must be {what}, got {clip(repr(item), 60)}"))
-                    ok = False
+                    bad.add(key)
     if kind == "set" and isinstance(entry.get("assumed", {}), Mapping):
         for name, value in entry.get("assumed", {}).items():
             if not isinstance(value, str):
                 problems.append((loc + ("assumed", name), f"must be a string (the reason for the value), "
                                  f"got {clip(repr(value), 60)}"))
-                ok = False
-    return ok
+                bad.add("assumed")
+    return bad
+
+
+#: keys that only describe an entry: a wrong one is reported and the entry used without it
+_DESCRIPTIVE = {"description", "display", "unit"}
+
+
+def _usable(entry: Mapping, kind: str, loc: tuple, problems: list) -> tuple[bool, dict]:
+    """Whether *entry* can be declared (its name and the keys it needs have the right types), and the
+    entry without the descriptive keys that have not."""
+    bad = _bad_types(entry, kind, loc, problems)
+    return not bad - _DESCRIPTIVE, {k: v for k, v in entry.items() if k not in bad}
 
 
 def _name_ok(entry: Mapping, loc: tuple, problems: list) -> bool:
@@ -174,6 +208,35 @@ def _flatten(values, prefixes: list) -> dict:
     return out
 
 
+def _named(data: Mapping, kind: str, builder: ModelBuilder, problems: list, required: tuple = ()):
+    """The entries of the array of tables *kind* that can be declared, as (name, location, entry); every
+    other one is reported and left out of the builder's checks."""
+    for i, entry in enumerate(_entries(data, kind, problems)):
+        name = entry.get("name")
+        loc = (kind, name if isinstance(name, str) else i)
+        _check_keys(entry, _KEYS[kind], loc, problems)
+        missing = [k for k in ("name", *required) if k not in entry]
+        if missing:
+            problems.append((loc, f"entry without {' and '.join(missing)} (a{'n' if kind[0] in 'aeiou' else ''} "
+                             f"{_SINGULAR[kind]} needs {' and '.join(('name', *required))})"))
+            builder.leave_out(kind, name if isinstance(name, str) else None)
+            continue
+        if not _name_ok(entry, loc, problems):
+            builder.leave_out(kind, None)
+            continue
+        ok, entry = _usable(entry, _KIND[kind], loc, problems)
+        if not ok:
+            builder.leave_out(kind, name)
+            continue
+        yield name, loc, entry
+
+
+_KEYS = {"coordinates": _VAR_KEYS, "inputs": _VAR_KEYS, "bodies": _BODY_KEYS, "links": _LINK_KEYS,
+         "outputs": _OUTPUT_KEYS}
+_KIND = {"coordinates": "variable", "inputs": "variable", "bodies": "body", "links": "link", "outputs": "output"}
+_SINGULAR = {"coordinates": "coordinate", "inputs": "input", "bodies": "body", "links": "link", "outputs": "output"}
+
+
 def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
     _check_keys(data, _TOP, (), problems)
     prefixes = _prefixes(data)
@@ -181,99 +244,50 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
         if key in data and not isinstance(data[key], str):
             problems.append(((key,), f"must be a string, got {type(data[key]).__name__} {clip(repr(data[key]), 60)}"))
     for kind, method in (("coordinates", builder.coordinate), ("inputs", builder.input)):
-        for i, entry in enumerate(_entries(data, kind, problems)):
-            loc = (kind, entry.get("name", i) if isinstance(entry.get("name"), str) else i)
-            _check_keys(entry, _VAR_KEYS, loc, problems)
-            if "name" not in entry:
-                problems.append(((kind, i), "entry without a name"))
-                continue
-            if not _name_ok(entry, loc, problems) or not _types_ok(entry, "variable", loc, problems):
-                continue
-            method(entry["name"], entry.get("quantity", "translation"), entry.get("description", ""),
-                   entry.get("display"))
+        for name, _, entry in _named(data, kind, builder, problems):
+            method(name, entry.get("quantity", "translation"), entry.get("description", ""), entry.get("display"))
     params = data.get("parameters", {})
     if not isinstance(params, Mapping):
         problems.append((("parameters",), "must be a table of parameter tables"))
+        builder.leave_out("parameters", None)
         params = {}
     params = own_parameters(params, prefixes)
     for name, entry in params.items():
+        loc = ("parameters", name)
         if not isinstance(entry, Mapping):
-            problems.append((("parameters", name), "must be a table with at least quantity = ..."))
+            problems.append((loc, "must be a table with at least quantity = ..."))
+            builder.leave_out("parameters", name)
             continue
-        _check_keys(entry, _PARAM_KEYS, ("parameters", name), problems)
-        if not _types_ok(entry, "parameter", ("parameters", name), problems):
-            continue
-        if "quantity" not in entry:
-            problems.append((("parameters", name), "missing quantity"))
+        _check_keys(entry, _PARAM_KEYS, loc, problems)
+        ok, entry = _usable(entry, "parameter", loc, problems)
+        if not ok or "quantity" not in entry:
+            if ok:
+                problems.append((loc, f"missing quantity (valid: {', '.join(sorted(QUANTITIES))})"))
+            builder.leave_out("parameters", name)
             continue
         builder.parameter(name, entry["quantity"], entry.get("description", ""), entry.get("display"),
                           entry.get("derived"))
         if "unit" in entry:
             from_quantity = builder_unit(entry["quantity"])
             if from_quantity is not None and entry["unit"] != from_quantity:
-                problems.append((("parameters", name, "unit"), f"unit {excerpt(entry['unit'], 30)} does not match "
+                problems.append((loc + ("unit",), f"unit {excerpt(entry['unit'], 30)} does not match "
                                  f"the quantity {entry['quantity']!r} (SI unit {from_quantity!r}); values are SI"))
-    for i, entry in enumerate(_entries(data, "bodies", problems)):
-        name = entry.get("name")
-        loc = ("bodies", name if isinstance(name, str) else i)
-        _check_keys(entry, _BODY_KEYS, loc, problems)
-        if name is None:
-            problems.append((("bodies",), "body without a name"))
-            continue
-        if not _name_ok(entry, loc, problems) or not _types_ok(entry, "body", loc, problems):
-            continue
+    for name, _, entry in _named(data, "bodies", builder, problems):
         builder.body(name, mass=entry.get("mass"), translation=entry.get("translation", []),
                      rotation=entry.get("rotation", []), description=entry.get("description", ""))
-    for i, entry in enumerate(_entries(data, "links", problems)):
-        name = entry.get("name")
-        loc = ("links", name if isinstance(name, str) else i)
-        _check_keys(entry, _LINK_KEYS, loc, problems)
-        if name is None or "deflection" not in entry:
-            problems.append((loc, "a link needs a name and a deflection"))
-            continue
-        if not _name_ok(entry, loc, problems) or not _types_ok(entry, "link", loc, problems):
-            continue
+    for name, loc, entry in _named(data, "links", builder, problems, ("deflection",)):
         laws = {k: v for k, v in entry.items() if k in LINK_LAW_KEYS}
         bad = [k for k, v in laws.items()
                if isinstance(v, bool) or not isinstance(v, (str, int, float, Mapping))]
         for k in bad:
             problems.append((loc + (k,), f"must be a coefficient expression or a table, got {clip(repr(laws[k]), 60)}"))
         if bad:
+            builder.leave_out("links", name)
             continue
         builder.link(name, entry["deflection"], description=entry.get("description", ""), **laws)
-    for i, entry in enumerate(_entries(data, "outputs", problems)):
-        name = entry.get("name")
-        loc = ("outputs", name if isinstance(name, str) else i)
-        _check_keys(entry, _OUTPUT_KEYS, loc, problems)
-        if name is None or "expr" not in entry:
-            problems.append((loc, "an output needs a name and an expr"))
-            continue
-        if not _name_ok(entry, loc, problems) or not _types_ok(entry, "output", loc, problems):
-            continue
+    for name, _, entry in _named(data, "outputs", builder, problems, ("expr",)):
         builder.output(name, entry["expr"], entry.get("quantity", "translation"), entry.get("description", ""))
-    sets = data.get("sets", {})
-    if not isinstance(sets, Mapping):
-        problems.append((("sets",), "must be a table of parameter-set tables"))
-        sets = {}
-    for name, entry in sets.items():
-        if not isinstance(entry, Mapping) or not isinstance(entry.get("values", {}), Mapping):
-            problems.append((("sets", name), "must be a table with a values table"))
-            continue
-        _check_keys(entry, _SET_KEYS, ("sets", name), problems)
-        if not _types_ok(entry, "set", ("sets", name), problems):
-            continue
-        sources = entry.get("submodels", {})
-        if not isinstance(sources, Mapping) or not all(isinstance(v, str) for v in sources.values()):
-            problems.append((("sets", name, "submodels"), "must be a table of sub-model = \"set name\", "
-                             f"got {clip(repr(sources), 60)}"))
-            continue
-        if sources and not prefixes:
-            problems.append((("sets", name, "submodels"), "only a composed model (with [[submodels]]) "
-                             "takes sets from sub-models"))
-            continue
-        builder.parameter_set(name, _flatten(entry.get("values", {}), prefixes), base=entry.get("base"),
-                              assumed=_flatten(entry.get("assumed", {}), prefixes),
-                              description=entry.get("description", ""), submodels=sources)
+    _fill_sets(data, builder, problems, prefixes)
     report = data.get("report", {})
     if _report_ok(report, problems):
         builder.report = dict(report)
@@ -294,6 +308,37 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
             continue
         clean_notes[key] = items
     builder.notes = clean_notes
+
+
+def _fill_sets(data: Mapping, builder: ModelBuilder, problems: list, prefixes: list) -> None:
+    sets = data.get("sets", {})
+    if not isinstance(sets, Mapping):
+        problems.append((("sets",), "must be a table of parameter-set tables"))
+        builder.leave_out("sets", None)
+        sets = {}
+    for name, entry in sets.items():
+        loc = ("sets", name)
+        if not isinstance(entry, Mapping) or not isinstance(entry.get("values", {}), Mapping):
+            problems.append((loc, "must be a table with a values table"))
+            builder.leave_out("sets", name)
+            continue
+        _check_keys(entry, _SET_KEYS, loc, problems)
+        ok, entry = _usable(entry, "set", loc, problems)
+        sources = entry.get("submodels", {})
+        if not isinstance(sources, Mapping) or not all(isinstance(v, str) for v in sources.values()):
+            problems.append((loc + ("submodels",), "must be a table of sub-model = \"set name\", "
+                             f"got {clip(repr(sources), 60)}"))
+            ok = False
+        elif sources and not prefixes:
+            problems.append((loc + ("submodels",), "only a composed model (with [[submodels]]) "
+                             "takes sets from sub-models"))
+            ok = False
+        if not ok:
+            builder.leave_out("sets", name)
+            continue
+        builder.parameter_set(name, _flatten(entry.get("values", {}), prefixes), base=entry.get("base"),
+                              assumed=_flatten(entry.get("assumed", {}), prefixes),
+                              description=entry.get("description", ""), submodels=sources)
 
 
 #: keys of a model file's [report] table
@@ -350,7 +395,8 @@ def parse_model_text(text: str, source: str = "<string>", *, _chain: tuple = ())
     problems: list[tuple[tuple, str]] = []
     name = data.get("name")
     if not isinstance(name, str):
-        raise ModelFileError(f"{source}:1: missing top-level name = \"...\" (a string), got {clip(repr(name), 60)}")
+        problems.append((("name",), f"missing top-level name = \"...\" (a string), got {clip(repr(name), 60)}"))
+        name = _UNNAMED
     builder = ModelBuilder(name, title=data.get("title", "") if isinstance(data.get("title", ""), str) else "",
                            description=data.get("description", "")
                            if isinstance(data.get("description", ""), str) else "")
@@ -367,12 +413,11 @@ def parse_model_text(text: str, source: str = "<string>", *, _chain: tuple = ())
     try:
         spec = builder.build()
     except ModelError as exc:
-        messages = []
-        for loc, message in zip(exc.locations, exc.problems):
-            line = index.line(loc)
-            messages.append(f"{source}:{line if line else '?'}: {message}")
-        err = ModelFileError(messages)
-        err.locations = exc.locations
+        # in the order of the file: each problem at its line (those without one first)
+        found = sorted(((index.line(loc) or 0, loc, message) for loc, message in zip(exc.locations, exc.problems)),
+                       key=lambda item: item[0])
+        err = ModelFileError([f"{source}:{line or '?'}: {message}" for line, _, message in found])
+        err.locations = [loc for _, loc, _ in found]
         raise err from None
     if "thesis" in data:
         spec.notes.setdefault("thesis_reference", [str(data["thesis"])])

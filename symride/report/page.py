@@ -23,7 +23,7 @@ import sympy as sp
 from .._io import json_safe
 from ..criteria import iso2631_1997 as iso97
 from ..excitation.library import get_excitation
-from ..excitation.spectrum import axis_of_input
+from ..excitation.spectrum import axis_of_input, undriven_inputs
 from ..modelfile.loader import bundled_dir
 from ..plotting import figure_svg
 from ..excitation.library import EXCITATIONS
@@ -146,8 +146,7 @@ def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
     for exc in recipe.excitations:
         axes = set(get_excitation(exc).axes)
         if not axes & inputs:
-            not_applicable.append(f"{exc} (axes {', '.join(sorted(axes))}) drives none of the inputs "
-                                  f"{', '.join(c.name for c in sym.inputs)}")
+            not_applicable.append(undriven_inputs(exc, sorted(axes), [c.name for c in sym.inputs]))
             continue
         ride = assess_ride(model, exc, recipe.ride_set, hours=recipe.hours, method=recipe.ride_method)
         rides.append({"result": ride, "psd_plot": figure_svg(ride.plot()),

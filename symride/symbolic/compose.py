@@ -175,7 +175,7 @@ def compose_models(name: str, parts: Sequence[Namespaced], connections: Mapping[
                    parameters: Sequence[Parameter] = (), bodies: Sequence[Body] = (),
                    links: Sequence[Link] = (), outputs: Sequence[Output] = (),
                    overrides: Mapping[str, Parameter] | None = None,
-                   title: str = "", description: str = "") -> SymbolicModel:
+                   title: str = "", description: str = "", partial: bool = False) -> SymbolicModel:
     """One symbolic model from namespaced *parts*, with their connected inputs replaced.
 
     Parameters
@@ -192,6 +192,8 @@ def compose_models(name: str, parts: Sequence[Namespaced], connections: Mapping[
         Namespaced parameters replaced, typically by derived ones tying a
         sub-model's parameter to another's (``seat.h = cab.h1``).
     title, description : str
+    partial : bool
+        Some declared elements were left out (see :class:`SymbolicModel`).
 
     Returns
     -------
@@ -227,4 +229,4 @@ def compose_models(name: str, parts: Sequence[Namespaced], connections: Mapping[
     all_links = [Link(l.name, sub(l.deflection), l.laws, l.description) for l in all_links]
     all_outputs = [Output(o.name, sub(o.expr), o.quantity, o.description) for o in all_outputs]
     return SymbolicModel(name, coords, ins, params, all_bodies, all_links, all_outputs,
-                         title=title, description=description)
+                         title=title, description=description, partial=partial)

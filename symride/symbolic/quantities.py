@@ -10,6 +10,7 @@ SymPy only: this module never imports numpy.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -26,12 +27,29 @@ __all__ = [
     "MAX_NAME_LENGTH",
     "MAX_MAGNITUDE",
     "MIN_POSITIVE",
+    "plain_number",
 ]
 
 #: largest magnitude of any parameter value (SI units)
 MAX_MAGNITUDE = 1e12
 #: smallest value of a positive quantity (mass, inertia, travel; SI units)
 MIN_POSITIVE = 1e-6
+
+
+def plain_number(value) -> bool:
+    """Whether *value* can be a parameter value: a real number, not a bool and not text.
+
+    ``True`` is an ``int`` to Python and ``true`` a number to TOML's readers,
+    and ``float("85")`` reads a string: none of them is a value.  numpy's
+    real scalars are numbers; finiteness and the quantity's rule are checked
+    by :meth:`Quantity.check`.
+
+    Examples
+    --------
+    >>> plain_number(85), plain_number(85.0), plain_number(True), plain_number("85"), plain_number([85.0])
+    (True, True, False, False, False)
+    """
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)

@@ -24,19 +24,25 @@ from functools import cached_property
 import sympy as sp
 
 from .._io import clip, excerpt
-from .._names import did_you_mean
+from .._names import NAME_RULE, did_you_mean
 from ..errors import ModelError
 from .elements import Body, Link, Output
 from .dimensions import DimensionError, describe, dimension_of, dimension_of_quantity
 from .laws import ForceLaw
 from .._names import valid_qualified_name
-from .quantities import MAX_NAME_LENGTH, QUANTITIES, Coordinate, Parameter, valid_display, valid_name
+from .quantities import QUANTITIES, Coordinate, Parameter, valid_display, valid_name
 
 __all__ = ["SymbolicModel"]
 
 
 def _names(symbols: Iterable[sp.Symbol]) -> str:
     return ", ".join(sorted(str(s) for s in symbols))
+
+
+def _hint(unknown: Iterable[sp.Symbol], valid: Iterable[sp.Symbol]) -> str:
+    """The close-match hint for the first of the *unknown* symbols among the *valid* ones."""
+    first = sorted(str(s) for s in unknown)
+    return did_you_mean(first[0], [str(s) for s in valid]) if first else ""
 
 
 
@@ -65,6 +71,13 @@ class SymbolicModel:
         Named derived quantities.
     title, description : str
         For listings and reports.
+    partial : bool
+        True when some declared elements were left out because they could
+        not be read (their problems are reported elsewhere): every check of
+        what is given still runs, but the checks that need the whole model
+        (it has coordinates, each of them has inertia) are skipped.  Such a
+        model only collects problems; the model-file builder never returns
+        one.
 
     Raises
     ------
@@ -103,6 +116,7 @@ class SymbolicModel:
         *,
         title: str = "",
         description: str = "",
+        partial: bool = False,
     ):
         self.name = name
         self.title = title or name
@@ -114,7 +128,7 @@ class SymbolicModel:
         self.outputs = tuple(outputs)
         problems: list[tuple[tuple, str]] = []
         self.parameters = self._sort_parameters(tuple(parameters), problems)
-        self._validate(problems)
+        self._validate(problems, whole=not partial)
         if problems:
             err = ModelError([f"model {name!r}: {'.'.join(map(str, loc))}: {msg}" if loc
                               else f"model {name!r}: {msg}" for loc, msg in problems])
@@ -198,19 +212,19 @@ class SymbolicModel:
             unknown = p.expr.free_symbols - all_names
             if unknown:
                 problems.append((("parameters", p.name), f"derived from unknown symbol(s) "
-                                 f"{_names(unknown)} (valid: {_names(all_names)})"))
+                                 f"{_names(unknown)}{_hint(unknown, all_names)} (valid: {_names(all_names)})"))
             else:
                 problems.append((("parameters", p.name), "derived parameters depend on each other "
                                  f"in a cycle: {', '.join(sorted(pending))}"))
             ordered.append(p)
         return tuple(ordered)
 
-    def _validate(self, problems):
+    def _validate(self, problems, whole: bool = True):
         add = problems.append
         if not valid_name(self.name):
-            add((("name",), f"model name {excerpt(self.name)} is not a valid name (ASCII letters, digits, '_', "
-                 f"starting with a letter, at most {MAX_NAME_LENGTH} characters): it names files"))
-        if not self.coordinates:
+            add((("name",), f"model name {excerpt(str(self.name))} is not a valid name ({NAME_RULE}): "
+                 "it names files"))
+        if whole and not self.coordinates:
             add(((), "has no coordinates"))
         # names: valid, unique in their namespace
         symbol_names: dict[str, str] = {}
@@ -218,8 +232,7 @@ class SymbolicModel:
                             ("parameters", self.parameters)):
             for item in items:
                 if not valid_qualified_name(item.name):
-                    add(((kind, item.name), "is not a valid name (letters, digits, '_', "
-                         "starting with a letter; sub-model names joined by '.')"))
+                    add(((kind, item.name), f"is not a valid name ({NAME_RULE}; sub-model names joined by '.')"))
                 if item.display is not None and not valid_display(item.display):
                     add(((kind, item.name, "display"), f"display {excerpt(str(item.display))} is not a display "
                          "name (letters and digits with _subscripts and ^superscripts, e.g. K_s^z)"))
@@ -239,7 +252,7 @@ class SymbolicModel:
             seen = set()
             for item in items:
                 if not valid_qualified_name(item.name):
-                    add(((kind, item.name), "is not a valid name"))
+                    add(((kind, item.name), f"is not a valid name ({NAME_RULE}; sub-model names joined by '.')"))
                 if item.name in seen:
                     add(((kind, item.name), "duplicate name"))
                 seen.add(item.name)
@@ -308,7 +321,7 @@ class SymbolicModel:
             self._check_linear(out.expr, q | q0, params, ("outputs", out.name), add)
             if len(problems) == n and out.quantity in ("translation", "rotation"):
                 check(out.expr, out.quantity, ("outputs", out.name), f"{out.quantity} output")
-        if not problems:
+        if whole and not problems:
             diag = self.M.diagonal()
             for c, m in zip(self.coordinates, diag):
                 if m == 0:
@@ -351,8 +364,8 @@ class SymbolicModel:
     def _check_coefficient(expr, params, where, add):
         unknown = expr.free_symbols - params
         if unknown:
-            add((where, f"unknown symbol(s) {_names(unknown)}: a coefficient may use parameters only "
-                 f"(valid: {_names(params)})"))
+            add((where, f"unknown symbol(s) {_names(unknown)}: a coefficient may use parameters only"
+                 f"{_hint(unknown, params)} (valid: {_names(params)})"))
 
     def _check_linear(self, expr, kin, params, where, add, *, inputs=frozenset(), inputs_allowed=True):
         free = expr.free_symbols
@@ -367,7 +380,7 @@ class SymbolicModel:
             kin = inputs
         unknown = free - kin - params
         if unknown:
-            add((where, f"unknown symbol(s) {_names(unknown)} "
+            add((where, f"unknown symbol(s) {_names(unknown)}{_hint(unknown, kin | params)} "
                  f"(valid: {_names(kin)}, parameters {_names(params)})"))
             return
         e = sp.expand(expr)
