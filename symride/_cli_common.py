@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 from collections.abc import Sequence
 
@@ -32,16 +33,21 @@ def _emit(data) -> None:
     sys.stdout.write(json.dumps(json_safe(data), default=_json_default, indent=1) + "\n")
 
 
+#: a plain decimal number (``85``, ``-1.5e3``): not ``True``, ``1_000``, ``0x10`` or ``inf``
+_PLAIN_NUMBER = re.compile(r"\s*[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\s*", re.ASCII)
+
+
 def _parse_sets(items: Sequence[str] | None) -> dict[str, float]:
     out = {}
     for item in items or []:
         if "=" not in item:
             raise CLIError(f"--set expects NAME=VALUE, got {excerpt(item)}")
         name, text = item.split("=", 1)
-        try:
-            value = float(text)
-        except ValueError:
-            raise CLIError(f"--set {clip(name)}: value must be a plain number, got {excerpt(text)}") from None
+        if not _PLAIN_NUMBER.fullmatch(text):
+            finite = text.strip().lower().lstrip("+-") not in ("inf", "infinity", "nan")
+            raise CLIError(f"--set {clip(name)}: value must be {'a plain' if finite else 'a finite'} number in SI "
+                           f"units (digits, '.', an exponent; not a boolean or a word), got {excerpt(text)}")
+        value = float(text)
         if not math.isfinite(value):
             raise CLIError(f"--set {clip(name)}: value must be finite, got {excerpt(text)}")
         out[name.strip()] = value

@@ -306,3 +306,25 @@ def test_modes_text_calls_undamped_modes_undamped(capsys, tmp_path):
     code, out, err = run(capsys, "modes", str(path))
     assert code == 0, err
     assert "undamped" in out and "underdamped" not in out and "1.0000" in out
+
+
+# ---------------------------------------------------------------- issue 22: --set takes plain numbers only
+@pytest.mark.parametrize("value, message", [
+    ("True", "plain number"), ("true", "plain number"), ("False", "plain number"), ("yes", "plain number"),
+    ("1_000", "plain number"), ("0x10", "plain number"), ("85kg", "plain number"), ("", "plain number"),
+    ("\u0668\u0665", "plain number"), ("inf", "finite number"), ("-Infinity", "finite number"),
+    ("nan", "finite number"), ("1e999", "must be finite"), ("[85]", "plain number"),
+], ids=["True", "true", "False", "yes", "underscore", "hex", "unit", "empty", "arabic-digits", "inf", "-infinity",
+        "nan", "overflow", "list"])
+def test_set_refuses_what_is_not_a_plain_number(capsys, value, message):
+    code, out, err = run(capsys, "modes", "seat_bounce", "--params", "optimal", "--set", f"M0={value}")
+    assert code == 2 and out == ""
+    assert err.startswith("symride: error: --set M0: value must be") and message in err
+
+
+@pytest.mark.parametrize("value, expected", [("85", 85.0), ("0.5e2", 50.0), (" 85. ", 85.0), (".5e3", 500.0),
+                                             ("+90", 90.0)],
+                         ids=["integer", "exponent", "spaces-and-point", "leading-point", "plus"])
+def test_set_reads_plain_numbers(capsys, value, expected):
+    data = jrun(capsys, "matrices", "seat_bounce", "--params", "optimal", "--set", f"M0={value}")
+    assert data["M"][0][0] == expected            # the operator mass M0 is the first diagonal entry

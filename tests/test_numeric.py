@@ -9,6 +9,7 @@ from numpy.testing import assert_allclose
 import symride
 from conftest import BUNDLED
 from symride.errors import NumericModelError, ParameterError, UnknownParameterError
+from symride.numeric import NumericModel
 
 
 @pytest.mark.parametrize("name", BUNDLED)
@@ -109,3 +110,28 @@ def test_nonlinear_laws_carry_their_coefficients(models):
                     ("suspension", "stop"): {"Ks": 50000.0, "travel": 0.10}}
     assert_allclose(num.G, [[1.0, -1.0], [0.0, 1.0]])
     assert_allclose(num.G0, [[0.0], [1.0]])
+
+
+# ---------------------------------------------------------------- issue 22: parameter values are plain numbers
+@pytest.mark.parametrize("value", [True, False, np.bool_(True), "85", b"85", [85.0], (85.0,), None, 85 + 0j,
+                                   np.array([85.0])],
+                         ids=["True", "False", "numpy-bool", "text", "bytes", "list", "tuple", "None", "complex",
+                              "array"])
+def test_numeric_overrides_must_be_plain_numbers(models, value):
+    with pytest.raises(ParameterError, match=r"M0=.*must be finite numbers, not booleans or text"):
+        models["seat_bounce"].numeric("optimal", M0=value)
+
+
+@pytest.mark.parametrize("value", [True, "85", [85.0], None], ids=["True", "text", "list", "None"])
+def test_numeric_model_values_must_be_plain_numbers(models, value):
+    model = models["seat_bounce"]
+    values = {**model.values("optimal"), "M0": value}
+    with pytest.raises(ParameterError, match=r"M0: value must be a plain number \(not a boolean or text\)"):
+        NumericModel(model.symbolic, values)
+
+
+@pytest.mark.parametrize("value", [85, 85.0, np.float32(85.0), np.int64(85), np.float64(85.0)],
+                         ids=["int", "float", "float32", "int64", "float64"])
+def test_numeric_overrides_take_real_numbers(models, value):
+    num = models["seat_bounce"].numeric("optimal", M0=value)
+    assert num.values["M0"] == 85.0 and type(num.values["M0"]) is float
