@@ -91,7 +91,8 @@ def test_prescribed_motion_of_a_part_adds_no_equation_on_its_own():
 
 def test_namespaced_symbols_print_with_the_prefix_as_superscript():
     latex = COMPOSED.latex()
-    assert "z^{cab}_{2}" in latex and "z^{seat}_{1}" in latex and "K^{seat}_{7}" in latex
+    # the prefix is a name of several letters: upright, one identifier
+    assert r"z^{\mathrm{cab}}_{2}" in latex and r"z^{\mathrm{seat}}_{1}" in latex and r"K^{\mathrm{seat}}_{7}" in latex
 
 
 def test_nested_composition():

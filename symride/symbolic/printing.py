@@ -6,22 +6,38 @@ rate as a dotted symbol).  Two forms: the matrix form
 out, and one scalar equation per coordinate.  MathML uses SymPy's
 presentation printer, extended to draw dots over rate symbols.
 
+Identifiers
+-----------
+A name (or a display name's base, subscript or superscript) prints as one
+identifier: a Greek letter's name as the letter (``theta2`` as
+:math:`\\theta_2`, ``phiphi`` as two), one letter in italics, and a name
+of several letters (``cs``, ``zb``, ``Kst``) upright as one word, LaTeX
+``\\mathrm{cs}`` and MathML ``<mi>cs</mi>``, so the product of ``cs`` and
+``zb`` never reads as ``cszb``: factors are separated by a thin space
+(``\\,``) in LaTeX and by an invisible times (U+2062) in MathML.  A rate's
+dot sits over the whole name (``\\dot{\\mathrm{zb}}``), and MathML's
+minus is the minus sign U+2212, not a hyphen.
+
 SymPy only: this module never imports numpy.
 """
 
 from __future__ import annotations
 
+import importlib
 import re
+from functools import cache
 from html.entities import html5
 
 import sympy as sp
 from sympy.printing.conventions import split_super_sub
-from sympy.printing.mathml import MathMLPresentationPrinter
+from sympy.printing.latex import LatexPrinter
+from sympy.printing.mathml import MathMLPresentationPrinter, greek_unicode
 
 from .system import SymbolicModel
 
 __all__ = [
     "display_map",
+    "latex",
     "latex_matrix_form",
     "latex_equations",
     "latex_document",
@@ -34,6 +50,77 @@ __all__ = [
 _DOTS = {0: "", 1: "dot", 2: "ddot"}
 _ENTITY = re.compile(r"&([A-Za-z][A-Za-z0-9]*);")
 _RAW_RELATION = re.compile(r"<mo>(<=|>=|<|>)</mo>")
+#: SymPy's LaTeX tables of Greek letters, other named symbols and modifiers (``dot``, ``hat``...)
+_SYMPY_LATEX = importlib.import_module("sympy.printing.latex")
+#: between factors in LaTeX: a thin space, so two upright names never run together
+_LATEX_TIMES = r" \, "
+#: the minus sign, U+2212 (a hyphen in <mo> is not one)
+_MINUS = "<mo>&#8722;</mo>"
+_HYPHEN_MO = re.compile(r"<mo>-</mo>")
+_NEGATIVE_MN = re.compile(r"<mn>-")
+_GREEK = sorted({*_SYMPY_LATEX.greek_letters_set, *greek_unicode}, key=len, reverse=True)
+
+
+@cache
+def _greek_run(text: str) -> tuple[str, ...] | None:
+    """*text* as a run of Greek letter names (``phiphi`` -> ``("phi", "phi")``), or None."""
+    if not text:
+        return ()
+    for name in _GREEK:
+        if text.startswith(name) or (text[0].isupper() and text.startswith(name.capitalize())):
+            rest = _greek_run(text[len(name):])
+            if rest is not None:
+                return (text[:len(name)],) + rest
+    return None
+
+
+def _latex_text(text: str) -> str:
+    """One identifier (a base, subscript or superscript of a name) in LaTeX (see the module notes)."""
+    if not text or text.isdigit():
+        return text
+    lower = text.lower()
+    if text in _SYMPY_LATEX.tex_greek_dictionary or lower in _SYMPY_LATEX.greek_letters_set \
+            or text in _SYMPY_LATEX.other_symbols:
+        return _SYMPY_LATEX.translate(text)
+    for key in sorted(_SYMPY_LATEX.modifier_dict, key=len, reverse=True):     # zbdot: the rate of zb
+        if lower.endswith(key) and len(text) > len(key):
+            return _SYMPY_LATEX.modifier_dict[key](_latex_text(text[:-len(key)]))
+    run = _greek_run(text)
+    if run:
+        return "".join(_SYMPY_LATEX.translate(letter) for letter in run)
+    return text if len(text) == 1 else rf"\mathrm{{{text}}}"
+
+
+class _Latex(LatexPrinter):
+    """SymPy's LaTeX printer with names printed as whole identifiers and factors a thin space apart."""
+
+    def __init__(self, settings=None):
+        super().__init__({"mul_symbol": _LATEX_TIMES, **(settings or {})})
+
+    def _print_Symbol(self, expr: sp.Symbol, style="plain") -> str:
+        if expr in self._settings["symbol_names"] or "{" in expr.name:
+            return super()._print_Symbol(expr, style)
+        base, supers, subs = split_super_sub(expr.name)
+        tex = _latex_text(base)
+        if style == "bold":
+            tex = rf"\mathbf{{{tex}}}"
+        if supers:
+            tex += "^{%s}" % " ".join(_latex_text(x) for x in supers)
+        if subs:
+            tex += "_{%s}" % " ".join(_latex_text(x) for x in subs)
+        return tex
+
+
+def latex(expr: sp.Basic) -> str:
+    """LaTeX of *expr* with names as whole identifiers (module notes).
+
+    Examples
+    --------
+    >>> cs, zb = sp.symbols("cs zb")
+    >>> print(latex(cs * zb), latex(sp.Symbol("zbdot")), latex(sp.Symbol("theta_2")), latex(sp.sign(zb)))
+    \\mathrm{cs} \\, \\mathrm{zb} \\dot{\\mathrm{zb}} \\theta_{2} \\operatorname{sign}{\\left(\\mathrm{zb} \\right)}
+    """
+    return _Latex().doprint(expr)
 
 
 def _display_symbol(display: str, dots: int) -> sp.Symbol:
@@ -62,7 +149,20 @@ def display_map(model: SymbolicModel) -> dict[sp.Symbol, sp.Symbol]:
 
 
 class _DotMathML(MathMLPresentationPrinter):
-    """Presentation MathML that draws ``xdot`` / ``xddot`` bases with accents, and piecewise laws as cases."""
+    """Presentation MathML that draws ``xdot`` / ``xddot`` bases with accents, a run of Greek names as the
+    letters, and piecewise laws as cases."""
+
+    def _identifier(self, text: str):
+        """One identifier: ``<mi>cs</mi>``, ``<mi>&#966;</mi>``, or a row of letters for ``phiphi``."""
+        run = None if text in greek_unicode else _greek_run(text)
+        if run and len(run) > 1:
+            mrow = self.dom.createElement("mrow")
+            for letter in run:
+                mrow.appendChild(self._identifier(letter))
+            return mrow
+        mi = self.dom.createElement("mi")
+        mi.appendChild(self.dom.createTextNode(greek_unicode.get(text, text)))
+        return mi
 
     def _print_Piecewise(self, expr):
         """``{ value if condition; ... otherwise }`` as a brace and a two-column table."""
@@ -96,42 +196,44 @@ class _DotMathML(MathMLPresentationPrinter):
             if base.endswith(suffix) and len(base) > len(suffix):
                 base, accent = base[: -len(suffix)], mark
                 break
-        if accent is None:
-            return super()._print_Symbol(sym, style)
-        inner = super()._print_Symbol(sp.Symbol(base), style)
-        mover = self.dom.createElement("mover")
-        mover.setAttribute("accent", "true")
-        mover.appendChild(inner)
-        mo = self.dom.createElement("mo")
-        mo.appendChild(self.dom.createTextNode(accent))
-        mover.appendChild(mo)
-        if not subs and not sups:
-            return mover
+        node = self._identifier(base)
+        if accent is not None:
+            mover = self.dom.createElement("mover")
+            mover.setAttribute("accent", "true")
+            mover.appendChild(node)
+            mo = self.dom.createElement("mo")
+            mo.appendChild(self.dom.createTextNode(accent))
+            mover.appendChild(mo)
+            node = mover
 
         def row(items):
+            if len(items) == 1 and accent is None:   # SymPy's layout; a dotted symbol's scripts in a row
+                return self._identifier(items[0])
             mrow = self.dom.createElement("mrow")
             for i, item in enumerate(items):
                 if i:
                     sep = self.dom.createElement("mo")
                     sep.appendChild(self.dom.createTextNode(" "))
                     mrow.appendChild(sep)
-                mrow.appendChild(super(_DotMathML, self)._print_Symbol(sp.Symbol(item)))
+                mrow.appendChild(self._identifier(item))
             return mrow
 
         if subs and sups:
-            node = self.dom.createElement("msubsup")
-            node.appendChild(mover)
-            node.appendChild(row(subs))
-            node.appendChild(row(sups))
+            script = self.dom.createElement("msubsup")
+            parts = (node, row(subs), row(sups))
         elif subs:
-            node = self.dom.createElement("msub")
-            node.appendChild(mover)
-            node.appendChild(row(subs))
+            script = self.dom.createElement("msub")
+            parts = (node, row(subs))
+        elif sups:
+            script = self.dom.createElement("msup")
+            parts = (node, row(sups))
         else:
-            node = self.dom.createElement("msup")
-            node.appendChild(mover)
-            node.appendChild(row(sups))
-        return node
+            script, parts = node, ()
+        for part in parts:
+            script.appendChild(part)
+        if style == "bold":
+            script.setAttribute("mathvariant", "bold")
+        return script
 
 
 def mathml(expr: sp.Basic, display: bool = False) -> str:
@@ -153,6 +255,8 @@ def _mathml_body(expr: sp.Basic) -> str:
     # numeric character references: valid in HTML and in plain XML alike
     body = _ENTITY.sub(lambda m: f"&#{ord(html5[m.group(1) + ';'][0])};" if m.group(1) + ";" in html5
                        else m.group(0), body)
+    # the minus sign, not a hyphen: <mo>-</mo>, and <mn>-1.5</mn> as <mo>&#8722;</mo><mn>1.5</mn>
+    body = _NEGATIVE_MN.sub(_MINUS + "<mn>", _HYPHEN_MO.sub(_MINUS, body))
     # SymPy's printer leaves relational operators unescaped (<mo><</mo>)
     return _RAW_RELATION.sub(lambda m: "<mo>" + m.group(1).replace("<", "&lt;").replace(">", "&gt;") + "</mo>",
                              body)
@@ -195,12 +299,12 @@ def _latex_side(terms, nonlinear=()) -> str:
     for k, (coef, sym) in enumerate(items):
         neg, c = _signed(coef)
         if sym is None:
-            body = sp.latex(c)
+            body = latex(c)
         elif c == 1:
-            body = sp.latex(sym)
+            body = latex(sym)
         else:
-            ctex = sp.latex(c)
-            body = (rf"\left({ctex}\right)" if isinstance(c, sp.Add) else ctex) + " " + sp.latex(sym)
+            ctex = latex(c)
+            body = (rf"\left({ctex}\right)" if isinstance(c, sp.Add) else ctex) + _LATEX_TIMES + latex(sym)
         parts.append(("- " if neg else ("+ " if k else "")) + body)
     return " ".join(parts) if parts else "0"
 
@@ -221,7 +325,7 @@ def _mathml_side(terms, nonlinear=()) -> str:
                 cxml = f"<mrow><mo>(</mo>{cxml}<mo>)</mo></mrow>"
             body = f"<mrow>{cxml}{times}{_mathml_body(sym)}</mrow>"
         if neg:
-            parts.append("<mo>-</mo>")
+            parts.append(_MINUS)
         elif k:
             parts.append("<mo>+</mo>")
         parts.append(body)
@@ -245,12 +349,12 @@ def latex_matrix_form(model: SymbolicModel) -> str:
     """``M q'' + C q' + K q = Cf q0' + Kf q0 (+ Q_nl)`` with every matrix written out."""
     mapping = display_map(model)
     lhs_terms, rhs_terms = _matrix_terms(model, mapping)
-    lhs = " + ".join(sp.latex(mat.xreplace(mapping)) + sp.latex(_vector(v, mapping))
+    lhs = " + ".join(latex(mat.xreplace(mapping)) + latex(_vector(v, mapping))
                      for _, mat, v in lhs_terms)
-    rhs_parts = [sp.latex(mat.xreplace(mapping)) + sp.latex(_vector(v, mapping))
+    rhs_parts = [latex(mat.xreplace(mapping)) + latex(_vector(v, mapping))
                  for _, mat, v in rhs_terms if mat.shape[1] and any(e != 0 for e in mat)]
     if any(e != 0 for e in model.nonlinear_forces):
-        rhs_parts.append(sp.latex(model.nonlinear_forces.xreplace(mapping)))
+        rhs_parts.append(latex(model.nonlinear_forces.xreplace(mapping)))
     return lhs + " = " + (" + ".join(rhs_parts) if rhs_parts else "0")
 
 
@@ -266,7 +370,7 @@ def latex_document(model: SymbolicModel) -> str:
         mapping = display_map(model)
         lines.append("\\begin{align*}")
         lines.append(" \\\\\n".join(
-            f"{sp.latex(p.symbol.xreplace(mapping))} &= {sp.latex(p.expr.xreplace(mapping))}"
+            f"{latex(p.symbol.xreplace(mapping))} &= {latex(p.expr.xreplace(mapping))}"
             for p in model.derived_parameters))
         lines.append("\\end{align*}")
     return "\n".join(lines) + "\n"
