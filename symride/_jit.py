@@ -40,9 +40,16 @@ that every entry is stamped with :func:`kernel_source_stamp`, a hash of all
 the modules that hold compiled code (a kernel's callees live in other
 modules, so one file's hash, numba's own stamp, would not see them change).
 Anything else (another numba, a changed kernel module, an older CPU or
-another architecture) compiles as before.  ``SYMRIDE_SHIPPED_KERNELS=0`` ignores the
-shipped kernels; a shipped entry that cannot be read is skipped with a
-:class:`RuntimeWarning`.
+another architecture) compiles as before.  ``SYMRIDE_SHIPPED_KERNELS`` set to
+``0``, ``false``, ``no`` or ``off`` (any case) ignores the shipped kernels;
+``1``, ``true``, ``yes``, ``on``, empty or unset uses them; any other value
+is warned about (:class:`RuntimeWarning`, naming the accepted values) and
+read as the default, on (:func:`shipped_kernels_enabled`).  A cache entry
+that cannot be read, or that holds another function's code (two files
+swapped or renamed: every entry is checked for the function, module and
+argument types it was compiled for before its code is loaded), is skipped
+with a :class:`RuntimeWarning` and the function compiled; in the per-user
+cache such an entry is deleted.
 """
 
 from __future__ import annotations
@@ -57,10 +64,13 @@ from pathlib import Path
 
 import numba
 from numba.core.caching import CompileResultCacheImpl, FunctionCache, UserProvidedCacheLocator, _CacheLocator
+from numba.core.funcdesc import FunctionDescriptor
+from numba.core.typing.templates import Signature
 from platformdirs import user_cache_dir
 
-__all__ = ["njit", "cache_dir", "clear_jit_cache", "kernel_source_stamp", "runs_shipped_kernels", "SHIPPED_DIR",
-           "SHIPPED_CPU", "SHIPPED_FEATURES", "KERNEL_SOURCES"]
+__all__ = ["njit", "cache_dir", "clear_jit_cache", "kernel_source_stamp", "runs_shipped_kernels",
+           "shipped_kernels_enabled", "SHIPPED_DIR", "SHIPPED_CPU", "SHIPPED_FEATURES", "KERNEL_SOURCES",
+           "SWITCH_OFF", "SWITCH_ON"]
 
 _PACKAGE = Path(__file__).resolve().parent
 #: the kernels shipped with the package (numba's cache files for SHIPPED_CPU; scripts/kernel_cache.py)
@@ -75,8 +85,65 @@ KERNEL_SOURCES = ("analysis/kernels.py", "nonlinear/control.py", "nonlinear/kern
                   "nonlinear/single_link.py")
 #: set by scripts/kernel_cache.py only: the folder the shipped kernels are being built in
 _BUILD_ENV = "_SYMRIDE_KERNEL_CACHE_BUILD"
-#: "0" ignores the shipped kernels (documented in docs/cli.md)
+#: "0", "false", "no", "off" ignore the shipped kernels (documented in docs/cli.md)
 _SHIPPED_ENV = "SYMRIDE_SHIPPED_KERNELS"
+#: the values of SYMRIDE_SHIPPED_KERNELS that switch the shipped kernels off, and on (any case; unset is on)
+SWITCH_OFF = ("0", "false", "no", "off")
+SWITCH_ON = ("1", "true", "yes", "on", "")
+
+
+class _ForeignEntry(Exception):
+    """A cache entry holding the code of another function or signature (files swapped or renamed)."""
+
+
+def _foreign(payload, py_func, sig) -> str | None:
+    """Why the cached *payload* is not *py_func*'s code for the argument types *sig*, or None.
+
+    Read from the pickled function descriptor and signature, before any of its code is loaded.
+    """
+    items = payload if isinstance(payload, tuple) else ()
+    fndesc = next((x for x in items if isinstance(x, FunctionDescriptor)), None)
+    signature = next((x for x in items if isinstance(x, Signature)), None)
+    if fndesc is None or signature is None:
+        return "not a compiled function"
+    if (fndesc.modname, fndesc.qualname) != (py_func.__module__, py_func.__qualname__):
+        return f"it holds the code of {fndesc.modname}.{fndesc.qualname}"
+    if tuple(signature.args) != tuple(sig):
+        return f"it holds the code for argument types {signature.args}, not {tuple(sig)}"
+    return None
+
+
+def _load_checked(cache: FunctionCache, sig, target_context):
+    """numba's ``Cache._load_overload``, refusing an entry of another function before rebuilding its code."""
+    if not cache._enabled:
+        return None
+    key = cache._index_key(sig, target_context.codegen())
+    payload = cache._cache_file.load(key)
+    if payload is None:
+        return None
+    reason = _foreign(payload, cache._py_func, sig)
+    if reason:
+        raise _ForeignEntry(reason)
+    return cache._impl.rebuild(target_context, payload)
+
+
+@functools.cache
+def shipped_kernels_enabled() -> bool:
+    """Whether ``SYMRIDE_SHIPPED_KERNELS`` lets the shipped kernels be used (module notes); read once.
+
+    Examples
+    --------
+    >>> isinstance(shipped_kernels_enabled(), bool)
+    True
+    """
+    value = os.environ.get(_SHIPPED_ENV, "").strip().lower()
+    if value in SWITCH_OFF:
+        return False
+    if value not in SWITCH_ON:
+        warnings.warn(f"symride: {_SHIPPED_ENV}={os.environ[_SHIPPED_ENV][:40]!r} is not a switch: "
+                      f"{', '.join(SWITCH_OFF)} turn the shipped kernels off, {', '.join(SWITCH_ON[:-1])} or empty "
+                      "turn them on; using them (the default)", RuntimeWarning, stacklevel=2)
+    return True
 
 
 def cache_dir() -> Path:
@@ -156,10 +223,13 @@ class _SafeFunctionCache(FunctionCache):
         warnings.warn(f"symride: discarded a corrupted compiled-code cache entry for {self._name} in {folder} "
                       f"({type(exc).__name__}: {exc}); compiling again", RuntimeWarning, stacklevel=3)
 
+    def _load_overload(self, sig, target_context):
+        return _load_checked(self, sig, target_context)
+
     def load_overload(self, sig, target_context):
         try:
             data = super().load_overload(sig, target_context)
-        except Exception as exc:  # unpickling garbage raises anything: recover from all of it
+        except Exception as exc:  # unpickling garbage raises anything, and another function's code is refused
             self._discard(exc)
             data = None
         if data is None and self._shipped is not None:
@@ -226,10 +296,14 @@ class _ShippedFunctionCache(FunctionCache):
         sig, magic, hashes = super()._index_key(sig, codegen)
         return sig, (magic[0], SHIPPED_CPU, ""), hashes
 
+    def _load_overload(self, sig, target_context):
+        return _load_checked(self, sig, target_context)
+
     def load_overload(self, sig, target_context):
         try:
             return super().load_overload(sig, target_context)
-        except Exception as exc:  # unpickling garbage raises anything; the package folder is not ours to mend
+        except Exception as exc:  # unpickling garbage raises anything, another function's code is refused;
+            # the package folder is not ours to mend
             self.disable()
             warnings.warn(f"symride: skipped the shipped compiled kernel {self._name} in {self.cache_path} "
                           f"({type(exc).__name__}: {exc}); compiling it", RuntimeWarning, stacklevel=3)
@@ -258,7 +332,7 @@ def runs_shipped_kernels() -> bool:
 def _shipped_cache(py_func) -> _ShippedFunctionCache | None:
     """The shipped kernels of *py_func* (None: switched off, none shipped, a CPU without their features, or
     not a package function)."""
-    if os.environ.get(_SHIPPED_ENV, "1") == "0" or not SHIPPED_DIR.is_dir() or not runs_shipped_kernels():
+    if not shipped_kernels_enabled() or not SHIPPED_DIR.is_dir() or not runs_shipped_kernels():
         return None
     try:
         return _ShippedFunctionCache(py_func)

@@ -236,3 +236,158 @@ def test_unreadable_shipped_kernel_is_skipped_and_compiled(tmp_path, shipped_usa
     assert run["status"] == 0
     assert "skipped the shipped compiled kernel" in run["stderr"]
     assert run["compiled"] == ["symride.nonlinear.kernels"]   # that kernel alone, the others loaded
+
+
+# ---------------------------------------------------------------- issue 22: swapped entries, the switch
+#: call kernels of the package with the shipped kernels read from a copy; print their results as JSON
+_CALL_KERNELS = textwrap.dedent("""
+    import json, pathlib, warnings
+    import numpy as np
+    warnings.simplefilter("always")
+    import symride._jit as j
+    j.SHIPPED_DIR = pathlib.Path({shipped!r})
+    from symride.nonlinear import control
+    from symride.analysis import kernels
+    H = np.arange(8.0).reshape(2, 2, 2) + 1j
+    S = np.ones((2, 2, 2)) + 0j
+    print(json.dumps({{"skyhook": control._skyhook(1.0, 1.0, 0.0), "passive": control._passive(1.0, 1.0, 0.0),
+                      "scheme1": control._scheme1(1.0, -1.0, 1.0), "scheme2": control._scheme2(1.0, -1.0, 1.0),
+                      "sandwich": np.asarray(kernels._sandwich_diag(H, S)).real.tolist()}}))
+""")
+
+
+def _call_kernels(tmp_path, shipped: Path) -> dict:
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "SYMRIDE_SHIPPED_KERNELS")}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    result = subprocess.run([sys.executable, "-c", _CALL_KERNELS.format(shipped=str(shipped))], env=env,
+                            capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    return {**json.loads(result.stdout.splitlines()[-1]), "stderr": result.stderr}
+
+
+def _swap(a: Path, b: Path) -> None:
+    tmp = a.with_name(a.name + ".swap")
+    a.rename(tmp)
+    b.rename(a)
+    tmp.rename(b)
+
+
+#: what the kernels return, compiled from their source
+_EXPECTED = {"skyhook": -1.0, "passive": 1.0, "scheme1": 0.0, "scheme2": 1.0}
+
+
+@pytest.mark.parametrize("how, first, second, refused", [
+    ("swap", "nonlinear/control._passive-37.py311.1.nbc", "nonlinear/control._skyhook-42.py311.1.nbc",
+     "holds the code of symride.nonlinear.control._passive"),
+    ("swap", "nonlinear/control._scheme1-47.py311.1.nbc", "nonlinear/control._scheme2-52.py311.1.nbc",
+     "holds the code of symride.nonlinear.control._scheme2"),
+    ("copy", "nonlinear/control._passive-37.py311.1.nbc", "nonlinear/control._skyhook-42.py311.1.nbc",
+     "holds the code of symride.nonlinear.control._passive"),
+    ("copy", "analysis/kernels._sandwich_diag-62.py311.1.nbc", "nonlinear/control._skyhook-42.py311.1.nbc",
+     "holds the code of symride.analysis.kernels._sandwich_diag"),
+    ("swap", "nonlinear/control._passive-37.py311.nbi", "nonlinear/control._skyhook-42.py311.nbi", None),
+    ("copy", "nonlinear/control._scheme1-47.py311.nbi", "nonlinear/control._scheme2-52.py311.nbi", None),
+], ids=["same-signature-data", "other-result-data", "renamed-copy-data", "other-module-data", "swapped-index",
+        "renamed-copy-index"])
+def test_swapped_shipped_kernels_are_skipped_and_compiled(tmp_path, shipped_usable, how, first, second, refused):
+    copy = tmp_path / "shipped"
+    shutil.copytree(_jit.SHIPPED_DIR, copy)
+    a, b = copy / first, copy / second
+    assert a.is_file() and b.is_file()
+    if how == "swap":
+        _swap(a, b)
+    else:
+        shutil.copyfile(a, b)
+    run = _call_kernels(tmp_path, copy)
+    assert {k: run[k] for k in _EXPECTED} == _EXPECTED      # each function's own code, never another's
+    H, S = np.arange(8.0).reshape(2, 2, 2) + 1j, np.ones((2, 2, 2)) + 0j       # Re(h S h^H) row by row
+    np.testing.assert_allclose(run["sandwich"], np.einsum("faj,faj->fa", np.einsum("fai,fij->faj", H, S),
+                                                          H.conj()).real, rtol=1e-14)
+    assert "TypeError" not in run["stderr"]
+    if refused:
+        assert "skipped the shipped compiled kernel" in run["stderr"] and refused in run["stderr"]
+
+
+TWO_KERNELS = textwrap.dedent("""
+    import warnings
+    warnings.simplefilter("always")
+    from symride._jit import njit
+
+    @njit()
+    def triple(x):
+        return 3.0 * x
+
+    @njit()
+    def halve(x):
+        return 0.5 * x
+
+    @njit()
+    def scale(x, y):
+        return x * y
+
+    print(triple(2.0), halve(2.0), scale(2.0, 5.0))
+""")
+
+
+@pytest.mark.parametrize("first, second", [("triple", "halve"), ("triple", "scale")],
+                         ids=["same-signature", "other-signature"])
+def test_swapped_user_cache_entries_are_discarded_and_rebuilt(tmp_path, first, second):
+    src = tmp_path / "src"
+    src.mkdir()
+    script = src / "two.py"
+    script.write_text(TWO_KERNELS)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    assert _run(script, env).stdout.split() == ["6.0", "1.0", "10.0"]
+    data = {p.name.split(".")[1].split("-")[0]: p for p in (tmp_path / "cache").rglob("*.nbc")}
+    _swap(data[first], data[second])
+    again = _run(script, env)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.split() == ["6.0", "1.0", "10.0"]           # each function's own code
+    assert "discarded a corrupted compiled-code cache entry" in again.stderr and "holds the code of" in again.stderr
+    third = _run(script, env)                                        # rebuilt: clean hits
+    assert third.stdout.split() == ["6.0", "1.0", "10.0"] and "discarded" not in third.stderr
+
+
+def test_swapped_shipped_kernels_of_other_signatures_do_not_crash_a_command(tmp_path, shipped_usable):
+    """Two kernels of different argument lists swapped (31 and 35 arguments): the command runs."""
+    copy = tmp_path / "shipped"
+    shutil.copytree(_jit.SHIPPED_DIR, copy)
+    _swap(next(copy.rglob("kernels._rk4_kernel-*.1.nbc")), next(copy.rglob("kernels._dopri_kernel-*.1.nbc")))
+    setup = f"import symride._jit as j, pathlib; j.SHIPPED_DIR = pathlib.Path({str(copy)!r})"
+    run = _simulate_in_fresh_cache(tmp_path, setup)
+    assert run["status"] == 0 and len(run["result"]["transmissibility"]) == 2
+    assert "skipped the shipped compiled kernel" in run["stderr"] and "TypeError" not in run["stderr"]
+    assert run["compiled"] == ["symride.nonlinear.kernels"]
+
+
+@pytest.mark.parametrize("value, enabled", [
+    ("0", False), ("false", False), ("FALSE", False), ("no", False), ("Off", False), (" off ", False),
+    ("1", True), ("true", True), ("YES", True), ("on", True), ("", True), (None, True),
+], ids=["0", "false", "FALSE", "no", "Off", "spaced-off", "1", "true", "YES", "on", "empty", "unset"])
+def test_shipped_kernels_switch(monkeypatch, recwarn, value, enabled):
+    if value is None:
+        monkeypatch.delenv("SYMRIDE_SHIPPED_KERNELS", raising=False)
+    else:
+        monkeypatch.setenv("SYMRIDE_SHIPPED_KERNELS", value)
+    _jit.shipped_kernels_enabled.cache_clear()
+    try:
+        assert _jit.shipped_kernels_enabled() is enabled
+        if not enabled:
+            assert _jit._shipped_cache(_jit.kernel_source_stamp) is None
+    finally:
+        _jit.shipped_kernels_enabled.cache_clear()
+    assert not [w for w in recwarn if "SYMRIDE_SHIPPED_KERNELS" in str(w.message)]
+
+
+@pytest.mark.parametrize("value", ["2", "offf", "disable", "nope", "0.0", "of f"],
+                         ids=["2", "offf", "disable", "nope", "0.0", "of-f"])
+def test_shipped_kernels_switch_warns_on_anything_else(monkeypatch, value):
+    monkeypatch.setenv("SYMRIDE_SHIPPED_KERNELS", value)
+    _jit.shipped_kernels_enabled.cache_clear()
+    try:
+        with pytest.warns(RuntimeWarning, match=r"SYMRIDE_SHIPPED_KERNELS=.* is not a switch: 0, false, no, off "
+                                                r"turn the shipped kernels off"):
+            assert _jit.shipped_kernels_enabled() is True
+    finally:
+        _jit.shipped_kernels_enabled.cache_clear()
