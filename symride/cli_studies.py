@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -144,20 +145,73 @@ def cmd_sweep(args) -> None:
     if args.json:
         _emit(result.as_dict())
         return
+    _print_sweep(result, shutil.get_terminal_size((100, 24)).columns)
+
+
+#: relative change of a metric that is noise, not an effect of the design (per ride method): rounding for the
+#: linear analysis, ten times the Gaussian linearization's tolerance (1e-6) for eqlin, and for simulate
+SWEEP_NOISE = {"linear": 1e-9, "eqlin": 1e-5, "simulate": 1e-5}
+
+
+def _changes(values, noise: float) -> bool:
+    """Whether a metric's finite *values* change by more than *noise* relative to their scale."""
+    finite = [v for v in values if v == v and abs(v) != float("inf")]
+    if len(finite) < 2:
+        return False
+    scale = max(abs(v) for v in finite)
+    return max(finite) - min(finite) > noise * scale
+
+
+def _blocks(names: Sequence[str], first: int, width: int) -> list[list[str]]:
+    """*names* in groups of columns that fit *width* characters beside a first column *first* wide."""
+    blocks, block, used = [], [], 2 + first
+    for name in names:
+        w = 1 + max(len(name), 10)
+        if block and used + w > width:
+            blocks.append(block)
+            block, used = [], 2 + first
+        block.append(name)
+        used += w
+    return blocks + [block] if block else blocks
+
+
+def _print_sweep(result, width: int) -> None:
+    """The sweep as text: the metrics the designs change, with whole names (in blocks of columns that fit
+    *width*), and the sensitivities at the base design, 0 where the metric does not change to within the
+    method's noise (:data:`SWEEP_NOISE`)."""
+    noise = SWEEP_NOISE.get(result.method, 1e-9)
     names = [n for n in result.metric_names if not n.startswith("mode.")]
-    shown = names[:6]
+    columns = {n: result.column(n) for n in names}
+    changed = [n for n in names if _changes(columns[n], noise)]
     print(f"{result.model} ({result.set}) under {result.excitation}, method {result.method}: "
           f"{len(result.variants)} designs")
-    print(f"  {'design':<26}" + "".join(f" {n[:18]:>18}" for n in shown))
-    for row in result.table():
-        print(f"  {row['label'][:26]:<26}" + "".join(f" {row.get(n, float('nan')):18.4g}" for n in shown))
+    shown = changed or names
+    if not changed:
+        print(f"  no metric changes over these designs (by more than {noise:g} of its value)")
+    rows = result.table()
+    first = max([len("design"), *(len(r["label"]) for r in rows)])
+    for block in _blocks(shown, first, width):
+        print(f"  {'design':<{first}}" + "".join(f" {n:>{max(len(n), 10)}}" for n in block))
+        for row in rows:
+            print(f"  {row['label']:<{first}}" + "".join(f" {row.get(n, float('nan')):>{max(len(n), 10)}.4g}"
+                                                          for n in block))
     sens = result.sensitivities(shown)
     if sens:
-        print("  sensitivities d ln(metric) / d ln(parameter) at the base design:")
-        for p, s in sens.items():
-            print(f"  {p:<26}" + "".join(f" {s[n]:18.3g}" for n in shown))
-    if len(names) > len(shown) or args.csv is None:
-        print(f"  ({len(result.metric_names)} metrics in all: --csv FILE or --json for every one)")
+        print("  sensitivities d ln(metric) / d ln(parameter) at the base design (0: unchanged):")
+        base = [i for i, v in enumerate(result.variants) if not v.overrides]
+        pfirst = max([first, *(len(p) for p in sens)])
+        for block in _blocks(shown, pfirst, width):
+            print(f"  {'parameter':<{pfirst}}" + "".join(f" {n:>{max(len(n), 10)}}" for n in block))
+            for p, values in sens.items():
+                own = base + [i for i, v in enumerate(result.variants) if v.varies == p]
+                cells = [f"{0:>{max(len(n), 10)}}" if not _changes(columns[n][own], noise)
+                         else f"{values[n]:>{max(len(n), 10)}.3g}" for n in block]
+                print(f"  {p:<{pfirst}}" + "".join(f" {c}" for c in cells))
+    unchanged = [n for n in names if n not in changed]
+    if changed and unchanged:
+        print(f"  unchanged by these designs: {', '.join(unchanged)}")
+    print(f"  ({len(result.metric_names)} metrics in all, the modes' among them: --csv FILE or --json for every "
+          "one)")
 
 
 def _start_progress(done: int, total: int) -> None:

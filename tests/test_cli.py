@@ -328,3 +328,93 @@ def test_set_refuses_what_is_not_a_plain_number(capsys, value, message):
 def test_set_reads_plain_numbers(capsys, value, expected):
     data = jrun(capsys, "matrices", "seat_bounce", "--params", "optimal", "--set", f"M0={value}")
     assert data["M"][0][0] == expected            # the operator mass M0 is the first diagonal entry
+
+
+# ---------------------------------------------------------------- issue 22: sweep text shows what changes, whole
+from symride.cli_studies import SWEEP_NOISE, _print_sweep      # noqa: E402
+from symride.design.sweep import SweepResult, one_at_a_time     # noqa: E402
+import numpy as np                                              # noqa: E402
+
+
+def _sweep_result(metrics_by_label: dict, method: str = "linear", vary=None) -> SweepResult:
+    variants = one_at_a_time(vary or {"K": [1.0, 4.0]})
+    metrics = [metrics_by_label[v.label] for v in variants]
+    return SweepResult("m", "nominal", "e", method, variants, metrics, np.empty(0), [{}] * len(variants),
+                       [[]] * len(variants), {"K": 2.0, **{k: 2.0 for k in (vary or {})}})
+
+
+def _sensitivity_cells(text: str) -> dict:
+    """{(parameter, metric): cell} of the sensitivity blocks of the sweep text."""
+    cells, header = {}, None
+    lines = text.splitlines()
+    start = next(i for i, l in enumerate(lines) if "sensitivities" in l)
+    for line in lines[start + 1:]:
+        parts = line.split()
+        if not parts or line.startswith("  (") or line.startswith("  unchanged"):
+            break
+        if parts[0] == "parameter":
+            header = parts[1:]
+        else:
+            cells.update({(parts[0], m): c for m, c in zip(header, parts[1:])})
+    return cells
+
+
+LONG = "suspension_of_the_operator_seat_with_a_very_long_name.peak_travel_psd"
+
+
+@pytest.mark.parametrize("metrics, method, changed, zero", [
+    ({"base": {"a.rms": 1.0, "b.rms": 2.0}, "K = 1": {"a.rms": 0.5, "b.rms": 2.0}, "K = 4": {"a.rms": 2.0, "b.rms": 2.0}},
+     "linear", ["a.rms"], ["b.rms"]),
+    ({"base": {"a.rms": 1.0, "b.rms": 2.0}, "K = 1": {"a.rms": 0.5, "b.rms": 2.0 * (1 - 9.9e-15)},
+      "K = 4": {"a.rms": 2.0, "b.rms": 2.0 * (1 + 3e-15)}}, "linear", ["a.rms"], ["b.rms"]),
+    ({"base": {"a.rms": 1.0, "b.rms": 2.0}, "K = 1": {"a.rms": 0.5, "b.rms": 2.0 * (1 - 1e-7)},
+      "K = 4": {"a.rms": 2.0, "b.rms": 2.0 * (1 + 1e-7)}}, "linear", ["a.rms", "b.rms"], []),
+    ({"base": {"a.rms": 1.0, "b.rms": 2.0}, "K = 1": {"a.rms": 0.5, "b.rms": 2.0 * (1 - 1e-7)},
+      "K = 4": {"a.rms": 2.0, "b.rms": 2.0 * (1 + 1e-7)}}, "eqlin", ["a.rms"], ["b.rms"]),
+    ({"base": {"a.rms": 1.0, "c.hours": math.nan}, "K = 1": {"a.rms": 0.5, "c.hours": math.nan},
+      "K = 4": {"a.rms": 2.0, "c.hours": 3.0}}, "linear", ["a.rms"], ["c.hours"]),
+    ({"base": {LONG: 1.0, "b": 0.0}, "K = 1": {LONG: 0.5, "b": 0.0}, "K = 4": {LONG: 2.0, "b": 0.0}},
+     "linear", [LONG], ["b"]),
+], ids=["constant", "rounding-noise", "small-real-change", "eqlin-noise", "nan-in-some", "long-name"])
+def test_sweep_text_shows_the_metrics_that_change(capsys, monkeypatch, metrics, method, changed, zero):
+    _print_sweep(_sweep_result(metrics, method), 60)
+    out = capsys.readouterr().out
+    headers = {t for line in out.split("sensitivities")[0].splitlines() if line.startswith("  design")
+               for t in line.split()[1:]}
+    assert headers == set(changed)                      # the whole names, and only of what changes
+    for name in zero:
+        assert name in out.splitlines()[-2]             # listed as unchanged
+    assert all(len(line) <= max(60, 2 + 10 + 1 + len(LONG)) for line in out.splitlines()[:-2])
+    cells = _sensitivity_cells(out)
+    assert set(m for _, m in cells) == set(changed)
+    assert not re.search(r"e-1[0-9]", out)              # no rounding noise printed as a sensitivity
+
+
+def test_sweep_text_prints_zero_for_a_parameter_that_leaves_a_metric_alone(capsys):
+    labels = {"base": {"a": 1.0, "b": 1.0}, "K = 1": {"a": 0.5, "b": 1.0 + 1e-15}, "K = 4": {"a": 2.0, "b": 1.0},
+              "C = 1": {"a": 1.0 - 2e-16, "b": 0.25}, "C = 4": {"a": 1.0, "b": 4.0}}
+    _print_sweep(_sweep_result(labels, vary={"K": [1.0, 4.0], "C": [1.0, 4.0]}), 100)
+    cells = _sensitivity_cells(capsys.readouterr().out)
+    assert cells[("K", "b")] == "0" and cells[("C", "a")] == "0"
+    assert float(cells[("K", "a")]) == pytest.approx(1.0, rel=1e-3)        # a = K / 2: d ln a / d ln K = 1
+    assert float(cells[("C", "b")]) == pytest.approx(2.0, rel=1e-3)        # b = (C / 2)^2: 2
+
+
+def test_sweep_text_says_when_nothing_changes(capsys):
+    labels = {"base": {"a": 1.0}, "K = 1": {"a": 1.0}, "K = 4": {"a": 1.0 + 1e-13}}
+    _print_sweep(_sweep_result(labels), 100)
+    out = capsys.readouterr().out
+    assert "no metric changes over these designs" in out and " a" in out and "0" in _sensitivity_cells(out).values()
+
+
+def test_sweep_command_shows_the_lateral_metrics_of_a_lateral_parameter(capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "100")
+    code, out, err = run(capsys, "sweep", "cab_seat_bounce_lateral", "--vary", "K8=1000,3000", "--excitation",
+                         "thesis_fit")
+    assert code == 0, err
+    table = out.split("sensitivities")[0]
+    assert " lateral.weighted_rms " in table and " seat_lateral.rms_travel " in table
+    assert "vertical.rms" not in table and "vertical.rms" in out.splitlines()[-2]
+    assert all(len(line) <= 100 for line in out.splitlines()[:-2])
+    assert not re.search(r"e-1[0-9]", out)
+    assert SWEEP_NOISE["linear"] < SWEEP_NOISE["eqlin"]
