@@ -345,3 +345,32 @@ def test_an_input_no_excitation_drives_says_how_inputs_are_named(name, hint):
         symride.assess_ride(model, "iso_tractor_class2")
     message = str(info.value)
     assert f"drives none of the inputs {name}" in message and "z0 takes axis z" in message and hint in message
+
+
+COMPOSED_BASE = '''name = "two"
+[[submodels]]
+name = "cab"
+model = "cab5"
+[[submodels]]
+name = "seat"
+model = "bounce_seat_rigid_operator"
+[[connections]]
+inputs = ["seat.z0", "seat.theta0", "seat.phi0", "seat.x0", "seat.y0"]
+to = ["cab.operator_z", "cab.theta2", "cab.phi2", "cab.x2", "cab.y2"]
+'''
+
+
+@pytest.mark.parametrize("extra, messages", [
+    ('[[connections]]\ninputs = "seat.z9"\nto = "cab.z2"\n[sets."my set"]\nsubmodels = { cabin = "optimal" }\n',
+     ["unknown input 'seat.z9'", "parameter set name 'my set'", "unknown sub-model 'cabin'; did you mean cab?",
+      "sub-model cab (cab5) has no set 'my set'", "sub-model seat (bounce_seat_rigid_operator) has no set"]),
+    ('[[connections]]\ninputs = "cab.x0"\nto = "seat.nope"\n[parameters]\nseat.hh = { derived = "cab.h1" }\n'
+     '[ride]\noperator = { vertical = "seat.z11" }\n',
+     ["unknown name 'seat.nope'", "unknown sub-model parameter 'seat.hh'; did you mean seat.h", "unknown output "
+      "'seat.z11'; did you mean seat.z1"]),
+], ids=["connection-set-source", "connection-tie-ride"])
+def test_a_composed_file_reports_every_stage_in_one_pass(extra, messages):
+    problems = _problems(COMPOSED_BASE + extra)
+    for message in messages:
+        assert any(message in p for p in problems), (message, problems)
+    assert len(problems) == len(messages), problems

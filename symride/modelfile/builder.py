@@ -153,7 +153,9 @@ class ModelBuilder:
         In a composed model, *submodels* names the set each sub-model's values
         come from (``{"cab": "optimal"}``; a sub-model not named gives its set
         of the same name); *values* may then set namespaced parameters
-        (``"seat.K7"``).
+        (``"seat.K7"``).  *name* follows the identifier rule of every name
+        (:func:`symride._names.name_problem`), and each value is a plain
+        number (not a bool or text); :meth:`build` reports what breaks either.
         """
         if not isinstance(values, Mapping):
             self.problems.append((("sets", name, "values"), f"must be a mapping of parameter name to value, "
@@ -349,7 +351,7 @@ class ModelBuilder:
         left = self._left_out
         self._unusable = {sp.Symbol(n, real=True) for kind in ("parameters", "coordinates", "inputs")
                           for n in left.get(kind, ())}
-        self._partial = self._unnamed_left_out or \
+        self._partial = self._unnamed_left_out or bool(self.failed_prefixes) or \
             any(left.get(kind) for kind in ("coordinates", "inputs", "parameters", "bodies", "links", "outputs"))
         parts = self._namespaced_parts()
         kin = {c.name: c.symbol for c in self._coordinates + self._inputs}
@@ -497,8 +499,9 @@ class ModelBuilder:
             _, values, base, assumed, desc = raw[name]
             loc = ("sets", name)
             merged_values, merged_assumed = {}, {}
+            unset: tuple = ()         # sub-models whose set is missing (reported): their values are not asked for
             if parts and base is None:
-                sub_values, sub_assumed, sub_desc = self._submodel_set_values(name, loc, derived)
+                sub_values, sub_assumed, sub_desc, unset = self._submodel_set_values(name, loc, derived)
                 merged_values.update(sub_values)
                 merged_assumed.update(sub_assumed)
                 desc = desc or sub_desc
@@ -542,7 +545,8 @@ class ModelBuilder:
                                           f"{excerpt(str(key), 30)}{did_you_mean(key, primary)} "
                                           f"(valid: {', '.join(primary)})"))
             merged_assumed.update(assumed)
-            missing = [p for p in primary if p not in merged_values and p not in given[name]]
+            missing = [p for p in primary if p not in merged_values and p not in given[name]
+                       and p.split(".")[0] not in unset]
             if missing and name not in unknowable:
                 self.problems.append((loc, f"no value for {', '.join(missing)}"))
             pset = ParameterSet(name, merged_values, merged_assumed, desc)
@@ -658,18 +662,20 @@ class ModelBuilder:
             return f"dimension mismatch: {problems[0][1]}"
         return None
 
-    def _submodel_set_values(self, name: str, loc: tuple, derived: set) -> tuple[dict, dict, str]:
-        """Namespaced values and assumptions of set *name* from each sub-model's chosen set."""
+    def _submodel_set_values(self, name: str, loc: tuple, derived: set) -> tuple[dict, dict, str, tuple]:
+        """Namespaced values and assumptions of set *name* from each sub-model's chosen set, and the
+        prefixes of the sub-models that have no such set (each reported)."""
         sources = self._set_sources.get(name, {})
         prefixes = [p for p, _, _ in self._submodels]
         for prefix in sources:
             if prefix not in prefixes:
                 self.problems.append((loc + ("submodels", prefix), f"unknown sub-model {excerpt(str(prefix), 30)}"
                                       f"{did_you_mean(prefix, prefixes)} (valid: {', '.join(prefixes)})"))
-        values, assumed, descs = {}, {}, []
+        values, assumed, descs, unset = {}, {}, [], []
         for prefix, spec, _ in self._submodels:
             set_name = sources.get(prefix, name)
             if set_name not in spec.sets:
+                unset.append(prefix)
                 self.problems.append((loc + ("submodels", prefix), f"sub-model {prefix} ({spec.symbolic.name}) "
                                       f"has no set {excerpt(str(set_name), 30)}{did_you_mean(set_name, spec.sets)} "
                                       f"(valid: {', '.join(spec.sets)}): name one with "
@@ -680,4 +686,4 @@ class ModelBuilder:
             assumed.update({qualify(prefix, k): v for k, v in pset.assumed.items()
                             if qualify(prefix, k) not in derived})
             descs.append(f"{prefix}: {set_name}")
-        return values, assumed, "; ".join(descs)
+        return values, assumed, "; ".join(descs), tuple(unset)
