@@ -304,8 +304,11 @@ def test_every_stage_reports_in_one_pass(stages):
     ('name = "sdof"\n', "", "missing top-level name"),
     ('[[bodies]]\nname = "mass"', "[[bodies]]", "entry without name"),
     ('deflection = "x - x0"\n', "", "entry without deflection"),
+    ('base = "nominal"', 'base = "nominl"', "unknown base set 'nominl'; did you mean nominal?"),
+    ('base = "nominal"', 'base = "stiff"', "sets inherit in a cycle"),
 ], ids=["output-type", "derived-expression", "quantity-type", "mass-type", "law-type", "set-values",
-        "coordinate-type", "no-model-name", "body-without-name", "link-without-deflection"])
+        "coordinate-type", "no-model-name", "body-without-name", "link-without-deflection", "unknown-base",
+        "base-cycle"])
 def test_a_left_out_entry_is_reported_once_and_nothing_that_uses_it(old, new, message):
     assert RICH.count(old) == 1
     problems = _problems(RICH.replace(old, new))
@@ -326,8 +329,13 @@ def test_a_left_out_entry_is_reported_once_and_nothing_that_uses_it(old, new, me
     ('[["x0", "seat_x"]]', '[["x0", "seatx"]]', "did you mean seat_x?"),
     ('suspension = ["mount"]', 'suspension = ["Mount"]', "did you mean mount?"),
     ('damper = "c"', 'dampr = "c"', "did you mean damper?"),
+    ('[[coordinates]]\nname = "x"', '[[coordinates]]\nname = "x"\nquantity = "rotaton"', "did you mean rotation?"),
+    ('damper = "c"', 'damper = "c"\nstop = { Ks = "k", travell = "1" }', "did you mean travel?"),
+    ('name = "sdof"\n', 'name = "sdof"\nextends = "cab55"\n', "did you mean cab5?"),
+    ('[ride]', '[ride]\nsuspenson = ["mount"]', "did you mean suspension?"),
 ], ids=["expression", "ride-output", "ride-axis", "ride-floor", "set-base", "set-value", "set-assumed",
-        "quantity", "report-input", "report-output", "ride-link", "law-key"])
+        "quantity", "report-input", "report-output", "ride-link", "law-key", "coordinate-quantity", "law-table-key",
+        "extends", "ride-key"])
 def test_unknown_names_get_the_closest_valid_ones(old, new, hint):
     assert RICH.count(old) == 1
     problems = _problems(RICH.replace(old, new))
@@ -368,7 +376,10 @@ to = ["cab.operator_z", "cab.theta2", "cab.phi2", "cab.x2", "cab.y2"]
      '[ride]\noperator = { vertical = "seat.z11" }\n',
      ["unknown name 'seat.nope'", "unknown sub-model parameter 'seat.hh'; did you mean seat.h", "unknown output "
       "'seat.z11'; did you mean seat.z1"]),
-], ids=["connection-set-source", "connection-tie-ride"])
+    ('[[connections]]\ninputz = "cab.x0"\nto = "seat.z1"\n[sets.nominal]\nbase = "optimall"\n',
+     ["unknown key 'inputz'; did you mean inputs?", "a connection needs", "unknown base set 'optimall' "
+      "(valid: nominal)"]),
+], ids=["connection-set-source", "connection-tie-ride", "connection-key-base"])
 def test_a_composed_file_reports_every_stage_in_one_pass(extra, messages):
     problems = _problems(COMPOSED_BASE + extra)
     for message in messages:

@@ -136,7 +136,8 @@ class ModelBuilder:
         """
         unknown = sorted(set(laws) - set(FORCE_LAWS))
         if unknown:
-            raise TypeError(f"link {name!r}: unknown force law(s) {unknown} (valid: {sorted(FORCE_LAWS)})")
+            raise TypeError(f"link {name!r}: unknown force law(s) {unknown}{did_you_mean(unknown[0], FORCE_LAWS)} "
+                            f"(valid: {sorted(FORCE_LAWS)})")
         self._links.append(_Pending("links", dict(name=name, deflection=deflection,
                                                   description=description, laws=laws), ("links", name)))
 
@@ -235,7 +236,8 @@ class ModelBuilder:
             unknown = sorted(set(value) - set(names))
             missing = sorted(set(names) - set(value))
             if unknown or missing:
-                self.problems.append((loc, f"{kind} takes {names}; unknown {unknown}, missing {missing}"))
+                hint = did_you_mean(unknown[0], names) if unknown else ""
+                self.problems.append((loc, f"{kind} takes {names}; unknown {unknown}{hint}, missing {missing}"))
                 return None
             raw = value
         elif len(names) == 1:
@@ -511,8 +513,10 @@ class ModelBuilder:
                 elif base not in raw:
                     self.problems.append((loc + ("base",), f"unknown base set {excerpt(str(base), 30)}"
                                           f"{did_you_mean(base, raw)} (valid: {', '.join(raw)})"))
+                    unknowable.add(name)
                 elif base in chain:
                     self.problems.append((loc + ("base",), f"sets inherit in a cycle: {' -> '.join(chain + [base])}"))
+                    unknowable.add(name)
                 else:
                     parent = resolve(base, chain + [base])
                     merged_values.update(parent.values)

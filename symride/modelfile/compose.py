@@ -34,7 +34,7 @@ from pathlib import Path
 from .._io import clip, excerpt, read_user_file
 from ..errors import ModelError
 from .builder import ModelBuilder
-from .files import resolve_model_ref
+from .files import check_keys, resolve_model_ref
 
 __all__ = ["fill_composition", "MAX_COMPOSE_DEPTH", "MAX_SUBMODELS", "COMPOSE_KEYS"]
 
@@ -81,10 +81,7 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
     for i, entry in enumerate(subs):
         name = entry.get("name")
         loc = ("submodels", name if isinstance(name, str) else i)
-        for key in entry:
-            if key not in _SUB_KEYS:
-                problems.append((loc + (str(key),), f"unknown key {excerpt(str(key), 30)} "
-                                 f"(valid: {', '.join(sorted(_SUB_KEYS))})"))
+        check_keys(entry, _SUB_KEYS, loc, problems)
         if not isinstance(name, str) or not isinstance(entry.get("model"), str):
             problems.append((loc, "a sub-model needs name = \"prefix\" and model = \"bundled name or path\", "
                              f"got name {clip(repr(name), 40)}, model {clip(repr(entry.get('model')), 40)}"))
@@ -120,10 +117,7 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
         connections = []
     for i, entry in enumerate(connections):
         loc = ("connections", i)
-        for key in entry:
-            if key not in _CONNECTION_KEYS:
-                problems.append((loc + (str(key),), f"unknown key {excerpt(str(key), 30)} "
-                                 f"(valid: {', '.join(sorted(_CONNECTION_KEYS))})"))
+        check_keys(entry, _CONNECTION_KEYS, loc, problems)
         ins, tos = _strings(entry.get("inputs")), _strings(entry.get("to"))
         if ins is None or tos is None:
             problems.append((loc, "a connection needs inputs = \"sub.input\" (or an array of them) and to = "
@@ -151,10 +145,7 @@ def _fill_ties(params, prefixes: list, builder: ModelBuilder, problems: list) ->
             problems.append((loc, "a sub-model parameter here is tied to others: "
                              f"{name} = {{ derived = \"expression\" }}, got {clip(repr(entry), 60)}"))
             continue
-        for key in entry:
-            if key not in _TIE_KEYS:
-                problems.append((loc + (str(key),), f"unknown key {excerpt(str(key), 30)} "
-                                 f"(valid: {', '.join(sorted(_TIE_KEYS))})"))
+        check_keys(entry, _TIE_KEYS, loc, problems)
         builder.tie(name, entry["derived"], description=str(entry.get("description", "")),
                     display=entry.get("display") if isinstance(entry.get("display"), str) else None)
 

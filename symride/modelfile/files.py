@@ -14,7 +14,7 @@ from pathlib import Path
 
 from .._io import excerpt, read_user_file
 from ..errors import ModelFileError
-from .._names import valid_name
+from .._names import did_you_mean, valid_name
 
 __all__ = ["bundled_dir", "bundled_folders", "read_model_data", "read_with_bases", "resolve_model_ref",
            "MAX_EXTENDS_DEPTH", "NAMED_ARRAYS", "BUNDLED_SUBFOLDERS"]
@@ -50,6 +50,15 @@ def _bundled_names() -> list[str]:
     return sorted({p.stem for folder in bundled_folders() for p in folder.glob("*.toml")})
 
 
+def check_keys(table: Mapping, allowed, loc: tuple, problems: list) -> None:
+    """Add a problem ``(location, "unknown key 'x'; did you mean ...? (valid: ...)")`` for each key of
+    *table* not in *allowed*: every table of a model file is checked this way."""
+    for key in table:
+        if key not in allowed:
+            problems.append((loc + (str(key),), f"unknown key {excerpt(str(key), 30)}"
+                             f"{did_you_mean(key, allowed)} (valid: {', '.join(sorted(allowed))})"))
+
+
 def resolve_model_ref(ref: str, child_source: str, key: str = "extends") -> Path:
     """The file a model file's ``extends = ref`` (or sub-model ``model = ref``) names.
 
@@ -66,8 +75,8 @@ def resolve_model_ref(ref: str, child_source: str, key: str = "extends") -> Path
             base = folder / f"{ref}.toml"
             if base.is_file():
                 return base
-        raise ModelFileError(f"{child_source}: {key} {ref!r}: no bundled model of that name (valid: "
-                             f"{', '.join(_bundled_names())})")
+        raise ModelFileError(f"{child_source}: {key} {ref!r}: no bundled model of that name"
+                             f"{did_you_mean(ref, _bundled_names())} (valid: {', '.join(_bundled_names())})")
     rel = Path(ref.replace("\\", "/"))
     if rel.is_absolute() or ".." in rel.parts:
         raise ModelFileError(f"{child_source}: {key} {excerpt(ref)}: must be a bundled model name or a path "

@@ -17,12 +17,11 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .._io import clip, excerpt, read_user_file
-from .._names import did_you_mean
 from ..errors import ModelError, ModelFileError
 from ..symbolic.quantities import QUANTITIES
 from .builder import LINK_LAW_KEYS, ModelBuilder
 from .compose import COMPOSE_KEYS, fill_composition, own_parameters
-from .files import bundled_dir, read_model_data, read_with_bases
+from .files import bundled_dir, check_keys, read_model_data, read_with_bases
 from .spec import RIDE_KEYS, RIDE_POINTS, ModelSpec
 
 __all__ = ["load_model_file", "parse_model_text", "read_model_data", "bundled_dir"]
@@ -103,13 +102,6 @@ class _LineIndex:
                 if key in self.index:
                     return self.index[key]
         return None
-
-
-def _check_keys(table: Mapping, allowed: set, loc: tuple, problems: list) -> None:
-    for key in table:
-        if key not in allowed:
-            problems.append((loc + (str(key),), f"unknown key {excerpt(str(key), 30)}"
-                             f"{did_you_mean(key, allowed)} (valid: {', '.join(sorted(allowed))})"))
 
 
 _STR = (str,)
@@ -214,7 +206,7 @@ def _named(data: Mapping, kind: str, builder: ModelBuilder, problems: list, requ
     for i, entry in enumerate(_entries(data, kind, problems)):
         name = entry.get("name")
         loc = (kind, name if isinstance(name, str) else i)
-        _check_keys(entry, _KEYS[kind], loc, problems)
+        check_keys(entry, _KEYS[kind], loc, problems)
         missing = [k for k in ("name", *required) if k not in entry]
         if missing:
             problems.append((loc, f"entry without {' and '.join(missing)} (a{'n' if kind[0] in 'aeiou' else ''} "
@@ -238,7 +230,7 @@ _SINGULAR = {"coordinates": "coordinate", "inputs": "input", "bodies": "body", "
 
 
 def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
-    _check_keys(data, _TOP, (), problems)
+    check_keys(data, _TOP, (), problems)
     prefixes = _prefixes(data)
     for key in ("title", "description", "thesis"):
         if key in data and not isinstance(data[key], str):
@@ -258,7 +250,7 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
             problems.append((loc, "must be a table with at least quantity = ..."))
             builder.leave_out("parameters", name)
             continue
-        _check_keys(entry, _PARAM_KEYS, loc, problems)
+        check_keys(entry, _PARAM_KEYS, loc, problems)
         ok, entry = _usable(entry, "parameter", loc, problems)
         if not ok or "quantity" not in entry:
             if ok:
@@ -322,7 +314,7 @@ def _fill_sets(data: Mapping, builder: ModelBuilder, problems: list, prefixes: l
             problems.append((loc, "must be a table with a values table"))
             builder.leave_out("sets", name)
             continue
-        _check_keys(entry, _SET_KEYS, loc, problems)
+        check_keys(entry, _SET_KEYS, loc, problems)
         ok, entry = _usable(entry, "set", loc, problems)
         sources = entry.get("submodels", {})
         if not isinstance(sources, Mapping) or not all(isinstance(v, str) for v in sources.values()):
@@ -350,7 +342,7 @@ def _report_ok(report, problems: list) -> bool:
         problems.append((("report",), "must be a table (transmissibility = [[input, output], ...])"))
         return False
     before = len(problems)
-    _check_keys(report, _REPORT_KEYS, ("report",), problems)
+    check_keys(report, _REPORT_KEYS, ("report",), problems)
     pairs = report.get("transmissibility", [])
     if not isinstance(pairs, list) or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p)
                                               for p in pairs):

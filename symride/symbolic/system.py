@@ -181,7 +181,8 @@ class SymbolicModel:
         for p in self.parameters:
             if p.name == name:
                 return p
-        raise KeyError(f"model {self.name!r} has no parameter {name!r} "
+        raise KeyError(f"model {self.name!r} has no parameter {name!r}"
+                       f"{did_you_mean(name, [p.name for p in self.parameters])} "
                        f"(valid: {', '.join(p.name for p in self.parameters)})")
 
     def variable(self, name: str) -> Coordinate:
@@ -242,7 +243,8 @@ class SymbolicModel:
         for kind, items in (("coordinates", self.coordinates), ("inputs", self.inputs)):
             for item in items:
                 if item.quantity not in ("translation", "rotation"):
-                    add(((kind, item.name), f"quantity must be 'translation' or 'rotation', got {item.quantity!r}"))
+                    add(((kind, item.name), f"quantity must be 'translation' or 'rotation', got {item.quantity!r}"
+                         f"{did_you_mean(item.quantity, ('translation', 'rotation'))}"))
         for p in self.parameters:
             if p.quantity not in QUANTITIES:
                 add((("parameters", p.name), f"unknown quantity {clip(repr(p.quantity), 60)}"
