@@ -43,10 +43,11 @@ def _parse_sets(items: Sequence[str] | None) -> dict[str, float]:
         if "=" not in item:
             raise CLIError(f"--set expects NAME=VALUE, got {excerpt(item)}")
         name, text = item.split("=", 1)
+        if text.strip().lower().lstrip("+-") in ("inf", "infinity", "nan"):
+            raise CLIError(f"--set {clip(name)}: value must be finite, got {excerpt(text)}")
         if not _PLAIN_NUMBER.fullmatch(text):
-            finite = text.strip().lower().lstrip("+-") not in ("inf", "infinity", "nan")
-            raise CLIError(f"--set {clip(name)}: value must be {'a plain' if finite else 'a finite'} number in SI "
-                           f"units (digits, '.', an exponent; not a boolean or a word), got {excerpt(text)}")
+            raise CLIError(f"--set {clip(name)}: value must be a plain number in SI units (digits, '.', an "
+                           f"exponent; not a boolean or a word), got {excerpt(text)}")
         value = float(text)
         if not math.isfinite(value):
             raise CLIError(f"--set {clip(name)}: value must be finite, got {excerpt(text)}")

@@ -312,8 +312,8 @@ def test_modes_text_calls_undamped_modes_undamped(capsys, tmp_path):
 @pytest.mark.parametrize("value, message", [
     ("True", "plain number"), ("true", "plain number"), ("False", "plain number"), ("yes", "plain number"),
     ("1_000", "plain number"), ("0x10", "plain number"), ("85kg", "plain number"), ("", "plain number"),
-    ("\u0668\u0665", "plain number"), ("inf", "finite number"), ("-Infinity", "finite number"),
-    ("nan", "finite number"), ("1e999", "must be finite"), ("[85]", "plain number"),
+    ("\u0668\u0665", "plain number"), ("inf", "must be finite"), ("-Infinity", "must be finite"),
+    ("nan", "must be finite"), ("1e999", "must be finite"), ("[85]", "plain number"),
 ], ids=["True", "true", "False", "yes", "underscore", "hex", "unit", "empty", "arabic-digits", "inf", "-infinity",
         "nan", "overflow", "list"])
 def test_set_refuses_what_is_not_a_plain_number(capsys, value, message):
