@@ -106,8 +106,47 @@ def test_api_reference_is_generated_from_the_current_docstrings():
             assert f"`{name}" in api_reference.render(), name
 
 
+_NUMBER = re.compile(r"-?\d+(?:\.(\d+))?(?:e[-+]?\d+)?")
+
+
+def same_up_to_last_digit(committed: str, generated: str) -> list[str]:
+    """Where two generated pages differ beyond one unit in the last printed digit of a number.
+
+    The text between numbers must be identical; a number may differ by one unit in its last printed
+    digit (a value on a rounding boundary flips with the CPU's floating-point paths: numpy's AVX-512
+    and AVX2 sums round differently).  Returns the differences, empty when the pages agree.
+    """
+    na, nb = list(_NUMBER.finditer(committed)), list(_NUMBER.finditer(generated))
+    if len(na) != len(nb) or _NUMBER.sub("#", committed) != _NUMBER.sub("#", generated):
+        return ["the text (or the count of numbers) differs"]
+    out = []
+    for x, y in zip(na, nb):
+        if x.group(0) == y.group(0):
+            continue
+        digits = len(x.group(1) or "")
+        mantissa = x.group(0).lower().split("e")
+        unit = 10.0 ** (-digits) * (10.0 ** int(mantissa[1]) if len(mantissa) == 2 else 1.0)
+        if abs(float(x.group(0)) - float(y.group(0))) > 1.0001 * unit:
+            out.append(f"{x.group(0)} -> {y.group(0)}")
+    return out
+
+
+@pytest.mark.parametrize(("committed", "generated", "agree"), [
+    ("| 0.437 | 1.11 |", "| 0.437 | 1.12 |", True),
+    ("| 0.437 | 1.11 |", "| 0.437 | 1.13 |", False),
+    ("| 2.5e-03 |", "| 2.6e-03 |", True),
+    ("| 2.5e-03 |", "| 2.5e-02 |", False),
+    ("a 1.11 b", "c 1.11 b", False),
+    ("| 12 |", "| 13 |", True),
+    ("| 12 |", "| 12 | 4 |", False),
+], ids=["last-digit", "two-units", "exponent-last-digit", "exponent-moved", "text", "integer", "count"])
+def test_study_pages_compare_up_to_the_last_printed_digit(committed, generated, agree):
+    assert (same_up_to_last_digit(committed, generated) == []) is agree
+
+
 @pytest.mark.parametrize("study", ["chain_study", "biodynamic_study"])
 def test_a_study_page_is_generated_from_the_current_code(study):
     page = study.replace("_", "-")
-    assert (ROOT / "docs" / f"{page}.md").read_text(encoding="utf-8") == script_module(study).study(), \
-        f"docs/{page}.md is stale: run python scripts/{study}.py"
+    differences = same_up_to_last_digit((ROOT / "docs" / f"{page}.md").read_text(encoding="utf-8"),
+                                        script_module(study).study())
+    assert not differences, f"docs/{page}.md is stale ({differences[:5]}): run python scripts/{study}.py"
