@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ._cli_common import CLIError, _add_json, _emit, _sub
-from ._io import excerpt
+from ._io import check_output_file, excerpt
 from ._lazy import LazyModule
 
 _identify = LazyModule("symride.identify")
@@ -65,13 +65,15 @@ def _scores(result, fitted: bool = True) -> str:
 
 
 def cmd_identify(args) -> None:
+    if args.write is not None:
+        check_output_file(args.write)           # before any work: a device, a folder, a dangling link...
     data = _study_rows(args.study)
     if not 0 <= args.holdout < 1:
         raise CLIError(f"--holdout must be a fraction in [0, 1), got {args.holdout}")
     if args.holdout > 0:
         data = _identify.mark_holdout(data, args.holdout, args.seed)
     if args.excitation:
-        if args.form or args.write or args.starts != 1:
+        if args.form or args.write is not None or args.starts != 1:
             raise CLIError("--excitation compares a given spectrum: no --form, --starts or --write")
         result = _identify.compare_study(data, _library.get_excitation(args.excitation))
         if args.json:
@@ -84,7 +86,7 @@ def cmd_identify(args) -> None:
         _identify.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), _identify.PeakForm("x", ((0.8, 4.0),)),
         _identify.PeakForm("y", ((0.5, 3.0),))]
     result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed)
-    if args.write:
+    if args.write is not None:
         _datafile.write_psd_file(result.psd(name=Path(args.write).stem), args.write)
     if args.json:
         _emit(result.as_dict())
@@ -125,6 +127,8 @@ def _design_progress(done: int, total: int) -> None:
 
 
 def cmd_sweep(args) -> None:
+    if args.csv is not None:
+        check_output_file(args.csv)             # before any work: a device, a folder, a dangling link...
     vary = _parse_vary(args.vary)
     options = {}
     if args.workers is not None:
@@ -139,7 +143,7 @@ def cmd_sweep(args) -> None:
     result = _sweep.sweep(args.model, args.excitation, args.params, vary=vary, grid=args.grid, method=args.method,
                           hours=args.hours, executor=args.executor,
                           progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
-    if args.csv:
+    if args.csv is not None:
         result.to_csv(args.csv)
     if args.json:
         _emit(result.as_dict())

@@ -23,6 +23,7 @@ __all__ = [
     "NumericModelError",
     "NotAvailableError",
     "LinearizationError",
+    "OutputFileError",
 ]
 
 #: the message of an error lists at most this many problems (``problems`` keeps all)
@@ -86,3 +87,7 @@ class NotAvailableError(SymrideError, NotImplementedError):
 
 class LinearizationError(SymrideError, ValueError):
     """Invalid input to a linearization or a harmonic excitation (amplitude, frequency, input or output names)."""
+
+
+class OutputFileError(SymrideError, OSError):
+    """An output path cannot be written as asked (a device, a folder, a dangling or foreign link...)."""

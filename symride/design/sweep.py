@@ -31,8 +31,6 @@ local sensitivities ``d ln(metric) / d ln(parameter)`` at the base design
 
 from __future__ import annotations
 
-import csv
-import io
 import itertools
 import json
 import math
@@ -43,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import plotting
-from .._io import write_text_atomic
+from .._io import csv_text, write_text_atomic
 from ..errors import SymrideError
 from ..excitation.library import get_excitation
 from ..excitation.spectrum import PSD
@@ -233,15 +231,11 @@ class SweepResult:
     def to_csv(self, path: str | Path | None = None) -> str:
         """The table as CSV (one column per metric; overrides as ``NAME=VALUE`` pairs); written atomically
         to *path* when given."""
-        buf = io.StringIO()
         names = self.metric_names
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["label", "varies", "value", "overrides", *names])
-        for v, m in zip(self.variants, self.metrics):
-            w.writerow([v.label, v.varies or "", "" if v.value is None else repr(v.value),
-                        " ".join(f"{k}={x!r}" for k, x in v.overrides.items()),
-                        *[_csv_number(m.get(n, math.nan)) for n in names]])
-        text = buf.getvalue()
+        text = csv_text(["label", "varies", "value", "overrides", *names],
+                        [[v.label, v.varies or "", v.value, " ".join(f"{k}={x!r}" for k, x in v.overrides.items()),
+                          *[_csv_number(m.get(n, math.nan)) for n in names]]
+                         for v, m in zip(self.variants, self.metrics)])
         if path is not None:
             write_text_atomic(path, text)
         return text
@@ -321,8 +315,8 @@ def _json_value(x):
     return x
 
 
-def _csv_number(x: float) -> str:
-    return "" if isinstance(x, float) and math.isnan(x) else repr(float(x))
+def _csv_number(x: float) -> float | None:
+    return None if isinstance(x, float) and math.isnan(x) else float(x)
 
 
 def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,

@@ -11,8 +11,6 @@ consumes analysis results and the plots they draw.
 
 from __future__ import annotations
 
-import csv
-import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,7 +18,7 @@ import jinja2
 import numpy as np
 import sympy as sp
 
-from .._io import json_safe
+from .._io import csv_text, json_safe   # csv_text: every CSV cell neutralised (symride._io.csv_cell)
 from ..criteria import iso2631_1997 as iso97
 from ..excitation.library import get_excitation
 from ..excitation.spectrum import axis_of_input
@@ -74,17 +72,6 @@ class PageResult:
 
 def _fmt(x: float) -> str:
     return "0" if x == 0 else f"{x:.6g}"
-
-
-def csv_text(header, rows) -> str:
-    """A CSV table (``\\n`` line ends, numbers as ``repr``-exact text) from a header and rows."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(header)
-    for row in rows:
-        writer.writerow(["" if v is None else repr(float(v)) if isinstance(v, (float, np.floating)) else v
-                         for v in row])
-    return buf.getvalue()
 
 
 def source_label(source: str) -> str:
