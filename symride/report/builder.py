@@ -17,10 +17,11 @@ plots they draw.
 from __future__ import annotations
 
 import os
+import stat
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .._io import atomic_folder, write_text_atomic
+from .._io import atomic_folder, clean_stale_temporaries, is_mount_point, write_text_atomic
 from .._version import __version__
 from ..design.executor import get_executor
 from ..errors import SymrideError
@@ -116,7 +117,7 @@ def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *
     pages = page_names([v.slug for v in variants])
     store = cache if isinstance(cache, ReportCache) else ReportCache() if cache else None
     keys = [page_key(v, recipe, p) for v, p in zip(variants, pages)]
-    results: list[PageResult | None] = [store.get(k) if store else None for k in keys]
+    results: list[PageResult | None] = [store.get(k, p) if store else None for k, p in zip(keys, pages)]
     done = 0
 
     def finish(i: int, result: PageResult, how: str) -> None:
@@ -153,7 +154,7 @@ def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *
 
 
 
-def write_atomic(path: Path, text: str) -> None:
+def write_atomic(path: Path, text: str | bytes) -> None:
     """Write *text* to *path* atomically (see :func:`symride._io.write_text_atomic`)."""
     write_text_atomic(path, text)
 
@@ -164,27 +165,57 @@ class ReportOutputError(SymrideError, ValueError):
 
 #: the file that marks a folder as a symride report (so it may be replaced whole)
 MARKER = ".symride-report"
-#: files an older report folder (without the marker) may hold
-_REPORT_SUFFIXES = {".html", ".csv", ".json", ".svg", ".css", ".tex", ".pdf"}
+
+
+def _is_report(folder: Path) -> bool:
+    """*folder* holds the :data:`MARKER` as a regular file (not a link)."""
+    try:
+        return stat.S_ISREG(os.lstat(folder / MARKER).st_mode)
+    except OSError:
+        return False
 
 
 def check_output_folder(out_dir: str | Path) -> Path:
-    """The folder a report may be written to, or raise :class:`ReportOutputError`.
+    """The folder a report may be written to, or raise :class:`ReportOutputError` (before anything is computed).
 
-    It must not exist yet, be empty, or be a symride report folder (it is
-    replaced whole); its parent must be a writable folder.
+    The report replaces its folder whole, so the folder must not exist yet,
+    be empty, or be a symride report folder (it holds the :data:`MARKER`
+    file); it must be a real folder (not a symbolic link) that can be
+    renamed: not ``.``, ``..``, ``''``, ``/``, the current folder or one
+    holding it, nor a mount point; and its parent must be a writable folder.
     """
+    if not str(out_dir).strip():
+        raise ReportOutputError("--out '': no folder named; name the report's folder (the default is reports/output)")
     out = Path(out_dir)
-    if out.exists() or out.is_symlink():
+    absolute = Path(os.path.abspath(out))
+    replace = "the report replaces its folder whole (renaming it), so"
+    if out.name in ("", ".", "..") or absolute == Path(absolute.anchor):
+        raise ReportOutputError(f"--out {out_dir}: {replace} it must name a folder of its own, not '.', '..' or "
+                                f"'/' (e.g. --out {out / 'report'})")
+    try:
+        cwd = Path.cwd()
+    except OSError:
+        cwd = None
+    if cwd is not None and cwd.is_relative_to(absolute):
+        raise ReportOutputError(f"--out {out_dir}: is the current folder or holds it; {replace} write it to a new "
+                                f"sub-folder (e.g. --out {out / 'report'}) or run symride from elsewhere")
+    if out.is_symlink():
+        raise ReportOutputError(f"--out {out_dir}: is a symbolic link (to {os.readlink(out)}); {replace} it never "
+                                "replaces a link: name the folder itself or a new one")
+    if out.exists():
         if not out.is_dir():
             raise ReportOutputError(f"--out {out}: exists and is not a folder (choose a folder for the report)")
-        entries = list(out.iterdir())
-        ours = (out / MARKER).is_file() or (entries and all(
-            e.is_file() and e.suffix in _REPORT_SUFFIXES for e in entries) and (out / "index.html").is_file())
-        if entries and not ours:
-            raise ReportOutputError(f"--out {out}: the folder holds files that are not a symride report; the "
-                                    "report replaces its folder whole, so choose an empty or new folder")
-    parent = out.absolute().parent
+        if is_mount_point(out):
+            raise ReportOutputError(f"--out {out}: is a mount point; {replace} it cannot be a mount point: write "
+                                    f"it to a sub-folder (e.g. --out {out / 'report'})")
+        try:
+            entries = os.listdir(out)
+        except OSError as exc:
+            raise ReportOutputError(f"--out {out}: cannot read the folder: {exc.strerror or exc}") from None
+        if entries and not _is_report(out):
+            raise ReportOutputError(f"--out {out}: the folder holds files and is not a symride report (no {MARKER} "
+                                    f"file); {replace} choose an empty or new folder")
+    parent = absolute.parent
     probe = parent
     while not probe.exists():
         probe = probe.parent
@@ -216,6 +247,7 @@ def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRec
         *pdf* and no Chromium (checked before anything is computed), or Chromium failed.
     """
     out = check_output_folder(out_dir)
+    clean_stale_temporaries(out)                          # a killed run's temporaries, its old report put back
     chromium = require_chromium() if pdf else None        # before any work
     pages = render_report(models, recipe, progress=progress, cache=cache, jobs=jobs)
     if pdf:
@@ -227,10 +259,7 @@ def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRec
                 target = tmp / name
                 if target.parent != tmp or Path(name).name != name:
                     raise ReportOutputError(f"report page name {name!r} is not a plain file name")
-                if isinstance(text, bytes):
-                    target.write_bytes(text)
-                else:
-                    write_atomic(target, text)
+                write_atomic(target, text)
             write_atomic(tmp / MARKER, f"symride {__version__} report\n")
     except OSError as exc:
         raise ReportOutputError(f"--out {out}: cannot write the report: {exc.strerror or exc}") from None
