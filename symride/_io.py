@@ -171,8 +171,9 @@ def read_user_file(path: str | Path, what: str, error: type[Exception], *,
 #: a text cell a spreadsheet evaluates: one that starts (after any blanks) with = + - @ (or their full-width
 #: forms), or with a tab, carriage return or line feed (OWASP's CSV injection rule)
 _FORMULA = re.compile(r"\s*[=+\-@\uff1d\uff0b\uff0d\uff20]|[\t\r\n]")
-#: a plain decimal number written as text (a spreadsheet reads it as that number, not as a formula)
-_PLAIN_NUMBER = re.compile(r"\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\s*")
+#: a plain decimal number written as text (a spreadsheet reads it as that number, not as a formula), or a
+#: lone sign (``-``: the unit of a ratio)
+_PLAIN_NUMBER = re.compile(r"\s*([+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-])\s*")
 
 
 def csv_cell(value) -> str:
@@ -182,7 +183,7 @@ def csv_cell(value) -> str:
     (exact), any other value its text; text starting (after blanks) with
     ``=``, ``+``, ``-``, ``@``, a tab, a carriage return or a line feed is
     prefixed with ``'`` (so a spreadsheet shows it instead of running it),
-    unless it is a plain decimal number.
+    unless it is a plain decimal number or a lone sign (``-``).
 
     Examples
     --------

@@ -2,6 +2,7 @@
 
 import csv
 import fcntl
+import importlib
 import io
 import os
 import socket
@@ -15,6 +16,7 @@ import numpy as np
 import pytest
 
 import symride._io as io_module
+from symride.cli import main
 from symride._io import (PARTIAL_MARKER, atomic_folder, check_output_file, clean_stale_temporaries, clip, csv_cell,
                          csv_text, excerpt, is_mount_point, read_user_file, write_text_atomic)
 from symride.design.sweep import SweepResult, Variant
@@ -256,9 +258,9 @@ def test_every_writer_goes_through_the_one_helper(tmp_path, writer):
 
 @pytest.mark.parametrize("text", ["=cmd|' /C calc'!A0", "+1+cmd|' /C calc'!A0", "-2+3+cmd|' /C calc'!A0",
                                   "@SUM(1+9)*cmd|' /C calc'!A0", "\t=1+1", "\r=1+1", "\n=1+1", "  =HYPERLINK(\"x\")",
-                                  "\u00a0=1+1", "\uff1d1+1", "-", "=", "+K1", "@"],
+                                  "\u00a0=1+1", "\uff1d1+1", "-1+2", "=", "+K1", "@"],
                          ids=["equals", "plus", "minus", "at", "tab", "cr", "lf", "blanks-equals", "nbsp-equals",
-                              "fullwidth-equals", "lone-minus", "lone-equals", "plus-name", "lone-at"])
+                              "fullwidth-equals", "minus-sum", "lone-equals", "plus-name", "lone-at"])
 def test_a_cell_a_spreadsheet_would_evaluate_is_neutralised(text):
     cell = csv_cell(text)
     assert cell == "'" + text
@@ -267,9 +269,9 @@ def test_a_cell_a_spreadsheet_would_evaluate_is_neutralised(text):
 
 
 @pytest.mark.parametrize("value, expected", [
-    ("-1.5e3", "-1.5e3"), ("+3", "+3"), (" 2.5", " 2.5"), ("K1 = 5000", "K1 = 5000"), ("", ""), (None, ""),
+    ("-1.5e3", "-1.5e3"), ("+3", "+3"), ("-", "-"), (" 2.5", " 2.5"), ("K1 = 5000", "K1 = 5000"), ("", ""), (None, ""),
     (-0.25, "-0.25"), (-3, "-3"), (True, "True"), (float("nan"), "nan"), ("a=b", "a=b")],
-    ids=["number-text", "plus-number", "blank-number", "label", "empty", "none", "negative-float",
+    ids=["number-text", "plus-number", "lone-minus-unit", "blank-number", "label", "empty", "none", "negative-float",
          "negative-int", "bool", "nan", "equals-inside"])
 def test_numbers_and_plain_text_stay_as_they_are(value, expected):
     assert csv_cell(value) == expected
@@ -408,3 +410,33 @@ def test_nothing_but_symrides_own_stale_temporaries_is_cleaned(tmp_path, case):
     assert target.is_dir()
     if case == "lock-in-use":
         held.close()
+
+
+@pytest.mark.parametrize("command, case", [("sweep", "dangling-link"), ("sweep", "folder"), ("sweep", "device"),
+                                           ("sweep", "empty-name"), ("identify", "dangling-link"),
+                                           ("identify", "folder"), ("identify", "socket")])
+def test_the_commands_refuse_an_output_before_computing(tmp_path, monkeypatch, capsys, command, case):
+    def never(*args, **kwargs):
+        raise AssertionError("computed before the output was checked")
+    monkeypatch.setattr(importlib.import_module("symride.design.sweep"), "sweep", never)
+    monkeypatch.setattr(importlib.import_module("symride.identify"), "identify_input", never)
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out"
+    if case == "dangling-link":
+        out.symlink_to(tmp_path / "nowhere")
+    elif case == "folder":
+        out.mkdir()
+    elif case == "device":
+        _device(out, "char")
+    elif case == "socket":
+        sock = socket.socket(socket.AF_UNIX)
+        sock.bind("out")
+        sock.close()
+    target = "" if case == "empty-name" else str(out)
+    argv = (["sweep", "seat_lateral", "--vary", "Ky=5000,6000", "--excitation", "thesis_fit", "--csv", target]
+            if command == "sweep" else ["identify", "table5.1", "--write", target])
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("symride: error: ") and target in err and "internal error" not in err
+    assert os.path.lexists(out) == (case != "empty-name") and sorted(os.listdir(tmp_path)) == (
+        [] if case == "empty-name" else ["out"])

@@ -206,3 +206,192 @@ def test_ride_over_speed_section_and_its_data():
     plain = render_report([symride.load("seat_bounce")], ReportRecipe(
         n_freq=40, sets=("optimal",), excitations=("thesis_fit",), speeds=(1.0,), analyses=("ride", "speed")))
     assert "Ride over speed" not in plain["seat_bounce.html"]
+
+
+# ------------------------------------------------------------------------------------------------------------
+# issue 22 (security and output folders): --out replaces only a marked, renamable folder, checked before any
+# work; every CSV cell a spreadsheet would evaluate is neutralised; a killed report is cleaned by the next run
+
+import csv
+import dataclasses
+import io
+import os
+import subprocess
+import sys
+
+from symride.excitation.datafile import write_psd_file
+from symride.excitation.library import get_excitation
+
+TINY_REPORT = ReportRecipe(n_freq=20, sets=("optimal",), excitations=(), analyses=("modes",), design=False)
+
+
+def _never(label, done, count, how):
+    raise AssertionError("a page was computed before the output folder was checked")
+
+
+def _snapshot(folder):
+    return {str(p.relative_to(folder)): (os.lstat(p).st_mode, p.read_bytes() if p.is_file() and not p.is_symlink()
+                                         else None) for p in folder.rglob("*")}
+
+
+def _marked(folder):
+    folder.mkdir(parents=True)
+    (folder / MARKER).write_text("symride report\n")
+    (folder / "index.html").write_text("<p>an earlier report</p>")
+    return folder
+
+
+@pytest.mark.parametrize("case, expected", [
+    ("lookalike-index-and-csv", "not a symride report"), ("lookalike-report-copy", "not a symride report"),
+    ("marker-is-a-folder", "not a symride report"), ("marker-is-a-link", "not a symride report"),
+    ("only-a-hidden-file", "not a symride report"), ("link-to-a-report", "is a symbolic link"),
+    ("dot", "not '.', '..' or '/'"), ("empty-string", "no folder named"), ("dotdot", "not '.', '..' or '/'"),
+    ("trailing-dotdot", "not '.', '..' or '/'"), ("root", "not '.', '..' or '/'"),
+    ("current-folder", "is the current folder or holds it"),
+    ("parent-of-current-folder", "is the current folder or holds it"), ("mount-point", "is a mount point"),
+    ("a-file", "exists and is not a folder")])
+def test_out_is_refused_before_any_work_and_left_as_it_was(tmp_path, monkeypatch, case, expected):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    out = tmp_path / "out"
+    if case == "lookalike-index-and-csv":
+        out.mkdir()
+        (out / "index.html").write_text("my notes")
+        (out / "budget.csv").write_text("1,2")
+    elif case == "lookalike-report-copy":                  # a whole report copied without its marker
+        write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False)
+        (out / MARKER).unlink()
+    elif case == "marker-is-a-folder":
+        out.mkdir()
+        (out / MARKER).mkdir()
+        (out / "index.html").write_text("mine")
+    elif case == "marker-is-a-link":
+        _marked(tmp_path / "report")
+        out.mkdir()
+        (out / MARKER).symlink_to(tmp_path / "report" / MARKER)
+        (out / "thesis.tex").write_text("mine")
+    elif case == "only-a-hidden-file":
+        out.mkdir()
+        (out / ".git").write_text("mine")
+    elif case == "link-to-a-report":
+        _marked(tmp_path / "report")
+        out.symlink_to(tmp_path / "report")
+    elif case in ("dot", "dotdot", "trailing-dotdot", "current-folder", "parent-of-current-folder"):
+        here = _marked(tmp_path / "a") / "b"
+        _marked(here)
+        monkeypatch.chdir(here)
+        out = {"dot": ".", "dotdot": "..", "trailing-dotdot": "b/..", "current-folder": str(here),
+               "parent-of-current-folder": str(tmp_path / "a")}[case]
+    elif case == "empty-string":
+        out = ""
+    elif case == "root":
+        out = "/"
+    elif case == "mount-point":
+        _marked(out)                                        # a report folder someone mounted a file system on
+        monkeypatch.setattr("symride.report.builder.is_mount_point", lambda p: os.path.abspath(p) == str(out))
+    else:
+        out.write_text("mine")
+    before = _snapshot(tmp_path)
+    with pytest.raises(ReportOutputError, match=re.escape(expected)) as err:
+        write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False, progress=_never)
+    assert f"--out {out}" in str(err.value)
+    assert _snapshot(tmp_path) == before
+
+
+@pytest.mark.parametrize("case", ["new", "new-nested", "empty", "marked"])
+def test_out_accepts_a_new_an_empty_or_a_marked_folder(tmp_path, case):
+    out = tmp_path / ("deep/er/out" if case == "new-nested" else "out")
+    if case == "empty":
+        out.mkdir()
+    elif case == "marked":
+        _marked(out)
+        (out / "old-page.html").write_text("gone after")
+    index = write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False)
+    assert index == out / "index.html" and (out / MARKER).is_file() and not (out / "old-page.html").exists()
+    assert sorted(p.name for p in out.parent.iterdir()) == ["out"]      # no temporaries beside it
+
+
+def _cells(pages):
+    """Every (file, cell) of the report's CSV files."""
+    return [(name, cell) for name, text in pages.items() if name.endswith(".csv")
+            for row in csv.reader(io.StringIO(text, newline="")) for cell in row]
+
+
+def _runs_in_a_spreadsheet(cell):
+    stripped = cell.lstrip()
+    return bool(cell) and (cell[0] in "\t\r\n" or (stripped[:1] in ("=", "+", "-", "@", "\uff1d") and
+                                                    not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]",
+                                                                     stripped)))
+
+
+@pytest.mark.parametrize("payload", ["=cmd|' /C calc'!A0", "@SUM(1+9)*cmd|' /C calc'!A0", "+1+cmd|' /C calc'!A0",
+                                     "-2+3+cmd|' /C calc'!A0", "\t=1+1", " =HYPERLINK(\"http://x\")"],
+                         ids=["equals", "at", "plus", "minus", "tab", "blank-equals"])
+def test_a_spectrum_name_from_a_file_reaches_every_csv_neutralised(tmp_path, payload):
+    psd_file = tmp_path / "@field.psd"
+    write_psd_file(dataclasses.replace(get_excitation("thesis_fit"), name=payload), psd_file)
+    pages = render_report([symride.load("seat_lateral")], dataclasses.replace(
+        TINY_REPORT, excitations=(str(psd_file),), analyses=("modes", "ride")), cache=False)
+    cells = _cells(pages)
+    assert ("seat_lateral-ride.csv", "'" + payload.strip()) in cells   # it got there (as the file reads), neutralised
+    assert [c for c in cells if _runs_in_a_spreadsheet(c[1])] == []
+
+
+def test_a_set_name_reaches_the_csvs_neutralised_or_is_refused():
+    b = symride.ModelBuilder("sdof")
+    b.coordinate("z"); b.input("z0")
+    b.parameter("m", "mass"); b.parameter("k", "stiffness"); b.parameter("c", "damping")
+    b.body("mass", mass="m", translation=["z"])
+    b.link("mount", "z - z0", spring="k", damper="c")
+    name = "=cmd|' /C calc'!A0"
+    try:
+        b.parameter_set(name, {"m": 1.0, "k": 100.0, "c": 3.0})
+        model = symride.Model(b.build())
+    except symride.SymrideError as exc:                     # validated like every identifier
+        assert "cmd" in str(exc)
+        return
+    pages = render_report([model], dataclasses.replace(TINY_REPORT, sets=(name,), ride_set=name,
+                                                       nonlinear_sets=(name,)), cache=False)
+    cells = _cells(pages)
+    assert ("comparison.csv", "'" + name) in cells and ("sdof-parameters.csv", "'" + name) in cells
+    assert [c for c in cells if _runs_in_a_spreadsheet(c[1])] == []
+
+
+_KILLED_REPORT = """
+import os, signal, sys
+import symride
+from symride.report import builder
+from symride.report.recipe import ReportRecipe
+out, stage = sys.argv[1], sys.argv[2]
+real_write, real_rename, calls = builder.write_atomic, os.rename, []
+def write(path, text):
+    calls.append(path)
+    real_write(path, text)
+    if stage == "while-writing" and len(calls) == 3:
+        os.kill(os.getpid(), signal.SIGKILL)
+def rename(a, b):
+    real_rename(a, b)
+    if stage == "between-renames" and str(b).endswith(".old"):
+        os.kill(os.getpid(), signal.SIGKILL)
+builder.write_atomic, os.rename = write, rename
+builder.write_report([symride.load("seat_longitudinal")], out, ReportRecipe(n_freq=20, sets=("optimal",),
+                     excitations=(), analyses=("modes",), design=False), cache=False)
+"""
+
+
+@pytest.mark.parametrize("stage", ["while-writing", "between-renames"])
+def test_a_killed_report_leaves_the_previous_one_and_the_next_run_cleans_up(tmp_path, stage):
+    out = tmp_path / "report"
+    write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    run = subprocess.run([sys.executable, "-c", _KILLED_REPORT, str(out), stage], capture_output=True)
+    assert run.returncode == -9, run.stderr.decode()
+    assert len(list(tmp_path.iterdir())) > 1                 # the temporaries it left
+    assert not out.exists() or {p.name: p.read_bytes() for p in out.iterdir()} == before
+    with pytest.raises(ValueError, match="jobs"):           # a run that fails cleans up too, the old report back
+        write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False, jobs=0)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    write_report([symride.load("seat_longitudinal")], out, TINY_REPORT, cache=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"] and (out / "seat_longitudinal.html").is_file()

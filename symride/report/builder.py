@@ -237,10 +237,16 @@ def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRec
     previous report as it was, never a mix.  Every path written is a plain
     file name inside *out_dir*.
 
+    A run that was killed left temporaries beside *out_dir*: they are
+    cleaned first (:func:`symride._io.clean_stale_temporaries`).
+
     Raises
     ------
     ReportOutputError
-        *out_dir* is a file, a device, not writable, or a folder with other files.
+        *out_dir* is a file, a device, a link, not writable, a folder with
+        other files (not marked as a report), or a folder that cannot be
+        renamed (``.``, ``..``, ``/``, the current folder, a mount point);
+        checked before anything is computed.
     RecipeError
         The recipe does not fit the models.
     PDFError
