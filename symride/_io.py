@@ -47,7 +47,8 @@ try:                                        # POSIX: a killed run's lock is rele
 except ImportError:                         # pragma: no cover - Windows
     fcntl = None
 
-__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "atomic_folder", "clean_stale_temporaries",
+__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "atomic_folder",
+           "clean_stale_temporaries",
            "csv_cell", "csv_text", "is_mount_point", "excerpt", "clip", "MAX_FILE_BYTES", "PARTIAL_MARKER"]
 
 #: the largest model, data or recipe file read (bytes): far above any real one
@@ -231,6 +232,11 @@ def csv_text(header: Iterable, rows: Iterable[Iterable]) -> str:
 
 # --------------------------------------------------------------------------------------------- one file
 
+def _euid() -> int:
+    """This process's effective user id (0 where there is none: Windows)."""
+    return os.geteuid() if hasattr(os, "geteuid") else 0
+
+
 def _same_file(info: os.stat_result, fd: int) -> bool:
     """*info* is the file open on descriptor *fd* (False when *fd* is closed)."""
     try:
@@ -252,7 +258,7 @@ def _may_follow(link: Path, info: os.stat_result) -> bool:
     except OSError:
         return False
     shared = folder.st_mode & stat.S_ISVTX and folder.st_mode & stat.S_IWOTH
-    return not shared or info.st_uid in (os.geteuid(), folder.st_uid)
+    return not shared or info.st_uid in (_euid(), folder.st_uid)
 
 
 def _write_stream(fd: int, data: bytes) -> None:
@@ -285,12 +291,12 @@ def _replace_file(path: Path, data: bytes, mode: int, owner: tuple[int, int] | N
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         try:
-            os.fchmod(fd, mode)                     # mkstemp makes 0600
-            if owner is not None and os.geteuid() == 0:
-                os.fchown(fd, *owner)               # root replacing a user's file keeps it theirs
             _write_stream(fd, data)
         finally:
             os.close(fd)
+        os.chmod(tmp, mode)                         # mkstemp makes 0600
+        if owner is not None and _euid() == 0:
+            os.chown(tmp, *owner)                   # root replacing a user's file keeps it theirs
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -475,7 +481,7 @@ def _own_folder(path: Path, marker: bool) -> bool:
     """*path* is a real folder (not a link) of this user, holding symride's partial marker if *marker*."""
     try:
         info = os.lstat(path)
-        if not stat.S_ISDIR(info.st_mode) or info.st_uid != os.geteuid():
+        if not stat.S_ISDIR(info.st_mode) or info.st_uid != _euid():
             return False
         if not marker:
             return True
@@ -516,7 +522,7 @@ def clean_stale_temporaries(target: str | Path) -> list[Path]:
             continue
         try:
             info = os.fstat(fd)
-            if not stat.S_ISREG(info.st_mode) or info.st_uid != os.geteuid() or info.st_size > 4096:
+            if not stat.S_ISREG(info.st_mode) or info.st_uid != _euid() or info.st_size > 4096:
                 continue
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

@@ -191,6 +191,7 @@ def test_prune_and_clear_delete_only_what_symride_wrote(tmp_path, case):
 def test_an_unmarked_folder_of_only_entries_is_adopted_and_one_with_anything_else_is_not_used(tmp_path):
     cache, _ = _cached(tmp_path)
     (cache.folder / CACHE_MARKER).unlink()                 # an earlier symride's cache: entries only
+    (cache.folder / f".{CACHE_MARKER}.abcdefgh.tmp").write_text("symride")   # and a marker write interrupted
     assert cache.get(_entry_files(cache.folder)[0].stem) is None      # not marked: not read
     _run(cache, models=("seat_longitudinal",))
     assert (cache.folder / CACHE_MARKER).is_file() and len(_entry_files(cache.folder)) == 2

@@ -265,7 +265,7 @@ def test_a_cell_a_spreadsheet_would_evaluate_is_neutralised(text):
     cell = csv_cell(text)
     assert cell == "'" + text
     rows = list(csv.reader(io.StringIO(csv_text(["h"], [[text]]), newline="")))
-    assert rows == [["h"], [cell]]                                   # the csv module keeps it whole, quotes and line ends
+    assert rows == [["h"], [cell]]                     # the csv module keeps it whole, quotes and line ends
 
 
 @pytest.mark.parametrize("value, expected", [

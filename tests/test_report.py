@@ -248,7 +248,8 @@ def _marked(folder):
     ("dot", "not '.', '..' or '/'"), ("empty-string", "no folder named"), ("dotdot", "not '.', '..' or '/'"),
     ("trailing-dotdot", "not '.', '..' or '/'"), ("root", "not '.', '..' or '/'"),
     ("current-folder", "is the current folder or holds it"),
-    ("parent-of-current-folder", "is the current folder or holds it"), ("mount-point", "is a mount point"),
+    ("parent-of-current-folder", "is the current folder or holds it"),
+    ("current-folder-through-a-link", "is the current folder or holds it"), ("mount-point", "is a mount point"),
     ("a-file", "exists and is not a folder")])
 def test_out_is_refused_before_any_work_and_left_as_it_was(tmp_path, monkeypatch, case, expected):
     work = tmp_path / "work"
@@ -277,12 +278,15 @@ def test_out_is_refused_before_any_work_and_left_as_it_was(tmp_path, monkeypatch
     elif case == "link-to-a-report":
         _marked(tmp_path / "report")
         out.symlink_to(tmp_path / "report")
-    elif case in ("dot", "dotdot", "trailing-dotdot", "current-folder", "parent-of-current-folder"):
+    elif case in ("dot", "dotdot", "trailing-dotdot", "current-folder", "parent-of-current-folder",
+                  "current-folder-through-a-link"):
         here = _marked(tmp_path / "a") / "b"
         _marked(here)
         monkeypatch.chdir(here)
+        (tmp_path / "alias").symlink_to(tmp_path / "a")
         out = {"dot": ".", "dotdot": "..", "trailing-dotdot": "b/..", "current-folder": str(here),
-               "parent-of-current-folder": str(tmp_path / "a")}[case]
+               "parent-of-current-folder": str(tmp_path / "a"),
+               "current-folder-through-a-link": str(tmp_path / "alias" / "b")}[case]
     elif case == "empty-string":
         out = ""
     elif case == "root":

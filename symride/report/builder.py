@@ -196,7 +196,7 @@ def check_output_folder(out_dir: str | Path) -> Path:
         cwd = Path.cwd()
     except OSError:
         cwd = None
-    if cwd is not None and cwd.is_relative_to(absolute):
+    if cwd is not None and (cwd.is_relative_to(absolute) or cwd.is_relative_to(os.path.realpath(out))):
         raise ReportOutputError(f"--out {out_dir}: is the current folder or holds it; {replace} write it to a new "
                                 f"sub-folder (e.g. --out {out / 'report'}) or run symride from elsewhere")
     if out.is_symlink():

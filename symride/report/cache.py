@@ -59,6 +59,7 @@ _KEY = re.compile(r"[0-9a-f]{64}")
 _ENTRY = re.compile(r"([0-9a-f]{64})\.json")
 #: what an interrupted write leaves (symride._io's temporary file beside an entry)
 _TEMPORARY = re.compile(r"\.[0-9a-f]{64}\.json\.[a-z0-9_]{8}\.tmp")
+_MARKER_TEMPORARY = re.compile(r"\." + re.escape(CACHE_MARKER) + r"\.[a-z0-9_]{8}\.tmp")
 #: temporaries older than this (seconds) are an interrupted write's and pruned
 _STALE_SECONDS = 3600
 #: how every entry symride wrote begins (any format): JSON of a dict whose first keys are format and key
@@ -198,6 +199,8 @@ class ReportCache:
         """The unmarked folder holds nothing but cache entries (an earlier symride's cache): it may be adopted."""
         with os.scandir(self.folder) as subs:
             for sub in subs:
+                if _MARKER_TEMPORARY.fullmatch(sub.name) and sub.is_file(follow_symlinks=False):
+                    continue                        # an interrupted write of the marker itself
                 if not (_SUB.fullmatch(sub.name) and sub.is_dir(follow_symlinks=False)):
                     return False
                 with os.scandir(sub.path) as files:
