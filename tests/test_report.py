@@ -219,6 +219,7 @@ import os
 import subprocess
 import sys
 
+from symride.cli import main
 from symride.excitation.datafile import write_psd_file
 from symride.excitation.library import get_excitation
 
@@ -399,3 +400,17 @@ def test_a_killed_report_leaves_the_previous_one_and_the_next_run_cleans_up(tmp_
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     write_report([symride.load("seat_longitudinal")], out, TINY_REPORT, cache=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"] and (out / "seat_longitudinal.html").is_file()
+
+
+@pytest.mark.parametrize("case", ["dot", "empty", "lookalike", "link"])
+def test_the_report_command_says_what_to_do_about_out_before_computing(tmp_path, monkeypatch, capsys, case):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "notes").mkdir()
+    (tmp_path / "notes" / "index.html").write_text("mine")
+    (tmp_path / "link").symlink_to(tmp_path / "notes")
+    monkeypatch.setattr("symride.report.builder.render_report", lambda *a, **k: pytest.fail("computed"))
+    out = {"dot": ".", "empty": "", "lookalike": "notes", "link": "link"}[case]
+    assert main(["report", "seat_lateral", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"symride: error: --out {out}") and ("choose" in err or "name" in err), err
+    assert sorted(os.listdir(tmp_path)) == ["link", "notes"] and os.listdir(tmp_path / "notes") == ["index.html"]
