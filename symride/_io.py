@@ -47,7 +47,8 @@ try:                                        # POSIX: a killed run's lock is rele
 except ImportError:                         # pragma: no cover - Windows
     fcntl = None
 
-__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "atomic_folder",
+__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "open_regular",
+           "NotRegularFileError", "atomic_folder",
            "clean_stale_temporaries",
            "csv_cell", "csv_text", "is_mount_point", "excerpt", "clip", "MAX_FILE_BYTES", "PARTIAL_MARKER"]
 
@@ -105,6 +106,42 @@ def _kind(mode: int) -> str:
     return "not a regular file"
 
 
+class NotRegularFileError(OSError):
+    """:func:`open_regular` found no regular file at the path; ``kind`` says what is there."""
+
+    def __init__(self, kind: str):
+        super().__init__(errno.EINVAL, kind)
+        self.kind = kind
+
+
+def open_regular(path: str | Path, *, follow_symlinks: bool = True) -> tuple[int, os.stat_result]:
+    """A read-only descriptor of the regular file *path* and its stat, never blocking on what is not one.
+
+    The path is checked first (a device, FIFO, socket or folder is never
+    opened; with *follow_symlinks* False neither is a link), then opened
+    without blocking and checked again, so a file swapped in between is
+    refused too.
+
+    Raises
+    ------
+    NotRegularFileError
+        Not a regular file: ``kind`` says what it is (``"a folder"``,
+        ``"a symbolic link"``, ``"not a regular file (a FIFO)"``...).
+    OSError
+        The path cannot be opened (missing, no permission...).
+    """
+    info = os.stat(path, follow_symlinks=follow_symlinks)
+    if not stat.S_ISREG(info.st_mode):
+        kind = _kind(info.st_mode)
+        raise NotRegularFileError(kind if kind in ("a folder", "a symbolic link") else f"not a regular file ({kind})")
+    fd = os.open(path, os.O_RDONLY | _O_NONBLOCK | _O_NOCTTY | _O_CLOEXEC | (0 if follow_symlinks else _O_NOFOLLOW))
+    again = os.fstat(fd)
+    if not stat.S_ISREG(again.st_mode) or (again.st_dev, again.st_ino) != (info.st_dev, info.st_ino):
+        os.close(fd)
+        raise NotRegularFileError("it changed while being opened")
+    return fd, again
+
+
 def read_user_file(path: str | Path, what: str, error: type[Exception], *,
                    max_bytes: int = MAX_FILE_BYTES, follow_symlinks: bool = True) -> str:
     """The text of the regular file *path*, for a *what* (``"model file"``), or raise *error*.
@@ -131,30 +168,18 @@ def read_user_file(path: str | Path, what: str, error: type[Exception], *,
 
     Notes
     -----
-    A device, FIFO or socket is never opened (the path is checked first,
-    and opened without blocking and checked again, so a file swapped in
-    between is refused too).
+    Opened by :func:`open_regular`: a device, FIFO or socket is never opened.
     """
     path = Path(path)
     try:
-        info = os.stat(path, follow_symlinks=follow_symlinks)
-    except OSError as exc:
-        raise error(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
-    if not stat.S_ISREG(info.st_mode):
-        kind = _kind(info.st_mode)
-        kind = kind if kind in ("a folder", "a symbolic link") else f"not a regular file ({kind})"
-        raise error(f"{path}: cannot read {what}: {kind}")
-    if info.st_size > max_bytes:
-        raise error(f"{path}: {what} too large: {info.st_size} bytes (limit {max_bytes})")
-    flags = os.O_RDONLY | _O_NONBLOCK | _O_NOCTTY | _O_CLOEXEC | (0 if follow_symlinks else _O_NOFOLLOW)
-    try:
-        fd = os.open(path, flags)
+        fd, info = open_regular(path, follow_symlinks=follow_symlinks)
+    except NotRegularFileError as exc:
+        raise error(f"{path}: cannot read {what}: {exc.kind}") from None
     except OSError as exc:
         raise error(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
     with open(fd, "rb", closefd=True) as fh:
-        again = os.fstat(fd)
-        if not stat.S_ISREG(again.st_mode) or (again.st_dev, again.st_ino) != (info.st_dev, info.st_ino):
-            raise error(f"{path}: cannot read {what}: it changed while being opened")
+        if info.st_size > max_bytes:
+            raise error(f"{path}: {what} too large: {info.st_size} bytes (limit {max_bytes})")
         try:
             raw = fh.read(max_bytes + 1)
         except OSError as exc:
@@ -517,12 +542,11 @@ def clean_stale_temporaries(target: str | Path) -> list[Path]:
     for stem in _temp_stems(target):
         lock = target.parent / f"{stem}.lock"
         try:
-            fd = os.open(lock, os.O_RDONLY | _O_NOFOLLOW | _O_NONBLOCK | _O_CLOEXEC)
+            fd, info = open_regular(lock, follow_symlinks=False)
         except OSError:
             continue
         try:
-            info = os.fstat(fd)
-            if not stat.S_ISREG(info.st_mode) or info.st_uid != _euid() or info.st_size > 4096:
+            if info.st_uid != _euid() or info.st_size > 4096:
                 continue
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

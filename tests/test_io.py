@@ -49,6 +49,37 @@ def test_refuses_what_is_not_a_regular_file_without_blocking(tmp_path, kind):
     assert result and str(path) in str(result[0].value)
 
 
+@pytest.mark.parametrize("case", ["link-not-followed", "swapped-for-a-fifo", "swapped-for-another-file"])
+def test_a_link_or_a_file_swapped_in_while_opening_is_refused(tmp_path, monkeypatch, case):
+    path = tmp_path / "entry"
+    path.write_text("mine")
+    if case == "link-not-followed":
+        (tmp_path / "real").write_text("x")
+        path.unlink()
+        path.symlink_to(tmp_path / "real")
+        expected = "a symbolic link"
+    else:
+        real_open, other = os.open, tmp_path / "other"
+        other.write_text("planted")                        # made first: its own inode
+
+        def swap(p, flags, *args, **kwargs):            # between the check and the open
+            if case == "swapped-for-a-fifo":
+                os.unlink(path)
+                os.mkfifo(path)
+            else:
+                os.replace(other, path)
+            return real_open(p, flags, *args, **kwargs)
+        monkeypatch.setattr(io_module.os, "open", swap)
+        expected = "changed while being opened"
+    result = []
+    worker = threading.Thread(target=lambda: result.append(pytest.raises(
+        Boom, read_user_file, path, "file", Boom, follow_symlinks=False)), daemon=True)
+    worker.start()
+    worker.join(timeout=10)
+    assert not worker.is_alive(), "reading blocked"
+    assert result and expected in str(result[0].value)
+
+
 def test_refuses_files_over_the_limit_before_reading(tmp_path):
     path = tmp_path / "big"
     path.write_bytes(b"x" * 2000)

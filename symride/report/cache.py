@@ -37,7 +37,7 @@ from pathlib import Path
 
 from platformdirs import user_cache_dir
 
-from .._io import read_user_file, write_text_atomic
+from .._io import open_regular, read_user_file, write_text_atomic
 from .._version import __version__
 from .page import PageResult
 from .recipe import ReportRecipe, ReportVariant
@@ -148,12 +148,10 @@ def _valid_result(r, page: str | None) -> bool:
 def _entry_head(path: Path) -> str | None:
     """The key an entry file symride wrote declares, or None (not a regular file, not symride's)."""
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+        fd, _ = open_regular(path, follow_symlinks=False)
     except OSError:
         return None
     try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            return None
         match = _HEAD.match(os.read(fd, 128))
         return match.group(1).decode() if match else None
     except OSError:
