@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -12,8 +13,10 @@ from numpy.testing import assert_allclose
 import symride
 from symride.errors import ModelError, ModelFileError
 from symride.modelfile.files import bundled_dir
+from symride.modelfile.compose import CompositionSize, composition_size
 from symride.modelfile.loader import parse_model_text
 from symride.symbolic import compose_models, namespace_model, resolve_connections
+from symride.symbolic.compose import MAX_COMPOSED_DOF
 
 COMPOSED = symride.load("cab5_bounce_seat")
 HAND = symride.load("cab_seat_bounce")
@@ -247,3 +250,83 @@ def test_python_built_composition_digest_follows_its_sub_models():
         b.submodel("a", spec)
         digests.append(b.build().digest)
     assert digests[0] != digests[1]
+
+
+# ---------------------------------------------------------------- issue 22: the size of a whole composition
+_MANY_LINKS = """name = "many_links"
+[[coordinates]]
+name = "z1"
+[[inputs]]
+name = "z0"
+[parameters]
+m = { quantity = "mass" }
+k = { quantity = "stiffness" }
+[[bodies]]
+name = "mass"
+mass = "m"
+translation = ["z1"]
+""" + "".join(f'[[links]]\nname = "l{i}"\ndeflection = "z1 - z0"\nspring = "k"\n' for i in range(17)) + """
+[sets.nominal]
+values = { m = 1.0, k = 1000.0 }
+"""
+
+
+def _nested(folder, widths, leaf="seat_bounce"):
+    """Files ``level1.toml`` ... composing *widths[i]* copies of the level below; returns the outermost."""
+    below = leaf
+    for depth, width in enumerate(widths, 1):
+        text = f'name = "level{depth}"\n' + "".join(f'[[submodels]]\nname = "s{i}"\nmodel = "{below}"\n'
+                                                   for i in range(width))
+        (folder / f"level{depth}.toml").write_text(text)
+        below = f"level{depth}.toml"
+    return folder / below
+
+
+@pytest.mark.parametrize("widths, leaf, message", [
+    ((32, 32), "seat_bounce", "1024 plain models (at most 64, MAX_COMPOSED_LEAVES)"),
+    ((8, 8, 8), "seat_bounce", "512 plain models"),
+    ((16, 16, 16), "seat_bounce", "4096 plain models"),
+    ((32, 32, 32, 32, 32), "seat_bounce", "33554432 plain models"),
+    ((32,), "cab5", "160 coordinates (at most 128, MAX_COMPOSED_DOF)"),
+    ((16,), "many_links.toml", "272 links (at most 256, MAX_COMPOSED_LINKS)"),
+], ids=["32x32", "8x8x8", "16x16x16", "32^5", "32-cab5-dof", "links"])
+def test_a_composition_too_large_in_all_is_refused_before_deriving(tmp_path, widths, leaf, message):
+    (tmp_path / "many_links.toml").write_text(_MANY_LINKS)
+    top = _nested(tmp_path, widths, leaf)
+    t0 = time.perf_counter()
+    with pytest.raises(ModelFileError, match="expands to") as info:
+        symride.load(top)
+    assert time.perf_counter() - t0 < 5.0                 # nothing derived: the files alone are read
+    text = str(info.value)
+    assert message in text and "docs/model-files.md" in text and str(top) in text
+    assert f"{widths[-1]} x " in text                     # where the total comes from: the sub-models counted
+
+
+@pytest.mark.parametrize("widths", [(2, 2, 2, 2, 2, 2), (32, 32, 32, 32, 32, 32), (1, 1, 1, 1, 1, 1, 1)],
+                         ids=["2^6", "32^6", "1^7"])
+def test_nesting_too_deep_is_refused_before_walking_the_tree(tmp_path, widths):
+    top = _nested(tmp_path, widths)
+    t0 = time.perf_counter()
+    with pytest.raises(ModelFileError, match="nest deeper than 6") as info:
+        symride.load(top)
+    assert time.perf_counter() - t0 < 5.0
+    assert len(info.value.problems) == 1 and f"{top} -> " in str(info.value)   # the chain from the top file
+
+
+def test_composition_size_counts_every_level_from_the_files(tmp_path):
+    top = _nested(tmp_path, (3, 2), "cab5")
+    size, parts = composition_size({"submodels": [{"name": "a", "model": top.name}]}, str(tmp_path / "x.toml"))
+    assert size == CompositionSize(leaves=6, dof=30, links=36)     # cab5: 5 coordinates, 6 links
+    assert [(n, s.leaves) for n, _, s in parts] == [("a", 6)]
+
+
+def test_a_composition_within_the_bounds_still_loads(tmp_path):
+    model = symride.load(_nested(tmp_path, (4, 2)))
+    assert model.symbolic.dof == 8 * 2                    # 8 bounce seats of 2 coordinates
+
+
+def test_compose_models_refuses_too_many_coordinates_itself():
+    cab = symride.load("cab5").symbolic
+    parts = [namespace_model(cab, f"c{i}") for i in range(MAX_COMPOSED_DOF // cab.dof + 1)]
+    with pytest.raises(ModelError, match=r"130 coordinates .*at most 128"):
+        compose_models("big", parts, {})

@@ -29,19 +29,25 @@ SymPy only: this module never imports numpy.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 from .._io import clip, excerpt, read_user_file
-from ..errors import ModelError
+from ..errors import ModelError, ModelFileError
+from ..symbolic.compose import MAX_COMPOSED_DOF, MAX_COMPOSED_LINKS
 from .builder import ModelBuilder
-from .files import resolve_model_ref
+from .files import read_with_bases, resolve_model_ref
 
-__all__ = ["fill_composition", "MAX_COMPOSE_DEPTH", "MAX_SUBMODELS", "COMPOSE_KEYS"]
+__all__ = ["fill_composition", "composition_size", "CompositionSize", "MAX_COMPOSE_DEPTH", "MAX_SUBMODELS",
+           "MAX_COMPOSED_LEAVES", "MAX_COMPOSED_DOF", "MAX_COMPOSED_LINKS", "COMPOSE_KEYS"]
 
 #: how deep composed models may nest (a composed model as a sub-model)
 MAX_COMPOSE_DEPTH = 6
 #: most sub-models in one composed model
 MAX_SUBMODELS = 32
+#: most plain (not composed) models one composed model expands to, over every level: nesting multiplies
+#: (8 sub-models of 8 of 8 are 512, which take minutes to derive); refused before anything is derived
+MAX_COMPOSED_LEAVES = 64
 #: top-level keys a composed model file adds
 COMPOSE_KEYS = ("submodels", "connections")
 _SUB_KEYS = {"name", "model", "description"}
@@ -76,6 +82,10 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
         problems.append((("submodels",), f"composed models nest deeper than {MAX_COMPOSE_DEPTH}: "
                          f"{' -> '.join(chain)}"))
         return b""
+    if len(chain) <= 1:                         # the outermost file: bound the whole tree before deriving any
+        too_big = _size_problem(data, source)
+        if too_big:                             # alone: the rest of the file's checks would need the sub-models
+            raise ModelFileError(f"{source}: model {clip(repr(data.get('name')), 40)}: {too_big}")
     digest = b""
     prefixes = []
     for i, entry in enumerate(subs):
@@ -133,6 +143,116 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
         builder.connect(ins, tos, loc=loc)
     _fill_ties(data.get("parameters", {}), prefixes, builder, problems)
     return digest
+
+
+@dataclass(frozen=True)
+class CompositionSize:
+    """What a composed model expands to, over every level of nesting.
+
+    Attributes
+    ----------
+    leaves : int
+        Plain (not composed) models, each counted once per place it is used.
+    dof, links : int
+        Coordinates and links in all (the composed models' own included).
+    """
+
+    leaves: int = 0
+    dof: int = 0
+    links: int = 0
+
+    def __add__(self, other: "CompositionSize") -> "CompositionSize":
+        return CompositionSize(self.leaves + other.leaves, self.dof + other.dof, self.links + other.links)
+
+
+def _count(data: Mapping, key: str) -> int:
+    value = data.get(key, [])
+    return len(value) if isinstance(value, list) else 0
+
+
+def composition_size(data: Mapping, source: str) -> tuple[CompositionSize, list]:
+    """The size of the model whose (merged) TOML data is *data*, from the files alone, nothing derived.
+
+    Each sub-model file is read once (sizes are memoised by resolved path, so
+    the total of a deep tree is a product, not a walk of every leaf).  Sub-model
+    references that cannot be read and cycles count as nothing here: the
+    loader reports them.
+
+    Returns
+    -------
+    size : CompositionSize
+    parts : list of (sub-model name, model reference, CompositionSize)
+        The top level's sub-models, for the message that names where a total comes from.
+
+    Raises
+    ------
+    ModelFileError
+        Composed models nest deeper than :data:`MAX_COMPOSE_DEPTH` (with the chain of files).
+
+    Examples
+    --------
+    >>> data = {"submodels": [{"name": "a", "model": "seat_bounce"}, {"name": "b", "model": "seat_bounce"}]}
+    >>> composition_size(data, "<text>")[0]
+    CompositionSize(leaves=2, dof=4, links=4)
+    """
+    chain = () if source.startswith("<") else (str(Path(source).resolve()),)
+    size, _, parts = _measure(data, source, chain or ("<text>",), {})
+    return size, parts
+
+
+def _measure(data: Mapping, source: str, chain: tuple, memo: dict) -> tuple[CompositionSize, int, list]:
+    """Size, height (levels of composition below, 0 for a plain model) and top-level parts of *data*."""
+    subs = data.get("submodels")
+    if not isinstance(subs, list):
+        return CompositionSize(1, _count(data, "coordinates"), _count(data, "links")), 0, []
+    if len(chain) >= MAX_COMPOSE_DEPTH:
+        raise ModelFileError(f"{source}: composed models nest deeper than {MAX_COMPOSE_DEPTH}: "
+                             f"{' -> '.join(chain)}")
+    total, height, parts = CompositionSize(0, _count(data, "coordinates"), _count(data, "links")), 1, []
+    for entry in subs[:MAX_SUBMODELS]:
+        if not isinstance(entry, Mapping) or not isinstance(entry.get("model"), str):
+            continue
+        try:
+            path = resolve_model_ref(entry["model"], source, "model")
+        except ModelError:
+            continue
+        resolved = str(Path(path).resolve())
+        if resolved in chain:
+            continue
+        if resolved not in memo:
+            try:
+                sub_data = read_with_bases(read_user_file(path, "sub-model file", ModelError), str(path))[0]
+            except ModelError:
+                sub_data = None
+            memo[resolved] = (CompositionSize(), 0) if sub_data is None else \
+                _measure(sub_data, str(path), chain + (resolved,), memo)[:2]
+        sub_size, sub_height = memo[resolved]
+        if len(chain) + sub_height >= MAX_COMPOSE_DEPTH:        # memoised from a shallower place
+            raise ModelFileError(f"{source}: composed models nest deeper than {MAX_COMPOSE_DEPTH}: "
+                                 f"{' -> '.join(chain + (resolved,))} and {sub_height - 1} more level(s)")
+        total, height = total + sub_size, max(height, 1 + sub_height)
+        parts.append((str(entry.get("name")), entry["model"], sub_size))
+    return total, height, parts
+
+
+def _size_problem(data: Mapping, source: str) -> str | None:
+    """The message refusing a composed model too large to derive, or None."""
+    size, parts = composition_size(data, source)
+    over = [f"{have} {what} (at most {limit}, {const})" for what, have, limit, const in (
+        ("plain models", size.leaves, MAX_COMPOSED_LEAVES, "MAX_COMPOSED_LEAVES"),
+        ("coordinates", size.dof, MAX_COMPOSED_DOF, "MAX_COMPOSED_DOF"),
+        ("links", size.links, MAX_COMPOSED_LINKS, "MAX_COMPOSED_LINKS")) if have > limit]
+    if not over:
+        return None
+    groups: dict = {}
+    for _, model, s in parts:
+        groups.setdefault(model, [0, s])[0] += 1
+    shown = ", ".join(f"{n} x {excerpt(model, 40)} (each {s.leaves} plain models, {s.dof} coordinates, "
+                      f"{s.links} links)" for model, (n, s) in list(groups.items())[:6])
+    more = f", ... ({len(groups) - 6} more)" if len(groups) > 6 else ""
+    return (f"submodels: the composition expands to {', '.join(over)} over every level of nesting: {shown}{more} "
+            "(the sub-models of each level multiply).  Nothing was derived; the bounds are in "
+            "docs/model-files.md (Composition)")
 
 
 def _fill_ties(params, prefixes: list, builder: ModelBuilder, problems: list) -> None:

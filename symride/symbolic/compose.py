@@ -50,7 +50,14 @@ from .laws import ForceLaw, SemiActiveDamper
 from .quantities import Coordinate, Parameter
 from .system import SymbolicModel
 
-__all__ = ["Namespaced", "namespace_model", "resolve_connections", "compose_models", "namespaced_display"]
+__all__ = ["Namespaced", "namespace_model", "resolve_connections", "compose_models", "namespaced_display",
+           "MAX_COMPOSED_DOF", "MAX_COMPOSED_LINKS"]
+
+#: most coordinates (degrees of freedom) of a composed model, its parts' included: Lagrange's equations of
+#: 16 cab5 sub-models (80 coordinates) take about 14 s to derive and build, 32 of them (160) 42 s
+MAX_COMPOSED_DOF = 128
+#: most links of a composed model, its parts' included
+MAX_COMPOSED_LINKS = 256
 
 
 def namespaced_display(display: str | None, name: str, prefix: str) -> str | None:
@@ -200,6 +207,14 @@ def compose_models(name: str, parts: Sequence[Namespaced], connections: Mapping[
         each part's unconnected inputs.  Raises :class:`ModelError` like any
         model when the result is invalid.
     """
+    n_dof = len(coordinates) + sum(len(p.coordinates) for p in parts)
+    n_links = len(links) + sum(len(p.links) for p in parts)
+    if n_dof > MAX_COMPOSED_DOF or n_links > MAX_COMPOSED_LINKS:
+        err = ModelError(f"model {name!r}: the composition has {n_dof} coordinates and {n_links} links "
+                         f"(at most {MAX_COMPOSED_DOF} and {MAX_COMPOSED_LINKS}, MAX_COMPOSED_DOF and "
+                         f"MAX_COMPOSED_LINKS of symride.symbolic.compose); nothing was derived")
+        err.locations = [("submodels",)]
+        raise err
     try:
         mapping = resolve_connections(connections)
     except ModelError as exc:
