@@ -120,6 +120,14 @@ def _parse_vary(items: Sequence[str]) -> dict[str, list[float]]:
     return out
 
 
+def _scheduler_timeout(args, options: dict) -> None:
+    """``--scheduler-timeout`` into the dask executor's options (it belongs to --scheduler)."""
+    if args.scheduler_timeout is not None:
+        if args.scheduler is None:
+            raise CLIError("--scheduler-timeout belongs to --scheduler")
+        options["timeout"] = args.scheduler_timeout
+
+
 def _design_progress(done: int, total: int) -> None:
     print(f"\rsymride: {done}/{total} designs", end="" if done < total else "\n", file=sys.stderr)
 
@@ -136,6 +144,7 @@ def cmd_sweep(args) -> None:
             raise CLIError("--scheduler runs the sweep on Dask: it takes no --executor")
         args.executor = "dask"
         options["scheduler"] = args.scheduler
+    _scheduler_timeout(args, options)
     result = _sweep.sweep(args.model, args.excitation, args.params, vary=vary, grid=args.grid, method=args.method,
                           hours=args.hours, executor=args.executor,
                           progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
@@ -194,6 +203,7 @@ def cmd_optimize(args) -> None:
     executor = args.executor
     if args.scheduler is not None:
         executor, ex_options["scheduler"] = "dask", args.scheduler
+    _scheduler_timeout(args, ex_options)
     problem = _problems.load_problem(args.problem)
     if args.model is not None and args.model != problem.model:
         raise CLIError(f"problem {problem.name!r} is a problem of model {problem.model!r}, not {args.model!r}")
@@ -262,6 +272,8 @@ def add_commands(sub) -> None:
                    help="where the designs run (default serial)")
     p.add_argument("--workers", type=int, help="worker processes of --executor processes (default: CPUs)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler (tcp://host:8786)")
+    p.add_argument("--scheduler-timeout", type=float, metavar="SECONDS", help="how long to wait for the "
+                   "scheduler's handshake and for a worker (default $SYMRIDE_DASK_TIMEOUT or 30)")
     p.add_argument("--csv", metavar="FILE", help="write the table of every metric as CSV")
     _add_json(p)
     p.set_defaults(func=cmd_sweep)
@@ -309,7 +321,9 @@ def add_commands(sub) -> None:
     p.add_argument("--max-evaluations", type=int, help="objective evaluations per start (default 4000)")
     p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"])
     p.add_argument("--workers", type=int, help="worker processes of --executor processes")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler (tcp://host:8786)")
+    p.add_argument("--scheduler-timeout", type=float, metavar="SECONDS", help="how long to wait for the "
+                   "scheduler's handshake and for a worker (default $SYMRIDE_DASK_TIMEOUT or 30)")
     p.add_argument("--pareto", type=int, metavar="N", help="the Pareto front instead: N optima under limits on "
                    "one constraint (epsilon-constraint)")
     p.add_argument("--trade", metavar="LABEL", help="the constraint the front trades (label prefix, e.g. "

@@ -17,6 +17,16 @@ seed; nothing depends on the order tasks finish in).
                extra (``pip install symride[dask]``)
 =============  ==============================================================
 
+Connecting to a scheduler is bounded in time: the address must be
+``tcp://host:port`` (or ``host:port``; the other schemes of distributed need
+what a command line cannot give: ``inproc://`` a scheduler in this process,
+``tls://`` certificates, ``ucx://`` UCX; pass ``client=`` for those), the
+handshake must answer as a dask scheduler within *timeout* seconds (a
+server that accepts and stays silent, or answers another protocol, is
+refused with what was expected), and the scheduler must have a worker
+within *timeout* seconds.  The timeout defaults to :data:`DASK_TIMEOUT`
+seconds, or to ``SYMRIDE_DASK_TIMEOUT`` when that is set.
+
 New executors subclass :class:`Executor` and go into :data:`EXECUTORS`.
 
 A worker process limits its BLAS libraries to ``cpu_count // workers``
@@ -33,19 +43,39 @@ forks, so the workers do not search again (15 ms each).
 
 from __future__ import annotations
 
+import asyncio
 import inspect
+import math
 import os
+import re
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+from concurrent.futures import TimeoutError as FutureTimeout
 
 from .._blas import blas_libraries, limit_blas_threads
 from ..errors import SymrideError
 
 __all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor", "EXECUTORS", "get_executor",
-           "ExecutorError"]
+           "ExecutorError", "dask_timeout", "scheduler_address", "DASK_TIMEOUT", "DASK_TIMEOUT_ENV", "DASK_SCHEMES"]
 
 #: the most worker processes a local pool starts
 MAX_WORKERS = 64
+#: seconds the dask executor waits for the scheduler's handshake and again for a worker (default)
+DASK_TIMEOUT = 30.0
+#: the environment variable that replaces :data:`DASK_TIMEOUT`
+DASK_TIMEOUT_ENV = "SYMRIDE_DASK_TIMEOUT"
+#: the longest timeout accepted, seconds
+MAX_DASK_TIMEOUT = 3600.0
+#: address schemes a scheduler address may use
+DASK_SCHEMES = ("tcp",)
+_ADDRESS = re.compile(r"^(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+)"
+                      r":(?P<port>[0-9]{1,5})$")
+_OTHER_SCHEMES = {"inproc": "a scheduler inside this process: pass client=Client(LocalCluster(processes=False))",
+                  "tls": "certificates, which a bare address cannot carry: pass client=Client(address, "
+                         "security=distributed.Security(...))",
+                  "ucx": "the UCX libraries: pass client=Client(address) where they are installed",
+                  "ws": "websocket comms: pass client=Client(address)", "wss": "websocket comms over TLS: pass "
+                  "client=Client(address, security=...)"}
 
 
 class ExecutorError(SymrideError, ValueError):
@@ -144,20 +174,153 @@ class ProcessExecutor(Executor):
             self._pool = None
 
 
+def dask_timeout(timeout: float | None = None) -> float:
+    """The dask executor's timeout: *timeout*, else ``SYMRIDE_DASK_TIMEOUT``, else :data:`DASK_TIMEOUT` seconds.
+
+    Raises
+    ------
+    ExecutorError
+        Not a number in (0, :data:`MAX_DASK_TIMEOUT`] seconds (naming where it came from).
+
+    Examples
+    --------
+    >>> dask_timeout(2.5)
+    2.5
+    """
+    where = "timeout"
+    if timeout is None:
+        text = os.environ.get(DASK_TIMEOUT_ENV)
+        if text is None or not text.strip():
+            return DASK_TIMEOUT
+        where = DASK_TIMEOUT_ENV
+        try:
+            timeout = float(text)
+        except ValueError:
+            timeout = text
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not math.isfinite(timeout) \
+            or not 0 < timeout <= MAX_DASK_TIMEOUT:
+        raise ExecutorError(f"{where} of the dask executor must be seconds in (0, {MAX_DASK_TIMEOUT:g}], "
+                            f"got {str(timeout)[:40]!r}")
+    return float(timeout)
+
+
+def scheduler_address(address: str) -> str:
+    """The ``tcp://host:port`` of a scheduler address (``host:port`` gets ``tcp://``).
+
+    Raises
+    ------
+    ExecutorError
+        Not ``[tcp://]host:port`` with a port from 1 to 65535, or a scheme that needs more than an address.
+
+    Examples
+    --------
+    >>> scheduler_address("127.0.0.1:8786")
+    'tcp://127.0.0.1:8786'
+    """
+    expected = "a dask scheduler's tcp://host:port (for example tcp://127.0.0.1:8786)"
+    if not isinstance(address, str):
+        raise ExecutorError(f"the scheduler address must be {expected}, got {type(address).__name__}")
+    scheme = address.split("://", 1)[0].lower() if "://" in address else "tcp"
+    if scheme in _OTHER_SCHEMES:
+        raise ExecutorError(f"scheduler {address[:80]!r}: {scheme}:// needs {_OTHER_SCHEMES[scheme]}; a "
+                            f"scheduler address takes the schemes {', '.join(s + '://' for s in DASK_SCHEMES)}")
+    m = _ADDRESS.match(address)
+    if m is None or scheme not in DASK_SCHEMES or not 1 <= int(m["port"]) <= 65535:
+        raise ExecutorError(f"scheduler {address[:80]!r} is not {expected} (schemes: "
+                            f"{', '.join(s + '://' for s in DASK_SCHEMES)})")
+    return f"tcp://{m['host']}:{int(m['port'])}"
+
+
+def _identity(distributed, address: str, timeout: float) -> dict:
+    """The scheduler's identity reply, the whole exchange bounded by *timeout* (in a thread of its own, so
+    that a caller's running event loop, a notebook's, is left alone); *distributed* is the module."""
+
+    async def exchange():
+        comm = await distributed.comm.connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity"})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    async def bounded():
+        return await asyncio.wait_for(exchange(), timeout)
+
+    with ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, bounded()).result(timeout + 5.0)
+
+
 class DaskExecutor(Executor):
-    """Tasks on a ``dask.distributed`` cluster: a scheduler address or an existing ``Client``."""
+    """Tasks on a ``dask.distributed`` cluster: a scheduler address or an existing ``Client``.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        ``tcp://host:port`` of a running scheduler (see the module notes).
+    client : distributed.Client, optional
+        A client of the caller's (any scheme); exactly one of *scheduler* and *client*.
+    timeout : float, optional
+        Seconds for the handshake and again for a worker to be there (default ``SYMRIDE_DASK_TIMEOUT`` or
+        :data:`DASK_TIMEOUT`).
+
+    Raises
+    ------
+    ExecutorError
+        A bad address, no dask scheduler answering there in time (silent, refused, or another protocol), or
+        no worker in time; the message names the address, what was expected and the timeout.
+    """
 
     name = "dask"
 
-    def __init__(self, scheduler: str | None = None, client=None):
+    def __init__(self, scheduler: str | None = None, client=None, timeout: float | None = None):
         if (scheduler is None) == (client is None):
             raise ExecutorError("the dask executor takes a scheduler address or a client (exactly one)")
+        wait = dask_timeout(timeout)
+        address = scheduler_address(scheduler) if scheduler is not None else None
         try:
             import distributed                      # optional and heavy: loaded when a dask executor is made
         except ImportError:
             raise ExecutorError("the dask executor needs dask.distributed: pip install 'symride[dask]'") from None
+        hint = f"(timeout {wait:g} s: set {DASK_TIMEOUT_ENV}=SECONDS or --scheduler-timeout to change it)"
         self._own = client is None
-        self.client = distributed.Client(scheduler) if client is None else client
+        if client is None:
+            self._check_scheduler(distributed, address, wait, hint)
+            try:
+                client = distributed.Client(address, timeout=wait)
+            except (OSError, TimeoutError, FutureTimeout, MemoryError, ValueError, TypeError) as exc:
+                raise ExecutorError(f"scheduler {address}: the connection failed ({type(exc).__name__}: "
+                                    f"{str(exc)[:120]}) {hint}") from None
+        self.client = client
+        try:
+            client.wait_for_workers(1, timeout=wait)
+        except (OSError, TimeoutError, FutureTimeout) as exc:
+            where = address or getattr(getattr(client, "scheduler", None), "address", "the client's scheduler")
+            if self._own:
+                self.close()
+            raise ExecutorError(f"scheduler {where} has no worker after {wait:g} s: start one "
+                                f"(dask worker {where}) {hint}") from None
+
+    @staticmethod
+    def _check_scheduler(distributed, address: str, wait: float, hint: str) -> None:
+        expected = "a dask scheduler"
+        try:
+            reply = _identity(distributed, address, wait)
+        except (TimeoutError, FutureTimeout, asyncio.TimeoutError):
+            raise ExecutorError(f"scheduler {address}: nothing answered the handshake of {expected} within "
+                                f"{wait:g} s: is it a dask scheduler's tcp://host:port? {hint}") from None
+        except MemoryError:
+            raise ExecutorError(f"scheduler {address} answered, but not as {expected} (another protocol, HTTP "
+                                f"or garbage): give a dask scheduler's tcp://host:port {hint}") from None
+        except OSError as exc:
+            raise ExecutorError(f"scheduler {address}: cannot connect ({type(exc).__name__}: {str(exc)[:120]}): "
+                                f"is {expected} running there? {hint}") from None
+        except Exception as exc:             # whatever a garbled reply makes the deserialiser raise
+            raise ExecutorError(f"scheduler {address} answered, but not as {expected} ({type(exc).__name__} "
+                                f"reading its reply): give a dask scheduler's tcp://host:port {hint}") from None
+        if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+            what = reply.get("type") if isinstance(reply, dict) else type(reply).__name__
+            raise ExecutorError(f"scheduler {address} answered as {str(what)[:40]!r}, not as {expected}: give "
+                                f"the scheduler's tcp://host:port {hint}")
 
     def map(self, fn, tasks, progress=None):
         futures = self.client.map(fn, list(tasks), pure=False)
