@@ -205,7 +205,8 @@ def cmd_optimize(args) -> None:
         executor, ex_options["scheduler"] = "dask", args.scheduler
     _scheduler_timeout(args, ex_options)
     problem = _problems.load_problem(args.problem)
-    if args.model is not None and args.model != problem.model:
+    given = str(Path(args.model).absolute()) if args.model and _problems.path_like(args.model) else args.model
+    if args.model is not None and given != problem.model:
         raise CLIError(f"problem {problem.name!r} is a problem of model {problem.model!r}, not {args.model!r}")
     if args.pareto is not None:
         front = _pareto.pareto_front(problem, args.trade or 0, points=args.pareto, objective=args.objective,

@@ -11,7 +11,10 @@ import symride
 from symride.cli import main
 from symride.design import OPTIMIZERS, ProblemError, bundled_problems, get_optimizer, load_problem, optimize
 from symride.design.optimizers import OptimizerError, hooke_jeeves
-from symride.design.problems import ProblemEvaluator
+from symride.design.optimize import MAX_DEPENDENCY_DEPTH
+from symride.design.pareto import pareto_front
+from symride.design.problems import Constraint, Objective, ProblemEvaluator
+from symride.modelfile.files import bundled_dir
 
 
 def rosenbrock(u):
@@ -259,3 +262,123 @@ def test_cab_optimum_against_table_6_4_and_its_modes_against_sect_6_4_2():
     modes = {m.coordinate: m.frequency_hz for m in symride.load("cab5").numeric("optimal", **r.optimum).modes()}
     assert_allclose([modes["z2"], modes["theta2"], modes["phi2"], modes["x2"]], [1.1, 0.45, 0.4, 1.32], rtol=0.07)
     assert_allclose(modes["y2"], 1.01, rtol=0.2)
+
+
+# ---------------------------------------------------------------- issue 22: problem files and their dependencies
+def _problem(name, variable="Ky", equal="", model="seat_lateral", objective="peak_psd", extra=""):
+    return (f'name = "{name}"\nmodel = "{model}"\nset = "optimal"\nexcitation = "silsoe_approx"\n'
+            f"[variables]\n{variable} = {'[1200.0, 10000.0]' if variable == 'Ky' else '[100.0, 800.0]'}\n"
+            + (f"[equal]\n{equal}\n" if equal else "")
+            + f'[objective]\nkind = "{objective}"\naxis = "lateral"\nband = [0.1, 2.0]\n' + extra)
+
+
+@pytest.mark.parametrize("files, start, chain", [
+    ({"a.toml": ("a", "Ky", 'Cy = { problem = "b.toml" }'), "b.toml": ("b", "Cy", 'Ky = { problem = "a.toml" }')},
+     "a.toml", ["a", "b", "a"]),
+    ({"a.toml": ("a", "Ky", 'Cy = { problem = "./a.toml" }')}, "a.toml", ["a", "a"]),
+    ({"a.toml": ("p", "Ky", 'Cy = { problem = "b.toml" }'), "b.toml": ("p", "Cy", 'Ky = { problem = "c.toml" }'),
+      "c.toml": ("p", "Ky", 'Cy = { problem = "a.toml" }')}, "a.toml", ["p", "p", "p", "p"]),
+    ({"a.toml": ("a", "Ky", 'Cy = { problem = "sub/b.toml" }'),
+      "sub/b.toml": ("b", "Cy", 'Ky = { problem = "../a.toml" }')}, "a.toml", ["a", "b", "a"]),
+], ids=["two-files", "itself-by-path", "three-same-names", "through-a-folder"])
+def test_cyclic_dependencies_are_found_by_path(tmp_path, monkeypatch, files, start, chain):
+    for rel, (name, variable, equal) in files.items():
+        (tmp_path / rel).parent.mkdir(exist_ok=True)
+        (tmp_path / rel).write_text(_problem(name, variable, equal))
+    monkeypatch.chdir(tmp_path.parent)                     # relative references follow the file, not the cwd
+    with pytest.raises(ProblemError, match="in a cycle: ") as info:
+        optimize(str(tmp_path / start))
+    text = str(info.value)
+    assert text.split("in a cycle: ")[1].count(" -> ") == len(chain) - 1
+    assert [part.split(" (")[0] for part in text.split("in a cycle: ")[1].split(" -> ")] == chain
+    assert str((tmp_path / start).resolve()) in text
+
+
+def test_a_chain_of_dependencies_is_bounded(tmp_path):
+    for i in range(MAX_DEPENDENCY_DEPTH + 1):
+        variable = "Ky" if i % 2 == 0 else "Cy"
+        other = "Cy" if variable == "Ky" else "Ky"
+        (tmp_path / f"p{i}.toml").write_text(_problem(f"p{i}", variable, f'{other} = {{ problem = "p{i + 1}.toml" }}'))
+    (tmp_path / f"p{MAX_DEPENDENCY_DEPTH + 1}.toml").write_text(_problem("last"))
+    with pytest.raises(ProblemError, match=f"a chain of more than {MAX_DEPENDENCY_DEPTH}: p0 -> p1"):
+        optimize(str(tmp_path / "p0.toml"))
+
+
+def test_same_names_in_different_files_are_not_a_cycle(tmp_path):
+    (tmp_path / "a.toml").write_text(_problem("p", "Ky", 'Cy = { problem = "b.toml" }'))
+    (tmp_path / "b.toml").write_text(_problem("p", "Cy"))
+    r = optimize(str(tmp_path / "a.toml"), options={"max_evaluations": 40})
+    (dep,) = r.dependencies.values()
+    assert dep.problem == "p" and r.values["Cy"] == dep.values["Cy"] and 100.0 <= r.values["Cy"] <= 800.0
+
+
+def test_a_problems_model_file_is_read_from_its_folder(tmp_path, monkeypatch):
+    folder = tmp_path / "study"
+    folder.mkdir()
+    (folder / "seat.toml").write_text((bundled_dir() / "seat_lateral.toml").read_text())
+    (folder / "p.toml").write_text(_problem("p", model="seat.toml"))
+    (tmp_path / "seat.toml").write_text("not a model")      # the cwd's file of that name is not the one
+    monkeypatch.chdir(tmp_path)
+    p = load_problem("study/p.toml")
+    assert p.model == str(folder.absolute() / "seat.toml")
+    assert ProblemEvaluator(p)({"Ky": 3000.0}).objective > 0
+
+
+@pytest.mark.parametrize("objective", ["sideways", "SEAT", "", "rms", "seat "],
+                         ids=["sideways", "upper-case", "empty", "rms", "trailing-space"])
+def test_the_front_refuses_unknown_objective_kinds(objective):
+    with pytest.raises(ProblemError, match="objective kind must be one of rss_iso, peak_psd, weighted_rms, vdv, "
+                                           "seat, got"):
+        pareto_front("bounce_seat", points=2, objective=objective)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"kind": "sideways", "axis": "vertical"}, "objective kind must be one of"),
+    ({"kind": "vdv", "axis": None, "output": "z1"}, "a vdv objective reads an operator axis"),
+    ({"kind": "seat", "axis": "sideways"}, "unknown operator axis 'sideways'"),
+    ({"kind": "rss_iso", "axis": "pitch"}, "rss_iso needs a translational axis"),
+], ids=["kind", "vdv-output", "axis", "rss-rotational"])
+def test_objectives_are_checked_wherever_they_are_made(kwargs, message):
+    with pytest.raises(ProblemError, match=message):
+        Objective(**kwargs)
+
+
+def test_the_cli_refuses_an_unknown_front_objective(capsys):
+    assert main(["optimize", "--problem", "bounce_seat", "--pareto", "3", "--objective", "anything"]) == 2
+    err = capsys.readouterr().err
+    assert "objective kind must be one of" in err and "anything" in err
+
+
+@pytest.mark.parametrize("extra, message", [
+    ('[[constraints]]\nkind = "rms_travel"\nlink = "isolator"\nmin = 0.2\nmax = 0.1\n', "min 0.2 > max 0.1"),
+    ('[[constraints]]\nkind = "peak_psd"\naxis = "lateral"\nmin = 5.0\nmax = 1.0\n', "min 5 > max 1"),
+    ('[[constraints]]\nkind = "rms_travel"\nlink = "isolator"\nmax = true\n', "must be positive numbers"),
+    ('[[constraints]]\nkind = "rms_travel"\nlink = "isolator"\nmax = nan\n', "must be positive numbers"),
+    ('constraints = [1, 2]\n', "must be a table"),
+    ('[[constraints]]\nkind = "peak_psd"\naxis = "sideways"\nmax = 1.0\n', "unknown operator axis 'sideways'"),
+    ('[thesis_optimum]\nKy = true\n', "thesis_optimum"),
+    ('[thesis_optimum]\nKy = nan\n', "thesis_optimum"),
+], ids=["rms-min-over-max", "peak-min-over-max", "bool-max", "nan-max", "constraints-not-tables",
+        "constraint-axis", "bool-optimum", "nan-optimum"])
+def test_malformed_constraints_name_the_fault(tmp_path, extra, message):
+    path = tmp_path / "p.toml"
+    text = _problem("p", extra=extra) if not extra.startswith("constraints =") else extra + _problem("p")
+    path.write_text(text)
+    with pytest.raises(ProblemError, match=message):
+        load_problem(path)
+
+
+@pytest.mark.parametrize("top, message", [
+    ("equal = 5\n", r"\[equal\] must be a table"), ("thesis_optimum = [1]\n", r"\[thesis_optimum\] must be a table"),
+], ids=["equal", "thesis-optimum"])
+def test_tables_that_are_not_tables_are_refused(tmp_path, top, message):
+    path = tmp_path / "p.toml"
+    path.write_text(top + _problem("p"))
+    with pytest.raises(ProblemError, match=message):
+        load_problem(path)
+
+
+@pytest.mark.parametrize("kwargs", [{"min": 2.0, "max": 1.0}, {"kind": "rms", "max": 1.0}], ids=["min-max", "kind"])
+def test_constraints_are_checked_when_made(kwargs):
+    with pytest.raises(ProblemError, match="min 2 > max 1|constraint kind must be one of"):
+        Constraint(**{"kind": "rms_travel", "target": "isolator", **kwargs})

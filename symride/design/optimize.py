@@ -25,12 +25,14 @@ from .. import plotting
 from .._io import json_safe
 from .executor import Executor, get_executor
 from .optimizers import Optimizer, get_optimizer
-from .problems import Problem, ProblemError, ProblemEvaluator, load_problem
+from .problems import Problem, ProblemError, ProblemEvaluator, load_problem, problem_key
 
-__all__ = ["OptimizationResult", "optimize", "MAX_STARTS"]
+__all__ = ["OptimizationResult", "optimize", "MAX_STARTS", "MAX_DEPENDENCY_DEPTH"]
 
 #: the most starting points of one optimisation
 MAX_STARTS = 256
+#: the longest chain of problems taking values from one another (``[equal] X = { problem = ... }``)
+MAX_DEPENDENCY_DEPTH = 8
 #: optima of different starts closer than this (scaled units, max norm) count as the same
 SAME_OPTIMUM = 0.02
 
@@ -134,7 +136,8 @@ def _run_start(task: _StartTask) -> dict:
 
 def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *, starts: int = 1, seed: int = 0,
              executor: str | Executor | None = None, n_freq: int = 240, options: Mapping | None = None,
-             solved: dict | None = None, progress=None, **executor_options) -> OptimizationResult:
+             solved: dict | None = None, progress=None, _chain: tuple = (), **executor_options
+             ) -> OptimizationResult:
     """Solve *problem* (a bundled name, a file, or a :class:`Problem`).
 
     Parameters
@@ -148,9 +151,20 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
     progress : called with ``(done, total)`` as starts finish
 
     A problem with no feasible point gives a result with status ``infeasible`` and a message naming the
-    most violated constraint; invalid input raises.
+    most violated constraint; invalid input raises, among it problems that take values from each other
+    in a cycle (found by their files' resolved paths; the message gives the chain) or in a chain longer
+    than :data:`MAX_DEPENDENCY_DEPTH`.  ``_chain`` is internal: the problems being solved around this one.
     """
     p = problem if isinstance(problem, Problem) else load_problem(problem)
+    chain = _chain + ((problem_key(p), p.name),)
+    keys = [k for k, _ in _chain]
+    if chain[-1][0] in keys:
+        loop = chain[keys.index(chain[-1][0]):]
+        raise ProblemError(f"problems take [equal] values from each other in a cycle: "
+                           f"{' -> '.join(f'{n} ({k})' for k, n in loop)}")
+    if len(chain) > MAX_DEPENDENCY_DEPTH:
+        raise ProblemError(f"problems take [equal] values from a chain of more than {MAX_DEPENDENCY_DEPTH}: "
+                           f"{' -> '.join(n for _, n in chain)}")
     if isinstance(starts, bool) or not isinstance(starts, int) or not 1 <= starts <= MAX_STARTS:
         raise ProblemError(f"starts must be an integer from 1 to {MAX_STARTS}, got {starts!r}")
     if isinstance(method, Optimizer):
@@ -162,11 +176,10 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
     for par, v in p.equal.items():
         if isinstance(v, Mapping):
             name = v["problem"]
-            if name == p.name:
-                raise ProblemError(f"problem {p.name!r} takes {par} from itself")
             if name not in solved:
                 solved[name] = optimize(name, method, starts=starts, seed=seed, executor=executor, n_freq=n_freq,
-                                        options=options, solved=solved, **executor_options)
+                                        options=options, solved=solved, progress=None, _chain=chain,
+                                        **executor_options)
             dep = solved[name]
             if par not in dep.values:
                 raise ProblemError(f"problem {p.name!r}: {par} is not set by problem {name!r}")

@@ -92,7 +92,11 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
     if traded.max is None:
         raise ProblemError(f"the front trades a constraint with a max; {traded.label} has none")
     if objective is not None:
-        p = replace(p, objective=replace(p.objective, kind=objective))
+        try:
+            p = replace(p, objective=replace(p.objective, kind=objective))
+        except ProblemError as exc:
+            raise ProblemError(f"objective (--objective) of the front of {p.name!r}: {'; '.join(exc.problems)}"
+                               ) from None
     solved: dict = {}
     if limits is None:
         if not (isinstance(points, int) and 2 <= points <= MAX_POINTS):

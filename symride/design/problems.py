@@ -59,7 +59,7 @@ from ..symbolic.quantities import QUANTITIES
 from ..ride import RIDE_AXES
 
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
-           "bundled_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
+           "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
 
 #: folder of the bundled problem files
 PROBLEMS_DIR = Path(__file__).parent / "problems"
@@ -85,6 +85,11 @@ class Objective:
     band: tuple = (0.2, 20.0)
     hours: float = 4.0
 
+    def __post_init__(self):
+        problems = objective_problems(self.kind, self.axis)
+        if problems:
+            raise ProblemError(problems)
+
     @property
     def unit(self) -> str:
         """Unit of the objective's value (an acceleration of a rotational axis in rad, else in m)."""
@@ -101,6 +106,16 @@ class Constraint:
     max: float | None = None
     min: float | None = None
     max_floor_ratio: float | None = None
+
+    def __post_init__(self):
+        problems = []
+        if self.kind not in CONSTRAINTS:
+            problems.append(f"constraint kind must be one of {', '.join(CONSTRAINTS)}, got {clip(repr(self.kind), 40)}")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            problems.append(f"constraint {self.kind}({self.target}): min {self.min:g} > max {self.max:g}: no "
+                            "design can meet it")
+        if problems:
+            raise ProblemError(problems)
 
     @property
     def label(self) -> str:
@@ -137,6 +152,28 @@ class Problem:
         return [v["problem"] for v in self.equal.values() if isinstance(v, Mapping)]
 
 
+def objective_problems(kind, axis: str | None) -> list[str]:
+    """What is wrong with an objective of *kind* reading operator *axis* (None: an output); empty when valid.
+
+    The one check of an objective's kind, wherever one is made (a problem file, ``Objective(...)``, the
+    front's ``objective=``).
+
+    Examples
+    --------
+    >>> objective_problems("vdv", "vertical"), objective_problems("sideways", "vertical")[0][:40]
+    ([], 'objective kind must be one of rss_iso, p')
+    """
+    if kind not in OBJECTIVES:
+        return [f"objective kind must be one of {', '.join(OBJECTIVES)}, got {clip(repr(kind), 40)}"]
+    if kind in ("weighted_rms", "vdv", "seat") and axis is None:
+        return [f"a {kind} objective reads an operator axis (axis = one of {', '.join(RIDE_AXES)})"]
+    if axis is not None and axis not in RIDE_AXES:
+        return [f"unknown operator axis {clip(repr(axis), 40)} (valid: {', '.join(RIDE_AXES)})"]
+    if kind == "rss_iso" and axis is not None and RIDE_AXES[axis][0] == "rotational":
+        return ["rss_iso needs a translational axis (the FDP boundaries)"]
+    return []
+
+
 def _line_of(text: str, key: str) -> int | None:
     for i, line in enumerate(text.splitlines(), 1):
         if line.split("=")[0].strip().strip('"') == key or line.strip() == f"[{key}]":
@@ -144,10 +181,44 @@ def _line_of(text: str, key: str) -> int | None:
     return None
 
 
+def path_like(ref: str) -> bool:
+    """Whether a model or problem reference is a file path (``.toml``, or with a folder), not a bundled name."""
+    return ref.endswith(".toml") or "/" in ref or "\\" in ref
+
+
+def resolve_ref(ref: str, source: str) -> str:
+    """A file reference of a problem file, relative to that file's folder (bundled names stay as they are).
+
+    Examples
+    --------
+    >>> resolve_ref("seat_bounce", "/work/p/a.toml"), resolve_ref("m.toml", "/work/p/a.toml")
+    ('seat_bounce', '/work/p/m.toml')
+    """
+    if not path_like(ref) or source.startswith("<") or Path(ref).is_absolute():
+        return ref
+    return str(Path(source).parent.absolute() / ref)
+
+
+def problem_key(problem: "Problem") -> str:
+    """What identifies a problem in a chain of ``[equal]`` dependencies: its file's resolved path (its name
+    for a problem not read from a file)."""
+    return problem.name if problem.source.startswith("<") else str(Path(problem.source).resolve())
+
+
+def _table(data: Mapping, key: str, where, problems: list) -> Mapping:
+    """``data[key]`` when it is a table (absent: empty); otherwise a problem and an empty table."""
+    value = data.get(key, {})
+    if not isinstance(value, Mapping):
+        problems.append(f"{where(key)}: [{key}] must be a table of NAME = value, got {clip(repr(value), 40)}")
+        return {}
+    return value
+
+
 def _band(value, where, problems) -> tuple:
     if value is None:
         return (0.2, 20.0)
-    if not (isinstance(value, list) and len(value) == 2 and all(isinstance(v, (int, float)) for v in value)
+    if not (isinstance(value, list) and len(value) == 2
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
             and 0 < value[0] < value[1] <= 80):
         problems.append(f"{where}: band must be [low, high] with 0 < low < high <= 80 Hz, got {clip(repr(value), 60)}")
         return (0.2, 20.0)
@@ -204,8 +275,9 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
     name = data["name"]
     if not (isinstance(name, str) and valid_name(name)):
         problems.append(f"{where('name')}: name must be a plain identifier, got {clip(repr(name), 60)}")
+    model_ref = resolve_ref(str(data["model"]), source)
     try:
-        model = load(str(data["model"]))
+        model = load(model_ref)
     except (SymrideError, ValueError, OSError) as exc:
         raise ProblemError(f"{where('model')}: {exc}") from None
     set_name = str(data.get("set", "nominal"))
@@ -244,7 +316,7 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
             variables[var] = (float(bounds[0]), float(bounds[1]))
 
     equal = {}
-    for par, value in dict(data.get("equal", {})).items():
+    for par, value in _table(data, "equal", where, problems).items():
         w = where(par)
         if par not in params:
             problems.append(f"{w}: unknown parameter {par!r} in [equal]{did_you_mean(par, params)}")
@@ -254,7 +326,7 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
             if set(value) != {"problem"} or not isinstance(value["problem"], str):
                 problems.append(f"{w}: {par} = {{ problem = NAME }} takes another problem's optimum, got {value!r}")
             else:
-                equal[par] = {"problem": value["problem"]}
+                equal[par] = {"problem": resolve_ref(value["problem"], source)}
         elif isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
             equal[par] = float(value)
         else:
@@ -265,30 +337,31 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
     if not isinstance(obj, Mapping):
         problems.append(f"{where('objective')}: [objective] must be a table")
     else:
+        found = len(problems)
         bad = sorted(set(obj) - _TARGET_KEYS)
         kind = obj.get("kind")
         if bad:
             problems.append(f"{where('objective')}: unknown objective key(s) {', '.join(bad)}")
-        if kind not in OBJECTIVES:
-            problems.append(f"{where('objective')}: objective kind must be one of {', '.join(OBJECTIVES)}, got {kind!r}")
         axis, output = obj.get("axis"), obj.get("output")
         if (axis is None) == (output is None):
             problems.append(f"{where('objective')}: the objective reads an operator axis or an output (one of them)")
         elif axis is not None and axis not in operator:
-            problems.append(f"{where('objective')}: model {model.name!r} has no operator axis {axis!r} "
+            problems.append(f"{where('objective')}: model {model.name!r} has no operator axis {clip(repr(axis), 40)} "
                             f"(its axes: {', '.join(operator)})")
         elif output is not None and output not in names:
-            problems.append(f"{where('objective')}: unknown output {output!r}{did_you_mean(output, names)}")
-        if kind in ("weighted_rms", "vdv", "seat") and axis is None:
-            problems.append(f"{where('objective')}: a {kind} objective reads an operator axis")
-        if kind == "rss_iso" and axis is not None and RIDE_AXES[axis][0] == "rotational":
-            problems.append(f"{where('objective')}: rss_iso needs a translational axis (the FDP boundaries)")
+            problems.append(f"{where('objective')}: unknown output {clip(repr(output), 40)}"
+                            f"{did_you_mean(str(output), names)}")
+        else:
+            problems += [f"{where('objective')}: {m}" for m in objective_problems(kind, axis)]
+        if axis is None and kind not in OBJECTIVES:
+            problems += [f"{where('objective')}: {m}" for m in objective_problems(kind, None)]
         hours = obj.get("hours", 4.0)
-        if not (isinstance(hours, (int, float)) and 1 / 60 <= hours <= 24):
-            problems.append(f"{where('objective')}: hours must be 1/60 to 24, got {hours!r}")
+        if isinstance(hours, bool) or not (isinstance(hours, (int, float)) and 1 / 60 <= hours <= 24):
+            problems.append(f"{where('objective')}: hours must be 1/60 to 24, got {clip(repr(hours), 40)}")
             hours = 4.0
-        objective = Objective(str(kind), axis, output, _band(obj.get("band"), where("objective"), problems),
-                              float(hours))
+        band = _band(obj.get("band"), where("objective"), problems)
+        if len(problems) == found:
+            objective = Objective(str(kind), axis, output, band, float(hours))
 
     constraints = []
     raw_cons = data.get("constraints", [])
@@ -297,6 +370,9 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
         raw_cons = []
     for i, c in enumerate(raw_cons, 1):
         w = f"{source}: constraint {i}"
+        if not isinstance(c, Mapping):
+            problems.append(f"{w}: must be a table ([[constraints]] with kind = ...), got {clip(repr(c), 40)}")
+            continue
         bad = sorted(set(c) - _TARGET_KEYS)
         kind = c.get("kind")
         if bad:
@@ -309,9 +385,13 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
         if lo is None and hi is None and ratio is None:
             problems.append(f"{w}: needs max, min or max_floor_ratio")
             continue
-        if any(v is not None and not (isinstance(v, (int, float)) and v > 0 and math.isfinite(v))
-               for v in (lo, hi, ratio)):
-            problems.append(f"{w}: max, min and max_floor_ratio must be positive numbers")
+        if any(v is not None and (isinstance(v, bool) or not (isinstance(v, (int, float)) and v > 0
+                                                               and math.isfinite(v))) for v in (lo, hi, ratio)):
+            problems.append(f"{w}: max, min and max_floor_ratio must be positive numbers, got "
+                            f"{clip(repr({k: c[k] for k in ('max', 'min', 'max_floor_ratio') if k in c}), 80)}")
+            continue
+        if lo is not None and hi is not None and lo > hi:
+            problems.append(f"{w}: {kind}: min {lo:g} > max {hi:g}: no design can meet it")
             continue
         if ratio is not None and (kind != "peak_psd" or c.get("axis") not in model.spec.ride.get("floor", {})):
             problems.append(f"{w}: max_floor_ratio bounds the peak_psd of an operator axis by the floor's peak on "
@@ -330,7 +410,8 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
                 continue
         elif c.get("axis") is not None:
             if c["axis"] not in operator:
-                problems.append(f"{w}: unknown operator axis {c['axis']!r} (valid: {', '.join(operator)})")
+                problems.append(f"{w}: unknown operator axis {clip(repr(c['axis']), 40)} (valid: "
+                                f"{', '.join(operator)})")
                 continue
         elif c.get("output") not in names:
             problems.append(f"{w}: peak_psd reads an operator axis or an output (axis = / output =)")
@@ -340,8 +421,9 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
                                       None if ratio is None else float(ratio)))
 
     optimum = {}
-    for par, value in dict(data.get("thesis_optimum", {})).items():
-        if par not in params or not isinstance(value, (int, float)):
+    for par, value in _table(data, "thesis_optimum", where, problems).items():
+        if par not in params or isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
             problems.append(f"{where(par)}: thesis_optimum: {par!r} must be a parameter with a number")
         else:
             optimum[par] = float(value)
@@ -363,7 +445,7 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
         notes = []
     if problems:
         raise ProblemError(problems)
-    return Problem(name, model.name if source.startswith("<") else str(data["model"]), objective, variables,
+    return Problem(name, model.name if source.startswith("<") else model_ref, objective, variables,
                    set_name, str(data.get("excitation", "thesis_fit")), method, equal, tuple(constraints),
                    str(data.get("title", "")), str(data.get("thesis", "")), optimum, tuple(notes),
                    float(day), source)
@@ -489,6 +571,8 @@ class ProblemEvaluator:
                 objective = aw
             elif o.kind == "vdv":
                 objective = iso97.estimated_vdv(aw, p.hours * 3600)
+            elif o.kind != "seat":                       # Objective refuses other kinds; never read one as SEAT
+                raise ProblemError(objective_problems(o.kind, o.axis))
             else:
                 floor = self.model.spec.ride.get("floor", {}).get(o.axis)
                 if floor is None:
