@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._cli_common import CLIError, _add_json, _emit, _sub
+from ._cli_common import CLIError, _add_json, _emit, _sub, seed_arg
 from ._io import excerpt
 from ._lazy import LazyModule
 
@@ -39,10 +39,7 @@ def _parse_form(text: str):
 
 def _study_rows(name: str) -> list:
     """Rows of a study file or of the bundled thesis studies (``thesis`` = all of them)."""
-    if name == "thesis":
-        return [d for key in ("table5.1", "table5.2", "table5.3", "statements")
-                for d in _identify.read_study(_identify.THESIS_STUDIES[key])]
-    return _identify.read_study(_identify.THESIS_STUDIES.get(name, name))
+    return _identify.study_data(name)
 
 
 def _print_rows(result) -> None:
@@ -80,9 +77,15 @@ def cmd_identify(args) -> None:
         print(f"{args.study} under {args.excitation}: {_scores(result, fitted=False)}")
         _print_rows(result)
         return
-    forms = [_parse_form(f) for f in args.form] if args.form else [
-        _identify.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), _identify.PeakForm("x", ((0.8, 4.0),)),
-        _identify.PeakForm("y", ((0.5, 3.0),))]
+    if args.form:
+        forms = [_parse_form(f) for f in args.form]
+    else:                               # the default forms of the axes the study reads (a form no datum reads
+        read = _identify.axes_read(data)        # is refused: its parameters would be unidentifiable)
+        forms = [f for f in (_identify.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), _identify.PeakForm("x", ((0.8, 4.0),)),
+                             _identify.PeakForm("y", ((0.5, 3.0),))) if f.axis in read]
+        if not forms:
+            raise CLIError(f"study {args.study!r} reads none of the default axes z, x, y "
+                           f"(it reads {', '.join(sorted(read)) or 'none'}): give --form AXIS:LO-HI")
     result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed)
     if args.write:
         _datafile.write_psd_file(result.psd(name=Path(args.write).stem), args.write)
@@ -292,10 +295,10 @@ def add_commands(sub) -> None:
                    "one, the others seeded random (default 1)")
     p.add_argument("--form", action="append", metavar="AXIS:LO-HI[,LO-HI]",
                    help="an excitation axis and the centre-frequency range of each of its peaks, Hz "
-                        "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3)")
+                        "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3, those the study reads)")
     p.add_argument("--holdout", type=float, default=0.0, help="fraction of rows left out of the fit and "
                    "predicted (seeded)")
-    p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice and of the random starts "
+    p.add_argument("--seed", type=seed_arg, default=1, help="seed of the held-out choice and of the random starts "
                    "(default 1)")
     p.add_argument("--write", metavar="FILE.psd", help="write the fitted spectrum as a PSD data file")
     _add_json(p)
@@ -318,7 +321,7 @@ def add_commands(sub) -> None:
         ["hooke-jeeves", "nelder-mead", "powell", "differential-evolution", "slsqp", "cobyqa"]))
     p.add_argument("--starts", type=int, default=1, help="starting points, the first the parameter set's "
                    "values, the others a seeded Latin hypercube (default 1)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the starts and random searches (default 0)")
+    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the starts and random searches (default 0)")
     p.add_argument("--max-evaluations", type=int, help="objective evaluations per start (default 4000)")
     p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"])
     p.add_argument("--workers", type=int, help="worker processes of --executor processes")

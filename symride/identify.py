@@ -44,15 +44,16 @@ from scipy.optimize import least_squares
 
 from ._io import clip, read_user_file
 from ._names import did_you_mean
+from ._random import check_seed
 from .criteria import iso2631_1985 as iso85
 from .errors import SymrideError
-from .excitation.spectrum import PSD, PSD_UNITS
+from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
 from .registry import load
 from .nonlinear.eqlin import gaussian_linearization
 from .ride import RIDE_AXES
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
-           "identify_input", "compare_study", "read_study", "mark_holdout", "peak_value", "peak_frequency",
+           "identify_input", "compare_study", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",
            "KINDS", "RELATIONS", "FLOOR",
            "TABLE_5_1", "TABLE_5_2", "TABLE_5_3", "STATEMENTS", "THESIS_STUDIES"]
 
@@ -139,7 +140,9 @@ class ResponseDatum:
             problems.append(f"datum {self.label!r}: unknown relation {self.relation!r} (valid: {', '.join(RELATIONS)})")
         if self.axis not in RIDE_AXES:
             problems.append(f"datum {self.label!r}: unknown axis {self.axis!r} (valid: {', '.join(RIDE_AXES)})")
-        if not (isinstance(self.value, (int, float)) and math.isfinite(self.value) and self.value > 0):
+        if not isinstance(self.holdout, bool):
+            problems.append(f"datum {self.label!r}: holdout must be True or False, got {self.holdout!r}")
+        if not (_number(self.value) and self.value > 0):
             problems.append(f"datum {self.label!r}: value must be a positive number, got {self.value!r}")
         if self.band is not None and not (len(self.band) == 2 and 0 < self.band[0] < self.band[1] <= 100):
             problems.append(f"datum {self.label!r}: band must be (low, high) with 0 < low < high <= 100 Hz, "
@@ -158,7 +161,7 @@ class ResponseDatum:
         if self.model == FLOOR and (self.output is not None or self.overrides or self.quantity != "acceleration"):
             problems.append(f"datum {self.label!r}: a floor datum reads the excitation spectrum itself: no output, "
                             "overrides or quantity")
-        if not (math.isfinite(self.weight) and 0 < self.weight <= 100):
+        if not (_number(self.weight) and 0 < self.weight <= 100):
             problems.append(f"datum {self.label!r}: weight must be in (0, 100], got {self.weight!r}")
         if problems:
             raise IdentificationError(problems)
@@ -385,7 +388,9 @@ def _spectrum(forms, p, f, name="candidate") -> PSD:
 def mark_holdout(data: Sequence[ResponseDatum], fraction: float = 1 / 3, seed: int = 1) -> list[ResponseDatum]:
     """A copy of *data* with a seeded random *fraction* of the tabulated rows (``peak`` rows stated with
     ``=``) marked ``holdout``; statements of other kinds stay in the fit."""
-    rng = np.random.default_rng(seed)
+    if not (_number(fraction) and 0 <= fraction < 1):
+        raise IdentificationError(f"the held-out fraction must be in [0, 1), got {fraction!r}")
+    rng = np.random.default_rng(check_seed(seed))
     table = [i for i, d in enumerate(data) if d.kind == "peak" and d.relation == "="]
     n = int(round(fraction * len(table)))
     chosen = {table[i] for i in rng.permutation(len(table))[:n].tolist()}
@@ -396,14 +401,50 @@ _STUDY_KEYS = {"label", "model", "axis", "value", "set", "overrides", "holdout",
                "relation", "band", "at", "output", "quantity", "weight", "source"}
 
 
+_TEXT_KEYS = ("label", "model", "axis", "set", "varies", "kind", "relation", "output", "quantity", "note", "source")
+
+
 def _number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    """A TOML number (not a boolean), finite."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _row_problems(row: Mapping) -> list[str]:
+    """What is wrong with the fields of one study row (types, NaN, empty lists), before a datum is made."""
+    problems = []
+    unknown = sorted(set(row) - _STUDY_KEYS)
+    if unknown:
+        problems.append(f"unknown key(s) {', '.join(clip(repr(k), 30) for k in unknown)} "
+                        f"(valid: {', '.join(sorted(_STUDY_KEYS))})")
+    missing = [k for k in ("label", "model", "axis", "value") if k not in row]
+    if missing:
+        problems.append(f"missing {', '.join(missing)}")
+    for key in _TEXT_KEYS:
+        if key in row and not (isinstance(row[key], str) and row[key].strip()):
+            problems.append(f"{key} must be a non-empty string, got {clip(repr(row[key]), 60)}")
+    if "value" in row and not _number(row["value"]):
+        problems.append(f"value must be a positive number, got {clip(repr(row['value']), 60)}")
+    if "holdout" in row and not isinstance(row["holdout"], bool):
+        problems.append(f"holdout must be true or false (a TOML boolean, unquoted), got "
+                        f"{clip(repr(row['holdout']), 40)}")
+    overrides = row.get("overrides", {})
+    if not isinstance(overrides, Mapping) or not all(_number(v) for v in overrides.values()):
+        problems.append(f"overrides must be a table of finite numbers, got {clip(repr(overrides), 60)}")
+    band = row.get("band")
+    if band is not None and not (isinstance(band, list) and len(band) == 2 and all(map(_number, band))):
+        problems.append(f"band must be [low, high] in Hz, got {clip(repr(band), 60)}")
+    for key in ("at", "weight"):
+        if key in row and not _number(row[key]):
+            problems.append(f"{key} must be a finite number, got {clip(repr(row[key]), 40)}")
+    return problems
 
 
 def read_study(path: str | Path) -> list[ResponseDatum]:
     """Read a study file: ``[[rows]]`` of :class:`ResponseDatum` fields (label, model, axis, value, and
     optional set, overrides, holdout, varies, kind, relation, band, at, output, quantity, weight), with
-    free-text ``note`` and ``source``.  Every problem of every row is reported at once."""
+    free-text ``note`` and ``source``.  Every problem of every row is reported at once: strings where
+    strings belong, finite numbers (not booleans) where numbers belong, ``holdout`` a TOML boolean (not
+    ``"false"``, not 0 or 1), labels unique."""
     path = Path(path)
     try:
         data = tomllib.loads(read_user_file(path, "study file", IdentificationError, max_bytes=1024 * 1024))
@@ -411,44 +452,59 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
         raise IdentificationError(f"{path}: not valid TOML: {exc}") from None
     rows = data.get("rows")
     if not isinstance(rows, list) or not rows:
-        raise IdentificationError(f"{path}: needs [[rows]] entries")
+        raise IdentificationError(f"{path}: needs [[rows]] entries (tables of label, model, axis, value)")
     if len(rows) > 2000:
         raise IdentificationError(f"{path}: {len(rows)} rows; a study holds at most 2000")
-    out, problems = [], []
+    out, problems, labels = [], [], {}
     for i, row in enumerate(rows, 1):
         where = f"{path}: row {i}"
-        unknown = sorted(set(row) - _STUDY_KEYS)
-        missing = [k for k in ("label", "model", "axis", "value") if k not in row]
-        overrides = row.get("overrides", {})
+        if not isinstance(row, Mapping):
+            problems.append(f"{where}: a row must be a table ([[rows]] with label, model, axis, value), got "
+                            f"{clip(repr(row), 40)}")
+            continue
+        found = _row_problems(row)
+        if isinstance(row.get("label"), str):
+            if row["label"] in labels:
+                found.append(f"label {clip(repr(row['label']), 60)} is also row {labels[row['label']]}'s "
+                             "(labels name the rows of trends and tables: make them unique)")
+            labels.setdefault(row["label"], i)
+        if found:
+            problems += [f"{where}: {p}" for p in found]
+            continue
         band = row.get("band")
-        if unknown:
-            problems.append(f"{where}: unknown key(s) {', '.join(unknown)} (valid: {', '.join(sorted(_STUDY_KEYS))})")
-        elif missing:
-            problems.append(f"{where}: missing {', '.join(missing)}")
-        elif not _number(row["value"]):
-            problems.append(f"{where}: value must be a positive number, got {clip(repr(row['value']), 60)}")
-        elif not isinstance(overrides, Mapping) or not all(_number(v) for v in overrides.values()):
-            problems.append(f"{where}: overrides must be a table of numbers")
-        elif band is not None and not (isinstance(band, list) and len(band) == 2 and all(map(_number, band))):
-            problems.append(f"{where}: band must be [low, high] in Hz, got {clip(repr(band), 60)}")
-        elif any(k in row and not _number(row[k]) for k in ("at", "weight")):
-            problems.append(f"{where}: at and weight must be numbers")
-        else:
-            try:
-                out.append(ResponseDatum(
-                    str(row["label"]), str(row["model"]), str(row["axis"]), float(row["value"]),
-                    str(row.get("set", "nominal")), {str(k): float(v) for k, v in overrides.items()},
-                    bool(row.get("holdout", False)), str(row["varies"]) if "varies" in row else None,
-                    str(row.get("kind", "peak")), str(row.get("relation", "=")),
-                    None if band is None else (float(band[0]), float(band[1])),
-                    float(row["at"]) if "at" in row else None,
-                    str(row["output"]) if "output" in row else None,
-                    str(row.get("quantity", "acceleration")), float(row.get("weight", 1.0))))
-            except IdentificationError as exc:
-                problems += [f"{where}: {p}" for p in exc.problems]
+        try:
+            out.append(ResponseDatum(
+                row["label"], row["model"], row["axis"], float(row["value"]), row.get("set", "nominal"),
+                {str(k): float(v) for k, v in row.get("overrides", {}).items()}, row.get("holdout", False),
+                row.get("varies"), row.get("kind", "peak"), row.get("relation", "="),
+                None if band is None else (float(band[0]), float(band[1])),
+                float(row["at"]) if "at" in row else None, row.get("output"),
+                row.get("quantity", "acceleration"), float(row.get("weight", 1.0))))
+        except IdentificationError as exc:
+            problems += [f"{where}: {p}" for p in exc.problems]
     if problems:
         raise IdentificationError(problems)
     return out
+
+
+def study_data(name: str | Path) -> list[ResponseDatum]:
+    """The rows of a bundled study (:data:`THESIS_STUDIES`, or ``"thesis"`` for all of them) or a study file.
+
+    Raises
+    ------
+    IdentificationError
+        Neither a bundled study nor a file: the message lists the bundled ones.
+    """
+    text = str(name)
+    if text == "thesis":
+        return [d for path in THESIS_STUDIES.values() for d in read_study(path)]
+    if text in THESIS_STUDIES:
+        return read_study(THESIS_STUDIES[text])
+    if not Path(text).exists():
+        valid = list(THESIS_STUDIES) + ["thesis"]
+        raise IdentificationError(f"unknown study {clip(repr(text), 60)}: not a bundled study (valid: "
+                                  f"{', '.join(valid)}) nor a study file{did_you_mean(text, valid)}")
+    return read_study(text)
 
 
 _METHODS = ("auto", "linear", "eqlin")
@@ -465,10 +521,12 @@ class _Evaluator:
         models = {d.model: load(d.model) for d in data if d.model != FLOOR}
         self.groups: dict = {}                      # (model, set, overrides, quantity) -> [numeric, outputs]
         self.where = []                             # per datum: group key (None for the floor) and output
+        self.reads: list[set] = []                  # per datum: the excitation axes its prediction reads
         problems = []
         for d in data:
             if d.model == FLOOR:
                 self.where.append((None, _FLOOR_AXES[d.axis]))
+                self.reads.append({_FLOOR_AXES[d.axis]})
                 continue
             operator = models[d.model].spec.ride.get("operator", {})
             output = d.output
@@ -489,6 +547,7 @@ class _Evaluator:
             if output not in outputs:
                 outputs.append(output)
             self.where.append((key, output))
+            self.reads.append({axis_of_input(i) for i in num.inputs})
         if problems:
             raise IdentificationError(problems)
 
@@ -554,6 +613,33 @@ def _rows(data, predicted, residuals, converged) -> list[dict]:
             for d, v, r, c in zip(data, predicted, residuals, converged)]
 
 
+def axes_read(data: Sequence[ResponseDatum], method: str = "auto") -> set[str]:
+    """The excitation axes the predictions of *data* read (their models' inputs; a floor datum its axis).
+
+    Examples
+    --------
+    >>> sorted(axes_read(read_study(TABLE_5_1)))
+    ['x', 'y', 'z']
+    """
+    ev = _Evaluator(data, method, FIT_FREQS[:4])
+    return set().union(*ev.reads) if ev.reads else set()
+
+
+def _check_identifiable(forms: Sequence[PeakForm], data: Sequence[ResponseDatum], ev: _Evaluator) -> None:
+    """Refuse forms whose parameters no fitted datum constrains, and floor data on an axis no form describes."""
+    read = set().union(*ev.reads) if ev.reads else set()
+    axes = [form.axis for form in forms]
+    problems = [f"form {form.axis!r}: no fitted datum reads excitation axis {form.axis!r} (the fitted data read "
+                f"{', '.join(sorted(read)) or 'none'}): its parameters {', '.join(form.names)} would be "
+                "unidentifiable (any value fits); drop the form or add data that read it"
+                for form in forms if form.axis not in read]
+    problems += [f"datum {d.label!r}: reads the floor spectrum's {d.axis} axis ({_FLOOR_AXES[d.axis]!r}), which no "
+                 f"form describes (forms: {', '.join(axes)})"
+                 for d in data if d.model == FLOOR and _FLOOR_AXES[d.axis] not in axes]
+    if problems:
+        raise IdentificationError(problems)
+
+
 def compare_study(data: Sequence[ResponseDatum], psd: PSD, *, method: str = "auto",
                   n_freq: int = 300) -> StudyComparison:
     """Predict every datum under the spectrum *psd* and compare with the stated value.
@@ -602,10 +688,7 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
         raise IdentificationError(f"one form per excitation axis, got {axes}")
     fitted_idx = [i for i, d in enumerate(data) if not d.holdout]
     names = [n for form in forms for n in form.names]
-    if len(fitted_idx) < len(names):
-        raise IdentificationError(f"{len(fitted_idx)} fitted data for {len(names)} parameters: hold out fewer "
-                                  "rows or use fewer peaks")
-    if not (isinstance(starts, int) and 1 <= starts <= 64):
+    if isinstance(starts, bool) or not (isinstance(starts, int) and 1 <= starts <= 64):
         raise IdentificationError(f"starts must be an integer from 1 to 64, got {starts!r}")
     lo = np.log([b for form in forms for b in form.bounds()[0]])
     hi = np.log([b for form in forms for b in form.bounds()[1]])
@@ -613,16 +696,24 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
     unknown = sorted(set(initial or {}) - set(names))
     if unknown:
         raise IdentificationError(f"initial: unknown parameter(s) {', '.join(unknown)} (valid: {', '.join(names)})")
+    bad = {k: v for k, v in (initial or {}).items() if not (_number(v) and v > 0)}
+    if bad:
+        raise IdentificationError(f"initial: values must be positive finite numbers, got "
+                                  f"{clip(repr(bad), 80)}")
     start.update(initial or {})
     x0 = np.clip(np.log([start[n] for n in names]), lo + 1e-9, hi - 1e-9)
     f = np.geomspace(FIT_FREQS[0], FIT_FREQS[-1], n_freq)
     fitted = _Evaluator([data[i] for i in fitted_idx], method, f)
+    _check_identifiable(forms, [data[i] for i in fitted_idx], fitted)
+    if len(fitted_idx) < len(names):
+        raise IdentificationError(f"{len(fitted_idx)} fitted data for {len(names)} parameters: hold out fewer "
+                                  "rows or use fewer peaks")
     everything = _Evaluator(data, method, f)
 
     def residuals(x):
         return fitted(_spectrum(forms, np.exp(x), f))[1]
 
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_seed(seed))
     sol, nfev = None, 0
     for k in range(starts):
         x_start = x0 if k == 0 else rng.uniform(lo + 1e-9, hi - 1e-9)

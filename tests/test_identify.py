@@ -310,3 +310,114 @@ def test_the_fit_keeps_the_input_the_text_describes():
     assert 0.9 < f[np.argmax(s["y"])] < 1.3                                # lateral resonance 1.1 Hz
     mask = (f > 2.0) & (f < 4.5)
     assert 2.7 < f[mask][np.argmax(s["phi"][mask])] < 3.3                  # the second roll peak at 3 Hz
+
+
+# ---------------------------------------------------------------- issue 22: study files read strictly
+_ROW = "[[rows]]\nlabel = 'a'\nmodel = 'seat_bounce'\naxis = 'vertical'\nvalue = 1.0\n"
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    ("holdout = 'false'\n", "holdout must be true or false \\(a TOML boolean, unquoted\\), got 'false'"),
+    ("holdout = 'true'\n", "holdout must be true or false"),
+    ("holdout = 0\n", "holdout must be true or false .*got 0"),
+    ("holdout = 1\n", "holdout must be true or false .*got 1"),
+    ("weight = true\n", "weight must be a finite number"),
+    ("weight = nan\n", "weight must be a finite number"),
+    ("at = inf\nkind = 'level'\n", "at must be a finite number"),
+    ("overrides = { Kz = nan }\n", "overrides must be a table of finite numbers"),
+    ("overrides = { Kz = true }\n", "overrides must be a table of finite numbers"),
+    ("band = []\n", "band must be \\[low, high\\]"),
+    ("band = [nan, 2.0]\n", "band must be \\[low, high\\]"),
+    ("set = 3\n", "set must be a non-empty string, got 3"),
+    ("kind = ''\n", "kind must be a non-empty string"),
+    ("varies = ['Kz']\n", "varies must be a non-empty string"),
+], ids=["holdout-false-string", "holdout-true-string", "holdout-0", "holdout-1", "weight-bool", "weight-nan",
+        "at-inf", "override-nan", "override-bool", "band-empty", "band-nan", "set-int", "kind-empty", "varies-list"])
+def test_study_fields_are_typed_strictly(tmp_path, extra, message):
+    path = tmp_path / "s.toml"
+    path.write_text(_ROW + extra)
+    with pytest.raises(IdentificationError, match=message):
+        read_study(path)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("rows = ['a']\n", "row 1: a row must be a table"),
+    ("rows = [1, 2]\n", "row 2: a row must be a table"),
+    ("rows = []\n", "needs \\[\\[rows\\]\\]"),
+    ("[[rows]]\nlabel = 5\nmodel = 'seat_bounce'\naxis = 'vertical'\nvalue = 1.0\n", "label must be a non-empty"),
+    ("[[rows]]\nlabel = 'a'\nmodel = 'seat_bounce'\naxis = true\nvalue = 1.0\n", "axis must be a non-empty"),
+    ("[[rows]]\nlabel = 'a'\nmodel = 'seat_bounce'\naxis = 'vertical'\nvalue = true\n", "value must be a positive"),
+    ("[[rows]]\nlabel = 'a'\nmodel = 'seat_bounce'\naxis = 'vertical'\nvalue = nan\n", "value must be a positive"),
+    (_ROW + _ROW, "row 2: label 'a' is also row 1's"),
+], ids=["string-row", "int-rows", "empty-rows", "label-int", "axis-bool", "value-bool", "value-nan", "duplicate"])
+def test_study_rows_that_are_not_rows(tmp_path, text, message):
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    with pytest.raises(IdentificationError, match=message):
+        read_study(path)
+
+
+def test_every_problem_of_a_study_comes_at_once(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(_ROW + "holdout = 'false'\n"
+                    + "[[rows]]\nlabel = 'b'\nmodel = 5\naxis = 'vertical'\nvalue = nan\nweight = true\n")
+    with pytest.raises(IdentificationError) as info:
+        read_study(path)
+    assert len(info.value.problems) == 4            # holdout; model, value, weight of row 2
+
+
+@pytest.mark.parametrize("holdout", ["false", 0, 1, None], ids=["string", "zero", "one", "none"])
+def test_a_datum_takes_a_boolean_holdout(holdout):
+    with pytest.raises(IdentificationError, match="holdout must be True or False"):
+        ResponseDatum("a", "seat_bounce", "vertical", 1.0, holdout=holdout)
+
+
+@pytest.mark.parametrize(("forms", "message"), [
+    ([FORM, PeakForm("phi", ((1.0, 3.0),))], "form 'phi': no fitted datum reads excitation axis 'phi'"),
+    ([FORM, PeakForm("z", ((1.0, 3.0),))], "form 'z': no fitted datum reads excitation axis 'z'"),
+    ([PeakForm("sideways", ((1.0, 3.0),)), FORM], "form 'sideways': no fitted datum reads"),
+    ([PeakForm("y", ((1.0, 3.0),))], "form 'y': .*the fitted data read x"),
+], ids=["roll", "vertical", "unknown-axis", "only-an-unread-axis"])
+def test_a_form_no_datum_reads_is_refused(synthetic, forms, message):
+    with pytest.raises(IdentificationError, match=message) as info:
+        identify_input(synthetic, forms)
+    assert "unidentifiable" in str(info.value)
+
+
+def test_a_floor_datum_on_an_axis_without_a_form_is_refused(synthetic):
+    floor = ResponseDatum("floor z", FLOOR, "vertical", 0.1, kind="level", at=2.0)
+    with pytest.raises(IdentificationError, match="datum 'floor z': reads the floor spectrum's vertical axis"):
+        identify_input(synthetic + [floor], [FORM])
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"initial": {"x.A1": float("nan")}}, "initial: values must be positive finite numbers"),
+    ({"initial": {"x.A1": -1.0}}, "initial: values must be positive finite numbers"),
+    ({"starts": True}, "starts must be an integer"),
+    ({"seed": -1}, "seed must be an integer from 0 to 4294967295"),
+], ids=["initial-nan", "initial-negative", "starts-bool", "seed-negative"])
+def test_bad_fit_options(synthetic, kwargs, message):
+    with pytest.raises(symride.errors.SymrideError, match=message):
+        identify_input(synthetic, [FORM], **kwargs)
+
+
+@pytest.mark.parametrize(("fraction", "seed"), [(float("nan"), 1), (1.0, 1), (-0.1, 1), (0.3, -1), (0.3, 2 ** 32)],
+                         ids=["nan", "one", "negative", "seed-negative", "seed-2^32"])
+def test_bad_holdout_marking(fraction, seed):
+    with pytest.raises(symride.errors.SymrideError, match="fraction must be in|seed must be an integer"):
+        mark_holdout(read_study(TABLE_5_1), fraction, seed)
+
+
+@pytest.mark.parametrize("name", ["table9.9", "tabel5.1", "Thesis", "table5.1.toml"],
+                         ids=["unknown", "typo", "case", "missing-file"])
+def test_an_unknown_study_lists_the_bundled_ones(capsys, name):
+    assert main(["identify", name]) == 2
+    err = capsys.readouterr().err
+    assert f"unknown study {name!r}" in err and "table5.1, table5.2, table5.3, statements, thesis" in err
+
+
+def test_a_string_row_is_a_clear_error_in_the_cli(capsys, tmp_path):
+    (tmp_path / "s.toml").write_text('rows = ["a"]\n')
+    assert main(["identify", str(tmp_path / "s.toml")]) == 2
+    err = capsys.readouterr().err
+    assert "a row must be a table" in err and "internal error" not in err

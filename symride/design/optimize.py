@@ -22,6 +22,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from .. import plotting
+from .._random import check_seed
 from .._io import json_safe
 from .executor import Executor, get_executor
 from .optimizers import Optimizer, get_optimizer
@@ -167,6 +168,8 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
                            f"{' -> '.join(n for _, n in chain)}")
     if isinstance(starts, bool) or not isinstance(starts, int) or not 1 <= starts <= MAX_STARTS:
         raise ProblemError(f"starts must be an integer from 1 to {MAX_STARTS}, got {starts!r}")
+    check_seed(seed)
+    check_seed(seed + starts - 1, f"seed + starts - 1 (the last start's seed; seed {seed}, starts {starts})")
     if isinstance(method, Optimizer):
         raise ProblemError("pass the optimiser by name (its options in options=) so every start builds its own")
     get_optimizer(method, **dict(options or {}))          # validates the name and options before any work
