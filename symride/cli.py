@@ -306,10 +306,13 @@ def cmd_excitations(args) -> None:
 
 
 def cmd_ride(args) -> None:
+    if args.speed is not None:                   # checked before the model is derived
+        _speed.check_speed(args.speed, "--speed")
+    speeds = _parse_speeds(args.speeds) if args.speeds is not None else None
     model = load(args.model)
     options = _parse_options(args.option)
     if args.speeds is not None:
-        return _ride_over_speed(model, args, options)
+        return _ride_over_speed(model, args, options, speeds)
     if args.speed is not None:
         options["speed"] = args.speed
     result = _ride.assess_ride(model, args.excitation, args.params, hours=args.hours, method=args.method,
@@ -351,15 +354,17 @@ def _parse_speeds(text: str) -> list[float]:
         raise CLIError(f"--speeds takes comma-separated speeds in m/s, got {excerpt(text)}") from None
     if not speeds:
         raise CLIError("--speeds takes at least one speed (m/s)")
+    for v in speeds:
+        _speed.check_speed(v, "--speeds: each speed")
     return speeds
 
 
-def _ride_over_speed(model, args, options) -> None:
+def _ride_over_speed(model, args, options, speeds) -> None:
     if args.speed is not None:
         raise CLIError("give --speed or --speeds, not both")
     if args.method == "simulate":
         raise CLIError("--speeds takes --method auto, linear or eqlin (integrate one --speed at a time)")
-    sweep = _speed.ride_over_speed(model, args.excitation, _parse_speeds(args.speeds), args.params,
+    sweep = _speed.ride_over_speed(model, args.excitation, speeds, args.params,
                                    hours=args.hours, method=args.method, excitation_options=options,
                                    **_parse_sets(args.set))
     if args.json:
@@ -512,7 +517,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--excitation", required=True, help="excitation name (symride excitations) or PSD file")
     p.add_argument("--hours", type=float, default=8.0, help="daily exposure for the health evaluation, h")
     p.add_argument("--speed", type=float, help="speed for road and terrain excitations (iso8608_*, "
-                   "terrain_iso8608_*), m/s")
+                   "terrain_iso8608_*), m/s, 0.1 to 30 (0.36 to 108 km/h)")
     p.add_argument("--speeds", metavar="V1,V2,...",
                    help="assess at each of these speeds (m/s) of a speed-dependent excitation, one row each")
     p.add_argument("--option", action="append", metavar="KEY=VALUE",

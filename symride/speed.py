@@ -26,13 +26,20 @@ import numpy as np
 
 from . import plotting
 from .excitation.library import EXCITATIONS
+from .excitation.terrain import MAX_SPEED, MIN_SPEED, check_speed
 from .model import Model
 from .ride import RideAssessment, RideError, assess_ride
 
-__all__ = ["SpeedRide", "ride_over_speed", "MAX_SPEEDS"]
+__all__ = ["SpeedRide", "ride_over_speed", "MAX_SPEEDS", "UnknownAxisError", "check_speed"]
 
 #: most speeds one call assesses
 MAX_SPEEDS = 200
+
+
+class UnknownAxisError(RideError, KeyError):
+    """An axis the assessments do not have (a KeyError too, as a mapping lookup); its text is the message."""
+
+    __str__ = Exception.__str__
 
 
 @dataclass(frozen=True)
@@ -58,14 +65,14 @@ class SpeedRide:
         """ISO 2631-1:1997 weighted rms of *axis* at each speed (m/s^2 or rad/s^2)."""
         axes = self.assessments[0].axes
         if axis not in axes:
-            raise KeyError(f"no ride axis {axis!r} (valid: {', '.join(axes)})")
+            raise UnknownAxisError(f"no ride axis {axis!r} (valid: {', '.join(axes)})")
         return np.array([a.axes[axis].weighted_rms for a in self.assessments])
 
     def head_weighted_rms(self, axis: str = "vertical") -> np.ndarray:
         """Weighted rms at the head of a biodynamic operator (``[ride] head``) along *axis*, at each speed."""
         head = self.assessments[0].head
         if axis not in head:
-            raise KeyError(f"no head axis {axis!r} (the model's head axes: {', '.join(head) or 'none'})")
+            raise UnknownAxisError(f"no head axis {axis!r} (the model's head axes: {', '.join(head) or 'none'})")
         return np.array([a.head[axis].weighted_rms for a in self.assessments])
 
     @property
@@ -100,7 +107,8 @@ def ride_over_speed(model: Model, excitation: str, speeds: Sequence[float], set:
     excitation : str
         A named excitation with a ``speed`` option (``symride excitations``).
     speeds : sequence of float
-        1 to :data:`MAX_SPEEDS` speeds, each in (0, 100] m/s.
+        1 to :data:`MAX_SPEEDS` speeds, each from ``MIN_SPEED`` to ``MAX_SPEED`` (0.1 to 30 m/s; see
+        :func:`symride.excitation.terrain.check_speed`).
     set : parameter set (default ``"nominal"``)
     hours, method, n_freq
         As :func:`~symride.ride.assess_ride` (``method="simulate"`` is refused:
@@ -123,9 +131,11 @@ def ride_over_speed(model: Model, excitation: str, speeds: Sequence[float], set:
     v = np.asarray(speeds, dtype=float).reshape(-1)
     if not 1 <= v.size <= MAX_SPEEDS:
         raise RideError(f"give 1 to {MAX_SPEEDS} speeds, got {v.size}")
-    bad = [float(x) for x in v if not (math.isfinite(x) and 0 < x <= 100.0)]
+    bad = [float(x) for x in v if not (math.isfinite(x) and MIN_SPEED <= x <= MAX_SPEED)]
     if bad:
-        raise RideError(f"speeds must lie in (0, 100] m/s, got {bad[:5]}")
+        raise RideError(f"speeds must lie in [{MIN_SPEED:g}, {MAX_SPEED:g}] m/s ({MIN_SPEED * 3.6:g} to "
+                        f"{MAX_SPEED * 3.6:g} km/h, an off-road vehicle's range; symride.excitation.terrain."
+                        f"check_speed), got {bad[:5]}")
     if method == "simulate":
         raise RideError("ride_over_speed takes method 'auto', 'linear' or 'eqlin'; integrate speeds one at a "
                         "time with assess_ride(..., method='simulate')")

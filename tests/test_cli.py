@@ -122,7 +122,7 @@ def test_harmonic_linear_notes_ignored_nonlinear_laws(capsys):
     (["ride", "cab5", "--excitation", "nope"], "unknown excitation 'nope'"),
     (["ride", "cab5", "--excitation", "silsoe_approx", "--hours", "-1"], "positive number of hours"),
     (["ride", "cab5", "--excitation", "silsoe_approx", "--method", "fast"], "valid: auto, linear, eqlin, simulate"),
-    (["ride", "cab5", "--excitation", "iso8608_c", "--speed", "-3"], "speed must be > 0"),
+    (["ride", "cab5", "--excitation", "iso8608_c", "--speed", "-3"], "speed must be a finite number from 0.1 to 30 m/s"),
 ], ids=["unknown-param", "unknown-model", "nan", "no-equals", "not-a-number", "zero-mass", "unknown-set",
         "unknown-input", "unknown-output", "negative-freq", "zero-amplitude", "control-law", "control-no-semi",
         "eqlin-zero-freq", "limits-axis",

@@ -77,7 +77,7 @@ def test_model_variant_rejects_bad_overrides(overrides, match):
     ('modles = ["cab5"]', r":1: modles: unknown key; did you mean models"),
     ('models = ["cab5"]\nexcitations = ["nope"]', r":2: excitations: 'nope'"),
     ('models = ["cab5"]\nspeeds = [1, "x"]', r":2: speeds: must be a list of speeds in m/s"),
-    ('models = ["cab5"]\nspeeds = [0.0, 3.0]', r"speeds must be 1 to 50 numbers in \(0, 100\] m/s"),
+    ('models = ["cab5"]\nspeeds = [0.0, 3.0]', r"speeds must be 1 to 50 numbers from 0.1 to 30 m/s"),
 ], ids=["model", "set", "vary-param", "override-type", "vary-empty", "variant-model", "variant-param",
         "variant-name", "analysis", "key", "excitation", "speeds-type", "speeds-range"])
 def test_recipe_errors_name_file_line_and_valid_choices(tmp_path, text, match):

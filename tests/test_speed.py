@@ -10,6 +10,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import symride
+from symride.cli import main
 from symride.ride import RideError
 
 TRACTOR = symride.load("tractor_class2")
@@ -75,10 +76,10 @@ def test_ride_grows_with_speed_on_a_power_law_road():
     wheelbase filter is taken out (all four wheels on one profile at once); with it, the axle delay shapes it."""
     assert np.all(np.diff(symride.ride_over_speed(TRACTOR, "terrain_iso8608_d", [1.0, 2.0, 4.0],
                                                   n_freq=300).weighted_rms("vertical")) > 0)
-    sweep = symride.ride_over_speed(TRACTOR, "terrain_iso8608_d", [8.0, 16.0, 32.0], n_freq=400,
+    sweep = symride.ride_over_speed(TRACTOR, "terrain_iso8608_d", [7.5, 15.0, 30.0], n_freq=400,
                                     excitation_options={"wheelbase": 1e-3, "coherence": "full"})
     rms = sweep.weighted_rms("vertical")
-    # the class's 0.011-2.83 cycles/m cover 0.35-23 Hz at each of these speeds
+    # the class's 0.011-2.83 cycles/m cover 0.33-21 Hz at each of these speeds
     assert_allclose(rms[1:] / rms[:-1], math.sqrt(2.0), rtol=0.02)
 
 
@@ -145,3 +146,36 @@ def test_cli_bad_speed_arguments(args, message):
     out = subprocess.run([sys.executable, "-m", "symride", "ride", "tractor_class2", "--excitation",
                           "terrain_iso8608_d", *args], capture_output=True, text=True)
     assert out.returncode != 0 and message in out.stderr
+
+
+# ---------------------------------------------------------------- issue 22: speeds bounded, axes named
+@pytest.mark.parametrize("speeds", [[0.05], [30.5], [1.0, float("inf")], [-2.0], [1e6]],
+                         ids=["below-min", "above-max", "inf", "negative", "huge"])
+def test_speed_sweeps_take_an_off_road_vehicles_speeds(speeds):
+    with pytest.raises(RideError, match=r"speeds must lie in \[0.1, 30\] m/s \(0.36 to 108 km/h"):
+        symride.ride_over_speed(TRACTOR, "terrain_iso8608_d", speeds)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--speed", "nan"], "--speed must be a finite number from 0.1 to 30 m/s"),
+    (["--speed", "inf"], "--speed must be a finite number from 0.1 to 30 m/s"),
+    (["--speed", "0"], "--speed must be a finite number from 0.1 to 30 m/s"),
+    (["--speed", "1e9"], "--speed must be a finite number from 0.1 to 30 m/s"),
+    (["--speed=-5"], "--speed must be a finite number from 0.1 to 30 m/s"),
+    (["--speeds", "1,nan"], "--speeds: each speed must be a finite number"),
+    (["--speeds", "1,1e6"], "--speeds: each speed must be a finite number"),
+    (["--speeds", "0.01"], "--speeds: each speed must be a finite number"),
+], ids=["nan", "inf", "zero", "huge", "negative", "speeds-nan", "speeds-huge", "speeds-crawl"])
+def test_the_cli_refuses_speeds_before_deriving(capsys, args, message):
+    assert main(["ride", "tractor_class2", "--excitation", "terrain_iso8608_d", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("symride: error: ") and message in err and "km/h" in err
+
+
+@pytest.mark.parametrize("method, axis", [("weighted_rms", "sideways"), ("head_weighted_rms", "vertical")],
+                         ids=["ride-axis", "head-axis"])
+def test_an_unknown_axis_names_the_valid_ones(method, axis):
+    sweep = symride.ride_over_speed(TRACTOR, "terrain_iso8608_d", [1.0], n_freq=100)
+    with pytest.raises(RideError, match=f"no (ride|head) axis {axis!r}") as info:
+        getattr(sweep, method)(axis)
+    assert isinstance(info.value, KeyError) and str(info.value).startswith("no ")   # the message, not its repr

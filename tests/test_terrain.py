@@ -9,8 +9,8 @@ from scipy import integrate
 
 from symride.excitation.library import EXCITATIONS, get_excitation
 from symride.excitation.spectrum import ExcitationError
-from symride.excitation.terrain import (COHERENCE_MODELS, IsotropicCoherence, TerrainProfile, Wheel,
-                                        parse_terrain_text, read_terrain_file, wheel_inputs)
+from symride.excitation.terrain import (COHERENCE_MODELS, MAX_SPEED, MIN_SPEED, IsotropicCoherence, TerrainProfile,
+                                        Wheel, check_speed, parse_terrain_text, read_terrain_file, wheel_inputs)
 from symride.excitation.timeseries import sine_series, welch
 
 L, B, V = 2.59, 1.7, 3.0
@@ -133,8 +133,8 @@ def test_excitation_source_defaults_and_options():
 
 
 @pytest.mark.parametrize("options, message", [
-    ({"speed": 0.0}, "speed must be a number in"),
-    ({"speed": 1e4}, "speed must be a number in"),
+    ({"speed": 0.0}, "speed must be a finite number from 0.1 to 30 m/s"),
+    ({"speed": 1e4}, "speed must be a finite number from 0.1 to 30 m/s"),
     ({"track": -1.0}, "track must be"),
     ({"coherence": "partial"}, "unknown coherence 'partial' (valid: isotropic, none, full)"),
 ], ids=["zero-speed", "huge-speed", "negative-track", "unknown-coherence"])
@@ -185,3 +185,42 @@ def test_terrain_file_in_elevation_and_slope_units(tmp_path):
 def test_bad_terrain_files_name_the_line(text, message):
     with pytest.raises(ExcitationError, match=message):
         parse_terrain_text(text, "field.terrain")
+
+
+# ---------------------------------------------------------------- issue 22: one bound on the vehicle speed
+_BAD_SPEEDS = [0.0, -1.0, 0.05, 30.5, 1e9, 1e-300, float("nan"), float("inf"), -float("inf"), True, "3"]
+_BAD_IDS = ["zero", "negative", "below-min", "above-max", "huge", "tiny", "nan", "inf", "-inf", "bool", "string"]
+
+
+@pytest.mark.parametrize("speed", _BAD_SPEEDS, ids=_BAD_IDS)
+def test_check_speed_refuses_what_no_vehicle_drives(speed):
+    with pytest.raises(ExcitationError, match=r"speed must be a finite number from 0.1 to 30 m/s \(0.36 to 108 km/h"):
+        check_speed(speed)
+
+
+@pytest.mark.parametrize("speed", [MIN_SPEED, 12 / 3.6, MAX_SPEED, np.float64(5.0)], ids=["min", "12kmh", "max", "numpy"])
+def test_check_speed_takes_the_range_inclusive(speed):
+    assert check_speed(speed) == float(speed)
+
+
+@pytest.mark.parametrize("excitation", ["iso8608_c", "terrain_iso8608_c"], ids=["road", "terrain"])
+@pytest.mark.parametrize("speed", [0.0, 31.0, float("nan"), float("inf")], ids=["zero", "fast", "nan", "inf"])
+def test_road_and_terrain_excitations_share_the_speed_bound(excitation, speed):
+    with pytest.raises(ExcitationError, match=f"{excitation}: speed must be a finite number from 0.1 to 30 m/s"):
+        get_excitation(excitation, F, speed=speed)
+
+
+@pytest.mark.parametrize("speed", [0.0, 31.0, float("nan")], ids=["zero", "fast", "nan"])
+def test_wheel_inputs_check_the_speed(speed):
+    with pytest.raises(ExcitationError, match="speed must be a finite number from 0.1 to 30 m/s"):
+        wheel_inputs(TerrainProfile.iso8608("C"), [Wheel("zf", 0.0, 0.0)], speed, F)
+
+
+@pytest.mark.parametrize("v", [MIN_SPEED, 1.0, MAX_SPEED], ids=["min", "1m/s", "max"])
+def test_the_road_spectrum_up_to_the_speed_bounds_is_the_closed_form(v):
+    """ISO 8608 class C (Gd(0.1) = 256e-6 m^3), waviness 2: (2 pi f)^4 Gd(n0) (n/n0)^-2 / v with n = f / v,
+    zero outside the class's 0.011-2.83 cycles/m."""
+    f = np.array([0.2, 0.5, 2.0, 8.0, 40.0])
+    n = f / v
+    expected = np.where((n >= 0.011) & (n <= 2.83), (2 * math.pi * f) ** 4 * 256e-6 * (n / 0.1) ** -2 / v, 0.0)
+    assert_allclose(get_excitation("iso8608_c", f, speed=v).auto["z"], expected, rtol=1e-12)

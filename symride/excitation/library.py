@@ -46,7 +46,7 @@ import numpy as np
 
 from .datafile import read_psd_file
 from .spectrum import PSD, ExcitationError
-from .terrain import COHERENCE_MODELS, TerrainProfile, Wheel, read_terrain_file, wheel_inputs
+from .terrain import COHERENCE_MODELS, TerrainProfile, Wheel, check_speed, read_terrain_file, wheel_inputs
 
 __all__ = [
     "ExcitationSource",
@@ -177,9 +177,10 @@ class RoadClass(ExcitationSource):
 
     def psd(self, freqs_hz=None, **options):
         opts = self._check_options(options)
-        v = float(opts["speed"])
-        if not (v > 0 and math.isfinite(v)):
-            raise ExcitationError(f"{self.name}: speed must be > 0 m/s, got {v}")
+        try:
+            v = check_speed(opts["speed"])
+        except ExcitationError as exc:
+            raise ExcitationError(f"{self.name}: {exc}") from None
         f = _grid(freqs_hz)
         n = f / v
         n0 = 0.1
@@ -208,7 +209,11 @@ class TerrainSource(ExcitationSource):
     def psd(self, freqs_hz=None, **options):
         opts = self._check_options(options)
         problems = []
-        for key, lo, hi in (("speed", 0.0, 100.0), ("wheelbase", 0.0, 50.0), ("track", 0.0, 10.0)):
+        try:
+            check_speed(opts["speed"])
+        except ExcitationError as exc:
+            problems.append(str(exc))
+        for key, lo, hi in (("wheelbase", 0.0, 50.0), ("track", 0.0, 10.0)):
             v = opts[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo < v <= hi):
                 problems.append(f"{key} must be a number in ({lo:g}, {hi:g}] m{'/s' if key == 'speed' else ''}, "

@@ -73,6 +73,8 @@ __all__ = [
     "ISO8608_N_RANGE",
     "TERRAIN_UNITS",
     "MAX_SPEED",
+    "MIN_SPEED",
+    "check_speed",
 ]
 
 #: ISO 8608 class geometric means of Gd(n0), m^3, n0 = 0.1 cycle/m (class A 16e-6 ... H 262144e-6)
@@ -81,8 +83,40 @@ ISO8608_GD_N0 = {c: 2.0 ** (2 * k + 4) * 1e-6 for k, c in enumerate("ABCDEFGH")}
 ISO8608_N_RANGE = (0.011, 2.83)
 #: units of a terrain profile file's second column -> what it holds
 TERRAIN_UNITS = {"m^3": "elevation", "m^2/(cycle/m)": "elevation", "1/(cycle/m)": "slope"}
-#: fastest vehicle speed accepted, m/s (a bound on user input)
-MAX_SPEED = 100.0
+#: fastest vehicle speed accepted, m/s: 108 km/h, above the fastest tractors (JCB Fastrac, Fendt 1000 Vario:
+#: 60-70 km/h on the road) and the off-road trucks and utility vehicles that ride ISO 8608 surfaces
+MAX_SPEED = 30.0
+#: slowest vehicle speed accepted, m/s (0.36 km/h): below it the ISO 8608 band (0.011-2.83 cycles/m) falls
+#: under 0.28 Hz, below every suspension mode, and a temporal PSD Gd(f/v)/v is all outside the class's band
+MIN_SPEED = 0.1
+
+
+def check_speed(speed, what: str = "speed") -> float:
+    """*speed* (m/s) as a float when it is a finite number from :data:`MIN_SPEED` to :data:`MAX_SPEED`.
+
+    The one check of a vehicle speed: road and terrain excitations, ``ride_over_speed`` and the CLI's
+    ``--speed`` / ``--speeds`` use it.
+
+    Raises
+    ------
+    ExcitationError
+        Naming *what*, the range (m/s and km/h) and the value given.
+
+    Examples
+    --------
+    >>> check_speed(12 / 3.6) == 12 / 3.6
+    True
+    >>> check_speed(float("nan"))
+    Traceback (most recent call last):
+    ...
+    symride.excitation.spectrum.ExcitationError: speed must be a finite number from 0.1 to 30 m/s (0.36 to 108 km/h, an off-road vehicle's range), got nan
+    """
+    if isinstance(speed, bool) or not isinstance(speed, (int, float, np.floating, np.integer)) \
+            or not (math.isfinite(speed) and MIN_SPEED <= speed <= MAX_SPEED):
+        raise ExcitationError(f"{what} must be a finite number from {MIN_SPEED:g} to {MAX_SPEED:g} m/s "
+                              f"({MIN_SPEED * 3.6:g} to {MAX_SPEED * 3.6:g} km/h, an off-road vehicle's range), "
+                              f"got {str(speed)[:40]}")
+    return float(speed)
 
 
 @dataclass(frozen=True)
@@ -260,7 +294,7 @@ def wheel_inputs(profile: TerrainProfile, wheels: Sequence[Wheel], speed: float,
         Contact points; the PSD's axes are their names (input ``zfl0`` takes
         axis ``zfl``).  Wheels with the same ``y`` share a track.
     speed : float
-        m/s, in (0, MAX_SPEED].
+        m/s, from MIN_SPEED to MAX_SPEED (:func:`check_speed`).
     freqs_hz : array
         Temporal frequencies, Hz, > 0 and increasing.
     coherence : str or CoherenceModel
@@ -279,8 +313,7 @@ def wheel_inputs(profile: TerrainProfile, wheels: Sequence[Wheel], speed: float,
     >>> bool(np.isclose(abs(psd.cross[("zf", "zr")][0]), psd.auto["zf"][0]))
     True
     """
-    if not (isinstance(speed, (int, float)) and 0 < speed <= MAX_SPEED):
-        raise ExcitationError(f"speed must be in (0, {MAX_SPEED:g}] m/s, got {speed!r}")
+    speed = check_speed(speed)
     if quantity not in ("acceleration", "displacement"):
         raise ExcitationError(f"quantity must be 'acceleration' or 'displacement', got {quantity!r}")
     names = [w.axis for w in wheels]

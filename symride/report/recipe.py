@@ -25,6 +25,7 @@ from .._io import clip, excerpt, read_user_file
 from .._names import did_you_mean
 from ..errors import SymrideError
 from ..excitation.library import get_excitation
+from ..excitation.terrain import MAX_SPEED, MIN_SPEED
 from ..model import Model
 from ..registry import bundled_models, load
 from ..symbolic.quantities import valid_name
@@ -110,7 +111,7 @@ class ReportRecipe:
     analyses : sequence of str
         Which of :data:`ANALYSES` each page holds (default: all of them).
     speeds : sequence of float
-        Vehicle speeds, m/s (1 to :data:`MAX_RECIPE_SPEEDS`, each in (0, 100]):
+        Vehicle speeds, m/s (1 to :data:`MAX_RECIPE_SPEEDS`, each from 0.1 to 30, ``check_speed``'s range):
         each page then has a ride-over-speed section for every excitation
         with a ``speed`` option (``terrain_iso8608_*``, ``iso8608_*``).
 
@@ -182,8 +183,10 @@ class ReportRecipe:
             count = grid * max(len(self.models), 1) + len(self.variants)
             if count > MAX_VARIANTS:
                 problems.append(f"the recipe makes {count} variants, more than {MAX_VARIANTS} pages")
-        if len(self.speeds) > MAX_RECIPE_SPEEDS or not all(_finite_number(v) and 0 < v <= 100 for v in self.speeds):
-            problems.append(f"speeds must be 1 to {MAX_RECIPE_SPEEDS} numbers in (0, 100] m/s, got "
+        if len(self.speeds) > MAX_RECIPE_SPEEDS or not all(_finite_number(v) and MIN_SPEED <= v <= MAX_SPEED
+                                                           for v in self.speeds):
+            problems.append(f"speeds must be 1 to {MAX_RECIPE_SPEEDS} numbers from {MIN_SPEED:g} to {MAX_SPEED:g} "
+                            "m/s, got "
                             f"{clip(repr(list(self.speeds)), 60)}")
         names = [v.name for v in self.variants]
         for v in self.variants:
