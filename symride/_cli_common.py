@@ -11,7 +11,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._io import clip, excerpt, json_safe
-from ._random import SeedError, check_seed
 from .errors import SymrideError
 
 __all__ = ["CLIError"]
@@ -19,18 +18,6 @@ __all__ = ["CLIError"]
 
 class CLIError(SymrideError, ValueError):
     """Invalid command-line input."""
-
-
-def seed_arg(text: str) -> int:
-    """The ``type=`` of every ``--seed`` option: an integer from 0 to 2**32 - 1 (:func:`symride._random.check_seed`)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = text
-    try:
-        return check_seed(value, "the value")
-    except SeedError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _json_default(value):

@@ -26,7 +26,8 @@ from .errors import SymrideError
 from .excitation.harmonic import base_acceleration_amplitude
 from .registry import bundled_summaries, load
 from . import cli_studies as _studies
-from ._cli_common import CLIError, _add_json, _add_params, _emit, _parse_options, _parse_sets, _sub, seed_arg
+from ._random import check_seed
+from ._cli_common import CLIError, _add_json, _add_params, _emit, _parse_options, _parse_sets, _sub
 
 # Each command imports only what it uses: these load on first attribute access,
 # so `symride models` does not pay for python-control, scipy.signal, matplotlib
@@ -530,7 +531,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "(10 to 3600; default 300)")
     p.add_argument("--fs", type=float, help="output sampling rate for --method simulate, Hz (8 to 2048; "
                    "default 64); the integration step is chosen from the model")
-    p.add_argument("--seed", type=seed_arg, default=1, help="seed of the random phases for --method simulate "
+    p.add_argument("--seed", type=int, default=1, help="seed of the random phases for --method simulate "
                    "(default 1)")
     _add_params(p)
     _add_json(p)
@@ -572,6 +573,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if getattr(args, "seed", None) is not None:      # every command's --seed, checked in one place
+            check_seed(args.seed, "--seed")
         args.func(args)
     except BrokenPipeError:            # the reader went away (symride ... | head): not an error
         devnull = os.open(os.devnull, os.O_WRONLY)

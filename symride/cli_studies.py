@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._cli_common import CLIError, _add_json, _emit, _sub, seed_arg
+from ._cli_common import CLIError, _add_json, _emit, _sub
 from ._io import excerpt
 from ._lazy import LazyModule
 
@@ -298,7 +298,7 @@ def add_commands(sub) -> None:
                         "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3, those the study reads)")
     p.add_argument("--holdout", type=float, default=0.0, help="fraction of rows left out of the fit and "
                    "predicted (seeded)")
-    p.add_argument("--seed", type=seed_arg, default=1, help="seed of the held-out choice and of the random starts "
+    p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice and of the random starts "
                    "(default 1)")
     p.add_argument("--write", metavar="FILE.psd", help="write the fitted spectrum as a PSD data file")
     _add_json(p)
@@ -321,7 +321,7 @@ def add_commands(sub) -> None:
         ["hooke-jeeves", "nelder-mead", "powell", "differential-evolution", "slsqp", "cobyqa"]))
     p.add_argument("--starts", type=int, default=1, help="starting points, the first the parameter set's "
                    "values, the others a seeded Latin hypercube (default 1)")
-    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the starts and random searches (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the starts and random searches (default 0)")
     p.add_argument("--max-evaluations", type=int, help="objective evaluations per start (default 4000)")
     p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"])
     p.add_argument("--workers", type=int, help="worker processes of --executor processes")

@@ -500,7 +500,7 @@ def study_data(name: str | Path) -> list[ResponseDatum]:
         return [d for path in THESIS_STUDIES.values() for d in read_study(path)]
     if text in THESIS_STUDIES:
         return read_study(THESIS_STUDIES[text])
-    if not Path(text).exists():
+    if not text.strip() or not Path(text).is_file():
         valid = list(THESIS_STUDIES) + ["thesis"]
         raise IdentificationError(f"unknown study {clip(repr(text), 60)}: not a bundled study (valid: "
                                   f"{', '.join(valid)}) nor a study file{did_you_mean(text, valid)}")

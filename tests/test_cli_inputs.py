@@ -289,3 +289,63 @@ def test_unusable_output_folders(capsys, tmp_path, target):
     assert code == 2
     if target == "theirs":
         assert (out / "thesis.docx").read_text() == "precious"
+
+
+# ================================================================== issue 22 (studies and design: seeds, schedulers,
+# ================================================================== objectives, studies, speeds), appended block
+_SEED_COMMANDS = {
+    "ride": ["ride", "seat_bounce", "--excitation", "silsoe_approx", "--method", "simulate", "--duration", "10"],
+    "identify": ["identify", "table5.1"],
+    "optimize": ["optimize", "--problem", "bounce_seat"],
+}
+
+
+@pytest.mark.parametrize("seed", ["-1", "4294967296", str(10 ** 30)], ids=["negative", "2^32", "huge"])
+@pytest.mark.parametrize("command", sorted(_SEED_COMMANDS))
+def test_i22_seeds_out_of_range_are_refused_by_every_command(capsys, command, seed):
+    code, _, err = _check(capsys, _SEED_COMMANDS[command] + [f"--seed={seed}"])
+    assert code == 2 and "--seed must be an integer from 0 to 4294967295" in err and seed[:20] in err
+
+
+_SCHEDULERS = ["inproc://x", "tls://127.0.0.1:8786", "ucx://127.0.0.1:8786", "http://127.0.0.1:8787", "tcp://",
+               "127.0.0.1", "tcp://127.0.0.1:99999", "=cmd|' /C calc'!A0"]
+
+
+@pytest.mark.parametrize("address", _SCHEDULERS, ids=["inproc", "tls", "ucx", "http", "no-host", "no-port",
+                                                      "bad-port", "formula"])
+@pytest.mark.parametrize("command", ["sweep", "optimize"])
+def test_i22_scheduler_addresses_name_the_valid_schemes(capsys, command, address):
+    base = (["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx"]
+            if command == "sweep" else ["optimize", "--problem", "bounce_seat"])
+    code, _, err = _check(capsys, base + ["--scheduler", address, "--scheduler-timeout", "1"])
+    assert code == 2 and "tcp://" in err and "internal error" not in err
+
+
+@pytest.mark.parametrize("timeout", ["0", "-1", "nan", "inf", "1e9"], ids=["zero", "negative", "nan", "inf", "huge"])
+def test_i22_scheduler_timeouts_are_bounded(capsys, timeout):
+    code, _, err = _check(capsys, ["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx",
+                                   "--scheduler", "tcp://127.0.0.1:8786", f"--scheduler-timeout={timeout}"])
+    assert code == 2 and "must be seconds in (0, 3600]" in err
+
+
+@pytest.mark.parametrize("objective", ["anything", "SEAT", "seat;", "weighted-rms", "=1+1"],
+                         ids=["anything", "upper", "punctuated", "dash", "formula"])
+def test_i22_front_objectives_are_checked(capsys, objective):
+    code, _, err = _check(capsys, ["optimize", "--problem", "bounce_seat", "--pareto", "2", f"--objective={objective}"])
+    assert code == 2 and "objective kind must be one of rss_iso, peak_psd, weighted_rms, vdv, seat" in err
+
+
+@pytest.mark.parametrize("study", ["table9.9", "", "thesis2", "statement"], ids=["table9.9", "empty", "thesis2",
+                                                                                  "singular"])
+def test_i22_unknown_studies_list_the_bundled_ones(capsys, study):
+    code, _, err = _check(capsys, ["identify", study])
+    assert code == 2 and "table5.1, table5.2, table5.3, statements, thesis" in err
+
+
+@pytest.mark.parametrize("speed", ["nan", "inf", "-inf", "0", "-3", "1e-300", "31", "1e308"],
+                         ids=["nan", "inf", "-inf", "zero", "negative", "tiny", "fast", "huge"])
+@pytest.mark.parametrize("excitation", ["iso8608_c", "terrain_iso8608_d"])
+def test_i22_speeds_are_bounded(capsys, excitation, speed):
+    model = "cab5" if excitation == "iso8608_c" else "tractor_class2"
+    code, _, err = _check(capsys, ["ride", model, "--excitation", excitation, f"--speed={speed}"])
+    assert code == 2 and "from 0.1 to 30 m/s" in err

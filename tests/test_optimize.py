@@ -1,5 +1,6 @@
 """Optimisation: Hooke-Jeeves and the penalty against known minima, problems as data, multi-start, executors."""
 
+import dataclasses
 import json
 import math
 
@@ -382,3 +383,17 @@ def test_tables_that_are_not_tables_are_refused(tmp_path, top, message):
 def test_constraints_are_checked_when_made(kwargs):
     with pytest.raises(ProblemError, match="min 2 > max 1|constraint kind must be one of"):
         Constraint(**{"kind": "rms_travel", "target": "isolator", **kwargs})
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"objective": Objective("peak_psd", "pitch")}, "has no operator axis 'pitch' \\(its axes: lateral\\)"),
+    ({"objective": Objective("peak_psd", None, "nope")}, "objective: unknown output 'nope'"),
+    ({"constraints": (Constraint("rms_travel", "nope", max=0.1),)}, "unknown target 'nope' \\(valid: "),
+    ({"constraints": (Constraint("natural_frequency", "z9", min=1.0),)}, "unknown target 'z9' \\(valid: y1"),
+    ({"constraints": (Constraint("peak_psd", "vertical", max_floor_ratio=1.0),)}, "unknown target 'vertical'"),
+    ({"set": "nope"}, "has no set 'nope' \\(valid: "),
+], ids=["objective-axis", "objective-output", "link", "coordinate", "floor-axis", "set"])
+def test_a_problem_made_in_python_is_checked_by_its_evaluator(tmp_path, change, message):
+    (tmp_path / "p.toml").write_text(_problem("p"))
+    with pytest.raises(ProblemError, match=message):
+        ProblemEvaluator(dataclasses.replace(load_problem(tmp_path / "p.toml"), **change))

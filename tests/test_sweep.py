@@ -187,3 +187,17 @@ def test_sweep_command(capsys, tmp_path):
 def test_sweep_command_errors(capsys, args, message):
     assert main(["sweep", "seat_bounce", "--excitation", "silsoe_approx", *args]) == 2
     assert message in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- issue 22: names looked up are checked
+@pytest.mark.parametrize("call, message", [
+    (lambda r: r.sensitivities(["mode.z1.hertz"]), "unknown metric(s) 'mode.z1.hertz' (valid: "),
+    (lambda r: r.sensitivities(["vertical.peak_hz", "sideways.rms"]), "unknown metric(s) 'sideways.rms'"),
+    (lambda r: r.column("sideways.rms"), "unknown metric 'sideways.rms' (valid: "),
+    (lambda r: r.plot("sideways"), "unknown axis 'sideways' (valid: vertical)"),
+    (lambda r: r.plot_tornado("nope"), "unknown metric 'nope'"),
+], ids=["sensitivity-metric", "one-of-two-metrics", "column", "plot-axis", "tornado"])
+def test_unknown_names_are_refused_with_the_valid_ones(k_sweep, call, message):
+    with pytest.raises(SweepError) as info:
+        call(k_sweep)
+    assert message in str(info.value)

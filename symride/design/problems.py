@@ -511,6 +511,7 @@ class ProblemEvaluator:
         self.rss_index = np.searchsorted(self.f, rss)
         self.evaluations = 0
         floor = self.model.spec.ride.get("floor", {})
+        self._check_targets(floor)
         self.limits = []                                 # the upper bound of each constraint (None: no max)
         for c in problem.constraints:
             limit = c.max
@@ -520,6 +521,38 @@ class ProblemEvaluator:
                 s = self.psd.input_matrix([fo], self.f)[:, 0, 0].real
                 limit = min(limit if limit is not None else math.inf, c.max_floor_ratio * float(np.max(s[m])))
             self.limits.append(limit)
+
+    def _check_targets(self, floor: Mapping) -> None:
+        """Every axis, output, link and coordinate the problem reads is the model's (a Problem made in Python
+        skips the file's checks): one error naming each unknown one and the valid names."""
+        p, problems = self.problem, []
+        operator = self.model.spec.ride.get("operator", {})
+        num = self.model.numeric(p.set) if p.set in self.model.spec.sets else None
+        if num is None:
+            raise ProblemError(f"problem {p.name!r}: model {self.model.name!r} has no set {p.set!r} "
+                               f"(valid: {', '.join(self.model.spec.sets)})")
+        outputs = list(num.output_names)
+        o = p.objective
+        if o.axis is not None and o.axis not in operator:
+            problems.append(f"objective: model {self.model.name!r} has no operator axis {o.axis!r} "
+                            f"(its axes: {', '.join(operator) or 'none'})")
+        elif o.axis is None and o.output not in outputs:
+            problems.append(f"objective: unknown output {clip(repr(o.output), 40)}{did_you_mean(str(o.output), outputs)}")
+        for c in p.constraints:
+            if c.kind == "natural_frequency":
+                valid = list(num.coordinates)
+            elif c.kind == "peak_psd":
+                valid = list(operator) + outputs
+            else:
+                valid = outputs
+            if c.target not in valid:
+                problems.append(f"constraint {c.label}: unknown target {clip(repr(c.target), 40)} (valid: "
+                                f"{', '.join(valid[:30])})")
+            elif c.max_floor_ratio is not None and c.target not in floor:
+                problems.append(f"constraint {c.label}: max_floor_ratio needs a floor axis (the model's: "
+                                f"{', '.join(floor) or 'none'})")
+        if problems:
+            raise ProblemError([f"problem {p.name!r}: {m}" for m in problems])
 
     def _spectra(self, num):
         outputs, travel = self._wanted()

@@ -270,6 +270,10 @@ class SweepResult:
         base design (``vary`` sweeps include it).
         """
         names = list(metrics) if metrics is not None else self.metric_names
+        unknown = [n for n in names if n not in self.metric_names]
+        if unknown:
+            raise SweepError(f"unknown metric(s) {', '.join(repr(n)[:40] for n in unknown[:5])} "
+                             f"(valid: {', '.join(self.metric_names)})")
         try:
             b = next(i for i, v in enumerate(self.variants) if not v.overrides)
         except StopIteration:
