@@ -232,22 +232,23 @@ def scheduler_address(address: str) -> str:
 
 
 def _identity(distributed, address: str, timeout: float) -> dict:
-    """The scheduler's identity reply, the whole exchange bounded by *timeout* (in a thread of its own, so
-    that a caller's running event loop, a notebook's, is left alone); *distributed* is the module."""
+    """The scheduler's identity reply: the connection (with distributed's own handshake) and the identity
+    exchange each bounded by *timeout*, so the whole within about twice it; in a thread of its own, so that a
+    caller's running event loop, a notebook's, is left alone.  *distributed* is the module."""
 
     async def exchange():
-        comm = await distributed.comm.connect(address, timeout=timeout)
+        # distributed's connect retries a refused connection until its timeout (then OSError); the outer
+        # bound only catches a connect that hangs past it, so a refused port is told from a silent server
+        comm = await asyncio.wait_for(distributed.comm.connect(address, timeout=timeout), 2 * timeout)
         try:
-            await comm.write({"op": "identity"})
-            return await comm.read()
+            await asyncio.wait_for(comm.write({"op": "identity"}), timeout)
+            return await asyncio.wait_for(comm.read(), timeout)
         finally:
             comm.abort()
 
-    async def bounded():
-        return await asyncio.wait_for(exchange(), timeout)
-
     with ThreadPoolExecutor(1) as pool:
-        return pool.submit(asyncio.run, bounded()).result(timeout + 5.0)
+        return pool.submit(asyncio.run, exchange()).result(3 * timeout + 5.0)
+
 
 
 class DaskExecutor(Executor):
