@@ -388,15 +388,15 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
     if problems:
         raise SweepError(problems)
     ex = get_executor(executor, **executor_options)
-    ref: object = m
-    if ex.name != "serial":
-        source = Path(m.spec.source)
-        if not source.is_file():
-            raise SweepError(f"model {m.name!r} was not loaded from a file: run it on the serial executor")
-        ref = str(source)
-    psd = excitation if isinstance(excitation, PSD) else get_excitation(excitation)
-    tasks = [_Task(ref, set, dict(d.overrides), psd, method, float(hours), int(n_freq)) for d in designs]
-    try:
+    try:                                                   # the executor is closed whatever fails below
+        ref: object = m
+        if ex.name != "serial":
+            source = Path(m.spec.source)
+            if not source.is_file():
+                raise SweepError(f"model {m.name!r} was not loaded from a file: run it on the serial executor")
+            ref = str(source)
+        psd = excitation if isinstance(excitation, PSD) else get_excitation(excitation)
+        tasks = [_Task(ref, set, dict(d.overrides), psd, method, float(hours), int(n_freq)) for d in designs]
         results = ex.map(evaluate_design, tasks, progress)
     finally:
         if not isinstance(executor, Executor):
