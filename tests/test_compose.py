@@ -330,3 +330,21 @@ def test_compose_models_refuses_too_many_coordinates_itself():
     parts = [namespace_model(cab, f"c{i}") for i in range(MAX_COMPOSED_DOF // cab.dof + 1)]
     with pytest.raises(ModelError, match=r"130 coordinates .*at most 128"):
         compose_models("big", parts, {})
+
+
+@pytest.mark.parametrize("name", ["tractor_cab_seat", "cab5_bounce_seat", "cab5"], ids=lambda n: n)
+def test_composition_size_from_the_files_matches_the_derived_model(name):
+    size, _ = composition_size({"submodels": [{"name": "a", "model": name}]}, "<text>")
+    model = symride.load(name).symbolic
+    assert (size.dof, size.links) == (model.dof, len(model.links))
+
+
+@pytest.mark.parametrize("count, message", [(12, "132 coordinates"), (32, "96 plain models")],
+                         ids=["12-chains-dof", "32-chains-leaves"])
+def test_a_model_given_as_text_is_bounded_too(count, message):
+    text = 'name = "many"\n' + "".join(f'[[submodels]]\nname = "t{i}"\nmodel = "tractor_cab_seat"\n'
+                                       for i in range(count))
+    with pytest.raises(ModelFileError, match="expands to") as info:
+        parse_model_text(text, "<text>")
+    assert message in str(info.value) and f"{count} x 'tractor_cab_seat' (each 3 plain models, 11 coordinates" \
+        in str(info.value)
