@@ -518,12 +518,20 @@ class _Evaluator:
         if method not in _METHODS:
             raise IdentificationError(f"method must be one of {', '.join(_METHODS)}, got {method!r}")
         self.data, self.method, self.f = list(data), method, f
-        models = {d.model: load(d.model) for d in data if d.model != FLOOR}
+        models, problems = {}, []
+        for d in data:                              # every unknown model named once, with its datum
+            if d.model != FLOOR and d.model not in models:
+                try:
+                    models[d.model] = load(d.model)
+                except SymrideError as exc:
+                    models[d.model] = None
+                    problems.append(f"datum {d.label!r}: {exc}")
         self.groups: dict = {}                      # (model, set, overrides, quantity) -> [numeric, outputs]
         self.where = []                             # per datum: group key (None for the floor) and output
         self.reads: list[set] = []                  # per datum: the excitation axes its prediction reads
-        problems = []
         for d in data:
+            if d.model != FLOOR and models[d.model] is None:
+                continue
             if d.model == FLOOR:
                 self.where.append((None, _FLOOR_AXES[d.axis]))
                 self.reads.append({_FLOOR_AXES[d.axis]})
@@ -538,7 +546,11 @@ class _Evaluator:
                 output = operator[d.axis]
             key = (d.model, d.set, tuple(sorted(d.overrides.items())), d.quantity)
             if key not in self.groups:
-                self.groups[key] = [models[d.model].numeric(d.set, **d.overrides), []]
+                try:
+                    self.groups[key] = [models[d.model].numeric(d.set, **d.overrides), []]
+                except SymrideError as exc:         # an unknown set or parameter, a bad value
+                    problems.append(f"datum {d.label!r}: {exc}")
+                    continue
             num, outputs = self.groups[key]
             if output not in num.output_names:
                 problems.append(f"datum {d.label!r}: model {d.model!r} has no output {output!r}"

@@ -421,3 +421,17 @@ def test_a_string_row_is_a_clear_error_in_the_cli(capsys, tmp_path):
     assert main(["identify", str(tmp_path / "s.toml")]) == 2
     err = capsys.readouterr().err
     assert "a row must be a table" in err and "internal error" not in err
+
+
+def test_unknown_models_sets_and_parameters_are_named_with_their_rows_at_once():
+    data = [ResponseDatum("no model", "nope_model", "vertical", 1.0),
+            ResponseDatum("no set", "seat_bounce", "vertical", 1.0, set="sideways"),
+            ResponseDatum("no parameter", "seat_bounce", "vertical", 1.0, overrides={"Qz": 1.0}),
+            ResponseDatum("no axis", "seat_bounce", "roll", 1.0)]
+    with pytest.raises(IdentificationError) as info:
+        compare_study(data, get_excitation("thesis_fit"))
+    problems = info.value.problems
+    assert len(problems) == 4
+    for p, label, hint in zip(problems, ["no model", "no set", "no parameter", "no axis"],
+                              ["nope_model", "sideways", "Qz", "roll"]):
+        assert p.startswith(f"datum {label!r}: ") and hint in p and ("valid" in p or "its axes" in p), p
