@@ -397,3 +397,10 @@ def test_a_problem_made_in_python_is_checked_by_its_evaluator(tmp_path, change, 
     (tmp_path / "p.toml").write_text(_problem("p"))
     with pytest.raises(ProblemError, match=message):
         ProblemEvaluator(dataclasses.replace(load_problem(tmp_path / "p.toml"), **change))
+
+
+@pytest.mark.parametrize("constraint", [True, 1.0, None, 5, -1, "nope"], ids=["bool", "float", "none", "index-5",
+                                                                           "index-minus-1", "unknown-label"])
+def test_the_front_refuses_a_constraint_it_cannot_trade(constraint):
+    with pytest.raises(ProblemError, match="constraint"):
+        pareto_front("bounce_seat", constraint, points=2)

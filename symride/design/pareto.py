@@ -78,6 +78,9 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
     objective : replace the objective's kind (``"weighted_rms"``, ``"vdv"``, ...), same axis
     """
     p = problem if isinstance(problem, Problem) else load_problem(problem)
+    if isinstance(constraint, bool) or not isinstance(constraint, (int, str)):
+        raise ProblemError(f"constraint must be an index or a label prefix of problem {p.name!r}'s constraints "
+                           f"({', '.join(c.label for c in p.constraints)}), got {constraint!r}")
     if isinstance(constraint, int):
         if not 0 <= constraint < len(p.constraints):
             raise ProblemError(f"problem {p.name!r} has {len(p.constraints)} constraints; got index {constraint}")
