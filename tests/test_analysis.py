@@ -372,3 +372,82 @@ def test_single_thread_pins_blas_and_restores_it():
         inside = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
     assert set(inside[:1]) == {1}
     assert [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"] == before
+
+
+# ---------------------------------------------------------------- issue 22: overdamped is not rigid
+ZETAS = [1e-4, 1e-2, 0.5, 0.99, 1.01, 2.0, 1e3, 1e6, 1e9, 5e11, 1e12]
+
+
+@pytest.mark.parametrize("zeta", ZETAS, ids=[f"zeta{z:g}" for z in ZETAS])
+@pytest.mark.parametrize(("m", "k"), [(1.0, 1.0), (50.0, 2.0e4)], ids=["unit", "seat"])
+def test_sdof_modes_closed_form_across_the_damping_range(zeta, m, k):
+    """w_n = sqrt(k/m) and zeta = c / (2 sqrt(k m)) at every damping; the real roots of an overdamped one
+    are -zeta w_n -+ w_n sqrt(zeta^2 - 1) (for zeta 1e12 that is -c/m and -k/c, 24 decades apart)."""
+    c = 2 * zeta * math.sqrt(k * m)
+    modes = compute_modes([[m]], [[c]], [[k]], ["x"])
+    wn = math.sqrt(k / m)
+    assert len(modes) == 1
+    mode = modes[0]
+    assert mode.kind == ("underdamped" if zeta < 1 else "overdamped")
+    tol = 1e-7 if abs(zeta - 1) < 0.05 else 1e-10     # near critical damping the roots are ill-conditioned
+    assert mode.frequency_hz == pytest.approx(wn / (2 * math.pi), rel=tol)
+    assert mode.damping_ratio == pytest.approx(zeta, rel=tol)
+    if zeta > 1:
+        root = wn * math.sqrt(zeta**2 - 1)
+        fast, slow = -zeta * wn - root, -(wn**2) / (zeta * wn + root)      # slow written without cancellation
+        assert sorted(l.real for l in mode.eigenvalues) == pytest.approx([fast, slow], rel=1e-10)
+
+
+@pytest.mark.parametrize("zeta1", ZETAS, ids=[f"zeta{z:g}" for z in ZETAS])
+@pytest.mark.parametrize("kind", ["stiffness", "mass"], ids=["C-beta-K", "C-alpha-M"])
+def test_two_dof_proportional_damping_closed_form_across_the_damping_range(zeta1, kind):
+    """C = beta K: zeta_i = beta w_i / 2; C = alpha M: zeta_i = alpha / (2 w_i), w_i from eigh(K, M)."""
+    M = np.diag([2.0, 1.0]); K = np.array([[3.5e3, -1.0e3], [-1.0e3, 1.0e3]])   # w2 / w1 = 2.17: no mode at critical
+    w = np.sqrt(la.eigh(K, M, eigvals_only=True))
+    if kind == "stiffness":
+        beta = 2 * zeta1 / w[0]
+        C, zetas = beta * K, beta * w / 2
+    else:
+        alpha = 2 * zeta1 * w[0]
+        C, zetas = alpha * M, alpha / (2 * w)
+    modes = compute_modes(M, C, K, ["a", "b"])
+    got = sorted((m.frequency_hz * 2 * math.pi, m.damping_ratio, m.kind) for m in modes)
+    assert [g[2] for g in got] == ["underdamped" if z < 1 else "overdamped" for z in zetas]
+    tol = 1e-6 if np.any(np.abs(zetas - 1) < 0.05) else 1e-9
+    assert_allclose([g[0] for g in got], w, rtol=tol)
+    assert_allclose([g[1] for g in got], zetas, rtol=tol)
+
+
+@pytest.mark.parametrize("gamma", [0.0, 1e-3, 10.0, 1e9], ids=["undamped", "light", "overdamped", "extreme"])
+def test_a_free_floating_pair_has_one_rigid_mode_and_one_elastic(gamma):
+    """Two masses joined by k (and c = gamma k), nothing to ground: one rigid mode whatever the damping and
+    one mode at w^2 = k (1/m1 + 1/m2), zeta = gamma w / 2."""
+    m1, m2, k = 1.0, 3.0, 400.0
+    M = np.diag([m1, m2]); K = k * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    modes = compute_modes(M, gamma * K, K, ["a", "b"])
+    w = math.sqrt(k * (1 / m1 + 1 / m2))
+    kinds = sorted(m.kind for m in modes)
+    zeta = gamma * w / 2
+    elastic = "undamped" if gamma == 0 else ("underdamped" if zeta < 1 else "overdamped")
+    assert kinds == sorted(["rigid", elastic])
+    rigid = next(m for m in modes if m.kind == "rigid")
+    other = next(m for m in modes if m.kind != "rigid")
+    assert rigid.frequency_hz == 0.0 and math.isnan(rigid.damping_ratio)
+    assert other.frequency_hz * 2 * math.pi == pytest.approx(w, rel=1e-9)
+    assert other.damping_ratio == pytest.approx(zeta, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("c", [0.0, 4.0, 1e12], ids=["undamped", "damped", "extreme"])
+def test_a_free_mass_is_rigid_at_any_damping(c):
+    """K = 0: rigid (frequency 0, NaN damping), the decay root -c/m kept with it."""
+    modes = compute_modes([[2.0]], [[c]], [[0.0]], ["x"])
+    assert [m.kind for m in modes] == ["rigid"] and modes[0].frequency_hz == 0.0
+    assert sorted(l.real for l in modes[0].eigenvalues) == pytest.approx([-c / 2, 0.0], abs=1e-9 * max(c, 1))
+
+
+def test_a_heavily_damped_legal_model_reports_its_overdamped_mode():
+    """The issue's example through a model: m 1, k 1, c 1e12 (legal values) -> 0.159 Hz, zeta 5e11."""
+    mode = sdof(m=1.0, k=1.0, c=1e12).numeric().modes()[0]
+    assert mode.kind == "overdamped"
+    assert mode.frequency_hz == pytest.approx(1 / (2 * math.pi), rel=1e-10)
+    assert mode.damping_ratio == pytest.approx(5e11, rel=1e-10)
