@@ -18,6 +18,17 @@
   the SEAT value of each axis whose floor (``[ride] floor``) is given;
 * the k-factor (eq. 1.1) of the worst band.
 
+Every rms is an integral over frequency computed on frequencies of its own,
+not on the analysis grid (which only samples the spectra for plots): the
+response ``H S H^H`` is evaluated on panels clustered at each resonance and
+split at the excitation's breakpoints and the band limits, and integrated
+by adaptive Gauss-Kronrod quadrature to a relative error of
+:data:`~symride.analysis.quadrature.DEFAULT_RTOL` (:mod:`symride.analysis.quadrature`);
+the estimated error is in the result (``integration``).  A lightly damped
+resonance is resolved however narrow it is.  Under ``method="simulate"`` the
+spectra are Welch estimates on the grid, integrated as their log-log
+interpolant.
+
 A model with nonlinear laws (Coulomb friction, orifice dampers, stops,
 semi-active dampers) is assessed on its Gaussian statistical linearization
 by default (``method="auto"``); ``method="linear"`` ignores those laws and
@@ -33,11 +44,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import plotting
+from .analysis import quadrature
+from .analysis.frequency import scale_to
+from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
+from .criteria.bands import third_octave_bands
 from .errors import SymrideError
-from .excitation.library import get_excitation
-from .excitation.spectrum import PSD, axis_of_input
+from .excitation.library import excitation_spectrum, get_excitation
+from .excitation.spectrum import PSD, axis_of_input, interpolate_auto
 from .excitation.timeseries import sine_series, welch
 from .model import Model
 from .nonlinear.eqlin import gaussian_linearized_model
@@ -85,6 +100,10 @@ class AxisRide:
     k_factor : float
         k-factor (eq. 1.1) of the band with the largest value.
     unit : str
+    rms_error : float
+        Estimated relative error of the rms values (the quadrature's
+        estimate, half that of the mean squares; largest over the rms, the
+        weighted rms and the bands).
     """
 
     axis: str
@@ -101,6 +120,7 @@ class AxisRide:
     floor_weighted_rms: float | None
     k_factor: float
     unit: str
+    rms_error: float = 0.0
 
     @property
     def excited(self) -> bool:
@@ -131,6 +151,7 @@ class AxisRide:
             "allowable_exposure_hours": None if exp is None else exp.hours,
             "exposure_status": None if exp is None else exp.status,
             "limiting_band_hz": None if exp is None else exp.limiting_band_hz,
+            "rms_relative_error": self.rms_error,
         }
 
 
@@ -166,6 +187,11 @@ class RideAssessment:
         weighted as the seat surface is, for comparison: ISO 2631-1 assesses
         the seat surface, and the health vector sum reads the seat surface
         only.  Empty for a rigid operator.
+    integration : dict
+        How the integrals over frequency were computed: ``method``,
+        ``rtol``, ``converged``, ``nodes`` (integrand evaluations) and
+        ``max_relative_error`` (the largest estimated relative error of an
+        rms).  When they did not converge, ``warnings`` says so.
     """
 
     model: str
@@ -182,6 +208,7 @@ class RideAssessment:
     warnings: list = field(default_factory=list)
     modes: object = None
     head: dict = field(default_factory=dict)
+    integration: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         """The ``symride ride --json`` document."""
@@ -198,6 +225,7 @@ class RideAssessment:
             "vdv_estimate": self.vdv_estimate,
             "ignored_nonlinear": self.ignored_nonlinear,
             "warnings": self.warnings,
+            "integration": self.integration,
         }
 
     def plot(self, hours=(1.0, 2.5, 4.0, 8.0)):
@@ -272,6 +300,7 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     ----------
     model : Model
     excitation : excitation name, PSD data file path, or PSD
+        (of accelerations, or of displacements or velocities, converted)
     set : parameter set (default ``"nominal"``)
     hours : daily exposure for the health evaluation (10 min to 24 h)
     n_freq : number of log-spaced analysis frequencies
@@ -307,6 +336,7 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     f = np.geomspace(lo, hi, n_freq)
     if not isinstance(excitation, PSD):
         psd = get_excitation(excitation, f, **opts)     # formulas evaluated on the grid, files interpolated
+    psd = psd.as_acceleration()                         # a displacement or velocity PSD: its accelerations
     num = model.numeric(set, **overrides)
     if method == "auto":
         method = "eqlin" if num.nonlinear_laws else "linear"
@@ -321,39 +351,144 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     out_psd = source(list(dict.fromkeys([*operator.values(), *head.values()])))
     floor_outputs = {a: o for a, o in floor.items() if o not in num.inputs}
     floor_psd = source(list(floor_outputs.values())) if floor_outputs else {}
+    links = list(ride.get("suspension", []))
+    rel_psd = source(links, "displacement") if links else {}
+    modes = num_used.modes()
+    spectrum = excitation_spectrum(excitation, **({} if isinstance(excitation, PSD) else opts))
+    integrals = _RideIntegrals(num_used, spectrum, lo, hi, operator, head, floor, links, modes,
+                               None if method != "simulate" else (f, {**out_psd, **floor_psd}, rel_psd))
     axes = {}
     for axis, output in operator.items():
-        floor_rms = None
-        if axis in floor:
-            fo = floor[axis]
-            fs_ = psd.input_matrix([fo], f)[:, 0, 0].real if fo in num.inputs else floor_psd[fo]
-            floor_rms = iso97.weighted_rms_from_psd(RIDE_AXES[axis][1], f, fs_)
-        axes[axis] = _axis_ride(num, axis, output, f, out_psd[output], floor_rms)
-    head_axes = {axis: _axis_ride(num, axis, output, f, out_psd[output], None) for axis, output in head.items()}
+        floor_rms = integrals.floor_weighted_rms(axis) if axis in floor else None
+        axes[axis] = _axis_ride(num, axis, output, f, out_psd[output], integrals, floor_rms)
+    head_axes = {axis: _axis_ride(num, axis, output, f, out_psd[output], integrals, None, head=True)
+                 for axis, output in head.items()}
     rel = {}
-    links = list(ride.get("suspension", []))
     if links:
-        rel_psd = source(links, "displacement")
         rel_units = num.psd_units(links, "displacement")
         for link, unit in zip(links, rel_units):
-            d = rel_psd[link]
-            rel[link] = (f, d, float(math.sqrt(np.trapezoid(d, f))), unit)
+            rel[link] = (f, rel_psd[link], integrals.rms(("disp", link))[0], unit)
     translational = {RIDE_AXES[a][2]: r.weighted_rms for a, r in axes.items() if RIDE_AXES[a][2]}
     vsum = iso97.vector_sum(translational) if translational else None
     health = iso97.health_assessment(vsum, hours) if vsum is not None else None
     vdv = iso97.estimated_vdv(vsum, hours * 3600) if vsum is not None else None
-    modes = num_used.modes()
+    warnings = light_damping_warnings(num_used, modes) + integrals.warnings()
     return RideAssessment(model.name, num.set_name, psd.name, float(hours), axes, rel, vsum, health, vdv,
-                          ignored, method, light_damping_warnings(num_used, modes), modes, head_axes)
+                          ignored, method, warnings, modes, head_axes, integrals.summary())
 
 
-def _axis_ride(num, axis: str, output: str, f: np.ndarray, s: np.ndarray, floor_rms: float | None) -> AxisRide:
-    """The ride along *axis* of the acceleration PSD *s* of *output* on *f* (both standards' measures)."""
+#: absolute tolerances of the mean squares: acceleration ((m/s^2)^2: an rms of 1e-10 m/s^2 needs no relative
+#: accuracy, it is not excited) and relative displacement (m^2)
+_ATOL = {"acc": quadrature.DEFAULT_RTOL * 1e-20, "disp": quadrature.DEFAULT_RTOL * 1e-30}
+
+
+class _RideIntegrals:
+    """Every mean square a ride assessment reads, from one adaptive integration (:mod:`~symride.analysis.quadrature`).
+
+    Components: the acceleration auto-spectrum of each operator, head and floor output, the relative
+    displacement spectrum of each suspension link, and the 1997-weighted spectra ``|W|^2 S`` of each ride
+    axis (operator, head, floor).  One-third-octave band limits are panel edges, so a band rms is a sum of
+    panels.  *tabulated* ``(f, acc psd, disp psd)`` replaces the model response by the log-log interpolant
+    of sampled spectra (``method="simulate"``).
+    """
+
+    def __init__(self, num, spectrum, lo, hi, operator, head, floor, links, modes, tabulated=None):
+        self.num, self.spectrum, self.tabulated = num, spectrum, tabulated
+        self.acc = list(dict.fromkeys([*operator.values(), *head.values(),
+                                       *(o for o in floor.values() if o not in num.inputs)]))
+        self.disp = list(links)
+        self.inputs = {o: num.inputs.index(o) for o in floor.values() if o in num.inputs}
+        self.keys = [("acc", o) for o in self.acc] + [("disp", l) for l in self.disp]
+        self.weighted = []                       # (key, source key, weighting)
+        for group, mapping in (("operator", operator), ("head", head), ("floor", floor)):
+            for axis, output in mapping.items():
+                src = ("input", output) if output in self.inputs else ("acc", output)
+                self.weighted.append(((group, axis), src, RIDE_AXES[axis][1]))
+        self.keys += [k for k, _, _ in self.weighted]
+        self.index = {k: i for i, k in enumerate(self.keys)}
+        bands = third_octave_bands(1.0, 80.0)
+        self.centres = bands["nominal"]
+        self.band_ok = (bands["lower"] >= lo - 1e-12) & (bands["upper"] <= hi + 1e-12)
+        self.band_edges = list(zip(bands["lower"][self.band_ok], bands["upper"][self.band_ok]))
+        breaks = [spectrum.breakpoints, np.ravel(self.band_edges)]
+        if tabulated is not None:
+            breaks.append(tabulated[0])
+        edges = quadrature.resonance_edges(lo, hi, modes, np.concatenate(breaks))
+        atol = np.array([_ATOL["disp" if k[0] == "disp" else "acc"] for k in self.keys])
+        self.q = quadrature.integrate(self._integrand, edges, segments=self.band_edges,
+                                      segment_components=[self.index[("acc", o)] for o in self.acc], atol=atol,
+                                      rtol=quadrature.DEFAULT_RTOL, max_nodes=quadrature.MAX_NODES)
+        self.atol = atol
+
+    def _integrand(self, g: np.ndarray) -> np.ndarray:
+        num = self.num
+        S_in = self.spectrum.at(g).input_matrix(num.inputs)
+        cols = {}
+        if self.tabulated is None:
+            if self.acc:
+                auto = output_auto_psd(num.frequency_response(g, self.acc), S_in)
+                cols.update({("acc", o): auto[:, i] for i, o in enumerate(self.acc)})
+            if self.disp:
+                H = scale_to(num.frequency_response(g, self.disp), g, "displacement", "acceleration")
+                auto = output_auto_psd(H, S_in)
+                cols.update({("disp", l): auto[:, i] for i, l in enumerate(self.disp)})
+        else:
+            f, acc, disp = self.tabulated
+            cols.update({("acc", o): interpolate_auto(f, acc[o], g) for o in self.acc})
+            cols.update({("disp", l): interpolate_auto(f, disp[l], g) for l in self.disp})
+        for o, i in self.inputs.items():
+            cols[("input", o)] = S_in[:, i, i].real
+        w2 = {name: np.abs(iso97.weighting_response(name, g)) ** 2 for name in {w for _, _, w in self.weighted}}
+        for key, src, name in self.weighted:
+            cols[key] = w2[name] * cols[src]
+        return np.stack([cols[k] for k in self.keys], axis=1)
+
+    def rms(self, key) -> tuple[float, float]:
+        """``(rms, estimated relative error of the rms)`` of one component over the whole range."""
+        v, e = self.q.over()
+        i = self.index[key]
+        ms = max(float(v[i]), 0.0)
+        return math.sqrt(ms), (0.0 if e[i] <= self.atol[i] or ms == 0 else float(e[i]) / ms / 2)
+
+    def band_rms(self, output: str) -> np.ndarray:
+        """One-third-octave band rms (1-80 Hz nominal centres) of an acceleration output; NaN where the
+        excitation's range does not cover the band."""
+        out = np.full(self.centres.shape, np.nan)
+        i = self.index[("acc", output)]
+        out[self.band_ok] = [math.sqrt(max(float(self.q.over(lo, hi)[0][i]), 0.0)) for lo, hi in self.band_edges]
+        return out
+
+    def floor_weighted_rms(self, axis: str) -> float:
+        """1997-weighted rms of the floor under the seat along *axis*."""
+        return self.rms(("floor", axis))[0]
+
+    def summary(self) -> dict:
+        """The ``integration`` entry of the result."""
+        errors = [self.rms(k)[1] for k in self.keys]
+        return {"method": ("adaptive Gauss-Kronrod (G7-K15) on resonance-clustered panels"
+                           + (", of the log-log interpolant of the Welch spectra" if self.tabulated else "")),
+                "rtol": self.q.rtol, "converged": self.q.converged, "nodes": self.q.n_nodes,
+                "max_relative_error": max(errors, default=0.0)}
+
+    def warnings(self) -> list[str]:
+        """A message when the integration ran out of evaluations before it converged."""
+        if self.q.converged:
+            return []
+        return [f"the integrals over frequency did not converge within {self.q.n_nodes} evaluations: "
+                f"estimated relative error of an rms up to {self.summary()['max_relative_error']:.2g} "
+                f"(target {self.q.rtol / 2:.1g})"]
+
+
+def _axis_ride(num, axis: str, output: str, f: np.ndarray, s: np.ndarray, integrals: _RideIntegrals,
+               floor_rms: float | None, head: bool = False) -> AxisRide:
+    """The ride along *axis* of *output* (spectrum *s* on *f* for plots; integrals from *integrals*)."""
     crit, wname, _ = RIDE_AXES[axis]
-    centres, band = iso85.band_rms(f, s)
+    centres, band = integrals.centres, integrals.band_rms(output)
     weighted = iso85.old_weighting(crit, centres) * band
     exposure = iso85.allowable_exposure(centres, band, crit) if crit != "rotational" and \
         np.any(np.isfinite(band)) else None
     kf = float(np.nanmax(iso97.k_factor(band, centres))) if np.any(np.isfinite(band)) else math.nan
-    return AxisRide(axis, output, f, s, float(math.sqrt(np.trapezoid(s, f))), centres, band, weighted, exposure,
-                    wname, iso97.weighted_rms_from_psd(wname, f, s), floor_rms, kf, num.psd_units([output])[0])
+    rms, e1 = integrals.rms(("acc", output))
+    wrms, e2 = integrals.rms(("head" if head else "operator", axis))
+    return AxisRide(axis, output, f, s, rms, centres, band, weighted, exposure, wname, wrms, floor_rms, kf,
+                    num.psd_units([output])[0], max(e1, e2))

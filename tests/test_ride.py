@@ -8,11 +8,30 @@ from numpy.testing import assert_allclose
 
 import symride
 import symride.cli
+import symride.analysis.quadrature
+import scipy.linalg as la
 import symride.modelfile.loader
 from symride.criteria import iso2631_1985 as iso85
 from symride.criteria import iso2631_1997 as iso97
-from symride.excitation.library import get_excitation
+from symride.criteria.bands import third_octave_bands
+from symride.excitation.library import excitation_spectrum, get_excitation
+from symride.excitation.spectrum import PSD
 from symride.ride import RideError, assess_ride
+
+
+def reference_mean_square(num, psd, output, lo, hi, weighting=None, quantity="acceleration", n=200_001):
+    """An independent mean square: the trapezoidal rule on a dense grid (*n* log-spaced points, 5e-5
+    apart in log f over 0.05-80 Hz, and the excitation's breakpoints), the model's response there.  Its
+    error, about (spacing / half-power width)^2 / 12, is below 1e-8 for the bundled models' damping.
+    *psd*: an excitation name or a PSD."""
+    spectrum = excitation_spectrum(psd)
+    f = np.unique(np.concatenate([np.geomspace(lo, hi, n), spectrum.breakpoints[(spectrum.breakpoints > lo)
+                                                                                & (spectrum.breakpoints < hi)]]))
+    S = spectrum.at(f).input_matrix(num.inputs)
+    s = num.output_psd(f, S, [output], quantity=quantity, cross=False).psd(output)
+    if weighting:
+        s = s * np.abs(iso97.weighting_response(weighting, f)) ** 2
+    return float(np.trapezoid(s, f))
 
 
 @pytest.fixture(scope="module")
@@ -36,10 +55,10 @@ def test_seat_value_is_the_ratio_of_weighted_rms(model_i):
     r = assess_ride(model_i, "silsoe_approx", "optimal")
     v = r.axes["vertical"]
     num = model_i.numeric("optimal")
-    S_in = get_excitation("silsoe_approx").input_matrix(num.inputs, v.freqs_hz)
-    floor = num.output_psd(v.freqs_hz, S_in, ["seat_floor_z"]).psd("seat_floor_z")
-    expected = iso97.weighted_rms_from_psd("Wk", v.freqs_hz, v.psd) / iso97.weighted_rms_from_psd("Wk", v.freqs_hz, floor)
-    assert v.seat_value == pytest.approx(expected, rel=1e-12)
+    floor = reference_mean_square(num, "silsoe_approx", "seat_floor_z", 0.1, 20.0, "Wk")
+    seat = reference_mean_square(num, "silsoe_approx", "z1", 0.1, 20.0, "Wk")
+    assert v.weighted_rms == pytest.approx(math.sqrt(seat), rel=1e-6)
+    assert v.seat_value == pytest.approx(math.sqrt(seat / floor), rel=1e-6)
     assert 0 < v.seat_value < 1                              # the suspension seat isolates at Silsoe frequencies
 
 
@@ -65,7 +84,9 @@ def test_relative_displacement_of_a_seat():
     H = num.frequency_response(f, ["suspension"])[:, 0, 0]
     S = get_excitation("iso_tractor_class2", f).auto["z"]
     assert_allclose(d, np.abs(H) ** 2 * S / (2 * np.pi * f) ** 4, rtol=1e-10)
-    assert unit == "m^2/Hz" and rms == pytest.approx(math.sqrt(np.trapezoid(d, f)))
+    ref = reference_mean_square(num, "iso_tractor_class2", "suspension", 0.05, 50.0,
+                                quantity="displacement")
+    assert unit == "m^2/Hz" and rms == pytest.approx(math.sqrt(ref), rel=1e-6)
     assert r.ignored_nonlinear == ["suspension.coulomb", "suspension.orifice", "suspension.stop"]
 
 
@@ -169,3 +190,167 @@ def test_lightly_damped_modes_are_warned_about(capsys):
     assert "symride: warning: seat_roll: lightly damped mode" in capsys.readouterr().err
     well_damped = assess_ride(symride.load("cab_seat_bounce"), "silsoe_approx", "optimal", n_freq=200)
     assert well_damped.warnings == []
+
+
+# ------------------------------------------------ issue 22: ride integrals converge whatever the grid
+# Convention: one-sided PSDs per Hz, as symride uses.  Under white base acceleration S_a a 1-DOF seat
+# (natural frequency w_n rad/s, damping ratio zeta) has, over 0 < f < inf,
+#   absolute acceleration variance  S_a w_n (1 + 4 zeta^2) / (8 zeta),
+#   relative displacement variance  S_a / (8 zeta w_n^3)
+# (from integral_0^inf |H(w)|^2 dw = pi w_n (1 + 4 zeta^2) / (4 zeta) and pi / (4 zeta w_n^3), df = dw / 2 pi);
+# a ride assessment integrates over 0.05-80 Hz, so the tails outside are subtracted (scipy quad, smooth).
+LO, HI = 0.05, 80.0
+SDOF_ZETAS = [0.001, 0.003, 0.01, 0.1, 0.5]
+
+
+def sdof_seat(zeta, fn=2.0, m=80.0):
+    b = symride.ModelBuilder("sdof_seat")
+    b.coordinate("x"); b.input("z0")
+    b.parameter("m", "mass"); b.parameter("k", "stiffness"); b.parameter("c", "damping")
+    b.body("seat", mass="m", translation=["x"])
+    b.link("mount", "x - z0", spring="k", damper="c")
+    k = m * (2 * math.pi * fn) ** 2
+    b.parameter_set("nominal", {"m": m, "k": k, "c": 2 * zeta * math.sqrt(k * m)})
+    b.ride_outputs({"vertical": "x"}, {"vertical": "z0"}, ["mount"])
+    return symride.Model(b.build())
+
+
+def band_limited(total, h2):
+    """*total* (the 0-inf integral of h2(f) df) less the tails below LO and above HI."""
+    from scipy.integrate import quad
+    return total - quad(h2, 0.0, LO, epsabs=0, epsrel=1e-12)[0] - quad(h2, HI, np.inf, epsabs=0, epsrel=1e-12)[0]
+
+
+def flat(S0=0.3, unit="(m/s^2)^2/Hz"):
+    return PSD([LO, HI], {"z": [S0, S0]}, {"z": unit}, name="white")
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["grid50", "grid5000"])
+@pytest.mark.parametrize("zeta", SDOF_ZETAS, ids=[f"zeta{z:g}" for z in SDOF_ZETAS])
+def test_sdof_ride_rms_against_the_closed_form_on_any_grid(zeta, n_freq):
+    S0, wn = 0.3, 4 * math.pi
+    r = assess_ride(sdof_seat(zeta), flat(S0), n_freq=n_freq)
+
+    def t2(f):
+        w = 2 * math.pi * f
+        return S0 * (wn**4 + (2 * zeta * wn * w) ** 2) / ((wn**2 - w**2) ** 2 + (2 * zeta * wn * w) ** 2)
+
+    def d2(f):
+        w = 2 * math.pi * f
+        return S0 / ((wn**2 - w**2) ** 2 + (2 * zeta * wn * w) ** 2)
+
+    acc = band_limited(S0 * wn * (1 + 4 * zeta**2) / (8 * zeta), t2)
+    rel = band_limited(S0 / (8 * zeta * wn**3), d2)
+    v = r.axes["vertical"]
+    assert v.rms == pytest.approx(math.sqrt(acc), rel=1e-6)
+    assert r.relative_displacement["mount"][2] == pytest.approx(math.sqrt(rel), rel=1e-6)
+    assert r.integration["converged"] and 0 <= v.rms_error < 1e-6
+    assert r.as_dict()["axes"]["vertical"]["rms_relative_error"] == v.rms_error
+
+
+@pytest.mark.parametrize("zeta", SDOF_ZETAS, ids=[f"zeta{z:g}" for z in SDOF_ZETAS])
+def test_ride_numbers_do_not_depend_on_the_analysis_grid(zeta):
+    """Every integral (rms, weighted rms, bands, exposure, SEAT, relative displacement) is the same on 50 and
+    5000 grid points, and on a grid that misses the peak."""
+    a = assess_ride(sdof_seat(zeta), flat(), n_freq=50).as_dict()
+    b = assess_ride(sdof_seat(zeta), flat(), n_freq=5000).as_dict()
+    for key in ("rms", "weighted_rms_1997", "seat_value", "k_factor", "allowable_exposure_hours"):
+        if b["axes"]["vertical"][key] is None:                  # exceeds even the 1 min boundary
+            assert a["axes"]["vertical"][key] is None
+        else:
+            assert a["axes"]["vertical"][key] == pytest.approx(b["axes"]["vertical"][key], rel=1e-6), key
+    assert_allclose(a["axes"]["vertical"]["band_rms"], b["axes"]["vertical"]["band_rms"], rtol=1e-6)
+    assert a["relative_displacement"]["mount"]["rms"] == pytest.approx(b["relative_displacement"]["mount"]["rms"],
+                                                                       rel=1e-6)
+
+
+@pytest.mark.parametrize("zeta", [0.003, 0.1], ids=["light", "moderate"])
+def test_a_white_displacement_input_is_its_acceleration_f4_spectrum(zeta):
+    """A base displacement PSD S_d is the acceleration PSD S_d (2 pi f)^4 (a power law: its two-point
+    log-log table is exact); the relative displacement variance is integral S_d w^4 |H|^2 df."""
+    from scipy.integrate import quad
+    Sd, wn = 1e-6, 4 * math.pi
+    d = assess_ride(sdof_seat(zeta), flat(Sd, "m^2/Hz"))
+    a = assess_ride(sdof_seat(zeta), PSD([LO, HI], {"z": [Sd * (2 * math.pi * LO) ** 4, Sd * (2 * math.pi * HI) ** 4]},
+                                         {"z": "(m/s^2)^2/Hz"}))
+    assert d.axes["vertical"].rms == pytest.approx(a.axes["vertical"].rms, rel=1e-9)
+
+    def d2(f):
+        w = 2 * math.pi * f
+        return Sd * w**4 / ((wn**2 - w**2) ** 2 + (2 * zeta * wn * w) ** 2)
+    fd = 2.0 * math.sqrt(1 - zeta**2)
+    ref = quad(d2, LO, fd, epsabs=0, epsrel=1e-12, limit=500)[0] + quad(d2, fd, HI, epsabs=0, epsrel=1e-12,
+                                                                        limit=500)[0]
+    assert d.relative_displacement["mount"][2] == pytest.approx(math.sqrt(ref), rel=1e-6)
+
+
+def two_dof_chain(zeta1, zeta2):
+    b = symride.ModelBuilder("chain2")
+    b.coordinate("x1"); b.coordinate("x2"); b.input("z0")
+    for p, q in (("m1", "mass"), ("m2", "mass"), ("k1", "stiffness"), ("k2", "stiffness"), ("c1", "damping"),
+                 ("c2", "damping")):
+        b.parameter(p, q)
+    b.body("cab", mass="m1", translation=["x1"]); b.body("seat", mass="m2", translation=["x2"])
+    b.link("lower", "x1 - z0", spring="k1", damper="c1"); b.link("upper", "x2 - x1", spring="k2", damper="c2")
+    m1, m2, k1, k2 = 500.0, 90.0, 5.0e5, 1.4e4
+    b.parameter_set("nominal", {"m1": m1, "m2": m2, "k1": k1, "k2": k2, "c1": 2 * zeta1 * math.sqrt(k1 * m1),
+                                "c2": 2 * zeta2 * math.sqrt(k2 * m2)})
+    b.ride_outputs({"vertical": "x2"}, {}, ["upper"])
+    return symride.Model(b.build()), (m1, m2, k1, k2, 2 * zeta1 * math.sqrt(k1 * m1), 2 * zeta2 * math.sqrt(k2 * m2))
+
+
+@pytest.mark.parametrize(("zeta1", "zeta2"), [(0.002, 0.004), (0.05, 0.001), (0.2, 0.3)],
+                         ids=["both-light", "seat-light", "moderate"])
+def test_two_dof_ride_rms_against_the_lyapunov_variance(zeta1, zeta2):
+    """White base acceleration (intensity q = S_a / 2, two-sided) on the relative-coordinate state space:
+    A P + P A^T + B q B^T = 0 gives the exact 0-inf variances; the tails outside 0.05-80 Hz come from the
+    same state space's transfer function (scipy quad), symride's code not involved."""
+    from scipy.integrate import quad
+    model, (m1, m2, k1, k2, c1, c2) = two_dof_chain(zeta1, zeta2)
+    S0 = 0.5
+    M = np.diag([m1, m2]); K = np.array([[k1 + k2, -k2], [-k2, k2]]); C = np.array([[c1 + c2, -c2], [-c2, c2]])
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Mi @ K, -Mi @ C]])
+    B = np.array([[0.0], [0.0], [-1.0], [-1.0]])
+    P = la.solve_continuous_lyapunov(A, -(S0 / 2) * B @ B.T)
+    acc_row = np.hstack([-Mi @ K, -Mi @ C])[1]           # absolute seat acceleration = -(M^-1 (K y + C y'))_2
+    rel_row = np.array([-1.0, 1.0, 0.0, 0.0])            # y2 - y1
+
+    def h2(row):
+        def g(f):
+            H = row @ np.linalg.solve(2j * math.pi * f * np.eye(4) - A, B[:, 0])
+            return S0 * abs(H) ** 2
+        return g
+    acc = band_limited(acc_row @ P @ acc_row, h2(acc_row))
+    rel = band_limited(rel_row @ P @ rel_row, h2(rel_row))
+    r = assess_ride(model, flat(S0), n_freq=64)
+    assert r.axes["vertical"].rms == pytest.approx(math.sqrt(acc), rel=1e-6)
+    assert r.relative_displacement["upper"][2] == pytest.approx(math.sqrt(rel), rel=1e-6)
+
+
+@pytest.mark.parametrize("zeta", [0.001, 0.05], ids=["light", "moderate"])
+def test_weighted_and_band_rms_against_a_dense_reference(zeta):
+    """ISO 2631-1 weighted rms: |W|^2 multiplies the PSD; the one-third-octave bands keep their limits."""
+    model = sdof_seat(zeta)
+    num = model.numeric()
+    r = assess_ride(model, "iso_tractor_class2", n_freq=60)
+    v = r.axes["vertical"]
+    n = 2_000_001 if zeta < 0.01 else 200_001
+    assert v.weighted_rms == pytest.approx(math.sqrt(reference_mean_square(num, "iso_tractor_class2", "x", LO, 50.0,
+                                                                           "Wk", n=n)), rel=1e-5)
+    b = third_octave_bands(1.0, 80.0)
+    i = int(np.argmin(np.abs(b["nominal"] - 2.0)))
+    ref = reference_mean_square(num, "iso_tractor_class2", "x", b["lower"][i], b["upper"][i], n=n // 4)
+    assert v.band_rms[i] == pytest.approx(math.sqrt(ref), rel=1e-5)
+
+
+def test_an_integration_out_of_budget_is_a_status_and_a_warning(monkeypatch):
+    """When the evaluation budget runs out the result says so (converged False, a warning), never silently."""
+    monkeypatch.setattr(symride.analysis.quadrature, "MAX_NODES", 300)
+    def no_clusters(lo, hi, modes, breaks):        # the breakpoints kept, the resonance left unresolved
+        return np.unique(np.concatenate([[lo, hi], breaks[(breaks > lo) & (breaks < hi)]]))
+    monkeypatch.setattr(symride.analysis.quadrature, "resonance_edges", no_clusters)
+    r = assess_ride(sdof_seat(0.001), flat())
+    assert r.integration["converged"] is False
+    assert any("did not converge" in w for w in r.warnings)
+    assert r.as_dict()["integration"]["converged"] is False

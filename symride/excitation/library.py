@@ -39,6 +39,7 @@ Bundled sources
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -60,6 +61,8 @@ __all__ = [
     "get_excitation",
     "DEFAULT_FREQS",
     "DATA_DIR",
+    "ExcitationSpectrum",
+    "excitation_spectrum",
 ]
 
 #: frequency grid of formula excitations when none is given: 0.05-50 Hz, log-spaced
@@ -84,6 +87,12 @@ class ExcitationSource:
     def psd(self, freqs_hz=None, **options) -> PSD:
         """The excitation's spectra on *freqs_hz* (default: its natural grid)."""
         raise NotImplementedError
+
+    def breakpoints(self, **options) -> np.ndarray:
+        """Frequencies (Hz) where the spectra are not smooth (the ends of a formula's pieces, tabulated
+        points): integrals over frequency put panel edges there.  None for a smooth formula."""
+        self._check_options(options)
+        return np.zeros(0)
 
     def _check_options(self, options):
         unknown = sorted(set(options) - set(self.options))
@@ -190,6 +199,11 @@ class RoadClass(ExcitationSource):
                    description=f"ISO 8608 class {self.road_class} at {v * 3.6:.3g} km/h",
                    provenance="ISO 8608: Gd(n0) geometric class mean, waviness 2, 0.011-2.83 cycles/m")
 
+    def breakpoints(self, **options) -> np.ndarray:
+        """The ends of the class's spatial range at the speed: ``0.011 v`` and ``2.83 v`` Hz."""
+        v = float(self._check_options(options)["speed"])
+        return np.array(ROAD_N_RANGE) * v
+
 
 def _terrain_defaults() -> dict:
     return {"speed": 12 / 3.6, "wheelbase": 2.59, "track": 1.7, "coherence": "isotropic", "profile": None}
@@ -205,7 +219,8 @@ class TerrainSource(ExcitationSource):
     axes: tuple = ("zfl", "zfr", "zrl", "zrr")
     options: dict = field(default_factory=_terrain_defaults)
 
-    def psd(self, freqs_hz=None, **options):
+    def _settings(self, options) -> tuple[dict, TerrainProfile]:
+        """The checked options and the terrain profile they name."""
         opts = self._check_options(options)
         problems = []
         for key, lo, hi in (("speed", 0.0, 100.0), ("wheelbase", 0.0, 50.0), ("track", 0.0, 10.0)):
@@ -219,12 +234,21 @@ class TerrainSource(ExcitationSource):
             raise ExcitationError([f"{self.name}: {p}" for p in problems])
         profile = read_terrain_file(opts["profile"]) if opts["profile"] is not None else \
             TerrainProfile.iso8608(self.road_class)
+        return opts, profile
+
+    def psd(self, freqs_hz=None, **options):
+        opts, profile = self._settings(options)
         L, B = float(opts["wheelbase"]), float(opts["track"])
         wheels = [Wheel("zfl", 0.0, -B / 2), Wheel("zfr", 0.0, B / 2), Wheel("zrl", -L, -B / 2),
                   Wheel("zrr", -L, B / 2)]
         f = _grid(freqs_hz)
         return wheel_inputs(profile, wheels, float(opts["speed"]), f, coherence=opts["coherence"],
                             name=f"{self.name}@{opts['speed'] * 3.6:.3g}km/h")
+
+    def breakpoints(self, **options) -> np.ndarray:
+        """The profile's tabulated spatial frequencies at the speed, ``n v`` Hz (its interpolation's kinks)."""
+        opts, profile = self._settings(options)
+        return np.asarray(profile.n) * float(opts["speed"])
 
 
 @dataclass
@@ -241,6 +265,11 @@ class DataFileSource(ExcitationSource):
         self._check_options(options)
         data = read_psd_file(self.path)
         return data if freqs_hz is None else data.at(freqs_hz)
+
+    def breakpoints(self, **options) -> np.ndarray:
+        """The file's tabulated frequencies."""
+        self._check_options(options)
+        return np.asarray(read_psd_file(self.path).freqs_hz)
 
 
 _SEAT_TESTS = [
@@ -309,3 +338,48 @@ def get_excitation(name_or_path: str | Path, freqs_hz=None, **options) -> PSD:
         data = read_psd_file(path)
         return data if freqs_hz is None else data.at(freqs_hz)
     raise ExcitationError(f"unknown excitation {key!r} (valid: {', '.join(EXCITATIONS)}, or a PSD file path)")
+
+
+@dataclass(frozen=True)
+class ExcitationSpectrum:
+    """An excitation as a function of frequency, for integrals that choose their own frequencies.
+
+    Attributes
+    ----------
+    name : str
+    f_min, f_max : float
+        The range of its natural grid (or data), Hz.
+    breakpoints : array
+        Frequencies where the spectra are not smooth (tabulated points, the
+        ends of a formula's pieces).
+    at : callable
+        ``at(freqs_hz)`` -> :class:`PSD` of accelerations on those frequencies
+        (:meth:`PSD.as_acceleration`): a formula evaluated there, data
+        interpolated (log-log, zero outside the data).
+    """
+
+    name: str
+    f_min: float
+    f_max: float
+    breakpoints: np.ndarray
+    at: Callable
+
+
+def excitation_spectrum(excitation: str | Path | PSD, **options) -> ExcitationSpectrum:
+    """The excitation named (as :func:`get_excitation` takes it), or a :class:`PSD`, as a function of frequency.
+
+    A PSD data file is read once; a formula is evaluated wherever asked, so an
+    integral over its spectrum does not depend on any grid.
+    """
+    if isinstance(excitation, PSD):
+        data = excitation
+    else:
+        key = str(excitation)
+        if key in EXCITATIONS:
+            source = EXCITATIONS[key]
+            base = source.psd(None, **options)
+            return ExcitationSpectrum(base.name, base.f_min, base.f_max, source.breakpoints(**options),
+                                      lambda f: source.psd(f, **options).as_acceleration())
+        data = get_excitation(excitation, **options)
+    data = data.as_acceleration()
+    return ExcitationSpectrum(data.name, data.f_min, data.f_max, np.asarray(data.freqs_hz), data.at)

@@ -34,7 +34,7 @@ import numpy as np
 from .. import plotting
 from ..errors import SymrideError
 
-__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "axis_of_input"]
+__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "axis_of_input", "interpolate_auto"]
 
 
 class ExcitationError(SymrideError, ValueError):
@@ -51,6 +51,34 @@ PSD_UNITS: dict[str, tuple[float, str]] = {
     "m^2/Hz": (1.0, "displacement"),
     "rad^2/Hz": (1.0, "displacement"),
 }
+
+
+
+def interpolate_auto(f: np.ndarray, v: np.ndarray, g) -> np.ndarray:
+    """An auto-spectrum *v* tabulated on *f* (strictly increasing) at frequencies *g*: linear in
+    ``log S`` against ``log f`` (exact for power laws), linear where a segment has a zero value or
+    starts at 0 Hz; held at the end values outside *f*.
+
+    Examples
+    --------
+    >>> interpolate_auto(np.array([1.0, 4.0]), np.array([1.0, 16.0]), [2.0]).round(12).tolist()
+    [4.0]
+    """
+    f = np.asarray(f, dtype=float)
+    v = np.asarray(v, dtype=float)
+    gc = np.clip(np.asarray(g, dtype=float), f[0], f[-1])
+    if f.size == 1:
+        return np.full(gc.shape, float(v[0]))
+    if np.all(v > 0) and f[0] > 0:
+        return np.exp(np.interp(np.log(gc), np.log(f), np.log(v)))
+    out = np.interp(gc, f, v)
+    i = np.searchsorted(f, gc, side="right").clip(1, f.size - 1)
+    lo, hi = v[i - 1], v[i]
+    ok = (lo > 0) & (hi > 0) & (f[i - 1] > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (np.log(gc) - np.log(f[i - 1])) / (np.log(f[i]) - np.log(f[i - 1]))
+        loglog = np.exp(np.log(lo) + t * (np.log(hi) - np.log(lo)))
+    return np.where(ok, loglog, out)
 
 
 def axis_of_input(name: str) -> str:
@@ -218,20 +246,7 @@ class PSD:
         return PSD(g, auto, units, cross, self.name, self.description, self.provenance)
 
     def _interp_auto(self, v, g, inside, outside):
-        f = self.freqs_hz
-        gc = np.clip(g, f[0], f[-1])
-        positive = np.all(v > 0) and f[0] > 0
-        if positive:
-            out = np.exp(np.interp(np.log(gc), np.log(f), np.log(v)))
-        else:
-            out = np.interp(gc, f, v)
-            i = np.searchsorted(f, gc, side="right").clip(1, f.size - 1)
-            lo, hi = v[i - 1], v[i]
-            ok = (lo > 0) & (hi > 0) & (f[i - 1] > 0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = (np.log(gc) - np.log(f[i - 1])) / (np.log(f[i]) - np.log(f[i - 1]))
-                loglog = np.exp(np.log(lo) + t * (np.log(hi) - np.log(lo)))
-            out = np.where(ok, loglog, out)
+        out = interpolate_auto(self.freqs_hz, v, g)
         if outside == "zero":
             out = np.where(inside, out, 0.0)
         return out
@@ -244,6 +259,25 @@ class PSD:
         if outside == "zero":
             out = np.where(inside, out, 0.0)
         return out
+
+    def as_acceleration(self) -> PSD:
+        """The same excitation as acceleration spectra: ``(2 pi f)^4`` times a displacement PSD,
+        ``(2 pi f)^2`` times a velocity PSD (cross-spectra alike); itself when it is one already.
+
+        Examples
+        --------
+        >>> d = PSD([1.0], {"z": [1.0]}, {"z": "m^2/Hz"}).as_acceleration()
+        >>> d.units["z"], round(float(d.auto["z"][0]), 6)
+        ('(m/s^2)^2/Hz', 1558.545457)
+        """
+        order = {"acceleration": 0, "velocity": 1, "displacement": 2}[self.quantity]
+        if order == 0:
+            return self
+        gain = (2 * np.pi * self.freqs_hz) ** (2 * order)
+        units = {a: "(rad/s^2)^2/Hz" if u.startswith("rad") or u.startswith("(rad") else "(m/s^2)^2/Hz"
+                 for a, u in self.units.items()}
+        return PSD(self.freqs_hz, {a: v * gain for a, v in self.auto.items()}, units,
+                   {k: v * gain for k, v in self.cross.items()}, self.name, self.description, self.provenance)
 
     # ---------------------------------------------------------------- models
     def input_matrix(self, inputs: Sequence[str], freqs_hz=None) -> np.ndarray:
