@@ -419,6 +419,12 @@ class _RideIntegrals:
                                       segment_components=[self.index[("acc", o)] for o in self.acc], atol=atol,
                                       rtol=quadrature.DEFAULT_RTOL, max_nodes=quadrature.MAX_NODES)
         self.atol = atol
+        totals = self.q.over()[0]
+        if not np.all(np.isfinite(totals)):
+            bad = [k[1] if k[0] in ("acc", "disp") else f"{k[0]} {k[1]} (weighted)"
+                   for k, v in zip(self.keys, totals) if not math.isfinite(v)]
+            raise RideError(f"the mean square of {', '.join(bad)} overflows (not finite) under excitation "
+                            f"{spectrum.name}: the excitation or the response is out of range")
 
     def _integrand(self, g: np.ndarray) -> np.ndarray:
         num = self.num

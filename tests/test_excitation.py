@@ -160,3 +160,63 @@ def test_unknown_excitation_lists_the_valid_ones():
         get_excitation("class3")
     with pytest.raises(TypeError, match="takes options"):
         get_excitation("iso_tractor_class2", speed=3.0)
+
+
+# ---------------------------------------------- issue 22: PSD files hold bounded, finite values
+HEADER = "# units: Hz, (m/s^2)^2/Hz\nf, z\n"
+HOSTILE_ROWS = [
+    ("1, 1e308\n2, 1\n", r"x.psd:3: column z: 1e308 is above the largest accepted PSD value 1e\+12"),
+    ("1, 1.7976931348623157e308\n2, 1\n", r"x.psd:3: column z: .* is above the largest accepted"),
+    ("1, 1e-310\n2, 1\n", r"x.psd:3: column z: 1e-310 is below the smallest accepted nonzero PSD value 1e-30"),
+    ("1, 5e-324\n2, 1\n", r"x.psd:3: column z: 5e-324 is below the smallest"),
+    ("1, -1\n2, 1\n", r"x.psd:3: column z: negative PSD value -1"),
+    ("1, nan\n2, 1\n", r"x.psd:3: column z: nan is not finite"),
+    ("1, inf\n2, 1\n", r"x.psd:3: column z: inf is not finite"),
+    ("2, 1\n1, 1\n", r"x.psd:4: frequencies must increase strictly: 1 after 2"),
+    ("1, 1\n1, 1\n", r"x.psd:4: frequencies must increase strictly: 1 after 1"),
+    ("1, 1\n", r"x.psd: need at least 2 data rows, got 1"),
+    ("-1, 1\n0, 1\n", r"x.psd:3: column f: negative frequency -1"),
+    ("1, 1\n1e9, 1\n", r"x.psd:4: column f: frequency 1e9 Hz is above 100000 Hz"),
+    ("1, 1\n1e308, 1\n", r"x.psd:4: column f: frequency 1e308 Hz is above"),
+]
+
+
+@pytest.mark.parametrize(("rows", "message"), HOSTILE_ROWS,
+                         ids=["1e308", "float-max", "denormal", "smallest-denormal", "negative", "nan", "inf",
+                              "decreasing", "duplicate", "single-row", "negative-f", "f-1e9", "f-1e308"])
+def test_psd_file_values_out_of_range_name_file_line_and_range(rows, message):
+    with pytest.raises(ExcitationError, match=message):
+        parse_psd_text(HEADER + rows, "x.psd")
+
+
+def test_the_bound_applies_in_the_file_unit():
+    """1e10 g^2/Hz is 9.6e11 in SI (accepted); 2e10 g^2/Hz is 1.9e12 (refused, the limit given in g^2/Hz)."""
+    ok = parse_psd_text("# units: Hz, g^2/Hz\nf, z\n1, 1e10\n2, 1\n", "x.psd")
+    assert ok.auto["z"][0] == pytest.approx(1e10 * 9.80665**2)
+    with pytest.raises(ExcitationError, match=r"2e10 is above the largest accepted PSD value 1.03\d+e\+10 g\^2/Hz"):
+        parse_psd_text("# units: Hz, g^2/Hz\nf, z\n1, 2e10\n2, 1\n", "x.psd")
+
+
+def test_small_cross_spectrum_parts_are_data_not_errors():
+    text = "# units: Hz, (m/s^2)^2/Hz, (m/s^2)^2/Hz, -, -\nf, z, x, Re(z,x), Im(z,x)\n1, 1, 1, 0.5, 1e-40\n2, 1, 1, 0.5, 0\n"
+    assert parse_psd_text(text, "x.psd").cross[("z", "x")][0].imag == pytest.approx(1e-40)
+
+
+@pytest.mark.parametrize(("auto", "message"), [
+    ({"z": [1e308, 1.0]}, "above the largest accepted"), ({"z": [1e13, 1.0]}, "above the largest accepted"),
+], ids=["1e308", "1e13"])
+def test_a_psd_built_in_code_is_bounded_too(auto, message):
+    with pytest.raises(ExcitationError, match=message):
+        PSD([1.0, 2.0], auto, {"z": "(m/s^2)^2/Hz"})
+
+
+def test_a_ride_on_a_file_of_extreme_values_is_a_clear_error_not_inf(tmp_path):
+    """The issue's case: exit 2 with the file and line, never an rms of inf with exit 0."""
+    import subprocess
+    import sys
+    p = tmp_path / "huge.psd"
+    p.write_text(HEADER + "0.5, 1e308\n20, 1e308\n")
+    proc = subprocess.run([sys.executable, "-m", "symride", "ride", "seat_bounce", "--excitation", str(p)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2 and "huge.psd:3: column z: 1e308 is above the largest accepted" in proc.stderr
+    assert "inf" not in proc.stdout

@@ -21,6 +21,11 @@ Format (``*.psd``, text, UTF-8)::
   converted to SI); cross-spectrum columns take ``-`` (the units of their
   axes).
 * Every data row has one number per column.
+* Bounds: frequencies ``0 <= f <= 1e5`` Hz (:data:`~symride.excitation.spectrum.MAX_FREQUENCY`);
+  PSD values 0 or between ``1e-30`` (:data:`MIN_POSITIVE_PSD`: a subnormal
+  number is a typing or export error, write 0 for no power) and ``1e12`` in SI
+  units (:data:`~symride.excitation.spectrum.MAX_PSD`; ``1e12 / 9.80665^2`` in
+  ``g^2/Hz``); cross-spectrum parts within the same bound.
 
 Reading never executes anything; every problem is reported with file, line
 and column.
@@ -35,9 +40,12 @@ from pathlib import Path
 import numpy as np
 
 from .._io import clip, excerpt, read_user_file, write_text_atomic
-from .spectrum import PSD, PSD_UNITS, ExcitationError
+from .spectrum import MAX_FREQUENCY, MAX_PSD, PSD, PSD_UNITS, ExcitationError
 
-__all__ = ["read_psd_file", "parse_psd_text", "write_psd_file"]
+__all__ = ["read_psd_file", "parse_psd_text", "write_psd_file", "MIN_POSITIVE_PSD"]
+
+#: the smallest positive PSD value a file may hold (in its own unit): smaller ones are refused, not rounded
+MIN_POSITIVE_PSD = 1e-30
 
 _CROSS = re.compile(r"^(Re|Im)\(\s*([A-Za-z][A-Za-z0-9_]*)\s*,\s*([A-Za-z][A-Za-z0-9_]*)\s*\)$")
 _AXIS = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -130,11 +138,24 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
             except ValueError:
                 problems.append(f"{where}:{number}: column {clip(columns[c])}: not a number: {excerpt(cell, 30)}")
                 continue
+            col = f"{where}:{number}: column {clip(columns[c])}"
             if not math.isfinite(value):
-                problems.append(f"{where}:{number}: column {clip(columns[c])}: {clip(cell)} is not finite")
+                problems.append(f"{col}: {clip(cell)} is not finite")
             elif value < 0 and (c == 0 or columns[c] in axes):
                 what = "frequency" if c == 0 else "PSD value"
-                problems.append(f"{where}:{number}: column {clip(columns[c])}: negative {what} {clip(cell)}")
+                problems.append(f"{col}: negative {what} {clip(cell)}")
+            elif c == 0 and value > MAX_FREQUENCY:
+                problems.append(f"{col}: frequency {clip(cell)} Hz is above {MAX_FREQUENCY:g} Hz "
+                                f"(valid: 0 to {MAX_FREQUENCY:g} Hz)")
+            elif c > 0 and units is not None and value != 0:
+                limit = MAX_PSD / PSD_UNITS[units[c]][0] if units[c] in PSD_UNITS else MAX_PSD
+                if abs(value) > limit:
+                    problems.append(f"{col}: {clip(cell)} is above the largest accepted PSD value {limit:.6g} "
+                                    f"{units[c] if units[c] != '-' else ''}".rstrip()
+                                    + f" (valid: 0, or {MIN_POSITIVE_PSD:g} to {limit:.6g})")
+                elif abs(value) < MIN_POSITIVE_PSD and columns[c] in axes:
+                    problems.append(f"{col}: {clip(cell)} is below the smallest accepted nonzero PSD value "
+                                    f"{MIN_POSITIVE_PSD:g} (write 0 for no power)")
             data[r, c] = value
     if len(rows) < 2:
         problems.append(f"{where}: need at least 2 data rows, got {len(rows)}")

@@ -34,12 +34,18 @@ import numpy as np
 from .. import plotting
 from ..errors import SymrideError
 
-__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "axis_of_input", "interpolate_auto"]
+__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "MAX_PSD", "MAX_FREQUENCY", "axis_of_input", "interpolate_auto"]
 
 
 class ExcitationError(SymrideError, ValueError):
     """Invalid excitation data: shapes, values, units, names."""
 
+
+#: the largest PSD value accepted, SI units (an acceleration PSD of 1e12 (m/s^2)^2/Hz is already far beyond any
+#: vehicle; the bound keeps every integral of a response finite)
+MAX_PSD = 1e12
+#: the highest frequency accepted, Hz
+MAX_FREQUENCY = 1e5
 
 #: accepted PSD units -> factor to SI, and the quantity they measure
 PSD_UNITS: dict[str, tuple[float, str]] = {
@@ -106,9 +112,10 @@ class PSD:
     Raises
     ------
     ExcitationError
-        Every problem found: non-increasing or negative frequencies, NaN or
-        negative values, unknown units or axes, shape mismatches, coherence
-        above 1.
+        Every problem found: non-increasing or negative frequencies, or
+        above :data:`MAX_FREQUENCY`; NaN, negative values or values above
+        :data:`MAX_PSD` (SI); unknown units or axes, shape mismatches,
+        coherence above 1.
 
     Examples
     --------
@@ -138,6 +145,8 @@ class PSD:
             problems.append(f"frequencies must increase strictly: {f[i]} is followed by {f[i + 1]} (row {i + 2})")
         elif f[0] < 0:
             problems.append(f"frequencies must be >= 0, got {f[0]}")
+        elif f[-1] > MAX_FREQUENCY:
+            problems.append(f"frequencies must be at most {MAX_FREQUENCY:g} Hz, got {f[-1]:g}")
         auto, units, quantities = {}, {}, set()
         if not self.auto:
             problems.append("no axis")
@@ -161,6 +170,9 @@ class PSD:
             if np.all(np.isfinite(v)) and not np.all(np.isfinite(scaled)):
                 problems.append(f"axis {axis!r}: values overflow when converted from {unit} to SI "
                                 f"(largest {np.max(v):.3g})")
+            elif np.all(np.isfinite(scaled)) and np.any(scaled > MAX_PSD):
+                problems.append(f"axis {axis!r}: PSD {np.max(v):.3g} {unit} at {f[int(np.argmax(v))]:g} Hz is above "
+                                f"the largest accepted, {MAX_PSD:g} in SI units")
             auto[axis] = scaled
             units[axis] = "(rad/s^2)^2/Hz" if unit == "(rad/s^2)^2/Hz" else \
                 ("(m/s^2)^2/Hz" if quantity == "acceleration" else unit)
