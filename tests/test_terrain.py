@@ -185,3 +185,55 @@ def test_terrain_file_in_elevation_and_slope_units(tmp_path):
 def test_bad_terrain_files_name_the_line(text, message):
     with pytest.raises(ExcitationError, match=message):
         parse_terrain_text(text, "field.terrain")
+
+
+# ------------------------------------- issue 22: terrain files with extreme values, checked as read
+TERRAIN_HEADER = "# units: cycle/m, m^3\nn, Gd\n"
+EXTREME_TERRAIN = [
+    ("0.1, 1e300\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: '1e300' is out of range \(valid: 0, or 1e-30 to 1e\+06"),
+    ("0.1, inf\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: 'inf' is out of range"),
+    ("0.1, nan\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: 'nan' is out of range"),
+    ("0.1, 1e-320\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: '1e-320' is out of range"),
+    ("0.1, -1e-3\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: negative Gd/Gs '-1e-3'"),
+    ("1e300, 1e-3\n1e301, 1e-3\n", r"t.terrain:3: field n: '1e300' cycles/m is outside 0.0001 to 1000 cycles/m"),
+    ("1e-9, 1e-3\n0.2, 1e-3\n", r"t.terrain:3: field n: '1e-9' cycles/m is outside"),
+    ("-inf, 1e-3\n0.2, 1e-3\n", r"t.terrain:3: field n: '-inf' cycles/m is outside"),
+    ("0, 1e-3\n0.2, 1e-3\n", r"t.terrain:3: field n: '0' cycles/m is outside"),
+    ("0.2, 1e-3\n0.2, 1e-3\n", r"t.terrain:4: field n: 0.2 after 0.2: spatial frequencies must increase strictly"),
+    ("0.1, 1e-3\n", r"t.terrain: 1 data row \(valid: at least 2\)"),
+    ("", r"t.terrain: 0 data rows \(valid: at least 2\)"),
+]
+
+
+@pytest.mark.parametrize(("rows", "message"), EXTREME_TERRAIN,
+                         ids=["gd-1e300", "gd-inf", "gd-nan", "gd-denormal", "gd-negative", "n-1e300", "n-tiny",
+                              "n-minus-inf", "n-zero", "n-duplicate", "one-row", "no-rows"])
+def test_extreme_terrain_values_name_file_line_field_and_range(rows, message):
+    with pytest.raises(ExcitationError, match=message):
+        parse_terrain_text(TERRAIN_HEADER + rows, "t.terrain")
+
+
+def test_every_bad_terrain_row_is_reported_at_once():
+    with pytest.raises(ExcitationError) as info:
+        parse_terrain_text(TERRAIN_HEADER + "1e300, 1e-3\n0.2, inf\n0.3, 1e-3\n", "t.terrain")
+    assert sorted({p.split(": field")[0] for p in info.value.problems}) == ["t.terrain:3", "t.terrain:4"]
+
+
+def test_a_terrain_file_with_too_many_rows_is_refused_at_the_row(tmp_path):
+    import symride.excitation.terrain as terrain
+    rows = "".join(f"{n:.9g}, 1e-3\n" for n in np.geomspace(1e-3, 1e2, terrain.TERRAIN_MAX_ROWS + 1))
+    with pytest.raises(ExcitationError, match=rf"t.terrain:{terrain.TERRAIN_MAX_ROWS + 3}: more than "
+                                              rf"{terrain.TERRAIN_MAX_ROWS} data rows"):
+        parse_terrain_text(TERRAIN_HEADER + rows, "t.terrain")
+
+
+def test_a_ride_on_an_extreme_terrain_file_is_a_clear_cli_error(tmp_path):
+    import subprocess
+    import sys
+    p = tmp_path / "bad.terrain"
+    p.write_text(TERRAIN_HEADER + "0.05, 1e308\n2.0, 1e-5\n")
+    proc = subprocess.run([sys.executable, "-m", "symride", "ride", "tractor_cab_seat", "--excitation",
+                           "terrain_iso8608_d", "--option", f"profile={p}"], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 2, proc.stderr
+    assert f"{p}:3: field Gd/Gs: '1e308' is out of range" in proc.stderr and "internal error" not in proc.stderr

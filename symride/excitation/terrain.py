@@ -73,6 +73,10 @@ __all__ = [
     "ISO8608_N_RANGE",
     "TERRAIN_UNITS",
     "MAX_SPEED",
+    "TERRAIN_N_RANGE",
+    "TERRAIN_MAX_VALUE",
+    "TERRAIN_MIN_VALUE",
+    "TERRAIN_MAX_ROWS",
 ]
 
 #: ISO 8608 class geometric means of Gd(n0), m^3, n0 = 0.1 cycle/m (class A 16e-6 ... H 262144e-6)
@@ -83,6 +87,14 @@ ISO8608_N_RANGE = (0.011, 2.83)
 TERRAIN_UNITS = {"m^3": "elevation", "m^2/(cycle/m)": "elevation", "1/(cycle/m)": "slope"}
 #: fastest vehicle speed accepted, m/s (a bound on user input)
 MAX_SPEED = 100.0
+#: spatial frequencies a terrain file may hold, cycles/m (wavelengths 10 km to 1 mm)
+TERRAIN_N_RANGE = (1e-4, 1e3)
+#: the largest elevation PSD Gd (m^3) and slope PSD Gs (1/(cycle/m)) a terrain file may hold; positive values
+#: below TERRAIN_MIN_VALUE are refused as subnormal typing or export errors (write 0 for none)
+TERRAIN_MAX_VALUE = 1e6
+TERRAIN_MIN_VALUE = 1e-30
+#: the most data rows of a terrain file
+TERRAIN_MAX_ROWS = 100_000
 
 
 @dataclass(frozen=True)
@@ -323,6 +335,11 @@ def read_terrain_file(path: str | Path) -> TerrainProfile:
 
     A slope PSD ``Gs(n)`` (rad^2 per cycle/m) is converted with
     ``Gd = Gs / (2 pi n)^2``.  Every problem is reported with file and line.
+
+    Bounds, checked as the file is read: spatial frequencies within
+    :data:`TERRAIN_N_RANGE` (1e-4 to 1e3 cycles/m) and strictly increasing;
+    values 0 or within ``TERRAIN_MIN_VALUE`` to ``TERRAIN_MAX_VALUE`` (1e-30
+    to 1e6, in the file's unit); at most :data:`TERRAIN_MAX_ROWS` rows.
     """
     path = Path(path)
     text = read_user_file(path, "terrain profile file", ExcitationError)
@@ -355,21 +372,25 @@ def parse_terrain_text(text: str, source: str = "<string>") -> TerrainProfile:
         if len(cells) != 2:
             problems.append(f"{source}:{number}: expected 2 numbers, got {len(cells)}")
             continue
+        if len(rows) >= TERRAIN_MAX_ROWS:
+            problems.append(f"{source}:{number}: more than {TERRAIN_MAX_ROWS} data rows (valid: 2 to "
+                            f"{TERRAIN_MAX_ROWS})")
+            break
         try:
-            rows.append((float(cells[0]), float(cells[1])))
+            n_value, value = float(cells[0]), float(cells[1])
         except ValueError:
             problems.append(f"{source}:{number}: not a number in {excerpt(line, 40)}")
-        if len(rows) > 100_000:
-            problems.append(f"{source}: more than 100000 rows")
-            break
+            continue
+        problems += _row_problems(source, number, cells, n_value, value, rows[-1][0] if rows else None)
+        rows.append((n_value, value))
     units = [u.strip() for u in header.get("units", "").split(",")]
     if len(units) != 2 or units[0] not in ("cycle/m", "cycles/m") or units[1] not in TERRAIN_UNITS:
         problems.append(f"{source}: '# units:' must be 'cycle/m, <unit>' with unit one of "
                         f"{', '.join(TERRAIN_UNITS)}, got {excerpt(header.get('units', '(none)'), 40)}")
+    if not problems and len(rows) < 2:
+        problems.append(f"{source}: {len(rows)} data row{'s' if len(rows) != 1 else ''} (valid: at least 2)")
     if problems:
         raise ExcitationError(problems)
-    if not rows:
-        raise ExcitationError(f"{source}: no data rows")
     n = np.array([r[0] for r in rows])
     values = np.array([r[1] for r in rows])
     if TERRAIN_UNITS[units[1]] == "slope":
@@ -380,3 +401,23 @@ def parse_terrain_text(text: str, source: str = "<string>") -> TerrainProfile:
                               header.get("provenance", f"terrain file {source}"))
     except ExcitationError as exc:
         raise ExcitationError([f"{source}: {p}" for p in exc.problems]) from None
+
+
+def _row_problems(source: str, number: int, cells: list[str], n: float, value: float,
+                  previous: float | None) -> list[str]:
+    """What is wrong with one data row ``n, value`` of a terrain file (line *number*), each naming the
+    file, line, field and the valid range."""
+    out = []
+    lo, hi = TERRAIN_N_RANGE
+    if not math.isfinite(n) or not (lo <= n <= hi):
+        out.append(f"{source}:{number}: field n: {excerpt(cells[0], 30)} cycles/m is outside {lo:g} to {hi:g} "
+                   "cycles/m")
+    elif previous is not None and math.isfinite(previous) and n <= previous:
+        out.append(f"{source}:{number}: field n: {n:g} after {previous:g}: spatial frequencies must increase "
+                   "strictly")
+    valid = f"valid: 0, or {TERRAIN_MIN_VALUE:g} to {TERRAIN_MAX_VALUE:g} in the file's unit"
+    if math.isfinite(value) and value < 0:
+        out.append(f"{source}:{number}: field Gd/Gs: negative Gd/Gs {excerpt(cells[1], 30)} ({valid})")
+    elif not math.isfinite(value) or value > TERRAIN_MAX_VALUE or 0 < value < TERRAIN_MIN_VALUE:
+        out.append(f"{source}:{number}: field Gd/Gs: {excerpt(cells[1], 30)} is out of range ({valid})")
+    return out
