@@ -26,7 +26,7 @@ from .analysis.frequency import (QUANTITY_ORDER, FrequencyResponse, ModalBasis, 
                                  receptance, scale_to)
 from ._blas import single_thread
 from .analysis.modes import ModalResult, compute_modes
-from .analysis.spectra import PSDResponse, as_cross_spectra, output_auto_psd, output_psd
+from .analysis.spectra import ModelSpectra, PSDResponse, as_cross_spectra, output_auto_psd, output_psd
 from .analysis.statespace import state_matrices, to_statespace
 from .codegen import LawCoefficients, compile_model
 from .errors import NumericModelError, ParameterError
@@ -282,9 +282,11 @@ class NumericModel:
         S_in = as_cross_spectra(input_psd, f.size, len(self.inputs))
         H = scale_to(self.frequency_response(f, outputs), f, quantity, input_quantity)
         units = self.psd_units(outputs, quantity)
+        source = ModelSpectra(self, f, S_in, outputs, quantity, input_quantity)    # integrals off the grid
         if not cross:
-            return PSDResponse(f, None, outputs, quantity, units, self.name, auto=output_auto_psd(H, S_in))
-        return PSDResponse(f, output_psd(H, S_in), outputs, quantity, units, self.name)
+            return PSDResponse(f, None, outputs, quantity, units, self.name, auto=output_auto_psd(H, S_in),
+                               source=source)
+        return PSDResponse(f, output_psd(H, S_in), outputs, quantity, units, self.name, source=source)
 
     def with_link_coefficients(self, damping=None, stiffness=None, label: str = "linearized") -> NumericModel:
         """A copy whose links carry extra viscous damping and stiffness (equivalent linearization).

@@ -451,3 +451,58 @@ def test_a_heavily_damped_legal_model_reports_its_overdamped_mode():
     assert mode.kind == "overdamped"
     assert mode.frequency_hz == pytest.approx(1 / (2 * math.pi), rel=1e-10)
     assert mode.damping_ratio == pytest.approx(5e11, rel=1e-10)
+
+
+# ------------------------------------ issue 22: output-PSD mean squares do not depend on the grid
+PSD_ZETAS = [0.001, 0.003, 0.01, 0.1, 0.5]
+
+
+@pytest.mark.parametrize("n", [50, 5000], ids=["grid50", "grid5000"])
+@pytest.mark.parametrize("zeta", PSD_ZETAS, ids=[f"zeta{z:g}" for z in PSD_ZETAS])
+def test_output_psd_mean_square_closed_form_on_any_grid(zeta, n):
+    """White base acceleration S_a (one-sided, per Hz): E[u^2] = S_a / (8 zeta w_n^3) over 0-inf; on the
+    grid's range lo-hi the tails (quad, smooth) come off."""
+    from scipy.integrate import quad
+    m, k, S_a = 100.0, 4.0e4, 0.3
+    wn = math.sqrt(k / m)
+    c = 2 * zeta * math.sqrt(k * m)
+    num = sdof(m, k, c).numeric()
+    f = np.linspace(1e-2, 300.0, n)
+    psd = num.output_psd(f, np.full((f.size, 1), S_a), ["mount"], quantity="displacement")
+
+    def h2(x):
+        w = 2 * math.pi * x
+        return S_a / ((wn**2 - w**2) ** 2 + (2 * zeta * wn * w) ** 2)
+    expected = S_a / (8 * zeta * wn**3) - quad(h2, 0, f[0], epsrel=1e-12)[0] - quad(h2, f[-1], np.inf, epsrel=1e-12)[0]
+    value, error = psd.integral("mount")
+    assert value == pytest.approx(expected, rel=1e-7)
+    assert 0 <= error <= 1e-6 * value
+    assert psd.rms("mount") == pytest.approx(math.sqrt(expected), rel=1e-7)
+
+
+def test_output_psd_band_integral_and_coherent_inputs_match_a_dense_grid(models):
+    """cab5 under five coherent inputs: the quadrature on a 40-point grid equals the trapezoidal rule on
+    400 000 points of the same (interpolated) input, over a band and over the whole range."""
+    num = models["cab5"].numeric("optimal")
+    f = np.geomspace(0.2, 5.0, 40)
+    v = np.array([1.0, 0.3, -0.2j, 0.5, 0.1])
+    S_in = (np.einsum("i,j->ij", v, v.conj())[None] * (f ** -1.0)[:, None, None]).astype(complex)
+    psd = num.output_psd(f, S_in, ["z2", "theta2"], cross=False)
+    dense = np.geomspace(0.2, 5.0, 400_000)
+    from symride.analysis.spectra import interpolate_cross_spectra
+    ref = num.output_psd(dense, interpolate_cross_spectra(f, S_in, dense), ["z2", "theta2"], cross=False)
+    band = np.geomspace(1.0, 2.0, 200_000)
+    ref_band = num.output_psd(band, interpolate_cross_spectra(f, S_in, band), ["z2", "theta2"], cross=False)
+    for out in ("z2", "theta2"):
+        assert psd.mean_square(out) == pytest.approx(np.trapezoid(ref.psd(out), dense), rel=1e-6)
+        assert psd.integral(out, 1.0, 2.0)[0] == pytest.approx(np.trapezoid(ref_band.psd(out), band), rel=1e-6)
+
+
+def test_spectra_given_as_arrays_integrate_their_samples_with_an_error_estimate():
+    from symride.analysis.spectra import PSDResponse
+    f = np.linspace(0.0, 2.0, 201)
+    r = PSDResponse(f, None, ["y"], "acceleration", ["(m/s^2)^2/Hz"], auto=(f**2)[:, None])
+    value, error = r.integral("y")
+    assert value == pytest.approx(8 / 3, rel=1e-4) and 0 < error < 1e-4
+    with pytest.raises(KeyError, match="valid: y"):
+        r.integral("nope")

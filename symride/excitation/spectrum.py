@@ -34,7 +34,7 @@ import numpy as np
 from .. import plotting
 from ..errors import SymrideError
 
-__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "MAX_PSD", "MAX_FREQUENCY", "axis_of_input", "interpolate_auto"]
+__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "MAX_PSD", "MAX_FREQUENCY", "axis_of_input", "interpolate_auto", "interpolate_coherency"]
 
 
 class ExcitationError(SymrideError, ValueError):
@@ -85,6 +85,16 @@ def interpolate_auto(f: np.ndarray, v: np.ndarray, g) -> np.ndarray:
         t = (np.log(gc) - np.log(f[i - 1])) / (np.log(f[i]) - np.log(f[i - 1]))
         loglog = np.exp(np.log(lo) + t * (np.log(hi) - np.log(lo)))
     return np.where(ok, loglog, out)
+
+
+
+def interpolate_coherency(f: np.ndarray, v: np.ndarray, g) -> np.ndarray:
+    """A complex coherency *v* (cross-spectrum over the root of the auto-spectra, in the unit disc)
+    tabulated on *f* at frequencies *g*: real and imaginary parts linear in ``log f`` (held outside *f*)."""
+    f = np.asarray(f, dtype=float)
+    x = np.log(np.maximum(f, 1e-12))
+    gx = np.log(np.maximum(np.clip(np.asarray(g, dtype=float), f[0], f[-1]), 1e-12))
+    return np.interp(gx, x, v.real) + 1j * np.interp(gx, x, v.imag)
 
 
 def axis_of_input(name: str) -> str:
@@ -264,10 +274,7 @@ class PSD:
         return out
 
     def _interp_cross(self, v, g, inside, outside):
-        f = self.freqs_hz
-        x = np.log(np.maximum(f, 1e-12))
-        gx = np.log(np.maximum(np.clip(g, f[0], f[-1]), 1e-12))
-        out = np.interp(gx, x, v.real) + 1j * np.interp(gx, x, v.imag)
+        out = interpolate_coherency(self.freqs_hz, v, g)
         if outside == "zero":
             out = np.where(inside, out, 0.0)
         return out
