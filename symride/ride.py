@@ -51,7 +51,7 @@ from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
 from .criteria.bands import third_octave_bands
 from .errors import SymrideError
-from .excitation.library import excitation_spectrum, get_excitation
+from .excitation.library import excitation_spectrum
 from .excitation.spectrum import PSD, axis_of_input, interpolate_auto
 from .excitation.timeseries import sine_series, welch
 from .model import Model
@@ -329,14 +329,14 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         raise RideError(f"seed must be a non-negative integer, got {seed!r}")
     iso97.health_caution_zone(hours)          # validates hours before any work
     opts = dict(excitation_options or {})
-    psd = excitation if isinstance(excitation, PSD) else get_excitation(excitation, **opts)
-    lo, hi = max(psd.f_min, 0.05), min(psd.f_max, 80.0)
+    # the excitation as a function of frequency (a data file read once), of accelerations
+    spectrum = excitation_spectrum(excitation, **({} if isinstance(excitation, PSD) else opts))
+    lo, hi = max(spectrum.f_min, 0.05), min(spectrum.f_max, 80.0)
     if not lo < hi:
-        raise RideError(f"excitation {psd.name} covers no frequencies between 0.05 and 80 Hz")
+        raise RideError(f"excitation {spectrum.name} covers no frequencies between 0.05 and 80 Hz")
     f = np.geomspace(lo, hi, n_freq)
-    if not isinstance(excitation, PSD):
-        psd = get_excitation(excitation, f, **opts)     # formulas evaluated on the grid, files interpolated
-    psd = psd.as_acceleration()                         # a displacement or velocity PSD: its accelerations
+    # on the grid (for the plotted spectra): formulas evaluated there, files interpolated; a PSD object as given
+    psd = excitation.as_acceleration() if isinstance(excitation, PSD) else spectrum.at(f)
     num = model.numeric(set, **overrides)
     if method == "auto":
         method = "eqlin" if num.nonlinear_laws else "linear"
@@ -354,7 +354,6 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     links = list(ride.get("suspension", []))
     rel_psd = source(links, "displacement") if links else {}
     modes = num_used.modes()
-    spectrum = excitation_spectrum(excitation, **({} if isinstance(excitation, PSD) else opts))
     integrals = _RideIntegrals(num_used, spectrum, lo, hi, operator, head, floor, links, modes,
                                None if method != "simulate" else (f, {**out_psd, **floor_psd}, rel_psd))
     axes = {}

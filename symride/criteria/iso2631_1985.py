@@ -196,9 +196,11 @@ def old_weighting(axis: str, freqs) -> np.ndarray:
 def band_rms(freqs_hz, psd, f_min: float = 1.0, f_max: float = 80.0) -> tuple[np.ndarray, np.ndarray]:
     """One-third-octave band rms of a PSD: ``(nominal centres, rms)`` (eq. 3.3 unweighted).
 
-    The PSD is integrated (trapezoidal, interpolated at the band edges) over
-    each band whose centre lies in ``[f_min, f_max]``.  A band not fully
-    covered by the PSD's frequency range has NaN rms.
+    The PSD samples are integrated (trapezoidal, interpolated at the band
+    edges) over each band whose centre lies in ``[f_min, f_max]``.  A band
+    not fully covered by the PSD's frequency range has NaN rms.  (A model's
+    ride bands are integrated on the model's response instead, independent
+    of any grid: :func:`symride.assess_ride`.)
     """
     f = np.asarray(freqs_hz, dtype=float)
     s = np.asarray(psd, dtype=float)

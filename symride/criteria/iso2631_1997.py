@@ -154,7 +154,12 @@ def weight_time_history(name: str, x, fs: float) -> np.ndarray:
 
 
 def weighted_rms_from_psd(name: str, freqs_hz, psd) -> float:
-    """``sqrt(integral |W|^2 S df)`` over the PSD's frequency grid (trapezoidal)."""
+    """``sqrt(integral |W|^2 S df)`` of PSD samples, by the trapezoidal rule on their grid.
+
+    Only as good as the samples resolve the spectrum: a model's ride is not integrated this way but
+    by :mod:`symride.analysis.quadrature` on the model's response (:func:`symride.assess_ride`,
+    :meth:`symride.analysis.spectra.PSDResponse.integral`), which does not depend on a grid.
+    """
     f = np.asarray(freqs_hz, dtype=float)
     w2 = np.abs(weighting_response(name, f)) ** 2
     return float(math.sqrt(max(np.trapezoid(w2 * np.asarray(psd, dtype=float), f), 0.0)))

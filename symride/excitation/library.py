@@ -94,6 +94,12 @@ class ExcitationSource:
         self._check_options(options)
         return np.zeros(0)
 
+    def spectrum(self, **options) -> ExcitationSpectrum:
+        """The excitation as a function of frequency (:class:`ExcitationSpectrum`), its options checked once."""
+        base = self.psd(None, **options)
+        return ExcitationSpectrum(base.name, base.f_min, base.f_max, self.breakpoints(**options),
+                                  lambda f: self.psd(f, **options).as_acceleration())
+
     def _check_options(self, options):
         unknown = sorted(set(options) - set(self.options))
         if unknown:
@@ -250,6 +256,19 @@ class TerrainSource(ExcitationSource):
         opts, profile = self._settings(options)
         return np.asarray(profile.n) * float(opts["speed"])
 
+    def spectrum(self, **options) -> ExcitationSpectrum:
+        """As :meth:`ExcitationSource.spectrum`, the profile (file) read once."""
+        opts, profile = self._settings(options)
+        L, B = float(opts["wheelbase"]), float(opts["track"])
+        wheels = [Wheel("zfl", 0.0, -B / 2), Wheel("zfr", 0.0, B / 2), Wheel("zrl", -L, -B / 2),
+                  Wheel("zrr", -L, B / 2)]
+        name = f"{self.name}@{opts['speed'] * 3.6:.3g}km/h"
+
+        def at(f):
+            return wheel_inputs(profile, wheels, float(opts["speed"]), f, coherence=opts["coherence"], name=name)
+        return ExcitationSpectrum(name, float(DEFAULT_FREQS[0]), float(DEFAULT_FREQS[-1]),
+                                  np.asarray(profile.n) * float(opts["speed"]), at)
+
 
 @dataclass
 class DataFileSource(ExcitationSource):
@@ -270,6 +289,11 @@ class DataFileSource(ExcitationSource):
         """The file's tabulated frequencies."""
         self._check_options(options)
         return np.asarray(read_psd_file(self.path).freqs_hz)
+
+    def spectrum(self, **options) -> ExcitationSpectrum:
+        """As :meth:`ExcitationSource.spectrum`, the file read once."""
+        self._check_options(options)
+        return _data_spectrum(read_psd_file(self.path))
 
 
 _SEAT_TESTS = [
@@ -376,10 +400,12 @@ def excitation_spectrum(excitation: str | Path | PSD, **options) -> ExcitationSp
     else:
         key = str(excitation)
         if key in EXCITATIONS:
-            source = EXCITATIONS[key]
-            base = source.psd(None, **options)
-            return ExcitationSpectrum(base.name, base.f_min, base.f_max, source.breakpoints(**options),
-                                      lambda f: source.psd(f, **options).as_acceleration())
+            return EXCITATIONS[key].spectrum(**options)
         data = get_excitation(excitation, **options)
+    return _data_spectrum(data)
+
+
+def _data_spectrum(data: PSD) -> ExcitationSpectrum:
+    """Tabulated spectra as a function of frequency: interpolated as :meth:`PSD.at` does."""
     data = data.as_acceleration()
     return ExcitationSpectrum(data.name, data.f_min, data.f_max, np.asarray(data.freqs_hz), data.at)

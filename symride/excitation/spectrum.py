@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import plotting
+from ..analysis import quadrature
 from ..errors import SymrideError
 
 __all__ = ["ExcitationError", "PSD", "PSD_UNITS", "MAX_PSD", "MAX_FREQUENCY", "axis_of_input", "interpolate_auto", "interpolate_coherency"]
@@ -315,14 +316,30 @@ class PSD:
         return S
 
     def mean_square(self, axis: str, f_min: float | None = None, f_max: float | None = None) -> float:
-        """Integral of one auto-spectrum (trapezoidal), over the data or ``[f_min, f_max]``."""
+        """Integral of one auto-spectrum over the data or ``[f_min, f_max]`` (clipped to the data).
+
+        The integral of the spectrum as :meth:`at` interpolates it (log-log between the data points,
+        the function a model response sees), by adaptive Gauss-Kronrod quadrature with the data points
+        as panel edges (:mod:`symride.analysis.quadrature`, relative error 1e-6), not the trapezoidal
+        rule on the samples.
+
+        Examples
+        --------
+        >>> p = PSD([1.0, 4.0], {"z": [1.0, 16.0]}, {"z": "(m/s^2)^2/Hz"})   # S = f^2 between the points
+        >>> round(p.mean_square("z"), 9)
+        21.0
+        """
         if axis not in self.auto:
             raise ExcitationError(f"PSD {self.name}: no axis {axis!r} (valid: {', '.join(self.axes)})")
         f, v = self.freqs_hz, self.auto[axis]
-        lo = f[0] if f_min is None else max(f_min, f[0])
-        hi = f[-1] if f_max is None else min(f_max, f[-1])
-        cum = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(f))])
-        return float(np.interp(hi, f, cum) - np.interp(lo, f, cum))
+        lo = float(f[0]) if f_min is None else max(float(f_min), float(f[0]))
+        hi = float(f[-1]) if f_max is None else min(float(f_max), float(f[-1]))
+        if not hi > lo:
+            return 0.0
+        inner = f[(f > lo) & (f < hi)]
+        edges = np.unique(np.concatenate([[lo, hi], inner]))
+        q = quadrature.integrate(lambda g: interpolate_auto(f, v, g), edges)
+        return float(q.over()[0][0])
 
     def rms(self, axis: str, f_min: float | None = None, f_max: float | None = None) -> float:
         """Root mean square of one axis over the data or ``[f_min, f_max]``."""
