@@ -393,6 +393,7 @@ class _RideIntegrals:
 
     def __init__(self, num, spectrum, lo, hi, operator, head, floor, links, modes, tabulated=None):
         self.num, self.spectrum, self.tabulated = num, spectrum, tabulated
+        self.undamped = [m for m in modes if m.kind == "undamped" and lo <= m.frequency_hz <= hi]
         self.acc = list(dict.fromkeys([*operator.values(), *head.values(),
                                        *(o for o in floor.values() if o not in num.inputs)]))
         self.disp = list(links)
@@ -479,9 +480,11 @@ class _RideIntegrals:
         """A message when the integration ran out of evaluations before it converged."""
         if self.q.converged:
             return []
+        why = "".join(f"; the undamped mode at {m.frequency_hz:.3g} Hz ({m.coordinate}) makes the mean square of "
+                      "what it moves unbounded: the rms shown is a lower bound" for m in self.undamped)
         return [f"the integrals over frequency did not converge within {self.q.n_nodes} evaluations: "
                 f"estimated relative error of an rms up to {self.summary()['max_relative_error']:.2g} "
-                f"(target {self.q.rtol / 2:.1g})"]
+                f"(target {self.q.rtol / 2:.1g}){why}"]
 
 
 def _axis_ride(num, axis: str, output: str, f: np.ndarray, s: np.ndarray, integrals: _RideIntegrals,

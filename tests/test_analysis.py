@@ -506,3 +506,43 @@ def test_spectra_given_as_arrays_integrate_their_samples_with_an_error_estimate(
     assert value == pytest.approx(8 / 3, rel=1e-4) and 0 < error < 1e-4
     with pytest.raises(KeyError, match="valid: y"):
         r.integral("nope")
+
+
+# ------------------------------------------------------------- the quadrature itself
+from symride.analysis import quadrature as quad_mod  # noqa: E402
+
+
+@pytest.mark.parametrize("width", [1e-6, 1e-4, 1e-2, 1.0], ids=["w1e-6", "w1e-4", "w1e-2", "w1"])
+def test_quadrature_integrates_a_lorentzian_of_any_width(width):
+    """integral_a^b w^2 / ((f - 2)^2 + w^2) df = w (atan((b - 2)/w) - atan((a - 2)/w)), peak given as a mode."""
+    a, b = 0.05, 80.0
+    q = quad_mod.integrate(lambda f: width**2 / ((f - 2.0) ** 2 + width**2),
+                           quad_mod.resonance_edges(a, b, [(2.0 / math.sqrt(1 - (width / 2) ** 2), width / 2)]))
+    exact = width * (math.atan((b - 2) / width) - math.atan((a - 2) / width))
+    v, e = q.over()
+    assert q.converged and v[0] == pytest.approx(exact, rel=1e-9) and e[0] <= 1e-6 * v[0]
+
+
+def test_quadrature_respects_breakpoints_and_reports_segments():
+    """A step at 3 Hz given as a breakpoint is integrated exactly; the integral over [1, 3] is a sum of panels."""
+    step = lambda f: np.where(f < 3.0, 1.0, 5.0)   # noqa: E731
+    q = quad_mod.integrate(step, quad_mod.resonance_edges(1.0, 10.0, breakpoints=[3.0]), segments=[(1.0, 3.0)])
+    assert q.over()[0][0] == pytest.approx(2.0 + 35.0, rel=1e-12)
+    assert q.over(1.0, 3.0)[0][0] == pytest.approx(2.0, rel=1e-12)
+    with pytest.raises(ValueError, match="not a panel edge"):
+        q.over(1.0, 2.9)
+
+
+def test_quadrature_out_of_budget_says_so():
+    """An undamped resonance (1/(f - pi)^2, a divergent integral) needs endless bisection: the budget ends
+    it, converged False, the error reported."""
+    pole = lambda f: 1.0 / (f - math.pi) ** 2   # noqa: E731
+    q = quad_mod.integrate(pole, [1.0, 10.0], max_nodes=2_000)
+    assert not q.converged and q.n_nodes <= 2_000 and q.over()[1][0] > 0
+
+
+@pytest.mark.parametrize(("edges", "rtol"), [([1.0], 1e-6), ([2.0, 1.0], 1e-6), ([1.0, np.inf], 1e-6), ([1.0, 2.0], 0.0)],
+                         ids=["one-edge", "decreasing", "infinite", "rtol-zero"])
+def test_quadrature_refuses_bad_panels(edges, rtol):
+    with pytest.raises(ValueError):
+        quad_mod.integrate(lambda f: f, edges, rtol=rtol)

@@ -354,3 +354,11 @@ def test_an_integration_out_of_budget_is_a_status_and_a_warning(monkeypatch):
     assert r.integration["converged"] is False
     assert any("did not converge" in w for w in r.warnings)
     assert r.as_dict()["integration"]["converged"] is False
+
+
+def test_an_undamped_mode_in_range_is_an_unbounded_integral_not_a_number():
+    """seat_onoff under method linear keeps its spring alone: undamped at 1.42 Hz, infinite mean square.
+    The integration says it did not converge and why; no finite rms passes as converged."""
+    r = assess_ride(symride.load("seat_onoff"), "iso_tractor_class2", "optimal", method="linear")
+    assert r.integration["converged"] is False
+    assert any("undamped mode at 1.42 Hz (z1)" in w and "unbounded" in w for w in r.warnings)

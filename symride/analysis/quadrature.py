@@ -21,8 +21,10 @@ not on the user's grid:
   accurate than the Gauss one it is compared with), and bisects the panels
   that hold the most error until every requested integral meets
   ``error <= rtol |value|`` (:data:`DEFAULT_RTOL`, 1e-6), or
-  :data:`MAX_NODES` evaluations are spent (then the result says it did not
-  converge; it is never silently truncated).  The integrand is a vector
+  :data:`MAX_NODES` evaluations are spent, or the panels left to split are
+  too narrow to split (:data:`MIN_PANEL`: a singularity, an undamped
+  resonance whose integral is infinite); then the result says it did not
+  converge (it is never silently truncated).  The integrand is a vector
   function (several outputs, weighted and unweighted, at once) evaluated on
   all new nodes in one call.
 
@@ -232,8 +234,12 @@ def integrate(func: Callable[[np.ndarray], np.ndarray], edges: Sequence[float], 
                 idx = np.flatnonzero(sel)
                 for j in np.flatnonzero(e > stol):
                     mark[idx[_worst(err[idx, comps[j]], stol[j])]] = True
+        splittable = (edges[1:] - edges[:-1]) > MIN_PANEL * np.maximum(np.abs(edges[1:] + edges[:-1]) / 2, 1e-300)
         if not mark.any():
             return Quadrature(edges, kron, err, True, n_nodes, rtol)
+        mark &= splittable
+        if not mark.any():                 # what is left to split cannot be: a singularity (undamped mode)
+            return Quadrature(edges, kron, err, False, n_nodes, rtol)
         new_count = 2 * int(mark.sum())
         if n_nodes + 15 * new_count > max_nodes:
             return Quadrature(edges, kron, err, False, n_nodes, rtol)
@@ -254,8 +260,13 @@ def integrate(func: Callable[[np.ndarray], np.ndarray], edges: Sequence[float], 
         edges = np.concatenate([starts[order], edges[-1:]])
 
 
+#: a panel narrower than this fraction of its frequency cannot be split (its nodes would coincide in floating
+#: point): its error counts as its whole value, so an integral that needs it split does not converge
+MIN_PANEL = 1e-11
+
+
 def _panel_rule(a: np.ndarray, b: np.ndarray, func):
-    """``(K15, |K15 - G7|)`` of each panel ``[a_i, b_i]``: arrays ``(P, k)``."""
+    """``(K15, |K15 - G7|)`` of each panel ``[a_i, b_i]``: arrays ``(P, k)`` (see :data:`MIN_PANEL`)."""
     half, mid = (b - a) / 2, (b + a) / 2
     x = (mid[:, None] + half[:, None] * _NODES[None, :]).reshape(-1)
     xu, inverse = np.unique(x, return_inverse=True)       # func sees strictly increasing frequencies
@@ -263,7 +274,10 @@ def _panel_rule(a: np.ndarray, b: np.ndarray, func):
     y = yu.reshape(xu.size, -1)[inverse.reshape(-1)].reshape(a.size, 15, -1)
     kron = np.einsum("pnk,n->pk", y, _WEIGHTS_K) * half[:, None]
     gauss = np.einsum("pnk,n->pk", y, _WEIGHTS_G) * half[:, None]
-    return kron, np.abs(kron - gauss)
+    err = np.abs(kron - gauss)
+    tiny = (b - a) <= MIN_PANEL * np.maximum(np.abs(mid), 1e-300)
+    err[tiny] = np.maximum(err[tiny], np.abs(kron[tiny]))
+    return kron, err
 
 
 def _worst(err: np.ndarray, tol: float) -> np.ndarray:
