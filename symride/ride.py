@@ -303,7 +303,8 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         (of accelerations, or of displacements or velocities, converted)
     set : parameter set (default ``"nominal"``)
     hours : daily exposure for the health evaluation (10 min to 24 h)
-    n_freq : number of log-spaced analysis frequencies
+    n_freq : number of log-spaced analysis frequencies of the spectra kept for plots (every rms is
+        integrated on frequencies of its own and does not depend on it; see the module notes)
     method : ``"auto"`` (default: ``"eqlin"`` when the model has nonlinear laws,
         ``"linear"`` otherwise), ``"linear"`` (linear links only; the result lists
         the nonlinear laws it ignored), ``"eqlin"`` (Gaussian statistical
