@@ -372,3 +372,177 @@ def test_single_thread_pins_blas_and_restores_it():
         inside = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
     assert set(inside[:1]) == {1}
     assert [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"] == before
+
+
+# ---------------------------------------------------------------- issue 22: overdamped is not rigid
+ZETAS = [1e-4, 1e-2, 0.5, 0.99, 1.01, 2.0, 1e3, 1e6, 1e9, 5e11, 1e12]
+
+
+@pytest.mark.parametrize("zeta", ZETAS, ids=[f"zeta{z:g}" for z in ZETAS])
+@pytest.mark.parametrize(("m", "k"), [(1.0, 1.0), (50.0, 2.0e4)], ids=["unit", "seat"])
+def test_sdof_modes_closed_form_across_the_damping_range(zeta, m, k):
+    """w_n = sqrt(k/m) and zeta = c / (2 sqrt(k m)) at every damping; the real roots of an overdamped one
+    are -zeta w_n -+ w_n sqrt(zeta^2 - 1) (for zeta 1e12 that is -c/m and -k/c, 24 decades apart)."""
+    c = 2 * zeta * math.sqrt(k * m)
+    modes = compute_modes([[m]], [[c]], [[k]], ["x"])
+    wn = math.sqrt(k / m)
+    assert len(modes) == 1
+    mode = modes[0]
+    assert mode.kind == ("underdamped" if zeta < 1 else "overdamped")
+    tol = 1e-7 if abs(zeta - 1) < 0.05 else 1e-10     # near critical damping the roots are ill-conditioned
+    assert mode.frequency_hz == pytest.approx(wn / (2 * math.pi), rel=tol)
+    assert mode.damping_ratio == pytest.approx(zeta, rel=tol)
+    if zeta > 1:
+        root = wn * math.sqrt(zeta**2 - 1)
+        fast, slow = -zeta * wn - root, -(wn**2) / (zeta * wn + root)      # slow written without cancellation
+        assert sorted(l.real for l in mode.eigenvalues) == pytest.approx([fast, slow], rel=1e-10)
+
+
+@pytest.mark.parametrize("zeta1", ZETAS, ids=[f"zeta{z:g}" for z in ZETAS])
+@pytest.mark.parametrize("kind", ["stiffness", "mass"], ids=["C-beta-K", "C-alpha-M"])
+def test_two_dof_proportional_damping_closed_form_across_the_damping_range(zeta1, kind):
+    """C = beta K: zeta_i = beta w_i / 2; C = alpha M: zeta_i = alpha / (2 w_i), w_i from eigh(K, M)."""
+    M = np.diag([2.0, 1.0]); K = np.array([[3.5e3, -1.0e3], [-1.0e3, 1.0e3]])   # w2 / w1 = 2.17: no mode at critical
+    w = np.sqrt(la.eigh(K, M, eigvals_only=True))
+    if kind == "stiffness":
+        beta = 2 * zeta1 / w[0]
+        C, zetas = beta * K, beta * w / 2
+    else:
+        alpha = 2 * zeta1 * w[0]
+        C, zetas = alpha * M, alpha / (2 * w)
+    modes = compute_modes(M, C, K, ["a", "b"])
+    got = sorted((m.frequency_hz * 2 * math.pi, m.damping_ratio, m.kind) for m in modes)
+    assert [g[2] for g in got] == ["underdamped" if z < 1 else "overdamped" for z in zetas]
+    tol = 1e-6 if np.any(np.abs(zetas - 1) < 0.05) else 1e-9
+    assert_allclose([g[0] for g in got], w, rtol=tol)
+    assert_allclose([g[1] for g in got], zetas, rtol=tol)
+
+
+@pytest.mark.parametrize("gamma", [0.0, 1e-3, 10.0, 1e9], ids=["undamped", "light", "overdamped", "extreme"])
+def test_a_free_floating_pair_has_one_rigid_mode_and_one_elastic(gamma):
+    """Two masses joined by k (and c = gamma k), nothing to ground: one rigid mode whatever the damping and
+    one mode at w^2 = k (1/m1 + 1/m2), zeta = gamma w / 2."""
+    m1, m2, k = 1.0, 3.0, 400.0
+    M = np.diag([m1, m2]); K = k * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    modes = compute_modes(M, gamma * K, K, ["a", "b"])
+    w = math.sqrt(k * (1 / m1 + 1 / m2))
+    kinds = sorted(m.kind for m in modes)
+    zeta = gamma * w / 2
+    elastic = "undamped" if gamma == 0 else ("underdamped" if zeta < 1 else "overdamped")
+    assert kinds == sorted(["rigid", elastic])
+    rigid = next(m for m in modes if m.kind == "rigid")
+    other = next(m for m in modes if m.kind != "rigid")
+    assert rigid.frequency_hz == 0.0 and math.isnan(rigid.damping_ratio)
+    assert other.frequency_hz * 2 * math.pi == pytest.approx(w, rel=1e-9)
+    assert other.damping_ratio == pytest.approx(zeta, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("c", [0.0, 4.0, 1e12], ids=["undamped", "damped", "extreme"])
+def test_a_free_mass_is_rigid_at_any_damping(c):
+    """K = 0: rigid (frequency 0, NaN damping), the decay root -c/m kept with it."""
+    modes = compute_modes([[2.0]], [[c]], [[0.0]], ["x"])
+    assert [m.kind for m in modes] == ["rigid"] and modes[0].frequency_hz == 0.0
+    assert sorted(l.real for l in modes[0].eigenvalues) == pytest.approx([-c / 2, 0.0], abs=1e-9 * max(c, 1))
+
+
+def test_a_heavily_damped_legal_model_reports_its_overdamped_mode():
+    """The issue's example through a model: m 1, k 1, c 1e12 (legal values) -> 0.159 Hz, zeta 5e11."""
+    mode = sdof(m=1.0, k=1.0, c=1e12).numeric().modes()[0]
+    assert mode.kind == "overdamped"
+    assert mode.frequency_hz == pytest.approx(1 / (2 * math.pi), rel=1e-10)
+    assert mode.damping_ratio == pytest.approx(5e11, rel=1e-10)
+
+
+# ------------------------------------ issue 22: output-PSD mean squares do not depend on the grid
+PSD_ZETAS = [0.001, 0.003, 0.01, 0.1, 0.5]
+
+
+@pytest.mark.parametrize("n", [50, 5000], ids=["grid50", "grid5000"])
+@pytest.mark.parametrize("zeta", PSD_ZETAS, ids=[f"zeta{z:g}" for z in PSD_ZETAS])
+def test_output_psd_mean_square_closed_form_on_any_grid(zeta, n):
+    """White base acceleration S_a (one-sided, per Hz): E[u^2] = S_a / (8 zeta w_n^3) over 0-inf; on the
+    grid's range lo-hi the tails (quad, smooth) come off."""
+    from scipy.integrate import quad
+    m, k, S_a = 100.0, 4.0e4, 0.3
+    wn = math.sqrt(k / m)
+    c = 2 * zeta * math.sqrt(k * m)
+    num = sdof(m, k, c).numeric()
+    f = np.linspace(1e-2, 300.0, n)
+    psd = num.output_psd(f, np.full((f.size, 1), S_a), ["mount"], quantity="displacement")
+
+    def h2(x):
+        w = 2 * math.pi * x
+        return S_a / ((wn**2 - w**2) ** 2 + (2 * zeta * wn * w) ** 2)
+    expected = S_a / (8 * zeta * wn**3) - quad(h2, 0, f[0], epsrel=1e-12)[0] - quad(h2, f[-1], np.inf, epsrel=1e-12)[0]
+    value, error = psd.integral("mount")
+    assert value == pytest.approx(expected, rel=1e-7)
+    assert 0 <= error <= 1e-6 * value
+    assert psd.rms("mount") == pytest.approx(math.sqrt(expected), rel=1e-7)
+
+
+def test_output_psd_band_integral_and_coherent_inputs_match_a_dense_grid(models):
+    """cab5 under five coherent inputs: the quadrature on a 40-point grid equals the trapezoidal rule on
+    400 000 points of the same (interpolated) input, over a band and over the whole range."""
+    num = models["cab5"].numeric("optimal")
+    f = np.geomspace(0.2, 5.0, 40)
+    v = np.array([1.0, 0.3, -0.2j, 0.5, 0.1])
+    S_in = (np.einsum("i,j->ij", v, v.conj())[None] * (f ** -1.0)[:, None, None]).astype(complex)
+    psd = num.output_psd(f, S_in, ["z2", "theta2"], cross=False)
+    dense = np.geomspace(0.2, 5.0, 400_000)
+    from symride.analysis.spectra import interpolate_cross_spectra
+    ref = num.output_psd(dense, interpolate_cross_spectra(f, S_in, dense), ["z2", "theta2"], cross=False)
+    band = np.geomspace(1.0, 2.0, 200_000)
+    ref_band = num.output_psd(band, interpolate_cross_spectra(f, S_in, band), ["z2", "theta2"], cross=False)
+    for out in ("z2", "theta2"):
+        assert psd.mean_square(out) == pytest.approx(np.trapezoid(ref.psd(out), dense), rel=1e-6)
+        assert psd.integral(out, 1.0, 2.0)[0] == pytest.approx(np.trapezoid(ref_band.psd(out), band), rel=1e-6)
+
+
+def test_spectra_given_as_arrays_integrate_their_samples_with_an_error_estimate():
+    from symride.analysis.spectra import PSDResponse
+    f = np.linspace(0.0, 2.0, 201)
+    r = PSDResponse(f, None, ["y"], "acceleration", ["(m/s^2)^2/Hz"], auto=(f**2)[:, None])
+    value, error = r.integral("y")
+    assert value == pytest.approx(8 / 3, rel=1e-4) and 0 < error < 1e-4
+    with pytest.raises(KeyError, match="valid: y"):
+        r.integral("nope")
+
+
+# ------------------------------------------------------------- the quadrature itself
+from symride.analysis import quadrature as quad_mod  # noqa: E402
+
+
+@pytest.mark.parametrize("width", [1e-6, 1e-4, 1e-2, 1.0], ids=["w1e-6", "w1e-4", "w1e-2", "w1"])
+def test_quadrature_integrates_a_lorentzian_of_any_width(width):
+    """integral_a^b w^2 / ((f - 2)^2 + w^2) df = w (atan((b - 2)/w) - atan((a - 2)/w)), peak given as a mode."""
+    a, b = 0.05, 80.0
+    q = quad_mod.integrate(lambda f: width**2 / ((f - 2.0) ** 2 + width**2),
+                           quad_mod.resonance_edges(a, b, [(2.0 / math.sqrt(1 - (width / 2) ** 2), width / 2)]))
+    exact = width * (math.atan((b - 2) / width) - math.atan((a - 2) / width))
+    v, e = q.over()
+    assert q.converged and v[0] == pytest.approx(exact, rel=1e-9) and e[0] <= 1e-6 * v[0]
+
+
+def test_quadrature_respects_breakpoints_and_reports_segments():
+    """A step at 3 Hz given as a breakpoint is integrated exactly; the integral over [1, 3] is a sum of panels."""
+    step = lambda f: np.where(f < 3.0, 1.0, 5.0)   # noqa: E731
+    q = quad_mod.integrate(step, quad_mod.resonance_edges(1.0, 10.0, breakpoints=[3.0]), segments=[(1.0, 3.0)])
+    assert q.over()[0][0] == pytest.approx(2.0 + 35.0, rel=1e-12)
+    assert q.over(1.0, 3.0)[0][0] == pytest.approx(2.0, rel=1e-12)
+    with pytest.raises(ValueError, match="not a panel edge"):
+        q.over(1.0, 2.9)
+
+
+def test_quadrature_out_of_budget_says_so():
+    """An undamped resonance (1/(f - pi)^2, a divergent integral) needs endless bisection: the budget ends
+    it, converged False, the error reported."""
+    pole = lambda f: 1.0 / (f - math.pi) ** 2   # noqa: E731
+    q = quad_mod.integrate(pole, [1.0, 10.0], max_nodes=2_000)
+    assert not q.converged and q.n_nodes <= 2_000 and q.over()[1][0] > 0
+
+
+@pytest.mark.parametrize(("edges", "rtol"), [([1.0], 1e-6), ([2.0, 1.0], 1e-6), ([1.0, np.inf], 1e-6), ([1.0, 2.0], 0.0)],
+                         ids=["one-edge", "decreasing", "infinite", "rtol-zero"])
+def test_quadrature_refuses_bad_panels(edges, rtol):
+    with pytest.raises(ValueError):
+        quad_mod.integrate(lambda f: f, edges, rtol=rtol)

@@ -32,14 +32,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import plotting
+from ..analysis import quadrature
 from ..errors import SymrideError
 
-__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "axis_of_input"]
+__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "MAX_PSD", "MAX_FREQUENCY", "axis_of_input", "interpolate_auto", "interpolate_coherency"]
 
 
 class ExcitationError(SymrideError, ValueError):
     """Invalid excitation data: shapes, values, units, names."""
 
+
+#: the largest PSD value accepted, SI units (an acceleration PSD of 1e12 (m/s^2)^2/Hz is already far beyond any
+#: vehicle; the bound keeps every integral of a response finite)
+MAX_PSD = 1e12
+#: the highest frequency accepted, Hz
+MAX_FREQUENCY = 1e5
 
 #: accepted PSD units -> factor to SI, and the quantity they measure
 PSD_UNITS: dict[str, tuple[float, str]] = {
@@ -51,6 +58,44 @@ PSD_UNITS: dict[str, tuple[float, str]] = {
     "m^2/Hz": (1.0, "displacement"),
     "rad^2/Hz": (1.0, "displacement"),
 }
+
+
+
+def interpolate_auto(f: np.ndarray, v: np.ndarray, g) -> np.ndarray:
+    """An auto-spectrum *v* tabulated on *f* (strictly increasing) at frequencies *g*: linear in
+    ``log S`` against ``log f`` (exact for power laws), linear where a segment has a zero value or
+    starts at 0 Hz; held at the end values outside *f*.
+
+    Examples
+    --------
+    >>> interpolate_auto(np.array([1.0, 4.0]), np.array([1.0, 16.0]), [2.0]).round(12).tolist()
+    [4.0]
+    """
+    f = np.asarray(f, dtype=float)
+    v = np.asarray(v, dtype=float)
+    gc = np.clip(np.asarray(g, dtype=float), f[0], f[-1])
+    if f.size == 1:
+        return np.full(gc.shape, float(v[0]))
+    if np.all(v > 0) and f[0] > 0:
+        return np.exp(np.interp(np.log(gc), np.log(f), np.log(v)))
+    out = np.interp(gc, f, v)
+    i = np.searchsorted(f, gc, side="right").clip(1, f.size - 1)
+    lo, hi = v[i - 1], v[i]
+    ok = (lo > 0) & (hi > 0) & (f[i - 1] > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (np.log(gc) - np.log(f[i - 1])) / (np.log(f[i]) - np.log(f[i - 1]))
+        loglog = np.exp(np.log(lo) + t * (np.log(hi) - np.log(lo)))
+    return np.where(ok, loglog, out)
+
+
+
+def interpolate_coherency(f: np.ndarray, v: np.ndarray, g) -> np.ndarray:
+    """A complex coherency *v* (cross-spectrum over the root of the auto-spectra, in the unit disc)
+    tabulated on *f* at frequencies *g*: real and imaginary parts linear in ``log f`` (held outside *f*)."""
+    f = np.asarray(f, dtype=float)
+    x = np.log(np.maximum(f, 1e-12))
+    gx = np.log(np.maximum(np.clip(np.asarray(g, dtype=float), f[0], f[-1]), 1e-12))
+    return np.interp(gx, x, v.real) + 1j * np.interp(gx, x, v.imag)
 
 
 def axis_of_input(name: str) -> str:
@@ -78,9 +123,10 @@ class PSD:
     Raises
     ------
     ExcitationError
-        Every problem found: non-increasing or negative frequencies, NaN or
-        negative values, unknown units or axes, shape mismatches, coherence
-        above 1.
+        Every problem found: non-increasing or negative frequencies, or
+        above :data:`MAX_FREQUENCY`; NaN, negative values or values above
+        :data:`MAX_PSD` (SI); unknown units or axes, shape mismatches,
+        coherence above 1.
 
     Examples
     --------
@@ -110,6 +156,8 @@ class PSD:
             problems.append(f"frequencies must increase strictly: {f[i]} is followed by {f[i + 1]} (row {i + 2})")
         elif f[0] < 0:
             problems.append(f"frequencies must be >= 0, got {f[0]}")
+        elif f[-1] > MAX_FREQUENCY:
+            problems.append(f"frequencies must be at most {MAX_FREQUENCY:g} Hz, got {f[-1]:g}")
         auto, units, quantities = {}, {}, set()
         if not self.auto:
             problems.append("no axis")
@@ -133,6 +181,9 @@ class PSD:
             if np.all(np.isfinite(v)) and not np.all(np.isfinite(scaled)):
                 problems.append(f"axis {axis!r}: values overflow when converted from {unit} to SI "
                                 f"(largest {np.max(v):.3g})")
+            elif np.all(np.isfinite(scaled)) and np.any(scaled > MAX_PSD):
+                problems.append(f"axis {axis!r}: PSD {np.max(v):.3g} {unit} at {f[int(np.argmax(v))]:g} Hz is above "
+                                f"the largest accepted, {MAX_PSD:g} in SI units")
             auto[axis] = scaled
             units[axis] = "(rad/s^2)^2/Hz" if unit == "(rad/s^2)^2/Hz" else \
                 ("(m/s^2)^2/Hz" if quantity == "acceleration" else unit)
@@ -218,32 +269,35 @@ class PSD:
         return PSD(g, auto, units, cross, self.name, self.description, self.provenance)
 
     def _interp_auto(self, v, g, inside, outside):
-        f = self.freqs_hz
-        gc = np.clip(g, f[0], f[-1])
-        positive = np.all(v > 0) and f[0] > 0
-        if positive:
-            out = np.exp(np.interp(np.log(gc), np.log(f), np.log(v)))
-        else:
-            out = np.interp(gc, f, v)
-            i = np.searchsorted(f, gc, side="right").clip(1, f.size - 1)
-            lo, hi = v[i - 1], v[i]
-            ok = (lo > 0) & (hi > 0) & (f[i - 1] > 0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = (np.log(gc) - np.log(f[i - 1])) / (np.log(f[i]) - np.log(f[i - 1]))
-                loglog = np.exp(np.log(lo) + t * (np.log(hi) - np.log(lo)))
-            out = np.where(ok, loglog, out)
+        out = interpolate_auto(self.freqs_hz, v, g)
         if outside == "zero":
             out = np.where(inside, out, 0.0)
         return out
 
     def _interp_cross(self, v, g, inside, outside):
-        f = self.freqs_hz
-        x = np.log(np.maximum(f, 1e-12))
-        gx = np.log(np.maximum(np.clip(g, f[0], f[-1]), 1e-12))
-        out = np.interp(gx, x, v.real) + 1j * np.interp(gx, x, v.imag)
+        out = interpolate_coherency(self.freqs_hz, v, g)
         if outside == "zero":
             out = np.where(inside, out, 0.0)
         return out
+
+    def as_acceleration(self) -> PSD:
+        """The same excitation as acceleration spectra: ``(2 pi f)^4`` times a displacement PSD,
+        ``(2 pi f)^2`` times a velocity PSD (cross-spectra alike); itself when it is one already.
+
+        Examples
+        --------
+        >>> d = PSD([1.0], {"z": [1.0]}, {"z": "m^2/Hz"}).as_acceleration()
+        >>> d.units["z"], round(float(d.auto["z"][0]), 6)
+        ('(m/s^2)^2/Hz', 1558.545457)
+        """
+        order = {"acceleration": 0, "velocity": 1, "displacement": 2}[self.quantity]
+        if order == 0:
+            return self
+        gain = (2 * np.pi * self.freqs_hz) ** (2 * order)
+        units = {a: "(rad/s^2)^2/Hz" if u.startswith("rad") or u.startswith("(rad") else "(m/s^2)^2/Hz"
+                 for a, u in self.units.items()}
+        return PSD(self.freqs_hz, {a: v * gain for a, v in self.auto.items()}, units,
+                   {k: v * gain for k, v in self.cross.items()}, self.name, self.description, self.provenance)
 
     # ---------------------------------------------------------------- models
     def input_matrix(self, inputs: Sequence[str], freqs_hz=None) -> np.ndarray:
@@ -262,14 +316,30 @@ class PSD:
         return S
 
     def mean_square(self, axis: str, f_min: float | None = None, f_max: float | None = None) -> float:
-        """Integral of one auto-spectrum (trapezoidal), over the data or ``[f_min, f_max]``."""
+        """Integral of one auto-spectrum over the data or ``[f_min, f_max]`` (clipped to the data).
+
+        The integral of the spectrum as :meth:`at` interpolates it (log-log between the data points,
+        the function a model response sees), by adaptive Gauss-Kronrod quadrature with the data points
+        as panel edges (:mod:`symride.analysis.quadrature`, relative error 1e-6), not the trapezoidal
+        rule on the samples.
+
+        Examples
+        --------
+        >>> p = PSD([1.0, 4.0], {"z": [1.0, 16.0]}, {"z": "(m/s^2)^2/Hz"})   # S = f^2 between the points
+        >>> round(p.mean_square("z"), 9)
+        21.0
+        """
         if axis not in self.auto:
             raise ExcitationError(f"PSD {self.name}: no axis {axis!r} (valid: {', '.join(self.axes)})")
         f, v = self.freqs_hz, self.auto[axis]
-        lo = f[0] if f_min is None else max(f_min, f[0])
-        hi = f[-1] if f_max is None else min(f_max, f[-1])
-        cum = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(f))])
-        return float(np.interp(hi, f, cum) - np.interp(lo, f, cum))
+        lo = float(f[0]) if f_min is None else max(float(f_min), float(f[0]))
+        hi = float(f[-1]) if f_max is None else min(float(f_max), float(f[-1]))
+        if not hi > lo:
+            return 0.0
+        inner = f[(f > lo) & (f < hi)]
+        edges = np.unique(np.concatenate([[lo, hi], inner]))
+        q = quadrature.integrate(lambda g: interpolate_auto(f, v, g), edges)
+        return float(q.over()[0][0])
 
     def rms(self, axis: str, f_min: float | None = None, f_max: float | None = None) -> float:
         """Root mean square of one axis over the data or ``[f_min, f_max]``."""
