@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ._cli_common import CLIError, _add_json, _emit, _sub
-from ._io import excerpt
+from ._io import check_output_file, excerpt
 from ._lazy import LazyModule
 
 _identify = LazyModule("symride.identify")
@@ -40,10 +40,7 @@ def _parse_form(text: str):
 
 def _study_rows(name: str) -> list:
     """Rows of a study file or of the bundled thesis studies (``thesis`` = all of them)."""
-    if name == "thesis":
-        return [d for key in ("table5.1", "table5.2", "table5.3", "statements")
-                for d in _identify.read_study(_identify.THESIS_STUDIES[key])]
-    return _identify.read_study(_identify.THESIS_STUDIES.get(name, name))
+    return _identify.study_data(name)
 
 
 def _print_rows(result) -> None:
@@ -66,13 +63,15 @@ def _scores(result, fitted: bool = True) -> str:
 
 
 def cmd_identify(args) -> None:
+    if args.write is not None:
+        check_output_file(args.write)           # before any work: a device, a folder, a dangling link...
     data = _study_rows(args.study)
     if not 0 <= args.holdout < 1:
         raise CLIError(f"--holdout must be a fraction in [0, 1), got {args.holdout}")
     if args.holdout > 0:
         data = _identify.mark_holdout(data, args.holdout, args.seed)
     if args.excitation:
-        if args.form or args.write or args.starts != 1:
+        if args.form or args.write is not None or args.starts != 1:
             raise CLIError("--excitation compares a given spectrum: no --form, --starts or --write")
         result = _identify.compare_study(data, _library.get_excitation(args.excitation))
         if args.json:
@@ -81,11 +80,17 @@ def cmd_identify(args) -> None:
         print(f"{args.study} under {args.excitation}: {_scores(result, fitted=False)}")
         _print_rows(result)
         return
-    forms = [_parse_form(f) for f in args.form] if args.form else [
-        _identify.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), _identify.PeakForm("x", ((0.8, 4.0),)),
-        _identify.PeakForm("y", ((0.5, 3.0),))]
+    if args.form:
+        forms = [_parse_form(f) for f in args.form]
+    else:                               # the default forms of the axes the study reads (a form no datum reads
+        read = _identify.axes_read(data)        # is refused: its parameters would be unidentifiable)
+        forms = [f for f in (_identify.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), _identify.PeakForm("x", ((0.8, 4.0),)),
+                             _identify.PeakForm("y", ((0.5, 3.0),))) if f.axis in read]
+        if not forms:
+            raise CLIError(f"study {args.study!r} reads none of the default axes z, x, y "
+                           f"(it reads {', '.join(sorted(read)) or 'none'}): give --form AXIS:LO-HI")
     result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed)
-    if args.write:
+    if args.write is not None:
         _datafile.write_psd_file(result.psd(name=Path(args.write).stem), args.write)
     if args.json:
         _emit(result.as_dict())
@@ -121,11 +126,21 @@ def _parse_vary(items: Sequence[str]) -> dict[str, list[float]]:
     return out
 
 
+def _scheduler_timeout(args, options: dict) -> None:
+    """``--scheduler-timeout`` into the dask executor's options (it belongs to --scheduler)."""
+    if args.scheduler_timeout is not None:
+        if args.scheduler is None:
+            raise CLIError("--scheduler-timeout belongs to --scheduler")
+        options["timeout"] = args.scheduler_timeout
+
+
 def _design_progress(done: int, total: int) -> None:
     print(f"\rsymride: {done}/{total} designs", end="" if done < total else "\n", file=sys.stderr)
 
 
 def cmd_sweep(args) -> None:
+    if args.csv is not None:
+        check_output_file(args.csv)             # before any work: a device, a folder, a dangling link...
     vary = _parse_vary(args.vary)
     options = {}
     if args.workers is not None:
@@ -137,10 +152,11 @@ def cmd_sweep(args) -> None:
             raise CLIError("--scheduler runs the sweep on Dask: it takes no --executor")
         args.executor = "dask"
         options["scheduler"] = args.scheduler
+    _scheduler_timeout(args, options)
     result = _sweep.sweep(args.model, args.excitation, args.params, vary=vary, grid=args.grid, method=args.method,
                           hours=args.hours, executor=args.executor,
                           progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
-    if args.csv:
+    if args.csv is not None:
         result.to_csv(args.csv)
     if args.json:
         _emit(result.as_dict())
@@ -248,8 +264,10 @@ def cmd_optimize(args) -> None:
     executor = args.executor
     if args.scheduler is not None:
         executor, ex_options["scheduler"] = "dask", args.scheduler
+    _scheduler_timeout(args, ex_options)
     problem = _problems.load_problem(args.problem)
-    if args.model is not None and args.model != problem.model:
+    given = str(Path(args.model).absolute()) if args.model and _problems.path_like(args.model) else args.model
+    if args.model is not None and given != problem.model:
         raise CLIError(f"problem {problem.name!r} is a problem of model {problem.model!r}, not {args.model!r}")
     if args.pareto is not None:
         front = _pareto.pareto_front(problem, args.trade or 0, points=args.pareto, objective=args.objective,
@@ -316,6 +334,8 @@ def add_commands(sub) -> None:
                    help="where the designs run (default serial)")
     p.add_argument("--workers", type=int, help="worker processes of --executor processes (default: CPUs)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler (tcp://host:8786)")
+    p.add_argument("--scheduler-timeout", type=float, metavar="SECONDS", help="how long to wait for the "
+                   "scheduler's handshake and for a worker (default $SYMRIDE_DASK_TIMEOUT or 30)")
     p.add_argument("--csv", metavar="FILE", help="write the table of every metric as CSV")
     _add_json(p)
     p.set_defaults(func=cmd_sweep)
@@ -333,7 +353,7 @@ def add_commands(sub) -> None:
                    "one, the others seeded random (default 1)")
     p.add_argument("--form", action="append", metavar="AXIS:LO-HI[,LO-HI]",
                    help="an excitation axis and the centre-frequency range of each of its peaks, Hz "
-                        "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3)")
+                        "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3, those the study reads)")
     p.add_argument("--holdout", type=float, default=0.0, help="fraction of rows left out of the fit and "
                    "predicted (seeded)")
     p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice and of the random starts "
@@ -363,7 +383,9 @@ def add_commands(sub) -> None:
     p.add_argument("--max-evaluations", type=int, help="objective evaluations per start (default 4000)")
     p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"])
     p.add_argument("--workers", type=int, help="worker processes of --executor processes")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler (tcp://host:8786)")
+    p.add_argument("--scheduler-timeout", type=float, metavar="SECONDS", help="how long to wait for the "
+                   "scheduler's handshake and for a worker (default $SYMRIDE_DASK_TIMEOUT or 30)")
     p.add_argument("--pareto", type=int, metavar="N", help="the Pareto front instead: N optima under limits on "
                    "one constraint (epsilon-constraint)")
     p.add_argument("--trade", metavar="LABEL", help="the constraint the front trades (label prefix, e.g. "

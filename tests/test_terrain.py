@@ -9,8 +9,8 @@ from scipy import integrate
 
 from symride.excitation.library import EXCITATIONS, get_excitation
 from symride.excitation.spectrum import ExcitationError
-from symride.excitation.terrain import (COHERENCE_MODELS, IsotropicCoherence, TerrainProfile, Wheel,
-                                        parse_terrain_text, read_terrain_file, wheel_inputs)
+from symride.excitation.terrain import (COHERENCE_MODELS, MAX_SPEED, MIN_SPEED, IsotropicCoherence, TerrainProfile,
+                                        Wheel, check_speed, parse_terrain_text, read_terrain_file, wheel_inputs)
 from symride.excitation.timeseries import sine_series, welch
 
 L, B, V = 2.59, 1.7, 3.0
@@ -133,8 +133,8 @@ def test_excitation_source_defaults_and_options():
 
 
 @pytest.mark.parametrize("options, message", [
-    ({"speed": 0.0}, "speed must be a number in"),
-    ({"speed": 1e4}, "speed must be a number in"),
+    ({"speed": 0.0}, "speed must be a finite number from 0.1 to 30 m/s"),
+    ({"speed": 1e4}, "speed must be a finite number from 0.1 to 30 m/s"),
     ({"track": -1.0}, "track must be"),
     ({"coherence": "partial"}, "unknown coherence 'partial' (valid: isotropic, none, full)"),
 ], ids=["zero-speed", "huge-speed", "negative-track", "unknown-coherence"])
@@ -185,3 +185,94 @@ def test_terrain_file_in_elevation_and_slope_units(tmp_path):
 def test_bad_terrain_files_name_the_line(text, message):
     with pytest.raises(ExcitationError, match=message):
         parse_terrain_text(text, "field.terrain")
+
+
+# ---------------------------------------------------------------- issue 22: one bound on the vehicle speed
+_BAD_SPEEDS = [0.0, -1.0, 0.05, 30.5, 1e9, 1e-300, float("nan"), float("inf"), -float("inf"), True, "3"]
+_BAD_IDS = ["zero", "negative", "below-min", "above-max", "huge", "tiny", "nan", "inf", "-inf", "bool", "string"]
+
+
+@pytest.mark.parametrize("speed", _BAD_SPEEDS, ids=_BAD_IDS)
+def test_check_speed_refuses_what_no_vehicle_drives(speed):
+    with pytest.raises(ExcitationError, match=r"speed must be a finite number from 0.1 to 30 m/s \(0.36 to 108 km/h"):
+        check_speed(speed)
+
+
+@pytest.mark.parametrize("speed", [MIN_SPEED, 12 / 3.6, MAX_SPEED, np.float64(5.0)], ids=["min", "12kmh", "max", "numpy"])
+def test_check_speed_takes_the_range_inclusive(speed):
+    assert check_speed(speed) == float(speed)
+
+
+@pytest.mark.parametrize("excitation", ["iso8608_c", "terrain_iso8608_c"], ids=["road", "terrain"])
+@pytest.mark.parametrize("speed", [0.0, 31.0, float("nan"), float("inf")], ids=["zero", "fast", "nan", "inf"])
+def test_road_and_terrain_excitations_share_the_speed_bound(excitation, speed):
+    with pytest.raises(ExcitationError, match=f"{excitation}: speed must be a finite number from 0.1 to 30 m/s"):
+        get_excitation(excitation, F, speed=speed)
+
+
+@pytest.mark.parametrize("speed", [0.0, 31.0, float("nan")], ids=["zero", "fast", "nan"])
+def test_wheel_inputs_check_the_speed(speed):
+    with pytest.raises(ExcitationError, match="speed must be a finite number from 0.1 to 30 m/s"):
+        wheel_inputs(TerrainProfile.iso8608("C"), [Wheel("zf", 0.0, 0.0)], speed, F)
+
+
+@pytest.mark.parametrize("v", [MIN_SPEED, 1.0, MAX_SPEED], ids=["min", "1m/s", "max"])
+def test_the_road_spectrum_up_to_the_speed_bounds_is_the_closed_form(v):
+    """ISO 8608 class C (Gd(0.1) = 256e-6 m^3), waviness 2: (2 pi f)^4 Gd(n0) (n/n0)^-2 / v with n = f / v,
+    zero outside the class's 0.011-2.83 cycles/m."""
+    f = np.array([0.2, 0.5, 2.0, 8.0, 40.0])
+    n = f / v
+    expected = np.where((n >= 0.011) & (n <= 2.83), (2 * math.pi * f) ** 4 * 256e-6 * (n / 0.1) ** -2 / v, 0.0)
+    assert_allclose(get_excitation("iso8608_c", f, speed=v).auto["z"], expected, rtol=1e-12)
+
+
+# ------------------------------------- issue 22: terrain files with extreme values, checked as read
+TERRAIN_HEADER = "# units: cycle/m, m^3\nn, Gd\n"
+EXTREME_TERRAIN = [
+    ("0.1, 1e300\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: '1e300' is out of range \(valid: 0, or 1e-30 to 1e\+06"),
+    ("0.1, inf\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: 'inf' is out of range"),
+    ("0.1, nan\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: 'nan' is out of range"),
+    ("0.1, 1e-320\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: '1e-320' is out of range"),
+    ("0.1, -1e-3\n0.2, 1e-3\n", r"t.terrain:3: field Gd/Gs: negative Gd/Gs '-1e-3'"),
+    ("1e300, 1e-3\n1e301, 1e-3\n", r"t.terrain:3: field n: '1e300' cycles/m is outside 0.0001 to 1000 cycles/m"),
+    ("1e-9, 1e-3\n0.2, 1e-3\n", r"t.terrain:3: field n: '1e-9' cycles/m is outside"),
+    ("-inf, 1e-3\n0.2, 1e-3\n", r"t.terrain:3: field n: '-inf' cycles/m is outside"),
+    ("0, 1e-3\n0.2, 1e-3\n", r"t.terrain:3: field n: '0' cycles/m is outside"),
+    ("0.2, 1e-3\n0.2, 1e-3\n", r"t.terrain:4: field n: 0.2 after 0.2: spatial frequencies must increase strictly"),
+    ("0.1, 1e-3\n", r"t.terrain: 1 data row \(valid: at least 2\)"),
+    ("", r"t.terrain: 0 data rows \(valid: at least 2\)"),
+]
+
+
+@pytest.mark.parametrize(("rows", "message"), EXTREME_TERRAIN,
+                         ids=["gd-1e300", "gd-inf", "gd-nan", "gd-denormal", "gd-negative", "n-1e300", "n-tiny",
+                              "n-minus-inf", "n-zero", "n-duplicate", "one-row", "no-rows"])
+def test_extreme_terrain_values_name_file_line_field_and_range(rows, message):
+    with pytest.raises(ExcitationError, match=message):
+        parse_terrain_text(TERRAIN_HEADER + rows, "t.terrain")
+
+
+def test_every_bad_terrain_row_is_reported_at_once():
+    with pytest.raises(ExcitationError) as info:
+        parse_terrain_text(TERRAIN_HEADER + "1e300, 1e-3\n0.2, inf\n0.3, 1e-3\n", "t.terrain")
+    assert sorted({p.split(": field")[0] for p in info.value.problems}) == ["t.terrain:3", "t.terrain:4"]
+
+
+def test_a_terrain_file_with_too_many_rows_is_refused_at_the_row(tmp_path):
+    import symride.excitation.terrain as terrain
+    rows = "".join(f"{n:.9g}, 1e-3\n" for n in np.geomspace(1e-3, 1e2, terrain.TERRAIN_MAX_ROWS + 1))
+    with pytest.raises(ExcitationError, match=rf"t.terrain:{terrain.TERRAIN_MAX_ROWS + 3}: more than "
+                                              rf"{terrain.TERRAIN_MAX_ROWS} data rows"):
+        parse_terrain_text(TERRAIN_HEADER + rows, "t.terrain")
+
+
+def test_a_ride_on_an_extreme_terrain_file_is_a_clear_cli_error(tmp_path):
+    import subprocess
+    import sys
+    p = tmp_path / "bad.terrain"
+    p.write_text(TERRAIN_HEADER + "0.05, 1e308\n2.0, 1e-5\n")
+    proc = subprocess.run([sys.executable, "-m", "symride", "ride", "tractor_cab_seat", "--excitation",
+                           "terrain_iso8608_d", "--option", f"profile={p}"], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 2, proc.stderr
+    assert f"{p}:3: field Gd/Gs: '1e308' is out of range" in proc.stderr and "internal error" not in proc.stderr

@@ -78,6 +78,9 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
     objective : replace the objective's kind (``"weighted_rms"``, ``"vdv"``, ...), same axis
     """
     p = problem if isinstance(problem, Problem) else load_problem(problem)
+    if isinstance(constraint, bool) or not isinstance(constraint, (int, str)):
+        raise ProblemError(f"constraint must be an index or a label prefix of problem {p.name!r}'s constraints "
+                           f"({', '.join(c.label for c in p.constraints)}), got {constraint!r}")
     if isinstance(constraint, int):
         if not 0 <= constraint < len(p.constraints):
             raise ProblemError(f"problem {p.name!r} has {len(p.constraints)} constraints; got index {constraint}")
@@ -92,7 +95,11 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
     if traded.max is None:
         raise ProblemError(f"the front trades a constraint with a max; {traded.label} has none")
     if objective is not None:
-        p = replace(p, objective=replace(p.objective, kind=objective))
+        try:
+            p = replace(p, objective=replace(p.objective, kind=objective))
+        except ProblemError as exc:
+            raise ProblemError(f"objective (--objective) of the front of {p.name!r}: {'; '.join(exc.problems)}"
+                               ) from None
     solved: dict = {}
     if limits is None:
         if not (isinstance(points, int) and 2 <= points <= MAX_POINTS):

@@ -39,6 +39,7 @@ Bundled sources
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -46,7 +47,7 @@ import numpy as np
 
 from .datafile import read_psd_file
 from .spectrum import PSD, ExcitationError
-from .terrain import COHERENCE_MODELS, TerrainProfile, Wheel, read_terrain_file, wheel_inputs
+from .terrain import COHERENCE_MODELS, TerrainProfile, Wheel, check_speed, read_terrain_file, wheel_inputs
 
 __all__ = [
     "ExcitationSource",
@@ -60,6 +61,8 @@ __all__ = [
     "get_excitation",
     "DEFAULT_FREQS",
     "DATA_DIR",
+    "ExcitationSpectrum",
+    "excitation_spectrum",
 ]
 
 #: frequency grid of formula excitations when none is given: 0.05-50 Hz, log-spaced
@@ -84,6 +87,18 @@ class ExcitationSource:
     def psd(self, freqs_hz=None, **options) -> PSD:
         """The excitation's spectra on *freqs_hz* (default: its natural grid)."""
         raise NotImplementedError
+
+    def breakpoints(self, **options) -> np.ndarray:
+        """Frequencies (Hz) where the spectra are not smooth (the ends of a formula's pieces, tabulated
+        points): integrals over frequency put panel edges there.  None for a smooth formula."""
+        self._check_options(options)
+        return np.zeros(0)
+
+    def spectrum(self, **options) -> ExcitationSpectrum:
+        """The excitation as a function of frequency (:class:`ExcitationSpectrum`), its options checked once."""
+        base = self.psd(None, **options)
+        return ExcitationSpectrum(base.name, base.f_min, base.f_max, self.breakpoints(**options),
+                                  lambda f: self.psd(f, **options).as_acceleration())
 
     def _check_options(self, options):
         unknown = sorted(set(options) - set(self.options))
@@ -177,9 +192,10 @@ class RoadClass(ExcitationSource):
 
     def psd(self, freqs_hz=None, **options):
         opts = self._check_options(options)
-        v = float(opts["speed"])
-        if not (v > 0 and math.isfinite(v)):
-            raise ExcitationError(f"{self.name}: speed must be > 0 m/s, got {v}")
+        try:
+            v = check_speed(opts["speed"])
+        except ExcitationError as exc:
+            raise ExcitationError(f"{self.name}: {exc}") from None
         f = _grid(freqs_hz)
         n = f / v
         n0 = 0.1
@@ -189,6 +205,11 @@ class RoadClass(ExcitationSource):
         return PSD(f, {"z": s}, {"z": "(m/s^2)^2/Hz"}, name=f"{self.name}@{v * 3.6:.3g}km/h",
                    description=f"ISO 8608 class {self.road_class} at {v * 3.6:.3g} km/h",
                    provenance="ISO 8608: Gd(n0) geometric class mean, waviness 2, 0.011-2.83 cycles/m")
+
+    def breakpoints(self, **options) -> np.ndarray:
+        """The ends of the class's spatial range at the speed: ``0.011 v`` and ``2.83 v`` Hz."""
+        v = float(self._check_options(options)["speed"])
+        return np.array(ROAD_N_RANGE) * v
 
 
 def _terrain_defaults() -> dict:
@@ -205,10 +226,15 @@ class TerrainSource(ExcitationSource):
     axes: tuple = ("zfl", "zfr", "zrl", "zrr")
     options: dict = field(default_factory=_terrain_defaults)
 
-    def psd(self, freqs_hz=None, **options):
+    def _settings(self, options) -> tuple[dict, TerrainProfile]:
+        """The checked options and the terrain profile they name."""
         opts = self._check_options(options)
         problems = []
-        for key, lo, hi in (("speed", 0.0, 100.0), ("wheelbase", 0.0, 50.0), ("track", 0.0, 10.0)):
+        try:
+            check_speed(opts["speed"])
+        except ExcitationError as exc:
+            problems.append(str(exc))
+        for key, lo, hi in (("wheelbase", 0.0, 50.0), ("track", 0.0, 10.0)):
             v = opts[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo < v <= hi):
                 problems.append(f"{key} must be a number in ({lo:g}, {hi:g}] m{'/s' if key == 'speed' else ''}, "
@@ -219,12 +245,34 @@ class TerrainSource(ExcitationSource):
             raise ExcitationError([f"{self.name}: {p}" for p in problems])
         profile = read_terrain_file(opts["profile"]) if opts["profile"] is not None else \
             TerrainProfile.iso8608(self.road_class)
+        return opts, profile
+
+    def psd(self, freqs_hz=None, **options):
+        opts, profile = self._settings(options)
         L, B = float(opts["wheelbase"]), float(opts["track"])
         wheels = [Wheel("zfl", 0.0, -B / 2), Wheel("zfr", 0.0, B / 2), Wheel("zrl", -L, -B / 2),
                   Wheel("zrr", -L, B / 2)]
         f = _grid(freqs_hz)
         return wheel_inputs(profile, wheels, float(opts["speed"]), f, coherence=opts["coherence"],
                             name=f"{self.name}@{opts['speed'] * 3.6:.3g}km/h")
+
+    def breakpoints(self, **options) -> np.ndarray:
+        """The profile's tabulated spatial frequencies at the speed, ``n v`` Hz (its interpolation's kinks)."""
+        opts, profile = self._settings(options)
+        return np.asarray(profile.n) * float(opts["speed"])
+
+    def spectrum(self, **options) -> ExcitationSpectrum:
+        """As :meth:`ExcitationSource.spectrum`, the profile (file) read once."""
+        opts, profile = self._settings(options)
+        L, B = float(opts["wheelbase"]), float(opts["track"])
+        wheels = [Wheel("zfl", 0.0, -B / 2), Wheel("zfr", 0.0, B / 2), Wheel("zrl", -L, -B / 2),
+                  Wheel("zrr", -L, B / 2)]
+        name = f"{self.name}@{opts['speed'] * 3.6:.3g}km/h"
+
+        def at(f):
+            return wheel_inputs(profile, wheels, float(opts["speed"]), f, coherence=opts["coherence"], name=name)
+        return ExcitationSpectrum(name, float(DEFAULT_FREQS[0]), float(DEFAULT_FREQS[-1]),
+                                  np.asarray(profile.n) * float(opts["speed"]), at)
 
 
 @dataclass
@@ -241,6 +289,16 @@ class DataFileSource(ExcitationSource):
         self._check_options(options)
         data = read_psd_file(self.path)
         return data if freqs_hz is None else data.at(freqs_hz)
+
+    def breakpoints(self, **options) -> np.ndarray:
+        """The file's tabulated frequencies."""
+        self._check_options(options)
+        return np.asarray(read_psd_file(self.path).freqs_hz)
+
+    def spectrum(self, **options) -> ExcitationSpectrum:
+        """As :meth:`ExcitationSource.spectrum`, the file read once."""
+        self._check_options(options)
+        return _data_spectrum(read_psd_file(self.path))
 
 
 _SEAT_TESTS = [
@@ -309,3 +367,50 @@ def get_excitation(name_or_path: str | Path, freqs_hz=None, **options) -> PSD:
         data = read_psd_file(path)
         return data if freqs_hz is None else data.at(freqs_hz)
     raise ExcitationError(f"unknown excitation {key!r} (valid: {', '.join(EXCITATIONS)}, or a PSD file path)")
+
+
+@dataclass(frozen=True)
+class ExcitationSpectrum:
+    """An excitation as a function of frequency, for integrals that choose their own frequencies.
+
+    Attributes
+    ----------
+    name : str
+    f_min, f_max : float
+        The range of its natural grid (or data), Hz.
+    breakpoints : array
+        Frequencies where the spectra are not smooth (tabulated points, the
+        ends of a formula's pieces).
+    at : callable
+        ``at(freqs_hz)`` -> :class:`PSD` of accelerations on those frequencies
+        (:meth:`PSD.as_acceleration`): a formula evaluated there, data
+        interpolated (log-log, zero outside the data).
+    """
+
+    name: str
+    f_min: float
+    f_max: float
+    breakpoints: np.ndarray
+    at: Callable
+
+
+def excitation_spectrum(excitation: str | Path | PSD, **options) -> ExcitationSpectrum:
+    """The excitation named (as :func:`get_excitation` takes it), or a :class:`PSD`, as a function of frequency.
+
+    A PSD data file is read once; a formula is evaluated wherever asked, so an
+    integral over its spectrum does not depend on any grid.
+    """
+    if isinstance(excitation, PSD):
+        data = excitation
+    else:
+        key = str(excitation)
+        if key in EXCITATIONS:
+            return EXCITATIONS[key].spectrum(**options)
+        data = get_excitation(excitation, **options)
+    return _data_spectrum(data)
+
+
+def _data_spectrum(data: PSD) -> ExcitationSpectrum:
+    """Tabulated spectra as a function of frequency: interpolated as :meth:`PSD.at` does."""
+    data = data.as_acceleration()
+    return ExcitationSpectrum(data.name, data.f_min, data.f_max, np.asarray(data.freqs_hz), data.at)
