@@ -35,11 +35,17 @@ import sys
 import tempfile
 from pathlib import Path
 
-from symride.report.pdf import CHROMIUM_FLAGS
+from symride.report.pdf import CHROMIUM_FLAGS, combined_html
 from symride.report.pdf import find_chromium as default_chromium
 
 #: viewports the checks run at: (name, width, height) in CSS pixels
 VIEWPORTS = (("desktop", 1280, 900), ("phone", 390, 844))
+#: viewports at which nothing may scroll inside its own box (equations and tables fit, as on paper)
+FULL_WIDTHS = ("desktop",)
+#: the printed pages' content boxes in CSS pixels (96 px/in), less the PDF's 12 mm margins: the variant pages
+#: on portrait A4 (210 mm), the index on landscape A4 (297 mm; ``@page index`` of symride.report.pdf)
+PRINT_WIDTH = round((210 - 2 * 12) / 25.4 * 96)
+PRINT_WIDTH_INDEX = round((297 - 2 * 12) / 25.4 * 96)
 #: Chromium's flags: symride's own (no network, no sandbox as root), and time for the page's scripts
 FLAGS = (*CHROMIUM_FLAGS, "--hide-scrollbars", "--virtual-time-budget=4000", "--allow-file-access-from-files")
 
@@ -77,14 +83,25 @@ window.addEventListener("load", function () {
     var hit = text.match(re);
     if (hit) problems.push("raw markup visible as text: " + JSON.stringify(hit[0]));
   });
-  // nothing wider than the viewport
+  // nothing wider than the viewport; at the full widths (desktop, the printed page) nothing scrolls out of
+  // sight inside its own box either: every equation, table box and the body fit
+  var full = window.__symrideFullWidth === true;
   if (document.documentElement.scrollWidth > width + 1)
     problems.push("page scrolls sideways: " + document.documentElement.scrollWidth + " px wide in a " + width + " px viewport");
+  if (full && document.body.scrollWidth > document.body.clientWidth + 1)
+    problems.push("body content is " + document.body.scrollWidth + " px wide in its " + document.body.clientWidth + " px box");
   Array.prototype.forEach.call(document.body.querySelectorAll("*"), function (el) {
-    if (el.closest(".scroll, .math, .plot svg")) return;
+    if (el.closest(".scroll, .math, .plot svg")) return;        // boxes that scroll: checked as a whole below
     var r = el.getBoundingClientRect();
     if (r.width > 0 && r.right > width + 1)
       problems.push("<" + el.tagName.toLowerCase() + "> reaches " + Math.round(r.right) + " px in a " + width + " px viewport");
+  });
+  if (full) Array.prototype.forEach.call(document.querySelectorAll(".scroll, .math"), function (box, i) {
+    if (box.scrollWidth > box.clientWidth + 1) {
+      var what = box.querySelector("math") ? "equation" : "table";
+      problems.push(what + " box #" + (i + 1) + " (" + (box.textContent.trim().slice(0, 40)) + ") scrolls: " +
+                    box.scrollWidth + " px of content in " + box.clientWidth + " px");
+    }
   });
   // figures: title and labelled axes with units
   var svgs = document.querySelectorAll(".plot svg");
@@ -117,6 +134,23 @@ window.addEventListener("load", function () {
     });
     if (panels.length === 0) problems.push(name + " has no axes");
   });
+  // tables: a heading for every column, none blank
+  Array.prototype.forEach.call(document.querySelectorAll("table"), function (table, i) {
+    var name = "table #" + (i + 1) + " (" + (table.caption ? table.caption.textContent : (table.rows[0] ? table.rows[0].textContent.slice(0, 40) : "")) + ")";
+    var head = table.tHead && table.tHead.rows.length ? table.tHead.rows[0] : table.rows[0];
+    if (!head || head.querySelector("th") === null) { problems.push(name + " has no heading row"); return; }
+    var spans = 0;
+    Array.prototype.forEach.call(head.cells, function (cell) { spans += cell.colSpan; });
+    var headings = table.tHead ? table.tHead.querySelectorAll("th") : head.cells;
+    Array.prototype.forEach.call(headings, function (cell, k) {
+      if (cell.textContent.trim() === "") problems.push(name + ": heading " + (k + 1) + " is blank");
+    });
+    Array.prototype.forEach.call(table.rows, function (tr, k) {
+      var n = 0;
+      Array.prototype.forEach.call(tr.cells, function (c) { n += c.colSpan; });
+      if (n > spans) problems.push(name + ": row " + (k + 1) + " has " + n + " cells under " + spans + " headings");
+    });
+  });
   // tables: a non-empty data row
   var tables = document.querySelectorAll("table");
   out.tables = tables.length;
@@ -142,10 +176,14 @@ def find_chromium(explicit: str | None = None) -> str | None:
 
 
 def check_page(chromium: str, page: Path, width: int, height: int, work: Path,
-               screenshot: Path | None = None) -> dict:
-    """Open an instrumented copy of *page* at *width* x *height*; returns the measurements and problems."""
+               screenshot: Path | None = None, *, full: bool = False) -> dict:
+    """Open an instrumented copy of *page* at *width* x *height*; returns the measurements and problems.
+
+    With *full*, no equation or table may scroll inside its own box (what a desktop reader and the paper get).
+    """
     text = page.read_text(encoding="utf-8")
-    text = text.replace("<head>", "<head>" + _HOOK, 1).replace("</body>", _CHECKS + "</body>", 1)
+    hook = _HOOK + ("<script>window.__symrideFullWidth = true;</script>" if full else "")
+    text = text.replace("<head>", "<head>" + hook, 1).replace("</body>", _CHECKS + "</body>", 1)
     copy = work / page.name
     copy.write_text(text, encoding="utf-8")
     profile = tempfile.mkdtemp(dir=work)
@@ -181,11 +219,44 @@ def check_report(folder: str | Path, chromium: str, screenshots: str | Path | No
         for page in pages:
             for name, width, height in VIEWPORTS:
                 shot = shots / f"{page.stem}-{name}.png" if shots and (shoot is None or page.name in shoot) else None
-                result = check_page(chromium, page, width, height, work, shot)
+                result = check_page(chromium, page, width, height, work, shot, full=name in FULL_WIDTHS)
                 problems += [f"{page.name} @ {name}: {p}" for p in result["problems"]]
                 if name == VIEWPORTS[0][0]:
                     for key in ("math", "figures", "tables"):
                         counts[key] += result[key]
+    return problems, counts
+
+
+def print_layout(folder: str | Path, part: str = "pages") -> str:
+    """The report as ``symride report --pdf`` prints it (:func:`symride.report.pdf.combined_html`), with its
+    print rules applied on screen: *part* ``"index"`` is the index alone (printed on landscape pages, open it
+    at :data:`PRINT_WIDTH_INDEX` pixels), ``"pages"`` the variant pages (portrait, :data:`PRINT_WIDTH`)."""
+    folder = Path(folder)
+    files = {p.name: p.read_text(encoding="utf-8") for p in folder.glob("*.html")}
+    pages = sorted(n for n in files if n != "index.html")
+    doc = combined_html(files, pages, "print layout").replace("@media print", "@media all")
+    body = doc.split("<body>", 1)[1]
+    index, rest = body.split('<section class="variant"', 1) if pages else (body, "</body></html>")
+    head = doc.split("<body>", 1)[0] + "<body>"
+    return head + (index + "</body></html>" if part == "index" else '<section class="variant"' + rest)
+
+
+def check_print(folder: str | Path, chromium: str, screenshots: Path | None = None) -> tuple[list, dict]:
+    """The checks on the printed layout of a report folder, at the width of the page's content box (the index
+    on landscape pages, the variant pages on portrait ones): (problems as ``print ...: problem``, counts).
+    With *screenshots*, ``print-index.png`` and ``print-pages.png`` go there."""
+    problems, counts = [], {"math": 0, "figures": 0, "tables": 0}
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        (work / "print").mkdir()
+        for part, width in (("index", PRINT_WIDTH_INDEX), ("pages", PRINT_WIDTH)):
+            page = work / "print" / f"print-{part}.html"
+            page.write_text(print_layout(folder, part), encoding="utf-8")
+            shot = Path(screenshots) / f"print-{part}.png" if screenshots else None
+            result = check_page(chromium, page, width, 1100, work, shot, full=True)
+            problems += [f"print {part} @ {width} px: {p}" for p in result["problems"]]
+            for key in counts:
+                counts[key] += result[key]
     return problems, counts
 
 
@@ -200,6 +271,7 @@ def main(argv=None) -> int:
         print("check_report_in_browser: Chromium not found (Debian: apt-get install chromium)", file=sys.stderr)
         return 2
     problems, counts = check_report(args.folder, chromium, args.screenshots)
+    problems += check_print(args.folder, chromium, args.screenshots)[0]
     for p in problems:
         print(p)
     print(f"{counts.get('pages', 0)} pages, {counts.get('math', 0)} equations, {counts.get('figures', 0)} figures, "

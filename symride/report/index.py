@@ -22,7 +22,7 @@ from ..plotting import figure_svg, plot_overlay
 from .page import CSS, ENV, PageResult, csv_text
 from .recipe import ReportRecipe
 
-__all__ = ["index_files", "AXIS_ORDER"]
+__all__ = ["index_files", "column_titles", "header_rows", "AXIS_ORDER"]
 
 #: order of the ride axes in the tables
 AXIS_ORDER = ("vertical", "lateral", "longitudinal", "roll", "pitch")
@@ -136,12 +136,32 @@ def _ride_tables(results: Sequence[PageResult], params: list[str]) -> list[dict]
             [f"head {a}:wrms" for a in heads] + ["vector_sum", "health", "vdv", "travel"]
         _mark_best(rows, columns)
         units = {a: next((rd["axes"][a]["unit"] for _, rd in found if a in rd["axes"]), "") for a in axes}
-        titles = {f"{a}:wrms": f"{a} weighted rms ({units[a]})" for a in axes}
+        titles = {f"{a}:wrms": f"{a} weighted rms ({_pretty_unit(units[a])})" for a in axes}
         titles |= {f"{a}:exposure": f"{a} allowable exposure, 1985 FDP (h)" for a in axes}
-        titles |= {f"head {a}:wrms": f"head {a} weighted rms (m/s^2; biodynamic operators)" for a in heads}
+        titles |= {f"head {a}:wrms": f"head {a} weighted rms (m/s²; biodynamic operators)" for a in heads}
+        groups = {f"{a}:wrms": (a, f"weighted rms ({_pretty_unit(units[a])})") for a in axes}
+        groups |= {f"{a}:exposure": (a, "allowable exposure (h)") for a in axes}
+        groups |= {f"head {a}:wrms": (f"head {a}", "weighted rms (m/s²)") for a in heads}
+        titles = column_titles(columns, titles)
+        shown = _shown(rows, columns)
         tables.append({"excitation": exc, "axes": axes, "rows": rows, "columns": columns, "titles": titles,
+                       "shown": shown, "lead": ["method"],    # the model is in the modes table (and in the CSV)
+                       "head": header_rows(["variant", "method", *shown],
+                                           {"variant": "variant", "method": "method", **titles},
+                                           groups),
                        "slug": re.sub(r"[^A-Za-z0-9_.-]+", "_", exc).strip("_.-") or "excitation"})
     return tables
+
+
+def _shown(rows: list[dict], columns: Sequence[str]) -> list[str]:
+    """The columns the HTML table shows: those with a value in some row (a rotational axis has no 1985
+    exposure, for instance); the CSV keeps every column."""
+    return [c for c in columns if any(r["cells"][c]["v"] is not None or r["cells"][c]["text"] for r in rows)]
+
+
+def _pretty_unit(unit: str) -> str:
+    """A unit as the page prints it: ``m/s^2`` as ``m/s²``."""
+    return unit.replace("^2", "²").replace("^3", "³")
 
 
 def _overlays(results: Sequence[PageResult], tables: list[dict]) -> list[str]:
@@ -178,8 +198,50 @@ _COLUMN_TITLES = {"dof": "DOF", "set": "set", "modes": "modes (Hz)", "zeta_min":
                   "vdv": "estimated VDV (m/s^1.75)", "travel": "largest rms travel (m)"}
 
 
-def _title(col: str) -> str:
-    return _COLUMN_TITLES.get(col, col)
+def column_titles(columns: Sequence[str], own: dict[str, str] | None = None) -> dict[str, str]:
+    """The heading of every column of one index table: *own* (a table's per-axis headings), else the common
+    headings, else the column's key itself (a parameter name), so no heading is ever blank.
+
+    Examples
+    --------
+    >>> column_titles(["K7", "peak"])
+    {'K7': 'K7', 'peak': 'peak |H|'}
+    """
+    own = own or {}
+    return {c: own.get(c) or _COLUMN_TITLES.get(c) or c for c in columns}
+
+
+def header_rows(columns: Sequence[str], titles: dict[str, str],
+                groups: dict[str, tuple[str, str]] | None = None) -> list[list[dict]]:
+    """The heading rows of an index table: one row, or, when some columns are *groups* (column -> (group,
+    sub-heading)), a row of group headings over a row of sub-headings (adjacent columns of the same group
+    share one heading; the other columns span both rows).  Each cell: ``text``, ``title`` (the whole
+    heading), ``colspan``, ``rowspan`` and ``col``, the index of the column it heads (None for a group
+    heading), which the sorting script uses.
+
+    Examples
+    --------
+    >>> [[c["text"] for c in r] for r in header_rows(["a", "x:1", "x:2"], {"a": "A", "x:1": "x one",
+    ...  "x:2": "x two"}, {"x:1": ("x", "one"), "x:2": ("x", "two")})]
+    [['A', 'x'], ['one', 'two']]
+    """
+    groups = groups or {}
+    if not any(c in groups for c in columns):
+        return [[{"text": titles[c], "title": titles[c], "colspan": 1, "rowspan": 1, "col": k}
+                 for k, c in enumerate(columns)]]
+    top: list[dict] = []
+    sub: list[dict] = []
+    for k, c in enumerate(columns):
+        if c not in groups:
+            top.append({"text": titles[c], "title": titles[c], "colspan": 1, "rowspan": 2, "col": k})
+            continue
+        group, text = groups[c]
+        if top and top[-1]["col"] is None and top[-1]["text"] == group and columns[k - 1] in groups:
+            top[-1]["colspan"] += 1
+        else:
+            top.append({"text": group, "title": group, "colspan": 1, "rowspan": 1, "col": None})
+        sub.append({"text": text, "title": titles[c], "colspan": 1, "rowspan": 1, "col": k})
+    return [top, sub]
 
 
 def _csv(rows: list[dict], columns: list[str], extra: Sequence[str] = ()) -> str:
@@ -200,8 +262,11 @@ def index_files(results: Sequence[PageResult], recipe: ReportRecipe) -> dict[str
               "variants": [r.summary for r in results], "files": sorted(files) + ["report.json"]}
     files["report.json"] = json.dumps(json_safe(report), indent=1, allow_nan=False) + "\n"
     files["index.html"] = ENV.get_template("index.html").render(
-        title=recipe.title, version=__version__, css=CSS, modes={"rows": mode_rows, "columns": mode_columns},
-        tables=tables, titles={c: _title(c) for c in mode_columns} | {k: v for t in tables for k, v in t["titles"].items()},
+        title=recipe.title, version=__version__, css=CSS,
+        modes={"rows": mode_rows, "columns": mode_columns, "lead": ["model"], "shown": mode_columns,
+               "head": header_rows(["variant", "model", *mode_columns],
+                                   {"variant": "variant", "model": "model", **column_titles(mode_columns)})},
+        tables=tables,
         overlays=_overlays(results, tables), files=sorted(files), design=[
             (r.summary["label"], r.page, r.summary["design"]) for r in results if r.summary.get("design")])
     return files

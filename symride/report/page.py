@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import jinja2
+from markupsafe import Markup, escape
 import numpy as np
 import sympy as sp
 
@@ -40,6 +41,40 @@ ENV = jinja2.Environment(loader=jinja2.PackageLoader("symride.report", "template
                          autoescape=jinja2.select_autoescape(["html"]), keep_trailing_newline=True)
 #: the style sheet every page embeds
 CSS = (Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8")
+#: widths (em of the math font) a display equation may take on screen (a 1280 px desktop page holds about
+#: 66) and on the printed A4 page (about 48); wider ones are set smaller there (:func:`math_fit`)
+SCREEN_MATH_EM, PRINT_MATH_EM = 62.0, 44.0
+#: never set an equation smaller than this fraction of the text's math size
+MIN_MATH_FIT = 0.4
+
+
+def math_fit(markup: str) -> str:
+    """The ``style`` of a display equation's box: font scales that make it fit the desktop page and the printed
+    page (``--fit-screen``, ``--fit-print``; empty when it fits both as it is).
+
+    Long equations of motion are broken into rows when generated (:func:`symride.symbolic.printing.broken_equation`);
+    what cannot be broken (a wide matrix) is scaled, down to :data:`MIN_MATH_FIT`.
+
+    Examples
+    --------
+    >>> math_fit("<math><mi>x</mi></math>")
+    ''
+    """
+    width = printing.mathml_width(markup)
+    scales = {name: max(min(1.0, room / width), MIN_MATH_FIT) if width > 0 else 1.0
+              for name, room in (("screen", SCREEN_MATH_EM), ("print", PRINT_MATH_EM))}
+    return "; ".join(f"--fit-{k}: {v:.3f}" for k, v in scales.items() if v < 1.0)
+
+
+ENV.globals["math_fit"] = math_fit
+
+
+def breakable(text) -> Markup:
+    """*text* escaped, with a line-break opportunity after each ``_`` (long model names wrap in narrow columns)."""
+    return escape(str(text)).replace("_", Markup("_<wbr>"))
+
+
+ENV.filters["breakable"] = breakable
 
 
 @dataclass(frozen=True)

@@ -32,11 +32,15 @@ PDF_TIMEOUT = 600
 
 _PRINT_CSS = """
 @page { size: A4; margin: 12mm; }
+@page index { size: A4 landscape; margin: 12mm; }
+#page-index { page: index; }
 .variant { break-before: page; }
 @media print {
   body { max-width: none; margin: 0; font-size: 10pt; }
   .scroll, .math { overflow: visible; }
   table { font-size: 0.8em; } nav, .toc { display: none; }
+  th, td { padding: 0.15em 0.3em; }
+  .math math { font-size: calc(1.05em * var(--fit-print, 1)); }
   .plot svg { max-width: 100%; height: auto; break-inside: avoid; }
   h2, h3 { break-after: avoid; }
 }

@@ -12,6 +12,7 @@ SymPy only: this module never imports numpy.
 from __future__ import annotations
 
 import re
+import xml.dom.minidom
 from html.entities import html5
 
 import sympy as sp
@@ -29,6 +30,9 @@ __all__ = [
     "mathml_equations",
     "mathml_matrix_form",
     "mathml_derived",
+    "mathml_width",
+    "broken_equation",
+    "MAX_EQUATION_EM",
 ]
 
 _DOTS = {0: "", 1: "dot", 2: "ddot"}
@@ -273,9 +277,10 @@ def latex_document(model: SymbolicModel) -> str:
 
 
 def mathml_equations(model: SymbolicModel) -> list[str]:
-    """One MathML block per coordinate's equation of motion."""
+    """One MathML block per coordinate's equation of motion (broken into rows when long:
+    :func:`broken_equation`)."""
     mapping = display_map(model)
-    return [f'<math display="block"><mrow>{_mathml_side(lhs, nl)}<mo>=</mo>{_mathml_side(rhs)}</mrow></math>'
+    return [f'<math display="block">{broken_equation(_mathml_side(lhs, nl), _mathml_side(rhs))}</math>'
             for lhs, nl, rhs in _scalar_terms(model, mapping)]
 
 
@@ -291,3 +296,145 @@ def mathml_derived(model: SymbolicModel) -> list[str]:
     mapping = display_map(model)
     return [mathml(sp.Eq(p.symbol.xreplace(mapping), p.expr.xreplace(mapping), evaluate=False), display=True)
             for p in model.derived_parameters]
+
+
+# ------------------------------------------------------------------ long equations
+# Browsers do not break MathML lines (Chromium implements MathML Core, which has no linebreaking), so a long
+# equation of motion is broken here: at its top-level + and - signs, into rows of an aligned table, each row
+# at most MAX_EQUATION_EM wide by the estimate of mathml_width.
+
+#: a display equation estimated wider than this (em of the math font) is broken into rows; the printed
+#: A4 page's content box holds about 48 em of the report's math, a 1280 px desktop page about 66 em
+MAX_EQUATION_EM = 40.0
+#: estimated advance of an operator's text and its spacing, em (binary and relational operators get
+#: MathML's medium and thick spaces on both sides)
+_OPERATOR_EM = {"+": 1.22, "-": 1.22, "\u2212": 1.22, "=": 1.33, "<": 1.33, ">": 1.33, "\u2264": 1.33,
+                "\u2265": 1.33, "(": 0.39, ")": 0.39, "[": 0.28, "]": 0.28, "{": 0.5, "}": 0.5,
+                "\u2062": 0.0, "\u2061": 0.0, ",": 0.45, " ": 0.25}
+#: script size relative to its base (MathML's scriptsizemultiplier)
+_SCRIPT = 0.71
+
+
+def _text(node) -> str:
+    return "".join(c.data for c in node.childNodes if c.nodeType == c.TEXT_NODE)
+
+
+def _em(node) -> float:
+    """Estimated width of a presentation-MathML element, in em of its font."""
+    if node.nodeType == node.TEXT_NODE:
+        return 0.0
+    tag = node.tagName
+    kids = [c for c in node.childNodes if c.nodeType == c.ELEMENT_NODE]
+    if tag in ("mi", "mn", "mtext"):
+        text = _text(node)
+        return 0.58 * len(text) + (0.1 if tag == "mi" and len(text) == 1 else 0.0)
+    if tag == "mo":
+        text = _text(node)
+        return sum(_OPERATOR_EM.get(ch, 0.78) for ch in text)
+    if tag == "mspace":
+        return float(node.getAttribute("width").removesuffix("em") or 0) if node.getAttribute("width").endswith(
+            "em") else 0.0
+    if tag == "mfrac":
+        return max((_em(k) for k in kids), default=0.0) + 0.24
+    if tag in ("msub", "msup") and len(kids) == 2:
+        return _em(kids[0]) + _SCRIPT * _em(kids[1]) + 0.05
+    if tag == "msubsup" and len(kids) == 3:
+        return _em(kids[0]) + _SCRIPT * max(_em(kids[1]), _em(kids[2])) + 0.05
+    if tag in ("mover", "munder", "munderover") and kids:
+        return max([_em(kids[0])] + [_SCRIPT * _em(k) for k in kids[1:]])
+    if tag in ("msqrt", "mroot"):
+        return 1.0 + sum(_em(k) for k in kids)
+    if tag == "mtable":
+        rows = [[c for c in r.childNodes if c.nodeType == c.ELEMENT_NODE] for r in kids]
+        columns = max((len(r) for r in rows), default=0)
+        widths = [max((_em(r[j]) for r in rows if j < len(r)), default=0.0) for j in range(columns)]
+        return sum(widths) + 0.8 * max(columns - 1, 0) + 0.4
+    if tag == "mfenced":
+        return 0.8 + sum(_em(k) for k in kids) + 0.45 * max(len(kids) - 1, 0)
+    return sum(_em(k) for k in kids)
+
+
+def _parse(markup: str):
+    """A presentation-MathML fragment (symride's own, XML-safe) as a DOM element."""
+    return xml.dom.minidom.parseString(f"<mrow>{markup}</mrow>").documentElement
+
+
+def mathml_width(markup: str) -> float:
+    """Estimated width of a presentation-MathML fragment (or a whole ``<math>`` element), em.
+
+    A rough typesetter's estimate from glyph counts (letters and digits about 0.58 em, operators with their
+    spacing, scripts at 71 %, a fraction as wide as its wider part), good to about 15 %: enough to decide
+    where a long equation must be broken.
+
+    Examples
+    --------
+    >>> round(mathml_width("<mi>x</mi><mo>+</mo><mn>1</mn>"), 2)
+    2.48
+    """
+    return _em(_parse(markup))
+
+
+def _xml(node) -> str:
+    """A DOM node as markup, every non-ASCII character as a numeric reference (as :func:`mathml` writes them)."""
+    return re.sub(r"[^\x00-\x7f]", lambda m: f"&#{ord(m.group())};", node.toxml())
+
+
+def _summands(side) -> list[list]:
+    """The top-level summands of one side: lists of nodes, each but the first starting with its + or -."""
+    nodes = [c for c in side.childNodes if c.nodeType == c.ELEMENT_NODE]
+    if side.tagName == "mrow" and len(nodes) == 1 and nodes[0].tagName == "mrow":
+        return _summands(nodes[0])
+    pieces: list[list] = []
+    for node in nodes:
+        sign = node.tagName == "mo" and _text(node).strip() in ("+", "-", "\u2212")
+        if sign or not pieces:
+            pieces.append([node])
+        else:
+            pieces[-1].append(node)
+    return pieces
+
+
+def _rows(pieces: list[list], budget: float, first: float) -> list[list]:
+    """Greedy rows of summands: each row as wide as *budget* allows (the first row has *first* em less)."""
+    rows: list[list] = []
+    width = first
+    for piece in pieces:
+        w = sum(_em(n) for n in piece)
+        if rows and width + w > budget and rows[-1]:
+            rows.append([])
+            width = 0.0
+        if not rows:
+            rows.append([])
+        rows[-1].append(piece)
+        width += w
+    return rows
+
+
+def broken_equation(lhs: str, rhs: str, max_em: float = MAX_EQUATION_EM) -> str:
+    """The MathML body of ``lhs = rhs`` (each side a presentation-MathML fragment), broken into rows when long.
+
+    An equation estimated (:func:`mathml_width`) at most *max_em* wide stays one row.  A longer one becomes
+    a left-aligned ``mtable``: the left side in rows of whole summands (each continuation row indented,
+    starting with its + or -), then ``=`` and the right side the same way.  A single summand wider than the
+    budget keeps its own row (it is not split inside).
+
+    Examples
+    --------
+    >>> broken_equation("<mi>x</mi>", "<mn>0</mn>")
+    '<mrow><mi>x</mi><mo>=</mo><mn>0</mn></mrow>'
+    """
+    left, right = _parse(lhs), _parse(rhs)
+    if _em(left) + _OPERATOR_EM["="] + _em(right) <= max_em:
+        return f"<mrow>{lhs}<mo>=</mo>{rhs}</mrow>"
+    indent = 2.0
+    lines = []
+    for k, row in enumerate(_rows(_summands(left), max_em - indent, 0.0)):
+        lines.append((indent if k else 0.0, "", row))
+    for k, row in enumerate(_rows(_summands(right), max_em - indent, _OPERATOR_EM["="])):
+        lines.append((indent, "<mo>=</mo>" if k == 0 else "", row))
+    cells = []
+    for pad, relation, row in lines:
+        space = f'<mspace width="{pad:g}em"/>' if pad else ""
+        body = "".join(_xml(n) for piece in row for n in piece)
+        cells.append(f'<mtr><mtd style="text-align: left">{space}{relation}{body}</mtd></mtr>')
+    return f'<mtable columnalign="left" displaystyle="true">{"".join(cells)}</mtable>'
