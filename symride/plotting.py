@@ -1,6 +1,7 @@
 """Plots of analysis results (matplotlib; no pyplot state).
 
-Analysis modules compute; this module only draws.  Every function returns a
+Analysis modules compute; this module only draws.  Text is drawn as typed (no
+math text: names from files may hold ``$``).  Every function returns a
 :class:`matplotlib.figure.Figure` built without pyplot, so plotting works
 headless and never touches a global figure registry.  Pass ``ax`` to draw
 into an existing axes instead.
@@ -8,6 +9,7 @@ into an existing axes instead.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import io
 
@@ -29,7 +31,29 @@ def _new_figure(**options) -> Figure:
 
 from .criteria.iso2631_1985 import boundary_psd, flat_level
 
-__all__ = ["plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation", "plot_ride_psd",
+
+def _as_typed(plot):
+    """Draw every text a plot function creates as typed: titles, labels and legends are built from file,
+    model, set and excitation names, and a ``$`` in one would otherwise start matplotlib's math text (which
+    garbles the name or aborts in its parser).  symride's own labels use no math text."""
+
+    @functools.wraps(plot)
+    def typed(*args, **kwargs):
+        with matplotlib.rc_context({"text.parse_math": False}):
+            return plot(*args, **kwargs)
+
+    return typed
+
+
+def as_typed(fig: Figure) -> Figure:
+    """Turn off math-text parsing on every text of *fig* (also those a caller added, such as a suptitle);
+    returns *fig*."""
+    text_class = importlib.import_module("matplotlib.text").Text
+    for text in fig.findobj(text_class):
+        text.set_parse_math(False)
+    return fig
+
+__all__ = ["as_typed", "plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation", "plot_ride_psd",
            "plot_ride_bands", "plot_eqlin", "plot_linearized_vs_integrated", "plot_force_traces",
            "plot_psd_comparison", "plot_overlay", "plot_speed_ride", "plot_driving_point", "figure_svg"]
 
@@ -62,6 +86,7 @@ def _axes(ax, size=(6.4, 4.0)):
     return fig, fig.add_subplot()
 
 
+@_as_typed
 def plot_transmissibility(response, pairs, ax=None) -> Figure:
     """|H| of each (output, input) pair of a FrequencyResponse, log frequency axis.
 
@@ -103,6 +128,7 @@ def plot_transmissibility(response, pairs, ax=None) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_modes(result, ax=None) -> Figure:
     """Kinetic-energy share of each coordinate, one bar group per mode."""
     fig, ax = _axes(ax)
@@ -119,6 +145,7 @@ def plot_modes(result, ax=None) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_psd(response, outputs, ax=None) -> Figure:
     """Log-log auto-spectra of a PSDResponse's outputs."""
     fig, ax = _axes(ax)
@@ -175,14 +202,17 @@ def figure_svg(fig: Figure) -> str:
     bytes in every run.
     """
     _plain_log_ticks(fig)
+    as_typed(fig)
     buf = io.StringIO()
-    with matplotlib.rc_context({"svg.hashsalt": "symride", "svg.fonttype": "none"}):
+    # texts made while drawing (tick labels) are taken as typed too
+    with matplotlib.rc_context({"svg.hashsalt": "symride", "svg.fonttype": "none", "text.parse_math": False}):
         fig.savefig(buf, format="svg", metadata={"Date": None})
     text = buf.getvalue()
     start = text.find("<svg")
     return text[start:] if start >= 0 else text
 
 
+@_as_typed
 def plot_excitation(psd, axes, ax=None) -> Figure:
     """Log-log auto-spectra of an excitation PSD."""
     fig, ax = _axes(ax)
@@ -221,6 +251,7 @@ def _panel_grid(n_panels: int, row_height: float):
 MAX_LEGEND = 12
 
 
+@_as_typed
 def plot_overlay(panels, title: str) -> Figure:
     """The same quantity across variants: one log-log panel per entry of *panels*.
 
@@ -243,6 +274,7 @@ def plot_overlay(panels, title: str) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_ride_psd(assessment, hours) -> Figure:
     """Operator acceleration PSD per axis against ISO 2631 (1985) FDP PSD equivalents."""
     rows = _translational(assessment)
@@ -266,6 +298,7 @@ def plot_ride_psd(assessment, hours) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_ride_bands(assessment, hours) -> Figure:
     """Weighted one-third-octave band rms per axis against the FDP flat levels."""
     rows = _translational(assessment)
@@ -285,6 +318,7 @@ def plot_ride_bands(assessment, hours) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_eqlin(result, outputs, ax=None) -> Figure:
     """Transmissibility of an equivalent linearization; locked frequencies shaded."""
     fig, ax = _axes(ax)
@@ -308,6 +342,7 @@ def plot_eqlin(result, outputs, ax=None) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_linearized_vs_integrated(curves, points, title, ax=None) -> Figure:
     """Linearized transmissibility curves (label -> (f, T)) with integrated points (label -> (f, T))."""
     fig, ax = _axes(ax)
@@ -325,6 +360,7 @@ def plot_linearized_vs_integrated(curves, points, title, ax=None) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_force_traces(period, inertia, spring, damper_index, title, ax=None) -> Figure:
     """Inertia, spring and damper forces over one period of a SimulationResult (Figs. 7.4-7.15)."""
     fig, ax = _axes(ax)
@@ -343,6 +379,7 @@ def plot_force_traces(period, inertia, spring, damper_index, title, ax=None) -> 
     return fig
 
 
+@_as_typed
 def plot_psd_comparison(curves, title, ylabel="acceleration PSD ((m/s^2)^2/Hz)", ax=None) -> Figure:
     """Several spectra (label -> (f, S)) on log-log axes."""
     fig, ax = _axes(ax)
@@ -358,6 +395,7 @@ def plot_psd_comparison(curves, title, ylabel="acceleration PSD ((m/s^2)^2/Hz)",
     return fig
 
 
+@_as_typed
 def plot_tornado(sensitivities, title, ax=None) -> Figure:
     """Horizontal bars of normalised sensitivities d ln(metric) / d ln(parameter), largest |value| on top."""
     items = sorted(sensitivities.items(), key=lambda kv: abs(kv[1]))
@@ -373,6 +411,7 @@ def plot_tornado(sensitivities, title, ax=None) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_convergence(history, title, ylabel="best feasible objective", ax=None) -> Figure:
     """Best feasible objective against the number of evaluations (step plot)."""
     fig, ax = _axes(ax)
@@ -386,6 +425,7 @@ def plot_convergence(history, title, ylabel="best feasible objective", ax=None) 
     return fig
 
 
+@_as_typed
 def plot_pareto(points, references, title, xlabel, ylabel, ax=None) -> Figure:
     """A front (line and dots) with reference designs marked."""
     fig, ax = _axes(ax)
@@ -402,6 +442,7 @@ def plot_pareto(points, references, title, xlabel, ylabel, ax=None) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_speed_ride(sweep, ax=None) -> Figure:
     """ISO 2631-1:1997 weighted rms of each translational axis and the health vector sum against speed."""
     fig, ax = _axes(ax)
@@ -417,6 +458,7 @@ def plot_speed_ride(sweep, ax=None) -> Figure:
     return fig
 
 
+@_as_typed
 def plot_driving_point(result, ax=None, band=None) -> Figure:
     """Apparent mass magnitude (and its phase on a second axis) against frequency; *band* ``(freqs, low, high,
     label)`` (kg) is shaded behind it (a target range)."""

@@ -110,3 +110,193 @@ def test_a_column_where_every_variant_ties_marks_none(grid):
     marked = _marked(grid["index.html"], "ride-thesis_fit")
     assert not any(v in marked for v in lateral)
     assert ">10000<" in grid["index.html"]                 # parameter values as numbers, not 1e+04
+
+
+# ---------------------------------------------------------------- issue 22: headings, headline, ride set
+import html.parser
+import textwrap
+
+from symride.report.index import header_rows
+
+
+class _Tables(html.parser.HTMLParser):
+    """Every table of a page: its heading cells (text, colspan) per heading row and its body rows' cell counts."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables, self._cell, self._part = [], None, None
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag == "table":
+            self.tables.append({"head": [], "body": []})
+        elif tag in ("thead", "tbody"):
+            self._part = tag
+        elif tag == "tr" and self.tables:
+            (self.tables[-1]["head"] if self._part == "thead" else self.tables[-1]["body"]).append([])
+        elif tag in ("th", "td") and self.tables:
+            self._cell = {"text": "", "colspan": int(attrs.get("colspan", 1))}
+            rows = self.tables[-1]["head"] if self._part == "thead" else self.tables[-1]["body"]
+            rows[-1].append(self._cell)
+
+    def handle_endtag(self, tag):
+        if tag in ("th", "td"):
+            self._cell = None
+        elif tag in ("thead", "tbody"):
+            self._part = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell["text"] += data
+
+
+def _index_tables(html_text):
+    parser = _Tables()
+    parser.feed(html_text)
+    return parser.tables
+
+
+HEADING_CASES = {
+    "default-analyses": (["seat_lateral"], {}),
+    "grid": (["cab_seat_bounce"], {"vary": {"K7": (6000.0, 9000.0)}}),
+    "rotational-axes": (["seat_pitch", "cab_seat_bounce_roll"], {}),
+    "two-excitations": (["cab_seat_bounce", "seat_roll"], {"excitations": ("thesis_fit", "iso_tractor_class2")}),
+}
+
+
+@pytest.mark.parametrize("case", HEADING_CASES, ids=list(HEADING_CASES))
+def test_every_index_column_has_a_heading(case):
+    """The vector-sum, health, VDV and travel headings were blank on every report: every heading is filled,
+    and the headings cover exactly the columns of every row."""
+    import dataclasses
+    names, changes = HEADING_CASES[case]
+    recipe = dataclasses.replace(FAST, **changes)
+    index = render_report([symride.load(n) for n in names], recipe, cache=False)["index.html"]
+    tables = _index_tables(index)
+    assert len(tables) == 1 + len(recipe.excitations)
+    for table in tables:
+        cells = [c for row in table["head"] for c in row]
+        assert cells and all(c["text"].strip() for c in cells), [c["text"] for c in cells]
+        width = sum(c["colspan"] for c in table["head"][0])
+        assert table["body"] and all(sum(c["colspan"] for c in row) == width for row in table["body"])
+    ride = tables[1]
+    headings = " | ".join(c["text"] for row in ride["head"] for c in row)
+    for title in ("health vector sum", "health caution zone", "estimated VDV", "largest rms travel"):
+        assert title in headings
+
+
+HEADER_CASES = {
+    "no-groups": (["a", "b"], {}, [["A", "B"]], [[1, 1]]),
+    "one-group": (["a", "x:1", "x:2"], {"x:1": ("x", "one"), "x:2": ("x", "two")}, [["A", "x"], ["one", "two"]],
+                  [[1, 2], [1, 1]]),
+    "two-groups": (["a", "x:1", "y:1", "y:2"], {"x:1": ("x", "one"), "y:1": ("y", "one"), "y:2": ("y", "two")},
+                   [["A", "x", "y"], ["one", "one", "two"]], [[1, 1, 2], [1, 1, 1]]),
+    "group-split-by-a-plain-column": (["x:1", "b", "x:2"], {"x:1": ("x", "one"), "x:2": ("x", "two")},
+                                      [["x", "B", "x"], ["one", "two"]], [[1, 1, 1], [1, 1]]),
+}
+
+
+@pytest.mark.parametrize("case", HEADER_CASES, ids=list(HEADER_CASES))
+def test_header_rows_span_every_column_once(case):
+    columns, groups, texts, spans = HEADER_CASES[case]
+    titles = {c: c.upper() if ":" not in c else f"whole {c}" for c in columns}
+    rows = header_rows(columns, titles, groups)
+    assert [[c["text"] for c in r] for r in rows] == texts
+    assert [[c["colspan"] for c in r] for r in rows] == spans
+    leaves = sorted(c["col"] for r in rows for c in r if c["col"] is not None)
+    assert leaves == list(range(len(columns)))             # each column sorted by exactly one heading
+
+
+FRICTION_SEAT = textwrap.dedent("""
+    name = "friction_seat"
+    title = "Seat on a spring, a damper and a friction slide, 1 DOF"
+    description = "A mass on a linear spring and damper with Coulomb friction in parallel."
+
+    [[coordinates]]
+    name = "z1"
+    description = "seat bounce"
+
+    [[inputs]]
+    name = "z0"
+    description = "floor bounce"
+
+    [parameters]
+    M = { quantity = "mass", description = "seat mass" }
+    K = { quantity = "stiffness", description = "spring" }
+    C = { quantity = "damping", description = "damper" }
+    F = { quantity = "force", description = "friction force" }
+
+    [[bodies]]
+    name = "seat"
+    mass = "M"
+    translation = ["z1"]
+
+    [[links]]
+    name = "suspension"
+    deflection = "z1 - z0"
+    spring = "K"
+    damper = "C"
+    coulomb = "F"
+
+    [sets.optimal]
+    values = { M = 100.0, K = 15791.367, C = 125.66, F = 1e-6 }
+""")
+HEADLINE = ReportRecipe(n_freq=400, freq_min=0.5, freq_max=5.0, sets=("optimal",), excitations=(),
+                        analyses=("modes", "transmissibility"), design=False, nonlinear_amplitude=2.0)
+
+
+@pytest.fixture(scope="module")
+def friction_seat(tmp_path_factory):
+    path = tmp_path_factory.mktemp("friction") / "friction_seat.toml"
+    path.write_text(FRICTION_SEAT)
+    return symride.load(str(path))
+
+
+def test_nonlinear_headline_without_friction_is_the_closed_form_peak(friction_seat):
+    """F -> 0: the linearized headline is the 1-DOF base-excitation transmissibility
+    sqrt((k^2 + (c w)^2) / ((k - m w^2)^2 + (c w)^2)) (zeta 0.05 at 2 Hz), peak on the recipe's grid."""
+    rows = _rows(render_report([friction_seat], HEADLINE, cache=False)["comparison.csv"])
+    (row,) = rows
+    f = np.geomspace(0.5, 5.0, 400)
+    w = 2 * np.pi * f
+    m, k, c = 100.0, 15791.367, 125.66
+    exact = np.sqrt((k**2 + (c * w)**2) / ((k - m * w**2)**2 + (c * w)**2))
+    assert row["peak_method"].startswith("eqlin, 2 m/s")
+    assert_allclose(float(row["peak"]), exact.max(), rtol=1e-4)
+    assert_allclose(float(row["peak_f"]), f[np.argmax(exact)], rtol=1e-12)
+
+
+@pytest.mark.parametrize("forces", [(5.0, 20.0, 60.0), (1.0, 2.0), (30.0, 90.0)],
+                         ids=["5-20-60N", "1-2N", "30-90N"])
+def test_variants_differing_only_in_friction_differ_in_the_headline(friction_seat, forces):
+    """The linear-only headline made friction variants identical; linearized, more friction damps the
+    resonance more (the headline peak falls as F rises, from the frictionless closed form)."""
+    import dataclasses
+    recipe = dataclasses.replace(HEADLINE, vary={"F": forces})
+    rows = _rows(render_report([friction_seat], recipe, cache=False)["comparison.csv"])
+    peaks = [float(r["peak"]) for r in rows]
+    assert len(rows) == len(forces) and all(r["peak_method"].startswith("eqlin") for r in rows)
+    assert np.all(np.diff(peaks) < 0), peaks
+    assert peaks[0] < 10.04                                # below the frictionless peak 1 / (2 zeta) ~ 10.05
+
+
+@pytest.mark.parametrize("name, linear_peak, method", [
+    ("seat_bounce", 23.2, "eqlin, 2 m/s²"),
+    ("seat_onoff", 1215.0, "eqlin, 2 m/s² (semi-active damper always on)"),
+    ("seat_lateral", None, "eqlin, 2 m/s²"),
+    ("cab_seat_bounce", None, "linear"),
+], ids=["seat_bounce", "seat_onoff", "seat_lateral", "linear-cab_seat_bounce"])
+def test_headline_of_a_bundled_model_names_its_method(name, linear_peak, method):
+    import dataclasses
+    recipe = dataclasses.replace(HEADLINE, freq_min=0.1, freq_max=20.0)
+    files = render_report([symride.load(name)], recipe, cache=False)
+    (row,) = _rows(files["comparison.csv"])
+    assert row["peak_method"] == method
+    (peak,) = [p for p in _rows(files[f"{name}-transmissibility.csv"]) if p["set"] == "optimal"][:1]
+    linear = float(peak["peak"])
+    if linear_peak is not None:                            # the linear-only value the index used to show
+        assert linear == pytest.approx(linear_peak, rel=0.01)
+        assert float(row["peak"]) < linear / 3
+    if method == "linear":
+        assert float(row["peak"]) == linear
+    assert "peak from" in files["index.html"] and method in files["index.html"]

@@ -86,7 +86,7 @@ def _modes_rows(results: Sequence[PageResult]) -> tuple[list[dict], list[str]]:
         main = s["sets"].get(s["main_set"] or "", {"modes": [], "peaks": []})
         freqs = [m["frequency_hz"] for m in main["modes"]]
         zetas = [m["damping_ratio"] for m in main["modes"] if m["damping_ratio"] is not None]
-        peak = main["peaks"][0] if main["peaks"] else None
+        peak = main.get("headline") or (main["peaks"][0] if main["peaks"] else None)
         cells = {p: _parameter_cell(s["overrides"].get(p)) for p in params}
         cells["dof"] = _cell(s["dof"], text=str(s["dof"]))
         cells["set"] = _cell(None, text=s["main_set"] or "")
@@ -96,10 +96,15 @@ def _modes_rows(results: Sequence[PageResult]) -> tuple[list[dict], list[str]]:
         cells["pair"] = _cell(None, text=f"{peak['output']} / {peak['input']}" if peak else "")
         cells["peak_f"] = _cell(peak["f"] if peak else None)
         cells["peak"] = _cell(peak["h"] if peak else None, peak["unit"] if peak else "", "min")
+        cells["peak_method"] = _cell(None, text=peak.get("method", "linear") if peak else "")
         rows.append({"label": s["label"], "page": r.page, "model": s["model"], "cells": cells})
-    columns = params + ["dof", "set", "modes", "zeta_min", "pair", "peak_f", "peak"]
+    columns = params + MODE_COLUMNS
     _mark_best(rows, columns)
     return rows, params
+
+
+#: the columns of the modes table after the parameters
+MODE_COLUMNS = ["dof", "set", "modes", "zeta_min", "pair", "peak_f", "peak", "peak_method"]
 
 
 def _wrms_cell(a: dict | None) -> dict:
@@ -131,7 +136,7 @@ def _ride_tables(results: Sequence[PageResult], params: list[str]) -> list[dict]
             travel = [v["rms"] for v in rd["relative_displacement"].values() if v["unit"].startswith("m")]
             cells["travel"] = _cell(max(travel) if travel else None, "m", "min")
             rows.append({"label": r.summary["label"], "page": r.page, "model": r.summary["model"],
-                         "method": rd["method"], "cells": cells})
+                         "method": rd["method"], "set": rd["parameter_set"], "cells": cells})
         columns = params + [f"{a}:{k}" for a in axes for k in ("wrms", "exposure")] + \
             [f"head {a}:wrms" for a in heads] + ["vector_sum", "health", "vdv", "travel"]
         _mark_best(rows, columns)
@@ -144,10 +149,12 @@ def _ride_tables(results: Sequence[PageResult], params: list[str]) -> list[dict]
         groups |= {f"head {a}:wrms": (f"head {a}", "weighted rms (m/s²)") for a in heads}
         titles = column_titles(columns, titles)
         shown = _shown(rows, columns)
+        # the model is in the modes table (and in the CSV); the set where a variant lacks the ride set
+        lead = ["method"] + (["set"] if len({row["set"] for row in rows}) > 1 else [])
         tables.append({"excitation": exc, "axes": axes, "rows": rows, "columns": columns, "titles": titles,
-                       "shown": shown, "lead": ["method"],    # the model is in the modes table (and in the CSV)
-                       "head": header_rows(["variant", "method", *shown],
-                                           {"variant": "variant", "method": "method", **titles},
+                       "shown": shown, "lead": lead,
+                       "head": header_rows(["variant", *lead, *shown],
+                                           {"variant": "variant", "method": "method", "set": "set", **titles},
                                            groups),
                        "slug": re.sub(r"[^A-Za-z0-9_.-]+", "_", exc).strip("_.-") or "excitation"})
     return tables
@@ -172,7 +179,9 @@ def _overlays(results: Sequence[PageResult], tables: list[dict]) -> list[str]:
         if c:
             unit = c["unit"]
             panel = panels.setdefault(f"|H|, {unit}", {"ylabel": f"|H| ({unit})", "curves": {}})
-            panel["curves"][f"{r.summary['label']}: {c['pair']}"] = (c["f"], c["h"])
+            method = c.get("method", "linear")
+            how = "" if method == "linear" else f" ({method.split(' (')[0]})"
+            panel["curves"][f"{r.summary['label']}: {c['pair']}{how}"] = (c["f"], c["h"])
     if panels:
         figures.append(figure_svg(plot_overlay(panels, "Main transmissibility of each variant")))
     for table in tables:
@@ -194,6 +203,7 @@ def _overlays(results: Sequence[PageResult], tables: list[dict]) -> list[str]:
 
 _COLUMN_TITLES = {"dof": "DOF", "set": "set", "modes": "modes (Hz)", "zeta_min": "lowest damping ratio",
                   "pair": "main output / input", "peak_f": "peak frequency (Hz)", "peak": "peak |H|",
+                  "peak_method": "peak from",
                   "vector_sum": "health vector sum (m/s²)", "health": "health caution zone",
                   "vdv": "estimated VDV (m/s^1.75)", "travel": "largest rms travel (m)"}
 
@@ -253,7 +263,7 @@ def _csv(rows: list[dict], columns: list[str], extra: Sequence[str] = ()) -> str
 def index_files(results: Sequence[PageResult], recipe: ReportRecipe) -> dict[str, str]:
     """The index page, its tables as CSV and ``report.json``: file name -> text."""
     mode_rows, params = _modes_rows(results)
-    mode_columns = params + ["dof", "set", "modes", "zeta_min", "pair", "peak_f", "peak"]
+    mode_columns = params + MODE_COLUMNS
     tables = _ride_tables(results, params)
     files = {"comparison.csv": _csv(mode_rows, mode_columns)}
     for t in tables:
@@ -267,6 +277,7 @@ def index_files(results: Sequence[PageResult], recipe: ReportRecipe) -> dict[str
                "head": header_rows(["variant", "model", *mode_columns],
                                    {"variant": "variant", "model": "model", **column_titles(mode_columns)})},
         tables=tables,
+        ride_notes=[r.summary["ride_set_note"] for r in results if r.summary.get("ride_set_note")],
         overlays=_overlays(results, tables), files=sorted(files), design=[
             (r.summary["label"], r.page, r.summary["design"]) for r in results if r.summary.get("design")])
     return files

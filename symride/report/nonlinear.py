@@ -12,7 +12,7 @@ import numpy as np
 
 from ..model import Model
 from ..nonlinear.eqlin import harmonic_linearization
-from ..nonlinear.simulate import Simulator
+from ..nonlinear.simulate import SimulationError, Simulator
 from ..excitation.library import get_excitation
 from ..excitation.timeseries import sine_series, welch
 from ..plotting import figure_svg, plot_force_traces, plot_linearized_vs_integrated, plot_psd_comparison
@@ -25,32 +25,41 @@ ONOFF_RATIOS = (0.25, 0.40, 0.50, 0.75, 1.0, 1.4, 1.75, 2.0, 2.5)
 
 def nonlinear_context(model: Model, amplitude: float, sets, n_points: int = 8) -> dict | None:
     """Sections for a model with nonlinear laws, or None for a linear model."""
-    probe = model.numeric(sets[0] if sets[0] in model.parameter_sets else None)
+    sets = [s for s in sets if s in model.parameter_sets]
+    probe = model.numeric(sets[0] if sets else None)
     if not probe.nonlinear_laws:
         return None
     listed = model.spec.report.get("transmissibility", [])
     inp, out = listed[0] if listed else (probe.inputs[0], probe.coordinates[0])
     semi = any(l.kind == "semiactive" for l in probe.nonlinear_laws)
     if semi:
-        return _onoff_context(model, inp, out)
+        return _onoff_context(model, inp, out, sets[0] if sets else None)
     curves, points, bands = {}, {}, []
     f_curve = np.geomspace(0.3, 10.0, 120)
     f_pts = np.geomspace(0.4, 8.0, n_points)
-    for s in [s for s in sets if s in model.parameter_sets]:
+    for s in sets:
         num = model.numeric(s)
         lin = harmonic_linearization(num, inp, amplitude, f_curve, [out])
         curves[s] = (f_curve, lin.transmissibility(out))
         sim = Simulator(num)
-        points[s] = (f_pts, np.array([sim.harmonic(inp, amplitude, f, out).first_harmonic for f in f_pts]))
+        values, failed = [], []
+        for f in f_pts:
+            try:
+                values.append(sim.harmonic(inp, amplitude, f, out).first_harmonic)
+            except SimulationError as exc:           # a numerical failure is a result: a gap and its reason
+                values.append(np.nan)
+                failed.append(f"{f:.3g} Hz ({exc.problems[0]})")
+        points[s] = (f_pts, np.array(values))
         band = lin.lockup_band()
-        bands.append({"set": s, "band": band, "message": lin.message})
+        message = lin.message + (f"; time integration failed at {', '.join(failed)}" if failed else "")
+        bands.append({"set": s, "band": band, "message": message})
     fig = plot_linearized_vs_integrated(curves, points, f"{model.name}: |{out}/{inp}|, {amplitude:g} m/s^2")
     return {"kind": "eqlin", "input": inp, "output": out, "amplitude": amplitude, "plot": figure_svg(fig),
             "bands": bands}
 
 
-def _onoff_context(model: Model, inp: str, out: str) -> dict:
-    num = model.numeric("optimal")
+def _onoff_context(model: Model, inp: str, out: str, set_name: str | None) -> dict:
+    num = model.numeric(set_name)
     fn = math.sqrt(num.K[0, 0] / num.M[0, 0]) / (2 * math.pi)
     amplitude = 4.94
     rows = []

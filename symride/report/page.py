@@ -25,7 +25,9 @@ from .._io import json_safe
 from ..criteria import iso2631_1997 as iso97
 from ..excitation.library import get_excitation
 from ..excitation.spectrum import axis_of_input
+from ..errors import SymrideError
 from ..modelfile.loader import bundled_dir
+from ..nonlinear.eqlin import harmonic_linearization
 from ..plotting import figure_svg
 from ..excitation.library import EXCITATIONS
 from ..ride import assess_ride
@@ -147,10 +149,10 @@ def _set_results(model, recipe: ReportRecipe) -> list[dict]:
     pairs = _pairs(model)
     outputs = list(dict.fromkeys(o for o, _ in pairs))
     results = []
-    for set_name in [s for s in recipe.sets if s in model.parameter_sets]:
+    for set_name in recipe.model_sets(model):
         num = model.numeric(set_name)
         entry = {"set": set_name, "modes": [], "peaks": [], "plot": None, "matrices": {}, "forced": {},
-                 "curve": None}
+                 "curve": None, "headline": None}
         if "modes" in recipe.analyses:
             entry["modes"] = list(num.modes())
             entry["matrices"] = {k: [[_fmt(x) for x in row] for row in getattr(num, k)] for k in ("M", "C", "K")}
@@ -166,15 +168,49 @@ def _set_results(model, recipe: ReportRecipe) -> list[dict]:
                 entry["peaks"].append({"pair": f"{out} / {inp}", "output": out, "input": inp, "f": f, "h": h,
                                        "unit": "-" if unit == "1" else unit})
             out, inp = pairs[0]
+            entry["headline"], curve = _headline(model, num, pairs[0], freqs, recipe.nonlinear_amplitude,
+                                                 entry["peaks"][0], response.transmissibility(out, inp))
             entry["curve"] = {"pair": f"{out} / {inp}", "unit": entry["peaks"][0]["unit"],
-                              "f": freqs.tolist(), "h": response.transmissibility(out, inp).tolist()}
+                              "method": entry["headline"]["method"], "f": freqs.tolist(), "h": curve.tolist()}
         results.append(entry)
     return results
 
 
+def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: float, linear_peak: dict,
+              linear: np.ndarray) -> tuple[dict, np.ndarray]:
+    """The peak of the main pair the comparison index shows, and the curve it overlays.
+
+    A linear model: the peak of its transmissibility.  A model with nonlinear laws (friction, orifice,
+    stops, a semi-active damper): the peak of its equivalent linearization under harmonic base
+    acceleration of *amplitude* (the linear links alone would leave out the damping of the nonlinear
+    ones), with ``method`` saying so; the linear view, labelled as such, if the linearization fails.
+    """
+    if not num.nonlinear_laws:
+        return {**linear_peak, "method": "linear"}, linear
+    out, inp = pair
+    unit = "rad/s²" if next((c.unit for c in model.symbolic.inputs if c.name == inp), "m") == "rad" else "m/s²"
+    try:
+        lin = harmonic_linearization(num, inp, amplitude, freqs, [out])
+    except SymrideError as exc:
+        return {**linear_peak, "method": f"linear links only (equivalent linearization failed: {exc.problems[0]})"}, \
+            linear
+    curve = lin.transmissibility(out)
+    usable = lin.converged & np.isfinite(curve)
+    if not usable.any():
+        return {**linear_peak, "method": f"linear links only (equivalent linearization: {lin.message})"}, linear
+    i = int(np.argmax(np.where(usable, curve, -np.inf)))
+    kinds = {law.kind for law in num.nonlinear_laws}
+    method = f"eqlin, {amplitude:g} {unit}" + (" (semi-active damper always on)" if "semiactive" in kinds else "")
+    if lin.status != "converged":
+        method += f" ({lin.message})"
+    return {**linear_peak, "f": float(freqs[i]), "h": float(curve[i]), "method": method}, \
+        np.where(usable, curve, np.nan)
+
+
 def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
     rides, not_applicable = [], []
-    if "ride" not in recipe.analyses or not model.spec.ride or recipe.ride_set not in model.parameter_sets:
+    ride_set = recipe.model_ride_set(model)
+    if "ride" not in recipe.analyses or not model.spec.ride or ride_set is None:
         return rides, not_applicable
     sym = model.symbolic
     inputs = {axis_of_input(c.name) for c in sym.inputs}
@@ -184,7 +220,7 @@ def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
             not_applicable.append(f"{exc} (axes {', '.join(sorted(axes))}) drives none of the inputs "
                                   f"{', '.join(c.name for c in sym.inputs)}")
             continue
-        ride = assess_ride(model, exc, recipe.ride_set, hours=recipe.hours, method=recipe.ride_method)
+        ride = assess_ride(model, exc, ride_set, hours=recipe.hours, method=recipe.ride_method)
         rides.append({"result": ride, "psd_plot": figure_svg(ride.plot()),
                       "bands_plot": figure_svg(ride.plot_bands()),
                       "zone": iso97.health_caution_zone(recipe.hours)})
@@ -193,8 +229,8 @@ def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
 
 def _speed_rides(model, recipe: ReportRecipe) -> list:
     """One ride-over-speed sweep per speed-dependent excitation that drives the model."""
-    if "speed" not in recipe.analyses or not recipe.speeds or not model.spec.ride \
-            or recipe.ride_set not in model.parameter_sets:
+    ride_set = recipe.model_ride_set(model)
+    if "speed" not in recipe.analyses or not recipe.speeds or not model.spec.ride or ride_set is None:
         return []
     inputs = {axis_of_input(c.name) for c in model.symbolic.inputs}
     out = []
@@ -202,7 +238,7 @@ def _speed_rides(model, recipe: ReportRecipe) -> list:
         source = EXCITATIONS.get(exc)
         if source is None or "speed" not in source.options or not set(source.axes) & inputs:
             continue
-        sweep = ride_over_speed(model, exc, list(recipe.speeds), recipe.ride_set, hours=recipe.hours,
+        sweep = ride_over_speed(model, exc, list(recipe.speeds), ride_set, hours=recipe.hours,
                                 method="auto" if recipe.ride_method == "simulate" else recipe.ride_method)
         out.append({"result": sweep, "plot": figure_svg(sweep.plot())})
     return out
@@ -213,11 +249,12 @@ def _context(variant: ReportVariant, recipe: ReportRecipe, files: dict[str, str]
     sym = model.symbolic
     results = _set_results(model, recipe)
     rides, not_applicable = _rides(model, recipe)
-    sets = [model.parameter_sets[s] for s in recipe.sets if s in model.parameter_sets]
-    sets += [s for name, s in model.parameter_sets.items() if name not in recipe.sets]
+    analysed = recipe.model_sets(model)
+    sets = [model.parameter_sets[s] for s in analysed]
+    sets += [s for name, s in model.parameter_sets.items() if name not in analysed]
     notes = {k: v for k, v in model.notes.items() if k != "thesis_reference"}
     shown = printing.display_map(sym)
-    nonlinear = nonlinear_context(model, recipe.nonlinear_amplitude, list(recipe.nonlinear_sets)) \
+    nonlinear = nonlinear_context(model, recipe.nonlinear_amplitude, recipe.model_nonlinear_sets(model)) \
         if "nonlinear" in recipe.analyses else None
     # the thesis' rows and the bundled problems are those of the bundled model, not of a variant or a user's file
     own = not variant.overrides and source_label(model.source).startswith("bundled model file")
@@ -246,6 +283,7 @@ def _context(variant: ReportVariant, recipe: ReportRecipe, files: dict[str, str]
         "speed_rides": _speed_rides(model, recipe),
         "nonlinear": nonlinear,
         "rides_not_applicable": not_applicable,
+        "ride_set_note": recipe.ride_set_note(model, variant.label),
         "design": design,
         "design_skipped": bool(wanted and not own),
         "notes": notes,
@@ -292,7 +330,9 @@ def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[d
     model = variant.model
     per_set = {r["set"]: {"modes": [{"frequency_hz": md.frequency_hz, "damping_ratio": md.damping_ratio,
                                      "coordinate": md.coordinate, "kind": md.kind} for md in r["modes"]],
-                          "peaks": [{k: p[k] for k in ("output", "input", "f", "h", "unit")} for p in r["peaks"]]}
+                          "peaks": [{k: p[k] for k in ("output", "input", "f", "h", "unit")} for p in r["peaks"]],
+                          "headline": None if r.get("headline") is None else
+                          {k: r["headline"][k] for k in ("output", "input", "f", "h", "unit", "method")}}
                for r in ctx["results"]}
     rides = []
     for rd in ctx["rides"]:
@@ -301,11 +341,12 @@ def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[d
             for k in ("band_center_hz", "band_rms", "weighted_band_rms_1985"):
                 a.pop(k)
         rides.append(d)
-    main = recipe.ride_set if recipe.ride_set in per_set else next(iter(per_set), None)
+    main = recipe.model_ride_set(model)
+    main = main if main in per_set else next(iter(per_set), None)
     summary = {"label": variant.label, "model": model.name, "title": model.title, "dof": model.dof,
                "overrides": dict(variant.overrides), "source": source_label(model.source),
                "sets": per_set, "main_set": main, "rides": rides,
-               "rides_not_applicable": ctx["rides_not_applicable"],
+               "rides_not_applicable": ctx["rides_not_applicable"], "ride_set_note": ctx["ride_set_note"],
                "speed_rides": [{"excitation": sd["result"].excitation, "speeds_m_s": list(sd["result"].speeds),
                                 "vector_sum_1997": list(sd["result"].vector_sum),
                                 "weighted_rms_1997": {axis: list(sd["result"].weighted_rms(axis))

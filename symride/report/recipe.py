@@ -30,7 +30,7 @@ from ..registry import bundled_models, load
 from ..symbolic.quantities import valid_name
 
 __all__ = ["ReportRecipe", "RecipeError", "ReportVariant", "VariantSpec", "load_recipe", "check_recipe",
-           "plan_variants", "recipe_models", "is_recipe_file", "ANALYSES", "RIDE_METHODS", "MAX_RECIPE_BYTES", "MAX_REPORT_FREQS",
+           "plan_variants", "recipe_models", "is_recipe_file", "ANALYSES", "DEFAULT_SETS", "DEFAULT_RIDE_SET", "RIDE_METHODS", "MAX_RECIPE_BYTES", "MAX_REPORT_FREQS",
            "MAX_VARIANTS"]
 
 
@@ -50,6 +50,11 @@ RIDE_METHODS = ("auto", "linear", "eqlin", "simulate")
 ANALYSES = ("modes", "transmissibility", "ride", "speed", "nonlinear", "design")
 #: most speeds of a recipe's ride-over-speed section
 MAX_RECIPE_SPEEDS = 50
+
+
+#: the parameter sets and the ride set a recipe analyses unless it names its own
+DEFAULT_SETS = ("nominal", "optimal")
+DEFAULT_RIDE_SET = "optimal"
 
 
 @dataclass(frozen=True)
@@ -73,8 +78,12 @@ class ReportRecipe:
         Models to report on (bundled names or model files); empty for all
         bundled models when no ``variants`` are named (the CLI resolves it).
     sets : sequence of str
-        Parameter sets to analyse; each model is analysed in those it has,
-        and each model must have at least one (checked by :func:`check_recipe`).
+        Parameter sets to analyse; each model is analysed in those it has
+        (:meth:`model_sets`).  When the recipe names its sets, each model must
+        have at least one of them (checked by :func:`check_recipe`); when it
+        leaves them at the default (:data:`DEFAULT_SETS`), a model with
+        neither (a model file with only its own sets) is analysed in all of
+        its own sets.
     freq_min, freq_max : float
         Frequency range of the transmissibility plots, Hz (0 < freq_min < freq_max <= 1000).
     n_freq : int
@@ -82,7 +91,10 @@ class ReportRecipe:
     excitations : sequence of str
         Excitations of the ride section (names or PSD files); empty for none.
     ride_set : str
-        Parameter set of the ride section and of the comparison index.
+        Parameter set of the ride section and of the comparison index; a
+        model without it is assessed in the first set it is analysed in
+        (:meth:`model_ride_set`), and the index, the page and the CLI say so
+        (:meth:`ride_set_note`).
     hours : float
         Daily exposure of the ride section's health evaluation (1 min to 24 h).
     ride_method : str
@@ -92,7 +104,8 @@ class ReportRecipe:
     nonlinear_amplitude : float
         Base acceleration of the linearized-vs-integrated comparison, m/s^2.
     nonlinear_sets : sequence of str
-        Parameter sets of that comparison (those a model has).
+        Parameter sets of that comparison (those a model has; a model with
+        none of them: its ride set).
     design : bool
         Add the design section: the thesis' sensitivity rows for the model
         under ``thesis_fit`` and the model's bundled optimisation problems
@@ -122,12 +135,12 @@ class ReportRecipe:
 
     title: str = "symride report"
     models: Sequence[str] = ()
-    sets: Sequence[str] = ("nominal", "optimal")
+    sets: Sequence[str] = DEFAULT_SETS
     freq_min: float = 0.1
     freq_max: float = 20.0
     n_freq: int = 400
     excitations: Sequence[str] = ("thesis_fit", "iso_tractor_class2")
-    ride_set: str = "optimal"
+    ride_set: str = DEFAULT_RIDE_SET
     hours: float = 8.0
     ride_method: str = "auto"
     nonlinear_amplitude: float = 2.0
@@ -198,6 +211,45 @@ class ReportRecipe:
                                     f"{clip(repr(value))}")
         if problems:
             raise RecipeError([f"report recipe: {p}" for p in dict.fromkeys(problems)])
+
+    def named(self, key: str) -> bool:
+        """True when the recipe names *key* (``sets``, ``ride_set``): a recipe file has the key, a recipe built
+        in Python gives another value than the default."""
+        if self.path:
+            return key in self.lines
+        value = getattr(self, key)
+        return (tuple(value) if key == "sets" else value) != {"sets": DEFAULT_SETS, "ride_set": DEFAULT_RIDE_SET}[key]
+
+    def model_sets(self, model: Model) -> list[str]:
+        """The parameter sets *model* is analysed in: those of :attr:`sets` it has, in the recipe's order; when
+        it has none and the recipe does not name its sets, all of the model's own (empty when the recipe names
+        sets the model lacks: :func:`check_recipe` refuses that)."""
+        own = [s for s in self.sets if s in model.parameter_sets]
+        return own if own or self.named("sets") else list(model.parameter_sets)
+
+    def model_ride_set(self, model: Model) -> str | None:
+        """The parameter set of *model*'s ride section and index row: :attr:`ride_set` when the model has it,
+        else the first set it is analysed in (None for a model without sets)."""
+        if self.ride_set in model.parameter_sets:
+            return self.ride_set
+        return next(iter(self.model_sets(model)), None)
+
+    def ride_set_note(self, model: Model, label: str | None = None) -> str | None:
+        """What the index, the page and the CLI say when *model* (the variant *label*) lacks the ride set:
+        which set its ride rows use instead; None when it has the ride set or assesses no ride."""
+        if "ride" not in self.analyses or not self.excitations or not model.spec.ride \
+                or self.ride_set in model.parameter_sets:
+            return None
+        used = self.model_ride_set(model)
+        return (f"{label or model.name}: no parameter set {self.ride_set!r} (the recipe's ride_set; its sets: "
+                f"{', '.join(model.parameter_sets)}): its ride is assessed in {used!r}")
+
+    def model_nonlinear_sets(self, model: Model) -> list[str]:
+        """The parameter sets of *model*'s linearized-against-integrated comparison: those of
+        :attr:`nonlinear_sets` it has, else its ride set."""
+        own = [s for s in self.nonlinear_sets if s in model.parameter_sets]
+        ride = self.model_ride_set(model)
+        return own or ([ride] if ride else [])
 
     @property
     def bundled_default(self) -> bool:
@@ -431,17 +483,18 @@ def check_recipe(recipe: ReportRecipe, models: Sequence[Model]) -> None:
             problems.append(f"{where}variants: {spec.name}: {err.problems[0]}")
     every = list(models) + [m for _, m, _ in variant_models]
     for model in dict.fromkeys(every):
-        if not any(s in model.parameter_sets for s in recipe.sets):
+        if not recipe.model_sets(model):
             problems.append(f"{at('sets')}sets: model {model.name!r} has none of the recipe's parameter sets "
                             f"{', '.join(recipe.sets)} (its sets: {', '.join(model.parameter_sets)})")
-    for name in recipe.sets:
+    valid = sorted({s for m in every for s in m.parameter_sets})
+    for name in recipe.sets if recipe.named("sets") else ():
         if every and not any(name in m.parameter_sets for m in every):
-            valid = sorted({s for m in every for s in m.parameter_sets})
             problems.append(f"{at('sets')}sets: parameter set {name!r} exists in none of the models"
                             f"{did_you_mean(name, valid)} (their sets: {', '.join(valid)})")
-    if recipe.excitations and "ride" in recipe.analyses and every and \
+    if recipe.excitations and "ride" in recipe.analyses and every and recipe.named("ride_set") and \
             not any(recipe.ride_set in m.parameter_sets for m in every):
-        problems.append(f"{at('ride_set')}ride_set: {recipe.ride_set!r} exists in none of the models")
+        problems.append(f"{at('ride_set')}ride_set: {recipe.ride_set!r} exists in none of the models"
+                        f"{did_you_mean(recipe.ride_set, valid)} (their sets: {', '.join(valid)})")
     for exc in recipe.excitations:
         try:
             get_excitation(exc)
