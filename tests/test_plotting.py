@@ -39,3 +39,48 @@ def test_svg_is_deterministic(cab_response):
     first = figure_svg(cab_response.plot([("z2", "z0")]))
     second = figure_svg(cab_response.plot([("z2", "z0")]))
     assert first == second and first.startswith("<svg")
+
+
+# ---------------------------------------------------------------- issue 22: names drawn as typed
+import io
+import xml.dom.minidom
+
+from symride.plotting import plot_overlay, plot_psd_comparison
+
+#: names from files and users that matplotlib's math text would garble or choke on
+HOSTILE_NAMES = {
+    "mathtext": "floor $x^2_{1}$",
+    "bad-command": r"d$\bad{x}^^$",
+    "lone-dollar": "cost in $ per run",
+    "backslash": r"C:\runs\new",
+    "underscore-caret-brace": "a_b^c{d}",
+    "markup": "<script>alert(1)</script> & -->",
+}
+
+
+@pytest.mark.parametrize("name", HOSTILE_NAMES.values(), ids=list(HOSTILE_NAMES))
+def test_names_are_drawn_as_typed_in_report_svg(name):
+    f = np.geomspace(0.5, 5.0, 10)
+    fig = plot_overlay({f"panel {name}": {"ylabel": f"PSD of {name} (m/s^2)", "curves": {name: (f, f)}}},
+                       f"title {name}")
+    svg = figure_svg(fig)
+    xml.dom.minidom.parseString(svg)                        # well-formed: markup in a name is escaped
+    texts = [t.firstChild.data for t in xml.dom.minidom.parseString(svg).getElementsByTagName("text")
+             if t.firstChild is not None]
+    assert f"title {name}" in texts and name in texts and f"panel {name}" in texts
+    assert "<script>" not in svg
+
+
+@pytest.mark.parametrize("name", HOSTILE_NAMES.values(), ids=list(HOSTILE_NAMES))
+def test_a_plot_a_user_saves_themselves_takes_names_as_typed(name):
+    """Library use without figure_svg: the plot functions create their texts with math text off."""
+    f = np.geomspace(0.5, 5.0, 10)
+    fig = plot_psd_comparison({name: (f, f)}, name)
+    assert all(not t.get_parse_math() for t in [fig.axes[0].title, *fig.axes[0].get_legend().get_texts()])
+    fig.savefig(io.BytesIO(), format="png")                 # no mathtext ParseFatalException
+
+
+def test_a_caller_added_title_is_taken_as_typed_in_svg(cab_response):
+    fig = cab_response.plot([("z2", "z0")])
+    fig.suptitle(r"mine $\bad$")                             # added after the plot function, as the report does
+    assert r"mine $\bad$" in figure_svg(fig)

@@ -127,3 +127,110 @@ def test_files_a_recipe_names_are_read_from_its_folder(tmp_path, monkeypatch):
     recipe = load_recipe(study / "r.toml")
     assert recipe.models == (str(study / "mine.toml"), "cab5") and recipe.variants[0].model == str(study / "mine.toml")
     assert [m.name for m in recipe_models(recipe)] == ["seat_lateral", "cab5"]
+
+
+# ---------------------------------------------------------------- issue 22: models without the default sets
+import textwrap
+
+from symride.cli import main
+
+ONE_DOF = textwrap.dedent("""
+    name = "one_dof"
+    title = "Seat on a spring and damper, 1 DOF"
+    description = "A mass on a linear spring and damper."
+
+    [[coordinates]]
+    name = "z1"
+    description = "seat bounce"
+
+    [[inputs]]
+    name = "z0"
+    description = "floor bounce"
+
+    [parameters]
+    M = { quantity = "mass", description = "seat mass" }
+    K = { quantity = "stiffness", description = "spring" }
+    C = { quantity = "damping", description = "damper" }
+
+    [[bodies]]
+    name = "seat"
+    mass = "M"
+    translation = ["z1"]
+
+    [[links]]
+    name = "suspension"
+    deflection = "z1 - z0"
+    spring = "K"
+    damper = "C"
+
+    [ride]
+    operator = { vertical = "z1" }
+    floor = { vertical = "z0" }
+    suspension = ["suspension"]
+""")
+#: set tables of the hostile model files: only nominal, only a custom name, two custom names, optimal only
+SET_CASES = {
+    "only-nominal": (["nominal"], ["nominal"], "nominal"),
+    "only-custom": (["stiff"], ["stiff"], "stiff"),
+    "two-custom": (["soft", "stiff"], ["soft", "stiff"], "soft"),
+    "only-optimal": (["optimal"], ["optimal"], "optimal"),
+}
+
+
+def _model_file(folder, sets):
+    text = ONE_DOF + "".join(f"\n[sets.{name}]\nvalues = {{ M = 100.0, K = {15791.367 * (k + 1)}, C = 400.0 }}\n"
+                             for k, name in enumerate(sets))
+    path = folder / "one_dof.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("case", SET_CASES, ids=list(SET_CASES))
+def test_a_model_file_is_reported_in_the_sets_it_has(tmp_path, case):
+    """`symride report MODEL.toml` refused every file without an `optimal` set (a regression)."""
+    sets, analysed, ride = SET_CASES[case]
+    model = symride.load(str(_model_file(tmp_path, sets)))
+    recipe = ReportRecipe()
+    (variant,) = plan_variants(recipe, [model])
+    assert recipe.model_sets(variant.model) == analysed
+    assert recipe.model_ride_set(variant.model) == ride
+    note = recipe.ride_set_note(variant.model)
+    assert (note is None) == (ride == "optimal")
+    if note:
+        assert f"no parameter set 'optimal'" in note and f"assessed in '{ride}'" in note
+
+
+@pytest.mark.parametrize("case", ["only-nominal", "only-custom", "two-custom"])
+def test_cli_reports_a_model_file_without_optimal_and_warns_about_the_ride_set(tmp_path, capsys, case):
+    sets, _, ride = SET_CASES[case]
+    path = _model_file(tmp_path, sets)
+    code = main(["report", str(path), "--out", str(tmp_path / "out"), "--no-cache", "--quiet"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert f"symride: warning: one_dof: no parameter set 'optimal'" in err and f"assessed in '{ride}'" in err
+    index = (tmp_path / "out" / "index.html").read_text()
+    assert "Not in the ride set" in index and f"assessed in &#39;{ride}&#39;" in index
+    page = (tmp_path / "out" / "one_dof.html").read_text()
+    assert f"Ride: thesis_fit ({ride})" in page and "Not in the ride set" in page
+
+
+@pytest.mark.parametrize("text, match", [
+    ('sets = ["optimal"]', r"model 'one_dof' has none of the recipe's parameter sets optimal \(its sets: nominal\)"),
+    ('sets = ["nominal", "optimal"]', r"parameter set 'optimal' exists in none of the models"),
+    ('ride_set = "optimall"', r"ride_set: 'optimall' exists in none of the models.*their sets: nominal"),
+], ids=["named-sets-missing", "named-default-sets", "named-ride-set"])
+def test_sets_a_recipe_names_must_exist(tmp_path, text, match):
+    """Leniency is for the defaults only: sets and a ride set the recipe names are checked."""
+    model = _model_file(tmp_path, ["nominal"])
+    path = tmp_path / "r.toml"
+    path.write_text(f'models = ["{model.name}"]\n{text}\n')
+    recipe = load_recipe(path)
+    with pytest.raises(RecipeError, match=match):
+        plan_variants(recipe, recipe_models(recipe))
+
+
+def test_sets_named_in_python_are_checked_too(tmp_path):
+    model = symride.load(str(_model_file(tmp_path, ["nominal"])))
+    with pytest.raises(RecipeError, match="has none of the recipe's parameter sets optimal"):
+        plan_variants(ReportRecipe(sets=("optimal",)), [model])
+    assert ReportRecipe(sets=["nominal", "optimal"]).named("sets") is False
