@@ -75,6 +75,9 @@ BROKEN = """<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
 <g id="axes_1"><g id="matplotlib.axis_1"><g id="xtick_1"><text>1</text></g><g id="text_1"><text>frequency</text></g></g>
 <g id="matplotlib.axis_2"><g id="ytick_1"><text>1</text></g></g></g></g></svg></div>
 <img src="missing.png" alt="missing">
+<table><thead><tr><th>a</th><th></th></tr></thead><tbody><tr><td>1</td><td>2</td><td>3</td></tr></tbody></table>
+<div class="scroll"><div style="width: 2000px">a table that scrolls out of sight</div></div>
+<div class="math"><math display="block"><mi>x</mi>""" + "<mo>+</mo><mi>x</mi>" * 300 + """</math></div>
 <script>console.error("boom");</script>
 </body></html>"""
 
@@ -86,9 +89,12 @@ def test_the_checks_can_fail(tmp_path):
     desktop = [p for p in problems if "@ desktop" in p]
     expected = ["raw markup visible as text", "page scrolls sideways", "has no data row",
                 'x label "frequency" has no unit', "no y axis label", "no title", "console error: boom",
-                "failed to load"]
+                "failed to load", "heading 2 is blank", "has 3 cells under 2 headings",
+                "table box #1 (a table that scrolls out of sight) scrolls", "equation box #2"]
     for fault in expected:
         assert any(fault in p for p in desktop), (fault, desktop)
+    phone = [p for p in problems if "@ phone" in p]
+    assert not any("box #" in p for p in phone)            # at phone width a wide box may scroll
 
 
 def test_pdf_has_a_page_break_before_each_variant(tmp_path):
@@ -101,3 +107,42 @@ def test_pdf_has_a_page_break_before_each_variant(tmp_path):
     assert data.startswith(b"%PDF-")
     pages = len(re.findall(rb"/Type\s*/Page(?!s)", data))
     assert pages >= 3                                     # the index, then each variant from a new page
+
+
+# ---------------------------------------------------------------- issue 22: blank headings, content cut off
+def test_the_printed_report_keeps_everything_inside_the_page(bundled_report):
+    """The index on landscape A4, every page on portrait A4: no equation, table or text beyond the content box
+    (cab5's first equations and the index's last ride columns were cut at the right margin)."""
+    problems, counts = browser.check_print(bundled_report, CHROMIUM)
+    assert problems == []
+    assert counts["math"] > 100 and counts["tables"] > 100
+
+
+@pytest.mark.parametrize("page", ["index.html", "cab5.html"])
+def test_no_box_scrolls_at_desktop_width(checked, page):
+    problems = [p for p in checked[0] if p.startswith(f"{page} @ desktop")]
+    assert problems == []
+
+
+def _folder_with(tmp_path, body: str) -> Path:
+    """A report folder: the real index's head and style, and one page holding *body*."""
+    from symride.report.page import CSS
+    page = (f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>t</title><style>{CSS}</style>'
+            f"</head><body><h1>page</h1>{body}</body></html>")
+    (tmp_path / "index.html").write_text(page.replace("<h1>page</h1>" + body, '<h1>index</h1><a href="p.html">p</a>'))
+    (tmp_path / "p.html").write_text(page)
+    return tmp_path
+
+
+CUT = {
+    "long-equation": '<div class="math"><math display="block">' + "<mi>x</mi><mo>+</mo>" * 150 + "<mi>x</mi></math></div>",
+    "wide-table": '<div class="scroll"><table><tr>' + "<th>heading</th>" * 40 + "</tr><tr>" +
+                  "<td>0.123456</td>" * 40 + "</tr></table></div>",
+    "wide-text": '<p style="white-space: nowrap">' + "unbreakable " * 90 + "</p>",
+}
+
+
+@pytest.mark.parametrize("case", CUT, ids=list(CUT))
+def test_the_print_check_sees_content_beyond_the_page(tmp_path, case):
+    problems, _ = browser.check_print(_folder_with(tmp_path, CUT[case]), CHROMIUM)
+    assert any(p.startswith("print pages") for p in problems), problems

@@ -206,3 +206,99 @@ def test_ride_over_speed_section_and_its_data():
     plain = render_report([symride.load("seat_bounce")], ReportRecipe(
         n_freq=40, sets=("optimal",), excitations=("thesis_fit",), speeds=(1.0,), analyses=("ride", "speed")))
     assert "Ride over speed" not in plain["seat_bounce.html"]
+
+
+# =============================================================================================================
+# issue 22 (report hardening, round 2): the ride set a model lacks; names from files drawn and printed as typed
+# =============================================================================================================
+import json
+from pathlib import Path
+
+ONE_DOF_NOMINAL = """
+name = "one_dof"
+title = "Seat on a spring and damper, 1 DOF"
+description = "A mass on a linear spring and damper."
+
+[[coordinates]]
+name = "z1"
+description = "seat bounce"
+
+[[inputs]]
+name = "z0"
+description = "floor bounce"
+
+[parameters]
+M = { quantity = "mass", description = "seat mass" }
+K = { quantity = "stiffness", description = "spring" }
+C = { quantity = "damping", description = "damper" }
+
+[[bodies]]
+name = "seat"
+mass = "M"
+translation = ["z1"]
+
+[[links]]
+name = "suspension"
+deflection = "z1 - z0"
+spring = "K"
+damper = "C"
+
+[sets.nominal]
+values = { M = 100.0, K = 15791.367, C = 400.0 }
+
+[ride]
+operator = { vertical = "z1" }
+floor = { vertical = "z0" }
+suspension = ["suspension"]
+"""
+
+
+@pytest.mark.parametrize("ride_set, note", [("optimal", True), ("nominal", False)],
+                         ids=["default-ride-set-missing", "ride-set-both-have"])
+def test_a_model_without_the_ride_set_is_in_the_ride_table_and_said_so(tmp_path, ride_set, note):
+    """It used to be left out of the ride tables without a word."""
+    path = tmp_path / "one_dof.toml"
+    path.write_text(ONE_DOF_NOMINAL)
+    recipe = ReportRecipe(n_freq=30, excitations=("thesis_fit",), ride_set=ride_set, design=False,
+                          analyses=("modes", "ride"))
+    files = render_report([symride.load("seat_lateral"), symride.load(str(path))], recipe, cache=False)
+    rides = {v["label"]: v["rides"] for v in json.loads(files["report.json"])["variants"]}
+    assert [r["parameter_set"] for r in rides["one_dof"]] == ["nominal"]
+    assert [r["parameter_set"] for r in rides["seat_lateral"]] == [ride_set]
+    ride_csv = files["comparison-ride-thesis_fit.csv"]
+    assert {line.split(",")[0] for line in ride_csv.splitlines()[1:]} == {"seat_lateral", "one_dof"}
+    index = files["index.html"]
+    assert ("Not in the ride set: one_dof: no parameter set &#39;optimal&#39;" in index) == note
+    assert ('data-col="2">set</th>' in index) == note        # the ride table says which set each row used
+    assert ("Not in the ride set" in files["one_dof.html"]) == note
+
+
+PSD_NAMES = {
+    "mathtext": ("a$x^2_{1}$", None),
+    "bad-command": (r"d$\bad{x}^^$", None),
+    "backslash-underscore": (r"b\c_d", None),
+    "caret-brace": ("e^f{g", None),
+    "markup-in-header": ("floor", "<script>alert(1)</script> $\\frac{$"),
+}
+
+
+@pytest.mark.parametrize("case", PSD_NAMES, ids=list(PSD_NAMES))
+def test_a_psd_file_named_with_math_or_markup_is_reported_as_typed(tmp_path, case):
+    """A PSD file whose name held `$...$` aborted the report in matplotlib's math-text parser."""
+    stem, header = PSD_NAMES[case]
+    text = (Path(__file__).resolve().parents[1] / "examples" / "my_floor.psd").read_text()
+    lines = text.splitlines(keepends=True)
+    lines = [l for l in lines if not l.startswith("# name:")]
+    if header is not None:
+        lines.insert(1, f"# name: {header}\n")
+    path = tmp_path / f"{stem}.psd"
+    path.write_text("".join(lines))
+    name = header if header is not None else stem
+    recipe = ReportRecipe(n_freq=30, sets=("optimal",), excitations=(str(path),), design=False,
+                          analyses=("ride",))
+    files = render_report([symride.load("seat_bounce")], recipe, cache=False)
+    page, index = files["seat_bounce.html"], files["index.html"]
+    escaped = name.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    assert f"Ride: {escaped} (optimal)" in page
+    assert f"under {escaped}</text>" in page               # the figure's title, as typed
+    assert "<script>alert" not in page and "<script>alert" not in index

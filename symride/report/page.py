@@ -45,7 +45,7 @@ ENV = jinja2.Environment(loader=jinja2.PackageLoader("symride.report", "template
 CSS = (Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8")
 #: widths (em of the math font) a display equation may take on screen (a 1280 px desktop page holds about
 #: 66) and on the printed A4 page (about 48); wider ones are set smaller there (:func:`math_fit`)
-SCREEN_MATH_EM, PRINT_MATH_EM = 62.0, 44.0
+SCREEN_MATH_EM, PRINT_MATH_EM = 60.0, 42.0
 #: never set an equation smaller than this fraction of the text's math size
 MIN_MATH_FIT = 0.4
 

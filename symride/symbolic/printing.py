@@ -311,8 +311,10 @@ MAX_EQUATION_EM = 40.0
 _OPERATOR_EM = {"+": 1.22, "-": 1.22, "\u2212": 1.22, "=": 1.33, "<": 1.33, ">": 1.33, "\u2264": 1.33,
                 "\u2265": 1.33, "(": 0.39, ")": 0.39, "[": 0.28, "]": 0.28, "{": 0.5, "}": 0.5,
                 "\u2062": 0.0, "\u2061": 0.0, ",": 0.45, " ": 0.25}
-#: script size relative to its base (MathML's scriptsizemultiplier)
-_SCRIPT = 0.71
+#: padding of a table column (MathML Core's mtd: 0.4 em each side, and rounding), em
+_COLUMN_PAD = 1.0
+#: width of a script relative to its base (MathML's scriptsizemultiplier 0.71, and the script's spacing)
+_SCRIPT = 0.8
 
 
 def _text(node) -> str:
@@ -327,7 +329,7 @@ def _em(node) -> float:
     kids = [c for c in node.childNodes if c.nodeType == c.ELEMENT_NODE]
     if tag in ("mi", "mn", "mtext"):
         text = _text(node)
-        return 0.58 * len(text) + (0.1 if tag == "mi" and len(text) == 1 else 0.0)
+        return 0.6 * len(text) + (0.1 if tag == "mi" and len(text) == 1 else 0.0)
     if tag == "mo":
         text = _text(node)
         return sum(_OPERATOR_EM.get(ch, 0.78) for ch in text)
@@ -348,7 +350,7 @@ def _em(node) -> float:
         rows = [[c for c in r.childNodes if c.nodeType == c.ELEMENT_NODE] for r in kids]
         columns = max((len(r) for r in rows), default=0)
         widths = [max((_em(r[j]) for r in rows if j < len(r)), default=0.0) for j in range(columns)]
-        return sum(widths) + 0.8 * max(columns - 1, 0) + 0.4
+        return sum(widths) + _COLUMN_PAD * columns
     if tag == "mfenced":
         return 0.8 + sum(_em(k) for k in kids) + 0.45 * max(len(kids) - 1, 0)
     return sum(_em(k) for k in kids)
@@ -362,14 +364,14 @@ def _parse(markup: str):
 def mathml_width(markup: str) -> float:
     """Estimated width of a presentation-MathML fragment (or a whole ``<math>`` element), em.
 
-    A rough typesetter's estimate from glyph counts (letters and digits about 0.58 em, operators with their
-    spacing, scripts at 71 %, a fraction as wide as its wider part), good to about 15 %: enough to decide
-    where a long equation must be broken.
+    A rough typesetter's estimate from glyph counts (letters and digits about 0.6 em, operators with their
+    spacing, scripts at 80 %, a fraction as wide as its wider part, 1 em of padding per table column),
+    good to about 10 %: enough to decide where a long equation must be broken.
 
     Examples
     --------
     >>> round(mathml_width("<mi>x</mi><mo>+</mo><mn>1</mn>"), 2)
-    2.48
+    2.52
     """
     return _em(_parse(markup))
 
@@ -426,11 +428,11 @@ def broken_equation(lhs: str, rhs: str, max_em: float = MAX_EQUATION_EM) -> str:
     left, right = _parse(lhs), _parse(rhs)
     if _em(left) + _OPERATOR_EM["="] + _em(right) <= max_em:
         return f"<mrow>{lhs}<mo>=</mo>{rhs}</mrow>"
-    indent = 2.0
+    indent, room = 2.0, max_em - _COLUMN_PAD
     lines = []
-    for k, row in enumerate(_rows(_summands(left), max_em - indent, 0.0)):
+    for k, row in enumerate(_rows(_summands(left), room - indent, 0.0)):
         lines.append((indent if k else 0.0, "", row))
-    for k, row in enumerate(_rows(_summands(right), max_em - indent, _OPERATOR_EM["="])):
+    for k, row in enumerate(_rows(_summands(right), room - indent, _OPERATOR_EM["="])):
         lines.append((indent, "<mo>=</mo>" if k == 0 else "", row))
     cells = []
     for pad, relation, row in lines:
