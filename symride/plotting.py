@@ -9,17 +9,68 @@ into an existing axes instead.
 
 from __future__ import annotations
 
+import atexit
 import functools
 import importlib
 import io
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
 
 from typing import TYPE_CHECKING
 
 import lazy_loader
 import numpy as np
+from platformdirs import user_cache_dir
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
+
+def _usable_folder(path: Path) -> bool:
+    """*path* is a writable folder, or could be made one (its first existing ancestor is a writable folder)."""
+    probe = path
+    while not probe.exists() and probe != probe.parent:
+        if probe.is_symlink():                           # a dangling link: mkdir would fail
+            return False
+        probe = probe.parent
+    return probe.is_dir() and os.access(probe, os.W_OK | os.X_OK)
+
+
+def matplotlib_config_dir(environ=os.environ, home: Path | None = None, platform: str = sys.platform) -> str | None:
+    """The folder matplotlib should keep its configuration and font cache in, when its own default is unusable.
+
+    matplotlib uses ``MPLCONFIGDIR``, else ``$XDG_CONFIG_HOME/matplotlib`` or ``~/.config/matplotlib``
+    (``~/.matplotlib`` off Linux); when that folder cannot be made (a read-only or missing home, as in a
+    sandbox) it warns on stderr, on every run, and uses a temporary folder.  symride then names a folder
+    instead: ``matplotlib`` in symride's per-user cache folder when that is usable, else a temporary folder
+    of its own (removed at exit).  None when ``MPLCONFIGDIR`` is set or matplotlib's default is usable.
+    """
+    if environ.get("MPLCONFIGDIR"):
+        return None
+    home = Path(home) if home is not None else Path(environ.get("HOME") or os.path.expanduser("~"))
+    if platform.startswith(("linux", "freebsd")):
+        base = Path(environ["XDG_CONFIG_HOME"]) if environ.get("XDG_CONFIG_HOME") else home / ".config"
+        default = base / "matplotlib"
+    else:
+        default = home / ".matplotlib"
+    if _usable_folder(default):
+        return None
+    try:
+        ours = Path(user_cache_dir("symride", appauthor=False)) / "matplotlib"
+    except (OSError, KeyError, RuntimeError):
+        ours = None
+    if ours is not None and _usable_folder(ours):
+        return str(ours)
+    folder = tempfile.mkdtemp(prefix="symride-matplotlib-")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    return folder
+
+
+_MPL_DIR = matplotlib_config_dir()
+if _MPL_DIR is not None:                         # before matplotlib is first imported: it reads this then
+    os.environ["MPLCONFIGDIR"] = _MPL_DIR
 
 # matplotlib is imported on first plot, not when symride is (start-up time of the CLI)
 matplotlib = lazy_loader.load("matplotlib")
@@ -53,7 +104,7 @@ def as_typed(fig: Figure) -> Figure:
         text.set_parse_math(False)
     return fig
 
-__all__ = ["as_typed", "plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation", "plot_ride_psd",
+__all__ = ["as_typed", "matplotlib_config_dir", "plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation", "plot_ride_psd",
            "plot_ride_bands", "plot_eqlin", "plot_linearized_vs_integrated", "plot_force_traces",
            "plot_psd_comparison", "plot_overlay", "plot_speed_ride", "plot_driving_point", "figure_svg"]
 

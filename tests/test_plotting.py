@@ -84,3 +84,52 @@ def test_a_caller_added_title_is_taken_as_typed_in_svg(cab_response):
     fig = cab_response.plot([("z2", "z0")])
     fig.suptitle(r"mine $\bad$")                             # added after the plot function, as the report does
     assert r"mine $\bad$" in figure_svg(fig)
+
+
+# ---------------------------------------------------------------- issue 22: no matplotlib warning on stderr
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from symride.plotting import matplotlib_config_dir
+
+
+@pytest.fixture()
+def not_a_folder(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    return blocker
+
+
+@pytest.mark.parametrize("case", ["mplconfigdir-set", "default-usable", "home-unusable", "home-and-cache-unusable",
+                                  "xdg-config-unusable"])
+def test_matplotlib_gets_a_usable_config_folder(tmp_path, not_a_folder, monkeypatch, case):
+    """With an unusable home matplotlib warned on stderr on every run ('mkdir -p failed ... Matplotlib created a
+    temporary cache directory'); symride names it a folder first."""
+    good, bad = tmp_path / "home", not_a_folder / "home"
+    env = {"mplconfigdir-set": {"MPLCONFIGDIR": str(bad), "HOME": str(bad)},
+           "default-usable": {"HOME": str(good), "XDG_CACHE_HOME": str(good / ".cache")},
+           "home-unusable": {"HOME": str(bad), "XDG_CACHE_HOME": str(good / "cache")},
+           "home-and-cache-unusable": {"HOME": str(bad), "XDG_CACHE_HOME": str(bad / "cache")},
+           "xdg-config-unusable": {"HOME": str(good), "XDG_CONFIG_HOME": str(bad), "XDG_CACHE_HOME": str(good / "c")},
+           }[case]
+    monkeypatch.setenv("XDG_CACHE_HOME", env.get("XDG_CACHE_HOME", str(good / ".cache")))   # platformdirs reads it
+    folder = matplotlib_config_dir(env, home=Path(env["HOME"]), platform="linux")
+    if case in ("mplconfigdir-set", "default-usable"):
+        assert folder is None
+    elif case in ("home-unusable", "xdg-config-unusable"):
+        assert folder == str(Path(env["XDG_CACHE_HOME"]) / "symride" / "matplotlib")
+    else:
+        assert Path(folder).is_dir() and Path(folder).name.startswith("symride-matplotlib-")
+
+
+def test_a_report_figure_with_an_unusable_home_writes_nothing_to_stderr(tmp_path, not_a_folder):
+    env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME")}
+    env |= {"HOME": str(not_a_folder / "home"), "XDG_CACHE_HOME": str(not_a_folder / "cache")}
+    code = ("import numpy as np; from symride.plotting import plot_overlay, figure_svg; "
+            "f = np.geomspace(1, 10, 5); print(len(figure_svg(plot_overlay({'p': {'ylabel': 'y (m)', "
+            "'curves': {'a': (f, f)}}}, 't'))) > 0)")
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.strip() == "True"
+    assert proc.stderr == ""
