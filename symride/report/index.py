@@ -22,7 +22,7 @@ from ..plotting import figure_svg, plot_overlay
 from .page import CSS, ENV, PageResult, csv_text
 from .recipe import ReportRecipe
 
-__all__ = ["index_files", "AXIS_ORDER"]
+__all__ = ["index_files", "column_titles", "header_rows", "AXIS_ORDER"]
 
 #: order of the ride axes in the tables
 AXIS_ORDER = ("vertical", "lateral", "longitudinal", "roll", "pitch")
@@ -86,7 +86,7 @@ def _modes_rows(results: Sequence[PageResult]) -> tuple[list[dict], list[str]]:
         main = s["sets"].get(s["main_set"] or "", {"modes": [], "peaks": []})
         freqs = [m["frequency_hz"] for m in main["modes"]]
         zetas = [m["damping_ratio"] for m in main["modes"] if m["damping_ratio"] is not None]
-        peak = main["peaks"][0] if main["peaks"] else None
+        peak = main.get("headline") or (main["peaks"][0] if main["peaks"] else None)
         cells = {p: _parameter_cell(s["overrides"].get(p)) for p in params}
         cells["dof"] = _cell(s["dof"], text=str(s["dof"]))
         cells["set"] = _cell(None, text=s["main_set"] or "")
@@ -96,10 +96,15 @@ def _modes_rows(results: Sequence[PageResult]) -> tuple[list[dict], list[str]]:
         cells["pair"] = _cell(None, text=f"{peak['output']} / {peak['input']}" if peak else "")
         cells["peak_f"] = _cell(peak["f"] if peak else None)
         cells["peak"] = _cell(peak["h"] if peak else None, peak["unit"] if peak else "", "min")
+        cells["peak_method"] = _cell(None, text=peak.get("method", "linear") if peak else "")
         rows.append({"label": s["label"], "page": r.page, "model": s["model"], "cells": cells})
-    columns = params + ["dof", "set", "modes", "zeta_min", "pair", "peak_f", "peak"]
+    columns = params + MODE_COLUMNS
     _mark_best(rows, columns)
     return rows, params
+
+
+#: the columns of the modes table after the parameters
+MODE_COLUMNS = ["dof", "set", "modes", "zeta_min", "pair", "peak_f", "peak", "peak_method"]
 
 
 def _wrms_cell(a: dict | None) -> dict:
@@ -131,17 +136,39 @@ def _ride_tables(results: Sequence[PageResult], params: list[str]) -> list[dict]
             travel = [v["rms"] for v in rd["relative_displacement"].values() if v["unit"].startswith("m")]
             cells["travel"] = _cell(max(travel) if travel else None, "m", "min")
             rows.append({"label": r.summary["label"], "page": r.page, "model": r.summary["model"],
-                         "method": rd["method"], "cells": cells})
+                         "method": rd["method"], "set": rd["parameter_set"], "cells": cells})
         columns = params + [f"{a}:{k}" for a in axes for k in ("wrms", "exposure")] + \
             [f"head {a}:wrms" for a in heads] + ["vector_sum", "health", "vdv", "travel"]
         _mark_best(rows, columns)
         units = {a: next((rd["axes"][a]["unit"] for _, rd in found if a in rd["axes"]), "") for a in axes}
-        titles = {f"{a}:wrms": f"{a} weighted rms ({units[a]})" for a in axes}
+        titles = {f"{a}:wrms": f"{a} weighted rms ({_pretty_unit(units[a])})" for a in axes}
         titles |= {f"{a}:exposure": f"{a} allowable exposure, 1985 FDP (h)" for a in axes}
-        titles |= {f"head {a}:wrms": f"head {a} weighted rms (m/s^2; biodynamic operators)" for a in heads}
+        titles |= {f"head {a}:wrms": f"head {a} weighted rms (m/s²; biodynamic operators)" for a in heads}
+        groups = {f"{a}:wrms": (a, f"weighted rms ({_pretty_unit(units[a])})") for a in axes}
+        groups |= {f"{a}:exposure": (a, "allowable exposure (h)") for a in axes}
+        groups |= {f"head {a}:wrms": (f"head {a}", "weighted rms (m/s²)") for a in heads}
+        titles = column_titles(columns, titles)
+        shown = _shown(rows, columns)
+        # the model is in the modes table (and in the CSV); the set where a variant lacks the ride set
+        lead = ["method"] + (["set"] if len({row["set"] for row in rows}) > 1 else [])
         tables.append({"excitation": exc, "axes": axes, "rows": rows, "columns": columns, "titles": titles,
+                       "shown": shown, "lead": lead,
+                       "head": header_rows(["variant", *lead, *shown],
+                                           {"variant": "variant", "method": "method", "set": "set", **titles},
+                                           groups),
                        "slug": re.sub(r"[^A-Za-z0-9_.-]+", "_", exc).strip("_.-") or "excitation"})
     return tables
+
+
+def _shown(rows: list[dict], columns: Sequence[str]) -> list[str]:
+    """The columns the HTML table shows: those with a value in some row (a rotational axis has no 1985
+    exposure, for instance); the CSV keeps every column."""
+    return [c for c in columns if any(r["cells"][c]["v"] is not None or r["cells"][c]["text"] for r in rows)]
+
+
+def _pretty_unit(unit: str) -> str:
+    """A unit as the page prints it: ``m/s^2`` as ``m/s²``."""
+    return unit.replace("^2", "²").replace("^3", "³")
 
 
 def _overlays(results: Sequence[PageResult], tables: list[dict]) -> list[str]:
@@ -152,7 +179,9 @@ def _overlays(results: Sequence[PageResult], tables: list[dict]) -> list[str]:
         if c:
             unit = c["unit"]
             panel = panels.setdefault(f"|H|, {unit}", {"ylabel": f"|H| ({unit})", "curves": {}})
-            panel["curves"][f"{r.summary['label']}: {c['pair']}"] = (c["f"], c["h"])
+            method = c.get("method", "linear")
+            how = "" if method == "linear" else f" ({method.split(' (')[0]})"
+            panel["curves"][f"{r.summary['label']}: {c['pair']}{how}"] = (c["f"], c["h"])
     if panels:
         figures.append(figure_svg(plot_overlay(panels, "Main transmissibility of each variant")))
     for table in tables:
@@ -174,12 +203,55 @@ def _overlays(results: Sequence[PageResult], tables: list[dict]) -> list[str]:
 
 _COLUMN_TITLES = {"dof": "DOF", "set": "set", "modes": "modes (Hz)", "zeta_min": "lowest damping ratio",
                   "pair": "main output / input", "peak_f": "peak frequency (Hz)", "peak": "peak |H|",
+                  "peak_method": "peak from",
                   "vector_sum": "health vector sum (m/s²)", "health": "health caution zone",
                   "vdv": "estimated VDV (m/s^1.75)", "travel": "largest rms travel (m)"}
 
 
-def _title(col: str) -> str:
-    return _COLUMN_TITLES.get(col, col)
+def column_titles(columns: Sequence[str], own: dict[str, str] | None = None) -> dict[str, str]:
+    """The heading of every column of one index table: *own* (a table's per-axis headings), else the common
+    headings, else the column's key itself (a parameter name), so no heading is ever blank.
+
+    Examples
+    --------
+    >>> column_titles(["K7", "peak"])
+    {'K7': 'K7', 'peak': 'peak |H|'}
+    """
+    own = own or {}
+    return {c: own.get(c) or _COLUMN_TITLES.get(c) or c for c in columns}
+
+
+def header_rows(columns: Sequence[str], titles: dict[str, str],
+                groups: dict[str, tuple[str, str]] | None = None) -> list[list[dict]]:
+    """The heading rows of an index table: one row, or, when some columns are *groups* (column -> (group,
+    sub-heading)), a row of group headings over a row of sub-headings (adjacent columns of the same group
+    share one heading; the other columns span both rows).  Each cell: ``text``, ``title`` (the whole
+    heading), ``colspan``, ``rowspan`` and ``col``, the index of the column it heads (None for a group
+    heading), which the sorting script uses.
+
+    Examples
+    --------
+    >>> [[c["text"] for c in r] for r in header_rows(["a", "x:1", "x:2"], {"a": "A", "x:1": "x one",
+    ...  "x:2": "x two"}, {"x:1": ("x", "one"), "x:2": ("x", "two")})]
+    [['A', 'x'], ['one', 'two']]
+    """
+    groups = groups or {}
+    if not any(c in groups for c in columns):
+        return [[{"text": titles[c], "title": titles[c], "colspan": 1, "rowspan": 1, "col": k}
+                 for k, c in enumerate(columns)]]
+    top: list[dict] = []
+    sub: list[dict] = []
+    for k, c in enumerate(columns):
+        if c not in groups:
+            top.append({"text": titles[c], "title": titles[c], "colspan": 1, "rowspan": 2, "col": k})
+            continue
+        group, text = groups[c]
+        if top and top[-1]["col"] is None and top[-1]["text"] == group and columns[k - 1] in groups:
+            top[-1]["colspan"] += 1
+        else:
+            top.append({"text": group, "title": group, "colspan": 1, "rowspan": 1, "col": None})
+        sub.append({"text": text, "title": titles[c], "colspan": 1, "rowspan": 1, "col": k})
+    return [top, sub]
 
 
 def _csv(rows: list[dict], columns: list[str], extra: Sequence[str] = ()) -> str:
@@ -191,7 +263,7 @@ def _csv(rows: list[dict], columns: list[str], extra: Sequence[str] = ()) -> str
 def index_files(results: Sequence[PageResult], recipe: ReportRecipe) -> dict[str, str]:
     """The index page, its tables as CSV and ``report.json``: file name -> text."""
     mode_rows, params = _modes_rows(results)
-    mode_columns = params + ["dof", "set", "modes", "zeta_min", "pair", "peak_f", "peak"]
+    mode_columns = params + MODE_COLUMNS
     tables = _ride_tables(results, params)
     files = {"comparison.csv": _csv(mode_rows, mode_columns)}
     for t in tables:
@@ -200,8 +272,12 @@ def index_files(results: Sequence[PageResult], recipe: ReportRecipe) -> dict[str
               "variants": [r.summary for r in results], "files": sorted(files) + ["report.json"]}
     files["report.json"] = json.dumps(json_safe(report), indent=1, allow_nan=False) + "\n"
     files["index.html"] = ENV.get_template("index.html").render(
-        title=recipe.title, version=__version__, css=CSS, modes={"rows": mode_rows, "columns": mode_columns},
-        tables=tables, titles={c: _title(c) for c in mode_columns} | {k: v for t in tables for k, v in t["titles"].items()},
+        title=recipe.title, version=__version__, css=CSS,
+        modes={"rows": mode_rows, "columns": mode_columns, "lead": ["model"], "shown": mode_columns,
+               "head": header_rows(["variant", "model", *mode_columns],
+                                   {"variant": "variant", "model": "model", **column_titles(mode_columns)})},
+        tables=tables,
+        ride_notes=[r.summary["ride_set_note"] for r in results if r.summary.get("ride_set_note")],
         overlays=_overlays(results, tables), files=sorted(files), design=[
             (r.summary["label"], r.page, r.summary["design"]) for r in results if r.summary.get("design")])
     return files
