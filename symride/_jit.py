@@ -54,11 +54,12 @@ cache such an entry is deleted.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import os
 import platform
-import shutil
+import re
 import warnings
 from pathlib import Path
 
@@ -160,9 +161,40 @@ def cache_dir() -> Path:
     return Path(user_cache_dir("symride", appauthor=False)) / "numba"
 
 
+#: a sub-folder of :func:`cache_dir` that numba's locator makes (a source folder's name and its sha1)
+_CACHE_SUBDIR = re.compile(r"[A-Za-z0-9_.-]{1,100}_[0-9a-f]{40}")
+#: the files numba writes there: an index and the compiled code of each entry
+_CACHE_FILE = re.compile(r"[A-Za-z0-9_.<>-]{1,200}\.(nbi|nbc)")
+
+
 def clear_jit_cache() -> None:
-    """Delete every cached compiled kernel in the per-user cache (the shipped kernels are not touched)."""
-    shutil.rmtree(cache_dir(), ignore_errors=True)
+    """Delete every cached compiled kernel in the per-user cache (the shipped kernels are not touched).
+
+    Only what symride's numba locator writes is deleted: ``*.nbi`` and ``*.nbc`` files in the real
+    (not linked) sub-folders named ``<source folder>_<sha1>``, then those sub-folders and the cache
+    folder itself when they are left empty.  A link, or any other file or folder a user put there,
+    is left alone (``NUMBA_CACHE_DIR`` may point at a folder of the user's own).
+    """
+    root = cache_dir()
+    try:
+        subdirs = list(os.scandir(root)) if not root.is_symlink() else []
+    except OSError:
+        return
+    for sub in subdirs:
+        if not (_CACHE_SUBDIR.fullmatch(sub.name) and sub.is_dir(follow_symlinks=False)):
+            continue
+        try:
+            entries = list(os.scandir(sub.path))
+        except OSError:
+            continue
+        for entry in entries:
+            if _CACHE_FILE.fullmatch(entry.name) and entry.is_file(follow_symlinks=False):
+                with contextlib.suppress(OSError):
+                    os.unlink(entry.path)
+        with contextlib.suppress(OSError):
+            os.rmdir(sub.path)                  # only when empty
+    with contextlib.suppress(OSError):
+        os.rmdir(root)
 
 
 @functools.cache

@@ -391,3 +391,62 @@ def test_shipped_kernels_switch_warns_on_anything_else(monkeypatch, value):
             assert _jit.shipped_kernels_enabled() is True
     finally:
         _jit.shipped_kernels_enabled.cache_clear()
+
+
+# ---------------------------------------------------------------- issue 22: clear_jit_cache deletes only its own files
+def _plant_jit_cache(tmp_path: Path) -> tuple[Path, Path]:
+    """A NUMBA_CACHE_DIR holding symride's entries beside a user's own files and a planted link."""
+    root = tmp_path / "numba-cache"
+    cache = root / "symride" / "numba"
+    sub = cache / _jit._UserCacheLocator.get_suitable_cache_subpath(str(Path(_jit.__file__).parent / "analysis" /
+                                                                          "kernels.py"))
+    sub.mkdir(parents=True)
+    (sub / "kernels._sandwich-18.py311.nbi").write_bytes(b"index")
+    (sub / "kernels._sandwich-18.py311.1.nbc").write_bytes(b"code")
+    (sub / "notes.txt").write_text("the user's")
+    (cache / "mine").mkdir()
+    (cache / "mine" / "keep.nbi").write_bytes(b"not in a numba sub-folder")
+    (cache / "results.json").write_text("{}")
+    outside = tmp_path / "outside_0123456789012345678901234567890123456789"
+    outside.mkdir()
+    (outside / "precious.nbi").write_bytes(b"outside the cache")
+    (cache / outside.name).symlink_to(outside, target_is_directory=True)
+    return cache, outside
+
+
+def test_clear_jit_cache_deletes_only_numba_files_in_its_sub_folders(tmp_path, monkeypatch):
+    cache, outside = _plant_jit_cache(tmp_path)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))
+    assert _jit.cache_dir() == cache
+    _jit.clear_jit_cache()
+    left = sorted(str(p.relative_to(cache)) for p in cache.rglob("*"))
+    sub = next(p for p in cache.iterdir() if p.name.startswith("analysis_"))
+    assert not list(sub.glob("*.nb[ic]"))
+    assert (sub / "notes.txt").read_text() == "the user's"
+    assert (cache / "mine" / "keep.nbi").exists() and (cache / "results.json").exists()
+    assert (outside / "precious.nbi").exists() and (cache / outside.name).is_symlink()
+    assert left == sorted([sub.name, f"{sub.name}/notes.txt", "mine", "mine/keep.nbi", outside.name, "results.json"])
+
+
+def test_clear_jit_cache_removes_its_folder_when_only_its_entries_were_there(tmp_path, monkeypatch):
+    cache, _ = _plant_jit_cache(tmp_path)
+    for extra in [cache / "mine" / "keep.nbi", cache / "results.json"]:
+        extra.unlink()
+    (cache / "mine").rmdir()
+    next(cache.glob("analysis_*/notes.txt")).unlink()
+    next(p for p in cache.iterdir() if p.is_symlink()).unlink()
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))
+    _jit.clear_jit_cache()
+    assert not cache.exists() and cache.parent.exists()
+
+
+def test_clear_jit_cache_does_not_follow_a_linked_cache_folder(tmp_path, monkeypatch):
+    target = tmp_path / "elsewhere"
+    sub = target / ("analysis_" + "0" * 40)
+    sub.mkdir(parents=True)
+    (sub / "k.nbi").write_bytes(b"x")
+    (tmp_path / "nc" / "symride").mkdir(parents=True)
+    (tmp_path / "nc" / "symride" / "numba").symlink_to(target, target_is_directory=True)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "nc"))
+    _jit.clear_jit_cache()
+    assert (sub / "k.nbi").exists()
