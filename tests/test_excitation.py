@@ -220,3 +220,20 @@ def test_a_ride_on_a_file_of_extreme_values_is_a_clear_error_not_inf(tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2 and "huge.psd:3: column z: 1e308 is above the largest accepted" in proc.stderr
     assert "inf" not in proc.stdout
+
+
+# ------------------------------------- issue 22: text written into a PSD file's header stays on its line
+@pytest.mark.parametrize("text", [
+    "floor\n3.0, 1e9", "floor\r\n# units: Hz, g^2/Hz", "a\rb", "a\u2028b\u2029c", "a\x0bb\x0cc\x85d", "a\x00\x1bb",
+], ids=["newline-row", "crlf-units", "cr", "unicode-separators", "vt-ff-nel", "nul-esc"])
+def test_psd_file_header_text_cannot_add_lines(tmp_path, text):
+    f = np.array([0.5, 1.0, 2.0])
+    p = PSD(f, {"z": np.ones(3)}, {"z": "(m/s^2)^2/Hz"}, name=text, description=text, provenance=text)
+    path = write_psd_file(p, tmp_path / "t.psd")
+    raw = path.read_text(encoding="utf-8")
+    assert len(raw.splitlines()) == 4 + 2 + 3            # marker, name, description, provenance; units, columns; rows
+    q = read_psd_file(path)
+    assert_allclose(q.freqs_hz, f)
+    assert_allclose(q.auto["z"], np.ones(3))
+    assert q.name.isprintable()
+    assert "".join(q.name.split()) == "".join(c for c in text if c.isprintable() and not c.isspace())

@@ -195,14 +195,27 @@ def read_psd_file(path: str | Path) -> PSD:
     return parse_psd_text(read_user_file(path, "PSD file", ExcitationError), str(path))
 
 
+def _one_line(text) -> str:
+    """*text* as one header line: every line break (as ``str.splitlines`` sees them) and control character
+    becomes a space, so a name or description cannot add lines (rows, units) to the file it is written in.
+
+    Examples
+    --------
+    >>> _one_line("floor\\n1, 2\\r\\n# units: g\\u2028x\\x00")
+    'floor 1, 2 # units: g x '
+    """
+    return "".join(" " if (c.isspace() and c != " ") or not c.isprintable() else c
+                   for c in " ".join(str(text).splitlines()))
+
+
 def write_psd_file(psd: PSD, path: str | Path) -> Path:
     """Write *psd* in the data-file format, atomically (SI units)."""
     path = Path(path)
-    lines = ["# symride-psd 1", f"# name: {psd.name}"]
+    lines = ["# symride-psd 1", f"# name: {_one_line(psd.name)}"]
     if psd.description:
-        lines.append(f"# description: {psd.description}")
+        lines.append(f"# description: {_one_line(psd.description)}")
     if psd.provenance:
-        lines.append(f"# provenance: {psd.provenance}")
+        lines.append(f"# provenance: {_one_line(psd.provenance)}")
     cross_cols = []
     for (a, b) in psd.cross:
         cross_cols += [f"Re({a},{b})", f"Im({a},{b})"]
