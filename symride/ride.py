@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import plotting
+from ._random import SeedError, check_seed
 from .analysis import quadrature
 from .analysis.frequency import scale_to
 from .analysis.spectra import output_auto_psd
@@ -326,8 +327,10 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         raise RideError(f"duration must lie in [10, 3600] s, got {duration}")
     if fs is not None and not (8.0 <= fs <= 2048.0):
         raise RideError(f"fs must lie in [8, 2048] Hz, got {fs}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise RideError(f"seed must be a non-negative integer, got {seed!r}")
+    try:
+        check_seed(seed)
+    except SeedError as exc:
+        raise RideError(str(exc)) from None
     iso97.health_caution_zone(hours)          # validates hours before any work
     opts = dict(excitation_options or {})
     # the excitation as a function of frequency (a data file read once), of accelerations

@@ -172,7 +172,9 @@ def test_simulation_chooses_its_step_from_the_model():
 @pytest.mark.parametrize(("option", "value", "message"), [
     ("duration", 1e9, "duration must lie"), ("fs", 1e7, "fs must lie"), ("seed", -1, "seed must be"),
     ("n_freq", 10**8, "n_freq must be"), ("method", "fast", "unknown method"),
-], ids=["duration", "fs", "seed", "n_freq", "method"])
+    ("seed", 2**32, r"seed must be an integer from 0 to 4294967295"), ("seed", 10**30, "seed must be"),
+    ("seed", 1.0, "seed must be"), ("seed", True, "seed must be"),
+], ids=["duration", "fs", "seed", "n_freq", "method", "seed-2**32", "seed-huge", "seed-float", "seed-bool"])
 def test_ride_options_are_bounded(option, value, message):
     with pytest.raises(RideError, match=message):
         assess_ride(symride.load("seat_bounce"), "silsoe_approx", **{option: value})

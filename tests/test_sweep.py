@@ -13,6 +13,7 @@ import symride
 from conftest import sdof_model_text
 from symride.cli import main
 from symride.design import SweepError, full_grid, sweep
+from symride.errors import SymrideError
 from symride.design.executor import ExecutorError, ProcessExecutor, SerialExecutor, get_executor
 
 SDOF = sdof_model_text(100.0, 40000.0, 400.0)
@@ -111,8 +112,14 @@ def test_stop_probability_falls_with_travel():
     ({"executor": "cloud"}, ExecutorError, "valid: serial, processes, dask"),
     ({"executor": "processes", "workers": 0}, ExecutorError, "workers must be"),
     ({"colour": "red"}, TypeError, "colour"),
+    ({"vary": {"Kz": [True, 8000.0]}}, SweepError, "Kz: values must be numbers"),
+    ({"vary": {"Kz": ["7000"]}}, SweepError, "Kz: values must be numbers"),
+    ({"vary": {"Kz": "7000"}}, SweepError, "Kz: values must be numbers"),
+    ({"vary": {"Kz": 7000.0}}, SweepError, "Kz: values must be numbers"),
+    ({"variants": {"soft": {"Kz": True}}}, SymrideError, "Kz"),
 ], ids=["unknown-parameter", "nan", "empty", "negative-stiffness", "grid-alone", "too-many", "duplicate-label",
-        "unknown-executor", "workers", "unknown-keyword"])
+        "unknown-executor", "workers", "unknown-keyword", "bool-value", "text-value", "text-list", "scalar",
+        "bool-override"])
 def test_bad_sweeps_raise_before_computing(kwargs, error, message):
     with pytest.raises(error, match=message):
         sweep("seat_bounce", "iso_tractor_class2", **kwargs)

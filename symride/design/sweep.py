@@ -34,19 +34,20 @@ from __future__ import annotations
 import itertools
 import json
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .. import plotting
-from .._io import csv_text, write_text_atomic
+from .._io import csv_text, excerpt, write_text_atomic
 from ..errors import SymrideError
 from ..excitation.library import get_excitation
 from ..excitation.spectrum import PSD
 from ..model import Model
 from ..registry import load
+from ..symbolic.quantities import plain_number
 from ..ride import assess_ride
 from .executor import Executor, get_executor
 
@@ -77,11 +78,12 @@ class Variant:
 def _check_values(values: Mapping[str, Sequence[float]]) -> dict[str, list[float]]:
     problems, out = [], {}
     for name, vals in values.items():
-        try:
-            vals = [float(v) for v in vals]
-        except (TypeError, ValueError):
-            problems.append(f"{name}: values must be numbers, got {vals!r}")
+        if not isinstance(vals, (str, bytes)) and isinstance(vals, Iterable):
+            vals = list(vals)
+        if not isinstance(vals, list) or not all(plain_number(v) for v in vals):
+            problems.append(f"{name}: values must be numbers (not booleans or text), got {excerpt(repr(vals))}")
             continue
+        vals = [float(v) for v in vals]
         if not vals or len(vals) > MAX_VALUES:
             problems.append(f"{name}: 1 to {MAX_VALUES} values, got {len(vals)}")
         elif not all(math.isfinite(v) for v in vals):
