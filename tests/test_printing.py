@@ -139,7 +139,13 @@ def test_mathml_minus_is_the_minus_sign(models, quarter_car, name):
                                     "<mi>f</mi></mrow></msub>"),
     ("u_suspension", r"u_{\mathrm{suspension}}", "<msub><mi>u</mi><mi>suspension</mi></msub>"),
     ("x", "x", "<mi>x</mi>"),
-], ids=["rate-of-long-name", "greek-digit", "display-sub-sup", "display-rate", "long-subscript", "one-letter"])
+    ("Mu", r"\mathrm{Mu}", "<mi>Mu</mi>"),
+    ("Mu_s", r"\mathrm{Mu}_{s}", "<msub><mi>Mu</mi><mi>s</mi></msub>"),
+    ("Kappa2", r"\mathrm{Kappa}_{2}", "<msub><mi>Kappa</mi><mi>2</mi></msub>"),
+    ("Phi", r"\Phi", "<mi>&#934;</mi>"),
+    ("mu", r"\mu", "<mi>&#956;</mi>"),
+], ids=["rate-of-long-name", "greek-digit", "display-sub-sup", "display-rate", "long-subscript", "one-letter",
+        "capital-mu-is-not-M", "capital-mu-subscript", "capital-kappa-digit", "capital-phi", "small-mu"])
 def test_one_symbol(expr, tex, ml):
     sym = sp.Symbol(expr)
     assert printing.latex(sym) == tex
@@ -151,3 +157,12 @@ def test_one_symbol(expr, tex, ml):
 def test_negative_numbers_get_the_minus_sign(value, ml):
     assert ml in printing.mathml(sp.Float(value) * sp.Symbol("k") if isinstance(value, float) else
                                  sp.Integer(value) * sp.Symbol("k"))
+
+
+@pytest.mark.parametrize("name", ["Alpha", "Beta", "Epsilon", "Zeta", "Eta", "Iota", "Kappa", "Mu", "Nu", "Omicron",
+                                  "Rho", "Tau", "Chi", "omicron"])
+def test_greek_names_drawn_as_latin_letters_print_as_the_name(name):
+    """SymPy draws capital Mu as M (and Rho as P): a mass named Mu beside one named M read as two M's."""
+    assert printing.latex(sp.Symbol(name)) == rf"\mathrm{{{name}}}"
+    assert printing.mathml(sp.Symbol(name)) == f"<math><mi>{name}</mi></math>"
+    assert printing.latex(sp.Symbol("M") * sp.Symbol(name)) != printing.latex(sp.Symbol("M") ** 2)

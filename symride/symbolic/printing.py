@@ -62,7 +62,12 @@ _LATEX_TIMES = r" \, "
 _MINUS = "<mo>&#8722;</mo>"
 _HYPHEN_MO = re.compile(r"<mo>-</mo>")
 _NEGATIVE_MN = re.compile(r"<mn>-")
-_GREEK = sorted({*_SYMPY_LATEX.greek_letters_set, *greek_unicode}, key=len, reverse=True)
+#: Greek names whose letter is drawn as a Latin one (capital Mu is M, omicron is o): printed as the name
+#: itself, so an unsprung mass ``Mu`` never reads as ``M``
+_LOOKALIKE = frozenset(name for name in {*greek_unicode, *(g.capitalize() for g in _SYMPY_LATEX.greek_letters_set),
+                                         "omicron"}
+                       if re.fullmatch(r"\\mathrm\{[A-Za-z]\}|[A-Za-z]", _SYMPY_LATEX.translate(name)))
+_GREEK = sorted({*_SYMPY_LATEX.greek_letters_set, *greek_unicode} - _LOOKALIKE, key=len, reverse=True)
 
 
 @cache
@@ -71,7 +76,8 @@ def _greek_run(text: str) -> tuple[str, ...] | None:
     if not text:
         return ()
     for name in _GREEK:
-        if text.startswith(name) or (text[0].isupper() and text.startswith(name.capitalize())):
+        if text.startswith(name) or (text[0].isupper() and name.capitalize() not in _LOOKALIKE
+                                     and text.startswith(name.capitalize())):
             rest = _greek_run(text[len(name):])
             if rest is not None:
                 return (text[:len(name)],) + rest
@@ -83,6 +89,8 @@ def _latex_text(text: str) -> str:
     if not text or text.isdigit():
         return text
     lower = text.lower()
+    if text in _LOOKALIKE:
+        return rf"\mathrm{{{text}}}"
     if text in _SYMPY_LATEX.tex_greek_dictionary or lower in _SYMPY_LATEX.greek_letters_set \
             or text in _SYMPY_LATEX.other_symbols:
         return _SYMPY_LATEX.translate(text)
@@ -165,7 +173,7 @@ class _DotMathML(MathMLPresentationPrinter):
                 mrow.appendChild(self._identifier(letter))
             return mrow
         mi = self.dom.createElement("mi")
-        mi.appendChild(self.dom.createTextNode(greek_unicode.get(text, text)))
+        mi.appendChild(self.dom.createTextNode(text if text in _LOOKALIKE else greek_unicode.get(text, text)))
         return mi
 
     def _print_Piecewise(self, expr):
