@@ -23,8 +23,9 @@ browser = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(browser)
 
 CHROMIUM = browser.find_chromium()
-pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Chromium not found on PATH (Debian: apt-get install "
-                                "chromium); run scripts/check_report_in_browser.py by hand where it is")
+pytestmark = [pytest.mark.skipif(CHROMIUM is None, reason="Chromium not found on PATH (Debian: apt-get install "
+                                 "chromium); run scripts/check_report_in_browser.py by hand where it is"),
+              pytest.mark.xdist_group("bundled_report")]   # one worker renders the bundled report once (--dist loadgroup)
 
 
 @pytest.fixture(scope="module")
