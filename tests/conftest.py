@@ -62,3 +62,29 @@ def script_module(name: str):
         return importlib.import_module(name)
     finally:
         sys.path.pop(0)
+
+
+def one_dof_model_text(sets: dict[str, dict[str, float]], *, name: str = "one_dof", friction: bool = False,
+                       ride: bool = True) -> str:
+    """A model file of a 1-DOF seat: mass M on a spring K and a damper C to the floor (and a Coulomb friction
+    slide F with *friction*), with the parameter sets *sets* and (with *ride*) its ride outputs."""
+    lines = [f'name = "{name}"', 'title = "Seat on a spring and damper, 1 DOF"',
+             'description = "A mass on a linear spring and damper."', "",
+             "[[coordinates]]", 'name = "z1"', 'description = "seat bounce"', "",
+             "[[inputs]]", 'name = "z0"', 'description = "floor bounce"', "",
+             "[parameters]", 'M = { quantity = "mass", description = "seat mass" }',
+             'K = { quantity = "stiffness", description = "spring" }',
+             'C = { quantity = "damping", description = "damper" }']
+    if friction:
+        lines.append('F = { quantity = "force", description = "friction force" }')
+    lines += ["", "[[bodies]]", 'name = "seat"', 'mass = "M"', 'translation = ["z1"]', "",
+              "[[links]]", 'name = "suspension"', 'deflection = "z1 - z0"', 'spring = "K"', 'damper = "C"']
+    if friction:
+        lines.append('coulomb = "F"')
+    if ride:
+        lines += ["", "[ride]", 'operator = { vertical = "z1" }', 'floor = { vertical = "z0" }',
+                  'suspension = ["suspension"]']
+    for set_name, values in sets.items():
+        lines += ["", f"[sets.{set_name}]",
+                  "values = { " + ", ".join(f"{k} = {v!r}" for k, v in values.items()) + " }"]
+    return "\n".join(lines) + "\n"

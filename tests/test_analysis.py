@@ -16,6 +16,7 @@ from conftest import BUNDLED, CAB_MODELS
 from symride._blas import single_thread
 from symride.analysis.frequency import apply_outputs, receptance
 from symride.analysis.modes import compute_modes
+from symride.analysis import quadrature as quad_mod
 
 
 def sdof(m=100.0, k=4.0e4, c=400.0):
@@ -509,7 +510,6 @@ def test_spectra_given_as_arrays_integrate_their_samples_with_an_error_estimate(
 
 
 # ------------------------------------------------------------- the quadrature itself
-from symride.analysis import quadrature as quad_mod  # noqa: E402
 
 
 @pytest.mark.parametrize("width", [1e-6, 1e-4, 1e-2, 1.0], ids=["w1e-6", "w1e-4", "w1e-2", "w1"])

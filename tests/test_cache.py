@@ -111,7 +111,6 @@ def test_an_output_folder_that_cannot_be_written_is_refused_before_work(tmp_path
 # issue 22: the cache deletes only what it wrote, and a bad entry (a FIFO, a link, nesting, names) is rebuilt
 
 
-
 def _entry_files(folder):
     return sorted(p for p in folder.rglob("*.json") if not p.is_symlink())
 

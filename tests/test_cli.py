@@ -10,6 +10,9 @@ import pytest
 
 from conftest import BUNDLED, CAB_MODELS
 from symride.cli import main
+from symride.cli_studies import SWEEP_NOISE, _print_sweep
+from symride.design.sweep import SweepResult, one_at_a_time
+import numpy as np
 
 
 def run(capsys, *args):
@@ -331,9 +334,6 @@ def test_set_reads_plain_numbers(capsys, value, expected):
 
 
 # ---------------------------------------------------------------- issue 22: sweep text shows what changes, whole
-from symride.cli_studies import SWEEP_NOISE, _print_sweep      # noqa: E402
-from symride.design.sweep import SweepResult, one_at_a_time     # noqa: E402
-import numpy as np                                              # noqa: E402
 
 
 def _sweep_result(metrics_by_label: dict, method: str = "linear", vary=None) -> SweepResult:

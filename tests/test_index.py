@@ -13,6 +13,9 @@ from numpy.testing import assert_allclose
 import symride
 from symride.report.builder import render_report
 from symride.report.recipe import ReportRecipe
+import html.parser
+from conftest import one_dof_model_text
+from symride.report.index import header_rows
 
 FAST = ReportRecipe(title="grid", n_freq=30, sets=("optimal",), excitations=("thesis_fit",),
                     analyses=("modes", "transmissibility", "ride"), design=False)
@@ -113,10 +116,6 @@ def test_a_column_where_every_variant_ties_marks_none(grid):
 
 
 # ---------------------------------------------------------------- issue 22: headings, headline, ride set
-import html.parser
-import textwrap
-
-from symride.report.index import header_rows
 
 
 class _Tables(html.parser.HTMLParser):
@@ -207,40 +206,8 @@ def test_header_rows_span_every_column_once(case):
     assert leaves == list(range(len(columns)))             # each column sorted by exactly one heading
 
 
-FRICTION_SEAT = textwrap.dedent("""
-    name = "friction_seat"
-    title = "Seat on a spring, a damper and a friction slide, 1 DOF"
-    description = "A mass on a linear spring and damper with Coulomb friction in parallel."
-
-    [[coordinates]]
-    name = "z1"
-    description = "seat bounce"
-
-    [[inputs]]
-    name = "z0"
-    description = "floor bounce"
-
-    [parameters]
-    M = { quantity = "mass", description = "seat mass" }
-    K = { quantity = "stiffness", description = "spring" }
-    C = { quantity = "damping", description = "damper" }
-    F = { quantity = "force", description = "friction force" }
-
-    [[bodies]]
-    name = "seat"
-    mass = "M"
-    translation = ["z1"]
-
-    [[links]]
-    name = "suspension"
-    deflection = "z1 - z0"
-    spring = "K"
-    damper = "C"
-    coulomb = "F"
-
-    [sets.optimal]
-    values = { M = 100.0, K = 15791.367, C = 125.66, F = 1e-6 }
-""")
+FRICTION_SEAT = one_dof_model_text({"optimal": {"M": 100.0, "K": 15791.367, "C": 125.66, "F": 1e-6}},
+                                   name="friction_seat", friction=True, ride=False)
 HEADLINE = ReportRecipe(n_freq=400, freq_min=0.5, freq_max=5.0, sets=("optimal",), excitations=(),
                         analyses=("modes", "transmissibility"), design=False, nonlinear_amplitude=2.0)
 

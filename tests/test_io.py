@@ -118,7 +118,6 @@ def test_atomic_folder_swaps_whole_or_not_at_all(tmp_path):
 # issue 22: output files written the way a user means them, never renamed over a special file or a link
 
 
-
 def _leftovers(folder):
     """Temporary files a write left in *folder*."""
     return sorted(p.name for p in folder.iterdir() if p.name.endswith(".tmp"))

@@ -6,6 +6,11 @@ import symride
 from symride.report.builder import write_report
 from symride.report.pdf import PDFError, combined_html
 from symride.report.recipe import ReportRecipe
+import re
+import xml.dom.minidom
+from symride.report.page import PRINT_MATH_EM, math_fit
+from symride.symbolic import printing
+from symride.symbolic.printing import MAX_EQUATION_EM, broken_equation, mathml_width
 
 FILES = {
     "index.html": '<html><head><style>body{}</style></head><body><a href="a.html">a</a>'
@@ -35,12 +40,6 @@ def test_pdf_without_chromium_fails_before_any_work(tmp_path, monkeypatch):
 
 
 # ---------------------------------------------------------------- issue 22: nothing cut at the right margin
-import re
-import xml.dom.minidom
-
-from symride.report.page import PRINT_MATH_EM, math_fit
-from symride.symbolic import printing
-from symride.symbolic.printing import MAX_EQUATION_EM, broken_equation, mathml_width
 
 
 def _tokens(markup: str) -> list[str]:

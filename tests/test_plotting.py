@@ -5,6 +5,14 @@ import pytest
 
 import symride
 from symride.plotting import figure_svg
+import io
+import xml.dom.minidom
+from symride.plotting import plot_overlay, plot_psd_comparison
+import os
+import subprocess
+import sys
+from pathlib import Path
+from symride.plotting import matplotlib_config_dir
 
 
 @pytest.fixture(scope="module")
@@ -42,10 +50,7 @@ def test_svg_is_deterministic(cab_response):
 
 
 # ---------------------------------------------------------------- issue 22: names drawn as typed
-import io
-import xml.dom.minidom
 
-from symride.plotting import plot_overlay, plot_psd_comparison
 
 #: names from files and users that matplotlib's math text would garble or choke on
 HOSTILE_NAMES = {
@@ -87,12 +92,6 @@ def test_a_caller_added_title_is_taken_as_typed_in_svg(cab_response):
 
 
 # ---------------------------------------------------------------- issue 22: no matplotlib warning on stderr
-import os
-import subprocess
-import sys
-from pathlib import Path
-
-from symride.plotting import matplotlib_config_dir
 
 
 @pytest.fixture()

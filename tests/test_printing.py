@@ -7,6 +7,10 @@ import sympy as sp
 import pytest
 
 from conftest import BUNDLED
+import re
+import symride
+from symride.modelfile.loader import parse_model_text
+from symride.symbolic import printing
 
 
 @pytest.mark.parametrize("name", BUNDLED)
@@ -33,11 +37,7 @@ def test_nonlinear_forces_appear(models):
 
 
 # ---------------------------------------------------------------- issue 22: a user's own names
-import re                                                   # noqa: E402
 
-import symride                                              # noqa: E402
-from symride.modelfile.loader import parse_model_text       # noqa: E402
-from symride.symbolic import printing                       # noqa: E402
 
 #: a quarter car named as a user names it: no display names, names of several letters
 QUARTER_CAR = '''

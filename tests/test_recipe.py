@@ -5,6 +5,8 @@ import pytest
 import symride
 from symride.report.recipe import (MAX_VARIANTS, RecipeError, ReportRecipe, is_recipe_file, load_recipe,
                                    plan_variants, recipe_models)
+from conftest import one_dof_model_text
+from symride.cli import main
 
 GRID = """
 title = "K7 x C7"
@@ -130,44 +132,7 @@ def test_files_a_recipe_names_are_read_from_its_folder(tmp_path, monkeypatch):
 
 
 # ---------------------------------------------------------------- issue 22: models without the default sets
-import textwrap
 
-from symride.cli import main
-
-ONE_DOF = textwrap.dedent("""
-    name = "one_dof"
-    title = "Seat on a spring and damper, 1 DOF"
-    description = "A mass on a linear spring and damper."
-
-    [[coordinates]]
-    name = "z1"
-    description = "seat bounce"
-
-    [[inputs]]
-    name = "z0"
-    description = "floor bounce"
-
-    [parameters]
-    M = { quantity = "mass", description = "seat mass" }
-    K = { quantity = "stiffness", description = "spring" }
-    C = { quantity = "damping", description = "damper" }
-
-    [[bodies]]
-    name = "seat"
-    mass = "M"
-    translation = ["z1"]
-
-    [[links]]
-    name = "suspension"
-    deflection = "z1 - z0"
-    spring = "K"
-    damper = "C"
-
-    [ride]
-    operator = { vertical = "z1" }
-    floor = { vertical = "z0" }
-    suspension = ["suspension"]
-""")
 #: set tables of the hostile model files: only nominal, only a custom name, two custom names, optimal only
 SET_CASES = {
     "only-nominal": (["nominal"], ["nominal"], "nominal"),
@@ -178,8 +143,7 @@ SET_CASES = {
 
 
 def _model_file(folder, sets):
-    text = ONE_DOF + "".join(f"\n[sets.{name}]\nvalues = {{ M = 100.0, K = {15791.367 * (k + 1)}, C = 400.0 }}\n"
-                             for k, name in enumerate(sets))
+    text = one_dof_model_text({name: {"M": 100.0, "K": 15791.367 * (k + 1), "C": 400.0} for k, name in enumerate(sets)})
     path = folder / "one_dof.toml"
     path.write_text(text)
     return path

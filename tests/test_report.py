@@ -8,6 +8,18 @@ import pytest
 import symride
 from symride.report.builder import (MARKER, RecipeError, ReportOutputError, ReportRecipe, page_names, render_report,
                                     write_atomic, write_report)
+import csv
+import dataclasses
+import io
+import os
+import subprocess
+import sys
+from symride.cli import main
+from symride.excitation.datafile import write_psd_file
+from symride.excitation.library import get_excitation
+import json
+from pathlib import Path
+from conftest import one_dof_model_text
 
 
 @pytest.fixture(scope="module")
@@ -212,16 +224,6 @@ def test_ride_over_speed_section_and_its_data():
 # issue 22 (security and output folders): --out replaces only a marked, renamable folder, checked before any
 # work; every CSV cell a spreadsheet would evaluate is neutralised; a killed report is cleaned by the next run
 
-import csv
-import dataclasses
-import io
-import os
-import subprocess
-import sys
-
-from symride.cli import main
-from symride.excitation.datafile import write_psd_file
-from symride.excitation.library import get_excitation
 
 TINY_REPORT = ReportRecipe(n_freq=20, sets=("optimal",), excitations=(), analyses=("modes",), design=False)
 
@@ -419,46 +421,9 @@ def test_the_report_command_says_what_to_do_about_out_before_computing(tmp_path,
 # =============================================================================================================
 # issue 22 (report hardening, round 2): the ride set a model lacks; names from files drawn and printed as typed
 # =============================================================================================================
-import json
-from pathlib import Path
 
-ONE_DOF_NOMINAL = """
-name = "one_dof"
-title = "Seat on a spring and damper, 1 DOF"
-description = "A mass on a linear spring and damper."
 
-[[coordinates]]
-name = "z1"
-description = "seat bounce"
-
-[[inputs]]
-name = "z0"
-description = "floor bounce"
-
-[parameters]
-M = { quantity = "mass", description = "seat mass" }
-K = { quantity = "stiffness", description = "spring" }
-C = { quantity = "damping", description = "damper" }
-
-[[bodies]]
-name = "seat"
-mass = "M"
-translation = ["z1"]
-
-[[links]]
-name = "suspension"
-deflection = "z1 - z0"
-spring = "K"
-damper = "C"
-
-[sets.nominal]
-values = { M = 100.0, K = 15791.367, C = 400.0 }
-
-[ride]
-operator = { vertical = "z1" }
-floor = { vertical = "z0" }
-suspension = ["suspension"]
-"""
+ONE_DOF_NOMINAL = one_dof_model_text({"nominal": {"M": 100.0, "K": 15791.367, "C": 400.0}})
 
 
 @pytest.mark.parametrize("ride_set, note", [("optimal", True), ("nominal", False)],
