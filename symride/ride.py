@@ -267,8 +267,11 @@ METHODS = ("auto", "linear", "eqlin", "simulate")
 MAX_RIDE_FREQS = 20_000
 
 
-def _spectra_source(num, psd, f, method, seed, duration, fs=None):
-    """A function (outputs, quantity) -> {output: PSD on f} for the chosen method, and the ignored laws."""
+def _spectra_source(num, psd, f, method, seed, duration, fs=None, spectrum=None):
+    """A function (outputs, quantity) -> {output: PSD on f} for the chosen method, and the ignored laws.
+
+    With *spectrum* (the excitation as a function of frequency), the Gaussian linearization integrates its
+    variances off the grid (:func:`~symride.nonlinear.eqlin.gaussian_linearization`)."""
     if method == "linear":
         S_in = psd.input_matrix(num.inputs, f)
         ignored = [f"{l.link}.{l.kind}" for l in num.nonlinear_laws]
@@ -278,7 +281,7 @@ def _spectra_source(num, psd, f, method, seed, duration, fs=None):
             return {o: response.psd(o) for o in outs}
         return linear_source, ignored, num
     if method == "eqlin":
-        num_lin = gaussian_linearized_model(num, psd, f)[0]
+        num_lin = gaussian_linearized_model(num, psd, f, spectrum=spectrum)[0]
         return _spectra_source(num_lin, psd, f, "linear", seed, duration)[0], [], num_lin
     axes = [a for a in psd.axes if a + "0" in num.inputs]
     series = sine_series(psd, f_min=f[0], f_max=min(f[-1], 20.0), df=0.01, seed=seed, axes=axes)
@@ -347,7 +350,7 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     used = [axis_of_input(i) for i in num.inputs if axis_of_input(i) in psd.auto]
     if not used:
         raise RideError(f"model {model.name}: excitation {undriven_inputs(psd.name, psd.axes, num.inputs)}")
-    source, ignored, num_used = _spectra_source(num, psd, f, method, seed, duration, fs)
+    source, ignored, num_used = _spectra_source(num, psd, f, method, seed, duration, fs, spectrum)
     operator = dict(ride["operator"])
     floor = dict(ride.get("floor", {}))
     head = dict(ride.get("head", {}))

@@ -3,9 +3,11 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from scipy import integrate, optimize
 
 import symride
-from symride.excitation.library import get_excitation
+from symride.excitation.library import excitation_spectrum, get_excitation
+from symride.excitation.spectrum import PSD
 from symride.excitation.timeseries import sine_series, welch
 from symride.nonlinear.eqlin import (_base_deflections, _receptance_with, gaussian_linearization, nonlinear_links,
                                      stochastic_linearization)
@@ -76,7 +78,8 @@ def test_link_spectra_are_of_the_quantity_asked_for(quantity):
     if quantity == "displacement":   # the ride assessment's relative displacement is the same spectrum
         ride = symride.assess_ride(symride.load("seat_bounce"), psd, "optimal", method="eqlin", n_freq=200)
         f_r, d_r = ride.relative_displacement["suspension"][:2]
-        again = symride.gaussian_linearization(num, psd, ["suspension"], f_r, quantity="displacement")
+        again = symride.gaussian_linearization(num, psd, ["suspension"], f_r, quantity="displacement",
+                                               spectrum=excitation_spectrum(psd))      # the ride's variances
         assert_allclose(again.psd["suspension"], d_r, rtol=1e-6)
 
 
@@ -151,3 +154,73 @@ def test_a_model_without_nonlinear_links_linearizes_to_itself(models):
     assert g.linearization.converged.all() and g.linearization.links == []
     linear = num.output_psd(f, psd.input_matrix(num.inputs, f), ["operator_z"], cross=False).psd("operator_z")
     assert_allclose(g.psd["operator_z"], linear, rtol=1e-12)
+
+
+# ------------------------------------------ issue 22: Gaussian variances that do not depend on the grid
+
+
+def _friction_seat(F):
+    b = symride.ModelBuilder("friction_sdof")
+    b.coordinate("z1")
+    b.input("z0")
+    b.parameter("M", "mass")
+    b.parameter("K", "stiffness")
+    b.parameter("F", "force")
+    b.body("seat", mass="M", translation=["z1"])
+    b.link("suspension", "z1 - z0", spring="K", coulomb="F")
+    b.parameter_set("nominal", {"M": 100.0, "K": 100.0 * (2 * np.pi * 2.0) ** 2, "F": F})
+    return symride.Model(b.build()).numeric("nominal")
+
+
+@pytest.mark.parametrize("zeta", [0.002, 0.02, 0.2], ids=["zeta-0.002", "zeta-0.02", "zeta-0.2"])
+@pytest.mark.parametrize("n_freq", [50, 2000], ids=["50-points", "2000-points"])
+def test_gaussian_friction_coefficient_is_the_closed_form_on_any_grid(zeta, n_freq):
+    """A mass on a spring and a Coulomb slide F under white base acceleration S_a (one-sided, per Hz): over
+    all frequencies the linearized model's relative velocity variance is S_a m / (4 c), so the fixed point
+    c = F sqrt(2/pi) / sigma_v is c = 8 F^2 / (pi S_a m); F is chosen for the damping ratio zeta.  Over the
+    band 0.05-80 Hz the reference is the same fixed point with the band-limited variance (scipy quad, brentq)."""
+    m, fn, S_a, lo, hi = 100.0, 2.0, 0.01, 0.05, 80.0
+    wn = 2 * np.pi * fn
+    c_inf = 2 * zeta * m * wn
+    F = np.sqrt(c_inf * np.pi * S_a * m / 8)
+
+    def var_v(c):
+        def psd(fr):
+            w = 2 * np.pi * fr
+            return S_a * w**2 / ((wn**2 - w**2) ** 2 + (c * w / m) ** 2)
+        return sum(integrate.quad(psd, a, b, epsabs=0, epsrel=1e-12, limit=500)[0]
+                   for a, b in [(lo, fn), (fn, hi)])
+    c_band = optimize.brentq(lambda c: c - F * np.sqrt(2 / np.pi) / np.sqrt(var_v(c)), 0.5 * c_inf, 2 * c_inf,
+                             xtol=1e-12 * c_inf)
+    assert abs(c_band / c_inf - 1) < 0.01                           # the band keeps the closed form's value
+    num = _friction_seat(F)
+    flat = PSD(np.array([lo, hi]), {"z": np.full(2, S_a)}, {"z": "(m/s^2)^2/Hz"}, name="flat")
+    f = np.geomspace(lo, hi, n_freq)
+    lin = gaussian_linearization(num, flat.at(f), [], f, spectrum=excitation_spectrum(flat)).linearization
+    assert lin.converged.all()
+    assert_allclose(lin.c_eq[0, 0], c_band, rtol=1e-5)
+
+
+def test_gaussian_variances_on_the_grid_alone_miss_a_lightly_damped_peak():
+    """The check above can fail: the trapezoidal rule on 50 points misses the zeta 0.002 peak."""
+    m, S_a, c = 100.0, 0.01, 2 * 0.002 * 100.0 * 2 * np.pi * 2.0
+    num = _friction_seat(np.sqrt(c * np.pi * S_a * m / 8))
+    flat = PSD(np.array([0.05, 80.0]), {"z": np.full(2, S_a)}, {"z": "(m/s^2)^2/Hz"}, name="flat")
+    f = np.geomspace(0.05, 80.0, 50)
+    lin = gaussian_linearization(num, flat.at(f), [], f).linearization
+    assert abs(lin.c_eq[0, 0] / c - 1) > 0.1
+
+
+@pytest.mark.parametrize(("model", "set_name", "excitation"), [
+    ("seat_roll", "nominal_reading_a", "silsoe_approx"), ("seat_roll", "nominal", "silsoe_approx"),
+    ("seat_bounce", "optimal", "iso_tractor_class2"), ("seat_onoff", "nominal", "silsoe_approx"),
+], ids=["seat_roll-reading-a", "seat_roll", "seat_bounce", "seat_onoff"])
+def test_eqlin_ride_does_not_depend_on_n_freq(model, set_name, excitation):
+    """seat_roll's linearized roll mode is damped at about 0.0005: its roll rms was 21.4, 9.31 and 11.2 on
+    400, 1000 and 5000 points."""
+    m = symride.load(model)
+    coarse, fine = (symride.assess_ride(m, excitation, set_name, n_freq=n) for n in (50, 5000))
+    assert coarse.method == fine.method == "eqlin"
+    for axis in coarse.axes:
+        assert_allclose(coarse.axes[axis].rms, fine.axes[axis].rms, rtol=1e-5)
+        assert_allclose(coarse.axes[axis].weighted_rms, fine.axes[axis].weighted_rms, rtol=1e-5)

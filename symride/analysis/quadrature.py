@@ -41,7 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Quadrature", "integrate", "resonance_edges", "DEFAULT_RTOL", "MAX_NODES", "PANELS_PER_DECADE"]
+__all__ = ["Quadrature", "integrate", "kronrod_rule", "resonance_edges", "DEFAULT_RTOL", "MAX_NODES",
+           "PANELS_PER_DECADE"]
 
 #: relative accuracy every integral is driven to
 DEFAULT_RTOL = 1e-6
@@ -263,6 +264,23 @@ def integrate(func: Callable[[np.ndarray], np.ndarray], edges: Sequence[float], 
 #: a panel narrower than this fraction of its frequency cannot be split (its nodes would coincide in floating
 #: point): its error counts as its whole value, so an integral that needs it split does not converge
 MIN_PANEL = 1e-11
+
+
+def kronrod_rule(edges: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    """``(nodes, weights)`` of the 15-point Kronrod rule on each panel between *edges*: a fixed rule for
+    integrating many integrands that share their peaks (an iteration's next step on the panels an
+    :func:`integrate` refined for the previous one, ``weights @ g(nodes)``).
+
+    Examples
+    --------
+    >>> x, w = kronrod_rule([0.0, 1.0, 3.0])
+    >>> x.shape, round(float(w.sum()), 12), round(float(w @ x**2), 12)
+    ((30,), 3.0, 9.0)
+    """
+    e = np.asarray(edges, dtype=float)
+    half, mid = (e[1:] - e[:-1]) / 2, (e[1:] + e[:-1]) / 2
+    return ((mid[:, None] + half[:, None] * _NODES[None, :]).reshape(-1),
+            (half[:, None] * _WEIGHTS_K[None, :]).reshape(-1))
 
 
 def _panel_rule(a: np.ndarray, b: np.ndarray, func):

@@ -33,6 +33,7 @@ import lazy_loader
 import numpy as np
 
 from .. import plotting
+from ..analysis import quadrature
 from ..errors import LinearizationError
 from ..excitation.harmonic import base_acceleration_amplitude
 from ..analysis.frequency import QUANTITY_ORDER
@@ -497,47 +498,39 @@ class _Anderson:
         return y + r - (np.array(self.dy).T + dR) @ gamma
 
 
-def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs_hz, *, rtol: float = 1e-6,
-                           max_iter: int = 200, quantity: str = "acceleration") -> StochasticResult:
-    """Gaussian statistical linearization under a (multi-axis) random excitation.
-
-    Each nonlinear link gets one equivalent coefficient for the whole
-    spectrum, the expected slope of its force for a Gaussian response:
-    Coulomb ``F sqrt(2/pi) / sigma_v``, orifice ``2 sqrt(2/pi) Cv sigma_v``,
-    stops ``Ks P(|d| > travel/2)``, with ``sigma_v``, ``sigma_d`` the rms
-    deflection rate and deflection of the linearized model (a fixed point in
-    log space, iterated with Anderson mixing on the links' deflections alone,
-    then, if the mixing has not converged in *max_iter* iterations, solved
-    directly by Powell's hybrid method).  A semi-active damper is linearized
-    as always on.  Output spectra are ``H S_in H^H`` of the linearized model,
-    of *quantity* (acceleration by default; a link's is its relative motion).
-    """
-    f = np.asarray(freqs_hz, dtype=float).reshape(-1)
-    if f.size < 2 or np.any(f <= 0) or np.any(np.diff(f) <= 0):
-        raise LinearizationError("frequencies must be > 0 Hz and increasing (at least 2)")
-    S_in = psd.input_matrix(num.inputs, f)
-    nl = nonlinear_links(num)
-    w = 2 * np.pi * f
-    L = len(nl.links)
-    A, D0 = _base_deflections(num, nl.G, nl.G0, w)
-    eye = np.eye(L)[None]
-    k_scale = np.maximum(nl.stop_k, 1.0)
-    # the trapezoidal rule as weights: the deflection and rate variances are two dot products of one spectrum
+def _trapezoid_weights(f: np.ndarray) -> np.ndarray:
+    """The trapezoidal rule on the grid *f* as weights (``weights @ g(f)``)."""
     trap = np.zeros(f.size)
     trap[1:] += np.diff(f) / 2
     trap[:-1] += np.diff(f) / 2
-    trap_rate = trap * w**2
+    return trap
+
+
+def _deflection_psds(A, D0, S_in, w, c, k):
+    """The links' deflection auto-spectra (n_f, L) with equivalent coefficients (c, k) added on them."""
+    L = A.shape[1]
+    kappa = k + 1j * w[:, None] * c                                                    # (n_f, L)
+    if L == 1:
+        D = D0 / (1.0 + A[:, :, 0] * kappa)[:, :, None]                                  # per base accel.
+    else:
+        D = np.linalg.solve(np.eye(L)[None] + A * kappa[:, None, :], D0)
+    return np.einsum("flj,fjk,flk->fl", D, S_in, np.conj(D)).real
+
+
+def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None):
+    """The Gaussian fixed point ``(c, k, var_d, converged, iterations)`` with the deflection and rate variances
+    integrated by the rule ``(f, weights)`` (see :func:`gaussian_linearization`), from *start* ``(c, k)``."""
+    w = 2 * np.pi * f
+    L = len(nl.links)
+    A, D0 = _base_deflections(num, nl.G, nl.G0, w)
+    k_scale = np.maximum(nl.stop_k, 1.0)
+    weights_rate = weights * w**2
 
     def expected_slopes(c, k):
         """The coefficients the response of the model linearized with (c, k) asks for, and its deflection
         variances."""
-        kappa = k + 1j * w[:, None] * c                                                # (n_f, L)
-        if L == 1:
-            D = D0 / (1.0 + A[:, :, 0] * kappa)[:, :, None]                              # per base accel.
-        else:
-            D = np.linalg.solve(eye + A * kappa[:, None, :], D0)
-        P = np.einsum("flj,fjk,flk->fl", D, S_in, np.conj(D)).real                     # deflection PSDs
-        var_d, var_v = trap @ P, trap_rate @ P
+        P = _deflection_psds(A, D0, S_in, w, c, k)                                     # deflection PSDs
+        var_d, var_v = weights @ P, weights_rate @ P
         s_d, s_v = np.sqrt(np.maximum(var_d, 1e-300)), np.sqrt(np.maximum(var_v, 1e-300))
         c_new = (nl.coulomb * math.sqrt(2 / math.pi) / s_v
                  + 2 * math.sqrt(2 / math.pi) * (nl.orifice + nl.semi_on) * s_v)
@@ -556,7 +549,10 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
         return max(float(np.max(res_c[c_new > 1e-12], initial=0.0)), float(np.max(np.abs(k_new - k) / k_scale,
                                                                                   initial=0.0)))
 
-    c, k, var_d = expected_slopes(np.zeros(L), np.zeros(L))
+    if start is None:
+        c, k, var_d = expected_slopes(np.zeros(L), np.zeros(L))
+    else:
+        c, k = start
     anderson = _Anderson(ANDERSON_DEPTH)
     best = (np.inf, c, k)
     converged = False
@@ -588,6 +584,83 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
         converged = residual(c, c_new, k, k_new) <= rtol
         if converged:
             c, k = c_new, k_new
+    return c, k, var_d, converged, it
+
+
+#: rounds of re-integrating the Gaussian variances on the linearized model's own panels, and the relative
+#: change of the coefficients between two rounds that ends them
+MAX_QUADRATURE_ROUNDS = 8
+ROUND_RTOL = 1e-6
+
+
+def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
+    """The fixed point with the variances integrated off the grid: each round integrates the deflection and
+    rate spectra of the model linearized with the current (c, k) adaptively
+    (:func:`~symride.analysis.quadrature.integrate` on panels clustered at its modes and the excitation's
+    breakpoints), then solves the fixed point again on that round's Kronrod rule, until the coefficients
+    change by at most :data:`ROUND_RTOL` between rounds.  Returns ``(c, k, var_d, converged, iterations,
+    nodes)``."""
+    L = len(nl.links)
+    its, nodes, converged, var_d = 0, 0, False, None
+    for _ in range(MAX_QUADRATURE_ROUNDS):
+        linear = num.with_link_coefficients(dict(zip(nl.names, c)), dict(zip(nl.names, k)), "Gaussian linearization")
+
+        def integrand(fq, c=c, k=k):
+            wq = 2 * np.pi * fq
+            A, D0 = _base_deflections(num, nl.G, nl.G0, wq)
+            P = _deflection_psds(A, D0, spectrum.at(fq).input_matrix(num.inputs, fq), wq, c, k)
+            return np.concatenate([P, P * (wq**2)[:, None]], axis=1)
+
+        q = quadrature.integrate(integrand, quadrature.resonance_edges(lo, hi, linear.modes(), spectrum.breakpoints),
+                                 atol=quadrature.DEFAULT_RTOL * 1e-30)
+        fq, weights = quadrature.kronrod_rule(q.edges)
+        nodes += q.n_nodes
+        c_new, k_new, var_d, converged, it = _gaussian_coefficients(
+            num, nl, fq, spectrum.at(fq).input_matrix(num.inputs, fq), weights, rtol, max_iter, start=(c, k))
+        its += it
+        change = max(float(np.max(np.abs(c_new - c) / np.maximum(np.abs(c_new), 1e-300), initial=0.0)),
+                     float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.stop_k), 1e-300),
+                                  initial=0.0)))
+        c, k = c_new, k_new
+        if change <= ROUND_RTOL and q.converged:
+            return c, k, var_d, converged, its, nodes
+    return c, k, var_d, False, its, nodes
+
+
+def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs_hz, *, rtol: float = 1e-6,
+                           max_iter: int = 200, quantity: str = "acceleration", spectrum=None) -> StochasticResult:
+    """Gaussian statistical linearization under a (multi-axis) random excitation.
+
+    Each nonlinear link gets one equivalent coefficient for the whole
+    spectrum, the expected slope of its force for a Gaussian response:
+    Coulomb ``F sqrt(2/pi) / sigma_v``, orifice ``2 sqrt(2/pi) Cv sigma_v``,
+    stops ``Ks P(|d| > travel/2)``, with ``sigma_v``, ``sigma_d`` the rms
+    deflection rate and deflection of the linearized model (a fixed point in
+    log space, iterated with Anderson mixing on the links' deflections alone,
+    then, if the mixing has not converged in *max_iter* iterations, solved
+    directly by Powell's hybrid method).  A semi-active damper is linearized
+    as always on.  Output spectra are ``H S_in H^H`` of the linearized model,
+    of *quantity* (acceleration by default; a link's is its relative motion).
+
+    The variances are integrated over *freqs_hz* by the trapezoidal rule, or,
+    when *spectrum* (the excitation as a function of frequency: ``.at(f)`` a
+    PSD, ``.breakpoints`` its kinks; :func:`symride.excitation.library.excitation_spectrum`)
+    is given, over the range of *freqs_hz* independently of its points: on
+    the linearized model's own panels, refined until the coefficients change
+    by at most :data:`ROUND_RTOL` between rounds (a lightly damped linearized
+    mode is a peak no plotting grid resolves).
+    """
+    f = np.asarray(freqs_hz, dtype=float).reshape(-1)
+    if f.size < 2 or np.any(f <= 0) or np.any(np.diff(f) <= 0):
+        raise LinearizationError("frequencies must be > 0 Hz and increasing (at least 2)")
+    S_in = psd.input_matrix(num.inputs, f)
+    nl = nonlinear_links(num)
+    w = 2 * np.pi * f
+    L = len(nl.links)
+    c, k, var_d, converged, it = _gaussian_coefficients(num, nl, f, S_in, _trapezoid_weights(f), rtol, max_iter)
+    if spectrum is not None and L:
+        c, k, var_d, converged, more, _ = _quadrature_rounds(num, nl, f[0], f[-1], spectrum, c, k, rtol, max_iter)
+        it += more
     cc, kk = np.broadcast_to(c, (f.size, L)), np.broadcast_to(k, (f.size, L))
     rows_q, rows_q0 = num.output_rows(list(outputs))
     if outputs:
