@@ -219,7 +219,9 @@ class RideAssessment:
             "hours": self.hours, "method": self.method,
             "axes": {a: r.as_dict() for a, r in self.axes.items()},
             "head": {a: r.as_dict() for a, r in self.head.items()},
-            "relative_displacement": {k: {"rms": v[2], "unit": v[3]} for k, v in self.relative_displacement.items()},
+            # "unit" is the spectrum's (m^2/Hz), "rms_unit" the rms's (m)
+            "relative_displacement": {k: {"rms": v[2], "rms_unit": v[3].split("^")[0], "unit": v[3]}
+                                      for k, v in self.relative_displacement.items()},
             "vector_sum_1997": self.vector_sum,
             "health_caution_zone": None if lo_hi is None else {"lower": lo_hi[0], "upper": lo_hi[1],
                                                                 "assessment": self.health},

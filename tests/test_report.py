@@ -253,7 +253,8 @@ def _marked(folder):
     ("current-folder", "is the current folder or holds it"),
     ("parent-of-current-folder", "is the current folder or holds it"),
     ("current-folder-through-a-link", "is the current folder or holds it"), ("mount-point", "is a mount point"),
-    ("a-file", "exists and is not a folder")])
+    ("a-file", "exists and is not a folder"), ("marker-is-empty", "not a symride report"),
+    ("marker-of-someone-else", "not a symride report")])
 def test_out_is_refused_before_any_work_and_left_as_it_was(tmp_path, monkeypatch, case, expected):
     work = tmp_path / "work"
     work.mkdir()
@@ -266,6 +267,10 @@ def test_out_is_refused_before_any_work_and_left_as_it_was(tmp_path, monkeypatch
     elif case == "lookalike-report-copy":                  # a whole report copied without its marker
         write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False)
         (out / MARKER).unlink()
+    elif case in ("marker-is-empty", "marker-of-someone-else"):       # a marker symride did not write
+        out.mkdir()
+        (out / MARKER).write_text("" if case == "marker-is-empty" else "my project's marker\n")
+        (out / "precious.txt").write_text("mine")
     elif case == "marker-is-a-folder":
         out.mkdir()
         (out / MARKER).mkdir()

@@ -87,6 +87,7 @@ def test_relative_displacement_of_a_seat():
     ref = reference_mean_square(num, "iso_tractor_class2", "suspension", 0.05, 50.0,
                                 quantity="displacement")
     assert unit == "m^2/Hz" and rms == pytest.approx(math.sqrt(ref), rel=1e-6)
+    assert r.as_dict()["relative_displacement"]["suspension"] == {"rms": rms, "rms_unit": "m", "unit": "m^2/Hz"}
     assert r.ignored_nonlinear == ["suspension.coulomb", "suspension.orifice", "suspension.stop"]
 
 

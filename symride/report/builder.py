@@ -21,7 +21,7 @@ import stat
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .._io import atomic_folder, clean_stale_temporaries, is_mount_point, write_text_atomic
+from .._io import atomic_folder, clean_stale_temporaries, is_mount_point, open_regular, write_text_atomic
 from .._version import __version__
 from ..design.executor import get_executor
 from ..errors import SymrideError
@@ -167,12 +167,20 @@ class ReportOutputError(SymrideError, ValueError):
 MARKER = ".symride-report"
 
 
+#: what every marker symride writes begins with (``symride 0.1.0 report``)
+_MARKER_TEXT = b"symride "
+
+
 def _is_report(folder: Path) -> bool:
-    """*folder* holds the :data:`MARKER` as a regular file (not a link)."""
+    """*folder* holds the :data:`MARKER` as a regular file (not a link) that symride wrote: it begins with
+    ``symride `` and ends in `` report`` (an empty file someone touched is not one)."""
     try:
-        return stat.S_ISREG(os.lstat(folder / MARKER).st_mode)
-    except OSError:
+        fd, _ = open_regular(folder / MARKER, follow_symlinks=False)
+    except (OSError, ValueError):               # missing, a link, a folder, a FIFO...
         return False
+    with os.fdopen(fd, "rb") as fh:
+        text = fh.read(200)
+    return text.startswith(_MARKER_TEXT) and text.rstrip().endswith(b" report") and len(text) < 200
 
 
 def check_output_folder(out_dir: str | Path) -> Path:
