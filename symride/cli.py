@@ -410,7 +410,8 @@ def cmd_report(args) -> None:
     if overrides:
         recipe = dataclasses.replace(recipe, overrides={**recipe.overrides, **overrides})
     variants = _report_recipe.plan_variants(recipe, models)   # every name checked before anything is written
-    for note in filter(None, (recipe.ride_set_note(v.model, v.label) for v in variants)):
+    for note in filter(None, (n for v in variants for n in (recipe.ride_section_note(v.model, v.label),
+                                                             recipe.ride_set_note(v.model, v.label)))):
         print(f"symride: warning: {note}", file=sys.stderr)
     _report.check_output_folder(args.out)
     jobs = args.jobs or min(os.cpu_count() or 1, len(variants)) or 1

@@ -198,3 +198,21 @@ def test_sets_named_in_python_are_checked_too(tmp_path):
     with pytest.raises(RecipeError, match="has none of the recipe's parameter sets optimal"):
         plan_variants(ReportRecipe(sets=("optimal",)), [model])
     assert ReportRecipe(sets=["nominal", "optimal"]).named("sets") is False
+
+
+@pytest.mark.parametrize("sets", [["nominal"], ["optimal"]], ids=["nominal", "optimal"])
+def test_a_model_without_a_ride_section_is_said_to_be_in_no_ride_table(tmp_path, capsys, sets):
+    """It used to be left out of every ride table without a word."""
+    path = tmp_path / "no_ride.toml"
+    path.write_text(one_dof_model_text({s: {"M": 100.0, "K": 15791.367, "C": 400.0} for s in sets}, name="no_ride",
+                                       ride=False))
+    code = main(["report", str(path), "--out", str(tmp_path / "out"), "--no-cache", "--quiet"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert "symride: warning: no_ride: its model has no [ride] section" in err
+    index = (tmp_path / "out" / "index.html").read_text()
+    assert 'id="ride-missing-notes"' in index and "no_ride: its model has no [ride] section" in index
+    page = (tmp_path / "out" / "no_ride.html").read_text()
+    assert "Ride not assessed: no_ride: its model has no [ride] section" in page
+    recipe = ReportRecipe(analyses=("modes",))
+    assert recipe.ride_section_note(symride.load(str(path))) is None        # no ride asked for: nothing to say

@@ -278,6 +278,7 @@ def index_files(results: Sequence[PageResult], recipe: ReportRecipe) -> dict[str
                                    {"variant": "variant", "model": "model", **column_titles(mode_columns)})},
         tables=tables,
         ride_notes=[r.summary["ride_set_note"] for r in results if r.summary.get("ride_set_note")],
+        ride_missing=[r.summary["ride_section_note"] for r in results if r.summary.get("ride_section_note")],
         overlays=_overlays(results, tables), files=sorted(files), design=[
             (r.summary["label"], r.page, r.summary["design"]) for r in results if r.summary.get("design")])
     return files

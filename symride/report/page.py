@@ -197,6 +197,9 @@ def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: f
 def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
     rides, not_applicable = [], []
     ride_set = recipe.model_ride_set(model)
+    missing = recipe.ride_section_note(model)
+    if missing:
+        not_applicable.append(missing)
     if "ride" not in recipe.analyses or not model.spec.ride or ride_set is None:
         return rides, not_applicable
     sym = model.symbolic
@@ -270,6 +273,7 @@ def _context(variant: ReportVariant, recipe: ReportRecipe, files: dict[str, str]
         "nonlinear": nonlinear,
         "rides_not_applicable": not_applicable,
         "ride_set_note": recipe.ride_set_note(model, variant.label),
+        "ride_section_note": recipe.ride_section_note(model, variant.label),
         "design": design,
         "design_skipped": bool(wanted and not own),
         "notes": notes,
@@ -333,6 +337,7 @@ def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[d
                "overrides": dict(variant.overrides), "source": source_label(model.source),
                "sets": per_set, "main_set": main, "rides": rides,
                "rides_not_applicable": ctx["rides_not_applicable"], "ride_set_note": ctx["ride_set_note"],
+               "ride_section_note": ctx["ride_section_note"],
                "speed_rides": [{"excitation": sd["result"].excitation, "speeds_m_s": list(sd["result"].speeds),
                                 "vector_sum_1997": list(sd["result"].vector_sum),
                                 "weighted_rms_1997": {axis: list(sd["result"].weighted_rms(axis))

@@ -237,6 +237,14 @@ class ReportRecipe:
             return self.ride_set
         return next(iter(self.model_sets(model)), None)
 
+    def ride_section_note(self, model: Model, label: str | None = None) -> str | None:
+        """What the index, the page and the CLI say when the recipe assesses rides but *model* (the variant
+        *label*) has no ``[ride]`` section: it is in no ride table; None otherwise."""
+        if "ride" not in self.analyses or not self.excitations or model.spec.ride:
+            return None
+        return (f"{label or model.name}: its model has no [ride] section (which outputs are the operator's and "
+                "the floor's), so its ride is not assessed; add one (the model-file reference, [ride])")
+
     def ride_set_note(self, model: Model, label: str | None = None) -> str | None:
         """What the index, the page and the CLI say when *model* (the variant *label*) lacks the ride set:
         which set its ride rows use instead; None when it has the ride set or assesses no ride."""
