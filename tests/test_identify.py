@@ -23,14 +23,18 @@ FORM = PeakForm("x", ((0.8, 4.0),))
 
 @pytest.fixture(scope="module")
 def synthetic():
-    """Peak PSDs of the longitudinal seat under a known spectrum, for six isolator variants."""
+    """Peak PSDs of the longitudinal seat under a known spectrum, for six isolator variants, computed as the
+    fit computes them (its Gaussian linearization on FIT_FREQS), so the test is of the fit's recovery alone."""
     model = symride.load("seat_longitudinal")
-    psd = symride.identify._spectrum([FORM], list(TRUE.values()), symride.identify.FIT_FREQS)
+    f = symride.identify.FIT_FREQS
+    psd = symride.identify._spectrum([FORM], list(TRUE.values()), f)
+    output = model.spec.ride["operator"]["longitudinal"]
     data = []
     for kx, cx in [(3000, 80), (4000, 200), (6000, 200), (8000, 400), (10000, 800), (5000, 100), (7000, 300)]:
-        r = symride.assess_ride(model, psd, "nominal", n_freq=300, Kx=float(kx), Cx=float(cx))
+        num = model.numeric("nominal", Kx=float(kx), Cx=float(cx))
+        spectrum = symride.gaussian_linearization(num, psd, [output], f, rtol=symride.identify.FIT_RTOL).psd[output]
         data.append(ResponseDatum(f"Kx {kx} Cx {cx}", "seat_longitudinal", "longitudinal",
-                                  symride.identify.peak_value(r.axes["longitudinal"].freqs_hz, r.axes["longitudinal"].psd), overrides={"Kx": float(kx), "Cx": float(cx)},
+                                  symride.identify.peak_value(f, spectrum), overrides={"Kx": float(kx), "Cx": float(cx)},
                                   holdout=kx == 7000))
     return data
 
