@@ -88,3 +88,12 @@ def one_dof_model_text(sets: dict[str, dict[str, float]], *, name: str = "one_do
         lines += ["", f"[sets.{set_name}]",
                   "values = { " + ", ".join(f"{k} = {v!r}" for k, v in values.items()) + " }"]
     return "\n".join(lines) + "\n"
+
+
+def cab_seat_composition_text(name: str) -> str:
+    """A model file composing cab5 and the rigid-operator bounce seat, the seat's inputs tied to the cab's
+    operator point (the base that the composition tests add their mistakes to)."""
+    return (f'name = "{name}"\n[[submodels]]\nname = "cab"\nmodel = "cab5"\n[[submodels]]\nname = "seat"\n'
+            'model = "bounce_seat_rigid_operator"\n[[connections]]\n'
+            'inputs = ["seat.z0", "seat.theta0", "seat.phi0", "seat.x0", "seat.y0"]\n'
+            'to = ["cab.operator_z", "cab.theta2", "cab.phi2", "cab.x2", "cab.y2"]\n')

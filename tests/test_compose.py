@@ -10,6 +10,7 @@ import pytest
 import sympy as sp
 from numpy.testing import assert_allclose
 
+from conftest import cab_seat_composition_text
 import symride
 from symride.errors import ModelError, ModelFileError
 from symride.modelfile.files import bundled_dir
@@ -136,17 +137,7 @@ def test_compose_models_python_api_matches_the_file():
 
 
 # ----------------------------------------------------------------- bad files
-BASE = '''name = "bad"
-[[submodels]]
-name = "cab"
-model = "cab5"
-[[submodels]]
-name = "seat"
-model = "bounce_seat_rigid_operator"
-[[connections]]
-inputs = ["seat.z0", "seat.theta0", "seat.phi0", "seat.x0", "seat.y0"]
-to = ["cab.operator_z", "cab.theta2", "cab.phi2", "cab.x2", "cab.y2"]
-'''
+BASE = cab_seat_composition_text("bad")
 
 
 @pytest.mark.parametrize("extra, message, marker", [

@@ -4,6 +4,7 @@ import textwrap
 
 import pytest
 
+from conftest import cab_seat_composition_text
 import symride
 from symride.errors import ModelFileError, ModelNotFoundError, UnsafeExpressionError
 from symride._names import NAME_RULE
@@ -355,17 +356,7 @@ def test_an_input_no_excitation_drives_says_how_inputs_are_named(name, hint):
     assert f"drives none of the inputs {name}" in message and "z0 takes axis z" in message and hint in message
 
 
-COMPOSED_BASE = '''name = "two"
-[[submodels]]
-name = "cab"
-model = "cab5"
-[[submodels]]
-name = "seat"
-model = "bounce_seat_rigid_operator"
-[[connections]]
-inputs = ["seat.z0", "seat.theta0", "seat.phi0", "seat.x0", "seat.y0"]
-to = ["cab.operator_z", "cab.theta2", "cab.phi2", "cab.x2", "cab.y2"]
-'''
+COMPOSED_BASE = cab_seat_composition_text("two")
 
 
 @pytest.mark.parametrize("extra, messages", [
