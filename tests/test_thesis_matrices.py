@@ -6,7 +6,11 @@ equations of chapters 2 and 4.  Source: Rakheja (1983), Appendix II and
 eq. 2.1-2.2, 2.16-2.17, 4.44.
 """
 
+import math
+
+import numpy as np
 import pytest
+import scipy.linalg
 import sympy as sp
 
 import symride
@@ -118,15 +122,25 @@ def test_seat_bounce_equals_eq_2_1_2_2(models):
     assert _same(m.Kf, sp.Matrix([[0], [Kz]])) == []
 
 
-def test_seat_pitch_equals_eq_4_44(models):
-    m = models["seat_pitch"]
+def _eq_4_44(ke):
+    """Eq. 4.44's K and Kf with the end supports' stiffness *ke* in place of the printed Ke."""
     K = sp.Matrix([[Kc, -Kc, 0, 0],
                    [-Kc, Kz + Kc, -Kz, -alpha2 * Kz],
-                   [0, -Kz, Ke + Kth + Kz, -alpha1 * Kth + alpha2 * Kz + alpha2 * Ke],
-                   [0, -alpha2 * Kz, alpha2 * Kz - alpha1 * Kth + alpha2 * Ke,
-                    alpha2**2 * Kz + alpha1**2 * Kth + alpha2**2 * Ke]])
-    Kf = sp.Matrix([[0, 0], [0, 0], [Kth + Ke, -alpha1 * Kth + alpha2 * Ke],
-                    [-alpha1 * Kth + alpha2 * Ke, alpha1**2 * Kth + alpha2**2 * Ke]])
+                   [0, -Kz, ke + Kth + Kz, -alpha1 * Kth + alpha2 * Kz + alpha2 * ke],
+                   [0, -alpha2 * Kz, alpha2 * Kz - alpha1 * Kth + alpha2 * ke,
+                    alpha2**2 * Kz + alpha1**2 * Kth + alpha2**2 * ke]])
+    Kf = sp.Matrix([[0, 0], [0, 0], [Kth + ke, -alpha1 * Kth + alpha2 * ke],
+                    [-alpha1 * Kth + alpha2 * ke, alpha1**2 * Kth + alpha2**2 * ke]])
+    return K, Kf
+
+
+@pytest.mark.parametrize("name, ke", [("seat_pitch", 2 * Ke), ("seat_pitch_eq213", Ke)],
+                         ids=["per-support-2Ke", "eq213-as-printed"])
+def test_seat_pitch_equals_eq_4_44(name, ke):
+    """Eq. 4.44 as printed (one term Ke: both supports together, seat_pitch_eq213) and with Ke read per
+    support, as seat_roll reads it (two supports: 2 Ke, the bundled seat_pitch)."""
+    m = symride.load(name)
+    K, Kf = _eq_4_44(ke)
     assert _same(m.M, sp.diag(M0, Ms, Mg, J)) == []
     assert _same(m.K, K) == []
     assert _same(m.Kf, Kf) == []
@@ -207,3 +221,74 @@ def test_model_iii_operator_is_one_rigid_body_for_any_pivot_height(models, h3):
     q = num.coordinates
     assert a[0, q.index("phi1")] + a[0, q.index("phi2")] == pytest.approx(0.8)   # phi1 = phi2: arm h1
     assert a[1, q.index("theta2")] == pytest.approx(0.8)
+
+
+# --------------------------------------------------------------------------- the Ke reading (issue 23)
+# Ke is one end support in both rotational models: 2 Ke in pitch, 2 Ke beta^2 in roll.  The rotational
+# resonances at the Table 6.3 optima, computed by hand from Table 2.2 and Table 6.3 (not from the
+# derivation), against the model's modes and the response peaks the text states (Fig. 6.12: roll 0.55 Hz,
+# Fig. 6.18: pitch 0.65 Hz).
+_T22 = dict(M0=85.0, Ms=4.5, Mg=10.0, Jth0=9.36, Jths=0.12, Jtho=0.06, Jthi=0.04, Jph0=6.41, Jphs=0.08,
+            Jphi=0.025, Jf=0.04, h0=0.335, hs=0.15, alpha1=0.15, alpha2=0.09, beta=0.10)
+_T63 = dict(Kc=12000.0, Kz=6023.0, Kth=3090.0, Ke=8974.0, Kph=4370.0)
+
+
+def _roll_hz(supports: int) -> float:
+    """Eq. 2.16-2.17 undamped, 2 DOF in closed form: the lower root of
+    w^4 - (a + b) w^2 + Kph k / (Jph Jf) = 0, a = Kph / Jph, b = (Kph + k) / Jf, k = supports Ke beta^2."""
+    v = {**_T22, **_T63}
+    jph = v["Jph0"] + v["Jphi"] + v["Jphs"] + v["M0"] * v["h0"] ** 2 + v["Ms"] * v["hs"] ** 2   # eq. 2.18
+    k = supports * v["Ke"] * v["beta"] ** 2
+    a, b, det = v["Kph"] / jph, (v["Kph"] + k) / v["Jf"], v["Kph"] * k / (jph * v["Jf"])
+    w2 = ((a + b) - math.sqrt((a + b) ** 2 - 4 * det)) / 2
+    return math.sqrt(w2) / (2 * math.pi)
+
+
+def _pitch_hz(supports: int, operator_inertia: bool) -> float:
+    """Eq. 2.11-2.14 undamped (eq. 4.44's K with supports x Ke), the mode whose energy is mostly pitch."""
+    v = {**_T22, **_T63}
+    j = v["Jtho"] + v["Jthi"] + v["Jths"] + v["M0"] * v["h0"] ** 2 + v["Ms"] * v["hs"] ** 2 \
+        + (v["Jth0"] if operator_inertia else 0.0)
+    ke, kz, kth, kc, a1, a2 = supports * v["Ke"], v["Kz"], v["Kth"], v["Kc"], v["alpha1"], v["alpha2"]
+    K = np.array([[kc, -kc, 0, 0], [-kc, kz + kc, -kz, -a2 * kz],
+                  [0, -kz, ke + kth + kz, -a1 * kth + a2 * kz + a2 * ke],
+                  [0, -a2 * kz, a2 * kz - a1 * kth + a2 * ke, a2**2 * kz + a1**2 * kth + a2**2 * ke]])
+    M = np.diag([v["M0"], v["Ms"], v["Mg"], j])
+    w2, shapes = scipy.linalg.eigh(K, M)
+    share = shapes[3] ** 2 * j / np.einsum("ik,ij,jk->k", shapes, M, shapes)
+    return float(np.sqrt(w2[np.argmax(share)]) / (2 * np.pi))
+
+
+# model, coordinate, hand-computed resonance (Hz), relative tolerance of the model against it
+KE_READINGS = [
+    ("seat_roll", "phi1", _roll_hz(2), 2e-3),
+    ("seat_roll_eq217", "phi1", _roll_hz(1), 2e-3),
+    ("seat_pitch", "theta1", _pitch_hz(2, True), 2e-3),
+    ("seat_pitch_eq213", "theta1", _pitch_hz(1, True), 2e-3),
+    ("seat_pitch_eq215", "theta1", _pitch_hz(2, False), 2e-3),
+]
+
+
+@pytest.mark.parametrize("name, coordinate, hand_hz, rtol", KE_READINGS, ids=[c[0] for c in KE_READINGS])
+def test_rotational_resonance_equals_the_hand_computation(name, coordinate, hand_hz, rtol):
+    """The model's mode (light cushion damping Cc only: the damped natural frequency differs from the
+    undamped one by far less than 0.2 %) against the closed form of its reading."""
+    mode = next(m for m in symride.load(name).numeric("optimal").modes() if m.coordinate == coordinate)
+    assert mode.frequency_hz == pytest.approx(hand_hz, rel=rtol)
+
+
+def test_hand_computation_matches_the_printed_numbers():
+    """The numbers quoted in seat_pitch's ke_reading notes and docs/thesis.md."""
+    assert [round(_roll_hz(2), 3), round(_roll_hz(1), 3)] == [0.519, 0.371]
+    assert [round(_pitch_hz(2, True), 3), round(_pitch_hz(1, True), 3), round(_pitch_hz(2, False), 3),
+            round(_pitch_hz(1, False), 3)] == [0.445, 0.413, 0.618, 0.568]
+
+
+@pytest.mark.parametrize("operator_inertia", [True, False], ids=["J-with-operator", "J-as-eq215-prints"])
+def test_per_support_reading_is_closer_to_figs_6_12_and_6_18_in_both_models(operator_inertia):
+    """Evidence for the adopted reading, over both models at once and under either pitch inertia: the
+    per-support Ke (2 Ke, 2 Ke beta^2) is closer to the stated resonances than both supports together."""
+    def error(supports):
+        return (abs(math.log(_roll_hz(supports) / 0.55)), abs(math.log(_pitch_hz(supports, operator_inertia) / 0.65)))
+    per_support, together = error(2), error(1)
+    assert per_support[0] < together[0] and per_support[1] < together[1]
