@@ -83,11 +83,21 @@ def markdown(holdout, shipped, approx, origin, meta) -> str:
              "The excitation `thesis_fit` is a five-axis floor spectrum (bounce z, longitudinal x, lateral y, "
              "pitch theta, roll phi; two resonance peaks on a floor per axis, axes uncorrelated as sect. 3.3 "
              "assumes) fitted by `symride.identify` to every row of the thesis' Tables 5.1-5.3 and to the "
-             "statements of its text (peak frequencies and levels, exposure times, the ISO class 2 spectrum "
-             "as a bounce prior). The study files are `symride/excitation/data/thesis_*.toml`; every text "
+             "statements of its text (peak frequencies and levels, exposure times, and, as a weak bounce "
+             "prior, the ISO class 2 spectrum of eq. 3.2, 5.5 (m/s^2)^2/Hz at 2.65 Hz, which is the ISO "
+             "seat-attachment spectrum and not the Silsoe floor: sect. 3.2's ISO data 'limits itself to the "
+             "bounce excitation alone', the Silsoe floor spectra are Figs. 3.3-3.7). The study files are "
+             "`symride/excitation/data/thesis_*.toml`; every text "
              "statement cites its sentence. Nonlinear seats are evaluated on the Gaussian linearization (the "
              "thesis computed its tables with the frequency-dependent one, eq. 4.32-4.34; docs/ride.md says "
              "why symride does not).", "",
+             "Units: Tables 5.1-5.3 print none (the figures they summarise are labelled in g). Each table is "
+             "read in (m/s^2)^2/Hz (translational) and (rad/s^2)^2/Hz (rotational), the unit of the input "
+             "spectra, and its magnitudes are compared after one free factor per table (the study files' "
+             "[study] scale = \"free\"): " + "; ".join(
+                 f"{name} x {value:.3g}" for name, value in shipped.scales.items()) + " (shipped fit). "
+             "Every row varies one parameter from its table's own baseline set (the models' table5_* sets, "
+             "each value citing its cells).", "",
              "## Scores", "",
              "| data | rows | trends as the thesis | median error (fitted) | median error (held out) | bounds met |",
              "|---|---:|---:|---:|---:|---:|"]

@@ -57,9 +57,10 @@ def _scores(result, fitted: bool = True) -> str:
     pct = lambda v: "-" if v != v else f"{100 * v:.0f} %"
     t = result.trends()
     held = f", {pct(result.holdout_error)} held out" if result.holdout_error == result.holdout_error else ""
+    scales = "".join(f"; {name} magnitudes x {value:.3g} (free scale)" for name, value in result.scales.items())
     return (f"trends {sum(x['agrees'] for x in t)}/{len(t)} ({pct(result.trend_agreement)}) as stated; median "
             f"error {pct(result.fit_error)}{' fitted' if fitted else ''}{held}; bounds met "
-            f"{pct(result.bounds_satisfied)}")
+            f"{pct(result.bounds_satisfied)}{scales}")
 
 
 def cmd_identify(args) -> None:

@@ -54,7 +54,7 @@ from .ride import RIDE_AXES
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
            "identify_input", "compare_study", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",
-           "KINDS", "RELATIONS", "FLOOR",
+           "KINDS", "RELATIONS", "FLOOR", "STUDY_UNITS", "SCALES",
            "TABLE_5_1", "TABLE_5_2", "TABLE_5_3", "STATEMENTS", "THESIS_STUDIES"]
 
 #: the thesis' Table 5.1 (translational seats) as a study file
@@ -88,6 +88,10 @@ RELATIONS = ("=", ">", "<")
 #: the excitation spectrum itself (``model = "floor"``), axis by axis
 FLOOR = "floor"
 _FLOOR_AXES = {"vertical": "z", "longitudinal": "x", "lateral": "y", "pitch": "theta", "roll": "phi"}
+#: units a study may state its translational acceleration PSDs in (rotational ones are (rad/s^2)^2/Hz)
+STUDY_UNITS = ("(m/s^2)^2/Hz", "g^2/Hz")
+#: how a study's magnitudes are compared: as stated, or after one free factor for the whole study
+SCALES = ("fixed", "free")
 
 
 @dataclass(frozen=True)
@@ -114,6 +118,11 @@ class ResponseDatum:
     output : a model output, coordinate or link to read instead of the operator axis
     quantity : of *output*: ``acceleration`` (default) or ``displacement`` (a link's relative motion)
     weight : multiplies the datum's residual in the fit
+    study : the study (table) the datum belongs to: its magnitudes are scored together
+    unit : of a translational acceleration PSD *value* (:data:`STUDY_UNITS`; the prediction is converted)
+    free_scale : compare the magnitude after one factor common to the datum's *study*, fitted in closed
+        form (the least-squares mean of the study's log residuals): for tables whose unit or input level
+        is not known; trends, frequencies and exposures are unaffected
     """
 
     label: str
@@ -131,9 +140,14 @@ class ResponseDatum:
     output: str | None = None
     quantity: str = "acceleration"
     weight: float = 1.0
+    study: str | None = None
+    unit: str = "(m/s^2)^2/Hz"
+    free_scale: bool = False
 
     def __post_init__(self):
         problems = []
+        if self.unit not in STUDY_UNITS:
+            problems.append(f"datum {self.label!r}: unknown unit {self.unit!r} (valid: {', '.join(STUDY_UNITS)})")
         if self.kind not in KINDS:
             problems.append(f"datum {self.label!r}: unknown kind {self.kind!r} (valid: {', '.join(KINDS)})")
         if self.relation not in RELATIONS:
@@ -165,6 +179,17 @@ class ResponseDatum:
             problems.append(f"datum {self.label!r}: weight must be in (0, 100], got {self.weight!r}")
         if problems:
             raise IdentificationError(problems)
+
+    @property
+    def scalable(self) -> bool:
+        """Whether the datum states a PSD magnitude (``peak`` or ``level``), which a unit or scale multiplies."""
+        return self.kind in ("peak", "level") and self.quantity == "acceleration"
+
+    @property
+    def unit_factor(self) -> float:
+        """SI value of one unit of the datum's *value* (1 for rotational axes and for other kinds)."""
+        rotational = RIDE_AXES.get(self.axis, ("rotational",))[0] == "rotational"
+        return 1.0 if rotational or not self.scalable else PSD_UNITS[self.unit][0]
 
     @property
     def parameter(self) -> str | None:
@@ -287,6 +312,21 @@ class StudyComparison:
         b = [r["satisfied"] for r in self.rows if r["relation"] != "="]
         return sum(b) / len(b) if b else math.nan
 
+    @property
+    def scales(self) -> dict:
+        """Per study with a free scale, the factor its predicted magnitudes are multiplied by."""
+        return {r["study"]: r["scale"] for r in self.rows if r.get("free_scale")}
+
+    def by_study(self) -> dict:
+        """Per study (table), its scores: trend agreement, median errors fitted and held out, scale."""
+        out = {}
+        for name in dict.fromkeys(r.get("study") for r in self.rows):
+            sub = StudyComparison([r for r in self.rows if r.get("study") == name])
+            out[str(name)] = {"rows": len(sub.rows), "trend_agreement": sub.trend_agreement,
+                              "fit_error": sub.fit_error, "holdout_error": sub.holdout_error,
+                              "scale": sub.scales.get(name, 1.0)}
+        return out
+
     def table(self) -> list[dict]:
         """One entry per row: the row's fields and ``trend``, the agreement of the change *into* this row
         from the previous row of its group (``agrees``, ``disagrees``, or ``""`` for a group's first row)."""
@@ -296,7 +336,7 @@ class StudyComparison:
     def as_dict(self) -> dict:
         return {"rows": self.rows, "trends": self.trends(), "trend_agreement": self.trend_agreement,
                 "fit_error": self.fit_error, "holdout_error": self.holdout_error,
-                "bounds_satisfied": self.bounds_satisfied}
+                "bounds_satisfied": self.bounds_satisfied, "scales": self.scales, "studies": self.by_study()}
 
 
 @dataclass(frozen=True)
@@ -439,6 +479,27 @@ def _row_problems(row: Mapping) -> list[str]:
     return problems
 
 
+_STUDY_TABLE_KEYS = {"name", "unit", "scale"}
+
+
+def _study_header(data: Mapping, path: Path) -> tuple[dict, list[str]]:
+    """The ``[study]`` table of a study file (name, unit, scale) as datum fields, and its problems."""
+    head = data.get("study", {})
+    if not isinstance(head, Mapping):
+        return {}, [f"{path}: [study] must be a table (name, unit, scale), got {clip(repr(head), 40)}"]
+    problems = [f"{path}: [study]: unknown key(s) {', '.join(clip(repr(k), 30) for k in sorted(set(head) - _STUDY_TABLE_KEYS))} "
+                f"(valid: {', '.join(sorted(_STUDY_TABLE_KEYS))})"] if set(head) - _STUDY_TABLE_KEYS else []
+    name, unit, scale = head.get("name", path.stem), head.get("unit", STUDY_UNITS[0]), head.get("scale", "fixed")
+    if not (isinstance(name, str) and name.strip()):
+        problems.append(f"{path}: [study] name must be a non-empty string, got {clip(repr(name), 40)}")
+    if unit not in STUDY_UNITS:
+        problems.append(f"{path}: [study] unit must be one of {', '.join(STUDY_UNITS)} (the unit of its "
+                        f"translational acceleration PSDs), got {clip(repr(unit), 40)}")
+    if scale not in SCALES:
+        problems.append(f"{path}: [study] scale must be one of {', '.join(SCALES)}, got {clip(repr(scale), 40)}")
+    return {"study": name, "unit": unit, "free_scale": scale == "free"}, problems
+
+
 def read_study(path: str | Path) -> list[ResponseDatum]:
     """Read a study file: ``[[rows]]`` of :class:`ResponseDatum` fields (label, model, axis, value, and
     optional set, overrides, holdout, varies, kind, relation, band, at, output, quantity, weight), with
@@ -455,7 +516,8 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
         raise IdentificationError(f"{path}: needs [[rows]] entries (tables of label, model, axis, value)")
     if len(rows) > 2000:
         raise IdentificationError(f"{path}: {len(rows)} rows; a study holds at most 2000")
-    out, problems, labels = [], [], {}
+    head, problems = _study_header(data, path)
+    out, labels = [], {}
     for i, row in enumerate(rows, 1):
         where = f"{path}: row {i}"
         if not isinstance(row, Mapping):
@@ -479,7 +541,7 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
                 row.get("varies"), row.get("kind", "peak"), row.get("relation", "="),
                 None if band is None else (float(band[0]), float(band[1])),
                 float(row["at"]) if "at" in row else None, row.get("output"),
-                row.get("quantity", "acceleration"), float(row.get("weight", 1.0))))
+                row.get("quantity", "acceleration"), float(row.get("weight", 1.0)), **head))
         except IdentificationError as exc:
             problems += [f"{where}: {p}" for p in exc.problems]
     if problems:
@@ -585,13 +647,25 @@ class _Evaluator:
         return [key not in self.unconverged for key, _ in self.where]
 
     def __call__(self, psd: PSD) -> tuple[np.ndarray, np.ndarray]:
-        """Predicted values and weighted log residuals of every datum."""
-        values, res = [], []
+        """Predicted values (in each datum's unit, times its study's free scale) and weighted log residuals
+        of every datum; the free scales are kept in :attr:`scales`."""
+        values, raw = [], []
         for d, s in zip(self.data, self.spectra(psd)):
             v, r = _predict(d, self.f, s)
-            r = min(r, 0.0) if d.relation == ">" else max(r, 0.0) if d.relation == "<" else r
-            values.append(v)
-            res.append(d.weight * r)
+            values.append(v / d.unit_factor)
+            raw.append(r - math.log(d.unit_factor))
+        self.scales = {}
+        for name in {d.study for d in self.data if d.free_scale}:
+            group = [i for i, d in enumerate(self.data) if d.free_scale and d.study == name and d.scalable]
+            fit = [i for i in group if self.data[i].relation == "=" and not self.data[i].holdout] or group
+            w2 = np.array([self.data[i].weight ** 2 for i in fit])
+            log_s = -float(np.dot(w2, [raw[i] for i in fit]) / w2.sum()) if fit else 0.0
+            self.scales[name] = math.exp(log_s)
+            for i in group:
+                values[i] *= self.scales[name]
+                raw[i] += log_s
+        res = [d.weight * (min(r, 0.0) if d.relation == ">" else max(r, 0.0) if d.relation == "<" else r)
+               for d, r in zip(self.data, raw)]
         return np.array(values), np.array(res)
 
 
@@ -617,11 +691,14 @@ def _predict(d: ResponseDatum, f: np.ndarray, s: np.ndarray) -> tuple[float, flo
     return v, math.log(max(v, 1e-300)) - math.log(d.value)
 
 
-def _rows(data, predicted, residuals, converged) -> list[dict]:
+def _rows(data, predicted, residuals, converged, scales=None) -> list[dict]:
+    scales = scales or {}
     return [{"label": d.label, "model": d.model, "axis": d.axis, "kind": d.kind, "relation": d.relation,
              "parameter": d.parameter, "stated": d.value, "predicted": float(v), "ratio": float(v / d.value),
              "holdout": d.holdout, "satisfied": None if d.relation == "=" else bool(r == 0.0),
-             "converged": bool(c)}
+             "converged": bool(c), "study": d.study, "unit": d.unit if d.scalable else None,
+             "free_scale": d.free_scale and d.scalable,
+             "scale": scales.get(d.study, 1.0) if d.free_scale and d.scalable else 1.0}
             for d, v, r, c in zip(data, predicted, residuals, converged)]
 
 
@@ -672,7 +749,7 @@ def compare_study(data: Sequence[ResponseDatum], psd: PSD, *, method: str = "aut
                                   f"{FIT_FREQS[0]:g}-{FIT_FREQS[-1]:g} Hz")
     ev = _Evaluator(data, method, np.geomspace(f_lo, f_hi, n_freq))
     values, res = ev(psd)
-    return StudyComparison(_rows(data, values, res, ev.converged()))
+    return StudyComparison(_rows(data, values, res, ev.converged(), ev.scales))
 
 
 def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, method: str = "auto",
@@ -717,9 +794,11 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
     f = np.geomspace(FIT_FREQS[0], FIT_FREQS[-1], n_freq)
     fitted = _Evaluator([data[i] for i in fitted_idx], method, f)
     _check_identifiable(forms, [data[i] for i in fitted_idx], fitted)
-    if len(fitted_idx) < len(names):
-        raise IdentificationError(f"{len(fitted_idx)} fitted data for {len(names)} parameters: hold out fewer "
-                                  "rows or use fewer peaks")
+    n_scales = len({data[i].study for i in fitted_idx if data[i].free_scale and data[i].scalable})
+    if len(fitted_idx) < len(names) + n_scales:
+        raise IdentificationError(f"{len(fitted_idx)} fitted data for {len(names)} parameters"
+                                  + (f" and {n_scales} free study scales" if n_scales else "")
+                                  + ": hold out fewer rows or use fewer peaks")
     everything = _Evaluator(data, method, f)
 
     def residuals(x):
@@ -735,7 +814,7 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
         if sol is None or trial.cost < sol.cost:
             sol = trial
     p = np.exp(sol.x)
-    dof = len(fitted_idx) - len(names)
+    dof = len(fitted_idx) - len(names) - n_scales
     rel_std = np.full(len(names), math.nan)
     if dof > 0:
         s2 = float(np.sum(sol.fun ** 2)) / dof
@@ -743,5 +822,6 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
         rel_std = np.sqrt(np.maximum(np.diag(cov), 0.0))       # std of ln p = relative std of p
     status = "converged" if sol.success else "not_converged"
     values, res = everything(_spectrum(forms, p, f))
-    return Identification(_rows(data, values, res, everything.converged()), forms, dict(zip(names, p.tolist())),
+    return Identification(_rows(data, values, res, everything.converged(), everything.scales), forms,
+                          dict(zip(names, p.tolist())),
                           dict(zip(names, rel_std.tolist())), status, sol.message, int(nfev))

@@ -222,6 +222,7 @@ class Model:
         changes = ", ".join(f"{k} = {v:g}" for k, v in overrides.items())
         sets = {name: replace(s, values={**s.values, **{k: float(v) for k, v in overrides.items()}},
                               assumed={k: why for k, why in s.assumed.items() if k not in overrides},
+                              sources={k: c for k, c in s.sources.items() if k not in overrides},
                               description=f"{s.description} With {changes}." if changes else s.description)
                 for name, s in self.spec.sets.items()}
         return Model(replace(self.spec, sets=sets), {**self.overrides, **{k: float(v) for k, v in overrides.items()}})

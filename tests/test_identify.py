@@ -2,6 +2,7 @@
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -439,3 +440,172 @@ def test_unknown_models_sets_and_parameters_are_named_with_their_rows_at_once():
     for p, label, hint in zip(problems, ["no model", "no set", "no parameter", "no axis"],
                               ["nope_model", "sideways", "Qz", "roll"]):
         assert p.startswith(f"datum {label!r}: ") and hint in p and ("valid" in p or "its axes" in p), p
+
+
+# ---------------------------------------------------------------- issue 23: the tables' own baselines and units
+from symride.modelfile.spec import parse_source                                           # noqa: E402
+
+_TABLE_FILES = {"Table 5.1": TABLE_5_1, "Table 5.2": TABLE_5_2, "Table 5.3": TABLE_5_3}
+_COLUMNS = {"BOUNCE": "vertical", "LONGITUDINAL": "longitudinal", "LATERAL": "lateral", "PITCH": "pitch",
+            "ROLL": "roll"}
+#: (model, set) of every table baseline set the bundled studies use
+_TABLE_SETS = sorted({(d.model, d.set) for path in _TABLE_FILES.values() for d in read_study(path)
+                      if d.set.startswith("table")})
+_SOURCED = [(m, s, p) for m, s in _TABLE_SETS for p in symride.load(m).spec.sets[s].sources]
+
+
+def test_every_table_model_but_one_reads_its_tables_baseline():
+    """Every row names a table set, except Model I's seat rows ('K4', 'C4'), which repeat no value."""
+    rows = [d for path in _TABLE_FILES.values() for d in read_study(path)]
+    assert {d.model for d in rows if not d.set.startswith("table")} == {"cab_seat_bounce"}
+    assert ("seat_bounce", "table5_1") in _TABLE_SETS and ("cab5", "table5_3_lateral_isolator") in _TABLE_SETS
+    assert all(len({v for v in d.overrides.values()}) == 1 for d in rows)     # one varied value per row
+
+
+@pytest.mark.parametrize("model, set_name, parameter", _SOURCED, ids=[f"{m}-{s}-{p}" for m, s, p in _SOURCED])
+def test_each_baseline_value_is_its_tables_repeated_cell(model, set_name, parameter):
+    """The value equals a cited cell's; every cited table cell is a row of the bundled study (same value
+    varied, same column, same printed peak), and the table cells cited for one value print the same
+    peak within the reading (10 %): the value is where the table repeats itself."""
+    value = symride.load(model).spec.sets[set_name].values[parameter]
+    cells = [parse_source(c) for c in symride.load(model).spec.sets[set_name].sources[parameter]]
+    assert any(math.isclose(c.value, value, rel_tol=1e-9) for c in cells)
+    table = [c for c in cells if c.column is not None]
+    for c in table:
+        rows = [d for d in read_study(_TABLE_FILES[c.where])
+                if d.axis == _COLUMNS[c.column] and d.value == c.printed
+                and any(math.isclose(v, c.value, rel_tol=1e-9) for v in d.overrides.values())]
+        assert rows, f"{c.text}: no row of the {c.where} study"
+    by_column = {}
+    for c in table:
+        by_column.setdefault(c.column, []).append(c.printed)
+    for column, printed in by_column.items():
+        assert max(printed) / min(printed) <= 1.10, (column, printed)
+
+
+# the baselines the issue read from the repeated values, each checked against the shipped set
+_BASELINES = [
+    ("seat_bounce", "table5_1", {"Kc": 30000.0, "Kz": 8500.0, "Fz": 10.0, "Cz": 200.0}),
+    ("seat_lateral", "table5_1", {"Ky": 4000.0, "Cy": 200.0, "Fy": 25.0}),
+    ("seat_lateral", "table5_1_friction", {"Cy": 2000.0, "Fy": 25.0}),
+    ("seat_longitudinal", "table5_1", {"Kx": 6000.0, "Cx": 80.0}),
+    ("seat_pitch", "table5_2", {"Cz": 100.0, "Fz": 20.0, "Kth": 3000.0, "Cth": 100.0, "Ke": 10000.0}),
+    ("seat_roll", "table5_2", {"Kph": 3000.0, "Ke": 8000.0}),
+    ("cab5", "table5_3_mounts", {"K1": 10000.0, "C1": 2000.0, "K5": 8000.0, "C5": 1750.0, "K6": 19000.0,
+                                 "C6": 1100.0}),
+    ("cab5", "table5_3_lateral_isolator", {"K5": 10000.0, "C5": 1780.0, "C1": 1000.0}),
+    ("cab_seat_bounce_lateral", "table5_3_seat_lateral", {"K8": 9000.0, "C8": 200.0, "C5": 1750.0}),
+]
+
+
+@pytest.mark.parametrize("model, set_name, expected", _BASELINES, ids=[f"{m}-{s}" for m, s, _ in _BASELINES])
+def test_the_shipped_baselines(model, set_name, expected):
+    values = symride.load(model).spec.sets[set_name].values
+    assert {k: values[k] for k in expected} == expected
+
+
+_LATERAL = [d for d in read_study(TABLE_5_3) if d.axis == "lateral"]
+
+
+@pytest.mark.parametrize("datum", _LATERAL, ids=[d.label for d in _LATERAL])
+def test_table_5_3_lateral_is_the_cab_floor(datum):
+    """Sect. 5.3.3-5.3.4: the 'LATERAL' column is the cab floor's (y2; Fig. 5.36 'at the cab floor', Figs. 5.51,
+    5.52), not the operator point's nor the lateral seat mass's.  Under a flat lateral floor spectrum s the
+    prediction is s max |H_y2,y0|^2 of the (linear) model, computed here from its frequency response."""
+    assert datum.output == "y2"
+    f = np.geomspace(0.2, 20.0, 300)
+    psd = symride.PSD(f, {"y": np.full(f.size, 2.0)}, {"y": "(m/s^2)^2/Hz"}, name="flat-y")
+    fixed = replace(datum, free_scale=False)
+    c = compare_study([fixed], psd)
+    num = symride.load(datum.model).numeric(datum.set, **datum.overrides)
+    H = num.frequency_response(f)[:, num.coordinates.index("y2"), num.inputs.index("y0")]
+    assert c.rows[0]["predicted"] == pytest.approx(symride.identify.peak_value(f, 2.0 * np.abs(H) ** 2), rel=1e-9)
+    other = "operator_y" if datum.model == "cab5" else "y1"
+    moved = compare_study([replace(fixed, output=other)], psd).rows[0]["predicted"]
+    assert abs(moved / c.rows[0]["predicted"] - 1) > 0.01          # the reading matters
+
+
+# ---- units and free scales, on floor data: the prediction is the spectrum itself, known in closed form
+def _floor_study(tmp_path, header: str, value: float, axis: str = "vertical", kind: str = "peak") -> Path:
+    extra = "at = 2.0\n" if kind == "level" else ""
+    path = tmp_path / "s.toml"
+    path.write_text(header + "".join(
+        f"[[rows]]\nlabel = 'r{i}'\nmodel = 'floor'\naxis = '{axis}'\nkind = '{kind}'\n{extra}value = {v!r}\n"
+        for i, v in enumerate([value, 2 * value])))
+    return path
+
+
+def _flat(level: float) -> "symride.PSD":
+    f = np.geomspace(0.2, 20.0, 50)
+    return symride.PSD(f, {"z": np.full(f.size, level), "phi": np.full(f.size, level)},
+                       {"z": "(m/s^2)^2/Hz", "phi": "(rad/s^2)^2/Hz"}, name="flat")
+
+
+@pytest.mark.parametrize("unit, axis, kind, factor", [
+    ("(m/s^2)^2/Hz", "vertical", "peak", 1.0),
+    ("g^2/Hz", "vertical", "peak", 9.80665 ** 2),
+    ("g^2/Hz", "vertical", "level", 9.80665 ** 2),
+    ("g^2/Hz", "roll", "peak", 1.0),
+], ids=["si", "g-peak", "g-level", "g-leaves-rotation-alone"])
+def test_a_study_unit_converts_its_translational_magnitudes(tmp_path, unit, axis, kind, factor):
+    path = _floor_study(tmp_path, f"[study]\nname = 'T'\nunit = '{unit}'\n", 0.5, axis, kind)
+    c = compare_study(read_study(path), _flat(3.0))
+    assert [r["predicted"] for r in c.rows] == pytest.approx([3.0 / factor] * 2, rel=1e-9)
+    assert c.rows[0]["ratio"] == pytest.approx(6.0 / factor, rel=1e-9) and c.scales == {}
+
+
+@pytest.mark.parametrize("level, stated", [(3.0, 0.5), (0.01, 40.0), (7.0, 7.0)], ids=["above", "below", "equal"])
+def test_a_free_scale_is_the_least_squares_factor_of_its_study(tmp_path, level, stated):
+    """Rows stated at v and 2 v against a flat spectrum s: log residuals ln(s/v), ln(s/2v); the free
+    factor is exp(-mean) = v sqrt(2) / s, and both rows then miss by the same factor sqrt(2) either way."""
+    path = _floor_study(tmp_path, "[study]\nname = 'T'\nscale = 'free'\n", stated)
+    c = compare_study(read_study(path), _flat(level))
+    assert c.scales["T"] == pytest.approx(stated * math.sqrt(2) / level, rel=1e-9)
+    assert [r["ratio"] for r in c.rows] == pytest.approx([math.sqrt(2), 1 / math.sqrt(2)], rel=1e-9)
+    assert c.by_study()["T"]["fit_error"] == pytest.approx(((math.sqrt(2) - 1) + (1 - 1 / math.sqrt(2))) / 2,
+                                                           rel=1e-9)
+
+
+def test_free_scales_are_per_study_and_leave_fixed_studies_alone(tmp_path):
+    a = read_study(_floor_study(tmp_path, "[study]\nname = 'A'\nscale = 'free'\n", 1.0))
+    (tmp_path / "b").mkdir()
+    b = read_study(_floor_study(tmp_path / "b", "[study]\nname = 'B'\n", 1.0))
+    b = [ResponseDatum(d.label + "b", d.model, d.axis, d.value, kind=d.kind, study=d.study) for d in b]
+    c = compare_study(a + b, _flat(4.0))
+    assert set(c.scales) == {"A"} and c.scales["A"] == pytest.approx(math.sqrt(2) / 4, rel=1e-9)
+    assert [r["ratio"] for r in c.rows[2:]] == pytest.approx([4.0, 2.0], rel=1e-9)
+    assert c.by_study()["B"]["scale"] == 1.0
+
+
+def test_a_free_scale_recovers_a_spectrum_only_up_to_its_level(synthetic):
+    """The known-spectrum recovery with every datum printed 7 times too large: from the true spectrum the
+    free scale takes up the factor (7, the least-squares mean of the log residuals), the fit stays there, and
+    the scale costs one datum of freedom."""
+    data = [ResponseDatum(d.label, d.model, d.axis, 7 * d.value, overrides=d.overrides, holdout=d.holdout,
+                          study="T", free_scale=True) for d in synthetic]
+    result = identify_input(data, [FORM], initial=TRUE)
+    assert result.scales["T"] == pytest.approx(7.0, rel=1e-3)        # predictions x 7 meet the data
+    for name in ("x.fc1", "x.B1"):
+        assert result.parameters[name] == pytest.approx(TRUE[name], rel=0.02)
+    assert result.fit_error < 1e-3 and result.holdout_error < 1e-3
+    with pytest.raises(IdentificationError, match="fitted data for 4 parameters and 1 free study scales"):
+        identify_input(data[:4], [FORM])
+
+
+@pytest.mark.parametrize("header, message", [
+    ("[study]\nunit = 'g'\n", r"\[study\] unit must be one of \(m/s\^2\)\^2/Hz, g\^2/Hz"),
+    ("[study]\nscale = 'loose'\n", r"\[study\] scale must be one of fixed, free"),
+    ("[study]\nname = ''\n", r"\[study\] name must be a non-empty string"),
+    ("[study]\nunits = 'g^2/Hz'\n", r"\[study\]: unknown key\(s\) 'units' \(valid: name, scale, unit\)"),
+    ("study = 'Table 5.1'\n", r"\[study\] must be a table"),
+], ids=["unknown-unit", "unknown-scale", "empty-name", "misspelt-key", "not-a-table"])
+def test_a_malformed_study_header_is_refused(tmp_path, header, message):
+    with pytest.raises(IdentificationError, match=message):
+        read_study(_floor_study(tmp_path, header, 1.0))
+
+
+@pytest.mark.parametrize("path", [TABLE_5_1, TABLE_5_2, TABLE_5_3], ids=["5.1", "5.2", "5.3"])
+def test_each_thesis_table_states_its_unit_and_scores_its_own_magnitudes(path):
+    rows = read_study(path)
+    assert {(d.study, d.unit, d.free_scale) for d in rows} == {(f"Table {path.stem[-3:].replace('_', '.')}",
+                                                                "(m/s^2)^2/Hz", True)}

@@ -376,3 +376,99 @@ def test_a_composed_file_reports_every_stage_in_one_pass(extra, messages):
     for message in messages:
         assert any(message in p for p in problems), (message, problems)
     assert len(problems) == len(messages), problems
+
+
+# --------------------------------------------------------------------------- set sources (issue 23)
+SOURCED = GOOD + textwrap.dedent('''
+    [sets.table]
+    base = "nominal"
+    values = { k = 8500.0, c = 200.0 }
+    [sets.table.sources]
+    k = ["Table 5.1, K_z = 8.5 kN/m: BOUNCE 24.0", "Table 5.1, F_z = 10 N: BOUNCE 24.0"]
+    c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"
+''')
+
+
+def test_a_set_records_the_cells_its_values_come_from():
+    s = parse_model_text(SOURCED, "f.toml").sets["table"]
+    assert s.sources == {"k": ("Table 5.1, K_z = 8.5 kN/m: BOUNCE 24.0", "Table 5.1, F_z = 10 N: BOUNCE 24.0"),
+                         "c": ("Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1",)}
+    assert s.values["k"] == 8500.0 and parse_model_text(SOURCED, "f.toml").sets["nominal"].sources == {}
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', 'c = "the middle value"', "names no cell"),
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', 'c = "Table 5.1, C_z = 200: BOUNCE 24.1"', "names no cell"),
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', 'c = "Table 5.1, C_z = 200 Ns^2/m^2: HEAVE 24.1"',
+     "names no cell"),
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', 'c = "Table 5.1, C_z = 800 Ns^2/m^2: BOUNCE 11.0"',
+     r"c = 200, but no cell it cites prints that value \(Table 5.1 C_z = 800\)"),
+    ('k = ["Table 5.1, K_z = 8.5 kN/m: BOUNCE 24.0", "Table 5.1, F_z = 10 N: BOUNCE 24.0"]',
+     'k = ["Table 5.1, K_z = 8.5 N/m: BOUNCE 24.0"]', "k = 8500, but no cell it cites prints that value"),
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', 'c = 200.0', "must be a cited cell or an array"),
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', 'c = []', "must be a cited cell or an array"),
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"',
+     'c = [' + ', '.join(['"Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"'] * 9) + ']', "1 to 8 of them"),
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', 'cc = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"',
+     "source for unknown parameter 'cc'; did you mean c"),
+    ('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', '',
+     "set table cites the thesis' cells, so every value it sets needs a source or an assumption: none for c"),
+    ('[sets.table.sources]', '[sets.table.sourcez]', "unknown key 'sourcez'"),
+], ids=["prose", "no-unit", "unknown-column", "other-row", "unit-prefix", "number", "empty", "too-many",
+        "unknown-parameter", "value-without-source", "misspelt-key"])
+def test_sources_that_name_no_cell_or_not_the_value_are_refused(old, new, message):
+    assert old in SOURCED
+    with pytest.raises(ModelFileError, match=message) as info:
+        parse_model_text(SOURCED.replace(old, new), "f.toml")
+    line = int(info.value.problems[0].split(":")[1])
+    assert line > SOURCED.count("\n") - 6                  # reported where the set is written
+
+
+def test_an_assumption_stands_for_a_source():
+    text = SOURCED.replace('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', '') \
+        + '[sets.table.assumed]\nc = "the table does not fix it"\n'
+    s = parse_model_text(text, "f.toml").sets["table"]
+    assert "c" not in s.sources and s.assumed["c"] == "the table does not fix it"
+
+
+def test_every_source_problem_at_once():
+    text = SOURCED.replace('c = "Table 5.1, C_z = 200 Ns^2/m^2: BOUNCE 24.1"', 'c = "prose"') \
+        .replace('"Table 5.1, K_z = 8.5 kN/m: BOUNCE 24.0", ', '"Table 5.1, K_z = 7 kN/m: BOUNCE 24.1", ')
+    with pytest.raises(ModelFileError) as info:
+        parse_model_text(text.replace('"Table 5.1, F_z = 10 N: BOUNCE 24.0"', '"Table 5.1, F_z = 10 N: BOUNCE 2"'),
+                         "f.toml")
+    assert len(info.value.problems) == 2
+
+
+def test_sources_merge_through_extends_and_follow_overrides(tmp_path):
+    write(tmp_path, SOURCED, "base.toml")
+    child = write(tmp_path, textwrap.dedent('''
+        name = "sdof_child"
+        extends = "base.toml"
+        [sets.table]
+        values = { c = 800.0 }
+        [sets.table.sources]
+        c = "Table 5.1, C_z = 800 Ns^2/m^2: BOUNCE 11.0"
+    '''), "child.toml")
+    model = symride.load(child)
+    assert model.spec.sets["table"].sources["c"] == ("Table 5.1, C_z = 800 Ns^2/m^2: BOUNCE 11.0",)
+    assert "k" in model.spec.sets["table"].sources
+    stiff = model.variant(k=9000.0)
+    assert "k" not in stiff.spec.sets["table"].sources and "c" in stiff.spec.sets["table"].sources
+
+
+@pytest.mark.parametrize("cell, value", [
+    ("Table 5.3, K_1 to K_2 = 10 KN/m: BOUNCE 2.1", 10000.0),
+    ("Fig. 5.28 annotation, C_6 = 1.75 kNs/m", 1750.0),
+    ("Table 5.2, K_phi = 3 kN/m: ROLL 3.2", 3000.0),
+], ids=["table-range-label", "annotation", "rotational-printed-in-kN-per-m"])
+def test_builder_sources_take_the_thesis_spellings(cell, value):
+    b = ModelBuilder("sdof")
+    b.coordinate("x")
+    b.input("x0")
+    b.parameter("m", "mass")
+    b.parameter("k", "stiffness")
+    b.body("mass", mass="m", translation=["x"])
+    b.link("mount", "x - x0", spring="k")
+    b.parameter_set("table", {"m": 1.0, "k": value}, sources={"k": cell}, assumed={"m": "any"})
+    assert b.build().sets["table"].sources == {"k": (cell,)}

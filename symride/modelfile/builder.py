@@ -38,7 +38,7 @@ from ..symbolic.laws import FORCE_LAWS, SemiActiveDamper
 from ..symbolic.quantities import QUANTITIES, Coordinate, Parameter, plain_number
 from ..symbolic.system import SymbolicModel
 from .exprparse import parse_expression
-from .spec import RIDE_AXIS_NAMES, RIDE_KEYS, RIDE_POINTS, ModelSpec, ParameterSet
+from .spec import RIDE_AXIS_NAMES, RIDE_KEYS, RIDE_POINTS, ModelSpec, ParameterSet, source_problem
 
 __all__ = ["ModelBuilder", "LINK_LAW_KEYS"]
 
@@ -92,6 +92,8 @@ class ModelBuilder:
         self._connections: list[tuple[list, list, tuple]] = []
         self._ties: list[tuple[str, str, str, str | None, tuple]] = []
         self._set_sources: dict[str, dict[str, str]] = {}
+        #: per set, the thesis' cells each value comes from (``sources``)
+        self._set_cells: dict[str, dict[str, list]] = {}
         #: sub-models that could not be read (their problems are reported already)
         self.failed_prefixes: set[str] = set()
         #: kind -> names of declarations that could not be used (see :meth:`leave_out`)
@@ -148,7 +150,8 @@ class ModelBuilder:
 
     def parameter_set(self, name: str, values: Mapping[str, float], *, base: str | None = None,
                       assumed: Mapping[str, str] | None = None, description: str = "",
-                      submodels: Mapping[str, str] | None = None) -> None:
+                      submodels: Mapping[str, str] | None = None,
+                      sources: Mapping[str, object] | None = None) -> None:
         """Declare a parameter set; *base* names a set whose values it starts from.
 
         In a composed model, *submodels* names the set each sub-model's values
@@ -157,6 +160,9 @@ class ModelBuilder:
         (``"seat.K7"``).  *name* follows the identifier rule of every name
         (:func:`symride._names.name_problem`), and each value is a plain
         number (not a bool or text); :meth:`build` reports what breaks either.
+        *sources* gives, per parameter, the thesis' cells its value comes from (a citation or a list of
+        them, :func:`symride.modelfile.spec.parse_source`); a set with sources must give every value it
+        sets a source or an assumption, and one cell of each source must print the value.
         """
         if not isinstance(values, Mapping):
             self.problems.append((("sets", name, "values"), f"must be a mapping of parameter name to value, "
@@ -166,6 +172,8 @@ class ModelBuilder:
         self._sets.append((name, dict(values), base, dict(assumed or {}), description))
         if submodels:
             self._set_sources[name] = dict(submodels)
+        if sources:
+            self._set_cells[name] = {k: [v] if isinstance(v, str) else v for k, v in dict(sources).items()}
 
     def leave_out(self, kind: str, name: str | None) -> None:
         """Note that the declaration *name* of *kind* could not be used (its problem is reported already).
@@ -261,7 +269,8 @@ class ModelBuilder:
                               self._parameters, [b.data for b in self._bodies],
                               [l.data for l in self._links], [o.data for o in self._outputs],
                               self._sets, [(p, spec.digest) for p, spec, _ in self._submodels],
-                              self._connections, self._ties, self._set_sources], default=str, sort_keys=True)
+                              self._connections, self._ties, self._set_sources]
+                             + ([self._set_cells] if self._set_cells else []), default=str, sort_keys=True)
         return hashlib.sha256(content.encode()).hexdigest()
 
     def _usable(self, *exprs) -> bool:
@@ -500,7 +509,8 @@ class ModelBuilder:
                 return resolved[name]
             _, values, base, assumed, desc = raw[name]
             loc = ("sets", name)
-            merged_values, merged_assumed = {}, {}
+            merged_values, merged_assumed, merged_sources = {}, {}, {}
+            cells = self._set_cells.get(name, {})
             unset: tuple = ()         # sub-models whose set is missing (reported): their values are not asked for
             if parts and base is None:
                 sub_values, sub_assumed, sub_desc, unset = self._submodel_set_values(name, loc, derived)
@@ -521,6 +531,7 @@ class ModelBuilder:
                     parent = resolve(base, chain + [base])
                     merged_values.update(parent.values)
                     merged_assumed.update(parent.assumed)
+                    merged_sources.update(parent.sources)
                     given[name] = set(given.get(base, ()))
                     if base in unknowable:
                         unknowable.add(name)
@@ -549,11 +560,27 @@ class ModelBuilder:
                                           f"{excerpt(str(key), 30)}{did_you_mean(key, primary)} "
                                           f"(valid: {', '.join(primary)})"))
             merged_assumed.update(assumed)
+            for key, cited in cells.items():
+                if key not in primary and key not in left_params:
+                    self.problems.append((loc + ("sources", key), f"source for unknown parameter "
+                                          f"{excerpt(str(key), 30)}{did_you_mean(key, primary)} "
+                                          f"(valid: {', '.join(primary)})"))
+                    continue
+                reason = source_problem(key, cited, merged_values.get(key))
+                if reason:
+                    self.problems.append((loc + ("sources", key), reason))
+                else:
+                    merged_sources[key] = tuple(cited)
+            unsourced = [k for k in values if k in primary and k not in cells and k not in assumed]
+            if cells and unsourced:
+                self.problems.append((loc + ("sources",), f"set {name} cites the thesis' cells, so every value "
+                                      f"it sets needs a source or an assumption: none for {', '.join(unsourced)}"))
+            merged_sources = {k: v for k, v in merged_sources.items() if k not in values or k in cells}
             missing = [p for p in primary if p not in merged_values and p not in given[name]
                        and p.split(".")[0] not in unset]
             if missing and name not in unknowable:
                 self.problems.append((loc, f"no value for {', '.join(missing)}"))
-            pset = ParameterSet(name, merged_values, merged_assumed, desc)
+            pset = ParameterSet(name, merged_values, merged_assumed, desc, merged_sources)
             resolved[name] = pset
             return pset
 

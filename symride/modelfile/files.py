@@ -109,9 +109,15 @@ def _merge(base: Mapping, child: Mapping) -> dict:
     sets = {name: dict(entry) for name, entry in base.get("sets", {}).items()}
     for name, entry in child.get("sets", {}).items():
         if name in sets and isinstance(entry, Mapping):
-            merged_set = {**sets[name], **{k: v for k, v in entry.items() if k not in ("values", "assumed")}}
+            merged_set = {**sets[name], **{k: v for k, v in entry.items() if k not in ("values", "assumed", "sources")}}
             merged_set["values"] = {**sets[name].get("values", {}), **entry.get("values", {})}
             merged_set["assumed"] = {**sets[name].get("assumed", {}), **entry.get("assumed", {})}
+            base_sources, own_sources = sets[name].get("sources", {}), entry.get("sources", {})
+            if isinstance(base_sources, Mapping) and isinstance(own_sources, Mapping):
+                if base_sources or own_sources:
+                    merged_set["sources"] = {**base_sources, **own_sources}
+            else:                                   # a wrong type is reported where it is written
+                merged_set["sources"] = own_sources if "sources" in entry else base_sources
             sets[name] = merged_set
         else:
             sets[name] = entry

@@ -35,7 +35,7 @@ _PARAM_KEYS = {"quantity", "description", "display", "derived", "unit"}
 _BODY_KEYS = {"name", "mass", "translation", "rotation", "description"}
 _LINK_KEYS = {"name", "deflection", "description", *LINK_LAW_KEYS}
 _OUTPUT_KEYS = {"name", "expr", "quantity", "description"}
-_SET_KEYS = {"description", "base", "values", "assumed", "submodels"}
+_SET_KEYS = {"description", "base", "values", "assumed", "submodels", "sources"}
 _BARE_OR_QUOTED = r"""(?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*')"""
 _KEY_LINE = re.compile(rf"^\s*({_BARE_OR_QUOTED}(?:\s*\.\s*{_BARE_OR_QUOTED})*)\s*=")
 #: arrays of tables whose entries are found by their name key
@@ -113,7 +113,7 @@ _TYPES = {
     "body": {"name": _STR, "mass": _EXPR, "translation": (list,), "rotation": (list,), "description": _STR},
     "link": {"name": _STR, "deflection": _EXPR, "description": _STR},
     "output": {"name": _STR, "expr": _EXPR, "quantity": _STR, "description": _STR},
-    "set": {"description": _STR, "base": _STR, "values": (Mapping,), "assumed": (Mapping,)},
+    "set": {"description": _STR, "base": _STR, "values": (Mapping,), "assumed": (Mapping,), "sources": (Mapping,)},
 }
 _TYPE_NAMES = {str: "a string", int: "a number", float: "a number", list: "an array", Mapping: "a table"}
 
@@ -330,7 +330,8 @@ def _fill_sets(data: Mapping, builder: ModelBuilder, problems: list, prefixes: l
             continue
         builder.parameter_set(name, _flatten(entry.get("values", {}), prefixes), base=entry.get("base"),
                               assumed=_flatten(entry.get("assumed", {}), prefixes),
-                              description=entry.get("description", ""), submodels=sources)
+                              description=entry.get("description", ""), submodels=sources,
+                              sources=_flatten(entry.get("sources", {}), prefixes))
 
 
 #: keys of a model file's [report] table
