@@ -257,7 +257,8 @@ def _context(variant: ReportVariant, recipe: ReportRecipe, files: dict[str, str]
         "coordinates": sym.coordinates, "inputs": sym.inputs,
         "parameters": sym.primary_parameters,
         "sets": [{"name": s.name, "vals": {k: _fmt(v) for k, v in s.values.items()}, "assumed": s.assumed,
-                  "description": s.description} for s in sets],
+                  "description": s.description, "sources": {k: "; ".join(c) for k, c in s.sources.items()}}
+                 for s in sets],
         "derived": printing.mathml_derived(sym),
         "equations": printing.mathml_equations(sym),
         "matrices": printing.mathml_matrix_form(sym),
