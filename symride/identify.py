@@ -657,8 +657,9 @@ class _Evaluator:
         self.scales = {}
         for name in {d.study for d in self.data if d.free_scale}:
             group = [i for i, d in enumerate(self.data) if d.free_scale and d.study == name and d.scalable]
-            fit = [i for i in group if self.data[i].relation == "=" and not self.data[i].holdout] or group
-            w2 = np.array([self.data[i].weight ** 2 for i in fit])
+            fit = [i for i in group if self.data[i].relation == "=" and not self.data[i].holdout]
+            w2 = np.array([self.data[i].weight ** 2 for i in fit])       # none fitted: no scale (held-out rows
+                                                                          # must not set it)
             log_s = -float(np.dot(w2, [raw[i] for i in fit]) / w2.sum()) if fit else 0.0
             self.scales[name] = math.exp(log_s)
             for i in group:

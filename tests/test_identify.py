@@ -609,3 +609,11 @@ def test_each_thesis_table_states_its_unit_and_scores_its_own_magnitudes(path):
     rows = read_study(path)
     assert {(d.study, d.unit, d.free_scale) for d in rows} == {(f"Table {path.stem[-3:].replace('_', '.')}",
                                                                 "(m/s^2)^2/Hz", True)}
+
+
+def test_held_out_rows_do_not_set_a_free_scale(tmp_path):
+    """A study whose '=' rows are all held out gets no scale (1): held-out rows are predicted, never fitted."""
+    data = [replace(d, holdout=True) for d in read_study(_floor_study(tmp_path, "[study]\nname = 'T'\nscale = 'free'\n",
+                                                                     1.0))]
+    c = compare_study(data, _flat(4.0))
+    assert c.scales == {"T": 1.0} and [r["ratio"] for r in c.rows] == pytest.approx([4.0, 2.0], rel=1e-9)
