@@ -655,7 +655,7 @@ class _Evaluator:
             values.append(v / d.unit_factor)
             raw.append(r - math.log(d.unit_factor))
         self.scales = {}
-        for name in {d.study for d in self.data if d.free_scale}:
+        for name in dict.fromkeys(d.study for d in self.data if d.free_scale):
             group = [i for i, d in enumerate(self.data) if d.free_scale and d.study == name and d.scalable]
             fit = [i for i in group if self.data[i].relation == "=" and not self.data[i].holdout]
             w2 = np.array([self.data[i].weight ** 2 for i in fit])       # none fitted: no scale (held-out rows
