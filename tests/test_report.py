@@ -480,3 +480,11 @@ def test_a_psd_file_named_with_math_or_markup_is_reported_as_typed(tmp_path, cas
     assert f"Ride: {escaped} (optimal)" in page
     assert f"under {escaped}</text>" in page               # the figure's title, as typed
     assert "<script>alert" not in page and "<script>alert" not in index
+
+
+def test_a_page_lists_where_each_baseline_value_comes_from(pages):
+    """Issue 23: a table set's values cite their cells on the model page (escaped like all text)."""
+    page = pages["seat_pitch.html"]
+    assert "<b>table5_2</b>" in page
+    assert "Fz from Table 5.2, F_z = 20 N: BOUNCE 12.5; Table 5.2, C_z = 100 Ns^2/m^2: BOUNCE 12.5" in page
+    assert "<b>optimal</b>" in page and "Cz from" not in page.split("<b>table5_2</b>")[0]
