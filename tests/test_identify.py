@@ -13,6 +13,7 @@ import symride
 from conftest import sdof_model_text
 from symride.cli import main
 from symride.excitation.library import get_excitation
+from symride.modelfile.spec import parse_source
 from symride.identify import (FLOOR, TABLE_5_1, TABLE_5_2, TABLE_5_3, IdentificationError, PeakForm, ResponseDatum,
                               compare_study, identify_input, mark_holdout, read_study)
 
@@ -443,7 +444,6 @@ def test_unknown_models_sets_and_parameters_are_named_with_their_rows_at_once():
 
 
 # ---------------------------------------------------------------- issue 23: the tables' own baselines and units
-from symride.modelfile.spec import parse_source                                           # noqa: E402
 
 _TABLE_FILES = {"Table 5.1": TABLE_5_1, "Table 5.2": TABLE_5_2, "Table 5.3": TABLE_5_3}
 _COLUMNS = {"BOUNCE": "vertical", "LONGITUDINAL": "longitudinal", "LATERAL": "lateral", "PITCH": "pitch",
