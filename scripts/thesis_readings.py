@@ -29,7 +29,7 @@ CASES = {
     "roll": {"base": "seat_roll", "readings": ["seat_roll_eq217", "seat_roll", "seat_roll_support_damper"],
              "floor_axes": {"roll"},
              "forms": [I.PeakForm("phi", ((0.5, 2.0), (2.0, 4.5)))], "starts": 12},
-    "pitch": {"base": "seat_pitch", "readings": ["seat_pitch", "seat_pitch_eq213", "seat_pitch_operator_inertia"],
+    "pitch": {"base": "seat_pitch", "readings": ["seat_pitch", "seat_pitch_eq213", "seat_pitch_eq215"],
               "floor_axes": {"vertical", "pitch"},
               "forms": [I.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), I.PeakForm("theta", ((0.3, 1.5), (1.5, 3.5)))],
               "starts": 3},

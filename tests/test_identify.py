@@ -303,9 +303,9 @@ def test_the_shipped_file_reproduces_its_fit(shipped):
 
 def test_the_fit_predicts_the_thesis_better_than_the_reconstruction(thesis_rows, shipped):
     approx = compare_study(thesis_rows, get_excitation("silsoe_approx"))
-    assert shipped.fit_error < 0.6 * approx.fit_error                      # 38 % against 67 %
+    assert shipped.fit_error < 0.6 * approx.fit_error                      # 37 % against 65 %
     assert shipped.bounds_satisfied >= approx.bounds_satisfied
-    # (the trends are close, 45 and 51 of 71, and a near-tie pair can flip with numerical noise: not compared)
+    # (the trends are close, 47 and 53 of 71, and a near-tie pair can flip with numerical noise: not compared)
 
 
 def test_the_fit_keeps_the_input_the_text_describes():

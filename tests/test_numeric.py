@@ -37,7 +37,7 @@ def test_contract_api(models):
 def test_derived_parameter_is_computed(models):
     num = models["seat_pitch"].numeric("optimal")
     v = num.values
-    expected = v["Jtho"] + v["Jthi"] + v["Jths"] + v["M0"] * v["h0"] ** 2 + v["Ms"] * v["hs"] ** 2     # eq. 2.15 as printed
+    expected = v["Jth0"] + v["Jtho"] + v["Jthi"] + v["Jths"] + v["M0"] * v["h0"] ** 2 + v["Ms"] * v["hs"] ** 2
     assert num.values["J"] == pytest.approx(expected, rel=1e-14)
     assert num.M[3, 3] == pytest.approx(expected, rel=1e-14)
 

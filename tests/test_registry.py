@@ -21,7 +21,7 @@ def test_bundled_names():
 
 def test_reading_variants_load_by_name_and_stay_out_of_the_bundled_list():
     readings = symride.reading_models()
-    assert readings == ["seat_pitch_eq213", "seat_pitch_operator_inertia", "seat_roll_eq217", "seat_roll_support_damper"]
+    assert readings == ["seat_pitch_eq213", "seat_pitch_eq215", "seat_roll_eq217", "seat_roll_support_damper"]
     assert not set(readings) & set(symride.bundled_models())
     for name in readings:
         model = symride.load(name)

@@ -263,9 +263,9 @@ def _pitch_hz(supports: int, operator_inertia: bool) -> float:
 KE_READINGS = [
     ("seat_roll", "phi1", _roll_hz(2), 2e-3),
     ("seat_roll_eq217", "phi1", _roll_hz(1), 2e-3),
-    ("seat_pitch", "theta1", _pitch_hz(2, False), 2e-3),
-    ("seat_pitch_eq213", "theta1", _pitch_hz(1, False), 2e-3),
-    ("seat_pitch_operator_inertia", "theta1", _pitch_hz(2, True), 2e-3),
+    ("seat_pitch", "theta1", _pitch_hz(2, True), 2e-3),
+    ("seat_pitch_eq213", "theta1", _pitch_hz(1, True), 2e-3),
+    ("seat_pitch_eq215", "theta1", _pitch_hz(2, False), 2e-3),
 ]
 
 
