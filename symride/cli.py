@@ -223,6 +223,7 @@ def cmd_harmonic(args) -> None:
             "transmissibility_unit": ratio_unit, "frequency_hz": freqs.tolist()}
     if args.amplitude_kind == "displacement":
         data["acceleration_amplitude"] = accel.tolist()
+    result = None
     if method == "linear":
         t = num.transmissibility(freqs, args.output, args.input)
         ignored = [{"name": l.link, "kind": l.kind} for l in num.nonlinear_laws]
@@ -251,6 +252,10 @@ def cmd_harmonic(args) -> None:
         if semi:
             data["peak_on"] = [r.peak_on if r.peak_on is not None else 0.0 for r in responses]
             data["peak_off"] = [r.peak_off if r.peak_off is not None else 0.0 for r in responses]
+    if np.unique(freqs).size >= 2:
+        data["peak"] = _harmonic_peak(num, args, method, freqs, data, result if method == "eqlin" else None)
+        if data["peak"]["unbounded"]:
+            print(f"symride: warning: {model.name}: {data['peak']['warning']}", file=sys.stderr)
     if args.json:
         _emit(data)
         return
@@ -277,6 +282,39 @@ def cmd_harmonic(args) -> None:
         print(line)
     if data.get("status") not in (None, "ok", "converged"):
         print(f"  status {data['status']}: {data['message']}")
+    peak = data.get("peak")
+    if peak is not None and peak["refined"]:
+        print(f"  peak |T| {peak['value']:.6g} at {peak['frequency_hz']:.6g} Hz: the maximum of the continuous curve "
+              f"over {freqs.min():g}-{freqs.max():g} Hz (largest listed {peak['largest_listed']:.6g} at "
+              f"{peak['largest_listed_hz']:.6g} Hz)")
+    elif peak is not None:
+        print(f"  largest |T| {peak['value']:.6g} at {peak['frequency_hz']:.6g} Hz: a sample of the listed "
+              f"frequencies, not refined (its neighbours {peak['bracket_hz'][0]:.6g} and {peak['bracket_hz'][1]:.6g} Hz)")
+
+
+def _harmonic_peak(num, args, method: str, freqs: np.ndarray, data: dict, result) -> dict:
+    """The ``peak`` of ``symride harmonic``: the largest transmissibility over the band the frequencies span.
+
+    ``linear``: the continuous curve's maximum (:meth:`~symride.analysis.frequency.FrequencyResponse.maximum`).
+    ``eqlin``: the linearization solved again between the listed frequencies around its maximum
+    (:func:`~symride.nonlinear.eqlin.harmonic_maximum`).  ``simulate``: the largest listed value, a sample
+    (``refined`` false, with the neighbouring listed frequencies).
+    """
+    t = np.asarray(data["transmissibility"], dtype=float)
+    ok = np.isfinite(t) & np.asarray(data.get("converged", [True] * t.size), dtype=bool)
+    i = int(np.argmax(np.where(ok, t, -np.inf)))
+    listed = {"largest_listed": float(t[i]), "largest_listed_hz": float(freqs[i])}
+    if method == "simulate":
+        order = np.sort(np.unique(freqs))
+        k = int(np.searchsorted(order, freqs[i]))
+        return {"value": float(t[i]), "frequency_hz": float(freqs[i]), "refined": False, "unbounded": False,
+                "warning": "", **listed,
+                "bracket_hz": [float(order[max(k - 1, 0)]), float(order[min(k + 1, order.size - 1)])]}
+    if method == "linear":
+        peak = num.response(freqs, [args.output]).maximum(args.output, args.input, (freqs.min(), freqs.max()))
+    else:
+        peak = _eqlin.harmonic_maximum(num, result, args.output, amplitude_kind=args.amplitude_kind)
+    return {**peak.as_dict(), "refined": True, "warning": peak.warning, **listed}
 
 
 STANDARDS = ("iso2631-1985",)

@@ -13,7 +13,9 @@ nonlinear methods.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 
 import lazy_loader
 import numpy as np
@@ -21,6 +23,7 @@ import numpy as np
 control = lazy_loader.load("control")  # imported on first use (about a second)
 
 from ._io import clip, excerpt
+from ._lazy import LazyModule
 from ._names import did_you_mean
 from .analysis.frequency import (QUANTITY_ORDER, FrequencyResponse, ModalBasis, apply_outputs, modal_basis,
                                  receptance, scale_to)
@@ -32,6 +35,9 @@ from .codegen import LawCoefficients, compile_model
 from .errors import NumericModelError, ParameterError
 from .symbolic.quantities import QUANTITIES, plain_number
 from .symbolic.system import SymbolicModel
+
+# scipy.optimize (Brent's method) only when a peak is asked for: not at every linear command's start
+_peaks = LazyModule("symride.analysis.peaks")
 
 __all__ = ["NumericModel"]
 
@@ -230,13 +236,39 @@ class NumericModel:
         return self._response(f, self.output_rows(list(outputs)))
 
     def response(self, freqs_hz, outputs: Sequence[str] | None = None) -> FrequencyResponse:
-        """:class:`FrequencyResponse` result (with ``.plot()``) for *outputs* (default: coordinates)."""
+        """:class:`FrequencyResponse` result (with ``.plot()``) for *outputs* (default: coordinates); its
+        :meth:`~FrequencyResponse.maximum` and :meth:`~FrequencyResponse.peak` are the continuous curves'
+        maxima, evaluated on this model off the grid."""
         f = self._freqs(freqs_hz)
         outputs = list(outputs) if outputs is not None else self.coordinates
         unit = {"translation": "m", "rotation": "rad"}
         return FrequencyResponse(f, self.frequency_response(f, outputs), outputs, self.inputs, self.name,
                                  [unit.get(self.symbolic.output_quantity(o), "?") for o in outputs],
-                                 [unit.get(c.quantity, "?") for c in self.symbolic.inputs])
+                                 [unit.get(c.quantity, "?") for c in self.symbolic.inputs], source=self)
+
+    def response_maximum(self, response: Callable[[np.ndarray], np.ndarray], band: tuple[float, float], *,
+                         grid: np.ndarray | None = None, values: np.ndarray | None = None,
+                         breakpoints=()):
+        """The maximum over *band* (Hz) of *response*, a function of frequency built on this model's response
+        (a transmissibility, an output PSD under an input spectrum), as a
+        :class:`~symride.analysis.peaks.BandMaximum`: the continuous curve's, refined around the seeds'
+        maxima (*grid* and its *values*, when given), the input's *breakpoints* and every damped natural
+        frequency of this model (:func:`~symride.analysis.peaks.band_maximum`).
+
+        A frequency at which the dynamic stiffness is exactly singular (a mode without damping) is evaluated
+        a relative 1e-9 beside it; a maximum on a mode without damping is infinite (``value`` inf at the
+        mode's frequency, ``unbounded``).
+        """
+        def safe(g):
+            try:
+                return response(g)
+            except np.linalg.LinAlgError:
+                return response(np.asarray(g, dtype=float) * (1 + 1e-9))
+
+        peak = _peaks.band_maximum(safe, band, grid=grid, values=values, modes=self.modes(), breakpoints=breakpoints)
+        if peak.dominant_mode is not None and peak.dominant_mode[1] == 0:
+            return replace(peak, value=math.inf, frequency=peak.dominant_mode[0])
+        return peak
 
     def transmissibility(self, freqs_hz, output: str, input: str) -> np.ndarray:
         """``|output acceleration / input acceleration|`` at each frequency."""

@@ -47,6 +47,7 @@ from . import plotting
 from ._random import SeedError, check_seed
 from .analysis import quadrature
 from .analysis.frequency import scale_to
+from .analysis.peaks import BandMaximum, band_maximum
 from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
@@ -105,6 +106,13 @@ class AxisRide:
         Estimated relative error of the rms values (the quadrature's
         estimate, half that of the mean squares; largest over the rms, the
         weighted rms and the bands).
+    peak : BandMaximum or None
+        The largest acceleration PSD over the analysed range: the maximum of
+        the continuous curve (:func:`~symride.analysis.peaks.band_maximum` on
+        the model's response under the excitation as a function of
+        frequency), not a sample of :attr:`psd`; its ``unbounded`` says a
+        near-undamped mode makes it so.  Under ``method="simulate"`` the
+        largest value of the Welch estimate on the grid.
     """
 
     axis: str
@@ -122,6 +130,7 @@ class AxisRide:
     k_factor: float
     unit: str
     rms_error: float = 0.0
+    peak: BandMaximum | None = None
 
     @property
     def excited(self) -> bool:
@@ -153,6 +162,7 @@ class AxisRide:
             "exposure_status": None if exp is None else exp.status,
             "limiting_band_hz": None if exp is None else exp.limiting_band_hz,
             "rms_relative_error": self.rms_error,
+            "peak_psd": None if self.peak is None else {**self.peak.as_dict(), "unit": self.unit},
         }
 
 
@@ -210,6 +220,7 @@ class RideAssessment:
     modes: object = None
     head: dict = field(default_factory=dict)
     integration: dict = field(default_factory=dict)
+    relative_displacement_peaks: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         """The ``symride ride --json`` document."""
@@ -220,7 +231,10 @@ class RideAssessment:
             "axes": {a: r.as_dict() for a, r in self.axes.items()},
             "head": {a: r.as_dict() for a, r in self.head.items()},
             # "unit" is the spectrum's (m^2/Hz), "rms_unit" the rms's (m)
-            "relative_displacement": {k: {"rms": v[2], "rms_unit": v[3].split("^")[0], "unit": v[3]}
+            "relative_displacement": {k: {"rms": v[2], "rms_unit": v[3].split("^")[0], "unit": v[3],
+                                          **({} if k not in self.relative_displacement_peaks else
+                                             {"peak_psd": {**self.relative_displacement_peaks[k].as_dict(),
+                                                           "unit": v[3]}})}
                                       for k, v in self.relative_displacement.items()},
             "vector_sum_1997": self.vector_sum,
             "health_caution_zone": None if lo_hi is None else {"lower": lo_hi[0], "upper": lo_hi[1],
@@ -370,18 +384,23 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         axes[axis] = _axis_ride(num, axis, output, f, out_psd[output], integrals, floor_rms)
     head_axes = {axis: _axis_ride(num, axis, output, f, out_psd[output], integrals, None, head=True)
                  for axis, output in head.items()}
-    rel = {}
+    rel, rel_peaks = {}, {}
     if links:
         rel_units = num.psd_units(links, "displacement")
         for link, unit in zip(links, rel_units):
             rel[link] = (f, rel_psd[link], integrals.rms(("disp", link))[0], unit)
+            rel_peaks[link] = integrals.peak(("disp", link), f, rel_psd[link])
     translational = {RIDE_AXES[a][2]: r.weighted_rms for a, r in axes.items() if RIDE_AXES[a][2]}
     vsum = iso97.vector_sum(translational) if translational else None
     health = iso97.health_assessment(vsum, hours) if vsum is not None else None
     vdv = iso97.estimated_vdv(vsum, hours * 3600) if vsum is not None else None
     warnings = light_damping_warnings(num_used, modes) + integrals.warnings()
+    peaks = [(f"{axis} acceleration PSD ({r.output})", r.peak) for axis, r in axes.items()] + \
+        [(f"head {axis} acceleration PSD ({r.output})", r.peak) for axis, r in head_axes.items()] + \
+        [(f"relative displacement PSD of {link}", p) for link, p in rel_peaks.items()]
+    warnings += [f"peak {what}: {p.warning}" for what, p in peaks if p is not None and p.unbounded]
     return RideAssessment(model.name, num.set_name, psd.name, float(hours), axes, rel, vsum, health, vdv,
-                          ignored, method, warnings, modes, head_axes, integrals.summary())
+                          ignored, method, warnings, modes, head_axes, integrals.summary(), rel_peaks)
 
 
 #: absolute tolerances of the mean squares: acceleration ((m/s^2)^2: an rms of 1e-10 m/s^2 needs no relative
@@ -401,6 +420,7 @@ class _RideIntegrals:
 
     def __init__(self, num, spectrum, lo, hi, operator, head, floor, links, modes, tabulated=None):
         self.num, self.spectrum, self.tabulated = num, spectrum, tabulated
+        self.band = (lo, hi)
         self.undamped = [m for m in modes if m.kind == "undamped" and lo <= m.frequency_hz <= hi]
         self.acc = list(dict.fromkeys([*operator.values(), *head.values(),
                                        *(o for o in floor.values() if o not in num.inputs)]))
@@ -434,22 +454,40 @@ class _RideIntegrals:
             raise RideError(f"the mean square of {', '.join(bad)} overflows (not finite) under excitation "
                             f"{spectrum.name}: the excitation or the response is out of range")
 
+    def _spectra(self, kind: str, names, g: np.ndarray, S_in: np.ndarray) -> dict:
+        """``{(kind, name): auto-spectrum at g}``: acceleration (``acc``) or relative displacement (``disp``)."""
+        if not names:
+            return {}
+        if self.tabulated is not None:
+            f, acc, disp = self.tabulated
+            table = acc if kind == "acc" else disp
+            return {(kind, n): interpolate_auto(f, table[n], g) for n in names}
+        H = self.num.frequency_response(g, names)
+        if kind == "disp":
+            H = scale_to(H, g, "displacement", "acceleration")
+        auto = output_auto_psd(H, S_in)
+        return {(kind, n): auto[:, i] for i, n in enumerate(names)}
+
+    def peak(self, key: tuple[str, str], f: np.ndarray, values: np.ndarray) -> BandMaximum:
+        """The largest value over the analysed range of the auto-spectrum *key* (``("acc", output)`` or
+        ``("disp", link)``), sampled as *values* on *f*: the continuous curve's maximum, refined around the
+        samples' maxima, the excitation's breakpoints and every damped natural frequency of the analysed
+        model (:meth:`~symride.NumericModel.response_maximum`); of the tabulated spectra's interpolant
+        under ``method="simulate"``."""
+        kind, name = key
+
+        def response(g):
+            return self._spectra(kind, [name], g, self.spectrum.at(g).input_matrix(self.num.inputs))[key]
+
+        if self.tabulated is not None:
+            return band_maximum(response, self.band, grid=f, values=values, breakpoints=self.tabulated[0])
+        return self.num.response_maximum(response, self.band, grid=f, values=values,
+                                         breakpoints=self.spectrum.breakpoints)
+
     def _integrand(self, g: np.ndarray) -> np.ndarray:
         num = self.num
         S_in = self.spectrum.at(g).input_matrix(num.inputs)
-        cols = {}
-        if self.tabulated is None:
-            if self.acc:
-                auto = output_auto_psd(num.frequency_response(g, self.acc), S_in)
-                cols.update({("acc", o): auto[:, i] for i, o in enumerate(self.acc)})
-            if self.disp:
-                H = scale_to(num.frequency_response(g, self.disp), g, "displacement", "acceleration")
-                auto = output_auto_psd(H, S_in)
-                cols.update({("disp", l): auto[:, i] for i, l in enumerate(self.disp)})
-        else:
-            f, acc, disp = self.tabulated
-            cols.update({("acc", o): interpolate_auto(f, acc[o], g) for o in self.acc})
-            cols.update({("disp", l): interpolate_auto(f, disp[l], g) for l in self.disp})
+        cols = {**self._spectra("acc", self.acc, g, S_in), **self._spectra("disp", self.disp, g, S_in)}
         for o, i in self.inputs.items():
             cols[("input", o)] = S_in[:, i, i].real
         w2 = {name: np.abs(iso97.weighting_response(name, g)) ** 2 for name in {w for _, _, w in self.weighted}}
@@ -507,4 +545,4 @@ def _axis_ride(num, axis: str, output: str, f: np.ndarray, s: np.ndarray, integr
     rms, e1 = integrals.rms(("acc", output))
     wrms, e2 = integrals.rms(("head" if head else "operator", axis))
     return AxisRide(axis, output, f, s, rms, centres, band, weighted, exposure, wname, wrms, floor_rms, kf,
-                    num.psd_units([output])[0], max(e1, e2))
+                    num.psd_units([output])[0], max(e1, e2), integrals.peak(("acc", output), f, s))

@@ -1,6 +1,7 @@
 """Shared fixtures: bundled models loaded once per session; the report cache in a folder of the session."""
 
 import importlib
+import math
 import os
 import sys
 import tempfile
@@ -88,6 +89,36 @@ def one_dof_model_text(sets: dict[str, dict[str, float]], *, name: str = "one_do
         lines += ["", f"[sets.{set_name}]",
                   "values = { " + ", ".join(f"{k} = {v!r}" for k, v in values.items()) + " }"]
     return "\n".join(lines) + "\n"
+
+
+#: the 1-DOF seat of the closed-form peak tests: mass (kg) and natural frequency (Hz)
+PEAK_SEAT_M, PEAK_SEAT_FN = 100.0, 2.0
+
+
+def peak_seat(path: Path, zetas: dict[str, float], **kwargs):
+    """The 1-DOF seat of :func:`one_dof_model_text` (M = :data:`PEAK_SEAT_M` on a spring tuned to
+    :data:`PEAK_SEAT_FN`), one parameter set per entry of *zetas* (set name -> damping ratio), with a friction
+    slide of ``F`` newtons when given, written to *path* and loaded."""
+    k = PEAK_SEAT_M * (2 * math.pi * PEAK_SEAT_FN) ** 2
+    friction = {"F": kwargs.pop("F")} if "F" in kwargs else {}
+    sets = {name: {"M": PEAK_SEAT_M, "K": k, "C": 2 * z * math.sqrt(k * PEAK_SEAT_M), **friction}
+            for name, z in zetas.items()}
+    path.write_text(one_dof_model_text(sets, friction=bool(friction), **kwargs))
+    return symride.load(str(path))
+
+
+def transmissibility_peak(zeta: float) -> tuple[float, float]:
+    """``(r, |T|)`` at the maximum of the 1-DOF absolute transmissibility
+    ``sqrt((1 + (2 zeta r)^2) / ((1 - r^2)^2 + (2 zeta r)^2))``: ``r^2 = 2 / (sqrt(1 + 8 zeta^2) + 1)`` (written so
+    it does not cancel at small zeta)."""
+    r2 = 2 / (math.sqrt(1 + 8 * zeta**2) + 1)
+    return math.sqrt(r2), math.sqrt((1 + 4 * zeta**2 * r2) / ((1 - r2) ** 2 + 4 * zeta**2 * r2))
+
+
+def deflection_peak(zeta: float) -> tuple[float, float]:
+    """``(r, |d / z0|)`` at the maximum of the 1-DOF relative-displacement transmissibility
+    ``r^2 / sqrt((1 - r^2)^2 + (2 zeta r)^2)``: ``1 / (2 zeta sqrt(1 - zeta^2))`` at ``r = 1 / sqrt(1 - 2 zeta^2)``."""
+    return 1 / math.sqrt(1 - 2 * zeta**2), 1 / (2 * zeta * math.sqrt(1 - zeta**2))
 
 
 def cab_seat_composition_text(name: str) -> str:

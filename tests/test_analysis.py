@@ -12,9 +12,11 @@ from threadpoolctl import threadpool_info
 from numpy.testing import assert_allclose
 
 import symride
-from conftest import BUNDLED, CAB_MODELS
+from conftest import (BUNDLED, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat,
+                      transmissibility_peak)
 from symride._blas import single_thread
-from symride.analysis.frequency import apply_outputs, receptance
+from symride.analysis.frequency import FrequencyResponse, apply_outputs, receptance
+from symride.analysis.peaks import NEAR_UNDAMPED
 from symride.analysis.modes import compute_modes
 from symride.analysis import quadrature as quad_mod
 
@@ -546,3 +548,59 @@ def test_quadrature_out_of_budget_says_so():
 def test_quadrature_refuses_bad_panels(edges, rtol):
     with pytest.raises(ValueError):
         quad_mod.integrate(lambda f: f, edges, rtol=rtol)
+
+
+# ------------------------------------------- issue 23: a response's peak is the curve's, not a grid sample
+PEAK_ZETAS = {"moderate": 0.2, "light": 0.02, "low": 1.5e-3, "near_undamped": 1e-4}
+
+
+@pytest.fixture(scope="module")
+def peak_seats(tmp_path_factory):
+    return peak_seat(tmp_path_factory.mktemp("peaks") / "peak_seat.toml", PEAK_ZETAS)
+
+
+@pytest.mark.parametrize("n", [50, 5000], ids=["50pts", "5000pts"])
+@pytest.mark.parametrize("set_name", list(PEAK_ZETAS), ids=list(PEAK_ZETAS))
+@pytest.mark.parametrize("output, closed", [("z1", transmissibility_peak), ("suspension", deflection_peak)],
+                         ids=["absolute", "relative-displacement"])
+def test_frequency_response_maximum_is_the_closed_form(peak_seats, set_name, output, closed, n):
+    """|z1 / z0| peaks at sqrt((1 + 4 zeta^2 r^2) / ((1 - r^2)^2 + 4 zeta^2 r^2)), the deflection |d / z0| at
+    1 / (2 zeta sqrt(1 - zeta^2)); the grid read 50 points gave was 6 % (zeta 0.02) to 99.8 % (1e-4) low."""
+    zeta = PEAK_ZETAS[set_name]
+    resp = peak_seats.numeric(set_name).response(np.geomspace(0.1, 20.0, n), [output])
+    peak = resp.maximum(output, "z0")
+    r, value = closed(zeta)
+    assert peak.value == pytest.approx(value, rel=1e-6)
+    assert peak.frequency == pytest.approx(r * PEAK_SEAT_FN, rel=1e-4)     # a flat top: the value is what is sharp
+    assert resp.peak(output, "z0") == (peak.frequency, peak.value)
+    assert float(np.max(resp.transmissibility(output, "z0"))) <= peak.value * (1 + 1e-12)
+    assert peak.unbounded == (zeta < NEAR_UNDAMPED)
+    assert ("near-undamped mode (2 Hz" in peak.warning) == (zeta < NEAR_UNDAMPED)
+
+
+@pytest.mark.parametrize("band", [(0.5, 1.5), (2.5, 10.0)], ids=["below-resonance", "above-resonance"])
+def test_frequency_response_maximum_on_a_band_edge(peak_seats, band):
+    """Away from the resonance the largest |z1 / z0| over a band is at its edge nearest the resonance."""
+    resp = peak_seats.numeric("light").response(np.geomspace(0.1, 20.0, 50), ["z1"])
+    peak = resp.maximum("z1", "z0", band)
+    edge = band[1] if band[1] < PEAK_SEAT_FN else band[0]
+    assert peak.frequency == pytest.approx(edge, rel=1e-9)
+    assert peak.value == pytest.approx(float(peak_seats.numeric("light").transmissibility([edge], "z1", "z0")[0]),
+                                       rel=1e-12)
+
+
+@pytest.mark.parametrize("n", [50, 5000], ids=["50pts", "5000pts"])
+def test_frequency_response_maximum_on_an_undamped_mode_is_infinite(tmp_path, n):
+    """No damping: the curve has a pole at 2 Hz; the maximum is infinite there and flagged, whatever the grid."""
+    model = peak_seat(tmp_path / "undamped.toml", {"undamped": 0.0})
+    peak = model.numeric("undamped").response(np.geomspace(0.1, 20.0, n), ["z1"]).maximum("z1", "z0")
+    assert peak.value == math.inf and peak.unbounded
+    assert peak.frequency == pytest.approx(PEAK_SEAT_FN, rel=1e-9)
+
+
+def test_frequency_response_without_a_model_reads_its_grid():
+    """A response built from arrays alone has nothing to evaluate between its points: its grid's largest sample."""
+    f = np.array([1.0, 2.0, 3.0])
+    resp = FrequencyResponse(f, np.array([1.0, 5.0, 2.0]).reshape(3, 1, 1), ["z1"], ["z0"])
+    peak = resp.maximum("z1", "z0")
+    assert (peak.value, peak.frequency, peak.sampled) == (5.0, 2.0, 5.0)

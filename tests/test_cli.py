@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from conftest import BUNDLED, CAB_MODELS
+from conftest import BUNDLED, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat, transmissibility_peak
 from symride.cli import main
 from symride.cli_studies import SWEEP_NOISE, _print_sweep
 from symride.design.sweep import SweepResult, one_at_a_time
@@ -154,6 +154,55 @@ def test_harmonic_eqlin_lockup(capsys, amplitude, locked):
     assert d["locked"] == [locked, locked] and d["status"] == "converged"
     if locked:
         assert d["transmissibility"] == pytest.approx([1.0, 1.0], abs=1e-6)    # moves with the floor
+
+
+HARMONIC_ZETAS = {"light": 0.02, "low": 1.5e-3, "near_undamped": 1e-4}
+
+
+@pytest.fixture(scope="module")
+def harmonic_seat(tmp_path_factory):
+    """The 1-DOF peak seat, linear, and with a friction slide of 1e-6 N (equivalent linearization)."""
+    folder = tmp_path_factory.mktemp("harmonic")
+    linear = peak_seat(folder / "peak_seat.toml", HARMONIC_ZETAS)
+    friction = peak_seat(folder / "friction_peak_seat.toml", HARMONIC_ZETAS, F=1e-6, name="friction_peak_seat")
+    return {"linear": linear.source, "eqlin": friction.source}
+
+
+@pytest.mark.parametrize("n", [50, 5000], ids=["50pts", "5000pts"])
+@pytest.mark.parametrize("method", ["linear", "eqlin"], ids=["linear", "eqlin"])
+@pytest.mark.parametrize("set_name", list(HARMONIC_ZETAS), ids=list(HARMONIC_ZETAS))
+@pytest.mark.parametrize("output, closed", [("z1", transmissibility_peak), ("suspension", deflection_peak)],
+                         ids=["absolute", "relative-displacement"])
+def test_harmonic_peak_is_the_closed_form(capsys, harmonic_seat, set_name, method, output, closed, n):
+    """`harmonic --json` adds "peak": the continuous curve's maximum over the listed band (the linearization
+    solved again between the listed frequencies), with the largest listed value beside it; a near-undamped
+    mode flags it and warns on stderr."""
+    zeta = HARMONIC_ZETAS[set_name]
+    code, out, err = run(capsys, "harmonic", harmonic_seat[method], "--input", "z0", "--output", output, "--freqs",
+                         f"0.1:20:{n}", "--amplitude", "2", "--method", method, "--params", set_name, "--json")
+    assert code == 0, err
+    peak = json.loads(out)["peak"]
+    r, value = closed(zeta)
+    assert peak["value"] == pytest.approx(value, rel=1e-6)
+    assert peak["frequency_hz"] == pytest.approx(r * PEAK_SEAT_FN, rel=1e-4)
+    assert peak["refined"] and peak["largest_listed"] <= peak["value"] * (1 + 1e-12)
+    assert peak["unbounded"] == (zeta < 1e-3) == ("near-undamped" in err)
+
+
+def test_harmonic_peak_text_and_a_simulated_sample(capsys):
+    """The text output states the refined peak and the largest listed value; an integration's peak is a
+    sample of the listed frequencies, said so, with its neighbours."""
+    code, out, err = run(capsys, "harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs",
+                         "0.1:20:60", "--amplitude", "2", "--params", "optimal")
+    assert code == 0, err
+    assert re.search(r"peak \|T\| 6\.2736\d at 1\.3667\d Hz: the maximum of the continuous curve over 0\.1-20 Hz "
+                     r"\(largest listed 6\.09899", out), out
+    d = jrun(capsys, "harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "3.0,1.5,2.0",
+             "--amplitude", "5", "--method", "simulate", "--params", "optimal")
+    i = int(np.argmax(d["transmissibility"]))
+    assert d["peak"]["refined"] is False and d["peak"]["value"] == d["transmissibility"][i]
+    assert d["peak"]["frequency_hz"] == d["frequency_hz"][i]
+    assert d["peak"]["bracket_hz"] == {1.5: [1.5, 2.0], 2.0: [1.5, 3.0], 3.0: [2.0, 3.0]}[d["frequency_hz"][i]]
 
 
 def test_limits_contract(capsys):

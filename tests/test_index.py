@@ -219,18 +219,27 @@ def friction_seat(tmp_path_factory):
     return symride.load(str(path))
 
 
-def test_nonlinear_headline_without_friction_is_the_closed_form_peak(friction_seat):
-    """F -> 0: the linearized headline is the 1-DOF base-excitation transmissibility
-    sqrt((k^2 + (c w)^2) / ((k - m w^2)^2 + (c w)^2)) (zeta 0.05 at 2 Hz), peak on the recipe's grid."""
-    rows = _rows(render_report([friction_seat], HEADLINE, cache=False)["comparison.csv"])
+def _absolute_transmissibility_peak(zeta: float) -> tuple[float, float]:
+    """``(r, |T|)`` at the maximum of the 1-DOF base-excitation transmissibility
+    ``sqrt((1 + (2 zeta r)^2) / ((1 - r^2)^2 + (2 zeta r)^2))``: ``r^2 = 2 / (sqrt(1 + 8 zeta^2) + 1)``."""
+    r2 = 2 / (np.sqrt(1 + 8 * zeta**2) + 1)
+    return float(np.sqrt(r2)), float(np.sqrt((1 + 4 * zeta**2 * r2) / ((1 - r2) ** 2 + 4 * zeta**2 * r2)))
+
+
+@pytest.mark.parametrize("n_freq", [50, 400, 5000], ids=["50pts", "400pts", "5000pts"])
+def test_nonlinear_headline_without_friction_is_the_closed_form_peak(friction_seat, n_freq):
+    """F -> 0: the linearized headline is the 1-DOF base-excitation transmissibility's maximum (zeta 0.05 at
+    2 Hz), the continuous curve's on any grid (the recipe's grid sample was 10.0596 on 400 points)."""
+    import dataclasses
+    recipe = dataclasses.replace(HEADLINE, n_freq=n_freq)
+    rows = _rows(render_report([friction_seat], recipe, cache=False)["comparison.csv"])
     (row,) = rows
-    f = np.geomspace(0.5, 5.0, 400)
-    w = 2 * np.pi * f
     m, k, c = 100.0, 15791.367, 125.66
-    exact = np.sqrt((k**2 + (c * w)**2) / ((k - m * w**2)**2 + (c * w)**2))
+    fn, zeta = np.sqrt(k / m) / (2 * np.pi), c / (2 * np.sqrt(k * m))
+    r, peak = _absolute_transmissibility_peak(zeta)
     assert row["peak_method"].startswith("eqlin, 2 m/s")
-    assert_allclose(float(row["peak"]), exact.max(), rtol=1e-4)
-    assert_allclose(float(row["peak_f"]), f[np.argmax(exact)], rtol=1e-12)
+    assert_allclose(float(row["peak"]), peak, rtol=1e-6)
+    assert_allclose(float(row["peak_f"]), r * fn, rtol=1e-4)       # a flat top: the value is what is sharp
 
 
 @pytest.mark.parametrize("forces", [(5.0, 20.0, 60.0), (1.0, 2.0), (30.0, 90.0)],
@@ -248,8 +257,8 @@ def test_variants_differing_only_in_friction_differ_in_the_headline(friction_sea
 
 
 @pytest.mark.parametrize("name, linear_peak, method", [
-    ("seat_bounce", 23.2, "eqlin, 2 m/s²"),
-    ("seat_onoff", 1215.0, "eqlin, 2 m/s² (semi-active damper always on)"),
+    ("seat_bounce", 23.756, "eqlin, 2 m/s²"),                 # the curve's maximum (the grid's sample: 23.2)
+    ("seat_onoff", math.inf, "eqlin, 2 m/s² (semi-active damper always on)"),   # undamped linear links (was 1215)
     ("seat_lateral", None, "eqlin, 2 m/s²"),
     ("cab_seat_bounce", None, "linear"),
 ], ids=["seat_bounce", "seat_onoff", "seat_lateral", "linear-cab_seat_bounce"])

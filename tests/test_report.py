@@ -3,6 +3,7 @@
 import re
 import xml.dom.minidom
 
+import numpy as np
 import pytest
 
 import symride
@@ -19,7 +20,7 @@ from symride.excitation.datafile import write_psd_file
 from symride.excitation.library import get_excitation
 import json
 from pathlib import Path
-from conftest import one_dof_model_text
+from conftest import PEAK_SEAT_FN, deflection_peak, one_dof_model_text, peak_seat, transmissibility_peak
 
 
 @pytest.fixture(scope="module")
@@ -480,3 +481,89 @@ def test_a_psd_file_named_with_math_or_markup_is_reported_as_typed(tmp_path, cas
     assert f"Ride: {escaped} (optimal)" in page
     assert f"under {escaped}</text>" in page               # the figure's title, as typed
     assert "<script>alert" not in page and "<script>alert" not in index
+
+
+# =============================================================================================================
+# issue 23: every peak the report prints is the continuous curve's maximum, not a sample of its grid
+# =============================================================================================================
+REPORT_ZETAS = {"light": 0.02, "low": 1.5e-3, "near_undamped": 1e-4}
+
+
+@pytest.fixture(scope="module")
+def peak_reports(tmp_path_factory):
+    """``report(n_freq)``: the 1-DOF peak seats' report on *n_freq* points (rendered once per grid)."""
+    model = peak_seat(tmp_path_factory.mktemp("peak_report") / "peak_seat.toml", REPORT_ZETAS, name="peak_seat")
+    path = Path(model.source)
+    path.write_text(path.read_text() + '\n[report]\ntransmissibility = [["z0", "z1"], ["z0", "suspension"]]\n')
+    model = symride.load(str(path))
+    done = {}
+
+    def report(n_freq):
+        if n_freq not in done:
+            recipe = ReportRecipe(n_freq=n_freq, freq_min=0.1, freq_max=20.0, sets=tuple(REPORT_ZETAS),
+                                  excitations=(), analyses=("modes", "transmissibility"), design=False)
+            done[n_freq] = render_report([model], recipe, cache=False)
+        return done[n_freq]
+    return report
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["50pts", "5000pts"])
+@pytest.mark.parametrize("set_name", list(REPORT_ZETAS), ids=list(REPORT_ZETAS))
+@pytest.mark.parametrize("output, closed", [("z1", transmissibility_peak), ("suspension", deflection_peak)],
+                         ids=["absolute", "relative-displacement"])
+def test_transmissibility_peaks_are_the_closed_form_on_any_grid(peak_reports, set_name, output, closed, n_freq):
+    """The transmissibility CSV's and report.json's peaks: |z1/z0| at its maximum and the deflection's
+    1 / (2 zeta sqrt(1 - zeta^2)), with the grid's own largest sample beside them and the near-undamped flag
+    (the page says so).  Before, the CSV held the grid sample (e.g. 9.26 against 25.0 at zeta 0.02 on 50
+    points)."""
+    files = peak_reports(n_freq)
+    (row,) = [r for r in csv.DictReader(io.StringIO(files["peak_seat-transmissibility.csv"]))
+              if r["set"] == set_name and r["output"] == output]
+    zeta = REPORT_ZETAS[set_name]
+    r, value = closed(zeta)
+    assert float(row["peak"]) == pytest.approx(value, rel=1e-6)
+    assert float(row["peak_frequency_hz"]) == pytest.approx(r * PEAK_SEAT_FN, rel=1e-4)
+    assert float(row["grid_peak"]) <= float(row["peak"]) * (1 + 1e-12)
+    assert row["unbounded"] == str(zeta < 1e-3)
+    (peak,) = [p for p in json.loads(files["report.json"])["variants"][0]["sets"][set_name]["peaks"]
+               if p["output"] == output]
+    assert (peak["h"], peak["grid_h"], peak["unbounded"]) == (float(row["peak"]), float(row["grid_peak"]),
+                                                              zeta < 1e-3)
+    warning = f"{output} / z0: the maximum over 0.1-20 Hz ({float(row['peak']):.4g} at"
+    assert (warning in files["peak_seat.html"]) == (zeta < 1e-3)
+
+
+#: the bounce seat's headline (optimal set, eqlin at 2 m/s^2): the curve rises to a jump at 1.36672 Hz (the
+#: stops engaging) and falls from 6.2737 to 2.19 there; a dense scan of the linearization locates it
+SEAT_BOUNCE_SCAN = (1.3667, 1.36674, 40001)
+
+
+@pytest.fixture(scope="module")
+def seat_bounce_scan():
+    from symride.nonlinear.eqlin import harmonic_linearization
+    num = symride.load("seat_bounce").numeric("optimal")
+    f = np.linspace(*SEAT_BOUNCE_SCAN)
+    lin = harmonic_linearization(num, "z0", 2.0, f, ["z1"])
+    return float(np.max(np.where(lin.converged, lin.transmissibility("z1"), -np.inf)))
+
+
+@pytest.mark.parametrize("n_freq", [60, 400], ids=["60pts", "400pts"])
+def test_seat_bounce_headline_does_not_depend_on_the_grid(seat_bounce_scan, n_freq):
+    """The headline was the grid's sample (6.0990 on 60 points, 6.0728 on 400); now the linearization is
+    solved again between the grid's points: the scan's maximum (spacing 1e-9 Hz) to 1e-6, on either grid, and
+    the index's curve holds that point."""
+    from symride.report.page import render_variant
+    from symride.report.recipe import plan_variants
+    model = symride.load("seat_bounce")
+    recipe = ReportRecipe(n_freq=n_freq, freq_min=0.1, freq_max=20.0, sets=("optimal",), excitations=(),
+                          analyses=("modes", "transmissibility"), design=False, nonlinear_amplitude=2.0)
+    (variant,) = plan_variants(recipe, [model])
+    result = render_variant(variant, recipe, "seat_bounce.html")
+    headline = result.summary["sets"]["optimal"]["headline"]
+    assert headline["h"] == pytest.approx(seat_bounce_scan, rel=1e-6)
+    assert headline["h"] >= seat_bounce_scan * (1 - 1e-7)        # the scan samples the curve: not above its maximum
+    assert headline["f"] == pytest.approx(1.366718, abs=2e-6)
+    assert headline["grid_h"] == pytest.approx({60: 6.0990, 400: 6.0728}[n_freq], abs=1e-4)
+    curve = result.curves["transmissibility"]
+    assert curve["h"][curve["f"].index(headline["f"])] == headline["h"]
+    assert len(curve["f"]) == n_freq + 1

@@ -17,6 +17,9 @@ from symride.criteria.bands import third_octave_bands
 from symride.excitation.library import excitation_spectrum, get_excitation
 from symride.excitation.spectrum import PSD
 from symride.ride import RideError, assess_ride
+import symride.analysis.peaks
+import symride.analysis.frequency
+from conftest import deflection_peak, transmissibility_peak
 
 
 def reference_mean_square(num, psd, output, lo, hi, weighting=None, quantity="acceleration", n=200_001):
@@ -249,6 +252,46 @@ def test_sdof_ride_rms_against_the_closed_form_on_any_grid(zeta, n_freq):
     assert r.relative_displacement["mount"][2] == pytest.approx(math.sqrt(rel), rel=1e-6)
     assert r.integration["converged"] and 0 <= v.rms_error < 1e-6
     assert r.as_dict()["axes"]["vertical"]["rms_relative_error"] == v.rms_error
+
+
+PEAK_ZETAS = [0.3, 0.02, 1.5e-3, 1e-4]
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["grid50", "grid5000"])
+@pytest.mark.parametrize("zeta", PEAK_ZETAS, ids=[f"zeta{z:g}" for z in PEAK_ZETAS])
+def test_sdof_ride_peaks_against_the_closed_form_on_any_grid(zeta, n_freq):
+    """Under a white acceleration S0 the seat's acceleration PSD peaks at S0 |T|^2 (the absolute
+    transmissibility's maximum) and its deflection PSD at S0 / (w_n^2 2 zeta sqrt(1 - zeta^2))^2 (at
+    r^2 = 1 - 2 zeta^2): the curves' maxima, in the result and its JSON, with the near-undamped warning."""
+    S0, wn = 0.3, 4 * math.pi
+    r = assess_ride(sdof_seat(zeta), flat(S0), n_freq=n_freq)
+    ra, ta = transmissibility_peak(zeta)
+    rd, td = deflection_peak(zeta)
+    acc, rel = r.axes["vertical"].peak, r.relative_displacement_peaks["mount"]
+    assert acc.value == pytest.approx(S0 * ta**2, rel=1e-6)
+    assert acc.frequency == pytest.approx(2.0 * ra, rel=1e-4)
+    assert rel.value == pytest.approx(S0 * (td / wn**2) ** 2, rel=1e-6)
+    assert rel.frequency == pytest.approx(2.0 * math.sqrt(1 - 2 * zeta**2), rel=1e-4)
+    d = r.as_dict()
+    assert d["axes"]["vertical"]["peak_psd"]["value"] == acc.value
+    assert d["axes"]["vertical"]["peak_psd"]["unit"] == "(m/s^2)^2/Hz"
+    assert d["relative_displacement"]["mount"]["peak_psd"]["value"] == rel.value
+    near = zeta < symride.analysis.peaks.NEAR_UNDAMPED
+    assert d["axes"]["vertical"]["peak_psd"]["unbounded"] == near
+    assert sum("sits on a near-undamped mode" in w for w in r.warnings) == (2 if near else 0)
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["grid50", "grid5000"])
+def test_a_peak_of_the_input_is_found_between_grid_points(n_freq):
+    """A stiff seat (resonance at 20 Hz) under a triangle-shaped input peaking at 3 Hz: below the resonance
+    the response is nearly 1, so the output PSD's maximum is the input's kink, the breakpoint at 3 Hz."""
+    psd = PSD([LO, 3.0, HI], {"z": [1e-3, 2.0, 1e-3]}, {"z": "(m/s^2)^2/Hz"}, name="triangle")
+    r = assess_ride(sdof_seat(0.2, fn=20.0), psd, n_freq=n_freq)
+    peak = r.axes["vertical"].peak
+    h = symride.analysis.frequency.receptance([[80.0]], [[0.4 * 80 * 40 * math.pi]], [[80.0 * (40 * math.pi) ** 2]],
+                                              [[0.4 * 80 * 40 * math.pi]], [[80.0 * (40 * math.pi) ** 2]], [3.0])
+    assert peak.frequency == pytest.approx(3.0, rel=1e-9)
+    assert peak.value == pytest.approx(2.0 * abs(h[0, 0, 0]) ** 2, rel=1e-9)
 
 
 @pytest.mark.parametrize("zeta", SDOF_ZETAS, ids=[f"zeta{z:g}" for z in SDOF_ZETAS])

@@ -10,7 +10,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import symride
-from conftest import sdof_model_text
+from conftest import deflection_peak, sdof_model_text, transmissibility_peak
 from symride.cli import main
 from symride.design import SweepError, full_grid, sweep
 from symride.errors import SymrideError
@@ -65,6 +65,28 @@ def test_sensitivity_of_a_power_law_is_its_exponent(k_sweep):
 def test_peak_moves_up_with_stiffness(k_sweep):
     f = k_sweep.column("vertical.peak_hz")
     assert f[1] < f[0] < f[2]
+
+
+SWEEP_ZETAS = [0.1, 0.01, 1e-4]
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["50pts", "5000pts"])
+@pytest.mark.parametrize("zeta", SWEEP_ZETAS, ids=[f"zeta{z:g}" for z in SWEEP_ZETAS])
+def test_peak_columns_are_the_curves_maxima(sdof, zeta, n_freq):
+    """Under white base acceleration S0: peak_psd = S0 |T|^2 at the transmissibility's maximum, peak_travel_psd
+    = S0 / (w_n^2 2 zeta sqrt(1 - zeta^2))^2, on any grid, in the table and its CSV; a near-undamped mode
+    warns.  (The grid reads were -71 % at zeta 1e-4 on 400 points.)"""
+    k, m = 40000.0, 100.0
+    wn = math.sqrt(k / m)
+    r = sweep(sdof, white(), variants={"d": {"c": 2 * zeta * math.sqrt(k * m)}}, n_freq=n_freq)
+    metrics = r.metrics[0]
+    ra, ta = transmissibility_peak(zeta)
+    assert metrics["vertical.peak_psd"] == pytest.approx(S0 * ta**2, rel=1e-6)
+    assert metrics["vertical.peak_hz"] == pytest.approx(ra * wn / (2 * math.pi), rel=1e-4)
+    assert metrics["spring.peak_travel_psd"] == pytest.approx(S0 * (deflection_peak(zeta)[1] / wn**2) ** 2, rel=1e-6)
+    (row,) = csv.DictReader(io.StringIO(r.to_csv()))
+    assert float(row["vertical.peak_psd"]) == pytest.approx(metrics["vertical.peak_psd"], rel=1e-12)
+    assert any("near-undamped" in w for w in r.warnings[0]) == (zeta < 1e-3)
 
 
 def test_csv_and_json_carry_every_metric(k_sweep, tmp_path):

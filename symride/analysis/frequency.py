@@ -18,7 +18,11 @@ import numpy as np
 
 from .. import plotting
 from .._blas import single_thread
+from .._lazy import LazyModule
 from .statespace import state_matrices
+
+# scipy.optimize (Brent's method) only when a peak is asked for: not at every linear command's start
+_peaks = LazyModule("symride.analysis.peaks")
 
 __all__ = ["ModalBasis", "modal_basis", "receptance", "apply_outputs", "scale_to", "FrequencyResponse", "QUANTITY_ORDER"]
 
@@ -387,6 +391,10 @@ class FrequencyResponse:
     output_units, input_units : lists of str, optional
         ``"m"`` or ``"rad"`` per output and input (empty when unknown); they
         give the unit of each ratio (:meth:`ratio_unit`).
+    source : NumericModel or None
+        The model the response is of (:meth:`NumericModel.response` sets it):
+        with it, :meth:`maximum` and :meth:`peak` are the maxima of the
+        continuous curves, evaluated off the grid; without it, grid samples.
     """
 
     freqs_hz: np.ndarray
@@ -396,6 +404,7 @@ class FrequencyResponse:
     model: str = ""
     output_units: list = field(default_factory=list)
     input_units: list = field(default_factory=list)
+    source: object = field(default=None, repr=False, compare=False)
 
     def ratio_unit(self, output: str, input: str) -> str:
         """Unit of ``|output / input|``: ``"1"`` for like quantities, else e.g. ``"m/rad"``.
@@ -431,11 +440,53 @@ class FrequencyResponse:
         """Phase of one pair in degrees, unwrapped."""
         return np.degrees(np.unwrap(np.angle(self[output, input])))
 
-    def peak(self, output: str, input: str) -> tuple[float, float]:
-        """``(frequency_hz, |H|)`` of the largest transmissibility of one pair."""
+    def maximum(self, output: str, input: str, band: tuple[float, float] | None = None):
+        """The largest ``|H|`` of one pair over *band* (Hz; default: the grid's range) as a
+        :class:`~symride.analysis.peaks.BandMaximum`.
+
+        With a :attr:`source` model it is the maximum of the continuous curve
+        (:func:`~symride.analysis.peaks.band_maximum`: the grid's samples as seeds, refined around
+        their maxima and around every damped natural frequency of the model by Brent's method on
+        the exact response), with the near-undamped mode it sits on, if any (``unbounded``,
+        ``warning``); it does not depend on the grid.  Without one, the grid's largest sample
+        (``value == sampled``).  On a mode without damping (one the pair responds to) the value is
+        infinite, at that mode's frequency.
+
+        Examples
+        --------
+        The bounce seat's linear links (damping ratio 0.021 at 1.15 Hz): the largest sample of ``|z1/z0|``
+        is 9.26 on 50 log-spaced points over 0.1-20 Hz and 23.21 on 400; the curve's maximum is one number:
+
+        >>> import symride
+        >>> num = symride.load("seat_bounce").numeric("optimal")
+        >>> coarse, fine = (num.response(np.geomspace(0.1, 20, n), ["z1"]).maximum("z1", "z0") for n in (50, 400))
+        >>> round(coarse.value, 6) == round(fine.value, 6), round(coarse.value, 4), coarse.sampled < coarse.value
+        (True, 23.7562, True)
+        """
         t = self.transmissibility(output, input)
-        i = int(np.argmax(t))
-        return float(self.freqs_hz[i]), float(t[i])
+        f = np.asarray(self.freqs_hz, dtype=float)
+        lo, hi = (float(f[0]), float(f[-1])) if band is None else (float(band[0]), float(band[1]))
+        positive = f > 0
+        if self.source is None or not np.any(positive) or not hi > max(lo, 0.0):
+            sel = (f >= lo) & (f <= hi)
+            i = int(np.argmax(np.where(sel, t, -np.inf)))
+            return _peaks.BandMaximum(float(t[i]), float(f[i]), float(t[i]), 0, (lo, hi))
+        num, j = self.source, self._index(self.inputs, input, "input")
+        start = max(lo, float(f[positive][0]))
+
+        peak = num.response_maximum(lambda g: np.abs(num.frequency_response(g, [output])[:, 0, j]), (start, hi),
+                                    grid=f[positive], values=t[positive])
+        at_zero = (f == 0) & (lo <= 0)
+        if np.any(at_zero) and float(np.max(t[at_zero])) > peak.value:     # the static response is the largest
+            return replace(peak, value=float(np.max(t[at_zero])), frequency=0.0, dominant_mode=None)
+        return peak
+
+    def peak(self, output: str, input: str) -> tuple[float, float]:
+        """``(frequency_hz, |H|)`` of the largest transmissibility of one pair over the grid's range: the
+        continuous curve's maximum with a :attr:`source` model (:meth:`maximum`), else the grid's largest
+        sample."""
+        m = self.maximum(output, input)
+        return float(m.frequency), float(m.value)
 
     def plot(self, pairs: Sequence[tuple[str, str]] | None = None, ax=None):
         """Transmissibility of (output, input) pairs against frequency; returns the figure."""

@@ -4,13 +4,17 @@
 every design of a study and collects, per design:
 
 - per operator axis ``A``: ``A.peak_psd`` and ``A.peak_hz`` (the largest
-  acceleration PSD and where it is), ``A.rms``, ``A.weighted_rms`` (ISO
+  acceleration PSD and where it is: the maximum of the continuous curve,
+  :attr:`symride.ride.AxisRide.peak`, not a sample of the grid; a
+  near-undamped mode it sits on puts a warning in the design's
+  ``warnings``), ``A.rms``, ``A.weighted_rms`` (ISO
   2631-1:1997), ``A.exposure_hours`` (ISO 2631 (1985) FDP allowable
   exposure, translational axes; NaN when even 1 min is exceeded, inf below
   the 24 h boundary), ``A.seat`` (SEAT, where the floor is known);
 - ``vector_sum`` and ``vdv_estimate`` (1997, the daily exposure *hours*);
 - per suspension link ``L`` (the model's ``[ride] suspension``):
-  ``L.rms_travel`` (rms relative displacement), ``L.peak_travel_psd`` and,
+  ``L.rms_travel`` (rms relative displacement), ``L.peak_travel_psd`` (the
+  continuous curve's maximum, as ``A.peak_psd``) and,
   for links with stops, ``L.p_stops``, the probability that the deflection
   reaches the stops (Gaussian: ``erfc(travel / (2 sqrt(2) sigma))``);
 - per mode of the analysed model (the linearized one for nonlinear seats):
@@ -148,9 +152,8 @@ def evaluate_design(task: _Task) -> dict:
     spectra = {}
     freqs = np.empty(0)
     for axis, a in r.axes.items():
-        i = int(np.argmax(a.psd))
-        m[f"{axis}.peak_psd"] = float(a.psd[i])
-        m[f"{axis}.peak_hz"] = float(a.freqs_hz[i])
+        m[f"{axis}.peak_psd"] = float(a.peak.value)
+        m[f"{axis}.peak_hz"] = float(a.peak.frequency)
         m[f"{axis}.rms"] = a.rms
         m[f"{axis}.weighted_rms"] = a.weighted_rms
         if a.exposure is not None:
@@ -162,9 +165,9 @@ def evaluate_design(task: _Task) -> dict:
     m["vector_sum"] = math.nan if r.vector_sum is None else r.vector_sum
     m["vdv_estimate"] = math.nan if r.vdv_estimate is None else r.vdv_estimate
     stops = _stop_travels(model, task.set, task.overrides)
-    for link, (_, d, rms, _unit) in r.relative_displacement.items():
+    for link, (_, _d, rms, _unit) in r.relative_displacement.items():
         m[f"{link}.rms_travel"] = rms
-        m[f"{link}.peak_travel_psd"] = float(np.max(d))
+        m[f"{link}.peak_travel_psd"] = float(r.relative_displacement_peaks[link].value)
         if link in stops:
             m[f"{link}.p_stops"] = math.erfc(stops[link] / (2 * math.sqrt(2) * rms)) if rms > 0 else 0.0
     seen: dict = {}

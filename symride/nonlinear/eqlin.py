@@ -34,6 +34,7 @@ import numpy as np
 
 from .. import plotting
 from ..analysis import quadrature
+from ..analysis.peaks import BandMaximum, band_maximum
 from ..errors import LinearizationError
 from ..excitation.harmonic import base_acceleration_amplitude
 from ..analysis.frequency import QUANTITY_ORDER
@@ -48,7 +49,8 @@ optimize = lazy_loader.load("scipy.optimize", suppress_warning=True)
 special = lazy_loader.load("scipy.special", suppress_warning=True)
 
 __all__ = ["LinearizationError", "EqlinResult", "NonlinearLinks", "harmonic_linearization",
-           "stochastic_linearization", "gaussian_linearization", "gaussian_linearized_model", "StochasticResult"]
+           "stochastic_linearization", "gaussian_linearization", "gaussian_linearized_model", "StochasticResult",
+           "harmonic_maximum"]
 
 
 class NonlinearLinks:
@@ -334,6 +336,58 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
     Y = np.einsum("oi,fi->fo", rows_q, Hj) + rows_q0[None, :, j_in]
     return EqlinResult(f, input, amp_out, outputs, Y, nl.names, U, c, k, locked, converged, total_iter, num.name,
                        stick_slip)
+
+
+#: Brent's tolerance (fraction of a bracket in log frequency) of :func:`harmonic_maximum`: a harmonic
+#: linearization's curve can end in a jump (a stop engaging, a friction-softened resonance folding over), where
+#: its maximum is the end of a branch and the value is only as exact as that end is located (the curve's slope
+#: there is finite; Brent's own floor, sqrt(machine epsilon) of log f, puts the value within a few 1e-8 of itself:
+#: the bounce seat's 6.2736794 at 1.3667181 Hz, against the default tolerance's 2e-6)
+JUMP_XTOL = 1e-8
+
+
+def harmonic_maximum(num: NumericModel, result: EqlinResult, output: str, *, amplitude_kind: str = "acceleration",
+                     band: tuple[float, float] | None = None) -> BandMaximum:
+    """The largest transmissibility of *output* in a harmonic linearization *result* of *num*, off its grid.
+
+    The linearization has no closed form in frequency (each frequency solves its own amplitude
+    equation), so the maximum is refined by solving it again at frequencies between the grid's
+    points: :func:`~symride.analysis.peaks.band_maximum` on the converged frequencies' values as
+    seeds, Brent's method in the brackets around their maxima, and seeds around the modes of the
+    model linearized at the grid's maximum (whose near-undamped ones flag the result).
+    *amplitude_kind* is the one *result* was computed with; *band* defaults to the grid's range.
+    A result whose amplitude varies over frequency otherwise (an array of accelerations) cannot be
+    evaluated between its points: its largest converged sample is returned (``evaluations`` 0).
+
+    Examples
+    --------
+    >>> import symride
+    >>> num = symride.load("seat_bounce").numeric("optimal")
+    >>> peaks = [harmonic_maximum(num, harmonic_linearization(num, "z0", 2.0, np.geomspace(0.1, 20, n), ["z1"]), "z1")
+    ...          for n in (60, 400)]
+    >>> [round(p.value, 4) for p in peaks], peaks[0].sampled < peaks[0].value
+    ([6.2737, 6.2737], True)
+    """
+    f = result.freqs_hz
+    t = result.transmissibility(output)
+    ok = result.converged & np.isfinite(t)
+    if not ok.any():
+        raise LinearizationError(f"the linearization converged at none of its {f.size} frequencies: {result.message}")
+    lo, hi = (float(f.min()), float(f.max())) if band is None else (float(band[0]), float(band[1]))
+    i = int(np.argmax(np.where(ok, t, -np.inf)))
+    amp = np.atleast_1d(np.asarray(result.amplitude, dtype=float))
+    if amp.size > 1 and amplitude_kind == "acceleration" or not hi > lo:
+        return BandMaximum(float(t[i]), float(f[i]), float(t[i]), 0, (lo, hi))
+    amplitude = float(amp[0]) if amplitude_kind == "acceleration" else float(amp[0] / (2 * np.pi * f[0]) ** 2)
+
+    def response(g):
+        r = harmonic_linearization(num, result.input, amplitude, g, [output], amplitude_kind=amplitude_kind)
+        v = r.transmissibility(output)
+        return np.where(r.converged & np.isfinite(v), v, 0.0)
+
+    at_peak = num.with_link_coefficients({name: float(result.c_eq[i, j]) for j, name in enumerate(result.links)},
+                                         {name: float(result.k_eq[i, j]) for j, name in enumerate(result.links)})
+    return band_maximum(response, (lo, hi), grid=f[ok], values=t[ok], modes=at_peak.modes(), xtol=JUMP_XTOL)
 
 
 def _solve_link(j, nl, w, U, c, k, amplitudes, rtol, max_iter):

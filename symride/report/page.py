@@ -25,7 +25,7 @@ from ..excitation.library import get_excitation
 from ..excitation.spectrum import axis_of_input, undriven_inputs
 from ..errors import SymrideError
 from ..modelfile.loader import bundled_dir
-from ..nonlinear.eqlin import harmonic_linearization
+from ..nonlinear.eqlin import harmonic_linearization, harmonic_maximum
 from ..plotting import figure_svg
 from ..excitation.library import EXCITATIONS
 from ..ride import assess_ride
@@ -146,52 +146,74 @@ def _set_results(model, recipe: ReportRecipe) -> list[dict]:
             entry["forced"] = {k: [[_fmt(x) for x in row] for row in getattr(num, k)] for k in ("Cf", "Kf")}
         if "transmissibility" in recipe.analyses:
             response = num.response(freqs, outputs)
-            fig = response.plot(pairs)
+            for out, inp in pairs:
+                entry["peaks"].append(_peak_entry(response, out, inp))
+            # the plotted curves: the recipe's grid with every pair's peak in it (the drawn peak is the number)
+            shown = num.response(np.union1d(freqs, [p["f"] for p in entry["peaks"]
+                                                     if p["f"] > 0 and np.isfinite(p["h"])]), outputs)
+            fig = shown.plot(pairs)
             fig.suptitle(f"{model.name} ({set_name})")
             entry["plot"] = figure_svg(fig)
-            for out, inp in pairs:
-                f, h = response.peak(out, inp)
-                unit = response.ratio_unit(out, inp)
-                entry["peaks"].append({"pair": f"{out} / {inp}", "output": out, "input": inp, "f": f, "h": h,
-                                       "unit": "-" if unit == "1" else unit})
             out, inp = pairs[0]
-            entry["headline"], curve = _headline(model, num, pairs[0], freqs, recipe.nonlinear_amplitude,
-                                                 entry["peaks"][0], response.transmissibility(out, inp))
+            entry["headline"], curve_f, curve = _headline(model, num, pairs[0], freqs, recipe.nonlinear_amplitude,
+                                                          entry["peaks"][0], shown)
             entry["curve"] = {"pair": f"{out} / {inp}", "unit": entry["peaks"][0]["unit"],
-                              "method": entry["headline"]["method"], "f": freqs.tolist(), "h": curve.tolist()}
+                              "method": entry["headline"]["method"], "f": curve_f.tolist(), "h": curve.tolist()}
         results.append(entry)
     return results
 
 
-def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: float, linear_peak: dict,
-              linear: np.ndarray) -> tuple[dict, np.ndarray]:
-    """The peak of the main pair the comparison index shows, and the curve it overlays.
+def _peak_entry(response, out: str, inp: str) -> dict:
+    """One pair's peak: the continuous curve's maximum (``f``, ``h``), the largest sample on the recipe's grid
+    (``grid_f``, ``grid_h``) and whether a near-undamped mode makes it unbounded (``unbounded``, ``warning``)."""
+    peak = response.maximum(out, inp)
+    t = response.transmissibility(out, inp)
+    i = int(np.argmax(t))
+    unit = response.ratio_unit(out, inp)
+    return {"pair": f"{out} / {inp}", "output": out, "input": inp, "f": float(peak.frequency), "h": float(peak.value),
+            "unit": "-" if unit == "1" else unit, "grid_f": float(response.freqs_hz[i]), "grid_h": float(t[i]),
+            "unbounded": peak.unbounded, "warning": peak.warning}
 
-    A linear model: the peak of its transmissibility.  A model with nonlinear laws (friction, orifice,
-    stops, a semi-active damper): the peak of its equivalent linearization under harmonic base
-    acceleration of *amplitude* (the linear links alone would leave out the damping of the nonlinear
-    ones), with ``method`` saying so; the linear view, labelled as such, if the linearization fails.
+
+def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: float, linear_peak: dict,
+              shown) -> tuple[dict, np.ndarray, np.ndarray]:
+    """The peak of the main pair the comparison index shows, and the curve it overlays ``(peak, f, |H|)``.
+
+    A linear model: the peak of its transmissibility (*linear_peak*; *shown* is the linear response on the
+    grid with the peaks in it).  A model with nonlinear laws (friction, orifice, stops, a semi-active damper):
+    the peak of its equivalent linearization under harmonic base acceleration of *amplitude* (the linear links
+    alone would leave out the damping of the nonlinear ones), refined by solving the linearization again
+    between the grid's points (:func:`~symride.nonlinear.eqlin.harmonic_maximum`; the curve gets that point),
+    with ``method`` saying so; the linear view, labelled as such, if the linearization fails.
     """
-    if not num.nonlinear_laws:
-        return {**linear_peak, "method": "linear"}, linear
     out, inp = pair
+    linear = (shown.freqs_hz, shown.transmissibility(out, inp))
+    if not num.nonlinear_laws:
+        return {**linear_peak, "method": "linear"}, *linear
     unit = "rad/s²" if next((c.unit for c in model.symbolic.inputs if c.name == inp), "m") == "rad" else "m/s²"
     try:
         lin = harmonic_linearization(num, inp, amplitude, freqs, [out])
     except SymrideError as exc:
         return {**linear_peak, "method": f"linear links only (equivalent linearization failed: {exc.problems[0]})"}, \
-            linear
+            *linear
     curve = lin.transmissibility(out)
     usable = lin.converged & np.isfinite(curve)
     if not usable.any():
-        return {**linear_peak, "method": f"linear links only (equivalent linearization: {lin.message})"}, linear
+        return {**linear_peak, "method": f"linear links only (equivalent linearization: {lin.message})"}, *linear
+    peak = harmonic_maximum(num, lin, out)
     i = int(np.argmax(np.where(usable, curve, -np.inf)))
     kinds = {law.kind for law in num.nonlinear_laws}
     method = f"eqlin, {amplitude:g} {unit}" + (" (semi-active damper always on)" if "semiactive" in kinds else "")
     if lin.status != "converged":
         method += f" ({lin.message})"
-    return {**linear_peak, "f": float(freqs[i]), "h": float(curve[i]), "method": method}, \
-        np.where(usable, curve, np.nan)
+    curve = np.where(usable, curve, np.nan)
+    f = freqs
+    if not np.any(freqs == peak.frequency):
+        k = int(np.searchsorted(freqs, peak.frequency))
+        f, curve = np.insert(freqs, k, peak.frequency), np.insert(curve, k, peak.value)
+    return {**linear_peak, "f": float(peak.frequency), "h": float(peak.value), "grid_f": float(freqs[i]),
+            "grid_h": float(lin.transmissibility(out)[i]), "unbounded": peak.unbounded, "warning": peak.warning,
+            "method": method}, f, curve
 
 
 def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
@@ -294,9 +316,10 @@ def _data_files(stem: str, ctx: dict, model) -> dict[str, str]:
              for r in ctx["results"] for k, md in enumerate(r["modes"], 1)])
     if any(r["peaks"] for r in ctx["results"]):
         files[f"{stem}-transmissibility.csv"] = csv_text(
-            ["set", "output", "input", "peak_frequency_hz", "peak", "unit"],
-            [[r["set"], p["output"], p["input"], p["f"], p["h"], p["unit"]] for r in ctx["results"]
-             for p in r["peaks"]])
+            ["set", "output", "input", "peak_frequency_hz", "peak", "unit", "grid_peak_frequency_hz", "grid_peak",
+             "unbounded"],
+            [[r["set"], p["output"], p["input"], p["f"], p["h"], p["unit"], p["grid_f"], p["grid_h"], p["unbounded"]]
+             for r in ctx["results"] for p in r["peaks"]])
     if ctx["rides"]:
         files[f"{stem}-ride.csv"] = csv_text(
             ["excitation", "set", "method", "axis", "output", "rms", "unit", "weighting_1997", "weighted_rms_1997",
@@ -316,13 +339,18 @@ def _data_files(stem: str, ctx: dict, model) -> dict[str, str]:
     return files
 
 
+#: the keys of a peak in ``report.json`` (docs/cli.md): ``f``, ``h`` the continuous curve's maximum, ``grid_f``,
+#: ``grid_h`` the largest sample on the recipe's grid, ``unbounded`` a near-undamped mode under it
+_PEAK_KEYS = ("output", "input", "f", "h", "unit", "grid_f", "grid_h", "unbounded")
+
+
 def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[dict, dict]:
     model = variant.model
     per_set = {r["set"]: {"modes": [{"frequency_hz": md.frequency_hz, "damping_ratio": md.damping_ratio,
                                      "coordinate": md.coordinate, "kind": md.kind} for md in r["modes"]],
-                          "peaks": [{k: p[k] for k in ("output", "input", "f", "h", "unit")} for p in r["peaks"]],
+                          "peaks": [{k: p[k] for k in _PEAK_KEYS} for p in r["peaks"]],
                           "headline": None if r.get("headline") is None else
-                          {k: r["headline"][k] for k in ("output", "input", "f", "h", "unit", "method")}}
+                          {k: r["headline"][k] for k in (*_PEAK_KEYS, "method")}}
                for r in ctx["results"]}
     rides = []
     for rd in ctx["rides"]:
