@@ -13,6 +13,7 @@ import atexit
 import functools
 import importlib
 import io
+import math
 import os
 import shutil
 import sys
@@ -106,7 +107,24 @@ def as_typed(fig: Figure) -> Figure:
 
 __all__ = ["as_typed", "matplotlib_config_dir", "plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation", "plot_ride_psd",
            "plot_ride_bands", "plot_eqlin", "plot_linearized_vs_integrated", "plot_force_traces",
-           "plot_psd_comparison", "plot_overlay", "plot_speed_ride", "plot_driving_point", "figure_svg"]
+           "plot_psd_comparison", "plot_overlay", "plot_speed_ride", "plot_driving_point", "figure_svg", "with_peak"]
+
+
+def with_peak(f, y, frequency: float, value: float) -> tuple[np.ndarray, np.ndarray]:
+    """A sampled curve ``(f, y)`` with its refined peak ``(frequency, value)`` in it, so that the curve drawn
+    reaches the maximum printed beside it (grids sample a lightly damped peak's flank); unchanged when the
+    peak is already a point of it, or not finite.
+
+    Examples
+    --------
+    >>> [a.tolist() for a in with_peak([1.0, 2.0, 3.0], [1.0, 3.0, 2.0], 2.2, 3.5)]
+    [[1.0, 2.0, 2.2, 3.0], [1.0, 3.0, 3.5, 2.0]]
+    """
+    f, y = np.asarray(f, dtype=float), np.asarray(y, dtype=float)
+    if not (math.isfinite(frequency) and math.isfinite(value)) or np.any(f == frequency):
+        return f, y
+    k = int(np.searchsorted(f, frequency))
+    return np.insert(f, k, frequency), np.insert(y, k, value)
 
 
 #: fixed margins of symride's figures, inches: left, right, bottom, top (single axes), top (panel grid),
@@ -331,7 +349,8 @@ def plot_ride_psd(assessment, hours) -> Figure:
     rows = _translational(assessment)
     fig, flat = _panel_grid(len(rows), 3.3)
     for ax, (axis, r, crit) in zip(flat, rows):
-        ax.loglog(r.freqs_hz, np.where(r.psd > 0, r.psd, np.nan), color="C0", label=f"{r.output}")
+        f, psd = (r.freqs_hz, r.psd) if r.peak is None else with_peak(r.freqs_hz, r.psd, r.peak.frequency, r.peak.value)
+        ax.loglog(f, np.where(psd > 0, psd, np.nan), color="C0", label=f"{r.output}")
         limits = [r.psd]
         if crit is not None:
             fb = np.geomspace(1.0, 80.0, 60)

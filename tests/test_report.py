@@ -533,6 +533,21 @@ def test_transmissibility_peaks_are_the_closed_form_on_any_grid(peak_reports, se
     assert (warning in files["peak_seat.html"]) == (zeta < 1e-3)
 
 
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["50pts", "5000pts"])
+def test_the_index_curve_of_a_linear_model_reaches_its_peak(tmp_path, n_freq):
+    """The main pair's curve (overlaid in the index) is the grid with the refined peak in it."""
+    from symride.report.page import render_variant
+    from symride.report.recipe import plan_variants
+    model = peak_seat(tmp_path / "peak_seat.toml", {"light": 0.02}, name="peak_seat")
+    recipe = ReportRecipe(n_freq=n_freq, freq_min=0.1, freq_max=20.0, sets=("light",), excitations=(),
+                          analyses=("modes", "transmissibility"), design=False)
+    (variant,) = plan_variants(recipe, [model])
+    result = render_variant(variant, recipe, "peak_seat.html")
+    curve, headline = result.curves["transmissibility"], result.summary["sets"]["light"]["headline"]
+    assert max(curve["h"]) == headline["h"] == pytest.approx(transmissibility_peak(0.02)[1], rel=1e-6)
+    assert curve["f"][curve["h"].index(headline["h"])] == headline["f"]
+
+
 #: the bounce seat's headline (optimal set, eqlin at 2 m/s^2): the curve rises to a jump at 1.36672 Hz (the
 #: stops engaging) and falls from 6.2737 to 2.19 there; a dense scan of the linearization locates it
 SEAT_BOUNCE_SCAN = (1.3667, 1.36674, 40001)

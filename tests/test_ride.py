@@ -281,6 +281,15 @@ def test_sdof_ride_peaks_against_the_closed_form_on_any_grid(zeta, n_freq):
     assert sum("sits on a near-undamped mode" in w for w in r.warnings) == (2 if near else 0)
 
 
+@pytest.mark.parametrize("zeta", [0.02, 1e-4], ids=["zeta0.02", "zeta1e-4"])
+def test_the_plotted_spectrum_reaches_the_peak(zeta):
+    """The ride PSD plot draws the grid with the refined peak in it (50 points miss a light resonance)."""
+    r = assess_ride(sdof_seat(zeta), flat(), n_freq=50)
+    line = r.plot().axes[0].get_lines()[0]
+    assert float(np.nanmax(line.get_ydata())) == r.axes["vertical"].peak.value
+    assert float(np.max(r.axes["vertical"].psd)) < r.axes["vertical"].peak.value
+
+
 @pytest.mark.parametrize("n_freq", [50, 5000], ids=["grid50", "grid5000"])
 def test_a_peak_of_the_input_is_found_between_grid_points(n_freq):
     """A stiff seat (resonance at 20 Hz) under a triangle-shaped input peaking at 3 Hz: below the resonance

@@ -89,6 +89,15 @@ def test_peak_columns_are_the_curves_maxima(sdof, zeta, n_freq):
     assert any("near-undamped" in w for w in r.warnings[0]) == (zeta < 1e-3)
 
 
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["50pts", "5000pts"])
+def test_the_plotted_spectra_reach_the_tabulated_peaks(sdof, n_freq):
+    """Each design's curve in the PSD family includes its (peak_hz, peak_psd): the drawn peak is the number."""
+    r = sweep(sdof, white(), vary={"c": [4.0, 40.0]}, n_freq=n_freq)
+    lines = r.plot("vertical").axes[0].get_lines()
+    assert [float(np.nanmax(line.get_ydata())) for line in lines] == pytest.approx(
+        list(r.column("vertical.peak_psd")), rel=1e-12)
+
+
 def test_csv_and_json_carry_every_metric(k_sweep, tmp_path):
     path = tmp_path / "s.csv"
     text = k_sweep.to_csv(path)

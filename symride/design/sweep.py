@@ -299,7 +299,10 @@ class SweepResult:
         axis = axis or (axes[0] if axes else None)
         if axis not in axes:
             raise SweepError(f"unknown axis {axis!r} (valid: {', '.join(axes)})")
-        curves = {v.label: (self.freqs_hz, s[axis]) for v, s in zip(self.variants, self.spectra)}
+        # each design's curve with its peak (peak_hz, peak_psd) in it: the drawn peak is the tabulated one
+        curves = {v.label: plotting.with_peak(self.freqs_hz, s[axis], m.get(f"{axis}.peak_hz", math.nan),
+                                              m.get(f"{axis}.peak_psd", math.nan))
+                  for v, s, m in zip(self.variants, self.spectra, self.metrics)}
         unit = "(rad/s^2)^2/Hz" if axis in ("pitch", "roll") else "(m/s^2)^2/Hz"
         return plotting.plot_psd_comparison(curves, f"{self.model}: {axis} acceleration PSD ({self.excitation})",
                                             ylabel=f"{axis} acceleration PSD ({unit})", ax=ax)

@@ -26,7 +26,7 @@ from ..excitation.spectrum import axis_of_input, undriven_inputs
 from ..errors import SymrideError
 from ..modelfile.loader import bundled_dir
 from ..nonlinear.eqlin import harmonic_linearization, harmonic_maximum
-from ..plotting import figure_svg
+from ..plotting import figure_svg, with_peak
 from ..excitation.library import EXCITATIONS
 from ..ride import assess_ride
 from ..speed import ride_over_speed
@@ -156,7 +156,7 @@ def _set_results(model, recipe: ReportRecipe) -> list[dict]:
             entry["plot"] = figure_svg(fig)
             out, inp = pairs[0]
             entry["headline"], curve_f, curve = _headline(model, num, pairs[0], freqs, recipe.nonlinear_amplitude,
-                                                          entry["peaks"][0], shown)
+                                                          entry["peaks"][0], response)
             entry["curve"] = {"pair": f"{out} / {inp}", "unit": entry["peaks"][0]["unit"],
                               "method": entry["headline"]["method"], "f": curve_f.tolist(), "h": curve.tolist()}
         results.append(entry)
@@ -176,18 +176,18 @@ def _peak_entry(response, out: str, inp: str) -> dict:
 
 
 def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: float, linear_peak: dict,
-              shown) -> tuple[dict, np.ndarray, np.ndarray]:
+              response) -> tuple[dict, np.ndarray, np.ndarray]:
     """The peak of the main pair the comparison index shows, and the curve it overlays ``(peak, f, |H|)``.
 
-    A linear model: the peak of its transmissibility (*linear_peak*; *shown* is the linear response on the
-    grid with the peaks in it).  A model with nonlinear laws (friction, orifice, stops, a semi-active damper):
+    A linear model: the peak of its transmissibility (*linear_peak*, of the linear *response* on the grid; the
+    curve is the grid's with the peak in it).  A model with nonlinear laws (friction, orifice, stops, a semi-active damper):
     the peak of its equivalent linearization under harmonic base acceleration of *amplitude* (the linear links
     alone would leave out the damping of the nonlinear ones), refined by solving the linearization again
     between the grid's points (:func:`~symride.nonlinear.eqlin.harmonic_maximum`; the curve gets that point),
     with ``method`` saying so; the linear view, labelled as such, if the linearization fails.
     """
     out, inp = pair
-    linear = (shown.freqs_hz, shown.transmissibility(out, inp))
+    linear = with_peak(freqs, response.transmissibility(out, inp), linear_peak["f"], linear_peak["h"])
     if not num.nonlinear_laws:
         return {**linear_peak, "method": "linear"}, *linear
     unit = "rad/s²" if next((c.unit for c in model.symbolic.inputs if c.name == inp), "m") == "rad" else "m/s²"
@@ -206,11 +206,7 @@ def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: f
     method = f"eqlin, {amplitude:g} {unit}" + (" (semi-active damper always on)" if "semiactive" in kinds else "")
     if lin.status != "converged":
         method += f" ({lin.message})"
-    curve = np.where(usable, curve, np.nan)
-    f = freqs
-    if not np.any(freqs == peak.frequency):
-        k = int(np.searchsorted(freqs, peak.frequency))
-        f, curve = np.insert(freqs, k, peak.frequency), np.insert(curve, k, peak.value)
+    f, curve = with_peak(freqs, np.where(usable, curve, np.nan), peak.frequency, peak.value)
     return {**linear_peak, "f": float(peak.frequency), "h": float(peak.value), "grid_f": float(freqs[i]),
             "grid_h": float(lin.transmissibility(out)[i]), "unbounded": peak.unbounded, "warning": peak.warning,
             "method": method}, f, curve
@@ -376,11 +372,16 @@ def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[d
                "design": None if ctx["design"] is None else {"trends_agree": ctx["design"]["trends_agree"],
                                                             "trends": ctx["design"]["trends"]}}
     curve = next((r["curve"] for r in ctx["results"] if r["set"] == main), None)
-    ride_curves = {rd["result"].excitation: {axis: {"output": a.output, "unit": a.unit, "f": a.freqs_hz.tolist(),
-                                                    "psd": a.psd.tolist()}
-                                             for axis, a in rd["result"].axes.items() if a.excited}
+    ride_curves = {rd["result"].excitation: {axis: _ride_curve(a) for axis, a in rd["result"].axes.items()
+                                             if a.excited}
                    for rd in ctx["rides"]}
     return json_safe(summary), json_safe({"transmissibility": curve, "ride": ride_curves})
+
+
+def _ride_curve(a) -> dict:
+    """The operator PSD the index overlays: the analysis grid with the spectrum's peak in it."""
+    f, psd = (a.freqs_hz, a.psd) if a.peak is None else with_peak(a.freqs_hz, a.psd, a.peak.frequency, a.peak.value)
+    return {"output": a.output, "unit": a.unit, "f": f.tolist(), "psd": psd.tolist()}
 
 
 def render_variant(variant: ReportVariant, recipe: ReportRecipe, page: str) -> PageResult:
