@@ -38,7 +38,7 @@ lists them in ``ignored_nonlinear``, ``method="simulate"`` integrates.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,7 +47,7 @@ from . import plotting
 from ._random import SeedError, check_seed
 from .analysis import quadrature
 from .analysis.frequency import scale_to
-from .analysis.peaks import BandMaximum, band_maximum
+from .analysis.peaks import NEAR_UNDAMPED, BandMaximum, band_maximum
 from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
@@ -74,6 +74,21 @@ RIDE_AXES = {
 
 class RideError(SymrideError, ValueError):
     """A ride assessment cannot be set up (no [ride] section, unknown outputs)."""
+
+
+class LazyPeak:
+    """A spectrum's :class:`~symride.analysis.peaks.BandMaximum`, computed when first asked for: refining a
+    peak costs several times a ride's integrals, and most readers of a ride (an assessment over speed, the
+    rms values alone) never ask."""
+
+    def __init__(self, compute: Callable[[], BandMaximum]):
+        self._compute, self._value = compute, None
+
+    def get(self) -> BandMaximum:
+        """The maximum (computed on the first call)."""
+        if self._compute is not None:
+            self._value, self._compute = self._compute(), None
+        return self._value
 
 
 @dataclass(frozen=True)
@@ -106,13 +121,14 @@ class AxisRide:
         Estimated relative error of the rms values (the quadrature's
         estimate, half that of the mean squares; largest over the rms, the
         weighted rms and the bands).
-    peak : BandMaximum or None
+    peak : BandMaximum or None (a property)
         The largest acceleration PSD over the analysed range: the maximum of
         the continuous curve (:func:`~symride.analysis.peaks.band_maximum` on
         the model's response under the excitation as a function of
         frequency), not a sample of :attr:`psd`; its ``unbounded`` says a
         near-undamped mode makes it so.  Under ``method="simulate"`` the
-        largest value of the Welch estimate on the grid.
+        largest value of the Welch estimate on the grid.  Computed when first
+        read, from ``peak_source`` (a :class:`LazyPeak` or a BandMaximum).
     """
 
     axis: str
@@ -130,7 +146,12 @@ class AxisRide:
     k_factor: float
     unit: str
     rms_error: float = 0.0
-    peak: BandMaximum | None = None
+    peak_source: LazyPeak | BandMaximum | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def peak(self) -> BandMaximum | None:
+        """The largest value of :attr:`psd`'s continuous curve (see the class notes)."""
+        return self.peak_source.get() if isinstance(self.peak_source, LazyPeak) else self.peak_source
 
     @property
     def excited(self) -> bool:
@@ -203,6 +224,9 @@ class RideAssessment:
         ``rtol``, ``converged``, ``nodes`` (integrand evaluations) and
         ``max_relative_error`` (the largest estimated relative error of an
         rms).  When they did not converge, ``warnings`` says so.
+    relative_displacement_peaks : dict of link name to BandMaximum (a property)
+        The largest relative-displacement PSD of each link (as
+        :attr:`AxisRide.peak`), from ``relative_displacement_peak_sources``.
     """
 
     model: str
@@ -220,7 +244,12 @@ class RideAssessment:
     modes: object = None
     head: dict = field(default_factory=dict)
     integration: dict = field(default_factory=dict)
-    relative_displacement_peaks: dict = field(default_factory=dict)
+    relative_displacement_peak_sources: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def relative_displacement_peaks(self) -> dict:
+        """Link -> the largest value of its relative-displacement spectrum (see the class notes)."""
+        return {k: v.get() if isinstance(v, LazyPeak) else v for k, v in self.relative_displacement_peak_sources.items()}
 
     def as_dict(self) -> dict:
         """The ``symride ride --json`` document."""
@@ -395,10 +424,11 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     health = iso97.health_assessment(vsum, hours) if vsum is not None else None
     vdv = iso97.estimated_vdv(vsum, hours * 3600) if vsum is not None else None
     warnings = light_damping_warnings(num_used, modes) + integrals.warnings()
-    peaks = [(f"{axis} acceleration PSD ({r.output})", r.peak) for axis, r in axes.items()] + \
-        [(f"head {axis} acceleration PSD ({r.output})", r.peak) for axis, r in head_axes.items()] + \
-        [(f"relative displacement PSD of {link}", p) for link, p in rel_peaks.items()]
-    warnings += [f"peak {what}: {p.warning}" for what, p in peaks if p is not None and p.unbounded]
+    if integrals.near_undamped:        # only then can a peak be unbounded: refine them now, for the warnings
+        peaks = [(f"{axis} acceleration PSD ({r.output})", r.peak) for axis, r in axes.items()] + \
+            [(f"head {axis} acceleration PSD ({r.output})", r.peak) for axis, r in head_axes.items()] + \
+            [(f"relative displacement PSD of {link}", p.get()) for link, p in rel_peaks.items()]
+        warnings += [f"peak {what}: {p.warning}" for what, p in peaks if p.unbounded]
     return RideAssessment(model.name, num.set_name, psd.name, float(hours), axes, rel, vsum, health, vdv,
                           ignored, method, warnings, modes, head_axes, integrals.summary(), rel_peaks)
 
@@ -420,7 +450,7 @@ class _RideIntegrals:
 
     def __init__(self, num, spectrum, lo, hi, operator, head, floor, links, modes, tabulated=None):
         self.num, self.spectrum, self.tabulated = num, spectrum, tabulated
-        self.band = (lo, hi)
+        self.band, self.modes = (lo, hi), modes
         self.undamped = [m for m in modes if m.kind == "undamped" and lo <= m.frequency_hz <= hi]
         self.acc = list(dict.fromkeys([*operator.values(), *head.values(),
                                        *(o for o in floor.values() if o not in num.inputs)]))
@@ -468,21 +498,30 @@ class _RideIntegrals:
         auto = output_auto_psd(H, S_in)
         return {(kind, n): auto[:, i] for i, n in enumerate(names)}
 
-    def peak(self, key: tuple[str, str], f: np.ndarray, values: np.ndarray) -> BandMaximum:
+    @property
+    def near_undamped(self) -> bool:
+        """A mode of the analysed model in the band is damped below :data:`~symride.analysis.peaks.NEAR_UNDAMPED`
+        (a peak on it would be unbounded)."""
+        return self.tabulated is None and any(
+            m.kind in ("undamped", "underdamped") and m.damping_ratio < NEAR_UNDAMPED
+            and self.band[0] <= m.frequency_hz <= self.band[1] for m in self.modes)
+
+    def peak(self, key: tuple[str, str], f: np.ndarray, values: np.ndarray) -> LazyPeak:
         """The largest value over the analysed range of the auto-spectrum *key* (``("acc", output)`` or
         ``("disp", link)``), sampled as *values* on *f*: the continuous curve's maximum, refined around the
         samples' maxima, the excitation's breakpoints and every damped natural frequency of the analysed
         model (:meth:`~symride.NumericModel.response_maximum`); of the tabulated spectra's interpolant
-        under ``method="simulate"``."""
+        under ``method="simulate"``.  Computed when first asked for (:class:`LazyPeak`)."""
         kind, name = key
 
         def response(g):
             return self._spectra(kind, [name], g, self.spectrum.at(g).input_matrix(self.num.inputs))[key]
 
         if self.tabulated is not None:
-            return band_maximum(response, self.band, grid=f, values=values, breakpoints=self.tabulated[0])
-        return self.num.response_maximum(response, self.band, grid=f, values=values,
-                                         breakpoints=self.spectrum.breakpoints)
+            return LazyPeak(lambda: band_maximum(response, self.band, grid=f, values=values,
+                                                 breakpoints=self.tabulated[0]))
+        return LazyPeak(lambda: self.num.response_maximum(response, self.band, grid=f, values=values,
+                                                          breakpoints=self.spectrum.breakpoints))
 
     def _integrand(self, g: np.ndarray) -> np.ndarray:
         num = self.num

@@ -90,7 +90,9 @@ def test_relative_displacement_of_a_seat():
     ref = reference_mean_square(num, "iso_tractor_class2", "suspension", 0.05, 50.0,
                                 quantity="displacement")
     assert unit == "m^2/Hz" and rms == pytest.approx(math.sqrt(ref), rel=1e-6)
-    assert r.as_dict()["relative_displacement"]["suspension"] == {"rms": rms, "rms_unit": "m", "unit": "m^2/Hz"}
+    entry = r.as_dict()["relative_displacement"]["suspension"]
+    assert {k: entry[k] for k in ("rms", "rms_unit", "unit")} == {"rms": rms, "rms_unit": "m", "unit": "m^2/Hz"}
+    assert entry["peak_psd"]["unit"] == "m^2/Hz" and entry["peak_psd"]["value"] >= float(np.max(d))
     assert r.ignored_nonlinear == ["suspension.coulomb", "suspension.orifice", "suspension.stop"]
 
 
@@ -279,6 +281,18 @@ def test_sdof_ride_peaks_against_the_closed_form_on_any_grid(zeta, n_freq):
     near = zeta < symride.analysis.peaks.NEAR_UNDAMPED
     assert d["axes"]["vertical"]["peak_psd"]["unbounded"] == near
     assert sum("sits on a near-undamped mode" in w for w in r.warnings) == (2 if near else 0)
+
+
+@pytest.mark.parametrize("n_freq, grid_sample", [(300, 3.3157), (3000, 8.1457)], ids=["300pts", "3000pts"])
+def test_seat_roll_peak_roll_psd_as_docs_ride_md_states(n_freq, grid_sample):
+    """docs/ride.md: seat_roll's peak roll PSD (nominal, thesis_fit) read 3.32 on 300 points and 8.15 on 3000; it
+    is 10.0536 (rad/s^2)^2/Hz at 0.54588 Hz on both, flagged unbounded (the roll mode's damping ratio 0.00037)."""
+    r = assess_ride(symride.load("seat_roll"), "thesis_fit", "nominal", n_freq=n_freq)
+    roll = r.axes["roll"]
+    assert float(np.max(roll.psd)) == pytest.approx(grid_sample, abs=1e-4)
+    assert roll.peak.value == pytest.approx(10.0536, abs=1e-4)
+    assert roll.peak.frequency == pytest.approx(0.54588, abs=1e-5)
+    assert roll.peak.unbounded and roll.peak.dominant_mode[1] == pytest.approx(0.00037, abs=5e-6)
 
 
 @pytest.mark.parametrize("zeta", [0.02, 1e-4], ids=["zeta0.02", "zeta1e-4"])
