@@ -158,6 +158,9 @@ def cmd_sweep(args) -> None:
                           progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
     if args.csv is not None:
         result.to_csv(args.csv)
+    for variant, warnings in zip(result.variants, result.warnings):   # a peak a near-undamped mode makes unbounded
+        for warning in (w for w in warnings if w.startswith("peak ")):
+            print(f"symride: warning: design {variant.label!r}: {warning}", file=sys.stderr)
     if args.json:
         _emit(result.as_dict())
         return

@@ -215,6 +215,26 @@ def test_sweep_command(capsys, tmp_path):
     assert len(data["rows"]) == 5 and data["rows"][4]["value"] == pytest.approx(12000.0)
 
 
+def test_a_parameter_varied_only_at_its_base_value_has_no_sensitivity(sdof):
+    """It raised 'cannot unpack non-iterable NoneType object' (the CLI printed it as an input error)."""
+    r = sweep(sdof, white(), vary={"k": [40000.0], "c": [800.0]}, n_freq=50)
+    assert set(r.sensitivities()) == {"c"}
+    assert r.as_dict()["sensitivities"].keys() == {"c"}
+
+
+@pytest.mark.parametrize("json_flag", [[], ["--json"]], ids=["text", "json"])
+def test_sweep_command_warns_of_an_unbounded_peak(capsys, json_flag):
+    """seat_roll's roll mode (damping ratio 0.00037 under thesis_fit) carries its peak roll PSD: each design
+    it does so in is named on stderr, in either output; the peak itself is the curve's, 10.0536."""
+    assert main(["sweep", "seat_roll", "--vary", "Kph=3000", "--excitation", "thesis_fit", "--params", "nominal",
+                 *json_flag]) == 0
+    out, err = capsys.readouterr()
+    assert "symride: warning: design 'base': peak roll acceleration PSD (phi1)" in err
+    assert "sits on a near-undamped mode (0.5459 Hz" in err
+    if json_flag:
+        assert json.loads(out)["rows"][0]["roll.peak_psd"] == pytest.approx(10.0536, abs=1e-4)
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["--vary", "Kz"], "--vary must be"),
     (["--vary", "Kz=1:2:1"], "--vary must be"),

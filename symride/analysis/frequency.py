@@ -465,7 +465,7 @@ class FrequencyResponse:
         """
         t = self.transmissibility(output, input)
         f = np.asarray(self.freqs_hz, dtype=float)
-        lo, hi = (float(f[0]), float(f[-1])) if band is None else (float(band[0]), float(band[1]))
+        lo, hi = (float(f.min()), float(f.max())) if band is None else (float(band[0]), float(band[1]))
         positive = f > 0
         if self.source is None or not np.any(positive) or not hi > max(lo, 0.0):
             sel = (f >= lo) & (f <= hi)

@@ -265,7 +265,8 @@ class SweepResult:
 
         For each parameter varied alone (one-at-a-time rows) whose base value is positive: a central
         difference over the nearest values below and above the base, or a one-sided one against the
-        base design when the values lie on one side.  NaN where a metric is not positive.  Needs the
+        base design when the values lie on one side (none for a parameter varied only at its base
+        value).  NaN where a metric is not positive.  Needs the
         base design (``vary`` sweeps include it).
         """
         names = list(metrics) if metrics is not None else self.metric_names
@@ -284,6 +285,8 @@ class SweepResult:
                 continue
             below = max((r for r in rows if r[0] < p0), default=None)
             above = min((r for r in rows if r[0] > p0), default=None)
+            if below is None and above is None:     # varied only at its base value: no slope to take
+                continue
             if below and above:
                 (x1, i1), (x2, i2) = below, above
             else:
