@@ -604,3 +604,34 @@ def test_frequency_response_without_a_model_reads_its_grid():
     resp = FrequencyResponse(f, np.array([1.0, 5.0, 2.0]).reshape(3, 1, 1), ["z1"], ["z0"])
     peak = resp.maximum("z1", "z0")
     assert (peak.value, peak.frequency, peak.sampled) == (5.0, 2.0, 5.0)
+
+
+def two_dof_chain(zeta_cab: float, zeta_seat: float):
+    """A cab (500 kg on 5e5 N/m) carrying a seat (90 kg on 1.4e4 N/m): resonances near 2 and 5.3 Hz."""
+    b = symride.ModelBuilder("chain2")
+    b.coordinate("x1"); b.coordinate("x2"); b.input("z0")
+    for p, q in (("m1", "mass"), ("m2", "mass"), ("k1", "stiffness"), ("k2", "stiffness"), ("c1", "damping"),
+                 ("c2", "damping")):
+        b.parameter(p, q)
+    b.body("cab", mass="m1", translation=["x1"]); b.body("seat", mass="m2", translation=["x2"])
+    b.link("lower", "x1 - z0", spring="k1", damper="c1"); b.link("upper", "x2 - x1", spring="k2", damper="c2")
+    m1, m2, k1, k2 = 500.0, 90.0, 5.0e5, 1.4e4
+    b.parameter_set("nominal", {"m1": m1, "m2": m2, "k1": k1, "k2": k2, "c1": 2 * zeta_cab * math.sqrt(k1 * m1),
+                                "c2": 2 * zeta_seat * math.sqrt(k2 * m2)})
+    return symride.Model(b.build())
+
+
+@pytest.mark.parametrize("n", [50, 5000], ids=["50pts", "5000pts"])
+@pytest.mark.parametrize("zetas", [(0.05, 0.002), (0.002, 0.05), (0.3, 0.3)], ids=["light-seat", "light-cab",
+                                                                                   "both-damped"])
+@pytest.mark.parametrize("output", ["x1", "x2", "upper"], ids=["cab", "seat", "seat-travel"])
+def test_two_mode_maximum_against_a_dense_scan(zetas, output, n):
+    """Two resonances, either the larger: the maximum is a dense scan's (1e-6 apart in f around both
+    resonances, itself within 1e-7 of the curve's maximum) to 1e-6."""
+    num = two_dof_chain(*zetas).numeric("nominal")
+    peak = num.response(np.geomspace(0.1, 20.0, n), [output]).maximum(output, "z0")
+    fd = [m.damped_frequency_hz for m in num.modes()]
+    scan = np.concatenate([np.geomspace(f * 0.9, f * 1.1, 200_001) for f in fd])
+    dense = float(np.max(num.transmissibility(scan, output, "z0")))
+    assert peak.value == pytest.approx(dense, rel=1e-6)
+    assert peak.sampled <= peak.value

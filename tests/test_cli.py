@@ -189,6 +189,19 @@ def test_harmonic_peak_is_the_closed_form(capsys, harmonic_seat, set_name, metho
     assert peak["unbounded"] == (zeta < 1e-3) == ("near-undamped" in err)
 
 
+@pytest.mark.parametrize("method", ["linear", "eqlin"], ids=["linear", "eqlin"])
+@pytest.mark.parametrize("freqs", ["3,0.5,1.2,2.6,1.9", "0.5:3:4000"], ids=["unsorted-list", "range-4000"])
+def test_harmonic_peak_under_a_displacement_amplitude(capsys, harmonic_seat, method, freqs):
+    """A constant displacement amplitude (the linearization solved again at that displacement) on a list in
+    any order: the closed-form deflection peak over the band the frequencies span."""
+    d = jrun(capsys, "harmonic", harmonic_seat[method], "--input", "z0", "--output", "suspension", "--freqs", freqs,
+             "--amplitude", "0.01", "--amplitude-kind", "displacement", "--method", method, "--params", "light")
+    r, value = deflection_peak(HARMONIC_ZETAS["light"])
+    assert d["peak"]["value"] == pytest.approx(value, rel=1e-6)
+    assert d["peak"]["frequency_hz"] == pytest.approx(r * PEAK_SEAT_FN, rel=1e-4)
+    assert d["peak"]["largest_listed"] == max(d["transmissibility"])
+
+
 def test_harmonic_peak_text_and_a_simulated_sample(capsys):
     """The text output states the refined peak and the largest listed value; an integration's peak is a
     sample of the listed frequencies, said so, with its neighbours."""

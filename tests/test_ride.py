@@ -8,6 +8,7 @@ from numpy.testing import assert_allclose
 
 import symride
 import symride.cli
+import symride._io
 import symride.analysis.quadrature
 import scipy.linalg as la
 import symride.modelfile.loader
@@ -293,6 +294,16 @@ def test_seat_roll_peak_roll_psd_as_docs_ride_md_states(n_freq, grid_sample):
     assert roll.peak.value == pytest.approx(10.0536, abs=1e-4)
     assert roll.peak.frequency == pytest.approx(0.54588, abs=1e-5)
     assert roll.peak.unbounded and roll.peak.dominant_mode[1] == pytest.approx(0.00037, abs=5e-6)
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["grid50", "grid5000"])
+def test_an_undamped_seat_has_an_infinite_flagged_peak(n_freq):
+    """No damping: the spectra have a pole at 2 Hz; the peak is infinite there (null in JSON), flagged, warned."""
+    r = assess_ride(sdof_seat(0.0), flat(), n_freq=n_freq)
+    peak = r.axes["vertical"].peak
+    assert peak.value == math.inf and peak.unbounded and peak.frequency == pytest.approx(2.0, rel=1e-12)
+    assert symride._io.json_safe(r.as_dict())["axes"]["vertical"]["peak_psd"]["value"] is None
+    assert any(w.startswith("peak vertical acceleration PSD (x)") and "(inf at 2 Hz)" in w for w in r.warnings)
 
 
 @pytest.mark.parametrize("zeta", [0.02, 1e-4], ids=["zeta0.02", "zeta1e-4"])

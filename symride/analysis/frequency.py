@@ -472,7 +472,7 @@ class FrequencyResponse:
             i = int(np.argmax(np.where(sel, t, -np.inf)))
             return _peaks.BandMaximum(float(t[i]), float(f[i]), float(t[i]), 0, (lo, hi))
         num, j = self.source, self._index(self.inputs, input, "input")
-        start = max(lo, float(f[positive][0]))
+        start = max(lo, float(f[positive].min()))
 
         peak = num.response_maximum(lambda g: np.abs(num.frequency_response(g, [output])[:, 0, j]), (start, hi),
                                     grid=f[positive], values=t[positive])
