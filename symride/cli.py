@@ -287,6 +287,9 @@ def cmd_harmonic(args) -> None:
         print(f"  peak |T| {peak['value']:.6g} at {peak['frequency_hz']:.6g} Hz: the maximum of the continuous curve "
               f"over {freqs.min():g}-{freqs.max():g} Hz (largest listed {peak['largest_listed']:.6g} at "
               f"{peak['largest_listed_hz']:.6g} Hz)")
+        if "upper_branch" in peak:
+            print(f"  upper stable branch (a jump; an upward sweep follows it): |T| {peak['upper_branch']['value']:.6g} "
+                  f"at {peak['upper_branch']['frequency_hz']:.6g} Hz")
     elif peak is not None:
         print(f"  largest |T| {peak['value']:.6g} at {peak['frequency_hz']:.6g} Hz: a sample of the listed "
               f"frequencies, not refined (its neighbours {peak['bracket_hz'][0]:.6g} and {peak['bracket_hz'][1]:.6g} Hz)")
@@ -314,6 +317,9 @@ def _harmonic_peak(num, args, method: str, freqs: np.ndarray, data: dict, result
         peak = num.response(freqs, [args.output]).maximum(args.output, args.input, (freqs.min(), freqs.max()))
     else:
         peak = _eqlin.harmonic_maximum(num, result, args.output, amplitude_kind=args.amplitude_kind)
+        upper = _eqlin.harmonic_maximum(num, result, args.output, amplitude_kind=args.amplitude_kind, branch="upper")
+        if upper.value > peak.value * (1 + 1e-9):           # a jump whose upper stable branch rises above
+            listed["upper_branch"] = {"value": float(upper.value), "frequency_hz": float(upper.frequency)}
     return {**peak.as_dict(), "refined": True, "warning": peak.warning, **listed}
 
 

@@ -189,6 +189,17 @@ def test_harmonic_peak_is_the_closed_form(capsys, harmonic_seat, set_name, metho
     assert peak["unbounded"] == (zeta < 1e-3) == ("near-undamped" in err)
 
 
+@pytest.mark.parametrize("freqs", ["0.1:20:60", "0.1:20:400", "1.3:1.5:7"], ids=["60pts", "400pts", "7pts-near"])
+def test_harmonic_eqlin_peak_and_upper_branch_of_the_bounce_seat(capsys, freqs):
+    """The bounce seat at 2 m/s^2: the solver's curve ends in a jump at 1.36672 Hz (6.27368); the upper stable
+    branch beyond it peaks at 6.65831 (1.41662 Hz); both the same on any grid (a scan: 6.6583071)."""
+    d = jrun(capsys, "harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", freqs,
+             "--amplitude", "2", "--params", "optimal")
+    assert d["peak"]["value"] == pytest.approx(6.2736794, rel=1e-7)
+    assert d["peak"]["upper_branch"]["value"] == pytest.approx(6.6583071, rel=1e-7)
+    assert d["peak"]["upper_branch"]["frequency_hz"] == pytest.approx(1.41662, abs=1e-4)
+
+
 @pytest.mark.parametrize("method", ["linear", "eqlin"], ids=["linear", "eqlin"])
 @pytest.mark.parametrize("freqs", ["3,0.5,1.2,2.6,1.9", "0.5:3:4000"], ids=["unsorted-list", "range-4000"])
 def test_harmonic_peak_under_a_displacement_amplitude(capsys, harmonic_seat, method, freqs):
@@ -210,6 +221,7 @@ def test_harmonic_peak_text_and_a_simulated_sample(capsys):
     assert code == 0, err
     assert re.search(r"peak \|T\| 6\.2736\d at 1\.3667\d Hz: the maximum of the continuous curve over 0\.1-20 Hz "
                      r"\(largest listed 6\.09899", out), out
+    assert "upper stable branch (a jump; an upward sweep follows it): |T| 6.65831 at 1.41662 Hz" in out
     d = jrun(capsys, "harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "3.0,1.5,2.0",
              "--amplitude", "5", "--method", "simulate", "--params", "optimal")
     i = int(np.argmax(d["transmissibility"]))

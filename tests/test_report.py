@@ -562,8 +562,17 @@ def seat_bounce_scan():
     return float(np.max(np.where(lin.converged, lin.transmissibility("z1"), -np.inf)))
 
 
+@pytest.fixture(scope="module")
+def seat_bounce_upper_branch():
+    """The largest stable root of the bounce seat's amplitude equation on a scan 1e-5 Hz apart (1.40-1.43 Hz)."""
+    from symride.nonlinear.eqlin import harmonic_linearization
+    num = symride.load("seat_bounce").numeric("optimal")
+    lin = harmonic_linearization(num, "z0", 2.0, np.linspace(1.40, 1.43, 3001), ["z1"])
+    return max(b.transmissibility["z1"] for b in lin.branches if b.stable)
+
+
 @pytest.mark.parametrize("n_freq", [60, 400], ids=["60pts", "400pts"])
-def test_seat_bounce_headline_does_not_depend_on_the_grid(seat_bounce_scan, n_freq):
+def test_seat_bounce_headline_does_not_depend_on_the_grid(seat_bounce_scan, seat_bounce_upper_branch, n_freq):
     """The headline was the grid's sample (6.0990 on 60 points, 6.0728 on 400); now the linearization is
     solved again between the grid's points: the scan's maximum (spacing 1e-9 Hz) to 1e-6, on either grid, and
     the index's curve holds that point."""
@@ -582,3 +591,7 @@ def test_seat_bounce_headline_does_not_depend_on_the_grid(seat_bounce_scan, n_fr
     curve = result.curves["transmissibility"]
     assert curve["h"][curve["f"].index(headline["f"])] == headline["h"]
     assert len(curve["f"]) == n_freq + 1
+    # above the jump the amplitude equation has three roots; the upper stable one peaks above the curve
+    assert headline["upper_branch_h"] == pytest.approx(seat_bounce_upper_branch, rel=1e-6)
+    assert headline["upper_branch_f"] == pytest.approx(1.41662, abs=1e-4)
+    assert "its upper stable branch, which an upward sweep follows, reaches |H| 6.658 at 1.417 Hz" in result.html

@@ -347,7 +347,7 @@ JUMP_XTOL = 1e-8
 
 
 def harmonic_maximum(num: NumericModel, result: EqlinResult, output: str, *, amplitude_kind: str = "acceleration",
-                     band: tuple[float, float] | None = None) -> BandMaximum:
+                     band: tuple[float, float] | None = None, branch: str = "solver") -> BandMaximum:
     """The largest transmissibility of *output* in a harmonic linearization *result* of *num*, off its grid.
 
     The linearization has no closed form in frequency (each frequency solves its own amplitude
@@ -356,6 +356,11 @@ def harmonic_maximum(num: NumericModel, result: EqlinResult, output: str, *, amp
     seeds, Brent's method in the brackets around their maxima, and seeds around the modes of the
     model linearized at the grid's maximum (whose near-undamped ones flag the result).
     *amplitude_kind* is the one *result* was computed with; *band* defaults to the grid's range.
+
+    *branch* ``"solver"`` (default) reads the curve of ``result.H``, the root the bracketed solver found at
+    each frequency (what :meth:`EqlinResult.plot` draws); ``"upper"`` the largest stable root at each
+    frequency where the amplitude equation has several (``result.branches``, one nonlinear link): the
+    upper branch of a jump, which an upward sweep follows, and which can peak above the solver's curve.
     A result whose amplitude varies over frequency otherwise (an array of accelerations) cannot be
     evaluated between its points: its largest converged sample is returned (``evaluations`` 0).
 
@@ -368,9 +373,22 @@ def harmonic_maximum(num: NumericModel, result: EqlinResult, output: str, *, amp
     >>> [round(p.value, 4) for p in peaks], peaks[0].sampled < peaks[0].value
     ([6.2737, 6.2737], True)
     """
+    if branch not in ("solver", "upper"):
+        raise LinearizationError(f"branch must be 'solver' or 'upper', got {branch!r}")
+
+    def values(r):
+        v = r.transmissibility(output)
+        v = np.where(r.converged & np.isfinite(v), v, 0.0)
+        if branch == "upper":
+            for b in r.branches:
+                if b.stable:
+                    k = np.flatnonzero(r.freqs_hz == b.freq_hz)
+                    v[k] = np.maximum(v[k], b.transmissibility[output])
+        return v
+
     f = result.freqs_hz
-    t = result.transmissibility(output)
-    ok = result.converged & np.isfinite(t)
+    t = values(result)
+    ok = result.converged & np.isfinite(result.transmissibility(output))
     if not ok.any():
         raise LinearizationError(f"the linearization converged at none of its {f.size} frequencies: {result.message}")
     lo, hi = (float(f.min()), float(f.max())) if band is None else (float(band[0]), float(band[1]))
@@ -381,9 +399,7 @@ def harmonic_maximum(num: NumericModel, result: EqlinResult, output: str, *, amp
     amplitude = float(amp[0]) if amplitude_kind == "acceleration" else float(amp[0] / (2 * np.pi * f[0]) ** 2)
 
     def response(g):
-        r = harmonic_linearization(num, result.input, amplitude, g, [output], amplitude_kind=amplitude_kind)
-        v = r.transmissibility(output)
-        return np.where(r.converged & np.isfinite(v), v, 0.0)
+        return values(harmonic_linearization(num, result.input, amplitude, g, [output], amplitude_kind=amplitude_kind))
 
     at_peak = num.with_link_coefficients({name: float(result.c_eq[i, j]) for j, name in enumerate(result.links)},
                                          {name: float(result.k_eq[i, j]) for j, name in enumerate(result.links)})

@@ -184,7 +184,9 @@ def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: f
     the peak of its equivalent linearization under harmonic base acceleration of *amplitude* (the linear links
     alone would leave out the damping of the nonlinear ones), refined by solving the linearization again
     between the grid's points (:func:`~symride.nonlinear.eqlin.harmonic_maximum`; the curve gets that point),
-    with ``method`` saying so; the linear view, labelled as such, if the linearization fails.
+    with ``method`` saying so; the linear view, labelled as such, if the linearization fails.  Where the
+    amplitude equation has several roots (a jump) and its upper stable branch rises above the curve (the
+    solver's root), ``upper_branch_f`` and ``upper_branch_h`` give that branch's maximum (else None).
     """
     out, inp = pair
     linear = with_peak(freqs, response.transmissibility(out, inp), linear_peak["f"], linear_peak["h"])
@@ -201,6 +203,8 @@ def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: f
     if not usable.any():
         return {**linear_peak, "method": f"linear links only (equivalent linearization: {lin.message})"}, *linear
     peak = harmonic_maximum(num, lin, out)
+    upper = harmonic_maximum(num, lin, out, branch="upper")        # a jump's upper stable branch, if above
+    above = upper.value > peak.value * (1 + 1e-9)
     i = int(np.argmax(np.where(usable, curve, -np.inf)))
     kinds = {law.kind for law in num.nonlinear_laws}
     method = f"eqlin, {amplitude:g} {unit}" + (" (semi-active damper always on)" if "semiactive" in kinds else "")
@@ -209,7 +213,8 @@ def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: f
     f, curve = with_peak(freqs, np.where(usable, curve, np.nan), peak.frequency, peak.value)
     return {**linear_peak, "f": float(peak.frequency), "h": float(peak.value), "grid_f": float(freqs[i]),
             "grid_h": float(lin.transmissibility(out)[i]), "unbounded": peak.unbounded, "warning": peak.warning,
-            "method": method}, f, curve
+            "upper_branch_f": float(upper.frequency) if above else None,
+            "upper_branch_h": float(upper.value) if above else None, "method": method}, f, curve
 
 
 def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
@@ -346,7 +351,8 @@ def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[d
                                      "coordinate": md.coordinate, "kind": md.kind} for md in r["modes"]],
                           "peaks": [{k: p[k] for k in _PEAK_KEYS} for p in r["peaks"]],
                           "headline": None if r.get("headline") is None else
-                          {k: r["headline"][k] for k in (*_PEAK_KEYS, "method")}}
+                          {k: r["headline"].get(k) for k in (*_PEAK_KEYS, "upper_branch_f", "upper_branch_h",
+                                                              "method")}}
                for r in ctx["results"]}
     rides = []
     for rd in ctx["rides"]:
