@@ -38,7 +38,7 @@ lists them in ``ignored_nonlinear``, ``method="simulate"`` integrates.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,6 +47,7 @@ from . import plotting
 from ._random import SeedError, check_seed
 from .analysis import quadrature
 from .analysis.frequency import scale_to
+from .analysis.peaks import NEAR_UNDAMPED, BandMaximum, band_maximum
 from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
@@ -73,6 +74,21 @@ RIDE_AXES = {
 
 class RideError(SymrideError, ValueError):
     """A ride assessment cannot be set up (no [ride] section, unknown outputs)."""
+
+
+class LazyPeak:
+    """A spectrum's :class:`~symride.analysis.peaks.BandMaximum`, computed when first asked for: refining a
+    peak costs several times a ride's integrals, and most readers of a ride (an assessment over speed, the
+    rms values alone) never ask."""
+
+    def __init__(self, compute: Callable[[], BandMaximum]):
+        self._compute, self._value = compute, None
+
+    def get(self) -> BandMaximum:
+        """The maximum (computed on the first call)."""
+        if self._compute is not None:
+            self._value, self._compute = self._compute(), None
+        return self._value
 
 
 @dataclass(frozen=True)
@@ -105,6 +121,14 @@ class AxisRide:
         Estimated relative error of the rms values (the quadrature's
         estimate, half that of the mean squares; largest over the rms, the
         weighted rms and the bands).
+    peak : BandMaximum or None (a property)
+        The largest acceleration PSD over the analysed range: the maximum of
+        the continuous curve (:func:`~symride.analysis.peaks.band_maximum` on
+        the model's response under the excitation as a function of
+        frequency), not a sample of :attr:`psd`; its ``unbounded`` says a
+        near-undamped mode makes it so.  Under ``method="simulate"`` the
+        largest value of the Welch estimate on the grid.  Computed when first
+        read, from ``peak_source`` (a :class:`LazyPeak` or a BandMaximum).
     """
 
     axis: str
@@ -122,6 +146,12 @@ class AxisRide:
     k_factor: float
     unit: str
     rms_error: float = 0.0
+    peak_source: LazyPeak | BandMaximum | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def peak(self) -> BandMaximum | None:
+        """The largest value of :attr:`psd`'s continuous curve (see the class notes)."""
+        return self.peak_source.get() if isinstance(self.peak_source, LazyPeak) else self.peak_source
 
     @property
     def excited(self) -> bool:
@@ -153,6 +183,7 @@ class AxisRide:
             "exposure_status": None if exp is None else exp.status,
             "limiting_band_hz": None if exp is None else exp.limiting_band_hz,
             "rms_relative_error": self.rms_error,
+            "peak_psd": None if self.peak is None else {**self.peak.as_dict(), "unit": self.unit},
         }
 
 
@@ -193,6 +224,9 @@ class RideAssessment:
         ``rtol``, ``converged``, ``nodes`` (integrand evaluations) and
         ``max_relative_error`` (the largest estimated relative error of an
         rms).  When they did not converge, ``warnings`` says so.
+    relative_displacement_peaks : dict of link name to BandMaximum (a property)
+        The largest relative-displacement PSD of each link (as
+        :attr:`AxisRide.peak`), from ``relative_displacement_peak_sources``.
     """
 
     model: str
@@ -210,6 +244,12 @@ class RideAssessment:
     modes: object = None
     head: dict = field(default_factory=dict)
     integration: dict = field(default_factory=dict)
+    relative_displacement_peak_sources: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def relative_displacement_peaks(self) -> dict:
+        """Link -> the largest value of its relative-displacement spectrum (see the class notes)."""
+        return {k: v.get() if isinstance(v, LazyPeak) else v for k, v in self.relative_displacement_peak_sources.items()}
 
     def as_dict(self) -> dict:
         """The ``symride ride --json`` document."""
@@ -220,7 +260,10 @@ class RideAssessment:
             "axes": {a: r.as_dict() for a, r in self.axes.items()},
             "head": {a: r.as_dict() for a, r in self.head.items()},
             # "unit" is the spectrum's (m^2/Hz), "rms_unit" the rms's (m)
-            "relative_displacement": {k: {"rms": v[2], "rms_unit": v[3].split("^")[0], "unit": v[3]}
+            "relative_displacement": {k: {"rms": v[2], "rms_unit": v[3].split("^")[0], "unit": v[3],
+                                          **({} if k not in self.relative_displacement_peaks else
+                                             {"peak_psd": {**self.relative_displacement_peaks[k].as_dict(),
+                                                           "unit": v[3]}})}
                                       for k, v in self.relative_displacement.items()},
             "vector_sum_1997": self.vector_sum,
             "health_caution_zone": None if lo_hi is None else {"lower": lo_hi[0], "upper": lo_hi[1],
@@ -370,18 +413,24 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         axes[axis] = _axis_ride(num, axis, output, f, out_psd[output], integrals, floor_rms)
     head_axes = {axis: _axis_ride(num, axis, output, f, out_psd[output], integrals, None, head=True)
                  for axis, output in head.items()}
-    rel = {}
+    rel, rel_peaks = {}, {}
     if links:
         rel_units = num.psd_units(links, "displacement")
         for link, unit in zip(links, rel_units):
             rel[link] = (f, rel_psd[link], integrals.rms(("disp", link))[0], unit)
+            rel_peaks[link] = integrals.peak(("disp", link), f, rel_psd[link])
     translational = {RIDE_AXES[a][2]: r.weighted_rms for a, r in axes.items() if RIDE_AXES[a][2]}
     vsum = iso97.vector_sum(translational) if translational else None
     health = iso97.health_assessment(vsum, hours) if vsum is not None else None
     vdv = iso97.estimated_vdv(vsum, hours * 3600) if vsum is not None else None
     warnings = light_damping_warnings(num_used, modes) + integrals.warnings()
+    if integrals.near_undamped:        # only then can a peak be unbounded: refine them now, for the warnings
+        peaks = [(f"{axis} acceleration PSD ({r.output})", r.peak) for axis, r in axes.items()] + \
+            [(f"head {axis} acceleration PSD ({r.output})", r.peak) for axis, r in head_axes.items()] + \
+            [(f"relative displacement PSD of {link}", p.get()) for link, p in rel_peaks.items()]
+        warnings += [f"peak {what}: {p.warning}" for what, p in peaks if p.unbounded]
     return RideAssessment(model.name, num.set_name, psd.name, float(hours), axes, rel, vsum, health, vdv,
-                          ignored, method, warnings, modes, head_axes, integrals.summary())
+                          ignored, method, warnings, modes, head_axes, integrals.summary(), rel_peaks)
 
 
 #: absolute tolerances of the mean squares: acceleration ((m/s^2)^2: an rms of 1e-10 m/s^2 needs no relative
@@ -401,6 +450,7 @@ class _RideIntegrals:
 
     def __init__(self, num, spectrum, lo, hi, operator, head, floor, links, modes, tabulated=None):
         self.num, self.spectrum, self.tabulated = num, spectrum, tabulated
+        self.band, self.modes = (lo, hi), modes
         self.undamped = [m for m in modes if m.kind == "undamped" and lo <= m.frequency_hz <= hi]
         self.acc = list(dict.fromkeys([*operator.values(), *head.values(),
                                        *(o for o in floor.values() if o not in num.inputs)]))
@@ -434,22 +484,49 @@ class _RideIntegrals:
             raise RideError(f"the mean square of {', '.join(bad)} overflows (not finite) under excitation "
                             f"{spectrum.name}: the excitation or the response is out of range")
 
+    def _spectra(self, kind: str, names, g: np.ndarray, S_in: np.ndarray) -> dict:
+        """``{(kind, name): auto-spectrum at g}``: acceleration (``acc``) or relative displacement (``disp``)."""
+        if not names:
+            return {}
+        if self.tabulated is not None:
+            f, acc, disp = self.tabulated
+            table = acc if kind == "acc" else disp
+            return {(kind, n): interpolate_auto(f, table[n], g) for n in names}
+        H = self.num.frequency_response(g, names)
+        if kind == "disp":
+            H = scale_to(H, g, "displacement", "acceleration")
+        auto = output_auto_psd(H, S_in)
+        return {(kind, n): auto[:, i] for i, n in enumerate(names)}
+
+    @property
+    def near_undamped(self) -> bool:
+        """A mode of the analysed model in the band is damped below :data:`~symride.analysis.peaks.NEAR_UNDAMPED`
+        (a peak on it would be unbounded)."""
+        return self.tabulated is None and any(
+            m.kind in ("undamped", "underdamped") and m.damping_ratio < NEAR_UNDAMPED
+            and self.band[0] <= m.frequency_hz <= self.band[1] for m in self.modes)
+
+    def peak(self, key: tuple[str, str], f: np.ndarray, values: np.ndarray) -> LazyPeak:
+        """The largest value over the analysed range of the auto-spectrum *key* (``("acc", output)`` or
+        ``("disp", link)``), sampled as *values* on *f*: the continuous curve's maximum, refined around the
+        samples' maxima, the excitation's breakpoints and every damped natural frequency of the analysed
+        model (:meth:`~symride.NumericModel.response_maximum`); of the tabulated spectra's interpolant
+        under ``method="simulate"``.  Computed when first asked for (:class:`LazyPeak`)."""
+        kind, name = key
+
+        def response(g):
+            return self._spectra(kind, [name], g, self.spectrum.at(g).input_matrix(self.num.inputs))[key]
+
+        if self.tabulated is not None:
+            return LazyPeak(lambda: band_maximum(response, self.band, grid=f, values=values,
+                                                 breakpoints=self.tabulated[0]))
+        return LazyPeak(lambda: self.num.response_maximum(response, self.band, grid=f, values=values,
+                                                          breakpoints=self.spectrum.breakpoints))
+
     def _integrand(self, g: np.ndarray) -> np.ndarray:
         num = self.num
         S_in = self.spectrum.at(g).input_matrix(num.inputs)
-        cols = {}
-        if self.tabulated is None:
-            if self.acc:
-                auto = output_auto_psd(num.frequency_response(g, self.acc), S_in)
-                cols.update({("acc", o): auto[:, i] for i, o in enumerate(self.acc)})
-            if self.disp:
-                H = scale_to(num.frequency_response(g, self.disp), g, "displacement", "acceleration")
-                auto = output_auto_psd(H, S_in)
-                cols.update({("disp", l): auto[:, i] for i, l in enumerate(self.disp)})
-        else:
-            f, acc, disp = self.tabulated
-            cols.update({("acc", o): interpolate_auto(f, acc[o], g) for o in self.acc})
-            cols.update({("disp", l): interpolate_auto(f, disp[l], g) for l in self.disp})
+        cols = {**self._spectra("acc", self.acc, g, S_in), **self._spectra("disp", self.disp, g, S_in)}
         for o, i in self.inputs.items():
             cols[("input", o)] = S_in[:, i, i].real
         w2 = {name: np.abs(iso97.weighting_response(name, g)) ** 2 for name in {w for _, _, w in self.weighted}}
@@ -507,4 +584,4 @@ def _axis_ride(num, axis: str, output: str, f: np.ndarray, s: np.ndarray, integr
     rms, e1 = integrals.rms(("acc", output))
     wrms, e2 = integrals.rms(("head" if head else "operator", axis))
     return AxisRide(axis, output, f, s, rms, centres, band, weighted, exposure, wname, wrms, floor_rms, kf,
-                    num.psd_units([output])[0], max(e1, e2))
+                    num.psd_units([output])[0], max(e1, e2), integrals.peak(("acc", output), f, s))

@@ -8,6 +8,7 @@ from numpy.testing import assert_allclose
 
 import symride
 import symride.cli
+import symride._io
 import symride.analysis.quadrature
 import scipy.linalg as la
 import symride.modelfile.loader
@@ -17,6 +18,9 @@ from symride.criteria.bands import third_octave_bands
 from symride.excitation.library import excitation_spectrum, get_excitation
 from symride.excitation.spectrum import PSD
 from symride.ride import RideError, assess_ride
+import symride.analysis.peaks
+import symride.analysis.frequency
+from conftest import deflection_peak, transmissibility_peak
 
 
 def reference_mean_square(num, psd, output, lo, hi, weighting=None, quantity="acceleration", n=200_001):
@@ -87,7 +91,9 @@ def test_relative_displacement_of_a_seat():
     ref = reference_mean_square(num, "iso_tractor_class2", "suspension", 0.05, 50.0,
                                 quantity="displacement")
     assert unit == "m^2/Hz" and rms == pytest.approx(math.sqrt(ref), rel=1e-6)
-    assert r.as_dict()["relative_displacement"]["suspension"] == {"rms": rms, "rms_unit": "m", "unit": "m^2/Hz"}
+    entry = r.as_dict()["relative_displacement"]["suspension"]
+    assert {k: entry[k] for k in ("rms", "rms_unit", "unit")} == {"rms": rms, "rms_unit": "m", "unit": "m^2/Hz"}
+    assert entry["peak_psd"]["unit"] == "m^2/Hz" and entry["peak_psd"]["value"] >= float(np.max(d))
     assert r.ignored_nonlinear == ["suspension.coulomb", "suspension.orifice", "suspension.stop"]
 
 
@@ -249,6 +255,77 @@ def test_sdof_ride_rms_against_the_closed_form_on_any_grid(zeta, n_freq):
     assert r.relative_displacement["mount"][2] == pytest.approx(math.sqrt(rel), rel=1e-6)
     assert r.integration["converged"] and 0 <= v.rms_error < 1e-6
     assert r.as_dict()["axes"]["vertical"]["rms_relative_error"] == v.rms_error
+
+
+PEAK_ZETAS = [0.3, 0.02, 1.5e-3, 1e-4]
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["grid50", "grid5000"])
+@pytest.mark.parametrize("zeta", PEAK_ZETAS, ids=[f"zeta{z:g}" for z in PEAK_ZETAS])
+def test_sdof_ride_peaks_against_the_closed_form_on_any_grid(zeta, n_freq):
+    """Under a white acceleration S0 the seat's acceleration PSD peaks at S0 |T|^2 (the absolute
+    transmissibility's maximum) and its deflection PSD at S0 / (w_n^2 2 zeta sqrt(1 - zeta^2))^2 (at
+    r^2 = 1 - 2 zeta^2): the curves' maxima, in the result and its JSON, with the near-undamped warning."""
+    S0, wn = 0.3, 4 * math.pi
+    r = assess_ride(sdof_seat(zeta), flat(S0), n_freq=n_freq)
+    ra, ta = transmissibility_peak(zeta)
+    rd, td = deflection_peak(zeta)
+    acc, rel = r.axes["vertical"].peak, r.relative_displacement_peaks["mount"]
+    assert acc.value == pytest.approx(S0 * ta**2, rel=1e-6)
+    assert acc.frequency == pytest.approx(2.0 * ra, rel=1e-4)
+    assert rel.value == pytest.approx(S0 * (td / wn**2) ** 2, rel=1e-6)
+    assert rel.frequency == pytest.approx(2.0 * math.sqrt(1 - 2 * zeta**2), rel=1e-4)
+    d = r.as_dict()
+    assert d["axes"]["vertical"]["peak_psd"]["value"] == acc.value
+    assert d["axes"]["vertical"]["peak_psd"]["unit"] == "(m/s^2)^2/Hz"
+    assert d["relative_displacement"]["mount"]["peak_psd"]["value"] == rel.value
+    near = zeta < symride.analysis.peaks.NEAR_UNDAMPED
+    assert d["axes"]["vertical"]["peak_psd"]["unbounded"] == near
+    assert sum("sits on a near-undamped mode" in w for w in r.warnings) == (2 if near else 0)
+
+
+@pytest.mark.parametrize("n_freq, grid_sample", [(300, 3.3157), (3000, 8.1457)], ids=["300pts", "3000pts"])
+def test_seat_roll_peak_roll_psd_as_docs_ride_md_states(n_freq, grid_sample):
+    """docs/ride.md: seat_roll's peak roll PSD (nominal, thesis_fit) read 3.32 on 300 points and 8.15 on 3000; it
+    is 10.0536 (rad/s^2)^2/Hz at 0.54588 Hz on both, flagged unbounded (the roll mode's damping ratio 0.00037)."""
+    r = assess_ride(symride.load("seat_roll"), "thesis_fit", "nominal", n_freq=n_freq)
+    roll = r.axes["roll"]
+    assert float(np.max(roll.psd)) == pytest.approx(grid_sample, abs=1e-4)
+    assert roll.peak.value == pytest.approx(10.0536, abs=1e-4)
+    assert roll.peak.frequency == pytest.approx(0.54588, abs=1e-5)
+    assert roll.peak.unbounded and roll.peak.dominant_mode[1] == pytest.approx(0.00037, abs=5e-6)
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["grid50", "grid5000"])
+def test_an_undamped_seat_has_an_infinite_flagged_peak(n_freq):
+    """No damping: the spectra have a pole at 2 Hz; the peak is infinite there (null in JSON), flagged, warned."""
+    r = assess_ride(sdof_seat(0.0), flat(), n_freq=n_freq)
+    peak = r.axes["vertical"].peak
+    assert peak.value == math.inf and peak.unbounded and peak.frequency == pytest.approx(2.0, rel=1e-12)
+    assert symride._io.json_safe(r.as_dict())["axes"]["vertical"]["peak_psd"]["value"] is None
+    assert any(w.startswith("peak vertical acceleration PSD (x)") and "(inf at 2 Hz)" in w for w in r.warnings)
+
+
+@pytest.mark.parametrize("zeta", [0.02, 1e-4], ids=["zeta0.02", "zeta1e-4"])
+def test_the_plotted_spectrum_reaches_the_peak(zeta):
+    """The ride PSD plot draws the grid with the refined peak in it (50 points miss a light resonance)."""
+    r = assess_ride(sdof_seat(zeta), flat(), n_freq=50)
+    line = r.plot().axes[0].get_lines()[0]
+    assert float(np.nanmax(line.get_ydata())) == r.axes["vertical"].peak.value
+    assert float(np.max(r.axes["vertical"].psd)) < r.axes["vertical"].peak.value
+
+
+@pytest.mark.parametrize("n_freq", [50, 5000], ids=["grid50", "grid5000"])
+def test_a_peak_of_the_input_is_found_between_grid_points(n_freq):
+    """A stiff seat (resonance at 20 Hz) under a triangle-shaped input peaking at 3 Hz: below the resonance
+    the response is nearly 1, so the output PSD's maximum is the input's kink, the breakpoint at 3 Hz."""
+    psd = PSD([LO, 3.0, HI], {"z": [1e-3, 2.0, 1e-3]}, {"z": "(m/s^2)^2/Hz"}, name="triangle")
+    r = assess_ride(sdof_seat(0.2, fn=20.0), psd, n_freq=n_freq)
+    peak = r.axes["vertical"].peak
+    h = symride.analysis.frequency.receptance([[80.0]], [[0.4 * 80 * 40 * math.pi]], [[80.0 * (40 * math.pi) ** 2]],
+                                              [[0.4 * 80 * 40 * math.pi]], [[80.0 * (40 * math.pi) ** 2]], [3.0])
+    assert peak.frequency == pytest.approx(3.0, rel=1e-9)
+    assert peak.value == pytest.approx(2.0 * abs(h[0, 0, 0]) ** 2, rel=1e-9)
 
 
 @pytest.mark.parametrize("zeta", SDOF_ZETAS, ids=[f"zeta{z:g}" for z in SDOF_ZETAS])
