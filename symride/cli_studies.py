@@ -292,7 +292,9 @@ def cmd_optimize(args) -> None:
         _emit(r.as_dict())
         return
     print(f"{r.problem} ({problem.model}), {r.method}, {len(r.starts)} start(s): {r.status}, objective "
-          f"{r.objective:.5g}, {r.evaluations} evaluations, {r.seconds:.2f} s")
+          f"{r.objective:.5g}, {r.evaluations} evaluations, {r.seconds:.2f} s, penalty {r.penalty}")
+    for w in r.warnings:
+        print(f"symride: warning: {w}", file=sys.stderr)
     if r.status != "converged":
         print(f"  {r.message}")
     thesis = r.thesis["values"] if r.thesis else {}

@@ -61,8 +61,10 @@ def test_no_feasible_point_is_a_result_not_an_exception():
 def test_a_design_whose_linearization_did_not_converge_is_not_feasible():
     ev = ProblemEvaluator(load_problem("lateral_seat_1"))
     e = ev({"Fy": 30.0, "Cy": 3000.0, "Ky": 1700.0})
-    assert e.converged and e.feasible
-    assert not type(e)(e.values, e.objective, e.constraints, converged=False).feasible
+    assert e.converged
+    met = [{**c, "g": 1.0} for c in e.constraints]
+    assert type(e)(e.values, e.objective, met).feasible
+    assert not type(e)(e.values, e.objective, met, converged=False).feasible
 
 
 @pytest.mark.parametrize(("options", "message"), [

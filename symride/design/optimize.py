@@ -25,7 +25,7 @@ from .. import plotting
 from .._random import check_seed
 from .._io import json_safe
 from .executor import Executor, get_executor
-from .optimizers import Optimizer, get_optimizer
+from .optimizers import PENALTIES, Optimizer, get_optimizer
 from .problems import Problem, ProblemError, ProblemEvaluator, load_problem, problem_key
 
 __all__ = ["OptimizationResult", "optimize", "MAX_STARTS", "MAX_DEPENDENCY_DEPTH"]
@@ -58,6 +58,10 @@ class OptimizationResult:
         local optima or infeasible points
     thesis : the thesis' optimum evaluated here (``values``, ``objective``, ``feasible``), or None
     dependencies : results of the problems this one took values from
+    penalty : how the optimiser treated the constraints: ``fixed`` (eq. 6.25), ``rising`` (eq. 6.23) or
+        ``constraints`` (the optimiser's own constraint handling: SLSQP, COBYQA, differential evolution)
+    unbounded : the optimum's objective or a constraint is a maximum that sits on a near-undamped mode
+    warnings : one sentence per such maximum, naming the mode
     """
 
     problem: str
@@ -80,6 +84,13 @@ class OptimizationResult:
     thesis: dict | None = None
     dependencies: dict = field(default_factory=dict)
     objective_unit: str = "-"
+    penalty: str = "rising"
+    warnings: tuple = ()
+
+    @property
+    def unbounded(self) -> bool:
+        """The optimum's objective or a constraint sits on a near-undamped mode (see :attr:`warnings`)."""
+        return bool(self.warnings)
 
     def as_dict(self) -> dict:
         return json_safe({"problem": self.problem, "method": self.method, "optimum": self.optimum,
@@ -88,7 +99,9 @@ class OptimizationResult:
                       "iterations": self.iterations, "evaluations": self.evaluations, "seconds": self.seconds,
                       "status": self.status, "message": self.message, "starts": self.starts,
                       "distinct_optima": self.distinct_optima, "starts_at_best": self.starts_at_best,
-                      "thesis": self.thesis, "objective_unit": self.objective_unit,
+                      "thesis": self.thesis, "objective_unit": self.objective_unit, "penalty": self.penalty,
+                      "penalty_description": PENALTIES.get(self.penalty, "the optimiser's own constraint handling"),
+                      "unbounded": self.unbounded, "warnings": list(self.warnings),
                       "dependencies": {k: v.as_dict() for k, v in self.dependencies.items()}})
 
     def plot(self, ax=None):
@@ -132,7 +145,7 @@ def _run_start(task: _StartTask) -> dict:
     return {"u0": list(task.u0), "u": raw.u.tolist(), "x": dict(zip(names, x.tolist())), "objective": final.objective,
             "feasible": final.feasible, "converged": final.converged, "status": raw.status, "message": raw.message, "iterations": raw.iterations,
             "evaluations": raw.evaluations, "history": raw.history, "seconds": time.perf_counter() - t0,
-            "constraints": final.constraints, "values": final.values}
+            "constraints": final.constraints, "values": final.values, "warnings": list(final.warnings)}
 
 
 def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *, starts: int = 1, seed: int = 0,
@@ -172,7 +185,13 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
     check_seed(seed + starts - 1, f"seed + starts - 1 (the last start's seed; seed {seed}, starts {starts})")
     if isinstance(method, Optimizer):
         raise ProblemError("pass the optimiser by name (its options in options=) so every start builds its own")
-    get_optimizer(method, **dict(options or {}))          # validates the name and options before any work
+    user_options = dict(options or {})                    # passed on to the problems this one depends on
+    options = dict(user_options)
+    if method == "hooke-jeeves" and "penalty" not in options:
+        options["penalty"] = p.penalty                    # the problem's (the thesis problems: eq. 6.25)
+    penalty = options.get("penalty", "rising") if method == "hooke-jeeves" else \
+        ("rising" if method in ("nelder-mead", "powell") else "constraints")
+    get_optimizer(method, **options)                      # validates the name and options before any work
     solved = dict(solved or {})
     dependencies = {}
     equal_values = {}
@@ -181,7 +200,7 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
             name = v["problem"]
             if name not in solved:
                 solved[name] = optimize(name, method, starts=starts, seed=seed, executor=executor, n_freq=n_freq,
-                                        options=options, solved=solved, progress=None, _chain=chain,
+                                        options=user_options, solved=solved, progress=None, _chain=chain,
                                         **executor_options)
             dep = solved[name]
             if par not in dep.values:
@@ -227,14 +246,15 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
         if x_t:
             e = base({**{n: v for n, v in best["x"].items()}, **x_t})
             thesis = {"values": x_t, "objective": e.objective, "feasible": e.feasible,
-                      "constraints": e.constraints}
+                      "constraints": e.constraints, "unbounded": e.unbounded, "warnings": list(e.warnings)}
     return OptimizationResult(p.name, method, dict(best["x"]), dict(best["values"]), float(best["objective"]), cons,
                               bool(best["feasible"]), active, sum(r["iterations"] for r in runs),
                               sum(r["evaluations"] for r in runs), seconds, status, message, best["history"],
                               [{"start": dict(zip(names, (lo + np.array(r["u0"]) * (hi - lo)).tolist())),
                                 "optimum": r["x"], "objective": r["objective"], "feasible": r["feasible"],
                                 "status": r["status"], "evaluations": r["evaluations"]} for r in runs], distinct,
-                              len(at_best), thesis, dependencies, p.objective.unit)
+                              len(at_best), thesis, dependencies, p.objective.unit, penalty,
+                              tuple(best.get("warnings", ())))
 
 
 def _distinct(runs) -> int:

@@ -38,13 +38,16 @@ from scipy import optimize as so
 
 from ..errors import SymrideError
 
-__all__ = ["FEASIBILITY_TOL", "Optimizer", "HookeJeeves", "ScipyMinimize", "DifferentialEvolution", "OPTIMIZERS", "get_optimizer",
+__all__ = ["FEASIBILITY_TOL", "PENALTIES", "Optimizer", "HookeJeeves", "ScipyMinimize", "DifferentialEvolution", "OPTIMIZERS", "get_optimizer",
            "RawResult", "OptimizerError", "hooke_jeeves"]
 
 
 #: a constraint counts as met when g >= -FEASIBILITY_TOL (g is normalised by its limit; the exterior penalty
 #: approaches the optimum from outside, by about 1 / r)
 FEASIBILITY_TOL = 1e-6
+#: Hooke-Jeeves' penalties: name -> what it is (recorded in every result)
+PENALTIES = {"fixed": "eq. 6.25: U + 1e20 sum <g_j>, linear, one fixed r (the thesis' SEEK1 runs)",
+             "rising": "eq. 6.23: U + r_k sum <g_j>^2, r_k = 1, 1e2, ... 1e8 over a sequence of minimisations"}
 
 
 class OptimizerError(SymrideError, ValueError):
@@ -172,8 +175,8 @@ class HookeJeeves(Optimizer):
     def __init__(self, *, step: float = 0.1, min_step: float = 1e-4, accel: float = 1.0, ftol: float = 1e-10,
                  max_evaluations: int = 4000, random_points: int = 40, penalty: str = "rising",
                  r_sequence: tuple = (1.0, 1e2, 1e4, 1e6, 1e8)):
-        if penalty not in ("rising", "fixed"):
-            raise OptimizerError(f"penalty must be rising or fixed, got {penalty!r}")
+        if penalty not in PENALTIES:
+            raise OptimizerError(f"penalty must be one of {', '.join(PENALTIES)}, got {penalty!r}")
         if not (0 < min_step < step <= 0.5):
             raise OptimizerError(f"need 0 < min_step < step <= 0.5 (scaled units), got {min_step}, {step}")
         if not (isinstance(max_evaluations, int) and 10 <= max_evaluations <= 1_000_000):

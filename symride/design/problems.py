@@ -51,9 +51,10 @@ from .._names import did_you_mean, valid_name
 from ..criteria import iso2631_1985 as iso85
 from ..criteria import iso2631_1997 as iso97
 from ..errors import SymrideError
-from ..excitation.library import get_excitation
+from ..excitation.library import excitation_spectrum, get_excitation
 from ..nonlinear.eqlin import gaussian_linearized_model
-from .optimizers import FEASIBILITY_TOL
+from .optimizers import FEASIBILITY_TOL, PENALTIES
+from .response import DesignResponse, excitation_maximum
 from ..registry import load
 from ..symbolic.quantities import QUANTITIES
 from ..ride import RIDE_AXES
@@ -66,11 +67,14 @@ PROBLEMS_DIR = Path(__file__).parent / "problems"
 OBJECTIVES = ("rss_iso", "peak_psd", "weighted_rms", "vdv", "seat")
 CONSTRAINTS = ("peak_psd", "peak_travel_psd", "rms_travel", "natural_frequency")
 _TOP_KEYS = {"name", "title", "thesis", "model", "set", "excitation", "method", "variables", "equal", "objective",
-             "constraints", "thesis_optimum", "notes", "hours"}
+             "constraints", "thesis_optimum", "notes", "hours", "penalty"}
 _TARGET_KEYS = {"kind", "axis", "output", "link", "coordinate", "band", "max", "min", "max_floor_ratio", "hours",
-                "note"}
+                "note", "floor"}
 #: the sum of the rss objective runs over frequencies this far apart, Hz
 RSS_SPACING = 0.05
+#: the frequency range (Hz) of a design's spectra: the seeds of its maxima, the range of its integrals and
+#: of its Gaussian linearization
+F_RANGE = (0.1, 20.0)
 
 
 class ProblemError(SymrideError, ValueError):
@@ -106,6 +110,7 @@ class Constraint:
     max: float | None = None
     min: float | None = None
     max_floor_ratio: float | None = None
+    floor_axis: str | None = None        # the floor axis max_floor_ratio reads (default: the target axis)
 
     def __post_init__(self):
         problems = []
@@ -121,8 +126,9 @@ class Constraint:
     def label(self) -> str:
         bound = " and ".join(x for x in (f">= {self.min:g}" if self.min is not None else "",
                                          f"<= {self.max:g}" if self.max is not None else "",
-                                         f"<= {self.max_floor_ratio:g} x the floor's" if self.max_floor_ratio
-                                         else "") if x)
+                                         f"<= {self.max_floor_ratio:g} x the floor's"
+                                         + (f" {self.floor_axis}" if self.floor_axis else "")
+                                         if self.max_floor_ratio else "") if x)
         return f"{self.kind}({self.target}) {bound}"
 
 
@@ -145,6 +151,7 @@ class Problem:
     notes: tuple = ()
     hours: float = 8.0
     source: str = "<python>"
+    penalty: str = "rising"
 
     @property
     def depends_on(self) -> list[str]:
@@ -393,9 +400,17 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
         if lo is not None and hi is not None and lo > hi:
             problems.append(f"{w}: {kind}: min {lo:g} > max {hi:g}: no design can meet it")
             continue
-        if ratio is not None and (kind != "peak_psd" or c.get("axis") not in model.spec.ride.get("floor", {})):
-            problems.append(f"{w}: max_floor_ratio bounds the peak_psd of an operator axis by the floor's peak on "
-                            f"that axis (the model's floor axes: {', '.join(model.spec.ride.get('floor', {}))})")
+        floor_axes = model.spec.ride.get("floor", {})
+        floor_axis = c.get("floor")
+        if floor_axis is not None and (ratio is None or floor_axis not in floor_axes):
+            problems.append(f"{w}: floor = AXIS names the floor axis whose peak max_floor_ratio multiplies (the "
+                            f"model's floor axes: {', '.join(floor_axes) or 'none'}), got {clip(repr(floor_axis), 40)}"
+                            + ("" if ratio is not None else " without max_floor_ratio"))
+            continue
+        if ratio is not None and (kind != "peak_psd" or (floor_axis or c.get("axis")) not in floor_axes):
+            problems.append(f"{w}: max_floor_ratio bounds the peak_psd of an operator axis (or of an output, with "
+                            f"floor = AXIS) by the floor's peak on that axis (the model's floor axes: "
+                            f"{', '.join(floor_axes) or 'none'})")
             continue
         target = c.get("link") or c.get("coordinate") or c.get("output") or c.get("axis")
         if kind in ("peak_travel_psd", "rms_travel"):
@@ -418,7 +433,8 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
             continue
         constraints.append(Constraint(kind, str(target), _band(c.get("band"), w, problems),
                                       None if hi is None else float(hi), None if lo is None else float(lo),
-                                      None if ratio is None else float(ratio)))
+                                      None if ratio is None else float(ratio),
+                                      None if floor_axis is None else str(floor_axis)))
 
     optimum = {}
     for par, value in _table(data, "thesis_optimum", where, problems).items():
@@ -430,6 +446,11 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
     method = str(data.get("method", "auto"))
     if method not in ("auto", "linear", "eqlin"):
         problems.append(f"{where('method')}: method must be auto, linear or eqlin, got {method!r}")
+    penalty = data.get("penalty", "rising")
+    if penalty not in PENALTIES:
+        problems.append(f"{where('penalty')}: penalty must be one of {', '.join(PENALTIES)} (Hooke-Jeeves' penalty: "
+                        f"fixed = eq. 6.25, rising = eq. 6.23), got {clip(repr(penalty), 40)}")
+        penalty = "rising"
     try:
         get_excitation(str(data.get("excitation", "thesis_fit")))
     except (SymrideError, ValueError, OSError) as exc:
@@ -448,7 +469,7 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
     return Problem(name, model.name if source.startswith("<") else model_ref, objective, variables,
                    set_name, str(data.get("excitation", "thesis_fit")), method, equal, tuple(constraints),
                    str(data.get("title", "")), str(data.get("thesis", "")), optimum, tuple(notes),
-                   float(day), source)
+                   float(day), source, str(penalty))
 
 
 def _quantity_check(param, value: float) -> str | None:
@@ -463,16 +484,26 @@ class Evaluation:
     ----------
     values : the model parameters the design sets (variables and equalities)
     objective : float
-    constraints : list of dict: label, value, limit ("max"/"min" and the number), g (>= 0 feasible)
+    constraints : list of dict: label, value, limit ("max"/"min" and the number), g (>= 0 feasible); a
+        maximum over frequency also gives ``frequency_hz`` (where it is) and ``unbounded``
     converged : bool
-        The Gaussian linearization of the design's nonlinear laws reached its fixed point (True for a
-        linear evaluation); the spectra of one that did not are not the design's.
+        The Gaussian linearization of the design's nonlinear laws reached its fixed point and every integral
+        over frequency converged (True for a linear evaluation with converged integrals); the spectra of one
+        that did not are not the design's.
+    warnings : tuple of str
+        One sentence per maximum (objective or constraint) that sits on a near-undamped mode of the
+        (linearized) model, naming the mode: its value grows without bound as that mode's damping goes to
+        zero, so it measures how close to singular the design is (:attr:`unbounded`).
+    objective_frequency : float or None
+        Where the objective's maximum is (Hz), for a peak objective.
     """
 
     values: dict
     objective: float
     constraints: list
     converged: bool = True
+    warnings: tuple = ()
+    objective_frequency: float | None = None
 
     @property
     def feasible(self) -> bool:
@@ -480,13 +511,22 @@ class Evaluation:
         converged linearization."""
         return self.converged and all(c["g"] >= -FEASIBILITY_TOL for c in self.constraints)
 
+    @property
+    def unbounded(self) -> bool:
+        """The objective or a constraint is a maximum that sits on a near-undamped mode (see :attr:`warnings`)."""
+        return bool(self.warnings)
+
 
 class ProblemEvaluator:
     """Evaluates a problem's objective and constraints for design-variable values.
 
-    The model is derived once; each call builds the numeric model, linearizes the nonlinear laws
-    (Gaussian, when the method asks for it) and reads the spectra on *n_freq* log-spaced
-    frequencies over 0.1-20 Hz (with the rss sum's frequencies added).
+    The model is derived once; each call builds the numeric model, linearizes the nonlinear laws (Gaussian,
+    when the method asks for it) with their variances integrated off the grid (adaptive quadrature on the
+    linearized model's own panels: :func:`~symride.nonlinear.eqlin.gaussian_linearization` with
+    ``spectrum=``), and reads every maximum over frequency as the maximum of the continuous curve and every
+    integral on a converged quadrature (:class:`~symride.design.response.DesignResponse`).  The *n_freq*
+    log-spaced frequencies over 0.1-20 Hz only seed the maxima and the linearization's first estimate: the
+    numbers do not depend on them.
     """
 
     def __init__(self, problem: Problem, equal_values: Mapping[str, float] | None = None, n_freq: int = 240):
@@ -495,6 +535,7 @@ class ProblemEvaluator:
         self.problem = problem
         self.model = load(problem.model)
         self.psd = get_excitation(problem.excitation)
+        self.spectrum = excitation_spectrum(problem.excitation)
         fixed = {}
         for par, v in problem.equal.items():
             if isinstance(v, Mapping):
@@ -506,9 +547,8 @@ class ProblemEvaluator:
                 fixed[par] = float(v)
         self.fixed = fixed
         lo, hi = problem.objective.band
-        rss = np.arange(lo, hi + 1e-9, RSS_SPACING)
-        self.f = np.unique(np.concatenate([np.geomspace(0.1, 20.0, n_freq), rss]))
-        self.rss_index = np.searchsorted(self.f, rss)
+        self.rss_f = np.arange(lo, hi + 1e-9, RSS_SPACING)
+        self.f = np.geomspace(F_RANGE[0], F_RANGE[1], n_freq)
         self.evaluations = 0
         floor = self.model.spec.ride.get("floor", {})
         self._check_targets(floor)
@@ -516,10 +556,8 @@ class ProblemEvaluator:
         for c in problem.constraints:
             limit = c.max
             if c.max_floor_ratio is not None:
-                fo = floor[c.target]
-                m = (self.f >= c.band[0]) & (self.f <= c.band[1])
-                s = self.psd.input_matrix([fo], self.f)[:, 0, 0].real
-                limit = min(limit if limit is not None else math.inf, c.max_floor_ratio * float(np.max(s[m])))
+                peak = excitation_maximum(self.spectrum, floor[c.floor_axis or c.target], c.band, self.f).value
+                limit = min(limit if limit is not None else math.inf, c.max_floor_ratio * peak)
             self.limits.append(limit)
 
     def _check_targets(self, floor: Mapping) -> None:
@@ -548,58 +586,50 @@ class ProblemEvaluator:
             if c.target not in valid:
                 problems.append(f"constraint {c.label}: unknown target {clip(repr(c.target), 40)} (valid: "
                                 f"{', '.join(valid[:30])})")
-            elif c.max_floor_ratio is not None and c.target not in floor:
+            elif c.max_floor_ratio is not None and (c.floor_axis or c.target) not in floor:
                 problems.append(f"constraint {c.label}: max_floor_ratio needs a floor axis (the model's: "
                                 f"{', '.join(floor) or 'none'})")
         if problems:
             raise ProblemError([f"problem {p.name!r}: {m}" for m in problems])
 
-    def _spectra(self, num):
-        outputs, travel = self._wanted()
-        S_in = self.psd.input_matrix(num.inputs, self.f)
-        lin, converged = num, True
-        if num.nonlinear_laws and self.problem.method != "linear":
-            lin, g = gaussian_linearized_model(num, self.psd, self.f)
-            converged = bool(g.converged.all())
-        acc = lin.output_psd(self.f, S_in, outputs, cross=False) if outputs else None
-        dis = lin.output_psd(self.f, S_in, travel, quantity="displacement", cross=False) if travel else None
-        return lin, acc, dis, converged
-
-    def _wanted(self):
-        operator = self.model.spec.ride.get("operator", {})
-        p = self.problem
-        acc = [operator[p.objective.axis] if p.objective.axis else p.objective.output]
-        travel = []
-        for c in p.constraints:
-            if c.kind == "peak_psd":
-                acc.append(operator.get(c.target, c.target))
-            elif c.kind in ("peak_travel_psd", "rms_travel"):
-                travel.append(c.target)
-        return list(dict.fromkeys(acc)), list(dict.fromkeys(travel))
+    def linearize(self, num):
+        """``(linear model, converged)``: *num* itself when linear (or the method is ``linear``), else its
+        Gaussian linearization under the problem's excitation, the variances integrated off the grid."""
+        if not num.nonlinear_laws or self.problem.method == "linear":
+            return num, True
+        lin, g = gaussian_linearized_model(num, self.psd, self.f, spectrum=self.spectrum)
+        return lin, bool(g.converged.all())
 
     def __call__(self, x: Mapping[str, float]) -> Evaluation:
         self.evaluations += 1
         values = {**self.fixed, **{k: float(v) for k, v in x.items()}}
         num = self.model.numeric(self.problem.set, **values)
-        lin, acc, dis, converged = self._spectra(num)
+        lin, converged = self.linearize(num)
+        resp = DesignResponse(lin, self.spectrum, self.f)
         operator = self.model.spec.ride.get("operator", {})
-        p, f = self.problem, self.f
+        p = self.problem
+        warnings: list[str] = []
 
-        def band(b):
-            return (f >= b[0]) & (f <= b[1])
+        def peak(output, band, quantity, what):
+            m = resp.maximum(output, band, quantity)
+            if m.unbounded:
+                warnings.append(f"{what}: {m.warning}")
+            return m
 
         o = p.objective
         out = operator[o.axis] if o.axis else o.output
-        s = acc.psd(out)
+        integrals = self._integrals(resp, num)
+        converged = converged and integrals[1]
+        objective_frequency = None
         if o.kind == "rss_iso":
             crit = RIDE_AXES[o.axis][0] if o.axis else "vertical"
-            fr = f[self.rss_index]
-            objective = float(math.sqrt(np.sum((s[self.rss_index] - iso85.boundary_psd(crit, o.hours, fr)) ** 2)))
+            s = resp.psd(out, self.rss_f)
+            objective = float(math.sqrt(np.sum((s - iso85.boundary_psd(crit, o.hours, self.rss_f)) ** 2)))
         elif o.kind == "peak_psd":
-            objective = float(np.max(s[band(o.band)]))
+            m = peak(out, o.band, "acceleration", f"objective peak_psd({out})")
+            objective, objective_frequency = float(m.value), float(m.frequency)
         else:
-            wname = RIDE_AXES[o.axis][1]
-            aw = iso97.weighted_rms_from_psd(wname, f, s)
+            aw = math.sqrt(max(integrals[0][("objective", None)], 0.0))
             if o.kind == "weighted_rms":
                 objective = aw
             elif o.kind == "vdv":
@@ -607,25 +637,48 @@ class ProblemEvaluator:
             elif o.kind != "seat":                       # Objective refuses other kinds; never read one as SEAT
                 raise ProblemError(objective_problems(o.kind, o.axis))
             else:
-                floor = self.model.spec.ride.get("floor", {}).get(o.axis)
-                if floor is None:
-                    raise ProblemError(f"problem {p.name!r}: SEAT needs the model's floor for axis {o.axis!r}")
-                sf = self.psd.input_matrix([floor], f)[:, 0, 0].real if floor in num.inputs else \
-                    lin.output_psd(f, self.psd.input_matrix(num.inputs, f), [floor], cross=False).psd(floor)
-                objective = iso97.seat_value(aw, iso97.weighted_rms_from_psd(wname, f, sf))
+                objective = iso97.seat_value(aw, math.sqrt(max(integrals[0][("floor", None)], 0.0)))
         cons = []
         modes = lin.modes() if any(c.kind == "natural_frequency" for c in p.constraints) else None
         for c, limit in zip(p.constraints, self.limits):
-            if c.kind == "peak_psd":
-                v = float(np.max(acc.psd(operator.get(c.target, c.target))[band(c.band)]))
-            elif c.kind == "peak_travel_psd":
-                v = float(np.max(dis.psd(c.target)[band(c.band)]))
+            extra = {}
+            if c.kind in ("peak_psd", "peak_travel_psd"):
+                target = operator.get(c.target, c.target) if c.kind == "peak_psd" else c.target
+                m = peak(target, c.band, "acceleration" if c.kind == "peak_psd" else "displacement",
+                         f"constraint {c.label}")
+                v = float(m.value)
+                extra = {"frequency_hz": float(m.frequency), "unbounded": m.unbounded}
             elif c.kind == "rms_travel":
-                v = float(math.sqrt(np.trapezoid(dis.psd(c.target), f)))
+                v = math.sqrt(max(integrals[0][("travel", c.target)], 0.0))
             else:
                 v = min((m.frequency_hz for m in modes if m.coordinate == c.target), default=math.nan)
             g = min(1 - v / limit if limit is not None else math.inf,
                     v / c.min - 1 if c.min is not None else math.inf)
             cons.append({"label": c.label, "value": v, "max": limit, "min": c.min,
-                         "g": -math.inf if math.isnan(v) else g})
-        return Evaluation(values, objective, cons, converged)
+                         "g": -math.inf if math.isnan(v) else g, **extra})
+        return Evaluation(values, objective, cons, converged, tuple(warnings), objective_frequency)
+
+    def _integrals(self, resp: DesignResponse, num) -> tuple[dict, bool]:
+        """The mean squares the objective and the constraints read, by one adaptive integration over
+        :data:`F_RANGE`: ``({key: value}, converged)``."""
+        p, o = self.problem, self.problem.objective
+        operator = self.model.spec.ride.get("operator", {})
+        items, keys = [], []
+        if o.kind in ("weighted_rms", "vdv", "seat"):
+            wname = RIDE_AXES[o.axis][1]
+            items.append(("acceleration", operator[o.axis], wname))
+            keys.append(("objective", None))
+            if o.kind == "seat":
+                floor = self.model.spec.ride.get("floor", {}).get(o.axis)
+                if floor is None:
+                    raise ProblemError(f"problem {p.name!r}: SEAT needs the model's floor for axis {o.axis!r}")
+                items.append(("input" if floor in num.inputs else "acceleration", floor, wname))
+                keys.append(("floor", None))
+        for c in p.constraints:
+            if c.kind == "rms_travel" and ("travel", c.target) not in keys:
+                items.append(("displacement", c.target, None))
+                keys.append(("travel", c.target))
+        if not items:
+            return {}, True
+        values, q = resp.integrals(items, *F_RANGE)
+        return dict(zip(keys, (float(v) for v in values))), bool(q.converged)

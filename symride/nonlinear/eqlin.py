@@ -517,12 +517,13 @@ def _deflection_psds(A, D0, S_in, w, c, k):
     return np.einsum("flj,fjk,flk->fl", D, S_in, np.conj(D)).real
 
 
-def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None):
+def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None, base=None):
     """The Gaussian fixed point ``(c, k, var_d, converged, iterations)`` with the deflection and rate variances
-    integrated by the rule ``(f, weights)`` (see :func:`gaussian_linearization`), from *start* ``(c, k)``."""
+    integrated by the rule ``(f, weights)`` (see :func:`gaussian_linearization`), from *start* ``(c, k)``;
+    *base* the :func:`_base_deflections` at *f* when already computed."""
     w = 2 * np.pi * f
     L = len(nl.links)
-    A, D0 = _base_deflections(num, nl.G, nl.G0, w)
+    A, D0 = _base_deflections(num, nl.G, nl.G0, w) if base is None else base
     k_scale = np.maximum(nl.stop_k, 1.0)
     weights_rate = weights * w**2
 
@@ -601,22 +602,38 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
     change by at most :data:`ROUND_RTOL` between rounds.  Returns ``(c, k, var_d, converged, iterations,
     nodes)``."""
     L = len(nl.links)
-    its, nodes, converged, var_d = 0, 0, False, None
+    its, nodes, converged, var_d, edges = 0, 0, False, None, None
+    # the base deflections and the input at a set of nodes do not depend on (c, k): a round that integrates on
+    # the previous round's panels (the modes move little between rounds; the integration still checks its own
+    # error) reuses them, so a linearization costs about one batched solve on its nodes instead of four
+    memo: dict = {}
+
+    def at_nodes(fq):
+        key = fq.tobytes()
+        if key not in memo:
+            memo.clear()
+            memo[key] = (_base_deflections(num, nl.G, nl.G0, 2 * np.pi * fq),
+                         spectrum.at(fq).input_matrix(num.inputs, fq))
+        return memo[key]
+
     for _ in range(MAX_QUADRATURE_ROUNDS):
         linear = num.with_link_coefficients(dict(zip(nl.names, c)), dict(zip(nl.names, k)), "Gaussian linearization")
 
         def integrand(fq, c=c, k=k):
             wq = 2 * np.pi * fq
-            A, D0 = _base_deflections(num, nl.G, nl.G0, wq)
-            P = _deflection_psds(A, D0, spectrum.at(fq).input_matrix(num.inputs, fq), wq, c, k)
+            (A, D0), S = at_nodes(fq)
+            P = _deflection_psds(A, D0, S, wq, c, k)
             return np.concatenate([P, P * (wq**2)[:, None]], axis=1)
 
-        q = quadrature.integrate(integrand, quadrature.resonance_edges(lo, hi, linear.modes(), spectrum.breakpoints),
-                                 atol=quadrature.DEFAULT_RTOL * 1e-30)
+        if edges is None:
+            edges = quadrature.resonance_edges(lo, hi, linear.modes(), spectrum.breakpoints)
+        q = quadrature.integrate(integrand, edges, atol=quadrature.DEFAULT_RTOL * 1e-30)
+        edges = q.edges
         fq, weights = quadrature.kronrod_rule(q.edges)
         nodes += q.n_nodes
+        base, S = at_nodes(fq)
         c_new, k_new, var_d, converged, it = _gaussian_coefficients(
-            num, nl, fq, spectrum.at(fq).input_matrix(num.inputs, fq), weights, rtol, max_iter, start=(c, k))
+            num, nl, fq, S, weights, rtol, max_iter, start=(c, k), base=base)
         its += it
         change = max(float(np.max(np.abs(c_new - c) / np.maximum(np.abs(c_new), 1e-300), initial=0.0)),
                      float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.stop_k), 1e-300),

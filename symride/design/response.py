@@ -1,0 +1,145 @@
+"""A design's responses as functions of frequency: true maxima and converged integrals, not grid samples.
+
+A design problem's objective and constraints read maxima over frequency (a peak
+PSD, eq. 6.5, 6.7, 6.11, 6.14; a PSD at every frequency below its cap, eq. 6.2,
+6.4, 6.6, 6.8, 6.10, 6.12-6.13, 6.15-6.16, 6.18) and integrals over frequency
+(rms travel, weighted rms).  :class:`DesignResponse` holds the (linearized)
+model and the excitation as a function of frequency
+(:func:`~symride.excitation.library.excitation_spectrum`) and gives
+
+* :meth:`~DesignResponse.maximum`: the maximum of the continuous PSD over a band,
+  by :func:`symride.analysis.peaks.band_maximum` seeded with the caller's grid,
+  refined around every damped natural frequency of the model and the input's
+  breakpoints, with the near-undamped mode it sits on (if any);
+* :meth:`~DesignResponse.integrals`: mean squares by adaptive Gauss-Kronrod
+  quadrature (:mod:`symride.analysis.quadrature`) on panels clustered at the
+  model's resonances and split at the input's breakpoints, with their error
+  estimate;
+* :meth:`~DesignResponse.psd`: a PSD at given frequencies (the rss objective's
+  fixed frequencies, eq. 6.1).
+
+So a design's numbers do not depend on the analysis grid: a lightly damped mode
+(the roll isolator's, damping ratio ~2e-4) is found, not sampled on its flank.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..analysis import quadrature
+from ..analysis.frequency import scale_to
+from ..analysis.peaks import BandMaximum, band_maximum
+from ..analysis.spectra import output_auto_psd
+from ..criteria import iso2631_1997 as iso97
+
+__all__ = ["DesignResponse", "excitation_maximum"]
+
+#: absolute tolerances of the mean squares (as the ride's): an acceleration rms of 1e-10 m/s^2 or a
+#: displacement rms of 1e-15 m needs no relative accuracy
+_ATOL = {"acceleration": quadrature.DEFAULT_RTOL * 1e-20, "displacement": quadrature.DEFAULT_RTOL * 1e-30}
+
+
+class DesignResponse:
+    """The responses of one linear (or linearized) model under an excitation spectrum.
+
+    Parameters
+    ----------
+    num : NumericModel
+        A linear model (a nonlinear one's Gaussian linearization).
+    spectrum : ExcitationSpectrum
+        The excitation as a function of frequency (``.at(f)``, ``.breakpoints``).
+    grid : ndarray
+        Frequencies (Hz) whose samples seed the maxima (any grid: the maxima are refined off it).
+    """
+
+    def __init__(self, num, spectrum, grid: np.ndarray):
+        self.num, self.spectrum = num, spectrum
+        self.grid = np.asarray(grid, dtype=float)
+        self.modes = list(num.modes())
+        self.breakpoints = np.asarray(spectrum.breakpoints, dtype=float)
+
+    def psd(self, output: str, f: np.ndarray, quantity: str = "acceleration") -> np.ndarray:
+        """The auto-spectrum of *output* (*quantity*: ``acceleration`` or ``displacement``) at *f* (Hz)."""
+        return self.psds([output], f, quantity)[:, 0]
+
+    def psds(self, outputs: Sequence[str], f: np.ndarray, quantity: str = "acceleration") -> np.ndarray:
+        """``(len(f), len(outputs))`` auto-spectra of *outputs* at *f* (Hz)."""
+        f = np.asarray(f, dtype=float)
+        H = self.num.frequency_response(f, list(outputs))
+        if quantity != "acceleration":
+            H = scale_to(H, f, quantity, "acceleration")
+        return output_auto_psd(H, self.spectrum.at(f).input_matrix(self.num.inputs))
+
+    def input_psd(self, name: str, f: np.ndarray) -> np.ndarray:
+        """The excitation's acceleration auto-spectrum of input *name* at *f* (Hz)."""
+        return self.spectrum.at(np.asarray(f, dtype=float)).input_matrix([name])[:, 0, 0].real
+
+    def maximum(self, output: str, band: Sequence[float], quantity: str = "acceleration") -> BandMaximum:
+        """The maximum over *band* (Hz) of the PSD of *output* (see the module notes)."""
+        lo, hi = float(band[0]), float(band[1])
+        g = self.grid[(self.grid >= lo) & (self.grid <= hi)]
+
+        def response(f):
+            return self.psd(output, f, quantity)
+
+        return band_maximum(response, (lo, hi), grid=g, values=response(g) if g.size else None,
+                            modes=self.modes, breakpoints=self.breakpoints)
+
+    def integrals(self, items: Sequence[tuple], lo: float, hi: float) -> tuple[np.ndarray, quadrature.Quadrature]:
+        """Mean squares over ``[lo, hi]`` Hz of each item, converged together by one adaptive integration.
+
+        Parameters
+        ----------
+        items : sequence of ``(kind, name, weighting)``
+            *kind* ``acceleration`` or ``displacement`` (an output's PSD) or ``input`` (the excitation's
+            auto-spectrum of input *name*); *weighting* an ISO 2631-1 weighting name (``|W|^2`` times the
+            PSD) or None.
+
+        Returns
+        -------
+        (values, Quadrature)
+            The integrals, and the quadrature (its ``converged`` and error estimate).
+        """
+        items = list(items)
+        acc = list(dict.fromkeys(n for k, n, _ in items if k == "acceleration"))
+        dis = list(dict.fromkeys(n for k, n, _ in items if k == "displacement"))
+
+        def integrand(f):
+            cols = {}
+            if acc:
+                cols.update({("acceleration", n): v for n, v in zip(acc, self.psds(acc, f).T)})
+            if dis:
+                cols.update({("displacement", n): v for n, v in zip(dis, self.psds(dis, f, "displacement").T)})
+            S = self.spectrum.at(f)
+            w2 = {}
+            out = []
+            for kind, name, weighting in items:
+                s = cols[(kind, name)] if kind != "input" else S.input_matrix([name])[:, 0, 0].real
+                if weighting is not None:
+                    if weighting not in w2:
+                        w2[weighting] = np.abs(iso97.weighting_response(weighting, f)) ** 2
+                    s = w2[weighting] * s
+                out.append(s)
+            return np.stack(out, axis=1)
+
+        edges = quadrature.resonance_edges(lo, hi, self.modes, self.breakpoints)
+        atol = np.array([_ATOL["displacement" if k == "displacement" else "acceleration"] for k, _, _ in items])
+        q = quadrature.integrate(integrand, edges, atol=atol)
+        return q.over()[0], q
+
+
+def excitation_maximum(spectrum, name: str, band: Sequence[float], grid: np.ndarray | None = None) -> BandMaximum:
+    """The maximum over *band* (Hz) of the excitation's acceleration PSD of input *name* (*spectrum* as
+    :func:`~symride.excitation.library.excitation_spectrum` gives it; its own peaks and kinks are its
+    breakpoints; *grid* seeds the search)."""
+    lo, hi = float(band[0]), float(band[1])
+
+    def response(f):
+        return spectrum.at(np.asarray(f, dtype=float)).input_matrix([name])[:, 0, 0].real
+
+    g = None if grid is None else np.asarray(grid, dtype=float)
+    g = None if g is None or not np.any((g >= lo) & (g <= hi)) else g[(g >= lo) & (g <= hi)]
+    return band_maximum(response, (lo, hi), grid=g, values=None if g is None else response(g),
+                        breakpoints=np.asarray(spectrum.breakpoints, dtype=float))

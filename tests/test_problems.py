@@ -1,0 +1,199 @@
+"""Design problems whose numbers do not depend on the frequency grid (issue 23 A), posed as the thesis posed
+them (issue 23 B): symride.design.problems, symride.design.response."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate as si
+
+import symride
+from symride.design import bundled_problems, load_problem, optimize
+from symride.design.problems import ProblemError, ProblemEvaluator, problem_from_data
+from symride.design.response import DesignResponse
+from symride.excitation.library import excitation_spectrum
+from symride.excitation.spectrum import PSD
+from tests.conftest import one_dof_model_text
+
+PROBLEMS = bundled_problems()
+
+
+def _shipped(p, which):
+    """The shipped optimum (the model's parameter set) or the thesis' design, and the values the problem holds
+    from other problems (the shipped set's)."""
+    values = symride.load(p.model).values(p.set)
+    equal = {k: values[k] for k, v in p.equal.items() if isinstance(v, dict)}
+    x = {k: values[k] for k in p.variables}
+    if which == "thesis":
+        x.update({k: v for k, v in p.thesis_optimum.items() if k in p.variables})
+    return x, equal
+
+
+def _numbers(e):
+    return [e.objective] + [c["value"] for c in e.constraints]
+
+
+# ------------------------------------------------------------------ A: grid independence, closed forms
+@pytest.mark.parametrize("which", ["shipped", "thesis"], ids=["shipped-optimum", "thesis-design"])
+@pytest.mark.parametrize("name", PROBLEMS, ids=PROBLEMS)
+def test_objective_and_constraints_do_not_move_with_the_grid(name, which):
+    p = load_problem(name)
+    x, equal = _shipped(p, which)
+    coarse = ProblemEvaluator(p, equal, n_freq=240)(x)
+    fine = ProblemEvaluator(p, equal, n_freq=20000)(x)
+    assert coarse.converged and fine.converged
+    np.testing.assert_allclose(_numbers(coarse), _numbers(fine), rtol=5e-3)
+    assert coarse.unbounded == fine.unbounded
+
+
+@pytest.mark.parametrize("name", PROBLEMS, ids=PROBLEMS)
+def test_the_optimum_found_on_the_default_grid_holds_on_the_fine_grid(name):
+    p = load_problem(name)
+    r = optimize(name, starts=1, seed=3, options={"max_evaluations": 40, "random_points": 4})
+    equal = {k: r.values[k] for k, v in p.equal.items() if isinstance(v, dict)}
+    fine = ProblemEvaluator(p, equal, n_freq=20000)(r.optimum)
+    assert fine.objective == pytest.approx(r.objective, rel=0.02)
+
+
+def _one_dof(tmp_path, zeta, fn=1.5, m=80.0):
+    k = m * (2 * math.pi * fn) ** 2
+    c = 2 * zeta * math.sqrt(k * m)
+    path = tmp_path / "one_dof.toml"
+    path.write_text(one_dof_model_text({"nominal": {"M": m, "K": k, "C": c}}))
+    return symride.load(str(path)).numeric("nominal")
+
+
+S0 = 0.3                     # (m/s^2)^2/Hz, flat from 0.05 to 80 Hz
+FLAT = PSD([0.05, 80.0], {"z": [S0, S0]}, {"z": "(m/s^2)^2/Hz"}, name="flat")
+
+
+@pytest.mark.parametrize("n", [40, 240, 20000], ids=["40pts", "240pts", "20000pts"])
+@pytest.mark.parametrize("zeta", [0.3, 0.02, 2e-4], ids=["zeta0.3", "zeta0.02", "zeta2e-4"])
+def test_a_1dof_peak_psd_is_the_closed_form_on_any_grid(tmp_path, zeta, n):
+    num, fn = _one_dof(tmp_path, zeta), 1.5
+    resp = DesignResponse(num, excitation_spectrum(FLAT), np.geomspace(0.1, 20.0, n))
+    acc = resp.maximum("z1", (0.1, 20.0))
+    r2 = 2 / (math.sqrt(1 + 8 * zeta**2) + 1)                    # absolute transmissibility's maximum
+    assert acc.value == pytest.approx(S0 * (1 + 4 * zeta**2 * r2) / ((1 - r2) ** 2 + 4 * zeta**2 * r2), rel=1e-6)
+    travel = resp.maximum("suspension", (0.1, 20.0), "displacement")
+    wn = 2 * math.pi * fn                                         # relative displacement: at r^2 = 1 - 2 zeta^2
+    assert travel.value == pytest.approx(S0 / (wn**4 * 4 * zeta**2 * (1 - zeta**2)), rel=1e-6)
+    assert acc.unbounded == travel.unbounded == (zeta < 1e-3)
+
+
+@pytest.mark.parametrize("zeta", [0.3, 0.02, 2e-4], ids=["zeta0.3", "zeta0.02", "zeta2e-4"])
+def test_a_1dof_mean_square_travel_is_the_closed_form(tmp_path, zeta):
+    num, fn = _one_dof(tmp_path, zeta), 1.5
+    resp = DesignResponse(num, excitation_spectrum(FLAT), np.geomspace(0.1, 20.0, 50))
+    values, q = resp.integrals([("displacement", "suspension", None)], 0.1, 20.0)
+    wn = 2 * math.pi * fn
+
+    def h2(f):
+        r = f / fn
+        return S0 / (wn**4 * ((1 - r * r) ** 2 + (2 * zeta * r) ** 2))
+
+    # the closed-form integrand, integrated on either side of its peak (scipy's adaptive QUADPACK)
+    fd = fn * math.sqrt(1 - 2 * zeta**2)
+    ref = sum(si.quad(h2, a, b, limit=500, epsabs=0, epsrel=1e-11)[0] for a, b in ((0.1, fd), (fd, 20.0)))
+    assert q.converged and values[0] == pytest.approx(ref, rel=1e-6)
+
+
+def test_the_roll_isolators_near_undamped_mode_is_flagged_and_named():
+    p = load_problem("roll_isolator")
+    x, _ = _shipped(p, "shipped")
+    e = ProblemEvaluator(p)(x)
+    assert e.unbounded and any("near-undamped mode" in w and "Hz" in w for w in e.warnings)
+    assert any(c.get("unbounded") for c in e.constraints) or "objective" in e.warnings[0]
+
+
+def test_a_well_damped_design_is_not_flagged():
+    p = load_problem("bounce_seat")
+    e = ProblemEvaluator(p)(_shipped(p, "shipped")[0])
+    assert not e.unbounded and e.warnings == ()
+
+
+# ------------------------------------------------------------------ B: the thesis' problems as posed
+SEAT_TRAVEL = {"seat_bounce": "dz", "seat_lateral": "dy", "seat_longitudinal": "dx"}
+
+
+@pytest.mark.parametrize("name", PROBLEMS, ids=PROBLEMS)
+def test_thesis_problems_bound_the_travel_psd_at_every_frequency_by_the_stroke_rule(name):
+    p = load_problem(name)
+    kinds = [c.kind for c in p.constraints]
+    assert "rms_travel" not in kinds and "peak_travel_psd" in kinds
+    values = symride.load(p.model).values(p.set)
+    d = values.get(SEAT_TRAVEL.get(symride.load(p.model).name, ""), 0.1)   # the seats' 100 mm elsewhere
+    for c in p.constraints:
+        if c.kind != "peak_travel_psd":
+            continue
+        stroke = d / values["h0"] if name == "roll_isolator" else d
+        assert c.max == pytest.approx((stroke / 6) ** 2 / 1.0, rel=1e-4)
+        assert c.band == (0.1, 20.0)
+
+
+@pytest.mark.parametrize("name", PROBLEMS, ids=PROBLEMS)
+def test_no_limit_is_set_from_an_optimum(name):
+    p = load_problem(name)
+    text = " ".join(p.notes)
+    assert "10 %" not in text and "above the thesis' optimum" not in text
+    assert all(c.max_floor_ratio in (None, 1.0) for c in p.constraints)
+
+
+@pytest.mark.parametrize("name", PROBLEMS, ids=PROBLEMS)
+def test_thesis_problems_use_the_fixed_penalty_of_eq_6_25(name):
+    assert load_problem(name).penalty == "fixed"
+
+
+@pytest.mark.parametrize("name", ["cab5_roll", "cab5_lateral"], ids=["roll", "lateral"])
+def test_the_cab_caps_read_the_cabs_own_outputs_as_printed(name):
+    p = load_problem(name)
+    caps = {c.target: c.floor_axis for c in p.constraints if c.kind == "peak_psd"}
+    assert "operator_y" not in caps and all(t in ("y2", "z2", "theta2", "phi2") for t in caps)
+    if name == "cab5_roll":
+        assert caps["y2"] == "lateral"                  # eq. 6.15's S_y2: the cab floor's lateral
+
+
+def test_a_floor_cap_on_an_output_is_the_excitations_own_peak():
+    p = load_problem("cab5_roll")
+    ev = ProblemEvaluator(p, n_freq=240)
+    fine = ProblemEvaluator(p, n_freq=20000)
+    i = next(i for i, c in enumerate(p.constraints) if c.target == "y2")
+    assert ev.limits[i] == pytest.approx(fine.limits[i], rel=1e-9)
+    g = np.geomspace(0.1, 3.0, 200001)
+    floor = excitation_spectrum(p.excitation).at(g).input_matrix(["y0"])[:, 0, 0].real
+    assert ev.limits[i] >= float(np.max(floor)) * (1 - 1e-9)
+
+
+def _data(**change):
+    base = {"name": "p", "model": "seat_lateral", "set": "optimal", "excitation": "thesis_fit",
+            "variables": {"Ky": [1200.0, 10000.0]}, "objective": {"kind": "peak_psd", "axis": "lateral",
+                                                                 "band": [0.1, 2.0]}}
+    base.update(change)
+    return base
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"penalty": "soft"}, "penalty must be one of fixed, rising"),
+    ({"penalty": 3}, "penalty must be one of"),
+    ({"constraints": [{"kind": "peak_psd", "output": "y1", "floor": "lateral", "max": 1.0}]}, "without max_floor"),
+    ({"constraints": [{"kind": "peak_psd", "output": "y1", "floor": "roll", "max_floor_ratio": 1.0}]},
+     "floor axes: lateral"),
+    ({"constraints": [{"kind": "peak_psd", "output": "y1", "max_floor_ratio": 1.0}]}, "with floor = AXIS"),
+], ids=["unknown-penalty", "penalty-number", "floor-without-ratio", "unknown-floor-axis", "output-ratio-no-floor"])
+def test_bad_penalty_and_floor_keys_are_refused(change, message):
+    with pytest.raises(ProblemError, match=message):
+        problem_from_data(_data(**change))
+
+
+@pytest.mark.parametrize(("options", "penalty"), [({}, "fixed"), ({"penalty": "rising"}, "rising")],
+                         ids=["problem-default", "caller-option"])
+def test_the_penalty_used_is_recorded_in_the_result(options, penalty):
+    r = optimize("longitudinal_seat", starts=1, options={"max_evaluations": 20, "random_points": 0, **options})
+    d = r.as_dict()
+    assert r.penalty == d["penalty"] == penalty and "eq. 6.2" in d["penalty_description"]
+    assert d["unbounded"] is False and d["warnings"] == []
+
+
+def test_an_optimiser_with_real_constraints_says_so():
+    r = optimize("longitudinal_seat", "cobyqa", starts=1, options={"max_evaluations": 15})
+    assert r.penalty == "constraints"
