@@ -197,3 +197,36 @@ def test_the_penalty_used_is_recorded_in_the_result(options, penalty):
 def test_an_optimiser_with_real_constraints_says_so():
     r = optimize("longitudinal_seat", "cobyqa", starts=1, options={"max_evaluations": 15})
     assert r.penalty == "constraints"
+
+
+@pytest.mark.parametrize("kind", ["weighted_rms", "vdv", "seat", "rss_iso", "peak_psd"],
+                         ids=["weighted_rms", "vdv", "seat", "rss_iso", "peak_psd"])
+def test_every_objective_kind_and_the_rms_travel_do_not_move_with_the_grid(kind):
+    data = {"name": "p", "model": "seat_bounce", "set": "optimal", "excitation": "iso_tractor_class2",
+            "variables": {"Kz": [5000.0, 12000.0]},
+            "objective": {"kind": kind, "axis": "vertical", "band": [1.0, 3.0]},
+            "constraints": [{"kind": "rms_travel", "link": "suspension", "max": 0.0167},
+                            {"kind": "peak_travel_psd", "link": "suspension", "max": 1e-3}]}
+    p = problem_from_data(data)
+    values = [_numbers(ProblemEvaluator(p, n_freq=n)({"Kz": 7167.0})) for n in (40, 240, 20000)]
+    np.testing.assert_allclose(values[0], values[2], rtol=1e-5)
+    np.testing.assert_allclose(values[1], values[2], rtol=1e-5)
+
+
+def test_an_undamped_design_is_an_infinite_flagged_maximum_not_an_exception():
+    e = ProblemEvaluator(load_problem("lateral_seat_2"))({"Fy": 0.0, "Cy": 0.0, "Ky": 1200.0})
+    assert not e.feasible and e.unbounded
+    bad = [c for c in e.constraints if c.get("unbounded")]
+    assert bad and all(math.isinf(c["value"]) and c["g"] == -math.inf for c in bad)
+    assert any("damping ratio 0" in w for w in e.warnings)
+
+
+@pytest.mark.parametrize("band, infinite", [((0.1, 20.0), True), ((2.0, 20.0), False)],
+                         ids=["mode-in-band", "mode-outside-band"])
+def test_a_1dof_without_damping(tmp_path, band, infinite):
+    num = _one_dof(tmp_path, 0.0)
+    m = DesignResponse(num, excitation_spectrum(FLAT), np.geomspace(0.1, 20.0, 240)).maximum("z1", band)
+    assert math.isinf(m.value) == infinite and m.unbounded == infinite
+    if not infinite:                               # above the 1.5 Hz mode the response falls from the band edge
+        r2 = (2.0 / 1.5) ** 2
+        assert m.value == pytest.approx(S0 / (1 - r2) ** 2, rel=1e-9) and m.frequency == pytest.approx(2.0)

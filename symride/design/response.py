@@ -24,6 +24,7 @@ So a design's numbers do not depend on the analysis grid: a lightly damped mode
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -36,6 +37,8 @@ from ..criteria import iso2631_1997 as iso97
 
 __all__ = ["DesignResponse", "excitation_maximum"]
 
+#: a mode damped at most this (damping ratio) is undamped: its PSD peak is infinite
+UNDAMPED = 1e-12
 #: absolute tolerances of the mean squares (as the ride's): an acceleration rms of 1e-10 m/s^2 or a
 #: displacement rms of 1e-15 m needs no relative accuracy
 _ATOL = {"acceleration": quadrature.DEFAULT_RTOL * 1e-20, "displacement": quadrature.DEFAULT_RTOL * 1e-30}
@@ -77,15 +80,27 @@ class DesignResponse:
         return self.spectrum.at(np.asarray(f, dtype=float)).input_matrix([name])[:, 0, 0].real
 
     def maximum(self, output: str, band: Sequence[float], quantity: str = "acceleration") -> BandMaximum:
-        """The maximum over *band* (Hz) of the PSD of *output* (see the module notes)."""
+        """The maximum over *band* (Hz) of the PSD of *output* (see the module notes).
+
+        An undamped mode in the band (damping ratio 0: a design with no damping on it) makes the
+        maximum infinite: the result is ``inf`` at that mode, flagged unbounded, not a singular solve."""
         lo, hi = float(band[0]), float(band[1])
         g = self.grid[(self.grid >= lo) & (self.grid <= hi)]
+        undamped = [(float(m.frequency_hz), 0.0) for m in self.modes
+                    if lo <= m.frequency_hz <= hi and not m.damping_ratio > UNDAMPED]
 
         def response(f):
             return self.psd(output, f, quantity)
 
-        return band_maximum(response, (lo, hi), grid=g, values=response(g) if g.size else None,
-                            modes=self.modes, breakpoints=self.breakpoints)
+        try:
+            if not undamped:
+                return band_maximum(response, (lo, hi), grid=g, values=response(g) if g.size else None,
+                                    modes=self.modes, breakpoints=self.breakpoints)
+        except np.linalg.LinAlgError:                      # a mode undamped to rounding: singular at its frequency
+            undamped = [(float(m.frequency_hz), float(m.damping_ratio)) for m in self.modes
+                        if lo <= m.frequency_hz <= hi] or [(lo, 0.0)]
+            undamped = [min(undamped, key=lambda m: m[1])]
+        return BandMaximum(math.inf, undamped[0][0], math.inf, 0, (lo, hi), tuple(undamped), undamped[0])
 
     def integrals(self, items: Sequence[tuple], lo: float, hi: float) -> tuple[np.ndarray, quadrature.Quadrature]:
         """Mean squares over ``[lo, hi]`` Hz of each item, converged together by one adaptive integration.
