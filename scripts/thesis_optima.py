@@ -22,8 +22,12 @@ import math
 import time
 from pathlib import Path
 
+import numpy as np
+
 import symride
 from symride._io import write_text_atomic
+from symride.excitation.library import excitation_spectrum, get_excitation
+from symride.nonlinear.eqlin import gaussian_linearized_model
 from symride.design import bundled_problems, load_problem, optimize
 from symride.design.problems import ProblemEvaluator
 
@@ -75,6 +79,58 @@ def _order(names):
                 done.add(n)
                 out.append(n)
     return out
+
+
+def _lateral_modes(values: dict, excitation: str) -> tuple:
+    """The lateral seat's Gaussian-linearized isolator (c_eq, stop k_eq) and mode under *excitation*."""
+    num = symride.load("seat_lateral").numeric("optimal", **values)
+    f = np.geomspace(0.1, 20.0, 240)
+    lin, g = gaussian_linearized_model(num, get_excitation(excitation), f, spectrum=excitation_spectrum(excitation))
+    mode = min(lin.modes(), key=lambda m: m.frequency_hz)
+    return float(g.c_eq[0][0]), float(g.k_eq[0][0]), mode.frequency_hz, mode.damping_ratio
+
+
+def _explanations(results) -> list[str]:
+    """Sect. 6.4.1's lateral Opt. 2 and the longitudinal optimum against ours, and the bounce-pitch chain."""
+    lines = ["## Why the lateral and longitudinal optima differ from Table 6.3", ""]
+    p = load_problem("lateral_seat_2")
+    ev = ProblemEvaluator(p)
+    thesis = dict(p.thesis_optimum)
+    heavy = {"Fy": p.variables["Fy"][1], "Cy": p.variables["Cy"][1], "Ky": thesis["Ky"]}
+    ksy = symride.load("seat_lateral").values("optimal")["Ksy"]
+    for label, x in (("Table 6.3's Opt. 2", thesis), ("the largest friction and damping at the same Ky", heavy)):
+        e = ev(x)
+        c, k, fn, z = _lateral_modes(x, p.excitation)
+        lines.append(f"- {label} ({', '.join(f'{n} = {v:g}' for n, v in x.items())}): peak lateral PSD "
+                     f"{e.objective:.4g} at {e.objective_frequency:.3g} Hz; linearized damper {c:.4g} N s/m, "
+                     f"stops {k:.4g} N/m (Ksy = {ksy:g} N/m, not given by the thesis), mode {fn:.3g} Hz, "
+                     f"damping ratio {z:.2g}.")
+    lines += ["", "Under the fitted input the thesis' lightly damped Opt. 2 isolator travels into its stops: "
+              "their equivalent stiffness moves the isolator's mode up to the floor's lateral peak near 1 Hz, "
+              "and the peak PSD the objective minimises rises; heavy friction and damping keep it off the "
+              "stops. Sect. 6.4.1 (3)'s 'low values for Coulomb damping' need an input (or stops) under which "
+              "the seat does not reach them: the result depends on the assumed stop stiffness and on the "
+              "input's lateral level, neither of which the thesis gives.", ""]
+    lo = results["longitudinal_seat"]
+    for exc, r in lo.items():
+        active = [c["label"] for c in r["constraints"] if abs(c["g"]) < 1e-3]
+        lines.append(f"- longitudinal under {exc}: Kx = {r['optimum']['Kx']:.5g} N/m "
+                     f"({r['active_bounds'].get('Kx', 'inside its bounds')}), active constraints: "
+                     f"{', '.join(active) or 'none'}, {'feasible' if r['feasible'] else 'infeasible'}.")
+    lines += ["", "With the travel bounded at every frequency the longitudinal stiffness is set by the travel "
+              "PSD constraint where it is active (the former rms-travel bound let Kx fall to its 5 kN/m bound); "
+              "its value moves with the input.", ""]
+    pb = results["pitch_bounce_isolator"]
+    lines += ["## The bounce-pitch chain", ""]
+    for exc, r in pb.items():
+        roll = results["roll_isolator"][exc]
+        lines.append(f"- under {exc}: Ke = {r['values']['Ke']:.5g} N/m from the roll optimum "
+                     f"({'feasible' if roll['feasible'] else 'infeasible: the least violating point'}); the "
+                     f"bounce-pitch optimum is {'feasible' if r['feasible'] else 'infeasible'}.")
+    lines += ["", "The roll optimum is no longer a grid artefact (C_phi is not driven to its lower bound: the roll "
+              "mode's peak is refined, and a design on a near-undamped mode is flagged); where it is infeasible "
+              "the Ke it passes on is the least violating point's, and the chain inherits that.", ""]
+    return lines
 
 
 def main(argv=None) -> int:
@@ -165,6 +221,7 @@ def main(argv=None) -> int:
         lines.append(f"- `{name}` (feasible): input-independent: {', '.join(agree) or 'none'}; of those, "
                      f"not flat: {', '.join(f'{k} = {r.optimum[k]:.4g}' for k in firm) or 'none'}.")
     lines.append("")
+    lines += _explanations(results)
     write_text_atomic(ROOT / "docs" / "thesis-optima.md", "\n".join(lines))
     (ROOT / "scripts" / "results").mkdir(exist_ok=True)
     write_text_atomic(ROOT / "scripts" / "results" / "thesis_optima.json",

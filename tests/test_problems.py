@@ -1,6 +1,7 @@
 """Design problems whose numbers do not depend on the frequency grid (issue 23 A), posed as the thesis posed
 them (issue 23 B): symride.design.problems, symride.design.response."""
 
+import json
 import math
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 from scipy import integrate as si
 
 import symride
+from symride.cli import main
 from symride.design import bundled_problems, load_problem, optimize
 from symride.design.problems import ProblemError, ProblemEvaluator, problem_from_data
 from symride.design.response import DesignResponse
@@ -230,3 +232,26 @@ def test_a_1dof_without_damping(tmp_path, band, infinite):
     if not infinite:                               # above the 1.5 Hz mode the response falls from the band edge
         r2 = (2.0 / 1.5) ** 2
         assert m.value == pytest.approx(S0 / (1 - r2) ** 2, rel=1e-9) and m.frequency == pytest.approx(2.0)
+
+
+def _light_problem(tmp_path, c):
+    (tmp_path / "light.toml").write_text(one_dof_model_text({"nominal": {"M": 80.0, "K": 12600.0, "C": c}},
+                                                            name="light"))
+    (tmp_path / "p.toml").write_text(
+        'name = "light_peak"\nmodel = "light.toml"\nset = "nominal"\nexcitation = "iso_tractor_class2"\n'
+        'penalty = "fixed"\n[variables]\nK = [11000.0, 14000.0]\n'
+        '[objective]\nkind = "peak_psd"\naxis = "vertical"\nband = [0.5, 8.0]\n')
+    return str(tmp_path / "p.toml")
+
+
+@pytest.mark.parametrize("c, flagged", [(0.6 * math.sqrt(12600.0 * 80.0), False), (0.4, True)],
+                         ids=["zeta0.3", "zeta2e-4"])
+def test_the_cli_warns_of_a_peak_on_a_near_undamped_mode(tmp_path, capsys, c, flagged):
+    path = _light_problem(tmp_path, c)
+    assert main(["optimize", "--problem", path, "--max-evaluations", "10"]) == 0
+    out, err = capsys.readouterr()
+    assert "penalty fixed" in out.splitlines()[0]
+    assert ("symride: warning:" in err and "near-undamped mode" in err) == flagged
+    assert main(["optimize", "--problem", path, "--max-evaluations", "10", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["unbounded"] is flagged and data["penalty"] == "fixed" and len(data["warnings"]) == int(flagged)
