@@ -48,7 +48,8 @@ def _print_rows(result) -> None:
     for r in result.table():
         rel = "" if r["relation"] == "=" else r["relation"]
         mark = "" if r["satisfied"] is None else ("  (met)" if r["satisfied"] else "  (NOT met)")
-        print(f"  {r['label'][:44]:<44} {rel:>1}{r['stated']:8.3g} {r['predicted']:9.3g}  {r['trend']}"
+        status = "" if r["trend_status"] in (None, "firm") else f" ({r['trend_status']})"
+        print(f"  {r['label'][:44]:<44} {rel:>1}{r['stated']:8.3g} {r['predicted']:9.3g}  {r['trend']}{status}"
               f"{mark}{'  (held out)' if r['holdout'] else ''}"
               f"{'' if r['converged'] else '  (WARNING: linearization not converged)'}")
 
@@ -57,7 +58,10 @@ def _scores(result, fitted: bool = True) -> str:
     pct = lambda v: "-" if v != v else f"{100 * v:.0f} %"
     t = result.trends()
     held = f", {pct(result.holdout_error)} held out" if result.holdout_error == result.holdout_error else ""
-    return (f"trends {sum(x['agrees'] for x in t)}/{len(t)} ({pct(result.trend_agreement)}) as stated; median "
+    firm = result.trend_counts()["firm"]
+    firm_text = (f"firm trends {firm['agreeing']}/{firm['trends']} ({pct(result.firm_trend_agreement)}) as the "
+                 "thesis; " if firm["trends"] else "")
+    return (f"{firm_text}trends {sum(x['agrees'] for x in t)}/{len(t)} ({pct(result.trend_agreement)}) as stated; median "
             f"error {pct(result.fit_error)}{' fitted' if fitted else ''}{held}; bounds met "
             f"{pct(result.bounds_satisfied)}")
 

@@ -33,6 +33,7 @@ Studies are TOML files (``[[rows]]`` of datum fields); the thesis' Tables
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -51,10 +52,11 @@ from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
 from .registry import load
 from .nonlinear.eqlin import gaussian_linearization
 from .ride import RIDE_AXES
+from . import trend_inventory as _inv
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
            "identify_input", "compare_study", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",
-           "KINDS", "RELATIONS", "FLOOR",
+           "KINDS", "RELATIONS", "FLOOR", "thesis_trend_inventory",
            "TABLE_5_1", "TABLE_5_2", "TABLE_5_3", "STATEMENTS", "THESIS_STUDIES"]
 
 #: the thesis' Table 5.1 (translational seats) as a study file
@@ -250,19 +252,20 @@ class StudyComparison:
 
     def trends(self) -> list[dict]:
         """Per pair of successive rows (in file order) varying the same parameter of the same model on
-        the same axis: the direction of the stated and of the predicted change (``up``, ``down``) and
-        whether they agree."""
-        groups: dict = {}
-        for r in self.rows:
-            if r["parameter"] is not None and r["kind"] == "peak" and r["relation"] == "=":
-                groups.setdefault((r["model"], r["axis"], r["parameter"]), []).append(r)
+        the same axis: the direction of the stated and of the predicted change (``up``, ``down``), whether
+        they agree, and the trend's ``status`` in the thesis' trend inventory (``firm``, ``within reading
+        noise``, ``contradicted``; None for a pair the inventory does not list with these printed values,
+        see :func:`thesis_trend_inventory`)."""
+        inventory = thesis_trend_inventory()
         out = []
-        for rows in groups.values():
-            for a, b in zip(rows, rows[1:]):
-                stated = "up" if b["stated"] > a["stated"] else "down"
-                predicted = "up" if b["predicted"] > a["predicted"] else "down"
-                out.append({"from": a["label"], "to": b["label"], "stated": stated, "predicted": predicted,
-                            "agrees": stated == predicted})
+        for a, b in _successive_pairs(self.rows):
+            stated = _inv.direction(a["stated"], b["stated"])
+            predicted = _inv.direction(a["predicted"], b["predicted"])
+            entry = inventory.get((a["label"], b["label"]))
+            same = entry is not None and all(math.isclose(x, y, rel_tol=1e-9)
+                                             for x, y in zip(entry.stated, (a["stated"], b["stated"])))
+            out.append({"from": a["label"], "to": b["label"], "stated": stated, "predicted": predicted,
+                        "agrees": stated == predicted, "status": entry.status if same else None})
         return out
 
     @property
@@ -270,6 +273,22 @@ class StudyComparison:
         """Fraction of :meth:`trends` whose predicted direction is the stated one."""
         t = self.trends()
         return sum(x["agrees"] for x in t) / len(t) if t else math.nan
+
+    @property
+    def firm_trend_agreement(self) -> float:
+        """The firm-trend score: fraction of the ``firm`` trends (of the thesis' inventory) whose
+        predicted direction is the thesis' (NaN without any)."""
+        firm = [x["agrees"] for x in self.trends() if x["status"] == _inv.FIRM]
+        return sum(firm) / len(firm) if firm else math.nan
+
+    def trend_counts(self) -> dict:
+        """Per status (and ``unlisted``): ``{"trends": n, "agreeing": m}``."""
+        out = {s: {"trends": 0, "agreeing": 0} for s in (*_inv.STATUSES, "unlisted")}
+        for x in self.trends():
+            c = out[x["status"] or "unlisted"]
+            c["trends"] += 1
+            c["agreeing"] += x["agrees"]
+        return out
 
     @property
     def fit_error(self) -> float:
@@ -290,11 +309,16 @@ class StudyComparison:
     def table(self) -> list[dict]:
         """One entry per row: the row's fields and ``trend``, the agreement of the change *into* this row
         from the previous row of its group (``agrees``, ``disagrees``, or ``""`` for a group's first row)."""
-        into = {t["to"]: ("agrees" if t["agrees"] else "disagrees") for t in self.trends()}
-        return [{**r, "trend": into.get(r["label"], "")} for r in self.rows]
+        into = {t["to"]: t for t in self.trends()}
+        return [{**r, "trend": ("agrees" if into[r["label"]]["agrees"] else "disagrees") if r["label"] in into
+                 else "", "trend_status": into[r["label"]]["status"] if r["label"] in into else None}
+                for r in self.rows]
 
     def as_dict(self) -> dict:
+        counts = self.trend_counts()
         return {"rows": self.rows, "trends": self.trends(), "trend_agreement": self.trend_agreement,
+                "firm_trend_agreement": self.firm_trend_agreement, "firm_trends": counts[_inv.FIRM]["trends"],
+                "firm_trends_agreeing": counts[_inv.FIRM]["agreeing"], "trend_counts": counts,
                 "fit_error": self.fit_error, "holdout_error": self.holdout_error,
                 "bounds_satisfied": self.bounds_satisfied}
 
@@ -369,6 +393,58 @@ def peak_frequency(f: np.ndarray, s: np.ndarray) -> float:
     2.05
     """
     return _peak(f, s)[0]
+
+
+def _successive_pairs(rows: Sequence[Mapping]) -> list[tuple]:
+    """Successive ``=`` peak rows (dicts of label, model, axis, parameter, kind, relation) of one model, axis
+    and varied parameter, in file order: the trends of a study."""
+    groups: dict = {}
+    for r in rows:
+        if r["parameter"] is not None and r["kind"] == "peak" and r["relation"] == "=":
+            groups.setdefault((r["model"], r["axis"], r["parameter"]), []).append(r)
+    return [pair for rs in groups.values() for pair in zip(rs, rs[1:])]
+
+
+@functools.lru_cache(maxsize=1)
+def thesis_trend_inventory() -> dict:
+    """The thesis' trend inventory (:mod:`symride.trend_inventory`), ``(from, to) -> TrendEntry``, checked
+    against the bundled Tables 5.1-5.3: every trend of the tables listed once, with the printed values, and
+    nothing else.
+
+    Raises
+    ------
+    TrendInventoryError
+        The inventory is malformed or disagrees with the study files (every problem at once).
+
+    Examples
+    --------
+    >>> inv = thesis_trend_inventory()
+    >>> inv[("K_phi = 3 kN/m (roll)", "K_phi = 4 kN/m (roll)")].section
+    '5.4.2'
+    """
+    entries = _inv.load_inventory(_inv.THESIS_TRENDS)
+    listed = {(e.from_label, e.to_label): e for e in entries}
+    problems, found = [], set()
+    for table, path in (("5.1", TABLE_5_1), ("5.2", TABLE_5_2), ("5.3", TABLE_5_3)):
+        rows = [{"label": d.label, "model": d.model, "axis": d.axis, "parameter": d.parameter, "kind": d.kind,
+                 "relation": d.relation, "stated": d.value} for d in read_study(path)]
+        for a, b in _successive_pairs(rows):
+            key = (a["label"], b["label"])
+            e = listed.get(key)
+            if e is None:
+                problems.append(f"Table {table}: trend {a['label']} -> {b['label']} is not in the inventory")
+                continue
+            found.add(key)
+            if e.table != table or not all(math.isclose(x, y, rel_tol=1e-9)
+                                           for x, y in zip(e.stated, (a["stated"], b["stated"]))):
+                problems.append(f"trend {a['label']} -> {b['label']}: the inventory gives Table {e.table}, "
+                                f"{e.stated[0]:g} -> {e.stated[1]:g}; the study file Table {table}, "
+                                f"{a['stated']:g} -> {b['stated']:g}")
+    problems += [f"trend {k[0]} -> {k[1]}: no such pair of successive rows in the study files"
+                 for k in listed if k not in found]
+    if problems:
+        raise _inv.TrendInventoryError(problems)
+    return listed
 
 
 def _median_error(rows) -> float:
