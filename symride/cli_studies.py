@@ -77,7 +77,7 @@ def cmd_identify(args) -> None:
     if args.excitation:
         if args.form or args.write is not None or args.starts != 1:
             raise CLIError("--excitation compares a given spectrum: no --form, --starts or --write")
-        result = _identify.compare_study(data, _library.get_excitation(args.excitation))
+        result = _identify.compare_study(data, _library.get_excitation(args.excitation), method=args.method)
         if args.json:
             _emit(result.as_dict())
             return
@@ -93,7 +93,7 @@ def cmd_identify(args) -> None:
         if not forms:
             raise CLIError(f"study {args.study!r} reads none of the default axes z, x, y "
                            f"(it reads {', '.join(sorted(read)) or 'none'}): give --form AXIS:LO-HI")
-    result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed)
+    result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed, method=args.method)
     if args.write is not None:
         _datafile.write_psd_file(result.psd(name=Path(args.write).stem), args.write)
     if args.json:
@@ -363,6 +363,9 @@ def add_commands(sub) -> None:
     p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice and of the random starts "
                    "(default 1)")
     p.add_argument("--write", metavar="FILE.psd", help="write the fitted spectrum as a PSD data file")
+    p.add_argument("--method", choices=("auto", "eqlin", "scheme_a"), default="auto",
+                   help="linearization of the nonlinear seats: the Gaussian one (auto, eqlin; default) or the "
+                        "thesis' per-harmonic scheme A at App. IV's harmonic spacing (scheme_a)")
     _add_json(p)
     p.set_defaults(func=cmd_identify)
 

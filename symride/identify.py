@@ -50,7 +50,8 @@ from .criteria import iso2631_1985 as iso85
 from .errors import SymrideError
 from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
 from .registry import load
-from .nonlinear.eqlin import gaussian_linearization
+from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
+from .excitation.timeseries import rms_half_power_spacing
 from .ride import RIDE_AXES
 from . import trend_inventory as _inv
 
@@ -252,7 +253,8 @@ class StudyComparison:
 
     def trends(self) -> list[dict]:
         """Per pair of successive rows (in file order) varying the same parameter of the same model on
-        the same axis: the direction of the stated and of the predicted change (``up``, ``down``), whether
+        the same axis: the direction of the stated and of the predicted change (``up``, ``down``; a predicted
+        change within :data:`symride.trend_inventory.FLAT` is ``flat``, a tie that agrees with no table), whether
         they agree, and the trend's ``status`` in the thesis' trend inventory (``firm``, ``within reading
         noise``, ``contradicted``; None for a pair the inventory does not list with these printed values,
         see :func:`thesis_trend_inventory`)."""
@@ -260,7 +262,7 @@ class StudyComparison:
         out = []
         for a, b in _successive_pairs(self.rows):
             stated = _inv.direction(a["stated"], b["stated"])
-            predicted = _inv.direction(a["predicted"], b["predicted"])
+            predicted = _inv.direction(a["predicted"], b["predicted"], _inv.FLAT)
             entry = inventory.get((a["label"], b["label"]))
             same = entry is not None and all(math.isclose(x, y, rel_tol=1e-9)
                                              for x, y in zip(entry.stated, (a["stated"], b["stated"])))
@@ -583,7 +585,11 @@ def study_data(name: str | Path) -> list[ResponseDatum]:
     return read_study(text)
 
 
-_METHODS = ("auto", "linear", "eqlin")
+#: how nonlinear seats are linearized: ``auto``/``eqlin`` the Gaussian linearization, ``scheme_a`` the thesis'
+#: per-harmonic one (eq. 4.32-4.34) at App. IV's harmonic spacing, ``linear`` not at all (the linear part)
+_METHODS = ("auto", "linear", "eqlin", "scheme_a")
+#: samples of the excitation on which App. IV's spacing rule reads the rms spectrum
+SPACING_SAMPLES = 4000
 
 
 class _Evaluator:
@@ -642,9 +648,17 @@ class _Evaluator:
     def spectra(self, psd: PSD) -> list[np.ndarray]:
         f, out = self.f, {}
         self.unconverged = set()                     # designs whose linearization did not converge
+        self.refine = {}                             # scheme A designs: output PSD at any frequencies
+        spacing: dict = {}                           # App. IV's spacing per excitation axis
         for key, (num, outputs) in self.groups.items():
             q = key[3]
-            if num.nonlinear_laws and self.method != "linear":
+            if num.nonlinear_laws and self.method == "scheme_a":
+                r, ok = _scheme_a(num, psd, outputs, f, q, spacing)
+                if not ok:
+                    self.unconverged.add(key)
+                self.refine[key] = (lambda g, o, num=num, q=q:
+                                    _scheme_a(num, psd, [o], g, q, spacing, (f[0], f[-1]))[0][o])
+            elif num.nonlinear_laws and self.method != "linear":
                 g = gaussian_linearization(num, psd, outputs, f, quantity=q, rtol=FIT_RTOL)
                 if not g.linearization.converged.all():
                     self.unconverged.add(key)
@@ -663,12 +677,79 @@ class _Evaluator:
     def __call__(self, psd: PSD) -> tuple[np.ndarray, np.ndarray]:
         """Predicted values and weighted log residuals of every datum."""
         values, res = [], []
-        for d, s in zip(self.data, self.spectra(psd)):
-            v, r = _predict(d, self.f, s)
+        for d, s, (key, o) in zip(self.data, self.spectra(psd), self.where):
+            if key in self.refine and d.kind in ("peak", "peak_frequency"):
+                fp, sp = _refined_peak(self.f, s, d, lambda g: self.refine[key](g, o))
+                v = sp if d.kind == "peak" else fp
+                r = math.log(max(v, 1e-300)) - math.log(d.value)
+            else:
+                v, r = _predict(d, self.f, s)
             r = min(r, 0.0) if d.relation == ">" else max(r, 0.0) if d.relation == "<" else r
             values.append(v)
             res.append(d.weight * r)
         return np.array(values), np.array(res)
+
+
+def harmonic_spacing(psd: PSD, axis: str, f_min: float, f_max: float) -> float:
+    """App. IV's harmonic spacing for excitation axis *axis* of *psd* over *f_min*-*f_max* Hz: half the narrowest
+    half-power band of its third-octave rms spectrum
+    (:func:`symride.excitation.timeseries.rms_half_power_spacing`, on :data:`SPACING_SAMPLES` log samples)."""
+    dense = np.geomspace(f_min, f_max, SPACING_SAMPLES)
+    return rms_half_power_spacing(dense, psd.at(dense).auto[axis])
+
+
+def _scheme_a(num, psd: PSD, outputs, f: np.ndarray, quantity: str, spacing: dict,
+              band: tuple | None = None) -> tuple[dict, bool]:
+    """Output PSDs under scheme A (eq. 4.32-4.34): every excitation axis split into harmonics of App. IV's
+    spacing over *band* (default: *f*'s range; *spacing* caches it per axis), each harmonic linearized at its
+    own amplitude as if it acted alone (axes uncorrelated, their responses added), evaluated on *f*; and
+    whether every linearization converged."""
+    lo, hi = (float(f[0]), float(f[-1])) if band is None else (float(band[0]), float(band[1]))
+    out, ok = {o: np.zeros(f.size) for o in outputs}, True
+    for inp in num.inputs:
+        axis = axis_of_input(inp)
+        if axis not in psd.auto:
+            continue
+        if axis not in spacing:
+            dense = np.geomspace(lo, hi, SPACING_SAMPLES)
+            spacing[axis] = harmonic_spacing(psd, axis, lo, hi) if np.any(psd.at(dense).auto[axis] > 0) else None
+        if spacing[axis] is None:
+            continue
+        res = stochastic_linearization(num, psd, inp, outputs, f_min=lo, f_max=hi, df=spacing[axis],
+                                       quantity=quantity, freqs_hz=f, rtol=FIT_RTOL)
+        ok = ok and bool(res.linearization.converged.all())
+        for o in outputs:
+            out[o] = out[o] + res.psd[o]
+    return out, ok
+
+
+#: zoom rounds of a refined peak (each narrows the bracket four-fold) and local maxima refined
+_ZOOM_ROUNDS, _ZOOM_PEAKS = 8, 3
+
+
+def _refined_peak(f: np.ndarray, s: np.ndarray, d: ResponseDatum, evaluate) -> tuple[float, float]:
+    """(frequency, value) of the largest maximum of the continuous curve *evaluate* within the datum's band:
+    the grid's :data:`_ZOOM_PEAKS` highest local maxima, each bracketed by its neighbours and zoomed on nine
+    log-spaced points per round, :data:`_ZOOM_ROUNDS` rounds (a lightly damped resonance is a peak no grid
+    samples)."""
+    m = np.ones(f.size, bool) if d.band is None else (f >= d.band[0]) & (f <= d.band[1])
+    idx = np.flatnonzero(m)
+    if idx.size < 3:
+        raise IdentificationError(f"datum {d.label!r}: band {d.band} holds fewer than 3 of the analysis "
+                                  f"frequencies ({f[0]:g}-{f[-1]:g} Hz)")
+    sm = s[idx]
+    local = [i for i in range(sm.size) if (i == 0 or sm[i] >= sm[i - 1]) and (i == sm.size - 1 or sm[i] >= sm[i + 1])]
+    best = (float(f[idx[int(np.argmax(sm))]]), float(np.max(sm)))
+    for i in sorted(local, key=lambda i: -sm[i])[:_ZOOM_PEAKS]:
+        lo, hi = f[idx[max(i - 1, 0)]], f[idx[min(i + 1, sm.size - 1)]]
+        for _ in range(_ZOOM_ROUNDS):
+            g = np.geomspace(lo, hi, 9)
+            sg = evaluate(g)
+            j = int(np.argmax(sg))
+            if sg[j] > best[1]:
+                best = (float(g[j]), float(sg[j]))
+            lo, hi = g[max(j - 1, 0)], g[min(j + 1, 8)]
+    return best
 
 
 def _predict(d: ResponseDatum, f: np.ndarray, s: np.ndarray) -> tuple[float, float]:

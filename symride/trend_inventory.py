@@ -76,8 +76,15 @@ class TrendEntry:
         return direction(*self.stated)
 
 
-def direction(a: float, b: float) -> str:
-    """``up`` when *b* > *a*, else ``down`` (as :meth:`symride.identify.StudyComparison.trends`)."""
+#: a predicted change smaller than this (relative) is a tie, ``flat``: the linearizations' tolerance, not a direction
+FLAT = 1e-6
+
+
+def direction(a: float, b: float, flat: float = 0.0) -> str:
+    """``up`` when *b* > *a*, ``down`` when below, ``flat`` when ``|b / a - 1| <= flat`` (a tie; with the
+    default 0, only equality; a table's printed values are never equal within a trend)."""
+    if abs(b - a) <= flat * abs(a):
+        return "flat"
     return "up" if b > a else "down"
 
 

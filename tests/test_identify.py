@@ -439,3 +439,62 @@ def test_unknown_models_sets_and_parameters_are_named_with_their_rows_at_once():
     for p, label, hint in zip(problems, ["no model", "no set", "no parameter", "no axis"],
                               ["nope_model", "sideways", "Qz", "roll"]):
         assert p.startswith(f"datum {label!r}: ") and hint in p and ("valid" in p or "its axes" in p), p
+
+
+# ---------------------------------------------------------------- scheme A at App. IV's spacing
+TABLES = None
+
+
+def _tables():
+    global TABLES
+    if TABLES is None:
+        TABLES = read_study(TABLE_5_1) + read_study(TABLE_5_2) + read_study(TABLE_5_3)
+    return TABLES
+
+
+def test_unknown_method_lists_scheme_a():
+    with pytest.raises(IdentificationError, match="scheme_a"):
+        compare_study(read_study(TABLE_5_1)[:2], get_excitation("silsoe_approx"), method="harmonic")
+
+
+@pytest.mark.parametrize("rows", [slice(40, 46), slice(60, 66)], ids=["cab5-K1-K4", "cab5-C5"])
+def test_scheme_a_leaves_linear_models_alone(rows):
+    data = read_study(TABLE_5_3)[rows]
+    psd = get_excitation("thesis_fit")
+    a = compare_study(data, psd, method="scheme_a")
+    b = compare_study(data, psd)
+    assert [r["predicted"] for r in a.rows] == [r["predicted"] for r in b.rows]
+
+
+@pytest.mark.parametrize("excitation", ["silsoe_approx"])
+def test_scheme_a_scores_do_not_depend_on_the_grid(excitation):
+    """The seats' rows (the nonlinear ones), peaks refined off the grid; exact ties are flat on any grid."""
+    psd = get_excitation(excitation)
+    seats = read_study(TABLE_5_1) + read_study(TABLE_5_2)
+    coarse = compare_study(seats, psd, method="scheme_a", n_freq=300)
+    fine = compare_study(seats, psd, method="scheme_a", n_freq=700)
+    assert coarse.firm_trend_agreement == fine.firm_trend_agreement
+    ratio = np.array([r["predicted"] for r in fine.rows]) / np.array([r["predicted"] for r in coarse.rows])
+    assert np.max(np.abs(ratio - 1)) < 1e-3
+
+
+@pytest.mark.parametrize("model,overrides", [("seat_bounce", {"Fz": 80.0}), ("seat_longitudinal", {"Cx": 800.0})],
+                         ids=["bounce-Fz80", "longitudinal-Cx800"])
+def test_scheme_a_is_the_per_harmonic_linearization_at_the_rule_spacing(model, overrides):
+    """Independent of the evaluator: the harmonic at f linearized alone at amplitude sqrt(2 S df)."""
+    psd = get_excitation("thesis_fit")
+    m = symride.load(model)
+    axis = next(iter(m.spec.ride["operator"]))
+    d = ResponseDatum("row", model, axis, 1.0, overrides=overrides)
+    predicted = compare_study([d], psd, method="scheme_a").rows[0]["predicted"]
+    num = m.numeric("nominal", **overrides)
+    f = np.geomspace(0.2, 20.0, 20000)                    # a fine grid: the evaluator refines its peaks
+    inp = num.inputs[0]
+    ax = inp[:-1]
+    dense = np.geomspace(0.2, 20.0, 4000)
+    df = symride.excitation.timeseries.rms_half_power_spacing(dense, psd.at(dense).auto[ax])
+    S = psd.at(f).auto[ax]
+    out = m.spec.ride["operator"][axis]
+    lin = symride.harmonic_linearization(num, inp, np.sqrt(2 * S * df), f, [out])
+    response = np.abs(lin.H[:, 0]) ** 2 * S
+    assert predicted == pytest.approx(response.max(), rel=1e-4)

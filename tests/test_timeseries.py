@@ -8,7 +8,8 @@ from numpy.testing import assert_allclose
 
 from symride.excitation.library import get_excitation
 from symride.excitation.spectrum import PSD, ExcitationError
-from symride.excitation.timeseries import TimeHistory, half_power_spacing, sine_series, welch
+from symride.excitation.timeseries import (TimeHistory, half_power_spacing, rms_half_power_spacing, rms_spectrum,
+                                          sine_series, welch)
 
 
 @pytest.fixture(scope="module")
@@ -112,3 +113,83 @@ def test_half_power_spacing_and_bad_input(silsoe):
     with pytest.raises(ExcitationError, match="nperseg"):
         welch(TimeHistory(10.0, {"z": np.zeros(100)}), nperseg=1000)
     assert math.isfinite(sine_series(silsoe, n_sines=10).freqs_hz.sum())
+
+
+# ---------------------------------------------------------------- App. IV's spacing rule on the rms spectrum
+R6 = 2 ** (1 / 6)
+
+
+def _boxes(f, *boxes):
+    return sum(((f >= lo) & (f <= hi)).astype(float) * h for lo, hi, h in boxes)
+
+
+def _hand_narrow_box(lo, hi):
+    """A box PSD (1 on lo-hi, hi / lo > 2^(1/3)): the band mean square peaks at f = hi / r with
+    hi (1 - 1/r^2); it falls to half on the right where hi - f / r = half, on the left where the band
+    straddles lo (f r - lo = half) when half <= lo (r^2 - 1), else inside it (f (r - 1/r) = half)."""
+    half = hi * (1 - R6 ** -2) / 2
+    f2 = R6 * (hi - half)
+    f1 = (lo + half) / R6 if half <= lo * (R6 ** 2 - 1) else half / (R6 - 1 / R6)
+    return (f2 - f1) / 2
+
+
+def _hand_short_box(lo, hi):
+    """A box shorter than a band (hi / lo < 2^(1/3)): a plateau of (hi - lo); half of it where the band
+    holds half the box: f r - lo = (hi - lo) / 2 and hi - f / r = (hi - lo) / 2."""
+    half = (hi - lo) / 2
+    return (R6 * (hi - half) - (lo + half) / R6) / 2
+
+
+SPACING_CASES = [
+    ("box-2-3", [(2.0, 3.0, 1.0)], _hand_narrow_box(2.0, 3.0)),
+    ("box-1-4", [(1.0, 4.0, 1.0)], _hand_narrow_box(1.0, 4.0)),
+    ("box-1-4-scaled", [(1.0, 4.0, 7.5)], _hand_narrow_box(1.0, 4.0)),
+    ("short-box-6-7", [(6.0, 7.0, 1.0)], _hand_short_box(6.0, 7.0)),
+    ("two-boxes-narrowest-wins", [(2.0, 3.0, 1.0), (6.0, 7.0, 1.0)], min(_hand_narrow_box(2.0, 3.0),
+                                                                         _hand_short_box(6.0, 7.0))),
+]
+
+
+@pytest.mark.parametrize("boxes,expected", [(b, x) for _, b, x in SPACING_CASES], ids=[c[0] for c in SPACING_CASES])
+def test_rms_half_power_spacing_matches_a_hand_computation(boxes, expected):
+    f = np.linspace(0.3, 12.0, 400001)
+    assert rms_half_power_spacing(f, _boxes(f, *boxes)) == pytest.approx(expected, rel=2e-4)
+
+
+def test_hand_values_are_what_the_docstring_says():
+    assert _hand_narrow_box(2.0, 3.0) == pytest.approx(0.4812, abs=1e-4)
+    assert _hand_short_box(6.0, 7.0) == pytest.approx(0.7526, abs=1e-4)       # (6.5 r - 6.5 / r) / 2
+
+
+def test_rms_spectrum_is_the_band_integral():
+    f = np.linspace(0.5, 10.0, 20001)
+    fc, a2 = rms_spectrum(f, 3.0 * np.ones_like(f))        # white: 3 (r - 1/r) fc
+    assert_allclose(a2, 3.0 * (R6 - 1 / R6) * fc, rtol=1e-6)
+
+
+@pytest.mark.parametrize("n", [2000, 8000], ids=["2000-samples", "8000-samples"])
+def test_spacing_of_a_smooth_spectrum_does_not_depend_on_the_samples(n):
+    psd = get_excitation("silsoe_approx")
+    ref_f = np.geomspace(0.2, 20.0, 32000)
+    ref = rms_half_power_spacing(ref_f, psd.at(ref_f).auto["z"])
+    f = np.geomspace(0.2, 20.0, n)
+    assert rms_half_power_spacing(f, psd.at(f).auto["z"]) == pytest.approx(ref, rel=2e-3)
+
+
+BAD_SPACING = [
+    ("no-peak-white", np.linspace(1, 10, 500), lambda f: np.ones_like(f), "no peak with both half-power points"),
+    ("no-peak-rising", np.linspace(1, 10, 500), lambda f: f ** 3, "no peak with both half-power points"),
+    ("peak-beyond-range", np.linspace(1, 10, 500), lambda f: np.exp(-(f - 11.0) ** 2), "no peak with both"),
+    ("negative-density", np.linspace(1, 10, 500), lambda f: np.sin(f), "finite and >= 0"),
+    ("nan-density", np.linspace(1, 10, 500), lambda f: np.where(f > 5, np.nan, 1.0), "finite and >= 0"),
+    ("decreasing-frequencies", np.linspace(10, 1, 500), lambda f: np.ones_like(f), "increasing"),
+    ("too-narrow", np.linspace(1, 1.2, 50), lambda f: np.ones_like(f), "too narrow for third-octave"),
+    ("two-samples", np.array([1.0, 2.0]), lambda f: np.ones_like(f), "at least 3 frequencies"),
+]
+
+
+@pytest.mark.parametrize("f,density,expected", [(f, d, x) for _, f, d, x in BAD_SPACING],
+                         ids=[b[0] for b in BAD_SPACING])
+def test_rms_half_power_spacing_refuses_what_has_no_spacing(f, density, expected):
+    with pytest.raises(ExcitationError, match=expected):
+        rms_half_power_spacing(f, density(f))

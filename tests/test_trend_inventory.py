@@ -167,3 +167,17 @@ def test_a_users_study_with_other_values_is_not_scored_as_the_thesis():
     assert all(t["status"] is None for t in c.trends())
     assert math.isnan(c.firm_trend_agreement)
     assert c.trend_counts()["unlisted"]["trends"] == 71
+
+
+@pytest.mark.parametrize("a,b,expected", [(1.0, 1.0 + 1e-9, "flat"), (1.0, 1.0 - 1e-9, "flat"), (2.0, 2.1, "up"),
+                                          (2.0, 1.9, "down"), (1.0, 1.0 + 1e-5, "up")],
+                         ids=["tie-up", "tie-down", "up", "down", "small-but-real"])
+def test_predicted_ties_are_flat(a, b, expected):
+    assert T.direction(a, b, T.FLAT) == expected
+
+
+def test_a_flat_prediction_agrees_with_no_trend():
+    comp = _synthetic(0)
+    rows = [{**r, "predicted": 1.0} for r in comp.rows]
+    c = I.StudyComparison(rows)
+    assert c.firm_trend_agreement == 0.0 and all(t["predicted"] == "flat" for t in c.trends())

@@ -40,7 +40,11 @@ sig = lazy_loader.load("scipy.signal", suppress_warning=True)  # imported on fir
 
 from .spectrum import PSD, ExcitationError
 
-__all__ = ["SineSeries", "TimeHistory", "half_power_spacing", "sine_series", "welch"]
+__all__ = ["SineSeries", "TimeHistory", "half_power_spacing", "rms_spectrum", "rms_half_power_spacing", "sine_series",
+           "welch"]
+
+#: ratio of a third-octave band's edges to its centre (the bands of the thesis' rms spectra, Figs. 3.9-3.11)
+THIRD_OCTAVE_HALF = 2 ** (1 / 6)
 
 
 def half_power_spacing(f_n: float, zeta: float) -> float:
@@ -58,6 +62,94 @@ def half_power_spacing(f_n: float, zeta: float) -> float:
     if not (f_n > 0 and zeta > 0):
         raise ExcitationError(f"need f_n > 0 and zeta > 0, got {f_n}, {zeta}")
     return round(zeta * f_n, 15)
+
+
+def rms_spectrum(freqs_hz, density) -> tuple[np.ndarray, np.ndarray]:
+    """The third-octave rms spectrum of a PSD, as a continuous function of the band centre.
+
+    ``a(fc)^2 = integral of S over [fc / 2^(1/6), fc 2^(1/6)]`` (the band rms of Figs. 3.9-3.11,
+    unweighted), from the trapezoidal cumulative integral of *density* over *freqs_hz*, at every
+    sample ``fc`` whose band lies inside the samples' range.
+
+    Returns
+    -------
+    (centres, a2) : arrays of the band centres (Hz) and the band mean squares ``a^2``.
+
+    Raises
+    ------
+    ExcitationError
+        Fewer than 3 samples, frequencies not positive and increasing, a negative or non-finite density,
+        or a range narrower than one third-octave band.
+    """
+    f = np.asarray(freqs_hz, dtype=float).reshape(-1)
+    S = np.asarray(density, dtype=float).reshape(-1)
+    problems = []
+    if f.size < 3 or S.shape != f.shape:
+        problems.append(f"need at least 3 frequencies and one density per frequency, got {f.size} and {S.size}")
+    elif not (np.all(np.isfinite(f)) and f[0] > 0 and np.all(np.diff(f) > 0)):
+        problems.append("frequencies must be finite, > 0 Hz and increasing")
+    elif not (np.all(np.isfinite(S)) and np.all(S >= 0)):
+        problems.append("the density must be finite and >= 0")
+    if problems:
+        raise ExcitationError(problems)
+    r = THIRD_OCTAVE_HALF
+    inside = (f / r >= f[0]) & (f * r <= f[-1])
+    if inside.sum() < 3:
+        raise ExcitationError(f"the spectrum covers {f[0]:g}-{f[-1]:g} Hz: too narrow for third-octave bands")
+    C = np.concatenate([[0.0], np.cumsum(0.5 * (S[1:] + S[:-1]) * np.diff(f))])
+    fc = f[inside]
+    return fc, np.interp(fc * r, f, C) - np.interp(fc / r, f, C)
+
+
+def rms_half_power_spacing(freqs_hz, density) -> float:
+    """Harmonic spacing of App. IV: successive harmonics with overlapping half-power points.
+
+    The thesis fixes the spacing of its harmonics (the sine series of eq. IV.2, and the harmonics of
+    the frequency-dependent linearization, eq. 4.32-4.34) only by "the frequencies f_i must have a
+    spacing such that the successive frequencies have overlapping half-power points", read on the rms
+    spectra of Figs. 3.9-3.11.  Eq. IV.1's cumulative rms has no peaks, so the half-power points are
+    read on the third-octave rms spectrum (:func:`rms_spectrum`): for every peak of ``a^2`` that falls
+    to half its value on both sides before rising above it, the half-power band ``[f1, f2]`` where
+    ``a^2 >= a_peak^2 / 2`` (crossings interpolated linearly).  The spacing is half of the narrowest
+    such band, so that each band holds at least two harmonics (as :func:`half_power_spacing` does for
+    a mode's ``2 zeta f_n``).
+
+    Raises
+    ------
+    ExcitationError
+        Invalid samples (see :func:`rms_spectrum`), or an rms spectrum with no peak that has both
+        half-power points inside the range.
+
+    Examples
+    --------
+    A band-limited white PSD, 1 on 2-3 Hz: its rms spectrum peaks at 3 / 2^(1/6) and falls to half at
+    2.3095 / 2^(1/6) and 2^(1/6) (3 - 0.3095), a band of 0.9625 Hz:
+
+    >>> f = np.linspace(0.5, 8.0, 150001)
+    >>> round(rms_half_power_spacing(f, ((f >= 2) & (f <= 3)).astype(float)), 3)
+    0.481
+    """
+    fc, a2 = rms_spectrum(freqs_hz, density)
+    widths = []
+    for i in range(1, fc.size - 1):
+        if not (a2[i] > a2[i - 1] and a2[i] >= a2[i + 1]):
+            continue
+        half = a2[i] / 2
+        edges = []
+        for step in (-1, 1):
+            j = i
+            while 0 <= j + step < fc.size and a2[j + step] > half and a2[j + step] <= a2[i]:
+                j += step
+            k = j + step
+            if not (0 <= k < fc.size) or a2[k] > a2[i]:
+                break                               # a shoulder of a higher peak, or the range ends first
+            edges.append(float(np.interp(half, [a2[k], a2[j]], [fc[k], fc[j]])))
+        if len(edges) == 2:
+            widths.append(edges[1] - edges[0])
+    if not widths:
+        raise ExcitationError("the rms spectrum has no peak with both half-power points inside "
+                              f"{fc[0]:g}-{fc[-1]:g} Hz (band centres): no spacing follows from App. IV's rule")
+    return min(widths) / 2
 
 
 @dataclass(frozen=True)

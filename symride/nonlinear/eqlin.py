@@ -438,7 +438,7 @@ def _scale(Y, f, quantity):
 
 def stochastic_linearization(num: NumericModel, psd, input: str, outputs: Sequence[str], *, f_min: float,
                              f_max: float, df: float, quantity: str = "acceleration",
-                             **kwargs) -> StochasticResult:
+                             freqs_hz=None, **kwargs) -> StochasticResult:
     """Scheme A as the thesis does it (eq. 4.32-4.34): each harmonic linearized at its own amplitude.
 
     The excitation's auto-spectrum of *input*'s axis is split into
@@ -452,6 +452,11 @@ def stochastic_linearization(num: NumericModel, psd, input: str, outputs: Sequen
     locks the seat, although the whole spectrum together makes it slide.
     :func:`gaussian_linearization` has no such dependence and is the one to
     compare with time integration.
+
+    With *freqs_hz*, the harmonics' responses are evaluated at those frequencies (within *f_min* to
+    *f_max*), each still linearized at the amplitude ``sqrt(2 S(f) df)`` of a harmonic of spacing *df*:
+    the response curve of the scheme at that spacing, sampled as finely as wanted (the spacing
+    itself: :func:`symride.excitation.timeseries.rms_half_power_spacing`, App. IV's rule).
     """
     from_axis = input[:-1] if input.endswith("0") else input
     if from_axis not in psd.auto:
@@ -459,8 +464,13 @@ def stochastic_linearization(num: NumericModel, psd, input: str, outputs: Sequen
                                  f"(axes: {', '.join(psd.axes)})")
     if not (0 < f_min < f_max and df > 0):
         raise LinearizationError(f"need 0 < f_min < f_max and df > 0, got {f_min}, {f_max}, {df}")
-    n = max(1, int(round((f_max - f_min) / df)))
-    f = f_min + (np.arange(n) + 0.5) * df
+    if freqs_hz is None:
+        n = max(1, int(round((f_max - f_min) / df)))
+        f = f_min + (np.arange(n) + 0.5) * df
+    else:
+        f = np.asarray(freqs_hz, dtype=float).reshape(-1)
+        if f.size == 0 or not np.all(np.isfinite(f)) or f.min() < f_min or f.max() > f_max:
+            raise LinearizationError(f"freqs_hz must be finite and within f_min to f_max ({f_min}-{f_max} Hz)")
     S = psd.at(f).auto[from_axis]
     keep = S > 0
     amplitude = np.sqrt(2 * np.where(keep, S, 1e-30) * df)
