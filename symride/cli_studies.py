@@ -61,9 +61,10 @@ def _scores(result, fitted: bool = True) -> str:
     firm = result.trend_counts()["firm"]
     firm_text = (f"firm trends {firm['agreeing']}/{firm['trends']} ({pct(result.firm_trend_agreement)}) as the "
                  "thesis; " if firm["trends"] else "")
+    scales = "".join(f"; {name} magnitudes x {value:.3g} (free scale)" for name, value in result.scales.items())
     return (f"{firm_text}trends {sum(x['agrees'] for x in t)}/{len(t)} ({pct(result.trend_agreement)}) as stated; median "
             f"error {pct(result.fit_error)}{' fitted' if fitted else ''}{held}; bounds met "
-            f"{pct(result.bounds_satisfied)}")
+            f"{pct(result.bounds_satisfied)}{scales}")
 
 
 def cmd_identify(args) -> None:
