@@ -36,6 +36,7 @@ import numpy as np
 
 import symride
 from symride import identify as I
+from symride.criteria import iso2631_1985 as iso85
 from symride.excitation.datafile import write_psd_file
 from symride._io import write_text_atomic
 
@@ -47,6 +48,10 @@ FORMS = [I.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), I.PeakForm("x", ((0.5, 1.6),
          I.PeakForm("y", ((0.5, 2.0), (2.0, 5.0))), I.PeakForm("theta", ((0.3, 1.5), (1.5, 3.5))),
          I.PeakForm("phi", ((0.5, 2.0), (2.0, 4.5)))]
 FREQS = np.round(np.geomspace(0.2, 20.0, 241), 6)
+#: the bounce start of both fits (issue 23): the tractor's 2.6-2.65 Hz resonance (sect. 5.1, eq. 3.2) as the main
+#: peak and a shoulder at 1 Hz, 3 % of it, the power the 1.25-1.3 Hz seat resonance needs (sect. 5.2: "excessively
+#: large resonant peak around 1.25 Hz"); the other axes start from the previous fit (scripts/results/thesis_fit.json)
+BOUNCE_START = {"z.A1": 0.165, "z.fc1": 1.0, "z.B1": 0.25, "z.A2": 5.5, "z.fc2": 2.65, "z.B2": 0.15, "z.floor": 1e-3}
 
 
 def load_data() -> tuple[list, list]:
@@ -69,12 +74,49 @@ def _scores(fit, mask) -> dict:
     rows = [r for r, m in zip(fit.rows, mask) if m]
     sub = I.StudyComparison(rows)
     t = sub.trends()
+    firm = sub.trend_counts()["firm"]
     return {"rows": len(rows), "trends": len(t), "trends_agreeing": sum(x["agrees"] for x in t),
-            "trend_agreement": sub.trend_agreement, "fit_error": sub.fit_error, "holdout_error": sub.holdout_error,
-            "bounds_satisfied": sub.bounds_satisfied}
+            "trend_agreement": sub.trend_agreement, "firm_trends": firm["trends"],
+            "firm_trends_agreeing": firm["agreeing"], "firm_trend_agreement": sub.firm_trend_agreement,
+            "fit_error": sub.fit_error, "holdout_error": sub.holdout_error, "bounds_satisfied": sub.bounds_satisfied}
 
 
-def markdown(holdout, shipped, approx, origin, meta) -> str:
+#: the exposures the text states for the optimal designs (sect. 6.4.1, 6.4.2), with what it says of each
+EXPOSURES = [("optimal bounce seat", "seat_bounce", "vertical",
+              "exceeds the 4 h boundary at the tractor's 2.6 Hz (not at its own 1.25 Hz); 'very satisfactory' "
+              "for 2.5 h"),
+             ("optimal longitudinal seat", "seat_longitudinal", "longitudinal", "'well within' the 4 h boundary"),
+             ("optimal cab, longitudinal", "cab5", "longitudinal", "'close to' the 4 h boundary")]
+
+
+def exposures(psd) -> list[dict]:
+    """Allowable ISO 2631 (1985) FDP exposure of each of :data:`EXPOSURES` under *psd*, and the third-octave band
+    that exceeds the 4 h boundary most (its weighted rms over the 4 h flat level), on 2000 log frequencies
+    0.2-20 Hz (the seats Gaussian-linearized)."""
+    f = np.geomspace(0.2, 20.0, 2000)
+    data = [I.ResponseDatum(label, model, axis, 4.0, set="optimal", kind="exposure")
+            for label, model, axis, _ in EXPOSURES]
+    ev = I._Evaluator(data, "auto", f)
+    out = []
+    for (label, model, axis, says), s in zip(EXPOSURES, ev.spectra(psd)):
+        crit = I.RIDE_AXES[axis][0]
+        centres, band = iso85.band_rms(f, s)
+        ratio = iso85.old_weighting(crit, centres) * band / iso85.flat_level(crit, 4.0)
+        k = int(np.nanargmax(ratio))
+        hours = iso85.allowable_exposure(centres, band, crit).hours
+        out.append({"design": label, "model": model, "axis": axis, "text": says, "hours": hours,
+                    "worst_band_hz": float(centres[k]), "worst_over_4h": float(ratio[k])})
+    return out
+
+
+def firm_heldout(fit) -> tuple[int, int]:
+    """(agreeing, total) firm trends into or out of a held-out row."""
+    held = {r["label"] for r in fit.rows if r["holdout"]}
+    t = [x for x in fit.trends() if x["status"] == "firm" and (x["from"] in held or x["to"] in held)]
+    return sum(x["agrees"] for x in t), len(t)
+
+
+def markdown(holdout, shipped, approx, origin, meta, extra) -> str:
     h, s, a_ = summary(holdout, origin), summary(shipped, origin), summary(approx, origin)
     pct = lambda v: "-" if v != v else f"{100 * v:.0f} %"
     lines = ["# The thesis' floor spectrum, fitted to the thesis' own results", "",
@@ -98,6 +140,7 @@ def markdown(holdout, shipped, approx, origin, meta) -> str:
                  f"{name} x {value:.3g}" for name, value in shipped.scales.items()) + " (shipped fit). "
              "Every row varies one parameter from its table's own baseline set (the models' table5_* sets, "
              "each value citing its cells).", "",
+             *_firm_section(extra, pct),
              "## Scores", "",
              "| data | rows | trends as the thesis | median error (fitted) | median error (held out) | bounds met |",
              "|---|---:|---:|---:|---:|---:|"]
@@ -144,6 +187,34 @@ def markdown(holdout, shipped, approx, origin, meta) -> str:
     return "\n".join(lines)
 
 
+def _firm_section(extra, pct) -> list[str]:
+    lines = ["## Firm trends and the exposures the text states", "",
+             "The trend inventory (`symride/excitation/data/thesis_trends.toml`) classes each of the tables' 71 trends "
+             "(successive rows of one parameter's block): `contradicted` where a sentence of the thesis says the "
+             "opposite (2: the K_phi rows of Table 5.2 against sect. 5.4.2 (iii), 'softer torsional shaft provides "
+             "better roll response'), `within reading noise` where the printed change is below 10 % (10), `firm` "
+             "otherwise (59). The firm-trend score is the fraction of the firm trends predicted in the thesis' "
+             "direction. Scheme A is the thesis' own per-harmonic linearization (eq. 4.32-4.34) at App. IV's "
+             "spacing (half the narrowest half-power band of the input's third-octave rms spectrum). The fit "
+             f"weighs each firm trend predicted the wrong way (trend weight {extra['trend_weight']:g}, margin "
+             f"{100 * I.TREND_MARGIN:.0f} %) beside the magnitudes.", "",
+             "| spectrum | firm trends, Gaussian | firm trends, scheme A | firm trends into held-out rows |",
+             "|---|---:|---:|---:|"]
+    for name, row in extra["scores"].items():
+        g, a = row["gaussian"], row["scheme_a"]
+        held = row.get("heldout")
+        lines.append(f"| {name} | {g[0]}/{g[1]} ({pct(g[0] / g[1])}) | {a[0]}/{a[1]} ({pct(a[0] / a[1])}) | "
+                     + (f"{held[0]}/{held[1]} ({pct(held[0] / held[1])})" if held else "-") + " |")
+    lines += ["", "| design | the text says | spectrum | allowable exposure (h) | band exceeding 4 h most | "
+              "its weighted rms / 4 h level |", "|---|---|---|---:|---:|---:|"]
+    for name, rows in extra["exposures"].items():
+        for e in rows:
+            hours = "< 1 min" if e["hours"] is None else f"{e['hours']:.2f}"
+            lines.append(f"| {e['design']} | {e['text']} | {name} | {hours} | {e['worst_band_hz']:g} Hz | "
+                         f"{e['worst_over_4h']:.2f} |")
+    return lines + [""]
+
+
 def _reevaluate(rows, saved: dict) -> I.Identification:
     """A saved fit's parameters, its rows predicted again by the current code."""
     params = saved["parameters"]
@@ -156,30 +227,39 @@ def _reevaluate(rows, saved: dict) -> I.Identification:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--starts", type=int, default=3)
-    p.add_argument("--max-nfev", type=int, default=60)
+    p.add_argument("--starts", type=int, default=1)
+    p.add_argument("--max-nfev", type=int, default=8)
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--text-weight", type=float, default=1.0)
     p.add_argument("--reuse", action="store_true")
+    p.add_argument("--trend-weight", type=float, default=2.0,
+                   help="weight of the firm-trend residuals (identify_input trend_weight; 0: magnitudes only)")
     args = p.parse_args(argv)
     t0 = time.perf_counter()
     data, origin = load_data()
     if args.text_weight != 1.0:
         data = [replace(d, weight=d.weight * args.text_weight) if o == "text" else d for d, o in zip(data, origin)]
     held = I.mark_holdout(data, 1 / 3, args.seed)
+    saved = json.loads((ROOT / "scripts" / "results" / "thesis_fit.json").read_text())
+    # the spectrum this fit replaces (a re-evaluation keeps the one the saved fit replaced)
+    previous = saved.get("previous_parameters", saved["shipped"]["parameters"]) if args.reuse else \
+        saved["shipped"]["parameters"]
     if args.reuse:
-        saved = json.loads((ROOT / "scripts" / "results" / "thesis_fit.json").read_text())
         holdout, shipped = (_reevaluate(rows, saved[key]) for rows, key in ((held, "holdout"), (data, "shipped")))
         minutes = saved["meta"]["minutes"]
         print("re-evaluated the saved fits")
     else:
-        holdout = I.identify_input(held, FORMS, starts=args.starts, seed=args.seed, max_nfev=args.max_nfev)
+        start = {**previous, **BOUNCE_START}
+        holdout = I.identify_input(held, FORMS, starts=args.starts, seed=args.seed, max_nfev=args.max_nfev,
+                                   initial=start, trend_weight=args.trend_weight)
         print(f"hold-out fit: {holdout.status}, {holdout.evaluations} evaluations, {time.perf_counter() - t0:.0f} s")
-        shipped = I.identify_input(data, FORMS, initial=holdout.parameters, max_nfev=args.max_nfev)
+        shipped = I.identify_input(data, FORMS, initial=holdout.parameters, max_nfev=args.max_nfev,
+                                   trend_weight=args.trend_weight)
         minutes = (time.perf_counter() - t0) / 60
     print(f"shipped fit: {shipped.status}, {shipped.evaluations} evaluations, {minutes:.1f} min")
     meta = {"date": datetime.date.today().isoformat(), "minutes": minutes, "starts": args.starts,
-            "max_nfev": args.max_nfev, "seed": args.seed, "text_weight": args.text_weight}
+            "max_nfev": args.max_nfev, "seed": args.seed, "text_weight": args.text_weight,
+            "trend_weight": args.trend_weight}
     if args.text_weight != 1.0:
         (ROOT / "scripts" / "results").mkdir(exist_ok=True)
         write_text_atomic(ROOT / "scripts" / "results" / f"thesis_fit_text_weight_{args.text_weight:g}.json",
@@ -201,12 +281,26 @@ def main(argv=None) -> int:
                                  + "; ".join(f"{k} = {v:.4g}" for k, v in shipped.parameters.items()))
     write_psd_file(psd, DATA / "thesis_fit.psd")
     approx = I.compare_study(data, symride.get_excitation("silsoe_approx"))
-    write_text_atomic(ROOT / "docs" / "thesis-fit.md", markdown(holdout, shipped, approx, origin, meta))
+    tables = [d for d, o in zip(data, origin) if o != "text"]
+    before = I.Identification([], tuple(FORMS), previous).psd(I.FIT_FREQS, name="previous thesis_fit")
+    spectra = {"previous `thesis_fit`": before, "`thesis_fit` (this fit)": psd,
+               "`silsoe_approx`": symride.get_excitation("silsoe_approx")}
+    extra = {"trend_weight": args.trend_weight, "scores": {}, "exposures": {}}
+    for name, spectrum in spectra.items():
+        row = {}
+        for method, key in (("auto", "gaussian"), ("scheme_a", "scheme_a")):
+            firm = I.compare_study(tables, spectrum, method=method).trend_counts()["firm"]
+            row[key] = (firm["agreeing"], firm["trends"])
+        extra["scores"][name] = row
+        extra["exposures"][name] = exposures(spectrum)
+    extra["scores"]["`thesis_fit` (this fit)"]["heldout"] = firm_heldout(holdout)
+    write_text_atomic(ROOT / "docs" / "thesis-fit.md", markdown(holdout, shipped, approx, origin, meta, extra))
     (ROOT / "scripts" / "results").mkdir(exist_ok=True)
     write_text_atomic(ROOT / "scripts" / "results" / "thesis_fit.json", json.dumps(
         {"meta": meta, "holdout": {**holdout.as_dict(), "summary": summary(holdout, origin)},
          "shipped": {**shipped.as_dict(), "summary": summary(shipped, origin)},
-         "silsoe_approx": {**approx.as_dict(), "summary": summary(approx, origin)}, "origin": origin}, indent=1))
+         "silsoe_approx": {**approx.as_dict(), "summary": summary(approx, origin)}, "origin": origin,
+         "firm_and_exposures": extra, "previous_parameters": previous}, indent=1))
     return 0
 
 

@@ -489,6 +489,25 @@ def thesis_trend_inventory() -> dict:
     return listed
 
 
+#: the least log change a trend residual asks in the thesis' direction (2 %: a tie is not a trend)
+TREND_MARGIN = 0.02
+
+
+def _firm_pairs(data: Sequence[ResponseDatum]) -> list[tuple[int, int, int]]:
+    """(i, j, +1 / -1) per ``firm`` trend of the thesis' inventory between rows i -> j of *data*."""
+    inventory = thesis_trend_inventory()
+    index = {d.label: k for k, d in enumerate(data)}
+    rows = [{"label": d.label, "model": d.model, "axis": d.axis, "parameter": d.parameter, "kind": d.kind,
+             "relation": d.relation, "stated": d.value} for d in data]
+    out = []
+    for a, b in _successive_pairs(rows):
+        e = inventory.get((a["label"], b["label"]))
+        if e is not None and e.status == _inv.FIRM and all(
+                math.isclose(x, y, rel_tol=1e-9) for x, y in zip(e.stated, (a["stated"], b["stated"]))):
+            out.append((index[a["label"]], index[b["label"]], 1 if e.direction == "up" else -1))
+    return out
+
+
 def _median_error(rows) -> float:
     return float(np.median([abs(r["ratio"] - 1) for r in rows])) if rows else math.nan
 
@@ -930,7 +949,7 @@ def compare_study(data: Sequence[ResponseDatum], psd: PSD, *, method: str = "aut
 
 def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, method: str = "auto",
                    n_freq: int = 300, max_nfev: int = 200, starts: int = 1, seed: int = 0,
-                   initial: Mapping[str, float] | None = None) -> Identification:
+                   initial: Mapping[str, float] | None = None, trend_weight: float = 0.0) -> Identification:
     """Fit the spectra of *forms* so that every fitted datum's model gives its stated response.
 
     The residual of a datum is ``weight * (ln(predicted) - ln(stated))`` (for an exposure, of the
@@ -940,6 +959,12 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
     the fit also starts from ``starts - 1`` points drawn uniformly in the log bounds (seeded by
     *seed*) and keeps the lowest cost.  *initial* (parameter name -> value, e.g. an earlier fit's
     ``parameters``) replaces the default first start for the names it gives.
+
+    With *trend_weight* > 0, every ``firm`` trend of the thesis' inventory between two fitted rows adds the
+    residual ``trend_weight * max(0, TREND_MARGIN - s ln(b / a))`` (``a``, ``b`` the two predictions, ``s``
+    +1 for a stated rise, -1 for a fall): nothing when the prediction moves the thesis' way by at least
+    :data:`TREND_MARGIN`, a cost growing with the wrong-way change otherwise.  Trends into held-out rows are
+    left out, so that they are predicted, not fitted.
 
     Raises
     ------
@@ -977,8 +1002,17 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
                                   + ": hold out fewer rows or use fewer peaks")
     everything = _Evaluator(data, method, f)
 
+    if not (_number(trend_weight) and 0 <= trend_weight <= 100):
+        raise IdentificationError(f"trend_weight must be a number in [0, 100], got {trend_weight!r}")
+    pairs = _firm_pairs([data[i] for i in fitted_idx]) if trend_weight > 0 else []
+
     def residuals(x):
-        return fitted(_spectrum(forms, np.exp(x), f))[1]
+        values, res = fitted(_spectrum(forms, np.exp(x), f))
+        if not pairs:
+            return res
+        logs = np.log(np.maximum(values, 1e-300))
+        trend = [trend_weight * max(0.0, TREND_MARGIN - sign * (logs[j] - logs[i])) for i, j, sign in pairs]
+        return np.concatenate([res, trend])
 
     rng = np.random.default_rng(check_seed(seed))
     sol, nfev = None, 0

@@ -181,3 +181,21 @@ def test_a_flat_prediction_agrees_with_no_trend():
     rows = [{**r, "predicted": 1.0} for r in comp.rows]
     c = I.StudyComparison(rows)
     assert c.firm_trend_agreement == 0.0 and all(t["predicted"] == "flat" for t in c.trends())
+
+
+# ---------------------------------------------------------------- firm trends as fit residuals
+@pytest.mark.parametrize("held,expected", [((), 14), (("Kz = 8.5 kN/m",), 13), (("Kc = 30 kN/m", "Fy = 40 N"), 12)],
+                         ids=["none-held", "middle-row-held", "two-rows-held"])
+def test_firm_pairs_of_the_fitted_rows(held, expected):
+    data = [d for d in I.study_data("table5.1") if d.label not in held]
+    pairs = I._firm_pairs(data)
+    assert len(pairs) == expected
+    for i, j, sign in pairs:
+        assert sign == (1 if data[j].value > data[i].value else -1)
+
+
+@pytest.mark.parametrize("weight", [-1.0, float("nan"), 1000.0, "2"], ids=["negative", "nan", "huge", "string"])
+def test_trend_weight_is_checked(weight):
+    data = I.study_data("table5.1")[:10]
+    with pytest.raises(I.IdentificationError, match="trend_weight"):
+        I.identify_input(data, [I.PeakForm("z", ((1.0, 4.0),))], trend_weight=weight, max_nfev=1)
