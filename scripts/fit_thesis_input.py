@@ -49,9 +49,12 @@ FORMS = [I.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), I.PeakForm("x", ((0.5, 1.6),
          I.PeakForm("phi", ((0.5, 2.0), (2.0, 4.5)))]
 FREQS = np.round(np.geomspace(0.2, 20.0, 241), 6)
 #: the bounce start of both fits (issue 23): the tractor's 2.6-2.65 Hz resonance (sect. 5.1, eq. 3.2) as the main
-#: peak and a shoulder at 1 Hz, 3 % of it, the power the 1.25-1.3 Hz seat resonance needs (sect. 5.2: "excessively
-#: large resonant peak around 1.25 Hz"); the other axes start from the previous fit (scripts/results/thesis_fit.json)
-BOUNCE_START = {"z.A1": 0.165, "z.fc1": 1.0, "z.B1": 0.25, "z.A2": 5.5, "z.fc2": 2.65, "z.B2": 0.15, "z.floor": 1e-3}
+#: peak (B 0.15) and a shoulder at 1 Hz, 4 % of it (B 0.15), the power the 1.25-1.3 Hz seat resonance needs
+#: (sect. 5.2: "excessively large resonant peak around 1.25 Hz").  Unfitted, on the tables' baselines, with silsoe_approx
+#: on the other axes, it puts all
+#: 9 firm bounce trends of Tables 5.1 and 5.3 in the thesis' direction (of 0.10-0.20 x 2-8 % x 0.15-0.25 x 1-1.25 Hz
+#: tried, the best).  The other axes start from the previous fit (scripts/results/thesis_fit.json).
+BOUNCE_START = {"z.A1": 0.22, "z.fc1": 1.0, "z.B1": 0.15, "z.A2": 5.5, "z.fc2": 2.65, "z.B2": 0.15, "z.floor": 1e-3}
 
 
 def load_data() -> tuple[list, list]:
@@ -195,9 +198,13 @@ def _firm_section(extra, pct) -> list[str]:
              "better roll response'), `within reading noise` where the printed change is below 10 % (10), `firm` "
              "otherwise (59). The firm-trend score is the fraction of the firm trends predicted in the thesis' "
              "direction. Scheme A is the thesis' own per-harmonic linearization (eq. 4.32-4.34) at App. IV's "
-             "spacing (half the narrowest half-power band of the input's third-octave rms spectrum). The fit "
-             f"weighs each firm trend predicted the wrong way (trend weight {extra['trend_weight']:g}, margin "
-             f"{100 * I.TREND_MARGIN:.0f} %) beside the magnitudes.", "",
+             "spacing (half the narrowest half-power band of the input's third-octave rms spectrum). "
+             + (f"The fit weighs each firm trend predicted the wrong way (trend weight {extra['trend_weight']:g}, "
+                f"margin {100 * I.TREND_MARGIN:.0f} %) beside the magnitudes." if extra["trend_weight"] > 0 else
+                "The shipped fit weighs the magnitudes and statements only (`--trend-weight 0`); fits that also "
+                "weigh the firm trends (`--bounce-start --trend-weight W`) moved the exposures towards the text "
+                "but did not reach 90 % of the firm trends and lost text statements (the floor's lateral peak "
+                "left 1.1 Hz), so they are not shipped."), "",
              "| spectrum | firm trends, Gaussian | firm trends, scheme A | firm trends into held-out rows |",
              "|---|---:|---:|---:|"]
     for name, row in extra["scores"].items():
@@ -227,13 +234,15 @@ def _reevaluate(rows, saved: dict) -> I.Identification:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--starts", type=int, default=1)
-    p.add_argument("--max-nfev", type=int, default=8)
+    p.add_argument("--starts", type=int, default=3)
+    p.add_argument("--max-nfev", type=int, default=60)
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--text-weight", type=float, default=1.0)
     p.add_argument("--reuse", action="store_true")
-    p.add_argument("--trend-weight", type=float, default=2.0,
+    p.add_argument("--trend-weight", type=float, default=0.0,
                    help="weight of the firm-trend residuals (identify_input trend_weight; 0: magnitudes only)")
+    p.add_argument("--bounce-start", action="store_true",
+                   help="start both fits from BOUNCE_START on z and the previous fit on the other axes")
     args = p.parse_args(argv)
     t0 = time.perf_counter()
     data, origin = load_data()
@@ -249,7 +258,7 @@ def main(argv=None) -> int:
         minutes = saved["meta"]["minutes"]
         print("re-evaluated the saved fits")
     else:
-        start = {**previous, **BOUNCE_START}
+        start = {**previous, **BOUNCE_START} if args.bounce_start else None
         holdout = I.identify_input(held, FORMS, starts=args.starts, seed=args.seed, max_nfev=args.max_nfev,
                                    initial=start, trend_weight=args.trend_weight)
         print(f"hold-out fit: {holdout.status}, {holdout.evaluations} evaluations, {time.perf_counter() - t0:.0f} s")
@@ -259,7 +268,7 @@ def main(argv=None) -> int:
     print(f"shipped fit: {shipped.status}, {shipped.evaluations} evaluations, {minutes:.1f} min")
     meta = {"date": datetime.date.today().isoformat(), "minutes": minutes, "starts": args.starts,
             "max_nfev": args.max_nfev, "seed": args.seed, "text_weight": args.text_weight,
-            "trend_weight": args.trend_weight}
+            "trend_weight": args.trend_weight, "bounce_start": args.bounce_start}
     if args.text_weight != 1.0:
         (ROOT / "scripts" / "results").mkdir(exist_ok=True)
         write_text_atomic(ROOT / "scripts" / "results" / f"thesis_fit_text_weight_{args.text_weight:g}.json",
@@ -283,8 +292,10 @@ def main(argv=None) -> int:
     approx = I.compare_study(data, symride.get_excitation("silsoe_approx"))
     tables = [d for d, o in zip(data, origin) if o != "text"]
     before = I.Identification([], tuple(FORMS), previous).psd(I.FIT_FREQS, name="previous thesis_fit")
-    spectra = {"previous `thesis_fit`": before, "`thesis_fit` (this fit)": psd,
+    spectra = {"previous `thesis_fit`": before, "`thesis_fit`": psd,
                "`silsoe_approx`": symride.get_excitation("silsoe_approx")}
+    if previous == shipped.parameters:
+        del spectra["previous `thesis_fit`"]
     extra = {"trend_weight": args.trend_weight, "scores": {}, "exposures": {}}
     for name, spectrum in spectra.items():
         row = {}
@@ -293,7 +304,7 @@ def main(argv=None) -> int:
             row[key] = (firm["agreeing"], firm["trends"])
         extra["scores"][name] = row
         extra["exposures"][name] = exposures(spectrum)
-    extra["scores"]["`thesis_fit` (this fit)"]["heldout"] = firm_heldout(holdout)
+    extra["scores"]["`thesis_fit`"]["heldout"] = firm_heldout(holdout)
     write_text_atomic(ROOT / "docs" / "thesis-fit.md", markdown(holdout, shipped, approx, origin, meta, extra))
     (ROOT / "scripts" / "results").mkdir(exist_ok=True)
     write_text_atomic(ROOT / "scripts" / "results" / "thesis_fit.json", json.dumps(
