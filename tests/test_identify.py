@@ -13,6 +13,7 @@ import symride
 from conftest import sdof_model_text
 from symride.cli import main
 from symride.excitation.library import get_excitation
+from symride.modelfile.spec import parse_source
 from symride.identify import (FLOOR, TABLE_5_1, TABLE_5_2, TABLE_5_3, IdentificationError, PeakForm, ResponseDatum,
                               compare_study, identify_input, mark_holdout, read_study)
 
@@ -504,7 +505,6 @@ def test_scheme_a_is_the_per_harmonic_linearization_at_the_rule_spacing(model, o
 
 
 # ---------------------------------------------------------------- issue 23: the tables' own baselines and units
-from symride.modelfile.spec import parse_source                                           # noqa: E402
 
 _TABLE_FILES = {"Table 5.1": TABLE_5_1, "Table 5.2": TABLE_5_2, "Table 5.3": TABLE_5_3}
 _COLUMNS = {"BOUNCE": "vertical", "LONGITUDINAL": "longitudinal", "LATERAL": "lateral", "PITCH": "pitch",
