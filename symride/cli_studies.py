@@ -48,7 +48,8 @@ def _print_rows(result) -> None:
     for r in result.table():
         rel = "" if r["relation"] == "=" else r["relation"]
         mark = "" if r["satisfied"] is None else ("  (met)" if r["satisfied"] else "  (NOT met)")
-        print(f"  {r['label'][:44]:<44} {rel:>1}{r['stated']:8.3g} {r['predicted']:9.3g}  {r['trend']}"
+        status = "" if r["trend_status"] in (None, "firm") else f" ({r['trend_status']})"
+        print(f"  {r['label'][:44]:<44} {rel:>1}{r['stated']:8.3g} {r['predicted']:9.3g}  {r['trend']}{status}"
               f"{mark}{'  (held out)' if r['holdout'] else ''}"
               f"{'' if r['converged'] else '  (WARNING: linearization not converged)'}")
 
@@ -57,8 +58,11 @@ def _scores(result, fitted: bool = True) -> str:
     pct = lambda v: "-" if v != v else f"{100 * v:.0f} %"
     t = result.trends()
     held = f", {pct(result.holdout_error)} held out" if result.holdout_error == result.holdout_error else ""
+    firm = result.trend_counts()["firm"]
+    firm_text = (f"firm trends {firm['agreeing']}/{firm['trends']} ({pct(result.firm_trend_agreement)}) as the "
+                 "thesis; " if firm["trends"] else "")
     scales = "".join(f"; {name} magnitudes x {value:.3g} (free scale)" for name, value in result.scales.items())
-    return (f"trends {sum(x['agrees'] for x in t)}/{len(t)} ({pct(result.trend_agreement)}) as stated; median "
+    return (f"{firm_text}trends {sum(x['agrees'] for x in t)}/{len(t)} ({pct(result.trend_agreement)}) as stated; median "
             f"error {pct(result.fit_error)}{' fitted' if fitted else ''}{held}; bounds met "
             f"{pct(result.bounds_satisfied)}{scales}")
 
@@ -74,7 +78,7 @@ def cmd_identify(args) -> None:
     if args.excitation:
         if args.form or args.write is not None or args.starts != 1:
             raise CLIError("--excitation compares a given spectrum: no --form, --starts or --write")
-        result = _identify.compare_study(data, _library.get_excitation(args.excitation))
+        result = _identify.compare_study(data, _library.get_excitation(args.excitation), method=args.method)
         if args.json:
             _emit(result.as_dict())
             return
@@ -90,7 +94,7 @@ def cmd_identify(args) -> None:
         if not forms:
             raise CLIError(f"study {args.study!r} reads none of the default axes z, x, y "
                            f"(it reads {', '.join(sorted(read)) or 'none'}): give --form AXIS:LO-HI")
-    result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed)
+    result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed, method=args.method)
     if args.write is not None:
         _datafile.write_psd_file(result.psd(name=Path(args.write).stem), args.write)
     if args.json:
@@ -365,6 +369,9 @@ def add_commands(sub) -> None:
     p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice and of the random starts "
                    "(default 1)")
     p.add_argument("--write", metavar="FILE.psd", help="write the fitted spectrum as a PSD data file")
+    p.add_argument("--method", choices=("auto", "eqlin", "scheme_a"), default="auto",
+                   help="linearization of the nonlinear seats: the Gaussian one (auto, eqlin; default) or the "
+                        "thesis' per-harmonic scheme A at App. IV's harmonic spacing (scheme_a)")
     _add_json(p)
     p.set_defaults(func=cmd_identify)
 

@@ -33,6 +33,7 @@ Studies are TOML files (``[[rows]]`` of datum fields); the thesis' Tables
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -49,12 +50,14 @@ from .criteria import iso2631_1985 as iso85
 from .errors import SymrideError
 from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
 from .registry import load
-from .nonlinear.eqlin import gaussian_linearization
+from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
+from .excitation.timeseries import rms_half_power_spacing
 from .ride import RIDE_AXES
+from . import trend_inventory as _inv
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
            "identify_input", "compare_study", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",
-           "KINDS", "RELATIONS", "FLOOR", "STUDY_UNITS", "SCALES",
+           "KINDS", "RELATIONS", "FLOOR", "STUDY_UNITS", "SCALES", "thesis_trend_inventory",
            "TABLE_5_1", "TABLE_5_2", "TABLE_5_3", "STATEMENTS", "THESIS_STUDIES"]
 
 #: the thesis' Table 5.1 (translational seats) as a study file
@@ -275,19 +278,21 @@ class StudyComparison:
 
     def trends(self) -> list[dict]:
         """Per pair of successive rows (in file order) varying the same parameter of the same model on
-        the same axis: the direction of the stated and of the predicted change (``up``, ``down``) and
-        whether they agree."""
-        groups: dict = {}
-        for r in self.rows:
-            if r["parameter"] is not None and r["kind"] == "peak" and r["relation"] == "=":
-                groups.setdefault((r["model"], r["axis"], r["parameter"]), []).append(r)
+        the same axis: the direction of the stated and of the predicted change (``up``, ``down``; a predicted
+        change within :data:`symride.trend_inventory.FLAT` is ``flat``, a tie that agrees with no table), whether
+        they agree, and the trend's ``status`` in the thesis' trend inventory (``firm``, ``within reading
+        noise``, ``contradicted``; None for a pair the inventory does not list with these printed values,
+        see :func:`thesis_trend_inventory`)."""
+        inventory = thesis_trend_inventory()
         out = []
-        for rows in groups.values():
-            for a, b in zip(rows, rows[1:]):
-                stated = "up" if b["stated"] > a["stated"] else "down"
-                predicted = "up" if b["predicted"] > a["predicted"] else "down"
-                out.append({"from": a["label"], "to": b["label"], "stated": stated, "predicted": predicted,
-                            "agrees": stated == predicted})
+        for a, b in _successive_pairs(self.rows):
+            stated = _inv.direction(a["stated"], b["stated"])
+            predicted = _inv.direction(a["predicted"], b["predicted"], _inv.FLAT)
+            entry = inventory.get((a["label"], b["label"]))
+            same = entry is not None and all(math.isclose(x, y, rel_tol=1e-9)
+                                             for x, y in zip(entry.stated, (a["stated"], b["stated"])))
+            out.append({"from": a["label"], "to": b["label"], "stated": stated, "predicted": predicted,
+                        "agrees": stated == predicted, "status": entry.status if same else None})
         return out
 
     @property
@@ -295,6 +300,22 @@ class StudyComparison:
         """Fraction of :meth:`trends` whose predicted direction is the stated one."""
         t = self.trends()
         return sum(x["agrees"] for x in t) / len(t) if t else math.nan
+
+    @property
+    def firm_trend_agreement(self) -> float:
+        """The firm-trend score: fraction of the ``firm`` trends (of the thesis' inventory) whose
+        predicted direction is the thesis' (NaN without any)."""
+        firm = [x["agrees"] for x in self.trends() if x["status"] == _inv.FIRM]
+        return sum(firm) / len(firm) if firm else math.nan
+
+    def trend_counts(self) -> dict:
+        """Per status (and ``unlisted``): ``{"trends": n, "agreeing": m}``."""
+        out = {s: {"trends": 0, "agreeing": 0} for s in (*_inv.STATUSES, "unlisted")}
+        for x in self.trends():
+            c = out[x["status"] or "unlisted"]
+            c["trends"] += 1
+            c["agreeing"] += x["agrees"]
+        return out
 
     @property
     def fit_error(self) -> float:
@@ -330,11 +351,16 @@ class StudyComparison:
     def table(self) -> list[dict]:
         """One entry per row: the row's fields and ``trend``, the agreement of the change *into* this row
         from the previous row of its group (``agrees``, ``disagrees``, or ``""`` for a group's first row)."""
-        into = {t["to"]: ("agrees" if t["agrees"] else "disagrees") for t in self.trends()}
-        return [{**r, "trend": into.get(r["label"], "")} for r in self.rows]
+        into = {t["to"]: t for t in self.trends()}
+        return [{**r, "trend": ("agrees" if into[r["label"]]["agrees"] else "disagrees") if r["label"] in into
+                 else "", "trend_status": into[r["label"]]["status"] if r["label"] in into else None}
+                for r in self.rows]
 
     def as_dict(self) -> dict:
+        counts = self.trend_counts()
         return {"rows": self.rows, "trends": self.trends(), "trend_agreement": self.trend_agreement,
+                "firm_trend_agreement": self.firm_trend_agreement, "firm_trends": counts[_inv.FIRM]["trends"],
+                "firm_trends_agreeing": counts[_inv.FIRM]["agreeing"], "trend_counts": counts,
                 "fit_error": self.fit_error, "holdout_error": self.holdout_error,
                 "bounds_satisfied": self.bounds_satisfied, "scales": self.scales, "studies": self.by_study()}
 
@@ -409,6 +435,77 @@ def peak_frequency(f: np.ndarray, s: np.ndarray) -> float:
     2.05
     """
     return _peak(f, s)[0]
+
+
+def _successive_pairs(rows: Sequence[Mapping]) -> list[tuple]:
+    """Successive ``=`` peak rows (dicts of label, model, axis, parameter, kind, relation) of one model, axis
+    and varied parameter, in file order: the trends of a study."""
+    groups: dict = {}
+    for r in rows:
+        if r["parameter"] is not None and r["kind"] == "peak" and r["relation"] == "=":
+            groups.setdefault((r["model"], r["axis"], r["parameter"]), []).append(r)
+    return [pair for rs in groups.values() for pair in zip(rs, rs[1:])]
+
+
+@functools.lru_cache(maxsize=1)
+def thesis_trend_inventory() -> dict:
+    """The thesis' trend inventory (:mod:`symride.trend_inventory`), ``(from, to) -> TrendEntry``, checked
+    against the bundled Tables 5.1-5.3: every trend of the tables listed once, with the printed values, and
+    nothing else.
+
+    Raises
+    ------
+    TrendInventoryError
+        The inventory is malformed or disagrees with the study files (every problem at once).
+
+    Examples
+    --------
+    >>> inv = thesis_trend_inventory()
+    >>> inv[("K_phi = 3 kN/m (roll)", "K_phi = 4 kN/m (roll)")].section
+    '5.4.2'
+    """
+    entries = _inv.load_inventory(_inv.THESIS_TRENDS)
+    listed = {(e.from_label, e.to_label): e for e in entries}
+    problems, found = [], set()
+    for table, path in (("5.1", TABLE_5_1), ("5.2", TABLE_5_2), ("5.3", TABLE_5_3)):
+        rows = [{"label": d.label, "model": d.model, "axis": d.axis, "parameter": d.parameter, "kind": d.kind,
+                 "relation": d.relation, "stated": d.value} for d in read_study(path)]
+        for a, b in _successive_pairs(rows):
+            key = (a["label"], b["label"])
+            e = listed.get(key)
+            if e is None:
+                problems.append(f"Table {table}: trend {a['label']} -> {b['label']} is not in the inventory")
+                continue
+            found.add(key)
+            if e.table != table or not all(math.isclose(x, y, rel_tol=1e-9)
+                                           for x, y in zip(e.stated, (a["stated"], b["stated"]))):
+                problems.append(f"trend {a['label']} -> {b['label']}: the inventory gives Table {e.table}, "
+                                f"{e.stated[0]:g} -> {e.stated[1]:g}; the study file Table {table}, "
+                                f"{a['stated']:g} -> {b['stated']:g}")
+    problems += [f"trend {k[0]} -> {k[1]}: no such pair of successive rows in the study files"
+                 for k in listed if k not in found]
+    if problems:
+        raise _inv.TrendInventoryError(problems)
+    return listed
+
+
+#: the least log change a trend residual asks in the thesis' direction (2 %: a tie is not a trend)
+TREND_MARGIN = 0.02
+
+
+def _firm_pairs(data: Sequence[ResponseDatum]) -> list[tuple[int, int, int]]:
+    """(i, j, +1 / -1) per ``firm`` trend of the thesis' inventory between rows i -> j of *data*."""
+    inventory = thesis_trend_inventory()
+    index = {d.label: k for k, d in enumerate(data)}
+    rows = [{"label": d.label, "model": d.model, "axis": d.axis, "parameter": d.parameter, "kind": d.kind,
+             "relation": d.relation, "stated": d.value} for d in data]
+    out = []
+    for a, b in _successive_pairs(rows):
+        e = inventory.get((a["label"], b["label"]))
+        if e is not None and e.status == _inv.FIRM and all(
+                math.isclose(x, y, rel_tol=1e-9) for x, y in zip(e.stated, (a["stated"], b["stated"]))):
+            out.append((index[a["label"]], index[b["label"]], 1 if e.direction == "up" else -1))
+    return out
 
 
 def _median_error(rows) -> float:
@@ -569,7 +666,11 @@ def study_data(name: str | Path) -> list[ResponseDatum]:
     return read_study(text)
 
 
-_METHODS = ("auto", "linear", "eqlin")
+#: how nonlinear seats are linearized: ``auto``/``eqlin`` the Gaussian linearization, ``scheme_a`` the thesis'
+#: per-harmonic one (eq. 4.32-4.34) at App. IV's harmonic spacing, ``linear`` not at all (the linear part)
+_METHODS = ("auto", "linear", "eqlin", "scheme_a")
+#: samples of the excitation on which App. IV's spacing rule reads the rms spectrum
+SPACING_SAMPLES = 4000
 
 
 class _Evaluator:
@@ -628,9 +729,17 @@ class _Evaluator:
     def spectra(self, psd: PSD) -> list[np.ndarray]:
         f, out = self.f, {}
         self.unconverged = set()                     # designs whose linearization did not converge
+        self.refine = {}                             # scheme A designs: output PSD at any frequencies
+        spacing: dict = {}                           # App. IV's spacing per excitation axis
         for key, (num, outputs) in self.groups.items():
             q = key[3]
-            if num.nonlinear_laws and self.method != "linear":
+            if num.nonlinear_laws and self.method == "scheme_a":
+                r, ok = _scheme_a(num, psd, outputs, f, q, spacing)
+                if not ok:
+                    self.unconverged.add(key)
+                self.refine[key] = (lambda g, o, num=num, q=q:
+                                    _scheme_a(num, psd, [o], g, q, spacing, (f[0], f[-1]))[0][o])
+            elif num.nonlinear_laws and self.method != "linear":
                 g = gaussian_linearization(num, psd, outputs, f, quantity=q, rtol=FIT_RTOL)
                 if not g.linearization.converged.all():
                     self.unconverged.add(key)
@@ -648,10 +757,16 @@ class _Evaluator:
 
     def __call__(self, psd: PSD) -> tuple[np.ndarray, np.ndarray]:
         """Predicted values (in each datum's unit, times its study's free scale) and weighted log residuals
-        of every datum; the free scales are kept in :attr:`scales`."""
+        of every datum; the free scales are kept in :attr:`scales`.  Scheme A's peaks are refined off the
+        grid (:func:`_refined_peak`)."""
         values, raw = [], []
-        for d, s in zip(self.data, self.spectra(psd)):
-            v, r = _predict(d, self.f, s)
+        for d, s, (key, o) in zip(self.data, self.spectra(psd), self.where):
+            if key in self.refine and d.kind in ("peak", "peak_frequency"):
+                fp, sp = _refined_peak(self.f, s, d, lambda g: self.refine[key](g, o))
+                v = sp if d.kind == "peak" else fp
+                r = math.log(max(v, 1e-300)) - math.log(d.value)
+            else:
+                v, r = _predict(d, self.f, s)
             values.append(v / d.unit_factor)
             raw.append(r - math.log(d.unit_factor))
         self.scales = {}
@@ -668,6 +783,85 @@ class _Evaluator:
         res = [d.weight * (min(r, 0.0) if d.relation == ">" else max(r, 0.0) if d.relation == "<" else r)
                for d, r in zip(self.data, raw)]
         return np.array(values), np.array(res)
+
+
+def harmonic_spacing(psd: PSD, axis: str, f_min: float, f_max: float) -> float:
+    """App. IV's harmonic spacing for excitation axis *axis* of *psd* over *f_min*-*f_max* Hz: half the narrowest
+    half-power band of its third-octave rms spectrum
+    (:func:`symride.excitation.timeseries.rms_half_power_spacing`, on :data:`SPACING_SAMPLES` log samples)."""
+    dense = np.geomspace(f_min, f_max, SPACING_SAMPLES)
+    return rms_half_power_spacing(dense, psd.at(dense).auto[axis])
+
+
+def _scheme_a(num, psd: PSD, outputs, f: np.ndarray, quantity: str, spacing: dict,
+              band: tuple | None = None) -> tuple[dict, bool]:
+    """Output PSDs under scheme A (eq. 4.32-4.34): every excitation axis split into harmonics of App. IV's
+    spacing over *band* (default: *f*'s range; *spacing* caches it per axis), each harmonic linearized at its
+    own amplitude as if it acted alone (axes uncorrelated, their responses added), evaluated on *f*; and
+    whether every linearization converged."""
+    lo, hi = (float(f[0]), float(f[-1])) if band is None else (float(band[0]), float(band[1]))
+    out, ok = {o: np.zeros(f.size) for o in outputs}, True
+    for inp in num.inputs:
+        axis = axis_of_input(inp)
+        if axis not in psd.auto:
+            continue
+        if axis not in spacing:
+            dense = np.geomspace(lo, hi, SPACING_SAMPLES)
+            spacing[axis] = harmonic_spacing(psd, axis, lo, hi) if np.any(psd.at(dense).auto[axis] > 0) else None
+        if spacing[axis] is None:
+            continue
+        res = stochastic_linearization(num, psd, inp, outputs, f_min=lo, f_max=hi, df=spacing[axis],
+                                       quantity=quantity, freqs_hz=f, rtol=FIT_RTOL)
+        ok = ok and bool(res.linearization.converged.all())
+        for o in outputs:
+            out[o] = out[o] + res.psd[o] * _upper_branch_gain(res.linearization, o) ** 2
+    return out, ok
+
+
+def _upper_branch_gain(lin, output: str) -> np.ndarray:
+    """Per frequency, the upper stable branch's ``|H|`` over the solved one's (1 where the amplitude equation
+    has one root): where a harmonic's response is multi-valued (the jump of Figs. 4.7-4.10), scheme A reads
+    the upper branch, as a sweep up in frequency does, so that the curve is one function of frequency and not
+    the continuation's choice on a particular grid."""
+    gain = np.ones(lin.freqs_hz.size)
+    if not lin.branches:
+        return gain
+    solved = lin.transmissibility(output)
+    for i in np.flatnonzero(lin.multivalued):
+        upper = max((b.transmissibility[output] for b in lin.branches_at(lin.freqs_hz[i]) if b.stable),
+                    default=solved[i])
+        if solved[i] > 0:
+            gain[i] = max(upper, solved[i]) / solved[i]
+    return gain
+
+
+#: zoom rounds of a refined peak (each narrows the bracket four-fold) and local maxima refined
+_ZOOM_ROUNDS, _ZOOM_PEAKS = 8, 12
+
+
+def _refined_peak(f: np.ndarray, s: np.ndarray, d: ResponseDatum, evaluate) -> tuple[float, float]:
+    """(frequency, value) of the largest maximum of the continuous curve *evaluate* within the datum's band:
+    the grid's :data:`_ZOOM_PEAKS` highest local maxima, each bracketed by its neighbours and zoomed on nine
+    log-spaced points per round, :data:`_ZOOM_ROUNDS` rounds (a lightly damped resonance is a peak no grid
+    samples)."""
+    m = np.ones(f.size, bool) if d.band is None else (f >= d.band[0]) & (f <= d.band[1])
+    idx = np.flatnonzero(m)
+    if idx.size < 3:
+        raise IdentificationError(f"datum {d.label!r}: band {d.band} holds fewer than 3 of the analysis "
+                                  f"frequencies ({f[0]:g}-{f[-1]:g} Hz)")
+    sm = s[idx]
+    local = [i for i in range(sm.size) if (i == 0 or sm[i] >= sm[i - 1]) and (i == sm.size - 1 or sm[i] >= sm[i + 1])]
+    best = (float(f[idx[int(np.argmax(sm))]]), float(np.max(sm)))
+    for i in sorted(local, key=lambda i: -sm[i])[:_ZOOM_PEAKS]:
+        lo, hi = f[idx[max(i - 1, 0)]], f[idx[min(i + 1, sm.size - 1)]]
+        for _ in range(_ZOOM_ROUNDS):
+            g = np.geomspace(lo, hi, 9)
+            sg = evaluate(g)
+            j = int(np.argmax(sg))
+            if sg[j] > best[1]:
+                best = (float(g[j]), float(sg[j]))
+            lo, hi = g[max(j - 1, 0)], g[min(j + 1, 8)]
+    return best
 
 
 def _predict(d: ResponseDatum, f: np.ndarray, s: np.ndarray) -> tuple[float, float]:
@@ -755,7 +949,7 @@ def compare_study(data: Sequence[ResponseDatum], psd: PSD, *, method: str = "aut
 
 def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, method: str = "auto",
                    n_freq: int = 300, max_nfev: int = 200, starts: int = 1, seed: int = 0,
-                   initial: Mapping[str, float] | None = None) -> Identification:
+                   initial: Mapping[str, float] | None = None, trend_weight: float = 0.0) -> Identification:
     """Fit the spectra of *forms* so that every fitted datum's model gives its stated response.
 
     The residual of a datum is ``weight * (ln(predicted) - ln(stated))`` (for an exposure, of the
@@ -765,6 +959,12 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
     the fit also starts from ``starts - 1`` points drawn uniformly in the log bounds (seeded by
     *seed*) and keeps the lowest cost.  *initial* (parameter name -> value, e.g. an earlier fit's
     ``parameters``) replaces the default first start for the names it gives.
+
+    With *trend_weight* > 0, every ``firm`` trend of the thesis' inventory between two fitted rows adds the
+    residual ``trend_weight * max(0, TREND_MARGIN - s ln(b / a))`` (``a``, ``b`` the two predictions, ``s``
+    +1 for a stated rise, -1 for a fall): nothing when the prediction moves the thesis' way by at least
+    :data:`TREND_MARGIN`, a cost growing with the wrong-way change otherwise.  Trends into held-out rows are
+    left out, so that they are predicted, not fitted.
 
     Raises
     ------
@@ -802,8 +1002,17 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
                                   + ": hold out fewer rows or use fewer peaks")
     everything = _Evaluator(data, method, f)
 
+    if not (_number(trend_weight) and 0 <= trend_weight <= 100):
+        raise IdentificationError(f"trend_weight must be a number in [0, 100], got {trend_weight!r}")
+    pairs = _firm_pairs([data[i] for i in fitted_idx]) if trend_weight > 0 else []
+
     def residuals(x):
-        return fitted(_spectrum(forms, np.exp(x), f))[1]
+        values, res = fitted(_spectrum(forms, np.exp(x), f))
+        if not pairs:
+            return res
+        logs = np.log(np.maximum(values, 1e-300))
+        trend = [trend_weight * max(0.0, TREND_MARGIN - sign * (logs[j] - logs[i])) for i, j, sign in pairs]
+        return np.concatenate([res, trend])
 
     rng = np.random.default_rng(check_seed(seed))
     sol, nfev = None, 0
