@@ -150,3 +150,63 @@ def test_a_study_page_is_generated_from_the_current_code(study):
     differences = same_up_to_last_digit((ROOT / "docs" / f"{page}.md").read_text(encoding="utf-8"),
                                         script_module(study).study())
     assert not differences, f"docs/{page}.md is stale ({differences[:5]}): run python scripts/{study}.py"
+
+
+# -------------------------------------------------------------------------------------------------------------
+# docs/thesis.md: every number in its prose is printed by one of its doctest blocks (which the code-block test
+# runs and compares), so none is a figure copied once and left to go stale
+# -------------------------------------------------------------------------------------------------------------
+#: a number right after one of these is a reference (an equation, table, figure, section), not a result
+_REFERENCE = re.compile(r"(?:eqs?\.|Tables?|Figs?\.|sect\.|App\.|ch\.|Appendix|Model|class)\s*"
+                        r"(?:\d+(?:\.\d+)*\s*(?:-|,|and|to)\s*)*$", re.I)
+_PROSE_NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?![\w.]*\w)")
+#: numbers of the prose that are not results: counts and constants of the text itself, each with its reason
+THESIS_PROSE_CONSTANTS = {
+    "1983": "the thesis' year",
+    "5": "'5-DOF', the model's name",
+    "7": "'the 7 x 8 printed C', the shape of a printed matrix",
+    "8": "'the 7 x 8 printed C', the shape of a printed matrix",
+    "3": "'significant only up to 3 Hz', a quote",
+    "10": "the inventory's reading-noise rule, a change below 10 %",
+    "2.6": "the tractor's bounce resonance as the text states it",
+}
+
+
+def _prose(text: str) -> str:
+    """*text* without its code blocks and inline code."""
+    return re.sub(r"`[^`\n]*`", " ", _FENCE.sub(" ", text))
+
+
+def _doctest_outputs(path: Path) -> set[str]:
+    numbers = set()
+    for lang, body in blocks(path):
+        if lang == "python" and body.lstrip().startswith(">>>"):
+            for example in doctest.DocTestParser().get_examples(body):
+                numbers |= set(_PROSE_NUMBER.findall(example.want)) | set(_PROSE_NUMBER.findall(example.source))
+    return numbers
+
+
+def prose_numbers(text: str) -> list[str]:
+    """The numbers of *text*'s prose that are not references (eq. 6.2, Table 5.1, Figs. 3.3-3.7, ...)."""
+    prose = _prose(text)
+    return [m.group(0) for m in _PROSE_NUMBER.finditer(prose) if not _REFERENCE.search(prose[:m.start()][-60:])]
+
+
+@pytest.mark.parametrize(("text", "numbers"), [
+    ("the roll mode at 0.519 Hz (Fig. 6.12: 0.55 Hz)", ["0.519", "0.55"]),
+    ("eq. 6.25 and Tables 5.1-5.3, Figs. 5.28 and 5.33-5.36", []),
+    ("scheme II: 1.01, then 1.20 (and 0.19)", ["1.01", "1.20", "0.19"]),
+    ("`4 C1 / (2 sqrt(4 K1 Mc))` is 0.856", ["0.856"]),
+    ("```python\nx = 12.5\n```\n", []),
+], ids=["values", "references", "list-of-values", "inline-code", "code-block"])
+def test_prose_numbers_skip_references_and_code(text, numbers):
+    assert prose_numbers(text) == numbers
+
+
+def test_every_number_in_the_thesis_chapter_is_recomputed():
+    """Every number docs/thesis.md states in prose is printed (or typed as the thesis' value) by one of its
+    ``>>>`` blocks, which :func:`test_every_code_block_runs` runs and compares."""
+    path = ROOT / "docs" / "thesis.md"
+    printed = _doctest_outputs(path) | set(THESIS_PROSE_CONSTANTS)
+    missing = sorted({n for n in prose_numbers(path.read_text(encoding="utf-8")) if n not in printed})
+    assert not missing, f"docs/thesis.md states {missing} in prose with no doctest block printing them"
