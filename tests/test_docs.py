@@ -56,6 +56,7 @@ def _run_doctest(code: str, namespace: dict, name: str) -> None:
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     out = []
     runner.run(test, out=out.append, clear_globs=False)
+    namespace.update(test.globs)             # DocTest runs on a copy: what a block defines, the next one sees
     assert runner.failures == 0, "".join(out)
 
 
@@ -169,6 +170,8 @@ THESIS_PROSE_CONSTANTS = {
     "3": "'significant only up to 3 Hz', a quote",
     "10": "the inventory's reading-noise rule, a change below 10 %",
     "2.6": "the tractor's bounce resonance as the text states it",
+    "42": "the thesis' own statement of scheme I's reduction under its measured input (ch. 7)",
+    "50": "the thesis' own statement of scheme II's reduction under its measured input (ch. 7)",
 }
 
 
