@@ -205,7 +205,7 @@ class ModelBuilder:
         >>> b.connect("up.z0", "low.z1")
         >>> spec = b.build()
         >>> spec.symbolic.dof, [c.name for c in spec.symbolic.inputs], sorted(spec.sets)
-        (4, ['low.z0'], ['bostrom', 'nominal', 'optimal'])
+        (4, ['low.z0'], ['bostrom', 'nominal', 'optimal', 'table5_1'])
         """
         self._submodels.append((prefix, spec, ("submodels", prefix)))
 
