@@ -30,6 +30,7 @@ import io
 import math
 import numbers
 import os
+import tomllib
 import re
 import secrets
 import shutil
@@ -47,7 +48,7 @@ try:                                        # POSIX: a killed run's lock is rele
 except ImportError:                         # pragma: no cover - Windows
     fcntl = None
 
-__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "open_regular",
+__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "read_toml_file", "open_regular",
            "NotRegularFileError", "atomic_folder",
            "clean_stale_temporaries",
            "csv_cell", "csv_text", "is_mount_point", "excerpt", "clip", "MAX_FILE_BYTES", "PARTIAL_MARKER"]
@@ -201,6 +202,24 @@ _FORMULA = re.compile(r"\s*[=+\-@\uff1d\uff0b\uff0d\uff20]|[\t\r\n]")
 #: lone sign (``-``: the unit of a ratio)
 _PLAIN_NUMBER = re.compile(r"\s*([+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-])\s*")
 
+
+
+def read_toml_file(path: str | Path, what: str, error: type[Exception], *, max_bytes: int = MAX_FILE_BYTES) -> dict:
+    """The TOML data of the regular file *path* (:func:`read_user_file`), or raise *error* naming the file
+    and the parse error.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "x.toml"; _ = p.write_text("a = 1")
+    >>> read_toml_file(p, "test file", ValueError)
+    {'a': 1}
+    """
+    text = read_user_file(path, what, error, max_bytes=max_bytes)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: not valid TOML: {exc}") from None
 
 def csv_cell(value) -> str:
     """*value* as the text of one CSV cell: numbers exact, text a spreadsheet would evaluate neutralised.

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import functools
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -43,7 +42,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from ._io import clip, read_user_file
+from ._io import clip, read_toml_file
 from ._names import did_you_mean
 from ._random import check_seed
 from .criteria import iso2631_1985 as iso85
@@ -604,10 +603,7 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
     strings belong, finite numbers (not booleans) where numbers belong, ``holdout`` a TOML boolean (not
     ``"false"``, not 0 or 1), labels unique."""
     path = Path(path)
-    try:
-        data = tomllib.loads(read_user_file(path, "study file", IdentificationError, max_bytes=1024 * 1024))
-    except tomllib.TOMLDecodeError as exc:
-        raise IdentificationError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml_file(path, "study file", IdentificationError, max_bytes=1024 * 1024)
     rows = data.get("rows")
     if not isinstance(rows, list) or not rows:
         raise IdentificationError(f"{path}: needs [[rows]] entries (tables of label, model, axis, value)")

@@ -27,12 +27,11 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from ._io import clip, read_user_file
+from ._io import clip, read_toml_file
 from .errors import SymrideError
 
 __all__ = ["TrendInventoryError", "TrendEntry", "load_inventory", "direction", "relative_change",
@@ -171,10 +170,7 @@ def load_inventory(path: str | Path = THESIS_TRENDS) -> tuple[TrendEntry, ...]:
     (71, 59)
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(read_user_file(path, "trend inventory", TrendInventoryError, max_bytes=1024 * 1024))
-    except tomllib.TOMLDecodeError as exc:
-        raise TrendInventoryError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml_file(path, "trend inventory", TrendInventoryError, max_bytes=1024 * 1024)
     entries = data.get("trends")
     if not isinstance(entries, list) or not entries:
         raise TrendInventoryError(f"{path}: needs [[trends]] entries (table, from, to, stated, status)")

@@ -128,3 +128,20 @@ def cab_seat_composition_text(name: str) -> str:
             'model = "bounce_seat_rigid_operator"\n[[connections]]\n'
             'inputs = ["seat.z0", "seat.theta0", "seat.phi0", "seat.x0", "seat.y0"]\n'
             'to = ["cab.operator_z", "cab.theta2", "cab.phi2", "cab.x2", "cab.y2"]\n')
+
+
+def two_dof_chain(zeta_cab: float, zeta_seat: float):
+    """A cab (500 kg on 5e5 N/m) carrying a seat (90 kg on 1.4e4 N/m), resonances near 2 and 5.3 Hz, the seat
+    ``x2`` its operator's vertical axis and ``upper`` its suspension: ``(model, (m1, m2, k1, k2, c1, c2))``."""
+    b = symride.ModelBuilder("chain2")
+    b.coordinate("x1"); b.coordinate("x2"); b.input("z0")
+    for p, q in (("m1", "mass"), ("m2", "mass"), ("k1", "stiffness"), ("k2", "stiffness"), ("c1", "damping"),
+                 ("c2", "damping")):
+        b.parameter(p, q)
+    b.body("cab", mass="m1", translation=["x1"]); b.body("seat", mass="m2", translation=["x2"])
+    b.link("lower", "x1 - z0", spring="k1", damper="c1"); b.link("upper", "x2 - x1", spring="k2", damper="c2")
+    m1, m2, k1, k2 = 500.0, 90.0, 5.0e5, 1.4e4
+    c1, c2 = 2 * zeta_cab * math.sqrt(k1 * m1), 2 * zeta_seat * math.sqrt(k2 * m2)
+    b.parameter_set("nominal", {"m1": m1, "m2": m2, "k1": k1, "k2": k2, "c1": c1, "c2": c2})
+    b.ride_outputs({"vertical": "x2"}, {}, ["upper"])
+    return symride.Model(b.build()), (m1, m2, k1, k2, c1, c2)

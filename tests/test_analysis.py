@@ -12,7 +12,7 @@ from threadpoolctl import threadpool_info
 from numpy.testing import assert_allclose
 
 import symride
-from conftest import (BUNDLED, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat,
+from conftest import (BUNDLED, two_dof_chain, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat,
                       transmissibility_peak)
 from symride._blas import single_thread
 from symride.analysis.frequency import FrequencyResponse, apply_outputs, receptance
@@ -606,19 +606,6 @@ def test_frequency_response_without_a_model_reads_its_grid():
     assert (peak.value, peak.frequency, peak.sampled) == (5.0, 2.0, 5.0)
 
 
-def two_dof_chain(zeta_cab: float, zeta_seat: float):
-    """A cab (500 kg on 5e5 N/m) carrying a seat (90 kg on 1.4e4 N/m): resonances near 2 and 5.3 Hz."""
-    b = symride.ModelBuilder("chain2")
-    b.coordinate("x1"); b.coordinate("x2"); b.input("z0")
-    for p, q in (("m1", "mass"), ("m2", "mass"), ("k1", "stiffness"), ("k2", "stiffness"), ("c1", "damping"),
-                 ("c2", "damping")):
-        b.parameter(p, q)
-    b.body("cab", mass="m1", translation=["x1"]); b.body("seat", mass="m2", translation=["x2"])
-    b.link("lower", "x1 - z0", spring="k1", damper="c1"); b.link("upper", "x2 - x1", spring="k2", damper="c2")
-    m1, m2, k1, k2 = 500.0, 90.0, 5.0e5, 1.4e4
-    b.parameter_set("nominal", {"m1": m1, "m2": m2, "k1": k1, "k2": k2, "c1": 2 * zeta_cab * math.sqrt(k1 * m1),
-                                "c2": 2 * zeta_seat * math.sqrt(k2 * m2)})
-    return symride.Model(b.build())
 
 
 @pytest.mark.parametrize("n", [50, 5000], ids=["50pts", "5000pts"])
@@ -628,7 +615,7 @@ def two_dof_chain(zeta_cab: float, zeta_seat: float):
 def test_two_mode_maximum_against_a_dense_scan(zetas, output, n):
     """Two resonances, either the larger: the maximum is a dense scan's (1e-6 apart in f around both
     resonances, itself within 1e-7 of the curve's maximum) to 1e-6."""
-    num = two_dof_chain(*zetas).numeric("nominal")
+    num = two_dof_chain(*zetas)[0].numeric("nominal")
     peak = num.response(np.geomspace(0.1, 20.0, n), [output]).maximum(output, "z0")
     fd = [m.damped_frequency_hz for m in num.modes()]
     scan = np.concatenate([np.geomspace(f * 0.9, f * 1.1, 200_001) for f in fd])

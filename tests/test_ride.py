@@ -20,7 +20,7 @@ from symride.excitation.spectrum import PSD
 from symride.ride import RideError, assess_ride
 import symride.analysis.peaks
 import symride.analysis.frequency
-from conftest import deflection_peak, transmissibility_peak
+from conftest import deflection_peak, transmissibility_peak, two_dof_chain
 
 
 def reference_mean_square(num, psd, output, lo, hi, weighting=None, quantity="acceleration", n=200_001):
@@ -364,19 +364,6 @@ def test_a_white_displacement_input_is_its_acceleration_f4_spectrum(zeta):
     assert d.relative_displacement["mount"][2] == pytest.approx(math.sqrt(ref), rel=1e-6)
 
 
-def two_dof_chain(zeta1, zeta2):
-    b = symride.ModelBuilder("chain2")
-    b.coordinate("x1"); b.coordinate("x2"); b.input("z0")
-    for p, q in (("m1", "mass"), ("m2", "mass"), ("k1", "stiffness"), ("k2", "stiffness"), ("c1", "damping"),
-                 ("c2", "damping")):
-        b.parameter(p, q)
-    b.body("cab", mass="m1", translation=["x1"]); b.body("seat", mass="m2", translation=["x2"])
-    b.link("lower", "x1 - z0", spring="k1", damper="c1"); b.link("upper", "x2 - x1", spring="k2", damper="c2")
-    m1, m2, k1, k2 = 500.0, 90.0, 5.0e5, 1.4e4
-    b.parameter_set("nominal", {"m1": m1, "m2": m2, "k1": k1, "k2": k2, "c1": 2 * zeta1 * math.sqrt(k1 * m1),
-                                "c2": 2 * zeta2 * math.sqrt(k2 * m2)})
-    b.ride_outputs({"vertical": "x2"}, {}, ["upper"])
-    return symride.Model(b.build()), (m1, m2, k1, k2, 2 * zeta1 * math.sqrt(k1 * m1), 2 * zeta2 * math.sqrt(k2 * m2))
 
 
 @pytest.mark.parametrize(("zeta1", "zeta2"), [(0.002, 0.004), (0.05, 0.001), (0.2, 0.3)],
