@@ -48,7 +48,7 @@ try:                                        # POSIX: a killed run's lock is rele
 except ImportError:                         # pragma: no cover - Windows
     fcntl = None
 
-__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "read_toml_file", "open_regular",
+__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "read_toml_file", "toml_entries", "open_regular",
            "NotRegularFileError", "atomic_folder",
            "clean_stale_temporaries",
            "csv_cell", "csv_text", "is_mount_point", "excerpt", "clip", "MAX_FILE_BYTES", "PARTIAL_MARKER"]
@@ -220,6 +220,25 @@ def read_toml_file(path: str | Path, what: str, error: type[Exception], *, max_b
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{path}: not valid TOML: {exc}") from None
+
+
+def toml_entries(data: dict, key: str, path: str | Path, error: type[Exception], *, fields: str, what: str,
+                 holds: str, limit: int = 2000) -> list:
+    """The non-empty array of tables ``[[key]]`` of a file's TOML *data*, at most *limit* long, or raise *error*
+    naming the file (*fields*: what an entry holds, for the message; *what*: an entry's name, plural; *holds*:
+    the file's kind, e.g. ``"a study"``).
+
+    Examples
+    --------
+    >>> toml_entries({"rows": [{"a": 1}]}, "rows", "s.toml", ValueError, fields="a", what="rows", holds="a study")
+    [{'a': 1}]
+    """
+    entries = data.get(key)
+    if not isinstance(entries, list) or not entries:
+        raise error(f"{path}: needs [[{key}]] entries ({fields})")
+    if len(entries) > limit:
+        raise error(f"{path}: {len(entries)} {what}; {holds} holds at most {limit}")
+    return entries
 
 def csv_cell(value) -> str:
     """*value* as the text of one CSV cell: numbers exact, text a spreadsheet would evaluate neutralised.

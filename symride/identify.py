@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from ._io import clip, read_toml_file
+from ._io import clip, read_toml_file, toml_entries
 from ._names import did_you_mean
 from ._random import check_seed
 from .criteria import iso2631_1985 as iso85
@@ -604,11 +604,8 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
     ``"false"``, not 0 or 1), labels unique."""
     path = Path(path)
     data = read_toml_file(path, "study file", IdentificationError, max_bytes=1024 * 1024)
-    rows = data.get("rows")
-    if not isinstance(rows, list) or not rows:
-        raise IdentificationError(f"{path}: needs [[rows]] entries (tables of label, model, axis, value)")
-    if len(rows) > 2000:
-        raise IdentificationError(f"{path}: {len(rows)} rows; a study holds at most 2000")
+    rows = toml_entries(data, "rows", path, IdentificationError, fields="tables of label, model, axis, value",
+                        what="rows", holds="a study")
     head, problems = _study_header(data, path)
     out, labels = [], {}
     for i, row in enumerate(rows, 1):

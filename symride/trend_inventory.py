@@ -31,7 +31,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from ._io import clip, read_toml_file
+from ._io import clip, read_toml_file, toml_entries
 from .errors import SymrideError
 
 __all__ = ["TrendInventoryError", "TrendEntry", "load_inventory", "direction", "relative_change",
@@ -171,11 +171,8 @@ def load_inventory(path: str | Path = THESIS_TRENDS) -> tuple[TrendEntry, ...]:
     """
     path = Path(path)
     data = read_toml_file(path, "trend inventory", TrendInventoryError, max_bytes=1024 * 1024)
-    entries = data.get("trends")
-    if not isinstance(entries, list) or not entries:
-        raise TrendInventoryError(f"{path}: needs [[trends]] entries (table, from, to, stated, status)")
-    if len(entries) > 2000:
-        raise TrendInventoryError(f"{path}: {len(entries)} trends; an inventory holds at most 2000")
+    entries = toml_entries(data, "trends", path, TrendInventoryError, fields="table, from, to, stated, status",
+                           what="trends", holds="an inventory")
     out, problems, seen = [], [], {}
     for i, e in enumerate(entries, 1):
         where = f"{path}: trend {i}"
