@@ -16,9 +16,16 @@ maximum of a response given as a function of frequency:
    when it is larger than its neighbour) at least :data:`REFINE_FRACTION` of
    the largest brackets a maximum of the curve between its two neighbouring
    seeds.
-3. **Refinement.**  Brent's bounded method (:func:`scipy.optimize.minimize_scalar`)
-   on ``-response(exp(x))`` in each bracket, to :data:`XTOL` of the
-   bracket in log frequency; the largest value found is the maximum.
+3. **Refinement.**  A batched zoom in log frequency: each bracket gets
+   :data:`ZOOM_POINTS` evenly spaced points, the bracket shrinks to the
+   neighbours of its largest point, until it is narrower than :data:`XTOL`
+   of its first width; a parabola through the last three points gives one
+   more trial.  Every bracket's points go to *response* in one call per
+   round (about seven rounds), so a response that is cheap per frequency
+   but costly per call (a frequency response solved for a vector of
+   frequencies) is called ten times less often than by a scalar search
+   (Brent's method needs about twenty calls per bracket).  The largest value
+   found is the maximum.
 
 The result also says which modes in the band are :data:`NEAR_UNDAMPED`
 (``zeta`` below it): a peak they dominate grows as ``1 / zeta^2`` (a PSD) or
@@ -34,17 +41,19 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize as so
 
-__all__ = ["BandMaximum", "band_maximum", "NEAR_UNDAMPED", "REFINE_FRACTION", "SEEDS_PER_DECADE", "XTOL"]
+__all__ = ["BandMaximum", "band_maximum", "NEAR_UNDAMPED", "REFINE_FRACTION", "SEEDS_PER_DECADE", "XTOL",
+           "ZOOM_POINTS"]
 
 #: a mode with a damping ratio below this makes a peak it dominates near-singular (unbounded as zeta -> 0)
 NEAR_UNDAMPED = 1e-3
 #: log-spaced seeds per decade when the caller gives no grid
 SEEDS_PER_DECADE = 40
-#: Brent's tolerance in log frequency, as a fraction of the bracket's width (a bracket around a resonance spans
-#: a few half-power widths, so the maximum's value is found to about 1e-8 of itself)
+#: the refinement's tolerance in log frequency, as a fraction of the bracket's width (a bracket around a resonance
+#: spans a few half-power widths, so the maximum's value is found to about 1e-8 of itself)
 XTOL = 1e-4
+#: points per bracket and round of the zoom (each round shrinks a bracket (ZOOM_POINTS + 1) / 2 times)
+ZOOM_POINTS = 8
 #: brackets whose seed is below this fraction of the largest seed are not refined: away from the resonances
 #: (where the seeds are dense) the curve is smooth between seeds and cannot rise that much
 REFINE_FRACTION = 0.5
@@ -134,7 +143,7 @@ def band_maximum(response: Callable[[np.ndarray], np.ndarray], band: Sequence[fl
     breakpoints : iterable of float
         Frequencies where the response may have a kink or a peak of its own (the input spectrum's).
     xtol : float
-        Brent's tolerance in log frequency, as a fraction of each bracket's width.
+        The refinement's tolerance in log frequency, as a fraction of each bracket's width.
 
     Returns
     -------
@@ -207,14 +216,11 @@ def band_maximum(response: Callable[[np.ndarray], np.ndarray], band: Sequence[fl
         peaks = np.flatnonzero((v >= left) & (v >= right) & (v >= REFINE_FRACTION * best_v))
         peaks = peaks[np.argsort(-v[peaks], kind="stable")][:_MAX_BRACKETS]
         logf = np.log(f)
-        for i in peaks:
-            a, b = logf[max(i - 1, 0)], logf[min(i + 1, f.size - 1)]
-            if not b > a:
-                continue
-            sol = so.minimize_scalar(lambda x: -float(evaluate(math.exp(x))[0]), bounds=(a, b), method="bounded",
-                                     options={"xatol": max(xtol * (b - a), 1e-13)})
-            if -sol.fun > best_v:
-                best_v, best_f = float(-sol.fun), float(math.exp(sol.x))
+        brackets = [(i, max(i - 1, 0), min(i + 1, f.size - 1)) for i in peaks]
+        brackets = [((logf[i], v[i]), (logf[a], v[a]), (logf[b], v[b])) for i, a, b in brackets if b > a]
+        for x, value in _zoom(evaluate, brackets, xtol):
+            if value > best_v:
+                best_v, best_f = value, float(math.exp(x))
     near = tuple((fn, zeta) for fn, zeta in modes if zeta < NEAR_UNDAMPED and lo <= fn <= hi)
     dominant = None
     for fn, zeta in near:
@@ -222,3 +228,59 @@ def band_maximum(response: Callable[[np.ndarray], np.ndarray], band: Sequence[fl
             dominant = (fn, zeta)
             break
     return BandMaximum(best_v, best_f, float(v[sampled_i]), count[0], (lo, hi), near, dominant)
+
+
+def _zoom(evaluate: Callable[[np.ndarray], np.ndarray], brackets: list, xtol: float) -> list[tuple[float, float]]:
+    """The largest point ``(log f, value)`` found in each bracket ``(seed, low end, high end)``, each a point
+    ``(log f, value)``.
+
+    Each round evaluates :data:`ZOOM_POINTS` evenly spaced points in every unfinished bracket in one call;
+    a bracket then shrinks to the two neighbours of its largest known point and is finished when narrower
+    than ``xtol`` of its first width.  Last, one call evaluates each bracket's parabolic vertex through its
+    largest point and the two neighbours (in log frequency), kept only if larger.
+    """
+    points = [sorted({p[0]: (float(p[0]), float(p[1])) for p in (lo, seed, hi)}.values()) for seed, lo, hi in brackets]
+    widths = [max(xtol * (hi[0] - lo[0]), 1e-13) for _seed, lo, hi in brackets]
+    lows = [float(lo[0]) for _seed, lo, _hi in brackets]
+    highs = [float(hi[0]) for _seed, _lo, hi in brackets]
+    inner = np.arange(1, ZOOM_POINTS + 1) / (ZOOM_POINTS + 1)
+    for _round in range(200):
+        active = [k for k in range(len(points)) if highs[k] - lows[k] > widths[k]]
+        if not active:
+            break
+        trial = np.concatenate([lows[k] + (highs[k] - lows[k]) * inner for k in active])
+        values = _sorted_call(evaluate, trial).reshape(len(active), ZOOM_POINTS)
+        for row, k in enumerate(active):
+            known = {p[0]: p for p in points[k] if lows[k] <= p[0] <= highs[k]}
+            for x, y in zip(lows[k] + (highs[k] - lows[k]) * inner, values[row]):
+                known.setdefault(float(x), (float(x), float(y)))    # a point met again is not a second neighbour
+            known = sorted(known.values())
+            j = max(range(len(known)), key=lambda i: known[i][1])
+            lows[k], highs[k] = known[max(j - 1, 0)][0], known[min(j + 1, len(known) - 1)][0]
+            points[k] = known
+    best = []
+    vertices = []
+    for k, known in enumerate(points):
+        valued = known
+        j = max(range(len(valued)), key=lambda i: valued[i][1])
+        best.append(valued[j])
+        if 0 < j < len(valued) - 1:
+            (x0, y0), (x1, y1), (x2, y2) = valued[j - 1], valued[j], valued[j + 1]
+            den = (x1 - x0) * (y1 - y2) - (x1 - x2) * (y1 - y0)
+            if den != 0:
+                x = x1 - 0.5 * ((x1 - x0) ** 2 * (y1 - y2) - (x1 - x2) ** 2 * (y1 - y0)) / den
+                if x0 < x < x2 and x != x1:
+                    vertices.append((k, x))
+    if vertices:
+        values = _sorted_call(evaluate, np.array([x for _k, x in vertices]))
+        for (k, x), value in zip(vertices, values):
+            if float(value) > best[k][1]:
+                best[k] = (x, float(value))
+    return [(float(x), float(value)) for x, value in best]
+
+
+def _sorted_call(evaluate: Callable[[np.ndarray], np.ndarray], logf: np.ndarray) -> np.ndarray:
+    """*evaluate* at ``exp(logf)``, called on the distinct frequencies in increasing order (as a spectrum's
+    interpolation takes them), the values returned in *logf*'s order."""
+    unique, inverse = np.unique(logf, return_inverse=True)
+    return np.asarray(evaluate(np.exp(unique)), dtype=float).reshape(-1)[inverse.reshape(-1)]

@@ -29,6 +29,7 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -286,7 +287,7 @@ class PSD:
         inside = (g >= f[0] - 1e-12) & (g <= f[-1] + 1e-12)
         if outside == "error" and not np.all(inside):
             raise ExcitationError(f"PSD {self.name}: frequencies outside its range {f[0]:g}-{f[-1]:g} Hz")
-        auto = {a: self._interp_auto(v, g, inside, outside) for a, v in self.auto.items()}
+        auto = {a: self._interp_auto(v, g, inside, outside, a) for a, v in self.auto.items()}
         cross = {}
         for (a, b), v in self.cross.items():
             # interpolate the complex coherency S_ab / sqrt(S_aa S_bb), which stays in the unit disc,
@@ -295,12 +296,44 @@ class PSD:
             with np.errstate(divide="ignore", invalid="ignore"):
                 coherency = np.where(denominator > 0, v / denominator, 0.0)
             cross[(a, b)] = self._interp_cross(coherency, g, inside, outside) * np.sqrt(auto[a] * auto[b])
-        units = {a: self.units[a] for a in auto}
-        # rebuilding re-validates; units are SI already
-        return PSD(g, auto, units, cross, self.name, self.description, self.provenance)
+        if not (np.all(np.isfinite(g)) and (g.size < 2 or np.all(np.diff(g) > 0)) and (g.size == 0 or g[0] >= 0)
+                and g.size and g[-1] <= MAX_FREQUENCY):
+            # a grid the constructor would refuse: rebuild, so its error names the problem
+            return PSD(g, auto, {a: self.units[a] for a in auto}, cross, self.name, self.description, self.provenance)
+        return self._derived(g, auto, cross)
 
-    def _interp_auto(self, v, g, inside, outside):
-        out = interpolate_auto(self.freqs_hz, v, g)
+    def _derived(self, freqs_hz: np.ndarray, auto: dict, cross: dict) -> PSD:
+        """A PSD with this one's units, quantity and names, of spectra computed from its valid ones on a valid
+        grid (interpolated: log-log between non-negative values, the cross-spectra through their coherency, so
+        coherence stays at most 1) -- valid by construction, so not validated again (the validation costs
+        more than the interpolation, and a design evaluation interpolates a spectrum tens of thousands of
+        times)."""
+        out = object.__new__(PSD)
+        for name, value in (("freqs_hz", freqs_hz), ("auto", auto), ("units", dict(self.units)), ("cross", cross),
+                            ("name", self.name), ("description", self.description),
+                            ("provenance", self.provenance), ("quantity", self.quantity)):
+            object.__setattr__(out, name, value)
+        for arr in (freqs_hz, *auto.values(), *cross.values()):
+            arr.setflags(write=False)
+        return out
+
+    @cached_property
+    def _log_tables(self) -> tuple[np.ndarray, dict]:
+        """``log f`` and, per axis whose values are all positive (on a grid starting above 0 Hz), ``log S``:
+        the log-log interpolation's tables, computed once per PSD (a design evaluation interpolates one
+        spectrum tens of thousands of times)."""
+        f = self.freqs_hz
+        if f.size < 2 or not f[0] > 0:
+            return np.zeros(0), {}
+        return np.log(f), {a: np.log(v) for a, v in self.auto.items() if np.all(v > 0)}
+
+    def _interp_auto(self, v, g, inside, outside, axis=None):
+        logf, logv = self._log_tables
+        if axis in logv:
+            f = self.freqs_hz
+            out = np.exp(np.interp(np.log(np.clip(g, f[0], f[-1])), logf, logv[axis]))
+        else:
+            out = interpolate_auto(self.freqs_hz, v, g)
         if outside == "zero":
             out = np.where(inside, out, 0.0)
         return out
