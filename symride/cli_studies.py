@@ -388,8 +388,8 @@ def add_commands(sub) -> None:
               "symride optimize --problem bounce_seat --pareto 6 --objective weighted_rms"])
     p.add_argument("model", nargs="?", help="the problem's model (optional; checked against the problem)")
     p.add_argument("--problem", required=True, help="bundled problem (symride problems) or problem file")
-    p.add_argument("--method", default="hooke-jeeves", help="optimiser: " + ", ".join(
-        ["hooke-jeeves", "nelder-mead", "powell", "differential-evolution", "slsqp", "cobyqa"]))
+    p.add_argument("--method", default="hooke-jeeves", help="optimiser name (default hooke-jeeves; the "
+                   "bundled ones are listed in docs/optimisation.md, an unknown name is refused with the valid ones)")
     p.add_argument("--starts", type=int, default=1, help="starting points, the first the parameter set's "
                    "values, the others a seeded Latin hypercube (default 1)")
     p.add_argument("--seed", type=int, default=0, help="seed of the starts and random searches (default 0)")

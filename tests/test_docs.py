@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 import symride
+from symride.design.optimizers import OPTIMIZERS
 from conftest import script_module
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,8 +61,20 @@ def _run_doctest(code: str, namespace: dict, name: str) -> None:
     assert runner.failures == 0, "".join(out)
 
 
+@pytest.fixture
+def registries_restored():
+    """The extension tables as they were before a page's blocks ran (a page shows how to register an
+    optimiser, a law or a criterion; the registration must not reach the other tests)."""
+    tables = [OPTIMIZERS]
+    saved = [dict(t) for t in tables]
+    yield
+    for table, before in zip(tables, saved):
+        table.clear()
+        table.update(before)
+
+
 @pytest.mark.parametrize("path", RUNNABLE, ids=[p.name for p in RUNNABLE])
-def test_every_code_block_runs(path, tmp_path, monkeypatch):
+def test_every_code_block_runs(path, tmp_path, monkeypatch, registries_restored):
     monkeypatch.chdir(tmp_path)
     namespace: dict = {"__name__": "__guide__"}
     ran = 0

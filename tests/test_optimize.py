@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from numpy.testing import assert_allclose
 import symride
 from symride.cli import main
 from symride.design import OPTIMIZERS, ProblemError, bundled_problems, get_optimizer, load_problem, optimize
-from symride.design.optimizers import OptimizerError, hooke_jeeves
+from symride.design.optimizers import Optimizer, OptimizerError, RawResult, hooke_jeeves, register_optimizer
 from symride.design.optimize import MAX_DEPENDENCY_DEPTH
 from symride.design.pareto import pareto_front
 from symride.design.problems import Constraint, Objective, ProblemEvaluator
@@ -402,3 +403,123 @@ def test_a_problem_made_in_python_is_checked_by_its_evaluator(tmp_path, change, 
 def test_the_front_refuses_a_constraint_it_cannot_trade(constraint):
     with pytest.raises(ProblemError, match="constraint"):
         pareto_front("bounce_seat", constraint, points=2)
+
+
+# ---------------------------------------------------------------- an optimiser from outside the package
+class CoordinateSearch(Optimizer):
+    """A seeded compass search written as a user would: the contract of :class:`Optimizer`, nothing more."""
+
+    name = "coordinate-search"
+
+    def __init__(self, *, max_evaluations: int = 300, step: float = 0.25):
+        if not 0 < step <= 0.5:
+            raise OptimizerError(f"step must be in (0, 0.5], got {step!r}")
+        self.max_evaluations, self.step = max_evaluations, step
+
+    def minimize(self, evaluate, u0, seed=0):
+        n = [0]
+
+        def penalised(u):
+            n[0] += 1
+            f, g = evaluate(np.clip(u, 0.0, 1.0))
+            return f + 1e6 * float(np.sum(np.minimum(g, 0.0) ** 2))
+
+        best, fbest, step = np.clip(np.asarray(u0, float), 0, 1), None, self.step
+        fbest = penalised(best)
+        while step > 1e-3 and n[0] < self.max_evaluations - 2 * best.size:
+            moved = False
+            for i in range(best.size):
+                for sign in (1.0, -1.0):
+                    trial = best.copy()
+                    trial[i] = min(max(trial[i] + sign * step, 0.0), 1.0)
+                    ft = penalised(trial)
+                    if ft < fbest:
+                        best, fbest, moved = trial, ft, True
+                        break
+            if not moved:
+                step /= 2
+        f, g = evaluate(best)
+        return RawResult(best, float(f), 0, n[0] + 1, "converged" if step <= 1e-3 else "max_evaluations", "")
+
+
+@pytest.fixture
+def coordinate_search():
+    register_optimizer(CoordinateSearch.name, CoordinateSearch)
+    yield CoordinateSearch.name
+    del OPTIMIZERS[CoordinateSearch.name]
+
+
+def test_an_optimizer_registered_from_outside_solves_the_quadratic_as_the_bundled_ones(coordinate_search):
+    def evaluate(u):                      # min (x-0.3)^2 + (y-0.8)^2 subject to x + y <= 1: at (0.25, 0.75)
+        return float((u[0] - 0.3) ** 2 + (u[1] - 0.8) ** 2), np.array([1.0 - u[0] - u[1]])
+    raw = get_optimizer(coordinate_search, max_evaluations=2000).minimize(evaluate, np.array([0.5, 0.5]))
+    assert_allclose(raw.u, [0.25, 0.75], atol=2e-3)
+    assert raw.evaluations <= 2000
+
+
+def test_an_optimizer_registered_from_outside_works_in_optimize_the_front_and_the_cli(coordinate_search, capsys):
+    result = optimize("longitudinal_seat", coordinate_search, options={"max_evaluations": 120})
+    hj = optimize("longitudinal_seat", "hooke-jeeves")
+    assert result.method == coordinate_search and result.evaluations <= 120 + 1
+    assert result.feasible and hj.feasible and result.objective == pytest.approx(hj.objective, rel=0.02)
+    front = pareto_front("longitudinal_seat", points=2, method=coordinate_search, options={"max_evaluations": 30})
+    assert len(front.points) == 2
+    assert main(["optimize", "--problem", "longitudinal_seat", "--method", coordinate_search,
+                 "--max-evaluations", "120", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["method"] == coordinate_search
+    assert data["objective"] == pytest.approx(result.objective, rel=1e-12)
+
+
+@pytest.mark.parametrize("layer", ["get_optimizer", "optimize", "pareto", "cli"])
+def test_an_unknown_optimizer_is_refused_in_every_layer(layer, capsys):
+    message = "unknown optimizer 'simplex' (valid: hooke-jeeves"
+    if layer == "cli":
+        assert main(["optimize", "--problem", "lateral_seat_2", "--method", "simplex"]) == 2
+        assert message in capsys.readouterr().err
+        return
+    call = {"get_optimizer": lambda: get_optimizer("simplex"),
+            "optimize": lambda: optimize("lateral_seat_2", "simplex"),
+            "pareto": lambda: pareto_front("lateral_seat_2", points=2, method="simplex")}[layer]
+    with pytest.raises(OptimizerError, match=re.escape(message)):
+        call()
+
+
+@pytest.mark.parametrize(("name", "factory", "message"), [
+    ("hooke-jeeves", CoordinateSearch, "registered already"),
+    ("Coordinate Search", CoordinateSearch, "lower-case words joined by hyphens"),
+    ("", CoordinateSearch, "lower-case words"),
+    ("x" * 41, CoordinateSearch, "at most 40"),
+    ("coordinate-search", 42, "must be an Optimizer subclass"),
+], ids=["taken", "spaces", "empty", "too-long", "not-callable"])
+def test_register_optimizer_refuses_bad_registrations(name, factory, message):
+    before = dict(OPTIMIZERS)
+    with pytest.raises(OptimizerError, match=message):
+        register_optimizer(name, factory)
+    assert OPTIMIZERS == before
+
+
+def test_a_factory_that_returns_no_optimizer_is_refused():
+    register_optimizer("not-an-optimizer", lambda **o: object())
+    try:
+        with pytest.raises(OptimizerError, match="returned object, not an Optimizer"):
+            get_optimizer("not-an-optimizer")
+    finally:
+        del OPTIMIZERS["not-an-optimizer"]
+
+
+def test_an_optimizer_must_implement_minimize():
+    class Incomplete(Optimizer):
+        name = "incomplete"
+    with pytest.raises(TypeError, match="abstract"):
+        Incomplete()
+
+
+def test_hooke_jeeves_random_search_stays_within_the_evaluation_budget():
+    calls = [0]
+
+    def evaluate(u):
+        calls[0] += 1
+        return float(np.sum((u - 0.37) ** 2)), np.zeros(0)
+    raw = get_optimizer("hooke-jeeves", max_evaluations=30, random_points=40).minimize(evaluate, np.array([0.9, 0.1]))
+    assert calls[0] <= 30 and raw.evaluations <= 30

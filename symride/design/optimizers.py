@@ -23,13 +23,21 @@ objective ``U(u)`` and constraints ``g_j(u) >= 0`` (eq. 6.19-6.20).
                        constraints
 =====================  ======================================================
 
-New optimisers subclass :class:`Optimizer` and go into :data:`OPTIMIZERS`.
+New optimisers subclass :class:`Optimizer` (its docstring states the contract)
+and are registered under a name by :func:`register_optimizer`; every layer
+that takes an optimiser name (:func:`~symride.design.optimize.optimize`, the
+Pareto front, ``symride optimize --method``) reads :data:`OPTIMIZERS` when it
+is called, so a registered optimiser works everywhere a bundled one does.  A
+registration lives in the process that made it: with ``--executor processes``
+or ``dask`` the workers must import the module that registers it.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import time
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -39,7 +47,7 @@ from scipy import optimize as so
 from ..errors import SymrideError
 
 __all__ = ["FEASIBILITY_TOL", "PENALTIES", "Optimizer", "HookeJeeves", "ScipyMinimize", "DifferentialEvolution", "OPTIMIZERS", "get_optimizer",
-           "RawResult", "OptimizerError", "hooke_jeeves"]
+           "register_optimizer", "RawResult", "OptimizerError", "hooke_jeeves"]
 
 
 #: a constraint counts as met when g >= -FEASIBILITY_TOL (g is normalised by its limit; the exterior penalty
@@ -87,13 +95,51 @@ class _Counted:
         return self._cache[key]
 
 
-class Optimizer:
-    """Base class: :meth:`minimize` takes ``evaluate(u) -> (objective, g)`` over u in [0, 1]^n."""
+class Optimizer(ABC):
+    """Base class of the optimisers: what one must do to be used by :func:`~symride.design.optimize.optimize`.
+
+    The contract:
+
+    * :meth:`minimize` takes ``evaluate(u) -> (objective, g)`` over the scaled variables ``u`` in
+      ``[0, 1]^n`` (``objective`` a float, ``g`` an array, feasible where every ``g_j >=
+      -FEASIBILITY_TOL``; an evaluation that failed returns ``objective = inf`` and infeasible ``g``),
+      the start ``u0`` and an integer ``seed``;
+    * it never evaluates outside ``[0, 1]^n`` (clip), and never more than its ``max_evaluations`` times
+      (count with the evaluations it is given, not its own iterations);
+    * it is deterministic for a given ``seed`` (a seeded ``numpy.random.default_rng``), so that serial,
+      process and Dask runs give the same optimum;
+    * it returns a :class:`RawResult` with ``status`` ``"converged"``, ``"max_evaluations"`` or
+      ``"infeasible"`` (:func:`_finish` sets ``"infeasible"`` when the final point violates a constraint)
+      and a ``message``; a numerical failure is a status, never an exception;
+    * its options are checked in ``__init__`` (raise :class:`OptimizerError` naming the option), so a
+      bad option fails before any evaluation;
+    * ``name`` is the name it is registered under.
+
+    Examples
+    --------
+    A seeded random search, registered and used by name:
+
+    >>> class RandomSearch(Optimizer):
+    ...     name = "random-search-example"
+    ...     def __init__(self, *, max_evaluations: int = 200):
+    ...         self.max_evaluations = max_evaluations
+    ...     def minimize(self, evaluate, u0, seed=0):
+    ...         rng = np.random.default_rng(seed)
+    ...         best = min((rng.uniform(0, 1, u0.size) for _ in range(self.max_evaluations)),
+    ...                    key=lambda u: evaluate(u)[0])
+    ...         f, _ = evaluate(best)
+    ...         return RawResult(best, f, self.max_evaluations, self.max_evaluations + 1, "converged", "")
+    >>> _ = register_optimizer(RandomSearch.name, RandomSearch)
+    >>> get_optimizer("random-search-example", max_evaluations=50).max_evaluations
+    50
+    >>> del OPTIMIZERS["random-search-example"]
+    """
 
     name = "base"
 
+    @abstractmethod
     def minimize(self, evaluate: Callable, u0: np.ndarray, seed: int = 0) -> RawResult:
-        raise NotImplementedError
+        """Minimise ``evaluate(u)[0]`` subject to ``evaluate(u)[1] >= 0`` over ``u`` in ``[0, 1]^n`` from *u0*."""
 
 
 def _penalised(counted: _Counted, r: float, squared: bool = True):
@@ -201,6 +247,8 @@ class HookeJeeves(Optimizer):
         best, fbest = u, fun(u)
         radius = 4 * self.min_step
         for _ in range(self.random_points):                  # SEEK1's random search around the optimum
+            if counted.n >= self.max_evaluations:            # within the evaluation budget, as the search was
+                break
             trial = np.clip(best + rng.uniform(-radius, radius, best.size), 0.0, 1.0)
             ft = fun(trial)
             if ft < fbest:
@@ -284,16 +332,67 @@ OPTIMIZERS: dict[str, Callable[..., Optimizer]] = {
 }
 
 
+#: a registered optimiser's name: lower-case words joined by hyphens (the CLI's ``--method`` value)
+_NAME = re.compile(r"[a-z][a-z0-9]*(-[a-z0-9]+)*")
+
+
+def register_optimizer(name: str, factory: Callable[..., Optimizer], *, replace: bool = False
+                       ) -> Callable[..., Optimizer]:
+    """Register *factory* (an :class:`Optimizer` subclass, or a callable taking its options and returning
+    one) under *name* in :data:`OPTIMIZERS`, and return it (usable as a class decorator's body).
+
+    Parameters
+    ----------
+    name : str
+        Lower-case words joined by hyphens, at most 40 characters (``"random-search"``).
+    factory : callable
+        Called with the options (``get_optimizer(name, **options)``).
+    replace : bool
+        Replace an optimiser already registered under *name* (a bundled one included); refused otherwise.
+
+    Returns
+    -------
+    callable
+        *factory*.
+
+    Raises
+    ------
+    OptimizerError
+        An invalid or taken name, or a factory that is not callable.
+
+    Examples
+    --------
+    >>> register_optimizer("hooke-jeeves", HookeJeeves)
+    Traceback (most recent call last):
+    ...
+    symride.design.optimizers.OptimizerError: an optimizer named 'hooke-jeeves' is registered already (pass replace=True to replace it)
+    """
+    if not (isinstance(name, str) and len(name) <= 40 and _NAME.fullmatch(name)):
+        raise OptimizerError(f"an optimizer name must be lower-case words joined by hyphens (at most 40 "
+                             f"characters), got {name!r:.60}")
+    if not callable(factory):
+        raise OptimizerError(f"optimizer {name!r}: the factory must be an Optimizer subclass or a callable "
+                             f"returning one, got {type(factory).__name__}")
+    if name in OPTIMIZERS and not replace:
+        raise OptimizerError(f"an optimizer named {name!r} is registered already (pass replace=True to replace it)")
+    OPTIMIZERS[name] = factory
+    return factory
+
+
 def get_optimizer(method: str | Optimizer = "hooke-jeeves", **options) -> Optimizer:
     """An optimiser by name (:data:`OPTIMIZERS`) with its options, or the one given."""
     if isinstance(method, Optimizer):
         if options:
             raise TypeError(f"optimizer options {sorted(options)} given with an Optimizer instance")
         return method
-    factory = OPTIMIZERS.get(method)
+    factory = OPTIMIZERS.get(method) if isinstance(method, str) else None
     if factory is None:
-        raise OptimizerError(f"unknown optimizer {method!r} (valid: {', '.join(OPTIMIZERS)})")
-    return factory(**options)
+        raise OptimizerError(f"unknown optimizer {method!r:.60} (valid: {', '.join(OPTIMIZERS)})")
+    optimizer = factory(**options)
+    if not isinstance(optimizer, Optimizer):
+        raise OptimizerError(f"optimizer {method!r}: its factory returned {type(optimizer).__name__}, not an "
+                             f"Optimizer")
+    return optimizer
 
 
 def timed(fn, *args, **kwargs):
