@@ -75,3 +75,33 @@ def test_a_breakpoint_peak_of_the_input_is_found():
 def test_bad_band_refused(band):
     with pytest.raises(ValueError, match="band"):
         band_maximum(lambda f: f, band)
+
+
+@pytest.mark.parametrize("seed", range(24), ids=[f"seed{s}" for s in range(24)])
+def test_a_peak_anywhere_on_any_grid_is_found_to_its_closed_form(seed):
+    """A Lorentzian in log frequency, ``1 / (log(f / f0)^2 + w^2)`` (maximum 1 / w^2 at f0), at a random
+    place, of a random width, on a random grid, seeded with a slightly wrong mode: every bracket the
+    refinement makes must keep the maximum (a seed and a trial point that round apart once made a
+    bracket that excluded it: the value came out 1e-6 low)."""
+    rng = np.random.default_rng(seed)
+    f0, w = float(np.exp(rng.uniform(np.log(0.3), np.log(15.0)))), float(np.exp(rng.uniform(np.log(1e-4), np.log(0.3))))
+    lorentz = lambda f: 1.0 / (np.log(np.asarray(f) / f0) ** 2 + w * w)     # noqa: E731
+    g = np.sort(np.exp(rng.uniform(np.log(0.1), np.log(20.0), int(rng.integers(15, 400)))))
+    mode = (f0 * (1 + rng.uniform(-0.5, 0.5) * w), w)
+    peak = band_maximum(lorentz, (0.1, 20.0), grid=g, values=lorentz(g), modes=[mode])
+    assert peak.value == pytest.approx(1 / w**2, rel=1e-9)
+    assert peak.frequency == pytest.approx(f0, rel=max(1e-5 * w, 1e-9) * 10)
+
+
+@pytest.mark.parametrize("fraction", [4 / 9, 5 / 9, 1 / 9, 8 / 9], ids=["4/9", "5/9", "1/9", "8/9"])
+def test_a_seed_where_the_refinement_also_samples_is_not_its_own_neighbour(fraction):
+    """A seed at j / 9 of its bracket, where the refinement's first round samples too (rounding apart): the
+    maximum, just beside it, must stay in the bracket."""
+    a, b = math.log(0.5), math.log(2.0)
+    x_seed = a + (b - a) * fraction
+    x0 = x_seed + 0.04 * (b - a) / 9                    # the peak, between the seed and the next trial point
+    w = 0.02
+    lorentz = lambda f: 1.0 / ((np.log(np.asarray(f)) - x0) ** 2 + w * w)     # noqa: E731
+    g = np.exp(np.array([a - 0.5, a, x_seed, b, b + 0.5]))
+    peak = band_maximum(lorentz, (float(g[0]), float(g[-1])), grid=g, values=lorentz(g))
+    assert peak.value == pytest.approx(1 / w**2, rel=1e-10)

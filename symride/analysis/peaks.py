@@ -251,10 +251,9 @@ def _zoom(evaluate: Callable[[np.ndarray], np.ndarray], brackets: list, xtol: fl
         trial = np.concatenate([lows[k] + (highs[k] - lows[k]) * inner for k in active])
         values = _sorted_call(evaluate, trial).reshape(len(active), ZOOM_POINTS)
         for row, k in enumerate(active):
-            known = {p[0]: p for p in points[k] if lows[k] <= p[0] <= highs[k]}
-            for x, y in zip(lows[k] + (highs[k] - lows[k]) * inner, values[row]):
-                known.setdefault(float(x), (float(x), float(y)))    # a point met again is not a second neighbour
-            known = sorted(known.values())
+            known = [p for p in points[k] if lows[k] <= p[0] <= highs[k]]
+            known += [(float(x), float(y)) for x, y in zip(lows[k] + (highs[k] - lows[k]) * inner, values[row])]
+            known = _distinct(sorted(known), 1e-9 * (highs[k] - lows[k]))
             j = max(range(len(known)), key=lambda i: known[i][1])
             lows[k], highs[k] = known[max(j - 1, 0)][0], known[min(j + 1, len(known) - 1)][0]
             points[k] = known
@@ -277,6 +276,20 @@ def _zoom(evaluate: Callable[[np.ndarray], np.ndarray], brackets: list, xtol: fl
             if float(value) > best[k][1]:
                 best[k] = (x, float(value))
     return [(float(x), float(value)) for x, value in best]
+
+
+def _distinct(points: list[tuple[float, float]], eps: float) -> list[tuple[float, float]]:
+    """Sorted points with those closer than *eps* to the previous one merged (the larger value kept): a
+    point met again (a seed and a trial one rounding apart) must not be its own neighbour, which would
+    shrink the bracket onto one side of the maximum."""
+    out = [points[0]]
+    for x, y in points[1:]:
+        if x - out[-1][0] <= eps:
+            if y > out[-1][1]:
+                out[-1] = (x, y)
+        else:
+            out.append((x, y))
+    return out
 
 
 def _sorted_call(evaluate: Callable[[np.ndarray], np.ndarray], logf: np.ndarray) -> np.ndarray:
