@@ -10,8 +10,12 @@ declaration order, :attr:`CompiledModel.argument_names`.  Derived parameters
 are computed from them first and appended, so the matrix function takes
 ``primary + derived`` values.
 
-:func:`compile_model` caches on the symbolic model object, so a model is
-derived and compiled once per process however often it is evaluated.
+:func:`compile_model` keeps each symbolic model's :class:`CompiledModel` in
+this module's cache (:data:`COMPILED`, a :class:`~symride._derived.DerivedCache`:
+nothing is written into the symbolic model), so a model is derived and
+compiled once per process however often it is evaluated, and a pickled model
+carries no compiled functions (lambdified code does not pickle): a worker
+process compiles its copy once.
 """
 
 from __future__ import annotations
@@ -22,9 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
+from ._derived import DerivedCache
 from .symbolic.system import SymbolicModel
 
-__all__ = ["CompiledModel", "compile_model", "LawCoefficients"]
+__all__ = ["CompiledModel", "compile_model", "LawCoefficients", "COMPILED"]
 
 MATRIX_NAMES = ("M", "C", "K", "Cf", "Kf", "G", "G0")
 
@@ -64,7 +69,8 @@ class CompiledModel:
     """
 
     def __init__(self, symbolic: SymbolicModel):
-        self.symbolic = symbolic
+        # names only, not the model: the cache's weak key must not be kept alive by its value
+        self._link_names: tuple[str, ...] = tuple(link.name for link in symbolic.links)
         primary = symbolic.primary_parameters
         derived = symbolic.derived_parameters
         self.argument_names: tuple[str, ...] = tuple(p.name for p in primary)
@@ -154,19 +160,16 @@ class CompiledModel:
         for (li, ki, kind, cname), value in zip(self._law_slots, coeffs):
             grouped.setdefault((li, ki), {})[cname] = float(value)
             kinds[(li, ki)] = kind
-        result["laws"] = [LawCoefficients(self.symbolic.links[li].name, li, kinds[(li, ki)], ki, vals)
+        result["laws"] = [LawCoefficients(self._link_names[li], li, kinds[(li, ki)], ki, vals)
                           for (li, ki), vals in grouped.items()]
         result["derived"] = derived
         return result
 
 
-_CACHE_ATTR = "_symride_compiled"
+#: the compiled model of each symbolic model alive (at most 256 at once), built on first use
+COMPILED = DerivedCache("compiled symbolic models", maxsize=256, max_keys=1)
 
 
 def compile_model(symbolic: SymbolicModel) -> CompiledModel:
-    """The :class:`CompiledModel` of *symbolic*, built on first use and cached on it."""
-    compiled = symbolic.__dict__.get(_CACHE_ATTR)
-    if compiled is None:
-        compiled = CompiledModel(symbolic)
-        symbolic.__dict__[_CACHE_ATTR] = compiled
-    return compiled
+    """The :class:`CompiledModel` of *symbolic*, built on first use and kept in :data:`COMPILED`."""
+    return COMPILED.get(symbolic, lambda: CompiledModel(symbolic))

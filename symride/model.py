@@ -2,8 +2,9 @@
 
 :class:`Model` wraps a validated :class:`~symride.modelfile.spec.ModelSpec`.
 Its symbolic matrices are derived once (cached on the symbolic model) and
-its numeric functions compiled once; :meth:`Model.numeric` then evaluates a
-parameter set with overrides in microseconds.
+its numeric functions compiled once (kept by :func:`symride.codegen.compile_model`);
+:meth:`Model.numeric` then evaluates a parameter set with overrides in
+microseconds.
 """
 
 from __future__ import annotations

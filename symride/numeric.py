@@ -9,10 +9,18 @@ and M symmetric positive definite.  It offers the linear analyses of
 The linear analysis uses the linear links (springs, viscous dampers); the
 nonlinear laws are listed in :attr:`NumericModel.nonlinear_laws` for the
 nonlinear methods.
+
+What is derived from a numeric model and kept (the modal expansion of its
+receptance here, the nonlinear links in :mod:`symride.nonlinear.eqlin`) is
+kept by the module that derives it, in a :class:`~symride._derived.DerivedCache`
+keyed by the model object: a NumericModel holds only its values and arrays,
+a copy (:meth:`NumericModel.with_link_coefficients`) starts with no derived
+values, and a pickled model carries none.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
@@ -22,6 +30,7 @@ import numpy as np
 
 control = lazy_loader.load("control")  # imported on first use (about a second)
 
+from ._derived import DerivedCache
 from ._io import clip, excerpt
 from ._lazy import LazyModule
 from ._names import did_you_mean
@@ -39,7 +48,13 @@ from .symbolic.system import SymbolicModel
 # scipy.optimize (Brent's method) only when a peak is asked for: not at every linear command's start
 _peaks = LazyModule("symride.analysis.peaks")
 
-__all__ = ["NumericModel"]
+__all__ = ["NumericModel", "MODAL_BASES"]
+
+#: the checked modal expansion of each numeric model's receptance (:meth:`NumericModel.modal_basis`)
+MODAL_BASES = DerivedCache("modal expansions of numeric models", maxsize=256, max_keys=1)
+#: what other modules derive from a numeric model through :meth:`NumericModel._memo` (by their keys), until
+#: each keeps its own :class:`~symride._derived.DerivedCache` as :mod:`symride.nonlinear.eqlin` does
+_OTHERS = DerivedCache("quantities other modules derive from numeric models", maxsize=256)
 
 _PSD_UNITS = {
     ("translation", "displacement"): "m^2/Hz", ("translation", "velocity"): "(m/s)^2/Hz",
@@ -194,18 +209,15 @@ class NumericModel:
 
     def modal_basis(self) -> ModalBasis | None:
         """The checked modal expansion of the receptance, computed once per numeric model (None when the
-        model needs the direct solve: a (nearly) defective state matrix, or checks that fail)."""
-        if "_modal_basis" not in self.__dict__:
-            self.__dict__["_modal_basis"] = modal_basis(self.M, self.C, self.K, self.Cf, self.Kf)
-        return self.__dict__["_modal_basis"]
+        model needs the direct solve: a (nearly) defective state matrix, or checks that fail); kept in
+        :data:`MODAL_BASES`."""
+        return MODAL_BASES.get(self, lambda: modal_basis(self.M, self.C, self.K, self.Cf, self.Kf))
 
     def _memo(self, key, build):
-        """``build()``, computed once per numeric model: for quantities derived from its matrices (a copy with
-        other matrices starts without them)."""
-        memo = self.__dict__.setdefault("_derived", {})
-        if key not in memo:
-            memo[key] = build()
-        return memo[key]
+        """``build()``, computed once per numeric model and *key* (kept in ``_OTHERS``, not on the model:
+        a copy with other matrices starts without them).  For the callers that do not keep their own
+        :class:`~symride._derived.DerivedCache` yet (symride.nonlinear.single_link)."""
+        return _OTHERS.get(self, build, key=key)
 
     def _response(self, f: np.ndarray, rows: tuple | None = None) -> np.ndarray:
         """Receptance (``rows`` None) or the outputs of ``rows = (rows_q, rows_q0)`` at *f* (Hz)."""
@@ -215,7 +227,7 @@ class NumericModel:
             covering = basis.covering(w, self.M, self.C, self.K, self.Cf, self.Kf)
             if covering is not None:
                 if covering is not basis:     # checked at the new ends too: remember the wider range
-                    self.__dict__["_modal_basis"] = covering
+                    MODAL_BASES.replace(self, covering)
                 return covering.response(w, *(rows or ()))
         # small grids, defective models, a mode without damping (the direct solve names a resonance on the grid)
         H = receptance(self.M, self.C, self.K, self.Cf, self.Kf, f, method="direct")
@@ -332,10 +344,7 @@ class NumericModel:
         unknown = sorted((set(damping) | set(stiffness)) - set(names))
         if unknown:
             raise KeyError(f"model {self.name!r} has no links {unknown} (valid: {', '.join(names)})")
-        new = object.__new__(NumericModel)
-        new.__dict__.update(self.__dict__)
-        new.__dict__.pop("_modal_basis", None)          # other matrices, another expansion
-        new.__dict__.pop("_derived", None)
+        new = copy.copy(self)           # another object: no derived values (they are kept by object, not in it)
         C, K, Cf, Kf = (getattr(self, k).copy() for k in ("C", "K", "Cf", "Kf"))
         for name, c in damping.items():
             i = names.index(name)

@@ -7,6 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import symride
+from symride import numeric
 from symride.nonlinear.control import ControlLawError, control_law
 from symride.nonlinear.describing import (coulomb_c_eq, coulomb_energy, orifice_c_eq, orifice_energy,
                                           stop_k_eq)
@@ -261,7 +262,8 @@ def test_reference_system_by_its_modal_expansion_equals_the_direct_solve(name, i
     assert_allclose(fast, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
     basis = num._memo(("eqlin_reference", j), None)[1]          # built once, kept by the model
     assert basis is not None and basis.checked[0] <= 2 * np.pi * 0.05 and basis.checked[1] >= 2 * np.pi * 80
-    assert "_derived" not in num.with_link_coefficients({}).__dict__     # a copy with other matrices: not kept
+    copy = num.with_link_coefficients({})                                  # another model: starts without it
+    assert numeric._OTHERS.peek(copy, ("eqlin_reference", j)) is None and numeric.MODAL_BASES.peek(copy) is None
 
 
 @pytest.mark.parametrize("step", [1, 60], ids=["modal-expansion", "direct-solve-5-frequencies"])

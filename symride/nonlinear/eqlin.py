@@ -33,6 +33,7 @@ import lazy_loader
 import numpy as np
 
 from .. import plotting
+from .._derived import DerivedCache
 from ..analysis import quadrature
 from ..analysis.peaks import BandMaximum, band_maximum
 from ..errors import LinearizationError
@@ -94,9 +95,13 @@ class NonlinearLinks:
         self.G0 = num.G0[idx]
 
 
+#: the :class:`NonlinearLinks` of each numeric model (its laws do not change; a linearized copy is another model)
+LINKS = DerivedCache("nonlinear links of numeric models", maxsize=256, max_keys=1)
+
+
 def nonlinear_links(num: NumericModel) -> NonlinearLinks:
-    """:class:`NonlinearLinks` of *num*, built once per numeric model (its laws do not change)."""
-    return num._memo("nonlinear_links", lambda: NonlinearLinks(num))
+    """:class:`NonlinearLinks` of *num*, built once per numeric model (kept in :data:`LINKS`)."""
+    return LINKS.get(num, lambda: NonlinearLinks(num))
 
 
 @dataclass(frozen=True)

@@ -478,9 +478,9 @@ class SymbolicModel:
         Read term by term from the expanded expression (no differentiation),
         so the cost follows the expression's size, not the number of
         coordinates: sparse models (chains) derive in linear time.  Cached
-        per expression.
+        per expression (:attr:`_linear_cache`).
         """
-        cache = self.__dict__.setdefault("_linear_cache", {})
+        cache = self._linear_cache
         hit = cache.get(expr)
         if hit is not None:
             return hit
@@ -496,6 +496,17 @@ class SymbolicModel:
             out[found[0]] = out.get(found[0], sp.Integer(0)) + rest
         cache[expr] = out
         return out
+
+    @cached_property
+    def _linear_cache(self) -> dict:
+        """:meth:`linear_coefficients` by expression: this model's own memo, left out of its pickles."""
+        return {}
+
+    def __getstate__(self) -> dict:
+        """The model's attributes and derivation, without :attr:`_linear_cache` (rebuilt when used)."""
+        state = dict(self.__dict__)
+        state.pop("_linear_cache", None)
+        return state
 
     @cached_property
     def _kinematic_symbols(self) -> frozenset:
