@@ -4,6 +4,10 @@ Every command prints JSON with ``--json`` and readable text otherwise.
 Errors go to stderr as ``symride: error: ...`` with exit status 2 for
 invalid input (unknown model or parameter, bad values, malformed files) and
 1 for a numerical failure.  Nothing is written to stdout on error.
+
+Each command imports the heavy modules it uses in its own body, so ``symride
+models`` does not pay for SymPy, python-control, scipy, matplotlib or numba
+(docs/design.md, start-up time).
 """
 
 from __future__ import annotations
@@ -17,7 +21,6 @@ import time
 import traceback
 from collections.abc import Sequence
 
-from ._lazy import LazyModule
 import numpy as np
 
 from ._version import __version__
@@ -28,21 +31,6 @@ from .registry import bundled_summaries, load
 from . import cli_studies as _studies
 from ._random import check_seed
 from ._cli_common import CLIError, _add_json, _add_params, _emit, _parse_options, _parse_sets, _sub
-
-# Each command imports only what it uses: these load on first attribute access,
-# so `symride models` does not pay for python-control, scipy.signal, matplotlib
-# or numba (see docs/design.md, start-up time).
-iso85 = LazyModule("symride.criteria.iso2631_1985")
-iso97 = LazyModule("symride.criteria.iso2631_1997")
-_library = LazyModule("symride.excitation.library")
-_report = LazyModule("symride.report.builder")
-_report_recipe = LazyModule("symride.report.recipe")
-_eqlin = LazyModule("symride.nonlinear.eqlin")
-_control = LazyModule("symride.nonlinear.control")
-_simulate = LazyModule("symride.nonlinear.simulate")
-_ride = LazyModule("symride.ride")
-_speed = LazyModule("symride.speed")
-_datafile = LazyModule("symride.excitation.datafile")
 
 __all__ = ["main", "build_parser", "CLIError", "MAX_FREQS"]
 
@@ -212,6 +200,7 @@ def cmd_harmonic(args) -> None:
     if args.control is not None and method != "simulate":
         raise CLIError("--control applies to --method simulate (the linearized damper is the passive one)")
     if args.control is not None:
+        from .nonlinear import control as _control    # the nonlinear modules (numba) only for their methods
         _control.control_law(args.control)
     in_unit = "rad/s^2" if model.symbolic.variable(args.input).quantity == "rotation" else "m/s^2"
     out_unit = _unit(model, args.output)
@@ -233,6 +222,7 @@ def cmd_harmonic(args) -> None:
             data["ignored_nonlinear"] = ignored
         data["transmissibility"] = t.tolist()
     elif method == "eqlin":
+        from .nonlinear import eqlin as _eqlin
         result = _eqlin.harmonic_linearization(num, args.input, accel, freqs, [args.output])
         data["transmissibility"] = result.transmissibility(args.output).tolist()
         data["locked"] = result.locked.any(axis=1).tolist()
@@ -243,6 +233,7 @@ def cmd_harmonic(args) -> None:
         data["converged"] = result.converged.tolist()
         data["status"], data["message"] = result.status, result.message
     else:
+        from .nonlinear import simulate as _simulate
         sim = _simulate.Simulator(num, args.control or "passive")
         responses = [sim.harmonic(args.input, a, f, args.output) for a, f in zip(accel, freqs)]
         data["control"] = args.control or "passive"
@@ -316,6 +307,7 @@ def _harmonic_peak(num, args, method: str, freqs: np.ndarray, data: dict, result
     if method == "linear":
         peak = num.response(freqs, [args.output]).maximum(args.output, args.input, (freqs.min(), freqs.max()))
     else:
+        from .nonlinear import eqlin as _eqlin        # numba: only for the nonlinear methods
         peak = _eqlin.harmonic_maximum(num, result, args.output, amplitude_kind=args.amplitude_kind)
         upper = _eqlin.harmonic_maximum(num, result, args.output, amplitude_kind=args.amplitude_kind, branch="upper")
         if upper.value > peak.value * (1 + 1e-9):           # a jump whose upper stable branch rises above
@@ -327,6 +319,7 @@ STANDARDS = ("iso2631-1985",)
 
 
 def cmd_limits(args) -> None:
+    from .criteria import iso2631_1985 as iso85
     if args.standard not in STANDARDS:
         raise CLIError(f"unknown standard {excerpt(args.standard)} (valid: {', '.join(STANDARDS)})")
     data = iso85.limits_table(args.axis, args.hours, args.boundary)
@@ -341,6 +334,7 @@ def cmd_limits(args) -> None:
 
 
 def cmd_excitations(args) -> None:
+    from .excitation import library as _library
     items = [src.as_dict() for src in _library.EXCITATIONS.values()]
     if args.json:
         _emit({"excitations": items})
@@ -351,6 +345,8 @@ def cmd_excitations(args) -> None:
 
 
 def cmd_ride(args) -> None:
+    from .criteria import iso2631_1997 as iso97
+    from . import ride as _ride, speed as _speed
     if args.speed is not None:                   # checked before the model is derived
         _speed.check_speed(args.speed, "--speed")
     speeds = _parse_speeds(args.speeds) if args.speeds is not None else None
@@ -393,6 +389,7 @@ def cmd_ride(args) -> None:
 
 
 def _parse_speeds(text: str) -> list[float]:
+    from . import speed as _speed
     try:
         speeds = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
@@ -405,6 +402,7 @@ def _parse_speeds(text: str) -> list[float]:
 
 
 def _ride_over_speed(model, args, options, speeds) -> None:
+    from . import speed as _speed
     if args.speed is not None:
         raise CLIError("give --speed or --speeds, not both")
     if args.method == "simulate":
@@ -429,6 +427,7 @@ def _ride_over_speed(model, args, options, speeds) -> None:
 
 
 def cmd_report(args) -> None:
+    from .report import builder as _report, recipe as _report_recipe
     if not 0 <= args.jobs <= _report.MAX_JOBS:
         raise CLIError(f"--jobs must be from 0 (one per CPU) to {_report.MAX_JOBS}, got {args.jobs}")
     recipes = [a for a in args.models if _report_recipe.is_recipe_file(a)]

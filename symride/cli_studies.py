@@ -1,4 +1,8 @@
-"""The ``symride`` commands of studies and design: identify, sweep (SPEC section 7; docs/cli.md)."""
+"""The ``symride`` commands of studies and design: identify, sweep (SPEC section 7; docs/cli.md).
+
+Each command imports the modules it uses in its own body (start-up time: ``symride problems --help`` loads
+none of the design layer).
+"""
 
 from __future__ import annotations
 
@@ -11,22 +15,13 @@ import numpy as np
 
 from ._cli_common import CLIError, _add_json, _emit, _sub
 from ._io import check_output_file, excerpt
-from ._lazy import LazyModule
-
-_identify = LazyModule("symride.identify")
-_datafile = LazyModule("symride.excitation.datafile")
-_library = LazyModule("symride.excitation.library")
-_sweep = LazyModule("symride.design.sweep")
-_problems = LazyModule("symride.design.problems")
-_optimize = LazyModule("symride.design.optimize")
-_optimizers = LazyModule("symride.design.optimizers")
-_pareto = LazyModule("symride.design.pareto")
 
 __all__ = ["add_commands"]
 
 
 def _parse_form(text: str):
     """``AXIS:LO-HI[,LO-HI...]`` -> PeakForm (one peak per range, Hz)."""
+    from . import identify as _identify
     try:
         axis, ranges = text.split(":", 1)
         peaks = tuple(tuple(float(x) for x in r.split("-")) for r in ranges.split(","))
@@ -40,6 +35,7 @@ def _parse_form(text: str):
 
 def _study_rows(name: str) -> list:
     """Rows of a study file or of the bundled thesis studies (``thesis`` = all of them)."""
+    from . import identify as _identify
     return _identify.study_data(name)
 
 
@@ -70,6 +66,8 @@ def _scores(result, fitted: bool = True) -> str:
 def cmd_identify(args) -> None:
     if args.write is not None:
         check_output_file(args.write)           # before any work: a device, a folder, a dangling link...
+    from . import identify as _identify
+    from .excitation import datafile as _datafile, library as _library
     data = _study_rows(args.study)
     if not 0 <= args.holdout < 1:
         raise CLIError(f"--holdout must be a fraction in [0, 1), got {args.holdout}")
@@ -108,6 +106,7 @@ def cmd_identify(args) -> None:
 
 def _parse_vary(items: Sequence[str]) -> dict[str, list[float]]:
     """``NAME=V1,V2,...`` or ``NAME=START:STOP:N`` (N points, log-spaced when both ends are positive)."""
+    from .design.sweep import MAX_VALUES
     out = {}
     for item in items:
         name, sep, text = item.partition("=")
@@ -117,13 +116,13 @@ def _parse_vary(items: Sequence[str]) -> dict[str, list[float]]:
             if ":" in text:
                 start, stop, num = text.split(":")
                 start, stop, num = float(start), float(stop), int(num)
-                if num < 2 or num > _sweep.MAX_VALUES or not start < stop:
+                if num < 2 or num > MAX_VALUES or not start < stop:
                     raise ValueError
                 values = (np.geomspace(start, stop, num) if start > 0 else np.linspace(start, stop, num)).tolist()
             else:
                 values = [float(v) for v in text.split(",")]
         except ValueError:
-            raise CLIError(f"--vary must be NAME=V1,V2,... or NAME=START:STOP:N (2 to {_sweep.MAX_VALUES} "
+            raise CLIError(f"--vary must be NAME=V1,V2,... or NAME=START:STOP:N (2 to {MAX_VALUES} "
                            f"points, START < STOP), got {excerpt(item)}") from None
         if name in out:
             raise CLIError(f"--vary names {name!r} twice")
@@ -158,9 +157,10 @@ def cmd_sweep(args) -> None:
         args.executor = "dask"
         options["scheduler"] = args.scheduler
     _scheduler_timeout(args, options)
-    result = _sweep.sweep(args.model, args.excitation, args.params, vary=vary, grid=args.grid, method=args.method,
-                          hours=args.hours, executor=args.executor,
-                          progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
+    from .design.sweep import sweep
+    result = sweep(args.model, args.excitation, args.params, vary=vary, grid=args.grid, method=args.method,
+                   hours=args.hours, executor=args.executor,
+                   progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
     if args.csv is not None:
         result.to_csv(args.csv)
     for variant, warnings in zip(result.variants, result.warnings):   # a peak a near-undamped mode makes unbounded
@@ -243,6 +243,7 @@ def _start_progress(done: int, total: int) -> None:
 
 
 def cmd_problems(args) -> None:
+    from .design import problems as _problems
     rows = []
     for name in _problems.bundled_problems():
         p = _problems.load_problem(name)
@@ -263,6 +264,7 @@ def cmd_problems(args) -> None:
 
 
 def cmd_optimize(args) -> None:
+    from .design import problems as _problems
     options = {}
     if args.max_evaluations is not None:
         options["max_evaluations"] = args.max_evaluations
@@ -278,6 +280,7 @@ def cmd_optimize(args) -> None:
     if args.model is not None and given != problem.model:
         raise CLIError(f"problem {problem.name!r} is a problem of model {problem.model!r}, not {args.model!r}")
     if args.pareto is not None:
+        from .design import pareto as _pareto
         front = _pareto.pareto_front(problem, args.trade or 0, points=args.pareto, objective=args.objective,
                                      method=args.method, starts=args.starts, seed=args.seed, executor=executor,
                                      options=options, **ex_options)
@@ -293,9 +296,10 @@ def cmd_optimize(args) -> None:
         return
     if args.trade or args.objective:
         raise CLIError("--trade and --objective belong to --pareto")
-    r = _optimize.optimize(problem, args.method, starts=args.starts, seed=args.seed, executor=executor,
-                           options=options, progress=_start_progress if not args.json and sys.stderr.isatty()
-                           and args.starts > 1 else None, **ex_options)
+    from .design.optimize import optimize
+    r = optimize(problem, args.method, starts=args.starts, seed=args.seed, executor=executor,
+                 options=options, progress=_start_progress if not args.json and sys.stderr.isatty()
+                 and args.starts > 1 else None, **ex_options)
     if args.json:
         _emit(r.as_dict())
         return

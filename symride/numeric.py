@@ -32,7 +32,6 @@ control = lazy_loader.load("control")  # imported on first use (about a second)
 
 from ._derived import DerivedCache
 from ._io import clip, excerpt
-from ._lazy import LazyModule
 from ._names import did_you_mean
 from .analysis.frequency import (QUANTITY_ORDER, FrequencyResponse, ModalBasis, apply_outputs, modal_basis,
                                  receptance, scale_to)
@@ -44,9 +43,6 @@ from .codegen import LawCoefficients, compile_model
 from .errors import NumericModelError, ParameterError
 from .symbolic.quantities import QUANTITIES, plain_number
 from .symbolic.system import SymbolicModel
-
-# scipy.optimize (Brent's method) only when a peak is asked for: not at every linear command's start
-_peaks = LazyModule("symride.analysis.peaks")
 
 __all__ = ["NumericModel", "MODAL_BASES"]
 
@@ -271,6 +267,7 @@ class NumericModel:
         a relative 1e-9 beside it; a maximum on a mode without damping is infinite (``value`` inf at the
         mode's frequency, ``unbounded``).
         """
+        from .analysis import peaks as _peaks   # scipy.optimize: when a peak is asked for, not at start-up
         def safe(g):
             try:
                 return response(g)

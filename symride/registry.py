@@ -16,8 +16,6 @@ from pathlib import Path
 
 from typing import TYPE_CHECKING
 
-from ._lazy import LazyModule
-
 from ._io import excerpt, read_user_file
 from ._names import did_you_mean
 from .errors import ModelError, ModelFileError, ModelNotFoundError
@@ -25,12 +23,6 @@ from .modelfile.files import bundled_dir, bundled_folders, read_model_data, reso
 
 if TYPE_CHECKING:  # pragma: no cover
     from .model import Model
-
-# Building a model needs SymPy and numpy: loaded on first load(), not for listing names
-_model = LazyModule("symride.model")
-_builder = LazyModule("symride.modelfile.builder")
-_loader = LazyModule("symride.modelfile.loader")
-_spec = LazyModule("symride.modelfile.spec")
 
 __all__ = ["load", "load_python", "bundled_models", "reading_models", "part_models", "chain_models", "bundled_summaries",
            "clear_cache"]
@@ -193,7 +185,9 @@ def load(name_or_path: str | Path) -> Model:
     key = (str(path.resolve()), hashlib.sha256(text.encode()).hexdigest())
     model = _CACHE.get(key)
     if model is None:
-        model = _model.Model(_loader.parse_model_text(text, str(path)))
+        from .model import Model                  # SymPy and numpy: when a model is built, not to list names
+        from .modelfile.loader import parse_model_text
+        model = Model(parse_model_text(text, str(path)))
         _CACHE[key] = model
     return model
 
@@ -212,6 +206,9 @@ def load_python(path: str | Path) -> Model:
     ModelError
         The file defines no ``build()`` or it returns something else.
     """
+    from .model import Model
+    from .modelfile.builder import ModelBuilder
+    from .modelfile.spec import ModelSpec
     path = Path(path)
     if not path.is_file():
         raise ModelNotFoundError(f"no Python model file {path}")
@@ -220,10 +217,10 @@ def load_python(path: str | Path) -> Model:
     if not callable(build):
         raise ModelError(f"{path}: a Python model file must define build() returning a ModelBuilder")
     made = build()
-    if isinstance(made, _builder.ModelBuilder):
+    if isinstance(made, ModelBuilder):
         made = made.build()
-    if isinstance(made, _spec.ModelSpec):
-        return _model.Model(made)
-    if isinstance(made, _model.Model):
+    if isinstance(made, ModelSpec):
+        return Model(made)
+    if isinstance(made, Model):
         return made
     raise ModelError(f"{path}: build() returned {type(made).__name__}; expected ModelBuilder, ModelSpec or Model")

@@ -18,11 +18,7 @@ import numpy as np
 
 from .. import plotting
 from .._blas import single_thread
-from .._lazy import LazyModule
 from .statespace import state_matrices
-
-# scipy.optimize (Brent's method) only when a peak is asked for: not at every linear command's start
-_peaks = LazyModule("symride.analysis.peaks")
 
 __all__ = ["ModalBasis", "modal_basis", "receptance", "apply_outputs", "scale_to", "FrequencyResponse", "QUANTITY_ORDER"]
 
@@ -463,6 +459,7 @@ class FrequencyResponse:
         >>> round(coarse.value, 6) == round(fine.value, 6), round(coarse.value, 4), coarse.sampled < coarse.value
         (True, 23.7562, True)
         """
+        from . import peaks as _peaks           # scipy.optimize: when a peak is asked for, not at start-up
         t = self.transmissibility(output, input)
         f = np.asarray(self.freqs_hz, dtype=float)
         lo, hi = (float(f.min()), float(f.max())) if band is None else (float(band[0]), float(band[1]))

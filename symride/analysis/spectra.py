@@ -29,13 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import plotting
-from .._lazy import LazyModule
 from ..excitation.spectrum import interpolate_auto, interpolate_coherency
 from . import quadrature
 from .frequency import scale_to
-
-# the compiled kernel module imports numba: loaded on the first spectrum, not at start-up
-_kernels = LazyModule("symride.analysis.kernels")
 
 __all__ = ["output_auto_psd", "output_psd", "PSDResponse", "ModelSpectra", "as_cross_spectra", "interpolate_cross_spectra"]
 
@@ -88,6 +84,7 @@ def output_psd(H: np.ndarray, S_in: np.ndarray) -> np.ndarray:
     >>> output_psd(H, S).real.tolist()
     [[[5.0]]]
     """
+    from . import kernels as _kernels        # numba: on the first spectrum, not at start-up
     return _kernels.hermitian_sandwich(H, S_in)
 
 
@@ -100,6 +97,7 @@ def output_auto_psd(H: np.ndarray, S_in: np.ndarray) -> np.ndarray:
     >>> output_auto_psd(H, S).tolist()
     [[5.0]]
     """
+    from . import kernels as _kernels
     return _kernels.sandwich_diagonal(H, S_in)
 
 

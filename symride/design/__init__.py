@@ -3,17 +3,12 @@
 The design layer sits on the analysis and criteria layers: every design is assessed by
 :func:`symride.assess_ride`, and studies run their independent evaluations through one executor
 seam (:mod:`symride.design.executor`).
+
+The package's names are imported on first use (listed in ``__init__.pyi`` beside this file, read by
+``lazy_loader.attach_stub`` and by static tools), so importing one module of the design layer (the
+problems to list them, the executors) does not import the others (the optimiser's scipy.stats).
 """
 
-from .executor import EXECUTORS, DaskExecutor, Executor, ExecutorError, ProcessExecutor, SerialExecutor, get_executor
-from .optimize import OptimizationResult, optimize
-from .pareto import ParetoFront, pareto_front
-from .optimizers import OPTIMIZERS, Optimizer, get_optimizer, hooke_jeeves
-from .problems import Problem, ProblemError, ProblemEvaluator, bundled_problems, load_problem
-from .sweep import MAX_DESIGNS, SweepError, SweepResult, Variant, evaluate_design, full_grid, one_at_a_time, sweep
+import lazy_loader
 
-__all__ = ["EXECUTORS", "DaskExecutor", "Executor", "ExecutorError", "ProcessExecutor", "SerialExecutor",
-           "get_executor", "MAX_DESIGNS", "SweepError", "SweepResult", "Variant", "evaluate_design", "full_grid",
-           "one_at_a_time", "sweep", "OptimizationResult", "optimize", "OPTIMIZERS", "Optimizer", "get_optimizer",
-           "hooke_jeeves", "Problem", "ProblemError", "ProblemEvaluator", "bundled_problems", "load_problem", "ParetoFront",
-           "pareto_front"]
+__getattr__, __dir__, __all__ = lazy_loader.attach_stub(__name__, __file__)

@@ -1,0 +1,3 @@
+"""The criteria modules, imported on first use (see __init__.py)."""
+
+from . import iso2631_1985 as iso2631_1985, iso2631_1997 as iso2631_1997
