@@ -175,16 +175,11 @@ def installed(tmp_path_factory):
     return wheel, where / "site"
 
 
-def test_the_wheel_ships_the_stubs_and_the_typed_marker(installed):
-    names = zipfile.ZipFile(installed[0]).namelist()
-    for package, stub in STUBS.items():
-        assert str(stub.relative_to(ROOT)) in names, package
-    assert "symride/py.typed" in names
-
-
 def test_a_plain_install_resolves_the_api_from_its_stubs(installed):
-    """Run from the installed copy (outside the source tree): the stubs it reads at import are its own."""
-    site = installed[1]
+    """Run from the installed copy (outside the source tree): the stubs it reads at import are its own (the
+    wheel's list of them: tests/test_registry.py)."""
+    wheel, site = installed
+    assert {str(stub.relative_to(ROOT)) for stub in STUBS.values()} <= set(zipfile.ZipFile(wheel).namelist())
     code = ("import sys\nsys.path.insert(0, sys.argv[1])\nimport symride\n"
             "assert symride.__file__.startswith(sys.argv[1]), symride.__file__\n"
             "for n in symride.__all__:\n    getattr(symride, n)\n"

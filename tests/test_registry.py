@@ -83,3 +83,8 @@ def test_wheel_carries_the_bundled_models(tmp_path):
     for data in ("thesis_table_5_3.toml", "thesis_statements.toml", "thesis_fit.psd"):
         assert f"symride/excitation/data/{data}" in names
     assert "symride/report/templates/model.html" in names
+    # the lazy API stubs, read at import (lazy_loader.attach_stub), and the PEP 561 marker (tests/test_package.py
+    # runs a plain install of such a wheel)
+    for stub in ("symride/__init__.pyi", "symride/criteria/__init__.pyi", "symride/design/__init__.pyi",
+                 "symride/py.typed"):
+        assert stub in names, stub
