@@ -19,7 +19,7 @@ from .codegen import compile_model as compile_model, CompiledModel as CompiledMo
 from .criteria.iso2631_1985 import CriterionError as CriterionError
 from .design.executor import Executor as Executor, EXECUTORS as EXECUTORS, get_executor as get_executor
 from .design.optimize import OptimizationResult as OptimizationResult, optimize as optimize
-from .design.optimizers import Optimizer as Optimizer, OPTIMIZERS as OPTIMIZERS
+from .design.optimizers import Optimizer as Optimizer, OPTIMIZERS as OPTIMIZERS, register_optimizer as register_optimizer
 from .design.pareto import pareto_front as pareto_front, ParetoFront as ParetoFront
 from .design.problems import (
     bundled_problems as bundled_problems, load_problem as load_problem, Problem as Problem,

@@ -7,6 +7,7 @@ from .executor import (
 from .optimize import OptimizationResult as OptimizationResult, optimize as optimize
 from .optimizers import (
     get_optimizer as get_optimizer, hooke_jeeves as hooke_jeeves, Optimizer as Optimizer, OPTIMIZERS as OPTIMIZERS,
+    register_optimizer as register_optimizer,
 )
 from .pareto import pareto_front as pareto_front, ParetoFront as ParetoFront
 from .problems import (
