@@ -16,7 +16,12 @@
   rotational), the seated health vector sum (1.4, 1.4, 1.0), the health
   guidance caution zone and the estimated VDV for the daily exposure, and
   the SEAT value of each axis whose floor (``[ride] floor``) is given;
-* the k-factor (eq. 1.1) of the worst band.
+* the k-factor (eq. 1.1) of the worst band;
+* every criterion of the criteria table (:mod:`symride.criteria.table`;
+  ``criteria=`` chooses), each computed from these ride quantities:
+  ``AxisRide.criteria`` per axis and ``RideAssessment.criteria`` for the
+  ride (the long-standing fields above are the table's ``weighted_rms``,
+  ``seat``, ``vector_sum``, ``health`` and ``vdv_estimate``).
 
 Every rms is an integral over frequency computed on frequencies of its own,
 not on the analysis grid (which only samples the spectra for plots): the
@@ -38,8 +43,8 @@ lists them in ``ignored_nonlinear``, ``method="simulate"`` integrates.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -52,6 +57,7 @@ from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
 from .criteria.bands import third_octave_bands
+from .criteria.table import CRITERIA, RideQuantities, check_criteria, evaluate_all
 from .errors import SymrideError
 from .excitation.library import excitation_spectrum
 from .excitation.spectrum import PSD, axis_of_input, interpolate_auto, undriven_inputs
@@ -121,6 +127,10 @@ class AxisRide:
         Estimated relative error of the rms values (the quadrature's
         estimate, half that of the mean squares; largest over the rms, the
         weighted rms and the bands).
+    criteria : dict of criterion name to value
+        The assessment's ``axis`` criteria that apply to this axis
+        (:mod:`symride.criteria.table`); None where one does not apply (no
+        floor, no time history).
     peak : BandMaximum or None (a property)
         The largest acceleration PSD over the analysed range: the maximum of
         the continuous curve (:func:`~symride.analysis.peaks.band_maximum` on
@@ -147,6 +157,7 @@ class AxisRide:
     unit: str
     rms_error: float = 0.0
     peak_source: LazyPeak | BandMaximum | None = field(default=None, repr=False, compare=False)
+    criteria: dict = field(default_factory=dict)
 
     @property
     def peak(self) -> BandMaximum | None:
@@ -184,6 +195,7 @@ class AxisRide:
             "limiting_band_hz": None if exp is None else exp.limiting_band_hz,
             "rms_relative_error": self.rms_error,
             "peak_psd": None if self.peak is None else {**self.peak.as_dict(), "unit": self.unit},
+            **{CRITERIA[n].key: v for n, v in self.criteria.items() if n in CRITERIA},
         }
 
 
@@ -227,6 +239,11 @@ class RideAssessment:
     relative_displacement_peaks : dict of link name to BandMaximum (a property)
         The largest relative-displacement PSD of each link (as
         :attr:`AxisRide.peak`), from ``relative_displacement_peak_sources``.
+    criteria : dict of criterion name to value
+        The assessment's ``ride`` criteria (one value for the ride); the
+        ``axis`` ones are in each :attr:`AxisRide.criteria`.
+    criteria_names : tuple of str
+        Every criterion the assessment computed, in table order.
     """
 
     model: str
@@ -245,6 +262,35 @@ class RideAssessment:
     head: dict = field(default_factory=dict)
     integration: dict = field(default_factory=dict)
     relative_displacement_peak_sources: dict = field(default_factory=dict, repr=False, compare=False)
+    criteria: dict = field(default_factory=dict)
+    criteria_names: tuple = ()
+
+    def criterion(self, name: str):
+        """The value of criterion *name*: a ``ride`` criterion's value, or ``{axis: value}`` of an ``axis``
+        one (the axes it applies to); one the assessment did not compute raises, naming those it did."""
+        if name not in self.criteria_names:
+            raise RideError(f"criterion {str(name)[:40]!r} was not computed (computed: "
+                            f"{', '.join(self.criteria_names) or 'none'})")
+        if name in self.criteria:
+            return self.criteria[name]
+        return {a: r.criteria[name] for a, r in self.axes.items() if name in r.criteria}
+
+    def criteria_dict(self) -> dict:
+        """The JSON ``criteria`` block: per criterion its description and value(s) (see docs/cli.md)."""
+        out = {}
+        for name in self.criteria_names:
+            c = CRITERIA.get(name)
+            if c is None:
+                continue
+            entry = {k: v for k, v in c.describe().items() if k != "unit"}
+            if c.scope == "ride":
+                entry |= {"unit": c.unit_for(), "value": self.criteria.get(name)}
+            else:
+                entry |= {"units": {a: c.unit_for(r.rms_unit) for a, r in self.axes.items() if name in r.criteria},
+                          "values": {a: r.criteria[name] for a, r in self.axes.items() if name in r.criteria},
+                          "head": {a: r.criteria[name] for a, r in self.head.items() if name in r.criteria}}
+            out[name] = entry
+        return out
 
     @property
     def relative_displacement_peaks(self) -> dict:
@@ -272,6 +318,8 @@ class RideAssessment:
             "ignored_nonlinear": self.ignored_nonlinear,
             "warnings": self.warnings,
             "integration": self.integration,
+            **{CRITERIA[n].key: v for n, v in self.criteria.items() if n in CRITERIA},
+            "criteria": self.criteria_dict(),
         }
 
     def plot(self, hours=(1.0, 2.5, 4.0, 8.0)):
@@ -337,12 +385,14 @@ def _spectra_source(num, psd, f, method, seed, duration, fs=None, spectrum=None)
     def source(outs, q="acceleration"):
         est = welch(result.history(outs, q), nperseg=int(fs * min(25.0, duration / 4)))
         return {o: est.at(f).auto[o] for o in outs}
+    source.simulation = result              # the time histories, for the criteria that read them
     return source, [], num
 
 
 def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, *, hours: float = 8.0,
                 n_freq: int = 1000, excitation_options: Mapping | None = None, method: str = "auto",
-                seed: int = 1, duration: float = 300.0, fs: float | None = None, **overrides) -> RideAssessment:
+                seed: int = 1, duration: float = 300.0, fs: float | None = None,
+                criteria: Sequence[str] | None = None, **overrides) -> RideAssessment:
     """Assess the operator's ride (see the module notes).
 
     Parameters
@@ -364,8 +414,12 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         fastest rate of the model's linear parts with the stops engaged), spectra by
         Welch)
     excitation_options : options of the excitation (``{"speed": 5.0}`` for a road)
+    criteria : names in the criteria table (:data:`symride.criteria.table.CRITERIA`) to compute (default:
+        every one; those that need a time history are None unless ``method="simulate"``); an unknown name
+        raises :class:`~symride.CriterionError` naming the valid ones, before any work
     **overrides : parameter values
     """
+    selected = check_criteria(criteria)
     ride = _ride_section(model)
     if method not in METHODS:
         raise RideError(f"unknown method {method!r} (valid: {', '.join(METHODS)})")
@@ -419,18 +473,57 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         for link, unit in zip(links, rel_units):
             rel[link] = (f, rel_psd[link], integrals.rms(("disp", link))[0], unit)
             rel_peaks[link] = integrals.peak(("disp", link), f, rel_psd[link])
-    translational = {RIDE_AXES[a][2]: r.weighted_rms for a, r in axes.items() if RIDE_AXES[a][2]}
-    vsum = iso97.vector_sum(translational) if translational else None
-    health = iso97.health_assessment(vsum, hours) if vsum is not None else None
-    vdv = iso97.estimated_vdv(vsum, hours * 3600) if vsum is not None else None
-    warnings = light_damping_warnings(num_used, modes) + integrals.warnings()
+    values, head_values, extra_warnings = _criteria_values(selected, axes, head_axes, integrals, float(hours),
+                                                           getattr(source, "simulation", None), operator, head)
+    axes = {a: replace(r, criteria=values[a]) for a, r in axes.items()}
+    head_axes = {a: replace(r, criteria=head_values[a]) for a, r in head_axes.items()}
+    # the long-standing fields: the table's vector_sum, health and vdv_estimate
+    standard = _quantities(axes, integrals, float(hours))
+    vsum, health, vdv = (CRITERIA[n].evaluate(standard) for n in ("vector_sum", "health", "vdv_estimate"))
+    warnings = light_damping_warnings(num_used, modes) + integrals.warnings() + extra_warnings
     if integrals.near_undamped:        # only then can a peak be unbounded: refine them now, for the warnings
         peaks = [(f"{axis} acceleration PSD ({r.output})", r.peak) for axis, r in axes.items()] + \
             [(f"head {axis} acceleration PSD ({r.output})", r.peak) for axis, r in head_axes.items()] + \
             [(f"relative displacement PSD of {link}", p.get()) for link, p in rel_peaks.items()]
         warnings += [f"peak {what}: {p.warning}" for what, p in peaks if p.unbounded]
     return RideAssessment(model.name, num.set_name, psd.name, float(hours), axes, rel, vsum, health, vdv,
-                          ignored, method, warnings, modes, head_axes, integrals.summary(), rel_peaks)
+                          ignored, method, warnings, modes, head_axes, integrals.summary(), rel_peaks,
+                          values["ride"], tuple(c.name for c in selected))
+
+
+def _quantities(axes: Mapping[str, AxisRide], integrals: "_RideIntegrals", hours: float, extra=None,
+                histories=None, fs=None, floor: bool = True) -> RideQuantities:
+    """The ride quantities of *axes* (operator or head) the criteria compute from."""
+    return RideQuantities(hours, {a: RIDE_AXES[a][1] for a in axes}, {a: RIDE_AXES[a][2] for a in axes},
+                          {a: r.rms_unit for a, r in axes.items()}, {a: r.weighted_rms for a, r in axes.items()},
+                          {a: r.floor_weighted_rms for a, r in axes.items() if floor and r.floor_weighted_rms is not None},
+                          dict(extra or {}), histories, fs)
+
+
+def _criteria_values(selected, axes, head_axes, integrals, hours, simulation, operator, head):
+    """``({axis: {name: value}, "ride": {name: value}}, {head axis: {name: value}}, warnings)`` of the
+    *selected* criteria: the operator's axes and the ride, and the head's axes (``axis`` criteria only)."""
+    groups = {"operator": (axes, operator), "head": (head_axes, head)}
+    requests = [(g, a, w) for g, (rides, _) in groups.items() for a in rides for c in selected
+                if c.scope == "axis" and c.applies(a) for w in c.weightings(a)]
+    extra = integrals.extra_weighted_rms(requests)
+    warnings = [] if extra.pop("converged", True) else [
+        "the integrals over frequency of the further weightings (" + ", ".join(sorted({w for *_, w in requests}))
+        + ") did not converge: the criteria reading them are estimates"]
+    out, head_out = {}, {}
+    for g, (rides, outputs) in groups.items():
+        histories, fs = None, None
+        if simulation is not None and rides and any("history" in c.needs for c in selected):
+            h = simulation.history(list(dict.fromkeys(outputs.values())), "acceleration")
+            histories, fs = {a: h.signals[outputs[a]] for a in rides}, h.fs
+        q = _quantities(rides, integrals, hours, {(a, w): v for (gg, a, w), v in extra.items() if gg == g},
+                        histories, fs, floor=g == "operator")
+        per_axis, ride_values = evaluate_all([c for c in selected if g == "operator" or c.scope == "axis"], q)
+        if g == "operator":
+            out = {**per_axis, "ride": ride_values}
+        else:
+            head_out = per_axis
+    return out, head_out, warnings
 
 
 #: absolute tolerances of the mean squares: acceleration ((m/s^2)^2: an rms of 1e-10 m/s^2 needs no relative
@@ -472,6 +565,7 @@ class _RideIntegrals:
         if tabulated is not None:
             breaks.append(tabulated[0])
         edges = quadrature.resonance_edges(lo, hi, modes, np.concatenate(breaks))
+        self.edges = edges
         atol = np.array([_ATOL["disp" if k[0] == "disp" else "acc"] for k in self.keys])
         self.q = quadrature.integrate(self._integrand, edges, segments=self.band_edges,
                                       segment_components=[self.index[("acc", o)] for o in self.acc], atol=atol,
@@ -533,6 +627,31 @@ class _RideIntegrals:
         for key, src, name in self.weighted:
             cols[key] = w2[name] * cols[src]
         return np.stack([cols[k] for k in self.keys], axis=1)
+
+    def extra_weighted_rms(self, requests) -> dict:
+        """``{(group, axis, weighting): weighted rms, "converged": bool}`` of the axes of the groups
+        (``operator``, ``head``) under further weightings (a criterion's :meth:`~symride.criteria.table.Criterion.weightings`),
+        by an integration of their own on the same panels (the ride's own integrals and their
+        refinement do not change)."""
+        requests = list(dict.fromkeys(requests))
+        if not requests:
+            return {}
+        src = {key: s for key, s, _ in self.weighted}
+        sources = [src[(g, a)] for g, a, _ in requests]
+        acc = list(dict.fromkeys(s[1] for s in sources if s[0] == "acc"))
+
+        def integrand(g):
+            S_in = self.spectrum.at(g).input_matrix(self.num.inputs)
+            cols = self._spectra("acc", acc, g, S_in)
+            for o, i in self.inputs.items():
+                cols[("input", o)] = S_in[:, i, i].real
+            w2 = {w: np.abs(iso97.weighting_response(w, g)) ** 2 for w in {r[2] for r in requests}}
+            return np.stack([w2[r[2]] * cols[s] for r, s in zip(requests, sources)], axis=1)
+
+        q = quadrature.integrate(integrand, self.edges, atol=np.full(len(requests), _ATOL["acc"]),
+                                 rtol=quadrature.DEFAULT_RTOL, max_nodes=quadrature.MAX_NODES)
+        values = q.over()[0]
+        return {**{r: math.sqrt(max(float(v), 0.0)) for r, v in zip(requests, values)}, "converged": q.converged}
 
     def rms(self, key) -> tuple[float, float]:
         """``(rms, estimated relative error of the rms)`` of one component over the whole range."""

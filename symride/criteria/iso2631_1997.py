@@ -14,6 +14,10 @@ in the frequency domain (``|W|^2 S``) and to time histories as digital
 filters obtained by the bilinear transform (:func:`digital_filter`); the
 transform warps frequency by ``tan(pi f/fs)/(pi f/fs)``, under 1 % below
 ``fs/18``, so sample at least 20 times the highest frequency of interest.
+The ride's simulated histories (sampled at 64 Hz, below the 100 Hz band
+limit of Wk) are weighted in the frequency domain instead
+(:func:`weight_in_frequency_domain`): the analog response multiplies the
+discrete Fourier transform, exact at every bin up to the Nyquist frequency.
 
 Evaluation values
 -----------------
@@ -44,6 +48,7 @@ __all__ = [
     "weighting_response",
     "digital_filter",
     "weight_time_history",
+    "weight_in_frequency_domain",
     "weighted_rms_from_psd",
     "rms",
     "vdv",
@@ -151,6 +156,35 @@ def digital_filter(name: str, fs: float) -> np.ndarray:
 def weight_time_history(name: str, x, fs: float) -> np.ndarray:
     """Weighted acceleration time history (digital filter, zero initial state)."""
     return sig.sosfilt(digital_filter(name, fs), np.asarray(x, dtype=float))
+
+
+def weight_in_frequency_domain(name: str, x, fs: float) -> np.ndarray:
+    """Weighted time history by the weighting's analog response applied to the discrete Fourier transform.
+
+    ``irfft(W(f_k) rfft(x))`` with ``W`` the complex analog weighting (:meth:`Weighting.transfer`) at the
+    bins ``f_k = k fs / n``: each bin's magnitude and phase are the standard's, with no frequency warping
+    and no limit on *fs* (content above ``fs / 2`` is not in the history at all).  The transform treats
+    *x* as one period of a periodic signal: a record that does not join up end to end gets a transient
+    at both ends of the order of the weighting's impulse response (about 1 / f1: 2.5 s for Wk, 12.5 s
+    for Wf).
+
+    Examples
+    --------
+    A 4 Hz sine sampled at 64 Hz comes out multiplied by ``|Wk(4 Hz)|`` (0.967 in Table 3):
+
+    >>> t = np.arange(6400) / 64.0
+    >>> y = weight_in_frequency_domain("Wk", np.sin(2 * np.pi * 4 * t), 64.0)
+    >>> round(float(np.max(np.abs(y))), 2)
+    0.97
+    """
+    if not (isinstance(fs, (int, float)) and fs > 0 and math.isfinite(fs)):
+        raise CriterionError(f"sampling rate must be a finite number > 0 Hz, got {fs!r}")
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size < 2 or not np.all(np.isfinite(x)):
+        raise CriterionError(f"a time history is a 1-D array of at least 2 finite samples, got shape {x.shape}"
+                             + ("" if x.ndim != 1 or x.size < 2 else " with non-finite samples"))
+    w = weighting_response(name, np.fft.rfftfreq(x.size, 1.0 / fs))
+    return np.fft.irfft(np.fft.rfft(x) * w, x.size)
 
 
 def weighted_rms_from_psd(name: str, freqs_hz, psd) -> float:
