@@ -36,6 +36,7 @@ class Seat(Criterion):
     source = "ISO 10326-1 (seat effective amplitude transmissibility)"
     unit = "-"
     json_key = "seat_value"
+    reads_floor = True
 
     def compute(self, q, axis):
         floor = q.floor_weighted_rms.get(axis)

@@ -150,7 +150,10 @@ class Criterion(abc.ABC):
       objective or constraint); False for a verdict (text or a list of text,
       reported only);
     * ``json_key``: the key of its value in ``symride ride --json`` (an
-      axis' entry or the top level; default: ``name``).
+      axis' entry or the top level; default: ``name``);
+    * ``reads_floor``: True when it reads the floor's weighted rms
+      (:attr:`RideQuantities.floor_weighted_rms`; SEAT): an optimisation
+      then integrates the floor's spectrum too.
 
     :meth:`compute` takes the :class:`RideQuantities` of one assessment and
     the axis (None for a ``ride`` criterion) and returns the value, or None
@@ -168,6 +171,7 @@ class Criterion(abc.ABC):
     needs: ClassVar[frozenset] = frozenset({"psd"})
     numeric: ClassVar[bool] = True
     json_key: ClassVar[str | None] = None
+    reads_floor: ClassVar[bool] = False
 
     @abc.abstractmethod
     def compute(self, q: RideQuantities, axis: str | None):

@@ -20,16 +20,20 @@ Objectives (to minimise): ``rss_iso`` the root sum square over the band of
 the operator PSD minus the PSD equivalent of the ISO 2631 (1985) FDP
 boundary (eq. 6.1, 6.3, 6.9, 6.17; the sum runs over frequencies 0.05 Hz
 apart, as a sum over the thesis' harmonics); ``peak_psd`` the largest PSD
-in the band (eq. 6.5, 6.7, 6.11, 6.14); ``weighted_rms`` (ISO 2631-1:1997),
-``vdv`` (the estimated VDV of the daily exposure) and ``seat`` (SEAT).
+in the band (eq. 6.5, 6.7, 6.11, 6.14); and every numeric criterion of the
+criteria table that reads spectra (:mod:`symride.criteria.table`):
+``weighted_rms`` (ISO 2631-1:1997), ``vdv`` (the estimated VDV of the daily
+exposure), ``seat`` (SEAT), ``msdv``, with ``axis``; ``vector_sum``,
+``vdv_estimate``, ``comfort`` (the whole ride: no ``axis`` or ``output``).
 
 Constraints (``g >= 0`` is feasible, as eq. 6.20): ``peak_psd`` and
 ``peak_travel_psd`` (the largest acceleration or relative-displacement PSD
 in the band, eq. 6.2, 6.4, 6.6, 6.8, 6.10, 6.12-6.13, 6.15-6.16, 6.18),
 ``rms_travel`` (rms relative displacement against the stops) and
 ``natural_frequency`` (of the mode dominated by ``coordinate``, of the
-analysed model).  Each is normalised by its limit: ``g = 1 - value / max``
-or ``value / min - 1``.
+analysed model), and every criterion an objective may be (``kind = "msdv"``,
+``axis = "vertical"``, ``max = 10``).  Each is normalised by its limit:
+``g = 1 - value / max`` or ``value / min - 1``.
 
 Every problem is checked when it is loaded (unknown keys, models,
 parameters, axes, bounds outside their quantity's range, a variable also
@@ -49,7 +53,7 @@ import numpy as np
 from .._io import clip, read_user_file
 from .._names import did_you_mean, valid_name
 from ..criteria import iso2631_1985 as iso85
-from ..criteria import iso2631_1997 as iso97
+from ..criteria.table import CRITERIA, RideQuantities, criteria_names
 from ..errors import SymrideError
 from ..excitation.library import excitation_spectrum, get_excitation
 from ..nonlinear.eqlin import gaussian_linearized_model
@@ -64,12 +68,33 @@ __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluat
 
 #: folder of the bundled problem files
 PROBLEMS_DIR = Path(__file__).parent / "problems"
-OBJECTIVES = ("rss_iso", "peak_psd", "weighted_rms", "vdv", "seat")
-CONSTRAINTS = ("peak_psd", "peak_travel_psd", "rms_travel", "natural_frequency")
+#: the objectives and constraints of their own; the criteria table's numeric criteria that read spectra are
+#: objectives and constraints too (:func:`objective_kinds`, :func:`constraint_kinds`)
+SPECTRUM_OBJECTIVES = ("rss_iso", "peak_psd")
+SPECTRUM_CONSTRAINTS = ("peak_psd", "peak_travel_psd", "rms_travel", "natural_frequency")
+
+
+def objective_kinds() -> tuple[str, ...]:
+    """Every objective kind: :data:`SPECTRUM_OBJECTIVES` and the table's numeric criteria that read spectra
+    (read when asked: a criterion registered later is one)."""
+    return SPECTRUM_OBJECTIVES + tuple(criteria_names(numeric=True, needs="psd"))
+
+
+def constraint_kinds() -> tuple[str, ...]:
+    """Every constraint kind: :data:`SPECTRUM_CONSTRAINTS` and the table's criteria (as :func:`objective_kinds`)."""
+    return SPECTRUM_CONSTRAINTS + tuple(n for n in criteria_names(numeric=True, needs="psd")
+                                        if n not in SPECTRUM_CONSTRAINTS)
+
+
+#: the objective and constraint kinds of the bundled criteria (the table may hold more: :func:`objective_kinds`)
+OBJECTIVES = objective_kinds()
+CONSTRAINTS = constraint_kinds()
 _TOP_KEYS = {"name", "title", "thesis", "model", "set", "excitation", "method", "variables", "equal", "objective",
              "constraints", "thesis_optimum", "notes", "hours", "penalty"}
 _TARGET_KEYS = {"kind", "axis", "output", "link", "coordinate", "band", "max", "min", "max_floor_ratio", "hours",
                 "note", "floor"}
+#: the target of a constraint on a criterion of the whole ride (``vector_sum``, ``comfort``)
+RIDE_TARGET = "ride"
 #: the sum of the rss objective runs over frequencies this far apart, Hz
 RSS_SPACING = 0.05
 #: the frequency range (Hz) of a design's spectra: the seeds of its maxima, the range of its integrals and
@@ -98,8 +123,9 @@ class Objective:
     def unit(self) -> str:
         """Unit of the objective's value (an acceleration of a rotational axis in rad, else in m)."""
         acc = "rad/s^2" if self.axis is not None and RIDE_AXES[self.axis][0] == "rotational" else "m/s^2"
-        return {"rss_iso": f"({acc})^2/Hz", "peak_psd": f"({acc})^2/Hz", "weighted_rms": acc,
-                "vdv": "m/s^1.75", "seat": "-"}.get(self.kind, "-")
+        if self.kind in CRITERIA:
+            return CRITERIA[self.kind].unit_for(acc)
+        return {"rss_iso": f"({acc})^2/Hz", "peak_psd": f"({acc})^2/Hz"}.get(self.kind, "-")
 
 
 @dataclass(frozen=True)
@@ -114,8 +140,9 @@ class Constraint:
 
     def __post_init__(self):
         problems = []
-        if self.kind not in CONSTRAINTS:
-            problems.append(f"constraint kind must be one of {', '.join(CONSTRAINTS)}, got {clip(repr(self.kind), 40)}")
+        if self.kind not in constraint_kinds():
+            problems.append(f"constraint kind must be one of {', '.join(constraint_kinds())}, got "
+                            f"{clip(repr(self.kind), 40)}")
         if self.min is not None and self.max is not None and self.min > self.max:
             problems.append(f"constraint {self.kind}({self.target}): min {self.min:g} > max {self.max:g}: no "
                             "design can meet it")
@@ -170,12 +197,27 @@ def objective_problems(kind, axis: str | None) -> list[str]:
     >>> objective_problems("vdv", "vertical"), objective_problems("sideways", "vertical")[0][:40]
     ([], 'objective kind must be one of rss_iso, p')
     """
-    if kind not in OBJECTIVES:
-        return [f"objective kind must be one of {', '.join(OBJECTIVES)}, got {clip(repr(kind), 40)}"]
-    if kind in ("weighted_rms", "vdv", "seat") and axis is None:
-        return [f"a {kind} objective reads an operator axis (axis = one of {', '.join(RIDE_AXES)})"]
+    return _kind_problems(kind, axis, "objective", objective_kinds())
+
+
+def _kind_problems(kind, axis: str | None, what: str, kinds: tuple) -> list[str]:
+    """What is wrong with an objective or constraint (*what*) of *kind* on *axis*, against *kinds*."""
+    if kind not in kinds:
+        if kind in CRITERIA:
+            why = "is a verdict, not a number" if not CRITERIA[kind].numeric else \
+                "needs a time history (ride --method simulate); a problem evaluates spectra"
+            return [f"{what} kind {kind!r} {why} ({what} kinds: {', '.join(kinds)})"]
+        return [f"{what} kind must be one of {', '.join(kinds)}, got {clip(repr(kind), 40)}"]
+    c = CRITERIA.get(kind) if kind not in SPECTRUM_OBJECTIVES + SPECTRUM_CONSTRAINTS else None
+    if c is not None and c.scope == "ride":
+        return [] if axis is None else [f"a {kind} {what} is a value of the whole ride: give no axis or output"]
+    if c is not None and axis is None:
+        return [f"a {kind} {what} reads an operator axis (axis = one of "
+                f"{', '.join(a for a in RIDE_AXES if c.applies(a))})"]
     if axis is not None and axis not in RIDE_AXES:
         return [f"unknown operator axis {clip(repr(axis), 40)} (valid: {', '.join(RIDE_AXES)})"]
+    if c is not None and not c.applies(axis):
+        return [f"criterion {kind} applies to the {', '.join(c.axes)} axis, not {axis!r}"]
     if kind == "rss_iso" and axis is not None and RIDE_AXES[axis][0] == "rotational":
         return ["rss_iso needs a translational axis (the FDP boundaries)"]
     return []
@@ -350,7 +392,12 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
         if bad:
             problems.append(f"{where('objective')}: unknown objective key(s) {', '.join(bad)}")
         axis, output = obj.get("axis"), obj.get("output")
-        if (axis is None) == (output is None):
+        ride_wide = kind in CRITERIA and CRITERIA[kind].scope == "ride"
+        if ride_wide and kind in objective_kinds():
+            if axis is not None or output is not None:
+                problems.append(f"{where('objective')}: a {kind} objective is a value of the whole ride: give no "
+                                "axis or output")
+        elif (axis is None) == (output is None):
             problems.append(f"{where('objective')}: the objective reads an operator axis or an output (one of them)")
         elif axis is not None and axis not in operator:
             problems.append(f"{where('objective')}: model {model.name!r} has no operator axis {clip(repr(axis), 40)} "
@@ -360,7 +407,7 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
                             f"{did_you_mean(str(output), names)}")
         else:
             problems += [f"{where('objective')}: {m}" for m in objective_problems(kind, axis)]
-        if axis is None and kind not in OBJECTIVES:
+        if axis is None and kind not in objective_kinds():
             problems += [f"{where('objective')}: {m}" for m in objective_problems(kind, None)]
         hours = obj.get("hours", 4.0)
         if isinstance(hours, bool) or not (isinstance(hours, (int, float)) and 1 / 60 <= hours <= 24):
@@ -385,8 +432,8 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
         if bad:
             problems.append(f"{w}: unknown key(s) {', '.join(bad)} (valid: {', '.join(sorted(_TARGET_KEYS))})")
             continue
-        if kind not in CONSTRAINTS:
-            problems.append(f"{w}: kind must be one of {', '.join(CONSTRAINTS)}, got {kind!r}")
+        if kind not in constraint_kinds():
+            problems += [f"{w}: {m}" for m in _kind_problems(kind, None, "constraint", constraint_kinds())]
             continue
         lo, hi, ratio = c.get("min"), c.get("max"), c.get("max_floor_ratio")
         if lo is None and hi is None and ratio is None:
@@ -413,7 +460,19 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
                             f"{', '.join(floor_axes) or 'none'})")
             continue
         target = c.get("link") or c.get("coordinate") or c.get("output") or c.get("axis")
-        if kind in ("peak_travel_psd", "rms_travel"):
+        if kind not in SPECTRUM_CONSTRAINTS:             # a criterion of the table: an operator axis or the ride
+            found = [m for m in _kind_problems(kind, c.get("axis"), "constraint", constraint_kinds())]
+            if c.get("axis") is not None and c["axis"] not in operator:
+                found.append(f"model {model.name!r} has no operator axis {clip(repr(c['axis']), 40)} (its axes: "
+                             f"{', '.join(operator)})")
+            if any(c.get(k) is not None for k in ("link", "coordinate", "output")):
+                found.append(f"a {kind} constraint reads an operator axis (axis =) or the whole ride, not a link, "
+                             "coordinate or output")
+            if found:
+                problems += [f"{w}: {m}" for m in found]
+                continue
+            target = c.get("axis") or RIDE_TARGET
+        elif kind in ("peak_travel_psd", "rms_travel"):
             if (c.get("link") or c.get("output")) not in names:
                 problems.append(f"{w}: {kind} reads a link or an output (link = NAME; the model's suspension "
                                 f"links: {', '.join(links) or 'none'})")
@@ -571,7 +630,9 @@ class ProblemEvaluator:
                                f"(valid: {', '.join(self.model.spec.sets)})")
         outputs = list(num.output_names)
         o = p.objective
-        if o.axis is not None and o.axis not in operator:
+        if o.kind in CRITERIA and CRITERIA[o.kind].scope == "ride":
+            pass
+        elif o.axis is not None and o.axis not in operator:
             problems.append(f"objective: model {self.model.name!r} has no operator axis {o.axis!r} "
                             f"(its axes: {', '.join(operator) or 'none'})")
         elif o.axis is None and o.output not in outputs:
@@ -579,6 +640,8 @@ class ProblemEvaluator:
         for c in p.constraints:
             if c.kind == "natural_frequency":
                 valid = list(num.coordinates)
+            elif c.kind not in SPECTRUM_CONSTRAINTS:
+                valid = [RIDE_TARGET] if CRITERIA[c.kind].scope == "ride" else list(operator)
             elif c.kind == "peak_psd":
                 valid = list(operator) + outputs
             else:
@@ -617,7 +680,7 @@ class ProblemEvaluator:
             return m
 
         o = p.objective
-        out = operator[o.axis] if o.axis else o.output
+        out = operator[o.axis] if o.axis else (o.output or "")
         integrals = self._integrals(resp, num)
         converged = converged and integrals[1]
         objective_frequency = None
@@ -628,16 +691,8 @@ class ProblemEvaluator:
         elif o.kind == "peak_psd":
             m = peak(out, o.band, "acceleration", f"objective peak_psd({out})")
             objective, objective_frequency = float(m.value), float(m.frequency)
-        else:
-            aw = math.sqrt(max(integrals[0][("objective", None)], 0.0))
-            if o.kind == "weighted_rms":
-                objective = aw
-            elif o.kind == "vdv":
-                objective = iso97.estimated_vdv(aw, p.hours * 3600)
-            elif o.kind != "seat":                       # Objective refuses other kinds; never read one as SEAT
-                raise ProblemError(objective_problems(o.kind, o.axis))
-            else:
-                objective = iso97.seat_value(aw, math.sqrt(max(integrals[0][("floor", None)], 0.0)))
+        else:                                            # a criterion of the table (Objective refuses others)
+            objective = self._criterion(o.kind, o.axis, integrals[0], "objective")
         cons = []
         modes = lin.modes() if any(c.kind == "natural_frequency" for c in p.constraints) else None
         for c, limit in zip(p.constraints, self.limits):
@@ -650,6 +705,9 @@ class ProblemEvaluator:
                 extra = {"frequency_hz": float(m.frequency), "unbounded": m.unbounded}
             elif c.kind == "rms_travel":
                 v = math.sqrt(max(integrals[0][("travel", c.target)], 0.0))
+            elif c.kind not in SPECTRUM_CONSTRAINTS:
+                v = self._criterion(c.kind, None if c.target == RIDE_TARGET else c.target, integrals[0],
+                                    f"constraint {c.label}")
             else:
                 v = min((m.frequency_hz for m in modes if m.coordinate == c.target), default=math.nan)
             g = min(1 - v / limit if limit is not None else math.inf,
@@ -662,18 +720,15 @@ class ProblemEvaluator:
         """The mean squares the objective and the constraints read, by one adaptive integration over
         :data:`F_RANGE`: ``({key: value}, converged)``."""
         p, o = self.problem, self.problem.objective
-        operator = self.model.spec.ride.get("operator", {})
         items, keys = [], []
-        if o.kind in ("weighted_rms", "vdv", "seat"):
-            wname = RIDE_AXES[o.axis][1]
-            items.append(("acceleration", operator[o.axis], wname))
-            keys.append(("objective", None))
-            if o.kind == "seat":
-                floor = self.model.spec.ride.get("floor", {}).get(o.axis)
-                if floor is None:
-                    raise ProblemError(f"problem {p.name!r}: SEAT needs the model's floor for axis {o.axis!r}")
-                items.append(("input" if floor in num.inputs else "acceleration", floor, wname))
-                keys.append(("floor", None))
+        reads = [(o.kind, o.axis)] if o.kind in CRITERIA else []
+        reads += [(c.kind, None if c.target == RIDE_TARGET else c.target) for c in p.constraints
+                  if c.kind not in SPECTRUM_CONSTRAINTS]
+        for kind, axis in reads:
+            for key, item in self._criterion_items(CRITERIA[kind], axis, num):
+                if key not in keys:
+                    items.append(item)
+                    keys.append(key)
         for c in p.constraints:
             if c.kind == "rms_travel" and ("travel", c.target) not in keys:
                 items.append(("displacement", c.target, None))
@@ -682,3 +737,40 @@ class ProblemEvaluator:
             return {}, True
         values, q = resp.integrals(items, *F_RANGE)
         return dict(zip(keys, (float(v) for v in values))), bool(q.converged)
+
+    def _criterion_axes(self, c, axis: str | None) -> list[str]:
+        """The operator axes criterion *c* reads: *axis* (an ``axis`` criterion), else those it applies to."""
+        operator = self.model.spec.ride.get("operator", {})
+        return [axis] if c.scope == "axis" else [a for a in operator if c.applies(a)]
+
+    def _criterion_items(self, c, axis: str | None, num) -> list[tuple]:
+        """``[(key, integral item)]`` of the mean squares criterion *c* reads: each axis' own weighting, the
+        further weightings it names, and the floor's (each axis of the model with a floor)."""
+        operator = self.model.spec.ride.get("operator", {})
+        floors = self.model.spec.ride.get("floor", {})
+        out = []
+        for a in self._criterion_axes(c, axis):
+            for w in (RIDE_AXES[a][1], *c.weightings(a)):
+                out.append((("w", a, w), ("acceleration", operator[a], w)))
+            if c.reads_floor and a in floors:
+                out.append((("floor", a), ("input" if floors[a] in num.inputs else "acceleration", floors[a],
+                                           RIDE_AXES[a][1])))
+        return out
+
+    def _criterion(self, kind: str, axis: str | None, ms: dict, what: str) -> float:
+        """Criterion *kind* (of *axis*) from the mean squares *ms* (:meth:`_integrals`); one that does not
+        apply (SEAT without a floor) is an error naming it."""
+        c = CRITERIA[kind]
+        axes = self._criterion_axes(c, axis)
+        rms = {k: math.sqrt(max(v, 0.0)) for k, v in ms.items()}
+        q = RideQuantities(self.problem.hours, {a: RIDE_AXES[a][1] for a in axes},
+                           {a: RIDE_AXES[a][2] for a in axes},
+                           {a: "rad/s^2" if RIDE_AXES[a][0] == "rotational" else "m/s^2" for a in axes},
+                           {a: rms[("w", a, RIDE_AXES[a][1])] for a in axes},
+                           {a: rms[("floor", a)] for a in axes if ("floor", a) in rms},
+                           {(k[1], k[2]): v for k, v in rms.items() if k[0] == "w" and k[2] != RIDE_AXES[k[1]][1]})
+        value = c.evaluate(q, axis if c.scope == "axis" else None)
+        if value is None:
+            raise ProblemError(f"problem {self.problem.name!r}: {what}: criterion {kind!r} does not apply to "
+                               f"{axis or 'the ride'} of model {self.model.name!r} (SEAT needs the model's floor)")
+        return value

@@ -10,8 +10,13 @@ every design of a study and collects, per design:
   ``warnings``), ``A.rms``, ``A.weighted_rms`` (ISO
   2631-1:1997), ``A.exposure_hours`` (ISO 2631 (1985) FDP allowable
   exposure, translational axes; NaN when even 1 min is exceeded, inf below
-  the 24 h boundary), ``A.seat`` (SEAT, where the floor is known);
-- ``vector_sum`` and ``vdv_estimate`` (1997, the daily exposure *hours*);
+  the 24 h boundary), ``A.seat`` (SEAT, where the floor is known) and
+  ``A.NAME`` for every other numeric ``axis`` criterion of the criteria table
+  (:mod:`symride.criteria.table`: ``A.vdv``, ``A.msdv``, ...; one that does
+  not apply is left out);
+- ``vector_sum``, ``vdv_estimate`` (1997, the daily exposure *hours*) and
+  every other numeric ``ride`` criterion (``comfort``; NaN where it does not
+  apply);
 - per suspension link ``L`` (the model's ``[ride] suspension``):
   ``L.rms_travel`` (rms relative displacement), ``L.peak_travel_psd`` (the
   continuous curve's maximum, as ``A.peak_psd``) and,
@@ -52,6 +57,7 @@ from ..excitation.spectrum import PSD
 from ..model import Model
 from ..registry import load
 from ..symbolic.quantities import plain_number
+from ..criteria.table import CRITERIA, check_criteria
 from ..ride import assess_ride
 from .executor import Executor, get_executor
 
@@ -140,6 +146,7 @@ class _Task:
     method: str
     hours: float
     n_freq: int
+    criteria: tuple | None = None
 
 
 def evaluate_design(task: _Task) -> dict:
@@ -147,7 +154,7 @@ def evaluate_design(task: _Task) -> dict:
     model is a name or path)."""
     model = task.model if isinstance(task.model, Model) else load(task.model)
     r = assess_ride(model, task.excitation, task.set, hours=task.hours, n_freq=task.n_freq, method=task.method,
-                    **task.overrides)
+                    criteria=task.criteria, **task.overrides)
     m: dict = {}
     spectra = {}
     freqs = np.empty(0)
@@ -155,15 +162,19 @@ def evaluate_design(task: _Task) -> dict:
         m[f"{axis}.peak_psd"] = float(a.peak.value)
         m[f"{axis}.peak_hz"] = float(a.peak.frequency)
         m[f"{axis}.rms"] = a.rms
-        m[f"{axis}.weighted_rms"] = a.weighted_rms
-        if a.exposure is not None:
-            m[f"{axis}.exposure_hours"] = math.nan if a.exposure.hours is None else float(a.exposure.hours)
-        if a.seat_value is not None:
-            m[f"{axis}.seat"] = a.seat_value
+        exposure = {} if a.exposure is None else {
+            f"{axis}.exposure_hours": math.nan if a.exposure.hours is None else float(a.exposure.hours)}
+        for name, value in a.criteria.items():           # the table's numeric criteria (None: does not apply)
+            if CRITERIA[name].numeric and value is not None:
+                m[f"{axis}.{name}"] = value
+            if name == "weighted_rms":                  # where it always was: after the weighted rms
+                m |= exposure
+        m |= exposure
         spectra[axis] = a.psd
         freqs = a.freqs_hz
-    m["vector_sum"] = math.nan if r.vector_sum is None else r.vector_sum
-    m["vdv_estimate"] = math.nan if r.vdv_estimate is None else r.vdv_estimate
+    for name, value in r.criteria.items():
+        if CRITERIA[name].numeric:
+            m[name] = math.nan if value is None else value
     stops = _stop_travels(model, task.set, task.overrides)
     for link, (_, _d, rms, _unit) in r.relative_displacement.items():
         m[f"{link}.rms_travel"] = rms
@@ -338,7 +349,7 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
           vary: Mapping[str, Sequence[float]] | None = None, grid: bool = False,
           variants: Mapping[str, Mapping[str, float]] | None = None, method: str = "auto", hours: float = 8.0,
           n_freq: int = 400, executor: str | Executor | None = None, progress: Callable | None = None,
-          **executor_options) -> SweepResult:
+          criteria: Sequence[str] | None = None, **executor_options) -> SweepResult:
     """Evaluate a family of designs of *model* under *excitation*.
 
     Parameters
@@ -351,6 +362,8 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
         with *grid* every combination
     variants : name -> overrides, designs of their own (after the *vary* ones)
     method, hours, n_freq : as :func:`symride.assess_ride`
+    criteria : names of numeric criteria of the criteria table to compute (default: every numeric one
+        the method can compute; those reading a time history take ``method="simulate"``)
     executor : ``"serial"`` (default), ``"processes"``, ``"dask"`` or an :class:`Executor`; its options
         (``workers=``, ``scheduler=``, ``client=``) as further keywords
     progress : called with ``(done, total)`` as designs finish
@@ -359,6 +372,8 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
     ------
     SweepError, UnknownParameterError, ParameterError
         Every problem of every design, before anything is computed.
+    CriterionError
+        An unknown criterion, a verdict, or one that needs a time history without ``method="simulate"``.
 
     Examples
     --------
@@ -368,6 +383,9 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
     >>> bool(r.column("longitudinal.peak_hz")[2] > r.column("longitudinal.peak_hz")[1])
     True
     """
+    chosen = None if criteria is None else tuple(
+        c.name for c in check_criteria(criteria, numeric=True, needs=None if method == "simulate" else "psd",
+                                       what="sweep criterion"))
     m = model if isinstance(model, Model) else load(model)
     designs: list[Variant] = []
     if vary:
@@ -401,7 +419,7 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
                 raise SweepError(f"model {m.name!r} was not loaded from a file: run it on the serial executor")
             ref = str(source)
         psd = excitation if isinstance(excitation, PSD) else get_excitation(excitation)
-        tasks = [_Task(ref, set, dict(d.overrides), psd, method, float(hours), int(n_freq)) for d in designs]
+        tasks = [_Task(ref, set, dict(d.overrides), psd, method, float(hours), int(n_freq), chosen) for d in designs]
         results = ex.map(evaluate_design, tasks, progress)
     finally:
         if not isinstance(executor, Executor):
