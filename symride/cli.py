@@ -41,6 +41,7 @@ _eqlin = LazyModule("symride.nonlinear.eqlin")
 _control = LazyModule("symride.nonlinear.control")
 _simulate = LazyModule("symride.nonlinear.simulate")
 _ride = LazyModule("symride.ride")
+_criteria = LazyModule("symride.criteria.table")
 _speed = LazyModule("symride.speed")
 _datafile = LazyModule("symride.excitation.datafile")
 
@@ -356,13 +357,16 @@ def cmd_ride(args) -> None:
     speeds = _parse_speeds(args.speeds) if args.speeds is not None else None
     model = load(args.model)
     options = _parse_options(args.option)
+    criteria = _parse_criteria(args.criteria)
     if args.speeds is not None:
+        if criteria is not None:
+            raise CLIError("--criteria takes one ride (--speed), not --speeds (each row holds every criterion)")
         return _ride_over_speed(model, args, options, speeds)
     if args.speed is not None:
         options["speed"] = args.speed
     result = _ride.assess_ride(model, args.excitation, args.params, hours=args.hours, method=args.method,
                                excitation_options=options, seed=args.seed, duration=args.duration, fs=args.fs,
-                               **_parse_sets(args.set))
+                               criteria=criteria, **_parse_sets(args.set))
     data = result.as_dict()
     if args.json:
         for warning in result.warnings:
@@ -383,6 +387,12 @@ def cmd_ride(args) -> None:
         lo, hi = iso97.health_caution_zone(result.hours)
         print(f"  health vector sum {result.vector_sum:.3f} m/s^2: {result.health} the caution zone "
               f"({lo:.2f}-{hi:.2f} m/s^2); estimated VDV {result.vdv_estimate:.2f} m/s^1.75")
+    for line in _criteria_lines(result):
+        print(line)
+    untimed = [n for n in criteria or () if "history" in _criteria.CRITERIA[n].needs] if result.method != "simulate" \
+        else []
+    if untimed:
+        print(f"  {', '.join(untimed)}: need a time history (--method simulate)")
     for link, (_, _, rms, unit) in result.relative_displacement.items():
         print(f"  relative displacement {link}: rms {rms:.4g} ({unit.split('^')[0]})")
     for warning in result.warnings:
@@ -390,6 +400,59 @@ def cmd_ride(args) -> None:
     if result.ignored_nonlinear:
         print(f"  note: LINEAR VIEW of a nonlinear model: ignored {', '.join(result.ignored_nonlinear)} "
               "(use --method eqlin or simulate)")
+
+
+#: criteria the ride's text output prints on its own lines (axis lines, the health line)
+_PRINTED_CRITERIA = ("weighted_rms", "seat", "vector_sum", "health", "vdv_estimate")
+
+
+def _parse_criteria(text: str | None) -> list[str] | None:
+    """``--criteria NAME,NAME,...`` (checked against the criteria table); None when not given."""
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise CLIError(f"--criteria takes names from the criteria table (symride criteria), got {excerpt(text)}")
+    return [c.name for c in _criteria.check_criteria(names, what="--criteria name")]
+
+
+def _format_value(value, unit: str) -> str:
+    if isinstance(value, list):
+        return ", ".join(value) or "-"
+    if isinstance(value, str):
+        return value
+    return f"{value:.4g}" + ("" if unit == "-" else f" {unit}")
+
+
+def _criteria_lines(result) -> list[str]:
+    """One line per computed criterion the axis and health lines do not show (None values left out)."""
+    lines = []
+    for name in result.criteria_names:
+        c = _criteria.CRITERIA.get(name)
+        if c is None or name in _PRINTED_CRITERIA:
+            continue
+        if c.scope == "ride":
+            value = result.criteria.get(name)
+            if value is not None:
+                lines.append(f"  {name}: {_format_value(value, c.unit_for())}")
+            continue
+        cells = [f"{a} {_format_value(r.criteria[name], c.unit_for(r.rms_unit))}" for a, r in result.axes.items()
+                 if r.criteria.get(name) is not None]
+        if cells:
+            lines.append(f"  {name}: {'; '.join(cells)}")
+    return lines
+
+
+def cmd_criteria(args) -> None:
+    items = [c.describe() for c in _criteria.CRITERIA.values()]
+    if args.json:
+        _emit({"criteria": items})
+        return
+    width = max(len(x["name"]) for x in items)
+    for x in items:
+        where = "ride" if x["scope"] == "ride" else ("axes " + ", ".join(x["axes"]) if x["axes"] else "every axis")
+        print(f"{x['name']:<{width}}  [{x['unit']}; {where}; needs {' and '.join(x['needs'])}]  {x['title']} "
+              f"({x['source']})")
 
 
 def _parse_speeds(text: str) -> list[float]:
@@ -580,9 +643,15 @@ def build_parser() -> argparse.ArgumentParser:
                    "default 64); the integration step is chosen from the model")
     p.add_argument("--seed", type=int, default=1, help="seed of the random phases for --method simulate "
                    "(default 1)")
+    p.add_argument("--criteria", metavar="NAME,NAME,...", help="the criteria to compute (symride criteria lists "
+                   "them; default: every one; mtvv, vdv_history, crest_factor need --method simulate)")
     _add_params(p)
     _add_json(p)
     p.set_defaults(func=cmd_ride)
+
+    p = _sub(sub, "criteria", "list the ride criteria (the criteria table)", ["symride criteria --json"])
+    _add_json(p)
+    p.set_defaults(func=cmd_criteria)
 
     _studies.add_commands(sub)
 

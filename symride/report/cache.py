@@ -39,6 +39,7 @@ from platformdirs import user_cache_dir
 
 from .._io import open_regular, read_user_file, write_text_atomic
 from .._version import __version__
+from ..criteria.table import CRITERIA
 from .page import PageResult
 from .recipe import ReportRecipe, ReportVariant
 
@@ -69,7 +70,7 @@ _SUMMARY_TYPES = {"label": str, "model": str, "dof": int, "overrides": dict, "se
                   "page": str, "files": list}
 #: recipe fields that shape a page (title and the variant lists only shape the index)
 _PAGE_FIELDS = ("sets", "freq_min", "freq_max", "n_freq", "excitations", "ride_set", "hours", "ride_method",
-                "nonlinear_amplitude", "nonlinear_sets", "design", "analyses")
+                "nonlinear_amplitude", "nonlinear_sets", "design", "analyses", "criteria")
 
 
 def cache_root() -> Path:
@@ -108,6 +109,8 @@ def page_key(variant: ReportVariant, recipe: ReportRecipe, page: str) -> str:
         "values": {name: sorted(s.values.items()) for name, s in variant.model.parameter_sets.items()},
         "recipe": {k: fields[k] for k in _PAGE_FIELDS},
         "excitations": [_excitation_identity(e) for e in recipe.excitations],
+        # the criteria table (one registered at run time changes the rides)
+        "criteria_table": [(n, type(c).__module__, type(c).__qualname__) for n, c in CRITERIA.items()],
     }
     return hashlib.sha256(json.dumps(content, sort_keys=True, default=str).encode()).hexdigest()
 

@@ -21,6 +21,7 @@ import sympy as sp
 
 from .._io import csv_text, json_safe   # csv_text: every CSV cell neutralised (symride._io.csv_cell)
 from ..criteria import iso2631_1997 as iso97
+from ..criteria.table import CRITERIA
 from ..excitation.library import get_excitation
 from ..excitation.spectrum import axis_of_input, undriven_inputs
 from ..errors import SymrideError
@@ -232,11 +233,41 @@ def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
         if not axes & inputs:
             not_applicable.append(undriven_inputs(exc, sorted(axes), [c.name for c in sym.inputs]))
             continue
-        ride = assess_ride(model, exc, ride_set, hours=recipe.hours, method=recipe.ride_method)
+        ride = assess_ride(model, exc, ride_set, hours=recipe.hours, method=recipe.ride_method,
+                           criteria=recipe.criteria)
         rides.append({"result": ride, "psd_plot": figure_svg(ride.plot()),
                       "bands_plot": figure_svg(ride.plot_bands()),
-                      "zone": iso97.health_caution_zone(recipe.hours)})
+                      "zone": iso97.health_caution_zone(recipe.hours), "criteria": criteria_rows(ride)})
     return rides, not_applicable
+
+
+def _cell(value) -> str:
+    """A criterion's value as the page and the CSV show it (a number to 4 figures, a verdict as text)."""
+    if value is None:
+        return ""
+    if isinstance(value, list):
+        return ", ".join(value)
+    return value if isinstance(value, str) else f"{value:.4g}"
+
+
+def criteria_rows(ride) -> list[dict]:
+    """The ride's criteria table on the page: one row per criterion and axis (or the ride), with its unit,
+    value and source; a criterion that needs a time history says so under the other methods."""
+    rows = []
+    for name in ride.criteria_names:
+        c = CRITERIA.get(name)
+        if c is None:
+            continue
+        if c.scope == "ride":
+            where = [("ride", ride.criteria.get(name), c.unit_for())]
+        else:
+            where = [(a, r.criteria[name], c.unit_for(r.rms_unit)) for a, r in ride.axes.items() if name in r.criteria]
+        for place, value, unit in where:
+            note = "needs a time history (ride_method simulate)" if value is None and "history" in c.needs \
+                and ride.method != "simulate" else ""
+            rows.append({"name": name, "where": place, "value": value, "text": _cell(value),
+                         "unit": unit if value is not None else "", "title": c.title, "source": c.source, "note": note})
+    return rows
 
 
 def _speed_rides(model, recipe: ReportRecipe) -> list:
@@ -331,6 +362,11 @@ def _data_files(stem: str, ctx: dict, model) -> dict[str, str]:
               None if a.exposure is None else a.exposure.status, r.vector_sum, r.health]
              for r in (rd["result"] for rd in ctx["rides"])
              for axis, a in [*r.axes.items(), *((f"head {x}", h) for x, h in r.head.items())]])
+        files[f"{stem}-criteria.csv"] = csv_text(
+            ["excitation", "set", "method", "criterion", "where", "value", "unit", "source"],
+            [[rd["result"].excitation, rd["result"].parameter_set, rd["result"].method, row["name"], row["where"],
+              "; ".join(row["value"]) if isinstance(row["value"], list) else row["value"], row["unit"], row["source"]]
+             for rd in ctx["rides"] for row in rd["criteria"]])
     if ctx["speed_rides"]:
         files[f"{stem}-speed.csv"] = csv_text(
             ["excitation", "set", "speed_m_s", "axis", "output", "weighted_rms_1997", "unit", "vector_sum_1997",
@@ -396,7 +432,7 @@ def render_variant(variant: ReportVariant, recipe: ReportRecipe, page: str) -> P
     stem = page.removesuffix(".html")
     names = {"tex": f"{stem}.tex", "parameters": f"{stem}-parameters.csv", "modes": f"{stem}-modes.csv",
              "transmissibility": f"{stem}-transmissibility.csv", "ride": f"{stem}-ride.csv",
-             "speed": f"{stem}-speed.csv"}
+             "criteria": f"{stem}-criteria.csv", "speed": f"{stem}-speed.csv"}
     ctx = _context(variant, recipe, names)
     files = _data_files(stem, ctx, variant.model)
     ctx["files"] = {k: v for k, v in names.items() if v in files}

@@ -23,6 +23,7 @@ from pathlib import Path
 
 from .._io import clip, excerpt, read_user_file
 from .._names import did_you_mean
+from ..criteria.table import check_criteria
 from ..errors import SymrideError
 from ..excitation.library import get_excitation
 from ..excitation.terrain import MAX_SPEED, MIN_SPEED
@@ -127,6 +128,9 @@ class ReportRecipe:
         Vehicle speeds, m/s (1 to :data:`MAX_RECIPE_SPEEDS`, each from 0.1 to 30, ``check_speed``'s range):
         each page then has a ride-over-speed section for every excitation
         with a ``speed`` option (``terrain_iso8608_*``, ``iso8608_*``).
+    criteria : sequence of str or None
+        The criteria of the criteria table each ride section computes and shows (default None: every
+        one; :func:`symride.assess_ride`'s ``criteria``).
 
     Raises
     ------
@@ -152,6 +156,7 @@ class ReportRecipe:
     variants: Sequence[VariantSpec] = ()
     analyses: Sequence[str] = ANALYSES
     speeds: Sequence[float] = ()
+    criteria: Sequence[str] | None = None
     #: the file the recipe came from and the line of each key (error messages only)
     path: str = field(default="", compare=False, repr=False)
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
@@ -201,6 +206,11 @@ class ReportRecipe:
             problems.append(f"speeds must be 1 to {MAX_RECIPE_SPEEDS} numbers from {MIN_SPEED:g} to {MAX_SPEED:g} "
                             "m/s, got "
                             f"{clip(repr(list(self.speeds)), 60)}")
+        if self.criteria is not None:
+            try:
+                check_criteria(self.criteria, what="criteria name")
+            except SymrideError as exc:
+                problems += exc.problems
         names = [v.name for v in self.variants]
         for v in self.variants:
             where = f"variants (line {v.line})" if v.line else "variants"
@@ -277,7 +287,8 @@ class ReportRecipe:
                 "overrides": dict(self.overrides), "vary": {k: list(v) for k, v in self.vary.items()},
                 "variants": [{"name": v.name, "model": v.model, "overrides": dict(v.overrides)}
                              for v in self.variants],
-                "analyses": list(self.analyses), "speeds": [float(v) for v in self.speeds]}
+                "analyses": list(self.analyses), "speeds": [float(v) for v in self.speeds],
+                "criteria": None if self.criteria is None else list(self.criteria)}
 
 
 def _finite_number(value) -> bool:
@@ -288,7 +299,7 @@ _RECIPE_TYPES = {"title": (str,), "models": (list, str), "sets": (list, str), "f
                  "freq_max": (float,), "n_freq": (int,), "excitations": (list, str), "ride_set": (str,),
                  "hours": (float,), "ride_method": (str,), "nonlinear_amplitude": (float,),
                  "nonlinear_sets": (list, str), "design": (bool,), "overrides": (dict,), "vary": (dict,),
-                 "variants": (list, dict), "analyses": (list, str), "speeds": (tuple,)}
+                 "variants": (list, dict), "analyses": (list, str), "speeds": (tuple,), "criteria": (list, str)}
 #: keys only a model file has: a TOML file with one of them is a model, not a recipe
 _MODEL_KEYS = ("name", "coordinates", "extends", "bodies", "links")
 
