@@ -15,6 +15,7 @@ import symride.modelfile.loader
 from symride.criteria import iso2631_1985 as iso85
 from symride.criteria import iso2631_1997 as iso97
 from symride.criteria.bands import third_octave_bands
+from symride.criteria.comfort import comfort_reactions
 from symride.excitation.library import excitation_spectrum, get_excitation
 from symride.excitation.spectrum import PSD
 from symride.ride import RideError, assess_ride
@@ -429,3 +430,67 @@ def test_an_undamped_mode_in_range_is_an_unbounded_integral_not_a_number():
     r = assess_ride(symride.load("seat_onoff"), "iso_tractor_class2", "optimal", method="linear")
     assert r.integration["converged"] is False
     assert any("undamped mode at 1.42 Hz (z1)" in w and "unbounded" in w for w in r.warnings)
+
+
+# ---------------------------------------------------------------- the criteria table in the ride
+
+@pytest.mark.parametrize(("zeta", "fn", "n"), [(0.05, 0.3, 200_001), (0.3, 2.0, 200_001), (0.002, 0.2, 2_000_001)],
+                         ids=["0.3Hz", "2Hz", "light-0.2Hz"])
+def test_msdv_is_the_wf_weighted_vertical_acceleration_over_the_exposure(zeta, fn, n):
+    """MSDV = a_w(Wf) T^(1/2): the Wf-weighted mean square integrated as every ride integral is (a dense
+    independent reference here), times the daily exposure."""
+    model = sdof_seat(zeta, fn=fn)
+    r = assess_ride(model, flat(), hours=2.0, n_freq=60)
+    ref = reference_mean_square(model.numeric(), flat(), "x", LO, HI, "Wf", n=n)
+    assert r.axes["vertical"].criteria["msdv"] == pytest.approx(math.sqrt(ref * 7200.0), rel=1e-5)
+    assert r.as_dict()["axes"]["vertical"]["msdv"] == r.axes["vertical"].criteria["msdv"]
+
+
+def test_msdv_of_a_cab_reads_the_vertical_output_with_its_pitch_and_roll():
+    """cab5's vertical axis is the floor point at the seat, z2 - a3 theta2 + b3 phi2: its MSDV is that
+    output's Wf-weighted mean square, so the cab's pitch and roll are in it."""
+    model = symride.load("cab5")
+    r = assess_ride(model, "thesis_fit", "optimal", n_freq=60)
+    spectrum = excitation_spectrum("thesis_fit")
+    lo, hi = max(spectrum.f_min, 0.05), min(spectrum.f_max, 80.0)
+    ref = reference_mean_square(model.numeric("optimal"), "thesis_fit", "operator_z", lo, hi, "Wf")
+    assert r.axes["vertical"].output == "operator_z"
+    assert r.axes["vertical"].criteria["msdv"] == pytest.approx(math.sqrt(ref * 8 * 3600.0), rel=1e-5)
+    assert "msdv" not in r.axes["pitch"].criteria and "msdv" not in r.axes["roll"].criteria
+
+
+def test_the_long_standing_fields_are_the_tables_values(model_i):
+    r = assess_ride(model_i, "silsoe_approx", "optimal", n_freq=60)
+    assert (r.vector_sum, r.health, r.vdv_estimate) == tuple(r.criteria[n] for n in ("vector_sum", "health",
+                                                                                       "vdv_estimate"))
+    for axis, a in r.axes.items():
+        assert a.criteria["weighted_rms"] == a.weighted_rms and a.criteria["seat"] == a.seat_value
+        assert a.criteria["vdv"] == pytest.approx(1.4 * a.weighted_rms * (8 * 3600) ** 0.25, rel=1e-12)
+        assert a.criteria["mtvv"] is None                      # no time history under eqlin/linear
+    d = r.as_dict()
+    assert d["vector_sum_1997"] == d["criteria"]["vector_sum"]["value"]
+    assert d["health"] == d["health_caution_zone"]["assessment"]
+    assert d["comfort_reactions"] == comfort_reactions(d["comfort_total_value"])
+    chosen = assess_ride(model_i, "silsoe_approx", "optimal", n_freq=60, criteria=["msdv"])
+    assert chosen.criteria_names == ("msdv",) and chosen.criteria == {}
+    assert chosen.as_dict()["axes"]["vertical"]["weighted_rms_1997"] == r.axes["vertical"].weighted_rms
+    with pytest.raises(RideError, match="was not computed .computed: msdv"):
+        chosen.criterion("comfort")
+
+
+def test_simulated_criteria_of_a_linear_seat_are_those_of_gaussian_motion():
+    """Under a broadband random input a linear seat's weighted acceleration is close to Gaussian: the true
+    VDV is (E a^4)^(1/4) T^(1/4) = 3^(1/4) a_w T^(1/4) (the estimate's 1.4 is 6 % above), the MTVV (the
+    largest of 300 one-second rms values) above a_w, the crest factor 3 to 5 over 300 s.  The ride's a_w comes from the Welch spectra and the
+    weighting applied to them: the criteria weight the time history in the frequency domain instead."""
+    r = assess_ride(sdof_seat(0.3, fn=2.0), flat(), method="simulate", duration=300.0, seed=2, n_freq=200,
+                    hours=8.0)
+    v = r.axes["vertical"]
+    day = 8 * 3600.0
+    assert v.criteria["vdv_history"] == pytest.approx(3 ** 0.25 * v.weighted_rms * day ** 0.25, rel=0.05)
+    assert v.criteria["vdv"] / v.criteria["vdv_history"] == pytest.approx(1.4 / 3 ** 0.25, rel=0.05)
+    assert 1.2 < v.criteria["mtvv"] / v.weighted_rms < 2.2      # the largest of 300 one-second rms (seeds 1-3: 1.58-1.76)
+    assert 3.0 < v.criteria["crest_factor"] < 5.5
+    d = r.as_dict()["axes"]["vertical"]
+    assert (d["vdv_history"], d["mtvv"], d["crest_factor"]) == (v.criteria["vdv_history"], v.criteria["mtvv"],
+                                                                  v.criteria["crest_factor"])
