@@ -57,7 +57,7 @@ from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
 from .criteria.bands import third_octave_bands
-from .criteria.table import CRITERIA, RideQuantities, check_criteria, evaluate_all
+from .criteria.table import CRITERIA, RideQuantities, check_criteria, evaluate_all, get_criterion
 from .errors import SymrideError
 from .excitation.library import excitation_spectrum
 from .excitation.spectrum import PSD, axis_of_input, interpolate_auto, undriven_inputs
@@ -243,7 +243,7 @@ class RideAssessment:
         The assessment's ``ride`` criteria (one value for the ride); the
         ``axis`` ones are in each :attr:`AxisRide.criteria`.
     criteria_names : tuple of str
-        Every criterion the assessment computed, in table order.
+        Every criterion the assessment computed, in the order asked (by default the table's).
     """
 
     model: str
@@ -267,7 +267,9 @@ class RideAssessment:
 
     def criterion(self, name: str):
         """The value of criterion *name*: a ``ride`` criterion's value, or ``{axis: value}`` of an ``axis``
-        one (the axes it applies to); one the assessment did not compute raises, naming those it did."""
+        one (the axes it applies to); a name not in the table raises :class:`~symride.CriterionError` (with the
+        valid names), one the assessment did not compute a :class:`RideError` naming those it did."""
+        get_criterion(name)
         if name not in self.criteria_names:
             raise RideError(f"criterion {str(name)[:40]!r} was not computed (computed: "
                             f"{', '.join(self.criteria_names) or 'none'})")

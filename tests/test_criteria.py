@@ -109,6 +109,16 @@ def test_evaluate_checks_what_compute_returns(value, numeric, message):
             c.evaluate(q, "vertical")
 
 
+@pytest.mark.parametrize("error", [ZeroDivisionError("division by zero"), KeyError("lateral"),
+                                   ValueError("math domain error")], ids=["zero-division", "key", "value"])
+def test_a_failing_compute_is_an_error_naming_the_criterion(error):
+    def compute(self, q, axis):
+        raise error
+    c = _variant(compute=compute)()
+    with pytest.raises(CriterionError, match=f"criterion 'good_one' failed on axis 'vertical': {type(error).__name__}"):
+        c.evaluate(quantities(weighted={"vertical": 1.0}), "vertical")
+
+
 # ---------------------------------------------------------------- frequency-domain weighting of time histories
 
 @pytest.mark.parametrize("name", list(TABLES))
@@ -409,8 +419,14 @@ def test_cli_refuses_bad_criteria(argv, message, capsys):
      "value of the whole ride"),
     (lambda: problem_from_data(_problem_data(constraint={"kind": "msdv", "link": "suspension", "axis": "vertical",
                                                          "max": 1.0})), "not a link"),
+    (lambda: ProblemEvaluator(replace(load_problem("pitch_bounce_isolator"),
+                                      constraints=(Constraint("msdv", "pitch", max=1.0),)), {"Ke": 5e4}),
+     "unknown target 'pitch' .valid: vertical"),
+    (lambda: problem_from_data(_problem_data(constraint={"kind": "msdv", "axis": "lateral", "max": 1.0})),
+     "applies to the vertical axis"),
 ], ids=["sweep-verdict", "sweep-history", "objective-history", "objective-verdict", "objective-wrong-axis",
-        "objective-ride-with-axis", "objective-axis-missing", "file-ride-with-axis", "constraint-on-a-link"])
+        "objective-ride-with-axis", "objective-axis-missing", "file-ride-with-axis", "constraint-on-a-link",
+        "python-constraint-wrong-axis", "file-constraint-wrong-axis"])
 def test_a_criterion_where_it_cannot_be_used_is_refused(call, message):
     with pytest.raises((CriterionError, ProblemError), match=message):
         call()

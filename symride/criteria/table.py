@@ -196,12 +196,20 @@ class Criterion(abc.ABC):
         return self.unit.format(acc=rms_unit, len=rms_unit.split("/")[0])
 
     def evaluate(self, q: RideQuantities, axis: str | None = None):
-        """:meth:`compute`, None where the criterion needs a time history *q* lacks; a value that is not a
-        number, text or a list of text (or a non-finite number from finite quantities) is an error naming
-        the criterion."""
+        """:meth:`compute`, None where the criterion needs a time history *q* lacks.  A value of the wrong
+        kind (a number's is a real number, NaN allowed; a verdict's text or a list of text), or an arithmetic,
+        lookup or value error inside :meth:`compute`, is a :class:`~symride.CriterionError` naming the
+        criterion and the axis."""
         if "history" in self.needs and q.histories is None:
             return None
-        value = self.compute(q, axis)
+        try:
+            value = self.compute(q, axis)
+        except CriterionError:
+            raise
+        except (ArithmeticError, LookupError, ValueError, TypeError) as exc:
+            where = "the ride" if axis is None else f"axis {axis!r}"
+            raise CriterionError(f"criterion {self.name!r} failed on {where}: {type(exc).__name__}: "
+                                 f"{clip(str(exc), 80)}") from exc
         if value is None or isinstance(value, str):
             return value
         if self.numeric:

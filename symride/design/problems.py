@@ -641,7 +641,8 @@ class ProblemEvaluator:
             if c.kind == "natural_frequency":
                 valid = list(num.coordinates)
             elif c.kind not in SPECTRUM_CONSTRAINTS:
-                valid = [RIDE_TARGET] if CRITERIA[c.kind].scope == "ride" else list(operator)
+                valid = [RIDE_TARGET] if CRITERIA[c.kind].scope == "ride" else \
+                    [a for a in operator if CRITERIA[c.kind].applies(a)]
             elif c.kind == "peak_psd":
                 valid = list(operator) + outputs
             else:
