@@ -334,15 +334,41 @@ def test_outside_criterion_as_a_problem_objective_and_constraint(outside):
     assert mine.objective.unit == "-"
 
 
-def test_outside_criterion_in_the_report(outside, seat, tmp_path):
+class HostileText(Criterion):
+    """A verdict whose text and description would run as HTML or as a spreadsheet formula if not neutralised."""
+
+    name = "hostile_text"
+    title = "<script>alert('title')</script>"
+    source = "=HYPERLINK(\"http://x\")"
+    unit = "-"
+    scope = "ride"
+    numeric = False
+
+    def compute(self, q, axis):
+        return ["=cmd|' /C calc'!A0", "<img src=x onerror=alert(1)>"]
+
+
+@pytest.fixture
+def hostile():
+    c = register_criterion(HostileText)
+    yield c
+    unregister_criterion(c.name)
+
+
+def test_outside_criterion_in_the_report(outside, hostile, seat, tmp_path):
+    """The registered criteria reach report.json, the page's criteria table and the criteria CSV; what a
+    criterion supplies is escaped in the HTML and neutralised in the CSV."""
     recipe = ReportRecipe(n_freq=60, excitations=("thesis_fit",), analyses=("ride",), design=False)
     write_report([seat], tmp_path / "r", recipe, cache=False)
     data = json.loads((tmp_path / "r" / "report.json").read_text())
     ride = data["variants"][0]["rides"][0]
     assert ride["axes"]["vertical"]["a8_action_ratio"] == pytest.approx(
         2 * ride["axes"]["vertical"]["weighted_rms_1997"], rel=1e-12)
-    assert "a8_action_ratio" in (tmp_path / "r" / "seat_bounce.html").read_text()
-    assert "a8_action_ratio,vertical," in (tmp_path / "r" / "seat_bounce-criteria.csv").read_text()
+    html = (tmp_path / "r" / "seat_bounce.html").read_text()
+    csv = (tmp_path / "r" / "seat_bounce-criteria.csv").read_text()
+    assert "a8_action_ratio" in html and "a8_action_ratio,vertical," in csv
+    assert "<script>alert" not in html and "<img src=x" not in html and "&lt;script&gt;" in html
+    assert "\n=" not in csv and ",=" not in csv and "'=HYPERLINK" in csv
 
 
 def test_outside_criterion_in_the_cli_json(outside, capsys):
