@@ -11,7 +11,11 @@ from __future__ import annotations
 from . import iso2631_1997 as iso97
 from .table import Criterion, RideQuantities, register_criterion
 
-__all__ = ["WeightedRms", "Seat", "AxisVdvEstimate", "VectorSum", "Health", "VdvEstimate", "translational"]
+__all__ = ["TRANSLATIONAL_AXES", "WeightedRms", "Seat", "AxisVdvEstimate", "VectorSum", "Health", "VdvEstimate", "translational"]
+
+
+#: the ride axes the health vector sum reads (their ISO directions come with the quantities: x, y, z)
+TRANSLATIONAL_AXES = ("vertical", "longitudinal", "lateral")
 
 
 def translational(q: RideQuantities) -> dict[str, float]:
@@ -62,7 +66,7 @@ class VectorSum(Criterion):
     source = "ISO 2631-1:1997 7.2.2-7.2.3 (health, seated; multiplying factors)"
     unit = "m/s^2"
     scope = "ride"
-    axes = ("vertical", "longitudinal", "lateral")
+    axes = TRANSLATIONAL_AXES
     json_key = "vector_sum_1997"
 
     def compute(self, q, axis):
@@ -76,7 +80,7 @@ class Health(Criterion):
     source = "ISO 2631-1:1997 Annex B, eq. B.1"
     unit = "-"
     scope = "ride"
-    axes = ("vertical", "longitudinal", "lateral")
+    axes = TRANSLATIONAL_AXES
     numeric = False
 
     def compute(self, q, axis):
@@ -90,7 +94,7 @@ class VdvEstimate(Criterion):
     source = "ISO 2631-1:1997 6.3.2 note (eq. 9: eVDV)"
     unit = "m/s^1.75"
     scope = "ride"
-    axes = ("vertical", "longitudinal", "lateral")
+    axes = TRANSLATIONAL_AXES
 
     def compute(self, q, axis):
         values = translational(q)
