@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from symride.design import OPTIMIZERS, ProblemError, bundled_problems, get_optim
 from symride.design.optimizers import OptimizerError, hooke_jeeves
 from symride.design.optimize import MAX_DEPENDENCY_DEPTH
 from symride.design.pareto import pareto_front
-from symride.design.problems import Constraint, Objective, ProblemEvaluator
+from symride.design.problems import Constraint, Objective, ProblemEvaluator, objective_kinds
 from symride.modelfile.files import bundled_dir
 
 
@@ -326,8 +327,9 @@ def test_a_problems_model_file_is_read_from_its_folder(tmp_path, monkeypatch):
 @pytest.mark.parametrize("objective", ["sideways", "SEAT", "", "rms", "seat "],
                          ids=["sideways", "upper-case", "empty", "rms", "trailing-space"])
 def test_the_front_refuses_unknown_objective_kinds(objective):
-    with pytest.raises(ProblemError, match="objective kind must be one of rss_iso, peak_psd, weighted_rms, vdv, "
-                                           "seat, got"):
+    # the kinds of their own, then the criteria table's numeric spectrum criteria (weighted_rms, seat, vdv, ...)
+    with pytest.raises(ProblemError, match=re.escape(f"objective kind must be one of {', '.join(objective_kinds())}, "
+                                                     "got")):
         pareto_front("bounce_seat", points=2, objective=objective)
 
 
