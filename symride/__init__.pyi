@@ -17,6 +17,10 @@ from .analysis.modes import ModalResult as ModalResult, Mode as Mode
 from .analysis.spectra import PSDResponse as PSDResponse
 from .codegen import compile_model as compile_model, CompiledModel as CompiledModel
 from .criteria.iso2631_1985 import CriterionError as CriterionError
+from .criteria.table import (
+    CRITERIA as CRITERIA, Criterion as Criterion, register_criterion as register_criterion,
+    RideQuantities as RideQuantities,
+)
 from .design.executor import Executor as Executor, EXECUTORS as EXECUTORS, get_executor as get_executor
 from .design.optimize import OptimizationResult as OptimizationResult, optimize as optimize
 from .design.optimizers import Optimizer as Optimizer, OPTIMIZERS as OPTIMIZERS, register_optimizer as register_optimizer

@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 import symride
+from symride.criteria.table import CRITERIA
 from symride.design.optimizers import OPTIMIZERS
 from conftest import script_module
 
@@ -65,7 +66,7 @@ def _run_doctest(code: str, namespace: dict, name: str) -> None:
 def registries_restored():
     """The extension tables as they were before a page's blocks ran (a page shows how to register an
     optimiser, a law or a criterion; the registration must not reach the other tests)."""
-    tables = [OPTIMIZERS]
+    tables = [OPTIMIZERS, CRITERIA]
     saved = [dict(t) for t in tables]
     yield
     for table, before in zip(tables, saved):

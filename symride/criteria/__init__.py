@@ -1,4 +1,5 @@
-"""Ride criteria: ISO 2631 (1985) FDP boundaries and ISO 2631-1:1997 weightings.
+"""Ride criteria: ISO 2631 (1985) FDP boundaries, ISO 2631-1:1997 weightings, and the criteria table
+(:mod:`symride.criteria.table`: every criterion a ride reports, one module each).
 
 The modules are attributes of the package imported on first use (listed in ``__init__.pyi`` beside this
 file, read by ``lazy_loader.attach_stub`` and by static tools): ``symride.iso2631_1985`` resolves through
