@@ -132,6 +132,50 @@ def test_stop_probability_falls_with_travel():
     assert np.all(np.diff(p) < 0) and 0 <= p[-1] < p[0] <= 1
 
 
+@pytest.fixture(scope="module")
+def fz_sweep():
+    """The issue's reproduction: ``symride sweep seat_bounce --params optimal --vary Fz=10:60:6 --excitation
+    thesis_fit`` (the optimal set's 100 mm travel: stops at +-50 mm)."""
+    return sweep("seat_bounce", "thesis_fit", "optimal", vary={"Fz": list(np.geomspace(10.0, 60.0, 6))}, n_freq=200)
+
+
+@pytest.mark.parametrize("row", range(7), ids=["base"] + [f"Fz{f:.3g}" for f in np.geomspace(10.0, 60.0, 6)])
+def test_stop_probability_is_the_gaussian_exceedance_of_half_the_travel(fz_sweep, row):
+    """P(|x| > a) = erfc(a / (sigma sqrt 2)) with a = dz / 2 (scipy's normal survival function, twice), for
+    the rms travel sigma of each design; the base design's 16.3 mm rms gives 0.0022, not 0.126."""
+    from scipy.stats import norm
+    half = symride.load("seat_bounce").values("optimal")["dz"] / 2
+    sigma = fz_sweep.column("suspension.rms_travel")[row]
+    assert fz_sweep.column("suspension.p_stops")[row] == pytest.approx(2 * norm.sf(half / sigma), rel=1e-9)
+    if row == 0:
+        assert sigma == pytest.approx(0.0163, abs=5e-5)
+        assert fz_sweep.column("suspension.p_stops")[0] == pytest.approx(0.0022, abs=5e-5)
+
+
+@pytest.mark.parametrize(("a", "sigma", "expected"), [
+    (0.05, 0.0163, 0.00215868538), (1.0, 1.0, 0.31731050786), (2.0, 1.0, 0.04550026389), (3.0, 1.0, 0.00269979606),
+    (0.0, 1.0, 1.0), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (40.0, 1.0, 0.0), (1e-12, 1.0, 1.0),
+], ids=["issue", "1sigma", "2sigma", "3sigma", "stops-at-rest", "still", "still-at-rest", "far", "near-zero"])
+def test_gaussian_exceedance_against_the_normal_table(a, sigma, expected):
+    from symride.design.sweep import gaussian_exceedance
+    assert gaussian_exceedance(a, sigma) == pytest.approx(expected, rel=2e-5, abs=1e-300)
+
+
+def test_params_apply_to_every_design_even_named_as_keywords(tmp_path):
+    """A model whose stiffness is named ``hours`` and damping ``n_freq``: params= sets them for every design,
+    the varied mass on top (the natural frequency sqrt(k/m)/(2 pi) of each row)."""
+    path = tmp_path / "kw.toml"
+    path.write_text(sdof_model_text(100.0, 40000.0, 400.0, ("m", "hours", "n_freq")))
+    r = sweep(str(path), white(), params={"hours": 90000.0, "n_freq": 300.0}, vary={"m": [50.0, 200.0]}, n_freq=64)
+    assert_allclose(r.column("mode.z1.hz"), [math.sqrt(9e4 / m) / (2 * math.pi) for m in (100.0, 50.0, 200.0)],
+                    rtol=1e-9)
+    assert r.base == {"m": 100.0}
+    with pytest.raises(SweepError, match="params must be a mapping"):
+        sweep(str(path), white(), params=[("hours", 1.0)])
+    with pytest.raises(SweepError, match="hours: values must be numbers"):
+        sweep(str(path), white(), params={"hours": "stiff"})
+
+
 @pytest.mark.parametrize(("kwargs", "error", "message"), [
     ({"vary": {"Kzz": [1.0]}}, SweepError, "Kzz"),
     ({"vary": {"Kz": [float("nan")]}}, SweepError, "finite"),

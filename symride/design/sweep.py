@@ -16,7 +16,9 @@ every design of a study and collects, per design:
   ``L.rms_travel`` (rms relative displacement), ``L.peak_travel_psd`` (the
   continuous curve's maximum, as ``A.peak_psd``) and,
   for links with stops, ``L.p_stops``, the probability that the deflection
-  reaches the stops (Gaussian: ``erfc(travel / (2 sqrt(2) sigma))``);
+  reaches the stops at ``+-travel/2`` (the deflection Gaussian with the
+  rms travel ``sigma``: :func:`gaussian_exceedance`,
+  ``erfc(travel / 2 / (sigma sqrt 2))``);
 - per mode of the analysed model (the linearized one for nonlinear seats):
   ``mode.C.hz`` and ``mode.C.zeta``, ``C`` its dominant coordinate.
 
@@ -56,7 +58,7 @@ from ..ride import assess_ride
 from .executor import Executor, get_executor
 
 __all__ = ["Variant", "SweepResult", "SweepError", "sweep", "one_at_a_time", "full_grid", "evaluate_design",
-           "MAX_DESIGNS"]
+           "gaussian_exceedance", "MAX_DESIGNS"]
 
 #: the most designs one sweep evaluates
 MAX_DESIGNS = 10_000
@@ -146,8 +148,8 @@ def evaluate_design(task: _Task) -> dict:
     """Metrics and operator spectra of one design (runs on any executor: the task is picklable when its
     model is a name or path)."""
     model = task.model if isinstance(task.model, Model) else load(task.model)
-    r = assess_ride(model, task.excitation, task.set, hours=task.hours, n_freq=task.n_freq, method=task.method,
-                    **task.overrides)
+    r = assess_ride(model, task.excitation, task.set, params=task.overrides, hours=task.hours, n_freq=task.n_freq,
+                    method=task.method)
     m: dict = {}
     spectra = {}
     freqs = np.empty(0)
@@ -169,7 +171,7 @@ def evaluate_design(task: _Task) -> dict:
         m[f"{link}.rms_travel"] = rms
         m[f"{link}.peak_travel_psd"] = float(r.relative_displacement_peaks[link].value)
         if link in stops:
-            m[f"{link}.p_stops"] = math.erfc(stops[link] / (2 * math.sqrt(2) * rms)) if rms > 0 else 0.0
+            m[f"{link}.p_stops"] = gaussian_exceedance(stops[link], rms)
     seen: dict = {}
     for mode in r.modes or ():
         if mode.kind == "rigid":
@@ -182,8 +184,26 @@ def evaluate_design(task: _Task) -> dict:
             "method": r.method, "excitation": r.excitation}
 
 
+def gaussian_exceedance(a: float, sigma: float) -> float:
+    """``P(|x| > a)`` for a zero-mean Gaussian *x* of standard deviation *sigma*: ``erfc(a / (sigma sqrt 2))``.
+
+    The probability that a link's deflection (rms *sigma*) reaches stops at ``+-a``; 0 for a link that does
+    not move (*sigma* 0) and 1 for stops engaged at rest (*a* 0).
+
+    Examples
+    --------
+    >>> round(gaussian_exceedance(0.050, 0.0163), 4)     # 16.3 mm rms against +-50 mm stops
+    0.0022
+    >>> round(gaussian_exceedance(1.0, 1.0), 4)           # one sigma: 1 - 0.6827
+    0.3173
+    """
+    if not sigma > 0:
+        return 0.0 if a > 0 else 1.0
+    return math.erfc(a / (sigma * math.sqrt(2)))
+
+
 def _stop_travels(model: Model, set_name: str, overrides) -> dict:
-    """Half-travel of every link with stops (the deflection at which they engage)."""
+    """Half-travel of every link with stops: the deflection ``travel / 2`` at which they engage."""
     num = model.numeric(set_name, **overrides)
     return {law.link: 0.5 * law.values["travel"] for law in num.nonlinear_laws
             if law.kind == "stop" and "travel" in law.values}
@@ -335,6 +355,7 @@ def _csv_number(x: float) -> float | None:
 
 
 def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
+          params: Mapping[str, float] | None = None,
           vary: Mapping[str, Sequence[float]] | None = None, grid: bool = False,
           variants: Mapping[str, Mapping[str, float]] | None = None, method: str = "auto", hours: float = 8.0,
           n_freq: int = 400, executor: str | Executor | None = None, progress: Callable | None = None,
@@ -347,6 +368,8 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
         was loaded from a file)
     excitation : excitation name, PSD file path or PSD
     set : the parameter set the designs start from
+    params : parameter values over the set's, ``{name: value}``, for every design (the base design's
+        values; *vary* and *variants* change them further)
     vary : parameter -> values: one at a time from the set (the set first, as the base design), or
         with *grid* every combination
     variants : name -> overrides, designs of their own (after the *vary* ones)
@@ -369,6 +392,9 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
     True
     """
     m = model if isinstance(model, Model) else load(model)
+    if params is not None and not isinstance(params, Mapping):
+        raise SweepError(f"params must be a mapping of parameter name to value, got {type(params).__name__}")
+    common = {k: vals[0] for k, vals in _check_values({k: [v] for k, v in (params or {}).items()}).items()}
     designs: list[Variant] = []
     if vary:
         designs += full_grid(vary) if grid else one_at_a_time(vary)
@@ -387,7 +413,7 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
     problems = []
     for d in designs:                                      # validate every design before computing any
         try:
-            m.numeric(set, **d.overrides)
+            m.numeric(set, **common, **d.overrides)
         except (SymrideError, ValueError) as exc:
             problems += [f"design {d.label!r}: {p}" for p in getattr(exc, "problems", [str(exc)])]
     if problems:
@@ -401,13 +427,13 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
                 raise SweepError(f"model {m.name!r} was not loaded from a file: run it on the serial executor")
             ref = str(source)
         psd = excitation if isinstance(excitation, PSD) else get_excitation(excitation)
-        tasks = [_Task(ref, set, dict(d.overrides), psd, method, float(hours), int(n_freq)) for d in designs]
+        tasks = [_Task(ref, set, {**common, **d.overrides}, psd, method, float(hours), int(n_freq)) for d in designs]
         results = ex.map(evaluate_design, tasks, progress)
     finally:
         if not isinstance(executor, Executor):
             ex.close()
     varied = {d.varies for d in designs if d.varies}
-    base_values = m.values(set)
+    base_values = {**m.values(set), **common}
     return SweepResult(m.name, set, results[0]["excitation"], results[0]["method"], designs,
                        [r["metrics"] for r in results], results[0]["freqs_hz"], [r["spectra"] for r in results],
                        [r["warnings"] for r in results], {p: float(base_values[p]) for p in sorted(varied)})
