@@ -362,7 +362,7 @@ def cmd_ride(args) -> None:
         options["speed"] = args.speed
     result = _ride.assess_ride(model, args.excitation, args.params, hours=args.hours, method=args.method,
                                excitation_options=options, seed=args.seed, duration=args.duration, fs=args.fs,
-                               **_parse_sets(args.set))
+                               params=_parse_sets(args.set))
     data = result.as_dict()
     if args.json:
         for warning in result.warnings:
@@ -411,7 +411,7 @@ def _ride_over_speed(model, args, options, speeds) -> None:
         raise CLIError("--speeds takes --method auto, linear or eqlin (integrate one --speed at a time)")
     sweep = _speed.ride_over_speed(model, args.excitation, speeds, args.params,
                                    hours=args.hours, method=args.method, excitation_options=options,
-                                   **_parse_sets(args.set))
+                                   params=_parse_sets(args.set))
     if args.json:
         _emit(sweep.as_dict())
         return

@@ -38,7 +38,8 @@ lists them in ``ignored_nonlinear``, ``method="simulate"`` integrates.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from warnings import warn
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -58,9 +59,10 @@ from .excitation.spectrum import PSD, axis_of_input, interpolate_auto, undriven_
 from .excitation.timeseries import sine_series, welch
 from .model import Model
 from .nonlinear.eqlin import gaussian_linearized_model
+from .nonlinear.methods import METHODS, method_problem, resolve_method
 from .nonlinear.simulate import Simulator
 
-__all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "LIGHT_DAMPING", "light_damping_warnings"]
+__all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "parameter_values", "LIGHT_DAMPING", "light_damping_warnings"]
 
 #: operator axes -> (1985 criterion axis or "rotational", 1997 weighting, 1997 health-factor axis)
 RIDE_AXES = {
@@ -306,8 +308,6 @@ def light_damping_warnings(num, modes=None) -> list[str]:
     return out
 
 
-#: how the operator spectra are computed ("auto": eqlin for nonlinear models, else linear)
-METHODS = ("auto", "linear", "eqlin", "simulate")
 #: the most analysis frequencies a ride assessment takes
 MAX_RIDE_FREQS = 20_000
 
@@ -340,7 +340,55 @@ def _spectra_source(num, psd, f, method, seed, duration, fs=None, spectrum=None)
     return source, [], num
 
 
-def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, *, hours: float = 8.0,
+def parameter_values(model: Model, params: Mapping | None, overrides: Mapping, function: str,
+                     keywords: Sequence[str], error: type = None) -> dict:
+    """The parameter values a call of *function* gives: *params* (a mapping of parameter name to value),
+    and the deprecated ``**overrides`` keywords.
+
+    A parameter value passed as a keyword can collide with a keyword of the function (a model parameter
+    named ``hours`` or ``fs`` would set the exposure or the sampling rate): *params* never collides, and
+    the keyword path raises when the model has a parameter named as one of *keywords*, or when a name is
+    given both ways.
+
+    Raises
+    ------
+    RideError (or *error*)
+        *params* is not a mapping, a name given both in *params* and as a keyword, or keywords used on a
+        model with a parameter that shares a keyword's name.
+
+    Examples
+    --------
+    >>> from symride import load
+    >>> parameter_values(load("seat_bounce"), {"Kz": 8e3}, {}, "assess_ride", ("hours",))
+    {'Kz': 8000.0}
+    """
+    error = error or RideError
+    if params is not None and not isinstance(params, Mapping):
+        raise error(f"{function}: params must be a mapping of parameter name to value, got "
+                    f"{type(params).__name__}")
+    values = dict(params or {})
+    if overrides:
+        both = sorted(set(values) & set(overrides))
+        if both:
+            raise error(f"{function}: parameter(s) {', '.join(both)} given both in params= and as keywords")
+        names = {p.name for p in model.symbolic.parameters}
+        shadowed = sorted(names & set(keywords))
+        if shadowed:
+            raise error(f"{function}: model {model.name!r} has parameter(s) {', '.join(shadowed)} named as "
+                        f"keyword(s) of {function}: give parameter values as params={{...}}, not as keywords")
+        warn(f"{function}(..., NAME=value) is deprecated: give parameter values as "
+                      f"params={{{', '.join(repr(k) + ': ...' for k in list(overrides)[:3])}}}",
+                      DeprecationWarning, stacklevel=3)
+        values.update(overrides)
+    return values
+
+
+#: keywords of :func:`assess_ride` besides the parameter values
+RIDE_KEYWORDS = ("hours", "n_freq", "excitation_options", "method", "seed", "duration", "fs", "params")
+
+
+def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, *,
+                params: Mapping[str, float] | None = None, hours: float = 8.0,
                 n_freq: int = 1000, excitation_options: Mapping | None = None, method: str = "auto",
                 seed: int = 1, duration: float = 300.0, fs: float | None = None, **overrides) -> RideAssessment:
     """Assess the operator's ride (see the module notes).
@@ -351,6 +399,8 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     excitation : excitation name, PSD data file path, or PSD
         (of accelerations, or of displacements or velocities, converted)
     set : parameter set (default ``"nominal"``)
+    params : parameter values over the set's, ``{name: value}`` (SI); a parameter named as one of
+        this function's keywords (``hours``, ``fs``...) is set here
     hours : daily exposure for the health evaluation (10 min to 24 h)
     n_freq : number of log-spaced analysis frequencies of the spectra kept for plots (every rms is
         integrated on frequencies of its own and does not depend on it; see the module notes)
@@ -364,11 +414,13 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         fastest rate of the model's linear parts with the stops engaged), spectra by
         Welch)
     excitation_options : options of the excitation (``{"speed": 5.0}`` for a road)
-    **overrides : parameter values
+    **overrides : parameter values as keywords: deprecated, use *params* (refused on a model with a
+        parameter named as a keyword, see :func:`parameter_values`)
     """
+    values = parameter_values(model, params, overrides, "assess_ride", RIDE_KEYWORDS)
     ride = _ride_section(model)
-    if method not in METHODS:
-        raise RideError(f"unknown method {method!r} (valid: {', '.join(METHODS)})")
+    if method_problem(method):
+        raise RideError(method_problem(method))
     if not (isinstance(n_freq, int) and 16 <= n_freq <= MAX_RIDE_FREQS):
         raise RideError(f"n_freq must be an integer from 16 to {MAX_RIDE_FREQS}, got {n_freq!r}")
     if not (10.0 <= duration <= 3600.0):
@@ -389,9 +441,8 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     f = np.geomspace(lo, hi, n_freq)
     # on the grid (for the plotted spectra): formulas evaluated there, files interpolated; a PSD object as given
     psd = excitation.as_acceleration() if isinstance(excitation, PSD) else spectrum.at(f)
-    num = model.numeric(set, **overrides)
-    if method == "auto":
-        method = "eqlin" if num.nonlinear_laws else "linear"
+    num = model.numeric(set, **values)
+    method = resolve_method(method, num)
     used = [axis_of_input(i) for i in num.inputs if axis_of_input(i) in psd.auto]
     if not used:
         raise RideError(f"model {model.name}: excitation {undriven_inputs(psd.name, psd.axes, num.inputs)}")

@@ -28,7 +28,8 @@ from . import plotting
 from .excitation.library import EXCITATIONS
 from .excitation.terrain import MAX_SPEED, MIN_SPEED, check_speed
 from .model import Model
-from .ride import RideAssessment, RideError, assess_ride
+from .nonlinear.methods import SPECTRAL_METHODS, method_problem
+from .ride import RideAssessment, RideError, assess_ride, parameter_values
 
 __all__ = ["SpeedRide", "ride_over_speed", "MAX_SPEEDS", "UnknownAxisError", "check_speed"]
 
@@ -96,9 +97,13 @@ class SpeedRide:
         return plotting.plot_speed_ride(self)
 
 
+#: keywords of :func:`ride_over_speed` besides the parameter values
+SPEED_KEYWORDS = ("hours", "method", "n_freq", "excitation_options", "params")
+
+
 def ride_over_speed(model: Model, excitation: str, speeds: Sequence[float], set: str | None = None, /, *,
-                    hours: float = 8.0, method: str = "auto", n_freq: int = 1000,
-                    excitation_options: Mapping | None = None, **overrides) -> SpeedRide:
+                    params: Mapping[str, float] | None = None, hours: float = 8.0, method: str = "auto",
+                    n_freq: int = 1000, excitation_options: Mapping | None = None, **overrides) -> SpeedRide:
     """Assess *model*'s ride under *excitation* at each of *speeds* (m/s).
 
     Parameters
@@ -110,17 +115,21 @@ def ride_over_speed(model: Model, excitation: str, speeds: Sequence[float], set:
         1 to :data:`MAX_SPEEDS` speeds, each from ``MIN_SPEED`` to ``MAX_SPEED`` (0.1 to 30 m/s; see
         :func:`symride.excitation.terrain.check_speed`).
     set : parameter set (default ``"nominal"``)
+    params : parameter values over the set's, ``{name: value}`` (as :func:`~symride.ride.assess_ride`)
     hours, method, n_freq
         As :func:`~symride.ride.assess_ride` (``method="simulate"`` is refused:
         one integration per speed belongs in a batch study).
     excitation_options : other options of the excitation (``coherence``...)
-    **overrides : parameter values
+    **overrides : parameter values as keywords: deprecated, use *params*
+        (:func:`~symride.ride.parameter_values`)
 
     Raises
     ------
     RideError
-        Unknown excitation, one without a speed option, bad speeds or method.
+        Unknown excitation, one without a speed option, bad speeds or method; a parameter value that
+        collides with a keyword.
     """
+    values = parameter_values(model, params, overrides, "ride_over_speed", SPEED_KEYWORDS)
     source = EXCITATIONS.get(excitation)
     if source is None:
         raise RideError(f"unknown excitation {excitation!r} (valid: {', '.join(EXCITATIONS)})")
@@ -136,13 +145,13 @@ def ride_over_speed(model: Model, excitation: str, speeds: Sequence[float], set:
         raise RideError(f"speeds must lie in [{MIN_SPEED:g}, {MAX_SPEED:g}] m/s ({MIN_SPEED * 3.6:g} to "
                         f"{MAX_SPEED * 3.6:g} km/h, an off-road vehicle's range; symride.excitation.terrain."
                         f"check_speed), got {bad[:5]}")
-    if method == "simulate":
-        raise RideError("ride_over_speed takes method 'auto', 'linear' or 'eqlin'; integrate speeds one at a "
-                        "time with assess_ride(..., method='simulate')")
+    if method_problem(method, SPECTRAL_METHODS):
+        raise RideError(f"ride_over_speed takes method {', '.join(SPECTRAL_METHODS)}, got {str(method)[:40]!r}; "
+                        "integrate speeds one at a time with assess_ride(..., method='simulate')")
     options = dict(excitation_options or {})
     if "speed" in options:
         raise RideError("the speed is set by speeds, not by excitation_options")
     out: list[RideAssessment] = [assess_ride(model, excitation, set, hours=hours, method=method, n_freq=n_freq,
-                                             excitation_options={**options, "speed": float(x)}, **overrides)
+                                             excitation_options={**options, "speed": float(x)}, params=values)
                                  for x in v]
     return SpeedRide(model.name, excitation, out[0].parameter_set, v, out)

@@ -25,9 +25,10 @@ def models():
     return {name: symride.load(name) for name in BUNDLED}
 
 
-def sdof_model_text(m: float, k: float, c: float) -> str:
+def sdof_model_text(m: float, k: float, c: float, names: tuple = ("m", "k", "c")) -> str:
     """A linear SDOF model file on a base (mass m on spring k and damper c), with a [ride] section: the
-    analytic reference of several tests."""
+    analytic reference of several tests.  *names*: the parameters' names (of m, k, c)."""
+    nm, nk, nc = names
     return f"""
 name = "sdof"
 [[coordinates]]
@@ -35,20 +36,20 @@ name = "z1"
 [[inputs]]
 name = "z0"
 [parameters]
-m = {{ quantity = "mass" }}
-k = {{ quantity = "stiffness" }}
-c = {{ quantity = "damping" }}
+{nm} = {{ quantity = "mass" }}
+{nk} = {{ quantity = "stiffness" }}
+{nc} = {{ quantity = "damping" }}
 [[bodies]]
 name = "mass"
-mass = "m"
+mass = "{nm}"
 translation = ["z1"]
 [[links]]
 name = "spring"
 deflection = "z1 - z0"
-spring = "k"
-damper = "c"
+spring = "{nk}"
+damper = "{nc}"
 [sets.nominal]
-values = {{ m = {m!r}, k = {k!r}, c = {c!r} }}
+values = {{ {nm} = {m!r}, {nk} = {k!r}, {nc} = {c!r} }}
 [ride]
 operator = {{ vertical = "z1" }}
 floor = {{ vertical = "z0" }}

@@ -54,7 +54,7 @@ def test_grid_numbers_equal_a_separate_run(grid, k7, c7):
         assert {k: v for k, v in row.items() if k != "variant"} == {k: v for k, v in single.items() if k != "variant"}
     # and the numbers are those of the analyses themselves
     model = symride.load("cab_seat_bounce")
-    ride = symride.assess_ride(model, "thesis_fit", "optimal", K7=k7, C7=c7)
+    ride = symride.assess_ride(model, "thesis_fit", "optimal", params={"K7": k7, "C7": c7})
     row = next(r for r in _rows(grid["comparison-ride-thesis_fit.csv"]) if r["variant"] == label)
     assert_allclose(float(row["vertical:wrms"]), ride.axes["vertical"].weighted_rms, rtol=1e-12)
     assert_allclose(float(row["vector_sum"]), ride.vector_sum, rtol=1e-12)

@@ -20,7 +20,7 @@ from symride.excitation.spectrum import PSD
 from symride.ride import RideError, assess_ride
 import symride.analysis.peaks
 import symride.analysis.frequency
-from conftest import deflection_peak, transmissibility_peak, two_dof_chain
+from conftest import deflection_peak, sdof_model_text, transmissibility_peak, two_dof_chain
 
 
 def reference_mean_square(num, psd, output, lo, hi, weighting=None, quantity="acceleration", n=200_001):
@@ -429,3 +429,66 @@ def test_an_undamped_mode_in_range_is_an_unbounded_integral_not_a_number():
     r = assess_ride(symride.load("seat_onoff"), "iso_tractor_class2", "optimal", method="linear")
     assert r.integration["converged"] is False
     assert any("undamped mode at 1.42 Hz (z1)" in w and "unbounded" in w for w in r.warnings)
+
+
+# --- parameter values as a mapping (params=): a model parameter named as a keyword is still a parameter ---
+
+def _keyword_named_sdof(tmp_path, names):
+    path = tmp_path / "kw.toml"
+    path.write_text(sdof_model_text(100.0, 40000.0, 400.0, names))
+    return symride.load(str(path))
+
+
+def _white(level=0.5):
+    f = np.geomspace(0.05, 80.0, 400)
+    return PSD(f, {"z": np.full(f.size, level)}, {"z": "(m/s^2)^2/Hz"}, name="white")
+
+
+@pytest.mark.parametrize("names", [("m", "hours", "fs"), ("method", "seed", "n_freq"), ("duration", "k", "params")],
+                         ids=["hours-fs", "method-seed-n_freq", "duration-params"])
+def test_a_parameter_named_as_a_keyword_is_set_through_params(tmp_path, names):
+    """Mass, stiffness and damping set through params= (the set's 100 kg, 40 kN/m, 400 Ns/m replaced): the
+    natural frequency is sqrt(k/m)/(2 pi), the damping ratio c/(2 sqrt(k m)), and the ride is that of the same
+    SDOF with plain names; the keywords keep their meaning (the daily exposure is 2 h)."""
+    kw = _keyword_named_sdof(tmp_path, names)
+    plain = symride.load(str(_write(tmp_path / "plain.toml", sdof_model_text(100.0, 40000.0, 400.0))))
+    values = dict(zip(names, (80.0, 1e5, 900.0)))
+    r = assess_ride(kw, _white(), params=values, hours=2.0, n_freq=64)
+    ref = assess_ride(plain, _white(), params={"m": 80.0, "k": 1e5, "c": 900.0}, hours=2.0, n_freq=64)
+    wn = math.sqrt(1e5 / 80.0)
+    zeta = 900.0 / (2 * math.sqrt(1e5 * 80.0))
+    assert r.hours == 2.0 and r.modes[0].frequency_hz == pytest.approx(wn / (2 * math.pi), rel=1e-9)
+    assert r.modes[0].damping_ratio == pytest.approx(zeta, rel=1e-9)
+    assert r.axes["vertical"].weighted_rms == pytest.approx(ref.axes["vertical"].weighted_rms, rel=1e-12)
+    assert r.relative_displacement["spring"][2] == pytest.approx(ref.relative_displacement["spring"][2], rel=1e-12)
+    assert r.vdv_estimate == pytest.approx(ref.vdv_estimate, rel=1e-12)
+
+
+def _write(path, text):
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda kw: assess_ride(kw, _white(), hours=2.0, m=90.0), "parameter\\(s\\) fs, hours named as keyword"),
+    (lambda kw: assess_ride(kw, _white(), params={"m": 90.0}, m=95.0), "m given both in params= and as keywords"),
+    (lambda kw: assess_ride(kw, _white(), params=[("m", 90.0)]), "params must be a mapping"),
+    (lambda kw: assess_ride(kw, _white(), params={"hourz": 1.0}), "hourz"),
+    (lambda kw: symride.ride_over_speed(kw, "terrain_iso8608_d", [1.0], m=90.0), "named as keyword"),
+    (lambda kw: symride.ride_over_speed(kw, "terrain_iso8608_d", [1.0], params=3.0), "params must be a mapping"),
+], ids=["keyword-path-on-a-shadowed-model", "both-ways", "not-a-mapping", "unknown-name", "speed-keyword-path",
+        "speed-not-a-mapping"])
+def test_parameter_value_collisions_are_refused(tmp_path, call, message):
+    kw = _keyword_named_sdof(tmp_path, ("m", "hours", "fs"))
+    with pytest.raises(symride.SymrideError, match=message):
+        call(kw)
+
+
+def test_parameter_keywords_are_deprecated_and_give_the_params_numbers():
+    model = symride.load("seat_longitudinal")
+    with pytest.warns(DeprecationWarning, match="params="):
+        old = assess_ride(model, "silsoe_approx", "optimal", n_freq=64, Kx=9000.0)
+    new = assess_ride(model, "silsoe_approx", "optimal", n_freq=64, params={"Kx": 9000.0})
+    assert old.axes["longitudinal"].weighted_rms == new.axes["longitudinal"].weighted_rms
+    assert new.axes["longitudinal"].weighted_rms != assess_ride(model, "silsoe_approx", "optimal",
+                                                                n_freq=64).axes["longitudinal"].weighted_rms

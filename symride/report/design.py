@@ -38,7 +38,7 @@ def design_context(model: Model, excitation: str = "thesis_fit", starts: int = 1
             continue
         r = optimize(p, starts=starts, solved=solved)
         solved[name] = r
-        ride = assess_ride(model, p.excitation, p.set, hours=p.hours, method=p.method, n_freq=400, **r.values)
+        ride = assess_ride(model, p.excitation, p.set, hours=p.hours, method=p.method, n_freq=400, params=r.values)
         problems.append({"problem": p, "result": r, "ride_plot": figure_svg(ride.plot((1.0, 2.5, 4.0, 8.0))),
                          "convergence_plot": figure_svg(r.plot())})
     if not rows and not problems:
