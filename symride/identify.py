@@ -51,6 +51,7 @@ from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
 from .registry import load
 from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
 from .excitation.timeseries import rms_half_power_spacing
+from .nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
 from .ride import RIDE_AXES
 from . import trend_inventory as _inv
 
@@ -661,7 +662,7 @@ def study_data(name: str | Path) -> list[ResponseDatum]:
 
 #: how nonlinear seats are linearized: ``auto``/``eqlin`` the Gaussian linearization, ``scheme_a`` the thesis'
 #: per-harmonic one (eq. 4.32-4.34) at App. IV's harmonic spacing, ``linear`` not at all (the linear part)
-_METHODS = ("auto", "linear", "eqlin", "scheme_a")
+_METHODS = (*SPECTRAL_METHODS, "scheme_a")
 #: samples of the excitation on which App. IV's spacing rule reads the rms spectrum
 SPACING_SAMPLES = 4000
 
@@ -671,8 +672,8 @@ class _Evaluator:
     response computation per design and quantity, all on the frequency grid *f*."""
 
     def __init__(self, data: Sequence[ResponseDatum], method: str, f: np.ndarray):
-        if method not in _METHODS:
-            raise IdentificationError(f"method must be one of {', '.join(_METHODS)}, got {method!r}")
+        if method_problem(method, _METHODS):
+            raise IdentificationError(method_problem(method, _METHODS))
         self.data, self.method, self.f = list(data), method, f
         models, problems = {}, []
         for d in data:                              # every unknown model named once, with its datum
@@ -726,13 +727,14 @@ class _Evaluator:
         spacing: dict = {}                           # App. IV's spacing per excitation axis
         for key, (num, outputs) in self.groups.items():
             q = key[3]
-            if num.nonlinear_laws and self.method == "scheme_a":
+            how = resolve_method(self.method, num) if num.nonlinear_laws else "linear"
+            if how == "scheme_a":
                 r, ok = _scheme_a(num, psd, outputs, f, q, spacing)
                 if not ok:
                     self.unconverged.add(key)
                 self.refine[key] = (lambda g, o, num=num, q=q:
                                     _scheme_a(num, psd, [o], g, q, spacing, (f[0], f[-1]))[0][o])
-            elif num.nonlinear_laws and self.method != "linear":
+            elif how == "eqlin":
                 g = gaussian_linearization(num, psd, outputs, f, quantity=q, rtol=FIT_RTOL)
                 if not g.linearization.converged.all():
                     self.unconverged.add(key)

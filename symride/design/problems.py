@@ -53,6 +53,7 @@ from ..criteria import iso2631_1997 as iso97
 from ..errors import SymrideError
 from ..excitation.library import excitation_spectrum, get_excitation
 from ..nonlinear.eqlin import gaussian_linearized_model
+from ..nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
 from .optimizers import FEASIBILITY_TOL, PENALTIES
 from .response import DesignResponse, excitation_maximum
 from ..registry import load
@@ -444,8 +445,8 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
         else:
             optimum[par] = float(value)
     method = str(data.get("method", "auto"))
-    if method not in ("auto", "linear", "eqlin"):
-        problems.append(f"{where('method')}: method must be auto, linear or eqlin, got {method!r}")
+    if method_problem(method, SPECTRAL_METHODS):
+        problems.append(f"{where('method')}: {method_problem(method, SPECTRAL_METHODS)}")
     penalty = data.get("penalty", "rising")
     if penalty not in PENALTIES:
         problems.append(f"{where('penalty')}: penalty must be one of {', '.join(PENALTIES)} (Hooke-Jeeves' penalty: "
@@ -595,7 +596,7 @@ class ProblemEvaluator:
     def linearize(self, num):
         """``(linear model, converged)``: *num* itself when linear (or the method is ``linear``), else its
         Gaussian linearization under the problem's excitation, the variances integrated off the grid."""
-        if not num.nonlinear_laws or self.problem.method == "linear":
+        if resolve_method(self.problem.method, num) == "linear":
             return num, True
         lin, g = gaussian_linearized_model(num, self.psd, self.f, spectrum=self.spectrum)
         return lin, bool(g.converged.all())

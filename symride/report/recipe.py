@@ -27,6 +27,7 @@ from ..errors import SymrideError
 from ..excitation.library import get_excitation
 from ..excitation.terrain import MAX_SPEED, MIN_SPEED
 from ..model import Model
+from ..nonlinear.methods import METHODS, method_problem
 from ..registry import bundled_models, load
 from ..symbolic.quantities import valid_name
 
@@ -46,7 +47,7 @@ MAX_REPORT_FREQS = 20_000
 #: at most this many variants (pages) per report
 MAX_VARIANTS = 500
 #: ride methods a recipe may name
-RIDE_METHODS = ("auto", "linear", "eqlin", "simulate")
+RIDE_METHODS = tuple(METHODS)
 #: the analyses a page may hold, in page order
 ANALYSES = ("modes", "transmissibility", "ride", "speed", "nonlinear", "design")
 #: most speeds of a recipe's ride-over-speed section
@@ -178,8 +179,8 @@ class ReportRecipe:
             problems.append(f"hours must lie in [1/60, 24] (ISO 2631 exposures), got {self.hours}")
         if finite and not (0 < self.nonlinear_amplitude <= 1000):
             problems.append(f"nonlinear_amplitude must lie in (0, 1000] m/s^2, got {self.nonlinear_amplitude}")
-        if self.ride_method not in RIDE_METHODS:
-            problems.append(f"unknown ride_method {self.ride_method!r} (valid: {', '.join(RIDE_METHODS)})")
+        if method_problem(self.ride_method, RIDE_METHODS, "ride_method"):
+            problems.append(method_problem(self.ride_method, RIDE_METHODS, "ride_method"))
         unknown = [a for a in self.analyses if a not in ANALYSES]
         if unknown:
             problems.append(f"unknown analyses {', '.join(clip(a) for a in unknown)}{did_you_mean(unknown[0], ANALYSES)}"
