@@ -54,6 +54,7 @@ _SUBMODULE_ATTRS = {
     "nonlinear.hardware": ["orifice_coefficient"],
     "nonlinear.simulate": ["INTEGRATORS", "HarmonicResponse", "SimulationResult", "Simulator"],
     "ride": ["AxisRide", "RideAssessment", "assess_ride"],
+    "harmonic": ["HarmonicError", "HarmonicTransmissibility", "harmonic_transmissibility"],
     "speed": ["SpeedRide", "ride_over_speed"],
     "analysis.driving_point": ["DrivingPointResponse", "driving_point", "sdof_apparent_mass"],
     "identify": ["identify_input", "compare_study", "ResponseDatum", "PeakForm", "Identification",

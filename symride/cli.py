@@ -23,7 +23,6 @@ import numpy as np
 from ._version import __version__
 from ._io import excerpt
 from .errors import SymrideError
-from .excitation.harmonic import base_acceleration_amplitude
 from .registry import bundled_summaries, load
 from . import cli_studies as _studies
 from ._random import check_seed
@@ -37,9 +36,7 @@ iso97 = LazyModule("symride.criteria.iso2631_1997")
 _library = LazyModule("symride.excitation.library")
 _report = LazyModule("symride.report.builder")
 _report_recipe = LazyModule("symride.report.recipe")
-_eqlin = LazyModule("symride.nonlinear.eqlin")
-_control = LazyModule("symride.nonlinear.control")
-_simulate = LazyModule("symride.nonlinear.simulate")
+_harmonic = LazyModule("symride.harmonic")
 _ride = LazyModule("symride.ride")
 _speed = LazyModule("symride.speed")
 _datafile = LazyModule("symride.excitation.datafile")
@@ -181,88 +178,26 @@ def cmd_modes(args) -> None:
         print(f"  {m.frequency_hz:9.4f}  {zeta:>8}  {m.coordinate:<10}  {m.kind}")
 
 
-def _unit(model, name: str) -> str:
-    return "rad" if model.symbolic.output_quantity(name) == "rotation" else "m"
-
-
 def cmd_harmonic(args) -> None:
     model = load(args.model)
     if not (args.amplitude > 0 and math.isfinite(args.amplitude) and args.amplitude <= 1e4):
         raise CLIError(f"--amplitude must be a finite number in (0, 10000], got {args.amplitude}")
     freqs = _parse_freqs(args.freqs)
-    accel = base_acceleration_amplitude(args.amplitude, freqs, args.amplitude_kind)
-    if np.max(accel) > 1e4:
-        raise CLIError(f"--amplitude {args.amplitude:g} ({args.amplitude_kind}) means a base acceleration of "
-                       f"{np.max(accel):.3g} at {freqs[np.argmax(accel)]:.3g} Hz; at most 10000")
-    num = model.numeric(args.params, **_parse_sets(args.set))
-    if args.input not in num.inputs:
-        raise CLIError(f"model {model.name!r} has no input {excerpt(args.input)} (valid: {', '.join(num.inputs)})")
-    if args.output not in model.symbolic.output_names:
-        raise CLIError(f"model {model.name!r} has no output {excerpt(args.output)} "
-                       f"(valid: {', '.join(model.symbolic.output_names)})")
-    semi = any(l.kind == "semiactive" for l in num.nonlinear_laws)
-    if args.method:
-        method = args.method
-    elif args.control:
-        method = "simulate"           # a control law acts only in the time domain
-    else:
-        method = "eqlin" if num.nonlinear_laws else "linear"
-    if args.control is not None and not semi:
-        raise CLIError(f"--control needs a semi-active damper; model {model.name!r} has none")
-    if args.control is not None and method != "simulate":
-        raise CLIError("--control applies to --method simulate (the linearized damper is the passive one)")
-    if args.control is not None:
-        _control.control_law(args.control)
-    in_unit = "rad/s^2" if model.symbolic.variable(args.input).quantity == "rotation" else "m/s^2"
-    out_unit = _unit(model, args.output)
-    ratio_unit = "-" if in_unit.startswith(out_unit + "/") else f"{out_unit}/{in_unit.split('/')[0]}"
-    disp_unit = in_unit.split("/")[0]
-    data = {"model": model.name, "method": method, "input": args.input, "output": args.output,
-            "amplitude": args.amplitude, "amplitude_kind": args.amplitude_kind,
-            "amplitude_unit": in_unit if args.amplitude_kind == "acceleration" else disp_unit,
-            "transmissibility_unit": ratio_unit, "frequency_hz": freqs.tolist()}
-    if args.amplitude_kind == "displacement":
-        data["acceleration_amplitude"] = accel.tolist()
-    result = None
-    if method == "linear":
-        t = num.transmissibility(freqs, args.output, args.input)
-        ignored = [{"name": l.link, "kind": l.kind} for l in num.nonlinear_laws]
-        if ignored:
-            laws = ", ".join(f"{x['name']}.{x['kind']}" for x in ignored)
-            print(f"symride: note: --method linear ignores the nonlinear laws {laws}", file=sys.stderr)
-            data["ignored_nonlinear"] = ignored
-        data["transmissibility"] = t.tolist()
-    elif method == "eqlin":
-        result = _eqlin.harmonic_linearization(num, args.input, accel, freqs, [args.output])
-        data["transmissibility"] = result.transmissibility(args.output).tolist()
-        data["locked"] = result.locked.any(axis=1).tolist()
-        data["stick_slip"] = result.stick_slip.any(axis=1).tolist()
-        data["multivalued"] = result.multivalued.tolist()
-        data["branches"] = [{"frequency_hz": b.freq_hz, "transmissibility": b.transmissibility[args.output],
-                             "stable": b.stable, "amplitude_U": b.U} for b in result.branches]
-        data["converged"] = result.converged.tolist()
-        data["status"], data["message"] = result.status, result.message
-    else:
-        sim = _simulate.Simulator(num, args.control or "passive")
-        responses = [sim.harmonic(args.input, a, f, args.output) for a, f in zip(accel, freqs)]
-        data["control"] = args.control or "passive"
-        data["transmissibility"] = [r.transmissibility for r in responses]
-        data["first_harmonic"] = [r.first_harmonic for r in responses]
-        data["converged"] = [r.converged for r in responses]
-        if semi:
-            data["peak_on"] = [r.peak_on if r.peak_on is not None else 0.0 for r in responses]
-            data["peak_off"] = [r.peak_off if r.peak_off is not None else 0.0 for r in responses]
-    if np.unique(freqs).size >= 2:
-        data["peak"] = _harmonic_peak(num, args, method, freqs, data, result if method == "eqlin" else None)
-        if data["peak"]["unbounded"]:
-            print(f"symride: warning: {model.name}: {data['peak']['warning']}", file=sys.stderr)
+    r = _harmonic.harmonic_transmissibility(model, args.input, args.output, freqs, args.amplitude, args.params,
+                                            params=_parse_sets(args.set), amplitude_kind=args.amplitude_kind,
+                                            method=args.method or "auto", control=args.control)
+    data = r.as_dict()
+    if "ignored_nonlinear" in data:
+        laws = ", ".join(f"{x['name']}.{x['kind']}" for x in data["ignored_nonlinear"])
+        print(f"symride: note: --method linear ignores the nonlinear laws {laws}", file=sys.stderr)
+    if r.peak is not None and r.peak["unbounded"]:
+        print(f"symride: warning: {model.name}: {r.peak['warning']}", file=sys.stderr)
     if args.json:
         _emit(data)
         return
-    what = {"linear": "linear links only" if num.nonlinear_laws else "linear",
-            "eqlin": "equivalent linearization", "simulate": "time integration"}[method]
-    print(f"{model.name} ({num.set_name}): {args.output} / {args.input}, base {args.amplitude_kind} amplitude "
-          f"{args.amplitude:g} {data['amplitude_unit']}, {what}")
+    ratio_unit = r.units["transmissibility_unit"]
+    print(f"{model.name} ({r.parameter_set}): {args.output} / {args.input}, base {args.amplitude_kind} amplitude "
+          f"{args.amplitude:g} {data['amplitude_unit']}, {r.description}")
     head = f"  {'f (Hz)':>10}  {'|T| (' + ratio_unit + ')':>14}"
     if "peak_on" in data:
         head += f"  {'peak on':>9}  {'peak off':>9}"
@@ -293,34 +228,6 @@ def cmd_harmonic(args) -> None:
     elif peak is not None:
         print(f"  largest |T| {peak['value']:.6g} at {peak['frequency_hz']:.6g} Hz: a sample of the listed "
               f"frequencies, not refined (its neighbours {peak['bracket_hz'][0]:.6g} and {peak['bracket_hz'][1]:.6g} Hz)")
-
-
-def _harmonic_peak(num, args, method: str, freqs: np.ndarray, data: dict, result) -> dict:
-    """The ``peak`` of ``symride harmonic``: the largest transmissibility over the band the frequencies span.
-
-    ``linear``: the continuous curve's maximum (:meth:`~symride.analysis.frequency.FrequencyResponse.maximum`).
-    ``eqlin``: the linearization solved again between the listed frequencies around its maximum
-    (:func:`~symride.nonlinear.eqlin.harmonic_maximum`).  ``simulate``: the largest listed value, a sample
-    (``refined`` false, with the neighbouring listed frequencies).
-    """
-    t = np.asarray(data["transmissibility"], dtype=float)
-    ok = np.isfinite(t) & np.asarray(data.get("converged", [True] * t.size), dtype=bool)
-    i = int(np.argmax(np.where(ok, t, -np.inf)))
-    listed = {"largest_listed": float(t[i]), "largest_listed_hz": float(freqs[i])}
-    if method == "simulate":
-        order = np.sort(np.unique(freqs))
-        k = int(np.searchsorted(order, freqs[i]))
-        return {"value": float(t[i]), "frequency_hz": float(freqs[i]), "refined": False, "unbounded": False,
-                "warning": "", **listed,
-                "bracket_hz": [float(order[max(k - 1, 0)]), float(order[min(k + 1, order.size - 1)])]}
-    if method == "linear":
-        peak = num.response(freqs, [args.output]).maximum(args.output, args.input, (freqs.min(), freqs.max()))
-    else:
-        peak = _eqlin.harmonic_maximum(num, result, args.output, amplitude_kind=args.amplitude_kind)
-        upper = _eqlin.harmonic_maximum(num, result, args.output, amplitude_kind=args.amplitude_kind, branch="upper")
-        if upper.value > peak.value * (1 + 1e-9):           # a jump whose upper stable branch rises above
-            listed["upper_branch"] = {"value": float(upper.value), "frequency_hz": float(upper.frequency)}
-    return {**peak.as_dict(), "refined": True, "warning": peak.warning, **listed}
 
 
 STANDARDS = ("iso2631-1985",)
@@ -536,9 +443,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--amplitude-kind", choices=["acceleration", "displacement"], default="acceleration",
                    help="what --amplitude measures: constant acceleration (default) or constant displacement "
                         "over frequency")
-    p.add_argument("--method", choices=["linear", "eqlin", "simulate"],
+    p.add_argument("--method", choices=["auto", "linear", "eqlin", "simulate"],
                    help="linear (linear links only), eqlin (equivalent linearization) or simulate (time "
-                        "integration); default: eqlin for a model with nonlinear laws, else linear")
+                        "integration); default auto: simulate under --control, eqlin for a model with nonlinear laws, "
+                        "else linear")
     p.add_argument("--control", help="control law of a semi-active damper: passive, skyhook, scheme1, scheme2")
     _add_params(p)
     _add_json(p)
