@@ -45,6 +45,7 @@ from scipy.optimize import least_squares
 from ._io import clip, read_toml_file, toml_entries
 from ._names import did_you_mean
 from ._random import check_seed
+from .analysis.ranges import FIGURE_BAND
 from .criteria import iso2631_1985 as iso85
 from .errors import SymrideError
 from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
@@ -52,7 +53,7 @@ from .registry import load
 from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
 from .excitation.timeseries import rms_half_power_spacing
 from .nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
-from .ride import RIDE_AXES
+from .criteria.axes import RIDE_AXES
 from . import trend_inventory as _inv
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
@@ -71,7 +72,7 @@ STATEMENTS = Path(__file__).parent / "excitation" / "data" / "thesis_statements.
 #: the bundled studies by their command-line names
 THESIS_STUDIES = {"table5.1": TABLE_5_1, "table5.2": TABLE_5_2, "table5.3": TABLE_5_3, "statements": STATEMENTS}
 #: frequency grid of the candidate spectra, Hz
-FIT_FREQS = np.geomspace(0.2, 20.0, 300)
+FIT_FREQS = np.geomspace(*FIGURE_BAND, 300)
 #: fixed-point tolerance of the Gaussian linearizations inside a fit: the residuals must be smooth far below
 #: the finite-difference step of the Jacobian (diff_step 1e-4), or the fit follows the iteration's noise
 FIT_RTOL = 1e-10
@@ -90,7 +91,7 @@ KINDS = ("peak", "peak_frequency", "level", "exposure")
 RELATIONS = ("=", ">", "<")
 #: the excitation spectrum itself (``model = "floor"``), axis by axis
 FLOOR = "floor"
-_FLOOR_AXES = {"vertical": "z", "longitudinal": "x", "lateral": "y", "pitch": "theta", "roll": "phi"}
+_FLOOR_AXES = {axis: a.excitation_axis for axis, a in RIDE_AXES.items()}
 #: units a study may state its translational acceleration PSDs in (rotational ones are (rad/s^2)^2/Hz)
 STUDY_UNITS = ("(m/s^2)^2/Hz", "g^2/Hz")
 #: how a study's magnitudes are compared: as stated, or after one free factor for the whole study

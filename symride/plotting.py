@@ -26,6 +26,8 @@ import lazy_loader
 import numpy as np
 from platformdirs import user_cache_dir
 
+from .criteria.axes import RIDE_AXES, TRANSLATIONAL_AXES
+
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
@@ -300,8 +302,8 @@ def plot_excitation(psd, axes, ax=None) -> Figure:
 
 def _translational(assessment):
     """(axis, result, 1985 criterion axis or None) for every excited axis."""
-    from_axes = {"vertical": "vertical", "longitudinal": "horizontal", "lateral": "horizontal"}
-    return [(a, r, from_axes.get(a)) for a, r in assessment.axes.items() if r.excited]
+    return [(a, r, RIDE_AXES[a].criterion if a in TRANSLATIONAL_AXES else None)
+            for a, r in assessment.axes.items() if r.excited]
 
 
 def _panel_grid(n_panels: int, row_height: float):
@@ -517,7 +519,7 @@ def plot_speed_ride(sweep, ax=None) -> Figure:
     """ISO 2631-1:1997 weighted rms of each translational axis and the health vector sum against speed."""
     fig, ax = _axes(ax)
     kmh = np.asarray(sweep.speeds) * 3.6
-    for k, axis in enumerate(a for a in sweep.axes if a in ("vertical", "longitudinal", "lateral")):
+    for k, axis in enumerate(a for a in sweep.axes if a in TRANSLATIONAL_AXES):
         ax.plot(kmh, sweep.weighted_rms(axis), marker="o", ms=3, color=f"C{k}", label=f"{axis} (weighted)")
     ax.plot(kmh, sweep.vector_sum, color="k", lw=1.6, label="health vector sum")
     ax.set_xlabel("speed (km/h)")

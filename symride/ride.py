@@ -1,7 +1,7 @@
 """Ride assessment: a model, an excitation, a parameter set -> operator ride against ISO 2631.
 
 :func:`assess_ride` computes, on the excitation's frequency range (within
-0.05-80 Hz):
+:data:`~symride.analysis.ranges.ASSESSMENT_RANGE`, 0.05-80 Hz):
 
 * the operator's acceleration PSD per axis (the model file's ``[ride]``
   section names the output of each axis: ``vertical``, ``longitudinal``,
@@ -48,10 +48,12 @@ from . import plotting
 from ._random import SeedError, check_seed
 from .analysis import quadrature
 from .analysis.frequency import scale_to
+from .analysis.ranges import ASSESSMENT_RANGE
 from .analysis.peaks import NEAR_UNDAMPED, BandMaximum, band_maximum
 from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
+from .criteria.axes import RIDE_AXES
 from .criteria.bands import third_octave_bands
 from .errors import SymrideError
 from .excitation.library import excitation_spectrum
@@ -64,14 +66,6 @@ from .nonlinear.simulate import Simulator
 
 __all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "parameter_values", "LIGHT_DAMPING", "light_damping_warnings"]
 
-#: operator axes -> (1985 criterion axis or "rotational", 1997 weighting, 1997 health-factor axis)
-RIDE_AXES = {
-    "vertical": ("vertical", "Wk", "z"),
-    "longitudinal": ("horizontal", "Wd", "x"),
-    "lateral": ("horizontal", "Wd", "y"),
-    "pitch": ("rotational", "We", None),
-    "roll": ("rotational", "We", None),
-}
 
 
 class RideError(SymrideError, ValueError):
@@ -435,9 +429,10 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     opts = dict(excitation_options or {})
     # the excitation as a function of frequency (a data file read once), of accelerations
     spectrum = excitation_spectrum(excitation, **({} if isinstance(excitation, PSD) else opts))
-    lo, hi = max(spectrum.f_min, 0.05), min(spectrum.f_max, 80.0)
+    lo, hi = max(spectrum.f_min, ASSESSMENT_RANGE[0]), min(spectrum.f_max, ASSESSMENT_RANGE[1])
     if not lo < hi:
-        raise RideError(f"excitation {spectrum.name} covers no frequencies between 0.05 and 80 Hz")
+        raise RideError(f"excitation {spectrum.name} covers no frequencies between {ASSESSMENT_RANGE[0]:g} and "
+                        f"{ASSESSMENT_RANGE[1]:g} Hz")
     f = np.geomspace(lo, hi, n_freq)
     # on the grid (for the plotted spectra): formulas evaluated there, files interpolated; a PSD object as given
     psd = excitation.as_acceleration() if isinstance(excitation, PSD) else spectrum.at(f)

@@ -48,6 +48,7 @@ import numpy as np
 
 from .._io import clip, read_user_file
 from .._names import did_you_mean, valid_name
+from ..analysis.ranges import DESIGN_RANGE, FIGURE_BAND
 from ..criteria import iso2631_1985 as iso85
 from ..criteria import iso2631_1997 as iso97
 from ..errors import SymrideError
@@ -58,7 +59,7 @@ from .optimizers import FEASIBILITY_TOL, PENALTIES
 from .response import DesignResponse, excitation_maximum
 from ..registry import load
 from ..symbolic.quantities import QUANTITIES
-from ..ride import RIDE_AXES
+from ..criteria.axes import RIDE_AXES
 
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
            "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
@@ -73,9 +74,8 @@ _TARGET_KEYS = {"kind", "axis", "output", "link", "coordinate", "band", "max", "
                 "note", "floor"}
 #: the sum of the rss objective runs over frequencies this far apart, Hz
 RSS_SPACING = 0.05
-#: the frequency range (Hz) of a design's spectra: the seeds of its maxima, the range of its integrals and
-#: of its Gaussian linearization
-F_RANGE = (0.1, 20.0)
+#: the frequency range (Hz) of a design's spectra (:data:`~symride.analysis.ranges.DESIGN_RANGE`)
+F_RANGE = DESIGN_RANGE
 
 
 class ProblemError(SymrideError, ValueError):
@@ -87,7 +87,7 @@ class Objective:
     kind: str
     axis: str | None = None
     output: str | None = None
-    band: tuple = (0.2, 20.0)
+    band: tuple = FIGURE_BAND
     hours: float = 4.0
 
     def __post_init__(self):
@@ -107,7 +107,7 @@ class Objective:
 class Constraint:
     kind: str
     target: str                 # operator axis, output, link or coordinate
-    band: tuple = (0.2, 20.0)
+    band: tuple = FIGURE_BAND
     max: float | None = None
     min: float | None = None
     max_floor_ratio: float | None = None
@@ -224,12 +224,12 @@ def _table(data: Mapping, key: str, where, problems: list) -> Mapping:
 
 def _band(value, where, problems) -> tuple:
     if value is None:
-        return (0.2, 20.0)
+        return FIGURE_BAND
     if not (isinstance(value, list) and len(value) == 2
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
             and 0 < value[0] < value[1] <= 80):
         problems.append(f"{where}: band must be [low, high] with 0 < low < high <= 80 Hz, got {clip(repr(value), 60)}")
-        return (0.2, 20.0)
+        return FIGURE_BAND
     return (float(value[0]), float(value[1]))
 
 

@@ -48,6 +48,7 @@ import numpy as np
 
 from .. import plotting
 from .._io import csv_text, excerpt, write_text_atomic
+from ..criteria.axes import is_rotational
 from ..errors import SymrideError
 from ..excitation.library import get_excitation
 from ..excitation.spectrum import PSD
@@ -326,7 +327,7 @@ class SweepResult:
         curves = {v.label: plotting.with_peak(self.freqs_hz, s[axis], m.get(f"{axis}.peak_hz", math.nan),
                                               m.get(f"{axis}.peak_psd", math.nan))
                   for v, s, m in zip(self.variants, self.spectra, self.metrics)}
-        unit = "(rad/s^2)^2/Hz" if axis in ("pitch", "roll") else "(m/s^2)^2/Hz"
+        unit = "(rad/s^2)^2/Hz" if is_rotational(axis) else "(m/s^2)^2/Hz"
         return plotting.plot_psd_comparison(curves, f"{self.model}: {axis} acceleration PSD ({self.excitation})",
                                             ylabel=f"{axis} acceleration PSD ({unit})", ax=ax)
 

@@ -13,13 +13,12 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from ..criteria.axes import RIDE_AXIS_NAMES
 from ..symbolic.system import SymbolicModel
 
 __all__ = ["ParameterSet", "ModelSpec", "SourceCell", "parse_source", "source_problem", "RIDE_AXIS_NAMES", "RIDE_POINTS",
            "RIDE_KEYS", "SOURCE_UNITS", "SOURCE_COLUMNS", "MAX_SOURCE_CELLS"]
 
-#: operator axes a model file's [ride] section may name
-RIDE_AXIS_NAMES = ("vertical", "longitudinal", "lateral", "pitch", "roll")
 #: the [ride] tables of axis = output name: the seat surface under the operator, the floor, and the head
 #: of a biodynamic operator (reported beside the seat-surface assessment)
 RIDE_POINTS = ("operator", "floor", "head")
