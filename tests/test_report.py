@@ -1,5 +1,6 @@
 """The HTML report: self-contained pages, atomic writes, the model's content."""
 
+import math
 import re
 import xml.dom.minidom
 
@@ -603,3 +604,93 @@ def test_seat_bounce_headline_does_not_depend_on_the_grid(seat_bounce_scan, seat
     assert headline["upper_branch_h"] == pytest.approx(seat_bounce_upper_branch, rel=1e-6)
     assert headline["upper_branch_f"] == pytest.approx(1.41662, abs=1e-4)
     assert "its upper stable branch, which an upward sweep follows, reaches |H| 6.658 at 1.417 Hz" in result.html
+
+
+# --- the on-off comparison reads its natural frequency, amplitude and set from what is reported ---
+
+CAB_SEAT_ONOFF = """
+name = "cab_seat_onoff"
+[[coordinates]]
+name = "z1"
+[[coordinates]]
+name = "z2"
+[[inputs]]
+name = "z0"
+[parameters]
+Mc = { quantity = "mass" }
+Kc = { quantity = "stiffness" }
+Ms = { quantity = "mass" }
+Kz = { quantity = "stiffness" }
+Cz = { quantity = "orifice" }
+off_fraction = { quantity = "fraction" }
+[[bodies]]
+name = "cab"
+mass = "Mc"
+translation = ["z1"]
+[[bodies]]
+name = "seat"
+mass = "Ms"
+translation = ["z2"]
+[[links]]
+name = "mount"
+deflection = "z1 - z0"
+spring = "Kc"
+[[links]]
+name = "suspension"
+deflection = "z2 - z1"
+spring = "Kz"
+semiactive = { c_on = "Cz", off_fraction = "off_fraction", form = "orifice" }
+[sets.stiff]
+values = { Mc = 500.0, Kc = 200000.0, Ms = 90.0, Kz = 7000.0, Cz = 3000.0, off_fraction = 0.05 }
+[report]
+transmissibility = [["z0", "z2"]]
+"""
+
+
+def _two_dof_lower_frequency(m1, k1, m2, k2):
+    """The lower natural frequency (Hz) of masses m1 (on k1 from the ground) and m2 (on k2 from m1): the smaller
+    root of m1 m2 w^4 - (m1 k2 + m2 (k1 + k2)) w^2 + k1 k2 = 0."""
+    a, b, c = m1 * m2, -(m1 * k2 + m2 * (k1 + k2)), k1 * k2
+    w2 = (-b - math.sqrt(b * b - 4 * a * c)) / (2 * a)
+    return math.sqrt(w2) / (2 * math.pi)
+
+
+@pytest.fixture(scope="module")
+def cab_seat_onoff(tmp_path_factory):
+    path = tmp_path_factory.mktemp("onoff") / "cab_seat_onoff.toml"
+    path.write_text(CAB_SEAT_ONOFF)
+    return symride.load(str(path))
+
+
+@pytest.mark.parametrize("case", ["seat_onoff", "seat_onoff_variant", "cab_seat"],
+                         ids=["seat_onoff-optimal", "seat_onoff-heavier-stiffer", "cab-under-seat"])
+def test_onoff_comparison_is_of_the_reported_model_and_set(cab_seat_onoff, case):
+    """f_n: sqrt(Kz/M1)/(2 pi) of the seat, the variant's values, and for a seat on a cab the lower root of the
+    two-mass frequency equation (not sqrt(K[0,0]/M[0,0]), the cab's 3.2 Hz); the amplitude: the model's [report]
+    onoff_amplitude (seat_onoff's 4.94 m/s^2), else the recipe's."""
+    from symride.report.nonlinear import nonlinear_context
+    if case == "cab_seat":
+        ctx = nonlinear_context(cab_seat_onoff, 3.0, ["stiff"])
+        fn, amplitude, coordinate, set_name = _two_dof_lower_frequency(500.0, 2e5, 90.0, 7e3), 3.0, "z2", "stiff"
+        assert math.sqrt(2.07e5 / 500.0) / (2 * math.pi) > 1.5 * fn           # the old K[0,0]/M[0,0] reading
+    else:
+        m1, kz = (89.5, 7167.0) if case == "seat_onoff" else (120.0, 9000.0)
+        model = symride.load("seat_onoff")
+        model = model if case == "seat_onoff" else model.variant(M1=m1, Kz=kz)
+        ctx = nonlinear_context(model, 3.0, ["optimal"])
+        fn, amplitude, coordinate, set_name = math.sqrt(kz / m1) / (2 * math.pi), 4.94, "z1", "optimal"
+    assert ctx["kind"] == "onoff" and ctx["fn"] == pytest.approx(fn, rel=1e-9)
+    assert ctx["fn_coordinate"] == coordinate and ctx["amplitude"] == amplitude
+    assert ctx["set"].startswith(set_name) and ctx["improvement"] is not None
+    passive = next(r for r in ctx["rows"] if r["law"] == "passive")
+    assert all(math.isfinite(v) and v > 0 for v in passive["on"])
+
+
+@pytest.mark.parametrize("value", ["0.0", "-1.0", "true", "\"4.94\"", "2000.0"],
+                         ids=["zero", "negative", "bool", "text", "huge"])
+def test_a_bad_onoff_amplitude_is_refused(tmp_path, value):
+    path = tmp_path / "bad.toml"
+    path.write_text(CAB_SEAT_ONOFF.replace('transmissibility = [["z0", "z2"]]',
+                                           f'transmissibility = [["z0", "z2"]]\nonoff_amplitude = {value}'))
+    with pytest.raises(symride.ModelFileError, match="onoff_amplitude"):
+        symride.load(str(path))

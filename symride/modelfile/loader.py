@@ -335,7 +335,7 @@ def _fill_sets(data: Mapping, builder: ModelBuilder, problems: list, prefixes: l
 
 
 #: keys of a model file's [report] table
-_REPORT_KEYS = {"transmissibility"}
+_REPORT_KEYS = {"transmissibility", "onoff_amplitude"}
 
 
 def _report_ok(report, problems: list) -> bool:
@@ -349,6 +349,11 @@ def _report_ok(report, problems: list) -> bool:
                                               for p in pairs):
         problems.append((("report", "transmissibility"), "must be an array of [input, output] pairs of names, "
                          f"got {clip(repr(pairs), 60)}"))
+        return False
+    amp = report.get("onoff_amplitude", 1.0)
+    if isinstance(amp, bool) or not isinstance(amp, (int, float)) or not 0 < amp <= 1000:
+        problems.append((("report", "onoff_amplitude"), "must be a harmonic base acceleration in (0, 1000] m/s^2, "
+                         f"got {clip(repr(amp), 60)}"))
         return False
     return len(problems) == before
 
