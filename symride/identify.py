@@ -867,7 +867,7 @@ def _predict(d: ResponseDatum, f: np.ndarray, s: np.ndarray) -> tuple[float, flo
         v = float(np.exp(np.interp(math.log(d.at), np.log(f), np.log(np.maximum(s, 1e-300)))))
         return v, math.log(v) - math.log(d.value)
     if d.kind == "exposure":
-        crit = RIDE_AXES[d.axis][0]
+        crit = RIDE_AXES[d.axis].criterion
         centres, band = iso85.band_rms(f, s)
         weighted = iso85.old_weighting(crit, centres) * band
         worst = float(np.nanmax(weighted)) if np.any(np.isfinite(weighted)) else 0.0

@@ -465,7 +465,7 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         for link, unit in zip(links, rel_units):
             rel[link] = (f, rel_psd[link], integrals.rms(("disp", link))[0], unit)
             rel_peaks[link] = integrals.peak(("disp", link), f, rel_psd[link])
-    translational = {RIDE_AXES[a][2]: r.weighted_rms for a, r in axes.items() if RIDE_AXES[a][2]}
+    translational = {RIDE_AXES[a].health_axis: r.weighted_rms for a, r in axes.items() if RIDE_AXES[a].health_axis}
     vsum = iso97.vector_sum(translational) if translational else None
     health = iso97.health_assessment(vsum, hours) if vsum is not None else None
     vdv = iso97.estimated_vdv(vsum, hours * 3600) if vsum is not None else None
@@ -479,13 +479,118 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
                           ignored, method, warnings, modes, head_axes, integrals.summary(), rel_peaks)
 
 
-#: absolute tolerances of the mean squares: acceleration ((m/s^2)^2: an rms of 1e-10 m/s^2 needs no relative
-#: accuracy, it is not excited) and relative displacement (m^2)
-_ATOL = {"acc": quadrature.DEFAULT_RTOL * 1e-20, "disp": quadrature.DEFAULT_RTOL * 1e-30}
+#: absolute tolerances of the mean squares by kind of spectrum: acceleration ((m/s^2)^2: an rms of 1e-10 m/s^2
+#: needs no relative accuracy, it is not excited; an input's spectrum alike) and relative displacement (m^2)
+MEAN_SQUARE_ATOL = {"acceleration": quadrature.DEFAULT_RTOL * 1e-20, "input": quadrature.DEFAULT_RTOL * 1e-20,
+                    "displacement": quadrature.DEFAULT_RTOL * 1e-30}
+#: the spectra a mean square reads: an output's acceleration or displacement auto-spectrum, an input's own
+SPECTRUM_KINDS = tuple(MEAN_SQUARE_ATOL)
+
+
+def weighted_item(num, output: str, axis: str) -> tuple[str, str, str]:
+    """The item ``(kind, name, weighting)`` of the ISO 2631-1:1997 weighted mean square of *output* along ride
+    *axis* (:func:`ride_mean_squares`): the excitation's own spectrum when *output* is a model input (a floor
+    that is the base), else the output's acceleration spectrum; weighted by the axis' weighting.
+
+    Examples
+    --------
+    >>> from symride import load
+    >>> num = load("seat_bounce").numeric("optimal")
+    >>> weighted_item(num, "z1", "vertical"), weighted_item(num, "z0", "vertical")
+    (('acceleration', 'z1', 'Wk'), ('input', 'z0', 'Wk'))
+    """
+    return ("input" if output in num.inputs else "acceleration", output, RIDE_AXES[axis].weighting)
+
+
+def auto_spectra(num, kind: str, names, g: np.ndarray, S_in: np.ndarray, tabulated=None) -> dict:
+    """``{name: auto-spectrum at g}`` of *names*: outputs' ``acceleration`` or relative ``displacement``
+    spectra under the input cross-spectra *S_in* (at *g*), or, with *tabulated* ``(f, {name: acc psd},
+    {name: disp psd})``, the log-log interpolant of sampled spectra (``method="simulate"``)."""
+    if not names:
+        return {}
+    if tabulated is not None:
+        f, acc, disp = tabulated
+        table = acc if kind == "acceleration" else disp
+        return {n: interpolate_auto(f, table[n], g) for n in names}
+    H = num.frequency_response(g, list(names))
+    if kind == "displacement":
+        H = scale_to(H, g, "displacement", "acceleration")
+    auto = output_auto_psd(H, S_in)
+    return {n: auto[:, i] for i, n in enumerate(names)}
+
+
+def mean_square_integrand(num, spectrum, items, tabulated=None) -> Callable[[np.ndarray], np.ndarray]:
+    """``integrand(g) -> (len(g), len(items))``: the spectra the mean squares of *items* integrate.
+
+    Each item is ``(kind, name, weighting)``: *kind* one of :data:`SPECTRUM_KINDS` (an output's acceleration
+    or relative-displacement auto-spectrum under *spectrum*, or the excitation's auto-spectrum of input
+    *name*), *weighting* an ISO 2631-1:1997 weighting name (``|W|^2`` times the spectrum) or None.  The
+    response is computed once per kind for every name that kind reads."""
+    items = [tuple(x) for x in items]
+    bad = sorted({k for k, _, _ in items} - set(SPECTRUM_KINDS))
+    if bad:
+        raise RideError(f"unknown spectrum kind(s) {', '.join(map(repr, bad))} (valid: {', '.join(SPECTRUM_KINDS)})")
+    names = {kind: list(dict.fromkeys(n for k, n, _ in items if k == kind)) for kind in ("acceleration",
+                                                                                         "displacement")}
+    inputs = {n: num.inputs.index(n) for k, n, _ in items if k == "input"}
+    weightings = {w for _, _, w in items if w is not None}
+
+    def integrand(g: np.ndarray) -> np.ndarray:
+        g = np.asarray(g, dtype=float)
+        S_in = spectrum.at(g).input_matrix(num.inputs)
+        cols = {}
+        for kind, kind_names in names.items():
+            cols.update({(kind, n): v for n, v in auto_spectra(num, kind, kind_names, g, S_in, tabulated).items()})
+        for n, i in inputs.items():
+            cols[("input", n)] = S_in[:, i, i].real
+        w2 = {w: np.abs(iso97.weighting_response(w, g)) ** 2 for w in weightings}
+        return np.stack([cols[(k, n)] if w is None else w2[w] * cols[(k, n)] for k, n, w in items], axis=1)
+
+    return integrand
+
+
+def ride_mean_squares(num, spectrum, items, lo: float, hi: float, *, modes=None, breakpoints=(), segments=(),
+                      segment_items: Sequence[int] | None = None, tabulated=None) -> quadrature.Quadrature:
+    """The mean squares of *items* over ``[lo, hi]`` Hz, converged together by one adaptive integration: the one
+    road of every rms a ride assessment, a sweep, a design problem and the report read.
+
+    Parameters
+    ----------
+    num : NumericModel
+        A linear (or linearized) model.
+    spectrum : ExcitationSpectrum
+        The excitation as a function of frequency (``.at(f)``, ``.breakpoints``).
+    items : sequence of ``(kind, name, weighting)``
+        As :func:`mean_square_integrand`; :func:`weighted_item` gives an axis' weighted one.
+    lo, hi : float
+        The range, Hz.
+    modes : ModalResult, optional
+        *num*'s modes (computed when not given): the panels cluster at their resonances.
+    breakpoints : sequence of float
+        Panel edges beyond the excitation's own breakpoints (the third-octave band limits).
+    segments, segment_items
+        Sub-ranges whose integrals of the items *segment_items* (indices) converge too
+        (:func:`~symride.analysis.quadrature.integrate`).
+    tabulated : optional
+        Sampled spectra replacing the model response (:func:`auto_spectra`).
+
+    Returns
+    -------
+    Quadrature
+        ``.over()`` the integrals and their error estimates, ``.over(a, b)`` over a segment, ``converged``.
+    """
+    items = [tuple(x) for x in items]
+    edges = quadrature.resonance_edges(lo, hi, num.modes() if modes is None else modes,
+                                       np.concatenate([np.asarray(spectrum.breakpoints, dtype=float),
+                                                       np.asarray(breakpoints, dtype=float).ravel()]))
+    atol = np.array([MEAN_SQUARE_ATOL[k] for k, _, _ in items])
+    return quadrature.integrate(mean_square_integrand(num, spectrum, items, tabulated), edges, segments=segments,
+                                segment_components=segment_items, atol=atol, rtol=quadrature.DEFAULT_RTOL,
+                                max_nodes=quadrature.MAX_NODES)
 
 
 class _RideIntegrals:
-    """Every mean square a ride assessment reads, from one adaptive integration (:mod:`~symride.analysis.quadrature`).
+    """Every mean square a ride assessment reads, from one adaptive integration (:func:`ride_mean_squares`).
 
     Components: the acceleration auto-spectrum of each operator, head and floor output, the relative
     displacement spectrum of each suspension link, and the 1997-weighted spectra ``|W|^2 S`` of each ride
@@ -500,49 +605,28 @@ class _RideIntegrals:
         self.undamped = [m for m in modes if m.kind == "undamped" and lo <= m.frequency_hz <= hi]
         self.acc = list(dict.fromkeys([*operator.values(), *head.values(),
                                        *(o for o in floor.values() if o not in num.inputs)]))
-        self.disp = list(links)
-        self.inputs = {o: num.inputs.index(o) for o in floor.values() if o in num.inputs}
-        self.keys = [("acc", o) for o in self.acc] + [("disp", l) for l in self.disp]
-        self.weighted = []                       # (key, source key, weighting)
+        self.keys = [("acc", o) for o in self.acc] + [("disp", l) for l in links]
+        items = [("acceleration", o, None) for o in self.acc] + [("displacement", l, None) for l in links]
         for group, mapping in (("operator", operator), ("head", head), ("floor", floor)):
             for axis, output in mapping.items():
-                src = ("input", output) if output in self.inputs else ("acc", output)
-                self.weighted.append(((group, axis), src, RIDE_AXES[axis][1]))
-        self.keys += [k for k, _, _ in self.weighted]
+                self.keys.append((group, axis))
+                items.append(weighted_item(num, output, axis))
         self.index = {k: i for i, k in enumerate(self.keys)}
         bands = third_octave_bands(1.0, 80.0)
         self.centres = bands["nominal"]
         self.band_ok = (bands["lower"] >= lo - 1e-12) & (bands["upper"] <= hi + 1e-12)
         self.band_edges = list(zip(bands["lower"][self.band_ok], bands["upper"][self.band_ok]))
-        breaks = [spectrum.breakpoints, np.ravel(self.band_edges)]
-        if tabulated is not None:
-            breaks.append(tabulated[0])
-        edges = quadrature.resonance_edges(lo, hi, modes, np.concatenate(breaks))
-        atol = np.array([_ATOL["disp" if k[0] == "disp" else "acc"] for k in self.keys])
-        self.q = quadrature.integrate(self._integrand, edges, segments=self.band_edges,
-                                      segment_components=[self.index[("acc", o)] for o in self.acc], atol=atol,
-                                      rtol=quadrature.DEFAULT_RTOL, max_nodes=quadrature.MAX_NODES)
-        self.atol = atol
+        breaks = [np.ravel(self.band_edges)] + ([tabulated[0]] if tabulated is not None else [])
+        self.q = ride_mean_squares(num, spectrum, items, lo, hi, modes=modes, breakpoints=np.concatenate(breaks),
+                                   segments=self.band_edges, segment_items=[self.index[("acc", o)] for o in self.acc],
+                                   tabulated=tabulated)
+        self.atol = np.array([MEAN_SQUARE_ATOL[k] for k, _, _ in items])
         totals = self.q.over()[0]
         if not np.all(np.isfinite(totals)):
             bad = [k[1] if k[0] in ("acc", "disp") else f"{k[0]} {k[1]} (weighted)"
                    for k, v in zip(self.keys, totals) if not math.isfinite(v)]
             raise RideError(f"the mean square of {', '.join(bad)} overflows (not finite) under excitation "
                             f"{spectrum.name}: the excitation or the response is out of range")
-
-    def _spectra(self, kind: str, names, g: np.ndarray, S_in: np.ndarray) -> dict:
-        """``{(kind, name): auto-spectrum at g}``: acceleration (``acc``) or relative displacement (``disp``)."""
-        if not names:
-            return {}
-        if self.tabulated is not None:
-            f, acc, disp = self.tabulated
-            table = acc if kind == "acc" else disp
-            return {(kind, n): interpolate_auto(f, table[n], g) for n in names}
-        H = self.num.frequency_response(g, names)
-        if kind == "disp":
-            H = scale_to(H, g, "displacement", "acceleration")
-        auto = output_auto_psd(H, S_in)
-        return {(kind, n): auto[:, i] for i, n in enumerate(names)}
 
     @property
     def near_undamped(self) -> bool:
@@ -561,24 +645,14 @@ class _RideIntegrals:
         kind, name = key
 
         def response(g):
-            return self._spectra(kind, [name], g, self.spectrum.at(g).input_matrix(self.num.inputs))[key]
+            return auto_spectra(self.num, {"acc": "acceleration", "disp": "displacement"}[kind], [name], g,
+                                self.spectrum.at(g).input_matrix(self.num.inputs), self.tabulated)[name]
 
         if self.tabulated is not None:
             return LazyPeak(lambda: band_maximum(response, self.band, grid=f, values=values,
                                                  breakpoints=self.tabulated[0]))
         return LazyPeak(lambda: self.num.response_maximum(response, self.band, grid=f, values=values,
                                                           breakpoints=self.spectrum.breakpoints))
-
-    def _integrand(self, g: np.ndarray) -> np.ndarray:
-        num = self.num
-        S_in = self.spectrum.at(g).input_matrix(num.inputs)
-        cols = {**self._spectra("acc", self.acc, g, S_in), **self._spectra("disp", self.disp, g, S_in)}
-        for o, i in self.inputs.items():
-            cols[("input", o)] = S_in[:, i, i].real
-        w2 = {name: np.abs(iso97.weighting_response(name, g)) ** 2 for name in {w for _, _, w in self.weighted}}
-        for key, src, name in self.weighted:
-            cols[key] = w2[name] * cols[src]
-        return np.stack([cols[k] for k in self.keys], axis=1)
 
     def rms(self, key) -> tuple[float, float]:
         """``(rms, estimated relative error of the rms)`` of one component over the whole range."""
@@ -621,7 +695,7 @@ class _RideIntegrals:
 def _axis_ride(num, axis: str, output: str, f: np.ndarray, s: np.ndarray, integrals: _RideIntegrals,
                floor_rms: float | None, head: bool = False) -> AxisRide:
     """The ride along *axis* of *output* (spectrum *s* on *f* for plots; integrals from *integrals*)."""
-    crit, wname, _ = RIDE_AXES[axis]
+    crit, wname = RIDE_AXES[axis].criterion, RIDE_AXES[axis].weighting
     centres, band = integrals.centres, integrals.band_rms(output)
     weighted = iso85.old_weighting(crit, centres) * band
     exposure = iso85.allowable_exposure(centres, band, crit) if crit != "rotational" and \

@@ -58,8 +58,9 @@ from ..nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
 from .optimizers import FEASIBILITY_TOL, PENALTIES
 from .response import DesignResponse, excitation_maximum
 from ..registry import load
+from ..ride import weighted_item
 from ..symbolic.quantities import QUANTITIES
-from ..criteria.axes import RIDE_AXES
+from ..criteria.axes import RIDE_AXES, is_rotational
 
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
            "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
@@ -98,7 +99,7 @@ class Objective:
     @property
     def unit(self) -> str:
         """Unit of the objective's value (an acceleration of a rotational axis in rad, else in m)."""
-        acc = "rad/s^2" if self.axis is not None and RIDE_AXES[self.axis][0] == "rotational" else "m/s^2"
+        acc = "rad/s^2" if self.axis is not None and is_rotational(self.axis) else "m/s^2"
         return {"rss_iso": f"({acc})^2/Hz", "peak_psd": f"({acc})^2/Hz", "weighted_rms": acc,
                 "vdv": "m/s^1.75", "seat": "-"}.get(self.kind, "-")
 
@@ -177,7 +178,7 @@ def objective_problems(kind, axis: str | None) -> list[str]:
         return [f"a {kind} objective reads an operator axis (axis = one of {', '.join(RIDE_AXES)})"]
     if axis is not None and axis not in RIDE_AXES:
         return [f"unknown operator axis {clip(repr(axis), 40)} (valid: {', '.join(RIDE_AXES)})"]
-    if kind == "rss_iso" and axis is not None and RIDE_AXES[axis][0] == "rotational":
+    if kind == "rss_iso" and axis is not None and is_rotational(axis):
         return ["rss_iso needs a translational axis (the FDP boundaries)"]
     return []
 
@@ -623,7 +624,7 @@ class ProblemEvaluator:
         converged = converged and integrals[1]
         objective_frequency = None
         if o.kind == "rss_iso":
-            crit = RIDE_AXES[o.axis][0] if o.axis else "vertical"
+            crit = RIDE_AXES[o.axis].criterion if o.axis else "vertical"
             s = resp.psd(out, self.rss_f)
             objective = float(math.sqrt(np.sum((s - iso85.boundary_psd(crit, o.hours, self.rss_f)) ** 2)))
         elif o.kind == "peak_psd":
@@ -666,14 +667,13 @@ class ProblemEvaluator:
         operator = self.model.spec.ride.get("operator", {})
         items, keys = [], []
         if o.kind in ("weighted_rms", "vdv", "seat"):
-            wname = RIDE_AXES[o.axis][1]
-            items.append(("acceleration", operator[o.axis], wname))
+            items.append(weighted_item(num, operator[o.axis], o.axis))
             keys.append(("objective", None))
             if o.kind == "seat":
                 floor = self.model.spec.ride.get("floor", {}).get(o.axis)
                 if floor is None:
                     raise ProblemError(f"problem {p.name!r}: SEAT needs the model's floor for axis {o.axis!r}")
-                items.append(("input" if floor in num.inputs else "acceleration", floor, wname))
+                items.append(weighted_item(num, floor, o.axis))
                 keys.append(("floor", None))
         for c in p.constraints:
             if c.kind == "rms_travel" and ("travel", c.target) not in keys:

@@ -33,15 +33,12 @@ from ..analysis import quadrature
 from ..analysis.frequency import scale_to
 from ..analysis.peaks import BandMaximum, band_maximum
 from ..analysis.spectra import output_auto_psd
-from ..criteria import iso2631_1997 as iso97
+from ..ride import ride_mean_squares
 
 __all__ = ["DesignResponse", "excitation_maximum"]
 
 #: a mode damped at most this (damping ratio) is undamped: its PSD peak is infinite
 UNDAMPED = 1e-12
-#: absolute tolerances of the mean squares (as the ride's): an acceleration rms of 1e-10 m/s^2 or a
-#: displacement rms of 1e-15 m needs no relative accuracy
-_ATOL = {"acceleration": quadrature.DEFAULT_RTOL * 1e-20, "displacement": quadrature.DEFAULT_RTOL * 1e-30}
 
 
 class DesignResponse:
@@ -103,45 +100,22 @@ class DesignResponse:
         return BandMaximum(math.inf, undamped[0][0], math.inf, 0, (lo, hi), tuple(undamped), undamped[0])
 
     def integrals(self, items: Sequence[tuple], lo: float, hi: float) -> tuple[np.ndarray, quadrature.Quadrature]:
-        """Mean squares over ``[lo, hi]`` Hz of each item, converged together by one adaptive integration.
+        """Mean squares over ``[lo, hi]`` Hz of each item, converged together by one adaptive integration
+        (:func:`symride.ride.ride_mean_squares`, the ride assessment's road).
 
         Parameters
         ----------
         items : sequence of ``(kind, name, weighting)``
             *kind* ``acceleration`` or ``displacement`` (an output's PSD) or ``input`` (the excitation's
             auto-spectrum of input *name*); *weighting* an ISO 2631-1 weighting name (``|W|^2`` times the
-            PSD) or None.
+            PSD) or None (:func:`symride.ride.weighted_item` gives a ride axis' item).
 
         Returns
         -------
         (values, Quadrature)
             The integrals, and the quadrature (its ``converged`` and error estimate).
         """
-        items = list(items)
-        acc = list(dict.fromkeys(n for k, n, _ in items if k == "acceleration"))
-        dis = list(dict.fromkeys(n for k, n, _ in items if k == "displacement"))
-
-        def integrand(f):
-            cols = {}
-            if acc:
-                cols.update({("acceleration", n): v for n, v in zip(acc, self.psds(acc, f).T)})
-            if dis:
-                cols.update({("displacement", n): v for n, v in zip(dis, self.psds(dis, f, "displacement").T)})
-            S = self.spectrum.at(f)
-            w2 = {}
-            out = []
-            for kind, name, weighting in items:
-                s = cols[(kind, name)] if kind != "input" else S.input_matrix([name])[:, 0, 0].real
-                if weighting is not None:
-                    if weighting not in w2:
-                        w2[weighting] = np.abs(iso97.weighting_response(weighting, f)) ** 2
-                    s = w2[weighting] * s
-                out.append(s)
-            return np.stack(out, axis=1)
-
-        edges = quadrature.resonance_edges(lo, hi, self.modes, self.breakpoints)
-        atol = np.array([_ATOL["displacement" if k == "displacement" else "acceleration"] for k, _, _ in items])
-        q = quadrature.integrate(integrand, edges, atol=atol)
+        q = ride_mean_squares(self.num, self.spectrum, items, lo, hi, modes=self.modes)
         return q.over()[0], q
 
 
