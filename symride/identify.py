@@ -54,6 +54,7 @@ from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
 from .excitation.timeseries import rms_half_power_spacing
 from .nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
 from .criteria.axes import RIDE_AXES
+from .ride import band_assessment
 from . import trend_inventory as _inv
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
@@ -869,10 +870,9 @@ def _predict(d: ResponseDatum, f: np.ndarray, s: np.ndarray) -> tuple[float, flo
     if d.kind == "exposure":
         crit = RIDE_AXES[d.axis].criterion
         centres, band = iso85.band_rms(f, s)
-        weighted = iso85.old_weighting(crit, centres) * band
+        weighted, exp, _ = band_assessment(d.axis, centres, band)
         worst = float(np.nanmax(weighted)) if np.any(np.isfinite(weighted)) else 0.0
-        exp = iso85.allowable_exposure(centres, band, crit)
-        hours = 1 / 60 if exp.hours is None else min(exp.hours, 24.0)
+        hours = 1 / 60 if exp is None or exp.hours is None else min(exp.hours, 24.0)
         return hours, math.log(iso85.flat_level(crit, d.value)) - math.log(max(worst, 1e-300))
     m = np.ones(f.size, bool) if d.band is None else (f >= d.band[0]) & (f <= d.band[1])
     if m.sum() < 3:

@@ -64,7 +64,8 @@ from .nonlinear.eqlin import gaussian_linearized_model
 from .nonlinear.methods import METHODS, method_problem, resolve_method
 from .nonlinear.simulate import Simulator
 
-__all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "parameter_values", "LIGHT_DAMPING", "light_damping_warnings"]
+__all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "parameter_values", "ride_mean_squares",
+           "mean_square_integrand", "weighted_item", "auto_spectra", "band_assessment", "SPECTRUM_KINDS", "LIGHT_DAMPING", "light_damping_warnings"]
 
 
 
@@ -692,15 +693,36 @@ class _RideIntegrals:
                 f"(target {self.q.rtol / 2:.1g}){why}"]
 
 
+def band_assessment(axis: str, centres: np.ndarray, band: np.ndarray) -> tuple[np.ndarray, object, float]:
+    """The ISO 2631 (1985) reading of one-third-octave band rms *band* (at nominal *centres*, NaN where a band is
+    not covered) along ride *axis*: ``(weighted band rms, allowable exposure, k-factor)``.
+
+    The bands weighted by the 1985 weighting of the axis' criterion (rotational axes unweighted, as the thesis
+    does); the allowable exposure under the FDP boundary (:func:`~symride.criteria.iso2631_1985.allowable_exposure`;
+    None for a rotational axis or no covered band); the k-factor (eq. 1.1) of the band with the largest value.
+    The one reading of the bands, for a ride assessment and an identification study's exposure datum.
+
+    Examples
+    --------
+    >>> c = np.array([1.0, 2.0, 4.0])
+    >>> w, exposure, k = band_assessment("pitch", c, np.array([0.1, 0.2, np.nan]))
+    >>> w.tolist()[:2], exposure
+    ([0.1, 0.2], None)
+    """
+    crit = RIDE_AXES[axis].criterion
+    weighted = iso85.old_weighting(crit, centres) * band
+    covered = bool(np.any(np.isfinite(band)))
+    exposure = iso85.allowable_exposure(centres, band, crit) if crit != "rotational" and covered else None
+    kf = float(np.nanmax(iso97.k_factor(band, centres))) if covered else math.nan
+    return weighted, exposure, kf
+
+
 def _axis_ride(num, axis: str, output: str, f: np.ndarray, s: np.ndarray, integrals: _RideIntegrals,
                floor_rms: float | None, head: bool = False) -> AxisRide:
     """The ride along *axis* of *output* (spectrum *s* on *f* for plots; integrals from *integrals*)."""
-    crit, wname = RIDE_AXES[axis].criterion, RIDE_AXES[axis].weighting
+    wname = RIDE_AXES[axis].weighting
     centres, band = integrals.centres, integrals.band_rms(output)
-    weighted = iso85.old_weighting(crit, centres) * band
-    exposure = iso85.allowable_exposure(centres, band, crit) if crit != "rotational" and \
-        np.any(np.isfinite(band)) else None
-    kf = float(np.nanmax(iso97.k_factor(band, centres))) if np.any(np.isfinite(band)) else math.nan
+    weighted, exposure, kf = band_assessment(axis, centres, band)
     rms, e1 = integrals.rms(("acc", output))
     wrms, e2 = integrals.rms(("head" if head else "operator", axis))
     return AxisRide(axis, output, f, s, rms, centres, band, weighted, exposure, wname, wrms, floor_rms, kf,
