@@ -23,6 +23,7 @@ import numpy as np
 from ._version import __version__
 from ._io import excerpt
 from .errors import SymrideError
+from .nonlinear.methods import METHODS, SPECTRAL_METHODS
 from .registry import bundled_summaries, load
 from . import cli_studies as _studies
 from ._random import check_seed
@@ -314,8 +315,8 @@ def _parse_speeds(text: str) -> list[float]:
 def _ride_over_speed(model, args, options, speeds) -> None:
     if args.speed is not None:
         raise CLIError("give --speed or --speeds, not both")
-    if args.method == "simulate":
-        raise CLIError("--speeds takes --method auto, linear or eqlin (integrate one --speed at a time)")
+    if args.method not in SPECTRAL_METHODS:
+        raise CLIError(f"--speeds takes --method {', '.join(SPECTRAL_METHODS)} (integrate one --speed at a time)")
     sweep = _speed.ride_over_speed(model, args.excitation, speeds, args.params,
                                    hours=args.hours, method=args.method, excitation_options=options,
                                    params=_parse_sets(args.set))
@@ -443,7 +444,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--amplitude-kind", choices=["acceleration", "displacement"], default="acceleration",
                    help="what --amplitude measures: constant acceleration (default) or constant displacement "
                         "over frequency")
-    p.add_argument("--method", choices=["auto", "linear", "eqlin", "simulate"],
+    p.add_argument("--method", choices=tuple(METHODS),
                    help="linear (linear links only), eqlin (equivalent linearization) or simulate (time "
                         "integration); default auto: simulate under --control, eqlin for a model with nonlinear laws, "
                         "else linear")

@@ -12,6 +12,7 @@ import numpy as np
 from ._cli_common import CLIError, _add_json, _emit, _sub
 from ._io import check_output_file, excerpt
 from ._lazy import LazyModule
+from .nonlinear.methods import IDENTIFY_METHODS, METHODS
 
 _identify = LazyModule("symride.identify")
 _datafile = LazyModule("symride.excitation.datafile")
@@ -338,7 +339,7 @@ def add_commands(sub) -> None:
     p.add_argument("--grid", action="store_true", help="every combination instead of one at a time")
     p.add_argument("--params", default="nominal", metavar="SET", help="parameter set the designs start from "
                    "(default: nominal)")
-    p.add_argument("--method", default="auto", help="auto (default), linear or eqlin, as for ride")
+    p.add_argument("--method", default="auto", help=f"{', '.join(METHODS)} (default auto), as for ride")
     p.add_argument("--hours", type=float, default=8.0, help="daily exposure, hours (default 8)")
     p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"],
                    help="where the designs run (default serial)")
@@ -369,7 +370,7 @@ def add_commands(sub) -> None:
     p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice and of the random starts "
                    "(default 1)")
     p.add_argument("--write", metavar="FILE.psd", help="write the fitted spectrum as a PSD data file")
-    p.add_argument("--method", choices=("auto", "eqlin", "scheme_a"), default="auto",
+    p.add_argument("--method", choices=tuple(m for m in IDENTIFY_METHODS if m != "linear"), default="auto",
                    help="linearization of the nonlinear seats: the Gaussian one (auto, eqlin; default) or the "
                         "thesis' per-harmonic scheme A at App. IV's harmonic spacing (scheme_a)")
     _add_json(p)

@@ -52,7 +52,7 @@ from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
 from .registry import load
 from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
 from .excitation.timeseries import rms_half_power_spacing
-from .nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
+from .nonlinear.methods import IDENTIFY_METHODS, method_problem, resolve_method
 from .criteria.axes import RIDE_AXES
 from .ride import band_assessment
 from . import trend_inventory as _inv
@@ -664,7 +664,7 @@ def study_data(name: str | Path) -> list[ResponseDatum]:
 
 #: how nonlinear seats are linearized: ``auto``/``eqlin`` the Gaussian linearization, ``scheme_a`` the thesis'
 #: per-harmonic one (eq. 4.32-4.34) at App. IV's harmonic spacing, ``linear`` not at all (the linear part)
-_METHODS = (*SPECTRAL_METHODS, "scheme_a")
+_METHODS = IDENTIFY_METHODS
 #: samples of the excitation on which App. IV's spacing rule reads the rms spectrum
 SPACING_SAMPLES = 4000
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-__all__ = ["METHODS", "SPECTRAL_METHODS", "method_problem", "resolve_method"]
+__all__ = ["METHODS", "SPECTRAL_METHODS", "IDENTIFY_METHODS", "method_problem", "resolve_method"]
 
 #: every analysis method, with what it does
 METHODS = {
@@ -32,6 +32,9 @@ METHODS = {
 }
 #: the methods that give a spectrum without a time integration (optimisation problems, ride over speed)
 SPECTRAL_METHODS = ("auto", "linear", "eqlin")
+#: the methods of an identification study: the spectral ones and ``scheme_a``, the thesis' per-harmonic
+#: linearization (eq. 4.32-4.34) at App. IV's harmonic spacing (:mod:`symride.identify`)
+IDENTIFY_METHODS = (*SPECTRAL_METHODS, "scheme_a")
 
 
 def method_problem(method, valid: Sequence[str] = tuple(METHODS), what: str = "method") -> str | None:
