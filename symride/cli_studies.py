@@ -88,13 +88,8 @@ def cmd_identify(args) -> None:
         return
     if args.form:
         forms = [_parse_form(f) for f in args.form]
-    else:                               # the default forms of the axes the study reads (a form no datum reads
-        read = _identify.axes_read(data)        # is refused: its parameters would be unidentifiable)
-        forms = [f for f in (_identify.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), _identify.PeakForm("x", ((0.8, 4.0),)),
-                             _identify.PeakForm("y", ((0.5, 3.0),))) if f.axis in read]
-        if not forms:
-            raise CLIError(f"study {args.study!r} reads none of the default axes z, x, y "
-                           f"(it reads {', '.join(sorted(read)) or 'none'}): give --form AXIS:LO-HI")
+    else:                               # the default forms of the axes the study reads
+        forms = _identify.default_forms(data)
     result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed, method=args.method)
     if args.write is not None:
         _datafile.write_psd_file(result.psd(name=Path(args.write).stem), args.write)

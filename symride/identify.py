@@ -58,7 +58,7 @@ from .ride import band_assessment
 from . import trend_inventory as _inv
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
-           "identify_input", "compare_study", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",
+           "identify_input", "compare_study", "default_forms", "DEFAULT_FORMS", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",
            "KINDS", "RELATIONS", "FLOOR", "STUDY_UNITS", "SCALES", "thesis_trend_inventory",
            "TABLE_5_1", "TABLE_5_2", "TABLE_5_3", "STATEMENTS", "THESIS_STUDIES"]
 
@@ -903,6 +903,34 @@ def axes_read(data: Sequence[ResponseDatum], method: str = "auto") -> set[str]:
     """
     ev = _Evaluator(data, method, FIT_FREQS[:4])
     return set().union(*ev.reads) if ev.reads else set()
+
+
+#: the default peak forms of the floor axes (peak centre ranges, Hz): the tractor's bounce resonances at 0.8-1.8
+#: and 1.8-4 Hz (thesis sect. 5.3: 2.6 Hz), its pitch-coupled longitudinal one and its lateral one
+DEFAULT_FORMS = (PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), PeakForm("x", ((0.8, 4.0),)), PeakForm("y", ((0.5, 3.0),)))
+
+
+def default_forms(data: Sequence[ResponseDatum], method: str = "auto") -> list[PeakForm]:
+    """The forms of :data:`DEFAULT_FORMS` whose axis the study *data* reads (a form no datum reads would leave
+    its parameters unidentifiable).
+
+    Raises
+    ------
+    IdentificationError
+        The study reads none of the default axes: give forms of its own.
+
+    Examples
+    --------
+    >>> [f.axis for f in default_forms(read_study(TABLE_5_1))]
+    ['z', 'x', 'y']
+    """
+    read = axes_read(data, method)
+    forms = [f for f in DEFAULT_FORMS if f.axis in read]
+    if not forms:
+        raise IdentificationError(f"the study reads none of the default axes {', '.join(f.axis for f in DEFAULT_FORMS)} "
+                                  f"(it reads {', '.join(sorted(read)) or 'none'}): give forms of its own "
+                                  "(--form AXIS:LO-HI)")
+    return forms
 
 
 def _check_identifiable(forms: Sequence[PeakForm], data: Sequence[ResponseDatum], ev: _Evaluator) -> None:

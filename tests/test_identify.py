@@ -678,3 +678,22 @@ def test_held_out_rows_do_not_set_a_free_scale(tmp_path):
                                                                      1.0))]
     c = compare_study(data, _flat(4.0))
     assert c.scales == {"T": 1.0} and [r["ratio"] for r in c.rows] == pytest.approx([4.0, 2.0], rel=1e-9)
+
+
+@pytest.mark.parametrize(("study", "models", "axes"), [
+    (TABLE_5_1, None, ["z", "x", "y"]), (TABLE_5_1, {"seat_bounce"}, ["z"]),
+    (TABLE_5_1, {"seat_lateral"}, ["y"]), (TABLE_5_3, {"cab5"}, ["z", "x", "y"]),
+    (TABLE_5_2, {"seat_pitch"}, ["z"]),
+], ids=["table5.1", "bounce-only", "lateral-only", "cab5-all-five", "pitch-seat-bounce"])
+def test_default_forms_are_those_of_the_axes_read(study, models, axes):
+    from symride.identify import default_forms, read_study
+    data = [d for d in read_study(study) if models is None or d.model in models]
+    assert [f.axis for f in default_forms(data)] == axes
+
+
+@pytest.mark.parametrize("models", [{"seat_roll"}], ids=["roll-only"])
+def test_default_forms_refuse_a_study_reading_none_of_their_axes(models):
+    from symride.identify import default_forms, read_study
+    data = [d for d in read_study(TABLE_5_2) if d.model in models]
+    with pytest.raises(IdentificationError, match="reads none of the default axes z, x, y"):
+        default_forms(data)
