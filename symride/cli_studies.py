@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._cli_common import CLIError, _add_json, _emit, _sub
+from ._cli_common import CLIError, _add_json, _emit, _parse_sets, _sub
 from ._io import check_output_file, excerpt
 from ._lazy import LazyModule
 from .nonlinear.methods import IDENTIFY_METHODS, METHODS
@@ -154,7 +154,8 @@ def cmd_sweep(args) -> None:
         args.executor = "dask"
         options["scheduler"] = args.scheduler
     _scheduler_timeout(args, options)
-    result = _sweep.sweep(args.model, args.excitation, args.params, vary=vary, grid=args.grid, method=args.method,
+    result = _sweep.sweep(args.model, args.excitation, args.params, params=_parse_sets(args.set), vary=vary,
+                          grid=args.grid, method=args.method,
                           hours=args.hours, executor=args.executor,
                           progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
     if args.csv is not None:
@@ -334,6 +335,8 @@ def add_commands(sub) -> None:
     p.add_argument("--grid", action="store_true", help="every combination instead of one at a time")
     p.add_argument("--params", default="nominal", metavar="SET", help="parameter set the designs start from "
                    "(default: nominal)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="a parameter value of every design over the set's, SI units (repeatable); --vary on top")
     p.add_argument("--method", default="auto", help=f"{', '.join(METHODS)} (default auto), as for ride")
     p.add_argument("--hours", type=float, default=8.0, help="daily exposure, hours (default 8)")
     p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"],
