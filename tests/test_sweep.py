@@ -303,3 +303,16 @@ def test_unknown_names_are_refused_with_the_valid_ones(k_sweep, call, message):
     with pytest.raises(SweepError) as info:
         call(k_sweep)
     assert message in str(info.value)
+
+
+@pytest.mark.parametrize("dz", [0.04, 0.08], ids=["dz40mm", "dz80mm"])
+def test_sweep_command_set_applies_to_every_design(capsys, dz):
+    """`--set dz=...` is every design's travel: each row's p_stops is erfc(dz/2 / (sigma sqrt 2)) of its rms."""
+    from scipy.special import erfc
+    assert main(["sweep", "seat_bounce", "--params", "optimal", "--set", f"dz={dz}", "--vary", "Fz=10,60",
+                 "--excitation", "thesis_fit", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert len(rows) == 3
+    for r in rows:
+        sigma = r["suspension.rms_travel"]
+        assert r["suspension.p_stops"] == pytest.approx(float(erfc(dz / 2 / (sigma * math.sqrt(2)))), rel=1e-9)
