@@ -27,7 +27,7 @@ GROUPS = (
                                                        "symride.symbolic", "symride.codegen")),
     ("Numeric model and linear analysis", ("symride.numeric", "symride.analysis")),
     ("Excitations", ("symride.excitation",)),
-    ("Nonlinear analysis", ("symride.nonlinear",)),
+    ("Nonlinear analysis", ("symride.nonlinear", "symride.harmonic")),
     ("Ride criteria and assessment", ("symride.criteria", "symride.ride")),
     ("Input identification", ("symride.identify",)),
     ("Design: sweeps, problems, optimisation", ("symride.design",)),

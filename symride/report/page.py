@@ -32,6 +32,7 @@ from ..ride import assess_ride
 from ..speed import ride_over_speed
 from ..symbolic import printing
 from .design import design_context
+from ..nonlinear.methods import SPECTRAL_METHODS
 from .nonlinear import nonlinear_context
 from .recipe import ReportRecipe, ReportVariant
 
@@ -251,7 +252,7 @@ def _speed_rides(model, recipe: ReportRecipe) -> list:
         if source is None or "speed" not in source.options or not set(source.axes) & inputs:
             continue
         sweep = ride_over_speed(model, exc, list(recipe.speeds), ride_set, hours=recipe.hours,
-                                method="auto" if recipe.ride_method == "simulate" else recipe.ride_method)
+                                method=recipe.ride_method if recipe.ride_method in SPECTRAL_METHODS else "auto")
         out.append({"result": sweep, "plot": figure_svg(sweep.plot())})
     return out
 
