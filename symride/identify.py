@@ -53,7 +53,7 @@ from .registry import load
 from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
 from .excitation.timeseries import rms_half_power_spacing
 from .nonlinear.methods import IDENTIFY_METHODS, method_problem, resolve_method
-from .criteria.axes import RIDE_AXES
+from .criteria.axes import RIDE_AXES, ROTATIONAL_EXCITATION_AXES
 from .ride import band_assessment
 from . import trend_inventory as _inv
 
@@ -222,7 +222,7 @@ class PeakForm:
 
     def __post_init__(self):
         if self.unit is None:
-            object.__setattr__(self, "unit", "(rad/s^2)^2/Hz" if self.axis in ("theta", "phi") else "(m/s^2)^2/Hz")
+            object.__setattr__(self, "unit", "(rad/s^2)^2/Hz" if self.axis in ROTATIONAL_EXCITATION_AXES else "(m/s^2)^2/Hz")
         problems = []
         if self.unit not in PSD_UNITS:
             problems.append(f"form {self.axis!r}: unknown unit {self.unit!r} (valid: {', '.join(PSD_UNITS)})")

@@ -26,7 +26,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-__all__ = ["RideAxis", "RIDE_AXES", "RIDE_AXIS_NAMES", "TRANSLATIONAL_AXES", "is_rotational"]
+__all__ = ["RideAxis", "RIDE_AXES", "RIDE_AXIS_NAMES", "TRANSLATIONAL_AXES", "EXCITATION_AXES",
+           "ROTATIONAL_EXCITATION_AXES", "is_rotational"]
 
 
 class RideAxis(NamedTuple):
@@ -51,6 +52,10 @@ RIDE_AXES = {
 RIDE_AXIS_NAMES = tuple(RIDE_AXES)
 #: the axes with an ISO 2631 (1985) boundary and a health factor (the translations)
 TRANSLATIONAL_AXES = tuple(a for a, x in RIDE_AXES.items() if x.criterion != "rotational")
+#: the floor excitation's axes, in the ride axes' order (a five-axis cab-floor spectrum's)
+EXCITATION_AXES = tuple(x.excitation_axis for x in RIDE_AXES.values())
+#: the excitation axes that are rotations (their spectra in (rad/s^2)^2/Hz)
+ROTATIONAL_EXCITATION_AXES = tuple(x.excitation_axis for x in RIDE_AXES.values() if x.criterion == "rotational")
 
 
 def is_rotational(axis: str) -> bool:

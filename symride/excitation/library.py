@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..criteria.axes import EXCITATION_AXES
 from .datafile import read_psd_file
 from .spectrum import PSD, ExcitationError
 from .terrain import COHERENCE_MODELS, TerrainProfile, Wheel, check_speed, read_terrain_file, wheel_inputs
@@ -343,10 +344,10 @@ for _c in "ABCDEFGH":
                            "track coherence (options speed m/s, wheelbase m, track m, coherence, profile)"))
 register(DataFileSource("silsoe_approx", DATA_DIR / "silsoe_approx.psd",
                         "approximate Silsoe track cab-floor PSDs, five axes (reconstruction, see file)",
-                        axes=("z", "x", "y", "theta", "phi")))
+                        axes=EXCITATION_AXES))
 register(DataFileSource("thesis_fit", DATA_DIR / "thesis_fit.psd",
                         "Silsoe cab-floor PSDs, five axes, fitted to the thesis' Tables 5.1-5.3 and text "
-                        "(docs/thesis-fit.md)", axes=("z", "x", "y", "theta", "phi")))
+                        "(docs/thesis-fit.md)", axes=EXCITATION_AXES))
 
 
 def get_excitation(name_or_path: str | Path, freqs_hz=None, **options) -> PSD:
