@@ -3,6 +3,7 @@ them (issue 23 B): symride.design.problems, symride.design.response."""
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -255,3 +256,38 @@ def test_the_cli_warns_of_a_peak_on_a_near_undamped_mode(tmp_path, capsys, c, fl
     assert main(["optimize", "--problem", path, "--max-evaluations", "10", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["unbounded"] is flagged and data["penalty"] == "fixed" and len(data["warnings"]) == int(flagged)
+
+
+# --- one road: a problem's weighted rms, VDV, SEAT and rms travel are the ride assessment's ---
+
+@pytest.fixture(scope="module")
+def design_band_case(tmp_path_factory):
+    """A linear SDOF (floor z0, operator z1, link spring) and a coloured bounce spectrum on exactly the design
+    range (0.1-20 Hz), so that the ride assessment integrates over the range the problem does."""
+    from conftest import sdof_model_text
+    from symride.analysis.ranges import DESIGN_RANGE
+    from symride.excitation.datafile import write_psd_file
+    folder = tmp_path_factory.mktemp("oneroad")
+    model = folder / "sdof.toml"
+    model.write_text(sdof_model_text(90.0, 8000.0, 500.0))
+    f = np.geomspace(*DESIGN_RANGE, 40)
+    psd = PSD(f, {"z": 0.2 * (1 + (f / 2.5) ** 2) ** -1}, {"z": "(m/s^2)^2/Hz"}, name="coloured")
+    path = write_psd_file(psd, folder / "coloured.psd")
+    return str(model), str(path)
+
+
+@pytest.mark.parametrize(("kind", "x"), [("weighted_rms", 6000.0), ("vdv", 12000.0), ("seat", 9000.0),
+                                         ("weighted_rms", 30000.0)],
+                         ids=["weighted_rms-soft", "vdv", "seat", "weighted_rms-stiff"])
+def test_problem_objectives_are_the_ride_assessments(design_band_case, kind, x):
+    model, excitation = design_band_case
+    p = problem_from_data({"name": "one_road", "model": model, "excitation": excitation, "hours": 4.0,
+                           "variables": {"k": [1000.0, 50000.0]}, "objective": {"kind": kind, "axis": "vertical"},
+                           "constraints": [{"kind": "rms_travel", "link": "spring", "max": 1.0}]},
+                          str(Path(model).with_name("one_road.toml")))
+    e = ProblemEvaluator(p)({"k": x})
+    r = symride.assess_ride(symride.load(model), excitation, params={"k": x}, hours=4.0, n_freq=64)
+    v = r.axes["vertical"]
+    expected = {"weighted_rms": v.weighted_rms, "vdv": r.vdv_estimate, "seat": v.seat_value}[kind]
+    assert e.objective == pytest.approx(expected, rel=2e-6)
+    assert e.constraints[0]["value"] == pytest.approx(r.relative_displacement["spring"][2], rel=2e-6)
