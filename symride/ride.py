@@ -65,7 +65,7 @@ from .nonlinear.methods import METHODS, method_problem, resolve_method
 from .nonlinear.simulate import Simulator
 
 __all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "parameter_values", "ride_mean_squares",
-           "mean_square_integrand", "weighted_item", "auto_spectra", "band_assessment", "SPECTRUM_KINDS", "LIGHT_DAMPING", "light_damping_warnings"]
+           "mean_square_integrand", "weighted_item", "auto_spectra", "band_assessment", "SPECTRUM_KINDS", "METHODS", "LIGHT_DAMPING", "light_damping_warnings"]
 
 
 
