@@ -24,6 +24,10 @@ from .criteria.table import (
 from .design.executor import Executor as Executor, EXECUTORS as EXECUTORS, get_executor as get_executor
 from .design.optimize import OptimizationResult as OptimizationResult, optimize as optimize
 from .design.optimizers import Optimizer as Optimizer, OPTIMIZERS as OPTIMIZERS, register_optimizer as register_optimizer
+from .harmonic import (
+    HarmonicError as HarmonicError, harmonic_transmissibility as harmonic_transmissibility,
+    HarmonicTransmissibility as HarmonicTransmissibility,
+)
 from .design.pareto import pareto_front as pareto_front, ParetoFront as ParetoFront
 from .design.problems import (
     bundled_problems as bundled_problems, load_problem as load_problem, Problem as Problem,

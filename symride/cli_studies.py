@@ -13,8 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ._cli_common import CLIError, _add_json, _emit, _sub
+from ._cli_common import CLIError, _add_json, _emit, _parse_sets, _sub
 from ._io import check_output_file, excerpt
+from .nonlinear.methods import IDENTIFY_METHODS, METHODS
 
 __all__ = ["add_commands"]
 
@@ -85,13 +86,8 @@ def cmd_identify(args) -> None:
         return
     if args.form:
         forms = [_parse_form(f) for f in args.form]
-    else:                               # the default forms of the axes the study reads (a form no datum reads
-        read = _identify.axes_read(data)        # is refused: its parameters would be unidentifiable)
-        forms = [f for f in (_identify.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), _identify.PeakForm("x", ((0.8, 4.0),)),
-                             _identify.PeakForm("y", ((0.5, 3.0),))) if f.axis in read]
-        if not forms:
-            raise CLIError(f"study {args.study!r} reads none of the default axes z, x, y "
-                           f"(it reads {', '.join(sorted(read)) or 'none'}): give --form AXIS:LO-HI")
+    else:                               # the default forms of the axes the study reads
+        forms = _identify.default_forms(data)
     result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed, method=args.method)
     if args.write is not None:
         _datafile.write_psd_file(result.psd(name=Path(args.write).stem), args.write)
@@ -158,8 +154,8 @@ def cmd_sweep(args) -> None:
         options["scheduler"] = args.scheduler
     _scheduler_timeout(args, options)
     from .design.sweep import sweep
-    result = sweep(args.model, args.excitation, args.params, vary=vary, grid=args.grid, method=args.method,
-                   hours=args.hours, executor=args.executor,
+    result = sweep(args.model, args.excitation, args.params, params=_parse_sets(args.set), vary=vary,
+                   grid=args.grid, method=args.method, hours=args.hours, executor=args.executor,
                    progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
     if args.csv is not None:
         result.to_csv(args.csv)
@@ -342,7 +338,9 @@ def add_commands(sub) -> None:
     p.add_argument("--grid", action="store_true", help="every combination instead of one at a time")
     p.add_argument("--params", default="nominal", metavar="SET", help="parameter set the designs start from "
                    "(default: nominal)")
-    p.add_argument("--method", default="auto", help="auto (default), linear or eqlin, as for ride")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="a parameter value of every design over the set's, SI units (repeatable); --vary on top")
+    p.add_argument("--method", default="auto", help=f"{', '.join(METHODS)} (default auto), as for ride")
     p.add_argument("--hours", type=float, default=8.0, help="daily exposure, hours (default 8)")
     p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"],
                    help="where the designs run (default serial)")
@@ -373,7 +371,7 @@ def add_commands(sub) -> None:
     p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice and of the random starts "
                    "(default 1)")
     p.add_argument("--write", metavar="FILE.psd", help="write the fitted spectrum as a PSD data file")
-    p.add_argument("--method", choices=("auto", "eqlin", "scheme_a"), default="auto",
+    p.add_argument("--method", choices=tuple(m for m in IDENTIFY_METHODS if m != "linear"), default="auto",
                    help="linearization of the nonlinear seats: the Gaussian one (auto, eqlin; default) or the "
                         "thesis' per-harmonic scheme A at App. IV's harmonic spacing (scheme_a)")
     _add_json(p)

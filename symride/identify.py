@@ -45,17 +45,20 @@ from scipy.optimize import least_squares
 from ._io import clip, read_toml_file, toml_entries
 from ._names import did_you_mean
 from ._random import check_seed
+from .analysis.ranges import FIGURE_BAND
 from .criteria import iso2631_1985 as iso85
 from .errors import SymrideError
 from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
 from .registry import load
 from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
 from .excitation.timeseries import rms_half_power_spacing
-from .ride import RIDE_AXES
+from .nonlinear.methods import IDENTIFY_METHODS, method_problem, resolve_method
+from .criteria.axes import RIDE_AXES, ROTATIONAL_EXCITATION_AXES
+from .ride import band_assessment
 from . import trend_inventory as _inv
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
-           "identify_input", "compare_study", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",
+           "identify_input", "compare_study", "default_forms", "DEFAULT_FORMS", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",
            "KINDS", "RELATIONS", "FLOOR", "STUDY_UNITS", "SCALES", "thesis_trend_inventory",
            "TABLE_5_1", "TABLE_5_2", "TABLE_5_3", "STATEMENTS", "THESIS_STUDIES"]
 
@@ -70,7 +73,7 @@ STATEMENTS = Path(__file__).parent / "excitation" / "data" / "thesis_statements.
 #: the bundled studies by their command-line names
 THESIS_STUDIES = {"table5.1": TABLE_5_1, "table5.2": TABLE_5_2, "table5.3": TABLE_5_3, "statements": STATEMENTS}
 #: frequency grid of the candidate spectra, Hz
-FIT_FREQS = np.geomspace(0.2, 20.0, 300)
+FIT_FREQS = np.geomspace(*FIGURE_BAND, 300)
 #: fixed-point tolerance of the Gaussian linearizations inside a fit: the residuals must be smooth far below
 #: the finite-difference step of the Jacobian (diff_step 1e-4), or the fit follows the iteration's noise
 FIT_RTOL = 1e-10
@@ -89,7 +92,7 @@ KINDS = ("peak", "peak_frequency", "level", "exposure")
 RELATIONS = ("=", ">", "<")
 #: the excitation spectrum itself (``model = "floor"``), axis by axis
 FLOOR = "floor"
-_FLOOR_AXES = {"vertical": "z", "longitudinal": "x", "lateral": "y", "pitch": "theta", "roll": "phi"}
+_FLOOR_AXES = {axis: a.excitation_axis for axis, a in RIDE_AXES.items()}
 #: units a study may state its translational acceleration PSDs in (rotational ones are (rad/s^2)^2/Hz)
 STUDY_UNITS = ("(m/s^2)^2/Hz", "g^2/Hz")
 #: how a study's magnitudes are compared: as stated, or after one free factor for the whole study
@@ -219,7 +222,7 @@ class PeakForm:
 
     def __post_init__(self):
         if self.unit is None:
-            object.__setattr__(self, "unit", "(rad/s^2)^2/Hz" if self.axis in ("theta", "phi") else "(m/s^2)^2/Hz")
+            object.__setattr__(self, "unit", "(rad/s^2)^2/Hz" if self.axis in ROTATIONAL_EXCITATION_AXES else "(m/s^2)^2/Hz")
         problems = []
         if self.unit not in PSD_UNITS:
             problems.append(f"form {self.axis!r}: unknown unit {self.unit!r} (valid: {', '.join(PSD_UNITS)})")
@@ -661,7 +664,7 @@ def study_data(name: str | Path) -> list[ResponseDatum]:
 
 #: how nonlinear seats are linearized: ``auto``/``eqlin`` the Gaussian linearization, ``scheme_a`` the thesis'
 #: per-harmonic one (eq. 4.32-4.34) at App. IV's harmonic spacing, ``linear`` not at all (the linear part)
-_METHODS = ("auto", "linear", "eqlin", "scheme_a")
+_METHODS = IDENTIFY_METHODS
 #: samples of the excitation on which App. IV's spacing rule reads the rms spectrum
 SPACING_SAMPLES = 4000
 
@@ -671,8 +674,8 @@ class _Evaluator:
     response computation per design and quantity, all on the frequency grid *f*."""
 
     def __init__(self, data: Sequence[ResponseDatum], method: str, f: np.ndarray):
-        if method not in _METHODS:
-            raise IdentificationError(f"method must be one of {', '.join(_METHODS)}, got {method!r}")
+        if method_problem(method, _METHODS):
+            raise IdentificationError(method_problem(method, _METHODS))
         self.data, self.method, self.f = list(data), method, f
         models, problems = {}, []
         for d in data:                              # every unknown model named once, with its datum
@@ -726,13 +729,14 @@ class _Evaluator:
         spacing: dict = {}                           # App. IV's spacing per excitation axis
         for key, (num, outputs) in self.groups.items():
             q = key[3]
-            if num.nonlinear_laws and self.method == "scheme_a":
+            how = resolve_method(self.method, num) if num.nonlinear_laws else "linear"
+            if how == "scheme_a":
                 r, ok = _scheme_a(num, psd, outputs, f, q, spacing)
                 if not ok:
                     self.unconverged.add(key)
                 self.refine[key] = (lambda g, o, num=num, q=q:
                                     _scheme_a(num, psd, [o], g, q, spacing, (f[0], f[-1]))[0][o])
-            elif num.nonlinear_laws and self.method != "linear":
+            elif how == "eqlin":
                 g = gaussian_linearization(num, psd, outputs, f, quantity=q, rtol=FIT_RTOL)
                 if not g.linearization.converged.all():
                     self.unconverged.add(key)
@@ -864,12 +868,11 @@ def _predict(d: ResponseDatum, f: np.ndarray, s: np.ndarray) -> tuple[float, flo
         v = float(np.exp(np.interp(math.log(d.at), np.log(f), np.log(np.maximum(s, 1e-300)))))
         return v, math.log(v) - math.log(d.value)
     if d.kind == "exposure":
-        crit = RIDE_AXES[d.axis][0]
+        crit = RIDE_AXES[d.axis].criterion
         centres, band = iso85.band_rms(f, s)
-        weighted = iso85.old_weighting(crit, centres) * band
+        weighted, exp, _ = band_assessment(d.axis, centres, band)
         worst = float(np.nanmax(weighted)) if np.any(np.isfinite(weighted)) else 0.0
-        exp = iso85.allowable_exposure(centres, band, crit)
-        hours = 1 / 60 if exp.hours is None else min(exp.hours, 24.0)
+        hours = 1 / 60 if exp is None or exp.hours is None else min(exp.hours, 24.0)
         return hours, math.log(iso85.flat_level(crit, d.value)) - math.log(max(worst, 1e-300))
     m = np.ones(f.size, bool) if d.band is None else (f >= d.band[0]) & (f <= d.band[1])
     if m.sum() < 3:
@@ -900,6 +903,34 @@ def axes_read(data: Sequence[ResponseDatum], method: str = "auto") -> set[str]:
     """
     ev = _Evaluator(data, method, FIT_FREQS[:4])
     return set().union(*ev.reads) if ev.reads else set()
+
+
+#: the default peak forms of the floor axes (peak centre ranges, Hz): the tractor's bounce resonances at 0.8-1.8
+#: and 1.8-4 Hz (thesis sect. 5.3: 2.6 Hz), its pitch-coupled longitudinal one and its lateral one
+DEFAULT_FORMS = (PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), PeakForm("x", ((0.8, 4.0),)), PeakForm("y", ((0.5, 3.0),)))
+
+
+def default_forms(data: Sequence[ResponseDatum], method: str = "auto") -> list[PeakForm]:
+    """The forms of :data:`DEFAULT_FORMS` whose axis the study *data* reads (a form no datum reads would leave
+    its parameters unidentifiable).
+
+    Raises
+    ------
+    IdentificationError
+        The study reads none of the default axes: give forms of its own.
+
+    Examples
+    --------
+    >>> [f.axis for f in default_forms(read_study(TABLE_5_1))]
+    ['z', 'x', 'y']
+    """
+    read = axes_read(data, method)
+    forms = [f for f in DEFAULT_FORMS if f.axis in read]
+    if not forms:
+        raise IdentificationError(f"the study reads none of the default axes {', '.join(f.axis for f in DEFAULT_FORMS)} "
+                                  f"(it reads {', '.join(sorted(read)) or 'none'}): give forms of its own "
+                                  "(--form AXIS:LO-HI)")
+    return forms
 
 
 def _check_identifiable(forms: Sequence[PeakForm], data: Sequence[ResponseDatum], ev: _Evaluator) -> None:

@@ -1,7 +1,7 @@
 """Ride assessment: a model, an excitation, a parameter set -> operator ride against ISO 2631.
 
 :func:`assess_ride` computes, on the excitation's frequency range (within
-0.05-80 Hz):
+:data:`~symride.analysis.ranges.ASSESSMENT_RANGE`, 0.05-80 Hz):
 
 * the operator's acceleration PSD per axis (the model file's ``[ride]``
   section names the output of each axis: ``vertical``, ``longitudinal``,
@@ -45,6 +45,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from warnings import warn
 
 import numpy as np
 
@@ -52,10 +53,12 @@ from . import plotting
 from ._random import SeedError, check_seed
 from .analysis import quadrature
 from .analysis.frequency import scale_to
+from .analysis.ranges import ASSESSMENT_RANGE
 from .analysis.peaks import NEAR_UNDAMPED, BandMaximum, band_maximum
 from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
+from .criteria.axes import RIDE_AXES
 from .criteria.bands import third_octave_bands
 from .criteria.table import CRITERIA, RideQuantities, check_criteria, evaluate_all, get_criterion
 from .errors import SymrideError
@@ -64,18 +67,12 @@ from .excitation.spectrum import PSD, axis_of_input, interpolate_auto, undriven_
 from .excitation.timeseries import sine_series, welch
 from .model import Model
 from .nonlinear.eqlin import gaussian_linearized_model
+from .nonlinear.methods import METHODS, method_problem, resolve_method
 from .nonlinear.simulate import Simulator
 
-__all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "LIGHT_DAMPING", "light_damping_warnings"]
+__all__ = ["RIDE_AXES", "AxisRide", "RideAssessment", "assess_ride", "parameter_values", "ride_mean_squares",
+           "mean_square_integrand", "weighted_item", "auto_spectra", "band_assessment", "SPECTRUM_KINDS", "METHODS", "LIGHT_DAMPING", "light_damping_warnings"]
 
-#: operator axes -> (1985 criterion axis or "rotational", 1997 weighting, 1997 health-factor axis)
-RIDE_AXES = {
-    "vertical": ("vertical", "Wk", "z"),
-    "longitudinal": ("horizontal", "Wd", "x"),
-    "lateral": ("horizontal", "Wd", "y"),
-    "pitch": ("rotational", "We", None),
-    "roll": ("rotational", "We", None),
-}
 
 
 class RideError(SymrideError, ValueError):
@@ -356,8 +353,6 @@ def light_damping_warnings(num, modes=None) -> list[str]:
     return out
 
 
-#: how the operator spectra are computed ("auto": eqlin for nonlinear models, else linear)
-METHODS = ("auto", "linear", "eqlin", "simulate")
 #: the most analysis frequencies a ride assessment takes
 MAX_RIDE_FREQS = 20_000
 
@@ -391,7 +386,55 @@ def _spectra_source(num, psd, f, method, seed, duration, fs=None, spectrum=None)
     return source, [], num
 
 
-def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, *, hours: float = 8.0,
+def parameter_values(model: Model, params: Mapping | None, overrides: Mapping, function: str,
+                     keywords: Sequence[str], error: type = None) -> dict:
+    """The parameter values a call of *function* gives: *params* (a mapping of parameter name to value),
+    and the deprecated ``**overrides`` keywords.
+
+    A parameter value passed as a keyword can collide with a keyword of the function (a model parameter
+    named ``hours`` or ``fs`` would set the exposure or the sampling rate): *params* never collides, and
+    the keyword path raises when the model has a parameter named as one of *keywords*, or when a name is
+    given both ways.
+
+    Raises
+    ------
+    RideError (or *error*)
+        *params* is not a mapping, a name given both in *params* and as a keyword, or keywords used on a
+        model with a parameter that shares a keyword's name.
+
+    Examples
+    --------
+    >>> from symride import load
+    >>> parameter_values(load("seat_bounce"), {"Kz": 8e3}, {}, "assess_ride", ("hours",))
+    {'Kz': 8000.0}
+    """
+    error = error or RideError
+    if params is not None and not isinstance(params, Mapping):
+        raise error(f"{function}: params must be a mapping of parameter name to value, got "
+                    f"{type(params).__name__}")
+    values = dict(params or {})
+    if overrides:
+        both = sorted(set(values) & set(overrides))
+        if both:
+            raise error(f"{function}: parameter(s) {', '.join(both)} given both in params= and as keywords")
+        names = {p.name for p in model.symbolic.parameters}
+        shadowed = sorted(names & set(keywords))
+        if shadowed:
+            raise error(f"{function}: model {model.name!r} has parameter(s) {', '.join(shadowed)} named as "
+                        f"keyword(s) of {function}: give parameter values as params={{...}}, not as keywords")
+        warn(f"{function}(..., NAME=value) is deprecated: give parameter values as "
+                      f"params={{{', '.join(repr(k) + ': ...' for k in list(overrides)[:3])}}}",
+                      DeprecationWarning, stacklevel=3)
+        values.update(overrides)
+    return values
+
+
+#: keywords of :func:`assess_ride` besides the parameter values
+RIDE_KEYWORDS = ("hours", "n_freq", "excitation_options", "method", "seed", "duration", "fs", "params")
+
+
+def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, *,
+                params: Mapping[str, float] | None = None, hours: float = 8.0,
                 n_freq: int = 1000, excitation_options: Mapping | None = None, method: str = "auto",
                 seed: int = 1, duration: float = 300.0, fs: float | None = None,
                 criteria: Sequence[str] | None = None, **overrides) -> RideAssessment:
@@ -403,6 +446,8 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     excitation : excitation name, PSD data file path, or PSD
         (of accelerations, or of displacements or velocities, converted)
     set : parameter set (default ``"nominal"``)
+    params : parameter values over the set's, ``{name: value}`` (SI); a parameter named as one of
+        this function's keywords (``hours``, ``fs``...) is set here
     hours : daily exposure for the health evaluation (10 min to 24 h)
     n_freq : number of log-spaced analysis frequencies of the spectra kept for plots (every rms is
         integrated on frequencies of its own and does not depend on it; see the module notes)
@@ -419,12 +464,14 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     criteria : names in the criteria table (:data:`symride.criteria.table.CRITERIA`) to compute (default:
         every one; those that need a time history are None unless ``method="simulate"``); an unknown name
         raises :class:`~symride.CriterionError` naming the valid ones, before any work
-    **overrides : parameter values
+    **overrides : parameter values as keywords: deprecated, use *params* (refused on a model with a
+        parameter named as a keyword, see :func:`parameter_values`)
     """
+    values = parameter_values(model, params, overrides, "assess_ride", RIDE_KEYWORDS)
     selected = check_criteria(criteria)
     ride = _ride_section(model)
-    if method not in METHODS:
-        raise RideError(f"unknown method {method!r} (valid: {', '.join(METHODS)})")
+    if method_problem(method):
+        raise RideError(method_problem(method))
     if not (isinstance(n_freq, int) and 16 <= n_freq <= MAX_RIDE_FREQS):
         raise RideError(f"n_freq must be an integer from 16 to {MAX_RIDE_FREQS}, got {n_freq!r}")
     if not (10.0 <= duration <= 3600.0):
@@ -439,15 +486,15 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     opts = dict(excitation_options or {})
     # the excitation as a function of frequency (a data file read once), of accelerations
     spectrum = excitation_spectrum(excitation, **({} if isinstance(excitation, PSD) else opts))
-    lo, hi = max(spectrum.f_min, 0.05), min(spectrum.f_max, 80.0)
+    lo, hi = max(spectrum.f_min, ASSESSMENT_RANGE[0]), min(spectrum.f_max, ASSESSMENT_RANGE[1])
     if not lo < hi:
-        raise RideError(f"excitation {spectrum.name} covers no frequencies between 0.05 and 80 Hz")
+        raise RideError(f"excitation {spectrum.name} covers no frequencies between {ASSESSMENT_RANGE[0]:g} and "
+                        f"{ASSESSMENT_RANGE[1]:g} Hz")
     f = np.geomspace(lo, hi, n_freq)
     # on the grid (for the plotted spectra): formulas evaluated there, files interpolated; a PSD object as given
     psd = excitation.as_acceleration() if isinstance(excitation, PSD) else spectrum.at(f)
-    num = model.numeric(set, **overrides)
-    if method == "auto":
-        method = "eqlin" if num.nonlinear_laws else "linear"
+    num = model.numeric(set, **values)
+    method = resolve_method(method, num)
     used = [axis_of_input(i) for i in num.inputs if axis_of_input(i) in psd.auto]
     if not used:
         raise RideError(f"model {model.name}: excitation {undriven_inputs(psd.name, psd.axes, num.inputs)}")
@@ -475,10 +522,10 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         for link, unit in zip(links, rel_units):
             rel[link] = (f, rel_psd[link], integrals.rms(("disp", link))[0], unit)
             rel_peaks[link] = integrals.peak(("disp", link), f, rel_psd[link])
-    values, head_values, extra_warnings = _criteria_values(selected, axes, head_axes, integrals, float(hours),
+    chosen, head_chosen, extra_warnings = _criteria_values(selected, axes, head_axes, integrals, float(hours),
                                                            getattr(source, "simulation", None), operator, head)
-    axes = {a: replace(r, criteria=values[a]) for a, r in axes.items()}
-    head_axes = {a: replace(r, criteria=head_values[a]) for a, r in head_axes.items()}
+    axes = {a: replace(r, criteria=chosen[a]) for a, r in axes.items()}
+    head_axes = {a: replace(r, criteria=head_chosen[a]) for a, r in head_axes.items()}
     # the long-standing fields: the table's vector_sum, health and vdv_estimate
     standard = _quantities(axes, integrals, float(hours))
     vsum, health, vdv = (CRITERIA[n].evaluate(standard) for n in ("vector_sum", "health", "vdv_estimate"))
@@ -490,7 +537,7 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
         warnings += [f"peak {what}: {p.warning}" for what, p in peaks if p.unbounded]
     return RideAssessment(model.name, num.set_name, psd.name, float(hours), axes, rel, vsum, health, vdv,
                           ignored, method, warnings, modes, head_axes, integrals.summary(), rel_peaks,
-                          values["ride"], tuple(c.name for c in selected))
+                          chosen["ride"], tuple(c.name for c in selected))
 
 
 def _quantities(axes: Mapping[str, AxisRide], integrals: "_RideIntegrals", hours: float, extra=None,
@@ -528,13 +575,118 @@ def _criteria_values(selected, axes, head_axes, integrals, hours, simulation, op
     return out, head_out, warnings
 
 
-#: absolute tolerances of the mean squares: acceleration ((m/s^2)^2: an rms of 1e-10 m/s^2 needs no relative
-#: accuracy, it is not excited) and relative displacement (m^2)
-_ATOL = {"acc": quadrature.DEFAULT_RTOL * 1e-20, "disp": quadrature.DEFAULT_RTOL * 1e-30}
+#: absolute tolerances of the mean squares by kind of spectrum: acceleration ((m/s^2)^2: an rms of 1e-10 m/s^2
+#: needs no relative accuracy, it is not excited; an input's spectrum alike) and relative displacement (m^2)
+MEAN_SQUARE_ATOL = {"acceleration": quadrature.DEFAULT_RTOL * 1e-20, "input": quadrature.DEFAULT_RTOL * 1e-20,
+                    "displacement": quadrature.DEFAULT_RTOL * 1e-30}
+#: the spectra a mean square reads: an output's acceleration or displacement auto-spectrum, an input's own
+SPECTRUM_KINDS = tuple(MEAN_SQUARE_ATOL)
+
+
+def weighted_item(num, output: str, axis: str) -> tuple[str, str, str]:
+    """The item ``(kind, name, weighting)`` of the ISO 2631-1:1997 weighted mean square of *output* along ride
+    *axis* (:func:`ride_mean_squares`): the excitation's own spectrum when *output* is a model input (a floor
+    that is the base), else the output's acceleration spectrum; weighted by the axis' weighting.
+
+    Examples
+    --------
+    >>> from symride import load
+    >>> num = load("seat_bounce").numeric("optimal")
+    >>> weighted_item(num, "z1", "vertical"), weighted_item(num, "z0", "vertical")
+    (('acceleration', 'z1', 'Wk'), ('input', 'z0', 'Wk'))
+    """
+    return ("input" if output in num.inputs else "acceleration", output, RIDE_AXES[axis].weighting)
+
+
+def auto_spectra(num, kind: str, names, g: np.ndarray, S_in: np.ndarray, tabulated=None) -> dict:
+    """``{name: auto-spectrum at g}`` of *names*: outputs' ``acceleration`` or relative ``displacement``
+    spectra under the input cross-spectra *S_in* (at *g*), or, with *tabulated* ``(f, {name: acc psd},
+    {name: disp psd})``, the log-log interpolant of sampled spectra (``method="simulate"``)."""
+    if not names:
+        return {}
+    if tabulated is not None:
+        f, acc, disp = tabulated
+        table = acc if kind == "acceleration" else disp
+        return {n: interpolate_auto(f, table[n], g) for n in names}
+    H = num.frequency_response(g, list(names))
+    if kind == "displacement":
+        H = scale_to(H, g, "displacement", "acceleration")
+    auto = output_auto_psd(H, S_in)
+    return {n: auto[:, i] for i, n in enumerate(names)}
+
+
+def mean_square_integrand(num, spectrum, items, tabulated=None) -> Callable[[np.ndarray], np.ndarray]:
+    """``integrand(g) -> (len(g), len(items))``: the spectra the mean squares of *items* integrate.
+
+    Each item is ``(kind, name, weighting)``: *kind* one of :data:`SPECTRUM_KINDS` (an output's acceleration
+    or relative-displacement auto-spectrum under *spectrum*, or the excitation's auto-spectrum of input
+    *name*), *weighting* an ISO 2631-1:1997 weighting name (``|W|^2`` times the spectrum) or None.  The
+    response is computed once per kind for every name that kind reads."""
+    items = [tuple(x) for x in items]
+    bad = sorted({k for k, _, _ in items} - set(SPECTRUM_KINDS))
+    if bad:
+        raise RideError(f"unknown spectrum kind(s) {', '.join(map(repr, bad))} (valid: {', '.join(SPECTRUM_KINDS)})")
+    names = {kind: list(dict.fromkeys(n for k, n, _ in items if k == kind)) for kind in ("acceleration",
+                                                                                         "displacement")}
+    inputs = {n: num.inputs.index(n) for k, n, _ in items if k == "input"}
+    weightings = {w for _, _, w in items if w is not None}
+
+    def integrand(g: np.ndarray) -> np.ndarray:
+        g = np.asarray(g, dtype=float)
+        S_in = spectrum.at(g).input_matrix(num.inputs)
+        cols = {}
+        for kind, kind_names in names.items():
+            cols.update({(kind, n): v for n, v in auto_spectra(num, kind, kind_names, g, S_in, tabulated).items()})
+        for n, i in inputs.items():
+            cols[("input", n)] = S_in[:, i, i].real
+        w2 = {w: np.abs(iso97.weighting_response(w, g)) ** 2 for w in weightings}
+        return np.stack([cols[(k, n)] if w is None else w2[w] * cols[(k, n)] for k, n, w in items], axis=1)
+
+    return integrand
+
+
+def ride_mean_squares(num, spectrum, items, lo: float, hi: float, *, modes=None, breakpoints=(), segments=(),
+                      segment_items: Sequence[int] | None = None, tabulated=None) -> quadrature.Quadrature:
+    """The mean squares of *items* over ``[lo, hi]`` Hz, converged together by one adaptive integration: the one
+    road of every rms a ride assessment, a sweep, a design problem and the report read.
+
+    Parameters
+    ----------
+    num : NumericModel
+        A linear (or linearized) model.
+    spectrum : ExcitationSpectrum
+        The excitation as a function of frequency (``.at(f)``, ``.breakpoints``).
+    items : sequence of ``(kind, name, weighting)``
+        As :func:`mean_square_integrand`; :func:`weighted_item` gives an axis' weighted one.
+    lo, hi : float
+        The range, Hz.
+    modes : ModalResult, optional
+        *num*'s modes (computed when not given): the panels cluster at their resonances.
+    breakpoints : sequence of float
+        Panel edges beyond the excitation's own breakpoints (the third-octave band limits).
+    segments, segment_items
+        Sub-ranges whose integrals of the items *segment_items* (indices) converge too
+        (:func:`~symride.analysis.quadrature.integrate`).
+    tabulated : optional
+        Sampled spectra replacing the model response (:func:`auto_spectra`).
+
+    Returns
+    -------
+    Quadrature
+        ``.over()`` the integrals and their error estimates, ``.over(a, b)`` over a segment, ``converged``.
+    """
+    items = [tuple(x) for x in items]
+    edges = quadrature.resonance_edges(lo, hi, num.modes() if modes is None else modes,
+                                       np.concatenate([np.asarray(spectrum.breakpoints, dtype=float),
+                                                       np.asarray(breakpoints, dtype=float).ravel()]))
+    atol = np.array([MEAN_SQUARE_ATOL[k] for k, _, _ in items])
+    return quadrature.integrate(mean_square_integrand(num, spectrum, items, tabulated), edges, segments=segments,
+                                segment_components=segment_items, atol=atol, rtol=quadrature.DEFAULT_RTOL,
+                                max_nodes=quadrature.MAX_NODES)
 
 
 class _RideIntegrals:
-    """Every mean square a ride assessment reads, from one adaptive integration (:mod:`~symride.analysis.quadrature`).
+    """Every mean square a ride assessment reads, from one adaptive integration (:func:`ride_mean_squares`).
 
     Components: the acceleration auto-spectrum of each operator, head and floor output, the relative
     displacement spectrum of each suspension link, and the 1997-weighted spectra ``|W|^2 S`` of each ride
@@ -549,50 +701,29 @@ class _RideIntegrals:
         self.undamped = [m for m in modes if m.kind == "undamped" and lo <= m.frequency_hz <= hi]
         self.acc = list(dict.fromkeys([*operator.values(), *head.values(),
                                        *(o for o in floor.values() if o not in num.inputs)]))
-        self.disp = list(links)
-        self.inputs = {o: num.inputs.index(o) for o in floor.values() if o in num.inputs}
-        self.keys = [("acc", o) for o in self.acc] + [("disp", l) for l in self.disp]
-        self.weighted = []                       # (key, source key, weighting)
+        self.keys = [("acc", o) for o in self.acc] + [("disp", l) for l in links]
+        items = [("acceleration", o, None) for o in self.acc] + [("displacement", l, None) for l in links]
         for group, mapping in (("operator", operator), ("head", head), ("floor", floor)):
             for axis, output in mapping.items():
-                src = ("input", output) if output in self.inputs else ("acc", output)
-                self.weighted.append(((group, axis), src, RIDE_AXES[axis][1]))
-        self.keys += [k for k, _, _ in self.weighted]
+                self.keys.append((group, axis))
+                items.append(weighted_item(num, output, axis))
         self.index = {k: i for i, k in enumerate(self.keys)}
         bands = third_octave_bands(1.0, 80.0)
         self.centres = bands["nominal"]
         self.band_ok = (bands["lower"] >= lo - 1e-12) & (bands["upper"] <= hi + 1e-12)
         self.band_edges = list(zip(bands["lower"][self.band_ok], bands["upper"][self.band_ok]))
-        breaks = [spectrum.breakpoints, np.ravel(self.band_edges)]
-        if tabulated is not None:
-            breaks.append(tabulated[0])
-        edges = quadrature.resonance_edges(lo, hi, modes, np.concatenate(breaks))
-        self.edges = edges
-        atol = np.array([_ATOL["disp" if k[0] == "disp" else "acc"] for k in self.keys])
-        self.q = quadrature.integrate(self._integrand, edges, segments=self.band_edges,
-                                      segment_components=[self.index[("acc", o)] for o in self.acc], atol=atol,
-                                      rtol=quadrature.DEFAULT_RTOL, max_nodes=quadrature.MAX_NODES)
-        self.atol = atol
+        breaks = [np.ravel(self.band_edges)] + ([tabulated[0]] if tabulated is not None else [])
+        self.items, self.breaks = items, np.concatenate(breaks)
+        self.q = ride_mean_squares(num, spectrum, items, lo, hi, modes=modes, breakpoints=self.breaks,
+                                   segments=self.band_edges, segment_items=[self.index[("acc", o)] for o in self.acc],
+                                   tabulated=tabulated)
+        self.atol = np.array([MEAN_SQUARE_ATOL[k] for k, _, _ in items])
         totals = self.q.over()[0]
         if not np.all(np.isfinite(totals)):
             bad = [k[1] if k[0] in ("acc", "disp") else f"{k[0]} {k[1]} (weighted)"
                    for k, v in zip(self.keys, totals) if not math.isfinite(v)]
             raise RideError(f"the mean square of {', '.join(bad)} overflows (not finite) under excitation "
                             f"{spectrum.name}: the excitation or the response is out of range")
-
-    def _spectra(self, kind: str, names, g: np.ndarray, S_in: np.ndarray) -> dict:
-        """``{(kind, name): auto-spectrum at g}``: acceleration (``acc``) or relative displacement (``disp``)."""
-        if not names:
-            return {}
-        if self.tabulated is not None:
-            f, acc, disp = self.tabulated
-            table = acc if kind == "acc" else disp
-            return {(kind, n): interpolate_auto(f, table[n], g) for n in names}
-        H = self.num.frequency_response(g, names)
-        if kind == "disp":
-            H = scale_to(H, g, "displacement", "acceleration")
-        auto = output_auto_psd(H, S_in)
-        return {(kind, n): auto[:, i] for i, n in enumerate(names)}
 
     @property
     def near_undamped(self) -> bool:
@@ -611,24 +742,14 @@ class _RideIntegrals:
         kind, name = key
 
         def response(g):
-            return self._spectra(kind, [name], g, self.spectrum.at(g).input_matrix(self.num.inputs))[key]
+            return auto_spectra(self.num, {"acc": "acceleration", "disp": "displacement"}[kind], [name], g,
+                                self.spectrum.at(g).input_matrix(self.num.inputs), self.tabulated)[name]
 
         if self.tabulated is not None:
             return LazyPeak(lambda: band_maximum(response, self.band, grid=f, values=values,
                                                  breakpoints=self.tabulated[0]))
         return LazyPeak(lambda: self.num.response_maximum(response, self.band, grid=f, values=values,
                                                           breakpoints=self.spectrum.breakpoints))
-
-    def _integrand(self, g: np.ndarray) -> np.ndarray:
-        num = self.num
-        S_in = self.spectrum.at(g).input_matrix(num.inputs)
-        cols = {**self._spectra("acc", self.acc, g, S_in), **self._spectra("disp", self.disp, g, S_in)}
-        for o, i in self.inputs.items():
-            cols[("input", o)] = S_in[:, i, i].real
-        w2 = {name: np.abs(iso97.weighting_response(name, g)) ** 2 for name in {w for _, _, w in self.weighted}}
-        for key, src, name in self.weighted:
-            cols[key] = w2[name] * cols[src]
-        return np.stack([cols[k] for k in self.keys], axis=1)
 
     def extra_weighted_rms(self, requests) -> dict:
         """``{(group, axis, weighting): weighted rms, "converged": bool}`` of the axes of the groups
@@ -638,20 +759,12 @@ class _RideIntegrals:
         requests = list(dict.fromkeys(requests))
         if not requests:
             return {}
-        src = {key: s for key, s, _ in self.weighted}
-        sources = [src[(g, a)] for g, a, _ in requests]
-        acc = list(dict.fromkeys(s[1] for s in sources if s[0] == "acc"))
-
-        def integrand(g):
-            S_in = self.spectrum.at(g).input_matrix(self.num.inputs)
-            cols = self._spectra("acc", acc, g, S_in)
-            for o, i in self.inputs.items():
-                cols[("input", o)] = S_in[:, i, i].real
-            w2 = {w: np.abs(iso97.weighting_response(w, g)) ** 2 for w in {r[2] for r in requests}}
-            return np.stack([w2[r[2]] * cols[s] for r, s in zip(requests, sources)], axis=1)
-
-        q = quadrature.integrate(integrand, self.edges, atol=np.full(len(requests), _ATOL["acc"]),
-                                 rtol=quadrature.DEFAULT_RTOL, max_nodes=quadrature.MAX_NODES)
+        items = []
+        for group, axis, weighting in requests:
+            kind, name, _ = self.items[self.index[(group, axis)]]
+            items.append((kind, name, weighting))
+        q = ride_mean_squares(self.num, self.spectrum, items, *self.band, modes=self.modes,
+                              breakpoints=self.breaks, tabulated=self.tabulated)
         values = q.over()[0]
         return {**{r: math.sqrt(max(float(v), 0.0)) for r, v in zip(requests, values)}, "converged": q.converged}
 
@@ -693,15 +806,36 @@ class _RideIntegrals:
                 f"(target {self.q.rtol / 2:.1g}){why}"]
 
 
+def band_assessment(axis: str, centres: np.ndarray, band: np.ndarray) -> tuple[np.ndarray, object, float]:
+    """The ISO 2631 (1985) reading of one-third-octave band rms *band* (at nominal *centres*, NaN where a band is
+    not covered) along ride *axis*: ``(weighted band rms, allowable exposure, k-factor)``.
+
+    The bands weighted by the 1985 weighting of the axis' criterion (rotational axes unweighted, as the thesis
+    does); the allowable exposure under the FDP boundary (:func:`~symride.criteria.iso2631_1985.allowable_exposure`;
+    None for a rotational axis or no covered band); the k-factor (eq. 1.1) of the band with the largest value.
+    The one reading of the bands, for a ride assessment and an identification study's exposure datum.
+
+    Examples
+    --------
+    >>> c = np.array([1.0, 2.0, 4.0])
+    >>> w, exposure, k = band_assessment("pitch", c, np.array([0.1, 0.2, np.nan]))
+    >>> w.tolist()[:2], exposure
+    ([0.1, 0.2], None)
+    """
+    crit = RIDE_AXES[axis].criterion
+    weighted = iso85.old_weighting(crit, centres) * band
+    covered = bool(np.any(np.isfinite(band)))
+    exposure = iso85.allowable_exposure(centres, band, crit) if crit != "rotational" and covered else None
+    kf = float(np.nanmax(iso97.k_factor(band, centres))) if covered else math.nan
+    return weighted, exposure, kf
+
+
 def _axis_ride(num, axis: str, output: str, f: np.ndarray, s: np.ndarray, integrals: _RideIntegrals,
                floor_rms: float | None, head: bool = False) -> AxisRide:
     """The ride along *axis* of *output* (spectrum *s* on *f* for plots; integrals from *integrals*)."""
-    crit, wname, _ = RIDE_AXES[axis]
+    wname = RIDE_AXES[axis].weighting
     centres, band = integrals.centres, integrals.band_rms(output)
-    weighted = iso85.old_weighting(crit, centres) * band
-    exposure = iso85.allowable_exposure(centres, band, crit) if crit != "rotational" and \
-        np.any(np.isfinite(band)) else None
-    kf = float(np.nanmax(iso97.k_factor(band, centres))) if np.any(np.isfinite(band)) else math.nan
+    weighted, exposure, kf = band_assessment(axis, centres, band)
     rms, e1 = integrals.rms(("acc", output))
     wrms, e2 = integrals.rms(("head" if head else "operator", axis))
     return AxisRide(axis, output, f, s, rms, centres, band, weighted, exposure, wname, wrms, floor_rms, kf,

@@ -52,16 +52,19 @@ import numpy as np
 
 from .._io import clip, read_user_file
 from .._names import did_you_mean, valid_name
+from ..analysis.ranges import DESIGN_RANGE, FIGURE_BAND
 from ..criteria import iso2631_1985 as iso85
 from ..criteria.table import CRITERIA, RideQuantities, criteria_names
 from ..errors import SymrideError
 from ..excitation.library import excitation_spectrum, get_excitation
 from ..nonlinear.eqlin import gaussian_linearized_model
+from ..nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
 from .optimizers import FEASIBILITY_TOL, PENALTIES
 from .response import DesignResponse, excitation_maximum
 from ..registry import load
+from ..ride import weighted_item
 from ..symbolic.quantities import QUANTITIES
-from ..ride import RIDE_AXES
+from ..criteria.axes import RIDE_AXES, is_rotational
 
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
            "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
@@ -97,9 +100,8 @@ _TARGET_KEYS = {"kind", "axis", "output", "link", "coordinate", "band", "max", "
 RIDE_TARGET = "ride"
 #: the sum of the rss objective runs over frequencies this far apart, Hz
 RSS_SPACING = 0.05
-#: the frequency range (Hz) of a design's spectra: the seeds of its maxima, the range of its integrals and
-#: of its Gaussian linearization
-F_RANGE = (0.1, 20.0)
+#: the frequency range (Hz) of a design's spectra (:data:`~symride.analysis.ranges.DESIGN_RANGE`)
+F_RANGE = DESIGN_RANGE
 
 
 class ProblemError(SymrideError, ValueError):
@@ -111,7 +113,7 @@ class Objective:
     kind: str
     axis: str | None = None
     output: str | None = None
-    band: tuple = (0.2, 20.0)
+    band: tuple = FIGURE_BAND
     hours: float = 4.0
 
     def __post_init__(self):
@@ -122,7 +124,7 @@ class Objective:
     @property
     def unit(self) -> str:
         """Unit of the objective's value (an acceleration of a rotational axis in rad, else in m)."""
-        acc = "rad/s^2" if self.axis is not None and RIDE_AXES[self.axis][0] == "rotational" else "m/s^2"
+        acc = "rad/s^2" if self.axis is not None and is_rotational(self.axis) else "m/s^2"
         if self.kind in CRITERIA:
             return CRITERIA[self.kind].unit_for(acc)
         return {"rss_iso": f"({acc})^2/Hz", "peak_psd": f"({acc})^2/Hz"}.get(self.kind, "-")
@@ -132,7 +134,7 @@ class Objective:
 class Constraint:
     kind: str
     target: str                 # operator axis, output, link or coordinate
-    band: tuple = (0.2, 20.0)
+    band: tuple = FIGURE_BAND
     max: float | None = None
     min: float | None = None
     max_floor_ratio: float | None = None
@@ -218,7 +220,7 @@ def _kind_problems(kind, axis: str | None, what: str, kinds: tuple) -> list[str]
         return [f"unknown operator axis {clip(repr(axis), 40)} (valid: {', '.join(RIDE_AXES)})"]
     if c is not None and not c.applies(axis):
         return [f"criterion {kind} applies to the {', '.join(c.axes)} axis, not {axis!r}"]
-    if kind == "rss_iso" and axis is not None and RIDE_AXES[axis][0] == "rotational":
+    if kind == "rss_iso" and axis is not None and is_rotational(axis):
         return ["rss_iso needs a translational axis (the FDP boundaries)"]
     return []
 
@@ -265,12 +267,12 @@ def _table(data: Mapping, key: str, where, problems: list) -> Mapping:
 
 def _band(value, where, problems) -> tuple:
     if value is None:
-        return (0.2, 20.0)
+        return FIGURE_BAND
     if not (isinstance(value, list) and len(value) == 2
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
             and 0 < value[0] < value[1] <= 80):
         problems.append(f"{where}: band must be [low, high] with 0 < low < high <= 80 Hz, got {clip(repr(value), 60)}")
-        return (0.2, 20.0)
+        return FIGURE_BAND
     return (float(value[0]), float(value[1]))
 
 
@@ -503,8 +505,8 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
         else:
             optimum[par] = float(value)
     method = str(data.get("method", "auto"))
-    if method not in ("auto", "linear", "eqlin"):
-        problems.append(f"{where('method')}: method must be auto, linear or eqlin, got {method!r}")
+    if method_problem(method, SPECTRAL_METHODS):
+        problems.append(f"{where('method')}: {method_problem(method, SPECTRAL_METHODS)}")
     penalty = data.get("penalty", "rising")
     if penalty not in PENALTIES:
         problems.append(f"{where('penalty')}: penalty must be one of {', '.join(PENALTIES)} (Hooke-Jeeves' penalty: "
@@ -659,7 +661,7 @@ class ProblemEvaluator:
     def linearize(self, num):
         """``(linear model, converged)``: *num* itself when linear (or the method is ``linear``), else its
         Gaussian linearization under the problem's excitation, the variances integrated off the grid."""
-        if not num.nonlinear_laws or self.problem.method == "linear":
+        if resolve_method(self.problem.method, num) == "linear":
             return num, True
         lin, g = gaussian_linearized_model(num, self.psd, self.f, spectrum=self.spectrum)
         return lin, bool(g.converged.all())
@@ -686,7 +688,7 @@ class ProblemEvaluator:
         converged = converged and integrals[1]
         objective_frequency = None
         if o.kind == "rss_iso":
-            crit = RIDE_AXES[o.axis][0] if o.axis else "vertical"
+            crit = RIDE_AXES[o.axis].criterion if o.axis else "vertical"
             s = resp.psd(out, self.rss_f)
             objective = float(math.sqrt(np.sum((s - iso85.boundary_psd(crit, o.hours, self.rss_f)) ** 2)))
         elif o.kind == "peak_psd":
@@ -751,11 +753,11 @@ class ProblemEvaluator:
         floors = self.model.spec.ride.get("floor", {})
         out = []
         for a in self._criterion_axes(c, axis):
-            for w in (RIDE_AXES[a][1], *c.weightings(a)):
-                out.append((("w", a, w), ("acceleration", operator[a], w)))
+            kind, name, own = weighted_item(num, operator[a], a)
+            for w in (own, *c.weightings(a)):
+                out.append((("w", a, w), (kind, name, w)))
             if c.reads_floor and a in floors:
-                out.append((("floor", a), ("input" if floors[a] in num.inputs else "acceleration", floors[a],
-                                           RIDE_AXES[a][1])))
+                out.append((("floor", a), weighted_item(num, floors[a], a)))
         return out
 
     def _criterion(self, kind: str, axis: str | None, ms: dict, what: str) -> float:
