@@ -1,0 +1,82 @@
+"""The numbers of every bundled model's nonlinear laws, unchanged by the law table (issue 24 A).
+
+``tests/data/law_numbers.json`` was recorded by :func:`nonlinear_numbers` (``python tests/test_law_numbers.py
+--record``) on the code before the force laws moved into the law table (commit 4482ab0): the harmonic
+linearization (compiled single-link kernel and the general path) at three amplitudes, the Gaussian
+linearization, and the fixed-step and adaptive simulations of each bundled model with nonlinear laws, two
+with their stops made tight so that the stops' equivalent stiffness is exercised.  Every number must agree
+within 1e-12 of its array's scale.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import symride
+from symride.nonlinear.eqlin import gaussian_linearization, harmonic_linearization
+from symride.nonlinear.simulate import DormandPrince, Simulator
+
+DATA = Path(__file__).parent / "data" / "law_numbers.json"
+MODELS = ["seat_bounce", "seat_lateral", "seat_longitudinal", "seat_onoff", "seat_pitch", "seat_roll"]
+CASES = [(n, {}) for n in MODELS] + [("seat_bounce", {"dz": 0.012}), ("seat_lateral", {"dy": 0.012})]
+
+
+def case_id(name, over):
+    return name + "".join(f"_{k}={v}" for k, v in over.items())
+
+
+def nonlinear_numbers(name: str, over: dict) -> dict:
+    """Harmonic, Gaussian and simulated numbers of one bundled model (with parameter overrides *over*)."""
+    num = symride.load(name).numeric(**over)
+    inp, coord, link = num.inputs[0], num.coordinates[0], num.nonlinear_laws[0].link
+    rec = {}
+    f = np.geomspace(0.3, 20.0, 40)
+    for amp in (0.3, 2.0, 8.0):
+        for key, general in (("harmonic", False), ("general", True)):
+            r = harmonic_linearization(num, inp, amp, f, [coord, link], _force_general=general)
+            rec[f"{key}_{amp}"] = {"H": np.abs(r.H).ravel().tolist(), "U": r.amplitude_U.ravel().tolist(),
+                                   "c": r.c_eq.ravel().tolist(), "k": r.k_eq.ravel().tolist()}
+    fg = np.geomspace(0.5, 20.0, 200)
+    g = gaussian_linearization(num, symride.get_excitation("iso_tractor_class2", fg), [coord, link], fg)
+    rec["gaussian"] = {"ms": [float(np.trapezoid(g.psd[o], fg)) for o in (coord, link)],
+                       "c": g.linearization.c_eq[0].tolist(), "k": g.linearization.k_eq[0].tolist()}
+    for control in (["passive", "scheme1", "skyhook"] if name == "seat_onoff" else ["passive"]):
+        sim = Simulator(num, control)
+        h = sim.harmonic(inp, 2.0, 1.7, coord, samples_per_period=200, max_periods=12)
+        w = 2 * np.pi * np.array([0.9, 1.7, 3.1])
+        ca = np.zeros((3, len(num.inputs)), dtype=complex)
+        ca[:, 0] = [3.0, -2.0j, 1.0 + 1.0j]
+        t = np.arange(801) / 200.0
+        res = sim.run(t, w, ca)
+        res2 = sim.run(t[:201], w, ca, integrator=DormandPrince())
+        rec[f"simulate_{control}"] = {"peak": [h.peak], "first": [h.first_harmonic],
+                                      "rms": [float(np.sqrt(np.mean(res.output(coord) ** 2)))],
+                                      "rms_link": [float(np.sqrt(np.mean(res.output(link, "displacement") ** 2)))],
+                                      "forces": res.forces[::50].ravel().tolist(),
+                                      "dopri": res2.output(coord)[::20].tolist()}
+    return rec
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    return json.loads(DATA.read_text())
+
+
+@pytest.mark.parametrize("name, over", CASES, ids=[case_id(*c) for c in CASES])
+def test_numbers_unchanged(recorded, name, over):
+    expected = recorded[case_id(name, over)]
+    got = nonlinear_numbers(name, over)
+    assert sorted(got) == sorted(expected)
+    for key, fields in expected.items():
+        for field, values in fields.items():
+            values = np.asarray(values, dtype=float)
+            scale = float(np.max(np.abs(values), initial=0.0))
+            np.testing.assert_allclose(got[key][field], values, rtol=1e-12, atol=1e-12 * scale,
+                                       err_msg=f"{case_id(name, over)} {key}.{field}")
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
+    DATA.write_text(json.dumps({case_id(*c): nonlinear_numbers(*c) for c in CASES}, indent=0) + "\n")
