@@ -87,9 +87,12 @@ class CompiledModel:
         matrices.append(sp.Matrix([list(b) for _, b in rows]).reshape(len(rows), m) if m
                         else sp.zeros(len(rows), 0))
         self._law_slots: list[tuple[int, int, str, str]] = []
+        #: every law (link index, law index, kind), one with no coefficients as well
+        self._law_keys: list[tuple[int, int, str]] = []
         law_exprs = []
         for li, link in enumerate(symbolic.links):
             for ki, law in enumerate(link.laws):
+                self._law_keys.append((li, ki, law.kind))
                 for cname, expr in law.params.items():
                     self._law_slots.append((li, ki, law.kind, cname))
                     law_exprs.append(expr)
@@ -149,11 +152,10 @@ class CompiledModel:
         for name, shape, array in zip(MATRIX_NAMES + ("Y", "Y0"), self._shapes, arrays):
             result[name] = array.reshape(shape)
         coeffs = values[self._n_entries:-1]
-        grouped: dict[tuple[int, int], dict] = {}
-        kinds: dict[tuple[int, int], str] = {}
+        grouped: dict[tuple[int, int], dict] = {(li, ki): {} for li, ki, _ in self._law_keys}
+        kinds = {(li, ki): kind for li, ki, kind in self._law_keys}
         for (li, ki, kind, cname), value in zip(self._law_slots, coeffs):
-            grouped.setdefault((li, ki), {})[cname] = float(value)
-            kinds[(li, ki)] = kind
+            grouped[(li, ki)][cname] = float(value)
         result["laws"] = [LawCoefficients(self.symbolic.links[li].name, li, kinds[(li, ki)], ki, vals)
                           for (li, ki), vals in grouped.items()]
         result["derived"] = derived

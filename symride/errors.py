@@ -24,6 +24,7 @@ __all__ = [
     "NotAvailableError",
     "LinearizationError",
     "OutputFileError",
+    "ForceLawError",
 ]
 
 #: the message of an error lists at most this many problems (``problems`` keeps all)
@@ -87,6 +88,11 @@ class NotAvailableError(SymrideError, NotImplementedError):
 
 class LinearizationError(SymrideError, ValueError):
     """Invalid input to a linearization or a harmonic excitation (amplitude, frequency, input or output names)."""
+
+
+class ForceLawError(SymrideError, ValueError):
+    """A force law that cannot be used: an unknown kind, a kind without numeric physics, a law class or
+    law data (a measured table, an air spring's volume) that is invalid."""
 
 
 class OutputFileError(SymrideError, OSError):

@@ -33,6 +33,7 @@ from .analysis.spectra import ModelSpectra, PSDResponse, as_cross_spectra, outpu
 from .analysis.statespace import state_matrices, to_statespace
 from .codegen import LawCoefficients, compile_model
 from .errors import NumericModelError, ParameterError
+from .symbolic.laws import force_law_class
 from .symbolic.quantities import QUANTITIES, plain_number
 from .symbolic.system import SymbolicModel
 
@@ -150,7 +151,7 @@ class NumericModel:
     @property
     def nonlinear_laws(self) -> list[LawCoefficients]:
         """Coefficients of the nonlinear force laws (ignored by the linear analysis)."""
-        return [law for law in self.laws if law.kind not in ("spring", "damper")]
+        return [law for law in self.laws if not force_law_class(law.kind, f"model {self.name!r}").linear]
 
     @property
     def output_names(self) -> list[str]:
@@ -348,7 +349,7 @@ class NumericModel:
         for key, arr in (("C", C), ("K", K), ("Cf", Cf), ("Kf", Kf)):
             arr.setflags(write=False)
             setattr(new, key, arr)
-        new.laws = [l for l in self.laws if l.kind in ("spring", "damper")]
+        new.laws = [l for l in self.laws if force_law_class(l.kind, f"model {self.name!r}").linear]
         new.set_name = f"{self.set_name} ({label})"
         return new
 

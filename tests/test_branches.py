@@ -8,7 +8,7 @@ from numpy.testing import assert_allclose
 
 import symride
 from symride.cli import main
-from symride.nonlinear.eqlin import NonlinearLinks, _coefficients, _receptance_with, harmonic_linearization
+from symride.nonlinear.eqlin import NonlinearLinks, _receptance_with, harmonic_linearization
 from symride.nonlinear.simulate import Simulator
 
 A = 2.0
@@ -43,7 +43,7 @@ def test_every_branch_reproduces_its_own_amplitude(seat, lin):
     nl = NonlinearLinks(seat)
     for b in lin.branches:
         w = np.array([2 * np.pi * b.freq_hz])
-        c, k = _coefficients(nl, 0, w, np.array([b.U]), True)
+        c, k = nl.harmonic(0, w, np.array([b.U]))
         H = _receptance_with(seat, nl.G, nl.G0, c[:, None], k[:, None], w)[0, :, 0]
         deflection = abs(nl.G[0] @ H - nl.G0[0, 0]) * A / w[0] ** 2
         assert_allclose(deflection, b.U, rtol=1e-6)

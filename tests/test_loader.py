@@ -325,7 +325,7 @@ def test_a_left_out_entry_is_reported_once_and_nothing_that_uses_it(old, new, me
     ('base = "nominal"', 'base = "nominl"', "did you mean nominal?"),
     ("values = { k = 80000.0 }", "values = { kk = 80000.0 }", "did you mean k"),
     ('[sets.stiff]', '[sets.stiff.assumed]\nmm = "a guess"\n[sets.stiff]', "did you mean m?"),
-    ('k = { quantity = "stiffness" }', 'k = { quantity = "stifness" }', "did you mean stiffness?"),
+    ('k = { quantity = "stiffness" }', 'k = { quantity = "stifness" }', "did you mean stiffness or cubic_stiffness?"),
     ('[["x0", "seat_x"]]', '[["X0", "seat_x"]]', "did you mean x0?"),
     ('[["x0", "seat_x"]]', '[["x0", "seatx"]]', "did you mean seat_x?"),
     ('suspension = ["mount"]', 'suspension = ["Mount"]', "did you mean mount?"),

@@ -11,7 +11,7 @@ from symride.nonlinear.control import ControlLawError, control_law
 from symride.nonlinear.describing import (coulomb_c_eq, coulomb_energy, orifice_c_eq, orifice_energy,
                                           stop_k_eq)
 from symride.analysis.frequency import receptance
-from symride.nonlinear.eqlin import LinearizationError, NonlinearLinks, _coefficients, harmonic_linearization
+from symride.nonlinear.eqlin import LinearizationError, NonlinearLinks, harmonic_linearization
 from symride.nonlinear.single_link import reference_damping, reference_solutions
 from symride.nonlinear.simulate import RK4, DormandPrince, SimulationError, Simulator
 from symride.excitation.timeseries import sine_series, welch
@@ -240,8 +240,7 @@ def test_single_link_kernel_coefficients_equal_the_describing_functions(name, in
     num = symride.load(name).numeric("optimal")
     f = np.geomspace(0.3, 20, 200)
     r = harmonic_linearization(num, inp, amplitude, f)
-    c, k = _coefficients(NonlinearLinks(num), 0, 2 * np.pi * f, np.where(r.locked[:, 0], 0.0, r.amplitude_U[:, 0]),
-                         True)
+    c, k = NonlinearLinks(num).harmonic(0, 2 * np.pi * f, np.where(r.locked[:, 0], 0.0, r.amplitude_U[:, 0]))
     assert_allclose(r.c_eq[:, 0], c, rtol=1e-14)
     assert_allclose(r.k_eq[:, 0], k, rtol=1e-14, atol=1e-12)
 

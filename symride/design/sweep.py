@@ -49,6 +49,7 @@ from .._io import csv_text, excerpt, write_text_atomic
 from ..errors import SymrideError
 from ..excitation.library import get_excitation
 from ..excitation.spectrum import PSD
+from ..laws import law_physics
 from ..model import Model
 from ..registry import load
 from ..symbolic.quantities import plain_number
@@ -185,8 +186,8 @@ def evaluate_design(task: _Task) -> dict:
 def _stop_travels(model: Model, set_name: str, overrides) -> dict:
     """Half-travel of every link with stops (the deflection at which they engage)."""
     num = model.numeric(set_name, **overrides)
-    return {law.link: 0.5 * law.values["travel"] for law in num.nonlinear_laws
-            if law.kind == "stop" and "travel" in law.values}
+    engaging = ((law.link, law_physics(num, law).engages_at) for law in num.nonlinear_laws)
+    return {link: at for link, at in engaging if at is not None}
 
 
 @dataclass(frozen=True)

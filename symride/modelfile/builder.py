@@ -29,21 +29,25 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from .._io import clip, excerpt
-from ..errors import ModelError, ModelFileError
+from ..errors import ForceLawError, ModelError, ModelFileError
 from .._names import did_you_mean, name_problem, qualify, valid_qualified_name
 from ..symbolic.compose import Namespaced, compose_models, namespace_model
 from ..symbolic.dimensions import dimension_of_quantity
 from ..symbolic.elements import Body, Link, Output
-from ..symbolic.laws import FORCE_LAWS, SemiActiveDamper
+from ..laws import FORCE_LAWS
+from ..symbolic.laws import force_law_class
 from ..symbolic.quantities import QUANTITIES, Coordinate, Parameter, plain_number
 from ..symbolic.system import SymbolicModel
 from .exprparse import parse_expression
 from .spec import RIDE_AXIS_NAMES, RIDE_KEYS, RIDE_POINTS, ModelSpec, ParameterSet, source_problem
 
-__all__ = ["ModelBuilder", "LINK_LAW_KEYS"]
+__all__ = ["ModelBuilder", "link_law_keys"]
 
-#: keys of a link entry that name force laws (the FORCE_LAWS kinds)
-LINK_LAW_KEYS = tuple(FORCE_LAWS)
+
+def link_law_keys() -> tuple[str, ...]:
+    """The keys of a link entry that name force laws: the law table's kinds when asked (a law registered
+    after import is one), sorted."""
+    return tuple(sorted(FORCE_LAWS))
 
 
 def _where(loc: tuple) -> str:
@@ -138,8 +142,8 @@ class ModelBuilder:
         """
         unknown = sorted(set(laws) - set(FORCE_LAWS))
         if unknown:
-            raise TypeError(f"link {name!r}: unknown force law(s) {unknown}{did_you_mean(unknown[0], FORCE_LAWS)} "
-                            f"(valid: {sorted(FORCE_LAWS)})")
+            raise ForceLawError(f"link {name!r}: unknown force law(s) {unknown}{did_you_mean(unknown[0], FORCE_LAWS)} "
+                                f"(valid: {', '.join(link_law_keys())})")
         self._links.append(_Pending("links", dict(name=name, deflection=deflection,
                                                   description=description, laws=laws), ("links", name)))
 
@@ -233,14 +237,17 @@ class ModelBuilder:
             return None
 
     def _build_law(self, kind, value, symbols, loc):
-        cls = FORCE_LAWS[kind]
+        cls = force_law_class(kind, ".".join(map(str, loc)))
         names = list(cls.coefficients)
         extra = {}
         if isinstance(value, Mapping):
             value = dict(value)
-            if cls is SemiActiveDamper:
-                extra["form"] = value.pop("form", "orifice")
-                extra["control"] = f"u_{loc[1]}"     # the control variable is named after the link
+            options = {k: value.pop(k) for k in cls.options if k in value}
+            try:      # a form, a file (read relative to the model file here): the law's own reading
+                extra = cls.model_file_options(options, link=str(loc[1]), source=self.source)
+            except (TypeError, ValueError) as exc:
+                self.problems.append((loc, str(exc)))
+                return None
             unknown = sorted(set(value) - set(names))
             missing = sorted(set(names) - set(value))
             if unknown or missing:
@@ -248,6 +255,9 @@ class ModelBuilder:
                 self.problems.append((loc, f"{kind} takes {names}; unknown {unknown}{hint}, missing {missing}"))
                 return None
             raw = value
+        elif cls.options:
+            self.problems.append((loc, f"{kind} needs a table with {names + list(cls.options)}, got {clip(repr(value), 60)}"))
+            return None
         elif len(names) == 1:
             raw = {names[0]: value}
         else:

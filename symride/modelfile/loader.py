@@ -19,7 +19,7 @@ from pathlib import Path
 from .._io import clip, excerpt, read_user_file
 from ..errors import ModelError, ModelFileError
 from ..symbolic.quantities import QUANTITIES
-from .builder import LINK_LAW_KEYS, ModelBuilder
+from .builder import ModelBuilder, link_law_keys
 from .compose import COMPOSE_KEYS, fill_composition, own_parameters
 from .files import bundled_dir, check_keys, read_model_data, read_with_bases
 from .spec import RIDE_KEYS, RIDE_POINTS, ModelSpec
@@ -33,7 +33,7 @@ _TOP = {"name", "title", "description", "thesis", "extends", "coordinates", "inp
 _VAR_KEYS = {"name", "quantity", "description", "display"}
 _PARAM_KEYS = {"quantity", "description", "display", "derived", "unit"}
 _BODY_KEYS = {"name", "mass", "translation", "rotation", "description"}
-_LINK_KEYS = {"name", "deflection", "description", *LINK_LAW_KEYS}
+_LINK_KEYS = {"name", "deflection", "description"}   # and the law table's kinds (link_law_keys)
 _OUTPUT_KEYS = {"name", "expr", "quantity", "description"}
 _SET_KEYS = {"description", "base", "values", "assumed", "submodels", "sources"}
 _BARE_OR_QUOTED = r"""(?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*')"""
@@ -206,7 +206,7 @@ def _named(data: Mapping, kind: str, builder: ModelBuilder, problems: list, requ
     for i, entry in enumerate(_entries(data, kind, problems)):
         name = entry.get("name")
         loc = (kind, name if isinstance(name, str) else i)
-        check_keys(entry, _KEYS[kind], loc, problems)
+        check_keys(entry, _KEYS[kind] | set(link_law_keys()) if kind == "links" else _KEYS[kind], loc, problems)
         missing = [k for k in ("name", *required) if k not in entry]
         if missing:
             problems.append((loc, f"entry without {' and '.join(missing)} (a{'n' if kind[0] in 'aeiou' else ''} "
@@ -268,7 +268,8 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
         builder.body(name, mass=entry.get("mass"), translation=entry.get("translation", []),
                      rotation=entry.get("rotation", []), description=entry.get("description", ""))
     for name, loc, entry in _named(data, "links", builder, problems, ("deflection",)):
-        laws = {k: v for k, v in entry.items() if k in LINK_LAW_KEYS}
+        kinds = link_law_keys()
+        laws = {k: v for k, v in entry.items() if k in kinds}
         bad = [k for k, v in laws.items()
                if isinstance(v, bool) or not isinstance(v, (str, int, float, Mapping))]
         for k in bad:

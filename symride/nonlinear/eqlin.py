@@ -39,14 +39,13 @@ from ..errors import LinearizationError
 from ..excitation.harmonic import base_acceleration_amplitude
 from ..analysis.frequency import QUANTITY_ORDER
 from ..numeric import NumericModel
-from .describing import C_EQ_MAX, coulomb_c_eq, orifice_c_eq, stop_k_eq
+from ..laws import LawPhysics, law_physics
+from .describing import C_EQ_MAX
 from .single_link import reference_damping, solve_single_link
 
-# scipy.optimize only for the direct fixed-point solve, which few linearizations need, and scipy.special only
-# for the Gaussian linearization's stops: loaded on first use (importing them cost 0.26 s and 0.12 s of every
-# eqlin command's start)
+# scipy.optimize only for the direct fixed-point solve, which few linearizations need: loaded on first use
+# (importing it cost 0.26 s of every eqlin command's start)
 optimize = lazy_loader.load("scipy.optimize", suppress_warning=True)
-special = lazy_loader.load("scipy.special", suppress_warning=True)
 
 __all__ = ["LinearizationError", "EqlinResult", "NonlinearLinks", "harmonic_linearization",
            "stochastic_linearization", "gaussian_linearization", "gaussian_linearized_model", "StochasticResult",
@@ -54,44 +53,71 @@ __all__ = ["LinearizationError", "EqlinResult", "NonlinearLinks", "harmonic_line
 
 
 class NonlinearLinks:
-    """The nonlinear laws of a numeric model grouped by link, as arrays.
+    """The nonlinear laws of a numeric model grouped by link, with their physics (the law table's).
 
     Attributes
     ----------
     links : list of int
         Indices (into ``num.G``) of links carrying nonlinear laws.
-    coulomb, orifice, stop_k, stop_travel, semi_on, semi_off : (L,) arrays
-        Coefficients per nonlinear link (0 where the law is absent).
+    names : list of str
+    physics : list of list of LawPhysics
+        The laws of each such link (:class:`symride.laws.LawPhysics`): what each contributes to the
+        link's equivalent coefficients.
+    lock_force : (L,) array
+        The force up to which each link's laws hold it rigid (friction; 0: it always yields).
+    k_ref : (L,) array
+        The scale of each link's equivalent stiffness (the stops' stiffness), for the convergence tests.
     """
 
     def __init__(self, num: NumericModel):
         idx = sorted({law.link_index for law in num.nonlinear_laws})
         self.links = idx
         self.names = [num.symbolic.links[i].name for i in idx]
-        L = len(idx)
-        self.coulomb = np.zeros(L)
-        self.orifice = np.zeros(L)
-        self.stop_k = np.zeros(L)
-        self.stop_travel = np.full(L, np.inf)
-        self.semi_on = np.zeros(L)
-        self.semi_off = np.zeros(L)
+        self.physics: list[list[LawPhysics]] = [[] for _ in idx]
         for law in num.nonlinear_laws:
-            j = idx.index(law.link_index)
-            if law.kind == "coulomb":
-                self.coulomb[j] += law.values["F"]
-            elif law.kind == "orifice":
-                self.orifice[j] += law.values["Cv"]
-            elif law.kind == "stop":
-                if law.values["travel"] <= 0:
-                    raise LinearizationError(f"link {self.names[j]!r}: stop travel must be > 0, "
-                                             f"got {law.values['travel']}")
-                self.stop_k[j] = law.values["Ks"]
-                self.stop_travel[j] = law.values["travel"]
-            elif law.kind == "semiactive":
-                self.semi_on[j] = law.values["c_on"]
-                self.semi_off[j] = law.values["off_fraction"]
+            self.physics[idx.index(law.link_index)].append(law_physics(num, law))
+        self.lock_force = np.array([sum(p.lock_force for p in laws) for laws in self.physics], dtype=float)
+        self.k_ref = np.array([sum(p.stiffness_scale for p in laws) for laws in self.physics], dtype=float)
         self.G = num.G[idx]
         self.G0 = num.G0[idx]
+
+    def harmonic(self, j: int, w, U) -> tuple[np.ndarray, np.ndarray]:
+        """``(c, k)`` of link *j* at amplitudes *U* (frequencies *w*): its laws' describing functions, summed,
+        the damping capped at :data:`~symride.nonlinear.describing.C_EQ_MAX`."""
+        c = np.zeros_like(U)
+        k = np.zeros_like(U)
+        for p in self.physics[j]:
+            cj, kj = p.harmonic(w, U)
+            c = c + cj
+            k = k + kj
+        return np.minimum(c, C_EQ_MAX), k
+
+    def gaussian(self, sigma_d: np.ndarray, sigma_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(c, k)`` of every link (L,) for deflection and rate rms *sigma_d*, *sigma_v* (L,): its laws'
+        statistical linearizations, summed, the damping capped at C_EQ_MAX."""
+        c = np.zeros(len(self.links))
+        k = np.zeros(len(self.links))
+        for j, laws in enumerate(self.physics):
+            for p in laws:
+                cj, kj = p.gaussian(float(sigma_d[j]), float(sigma_v[j]))
+                c[j] += cj
+                k[j] += kj
+        return np.minimum(c, C_EQ_MAX), k
+
+    def single_link_terms(self) -> tuple[float, float, float, float] | None:
+        """``(F, Cv, Ks, delta)`` of the one nonlinear link for the compiled single-link kernel, or None when
+        a law of it has no terms there (the general path linearizes it)."""
+        F = Cv = Ks = 0.0
+        delta = math.inf
+        for p in self.physics[0]:
+            terms = p.single_link_terms()
+            if terms is None:
+                return None
+            F += terms.get("F", 0.0)
+            Cv += terms.get("Cv", 0.0)
+            if "Ks" in terms:
+                Ks, delta = terms["Ks"], terms["delta"]
+        return F, Cv, Ks, delta
 
 
 def nonlinear_links(num: NumericModel) -> NonlinearLinks:
@@ -233,13 +259,6 @@ def _base_deflections(num, G, G0, w):
     return GX[:, :, :L], (GX[:, :, L:] - G0[None]) / (-(w**2))[:, None, None]
 
 
-def _coefficients(nl, j, w, U, semi_passive):
-    c = coulomb_c_eq(nl.coulomb[j], w, U) if nl.coulomb[j] > 0 else np.zeros_like(U)
-    c = c + orifice_c_eq(nl.orifice[j] + (nl.semi_on[j] if semi_passive else 0.0), w, U)
-    k = stop_k_eq(nl.stop_k[j], nl.stop_travel[j], U) if nl.stop_k[j] > 0 else np.zeros_like(U)
-    return np.minimum(c, C_EQ_MAX), k
-
-
 def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freqs_hz,
                            outputs: Sequence[str] | None = None, *, amplitude_kind: str = "acceleration",
                            rtol: float = 1e-8, max_iter: int = 200, _force_general: bool = False,
@@ -282,8 +301,9 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
     X0 = amp / w**2                                     # base displacement amplitude
     amp_out = float(amp[0]) if (amp == amp[0]).all() else amp.copy()
     L = len(nl.links)
-    if L == 1 and not _force_general:
-        s = solve_single_link(num, nl, j_in, f, X0, outputs, rows_q, rows_q0, rtol, max_iter, _branches)
+    terms = nl.single_link_terms() if L == 1 and not _force_general else None
+    if terms is not None:
+        s = solve_single_link(num, nl, j_in, f, X0, outputs, rows_q, rows_q0, rtol, max_iter, _branches, terms)
         return EqlinResult(f, input, amp_out, outputs, s.Y, nl.names, s.U[:, None], s.c[:, None], s.k[:, None],
                            s.locked[:, None], s.converged, s.iterations, num.name, s.stick_slip[:, None], s.branches)
 
@@ -309,7 +329,7 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
             for j in range(L):
                 Uj, lk, ok, it = _solve_link(j, nl, w, U, c, k, amplitudes, rtol, max_iter)
                 U[:, j], locked[:, j] = Uj, lk
-                c[:, j], k[:, j] = _coefficients(nl, j, w, np.where(lk, 0.0, Uj), True)
+                c[:, j], k[:, j] = nl.harmonic(j, w, np.where(lk, 0.0, Uj))
                 c[lk, j] = C_EQ_MAX
                 converged &= ok
                 total_iter += it
@@ -324,12 +344,12 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
     # (Den Hartog): no equivalent-linear solution exists, and the rigid response is reported, flagged.
     stick_slip = np.zeros_like(locked)
     for j in range(L):
-        if not np.any(locked[:, j]) or nl.coulomb[j] <= 0:
+        if not np.any(locked[:, j]) or nl.lock_force[j] <= 0:
             continue
         rigid = c.copy()
         rigid[:, j] = C_EQ_MAX
         force = C_EQ_MAX * w * amplitudes(rigid, k)[0][:, j]
-        stick_slip[:, j] = locked[:, j] & (force > nl.coulomb[j] * (1.0 + 1e-9))
+        stick_slip[:, j] = locked[:, j] & (force > nl.lock_force[j] * (1.0 + 1e-9))
     locked &= ~stick_slip
     Hj = (_receptance_with(num, nl.G, nl.G0, c, k, w) if L else
           _receptance_with(num, nl.G, nl.G0, np.zeros((f.size, 0)), np.zeros((f.size, 0)), w))[:, :, j_in]
@@ -413,7 +433,7 @@ def _solve_link(j, nl, w, U, c, k, amplitudes, rtol, max_iter):
     cc, kk = c.copy(), k.copy()
 
     def rho(Uj):
-        cc[:, j], kk[:, j] = _coefficients(nl, j, w, Uj, True)
+        cc[:, j], kk[:, j] = nl.harmonic(j, w, Uj)
         amp, _ = amplitudes(cc, kk)
         return amp[:, j] / Uj
 
@@ -427,7 +447,7 @@ def _solve_link(j, nl, w, U, c, k, amplitudes, rtol, max_iter):
         hi = np.where(grow, hi * 10.0, hi)
         r_hi = np.where(grow, rho(hi), r_hi)
     # the smallest amplitude worth trying: friction's c_eq still 100 times below its cap
-    floor = np.maximum(400.0 * nl.coulomb[j] / (math.pi * w * C_EQ_MAX), hi * 1e-12)
+    floor = np.maximum(400.0 * nl.lock_force[j] / (math.pi * w * C_EQ_MAX), hi * 1e-12)
     lo = np.maximum(np.minimum(U[:, j], hi) * 0.25, floor)
     r_lo = rho(lo)
     for _ in range(60):
@@ -437,7 +457,7 @@ def _solve_link(j, nl, w, U, c, k, amplitudes, rtol, max_iter):
         lo = np.where(shrink, np.maximum(lo * 0.1, floor), lo)
         r_lo = np.where(shrink, rho(lo), r_lo)
     locked = r_lo < 1.0              # even the smallest amplitude is not sustained: friction locks the link
-    if nl.coulomb[j] == 0:
+    if nl.lock_force[j] == 0:
         locked[:] = False
     a, b = np.log(lo), np.log(hi)
     fa, fb = np.log(np.maximum(r_lo, 1e-300)), np.log(np.maximum(r_hi, 1e-300))
@@ -604,7 +624,7 @@ def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None
     w = 2 * np.pi * f
     L = len(nl.links)
     A, D0 = _base_deflections(num, nl.G, nl.G0, w) if base is None else base
-    k_scale = np.maximum(nl.stop_k, 1.0)
+    k_scale = np.maximum(nl.k_ref, 1.0)
     weights_rate = weights * w**2
 
     def expected_slopes(c, k):
@@ -613,12 +633,8 @@ def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None
         P = _deflection_psds(A, D0, S_in, w, c, k)                                     # deflection PSDs
         var_d, var_v = weights @ P, weights_rate @ P
         s_d, s_v = np.sqrt(np.maximum(var_d, 1e-300)), np.sqrt(np.maximum(var_v, 1e-300))
-        c_new = (nl.coulomb * math.sqrt(2 / math.pi) / s_v
-                 + 2 * math.sqrt(2 / math.pi) * (nl.orifice + nl.semi_on) * s_v)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            z = np.where(np.isfinite(nl.stop_travel), nl.stop_travel / 2 / s_d, np.inf)
-        k_new = nl.stop_k * np.where(np.isfinite(z), special.erfc(np.where(np.isfinite(z), z, 0.0) / math.sqrt(2)), 0.0)
-        return np.minimum(c_new, C_EQ_MAX), k_new, var_d
+        c_new, k_new = nl.gaussian(s_d, s_v)
+        return c_new, k_new, var_d
 
     def log_c(c):
         return np.log(np.maximum(c, 1e-300))
@@ -716,7 +732,7 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
             num, nl, fq, S, weights, rtol, max_iter, start=(c, k), base=base)
         its += it
         change = max(float(np.max(np.abs(c_new - c) / np.maximum(np.abs(c_new), 1e-300), initial=0.0)),
-                     float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.stop_k), 1e-300),
+                     float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.k_ref), 1e-300),
                                   initial=0.0)))
         c, k = c_new, k_new
         if change <= ROUND_RTOL and q.converged:

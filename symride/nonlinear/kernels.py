@@ -23,6 +23,13 @@ force that keeps the link's relative acceleration at zero, as long as that
 force does not exceed the friction limit; otherwise it slides with the limit
 force.  So friction locks a link when the drive cannot overcome it.
 
+A law without a hand-written kernel here (the law table's ``KIND_COMPILED``:
+the cubic spring, the air spring, a measured table, a user's law) is called
+through its compiled force ``f(d, v, p)`` (:mod:`symride.laws.physics`), all
+of a model's chained into one dispatch function (:func:`compiled_laws`) that
+the kernels receive; without such laws they receive the integer 0 and are the
+shipped, disk-cached kernels.
+
 Semi-active dampers call a control law, a jitted function
 ``law(v_abs, v_rel, d) -> fraction`` giving the damper coefficient as a
 fraction of ``c_on`` (see :mod:`symride.nonlinear.control`); the skyhook law
@@ -44,17 +51,22 @@ linked into the integrator) and seven numpy constructors.
 
 from __future__ import annotations
 
+import functools
 import math
 
+import numba
 import numpy as np
 from numba import types
 from numba.extending import overload
 from .._jit import njit
 
-__all__ = ["KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI", "rk4", "dopri", "accelerations",
-           "base_motion", "base_table"]
+from ..laws.physics import KIND_COMPILED, KIND_COULOMB, KIND_ORIFICE, KIND_SEMI, KIND_STOP
 
-KIND_COULOMB, KIND_ORIFICE, KIND_STOP, KIND_SEMI = 1, 2, 3, 4
+#: the law codes the right-hand side knows (the law table's LawPhysics.kernel_code)
+KERNEL_CODES = (KIND_COULOMB, KIND_ORIFICE, KIND_STOP, KIND_SEMI, KIND_COMPILED)
+
+__all__ = ["KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI", "KIND_COMPILED", "rk4", "dopri",
+           "accelerations", "base_motion", "base_table", "compiled_laws"]
 
 
 @njit(nogil=True, error_model="numpy", inline="always")   # typed inside _rhs: no library of its own
@@ -109,6 +121,51 @@ def _apply_law_impl(law, v_abs, v_rel, d):  # pragma: no cover - compiled
     def call(law, v_abs, v_rel, d):
         return law(v_abs, v_rel, d)
     return call
+
+
+def compiled_force(custom, slot, d, v, p):
+    """The force of the compiled law in *slot* (see :func:`compiled_laws`); 0 when *custom* is the integer 0."""
+    raise NotImplementedError  # pragma: no cover - replaced inside compiled code
+
+
+@overload(compiled_force, inline="always")
+def _compiled_force_impl(custom, slot, d, v, p):  # pragma: no cover - compiled
+    # chosen by the type of *custom*: the integer 0 (no compiled laws, the kernels as shipped and cached on
+    # disk) or the dispatch function of the model's compiled laws (a kernel compiled for it in the process)
+    if isinstance(custom, types.Integer):
+        def none(custom, slot, d, v, p):
+            return 0.0
+        return none
+
+    def call(custom, slot, d, v, p):
+        return custom(slot, d, v, p)
+    return call
+
+
+def _no_law(slot, d, v, p):  # pragma: no cover - compiled
+    return 0.0
+
+
+def _chain(force, rest):
+    """``dispatch(slot, d, v, p)``: *force* at slot 0, *rest* at slot - 1 beyond."""
+    def dispatch(slot, d, v, p):  # pragma: no cover - compiled
+        if slot == 0:
+            return force(d, v, p)
+        return rest(slot - 1, d, v, p)
+    return numba.njit(nogil=True, error_model="numpy")(dispatch)
+
+
+@functools.cache
+def compiled_laws(forces: tuple):
+    """What the kernels receive for the compiled laws *forces* (numba functions ``f(d, v, p)``, one per
+    slot): the integer 0 when there are none, else one jitted ``dispatch(slot, d, v, p)`` (compiled in the
+    process on first use; a model's laws of one kind share their function)."""
+    if not forces:
+        return 0
+    fn = numba.njit(nogil=True, error_model="numpy")(_no_law)
+    for force in reversed(forces):
+        fn = _chain(force, fn)
+    return fn
 
 
 @njit(nogil=True, error_model="numpy")
@@ -227,7 +284,7 @@ def _base_at_impl(t, w, ca, table, x0, v0, a0):  # pragma: no cover - compiled
 # operations an evaluation, 96 of its 174 ns (measured; Dormand-Prince 60 s of the bounce seat
 # 19 -> 10 ms in the kernel, results identical).
 @njit(nogil=True, error_model="numpy", _nrt=False, inline="always")
-def _rhs(t, y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces, x0, v0, a0,
+def _rhs(t, y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0,
          table):
     # pragma: no cover - compiled
     base_at(t, w, ca, table, x0, v0, a0)
@@ -271,6 +328,8 @@ def _rhs(t, y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_s
                 f = p1[e] * (dl - half)
             elif dl < -half:
                 f = p1[e] * (dl + half)
+        elif kind[e] == KIND_COMPILED:
+            f = compiled_force(custom, int(p1[e]), dl, vl, pc[e])
         elif kind[e] == KIND_SEMI:
             va = forces[iv + l]
             frac = apply_law(law, va, vl, dl)
@@ -333,7 +392,7 @@ def _record(o, forces, x0, v0, a0, fo, bx, bv, ba):  # pragma: no cover - compil
 
 
 @njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
-def _rk4_kernel(y, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
+def _rk4_kernel(y, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law,
                 table, ts, ys, qdd, fe, X0, V0, A0, k, tmp, forces, x0, v0, a0):
     # pragma: no cover - compiled
     """Fixed-step RK4 from the state *y* (overwritten) every *every* steps (the first sample is t0), into the
@@ -366,7 +425,7 @@ def _rk4_kernel(y, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, ki
                 tmp[i] = y[i] + c * k[st - 1, i]
             src = tmp
             tt = t + c
-        _rhs(tt, src, k[st], n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces, x0, v0,
+        _rhs(tt, src, k[st], n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, forces, x0, v0,
              a0, table)
         if st == 0 and (s - 1) % every == 0:     # y is sample (s - 1) // every: record its first stage
             o = (s - 1) // every
@@ -402,7 +461,7 @@ def _sampled(n_out, n, m, kind):
     return np.empty((n_out, n)), np.empty((n_out, kind.size)), *(np.empty((n_out, m)) for _ in range(3))
 
 
-def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table):
+def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table):
     """Fixed-step RK4 every *every* steps (the first sample is t0): (times, states, q'', element forces, base
     x0, v0, a0) at the samples (see :func:`_rk4_kernel`; the arrays are allocated here, not in compiled code:
     each numpy constructor there is one more overload to compile on first use)."""
@@ -411,7 +470,7 @@ def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1,
     ts, ys = np.empty(n_out), np.empty((n_out, y0.size))
     sampled = _sampled(n_out, n, m, kind)
     _rk4_kernel(np.array(y0, dtype=float), t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1,
-                p2, w, ca, v_stick, law, table, ts, ys, *sampled, np.empty((4, y0.size)), np.empty(y0.size),
+                p2, custom, pc, w, ca, v_stick, law, table, ts, ys, *sampled, np.empty((4, y0.size)), np.empty(y0.size),
                 *_work(n, m, kind, G))
     return (ts, ys, *sampled)
 
@@ -444,7 +503,7 @@ _DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 /
 
 
 @njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
-def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca,
+def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca,
                   v_stick, law, table, ys, k, tmp, ynew, forces, x0, v0, a0):
     # pragma: no cover - compiled
     """Dormand-Prince 5(4) with error control from the state *y* (overwritten); outputs by its 4th-order dense
@@ -481,7 +540,7 @@ def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G,
                 for j in range(st):
                     acc += A[st, j] * k[j, i]
                 z[i] = y[i] + hh * acc
-            _rhs(t + c[st] * hh, z, k[st], n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law,
+            _rhs(t + c[st] * hh, z, k[st], n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law,
                  forces, x0, v0, a0, table)
         first = 1
         err = 0.0
@@ -529,38 +588,38 @@ def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G,
     return steps, 0
 
 
-def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick,
+def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick,
           law, table):
     """Dormand-Prince 5(4) with error control; outputs by its 4th-order dense output: (states, steps,
     status), status 0 (done), 1 (more than *max_steps* steps) or 2 (NaN); see :func:`_dopri_kernel`."""
     size = y0.size
     ys = np.empty((t_out.size, size))
     steps, status = _dopri_kernel(np.array(y0, dtype=float), t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf,
-                                  Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table, ys,
+                                  Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table, ys,
                                   np.empty((7, size)), np.empty(size), np.empty(size),
                                   *_work(n, ca.shape[1], kind, G))
     return ys, steps, status
 
 
 @njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
-def _accelerations_kernel(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table,
+def _accelerations_kernel(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table,
                           qdd, fe, X0, V0, A0, y, out, forces, x0, v0, a0):  # pragma: no cover - compiled
     """q'', element forces, base x0, v0, a0 at the sampled states into the caller's arrays (*y*, *out*,
     *forces*, *x0*, *v0*, *a0* scratch space)."""
     for s in range(ts.size):
         for i in range(y.size):      # a copy, not the row view ys[s]
             y[i] = ys[s, i]
-        _rhs(ts[s], y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, forces,
+        _rhs(ts[s], y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, forces,
              x0, v0, a0, table)
         for i in range(n):
             qdd[s, i] = out[n + i]
         _record(s, forces, x0, v0, a0, fe, X0, V0, A0)
 
 
-def accelerations(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table):
+def accelerations(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table):
     """(q'', element forces, base x0, v0, a0) at the sampled states."""
     m = ca.shape[1]
     sampled = _sampled(ts.size, n, m, kind)
-    _accelerations_kernel(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, w, ca, v_stick, law, table,
+    _accelerations_kernel(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table,
                           *sampled, np.empty(ys.shape[1]), np.empty(2 * n), *_work(n, m, kind, G))
     return sampled

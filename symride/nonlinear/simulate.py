@@ -27,11 +27,12 @@ from dataclasses import dataclass, field
 import lazy_loader
 import numpy as np
 
-from ..errors import SymrideError
+from ..errors import ForceLawError, SymrideError
 from ..excitation.spectrum import axis_of_input
 from ..excitation.timeseries import SineSeries, TimeHistory
 from ..numeric import NumericModel
 from . import kernels
+from ..laws import law_physics
 from .control import ControlLaw, control_law
 from ..excitation.harmonic import AMPLITUDE_KINDS, base_acceleration_amplitude
 from .eqlin import harmonic_linearization
@@ -49,8 +50,6 @@ MAX_STEPS_PER_PERIOD = 400_000
 MAX_RANDOM_STEPS = 50_000_000
 #: base excitations with more harmonics than this are tabulated (see kernels)
 TABLE_MIN_HARMONICS = 8
-_KINDS = {"coulomb": kernels.KIND_COULOMB, "orifice": kernels.KIND_ORIFICE, "stop": kernels.KIND_STOP,
-          "semiactive": kernels.KIND_SEMI}
 
 
 def _uniform_grid(w) -> tuple[float, float, np.ndarray] | None:
@@ -235,24 +234,34 @@ class Simulator:
             raise SimulationError(f"v_stick must be > 0, got {v_stick}")
         self.v_stick = float(v_stick)
         laws = num.nonlinear_laws
-        for law in laws:
-            if law.kind == "stop" and not law.values["travel"] > 0:
-                raise SimulationError(f"link {law.link!r}: stop travel must be > 0, got {law.values['travel']}")
+        # each law's physics (the law table's): its kernel by code with two numbers, or its compiled force in a
+        # slot of the model's dispatch function with its numbers in a row of pc
+        physics = [law_physics(num, l) for l in laws]
+        self.physics = physics
         self.laws = [f"{l.link}.{l.kind}" for l in laws]
         self._link = np.array([l.link_index for l in laws], dtype=np.int64)
-        self._kind = np.array([_KINDS[l.kind] for l in laws], dtype=np.int64)
-        first = {"coulomb": "F", "orifice": "Cv", "stop": "Ks", "semiactive": "c_on"}
-        second = {"stop": "travel", "semiactive": "off_fraction"}
-        self._p1 = np.array([l.values[first[l.kind]] for l in laws], dtype=float)
-        self._p2 = np.array([l.values.get(second.get(l.kind, ""), 0.0) for l in laws], dtype=float)
-        self._semi = [i for i, l in enumerate(laws) if l.kind == "semiactive"]
+        self._kind = np.array([p.kernel_code for p in physics], dtype=np.int64)
+        bad = [f"{p.where}: kernel code {p.kernel_code!r}" for p in physics if p.kernel_code not in kernels.KERNEL_CODES]
+        if bad:
+            raise ForceLawError([f"{b} is not a kernel of symride.nonlinear.kernels (valid: "
+                                 f"{', '.join(map(str, kernels.KERNEL_CODES))})" for b in bad])
+        compiled = [i for i, p in enumerate(physics) if p.kernel_code == kernels.KIND_COMPILED]
+        rows = {i: physics[i].kernel_params() for i in compiled}
+        self._pc = np.zeros((max(len(laws), 1), max([r.size for r in rows.values()] + [1])))
+        for i, r in rows.items():
+            self._pc[i, :r.size] = r
+        self._custom = kernels.compiled_laws(tuple(physics[i].compiled_force() for i in compiled))
+        two = [np.array([compiled.index(i), 0.0]) if i in rows else p.kernel_params() for i, p in enumerate(physics)]
+        self._p1 = np.array([t[0] for t in two], dtype=float)
+        self._p2 = np.array([t[1] for t in two], dtype=float)
+        self._semi = [i for i, p in enumerate(physics) if p.switched]
         self._Minv = np.linalg.inv(num.M)
         self._mats = tuple(np.ascontiguousarray(a, dtype=float) for a in (num.C, num.K, num.Cf, num.Kf, num.G, num.G0))
         K_stops = num.K.copy()
-        for l in laws:
-            if l.kind == "stop":
+        for l, p in zip(laws, physics):
+            if p.stiffness_bound:
                 g = num.G[l.link_index]
-                K_stops += l.values["Ks"] * np.outer(g, g)
+                K_stops += p.stiffness_bound * np.outer(g, g)
         # the fastest rate of the linear parts with the stops engaged: the highest undamped frequency, or the
         # decay rate of a heavily damped mode when that is larger (a light body on a stiff, well-damped link:
         # the biodynamic operator's cushion top, c/m ~ 1800 1/s, where the undamped bound alone left RK4
@@ -265,7 +274,7 @@ class Simulator:
     def _args(self, w, ca, table=None):
         C, K, Cf, Kf, G, G0 = self._mats
         return (self.num.M.shape[0], self._Minv, C, K, Cf, Kf, G, G0, self._link, self._kind, self._p1, self._p2,
-                np.asarray(w, dtype=float), np.asarray(ca, dtype=complex), self.v_stick, self.law.kernel_argument,
+                self._custom, self._pc, np.asarray(w, dtype=float), np.asarray(ca, dtype=complex), self.v_stick, self.law.kernel_argument,
                 table)
 
     @staticmethod

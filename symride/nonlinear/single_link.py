@@ -277,8 +277,11 @@ class SingleLinkSolution(NamedTuple):
 
 def solve_single_link(num: NumericModel, nl, j_in: int, freqs_hz: np.ndarray, X0: np.ndarray, outputs: list,
                       rows_q: np.ndarray, rows_q0: np.ndarray, rtol: float, max_iter: int,
-                      branches: bool = True) -> SingleLinkSolution:
+                      branches: bool = True, terms: tuple | None = None) -> SingleLinkSolution:
     """Harmonic linearization of a model with one nonlinear link (*nl*, a ``NonlinearLinks``).
+
+    *terms* ``(F, Cv, Ks, delta)`` are the link's laws in the compiled describing function
+    (``nl.single_link_terms()``, which says whether every law of the link has its terms there).
 
     *freqs_hz* and *X0* (base displacement amplitude on input *j_in*) per frequency; *rows_q*,
     *rows_q0* the output rows of *outputs*.  With *branches* False no root scan runs (nor compiles):
@@ -292,8 +295,10 @@ def solve_single_link(num: NumericModel, nl, j_in: int, freqs_hz: np.ndarray, X0
     num_sm = np.abs(P[:, 0, 1] - g0) * X0
     y_g, y_R = P[:, 1:, 0], P[:, 1:, 1] + rows_q0[None, :, j_in]
     n_f = w.size
-    laws = (float(nl.coulomb[0]), float(nl.orifice[0] + nl.semi_on[0]), float(nl.stop_k[0]),
-            float(nl.stop_travel[0]) / 2 if np.isfinite(nl.stop_travel[0]) else math.inf, C_EQ_MAX)
+    terms = nl.single_link_terms() if terms is None else terms
+    if terms is None:
+        raise ValueError(f"link {nl.names[0]!r} has laws without terms in the single-link kernel: use the general path")
+    laws = (*(float(x) for x in terms), C_EQ_MAX)
     a_re, a_im = a_sm.real.copy(), a_sm.imag.copy()
     U, c, k = np.zeros(n_f), np.zeros(n_f), np.zeros(n_f)
     locked, stick, ok = np.zeros(n_f, dtype=bool), np.zeros(n_f, dtype=bool), np.ones(n_f, dtype=bool)

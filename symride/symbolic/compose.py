@@ -112,10 +112,9 @@ class Namespaced:
 
 
 def _rename_law(law: ForceLaw, mapping: Mapping, control: str) -> ForceLaw:
-    coefficients = {k: v.xreplace(mapping) for k, v in law.params.items()}
     if isinstance(law, SemiActiveDamper):
-        return SemiActiveDamper(form=law.form, control=control, **coefficients)
-    return type(law)(**coefficients)
+        return law.replaced(mapping, control=control)
+    return law.replaced(mapping)
 
 
 def namespace_model(model: SymbolicModel, prefix: str) -> Namespaced:

@@ -48,6 +48,11 @@ QUANTITY_DIMENSIONS = {
     "rotational_damping": _dims(mass=1, length=2, time=-1),
     "orifice": _dims(mass=1, length=-1),                     # force time^2 / length^2
     "rotational_orifice": _dims(mass=1, length=2),           # force length time^2
+    "cubic_stiffness": _dims(mass=1, length=-2, time=-2),    # force / length^3
+    "rotational_cubic_stiffness": _dims(mass=1, length=2, time=-2),
+    "pressure": _dims(mass=1, length=-1, time=-2),           # force / length^2
+    "area": _dims(length=2),
+    "volume": _dims(length=3),
     "force": _dims(mass=1, length=1, time=-2),
     "torque": _dims(mass=1, length=2, time=-2),
     "length": _dims(length=1),

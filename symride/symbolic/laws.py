@@ -11,19 +11,27 @@ dissipation energy and so enter ``V`` and ``D``; the others are nonlinear and
 enter the equations of motion as generalized forces.  Later layers
 (equivalent linearization, time integration) read the same law objects.
 
-New laws are added by subclassing :class:`ForceLaw` and registering the class
-in :data:`FORCE_LAWS` under its ``kind``.
+This module is the symbolic half of the law table: :data:`FORCE_LAWS` maps a
+kind to its :class:`ForceLaw` class, read-only.  A law is added to the table
+with :func:`symride.laws.register_law`, which registers its symbolic class
+here and its numeric physics (harmonic and Gaussian equivalent coefficients,
+compiled force) in :mod:`symride.laws` together, and refuses a kind taken
+already: a kind that only one half knows would be a law some layer drops
+(docs/force-laws.md).
 
 SymPy only: this module never imports numpy.
 """
 
 from __future__ import annotations
 
+import abc
 from collections.abc import Mapping
+from types import MappingProxyType
 
 import sympy as sp
 
 from .._io import clip
+from ..errors import ForceLawError
 from .quantities import valid_name
 
 __all__ = [
@@ -35,6 +43,8 @@ __all__ = [
     "LimitStop",
     "SemiActiveDamper",
     "FORCE_LAWS",
+    "force_law_class",
+    "check_law_class",
 ]
 
 
@@ -46,13 +56,29 @@ def _expr(value) -> sp.Expr:
     raise TypeError(f"a force-law coefficient must be a SymPy expression or number, got {value!r}")
 
 
-class ForceLaw:
-    """Base class of the force laws.
+class ForceLaw(abc.ABC):
+    """Base class of the force laws (the symbolic half of a law; its numeric half is
+    :class:`symride.laws.LawPhysics`).
 
-    Subclasses set ``kind`` (the model-file key), ``linear``, the names of
-    their coefficients in ``coefficients`` with the quantity each coefficient
-    has for a translational and a rotational deflection, and implement
-    :meth:`force`.  Linear laws also implement :meth:`energy`.
+    A subclass must
+
+    * set ``kind``, the law's name in the law table and its key in a model
+      file's ``[[links]]`` entry (a valid identifier, not taken by another law);
+    * set ``coefficients``: name -> (quantity for a translational link, for a
+      rotational link), the quantities of :data:`symride.symbolic.quantities.QUANTITIES`;
+      the constructor takes one SymPy expression or number per name;
+    * implement :meth:`force`, the force along the link as a SymPy expression
+      of the deflection *d* and its rate *v* (SymPy only; a law whose force is
+      data, such as a measured table, returns a documented opaque function of
+      *d* or *v*);
+    * set ``linear = True`` and ``energy_kind`` and implement :meth:`energy`
+      only if the force is linear in *d* or in *v* (it then enters ``V`` or
+      ``D`` and no nonlinear method sees it).
+
+    It may set ``options``: the names of the entries of a model-file table
+    that are not coefficients (a form, a file name), passed to the constructor
+    after :meth:`model_file_options` has read them, and kept in
+    :attr:`options_values` so that a renamed copy (:meth:`replaced`) keeps them.
 
     Parameters
     ----------
@@ -66,6 +92,8 @@ class ForceLaw:
     coefficients: Mapping[str, tuple[str, str]] = {}
     #: "potential" (enters V) or "dissipation" (enters D), linear laws only
     energy_kind: str | None = None
+    #: model-file keys of the law's table that are not coefficients (see :meth:`model_file_options`)
+    options: tuple[str, ...] = ()
 
     def __init__(self, **coefficients):
         unknown = sorted(set(coefficients) - set(self.coefficients))
@@ -76,6 +104,23 @@ class ForceLaw:
                 f"unknown {unknown}, missing {missing}"
             )
         self.params: dict[str, sp.Expr] = {k: _expr(v) for k, v in coefficients.items()}
+        #: the constructor's non-coefficient arguments (the options), for :meth:`replaced`
+        self.options_values: dict = {}
+
+    @classmethod
+    def model_file_options(cls, options: Mapping, *, link: str, source: str) -> dict:
+        """Constructor arguments from the non-coefficient entries *options* of a model-file table.
+
+        *link* is the link's name and *source* the model file's path (``"<...>"`` for text
+        without a file).  The default passes the options on unchanged; a law reading a file
+        resolves it against *source*'s folder here.  Raise ``ValueError`` naming the problem.
+        """
+        return dict(options)
+
+    def replaced(self, mapping: Mapping, **options) -> ForceLaw:
+        """A copy with *mapping* substituted in the coefficients and *options* replacing options."""
+        coefficients = {k: v.xreplace(mapping) for k, v in self.params.items()}
+        return type(self)(**{**self.options_values, **options}, **coefficients)
 
     def __getattr__(self, name):
         params = self.__dict__.get("params", {})
@@ -93,9 +138,9 @@ class ForceLaw:
     def __hash__(self):
         return hash((type(self).__name__, tuple(sorted(self.params.items(), key=str))))
 
+    @abc.abstractmethod
     def force(self, d: sp.Expr, v: sp.Expr) -> sp.Expr:
-        """Force along the link for deflection *d* and deflection rate *v*."""
-        raise NotImplementedError
+        """Force along the link for deflection *d* and deflection rate *v* (a SymPy expression)."""
 
     def energy(self, d: sp.Expr, v: sp.Expr) -> sp.Expr:
         """Potential (springs) or dissipation (dampers) energy; linear laws only."""
@@ -183,6 +228,7 @@ class SemiActiveDamper(ForceLaw):
     """
 
     kind = "semiactive"
+    options = ("form",)
     coefficients = {
         "c_on": ("orifice", "rotational_orifice"),
         "off_fraction": ("fraction", "fraction"),
@@ -200,14 +246,53 @@ class SemiActiveDamper(ForceLaw):
                                  "off_fraction": ("fraction", "fraction")}
         #: the control variable: 1 while on, off_fraction while off
         self.control_symbol = sp.Symbol(control, real=True)
+        self.options_values = {"form": form, "control": control}
+
+    @classmethod
+    def model_file_options(cls, options, *, link, source):
+        """The form (``"orifice"`` by default) and the control variable, named after the link (``u_<link>``)."""
+        return {"form": options.get("form", "orifice"), "control": f"u_{link}"}
 
     def force(self, d, v):
         rate = sp.Abs(v) * v if self.form == "orifice" else v
         return self.c_on * self.control_symbol * rate
 
 
-#: kind -> class; model files name laws by these keys.
-FORCE_LAWS: dict[str, type[ForceLaw]] = {
-    cls.kind: cls
-    for cls in (Spring, ViscousDamper, CoulombFriction, OrificeDamper, LimitStop, SemiActiveDamper)
-}
+_FORCE_LAWS: dict[str, type[ForceLaw]] = {}
+#: kind -> class, read-only: model files name laws by these keys; :func:`symride.laws.register_law` adds to it.
+FORCE_LAWS: Mapping[str, type[ForceLaw]] = MappingProxyType(_FORCE_LAWS)
+
+
+def _register_symbolic(cls: type[ForceLaw]) -> None:
+    """Add *cls* to :data:`FORCE_LAWS` (called by :func:`symride.laws.register_law`, which checks it)."""
+    _FORCE_LAWS[cls.kind] = cls
+
+
+def check_law_class(cls) -> list[str]:
+    """What makes *cls* unusable as a force law of the table (empty when it is usable)."""
+    if not (isinstance(cls, type) and issubclass(cls, ForceLaw)):
+        return [f"a force law must be a ForceLaw subclass, got {clip(repr(cls), 60)}"]
+    problems = []
+    if not (isinstance(cls.kind, str) and cls.kind.isidentifier()):
+        problems.append(f"{cls.__name__}.kind must be an identifier, got {clip(repr(cls.kind), 60)}")
+    elif cls.kind in _FORCE_LAWS and _FORCE_LAWS[cls.kind] is not cls:
+        problems.append(f"force-law kind {cls.kind!r} is taken by {_FORCE_LAWS[cls.kind].__name__}")
+    if getattr(cls, "__abstractmethods__", None):
+        problems.append(f"{cls.__name__} does not implement {', '.join(sorted(cls.__abstractmethods__))}")
+    if cls.linear and cls.energy_kind not in ("potential", "dissipation"):
+        problems.append(f"{cls.__name__} is linear: its energy_kind must be 'potential' or 'dissipation'")
+    return problems
+
+
+def force_law_class(kind: str, where: str = "") -> type[ForceLaw]:
+    """The class of force-law *kind*; an unknown kind raises :class:`~symride.errors.ForceLawError` naming
+    *where* it was asked for and the valid kinds."""
+    cls = _FORCE_LAWS.get(kind)
+    if cls is None:
+        at = f"{where}: " if where else ""
+        raise ForceLawError(f"{at}unknown force-law kind {clip(repr(kind), 60)} (valid: {', '.join(sorted(_FORCE_LAWS))})")
+    return cls
+
+
+for _cls in (Spring, ViscousDamper, CoulombFriction, OrificeDamper, LimitStop, SemiActiveDamper):
+    _register_symbolic(_cls)
