@@ -108,7 +108,7 @@ def gaussian_expectation(force, sigma_d: float, sigma_v: float) -> tuple[float, 
 
     Examples
     --------
-    >>> c, k = gaussian_expectation(lambda d, v: 3.0 * d + 2.0 * d**3, 1.0, 0.5)
+    >>> c, k = gaussian_expectation(lambda d, v: 3.0 * d + 2.0 * d**3, 0.5, 1.0)
     >>> round(k, 12), round(c, 12)                   # 3 + 3 * 2 * 0.5^2
     (4.5, 0.0)
     """
