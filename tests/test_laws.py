@@ -14,7 +14,7 @@ from symride.laws import (FORCE_LAWS, LAW_PHYSICS, ForceLaw, GeneratedPhysics, L
                           gaussian_expectation, law_physics, physics_class, register_law)
 from symride.laws.air_spring import P_ATM, AirSpring, static_state
 from symride.laws.tabulated import MAX_BYTES, MAX_ROWS, TabulatedLaw
-from symride.modelfile.loader import parse_model_text
+from symride.modelfile.loader import load_model_file, parse_model_text
 from symride.nonlinear.eqlin import NonlinearLinks, gaussian_linearization, harmonic_linearization
 from symride.nonlinear.simulate import Simulator
 from symride.report.builder import write_report
@@ -502,3 +502,12 @@ def test_bad_law_values_are_refused_with_the_link_named(over, message):
     with pytest.raises(ForceLawError, match=message) as exc:
         AirSpringPhysics(AirSpring(**AIR), {**AIR, **over}, "link 'seat' air_spring")
     assert "link 'seat' air_spring" in str(exc.value)
+
+
+def test_a_changed_table_file_is_another_model(tmp_path):
+    # the report cache keys a model by its digest: the table's data are part of it, not only the model file
+    def digest(k):
+        table_model(tmp_path, linear_table(k))
+        return load_model_file(tmp_path / "tab.toml").digest
+    a, b = digest(2e4), digest(3e4)
+    assert a != b and a == digest(2e4)

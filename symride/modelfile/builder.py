@@ -92,6 +92,8 @@ class ModelBuilder:
         self.problems: list[tuple[tuple, str]] = []
         self.source = "<python>"
         self.digest_source: bytes | None = None
+        #: the data laws read from files beside the model file (a measured table): part of the digest
+        self._law_data: list[bytes] = []
         self._submodels: list[tuple[str, ModelSpec, tuple]] = []
         self._connections: list[tuple[list, list, tuple]] = []
         self._ties: list[tuple[str, str, str, str | None, tuple]] = []
@@ -248,6 +250,8 @@ class ModelBuilder:
             except (TypeError, ValueError) as exc:
                 self.problems.append((loc, str(exc)))
                 return None
+            if "file" in options:     # what the file held, so that a changed file is another model
+                self._law_data.append(json.dumps([list(map(str, loc)), extra], default=str, sort_keys=True).encode())
             unknown = sorted(set(value) - set(names))
             missing = sorted(set(names) - set(value))
             if unknown or missing:
@@ -274,7 +278,7 @@ class ModelBuilder:
 
     def _digest(self) -> str:
         if self.digest_source is not None:
-            return hashlib.sha256(self.digest_source).hexdigest()
+            return hashlib.sha256(b"\0".join([self.digest_source, *self._law_data])).hexdigest()
         content = json.dumps([self.name, [c.__dict__ for c in self._coordinates + self._inputs],
                               self._parameters, [b.data for b in self._bodies],
                               [l.data for l in self._links], [o.data for o in self._outputs],
