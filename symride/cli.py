@@ -40,6 +40,7 @@ _report_recipe = LazyModule("symride.report.recipe")
 _eqlin = LazyModule("symride.nonlinear.eqlin")
 _control = LazyModule("symride.nonlinear.control")
 _simulate = LazyModule("symride.nonlinear.simulate")
+_laws = LazyModule("symride.laws")
 _ride = LazyModule("symride.ride")
 _speed = LazyModule("symride.speed")
 _datafile = LazyModule("symride.excitation.datafile")
@@ -200,7 +201,7 @@ def cmd_harmonic(args) -> None:
     if args.output not in model.symbolic.output_names:
         raise CLIError(f"model {model.name!r} has no output {excerpt(args.output)} "
                        f"(valid: {', '.join(model.symbolic.output_names)})")
-    semi = any(l.kind == "semiactive" for l in num.nonlinear_laws)
+    semi = _laws.has_switched_law(num)
     if args.method:
         method = args.method
     elif args.control:

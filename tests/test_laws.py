@@ -511,3 +511,56 @@ def test_a_changed_table_file_is_another_model(tmp_path):
         return load_model_file(tmp_path / "tab.toml").digest
     a, b = digest(2e4), digest(3e4)
     assert a != b and a == digest(2e4)
+
+
+def test_generated_and_table_kernels_are_cached_per_user_never_in_the_package(tmp_path):
+    # a smooth law's generated force and the table's kernel reach the integrators as a LawSet (a kernel
+    # compiled for it is a disk-cache entry of its own); nothing is written into the package
+    from pathlib import Path
+    from symride.nonlinear.kernels import LawSet
+    package = Path(symride.__file__).resolve().parent
+    before = {p for p in package.rglob("*") if p.suffix in (".nbi", ".nbc")}
+    sims = [Simulator(tanh_model().numeric("optimal")),
+            Simulator(table_model(tmp_path, linear_table(2e4)).numeric("optimal"))]
+    for sim in sims:
+        assert isinstance(sim._custom, LawSet)
+        sim.harmonic("z0", 1.0, 3.0, "z1", max_periods=8)
+    assert {p for p in package.rglob("*") if p.suffix in (".nbi", ".nbc")} == before
+    assert sims[0]._custom.key != sims[1]._custom.key
+
+
+class _OwnKernelPhysics(GeneratedPhysics):
+    """A physics with a compiled force of its own but no key: integrated with kernels compiled in the process."""
+
+    def compiled_force(self):
+        return super().compiled_force()
+
+
+class OwnKernelSpring(ForceLaw):
+    kind = "test_own_kernel_spring"
+    coefficients = {"k": ("stiffness", "rotational_stiffness")}
+
+    def force(self, d, v):
+        return self.k * d
+
+
+register_law(OwnKernelSpring, _OwnKernelPhysics)
+
+
+def test_a_compiled_force_without_a_key_compiles_in_the_process():
+    model = symride.Model(parse_model_text(one_dof('test_own_kernel_spring = "k"', dict(m=80.0, c=600.0, k=3e4),
+                                                   extra_params='k = { quantity = "stiffness" }')))
+    ref = symride.Model(parse_model_text(one_dof('spring = "k"', dict(m=80.0, c=600.0, k=3e4),
+                                                 extra_params='k = { quantity = "stiffness" }')))
+    sim = Simulator(model.numeric("optimal"))
+    assert not isinstance(sim._custom, int) and not hasattr(sim._custom, "key")
+    a = sim.harmonic("z0", 1.0, 3.0, "z1", max_periods=30)
+    b = Simulator(ref.numeric("optimal")).harmonic("z0", 1.0, 3.0, "z1", max_periods=30)
+    assert a.peak == pytest.approx(b.peak, rel=1e-9)
+
+
+@pytest.mark.parametrize("name, switched", [("seat_onoff", True), ("seat_bounce", False), ("cab5", False)],
+                         ids=["onoff", "bounce", "linear-cab"])
+def test_switched_laws_are_the_tables_semi_active_dampers(name, switched):
+    from symride.laws import has_switched_law
+    assert has_switched_law(symride.load(name).numeric()) is switched

@@ -44,6 +44,8 @@ from collections.abc import Mapping
 import lazy_loader
 import numpy as np
 import sympy as sp
+from sympy.core.function import AppliedUndef
+from sympy.printing.pycode import pycode
 
 from .._io import clip
 from ..errors import ForceLawError
@@ -219,6 +221,14 @@ class LawPhysics(abc.ABC):
         generated from the symbolic force (:func:`generated_force`)."""
         return generated_force(type(self.law), tuple(sorted(self.law.options_values.items())))
 
+    def compiled_force_key(self) -> str | None:
+        """What names the code of :meth:`compiled_force` across processes (its source), so that the
+        integrators compiled around it are cached on disk; None: they compile in each process (the default
+        for a class that overrides :meth:`compiled_force` without it)."""
+        if type(self).compiled_force is not LawPhysics.compiled_force:
+            return None
+        return generated_source(type(self.law), tuple(sorted(self.law.options_values.items())))
+
 
 def _template(law_cls: type[ForceLaw], options: tuple) -> tuple[sp.Expr, sp.Symbol, sp.Symbol, sp.IndexedBase]:
     """The symbolic force of *law_cls* with its coefficients as ``p[i]`` (``coefficients`` order)."""
@@ -246,10 +256,24 @@ def generated_force(law_cls: type[ForceLaw], options: tuple = ()):
     -12.0
     """
     expr, d, v, p = _template(law_cls, options)
-    if expr.has(sp.Function) and any(isinstance(f, sp.core.function.AppliedUndef) for f in expr.atoms(sp.Function)):
+    if any(isinstance(f, AppliedUndef) for f in expr.atoms(sp.Function)):
         raise ForceLawError(f"force law {law_cls.kind!r}: its symbolic force {clip(str(expr), 80)} is an opaque "
                             "function: its physics must give compiled_force")
     return numba.njit(nogil=True, error_model="numpy")(sp.lambdify((d, v, p), expr, modules="math"))
+
+
+@functools.cache
+def generated_source(law_cls: type[ForceLaw], options: tuple = ()) -> str:
+    """The Python source of the generated force of *law_cls* (:func:`generated_force`): what names it.
+
+    Examples
+    --------
+    >>> from symride.symbolic.laws import OrificeDamper
+    >>> generated_source(OrificeDamper)
+    'v*abs(v)*p[0]'
+    """
+    expr, _, _, _ = _template(law_cls, options)
+    return pycode(expr, fully_qualified_modules=True)
 
 
 @functools.cache

@@ -12,7 +12,7 @@ from ..symbolic.laws import (FORCE_LAWS, CoulombFriction, ForceLaw, LimitStop, O
 from .physics import (CoulombPhysics, GeneratedPhysics, LawPhysics, LinearSpringPhysics, OrificePhysics,
                       SemiActivePhysics, StopPhysics, ViscousDamperPhysics)
 
-__all__ = ["LAW_PHYSICS", "register_law", "law_physics", "physics_class", "law_kinds"]
+__all__ = ["LAW_PHYSICS", "register_law", "law_physics", "physics_class", "law_kinds", "has_switched_law"]
 
 _LAW_PHYSICS: dict[str, type[LawPhysics]] = {}
 #: kind -> LawPhysics class, read-only (the numeric half of the table; :func:`register_law` adds to it)
@@ -85,3 +85,9 @@ for _law, _physics in ((Spring, LinearSpringPhysics), (ViscousDamper, ViscousDam
                        (CoulombFriction, CoulombPhysics), (OrificeDamper, OrificePhysics), (LimitStop, StopPhysics),
                        (SemiActiveDamper, SemiActivePhysics)):
     _LAW_PHYSICS[_law.kind] = _physics
+
+
+def has_switched_law(num) -> bool:
+    """Whether a law of the numeric model *num* is switched by a control law (a semi-active damper): the
+    linearizations take it as always on, and a control law acts only in the time domain."""
+    return any(physics_class(law.kind, f"model {num.name!r}, link {law.link!r}").switched for law in num.nonlinear_laws)

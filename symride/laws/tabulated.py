@@ -37,6 +37,8 @@ from __future__ import annotations
 
 import csv
 import functools
+import hashlib
+import inspect
 import io
 import math
 from pathlib import Path
@@ -233,6 +235,10 @@ def _pchip_force_py(d, v, p):  # pragma: no cover - compiled
             + (-2 * t3 + 3 * t2) * p[jf + hi] + (t3 - t2) * h * p[js + hi])
 
 
+#: what names the kernel's code (its source's hash): the integrators compiled around it are cached on disk
+_PCHIP_SOURCE = hashlib.sha256(inspect.getsource(_pchip_force_py).encode()).hexdigest()[:16]
+
+
 @functools.cache
 def _pchip_force():
     return _jit.njit(nogil=True, error_model="numpy")(_pchip_force_py)
@@ -288,6 +294,9 @@ class TabulatedPhysics(LawPhysics):
 
     def compiled_force(self):
         return _pchip_force()
+
+    def compiled_force_key(self):
+        return f"{__name__}._pchip_force_py {_PCHIP_SOURCE}"
 
 
 register_law(TabulatedLaw, TabulatedPhysics)

@@ -52,12 +52,13 @@ linked into the integrator) and seven numpy constructors.
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 
 import numba
 import numpy as np
 from numba import types
-from numba.extending import overload
+from numba.extending import NativeValue, models, overload, register_model, typeof_impl, unbox
 from .._jit import njit
 
 from ..laws.physics import KIND_COMPILED, KIND_COULOMB, KIND_ORIFICE, KIND_SEMI, KIND_STOP
@@ -136,10 +137,51 @@ def _compiled_force_impl(custom, slot, d, v, p):  # pragma: no cover - compiled
         def none(custom, slot, d, v, p):
             return 0.0
         return none
+    if isinstance(custom, LawSetType):
+        # a constant of the compiled code, not an argument: the kernel is cached on disk for this set of laws
+        dispatch = _LAW_SETS[custom.law_key]
+
+        def constant(custom, slot, d, v, p):
+            return dispatch(slot, d, v, p)
+        return constant
 
     def call(custom, slot, d, v, p):
         return custom(slot, d, v, p)
     return call
+
+
+class LawSet:
+    """A model's compiled laws as the kernels receive them: *key* names the laws' forces (a hash of their
+    sources), and the kernels compiled for it (once, cached on disk per user) call *dispatch* directly."""
+
+    def __init__(self, key: str, dispatch):
+        self.key, self.dispatch = key, dispatch
+        _LAW_SETS[key] = dispatch
+
+
+#: LawSet key -> its dispatch function (read when a kernel is compiled for the set)
+_LAW_SETS: dict = {}
+
+
+class LawSetType(types.Opaque):
+    """numba's type of a :class:`LawSet`: one per key, so a kernel compiled for it is its own cache entry."""
+
+    def __init__(self, law_key: str):
+        self.law_key = law_key
+        super().__init__(name=f"LawSet({law_key})")
+
+
+@typeof_impl.register(LawSet)
+def _typeof_law_set(value, context):
+    return LawSetType(value.key)
+
+
+register_model(LawSetType)(models.OpaqueModel)
+
+
+@unbox(LawSetType)
+def _unbox_law_set(typ, obj, c):  # pragma: no cover - compiled
+    return NativeValue(c.context.get_dummy_value())
 
 
 def _no_law(slot, d, v, p):  # pragma: no cover - compiled
@@ -156,16 +198,21 @@ def _chain(force, rest):
 
 
 @functools.cache
-def compiled_laws(forces: tuple):
+def compiled_laws(forces: tuple, keys: tuple | None = None):
     """What the kernels receive for the compiled laws *forces* (numba functions ``f(d, v, p)``, one per
-    slot): the integer 0 when there are none, else one jitted ``dispatch(slot, d, v, p)`` (compiled in the
-    process on first use; a model's laws of one kind share their function)."""
+    slot): the integer 0 when there are none, else the forces chained into one jitted
+    ``dispatch(slot, d, v, p)``.  With *keys* (one string per force naming its code: its source) a
+    :class:`LawSet`: the kernels compile for it once and are cached on disk in the per-user cache
+    (:func:`symride._jit.cache_dir`, never the package); without, the dispatch function itself, for which
+    the kernels compile in the process."""
     if not forces:
         return 0
     fn = numba.njit(nogil=True, error_model="numpy")(_no_law)
     for force in reversed(forces):
         fn = _chain(force, fn)
-    return fn
+    if keys is None:
+        return fn
+    return LawSet(hashlib.sha256("\0".join(keys).encode()).hexdigest()[:32], fn)
 
 
 @njit(nogil=True, error_model="numpy")

@@ -250,7 +250,9 @@ class Simulator:
         self._pc = np.zeros((max(len(laws), 1), max([r.size for r in rows.values()] + [1])))
         for i, r in rows.items():
             self._pc[i, :r.size] = r
-        self._custom = kernels.compiled_laws(tuple(physics[i].compiled_force() for i in compiled))
+        keys = tuple(physics[i].compiled_force_key() for i in compiled)
+        self._custom = kernels.compiled_laws(tuple(physics[i].compiled_force() for i in compiled),
+                                             None if None in keys else keys)
         two = [np.array([compiled.index(i), 0.0]) if i in rows else p.kernel_params() for i, p in enumerate(physics)]
         self._p1 = np.array([t[0] for t in two], dtype=float)
         self._p2 = np.array([t[1] for t in two], dtype=float)

@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from ..model import Model
+from ..laws import has_switched_law
 from ..nonlinear.eqlin import harmonic_linearization
 from ..nonlinear.simulate import SimulationError, Simulator
 from ..excitation.library import get_excitation
@@ -31,7 +32,7 @@ def nonlinear_context(model: Model, amplitude: float, sets, n_points: int = 8) -
         return None
     listed = model.spec.report.get("transmissibility", [])
     inp, out = listed[0] if listed else (probe.inputs[0], probe.coordinates[0])
-    semi = any(l.kind == "semiactive" for l in probe.nonlinear_laws)
+    semi = has_switched_law(probe)
     if semi:
         return _onoff_context(model, inp, out, sets[0] if sets else None)
     curves, points, bands = {}, {}, []

@@ -25,6 +25,7 @@ from ..excitation.library import get_excitation
 from ..excitation.spectrum import axis_of_input, undriven_inputs
 from ..errors import SymrideError
 from ..modelfile.loader import bundled_dir
+from ..laws import has_switched_law
 from ..nonlinear.eqlin import harmonic_linearization, harmonic_maximum
 from ..plotting import figure_svg, with_peak
 from ..excitation.library import EXCITATIONS
@@ -206,8 +207,7 @@ def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: f
     upper = harmonic_maximum(num, lin, out, branch="upper")        # a jump's upper stable branch, if above
     above = upper.value > peak.value * (1 + 1e-9)
     i = int(np.argmax(np.where(usable, curve, -np.inf)))
-    kinds = {law.kind for law in num.nonlinear_laws}
-    method = f"eqlin, {amplitude:g} {unit}" + (" (semi-active damper always on)" if "semiactive" in kinds else "")
+    method = f"eqlin, {amplitude:g} {unit}" + (" (semi-active damper always on)" if has_switched_law(num) else "")
     if lin.status != "converged":
         method += f" ({lin.message})"
     f, curve = with_peak(freqs, np.where(usable, curve, np.nan), peak.frequency, peak.value)
