@@ -15,7 +15,9 @@ def test_every_quantity_has_a_dimension_matching_its_unit():
              "N s^2/m^2": {"mass": 1, "length": -1}, "N": {"mass": 1, "length": 1, "time": -2},
              "N m": {"mass": 1, "length": 2, "time": -2}, "m": {"length": 1}, "kg m^2": {"mass": 1, "length": 2},
              "N m/rad": {"mass": 1, "length": 2, "time": -2}, "N m s/rad": {"mass": 1, "length": 2, "time": -1},
-             "N m s^2/rad^2": {"mass": 1, "length": 2}, "rad": {}, "1": {}}
+             "N m s^2/rad^2": {"mass": 1, "length": 2}, "rad": {}, "1": {},
+             "N/m^3": {"mass": 1, "length": -2, "time": -2}, "N m/rad^3": {"mass": 1, "length": 2, "time": -2},
+             "Pa": {"mass": 1, "length": -1, "time": -2}, "m^2": {"length": 2}, "m^3": {"length": 3}}
     for name, q in QUANTITIES.items():
         assert dimension_of_quantity(name) == units[q.unit], name
 
