@@ -5,7 +5,12 @@
 linearization (compiled single-link kernel and the general path) at three amplitudes, the Gaussian
 linearization, and the fixed-step and adaptive simulations of each bundled model with nonlinear laws, two
 with their stops made tight so that the stops' equivalent stiffness is exercised.  Every number must agree
-within 1e-12 of its array's scale.
+within 1e-12 of its array's scale, but the adaptive (Dormand-Prince, rtol 1e-7) samples: within
+:data:`DOPRI_RTOL`.  Its accepted steps depend on the last bits of its error estimates, and those on the
+CPU level the kernel was compiled for (the shipped x86-64-v3 kernels contract multiply-adds, a kernel
+compiled on the machine may not): the code before the law table itself, compiled here, gives the bouncing
+and pitching seat's samples 5.6e-9 from those recorded with its shipped kernels, and the law table's the
+same 5.6e-9.
 """
 
 import json
@@ -21,6 +26,8 @@ from symride.nonlinear.simulate import DormandPrince, Simulator
 
 DATA = Path(__file__).parent / "data" / "law_numbers.json"
 MODELS = ["seat_bounce", "seat_lateral", "seat_longitudinal", "seat_onoff", "seat_pitch", "seat_roll"]
+#: the adaptive integrator's samples: well within its own tolerance (see the module notes)
+DOPRI_RTOL = 1e-6
 CASES = [(n, {}) for n in MODELS] + [("seat_bounce", {"dz": 0.012}), ("seat_lateral", {"dy": 0.012})]
 
 
@@ -74,7 +81,8 @@ def test_numbers_unchanged(recorded, name, over):
         for field, values in fields.items():
             values = np.asarray(values, dtype=float)
             scale = float(np.max(np.abs(values), initial=0.0))
-            np.testing.assert_allclose(got[key][field], values, rtol=1e-12, atol=1e-12 * scale,
+            rtol = DOPRI_RTOL if field == "dopri" else 1e-12
+            np.testing.assert_allclose(got[key][field], values, rtol=rtol, atol=rtol * scale,
                                        err_msg=f"{case_id(name, over)} {key}.{field}")
 
 

@@ -564,3 +564,24 @@ def test_a_compiled_force_without_a_key_compiles_in_the_process():
 def test_switched_laws_are_the_tables_semi_active_dampers(name, switched):
     from symride.laws import has_switched_law
     assert has_switched_law(symride.load(name).numeric()) is switched
+
+
+VISCOUS_LAYERS = {
+    "simulate": lambda num: Simulator(num),
+    "harmonic": lambda num: harmonic_linearization(num, "z0", 1.0, [1.0, 2.0]),
+    "gaussian": lambda num: gaussian_linearization(num, symride.get_excitation("iso_tractor_class2", [1.0, 2.0]),
+                                                   [], [1.0, 2.0]),
+}
+
+
+@pytest.mark.parametrize("layer", list(VISCOUS_LAYERS), ids=list(VISCOUS_LAYERS))
+def test_the_viscous_semi_active_form_is_refused_not_integrated_as_an_orifice(layer):
+    # the kernels and both linearizations integrate the orifice form: a viscous one would be another force
+    import re
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "models" / "seat_onoff.toml").read_text()
+    text = re.sub(r'Cz = \{ quantity = "orifice"', 'Cz = { quantity = "damping"',
+                  text.replace('form = "orifice"', 'form = "viscous"'))
+    num = symride.Model(parse_model_text(text, "<onoff>")).numeric("optimal")
+    with pytest.raises(ForceLawError, match="'viscous' form of the semi-active damper has no numeric physics"):
+        VISCOUS_LAYERS[layer](num)

@@ -41,7 +41,7 @@ from ..analysis.frequency import QUANTITY_ORDER
 from ..numeric import NumericModel
 from ..laws import LawPhysics, law_physics
 from .describing import C_EQ_MAX
-from .single_link import reference_damping, solve_single_link
+from .single_link import reference_damping, single_link_terms, solve_single_link
 
 # scipy.optimize only for the direct fixed-point solve, which few linearizations need: loaded on first use
 # (importing it cost 0.26 s of every eqlin command's start)
@@ -103,21 +103,6 @@ class NonlinearLinks:
                 c[j] += cj
                 k[j] += kj
         return np.minimum(c, C_EQ_MAX), k
-
-    def single_link_terms(self) -> tuple[float, float, float, float] | None:
-        """``(F, Cv, Ks, delta)`` of the one nonlinear link for the compiled single-link kernel, or None when
-        a law of it has no terms there (the general path linearizes it)."""
-        F = Cv = Ks = 0.0
-        delta = math.inf
-        for p in self.physics[0]:
-            terms = p.single_link_terms()
-            if terms is None:
-                return None
-            F += terms.get("F", 0.0)
-            Cv += terms.get("Cv", 0.0)
-            if "Ks" in terms:
-                Ks, delta = terms["Ks"], terms["delta"]
-        return F, Cv, Ks, delta
 
 
 def nonlinear_links(num: NumericModel) -> NonlinearLinks:
@@ -301,7 +286,7 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
     X0 = amp / w**2                                     # base displacement amplitude
     amp_out = float(amp[0]) if (amp == amp[0]).all() else amp.copy()
     L = len(nl.links)
-    terms = nl.single_link_terms() if L == 1 and not _force_general else None
+    terms = single_link_terms(nl) if L == 1 and not _force_general else None
     if terms is not None:
         s = solve_single_link(num, nl, j_in, f, X0, outputs, rows_q, rows_q0, rtol, max_iter, _branches, terms)
         return EqlinResult(f, input, amp_out, outputs, s.Y, nl.names, s.U[:, None], s.c[:, None], s.k[:, None],

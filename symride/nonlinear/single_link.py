@@ -29,13 +29,14 @@ from typing import NamedTuple
 import numpy as np
 
 from ..analysis.frequency import modal_basis, receptance
+from ..errors import LinearizationError
 from ..numeric import NumericModel
 from .branches import Branch
 from .describing import C_EQ_MAX
 from .._jit import njit
 
 __all__ = ["ROOT_SPAN", "ROOT_GRID", "SingleLinkSolution", "reference_damping", "reference_solutions",
-           "solve_single_link"]
+           "single_link_terms", "solve_single_link"]
 
 #: every root of the amplitude equation is looked for between 1/ROOT_SPAN and ROOT_SPAN times the
 #: solved amplitude, on log-spaced amplitudes ROOT_GRID to that span (25 a decade), the same for every
@@ -261,6 +262,23 @@ def _single_link_kernel(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max
     return iters
 
 
+def single_link_terms(nl) -> tuple[float, float, float, float] | None:
+    """``(F, Cv, Ks, delta)`` of the one nonlinear link of *nl* (a ``NonlinearLinks``) for the compiled
+    kernels, the sums of its laws' :meth:`~symride.laws.LawPhysics.single_link_terms`, or None when a law of
+    it has none (the general path linearizes it)."""
+    F = Cv = Ks = 0.0
+    delta = math.inf
+    for p in nl.physics[0]:
+        terms = p.single_link_terms()
+        if terms is None:
+            return None
+        F += terms.get("F", 0.0)
+        Cv += terms.get("Cv", 0.0)
+        if "Ks" in terms:
+            Ks, delta = terms["Ks"], terms["delta"]
+    return F, Cv, Ks, delta
+
+
 class SingleLinkSolution(NamedTuple):
     """What :func:`solve_single_link` returns, per frequency (``(n_f,)`` arrays unless stated)."""
 
@@ -281,7 +299,7 @@ def solve_single_link(num: NumericModel, nl, j_in: int, freqs_hz: np.ndarray, X0
     """Harmonic linearization of a model with one nonlinear link (*nl*, a ``NonlinearLinks``).
 
     *terms* ``(F, Cv, Ks, delta)`` are the link's laws in the compiled describing function
-    (``nl.single_link_terms()``, which says whether every law of the link has its terms there).
+    (:func:`single_link_terms`, which says whether every law of the link has its terms there).
 
     *freqs_hz* and *X0* (base displacement amplitude on input *j_in*) per frequency; *rows_q*,
     *rows_q0* the output rows of *outputs*.  With *branches* False no root scan runs (nor compiles):
@@ -295,9 +313,10 @@ def solve_single_link(num: NumericModel, nl, j_in: int, freqs_hz: np.ndarray, X0
     num_sm = np.abs(P[:, 0, 1] - g0) * X0
     y_g, y_R = P[:, 1:, 0], P[:, 1:, 1] + rows_q0[None, :, j_in]
     n_f = w.size
-    terms = nl.single_link_terms() if terms is None else terms
+    terms = single_link_terms(nl) if terms is None else terms
     if terms is None:
-        raise ValueError(f"link {nl.names[0]!r} has laws without terms in the single-link kernel: use the general path")
+        raise LinearizationError(f"link {nl.names[0]!r} has laws without terms in the single-link kernel: "
+                                 "the general path linearizes it")
     laws = (*(float(x) for x in terms), C_EQ_MAX)
     a_re, a_im = a_sm.real.copy(), a_sm.imag.copy()
     U, c, k = np.zeros(n_f), np.zeros(n_f), np.zeros(n_f)
