@@ -24,6 +24,7 @@ import numpy as np
 
 from .errors import SymrideError
 from .excitation.harmonic import AMPLITUDE_KINDS, base_acceleration_amplitude
+from .laws import has_switched_law
 from .model import Model
 from .nonlinear.methods import METHODS, method_problem, resolve_method
 
@@ -172,7 +173,7 @@ def harmonic_transmissibility(model: Model, input: str, output: str, freqs_hz: S
     if output not in model.symbolic.output_names:
         raise HarmonicError(f"model {model.name!r} has no output {str(output)[:40]!r} "
                             f"(valid: {', '.join(model.symbolic.output_names)})")
-    semi = any(law.kind == "semiactive" for law in num.nonlinear_laws)
+    semi = has_switched_law(num)
     method = resolve_method(method, num, control)
     if control is not None and not semi:
         raise HarmonicError(f"a control law needs a semi-active damper; model {model.name!r} has none")

@@ -184,7 +184,7 @@ def test_nonlinear_links_are_built_once_per_numeric_model(seat):
     before = eqlin.LINKS.builds
     first = eqlin.nonlinear_links(num)
     assert eqlin.nonlinear_links(num) is first and eqlin.LINKS.builds == before + 1
-    assert list(first.coulomb) == [F]
+    assert list(first.lock_force) == [F]                 # the friction force that holds the link
 
 
 def test_compiled_and_derived_values_go_with_their_models(tmp_path):
