@@ -49,9 +49,6 @@ __all__ = ["NumericModel", "MODAL_BASES"]
 
 #: the checked modal expansion of each numeric model's receptance (:meth:`NumericModel.modal_basis`)
 MODAL_BASES = DerivedCache("modal expansions of numeric models", maxsize=256, max_keys=1)
-#: what other modules derive from a numeric model through :meth:`NumericModel._memo` (by their keys), until
-#: each keeps its own :class:`~symride._derived.DerivedCache` as :mod:`symride.nonlinear.eqlin` does
-_OTHERS = DerivedCache("quantities other modules derive from numeric models", maxsize=256)
 
 _PSD_UNITS = {
     ("translation", "displacement"): "m^2/Hz", ("translation", "velocity"): "(m/s)^2/Hz",
@@ -209,12 +206,6 @@ class NumericModel:
         model needs the direct solve: a (nearly) defective state matrix, or checks that fail); kept in
         :data:`MODAL_BASES`."""
         return MODAL_BASES.get(self, lambda: modal_basis(self.M, self.C, self.K, self.Cf, self.Kf))
-
-    def _memo(self, key, build):
-        """``build()``, computed once per numeric model and *key* (kept in ``_OTHERS``, not on the model:
-        a copy with other matrices starts without them).  For the callers that do not keep their own
-        :class:`~symride._derived.DerivedCache` yet (symride.nonlinear.single_link)."""
-        return _OTHERS.get(self, build, key=key)
 
     def _response(self, f: np.ndarray, rows: tuple | None = None) -> np.ndarray:
         """Receptance (``rows`` None) or the outputs of ``rows = (rows_q, rows_q0)`` at *f* (Hz)."""

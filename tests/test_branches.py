@@ -8,7 +8,8 @@ from numpy.testing import assert_allclose
 
 import symride
 from symride.cli import main
-from symride.nonlinear.eqlin import NonlinearLinks, _receptance_with, harmonic_linearization
+from symride.nonlinear.eqlin import NonlinearLinks, _receptance_with, harmonic_linearization, harmonic_maximum
+from symride.nonlinear import single_link
 from symride.nonlinear.simulate import Simulator
 
 A = 2.0
@@ -87,3 +88,52 @@ def test_harmonic_command_reports_the_jump(capsys):
 def test_plot_draws_the_branches(lin):
     labels = [line.get_label() for line in lin.plot(["z1"]).axes[0].get_lines()]
     assert "z1: stable branches (jump)" in labels and "z1: unstable branch" in labels
+
+
+def _upper(num, g):
+    """The largest stable transmissibility z1 / z0 at each of *g* (the upper branch where there are several)."""
+    r = harmonic_linearization(num, "z0", A, np.atleast_1d(g), ["z1"])
+    v = r.transmissibility("z1").copy()
+    for b in r.branches:
+        if b.stable:
+            k = np.flatnonzero(r.freqs_hz == b.freq_hz)
+            v[k] = np.maximum(v[k], b.transmissibility["z1"])
+    return v
+
+
+@pytest.mark.parametrize("f", [1.9236098403172133, 1.925, 1.932143244735462], ids=["1.9236", "1.925", "1.9321"])
+@pytest.mark.parametrize("company", [(), (1.5, 2.5), (0.1, 20.0)], ids=["alone", "1.5-2.5", "0.1-20"])
+def test_a_frequency_finds_the_same_roots_whatever_the_other_frequencies(f, company):
+    """Near the fold of the nominal bounce seat's stop jump (1.92-1.94 Hz at 2 m/s^2) the upper and middle
+    roots are a few per cent apart in amplitude; the root scan's amplitudes are the same absolute grid at
+    every frequency, so a frequency's branches do not depend on its neighbours in the call (they did: at
+    1.9236 Hz alone the upper branch was missed, with 1.5 and 2.5 Hz it was found)."""
+    num = symride.load("seat_bounce").numeric("nominal")
+    alone = _upper(num, [f])[0]
+    g = np.sort(np.r_[company, f])
+    assert _upper(num, g)[np.searchsorted(g, f)] == pytest.approx(alone, rel=1e-12)
+
+
+def test_the_upper_branch_maximum_is_the_dense_scans():
+    """The upper branch's maximum (harmonic_maximum, branch="upper") against a dense independent scan of
+    the upper-branch curve, 4001 frequencies over 1.90-1.94 Hz: the same value to 1e-6 (the scan's own
+    spacing, 1e-5 Hz, bounds what it can resolve: 1e-8 relative at this curvature)."""
+    num = symride.load("seat_bounce").numeric("nominal")
+    r = harmonic_linearization(num, "z0", A, np.geomspace(0.1, 20, 60), ["z1"])
+    peak = harmonic_maximum(num, r, "z1", branch="upper")
+    g = np.linspace(1.90, 1.94, 4001)
+    dense = _upper(num, g)
+    assert peak.value == pytest.approx(float(dense.max()), rel=1e-6)
+    assert peak.value >= float(dense.max()) * (1 - 1e-9)
+    assert peak.frequency == pytest.approx(float(g[np.argmax(dense)]), abs=2e-5)
+
+
+def test_the_root_scan_is_converged(monkeypatch):
+    """The upper branch's maximum with the root scan's amplitudes four times denser: unchanged to 1e-9 (at
+    25 a decade the branch ended 0.02 Hz early and its maximum read 10.3977 for 10.40905)."""
+    num = symride.load("seat_bounce").numeric("nominal")
+    g = np.geomspace(0.1, 20, 60)
+    peak = harmonic_maximum(num, harmonic_linearization(num, "z0", A, g, ["z1"]), "z1", branch="upper")
+    monkeypatch.setattr(single_link, "ROOT_GRID", 4 * single_link.ROOT_GRID)
+    dense = harmonic_maximum(num, harmonic_linearization(num, "z0", A, g, ["z1"]), "z1", branch="upper")
+    assert peak.value == pytest.approx(dense.value, rel=1e-9)

@@ -13,6 +13,7 @@ from symride.nonlinear.describing import (coulomb_c_eq, coulomb_energy, orifice_
                                           stop_k_eq)
 from symride.analysis.frequency import receptance
 from symride.nonlinear.eqlin import LinearizationError, NonlinearLinks, harmonic_linearization
+from symride.nonlinear import single_link
 from symride.nonlinear.single_link import reference_damping, reference_solutions
 from symride.nonlinear.simulate import RK4, DormandPrince, SimulationError, Simulator
 from symride.excitation.timeseries import sine_series, welch
@@ -259,10 +260,10 @@ def test_reference_system_by_its_modal_expansion_equals_the_direct_solve(name, i
                      np.stack([np.zeros_like(g), num.Cf[:, j] + c_ref * g * g0], axis=1),
                      np.stack([g, num.Kf[:, j]], axis=1), f, method="direct")
     assert_allclose(fast, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
-    basis = num._memo(("eqlin_reference", j), None)[1]          # built once, kept by the model
+    basis = single_link.REFERENCES.peek(num, j)[1]                # built once, kept for the model
     assert basis is not None and basis.checked[0] <= 2 * np.pi * 0.05 and basis.checked[1] >= 2 * np.pi * 80
     copy = num.with_link_coefficients({})                                  # another model: starts without it
-    assert numeric._OTHERS.peek(copy, ("eqlin_reference", j)) is None and numeric.MODAL_BASES.peek(copy) is None
+    assert single_link.REFERENCES.peek(copy, j) is None and numeric.MODAL_BASES.peek(copy) is None
 
 
 @pytest.mark.parametrize("step", [1, 60], ids=["modal-expansion", "direct-solve-5-frequencies"])

@@ -28,6 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._derived import DerivedCache
 from ..analysis.frequency import modal_basis, receptance
 from ..errors import LinearizationError
 from ..numeric import NumericModel
@@ -39,16 +40,21 @@ __all__ = ["ROOT_SPAN", "ROOT_GRID", "SingleLinkSolution", "reference_damping", 
            "single_link_terms", "solve_single_link"]
 
 #: every root of the amplitude equation is looked for between 1/ROOT_SPAN and ROOT_SPAN times the
-#: solved amplitude, on log-spaced amplitudes ROOT_GRID to that span (25 a decade), the same for every
-#: frequency
+#: solved amplitude, on log-spaced amplitudes ROOT_GRID to that span (100 a decade: two roots closer than
+#: 2.3 % in amplitude, near the fold where a jump's upper and middle branches meet, are one sign change
+#: apart and missed; at 25 a decade the bounce seat's upper branch ended 0.02 Hz early and its maximum read
+#: 10.3977 for 10.40905, converged from 50 a decade on), on the same absolute grid for every frequency
 ROOT_SPAN = 20.0
-ROOT_GRID = 66
+ROOT_GRID = 264
+#: the reference damping of each numeric model, and its reference system's modal expansion per input
+C_REF = DerivedCache("reference damping of numeric models", max_keys=1)
+REFERENCES = DerivedCache("reference-system expansions of numeric models, per input")
 
 
 def reference_damping(num: NumericModel) -> float:
     """The damping put on the nonlinear links of the reference system (regular where the linear part
     alone is undamped), N s/m; computed once per numeric model."""
-    return num._memo("eqlin_c_ref", lambda: 0.2 * math.sqrt(float(np.max(np.diag(num.K)))
+    return C_REF.get(num, lambda: 0.2 * math.sqrt(float(np.max(np.diag(num.K)))
                                                              * float(np.max(np.diag(num.M)))) + 1e-9)
 
 
@@ -60,7 +66,7 @@ def reference_solutions(num: NumericModel, g: np.ndarray, g0: float, j_in: int, 
     the link (deflection row *g*, base coefficient *g0* on input *j_in*) and ``R0 = Kf + i w (Cf +
     c_ref g g0^T)`` its input column: the receptance of a system with two inputs, a unit force along
     ``g`` and the base, seen through *rows* (``(n_rows, n)``; the coordinates when None).  Its modal
-    expansion is built once per numeric model and input (:meth:`NumericModel._memo`) and evaluated
+    expansion is built once per numeric model and input (:data:`REFERENCES`) and evaluated
     like the model's own frequency responses; the direct solve where the expansion does not hold.
     """
     def build():
@@ -69,7 +75,7 @@ def reference_solutions(num: NumericModel, g: np.ndarray, g0: float, j_in: int, 
                 np.stack([g, num.Kf[:, j_in]], axis=1))
         return [mats, modal_basis(*mats)]
 
-    entry = num._memo(("eqlin_reference", j_in), build)
+    entry = REFERENCES.get(num, build, key=j_in)
     mats, basis = entry
     covering = basis.covering(w, *mats) if basis is not None and w.size >= 8 else None
     if covering is None:
@@ -337,8 +343,11 @@ def solve_single_link(num: NumericModel, nl, j_in: int, freqs_hz: np.ndarray, X0
         floor = np.maximum(400.0 * laws[0] / (math.pi * w * C_EQ_MAX), scale / ROOT_SPAN)
         lo, hi = np.maximum(floor, 1e-300), np.maximum(scale * ROOT_SPAN, floor * 10)
         ratio = (ROOT_SPAN * ROOT_SPAN) ** (1.0 / (ROOT_GRID - 1))
-        u0 = float(lo.min())
         lr = math.log(ratio)
+        # the grid is the absolute one, ratio^i: a frequency sees the same amplitudes whatever the other
+        # frequencies of the call (anchored at the call's smallest amplitude, a frequency's roots depended on
+        # its neighbours: the bounce seat's upper branch came and went at 1.92-1.93 Hz)
+        u0 = math.exp(math.floor(math.log(float(lo.min())) / lr) * lr)
         n_grid = int(math.ceil(math.log(float(hi.max()) / u0) / lr)) + 2
         first = np.maximum(np.floor(np.log(lo / u0) / lr), 0).astype(np.uint64)
         stop = np.minimum(np.ceil(np.log(hi / u0) / lr) + 1, n_grid).astype(np.uint64)
