@@ -3,6 +3,7 @@
 import importlib
 import math
 import os
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -17,6 +18,18 @@ import symride
 BUNDLED = ["seat_bounce", "seat_longitudinal", "seat_lateral", "seat_pitch", "seat_roll", "seat_onoff",
            "cab5", "cab_seat_bounce", "cab_seat_bounce_lateral", "cab_seat_bounce_roll"]
 CAB_MODELS = ["cab5", "cab_seat_bounce", "cab_seat_bounce_lateral", "cab_seat_bounce_roll"]
+
+
+@pytest.fixture(scope="session")
+def bundled_report(tmp_path_factory):
+    """`symride report` verbatim, in a new folder: every bundled model and the comparison index (its output
+    folder).  Rendered once per worker: the modules that use it share the xdist group ``bundled_report``
+    (``--dist loadgroup``), so one worker renders it once."""
+    cwd = tmp_path_factory.mktemp("user")
+    proc = subprocess.run([sys.executable, "-m", "symride", "report", "--quiet"], cwd=cwd, capture_output=True,
+                          text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    return cwd / "reports" / "output"
 
 
 @pytest.fixture(scope="session")

@@ -29,16 +29,6 @@ pytestmark = [pytest.mark.skipif(CHROMIUM is None, reason="Chromium not found on
 
 
 @pytest.fixture(scope="module")
-def bundled_report(tmp_path_factory):
-    """`symride report` verbatim, in a new folder: every bundled model and the comparison index."""
-    cwd = tmp_path_factory.mktemp("user")
-    proc = subprocess.run([sys.executable, "-m", "symride", "report", "--quiet"], cwd=cwd, capture_output=True,
-                          text=True, timeout=900)
-    assert proc.returncode == 0, proc.stderr
-    return cwd / "reports" / "output"
-
-
-@pytest.fixture(scope="module")
 def checked(bundled_report, tmp_path_factory):
     shots = tmp_path_factory.mktemp("shots")
     problems, counts = browser.check_report(bundled_report, CHROMIUM, shots, shoot=("index.html", "cab5.html"))
