@@ -56,9 +56,15 @@ suspension = ["spring"]
 """
 
 
+#: the repository's script folders: studies/ (the studies that generate docs pages), tools/ (build tools)
+SCRIPT_FOLDERS = ("studies", "tools")
+
+
 def script_module(name: str):
-    """Import one of the repository's scripts/ as a module."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    """Import one of the repository's scripts (in :data:`SCRIPT_FOLDERS`) as a module."""
+    root = Path(__file__).resolve().parents[1]
+    folder = next(f for f in SCRIPT_FOLDERS if (root / f / f"{name}.py").is_file())
+    sys.path.insert(0, str(root / folder))
     try:
         return importlib.import_module(name)
     finally:

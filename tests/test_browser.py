@@ -1,7 +1,7 @@
 """The bundled report as a browser shows it: headless Chromium, desktop and phone widths.
 
 Runs ``symride report`` as the README does (in a fresh folder), then the
-checks of ``scripts/check_report_in_browser.py`` on every page.  Skips, with
+checks of ``tests/helpers/check_report_in_browser.py`` on every page.  Skips, with
 the reason, when Chromium is not installed (Debian: ``apt-get install
 chromium``; ``.ci/run`` installs it).
 """
@@ -17,14 +17,14 @@ import pytest
 
 import symride
 
-_SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "check_report_in_browser.py"
+_SCRIPT = Path(__file__).resolve().parent / "helpers" / "check_report_in_browser.py"
 _spec = importlib.util.spec_from_file_location("check_report_in_browser", _SCRIPT)
 browser = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(browser)
 
 CHROMIUM = browser.find_chromium()
 pytestmark = [pytest.mark.skipif(CHROMIUM is None, reason="Chromium not found on PATH (Debian: apt-get install "
-                                 "chromium); run scripts/check_report_in_browser.py by hand where it is"),
+                                 "chromium); run tests/helpers/check_report_in_browser.py by hand where it is"),
               pytest.mark.xdist_group("bundled_report")]   # one worker renders the bundled report once (--dist loadgroup)
 
 

@@ -101,7 +101,7 @@ def test_install_commands_are_the_readme_quick_start():
 def test_api_reference_is_generated_from_the_current_docstrings():
     api_reference = script_module("api_reference")
     assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == api_reference.render(), \
-        "docs/api.md is stale: run python scripts/api_reference.py"
+        "docs/api.md is stale: run python tools/api_reference.py"
     for name in symride.__all__:
         if not name.startswith("_"):
             assert f"`{name}" in api_reference.render(), name

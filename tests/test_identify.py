@@ -275,8 +275,8 @@ def test_identify_command_errors(capsys, args, message):
 
 
 # ---------------------------------------------------------------- the shipped fit
-RESULTS = json.loads((Path(__file__).resolve().parents[1] / "scripts" / "results" / "thesis_fit.json").read_text()) \
-    if (Path(__file__).resolve().parents[1] / "scripts" / "results" / "thesis_fit.json").is_file() else None
+RESULTS = json.loads((Path(__file__).resolve().parents[1] / "studies" / "results" / "thesis_fit.json").read_text()) \
+    if (Path(__file__).resolve().parents[1] / "studies" / "results" / "thesis_fit.json").is_file() else None
 
 
 @pytest.fixture(scope="module")
@@ -293,7 +293,7 @@ def shipped(thesis_rows):
 def test_the_shipped_file_reproduces_its_fit(shipped):
     """The data file (241 frequencies) gives the fitted spectrum's trends and errors (docs/thesis-fit.md)."""
     if RESULTS is None:
-        pytest.skip("scripts/results/thesis_fit.json is not in this tree")
+        pytest.skip("studies/results/thesis_fit.json is not in this tree")
     fit = RESULTS["shipped"]["summary"]["all"]
     t = shipped.trends()
     assert sum(x["agrees"] for x in t) == fit["trends_agreeing"] and len(t) == fit["trends"]

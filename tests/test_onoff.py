@@ -1,6 +1,6 @@
 """Semi-active on-off seat (thesis ch. 7): Table 7.1 and the random-input improvement.
 
-Table 7.1's cells are re-run by ``python scripts/table_7_1.py [--readings]`` (docs/thesis.md).
+Table 7.1's cells are re-run by ``python studies/table_7_1.py [--readings]`` (docs/thesis.md).
 """
 
 import math

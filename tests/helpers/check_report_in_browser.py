@@ -2,7 +2,7 @@
 
 Usage::
 
-    python scripts/check_report_in_browser.py reports/output [--screenshots DIR] [--chromium PATH]
+    python tests/helpers/check_report_in_browser.py reports/output [--screenshots DIR] [--chromium PATH]
 
 For every page of the report folder, at 1280 x 900 and 390 x 844 pixels, a
 copy of the page with two small scripts added (one first, recording console

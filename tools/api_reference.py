@@ -2,8 +2,8 @@
 
 Usage::
 
-    python scripts/api_reference.py          # rewrites docs/api.md
-    python scripts/api_reference.py --check  # exit 1 if docs/api.md is stale
+    python tools/api_reference.py          # rewrites docs/api.md
+    python tools/api_reference.py --check  # exit 1 if docs/api.md is stale
 
 Each name of ``symride.__all__`` gets its signature and its docstring
 (numpydoc sections kept as they are), grouped by the module that defines it,
@@ -76,7 +76,7 @@ def render() -> str:
     names = [n for n in symride.__all__ if not n.startswith("_")]
     objects = {n: getattr(symride, n) for n in names}
     out = ["# Python API reference", "",
-           "Generated from the docstrings by `scripts/api_reference.py` (do not edit by hand; the test suite",
+           "Generated from the docstrings by `tools/api_reference.py` (do not edit by hand; the test suite",
            "checks it is current).  Everything here is importable from `symride` directly",
            "(`symride.load`, `symride.assess_ride`, ...); heavy modules are imported on first use.", "",
            f"symride {symride.__version__}: {len(names)} names.", ""]
@@ -104,7 +104,7 @@ def main(argv=None) -> int:
     if args.check:
         current = OUT.read_text(encoding="utf-8") if OUT.exists() else ""
         if current != text:
-            print("docs/api.md is stale: run python scripts/api_reference.py", file=sys.stderr)
+            print("docs/api.md is stale: run python tools/api_reference.py", file=sys.stderr)
             return 1
         return 0
     OUT.write_text(text, encoding="utf-8")

@@ -7,7 +7,7 @@ the axes those rows excite is fitted to them (``symride.identify``), and the rea
 the fraction of Table 5.2's trends it reproduces, the median error of the values and the resonances
 the text states.  Run from the repository root::
 
-    python scripts/thesis_readings.py [roll|pitch] [--out FILE.json]
+    python studies/thesis_readings.py [roll|pitch] [--out FILE.json]
 
 Roll takes about 10 s per reading, pitch about 2 min.
 """

@@ -7,9 +7,9 @@ base acceleration 4.94 m/s^2 (the amplitude that reproduces the passive column, 
 ``models/seat_onoff.toml``).  ``on``/``off`` is the largest |z1''| while the damper is on/off; the
 transmissibility is the larger of the two.  Run from the repository root::
 
-    python scripts/table_7_1.py                 # the table at the default settings and refined
-    python scripts/table_7_1.py --readings      # also every reading of scheme II against the thesis
-    python scripts/table_7_1.py --json out.json
+    python studies/table_7_1.py                 # the table at the default settings and refined
+    python studies/table_7_1.py --readings      # also every reading of scheme II against the thesis
+    python studies/table_7_1.py --json out.json
 
 About a minute (the refined runs, and the readings compile one small law each).
 A refined run that reaches ``max_periods`` is reported as not converged: the fixed-step switching
