@@ -23,10 +23,12 @@ no locator available"), so ``import symride`` fails.
 
 Shipped kernels
 ---------------
-The package carries its kernels already compiled (``symride/_kernelcache``,
+A wheel of the package carries its kernels already compiled (``symride/_kernelcache``,
 read-only, never written at run time), so the first use of a command in a
 fresh environment loads code instead of spending seconds compiling it.  They
-are numba's own cache files, compiled by ``scripts/kernel_cache.py`` for a
+are built when the wheel is built (``setup.py`` runs ``tools/kernel_cache.py``
+into the build folder; they are not in the repository, and an editable
+install has none unless a developer builds them), numba's own cache files, compiled for a
 CPU level rather than for the machine that built them (numba's
 ``NUMBA_CPU_NAME``, its documented way to make cached code portable):
 :data:`SHIPPED_CPU`, x86-64-v3 (AVX2 and FMA: Intel since 2013, AMD since
@@ -40,7 +42,8 @@ that every entry is stamped with :func:`kernel_source_stamp`, a hash of all
 the modules that hold compiled code (a kernel's callees live in other
 modules, so one file's hash, numba's own stamp, would not see them change).
 Anything else (another numba, a changed kernel module, an older CPU or
-another architecture) compiles as before.  ``SYMRIDE_SHIPPED_KERNELS`` set to
+another architecture) compiles as before, into the per-user cache
+(:func:`shipped_kernels_unusable` says why).  ``SYMRIDE_SHIPPED_KERNELS`` set to
 ``0``, ``false``, ``no`` or ``off`` (any case) ignores the shipped kernels;
 ``1``, ``true``, ``yes``, ``on``, empty or unset uses them; any other value
 is warned about (:class:`RuntimeWarning`, naming the accepted values) and
@@ -57,9 +60,12 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
+import json
 import os
 import platform
 import re
+import sys
+import sysconfig
 import warnings
 from pathlib import Path
 
@@ -70,12 +76,14 @@ from numba.core.typing.templates import Signature
 from platformdirs import user_cache_dir
 
 __all__ = ["njit", "cache_dir", "clear_jit_cache", "kernel_source_stamp", "runs_shipped_kernels",
-           "shipped_kernels_enabled", "SHIPPED_DIR", "SHIPPED_CPU", "SHIPPED_FEATURES", "KERNEL_SOURCES",
-           "SWITCH_OFF", "SWITCH_ON"]
+           "shipped_kernels_enabled", "shipped_kernels_unusable", "environment", "SHIPPED_DIR", "SHIPPED_MANIFEST",
+           "SHIPPED_CPU", "SHIPPED_FEATURES", "KERNEL_SOURCES", "SWITCH_OFF", "SWITCH_ON"]
 
 _PACKAGE = Path(__file__).resolve().parent
-#: the kernels shipped with the package (numba's cache files for SHIPPED_CPU; scripts/kernel_cache.py)
+#: the kernels shipped with the package (numba's cache files for SHIPPED_CPU; tools/kernel_cache.py builds them
+#: when the wheel is built), and their manifest (what they were built for and from)
 SHIPPED_DIR = _PACKAGE / "_kernelcache"
+SHIPPED_MANIFEST = "manifest.json"
 #: the CPU level the shipped kernels are compiled for (LLVM's name), and the features it requires of a CPU:
 #: x86-64-v3 of the x86-64 psABI (the generic x86-64 level ran the harmonic linearization's root scan 6 % slower)
 SHIPPED_CPU = "x86-64-v3"
@@ -84,7 +92,7 @@ SHIPPED_FEATURES = frozenset({"cx16", "sahf", "popcnt", "sse3", "sse4.1", "sse4.
 #: the modules holding compiled code, relative to the package: together they stamp the shipped kernels
 KERNEL_SOURCES = ("analysis/kernels.py", "nonlinear/control.py", "nonlinear/kernels.py",
                   "nonlinear/single_link.py")
-#: set by scripts/kernel_cache.py only: the folder the shipped kernels are being built in
+#: set by tools/kernel_cache.py only: the folder the shipped kernels are being built in
 _BUILD_ENV = "_SYMRIDE_KERNEL_CACHE_BUILD"
 #: "0", "false", "no", "off" ignore the shipped kernels (documented in docs/cli.md)
 _SHIPPED_ENV = "SYMRIDE_SHIPPED_KERNELS"
@@ -314,7 +322,7 @@ class _ShippedCacheImpl(CompileResultCacheImpl):
 
 
 class _ShippedFunctionCache(FunctionCache):
-    """The shipped kernels of one function: read at run time; written only by scripts/kernel_cache.py,
+    """The shipped kernels of one function: read at run time; written only by tools/kernel_cache.py,
     in a process compiling for :data:`SHIPPED_CPU`.  Keyed by that CPU level whatever this machine's name
     is (:func:`_shipped_cache` has checked that it runs the code)."""
 
@@ -361,6 +369,53 @@ def runs_shipped_kernels() -> bool:
     return SHIPPED_FEATURES <= {f[1:] for f in host.split(",") if f.startswith("+")}
 
 
+def environment() -> dict:
+    """What numba checks a cached entry against: numba and Python versions, platform, machine.
+
+    Examples
+    --------
+    >>> sorted(environment())
+    ['machine', 'numba', 'platform', 'python']
+    """
+    return {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
+            "platform": sysconfig.get_platform(), "machine": platform.machine()}
+
+
+def shipped_kernels_unusable(folder: Path | None = None) -> str | None:
+    """Why the shipped kernels in *folder* (default :data:`SHIPPED_DIR`) are not used here; None when they are.
+
+    Read from their manifest (``manifest.json``, written by ``tools/kernel_cache.py``): none built (an
+    editable install, a wheel built without them), built for another numba, Python or platform, from
+    other kernel modules (:func:`kernel_source_stamp`), switched off, or a CPU without their features.
+    Whatever the reason, the kernels compile into the per-user cache on first use instead.
+
+    Parameters
+    ----------
+    folder : pathlib.Path, optional
+        The folder of shipped kernels to check.
+
+    Examples
+    --------
+    >>> shipped_kernels_unusable(Path("/nonexistent")).startswith("no shipped kernels")
+    True
+    """
+    folder = SHIPPED_DIR if folder is None else folder
+    try:
+        found = json.loads((folder / SHIPPED_MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return f"no shipped kernels in {folder}"
+    if not isinstance(found, dict):
+        return f"no shipped kernels in {folder} (an unreadable {SHIPPED_MANIFEST})"
+    wrong = [f"{k} {found.get(k)} (here {v})" for k, v in environment().items() if found.get(k) != v]
+    if wrong:
+        return f"the shipped kernels were built for {', '.join(wrong)}"
+    if found.get("sources") != kernel_source_stamp():
+        return f"the shipped kernels were built from other kernel modules ({', '.join(KERNEL_SOURCES)})"
+    if not shipped_kernels_enabled():
+        return f"{_SHIPPED_ENV} switches them off"
+    return None if runs_shipped_kernels() else f"this CPU lacks features of {SHIPPED_CPU}"
+
+
 def _shipped_cache(py_func) -> _ShippedFunctionCache | None:
     """The shipped kernels of *py_func* (None: switched off, none shipped, a CPU without their features, or
     not a package function)."""
@@ -373,12 +428,12 @@ def _shipped_cache(py_func) -> _ShippedFunctionCache | None:
 
 
 def _building_cache(py_func) -> _ShippedFunctionCache | None:
-    """The cache scripts/kernel_cache.py builds (package functions only), compiled for :data:`SHIPPED_CPU`."""
+    """The cache tools/kernel_cache.py builds (package functions only), compiled for :data:`SHIPPED_CPU`."""
     if (numba.config.CPU_NAME, numba.config.CPU_FEATURES) != (SHIPPED_CPU, ""):
         raise RuntimeError(f"{_BUILD_ENV} is set but NUMBA_CPU_NAME, NUMBA_CPU_FEATURES are "
                            f"{numba.config.CPU_NAME!r}, {numba.config.CPU_FEATURES!r}, not {SHIPPED_CPU!r}, '': the "
                            "shipped kernels must not use this machine's features (build them with "
-                           "scripts/kernel_cache.py)")
+                           "tools/kernel_cache.py)")
     try:
         return _ShippedFunctionCache(py_func, building=True)
     except RuntimeError:

@@ -138,10 +138,26 @@ def test_package_kernels_use_the_user_cache():
     assert Path(path).resolve().is_relative_to(_jit.cache_dir().resolve())
 
 
-# --- the shipped kernels (symride/_kernelcache, built by scripts/kernel_cache.py) ----------------------------
+# --- the shipped kernels (symride/_kernelcache, built by tools/kernel_cache.py) ----------------------------
 
-def test_shipped_kernels_are_current():
-    assert script_module("kernel_cache").problems() == []
+@pytest.mark.parametrize(("change", "reason"), [
+    (None, None),
+    ("missing", "no shipped kernels in"),
+    ("garbage", "an unreadable manifest.json"),
+    ("numba", "the shipped kernels were built for numba 0.0.1"),
+    ("python", "the shipped kernels were built for python 2.7"),
+    ("sources", "the shipped kernels were built from other kernel modules"),
+], ids=["current", "missing", "garbage-manifest", "other-numba", "other-python", "other-sources"])
+def test_why_shipped_kernels_are_not_used(tmp_path, monkeypatch, change, reason):
+    """Stale or missing shipped kernels are a reason (they compile into the per-user cache), never an error."""
+    monkeypatch.setattr(_jit, "runs_shipped_kernels", lambda: True)
+    record = {**_jit.environment(), "sources": _jit.kernel_source_stamp()}
+    if change in ("numba", "python", "sources"):
+        record[change] = {"numba": "0.0.1", "python": "2.7", "sources": "0" * 64}[change]
+    if change != "missing":
+        (tmp_path / _jit.SHIPPED_MANIFEST).write_text("[1, 2]" if change == "garbage" else json.dumps(record))
+    why = _jit.shipped_kernels_unusable(tmp_path)
+    assert why is None if reason is None else reason in why
 
 
 def test_kernel_sources_are_every_module_with_compiled_code():
@@ -207,28 +223,56 @@ def _simulate_in_fresh_cache(tmp_path, setup: str = "", **env_extra) -> dict:
     return {**json.loads(result.stdout.splitlines()[-1]), "stderr": result.stderr}
 
 
+#: what the shipped-kernel tests run: the commands reaching every kernel they load, swap or corrupt
+_TEST_WORKLOAD = [
+    ["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "1.5,3", "--amplitude", "2",
+     "--method", "simulate", "--json"],
+    *(["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "2", "--amplitude", "2",
+       "--method", "simulate", "--control", law] for law in ("passive", "skyhook", "scheme1", "scheme2")),
+    ["ride", "seat_bounce", "--excitation", "iso_tractor_class2", "--method", "eqlin"],
+]
+
+
+@pytest.fixture(scope="module")
+def shipped_built(tmp_path_factory) -> Path:
+    """Shipped kernels built as a wheel build does (tools/kernel_cache.py on this source tree), in a temporary
+    folder: the repository has none (they are build products), and the tests must not depend on a wheel."""
+    if not _jit.runs_shipped_kernels():
+        pytest.skip(f"this CPU lacks features of {_jit.SHIPPED_CPU}: the shipped kernels are not used here")
+    target = tmp_path_factory.mktemp("shipped") / "_kernelcache"
+    script_module("kernel_cache").build(target, workload=_TEST_WORKLOAD, api=True)
+    assert _jit.shipped_kernels_unusable(target) is None
+    return target
+
+
 @pytest.fixture()
-def shipped_usable():
-    why = script_module("kernel_cache").unusable_here()
-    if why:
-        pytest.skip(why)
+def shipped_usable(shipped_built):
+    return shipped_built
+
+
+def _one(folder: Path, pattern: str) -> Path:
+    """The one file of *folder* matching *pattern* (a kernel's file name carries its line number)."""
+    found = sorted(folder.glob(pattern))
+    assert len(found) == 1, (pattern, found)
+    return found[0]
 
 
 def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_path, shipped_usable):
-    before = {p: p.stat().st_mtime_ns for p in _jit.SHIPPED_DIR.rglob("*")}
-    shipped = _simulate_in_fresh_cache(tmp_path / "a")
+    before = {p: p.stat().st_mtime_ns for p in shipped_usable.rglob("*")}
+    setup = f"import symride._jit as j, pathlib; j.SHIPPED_DIR = pathlib.Path({str(shipped_usable)!r})"
+    shipped = _simulate_in_fresh_cache(tmp_path / "a", setup)
     assert shipped["status"] == 0 and shipped["compiled"] == []
-    compiled = _simulate_in_fresh_cache(tmp_path / "b", SYMRIDE_SHIPPED_KERNELS="0")
+    compiled = _simulate_in_fresh_cache(tmp_path / "b", setup, SYMRIDE_SHIPPED_KERNELS="0")
     assert "symride.nonlinear.kernels" in compiled["compiled"]
     # the CPU level's code and this CPU's compile of the same kernels give the same response
     np.testing.assert_allclose(shipped["result"]["transmissibility"], compiled["result"]["transmissibility"],
                                rtol=1e-12)
-    assert {p: p.stat().st_mtime_ns for p in _jit.SHIPPED_DIR.rglob("*")} == before
+    assert {p: p.stat().st_mtime_ns for p in shipped_usable.rglob("*")} == before
 
 
 def test_unreadable_shipped_kernel_is_skipped_and_compiled(tmp_path, shipped_usable):
     copy = tmp_path / "shipped"
-    shutil.copytree(_jit.SHIPPED_DIR, copy)
+    shutil.copytree(shipped_usable, copy)
     for path in copy.rglob("kernels._rk4_kernel-*.nbc"):
         path.write_bytes(b"not a pickle at all" * 10)
     setup = f"import symride._jit as j, pathlib; j.SHIPPED_DIR = pathlib.Path({str(copy)!r})"
@@ -277,23 +321,22 @@ _EXPECTED = {"skyhook": -1.0, "passive": 1.0, "scheme1": 0.0, "scheme2": 1.0}
 
 
 @pytest.mark.parametrize("how, first, second, refused", [
-    ("swap", "nonlinear/control._passive-37.py311.1.nbc", "nonlinear/control._skyhook-42.py311.1.nbc",
+    ("swap", "nonlinear/control._passive-*.1.nbc", "nonlinear/control._skyhook-*.1.nbc",
      "holds the code of symride.nonlinear.control._passive"),
-    ("swap", "nonlinear/control._scheme1-47.py311.1.nbc", "nonlinear/control._scheme2-52.py311.1.nbc",
+    ("swap", "nonlinear/control._scheme1-*.1.nbc", "nonlinear/control._scheme2-*.1.nbc",
      "holds the code of symride.nonlinear.control._scheme2"),
-    ("copy", "nonlinear/control._passive-37.py311.1.nbc", "nonlinear/control._skyhook-42.py311.1.nbc",
+    ("copy", "nonlinear/control._passive-*.1.nbc", "nonlinear/control._skyhook-*.1.nbc",
      "holds the code of symride.nonlinear.control._passive"),
-    ("copy", "analysis/kernels._sandwich_diag-62.py311.1.nbc", "nonlinear/control._skyhook-42.py311.1.nbc",
+    ("copy", "analysis/kernels._sandwich_diag-*.1.nbc", "nonlinear/control._skyhook-*.1.nbc",
      "holds the code of symride.analysis.kernels._sandwich_diag"),
-    ("swap", "nonlinear/control._passive-37.py311.nbi", "nonlinear/control._skyhook-42.py311.nbi", None),
-    ("copy", "nonlinear/control._scheme1-47.py311.nbi", "nonlinear/control._scheme2-52.py311.nbi", None),
+    ("swap", "nonlinear/control._passive-*.nbi", "nonlinear/control._skyhook-*.nbi", None),
+    ("copy", "nonlinear/control._scheme1-*.nbi", "nonlinear/control._scheme2-*.nbi", None),
 ], ids=["same-signature-data", "other-result-data", "renamed-copy-data", "other-module-data", "swapped-index",
         "renamed-copy-index"])
 def test_swapped_shipped_kernels_are_skipped_and_compiled(tmp_path, shipped_usable, how, first, second, refused):
     copy = tmp_path / "shipped"
-    shutil.copytree(_jit.SHIPPED_DIR, copy)
-    a, b = copy / first, copy / second
-    assert a.is_file() and b.is_file()
+    shutil.copytree(shipped_usable, copy)
+    a, b = _one(copy, first), _one(copy, second)
     if how == "swap":
         _swap(a, b)
     else:
@@ -352,7 +395,7 @@ def test_swapped_user_cache_entries_are_discarded_and_rebuilt(tmp_path, first, s
 def test_swapped_shipped_kernels_of_other_signatures_do_not_crash_a_command(tmp_path, shipped_usable):
     """Two kernels of different argument lists swapped (31 and 35 arguments): the command runs."""
     copy = tmp_path / "shipped"
-    shutil.copytree(_jit.SHIPPED_DIR, copy)
+    shutil.copytree(shipped_usable, copy)
     _swap(next(copy.rglob("kernels._rk4_kernel-*.1.nbc")), next(copy.rglob("kernels._dopri_kernel-*.1.nbc")))
     setup = f"import symride._jit as j, pathlib; j.SHIPPED_DIR = pathlib.Path({str(copy)!r})"
     run = _simulate_in_fresh_cache(tmp_path, setup)

@@ -1,8 +1,11 @@
 """Loading: bundled names, caching, explicit Python model files, packaged data."""
 
+import os
+import re
 import subprocess
 import sys
 import textwrap
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -70,12 +73,16 @@ def test_load_python_needs_build(tmp_path):
 
 
 def test_wheel_carries_the_bundled_models(tmp_path):
-    """A plain (non-editable) install gets the model files as package data."""
+    """A plain (non-editable) install gets the model files as package data; a wheel built without compiled
+    kernels (SYMRIDE_BUILD_KERNELS=0; .ci/run checks a plain install that has them) is pure Python."""
+    env = dict(os.environ, SYMRIDE_BUILD_KERNELS="0")
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-                           "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=300)
+                           "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=300, env=env)
     assert proc.returncode == 0, proc.stderr[-2000:]
     wheel = next(tmp_path.glob("symride-*.whl"))
+    assert wheel.name.endswith("-py3-none-any.whl")
     names = zipfile.ZipFile(wheel).namelist()
+    assert not [n for n in names if "_kernelcache" in n]
     for model in BUNDLED:
         assert f"symride/bundled/{model}.toml" in names
     for model in symride.reading_models():
@@ -83,3 +90,16 @@ def test_wheel_carries_the_bundled_models(tmp_path):
     for data in ("thesis_table_5_3.toml", "thesis_statements.toml", "thesis_fit.psd"):
         assert f"symride/excitation/data/{data}" in names
     assert "symride/report/templates/model.html" in names
+
+
+def _requirement_names(specs: list[str]) -> dict[str, str]:
+    return {re.split(r"[<>=!~\[ ;]", s, maxsplit=1)[0].lower().replace("_", "-"): s for s in specs}
+
+
+def test_the_build_has_the_dependencies_the_kernel_build_runs():
+    """setup.py compiles the shipped kernels by running the package: [build-system] requires every runtime
+    dependency, with the same bounds."""
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    build = _requirement_names(data["build-system"]["requires"])
+    runtime = _requirement_names(data["project"]["dependencies"])
+    assert {name: build.get(name) for name in runtime} == runtime

@@ -1,22 +1,27 @@
-"""Build, or check, the compiled kernels shipped with the package (``symride/_kernelcache``).
+"""Build the compiled kernels a wheel of the package ships (``symride/_kernelcache``).
 
 They are numba's cache files compiled for a CPU level, x86-64-v3
 (``symride._jit.SHIPPED_CPU``; see the "Shipped kernels" notes of
-:mod:`symride._jit`): the first use of a command
-in a fresh environment loads them instead of compiling for seconds.  Rebuild
-them after changing a module that holds compiled code
-(``symride._jit.KERNEL_SOURCES``; the test suite fails until you do), from
-the repository root (about a minute)::
+:mod:`symride._jit`): the first use of a command in a fresh environment loads
+them instead of compiling for seconds.  They are build products, not in the
+repository: ``setup.py`` runs this script when a wheel is built (``pip
+install .``, ``python -m build``), into the build folder::
 
-    python scripts/kernel_cache.py            # rebuild
-    python scripts/kernel_cache.py --check    # exit 1 when they are stale
+    python tools/kernel_cache.py --package build/lib --out build/lib/symride/_kernelcache
+
+By hand, without options, it builds them into the source tree's
+``symride/_kernelcache`` (ignored by git), which an editable install then
+uses; ``--check`` exits 1, saying why, when the kernels in ``--out`` would not
+be used here (none, another numba, Python or platform, other kernel modules,
+a CPU without the level's features).  Stale kernels are never an error: a
+kernel they do not hold compiles into the per-user cache on first use.
 
 The build runs :data:`WORKLOAD` (the report of every bundled model and the
-nonlinear commands and integrators) in a fresh process compiling for that
-CPU level with none of this machine's own features, every compiled kernel going into a new folder, which then
-replaces the old one whole.  They are valid for the numba version, Python
-version and platform they were built with (``manifest.json``); elsewhere the
-kernels compile on first use as before.
+nonlinear commands and integrators) in a fresh process compiling for that CPU
+level with none of this machine's own features, every compiled kernel going
+into a new folder, which then replaces the old one whole.  They are valid for
+the numba version, Python version and platform they were built with
+(``manifest.json``); elsewhere the kernels compile on first use as before.
 """
 
 from __future__ import annotations
@@ -27,19 +32,28 @@ import io
 import json
 import math
 import os
-import platform
 import shutil
 import subprocess
 import sys
-import sysconfig
 import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT))    # the repository's package, not an installed one
 
-import numba  # noqa: E402
+
+def _package_root(argv: list[str]) -> Path:
+    """The folder holding the ``symride`` package to build from: ``--package DIR``, else the source tree."""
+    for i, arg in enumerate(argv):
+        if arg == "--package" and i + 1 < len(argv):
+            return Path(argv[i + 1]).resolve()
+        if arg.startswith("--package="):
+            return Path(arg.split("=", 1)[1]).resolve()
+    return ROOT
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(_package_root(sys.argv[1:])))    # that package, not an installed one
+
 import numpy as np  # noqa: E402
 
 import symride  # noqa: E402
@@ -47,9 +61,6 @@ from symride import _jit  # noqa: E402
 from symride.cli import main as symride_main  # noqa: E402
 from symride.excitation.timeseries import sine_series  # noqa: E402
 from symride.nonlinear.simulate import DormandPrince, Simulator  # noqa: E402
-
-TARGET = ROOT / "symride" / "_kernelcache"
-MANIFEST = "manifest.json"
 
 #: command lines run in the build (``{out}``: a temporary folder); together with :func:`_api_workload` they
 #: reach every kernel signature the bundled models' commands compile
@@ -76,76 +87,50 @@ def _api_workload() -> None:
         sim.run(t, w, ca, None, DormandPrince())
 
 
-def run_workload(out: Path) -> None:
-    """Run :data:`WORKLOAD` in this process (the build's child)."""
-    for argv in WORKLOAD:
+def run_workload(out: Path, workload: list[list[str]], api: bool) -> None:
+    """Run the command lines *workload* (and with *api* :func:`_api_workload`) in this process (the build's
+    child)."""
+    for argv in workload:
         argv = [a.format(out=out) for a in argv]
         with contextlib.redirect_stdout(io.StringIO()):
             status = symride_main(argv)
         if status:
             raise SystemExit(f"kernel_cache: `symride {' '.join(argv)}` exited with {status}")
-    _api_workload()
+    if api:
+        _api_workload()
 
 
-def manifest() -> dict | None:
-    """The shipped kernels' manifest (None when there are none)."""
-    try:
-        return json.loads((TARGET / MANIFEST).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return None
-
-
-def this_environment() -> dict:
-    """What numba checks a cached entry against: numba and Python versions, platform, machine."""
-    return {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
-            "platform": sysconfig.get_platform(), "machine": platform.machine()}
-
-
-def unusable_here() -> str | None:
-    """Why the shipped kernels do not load in this environment (None: they do)."""
-    found = manifest()
-    if found is None:
-        return f"no shipped kernels in {TARGET}"
-    wrong = [f"{k} {found[k]} (here {v})" for k, v in this_environment().items() if found[k] != v]
-    if wrong:
-        return f"the shipped kernels were built for {', '.join(wrong)}"
-    return None if _jit.runs_shipped_kernels() else f"this CPU lacks features of {found['cpu']}"
-
-
-def problems() -> list[str]:
-    """Why the shipped kernels do not match the package's kernel modules ([] when they do)."""
-    found = manifest()
-    if found is None:
-        return [f"no shipped kernels in {TARGET.relative_to(ROOT)}: run python scripts/kernel_cache.py"]
-    if found.get("sources") != _jit.kernel_source_stamp():
-        return [f"the shipped kernels in {TARGET.relative_to(ROOT)} were built from other kernel modules "
-                f"({', '.join(_jit.KERNEL_SOURCES)}): run python scripts/kernel_cache.py"]
-    return []
-
-
-def build() -> dict:
-    """Compile the workload for the shipped CPU level into a new folder and swap it in for the shipped kernels."""
-    staging = Path(tempfile.mkdtemp(prefix="._kernelcache.new-", dir=TARGET.parent))
+def build(target: Path, package: Path = ROOT, workload: list[list[str]] | None = None, api: bool = True) -> dict:
+    """Compile *workload* (default :data:`WORKLOAD`, and with *api* :func:`_api_workload`) for the shipped CPU
+    level, with the ``symride`` package in the folder *package*, into a new folder that then replaces *target*
+    whole.  Returns the manifest written there."""
+    target = Path(target).resolve()
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix="._kernelcache.new-", dir=target.parent))
     try:
         # the CPU level without this machine's features, and no Intel SVML (a machine without icc_rt could not
         # resolve its vector functions)
         env = dict(os.environ, NUMBA_CPU_NAME=_jit.SHIPPED_CPU, NUMBA_CPU_FEATURES="", NUMBA_DISABLE_INTEL_SVML="1",
-                   PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
+                   PYTHONPATH=os.pathsep.join([str(package), *filter(None, [os.environ.get("PYTHONPATH")])]))
         env[_jit._BUILD_ENV] = str(staging)
         env.pop("NUMBA_CACHE_DIR", None)
+        env.pop(_jit._SHIPPED_ENV, None)
         with tempfile.TemporaryDirectory() as work:
-            subprocess.run([sys.executable, __file__, "--workload", work], env=env, cwd=work, check=True)
+            jobs = Path(work) / "workload.json"
+            jobs.write_text(json.dumps({"workload": WORKLOAD if workload is None else workload, "api": api}))
+            env["XDG_CACHE_HOME"] = str(Path(work) / "cache")     # the build's own report cache, thrown away
+            subprocess.run([sys.executable, __file__, "--package", str(package), "--workload", str(jobs)],
+                           env=env, cwd=work, check=True)
         kernels = sorted(str(p.relative_to(staging)) for p in staging.rglob("*.nbi"))
-        record = {**this_environment(), "cpu": _jit.SHIPPED_CPU,
-                  "cpu_features": sorted(_jit.SHIPPED_FEATURES),
+        record = {**_jit.environment(), "cpu": _jit.SHIPPED_CPU, "cpu_features": sorted(_jit.SHIPPED_FEATURES),
                   "sources": _jit.kernel_source_stamp(), "indexes": kernels,
                   "entries": len(list(staging.rglob("*.nbc")))}
-        (staging / MANIFEST).write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+        (staging / _jit.SHIPPED_MANIFEST).write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
         old = None
-        if TARGET.exists():
-            old = Path(tempfile.mkdtemp(prefix="._kernelcache.old-", dir=TARGET.parent))
-            os.replace(TARGET, old / "k")
-        os.replace(staging, TARGET)
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix="._kernelcache.old-", dir=target.parent))
+            os.replace(target, old / "k")
+        os.replace(staging, target)
         if old is not None:
             shutil.rmtree(old)
         return record
@@ -155,21 +140,28 @@ def build() -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--check", action="store_true", help="exit 1 when the shipped kernels are stale")
-    parser.add_argument("--workload", metavar="DIR", help=argparse.SUPPRESS)
+    parser.add_argument("--package", metavar="DIR", type=Path, default=ROOT,
+                        help="the folder holding the symride package to build from (default: the source tree)")
+    parser.add_argument("--out", metavar="DIR", type=Path, default=None,
+                        help="where the kernels go (default: symride/_kernelcache in --package)")
+    parser.add_argument("--check", action="store_true",
+                        help="exit 1, saying why, when the kernels in --out would not be used here")
+    parser.add_argument("--workload", metavar="FILE", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.workload:
-        run_workload(Path(args.workload))
+        jobs = json.loads(Path(args.workload).read_text())
+        run_workload(Path(args.workload).parent, jobs["workload"], jobs["api"])
         return 0
+    out = args.out if args.out is not None else args.package / "symride" / "_kernelcache"
     if args.check:
-        found = problems()
-        for line in found:
-            print(line, file=sys.stderr)
-        return 1 if found else 0
-    record = build()
-    size = sum(p.stat().st_size for p in TARGET.rglob("*") if p.is_file())
+        why = _jit.shipped_kernels_unusable(out.resolve())
+        if why:
+            print(why, file=sys.stderr)
+        return 1 if why else 0
+    record = build(out, args.package.resolve())
+    size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
     print(f"{record['entries']} compiled kernels ({size / 1e6:.1f} MB) for numba {record['numba']}, Python "
-          f"{record['python']}, {record['platform']} ({record['cpu']}) in {TARGET.relative_to(ROOT)}")
+          f"{record['python']}, {record['platform']} ({record['cpu']}) in {out}")
     return 0
 
 
