@@ -601,7 +601,12 @@ def read_study(path: str | Path) -> list[ResponseDatum]:
     optional set, overrides, holdout, varies, kind, relation, band, at, output, quantity, weight), with
     free-text ``note`` and ``source``.  Every problem of every row is reported at once: strings where
     strings belong, finite numbers (not booleans) where numbers belong, ``holdout`` a TOML boolean (not
-    ``"false"``, not 0 or 1), labels unique."""
+    ``"false"``, not 0 or 1), labels unique.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The study file (TOML)."""
     path = Path(path)
     data = read_toml_file(path, "study file", IdentificationError, max_bytes=1024 * 1024)
     rows = toml_entries(data, "rows", path, IdentificationError, fields="tables of label, model, axis, value",
@@ -924,6 +929,17 @@ def compare_study(data: Sequence[ResponseDatum], psd: PSD, *, method: str = "aut
     Responses are computed on *n_freq* log-spaced frequencies over the spectrum's range within
     0.2-20 Hz (the band of the thesis' figures).
 
+    Parameters
+    ----------
+    data : sequence of ResponseDatum
+        The stated responses.
+    psd : PSD
+        The input spectrum.
+    method : str
+        How nonlinear models are analysed: ``auto``, ``linear``, ``eqlin`` or ``scheme_a``.
+    n_freq : int
+        Number of frequencies.
+
     Examples
     --------
     >>> from symride.excitation import library
@@ -958,6 +974,27 @@ def identify_input(data: Sequence[ResponseDatum], forms: Sequence[PeakForm], *, 
     +1 for a stated rise, -1 for a fall): nothing when the prediction moves the thesis' way by at least
     :data:`TREND_MARGIN`, a cost growing with the wrong-way change otherwise.  Trends into held-out rows are
     left out, so that they are predicted, not fitted.
+
+    Parameters
+    ----------
+    data : sequence of ResponseDatum
+        The stated responses; held-out ones are predicted, not fitted.
+    forms : sequence of PeakForm
+        One parametric spectrum per excitation axis.
+    method : str
+        How nonlinear models are analysed (as in :func:`compare_study`).
+    n_freq : int
+        Number of frequencies.
+    max_nfev : int
+        Evaluations allowed to ``least_squares`` per start.
+    starts : int
+        Number of starts (1 to 64).
+    seed : int
+        Seed of the random starts.
+    initial : mapping of str to float, optional
+        First-start values of some parameters.
+    trend_weight : float
+        Weight of the firm trends' hinge residuals (0: not fitted).
 
     Raises
     ------

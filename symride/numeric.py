@@ -158,7 +158,12 @@ class NumericModel:
         return list(self._output_index)
 
     def output_rows(self, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
-        """Numeric ``(a, b)`` rows with ``y = a.q + b.q0`` for each output name."""
+        """Numeric ``(a, b)`` rows with ``y = a.q + b.q0`` for each output name.
+
+        Parameters
+        ----------
+        names : sequence of str
+            Coordinates, links (their deflection) or named outputs."""
         index = []
         for name in names:
             if name not in self._output_index:
@@ -169,13 +174,21 @@ class NumericModel:
 
     # -------------------------------------------------------------- analysis
     def state_matrices(self, *, rates: bool = False):
-        """``(A, B, C, D)`` arrays; see :mod:`symride.analysis.statespace`."""
+        """``(A, B, C, D)`` arrays; see :mod:`symride.analysis.statespace`.
+
+        Parameters
+        ----------
+        rates : bool
+            Append the coordinate rates to the outputs."""
         return state_matrices(self.M, self.C, self.K, self.Cf, self.Kf, rates=rates)
 
     def state_space(self, *, rates: bool = False) -> control.StateSpace:
         """python-control StateSpace: inputs = input displacements, outputs = coordinates.
 
-        With ``rates=True`` the coordinate rates follow the coordinates in the outputs.
+        Parameters
+        ----------
+        rates : bool
+            With True the coordinate rates follow the coordinates in the outputs.
         """
         return to_statespace(self.M, self.C, self.K, self.Cf, self.Kf, self.coordinates, self.inputs,
                              rates=rates, name=self.name)
@@ -229,6 +242,13 @@ class NumericModel:
         The same numbers are acceleration per unit input acceleration.  The
         array may be a view in which each transfer function ``[:, i, j]``
         is contiguous (see :meth:`ModalBasis.response`).
+
+        Parameters
+        ----------
+        freqs_hz : array_like
+            Frequencies (Hz).
+        outputs : sequence of str, optional
+            Coordinates, links or named outputs (default: the coordinates).
         """
         f = self._freqs(freqs_hz)
         if outputs is None or list(outputs) == self.coordinates:
@@ -238,7 +258,14 @@ class NumericModel:
     def response(self, freqs_hz, outputs: Sequence[str] | None = None) -> FrequencyResponse:
         """:class:`FrequencyResponse` result (with ``.plot()``) for *outputs* (default: coordinates); its
         :meth:`~FrequencyResponse.maximum` and :meth:`~FrequencyResponse.peak` are the continuous curves'
-        maxima, evaluated on this model off the grid."""
+        maxima, evaluated on this model off the grid.
+
+        Parameters
+        ----------
+        freqs_hz : array_like
+            Frequencies (Hz).
+        outputs : sequence of str, optional
+            Coordinates, links or named outputs (default: the coordinates)."""
         f = self._freqs(freqs_hz)
         outputs = list(outputs) if outputs is not None else self.coordinates
         unit = {"translation": "m", "rotation": "rad"}
@@ -258,6 +285,17 @@ class NumericModel:
         A frequency at which the dynamic stiffness is exactly singular (a mode without damping) is evaluated
         a relative 1e-9 beside it; a maximum on a mode without damping is infinite (``value`` inf at the
         mode's frequency, ``unbounded``).
+
+        Parameters
+        ----------
+        response : callable
+            Frequencies (Hz, an array) -> the response's values there.
+        band : (float, float)
+            The band (Hz).
+        grid, values : numpy.ndarray, optional
+            Seed frequencies and the response at them.
+        breakpoints : sequence of float
+            The input's breakpoints (Hz), where the response may have a kink.
         """
         def safe(g):
             try:
@@ -271,7 +309,16 @@ class NumericModel:
         return peak
 
     def transmissibility(self, freqs_hz, output: str, input: str) -> np.ndarray:
-        """``|output acceleration / input acceleration|`` at each frequency."""
+        """``|output acceleration / input acceleration|`` at each frequency.
+
+        Parameters
+        ----------
+        freqs_hz : array_like
+            Frequencies (Hz).
+        output : str
+            A coordinate, link or named output.
+        input : str
+            An input displacement."""
         if input not in self.inputs:
             raise KeyError(f"model {self.name!r} has no input {excerpt(str(input))}{did_you_mean(input, self.inputs)} "
                            f"(valid: {', '.join(self.inputs)})")
@@ -279,7 +326,14 @@ class NumericModel:
         return np.abs(H[:, 0, self.inputs.index(input)])
 
     def psd_units(self, outputs: Sequence[str], quantity: str = "acceleration") -> list[str]:
-        """PSD unit of each output for *quantity* (``(m/s^2)^2/Hz``, ``rad^2/Hz``...)."""
+        """PSD unit of each output for *quantity* (``(m/s^2)^2/Hz``, ``rad^2/Hz``...).
+
+        Parameters
+        ----------
+        outputs : sequence of str
+            Output names.
+        quantity : {"acceleration", "velocity", "displacement"}
+            What the spectra are of."""
         return [_PSD_UNITS[(self.symbolic.output_quantity(o), quantity)] for o in outputs]
 
     def output_psd(self, freqs_hz, input_psd, outputs: Sequence[str] | None = None, *,

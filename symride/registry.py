@@ -205,6 +205,11 @@ def load_python(path: str | Path) -> Model:
     must define ``build()`` returning a :class:`~symride.ModelBuilder`, a
     :class:`~symride.modelfile.spec.ModelSpec` or a :class:`~symride.Model`.
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The Python file.
+
     Raises
     ------
     ModelNotFoundError

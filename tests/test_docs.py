@@ -102,9 +102,12 @@ def test_api_reference_is_generated_from_the_current_docstrings():
     api_reference = script_module("api_reference")
     assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == api_reference.render(), \
         "docs/api.md is stale: run python tools/api_reference.py"
+    text = api_reference.render()
     for name in symride.__all__:
         if not name.startswith("_"):
-            assert f"`{name}" in api_reference.render(), name
+            assert f"`{name}" in text, name
+    for method in ("modes", "response", "output_psd", "state_space"):   # what users call on a numeric model
+        assert f"#### `NumericModel.{method}`" in text, method
 
 
 _NUMBER = re.compile(r"-?\d+(?:\.(\d+))?(?:e[-+]?\d+)?")

@@ -6,7 +6,9 @@ Usage::
     python tools/api_reference.py --check  # exit 1 if docs/api.md is stale
 
 Each name of ``symride.__all__`` gets its signature and its docstring
-(numpydoc sections kept as they are), grouped by the module that defines it,
+(numpydoc sections kept as they are), a class also its public methods and
+properties (``NumericModel.modes``, ``.response``, ``.output_psd``,
+``.state_space``...), grouped by the module that defines it,
 in the order of the pipeline.  The output depends only on the code, so the
 test suite checks that the committed file is current (``tests/test_docs.py``).
 """
@@ -68,7 +70,25 @@ def _entry(name: str, obj) -> str:
     doc = _doc(obj)
     if doc:
         lines += ["```text", doc.replace("```", "'''"), "```", ""]
+    if kind == "class":
+        for method, member in _methods(obj):
+            lines += [f"#### `{name}.{method}`", "", "```text", _signature(method, member), "```", ""]
+            if inspect.getdoc(member):
+                lines += ["```text", inspect.getdoc(member).replace("```", "'''"), "```", ""]
     return "\n".join(lines)
+
+
+def _methods(cls) -> list[tuple[str, object]]:
+    """The public methods and properties a class defines itself (not those it inherits), in source order."""
+    out = []
+    for method, member in vars(cls).items():
+        if method.startswith("_"):
+            continue
+        if isinstance(member, (staticmethod, classmethod)):
+            member = member.__func__
+        if inspect.isfunction(member) or isinstance(member, property):
+            out.append((method, member.fget if isinstance(member, property) else member))
+    return out
 
 
 def render() -> str:

@@ -96,6 +96,17 @@ def sdof_apparent_mass(freqs_hz: Sequence[float], f0: float, damping_ratio: floa
     Griffin (1989) represent the mean normalized apparent mass of 60 seated subjects (``f0 = 5`` Hz,
     damping ratio 0.475; Biomedical Engineering and Design Handbook, vol. 1, ch. 11).
 
+    Parameters
+    ----------
+    freqs_hz : sequence of float
+        Frequencies (Hz).
+    f0 : float
+        Natural frequency of the suspended mass (Hz).
+    damping_ratio : float
+        Its damping ratio.
+    fixed_fraction : float
+        Fraction ``a`` of the static mass fixed to the base.
+
     Examples
     --------
     >>> m = sdof_apparent_mass([1e-3, 5.0], 5.0, 0.475)

@@ -342,7 +342,14 @@ EXECUTORS: dict[str, type[Executor]] = {"serial": SerialExecutor, "processes": P
 
 
 def get_executor(executor: str | Executor | None = None, **options) -> Executor:
-    """An executor from its name (``serial``, ``processes``, ``dask``) and options, or the one given."""
+    """An executor from its name (``serial``, ``processes``, ``dask``) and options, or the one given.
+
+    Parameters
+    ----------
+    executor : str, Executor or None
+        A name of :data:`EXECUTORS`, an executor (returned as it is), or None for ``serial``.
+    **options
+        Options of the named executor (its class's parameters, e.g. the number of workers)."""
     if executor is None:
         executor = "serial"
     if isinstance(executor, Executor):

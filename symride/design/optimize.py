@@ -154,20 +154,33 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
              ) -> OptimizationResult:
     """Solve *problem* (a bundled name, a file, or a :class:`Problem`).
 
-    Parameters
-    ----------
-    method : optimiser name (:data:`~symride.design.optimizers.OPTIMIZERS`) or instance
-    starts : number of starting points (1 to :data:`MAX_STARTS`), seeded by *seed*
-    executor : where the starts run (``serial``, ``processes``, ``dask`` or an Executor) and its options as
-        further keywords
-    options : options of the optimiser (``max_evaluations``, ``step``, ...)
-    solved : name -> OptimizationResult of problems already solved (reused for ``[equal]`` dependencies)
-    progress : called with ``(done, total)`` as starts finish
-
     A problem with no feasible point gives a result with status ``infeasible`` and a message naming the
     most violated constraint; invalid input raises, among it problems that take values from each other
     in a cycle (found by their files' resolved paths; the message gives the chain) or in a chain longer
     than :data:`MAX_DEPENDENCY_DEPTH`.  ``_chain`` is internal: the problems being solved around this one.
+
+    Parameters
+    ----------
+    problem : str, pathlib.Path or Problem
+        A bundled problem's name, a problem file's path, or a problem.
+    method : str or Optimizer
+        Optimiser name (:data:`~symride.design.optimizers.OPTIMIZERS`) or instance.
+    starts : int
+        Number of starting points (1 to :data:`MAX_STARTS`), seeded by *seed*.
+    seed : int
+        Seed of the first start; start ``i`` uses ``seed + i``.
+    executor : str, Executor or None
+        Where the starts run (``serial``, ``processes``, ``dask`` or an Executor).
+    n_freq : int
+        Frequency points of the problem's spectra.
+    options : mapping, optional
+        Options of the optimiser (``max_evaluations``, ``step``, ...).
+    solved : dict, optional
+        Name -> OptimizationResult of problems already solved (reused for ``[equal]`` dependencies).
+    progress : callable, optional
+        Called with ``(done, total)`` as starts finish.
+    **executor_options
+        Options of the executor (:func:`~symride.design.executor.get_executor`).
     """
     p = problem if isinstance(problem, Problem) else load_problem(problem)
     chain = _chain + ((problem_key(p), p.name),)

@@ -71,11 +71,22 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
 
     Parameters
     ----------
-    constraint : index or label prefix (``"rms_travel(suspension)"``) of a constraint with a ``max``
-    limits : the limits to solve under (default: *points* from 0.6 to 1 times the constraint's value at the
-        optimum without it, where the front bends; limits below what the bounds allow give infeasible points,
-        reported as such)
-    objective : replace the objective's kind (``"weighted_rms"``, ``"vdv"``, ...), same axis
+    problem : str, pathlib.Path or Problem
+        A bundled problem's name, a problem file's path, or a problem.
+    constraint : int or str
+        Index or label prefix (``"rms_travel(suspension)"``) of a constraint with a ``max``.
+    limits : sequence of float, optional
+        The limits to solve under (default: *points* from 0.6 to 1 times the constraint's value at the
+        optimum without it, where the front bends; limits below what the bounds allow give infeasible
+        points, reported as such).
+    points : int
+        Number of default limits.
+    objective : str, optional
+        Replace the objective's kind (``"weighted_rms"``, ``"vdv"``, ...), same axis.
+    method, starts, seed, executor, options
+        As in :func:`~symride.design.optimize.optimize`, for every point of the front.
+    **executor_options
+        Options of the executor (:func:`~symride.design.executor.get_executor`).
     """
     p = problem if isinstance(problem, Problem) else load_problem(problem)
     if isinstance(constraint, bool) or not isinstance(constraint, (int, str)):

@@ -233,7 +233,12 @@ def _band(value, where, problems) -> tuple:
 
 
 def load_problem(name_or_path: str | Path) -> Problem:
-    """A bundled problem by name (:func:`bundled_problems`) or a problem file by path."""
+    """A bundled problem by name (:func:`bundled_problems`) or a problem file by path.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        A bundled problem's name or a problem file's path."""
     text_name = str(name_or_path)
     path = PROBLEMS_DIR / f"{text_name}.toml"
     if not (text_name.endswith(".toml") or "/" in text_name) and path.is_file():

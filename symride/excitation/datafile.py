@@ -186,6 +186,11 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
 def read_psd_file(path: str | Path) -> PSD:
     """Read a PSD data file.
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The data file (format: the module notes).
+
     Raises
     ------
     ExcitationError
@@ -209,7 +214,14 @@ def _one_line(text) -> str:
 
 
 def write_psd_file(psd: PSD, path: str | Path) -> Path:
-    """Write *psd* in the data-file format, atomically (SI units)."""
+    """Write *psd* in the data-file format, atomically (SI units); returns the path written.
+
+    Parameters
+    ----------
+    psd : PSD
+        The spectra to write.
+    path : str or pathlib.Path
+        The file to write."""
     path = Path(path)
     lines = ["# symride-psd 1", f"# name: {_one_line(psd.name)}"]
     if psd.description:

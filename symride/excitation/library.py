@@ -321,7 +321,12 @@ EXCITATIONS: dict[str, ExcitationSource] = {}
 
 
 def register(source: ExcitationSource) -> None:
-    """Add *source* to :data:`EXCITATIONS` under its name (replacing any of that name)."""
+    """Add *source* to :data:`EXCITATIONS` under its name (replacing any of that name).
+
+    Parameters
+    ----------
+    source : ExcitationSource
+        The excitation to register."""
     if not isinstance(source, ExcitationSource) or not source.name:
         raise TypeError("register() takes a named ExcitationSource")
     EXCITATIONS[source.name] = source
@@ -351,6 +356,15 @@ register(DataFileSource("thesis_fit", DATA_DIR / "thesis_fit.psd",
 
 def get_excitation(name_or_path: str | Path, freqs_hz=None, **options) -> PSD:
     """The PSD of a named excitation or of a PSD data file.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        A name of :data:`EXCITATIONS` or the path of a PSD data file.
+    freqs_hz : array_like, optional
+        Frequencies to evaluate the spectrum at (default: its own).
+    **options
+        Options of the named excitation (a terrain's ``speed``, ...); a data file takes none.
 
     Raises
     ------

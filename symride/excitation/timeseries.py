@@ -302,8 +302,11 @@ def sine_series(psd: PSD, *, f_min: float | None = None, f_max: float | None = N
     f_min, f_max : float
         Frequency range represented (default: the PSD's range).
     df : float
-        Harmonic spacing; or give *n_sines* (default 200 harmonics).
-    axes : names of the axes (default: all)
+        Harmonic spacing; or give *n_sines*.
+    n_sines : int
+        Number of harmonics over the range (default 200 when *df* is not given).
+    axes : sequence of str
+        Names of the axes (default: all).
     seed : int
         Seed of the phase generator (``numpy.random.default_rng``).
     """
@@ -351,6 +354,17 @@ def welch(history: TimeHistory, nperseg: int | None = None, axes: Sequence[str] 
     to a fifth of the record (rounded down to a power of two).  With
     ``window="boxcar"`` and one segment this is the periodogram, whose
     integral is the record's variance exactly (Parseval).
+
+    Parameters
+    ----------
+    history : TimeHistory
+        The record.
+    nperseg : int, optional
+        Samples per segment.
+    axes : sequence of str, optional
+        The axes to estimate (default: all).
+    window : str
+        The window (a :func:`scipy.signal.get_window` name).
     """
     axes = list(axes or history.signals)
     n = next(iter(history.signals.values())).size

@@ -23,6 +23,19 @@ def orifice_coefficient(*, piston_diameter: float, rod_diameter: float, piston_o
                         oil_density: float, cd_piston: float, cd_cylinder: float) -> float:
     """Velocity-squared coefficient ``C_z`` (N s^2/m^2) of a shock absorber, SI inputs (eq. 12).
 
+    Parameters
+    ----------
+    piston_diameter, rod_diameter : float
+        Diameters of the piston and its rod (m).
+    piston_orifices, cylinder_orifices : int
+        Numbers of orifices in the piston and in the cylinder's foot valve.
+    piston_orifice_diameter, cylinder_orifice_diameter : float
+        Their diameters (m).
+    oil_density : float
+        Density of the oil (kg/m^3).
+    cd_piston, cd_cylinder : float
+        Discharge coefficients of the piston and cylinder orifices.
+
     Examples
     --------
     The Bostrom damper of Table I.2, oil 870 kg/m^3, discharge coefficients 0.7:

@@ -248,6 +248,19 @@ def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRec
     A run that was killed left temporaries beside *out_dir*: they are
     cleaned first (:func:`symride._io.clean_stale_temporaries`).
 
+    Parameters
+    ----------
+    models : sequence of Model
+        The models to report.
+    out_dir : str or pathlib.Path
+        The report folder.
+    recipe : ReportRecipe, optional
+        What to compute (default: ``ReportRecipe()``).
+    progress, cache, jobs
+        As in :func:`render_report`.
+    pdf : bool
+        Also print ``report.pdf``.
+
     Raises
     ------
     ReportOutputError

@@ -345,6 +345,11 @@ def _clean_numbers(value, at: str, problems: list, *, lists: bool) -> dict | Non
 def load_recipe(path: str | Path) -> ReportRecipe:
     """Read a report recipe (TOML; see ``reports/README.md``).
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The recipe file.
+
     Raises
     ------
     RecipeError
