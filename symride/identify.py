@@ -318,12 +318,12 @@ class StudyComparison:
 
     @property
     def fit_error(self) -> float:
-        """Median of |predicted / stated - 1| over the ``=`` rows not held out."""
+        """Median of ``|predicted / stated - 1|`` over the ``=`` rows not held out."""
         return _median_error([r for r in self.rows if not r["holdout"] and r["relation"] == "="])
 
     @property
     def holdout_error(self) -> float:
-        """Median of |predicted / stated - 1| over the held-out ``=`` rows (NaN without any)."""
+        """Median of ``|predicted / stated - 1|`` over the held-out ``=`` rows (NaN without any)."""
         return _median_error([r for r in self.rows if r["holdout"] and r["relation"] == "="])
 
     @property

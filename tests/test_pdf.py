@@ -63,7 +63,7 @@ def _side(n: int, minus: str = "-") -> str:
     return "<mrow>" + "".join(terms) + "</mrow>"
 
 
-HUGE = "<mrow>" + "".join(f"<mi>a</mi><mo>&#8290;</mo>" for _ in range(120)) + "<mi>b</mi></mrow>"
+HUGE = "<mrow>" + "".join("<mi>a</mi><mo>&#8290;</mo>" for _ in range(120)) + "<mi>b</mi></mrow>"
 EQUATIONS = {
     "short": (_side(2), "<mn>0</mn>", 1),
     "long-left": (_side(40), "<mn>0</mn>", 5),

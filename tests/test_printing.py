@@ -7,7 +7,6 @@ import sympy as sp
 import pytest
 
 from conftest import BUNDLED
-import re
 import symride
 from symride.modelfile.loader import parse_model_text
 from symride.symbolic import printing

@@ -161,7 +161,7 @@ def test_a_model_file_is_reported_in_the_sets_it_has(tmp_path, case):
     note = recipe.ride_set_note(variant.model)
     assert (note is None) == (ride == "optimal")
     if note:
-        assert f"no parameter set 'optimal'" in note and f"assessed in '{ride}'" in note
+        assert "no parameter set 'optimal'" in note and f"assessed in '{ride}'" in note
 
 
 @pytest.mark.parametrize("case", ["only-nominal", "only-custom", "two-custom"])
@@ -171,7 +171,7 @@ def test_cli_reports_a_model_file_without_optimal_and_warns_about_the_ride_set(t
     code = main(["report", str(path), "--out", str(tmp_path / "out"), "--no-cache", "--quiet"])
     out, err = capsys.readouterr()
     assert code == 0, err
-    assert f"symride: warning: one_dof: no parameter set 'optimal'" in err and f"assessed in '{ride}'" in err
+    assert "symride: warning: one_dof: no parameter set 'optimal'" in err and f"assessed in '{ride}'" in err
     index = (tmp_path / "out" / "index.html").read_text()
     assert "Not in the ride set" in index and f"assessed in &#39;{ride}&#39;" in index
     page = (tmp_path / "out" / "one_dof.html").read_text()

@@ -372,7 +372,6 @@ def test_two_dof_ride_rms_against_the_lyapunov_variance(zeta1, zeta2):
     """White base acceleration (intensity q = S_a / 2, two-sided) on the relative-coordinate state space:
     A P + P A^T + B q B^T = 0 gives the exact 0-inf variances; the tails outside 0.05-80 Hz come from the
     same state space's transfer function (scipy quad), symride's code not involved."""
-    from scipy.integrate import quad
     model, (m1, m2, k1, k2, c1, c2) = two_dof_chain(zeta1, zeta2)
     S0 = 0.5
     M = np.diag([m1, m2]); K = np.array([[k1 + k2, -k2], [-k2, k2]]); C = np.array([[c1 + c2, -c2], [-c2, c2]])

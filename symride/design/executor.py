@@ -294,7 +294,7 @@ class DaskExecutor(Executor):
         self.client = client
         try:
             client.wait_for_workers(1, timeout=wait)
-        except (OSError, TimeoutError, FutureTimeout) as exc:
+        except (OSError, TimeoutError, FutureTimeout):
             where = address or getattr(getattr(client, "scheduler", None), "address", "the client's scheduler")
             if self._own:
                 self.close()
@@ -306,7 +306,7 @@ class DaskExecutor(Executor):
         expected = "a dask scheduler"
         try:
             reply = _identity(distributed, address, wait)
-        except (TimeoutError, FutureTimeout, asyncio.TimeoutError):
+        except (TimeoutError, FutureTimeout):
             raise ExecutorError(f"scheduler {address}: nothing answered the handshake of {expected} within "
                                 f"{wait:g} s: is it a dask scheduler's tcp://host:port? {hint}") from None
         except MemoryError:

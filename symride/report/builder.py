@@ -17,7 +17,6 @@ plots they draw.
 from __future__ import annotations
 
 import os
-import stat
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
