@@ -16,8 +16,8 @@ be used here (none, another numba, Python or platform, other kernel modules,
 a CPU without the level's features).  Stale kernels are never an error: a
 kernel they do not hold compiles into the per-user cache on first use.
 
-The build runs :data:`WORKLOAD` (the report of every bundled model and the
-nonlinear commands and integrators) in a fresh process compiling for that CPU
+The build runs :data:`WORKLOAD` (the nonlinear commands and integrators of the
+bundled models) in a fresh process compiling for that CPU
 level with none of this machine's own features, every compiled kernel going
 into a new folder, which then replaces the old one whole.  They are valid for
 the numba version, Python version and platform they were built with
@@ -63,9 +63,10 @@ from symride.excitation.timeseries import sine_series  # noqa: E402
 from symride.nonlinear.simulate import DormandPrince, Simulator  # noqa: E402
 
 #: command lines run in the build (``{out}``: a temporary folder); together with :func:`_api_workload` they
-#: reach every kernel signature the bundled models' commands compile
+#: reach every kernel signature the bundled models' commands compile.  The report of every bundled model is
+#: not run: it reaches no signature these do not (with it the build made the same 16 entries, in 4 min of
+#: CPU instead of 30 s), and .ci/run checks that the report compiles no package kernel in a fresh cache
 WORKLOAD = [
-    ["report", "--out", "{out}/report", "--quiet", "--no-cache"],
     *(["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "0.5:8:5", "--amplitude", "2",
        "--method", method] for method in ("eqlin", "simulate")),
     *(["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "1:4:3", "--amplitude", "2",
