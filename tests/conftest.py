@@ -3,6 +3,7 @@
 import importlib
 import math
 import os
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -17,6 +18,23 @@ import symride
 BUNDLED = ["seat_bounce", "seat_longitudinal", "seat_lateral", "seat_pitch", "seat_roll", "seat_onoff",
            "cab5", "cab_seat_bounce", "cab_seat_bounce_lateral", "cab_seat_bounce_roll"]
 CAB_MODELS = ["cab5", "cab_seat_bounce", "cab_seat_bounce_lateral", "cab_seat_bounce_roll"]
+
+
+#: the xdist group of the tests that read the bundled report (--dist loadgroup: one worker renders it once)
+BUNDLED_REPORT_GROUP = "bundled_report"
+
+
+@pytest.fixture(scope="session")
+def bundled_report(tmp_path_factory) -> Path:
+    """``symride report --quiet`` verbatim (the README's quick start), in a new folder: every bundled model
+    and the comparison index, rendered once per session.  Its pages fill the session's report cache, so a
+    later report of bundled models with the default recipe takes them from there, as a user's re-run does.
+    Tests using it carry ``pytest.mark.xdist_group(BUNDLED_REPORT_GROUP)`` and ``pytest.mark.slow``."""
+    cwd = tmp_path_factory.mktemp("user")
+    proc = subprocess.run([sys.executable, "-m", "symride", "report", "--quiet"], cwd=cwd, capture_output=True,
+                          text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    return cwd / "reports" / "output"
 
 
 @pytest.fixture(scope="session")

@@ -9,13 +9,12 @@ chromium``; ``.ci/run`` installs it).
 import importlib.util
 import re
 import struct
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 import symride
+from conftest import BUNDLED_REPORT_GROUP
 
 _SCRIPT = Path(__file__).resolve().parent / "helpers" / "check_report_in_browser.py"
 _spec = importlib.util.spec_from_file_location("check_report_in_browser", _SCRIPT)
@@ -25,17 +24,8 @@ _spec.loader.exec_module(browser)
 CHROMIUM = browser.find_chromium()
 pytestmark = [pytest.mark.skipif(CHROMIUM is None, reason="Chromium not found on PATH (Debian: apt-get install "
                                  "chromium); run tests/helpers/check_report_in_browser.py by hand where it is"),
-              pytest.mark.xdist_group("bundled_report")]   # one worker renders the bundled report once (--dist loadgroup)
-
-
-@pytest.fixture(scope="module")
-def bundled_report(tmp_path_factory):
-    """`symride report` verbatim, in a new folder: every bundled model and the comparison index."""
-    cwd = tmp_path_factory.mktemp("user")
-    proc = subprocess.run([sys.executable, "-m", "symride", "report", "--quiet"], cwd=cwd, capture_output=True,
-                          text=True, timeout=900)
-    assert proc.returncode == 0, proc.stderr
-    return cwd / "reports" / "output"
+              pytest.mark.xdist_group(BUNDLED_REPORT_GROUP),   # the session's bundled report (conftest), once
+              pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,8 @@ import sys
 
 import pytest
 
-from conftest import BUNDLED, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat, transmissibility_peak
+from conftest import (BUNDLED, BUNDLED_REPORT_GROUP, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat,
+                      transmissibility_peak)
 from symride.cli import main
 from symride.cli_studies import SWEEP_NOISE, _print_sweep
 from symride.design.sweep import SweepResult, one_at_a_time
@@ -261,9 +262,14 @@ def test_ride_with_a_psd_file(capsys, tmp_path):
     assert d["excitation"] == "floor" and d["axes"]["vertical"]["rms"] > 0
 
 
-def test_report_writes_pages(capsys, tmp_path):
-    code, out, err = run(capsys, "report", "seat_onoff", "cab5", "--out", str(tmp_path / "r"))
+@pytest.mark.slow
+@pytest.mark.xdist_group(BUNDLED_REPORT_GROUP)
+def test_report_writes_pages(capsys, tmp_path, bundled_report):
+    """Models on the command line: their pages and the index; after the bundled report (the README's quick
+    start), from the report cache."""
+    code, out, err = run(capsys, "report", "seat_onoff", "cab5", "--out", str(tmp_path / "r"), "--json")
     assert code == 0, err
+    assert json.loads(out)["pages_cached"] == 2
     names = {p.name for p in (tmp_path / "r").iterdir()}
     assert sorted(n for n in names if n.endswith(".html")) == ["cab5.html", "index.html", "seat_onoff.html"]
     assert {".symride-report", "report.json", "comparison.csv", "cab5.tex", "cab5-modes.csv"} <= names

@@ -25,8 +25,16 @@ from conftest import PEAK_SEAT_FN, deflection_peak, one_dof_model_text, peak_sea
 
 @pytest.fixture(scope="module")
 def pages():
+    """Two models' report without the design section (its pages, index and data files)."""
     return render_report([symride.load("cab_seat_bounce"), symride.load("seat_pitch")],
-                         ReportRecipe(n_freq=60))
+                         ReportRecipe(n_freq=60, design=False))
+
+
+@pytest.fixture(scope="module")
+def design_page():
+    """The cab-seat model's page with the design section (the optimisation and the thesis' sensitivity rows);
+    every bundled model's design section renders in the session's bundled report (conftest)."""
+    return render_report([symride.load("cab_seat_bounce")], ReportRecipe(n_freq=60))["cab_seat_bounce.html"]
 
 
 def test_pages_index_and_data_files(pages):
@@ -54,12 +62,14 @@ def test_self_contained(pages):
             assert ("<script" in text) == (name == "index.html")        # the index's inline sorting only
 
 
-def test_content(pages):
-    page = pages["cab_seat_bounce.html"]
+def test_content(pages, design_page):
+    page = design_page
     # transmissibility per set; ride PSD and bands per excitation; the design section's problem: ride at the
     # optimum and convergence
     assert page.count("<svg") == 2 + 2 * 2 + 2
+    assert pages["cab_seat_bounce.html"].count("<svg") == 2 + 2 * 2        # without the design section
     assert "Optimisation: cab_seat_bounce" in page and "Sensitivity (the thesis' tables)" in page
+    assert "Optimisation: cab_seat_bounce" not in pages["cab_seat_bounce.html"]
     assert "Ride: thesis_fit (optimal)" in page and "Ride: iso_tractor_class2 (optimal)" in page
     assert page.count('<math display="block">') >= 6 + 5  # equations + matrices
     assert "Parameter set: optimal" in page and "Parameter set: nominal" in page
@@ -76,7 +86,7 @@ def test_mathml_is_well_formed(pages):
 def test_the_main_job_covers_every_bundled_model():
     """`symride report` with no model: every bundled model renders, ride sections where they apply."""
     models = [symride.load(n) for n in symride.bundled_models()]
-    pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",), design=False))   # design: bounce_page
+    pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",), design=False))   # design: design_page
     assert sorted(n for n in pages if n.endswith(".html")) == sorted(["index.html"] + [f"{m.name}.html" for m in models])
     for m in models:
         assert f'href="{m.name}.html"' in pages["index.html"]
@@ -104,7 +114,7 @@ def test_failed_render_writes_nothing(tmp_path):
 
 
 # ----------------------------------------------------------------- hardening
-SMALL = ReportRecipe(n_freq=40, sets=("optimal",), excitations=())
+SMALL = ReportRecipe(n_freq=40, sets=("optimal",), excitations=(), design=False)   # the design section: design_page
 
 
 def test_page_names_are_plain_unique_and_never_the_index():
@@ -172,7 +182,8 @@ def test_identical_runs_give_identical_bytes():
 
 @pytest.fixture(scope="module")
 def bounce_page():
-    recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",), nonlinear_sets=("optimal",))
+    recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",), nonlinear_sets=("optimal",),
+                          design=False)   # the design section: design_page, and every model's in the bundled report
     return render_report([symride.load("seat_bounce")], recipe)["seat_bounce.html"]
 
 
