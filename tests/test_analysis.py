@@ -165,6 +165,7 @@ def test_output_maps(models):
         num.frequency_response(f, ["nowhere"])
 
 
+@pytest.mark.slow
 def test_relative_displacement_mean_square_under_white_base_acceleration():
     """E[u^2] = S_a m^2 / (4 k c) for one-sided white base-acceleration PSD S_a (per Hz)."""
     m, k, c, S_a = 100.0, 4.0e4, 400.0, 0.3
@@ -483,6 +484,7 @@ def test_output_psd_mean_square_closed_form_on_any_grid(zeta, n):
     assert psd.rms("mount") == pytest.approx(math.sqrt(expected), rel=1e-7)
 
 
+@pytest.mark.slow
 def test_output_psd_band_integral_and_coherent_inputs_match_a_dense_grid(models):
     """cab5 under five coherent inputs: the quadrature on a 40-point grid equals the trapezoidal rule on
     400 000 points of the same (interpolated) input, over a band and over the whole range."""

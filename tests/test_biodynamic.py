@@ -10,6 +10,8 @@ from numpy.testing import assert_allclose
 import symride
 from symride.cli import main
 
+pytestmark = pytest.mark.slow   # integrations and the biodynamic chains' reports
+
 ROOT = Path(__file__).resolve().parents[1]
 BODY = "operator_vertical_4dof"
 #: the published parameters (Boileau and Rakheja 1998), seat surface to head

@@ -11,6 +11,8 @@ from symride.cli import main
 from symride.nonlinear.eqlin import NonlinearLinks, _coefficients, _receptance_with, harmonic_linearization
 from symride.nonlinear.simulate import Simulator
 
+pytestmark = pytest.mark.slow   # scans of every root of the amplitude equation
+
 A = 2.0
 JUMP = np.linspace(1.30, 1.50, 21)
 

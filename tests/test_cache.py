@@ -13,6 +13,8 @@ from symride.report.builder import ReportOutputError, render_report, write_repor
 from symride.report.cache import CACHE_MARKER, MAX_ENTRY_BYTES, ReportCache, page_key
 from symride.report.recipe import ReportRecipe, plan_variants
 
+pytestmark = pytest.mark.slow   # every test renders and re-renders reports
+
 TINY = ReportRecipe(n_freq=20, sets=("optimal",), excitations=(), analyses=("modes", "transmissibility"),
                     design=False)
 

@@ -45,6 +45,7 @@ def kernel(tmp_path):
     return script, env, tmp_path / "cache" / "symride" / "numba"
 
 
+@pytest.mark.slow
 def test_cache_goes_to_user_folder_not_beside_source(kernel):
     script, env, folder = kernel
     first = _run(script, env)
@@ -56,6 +57,7 @@ def test_cache_goes_to_user_folder_not_beside_source(kernel):
     assert second.stdout.split() == ["6.0", "1"], second.stderr  # loaded from the cache
 
 
+@pytest.mark.slow
 def test_numba_cache_dir_is_respected(kernel, tmp_path):
     script, env, folder = kernel
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "mine")
@@ -64,6 +66,7 @@ def test_numba_cache_dir_is_respected(kernel, tmp_path):
     assert not folder.exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("which", "garbage"), [("nbi", b""), ("nbi", b"\x80\x04garbage"),
                                                ("nbc", b"not a pickle at all" * 10)],
                          ids=["empty-index", "garbage-index", "garbage-data"])
@@ -82,6 +85,7 @@ def test_corrupted_entry_is_rebuilt(kernel, garbage, which):
     assert "discarded" not in third.stderr
 
 
+@pytest.mark.slow
 def test_truncated_data_file_is_rebuilt(kernel):
     script, env, folder = kernel
     assert _run(script, env).returncode == 0
@@ -93,6 +97,7 @@ def test_truncated_data_file_is_rebuilt(kernel):
     assert again.stdout.split()[0] == "6.0"
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders; the unwritable case uses /proc")
 def test_read_only_cache_folder_compiles_in_memory(kernel, tmp_path):  # pragma: no cover - non-root only
     script, env, _ = kernel
@@ -104,6 +109,7 @@ def test_read_only_cache_folder_compiles_in_memory(kernel, tmp_path):  # pragma:
     assert result.returncode == 0, result.stderr
 
 
+@pytest.mark.slow
 def test_unwritable_cache_folder_compiles_in_memory(kernel):
     script, env, _ = kernel
     env["XDG_CACHE_HOME"] = "/proc/symride-cannot-write-here"  # unwritable even for root
@@ -113,6 +119,7 @@ def test_unwritable_cache_folder_compiles_in_memory(kernel):
     assert result.stdout.split() == ["6.0", "0"]
 
 
+@pytest.mark.slow
 def test_import_with_unwritable_cache_and_source(tmp_path):
     """``import symride`` and a compiled kernel work with nowhere to write."""
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
@@ -257,6 +264,7 @@ def _one(folder: Path, pattern: str) -> Path:
     return found[0]
 
 
+@pytest.mark.slow
 def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_path, shipped_usable):
     before = {p: p.stat().st_mtime_ns for p in shipped_usable.rglob("*")}
     setup = f"import symride._jit as j, pathlib; j.SHIPPED_DIR = pathlib.Path({str(shipped_usable)!r})"
@@ -270,6 +278,7 @@ def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_
     assert {p: p.stat().st_mtime_ns for p in shipped_usable.rglob("*")} == before
 
 
+@pytest.mark.slow
 def test_unreadable_shipped_kernel_is_skipped_and_compiled(tmp_path, shipped_usable):
     copy = tmp_path / "shipped"
     shutil.copytree(shipped_usable, copy)
@@ -320,6 +329,7 @@ def _swap(a: Path, b: Path) -> None:
 _EXPECTED = {"skyhook": -1.0, "passive": 1.0, "scheme1": 0.0, "scheme2": 1.0}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how, first, second, refused", [
     ("swap", "nonlinear/control._passive-*.1.nbc", "nonlinear/control._skyhook-*.1.nbc",
      "holds the code of symride.nonlinear.control._passive"),
@@ -372,6 +382,7 @@ TWO_KERNELS = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("first, second", [("triple", "halve"), ("triple", "scale")],
                          ids=["same-signature", "other-signature"])
 def test_swapped_user_cache_entries_are_discarded_and_rebuilt(tmp_path, first, second):
@@ -392,6 +403,7 @@ def test_swapped_user_cache_entries_are_discarded_and_rebuilt(tmp_path, first, s
     assert third.stdout.split() == ["6.0", "1.0", "10.0"] and "discarded" not in third.stderr
 
 
+@pytest.mark.slow
 def test_swapped_shipped_kernels_of_other_signatures_do_not_crash_a_command(tmp_path, shipped_usable):
     """Two kernels of different argument lists swapped (31 and 35 arguments): the command runs."""
     copy = tmp_path / "shipped"

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import BUNDLED_REPORT_GROUP
+
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 
@@ -42,8 +44,21 @@ def workdir(tmp_path_factory):
     return where
 
 
-@pytest.mark.parametrize("command", COMMANDS, ids=[re.sub(r"\W+", "-", c[8:])[:60] for c in COMMANDS])
-def test_readme_command_runs(command, workdir):
+def _is_report(command: str) -> bool:
+    return command.startswith("symride report")
+
+
+#: a report command runs after the quick start's `symride report` (the session's bundled report, conftest), as
+#: the README's reader runs it: with the report cache that run filled
+CASES = [pytest.param(c, id=re.sub(r"\W+", "-", c[8:])[:60],
+                      marks=[pytest.mark.xdist_group(BUNDLED_REPORT_GROUP), pytest.mark.slow] if _is_report(c) else [])
+         for c in COMMANDS]
+
+
+@pytest.mark.parametrize("command", CASES)
+def test_readme_command_runs(command, workdir, request):
+    if _is_report(command):
+        request.getfixturevalue("bundled_report")
     scripts = Path(sys.executable).parent
     if not (scripts / "symride").exists():  # pragma: no cover - not installed with a console script
         pytest.skip(f"no installed symride command beside {sys.executable}")
