@@ -103,3 +103,27 @@ def test_the_build_has_the_dependencies_the_kernel_build_runs():
     build = _requirement_names(data["build-system"]["requires"])
     runtime = _requirement_names(data["project"]["dependencies"])
     assert {name: build.get(name) for name in runtime} == runtime
+
+
+#: what a build or a run makes: compiled kernels, byte code, wheels, build folders, egg-info, reports written
+_BUILD_PRODUCT = re.compile(r"\.(nbi|nbc|pyc|whl)$|(^|/)(build|dist|__pycache__|[^/]*\.egg-info)/|"
+                            r"^symride/_kernelcache/|^reports/output/|^docs/_build/|^docs/api/reference\.rst$")
+
+
+@pytest.mark.parametrize(("path", "product"), [
+    ("symride/_kernelcache/manifest.json", True), ("symride/nonlinear/kernels._rk4.py311.nbi", True),
+    ("build/lib/symride/__init__.py", True), ("symride.egg-info/PKG-INFO", True), ("reports/output/index.html", True),
+    ("docs/api/reference.rst", True), ("reports/default.toml", False), ("tools/kernel_cache.py", False),
+    ("docs/api/conf.py", False), ("studies/results/thesis_fit.json", False),
+], ids=["kernel-manifest", "kernel-index", "build", "egg-info", "report-output", "generated-rst", "recipe", "tool",
+        "sphinx-conf", "study-result"])
+def test_build_products_are_recognised(path, product):
+    assert bool(_BUILD_PRODUCT.search(path)) is product
+
+
+def test_no_build_product_is_tracked():
+    """Build products stay out of git (the kernels are built with the wheel; .gitignore ignores the rest)."""
+    proc = subprocess.run(["git", "-C", str(ROOT), "ls-files"], capture_output=True, text=True)
+    if proc.returncode != 0:
+        pytest.skip("not a git checkout")
+    assert [f for f in proc.stdout.splitlines() if _BUILD_PRODUCT.search(f)] == []
