@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import platform
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -44,9 +45,10 @@ class BuildPyWithKernels(build_py):
 
     def run(self) -> None:
         super().run()
+        target = Path(self.build_lib) / "symride" / "_kernelcache"
+        shutil.rmtree(target, ignore_errors=True)     # a previous build's kernels never reach this wheel
         if getattr(self, "editable_mode", False) or not _kernels_wanted():
             return
-        target = Path(self.build_lib) / "symride" / "_kernelcache"
         command = [sys.executable, str(HERE / "tools" / "kernel_cache.py"), "--package", self.build_lib,
                    "--out", str(target)]
         self.announce(f"compiling the shipped kernels: {' '.join(command)}", level=2)

@@ -285,6 +285,7 @@ vary = { My = [70, 90] }
 """
 
 
+@pytest.mark.slow
 def test_report_runs_a_recipe_given_as_argument_then_from_the_cache(capsys, tmp_path):
     recipe = tmp_path / "study.toml"
     recipe.write_text(RECIPE.replace("vary = { My = [70, 90] }", "").replace('["seat_lateral"]',
@@ -301,6 +302,7 @@ def test_report_runs_a_recipe_given_as_argument_then_from_the_cache(capsys, tmp_
     assert [v["overrides"] for v in data["variants"]] == [{"My": 80.0}]
 
 
+@pytest.mark.slow
 def test_report_models_on_the_command_line_replace_the_recipes(capsys, tmp_path):
     recipe = tmp_path / "study.toml"
     recipe.write_text(RECIPE)
@@ -344,6 +346,7 @@ def test_console_script_runs_as_a_process():
 HEAVY = ("sympy", "control", "scipy.signal", "matplotlib", "numba")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("command", "allowed"), [
     (["models"], ()), (["excitations"], ("scipy.signal",)), (["limits", "--hours", "4"], ()),
     (["--version"], ()), (["modes", "cab5"], ("sympy",)),

@@ -282,6 +282,7 @@ def _out_targets(tmp_path):
             "theirs": tmp_path / "theirs", "under-file": tmp_path / "file" / "out"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("target", ["file", "dev-null", "proc", "theirs", "under-file"])
 def test_unusable_output_folders(capsys, tmp_path, target):
     out = _out_targets(tmp_path)[target]

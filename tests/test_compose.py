@@ -217,6 +217,7 @@ def _cli_json(*args):
     return json.loads(out.stdout)
 
 
+@pytest.mark.slow
 def test_cli_sets_namespaced_parameters():
     composed = _cli_json("modes", "cab5_bounce_seat", "--set", "seat.K7=9000")
     hand = _cli_json("modes", "cab_seat_bounce", "--set", "K7=9000")

@@ -60,6 +60,7 @@ def _run_doctest(code: str, namespace: dict, name: str) -> None:
     assert runner.failures == 0, "".join(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", RUNNABLE, ids=[p.name for p in RUNNABLE])
 def test_every_code_block_runs(path, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -148,6 +149,7 @@ def test_study_pages_compare_up_to_the_last_printed_digit(committed, generated, 
     assert (same_up_to_last_digit(committed, generated) == []) is agree
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("study", ["chain_study", "biodynamic_study"])
 def test_a_study_page_is_generated_from_the_current_code(study):
     page = study.replace("_", "-")

@@ -41,6 +41,7 @@ def synthetic():
     return data
 
 
+@pytest.mark.slow
 def test_a_known_spectrum_is_recovered(synthetic):
     result = identify_input(synthetic, [FORM])
     assert result.status == "converged"
@@ -468,6 +469,7 @@ def test_scheme_a_leaves_linear_models_alone(rows):
     assert [r["predicted"] for r in a.rows] == [r["predicted"] for r in b.rows]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("excitation", ["silsoe_approx"])
 def test_scheme_a_scores_do_not_depend_on_the_grid(excitation):
     """The seats' rows (the nonlinear ones), peaks refined off the grid, the upper branch where a harmonic's

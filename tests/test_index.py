@@ -34,6 +34,7 @@ def grid():
     return render_report([symride.load("cab_seat_bounce")], recipe, cache=False, jobs=2)
 
 
+@pytest.mark.slow
 def test_grid_gives_nine_pages(grid):
     pages = sorted(n for n in grid if n.endswith(".html") and n != "index.html")
     assert len(pages) == 9 and "cab_seat_bounce_K7-8000_C7-200.html" in pages
@@ -41,6 +42,7 @@ def test_grid_gives_nine_pages(grid):
         assert f'href="{name}"' in grid["index.html"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k7", K7, ids=lambda v: f"K7={v:g}")
 @pytest.mark.parametrize("c7", C7, ids=lambda v: f"C7={v:g}")
 def test_grid_numbers_equal_a_separate_run(grid, k7, c7):
@@ -163,6 +165,7 @@ HEADING_CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", HEADING_CASES, ids=list(HEADING_CASES))
 def test_every_index_column_has_a_heading(case):
     """The vector-sum, health, VDV and travel headings were blank on every report: every heading is filled,

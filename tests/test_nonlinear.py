@@ -129,6 +129,7 @@ def test_energy_balance_of_a_simulation():
     assert dissipated > 0
 
 
+@pytest.mark.slow
 def test_adaptive_and_fixed_step_agree():
     num = symride.load("seat_bounce").numeric("optimal")
     sim = Simulator(num)
@@ -276,6 +277,7 @@ def test_reference_solutions_seen_through_rows_are_those_rows_of_the_coordinates
                     atol=1e-12 * np.abs(want).max())
 
 
+@pytest.mark.slow
 def test_users_add_their_own_control_law():
     """A user's jitted law (here 'always off') runs in the compiled kernels."""
     import numba

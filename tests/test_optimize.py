@@ -160,6 +160,7 @@ def lateral_serial():
     return optimize("lateral_seat_2", starts=3, seed=2)
 
 
+@pytest.mark.slow
 def test_multi_start_reports_every_start(lateral_serial):
     r = lateral_serial
     assert len(r.starts) == 3 and r.evaluations == sum(s["evaluations"] for s in r.starts)
@@ -170,11 +171,13 @@ def test_multi_start_reports_every_start(lateral_serial):
     assert r.thesis is not None and set(r.thesis["values"]) == {"Ky", "Cy", "Fy"}
 
 
+@pytest.mark.slow
 def test_processes_give_the_serial_optimum(lateral_serial):
     r = optimize("lateral_seat_2", starts=3, seed=2, executor="processes", workers=2)
     assert r.optimum == lateral_serial.optimum and r.objective == lateral_serial.objective
 
 
+@pytest.mark.slow
 def test_dask_gives_the_serial_optimum(lateral_serial):
     distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, \
@@ -183,6 +186,7 @@ def test_dask_gives_the_serial_optimum(lateral_serial):
     assert r.optimum == lateral_serial.optimum and r.objective == lateral_serial.objective
 
 
+@pytest.mark.slow
 def test_dependencies_are_solved_first():
     r = optimize("pitch_bounce_isolator", options={"max_evaluations": 150})
     assert "roll_isolator" in r.dependencies
@@ -215,6 +219,7 @@ def test_starts_are_bounded():
     assert symride.optimize is optimize
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", bundled_problems(), ids=bundled_problems())
 def test_bundled_problems_multi_start_keeps_the_best_and_reports_it_consistently(name):
     """Two seeded starts: the result is the best feasible start (or, with none feasible, status infeasible
@@ -241,6 +246,7 @@ def front():
     return symride.pareto_front("bounce_seat", "peak_travel_psd(suspension)", points=4, objective="weighted_rms")
 
 
+@pytest.mark.slow
 def test_pareto_front_is_monotone(front):
     """Allowing a larger travel PSD cannot make the best ride worse; each feasible optimum keeps within its
     limit."""
@@ -254,6 +260,7 @@ def test_pareto_front_is_monotone(front):
     assert ax.get_title() and "peak_travel_psd" in ax.get_xlabel() and ax.get_ylabel()
 
 
+@pytest.mark.slow
 def test_pareto_command(capsys):
     assert main(["optimize", "--problem", "lateral_seat_2", "--pareto", "3", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

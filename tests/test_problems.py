@@ -48,6 +48,7 @@ def test_objective_and_constraints_do_not_move_with_the_grid(name, which):
     assert coarse.unbounded == fine.unbounded
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PROBLEMS, ids=PROBLEMS)
 def test_the_optimum_found_on_the_default_grid_holds_on_the_fine_grid(name):
     p = load_problem(name)

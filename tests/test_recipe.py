@@ -164,6 +164,7 @@ def test_a_model_file_is_reported_in_the_sets_it_has(tmp_path, case):
         assert "no parameter set 'optimal'" in note and f"assessed in '{ride}'" in note
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["only-nominal", "only-custom", "two-custom"])
 def test_cli_reports_a_model_file_without_optimal_and_warns_about_the_ride_set(tmp_path, capsys, case):
     sets, _, ride = SET_CASES[case]

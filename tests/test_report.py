@@ -37,6 +37,7 @@ def design_page():
     return render_report([symride.load("cab_seat_bounce")], ReportRecipe(n_freq=60))["cab_seat_bounce.html"]
 
 
+@pytest.mark.slow
 def test_pages_index_and_data_files(pages):
     html = {n for n in pages if n.endswith(".html")}
     assert html == {"index.html", "cab_seat_bounce.html", "seat_pitch.html"}
@@ -62,6 +63,7 @@ def test_self_contained(pages):
             assert ("<script" in text) == (name == "index.html")        # the index's inline sorting only
 
 
+@pytest.mark.slow
 def test_content(pages, design_page):
     page = design_page
     # transmissibility per set; ride PSD and bands per excitation; the design section's problem: ride at the
@@ -83,6 +85,7 @@ def test_mathml_is_well_formed(pages):
         xml.dom.minidom.parseString(block)
 
 
+@pytest.mark.slow
 def test_the_main_job_covers_every_bundled_model():
     """`symride report` with no model: every bundled model renders, ride sections where they apply."""
     models = [symride.load(n) for n in symride.bundled_models()]
@@ -173,6 +176,7 @@ def test_recipe_naming_sets_a_model_lacks_is_refused():
         render_report([symride.load("cab5")], ReportRecipe(sets=("nope",)))
 
 
+@pytest.mark.slow
 def test_identical_runs_give_identical_bytes():
     recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",))
     first = render_report([symride.load("seat_lateral")], recipe, cache=False)
@@ -404,6 +408,7 @@ builder.write_report([symride.load("seat_longitudinal")], out, ReportRecipe(n_fr
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stage", ["while-writing", "between-renames"])
 def test_a_killed_report_leaves_the_previous_one_and_the_next_run_cleans_up(tmp_path, stage):
     out = tmp_path / "report"
@@ -472,6 +477,7 @@ PSD_NAMES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", PSD_NAMES, ids=list(PSD_NAMES))
 def test_a_psd_file_named_with_math_or_markup_is_reported_as_typed(tmp_path, case):
     """A PSD file whose name held `$...$` aborted the report in matplotlib's math-text parser."""
@@ -494,6 +500,7 @@ def test_a_psd_file_named_with_math_or_markup_is_reported_as_typed(tmp_path, cas
     assert "<script>alert" not in page and "<script>alert" not in index
 
 
+@pytest.mark.slow
 def test_a_page_lists_where_each_baseline_value_comes_from(pages):
     """Issue 23: a table set's values cite their cells on the model page (escaped like all text)."""
     page = pages["seat_pitch.html"]

@@ -188,6 +188,7 @@ def test_processes_give_the_serial_numbers(serial_result):
     assert r.metrics == serial_result.metrics
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_serial_numbers(serial_result):
     distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \

@@ -92,6 +92,7 @@ def test_wheel_auto_spectra_and_acceleration():
     assert np.all(eig[:, :2] <= 1e-9 * eig.max(axis=1, keepdims=True))
 
 
+@pytest.mark.slow
 def test_sine_series_reproduces_the_delay_and_the_spectra():
     df = 0.005
     harmonics = 0.3 + (np.arange(int(round(4.7 / df))) + 0.5) * df    # the series' own frequencies
