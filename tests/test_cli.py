@@ -334,6 +334,7 @@ def test_report_unknown_model_writes_nothing(capsys, tmp_path):
     assert not (tmp_path / "r").exists()
 
 
+@pytest.mark.slow
 def test_console_script_runs_as_a_process():
     proc = subprocess.run([sys.executable, "-m", "symride", "modes", "seat_onoff", "--params", "optimal",
                            "--json"], capture_output=True, text=True, timeout=120)
@@ -490,6 +491,7 @@ def test_sweep_text_says_when_nothing_changes(capsys):
     assert "no metric changes over these designs" in out and " a" in out and "0" in _sensitivity_cells(out).values()
 
 
+@pytest.mark.slow
 def test_sweep_command_shows_the_lateral_metrics_of_a_lateral_parameter(capsys, monkeypatch):
     monkeypatch.setenv("COLUMNS", "100")
     code, out, err = run(capsys, "sweep", "cab_seat_bounce_lateral", "--vary", "K8=1000,3000", "--excitation",

@@ -268,6 +268,7 @@ ARGS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", list(ARGS))
 def test_malformed_arguments(capsys, case):
     code, _, err = _check(capsys, ARGS[case])

@@ -140,6 +140,7 @@ def test_compose_models_python_api_matches_the_file():
 BASE = cab_seat_composition_text("bad")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("extra, message, marker", [
     ('[[connections]]\ninputs = "seat.z9"\nto = "cab.z2"\n', "unknown input 'seat.z9'", 'inputs = "seat.z9"'),
     ('[[connections]]\ninputs = "seat.z1"\nto = "cab.z2"\n', "a coordinate, not an input", 'inputs = "seat.z1"'),
@@ -226,6 +227,7 @@ def test_cli_sets_namespaced_parameters():
     assert [m["coordinate"] for m in composed["modes"]][-1] == "seat.z1"
 
 
+@pytest.mark.slow
 def test_cli_lists_parts_and_composed_models():
     listing = _cli_json("models", "--all")["models"]
     kinds = {m["name"]: m["kind"] for m in listing}

@@ -15,6 +15,7 @@ SYMRIDE = [sys.executable, "-m", "symride"]
 BIG = ["harmonic", "cab5", "--input", "z0", "--output", "z2", "--freqs", "0.5:8:2000", "--amplitude", "1", "--json"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("args", "status", "stderr"), [
     (["show", "cab5", "--json"], 0, ""),
     (["show", "nosuch"], 2, "unknown model 'nosuch'"),
@@ -30,6 +31,7 @@ def test_the_process_ends_with_the_commands_status(args, status, stderr):
         assert json.loads(proc.stdout)["name"] == "cab5"
 
 
+@pytest.mark.slow
 def test_output_larger_than_a_pipe_reaches_a_file_whole(tmp_path):
     out = tmp_path / "h.json"
     with out.open("w") as f:
@@ -39,6 +41,7 @@ def test_output_larger_than_a_pipe_reaches_a_file_whole(tmp_path):
     assert len(data["frequency_hz"]) == len(data["transmissibility"]) == 2000
 
 
+@pytest.mark.slow
 def test_a_reader_that_goes_away_is_not_an_error():
     """``symride ... | head -c 100``: status 0 and nothing on stderr (no 'Exception ignored' from the flush)."""
     proc = subprocess.Popen(SYMRIDE + BIG, stdout=subprocess.PIPE, stderr=subprocess.PIPE)

@@ -210,6 +210,7 @@ def test_a_psd_built_in_code_is_bounded_too(auto, message):
         PSD([1.0, 2.0], auto, {"z": "(m/s^2)^2/Hz"})
 
 
+@pytest.mark.slow
 def test_a_ride_on_a_file_of_extreme_values_is_a_clear_error_not_inf(tmp_path):
     """The issue's case: exit 2 with the file and line, never an rms of inf with exit 0."""
     import subprocess

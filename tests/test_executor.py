@@ -71,6 +71,7 @@ def responder():
         s.close()
 
 
+@pytest.mark.slow
 @needs_dask
 @pytest.mark.parametrize("reply, message", [
     (None, "nothing answered the handshake of a dask scheduler within 1 s"),
@@ -147,6 +148,7 @@ def workerless():
         yield cluster
 
 
+@pytest.mark.slow
 @needs_dask
 @pytest.mark.parametrize("how", ["address", "client"])
 def test_a_scheduler_without_workers_is_refused_in_time(workerless, how):

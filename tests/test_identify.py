@@ -89,6 +89,7 @@ def test_bad_forms():
         PeakForm("z", ((3.0, 1.0),))
 
 
+@pytest.mark.slow
 def test_identify_command(capsys, tmp_path, synthetic):
     study = tmp_path / "study.toml"
     study.write_text("".join(f"[[rows]]\nlabel = '{d.label}'\nmodel = '{d.model}'\naxis = '{d.axis}'\nvalue = "
@@ -244,6 +245,7 @@ def test_thesis_studies_read_and_name_known_models(path):
     assert {d.model for d in data} <= names | {FLOOR}
 
 
+@pytest.mark.slow
 def test_multistart_is_seeded(synthetic):
     a = identify_input(synthetic[:5], [FORM], starts=2, seed=3, max_nfev=5)
     b = identify_input(synthetic[:5], [FORM], starts=2, seed=3, max_nfev=5)

@@ -344,6 +344,7 @@ def test_unknown_amplitude_kind():
         harmonic_linearization(num, "z0", 1.0, [1.0], amplitude_kind="velocity")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["seat_bounce", "seat_onoff"])
 def test_rk4_samples_equal_the_acceleration_pass_bit_for_bit(model):
     """RK4 records accelerations, law forces and base motion at its samples from its own first stages."""
@@ -362,6 +363,7 @@ def test_rk4_samples_equal_the_acceleration_pass_bit_for_bit(model):
     assert np.any(fe != 0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("f0, inputs", [(0.055, 1), (0.3, 2), (0.0, 1)], ids=["sine-series-grid", "two-inputs", "from-0"])
 def test_base_table_by_fft_equals_the_harmonic_sum(f0, inputs):
     """Harmonics on a grid f0 + k df: the table is one inverse FFT per derivative, tiled, times a carrier."""

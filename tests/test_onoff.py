@@ -83,6 +83,7 @@ def test_scheme2_low_ratio_peak_is_the_spring_force_of_a_larger_stroke(r):
 CONVERGENCE = [(law, r) for law in ("scheme1", "scheme2") for r in (0.25, 0.40, 0.50, 0.75)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law, r", CONVERGENCE, ids=[f"{l}-{r}" for l, r in CONVERGENCE])
 def test_low_ratio_cells_are_converged_in_step_and_tolerance(law, r):
     """The cells below resonance do not move with the sampling (4x) or the steady-state tolerance (100x)."""

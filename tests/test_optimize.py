@@ -200,6 +200,7 @@ def test_result_json_and_plot(lateral_serial):
     assert ax.get_title() and ax.get_xlabel() and ax.get_ylabel()
 
 
+@pytest.mark.slow
 def test_optimize_and_problems_commands(capsys):
     assert main(["problems", "--json"]) == 0
     assert {p["name"] for p in json.loads(capsys.readouterr().out)["problems"]} == set(bundled_problems())
@@ -310,6 +311,7 @@ def test_a_chain_of_dependencies_is_bounded(tmp_path):
         optimize(str(tmp_path / "p0.toml"))
 
 
+@pytest.mark.slow
 def test_same_names_in_different_files_are_not_a_cycle(tmp_path):
     (tmp_path / "a.toml").write_text(_problem("p", "Ky", 'Cy = { problem = "b.toml" }'))
     (tmp_path / "b.toml").write_text(_problem("p", "Cy"))

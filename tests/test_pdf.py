@@ -119,6 +119,7 @@ def test_print_rules_keep_wide_content_inside_the_page():
     assert "var(--fit-print, 1)" in doc and ".scroll, .math { overflow: visible; }" in doc
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(__import__("symride.report.pdf", fromlist=["find_chromium"]).find_chromium() is None,
                     reason="Chromium not found on PATH (Debian: apt-get install chromium)")
 def test_pdf_prints_the_index_landscape_and_the_pages_portrait(tmp_path):

@@ -123,6 +123,7 @@ def test_matplotlib_gets_a_usable_config_folder(tmp_path, not_a_folder, monkeypa
         assert Path(folder).is_dir() and Path(folder).name.startswith("symride-matplotlib-")
 
 
+@pytest.mark.slow
 def test_a_report_figure_with_an_unusable_home_writes_nothing_to_stderr(tmp_path, not_a_folder):
     env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME")}
     env |= {"HOME": str(not_a_folder / "home"), "XDG_CACHE_HOME": str(not_a_folder / "cache")}

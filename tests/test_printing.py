@@ -12,6 +12,7 @@ from symride.modelfile.loader import parse_model_text
 from symride.symbolic import printing
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_one_equation_per_coordinate(models, name):
     model = models[name]

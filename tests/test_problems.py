@@ -36,6 +36,7 @@ def _numbers(e):
 
 
 # ------------------------------------------------------------------ A: grid independence, closed forms
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["shipped", "thesis"], ids=["shipped-optimum", "thesis-design"])
 @pytest.mark.parametrize("name", PROBLEMS, ids=PROBLEMS)
 def test_objective_and_constraints_do_not_move_with_the_grid(name, which):
@@ -188,6 +189,7 @@ def test_bad_penalty_and_floor_keys_are_refused(change, message):
         problem_from_data(_data(**change))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("options", "penalty"), [({}, "fixed"), ({"penalty": "rising"}, "rising")],
                          ids=["problem-default", "caller-option"])
 def test_the_penalty_used_is_recorded_in_the_result(options, penalty):

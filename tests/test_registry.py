@@ -72,6 +72,7 @@ def test_load_python_needs_build(tmp_path):
         symride.load_python(path)
 
 
+@pytest.mark.slow
 def test_wheel_carries_the_bundled_models(tmp_path):
     """A plain (non-editable) install gets the model files as package data; a wheel built without compiled
     kernels (SYMRIDE_BUILD_KERNELS=0; .ci/run checks a plain install that has them) is pure Python."""

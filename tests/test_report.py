@@ -213,12 +213,14 @@ def test_page_has_viewport_contents_and_scrolling_blocks(bounce_page):
     assert 'class="scroll"' in bounce_page and "font-family: \"STIX Two Math\"" in bounce_page
 
 
+@pytest.mark.slow
 def test_lightly_damped_modes_are_flagged_in_the_report():
     page = render_report([symride.load("seat_roll")], ReportRecipe(n_freq=40, sets=("optimal",),
                                                                    excitations=("silsoe_approx",)))["seat_roll.html"]
     assert '<p class="warn">Warning: lightly damped mode' in page
 
 
+@pytest.mark.slow
 def test_ride_over_speed_section_and_its_data():
     recipe = ReportRecipe(n_freq=40, sets=("nominal",), ride_set="nominal", excitations=("terrain_iso8608_d",),
                           speeds=(1.0, 2.0, 4.0), analyses=("modes", "ride", "speed"))
@@ -353,6 +355,7 @@ def _runs_in_a_spreadsheet(cell):
                                                                      stripped)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("payload", ["=cmd|' /C calc'!A0", "@SUM(1+9)*cmd|' /C calc'!A0", "+1+cmd|' /C calc'!A0",
                                      "-2+3+cmd|' /C calc'!A0", "\t=1+1", " =HYPERLINK(\"http://x\")"],
                          ids=["equals", "at", "plus", "minus", "tab", "blank-equals"])
@@ -448,6 +451,7 @@ def test_the_report_command_says_what_to_do_about_out_before_computing(tmp_path,
 ONE_DOF_NOMINAL = one_dof_model_text({"nominal": {"M": 100.0, "K": 15791.367, "C": 400.0}})
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ride_set, note", [("optimal", True), ("nominal", False)],
                          ids=["default-ride-set-missing", "ride-set-both-have"])
 def test_a_model_without_the_ride_set_is_in_the_ride_table_and_said_so(tmp_path, ride_set, note):
@@ -533,6 +537,7 @@ def peak_reports(tmp_path_factory):
     return report
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_freq", [50, 5000], ids=["50pts", "5000pts"])
 @pytest.mark.parametrize("set_name", list(REPORT_ZETAS), ids=list(REPORT_ZETAS))
 @pytest.mark.parametrize("output, closed", [("z1", transmissibility_peak), ("suspension", deflection_peak)],

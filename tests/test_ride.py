@@ -55,6 +55,7 @@ def test_vertical_psd_is_the_linear_response_to_class_2(model_i):
     assert r.axes["lateral"].rms == pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_seat_value_is_the_ratio_of_weighted_rms(model_i):
     r = assess_ride(model_i, "silsoe_approx", "optimal")
     v = r.axes["vertical"]
@@ -394,6 +395,7 @@ def test_two_dof_ride_rms_against_the_lyapunov_variance(zeta1, zeta2):
     assert r.relative_displacement["upper"][2] == pytest.approx(math.sqrt(rel), rel=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zeta", [0.001, 0.05], ids=["light", "moderate"])
 def test_weighted_and_band_rms_against_a_dense_reference(zeta):
     """ISO 2631-1 weighted rms: |W|^2 multiplies the PSD; the one-third-octave bands keep their limits."""

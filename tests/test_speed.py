@@ -128,6 +128,7 @@ def test_speed_plot_has_labelled_axes():
     assert ax.get_xlabel() == "speed (km/h)" and "m/s^2" in ax.get_ylabel()
 
 
+@pytest.mark.slow
 def test_cli_ride_over_speed_json():
     out = subprocess.run([sys.executable, "-m", "symride", "ride", "tractor_class2", "--excitation",
                           "terrain_iso8608_d", "--speeds", "1,2", "--option", "coherence=none", "--json"],
@@ -137,6 +138,7 @@ def test_cli_ride_over_speed_json():
     assert "coherence none" in data["assessments"][0]["excitation"] or data["assessments"][0]["excitation"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["--speeds", "1,x"], "comma-separated"),
     (["--speeds", "1", "--speed", "2"], "not both"),

@@ -267,6 +267,7 @@ def test_a_terrain_file_with_too_many_rows_is_refused_at_the_row(tmp_path):
         parse_terrain_text(TERRAIN_HEADER + rows, "t.terrain")
 
 
+@pytest.mark.slow
 def test_a_ride_on_an_extreme_terrain_file_is_a_clear_cli_error(tmp_path):
     import subprocess
     import sys
