@@ -20,11 +20,16 @@ BUNDLED = ["seat_bounce", "seat_longitudinal", "seat_lateral", "seat_pitch", "se
 CAB_MODELS = ["cab5", "cab_seat_bounce", "cab_seat_bounce_lateral", "cab_seat_bounce_roll"]
 
 
+#: the xdist group of the tests that read the bundled report (--dist loadgroup: one worker renders it once)
+BUNDLED_REPORT_GROUP = "bundled_report"
+
+
 @pytest.fixture(scope="session")
-def bundled_report(tmp_path_factory):
-    """`symride report` verbatim, in a new folder: every bundled model and the comparison index (its output
-    folder).  Rendered once per worker: the modules that use it share the xdist group ``bundled_report``
-    (``--dist loadgroup``), so one worker renders it once."""
+def bundled_report(tmp_path_factory) -> Path:
+    """``symride report --quiet`` verbatim (the README's quick start), in a new folder: every bundled model
+    and the comparison index, rendered once per session.  Its pages fill the session's report cache, so a
+    later report of bundled models with the default recipe takes them from there, as a user's re-run does.
+    Tests using it carry ``pytest.mark.xdist_group(BUNDLED_REPORT_GROUP)`` and ``pytest.mark.slow``."""
     cwd = tmp_path_factory.mktemp("user")
     proc = subprocess.run([sys.executable, "-m", "symride", "report", "--quiet"], cwd=cwd, capture_output=True,
                           text=True, timeout=900)
@@ -70,9 +75,15 @@ suspension = ["spring"]
 """
 
 
+#: the repository's script folders: studies/ (the studies that generate docs pages), tools/ (build tools)
+SCRIPT_FOLDERS = ("studies", "tools")
+
+
 def script_module(name: str):
-    """Import one of the repository's scripts/ as a module."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    """Import one of the repository's scripts (in :data:`SCRIPT_FOLDERS`) as a module."""
+    root = Path(__file__).resolve().parents[1]
+    folder = next(f for f in SCRIPT_FOLDERS if (root / f / f"{name}.py").is_file())
+    sys.path.insert(0, str(root / folder))
     try:
         return importlib.import_module(name)
     finally:

@@ -12,6 +12,8 @@ from symride.nonlinear.eqlin import NonlinearLinks, _receptance_with, harmonic_l
 from symride.nonlinear import single_link
 from symride.nonlinear.simulate import Simulator
 
+pytestmark = pytest.mark.slow   # scans of every root of the amplitude equation
+
 A = 2.0
 JUMP = np.linspace(1.30, 1.50, 21)
 

@@ -8,7 +8,8 @@ import sys
 
 import pytest
 
-from conftest import BUNDLED, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat, transmissibility_peak
+from conftest import (BUNDLED, BUNDLED_REPORT_GROUP, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat,
+                      transmissibility_peak)
 from symride.cli import main
 from symride.cli_studies import SWEEP_NOISE, _print_sweep
 from symride.design.sweep import SweepResult, one_at_a_time
@@ -261,9 +262,14 @@ def test_ride_with_a_psd_file(capsys, tmp_path):
     assert d["excitation"] == "floor" and d["axes"]["vertical"]["rms"] > 0
 
 
-def test_report_writes_pages(capsys, tmp_path):
-    code, out, err = run(capsys, "report", "seat_onoff", "cab5", "--out", str(tmp_path / "r"))
+@pytest.mark.slow
+@pytest.mark.xdist_group(BUNDLED_REPORT_GROUP)
+def test_report_writes_pages(capsys, tmp_path, bundled_report):
+    """Models on the command line: their pages and the index; after the bundled report (the README's quick
+    start), from the report cache."""
+    code, out, err = run(capsys, "report", "seat_onoff", "cab5", "--out", str(tmp_path / "r"), "--json")
     assert code == 0, err
+    assert json.loads(out)["pages_cached"] == 2
     names = {p.name for p in (tmp_path / "r").iterdir()}
     assert sorted(n for n in names if n.endswith(".html")) == ["cab5.html", "index.html", "seat_onoff.html"]
     assert {".symride-report", "report.json", "comparison.csv", "cab5.tex", "cab5-modes.csv"} <= names
@@ -279,6 +285,7 @@ vary = { My = [70, 90] }
 """
 
 
+@pytest.mark.slow
 def test_report_runs_a_recipe_given_as_argument_then_from_the_cache(capsys, tmp_path):
     recipe = tmp_path / "study.toml"
     recipe.write_text(RECIPE.replace("vary = { My = [70, 90] }", "").replace('["seat_lateral"]',
@@ -295,6 +302,7 @@ def test_report_runs_a_recipe_given_as_argument_then_from_the_cache(capsys, tmp_
     assert [v["overrides"] for v in data["variants"]] == [{"My": 80.0}]
 
 
+@pytest.mark.slow
 def test_report_models_on_the_command_line_replace_the_recipes(capsys, tmp_path):
     recipe = tmp_path / "study.toml"
     recipe.write_text(RECIPE)
@@ -326,6 +334,7 @@ def test_report_unknown_model_writes_nothing(capsys, tmp_path):
     assert not (tmp_path / "r").exists()
 
 
+@pytest.mark.slow
 def test_console_script_runs_as_a_process():
     proc = subprocess.run([sys.executable, "-m", "symride", "modes", "seat_onoff", "--params", "optimal",
                            "--json"], capture_output=True, text=True, timeout=120)
@@ -338,6 +347,7 @@ def test_console_script_runs_as_a_process():
 HEAVY = ("sympy", "control", "scipy.signal", "matplotlib", "numba")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("command", "allowed"), [
     (["models"], ()), (["excitations"], ("scipy.signal",)), (["limits", "--hours", "4"], ()),
     (["--version"], ()), (["modes", "cab5"], ("sympy",)),
@@ -481,6 +491,7 @@ def test_sweep_text_says_when_nothing_changes(capsys):
     assert "no metric changes over these designs" in out and " a" in out and "0" in _sensitivity_cells(out).values()
 
 
+@pytest.mark.slow
 def test_sweep_command_shows_the_lateral_metrics_of_a_lateral_parameter(capsys, monkeypatch):
     monkeypatch.setenv("COLUMNS", "100")
     code, out, err = run(capsys, "sweep", "cab_seat_bounce_lateral", "--vary", "K8=1000,3000", "--excitation",

@@ -74,6 +74,7 @@ def registries_restored():
         table.update(before)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", RUNNABLE, ids=[p.name for p in RUNNABLE])
 def test_every_code_block_runs(path, tmp_path, monkeypatch, registries_restored):
     monkeypatch.chdir(tmp_path)
@@ -115,10 +116,13 @@ def test_install_commands_are_the_readme_quick_start():
 def test_api_reference_is_generated_from_the_current_docstrings():
     api_reference = script_module("api_reference")
     assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == api_reference.render(), \
-        "docs/api.md is stale: run python scripts/api_reference.py"
+        "docs/api.md is stale: run python tools/api_reference.py"
+    text = api_reference.render()
     for name in symride.__all__:
         if not name.startswith("_"):
-            assert f"`{name}" in api_reference.render(), name
+            assert f"`{name}" in text, name
+    for method in ("modes", "response", "output_psd", "state_space"):   # what users call on a numeric model
+        assert f"#### `NumericModel.{method}`" in text, method
 
 
 _NUMBER = re.compile(r"-?\d+(?:\.(\d+))?(?:e[-+]?\d+)?")
@@ -159,12 +163,13 @@ def test_study_pages_compare_up_to_the_last_printed_digit(committed, generated, 
     assert (same_up_to_last_digit(committed, generated) == []) is agree
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("study", ["chain_study", "biodynamic_study"])
 def test_a_study_page_is_generated_from_the_current_code(study):
     page = study.replace("_", "-")
     differences = same_up_to_last_digit((ROOT / "docs" / f"{page}.md").read_text(encoding="utf-8"),
                                         script_module(study).study())
-    assert not differences, f"docs/{page}.md is stale ({differences[:5]}): run python scripts/{study}.py"
+    assert not differences, f"docs/{page}.md is stale ({differences[:5]}): run python studies/{study}.py"
 
 
 # -------------------------------------------------------------------------------------------------------------

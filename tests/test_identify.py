@@ -41,6 +41,7 @@ def synthetic():
     return data
 
 
+@pytest.mark.slow
 def test_a_known_spectrum_is_recovered(synthetic):
     result = identify_input(synthetic, [FORM])
     assert result.status == "converged"
@@ -88,6 +89,7 @@ def test_bad_forms():
         PeakForm("z", ((3.0, 1.0),))
 
 
+@pytest.mark.slow
 def test_identify_command(capsys, tmp_path, synthetic):
     study = tmp_path / "study.toml"
     study.write_text("".join(f"[[rows]]\nlabel = '{d.label}'\nmodel = '{d.model}'\naxis = '{d.axis}'\nvalue = "
@@ -243,6 +245,7 @@ def test_thesis_studies_read_and_name_known_models(path):
     assert {d.model for d in data} <= names | {FLOOR}
 
 
+@pytest.mark.slow
 def test_multistart_is_seeded(synthetic):
     a = identify_input(synthetic[:5], [FORM], starts=2, seed=3, max_nfev=5)
     b = identify_input(synthetic[:5], [FORM], starts=2, seed=3, max_nfev=5)
@@ -275,8 +278,8 @@ def test_identify_command_errors(capsys, args, message):
 
 
 # ---------------------------------------------------------------- the shipped fit
-RESULTS = json.loads((Path(__file__).resolve().parents[1] / "scripts" / "results" / "thesis_fit.json").read_text()) \
-    if (Path(__file__).resolve().parents[1] / "scripts" / "results" / "thesis_fit.json").is_file() else None
+RESULTS = json.loads((Path(__file__).resolve().parents[1] / "studies" / "results" / "thesis_fit.json").read_text()) \
+    if (Path(__file__).resolve().parents[1] / "studies" / "results" / "thesis_fit.json").is_file() else None
 
 
 @pytest.fixture(scope="module")
@@ -293,7 +296,7 @@ def shipped(thesis_rows):
 def test_the_shipped_file_reproduces_its_fit(shipped):
     """The data file (241 frequencies) gives the fitted spectrum's trends and errors (docs/thesis-fit.md)."""
     if RESULTS is None:
-        pytest.skip("scripts/results/thesis_fit.json is not in this tree")
+        pytest.skip("studies/results/thesis_fit.json is not in this tree")
     fit = RESULTS["shipped"]["summary"]["all"]
     t = shipped.trends()
     assert sum(x["agrees"] for x in t) == fit["trends_agreeing"] and len(t) == fit["trends"]
@@ -468,6 +471,7 @@ def test_scheme_a_leaves_linear_models_alone(rows):
     assert [r["predicted"] for r in a.rows] == [r["predicted"] for r in b.rows]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("excitation", ["silsoe_approx"])
 def test_scheme_a_scores_do_not_depend_on_the_grid(excitation):
     """The seats' rows (the nonlinear ones), peaks refined off the grid, the upper branch where a harmonic's

@@ -131,6 +131,7 @@ def test_energy_balance_of_a_simulation():
     assert dissipated > 0
 
 
+@pytest.mark.slow
 def test_adaptive_and_fixed_step_agree():
     num = symride.load("seat_bounce").numeric("optimal")
     sim = Simulator(num)
@@ -278,6 +279,7 @@ def test_reference_solutions_seen_through_rows_are_those_rows_of_the_coordinates
                     atol=1e-12 * np.abs(want).max())
 
 
+@pytest.mark.slow
 def test_users_add_their_own_control_law():
     """A user's jitted law (here 'always off') runs in the compiled kernels."""
     import numba
@@ -344,6 +346,7 @@ def test_unknown_amplitude_kind():
         harmonic_linearization(num, "z0", 1.0, [1.0], amplitude_kind="velocity")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["seat_bounce", "seat_onoff"])
 def test_rk4_samples_equal_the_acceleration_pass_bit_for_bit(model):
     """RK4 records accelerations, law forces and base motion at its samples from its own first stages."""
@@ -362,6 +365,7 @@ def test_rk4_samples_equal_the_acceleration_pass_bit_for_bit(model):
     assert np.any(fe != 0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("f0, inputs", [(0.055, 1), (0.3, 2), (0.0, 1)], ids=["sine-series-grid", "two-inputs", "from-0"])
 def test_base_table_by_fft_equals_the_harmonic_sum(f0, inputs):
     """Harmonics on a grid f0 + k df: the table is one inverse FFT per derivative, tiled, times a carrier."""

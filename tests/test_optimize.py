@@ -161,6 +161,7 @@ def lateral_serial():
     return optimize("lateral_seat_2", starts=3, seed=2)
 
 
+@pytest.mark.slow
 def test_multi_start_reports_every_start(lateral_serial):
     r = lateral_serial
     assert len(r.starts) == 3 and r.evaluations == sum(s["evaluations"] for s in r.starts)
@@ -171,11 +172,13 @@ def test_multi_start_reports_every_start(lateral_serial):
     assert r.thesis is not None and set(r.thesis["values"]) == {"Ky", "Cy", "Fy"}
 
 
+@pytest.mark.slow
 def test_processes_give_the_serial_optimum(lateral_serial):
     r = optimize("lateral_seat_2", starts=3, seed=2, executor="processes", workers=2)
     assert r.optimum == lateral_serial.optimum and r.objective == lateral_serial.objective
 
 
+@pytest.mark.slow
 def test_dask_gives_the_serial_optimum(lateral_serial):
     distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, \
@@ -184,6 +187,7 @@ def test_dask_gives_the_serial_optimum(lateral_serial):
     assert r.optimum == lateral_serial.optimum and r.objective == lateral_serial.objective
 
 
+@pytest.mark.slow
 def test_dependencies_are_solved_first():
     r = optimize("pitch_bounce_isolator", options={"max_evaluations": 150})
     assert "roll_isolator" in r.dependencies
@@ -197,6 +201,7 @@ def test_result_json_and_plot(lateral_serial):
     assert ax.get_title() and ax.get_xlabel() and ax.get_ylabel()
 
 
+@pytest.mark.slow
 def test_optimize_and_problems_commands(capsys):
     assert main(["problems", "--json"]) == 0
     assert {p["name"] for p in json.loads(capsys.readouterr().out)["problems"]} == set(bundled_problems())
@@ -216,6 +221,7 @@ def test_starts_are_bounded():
     assert symride.optimize is optimize
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", bundled_problems(), ids=bundled_problems())
 def test_bundled_problems_multi_start_keeps_the_best_and_reports_it_consistently(name):
     """Two seeded starts: the result is the best feasible start (or, with none feasible, status infeasible
@@ -242,6 +248,7 @@ def front():
     return symride.pareto_front("bounce_seat", "peak_travel_psd(suspension)", points=4, objective="weighted_rms")
 
 
+@pytest.mark.slow
 def test_pareto_front_is_monotone(front):
     """Allowing a larger travel PSD cannot make the best ride worse; each feasible optimum keeps within its
     limit."""
@@ -255,6 +262,7 @@ def test_pareto_front_is_monotone(front):
     assert ax.get_title() and "peak_travel_psd" in ax.get_xlabel() and ax.get_ylabel()
 
 
+@pytest.mark.slow
 def test_pareto_command(capsys):
     assert main(["optimize", "--problem", "lateral_seat_2", "--pareto", "3", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
@@ -304,6 +312,7 @@ def test_a_chain_of_dependencies_is_bounded(tmp_path):
         optimize(str(tmp_path / "p0.toml"))
 
 
+@pytest.mark.slow
 def test_same_names_in_different_files_are_not_a_cycle(tmp_path):
     (tmp_path / "a.toml").write_text(_problem("p", "Ky", 'Cy = { problem = "b.toml" }'))
     (tmp_path / "b.toml").write_text(_problem("p", "Cy"))

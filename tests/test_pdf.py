@@ -63,7 +63,7 @@ def _side(n: int, minus: str = "-") -> str:
     return "<mrow>" + "".join(terms) + "</mrow>"
 
 
-HUGE = "<mrow>" + "".join(f"<mi>a</mi><mo>&#8290;</mo>" for _ in range(120)) + "<mi>b</mi></mrow>"
+HUGE = "<mrow>" + "".join("<mi>a</mi><mo>&#8290;</mo>" for _ in range(120)) + "<mi>b</mi></mrow>"
 EQUATIONS = {
     "short": (_side(2), "<mn>0</mn>", 1),
     "long-left": (_side(40), "<mn>0</mn>", 5),
@@ -119,6 +119,7 @@ def test_print_rules_keep_wide_content_inside_the_page():
     assert "var(--fit-print, 1)" in doc and ".scroll, .math { overflow: visible; }" in doc
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(__import__("symride.report.pdf", fromlist=["find_chromium"]).find_chromium() is None,
                     reason="Chromium not found on PATH (Debian: apt-get install chromium)")
 def test_pdf_prints_the_index_landscape_and_the_pages_portrait(tmp_path):

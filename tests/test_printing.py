@@ -7,12 +7,12 @@ import sympy as sp
 import pytest
 
 from conftest import BUNDLED
-import re
 import symride
 from symride.modelfile.loader import parse_model_text
 from symride.symbolic import printing
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BUNDLED)
 def test_one_equation_per_coordinate(models, name):
     model = models[name]

@@ -1,8 +1,11 @@
 """Loading: bundled names, caching, explicit Python model files, packaged data."""
 
+import os
+import re
 import subprocess
 import sys
 import textwrap
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -69,13 +72,18 @@ def test_load_python_needs_build(tmp_path):
         symride.load_python(path)
 
 
+@pytest.mark.slow
 def test_wheel_carries_the_bundled_models(tmp_path):
-    """A plain (non-editable) install gets the model files as package data."""
+    """A plain (non-editable) install gets the model files as package data; a wheel built without compiled
+    kernels (SYMRIDE_BUILD_KERNELS=0; .ci/run checks a plain install that has them) is pure Python."""
+    env = dict(os.environ, SYMRIDE_BUILD_KERNELS="0")
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-                           "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=300)
+                           "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=300, env=env)
     assert proc.returncode == 0, proc.stderr[-2000:]
     wheel = next(tmp_path.glob("symride-*.whl"))
+    assert wheel.name.endswith("-py3-none-any.whl")
     names = zipfile.ZipFile(wheel).namelist()
+    assert not [n for n in names if "_kernelcache" in n]
     for model in BUNDLED:
         assert f"symride/bundled/{model}.toml" in names
     for model in symride.reading_models():
@@ -88,3 +96,40 @@ def test_wheel_carries_the_bundled_models(tmp_path):
     for stub in ("symride/__init__.pyi", "symride/criteria/__init__.pyi", "symride/design/__init__.pyi",
                  "symride/py.typed"):
         assert stub in names, stub
+
+
+def _requirement_names(specs: list[str]) -> dict[str, str]:
+    return {re.split(r"[<>=!~\[ ;]", s, maxsplit=1)[0].lower().replace("_", "-"): s for s in specs}
+
+
+def test_the_build_has_the_dependencies_the_kernel_build_runs():
+    """setup.py compiles the shipped kernels by running the package: [build-system] requires every runtime
+    dependency, with the same bounds."""
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    build = _requirement_names(data["build-system"]["requires"])
+    runtime = _requirement_names(data["project"]["dependencies"])
+    assert {name: build.get(name) for name in runtime} == runtime
+
+
+#: what a build or a run makes: compiled kernels, byte code, wheels, build folders, egg-info, reports written
+_BUILD_PRODUCT = re.compile(r"\.(nbi|nbc|pyc|whl)$|(^|/)(build|dist|__pycache__|[^/]*\.egg-info)/|"
+                            r"^symride/_kernelcache/|^reports/output/|^docs/_build/|^docs/api/reference\.rst$")
+
+
+@pytest.mark.parametrize(("path", "product"), [
+    ("symride/_kernelcache/manifest.json", True), ("symride/nonlinear/kernels._rk4.py311.nbi", True),
+    ("build/lib/symride/__init__.py", True), ("symride.egg-info/PKG-INFO", True), ("reports/output/index.html", True),
+    ("docs/api/reference.rst", True), ("reports/default.toml", False), ("tools/kernel_cache.py", False),
+    ("docs/api/conf.py", False), ("studies/results/thesis_fit.json", False),
+], ids=["kernel-manifest", "kernel-index", "build", "egg-info", "report-output", "generated-rst", "recipe", "tool",
+        "sphinx-conf", "study-result"])
+def test_build_products_are_recognised(path, product):
+    assert bool(_BUILD_PRODUCT.search(path)) is product
+
+
+def test_no_build_product_is_tracked():
+    """Build products stay out of git (the kernels are built with the wheel; .gitignore ignores the rest)."""
+    proc = subprocess.run(["git", "-C", str(ROOT), "ls-files"], capture_output=True, text=True)
+    if proc.returncode != 0:
+        pytest.skip("not a git checkout")
+    assert [f for f in proc.stdout.splitlines() if _BUILD_PRODUCT.search(f)] == []

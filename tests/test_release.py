@@ -29,6 +29,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import BUNDLED_REPORT_GROUP
+
 RELEASE = Path(__file__).parent / "data" / "release-0.1.0"
 RTOL = 1e-9
 FREQUENCY_RTOL = 5e-5
@@ -51,7 +53,7 @@ CORRECTED = {
         "10.40905, seat_longitudinal 6.377 -> 6.41336)", 0.02),
 }
 
-pytestmark = pytest.mark.xdist_group("bundled_report")     # the worker that renders the bundled report
+pytestmark = [pytest.mark.xdist_group(BUNDLED_REPORT_GROUP), pytest.mark.slow]   # the session's bundled report
 
 
 def _leaves(value, path=""):

@@ -26,10 +26,19 @@ from conftest import PEAK_SEAT_FN, deflection_peak, one_dof_model_text, peak_sea
 
 @pytest.fixture(scope="module")
 def pages():
+    """Two models' report without the design section (its pages, index and data files)."""
     return render_report([symride.load("cab_seat_bounce"), symride.load("seat_pitch")],
-                         ReportRecipe(n_freq=60))
+                         ReportRecipe(n_freq=60, design=False))
 
 
+@pytest.fixture(scope="module")
+def design_page():
+    """The cab-seat model's page with the design section (the optimisation and the thesis' sensitivity rows);
+    every bundled model's design section renders in the session's bundled report (conftest)."""
+    return render_report([symride.load("cab_seat_bounce")], ReportRecipe(n_freq=60))["cab_seat_bounce.html"]
+
+
+@pytest.mark.slow
 def test_pages_index_and_data_files(pages):
     html = {n for n in pages if n.endswith(".html")}
     assert html == {"index.html", "cab_seat_bounce.html", "seat_pitch.html"}
@@ -55,12 +64,15 @@ def test_self_contained(pages):
             assert ("<script" in text) == (name == "index.html")        # the index's inline sorting only
 
 
-def test_content(pages):
-    page = pages["cab_seat_bounce.html"]
+@pytest.mark.slow
+def test_content(pages, design_page):
+    page = design_page
     # transmissibility per set; ride PSD and bands per excitation; the design section's problem: ride at the
     # optimum and convergence
     assert page.count("<svg") == 2 + 2 * 2 + 2
+    assert pages["cab_seat_bounce.html"].count("<svg") == 2 + 2 * 2        # without the design section
     assert "Optimisation: cab_seat_bounce" in page and "Sensitivity (the thesis' tables)" in page
+    assert "Optimisation: cab_seat_bounce" not in pages["cab_seat_bounce.html"]
     assert "Ride: thesis_fit (optimal)" in page and "Ride: iso_tractor_class2 (optimal)" in page
     assert page.count('<math display="block">') >= 6 + 5  # equations + matrices
     assert "Parameter set: optimal" in page and "Parameter set: nominal" in page
@@ -74,10 +86,11 @@ def test_mathml_is_well_formed(pages):
         xml.dom.minidom.parseString(block)
 
 
+@pytest.mark.slow
 def test_the_main_job_covers_every_bundled_model():
     """`symride report` with no model: every bundled model renders, ride sections where they apply."""
     models = [symride.load(n) for n in symride.bundled_models()]
-    pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",), design=False))   # design: bounce_page
+    pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",), design=False))   # design: design_page
     assert sorted(n for n in pages if n.endswith(".html")) == sorted(["index.html"] + [f"{m.name}.html" for m in models])
     for m in models:
         assert f'href="{m.name}.html"' in pages["index.html"]
@@ -105,7 +118,7 @@ def test_failed_render_writes_nothing(tmp_path):
 
 
 # ----------------------------------------------------------------- hardening
-SMALL = ReportRecipe(n_freq=40, sets=("optimal",), excitations=())
+SMALL = ReportRecipe(n_freq=40, sets=("optimal",), excitations=(), design=False)   # the design section: design_page
 
 
 def test_page_names_are_plain_unique_and_never_the_index():
@@ -164,6 +177,7 @@ def test_recipe_naming_sets_a_model_lacks_is_refused():
         render_report([symride.load("cab5")], ReportRecipe(sets=("nope",)))
 
 
+@pytest.mark.slow
 def test_identical_runs_give_identical_bytes():
     recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",))
     first = render_report([symride.load("seat_lateral")], recipe, cache=False)
@@ -173,7 +187,8 @@ def test_identical_runs_give_identical_bytes():
 
 @pytest.fixture(scope="module")
 def bounce_page():
-    recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",), nonlinear_sets=("optimal",))
+    recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",), nonlinear_sets=("optimal",),
+                          design=False)   # the design section: design_page, and every model's in the bundled report
     return render_report([symride.load("seat_bounce")], recipe)["seat_bounce.html"]
 
 
@@ -199,12 +214,14 @@ def test_page_has_viewport_contents_and_scrolling_blocks(bounce_page):
     assert 'class="scroll"' in bounce_page and "font-family: \"STIX Two Math\"" in bounce_page
 
 
+@pytest.mark.slow
 def test_lightly_damped_modes_are_flagged_in_the_report():
     page = render_report([symride.load("seat_roll")], ReportRecipe(n_freq=40, sets=("optimal",),
                                                                    excitations=("silsoe_approx",)))["seat_roll.html"]
     assert '<p class="warn">Warning: lightly damped mode' in page
 
 
+@pytest.mark.slow
 def test_ride_over_speed_section_and_its_data():
     recipe = ReportRecipe(n_freq=40, sets=("nominal",), ride_set="nominal", excitations=("terrain_iso8608_d",),
                           speeds=(1.0, 2.0, 4.0), analyses=("modes", "ride", "speed"))
@@ -339,6 +356,7 @@ def _runs_in_a_spreadsheet(cell):
                                                                      stripped)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("payload", ["=cmd|' /C calc'!A0", "@SUM(1+9)*cmd|' /C calc'!A0", "+1+cmd|' /C calc'!A0",
                                      "-2+3+cmd|' /C calc'!A0", "\t=1+1", " =HYPERLINK(\"http://x\")"],
                          ids=["equals", "at", "plus", "minus", "tab", "blank-equals"])
@@ -394,6 +412,7 @@ builder.write_report([symride.load("seat_longitudinal")], out, ReportRecipe(n_fr
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stage", ["while-writing", "between-renames"])
 def test_a_killed_report_leaves_the_previous_one_and_the_next_run_cleans_up(tmp_path, stage):
     out = tmp_path / "report"
@@ -433,6 +452,7 @@ def test_the_report_command_says_what_to_do_about_out_before_computing(tmp_path,
 ONE_DOF_NOMINAL = one_dof_model_text({"nominal": {"M": 100.0, "K": 15791.367, "C": 400.0}})
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ride_set, note", [("optimal", True), ("nominal", False)],
                          ids=["default-ride-set-missing", "ride-set-both-have"])
 def test_a_model_without_the_ride_set_is_in_the_ride_table_and_said_so(tmp_path, ride_set, note):
@@ -462,6 +482,7 @@ PSD_NAMES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", PSD_NAMES, ids=list(PSD_NAMES))
 def test_a_psd_file_named_with_math_or_markup_is_reported_as_typed(tmp_path, case):
     """A PSD file whose name held `$...$` aborted the report in matplotlib's math-text parser."""
@@ -484,6 +505,7 @@ def test_a_psd_file_named_with_math_or_markup_is_reported_as_typed(tmp_path, cas
     assert "<script>alert" not in page and "<script>alert" not in index
 
 
+@pytest.mark.slow
 def test_a_page_lists_where_each_baseline_value_comes_from(pages):
     """Issue 23: a table set's values cite their cells on the model page (escaped like all text)."""
     page = pages["seat_pitch.html"]
@@ -516,6 +538,7 @@ def peak_reports(tmp_path_factory):
     return report
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_freq", [50, 5000], ids=["50pts", "5000pts"])
 @pytest.mark.parametrize("set_name", list(REPORT_ZETAS), ids=list(REPORT_ZETAS))
 @pytest.mark.parametrize("output, closed", [("z1", transmissibility_peak), ("suspension", deflection_peak)],

@@ -56,6 +56,7 @@ def test_vertical_psd_is_the_linear_response_to_class_2(model_i):
     assert r.axes["lateral"].rms == pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_seat_value_is_the_ratio_of_weighted_rms(model_i):
     r = assess_ride(model_i, "silsoe_approx", "optimal")
     v = r.axes["vertical"]
@@ -373,7 +374,6 @@ def test_two_dof_ride_rms_against_the_lyapunov_variance(zeta1, zeta2):
     """White base acceleration (intensity q = S_a / 2, two-sided) on the relative-coordinate state space:
     A P + P A^T + B q B^T = 0 gives the exact 0-inf variances; the tails outside 0.05-80 Hz come from the
     same state space's transfer function (scipy quad), symride's code not involved."""
-    from scipy.integrate import quad
     model, (m1, m2, k1, k2, c1, c2) = two_dof_chain(zeta1, zeta2)
     S0 = 0.5
     M = np.diag([m1, m2]); K = np.array([[k1 + k2, -k2], [-k2, k2]]); C = np.array([[c1 + c2, -c2], [-c2, c2]])
@@ -396,6 +396,7 @@ def test_two_dof_ride_rms_against_the_lyapunov_variance(zeta1, zeta2):
     assert r.relative_displacement["upper"][2] == pytest.approx(math.sqrt(rel), rel=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zeta", [0.001, 0.05], ids=["light", "moderate"])
 def test_weighted_and_band_rms_against_a_dense_reference(zeta):
     """ISO 2631-1 weighted rms: |W|^2 multiplies the PSD; the one-third-octave bands keep their limits."""

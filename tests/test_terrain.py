@@ -92,6 +92,7 @@ def test_wheel_auto_spectra_and_acceleration():
     assert np.all(eig[:, :2] <= 1e-9 * eig.max(axis=1, keepdims=True))
 
 
+@pytest.mark.slow
 def test_sine_series_reproduces_the_delay_and_the_spectra():
     df = 0.005
     harmonics = 0.3 + (np.arange(int(round(4.7 / df))) + 0.5) * df    # the series' own frequencies
@@ -266,6 +267,7 @@ def test_a_terrain_file_with_too_many_rows_is_refused_at_the_row(tmp_path):
         parse_terrain_text(TERRAIN_HEADER + rows, "t.terrain")
 
 
+@pytest.mark.slow
 def test_a_ride_on_an_extreme_terrain_file_is_a_clear_cli_error(tmp_path):
     import subprocess
     import sys

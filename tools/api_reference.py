@@ -2,11 +2,13 @@
 
 Usage::
 
-    python scripts/api_reference.py          # rewrites docs/api.md
-    python scripts/api_reference.py --check  # exit 1 if docs/api.md is stale
+    python tools/api_reference.py          # rewrites docs/api.md
+    python tools/api_reference.py --check  # exit 1 if docs/api.md is stale
 
 Each name of ``symride.__all__`` gets its signature and its docstring
-(numpydoc sections kept as they are), grouped by the module that defines it,
+(numpydoc sections kept as they are), a class also its public methods and
+properties (``NumericModel.modes``, ``.response``, ``.output_psd``,
+``.state_space``...), grouped by the module that defines it,
 in the order of the pipeline.  The output depends only on the code, so the
 test suite checks that the committed file is current (``tests/test_docs.py``).
 """
@@ -68,7 +70,25 @@ def _entry(name: str, obj) -> str:
     doc = _doc(obj)
     if doc:
         lines += ["```text", doc.replace("```", "'''"), "```", ""]
+    if kind == "class":
+        for method, member in _methods(obj):
+            lines += [f"#### `{name}.{method}`", "", "```text", _signature(method, member), "```", ""]
+            if inspect.getdoc(member):
+                lines += ["```text", inspect.getdoc(member).replace("```", "'''"), "```", ""]
     return "\n".join(lines)
+
+
+def _methods(cls) -> list[tuple[str, object]]:
+    """The public methods and properties a class defines itself (not those it inherits), in source order."""
+    out = []
+    for method, member in vars(cls).items():
+        if method.startswith("_"):
+            continue
+        if isinstance(member, (staticmethod, classmethod)):
+            member = member.__func__
+        if inspect.isfunction(member) or isinstance(member, property):
+            out.append((method, member.fget if isinstance(member, property) else member))
+    return out
 
 
 def render() -> str:
@@ -76,7 +96,7 @@ def render() -> str:
     names = [n for n in symride.__all__ if not n.startswith("_")]
     objects = {n: getattr(symride, n) for n in names}
     out = ["# Python API reference", "",
-           "Generated from the docstrings by `scripts/api_reference.py` (do not edit by hand; the test suite",
+           "Generated from the docstrings by `tools/api_reference.py` (do not edit by hand; the test suite",
            "checks it is current).  Everything here is importable from `symride` directly",
            "(`symride.load`, `symride.assess_ride`, ...); heavy modules are imported on first use.", "",
            f"symride {symride.__version__}: {len(names)} names.", ""]
@@ -104,7 +124,7 @@ def main(argv=None) -> int:
     if args.check:
         current = OUT.read_text(encoding="utf-8") if OUT.exists() else ""
         if current != text:
-            print("docs/api.md is stale: run python scripts/api_reference.py", file=sys.stderr)
+            print("docs/api.md is stale: run python tools/api_reference.py", file=sys.stderr)
             return 1
         return 0
     OUT.write_text(text, encoding="utf-8")
