@@ -46,19 +46,28 @@ class BuildPyWithKernels(build_py):
     def run(self) -> None:
         super().run()
         target = Path(self.build_lib) / "symride" / "_kernelcache"
-        shutil.rmtree(target, ignore_errors=True)     # a previous build's kernels never reach this wheel
+        shutil.rmtree(target, ignore_errors=True)  # a previous build's kernels never reach this wheel
         if getattr(self, "editable_mode", False) or not _kernels_wanted():
             return
-        command = [sys.executable, str(HERE / "tools" / "kernel_cache.py"), "--package", self.build_lib,
-                   "--out", str(target)]
+        command = [
+            sys.executable,
+            str(HERE / "tools" / "kernel_cache.py"),
+            "--package",
+            self.build_lib,
+            "--out",
+            str(target),
+        ]
         self.announce(f"compiling the shipped kernels: {' '.join(command)}", level=2)
         try:
             subprocess.run(command, check=True, cwd=HERE)
         except (OSError, subprocess.CalledProcessError) as exc:
             if os.environ.get(SWITCH, "").strip().lower() == "require":
                 raise SystemExit(f"symride: building the shipped kernels failed ({exc})") from exc
-            print(f"symride: WARNING: building the shipped kernels failed ({exc}); the wheel has none (the "
-                  "kernels compile on first use)", file=sys.stderr)
+            print(
+                f"symride: WARNING: building the shipped kernels failed ({exc}); the wheel has none (the "
+                "kernels compile on first use)",
+                file=sys.stderr,
+            )
 
 
 class PlatformWheel(bdist_wheel):

@@ -28,8 +28,14 @@ def best_of(fn, repeat: int = 7, number: int = 1) -> float:
 def write_result(name: str, data: dict) -> Path:
     """Write ``results/<name>.json`` atomically, with the machine it ran on."""
     RESULTS.mkdir(exist_ok=True)
-    data = {"benchmark": name, "python": platform.python_version(), "machine": platform.machine(),
-            "cpus": os.cpu_count(), "numpy": np.__version__, **data}
+    data = {
+        "benchmark": name,
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "cpus": os.cpu_count(),
+        "numpy": np.__version__,
+        **data,
+    }
     path = RESULTS / f"{name}.json"
     fd, tmp = tempfile.mkstemp(dir=RESULTS, suffix=".tmp")
     with os.fdopen(fd, "w") as fh:

@@ -21,12 +21,12 @@ import time
 
 import numpy as np
 import sympy as sp
+from _common import best_of, write_result
+from bench_derivation import derive_mechanics
 
 import symride
 from symride.modelfile.files import bundled_dir
 from symride.modelfile.loader import parse_model_text
-from _common import best_of, write_result
-from bench_derivation import derive_mechanics
 
 SPEEDS = list(np.linspace(1.0, 8.0, 20))
 
@@ -38,6 +38,7 @@ def bench(name: str) -> dict:
     def derive():
         sym = parse_model_text(text, str(path)).symbolic
         return [sym.M, sym.C, sym.K, sym.Cf, sym.Kf]
+
     t_derive = best_of(derive, repeat=5)
     ours = derive()
     sym = parse_model_text(text, str(path)).symbolic
@@ -51,17 +52,28 @@ def bench(name: str) -> dict:
     start = time.perf_counter()
     model.numeric()
     t_compile = time.perf_counter() - start
-    symride.ride_over_speed(model, "terrain_iso8608_d", SPEEDS[:2])        # first use of the kernels
+    symride.ride_over_speed(model, "terrain_iso8608_d", SPEEDS[:2])  # first use of the kernels
     start = time.perf_counter()
     sweep = symride.ride_over_speed(model, "terrain_iso8608_d", SPEEDS)
     t_speeds = time.perf_counter() - start
-    print(f"{name} ({sym.dof} DOF): derive {t_derive * 1e3:.0f} ms (LagrangesMethod {t_mech * 1e3:.0f} ms, "
-          f"ratio {t_derive / t_mech:.3f}; goal < 1 s), compile {t_compile * 1e3:.0f} ms, ride over 20 speeds "
-          f"{t_speeds:.2f} s (goal < 2 s)")
-    return {"model": name, "dof": sym.dof, "derive_s": t_derive, "lagranges_method_s": t_mech,
-            "ratio": t_derive / t_mech, "goal_derive_s": 1.0, "compile_s": t_compile,
-            "ride_20_speeds_s": t_speeds, "goal_ride_20_speeds_s": 2.0, "per_speed_ms": t_speeds / 20 * 1e3,
-            "vector_sum_range": [float(np.min(sweep.vector_sum)), float(np.max(sweep.vector_sum))]}
+    print(
+        f"{name} ({sym.dof} DOF): derive {t_derive * 1e3:.0f} ms (LagrangesMethod {t_mech * 1e3:.0f} ms, "
+        f"ratio {t_derive / t_mech:.3f}; goal < 1 s), compile {t_compile * 1e3:.0f} ms, ride over 20 speeds "
+        f"{t_speeds:.2f} s (goal < 2 s)"
+    )
+    return {
+        "model": name,
+        "dof": sym.dof,
+        "derive_s": t_derive,
+        "lagranges_method_s": t_mech,
+        "ratio": t_derive / t_mech,
+        "goal_derive_s": 1.0,
+        "compile_s": t_compile,
+        "ride_20_speeds_s": t_speeds,
+        "goal_ride_20_speeds_s": 2.0,
+        "per_speed_ms": t_speeds / 20 * 1e3,
+        "vector_sum_range": [float(np.min(sweep.vector_sum)), float(np.max(sweep.vector_sum))],
+    }
 
 
 def main():

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.signal as sig
-
 from _common import best_of, write_result
+
 from symride.criteria import iso2631_1985 as iso85
 from symride.criteria import iso2631_1997 as iso97
 from symride.excitation.library import get_excitation
@@ -41,15 +41,27 @@ def main():
     t_filter_scipy = best_of(lambda: sig.sosfilt(sos, x), repeat=10)
     t_sample = best_of(lambda: series.sample(256.0, 600.0), repeat=5)
     print(f"third-octave + 1985 exposure + Wk rms of a 2000-point PSD: {t_analysis * 1e3:.3f} ms (goal <= 1 ms)")
-    print(f"Welch, 10 min at 256 Hz: {t_welch * 1e3:.1f} ms (scipy.signal.welch {t_welch_scipy * 1e3:.1f} ms; "
-          f"goal <= 100 ms)")
-    print(f"Wk filtering, 10 min at 256 Hz: {t_filter * 1e3:.1f} ms (sosfilt alone {t_filter_scipy * 1e3:.1f} ms; "
-          f"goal <= 100 ms)")
+    print(
+        f"Welch, 10 min at 256 Hz: {t_welch * 1e3:.1f} ms (scipy.signal.welch {t_welch_scipy * 1e3:.1f} ms; "
+        f"goal <= 100 ms)"
+    )
+    print(
+        f"Wk filtering, 10 min at 256 Hz: {t_filter * 1e3:.1f} ms (sosfilt alone {t_filter_scipy * 1e3:.1f} ms; "
+        f"goal <= 100 ms)"
+    )
     print(f"sine series, 1990 harmonics, 10 min at 256 Hz: {t_sample * 1e3:.1f} ms")
-    path = write_result("criteria", {"psd_analysis_s": t_analysis, "welch_s": t_welch,
-                                     "welch_scipy_s": t_welch_scipy, "wk_filter_s": t_filter,
-                                     "wk_sosfilt_s": t_filter_scipy, "sine_series_sample_s": t_sample,
-                                     "goals": {"psd_analysis_s": 1e-3, "welch_s": 0.1, "wk_filter_s": 0.1}})
+    path = write_result(
+        "criteria",
+        {
+            "psd_analysis_s": t_analysis,
+            "welch_s": t_welch,
+            "welch_scipy_s": t_welch_scipy,
+            "wk_filter_s": t_filter,
+            "wk_sosfilt_s": t_filter_scipy,
+            "sine_series_sample_s": t_sample,
+            "goals": {"psd_analysis_s": 1e-3, "welch_s": 0.1, "wk_filter_s": 0.1},
+        },
+    )
     print(f"written {path}")
 
 

@@ -16,11 +16,11 @@ from __future__ import annotations
 import time
 
 import sympy as sp
+from _common import write_result
 from sympy.physics import mechanics as me
 
 import symride
 from symride.modelfile.loader import bundled_dir, parse_model_text
-from _common import write_result
 
 MODELS = ["cab_seat_bounce_lateral", "cab_seat_bounce_roll"]
 
@@ -83,13 +83,24 @@ def main():
         start = time.perf_counter()
         symride.load(name).symbolic.M
         t_second = time.perf_counter() - start
-        rows.append({"model": name, "symride_s": t_ours, "lagranges_method_s": t_mech,
-                     "ratio": t_ours / t_mech, "first_load_s": t_first, "second_load_s": t_second})
-        print(f"{name}: symride {t_ours * 1e3:.1f} ms, LagrangesMethod {t_mech * 1e3:.1f} ms, "
-              f"ratio {t_ours / t_mech:.3f} (goal <= 0.2); load {t_first * 1e3:.1f} ms, "
-              f"second load {t_second * 1e6:.1f} us")
+        rows.append(
+            {
+                "model": name,
+                "symride_s": t_ours,
+                "lagranges_method_s": t_mech,
+                "ratio": t_ours / t_mech,
+                "first_load_s": t_first,
+                "second_load_s": t_second,
+            }
+        )
+        print(
+            f"{name}: symride {t_ours * 1e3:.1f} ms, LagrangesMethod {t_mech * 1e3:.1f} ms, "
+            f"ratio {t_ours / t_mech:.3f} (goal <= 0.2); load {t_first * 1e3:.1f} ms, "
+            f"second load {t_second * 1e6:.1f} us"
+        )
     from bench_psd import chain
-    chain(10).numeric()                           # imports and sympy's caches warm, as in a session
+
+    chain(10).numeric()  # imports and sympy's caches warm, as in a session
     start = time.perf_counter()
     big = chain(80)
     sym = big.symbolic
@@ -103,10 +114,17 @@ def main():
     t_chain_mech = time.perf_counter() - start
     for a, b in zip(ours, theirs):
         assert sp.expand(sp.Matrix(a) - sp.Matrix(b)) == sp.zeros(*a.shape), "chain80"
-    chain80 = {"build_and_derive_s": t_chain, "compile_s": t_compile, "lagranges_method_s": t_chain_mech,
-               "ratio": t_chain / t_chain_mech, "goal_s": 0.5}
-    print(f"80-DOF chain: build and derive {t_chain * 1e3:.0f} ms, compile {t_compile * 1e3:.0f} ms (goals < 500 ms), "
-          f"LagrangesMethod {t_chain_mech:.1f} s")
+    chain80 = {
+        "build_and_derive_s": t_chain,
+        "compile_s": t_compile,
+        "lagranges_method_s": t_chain_mech,
+        "ratio": t_chain / t_chain_mech,
+        "goal_s": 0.5,
+    }
+    print(
+        f"80-DOF chain: build and derive {t_chain * 1e3:.0f} ms, compile {t_compile * 1e3:.0f} ms (goals < 500 ms), "
+        f"LagrangesMethod {t_chain_mech:.1f} s"
+    )
     path = write_result("derivation", {"goal_ratio": 0.2, "rows": rows, "chain80": chain80})
     print(f"written {path}")
 

@@ -19,13 +19,15 @@ from symride.design.problems import ProblemEvaluator, load_problem
 
 def main() -> None:
     out = {}
-    for name, x in [("bounce_seat", {"Kc": 12000.0, "Kz": 7167.0, "Fz": 38.0, "Cz": 400.0}),
-                    ("cab5_roll", {k: v for k, v in load_problem("cab5_roll").thesis_optimum.items()})]:
+    for name, x in [
+        ("bounce_seat", {"Kc": 12000.0, "Kz": 7167.0, "Fz": 38.0, "Cz": 400.0}),
+        ("cab5_roll", {k: v for k, v in load_problem("cab5_roll").thesis_optimum.items()}),
+    ]:
         ev = ProblemEvaluator(load_problem(name))
         ev(x)
         out[f"{name}: one objective evaluation, ms"] = 1e3 * best_of(lambda: ev(x), repeat=5, number=10)
     for name in ("bounce_seat", "cab5_roll"):
-        optimize(name)                                            # warm: derivation, kernels
+        optimize(name)  # warm: derivation, kernels
         t0 = time.perf_counter()
         r = optimize(name)
         out[f"{name}: hooke-jeeves, one start, s"] = time.perf_counter() - t0
@@ -35,15 +37,20 @@ def main() -> None:
         for method in ("hooke-jeeves", "nelder-mead", "differential-evolution", "cobyqa"):
             t0 = time.perf_counter()
             r = optimize(name, method)
-            row[method] = {"objective": r.objective, "feasible": r.feasible, "evaluations": r.evaluations,
-                           "seconds": time.perf_counter() - t0}
+            row[method] = {
+                "objective": r.objective,
+                "feasible": r.feasible,
+                "evaluations": r.evaluations,
+                "seconds": time.perf_counter() - t0,
+            }
         out[f"{name}: optimisers"] = row
     for executor, opts in (("serial", {}), ("processes", {"workers": 2})):
         t0 = time.perf_counter()
         optimize("bounce_seat", starts=8, seed=1, executor=executor, **opts)
         out[f"bounce_seat: 8 starts, {executor}, s"] = time.perf_counter() - t0
-    out["bounce_seat: 8 starts, processes speed-up"] = (out["bounce_seat: 8 starts, serial, s"]
-                                                       / out["bounce_seat: 8 starts, processes, s"])
+    out["bounce_seat: 8 starts, processes speed-up"] = (
+        out["bounce_seat: 8 starts, serial, s"] / out["bounce_seat: 8 starts, processes, s"]
+    )
     vary = {"Kz": [5000.0 + 200.0 * i for i in range(32)], "Cz": [50.0 + 15.0 * i for i in range(31)]}
     for executor, opts in (("serial", {}), ("processes", {"workers": 2})):
         t0 = time.perf_counter()

@@ -26,11 +26,11 @@ import math
 import time
 
 import numpy as np
+from _common import best_of, write_result
 from numba import njit
 from scipy.integrate import odeint, solve_ivp
 
 import symride
-from _common import best_of, write_result
 from symride.excitation.timeseries import sine_series, welch
 from symride.nonlinear.describing import C_EQ_MAX
 from symride.nonlinear.eqlin import NonlinearLinks, gaussian_linearization, harmonic_linearization
@@ -74,6 +74,7 @@ def python_rhs(sim, w, ca):
                 f = max(-a, min(a, f))
             gen = gen - G[l] * f
         return np.concatenate([qd, Minv @ gen])
+
     return rhs
 
 
@@ -162,8 +163,7 @@ def _peer_eqlin(w, X0, M, C, K, Cf, Kf, g, g0, F, Cv, Ks, delta, c_max, rtol, ro
             if d2 * X2 < floor * floor:
                 locked[q] = True
                 U_out[q] = 0.0
-                Y_out[q] = _peer_deflection(floor * 1e-300, wq, M, C, K, Cf, Kf, g, g0, F, Cv, Ks, delta, c_max,
-                                            row)[1]
+                Y_out[q] = _peer_deflection(floor * 1e-300, wq, M, C, K, Cf, Kf, g, g0, F, Cv, Ks, delta, c_max, row)[1]
                 continue
         a = u_prev
         fa = _peer_deflection(a, wq, M, C, K, Cf, Kf, g, g0, F, Cv, Ks, delta, c_max, row)[0] * X2 / (a * a) - 1.0
@@ -194,14 +194,30 @@ def peer_eqlin(num, amplitude, f, output):
     X0 = amplitude / w**2
     row = np.zeros(len(num.coordinates))
     row[num.coordinates.index(output)] = 1.0
-    args = (w, X0, num.M, num.C, num.K, np.ascontiguousarray(num.Cf[:, 0]), np.ascontiguousarray(num.Kf[:, 0]),
-            nl.G[0].copy(), float(nl.G0[0, 0]), float(nl.coulomb[0]), float(nl.orifice[0]),
-            float(nl.stop_k[0]), float(nl.stop_travel[0]) / 2, C_EQ_MAX, 1e-8, row)
+    args = (
+        w,
+        X0,
+        num.M,
+        num.C,
+        num.K,
+        np.ascontiguousarray(num.Cf[:, 0]),
+        np.ascontiguousarray(num.Kf[:, 0]),
+        nl.G[0].copy(),
+        float(nl.G0[0, 0]),
+        float(nl.coulomb[0]),
+        float(nl.orifice[0]),
+        float(nl.stop_k[0]),
+        float(nl.stop_travel[0]) / 2,
+        C_EQ_MAX,
+        1e-8,
+        row,
+    )
 
     def run():
         U, locked, Y = np.zeros(f.size), np.zeros(f.size, dtype=bool), np.zeros(f.size)
         _peer_eqlin(*args, U, locked, Y)
         return U, locked, Y
+
     return run
 
 
@@ -222,6 +238,7 @@ def _capped(fun, cap):
         if calls[0] > cap:
             raise _TooManyEvaluations
         return fun(t, y)
+
     return counted
 
 
@@ -229,14 +246,30 @@ def compiled_rhs(sim, w, ca):
     """The same equations compiled by numba (the strongest peer's right-hand side)."""
     n = sim.num.M.shape[0]
     C, K, Cf, Kf, G, G0 = (np.ascontiguousarray(x) for x in sim._mats)
-    args = (n, np.ascontiguousarray(sim._Minv), C, K, Cf, Kf, G, G0, sim._kind.astype(np.int64),
-            sim._link.astype(np.int64), sim._p1.astype(float), sim._p2.astype(float), float(sim.v_stick),
-            np.asarray(w, dtype=float), np.ascontiguousarray(ca.real), np.ascontiguousarray(ca.imag))
+    args = (
+        n,
+        np.ascontiguousarray(sim._Minv),
+        C,
+        K,
+        Cf,
+        Kf,
+        G,
+        G0,
+        sim._kind.astype(np.int64),
+        sim._link.astype(np.int64),
+        sim._p1.astype(float),
+        sim._p2.astype(float),
+        float(sim.v_stick),
+        np.asarray(w, dtype=float),
+        np.ascontiguousarray(ca.real),
+        np.ascontiguousarray(ca.imag),
+    )
     return lambda t, y: _numba_rhs(t, y, *args)
 
 
 def seat_rms(sim, t, ys, w, ca):
     from symride.nonlinear import kernels
+
     qdd, *_ = kernels.accelerations(t, ys, *sim._args(w, ca, sim.base_table(t[0], t[-1], w, ca)))
     return float(np.sqrt(np.mean(qdd[:, 0] ** 2)))
 
@@ -247,27 +280,34 @@ def eqlin_vs_peer(num):
     f = np.geomspace(0.3, 20, 500)
     lin = harmonic_linearization(num, "z0", 2.0, f, ["z1"])
     peer = peer_eqlin(num, 2.0, f, "z1")
-    peer()                                                             # compile the peer
+    peer()  # compile the peer
     t_eqlin, t_peer, t_solve = [], [], []
-    for _ in range(5):                                                 # interleaved
+    for _ in range(5):  # interleaved
         t_eqlin.append(best_of(lambda: harmonic_linearization(num, "z0", 2.0, f, ["z1"]), repeat=10))
-        t_solve.append(best_of(lambda: harmonic_linearization(num, "z0", 2.0, f, ["z1"], _branches=False),
-                               repeat=10))
+        t_solve.append(best_of(lambda: harmonic_linearization(num, "z0", 2.0, f, ["z1"], _branches=False), repeat=10))
         t_peer.append(best_of(peer, repeat=10))
     t_eqlin, t_solve, t_peer = min(t_eqlin), min(t_solve), min(t_peer)
     U_p, locked_p, Y_p = peer()
-    single = ~lin.multivalued                   # where the amplitude equation has one root both must find it
+    single = ~lin.multivalued  # where the amplitude equation has one root both must find it
     sliding = single & ~locked_p
     eqlin_peer = {
-        "symride_s": t_eqlin, "symride_without_branches_s": t_solve, "peer_s": t_peer,
-        "ratio": t_eqlin / t_peer, "ratio_without_branches": t_solve / t_peer,
+        "symride_s": t_eqlin,
+        "symride_without_branches_s": t_solve,
+        "peer_s": t_peer,
+        "ratio": t_eqlin / t_peer,
+        "ratio_without_branches": t_solve / t_peer,
         "lockup_identical": bool(np.array_equal(locked_p, lin.locked[:, 0] | lin.stick_slip[:, 0])),
         "max_rel_diff_U": float(np.max(np.abs(U_p[sliding] / lin.amplitude_U[sliding, 0] - 1))),
         "max_rel_diff_transmissibility": float(np.max(np.abs(Y_p[single] / np.abs(lin.H[single, 0]) - 1))),
         "multivalued_frequencies": int(np.count_nonzero(lin.multivalued)),
-        "peer_on_one_of_the_branches": bool(all(
-            any(abs(b.U / U_p[q] - 1) < 1e-6 for b in lin.branches_at(f[q])) for q in np.flatnonzero(~single)
-            if not locked_p[q]))}
+        "peer_on_one_of_the_branches": bool(
+            all(
+                any(abs(b.U / U_p[q] - 1) < 1e-6 for b in lin.branches_at(f[q]))
+                for q in np.flatnonzero(~single)
+                if not locked_p[q]
+            )
+        ),
+    }
 
     return t_eqlin, t_solve, t_peer, eqlin_peer
 
@@ -276,14 +316,15 @@ def main():
     num = symride.load("seat_bounce").numeric("optimal")
     t_eqlin, t_solve, t_peer, eqlin_peer = eqlin_vs_peer(num)
 
-    series = sine_series(symride.get_excitation("silsoe_approx"), f_min=0.1, f_max=10.0, n_sines=200, seed=1,
-                         axes=["z"])
+    series = sine_series(
+        symride.get_excitation("silsoe_approx"), f_min=0.1, f_max=10.0, n_sines=200, seed=1, axes=["z"]
+    )
     sim = Simulator(num)
     w = 2 * math.pi * series.freqs_hz
     ca = np.sum(series.amplitudes[:, 0, :] * np.exp(1j * series.phases[:, 0, :]), axis=1)[:, None]
     t = np.arange(int(T_END * FS) + 1) / FS
     start = time.perf_counter()
-    sim.run(t[:3], w, ca, integrator=RK4(1))                           # compile or load from cache
+    sim.run(t[:3], w, ca, integrator=RK4(1))  # compile or load from cache
     sim.run(t[:3], w, ca, integrator=DormandPrince())
     t_compile = time.perf_counter() - start
     y0 = sim.rigid_start(w, ca)
@@ -303,8 +344,12 @@ def main():
         r = sim.run(t, w, ca, y0, DormandPrince(rtol=rtol, atol=rtol * 1e-3))
         err = abs(float(np.sqrt(np.mean(r.qdd[:, 0] ** 2))) / ref_rms - 1)
         if err <= 1e-4:
-            ours["dopri"] = (best_of(lambda: sim.run(t, w, ca, y0, DormandPrince(rtol=rtol, atol=rtol * 1e-3)),
-                                     repeat=3), rtol, err, r.steps)
+            ours["dopri"] = (
+                best_of(lambda: sim.run(t, w, ca, y0, DormandPrince(rtol=rtol, atol=rtol * 1e-3)), repeat=3),
+                rtol,
+                err,
+                r.steps,
+            )
             break
     rhs = python_rhs(sim, w, ca)
     peer = None
@@ -321,21 +366,29 @@ def main():
     best_ours = min(v[0] for v in ours.values())
     fastest = min(ours, key=lambda k: ours[k][0])
     setting = ours[fastest][1]
-    integrator = (lambda: RK4(setting)) if fastest == "rk4" else (lambda: DormandPrince(rtol=setting,
-                                                                                         atol=setting * 1e-3))
+    integrator = (
+        (lambda: RK4(setting)) if fastest == "rk4" else (lambda: DormandPrince(rtol=setting, atol=setting * 1e-3))
+    )
 
     def ours_now():
         # symride timed again beside each compiled peer: this machine's speed drifts by up to 2x within minutes
         return best_of(lambda: sim.run(t, w, ca, y0, integrator()), repeat=5)
+
     fast = compiled_rhs(sim, w, ca)
-    fast(0.0, y0)                                                    # compile the peer's right-hand side
+    fast(0.0, y0)  # compile the peer's right-hand side
     assert np.allclose(fast(0.37, y0 + 0.01), rhs(0.37, y0 + 0.01), rtol=1e-9, atol=1e-12)
     compiled_peers = {}
-    for label, run in (("solve_ivp LSODA", lambda r, f: solve_ivp(f, (0, T_END), y0, method="LSODA", t_eval=t,
-                                                                   rtol=r, atol=r * 1e-3).y.T),
-                       ("solve_ivp RK45", lambda r, f: solve_ivp(f, (0, T_END), y0, method="RK45", t_eval=t,
-                                                                  rtol=r, atol=r * 1e-3).y.T),
-                       ("odeint", lambda r, f: odeint(f, y0, t, rtol=r, atol=r * 1e-3, tfirst=True))):
+    for label, run in (
+        (
+            "solve_ivp LSODA",
+            lambda r, f: solve_ivp(f, (0, T_END), y0, method="LSODA", t_eval=t, rtol=r, atol=r * 1e-3).y.T,
+        ),
+        (
+            "solve_ivp RK45",
+            lambda r, f: solve_ivp(f, (0, T_END), y0, method="RK45", t_eval=t, rtol=r, atol=r * 1e-3).y.T,
+        ),
+        ("odeint", lambda r, f: odeint(f, y0, t, rtol=r, atol=r * 1e-3, tfirst=True)),
+    ):
         pathological = []
         for rtol in TOLERANCES:
             # each rung is first tried with an evaluation cap: LSODA (scipy 1.17) at rtol 1e-4, atol
@@ -355,11 +408,18 @@ def main():
                 run(rtol, fast)
                 elapsed = time.perf_counter() - start
                 beside = min(before, ours_now())
-                compiled_peers[label] = {"seconds": elapsed, "rtol": rtol, "rms_error": err,
-                                         "symride_s_beside": beside, "ratio": elapsed / beside,
-                                         "rungs_skipped_past_the_cap": pathological}
-                print(f"  {label} + numba RHS: {elapsed:.3f} s at rtol {rtol:g} (rms error {err:.1e}), symride beside "
-                      f"it {beside * 1e3:.1f} ms: {elapsed / beside:.1f}x faster (goal >= 50x)")
+                compiled_peers[label] = {
+                    "seconds": elapsed,
+                    "rtol": rtol,
+                    "rms_error": err,
+                    "symride_s_beside": beside,
+                    "ratio": elapsed / beside,
+                    "rungs_skipped_past_the_cap": pathological,
+                }
+                print(
+                    f"  {label} + numba RHS: {elapsed:.3f} s at rtol {rtol:g} (rms error {err:.1e}), symride beside "
+                    f"it {beside * 1e3:.1f} ms: {elapsed / beside:.1f}x faster (goal >= 50x)"
+                )
                 break
         else:
             print(f"  {label} + numba RHS: no rung of the ladder within 1e-4")
@@ -377,28 +437,40 @@ def main():
         tb = time.perf_counter() - start
         schemes[name] = {"scheme_a_s": ta, "scheme_b_s": tb}
 
-    print(f"harmonic linearization, 2-DOF bounce seat, 500 frequencies: {t_eqlin * 1e3:.2f} ms (goal <= 1 ms); "
-          f"without the search for every root of a jump {t_solve * 1e3:.2f} ms; the hand-written numba secant "
-          f"peer {t_peer * 1e3:.2f} ms: {t_eqlin / t_peer:.2f}x ({t_solve / t_peer:.2f}x) (goal <= 2x); "
-          f"lock-up identical: {eqlin_peer['lockup_identical']}, amplitudes within "
-          f"{eqlin_peer['max_rel_diff_U']:.1e} where single-valued, the peer on one of symride's branches at the "
-          f"{eqlin_peer['multivalued_frequencies']} multivalued frequencies: {eqlin_peer['peer_on_one_of_the_branches']}")
+    print(
+        f"harmonic linearization, 2-DOF bounce seat, 500 frequencies: {t_eqlin * 1e3:.2f} ms (goal <= 1 ms); "
+        f"without the search for every root of a jump {t_solve * 1e3:.2f} ms; the hand-written numba secant "
+        f"peer {t_peer * 1e3:.2f} ms: {t_eqlin / t_peer:.2f}x ({t_solve / t_peer:.2f}x) (goal <= 2x); "
+        f"lock-up identical: {eqlin_peer['lockup_identical']}, amplitudes within "
+        f"{eqlin_peer['max_rel_diff_U']:.1e} where single-valued, the peer on one of symride's branches at the "
+        f"{eqlin_peer['multivalued_frequencies']} multivalued frequencies: {eqlin_peer['peer_on_one_of_the_branches']}"
+    )
     print(f"compile (or load from the on-disk cache): {t_compile:.2f} s")
     for k, v in ours.items():
         print(f"symride {k}: {v[0] * 1e3:.1f} ms for 60 s (setting {v[1]:g}, rms error {v[2]:.1e})")
     if peer:
-        print(f"solve_ivp RK45 + Python RHS: {peer[0]:.2f} s (rtol {peer[1]:g}, rms error {peer[2]:.1e}); "
-              f"speed-up {peer[0] / best_ours:.0f}x (goal >= 50x)")
+        print(
+            f"solve_ivp RK45 + Python RHS: {peer[0]:.2f} s (rtol {peer[1]:g}, rms error {peer[2]:.1e}); "
+            f"speed-up {peer[0] / best_ours:.0f}x (goal >= 50x)"
+        )
     for k, v in schemes.items():
         print(f"{k}: scheme A {v['scheme_a_s'] * 1e3:.1f} ms, scheme B (200 s simulated) {v['scheme_b_s']:.2f} s")
-    path = write_result("nonlinear", {
-        "eqlin_500_s": t_eqlin, "eqlin_vs_secant_peer": eqlin_peer, "compile_s": t_compile,
-        "symride": {k: {"seconds": v[0], "setting": v[1], "rms_error": v[2]} for k, v in ours.items()},
-        "solve_ivp": None if peer is None else {"seconds": peer[0], "rtol": peer[1], "rms_error": peer[2],
-                                                "nfev": peer[3]},
-        "speedup": None if peer is None else peer[0] / best_ours, "schemes": schemes,
-        "compiled_rhs_peers": compiled_peers,
-        "goals": {"eqlin_500_s": 1e-3, "eqlin_vs_secant_peer_ratio": 2.0, "speedup": 50}})
+    path = write_result(
+        "nonlinear",
+        {
+            "eqlin_500_s": t_eqlin,
+            "eqlin_vs_secant_peer": eqlin_peer,
+            "compile_s": t_compile,
+            "symride": {k: {"seconds": v[0], "setting": v[1], "rms_error": v[2]} for k, v in ours.items()},
+            "solve_ivp": None
+            if peer is None
+            else {"seconds": peer[0], "rtol": peer[1], "rms_error": peer[2], "nfev": peer[3]},
+            "speedup": None if peer is None else peer[0] / best_ours,
+            "schemes": schemes,
+            "compiled_rhs_peers": compiled_peers,
+            "goals": {"eqlin_500_s": 1e-3, "eqlin_vs_secant_peer_ratio": 2.0, "speedup": 50},
+        },
+    )
     print(f"written {path}")
 
 

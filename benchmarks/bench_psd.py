@@ -13,10 +13,10 @@ Run: python benchmarks/bench_psd.py
 from __future__ import annotations
 
 import numpy as np
+from _common import best_of, write_result
 
 import symride
 from symride.analysis.spectra import output_auto_psd, output_psd
-from _common import best_of, write_result
 
 N_FREQ = 2000
 
@@ -28,7 +28,9 @@ def chain(n: int) -> symride.Model:
         b.coordinate(f"x{i}")
     b.input("u0")
     b.input("u1")
-    b.parameter("m", "mass"); b.parameter("k", "stiffness"); b.parameter("c", "damping")
+    b.parameter("m", "mass")
+    b.parameter("k", "stiffness")
+    b.parameter("c", "damping")
     for i in range(n):
         b.body(f"b{i}", mass="m", translation=[f"x{i}"])
     b.link("end0", "x0 - u0", spring="k", damper="c")
@@ -44,16 +46,18 @@ def main():
     freqs = np.geomspace(0.1, 20.0, N_FREQ)
     rng = np.random.default_rng(7)
     A = rng.normal(size=(N_FREQ, 5, 5)) + 1j * rng.normal(size=(N_FREQ, 5, 5))
-    S_in = A @ np.conj(np.swapaxes(A, 1, 2))          # Hermitian positive semi-definite
+    S_in = A @ np.conj(np.swapaxes(A, 1, 2))  # Hermitian positive semi-definite
     H = num.frequency_response(freqs)
     t_product = best_of(lambda: output_psd(H, S_in), repeat=20)
     t_total = best_of(lambda: num.output_psd(freqs, S_in), repeat=10)
-    print(f"PSD {N_FREQ} freqs, 7 outputs, 5x5 inputs: product {t_product * 1e3:.3f} ms (goal <= 1 ms), "
-          f"output_psd total {t_total * 1e3:.2f} ms")
+    print(
+        f"PSD {N_FREQ} freqs, 7 outputs, 5x5 inputs: product {t_product * 1e3:.3f} ms (goal <= 1 ms), "
+        f"output_psd total {t_total * 1e3:.2f} ms"
+    )
     big = chain(80).numeric()
     S2 = np.empty((N_FREQ, 2, 2), dtype=complex)
     S2[:, 0, 0] = S2[:, 1, 1] = 1.0
-    S2[:, 0, 1] = S2[:, 1, 0] = 0.5                  # correlated ends
+    S2[:, 0, 1] = S2[:, 1, 0] = 0.5  # correlated ends
     Hb = big.frequency_response(freqs)
     full = output_psd(Hb, S2)
     auto = output_auto_psd(Hb, S2)
@@ -62,15 +66,29 @@ def main():
     t_full = best_of(lambda: output_psd(Hb, S2), repeat=3)
     t_auto = best_of(lambda: output_auto_psd(Hb, S2), repeat=10)
     t_call = best_of(lambda: big.output_psd(freqs, S2, cross=False), repeat=3)
-    print(f"80-DOF chain, 2000 freqs, 80 outputs, 2 inputs: full H S H^H {t_full * 1e3:.1f} ms "
-          f"({full.nbytes / 1e6:.0f} MB), auto-spectra alone {t_auto * 1e3:.2f} ms ({auto.nbytes / 1e6:.1f} MB, "
-          f"goal < 30 ms), whole output_psd(cross=False) {t_call * 1e3:.1f} ms; diagonal equal to {rel:.1e}")
-    path = write_result("psd", {"n_freq": N_FREQ, "product_s": t_product, "total_s": t_total,
-                                "goal_product_s": 1e-3,
-                                "chain80": {"full_product_s": t_full, "full_bytes": full.nbytes,
-                                            "auto_product_s": t_auto, "auto_bytes": auto.nbytes,
-                                            "output_psd_auto_total_s": t_call, "max_rel_diff": rel,
-                                            "goal_auto_product_s": 0.03}})
+    print(
+        f"80-DOF chain, 2000 freqs, 80 outputs, 2 inputs: full H S H^H {t_full * 1e3:.1f} ms "
+        f"({full.nbytes / 1e6:.0f} MB), auto-spectra alone {t_auto * 1e3:.2f} ms ({auto.nbytes / 1e6:.1f} MB, "
+        f"goal < 30 ms), whole output_psd(cross=False) {t_call * 1e3:.1f} ms; diagonal equal to {rel:.1e}"
+    )
+    path = write_result(
+        "psd",
+        {
+            "n_freq": N_FREQ,
+            "product_s": t_product,
+            "total_s": t_total,
+            "goal_product_s": 1e-3,
+            "chain80": {
+                "full_product_s": t_full,
+                "full_bytes": full.nbytes,
+                "auto_product_s": t_auto,
+                "auto_bytes": auto.nbytes,
+                "output_psd_auto_total_s": t_call,
+                "max_rel_diff": rel,
+                "goal_auto_product_s": 0.03,
+            },
+        },
+    )
     print(f"written {path}")
 
 

@@ -32,16 +32,31 @@ _SCRIPT = Path(PY).with_name("symride")
 SYMRIDE = [str(_SCRIPT)] if _SCRIPT.exists() else [PY, "-m", "symride"]
 COMMANDS = {
     "python -c pass (floor)": [PY, "-c", "pass"],
-    "import everything eagerly (peer: old start-up)":
-        [PY, "-c", "import symride\nfor n in symride.__all__: getattr(symride, n)"],
+    "import everything eagerly (peer: old start-up)": [
+        PY,
+        "-c",
+        "import symride\nfor n in symride.__all__: getattr(symride, n)",
+    ],
     "symride --version": SYMRIDE + ["--version"],
     "symride models": SYMRIDE + ["models"],
     "symride excitations": SYMRIDE + ["excitations"],
     "symride show cab5 --json": SYMRIDE + ["show", "cab5", "--json"],
     "symride modes cab5": SYMRIDE + ["modes", "cab5"],
 }
-KERNEL = SYMRIDE + ["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "0.5:8:20",
-          "--amplitude", "2", "--method", "eqlin"]
+KERNEL = SYMRIDE + [
+    "harmonic",
+    "seat_bounce",
+    "--input",
+    "z0",
+    "--output",
+    "z1",
+    "--freqs",
+    "0.5:8:20",
+    "--amplitude",
+    "2",
+    "--method",
+    "eqlin",
+]
 #: the integrator's first use (RK4 and its right-hand side)
 KERNEL_SIMULATE = KERNEL[:-1] + ["simulate"]
 KERNEL_SIMULATE[KERNEL_SIMULATE.index("0.5:8:20")] = "2"
@@ -79,7 +94,7 @@ def _time(cmd, env=None) -> float:
 
 def main(repeat: int = 7) -> dict:
     samples = {name: [] for name in COMMANDS}
-    for _ in range(repeat):                      # interleaved
+    for _ in range(repeat):  # interleaved
         for name, cmd in COMMANDS.items():
             samples[name].append(_time(cmd))
     results = {name: statistics.median(v) for name, v in samples.items()}
@@ -87,7 +102,7 @@ def main(repeat: int = 7) -> dict:
     sympy_s = []
     for name, cmd in (("eqlin", KERNEL), ("simulate", KERNEL_SIMULATE)):
         runs = {key: [] for key in ("cold", "cold_no_shipped", "warm", "jit", "jit_no_shipped")}
-        for _ in range(3):                       # a fresh kernel cache each time
+        for _ in range(3):  # a fresh kernel cache each time
             sympy_s.append(_time(SYMPY))
             for suffix, extra in (("", {}), ("_no_shipped", {"SYMRIDE_SHIPPED_KERNELS": "0"})):
                 with tempfile.TemporaryDirectory() as cache:
@@ -97,27 +112,44 @@ def main(repeat: int = 7) -> dict:
                         runs["warm"].append(statistics.median(_time(cmd, env) for _ in range(3)))
                 with tempfile.TemporaryDirectory() as cache:
                     env = dict(os.environ, NUMBA_CACHE_DIR=cache, **extra)
-                    out = subprocess.run([PY, "-c", _COMPILE_TIMER, *cmd[len(SYMRIDE):]], check=True,
-                                         capture_output=True, text=True, env=env).stdout
+                    out = subprocess.run(
+                        [PY, "-c", _COMPILE_TIMER, *cmd[len(SYMRIDE) :]],
+                        check=True,
+                        capture_output=True,
+                        text=True,
+                        env=env,
+                    ).stdout
                     runs["jit" + suffix].append(float(out.split()[-1]))
         median = {key: statistics.median(v) for key, v in runs.items()}
-        first[name] = {"cold_cache_s": median["cold"], "warm_cache_s": median["warm"],
-                       "jit_compile_cold_s": median["jit"], "cold_runs_s": runs["cold"],
-                       "cold_cache_no_shipped_s": median["cold_no_shipped"],
-                       "jit_compile_no_shipped_s": median["jit_no_shipped"]}
+        first[name] = {
+            "cold_cache_s": median["cold"],
+            "warm_cache_s": median["warm"],
+            "jit_compile_cold_s": median["jit"],
+            "cold_runs_s": runs["cold"],
+            "cold_cache_no_shipped_s": median["cold_no_shipped"],
+            "jit_compile_no_shipped_s": median["jit_no_shipped"],
+        }
     cold, warm = first["eqlin"]["cold_cache_s"], first["eqlin"]["warm_cache_s"]
-    data = {"median_seconds": results, "kernel_first_use_cold_cache_s": cold, "kernel_use_warm_cache_s": warm,
-            "first_use": first, "goal_cold_cache_s": 3.0, "import_sympy_s": statistics.median(sympy_s),
-            "ratio_models_vs_eager_import": results["symride models"]
-            / results["import everything eagerly (peer: old start-up)"]}
+    data = {
+        "median_seconds": results,
+        "kernel_first_use_cold_cache_s": cold,
+        "kernel_use_warm_cache_s": warm,
+        "first_use": first,
+        "goal_cold_cache_s": 3.0,
+        "import_sympy_s": statistics.median(sympy_s),
+        "ratio_models_vs_eager_import": results["symride models"]
+        / results["import everything eagerly (peer: old start-up)"],
+    }
     path = write_result("startup", data)
     for name, t in results.items():
         print(f"{name:<50} {t * 1000:8.0f} ms")
     for name, v in first.items():
-        print(f"harmonic --method {name}, fresh kernel cache (median of 3): {v['cold_cache_s']:.2f} s, of which "
-              f"JIT compilation {v['jit_compile_cold_s']:.2f} s; warm: {v['warm_cache_s']:.2f} s (goal cold < 3 s); "
-              f"without the shipped kernels {v['cold_cache_no_shipped_s']:.2f} s, of which JIT compilation "
-              f"{v['jit_compile_no_shipped_s']:.2f} s")
+        print(
+            f"harmonic --method {name}, fresh kernel cache (median of 3): {v['cold_cache_s']:.2f} s, of which "
+            f"JIT compilation {v['jit_compile_cold_s']:.2f} s; warm: {v['warm_cache_s']:.2f} s (goal cold < 3 s); "
+            f"without the shipped kernels {v['cold_cache_no_shipped_s']:.2f} s, of which JIT compilation "
+            f"{v['jit_compile_no_shipped_s']:.2f} s"
+        )
     print(f"import sympy (the machine's speed): {data['import_sympy_s']:.2f} s")
     print(f"-> {path}")
     return data

@@ -26,7 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT))    # the repository's package, not an installed one
+    sys.path.insert(0, str(ROOT))  # the repository's package, not an installed one
 
 import symride  # noqa: E402
 from symride._jit import njit  # noqa: E402
@@ -37,12 +37,39 @@ RATIOS = (0.25, 0.40, 0.50, 0.75, 1.0, 1.4, 1.75, 2.0, 2.5)
 AMPLITUDE = 4.94
 #: Table 7.1 as printed: (on-cycle, off-cycle) per ratio, None for its "--"; passive has one column
 THESIS = {
-    "passive": [(1.08, None), (1.17, None), (1.20, None), (1.22, None), (1.16, None), (1.02, None), (0.78, None),
-                (0.64, None), (0.43, None)],
-    "scheme1": [(1.12, None), (1.16, None), (1.07, 1.04), (1.20, 1.06), (1.16, 0.93), (0.94, 0.58), (0.70, 0.38),
-                (0.56, 0.29), (0.37, 0.18)],
-    "scheme2": [(1.04, None), (1.01, 1.03), (None, 1.20), (1.08, 1.62), (1.16, 1.14), (0.91, 0.59), (0.65, 0.37),
-                (0.51, 0.30), (0.33, 0.19)],
+    "passive": [
+        (1.08, None),
+        (1.17, None),
+        (1.20, None),
+        (1.22, None),
+        (1.16, None),
+        (1.02, None),
+        (0.78, None),
+        (0.64, None),
+        (0.43, None),
+    ],
+    "scheme1": [
+        (1.12, None),
+        (1.16, None),
+        (1.07, 1.04),
+        (1.20, 1.06),
+        (1.16, 0.93),
+        (0.94, 0.58),
+        (0.70, 0.38),
+        (0.56, 0.29),
+        (0.37, 0.18),
+    ],
+    "scheme2": [
+        (1.04, None),
+        (1.01, 1.03),
+        (None, 1.20),
+        (1.08, 1.62),
+        (1.16, 1.14),
+        (0.91, 0.59),
+        (0.65, 0.37),
+        (0.51, 0.30),
+        (0.33, 0.19),
+    ],
 }
 DEFAULT = {"samples_per_period": 400, "tol": 1e-3}
 REFINED = {"samples_per_period": 1600, "tol": 1e-5, "max_periods": 200}
@@ -53,12 +80,12 @@ REFINED = {"samples_per_period": 1600, "tol": 1e-5, "max_periods": 200}
 # off_fraction * Cz); "printed" is the bundled ``scheme2``
 @njit()
 def _reversed(v_abs, v_rel, d):  # pragma: no cover - compiled
-    return 1.0 if v_rel * d >= 0.0 else 0.0       # relative velocity read as z0' - z1'
+    return 1.0 if v_rel * d >= 0.0 else 0.0  # relative velocity read as z0' - z1'
 
 
 @njit()
 def _abs_velocity(v_abs, v_rel, d):  # pragma: no cover - compiled
-    return 1.0 if v_abs * d <= 0.0 else 0.0       # the seat's absolute velocity in place of the relative
+    return 1.0 if v_abs * d <= 0.0 else 0.0  # the seat's absolute velocity in place of the relative
 
 
 @njit()
@@ -86,8 +113,12 @@ def _balance(v_abs, v_rel, d):  # pragma: no cover - compiled
 
 #: name -> (law, parameter overrides, amplitude kind, what it reads)
 READINGS = {
-    "printed": ("scheme2", {}, "acceleration", "eq. 7.8/7.11 as printed: on when (z1' - z0')(z1 - z0) <= 0, "
-                                               "C'z = 0.05 Cz (sect. 7.5.1)"),
+    "printed": (
+        "scheme2",
+        {},
+        "acceleration",
+        "eq. 7.8/7.11 as printed: on when (z1' - z0')(z1 - z0) <= 0, C'z = 0.05 Cz (sect. 7.5.1)",
+    ),
     "reversed": (_reversed, {}, "acceleration", "relative velocity z0' - z1': on when (z1' - z0')(z1 - z0) >= 0"),
     "abs-velocity": (_abs_velocity, {}, "acceleration", "on when z1' (z1 - z0) <= 0"),
     "abs-velocity-reversed": (_abs_velocity_reversed, {}, "acceleration", "on when z1' (z1 - z0) >= 0"),
@@ -95,10 +126,14 @@ READINGS = {
     "off-zero": ("scheme2", {"off_fraction": 0.0}, "acceleration", "off state C'z = 0 (sect. 7.2: 'zero damping')"),
     "off-0.2": ("scheme2", {"off_fraction": 0.2}, "acceleration", "off state C'z = 0.2 Cz"),
     "balance": (_balance, {"off_fraction": 0.0}, "acceleration", "on-force clipped at the spring force"),
-    "displacement-input": ("scheme2", {}, "displacement", "constant base displacement 0.0419 m (fitted to the "
-                                                          "passive column)"),
+    "displacement-input": (
+        "scheme2",
+        {},
+        "displacement",
+        "constant base displacement 0.0419 m (fitted to the passive column)",
+    ),
 }
-DISPLACEMENT = 0.0419          # m: the constant base displacement that best fits the passive column
+DISPLACEMENT = 0.0419  # m: the constant base displacement that best fits the passive column
 
 
 def cells(law, *, overrides=None, amplitude_kind="acceleration", **settings) -> list[dict]:
@@ -110,8 +145,16 @@ def cells(law, *, overrides=None, amplitude_kind="acceleration", **settings) -> 
     out = []
     for r in RATIOS:
         h = sim.harmonic("z0", amplitude, r * fn, "z1", amplitude_kind=amplitude_kind, **settings)
-        out.append({"ratio": r, "peak": h.peak / h.amplitude, "on": h.peak_on, "off": h.peak_off,
-                    "converged": h.converged, "periods": h.periods})
+        out.append(
+            {
+                "ratio": r,
+                "peak": h.peak / h.amplitude,
+                "on": h.peak_on,
+                "off": h.peak_off,
+                "converged": h.converged,
+                "periods": h.periods,
+            }
+        )
     return out
 
 
@@ -134,15 +177,20 @@ def main(argv=None) -> int:
     for law in ("passive", "scheme1", "scheme2"):
         default = cells(law, **DEFAULT)
         refined = cells(law, **REFINED)
-        change = max(abs(a[k] - b[k]) for a, b in zip(default, refined) for k in ("peak", "on", "off")
-                     if a[k] is not None)
+        change = max(
+            abs(a[k] - b[k]) for a, b in zip(default, refined) for k in ("peak", "on", "off") if a[k] is not None
+        )
         result["laws"][law] = {"default": default, "refined": refined, "max_change": change}
-        print(f"{law:9s} " + " ".join(f"{_fmt(c['on'])}/{_fmt(c['off']) if law != 'passive' else '  -  '}"
-                                      for c in default))
+        print(
+            f"{law:9s} "
+            + " ".join(f"{_fmt(c['on'])}/{_fmt(c['off']) if law != 'passive' else '  -  '}" for c in default)
+        )
         print(f"{'thesis':9s} " + " ".join(f"{_fmt(a)}/{_fmt(b)}" for a, b in THESIS[law]))
-        print(f"  refined ({REFINED['samples_per_period']} samples a period, tol {REFINED['tol']:g}): "
-              f"largest change of a cell {change:.1e}; all converged: "
-              f"{all(c['converged'] for c in default + refined)}")
+        print(
+            f"  refined ({REFINED['samples_per_period']} samples a period, tol {REFINED['tol']:g}): "
+            f"largest change of a cell {change:.1e}; all converged: "
+            f"{all(c['converged'] for c in default + refined)}"
+        )
     if args.readings:
         print("\nscheme II readings: peak transmissibility (max of the on and off cells)")
         print(f"{'thesis':22s} " + " ".join(f"{x:5.2f}" for x in thesis_peak("scheme2")))
@@ -154,8 +202,11 @@ def main(argv=None) -> int:
             low = max(abs(p - t) for p, t, r in zip(peaks, thesis_peak("scheme2"), RATIOS) if r < 1)
             high = max(abs(p - t) for p, t, r in zip(peaks, thesis_peak("scheme2"), RATIOS) if r >= 1)
             result["readings"][name] = {"what": what, "cells": row, "max_error_below": low, "max_error_above": high}
-            print(f"{name:22s} " + " ".join(f"{p:5.2f}" + ("" if c["converged"] else "!") for p, c in zip(peaks, row))
-                  + f"   |err| below {low:.2f}, from fn {high:.2f}")
+            print(
+                f"{name:22s} "
+                + " ".join(f"{p:5.2f}" + ("" if c["converged"] else "!") for p, c in zip(peaks, row))
+                + f"   |err| below {low:.2f}, from fn {high:.2f}"
+            )
     if args.json:
         args.json.write_text(json.dumps(result, indent=1), encoding="utf-8")
     return 0

@@ -26,13 +26,20 @@ from symride import identify as I
 
 STATEMENTS = I.TABLE_5_3.parent / "thesis_statements.toml"
 CASES = {
-    "roll": {"base": "seat_roll", "readings": ["seat_roll_eq217", "seat_roll", "seat_roll_support_damper"],
-             "floor_axes": {"roll"},
-             "forms": [I.PeakForm("phi", ((0.5, 2.0), (2.0, 4.5)))], "starts": 12},
-    "pitch": {"base": "seat_pitch", "readings": ["seat_pitch", "seat_pitch_eq213", "seat_pitch_eq215"],
-              "floor_axes": {"vertical", "pitch"},
-              "forms": [I.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), I.PeakForm("theta", ((0.3, 1.5), (1.5, 3.5)))],
-              "starts": 3},
+    "roll": {
+        "base": "seat_roll",
+        "readings": ["seat_roll_eq217", "seat_roll", "seat_roll_support_damper"],
+        "floor_axes": {"roll"},
+        "forms": [I.PeakForm("phi", ((0.5, 2.0), (2.0, 4.5)))],
+        "starts": 12,
+    },
+    "pitch": {
+        "base": "seat_pitch",
+        "readings": ["seat_pitch", "seat_pitch_eq213", "seat_pitch_eq215"],
+        "floor_axes": {"vertical", "pitch"},
+        "forms": [I.PeakForm("z", ((0.8, 1.8), (1.8, 4.0))), I.PeakForm("theta", ((0.3, 1.5), (1.5, 3.5)))],
+        "starts": 3,
+    },
 }
 
 
@@ -56,20 +63,32 @@ def evaluate(case_name: str) -> list[dict]:
         fit = I.identify_input(data, case["forms"], starts=case["starts"])
         stated = [r for r in fit.rows if r["kind"] == "peak_frequency" and r["model"] != I.FLOOR]
         modes = symride.load(reading).numeric("optimal").modes()
-        results.append({
-            "reading": reading, "rows": len(data), "status": fit.status,
-            "trend_agreement": fit.trend_agreement,
-            "trends": f"{sum(t['agrees'] for t in fit.trends())}/{len(fit.trends())}",
-            "median_error": fit.fit_error,
-            "peak_frequencies": [{"label": r["label"], "stated": r["stated"], "predicted": r["predicted"]}
-                                 for r in stated],
-            "linear_modes_optimal": [{"coordinate": m.coordinate, "hz": m.frequency_hz,
-                                      "damping_ratio": m.damping_ratio} for m in modes],
-            "parameters": fit.parameters, "seconds": time.perf_counter() - t0,
-            "table": [{k: r[k] for k in ("label", "stated", "predicted")} for r in fit.rows]})
-        print(f"{reading}: trends {results[-1]['trends']}, median error {100 * fit.fit_error:.0f} %, "
-              + ", ".join(f"{p['label'].split(': ')[-1]} {p['predicted']:.3g} Hz" for p in results[-1]["peak_frequencies"]),
-              file=sys.stderr)
+        results.append(
+            {
+                "reading": reading,
+                "rows": len(data),
+                "status": fit.status,
+                "trend_agreement": fit.trend_agreement,
+                "trends": f"{sum(t['agrees'] for t in fit.trends())}/{len(fit.trends())}",
+                "median_error": fit.fit_error,
+                "peak_frequencies": [
+                    {"label": r["label"], "stated": r["stated"], "predicted": r["predicted"]} for r in stated
+                ],
+                "linear_modes_optimal": [
+                    {"coordinate": m.coordinate, "hz": m.frequency_hz, "damping_ratio": m.damping_ratio} for m in modes
+                ],
+                "parameters": fit.parameters,
+                "seconds": time.perf_counter() - t0,
+                "table": [{k: r[k] for k in ("label", "stated", "predicted")} for r in fit.rows],
+            }
+        )
+        print(
+            f"{reading}: trends {results[-1]['trends']}, median error {100 * fit.fit_error:.0f} %, "
+            + ", ".join(
+                f"{p['label'].split(': ')[-1]} {p['predicted']:.3g} Hz" for p in results[-1]["peak_frequencies"]
+            ),
+            file=sys.stderr,
+        )
     return results
 
 

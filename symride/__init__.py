@@ -22,7 +22,7 @@ Examples
 
 import lazy_loader
 
-from ._version import __version__
+from ._version import __version__ as __version__
 
 # The public API is listed in __init__.pyi beside this file (what static tools read) and imported from it on
 # first use (lazy_loader.attach_stub: a module __getattr__), so ``import symride`` and the command line start

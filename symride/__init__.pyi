@@ -6,87 +6,125 @@ Type checkers and editors read the same lines as the package's interface.  A pub
 and nowhere else (tests/test_package.py checks that each one resolves to the object its module defines).
 """
 
+from ._jit import cache_dir as cache_dir
+from ._jit import clear_jit_cache as clear_jit_cache
 from ._version import __version__ as __version__
-from ._jit import cache_dir as cache_dir, clear_jit_cache as clear_jit_cache
-from .analysis.driving_point import (
-    driving_point as driving_point, DrivingPointResponse as DrivingPointResponse,
-    sdof_apparent_mass as sdof_apparent_mass,
-)
+from .analysis.driving_point import DrivingPointResponse as DrivingPointResponse
+from .analysis.driving_point import driving_point as driving_point
+from .analysis.driving_point import sdof_apparent_mass as sdof_apparent_mass
 from .analysis.frequency import FrequencyResponse as FrequencyResponse
-from .analysis.modes import ModalResult as ModalResult, Mode as Mode
+from .analysis.modes import ModalResult as ModalResult
+from .analysis.modes import Mode as Mode
 from .analysis.spectra import PSDResponse as PSDResponse
-from .codegen import compile_model as compile_model, CompiledModel as CompiledModel
+from .codegen import CompiledModel as CompiledModel
+from .codegen import compile_model as compile_model
+from .criteria import iso2631_1985 as iso2631_1985  # modules
+from .criteria import iso2631_1997 as iso2631_1997
 from .criteria.iso2631_1985 import CriterionError as CriterionError
-from .criteria.table import (
-    CRITERIA as CRITERIA, Criterion as Criterion, register_criterion as register_criterion,
-    RideQuantities as RideQuantities,
-)
-from .design.executor import Executor as Executor, EXECUTORS as EXECUTORS, get_executor as get_executor
-from .design.optimize import OptimizationResult as OptimizationResult, optimize as optimize
-from .design.optimizers import Optimizer as Optimizer, OPTIMIZERS as OPTIMIZERS, register_optimizer as register_optimizer
-from .harmonic import (
-    HarmonicError as HarmonicError, harmonic_transmissibility as harmonic_transmissibility,
-    HarmonicTransmissibility as HarmonicTransmissibility,
-)
-from .design.pareto import pareto_front as pareto_front, ParetoFront as ParetoFront
-from .design.problems import (
-    bundled_problems as bundled_problems, load_problem as load_problem, Problem as Problem,
-    ProblemError as ProblemError,
-)
-from .design.sweep import sweep as sweep, SweepError as SweepError, SweepResult as SweepResult, Variant as Variant
-from .errors import (
-    ModelError as ModelError, ModelFileError as ModelFileError, ModelNotFoundError as ModelNotFoundError,
-    NotAvailableError as NotAvailableError, NumericModelError as NumericModelError,
-    ParameterError as ParameterError, SymrideError as SymrideError,
-    UnknownParameterError as UnknownParameterError, UnsafeExpressionError as UnsafeExpressionError,
-)
-from .excitation.datafile import read_psd_file as read_psd_file, write_psd_file as write_psd_file
-from .excitation.library import (
-    EXCITATIONS as EXCITATIONS, ExcitationSource as ExcitationSource, get_excitation as get_excitation,
-    register as register,
-)
-from .excitation.spectrum import ExcitationError as ExcitationError, PSD as PSD
-from .excitation.timeseries import (
-    sine_series as sine_series, SineSeries as SineSeries, TimeHistory as TimeHistory, welch as welch,
-)
-from .identify import (
-    compare_study as compare_study, Identification as Identification, identify_input as identify_input,
-    PeakForm as PeakForm, read_study as read_study, ResponseDatum as ResponseDatum,
-    StudyComparison as StudyComparison,
-)
+from .criteria.table import CRITERIA as CRITERIA
+from .criteria.table import Criterion as Criterion
+from .criteria.table import RideQuantities as RideQuantities
+from .criteria.table import register_criterion as register_criterion
+from .design.executor import EXECUTORS as EXECUTORS
+from .design.executor import Executor as Executor
+from .design.executor import get_executor as get_executor
+from .design.optimize import OptimizationResult as OptimizationResult
+from .design.optimize import optimize as optimize
+from .design.optimizers import OPTIMIZERS as OPTIMIZERS
+from .design.optimizers import Optimizer as Optimizer
+from .design.optimizers import register_optimizer as register_optimizer
+from .design.pareto import ParetoFront as ParetoFront
+from .design.pareto import pareto_front as pareto_front
+from .design.problems import Problem as Problem
+from .design.problems import ProblemError as ProblemError
+from .design.problems import bundled_problems as bundled_problems
+from .design.problems import load_problem as load_problem
+from .design.sweep import SweepError as SweepError
+from .design.sweep import SweepResult as SweepResult
+from .design.sweep import Variant as Variant
+from .design.sweep import sweep as sweep
+from .errors import ModelError as ModelError
+from .errors import ModelFileError as ModelFileError
+from .errors import ModelNotFoundError as ModelNotFoundError
+from .errors import NotAvailableError as NotAvailableError
+from .errors import NumericModelError as NumericModelError
+from .errors import ParameterError as ParameterError
+from .errors import SymrideError as SymrideError
+from .errors import UnknownParameterError as UnknownParameterError
+from .errors import UnsafeExpressionError as UnsafeExpressionError
+from .excitation.datafile import read_psd_file as read_psd_file
+from .excitation.datafile import write_psd_file as write_psd_file
+from .excitation.library import EXCITATIONS as EXCITATIONS
+from .excitation.library import ExcitationSource as ExcitationSource
+from .excitation.library import get_excitation as get_excitation
+from .excitation.library import register as register
+from .excitation.spectrum import PSD as PSD
+from .excitation.spectrum import ExcitationError as ExcitationError
+from .excitation.timeseries import SineSeries as SineSeries
+from .excitation.timeseries import TimeHistory as TimeHistory
+from .excitation.timeseries import sine_series as sine_series
+from .excitation.timeseries import welch as welch
+from .harmonic import HarmonicError as HarmonicError
+from .harmonic import HarmonicTransmissibility as HarmonicTransmissibility
+from .harmonic import harmonic_transmissibility as harmonic_transmissibility
+from .identify import Identification as Identification
+from .identify import PeakForm as PeakForm
+from .identify import ResponseDatum as ResponseDatum
+from .identify import StudyComparison as StudyComparison
+from .identify import compare_study as compare_study
+from .identify import identify_input as identify_input
+from .identify import read_study as read_study
 from .model import Model as Model
 from .modelfile.builder import ModelBuilder as ModelBuilder
-from .modelfile.spec import ModelSpec as ModelSpec, ParameterSet as ParameterSet
-from .nonlinear.control import (
-    CONTROL_LAWS as CONTROL_LAWS, ControlLaw as ControlLaw, register_control_law as register_control_law,
-)
-from .nonlinear.eqlin import (
-    EqlinResult as EqlinResult, gaussian_linearization as gaussian_linearization,
-    gaussian_linearized_model as gaussian_linearized_model, harmonic_linearization as harmonic_linearization,
-    stochastic_linearization as stochastic_linearization, StochasticResult as StochasticResult,
-)
-from .nonlinear.exact import den_hartog as den_hartog, ExactFrictionResponse as ExactFrictionResponse
+from .modelfile.spec import ModelSpec as ModelSpec
+from .modelfile.spec import ParameterSet as ParameterSet
+from .nonlinear.control import CONTROL_LAWS as CONTROL_LAWS
+from .nonlinear.control import ControlLaw as ControlLaw
+from .nonlinear.control import register_control_law as register_control_law
+from .nonlinear.eqlin import EqlinResult as EqlinResult
+from .nonlinear.eqlin import StochasticResult as StochasticResult
+from .nonlinear.eqlin import gaussian_linearization as gaussian_linearization
+from .nonlinear.eqlin import gaussian_linearized_model as gaussian_linearized_model
+from .nonlinear.eqlin import harmonic_linearization as harmonic_linearization
+from .nonlinear.eqlin import stochastic_linearization as stochastic_linearization
+from .nonlinear.exact import ExactFrictionResponse as ExactFrictionResponse
+from .nonlinear.exact import den_hartog as den_hartog
 from .nonlinear.hardware import orifice_coefficient as orifice_coefficient
-from .nonlinear.simulate import (
-    HarmonicResponse as HarmonicResponse, INTEGRATORS as INTEGRATORS, SimulationResult as SimulationResult,
-    Simulator as Simulator,
-)
+from .nonlinear.simulate import INTEGRATORS as INTEGRATORS
+from .nonlinear.simulate import HarmonicResponse as HarmonicResponse
+from .nonlinear.simulate import SimulationResult as SimulationResult
+from .nonlinear.simulate import Simulator as Simulator
 from .numeric import NumericModel as NumericModel
-from .registry import (
-    bundled_models as bundled_models, chain_models as chain_models, clear_cache as clear_cache, load as load,
-    load_python as load_python, part_models as part_models, reading_models as reading_models,
-)
-from .report.builder import (
-    load_recipe as load_recipe, RecipeError as RecipeError, render_report as render_report,
-    ReportOutputError as ReportOutputError, ReportRecipe as ReportRecipe, write_report as write_report,
-)
+from .registry import bundled_models as bundled_models
+from .registry import chain_models as chain_models
+from .registry import clear_cache as clear_cache
+from .registry import load as load
+from .registry import load_python as load_python
+from .registry import part_models as part_models
+from .registry import reading_models as reading_models
+from .report.builder import RecipeError as RecipeError
+from .report.builder import ReportOutputError as ReportOutputError
+from .report.builder import ReportRecipe as ReportRecipe
+from .report.builder import load_recipe as load_recipe
+from .report.builder import render_report as render_report
+from .report.builder import write_report as write_report
 from .report.pdf import PDFError as PDFError
-from .ride import assess_ride as assess_ride, AxisRide as AxisRide, RideAssessment as RideAssessment
-from .speed import ride_over_speed as ride_over_speed, SpeedRide as SpeedRide
-from .symbolic import (
-    Body as Body, Coordinate as Coordinate, CoulombFriction as CoulombFriction, FORCE_LAWS as FORCE_LAWS,
-    ForceLaw as ForceLaw, LimitStop as LimitStop, Link as Link, OrificeDamper as OrificeDamper, Output as Output,
-    Parameter as Parameter, SemiActiveDamper as SemiActiveDamper, Spring as Spring,
-    SymbolicModel as SymbolicModel, ViscousDamper as ViscousDamper,
-)
-from .criteria import iso2631_1985 as iso2631_1985, iso2631_1997 as iso2631_1997   # modules
+from .ride import AxisRide as AxisRide
+from .ride import RideAssessment as RideAssessment
+from .ride import assess_ride as assess_ride
+from .speed import SpeedRide as SpeedRide
+from .speed import ride_over_speed as ride_over_speed
+from .symbolic import FORCE_LAWS as FORCE_LAWS
+from .symbolic import Body as Body
+from .symbolic import Coordinate as Coordinate
+from .symbolic import CoulombFriction as CoulombFriction
+from .symbolic import ForceLaw as ForceLaw
+from .symbolic import LimitStop as LimitStop
+from .symbolic import Link as Link
+from .symbolic import OrificeDamper as OrificeDamper
+from .symbolic import Output as Output
+from .symbolic import Parameter as Parameter
+from .symbolic import SemiActiveDamper as SemiActiveDamper
+from .symbolic import Spring as Spring
+from .symbolic import SymbolicModel as SymbolicModel
+from .symbolic import ViscousDamper as ViscousDamper

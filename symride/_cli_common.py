@@ -46,8 +46,10 @@ def _parse_sets(items: Sequence[str] | None) -> dict[str, float]:
         if text.strip().lower().lstrip("+-") in ("inf", "infinity", "nan"):
             raise CLIError(f"--set {clip(name)}: value must be finite, got {excerpt(text)}")
         if not _PLAIN_NUMBER.fullmatch(text):
-            raise CLIError(f"--set {clip(name)}: value must be a plain number in SI units (digits, '.', an "
-                           f"exponent; not a boolean or a word), got {excerpt(text)}")
+            raise CLIError(
+                f"--set {clip(name)}: value must be a plain number in SI units (digits, '.', an "
+                f"exponent; not a boolean or a word), got {excerpt(text)}"
+            )
         value = float(text)
         if not math.isfinite(value):
             raise CLIError(f"--set {clip(name)}: value must be finite, got {excerpt(text)}")
@@ -77,8 +79,12 @@ _JSON_HELP = "print the result as JSON on stdout (the keys are in docs/cli.md)"
 
 def _add_params(p):
     p.add_argument("--params", default="nominal", metavar="SET", help="parameter set (default: nominal)")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help="override a parameter with a plain number in SI units (repeatable)")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="NAME=VALUE",
+        help="override a parameter with a plain number in SI units (repeatable)",
+    )
 
 
 def _add_json(p):
@@ -86,6 +92,10 @@ def _add_json(p):
 
 
 def _sub(sub, name, help, examples):
-    return sub.add_parser(name, help=help, description=help[0].upper() + help[1:] + ".",
-                          epilog="examples:\n" + "\n".join(f"  {e}" for e in examples),
-                          formatter_class=argparse.RawDescriptionHelpFormatter)
+    return sub.add_parser(
+        name,
+        help=help,
+        description=help[0].upper() + help[1:] + ".",
+        epilog="examples:\n" + "\n".join(f"  {e}" for e in examples),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )

@@ -139,7 +139,7 @@ class DerivedCache:
                 del self._entries[next(iter(self._entries.keys()))]
             slot = self._entries[owner] = {}
         elif key in slot and not replace:
-            return slot[key]                        # another thread stored it first: one object for all
+            return slot[key]  # another thread stored it first: one object for all
         while key not in slot and len(slot) >= self.max_keys:
             del slot[next(iter(slot))]
         slot[key] = value

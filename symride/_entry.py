@@ -25,11 +25,11 @@ _status: list[int] = []
 def _end_now() -> None:
     """The last exit handler: flush the standard streams and end the process with the command's status."""
     if not _status:
-        return                      # run() did not finish (an uncaught exception): the normal exit
+        return  # run() did not finish (an uncaught exception): the normal exit
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
-        except (OSError, ValueError):   # a closed pipe or stream: nothing more can be said on it
+        except (OSError, ValueError):  # a closed pipe or stream: nothing more can be said on it
             pass
     os._exit(_status[0])
 
@@ -46,7 +46,7 @@ def run() -> int:
     without the interpreter's teardown (see the module notes)."""
     try:
         status = main()
-    except SystemExit as exc:       # argparse: --help, --version, a usage error
+    except SystemExit as exc:  # argparse: --help, --version, a usage error
         if exc.code is None or isinstance(exc.code, int):
             _status.append(exc.code or 0)
         raise

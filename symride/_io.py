@@ -30,7 +30,6 @@ import io
 import math
 import numbers
 import os
-import tomllib
 import re
 import secrets
 import shutil
@@ -38,20 +37,36 @@ import stat
 import sys
 import tempfile
 import time
+import tomllib
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from .errors import OutputFileError
 
-try:                                        # POSIX: a killed run's lock is released by the kernel
+try:  # POSIX: a killed run's lock is released by the kernel
     import fcntl
-except ImportError:                         # pragma: no cover - Windows
+except ImportError:  # pragma: no cover - Windows
     fcntl = None
 
-__all__ = ["json_safe", "write_text_atomic", "check_output_file", "read_user_file", "read_toml_file", "toml_entries", "open_regular",
-           "NotRegularFileError", "atomic_folder",
-           "clean_stale_temporaries",
-           "csv_cell", "csv_text", "is_mount_point", "excerpt", "clip", "MAX_FILE_BYTES", "PARTIAL_MARKER"]
+__all__ = [
+    "json_safe",
+    "write_text_atomic",
+    "check_output_file",
+    "read_user_file",
+    "read_toml_file",
+    "toml_entries",
+    "open_regular",
+    "NotRegularFileError",
+    "atomic_folder",
+    "clean_stale_temporaries",
+    "csv_cell",
+    "csv_text",
+    "is_mount_point",
+    "excerpt",
+    "clip",
+    "MAX_FILE_BYTES",
+    "PARTIAL_MARKER",
+]
 
 #: the largest model, data or recipe file read (bytes): far above any real one
 MAX_FILE_BYTES = 8 * 1024 * 1024
@@ -143,8 +158,14 @@ def open_regular(path: str | Path, *, follow_symlinks: bool = True) -> tuple[int
     return fd, again
 
 
-def read_user_file(path: str | Path, what: str, error: type[Exception], *,
-                   max_bytes: int = MAX_FILE_BYTES, follow_symlinks: bool = True) -> str:
+def read_user_file(
+    path: str | Path,
+    what: str,
+    error: type[Exception],
+    *,
+    max_bytes: int = MAX_FILE_BYTES,
+    follow_symlinks: bool = True,
+) -> str:
     """The text of the regular file *path*, for a *what* (``"model file"``), or raise *error*.
 
     Parameters
@@ -203,7 +224,6 @@ _FORMULA = re.compile(r"\s*[=+\-@\uff1d\uff0b\uff0d\uff20]|[\t\r\n]")
 _PLAIN_NUMBER = re.compile(r"\s*([+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-])\s*")
 
 
-
 def read_toml_file(path: str | Path, what: str, error: type[Exception], *, max_bytes: int = MAX_FILE_BYTES) -> dict:
     """The TOML data of the regular file *path* (:func:`read_user_file`), or raise *error* naming the file
     and the parse error.
@@ -222,8 +242,17 @@ def read_toml_file(path: str | Path, what: str, error: type[Exception], *, max_b
         raise error(f"{path}: not valid TOML: {exc}") from None
 
 
-def toml_entries(data: dict, key: str, path: str | Path, error: type[Exception], *, fields: str, what: str,
-                 holds: str, limit: int = 2000) -> list:
+def toml_entries(
+    data: dict,
+    key: str,
+    path: str | Path,
+    error: type[Exception],
+    *,
+    fields: str,
+    what: str,
+    holds: str,
+    limit: int = 2000,
+) -> list:
     """The non-empty array of tables ``[[key]]`` of a file's TOML *data*, at most *limit* long, or raise *error*
     naming the file (*fields*: what an entry holds, for the message; *what*: an entry's name, plural; *holds*:
     the file's kind, e.g. ``"a study"``).
@@ -239,6 +268,7 @@ def toml_entries(data: dict, key: str, path: str | Path, error: type[Exception],
     if len(entries) > limit:
         raise error(f"{path}: {len(entries)} {what}; {holds} holds at most {limit}")
     return entries
+
 
 def csv_cell(value) -> str:
     """*value* as the text of one CSV cell: numbers exact, text a spreadsheet would evaluate neutralised.
@@ -295,6 +325,7 @@ def csv_text(header: Iterable, rows: Iterable[Iterable]) -> str:
 
 # --------------------------------------------------------------------------------------------- one file
 
+
 def _euid() -> int:
     """This process's effective user id (0 where there is none: Windows)."""
     return os.geteuid() if hasattr(os, "geteuid") else 0
@@ -327,7 +358,7 @@ def _may_follow(link: Path, info: os.stat_result) -> bool:
 def _write_stream(fd: int, data: bytes) -> None:
     view = memoryview(data)
     while view:
-        view = view[os.write(fd, view):]
+        view = view[os.write(fd, view) :]
 
 
 def _write_fifo(path: Path, info: os.stat_result, data: bytes) -> None:
@@ -335,9 +366,10 @@ def _write_fifo(path: Path, info: os.stat_result, data: bytes) -> None:
     try:
         fd = os.open(path, os.O_WRONLY | _O_NONBLOCK | _O_NOCTTY | _O_CLOEXEC)
     except OSError as exc:
-        if exc.errno == errno.ENXIO:                # opened without waiting: no process reads it
-            raise OutputFileError(f"{path}: is a FIFO that no process is reading (start the reader first, or "
-                                  "name a regular file)") from None
+        if exc.errno == errno.ENXIO:  # opened without waiting: no process reads it
+            raise OutputFileError(
+                f"{path}: is a FIFO that no process is reading (start the reader first, or name a regular file)"
+            ) from None
         raise OutputFileError(f"{path}: cannot write: {exc.strerror or exc}") from None
     try:
         if not _same_file(info, fd):
@@ -357,9 +389,9 @@ def _replace_file(path: Path, data: bytes, mode: int, owner: tuple[int, int] | N
             _write_stream(fd, data)
         finally:
             os.close(fd)
-        os.chmod(tmp, mode)                         # mkstemp makes 0600
+        os.chmod(tmp, mode)  # mkstemp makes 0600
         if owner is not None and _euid() == 0:
-            os.chown(tmp, *owner)                   # root replacing a user's file keeps it theirs
+            os.chown(tmp, *owner)  # root replacing a user's file keeps it theirs
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -473,8 +505,10 @@ def _destination(path: str | Path) -> tuple[str, Path | None, os.stat_result | N
         try:
             info = os.stat(path)
         except OSError:
-            raise OutputFileError(f"{path}: is a symbolic link to nothing ({os.readlink(path)}); symride does not "
-                                  "create files through links: remove it or name another file") from None
+            raise OutputFileError(
+                f"{path}: is a symbolic link to nothing ({os.readlink(path)}); symride does not "
+                "create files through links: remove it or name another file"
+            ) from None
     if not stat.S_ISDIR(info.st_mode):
         for fd in (1, 2):
             if _same_file(info, fd):
@@ -483,8 +517,10 @@ def _destination(path: str | Path) -> tuple[str, Path | None, os.stat_result | N
         target = path
         if stat.S_ISLNK(here.st_mode):
             if not _may_follow(path, here):
-                raise OutputFileError(f"{path}: is a symbolic link owned by another user in a shared folder; "
-                                      "not followed (name the file it points to, if that is meant)")
+                raise OutputFileError(
+                    f"{path}: is a symbolic link owned by another user in a shared folder; "
+                    "not followed (name the file it points to, if that is meant)"
+                )
             target = Path(os.path.realpath(path))
         if not os.access(target, os.W_OK):
             raise OutputFileError(f"{path}: is read-only (not replaced)")
@@ -494,11 +530,14 @@ def _destination(path: str | Path) -> tuple[str, Path | None, os.stat_result | N
     if stat.S_ISCHR(info.st_mode) and info.st_rdev == os.stat(os.devnull).st_rdev:
         return "discard", path, info
     what = "a folder" if stat.S_ISDIR(info.st_mode) else _kind(info.st_mode)
-    raise OutputFileError(f"{path}: is {what}; symride writes a regular file (new or replaced), '-' for "
-                          "stdout, a FIFO or /dev/null, never into a folder, a device or a socket")
+    raise OutputFileError(
+        f"{path}: is {what}; symride writes a regular file (new or replaced), '-' for "
+        "stdout, a FIFO or /dev/null, never into a folder, a device or a socket"
+    )
 
 
 # ----------------------------------------------------------------------------------------- whole folders
+
 
 def _mount_points() -> set[str]:
     """The mount points listed by ``/proc/self/mountinfo`` (empty where there is none)."""
@@ -548,8 +587,9 @@ def _own_folder(path: Path, marker: bool) -> bool:
             return False
         if not marker:
             return True
-        return read_user_file(path / PARTIAL_MARKER, "marker", OSError, max_bytes=4096,
-                              follow_symlinks=False).startswith(_TEMP_HEADER)
+        return read_user_file(
+            path / PARTIAL_MARKER, "marker", OSError, max_bytes=4096, follow_symlinks=False
+        ).startswith(_TEMP_HEADER)
     except (OSError, ValueError):
         return False
 
@@ -575,7 +615,7 @@ def clean_stale_temporaries(target: str | Path) -> list[Path]:
     """
     target = Path(target)
     cleaned = []
-    if fcntl is None:                                   # pragma: no cover - Windows
+    if fcntl is None:  # pragma: no cover - Windows
         return cleaned
     for stem in _temp_stems(target):
         lock = target.parent / f"{stem}.lock"
@@ -589,9 +629,10 @@ def clean_stale_temporaries(target: str | Path) -> list[Path]:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
-                continue                                # its run is still going
-            if not _same_file(os.lstat(lock), fd) or not os.pread(fd, 4096, 0).decode(
-                    "utf-8", "replace").startswith(_TEMP_HEADER):
+                continue  # its run is still going
+            if not _same_file(os.lstat(lock), fd) or not os.pread(fd, 4096, 0).decode("utf-8", "replace").startswith(
+                _TEMP_HEADER
+            ):
                 continue
             new, old = target.parent / f"{stem}.new", target.parent / f"{stem}.old"
             if _own_folder(new, marker=True):
@@ -601,7 +642,7 @@ def clean_stale_temporaries(target: str | Path) -> list[Path]:
                 if os.path.lexists(target):
                     _remove_tree(old)
                 else:
-                    os.rename(old, target)              # killed between the two renames: the old content back
+                    os.rename(old, target)  # killed between the two renames: the old content back
                 cleaned.append(old)
             os.unlink(lock)
             cleaned.append(lock)
@@ -617,8 +658,7 @@ def _new_lock(parent: Path, name: str) -> tuple[int, str]:
     for _ in range(100):
         stem = f".{name}.{secrets.token_hex(8)}"
         try:
-            fd = os.open(parent / f"{stem}.lock", os.O_RDWR | os.O_CREAT | os.O_EXCL | _O_NOFOLLOW | _O_CLOEXEC,
-                         0o600)
+            fd = os.open(parent / f"{stem}.lock", os.O_RDWR | os.O_CREAT | os.O_EXCL | _O_NOFOLLOW | _O_CLOEXEC, 0o600)
         except FileExistsError:
             continue
         try:
@@ -652,8 +692,10 @@ def atomic_folder(target: str | Path) -> Iterator[Path]:
     """
     target = Path(target)
     if os.path.islink(target) or (os.path.lexists(target) and not os.path.isdir(target)):
-        raise OutputFileError(f"{target}: is {'a symbolic link' if os.path.islink(target) else 'not a folder'}; "
-                              "a folder is replaced only when it is a real folder")
+        raise OutputFileError(
+            f"{target}: is {'a symbolic link' if os.path.islink(target) else 'not a folder'}; "
+            "a folder is replaced only when it is a real folder"
+        )
     parent = target.parent
     parent.mkdir(parents=True, exist_ok=True)
     clean_stale_temporaries(target)
@@ -702,6 +744,6 @@ def json_safe(value):
         return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [json_safe(v) for v in value]
-    if hasattr(value, "tolist"):                  # numpy arrays and scalars, without importing numpy here
+    if hasattr(value, "tolist"):  # numpy arrays and scalars, without importing numpy here
         return json_safe(value.tolist())
     return value

@@ -75,9 +75,23 @@ from numba.core.funcdesc import FunctionDescriptor
 from numba.core.typing.templates import Signature
 from platformdirs import user_cache_dir
 
-__all__ = ["njit", "cache_dir", "clear_jit_cache", "kernel_source_stamp", "runs_shipped_kernels",
-           "shipped_kernels_enabled", "shipped_kernels_unusable", "environment", "SHIPPED_DIR", "SHIPPED_MANIFEST",
-           "SHIPPED_CPU", "SHIPPED_FEATURES", "KERNEL_SOURCES", "SWITCH_OFF", "SWITCH_ON"]
+__all__ = [
+    "njit",
+    "cache_dir",
+    "clear_jit_cache",
+    "kernel_source_stamp",
+    "runs_shipped_kernels",
+    "shipped_kernels_enabled",
+    "shipped_kernels_unusable",
+    "environment",
+    "SHIPPED_DIR",
+    "SHIPPED_MANIFEST",
+    "SHIPPED_CPU",
+    "SHIPPED_FEATURES",
+    "KERNEL_SOURCES",
+    "SWITCH_OFF",
+    "SWITCH_ON",
+]
 
 _PACKAGE = Path(__file__).resolve().parent
 #: the kernels shipped with the package (numba's cache files for SHIPPED_CPU; tools/kernel_cache.py builds them
@@ -87,11 +101,28 @@ SHIPPED_MANIFEST = "manifest.json"
 #: the CPU level the shipped kernels are compiled for (LLVM's name), and the features it requires of a CPU:
 #: x86-64-v3 of the x86-64 psABI (the generic x86-64 level ran the harmonic linearization's root scan 6 % slower)
 SHIPPED_CPU = "x86-64-v3"
-SHIPPED_FEATURES = frozenset({"cx16", "sahf", "popcnt", "sse3", "sse4.1", "sse4.2", "ssse3",          # v2
-                              "avx", "avx2", "bmi", "bmi2", "f16c", "fma", "lzcnt", "movbe", "xsave"})  # v3
+SHIPPED_FEATURES = frozenset(
+    {
+        "cx16",
+        "sahf",
+        "popcnt",
+        "sse3",
+        "sse4.1",
+        "sse4.2",
+        "ssse3",  # v2
+        "avx",
+        "avx2",
+        "bmi",
+        "bmi2",
+        "f16c",
+        "fma",
+        "lzcnt",
+        "movbe",
+        "xsave",
+    }
+)  # v3
 #: the modules holding compiled code, relative to the package: together they stamp the shipped kernels
-KERNEL_SOURCES = ("analysis/kernels.py", "nonlinear/control.py", "nonlinear/kernels.py",
-                  "nonlinear/single_link.py")
+KERNEL_SOURCES = ("analysis/kernels.py", "nonlinear/control.py", "nonlinear/kernels.py", "nonlinear/single_link.py")
 #: set by tools/kernel_cache.py only: the folder the shipped kernels are being built in
 _BUILD_ENV = "_SYMRIDE_KERNEL_CACHE_BUILD"
 #: "0", "false", "no", "off" ignore the shipped kernels (documented in docs/cli.md)
@@ -149,9 +180,13 @@ def shipped_kernels_enabled() -> bool:
     if value in SWITCH_OFF:
         return False
     if value not in SWITCH_ON:
-        warnings.warn(f"symride: {_SHIPPED_ENV}={os.environ[_SHIPPED_ENV][:40]!r} is not a switch: "
-                      f"{', '.join(SWITCH_OFF)} turn the shipped kernels off, {', '.join(SWITCH_ON[:-1])} or empty "
-                      "turn them on; using them (the default)", RuntimeWarning, stacklevel=2)
+        warnings.warn(
+            f"symride: {_SHIPPED_ENV}={os.environ[_SHIPPED_ENV][:40]!r} is not a switch: "
+            f"{', '.join(SWITCH_OFF)} turn the shipped kernels off, {', '.join(SWITCH_ON[:-1])} or empty "
+            "turn them on; using them (the default)",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     return True
 
 
@@ -200,7 +235,7 @@ def clear_jit_cache() -> None:
                 with contextlib.suppress(OSError):
                     os.unlink(entry.path)
         with contextlib.suppress(OSError):
-            os.rmdir(sub.path)                  # only when empty
+            os.rmdir(sub.path)  # only when empty
     with contextlib.suppress(OSError):
         os.rmdir(root)
 
@@ -260,8 +295,12 @@ class _SafeFunctionCache(FunctionCache):
                 path.unlink()
             except OSError:
                 pass
-        warnings.warn(f"symride: discarded a corrupted compiled-code cache entry for {self._name} in {folder} "
-                      f"({type(exc).__name__}: {exc}); compiling again", RuntimeWarning, stacklevel=3)
+        warnings.warn(
+            f"symride: discarded a corrupted compiled-code cache entry for {self._name} in {folder} "
+            f"({type(exc).__name__}: {exc}); compiling again",
+            RuntimeWarning,
+            stacklevel=3,
+        )
 
     def _load_overload(self, sig, target_context):
         return _load_checked(self, sig, target_context)
@@ -345,8 +384,12 @@ class _ShippedFunctionCache(FunctionCache):
         except Exception as exc:  # unpickling garbage raises anything, another function's code is refused;
             # the package folder is not ours to mend
             self.disable()
-            warnings.warn(f"symride: skipped the shipped compiled kernel {self._name} in {self.cache_path} "
-                          f"({type(exc).__name__}: {exc}); compiling it", RuntimeWarning, stacklevel=3)
+            warnings.warn(
+                f"symride: skipped the shipped compiled kernel {self._name} in {self.cache_path} "
+                f"({type(exc).__name__}: {exc}); compiling it",
+                RuntimeWarning,
+                stacklevel=3,
+            )
             return None
 
     def save_overload(self, sig, data):
@@ -365,7 +408,7 @@ def runs_shipped_kernels() -> bool:
     """
     if platform.machine().lower() not in ("x86_64", "amd64"):
         return False
-    host = numba.core.codegen.get_host_cpu_features()   # "+avx2,-avx512f,..." (LLVM's, with the OS's support)
+    host = numba.core.codegen.get_host_cpu_features()  # "+avx2,-avx512f,..." (LLVM's, with the OS's support)
     return SHIPPED_FEATURES <= {f[1:] for f in host.split(",") if f.startswith("+")}
 
 
@@ -377,8 +420,12 @@ def environment() -> dict:
     >>> sorted(environment())
     ['machine', 'numba', 'platform', 'python']
     """
-    return {"numba": numba.__version__, "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
-            "platform": sysconfig.get_platform(), "machine": platform.machine()}
+    return {
+        "numba": numba.__version__,
+        "python": f"{sys.version_info[0]}.{sys.version_info[1]}",
+        "platform": sysconfig.get_platform(),
+        "machine": platform.machine(),
+    }
 
 
 def shipped_kernels_unusable(folder: Path | None = None) -> str | None:
@@ -430,10 +477,12 @@ def _shipped_cache(py_func) -> _ShippedFunctionCache | None:
 def _building_cache(py_func) -> _ShippedFunctionCache | None:
     """The cache tools/kernel_cache.py builds (package functions only), compiled for :data:`SHIPPED_CPU`."""
     if (numba.config.CPU_NAME, numba.config.CPU_FEATURES) != (SHIPPED_CPU, ""):
-        raise RuntimeError(f"{_BUILD_ENV} is set but NUMBA_CPU_NAME, NUMBA_CPU_FEATURES are "
-                           f"{numba.config.CPU_NAME!r}, {numba.config.CPU_FEATURES!r}, not {SHIPPED_CPU!r}, '': the "
-                           "shipped kernels must not use this machine's features (build them with "
-                           "tools/kernel_cache.py)")
+        raise RuntimeError(
+            f"{_BUILD_ENV} is set but NUMBA_CPU_NAME, NUMBA_CPU_FEATURES are "
+            f"{numba.config.CPU_NAME!r}, {numba.config.CPU_FEATURES!r}, not {SHIPPED_CPU!r}, '': the "
+            "shipped kernels must not use this machine's features (build them with "
+            "tools/kernel_cache.py)"
+        )
     try:
         return _ShippedFunctionCache(py_func, building=True)
     except RuntimeError:
@@ -458,6 +507,7 @@ def njit(*, cache: bool = True, **options):
     >>> twice(1.5)
     3.0
     """
+
     def decorate(func):
         dispatcher = numba.njit(cache=False, **options)(func)
         if cache and os.environ.get(_BUILD_ENV):

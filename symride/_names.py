@@ -11,8 +11,17 @@ import keyword
 import re
 from collections.abc import Iterable
 
-__all__ = ["valid_name", "valid_qualified_name", "qualify", "valid_display", "did_you_mean", "name_problem",
-           "MAX_NAME_LENGTH", "MAX_QUALIFIED_LENGTH", "NAME_RULE"]
+__all__ = [
+    "valid_name",
+    "valid_qualified_name",
+    "qualify",
+    "valid_display",
+    "did_you_mean",
+    "name_problem",
+    "MAX_NAME_LENGTH",
+    "MAX_QUALIFIED_LENGTH",
+    "NAME_RULE",
+]
 
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 _DISPLAY = re.compile(r"[A-Za-z][A-Za-z0-9]{0,23}(?:[_^][A-Za-z0-9]{1,24}){0,4}")
@@ -21,8 +30,9 @@ MAX_NAME_LENGTH = 64
 #: longest namespaced name (``chain.cab.z2``) of a composed model
 MAX_QUALIFIED_LENGTH = 160
 #: the identifier rule, as error messages state it
-NAME_RULE = (f"ASCII letters, digits and '_', starting with a letter, not a Python keyword, at most "
-             f"{MAX_NAME_LENGTH} characters")
+NAME_RULE = (
+    f"ASCII letters, digits and '_', starting with a letter, not a Python keyword, at most {MAX_NAME_LENGTH} characters"
+)
 
 
 def valid_name(name: str) -> bool:
@@ -33,8 +43,12 @@ def valid_name(name: str) -> bool:
     >>> valid_name("K1"), valid_name("1K"), valid_name("lambda")
     (True, False, False)
     """
-    return isinstance(name, str) and bool(_NAME.fullmatch(name)) and not keyword.iskeyword(name) \
+    return (
+        isinstance(name, str)
+        and bool(_NAME.fullmatch(name))
+        and not keyword.iskeyword(name)
         and len(name) <= MAX_NAME_LENGTH
+    )
 
 
 def valid_qualified_name(name: str) -> bool:
@@ -45,8 +59,11 @@ def valid_qualified_name(name: str) -> bool:
     >>> valid_qualified_name("seat.z1"), valid_qualified_name("cab..z2"), valid_qualified_name("z2")
     (True, False, True)
     """
-    return isinstance(name, str) and len(name) <= MAX_QUALIFIED_LENGTH and \
-        all(valid_name(part) for part in name.split("."))
+    return (
+        isinstance(name, str)
+        and len(name) <= MAX_QUALIFIED_LENGTH
+        and all(valid_name(part) for part in name.split("."))
+    )
 
 
 def qualify(prefix: str, name: str) -> str:
@@ -89,8 +106,11 @@ def name_problem(name, what: str) -> str | None:
     """
     if valid_name(name):
         return None
-    shown = repr(name[:60] + ("..." if len(name) > 60 else "")) if isinstance(name, str) else \
-        f"{type(name).__name__} {repr(name)[:60]}"
+    shown = (
+        repr(name[:60] + ("..." if len(name) > 60 else ""))
+        if isinstance(name, str)
+        else f"{type(name).__name__} {repr(name)[:60]}"
+    )
     return f"{what} name {shown} is not a valid name ({NAME_RULE})"
 
 
@@ -116,7 +136,10 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str:
     by_lower: dict[str, list[str]] = {}
     for choice in dict.fromkeys(str(c) for c in choices):
         by_lower.setdefault(choice.lower(), []).append(choice)
-    close = [name.lower()] if name.lower() in by_lower else \
-        difflib.get_close_matches(name.lower(), list(by_lower), n=3, cutoff=0.5 if len(name) <= 3 else 0.6)
+    close = (
+        [name.lower()]
+        if name.lower() in by_lower
+        else difflib.get_close_matches(name.lower(), list(by_lower), n=3, cutoff=0.5 if len(name) <= 3 else 0.6)
+    )
     found = [c for lower in close for c in by_lower[lower]][:3]
     return f"; did you mean {' or '.join(found)}?" if found else ""

@@ -14,7 +14,7 @@ from .errors import SymrideError
 __all__ = ["SeedError", "check_seed", "MAX_SEED"]
 
 #: the largest seed accepted (numpy's legacy generators and scipy take seeds below 2**32)
-MAX_SEED = 2 ** 32 - 1
+MAX_SEED = 2**32 - 1
 
 
 class SeedError(SymrideError, ValueError):

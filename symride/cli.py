@@ -23,14 +23,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._version import __version__
+from . import cli_studies as _studies
+from ._cli_common import CLIError, _add_json, _add_params, _emit, _parse_options, _parse_sets, _sub
 from ._io import excerpt
+from ._random import check_seed
+from ._version import __version__
 from .errors import SymrideError
 from .nonlinear.methods import METHODS, SPECTRAL_METHODS
 from .registry import bundled_summaries, load
-from . import cli_studies as _studies
-from ._random import check_seed
-from ._cli_common import CLIError, _add_json, _add_params, _emit, _parse_options, _parse_sets, _sub
 
 __all__ = ["main", "build_parser", "CLIError", "MAX_FREQS"]
 
@@ -252,8 +252,9 @@ def cmd_excitations(args) -> None:
 
 
 def cmd_ride(args) -> None:
+    from . import ride as _ride
+    from . import speed as _speed
     from .criteria import iso2631_1997 as iso97
-    from . import ride as _ride, speed as _speed
     from .criteria import table as _criteria
     if args.speed is not None:                   # checked before the model is derived
         _speed.check_speed(args.speed, "--speed")
@@ -400,7 +401,8 @@ def _ride_over_speed(model, args, options, speeds) -> None:
 
 
 def cmd_report(args) -> None:
-    from .report import builder as _report, recipe as _report_recipe
+    from .report import builder as _report
+    from .report import recipe as _report_recipe
     if not 0 <= args.jobs <= _report.MAX_JOBS:
         raise CLIError(f"--jobs must be from 0 (one per CPU) to {_report.MAX_JOBS}, got {args.jobs}")
     recipes = [a for a in args.models if _report_recipe.is_recipe_file(a)]

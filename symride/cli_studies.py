@@ -23,20 +23,23 @@ __all__ = ["add_commands"]
 def _parse_form(text: str):
     """``AXIS:LO-HI[,LO-HI...]`` -> PeakForm (one peak per range, Hz)."""
     from . import identify as _identify
+
     try:
         axis, ranges = text.split(":", 1)
         peaks = tuple(tuple(float(x) for x in r.split("-")) for r in ranges.split(","))
         if not axis or any(len(p) != 2 for p in peaks):
             raise ValueError
     except ValueError:
-        raise CLIError(f"--form must be AXIS:LOW-HIGH[,LOW-HIGH...] (peak centre ranges in Hz), got {excerpt(text)}") \
-            from None
+        raise CLIError(
+            f"--form must be AXIS:LOW-HIGH[,LOW-HIGH...] (peak centre ranges in Hz), got {excerpt(text)}"
+        ) from None
     return _identify.PeakForm(axis.strip(), peaks)
 
 
 def _study_rows(name: str) -> list:
     """Rows of a study file or of the bundled thesis studies (``thesis`` = all of them)."""
     from . import identify as _identify
+
     return _identify.study_data(name)
 
 
@@ -46,9 +49,11 @@ def _print_rows(result) -> None:
         rel = "" if r["relation"] == "=" else r["relation"]
         mark = "" if r["satisfied"] is None else ("  (met)" if r["satisfied"] else "  (NOT met)")
         status = "" if r["trend_status"] in (None, "firm") else f" ({r['trend_status']})"
-        print(f"  {r['label'][:44]:<44} {rel:>1}{r['stated']:8.3g} {r['predicted']:9.3g}  {r['trend']}{status}"
-              f"{mark}{'  (held out)' if r['holdout'] else ''}"
-              f"{'' if r['converged'] else '  (WARNING: linearization not converged)'}")
+        print(
+            f"  {r['label'][:44]:<44} {rel:>1}{r['stated']:8.3g} {r['predicted']:9.3g}  {r['trend']}{status}"
+            f"{mark}{'  (held out)' if r['holdout'] else ''}"
+            f"{'' if r['converged'] else '  (WARNING: linearization not converged)'}"
+        )
 
 
 def _scores(result, fitted: bool = True) -> str:
@@ -56,19 +61,26 @@ def _scores(result, fitted: bool = True) -> str:
     t = result.trends()
     held = f", {pct(result.holdout_error)} held out" if result.holdout_error == result.holdout_error else ""
     firm = result.trend_counts()["firm"]
-    firm_text = (f"firm trends {firm['agreeing']}/{firm['trends']} ({pct(result.firm_trend_agreement)}) as the "
-                 "thesis; " if firm["trends"] else "")
+    firm_text = (
+        f"firm trends {firm['agreeing']}/{firm['trends']} ({pct(result.firm_trend_agreement)}) as the thesis; "
+        if firm["trends"]
+        else ""
+    )
     scales = "".join(f"; {name} magnitudes x {value:.3g} (free scale)" for name, value in result.scales.items())
-    return (f"{firm_text}trends {sum(x['agrees'] for x in t)}/{len(t)} ({pct(result.trend_agreement)}) as stated; median "
-            f"error {pct(result.fit_error)}{' fitted' if fitted else ''}{held}; bounds met "
-            f"{pct(result.bounds_satisfied)}{scales}")
+    return (
+        f"{firm_text}trends {sum(x['agrees'] for x in t)}/{len(t)} ({pct(result.trend_agreement)}) as stated; median "
+        f"error {pct(result.fit_error)}{' fitted' if fitted else ''}{held}; bounds met "
+        f"{pct(result.bounds_satisfied)}{scales}"
+    )
 
 
 def cmd_identify(args) -> None:
     if args.write is not None:
-        check_output_file(args.write)           # before any work: a device, a folder, a dangling link...
+        check_output_file(args.write)  # before any work: a device, a folder, a dangling link...
     from . import identify as _identify
-    from .excitation import datafile as _datafile, library as _library
+    from .excitation import datafile as _datafile
+    from .excitation import library as _library
+
     data = _study_rows(args.study)
     if not 0 <= args.holdout < 1:
         raise CLIError(f"--holdout must be a fraction in [0, 1), got {args.holdout}")
@@ -86,7 +98,7 @@ def cmd_identify(args) -> None:
         return
     if args.form:
         forms = [_parse_form(f) for f in args.form]
-    else:                               # the default forms of the axes the study reads
+    else:  # the default forms of the axes the study reads
         forms = _identify.default_forms(data)
     result = _identify.identify_input(data, forms, starts=args.starts, seed=args.seed, method=args.method)
     if args.write is not None:
@@ -103,6 +115,7 @@ def cmd_identify(args) -> None:
 def _parse_vary(items: Sequence[str]) -> dict[str, list[float]]:
     """``NAME=V1,V2,...`` or ``NAME=START:STOP:N`` (N points, log-spaced when both ends are positive)."""
     from .design.sweep import MAX_VALUES
+
     out = {}
     for item in items:
         name, sep, text = item.partition("=")
@@ -118,8 +131,10 @@ def _parse_vary(items: Sequence[str]) -> dict[str, list[float]]:
             else:
                 values = [float(v) for v in text.split(",")]
         except ValueError:
-            raise CLIError(f"--vary must be NAME=V1,V2,... or NAME=START:STOP:N (2 to {MAX_VALUES} "
-                           f"points, START < STOP), got {excerpt(item)}") from None
+            raise CLIError(
+                f"--vary must be NAME=V1,V2,... or NAME=START:STOP:N (2 to {MAX_VALUES} "
+                f"points, START < STOP), got {excerpt(item)}"
+            ) from None
         if name in out:
             raise CLIError(f"--vary names {name!r} twice")
         out[name] = values
@@ -140,7 +155,7 @@ def _design_progress(done: int, total: int) -> None:
 
 def cmd_sweep(args) -> None:
     if args.csv is not None:
-        check_output_file(args.csv)             # before any work: a device, a folder, a dangling link...
+        check_output_file(args.csv)  # before any work: a device, a folder, a dangling link...
     vary = _parse_vary(args.vary)
     options = {}
     if args.workers is not None:
@@ -154,12 +169,23 @@ def cmd_sweep(args) -> None:
         options["scheduler"] = args.scheduler
     _scheduler_timeout(args, options)
     from .design.sweep import sweep
-    result = sweep(args.model, args.excitation, args.params, params=_parse_sets(args.set), vary=vary,
-                   grid=args.grid, method=args.method, hours=args.hours, executor=args.executor,
-                   progress=_design_progress if not args.json and sys.stderr.isatty() else None, **options)
+
+    result = sweep(
+        args.model,
+        args.excitation,
+        args.params,
+        params=_parse_sets(args.set),
+        vary=vary,
+        grid=args.grid,
+        method=args.method,
+        hours=args.hours,
+        executor=args.executor,
+        progress=_design_progress if not args.json and sys.stderr.isatty() else None,
+        **options,
+    )
     if args.csv is not None:
         result.to_csv(args.csv)
-    for variant, warnings in zip(result.variants, result.warnings):   # a peak a near-undamped mode makes unbounded
+    for variant, warnings in zip(result.variants, result.warnings):  # a peak a near-undamped mode makes unbounded
         for warning in (w for w in warnings if w.startswith("peak ")):
             print(f"symride: warning: design {variant.label!r}: {warning}", file=sys.stderr)
     if args.json:
@@ -203,8 +229,10 @@ def _print_sweep(result, width: int) -> None:
     names = [n for n in result.metric_names if not n.startswith("mode.")]
     columns = {n: result.column(n) for n in names}
     changed = [n for n in names if _changes(columns[n], noise)]
-    print(f"{result.model} ({result.set}) under {result.excitation}, method {result.method}: "
-          f"{len(result.variants)} designs")
+    print(
+        f"{result.model} ({result.set}) under {result.excitation}, method {result.method}: "
+        f"{len(result.variants)} designs"
+    )
     shown = changed or names
     if not changed:
         print(f"  no metric changes over these designs (by more than {noise:g} of its value)")
@@ -213,8 +241,10 @@ def _print_sweep(result, width: int) -> None:
     for block in _blocks(shown, first, width):
         print(f"  {'design':<{first}}" + "".join(f" {n:>{max(len(n), 10)}}" for n in block))
         for row in rows:
-            print(f"  {row['label']:<{first}}" + "".join(f" {row.get(n, float('nan')):>{max(len(n), 10)}.4g}"
-                                                          for n in block))
+            print(
+                f"  {row['label']:<{first}}"
+                + "".join(f" {row.get(n, float('nan')):>{max(len(n), 10)}.4g}" for n in block)
+            )
     sens = result.sensitivities(shown)
     if sens:
         print("  sensitivities d ln(metric) / d ln(parameter) at the base design (0: unchanged):")
@@ -224,14 +254,17 @@ def _print_sweep(result, width: int) -> None:
             print(f"  {'parameter':<{pfirst}}" + "".join(f" {n:>{max(len(n), 10)}}" for n in block))
             for p, values in sens.items():
                 own = base + [i for i, v in enumerate(result.variants) if v.varies == p]
-                cells = [f"{0:>{max(len(n), 10)}}" if not _changes(columns[n][own], noise)
-                         else f"{values[n]:>{max(len(n), 10)}.3g}" for n in block]
+                cells = [
+                    f"{0:>{max(len(n), 10)}}"
+                    if not _changes(columns[n][own], noise)
+                    else f"{values[n]:>{max(len(n), 10)}.3g}"
+                    for n in block
+                ]
                 print(f"  {p:<{pfirst}}" + "".join(f" {c}" for c in cells))
     unchanged = [n for n in names if n not in changed]
     if changed and unchanged:
         print(f"  unchanged by these designs: {', '.join(unchanged)}")
-    print(f"  ({len(result.metric_names)} metrics in all, the modes' among them: --csv FILE or --json for every "
-          "one)")
+    print(f"  ({len(result.metric_names)} metrics in all, the modes' among them: --csv FILE or --json for every one)")
 
 
 def _start_progress(done: int, total: int) -> None:
@@ -240,18 +273,29 @@ def _start_progress(done: int, total: int) -> None:
 
 def cmd_problems(args) -> None:
     from .design import problems as _problems
+
     rows = []
     for name in _problems.bundled_problems():
         p = _problems.load_problem(name)
         if args.model and p.model != args.model:
             continue
-        rows.append({"name": p.name, "model": p.model, "title": p.title, "thesis": p.thesis,
-                     "variables": {k: list(v) for k, v in p.variables.items()},
-                     "objective": p.objective.kind, "constraints": [c.label for c in p.constraints],
-                     "depends_on": p.depends_on, "thesis_optimum": dict(p.thesis_optimum)})
+        rows.append(
+            {
+                "name": p.name,
+                "model": p.model,
+                "title": p.title,
+                "thesis": p.thesis,
+                "variables": {k: list(v) for k, v in p.variables.items()},
+                "objective": p.objective.kind,
+                "constraints": [c.label for c in p.constraints],
+                "depends_on": p.depends_on,
+                "thesis_optimum": dict(p.thesis_optimum),
+            }
+        )
     if args.model and not rows:
-        raise CLIError(f"no bundled problem for model {args.model!r} (problems: "
-                       f"{', '.join(_problems.bundled_problems())})")
+        raise CLIError(
+            f"no bundled problem for model {args.model!r} (problems: {', '.join(_problems.bundled_problems())})"
+        )
     if args.json:
         _emit({"problems": rows})
         return
@@ -261,6 +305,7 @@ def cmd_problems(args) -> None:
 
 def cmd_optimize(args) -> None:
     from .design import problems as _problems
+
     options = {}
     if args.max_evaluations is not None:
         options["max_evaluations"] = args.max_evaluations
@@ -277,30 +322,52 @@ def cmd_optimize(args) -> None:
         raise CLIError(f"problem {problem.name!r} is a problem of model {problem.model!r}, not {args.model!r}")
     if args.pareto is not None:
         from .design import pareto as _pareto
-        front = _pareto.pareto_front(problem, args.trade or 0, points=args.pareto, objective=args.objective,
-                                     method=args.method, starts=args.starts, seed=args.seed, executor=executor,
-                                     options=options, **ex_options)
+
+        front = _pareto.pareto_front(
+            problem,
+            args.trade or 0,
+            points=args.pareto,
+            objective=args.objective,
+            method=args.method,
+            starts=args.starts,
+            seed=args.seed,
+            executor=executor,
+            options=options,
+            **ex_options,
+        )
         if args.json:
             _emit(front.as_dict())
             return
         print(f"{front.problem}: {front.objective_kind} against {front.constraint} ({len(front.points)} points)")
         for pt in front.points:
-            print(f"  limit {pt['limit']:10.4g}  value {pt['value']:10.4g}  objective {pt['objective']:10.4g}"
-                  f"{'' if pt['feasible'] else '  (infeasible: the bounds allow no less)'}")
+            print(
+                f"  limit {pt['limit']:10.4g}  value {pt['value']:10.4g}  objective {pt['objective']:10.4g}"
+                f"{'' if pt['feasible'] else '  (infeasible: the bounds allow no less)'}"
+            )
         for name, ref in front.references.items():
             print(f"  {name}: value {ref['value']:.4g}, objective {ref['objective']:.4g}")
         return
     if args.trade or args.objective:
         raise CLIError("--trade and --objective belong to --pareto")
     from .design.optimize import optimize
-    r = optimize(problem, args.method, starts=args.starts, seed=args.seed, executor=executor,
-                 options=options, progress=_start_progress if not args.json and sys.stderr.isatty()
-                 and args.starts > 1 else None, **ex_options)
+
+    r = optimize(
+        problem,
+        args.method,
+        starts=args.starts,
+        seed=args.seed,
+        executor=executor,
+        options=options,
+        progress=_start_progress if not args.json and sys.stderr.isatty() and args.starts > 1 else None,
+        **ex_options,
+    )
     if args.json:
         _emit(r.as_dict())
         return
-    print(f"{r.problem} ({problem.model}), {r.method}, {len(r.starts)} start(s): {r.status}, objective "
-          f"{r.objective:.5g}, {r.evaluations} evaluations, {r.seconds:.2f} s, penalty {r.penalty}")
+    print(
+        f"{r.problem} ({problem.model}), {r.method}, {len(r.starts)} start(s): {r.status}, objective "
+        f"{r.objective:.5g}, {r.evaluations} evaluations, {r.seconds:.2f} s, penalty {r.penalty}"
+    )
     for w in r.warnings:
         print(f"symride: warning: {w}", file=sys.stderr)
     if r.status != "converged":
@@ -313,99 +380,182 @@ def cmd_optimize(args) -> None:
     for c in r.constraints:
         print(f"  {c['label']:<44} value {c['value']:.4g}, margin {c['margin']:+.3f}")
     if r.thesis:
-        print(f"  the thesis' optimum here: objective {r.thesis['objective']:.5g}, "
-              f"{'feasible' if r.thesis['feasible'] else 'infeasible'}")
+        print(
+            f"  the thesis' optimum here: objective {r.thesis['objective']:.5g}, "
+            f"{'feasible' if r.thesis['feasible'] else 'infeasible'}"
+        )
     if len(r.starts) > 1:
-        print(f"  {r.starts_at_best} of {len(r.starts)} starts reached the best objective"
-              + (f", at {r.distinct_optima} different points (flat or multi-modal)" if r.distinct_optima > 1 else ""))
+        print(
+            f"  {r.starts_at_best} of {len(r.starts)} starts reached the best objective"
+            + (f", at {r.distinct_optima} different points (flat or multi-modal)" if r.distinct_optima > 1 else "")
+        )
     for name, dep in r.dependencies.items():
-        print(f"  (took {', '.join(k for k, v in problem.equal.items() if isinstance(v, dict))} from {name}: "
-              f"objective {dep.objective:.5g}, {dep.status})")
+        print(
+            f"  (took {', '.join(k for k, v in problem.equal.items() if isinstance(v, dict))} from {name}: "
+            f"objective {dep.objective:.5g}, {dep.status})"
+        )
 
 
 def add_commands(sub) -> None:
     """Register the study and design commands on the ``symride`` subparsers."""
-    p = _sub(sub, "sweep", "sweep parameters of a model: one at a time from a set (the thesis' studies) or a "
-             "full grid, with ride metrics and sensitivities per design",
-             ["symride sweep seat_bounce --vary Kz=7000,8500,10000 --vary Cz=200,800 --excitation thesis_fit",
-              "symride sweep cab5 --vary K1=5000:20000:7 --excitation thesis_fit --csv cab_k1.csv",
-              "symride sweep seat_lateral --vary Ky=1200,1700 --vary Fy=25,80 --grid --excitation thesis_fit "
-              "--executor processes --json"])
+    p = _sub(
+        sub,
+        "sweep",
+        "sweep parameters of a model: one at a time from a set (the thesis' studies) or a "
+        "full grid, with ride metrics and sensitivities per design",
+        [
+            "symride sweep seat_bounce --vary Kz=7000,8500,10000 --vary Cz=200,800 --excitation thesis_fit",
+            "symride sweep cab5 --vary K1=5000:20000:7 --excitation thesis_fit --csv cab_k1.csv",
+            "symride sweep seat_lateral --vary Ky=1200,1700 --vary Fy=25,80 --grid --excitation thesis_fit "
+            "--executor processes --json",
+        ],
+    )
     p.add_argument("model")
-    p.add_argument("--vary", action="append", required=True, metavar="NAME=V1,V2,...|NAME=START:STOP:N",
-                   help="a parameter and its values, SI units (repeatable); START:STOP:N is log-spaced")
+    p.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="NAME=V1,V2,...|NAME=START:STOP:N",
+        help="a parameter and its values, SI units (repeatable); START:STOP:N is log-spaced",
+    )
     p.add_argument("--excitation", required=True, help="excitation name or PSD data file")
     p.add_argument("--grid", action="store_true", help="every combination instead of one at a time")
-    p.add_argument("--params", default="nominal", metavar="SET", help="parameter set the designs start from "
-                   "(default: nominal)")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help="a parameter value of every design over the set's, SI units (repeatable); --vary on top")
+    p.add_argument(
+        "--params", default="nominal", metavar="SET", help="parameter set the designs start from (default: nominal)"
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="NAME=VALUE",
+        help="a parameter value of every design over the set's, SI units (repeatable); --vary on top",
+    )
     p.add_argument("--method", default="auto", help=f"{', '.join(METHODS)} (default auto), as for ride")
     p.add_argument("--hours", type=float, default=8.0, help="daily exposure, hours (default 8)")
-    p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"],
-                   help="where the designs run (default serial)")
+    p.add_argument(
+        "--executor",
+        default="serial",
+        choices=["serial", "processes", "dask"],
+        help="where the designs run (default serial)",
+    )
     p.add_argument("--workers", type=int, help="worker processes of --executor processes (default: CPUs)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler (tcp://host:8786)")
-    p.add_argument("--scheduler-timeout", type=float, metavar="SECONDS", help="how long to wait for the "
-                   "scheduler's handshake and for a worker (default $SYMRIDE_DASK_TIMEOUT or 30)")
+    p.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        metavar="SECONDS",
+        help="how long to wait for the scheduler's handshake and for a worker (default $SYMRIDE_DASK_TIMEOUT or 30)",
+    )
     p.add_argument("--csv", metavar="FILE", help="write the table of every metric as CSV")
     _add_json(p)
     p.set_defaults(func=cmd_sweep)
 
-    p = _sub(sub, "identify", "fit a floor spectrum to the stated responses of a study (input identification), "
-             "or compare a spectrum with them",
-             ["symride identify table5.1", "symride identify table5.1 --holdout 0.33 --seed 1 --json",
-              "symride identify thesis --excitation thesis_fit",
-              "symride identify my_study.toml --form z:0.8-1.8,1.8-4 --write fitted.psd"])
-    p.add_argument("study", help="study file (TOML [[rows]]), or the thesis' studies: table5.1, table5.2, "
-                   "table5.3, statements (its text), thesis (all four)")
-    p.add_argument("--excitation", metavar="NAME|FILE", help="compare this spectrum with the study instead of "
-                   "fitting one")
-    p.add_argument("--starts", type=int, default=1, help="fit from this many starts, the first the default "
-                   "one, the others seeded random (default 1)")
-    p.add_argument("--form", action="append", metavar="AXIS:LO-HI[,LO-HI]",
-                   help="an excitation axis and the centre-frequency range of each of its peaks, Hz "
-                        "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3, those the study reads)")
-    p.add_argument("--holdout", type=float, default=0.0, help="fraction of rows left out of the fit and "
-                   "predicted (seeded)")
-    p.add_argument("--seed", type=int, default=1, help="seed of the held-out choice and of the random starts "
-                   "(default 1)")
+    p = _sub(
+        sub,
+        "identify",
+        "fit a floor spectrum to the stated responses of a study (input identification), "
+        "or compare a spectrum with them",
+        [
+            "symride identify table5.1",
+            "symride identify table5.1 --holdout 0.33 --seed 1 --json",
+            "symride identify thesis --excitation thesis_fit",
+            "symride identify my_study.toml --form z:0.8-1.8,1.8-4 --write fitted.psd",
+        ],
+    )
+    p.add_argument(
+        "study",
+        help="study file (TOML [[rows]]), or the thesis' studies: table5.1, table5.2, "
+        "table5.3, statements (its text), thesis (all four)",
+    )
+    p.add_argument(
+        "--excitation", metavar="NAME|FILE", help="compare this spectrum with the study instead of fitting one"
+    )
+    p.add_argument(
+        "--starts",
+        type=int,
+        default=1,
+        help="fit from this many starts, the first the default one, the others seeded random (default 1)",
+    )
+    p.add_argument(
+        "--form",
+        action="append",
+        metavar="AXIS:LO-HI[,LO-HI]",
+        help="an excitation axis and the centre-frequency range of each of its peaks, Hz "
+        "(repeatable; default z:0.8-1.8,1.8-4 x:0.8-4 y:0.5-3, those the study reads)",
+    )
+    p.add_argument(
+        "--holdout", type=float, default=0.0, help="fraction of rows left out of the fit and predicted (seeded)"
+    )
+    p.add_argument(
+        "--seed", type=int, default=1, help="seed of the held-out choice and of the random starts (default 1)"
+    )
     p.add_argument("--write", metavar="FILE.psd", help="write the fitted spectrum as a PSD data file")
-    p.add_argument("--method", choices=tuple(m for m in IDENTIFY_METHODS if m != "linear"), default="auto",
-                   help="linearization of the nonlinear seats: the Gaussian one (auto, eqlin; default) or the "
-                        "thesis' per-harmonic scheme A at App. IV's harmonic spacing (scheme_a)")
+    p.add_argument(
+        "--method",
+        choices=tuple(m for m in IDENTIFY_METHODS if m != "linear"),
+        default="auto",
+        help="linearization of the nonlinear seats: the Gaussian one (auto, eqlin; default) or the "
+        "thesis' per-harmonic scheme A at App. IV's harmonic spacing (scheme_a)",
+    )
     _add_json(p)
     p.set_defaults(func=cmd_identify)
 
-    p = _sub(sub, "problems", "list the bundled optimisation problems (the thesis' sect. 6.2)",
-             ["symride problems", "symride problems seat_bounce --json"])
+    p = _sub(
+        sub,
+        "problems",
+        "list the bundled optimisation problems (the thesis' sect. 6.2)",
+        ["symride problems", "symride problems seat_bounce --json"],
+    )
     p.add_argument("model", nargs="?", help="only this model's problems")
     _add_json(p)
     p.set_defaults(func=cmd_problems)
 
-    p = _sub(sub, "optimize", "solve an optimisation problem: optimum, objective, constraint margins",
-             ["symride optimize seat_bounce --problem bounce_seat",
-              "symride optimize --problem roll_isolator --method nelder-mead --starts 5 --json",
-              "symride optimize --problem cab5_roll --starts 8 --executor processes",
-              "symride optimize --problem bounce_seat --pareto 6 --objective weighted_rms"])
+    p = _sub(
+        sub,
+        "optimize",
+        "solve an optimisation problem: optimum, objective, constraint margins",
+        [
+            "symride optimize seat_bounce --problem bounce_seat",
+            "symride optimize --problem roll_isolator --method nelder-mead --starts 5 --json",
+            "symride optimize --problem cab5_roll --starts 8 --executor processes",
+            "symride optimize --problem bounce_seat --pareto 6 --objective weighted_rms",
+        ],
+    )
     p.add_argument("model", nargs="?", help="the problem's model (optional; checked against the problem)")
     p.add_argument("--problem", required=True, help="bundled problem (symride problems) or problem file")
-    p.add_argument("--method", default="hooke-jeeves", help="optimiser name (default hooke-jeeves; the "
-                   "bundled ones are listed in docs/optimisation.md, an unknown name is refused with the valid ones)")
-    p.add_argument("--starts", type=int, default=1, help="starting points, the first the parameter set's "
-                   "values, the others a seeded Latin hypercube (default 1)")
+    p.add_argument(
+        "--method",
+        default="hooke-jeeves",
+        help="optimiser name (default hooke-jeeves; the "
+        "bundled ones are listed in docs/optimisation.md, an unknown name is refused with the valid ones)",
+    )
+    p.add_argument(
+        "--starts",
+        type=int,
+        default=1,
+        help="starting points, the first the parameter set's values, the others a seeded Latin hypercube (default 1)",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the starts and random searches (default 0)")
     p.add_argument("--max-evaluations", type=int, help="objective evaluations per start (default 4000)")
     p.add_argument("--executor", default="serial", choices=["serial", "processes", "dask"])
     p.add_argument("--workers", type=int, help="worker processes of --executor processes")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler (tcp://host:8786)")
-    p.add_argument("--scheduler-timeout", type=float, metavar="SECONDS", help="how long to wait for the "
-                   "scheduler's handshake and for a worker (default $SYMRIDE_DASK_TIMEOUT or 30)")
-    p.add_argument("--pareto", type=int, metavar="N", help="the Pareto front instead: N optima under limits on "
-                   "one constraint (epsilon-constraint)")
-    p.add_argument("--trade", metavar="LABEL", help="the constraint the front trades (label prefix, e.g. "
-                   "'rms_travel(suspension)'; default the first)")
+    p.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        metavar="SECONDS",
+        help="how long to wait for the scheduler's handshake and for a worker (default $SYMRIDE_DASK_TIMEOUT or 30)",
+    )
+    p.add_argument(
+        "--pareto",
+        type=int,
+        metavar="N",
+        help="the Pareto front instead: N optima under limits on one constraint (epsilon-constraint)",
+    )
+    p.add_argument(
+        "--trade",
+        metavar="LABEL",
+        help="the constraint the front trades (label prefix, e.g. 'rms_travel(suspension)'; default the first)",
+    )
     p.add_argument("--objective", help="replace the objective's kind for the front (weighted_rms, vdv, ...)")
     _add_json(p)
     p.set_defaults(func=cmd_optimize)
-

@@ -81,8 +81,9 @@ class CompiledModel:
         flat: dict[sp.Symbol, sp.Expr] = {}
         for p in derived:
             flat[p.symbol] = p.expr.xreplace(flat)
-        self._derived_fn = sp.lambdify([prim_syms], [flat[p.symbol] for p in derived] or [sp.Integer(0)],
-                                       modules=_NUMPY, cse=True, dummify=True)
+        self._derived_fn = sp.lambdify(
+            [prim_syms], [flat[p.symbol] for p in derived] or [sp.Integer(0)], modules=_NUMPY, cse=True, dummify=True
+        )
         all_syms = prim_syms + [p.symbol for p in derived]
         matrices = [sp.Matrix(getattr(symbolic, name)) for name in MATRIX_NAMES]
         #: every name output_rows accepts, in the row order of "Y" and "Y0"
@@ -90,8 +91,7 @@ class CompiledModel:
         rows = [symbolic.output_rows(name) for name in self.output_names]
         n, m = symbolic.dof, len(symbolic.inputs)
         matrices.append(sp.Matrix([list(a) for a, _ in rows]).reshape(len(rows), n))
-        matrices.append(sp.Matrix([list(b) for _, b in rows]).reshape(len(rows), m) if m
-                        else sp.zeros(len(rows), 0))
+        matrices.append(sp.Matrix([list(b) for _, b in rows]).reshape(len(rows), m) if m else sp.zeros(len(rows), 0))
         self._law_slots: list[tuple[int, int, str, str]] = []
         #: every law (link index, law index, kind), one with no coefficients as well
         self._law_keys: list[tuple[int, int, str]] = []
@@ -107,7 +107,7 @@ class CompiledModel:
         # into constant templates and zeros cost nothing, so an 80-DOF chain compiles its 6400-entry
         # matrices as the ~500 entries that are not zero.
         self._templates: list[np.ndarray] = []
-        self._slots: list[tuple[int, int]] = []          # (matrix, flat index) of each lambdified entry
+        self._slots: list[tuple[int, int]] = []  # (matrix, flat index) of each lambdified entry
         exprs = []
         for mi, mat in enumerate(matrices):
             template = np.zeros(mat.shape[0] * mat.shape[1])
@@ -126,10 +126,12 @@ class CompiledModel:
         self._scatter = []
         for mi in range(len(matrices)):
             positions = [k for k, (m, _) in enumerate(self._slots) if m == mi]
-            self._scatter.append((np.array([self._slots[k][1] for k in positions], dtype=np.intp),
-                                  np.array(positions, dtype=np.intp)))
-        self._matrix_fn = sp.lambdify([all_syms], exprs + law_exprs + [sp.Integer(0)],
-                                      modules=_NUMPY, cse=True, dummify=True)
+            self._scatter.append(
+                (np.array([self._slots[k][1] for k in positions], dtype=np.intp), np.array(positions, dtype=np.intp))
+            )
+        self._matrix_fn = sp.lambdify(
+            [all_syms], exprs + law_exprs + [sp.Integer(0)], modules=_NUMPY, cse=True, dummify=True
+        )
 
     def derived_values(self, primary: np.ndarray) -> np.ndarray:
         """Values of the derived parameters from the primary ones (argument order)."""
@@ -147,8 +149,10 @@ class CompiledModel:
         """
         primary = np.asarray(primary, dtype=float)
         if primary.shape != (len(self.argument_names),):
-            raise ValueError(f"expected {len(self.argument_names)} primary values "
-                             f"({', '.join(self.argument_names)}), got shape {primary.shape}")
+            raise ValueError(
+                f"expected {len(self.argument_names)} primary values "
+                f"({', '.join(self.argument_names)}), got shape {primary.shape}"
+            )
         derived = self.derived_values(primary)
         values = np.asarray(self._matrix_fn(np.concatenate([primary, derived])), dtype=float).ravel()
         arrays = [t.copy() for t in self._templates]
@@ -157,13 +161,14 @@ class CompiledModel:
         result = {}
         for name, shape, array in zip(MATRIX_NAMES + ("Y", "Y0"), self._shapes, arrays):
             result[name] = array.reshape(shape)
-        coeffs = values[self._n_entries:-1]
+        coeffs = values[self._n_entries : -1]
         grouped: dict[tuple[int, int], dict] = {(li, ki): {} for li, ki, _ in self._law_keys}
         kinds = {(li, ki): kind for li, ki, kind in self._law_keys}
         for (li, ki, kind, cname), value in zip(self._law_slots, coeffs):
             grouped[(li, ki)][cname] = float(value)
-        result["laws"] = [LawCoefficients(self._link_names[li], li, kinds[(li, ki)], ki, vals)
-                          for (li, ki), vals in grouped.items()]
+        result["laws"] = [
+            LawCoefficients(self._link_names[li], li, kinds[(li, ki)], ki, vals) for (li, ki), vals in grouped.items()
+        ]
         result["derived"] = derived
         return result
 

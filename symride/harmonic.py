@@ -30,8 +30,13 @@ from .nonlinear.methods import METHODS, method_problem, resolve_method
 
 # the compiled (numba) modules are imported where a nonlinear method needs them: a linear response stays light
 
-__all__ = ["HarmonicError", "HarmonicTransmissibility", "harmonic_transmissibility", "HARMONIC_METHODS",
-           "MAX_HARMONIC_AMPLITUDE"]
+__all__ = [
+    "HarmonicError",
+    "HarmonicTransmissibility",
+    "harmonic_transmissibility",
+    "HARMONIC_METHODS",
+    "MAX_HARMONIC_AMPLITUDE",
+]
 
 #: the methods of a harmonic response (``auto`` resolved by :func:`~symride.nonlinear.methods.resolve_method`)
 HARMONIC_METHODS = tuple(METHODS)
@@ -90,16 +95,25 @@ class HarmonicTransmissibility:
     @property
     def description(self) -> str:
         """How the transmissibility was computed, in words."""
-        return {"linear": "linear links only" if self.has_nonlinear_laws else "linear",
-                "eqlin": "equivalent linearization", "simulate": "time integration"}[self.method]
+        return {
+            "linear": "linear links only" if self.has_nonlinear_laws else "linear",
+            "eqlin": "equivalent linearization",
+            "simulate": "time integration",
+        }[self.method]
 
     def as_dict(self) -> dict:
         """The ``symride harmonic --json`` document."""
-        data = {"model": self.model, "method": self.method, "input": self.input, "output": self.output,
-                "amplitude": self.amplitude, "amplitude_kind": self.amplitude_kind,
-                "amplitude_unit": self.units["amplitude_unit"],
-                "transmissibility_unit": self.units["transmissibility_unit"],
-                "frequency_hz": self.frequency_hz.tolist()}
+        data = {
+            "model": self.model,
+            "method": self.method,
+            "input": self.input,
+            "output": self.output,
+            "amplitude": self.amplitude,
+            "amplitude_kind": self.amplitude_kind,
+            "amplitude_unit": self.units["amplitude_unit"],
+            "transmissibility_unit": self.units["transmissibility_unit"],
+            "frequency_hz": self.frequency_hz.tolist(),
+        }
         if self.amplitude_kind == "displacement":
             data["acceleration_amplitude"] = self.acceleration_amplitude.tolist()
         details = dict(self.details)
@@ -111,10 +125,20 @@ class HarmonicTransmissibility:
         return data
 
 
-def harmonic_transmissibility(model: Model, input: str, output: str, freqs_hz: Sequence[float], amplitude: float,
-                              set: str | None = None, /, *, params: Mapping[str, float] | None = None,
-                              amplitude_kind: str = "acceleration", method: str = "auto",
-                              control: str | None = None) -> HarmonicTransmissibility:
+def harmonic_transmissibility(
+    model: Model,
+    input: str,
+    output: str,
+    freqs_hz: Sequence[float],
+    amplitude: float,
+    set: str | None = None,
+    /,
+    *,
+    params: Mapping[str, float] | None = None,
+    amplitude_kind: str = "acceleration",
+    method: str = "auto",
+    control: str | None = None,
+) -> HarmonicTransmissibility:
     """The transmissibility *output* / *input* under a harmonic base input at each of *freqs_hz*.
 
     Parameters
@@ -155,24 +179,30 @@ def harmonic_transmissibility(model: Model, input: str, output: str, freqs_hz: S
     freqs = np.asarray(freqs_hz, dtype=float).reshape(-1)
     if freqs.size == 0 or not np.all(np.isfinite(freqs)) or np.any(freqs <= 0) or np.any(freqs > 1e4):
         raise HarmonicError("frequencies must be finite, > 0 and <= 10000 Hz")
-    if isinstance(amplitude, bool) or not (isinstance(amplitude, (int, float)) and math.isfinite(amplitude)
-                                           and 0 < amplitude <= MAX_HARMONIC_AMPLITUDE):
+    if isinstance(amplitude, bool) or not (
+        isinstance(amplitude, (int, float)) and math.isfinite(amplitude) and 0 < amplitude <= MAX_HARMONIC_AMPLITUDE
+    ):
         raise HarmonicError(f"amplitude must be a finite number in (0, {MAX_HARMONIC_AMPLITUDE:g}], got {amplitude!r}")
     if amplitude_kind not in AMPLITUDE_KINDS:
-        raise HarmonicError(f"unknown amplitude kind {str(amplitude_kind)[:40]!r} (valid: {', '.join(AMPLITUDE_KINDS)})")
+        raise HarmonicError(
+            f"unknown amplitude kind {str(amplitude_kind)[:40]!r} (valid: {', '.join(AMPLITUDE_KINDS)})"
+        )
     if method_problem(method, HARMONIC_METHODS):
         raise HarmonicError(method_problem(method, HARMONIC_METHODS))
     accel = base_acceleration_amplitude(amplitude, freqs, amplitude_kind)
     if np.max(accel) > MAX_HARMONIC_AMPLITUDE:
-        raise HarmonicError(f"amplitude {amplitude:g} ({amplitude_kind}) means a base acceleration of "
-                            f"{np.max(accel):.3g} at {freqs[np.argmax(accel)]:.3g} Hz; at most "
-                            f"{MAX_HARMONIC_AMPLITUDE:g}")
+        raise HarmonicError(
+            f"amplitude {amplitude:g} ({amplitude_kind}) means a base acceleration of "
+            f"{np.max(accel):.3g} at {freqs[np.argmax(accel)]:.3g} Hz; at most "
+            f"{MAX_HARMONIC_AMPLITUDE:g}"
+        )
     num = model.numeric(set, **dict(params or {}))
     if input not in num.inputs:
         raise HarmonicError(f"model {model.name!r} has no input {str(input)[:40]!r} (valid: {', '.join(num.inputs)})")
     if output not in model.symbolic.output_names:
-        raise HarmonicError(f"model {model.name!r} has no output {str(output)[:40]!r} "
-                            f"(valid: {', '.join(model.symbolic.output_names)})")
+        raise HarmonicError(
+            f"model {model.name!r} has no output {str(output)[:40]!r} (valid: {', '.join(model.symbolic.output_names)})"
+        )
     semi = has_switched_law(num)
     method = resolve_method(method, num, control)
     if control is not None and not semi:
@@ -181,16 +211,18 @@ def harmonic_transmissibility(model: Model, input: str, output: str, freqs_hz: S
         raise HarmonicError("a control law applies to method simulate (the linearized damper is the passive one)")
     if control is not None:
         try:
-            from .nonlinear import control as _control    # numba: only for the methods that need it
+            from .nonlinear import control as _control  # numba: only for the methods that need it
+
             _control.control_law(control)
         except SymrideError as exc:
             raise HarmonicError(str(exc)) from None
     in_unit = "rad/s^2" if model.symbolic.variable(input).quantity == "rotation" else "m/s^2"
     out_unit = "rad" if model.symbolic.output_quantity(output) == "rotation" else "m"
-    units = {"input_unit": in_unit,
-             "amplitude_unit": in_unit if amplitude_kind == "acceleration" else in_unit.split("/")[0],
-             "transmissibility_unit": "-" if in_unit.startswith(out_unit + "/") else
-             f"{out_unit}/{in_unit.split('/')[0]}"}
+    units = {
+        "input_unit": in_unit,
+        "amplitude_unit": in_unit if amplitude_kind == "acceleration" else in_unit.split("/")[0],
+        "transmissibility_unit": "-" if in_unit.startswith(out_unit + "/") else f"{out_unit}/{in_unit.split('/')[0]}",
+    }
     details: dict = {}
     result = None
     if method == "linear":
@@ -199,23 +231,39 @@ def harmonic_transmissibility(model: Model, input: str, output: str, freqs_hz: S
         if ignored:
             details["ignored_nonlinear"] = ignored
     elif method == "eqlin":
-        from .nonlinear import eqlin as _eqlin    # numba: only for the methods that need it
+        from .nonlinear import eqlin as _eqlin  # numba: only for the methods that need it
+
         result = _eqlin.harmonic_linearization(num, input, accel, freqs, [output])
         t = result.transmissibility(output)
-        details.update({"locked": result.locked.any(axis=1).tolist(),
-                        "stick_slip": result.stick_slip.any(axis=1).tolist(),
-                        "multivalued": result.multivalued.tolist(),
-                        "branches": [{"frequency_hz": b.freq_hz, "transmissibility": b.transmissibility[output],
-                                      "stable": b.stable, "amplitude_U": b.U} for b in result.branches],
-                        "converged": result.converged.tolist(), "status": result.status, "message": result.message})
+        details.update(
+            {
+                "locked": result.locked.any(axis=1).tolist(),
+                "stick_slip": result.stick_slip.any(axis=1).tolist(),
+                "multivalued": result.multivalued.tolist(),
+                "branches": [
+                    {
+                        "frequency_hz": b.freq_hz,
+                        "transmissibility": b.transmissibility[output],
+                        "stable": b.stable,
+                        "amplitude_U": b.U,
+                    }
+                    for b in result.branches
+                ],
+                "converged": result.converged.tolist(),
+                "status": result.status,
+                "message": result.message,
+            }
+        )
     else:
-        from .nonlinear import simulate as _simulate    # numba: only for the methods that need it
+        from .nonlinear import simulate as _simulate  # numba: only for the methods that need it
+
         sim = _simulate.Simulator(num, control or "passive")
         responses = [sim.harmonic(input, a, f, output) for a, f in zip(accel, freqs)]
         details["control"] = control or "passive"
         t = [r.transmissibility for r in responses]
-        details.update({"first_harmonic": [r.first_harmonic for r in responses],
-                        "converged": [r.converged for r in responses]})
+        details.update(
+            {"first_harmonic": [r.first_harmonic for r in responses], "converged": [r.converged for r in responses]}
+        )
         if semi:
             details["peak_on"] = [r.peak_on if r.peak_on is not None else 0.0 for r in responses]
             details["peak_off"] = [r.peak_off if r.peak_off is not None else 0.0 for r in responses]
@@ -223,12 +271,27 @@ def harmonic_transmissibility(model: Model, input: str, output: str, freqs_hz: S
     peak = None
     if np.unique(freqs).size >= 2:
         peak = _peak(num, input, output, method, freqs, t, details.get("converged"), result, amplitude_kind)
-    return HarmonicTransmissibility(model.name, num.set_name, input, output, method, freqs, float(amplitude),
-                                    amplitude_kind, accel, t, units, details, peak, bool(num.nonlinear_laws))
+    return HarmonicTransmissibility(
+        model.name,
+        num.set_name,
+        input,
+        output,
+        method,
+        freqs,
+        float(amplitude),
+        amplitude_kind,
+        accel,
+        t,
+        units,
+        details,
+        peak,
+        bool(num.nonlinear_laws),
+    )
 
 
-def _peak(num, input: str, output: str, method: str, freqs: np.ndarray, t: np.ndarray, converged, result,
-          amplitude_kind: str) -> dict:
+def _peak(
+    num, input: str, output: str, method: str, freqs: np.ndarray, t: np.ndarray, converged, result, amplitude_kind: str
+) -> dict:
     """The largest transmissibility over the band the frequencies span.
 
     ``linear``: the continuous curve's maximum (:meth:`~symride.analysis.frequency.FrequencyResponse.maximum`).
@@ -243,15 +306,22 @@ def _peak(num, input: str, output: str, method: str, freqs: np.ndarray, t: np.nd
     if method == "simulate":
         order = np.sort(np.unique(freqs))
         k = int(np.searchsorted(order, freqs[i]))
-        return {"value": float(t[i]), "frequency_hz": float(freqs[i]), "refined": False, "unbounded": False,
-                "warning": "", **listed,
-                "bracket_hz": [float(order[max(k - 1, 0)]), float(order[min(k + 1, order.size - 1)])]}
+        return {
+            "value": float(t[i]),
+            "frequency_hz": float(freqs[i]),
+            "refined": False,
+            "unbounded": False,
+            "warning": "",
+            **listed,
+            "bracket_hz": [float(order[max(k - 1, 0)]), float(order[min(k + 1, order.size - 1)])],
+        }
     if method == "linear":
         peak = num.response(freqs, [output]).maximum(output, input, (freqs.min(), freqs.max()))
     else:
-        from .nonlinear import eqlin as _eqlin    # numba: only for the methods that need it
+        from .nonlinear import eqlin as _eqlin  # numba: only for the methods that need it
+
         peak = _eqlin.harmonic_maximum(num, result, output, amplitude_kind=amplitude_kind)
         upper = _eqlin.harmonic_maximum(num, result, output, amplitude_kind=amplitude_kind, branch="upper")
-        if upper.value > peak.value * (1 + 1e-9):           # a jump whose upper stable branch rises above
+        if upper.value > peak.value * (1 + 1e-9):  # a jump whose upper stable branch rises above
             listed["upper_branch"] = {"value": float(upper.value), "frequency_hz": float(upper.frequency)}
     return {**peak.as_dict(), "refined": True, "warning": peak.warning, **listed}

@@ -42,20 +42,20 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
+from . import trend_inventory as _inv
 from ._io import clip, read_toml_file, toml_entries
 from ._names import did_you_mean
 from ._random import check_seed
 from .analysis.ranges import FIGURE_BAND
 from .criteria import iso2631_1985 as iso85
+from .criteria.axes import RIDE_AXES, ROTATIONAL_EXCITATION_AXES
 from .errors import SymrideError
 from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
-from .registry import load
-from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
 from .excitation.timeseries import rms_half_power_spacing
+from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
 from .nonlinear.methods import IDENTIFY_METHODS, method_problem, resolve_method
-from .criteria.axes import RIDE_AXES, ROTATIONAL_EXCITATION_AXES
+from .registry import load
 from .ride import band_assessment
-from . import trend_inventory as _inv
 
 __all__ = ["IdentificationError", "ResponseDatum", "PeakForm", "StudyComparison", "Identification",
            "identify_input", "compare_study", "default_forms", "DEFAULT_FORMS", "read_study", "study_data", "axes_read", "mark_holdout", "peak_value", "peak_frequency",

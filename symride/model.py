@@ -161,21 +161,28 @@ class Model:
         """
         set = DEFAULT_SET if set is None else set
         if set not in self.spec.sets:
-            raise ParameterError(f"model {self.name!r} has no parameter set {excerpt(str(set))}"
-                                 f"{did_you_mean(set, self.spec.sets)} (valid: {', '.join(self.spec.sets)})")
+            raise ParameterError(
+                f"model {self.name!r} has no parameter set {excerpt(str(set))}"
+                f"{did_you_mean(set, self.spec.sets)} (valid: {', '.join(self.spec.sets)})"
+            )
         primary = [p.name for p in self.symbolic.primary_parameters]
         derived = [p.name for p in self.symbolic.derived_parameters]
         unknown = [k for k in overrides if k not in primary]
         if unknown:
-            hint = f"; {', '.join(u for u in unknown if u in derived)} derived, set what it is derived from" \
-                if any(u in derived for u in unknown) else ""
+            hint = (
+                f"; {', '.join(u for u in unknown if u in derived)} derived, set what it is derived from"
+                if any(u in derived for u in unknown)
+                else ""
+            )
             raise UnknownParameterError(
                 f"model {self.name!r}: unknown parameter(s) {', '.join(clip(u) for u in unknown)}{hint}"
-                f"{did_you_mean(unknown[0], primary)} (valid: {', '.join(primary)})")
+                f"{did_you_mean(unknown[0], primary)} (valid: {', '.join(primary)})"
+            )
         bad = [f"{k}={clip(repr(v), 40)} ({type(v).__name__})" for k, v in overrides.items() if not plain_number(v)]
         if bad:
-            raise ParameterError(f"model {self.name!r}: override(s) {', '.join(bad)} must be finite numbers, "
-                                 "not booleans or text")
+            raise ParameterError(
+                f"model {self.name!r}: override(s) {', '.join(bad)} must be finite numbers, not booleans or text"
+            )
         values = dict(self.spec.sets[set].values)
         values.update(overrides)
         return values
@@ -191,8 +198,9 @@ class Model:
             Unknown set or parameter, NaN or out-of-rule values, singular M.
         """
         set_name = DEFAULT_SET if set is None else set
-        return NumericModel(self.symbolic, self.values(set_name, **overrides),
-                            set_name if not overrides else f"{set_name} + overrides")
+        return NumericModel(
+            self.symbolic, self.values(set_name, **overrides), set_name if not overrides else f"{set_name} + overrides"
+        )
 
     def variant(self, **overrides: float) -> Model:
         """The same model with *overrides* applied to every parameter set.
@@ -215,17 +223,23 @@ class Model:
         ({'Kz': 9000.0}, 9000.0)
         """
         first = next(iter(self.spec.sets))
-        self.values(first, **overrides)                 # names checked against the primary parameters
+        self.values(first, **overrides)  # names checked against the primary parameters
         bad = [f"{k}={v!r}" for k, v in overrides.items() if not math.isfinite(v)]
         if bad:
-            raise ParameterError(f"model {self.name!r}: override(s) {', '.join(clip(b) for b in bad)} must be "
-                                 "finite numbers")
+            raise ParameterError(
+                f"model {self.name!r}: override(s) {', '.join(clip(b) for b in bad)} must be finite numbers"
+            )
         changes = ", ".join(f"{k} = {v:g}" for k, v in overrides.items())
-        sets = {name: replace(s, values={**s.values, **{k: float(v) for k, v in overrides.items()}},
-                              assumed={k: why for k, why in s.assumed.items() if k not in overrides},
-                              sources={k: c for k, c in s.sources.items() if k not in overrides},
-                              description=f"{s.description} With {changes}." if changes else s.description)
-                for name, s in self.spec.sets.items()}
+        sets = {
+            name: replace(
+                s,
+                values={**s.values, **{k: float(v) for k, v in overrides.items()}},
+                assumed={k: why for k, why in s.assumed.items() if k not in overrides},
+                sources={k: c for k, c in s.sources.items() if k not in overrides},
+                description=f"{s.description} With {changes}." if changes else s.description,
+            )
+            for name, s in self.spec.sets.items()
+        }
         return Model(replace(self.spec, sets=sets), {**self.overrides, **{k: float(v) for k, v in overrides.items()}})
 
     def __repr__(self):

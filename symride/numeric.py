@@ -30,12 +30,19 @@ import numpy as np
 
 control = lazy_loader.load("control")  # imported on first use (about a second)
 
+from ._blas import single_thread
 from ._derived import DerivedCache
 from ._io import clip, excerpt
 from ._names import did_you_mean
-from .analysis.frequency import (QUANTITY_ORDER, FrequencyResponse, ModalBasis, apply_outputs, modal_basis,
-                                 receptance, scale_to)
-from ._blas import single_thread
+from .analysis.frequency import (
+    QUANTITY_ORDER,
+    FrequencyResponse,
+    ModalBasis,
+    apply_outputs,
+    modal_basis,
+    receptance,
+    scale_to,
+)
 from .analysis.modes import ModalResult, compute_modes
 from .analysis.spectra import ModelSpectra, PSDResponse, as_cross_spectra, output_auto_psd, output_psd
 from .analysis.statespace import state_matrices, to_statespace
@@ -51,9 +58,12 @@ __all__ = ["NumericModel", "MODAL_BASES"]
 MODAL_BASES = DerivedCache("modal expansions of numeric models", maxsize=256, max_keys=1)
 
 _PSD_UNITS = {
-    ("translation", "displacement"): "m^2/Hz", ("translation", "velocity"): "(m/s)^2/Hz",
-    ("translation", "acceleration"): "(m/s^2)^2/Hz", ("rotation", "displacement"): "rad^2/Hz",
-    ("rotation", "velocity"): "(rad/s)^2/Hz", ("rotation", "acceleration"): "(rad/s^2)^2/Hz",
+    ("translation", "displacement"): "m^2/Hz",
+    ("translation", "velocity"): "(m/s)^2/Hz",
+    ("translation", "acceleration"): "(m/s^2)^2/Hz",
+    ("rotation", "displacement"): "rad^2/Hz",
+    ("rotation", "velocity"): "(rad/s)^2/Hz",
+    ("rotation", "acceleration"): "(rad/s^2)^2/Hz",
 }
 
 
@@ -98,8 +108,10 @@ class NumericModel:
                 continue
             v = values[p.name]
             if not plain_number(v):
-                problems.append(f"{p.name}: value must be a plain number (not a boolean or text), got "
-                                f"{type(v).__name__} {clip(repr(v), 60)}")
+                problems.append(
+                    f"{p.name}: value must be a plain number (not a boolean or text), got "
+                    f"{type(v).__name__} {clip(repr(v), 60)}"
+                )
                 primary.append(np.nan)
                 continue
             v = float(v)
@@ -143,7 +155,8 @@ class NumericModel:
             raise NumericModelError(
                 f"model {self.name!r}: mass matrix is singular or not positive definite "
                 f"(smallest eigenvalue {eig.min():.3g}, largest {eig.max():.3g}); the deficient motion "
-                f"involves {', '.join(involved)}. Check the masses and inertias of the parameter set")
+                f"involves {', '.join(involved)}. Check the masses and inertias of the parameter set"
+            )
 
     # ---------------------------------------------------------------- names
     @property
@@ -176,8 +189,10 @@ class NumericModel:
         index = []
         for name in names:
             if name not in self._output_index:
-                raise KeyError(f"model {self.name!r} has no output {excerpt(str(name))}"
-                               f"{did_you_mean(name, self._output_index)} (valid: {', '.join(self._output_index)})")
+                raise KeyError(
+                    f"model {self.name!r} has no output {excerpt(str(name))}"
+                    f"{did_you_mean(name, self._output_index)} (valid: {', '.join(self._output_index)})"
+                )
             index.append(self._output_index[name])
         return self._Y[index], self._Y0[index]
 
@@ -199,8 +214,9 @@ class NumericModel:
         rates : bool
             With True the coordinate rates follow the coordinates in the outputs.
         """
-        return to_statespace(self.M, self.C, self.K, self.Cf, self.Kf, self.coordinates, self.inputs,
-                             rates=rates, name=self.name)
+        return to_statespace(
+            self.M, self.C, self.K, self.Cf, self.Kf, self.coordinates, self.inputs, rates=rates, name=self.name
+        )
 
     def modes(self) -> ModalResult:
         """Modes of the linear model, sorted by frequency (on one BLAS thread: the matrices are small)."""
@@ -210,7 +226,7 @@ class NumericModel:
     @staticmethod
     def _freqs(freqs_hz) -> np.ndarray:
         f = np.asarray(freqs_hz, dtype=float).reshape(-1)
-        if f.size == 0 or not (f.min() >= 0 and f.max() < np.inf):      # NaN fails the first comparison
+        if f.size == 0 or not (f.min() >= 0 and f.max() < np.inf):  # NaN fails the first comparison
             raise ValueError(f"frequencies must be finite and >= 0 Hz, got {f[:5]}{'...' if f.size > 5 else ''}")
         return f
 
@@ -227,7 +243,7 @@ class NumericModel:
             w = 2 * np.pi * f
             covering = basis.covering(w, self.M, self.C, self.K, self.Cf, self.Kf)
             if covering is not None:
-                if covering is not basis:     # checked at the new ends too: remember the wider range
+                if covering is not basis:  # checked at the new ends too: remember the wider range
                     MODAL_BASES.replace(self, covering)
                 return covering.response(w, *(rows or ()))
         # small grids, defective models, a mode without damping (the direct solve names a resonance on the grid)
@@ -269,13 +285,26 @@ class NumericModel:
         f = self._freqs(freqs_hz)
         outputs = list(outputs) if outputs is not None else self.coordinates
         unit = {"translation": "m", "rotation": "rad"}
-        return FrequencyResponse(f, self.frequency_response(f, outputs), outputs, self.inputs, self.name,
-                                 [unit.get(self.symbolic.output_quantity(o), "?") for o in outputs],
-                                 [unit.get(c.quantity, "?") for c in self.symbolic.inputs], source=self)
+        return FrequencyResponse(
+            f,
+            self.frequency_response(f, outputs),
+            outputs,
+            self.inputs,
+            self.name,
+            [unit.get(self.symbolic.output_quantity(o), "?") for o in outputs],
+            [unit.get(c.quantity, "?") for c in self.symbolic.inputs],
+            source=self,
+        )
 
-    def response_maximum(self, response: Callable[[np.ndarray], np.ndarray], band: tuple[float, float], *,
-                         grid: np.ndarray | None = None, values: np.ndarray | None = None,
-                         breakpoints=()):
+    def response_maximum(
+        self,
+        response: Callable[[np.ndarray], np.ndarray],
+        band: tuple[float, float],
+        *,
+        grid: np.ndarray | None = None,
+        values: np.ndarray | None = None,
+        breakpoints=(),
+    ):
         """The maximum over *band* (Hz) of *response*, a function of frequency built on this model's response
         (a transmissibility, an output PSD under an input spectrum), as a
         :class:`~symride.analysis.peaks.BandMaximum`: the continuous curve's, refined around the seeds'
@@ -297,7 +326,8 @@ class NumericModel:
         breakpoints : sequence of float
             The input's breakpoints (Hz), where the response may have a kink.
         """
-        from .analysis import peaks as _peaks   # scipy.optimize: when a peak is asked for, not at start-up
+        from .analysis import peaks as _peaks  # scipy.optimize: when a peak is asked for, not at start-up
+
         def safe(g):
             try:
                 return response(g)
@@ -321,8 +351,10 @@ class NumericModel:
         input : str
             An input displacement."""
         if input not in self.inputs:
-            raise KeyError(f"model {self.name!r} has no input {excerpt(str(input))}{did_you_mean(input, self.inputs)} "
-                           f"(valid: {', '.join(self.inputs)})")
+            raise KeyError(
+                f"model {self.name!r} has no input {excerpt(str(input))}{did_you_mean(input, self.inputs)} "
+                f"(valid: {', '.join(self.inputs)})"
+            )
         H = self.frequency_response(freqs_hz, [output])
         return np.abs(H[:, 0, self.inputs.index(input)])
 
@@ -337,9 +369,16 @@ class NumericModel:
             What the spectra are of."""
         return [_PSD_UNITS[(self.symbolic.output_quantity(o), quantity)] for o in outputs]
 
-    def output_psd(self, freqs_hz, input_psd, outputs: Sequence[str] | None = None, *,
-                   quantity: str = "acceleration", input_quantity: str = "acceleration",
-                   cross: bool = True) -> PSDResponse:
+    def output_psd(
+        self,
+        freqs_hz,
+        input_psd,
+        outputs: Sequence[str] | None = None,
+        *,
+        quantity: str = "acceleration",
+        input_quantity: str = "acceleration",
+        cross: bool = True,
+    ) -> PSDResponse:
         """Output spectra ``H S_in H^H`` for input spectra at *freqs_hz*.
 
         Parameters
@@ -363,16 +402,19 @@ class NumericModel:
                 raise ValueError(f"quantity must be acceleration, velocity or displacement, got {q!r}")
         f = self._freqs(freqs_hz)
         if QUANTITY_ORDER[quantity] < QUANTITY_ORDER[input_quantity] and np.any(f == 0):
-            raise ValueError(f"a {quantity} spectrum from {input_quantity} inputs divides by the frequency: "
-                             "start the frequency grid above 0 Hz")
+            raise ValueError(
+                f"a {quantity} spectrum from {input_quantity} inputs divides by the frequency: "
+                "start the frequency grid above 0 Hz"
+            )
         outputs = list(outputs) if outputs is not None else self.coordinates
         S_in = as_cross_spectra(input_psd, f.size, len(self.inputs))
         H = scale_to(self.frequency_response(f, outputs), f, quantity, input_quantity)
         units = self.psd_units(outputs, quantity)
-        source = ModelSpectra(self, f, S_in, outputs, quantity, input_quantity)    # integrals off the grid
+        source = ModelSpectra(self, f, S_in, outputs, quantity, input_quantity)  # integrals off the grid
         if not cross:
-            return PSDResponse(f, None, outputs, quantity, units, self.name, auto=output_auto_psd(H, S_in),
-                               source=source)
+            return PSDResponse(
+                f, None, outputs, quantity, units, self.name, auto=output_auto_psd(H, S_in), source=source
+            )
         return PSDResponse(f, output_psd(H, S_in), outputs, quantity, units, self.name, source=source)
 
     def with_link_coefficients(self, damping=None, stiffness=None, label: str = "linearized") -> NumericModel:
@@ -387,7 +429,7 @@ class NumericModel:
         unknown = sorted((set(damping) | set(stiffness)) - set(names))
         if unknown:
             raise KeyError(f"model {self.name!r} has no links {unknown} (valid: {', '.join(names)})")
-        new = copy.copy(self)           # another object: no derived values (they are kept by object, not in it)
+        new = copy.copy(self)  # another object: no derived values (they are kept by object, not in it)
         C, K, Cf, Kf = (getattr(self, k).copy() for k in ("C", "K", "Cf", "Kf"))
         for name, c in damping.items():
             i = names.index(name)

@@ -19,7 +19,6 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 import lazy_loader
@@ -31,11 +30,12 @@ from .criteria.axes import RIDE_AXES, TRANSLATIONAL_AXES
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
+
 def _usable_folder(path: Path) -> bool:
     """*path* is a writable folder, or could be made one (its first existing ancestor is a writable folder)."""
     probe = path
     while not probe.exists() and probe != probe.parent:
-        if probe.is_symlink():                           # a dangling link: mkdir would fail
+        if probe.is_symlink():  # a dangling link: mkdir would fail
             return False
         probe = probe.parent
     return probe.is_dir() and os.access(probe, os.W_OK | os.X_OK)
@@ -72,7 +72,7 @@ def matplotlib_config_dir(environ=os.environ, home: Path | None = None, platform
 
 
 _MPL_DIR = matplotlib_config_dir()
-if _MPL_DIR is not None:                         # before matplotlib is first imported: it reads this then
+if _MPL_DIR is not None:  # before matplotlib is first imported: it reads this then
     os.environ["MPLCONFIGDIR"] = _MPL_DIR
 
 # matplotlib is imported on first plot, not when symride is (start-up time of the CLI)
@@ -82,6 +82,7 @@ matplotlib = lazy_loader.load("matplotlib")
 def _new_figure(**options) -> Figure:
     """A pyplot-free matplotlib Figure (importing matplotlib.figure on first use)."""
     return importlib.import_module("matplotlib.figure").Figure(**options)
+
 
 from .criteria.iso2631_1985 import boundary_psd, flat_level
 
@@ -107,9 +108,26 @@ def as_typed(fig: Figure) -> Figure:
         text.set_parse_math(False)
     return fig
 
-__all__ = ["as_typed", "matplotlib_config_dir", "plot_transmissibility", "plot_modes", "plot_psd", "plot_excitation", "plot_ride_psd",
-           "plot_ride_bands", "plot_eqlin", "plot_linearized_vs_integrated", "plot_force_traces",
-           "plot_psd_comparison", "plot_overlay", "plot_speed_ride", "plot_driving_point", "figure_svg", "with_peak"]
+
+__all__ = [
+    "as_typed",
+    "matplotlib_config_dir",
+    "plot_transmissibility",
+    "plot_modes",
+    "plot_psd",
+    "plot_excitation",
+    "plot_ride_psd",
+    "plot_ride_bands",
+    "plot_eqlin",
+    "plot_linearized_vs_integrated",
+    "plot_force_traces",
+    "plot_psd_comparison",
+    "plot_overlay",
+    "plot_speed_ride",
+    "plot_driving_point",
+    "figure_svg",
+    "with_peak",
+]
 
 
 def with_peak(f, y, frequency: float, value: float) -> tuple[np.ndarray, np.ndarray]:
@@ -132,8 +150,7 @@ def with_peak(f, y, frequency: float, value: float) -> tuple[np.ndarray, np.ndar
 #: fixed margins of symride's figures, inches: left, right, bottom, top (single axes), top (panel grid),
 #: and the gaps between panels (horizontal, vertical).  A fixed layout renders about twice as fast as
 #: matplotlib's constrained layout and the labels are sized for it.
-MARGINS = {"left": 0.85, "right": 0.2, "bottom": 0.55, "top": 0.45, "top_grid": 0.8, "wspace": 0.95,
-           "hspace": 0.85}
+MARGINS = {"left": 0.85, "right": 0.2, "bottom": 0.55, "top": 0.45, "top_grid": 0.8, "wspace": 0.95, "hspace": 0.85}
 
 
 def _fixed_layout(fig, nrows: int, ncols: int, suptitle: bool = False) -> None:
@@ -145,8 +162,14 @@ def _fixed_layout(fig, nrows: int, ncols: int, suptitle: bool = False) -> None:
     avail_h = height - m["bottom"] - top
     ax_w = max((avail_w - (ncols - 1) * m["wspace"]) / ncols, 0.5)
     ax_h = max((avail_h - (nrows - 1) * m["hspace"]) / nrows, 0.5)
-    fig.subplots_adjust(left=m["left"] / width, right=1 - m["right"] / width, bottom=m["bottom"] / height,
-                        top=1 - top / height, wspace=m["wspace"] / ax_w, hspace=m["hspace"] / ax_h)
+    fig.subplots_adjust(
+        left=m["left"] / width,
+        right=1 - m["right"] / width,
+        bottom=m["bottom"] / height,
+        top=1 - top / height,
+        wspace=m["wspace"] / ax_w,
+        hspace=m["hspace"] / ax_h,
+    )
 
 
 def _axes(ax, size=(6.4, 4.0)):
@@ -174,7 +197,7 @@ def plot_transmissibility(response, pairs, ax=None) -> Figure:
         grid = fig.subplots(rows, cols, squeeze=False, sharex=True)
         flat = list(grid.ravel())
         axes = dict(zip(inputs, flat))
-        for extra in flat[len(inputs):]:
+        for extra in flat[len(inputs) :]:
             extra.set_visible(False)
         fig.suptitle(response.model)
     units: dict = {}
@@ -186,7 +209,7 @@ def plot_transmissibility(response, pairs, ax=None) -> Figure:
     for inp, a in axes.items():
         a.set_xscale("log")
         a.set_xlabel("frequency (Hz)")
-        a.tick_params(labelbottom=True)      # every panel of a grid keeps its frequency labels
+        a.tick_params(labelbottom=True)  # every panel of a grid keeps its frequency labels
         kinds = units.get(inp, {"1"})
         if kinds == {"1"}:
             a.set_ylabel("transmissibility |H| (-)")
@@ -288,8 +311,9 @@ def plot_excitation(psd, axes, ax=None) -> Figure:
     """Log-log auto-spectra of an excitation PSD."""
     fig, ax = _axes(ax)
     for name in axes:
-        ax.loglog(psd.freqs_hz, np.where(psd.auto[name] > 0, psd.auto[name], np.nan),
-                  label=f"{name} [{psd.units[name]}]")
+        ax.loglog(
+            psd.freqs_hz, np.where(psd.auto[name] > 0, psd.auto[name], np.nan), label=f"{name} [{psd.units[name]}]"
+        )
     _log_ylim(ax, [psd.auto[name] for name in axes])
     ax.set_xlabel("frequency (Hz)")
     units = sorted({psd.units[name] for name in axes})
@@ -302,8 +326,11 @@ def plot_excitation(psd, axes, ax=None) -> Figure:
 
 def _translational(assessment):
     """(axis, result, 1985 criterion axis or None) for every excited axis."""
-    return [(a, r, RIDE_AXES[a].criterion if a in TRANSLATIONAL_AXES else None)
-            for a, r in assessment.axes.items() if r.excited]
+    return [
+        (a, r, RIDE_AXES[a].criterion if a in TRANSLATIONAL_AXES else None)
+        for a, r in assessment.axes.items()
+        if r.excited
+    ]
 
 
 def _panel_grid(n_panels: int, row_height: float):

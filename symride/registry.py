@@ -13,7 +13,6 @@ from __future__ import annotations
 import hashlib
 import runpy
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 from ._io import excerpt, read_user_file
@@ -24,8 +23,16 @@ from .modelfile.files import bundled_dir, bundled_folders, read_model_data, reso
 if TYPE_CHECKING:  # pragma: no cover
     from .model import Model
 
-__all__ = ["load", "load_python", "bundled_models", "reading_models", "part_models", "chain_models", "bundled_summaries",
-           "clear_cache"]
+__all__ = [
+    "load",
+    "load_python",
+    "bundled_models",
+    "reading_models",
+    "part_models",
+    "chain_models",
+    "bundled_summaries",
+    "clear_cache",
+]
 
 _CACHE: dict = {}
 
@@ -88,8 +95,6 @@ def chain_models() -> list[str]:
     return _names_in("composed")
 
 
-
-
 def _dof_of_data(data: dict, source: str, depth: int = 0) -> int:
     """DOF of a model file's data: its coordinates plus, for a composed model, its sub-models'."""
     dof = len(data.get("coordinates", []))
@@ -142,8 +147,9 @@ def _resolve(name_or_path: str | Path) -> Path:
     path = Path(text)
     if path.suffix == ".toml" or path.exists() or "/" in text or "\\" in text:
         if path.suffix == ".py":
-            raise ModelNotFoundError(f"{path} is a Python model file: it is code, so load it explicitly "
-                                     "with symride.load_python(path)")
+            raise ModelNotFoundError(
+                f"{path} is a Python model file: it is code, so load it explicitly with symride.load_python(path)"
+            )
         if not path.exists():
             raise ModelNotFoundError(f"no model file {path}")
         return path
@@ -152,10 +158,12 @@ def _resolve(name_or_path: str | Path) -> Path:
         if candidate.is_file():
             return candidate
     others = reading_models() + part_models() + chain_models()
-    raise ModelNotFoundError(f"unknown model {excerpt(text)}: not a bundled model (valid: {', '.join(bundled_models())}; "
-                             f"reading variants: {', '.join(reading_models())}; parts: {', '.join(part_models())}; "
-                             f"composed: {', '.join(chain_models())}) nor a model file path"
-                             f"{did_you_mean(text, bundled_models() + others)}")
+    raise ModelNotFoundError(
+        f"unknown model {excerpt(text)}: not a bundled model (valid: {', '.join(bundled_models())}; "
+        f"reading variants: {', '.join(reading_models())}; parts: {', '.join(part_models())}; "
+        f"composed: {', '.join(chain_models())}) nor a model file path"
+        f"{did_you_mean(text, bundled_models() + others)}"
+    )
 
 
 def load(name_or_path: str | Path) -> Model:
@@ -185,8 +193,9 @@ def load(name_or_path: str | Path) -> Model:
     key = (str(path.resolve()), hashlib.sha256(text.encode()).hexdigest())
     model = _CACHE.get(key)
     if model is None:
-        from .model import Model                  # SymPy and numpy: when a model is built, not to list names
+        from .model import Model  # SymPy and numpy: when a model is built, not to list names
         from .modelfile.loader import parse_model_text
+
         model = Model(parse_model_text(text, str(path)))
         _CACHE[key] = model
     return model
@@ -214,6 +223,7 @@ def load_python(path: str | Path) -> Model:
     from .model import Model
     from .modelfile.builder import ModelBuilder
     from .modelfile.spec import ModelSpec
+
     path = Path(path)
     if not path.is_file():
         raise ModelNotFoundError(f"no Python model file {path}")

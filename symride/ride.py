@@ -53,8 +53,8 @@ from . import plotting
 from ._random import SeedError, check_seed
 from .analysis import quadrature
 from .analysis.frequency import scale_to
-from .analysis.ranges import ASSESSMENT_RANGE
 from .analysis.peaks import NEAR_UNDAMPED, BandMaximum, band_maximum
+from .analysis.ranges import ASSESSMENT_RANGE
 from .analysis.spectra import output_auto_psd
 from .criteria import iso2631_1985 as iso85
 from .criteria import iso2631_1997 as iso97
@@ -540,7 +540,7 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
                           chosen["ride"], tuple(c.name for c in selected))
 
 
-def _quantities(axes: Mapping[str, AxisRide], integrals: "_RideIntegrals", hours: float, extra=None,
+def _quantities(axes: Mapping[str, AxisRide], integrals: _RideIntegrals, hours: float, extra=None,
                 histories=None, fs=None, floor: bool = True) -> RideQuantities:
     """The ride quantities of *axes* (operator or head) the criteria compute from."""
     return RideQuantities(hours, {a: RIDE_AXES[a][1] for a in axes}, {a: RIDE_AXES[a][2] for a in axes},

@@ -88,9 +88,13 @@ class SpeedRide:
 
     def as_dict(self) -> dict:
         """The ``symride ride --speeds ... --json`` document."""
-        return {"model": self.model, "excitation": self.excitation, "parameter_set": self.parameter_set,
-                "speeds_m_s": [float(v) for v in self.speeds],
-                "assessments": [a.as_dict() for a in self.assessments]}
+        return {
+            "model": self.model,
+            "excitation": self.excitation,
+            "parameter_set": self.parameter_set,
+            "speeds_m_s": [float(v) for v in self.speeds],
+            "assessments": [a.as_dict() for a in self.assessments],
+        }
 
     def plot(self):
         """Weighted rms per axis and the health vector sum against speed; returns the figure."""
@@ -101,9 +105,20 @@ class SpeedRide:
 SPEED_KEYWORDS = ("hours", "method", "n_freq", "excitation_options", "params")
 
 
-def ride_over_speed(model: Model, excitation: str, speeds: Sequence[float], set: str | None = None, /, *,
-                    params: Mapping[str, float] | None = None, hours: float = 8.0, method: str = "auto",
-                    n_freq: int = 1000, excitation_options: Mapping | None = None, **overrides) -> SpeedRide:
+def ride_over_speed(
+    model: Model,
+    excitation: str,
+    speeds: Sequence[float],
+    set: str | None = None,
+    /,
+    *,
+    params: Mapping[str, float] | None = None,
+    hours: float = 8.0,
+    method: str = "auto",
+    n_freq: int = 1000,
+    excitation_options: Mapping | None = None,
+    **overrides,
+) -> SpeedRide:
     """Assess *model*'s ride under *excitation* at each of *speeds* (m/s).
 
     Parameters
@@ -135,23 +150,38 @@ def ride_over_speed(model: Model, excitation: str, speeds: Sequence[float], set:
         raise RideError(f"unknown excitation {excitation!r} (valid: {', '.join(EXCITATIONS)})")
     if "speed" not in source.options:
         with_speed = [n for n, s in EXCITATIONS.items() if "speed" in s.options]
-        raise RideError(f"excitation {excitation!r} does not depend on speed (excitations that do: "
-                        f"{', '.join(with_speed)})")
+        raise RideError(
+            f"excitation {excitation!r} does not depend on speed (excitations that do: {', '.join(with_speed)})"
+        )
     v = np.asarray(speeds, dtype=float).reshape(-1)
     if not 1 <= v.size <= MAX_SPEEDS:
         raise RideError(f"give 1 to {MAX_SPEEDS} speeds, got {v.size}")
     bad = [float(x) for x in v if not (math.isfinite(x) and MIN_SPEED <= x <= MAX_SPEED)]
     if bad:
-        raise RideError(f"speeds must lie in [{MIN_SPEED:g}, {MAX_SPEED:g}] m/s ({MIN_SPEED * 3.6:g} to "
-                        f"{MAX_SPEED * 3.6:g} km/h, an off-road vehicle's range; symride.excitation.terrain."
-                        f"check_speed), got {bad[:5]}")
+        raise RideError(
+            f"speeds must lie in [{MIN_SPEED:g}, {MAX_SPEED:g}] m/s ({MIN_SPEED * 3.6:g} to "
+            f"{MAX_SPEED * 3.6:g} km/h, an off-road vehicle's range; symride.excitation.terrain."
+            f"check_speed), got {bad[:5]}"
+        )
     if method_problem(method, SPECTRAL_METHODS):
-        raise RideError(f"ride_over_speed takes method {', '.join(SPECTRAL_METHODS)}, got {str(method)[:40]!r}; "
-                        "integrate speeds one at a time with assess_ride(..., method='simulate')")
+        raise RideError(
+            f"ride_over_speed takes method {', '.join(SPECTRAL_METHODS)}, got {str(method)[:40]!r}; "
+            "integrate speeds one at a time with assess_ride(..., method='simulate')"
+        )
     options = dict(excitation_options or {})
     if "speed" in options:
         raise RideError("the speed is set by speeds, not by excitation_options")
-    out: list[RideAssessment] = [assess_ride(model, excitation, set, hours=hours, method=method, n_freq=n_freq,
-                                             excitation_options={**options, "speed": float(x)}, params=values)
-                                 for x in v]
+    out: list[RideAssessment] = [
+        assess_ride(
+            model,
+            excitation,
+            set,
+            hours=hours,
+            method=method,
+            n_freq=n_freq,
+            excitation_options={**options, "speed": float(x)},
+            params=values,
+        )
+        for x in v
+    ]
     return SpeedRide(model.name, excitation, out[0].parameter_set, v, out)

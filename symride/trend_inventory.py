@@ -34,8 +34,19 @@ from pathlib import Path
 from ._io import clip, read_toml_file, toml_entries
 from .errors import SymrideError
 
-__all__ = ["TrendInventoryError", "TrendEntry", "load_inventory", "direction", "relative_change",
-           "STATUSES", "FIRM", "NOISY", "CONTRADICTED", "NOISE", "THESIS_TRENDS"]
+__all__ = [
+    "TrendInventoryError",
+    "TrendEntry",
+    "load_inventory",
+    "direction",
+    "relative_change",
+    "STATUSES",
+    "FIRM",
+    "NOISY",
+    "CONTRADICTED",
+    "NOISE",
+    "THESIS_TRENDS",
+]
 
 #: the inventory of the thesis' Tables 5.1-5.3
 THESIS_TRENDS = Path(__file__).parent / "excitation" / "data" / "thesis_trends.toml"
@@ -100,8 +111,9 @@ def _entry_problems(e: Mapping) -> list[str]:
     problems = []
     unknown = sorted(set(e) - _KEYS)
     if unknown:
-        problems.append(f"unknown key(s) {', '.join(clip(repr(k), 30) for k in unknown)} "
-                        f"(valid: {', '.join(sorted(_KEYS))})")
+        problems.append(
+            f"unknown key(s) {', '.join(clip(repr(k), 30) for k in unknown)} (valid: {', '.join(sorted(_KEYS))})"
+        )
     missing = [k for k in ("table", "from", "to", "stated", "status") if k not in e]
     if missing:
         return problems + [f"missing {', '.join(missing)}"]
@@ -126,30 +138,42 @@ def _entry_problems(e: Mapping) -> list[str]:
     quoted = [k for k in ("section", "quote", "text_says") if k in e]
     if e["status"] == CONTRADICTED:
         if len(quoted) < 3:
-            problems.append("a contradicted trend needs section, quote (the sentence, verbatim) and text_says "
-                            f"(missing: {', '.join(sorted({'section', 'quote', 'text_says'} - set(quoted)))})")
+            problems.append(
+                "a contradicted trend needs section, quote (the sentence, verbatim) and text_says "
+                f"(missing: {', '.join(sorted({'section', 'quote', 'text_says'} - set(quoted)))})"
+            )
         else:
             if not _SECTION.match(e["section"]):
-                problems.append(f"section must be a thesis section such as '5.4.2' or '5.4.1 (iv)', "
-                                f"got {clip(repr(e['section']), 40)}")
+                problems.append(
+                    f"section must be a thesis section such as '5.4.2' or '5.4.1 (iv)', "
+                    f"got {clip(repr(e['section']), 40)}"
+                )
             q = e["quote"].strip()
             if len(q) > _MAX_QUOTE or len(q.split()) < 4 or q[-1] not in ".;:)'\"" or q[0].islower():
-                problems.append(f"quote must be one sentence of the thesis, verbatim (from its first word, capitalised, "
-                                f"to its full stop; 4 words to {_MAX_QUOTE} characters), got {clip(repr(q), 80)}")
+                problems.append(
+                    f"quote must be one sentence of the thesis, verbatim (from its first word, capitalised, "
+                    f"to its full stop; 4 words to {_MAX_QUOTE} characters), got {clip(repr(q), 80)}"
+                )
             if e["text_says"] not in ("up", "down"):
                 problems.append(f"text_says must be 'up' or 'down', got {clip(repr(e['text_says']), 30)}")
             elif e["text_says"] == direction(*stated):
-                problems.append(f"text_says {e['text_says']!r} is the table's own direction ({stated[0]:g} -> "
-                                f"{stated[1]:g}): the sentence does not contradict it")
+                problems.append(
+                    f"text_says {e['text_says']!r} is the table's own direction ({stated[0]:g} -> "
+                    f"{stated[1]:g}): the sentence does not contradict it"
+                )
     else:
         if quoted:
             problems.append(f"{', '.join(quoted)}: only a contradicted trend quotes the thesis (use note)")
         if e["status"] == NOISY and not noisy:
-            problems.append(f"status {NOISY!r} but the change {stated[0]:g} -> {stated[1]:g} is "
-                            f"{100 * change:+.1f} % (noise is below {100 * NOISE:.0f} %)")
+            problems.append(
+                f"status {NOISY!r} but the change {stated[0]:g} -> {stated[1]:g} is "
+                f"{100 * change:+.1f} % (noise is below {100 * NOISE:.0f} %)"
+            )
         if e["status"] == FIRM and noisy:
-            problems.append(f"status {FIRM!r} but the change {stated[0]:g} -> {stated[1]:g} is "
-                            f"{100 * change:+.1f} %, within reading noise (below {100 * NOISE:.0f} %)")
+            problems.append(
+                f"status {FIRM!r} but the change {stated[0]:g} -> {stated[1]:g} is "
+                f"{100 * change:+.1f} %, within reading noise (below {100 * NOISE:.0f} %)"
+            )
     return problems
 
 
@@ -171,8 +195,15 @@ def load_inventory(path: str | Path = THESIS_TRENDS) -> tuple[TrendEntry, ...]:
     """
     path = Path(path)
     data = read_toml_file(path, "trend inventory", TrendInventoryError, max_bytes=1024 * 1024)
-    entries = toml_entries(data, "trends", path, TrendInventoryError, fields="table, from, to, stated, status",
-                           what="trends", holds="an inventory")
+    entries = toml_entries(
+        data,
+        "trends",
+        path,
+        TrendInventoryError,
+        fields="table, from, to, stated, status",
+        what="trends",
+        holds="an inventory",
+    )
     out, problems, seen = [], [], {}
     for i, e in enumerate(entries, 1):
         where = f"{path}: trend {i}"
@@ -188,8 +219,19 @@ def load_inventory(path: str | Path = THESIS_TRENDS) -> tuple[TrendEntry, ...]:
             problems.append(f"{where}: {clip(e['from'], 40)} -> {clip(e['to'], 40)} is also trend {seen[key]}")
             continue
         seen[key] = i
-        out.append(TrendEntry(e["table"], e["from"], e["to"], (float(e["stated"][0]), float(e["stated"][1])),
-                              e["status"], e.get("section"), e.get("quote"), e.get("text_says"), e.get("note")))
+        out.append(
+            TrendEntry(
+                e["table"],
+                e["from"],
+                e["to"],
+                (float(e["stated"][0]), float(e["stated"][1])),
+                e["status"],
+                e.get("section"),
+                e.get("quote"),
+                e.get("text_says"),
+                e.get("note"),
+            )
+        )
     if problems:
         raise TrendInventoryError(problems)
     return tuple(out)

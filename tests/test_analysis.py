@@ -8,23 +8,25 @@ import numpy as np
 import pytest
 import scipy.linalg as la
 from matplotlib.figure import Figure
-from threadpoolctl import threadpool_info
 from numpy.testing import assert_allclose
+from threadpoolctl import threadpool_info
 
 import symride
-from conftest import (BUNDLED, two_dof_chain, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat,
-                      transmissibility_peak)
+from conftest import BUNDLED, CAB_MODELS, PEAK_SEAT_FN, deflection_peak, peak_seat, transmissibility_peak, two_dof_chain
 from symride._blas import single_thread
-from symride.analysis.frequency import FrequencyResponse, apply_outputs, receptance
-from symride.analysis.peaks import NEAR_UNDAMPED
-from symride.analysis.modes import compute_modes
 from symride.analysis import quadrature as quad_mod
+from symride.analysis.frequency import FrequencyResponse, apply_outputs, receptance
+from symride.analysis.modes import compute_modes
+from symride.analysis.peaks import NEAR_UNDAMPED
 
 
 def sdof(m=100.0, k=4.0e4, c=400.0):
     b = symride.ModelBuilder("sdof")
-    b.coordinate("x"); b.input("x0")
-    b.parameter("m", "mass"); b.parameter("k", "stiffness"); b.parameter("c", "damping")
+    b.coordinate("x")
+    b.input("x0")
+    b.parameter("m", "mass")
+    b.parameter("k", "stiffness")
+    b.parameter("c", "damping")
     b.body("mass", mass="m", translation=["x"])
     b.link("mount", "x - x0", spring="k", damper="c")
     b.parameter_set("nominal", {"m": m, "k": k, "c": c})
@@ -45,7 +47,8 @@ def test_sdof_transmissibility_closed_form(zeta, r):
 def test_two_dof_chain_eigenvalues_closed_form():
     """Undamped chain m-k-m-k (fixed base): w^2 = (k/m)(3 -+ sqrt 5)/2."""
     m, k = 2.0, 800.0
-    M = np.diag([m, m]); K = np.array([[2 * k, -k], [-k, k]])
+    M = np.diag([m, m])
+    K = np.array([[2 * k, -k], [-k, k]])
     modes = compute_modes(M, np.zeros((2, 2)), K, ["x1", "x2"])
     expected = np.sqrt(k / m * np.array([(3 - math.sqrt(5)) / 2, (3 + math.sqrt(5)) / 2])) / (2 * math.pi)
     assert_allclose(modes.frequencies_hz, expected, rtol=1e-12)
@@ -56,14 +59,16 @@ def test_two_dof_chain_eigenvalues_closed_form():
 
 
 def test_overdamped_roots_pair_into_one_mode():
-    modes = compute_modes([[1.0]], [[8.0]], [[4.0]], ["x"])   # zeta = 2, wn = 2
+    modes = compute_modes([[1.0]], [[8.0]], [[4.0]], ["x"])  # zeta = 2, wn = 2
     assert len(modes) == 1 and modes[0].kind == "overdamped"
     assert modes[0].damping_ratio == pytest.approx(2.0, rel=1e-12)
     assert modes[0].frequency_hz * 2 * math.pi == pytest.approx(2.0, rel=1e-12)
 
 
 def test_mixed_over_and_underdamped_modes():
-    M = np.diag([1.0, 1.0]); C = np.diag([0.2, 20.0]); K = np.diag([4.0, 9.0])
+    M = np.diag([1.0, 1.0])
+    C = np.diag([0.2, 20.0])
+    K = np.diag([4.0, 9.0])
     modes = compute_modes(M, C, K, ["a", "b"])
     by_coord = {m.coordinate: m for m in modes}
     assert by_coord["a"].kind == "underdamped" and by_coord["a"].damping_ratio == pytest.approx(0.05)
@@ -76,8 +81,7 @@ def test_rigid_mode_without_spring():
     assert modes[0].kind == "rigid" and modes[0].frequency_hz == 0.0 and math.isnan(modes[0].damping_ratio)
 
 
-THESIS_642 = {"phi2": (0.40, 0.30), "theta2": (0.45, 0.19), "y2": (1.01, 0.83), "z2": (1.10, 0.78),
-              "x2": (1.32, 0.45)}
+THESIS_642 = {"phi2": (0.40, 0.30), "theta2": (0.45, 0.19), "y2": (1.01, 0.83), "z2": (1.10, 0.78), "x2": (1.32, 0.45)}
 
 
 def test_cab5_optimal_modes_against_thesis_sect_6_4_2(models):
@@ -119,8 +123,7 @@ def test_statespace_frf_equals_direct_solve(models, name):
     scale = np.abs(H).max()
     assert_allclose(H_ss, H, rtol=1e-9, atol=1e-12 * scale)
     w = 2 * np.pi * freqs
-    direct = np.stack([np.linalg.solve(num.K - wi**2 * num.M + 1j * wi * num.C, num.Kf + 1j * wi * num.Cf)
-                       for wi in w])
+    direct = np.stack([np.linalg.solve(num.K - wi**2 * num.M + 1j * wi * num.C, num.Kf + 1j * wi * num.Cf) for wi in w])
     assert_allclose(H, direct, rtol=1e-10, atol=1e-12 * scale)
 
 
@@ -192,11 +195,11 @@ def test_coherent_inputs_use_the_cross_spectra(models):
     assert np.max(np.abs(uncorrelated.psd("operator_y") / psd.psd("operator_y") - 1)) > 0.05
 
 
-@pytest.mark.parametrize("bad, message", [
-    (np.full((3, 1), -1.0), ">= 0"),
-    (np.full((3, 1), np.nan), "NaN"),
-    (np.ones((3, 2)), "shape"),
-], ids=["negative", "nan", "shape"])
+@pytest.mark.parametrize(
+    "bad, message",
+    [(np.full((3, 1), -1.0), ">= 0"), (np.full((3, 1), np.nan), "NaN"), (np.ones((3, 2)), "shape")],
+    ids=["negative", "nan", "shape"],
+)
 def test_bad_input_spectra(bad, message):
     num = sdof().numeric()
     with pytest.raises(ValueError, match=message):
@@ -224,8 +227,11 @@ def test_result_objects_plot(models):
 
 
 # ---------------------------------------------------------- extreme values: scaled eigenproblem, stated range
-@pytest.mark.parametrize(("m", "k"), [(1e-6, 1e12), (1e9, 1e-3), (1.0, 1.0), (1e-6, 1e-3)],
-                         ids=["stiff-light", "soft-heavy", "unit", "soft-light"])
+@pytest.mark.parametrize(
+    ("m", "k"),
+    [(1e-6, 1e12), (1e9, 1e-3), (1.0, 1.0), (1e-6, 1e-3)],
+    ids=["stiff-light", "soft-heavy", "unit", "soft-light"],
+)
 def test_sdof_modes_at_the_ends_of_the_value_range(m, k):
     zeta = 0.1
     mode = sdof(m=m, k=k, c=2 * zeta * math.sqrt(k * m)).numeric().modes()[0]
@@ -243,10 +249,17 @@ def test_widely_spread_chain_matches_the_generalized_eigenproblem():
     assert [m.kind for m in modes] == ["undamped"] * 3 and np.all(modes.damping_ratios == 0.0)
 
 
-@pytest.mark.parametrize(("name", "value", "message"), [
-    ("k", 1e150, "magnitude <= 1e\\+12"), ("k", 1e300, "magnitude <= 1e\\+12"),
-    ("m", 1e-15, ">= 1e-06"), ("m", 1e-300, ">= 1e-06"), ("c", -1.0, ">= 0"),
-], ids=["k-1e150", "k-1e300", "m-1e-15", "m-1e-300", "c-negative"])
+@pytest.mark.parametrize(
+    ("name", "value", "message"),
+    [
+        ("k", 1e150, "magnitude <= 1e\\+12"),
+        ("k", 1e300, "magnitude <= 1e\\+12"),
+        ("m", 1e-15, ">= 1e-06"),
+        ("m", 1e-300, ">= 1e-06"),
+        ("c", -1.0, ">= 0"),
+    ],
+    ids=["k-1e150", "k-1e300", "m-1e-15", "m-1e-300", "c-negative"],
+)
 def test_values_outside_the_stated_range_are_refused(name, value, message):
     with pytest.raises(symride.ParameterError, match=message):
         sdof().numeric(**{name: value})
@@ -255,6 +268,7 @@ def test_values_outside_the_stated_range_are_refused(name, value, message):
 @pytest.mark.parametrize("n_out, n_in", [(1, 1), (7, 5), (20, 3)], ids=["1x1", "7x5", "20x3"])
 def test_auto_spectra_kernel_is_the_diagonal_of_the_full_product(n_out, n_in):
     from symride.analysis.spectra import output_auto_psd, output_psd
+
     rng = np.random.default_rng(11)
     H = rng.normal(size=(50, n_out, n_in)) + 1j * rng.normal(size=(50, n_out, n_in))
     A = rng.normal(size=(50, n_in, n_in)) + 1j * rng.normal(size=(50, n_in, n_in))
@@ -393,12 +407,12 @@ def test_sdof_modes_closed_form_across_the_damping_range(zeta, m, k):
     assert len(modes) == 1
     mode = modes[0]
     assert mode.kind == ("underdamped" if zeta < 1 else "overdamped")
-    tol = 1e-7 if abs(zeta - 1) < 0.05 else 1e-10     # near critical damping the roots are ill-conditioned
+    tol = 1e-7 if abs(zeta - 1) < 0.05 else 1e-10  # near critical damping the roots are ill-conditioned
     assert mode.frequency_hz == pytest.approx(wn / (2 * math.pi), rel=tol)
     assert mode.damping_ratio == pytest.approx(zeta, rel=tol)
     if zeta > 1:
         root = wn * math.sqrt(zeta**2 - 1)
-        fast, slow = -zeta * wn - root, -(wn**2) / (zeta * wn + root)      # slow written without cancellation
+        fast, slow = -zeta * wn - root, -(wn**2) / (zeta * wn + root)  # slow written without cancellation
         assert sorted(l.real for l in mode.eigenvalues) == pytest.approx([fast, slow], rel=1e-10)
 
 
@@ -406,7 +420,8 @@ def test_sdof_modes_closed_form_across_the_damping_range(zeta, m, k):
 @pytest.mark.parametrize("kind", ["stiffness", "mass"], ids=["C-beta-K", "C-alpha-M"])
 def test_two_dof_proportional_damping_closed_form_across_the_damping_range(zeta1, kind):
     """C = beta K: zeta_i = beta w_i / 2; C = alpha M: zeta_i = alpha / (2 w_i), w_i from eigh(K, M)."""
-    M = np.diag([2.0, 1.0]); K = np.array([[3.5e3, -1.0e3], [-1.0e3, 1.0e3]])   # w2 / w1 = 2.17: no mode at critical
+    M = np.diag([2.0, 1.0])
+    K = np.array([[3.5e3, -1.0e3], [-1.0e3, 1.0e3]])  # w2 / w1 = 2.17: no mode at critical
     w = np.sqrt(la.eigh(K, M, eigvals_only=True))
     if kind == "stiffness":
         beta = 2 * zeta1 / w[0]
@@ -427,7 +442,8 @@ def test_a_free_floating_pair_has_one_rigid_mode_and_one_elastic(gamma):
     """Two masses joined by k (and c = gamma k), nothing to ground: one rigid mode whatever the damping and
     one mode at w^2 = k (1/m1 + 1/m2), zeta = gamma w / 2."""
     m1, m2, k = 1.0, 3.0, 400.0
-    M = np.diag([m1, m2]); K = k * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    M = np.diag([m1, m2])
+    K = k * np.array([[1.0, -1.0], [-1.0, 1.0]])
     modes = compute_modes(M, gamma * K, K, ["a", "b"])
     w = math.sqrt(k * (1 / m1 + 1 / m2))
     kinds = sorted(m.kind for m in modes)
@@ -467,6 +483,7 @@ def test_output_psd_mean_square_closed_form_on_any_grid(zeta, n):
     """White base acceleration S_a (one-sided, per Hz): E[u^2] = S_a / (8 zeta w_n^3) over 0-inf; on the
     grid's range lo-hi the tails (quad, smooth) come off."""
     from scipy.integrate import quad
+
     m, k, S_a = 100.0, 4.0e4, 0.3
     wn = math.sqrt(k / m)
     c = 2 * zeta * math.sqrt(k * m)
@@ -477,6 +494,7 @@ def test_output_psd_mean_square_closed_form_on_any_grid(zeta, n):
     def h2(x):
         w = 2 * math.pi * x
         return S_a / ((wn**2 - w**2) ** 2 + (2 * zeta * wn * w) ** 2)
+
     expected = S_a / (8 * zeta * wn**3) - quad(h2, 0, f[0], epsrel=1e-12)[0] - quad(h2, f[-1], np.inf, epsrel=1e-12)[0]
     value, error = psd.integral("mount")
     assert value == pytest.approx(expected, rel=1e-7)
@@ -491,10 +509,11 @@ def test_output_psd_band_integral_and_coherent_inputs_match_a_dense_grid(models)
     num = models["cab5"].numeric("optimal")
     f = np.geomspace(0.2, 5.0, 40)
     v = np.array([1.0, 0.3, -0.2j, 0.5, 0.1])
-    S_in = (np.einsum("i,j->ij", v, v.conj())[None] * (f ** -1.0)[:, None, None]).astype(complex)
+    S_in = (np.einsum("i,j->ij", v, v.conj())[None] * (f**-1.0)[:, None, None]).astype(complex)
     psd = num.output_psd(f, S_in, ["z2", "theta2"], cross=False)
     dense = np.geomspace(0.2, 5.0, 400_000)
     from symride.analysis.spectra import interpolate_cross_spectra
+
     ref = num.output_psd(dense, interpolate_cross_spectra(f, S_in, dense), ["z2", "theta2"], cross=False)
     band = np.geomspace(1.0, 2.0, 200_000)
     ref_band = num.output_psd(band, interpolate_cross_spectra(f, S_in, band), ["z2", "theta2"], cross=False)
@@ -505,6 +524,7 @@ def test_output_psd_band_integral_and_coherent_inputs_match_a_dense_grid(models)
 
 def test_spectra_given_as_arrays_integrate_their_samples_with_an_error_estimate():
     from symride.analysis.spectra import PSDResponse
+
     f = np.linspace(0.0, 2.0, 201)
     r = PSDResponse(f, None, ["y"], "acceleration", ["(m/s^2)^2/Hz"], auto=(f**2)[:, None])
     value, error = r.integral("y")
@@ -520,8 +540,10 @@ def test_spectra_given_as_arrays_integrate_their_samples_with_an_error_estimate(
 def test_quadrature_integrates_a_lorentzian_of_any_width(width):
     """integral_a^b w^2 / ((f - 2)^2 + w^2) df = w (atan((b - 2)/w) - atan((a - 2)/w)), peak given as a mode."""
     a, b = 0.05, 80.0
-    q = quad_mod.integrate(lambda f: width**2 / ((f - 2.0) ** 2 + width**2),
-                           quad_mod.resonance_edges(a, b, [(2.0 / math.sqrt(1 - (width / 2) ** 2), width / 2)]))
+    q = quad_mod.integrate(
+        lambda f: width**2 / ((f - 2.0) ** 2 + width**2),
+        quad_mod.resonance_edges(a, b, [(2.0 / math.sqrt(1 - (width / 2) ** 2), width / 2)]),
+    )
     exact = width * (math.atan((b - 2) / width) - math.atan((a - 2) / width))
     v, e = q.over()
     assert q.converged and v[0] == pytest.approx(exact, rel=1e-9) and e[0] <= 1e-6 * v[0]
@@ -529,7 +551,7 @@ def test_quadrature_integrates_a_lorentzian_of_any_width(width):
 
 def test_quadrature_respects_breakpoints_and_reports_segments():
     """A step at 3 Hz given as a breakpoint is integrated exactly; the integral over [1, 3] is a sum of panels."""
-    step = lambda f: np.where(f < 3.0, 1.0, 5.0)   # noqa: E731
+    step = lambda f: np.where(f < 3.0, 1.0, 5.0)  # noqa: E731
     q = quad_mod.integrate(step, quad_mod.resonance_edges(1.0, 10.0, breakpoints=[3.0]), segments=[(1.0, 3.0)])
     assert q.over()[0][0] == pytest.approx(2.0 + 35.0, rel=1e-12)
     assert q.over(1.0, 3.0)[0][0] == pytest.approx(2.0, rel=1e-12)
@@ -540,13 +562,16 @@ def test_quadrature_respects_breakpoints_and_reports_segments():
 def test_quadrature_out_of_budget_says_so():
     """An undamped resonance (1/(f - pi)^2, a divergent integral) needs endless bisection: the budget ends
     it, converged False, the error reported."""
-    pole = lambda f: 1.0 / (f - math.pi) ** 2   # noqa: E731
+    pole = lambda f: 1.0 / (f - math.pi) ** 2  # noqa: E731
     q = quad_mod.integrate(pole, [1.0, 10.0], max_nodes=2_000)
     assert not q.converged and q.n_nodes <= 2_000 and q.over()[1][0] > 0
 
 
-@pytest.mark.parametrize(("edges", "rtol"), [([1.0], 1e-6), ([2.0, 1.0], 1e-6), ([1.0, np.inf], 1e-6), ([1.0, 2.0], 0.0)],
-                         ids=["one-edge", "decreasing", "infinite", "rtol-zero"])
+@pytest.mark.parametrize(
+    ("edges", "rtol"),
+    [([1.0], 1e-6), ([2.0, 1.0], 1e-6), ([1.0, np.inf], 1e-6), ([1.0, 2.0], 0.0)],
+    ids=["one-edge", "decreasing", "infinite", "rtol-zero"],
+)
 def test_quadrature_refuses_bad_panels(edges, rtol):
     with pytest.raises(ValueError):
         quad_mod.integrate(lambda f: f, edges, rtol=rtol)
@@ -563,8 +588,11 @@ def peak_seats(tmp_path_factory):
 
 @pytest.mark.parametrize("n", [50, 5000], ids=["50pts", "5000pts"])
 @pytest.mark.parametrize("set_name", list(PEAK_ZETAS), ids=list(PEAK_ZETAS))
-@pytest.mark.parametrize("output, closed", [("z1", transmissibility_peak), ("suspension", deflection_peak)],
-                         ids=["absolute", "relative-displacement"])
+@pytest.mark.parametrize(
+    "output, closed",
+    [("z1", transmissibility_peak), ("suspension", deflection_peak)],
+    ids=["absolute", "relative-displacement"],
+)
 def test_frequency_response_maximum_is_the_closed_form(peak_seats, set_name, output, closed, n):
     """|z1 / z0| peaks at sqrt((1 + 4 zeta^2 r^2) / ((1 - r^2)^2 + 4 zeta^2 r^2)), the deflection |d / z0| at
     1 / (2 zeta sqrt(1 - zeta^2)); the grid read 50 points gave was 6 % (zeta 0.02) to 99.8 % (1e-4) low."""
@@ -573,7 +601,7 @@ def test_frequency_response_maximum_is_the_closed_form(peak_seats, set_name, out
     peak = resp.maximum(output, "z0")
     r, value = closed(zeta)
     assert peak.value == pytest.approx(value, rel=1e-6)
-    assert peak.frequency == pytest.approx(r * PEAK_SEAT_FN, rel=1e-4)     # a flat top: the value is what is sharp
+    assert peak.frequency == pytest.approx(r * PEAK_SEAT_FN, rel=1e-4)  # a flat top: the value is what is sharp
     assert resp.peak(output, "z0") == (peak.frequency, peak.value)
     assert float(np.max(resp.transmissibility(output, "z0"))) <= peak.value * (1 + 1e-12)
     assert peak.unbounded == (zeta < NEAR_UNDAMPED)
@@ -587,8 +615,9 @@ def test_frequency_response_maximum_on_a_band_edge(peak_seats, band):
     peak = resp.maximum("z1", "z0", band)
     edge = band[1] if band[1] < PEAK_SEAT_FN else band[0]
     assert peak.frequency == pytest.approx(edge, rel=1e-9)
-    assert peak.value == pytest.approx(float(peak_seats.numeric("light").transmissibility([edge], "z1", "z0")[0]),
-                                       rel=1e-12)
+    assert peak.value == pytest.approx(
+        float(peak_seats.numeric("light").transmissibility([edge], "z1", "z0")[0]), rel=1e-12
+    )
 
 
 @pytest.mark.parametrize("n", [50, 5000], ids=["50pts", "5000pts"])
@@ -608,11 +637,10 @@ def test_frequency_response_without_a_model_reads_its_grid():
     assert (peak.value, peak.frequency, peak.sampled) == (5.0, 2.0, 5.0)
 
 
-
-
 @pytest.mark.parametrize("n", [50, 5000], ids=["50pts", "5000pts"])
-@pytest.mark.parametrize("zetas", [(0.05, 0.002), (0.002, 0.05), (0.3, 0.3)], ids=["light-seat", "light-cab",
-                                                                                   "both-damped"])
+@pytest.mark.parametrize(
+    "zetas", [(0.05, 0.002), (0.002, 0.05), (0.3, 0.3)], ids=["light-seat", "light-cab", "both-damped"]
+)
 @pytest.mark.parametrize("output", ["x1", "x2", "upper"], ids=["cab", "seat", "seat-travel"])
 def test_two_mode_maximum_against_a_dense_scan(zetas, output, n):
     """Two resonances, either the larger: the maximum is a dense scan's (1e-6 apart in f around both

@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose
 import symride
 from symride.cli import main
 
-pytestmark = pytest.mark.slow   # integrations and the biodynamic chains' reports
+pytestmark = pytest.mark.slow  # integrations and the biodynamic chains' reports
 
 ROOT = Path(__file__).resolve().parents[1]
 BODY = "operator_vertical_4dof"
@@ -30,14 +30,14 @@ def _chain_response(f, m, k, c):
     """Apparent mass and seat-to-head transmissibility of masses in series on Kelvin-Voigt links, by the
     dynamic stiffness seen from each link's foot, top down (no matrices: an independent build)."""
     w = 2 * np.pi * np.asarray(f)
-    above = np.zeros_like(w, dtype=complex)            # dynamic stiffness above the top mass
+    above = np.zeros_like(w, dtype=complex)  # dynamic stiffness above the top mass
     ratios = []
     for mi, ki, ci in reversed(list(zip(m, k, c))):
-        load = -(w ** 2) * mi + above                  # force to move this mass's node per unit motion
+        load = -(w**2) * mi + above  # force to move this mass's node per unit motion
         z = ki + 1j * w * ci
-        ratios.append(z / (z + load))                  # node motion per unit motion of the link's foot
+        ratios.append(z / (z + load))  # node motion per unit motion of the link's foot
         above = z * load / (z + load)
-    return -above / w ** 2, np.prod(ratios, axis=0)
+    return -above / w**2, np.prod(ratios, axis=0)
 
 
 def test_the_published_parameters_are_the_nominal_set(body):
@@ -69,8 +69,7 @@ def test_scaling_the_body_keeps_its_normalized_response(body):
     r1, r2 = symride.driving_point(one, "z0", F), symride.driving_point(scaled, "z0", F)
     assert_allclose(r2.static_mass, 1.5 * sum(MASSES), rtol=1e-12)
     assert_allclose(r2.normalized(), r1.normalized(), rtol=1e-10)
-    assert_allclose(scaled.transmissibility(F, "z4", "z0"),
-                    one.transmissibility(F, "z4", "z0"), rtol=1e-10)
+    assert_allclose(scaled.transmissibility(F, "z4", "z0"), one.transmissibility(F, "z4", "z0"), rtol=1e-10)
     assert_allclose([m.frequency_hz for m in scaled.modes()], [m.frequency_hz for m in one.modes()], rtol=1e-10)
 
 
@@ -118,10 +117,20 @@ def test_the_composed_seat_equals_its_matrices_assembled_by_hand():
     s = v["operator.s"]
     m = [v["seat.M0"], v["seat.Ms"], *(s * x for x in MASSES)]
     # coordinates: cushion top, suspension mass, pelvis, lower torso, upper torso, head
-    springs = [(0, 1, v["seat.Kc"]), (0, 2, s * STIFFNESS[0]), (2, 3, s * STIFFNESS[1]), (3, 4, s * STIFFNESS[2]),
-               (4, 5, s * STIFFNESS[3])]
-    dampers = [(0, 1, v["seat.Cc"]), (0, 2, s * DAMPING[0]), (2, 3, s * DAMPING[1]), (3, 4, s * DAMPING[2]),
-               (4, 5, s * DAMPING[3])]
+    springs = [
+        (0, 1, v["seat.Kc"]),
+        (0, 2, s * STIFFNESS[0]),
+        (2, 3, s * STIFFNESS[1]),
+        (3, 4, s * STIFFNESS[2]),
+        (4, 5, s * STIFFNESS[3]),
+    ]
+    dampers = [
+        (0, 1, v["seat.Cc"]),
+        (0, 2, s * DAMPING[0]),
+        (2, 3, s * DAMPING[1]),
+        (3, 4, s * DAMPING[2]),
+        (4, 5, s * DAMPING[3]),
+    ]
 
     def assemble(pairs, ground):
         A = np.zeros((6, 6))
@@ -131,8 +140,11 @@ def test_the_composed_seat_equals_its_matrices_assembled_by_hand():
             A[j, i] -= x
         A[1, 1] += ground
         return A
-    order = [num.coordinates.index(n) for n in ["seat.z1", "seat.zs", "operator.z1", "operator.z2", "operator.z3",
-                                                  "operator.z4"]]
+
+    order = [
+        num.coordinates.index(n)
+        for n in ["seat.z1", "seat.zs", "operator.z1", "operator.z2", "operator.z3", "operator.z4"]
+    ]
     P = np.ix_(order, order)
     assert_allclose(num.M[P], np.diag(m), rtol=1e-12)
     assert_allclose(num.K[P], assemble(springs, v["seat.Kz"]), rtol=1e-12)
@@ -164,8 +176,9 @@ def test_the_cli_prints_and_writes_the_head(capsys):
 def test_a_head_naming_an_unknown_output_is_refused_with_the_valid_names(tmp_path):
     text = (ROOT / "models" / "chains" / "seat_bounce_4dof.toml").read_text(encoding="utf-8")
     bad = tmp_path / "bad.toml"
-    bad.write_text(text.replace('head = { vertical = "operator.z4" }', 'head = { vertical = "operator.z9" }'),
-                   encoding="utf-8")
+    bad.write_text(
+        text.replace('head = { vertical = "operator.z4" }', 'head = { vertical = "operator.z9" }'), encoding="utf-8"
+    )
     with pytest.raises(symride.ModelError, match=r"ride\.head\.vertical.*unknown output 'operator\.z9'.*operator\.z4"):
         symride.load(bad)
 
@@ -176,7 +189,8 @@ def test_linearization_and_integration_agree_on_the_principal_bands():
     integration's alone."""
     model = symride.load("seat_bounce_4dof")
     lin = symride.assess_ride(model, "iso_tractor_class2", "optimal", n_freq=400).axes["vertical"]
-    sim = symride.assess_ride(model, "iso_tractor_class2", "optimal", method="simulate", duration=300.0,
-                              seed=1).axes["vertical"]
+    sim = symride.assess_ride(model, "iso_tractor_class2", "optimal", method="simulate", duration=300.0, seed=1).axes[
+        "vertical"
+    ]
     principal = (lin.band_centres_hz >= 2.0) & (lin.band_centres_hz <= 3.15)
     assert_allclose(sim.band_rms[principal], lin.band_rms[principal], rtol=0.1)

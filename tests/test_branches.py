@@ -8,11 +8,11 @@ from numpy.testing import assert_allclose
 
 import symride
 from symride.cli import main
-from symride.nonlinear.eqlin import NonlinearLinks, _receptance_with, harmonic_linearization, harmonic_maximum
 from symride.nonlinear import single_link
+from symride.nonlinear.eqlin import NonlinearLinks, _receptance_with, harmonic_linearization, harmonic_maximum
 from symride.nonlinear.simulate import Simulator
 
-pytestmark = pytest.mark.slow   # scans of every root of the amplitude equation
+pytestmark = pytest.mark.slow  # scans of every root of the amplitude equation
 
 A = 2.0
 JUMP = np.linspace(1.30, 1.50, 21)
@@ -37,7 +37,7 @@ def test_the_friction_softened_resonance_has_three_roots(lin):
         t = [b.transmissibility["z1"] for b in branches]
         assert t[0] < t[1] < t[2]
         reported = lin.transmissibility("z1")[np.searchsorted(lin.freqs_hz, f)]
-        assert min(abs(reported - t[0]), abs(reported - t[2])) < 1e-6 * reported   # the solver's root is stable
+        assert min(abs(reported - t[0]), abs(reported - t[2])) < 1e-6 * reported  # the solver's root is stable
     assert "several amplitudes (a jump)" in lin.message
 
 
@@ -74,13 +74,28 @@ def test_sweeps_up_and_down_land_on_the_two_stable_branches(seat, lin):
             continue
         low, high = branches[0].transmissibility["z1"], branches[2].transmissibility["z1"]
         assert abs(down[f] - low) < abs(down[f] - high) and abs(up[f] - high) < abs(up[f] - low)
-        assert_allclose(down[f], low, rtol=0.12)     # the lower branch: describing-function error ~ 10 %
-        assert_allclose(up[f], high, rtol=0.3)       # the upper one, at resonance: ~ 25 %
+        assert_allclose(down[f], low, rtol=0.12)  # the lower branch: describing-function error ~ 10 %
+        assert_allclose(up[f], high, rtol=0.3)  # the upper one, at resonance: ~ 25 %
 
 
 def test_harmonic_command_reports_the_jump(capsys):
-    code = main(["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "1.3,1.38,1.6",
-                 "--amplitude", "2", "--params", "optimal", "--json"])
+    code = main(
+        [
+            "harmonic",
+            "seat_bounce",
+            "--input",
+            "z0",
+            "--output",
+            "z1",
+            "--freqs",
+            "1.3,1.38,1.6",
+            "--amplitude",
+            "2",
+            "--params",
+            "optimal",
+            "--json",
+        ]
+    )
     data = json.loads(capsys.readouterr().out)
     assert code == 0 and data["multivalued"] == [False, True, False]
     assert [b["stable"] for b in data["branches"]] == [True, False, True]

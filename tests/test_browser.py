@@ -22,10 +22,15 @@ browser = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(browser)
 
 CHROMIUM = browser.find_chromium()
-pytestmark = [pytest.mark.skipif(CHROMIUM is None, reason="Chromium not found on PATH (Debian: apt-get install "
-                                 "chromium); run tests/helpers/check_report_in_browser.py by hand where it is"),
-              pytest.mark.xdist_group(BUNDLED_REPORT_GROUP),   # the session's bundled report (conftest), once
-              pytest.mark.slow]
+pytestmark = [
+    pytest.mark.skipif(
+        CHROMIUM is None,
+        reason="Chromium not found on PATH (Debian: apt-get install "
+        "chromium); run tests/helpers/check_report_in_browser.py by hand where it is",
+    ),
+    pytest.mark.xdist_group(BUNDLED_REPORT_GROUP),  # the session's bundled report (conftest), once
+    pytest.mark.slow,
+]
 
 
 @pytest.fixture(scope="module")
@@ -53,11 +58,12 @@ def test_screenshots_at_desktop_and_phone_width(checked, page, viewport):
     png = checked[2] / f"{page}-{name}.png"
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    png_width, = struct.unpack(">I", data[16:20])
+    (png_width,) = struct.unpack(">I", data[16:20])
     assert png_width == width
 
 
-BROKEN = """<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
+BROKEN = (
+    """<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1"><title>broken</title></head><body>
 <p>\\frac{a}{b} as text</p>
 <div style="width: 3000px">too wide</div>
@@ -68,9 +74,12 @@ BROKEN = """<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
 <img src="missing.png" alt="missing">
 <table><thead><tr><th>a</th><th></th></tr></thead><tbody><tr><td>1</td><td>2</td><td>3</td></tr></tbody></table>
 <div class="scroll"><div style="width: 2000px">a table that scrolls out of sight</div></div>
-<div class="math"><math display="block"><mi>x</mi>""" + "<mo>+</mo><mi>x</mi>" * 300 + """</math></div>
+<div class="math"><math display="block"><mi>x</mi>"""
+    + "<mo>+</mo><mi>x</mi>" * 300
+    + """</math></div>
 <script>console.error("boom");</script>
 </body></html>"""
+)
 
 
 def test_the_checks_can_fail(tmp_path):
@@ -78,26 +87,38 @@ def test_the_checks_can_fail(tmp_path):
     (tmp_path / "broken.html").write_text(BROKEN)
     problems, _ = browser.check_report(tmp_path, CHROMIUM)
     desktop = [p for p in problems if "@ desktop" in p]
-    expected = ["raw markup visible as text", "page scrolls sideways", "has no data row",
-                'x label "frequency" has no unit', "no y axis label", "no title", "console error: boom",
-                "failed to load", "heading 2 is blank", "has 3 cells under 2 headings",
-                "table box #1 (a table that scrolls out of sight) scrolls", "equation box #2"]
+    expected = [
+        "raw markup visible as text",
+        "page scrolls sideways",
+        "has no data row",
+        'x label "frequency" has no unit',
+        "no y axis label",
+        "no title",
+        "console error: boom",
+        "failed to load",
+        "heading 2 is blank",
+        "has 3 cells under 2 headings",
+        "table box #1 (a table that scrolls out of sight) scrolls",
+        "equation box #2",
+    ]
     for fault in expected:
         assert any(fault in p for p in desktop), (fault, desktop)
     phone = [p for p in problems if "@ phone" in p]
-    assert not any("box #" in p for p in phone)            # at phone width a wide box may scroll
+    assert not any("box #" in p for p in phone)  # at phone width a wide box may scroll
 
 
 def test_pdf_has_a_page_break_before_each_variant(tmp_path):
     from symride.report.builder import write_report
     from symride.report.recipe import ReportRecipe
+
     recipe = ReportRecipe(n_freq=30, sets=("optimal",), excitations=(), analyses=("modes",), design=False)
-    write_report([symride.load("seat_lateral"), symride.load("seat_longitudinal")], tmp_path / "r", recipe,
-                 pdf=True, cache=False)
+    write_report(
+        [symride.load("seat_lateral"), symride.load("seat_longitudinal")], tmp_path / "r", recipe, pdf=True, cache=False
+    )
     data = (tmp_path / "r" / "report.pdf").read_bytes()
     assert data.startswith(b"%PDF-")
     pages = len(re.findall(rb"/Type\s*/Page(?!s)", data))
-    assert pages >= 3                                     # the index, then each variant from a new page
+    assert pages >= 3  # the index, then each variant from a new page
 
 
 # ---------------------------------------------------------------- issue 22: blank headings, content cut off
@@ -118,17 +139,25 @@ def test_no_box_scrolls_at_desktop_width(checked, page):
 def _folder_with(tmp_path, body: str) -> Path:
     """A report folder: the real index's head and style, and one page holding *body*."""
     from symride.report.page import CSS
-    page = (f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>t</title><style>{CSS}</style>'
-            f"</head><body><h1>page</h1>{body}</body></html>")
+
+    page = (
+        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>t</title><style>{CSS}</style>'
+        f"</head><body><h1>page</h1>{body}</body></html>"
+    )
     (tmp_path / "index.html").write_text(page.replace("<h1>page</h1>" + body, '<h1>index</h1><a href="p.html">p</a>'))
     (tmp_path / "p.html").write_text(page)
     return tmp_path
 
 
 CUT = {
-    "long-equation": '<div class="math"><math display="block">' + "<mi>x</mi><mo>+</mo>" * 150 + "<mi>x</mi></math></div>",
-    "wide-table": '<div class="scroll"><table><tr>' + "<th>heading</th>" * 40 + "</tr><tr>" +
-                  "<td>0.123456</td>" * 40 + "</tr></table></div>",
+    "long-equation": '<div class="math"><math display="block">'
+    + "<mi>x</mi><mo>+</mo>" * 150
+    + "<mi>x</mi></math></div>",
+    "wide-table": '<div class="scroll"><table><tr>'
+    + "<th>heading</th>" * 40
+    + "</tr><tr>"
+    + "<td>0.123456</td>" * 40
+    + "</tr></table></div>",
     "wide-text": '<p style="white-space: nowrap">' + "unbreakable " * 90 + "</p>",
 }
 

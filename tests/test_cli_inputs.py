@@ -89,23 +89,62 @@ def _set(data, path, value):
 
 
 WRONG = {"int": 7, "bool": True, "list": [1, "x"], "table": {"a": 1}}
-TYPE_CASES = [(path, kind) for path, value in _paths(BASE) for kind in WRONG
-              if type(value) is not type(WRONG[kind]) and not (kind == "table" and isinstance(value, dict))]
-TYPE_CASES = TYPE_CASES[::3]     # every third mutation: all keys and kinds still appear, a third of the time
+TYPE_CASES = [
+    (path, kind)
+    for path, value in _paths(BASE)
+    for kind in WRONG
+    if type(value) is not type(WRONG[kind]) and not (kind == "table" and isinstance(value, dict))
+]
+TYPE_CASES = TYPE_CASES[::3]  # every third mutation: all keys and kinds still appear, a third of the time
 
 HOSTILE_EXPRESSIONS = {
-    "tower-power": "10**10**10", "big-power": "Kz**100000", "symbolic-power": "Kz**Kz",
-    "flat-chain": "+".join(["Kz"] * 1000), "unary-chain": "-" * 1990 + "Kz", "nested": "(" * 300 + "Kz" + ")" * 300,
-    "huge-int": "9" * 400, "huge-float": "1e400", "div-zero": "Kz/0", "zero-over-zero": "0/0*Kz",
-    "call": "__import__('os').system('true')", "attribute": "Kz.real", "lambda": "(lambda: 1)()",
-    "string": "'Kz'", "fullwidth": "\uff2bz", "bold": "\U0001d40az", "nul": "Kz\x00", "empty": "   ",
-    "unknown": "Kzz", "compare": "Kz < 1", "walrus": "(x := 1)", "subscript": "Kz[0]", "fstring": "f'{Kz}'",
-    "starred": "*Kz", "bitop": "Kz ^ 2", "matmul": "Kz @ Kz", "newline": "Kz\n+1", "units": "Cc*0.05",
-    "complex": "1j*Kz", "ellipsis": "...", "long": "Kz+" * 1000 + "Kz",
+    "tower-power": "10**10**10",
+    "big-power": "Kz**100000",
+    "symbolic-power": "Kz**Kz",
+    "flat-chain": "+".join(["Kz"] * 1000),
+    "unary-chain": "-" * 1990 + "Kz",
+    "nested": "(" * 300 + "Kz" + ")" * 300,
+    "huge-int": "9" * 400,
+    "huge-float": "1e400",
+    "div-zero": "Kz/0",
+    "zero-over-zero": "0/0*Kz",
+    "call": "__import__('os').system('true')",
+    "attribute": "Kz.real",
+    "lambda": "(lambda: 1)()",
+    "string": "'Kz'",
+    "fullwidth": "\uff2bz",
+    "bold": "\U0001d40az",
+    "nul": "Kz\x00",
+    "empty": "   ",
+    "unknown": "Kzz",
+    "compare": "Kz < 1",
+    "walrus": "(x := 1)",
+    "subscript": "Kz[0]",
+    "fstring": "f'{Kz}'",
+    "starred": "*Kz",
+    "bitop": "Kz ^ 2",
+    "matmul": "Kz @ Kz",
+    "newline": "Kz\n+1",
+    "units": "Cc*0.05",
+    "complex": "1j*Kz",
+    "ellipsis": "...",
+    "long": "Kz+" * 1000 + "Kz",
 }
-HOSTILE_NAMES = {"dotdot": "../x", "absolute": "/tmp/x", "index": "index", "empty": "", "space": "a b",
-                 "unicode": "K\u00e9", "fullwidth": "\uff2b", "keyword": "lambda", "long": "K" * 500,
-                 "newline": "K\n", "html": "<script>", "numpy-name": "array", "digit": "1K"}
+HOSTILE_NAMES = {
+    "dotdot": "../x",
+    "absolute": "/tmp/x",
+    "index": "index",
+    "empty": "",
+    "space": "a b",
+    "unicode": "K\u00e9",
+    "fullwidth": "\uff2b",
+    "keyword": "lambda",
+    "long": "K" * 500,
+    "newline": "K\n",
+    "html": "<script>",
+    "numpy-name": "array",
+    "digit": "1K",
+}
 
 
 def _write(tmp_path, data, name="m.toml") -> str:
@@ -131,8 +170,12 @@ def test_model_file_wrong_types(capsys, tmp_path, path, kind):
     _check(capsys, ["show", _write(tmp_path, _set(BASE, path, WRONG[kind])), "--json"])
 
 
-EXPR_SLOTS = {"deflection": ("links", 1, "deflection"), "coefficient": ("links", 1, "spring"),
-              "mass": ("bodies", 0, "mass"), "derived": ("parameters", "Kc", "derived")}
+EXPR_SLOTS = {
+    "deflection": ("links", 1, "deflection"),
+    "coefficient": ("links", 1, "spring"),
+    "mass": ("bodies", 0, "mass"),
+    "derived": ("parameters", "Kc", "derived"),
+}
 
 
 @pytest.mark.parametrize("slot", list(EXPR_SLOTS))
@@ -151,12 +194,12 @@ def test_model_file_hostile_names(capsys, tmp_path, where, name):
         data["name"] = name
     elif where == "coordinate":
         data["coordinates"][0]["name"] = name
-    elif where == "parameter":   # rename Kc everywhere
+    elif where == "parameter":  # rename Kc everywhere
         text = re.sub(r"\bKc\b", name.replace("\\", "\\\\"), dump(data))
         path = tmp_path / "m.toml"
         path.write_text(text, encoding="utf-8")
         code, out, err = _check(capsys, ["modes", str(path), "--json"])
-        assert code == (0 if name in ("array", "index") else 2), err   # numpy names do not clash with generated code
+        assert code == (0 if name in ("array", "index") else 2), err  # numpy names do not clash with generated code
         return
     elif where == "link":
         data["links"][0]["name"] = name
@@ -173,14 +216,37 @@ def _extends_targets(tmp_path):
     fifo = tmp_path / "fifo.toml"
     os.mkfifo(fifo)
     (tmp_path / "sub").mkdir()
-    return {"absolute": str(ROOT / "models" / "cab5.toml"), "parent": "../models/cab5.toml",
-            "dev-zero": "/dev/zero", "fifo": "fifo.toml", "folder": "sub/", "missing": "nope.toml",
-            "unknown-bundled": "cab6", "bad-name": "cab 5", "number": 5, "cycle": "m.toml",
-            "device-relative": "../../../../../../dev/zero"}
+    return {
+        "absolute": str(ROOT / "models" / "cab5.toml"),
+        "parent": "../models/cab5.toml",
+        "dev-zero": "/dev/zero",
+        "fifo": "fifo.toml",
+        "folder": "sub/",
+        "missing": "nope.toml",
+        "unknown-bundled": "cab6",
+        "bad-name": "cab 5",
+        "number": 5,
+        "cycle": "m.toml",
+        "device-relative": "../../../../../../dev/zero",
+    }
 
 
-@pytest.mark.parametrize("target", ["absolute", "parent", "dev-zero", "fifo", "folder", "missing", "unknown-bundled",
-                                    "bad-name", "number", "cycle", "device-relative"])
+@pytest.mark.parametrize(
+    "target",
+    [
+        "absolute",
+        "parent",
+        "dev-zero",
+        "fifo",
+        "folder",
+        "missing",
+        "unknown-bundled",
+        "bad-name",
+        "number",
+        "cycle",
+        "device-relative",
+    ],
+)
 def test_extends_is_confined(capsys, tmp_path, target):
     ref = _extends_targets(tmp_path)[target]
     code, _, err = _check(capsys, ["show", _write(tmp_path, {**BASE, "extends": ref}), "--json"])
@@ -189,12 +255,16 @@ def test_extends_is_confined(capsys, tmp_path, target):
 
 PSD_GOOD = "# units: Hz, (m/s^2)^2/Hz\nf, z\n1.0, 0.5\n2.0, 0.4\n4.0, 0.1\n"
 PSD_BAD = {
-    "empty": "", "no-units": "f, z\n1, 2\n2, 3\n", "garbage": "\x00\x01\x02" * 100,
+    "empty": "",
+    "no-units": "f, z\n1, 2\n2, 3\n",
+    "garbage": "\x00\x01\x02" * 100,
     "huge-line": "# units: Hz, (m/s^2)^2/Hz\nf, z\n" + "1," + "9" * 100_000 + "\n",
     "many-bad-rows": "# units: Hz, (m/s^2)^2/Hz\nf, z\n" + "x, y\n" * 5000,
     "overflow-g": "# units: Hz, g^2/Hz\nf, z\n1, 1e307\n2, 1e307\n",
-    "nan": PSD_GOOD.replace("0.5", "nan"), "negative": PSD_GOOD.replace("0.5", "-0.5"),
-    "decreasing": PSD_GOOD.replace("2.0, 0.4", "0.5, 0.4"), "unit": PSD_GOOD.replace("(m/s^2)^2/Hz", "furlong"),
+    "nan": PSD_GOOD.replace("0.5", "nan"),
+    "negative": PSD_GOOD.replace("0.5", "-0.5"),
+    "decreasing": PSD_GOOD.replace("2.0, 0.4", "0.5, 0.4"),
+    "unit": PSD_GOOD.replace("(m/s^2)^2/Hz", "furlong"),
     "cross-alone": "# units: Hz, (m/s^2)^2/Hz, -\nf, z, Re(z,x)\n1, 1, 0\n2, 1, 0\n",
     "latin1": "# units: Hz, (m/s^2)^2/Hz\nf, z\n1, 0.5\n2, 0.4\n# caf\xe9\n",
 }
@@ -217,12 +287,24 @@ def test_psd_file_with_byte_order_mark_is_read(capsys, tmp_path):
 
 
 RECIPES = {
-    "n_freq-huge": "n_freq = 100000000", "n_freq-float": "n_freq = 1e8", "n_freq-bool": "n_freq = true",
-    "freq-order": "freq_min = 5.0\nfreq_max = 1.0", "freq-inf": "freq_max = inf", "unknown-key": "colour = 'red'",
-    "sets-type": "sets = 'nominal'", "sets-items": "sets = [1, 2]", "missing-set": "sets = ['nope']",
-    "title-type": "title = 3", "models-type": "models = [1]", "unknown-model": "models = ['cab9']",
-    "hours": "hours = 100.0", "method": "ride_method = 'fast'", "excitation": "excitations = ['nope']",
-    "not-toml": "= = =", "amplitude": "nonlinear_amplitude = -1.0", "design-type": "design = 1",
+    "n_freq-huge": "n_freq = 100000000",
+    "n_freq-float": "n_freq = 1e8",
+    "n_freq-bool": "n_freq = true",
+    "freq-order": "freq_min = 5.0\nfreq_max = 1.0",
+    "freq-inf": "freq_max = inf",
+    "unknown-key": "colour = 'red'",
+    "sets-type": "sets = 'nominal'",
+    "sets-items": "sets = [1, 2]",
+    "missing-set": "sets = ['nope']",
+    "title-type": "title = 3",
+    "models-type": "models = [1]",
+    "unknown-model": "models = ['cab9']",
+    "hours": "hours = 100.0",
+    "method": "ride_method = 'fast'",
+    "excitation": "excitations = ['nope']",
+    "not-toml": "= = =",
+    "amplitude": "nonlinear_amplitude = -1.0",
+    "design-type": "design = 1",
 }
 
 
@@ -237,18 +319,70 @@ def test_malformed_recipes(capsys, tmp_path, case):
 
 
 ARGS = {
-    "freqs-huge": ["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "0.1:20:100000000",
-                   "--amplitude", "1"],
-    "freqs-list-huge": ["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs",
-                        ",".join(["1"] * 20000), "--amplitude", "1"],
+    "freqs-huge": [
+        "harmonic",
+        "seat_onoff",
+        "--input",
+        "z0",
+        "--output",
+        "z1",
+        "--freqs",
+        "0.1:20:100000000",
+        "--amplitude",
+        "1",
+    ],
+    "freqs-list-huge": [
+        "harmonic",
+        "seat_onoff",
+        "--input",
+        "z0",
+        "--output",
+        "z1",
+        "--freqs",
+        ",".join(["1"] * 20000),
+        "--amplitude",
+        "1",
+    ],
     "freqs-text": ["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "a:b:c", "--amplitude", "1"],
     "freqs-high": ["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "1e9", "--amplitude", "1"],
-    "simulate-low": ["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "1e-5",
-                     "--amplitude", "1", "--method", "simulate"],
-    "amplitude-inf": ["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "1",
-                      "--amplitude", "inf"],
-    "amplitude-huge": ["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "1",
-                       "--amplitude", "1e300"],
+    "simulate-low": [
+        "harmonic",
+        "seat_onoff",
+        "--input",
+        "z0",
+        "--output",
+        "z1",
+        "--freqs",
+        "1e-5",
+        "--amplitude",
+        "1",
+        "--method",
+        "simulate",
+    ],
+    "amplitude-inf": [
+        "harmonic",
+        "seat_onoff",
+        "--input",
+        "z0",
+        "--output",
+        "z1",
+        "--freqs",
+        "1",
+        "--amplitude",
+        "inf",
+    ],
+    "amplitude-huge": [
+        "harmonic",
+        "seat_onoff",
+        "--input",
+        "z0",
+        "--output",
+        "z1",
+        "--freqs",
+        "1",
+        "--amplitude",
+        "1e300",
+    ],
     "set-huge": ["modes", "seat_bounce", "--set", "Kz=1e300"],
     "set-tiny-mass": ["modes", "seat_bounce", "--set", "M0=1e-15"],
     "set-name": ["modes", "seat_bounce", "--set", "=5"],
@@ -279,8 +413,13 @@ def _out_targets(tmp_path):
     (tmp_path / "file").write_text("x")
     (tmp_path / "theirs").mkdir()
     (tmp_path / "theirs" / "thesis.docx").write_text("precious")
-    return {"file": tmp_path / "file", "dev-null": Path("/dev/null"), "proc": Path("/proc/symride-report"),
-            "theirs": tmp_path / "theirs", "under-file": tmp_path / "file" / "out"}
+    return {
+        "file": tmp_path / "file",
+        "dev-null": Path("/dev/null"),
+        "proc": Path("/proc/symride-report"),
+        "theirs": tmp_path / "theirs",
+        "under-file": tmp_path / "file" / "out",
+    }
 
 
 @pytest.mark.slow
@@ -302,50 +441,81 @@ _SEED_COMMANDS = {
 }
 
 
-@pytest.mark.parametrize("seed", ["-1", "4294967296", str(10 ** 30)], ids=["negative", "2^32", "huge"])
+@pytest.mark.parametrize("seed", ["-1", "4294967296", str(10**30)], ids=["negative", "2^32", "huge"])
 @pytest.mark.parametrize("command", sorted(_SEED_COMMANDS))
 def test_i22_seeds_out_of_range_are_refused_by_every_command(capsys, command, seed):
     code, _, err = _check(capsys, _SEED_COMMANDS[command] + [f"--seed={seed}"])
     assert code == 2 and "--seed must be an integer from 0 to 4294967295" in err and seed[:20] in err
 
 
-_SCHEDULERS = ["inproc://x", "tls://127.0.0.1:8786", "ucx://127.0.0.1:8786", "http://127.0.0.1:8787", "tcp://",
-               "127.0.0.1", "tcp://127.0.0.1:99999", "=cmd|' /C calc'!A0"]
+_SCHEDULERS = [
+    "inproc://x",
+    "tls://127.0.0.1:8786",
+    "ucx://127.0.0.1:8786",
+    "http://127.0.0.1:8787",
+    "tcp://",
+    "127.0.0.1",
+    "tcp://127.0.0.1:99999",
+    "=cmd|' /C calc'!A0",
+]
 
 
-@pytest.mark.parametrize("address", _SCHEDULERS, ids=["inproc", "tls", "ucx", "http", "no-host", "no-port",
-                                                      "bad-port", "formula"])
+@pytest.mark.parametrize(
+    "address", _SCHEDULERS, ids=["inproc", "tls", "ucx", "http", "no-host", "no-port", "bad-port", "formula"]
+)
 @pytest.mark.parametrize("command", ["sweep", "optimize"])
 def test_i22_scheduler_addresses_name_the_valid_schemes(capsys, command, address):
-    base = (["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx"]
-            if command == "sweep" else ["optimize", "--problem", "bounce_seat"])
+    base = (
+        ["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx"]
+        if command == "sweep"
+        else ["optimize", "--problem", "bounce_seat"]
+    )
     code, _, err = _check(capsys, base + ["--scheduler", address, "--scheduler-timeout", "1"])
     assert code == 2 and "tcp://" in err and "internal error" not in err
 
 
 @pytest.mark.parametrize("timeout", ["0", "-1", "nan", "inf", "1e9"], ids=["zero", "negative", "nan", "inf", "huge"])
 def test_i22_scheduler_timeouts_are_bounded(capsys, timeout):
-    code, _, err = _check(capsys, ["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx",
-                                   "--scheduler", "tcp://127.0.0.1:8786", f"--scheduler-timeout={timeout}"])
+    code, _, err = _check(
+        capsys,
+        [
+            "sweep",
+            "seat_bounce",
+            "--vary",
+            "Kz=7000,8000",
+            "--excitation",
+            "silsoe_approx",
+            "--scheduler",
+            "tcp://127.0.0.1:8786",
+            f"--scheduler-timeout={timeout}",
+        ],
+    )
     assert code == 2 and "must be seconds in (0, 3600]" in err
 
 
-@pytest.mark.parametrize("objective", ["anything", "SEAT", "seat;", "weighted-rms", "=1+1"],
-                         ids=["anything", "upper", "punctuated", "dash", "formula"])
+@pytest.mark.parametrize(
+    "objective",
+    ["anything", "SEAT", "seat;", "weighted-rms", "=1+1"],
+    ids=["anything", "upper", "punctuated", "dash", "formula"],
+)
 def test_i22_front_objectives_are_checked(capsys, objective):
     code, _, err = _check(capsys, ["optimize", "--problem", "bounce_seat", "--pareto", "2", f"--objective={objective}"])
     assert code == 2 and "objective kind must be one of rss_iso, peak_psd, weighted_rms, vdv, seat" in err
 
 
-@pytest.mark.parametrize("study", ["table9.9", "", "thesis2", "statement"], ids=["table9.9", "empty", "thesis2",
-                                                                                  "singular"])
+@pytest.mark.parametrize(
+    "study", ["table9.9", "", "thesis2", "statement"], ids=["table9.9", "empty", "thesis2", "singular"]
+)
 def test_i22_unknown_studies_list_the_bundled_ones(capsys, study):
     code, _, err = _check(capsys, ["identify", study])
     assert code == 2 and "table5.1, table5.2, table5.3, statements, thesis" in err
 
 
-@pytest.mark.parametrize("speed", ["nan", "inf", "-inf", "0", "-3", "1e-300", "31", "1e308"],
-                         ids=["nan", "inf", "-inf", "zero", "negative", "tiny", "fast", "huge"])
+@pytest.mark.parametrize(
+    "speed",
+    ["nan", "inf", "-inf", "0", "-3", "1e-300", "31", "1e308"],
+    ids=["nan", "inf", "-inf", "zero", "negative", "tiny", "fast", "huge"],
+)
 @pytest.mark.parametrize("excitation", ["iso8608_c", "terrain_iso8608_d"])
 def test_i22_speeds_are_bounded(capsys, excitation, speed):
     model = "cab5" if excitation == "iso8608_c" else "tractor_class2"

@@ -9,33 +9,58 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import scipy.stats
+from test_iso2631_1997 import TABLES
 
 import symride
 import symride.cli
 from symride.criteria import iso2631_1997 as iso97
 from symride.criteria.comfort import COMFORT_FACTORS, comfort_reactions
 from symride.criteria.iso2631_1985 import CriterionError
-from symride.criteria.table import (CRITERIA, Criterion, RideQuantities, check_criteria, get_criterion,
-                                    register_criterion, unregister_criterion)
-from symride.design.problems import (Constraint, Objective, ProblemError, ProblemEvaluator, load_problem,
-                                     problem_from_data)
+from symride.criteria.table import (
+    CRITERIA,
+    Criterion,
+    RideQuantities,
+    check_criteria,
+    get_criterion,
+    register_criterion,
+    unregister_criterion,
+)
+from symride.design.problems import (
+    Constraint,
+    Objective,
+    ProblemError,
+    ProblemEvaluator,
+    load_problem,
+    problem_from_data,
+)
 from symride.design.sweep import sweep
 from symride.report.builder import ReportRecipe, write_report
 from symride.report.recipe import RecipeError, load_recipe
 from symride.ride import RideError, assess_ride
-from test_iso2631_1997 import TABLES
 
-AXES_OF = {"vertical": ("Wk", "z"), "longitudinal": ("Wd", "x"), "lateral": ("Wd", "y"), "pitch": ("We", None),
-           "roll": ("We", None)}
+AXES_OF = {
+    "vertical": ("Wk", "z"),
+    "longitudinal": ("Wd", "x"),
+    "lateral": ("Wd", "y"),
+    "pitch": ("We", None),
+    "roll": ("We", None),
+}
 
 
 def quantities(hours=8.0, weighted=None, floor=None, extra=None, histories=None, fs=None) -> RideQuantities:
     """Ride quantities of the axes of *weighted* (or of *histories*), as the ride builds them."""
     axes = list(weighted or histories)
-    return RideQuantities(hours, {a: AXES_OF[a][0] for a in axes}, {a: AXES_OF[a][1] for a in axes},
-                          {a: "rad/s^2" if AXES_OF[a][1] is None else "m/s^2" for a in axes},
-                          dict(weighted or {a: 0.0 for a in axes}), dict(floor or {}), dict(extra or {}),
-                          histories, fs)
+    return RideQuantities(
+        hours,
+        {a: AXES_OF[a][0] for a in axes},
+        {a: AXES_OF[a][1] for a in axes},
+        {a: "rad/s^2" if AXES_OF[a][1] is None else "m/s^2" for a in axes},
+        dict(weighted or {a: 0.0 for a in axes}),
+        dict(floor or {}),
+        dict(extra or {}),
+        histories,
+        fs,
+    )
 
 
 def sine(f0, amplitude, seconds, fs):
@@ -44,6 +69,7 @@ def sine(f0, amplitude, seconds, fs):
 
 
 # ---------------------------------------------------------------- the table and its contract
+
 
 def test_every_bundled_criterion_states_its_contract():
     for c in CRITERIA.values():
@@ -66,38 +92,62 @@ def _variant(**attrs):
     return type("Variant", (_Good,), attrs)
 
 
-@pytest.mark.parametrize("criterion, message", [
-    (object(), "instance (or subclass) of"),
-    (_variant(name="1bad"), "must be an identifier"),
-    (_variant(name="good_one; rm -rf"), "must be an identifier"),
-    (_variant(scope="everywhere"), "scope must be one of axis, ride"),
-    (_variant(needs=frozenset({"video"})), "needs must be a non-empty subset"),
-    (_variant(needs=frozenset()), "needs must be a non-empty subset"),
-    (_variant(unit="{speed}"), "may hold only {acc} and {len}"),
-    (_variant(axes=["vertical"]), "axes must be None or a tuple"),
-    (_variant(name="weighted_rms"), "already in the table"),
-    (_variant(json_key="seat_value"), "JSON key 'seat_value' is criterion 'seat'"),
-], ids=["not-a-criterion", "name-digit", "name-injection", "scope", "needs-unknown", "needs-empty", "unit-field",
-        "axes-list", "duplicate", "json-key-clash"])
+@pytest.mark.parametrize(
+    "criterion, message",
+    [
+        (object(), "instance (or subclass) of"),
+        (_variant(name="1bad"), "must be an identifier"),
+        (_variant(name="good_one; rm -rf"), "must be an identifier"),
+        (_variant(scope="everywhere"), "scope must be one of axis, ride"),
+        (_variant(needs=frozenset({"video"})), "needs must be a non-empty subset"),
+        (_variant(needs=frozenset()), "needs must be a non-empty subset"),
+        (_variant(unit="{speed}"), "may hold only {acc} and {len}"),
+        (_variant(axes=["vertical"]), "axes must be None or a tuple"),
+        (_variant(name="weighted_rms"), "already in the table"),
+        (_variant(json_key="seat_value"), "JSON key 'seat_value' is criterion 'seat'"),
+    ],
+    ids=[
+        "not-a-criterion",
+        "name-digit",
+        "name-injection",
+        "scope",
+        "needs-unknown",
+        "needs-empty",
+        "unit-field",
+        "axes-list",
+        "duplicate",
+        "json-key-clash",
+    ],
+)
 def test_register_refuses_a_bad_definition(criterion, message):
     before = dict(CRITERIA)
-    with pytest.raises(CriterionError, match=message.replace("(", r"\(").replace(")", r"\)")
-                       .replace("{", r"\{").replace("}", r"\}")):
+    with pytest.raises(
+        CriterionError, match=message.replace("(", r"\(").replace(")", r"\)").replace("{", r"\{").replace("}", r"\}")
+    ):
         register_criterion(criterion)
-    assert CRITERIA == before                                       # nothing half-registered
+    assert CRITERIA == before  # nothing half-registered
 
 
 def test_abstract_base_needs_compute():
     class NoCompute(Criterion):
         name = "no_compute"
+
     with pytest.raises(TypeError):
         NoCompute()
 
 
-@pytest.mark.parametrize("value, numeric, message", [
-    ("a string", True, None), (float("nan"), True, None), ([1, 2], True, "not a number"),
-    (True, True, "not a number"), ({"a": 1}, False, "give text or a list of text"), (3.0, False, "give text"),
-], ids=["text-ok", "nan-ok", "list-for-number", "bool-for-number", "dict-verdict", "number-verdict"])
+@pytest.mark.parametrize(
+    "value, numeric, message",
+    [
+        ("a string", True, None),
+        (float("nan"), True, None),
+        ([1, 2], True, "not a number"),
+        (True, True, "not a number"),
+        ({"a": 1}, False, "give text or a list of text"),
+        (3.0, False, "give text"),
+    ],
+    ids=["text-ok", "nan-ok", "list-for-number", "bool-for-number", "dict-verdict", "number-verdict"],
+)
 def test_evaluate_checks_what_compute_returns(value, numeric, message):
     c = _variant(compute=lambda self, q, axis: value, numeric=numeric)()
     q = quantities(weighted={"vertical": 1.0})
@@ -109,17 +159,22 @@ def test_evaluate_checks_what_compute_returns(value, numeric, message):
             c.evaluate(q, "vertical")
 
 
-@pytest.mark.parametrize("error", [ZeroDivisionError("division by zero"), KeyError("lateral"),
-                                   ValueError("math domain error")], ids=["zero-division", "key", "value"])
+@pytest.mark.parametrize(
+    "error",
+    [ZeroDivisionError("division by zero"), KeyError("lateral"), ValueError("math domain error")],
+    ids=["zero-division", "key", "value"],
+)
 def test_a_failing_compute_is_an_error_naming_the_criterion(error):
     def compute(self, q, axis):
         raise error
+
     c = _variant(compute=compute)()
     with pytest.raises(CriterionError, match=f"criterion 'good_one' failed on axis 'vertical': {type(error).__name__}"):
         c.evaluate(quantities(weighted={"vertical": 1.0}), "vertical")
 
 
 # ---------------------------------------------------------------- frequency-domain weighting of time histories
+
 
 @pytest.mark.parametrize("name", list(TABLES))
 def test_frequency_domain_weighting_matches_the_standards_tables(name):
@@ -133,17 +188,24 @@ def test_frequency_domain_weighting_matches_the_standards_tables(name):
         assert amplitude == pytest.approx(value / 1000, rel=max(0.01, 0.5 / value)), f"{name} at {f0} Hz"
 
 
-@pytest.mark.parametrize("x, fs, message", [
-    (np.ones((3, 3)), 64.0, "1-D array"), (np.ones(1), 64.0, "at least 2"), (np.array([1.0, np.nan, 2.0]), 64.0,
-                                                                             "non-finite"),
-    (np.ones(10), 0.0, "sampling rate"), (np.ones(10), float("inf"), "sampling rate"),
-], ids=["2d", "one-sample", "nan", "fs-zero", "fs-inf"])
+@pytest.mark.parametrize(
+    "x, fs, message",
+    [
+        (np.ones((3, 3)), 64.0, "1-D array"),
+        (np.ones(1), 64.0, "at least 2"),
+        (np.array([1.0, np.nan, 2.0]), 64.0, "non-finite"),
+        (np.ones(10), 0.0, "sampling rate"),
+        (np.ones(10), float("inf"), "sampling rate"),
+    ],
+    ids=["2d", "one-sample", "nan", "fs-zero", "fs-inf"],
+)
 def test_frequency_domain_weighting_refuses_bad_records(x, fs, message):
     with pytest.raises(CriterionError, match=message):
         iso97.weight_in_frequency_domain("Wk", x, fs)
 
 
 # ---------------------------------------------------------------- MSDV (Wf)
+
 
 def test_wf_peaks_near_0_16_hz_at_about_one():
     f = np.geomspace(0.05, 1.0, 20001)
@@ -155,7 +217,7 @@ def test_wf_peaks_near_0_16_hz_at_about_one():
 def test_msdv_of_a_sinusoid_at_the_wf_peak(hours):
     """MSDV = |Wf(f0)| a sqrt(T/2) for a sinusoid of amplitude a over T seconds: from its PSD (a narrow band
     holding a^2/2, as the ride integrates) and from the weighted time history."""
-    a, f0 = 1.5, 0.16                                             # Table 3: Wf(0.16 Hz) = 1.006
+    a, f0 = 1.5, 0.16  # Table 3: Wf(0.16 Hz) = 1.006
     T = hours * 3600
     expected = 1.006 * a * math.sqrt(T / 2)
     f = np.linspace(f0 - 1e-4, f0 + 1e-4, 201)
@@ -176,8 +238,12 @@ def test_msdv_applies_to_the_vertical_axis_only():
 
 # ---------------------------------------------------------------- VDV, MTVV, crest factor of time histories
 
-@pytest.mark.parametrize("f0, axis", [(4.0, "vertical"), (1.0, "longitudinal"), (8.0, "vertical"),
-                                      (0.5, "roll")], ids=["4Hz-z", "1Hz-x", "8Hz-z", "0.5Hz-roll"])
+
+@pytest.mark.parametrize(
+    "f0, axis",
+    [(4.0, "vertical"), (1.0, "longitudinal"), (8.0, "vertical"), (0.5, "roll")],
+    ids=["4Hz-z", "1Hz-x", "8Hz-z", "0.5Hz-roll"],
+)
 def test_vdv_of_a_sinusoid(f0, axis):
     """VDV = b (3T/8)^(1/4) for a weighted sinusoid of amplitude b = |W(f0)| a over the exposure T."""
     fs, seconds, a = 128.0, 100.0, 2.0
@@ -185,7 +251,7 @@ def test_vdv_of_a_sinusoid(f0, axis):
     b = abs(iso97.weighting_response(wname, [f0])[0]) * a
     q = quantities(seconds / 3600, histories={axis: sine(f0, a, seconds, fs)}, fs=fs)
     assert get_criterion("vdv_history").evaluate(q, axis) == pytest.approx(b * (3 * seconds / 8) ** 0.25, rel=1e-6)
-    day = replace(q, hours=8.0)                                # the day: T / T_sim repetitions of the record
+    day = replace(q, hours=8.0)  # the day: T / T_sim repetitions of the record
     assert get_criterion("vdv_history").evaluate(day, axis) == pytest.approx(b * (3 * 28800 / 8) ** 0.25, rel=1e-6)
     assert get_criterion("crest_factor").evaluate(q, axis) == pytest.approx(math.sqrt(2), rel=2e-3)
     assert get_criterion("mtvv").evaluate(q, axis) == pytest.approx(b / math.sqrt(2), rel=1e-3)
@@ -196,7 +262,7 @@ def test_mtvv_of_a_rectangular_burst(burst_s):
     """A burst of constant level c lasting tau in silence: the 1 s running rms peaks at c sqrt(min(tau, 1))."""
     fs, c = 200.0, 3.0
     x = np.zeros(int(60 * fs))
-    x[int(20 * fs):int((20 + burst_s) * fs)] = c
+    x[int(20 * fs) : int((20 + burst_s) * fs)] = c
     assert iso97.mtvv(x, fs) == pytest.approx(c * math.sqrt(min(burst_s, 1.0)), rel=1e-9)
 
 
@@ -207,12 +273,13 @@ def test_mtvv_of_a_weighted_sine_burst(burst_s):
     fs, a = 256.0, 2.0
     x = np.zeros(int(60 * fs))
     n0, n = int(20 * fs), int(burst_s * fs)
-    x[n0:n0 + n] = sine(8.0, a, burst_s, fs)
+    x[n0 : n0 + n] = sine(8.0, a, burst_s, fs)
     q = quantities(1.0, histories={"vertical": x}, fs=fs)
     b = abs(iso97.weighting_response("Wk", [8.0])[0]) * a
     assert get_criterion("mtvv").evaluate(q, "vertical") == pytest.approx(b / math.sqrt(2), rel=0.02)
-    assert iso97.rms(q.weighted_history("vertical")) == pytest.approx(b / math.sqrt(2) * math.sqrt(burst_s / 60),
-                                                                      rel=0.02)
+    assert iso97.rms(q.weighted_history("vertical")) == pytest.approx(
+        b / math.sqrt(2) * math.sqrt(burst_s / 60), rel=0.02
+    )
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3], ids=lambda s: f"seed{s}")
@@ -235,32 +302,40 @@ def test_time_history_criteria_are_none_without_a_history():
 
 # ---------------------------------------------------------------- ISO 2631-1 Annex C comfort
 
-@pytest.mark.parametrize("a_v, expected", [
-    (0.0, ["not uncomfortable"]),
-    (0.3149, ["not uncomfortable"]),
-    (0.315, ["a little uncomfortable"]),
-    (0.4999, ["a little uncomfortable"]),
-    (0.5, ["a little uncomfortable", "fairly uncomfortable"]),
-    (0.63, ["a little uncomfortable", "fairly uncomfortable"]),
-    (0.6301, ["fairly uncomfortable"]),
-    (0.8, ["fairly uncomfortable", "uncomfortable"]),
-    (1.0, ["fairly uncomfortable", "uncomfortable"]),
-    (1.0001, ["uncomfortable"]),
-    (1.25, ["uncomfortable", "very uncomfortable"]),
-    (1.6, ["uncomfortable", "very uncomfortable"]),
-    (1.6001, ["very uncomfortable"]),
-    (2.0, ["very uncomfortable"]),
-    (2.0001, ["very uncomfortable", "extremely uncomfortable"]),
-    (2.5, ["very uncomfortable", "extremely uncomfortable"]),
-    (2.5001, ["extremely uncomfortable"]),
-    (40.0, ["extremely uncomfortable"]),
-], ids=lambda v: f"{v}" if isinstance(v, float) else "")
+
+@pytest.mark.parametrize(
+    "a_v, expected",
+    [
+        (0.0, ["not uncomfortable"]),
+        (0.3149, ["not uncomfortable"]),
+        (0.315, ["a little uncomfortable"]),
+        (0.4999, ["a little uncomfortable"]),
+        (0.5, ["a little uncomfortable", "fairly uncomfortable"]),
+        (0.63, ["a little uncomfortable", "fairly uncomfortable"]),
+        (0.6301, ["fairly uncomfortable"]),
+        (0.8, ["fairly uncomfortable", "uncomfortable"]),
+        (1.0, ["fairly uncomfortable", "uncomfortable"]),
+        (1.0001, ["uncomfortable"]),
+        (1.25, ["uncomfortable", "very uncomfortable"]),
+        (1.6, ["uncomfortable", "very uncomfortable"]),
+        (1.6001, ["very uncomfortable"]),
+        (2.0, ["very uncomfortable"]),
+        (2.0001, ["very uncomfortable", "extremely uncomfortable"]),
+        (2.5, ["very uncomfortable", "extremely uncomfortable"]),
+        (2.5001, ["extremely uncomfortable"]),
+        (40.0, ["extremely uncomfortable"]),
+    ],
+    ids=lambda v: f"{v}" if isinstance(v, float) else "",
+)
 def test_annex_c_reactions_at_the_band_edges(a_v, expected):
     assert comfort_reactions(a_v) == expected
 
 
-@pytest.mark.parametrize("value", [-0.1, float("nan"), float("inf"), "1.0", True, None],
-                         ids=["negative", "nan", "inf", "text", "bool", "none"])
+@pytest.mark.parametrize(
+    "value",
+    [-0.1, float("nan"), float("inf"), "1.0", True, None],
+    ids=["negative", "nan", "inf", "text", "bool", "none"],
+)
 def test_annex_c_refuses_a_non_value(value):
     with pytest.raises(CriterionError, match="finite number >= 0"):
         comfort_reactions(value)
@@ -277,6 +352,7 @@ def test_comfort_total_value_uses_the_comfort_factors_not_the_health_ones():
 
 
 # ---------------------------------------------------------------- a criterion registered from outside the package
+
 
 class A8ActionRatio(Criterion):
     """Daily exposure A(8) = k a_w sqrt(T / 8 h) over the EU exposure action value 0.5 m/s^2 (Directive
@@ -316,8 +392,13 @@ def test_outside_criterion_through_assess_ride(outside, seat):
 
 
 def test_outside_criterion_through_a_sweep(outside):
-    s = sweep("seat_bounce", "thesis_fit", vary={"Kz": [7000.0, 10000.0]}, n_freq=100,
-              criteria=["a8_action_ratio", "weighted_rms"])
+    s = sweep(
+        "seat_bounce",
+        "thesis_fit",
+        vary={"Kz": [7000.0, 10000.0]},
+        n_freq=100,
+        criteria=["a8_action_ratio", "weighted_rms"],
+    )
     assert np.allclose(s.column("vertical.a8_action_ratio"), 2 * s.column("vertical.weighted_rms"), rtol=1e-12)
     assert "vertical.a8_action_ratio" in s.to_csv().splitlines()[0]
 
@@ -325,11 +406,14 @@ def test_outside_criterion_through_a_sweep(outside):
 def test_outside_criterion_as_a_problem_objective_and_constraint(outside):
     p = load_problem("bounce_seat")
     x = {k: (lo + hi) / 2 for k, (lo, hi) in p.variables.items()}
-    mine = replace(p, objective=Objective("a8_action_ratio", "vertical"),
-                   constraints=(Constraint("a8_action_ratio", "vertical", max=10.0),))
+    mine = replace(
+        p,
+        objective=Objective("a8_action_ratio", "vertical"),
+        constraints=(Constraint("a8_action_ratio", "vertical", max=10.0),),
+    )
     reference = replace(p, objective=Objective("weighted_rms", "vertical"), constraints=())
     e, ref = ProblemEvaluator(mine)(x), ProblemEvaluator(reference)(x)
-    assert e.objective == pytest.approx(2 * ref.objective, rel=1e-12)     # hours 8: A(8) = a_w
+    assert e.objective == pytest.approx(2 * ref.objective, rel=1e-12)  # hours 8: A(8) = a_w
     assert e.constraints[0]["value"] == e.objective and e.constraints[0]["g"] == pytest.approx(1 - e.objective / 10)
     assert mine.objective.unit == "-"
 
@@ -339,7 +423,7 @@ class HostileText(Criterion):
 
     name = "hostile_text"
     title = "<script>alert('title')</script>"
-    source = "=HYPERLINK(\"http://x\")"
+    source = '=HYPERLINK("http://x")'
     unit = "-"
     scope = "ride"
     numeric = False
@@ -363,7 +447,8 @@ def test_outside_criterion_in_the_report(outside, hostile, seat, tmp_path):
     data = json.loads((tmp_path / "r" / "report.json").read_text())
     ride = data["variants"][0]["rides"][0]
     assert ride["axes"]["vertical"]["a8_action_ratio"] == pytest.approx(
-        2 * ride["axes"]["vertical"]["weighted_rms_1997"], rel=1e-12)
+        2 * ride["axes"]["vertical"]["weighted_rms_1997"], rel=1e-12
+    )
     html = (tmp_path / "r" / "seat_bounce.html").read_text()
     csv = (tmp_path / "r" / "seat_bounce-criteria.csv").read_text()
     assert "a8_action_ratio" in html and "a8_action_ratio,vertical," in csv
@@ -372,20 +457,37 @@ def test_outside_criterion_in_the_report(outside, hostile, seat, tmp_path):
 
 
 def test_outside_criterion_in_the_cli_json(outside, capsys):
-    assert symride.cli.main(["ride", "seat_bounce", "--excitation", "thesis_fit", "--json",
-                             "--criteria", "a8_action_ratio,weighted_rms"]) == 0
+    assert (
+        symride.cli.main(
+            [
+                "ride",
+                "seat_bounce",
+                "--excitation",
+                "thesis_fit",
+                "--json",
+                "--criteria",
+                "a8_action_ratio,weighted_rms",
+            ]
+        )
+        == 0
+    )
     d = json.loads(capsys.readouterr().out)
     assert d["axes"]["vertical"]["a8_action_ratio"] == pytest.approx(2 * d["axes"]["vertical"]["weighted_rms_1997"])
-    assert list(d["criteria"]) == ["a8_action_ratio", "weighted_rms"]             # in the order asked
+    assert list(d["criteria"]) == ["a8_action_ratio", "weighted_rms"]  # in the order asked
     assert symride.cli.main(["criteria", "--json"]) == 0
     assert "a8_action_ratio" in [c["name"] for c in json.loads(capsys.readouterr().out)["criteria"]]
 
 
 # ---------------------------------------------------------------- an unknown criterion refused in every layer
 
+
 def _problem_data(kind_objective="weighted_rms", constraint=None):
-    data = {"name": "p", "model": "seat_bounce", "variables": {"Kz": [5000.0, 9000.0]},
-            "objective": {"kind": kind_objective, "axis": "vertical"}}
+    data = {
+        "name": "p",
+        "model": "seat_bounce",
+        "variables": {"Kz": [5000.0, 9000.0]},
+        "objective": {"kind": kind_objective, "axis": "vertical"},
+    }
     if constraint:
         data["constraints"] = [constraint]
     return data
@@ -401,13 +503,15 @@ LAYERS = {
     "table": lambda tmp: get_criterion("no_such_criterion"),
     "check": lambda tmp: check_criteria(["msdv", "no_such_criterion"]),
     "assess_ride": lambda tmp: assess_ride(symride.load("seat_bounce"), "thesis_fit", criteria=["no_such_criterion"]),
-    "result": lambda tmp: assess_ride(symride.load("seat_bounce"), "thesis_fit",
-                                      criteria=["msdv"]).criterion("no_such_criterion"),
+    "result": lambda tmp: assess_ride(symride.load("seat_bounce"), "thesis_fit", criteria=["msdv"]).criterion(
+        "no_such_criterion"
+    ),
     "sweep": lambda tmp: sweep("seat_bounce", "thesis_fit", vary={"Kz": [7000.0]}, criteria=["no_such_criterion"]),
     "objective": lambda tmp: Objective("no_such_criterion", "vertical"),
     "problem-file-objective": lambda tmp: problem_from_data(_problem_data("no_such_criterion")),
     "problem-file-constraint": lambda tmp: problem_from_data(
-        _problem_data(constraint={"kind": "no_such_criterion", "axis": "vertical", "max": 1.0})),
+        _problem_data(constraint={"kind": "no_such_criterion", "axis": "vertical", "max": 1.0})
+    ),
     "constraint": lambda tmp: Constraint("no_such_criterion", "vertical", max=1.0),
     "recipe": lambda tmp: ReportRecipe(criteria=("no_such_criterion",)),
     "recipe-file": _recipe_file,
@@ -422,37 +526,67 @@ def test_unknown_criterion_refused(layer, tmp_path):
     assert "no_such_criterion" in message and "msdv" in message and "weighted_rms" in message
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["ride", "seat_bounce", "--excitation", "thesis_fit", "--criteria", "no_such_criterion"], "no_such_criterion"),
-    (["ride", "seat_bounce", "--excitation", "thesis_fit", "--criteria", " , "], "--criteria takes names"),
-    (["ride", "seat_bounce", "--excitation", "iso8608_c", "--speeds", "1,2", "--criteria", "msdv"], "not --speeds"),
-], ids=["unknown", "empty", "with-speeds"])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["ride", "seat_bounce", "--excitation", "thesis_fit", "--criteria", "no_such_criterion"], "no_such_criterion"),
+        (["ride", "seat_bounce", "--excitation", "thesis_fit", "--criteria", " , "], "--criteria takes names"),
+        (["ride", "seat_bounce", "--excitation", "iso8608_c", "--speeds", "1,2", "--criteria", "msdv"], "not --speeds"),
+    ],
+    ids=["unknown", "empty", "with-speeds"],
+)
 def test_cli_refuses_bad_criteria(argv, message, capsys):
     assert symride.cli.main(argv) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and message in captured.err and captured.err.startswith("symride: error:")
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda: sweep("seat_bounce", "thesis_fit", vary={"Kz": [7000.0]}, criteria=["health"]), "a verdict"),
-    (lambda: sweep("seat_bounce", "thesis_fit", vary={"Kz": [7000.0]}, criteria=["mtvv"]), "needs a time history"),
-    (lambda: Objective("mtvv", "vertical"), "needs a time history"),
-    (lambda: Objective("comfort_reactions"), "is a verdict"),
-    (lambda: Objective("msdv", "roll"), "applies to the vertical axis"),
-    (lambda: Objective("comfort", "vertical"), "value of the whole ride"),
-    (lambda: Objective("seat"), "reads an operator axis"),
-    (lambda: problem_from_data({**_problem_data(), "objective": {"kind": "comfort", "axis": "vertical"}}),
-     "value of the whole ride"),
-    (lambda: problem_from_data(_problem_data(constraint={"kind": "msdv", "link": "suspension", "axis": "vertical",
-                                                         "max": 1.0})), "not a link"),
-    (lambda: ProblemEvaluator(replace(load_problem("pitch_bounce_isolator"),
-                                      constraints=(Constraint("msdv", "pitch", max=1.0),)), {"Ke": 5e4}),
-     "unknown target 'pitch' .valid: vertical"),
-    (lambda: problem_from_data(_problem_data(constraint={"kind": "msdv", "axis": "lateral", "max": 1.0})),
-     "applies to the vertical axis"),
-], ids=["sweep-verdict", "sweep-history", "objective-history", "objective-verdict", "objective-wrong-axis",
-        "objective-ride-with-axis", "objective-axis-missing", "file-ride-with-axis", "constraint-on-a-link",
-        "python-constraint-wrong-axis", "file-constraint-wrong-axis"])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: sweep("seat_bounce", "thesis_fit", vary={"Kz": [7000.0]}, criteria=["health"]), "a verdict"),
+        (lambda: sweep("seat_bounce", "thesis_fit", vary={"Kz": [7000.0]}, criteria=["mtvv"]), "needs a time history"),
+        (lambda: Objective("mtvv", "vertical"), "needs a time history"),
+        (lambda: Objective("comfort_reactions"), "is a verdict"),
+        (lambda: Objective("msdv", "roll"), "applies to the vertical axis"),
+        (lambda: Objective("comfort", "vertical"), "value of the whole ride"),
+        (lambda: Objective("seat"), "reads an operator axis"),
+        (
+            lambda: problem_from_data({**_problem_data(), "objective": {"kind": "comfort", "axis": "vertical"}}),
+            "value of the whole ride",
+        ),
+        (
+            lambda: problem_from_data(
+                _problem_data(constraint={"kind": "msdv", "link": "suspension", "axis": "vertical", "max": 1.0})
+            ),
+            "not a link",
+        ),
+        (
+            lambda: ProblemEvaluator(
+                replace(load_problem("pitch_bounce_isolator"), constraints=(Constraint("msdv", "pitch", max=1.0),)),
+                {"Ke": 5e4},
+            ),
+            "unknown target 'pitch' .valid: vertical",
+        ),
+        (
+            lambda: problem_from_data(_problem_data(constraint={"kind": "msdv", "axis": "lateral", "max": 1.0})),
+            "applies to the vertical axis",
+        ),
+    ],
+    ids=[
+        "sweep-verdict",
+        "sweep-history",
+        "objective-history",
+        "objective-verdict",
+        "objective-wrong-axis",
+        "objective-ride-with-axis",
+        "objective-axis-missing",
+        "file-ride-with-axis",
+        "constraint-on-a-link",
+        "python-constraint-wrong-axis",
+        "file-constraint-wrong-axis",
+    ],
+)
 def test_a_criterion_where_it_cannot_be_used_is_refused(call, message):
     with pytest.raises((CriterionError, ProblemError), match=message):
         call()

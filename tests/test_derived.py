@@ -18,15 +18,14 @@ import pytest
 from numpy.testing import assert_allclose
 
 import symride
+from conftest import one_dof_model_text
 from symride import codegen, numeric
 from symride._derived import DerivedCache
 from symride.nonlinear import eqlin
 from symride.nonlinear.single_link import reference_damping
 
-from conftest import one_dof_model_text
-
 M, K, C, F = 80.0, 8000.0, 400.0, 50.0
-FREQS = np.geomspace(0.1, 10.0, 60)          # >= 8 frequencies: the modal expansion answers
+FREQS = np.geomspace(0.1, 10.0, 60)  # >= 8 frequencies: the modal expansion answers
 
 
 class Owner:
@@ -43,8 +42,9 @@ def load_seat(folder):
     """A fresh 1-DOF seat (mass, spring, damper and a Coulomb slide), loaded from its own file (not the one
     the registry kept from an earlier test)."""
     path = folder / "seat.toml"
-    path.write_text(one_dof_model_text({"nominal": {"M": M, "K": K, "C": C, "F": F}}, name="cached_seat",
-                                       friction=True))
+    path.write_text(
+        one_dof_model_text({"nominal": {"M": M, "K": K, "C": C, "F": F}}, name="cached_seat", friction=True)
+    )
     symride.clear_cache()
     return symride.load(str(path))
 
@@ -79,16 +79,17 @@ def test_an_entry_goes_with_its_owner():
     assert len(cache) == 0 and ref() is None
 
 
-@pytest.mark.parametrize(("maxsize", "owners"), [(1, 2), (3, 10), (4, 4)], ids=["one-of-two", "three-of-ten",
-                                                                               "exactly-full"])
+@pytest.mark.parametrize(
+    ("maxsize", "owners"), [(1, 2), (3, 10), (4, 4)], ids=["one-of-two", "three-of-ten", "exactly-full"]
+)
 def test_the_cache_holds_at_most_maxsize_owners_oldest_out(maxsize, owners):
     cache = DerivedCache("test values", maxsize=maxsize)
     alive = [Owner() for _ in range(owners)]
     for o in alive:
         cache.get(o, object)
     assert len(cache) == min(maxsize, owners)
-    assert all(cache.peek(o) is None for o in alive[:owners - maxsize])
-    assert all(cache.peek(o) is not None for o in alive[owners - maxsize:])
+    assert all(cache.peek(o) is None for o in alive[: owners - maxsize])
+    assert all(cache.peek(o) is not None for o in alive[owners - maxsize :])
 
 
 def test_an_owner_holds_at_most_max_keys_entries_oldest_out():
@@ -105,8 +106,9 @@ def test_replace_puts_a_new_value_in():
     assert cache.get(owner, lambda: "rebuilt") == "wide" and cache.builds == 1
 
 
-@pytest.mark.parametrize(("maxsize", "max_keys"), [(0, 1), (1, 0), (-5, 10)], ids=["maxsize-0", "max-keys-0",
-                                                                                   "negative"])
+@pytest.mark.parametrize(
+    ("maxsize", "max_keys"), [(0, 1), (1, 0), (-5, 10)], ids=["maxsize-0", "max-keys-0", "negative"]
+)
 def test_bounds_below_one_are_refused_naming_the_cache(maxsize, max_keys):
     with pytest.raises(ValueError, match="cache of my values: maxsize and max_keys must be >= 1"):
         DerivedCache("my values", maxsize=maxsize, max_keys=max_keys)
@@ -117,7 +119,7 @@ def test_threads_building_one_entry_at_once_all_get_the_first_stored():
     got = []
 
     def build():
-        barrier.wait(timeout=10)              # every thread is inside build(): none found an entry
+        barrier.wait(timeout=10)  # every thread is inside build(): none found an entry
         return object()
 
     threads = [threading.Thread(target=lambda: got.append(cache.get(owner, build))) for _ in range(4)]
@@ -145,7 +147,7 @@ def test_a_forked_child_is_not_stuck_on_a_lock_another_thread_held():
     held.wait(timeout=10)
     try:
         pid = os.fork()
-        if pid == 0:                                  # the child: its copy of the lock was held
+        if pid == 0:  # the child: its copy of the lock was held
             signal.alarm(10)
             os._exit(0 if cache.get(owner, lambda: 2.0) == 1.0 else 3)
         deadline = time.monotonic() + 30
@@ -174,8 +176,20 @@ def test_a_model_is_compiled_once_and_nothing_is_written_into_it(seat, monkeypat
     nums = [seat.numeric("nominal"), seat.numeric("nominal", K=9000.0), seat.numeric("nominal")]
     assert made == [seat.symbolic] and codegen.compile_model(seat.symbolic) is codegen.compile_model(seat.symbolic)
     assert not any(isinstance(v, codegen.CompiledModel) for v in vars(seat.symbolic).values())
-    assert set(vars(seat.symbolic)) - before <= {"M", "C", "K", "Cf", "Kf", "G", "G0", "linear_equations",
-                                                 "_coefficients", "_rates", "_kinematic_symbols", "_linear_cache"}
+    assert set(vars(seat.symbolic)) - before <= {
+        "M",
+        "C",
+        "K",
+        "Cf",
+        "Kf",
+        "G",
+        "G0",
+        "linear_equations",
+        "_coefficients",
+        "_rates",
+        "_kinematic_symbols",
+        "_linear_cache",
+    }
     assert float(nums[1].K[0, 0]) == 9000.0 and float(nums[2].K[0, 0]) == K
 
 
@@ -184,7 +198,7 @@ def test_nonlinear_links_are_built_once_per_numeric_model(seat):
     before = eqlin.LINKS.builds
     first = eqlin.nonlinear_links(num)
     assert eqlin.nonlinear_links(num) is first and eqlin.LINKS.builds == before + 1
-    assert list(first.lock_force) == [F]                 # the friction force that holds the link
+    assert list(first.lock_force) == [F]  # the friction force that holds the link
 
 
 def test_compiled_and_derived_values_go_with_their_models(tmp_path):
@@ -193,14 +207,17 @@ def test_compiled_and_derived_values_go_with_their_models(tmp_path):
     num.frequency_response(FREQS)
     eqlin.nonlinear_links(num)
     refs = [weakref.ref(seat.symbolic), weakref.ref(num)]
-    symride.clear_cache()                             # the registry's load cache held the model
+    symride.clear_cache()  # the registry's load cache held the model
     del seat, num
     gc.collect()
-    assert [r() for r in refs] == [None, None]        # no cached value kept its model alive
+    assert [r() for r in refs] == [None, None]  # no cached value kept its model alive
 
 
-@pytest.mark.parametrize(("dc", "dk"), [(0.0, 0.0), (250.0, 0.0), (0.0, 3000.0), (600.0, -2000.0), (0.0, 8e5)],
-                         ids=["nothing-added", "damping", "stiffness", "both", "hundred-times-stiffer"])
+@pytest.mark.parametrize(
+    ("dc", "dk"),
+    [(0.0, 0.0), (250.0, 0.0), (0.0, 3000.0), (600.0, -2000.0), (0.0, 8e5)],
+    ids=["nothing-added", "damping", "stiffness", "both", "hundred-times-stiffer"],
+)
 def test_with_link_coefficients_gives_a_model_with_its_own_results(seat, dc, dk):
     num = seat.numeric("nominal")
     assert_allclose(num.frequency_response(FREQS)[:, 0, 0], closed_form(FREQS, M, K, C), rtol=1e-10)
@@ -208,7 +225,7 @@ def test_with_link_coefficients_gives_a_model_with_its_own_results(seat, dc, dk)
     links = eqlin.nonlinear_links(num)
     lin = num.with_link_coefficients({"suspension": dc}, {"suspension": dk})
     assert_allclose(lin.frequency_response(FREQS)[:, 0, 0], closed_form(FREQS, M, K + dk, C + dc), rtol=1e-10)
-    wide = np.geomspace(0.01, 100.0, 80)              # past the checked range: the expansion is widened
+    wide = np.geomspace(0.01, 100.0, 80)  # past the checked range: the expansion is widened
     assert_allclose(lin.frequency_response(wide)[:, 0, 0], closed_form(wide, M, K + dk, C + dc), rtol=1e-10)
     assert numeric.MODAL_BASES.peek(lin) is not numeric.MODAL_BASES.peek(num)
     assert reference_damping(lin) == pytest.approx(0.2 * math.sqrt((K + dk) * M) + 1e-9, rel=1e-14)
@@ -228,28 +245,33 @@ def test_pickles_carry_no_cache_and_give_the_same_numbers(seat):
         data = pickle.dumps(obj)
         for name in (b"CompiledModel", b"ModalBasis", b"NonlinearLinks", b"_lambdifygenerated", b"_linear_cache"):
             assert name not in data, (type(obj).__name__, name)
-    assert len(pickle.dumps(num)) == bare             # analyses grew nothing that ships
+    assert len(pickle.dumps(num)) == bare  # analyses grew nothing that ships
     copy = pickle.loads(pickle.dumps(num))
     assert numeric.MODAL_BASES.peek(copy) is None
     assert np.array_equal(copy.frequency_response(FREQS), H)
     model = pickle.loads(pickle.dumps(seat))
-    assert np.array_equal(model.numeric("nominal", C=2 * C).frequency_response(FREQS)[:, 0, 0],
-                          seat.numeric("nominal", C=2 * C).frequency_response(FREQS)[:, 0, 0])
+    assert np.array_equal(
+        model.numeric("nominal", C=2 * C).frequency_response(FREQS)[:, 0, 0],
+        seat.numeric("nominal", C=2 * C).frequency_response(FREQS)[:, 0, 0],
+    )
 
 
 def test_a_pickled_model_runs_in_another_process(seat):
     """What a worker process gets: the pickled model, which it compiles once into its own caches."""
-    code = ("import json, pickle, sys\nimport numpy as np\nfrom symride import codegen\n"
-            "model = pickle.loads(sys.stdin.buffer.read())\n"
-            f"H = [model.numeric('nominal', K=k).frequency_response(np.array({FREQS.tolist()!r}))[:, 0, 0]"
-            " for k in (8000.0, 12000.0)]\n"
-            "print(json.dumps({'builds': codegen.COMPILED.builds, 're': [h.real.tolist() for h in H],"
-            " 'im': [h.imag.tolist() for h in H]}))\n")
+    code = (
+        "import json, pickle, sys\nimport numpy as np\nfrom symride import codegen\n"
+        "model = pickle.loads(sys.stdin.buffer.read())\n"
+        f"H = [model.numeric('nominal', K=k).frequency_response(np.array({FREQS.tolist()!r}))[:, 0, 0]"
+        " for k in (8000.0, 12000.0)]\n"
+        "print(json.dumps({'builds': codegen.COMPILED.builds, 're': [h.real.tolist() for h in H],"
+        " 'im': [h.imag.tolist() for h in H]}))\n"
+    )
     proc = subprocess.run([sys.executable, "-c", code], input=pickle.dumps(seat), capture_output=True, timeout=120)
     assert proc.returncode == 0, proc.stderr.decode()[-2000:]
     out = json.loads(proc.stdout)
     assert out["builds"] == 1
     for k, re, im in zip((8000.0, 12000.0), out["re"], out["im"]):
-        assert np.array_equal(np.array(re) + 1j * np.array(im),
-                              seat.numeric("nominal", K=k).frequency_response(FREQS)[:, 0, 0])
+        assert np.array_equal(
+            np.array(re) + 1j * np.array(im), seat.numeric("nominal", K=k).frequency_response(FREQS)[:, 0, 0]
+        )
         assert_allclose(np.array(re) + 1j * np.array(im), closed_form(FREQS, M, k, C), rtol=1e-10)

@@ -20,9 +20,9 @@ from pathlib import Path
 import pytest
 
 import symride
+from conftest import script_module
 from symride.criteria.table import CRITERIA
 from symride.design.optimizers import OPTIMIZERS
-from conftest import script_module
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = sorted((ROOT / "docs").glob("*.md"))
@@ -46,8 +46,9 @@ def quick_start() -> list[str]:
 def _run_bash(code: str, cwd: Path) -> None:
     scripts = Path(sys.executable).parent
     env = dict(os.environ, PATH=f"{scripts}{os.pathsep}{os.environ.get('PATH', '')}")
-    proc = subprocess.run(["bash", "-euo", "pipefail", "-c", code], cwd=cwd, env=env, capture_output=True,
-                          text=True, timeout=600)
+    proc = subprocess.run(
+        ["bash", "-euo", "pipefail", "-c", code], cwd=cwd, env=env, capture_output=True, text=True, timeout=600
+    )
     assert proc.returncode == 0, f"{code}\n--- stderr:\n{proc.stderr}"
     assert "Traceback" not in proc.stderr
 
@@ -58,7 +59,7 @@ def _run_doctest(code: str, namespace: dict, name: str) -> None:
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     out = []
     runner.run(test, out=out.append, clear_globs=False)
-    namespace.update(test.globs)             # DocTest runs on a copy: what a block defines, the next one sees
+    namespace.update(test.globs)  # DocTest runs on a copy: what a block defines, the next one sees
     assert runner.failures == 0, "".join(out)
 
 
@@ -87,7 +88,7 @@ def test_every_code_block_runs(path, tmp_path, monkeypatch, registries_restored)
             assert "/" not in name and name.endswith(".toml"), name
             (tmp_path / name).write_text(body, encoding="utf-8")
         elif lang == "bash" and body in quick_start():
-            continue                                        # installs: run by .ci/run, checked below
+            continue  # installs: run by .ci/run, checked below
         elif lang == "bash":
             _run_bash(body, tmp_path)
             ran += 1
@@ -115,13 +116,14 @@ def test_install_commands_are_the_readme_quick_start():
 
 def test_api_reference_is_generated_from_the_current_docstrings():
     api_reference = script_module("api_reference")
-    assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == api_reference.render(), \
+    assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == api_reference.render(), (
         "docs/api.md is stale: run python tools/api_reference.py"
+    )
     text = api_reference.render()
     for name in symride.__all__:
         if not name.startswith("_"):
             assert f"`{name}" in text, name
-    for method in ("modes", "response", "output_psd", "state_space"):   # what users call on a numeric model
+    for method in ("modes", "response", "output_psd", "state_space"):  # what users call on a numeric model
         assert f"#### `NumericModel.{method}`" in text, method
 
 
@@ -150,15 +152,19 @@ def same_up_to_last_digit(committed: str, generated: str) -> list[str]:
     return out
 
 
-@pytest.mark.parametrize(("committed", "generated", "agree"), [
-    ("| 0.437 | 1.11 |", "| 0.437 | 1.12 |", True),
-    ("| 0.437 | 1.11 |", "| 0.437 | 1.13 |", False),
-    ("| 2.5e-03 |", "| 2.6e-03 |", True),
-    ("| 2.5e-03 |", "| 2.5e-02 |", False),
-    ("a 1.11 b", "c 1.11 b", False),
-    ("| 12 |", "| 13 |", True),
-    ("| 12 |", "| 12 | 4 |", False),
-], ids=["last-digit", "two-units", "exponent-last-digit", "exponent-moved", "text", "integer", "count"])
+@pytest.mark.parametrize(
+    ("committed", "generated", "agree"),
+    [
+        ("| 0.437 | 1.11 |", "| 0.437 | 1.12 |", True),
+        ("| 0.437 | 1.11 |", "| 0.437 | 1.13 |", False),
+        ("| 2.5e-03 |", "| 2.6e-03 |", True),
+        ("| 2.5e-03 |", "| 2.5e-02 |", False),
+        ("a 1.11 b", "c 1.11 b", False),
+        ("| 12 |", "| 13 |", True),
+        ("| 12 |", "| 12 | 4 |", False),
+    ],
+    ids=["last-digit", "two-units", "exponent-last-digit", "exponent-moved", "text", "integer", "count"],
+)
 def test_study_pages_compare_up_to_the_last_printed_digit(committed, generated, agree):
     assert (same_up_to_last_digit(committed, generated) == []) is agree
 
@@ -167,8 +173,9 @@ def test_study_pages_compare_up_to_the_last_printed_digit(committed, generated, 
 @pytest.mark.parametrize("study", ["chain_study", "biodynamic_study"])
 def test_a_study_page_is_generated_from_the_current_code(study):
     page = study.replace("_", "-")
-    differences = same_up_to_last_digit((ROOT / "docs" / f"{page}.md").read_text(encoding="utf-8"),
-                                        script_module(study).study())
+    differences = same_up_to_last_digit(
+        (ROOT / "docs" / f"{page}.md").read_text(encoding="utf-8"), script_module(study).study()
+    )
     assert not differences, f"docs/{page}.md is stale ({differences[:5]}): run python studies/{study}.py"
 
 
@@ -177,8 +184,11 @@ def test_a_study_page_is_generated_from_the_current_code(study):
 # runs and compares), so none is a figure copied once and left to go stale
 # -------------------------------------------------------------------------------------------------------------
 #: a number right after one of these is a reference (an equation, table, figure, section), not a result
-_REFERENCE = re.compile(r"(?:eqs?\.|Tables?|Figs?\.|sect\.|App\.|ch\.|Appendix|Model|class)\s*"
-                        r"(?:\d+(?:\.\d+)*\s*(?:-|,|and|to)\s*)*$", re.I)
+_REFERENCE = re.compile(
+    r"(?:eqs?\.|Tables?|Figs?\.|sect\.|App\.|ch\.|Appendix|Model|class)\s*"
+    r"(?:\d+(?:\.\d+)*\s*(?:-|,|and|to)\s*)*$",
+    re.I,
+)
 _PROSE_NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?![\w.]*\w)")
 #: numbers of the prose that are not results: counts and constants of the text itself, each with its reason
 THESIS_PROSE_CONSTANTS = {
@@ -211,16 +221,20 @@ def _doctest_outputs(path: Path) -> set[str]:
 def prose_numbers(text: str) -> list[str]:
     """The numbers of *text*'s prose that are not references (eq. 6.2, Table 5.1, Figs. 3.3-3.7, ...)."""
     prose = _prose(text)
-    return [m.group(0) for m in _PROSE_NUMBER.finditer(prose) if not _REFERENCE.search(prose[:m.start()][-60:])]
+    return [m.group(0) for m in _PROSE_NUMBER.finditer(prose) if not _REFERENCE.search(prose[: m.start()][-60:])]
 
 
-@pytest.mark.parametrize(("text", "numbers"), [
-    ("the roll mode at 0.519 Hz (Fig. 6.12: 0.55 Hz)", ["0.519", "0.55"]),
-    ("eq. 6.25 and Tables 5.1-5.3, Figs. 5.28 and 5.33-5.36", []),
-    ("scheme II: 1.01, then 1.20 (and 0.19)", ["1.01", "1.20", "0.19"]),
-    ("`4 C1 / (2 sqrt(4 K1 Mc))` is 0.856", ["0.856"]),
-    ("```python\nx = 12.5\n```\n", []),
-], ids=["values", "references", "list-of-values", "inline-code", "code-block"])
+@pytest.mark.parametrize(
+    ("text", "numbers"),
+    [
+        ("the roll mode at 0.519 Hz (Fig. 6.12: 0.55 Hz)", ["0.519", "0.55"]),
+        ("eq. 6.25 and Tables 5.1-5.3, Figs. 5.28 and 5.33-5.36", []),
+        ("scheme II: 1.01, then 1.20 (and 0.19)", ["1.01", "1.20", "0.19"]),
+        ("`4 C1 / (2 sqrt(4 K1 Mc))` is 0.856", ["0.856"]),
+        ("```python\nx = 12.5\n```\n", []),
+    ],
+    ids=["values", "references", "list-of-values", "inline-code", "code-block"],
+)
 def test_prose_numbers_skip_references_and_code(text, numbers):
     assert prose_numbers(text) == numbers
 

@@ -26,7 +26,7 @@ def documented_parameters(doc: str) -> list[str] | None:
         if head.group(1).strip() not in _PARAMETER_SECTIONS:
             continue
         found = [] if found is None else found
-        body = text[head.end(): heads[i + 1].start() if i + 1 < len(heads) else len(text)]
+        body = text[head.end() : heads[i + 1].start() if i + 1 < len(heads) else len(text)]
         for line in body.splitlines():
             if line and not line[0].isspace():
                 match = _PARAM_LINE.match(line.rstrip())
@@ -39,21 +39,30 @@ def signature_parameters(func) -> list[str]:
     """The parameters of *func* as a docstring names them (``*args``, ``**kwargs`` with their stars)."""
     out = []
     for p in inspect.signature(func).parameters.values():
-        if p.name in ("self", "cls") or p.name.startswith("_"):   # private keywords are not documented
+        if p.name in ("self", "cls") or p.name.startswith("_"):  # private keywords are not documented
             continue
         stars = "*" if p.kind is p.VAR_POSITIONAL else "**" if p.kind is p.VAR_KEYWORD else ""
         out.append(stars + p.name)
     return out
 
 
-@pytest.mark.parametrize(("doc", "expected"), [
-    ("Sum.\n\nParameters\n----------\nx : float\n    The first.\ny, z : int\n    Others.\n**options\n    More.\n\n"
-     "Returns\n-------\nfloat\n", ["x", "y", "z", "**options"]),
-    ("No parameters.\n\nReturns\n-------\nint\n", None),
-    ("Two sections.\n\nParameters\n----------\na : int\n\nOther Parameters\n----------------\nb\n    B.\n",
-     ["a", "b"]),
-    ("Indented text is no parameter.\n\nParameters\n----------\na : int\n    b : not a parameter\n", ["a"]),
-], ids=["names-types-stars", "no-section", "other-parameters", "indented-description"])
+@pytest.mark.parametrize(
+    ("doc", "expected"),
+    [
+        (
+            "Sum.\n\nParameters\n----------\nx : float\n    The first.\ny, z : int\n    Others.\n**options\n    More.\n\n"
+            "Returns\n-------\nfloat\n",
+            ["x", "y", "z", "**options"],
+        ),
+        ("No parameters.\n\nReturns\n-------\nint\n", None),
+        (
+            "Two sections.\n\nParameters\n----------\na : int\n\nOther Parameters\n----------------\nb\n    B.\n",
+            ["a", "b"],
+        ),
+        ("Indented text is no parameter.\n\nParameters\n----------\na : int\n    b : not a parameter\n", ["a"]),
+    ],
+    ids=["names-types-stars", "no-section", "other-parameters", "indented-description"],
+)
 def test_documented_parameters_reads_numpydoc(doc, expected):
     assert documented_parameters(doc) == expected
 
@@ -63,8 +72,12 @@ FUNCTIONS = sorted(n for n in symride.__all__ if not n.startswith("_") and inspe
 #: the classes whose methods are the analysis users call on a model (the other classes' methods: results'
 #: accessors and plots, documented by their summaries for now)
 METHOD_CLASSES = ("Model", "NumericModel")
-METHODS = sorted(f"{c}.{name}" for c in METHOD_CLASSES for name, member in vars(getattr(symride, c)).items()
-                 if not name.startswith("_") and inspect.isfunction(member))
+METHODS = sorted(
+    f"{c}.{name}"
+    for c in METHOD_CLASSES
+    for name, member in vars(getattr(symride, c)).items()
+    if not name.startswith("_") and inspect.isfunction(member)
+)
 #: functions whose signature another branch of issue 24 changes (parameters as a mapping, the law table,
 #: owned caches): their docstrings are completed when those branches merge; strict, so each must then pass
 _PENDING = {
@@ -84,8 +97,12 @@ _PENDING = {
 
 
 def _cases(names: list[str]) -> list:
-    return [pytest.param(n, id=n, marks=pytest.mark.xfail(strict=True, reason=_PENDING[n])) if n in _PENDING
-            else pytest.param(n, id=n) for n in names]
+    return [
+        pytest.param(n, id=n, marks=pytest.mark.xfail(strict=True, reason=_PENDING[n]))
+        if n in _PENDING
+        else pytest.param(n, id=n)
+        for n in names
+    ]
 
 
 def _check(func, where: str) -> None:
@@ -99,8 +116,9 @@ def _check(func, where: str) -> None:
     strip = {name.lstrip("*"): name for name in documented}
     missing = [p for p in in_signature if p.lstrip("*") not in strip]
     extra = [d for d in documented if d.lstrip("*") not in {p.lstrip("*") for p in in_signature}]
-    assert not missing and not extra, (f"{where}: parameters not documented {missing}, documented but not in "
-                                       f"the signature {extra}")
+    assert not missing and not extra, (
+        f"{where}: parameters not documented {missing}, documented but not in the signature {extra}"
+    )
 
 
 @pytest.mark.parametrize("name", _cases(FUNCTIONS))
@@ -117,6 +135,10 @@ def test_method_docstring_matches_its_signature(name):
 def test_the_users_methods_are_checked():
     """The methods issue 24 found missing from the reference (NumericModel's) are among those checked, and
     every pending case is one of the checked names."""
-    assert {"NumericModel.modes", "NumericModel.response", "NumericModel.output_psd",
-            "NumericModel.state_space"} <= set(METHODS)
+    assert {
+        "NumericModel.modes",
+        "NumericModel.response",
+        "NumericModel.output_psd",
+        "NumericModel.state_space",
+    } <= set(METHODS)
     assert set(_PENDING) <= set(FUNCTIONS) | set(METHODS)

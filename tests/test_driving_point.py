@@ -16,7 +16,9 @@ def _chain(masses, k=(6e4, 3e4), c=(800.0, 300.0)):
     values = {}
     for i, m in enumerate(masses):
         b.coordinate(f"x{i}")
-        b.parameter(f"m{i}", "mass"); b.parameter(f"k{i}", "stiffness"); b.parameter(f"c{i}", "damping")
+        b.parameter(f"m{i}", "mass")
+        b.parameter(f"k{i}", "stiffness")
+        b.parameter(f"c{i}", "damping")
         b.body(f"b{i}", mass=f"m{i}", translation=[f"x{i}"])
         below = "x0in" if i == 0 else f"x{i - 1}"
         b.link(f"l{i}", f"x{i} - {below}", spring=f"k{i}", damper=f"c{i}")
@@ -60,14 +62,18 @@ def test_rigid_up_to_follows_the_resonance():
 def test_cab_carries_its_mass_at_the_chassis():
     r = driving_point(symride.load("cab5").numeric("optimal"), "z0", F)
     assert_allclose(r.static_mass, 681.82, rtol=1e-8)
-    assert np.max(np.abs(r.apparent_mass)) > 681.82          # amplified near the bounce resonance
+    assert np.max(np.abs(r.apparent_mass)) > 681.82  # amplified near the bounce resonance
 
 
-@pytest.mark.parametrize("model, input, message", [
-    ("cab5", "q0", "has no input 'q0'"),
-    ("seat_bounce", "z0", "nonlinear law"),
-    ("bounce_seat_rigid_operator", "x0", "moves with x0 itself"),
-], ids=["unknown-input", "nonlinear-link", "prescribed-body"])
+@pytest.mark.parametrize(
+    "model, input, message",
+    [
+        ("cab5", "q0", "has no input 'q0'"),
+        ("seat_bounce", "z0", "nonlinear law"),
+        ("bounce_seat_rigid_operator", "x0", "moves with x0 itself"),
+    ],
+    ids=["unknown-input", "nonlinear-link", "prescribed-body"],
+)
 def test_refusals_name_the_reason(model, input, message):
     with pytest.raises(DrivingPointError, match=message):
         driving_point(symride.load(model).numeric("optimal"), input, F)
@@ -94,8 +100,9 @@ def test_the_sdof_form_is_the_driving_point_of_a_mass_on_a_spring_and_damper(fix
     assert_allclose(sdof_apparent_mass([0.0], f0, zeta, fixed), [1.0], rtol=1e-15)
 
 
-@pytest.mark.parametrize("args", [(0.0, 0.5, 0.0), (5.0, -0.1, 0.0), (5.0, 0.5, 1.0)],
-                         ids=["f0", "damping", "fraction"])
+@pytest.mark.parametrize(
+    "args", [(0.0, 0.5, 0.0), (5.0, -0.1, 0.0), (5.0, 0.5, 1.0)], ids=["f0", "damping", "fraction"]
+)
 def test_the_sdof_form_refuses_bad_parameters(args):
     with pytest.raises(DrivingPointError, match="f0 > 0"):
         sdof_apparent_mass([1.0], *args)

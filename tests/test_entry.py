@@ -16,13 +16,17 @@ BIG = ["harmonic", "cab5", "--input", "z0", "--output", "z2", "--freqs", "0.5:8:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("args", "status", "stderr"), [
-    (["show", "cab5", "--json"], 0, ""),
-    (["show", "nosuch"], 2, "unknown model 'nosuch'"),
-    (["--version"], 0, ""),
-    (["modes", "cab5", "--params", "nosuch"], 2, "nosuch"),
-    (["show"], 2, "usage:"),
-], ids=["ok", "unknown-model", "version", "unknown-set", "usage"])
+@pytest.mark.parametrize(
+    ("args", "status", "stderr"),
+    [
+        (["show", "cab5", "--json"], 0, ""),
+        (["show", "nosuch"], 2, "unknown model 'nosuch'"),
+        (["--version"], 0, ""),
+        (["modes", "cab5", "--params", "nosuch"], 2, "nosuch"),
+        (["show"], 2, "usage:"),
+    ],
+    ids=["ok", "unknown-model", "version", "unknown-set", "usage"],
+)
 def test_the_process_ends_with_the_commands_status(args, status, stderr):
     proc = subprocess.run(SYMRIDE + args, capture_output=True, text=True, timeout=120)
     assert proc.returncode == status, proc.stderr

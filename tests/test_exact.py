@@ -18,8 +18,12 @@ RATIOS = [0.5, 0.8, 1.0, 1.2, 1.5, 2.0, 3.0]
 
 def friction_seat(F, c=C):
     b = symride.ModelBuilder("friction_seat")
-    b.coordinate("z1"); b.input("z0")
-    b.parameter("m", "mass"); b.parameter("k", "stiffness"); b.parameter("c", "damping"); b.parameter("F", "force")
+    b.coordinate("z1")
+    b.input("z0")
+    b.parameter("m", "mass")
+    b.parameter("k", "stiffness")
+    b.parameter("c", "damping")
+    b.parameter("F", "force")
     b.body("mass", mass="m", translation=["z1"])
     b.link("suspension", "z1 - z0", spring="k", damper="c", coulomb="F")
     b.parameter_set("nominal", {"m": M, "k": K, "c": c, "F": F})
@@ -55,8 +59,12 @@ def test_invalid_parameters():
         den_hartog(0.0, K, C, 1.0, A, 1.0)
 
 
-SLIDING = [(beta, r) for beta in (0.1, 0.3, 0.5, 0.6, 0.7) for r in RATIOS
-           if den_hartog(M, K, C, beta * M * A, A, r * FN).regime == "sliding"]
+SLIDING = [
+    (beta, r)
+    for beta in (0.1, 0.3, 0.5, 0.6, 0.7)
+    for r in RATIOS
+    if den_hartog(M, K, C, beta * M * A, A, r * FN).regime == "sliding"
+]
 
 
 @pytest.mark.parametrize(("beta", "r"), SLIDING, ids=[f"b{b}-r{r}" for b, r in SLIDING])

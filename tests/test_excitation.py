@@ -17,7 +17,7 @@ SEAT_TESTS = [n for n, s in EXCITATIONS.items() if n.startswith(("em", "ag"))]
 @pytest.mark.parametrize("name", SEAT_TESTS)
 def test_seat_test_spectra_reproduce_their_stated_rms(name):
     computed, stated = EXCITATIONS[name].check()
-    tol = 0.05 if EXCITATIONS[name].uncertain else 0.005       # EM7: stated 2.36, integrates to 2.255
+    tol = 0.05 if EXCITATIONS[name].uncertain else 0.005  # EM7: stated 2.36, integrates to 2.255
     assert computed == pytest.approx(stated, rel=tol)
 
 
@@ -26,9 +26,11 @@ def test_em7_discrepancy_is_the_documented_one():
     assert computed == pytest.approx(2.255, abs=0.002) and stated == 2.36
 
 
-@pytest.mark.parametrize("name, peak_hz, peak, band", [("iso_tractor_class1", 3.25, 6.0, 0.33),
-                                                       ("iso_tractor_class2", 2.65, 5.5, 0.30)],
-                         ids=["class1", "class2"])
+@pytest.mark.parametrize(
+    "name, peak_hz, peak, band",
+    [("iso_tractor_class1", 3.25, 6.0, 0.33), ("iso_tractor_class2", 2.65, 5.5, 0.30)],
+    ids=["class1", "class2"],
+)
 def test_iso_tractor_classes(name, peak_hz, peak, band):
     p = get_excitation(name, np.linspace(0.5, 8, 3001))
     i = int(np.argmax(p.auto["z"]))
@@ -59,13 +61,13 @@ def test_silsoe_approx_follows_the_thesis_statements():
     assert 1.5 <= peak["x"] <= 3.5 and 1.5 <= peak["theta"] <= 3.5
     assert peak["y"] == pytest.approx(1.1, abs=0.05) and peak["phi"] == pytest.approx(1.0, abs=0.05)
     roll = p.auto["phi"]
-    assert roll[np.argmin(abs(f - 3.0))] > 10 * roll[np.argmin(abs(f - 2.2))]     # second roll peak at 3 Hz
-    assert p.mean_square("z", 3.5, 20) < 0.02 * p.mean_square("z")              # bounce only up to ~3 Hz
-    assert p.at([1.0]).auto["y"][0] > 0.85**2 / 0.23                             # lateral above 3.1 at 1 Hz
+    assert roll[np.argmin(abs(f - 3.0))] > 10 * roll[np.argmin(abs(f - 2.2))]  # second roll peak at 3 Hz
+    assert p.mean_square("z", 3.5, 20) < 0.02 * p.mean_square("z")  # bounce only up to ~3 Hz
+    assert p.at([1.0]).auto["y"][0] > 0.85**2 / 0.23  # lateral above 3.1 at 1 Hz
     for axis, crit in (("z", "vertical"), ("x", "horizontal"), ("y", "horizontal")):
         centres, band = iso85.band_rms(f, p.auto[axis])
         exposure = iso85.allowable_exposure(centres, band, crit)
-        assert exposure.status == "within" and exposure.hours < 1.0, axis      # above the 1 h boundary
+        assert exposure.status == "within" and exposure.hours < 1.0, axis  # above the 1 h boundary
     assert "APPROXIMATION" in p.description and "not digitised" in p.provenance
 
 
@@ -92,24 +94,34 @@ def test_units_are_converted_to_si():
 
 def test_input_matrix_maps_axes_to_inputs_with_cross_spectra():
     f = np.array([1.0, 2.0])
-    p = PSD(f, {"z": [4.0, 4.0], "theta": [1.0, 1.0]}, {"z": "(m/s^2)^2/Hz", "theta": "(rad/s^2)^2/Hz"},
-            cross={("z", "theta"): [1.0 + 1.0j, 0.5]})
+    p = PSD(
+        f,
+        {"z": [4.0, 4.0], "theta": [1.0, 1.0]},
+        {"z": "(m/s^2)^2/Hz", "theta": "(rad/s^2)^2/Hz"},
+        cross={("z", "theta"): [1.0 + 1.0j, 0.5]},
+    )
     S = p.input_matrix(["z0", "theta0", "phi0"])
     assert S.shape == (2, 3, 3)
     assert S[0, 0, 1] == 1 + 1j and S[0, 1, 0] == 1 - 1j and S[0, 2, 2] == 0
     assert_allclose(S, np.conj(np.swapaxes(S, 1, 2)))
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"freqs_hz": [1.0, 1.0], "auto": {"z": [1, 1]}}, "increase strictly"),
-    ({"freqs_hz": [-1.0, 1.0], "auto": {"z": [1, 1]}}, ">= 0"),
-    ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, -1]}}, "negative PSD"),
-    ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, np.nan]}}, "NaN"),
-    ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, 1, 1]}}, "3 values for 2"),
-    ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, 1]}, "units": {"z": "furlongs"}}, "unknown unit 'furlongs'"),
-    ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, 1], "y": [1, 1]}, "cross": {("z", "y"): [2.0, 0.0]}},
-     "coherence above 1"),
-], ids=["non-increasing", "negative-f", "negative", "nan", "shape", "unit", "coherence"])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"freqs_hz": [1.0, 1.0], "auto": {"z": [1, 1]}}, "increase strictly"),
+        ({"freqs_hz": [-1.0, 1.0], "auto": {"z": [1, 1]}}, ">= 0"),
+        ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, -1]}}, "negative PSD"),
+        ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, np.nan]}}, "NaN"),
+        ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, 1, 1]}}, "3 values for 2"),
+        ({"freqs_hz": [1.0, 2.0], "auto": {"z": [1, 1]}, "units": {"z": "furlongs"}}, "unknown unit 'furlongs'"),
+        (
+            {"freqs_hz": [1.0, 2.0], "auto": {"z": [1, 1], "y": [1, 1]}, "cross": {("z", "y"): [2.0, 0.0]}},
+            "coherence above 1",
+        ),
+    ],
+    ids=["non-increasing", "negative-f", "negative", "nan", "shape", "unit", "coherence"],
+)
 def test_bad_psd(kwargs, message):
     units = kwargs.pop("units", {a: "(m/s^2)^2/Hz" for a in kwargs["auto"]})
     with pytest.raises(ExcitationError, match=message):
@@ -118,8 +130,15 @@ def test_bad_psd(kwargs, message):
 
 def test_data_file_round_trip_with_cross_spectra(tmp_path):
     f = np.geomspace(0.5, 10, 30)
-    p = PSD(f, {"z": f**-1, "x": 0.5 * f**-1}, {"z": "(m/s^2)^2/Hz", "x": "(m/s^2)^2/Hz"},
-            cross={("z", "x"): 0.3 * f**-1 * np.exp(0.4j)}, name="test", description="d", provenance="p")
+    p = PSD(
+        f,
+        {"z": f**-1, "x": 0.5 * f**-1},
+        {"z": "(m/s^2)^2/Hz", "x": "(m/s^2)^2/Hz"},
+        cross={("z", "x"): 0.3 * f**-1 * np.exp(0.4j)},
+        name="test",
+        description="d",
+        provenance="p",
+    )
     path = write_psd_file(p, tmp_path / "t.psd")
     q = read_psd_file(path)
     assert q.name == "test" and q.axes == ["z", "x"] and q.provenance == "p"
@@ -130,19 +149,33 @@ def test_data_file_round_trip_with_cross_spectra(tmp_path):
 GOOD = "# name: t\n# units: Hz, (m/s^2)^2/Hz, (m/s^2)^2/Hz\nf, z, x\n0.5, 1, 2\n1.0, 1, 2\n2.0, 1, 2\n"
 
 
-@pytest.mark.parametrize("text, message", [
-    (GOOD.replace("1.0, 1, 2", "1.0, 1"), r":5: 2 values for 3 columns \(missing column\)"),
-    (GOOD.replace("2.0, 1, 2", "0.9, 1, 2"), r":6: frequencies must increase strictly: 0.9 after 1"),
-    (GOOD.replace("1.0, 1, 2", "1.0, -1, 2"), r":5: column z: negative PSD value -1"),
-    (GOOD.replace("1.0, 1, 2", "1.0, nan, 2"), r":5: column z: nan is not finite"),
-    (GOOD.replace("1.0, 1, 2", "1.0, one, 2"), r":5: column z: not a number: 'one'"),
-    (GOOD.replace("(m/s^2)^2/Hz, (m/s^2)^2/Hz", "(m/s^2)^2/Hz, (ft/s^2)^2/Hz"), r":2: column x: unknown unit"),
-    (GOOD.replace("# units: Hz, (m/s^2)^2/Hz, (m/s^2)^2/Hz\n", ""), "missing '# units:' header"),
-    (GOOD.replace("f, z, x", "freq, z, x"), "first column must be 'f'"),
-    (GOOD.replace("f, z, x", "f, z, Re(z,x)"), "needs its Im"),
-    (GOOD.replace("\n0.5, 1, 2\n1.0, 1, 2\n2.0, 1, 2\n", "\n0.5, 1, 2\n"), "at least 2 data rows"),
-], ids=["missing-column", "non-increasing", "negative", "nan", "not-a-number", "unknown-unit", "no-units",
-        "first-column", "cross-without-imag", "one-row"])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (GOOD.replace("1.0, 1, 2", "1.0, 1"), r":5: 2 values for 3 columns \(missing column\)"),
+        (GOOD.replace("2.0, 1, 2", "0.9, 1, 2"), r":6: frequencies must increase strictly: 0.9 after 1"),
+        (GOOD.replace("1.0, 1, 2", "1.0, -1, 2"), r":5: column z: negative PSD value -1"),
+        (GOOD.replace("1.0, 1, 2", "1.0, nan, 2"), r":5: column z: nan is not finite"),
+        (GOOD.replace("1.0, 1, 2", "1.0, one, 2"), r":5: column z: not a number: 'one'"),
+        (GOOD.replace("(m/s^2)^2/Hz, (m/s^2)^2/Hz", "(m/s^2)^2/Hz, (ft/s^2)^2/Hz"), r":2: column x: unknown unit"),
+        (GOOD.replace("# units: Hz, (m/s^2)^2/Hz, (m/s^2)^2/Hz\n", ""), "missing '# units:' header"),
+        (GOOD.replace("f, z, x", "freq, z, x"), "first column must be 'f'"),
+        (GOOD.replace("f, z, x", "f, z, Re(z,x)"), "needs its Im"),
+        (GOOD.replace("\n0.5, 1, 2\n1.0, 1, 2\n2.0, 1, 2\n", "\n0.5, 1, 2\n"), "at least 2 data rows"),
+    ],
+    ids=[
+        "missing-column",
+        "non-increasing",
+        "negative",
+        "nan",
+        "not-a-number",
+        "unknown-unit",
+        "no-units",
+        "first-column",
+        "cross-without-imag",
+        "one-row",
+    ],
+)
 def test_malformed_data_files(text, message):
     with pytest.raises(ExcitationError, match=message):
         parse_psd_text(text, "t.psd")
@@ -181,9 +214,25 @@ HOSTILE_ROWS = [
 ]
 
 
-@pytest.mark.parametrize(("rows", "message"), HOSTILE_ROWS,
-                         ids=["1e308", "float-max", "denormal", "smallest-denormal", "negative", "nan", "inf",
-                              "decreasing", "duplicate", "single-row", "negative-f", "f-1e9", "f-1e308"])
+@pytest.mark.parametrize(
+    ("rows", "message"),
+    HOSTILE_ROWS,
+    ids=[
+        "1e308",
+        "float-max",
+        "denormal",
+        "smallest-denormal",
+        "negative",
+        "nan",
+        "inf",
+        "decreasing",
+        "duplicate",
+        "single-row",
+        "negative-f",
+        "f-1e9",
+        "f-1e308",
+    ],
+)
 def test_psd_file_values_out_of_range_name_file_line_and_range(rows, message):
     with pytest.raises(ExcitationError, match=message):
         parse_psd_text(HEADER + rows, "x.psd")
@@ -202,9 +251,11 @@ def test_small_cross_spectrum_parts_are_data_not_errors():
     assert parse_psd_text(text, "x.psd").cross[("z", "x")][0].imag == pytest.approx(1e-40)
 
 
-@pytest.mark.parametrize(("auto", "message"), [
-    ({"z": [1e308, 1.0]}, "above the largest accepted"), ({"z": [1e13, 1.0]}, "above the largest accepted"),
-], ids=["1e308", "1e13"])
+@pytest.mark.parametrize(
+    ("auto", "message"),
+    [({"z": [1e308, 1.0]}, "above the largest accepted"), ({"z": [1e13, 1.0]}, "above the largest accepted")],
+    ids=["1e308", "1e13"],
+)
 def test_a_psd_built_in_code_is_bounded_too(auto, message):
     with pytest.raises(ExcitationError, match=message):
         PSD([1.0, 2.0], auto, {"z": "(m/s^2)^2/Hz"})
@@ -215,24 +266,31 @@ def test_a_ride_on_a_file_of_extreme_values_is_a_clear_error_not_inf(tmp_path):
     """The issue's case: exit 2 with the file and line, never an rms of inf with exit 0."""
     import subprocess
     import sys
+
     p = tmp_path / "huge.psd"
     p.write_text(HEADER + "0.5, 1e308\n20, 1e308\n")
-    proc = subprocess.run([sys.executable, "-m", "symride", "ride", "seat_bounce", "--excitation", str(p)],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "symride", "ride", "seat_bounce", "--excitation", str(p)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 2 and "huge.psd:3: column z: 1e308 is above the largest accepted" in proc.stderr
     assert "inf" not in proc.stdout
 
 
 # ------------------------------------- issue 22: text written into a PSD file's header stays on its line
-@pytest.mark.parametrize("text", [
-    "floor\n3.0, 1e9", "floor\r\n# units: Hz, g^2/Hz", "a\rb", "a\u2028b\u2029c", "a\x0bb\x0cc\x85d", "a\x00\x1bb",
-], ids=["newline-row", "crlf-units", "cr", "unicode-separators", "vt-ff-nel", "nul-esc"])
+@pytest.mark.parametrize(
+    "text",
+    ["floor\n3.0, 1e9", "floor\r\n# units: Hz, g^2/Hz", "a\rb", "a\u2028b\u2029c", "a\x0bb\x0cc\x85d", "a\x00\x1bb"],
+    ids=["newline-row", "crlf-units", "cr", "unicode-separators", "vt-ff-nel", "nul-esc"],
+)
 def test_psd_file_header_text_cannot_add_lines(tmp_path, text):
     f = np.array([0.5, 1.0, 2.0])
     p = PSD(f, {"z": np.ones(3)}, {"z": "(m/s^2)^2/Hz"}, name=text, description=text, provenance=text)
     path = write_psd_file(p, tmp_path / "t.psd")
     raw = path.read_text(encoding="utf-8")
-    assert len(raw.splitlines()) == 4 + 2 + 3            # marker, name, description, provenance; units, columns; rows
+    assert len(raw.splitlines()) == 4 + 2 + 3  # marker, name, description, provenance; units, columns; rows
     q = read_psd_file(path)
     assert_allclose(q.freqs_hz, f)
     assert_allclose(q.auto["z"], np.ones(3))

@@ -9,8 +9,14 @@ import pytest
 from threadpoolctl import threadpool_info
 
 from symride.cli import main
-from symride.design.executor import (DASK_TIMEOUT, DASK_TIMEOUT_ENV, DaskExecutor, ExecutorError, ProcessExecutor,
-                                     dask_timeout)
+from symride.design.executor import (
+    DASK_TIMEOUT,
+    DASK_TIMEOUT_ENV,
+    DaskExecutor,
+    ExecutorError,
+    ProcessExecutor,
+    dask_timeout,
+)
 
 
 def _blas_threads(_task) -> list[int]:
@@ -29,7 +35,7 @@ def test_workers_run_blas_on_their_share_of_the_cpus(workers):
 # ---------------------------------------------------------------- issue 22: the dask scheduler, bounded in time
 try:
     import distributed
-except ImportError:                  # the dask extra is optional: the address and timeout checks run without it
+except ImportError:  # the dask extra is optional: the address and timeout checks run without it
     distributed = None
 needs_dask = pytest.mark.skipif(distributed is None, reason="the dask extra is not installed")
 
@@ -73,13 +79,17 @@ def responder():
 
 @pytest.mark.slow
 @needs_dask
-@pytest.mark.parametrize("reply, message", [
-    (None, "nothing answered the handshake of a dask scheduler within 1 s"),
-    (b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n", "answered, but not as a dask scheduler"),
-    (b"SSH-2.0-OpenSSH_9.6\r\n", "answered, but not as a dask scheduler"),
-    (b"\xff" * 64, "answered, but not as a dask scheduler"),
-    (b"\x00" * 8, "answered, but not as a dask scheduler"),
-], ids=["silent", "http", "ssh-banner", "ff-garbage", "zero-garbage"])
+@pytest.mark.parametrize(
+    "reply, message",
+    [
+        (None, "nothing answered the handshake of a dask scheduler within 1 s"),
+        (b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n", "answered, but not as a dask scheduler"),
+        (b"SSH-2.0-OpenSSH_9.6\r\n", "answered, but not as a dask scheduler"),
+        (b"\xff" * 64, "answered, but not as a dask scheduler"),
+        (b"\x00" * 8, "answered, but not as a dask scheduler"),
+    ],
+    ids=["silent", "http", "ssh-banner", "ff-garbage", "zero-garbage"],
+)
 def test_a_server_that_is_not_a_dask_scheduler_is_refused_in_time(responder, reply, message):
     address = responder(reply)
     t0 = time.perf_counter()
@@ -93,7 +103,7 @@ def test_a_server_that_is_not_a_dask_scheduler_is_refused_in_time(responder, rep
 
 @needs_dask
 def test_a_closed_port_is_refused_in_time(responder):
-    with socket.socket() as probe:                   # a port nothing listens on
+    with socket.socket() as probe:  # a port nothing listens on
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     t0 = time.perf_counter()
@@ -102,29 +112,44 @@ def test_a_closed_port_is_refused_in_time(responder):
     assert time.perf_counter() - t0 < 8 * _TIMEOUT
 
 
-@pytest.mark.parametrize("address, message", [
-    ("inproc://192.0.2.2/1/1", "inproc:// needs a scheduler inside this process"),
-    ("tls://127.0.0.1:8786", "tls:// needs certificates"),
-    ("ucx://127.0.0.1:8786", "ucx:// needs the UCX libraries"),
-    ("ws://127.0.0.1:8786", "ws:// needs websocket comms"),
-    ("http://127.0.0.1:8787", "is not a dask scheduler's tcp://host:port"),
-    ("tcp://", "is not a dask scheduler's tcp://host:port"),
-    ("tcp://host", "is not a dask scheduler's tcp://host:port"),
-    ("tcp://host:0", "is not a dask scheduler's tcp://host:port"),
-    ("tcp://host:70000", "is not a dask scheduler's tcp://host:port"),
-    ("tcp://ho st:1", "is not a dask scheduler's tcp://host:port"),
-    ("", "is not a dask scheduler's tcp://host:port"),
-], ids=["inproc", "tls", "ucx", "ws", "http", "no-host", "no-port", "port-0", "port-70000", "space", "empty"])
+@pytest.mark.parametrize(
+    "address, message",
+    [
+        ("inproc://192.0.2.2/1/1", "inproc:// needs a scheduler inside this process"),
+        ("tls://127.0.0.1:8786", "tls:// needs certificates"),
+        ("ucx://127.0.0.1:8786", "ucx:// needs the UCX libraries"),
+        ("ws://127.0.0.1:8786", "ws:// needs websocket comms"),
+        ("http://127.0.0.1:8787", "is not a dask scheduler's tcp://host:port"),
+        ("tcp://", "is not a dask scheduler's tcp://host:port"),
+        ("tcp://host", "is not a dask scheduler's tcp://host:port"),
+        ("tcp://host:0", "is not a dask scheduler's tcp://host:port"),
+        ("tcp://host:70000", "is not a dask scheduler's tcp://host:port"),
+        ("tcp://ho st:1", "is not a dask scheduler's tcp://host:port"),
+        ("", "is not a dask scheduler's tcp://host:port"),
+    ],
+    ids=["inproc", "tls", "ucx", "ws", "http", "no-host", "no-port", "port-0", "port-70000", "space", "empty"],
+)
 def test_scheduler_addresses_are_checked_before_connecting(address, message):
     with pytest.raises(ExecutorError, match="schemes: tcp://|schemes tcp://") as info:
         DaskExecutor(address, timeout=_TIMEOUT)
     assert message in str(info.value)
 
 
-@pytest.mark.parametrize("where, value", [
-    ("argument", 0.0), ("argument", -1.0), ("argument", float("nan")), ("argument", float("inf")),
-    ("argument", 1e9), ("argument", True), ("env", "soon"), ("env", "0"), ("env", "nan"),
-], ids=["zero", "negative", "nan", "inf", "huge", "bool", "env-text", "env-zero", "env-nan"])
+@pytest.mark.parametrize(
+    "where, value",
+    [
+        ("argument", 0.0),
+        ("argument", -1.0),
+        ("argument", float("nan")),
+        ("argument", float("inf")),
+        ("argument", 1e9),
+        ("argument", True),
+        ("env", "soon"),
+        ("env", "0"),
+        ("env", "nan"),
+    ],
+    ids=["zero", "negative", "nan", "inf", "huge", "bool", "env-text", "env-zero", "env-nan"],
+)
 def test_the_timeout_is_checked(monkeypatch, where, value):
     if where == "env":
         monkeypatch.setenv(DASK_TIMEOUT_ENV, value)
@@ -143,8 +168,9 @@ def test_the_timeout_comes_from_the_environment(monkeypatch):
 @pytest.fixture(scope="module")
 def workerless():
     """A scheduler on tcp://127.0.0.1 with no worker (in this process)."""
-    with distributed.LocalCluster(n_workers=0, processes=False, protocol="tcp://", host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=0, processes=False, protocol="tcp://", host="127.0.0.1", dashboard_address=None
+    ) as cluster:
         yield cluster
 
 
@@ -156,8 +182,7 @@ def test_a_scheduler_without_workers_is_refused_in_time(workerless, how):
     t0 = time.perf_counter()
     try:
         with pytest.raises(ExecutorError, match=r"has no worker after 1 s: start one \(dask worker tcp://127"):
-            DaskExecutor(workerless.scheduler_address if how == "address" else None, client=client,
-                         timeout=_TIMEOUT)
+            DaskExecutor(workerless.scheduler_address if how == "address" else None, client=client, timeout=_TIMEOUT)
         assert time.perf_counter() - t0 < 8 * _TIMEOUT
     finally:
         if client is not None:
@@ -168,7 +193,11 @@ def test_a_scheduler_without_workers_is_refused_in_time(workerless, how):
 def test_the_cli_names_the_bad_scheduler(responder, monkeypatch, capsys):
     monkeypatch.setenv(DASK_TIMEOUT_ENV, "1")
     address = responder(b"HTTP/1.1 200 OK\r\n\r\nhello")
-    assert main(["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx",
-                 "--scheduler", address]) == 2
+    assert (
+        main(
+            ["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx", "--scheduler", address]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert err.startswith("symride: error: scheduler ") and "internal error" not in err

@@ -10,31 +10,49 @@ a, b, x = sp.symbols("a b x", real=True)
 NAMES = {"a": a, "b": b, "x": x}
 
 
-@pytest.mark.parametrize("text, expected", [
-    ("a*x", a * x),
-    ("x - (a + b)/2", x - (a + b) / 2),
-    ("-a**2 + +b", -a**2 + b),
-    ("2.5e3*x", sp.Float(2500) * x),
-    ("pi*a", sp.pi * a),
-    ("((x))", x),
-], ids=["product", "parentheses", "unary-power", "float", "pi", "nested-parens"])
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("a*x", a * x),
+        ("x - (a + b)/2", x - (a + b) / 2),
+        ("-a**2 + +b", -(a**2) + b),
+        ("2.5e3*x", sp.Float(2500) * x),
+        ("pi*a", sp.pi * a),
+        ("((x))", x),
+    ],
+    ids=["product", "parentheses", "unary-power", "float", "pi", "nested-parens"],
+)
 def test_parses_arithmetic(text, expected):
     assert parse_expression(text, NAMES) == expected
 
 
-@pytest.mark.parametrize("text, what", [
-    ("__import__('os').system('touch PWNED')", "function call"),
-    ("x.real", "attribute access"),
-    ("x[0]", "subscripting"),
-    ("(lambda: 1)()", "function call"),
-    ("a if b else x", "conditional"),
-    ("a < b", "comparison"),
-    ("'text'", "only numbers"),
-    ("a % b", "operator Mod"),
-    ("[x for x in ()]", "comprehension"),
-    ("True", "only numbers"),
-], ids=["import-call", "attribute", "subscript", "lambda", "ifexp", "compare", "string", "mod",
-        "comprehension", "bool"])
+@pytest.mark.parametrize(
+    "text, what",
+    [
+        ("__import__('os').system('touch PWNED')", "function call"),
+        ("x.real", "attribute access"),
+        ("x[0]", "subscripting"),
+        ("(lambda: 1)()", "function call"),
+        ("a if b else x", "conditional"),
+        ("a < b", "comparison"),
+        ("'text'", "only numbers"),
+        ("a % b", "operator Mod"),
+        ("[x for x in ()]", "comprehension"),
+        ("True", "only numbers"),
+    ],
+    ids=[
+        "import-call",
+        "attribute",
+        "subscript",
+        "lambda",
+        "ifexp",
+        "compare",
+        "string",
+        "mod",
+        "comprehension",
+        "bool",
+    ],
+)
 def test_refuses_code(text, what, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(UnsafeExpressionError, match=what):
@@ -62,21 +80,37 @@ def test_number_values_pass_through():
     assert parse_expression(3, NAMES) == 3 and parse_expression(0.5, NAMES) == sp.Float(0.5)
 
 
-@pytest.mark.parametrize(("text", "message"), [
-    ("10**10**10", "exponent of \\*\\* must be a number"),
-    ("a**a", "exponent of \\*\\* must be a number"),
-    ("a**100", "within \\+-8"),
-    ("+".join(["a"] * 1000), "longer than|nested deeper|more than"),
-    ("-" * 1500 + "a", "nested deeper"),
-    ("9" * 30, "larger than 1e\\+15"),
-    ("1e400", "out of range"),
-    ("a/0", "division by zero"),
-    ("0/0", "division by zero"),
-    ("\uff41", "non-ASCII character .* FULLWIDTH LATIN SMALL LETTER A"),
-    ("\U0001d41a*x", "MATHEMATICAL BOLD SMALL A"),
-    ("ab", "did you mean"),
-], ids=["tower", "symbolic-exponent", "big-exponent", "flat-chain", "unary-chain", "huge-int", "huge-float",
-        "div-zero", "zero-over-zero", "fullwidth", "math-bold", "did-you-mean"])
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("10**10**10", "exponent of \\*\\* must be a number"),
+        ("a**a", "exponent of \\*\\* must be a number"),
+        ("a**100", "within \\+-8"),
+        ("+".join(["a"] * 1000), "longer than|nested deeper|more than"),
+        ("-" * 1500 + "a", "nested deeper"),
+        ("9" * 30, "larger than 1e\\+15"),
+        ("1e400", "out of range"),
+        ("a/0", "division by zero"),
+        ("0/0", "division by zero"),
+        ("\uff41", "non-ASCII character .* FULLWIDTH LATIN SMALL LETTER A"),
+        ("\U0001d41a*x", "MATHEMATICAL BOLD SMALL A"),
+        ("ab", "did you mean"),
+    ],
+    ids=[
+        "tower",
+        "symbolic-exponent",
+        "big-exponent",
+        "flat-chain",
+        "unary-chain",
+        "huge-int",
+        "huge-float",
+        "div-zero",
+        "zero-over-zero",
+        "fullwidth",
+        "math-bold",
+        "did-you-mean",
+    ],
+)
 def test_bounded_and_explained(text, message):
     with pytest.raises(ModelFileError, match=message):
         parse_expression(text, NAMES)

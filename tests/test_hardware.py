@@ -7,9 +7,17 @@ import pytest
 import symride
 from symride.nonlinear.hardware import orifice_coefficient
 
-BOSTROM = dict(piston_diameter=0.0254, rod_diameter=0.0108, piston_orifices=4, piston_orifice_diameter=0.00315,
-               cylinder_orifices=1, cylinder_orifice_diameter=0.003175, oil_density=870.0, cd_piston=0.7,
-               cd_cylinder=0.7)
+BOSTROM = dict(
+    piston_diameter=0.0254,
+    rod_diameter=0.0108,
+    piston_orifices=4,
+    piston_orifice_diameter=0.00315,
+    cylinder_orifices=1,
+    cylinder_orifice_diameter=0.003175,
+    oil_density=870.0,
+    cd_piston=0.7,
+    cd_cylinder=0.7,
+)
 
 
 def test_eq_12_as_printed():
@@ -26,8 +34,11 @@ def test_bostrom_set_uses_eq_12_and_table_i_1():
     assert values["Kz"] == 8700.0 and values["Kc"] == 14800.0 and 111 <= values["Fz"] <= 116
 
 
-@pytest.mark.parametrize("key, value", [("oil_density", 0.0), ("cd_piston", -0.7), ("rod_diameter", 0.03)],
-                         ids=["density", "discharge", "rod-too-big"])
+@pytest.mark.parametrize(
+    "key, value",
+    [("oil_density", 0.0), ("cd_piston", -0.7), ("rod_diameter", 0.03)],
+    ids=["density", "discharge", "rod-too-big"],
+)
 def test_bad_geometry(key, value):
     with pytest.raises(symride.ParameterError):
         orifice_coefficient(**{**BOSTROM, key: value})

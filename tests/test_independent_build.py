@@ -14,8 +14,12 @@ from conftest import CAB_MODELS
 
 CAB = ["z2", "theta2", "phi2", "y2", "x2"]
 INPUTS = ["z0", "theta0", "phi0", "y0", "x0"]
-EXTRA = {"cab5": [], "cab_seat_bounce": ["z1"], "cab_seat_bounce_lateral": ["z1", "y1"],
-         "cab_seat_bounce_roll": ["z1", "phi1"]}
+EXTRA = {
+    "cab5": [],
+    "cab_seat_bounce": ["z1"],
+    "cab_seat_bounce_lateral": ["z1", "y1"],
+    "cab_seat_bounce_roll": ["z1", "phi1"],
+}
 
 
 def _random_values(model, rng):
@@ -34,11 +38,20 @@ def independent_matrices(name, p):
     n, m = len(coords), len(INPUTS)
     e = {c: np.eye(n)[i] for i, c in enumerate(coords)}
     u = {c: np.eye(m)[i] for i, c in enumerate(INPUTS)}
-    kinetic = [(p["Mc"], e["z2"]), (p["Mc"], e["x2"] + p["h2"] * e["theta2"]),
-               (p["Mc"], e["y2"] + p["h2"] * e["phi2"]), (p["Ithc"], e["theta2"]), (p["Iphc"], e["phi2"])]
+    kinetic = [
+        (p["Mc"], e["z2"]),
+        (p["Mc"], e["x2"] + p["h2"] * e["theta2"]),
+        (p["Mc"], e["y2"] + p["h2"] * e["phi2"]),
+        (p["Ithc"], e["theta2"]),
+        (p["Iphc"], e["phi2"]),
+    ]
     links = []
-    for k, c, l, w in ((p["K1"], p["C1"], p["a1"], p["b1"]), (p["K2"], p["C2"], -p["a2"], p["b1"]),
-                       (p["K3"], p["C3"], -p["a2"], -p["b2"]), (p["K4"], p["C4"], p["a1"], -p["b2"])):
+    for k, c, l, w in (
+        (p["K1"], p["C1"], p["a1"], p["b1"]),
+        (p["K2"], p["C2"], -p["a2"], p["b1"]),
+        (p["K3"], p["C3"], -p["a2"], -p["b2"]),
+        (p["K4"], p["C4"], p["a1"], -p["b2"]),
+    ):
         links.append((k, c, e["z2"] + l * e["theta2"] + w * e["phi2"], u["z0"] + l * u["theta0"] + w * u["phi0"]))
     links.append((p["K5"], p["C5"], e["y2"], u["y0"]))
     links.append((p["K6"], p["C6"], e["x2"], u["x0"]))
@@ -53,7 +66,7 @@ def independent_matrices(name, p):
         kinetic += [(p["M0"], e["y1"]), (p["Iphs"], e["phi2"])]
         links.append((p["K8"], p["C8"], e["y1"] - e["y2"] - p["h1"] * e["phi2"], zero_in))
     elif name == "cab_seat_bounce_roll":
-        h4 = p["h1"] - p["h3"]                          # cg above the roll pivot, at the height h1
+        h4 = p["h1"] - p["h3"]  # cg above the roll pivot, at the height h1
         kinetic += [(p["M0"], e["y2"] + p["h3"] * e["phi2"] + h4 * e["phi1"]), (p["Iphs"], e["phi1"])]
         links.append((p["K9"], p["C9"], e["phi1"] - e["phi2"], zero_in))
     M = sum(mass * np.outer(r, r) for mass, r in kinetic)

@@ -1,6 +1,7 @@
 """The comparison index: a 3 x 3 grid equals nine separate runs; best marks, CSV, report.json, sorting."""
 
 import csv
+import html.parser
 import io
 import json
 import math
@@ -11,14 +12,19 @@ import pytest
 from numpy.testing import assert_allclose
 
 import symride
-from symride.report.builder import render_report
-from symride.report.recipe import ReportRecipe
-import html.parser
 from conftest import one_dof_model_text
+from symride.report.builder import render_report
 from symride.report.index import header_rows
+from symride.report.recipe import ReportRecipe
 
-FAST = ReportRecipe(title="grid", n_freq=30, sets=("optimal",), excitations=("thesis_fit",),
-                    analyses=("modes", "transmissibility", "ride"), design=False)
+FAST = ReportRecipe(
+    title="grid",
+    n_freq=30,
+    sets=("optimal",),
+    excitations=("thesis_fit",),
+    analyses=("modes", "transmissibility", "ride"),
+    design=False,
+)
 K7 = (6000.0, 8000.0, 10000.0)
 C7 = (100.0, 200.0, 400.0)
 
@@ -30,6 +36,7 @@ def _rows(text):
 @pytest.fixture(scope="module")
 def grid():
     import dataclasses
+
     recipe = dataclasses.replace(FAST, vary={"K7": K7, "C7": C7})
     return render_report([symride.load("cab_seat_bounce")], recipe, cache=False, jobs=2)
 
@@ -47,8 +54,10 @@ def test_grid_gives_nine_pages(grid):
 @pytest.mark.parametrize("c7", C7, ids=lambda v: f"C7={v:g}")
 def test_grid_numbers_equal_a_separate_run(grid, k7, c7):
     import dataclasses
-    alone = render_report([symride.load("cab_seat_bounce")], dataclasses.replace(FAST, overrides={"K7": k7, "C7": c7}),
-                          cache=False)
+
+    alone = render_report(
+        [symride.load("cab_seat_bounce")], dataclasses.replace(FAST, overrides={"K7": k7, "C7": c7}), cache=False
+    )
     label = f"cab_seat_bounce (K7={k7:g}, C7={c7:g})"
     for name in ("comparison.csv", "comparison-ride-thesis_fit.csv"):
         row = next(r for r in _rows(grid[name]) if r["variant"] == label)
@@ -104,7 +113,7 @@ def test_index_is_sortable_and_self_contained(grid):
     html = grid["index.html"]
     assert html.count('<table class="sortable">') == 2 and "addEventListener" in html
     assert "<script src" not in html and "http" not in html.split("<script>", 1)[1]
-    assert html.count("<svg") == 2                        # overlays: transmissibility, ride PSD
+    assert html.count("<svg") == 2  # overlays: transmissibility, ride PSD
 
 
 def test_a_column_where_every_variant_ties_marks_none(grid):
@@ -114,7 +123,7 @@ def test_a_column_where_every_variant_ties_marks_none(grid):
     assert max(lateral) - min(lateral) <= 1e-6 * max(lateral)
     marked = _marked(grid["index.html"], "ride-thesis_fit")
     assert not any(v in marked for v in lateral)
-    assert ">10000<" in grid["index.html"]                 # parameter values as numbers, not 1e+04
+    assert ">10000<" in grid["index.html"]  # parameter values as numbers, not 1e+04
 
 
 # ---------------------------------------------------------------- issue 22: headings, headline, ride set
@@ -171,6 +180,7 @@ def test_every_index_column_has_a_heading(case):
     """The vector-sum, health, VDV and travel headings were blank on every report: every heading is filled,
     and the headings cover exactly the columns of every row."""
     import dataclasses
+
     names, changes = HEADING_CASES[case]
     recipe = dataclasses.replace(FAST, **changes)
     index = render_report([symride.load(n) for n in names], recipe, cache=False)["index.html"]
@@ -189,12 +199,24 @@ def test_every_index_column_has_a_heading(case):
 
 HEADER_CASES = {
     "no-groups": (["a", "b"], {}, [["A", "B"]], [[1, 1]]),
-    "one-group": (["a", "x:1", "x:2"], {"x:1": ("x", "one"), "x:2": ("x", "two")}, [["A", "x"], ["one", "two"]],
-                  [[1, 2], [1, 1]]),
-    "two-groups": (["a", "x:1", "y:1", "y:2"], {"x:1": ("x", "one"), "y:1": ("y", "one"), "y:2": ("y", "two")},
-                   [["A", "x", "y"], ["one", "one", "two"]], [[1, 1, 2], [1, 1, 1]]),
-    "group-split-by-a-plain-column": (["x:1", "b", "x:2"], {"x:1": ("x", "one"), "x:2": ("x", "two")},
-                                      [["x", "B", "x"], ["one", "two"]], [[1, 1, 1], [1, 1]]),
+    "one-group": (
+        ["a", "x:1", "x:2"],
+        {"x:1": ("x", "one"), "x:2": ("x", "two")},
+        [["A", "x"], ["one", "two"]],
+        [[1, 2], [1, 1]],
+    ),
+    "two-groups": (
+        ["a", "x:1", "y:1", "y:2"],
+        {"x:1": ("x", "one"), "y:1": ("y", "one"), "y:2": ("y", "two")},
+        [["A", "x", "y"], ["one", "one", "two"]],
+        [[1, 1, 2], [1, 1, 1]],
+    ),
+    "group-split-by-a-plain-column": (
+        ["x:1", "b", "x:2"],
+        {"x:1": ("x", "one"), "x:2": ("x", "two")},
+        [["x", "B", "x"], ["one", "two"]],
+        [[1, 1, 1], [1, 1]],
+    ),
 }
 
 
@@ -206,13 +228,22 @@ def test_header_rows_span_every_column_once(case):
     assert [[c["text"] for c in r] for r in rows] == texts
     assert [[c["colspan"] for c in r] for r in rows] == spans
     leaves = sorted(c["col"] for r in rows for c in r if c["col"] is not None)
-    assert leaves == list(range(len(columns)))             # each column sorted by exactly one heading
+    assert leaves == list(range(len(columns)))  # each column sorted by exactly one heading
 
 
-FRICTION_SEAT = one_dof_model_text({"optimal": {"M": 100.0, "K": 15791.367, "C": 125.66, "F": 1e-6}},
-                                   name="friction_seat", friction=True, ride=False)
-HEADLINE = ReportRecipe(n_freq=400, freq_min=0.5, freq_max=5.0, sets=("optimal",), excitations=(),
-                        analyses=("modes", "transmissibility"), design=False, nonlinear_amplitude=2.0)
+FRICTION_SEAT = one_dof_model_text(
+    {"optimal": {"M": 100.0, "K": 15791.367, "C": 125.66, "F": 1e-6}}, name="friction_seat", friction=True, ride=False
+)
+HEADLINE = ReportRecipe(
+    n_freq=400,
+    freq_min=0.5,
+    freq_max=5.0,
+    sets=("optimal",),
+    excitations=(),
+    analyses=("modes", "transmissibility"),
+    design=False,
+    nonlinear_amplitude=2.0,
+)
 
 
 @pytest.fixture(scope="module")
@@ -234,6 +265,7 @@ def test_nonlinear_headline_without_friction_is_the_closed_form_peak(friction_se
     """F -> 0: the linearized headline is the 1-DOF base-excitation transmissibility's maximum (zeta 0.05 at
     2 Hz), the continuous curve's on any grid (the recipe's grid sample was 10.0596 on 400 points)."""
     import dataclasses
+
     recipe = dataclasses.replace(HEADLINE, n_freq=n_freq)
     rows = _rows(render_report([friction_seat], recipe, cache=False)["comparison.csv"])
     (row,) = rows
@@ -242,38 +274,43 @@ def test_nonlinear_headline_without_friction_is_the_closed_form_peak(friction_se
     r, peak = _absolute_transmissibility_peak(zeta)
     assert row["peak_method"].startswith("eqlin, 2 m/s")
     assert_allclose(float(row["peak"]), peak, rtol=1e-6)
-    assert_allclose(float(row["peak_f"]), r * fn, rtol=1e-4)       # a flat top: the value is what is sharp
+    assert_allclose(float(row["peak_f"]), r * fn, rtol=1e-4)  # a flat top: the value is what is sharp
 
 
-@pytest.mark.parametrize("forces", [(5.0, 20.0, 60.0), (1.0, 2.0), (30.0, 90.0)],
-                         ids=["5-20-60N", "1-2N", "30-90N"])
+@pytest.mark.parametrize("forces", [(5.0, 20.0, 60.0), (1.0, 2.0), (30.0, 90.0)], ids=["5-20-60N", "1-2N", "30-90N"])
 def test_variants_differing_only_in_friction_differ_in_the_headline(friction_seat, forces):
     """The linear-only headline made friction variants identical; linearized, more friction damps the
     resonance more (the headline peak falls as F rises, from the frictionless closed form)."""
     import dataclasses
+
     recipe = dataclasses.replace(HEADLINE, vary={"F": forces})
     rows = _rows(render_report([friction_seat], recipe, cache=False)["comparison.csv"])
     peaks = [float(r["peak"]) for r in rows]
     assert len(rows) == len(forces) and all(r["peak_method"].startswith("eqlin") for r in rows)
     assert np.all(np.diff(peaks) < 0), peaks
-    assert peaks[0] < 10.04                                # below the frictionless peak 1 / (2 zeta) ~ 10.05
+    assert peaks[0] < 10.04  # below the frictionless peak 1 / (2 zeta) ~ 10.05
 
 
-@pytest.mark.parametrize("name, linear_peak, method", [
-    ("seat_bounce", 23.756, "eqlin, 2 m/s²"),                 # the curve's maximum (the grid's sample: 23.2)
-    ("seat_onoff", math.inf, "eqlin, 2 m/s² (semi-active damper always on)"),   # undamped linear links (was 1215)
-    ("seat_lateral", None, "eqlin, 2 m/s²"),
-    ("cab_seat_bounce", None, "linear"),
-], ids=["seat_bounce", "seat_onoff", "seat_lateral", "linear-cab_seat_bounce"])
+@pytest.mark.parametrize(
+    "name, linear_peak, method",
+    [
+        ("seat_bounce", 23.756, "eqlin, 2 m/s²"),  # the curve's maximum (the grid's sample: 23.2)
+        ("seat_onoff", math.inf, "eqlin, 2 m/s² (semi-active damper always on)"),  # undamped linear links (was 1215)
+        ("seat_lateral", None, "eqlin, 2 m/s²"),
+        ("cab_seat_bounce", None, "linear"),
+    ],
+    ids=["seat_bounce", "seat_onoff", "seat_lateral", "linear-cab_seat_bounce"],
+)
 def test_headline_of_a_bundled_model_names_its_method(name, linear_peak, method):
     import dataclasses
+
     recipe = dataclasses.replace(HEADLINE, freq_min=0.1, freq_max=20.0)
     files = render_report([symride.load(name)], recipe, cache=False)
     (row,) = _rows(files["comparison.csv"])
     assert row["peak_method"] == method
     (peak,) = [p for p in _rows(files[f"{name}-transmissibility.csv"]) if p["set"] == "optimal"][:1]
     linear = float(peak["peak"])
-    if linear_peak is not None:                            # the linear-only value the index used to show
+    if linear_peak is not None:  # the linear-only value the index used to show
         assert linear == pytest.approx(linear_peak, rel=0.01)
         assert float(row["peak"]) < linear / 3
     if method == "linear":

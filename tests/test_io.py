@@ -16,9 +16,20 @@ import numpy as np
 import pytest
 
 import symride._io as io_module
+from symride._io import (
+    PARTIAL_MARKER,
+    atomic_folder,
+    check_output_file,
+    clean_stale_temporaries,
+    clip,
+    csv_cell,
+    csv_text,
+    excerpt,
+    is_mount_point,
+    read_user_file,
+    write_text_atomic,
+)
 from symride.cli import main
-from symride._io import (PARTIAL_MARKER, atomic_folder, check_output_file, clean_stale_temporaries, clip, csv_cell,
-                         csv_text, excerpt, is_mount_point, read_user_file, write_text_atomic)
 from symride.design.sweep import SweepResult, Variant
 from symride.errors import OutputFileError, SymrideError
 from symride.excitation.datafile import write_psd_file
@@ -60,20 +71,23 @@ def test_a_link_or_a_file_swapped_in_while_opening_is_refused(tmp_path, monkeypa
         expected = "a symbolic link"
     else:
         real_open, other = os.open, tmp_path / "other"
-        other.write_text("planted")                        # made first: its own inode
+        other.write_text("planted")  # made first: its own inode
 
-        def swap(p, flags, *args, **kwargs):            # between the check and the open
+        def swap(p, flags, *args, **kwargs):  # between the check and the open
             if case == "swapped-for-a-fifo":
                 os.unlink(path)
                 os.mkfifo(path)
             else:
                 os.replace(other, path)
             return real_open(p, flags, *args, **kwargs)
+
         monkeypatch.setattr(io_module.os, "open", swap)
         expected = "changed while being opened"
     result = []
-    worker = threading.Thread(target=lambda: result.append(pytest.raises(
-        Boom, read_user_file, path, "file", Boom, follow_symlinks=False)), daemon=True)
+    worker = threading.Thread(
+        target=lambda: result.append(pytest.raises(Boom, read_user_file, path, "file", Boom, follow_symlinks=False)),
+        daemon=True,
+    )
     worker.start()
     worker.join(timeout=10)
     assert not worker.is_alive(), "reading blocked"
@@ -147,12 +161,14 @@ def test_new_and_regular_files_are_replaced_whole_keeping_their_mode(tmp_path):
     inode = old.stat().st_ino
     write_text_atomic(old, b"\x00bytes")
     assert old.read_bytes() == b"\x00bytes" and stat.S_IMODE(old.stat().st_mode) == 0o600
-    assert old.stat().st_ino != inode                      # renamed into place, not written in place
+    assert old.stat().st_ino != inode  # renamed into place, not written in place
     assert _leftovers(tmp_path) == [] and _leftovers(tmp_path / "sub") == []
 
 
-@pytest.mark.parametrize("case", ["fifo-read", "link-to-fifo-read", "link-to-regular", "relative-link",
-                                  "dev-null-link", "stdout-link", "dash"])
+@pytest.mark.parametrize(
+    "case",
+    ["fifo-read", "link-to-fifo-read", "link-to-regular", "relative-link", "dev-null-link", "stdout-link", "dash"],
+)
 def test_special_outputs_are_written_as_meant_and_stay_what_they_were(tmp_path, case, capfd):
     path, target = tmp_path / "out.csv", tmp_path / "target.csv"
     reader = None
@@ -170,7 +186,7 @@ def test_special_outputs_are_written_as_meant_and_stay_what_they_were(tmp_path, 
     elif case == "dev-null-link":
         path.symlink_to(os.devnull)
     elif case == "stdout-link":
-        path.symlink_to("/proc/self/fd/1")                # what /dev/stdout is
+        path.symlink_to("/proc/self/fd/1")  # what /dev/stdout is
     else:
         path = "-"
     before = os.lstat(path).st_mode if path != "-" else None
@@ -183,13 +199,26 @@ def test_special_outputs_are_written_as_meant_and_stay_what_they_were(tmp_path, 
     if case in ("link-to-regular", "relative-link"):
         assert target.read_text() == "x,y\n1,2\n"
     if before is not None:
-        assert os.lstat(path).st_mode == before            # a FIFO stays a FIFO, a link a link
+        assert os.lstat(path).st_mode == before  # a FIFO stays a FIFO, a link a link
     assert stat.S_ISCHR(os.stat(os.devnull).st_mode) and _leftovers(tmp_path) == []
 
 
-@pytest.mark.parametrize("case", ["fifo-no-reader", "char-device", "block-device", "socket", "folder",
-                                  "dangling-link", "link-to-device", "link-to-folder", "foreign-link-in-sticky-folder",
-                                  "empty-name", "dot"])
+@pytest.mark.parametrize(
+    "case",
+    [
+        "fifo-no-reader",
+        "char-device",
+        "block-device",
+        "socket",
+        "folder",
+        "dangling-link",
+        "link-to-device",
+        "link-to-folder",
+        "foreign-link-in-sticky-folder",
+        "empty-name",
+        "dot",
+    ],
+)
 def test_refused_outputs_are_left_as_they_were_with_a_clear_error(tmp_path, monkeypatch, case):
     monkeypatch.chdir(tmp_path)
     path, target = tmp_path / "out.csv", tmp_path / "target"
@@ -214,30 +243,39 @@ def test_refused_outputs_are_left_as_they_were_with_a_clear_error(tmp_path, monk
         target.write_text("someone else's")
         path = shared / "out.csv"
         path.symlink_to(target)
-        os.lchown(path, 54321, 54321)                      # planted by another user
+        os.lchown(path, 54321, 54321)  # planted by another user
     elif case in ("empty-name", "dot"):
         path = "" if case == "empty-name" else "."
     if case in ("dangling-link", "link-to-device", "link-to-folder"):
         path.symlink_to(target)
     before = os.lstat(path) if str(path) not in ("", ".") else None
-    expected = {"fifo-no-reader": "no process is reading", "char-device": "is a device", "block-device": "is a device",
-                "socket": "is a socket", "folder": "is a folder", "dangling-link": "symbolic link to nothing",
-                "link-to-device": "is a device", "link-to-folder": "is a folder",
-                "foreign-link-in-sticky-folder": "owned by another user", "empty-name": "empty file name",
-                "dot": "is a folder"}[case]
+    expected = {
+        "fifo-no-reader": "no process is reading",
+        "char-device": "is a device",
+        "block-device": "is a device",
+        "socket": "is a socket",
+        "folder": "is a folder",
+        "dangling-link": "symbolic link to nothing",
+        "link-to-device": "is a device",
+        "link-to-folder": "is a folder",
+        "foreign-link-in-sticky-folder": "owned by another user",
+        "empty-name": "empty file name",
+        "dot": "is a folder",
+    }[case]
     result = []
-    worker = threading.Thread(target=lambda: result.append(
-        pytest.raises(OutputFileError, write_text_atomic, path, "x\n")), daemon=True)
+    worker = threading.Thread(
+        target=lambda: result.append(pytest.raises(OutputFileError, write_text_atomic, path, "x\n")), daemon=True
+    )
     worker.start()
     worker.join(timeout=10)
     assert not worker.is_alive(), "writing blocked"
     assert result and expected in str(result[0].value) and str(path) in str(result[0].value)
     assert isinstance(result[0].value, SymrideError) and isinstance(result[0].value, OSError)
     if case == "fifo-no-reader":
-        check_output_file(path)                            # a reader may come: only writing can tell
+        check_output_file(path)  # a reader may come: only writing can tell
     else:
         with pytest.raises(OutputFileError, match=expected):
-            check_output_file(path)                        # the same answer before any work
+            check_output_file(path)  # the same answer before any work
     if before is not None:
         after = os.lstat(path)
         assert (after.st_mode, after.st_ino, after.st_rdev) == (before.st_mode, before.st_ino, before.st_rdev)
@@ -255,10 +293,15 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, monkeypat
     path.write_text("previous")
 
     def fail(*args):
-        raise {"rename": OSError(28, "No space left on device"), "write": OSError(5, "Input/output error"),
-               "interrupt": KeyboardInterrupt()}[failure]
-    monkeypatch.setattr(io_module.os, "replace", fail) if failure == "rename" else \
-        monkeypatch.setattr(io_module, "_write_stream", fail)
+        raise {
+            "rename": OSError(28, "No space left on device"),
+            "write": OSError(5, "Input/output error"),
+            "interrupt": KeyboardInterrupt(),
+        }[failure]
+
+    monkeypatch.setattr(io_module.os, "replace", fail) if failure == "rename" else monkeypatch.setattr(
+        io_module, "_write_stream", fail
+    )
     with pytest.raises(KeyboardInterrupt if failure == "interrupt" else OSError):
         write_text_atomic(path, "new")
     assert path.read_text() == "previous" and _leftovers(tmp_path) == []
@@ -274,8 +317,9 @@ def test_every_writer_goes_through_the_one_helper(tmp_path, writer):
         write_psd_file(get_excitation("thesis_fit"), link)
         assert target.read_text().startswith("# symride-psd 1")
     elif writer == "sweep-csv":
-        result = SweepResult("m", "nominal", "e", "eqlin", [Variant("base", {})], [{"z.rms": 1.5}],
-                             np.array([1.0]), [], [], {})
+        result = SweepResult(
+            "m", "nominal", "e", "eqlin", [Variant("base", {})], [{"z.rms": 1.5}], np.array([1.0]), [], [], {}
+        )
         result.to_csv(link)
         assert target.read_text() == "label,varies,value,overrides,z.rms\nbase,,,,1.5\n"
     else:
@@ -286,29 +330,87 @@ def test_every_writer_goes_through_the_one_helper(tmp_path, writer):
 
 # ------------------------------------------------------------------------------------------------ CSV cells
 
-@pytest.mark.parametrize("text", ["=cmd|' /C calc'!A0", "+1+cmd|' /C calc'!A0", "-2+3+cmd|' /C calc'!A0",
-                                  "@SUM(1+9)*cmd|' /C calc'!A0", "\t=1+1", "\r=1+1", "\n=1+1", "  =HYPERLINK(\"x\")",
-                                  "\u00a0=1+1", "\uff1d1+1", "-1+2", "=", "+K1", "@"],
-                         ids=["equals", "plus", "minus", "at", "tab", "cr", "lf", "blanks-equals", "nbsp-equals",
-                              "fullwidth-equals", "minus-sum", "lone-equals", "plus-name", "lone-at"])
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "=cmd|' /C calc'!A0",
+        "+1+cmd|' /C calc'!A0",
+        "-2+3+cmd|' /C calc'!A0",
+        "@SUM(1+9)*cmd|' /C calc'!A0",
+        "\t=1+1",
+        "\r=1+1",
+        "\n=1+1",
+        '  =HYPERLINK("x")',
+        "\u00a0=1+1",
+        "\uff1d1+1",
+        "-1+2",
+        "=",
+        "+K1",
+        "@",
+    ],
+    ids=[
+        "equals",
+        "plus",
+        "minus",
+        "at",
+        "tab",
+        "cr",
+        "lf",
+        "blanks-equals",
+        "nbsp-equals",
+        "fullwidth-equals",
+        "minus-sum",
+        "lone-equals",
+        "plus-name",
+        "lone-at",
+    ],
+)
 def test_a_cell_a_spreadsheet_would_evaluate_is_neutralised(text):
     cell = csv_cell(text)
     assert cell == "'" + text
     rows = list(csv.reader(io.StringIO(csv_text(["h"], [[text]]), newline="")))
-    assert rows == [["h"], [cell]]                     # the csv module keeps it whole, quotes and line ends
+    assert rows == [["h"], [cell]]  # the csv module keeps it whole, quotes and line ends
 
 
-@pytest.mark.parametrize("value, expected", [
-    ("-1.5e3", "-1.5e3"), ("+3", "+3"), ("-", "-"), (" 2.5", " 2.5"), ("K1 = 5000", "K1 = 5000"), ("", ""), (None, ""),
-    (-0.25, "-0.25"), (-3, "-3"), (True, "True"), (float("nan"), "nan"), ("a=b", "a=b")],
-    ids=["number-text", "plus-number", "lone-minus-unit", "blank-number", "label", "empty", "none", "negative-float",
-         "negative-int", "bool", "nan", "equals-inside"])
+@pytest.mark.parametrize(
+    "value, expected",
+    [
+        ("-1.5e3", "-1.5e3"),
+        ("+3", "+3"),
+        ("-", "-"),
+        (" 2.5", " 2.5"),
+        ("K1 = 5000", "K1 = 5000"),
+        ("", ""),
+        (None, ""),
+        (-0.25, "-0.25"),
+        (-3, "-3"),
+        (True, "True"),
+        (float("nan"), "nan"),
+        ("a=b", "a=b"),
+    ],
+    ids=[
+        "number-text",
+        "plus-number",
+        "lone-minus-unit",
+        "blank-number",
+        "label",
+        "empty",
+        "none",
+        "negative-float",
+        "negative-int",
+        "bool",
+        "nan",
+        "equals-inside",
+    ],
+)
 def test_numbers_and_plain_text_stay_as_they_are(value, expected):
     assert csv_cell(value) == expected
 
 
-@pytest.mark.parametrize("text", ["a\rb", "a\nb", "a\r\nb", 'a"b,c', "a,\r"], ids=["cr", "lf", "crlf", "quote-comma",
-                                                                             "comma-cr"])
+@pytest.mark.parametrize(
+    "text", ["a\rb", "a\nb", "a\r\nb", 'a"b,c', "a,\r"], ids=["cr", "lf", "crlf", "quote-comma", "comma-cr"]
+)
 def test_line_breaks_and_separators_inside_a_cell_stay_inside_it(text):
     rows = list(csv.reader(io.StringIO(csv_text(["h", "n"], [[text, 1.5]]), newline="")))
     assert rows == [["h", "n"], [text, "1.5"]]
@@ -324,8 +426,10 @@ def test_the_header_is_neutralised_too():
 
 # ---------------------------------------------------------------------------------- mount points, temporaries
 
-@pytest.mark.parametrize("path, expected", [("/", True), ("/proc", True), ("/no/such/folder", False)],
-                         ids=["root", "proc", "missing"])
+
+@pytest.mark.parametrize(
+    "path, expected", [("/", True), ("/proc", True), ("/no/such/folder", False)], ids=["root", "proc", "missing"]
+)
 def test_mount_points_are_recognised(path, expected):
     assert is_mount_point(path) is expected
 
@@ -359,12 +463,12 @@ def test_a_killed_run_is_cleaned_by_the_next_and_the_previous_content_kept(tmp_p
         (tmp / "a").write_text("previous")
     run = subprocess.run([sys.executable, "-c", _KILL, str(target), stage], capture_output=True)
     assert run.returncode == -9, run.stderr
-    assert len(list(tmp_path.iterdir())) > 1                         # the killed run left its temporaries
+    assert len(list(tmp_path.iterdir())) > 1  # the killed run left its temporaries
     cleaned = clean_stale_temporaries(target)
     assert {p.suffix for p in cleaned} >= {".lock"}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
     expected = "new" if stage == "after-swap" else "previous"
-    assert (target / "a").read_text() == expected                  # killed before the swap: the old content back
+    assert (target / "a").read_text() == expected  # killed before the swap: the old content back
     with atomic_folder(target) as tmp:
         (tmp / "b").write_text("next")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"] and sorted(os.listdir(target)) == ["b"]
@@ -374,7 +478,7 @@ def test_a_running_swap_is_never_cleaned(tmp_path):
     target = tmp_path / "out"
     with atomic_folder(target) as tmp:
         (tmp / "a").write_text("1")
-        assert clean_stale_temporaries(target) == []               # its lock is held: in use
+        assert clean_stale_temporaries(target) == []  # its lock is held: in use
         assert (tmp / PARTIAL_MARKER).is_file() and (tmp / "a").is_file()
     assert sorted(os.listdir(target)) == ["a"]
 
@@ -391,9 +495,20 @@ def _stale(tmp_path, stem, *, header="symride temporary folder\n", marker=True, 
     return new_path
 
 
-@pytest.mark.parametrize("case", ["no-lock-file", "old-style-name", "lock-not-symrides", "lock-in-use",
-                                  "no-marker-inside", "new-is-a-link", "new-of-another-user", "lock-is-a-link",
-                                  "other-target"])
+@pytest.mark.parametrize(
+    "case",
+    [
+        "no-lock-file",
+        "old-style-name",
+        "lock-not-symrides",
+        "lock-in-use",
+        "no-marker-inside",
+        "new-is-a-link",
+        "new-of-another-user",
+        "lock-is-a-link",
+        "other-target",
+    ],
+)
 def test_nothing_but_symrides_own_stale_temporaries_is_cleaned(tmp_path, case):
     target = tmp_path / "out"
     target.mkdir()
@@ -442,12 +557,22 @@ def test_nothing_but_symrides_own_stale_temporaries_is_cleaned(tmp_path, case):
         held.close()
 
 
-@pytest.mark.parametrize("command, case", [("sweep", "dangling-link"), ("sweep", "folder"), ("sweep", "device"),
-                                           ("sweep", "empty-name"), ("identify", "dangling-link"),
-                                           ("identify", "folder"), ("identify", "socket")])
+@pytest.mark.parametrize(
+    "command, case",
+    [
+        ("sweep", "dangling-link"),
+        ("sweep", "folder"),
+        ("sweep", "device"),
+        ("sweep", "empty-name"),
+        ("identify", "dangling-link"),
+        ("identify", "folder"),
+        ("identify", "socket"),
+    ],
+)
 def test_the_commands_refuse_an_output_before_computing(tmp_path, monkeypatch, capsys, command, case):
     def never(*args, **kwargs):
         raise AssertionError("computed before the output was checked")
+
     monkeypatch.setattr(importlib.import_module("symride.design.sweep"), "sweep", never)
     monkeypatch.setattr(importlib.import_module("symride.identify"), "identify_input", never)
     monkeypatch.chdir(tmp_path)
@@ -463,10 +588,14 @@ def test_the_commands_refuse_an_output_before_computing(tmp_path, monkeypatch, c
         sock.bind("out")
         sock.close()
     target = "" if case == "empty-name" else str(out)
-    argv = (["sweep", "seat_lateral", "--vary", "Ky=5000,6000", "--excitation", "thesis_fit", "--csv", target]
-            if command == "sweep" else ["identify", "table5.1", "--write", target])
+    argv = (
+        ["sweep", "seat_lateral", "--vary", "Ky=5000,6000", "--excitation", "thesis_fit", "--csv", target]
+        if command == "sweep"
+        else ["identify", "table5.1", "--write", target]
+    )
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("symride: error: ") and target in err and "internal error" not in err
     assert os.path.lexists(out) == (case != "empty-name") and sorted(os.listdir(tmp_path)) == (
-        [] if case == "empty-name" else ["out"])
+        [] if case == "empty-name" else ["out"]
+    )

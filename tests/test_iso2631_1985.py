@@ -38,10 +38,18 @@ def test_table_iii_1_matches_the_boundary_shape_and_flat_levels(axis, hours):
     assert_allclose(iso.boundary_rms(axis, hours, CENTRES), shape_through_flat, rtol=2e-3)
 
 
-@pytest.mark.parametrize("hours, vertical, horizontal", [(24, 0.14, 0.10), (16, 0.212, 0.15), (2.5, 0.71, 0.50),
-                                                         (25 / 60, 1.8, 1.25), (16 / 60, 2.12, 1.5),
-                                                         (1 / 60, 2.8, 2.0)],
-                         ids=["24h", "16h", "2.5h", "25min", "16min", "1min"])
+@pytest.mark.parametrize(
+    "hours, vertical, horizontal",
+    [
+        (24, 0.14, 0.10),
+        (16, 0.212, 0.15),
+        (2.5, 0.71, 0.50),
+        (25 / 60, 1.8, 1.25),
+        (16 / 60, 2.12, 1.5),
+        (1 / 60, 2.8, 2.0),
+    ],
+    ids=["24h", "16h", "2.5h", "25min", "16min", "1min"],
+)
 def test_other_durations_use_the_cited_flat_levels(hours, vertical, horizontal):
     assert iso.boundary_rms("vertical", hours, [5.0])[0] == pytest.approx(vertical)
     assert iso.boundary_rms("horizontal", hours, [1.5])[0] == pytest.approx(horizontal)
@@ -82,7 +90,7 @@ def test_band_rms_of_a_flat_spectrum():
 def test_allowable_exposure_inverts_the_boundary(hours):
     """A spectrum whose worst band sits exactly on the T-hour boundary is allowed T hours."""
     band = iso.boundary_rms("vertical", hours, CENTRES) * 0.5
-    band[7] = iso.boundary_rms("vertical", hours, CENTRES)[7]            # 5 Hz band on the boundary
+    band[7] = iso.boundary_rms("vertical", hours, CENTRES)[7]  # 5 Hz band on the boundary
     result = iso.allowable_exposure(CENTRES, band, "vertical")
     assert result.status == "within" and result.limiting_band_hz == 5.0
     # Table III.1 (used at 1, 4, 8 h) rounds the flat levels to 4 decimals of log10
@@ -95,15 +103,19 @@ def test_allowable_exposure_extremes():
     assert below.status == "below_24h_boundary" and below.hours == math.inf
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda: iso.flat_level("sideways", 4), "valid: vertical, horizontal"),
-    (lambda: iso.flat_level("vertical", 0), "positive number of hours"),
-    (lambda: iso.flat_level("vertical", -2), "positive number of hours"),
-    (lambda: iso.flat_level("vertical", 30), "outside ISO 2631"),
-    (lambda: iso.flat_level("vertical", 4, "pain"), "valid: fdp, exposure, comfort"),
-    (lambda: iso.boundary_rms("vertical", 4, [0.5]), "1 to 80 Hz"),
-    (lambda: iso.allowable_exposure(CENTRES, np.full(20, np.nan), "vertical"), "no one-third-octave band"),
-], ids=["axis", "zero-hours", "negative-hours", "too-long", "boundary", "frequency", "no-band"])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: iso.flat_level("sideways", 4), "valid: vertical, horizontal"),
+        (lambda: iso.flat_level("vertical", 0), "positive number of hours"),
+        (lambda: iso.flat_level("vertical", -2), "positive number of hours"),
+        (lambda: iso.flat_level("vertical", 30), "outside ISO 2631"),
+        (lambda: iso.flat_level("vertical", 4, "pain"), "valid: fdp, exposure, comfort"),
+        (lambda: iso.boundary_rms("vertical", 4, [0.5]), "1 to 80 Hz"),
+        (lambda: iso.allowable_exposure(CENTRES, np.full(20, np.nan), "vertical"), "no one-third-octave band"),
+    ],
+    ids=["axis", "zero-hours", "negative-hours", "too-long", "boundary", "frequency", "no-band"],
+)
 def test_bad_input(call, message):
     with pytest.raises(iso.CriterionError, match=message):
         call()

@@ -67,9 +67,11 @@ def test_numba_cache_dir_is_respected(kernel, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("which", "garbage"), [("nbi", b""), ("nbi", b"\x80\x04garbage"),
-                                               ("nbc", b"not a pickle at all" * 10)],
-                         ids=["empty-index", "garbage-index", "garbage-data"])
+@pytest.mark.parametrize(
+    ("which", "garbage"),
+    [("nbi", b""), ("nbi", b"\x80\x04garbage"), ("nbc", b"not a pickle at all" * 10)],
+    ids=["empty-index", "garbage-index", "garbage-data"],
+)
 def test_corrupted_entry_is_rebuilt(kernel, garbage, which):
     script, env, folder = kernel
     assert _run(script, env).returncode == 0
@@ -124,12 +126,15 @@ def test_import_with_unwritable_cache_and_source(tmp_path):
     """``import symride`` and a compiled kernel work with nowhere to write."""
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env.update(XDG_CACHE_HOME="/proc/nowhere", HOME="/proc/nowhere")
-    code = ("import numpy as np, symride\n"
-            "from symride.analysis.kernels import hermitian_sandwich\n"
-            "H = np.ones((2, 1, 1), complex); S = np.ones((2, 1, 1), complex)\n"
-            "print(hermitian_sandwich(H, S).real.sum())")
-    result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300,
-                            cwd=tmp_path)
+    code = (
+        "import numpy as np, symride\n"
+        "from symride.analysis.kernels import hermitian_sandwich\n"
+        "H = np.ones((2, 1, 1), complex); S = np.ones((2, 1, 1), complex)\n"
+        "print(hermitian_sandwich(H, S).real.sum())"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "2.0"
 
@@ -147,14 +152,19 @@ def test_package_kernels_use_the_user_cache():
 
 # --- the shipped kernels (symride/_kernelcache, built by tools/kernel_cache.py) ----------------------------
 
-@pytest.mark.parametrize(("change", "reason"), [
-    (None, None),
-    ("missing", "no shipped kernels in"),
-    ("garbage", "an unreadable manifest.json"),
-    ("numba", "the shipped kernels were built for numba 0.0.1"),
-    ("python", "the shipped kernels were built for python 2.7"),
-    ("sources", "the shipped kernels were built from other kernel modules"),
-], ids=["current", "missing", "garbage-manifest", "other-numba", "other-python", "other-sources"])
+
+@pytest.mark.parametrize(
+    ("change", "reason"),
+    [
+        (None, None),
+        ("missing", "no shipped kernels in"),
+        ("garbage", "an unreadable manifest.json"),
+        ("numba", "the shipped kernels were built for numba 0.0.1"),
+        ("python", "the shipped kernels were built for python 2.7"),
+        ("sources", "the shipped kernels were built from other kernel modules"),
+    ],
+    ids=["current", "missing", "garbage-manifest", "other-numba", "other-python", "other-sources"],
+)
 def test_why_shipped_kernels_are_not_used(tmp_path, monkeypatch, change, reason):
     """Stale or missing shipped kernels are a reason (they compile into the per-user cache), never an error."""
     monkeypatch.setattr(_jit, "runs_shipped_kernels", lambda: True)
@@ -169,13 +179,19 @@ def test_why_shipped_kernels_are_not_used(tmp_path, monkeypatch, change, reason)
 
 def test_kernel_sources_are_every_module_with_compiled_code():
     package = Path(symride.__file__).resolve().parent
-    compiled = sorted(str(p.relative_to(package)) for p in package.rglob("*.py")
-                      if "_jit import njit" in p.read_text(encoding="utf-8"))
+    compiled = sorted(
+        str(p.relative_to(package))
+        for p in package.rglob("*.py")
+        if "_jit import njit" in p.read_text(encoding="utf-8")
+    )
     assert compiled == sorted(_jit.KERNEL_SOURCES)
 
 
-@pytest.mark.parametrize(("name", "features"), [(None, None), ("x86-64-v3", None), ("znver3", "")],
-                         ids=["this-machine", "level-with-this-machines-features", "other-cpu"])
+@pytest.mark.parametrize(
+    ("name", "features"),
+    [(None, None), ("x86-64-v3", None), ("znver3", "")],
+    ids=["this-machine", "level-with-this-machines-features", "other-cpu"],
+)
 def test_building_the_shipped_kernels_requires_the_shipped_cpu_level(monkeypatch, name, features):
     monkeypatch.setattr(numba.config, "CPU_NAME", name)
     monkeypatch.setattr(numba.config, "CPU_FEATURES", features)
@@ -224,18 +240,54 @@ def _simulate_in_fresh_cache(tmp_path, setup: str = "", **env_extra) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "SYMRIDE_SHIPPED_KERNELS")}
     env.update(XDG_CACHE_HOME=str(tmp_path / "cache"), **env_extra)
     tmp_path.mkdir(exist_ok=True)
-    result = subprocess.run([sys.executable, "-c", _COUNT_COMPILES.format(setup=setup)], env=env,
-                            capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    result = subprocess.run(
+        [sys.executable, "-c", _COUNT_COMPILES.format(setup=setup)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
     assert result.returncode == 0, result.stderr
     return {**json.loads(result.stdout.splitlines()[-1]), "stderr": result.stderr}
 
 
 #: what the shipped-kernel tests run: the commands reaching every kernel they load, swap or corrupt
 _TEST_WORKLOAD = [
-    ["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "1.5,3", "--amplitude", "2",
-     "--method", "simulate", "--json"],
-    *(["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "2", "--amplitude", "2",
-       "--method", "simulate", "--control", law] for law in ("passive", "skyhook", "scheme1", "scheme2")),
+    [
+        "harmonic",
+        "seat_bounce",
+        "--input",
+        "z0",
+        "--output",
+        "z1",
+        "--freqs",
+        "1.5,3",
+        "--amplitude",
+        "2",
+        "--method",
+        "simulate",
+        "--json",
+    ],
+    *(
+        [
+            "harmonic",
+            "seat_onoff",
+            "--input",
+            "z0",
+            "--output",
+            "z1",
+            "--freqs",
+            "2",
+            "--amplitude",
+            "2",
+            "--method",
+            "simulate",
+            "--control",
+            law,
+        ]
+        for law in ("passive", "skyhook", "scheme1", "scheme2")
+    ),
     ["ride", "seat_bounce", "--excitation", "iso_tractor_class2", "--method", "eqlin"],
 ]
 
@@ -273,8 +325,9 @@ def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_
     compiled = _simulate_in_fresh_cache(tmp_path / "b", setup, SYMRIDE_SHIPPED_KERNELS="0")
     assert "symride.nonlinear.kernels" in compiled["compiled"]
     # the CPU level's code and this CPU's compile of the same kernels give the same response
-    np.testing.assert_allclose(shipped["result"]["transmissibility"], compiled["result"]["transmissibility"],
-                               rtol=1e-12)
+    np.testing.assert_allclose(
+        shipped["result"]["transmissibility"], compiled["result"]["transmissibility"], rtol=1e-12
+    )
     assert {p: p.stat().st_mtime_ns for p in shipped_usable.rglob("*")} == before
 
 
@@ -288,7 +341,7 @@ def test_unreadable_shipped_kernel_is_skipped_and_compiled(tmp_path, shipped_usa
     run = _simulate_in_fresh_cache(tmp_path, setup)
     assert run["status"] == 0
     assert "skipped the shipped compiled kernel" in run["stderr"]
-    assert run["compiled"] == ["symride.nonlinear.kernels"]   # that kernel alone, the others loaded
+    assert run["compiled"] == ["symride.nonlinear.kernels"]  # that kernel alone, the others loaded
 
 
 # ---------------------------------------------------------------- issue 22: swapped entries, the switch
@@ -312,8 +365,14 @@ _CALL_KERNELS = textwrap.dedent("""
 def _call_kernels(tmp_path, shipped: Path) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "SYMRIDE_SHIPPED_KERNELS")}
     env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
-    result = subprocess.run([sys.executable, "-c", _CALL_KERNELS.format(shipped=str(shipped))], env=env,
-                            capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    result = subprocess.run(
+        [sys.executable, "-c", _CALL_KERNELS.format(shipped=str(shipped))],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
     assert result.returncode == 0, result.stderr
     return {**json.loads(result.stdout.splitlines()[-1]), "stderr": result.stderr}
 
@@ -330,19 +389,45 @@ _EXPECTED = {"skyhook": -1.0, "passive": 1.0, "scheme1": 0.0, "scheme2": 1.0}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("how, first, second, refused", [
-    ("swap", "nonlinear/control._passive-*.1.nbc", "nonlinear/control._skyhook-*.1.nbc",
-     "holds the code of symride.nonlinear.control._passive"),
-    ("swap", "nonlinear/control._scheme1-*.1.nbc", "nonlinear/control._scheme2-*.1.nbc",
-     "holds the code of symride.nonlinear.control._scheme2"),
-    ("copy", "nonlinear/control._passive-*.1.nbc", "nonlinear/control._skyhook-*.1.nbc",
-     "holds the code of symride.nonlinear.control._passive"),
-    ("copy", "analysis/kernels._sandwich_diag-*.1.nbc", "nonlinear/control._skyhook-*.1.nbc",
-     "holds the code of symride.analysis.kernels._sandwich_diag"),
-    ("swap", "nonlinear/control._passive-*.nbi", "nonlinear/control._skyhook-*.nbi", None),
-    ("copy", "nonlinear/control._scheme1-*.nbi", "nonlinear/control._scheme2-*.nbi", None),
-], ids=["same-signature-data", "other-result-data", "renamed-copy-data", "other-module-data", "swapped-index",
-        "renamed-copy-index"])
+@pytest.mark.parametrize(
+    "how, first, second, refused",
+    [
+        (
+            "swap",
+            "nonlinear/control._passive-*.1.nbc",
+            "nonlinear/control._skyhook-*.1.nbc",
+            "holds the code of symride.nonlinear.control._passive",
+        ),
+        (
+            "swap",
+            "nonlinear/control._scheme1-*.1.nbc",
+            "nonlinear/control._scheme2-*.1.nbc",
+            "holds the code of symride.nonlinear.control._scheme2",
+        ),
+        (
+            "copy",
+            "nonlinear/control._passive-*.1.nbc",
+            "nonlinear/control._skyhook-*.1.nbc",
+            "holds the code of symride.nonlinear.control._passive",
+        ),
+        (
+            "copy",
+            "analysis/kernels._sandwich_diag-*.1.nbc",
+            "nonlinear/control._skyhook-*.1.nbc",
+            "holds the code of symride.analysis.kernels._sandwich_diag",
+        ),
+        ("swap", "nonlinear/control._passive-*.nbi", "nonlinear/control._skyhook-*.nbi", None),
+        ("copy", "nonlinear/control._scheme1-*.nbi", "nonlinear/control._scheme2-*.nbi", None),
+    ],
+    ids=[
+        "same-signature-data",
+        "other-result-data",
+        "renamed-copy-data",
+        "other-module-data",
+        "swapped-index",
+        "renamed-copy-index",
+    ],
+)
 def test_swapped_shipped_kernels_are_skipped_and_compiled(tmp_path, shipped_usable, how, first, second, refused):
     copy = tmp_path / "shipped"
     shutil.copytree(shipped_usable, copy)
@@ -352,10 +437,11 @@ def test_swapped_shipped_kernels_are_skipped_and_compiled(tmp_path, shipped_usab
     else:
         shutil.copyfile(a, b)
     run = _call_kernels(tmp_path, copy)
-    assert {k: run[k] for k in _EXPECTED} == _EXPECTED      # each function's own code, never another's
-    H, S = np.arange(8.0).reshape(2, 2, 2) + 1j, np.ones((2, 2, 2)) + 0j       # Re(h S h^H) row by row
-    np.testing.assert_allclose(run["sandwich"], np.einsum("faj,faj->fa", np.einsum("fai,fij->faj", H, S),
-                                                          H.conj()).real, rtol=1e-14)
+    assert {k: run[k] for k in _EXPECTED} == _EXPECTED  # each function's own code, never another's
+    H, S = np.arange(8.0).reshape(2, 2, 2) + 1j, np.ones((2, 2, 2)) + 0j  # Re(h S h^H) row by row
+    np.testing.assert_allclose(
+        run["sandwich"], np.einsum("faj,faj->fa", np.einsum("fai,fij->faj", H, S), H.conj()).real, rtol=1e-14
+    )
     assert "TypeError" not in run["stderr"]
     if refused:
         assert "skipped the shipped compiled kernel" in run["stderr"] and refused in run["stderr"]
@@ -383,8 +469,9 @@ TWO_KERNELS = textwrap.dedent("""
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("first, second", [("triple", "halve"), ("triple", "scale")],
-                         ids=["same-signature", "other-signature"])
+@pytest.mark.parametrize(
+    "first, second", [("triple", "halve"), ("triple", "scale")], ids=["same-signature", "other-signature"]
+)
 def test_swapped_user_cache_entries_are_discarded_and_rebuilt(tmp_path, first, second):
     src = tmp_path / "src"
     src.mkdir()
@@ -397,9 +484,9 @@ def test_swapped_user_cache_entries_are_discarded_and_rebuilt(tmp_path, first, s
     _swap(data[first], data[second])
     again = _run(script, env)
     assert again.returncode == 0, again.stderr
-    assert again.stdout.split() == ["6.0", "1.0", "10.0"]           # each function's own code
+    assert again.stdout.split() == ["6.0", "1.0", "10.0"]  # each function's own code
     assert "discarded a corrupted compiled-code cache entry" in again.stderr and "holds the code of" in again.stderr
-    third = _run(script, env)                                        # rebuilt: clean hits
+    third = _run(script, env)  # rebuilt: clean hits
     assert third.stdout.split() == ["6.0", "1.0", "10.0"] and "discarded" not in third.stderr
 
 
@@ -416,10 +503,24 @@ def test_swapped_shipped_kernels_of_other_signatures_do_not_crash_a_command(tmp_
     assert run["compiled"] == ["symride.nonlinear.kernels"]
 
 
-@pytest.mark.parametrize("value, enabled", [
-    ("0", False), ("false", False), ("FALSE", False), ("no", False), ("Off", False), (" off ", False),
-    ("1", True), ("true", True), ("YES", True), ("on", True), ("", True), (None, True),
-], ids=["0", "false", "FALSE", "no", "Off", "spaced-off", "1", "true", "YES", "on", "empty", "unset"])
+@pytest.mark.parametrize(
+    "value, enabled",
+    [
+        ("0", False),
+        ("false", False),
+        ("FALSE", False),
+        ("no", False),
+        ("Off", False),
+        (" off ", False),
+        ("1", True),
+        ("true", True),
+        ("YES", True),
+        ("on", True),
+        ("", True),
+        (None, True),
+    ],
+    ids=["0", "false", "FALSE", "no", "Off", "spaced-off", "1", "true", "YES", "on", "empty", "unset"],
+)
 def test_shipped_kernels_switch(monkeypatch, recwarn, value, enabled):
     if value is None:
         monkeypatch.delenv("SYMRIDE_SHIPPED_KERNELS", raising=False)
@@ -435,14 +536,18 @@ def test_shipped_kernels_switch(monkeypatch, recwarn, value, enabled):
     assert not [w for w in recwarn if "SYMRIDE_SHIPPED_KERNELS" in str(w.message)]
 
 
-@pytest.mark.parametrize("value", ["2", "offf", "disable", "nope", "0.0", "of f"],
-                         ids=["2", "offf", "disable", "nope", "0.0", "of-f"])
+@pytest.mark.parametrize(
+    "value", ["2", "offf", "disable", "nope", "0.0", "of f"], ids=["2", "offf", "disable", "nope", "0.0", "of-f"]
+)
 def test_shipped_kernels_switch_warns_on_anything_else(monkeypatch, value):
     monkeypatch.setenv("SYMRIDE_SHIPPED_KERNELS", value)
     _jit.shipped_kernels_enabled.cache_clear()
     try:
-        with pytest.warns(RuntimeWarning, match=r"SYMRIDE_SHIPPED_KERNELS=.* is not a switch: 0, false, no, off "
-                                                r"turn the shipped kernels off"):
+        with pytest.warns(
+            RuntimeWarning,
+            match=r"SYMRIDE_SHIPPED_KERNELS=.* is not a switch: 0, false, no, off "
+            r"turn the shipped kernels off",
+        ):
             assert _jit.shipped_kernels_enabled() is True
     finally:
         _jit.shipped_kernels_enabled.cache_clear()
@@ -453,8 +558,9 @@ def _plant_jit_cache(tmp_path: Path) -> tuple[Path, Path]:
     """A NUMBA_CACHE_DIR holding symride's entries beside a user's own files and a planted link."""
     root = tmp_path / "numba-cache"
     cache = root / "symride" / "numba"
-    sub = cache / _jit._UserCacheLocator.get_suitable_cache_subpath(str(Path(_jit.__file__).parent / "analysis" /
-                                                                          "kernels.py"))
+    sub = cache / _jit._UserCacheLocator.get_suitable_cache_subpath(
+        str(Path(_jit.__file__).parent / "analysis" / "kernels.py")
+    )
     sub.mkdir(parents=True)
     (sub / "kernels._sandwich-18.py311.nbi").write_bytes(b"index")
     (sub / "kernels._sandwich-18.py311.1.nbc").write_bytes(b"code")

@@ -44,13 +44,20 @@ def nonlinear_numbers(name: str, over: dict) -> dict:
     for amp in (0.3, 2.0, 8.0):
         for key, general in (("harmonic", False), ("general", True)):
             r = harmonic_linearization(num, inp, amp, f, [coord, link], _force_general=general)
-            rec[f"{key}_{amp}"] = {"H": np.abs(r.H).ravel().tolist(), "U": r.amplitude_U.ravel().tolist(),
-                                   "c": r.c_eq.ravel().tolist(), "k": r.k_eq.ravel().tolist()}
+            rec[f"{key}_{amp}"] = {
+                "H": np.abs(r.H).ravel().tolist(),
+                "U": r.amplitude_U.ravel().tolist(),
+                "c": r.c_eq.ravel().tolist(),
+                "k": r.k_eq.ravel().tolist(),
+            }
     fg = np.geomspace(0.5, 20.0, 200)
     g = gaussian_linearization(num, symride.get_excitation("iso_tractor_class2", fg), [coord, link], fg)
-    rec["gaussian"] = {"ms": [float(np.trapezoid(g.psd[o], fg)) for o in (coord, link)],
-                       "c": g.linearization.c_eq[0].tolist(), "k": g.linearization.k_eq[0].tolist()}
-    for control in (["passive", "scheme1", "skyhook"] if name == "seat_onoff" else ["passive"]):
+    rec["gaussian"] = {
+        "ms": [float(np.trapezoid(g.psd[o], fg)) for o in (coord, link)],
+        "c": g.linearization.c_eq[0].tolist(),
+        "k": g.linearization.k_eq[0].tolist(),
+    }
+    for control in ["passive", "scheme1", "skyhook"] if name == "seat_onoff" else ["passive"]:
         sim = Simulator(num, control)
         h = sim.harmonic(inp, 2.0, 1.7, coord, samples_per_period=200, max_periods=12)
         w = 2 * np.pi * np.array([0.9, 1.7, 3.1])
@@ -59,11 +66,14 @@ def nonlinear_numbers(name: str, over: dict) -> dict:
         t = np.arange(801) / 200.0
         res = sim.run(t, w, ca)
         res2 = sim.run(t[:201], w, ca, integrator=DormandPrince())
-        rec[f"simulate_{control}"] = {"peak": [h.peak], "first": [h.first_harmonic],
-                                      "rms": [float(np.sqrt(np.mean(res.output(coord) ** 2)))],
-                                      "rms_link": [float(np.sqrt(np.mean(res.output(link, "displacement") ** 2)))],
-                                      "forces": res.forces[::50].ravel().tolist(),
-                                      "dopri": res2.output(coord)[::20].tolist()}
+        rec[f"simulate_{control}"] = {
+            "peak": [h.peak],
+            "first": [h.first_harmonic],
+            "rms": [float(np.sqrt(np.mean(res.output(coord) ** 2)))],
+            "rms_link": [float(np.sqrt(np.mean(res.output(link, "displacement") ** 2)))],
+            "forces": res.forces[::50].ravel().tolist(),
+            "dopri": res2.output(coord)[::20].tolist(),
+        }
     return rec
 
 
@@ -82,8 +92,9 @@ def test_numbers_unchanged(recorded, name, over):
             values = np.asarray(values, dtype=float)
             scale = float(np.max(np.abs(values), initial=0.0))
             rtol = DOPRI_RTOL if field == "dopri" else 1e-12
-            np.testing.assert_allclose(got[key][field], values, rtol=rtol, atol=rtol * scale,
-                                       err_msg=f"{case_id(name, over)} {key}.{field}")
+            np.testing.assert_allclose(
+                got[key][field], values, rtol=rtol, atol=rtol * scale, err_msg=f"{case_id(name, over)} {key}.{field}"
+            )
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:

@@ -10,8 +10,18 @@ from numpy.testing import assert_allclose
 import symride
 from symride.design.sweep import _stop_travels
 from symride.errors import ForceLawError, ModelFileError, SymrideError
-from symride.laws import (FORCE_LAWS, LAW_PHYSICS, ForceLaw, GeneratedPhysics, LawPhysics, first_harmonic,
-                          gaussian_expectation, law_physics, physics_class, register_law)
+from symride.laws import (
+    FORCE_LAWS,
+    LAW_PHYSICS,
+    ForceLaw,
+    GeneratedPhysics,
+    LawPhysics,
+    first_harmonic,
+    gaussian_expectation,
+    law_physics,
+    physics_class,
+    register_law,
+)
 from symride.laws.air_spring import P_ATM, AirSpring, static_state
 from symride.laws.tabulated import MAX_BYTES, MAX_ROWS, TabulatedLaw
 from symride.modelfile.loader import load_model_file, parse_model_text
@@ -22,8 +32,9 @@ from symride.report.recipe import ReportRecipe
 from symride.symbolic.laws import _register_symbolic, force_law_class
 
 
-def one_dof(law_line: str, values: dict, *, extra_params: str = "", linear: str = 'damper = "c"',
-            name: str = "one_dof_law") -> str:
+def one_dof(
+    law_line: str, values: dict, *, extra_params: str = "", linear: str = 'damper = "c"', name: str = "one_dof_law"
+) -> str:
     """A mass m on a link carrying *law_line* (and *linear*) to the floor, with the set "optimal"."""
     vals = ", ".join(f"{k} = {v!r}" for k, v in values.items())
     return f"""
@@ -59,8 +70,11 @@ CUBIC_PARAMS = 'k = { quantity = "stiffness" }\nk3 = { quantity = "cubic_stiffne
 
 
 def cubic_model(k3: float, c: float = 150.0, m: float = 100.0, k: float = 4e4):
-    return symride.Model(parse_model_text(one_dof('cubic = { k = "k", k3 = "k3" }', dict(m=m, c=c, k=k, k3=k3),
-                                                  extra_params=CUBIC_PARAMS)))
+    return symride.Model(
+        parse_model_text(
+            one_dof('cubic = { k = "k", k3 = "k3" }', dict(m=m, c=c, k=k, k3=k3), extra_params=CUBIC_PARAMS)
+        )
+    )
 
 
 # --------------------------------------------------------------------------- the cubic (Duffing) spring
@@ -85,8 +99,11 @@ def test_cubic_harmonic_balance_is_duffings_amplitude_equation(k3, c):
     assert_allclose(r.c_eq[:, 0], 0.0, atol=1e-9)
 
 
-@pytest.mark.parametrize("k3, c, A", [(-2e7, 200.0, 0.5), (5e7, 300.0, 0.5), (1e8, 400.0, 0.6), (-5e7, 300.0, 0.4)],
-                         ids=["softening", "hardening", "harder", "softer"])
+@pytest.mark.parametrize(
+    "k3, c, A",
+    [(-2e7, 200.0, 0.5), (5e7, 300.0, 0.5), (1e8, 400.0, 0.6), (-5e7, 300.0, 0.4)],
+    ids=["softening", "hardening", "harder", "softer"],
+)
 def test_cubic_resonance_lies_on_the_damped_backbone(k3, c, A):
     # the largest amplitude of the harmonic balance is where d/dw of its amplitude equation vanishes:
     # k + 3/4 k3 U^2 - m w^2 = c^2 / (2 m), Duffing's backbone w^2 = (k + 3/4 k3 U^2) / m shifted by the damping;
@@ -97,9 +114,9 @@ def test_cubic_resonance_lies_on_the_damped_backbone(k3, c, A):
     r = harmonic_linearization(num, "z0", A, f, ["suspension"])
     U = r.amplitude_U[:, 0]
     i = int(np.argmax(U))
-    assert np.max(np.abs(np.diff(U))) < 0.01 * U[i]            # no jump on this curve
+    assert np.max(np.abs(np.diff(U))) < 0.01 * U[i]  # no jump on this curve
     peak_hz = math.sqrt((k + 0.75 * k3 * U[i] ** 2 - c**2 / (2 * m)) / m) / (2 * math.pi)
-    assert abs(f[i] - peak_hz) <= 1e-3                          # the grid's spacing
+    assert abs(f[i] - peak_hz) <= 1e-3  # the grid's spacing
     assert (f[i] - math.sqrt(k / m) / (2 * math.pi)) * k3 > 0
 
 
@@ -114,7 +131,7 @@ def test_cubic_gaussian_is_k_plus_3_k3_sigma_squared(k3, c):
     keq = g.linearization.k_eq[0, 0]
     # the deflection variance of the SDOF with k_eq, computed here from its closed-form transfer function
     w = 2 * np.pi * f
-    H = 1.0 / (keq - m * w**2 + 1j * c * w)        # deflection per unit base force m a0 / m
+    H = 1.0 / (keq - m * w**2 + 1j * c * w)  # deflection per unit base force m a0 / m
     S = psd.auto["vertical"] if "vertical" in psd.auto else next(iter(psd.auto.values()))
     integrand = np.abs(m * H) ** 2 * S
     var = float(np.sum((integrand[1:] + integrand[:-1]) / 2 * np.diff(f)))
@@ -147,15 +164,23 @@ def test_cubic_simulation_matches_its_harmonic_linearization_off_resonance():
 # --------------------------------------------------------------------------- the air spring
 
 AIR = dict(p0=3.0e5, A=0.008, V0=2.0e-3, n=1.3)
-AIR_PARAMS = ('p0 = { quantity = "pressure" }\nAe = { quantity = "area" }\nV0 = { quantity = "volume" }\n'
-              'n = { quantity = "ratio" }')
+AIR_PARAMS = (
+    'p0 = { quantity = "pressure" }\nAe = { quantity = "area" }\nV0 = { quantity = "volume" }\n'
+    'n = { quantity = "ratio" }'
+)
 
 
 def air_model(**over):
     v = {**AIR, **over}
-    return symride.Model(parse_model_text(one_dof('air_spring = { p0 = "p0", A = "Ae", V0 = "V0", n = "n" }',
-                                                  dict(m=90.0, c=300.0, p0=v["p0"], Ae=v["A"], V0=v["V0"],
-                                                       n=v["n"]), extra_params=AIR_PARAMS)))
+    return symride.Model(
+        parse_model_text(
+            one_dof(
+                'air_spring = { p0 = "p0", A = "Ae", V0 = "V0", n = "n" }',
+                dict(m=90.0, c=300.0, p0=v["p0"], Ae=v["A"], V0=v["V0"], n=v["n"]),
+                extra_params=AIR_PARAMS,
+            )
+        )
+    )
 
 
 def test_air_spring_rest_stiffness_is_n_p0_A2_over_V0():
@@ -180,31 +205,37 @@ def test_air_spring_describing_function_is_the_first_harmonic_of_the_gas_law(U):
     a, n = AIR["A"] * U / AIR["V0"], AIR["n"]
     series = 0.0
     for j in range(60):
-        binom = math.prod(-n - i for i in range(2 * j + 1)) / math.factorial(2 * j + 1)     # C(-n, 2j+1)
-        moment = math.comb(2 * j + 2, j + 1) / 4 ** (j + 1)          # mean of sin^(2j+2)
+        binom = math.prod(-n - i for i in range(2 * j + 1)) / math.factorial(2 * j + 1)  # C(-n, 2j+1)
+        moment = math.comb(2 * j + 2, j + 1) / 4 ** (j + 1)  # mean of sin^(2j+2)
         series += binom * a ** (2 * j + 1) * moment
     k_closed = -AIR["A"] * AIR["p0"] * 2 * series / U
     assert phys.harmonic(5.0, np.array([U]))[1][0] == pytest.approx(k_closed, rel=1e-10)
 
 
-@pytest.mark.parametrize("load, p_ref, V_ref, A, n", [(800.0, 3e5, 1e-3, 0.01, 1.0), (2500.0, 2e5, 3e-3, 0.008, 1.4),
-                                                      (0.0, P_ATM, 1e-3, 0.01, 1.3)],
-                         ids=["isothermal", "adiabatic", "unloaded-atmospheric"])
+@pytest.mark.parametrize(
+    "load, p_ref, V_ref, A, n",
+    [(800.0, 3e5, 1e-3, 0.01, 1.0), (2500.0, 2e5, 3e-3, 0.008, 1.4), (0.0, P_ATM, 1e-3, 0.01, 1.3)],
+    ids=["isothermal", "adiabatic", "unloaded-atmospheric"],
+)
 def test_air_spring_static_state_carries_its_load(load, p_ref, V_ref, A, n):
     s = static_state(load, p_ref, V_ref, A, n)
     assert (s.pressure - P_ATM) * A == pytest.approx(load, abs=1e-9)
-    assert s.pressure * s.volume**n == pytest.approx(p_ref * V_ref**n, rel=1e-12)     # the same gas
+    assert s.pressure * s.volume**n == pytest.approx(p_ref * V_ref**n, rel=1e-12)  # the same gas
     assert s.volume == pytest.approx(V_ref + A * s.deflection, rel=1e-12)
     assert s.stiffness == pytest.approx(n * s.pressure * A**2 / s.volume, rel=1e-12)
 
 
-@pytest.mark.parametrize("args, message", [
-    ((800.0, -3e5, 1e-3, 0.01, 1.0), "p_ref must be a finite number > 0"),
-    ((800.0, 3e5, 1e-3, 0.0, 1.0), "A must be"),
-    ((float("nan"), 3e5, 1e-3, 0.01, 1.0), "load must be finite"),
-    ((-2000.0, 3e5, 1e-3, 0.01, 1.0), "absolute pressure <= 0"),
-    ((800.0, 3e5, float("inf"), 0.01, 1.0), "V_ref must be"),
-], ids=["negative-pressure", "zero-area", "nan-load", "pulling-below-vacuum", "infinite-volume"])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        ((800.0, -3e5, 1e-3, 0.01, 1.0), "p_ref must be a finite number > 0"),
+        ((800.0, 3e5, 1e-3, 0.0, 1.0), "A must be"),
+        ((float("nan"), 3e5, 1e-3, 0.01, 1.0), "load must be finite"),
+        ((-2000.0, 3e5, 1e-3, 0.01, 1.0), "absolute pressure <= 0"),
+        ((800.0, 3e5, float("inf"), 0.01, 1.0), "V_ref must be"),
+    ],
+    ids=["negative-pressure", "zero-area", "nan-load", "pulling-below-vacuum", "infinite-volume"],
+)
 def test_air_spring_static_state_refuses_bad_input(args, message):
     with pytest.raises(ForceLawError, match=message):
         static_state(*args)
@@ -223,8 +254,13 @@ def test_air_spring_simulated_small_motion_has_its_linear_frequency():
 
 # --------------------------------------------------------------------------- the tabulated law
 
-def table_model(tmp_path, csv_text: str | bytes | None, law_line: str = 'table = { file = "spring.csv" }',
-                linear: str = 'damper = "c"'):
+
+def table_model(
+    tmp_path,
+    csv_text: str | bytes | None,
+    law_line: str = 'table = { file = "spring.csv" }',
+    linear: str = 'damper = "c"',
+):
     if csv_text is not None:
         (tmp_path / "spring.csv").write_bytes(csv_text.encode() if isinstance(csv_text, str) else csv_text)
     path = tmp_path / "tab.toml"
@@ -243,12 +279,15 @@ def test_table_of_a_linear_spring_is_that_spring(tmp_path):
     k = 3.0e4
     num = table_model(tmp_path, linear_table(k)).numeric("optimal")
     phys = law_physics(num, num.nonlinear_laws[0])
-    c_h, k_h = phys.harmonic(6.0, np.array([0.01, 0.2]))                 # 0.2 m: far beyond the table
+    c_h, k_h = phys.harmonic(6.0, np.array([0.01, 0.2]))  # 0.2 m: far beyond the table
     assert_allclose(k_h, k, rtol=1e-10)
     assert_allclose(c_h, 0.0, atol=1e-8)
     assert phys.gaussian(0.03, 0.5) == pytest.approx((0.0, k), rel=1e-10)
-    ref = symride.Model(parse_model_text(one_dof('spring = "k"', dict(m=80.0, c=400.0, k=k),
-                                                 extra_params='k = { quantity = "stiffness" }')))
+    ref = symride.Model(
+        parse_model_text(
+            one_dof('spring = "k"', dict(m=80.0, c=400.0, k=k), extra_params='k = { quantity = "stiffness" }')
+        )
+    )
     a = Simulator(num).harmonic("z0", 2.0, 2.5, "z1", max_periods=40)
     b = Simulator(ref.numeric("optimal")).harmonic("z0", 2.0, 2.5, "z1", max_periods=40)
     assert a.peak == pytest.approx(b.peak, rel=1e-9)
@@ -306,13 +345,27 @@ BAD_TABLES = [
     (None, 'table = { file = "missing.csv" }', "not found"),
     ("deflection,force\n" + "0,0\n" * (MAX_BYTES // 4), None, f"larger than {MAX_BYTES} bytes"),
     ("deflection,force\n" + "".join(f"{i},{i}\n" for i in range(MAX_ROWS + 1)), None, f"more than {MAX_ROWS} rows"),
-    (None, 'table = { deflection = [0.0, 1.0, 2.0], force = [0.0, 1.0] }', "the columns have 3 and 2 values"),
-    (None, 'table = { force = [0.0, 1.0, 2.0] }', "needs file"),
+    (None, "table = { deflection = [0.0, 1.0, 2.0], force = [0.0, 1.0] }", "the columns have 3 and 2 values"),
+    (None, "table = { force = [0.0, 1.0, 2.0] }", "needs file"),
     (None, 'table = "spring.csv"', "table needs a table with"),
 ]
-BAD_TABLE_IDS = ["non-monotone", "nan", "too-few-rows", "bad-header", "not-a-number", "empty", "not-utf8",
-                 "parent-folder", "absolute-outside", "missing-file", "too-big", "too-many-rows", "unequal-columns",
-                 "no-first-column", "bare-string"]
+BAD_TABLE_IDS = [
+    "non-monotone",
+    "nan",
+    "too-few-rows",
+    "bad-header",
+    "not-a-number",
+    "empty",
+    "not-utf8",
+    "parent-folder",
+    "absolute-outside",
+    "missing-file",
+    "too-big",
+    "too-many-rows",
+    "unequal-columns",
+    "no-first-column",
+    "bare-string",
+]
 
 
 @pytest.mark.parametrize("csv_text, law_line, message", BAD_TABLES, ids=BAD_TABLE_IDS)
@@ -336,6 +389,7 @@ def test_two_tables_with_other_data_are_other_laws():
 
 # --------------------------------------------------------------------------- a law from outside the package
 
+
 class TanhSpring(ForceLaw):
     """A softening spring ``k a tanh(d / a)`` (stiffness k at rest, force saturating at k a)."""
 
@@ -346,14 +400,20 @@ class TanhSpring(ForceLaw):
         return self.k * self.a * sp.tanh(d / self.a)
 
 
-register_law(TanhSpring)            # the default physics: everything from the symbolic force
+register_law(TanhSpring)  # the default physics: everything from the symbolic force
 
 
 def tanh_model():
-    return symride.Model(parse_model_text(one_dof('test_tanh_spring = { k = "k", a = "a" }',
-                                                  dict(m=80.0, c=600.0, k=3e4, a=0.01),
-                                                  extra_params='k = { quantity = "stiffness" }\n'
-                                                               'a = { quantity = "length" }', name="tanh_seat")))
+    return symride.Model(
+        parse_model_text(
+            one_dof(
+                'test_tanh_spring = { k = "k", a = "a" }',
+                dict(m=80.0, c=600.0, k=3e4, a=0.01),
+                extra_params='k = { quantity = "stiffness" }\na = { quantity = "length" }',
+                name="tanh_seat",
+            )
+        )
+    )
 
 
 def test_outside_law_runs_through_harmonic_gaussian_and_simulate():
@@ -380,8 +440,9 @@ def test_outside_law_runs_through_harmonic_gaussian_and_simulate():
 
 def test_outside_law_reaches_the_report(tmp_path):
     model = tanh_model()
-    index = write_report([model], tmp_path / "r", ReportRecipe(n_freq=30, sets=("optimal",), excitations=()),
-                         cache=False)
+    index = write_report(
+        [model], tmp_path / "r", ReportRecipe(n_freq=30, sets=("optimal",), excitations=()), cache=False
+    )
     page = (tmp_path / "r" / "tanh_seat.html").read_text()
     assert index.is_file() and "test_tanh_spring" in page
     ride = symride.assess_ride(model, "iso_tractor_class2", "optimal", n_freq=200)
@@ -390,6 +451,7 @@ def test_outside_law_reaches_the_report(tmp_path):
 
 
 # --------------------------------------------------------------------------- registration and refusal
+
 
 class _NoForce(ForceLaw):
     kind = "test_no_force"
@@ -420,15 +482,19 @@ class _Fine(ForceLaw):
         return d
 
 
-@pytest.mark.parametrize("law, physics, message", [
-    (_NoForce, GeneratedPhysics, "does not implement force"),
-    (_Twin, GeneratedPhysics, "'cubic' is taken by CubicSpring"),
-    (TanhSpring, GeneratedPhysics, "registered already"),
-    (_BadKind, GeneratedPhysics, "kind must be an identifier"),
-    (int, GeneratedPhysics, "must be a ForceLaw subclass"),
-    (_Fine, _AbstractPhysics, "_AbstractPhysics does not implement force"),
-    (_Fine, dict, "must be a LawPhysics subclass"),
-], ids=["abstract-law", "kind-taken", "twice", "bad-kind", "not-a-law", "abstract-physics", "not-physics"])
+@pytest.mark.parametrize(
+    "law, physics, message",
+    [
+        (_NoForce, GeneratedPhysics, "does not implement force"),
+        (_Twin, GeneratedPhysics, "'cubic' is taken by CubicSpring"),
+        (TanhSpring, GeneratedPhysics, "registered already"),
+        (_BadKind, GeneratedPhysics, "kind must be an identifier"),
+        (int, GeneratedPhysics, "must be a ForceLaw subclass"),
+        (_Fine, _AbstractPhysics, "_AbstractPhysics does not implement force"),
+        (_Fine, dict, "must be a LawPhysics subclass"),
+    ],
+    ids=["abstract-law", "kind-taken", "twice", "bad-kind", "not-a-law", "abstract-physics", "not-physics"],
+)
 def test_registration_refuses_and_registers_nothing(law, physics, message):
     before = (dict(FORCE_LAWS), dict(LAW_PHYSICS))
     with pytest.raises(ForceLawError, match=message):
@@ -455,8 +521,15 @@ _register_symbolic(HalfRegistered)
 
 
 def half_model():
-    return symride.Model(parse_model_text(one_dof('test_half_registered = "k"', dict(m=80.0, c=600.0, k=3e4),
-                                                  extra_params='k = { quantity = "stiffness" }')))
+    return symride.Model(
+        parse_model_text(
+            one_dof(
+                'test_half_registered = "k"',
+                dict(m=80.0, c=600.0, k=3e4),
+                extra_params='k = { quantity = "stiffness" }',
+            )
+        )
+    )
 
 
 def _unknown_text():
@@ -470,9 +543,9 @@ LAYERS = {
     "loader": lambda: parse_model_text(_unknown_text()),
     "eqlin-harmonic": lambda: harmonic_linearization(half_model().numeric("optimal"), "z0", 1.0, [2.0]),
     "eqlin-links": lambda: NonlinearLinks(half_model().numeric("optimal")),
-    "gaussian": lambda: gaussian_linearization(half_model().numeric("optimal"),
-                                               symride.get_excitation("iso_tractor_class2", [1.0, 2.0]), [],
-                                               [1.0, 2.0]),
+    "gaussian": lambda: gaussian_linearization(
+        half_model().numeric("optimal"), symride.get_excitation("iso_tractor_class2", [1.0, 2.0]), [], [1.0, 2.0]
+    ),
     "simulate": lambda: Simulator(half_model().numeric("optimal")),
     "sweep": lambda: _stop_travels(half_model(), "optimal", {}),
     "ride": lambda: symride.assess_ride(half_model(), "iso_tractor_class2", "optimal", n_freq=50),
@@ -485,7 +558,7 @@ def test_an_unknown_kind_is_refused_in_every_layer(layer):
         LAYERS[layer]()
     text = str(exc.value)
     assert "bogus_law" in text or "test_half_registered" in text
-    assert "valid" in text and "cubic" in text          # the valid kinds are listed
+    assert "valid" in text and "cubic" in text  # the valid kinds are listed
     assert isinstance(exc.value, (ValueError, TypeError, LookupError))
 
 
@@ -494,11 +567,14 @@ def test_a_half_registered_law_names_the_fix():
         law_physics(half_model().numeric("optimal"), half_model().numeric("optimal").nonlinear_laws[0])
 
 
-@pytest.mark.parametrize("over, message", [({"V0": 0.0}, "V0 must be > 0"), ({"n": 0.0}, "n must be > 0"),
-                                           ({"p0": -1.0, "A": -2.0}, "2 problems")],
-                         ids=["no-volume", "no-exponent", "two-at-once"])
+@pytest.mark.parametrize(
+    "over, message",
+    [({"V0": 0.0}, "V0 must be > 0"), ({"n": 0.0}, "n must be > 0"), ({"p0": -1.0, "A": -2.0}, "2 problems")],
+    ids=["no-volume", "no-exponent", "two-at-once"],
+)
 def test_bad_law_values_are_refused_with_the_link_named(over, message):
     from symride.laws.air_spring import AirSpringPhysics
+
     with pytest.raises(ForceLawError, match=message) as exc:
         AirSpringPhysics(AirSpring(**AIR), {**AIR, **over}, "link 'seat' air_spring")
     assert "link 'seat' air_spring" in str(exc.value)
@@ -509,6 +585,7 @@ def test_a_changed_table_file_is_another_model(tmp_path):
     def digest(k):
         table_model(tmp_path, linear_table(k))
         return load_model_file(tmp_path / "tab.toml").digest
+
     a, b = digest(2e4), digest(3e4)
     assert a != b and a == digest(2e4)
 
@@ -517,11 +594,15 @@ def test_generated_and_table_kernels_are_cached_per_user_never_in_the_package(tm
     # a smooth law's generated force and the table's kernel reach the integrators as a LawSet (a kernel
     # compiled for it is a disk-cache entry of its own); nothing is written into the package
     from pathlib import Path
+
     from symride.nonlinear.kernels import LawSet
+
     package = Path(symride.__file__).resolve().parent
     before = {p for p in package.rglob("*") if p.suffix in (".nbi", ".nbc")}
-    sims = [Simulator(tanh_model().numeric("optimal")),
-            Simulator(table_model(tmp_path, linear_table(2e4)).numeric("optimal"))]
+    sims = [
+        Simulator(tanh_model().numeric("optimal")),
+        Simulator(table_model(tmp_path, linear_table(2e4)).numeric("optimal")),
+    ]
     for sim in sims:
         assert isinstance(sim._custom, LawSet)
         sim.harmonic("z0", 1.0, 3.0, "z1", max_periods=8)
@@ -548,10 +629,20 @@ register_law(OwnKernelSpring, _OwnKernelPhysics)
 
 
 def test_a_compiled_force_without_a_key_compiles_in_the_process():
-    model = symride.Model(parse_model_text(one_dof('test_own_kernel_spring = "k"', dict(m=80.0, c=600.0, k=3e4),
-                                                   extra_params='k = { quantity = "stiffness" }')))
-    ref = symride.Model(parse_model_text(one_dof('spring = "k"', dict(m=80.0, c=600.0, k=3e4),
-                                                 extra_params='k = { quantity = "stiffness" }')))
+    model = symride.Model(
+        parse_model_text(
+            one_dof(
+                'test_own_kernel_spring = "k"',
+                dict(m=80.0, c=600.0, k=3e4),
+                extra_params='k = { quantity = "stiffness" }',
+            )
+        )
+    )
+    ref = symride.Model(
+        parse_model_text(
+            one_dof('spring = "k"', dict(m=80.0, c=600.0, k=3e4), extra_params='k = { quantity = "stiffness" }')
+        )
+    )
     sim = Simulator(model.numeric("optimal"))
     assert not isinstance(sim._custom, int) and not hasattr(sim._custom, "key")
     a = sim.harmonic("z0", 1.0, 3.0, "z1", max_periods=30)
@@ -559,18 +650,23 @@ def test_a_compiled_force_without_a_key_compiles_in_the_process():
     assert a.peak == pytest.approx(b.peak, rel=1e-9)
 
 
-@pytest.mark.parametrize("name, switched", [("seat_onoff", True), ("seat_bounce", False), ("cab5", False)],
-                         ids=["onoff", "bounce", "linear-cab"])
+@pytest.mark.parametrize(
+    "name, switched",
+    [("seat_onoff", True), ("seat_bounce", False), ("cab5", False)],
+    ids=["onoff", "bounce", "linear-cab"],
+)
 def test_switched_laws_are_the_tables_semi_active_dampers(name, switched):
     from symride.laws import has_switched_law
+
     assert has_switched_law(symride.load(name).numeric()) is switched
 
 
 VISCOUS_LAYERS = {
     "simulate": lambda num: Simulator(num),
     "harmonic": lambda num: harmonic_linearization(num, "z0", 1.0, [1.0, 2.0]),
-    "gaussian": lambda num: gaussian_linearization(num, symride.get_excitation("iso_tractor_class2", [1.0, 2.0]),
-                                                   [], [1.0, 2.0]),
+    "gaussian": lambda num: gaussian_linearization(
+        num, symride.get_excitation("iso_tractor_class2", [1.0, 2.0]), [], [1.0, 2.0]
+    ),
 }
 
 
@@ -579,9 +675,13 @@ def test_the_viscous_semi_active_form_is_refused_not_integrated_as_an_orifice(la
     # the kernels and both linearizations integrate the orifice form: a viscous one would be another force
     import re
     from pathlib import Path
+
     text = (Path(__file__).resolve().parents[1] / "models" / "seat_onoff.toml").read_text()
-    text = re.sub(r'Cz = \{ quantity = "orifice"', 'Cz = { quantity = "damping"',
-                  text.replace('form = "orifice"', 'form = "viscous"'))
+    text = re.sub(
+        r'Cz = \{ quantity = "orifice"',
+        'Cz = { quantity = "damping"',
+        text.replace('form = "orifice"', 'form = "viscous"'),
+    )
     num = symride.Model(parse_model_text(text, "<onoff>")).numeric("optimal")
     with pytest.raises(ForceLawError, match="'viscous' form of the semi-active damper has no numeric physics"):
         VISCOUS_LAYERS[layer](num)

@@ -8,15 +8,14 @@ from numpy.testing import assert_allclose
 
 import symride
 from symride import numeric
-from symride.nonlinear.control import ControlLawError, control_law
-from symride.nonlinear.describing import (coulomb_c_eq, coulomb_energy, orifice_c_eq, orifice_energy,
-                                          stop_k_eq)
 from symride.analysis.frequency import receptance
-from symride.nonlinear.eqlin import LinearizationError, NonlinearLinks, harmonic_linearization
-from symride.nonlinear import single_link
-from symride.nonlinear.single_link import reference_damping, reference_solutions
-from symride.nonlinear.simulate import RK4, DormandPrince, SimulationError, Simulator
 from symride.excitation.timeseries import sine_series, welch
+from symride.nonlinear import single_link
+from symride.nonlinear.control import ControlLawError, control_law
+from symride.nonlinear.describing import coulomb_c_eq, coulomb_energy, orifice_c_eq, orifice_energy, stop_k_eq
+from symride.nonlinear.eqlin import LinearizationError, NonlinearLinks, harmonic_linearization
+from symride.nonlinear.simulate import RK4, DormandPrince, SimulationError, Simulator
+from symride.nonlinear.single_link import reference_damping, reference_solutions
 
 
 def cycle(fn, U, w, n=200_001):
@@ -66,9 +65,11 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("name, inp, out, amplitude, overrides, tol", CASES,
-                         ids=[f"{c[0]}-{c[2]}-A{c[3]}-{'-'.join(f'{k}{v:g}' for k, v in c[4].items()) or 'opt'}"
-                              for c in CASES])
+@pytest.mark.parametrize(
+    "name, inp, out, amplitude, overrides, tol",
+    CASES,
+    ids=[f"{c[0]}-{c[2]}-A{c[3]}-{'-'.join(f'{k}{v:g}' for k, v in c[4].items()) or 'opt'}" for c in CASES],
+)
 def test_linearized_against_integrated_transmissibility(name, inp, out, amplitude, overrides, tol):
     """First-harmonic transmissibility of the integrated model vs the linearized one (and its stops off:
     the amplitudes keep the deflection inside the travel)."""
@@ -88,7 +89,7 @@ def test_friction_locks_the_isolator_in_the_simulation_too():
     assert lin.locked[0, 0]
     r = Simulator(num).harmonic("x0", 0.1, 1.0, "x1")
     rel_velocity = r.last_period.output("isolator", "velocity")
-    assert np.max(np.abs(rel_velocity)) < 2e-4                   # within the stick band
+    assert np.max(np.abs(rel_velocity)) < 2e-4  # within the stick band
     assert r.transmissibility == pytest.approx(1.0, rel=1e-3)
 
 
@@ -110,7 +111,7 @@ def test_energy_balance_of_a_simulation():
     w = np.array([2 * math.pi * 1.3, 2 * math.pi * 2.7])
     ca = np.array([[-3.0j], [1.5 + 0.5j]])
     r = sim.run(t, w, ca, integrator=RK4(8))
-    d = r.q @ num.G.T - r.x0 @ num.G0.T                          # link deflections (cushion, suspension)
+    d = r.q @ num.G.T - r.x0 @ num.G0.T  # link deflections (cushion, suspension)
     dd = r.qd @ num.G.T - r.v0 @ num.G0.T
     k_lin = np.array([num.values["Kc"], num.values["Kz"]])
     c_lin = np.array([num.values["Cc"], 0.0])
@@ -153,13 +154,18 @@ def test_the_fixed_step_covers_a_heavily_damped_fast_mode():
     sim = Simulator(num)
     n = num.M.shape[0]
     state = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(num.M, num.K), -np.linalg.solve(num.M, num.C)]])
-    assert sim.omega_max == pytest.approx(np.abs(np.linalg.eigvals(state)).max(), rel=1e-3)   # stops barely move it
-    series = sine_series(symride.get_excitation("iso_tractor_class2"), f_min=0.3, f_max=20.0, df=0.05, seed=1,
-                         axes=["z"])
+    assert sim.omega_max == pytest.approx(np.abs(np.linalg.eigvals(state)).max(), rel=1e-3)  # stops barely move it
+    series = sine_series(
+        symride.get_excitation("iso_tractor_class2"), f_min=0.3, f_max=20.0, df=0.05, seed=1, axes=["z"]
+    )
     fs, sub = 64.0, sim.substeps_for(64.0)
     f = np.geomspace(1.0, 20.0, 100)
-    psd = [welch(sim.random(series, 60.0, fs, integrator=RK4(s)).history(["seat.z1"]), nperseg=int(fs * 20))
-           .at(f).auto["seat.z1"] for s in (sub, 2 * sub)]
+    psd = [
+        welch(sim.random(series, 60.0, fs, integrator=RK4(s)).history(["seat.z1"]), nperseg=int(fs * 20))
+        .at(f)
+        .auto["seat.z1"]
+        for s in (sub, 2 * sub)
+    ]
     assert_allclose(psd[0], psd[1], atol=0.01 * psd[1].max())
 
 
@@ -169,22 +175,30 @@ def test_step_too_large_is_refused():
         sim.run(np.linspace(0, 1, 11), np.array([6.0]), np.array([[-1j]]), integrator=RK4(1))
 
 
-@pytest.mark.parametrize("call, error, message", [
-    (lambda s: s.harmonic("z0", 0.0, 1.0, "z1"), SimulationError, "amplitude must be"),
-    (lambda s: s.harmonic("z0", -1.0, 1.0, "z1"), SimulationError, "amplitude must be"),
-    (lambda s: s.harmonic("z0", 1.0, 0.0, "z1"), SimulationError, "frequency must be"),
-    (lambda s: s.harmonic("q0", 1.0, 1.0, "z1"), SimulationError, "valid: z0"),
-], ids=["zero-amplitude", "negative-amplitude", "zero-frequency", "unknown-input"])
+@pytest.mark.parametrize(
+    "call, error, message",
+    [
+        (lambda s: s.harmonic("z0", 0.0, 1.0, "z1"), SimulationError, "amplitude must be"),
+        (lambda s: s.harmonic("z0", -1.0, 1.0, "z1"), SimulationError, "amplitude must be"),
+        (lambda s: s.harmonic("z0", 1.0, 0.0, "z1"), SimulationError, "frequency must be"),
+        (lambda s: s.harmonic("q0", 1.0, 1.0, "z1"), SimulationError, "valid: z0"),
+    ],
+    ids=["zero-amplitude", "negative-amplitude", "zero-frequency", "unknown-input"],
+)
 def test_bad_simulation_input(call, error, message):
     with pytest.raises(error, match=message):
         call(Simulator(symride.load("seat_onoff").numeric("optimal")))
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"amplitude": 0.0, "freqs_hz": [1.0]}, "amplitude must be"),
-    ({"amplitude": 1.0, "freqs_hz": [0.0, 1.0]}, "> 0 Hz"),
-    ({"amplitude": 1.0, "freqs_hz": [-2.0]}, "> 0 Hz"),
-], ids=["amplitude", "zero-frequency", "negative-frequency"])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"amplitude": 0.0, "freqs_hz": [1.0]}, "amplitude must be"),
+        ({"amplitude": 1.0, "freqs_hz": [0.0, 1.0]}, "> 0 Hz"),
+        ({"amplitude": 1.0, "freqs_hz": [-2.0]}, "> 0 Hz"),
+    ],
+    ids=["amplitude", "zero-frequency", "negative-frequency"],
+)
 def test_bad_linearization_input(kwargs, message):
     num = symride.load("seat_bounce").numeric("optimal")
     with pytest.raises(LinearizationError, match=message):
@@ -205,26 +219,37 @@ def test_unknown_control_law_lists_the_valid_ones():
         Simulator(symride.load("seat_onoff").numeric("optimal"), "groundhook")
 
 
-@pytest.mark.parametrize("law, v_abs, v_rel, d, on", [
-    ("scheme1", 1.0, 0.5, 0.0, True), ("scheme1", 1.0, -0.5, 0.0, False),
-    ("scheme2", 0.0, 0.5, -0.1, True), ("scheme2", 0.0, 0.5, 0.1, False),
-    ("skyhook", -1.0, -0.2, 0.0, True), ("skyhook", -1.0, 0.2, 0.0, False),
-    ("passive", 1.0, -1.0, 1.0, True),
-], ids=["s1-on", "s1-off", "s2-on", "s2-off", "sky-on", "sky-off", "passive"])
+@pytest.mark.parametrize(
+    "law, v_abs, v_rel, d, on",
+    [
+        ("scheme1", 1.0, 0.5, 0.0, True),
+        ("scheme1", 1.0, -0.5, 0.0, False),
+        ("scheme2", 0.0, 0.5, -0.1, True),
+        ("scheme2", 0.0, 0.5, 0.1, False),
+        ("skyhook", -1.0, -0.2, 0.0, True),
+        ("skyhook", -1.0, 0.2, 0.0, False),
+        ("passive", 1.0, -1.0, 1.0, True),
+    ],
+    ids=["s1-on", "s1-off", "s2-on", "s2-off", "sky-on", "sky-off", "passive"],
+)
 def test_control_laws_follow_eq_7_5_7_10_7_11(law, v_abs, v_rel, d, on):
     assert control_law(law).is_on(v_abs, v_rel, d) is on
 
 
-@pytest.mark.parametrize("name, inp, out, amplitude", [("seat_bounce", "z0", "z1", 2.0),
-                                                       ("seat_onoff", "z0", "z1", 4.94),
-                                                       ("seat_bounce", "z0", "z1", 15.0),
-                                                       ("seat_longitudinal", "x0", "x1", 0.5),
-                                                       ("seat_longitudinal", "x0", "x1", 0.1)],
-                         ids=["bounce", "onoff-undamped-linear-part", "bounce-stops", "longitudinal",
-                              "longitudinal-locked"])
+@pytest.mark.parametrize(
+    "name, inp, out, amplitude",
+    [
+        ("seat_bounce", "z0", "z1", 2.0),
+        ("seat_onoff", "z0", "z1", 4.94),
+        ("seat_bounce", "z0", "z1", 15.0),
+        ("seat_longitudinal", "x0", "x1", 0.5),
+        ("seat_longitudinal", "x0", "x1", 0.1),
+    ],
+    ids=["bounce", "onoff-undamped-linear-part", "bounce-stops", "longitudinal", "longitudinal-locked"],
+)
 def test_single_link_kernel_equals_the_general_solver(name, inp, out, amplitude):
     num = symride.load(name).numeric("optimal")
-    f = np.append(np.geomspace(0.3, 20, 120), math.sqrt(7167 / 89.5) / (2 * math.pi))   # + onoff's f_n exactly
+    f = np.append(np.geomspace(0.3, 20, 120), math.sqrt(7167 / 89.5) / (2 * math.pi))  # + onoff's f_n exactly
     fast = harmonic_linearization(num, inp, amplitude, f, [out])
     general = harmonic_linearization(num, inp, amplitude, f, [out], _force_general=True)
     assert fast.status == general.status == "converged"
@@ -232,8 +257,13 @@ def test_single_link_kernel_equals_the_general_solver(name, inp, out, amplitude)
     assert (fast.locked == general.locked).all()
 
 
-SINGLE_LINK = [("seat_bounce", "z0", 2.0), ("seat_onoff", "z0", 4.94), ("seat_bounce", "z0", 15.0),
-               ("seat_longitudinal", "x0", 0.5), ("seat_longitudinal", "x0", 0.1)]
+SINGLE_LINK = [
+    ("seat_bounce", "z0", 2.0),
+    ("seat_onoff", "z0", 4.94),
+    ("seat_bounce", "z0", 15.0),
+    ("seat_longitudinal", "x0", 0.5),
+    ("seat_longitudinal", "x0", 0.1),
+]
 SINGLE_LINK_IDS = ["bounce", "onoff-undamped-linear-part", "bounce-stops", "longitudinal", "longitudinal-locked"]
 
 
@@ -248,8 +278,11 @@ def test_single_link_kernel_coefficients_equal_the_describing_functions(name, in
     assert_allclose(r.k_eq[:, 0], k, rtol=1e-14, atol=1e-12)
 
 
-@pytest.mark.parametrize("name, inp", [("seat_bounce", "z0"), ("seat_onoff", "z0"), ("seat_longitudinal", "x0")],
-                         ids=["bounce", "onoff", "longitudinal"])
+@pytest.mark.parametrize(
+    "name, inp",
+    [("seat_bounce", "z0"), ("seat_onoff", "z0"), ("seat_longitudinal", "x0")],
+    ids=["bounce", "onoff", "longitudinal"],
+)
 def test_reference_system_by_its_modal_expansion_equals_the_direct_solve(name, inp):
     num = symride.load(name).numeric("optimal")
     nl, j = NonlinearLinks(num), num.inputs.index(inp)
@@ -257,13 +290,19 @@ def test_reference_system_by_its_modal_expansion_equals_the_direct_solve(name, i
     g, g0 = nl.G[0], nl.G0[0, j]
     f = np.geomspace(0.05, 80, 300)
     fast = reference_solutions(num, g, g0, j, c_ref, 2 * np.pi * f)
-    ref = receptance(num.M, num.C + c_ref * np.outer(g, g), num.K,
-                     np.stack([np.zeros_like(g), num.Cf[:, j] + c_ref * g * g0], axis=1),
-                     np.stack([g, num.Kf[:, j]], axis=1), f, method="direct")
+    ref = receptance(
+        num.M,
+        num.C + c_ref * np.outer(g, g),
+        num.K,
+        np.stack([np.zeros_like(g), num.Cf[:, j] + c_ref * g * g0], axis=1),
+        np.stack([g, num.Kf[:, j]], axis=1),
+        f,
+        method="direct",
+    )
     assert_allclose(fast, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
-    basis = single_link.REFERENCES.peek(num, j)[1]                # built once, kept for the model
+    basis = single_link.REFERENCES.peek(num, j)[1]  # built once, kept for the model
     assert basis is not None and basis.checked[0] <= 2 * np.pi * 0.05 and basis.checked[1] >= 2 * np.pi * 80
-    copy = num.with_link_coefficients({})                                  # another model: starts without it
+    copy = num.with_link_coefficients({})  # another model: starts without it
     assert single_link.REFERENCES.peek(copy, j) is None and numeric.MODAL_BASES.peek(copy) is None
 
 
@@ -275,8 +314,9 @@ def test_reference_solutions_seen_through_rows_are_those_rows_of_the_coordinates
     w = 2 * np.pi * np.geomspace(0.05, 80, 300)[::step]
     rows = np.random.default_rng(3).normal(size=(3, g.size))
     want = np.einsum("ri,fij->frj", rows, reference_solutions(num, g, g0, 0, c_ref, w))
-    assert_allclose(reference_solutions(num, g, g0, 0, c_ref, w, rows), want, rtol=1e-12,
-                    atol=1e-12 * np.abs(want).max())
+    assert_allclose(
+        reference_solutions(num, g, g0, 0, c_ref, w, rows), want, rtol=1e-12, atol=1e-12 * np.abs(want).max()
+    )
 
 
 @pytest.mark.slow
@@ -293,7 +333,7 @@ def test_users_add_their_own_control_law():
     law = register_control_law("always_off", always_off, "test law")
     try:
         num = symride.load("seat_onoff").numeric("optimal")
-        off = Simulator(num, law).harmonic("z0", 4.94, 3.5, "z1")        # f/fn = 2.5: damping matters
+        off = Simulator(num, law).harmonic("z0", 4.94, 3.5, "z1")  # f/fn = 2.5: damping matters
         passive = Simulator(num, "passive").harmonic("z0", 4.94, 3.5, "z1")
         assert not off.last_period.on.any()
         assert off.transmissibility != pytest.approx(passive.transmissibility, rel=0.05)
@@ -321,8 +361,9 @@ def test_harmonic_simulation_refuses_frequencies_it_cannot_finish():
 
 def test_random_simulation_bounds_the_work():
     num = symride.load("seat_bounce").numeric("optimal")
-    series = symride.sine_series(symride.get_excitation("silsoe_approx"), f_min=0.5, f_max=10.0, df=0.1, seed=1,
-                                 axes=["z"])
+    series = symride.sine_series(
+        symride.get_excitation("silsoe_approx"), f_min=0.5, f_max=10.0, df=0.1, seed=1, axes=["z"]
+    )
     with pytest.raises(SimulationError, match="integration steps"):
         Simulator(num).random(series, 1e7, 64.0)
 
@@ -351,10 +392,11 @@ def test_unknown_amplitude_kind():
 def test_rk4_samples_equal_the_acceleration_pass_bit_for_bit(model):
     """RK4 records accelerations, law forces and base motion at its samples from its own first stages."""
     from symride.nonlinear import kernels
+
     num = symride.load(model).numeric("optimal")
     sim = Simulator(num)
     rng = np.random.default_rng(5)
-    w = 2 * np.pi * np.linspace(0.5, 6.0, 12)                  # 12 harmonics: the tabulated base motion
+    w = 2 * np.pi * np.linspace(0.5, 6.0, 12)  # 12 harmonics: the tabulated base motion
     ca = (rng.normal(size=(w.size, 1)) + 1j * rng.normal(size=(w.size, 1))) * 0.8
     t = np.arange(641) / 64.0
     r = sim.run(t, w, ca, None, RK4(4))
@@ -366,11 +408,14 @@ def test_rk4_samples_equal_the_acceleration_pass_bit_for_bit(model):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("f0, inputs", [(0.055, 1), (0.3, 2), (0.0, 1)], ids=["sine-series-grid", "two-inputs", "from-0"])
+@pytest.mark.parametrize(
+    "f0, inputs", [(0.055, 1), (0.3, 2), (0.0, 1)], ids=["sine-series-grid", "two-inputs", "from-0"]
+)
 def test_base_table_by_fft_equals_the_harmonic_sum(f0, inputs):
     """Harmonics on a grid f0 + k df: the table is one inverse FFT per derivative, tiled, times a carrier."""
     from symride.nonlinear import kernels
     from symride.nonlinear.simulate import _base_table_fft, _uniform_grid
+
     rng = np.random.default_rng(11)
     f = f0 + np.arange(1, 400) * 0.02
     w = 2 * np.pi * f
@@ -386,8 +431,9 @@ def test_base_table_by_fft_equals_the_harmonic_sum(f0, inputs):
 
 def test_base_table_off_a_grid_uses_the_harmonic_sum():
     from symride.nonlinear.simulate import _uniform_grid
-    assert _uniform_grid(2 * np.pi * np.array([0.5, 0.7, 1.33])) is None      # 1.33 is not 0.5 + k 0.2
-    assert _uniform_grid(2 * np.pi * np.array([0.5, 0.7, 1.3])) is not None   # gaps are fine: k = 0, 1, 4
+
+    assert _uniform_grid(2 * np.pi * np.array([0.5, 0.7, 1.33])) is None  # 1.33 is not 0.5 + k 0.2
+    assert _uniform_grid(2 * np.pi * np.array([0.5, 0.7, 1.3])) is not None  # gaps are fine: k = 0, 1, 4
 
 
 @pytest.mark.parametrize("model", ["seat_bounce", "cab_seat_bounce_lateral"])
@@ -395,6 +441,7 @@ def test_rigid_start_is_the_base_motion_at_t0_carried_rigidly(model):
     """The initial state (summed by numpy) is the compiled harmonic sum's base motion at t = 0, carried by
     the static deflection shapes: K q = Kf x0 and K q' = Kf v0."""
     from symride.nonlinear import kernels
+
     num = symride.load(model).numeric("optimal")
     sim = Simulator(num)
     rng = np.random.default_rng(8)

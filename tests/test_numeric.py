@@ -58,13 +58,17 @@ def test_unknown_set(models):
         models["cab5"].numeric("best")
 
 
-@pytest.mark.parametrize("override, message", [
-    ({"Mc": 0.0}, "Mc must be > 0"),
-    ({"Ithc": -1.0}, "Ithc must be > 0"),
-    ({"K1": math.nan}, "K1 must be a finite number"),
-    ({"C2": math.inf}, "C2 must be a finite number"),
-    ({"K3": -5.0}, "K3 must be >= 0"),
-], ids=["zero-mass", "negative-inertia", "nan", "inf", "negative-stiffness"])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ({"Mc": 0.0}, "Mc must be > 0"),
+        ({"Ithc": -1.0}, "Ithc must be > 0"),
+        ({"K1": math.nan}, "K1 must be a finite number"),
+        ({"C2": math.inf}, "C2 must be a finite number"),
+        ({"K3": -5.0}, "K3 must be >= 0"),
+    ],
+    ids=["zero-mass", "negative-inertia", "nan", "inf", "negative-stiffness"],
+)
 def test_bad_values_are_rejected(models, override, message):
     with pytest.raises(ParameterError, match=message):
         models["cab5"].numeric("optimal", **override)
@@ -83,8 +87,12 @@ def test_fraction_rule(models):
 
 def singular_mass_model():
     b = symride.ModelBuilder("lever")
-    b.coordinate("x1"); b.coordinate("x2"); b.input("x0")
-    b.parameter("m", "mass"); b.parameter("r", "ratio"); b.parameter("k", "stiffness")
+    b.coordinate("x1")
+    b.coordinate("x2")
+    b.input("x0")
+    b.parameter("m", "mass")
+    b.parameter("r", "ratio")
+    b.parameter("k", "stiffness")
     b.body("beam", mass="m", translation=["x1 - r*x2"])
     b.link("mount1", "x1 - x0", spring="k")
     b.link("mount2", "x2 - x0", spring="k")
@@ -106,17 +114,21 @@ def test_numeric_arrays_are_read_only(models):
 def test_nonlinear_laws_carry_their_coefficients(models):
     num = models["seat_bounce"].numeric("optimal")
     laws = {(l.link, l.kind): l.values for l in num.nonlinear_laws}
-    assert laws == {("suspension", "coulomb"): {"F": 38.0}, ("suspension", "orifice"): {"Cv": 400.0},
-                    ("suspension", "stop"): {"Ks": 50000.0, "travel": 0.10}}
+    assert laws == {
+        ("suspension", "coulomb"): {"F": 38.0},
+        ("suspension", "orifice"): {"Cv": 400.0},
+        ("suspension", "stop"): {"Ks": 50000.0, "travel": 0.10},
+    }
     assert_allclose(num.G, [[1.0, -1.0], [0.0, 1.0]])
     assert_allclose(num.G0, [[0.0], [1.0]])
 
 
 # ---------------------------------------------------------------- issue 22: parameter values are plain numbers
-@pytest.mark.parametrize("value", [True, False, np.bool_(True), "85", b"85", [85.0], (85.0,), None, 85 + 0j,
-                                   np.array([85.0])],
-                         ids=["True", "False", "numpy-bool", "text", "bytes", "list", "tuple", "None", "complex",
-                              "array"])
+@pytest.mark.parametrize(
+    "value",
+    [True, False, np.bool_(True), "85", b"85", [85.0], (85.0,), None, 85 + 0j, np.array([85.0])],
+    ids=["True", "False", "numpy-bool", "text", "bytes", "list", "tuple", "None", "complex", "array"],
+)
 def test_numeric_overrides_must_be_plain_numbers(models, value):
     with pytest.raises(ParameterError, match=r"M0=.*must be finite numbers, not booleans or text"):
         models["seat_bounce"].numeric("optimal", M0=value)
@@ -130,8 +142,11 @@ def test_numeric_model_values_must_be_plain_numbers(models, value):
         NumericModel(model.symbolic, values)
 
 
-@pytest.mark.parametrize("value", [85, 85.0, np.float32(85.0), np.int64(85), np.float64(85.0)],
-                         ids=["int", "float", "float32", "int64", "float64"])
+@pytest.mark.parametrize(
+    "value",
+    [85, 85.0, np.float32(85.0), np.int64(85), np.float64(85.0)],
+    ids=["int", "float", "float32", "int64", "float64"],
+)
 def test_numeric_overrides_take_real_numbers(models, value):
     num = models["seat_bounce"].numeric("optimal", M0=value)
     assert num.values["M0"] == 85.0 and type(num.values["M0"]) is float

@@ -7,18 +7,18 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 import symride
 from symride.excitation.library import get_excitation
 from symride.excitation.timeseries import sine_series, welch
 from symride.nonlinear.simulate import Simulator
-from scipy.integrate import solve_ivp
 
 NUM = symride.load("seat_onoff").numeric("optimal")
 FN = math.sqrt(7167 / 89.5) / (2 * math.pi)
 RATIOS = [0.25, 0.40, 0.50, 0.75, 1.0, 1.4, 1.75, 2.0, 2.5]
 PASSIVE = [1.08, 1.17, 1.20, 1.22, 1.16, 1.02, 0.78, 0.64, 0.43]
-AMPLITUDE = 4.94          # documented in models/seat_onoff.toml
+AMPLITUDE = 4.94  # documented in models/seat_onoff.toml
 
 
 def test_passive_column_of_table_7_1_is_reproduced():
@@ -29,10 +29,38 @@ def test_passive_column_of_table_7_1_is_reproduced():
 
 # Table 7.1 as printed, (on-cycle, off-cycle); None is its "--"
 TABLE_7_1 = {
-    "scheme1": dict(zip(RATIOS, [(1.12, None), (1.16, None), (1.07, 1.04), (1.20, 1.06), (1.16, 0.93), (0.94, 0.58),
-                                 (0.70, 0.38), (0.56, 0.29), (0.37, 0.18)])),
-    "scheme2": dict(zip(RATIOS, [(1.04, None), (1.01, 1.03), (None, 1.20), (1.08, 1.62), (1.16, 1.14), (0.91, 0.59),
-                                 (0.65, 0.37), (0.51, 0.30), (0.33, 0.19)])),
+    "scheme1": dict(
+        zip(
+            RATIOS,
+            [
+                (1.12, None),
+                (1.16, None),
+                (1.07, 1.04),
+                (1.20, 1.06),
+                (1.16, 0.93),
+                (0.94, 0.58),
+                (0.70, 0.38),
+                (0.56, 0.29),
+                (0.37, 0.18),
+            ],
+        )
+    ),
+    "scheme2": dict(
+        zip(
+            RATIOS,
+            [
+                (1.04, None),
+                (1.01, 1.03),
+                (None, 1.20),
+                (1.08, 1.62),
+                (1.16, 1.14),
+                (0.91, 0.59),
+                (0.65, 0.37),
+                (0.51, 0.30),
+                (0.33, 0.19),
+            ],
+        )
+    ),
 }
 ABOVE = [(law, r, phase) for law in TABLE_7_1 for r in RATIOS if r >= 1.0 for phase in (0, 1)]
 
@@ -49,12 +77,17 @@ def test_cells_from_resonance_up_match_table_7_1(law, r, phase):
     assert (resp.peak_on, resp.peak_off)[phase] == pytest.approx(TABLE_7_1[law][r][phase], abs=0.075)
 
 
-BELOW_AGREEING = [("scheme2", 0.25, 0, 0.02), ("scheme2", 0.75, 1, 0.02), ("scheme1", 0.25, 0, 0.03),
-                  ("scheme1", 0.75, 0, 0.02)]
+BELOW_AGREEING = [
+    ("scheme2", 0.25, 0, 0.02),
+    ("scheme2", 0.75, 1, 0.02),
+    ("scheme1", 0.25, 0, 0.03),
+    ("scheme1", 0.75, 0, 0.02),
+]
 
 
-@pytest.mark.parametrize("law, r, phase, tol", BELOW_AGREEING,
-                         ids=[f"{l}-{r}-{'on' if p == 0 else 'off'}" for l, r, p, _ in BELOW_AGREEING])
+@pytest.mark.parametrize(
+    "law, r, phase, tol", BELOW_AGREEING, ids=[f"{l}-{r}-{'on' if p == 0 else 'off'}" for l, r, p, _ in BELOW_AGREEING]
+)
 def test_cells_below_resonance_that_agree(law, r, phase, tol):
     """The below-resonance cells the printed laws reproduce (the others: docs/thesis.md)."""
     resp = _cell(law, r)
@@ -89,8 +122,11 @@ def test_low_ratio_cells_are_converged_in_step_and_tolerance(law, r):
     """The cells below resonance do not move with the sampling (4x) or the steady-state tolerance (100x)."""
     coarse, fine = _cell(law, r), _cell(law, r, samples_per_period=1600, tol=1e-5, max_periods=200)
     assert coarse.converged
-    for a, b in ((coarse.transmissibility, fine.transmissibility), (coarse.peak_on, fine.peak_on),
-                 (coarse.peak_off, fine.peak_off)):
+    for a, b in (
+        (coarse.transmissibility, fine.transmissibility),
+        (coarse.peak_on, fine.peak_on),
+        (coarse.peak_off, fine.peak_off),
+    ):
         assert a == pytest.approx(b, abs=2e-3)
 
 
@@ -101,7 +137,7 @@ def _reference_peak(law: str, r: float, periods: int = 12) -> float:
     w = 2 * math.pi * r * FN
     T = 2 * math.pi / w
 
-    def switch(t, y, on):                    # >= 0 where eq. 7.11 has the damper on
+    def switch(t, y, on):  # >= 0 where eq. 7.11 has the damper on
         return -y[0] * y[1]
 
     def rhs(t, y, on):
@@ -113,11 +149,21 @@ def _reference_peak(law: str, r: float, periods: int = 12) -> float:
     while t < periods * T:
         on = True
         if law != "passive":
-            after = y + 1e-9 * T * np.array(rhs(t, y, True))      # the state just after a switch decides
+            after = y + 1e-9 * T * np.array(rhs(t, y, True))  # the state just after a switch decides
             on = switch(t, after, True) >= 0.0
-            switch.terminal, switch.direction = True, (-1 if on else 1)   # leaving this state only
-        sol = solve_ivp(rhs, (t, periods * T), y, method="DOP853", rtol=1e-10, atol=1e-12, args=(on,),
-                        events=None if law == "passive" else switch, dense_output=True, max_step=T / 40)
+            switch.terminal, switch.direction = True, (-1 if on else 1)  # leaving this state only
+        sol = solve_ivp(
+            rhs,
+            (t, periods * T),
+            y,
+            method="DOP853",
+            rtol=1e-10,
+            atol=1e-12,
+            args=(on,),
+            events=None if law == "passive" else switch,
+            dense_output=True,
+            max_step=T / 40,
+        )
         if sol.t[-1] > (periods - 1) * T:
             ts = np.linspace(max(t, (periods - 1) * T), sol.t[-1], 4000)
             d, v = sol.sol(ts)
@@ -164,8 +210,7 @@ UNDAMPED = (0.25, 0.5, 0.75, 1.4, 2.0, 2.5)
 def test_vanishing_damper_is_the_undamped_closed_form(r):
     """Cz -> 0: scheme II's seat is the undamped oscillator, |z1''/z0''| = 1 / |1 - r^2|."""
     sim = Simulator(symride.load("seat_onoff").numeric("optimal", Cz=1e-9), "scheme2")
-    assert sim.harmonic("z0", AMPLITUDE, r * FN, "z1").transmissibility == pytest.approx(1 / abs(1 - r * r),
-                                                                                          rel=1e-6)
+    assert sim.harmonic("z0", AMPLITUDE, r * FN, "z1").transmissibility == pytest.approx(1 / abs(1 - r * r), rel=1e-6)
 
 
 def test_force_traces_balance():

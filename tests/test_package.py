@@ -17,11 +17,24 @@ import symride
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "symride"
 #: the packages whose names come from a stub, and the stub's path
-STUBS = {"symride": PACKAGE / "__init__.pyi", "symride.criteria": PACKAGE / "criteria" / "__init__.pyi",
-         "symride.design": PACKAGE / "design" / "__init__.pyi"}
+STUBS = {
+    "symride": PACKAGE / "__init__.pyi",
+    "symride.criteria": PACKAGE / "criteria" / "__init__.pyi",
+    "symride.design": PACKAGE / "design" / "__init__.pyi",
+}
 #: what no listing command and not ``import symride`` may load (real modules, not lazy_loader placeholders)
-HEAVY = ("sympy", "scipy.stats", "scipy.signal", "scipy.optimize", "numba", "matplotlib", "control", "dask",
-         "distributed", "jinja2")
+HEAVY = (
+    "sympy",
+    "scipy.stats",
+    "scipy.signal",
+    "scipy.optimize",
+    "numba",
+    "matplotlib",
+    "control",
+    "dask",
+    "distributed",
+    "jinja2",
+)
 
 
 def stub_entries(package: str) -> list[tuple[str, str | None, str]]:
@@ -73,8 +86,9 @@ def test_each_stub_entry_is_an_explicit_reexport_of_a_name_its_module_defines(pa
     path = module_path(package, module, name)
     assert path.is_file(), f"{package}: {module or name} has no source file {path}"
     if module is not None:
-        assert name in defined_names(path) or (path.parent / name).with_suffix(".py").is_file(), \
+        assert name in defined_names(path) or (path.parent / name).with_suffix(".py").is_file(), (
             f"{package}: {path.relative_to(ROOT)} defines no {name}"
+        )
 
 
 @pytest.mark.parametrize("package", list(STUBS), ids=list(STUBS))
@@ -94,7 +108,7 @@ def test_each_name_resolves_to_the_object_its_module_defines(package, module, na
 
 def test_an_unknown_name_is_an_attribute_error_naming_it():
     with pytest.raises(AttributeError, match="nosuch"):
-        symride.nosuch                                    # noqa: B018
+        symride.nosuch  # noqa: B018
 
 
 def test_every_public_name_is_in_the_stub():
@@ -111,38 +125,71 @@ def run_fresh(code: str, *args: str, timeout: float = 180) -> str:
 
 
 #: prints the HEAVY modules really imported (a lazy_loader placeholder is not an import)
-LOADED = ("import sys\n"
-          f"real = [m for m in {HEAVY!r} if m in sys.modules and type(sys.modules[m]).__name__ != '_LazyModule']\n"
-          "print('LOADED:' + ','.join(real))\n")
+LOADED = (
+    "import sys\n"
+    f"real = [m for m in {HEAVY!r} if m in sys.modules and type(sys.modules[m]).__name__ != '_LazyModule']\n"
+    "print('LOADED:' + ','.join(real))\n"
+)
 
 
 def loaded(out: str) -> list[str]:
     line = next(l for l in out.splitlines() if l.startswith("LOADED:"))
-    return [m for m in line[len("LOADED:"):].split(",") if m]
+    return [m for m in line[len("LOADED:") :].split(",") if m]
 
 
 def test_import_symride_loads_nothing_heavy():
     assert loaded(run_fresh("import symride\nsymride.__all__\n" + LOADED)) == []
 
 
-@pytest.mark.parametrize("command", [
-    ["--version"], ["--help"], ["models"], ["models", "--json"], ["models", "--help"], ["problems", "--help"],
-    ["sweep", "--help"], ["optimize", "--help"], ["identify", "--help"], ["report", "--help"], ["ride", "--help"],
-    ["harmonic", "--help"], ["limits", "--hours", "4"],
-], ids=["version", "help", "models", "models-json", "models-help", "problems-help", "sweep-help", "optimize-help",
-        "identify-help", "report-help", "ride-help", "harmonic-help", "limits"])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["--version"],
+        ["--help"],
+        ["models"],
+        ["models", "--json"],
+        ["models", "--help"],
+        ["problems", "--help"],
+        ["sweep", "--help"],
+        ["optimize", "--help"],
+        ["identify", "--help"],
+        ["report", "--help"],
+        ["ride", "--help"],
+        ["harmonic", "--help"],
+        ["limits", "--hours", "4"],
+    ],
+    ids=[
+        "version",
+        "help",
+        "models",
+        "models-json",
+        "models-help",
+        "problems-help",
+        "sweep-help",
+        "optimize-help",
+        "identify-help",
+        "report-help",
+        "ride-help",
+        "harmonic-help",
+        "limits",
+    ],
+)
 def test_listing_and_help_commands_load_nothing_heavy(command):
-    code = ("import contextlib, io\nfrom symride.cli import main\n"
-            "with contextlib.redirect_stdout(io.StringIO()):\n"
-            f"    try:\n        main({command!r})\n    except SystemExit:\n        pass\n" + LOADED)
+    code = (
+        "import contextlib, io\nfrom symride.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        f"    try:\n        main({command!r})\n    except SystemExit:\n        pass\n" + LOADED
+    )
     assert loaded(run_fresh(code)) == []
 
 
 def test_listing_the_problems_leaves_the_optimiser_out():
     """``symride problems`` checks each problem against its model (SymPy), but loads neither the optimiser's
     scipy.stats (0.2-2 s) nor an executor's dask; the design package imports its modules on first use."""
-    code = ("import contextlib, io\nfrom symride.cli import main\n"
-            "with contextlib.redirect_stdout(io.StringIO()):\n    main(['problems', '--json'])\n" + LOADED)
+    code = (
+        "import contextlib, io\nfrom symride.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n    main(['problems', '--json'])\n" + LOADED
+    )
     got = loaded(run_fresh(code))
     assert "sympy" in got and not {"scipy.stats", "dask", "distributed", "matplotlib", "jinja2"} & set(got), got
 
@@ -150,14 +197,18 @@ def test_listing_the_problems_leaves_the_optimiser_out():
 @pytest.mark.parametrize("order", ["module-first", "function-first", "from-import"], ids=lambda o: o)
 def test_a_design_function_named_like_its_module_stays_the_function(order):
     """``symride.design.sweep`` and ``.optimize`` are the functions, whichever is imported first."""
-    first = {"module-first": "import symride.design.sweep, symride.design.optimize\n",
-             "function-first": "import symride.design\nsymride.design.sweep, symride.design.optimize\n"
-                               "import symride.design.sweep, symride.design.optimize\n",
-             "from-import": "from symride.design.sweep import MAX_VALUES\nfrom symride.design.optimize import "
-                            "MAX_DEPENDENCY_DEPTH\n"}[order]
-    code = first + ("import inspect, symride.design as d\nfrom symride.design import sweep, optimize\n"
-                    "print(inspect.isfunction(d.sweep), inspect.isfunction(d.optimize), sweep is d.sweep,"
-                    " optimize is d.optimize, inspect.ismodule(__import__('sys').modules['symride.design.sweep']))")
+    first = {
+        "module-first": "import symride.design.sweep, symride.design.optimize\n",
+        "function-first": "import symride.design\nsymride.design.sweep, symride.design.optimize\n"
+        "import symride.design.sweep, symride.design.optimize\n",
+        "from-import": "from symride.design.sweep import MAX_VALUES\nfrom symride.design.optimize import "
+        "MAX_DEPENDENCY_DEPTH\n",
+    }[order]
+    code = first + (
+        "import inspect, symride.design as d\nfrom symride.design import sweep, optimize\n"
+        "print(inspect.isfunction(d.sweep), inspect.isfunction(d.optimize), sweep is d.sweep,"
+        " optimize is d.optimize, inspect.ismodule(__import__('sys').modules['symride.design.sweep']))"
+    )
     assert run_fresh(code).split() == ["True"] * 5
 
 
@@ -165,12 +216,42 @@ def test_a_design_function_named_like_its_module_stays_the_function(order):
 def installed(tmp_path_factory):
     """The package built as a wheel and installed plainly (not editable) into a folder of its own."""
     where = tmp_path_factory.mktemp("plain")
-    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-                           "-w", str(where / "dist"), str(ROOT)], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-q",
+            "-w",
+            str(where / "dist"),
+            str(ROOT),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     wheel = next((where / "dist").glob("symride-*.whl"))
-    proc = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--no-index", "-q", "--target",
-                           str(where / "site"), str(wheel)], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--no-deps",
+            "--no-index",
+            "-q",
+            "--target",
+            str(where / "site"),
+            str(wheel),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     return wheel, where / "site"
 
@@ -180,14 +261,17 @@ def test_a_plain_install_resolves_the_api_from_its_stubs(installed):
     wheel's list of them: tests/test_registry.py)."""
     wheel, site = installed
     assert {str(stub.relative_to(ROOT)) for stub in STUBS.values()} <= set(zipfile.ZipFile(wheel).namelist())
-    code = ("import sys\nsys.path.insert(0, sys.argv[1])\nimport symride\n"
-            "assert symride.__file__.startswith(sys.argv[1]), symride.__file__\n"
-            "for n in symride.__all__:\n    getattr(symride, n)\n"
-            "num = symride.load('seat_onoff').numeric('optimal')\n"
-            "print(len(symride.__all__), symride.iso2631_1985.__name__, symride.design.sweep.__name__,"
-            " round(num.modes()[0].frequency_hz, 6))\n")
-    proc = subprocess.run([sys.executable, "-c", code, str(site)], capture_output=True, text=True, timeout=300,
-                          cwd=str(site.parent))
+    code = (
+        "import sys\nsys.path.insert(0, sys.argv[1])\nimport symride\n"
+        "assert symride.__file__.startswith(sys.argv[1]), symride.__file__\n"
+        "for n in symride.__all__:\n    getattr(symride, n)\n"
+        "num = symride.load('seat_onoff').numeric('optimal')\n"
+        "print(len(symride.__all__), symride.iso2631_1985.__name__, symride.design.sweep.__name__,"
+        " round(num.modes()[0].frequency_hz, 6))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code, str(site)], capture_output=True, text=True, timeout=300, cwd=str(site.parent)
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     count, iso, sweep, f1 = proc.stdout.split()
     assert (int(count), iso, sweep) == (len(symride.__all__), "symride.criteria.iso2631_1985", "sweep")

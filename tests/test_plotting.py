@@ -1,18 +1,17 @@
 """Plots: labelled axes with units, log axes bounded by the data, deterministic SVG."""
 
+import io
+import os
+import subprocess
+import sys
+import xml.dom.minidom
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import symride
-from symride.plotting import figure_svg
-import io
-import xml.dom.minidom
-from symride.plotting import plot_overlay, plot_psd_comparison
-import os
-import subprocess
-import sys
-from pathlib import Path
-from symride.plotting import matplotlib_config_dir
+from symride.plotting import figure_svg, matplotlib_config_dir, plot_overlay, plot_psd_comparison
 
 
 @pytest.fixture(scope="module")
@@ -31,12 +30,12 @@ def test_every_panel_has_frequency_labels_and_units(cab_response):
         assert ax.get_title().startswith("input ")
     labels = {a.get_title(): a.get_ylabel() for a in visible}
     assert labels["input z0"] == "transmissibility |H| (-)"
-    assert labels["input phi0"] == "|H| (-, m/rad)"           # rad/rad and m/rad on one panel
+    assert labels["input phi0"] == "|H| (-, m/rad)"  # rad/rad and m/rad on one panel
     assert cab_response.ratio_unit("operator_y", "phi0") == "m/rad"
 
 
 def test_psd_log_axis_is_bounded_by_the_data():
-    psd = symride.get_excitation("iso_tractor_class2")      # zero far from its 2.65 Hz peak
+    psd = symride.get_excitation("iso_tractor_class2")  # zero far from its 2.65 Hz peak
     ax = psd.plot().axes[0]
     low, high = ax.get_ylim()
     assert high / low < 1e9 and low > 0
@@ -66,12 +65,16 @@ HOSTILE_NAMES = {
 @pytest.mark.parametrize("name", HOSTILE_NAMES.values(), ids=list(HOSTILE_NAMES))
 def test_names_are_drawn_as_typed_in_report_svg(name):
     f = np.geomspace(0.5, 5.0, 10)
-    fig = plot_overlay({f"panel {name}": {"ylabel": f"PSD of {name} (m/s^2)", "curves": {name: (f, f)}}},
-                       f"title {name}")
+    fig = plot_overlay(
+        {f"panel {name}": {"ylabel": f"PSD of {name} (m/s^2)", "curves": {name: (f, f)}}}, f"title {name}"
+    )
     svg = figure_svg(fig)
-    xml.dom.minidom.parseString(svg)                        # well-formed: markup in a name is escaped
-    texts = [t.firstChild.data for t in xml.dom.minidom.parseString(svg).getElementsByTagName("text")
-             if t.firstChild is not None]
+    xml.dom.minidom.parseString(svg)  # well-formed: markup in a name is escaped
+    texts = [
+        t.firstChild.data
+        for t in xml.dom.minidom.parseString(svg).getElementsByTagName("text")
+        if t.firstChild is not None
+    ]
     assert f"title {name}" in texts and name in texts and f"panel {name}" in texts
     assert "<script>" not in svg
 
@@ -82,12 +85,12 @@ def test_a_plot_a_user_saves_themselves_takes_names_as_typed(name):
     f = np.geomspace(0.5, 5.0, 10)
     fig = plot_psd_comparison({name: (f, f)}, name)
     assert all(not t.get_parse_math() for t in [fig.axes[0].title, *fig.axes[0].get_legend().get_texts()])
-    fig.savefig(io.BytesIO(), format="png")                 # no mathtext ParseFatalException
+    fig.savefig(io.BytesIO(), format="png")  # no mathtext ParseFatalException
 
 
 def test_a_caller_added_title_is_taken_as_typed_in_svg(cab_response):
     fig = cab_response.plot([("z2", "z0")])
-    fig.suptitle(r"mine $\bad$")                             # added after the plot function, as the report does
+    fig.suptitle(r"mine $\bad$")  # added after the plot function, as the report does
     assert r"mine $\bad$" in figure_svg(fig)
 
 
@@ -101,19 +104,21 @@ def not_a_folder(tmp_path):
     return blocker
 
 
-@pytest.mark.parametrize("case", ["mplconfigdir-set", "default-usable", "home-unusable", "home-and-cache-unusable",
-                                  "xdg-config-unusable"])
+@pytest.mark.parametrize(
+    "case", ["mplconfigdir-set", "default-usable", "home-unusable", "home-and-cache-unusable", "xdg-config-unusable"]
+)
 def test_matplotlib_gets_a_usable_config_folder(tmp_path, not_a_folder, monkeypatch, case):
     """With an unusable home matplotlib warned on stderr on every run ('mkdir -p failed ... Matplotlib created a
     temporary cache directory'); symride names it a folder first."""
     good, bad = tmp_path / "home", not_a_folder / "home"
-    env = {"mplconfigdir-set": {"MPLCONFIGDIR": str(bad), "HOME": str(bad)},
-           "default-usable": {"HOME": str(good), "XDG_CACHE_HOME": str(good / ".cache")},
-           "home-unusable": {"HOME": str(bad), "XDG_CACHE_HOME": str(good / "cache")},
-           "home-and-cache-unusable": {"HOME": str(bad), "XDG_CACHE_HOME": str(bad / "cache")},
-           "xdg-config-unusable": {"HOME": str(good), "XDG_CONFIG_HOME": str(bad), "XDG_CACHE_HOME": str(good / "c")},
-           }[case]
-    monkeypatch.setenv("XDG_CACHE_HOME", env.get("XDG_CACHE_HOME", str(good / ".cache")))   # platformdirs reads it
+    env = {
+        "mplconfigdir-set": {"MPLCONFIGDIR": str(bad), "HOME": str(bad)},
+        "default-usable": {"HOME": str(good), "XDG_CACHE_HOME": str(good / ".cache")},
+        "home-unusable": {"HOME": str(bad), "XDG_CACHE_HOME": str(good / "cache")},
+        "home-and-cache-unusable": {"HOME": str(bad), "XDG_CACHE_HOME": str(bad / "cache")},
+        "xdg-config-unusable": {"HOME": str(good), "XDG_CONFIG_HOME": str(bad), "XDG_CACHE_HOME": str(good / "c")},
+    }[case]
+    monkeypatch.setenv("XDG_CACHE_HOME", env.get("XDG_CACHE_HOME", str(good / ".cache")))  # platformdirs reads it
     folder = matplotlib_config_dir(env, home=Path(env["HOME"]), platform="linux")
     if case in ("mplconfigdir-set", "default-usable"):
         assert folder is None
@@ -127,9 +132,11 @@ def test_matplotlib_gets_a_usable_config_folder(tmp_path, not_a_folder, monkeypa
 def test_a_report_figure_with_an_unusable_home_writes_nothing_to_stderr(tmp_path, not_a_folder):
     env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME")}
     env |= {"HOME": str(not_a_folder / "home"), "XDG_CACHE_HOME": str(not_a_folder / "cache")}
-    code = ("import numpy as np; from symride.plotting import plot_overlay, figure_svg; "
-            "f = np.geomspace(1, 10, 5); print(len(figure_svg(plot_overlay({'p': {'ylabel': 'y (m)', "
-            "'curves': {'a': (f, f)}}}, 't'))) > 0)")
+    code = (
+        "import numpy as np; from symride.plotting import plot_overlay, figure_svg; "
+        "f = np.geomspace(1, 10, 5); print(len(figure_svg(plot_overlay({'p': {'ylabel': 'y (m)', "
+        "'curves': {'a': (f, f)}}}, 't'))) > 0)"
+    )
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and proc.stdout.strip() == "True"
     assert proc.stderr == ""

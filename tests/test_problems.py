@@ -68,7 +68,7 @@ def _one_dof(tmp_path, zeta, fn=1.5, m=80.0):
     return symride.load(str(path)).numeric("nominal")
 
 
-S0 = 0.3                     # (m/s^2)^2/Hz, flat from 0.05 to 80 Hz
+S0 = 0.3  # (m/s^2)^2/Hz, flat from 0.05 to 80 Hz
 FLAT = PSD([0.05, 80.0], {"z": [S0, S0]}, {"z": "(m/s^2)^2/Hz"}, name="flat")
 
 
@@ -78,10 +78,10 @@ def test_a_1dof_peak_psd_is_the_closed_form_on_any_grid(tmp_path, zeta, n):
     num, fn = _one_dof(tmp_path, zeta), 1.5
     resp = DesignResponse(num, excitation_spectrum(FLAT), np.geomspace(0.1, 20.0, n))
     acc = resp.maximum("z1", (0.1, 20.0))
-    r2 = 2 / (math.sqrt(1 + 8 * zeta**2) + 1)                    # absolute transmissibility's maximum
+    r2 = 2 / (math.sqrt(1 + 8 * zeta**2) + 1)  # absolute transmissibility's maximum
     assert acc.value == pytest.approx(S0 * (1 + 4 * zeta**2 * r2) / ((1 - r2) ** 2 + 4 * zeta**2 * r2), rel=1e-6)
     travel = resp.maximum("suspension", (0.1, 20.0), "displacement")
-    wn = 2 * math.pi * fn                                         # relative displacement: at r^2 = 1 - 2 zeta^2
+    wn = 2 * math.pi * fn  # relative displacement: at r^2 = 1 - 2 zeta^2
     assert travel.value == pytest.approx(S0 / (wn**4 * 4 * zeta**2 * (1 - zeta**2)), rel=1e-6)
     assert acc.unbounded == travel.unbounded == (zeta < 1e-3)
 
@@ -127,7 +127,7 @@ def test_thesis_problems_bound_the_travel_psd_at_every_frequency_by_the_stroke_r
     kinds = [c.kind for c in p.constraints]
     assert "rms_travel" not in kinds and "peak_travel_psd" in kinds
     values = symride.load(p.model).values(p.set)
-    d = values.get(SEAT_TRAVEL.get(symride.load(p.model).name, ""), 0.1)   # the seats' 100 mm elsewhere
+    d = values.get(SEAT_TRAVEL.get(symride.load(p.model).name, ""), 0.1)  # the seats' 100 mm elsewhere
     for c in p.constraints:
         if c.kind != "peak_travel_psd":
             continue
@@ -155,7 +155,7 @@ def test_the_cab_caps_read_the_cabs_own_outputs_as_printed(name):
     caps = {c.target: c.floor_axis for c in p.constraints if c.kind == "peak_psd"}
     assert "operator_y" not in caps and all(t in ("y2", "z2", "theta2", "phi2") for t in caps)
     if name == "cab5_roll":
-        assert caps["y2"] == "lateral"                  # eq. 6.15's S_y2: the cab floor's lateral
+        assert caps["y2"] == "lateral"  # eq. 6.15's S_y2: the cab floor's lateral
 
 
 def test_a_floor_cap_on_an_output_is_the_excitations_own_peak():
@@ -170,29 +170,41 @@ def test_a_floor_cap_on_an_output_is_the_excitations_own_peak():
 
 
 def _data(**change):
-    base = {"name": "p", "model": "seat_lateral", "set": "optimal", "excitation": "thesis_fit",
-            "variables": {"Ky": [1200.0, 10000.0]}, "objective": {"kind": "peak_psd", "axis": "lateral",
-                                                                 "band": [0.1, 2.0]}}
+    base = {
+        "name": "p",
+        "model": "seat_lateral",
+        "set": "optimal",
+        "excitation": "thesis_fit",
+        "variables": {"Ky": [1200.0, 10000.0]},
+        "objective": {"kind": "peak_psd", "axis": "lateral", "band": [0.1, 2.0]},
+    }
     base.update(change)
     return base
 
 
-@pytest.mark.parametrize(("change", "message"), [
-    ({"penalty": "soft"}, "penalty must be one of fixed, rising"),
-    ({"penalty": 3}, "penalty must be one of"),
-    ({"constraints": [{"kind": "peak_psd", "output": "y1", "floor": "lateral", "max": 1.0}]}, "without max_floor"),
-    ({"constraints": [{"kind": "peak_psd", "output": "y1", "floor": "roll", "max_floor_ratio": 1.0}]},
-     "floor axes: lateral"),
-    ({"constraints": [{"kind": "peak_psd", "output": "y1", "max_floor_ratio": 1.0}]}, "with floor = AXIS"),
-], ids=["unknown-penalty", "penalty-number", "floor-without-ratio", "unknown-floor-axis", "output-ratio-no-floor"])
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"penalty": "soft"}, "penalty must be one of fixed, rising"),
+        ({"penalty": 3}, "penalty must be one of"),
+        ({"constraints": [{"kind": "peak_psd", "output": "y1", "floor": "lateral", "max": 1.0}]}, "without max_floor"),
+        (
+            {"constraints": [{"kind": "peak_psd", "output": "y1", "floor": "roll", "max_floor_ratio": 1.0}]},
+            "floor axes: lateral",
+        ),
+        ({"constraints": [{"kind": "peak_psd", "output": "y1", "max_floor_ratio": 1.0}]}, "with floor = AXIS"),
+    ],
+    ids=["unknown-penalty", "penalty-number", "floor-without-ratio", "unknown-floor-axis", "output-ratio-no-floor"],
+)
 def test_bad_penalty_and_floor_keys_are_refused(change, message):
     with pytest.raises(ProblemError, match=message):
         problem_from_data(_data(**change))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("options", "penalty"), [({}, "fixed"), ({"penalty": "rising"}, "rising")],
-                         ids=["problem-default", "caller-option"])
+@pytest.mark.parametrize(
+    ("options", "penalty"), [({}, "fixed"), ({"penalty": "rising"}, "rising")], ids=["problem-default", "caller-option"]
+)
 def test_the_penalty_used_is_recorded_in_the_result(options, penalty):
     r = optimize("longitudinal_seat", starts=1, options={"max_evaluations": 20, "random_points": 0, **options})
     d = r.as_dict()
@@ -205,14 +217,24 @@ def test_an_optimiser_with_real_constraints_says_so():
     assert r.penalty == "constraints"
 
 
-@pytest.mark.parametrize("kind", ["weighted_rms", "vdv", "seat", "rss_iso", "peak_psd"],
-                         ids=["weighted_rms", "vdv", "seat", "rss_iso", "peak_psd"])
+@pytest.mark.parametrize(
+    "kind",
+    ["weighted_rms", "vdv", "seat", "rss_iso", "peak_psd"],
+    ids=["weighted_rms", "vdv", "seat", "rss_iso", "peak_psd"],
+)
 def test_every_objective_kind_and_the_rms_travel_do_not_move_with_the_grid(kind):
-    data = {"name": "p", "model": "seat_bounce", "set": "optimal", "excitation": "iso_tractor_class2",
-            "variables": {"Kz": [5000.0, 12000.0]},
-            "objective": {"kind": kind, "axis": "vertical", "band": [1.0, 3.0]},
-            "constraints": [{"kind": "rms_travel", "link": "suspension", "max": 0.0167},
-                            {"kind": "peak_travel_psd", "link": "suspension", "max": 1e-3}]}
+    data = {
+        "name": "p",
+        "model": "seat_bounce",
+        "set": "optimal",
+        "excitation": "iso_tractor_class2",
+        "variables": {"Kz": [5000.0, 12000.0]},
+        "objective": {"kind": kind, "axis": "vertical", "band": [1.0, 3.0]},
+        "constraints": [
+            {"kind": "rms_travel", "link": "suspension", "max": 0.0167},
+            {"kind": "peak_travel_psd", "link": "suspension", "max": 1e-3},
+        ],
+    }
     p = problem_from_data(data)
     values = [_numbers(ProblemEvaluator(p, n_freq=n)({"Kz": 7167.0})) for n in (40, 240, 20000)]
     np.testing.assert_allclose(values[0], values[2], rtol=1e-5)
@@ -227,29 +249,33 @@ def test_an_undamped_design_is_an_infinite_flagged_maximum_not_an_exception():
     assert any("damping ratio 0" in w for w in e.warnings)
 
 
-@pytest.mark.parametrize("band, infinite", [((0.1, 20.0), True), ((2.0, 20.0), False)],
-                         ids=["mode-in-band", "mode-outside-band"])
+@pytest.mark.parametrize(
+    "band, infinite", [((0.1, 20.0), True), ((2.0, 20.0), False)], ids=["mode-in-band", "mode-outside-band"]
+)
 def test_a_1dof_without_damping(tmp_path, band, infinite):
     num = _one_dof(tmp_path, 0.0)
     m = DesignResponse(num, excitation_spectrum(FLAT), np.geomspace(0.1, 20.0, 240)).maximum("z1", band)
     assert math.isinf(m.value) == infinite and m.unbounded == infinite
-    if not infinite:                               # above the 1.5 Hz mode the response falls from the band edge
+    if not infinite:  # above the 1.5 Hz mode the response falls from the band edge
         r2 = (2.0 / 1.5) ** 2
         assert m.value == pytest.approx(S0 / (1 - r2) ** 2, rel=1e-9) and m.frequency == pytest.approx(2.0)
 
 
 def _light_problem(tmp_path, c):
-    (tmp_path / "light.toml").write_text(one_dof_model_text({"nominal": {"M": 80.0, "K": 12600.0, "C": c}},
-                                                            name="light"))
+    (tmp_path / "light.toml").write_text(
+        one_dof_model_text({"nominal": {"M": 80.0, "K": 12600.0, "C": c}}, name="light")
+    )
     (tmp_path / "p.toml").write_text(
         'name = "light_peak"\nmodel = "light.toml"\nset = "nominal"\nexcitation = "iso_tractor_class2"\n'
         'penalty = "fixed"\n[variables]\nK = [11000.0, 14000.0]\n'
-        '[objective]\nkind = "peak_psd"\naxis = "vertical"\nband = [0.5, 8.0]\n')
+        '[objective]\nkind = "peak_psd"\naxis = "vertical"\nband = [0.5, 8.0]\n'
+    )
     return str(tmp_path / "p.toml")
 
 
-@pytest.mark.parametrize("c, flagged", [(0.6 * math.sqrt(12600.0 * 80.0), False), (0.4, True)],
-                         ids=["zeta0.3", "zeta2e-4"])
+@pytest.mark.parametrize(
+    "c, flagged", [(0.6 * math.sqrt(12600.0 * 80.0), False), (0.4, True)], ids=["zeta0.3", "zeta2e-4"]
+)
 def test_the_cli_warns_of_a_peak_on_a_near_undamped_mode(tmp_path, capsys, c, flagged):
     path = _light_problem(tmp_path, c)
     assert main(["optimize", "--problem", path, "--max-evaluations", "10"]) == 0
@@ -263,6 +289,7 @@ def test_the_cli_warns_of_a_peak_on_a_near_undamped_mode(tmp_path, capsys, c, fl
 
 # --- one road: a problem's weighted rms, VDV, SEAT and rms travel are the ride assessment's ---
 
+
 @pytest.fixture(scope="module")
 def design_band_case(tmp_path_factory):
     """A linear SDOF (floor z0, operator z1, link spring) and a coloured bounce spectrum on exactly the design
@@ -270,6 +297,7 @@ def design_band_case(tmp_path_factory):
     from conftest import sdof_model_text
     from symride.analysis.ranges import DESIGN_RANGE
     from symride.excitation.datafile import write_psd_file
+
     folder = tmp_path_factory.mktemp("oneroad")
     model = folder / "sdof.toml"
     model.write_text(sdof_model_text(90.0, 8000.0, 500.0))
@@ -279,15 +307,25 @@ def design_band_case(tmp_path_factory):
     return str(model), str(path)
 
 
-@pytest.mark.parametrize(("kind", "x"), [("weighted_rms", 6000.0), ("vdv", 12000.0), ("seat", 9000.0),
-                                         ("weighted_rms", 30000.0)],
-                         ids=["weighted_rms-soft", "vdv", "seat", "weighted_rms-stiff"])
+@pytest.mark.parametrize(
+    ("kind", "x"),
+    [("weighted_rms", 6000.0), ("vdv", 12000.0), ("seat", 9000.0), ("weighted_rms", 30000.0)],
+    ids=["weighted_rms-soft", "vdv", "seat", "weighted_rms-stiff"],
+)
 def test_problem_objectives_are_the_ride_assessments(design_band_case, kind, x):
     model, excitation = design_band_case
-    p = problem_from_data({"name": "one_road", "model": model, "excitation": excitation, "hours": 4.0,
-                           "variables": {"k": [1000.0, 50000.0]}, "objective": {"kind": kind, "axis": "vertical"},
-                           "constraints": [{"kind": "rms_travel", "link": "spring", "max": 1.0}]},
-                          str(Path(model).with_name("one_road.toml")))
+    p = problem_from_data(
+        {
+            "name": "one_road",
+            "model": model,
+            "excitation": excitation,
+            "hours": 4.0,
+            "variables": {"k": [1000.0, 50000.0]},
+            "objective": {"kind": kind, "axis": "vertical"},
+            "constraints": [{"kind": "rms_travel", "link": "spring", "max": 1.0}],
+        },
+        str(Path(model).with_name("one_road.toml")),
+    )
     e = ProblemEvaluator(p)({"k": x})
     r = symride.assess_ride(symride.load(model), excitation, params={"k": x}, hours=4.0, n_freq=64)
     v = r.axes["vertical"]

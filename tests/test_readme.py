@@ -50,9 +50,14 @@ def _is_report(command: str) -> bool:
 
 #: a report command runs after the quick start's `symride report` (the session's bundled report, conftest), as
 #: the README's reader runs it: with the report cache that run filled
-CASES = [pytest.param(c, id=re.sub(r"\W+", "-", c[8:])[:60],
-                      marks=[pytest.mark.xdist_group(BUNDLED_REPORT_GROUP), pytest.mark.slow] if _is_report(c) else [])
-         for c in COMMANDS]
+CASES = [
+    pytest.param(
+        c,
+        id=re.sub(r"\W+", "-", c[8:])[:60],
+        marks=[pytest.mark.xdist_group(BUNDLED_REPORT_GROUP), pytest.mark.slow] if _is_report(c) else [],
+    )
+    for c in COMMANDS
+]
 
 
 @pytest.mark.parametrize("command", CASES)
@@ -63,8 +68,7 @@ def test_readme_command_runs(command, workdir, request):
     if not (scripts / "symride").exists():  # pragma: no cover - not installed with a console script
         pytest.skip(f"no installed symride command beside {sys.executable}")
     env = dict(os.environ, PATH=f"{scripts}{os.pathsep}{os.environ.get('PATH', '')}")
-    result = subprocess.run(command, shell=True, cwd=workdir, env=env, capture_output=True, text=True,
-                            timeout=600)
+    result = subprocess.run(command, shell=True, cwd=workdir, env=env, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, f"{command}\n{result.stderr}"
     assert "Traceback" not in result.stderr
     assert result.stdout.strip(), f"{command} printed nothing"

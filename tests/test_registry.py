@@ -49,7 +49,8 @@ def test_load_refuses_python_files(tmp_path):
 
 def test_load_python_runs_the_users_builder(tmp_path):
     path = tmp_path / "my_seat.py"
-    path.write_text(textwrap.dedent('''
+    path.write_text(
+        textwrap.dedent("""
         import symride
 
         def build():
@@ -60,7 +61,8 @@ def test_load_python_runs_the_users_builder(tmp_path):
             b.link("suspension", "z1 - z0", spring="K", damper="C")
             b.parameter_set("nominal", {"M": 90.0, "K": 8000.0, "C": 600.0})
             return b
-    '''))
+    """)
+    )
     model = symride.load_python(path)
     assert model.name == "my_seat" and float(model.numeric().K[0, 0]) == 8000.0
 
@@ -77,8 +79,24 @@ def test_wheel_carries_the_bundled_models(tmp_path):
     """A plain (non-editable) install gets the model files as package data; a wheel built without compiled
     kernels (SYMRIDE_BUILD_KERNELS=0; .ci/run checks a plain install that has them) is pure Python."""
     env = dict(os.environ, SYMRIDE_BUILD_KERNELS="0")
-    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-                           "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=300, env=env)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-q",
+            "-w",
+            str(tmp_path),
+            str(ROOT),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     wheel = next(tmp_path.glob("symride-*.whl"))
     assert wheel.name.endswith("-py3-none-any.whl")
@@ -93,8 +111,12 @@ def test_wheel_carries_the_bundled_models(tmp_path):
     assert "symride/report/templates/model.html" in names
     # the lazy API stubs, read at import (lazy_loader.attach_stub), and the PEP 561 marker (tests/test_package.py
     # runs a plain install of such a wheel)
-    for stub in ("symride/__init__.pyi", "symride/criteria/__init__.pyi", "symride/design/__init__.pyi",
-                 "symride/py.typed"):
+    for stub in (
+        "symride/__init__.pyi",
+        "symride/criteria/__init__.pyi",
+        "symride/design/__init__.pyi",
+        "symride/py.typed",
+    ):
         assert stub in names, stub
 
 
@@ -112,17 +134,39 @@ def test_the_build_has_the_dependencies_the_kernel_build_runs():
 
 
 #: what a build or a run makes: compiled kernels, byte code, wheels, build folders, egg-info, reports written
-_BUILD_PRODUCT = re.compile(r"\.(nbi|nbc|pyc|whl)$|(^|/)(build|dist|__pycache__|[^/]*\.egg-info)/|"
-                            r"^symride/_kernelcache/|^reports/output/|^docs/_build/|^docs/api/reference\.rst$")
+_BUILD_PRODUCT = re.compile(
+    r"\.(nbi|nbc|pyc|whl)$|(^|/)(build|dist|__pycache__|[^/]*\.egg-info)/|"
+    r"^symride/_kernelcache/|^reports/output/|^docs/_build/|^docs/api/reference\.rst$"
+)
 
 
-@pytest.mark.parametrize(("path", "product"), [
-    ("symride/_kernelcache/manifest.json", True), ("symride/nonlinear/kernels._rk4.py311.nbi", True),
-    ("build/lib/symride/__init__.py", True), ("symride.egg-info/PKG-INFO", True), ("reports/output/index.html", True),
-    ("docs/api/reference.rst", True), ("reports/default.toml", False), ("tools/kernel_cache.py", False),
-    ("docs/api/conf.py", False), ("studies/results/thesis_fit.json", False),
-], ids=["kernel-manifest", "kernel-index", "build", "egg-info", "report-output", "generated-rst", "recipe", "tool",
-        "sphinx-conf", "study-result"])
+@pytest.mark.parametrize(
+    ("path", "product"),
+    [
+        ("symride/_kernelcache/manifest.json", True),
+        ("symride/nonlinear/kernels._rk4.py311.nbi", True),
+        ("build/lib/symride/__init__.py", True),
+        ("symride.egg-info/PKG-INFO", True),
+        ("reports/output/index.html", True),
+        ("docs/api/reference.rst", True),
+        ("reports/default.toml", False),
+        ("tools/kernel_cache.py", False),
+        ("docs/api/conf.py", False),
+        ("studies/results/thesis_fit.json", False),
+    ],
+    ids=[
+        "kernel-manifest",
+        "kernel-index",
+        "build",
+        "egg-info",
+        "report-output",
+        "generated-rst",
+        "recipe",
+        "tool",
+        "sphinx-conf",
+        "study-result",
+    ],
+)
 def test_build_products_are_recognised(path, product):
     assert bool(_BUILD_PRODUCT.search(path)) is product
 

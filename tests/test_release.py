@@ -50,10 +50,12 @@ CORRECTED = {
         "the upper branch of a jump: 0.1.0's root scan (25 amplitudes a decade, anchored at each call's smallest "
         "amplitude) missed the branch's last 0.02 Hz before its fold, and a frequency's roots depended on the "
         "other frequencies of the call; converged at 100 a decade on one absolute grid (seat_bounce 10.377 -> "
-        "10.40905, seat_longitudinal 6.377 -> 6.41336)", 0.02),
+        "10.40905, seat_longitudinal 6.377 -> 6.41336)",
+        0.02,
+    )
 }
 
-pytestmark = [pytest.mark.xdist_group(BUNDLED_REPORT_GROUP), pytest.mark.slow]   # the session's bundled report
+pytestmark = [pytest.mark.xdist_group(BUNDLED_REPORT_GROUP), pytest.mark.slow]  # the session's bundled report
 
 
 def _leaves(value, path=""):
@@ -73,7 +75,7 @@ def _keyed(rows: list[dict], header: list[str]) -> dict:
     for row in rows:
         key = tuple((h, row[h]) for h in header if not _number(row[h]))
         k, n = key, 1
-        while k in out:                                   # rows that differ only in numbers: keep their order
+        while k in out:  # rows that differ only in numbers: keep their order
             n += 1
             k = (*key, ("#", n))
         out[k] = row
@@ -102,8 +104,12 @@ def _differs(what: str, old, new, rtol: float = RTOL) -> str | None:
 def _json_rtol(path: str, old: dict) -> float | None:
     """The tolerance of a report.json number (None: noise, not compared)."""
     if _MAXIMUM_FREQUENCY.search(path) or _MAXIMUM_VALUE.search(path):
-        value = old.get(re.sub(r"(frequency_hz|/f|_f)$", lambda m: {"frequency_hz": "value", "/f": "/h",
-                                                                   "_f": "_h"}[m.group(1)], path), None)
+        value = old.get(
+            re.sub(
+                r"(frequency_hz|/f|_f)$", lambda m: {"frequency_hz": "value", "/f": "/h", "_f": "_h"}[m.group(1)], path
+            ),
+            None,
+        )
         value = old.get(path) if value is None else value
         if isinstance(value, (int, float)) and not isinstance(value, bool) and abs(value) < NOISE_FLOOR:
             return None
@@ -128,12 +134,18 @@ def test_every_number_of_the_release_report_json_is_unchanged(bundled_report):
     gone = {where: sorted(a - b) for where, (a, b) in files.items() if a - b}
     assert not gone, f"files the release wrote are no longer written: {gone}"
     corrected = {k: next(c for c in CORRECTED if c.search(k)) for k in old if any(c.search(k) for c in CORRECTED)}
-    changed = [d for k, v in old.items() if k != "/symride_version" and k not in corrected
-               and (rtol := _json_rtol(k, old)) is not None and (d := _differs(k, v, new[k], rtol))]
+    changed = [
+        d
+        for k, v in old.items()
+        if k != "/symride_version"
+        and k not in corrected
+        and (rtol := _json_rtol(k, old)) is not None
+        and (d := _differs(k, v, new[k], rtol))
+    ]
     assert not changed, f"{len(changed)} of {len(old)} numbers changed: {changed[:8]}"
     for key, pattern in corrected.items():
         _why, bound = CORRECTED[pattern]
-        if old[key] is None:                       # no jump whose upper branch rises above: none now either
+        if old[key] is None:  # no jump whose upper branch rises above: none now either
             assert new[key] is None, (key, new[key])
         elif key.endswith("_h"):
             assert old[key] <= new[key] <= old[key] * (1 + bound), (key, old[key], new[key])
@@ -161,10 +173,18 @@ def test_every_number_of_the_release_csv_files_is_unchanged(bundled_report, name
             a, b = row[column], new[key][column]
             if _number(a) and _number(b):
                 noise = _number(row.get("peak", "")) and abs(float(row["peak"])) < NOISE_FLOOR
-                rtol = FREQUENCY_RTOL if column in _CSV_MAXIMUM_FREQUENCY else \
-                    MAXIMUM_RTOL if column in _CSV_MAXIMUM_VALUE else RTOL
-                d = None if noise and rtol != RTOL else _differs(f"{name} {dict(key)} {column}", float(a), float(b),
-                                                                  rtol)
+                rtol = (
+                    FREQUENCY_RTOL
+                    if column in _CSV_MAXIMUM_FREQUENCY
+                    else MAXIMUM_RTOL
+                    if column in _CSV_MAXIMUM_VALUE
+                    else RTOL
+                )
+                d = (
+                    None
+                    if noise and rtol != RTOL
+                    else _differs(f"{name} {dict(key)} {column}", float(a), float(b), rtol)
+                )
             else:
                 d = None if a == b else f"{name} {dict(key)} {column}: {a!r} -> {b!r}"
             if d:

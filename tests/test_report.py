@@ -1,34 +1,43 @@
 """The HTML report: self-contained pages, atomic writes, the model's content."""
 
+import csv
+import dataclasses
+import io
+import json
 import math
+import os
 import re
+import subprocess
+import sys
 import xml.dom.minidom
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import symride
-from symride.report.builder import (MARKER, RecipeError, ReportOutputError, ReportRecipe, page_names, render_report,
-                                    write_atomic, write_report)
-import csv
-import dataclasses
-import io
-import os
-import subprocess
-import sys
+from conftest import PEAK_SEAT_FN, deflection_peak, one_dof_model_text, peak_seat, transmissibility_peak
 from symride.cli import main
 from symride.excitation.datafile import write_psd_file
 from symride.excitation.library import get_excitation
-import json
-from pathlib import Path
-from conftest import PEAK_SEAT_FN, deflection_peak, one_dof_model_text, peak_seat, transmissibility_peak
+from symride.report.builder import (
+    MARKER,
+    RecipeError,
+    ReportOutputError,
+    ReportRecipe,
+    page_names,
+    render_report,
+    write_atomic,
+    write_report,
+)
 
 
 @pytest.fixture(scope="module")
 def pages():
     """Two models' report without the design section (its pages, index and data files)."""
-    return render_report([symride.load("cab_seat_bounce"), symride.load("seat_pitch")],
-                         ReportRecipe(n_freq=60, design=False))
+    return render_report(
+        [symride.load("cab_seat_bounce"), symride.load("seat_pitch")], ReportRecipe(n_freq=60, design=False)
+    )
 
 
 @pytest.fixture(scope="module")
@@ -44,10 +53,15 @@ def test_pages_index_and_data_files(pages):
     assert html == {"index.html", "cab_seat_bounce.html", "seat_pitch.html"}
     assert 'href="cab_seat_bounce.html"' in pages["index.html"]
     for stem in ("cab_seat_bounce", "seat_pitch"):
-        expected = {f"{stem}.tex", f"{stem}-parameters.csv", f"{stem}-modes.csv", f"{stem}-transmissibility.csv",
-                    f"{stem}-ride.csv"}
+        expected = {
+            f"{stem}.tex",
+            f"{stem}-parameters.csv",
+            f"{stem}-modes.csv",
+            f"{stem}-transmissibility.csv",
+            f"{stem}-ride.csv",
+        }
         assert expected <= set(pages)
-        for name in expected:                              # every data file is linked from its page
+        for name in expected:  # every data file is linked from its page
             assert f'href="{name}"' in pages[f"{stem}.html"]
     assert {"comparison.csv", "report.json", "comparison-ride-thesis_fit.csv"} <= set(pages)
 
@@ -61,7 +75,7 @@ def test_self_contained(pages):
         if name.endswith(".html"):
             assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text)
             assert "<link" not in text and "<script src" not in text
-            assert ("<script" in text) == (name == "index.html")        # the index's inline sorting only
+            assert ("<script" in text) == (name == "index.html")  # the index's inline sorting only
 
 
 @pytest.mark.slow
@@ -70,14 +84,14 @@ def test_content(pages, design_page):
     # transmissibility per set; ride PSD and bands per excitation; the design section's problem: ride at the
     # optimum and convergence
     assert page.count("<svg") == 2 + 2 * 2 + 2
-    assert pages["cab_seat_bounce.html"].count("<svg") == 2 + 2 * 2        # without the design section
+    assert pages["cab_seat_bounce.html"].count("<svg") == 2 + 2 * 2  # without the design section
     assert "Optimisation: cab_seat_bounce" in page and "Sensitivity (the thesis' tables)" in page
     assert "Optimisation: cab_seat_bounce" not in pages["cab_seat_bounce.html"]
     assert "Ride: thesis_fit (optimal)" in page and "Ride: iso_tractor_class2 (optimal)" in page
     assert page.count('<math display="block">') >= 6 + 5  # equations + matrices
     assert "Parameter set: optimal" in page and "Parameter set: nominal" in page
-    assert "scan fault" in page                           # Appendix II notes
-    assert "(a)" in page                                  # assumptions marked
+    assert "scan fault" in page  # Appendix II notes
+    assert "(a)" in page  # assumptions marked
     assert "J_theta" not in pages["seat_pitch.html"] and "Derived parameters" in pages["seat_pitch.html"]
 
 
@@ -90,8 +104,10 @@ def test_mathml_is_well_formed(pages):
 def test_the_main_job_covers_every_bundled_model():
     """`symride report` with no model: every bundled model renders, ride sections where they apply."""
     models = [symride.load(n) for n in symride.bundled_models()]
-    pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",), design=False))   # design: design_page
-    assert sorted(n for n in pages if n.endswith(".html")) == sorted(["index.html"] + [f"{m.name}.html" for m in models])
+    pages = render_report(models, ReportRecipe(n_freq=40, sets=("optimal",), design=False))  # design: design_page
+    assert sorted(n for n in pages if n.endswith(".html")) == sorted(
+        ["index.html"] + [f"{m.name}.html" for m in models]
+    )
     for m in models:
         assert f'href="{m.name}.html"' in pages["index.html"]
     assert "Ride not assessed: iso_tractor_class2 (axes z) drives none of the inputs y0" in pages["seat_lateral.html"]
@@ -99,10 +115,11 @@ def test_the_main_job_covers_every_bundled_model():
 
 
 def test_onoff_page_has_the_semi_active_sections():
-    page = render_report([symride.load("seat_onoff")], ReportRecipe(n_freq=40, sets=("optimal",),
-                                                                    excitations=()))["seat_onoff.html"]
+    page = render_report([symride.load("seat_onoff")], ReportRecipe(n_freq=40, sets=("optimal",), excitations=()))[
+        "seat_onoff.html"
+    ]
     assert "Semi-active on-off damper (Table 7.1)" in page and "Random bounce input" in page
-    assert page.count("<svg") == 1 + 2          # transmissibility; force traces and random PSD
+    assert page.count("<svg") == 1 + 2  # transmissibility; force traces and random PSD
 
 
 def test_write_atomic_leaves_no_temporary_files(tmp_path):
@@ -118,13 +135,15 @@ def test_failed_render_writes_nothing(tmp_path):
 
 
 # ----------------------------------------------------------------- hardening
-SMALL = ReportRecipe(n_freq=40, sets=("optimal",), excitations=(), design=False)   # the design section: design_page
+SMALL = ReportRecipe(n_freq=40, sets=("optimal",), excitations=(), design=False)  # the design section: design_page
 
 
 def test_page_names_are_plain_unique_and_never_the_index():
     b = symride.ModelBuilder("index")
-    b.coordinate("x"); b.input("x0")
-    b.parameter("m", "mass"); b.parameter("k", "stiffness")
+    b.coordinate("x")
+    b.input("x0")
+    b.parameter("m", "mass")
+    b.parameter("k", "stiffness")
     b.body("mass", mass="m", translation=["x"])
     b.link("mount", "x - x0", spring="k")
     b.parameter_set("optimal", {"m": 1.0, "k": 100.0})
@@ -157,12 +176,15 @@ def test_report_swaps_in_whole_and_keeps_the_old_one_on_failure(tmp_path, monkey
     monkeypatch.setattr("symride.report.builder.write_atomic", failing)
     with pytest.raises(ReportOutputError, match="No space left"):
         write_report([symride.load("seat_longitudinal"), symride.load("seat_lateral")], out, SMALL)
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before     # old report untouched
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]     # no temporary folder left
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # old report untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no temporary folder left
     monkeypatch.undo()
     write_report([symride.load("seat_longitudinal")], out, SMALL)
     assert sorted(p.name for p in out.iterdir() if p.suffix == ".html" or p.name == MARKER) == [
-        MARKER, "index.html", "seat_longitudinal.html"]
+        MARKER,
+        "index.html",
+        "seat_longitudinal.html",
+    ]
 
 
 def test_report_refuses_a_folder_of_other_files(tmp_path):
@@ -187,15 +209,16 @@ def test_identical_runs_give_identical_bytes():
 
 @pytest.fixture(scope="module")
 def bounce_page():
-    recipe = ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",), nonlinear_sets=("optimal",),
-                          design=False)   # the design section: design_page, and every model's in the bundled report
+    recipe = ReportRecipe(
+        n_freq=40, sets=("optimal",), excitations=("silsoe_approx",), nonlinear_sets=("optimal",), design=False
+    )  # the design section: design_page, and every model's in the bundled report
     return render_report([symride.load("seat_bounce")], recipe)["seat_bounce.html"]
 
 
 def test_nonlinear_laws_table_is_filled_and_piecewise_printed(bounce_page):
     table = bounce_page.split("<h3>Nonlinear laws</h3>", 1)[1].split("</table>", 1)[0]
-    assert table.count("<tr>") == 1 + 3                      # header + coulomb, orifice, stop
-    assert "<mtable" in table and "otherwise" in table       # the stop law as cases
+    assert table.count("<tr>") == 1 + 3  # header + coulomb, orifice, stop
+    assert "<mtable" in table and "otherwise" in table  # the stop law as cases
     assert "piecewise" not in bounce_page
     for block in re.findall(r"<math.*?</math>", bounce_page, flags=re.S):
         xml.dom.minidom.parseString(block)
@@ -205,26 +228,33 @@ def test_linear_view_of_nonlinear_model_is_marked(bounce_page):
     assert "Linear view of a nonlinear model" in bounce_page
     assert "Parameter set: optimal (linear links only)" in bounce_page
     assert "(linear links only)" not in render_report([symride.load("cab5")], SMALL)["cab5.html"]
-    assert "Method: eqlin" in bounce_page                    # the ride sections default to the linearization
+    assert "Method: eqlin" in bounce_page  # the ride sections default to the linearization
 
 
 def test_page_has_viewport_contents_and_scrolling_blocks(bounce_page):
     assert '<meta name="viewport" content="width=device-width, initial-scale=1">' in bounce_page
     assert '<nav class="toc"' in bounce_page and 'href="#equations"' in bounce_page and 'id="equations"' in bounce_page
-    assert 'class="scroll"' in bounce_page and "font-family: \"STIX Two Math\"" in bounce_page
+    assert 'class="scroll"' in bounce_page and 'font-family: "STIX Two Math"' in bounce_page
 
 
 @pytest.mark.slow
 def test_lightly_damped_modes_are_flagged_in_the_report():
-    page = render_report([symride.load("seat_roll")], ReportRecipe(n_freq=40, sets=("optimal",),
-                                                                   excitations=("silsoe_approx",)))["seat_roll.html"]
+    page = render_report(
+        [symride.load("seat_roll")], ReportRecipe(n_freq=40, sets=("optimal",), excitations=("silsoe_approx",))
+    )["seat_roll.html"]
     assert '<p class="warn">Warning: lightly damped mode' in page
 
 
 @pytest.mark.slow
 def test_ride_over_speed_section_and_its_data():
-    recipe = ReportRecipe(n_freq=40, sets=("nominal",), ride_set="nominal", excitations=("terrain_iso8608_d",),
-                          speeds=(1.0, 2.0, 4.0), analyses=("modes", "ride", "speed"))
+    recipe = ReportRecipe(
+        n_freq=40,
+        sets=("nominal",),
+        ride_set="nominal",
+        excitations=("terrain_iso8608_d",),
+        speeds=(1.0, 2.0, 4.0),
+        analyses=("modes", "ride", "speed"),
+    )
     pages = render_report([symride.load("tractor_class2")], recipe)
     page = pages["tractor_class2.html"]
     assert "Ride over speed: terrain_iso8608_d" in page and 'href="#speed-1"' in page
@@ -234,8 +264,12 @@ def test_ride_over_speed_section_and_its_data():
     last = rows[-1].split(",")
     assert float(last[2]) == 4.0 and abs(float(last[5]) / sweep.weighted_rms("vertical")[-1] - 1) < 1e-9
     # speed-independent excitations and models they do not drive get no section
-    plain = render_report([symride.load("seat_bounce")], ReportRecipe(
-        n_freq=40, sets=("optimal",), excitations=("thesis_fit",), speeds=(1.0,), analyses=("ride", "speed")))
+    plain = render_report(
+        [symride.load("seat_bounce")],
+        ReportRecipe(
+            n_freq=40, sets=("optimal",), excitations=("thesis_fit",), speeds=(1.0,), analyses=("ride", "speed")
+        ),
+    )
     assert "Ride over speed" not in plain["seat_bounce.html"]
 
 
@@ -252,8 +286,13 @@ def _never(label, done, count, how):
 
 
 def _snapshot(folder):
-    return {str(p.relative_to(folder)): (os.lstat(p).st_mode, p.read_bytes() if p.is_file() and not p.is_symlink()
-                                         else None) for p in folder.rglob("*")}
+    return {
+        str(p.relative_to(folder)): (
+            os.lstat(p).st_mode,
+            p.read_bytes() if p.is_file() and not p.is_symlink() else None,
+        )
+        for p in folder.rglob("*")
+    }
 
 
 def _marked(folder):
@@ -263,17 +302,29 @@ def _marked(folder):
     return folder
 
 
-@pytest.mark.parametrize("case, expected", [
-    ("lookalike-index-and-csv", "not a symride report"), ("lookalike-report-copy", "not a symride report"),
-    ("marker-is-a-folder", "not a symride report"), ("marker-is-a-link", "not a symride report"),
-    ("only-a-hidden-file", "not a symride report"), ("link-to-a-report", "is a symbolic link"),
-    ("dot", "not '.', '..' or '/'"), ("empty-string", "no folder named"), ("dotdot", "not '.', '..' or '/'"),
-    ("trailing-dotdot", "not '.', '..' or '/'"), ("root", "not '.', '..' or '/'"),
-    ("current-folder", "is the current folder or holds it"),
-    ("parent-of-current-folder", "is the current folder or holds it"),
-    ("current-folder-through-a-link", "is the current folder or holds it"), ("mount-point", "is a mount point"),
-    ("a-file", "exists and is not a folder"), ("marker-is-empty", "not a symride report"),
-    ("marker-of-someone-else", "not a symride report")])
+@pytest.mark.parametrize(
+    "case, expected",
+    [
+        ("lookalike-index-and-csv", "not a symride report"),
+        ("lookalike-report-copy", "not a symride report"),
+        ("marker-is-a-folder", "not a symride report"),
+        ("marker-is-a-link", "not a symride report"),
+        ("only-a-hidden-file", "not a symride report"),
+        ("link-to-a-report", "is a symbolic link"),
+        ("dot", "not '.', '..' or '/'"),
+        ("empty-string", "no folder named"),
+        ("dotdot", "not '.', '..' or '/'"),
+        ("trailing-dotdot", "not '.', '..' or '/'"),
+        ("root", "not '.', '..' or '/'"),
+        ("current-folder", "is the current folder or holds it"),
+        ("parent-of-current-folder", "is the current folder or holds it"),
+        ("current-folder-through-a-link", "is the current folder or holds it"),
+        ("mount-point", "is a mount point"),
+        ("a-file", "exists and is not a folder"),
+        ("marker-is-empty", "not a symride report"),
+        ("marker-of-someone-else", "not a symride report"),
+    ],
+)
 def test_out_is_refused_before_any_work_and_left_as_it_was(tmp_path, monkeypatch, case, expected):
     work = tmp_path / "work"
     work.mkdir()
@@ -283,10 +334,10 @@ def test_out_is_refused_before_any_work_and_left_as_it_was(tmp_path, monkeypatch
         out.mkdir()
         (out / "index.html").write_text("my notes")
         (out / "budget.csv").write_text("1,2")
-    elif case == "lookalike-report-copy":                  # a whole report copied without its marker
+    elif case == "lookalike-report-copy":  # a whole report copied without its marker
         write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False)
         (out / MARKER).unlink()
-    elif case in ("marker-is-empty", "marker-of-someone-else"):       # a marker symride did not write
+    elif case in ("marker-is-empty", "marker-of-someone-else"):  # a marker symride did not write
         out.mkdir()
         (out / MARKER).write_text("" if case == "marker-is-empty" else "my project's marker\n")
         (out / "precious.txt").write_text("mine")
@@ -305,21 +356,32 @@ def test_out_is_refused_before_any_work_and_left_as_it_was(tmp_path, monkeypatch
     elif case == "link-to-a-report":
         _marked(tmp_path / "report")
         out.symlink_to(tmp_path / "report")
-    elif case in ("dot", "dotdot", "trailing-dotdot", "current-folder", "parent-of-current-folder",
-                  "current-folder-through-a-link"):
+    elif case in (
+        "dot",
+        "dotdot",
+        "trailing-dotdot",
+        "current-folder",
+        "parent-of-current-folder",
+        "current-folder-through-a-link",
+    ):
         here = _marked(tmp_path / "a") / "b"
         _marked(here)
         monkeypatch.chdir(here)
         (tmp_path / "alias").symlink_to(tmp_path / "a")
-        out = {"dot": ".", "dotdot": "..", "trailing-dotdot": "b/..", "current-folder": str(here),
-               "parent-of-current-folder": str(tmp_path / "a"),
-               "current-folder-through-a-link": str(tmp_path / "alias" / "b")}[case]
+        out = {
+            "dot": ".",
+            "dotdot": "..",
+            "trailing-dotdot": "b/..",
+            "current-folder": str(here),
+            "parent-of-current-folder": str(tmp_path / "a"),
+            "current-folder-through-a-link": str(tmp_path / "alias" / "b"),
+        }[case]
     elif case == "empty-string":
         out = ""
     elif case == "root":
         out = "/"
     elif case == "mount-point":
-        _marked(out)                                        # a report folder someone mounted a file system on
+        _marked(out)  # a report folder someone mounted a file system on
         monkeypatch.setattr("symride.report.builder.is_mount_point", lambda p: os.path.abspath(p) == str(out))
     else:
         out.write_text("mine")
@@ -340,51 +402,76 @@ def test_out_accepts_a_new_an_empty_or_a_marked_folder(tmp_path, case):
         (out / "old-page.html").write_text("gone after")
     index = write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False)
     assert index == out / "index.html" and (out / MARKER).is_file() and not (out / "old-page.html").exists()
-    assert sorted(p.name for p in out.parent.iterdir()) == ["out"]      # no temporaries beside it
+    assert sorted(p.name for p in out.parent.iterdir()) == ["out"]  # no temporaries beside it
 
 
 def _cells(pages):
     """Every (file, cell) of the report's CSV files."""
-    return [(name, cell) for name, text in pages.items() if name.endswith(".csv")
-            for row in csv.reader(io.StringIO(text, newline="")) for cell in row]
+    return [
+        (name, cell)
+        for name, text in pages.items()
+        if name.endswith(".csv")
+        for row in csv.reader(io.StringIO(text, newline=""))
+        for cell in row
+    ]
 
 
 def _runs_in_a_spreadsheet(cell):
     stripped = cell.lstrip()
-    return bool(cell) and (cell[0] in "\t\r\n" or (stripped[:1] in ("=", "+", "-", "@", "\uff1d") and
-                                                    not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]",
-                                                                     stripped)))
+    return bool(cell) and (
+        cell[0] in "\t\r\n"
+        or (
+            stripped[:1] in ("=", "+", "-", "@", "\uff1d")
+            and not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]", stripped)
+        )
+    )
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("payload", ["=cmd|' /C calc'!A0", "@SUM(1+9)*cmd|' /C calc'!A0", "+1+cmd|' /C calc'!A0",
-                                     "-2+3+cmd|' /C calc'!A0", "\t=1+1", " =HYPERLINK(\"http://x\")"],
-                         ids=["equals", "at", "plus", "minus", "tab", "blank-equals"])
+@pytest.mark.parametrize(
+    "payload",
+    [
+        "=cmd|' /C calc'!A0",
+        "@SUM(1+9)*cmd|' /C calc'!A0",
+        "+1+cmd|' /C calc'!A0",
+        "-2+3+cmd|' /C calc'!A0",
+        "\t=1+1",
+        ' =HYPERLINK("http://x")',
+    ],
+    ids=["equals", "at", "plus", "minus", "tab", "blank-equals"],
+)
 def test_a_spectrum_name_from_a_file_reaches_every_csv_neutralised(tmp_path, payload):
     psd_file = tmp_path / "@field.psd"
     write_psd_file(dataclasses.replace(get_excitation("thesis_fit"), name=payload), psd_file)
-    pages = render_report([symride.load("seat_lateral")], dataclasses.replace(
-        TINY_REPORT, excitations=(str(psd_file),), analyses=("modes", "ride")), cache=False)
+    pages = render_report(
+        [symride.load("seat_lateral")],
+        dataclasses.replace(TINY_REPORT, excitations=(str(psd_file),), analyses=("modes", "ride")),
+        cache=False,
+    )
     cells = _cells(pages)
-    assert ("seat_lateral-ride.csv", "'" + payload.strip()) in cells   # it got there (as the file reads), neutralised
+    assert ("seat_lateral-ride.csv", "'" + payload.strip()) in cells  # it got there (as the file reads), neutralised
     assert [c for c in cells if _runs_in_a_spreadsheet(c[1])] == []
 
 
 def test_a_set_name_reaches_the_csvs_neutralised_or_is_refused():
     b = symride.ModelBuilder("sdof")
-    b.coordinate("z"); b.input("z0")
-    b.parameter("m", "mass"); b.parameter("k", "stiffness"); b.parameter("c", "damping")
+    b.coordinate("z")
+    b.input("z0")
+    b.parameter("m", "mass")
+    b.parameter("k", "stiffness")
+    b.parameter("c", "damping")
     b.body("mass", mass="m", translation=["z"])
     b.link("mount", "z - z0", spring="k", damper="c")
     name = "=cmd|' /C calc'!A0"
     try:
         b.parameter_set(name, {"m": 1.0, "k": 100.0, "c": 3.0})
         model = symride.Model(b.build())
-    except symride.SymrideError as exc:                     # validated like every identifier
+    except symride.SymrideError as exc:  # validated like every identifier
         assert "cmd" in str(exc)
         return
-    pages = render_report([model], dataclasses.replace(TINY_REPORT, sets=(name,), ride_set=name,
-                                                       nonlinear_sets=(name,)), cache=False)
+    pages = render_report(
+        [model], dataclasses.replace(TINY_REPORT, sets=(name,), ride_set=name, nonlinear_sets=(name,)), cache=False
+    )
     cells = _cells(pages)
     assert ("comparison.csv", "'" + name) in cells and ("sdof-parameters.csv", "'" + name) in cells
     assert [c for c in cells if _runs_in_a_spreadsheet(c[1])] == []
@@ -420,9 +507,9 @@ def test_a_killed_report_leaves_the_previous_one_and_the_next_run_cleans_up(tmp_
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     run = subprocess.run([sys.executable, "-c", _KILLED_REPORT, str(out), stage], capture_output=True)
     assert run.returncode == -9, run.stderr.decode()
-    assert len(list(tmp_path.iterdir())) > 1                 # the temporaries it left
+    assert len(list(tmp_path.iterdir())) > 1  # the temporaries it left
     assert not out.exists() or {p.name: p.read_bytes() for p in out.iterdir()} == before
-    with pytest.raises(ValueError, match="jobs"):           # a run that fails cleans up too, the old report back
+    with pytest.raises(ValueError, match="jobs"):  # a run that fails cleans up too, the old report back
         write_report([symride.load("seat_lateral")], out, TINY_REPORT, cache=False, jobs=0)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
@@ -453,14 +540,16 @@ ONE_DOF_NOMINAL = one_dof_model_text({"nominal": {"M": 100.0, "K": 15791.367, "C
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("ride_set, note", [("optimal", True), ("nominal", False)],
-                         ids=["default-ride-set-missing", "ride-set-both-have"])
+@pytest.mark.parametrize(
+    "ride_set, note", [("optimal", True), ("nominal", False)], ids=["default-ride-set-missing", "ride-set-both-have"]
+)
 def test_a_model_without_the_ride_set_is_in_the_ride_table_and_said_so(tmp_path, ride_set, note):
     """It used to be left out of the ride tables without a word."""
     path = tmp_path / "one_dof.toml"
     path.write_text(ONE_DOF_NOMINAL)
-    recipe = ReportRecipe(n_freq=30, excitations=("thesis_fit",), ride_set=ride_set, design=False,
-                          analyses=("modes", "ride"))
+    recipe = ReportRecipe(
+        n_freq=30, excitations=("thesis_fit",), ride_set=ride_set, design=False, analyses=("modes", "ride")
+    )
     files = render_report([symride.load("seat_lateral"), symride.load(str(path))], recipe, cache=False)
     rides = {v["label"]: v["rides"] for v in json.loads(files["report.json"])["variants"]}
     assert [r["parameter_set"] for r in rides["one_dof"]] == ["nominal"]
@@ -469,7 +558,7 @@ def test_a_model_without_the_ride_set_is_in_the_ride_table_and_said_so(tmp_path,
     assert {line.split(",")[0] for line in ride_csv.splitlines()[1:]} == {"seat_lateral", "one_dof"}
     index = files["index.html"]
     assert ("Not in the ride set: one_dof: no parameter set &#39;optimal&#39;" in index) == note
-    assert ('data-col="2">set</th>' in index) == note        # the ride table says which set each row used
+    assert ('data-col="2">set</th>' in index) == note  # the ride table says which set each row used
     assert ("Not in the ride set" in files["one_dof.html"]) == note
 
 
@@ -495,13 +584,12 @@ def test_a_psd_file_named_with_math_or_markup_is_reported_as_typed(tmp_path, cas
     path = tmp_path / f"{stem}.psd"
     path.write_text("".join(lines))
     name = header if header is not None else stem
-    recipe = ReportRecipe(n_freq=30, sets=("optimal",), excitations=(str(path),), design=False,
-                          analyses=("ride",))
+    recipe = ReportRecipe(n_freq=30, sets=("optimal",), excitations=(str(path),), design=False, analyses=("ride",))
     files = render_report([symride.load("seat_bounce")], recipe, cache=False)
     page, index = files["seat_bounce.html"], files["index.html"]
     escaped = name.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
     assert f"Ride: {escaped} (optimal)" in page
-    assert f"under {escaped}</text>" in page               # the figure's title, as typed
+    assert f"under {escaped}</text>" in page  # the figure's title, as typed
     assert "<script>alert" not in page and "<script>alert" not in index
 
 
@@ -531,36 +619,50 @@ def peak_reports(tmp_path_factory):
 
     def report(n_freq):
         if n_freq not in done:
-            recipe = ReportRecipe(n_freq=n_freq, freq_min=0.1, freq_max=20.0, sets=tuple(REPORT_ZETAS),
-                                  excitations=(), analyses=("modes", "transmissibility"), design=False)
+            recipe = ReportRecipe(
+                n_freq=n_freq,
+                freq_min=0.1,
+                freq_max=20.0,
+                sets=tuple(REPORT_ZETAS),
+                excitations=(),
+                analyses=("modes", "transmissibility"),
+                design=False,
+            )
             done[n_freq] = render_report([model], recipe, cache=False)
         return done[n_freq]
+
     return report
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("n_freq", [50, 5000], ids=["50pts", "5000pts"])
 @pytest.mark.parametrize("set_name", list(REPORT_ZETAS), ids=list(REPORT_ZETAS))
-@pytest.mark.parametrize("output, closed", [("z1", transmissibility_peak), ("suspension", deflection_peak)],
-                         ids=["absolute", "relative-displacement"])
+@pytest.mark.parametrize(
+    "output, closed",
+    [("z1", transmissibility_peak), ("suspension", deflection_peak)],
+    ids=["absolute", "relative-displacement"],
+)
 def test_transmissibility_peaks_are_the_closed_form_on_any_grid(peak_reports, set_name, output, closed, n_freq):
     """The transmissibility CSV's and report.json's peaks: |z1/z0| at its maximum and the deflection's
     1 / (2 zeta sqrt(1 - zeta^2)), with the grid's own largest sample beside them and the near-undamped flag
     (the page says so).  Before, the CSV held the grid sample (e.g. 9.26 against 25.0 at zeta 0.02 on 50
     points)."""
     files = peak_reports(n_freq)
-    (row,) = [r for r in csv.DictReader(io.StringIO(files["peak_seat-transmissibility.csv"]))
-              if r["set"] == set_name and r["output"] == output]
+    (row,) = [
+        r
+        for r in csv.DictReader(io.StringIO(files["peak_seat-transmissibility.csv"]))
+        if r["set"] == set_name and r["output"] == output
+    ]
     zeta = REPORT_ZETAS[set_name]
     r, value = closed(zeta)
     assert float(row["peak"]) == pytest.approx(value, rel=1e-6)
     assert float(row["peak_frequency_hz"]) == pytest.approx(r * PEAK_SEAT_FN, rel=1e-4)
     assert float(row["grid_peak"]) <= float(row["peak"]) * (1 + 1e-12)
     assert row["unbounded"] == str(zeta < 1e-3)
-    (peak,) = [p for p in json.loads(files["report.json"])["variants"][0]["sets"][set_name]["peaks"]
-               if p["output"] == output]
-    assert (peak["h"], peak["grid_h"], peak["unbounded"]) == (float(row["peak"]), float(row["grid_peak"]),
-                                                              zeta < 1e-3)
+    (peak,) = [
+        p for p in json.loads(files["report.json"])["variants"][0]["sets"][set_name]["peaks"] if p["output"] == output
+    ]
+    assert (peak["h"], peak["grid_h"], peak["unbounded"]) == (float(row["peak"]), float(row["grid_peak"]), zeta < 1e-3)
     warning = f"{output} / z0: the maximum over 0.1-20 Hz ({float(row['peak']):.4g} at"
     assert (warning in files["peak_seat.html"]) == (zeta < 1e-3)
 
@@ -570,9 +672,17 @@ def test_the_index_curve_of_a_linear_model_reaches_its_peak(tmp_path, n_freq):
     """The main pair's curve (overlaid in the index) is the grid with the refined peak in it."""
     from symride.report.page import render_variant
     from symride.report.recipe import plan_variants
+
     model = peak_seat(tmp_path / "peak_seat.toml", {"light": 0.02}, name="peak_seat")
-    recipe = ReportRecipe(n_freq=n_freq, freq_min=0.1, freq_max=20.0, sets=("light",), excitations=(),
-                          analyses=("modes", "transmissibility"), design=False)
+    recipe = ReportRecipe(
+        n_freq=n_freq,
+        freq_min=0.1,
+        freq_max=20.0,
+        sets=("light",),
+        excitations=(),
+        analyses=("modes", "transmissibility"),
+        design=False,
+    )
     (variant,) = plan_variants(recipe, [model])
     result = render_variant(variant, recipe, "peak_seat.html")
     curve, headline = result.curves["transmissibility"], result.summary["sets"]["light"]["headline"]
@@ -588,6 +698,7 @@ SEAT_BOUNCE_SCAN = (1.3667, 1.36674, 40001)
 @pytest.fixture(scope="module")
 def seat_bounce_scan():
     from symride.nonlinear.eqlin import harmonic_linearization
+
     num = symride.load("seat_bounce").numeric("optimal")
     f = np.linspace(*SEAT_BOUNCE_SCAN)
     lin = harmonic_linearization(num, "z0", 2.0, f, ["z1"])
@@ -598,6 +709,7 @@ def seat_bounce_scan():
 def seat_bounce_upper_branch():
     """The largest stable root of the bounce seat's amplitude equation on a scan 1e-5 Hz apart (1.40-1.43 Hz)."""
     from symride.nonlinear.eqlin import harmonic_linearization
+
     num = symride.load("seat_bounce").numeric("optimal")
     lin = harmonic_linearization(num, "z0", 2.0, np.linspace(1.40, 1.43, 3001), ["z1"])
     return max(b.transmissibility["z1"] for b in lin.branches if b.stable)
@@ -610,14 +722,23 @@ def test_seat_bounce_headline_does_not_depend_on_the_grid(seat_bounce_scan, seat
     the index's curve holds that point."""
     from symride.report.page import render_variant
     from symride.report.recipe import plan_variants
+
     model = symride.load("seat_bounce")
-    recipe = ReportRecipe(n_freq=n_freq, freq_min=0.1, freq_max=20.0, sets=("optimal",), excitations=(),
-                          analyses=("modes", "transmissibility"), design=False, nonlinear_amplitude=2.0)
+    recipe = ReportRecipe(
+        n_freq=n_freq,
+        freq_min=0.1,
+        freq_max=20.0,
+        sets=("optimal",),
+        excitations=(),
+        analyses=("modes", "transmissibility"),
+        design=False,
+        nonlinear_amplitude=2.0,
+    )
     (variant,) = plan_variants(recipe, [model])
     result = render_variant(variant, recipe, "seat_bounce.html")
     headline = result.summary["sets"]["optimal"]["headline"]
     assert headline["h"] == pytest.approx(seat_bounce_scan, rel=1e-6)
-    assert headline["h"] >= seat_bounce_scan * (1 - 1e-7)        # the scan samples the curve: not above its maximum
+    assert headline["h"] >= seat_bounce_scan * (1 - 1e-7)  # the scan samples the curve: not above its maximum
     assert headline["f"] == pytest.approx(1.366718, abs=2e-6)
     assert headline["grid_h"] == pytest.approx({60: 6.0990, 400: 6.0728}[n_freq], abs=1e-4)
     curve = result.curves["transmissibility"]
@@ -685,17 +806,21 @@ def cab_seat_onoff(tmp_path_factory):
     return symride.load(str(path))
 
 
-@pytest.mark.parametrize("case", ["seat_onoff", "seat_onoff_variant", "cab_seat"],
-                         ids=["seat_onoff-optimal", "seat_onoff-heavier-stiffer", "cab-under-seat"])
+@pytest.mark.parametrize(
+    "case",
+    ["seat_onoff", "seat_onoff_variant", "cab_seat"],
+    ids=["seat_onoff-optimal", "seat_onoff-heavier-stiffer", "cab-under-seat"],
+)
 def test_onoff_comparison_is_of_the_reported_model_and_set(cab_seat_onoff, case):
     """f_n: sqrt(Kz/M1)/(2 pi) of the seat, the variant's values, and for a seat on a cab the lower root of the
     two-mass frequency equation (not sqrt(K[0,0]/M[0,0]), the cab's 3.2 Hz); the amplitude: the model's [report]
     onoff_amplitude (seat_onoff's 4.94 m/s^2), else the recipe's."""
     from symride.report.nonlinear import nonlinear_context
+
     if case == "cab_seat":
         ctx = nonlinear_context(cab_seat_onoff, 3.0, ["stiff"])
         fn, amplitude, coordinate, set_name = _two_dof_lower_frequency(500.0, 2e5, 90.0, 7e3), 3.0, "z2", "stiff"
-        assert math.sqrt(2.07e5 / 500.0) / (2 * math.pi) > 1.5 * fn           # the old K[0,0]/M[0,0] reading
+        assert math.sqrt(2.07e5 / 500.0) / (2 * math.pi) > 1.5 * fn  # the old K[0,0]/M[0,0] reading
     else:
         m1, kz = (89.5, 7167.0) if case == "seat_onoff" else (120.0, 9000.0)
         model = symride.load("seat_onoff")
@@ -709,11 +834,15 @@ def test_onoff_comparison_is_of_the_reported_model_and_set(cab_seat_onoff, case)
     assert all(math.isfinite(v) and v > 0 for v in passive["on"])
 
 
-@pytest.mark.parametrize("value", ["0.0", "-1.0", "true", "\"4.94\"", "2000.0"],
-                         ids=["zero", "negative", "bool", "text", "huge"])
+@pytest.mark.parametrize(
+    "value", ["0.0", "-1.0", "true", '"4.94"', "2000.0"], ids=["zero", "negative", "bool", "text", "huge"]
+)
 def test_a_bad_onoff_amplitude_is_refused(tmp_path, value):
     path = tmp_path / "bad.toml"
-    path.write_text(CAB_SEAT_ONOFF.replace('transmissibility = [["z0", "z2"]]',
-                                           f'transmissibility = [["z0", "z2"]]\nonoff_amplitude = {value}'))
+    path.write_text(
+        CAB_SEAT_ONOFF.replace(
+            'transmissibility = [["z0", "z2"]]', f'transmissibility = [["z0", "z2"]]\nonoff_amplitude = {value}'
+        )
+    )
     with pytest.raises(symride.ModelFileError, match="onoff_amplitude"):
         symride.load(str(path))

@@ -4,14 +4,17 @@ import math
 
 import numpy as np
 import pytest
+import scipy.linalg as la
 from numpy.testing import assert_allclose
 
 import symride
-import symride.cli
 import symride._io
+import symride.analysis.frequency
+import symride.analysis.peaks
 import symride.analysis.quadrature
-import scipy.linalg as la
+import symride.cli
 import symride.modelfile.loader
+from conftest import deflection_peak, sdof_model_text, transmissibility_peak, two_dof_chain
 from symride.criteria import iso2631_1985 as iso85
 from symride.criteria import iso2631_1997 as iso97
 from symride.criteria.bands import third_octave_bands
@@ -19,9 +22,6 @@ from symride.criteria.comfort import comfort_reactions
 from symride.excitation.library import excitation_spectrum, get_excitation
 from symride.excitation.spectrum import PSD
 from symride.ride import RideError, assess_ride
-import symride.analysis.peaks
-import symride.analysis.frequency
-from conftest import deflection_peak, sdof_model_text, transmissibility_peak, two_dof_chain
 
 
 def reference_mean_square(num, psd, output, lo, hi, weighting=None, quantity="acceleration", n=200_001):
@@ -30,8 +30,11 @@ def reference_mean_square(num, psd, output, lo, hi, weighting=None, quantity="ac
     error, about (spacing / half-power width)^2 / 12, is below 1e-8 for the bundled models' damping.
     *psd*: an excitation name or a PSD."""
     spectrum = excitation_spectrum(psd)
-    f = np.unique(np.concatenate([np.geomspace(lo, hi, n), spectrum.breakpoints[(spectrum.breakpoints > lo)
-                                                                                & (spectrum.breakpoints < hi)]]))
+    f = np.unique(
+        np.concatenate(
+            [np.geomspace(lo, hi, n), spectrum.breakpoints[(spectrum.breakpoints > lo) & (spectrum.breakpoints < hi)]]
+        )
+    )
     S = spectrum.at(f).input_matrix(num.inputs)
     s = num.output_psd(f, S, [output], quantity=quantity, cross=False).psd(output)
     if weighting:
@@ -65,7 +68,7 @@ def test_seat_value_is_the_ratio_of_weighted_rms(model_i):
     seat = reference_mean_square(num, "silsoe_approx", "z1", 0.1, 20.0, "Wk")
     assert v.weighted_rms == pytest.approx(math.sqrt(seat), rel=1e-6)
     assert v.seat_value == pytest.approx(math.sqrt(seat / floor), rel=1e-6)
-    assert 0 < v.seat_value < 1                              # the suspension seat isolates at Silsoe frequencies
+    assert 0 < v.seat_value < 1  # the suspension seat isolates at Silsoe frequencies
 
 
 def test_exposure_and_health_are_consistent(model_i):
@@ -75,8 +78,11 @@ def test_exposure_and_health_are_consistent(model_i):
         crit = "vertical" if axis == "vertical" else "horizontal"
         assert a.exposure.status == "within"
         assert np.nanmax(a.weighted_band_rms) == pytest.approx(iso85.flat_level(crit, a.exposure.hours), rel=1e-9)
-    expected = math.sqrt((1.4 * r.axes["longitudinal"].weighted_rms) ** 2 + (1.4 * r.axes["lateral"].weighted_rms) ** 2
-                         + r.axes["vertical"].weighted_rms ** 2)
+    expected = math.sqrt(
+        (1.4 * r.axes["longitudinal"].weighted_rms) ** 2
+        + (1.4 * r.axes["lateral"].weighted_rms) ** 2
+        + r.axes["vertical"].weighted_rms ** 2
+    )
     assert r.vector_sum == pytest.approx(expected, rel=1e-12)
     assert r.health == iso97.health_assessment(expected, 4.0)
     assert r.vdv_estimate == pytest.approx(1.4 * expected * (4 * 3600) ** 0.25)
@@ -90,8 +96,7 @@ def test_relative_displacement_of_a_seat():
     H = num.frequency_response(f, ["suspension"])[:, 0, 0]
     S = get_excitation("iso_tractor_class2", f).auto["z"]
     assert_allclose(d, np.abs(H) ** 2 * S / (2 * np.pi * f) ** 4, rtol=1e-10)
-    ref = reference_mean_square(num, "iso_tractor_class2", "suspension", 0.05, 50.0,
-                                quantity="displacement")
+    ref = reference_mean_square(num, "iso_tractor_class2", "suspension", 0.05, 50.0, quantity="displacement")
     assert unit == "m^2/Hz" and rms == pytest.approx(math.sqrt(ref), rel=1e-6)
     entry = r.as_dict()["relative_displacement"]["suspension"]
     assert {k: entry[k] for k in ("rms", "rms_unit", "unit")} == {"rms": rms, "rms_unit": "m", "unit": "m^2/Hz"}
@@ -113,13 +118,21 @@ def test_json_document(model_i):
     assert set(d["relative_displacement"]) == {"seat", "mount1", "lateral", "longitudinal"}
 
 
-@pytest.mark.parametrize("call, error, message", [
-    (lambda m: assess_ride(symride.load("seat_roll"), "iso_tractor_class2"), RideError, "drives none of the inputs"),
-    (lambda m: assess_ride(m, "silsoe_approx", hours=0.0), ValueError, "positive number of hours"),
-    (lambda m: assess_ride(m, "silsoe_approx", hours=48.0), ValueError, "10 min to 24 h"),
-    (lambda m: assess_ride(m, "nope"), ValueError, "unknown excitation"),
-    (lambda m: assess_ride(m, "silsoe_approx", "best"), ValueError, "no parameter set 'best'"),
-], ids=["no-matching-axis", "zero-hours", "long-exposure", "unknown-excitation", "unknown-set"])
+@pytest.mark.parametrize(
+    "call, error, message",
+    [
+        (
+            lambda m: assess_ride(symride.load("seat_roll"), "iso_tractor_class2"),
+            RideError,
+            "drives none of the inputs",
+        ),
+        (lambda m: assess_ride(m, "silsoe_approx", hours=0.0), ValueError, "positive number of hours"),
+        (lambda m: assess_ride(m, "silsoe_approx", hours=48.0), ValueError, "10 min to 24 h"),
+        (lambda m: assess_ride(m, "nope"), ValueError, "unknown excitation"),
+        (lambda m: assess_ride(m, "silsoe_approx", "best"), ValueError, "no parameter set 'best'"),
+    ],
+    ids=["no-matching-axis", "zero-hours", "long-exposure", "unknown-excitation", "unknown-set"],
+)
 def test_bad_input(model_i, call, error, message):
     with pytest.raises(error, match=message):
         call(model_i)
@@ -127,16 +140,23 @@ def test_bad_input(model_i, call, error, message):
 
 def test_model_without_ride_section():
     b = symride.ModelBuilder("bare")
-    b.coordinate("x"); b.input("x0"); b.parameter("m", "mass"); b.parameter("k", "stiffness")
-    b.body("b", mass="m", translation=["x"]); b.link("l", "x - x0", spring="k")
+    b.coordinate("x")
+    b.input("x0")
+    b.parameter("m", "mass")
+    b.parameter("k", "stiffness")
+    b.body("b", mass="m", translation=["x"])
+    b.link("l", "x - x0", spring="k")
     b.parameter_set("nominal", {"m": 1.0, "k": 1.0})
     with pytest.raises(RideError, match="no \\[ride\\] section"):
         assess_ride(symride.Model(b.build()), "iso_tractor_class2")
 
 
 def test_ride_section_is_validated():
-    text = open(symride.load("seat_onoff").source).read().replace('operator = { vertical = "z1" }',
-                                                                   'operator = { upward = "zz" }')
+    text = (
+        open(symride.load("seat_onoff").source)
+        .read()
+        .replace('operator = { vertical = "z1" }', 'operator = { upward = "zz" }')
+    )
     with pytest.raises(symride.ModelFileError, match="unknown axis 'upward'.*\\n.*unknown output 'zz'"):
         symride.modelfile.loader.parse_model_text(text, "x.toml")
 
@@ -156,9 +176,16 @@ def test_unknown_ride_method():
         assess_ride(symride.load("seat_bounce"), "silsoe_approx", method="fast")
 
 
-@pytest.mark.parametrize(("name", "expected"), [("seat_bounce", "eqlin"), ("seat_onoff", "eqlin"),
-                                                ("cab5", "linear"), ("seat_lateral", "eqlin"),
-                                                ("cab_seat_bounce", "linear")])
+@pytest.mark.parametrize(
+    ("name", "expected"),
+    [
+        ("seat_bounce", "eqlin"),
+        ("seat_onoff", "eqlin"),
+        ("cab5", "linear"),
+        ("seat_lateral", "eqlin"),
+        ("cab_seat_bounce", "linear"),
+    ],
+)
 def test_auto_method_linearizes_nonlinear_models(name, expected):
     r = assess_ride(symride.load(name), "silsoe_approx", "optimal", n_freq=200)
     assert r.method == expected and r.ignored_nonlinear == []
@@ -175,15 +202,26 @@ def test_simulation_chooses_its_step_from_the_model():
     r = assess_ride(model, "silsoe_approx", "nominal", method="simulate", duration=60.0, seed=3, n_freq=200)
     lin = assess_ride(model, "silsoe_approx", "nominal", method="eqlin", n_freq=200)
     assert r.method == "simulate"
-    assert_allclose(r.axes["vertical"].rms, lin.axes["vertical"].rms, rtol=0.25)   # Gaussian linearization vs integration
+    assert_allclose(
+        r.axes["vertical"].rms, lin.axes["vertical"].rms, rtol=0.25
+    )  # Gaussian linearization vs integration
 
 
-@pytest.mark.parametrize(("option", "value", "message"), [
-    ("duration", 1e9, "duration must lie"), ("fs", 1e7, "fs must lie"), ("seed", -1, "seed must be"),
-    ("n_freq", 10**8, "n_freq must be"), ("method", "fast", "unknown method"),
-    ("seed", 2**32, r"seed must be an integer from 0 to 4294967295"), ("seed", 10**30, "seed must be"),
-    ("seed", 1.0, "seed must be"), ("seed", True, "seed must be"),
-], ids=["duration", "fs", "seed", "n_freq", "method", "seed-2**32", "seed-huge", "seed-float", "seed-bool"])
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [
+        ("duration", 1e9, "duration must lie"),
+        ("fs", 1e7, "fs must lie"),
+        ("seed", -1, "seed must be"),
+        ("n_freq", 10**8, "n_freq must be"),
+        ("method", "fast", "unknown method"),
+        ("seed", 2**32, r"seed must be an integer from 0 to 4294967295"),
+        ("seed", 10**30, "seed must be"),
+        ("seed", 1.0, "seed must be"),
+        ("seed", True, "seed must be"),
+    ],
+    ids=["duration", "fs", "seed", "n_freq", "method", "seed-2**32", "seed-huge", "seed-float", "seed-bool"],
+)
 def test_ride_options_are_bounded(option, value, message):
     with pytest.raises(RideError, match=message):
         assess_ride(symride.load("seat_bounce"), "silsoe_approx", **{option: value})
@@ -196,8 +234,9 @@ def test_lightly_damped_modes_are_warned_about(capsys):
     assert r.as_dict()["warnings"] == r.warnings
     assert symride.cli.main(["ride", "seat_roll", "--excitation", "silsoe_approx", "--params", "optimal"]) == 0
     assert "WARNING: lightly damped mode" in capsys.readouterr().out
-    assert symride.cli.main(["ride", "seat_roll", "--excitation", "silsoe_approx", "--params", "optimal",
-                             "--json"]) == 0
+    assert (
+        symride.cli.main(["ride", "seat_roll", "--excitation", "silsoe_approx", "--params", "optimal", "--json"]) == 0
+    )
     assert "symride: warning: seat_roll: lightly damped mode" in capsys.readouterr().err
     well_damped = assess_ride(symride.load("cab_seat_bounce"), "silsoe_approx", "optimal", n_freq=200)
     assert well_damped.warnings == []
@@ -216,8 +255,11 @@ SDOF_ZETAS = [0.001, 0.003, 0.01, 0.1, 0.5]
 
 def sdof_seat(zeta, fn=2.0, m=80.0):
     b = symride.ModelBuilder("sdof_seat")
-    b.coordinate("x"); b.input("z0")
-    b.parameter("m", "mass"); b.parameter("k", "stiffness"); b.parameter("c", "damping")
+    b.coordinate("x")
+    b.input("z0")
+    b.parameter("m", "mass")
+    b.parameter("k", "stiffness")
+    b.parameter("c", "damping")
     b.body("seat", mass="m", translation=["x"])
     b.link("mount", "x - z0", spring="k", damper="c")
     k = m * (2 * math.pi * fn) ** 2
@@ -229,6 +271,7 @@ def sdof_seat(zeta, fn=2.0, m=80.0):
 def band_limited(total, h2):
     """*total* (the 0-inf integral of h2(f) df) less the tails below LO and above HI."""
     from scipy.integrate import quad
+
     return total - quad(h2, 0.0, LO, epsabs=0, epsrel=1e-12)[0] - quad(h2, HI, np.inf, epsabs=0, epsrel=1e-12)[0]
 
 
@@ -324,8 +367,14 @@ def test_a_peak_of_the_input_is_found_between_grid_points(n_freq):
     psd = PSD([LO, 3.0, HI], {"z": [1e-3, 2.0, 1e-3]}, {"z": "(m/s^2)^2/Hz"}, name="triangle")
     r = assess_ride(sdof_seat(0.2, fn=20.0), psd, n_freq=n_freq)
     peak = r.axes["vertical"].peak
-    h = symride.analysis.frequency.receptance([[80.0]], [[0.4 * 80 * 40 * math.pi]], [[80.0 * (40 * math.pi) ** 2]],
-                                              [[0.4 * 80 * 40 * math.pi]], [[80.0 * (40 * math.pi) ** 2]], [3.0])
+    h = symride.analysis.frequency.receptance(
+        [[80.0]],
+        [[0.4 * 80 * 40 * math.pi]],
+        [[80.0 * (40 * math.pi) ** 2]],
+        [[0.4 * 80 * 40 * math.pi]],
+        [[80.0 * (40 * math.pi) ** 2]],
+        [3.0],
+    )
     assert peak.frequency == pytest.approx(3.0, rel=1e-9)
     assert peak.value == pytest.approx(2.0 * abs(h[0, 0, 0]) ** 2, rel=1e-9)
 
@@ -337,13 +386,14 @@ def test_ride_numbers_do_not_depend_on_the_analysis_grid(zeta):
     a = assess_ride(sdof_seat(zeta), flat(), n_freq=50).as_dict()
     b = assess_ride(sdof_seat(zeta), flat(), n_freq=5000).as_dict()
     for key in ("rms", "weighted_rms_1997", "seat_value", "k_factor", "allowable_exposure_hours"):
-        if b["axes"]["vertical"][key] is None:                  # exceeds even the 1 min boundary
+        if b["axes"]["vertical"][key] is None:  # exceeds even the 1 min boundary
             assert a["axes"]["vertical"][key] is None
         else:
             assert a["axes"]["vertical"][key] == pytest.approx(b["axes"]["vertical"][key], rel=1e-6), key
     assert_allclose(a["axes"]["vertical"]["band_rms"], b["axes"]["vertical"]["band_rms"], rtol=1e-6)
-    assert a["relative_displacement"]["mount"]["rms"] == pytest.approx(b["relative_displacement"]["mount"]["rms"],
-                                                                       rel=1e-6)
+    assert a["relative_displacement"]["mount"]["rms"] == pytest.approx(
+        b["relative_displacement"]["mount"]["rms"], rel=1e-6
+    )
 
 
 @pytest.mark.parametrize("zeta", [0.003, 0.1], ids=["light", "moderate"])
@@ -351,44 +401,52 @@ def test_a_white_displacement_input_is_its_acceleration_f4_spectrum(zeta):
     """A base displacement PSD S_d is the acceleration PSD S_d (2 pi f)^4 (a power law: its two-point
     log-log table is exact); the relative displacement variance is integral S_d w^4 |H|^2 df."""
     from scipy.integrate import quad
+
     Sd, wn = 1e-6, 4 * math.pi
     d = assess_ride(sdof_seat(zeta), flat(Sd, "m^2/Hz"))
-    a = assess_ride(sdof_seat(zeta), PSD([LO, HI], {"z": [Sd * (2 * math.pi * LO) ** 4, Sd * (2 * math.pi * HI) ** 4]},
-                                         {"z": "(m/s^2)^2/Hz"}))
+    a = assess_ride(
+        sdof_seat(zeta),
+        PSD([LO, HI], {"z": [Sd * (2 * math.pi * LO) ** 4, Sd * (2 * math.pi * HI) ** 4]}, {"z": "(m/s^2)^2/Hz"}),
+    )
     assert d.axes["vertical"].rms == pytest.approx(a.axes["vertical"].rms, rel=1e-9)
 
     def d2(f):
         w = 2 * math.pi * f
         return Sd * w**4 / ((wn**2 - w**2) ** 2 + (2 * zeta * wn * w) ** 2)
+
     fd = 2.0 * math.sqrt(1 - zeta**2)
-    ref = quad(d2, LO, fd, epsabs=0, epsrel=1e-12, limit=500)[0] + quad(d2, fd, HI, epsabs=0, epsrel=1e-12,
-                                                                        limit=500)[0]
+    ref = (
+        quad(d2, LO, fd, epsabs=0, epsrel=1e-12, limit=500)[0] + quad(d2, fd, HI, epsabs=0, epsrel=1e-12, limit=500)[0]
+    )
     assert d.relative_displacement["mount"][2] == pytest.approx(math.sqrt(ref), rel=1e-6)
 
 
-
-
-@pytest.mark.parametrize(("zeta1", "zeta2"), [(0.002, 0.004), (0.05, 0.001), (0.2, 0.3)],
-                         ids=["both-light", "seat-light", "moderate"])
+@pytest.mark.parametrize(
+    ("zeta1", "zeta2"), [(0.002, 0.004), (0.05, 0.001), (0.2, 0.3)], ids=["both-light", "seat-light", "moderate"]
+)
 def test_two_dof_ride_rms_against_the_lyapunov_variance(zeta1, zeta2):
     """White base acceleration (intensity q = S_a / 2, two-sided) on the relative-coordinate state space:
     A P + P A^T + B q B^T = 0 gives the exact 0-inf variances; the tails outside 0.05-80 Hz come from the
     same state space's transfer function (scipy quad), symride's code not involved."""
     model, (m1, m2, k1, k2, c1, c2) = two_dof_chain(zeta1, zeta2)
     S0 = 0.5
-    M = np.diag([m1, m2]); K = np.array([[k1 + k2, -k2], [-k2, k2]]); C = np.array([[c1 + c2, -c2], [-c2, c2]])
+    M = np.diag([m1, m2])
+    K = np.array([[k1 + k2, -k2], [-k2, k2]])
+    C = np.array([[c1 + c2, -c2], [-c2, c2]])
     Mi = np.linalg.inv(M)
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Mi @ K, -Mi @ C]])
     B = np.array([[0.0], [0.0], [-1.0], [-1.0]])
     P = la.solve_continuous_lyapunov(A, -(S0 / 2) * B @ B.T)
-    acc_row = np.hstack([-Mi @ K, -Mi @ C])[1]           # absolute seat acceleration = -(M^-1 (K y + C y'))_2
-    rel_row = np.array([-1.0, 1.0, 0.0, 0.0])            # y2 - y1
+    acc_row = np.hstack([-Mi @ K, -Mi @ C])[1]  # absolute seat acceleration = -(M^-1 (K y + C y'))_2
+    rel_row = np.array([-1.0, 1.0, 0.0, 0.0])  # y2 - y1
 
     def h2(row):
         def g(f):
             H = row @ np.linalg.solve(2j * math.pi * f * np.eye(4) - A, B[:, 0])
             return S0 * abs(H) ** 2
+
         return g
+
     acc = band_limited(acc_row @ P @ acc_row, h2(acc_row))
     rel = band_limited(rel_row @ P @ rel_row, h2(rel_row))
     r = assess_ride(model, flat(S0), n_freq=64)
@@ -405,8 +463,9 @@ def test_weighted_and_band_rms_against_a_dense_reference(zeta):
     r = assess_ride(model, "iso_tractor_class2", n_freq=60)
     v = r.axes["vertical"]
     n = 2_000_001 if zeta < 0.01 else 200_001
-    assert v.weighted_rms == pytest.approx(math.sqrt(reference_mean_square(num, "iso_tractor_class2", "x", LO, 50.0,
-                                                                           "Wk", n=n)), rel=1e-5)
+    assert v.weighted_rms == pytest.approx(
+        math.sqrt(reference_mean_square(num, "iso_tractor_class2", "x", LO, 50.0, "Wk", n=n)), rel=1e-5
+    )
     b = third_octave_bands(1.0, 80.0)
     i = int(np.argmin(np.abs(b["nominal"] - 2.0)))
     ref = reference_mean_square(num, "iso_tractor_class2", "x", b["lower"][i], b["upper"][i], n=n // 4)
@@ -416,8 +475,10 @@ def test_weighted_and_band_rms_against_a_dense_reference(zeta):
 def test_an_integration_out_of_budget_is_a_status_and_a_warning(monkeypatch):
     """When the evaluation budget runs out the result says so (converged False, a warning), never silently."""
     monkeypatch.setattr(symride.analysis.quadrature, "MAX_NODES", 300)
-    def no_clusters(lo, hi, modes, breaks):        # the breakpoints kept, the resonance left unresolved
+
+    def no_clusters(lo, hi, modes, breaks):  # the breakpoints kept, the resonance left unresolved
         return np.unique(np.concatenate([[lo, hi], breaks[(breaks > lo) & (breaks < hi)]]))
+
     monkeypatch.setattr(symride.analysis.quadrature, "resonance_edges", no_clusters)
     r = assess_ride(sdof_seat(0.001), flat())
     assert r.integration["converged"] is False
@@ -435,8 +496,12 @@ def test_an_undamped_mode_in_range_is_an_unbounded_integral_not_a_number():
 
 # ---------------------------------------------------------------- the criteria table in the ride
 
-@pytest.mark.parametrize(("zeta", "fn", "n"), [(0.05, 0.3, 200_001), (0.3, 2.0, 200_001), (0.002, 0.2, 2_000_001)],
-                         ids=["0.3Hz", "2Hz", "light-0.2Hz"])
+
+@pytest.mark.parametrize(
+    ("zeta", "fn", "n"),
+    [(0.05, 0.3, 200_001), (0.3, 2.0, 200_001), (0.002, 0.2, 2_000_001)],
+    ids=["0.3Hz", "2Hz", "light-0.2Hz"],
+)
 def test_msdv_is_the_wf_weighted_vertical_acceleration_over_the_exposure(zeta, fn, n):
     """MSDV = a_w(Wf) T^(1/2): the Wf-weighted mean square integrated as every ride integral is (a dense
     independent reference here), times the daily exposure."""
@@ -462,12 +527,13 @@ def test_msdv_of_a_cab_reads_the_vertical_output_with_its_pitch_and_roll():
 
 def test_the_long_standing_fields_are_the_tables_values(model_i):
     r = assess_ride(model_i, "silsoe_approx", "optimal", n_freq=60)
-    assert (r.vector_sum, r.health, r.vdv_estimate) == tuple(r.criteria[n] for n in ("vector_sum", "health",
-                                                                                       "vdv_estimate"))
+    assert (r.vector_sum, r.health, r.vdv_estimate) == tuple(
+        r.criteria[n] for n in ("vector_sum", "health", "vdv_estimate")
+    )
     for axis, a in r.axes.items():
         assert a.criteria["weighted_rms"] == a.weighted_rms and a.criteria["seat"] == a.seat_value
         assert a.criteria["vdv"] == pytest.approx(1.4 * a.weighted_rms * (8 * 3600) ** 0.25, rel=1e-12)
-        assert a.criteria["mtvv"] is None                      # no time history under eqlin/linear
+        assert a.criteria["mtvv"] is None  # no time history under eqlin/linear
     d = r.as_dict()
     assert d["vector_sum_1997"] == d["criteria"]["vector_sum"]["value"]
     assert d["health"] == d["health_caution_zone"]["assessment"]
@@ -484,18 +550,23 @@ def test_simulated_criteria_of_a_linear_seat_are_those_of_gaussian_motion():
     VDV is (E a^4)^(1/4) T^(1/4) = 3^(1/4) a_w T^(1/4) (the estimate's 1.4 is 6 % above), the MTVV (the
     largest of 300 one-second rms values) above a_w, the crest factor 3 to 5 over 300 s.  The ride's a_w comes from the Welch spectra and the
     weighting applied to them: the criteria weight the time history in the frequency domain instead."""
-    r = assess_ride(sdof_seat(0.3, fn=2.0), flat(), method="simulate", duration=300.0, seed=2, n_freq=200,
-                    hours=8.0)
+    r = assess_ride(sdof_seat(0.3, fn=2.0), flat(), method="simulate", duration=300.0, seed=2, n_freq=200, hours=8.0)
     v = r.axes["vertical"]
     day = 8 * 3600.0
-    assert v.criteria["vdv_history"] == pytest.approx(3 ** 0.25 * v.weighted_rms * day ** 0.25, rel=0.05)
-    assert v.criteria["vdv"] / v.criteria["vdv_history"] == pytest.approx(1.4 / 3 ** 0.25, rel=0.05)
-    assert 1.2 < v.criteria["mtvv"] / v.weighted_rms < 2.2      # the largest of 300 one-second rms (seeds 1-3: 1.58-1.76)
+    assert v.criteria["vdv_history"] == pytest.approx(3**0.25 * v.weighted_rms * day**0.25, rel=0.05)
+    assert v.criteria["vdv"] / v.criteria["vdv_history"] == pytest.approx(1.4 / 3**0.25, rel=0.05)
+    assert 1.2 < v.criteria["mtvv"] / v.weighted_rms < 2.2  # the largest of 300 one-second rms (seeds 1-3: 1.58-1.76)
     assert 3.0 < v.criteria["crest_factor"] < 5.5
     d = r.as_dict()["axes"]["vertical"]
-    assert (d["vdv_history"], d["mtvv"], d["crest_factor"]) == (v.criteria["vdv_history"], v.criteria["mtvv"],
-                                                                  v.criteria["crest_factor"])
+    assert (d["vdv_history"], d["mtvv"], d["crest_factor"]) == (
+        v.criteria["vdv_history"],
+        v.criteria["mtvv"],
+        v.criteria["crest_factor"],
+    )
+
+
 # --- parameter values as a mapping (params=): a model parameter named as a keyword is still a parameter ---
+
 
 def _keyword_named_sdof(tmp_path, names):
     path = tmp_path / "kw.toml"
@@ -508,8 +579,11 @@ def _white(level=0.5):
     return PSD(f, {"z": np.full(f.size, level)}, {"z": "(m/s^2)^2/Hz"}, name="white")
 
 
-@pytest.mark.parametrize("names", [("m", "hours", "fs"), ("method", "seed", "n_freq"), ("duration", "k", "params")],
-                         ids=["hours-fs", "method-seed-n_freq", "duration-params"])
+@pytest.mark.parametrize(
+    "names",
+    [("m", "hours", "fs"), ("method", "seed", "n_freq"), ("duration", "k", "params")],
+    ids=["hours-fs", "method-seed-n_freq", "duration-params"],
+)
 def test_a_parameter_named_as_a_keyword_is_set_through_params(tmp_path, names):
     """Mass, stiffness and damping set through params= (the set's 100 kg, 40 kN/m, 400 Ns/m replaced): the
     natural frequency is sqrt(k/m)/(2 pi), the damping ratio c/(2 sqrt(k m)), and the ride is that of the same
@@ -533,15 +607,25 @@ def _write(path, text):
     return path
 
 
-@pytest.mark.parametrize(("call", "message"), [
-    (lambda kw: assess_ride(kw, _white(), hours=2.0, m=90.0), "parameter\\(s\\) fs, hours named as keyword"),
-    (lambda kw: assess_ride(kw, _white(), params={"m": 90.0}, m=95.0), "m given both in params= and as keywords"),
-    (lambda kw: assess_ride(kw, _white(), params=[("m", 90.0)]), "params must be a mapping"),
-    (lambda kw: assess_ride(kw, _white(), params={"hourz": 1.0}), "hourz"),
-    (lambda kw: symride.ride_over_speed(kw, "terrain_iso8608_d", [1.0], m=90.0), "named as keyword"),
-    (lambda kw: symride.ride_over_speed(kw, "terrain_iso8608_d", [1.0], params=3.0), "params must be a mapping"),
-], ids=["keyword-path-on-a-shadowed-model", "both-ways", "not-a-mapping", "unknown-name", "speed-keyword-path",
-        "speed-not-a-mapping"])
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda kw: assess_ride(kw, _white(), hours=2.0, m=90.0), "parameter\\(s\\) fs, hours named as keyword"),
+        (lambda kw: assess_ride(kw, _white(), params={"m": 90.0}, m=95.0), "m given both in params= and as keywords"),
+        (lambda kw: assess_ride(kw, _white(), params=[("m", 90.0)]), "params must be a mapping"),
+        (lambda kw: assess_ride(kw, _white(), params={"hourz": 1.0}), "hourz"),
+        (lambda kw: symride.ride_over_speed(kw, "terrain_iso8608_d", [1.0], m=90.0), "named as keyword"),
+        (lambda kw: symride.ride_over_speed(kw, "terrain_iso8608_d", [1.0], params=3.0), "params must be a mapping"),
+    ],
+    ids=[
+        "keyword-path-on-a-shadowed-model",
+        "both-ways",
+        "not-a-mapping",
+        "unknown-name",
+        "speed-keyword-path",
+        "speed-not-a-mapping",
+    ],
+)
 def test_parameter_value_collisions_are_refused(tmp_path, call, message):
     kw = _keyword_named_sdof(tmp_path, ("m", "hours", "fs"))
     with pytest.raises(symride.SymrideError, match=message):
@@ -554,5 +638,7 @@ def test_parameter_keywords_are_deprecated_and_give_the_params_numbers():
         old = assess_ride(model, "silsoe_approx", "optimal", n_freq=64, Kx=9000.0)
     new = assess_ride(model, "silsoe_approx", "optimal", n_freq=64, params={"Kx": 9000.0})
     assert old.axes["longitudinal"].weighted_rms == new.axes["longitudinal"].weighted_rms
-    assert new.axes["longitudinal"].weighted_rms != assess_ride(model, "silsoe_approx", "optimal",
-                                                                n_freq=64).axes["longitudinal"].weighted_rms
+    assert (
+        new.axes["longitudinal"].weighted_rms
+        != assess_ride(model, "silsoe_approx", "optimal", n_freq=64).axes["longitudinal"].weighted_rms
+    )

@@ -9,8 +9,13 @@ import symride
 from symride.excitation.library import excitation_spectrum, get_excitation
 from symride.excitation.spectrum import PSD
 from symride.excitation.timeseries import sine_series, welch
-from symride.nonlinear.eqlin import (_base_deflections, _receptance_with, gaussian_linearization, nonlinear_links,
-                                     stochastic_linearization)
+from symride.nonlinear.eqlin import (
+    _base_deflections,
+    _receptance_with,
+    gaussian_linearization,
+    nonlinear_links,
+    stochastic_linearization,
+)
 from symride.nonlinear.simulate import Simulator
 
 SILSOE = get_excitation("silsoe_approx")
@@ -23,10 +28,11 @@ def scheme_b(num, axis, output, seed=1, duration=200.0):
     return welch(result.history([output]), nperseg=64 * 25), result
 
 
-@pytest.mark.parametrize("name, axis, output, overrides", [
-    ("seat_bounce", "z", "z1", {}),
-    ("seat_longitudinal", "x", "x1", {"dx": 0.4}),
-], ids=["bounce", "longitudinal-free-travel"])
+@pytest.mark.parametrize(
+    "name, axis, output, overrides",
+    [("seat_bounce", "z", "z1", {}), ("seat_longitudinal", "x", "x1", {"dx": 0.4})],
+    ids=["bounce", "longitudinal-free-travel"],
+)
 def test_gaussian_linearization_against_integration(name, axis, output, overrides):
     """Overall mean square within 6 %, the band holding most of the power within 12 %."""
     num = symride.load(name).numeric("optimal", **overrides)
@@ -75,20 +81,29 @@ def test_link_spectra_are_of_the_quantity_asked_for(quantity):
     assert_allclose(other.psd["suspension"], acc.psd["suspension"] / (2 * np.pi * f) ** power, rtol=1e-10)
     assert acc.units == {"suspension": "(m/s^2)^2/Hz", "z1": "(m/s^2)^2/Hz"}
     assert other.units["suspension"] == {"displacement": "m^2/Hz", "velocity": "(m/s)^2/Hz"}[quantity]
-    if quantity == "displacement":   # the ride assessment's relative displacement is the same spectrum
+    if quantity == "displacement":  # the ride assessment's relative displacement is the same spectrum
         ride = symride.assess_ride(symride.load("seat_bounce"), psd, "optimal", method="eqlin", n_freq=200)
         f_r, d_r = ride.relative_displacement["suspension"][:2]
-        again = symride.gaussian_linearization(num, psd, ["suspension"], f_r, quantity="displacement",
-                                               spectrum=excitation_spectrum(psd))      # the ride's variances
+        again = symride.gaussian_linearization(
+            num, psd, ["suspension"], f_r, quantity="displacement", spectrum=excitation_spectrum(psd)
+        )  # the ride's variances
         assert_allclose(again.psd["suspension"], d_r, rtol=1e-6)
 
 
-GAUSSIAN_CASES = [("seat_bounce", "optimal", {}), ("seat_bounce", "nominal", {}), ("seat_lateral", "nominal", {"Cy": 200.0}),
-                  ("seat_longitudinal", "optimal", {}), ("seat_onoff", "optimal", {})]
+GAUSSIAN_CASES = [
+    ("seat_bounce", "optimal", {}),
+    ("seat_bounce", "nominal", {}),
+    ("seat_lateral", "nominal", {"Cy": 200.0}),
+    ("seat_longitudinal", "optimal", {}),
+    ("seat_onoff", "optimal", {}),
+]
 
 
-@pytest.mark.parametrize(("name", "set_name", "overrides"), GAUSSIAN_CASES,
-                         ids=["bounce-optimal", "bounce-nominal", "lateral-Cy200", "longitudinal", "onoff"])
+@pytest.mark.parametrize(
+    ("name", "set_name", "overrides"),
+    GAUSSIAN_CASES,
+    ids=["bounce-optimal", "bounce-nominal", "lateral-Cy200", "longitudinal", "onoff"],
+)
 def test_gaussian_linearization_reaches_its_fixed_point(name, set_name, overrides):
     """The returned coefficient is the expected slope of the link's force at the returned response:
     F sqrt(2/pi)/sigma_v + 2 sqrt(2/pi) (Cv + c_on) sigma_v, sigma_v computed independently from the
@@ -106,9 +121,13 @@ def test_gaussian_linearization_reaches_its_fixed_point(name, set_name, override
     for link in c:
         sigma_v = np.sqrt(np.trapezoid(v.psd(link), f))
         laws = {l.kind: l.values for l in num.nonlinear_laws if l.link == link}
-        expected = (laws.get("coulomb", {}).get("F", 0.0) * np.sqrt(2 / np.pi) / sigma_v
-                    + 2 * np.sqrt(2 / np.pi) * (laws.get("orifice", {}).get("Cv", 0.0)
-                                                + laws.get("semiactive", {}).get("c_on", 0.0)) * sigma_v)
+        expected = (
+            laws.get("coulomb", {}).get("F", 0.0) * np.sqrt(2 / np.pi) / sigma_v
+            + 2
+            * np.sqrt(2 / np.pi)
+            * (laws.get("orifice", {}).get("Cv", 0.0) + laws.get("semiactive", {}).get("c_on", 0.0))
+            * sigma_v
+        )
         assert_allclose(c[link], expected, rtol=1e-4, err_msg=link)
 
 
@@ -124,8 +143,9 @@ def test_a_steep_fixed_point_the_mixing_misses_is_solved_directly():
     c, k = dict(zip(lin.links, lin.c_eq[0])), dict(zip(lin.links, lin.k_eq[0]))
     linear = num.with_link_coefficients(c, k)
     v = linear.output_psd(f, psd.input_matrix(num.inputs, f), ["isolator"], quantity="velocity")
-    assert_allclose(c["isolator"], 4.568697275676988 * np.sqrt(2 / np.pi) / np.sqrt(np.trapezoid(v.psd("isolator"), f)),
-                    rtol=1e-5)
+    assert_allclose(
+        c["isolator"], 4.568697275676988 * np.sqrt(2 / np.pi) / np.sqrt(np.trapezoid(v.psd("isolator"), f)), rtol=1e-5
+    )
 
 
 @pytest.mark.parametrize("name", ["seat_pitch", "tractor_cab_seat"], ids=["two-links", "one-link-four-inputs"])
@@ -188,11 +208,13 @@ def test_gaussian_friction_coefficient_is_the_closed_form_on_any_grid(zeta, n_fr
         def psd(fr):
             w = 2 * np.pi * fr
             return S_a * w**2 / ((wn**2 - w**2) ** 2 + (c * w / m) ** 2)
-        return sum(integrate.quad(psd, a, b, epsabs=0, epsrel=1e-12, limit=500)[0]
-                   for a, b in [(lo, fn), (fn, hi)])
-    c_band = optimize.brentq(lambda c: c - F * np.sqrt(2 / np.pi) / np.sqrt(var_v(c)), 0.5 * c_inf, 2 * c_inf,
-                             xtol=1e-12 * c_inf)
-    assert abs(c_band / c_inf - 1) < 0.01                           # the band keeps the closed form's value
+
+        return sum(integrate.quad(psd, a, b, epsabs=0, epsrel=1e-12, limit=500)[0] for a, b in [(lo, fn), (fn, hi)])
+
+    c_band = optimize.brentq(
+        lambda c: c - F * np.sqrt(2 / np.pi) / np.sqrt(var_v(c)), 0.5 * c_inf, 2 * c_inf, xtol=1e-12 * c_inf
+    )
+    assert abs(c_band / c_inf - 1) < 0.01  # the band keeps the closed form's value
     num = _friction_seat(F)
     flat = PSD(np.array([lo, hi]), {"z": np.full(2, S_a)}, {"z": "(m/s^2)^2/Hz"}, name="flat")
     f = np.geomspace(lo, hi, n_freq)
@@ -211,10 +233,16 @@ def test_gaussian_variances_on_the_grid_alone_miss_a_lightly_damped_peak():
     assert abs(lin.c_eq[0, 0] / c - 1) > 0.1
 
 
-@pytest.mark.parametrize(("model", "set_name", "excitation"), [
-    ("seat_roll", "nominal_reading_a", "silsoe_approx"), ("seat_roll", "nominal", "silsoe_approx"),
-    ("seat_bounce", "optimal", "iso_tractor_class2"), ("seat_onoff", "nominal", "silsoe_approx"),
-], ids=["seat_roll-reading-a", "seat_roll", "seat_bounce", "seat_onoff"])
+@pytest.mark.parametrize(
+    ("model", "set_name", "excitation"),
+    [
+        ("seat_roll", "nominal_reading_a", "silsoe_approx"),
+        ("seat_roll", "nominal", "silsoe_approx"),
+        ("seat_bounce", "optimal", "iso_tractor_class2"),
+        ("seat_onoff", "nominal", "silsoe_approx"),
+    ],
+    ids=["seat_roll-reading-a", "seat_roll", "seat_bounce", "seat_onoff"],
+)
 def test_eqlin_ride_does_not_depend_on_n_freq(model, set_name, excitation):
     """seat_roll's linearized roll mode is damped at about 0.0005: its roll rms was 21.4, 9.31 and 11.2 on
     400, 1000 and 5000 points."""

@@ -13,8 +13,8 @@ import symride
 from conftest import deflection_peak, sdof_model_text, transmissibility_peak
 from symride.cli import main
 from symride.design import SweepError, full_grid, sweep
-from symride.errors import SymrideError
 from symride.design.executor import ExecutorError, ProcessExecutor, SerialExecutor, get_executor
+from symride.errors import SymrideError
 
 SDOF = sdof_model_text(100.0, 40000.0, 400.0)
 S0 = 0.5
@@ -58,8 +58,11 @@ def test_mode_and_travel_against_the_sdof(k_sweep, row):
 def test_sensitivity_of_a_power_law_is_its_exponent(k_sweep):
     """fn ~ k^0.5 and zeta ~ k^-0.5 c^1: the central log differences are exact."""
     s = k_sweep.sensitivities(["mode.z1.hz", "mode.z1.zeta"])
-    assert_allclose([s["k"]["mode.z1.hz"], s["k"]["mode.z1.zeta"], s["c"]["mode.z1.hz"], s["c"]["mode.z1.zeta"]],
-                    [0.5, -0.5, 0.0, 1.0], atol=1e-9)
+    assert_allclose(
+        [s["k"]["mode.z1.hz"], s["k"]["mode.z1.zeta"], s["c"]["mode.z1.hz"], s["c"]["mode.z1.zeta"]],
+        [0.5, -0.5, 0.0, 1.0],
+        atol=1e-9,
+    )
 
 
 def test_peak_moves_up_with_stiffness(k_sweep):
@@ -95,7 +98,8 @@ def test_the_plotted_spectra_reach_the_tabulated_peaks(sdof, n_freq):
     r = sweep(sdof, white(), vary={"c": [4.0, 40.0]}, n_freq=n_freq)
     lines = r.plot("vertical").axes[0].get_lines()
     assert [float(np.nanmax(line.get_ydata())) for line in lines] == pytest.approx(
-        list(r.column("vertical.peak_psd")), rel=1e-12)
+        list(r.column("vertical.peak_psd")), rel=1e-12
+    )
 
 
 def test_csv_and_json_carry_every_metric(k_sweep, tmp_path):
@@ -120,10 +124,16 @@ def test_plots_have_titles_and_labels(k_sweep):
 
 def test_grid_and_variants():
     assert len(full_grid({"a": [1, 2, 3], "b": [4, 5]})) == 6
-    r = sweep("seat_bounce", "iso_tractor_class2", vary={"Kz": [7000.0, 10000.0], "Cz": [200.0, 800.0]}, grid=True,
-              variants={"soft": {"Kz": 5000.0}}, n_freq=200)
+    r = sweep(
+        "seat_bounce",
+        "iso_tractor_class2",
+        vary={"Kz": [7000.0, 10000.0], "Cz": [200.0, 800.0]},
+        grid=True,
+        variants={"soft": {"Kz": 5000.0}},
+        n_freq=200,
+    )
     assert [v.label for v in r.variants][-1] == "soft" and len(r.variants) == 5
-    assert r.sensitivities() == {}                      # no base design in a grid
+    assert r.sensitivities() == {}  # no base design in a grid
 
 
 def test_stop_probability_falls_with_travel():
@@ -144,6 +154,7 @@ def test_stop_probability_is_the_gaussian_exceedance_of_half_the_travel(fz_sweep
     """P(|x| > a) = erfc(a / (sigma sqrt 2)) with a = dz / 2 (scipy's normal survival function, twice), for
     the rms travel sigma of each design; the base design's 16.3 mm rms gives 0.0022, not 0.126."""
     from scipy.stats import norm
+
     half = symride.load("seat_bounce").values("optimal")["dz"] / 2
     sigma = fz_sweep.column("suspension.rms_travel")[row]
     assert fz_sweep.column("suspension.p_stops")[row] == pytest.approx(2 * norm.sf(half / sigma), rel=1e-9)
@@ -152,12 +163,24 @@ def test_stop_probability_is_the_gaussian_exceedance_of_half_the_travel(fz_sweep
         assert fz_sweep.column("suspension.p_stops")[0] == pytest.approx(0.0022, abs=5e-5)
 
 
-@pytest.mark.parametrize(("a", "sigma", "expected"), [
-    (0.05, 0.0163, 0.00215868538), (1.0, 1.0, 0.31731050786), (2.0, 1.0, 0.04550026389), (3.0, 1.0, 0.00269979606),
-    (0.0, 1.0, 1.0), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (40.0, 1.0, 0.0), (1e-12, 1.0, 1.0),
-], ids=["issue", "1sigma", "2sigma", "3sigma", "stops-at-rest", "still", "still-at-rest", "far", "near-zero"])
+@pytest.mark.parametrize(
+    ("a", "sigma", "expected"),
+    [
+        (0.05, 0.0163, 0.00215868538),
+        (1.0, 1.0, 0.31731050786),
+        (2.0, 1.0, 0.04550026389),
+        (3.0, 1.0, 0.00269979606),
+        (0.0, 1.0, 1.0),
+        (1.0, 0.0, 0.0),
+        (0.0, 0.0, 1.0),
+        (40.0, 1.0, 0.0),
+        (1e-12, 1.0, 1.0),
+    ],
+    ids=["issue", "1sigma", "2sigma", "3sigma", "stops-at-rest", "still", "still-at-rest", "far", "near-zero"],
+)
 def test_gaussian_exceedance_against_the_normal_table(a, sigma, expected):
     from symride.design.sweep import gaussian_exceedance
+
     assert gaussian_exceedance(a, sigma) == pytest.approx(expected, rel=2e-5, abs=1e-300)
 
 
@@ -167,8 +190,9 @@ def test_params_apply_to_every_design_even_named_as_keywords(tmp_path):
     path = tmp_path / "kw.toml"
     path.write_text(sdof_model_text(100.0, 40000.0, 400.0, ("m", "hours", "n_freq")))
     r = sweep(str(path), white(), params={"hours": 90000.0, "n_freq": 300.0}, vary={"m": [50.0, 200.0]}, n_freq=64)
-    assert_allclose(r.column("mode.z1.hz"), [math.sqrt(9e4 / m) / (2 * math.pi) for m in (100.0, 50.0, 200.0)],
-                    rtol=1e-9)
+    assert_allclose(
+        r.column("mode.z1.hz"), [math.sqrt(9e4 / m) / (2 * math.pi) for m in (100.0, 50.0, 200.0)], rtol=1e-9
+    )
     assert r.base == {"m": 100.0}
     with pytest.raises(SweepError, match="params must be a mapping"):
         sweep(str(path), white(), params=[("hours", 1.0)])
@@ -176,25 +200,43 @@ def test_params_apply_to_every_design_even_named_as_keywords(tmp_path):
         sweep(str(path), white(), params={"hours": "stiff"})
 
 
-@pytest.mark.parametrize(("kwargs", "error", "message"), [
-    ({"vary": {"Kzz": [1.0]}}, SweepError, "Kzz"),
-    ({"vary": {"Kz": [float("nan")]}}, SweepError, "finite"),
-    ({"vary": {"Kz": []}}, SweepError, "1 to 1000 values"),
-    ({"vary": {"Kz": [-5.0]}}, SweepError, "Kz"),
-    ({"grid": True}, SweepError, "grid=True needs vary"),
-    ({"vary": {"Kz": [1.0] * 101, "Cz": [1.0] * 101}, "grid": True}, SweepError, "at most 10000"),
-    ({"variants": {"base": {"Kz": 7000.0}}, "vary": {"Kz": [6000.0]}}, SweepError, "unique"),
-    ({"executor": "cloud"}, ExecutorError, "valid: serial, processes, dask"),
-    ({"executor": "processes", "workers": 0}, ExecutorError, "workers must be"),
-    ({"colour": "red"}, TypeError, "colour"),
-    ({"vary": {"Kz": [True, 8000.0]}}, SweepError, "Kz: values must be numbers"),
-    ({"vary": {"Kz": ["7000"]}}, SweepError, "Kz: values must be numbers"),
-    ({"vary": {"Kz": "7000"}}, SweepError, "Kz: values must be numbers"),
-    ({"vary": {"Kz": 7000.0}}, SweepError, "Kz: values must be numbers"),
-    ({"variants": {"soft": {"Kz": True}}}, SymrideError, "Kz"),
-], ids=["unknown-parameter", "nan", "empty", "negative-stiffness", "grid-alone", "too-many", "duplicate-label",
-        "unknown-executor", "workers", "unknown-keyword", "bool-value", "text-value", "text-list", "scalar",
-        "bool-override"])
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"vary": {"Kzz": [1.0]}}, SweepError, "Kzz"),
+        ({"vary": {"Kz": [float("nan")]}}, SweepError, "finite"),
+        ({"vary": {"Kz": []}}, SweepError, "1 to 1000 values"),
+        ({"vary": {"Kz": [-5.0]}}, SweepError, "Kz"),
+        ({"grid": True}, SweepError, "grid=True needs vary"),
+        ({"vary": {"Kz": [1.0] * 101, "Cz": [1.0] * 101}, "grid": True}, SweepError, "at most 10000"),
+        ({"variants": {"base": {"Kz": 7000.0}}, "vary": {"Kz": [6000.0]}}, SweepError, "unique"),
+        ({"executor": "cloud"}, ExecutorError, "valid: serial, processes, dask"),
+        ({"executor": "processes", "workers": 0}, ExecutorError, "workers must be"),
+        ({"colour": "red"}, TypeError, "colour"),
+        ({"vary": {"Kz": [True, 8000.0]}}, SweepError, "Kz: values must be numbers"),
+        ({"vary": {"Kz": ["7000"]}}, SweepError, "Kz: values must be numbers"),
+        ({"vary": {"Kz": "7000"}}, SweepError, "Kz: values must be numbers"),
+        ({"vary": {"Kz": 7000.0}}, SweepError, "Kz: values must be numbers"),
+        ({"variants": {"soft": {"Kz": True}}}, SymrideError, "Kz"),
+    ],
+    ids=[
+        "unknown-parameter",
+        "nan",
+        "empty",
+        "negative-stiffness",
+        "grid-alone",
+        "too-many",
+        "duplicate-label",
+        "unknown-executor",
+        "workers",
+        "unknown-keyword",
+        "bool-value",
+        "text-value",
+        "text-list",
+        "scalar",
+        "bool-override",
+    ],
+)
 def test_bad_sweeps_raise_before_computing(kwargs, error, message):
     with pytest.raises(error, match=message):
         sweep("seat_bounce", "iso_tractor_class2", **kwargs)
@@ -235,27 +277,35 @@ def test_processes_give_the_serial_numbers(serial_result):
 @pytest.mark.slow
 def test_dask_local_cluster_gives_the_serial_numbers(serial_result):
     distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         r = sweep("seat_bounce", "silsoe_approx", vary=VARY, n_freq=200, executor="dask", client=client)
     assert r.metrics == serial_result.metrics
 
 
 def test_progress_reports_every_design():
     seen = []
-    sweep("seat_longitudinal", "silsoe_approx", vary={"Kx": [5000.0, 7000.0]}, n_freq=100,
-          progress=lambda done, total: seen.append((done, total)))
+    sweep(
+        "seat_longitudinal",
+        "silsoe_approx",
+        vary={"Kx": [5000.0, 7000.0]},
+        n_freq=100,
+        progress=lambda done, total: seen.append((done, total)),
+    )
     assert seen == [(1, 3), (2, 3), (3, 3)]
 
 
 def test_sweep_command(capsys, tmp_path):
     out = tmp_path / "k.csv"
-    assert main(["sweep", "seat_bounce", "--vary", "Kz=7000,10000", "--excitation", "silsoe_approx",
-                 "--csv", str(out)]) == 0
+    assert (
+        main(["sweep", "seat_bounce", "--vary", "Kz=7000,10000", "--excitation", "silsoe_approx", "--csv", str(out)])
+        == 0
+    )
     text = capsys.readouterr().out
     assert "3 designs" in text and "sensitivities" in text and out.read_text().startswith("label,")
-    assert main(["sweep", "seat_bounce", "--vary", "Kz=6000:12000:4", "--excitation", "silsoe_approx",
-                 "--json"]) == 0
+    assert main(["sweep", "seat_bounce", "--vary", "Kz=6000:12000:4", "--excitation", "silsoe_approx", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert len(data["rows"]) == 5 and data["rows"][4]["value"] == pytest.approx(12000.0)
 
@@ -271,8 +321,22 @@ def test_a_parameter_varied_only_at_its_base_value_has_no_sensitivity(sdof):
 def test_sweep_command_warns_of_an_unbounded_peak(capsys, json_flag):
     """seat_roll's roll mode (damping ratio 0.00037 under thesis_fit) carries its peak roll PSD: each design
     it does so in is named on stderr, in either output; the peak itself is the curve's, 10.0536."""
-    assert main(["sweep", "seat_roll", "--vary", "Kph=3000", "--excitation", "thesis_fit", "--params", "nominal",
-                 *json_flag]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                "seat_roll",
+                "--vary",
+                "Kph=3000",
+                "--excitation",
+                "thesis_fit",
+                "--params",
+                "nominal",
+                *json_flag,
+            ]
+        )
+        == 0
+    )
     out, err = capsys.readouterr()
     assert "symride: warning: design 'base': peak roll acceleration PSD (phi1)" in err
     assert "sits on a near-undamped mode (0.5459 Hz" in err
@@ -280,26 +344,34 @@ def test_sweep_command_warns_of_an_unbounded_peak(capsys, json_flag):
         assert json.loads(out)["rows"][0]["roll.peak_psd"] == pytest.approx(10.0536, abs=1e-4)
 
 
-@pytest.mark.parametrize(("args", "message"), [
-    (["--vary", "Kz"], "--vary must be"),
-    (["--vary", "Kz=1:2:1"], "--vary must be"),
-    (["--vary", "Kz=1,2", "--vary", "Kz=3"], "twice"),
-    (["--vary", "Kz=1,2", "--workers", "2"], "--workers is an option"),
-    (["--vary", "Kzz=1,2"], "Kzz"),
-], ids=["no-values", "one-point", "twice", "workers-serial", "unknown"])
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--vary", "Kz"], "--vary must be"),
+        (["--vary", "Kz=1:2:1"], "--vary must be"),
+        (["--vary", "Kz=1,2", "--vary", "Kz=3"], "twice"),
+        (["--vary", "Kz=1,2", "--workers", "2"], "--workers is an option"),
+        (["--vary", "Kzz=1,2"], "Kzz"),
+    ],
+    ids=["no-values", "one-point", "twice", "workers-serial", "unknown"],
+)
 def test_sweep_command_errors(capsys, args, message):
     assert main(["sweep", "seat_bounce", "--excitation", "silsoe_approx", *args]) == 2
     assert message in capsys.readouterr().err
 
 
 # ---------------------------------------------------------------- issue 22: names looked up are checked
-@pytest.mark.parametrize("call, message", [
-    (lambda r: r.sensitivities(["mode.z1.hertz"]), "unknown metric(s) 'mode.z1.hertz' (valid: "),
-    (lambda r: r.sensitivities(["vertical.peak_hz", "sideways.rms"]), "unknown metric(s) 'sideways.rms'"),
-    (lambda r: r.column("sideways.rms"), "unknown metric 'sideways.rms' (valid: "),
-    (lambda r: r.plot("sideways"), "unknown axis 'sideways' (valid: vertical)"),
-    (lambda r: r.plot_tornado("nope"), "unknown metric 'nope'"),
-], ids=["sensitivity-metric", "one-of-two-metrics", "column", "plot-axis", "tornado"])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda r: r.sensitivities(["mode.z1.hertz"]), "unknown metric(s) 'mode.z1.hertz' (valid: "),
+        (lambda r: r.sensitivities(["vertical.peak_hz", "sideways.rms"]), "unknown metric(s) 'sideways.rms'"),
+        (lambda r: r.column("sideways.rms"), "unknown metric 'sideways.rms' (valid: "),
+        (lambda r: r.plot("sideways"), "unknown axis 'sideways' (valid: vertical)"),
+        (lambda r: r.plot_tornado("nope"), "unknown metric 'nope'"),
+    ],
+    ids=["sensitivity-metric", "one-of-two-metrics", "column", "plot-axis", "tornado"],
+)
 def test_unknown_names_are_refused_with_the_valid_ones(k_sweep, call, message):
     with pytest.raises(SweepError) as info:
         call(k_sweep)
@@ -310,8 +382,25 @@ def test_unknown_names_are_refused_with_the_valid_ones(k_sweep, call, message):
 def test_sweep_command_set_applies_to_every_design(capsys, dz):
     """`--set dz=...` is every design's travel: each row's p_stops is erfc(dz/2 / (sigma sqrt 2)) of its rms."""
     from scipy.special import erfc
-    assert main(["sweep", "seat_bounce", "--params", "optimal", "--set", f"dz={dz}", "--vary", "Fz=10,60",
-                 "--excitation", "thesis_fit", "--json"]) == 0
+
+    assert (
+        main(
+            [
+                "sweep",
+                "seat_bounce",
+                "--params",
+                "optimal",
+                "--set",
+                f"dz={dz}",
+                "--vary",
+                "Fz=10,60",
+                "--excitation",
+                "thesis_fit",
+                "--json",
+            ]
+        )
+        == 0
+    )
     rows = json.loads(capsys.readouterr().out)["rows"]
     assert len(rows) == 3
     for r in rows:

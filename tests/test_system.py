@@ -5,26 +5,55 @@ import sympy as sp
 from sympy.physics import mechanics as me
 
 from symride.errors import ModelError
-from symride.symbolic import (Body, Coordinate, CoulombFriction, LimitStop, Link, OrificeDamper, Parameter,
-                              SemiActiveDamper, Spring, SymbolicModel, ViscousDamper)
+from symride.symbolic import (
+    Body,
+    Coordinate,
+    CoulombFriction,
+    LimitStop,
+    Link,
+    OrificeDamper,
+    Parameter,
+    SemiActiveDamper,
+    Spring,
+    SymbolicModel,
+    ViscousDamper,
+)
 
-m1, m2, k1, k2, c1, F, Cv, Ks, d, off = (sp.Symbol(n, real=True) for n in
-                                        ("m1", "m2", "k1", "k2", "c1", "F", "Cv", "Ks", "d", "off"))
+m1, m2, k1, k2, c1, F, Cv, Ks, d, off = (
+    sp.Symbol(n, real=True) for n in ("m1", "m2", "k1", "k2", "c1", "F", "Cv", "Ks", "d", "off")
+)
 x1, x2, x0 = (sp.Symbol(n, real=True) for n in ("x1", "x2", "x0"))
-PARAMS = [Parameter("m1", "mass"), Parameter("m2", "mass"), Parameter("k1", "stiffness"),
-          Parameter("k2", "stiffness"), Parameter("c1", "damping"), Parameter("F", "force"),
-          Parameter("Cv", "orifice"), Parameter("Ks", "stiffness"), Parameter("d", "travel"),
-          Parameter("off", "fraction")]
+PARAMS = [
+    Parameter("m1", "mass"),
+    Parameter("m2", "mass"),
+    Parameter("k1", "stiffness"),
+    Parameter("k2", "stiffness"),
+    Parameter("c1", "damping"),
+    Parameter("F", "force"),
+    Parameter("Cv", "orifice"),
+    Parameter("Ks", "stiffness"),
+    Parameter("d", "travel"),
+    Parameter("off", "fraction"),
+]
 COORDS = [Coordinate("x1"), Coordinate("x2")]
 INPUTS = [Coordinate("x0")]
 
 
 def two_dof(bodies=None, links=None, **kw):
     bodies = bodies or [Body("a", mass=m1, translation=[x1]), Body("b", mass=m2, translation=[x2])]
-    links = links or [Link("lower", x1 - x0, [Spring(k=k1), ViscousDamper(c=c1)]),
-                      Link("upper", x2 - x1, [Spring(k=k2)])]
-    return SymbolicModel("two", kw.pop("coordinates", COORDS), kw.pop("inputs", INPUTS),
-                         kw.pop("parameters", PARAMS), bodies, links, **kw)
+    links = links or [
+        Link("lower", x1 - x0, [Spring(k=k1), ViscousDamper(c=c1)]),
+        Link("upper", x2 - x1, [Spring(k=k2)]),
+    ]
+    return SymbolicModel(
+        "two",
+        kw.pop("coordinates", COORDS),
+        kw.pop("inputs", INPUTS),
+        kw.pop("parameters", PARAMS),
+        bodies,
+        links,
+        **kw,
+    )
 
 
 def test_two_dof_chain_matrices():
@@ -46,8 +75,9 @@ def test_matrices_are_symmetric_for_every_bundled_model(models):
 def test_termwise_lagrange_equals_differentiating_the_energies(models, name):
     sym = models[name].symbolic
     accel = dict(zip(sym.qd, sym.qdd))
-    rows = [sp.diff(sym.T, qdi).xreplace(accel) + sp.diff(sym.D, qdi) + sp.diff(sym.V, qi)
-            for qi, qdi in zip(sym.q, sym.qd)]
+    rows = [
+        sp.diff(sym.T, qdi).xreplace(accel) + sp.diff(sym.D, qdi) + sp.diff(sym.V, qi) for qi, qdi in zip(sym.q, sym.qd)
+    ]
     assert sp.expand(sp.Matrix(rows) - sym.linear_equations) == sp.zeros(sym.dof, 1)
     jac = sp.Matrix(rows).jacobian(list(sym.q))
     assert sp.expand(jac - sym.K) == sp.zeros(sym.dof, sym.dof)
@@ -57,8 +87,16 @@ def test_energy_functions_reproduce_the_matrices():
     model = two_dof()
     qd = sp.Matrix(model.qd)
     assert sp.expand(model.T - (qd.T * model.M * qd)[0] / 2) == 0
-    assert sp.expand(model.D - (sp.Matrix([model.qd[0] - model.q0d[0]]).T * sp.Matrix([[c1]])
-                                * sp.Matrix([model.qd[0] - model.q0d[0]]))[0] / 2) == 0
+    assert (
+        sp.expand(
+            model.D
+            - (sp.Matrix([model.qd[0] - model.q0d[0]]).T * sp.Matrix([[c1]]) * sp.Matrix([model.qd[0] - model.q0d[0]]))[
+                0
+            ]
+            / 2
+        )
+        == 0
+    )
 
 
 def test_lagrange_agrees_with_sympy_mechanics_lagranges_method():
@@ -77,26 +115,70 @@ def test_lagrange_agrees_with_sympy_mechanics_lagranges_method():
     D = ca * d1.diff(t) ** 2 / 2
     eqs = lm.eom + sp.Matrix([D.diff(zd), D.diff(thd)])
     ours = SymbolicModel(
-        "pb", [Coordinate("z"), Coordinate("th", "rotation")], [Coordinate("z0")],
-        [Parameter(n, q) for n, q in (("m", "mass"), ("J", "inertia"), ("ka", "stiffness"), ("kb", "stiffness"),
-                                      ("ca", "damping"), ("a", "length"), ("b", "length"))],
-        [Body("body", mass=sp.Symbol("m", real=True), translation=[sp.Symbol("z", real=True)],
-              rotation=[(sp.Symbol("J", real=True), sp.Symbol("th", real=True))])],
-        [Link("front", sp.Symbol("z", real=True) + sp.Symbol("a", real=True) * sp.Symbol("th", real=True)
-              - sp.Symbol("z0", real=True), [Spring(k=sp.Symbol("ka", real=True)), ViscousDamper(c=sp.Symbol("ca", real=True))]),
-         Link("rear", sp.Symbol("z", real=True) - sp.Symbol("b", real=True) * sp.Symbol("th", real=True)
-              - sp.Symbol("z0", real=True), [Spring(k=sp.Symbol("kb", real=True))])])
-    to_ours = {z.diff(t, 2): ours.qdd[0], th.diff(t, 2): ours.qdd[1], zd: ours.qd[0], thd: ours.qd[1],
-               z0.diff(t): ours.q0d[0], z: ours.q[0], th: ours.q[1], z0: ours.q0[0]}
+        "pb",
+        [Coordinate("z"), Coordinate("th", "rotation")],
+        [Coordinate("z0")],
+        [
+            Parameter(n, q)
+            for n, q in (
+                ("m", "mass"),
+                ("J", "inertia"),
+                ("ka", "stiffness"),
+                ("kb", "stiffness"),
+                ("ca", "damping"),
+                ("a", "length"),
+                ("b", "length"),
+            )
+        ],
+        [
+            Body(
+                "body",
+                mass=sp.Symbol("m", real=True),
+                translation=[sp.Symbol("z", real=True)],
+                rotation=[(sp.Symbol("J", real=True), sp.Symbol("th", real=True))],
+            )
+        ],
+        [
+            Link(
+                "front",
+                sp.Symbol("z", real=True)
+                + sp.Symbol("a", real=True) * sp.Symbol("th", real=True)
+                - sp.Symbol("z0", real=True),
+                [Spring(k=sp.Symbol("ka", real=True)), ViscousDamper(c=sp.Symbol("ca", real=True))],
+            ),
+            Link(
+                "rear",
+                sp.Symbol("z", real=True)
+                - sp.Symbol("b", real=True) * sp.Symbol("th", real=True)
+                - sp.Symbol("z0", real=True),
+                [Spring(k=sp.Symbol("kb", real=True))],
+            ),
+        ],
+    )
+    to_ours = {
+        z.diff(t, 2): ours.qdd[0],
+        th.diff(t, 2): ours.qdd[1],
+        zd: ours.qd[0],
+        thd: ours.qd[1],
+        z0.diff(t): ours.q0d[0],
+        z: ours.q[0],
+        th: ours.q[1],
+        z0: ours.q0[0],
+    }
     sym = {s: sp.Symbol(s.name, real=True) for s in (m, J, ka, kb, ca, a, b)}
     theirs = eqs.subs(to_ours).xreplace(sym)
     assert sp.simplify(theirs - ours.linear_equations) == sp.zeros(2, 1)
 
 
 def test_nonlinear_laws_enter_as_generalized_forces_only():
-    model = two_dof(links=[Link("lower", x1 - x0, [Spring(k=k1), CoulombFriction(F=F), OrificeDamper(Cv=Cv),
-                                                   LimitStop(Ks=Ks, travel=d)]),
-                           Link("upper", x2 - x1, [Spring(k=k2), SemiActiveDamper(c_on=Cv, off_fraction=off)])])
+    model = two_dof(
+        links=[
+            Link(
+                "lower", x1 - x0, [Spring(k=k1), CoulombFriction(F=F), OrificeDamper(Cv=Cv), LimitStop(Ks=Ks, travel=d)]
+            ),
+            Link("upper", x2 - x1, [Spring(k=k2), SemiActiveDamper(c_on=Cv, off_fraction=off)]),
+        ]
+    )
     assert model.C == sp.zeros(2)
     kinds = [(l.name, law.kind) for l, law in model.nonlinear_elements]
     assert kinds == [("lower", "coulomb"), ("lower", "orifice"), ("lower", "stop"), ("upper", "semiactive")]
@@ -117,27 +199,55 @@ def test_limit_stop_force_law():
     assert sp.nsimplify(f.subs({Ks: 1000, d: 0.1, dd: -0.07})) == -20
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"links": [Link("lower", x1 - sp.Symbol("y9", real=True), [Spring(k=k1)])]}, "unknown symbol"),
-    ({"links": [Link("lower", x1 * x2, [Spring(k=k1)])]}, "not linear"),
-    ({"links": [Link("lower", sp.sin(x1), [Spring(k=k1)])]}, "not linear"),
-    ({"links": [Link("lower", x1 - x1, [Spring(k=k1)])]}, "identically zero"),
-    ({"links": [Link("lower", x1 - x0 + k1, [Spring(k=k1)])]}, "constant term"),
-    ({"links": [Link("lower", x1 - x0, [])]}, "no force law"),
-    ({"links": [Link("lower", x1 - x0, [Spring(k=x1)])]}, "coefficient may use parameters only"),
-    ({"links": [Link("lower", x1 - x0, [Spring(k=c1)])]}, "should be a stiffness"),
-    ({"bodies": [Body("a", mass=m1, translation=[x1])]}, "x2: has no inertia"),
-    ({"bodies": [Body("a", mass=m1, translation=[x1 - x0]), Body("b", mass=m2, translation=[x2])]},
-     "in coordinates or, prescribed, in inputs only"),
-    ({"coordinates": [Coordinate("x1"), Coordinate("x1")]}, "duplicate name"),
-    ({"parameters": PARAMS + [Parameter("m1", "mass")]}, "duplicate name"),
-    ({"parameters": PARAMS + [Parameter("bad name", "mass")]}, "not a valid name"),
-    ({"parameters": PARAMS + [Parameter("J1", "inertia", expr=sp.Symbol("J2", real=True)),
-                              Parameter("J2", "inertia", expr=sp.Symbol("J1", real=True))]}, "cycle"),
-    ({"coordinates": [Coordinate("x1", "angle"), Coordinate("x2")]}, "'translation' or 'rotation'"),
-], ids=["unknown-symbol", "bilinear", "sine", "zero", "offset", "no-law", "coordinate-coefficient",
-        "wrong-quantity", "no-inertia", "body-moves-with-input", "duplicate-coordinate", "duplicate-parameter",
-        "bad-name", "derived-cycle", "coordinate-quantity"])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"links": [Link("lower", x1 - sp.Symbol("y9", real=True), [Spring(k=k1)])]}, "unknown symbol"),
+        ({"links": [Link("lower", x1 * x2, [Spring(k=k1)])]}, "not linear"),
+        ({"links": [Link("lower", sp.sin(x1), [Spring(k=k1)])]}, "not linear"),
+        ({"links": [Link("lower", x1 - x1, [Spring(k=k1)])]}, "identically zero"),
+        ({"links": [Link("lower", x1 - x0 + k1, [Spring(k=k1)])]}, "constant term"),
+        ({"links": [Link("lower", x1 - x0, [])]}, "no force law"),
+        ({"links": [Link("lower", x1 - x0, [Spring(k=x1)])]}, "coefficient may use parameters only"),
+        ({"links": [Link("lower", x1 - x0, [Spring(k=c1)])]}, "should be a stiffness"),
+        ({"bodies": [Body("a", mass=m1, translation=[x1])]}, "x2: has no inertia"),
+        (
+            {"bodies": [Body("a", mass=m1, translation=[x1 - x0]), Body("b", mass=m2, translation=[x2])]},
+            "in coordinates or, prescribed, in inputs only",
+        ),
+        ({"coordinates": [Coordinate("x1"), Coordinate("x1")]}, "duplicate name"),
+        ({"parameters": PARAMS + [Parameter("m1", "mass")]}, "duplicate name"),
+        ({"parameters": PARAMS + [Parameter("bad name", "mass")]}, "not a valid name"),
+        (
+            {
+                "parameters": PARAMS
+                + [
+                    Parameter("J1", "inertia", expr=sp.Symbol("J2", real=True)),
+                    Parameter("J2", "inertia", expr=sp.Symbol("J1", real=True)),
+                ]
+            },
+            "cycle",
+        ),
+        ({"coordinates": [Coordinate("x1", "angle"), Coordinate("x2")]}, "'translation' or 'rotation'"),
+    ],
+    ids=[
+        "unknown-symbol",
+        "bilinear",
+        "sine",
+        "zero",
+        "offset",
+        "no-law",
+        "coordinate-coefficient",
+        "wrong-quantity",
+        "no-inertia",
+        "body-moves-with-input",
+        "duplicate-coordinate",
+        "duplicate-parameter",
+        "bad-name",
+        "derived-cycle",
+        "coordinate-quantity",
+    ],
+)
 def test_invalid_models_are_rejected(kwargs, message):
     with pytest.raises(ModelError, match=message):
         two_dof(**kwargs)

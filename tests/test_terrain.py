@@ -9,8 +9,18 @@ from scipy import integrate
 
 from symride.excitation.library import EXCITATIONS, get_excitation
 from symride.excitation.spectrum import ExcitationError
-from symride.excitation.terrain import (COHERENCE_MODELS, MAX_SPEED, MIN_SPEED, IsotropicCoherence, TerrainProfile,
-                                        Wheel, check_speed, parse_terrain_text, read_terrain_file, wheel_inputs)
+from symride.excitation.terrain import (
+    COHERENCE_MODELS,
+    MAX_SPEED,
+    MIN_SPEED,
+    IsotropicCoherence,
+    TerrainProfile,
+    Wheel,
+    check_speed,
+    parse_terrain_text,
+    read_terrain_file,
+    wheel_inputs,
+)
 from symride.excitation.timeseries import sine_series, welch
 
 L, B, V = 2.59, 1.7, 3.0
@@ -19,8 +29,10 @@ WHEELS = [Wheel("zfl", 0.0, -B / 2), Wheel("zfr", 0.0, B / 2), Wheel("zrl", -L, 
 
 def _isotropic_by_quadrature(n, sep, w):
     """rho(n, B) from the 2-D isotropic spectrum ~ kappa^-(w+1), integrated numerically (independent of kv)."""
+
     def g2(m):
         return (n * n + m * m) ** (-(w + 1) / 2)
+
     auto = integrate.quad(g2, 0, np.inf, limit=400)[0]
     if sep == 0:
         return 1.0
@@ -40,11 +52,12 @@ def test_isotropic_coherence_limits():
     profile = TerrainProfile.iso8608("C")
     n = np.geomspace(1e-4, 10.0, 200)
     rho = IsotropicCoherence().ratio(n, B, profile)
-    assert_allclose(rho[0], 1.0, atol=1e-3)             # long waves: both tracks alike
-    assert rho[-1] < 1e-20 and np.all(np.diff(rho) < 1e-15)   # short waves: independent, monotonic
+    assert_allclose(rho[0], 1.0, atol=1e-3)  # long waves: both tracks alike
+    assert rho[-1] < 1e-20 and np.all(np.diff(rho) < 1e-15)  # short waves: independent, monotonic
     x = 2 * math.pi * n * B
     from scipy.special import k1
-    assert_allclose(rho, x * k1(x), rtol=1e-12)          # w = 2: x K1(x)
+
+    assert_allclose(rho, x * k1(x), rtol=1e-12)  # w = 2: x K1(x)
     assert_allclose(IsotropicCoherence().ratio(n, 0.0, profile), 1.0)
 
 
@@ -67,15 +80,25 @@ F = np.geomspace(0.1, 8.0, 60)
 PSD_D = wheel_inputs(TerrainProfile.iso8608("D"), WHEELS, V, F, quantity="displacement")
 
 
-@pytest.mark.parametrize("a, b, dx, dy", [("zfl", "zfr", 0.0, B), ("zfl", "zrl", L, 0.0), ("zfl", "zrr", L, B),
-                                          ("zfr", "zrl", L, B), ("zfr", "zrr", L, 0.0), ("zrl", "zrr", 0.0, B)],
-                         ids=lambda x: x if isinstance(x, str) else None)
+@pytest.mark.parametrize(
+    "a, b, dx, dy",
+    [
+        ("zfl", "zfr", 0.0, B),
+        ("zfl", "zrl", L, 0.0),
+        ("zfl", "zrr", L, B),
+        ("zfr", "zrl", L, B),
+        ("zfr", "zrr", L, 0.0),
+        ("zrl", "zrr", 0.0, B),
+    ],
+    ids=lambda x: x if isinstance(x, str) else None,
+)
 def test_wheel_cross_spectra_are_delay_times_coherence(a, b, dx, dy):
     G = 1024e-6 * (F / V / 0.1) ** -2 / V
     x = 2 * math.pi * (F / V) * dy
     from scipy.special import k1
+
     rho = np.where(x > 0, x * k1(np.maximum(x, 1e-300)), 1.0)
-    expected = rho * G * np.exp(2j * math.pi * F * dx / V)     # a ahead of b by dx
+    expected = rho * G * np.exp(2j * math.pi * F * dx / V)  # a ahead of b by dx
     assert_allclose(PSD_D.cross_spectrum(a, b), expected, rtol=1e-10)
     assert_allclose(PSD_D.cross_spectrum(b, a), np.conj(expected), rtol=1e-10)
 
@@ -95,7 +118,7 @@ def test_wheel_auto_spectra_and_acceleration():
 @pytest.mark.slow
 def test_sine_series_reproduces_the_delay_and_the_spectra():
     df = 0.005
-    harmonics = 0.3 + (np.arange(int(round(4.7 / df))) + 0.5) * df    # the series' own frequencies
+    harmonics = 0.3 + (np.arange(int(round(4.7 / df))) + 0.5) * df  # the series' own frequencies
     psd = wheel_inputs(TerrainProfile.iso8608("D"), WHEELS, V, harmonics, quantity="displacement")
     series = sine_series(psd, f_min=0.3, f_max=5.0, df=df, seed=7)
     t = np.arange(0, 200.0, 1 / 32)
@@ -129,16 +152,21 @@ def test_excitation_source_defaults_and_options():
     assert src.axes == ("zfl", "zfr", "zrl", "zrr")
     p = get_excitation("terrain_iso8608_c", F, speed=V, coherence="none", wheelbase=2.0)
     assert_allclose(p.cross_spectrum("zfl", "zfr"), 0.0)
-    assert_allclose(np.angle(p.cross_spectrum("zfl", "zrl")[:5]),
-                    np.angle(np.exp(2j * math.pi * F[:5] * 2.0 / V)), atol=1e-12)
+    assert_allclose(
+        np.angle(p.cross_spectrum("zfl", "zrl")[:5]), np.angle(np.exp(2j * math.pi * F[:5] * 2.0 / V)), atol=1e-12
+    )
 
 
-@pytest.mark.parametrize("options, message", [
-    ({"speed": 0.0}, "speed must be a finite number from 0.1 to 30 m/s"),
-    ({"speed": 1e4}, "speed must be a finite number from 0.1 to 30 m/s"),
-    ({"track": -1.0}, "track must be"),
-    ({"coherence": "partial"}, "unknown coherence 'partial' (valid: isotropic, none, full)"),
-], ids=["zero-speed", "huge-speed", "negative-track", "unknown-coherence"])
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"speed": 0.0}, "speed must be a finite number from 0.1 to 30 m/s"),
+        ({"speed": 1e4}, "speed must be a finite number from 0.1 to 30 m/s"),
+        ({"track": -1.0}, "track must be"),
+        ({"coherence": "partial"}, "unknown coherence 'partial' (valid: isotropic, none, full)"),
+    ],
+    ids=["zero-speed", "huge-speed", "negative-track", "unknown-coherence"],
+)
 def test_bad_terrain_options(options, message):
     with pytest.raises(ExcitationError, match=message.replace("(", r"\(").replace(")", r"\)")):
         get_excitation("terrain_iso8608_c", F, **options)
@@ -166,23 +194,29 @@ def test_terrain_file_in_elevation_and_slope_units(tmp_path):
     assert p.name == "test field"
     assert_allclose(p.waviness, 2.0, rtol=1e-9)
     rows = [(0.05, 4e-2), (0.1, 1e-2), (1.0, 1e-4)]
-    slope = "# units: cycle/m, 1/(cycle/m)\nn, Gs\n" + "".join(f"{n}, {gd * (2 * math.pi * n) ** 2!r}\n"
-                                                          for n, gd in rows)
+    slope = "# units: cycle/m, 1/(cycle/m)\nn, Gs\n" + "".join(
+        f"{n}, {gd * (2 * math.pi * n) ** 2!r}\n" for n, gd in rows
+    )
     q = parse_terrain_text(slope)
     assert_allclose(q.elevation(np.array([0.1, 1.0])), [1e-2, 1e-4], rtol=1e-9)
     psd = get_excitation("terrain_iso8608_a", F, profile=str(path), speed=V)
-    assert_allclose(psd.auto["zfl"][F / V <= 1.0], (p.temporal(F, V) * (2 * math.pi * F) ** 4)[F / V <= 1.0],
-                    rtol=1e-10)
+    assert_allclose(
+        psd.auto["zfl"][F / V <= 1.0], (p.temporal(F, V) * (2 * math.pi * F) ** 4)[F / V <= 1.0], rtol=1e-10
+    )
 
 
-@pytest.mark.parametrize("text, message", [
-    (GOOD_FILE.replace("m^3", "m^2"), "units:"),
-    (GOOD_FILE.replace("n, Gd", "f, Gd"), ":4: the column line"),
-    (GOOD_FILE.replace("0.1, 1e-2", "0.1, x"), ":6: not a number"),
-    (GOOD_FILE.replace("0.1, 1e-2", "0.1, 1e-2, 3"), ":6: expected 2 numbers"),
-    (GOOD_FILE.replace("0.1, 1e-2", "0.04, 1e-2"), "increase strictly"),
-    (GOOD_FILE.replace("0.1, 1e-2", "0.1, -1e-2"), "negative Gd"),
-], ids=["unit", "columns", "number", "cells", "order", "negative"])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (GOOD_FILE.replace("m^3", "m^2"), "units:"),
+        (GOOD_FILE.replace("n, Gd", "f, Gd"), ":4: the column line"),
+        (GOOD_FILE.replace("0.1, 1e-2", "0.1, x"), ":6: not a number"),
+        (GOOD_FILE.replace("0.1, 1e-2", "0.1, 1e-2, 3"), ":6: expected 2 numbers"),
+        (GOOD_FILE.replace("0.1, 1e-2", "0.04, 1e-2"), "increase strictly"),
+        (GOOD_FILE.replace("0.1, 1e-2", "0.1, -1e-2"), "negative Gd"),
+    ],
+    ids=["unit", "columns", "number", "cells", "order", "negative"],
+)
 def test_bad_terrain_files_name_the_line(text, message):
     with pytest.raises(ExcitationError, match=message):
         parse_terrain_text(text, "field.terrain")
@@ -199,7 +233,9 @@ def test_check_speed_refuses_what_no_vehicle_drives(speed):
         check_speed(speed)
 
 
-@pytest.mark.parametrize("speed", [MIN_SPEED, 12 / 3.6, MAX_SPEED, np.float64(5.0)], ids=["min", "12kmh", "max", "numpy"])
+@pytest.mark.parametrize(
+    "speed", [MIN_SPEED, 12 / 3.6, MAX_SPEED, np.float64(5.0)], ids=["min", "12kmh", "max", "numpy"]
+)
 def test_check_speed_takes_the_range_inclusive(speed):
     assert check_speed(speed) == float(speed)
 
@@ -245,9 +281,24 @@ EXTREME_TERRAIN = [
 ]
 
 
-@pytest.mark.parametrize(("rows", "message"), EXTREME_TERRAIN,
-                         ids=["gd-1e300", "gd-inf", "gd-nan", "gd-denormal", "gd-negative", "n-1e300", "n-tiny",
-                              "n-minus-inf", "n-zero", "n-duplicate", "one-row", "no-rows"])
+@pytest.mark.parametrize(
+    ("rows", "message"),
+    EXTREME_TERRAIN,
+    ids=[
+        "gd-1e300",
+        "gd-inf",
+        "gd-nan",
+        "gd-denormal",
+        "gd-negative",
+        "n-1e300",
+        "n-tiny",
+        "n-minus-inf",
+        "n-zero",
+        "n-duplicate",
+        "one-row",
+        "no-rows",
+    ],
+)
 def test_extreme_terrain_values_name_file_line_field_and_range(rows, message):
     with pytest.raises(ExcitationError, match=message):
         parse_terrain_text(TERRAIN_HEADER + rows, "t.terrain")
@@ -261,9 +312,13 @@ def test_every_bad_terrain_row_is_reported_at_once():
 
 def test_a_terrain_file_with_too_many_rows_is_refused_at_the_row(tmp_path):
     import symride.excitation.terrain as terrain
+
     rows = "".join(f"{n:.9g}, 1e-3\n" for n in np.geomspace(1e-3, 1e2, terrain.TERRAIN_MAX_ROWS + 1))
-    with pytest.raises(ExcitationError, match=rf"t.terrain:{terrain.TERRAIN_MAX_ROWS + 3}: more than "
-                                              rf"{terrain.TERRAIN_MAX_ROWS} data rows"):
+    with pytest.raises(
+        ExcitationError,
+        match=rf"t.terrain:{terrain.TERRAIN_MAX_ROWS + 3}: more than "
+        rf"{terrain.TERRAIN_MAX_ROWS} data rows",
+    ):
         parse_terrain_text(TERRAIN_HEADER + rows, "t.terrain")
 
 
@@ -271,10 +326,24 @@ def test_a_terrain_file_with_too_many_rows_is_refused_at_the_row(tmp_path):
 def test_a_ride_on_an_extreme_terrain_file_is_a_clear_cli_error(tmp_path):
     import subprocess
     import sys
+
     p = tmp_path / "bad.terrain"
     p.write_text(TERRAIN_HEADER + "0.05, 1e308\n2.0, 1e-5\n")
-    proc = subprocess.run([sys.executable, "-m", "symride", "ride", "tractor_cab_seat", "--excitation",
-                           "terrain_iso8608_d", "--option", f"profile={p}"], capture_output=True, text=True,
-                          timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "symride",
+            "ride",
+            "tractor_cab_seat",
+            "--excitation",
+            "terrain_iso8608_d",
+            "--option",
+            f"profile={p}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 2, proc.stderr
     assert f"{p}:3: field Gd/Gs: '1e308' is out of range" in proc.stderr and "internal error" not in proc.stderr

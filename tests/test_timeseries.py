@@ -8,8 +8,14 @@ from numpy.testing import assert_allclose
 
 from symride.excitation.library import get_excitation
 from symride.excitation.spectrum import PSD, ExcitationError
-from symride.excitation.timeseries import (TimeHistory, half_power_spacing, rms_half_power_spacing, rms_spectrum,
-                                          sine_series, welch)
+from symride.excitation.timeseries import (
+    TimeHistory,
+    half_power_spacing,
+    rms_half_power_spacing,
+    rms_spectrum,
+    sine_series,
+    welch,
+)
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +67,7 @@ def record(silsoe):
 
 def test_fft_sampling_equals_the_direct_sum(silsoe):
     s = sine_series(silsoe, f_min=0.1, f_max=20.0, df=0.05, seed=5, axes=["z", "phi"])
-    fast = s.sample(64.0, 90.0)                        # 2.25 periods of 40 s, tiled
+    fast = s.sample(64.0, 90.0)  # 2.25 periods of 40 s, tiled
     t = np.arange(int(64 * 90)) / 64
     slow = s.evaluate(t)
     for a in ("z", "phi"):
@@ -75,12 +81,14 @@ def test_parseval_for_the_periodogram(record):
     """Rectangular window, one segment: the integral of the estimate is the record's variance."""
     est = welch(record, nperseg=record.signals["z"].size, window="boxcar")
     for a in ("z", "y"):
-        assert np.sum(est.auto[a]) * (est.freqs_hz[1] - est.freqs_hz[0]) == \
-            pytest.approx(np.var(record.signals[a]), rel=1e-9)
+        assert np.sum(est.auto[a]) * (est.freqs_hz[1] - est.freqs_hz[0]) == pytest.approx(
+            np.var(record.signals[a]), rel=1e-9
+        )
 
 
-@pytest.mark.parametrize("axis, lo, hi", [("z", 2.0, 3.2), ("y", 0.8, 1.4), ("z", 0.1, 20.0)],
-                         ids=["z-peak", "y-peak", "z-all"])
+@pytest.mark.parametrize(
+    "axis, lo, hi", [("z", 2.0, 3.2), ("y", 0.8, 1.4), ("z", 0.1, 20.0)], ids=["z-peak", "y-peak", "z-all"]
+)
 def test_welch_reproduces_the_target_within_its_statistical_tolerance(silsoe, record, axis, lo, hi):
     """Hann, 20 s segments (59 averages): a band of width B over T = 600 s is estimated to about
     1/sqrt(B T); three times that is the tolerance."""
@@ -92,8 +100,12 @@ def test_welch_reproduces_the_target_within_its_statistical_tolerance(silsoe, re
 def test_coherent_axes_reproduce_their_cross_spectrum():
     f = np.linspace(0.5, 5, 50)
     S = 1.0
-    p = PSD(f, {"z": np.full(50, S), "x": np.full(50, S)}, {"z": "(m/s^2)^2/Hz", "x": "(m/s^2)^2/Hz"},
-            cross={("z", "x"): np.full(50, 0.8 * np.exp(0.5j))})
+    p = PSD(
+        f,
+        {"z": np.full(50, S), "x": np.full(50, S)},
+        {"z": "(m/s^2)^2/Hz", "x": "(m/s^2)^2/Hz"},
+        cross={("z", "x"): np.full(50, 0.8 * np.exp(0.5j))},
+    )
     s = sine_series(p, f_min=0.5, f_max=5.0, df=0.005, seed=2)
     est = welch(s.sample(64.0, 400.0), nperseg=640)
     band = (est.freqs_hz > 1.0) & (est.freqs_hz < 4.5)
@@ -127,9 +139,9 @@ def _hand_narrow_box(lo, hi):
     """A box PSD (1 on lo-hi, hi / lo > 2^(1/3)): the band mean square peaks at f = hi / r with
     hi (1 - 1/r^2); it falls to half on the right where hi - f / r = half, on the left where the band
     straddles lo (f r - lo = half) when half <= lo (r^2 - 1), else inside it (f (r - 1/r) = half)."""
-    half = hi * (1 - R6 ** -2) / 2
+    half = hi * (1 - R6**-2) / 2
     f2 = R6 * (hi - half)
-    f1 = (lo + half) / R6 if half <= lo * (R6 ** 2 - 1) else half / (R6 - 1 / R6)
+    f1 = (lo + half) / R6 if half <= lo * (R6**2 - 1) else half / (R6 - 1 / R6)
     return (f2 - f1) / 2
 
 
@@ -145,8 +157,11 @@ SPACING_CASES = [
     ("box-1-4", [(1.0, 4.0, 1.0)], _hand_narrow_box(1.0, 4.0)),
     ("box-1-4-scaled", [(1.0, 4.0, 7.5)], _hand_narrow_box(1.0, 4.0)),
     ("short-box-6-7", [(6.0, 7.0, 1.0)], _hand_short_box(6.0, 7.0)),
-    ("two-boxes-narrowest-wins", [(2.0, 3.0, 1.0), (6.0, 7.0, 1.0)], min(_hand_narrow_box(2.0, 3.0),
-                                                                         _hand_short_box(6.0, 7.0))),
+    (
+        "two-boxes-narrowest-wins",
+        [(2.0, 3.0, 1.0), (6.0, 7.0, 1.0)],
+        min(_hand_narrow_box(2.0, 3.0), _hand_short_box(6.0, 7.0)),
+    ),
 ]
 
 
@@ -158,12 +173,12 @@ def test_rms_half_power_spacing_matches_a_hand_computation(boxes, expected):
 
 def test_hand_values_are_what_the_docstring_says():
     assert _hand_narrow_box(2.0, 3.0) == pytest.approx(0.4812, abs=1e-4)
-    assert _hand_short_box(6.0, 7.0) == pytest.approx(0.7526, abs=1e-4)       # (6.5 r - 6.5 / r) / 2
+    assert _hand_short_box(6.0, 7.0) == pytest.approx(0.7526, abs=1e-4)  # (6.5 r - 6.5 / r) / 2
 
 
 def test_rms_spectrum_is_the_band_integral():
     f = np.linspace(0.5, 10.0, 20001)
-    fc, a2 = rms_spectrum(f, 3.0 * np.ones_like(f))        # white: 3 (r - 1/r) fc
+    fc, a2 = rms_spectrum(f, 3.0 * np.ones_like(f))  # white: 3 (r - 1/r) fc
     assert_allclose(a2, 3.0 * (R6 - 1 / R6) * fc, rtol=1e-6)
 
 
@@ -178,8 +193,8 @@ def test_spacing_of_a_smooth_spectrum_does_not_depend_on_the_samples(n):
 
 BAD_SPACING = [
     ("no-peak-white", np.linspace(1, 10, 500), lambda f: np.ones_like(f), "no peak with both half-power points"),
-    ("no-peak-rising", np.linspace(1, 10, 500), lambda f: f ** 3, "no peak with both half-power points"),
-    ("peak-beyond-range", np.linspace(1, 10, 500), lambda f: np.exp(-(f - 11.0) ** 2), "no peak with both"),
+    ("no-peak-rising", np.linspace(1, 10, 500), lambda f: f**3, "no peak with both half-power points"),
+    ("peak-beyond-range", np.linspace(1, 10, 500), lambda f: np.exp(-((f - 11.0) ** 2)), "no peak with both"),
     ("negative-density", np.linspace(1, 10, 500), lambda f: np.sin(f), "finite and >= 0"),
     ("nan-density", np.linspace(1, 10, 500), lambda f: np.where(f > 5, np.nan, 1.0), "finite and >= 0"),
     ("decreasing-frequencies", np.linspace(10, 1, 500), lambda f: np.ones_like(f), "increasing"),
@@ -188,8 +203,9 @@ BAD_SPACING = [
 ]
 
 
-@pytest.mark.parametrize("f,density,expected", [(f, d, x) for _, f, d, x in BAD_SPACING],
-                         ids=[b[0] for b in BAD_SPACING])
+@pytest.mark.parametrize(
+    "f,density,expected", [(f, d, x) for _, f, d, x in BAD_SPACING], ids=[b[0] for b in BAD_SPACING]
+)
 def test_rms_half_power_spacing_refuses_what_has_no_spacing(f, density, expected):
     with pytest.raises(ExcitationError, match=expected):
         rms_half_power_spacing(f, density(f))

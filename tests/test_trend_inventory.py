@@ -25,6 +25,7 @@ def _toml(entries) -> str:
         if isinstance(v, list):
             return "[" + ", ".join(value(x) for x in v) + "]"
         return repr(v)
+
     return "\n".join("[[trends]]\n" + "\n".join(f"{k} = {value(v)}" for k, v in e.items()) + "\n" for e in entries)
 
 
@@ -65,15 +66,50 @@ HOSTILE = [
     ("same-row", [{**GOOD, "to": "a"}], "from and to name the same row"),
     ("noise-but-15pc", [{**GOOD, "stated": [10.0, 11.5], "status": "within reading noise"}], "+15.0 %"),
     ("firm-but-5pc", [{**GOOD, "stated": [10.0, 10.5]}], "within reading noise (below 10 %)"),
-    ("contradicted-no-quote", [{**GOOD, "status": "contradicted", "section": "5.4.2", "text_says": "down"}],
-     "missing: quote"),
-    ("contradicted-same-direction", [{**GOOD, "status": "contradicted", "section": "5.4.2", "text_says": "up",
-                                      "quote": "A stiffer seat gives a larger peak here."}],
-     "is the table's own direction"),
-    ("quote-fragment", [{**GOOD, "status": "contradicted", "section": "5.4.2", "text_says": "down",
-                         "quote": "softer torsional shaft provides"}], "quote must be one sentence"),
-    ("bad-section", [{**GOOD, "status": "contradicted", "section": "chapter five", "text_says": "down",
-                      "quote": "A stiffer seat gives a smaller peak here."}], "section must be a thesis section"),
+    (
+        "contradicted-no-quote",
+        [{**GOOD, "status": "contradicted", "section": "5.4.2", "text_says": "down"}],
+        "missing: quote",
+    ),
+    (
+        "contradicted-same-direction",
+        [
+            {
+                **GOOD,
+                "status": "contradicted",
+                "section": "5.4.2",
+                "text_says": "up",
+                "quote": "A stiffer seat gives a larger peak here.",
+            }
+        ],
+        "is the table's own direction",
+    ),
+    (
+        "quote-fragment",
+        [
+            {
+                **GOOD,
+                "status": "contradicted",
+                "section": "5.4.2",
+                "text_says": "down",
+                "quote": "softer torsional shaft provides",
+            }
+        ],
+        "quote must be one sentence",
+    ),
+    (
+        "bad-section",
+        [
+            {
+                **GOOD,
+                "status": "contradicted",
+                "section": "chapter five",
+                "text_says": "down",
+                "quote": "A stiffer seat gives a smaller peak here.",
+            }
+        ],
+        "section must be a thesis section",
+    ),
     ("quote-on-firm", [{**GOOD, "quote": "A stiffer seat gives a larger peak here."}], "only a contradicted trend"),
     ("duplicate", [GOOD, GOOD], "a -> b is also trend 1"),
     ("not-a-table", None, "needs [[trends]] entries"),
@@ -109,8 +145,11 @@ MUTATIONS = [
     ("dropped-entry", lambda es: es[1:], "is not in the inventory"),
     ("wrong-value", lambda es: [{**es[0], "stated": [48.0, 24.0]}] + es[1:], "the inventory gives Table 5.1, 48"),
     ("wrong-table", lambda es: [{**es[0], "table": "5.2"}] + es[1:], "the inventory gives Table 5.2"),
-    ("invented-pair", lambda es: es + [{**GOOD, "from": "Kc = 10 kN/m", "to": "Kz = 7 kN/m", "stated": [49.0, 24.1]}],
-     "no such pair of successive rows"),
+    (
+        "invented-pair",
+        lambda es: es + [{**GOOD, "from": "Kc = 10 kN/m", "to": "Kz = 7 kN/m", "stated": [49.0, 24.1]}],
+        "no such pair of successive rows",
+    ),
 ]
 
 
@@ -133,10 +172,23 @@ def _synthetic(seed: int) -> I.StudyComparison:
     """The thesis' table rows with seeded random predictions."""
     rng = np.random.default_rng(seed)
     data = I.study_data("table5.1") + I.study_data("table5.2") + I.study_data("table5.3")
-    rows = [{"label": d.label, "model": d.model, "axis": d.axis, "kind": d.kind, "relation": d.relation,
-             "parameter": d.parameter, "stated": d.value, "predicted": float(p), "ratio": float(p / d.value),
-             "holdout": False, "satisfied": None, "converged": True}
-            for d, p in zip(data, rng.lognormal(0.0, 1.0, len(data)))]
+    rows = [
+        {
+            "label": d.label,
+            "model": d.model,
+            "axis": d.axis,
+            "kind": d.kind,
+            "relation": d.relation,
+            "parameter": d.parameter,
+            "stated": d.value,
+            "predicted": float(p),
+            "ratio": float(p / d.value),
+            "holdout": False,
+            "satisfied": None,
+            "converged": True,
+        }
+        for d, p in zip(data, rng.lognormal(0.0, 1.0, len(data)))
+    ]
     return I.StudyComparison(rows)
 
 
@@ -150,7 +202,7 @@ def test_firm_score_equals_an_independent_count(seed):
     d = comp.as_dict()
     assert d["firm_trends"] == 59 and d["firm_trends_agreeing"] == agree
     for key in ("rows", "trends", "trend_agreement", "fit_error", "holdout_error", "bounds_satisfied"):
-        assert key in d                              # the old keys stay
+        assert key in d  # the old keys stay
 
 
 def test_all_agreeing_predictions_score_one():
@@ -169,9 +221,17 @@ def test_a_users_study_with_other_values_is_not_scored_as_the_thesis():
     assert c.trend_counts()["unlisted"]["trends"] == 71
 
 
-@pytest.mark.parametrize("a,b,expected", [(1.0, 1.0 + 1e-9, "flat"), (1.0, 1.0 - 1e-9, "flat"), (2.0, 2.1, "up"),
-                                          (2.0, 1.9, "down"), (1.0, 1.0 + 1e-5, "up")],
-                         ids=["tie-up", "tie-down", "up", "down", "small-but-real"])
+@pytest.mark.parametrize(
+    "a,b,expected",
+    [
+        (1.0, 1.0 + 1e-9, "flat"),
+        (1.0, 1.0 - 1e-9, "flat"),
+        (2.0, 2.1, "up"),
+        (2.0, 1.9, "down"),
+        (1.0, 1.0 + 1e-5, "up"),
+    ],
+    ids=["tie-up", "tie-down", "up", "down", "small-but-real"],
+)
 def test_predicted_ties_are_flat(a, b, expected):
     assert T.direction(a, b, T.FLAT) == expected
 
@@ -184,8 +244,11 @@ def test_a_flat_prediction_agrees_with_no_trend():
 
 
 # ---------------------------------------------------------------- firm trends as fit residuals
-@pytest.mark.parametrize("held,expected", [((), 14), (("Kz = 8.5 kN/m",), 13), (("Kc = 30 kN/m", "Fy = 40 N"), 12)],
-                         ids=["none-held", "middle-row-held", "two-rows-held"])
+@pytest.mark.parametrize(
+    "held,expected",
+    [((), 14), (("Kz = 8.5 kN/m",), 13), (("Kc = 30 kN/m", "Fy = 40 N"), 12)],
+    ids=["none-held", "middle-row-held", "two-rows-held"],
+)
 def test_firm_pairs_of_the_fitted_rows(held, expected):
     data = [d for d in I.study_data("table5.1") if d.label not in held]
     pairs = I._firm_pairs(data)

@@ -25,8 +25,10 @@ import symride
 OUT = Path(__file__).resolve().parents[1] / "docs" / "api.md"
 #: module groups in pipeline order: (title, module prefixes)
 GROUPS = (
-    ("Models: loading, building, the symbolic layer", ("symride.registry", "symride.model", "symride.modelfile",
-                                                       "symride.symbolic", "symride.codegen")),
+    (
+        "Models: loading, building, the symbolic layer",
+        ("symride.registry", "symride.model", "symride.modelfile", "symride.symbolic", "symride.codegen"),
+    ),
     ("Numeric model and linear analysis", ("symride.numeric", "symride.analysis")),
     ("Excitations", ("symride.excitation",)),
     ("Nonlinear analysis", ("symride.nonlinear", "symride.harmonic")),
@@ -56,12 +58,19 @@ def _signature(name: str, obj) -> str:
 def _doc(obj) -> str:
     if inspect.isclass(obj) or inspect.isfunction(obj) or inspect.ismodule(obj):
         return inspect.getdoc(obj) or ""
-    return ""                                  # data (tables of names): their type and content say it
+    return ""  # data (tables of names): their type and content say it
 
 
 def _entry(name: str, obj) -> str:
-    kind = "module" if inspect.ismodule(obj) else "class" if inspect.isclass(obj) else \
-        "function" if callable(obj) else type(obj).__name__
+    kind = (
+        "module"
+        if inspect.ismodule(obj)
+        else "class"
+        if inspect.isclass(obj)
+        else "function"
+        if callable(obj)
+        else type(obj).__name__
+    )
     lines = [f"### `{name}`", "", f"*{kind}*, `{_module_of(obj)}`", ""]
     if kind in ("class", "function"):
         lines += ["```text", _signature(name, obj), "```", ""]
@@ -95,15 +104,24 @@ def render() -> str:
     """The text of docs/api.md."""
     names = [n for n in symride.__all__ if not n.startswith("_")]
     objects = {n: getattr(symride, n) for n in names}
-    out = ["# Python API reference", "",
-           "Generated from the docstrings by `tools/api_reference.py` (do not edit by hand; the test suite",
-           "checks it is current).  Everything here is importable from `symride` directly",
-           "(`symride.load`, `symride.assess_ride`, ...); heavy modules are imported on first use.", "",
-           f"symride {symride.__version__}: {len(names)} names.", ""]
+    out = [
+        "# Python API reference",
+        "",
+        "Generated from the docstrings by `tools/api_reference.py` (do not edit by hand; the test suite",
+        "checks it is current).  Everything here is importable from `symride` directly",
+        "(`symride.load`, `symride.assess_ride`, ...); heavy modules are imported on first use.",
+        "",
+        f"symride {symride.__version__}: {len(names)} names.",
+        "",
+    ]
     placed = set()
     for title, prefixes in GROUPS:
-        members = [n for n in names if n not in placed and any(
-            _module_of(objects[n]) == p or _module_of(objects[n]).startswith(p + ".") for p in prefixes)]
+        members = [
+            n
+            for n in names
+            if n not in placed
+            and any(_module_of(objects[n]) == p or _module_of(objects[n]).startswith(p + ".") for p in prefixes)
+        ]
         if not members:
             continue
         out += [f"## {title}", ""]

@@ -52,7 +52,7 @@ def _package_root(argv: list[str]) -> Path:
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(_package_root(sys.argv[1:])))    # that package, not an installed one
+    sys.path.insert(0, str(_package_root(sys.argv[1:])))  # that package, not an installed one
 
 import numpy as np  # noqa: E402
 
@@ -67,12 +67,47 @@ from symride.nonlinear.simulate import DormandPrince, Simulator  # noqa: E402
 #: not run: it reaches no signature these do not (with it the build made the same 16 entries, in 4 min of
 #: CPU instead of 30 s), and .ci/run checks that the report compiles no package kernel in a fresh cache
 WORKLOAD = [
-    *(["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "0.5:8:5", "--amplitude", "2",
-       "--method", method] for method in ("eqlin", "simulate")),
-    *(["harmonic", "seat_onoff", "--input", "z0", "--output", "z1", "--freqs", "1:4:3", "--amplitude", "2",
-       "--method", "simulate", "--control", law] for law in ("passive", "skyhook", "scheme1", "scheme2")),
-    *(["ride", model, "--excitation", "iso_tractor_class2", "--method", method, "--duration", "20"]
-      for model in ("seat_bounce", "seat_onoff") for method in ("eqlin", "simulate")),
+    *(
+        [
+            "harmonic",
+            "seat_bounce",
+            "--input",
+            "z0",
+            "--output",
+            "z1",
+            "--freqs",
+            "0.5:8:5",
+            "--amplitude",
+            "2",
+            "--method",
+            method,
+        ]
+        for method in ("eqlin", "simulate")
+    ),
+    *(
+        [
+            "harmonic",
+            "seat_onoff",
+            "--input",
+            "z0",
+            "--output",
+            "z1",
+            "--freqs",
+            "1:4:3",
+            "--amplitude",
+            "2",
+            "--method",
+            "simulate",
+            "--control",
+            law,
+        ]
+        for law in ("passive", "skyhook", "scheme1", "scheme2")
+    ),
+    *(
+        ["ride", model, "--excitation", "iso_tractor_class2", "--method", method, "--duration", "20"]
+        for model in ("seat_bounce", "seat_onoff")
+        for method in ("eqlin", "simulate")
+    ),
 ]
 
 
@@ -80,8 +115,9 @@ def _api_workload() -> None:
     """The integrators the command line does not choose: Dormand-Prince on one sine and on a sine series."""
     sim = Simulator(symride.load("seat_bounce").numeric("optimal"))
     t = np.linspace(0.0, 2.0, 201)
-    series = sine_series(symride.get_excitation("silsoe_approx"), f_min=0.1, f_max=10.0, n_sines=200, seed=1,
-                         axes=["z"])
+    series = sine_series(
+        symride.get_excitation("silsoe_approx"), f_min=0.1, f_max=10.0, n_sines=200, seed=1, axes=["z"]
+    )
     w_many = 2 * math.pi * series.freqs_hz
     ca_many = np.sum(series.amplitudes[:, 0, :] * np.exp(1j * series.phases[:, 0, :]), axis=1)[:, None]
     for w, ca in ((np.array([2 * math.pi * 2.0]), np.array([[2.0 + 0j]])), (w_many, ca_many)):
@@ -111,21 +147,35 @@ def build(target: Path, package: Path = ROOT, workload: list[list[str]] | None =
     try:
         # the CPU level without this machine's features, and no Intel SVML (a machine without icc_rt could not
         # resolve its vector functions)
-        env = dict(os.environ, NUMBA_CPU_NAME=_jit.SHIPPED_CPU, NUMBA_CPU_FEATURES="", NUMBA_DISABLE_INTEL_SVML="1",
-                   PYTHONPATH=os.pathsep.join([str(package), *filter(None, [os.environ.get("PYTHONPATH")])]))
+        env = dict(
+            os.environ,
+            NUMBA_CPU_NAME=_jit.SHIPPED_CPU,
+            NUMBA_CPU_FEATURES="",
+            NUMBA_DISABLE_INTEL_SVML="1",
+            PYTHONPATH=os.pathsep.join([str(package), *filter(None, [os.environ.get("PYTHONPATH")])]),
+        )
         env[_jit._BUILD_ENV] = str(staging)
         env.pop("NUMBA_CACHE_DIR", None)
         env.pop(_jit._SHIPPED_ENV, None)
         with tempfile.TemporaryDirectory() as work:
             jobs = Path(work) / "workload.json"
             jobs.write_text(json.dumps({"workload": WORKLOAD if workload is None else workload, "api": api}))
-            env["XDG_CACHE_HOME"] = str(Path(work) / "cache")     # the build's own report cache, thrown away
-            subprocess.run([sys.executable, __file__, "--package", str(package), "--workload", str(jobs)],
-                           env=env, cwd=work, check=True)
+            env["XDG_CACHE_HOME"] = str(Path(work) / "cache")  # the build's own report cache, thrown away
+            subprocess.run(
+                [sys.executable, __file__, "--package", str(package), "--workload", str(jobs)],
+                env=env,
+                cwd=work,
+                check=True,
+            )
         kernels = sorted(str(p.relative_to(staging)) for p in staging.rglob("*.nbi"))
-        record = {**_jit.environment(), "cpu": _jit.SHIPPED_CPU, "cpu_features": sorted(_jit.SHIPPED_FEATURES),
-                  "sources": _jit.kernel_source_stamp(), "indexes": kernels,
-                  "entries": len(list(staging.rglob("*.nbc")))}
+        record = {
+            **_jit.environment(),
+            "cpu": _jit.SHIPPED_CPU,
+            "cpu_features": sorted(_jit.SHIPPED_FEATURES),
+            "sources": _jit.kernel_source_stamp(),
+            "indexes": kernels,
+            "entries": len(list(staging.rglob("*.nbc"))),
+        }
         (staging / _jit.SHIPPED_MANIFEST).write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
         old = None
         if target.exists():
@@ -141,12 +191,23 @@ def build(target: Path, package: Path = ROOT, workload: list[list[str]] | None =
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--package", metavar="DIR", type=Path, default=ROOT,
-                        help="the folder holding the symride package to build from (default: the source tree)")
-    parser.add_argument("--out", metavar="DIR", type=Path, default=None,
-                        help="where the kernels go (default: symride/_kernelcache in --package)")
-    parser.add_argument("--check", action="store_true",
-                        help="exit 1, saying why, when the kernels in --out would not be used here")
+    parser.add_argument(
+        "--package",
+        metavar="DIR",
+        type=Path,
+        default=ROOT,
+        help="the folder holding the symride package to build from (default: the source tree)",
+    )
+    parser.add_argument(
+        "--out",
+        metavar="DIR",
+        type=Path,
+        default=None,
+        help="where the kernels go (default: symride/_kernelcache in --package)",
+    )
+    parser.add_argument(
+        "--check", action="store_true", help="exit 1, saying why, when the kernels in --out would not be used here"
+    )
     parser.add_argument("--workload", metavar="FILE", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.workload:
@@ -161,8 +222,10 @@ def main(argv: list[str] | None = None) -> int:
         return 1 if why else 0
     record = build(out, args.package.resolve())
     size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
-    print(f"{record['entries']} compiled kernels ({size / 1e6:.1f} MB) for numba {record['numba']}, Python "
-          f"{record['python']}, {record['platform']} ({record['cpu']}) in {out}")
+    print(
+        f"{record['entries']} compiled kernels ({size / 1e6:.1f} MB) for numba {record['numba']}, Python "
+        f"{record['python']}, {record['platform']} ({record['cpu']}) in {out}"
+    )
     return 0
 
 

@@ -36,11 +36,11 @@ exclude_patterns = ["_build"]
 html_theme = "alabaster"
 html_static_path: list[str] = []
 autodoc_member_order = "bysource"
-autodoc_typehints = "none"            # the signature line shows them as written; numpydoc has the types
-numpydoc_show_class_members = False   # members are documented by autodoc's :members:, not summary tables
+autodoc_typehints = "none"  # the signature line shows them as written; numpydoc has the types
+numpydoc_show_class_members = False  # members are documented by autodoc's :members:, not summary tables
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
-suppress_warnings = ["ref.python"]    # `symride.X` and its defining module's name both resolve: not ambiguous
+suppress_warnings = ["ref.python"]  # `symride.X` and its defining module's name both resolve: not ambiguous
 
 
 def _directive(name: str, obj) -> list[str]:
@@ -58,12 +58,20 @@ def write_reference() -> str:
     """The text of ``reference.rst``: every public name of ``symride.__all__`` in docs/api.md's groups."""
     names = [n for n in symride.__all__ if not n.startswith("_")]
     objects = {n: getattr(symride, n) for n in names}
-    out = ["Reference", "=========", "",
-           f"symride {symride.__version__}: {len(names)} names, each importable from ``symride`` directly.", ""]
+    out = [
+        "Reference",
+        "=========",
+        "",
+        f"symride {symride.__version__}: {len(names)} names, each importable from ``symride`` directly.",
+        "",
+    ]
     placed: set[str] = set()
     for title, prefixes in (*api_reference.GROUPS, ("Other", ("",))):
-        members = [n for n in names if n not in placed and any(
-            api_reference._module_of(objects[n]).startswith(p) for p in prefixes)]
+        members = [
+            n
+            for n in names
+            if n not in placed and any(api_reference._module_of(objects[n]).startswith(p) for p in prefixes)
+        ]
         if not members:
             continue
         out += [title, "-" * len(title), ""]

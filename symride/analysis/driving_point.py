@@ -87,8 +87,9 @@ class DrivingPointResponse:
         return plotting.plot_driving_point(self, ax=ax, band=band)
 
 
-def sdof_apparent_mass(freqs_hz: Sequence[float], f0: float, damping_ratio: float,
-                       fixed_fraction: float = 0.0) -> np.ndarray:
+def sdof_apparent_mass(
+    freqs_hz: Sequence[float], f0: float, damping_ratio: float, fixed_fraction: float = 0.0
+) -> np.ndarray:
     """Normalized apparent mass of a mass on a spring and damper plus a mass fixed to the base (complex).
 
     ``a + (1 - a) (1 + 2 i z r) / (1 - r^2 + 2 i z r)`` with ``r = f / f0``, ``z`` the damping ratio and
@@ -115,8 +116,10 @@ def sdof_apparent_mass(freqs_hz: Sequence[float], f0: float, damping_ratio: floa
     """
     f = np.asarray(freqs_hz, dtype=float)
     if not (f0 > 0 and damping_ratio >= 0 and 0 <= fixed_fraction < 1) or np.any(~np.isfinite(f)) or np.any(f < 0):
-        raise DrivingPointError(f"need f0 > 0, damping ratio >= 0, 0 <= fixed fraction < 1 and frequencies >= 0; "
-                                f"got f0={f0}, damping ratio={damping_ratio}, fixed fraction={fixed_fraction}")
+        raise DrivingPointError(
+            f"need f0 > 0, damping ratio >= 0, 0 <= fixed fraction < 1 and frequencies >= 0; "
+            f"got f0={f0}, damping ratio={damping_ratio}, fixed fraction={fixed_fraction}"
+        )
     r = f / f0
     two_zr = 2j * damping_ratio * r
     return fixed_fraction + (1 - fixed_fraction) * (1 + two_zr) / (1 - r * r + two_zr)
@@ -169,26 +172,30 @@ def driving_point(num, input: str, freqs_hz: Sequence[float]) -> DrivingPointRes
     j = num.inputs.index(input)
     sym = num.symbolic
     symbol = sym.inputs[j].symbol
-    moving = [b.name for b in sym.bodies
-              if any(symbol in x.free_symbols for _, x in b.kinematic_terms())]
+    moving = [b.name for b in sym.bodies if any(symbol in x.free_symbols for _, x in b.kinematic_terms())]
     if moving:
-        raise DrivingPointError(f"body {', '.join(moving)} of {num.name!r} moves with {input} itself (prescribed "
-                                "motion): its inertia acts on the base directly, which the driving point through "
-                                "the links leaves out")
+        raise DrivingPointError(
+            f"body {', '.join(moving)} of {num.name!r} moves with {input} itself (prescribed "
+            "motion): its inertia acts on the base directly, which the driving point through "
+            "the links leaves out"
+        )
     attached = [i for i in range(len(sym.links)) if num.G0[i, j] != 0]
-    nonlinear = sorted({f"{l.link}.{l.kind}" for l in num.nonlinear_laws
-                        if l.link in {sym.links[i].name for i in attached}})
+    nonlinear = sorted(
+        {f"{l.link}.{l.kind}" for l in num.nonlinear_laws if l.link in {sym.links[i].name for i in attached}}
+    )
     if nonlinear:
-        raise DrivingPointError(f"nonlinear law(s) {', '.join(nonlinear)} on the links at {input}: the driving "
-                                "point needs linear links there (take a linearized variant of the model)")
+        raise DrivingPointError(
+            f"nonlinear law(s) {', '.join(nonlinear)} on the links at {input}: the driving "
+            "point needs linear links there (take a linearized variant of the model)"
+        )
     w = 2 * np.pi * f
-    H = num.frequency_response(f)[:, :, j]                         # (n, dof): q per unit X0
+    H = num.frequency_response(f)[:, :, j]  # (n, dof): q per unit X0
     F = np.zeros(f.size, dtype=complex)
     for i in attached:
         k, c = _link_coefficients(num, sym.links[i].name)
-        d = H @ num.G[i] - num.G0[i, j]                              # deflection per unit X0
+        d = H @ num.G[i] - num.G0[i, j]  # deflection per unit X0
         F -= num.G0[i, j] * (k + 1j * w * c) * d
-    am = F / (-(w ** 2))
+    am = F / (-(w**2))
     # the static limit exactly (not by a tiny frequency, where 1 - H cancels): at rest the system follows
     # the input rigidly, q = K^-1 Kf X0, and carries the mass of that motion, h^T M h
     follow = np.linalg.lstsq(num.K, num.Kf[:, j], rcond=None)[0]

@@ -20,7 +20,15 @@ from .. import plotting
 from .._blas import single_thread
 from .statespace import state_matrices
 
-__all__ = ["ModalBasis", "modal_basis", "receptance", "apply_outputs", "scale_to", "FrequencyResponse", "QUANTITY_ORDER"]
+__all__ = [
+    "ModalBasis",
+    "modal_basis",
+    "receptance",
+    "apply_outputs",
+    "scale_to",
+    "FrequencyResponse",
+    "QUANTITY_ORDER",
+]
 
 #: quantity -> time-derivative order
 QUANTITY_ORDER = {"displacement": 0, "velocity": 1, "acceleration": 2}
@@ -36,7 +44,8 @@ def _direct(M, C, K, Cf, Kf, w) -> np.ndarray:
         bad = w[~np.isfinite(cond) | (cond > 1e15)] / (2 * np.pi)
         raise np.linalg.LinAlgError(
             f"dynamic stiffness is singular at {', '.join(f'{f:.6g} Hz' for f in bad)} "
-            "(an undamped resonance): add damping or move the frequency") from None
+            "(an undamped resonance): add damping or move the frequency"
+        ) from None
 
 
 #: the modal path is used when the eigenvector matrix is at most this ill-conditioned
@@ -55,7 +64,7 @@ def _decompose(M, C, K, Cf, Kf):
     A, B, _, _ = state_matrices(M, C, K, Cf, Kf)
     lam, V = np.linalg.eig(A)
     if not np.all(np.isfinite(lam)) or np.count_nonzero(lam.imag > 0) != np.count_nonzero(lam.imag < 0):
-        return None     # (a real matrix has conjugate pairs; ModalBasis sums each pair as one real term)
+        return None  # (a real matrix has conjugate pairs; ModalBasis sums each pair as one real term)
     try:
         Vinv = np.linalg.inv(V)
     except np.linalg.LinAlgError:
@@ -63,7 +72,7 @@ def _decompose(M, C, K, Cf, Kf):
     if np.linalg.norm(V) * np.linalg.norm(Vinv) > MODAL_MAX_CONDITION:
         return None
     n, m = Kf.shape
-    W = Vinv @ B                                         # (2n, m) modal input participation
+    W = Vinv @ B  # (2n, m) modal input participation
     return lam, (V[:n, :, None] * W[None, :, :]).transpose(1, 0, 2).reshape(2 * n, n * m)
 
 
@@ -138,17 +147,17 @@ class ModalBasis:
 
     n: int
     m: int
-    eigenvalues: np.ndarray    # (2n,) complex
-    P: np.ndarray              # (2n, n m) complex residues
-    checked: tuple             # (w_low, w_high), rad/s: the range the checks span
+    eigenvalues: np.ndarray  # (2n,) complex
+    P: np.ndarray  # (2n, n m) complex residues
+    checked: tuple  # (w_low, w_high), rad/s: the range the checks span
     #: the resolvent is finite at every frequency >= 0 (no eigenvalue on or next to the imaginary axis)
     finite: bool = field(init=False)
-    _s: np.ndarray = field(init=False, repr=False)     # (K,) |l|^2 of the pairs
-    _r: np.ndarray = field(init=False, repr=False)     # (K,) -2 Re l of the pairs
-    _sr1: np.ndarray = field(init=False, repr=False)   # (K, 3) rows [s, r, 1]: d = s + r (i w) + (-w^2)
+    _s: np.ndarray = field(init=False, repr=False)  # (K,) |l|^2 of the pairs
+    _r: np.ndarray = field(init=False, repr=False)  # (K,) -2 Re l of the pairs
+    _sr1: np.ndarray = field(init=False, repr=False)  # (K, 3) rows [s, r, 1]: d = s + r (i w) + (-w^2)
     _real: np.ndarray = field(init=False, repr=False)  # (R,) real eigenvalues
-    _Q: np.ndarray = field(init=False, repr=False)     # (n, m, 2K + R) real coefficients [A, B, P_real]
-    _Q_blocks: tuple | None = field(init=False, repr=False)   # _blocks of _Q, or None (dense)
+    _Q: np.ndarray = field(init=False, repr=False)  # (n, m, 2K + R) real coefficients [A, B, P_real]
+    _Q_blocks: tuple | None = field(init=False, repr=False)  # _blocks of _Q, or None (dense)
 
     def __post_init__(self):
         lam = np.asarray(self.eigenvalues)
@@ -165,8 +174,11 @@ class ModalBasis:
         # min over w of |d|^2 = (s - w^2)^2 + r^2 w^2: 4 Re^2 Im^2 when s >= 2 Re^2, else s^2
         re, im = lu.real, lu.imag
         bound = np.where(self._s >= 2 * re**2, 4 * re**2 * im**2, self._s**2)
-        set_(self, "finite", bool(np.all(bound > _FINITE_FLOOR) and np.all(self._real**2 > _FINITE_FLOOR)
-                                  and np.all(np.isfinite(Q))))
+        set_(
+            self,
+            "finite",
+            bool(np.all(bound > _FINITE_FLOOR) and np.all(self._real**2 > _FINITE_FLOOR) and np.all(np.isfinite(Q))),
+        )
 
     def _resolvents(self, w: np.ndarray) -> np.ndarray:
         """``(2K + R, n_freq)`` complex: ``i w g``, ``g`` of the pairs, ``1/(i w - l)`` of the real eigenvalues.
@@ -181,18 +193,18 @@ class ModalBasis:
         """
         K, nf = self._s.size, w.size
         X = np.empty((2 * K + self._real.size, nf), dtype=complex)
-        powers = np.zeros((3, nf), dtype=complex)                 # 1, i w, -w^2
+        powers = np.zeros((3, nf), dtype=complex)  # 1, i w, -w^2
         powers[0] = 1.0
         powers[1].imag = w
         powers[2] = -w * w
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             if K:
-                g = X[K:2 * K]
+                g = X[K : 2 * K]
                 np.matmul(self._sr1, powers.view(float), out=g.view(float))
                 np.reciprocal(g, out=g)
                 np.multiply(g, powers[1], out=X[:K])
             if self._real.size:
-                np.reciprocal(powers[1][None, :] - self._real[:, None], out=X[2 * K:])
+                np.reciprocal(powers[1][None, :] - self._real[:, None], out=X[2 * K :])
         return X
 
     def response(self, w: np.ndarray, rows_q=None, rows_q0=None) -> np.ndarray:
@@ -209,14 +221,14 @@ class ModalBasis:
             Q, blocks = self._Q, self._Q_blocks
         else:
             rows_q = np.atleast_2d(np.asarray(rows_q, dtype=float))
-            Q = rows_q @ self._Q.reshape(self.n, -1)            # (tensordot costs 10 us more per call)
-            blocks = None      # finding the blocks of chosen outputs (~80 us) costs what it would save
+            Q = rows_q @ self._Q.reshape(self.n, -1)  # (tensordot costs 10 us more per call)
+            blocks = None  # finding the blocks of chosen outputs (~80 us) costs what it would save
         n_out = Q.shape[0]
-        X = self._resolvents(w).view(float)                       # (2K + R, 2 n_freq), re/im interleaved
+        X = self._resolvents(w).view(float)  # (2K + R, 2 n_freq), re/im interleaved
         with single_thread():
             if blocks is None:
-                Y = Q.reshape(n_out * self.m, -1) @ X              # rows: (output, input); re/im interleaved
-            else:                                                 # the structural zeros skipped
+                Y = Q.reshape(n_out * self.m, -1) @ X  # rows: (output, input); re/im interleaved
+            else:  # the structural zeros skipped
                 zero_rows, parts = blocks
                 Y = np.empty((n_out * self.m, X.shape[1]))
                 Y[zero_rows] = 0.0
@@ -279,12 +291,13 @@ def modal_basis(M, C, K, Cf, Kf) -> ModalBasis | None:
         return None
     lam, P = parts
     n, m = Kf.shape
-    wn = np.unique(np.abs(lam[(np.abs(lam) > 0) & (lam.imag >= 0)]))   # one per pair: never a pair's own
+    wn = np.unique(np.abs(lam[(np.abs(lam) > 0) & (lam.imag >= 0)]))  # one per pair: never a pair's own
     # midpoint, which is its resonance when it is undamped
     if wn.size == 0:
         wn = np.array([1.0])
-    wc = np.unique(np.concatenate([[wn[0] / 10, 1.01 * wn[0], 0.99 * wn[-1], 10 * wn[-1]],
-                                   np.sqrt(wn[:-1] * wn[1:])[:8]]))
+    wc = np.unique(
+        np.concatenate([[wn[0] / 10, 1.01 * wn[0], 0.99 * wn[-1], 10 * wn[-1]], np.sqrt(wn[:-1] * wn[1:])[:8]])
+    )
     basis = ModalBasis(n, m, lam, P, (float(wc[0]), float(wc[-1])))
     return basis if basis.agrees(M, C, K, Cf, Kf, wc) else None
 
@@ -342,8 +355,14 @@ def _receptance(M, C, K, Cf, Kf, w, method):
         # spot checks: both ends of the grid (the quasi-static end is where modal
         # terms cancel most) and the frequencies nearest the lowest and highest mode
         wn = np.abs(out[1])
-        idx = np.unique([int(np.argmin(w)), int(np.argmax(w)),
-                         int(np.abs(w - wn.min()).argmin()), int(np.abs(w - wn.max()).argmin())])
+        idx = np.unique(
+            [
+                int(np.argmin(w)),
+                int(np.argmax(w)),
+                int(np.abs(w - wn.min()).argmin()),
+                int(np.abs(w - wn.max()).argmin()),
+            ]
+        )
         check = _direct(M, C, K, Cf, Kf, w[idx])
         scale = np.maximum(np.abs(check).max(axis=(1, 2), keepdims=True), 1e-300)
         if not np.all(np.isfinite(H[idx])) or np.max(np.abs(H[idx] - check) / scale) > MODAL_CHECK_RTOL:
@@ -459,7 +478,8 @@ class FrequencyResponse:
         >>> round(coarse.value, 6) == round(fine.value, 6), round(coarse.value, 4), coarse.sampled < coarse.value
         (True, 23.7562, True)
         """
-        from . import peaks as _peaks           # scipy.optimize: when a peak is asked for, not at start-up
+        from . import peaks as _peaks  # scipy.optimize: when a peak is asked for, not at start-up
+
         t = self.transmissibility(output, input)
         f = np.asarray(self.freqs_hz, dtype=float)
         lo, hi = (float(f.min()), float(f.max())) if band is None else (float(band[0]), float(band[1]))
@@ -471,10 +491,14 @@ class FrequencyResponse:
         num, j = self.source, self._index(self.inputs, input, "input")
         start = max(lo, float(f[positive].min()))
 
-        peak = num.response_maximum(lambda g: np.abs(num.frequency_response(g, [output])[:, 0, j]), (start, hi),
-                                    grid=f[positive], values=t[positive])
+        peak = num.response_maximum(
+            lambda g: np.abs(num.frequency_response(g, [output])[:, 0, j]),
+            (start, hi),
+            grid=f[positive],
+            values=t[positive],
+        )
         at_zero = (f == 0) & (lo <= 0)
-        if np.any(at_zero) and float(np.max(t[at_zero])) > peak.value:     # the static response is the largest
+        if np.any(at_zero) and float(np.max(t[at_zero])) > peak.value:  # the static response is the largest
             return replace(peak, value=float(np.max(t[at_zero])), frequency=0.0, dominant_mode=None)
         return peak
 

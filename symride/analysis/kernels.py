@@ -10,6 +10,7 @@ on disk (``cache=True``), so only the first run on a machine compiles.
 from __future__ import annotations
 
 import numpy as np
+
 from .._jit import njit
 
 __all__ = ["hermitian_sandwich", "sandwich_diagonal"]
@@ -74,7 +75,7 @@ def _sandwich_diag(H, S):  # pragma: no cover - compiled
             acc = 0.0
             for j in range(ni):
                 hb = H[f, a, j]
-                acc += T[j].real * hb.real + T[j].imag * hb.imag      # Re(T conj(h))
+                acc += T[j].real * hb.real + T[j].imag * hb.imag  # Re(T conj(h))
             out[f, a] = acc
     return out
 

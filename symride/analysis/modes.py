@@ -30,7 +30,7 @@ import numpy as np
 from .. import plotting
 from .statespace import state_matrices
 
-la = lazy_loader.load("scipy.linalg", suppress_warning=True)   # imported on first use (start-up time)
+la = lazy_loader.load("scipy.linalg", suppress_warning=True)  # imported on first use (start-up time)
 
 __all__ = ["Mode", "ModalResult", "compute_modes"]
 
@@ -75,8 +75,12 @@ class Mode:
     def as_dict(self) -> dict:
         """JSON-ready fields (the CLI's ``modes`` entries)."""
         zeta = None if math.isnan(self.damping_ratio) else float(self.damping_ratio)
-        return {"frequency_hz": float(self.frequency_hz), "damping_ratio": zeta,
-                "coordinate": self.coordinate, "kind": self.kind}
+        return {
+            "frequency_hz": float(self.frequency_hz),
+            "damping_ratio": zeta,
+            "coordinate": self.coordinate,
+            "kind": self.kind,
+        }
 
 
 class ModalResult(Sequence):
@@ -130,7 +134,9 @@ def _make_mode(lams, shape, M, names, kind, wn, zeta) -> Mode:
     k = int(np.argmax(frac))
     scaled = shape / shape[k] if abs(shape[k]) > 0 else shape
     # "+ 0.0" turns the -0.0 of an undamped root into 0.0
-    return Mode(float(wn / (2 * math.pi)), float(zeta) + 0.0, scaled, names[k], frac, tuple(complex(l) for l in lams), kind)
+    return Mode(
+        float(wn / (2 * math.pi)), float(zeta) + 0.0, scaled, names[k], frac, tuple(complex(l) for l in lams), kind
+    )
 
 
 #: complex pairs with |damping ratio| at most this are "undamped" (rounding of an exact zero)
@@ -196,8 +202,9 @@ def _eigen(M, C, K):
     A, *_ = state_matrices(M, C / s, K / s**2, np.zeros((n, 0)), np.zeros((n, 0)))
     mu, vec = np.linalg.eig(A)
     if not np.all(np.isfinite(mu)):
-        raise np.linalg.LinAlgError("the eigenvalues of the state matrix are not finite: the parameter values "
-                                    "span too many orders of magnitude")
+        raise np.linalg.LinAlgError(
+            "the eigenvalues of the state matrix are not finite: the parameter values span too many orders of magnitude"
+        )
     lam, shapes = (s * mu).astype(complex), vec[:n, :].astype(complex)
     for r in rates[1:]:
         untrusted = np.flatnonzero(np.abs(lam) <= TRUSTED_FRACTION * s)
@@ -207,7 +214,7 @@ def _eigen(M, C, K):
         finite = np.isfinite(lam2)
         if np.count_nonzero(finite) < untrusted.size:
             break
-        order = np.argsort(np.where(finite, np.abs(lam2), np.inf))[:untrusted.size]
+        order = np.argsort(np.where(finite, np.abs(lam2), np.inf))[: untrusted.size]
         lam[untrusted], shapes[:, untrusted] = lam2[order], shapes2[:, order]
         s = float(r)
     return lam, shapes
@@ -234,8 +241,7 @@ def _in_null_space(shape: np.ndarray, N: np.ndarray, M: np.ndarray) -> bool:
     return total > 0 and float(np.sum(np.abs(coeff) ** 2)) >= 0.5 * total
 
 
-def compute_modes(M, C, K, coordinates: Sequence[str], *, model: str = "",
-                  imag_tol: float = 1e-9) -> ModalResult:
+def compute_modes(M, C, K, coordinates: Sequence[str], *, model: str = "", imag_tol: float = 1e-9) -> ModalResult:
     """Modes of ``M q'' + C q' + K q = 0``.
 
     Rigid-body modes are the motions in K's null space (a zero eigenvalue of
@@ -285,8 +291,11 @@ def compute_modes(M, C, K, coordinates: Sequence[str], *, model: str = "",
         wn = abs(lam[i])
         zeta = -lam[i].real / wn
         kind = "undamped" if abs(zeta) <= UNDAMPED_ZETA else "underdamped"
-        modes.append(_make_mode([lam[i], np.conj(lam[i])], shapes[:, i], M, coordinates, kind,
-                                wn, 0.0 if kind == "undamped" else zeta))
+        modes.append(
+            _make_mode(
+                [lam[i], np.conj(lam[i])], shapes[:, i], M, coordinates, kind, wn, 0.0 if kind == "undamped" else zeta
+            )
+        )
     real_idx = [i for i in range(2 * n) if abs(lam[i].imag) <= imag_tol * scale[i]]
     real_idx.sort(key=lambda i: abs(lam[i].real))
     unpaired = list(real_idx)

@@ -42,8 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BandMaximum", "band_maximum", "NEAR_UNDAMPED", "REFINE_FRACTION", "SEEDS_PER_DECADE", "XTOL",
-           "ZOOM_POINTS"]
+__all__ = ["BandMaximum", "band_maximum", "NEAR_UNDAMPED", "REFINE_FRACTION", "SEEDS_PER_DECADE", "XTOL", "ZOOM_POINTS"]
 
 #: a mode with a damping ratio below this makes a peak it dominates near-singular (unbounded as zeta -> 0)
 NEAR_UNDAMPED = 1e-3
@@ -103,15 +102,23 @@ class BandMaximum:
         if self.dominant_mode is None:
             return ""
         fn, zeta = self.dominant_mode
-        return (f"the maximum over {self.band[0]:g}-{self.band[1]:g} Hz ({self.value:.4g} at {self.frequency:.5g} Hz) "
-                f"sits on a near-undamped mode ({fn:.4g} Hz, damping ratio {zeta:.2g} < {NEAR_UNDAMPED:g}): it is "
-                f"unbounded as that damping goes to zero")
+        return (
+            f"the maximum over {self.band[0]:g}-{self.band[1]:g} Hz ({self.value:.4g} at {self.frequency:.5g} Hz) "
+            f"sits on a near-undamped mode ({fn:.4g} Hz, damping ratio {zeta:.2g} < {NEAR_UNDAMPED:g}): it is "
+            f"unbounded as that damping goes to zero"
+        )
 
     def as_dict(self) -> dict:
         """JSON-ready fields."""
-        return {"value": float(self.value), "frequency_hz": float(self.frequency), "sampled": float(self.sampled),
-                "unbounded": self.unbounded, "near_undamped_modes": [
-                    {"frequency_hz": float(f), "damping_ratio": float(z)} for f, z in self.near_undamped]}
+        return {
+            "value": float(self.value),
+            "frequency_hz": float(self.frequency),
+            "sampled": float(self.sampled),
+            "unbounded": self.unbounded,
+            "near_undamped_modes": [
+                {"frequency_hz": float(f), "damping_ratio": float(z)} for f, z in self.near_undamped
+            ],
+        }
 
 
 def _modes(modes: Iterable) -> list[tuple[float, float]]:
@@ -124,9 +131,16 @@ def _modes(modes: Iterable) -> list[tuple[float, float]]:
     return out
 
 
-def band_maximum(response: Callable[[np.ndarray], np.ndarray], band: Sequence[float], *,
-                 grid: np.ndarray | None = None, values: np.ndarray | None = None, modes: Iterable = (),
-                 breakpoints: Iterable[float] = (), xtol: float = XTOL) -> BandMaximum:
+def band_maximum(
+    response: Callable[[np.ndarray], np.ndarray],
+    band: Sequence[float],
+    *,
+    grid: np.ndarray | None = None,
+    values: np.ndarray | None = None,
+    modes: Iterable = (),
+    breakpoints: Iterable[float] = (),
+    xtol: float = XTOL,
+) -> BandMaximum:
     """The maximum of *response* over *band* (Hz), refined around the seeds' maxima and every resonance.
 
     Parameters

@@ -41,8 +41,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Quadrature", "integrate", "kronrod_rule", "resonance_edges", "DEFAULT_RTOL", "MAX_NODES",
-           "PANELS_PER_DECADE"]
+__all__ = [
+    "Quadrature",
+    "integrate",
+    "kronrod_rule",
+    "resonance_edges",
+    "DEFAULT_RTOL",
+    "MAX_NODES",
+    "PANELS_PER_DECADE",
+]
 
 #: relative accuracy every integral is driven to
 DEFAULT_RTOL = 1e-6
@@ -52,17 +59,39 @@ MAX_NODES = 400_000
 PANELS_PER_DECADE = 8
 
 # 15-point Kronrod nodes on [-1, 1] (non-negative half) and weights; the odd-indexed nodes are the 7-point Gauss
-_XK = np.array([0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-                0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-                0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-                0.207784955007898467600689403773245, 0.000000000000000000000000000000000])
-_WK = np.array([0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-                0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-                0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-                0.204432940075298892414161999234649, 0.209482141084727828012999174891714])
-_WG = np.array([0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-                0.381830050505118944950369775488975, 0.417959183673469387755102040816327])
-_NODES = np.concatenate([-_XK[:-1], _XK[::-1]])                       # 15 nodes, ascending
+_XK = np.array(
+    [
+        0.991455371120812639206854697526329,
+        0.949107912342758524526189684047851,
+        0.864864423359769072789712788640926,
+        0.741531185599394439863864773280788,
+        0.586087235467691130294144845693013,
+        0.405845151377397166906606412076961,
+        0.207784955007898467600689403773245,
+        0.000000000000000000000000000000000,
+    ]
+)
+_WK = np.array(
+    [
+        0.022935322010529224963732008058970,
+        0.063092092629978553290700663189204,
+        0.104790010322250183839876322541518,
+        0.140653259715525918745189590510238,
+        0.169004726639267902826583426598550,
+        0.190350578064785409913256402421014,
+        0.204432940075298892414161999234649,
+        0.209482141084727828012999174891714,
+    ]
+)
+_WG = np.array(
+    [
+        0.129484966168869693270611432679082,
+        0.279705391489276667901467771423780,
+        0.381830050505118944950369775488975,
+        0.417959183673469387755102040816327,
+    ]
+)
+_NODES = np.concatenate([-_XK[:-1], _XK[::-1]])  # 15 nodes, ascending
 _WEIGHTS_K = np.concatenate([_WK[:-1], _WK[::-1]])
 _WEIGHTS_G = np.zeros(15)
 _WEIGHTS_G[[1, 3, 5, 7, 9, 11, 13]] = np.concatenate([_WG[:-1], _WG[::-1]])
@@ -166,9 +195,17 @@ def resonance_edges(lo: float, hi: float, modes: Iterable = (), breakpoints: Ite
     return e[keep]
 
 
-def integrate(func: Callable[[np.ndarray], np.ndarray], edges: Sequence[float], *, rtol: float = DEFAULT_RTOL,
-              segments: Sequence[tuple[float, float]] = (), segment_components: Sequence[int] | None = None,
-              floor: float = 1e-3, atol=0.0, max_nodes: int = MAX_NODES) -> Quadrature:
+def integrate(
+    func: Callable[[np.ndarray], np.ndarray],
+    edges: Sequence[float],
+    *,
+    rtol: float = DEFAULT_RTOL,
+    segments: Sequence[tuple[float, float]] = (),
+    segment_components: Sequence[int] | None = None,
+    floor: float = 1e-3,
+    atol=0.0,
+    max_nodes: int = MAX_NODES,
+) -> Quadrature:
     """Adaptive Gauss-Kronrod (G7-K15) integration of a vector function over frequency (see the module notes).
 
     Parameters
@@ -239,14 +276,14 @@ def integrate(func: Callable[[np.ndarray], np.ndarray], edges: Sequence[float], 
         if not mark.any():
             return Quadrature(edges, kron, err, True, n_nodes, rtol)
         mark &= splittable
-        if not mark.any():                 # what is left to split cannot be: a singularity (undamped mode)
+        if not mark.any():  # what is left to split cannot be: a singularity (undamped mode)
             return Quadrature(edges, kron, err, False, n_nodes, rtol)
         new_count = 2 * int(mark.sum())
         if n_nodes + 15 * new_count > max_nodes:
             return Quadrature(edges, kron, err, False, n_nodes, rtol)
         a, b = edges[:-1][mark], edges[1:][mark]
         mids = (a + b) / 2
-        sub = np.stack([a, mids, b], axis=1)                       # each marked panel -> two halves
+        sub = np.stack([a, mids, b], axis=1)  # each marked panel -> two halves
         kh, eh = [], []
         for lo_, hi_ in ((sub[:, 0], sub[:, 1]), (sub[:, 1], sub[:, 2])):
             k_, e_ = _panel_rule(lo_, hi_, func)
@@ -279,15 +316,17 @@ def kronrod_rule(edges: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
     """
     e = np.asarray(edges, dtype=float)
     half, mid = (e[1:] - e[:-1]) / 2, (e[1:] + e[:-1]) / 2
-    return ((mid[:, None] + half[:, None] * _NODES[None, :]).reshape(-1),
-            (half[:, None] * _WEIGHTS_K[None, :]).reshape(-1))
+    return (
+        (mid[:, None] + half[:, None] * _NODES[None, :]).reshape(-1),
+        (half[:, None] * _WEIGHTS_K[None, :]).reshape(-1),
+    )
 
 
 def _panel_rule(a: np.ndarray, b: np.ndarray, func):
     """``(K15, |K15 - G7|)`` of each panel ``[a_i, b_i]``: arrays ``(P, k)`` (see :data:`MIN_PANEL`)."""
     half, mid = (b - a) / 2, (b + a) / 2
     x = (mid[:, None] + half[:, None] * _NODES[None, :]).reshape(-1)
-    xu, inverse = np.unique(x, return_inverse=True)       # func sees strictly increasing frequencies
+    xu, inverse = np.unique(x, return_inverse=True)  # func sees strictly increasing frequencies
     yu = np.asarray(func(xu), dtype=float)
     y = yu.reshape(xu.size, -1)[inverse.reshape(-1)].reshape(a.size, 15, -1)
     kron = np.einsum("pnk,n->pk", y, _WEIGHTS_K) * half[:, None]
@@ -301,8 +340,8 @@ def _panel_rule(a: np.ndarray, b: np.ndarray, func):
 def _worst(err: np.ndarray, tol: float) -> np.ndarray:
     """Mask of the panels holding the most error: splitting them leaves at most tol / 4 in the others."""
     order = np.argsort(err)[::-1]
-    rest = np.cumsum(err[order][::-1])[::-1]          # error left in the panels from position i on
+    rest = np.cumsum(err[order][::-1])[::-1]  # error left in the panels from position i on
     n = int(np.searchsorted(-rest, -tol / 4, side="left"))
     mask = np.zeros(err.size, dtype=bool)
-    mask[order[:max(n, 1)]] = True
+    mask[order[: max(n, 1)]] = True
     return mask

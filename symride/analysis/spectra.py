@@ -33,7 +33,14 @@ from ..excitation.spectrum import interpolate_auto, interpolate_coherency
 from . import quadrature
 from .frequency import scale_to
 
-__all__ = ["output_auto_psd", "output_psd", "PSDResponse", "ModelSpectra", "as_cross_spectra", "interpolate_cross_spectra"]
+__all__ = [
+    "output_auto_psd",
+    "output_psd",
+    "PSDResponse",
+    "ModelSpectra",
+    "as_cross_spectra",
+    "interpolate_cross_spectra",
+]
 
 
 def as_cross_spectra(S_in, n_freq: int, n_in: int) -> np.ndarray:
@@ -59,8 +66,9 @@ def as_cross_spectra(S_in, n_freq: int, n_in: int) -> np.ndarray:
         full[:, idx, idx] = S
         return full
     if S.shape != (n_freq, n_in, n_in):
-        raise ValueError(f"input spectra must have shape ({n_freq}, {n_in}, {n_in}) or ({n_freq}, {n_in}), "
-                         f"got {S.shape}")
+        raise ValueError(
+            f"input spectra must have shape ({n_freq}, {n_in}, {n_in}) or ({n_freq}, {n_in}), got {S.shape}"
+        )
     if not np.all(np.isfinite(S)):
         raise ValueError("input spectra contain NaN or inf")
     scale = max(float(np.abs(S).max()), 1e-300)
@@ -84,7 +92,8 @@ def output_psd(H: np.ndarray, S_in: np.ndarray) -> np.ndarray:
     >>> output_psd(H, S).real.tolist()
     [[[5.0]]]
     """
-    from . import kernels as _kernels        # numba: on the first spectrum, not at start-up
+    from . import kernels as _kernels  # numba: on the first spectrum, not at start-up
+
     return _kernels.hermitian_sandwich(H, S_in)
 
 
@@ -98,6 +107,7 @@ def output_auto_psd(H: np.ndarray, S_in: np.ndarray) -> np.ndarray:
     [[5.0]]
     """
     from . import kernels as _kernels
+
     return _kernels.sandwich_diagonal(H, S_in)
 
 
@@ -242,7 +252,7 @@ class PSDResponse:
         the error is its estimate.  Without one, the trapezoidal rule on the samples, the error estimated as
         ``|T(h) - T(2h)| / 3`` (Richardson).
         """
-        col = self.outputs.index(output) if output in self.outputs else self.psd(output)   # psd() names the valid
+        col = self.outputs.index(output) if output in self.outputs else self.psd(output)  # psd() names the valid
         f = self.freqs_hz
         lo = float(f[0]) if f_min is None else max(float(f_min), float(f[0]))
         hi = float(f[-1]) if f_max is None else min(float(f_max), float(f[-1]))

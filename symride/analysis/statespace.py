@@ -48,7 +48,7 @@ def state_matrices(M, C, K, Cf, Kf, *, rates: bool = False):
     # one LU solve for every M^-1 block (numpy's wrappers are the lightest for
     # these small systems; M is symmetric positive definite, checked upstream)
     solved = np.linalg.solve(M, np.hstack([K, C, Cf]))
-    minv_k, minv_c, minv_cf = solved[:, :n], solved[:, n:2 * n], solved[:, 2 * n:]
+    minv_k, minv_c, minv_cf = solved[:, :n], solved[:, n : 2 * n], solved[:, 2 * n :]
     minv_b = np.linalg.solve(M, Kf - C @ minv_cf)
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
@@ -63,8 +63,9 @@ def state_matrices(M, C, K, Cf, Kf, *, rates: bool = False):
     return A, B, Cy, Dy
 
 
-def to_statespace(M, C, K, Cf, Kf, coordinates: Sequence[str], inputs: Sequence[str], *,
-                  rates: bool = False, name: str | None = None) -> control.StateSpace:
+def to_statespace(
+    M, C, K, Cf, Kf, coordinates: Sequence[str], inputs: Sequence[str], *, rates: bool = False, name: str | None = None
+) -> control.StateSpace:
     """A named :class:`control.StateSpace` (inputs = input displacements, outputs = coordinates)."""
     A, B, Cy, Dy = state_matrices(M, C, K, Cf, Kf, rates=rates)
     states = [f"{c}" for c in coordinates] + [f"{c}_v" for c in coordinates]

@@ -26,8 +26,15 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-__all__ = ["RideAxis", "RIDE_AXES", "RIDE_AXIS_NAMES", "TRANSLATIONAL_AXES", "EXCITATION_AXES",
-           "ROTATIONAL_EXCITATION_AXES", "is_rotational"]
+__all__ = [
+    "RideAxis",
+    "RIDE_AXES",
+    "RIDE_AXIS_NAMES",
+    "TRANSLATIONAL_AXES",
+    "EXCITATION_AXES",
+    "ROTATIONAL_EXCITATION_AXES",
+    "is_rotational",
+]
 
 
 class RideAxis(NamedTuple):

@@ -22,8 +22,14 @@ import math
 from .iso2631_1985 import CriterionError
 from .table import Criterion, register_criterion
 
-__all__ = ["COMFORT_FACTORS", "COMFORT_REACTIONS", "comfort_reactions", "comfort_total_value", "Comfort",
-           "ComfortReactions"]
+__all__ = [
+    "COMFORT_FACTORS",
+    "COMFORT_REACTIONS",
+    "comfort_reactions",
+    "comfort_total_value",
+    "Comfort",
+    "ComfortReactions",
+]
 
 #: ISO 2631-1:1997 8.2.2, seated, seat surface: multiplying factors for comfort (rotational ones in m/rad)
 COMFORT_FACTORS = {"vertical": 1.0, "longitudinal": 1.0, "lateral": 1.0, "roll": 0.63, "pitch": 0.40}
@@ -53,8 +59,11 @@ def comfort_reactions(a_v: float) -> list[str]:
     if isinstance(a_v, bool) or not isinstance(a_v, (int, float)) or not (a_v >= 0 and math.isfinite(a_v)):
         raise CriterionError(f"a vibration total value is a finite number >= 0 m/s^2, got {a_v!r}")
     last = len(COMFORT_REACTIONS) - 1
-    return [text for i, (lo, hi, text) in enumerate(COMFORT_REACTIONS)
-            if (lo <= a_v if i < last else lo < a_v) and (a_v <= hi if 0 < i else a_v < hi)]
+    return [
+        text
+        for i, (lo, hi, text) in enumerate(COMFORT_REACTIONS)
+        if (lo <= a_v if i < last else lo < a_v) and (a_v <= hi if 0 < i else a_v < hi)
+    ]
 
 
 def comfort_total_value(weighted_rms: dict[str, float]) -> float | None:
@@ -68,8 +77,10 @@ def comfort_total_value(weighted_rms: dict[str, float]) -> float | None:
 
 class Comfort(Criterion):
     name = "comfort"
-    title = ("point vibration total value at the seat surface for comfort, sqrt(sum (k a_w)^2), k = 1 "
-             "(x, y, z), 0.63 m/rad (roll), 0.40 m/rad (pitch)")
+    title = (
+        "point vibration total value at the seat surface for comfort, sqrt(sum (k a_w)^2), k = 1 "
+        "(x, y, z), 0.63 m/rad (roll), 0.40 m/rad (pitch)"
+    )
     source = "ISO 2631-1:1997 8.2.2-8.2.3"
     unit = "m/s^2"
     scope = "ride"

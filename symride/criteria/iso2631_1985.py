@@ -87,12 +87,21 @@ DURATIONS_HOURS = tuple(sorted(FLAT_LEVELS))
 #: As printed.  One PSD intercept is a misprint: horizontal 4 h segment 2 reads -0.8533 where
 #: 2 b - log10 0.23 = -0.8633; the PSD boundaries here follow the rms columns (eq. III.4).
 TABLE_III_1 = {
-    ("vertical", 1.0): ((1.0, 4.0, -0.5, 0.373, -2.0, 1.3843), (4.0, 8.0, 0.0, 0.07188, -1.0, 0.782),
-                        (8.0, 80.0, 1.0, -0.8312, 1.0, -1.02412)),
-    ("vertical", 4.0): ((1.0, 4.0, -0.5, 0.0253, -2.0, 0.6889), (4.0, 8.0, 0.0, -0.2757, -1.0, 0.08687),
-                        (8.0, 80.0, 1.0, -1.1788, 1.0, -1.7193)),
-    ("vertical", 8.0): ((1.0, 4.0, -0.5, -0.20, -2.0, 0.2383), (4.0, 8.0, 0.0, -0.5017, -1.0, -0.3651),
-                        (8.0, 80.0, 1.0, -1.4048, 1.0, -2.1713)),
+    ("vertical", 1.0): (
+        (1.0, 4.0, -0.5, 0.373, -2.0, 1.3843),
+        (4.0, 8.0, 0.0, 0.07188, -1.0, 0.782),
+        (8.0, 80.0, 1.0, -0.8312, 1.0, -1.02412),
+    ),
+    ("vertical", 4.0): (
+        (1.0, 4.0, -0.5, 0.0253, -2.0, 0.6889),
+        (4.0, 8.0, 0.0, -0.2757, -1.0, 0.08687),
+        (8.0, 80.0, 1.0, -1.1788, 1.0, -1.7193),
+    ),
+    ("vertical", 8.0): (
+        (1.0, 4.0, -0.5, -0.20, -2.0, 0.2383),
+        (4.0, 8.0, 0.0, -0.5017, -1.0, -0.3651),
+        (8.0, 80.0, 1.0, -1.4048, 1.0, -2.1713),
+    ),
     ("horizontal", 1.0): ((1.0, 2.0, 0.0, -0.0706, -1.0, 0.497), (2.0, 80.0, 1.0, -0.3716, 1.0, -0.105)),
     ("horizontal", 4.0): ((1.0, 2.0, 0.0, -0.4498, -1.0, -0.2613), (2.0, 80.0, 1.0, -0.7508, 1.0, -0.8533)),
     ("horizontal", 8.0): ((1.0, 2.0, 0.0, -0.65, -1.0, -0.6617), (2.0, 80.0, 1.0, -0.9507, 1.0, -1.2633)),
@@ -111,8 +120,7 @@ def _check_hours(hours: float) -> float:
     if not math.isfinite(hours) or hours <= 0:
         raise CriterionError(f"exposure duration must be a positive number of hours, got {hours}")
     if not (lo - 1e-12 <= hours <= hi + 1e-12):
-        raise CriterionError(f"exposure duration {hours} h is outside ISO 2631 (1985): "
-                             f"{lo * 60:.0f} min to {hi:.0f} h")
+        raise CriterionError(f"exposure duration {hours} h is outside ISO 2631 (1985): {lo * 60:.0f} min to {hi:.0f} h")
     return hours
 
 
@@ -281,5 +289,4 @@ def limits_table(axis: str, hours: float, boundary: str = "fdp") -> dict[str, li
     """The CLI's ``limits`` document: one-third-octave centres 1-80 Hz, rms and PSD limits."""
     centres = third_octave_bands(1.0, 80.0)["nominal"]
     rms = boundary_rms(axis, hours, centres, boundary)
-    return {"center_hz": centres.tolist(), "rms_limit": rms.tolist(),
-            "psd_limit": (rms**2 / (0.23 * centres)).tolist()}
+    return {"center_hz": centres.tolist(), "rms_limit": rms.tolist(), "psd_limit": (rms**2 / (0.23 * centres)).tolist()}

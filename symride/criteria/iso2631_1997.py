@@ -34,8 +34,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-import numpy as np
 import lazy_loader
+import numpy as np
 
 sig = lazy_loader.load("scipy.signal", suppress_warning=True)  # imported on first use (start-up time)
 
@@ -98,9 +98,9 @@ class Weighting:
     def zpk(self) -> tuple[np.ndarray, np.ndarray, float]:
         """Analog zeros, poles (rad/s) and gain of the weighting."""
         w1, w2, w3, w4, w5, w6 = (2 * math.pi * f for f in (self.f1, self.f2, self.f3, self.f4, self.f5, self.f6))
-        num = np.array([1.0, 0.0, 0.0])                     # high-pass: s^2 / (s^2 + sqrt2 w1 s + w1^2)
+        num = np.array([1.0, 0.0, 0.0])  # high-pass: s^2 / (s^2 + sqrt2 w1 s + w1^2)
         den = np.array([1.0, math.sqrt(2) * w1, w1**2])
-        num = np.polymul(num, [w2**2])                       # low-pass: w2^2 / (s^2 + sqrt2 w2 s + w2^2)
+        num = np.polymul(num, [w2**2])  # low-pass: w2^2 / (s^2 + sqrt2 w2 s + w2^2)
         den = np.polymul(den, [1.0, math.sqrt(2) * w2, w2**2])
         t_num = [w4**2 / w3, w4**2] if math.isfinite(w3) else [w4**2]
         num = np.polymul(num, t_num)
@@ -113,13 +113,16 @@ class Weighting:
 
 
 #: ISO 2631-1:1997 Table A.2 (f1, f2 band limits; f3, f4, Q4 a-v transition; f5, Q5, f6, Q6 upward step)
-WEIGHTINGS: dict[str, Weighting] = {w.name: w for w in (
-    Weighting("Wk", 0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91, "z-axis, seat surface; health, comfort"),
-    Weighting("Wd", 0.4, 100.0, 2.0, 2.0, 0.63, use="x- and y-axes, seat surface; health, comfort"),
-    Weighting("Wc", 0.4, 100.0, 8.0, 8.0, 0.63, use="x-axis, seat back"),
-    Weighting("We", 0.4, 100.0, 1.0, 1.0, 0.63, use="rotational axes, seat surface; comfort"),
-    Weighting("Wf", 0.08, 0.63, math.inf, 0.25, 0.86, 0.0625, 0.80, 0.1, 0.80, "z-axis; motion sickness"),
-)}
+WEIGHTINGS: dict[str, Weighting] = {
+    w.name: w
+    for w in (
+        Weighting("Wk", 0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91, "z-axis, seat surface; health, comfort"),
+        Weighting("Wd", 0.4, 100.0, 2.0, 2.0, 0.63, use="x- and y-axes, seat surface; health, comfort"),
+        Weighting("Wc", 0.4, 100.0, 8.0, 8.0, 0.63, use="x-axis, seat back"),
+        Weighting("We", 0.4, 100.0, 1.0, 1.0, 0.63, use="rotational axes, seat surface; comfort"),
+        Weighting("Wf", 0.08, 0.63, math.inf, 0.25, 0.86, 0.0625, 0.80, 0.1, 0.80, "z-axis; motion sickness"),
+    )
+}
 
 
 def weighting(name: str) -> Weighting:
@@ -146,8 +149,9 @@ def digital_filter(name: str, fs: float) -> np.ndarray:
         raise CriterionError(f"sampling rate must be > 0 Hz, got {fs}")
     w = weighting(name)
     if fs <= 2.5 * min(w.f2, 1e9):
-        raise CriterionError(f"sampling rate {fs} Hz is too low for {name} (band limit {w.f2} Hz): "
-                             f"use more than {2.5 * w.f2:g} Hz")
+        raise CriterionError(
+            f"sampling rate {fs} Hz is too low for {name} (band limit {w.f2} Hz): use more than {2.5 * w.f2:g} Hz"
+        )
     z, p, k = w.zpk()
     zd, pd, kd = sig.bilinear_zpk(z, p, k, fs)
     return sig.zpk2sos(zd, pd, kd)
@@ -181,8 +185,10 @@ def weight_in_frequency_domain(name: str, x, fs: float) -> np.ndarray:
         raise CriterionError(f"sampling rate must be a finite number > 0 Hz, got {fs!r}")
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size < 2 or not np.all(np.isfinite(x)):
-        raise CriterionError(f"a time history is a 1-D array of at least 2 finite samples, got shape {x.shape}"
-                             + ("" if x.ndim != 1 or x.size < 2 else " with non-finite samples"))
+        raise CriterionError(
+            f"a time history is a 1-D array of at least 2 finite samples, got shape {x.shape}"
+            + ("" if x.ndim != 1 or x.size < 2 else " with non-finite samples")
+        )
     w = weighting_response(name, np.fft.rfftfreq(x.size, 1.0 / fs))
     return np.fft.irfft(np.fft.rfft(x) * w, x.size)
 

@@ -27,8 +27,10 @@ __all__ = ["MotionSicknessDose"]
 
 class MotionSicknessDose(Criterion):
     name = "msdv"
-    title = ("motion sickness dose value of the vertical acceleration for the daily exposure, a_w(Wf) T^(1/2) "
-             "(cab pitch and roll enter through the vertical acceleration they produce at the seat)")
+    title = (
+        "motion sickness dose value of the vertical acceleration for the daily exposure, a_w(Wf) T^(1/2) "
+        "(cab pitch and roll enter through the vertical acceleration they produce at the seat)"
+    )
     source = "ISO 2631-1:1997 9.2 and Annex D (Wf)"
     unit = "m/s^1.5"
     axes = ("vertical",)

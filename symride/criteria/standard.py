@@ -11,7 +11,16 @@ from __future__ import annotations
 from . import iso2631_1997 as iso97
 from .table import Criterion, RideQuantities, register_criterion
 
-__all__ = ["TRANSLATIONAL_AXES", "WeightedRms", "Seat", "AxisVdvEstimate", "VectorSum", "Health", "VdvEstimate", "translational"]
+__all__ = [
+    "TRANSLATIONAL_AXES",
+    "WeightedRms",
+    "Seat",
+    "AxisVdvEstimate",
+    "VectorSum",
+    "Health",
+    "VdvEstimate",
+    "translational",
+]
 
 
 #: the ride axes the health vector sum reads (their ISO directions come with the quantities: x, y, z)

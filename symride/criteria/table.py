@@ -42,11 +42,22 @@ import numpy as np
 
 from .._io import clip
 from .._names import did_you_mean, valid_name
-from .iso2631_1985 import CriterionError
 from . import iso2631_1997 as iso97
+from .iso2631_1985 import CriterionError
 
-__all__ = ["Criterion", "RideQuantities", "CRITERIA", "NEEDS", "SCOPES", "register_criterion", "get_criterion",
-           "check_criteria", "criteria_names", "unregister_criterion", "evaluate_all"]
+__all__ = [
+    "Criterion",
+    "RideQuantities",
+    "CRITERIA",
+    "NEEDS",
+    "SCOPES",
+    "register_criterion",
+    "get_criterion",
+    "check_criteria",
+    "criteria_names",
+    "unregister_criterion",
+    "evaluate_all",
+]
 
 #: what a criterion may need: ``psd`` (the ride's spectra, integrated over frequency) and/or ``history``
 #: (the operator's acceleration time histories: ``method="simulate"`` only)
@@ -107,16 +118,17 @@ class RideQuantities:
         if weighting is None or weighting == self.weightings.get(axis):
             return self.weighted_rms[axis]
         if (axis, weighting) not in self.extra_weighted_rms:
-            raise CriterionError(f"the ride computed no {weighting}-weighted rms of axis {axis!r}: a criterion "
-                                 "reading it must list it in its weightings()")
+            raise CriterionError(
+                f"the ride computed no {weighting}-weighted rms of axis {axis!r}: a criterion "
+                "reading it must list it in its weightings()"
+            )
         return self.extra_weighted_rms[(axis, weighting)]
 
     def weighted_history(self, axis: str, weighting: str | None = None) -> np.ndarray:
         """The acceleration time history of *axis* weighted by *weighting* (default: the axis' own), in the
         frequency domain (:func:`~symride.criteria.iso2631_1997.weight_in_frequency_domain`)."""
         if self.histories is None or axis not in self.histories:
-            raise CriterionError(f"no time history of axis {axis!r}: criteria that need one take "
-                                 "method='simulate'")
+            raise CriterionError(f"no time history of axis {axis!r}: criteria that need one take method='simulate'")
         return iso97.weight_in_frequency_domain(weighting or self.weightings[axis], self.histories[axis], self.fs)
 
     @property
@@ -208,8 +220,9 @@ class Criterion(abc.ABC):
             raise
         except (ArithmeticError, LookupError, ValueError, TypeError) as exc:
             where = "the ride" if axis is None else f"axis {axis!r}"
-            raise CriterionError(f"criterion {self.name!r} failed on {where}: {type(exc).__name__}: "
-                                 f"{clip(str(exc), 80)}") from exc
+            raise CriterionError(
+                f"criterion {self.name!r} failed on {where}: {type(exc).__name__}: {clip(str(exc), 80)}"
+            ) from exc
         if value is None or isinstance(value, str):
             return value
         if self.numeric:
@@ -218,14 +231,23 @@ class Criterion(abc.ABC):
             return float(value)
         if isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value):
             return list(value)
-        raise CriterionError(f"criterion {self.name!r} (a verdict) returned {clip(repr(value), 40)}: "
-                             "give text or a list of text")
+        raise CriterionError(
+            f"criterion {self.name!r} (a verdict) returned {clip(repr(value), 40)}: give text or a list of text"
+        )
 
     def describe(self) -> dict:
         """JSON-ready: name, title, unit, scope, axes, needs, numeric, source."""
-        return {"name": self.name, "title": self.title, "unit": self.unit, "scope": self.scope,
-                "axes": None if self.axes is None else list(self.axes), "needs": sorted(self.needs),
-                "numeric": self.numeric, "json_key": self.key, "source": self.source}
+        return {
+            "name": self.name,
+            "title": self.title,
+            "unit": self.unit,
+            "scope": self.scope,
+            "axes": None if self.axes is None else list(self.axes),
+            "needs": sorted(self.needs),
+            "numeric": self.numeric,
+            "json_key": self.key,
+            "source": self.source,
+        }
 
 
 #: the table: criterion name -> criterion (bundled ones first; :func:`register_criterion` adds)
@@ -234,8 +256,9 @@ CRITERIA: dict[str, Criterion] = {}
 
 def _criterion_problems(c) -> list[str]:
     if not isinstance(c, Criterion):
-        return [f"a criterion is an instance (or subclass) of symride.criteria.table.Criterion, got "
-                f"{clip(repr(c), 40)}"]
+        return [
+            f"a criterion is an instance (or subclass) of symride.criteria.table.Criterion, got {clip(repr(c), 40)}"
+        ]
     name = getattr(c, "name", None)
     problems = []
     if not valid_name(name):
@@ -244,8 +267,9 @@ def _criterion_problems(c) -> list[str]:
     if c.scope not in SCOPES:
         problems.append(f"{label}: scope must be one of {', '.join(SCOPES)}, got {clip(repr(c.scope), 40)}")
     if not (isinstance(c.needs, (set, frozenset)) and c.needs and set(c.needs) <= set(NEEDS)):
-        problems.append(f"{label}: needs must be a non-empty subset of {{{', '.join(NEEDS)}}}, got "
-                        f"{clip(repr(c.needs), 40)}")
+        problems.append(
+            f"{label}: needs must be a non-empty subset of {{{', '.join(NEEDS)}}}, got {clip(repr(c.needs), 40)}"
+        )
     if not isinstance(c.unit, str):
         problems.append(f"{label}: unit must be text, got {clip(repr(c.unit), 40)}")
     else:
@@ -311,8 +335,7 @@ def unregister_criterion(name: str) -> None:
 def _unknown(names: list[str], valid: list[str], what: str = "criterion") -> str:
     shown = ", ".join(clip(repr(n), 40) for n in names[:5])
     plural = {"criterion": "criteria"}.get(what, what + "s") if len(names) > 1 else what
-    return (f"unknown {plural} {shown}{did_you_mean(str(names[0]), valid)} "
-            f"(valid: {', '.join(valid)})")
+    return f"unknown {plural} {shown}{did_you_mean(str(names[0]), valid)} (valid: {', '.join(valid)})"
 
 
 def get_criterion(name: str) -> Criterion:
@@ -332,13 +355,18 @@ def criteria_names(*, numeric: bool | None = None, needs: str | None = None, sco
     >>> "weighted_rms" in criteria_names(numeric=True, needs="psd"), "mtvv" in criteria_names(needs="psd")
     (True, False)
     """
-    return [n for n, c in CRITERIA.items()
-            if (numeric is None or c.numeric == numeric) and (needs is None or set(c.needs) <= {needs})
-            and (scope is None or c.scope == scope)]
+    return [
+        n
+        for n, c in CRITERIA.items()
+        if (numeric is None or c.numeric == numeric)
+        and (needs is None or set(c.needs) <= {needs})
+        and (scope is None or c.scope == scope)
+    ]
 
 
-def check_criteria(names: Iterable[str] | None, *, numeric: bool | None = None, needs: str | None = None,
-                   what: str = "criterion") -> list[Criterion]:
+def check_criteria(
+    names: Iterable[str] | None, *, numeric: bool | None = None, needs: str | None = None, what: str = "criterion"
+) -> list[Criterion]:
     """The criteria called *names* (None: every criterion of the table), in order; every unknown one (or
     one that is not a number, with *numeric*, or needs more than *needs*) in one error naming the valid
     ones.  *what* names the option in the message (``--criteria``, ``objective kind``)."""
@@ -385,7 +413,7 @@ def finite_or_none(value):
 
 def _import_bundled() -> None:
     """Import every public module of this package: the bundled criteria register themselves."""
-    importlib.import_module(f"{__package__}.standard")          # the long-standing ones first
+    importlib.import_module(f"{__package__}.standard")  # the long-standing ones first
     for info in pkgutil.iter_modules([str(Path(__file__).parent)]):
         if not info.name.startswith("_"):
             importlib.import_module(f"{__package__}.{info.name}")

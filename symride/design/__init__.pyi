@@ -1,21 +1,31 @@
 """The design layer's names, imported on first use (see __init__.py)."""
 
-from .executor import (
-    DaskExecutor as DaskExecutor, Executor as Executor, ExecutorError as ExecutorError, EXECUTORS as EXECUTORS,
-    get_executor as get_executor, ProcessExecutor as ProcessExecutor, SerialExecutor as SerialExecutor,
-)
-from .optimize import OptimizationResult as OptimizationResult, optimize as optimize
-from .optimizers import (
-    get_optimizer as get_optimizer, hooke_jeeves as hooke_jeeves, Optimizer as Optimizer, OPTIMIZERS as OPTIMIZERS,
-    register_optimizer as register_optimizer,
-)
-from .pareto import pareto_front as pareto_front, ParetoFront as ParetoFront
-from .problems import (
-    bundled_problems as bundled_problems, load_problem as load_problem, Problem as Problem,
-    ProblemError as ProblemError, ProblemEvaluator as ProblemEvaluator,
-)
-from .sweep import (
-    evaluate_design as evaluate_design, full_grid as full_grid, MAX_DESIGNS as MAX_DESIGNS,
-    one_at_a_time as one_at_a_time, sweep as sweep, SweepError as SweepError, SweepResult as SweepResult,
-    Variant as Variant,
-)
+from .executor import EXECUTORS as EXECUTORS
+from .executor import DaskExecutor as DaskExecutor
+from .executor import Executor as Executor
+from .executor import ExecutorError as ExecutorError
+from .executor import ProcessExecutor as ProcessExecutor
+from .executor import SerialExecutor as SerialExecutor
+from .executor import get_executor as get_executor
+from .optimize import OptimizationResult as OptimizationResult
+from .optimize import optimize as optimize
+from .optimizers import OPTIMIZERS as OPTIMIZERS
+from .optimizers import Optimizer as Optimizer
+from .optimizers import get_optimizer as get_optimizer
+from .optimizers import hooke_jeeves as hooke_jeeves
+from .optimizers import register_optimizer as register_optimizer
+from .pareto import ParetoFront as ParetoFront
+from .pareto import pareto_front as pareto_front
+from .problems import Problem as Problem
+from .problems import ProblemError as ProblemError
+from .problems import ProblemEvaluator as ProblemEvaluator
+from .problems import bundled_problems as bundled_problems
+from .problems import load_problem as load_problem
+from .sweep import MAX_DESIGNS as MAX_DESIGNS
+from .sweep import SweepError as SweepError
+from .sweep import SweepResult as SweepResult
+from .sweep import Variant as Variant
+from .sweep import evaluate_design as evaluate_design
+from .sweep import full_grid as full_grid
+from .sweep import one_at_a_time as one_at_a_time
+from .sweep import sweep as sweep

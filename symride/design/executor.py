@@ -55,8 +55,20 @@ from concurrent.futures import TimeoutError as FutureTimeout
 from .._blas import blas_libraries, limit_blas_threads
 from ..errors import SymrideError
 
-__all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor", "EXECUTORS", "get_executor",
-           "ExecutorError", "dask_timeout", "scheduler_address", "DASK_TIMEOUT", "DASK_TIMEOUT_ENV", "DASK_SCHEMES"]
+__all__ = [
+    "Executor",
+    "SerialExecutor",
+    "ProcessExecutor",
+    "DaskExecutor",
+    "EXECUTORS",
+    "get_executor",
+    "ExecutorError",
+    "dask_timeout",
+    "scheduler_address",
+    "DASK_TIMEOUT",
+    "DASK_TIMEOUT_ENV",
+    "DASK_SCHEMES",
+]
 
 #: the most worker processes a local pool starts
 MAX_WORKERS = 64
@@ -68,14 +80,18 @@ DASK_TIMEOUT_ENV = "SYMRIDE_DASK_TIMEOUT"
 MAX_DASK_TIMEOUT = 3600.0
 #: address schemes a scheduler address may use
 DASK_SCHEMES = ("tcp",)
-_ADDRESS = re.compile(r"^(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+)"
-                      r":(?P<port>[0-9]{1,5})$")
-_OTHER_SCHEMES = {"inproc": "a scheduler inside this process: pass client=Client(LocalCluster(processes=False))",
-                  "tls": "certificates, which a bare address cannot carry: pass client=Client(address, "
-                         "security=distributed.Security(...))",
-                  "ucx": "the UCX libraries: pass client=Client(address) where they are installed",
-                  "ws": "websocket comms: pass client=Client(address)", "wss": "websocket comms over TLS: pass "
-                  "client=Client(address, security=...)"}
+_ADDRESS = re.compile(
+    r"^(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+)"
+    r":(?P<port>[0-9]{1,5})$"
+)
+_OTHER_SCHEMES = {
+    "inproc": "a scheduler inside this process: pass client=Client(LocalCluster(processes=False))",
+    "tls": "certificates, which a bare address cannot carry: pass client=Client(address, "
+    "security=distributed.Security(...))",
+    "ucx": "the UCX libraries: pass client=Client(address) where they are installed",
+    "ws": "websocket comms: pass client=Client(address)",
+    "wss": "websocket comms over TLS: pass client=Client(address, security=...)",
+}
 
 
 class ExecutorError(SymrideError, ValueError):
@@ -145,9 +161,10 @@ class ProcessExecutor(Executor):
     def _started(self) -> ProcessPoolExecutor:
         if self._pool is None:
             threads = max(1, (os.cpu_count() or 1) // self.workers)
-            blas_libraries()             # found here, once: forked workers inherit them (15 ms each otherwise)
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=limit_blas_threads,
-                                             initargs=(threads,))
+            blas_libraries()  # found here, once: forked workers inherit them (15 ms each otherwise)
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers, initializer=limit_blas_threads, initargs=(threads,)
+            )
         return self._pool
 
     def map(self, fn, tasks, progress=None):
@@ -197,10 +214,15 @@ def dask_timeout(timeout: float | None = None) -> float:
             timeout = float(text)
         except ValueError:
             timeout = text
-    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not math.isfinite(timeout) \
-            or not 0 < timeout <= MAX_DASK_TIMEOUT:
-        raise ExecutorError(f"{where} of the dask executor must be seconds in (0, {MAX_DASK_TIMEOUT:g}], "
-                            f"got {str(timeout)[:40]!r}")
+    if (
+        isinstance(timeout, bool)
+        or not isinstance(timeout, (int, float))
+        or not math.isfinite(timeout)
+        or not 0 < timeout <= MAX_DASK_TIMEOUT
+    ):
+        raise ExecutorError(
+            f"{where} of the dask executor must be seconds in (0, {MAX_DASK_TIMEOUT:g}], got {str(timeout)[:40]!r}"
+        )
     return float(timeout)
 
 
@@ -222,12 +244,15 @@ def scheduler_address(address: str) -> str:
         raise ExecutorError(f"the scheduler address must be {expected}, got {type(address).__name__}")
     scheme = address.split("://", 1)[0].lower() if "://" in address else "tcp"
     if scheme in _OTHER_SCHEMES:
-        raise ExecutorError(f"scheduler {address[:80]!r}: {scheme}:// needs {_OTHER_SCHEMES[scheme]}; a "
-                            f"scheduler address takes the schemes {', '.join(s + '://' for s in DASK_SCHEMES)}")
+        raise ExecutorError(
+            f"scheduler {address[:80]!r}: {scheme}:// needs {_OTHER_SCHEMES[scheme]}; a "
+            f"scheduler address takes the schemes {', '.join(s + '://' for s in DASK_SCHEMES)}"
+        )
     m = _ADDRESS.match(address)
     if m is None or scheme not in DASK_SCHEMES or not 1 <= int(m["port"]) <= 65535:
-        raise ExecutorError(f"scheduler {address[:80]!r} is not {expected} (schemes: "
-                            f"{', '.join(s + '://' for s in DASK_SCHEMES)})")
+        raise ExecutorError(
+            f"scheduler {address[:80]!r} is not {expected} (schemes: {', '.join(s + '://' for s in DASK_SCHEMES)})"
+        )
     return f"tcp://{m['host']}:{int(m['port'])}"
 
 
@@ -248,7 +273,6 @@ def _identity(distributed, address: str, timeout: float) -> dict:
 
     with ThreadPoolExecutor(1) as pool:
         return pool.submit(asyncio.run, exchange()).result(3 * timeout + 5.0)
-
 
 
 class DaskExecutor(Executor):
@@ -279,7 +303,7 @@ class DaskExecutor(Executor):
         wait = dask_timeout(timeout)
         address = scheduler_address(scheduler) if scheduler is not None else None
         try:
-            import distributed                      # optional and heavy: loaded when a dask executor is made
+            import distributed  # optional and heavy: loaded when a dask executor is made
         except ImportError:
             raise ExecutorError("the dask executor needs dask.distributed: pip install 'symride[dask]'") from None
         hint = f"(timeout {wait:g} s: set {DASK_TIMEOUT_ENV}=SECONDS or --scheduler-timeout to change it)"
@@ -289,8 +313,9 @@ class DaskExecutor(Executor):
             try:
                 client = distributed.Client(address, timeout=wait)
             except (OSError, TimeoutError, FutureTimeout, MemoryError, ValueError, TypeError) as exc:
-                raise ExecutorError(f"scheduler {address}: the connection failed ({type(exc).__name__}: "
-                                    f"{str(exc)[:120]}) {hint}") from None
+                raise ExecutorError(
+                    f"scheduler {address}: the connection failed ({type(exc).__name__}: {str(exc)[:120]}) {hint}"
+                ) from None
         self.client = client
         try:
             client.wait_for_workers(1, timeout=wait)
@@ -298,8 +323,9 @@ class DaskExecutor(Executor):
             where = address or getattr(getattr(client, "scheduler", None), "address", "the client's scheduler")
             if self._own:
                 self.close()
-            raise ExecutorError(f"scheduler {where} has no worker after {wait:g} s: start one "
-                                f"(dask worker {where}) {hint}") from None
+            raise ExecutorError(
+                f"scheduler {where} has no worker after {wait:g} s: start one (dask worker {where}) {hint}"
+            ) from None
 
     @staticmethod
     def _check_scheduler(distributed, address: str, wait: float, hint: str) -> None:
@@ -307,26 +333,37 @@ class DaskExecutor(Executor):
         try:
             reply = _identity(distributed, address, wait)
         except (TimeoutError, FutureTimeout):
-            raise ExecutorError(f"scheduler {address}: nothing answered the handshake of {expected} within "
-                                f"{wait:g} s: is it a dask scheduler's tcp://host:port? {hint}") from None
+            raise ExecutorError(
+                f"scheduler {address}: nothing answered the handshake of {expected} within "
+                f"{wait:g} s: is it a dask scheduler's tcp://host:port? {hint}"
+            ) from None
         except MemoryError:
-            raise ExecutorError(f"scheduler {address} answered, but not as {expected} (another protocol, HTTP "
-                                f"or garbage): give a dask scheduler's tcp://host:port {hint}") from None
+            raise ExecutorError(
+                f"scheduler {address} answered, but not as {expected} (another protocol, HTTP "
+                f"or garbage): give a dask scheduler's tcp://host:port {hint}"
+            ) from None
         except OSError as exc:
-            raise ExecutorError(f"scheduler {address}: cannot connect ({type(exc).__name__}: {str(exc)[:120]}): "
-                                f"is {expected} running there? {hint}") from None
-        except Exception as exc:             # whatever a garbled reply makes the deserialiser raise
-            raise ExecutorError(f"scheduler {address} answered, but not as {expected} ({type(exc).__name__} "
-                                f"reading its reply): give a dask scheduler's tcp://host:port {hint}") from None
+            raise ExecutorError(
+                f"scheduler {address}: cannot connect ({type(exc).__name__}: {str(exc)[:120]}): "
+                f"is {expected} running there? {hint}"
+            ) from None
+        except Exception as exc:  # whatever a garbled reply makes the deserialiser raise
+            raise ExecutorError(
+                f"scheduler {address} answered, but not as {expected} ({type(exc).__name__} "
+                f"reading its reply): give a dask scheduler's tcp://host:port {hint}"
+            ) from None
         if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
             what = reply.get("type") if isinstance(reply, dict) else type(reply).__name__
-            raise ExecutorError(f"scheduler {address} answered as {str(what)[:40]!r}, not as {expected}: give "
-                                f"the scheduler's tcp://host:port {hint}")
+            raise ExecutorError(
+                f"scheduler {address} answered as {str(what)[:40]!r}, not as {expected}: give "
+                f"the scheduler's tcp://host:port {hint}"
+            )
 
     def map(self, fn, tasks, progress=None):
         futures = self.client.map(fn, list(tasks), pure=False)
         if progress:
-            import distributed                      # already imported by __init__
+            import distributed  # already imported by __init__
+
             for i, _ in enumerate(distributed.as_completed(futures), 1):
                 progress(i, len(futures))
         return self.client.gather(futures)
@@ -337,8 +374,7 @@ class DaskExecutor(Executor):
 
 
 #: executor name -> class; extend with your own :class:`Executor` subclass
-EXECUTORS: dict[str, type[Executor]] = {"serial": SerialExecutor, "processes": ProcessExecutor,
-                                        "dask": DaskExecutor}
+EXECUTORS: dict[str, type[Executor]] = {"serial": SerialExecutor, "processes": ProcessExecutor, "dask": DaskExecutor}
 
 
 def get_executor(executor: str | Executor | None = None, **options) -> Executor:
@@ -362,6 +398,7 @@ def get_executor(executor: str | Executor | None = None, **options) -> Executor:
     valid = [n for n in inspect.signature(cls).parameters if n != "self"]
     unknown = sorted(set(options) - set(valid))
     if unknown:
-        raise TypeError(f"unknown option(s) {', '.join(unknown)} of the {executor} executor "
-                        f"(valid: {', '.join(valid) or 'none'})")
+        raise TypeError(
+            f"unknown option(s) {', '.join(unknown)} of the {executor} executor (valid: {', '.join(valid) or 'none'})"
+        )
     return cls(**options)

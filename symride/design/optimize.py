@@ -22,8 +22,8 @@ import numpy as np
 from scipy.stats import qmc
 
 from .. import plotting
-from .._random import check_seed
 from .._io import json_safe
+from .._random import check_seed
 from .executor import Executor, get_executor
 from .optimizers import PENALTIES, Optimizer, get_optimizer
 from .problems import Problem, ProblemError, ProblemEvaluator, load_problem, problem_key
@@ -93,26 +93,44 @@ class OptimizationResult:
         return bool(self.warnings)
 
     def as_dict(self) -> dict:
-        return json_safe({"problem": self.problem, "method": self.method, "optimum": self.optimum,
-                      "values": self.values, "objective": self.objective, "constraints": self.constraints,
-                      "feasible": self.feasible, "active_bounds": self.active_bounds,
-                      "iterations": self.iterations, "evaluations": self.evaluations, "seconds": self.seconds,
-                      "status": self.status, "message": self.message, "starts": self.starts,
-                      "distinct_optima": self.distinct_optima, "starts_at_best": self.starts_at_best,
-                      "thesis": self.thesis, "objective_unit": self.objective_unit, "penalty": self.penalty,
-                      "penalty_description": PENALTIES.get(self.penalty, "the optimiser's own constraint handling"),
-                      "unbounded": self.unbounded, "warnings": list(self.warnings),
-                      "dependencies": {k: v.as_dict() for k, v in self.dependencies.items()}})
+        return json_safe(
+            {
+                "problem": self.problem,
+                "method": self.method,
+                "optimum": self.optimum,
+                "values": self.values,
+                "objective": self.objective,
+                "constraints": self.constraints,
+                "feasible": self.feasible,
+                "active_bounds": self.active_bounds,
+                "iterations": self.iterations,
+                "evaluations": self.evaluations,
+                "seconds": self.seconds,
+                "status": self.status,
+                "message": self.message,
+                "starts": self.starts,
+                "distinct_optima": self.distinct_optima,
+                "starts_at_best": self.starts_at_best,
+                "thesis": self.thesis,
+                "objective_unit": self.objective_unit,
+                "penalty": self.penalty,
+                "penalty_description": PENALTIES.get(self.penalty, "the optimiser's own constraint handling"),
+                "unbounded": self.unbounded,
+                "warnings": list(self.warnings),
+                "dependencies": {k: v.as_dict() for k, v in self.dependencies.items()},
+            }
+        )
 
     def plot(self, ax=None):
         """Best feasible objective against evaluations (convergence); returns the figure."""
-        return plotting.plot_convergence(self.history, f"{self.problem}: {self.method}",
-                                         f"best feasible objective ({self.objective_unit})", ax=ax)
+        return plotting.plot_convergence(
+            self.history, f"{self.problem}: {self.method}", f"best feasible objective ({self.objective_unit})", ax=ax
+        )
 
 
 @dataclass(frozen=True)
 class _StartTask:
-    problem: object               # Problem (picklable dataclass)
+    problem: object  # Problem (picklable dataclass)
     equal_values: dict
     method: str
     options: dict
@@ -142,16 +160,39 @@ def _run_start(task: _StartTask) -> dict:
     raw = get_optimizer(task.method, **task.options).minimize(evaluate, np.array(task.u0), seed=task.seed)
     x = lo + raw.u * (hi - lo)
     final = ev(dict(zip(names, x)))
-    return {"u0": list(task.u0), "u": raw.u.tolist(), "x": dict(zip(names, x.tolist())), "objective": final.objective,
-            "feasible": final.feasible, "converged": final.converged, "status": raw.status, "message": raw.message, "iterations": raw.iterations,
-            "evaluations": raw.evaluations, "history": raw.history, "seconds": time.perf_counter() - t0,
-            "constraints": final.constraints, "values": final.values, "warnings": list(final.warnings)}
+    return {
+        "u0": list(task.u0),
+        "u": raw.u.tolist(),
+        "x": dict(zip(names, x.tolist())),
+        "objective": final.objective,
+        "feasible": final.feasible,
+        "converged": final.converged,
+        "status": raw.status,
+        "message": raw.message,
+        "iterations": raw.iterations,
+        "evaluations": raw.evaluations,
+        "history": raw.history,
+        "seconds": time.perf_counter() - t0,
+        "constraints": final.constraints,
+        "values": final.values,
+        "warnings": list(final.warnings),
+    }
 
 
-def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *, starts: int = 1, seed: int = 0,
-             executor: str | Executor | None = None, n_freq: int = 240, options: Mapping | None = None,
-             solved: dict | None = None, progress=None, _chain: tuple = (), **executor_options
-             ) -> OptimizationResult:
+def optimize(
+    problem: str | Problem,
+    method: str | Optimizer = "hooke-jeeves",
+    *,
+    starts: int = 1,
+    seed: int = 0,
+    executor: str | Executor | None = None,
+    n_freq: int = 240,
+    options: Mapping | None = None,
+    solved: dict | None = None,
+    progress=None,
+    _chain: tuple = (),
+    **executor_options,
+) -> OptimizationResult:
     """Solve *problem* (a bundled name, a file, or a :class:`Problem`).
 
     A problem with no feasible point gives a result with status ``infeasible`` and a message naming the
@@ -186,25 +227,31 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
     chain = _chain + ((problem_key(p), p.name),)
     keys = [k for k, _ in _chain]
     if chain[-1][0] in keys:
-        loop = chain[keys.index(chain[-1][0]):]
-        raise ProblemError(f"problems take [equal] values from each other in a cycle: "
-                           f"{' -> '.join(f'{n} ({k})' for k, n in loop)}")
+        loop = chain[keys.index(chain[-1][0]) :]
+        raise ProblemError(
+            f"problems take [equal] values from each other in a cycle: {' -> '.join(f'{n} ({k})' for k, n in loop)}"
+        )
     if len(chain) > MAX_DEPENDENCY_DEPTH:
-        raise ProblemError(f"problems take [equal] values from a chain of more than {MAX_DEPENDENCY_DEPTH}: "
-                           f"{' -> '.join(n for _, n in chain)}")
+        raise ProblemError(
+            f"problems take [equal] values from a chain of more than {MAX_DEPENDENCY_DEPTH}: "
+            f"{' -> '.join(n for _, n in chain)}"
+        )
     if isinstance(starts, bool) or not isinstance(starts, int) or not 1 <= starts <= MAX_STARTS:
         raise ProblemError(f"starts must be an integer from 1 to {MAX_STARTS}, got {starts!r}")
     check_seed(seed)
     check_seed(seed + starts - 1, f"seed + starts - 1 (the last start's seed; seed {seed}, starts {starts})")
     if isinstance(method, Optimizer):
         raise ProblemError("pass the optimiser by name (its options in options=) so every start builds its own")
-    user_options = dict(options or {})                    # passed on to the problems this one depends on
+    user_options = dict(options or {})  # passed on to the problems this one depends on
     options = dict(user_options)
     if method == "hooke-jeeves" and "penalty" not in options:
-        options["penalty"] = p.penalty                    # the problem's (the thesis problems: eq. 6.25)
-    penalty = options.get("penalty", "rising") if method == "hooke-jeeves" else \
-        ("rising" if method in ("nelder-mead", "powell") else "constraints")
-    get_optimizer(method, **options)                      # validates the name and options before any work
+        options["penalty"] = p.penalty  # the problem's (the thesis problems: eq. 6.25)
+    penalty = (
+        options.get("penalty", "rising")
+        if method == "hooke-jeeves"
+        else ("rising" if method in ("nelder-mead", "powell") else "constraints")
+    )
+    get_optimizer(method, **options)  # validates the name and options before any work
     solved = dict(solved or {})
     dependencies = {}
     equal_values = {}
@@ -212,9 +259,19 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
         if isinstance(v, Mapping):
             name = v["problem"]
             if name not in solved:
-                solved[name] = optimize(name, method, starts=starts, seed=seed, executor=executor, n_freq=n_freq,
-                                        options=user_options, solved=solved, progress=None, _chain=chain,
-                                        **executor_options)
+                solved[name] = optimize(
+                    name,
+                    method,
+                    starts=starts,
+                    seed=seed,
+                    executor=executor,
+                    n_freq=n_freq,
+                    options=user_options,
+                    solved=solved,
+                    progress=None,
+                    _chain=chain,
+                    **executor_options,
+                )
             dep = solved[name]
             if par not in dep.values:
                 raise ProblemError(f"problem {p.name!r}: {par} is not set by problem {name!r}")
@@ -227,8 +284,10 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
     u0s = [u_first]
     if starts > 1:
         u0s += list(qmc.LatinHypercube(d=len(names), seed=seed).random(starts - 1))
-    tasks = [_StartTask(p, equal_values, method, dict(options or {}), tuple(float(x) for x in u), seed + i, n_freq)
-             for i, u in enumerate(u0s)]
+    tasks = [
+        _StartTask(p, equal_values, method, dict(options or {}), tuple(float(x) for x in u), seed + i, n_freq)
+        for i, u in enumerate(u0s)
+    ]
     ex = get_executor(executor, **executor_options)
     t0 = time.perf_counter()
     try:
@@ -240,7 +299,7 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
     feasible = [r for r in runs if r["feasible"]]
     if feasible:
         best = min(feasible, key=lambda r: r["objective"])
-    else:                                                    # the least violating start
+    else:  # the least violating start
         best = max(runs, key=lambda r: min((c["g"] for c in r["constraints"]), default=0.0))
     at_best = [r for r in feasible if r["objective"] <= best["objective"] * (1 + 1e-3) + 1e-12]
     distinct = _distinct(at_best)
@@ -258,16 +317,48 @@ def optimize(problem: str | Problem, method: str | Optimizer = "hooke-jeeves", *
         x_t = {n: p.thesis_optimum[n] for n in names if n in p.thesis_optimum}
         if x_t:
             e = base({**{n: v for n, v in best["x"].items()}, **x_t})
-            thesis = {"values": x_t, "objective": e.objective, "feasible": e.feasible,
-                      "constraints": e.constraints, "unbounded": e.unbounded, "warnings": list(e.warnings)}
-    return OptimizationResult(p.name, method, dict(best["x"]), dict(best["values"]), float(best["objective"]), cons,
-                              bool(best["feasible"]), active, sum(r["iterations"] for r in runs),
-                              sum(r["evaluations"] for r in runs), seconds, status, message, best["history"],
-                              [{"start": dict(zip(names, (lo + np.array(r["u0"]) * (hi - lo)).tolist())),
-                                "optimum": r["x"], "objective": r["objective"], "feasible": r["feasible"],
-                                "status": r["status"], "evaluations": r["evaluations"]} for r in runs], distinct,
-                              len(at_best), thesis, dependencies, p.objective.unit, penalty,
-                              tuple(best.get("warnings", ())))
+            thesis = {
+                "values": x_t,
+                "objective": e.objective,
+                "feasible": e.feasible,
+                "constraints": e.constraints,
+                "unbounded": e.unbounded,
+                "warnings": list(e.warnings),
+            }
+    return OptimizationResult(
+        p.name,
+        method,
+        dict(best["x"]),
+        dict(best["values"]),
+        float(best["objective"]),
+        cons,
+        bool(best["feasible"]),
+        active,
+        sum(r["iterations"] for r in runs),
+        sum(r["evaluations"] for r in runs),
+        seconds,
+        status,
+        message,
+        best["history"],
+        [
+            {
+                "start": dict(zip(names, (lo + np.array(r["u0"]) * (hi - lo)).tolist())),
+                "optimum": r["x"],
+                "objective": r["objective"],
+                "feasible": r["feasible"],
+                "status": r["status"],
+                "evaluations": r["evaluations"],
+            }
+            for r in runs
+        ],
+        distinct,
+        len(at_best),
+        thesis,
+        dependencies,
+        p.objective.unit,
+        penalty,
+        tuple(best.get("warnings", ())),
+    )
 
 
 def _distinct(runs) -> int:
@@ -281,8 +372,12 @@ def _distinct(runs) -> int:
 
 def _infeasible_message(run) -> str:
     if not run["converged"]:
-        return ("no feasible point found: the Gaussian linearization of the nonlinear laws did not converge at "
-                f"the best point {', '.join(f'{k}={v:.4g}' for k, v in run['x'].items())}")
+        return (
+            "no feasible point found: the Gaussian linearization of the nonlinear laws did not converge at "
+            f"the best point {', '.join(f'{k}={v:.4g}' for k, v in run['x'].items())}"
+        )
     worst = min(run["constraints"], key=lambda c: c["g"])
-    return (f"no feasible point found: {worst['label']} is violated most (value {worst['value']:.4g}, "
-            f"g = {worst['g']:.3g}; g >= 0 is feasible)")
+    return (
+        f"no feasible point found: {worst['label']} is violated most (value {worst['value']:.4g}, "
+        f"g = {worst['g']:.3g}; g >= 0 is feasible)"
+    )

@@ -46,16 +46,30 @@ from scipy import optimize as so
 
 from ..errors import SymrideError
 
-__all__ = ["FEASIBILITY_TOL", "PENALTIES", "Optimizer", "HookeJeeves", "ScipyMinimize", "DifferentialEvolution", "OPTIMIZERS", "get_optimizer",
-           "register_optimizer", "RawResult", "OptimizerError", "hooke_jeeves"]
+__all__ = [
+    "FEASIBILITY_TOL",
+    "PENALTIES",
+    "Optimizer",
+    "HookeJeeves",
+    "ScipyMinimize",
+    "DifferentialEvolution",
+    "OPTIMIZERS",
+    "get_optimizer",
+    "register_optimizer",
+    "RawResult",
+    "OptimizerError",
+    "hooke_jeeves",
+]
 
 
 #: a constraint counts as met when g >= -FEASIBILITY_TOL (g is normalised by its limit; the exterior penalty
 #: approaches the optimum from outside, by about 1 / r)
 FEASIBILITY_TOL = 1e-6
 #: Hooke-Jeeves' penalties: name -> what it is (recorded in every result)
-PENALTIES = {"fixed": "eq. 6.25: U + 1e20 sum <g_j>, linear, one fixed r (the thesis' SEEK1 runs)",
-             "rising": "eq. 6.23: U + r_k sum <g_j>^2, r_k = 1, 1e2, ... 1e8 over a sequence of minimisations"}
+PENALTIES = {
+    "fixed": "eq. 6.25: U + 1e20 sum <g_j>, linear, one fixed r (the thesis' SEEK1 runs)",
+    "rising": "eq. 6.23: U + r_k sum <g_j>^2, r_k = 1, 1e2, ... 1e8 over a sequence of minimisations",
+}
 
 
 class OptimizerError(SymrideError, ValueError):
@@ -70,9 +84,9 @@ class RawResult:
     objective: float
     iterations: int
     evaluations: int
-    status: str                     # "converged", "max_evaluations", "infeasible"
+    status: str  # "converged", "max_evaluations", "infeasible"
     message: str
-    history: list = field(default_factory=list)     # (evaluation, best objective so far)
+    history: list = field(default_factory=list)  # (evaluation, best objective so far)
 
 
 class _Counted:
@@ -87,8 +101,11 @@ class _Counted:
         if key not in self._cache:
             self.n += 1
             f, g = self.evaluate(np.asarray(u, dtype=float))
-            self._cache = {key: (f, np.asarray(g, dtype=float))} if len(self._cache) > 4096 else \
-                {**self._cache, key: (f, np.asarray(g, dtype=float))}
+            self._cache = (
+                {key: (f, np.asarray(g, dtype=float))}
+                if len(self._cache) > 4096
+                else {**self._cache, key: (f, np.asarray(g, dtype=float))}
+            )
             if np.all(self._cache[key][1] >= -FEASIBILITY_TOL) and f < self.best:
                 self.best = f
                 self.history.append((self.n, f))
@@ -147,12 +164,21 @@ def _penalised(counted: _Counted, r: float, squared: bool = True):
         f, g = counted(np.clip(u, 0.0, 1.0))
         v = np.minimum(g, 0.0)
         return f + r * float(np.sum(v * v) if squared else -np.sum(v))
+
     return fun
 
 
-def hooke_jeeves(fun: Callable, u0: np.ndarray, *, step: float = 0.1, min_step: float = 1e-4,
-                 accel: float = 1.0, ftol: float = 1e-10, max_evaluations: int = 4000,
-                 counter: Callable[[], int] = lambda: 0) -> tuple[np.ndarray, float, int, str]:
+def hooke_jeeves(
+    fun: Callable,
+    u0: np.ndarray,
+    *,
+    step: float = 0.1,
+    min_step: float = 1e-4,
+    accel: float = 1.0,
+    ftol: float = 1e-10,
+    max_evaluations: int = 4000,
+    counter: Callable[[], int] = lambda: 0,
+) -> tuple[np.ndarray, float, int, str]:
     """Hooke and Jeeves' pattern search on [0, 1]^n (sect. 6.3 steps i-vii).
 
     Returns ``(u, f, stages, status)``.
@@ -194,11 +220,11 @@ def hooke_jeeves(fun: Callable, u0: np.ndarray, *, step: float = 0.1, min_step: 
             return base, fbase, stages, "max_evaluations"
         x, fx = explore(base, fbase, delta)
         stages += 1
-        if fx < fbase:                                       # pattern moves while they improve (iv-v)
+        if fx < fbase:  # pattern moves while they improve (iv-v)
             while evals[0] < max_evaluations:
                 improvement = fbase - fx
                 prev, base, fbase = base, x, fx
-                head = np.clip(base + accel * (base - prev), 0.0, 1.0)           # eq. 6.27
+                head = np.clip(base + accel * (base - prev), 0.0, 1.0)  # eq. 6.27
                 fhead = f(head)
                 x, fx = explore(head, fhead, delta)
                 if not fx < fbase:
@@ -207,9 +233,9 @@ def hooke_jeeves(fun: Callable, u0: np.ndarray, *, step: float = 0.1, min_step: 
                 if improvement < ftol * (1 + abs(fbase)) and fbase - fx < ftol * (1 + abs(fbase)):
                     break
             continue
-        if np.all(delta <= min_step):                        # vii: nothing improves at the finest step
+        if np.all(delta <= min_step):  # vii: nothing improves at the finest step
             return base, fbase, stages, "converged"
-        delta = delta * 0.5                                  # iii: reduce the step
+        delta = delta * 0.5  # iii: reduce the step
 
 
 class HookeJeeves(Optimizer):
@@ -218,9 +244,18 @@ class HookeJeeves(Optimizer):
 
     name = "hooke-jeeves"
 
-    def __init__(self, *, step: float = 0.1, min_step: float = 1e-4, accel: float = 1.0, ftol: float = 1e-10,
-                 max_evaluations: int = 4000, random_points: int = 40, penalty: str = "rising",
-                 r_sequence: tuple = (1.0, 1e2, 1e4, 1e6, 1e8)):
+    def __init__(
+        self,
+        *,
+        step: float = 0.1,
+        min_step: float = 1e-4,
+        accel: float = 1.0,
+        ftol: float = 1e-10,
+        max_evaluations: int = 4000,
+        random_points: int = 40,
+        penalty: str = "rising",
+        r_sequence: tuple = (1.0, 1e2, 1e4, 1e6, 1e8),
+    ):
         if penalty not in PENALTIES:
             raise OptimizerError(f"penalty must be one of {', '.join(PENALTIES)}, got {penalty!r}")
         if not (0 < min_step < step <= 0.5):
@@ -237,8 +272,15 @@ class HookeJeeves(Optimizer):
         u, status, stages = np.asarray(u0, dtype=float), "converged", 0
         for r in rs:
             fun = _penalised(counted, r, squared=self.penalty == "rising")
-            u, _, k, status = hooke_jeeves(fun, u, step=self.step, min_step=self.min_step, accel=self.accel,
-                                           ftol=self.ftol, max_evaluations=max(self.max_evaluations - counted.n, 1))
+            u, _, k, status = hooke_jeeves(
+                fun,
+                u,
+                step=self.step,
+                min_step=self.min_step,
+                accel=self.accel,
+                ftol=self.ftol,
+                max_evaluations=max(self.max_evaluations - counted.n, 1),
+            )
             stages += k
             if np.all(counted(u)[1] >= -FEASIBILITY_TOL) or status != "converged":
                 break
@@ -246,8 +288,8 @@ class HookeJeeves(Optimizer):
         fun = _penalised(counted, rs[-1], squared=self.penalty == "rising")
         best, fbest = u, fun(u)
         radius = 4 * self.min_step
-        for _ in range(self.random_points):                  # SEEK1's random search around the optimum
-            if counted.n >= self.max_evaluations:            # within the evaluation budget, as the search was
+        for _ in range(self.random_points):  # SEEK1's random search around the optimum
+            if counted.n >= self.max_evaluations:  # within the evaluation budget, as the search was
                 break
             trial = np.clip(best + rng.uniform(-radius, radius, best.size), 0.0, 1.0)
             ft = fun(trial)
@@ -259,22 +301,40 @@ class HookeJeeves(Optimizer):
 def _finish(counted: _Counted, u, iterations, status, message="") -> RawResult:
     f, g = counted(u)
     if status == "converged" and not np.all(g >= -FEASIBILITY_TOL):
-        status, message = "infeasible", message or (f"no feasible point found: the most violated constraint has "
-                                                    f"g = {float(np.min(g)):.3g} (g >= 0 is feasible)")
+        status, message = (
+            "infeasible",
+            message
+            or (
+                f"no feasible point found: the most violated constraint has "
+                f"g = {float(np.min(g)):.3g} (g >= 0 is feasible)"
+            ),
+        )
     history = list(counted.history)
     if history and history[-1][0] < counted.n:
-        history.append((counted.n, history[-1][1]))          # the search went on without improving
-    return RawResult(np.asarray(u, dtype=float), float(f), int(iterations), counted.n, status,
-                     message or {"converged": "converged", "max_evaluations": "stopped at the evaluation limit"}
-                     .get(status, status), history)
+        history.append((counted.n, history[-1][1]))  # the search went on without improving
+    return RawResult(
+        np.asarray(u, dtype=float),
+        float(f),
+        int(iterations),
+        counted.n,
+        status,
+        message or {"converged": "converged", "max_evaluations": "stopped at the evaluation limit"}.get(status, status),
+        history,
+    )
 
 
 class ScipyMinimize(Optimizer):
     """``scipy.optimize.minimize``: derivative-free methods on the penalised objective (rising r_k), SLSQP
     and COBYQA with the constraints as constraints."""
 
-    def __init__(self, method: str, *, max_evaluations: int = 4000, tol: float = 1e-8,
-                 r_sequence: tuple = (1.0, 1e2, 1e4, 1e6, 1e8)):
+    def __init__(
+        self,
+        method: str,
+        *,
+        max_evaluations: int = 4000,
+        tol: float = 1e-8,
+        r_sequence: tuple = (1.0, 1e2, 1e4, 1e6, 1e8),
+    ):
         self.method, self.name = method, method.lower().replace("_", "-")
         self.max_evaluations, self.tol, self.r_sequence = max_evaluations, tol, tuple(r_sequence)
 
@@ -284,15 +344,28 @@ class ScipyMinimize(Optimizer):
         u, nit, status, message = np.asarray(u0, dtype=float), 0, "converged", ""
         if self.method in ("SLSQP", "COBYQA"):
             cons = so.NonlinearConstraint(lambda v: counted(np.clip(v, 0, 1))[1], 0.0, np.inf)
-            sol = so.minimize(lambda v: counted(np.clip(v, 0, 1))[0], u, method=self.method, bounds=bounds,
-                              constraints=[cons], tol=self.tol, options={"maxiter": self.max_evaluations})
+            sol = so.minimize(
+                lambda v: counted(np.clip(v, 0, 1))[0],
+                u,
+                method=self.method,
+                bounds=bounds,
+                constraints=[cons],
+                tol=self.tol,
+                options={"maxiter": self.max_evaluations},
+            )
             u, nit = np.clip(sol.x, 0, 1), int(getattr(sol, "nit", 0))
             status = "converged" if sol.success else "max_evaluations"
             message = str(sol.message)
         else:
             for r in self.r_sequence:
-                sol = so.minimize(_penalised(counted, r), u, method=self.method, bounds=bounds, tol=self.tol,
-                                  options={"maxfev": max(self.max_evaluations - counted.n, 1)})
+                sol = so.minimize(
+                    _penalised(counted, r),
+                    u,
+                    method=self.method,
+                    bounds=bounds,
+                    tol=self.tol,
+                    options={"maxfev": max(self.max_evaluations - counted.n, 1)},
+                )
                 u, nit = np.clip(sol.x, 0, 1), nit + int(getattr(sol, "nit", 0))
                 status = "converged" if sol.success else "max_evaluations"
                 message = str(sol.message)
@@ -314,9 +387,18 @@ class DifferentialEvolution(Optimizer):
         n = u0.size
         cons = so.NonlinearConstraint(lambda v: counted(v)[1], 0.0, np.inf)
         maxiter = max(1, self.max_evaluations // (self.popsize * n) - 1)
-        sol = so.differential_evolution(lambda v: counted(v)[0], [(0.0, 1.0)] * n, constraints=[cons], seed=seed,
-                                        tol=self.tol, popsize=self.popsize, maxiter=maxiter, x0=u0, polish=False,
-                                        updating="deferred")
+        sol = so.differential_evolution(
+            lambda v: counted(v)[0],
+            [(0.0, 1.0)] * n,
+            constraints=[cons],
+            seed=seed,
+            tol=self.tol,
+            popsize=self.popsize,
+            maxiter=maxiter,
+            x0=u0,
+            polish=False,
+            updating="deferred",
+        )
         status = "converged" if sol.success else "max_evaluations"
         return _finish(counted, np.clip(sol.x, 0, 1), int(sol.nit), status, "" if sol.success else str(sol.message))
 
@@ -336,8 +418,9 @@ OPTIMIZERS: dict[str, Callable[..., Optimizer]] = {
 _NAME = re.compile(r"[a-z][a-z0-9]*(-[a-z0-9]+)*")
 
 
-def register_optimizer(name: str, factory: Callable[..., Optimizer], *, replace: bool = False
-                       ) -> Callable[..., Optimizer]:
+def register_optimizer(
+    name: str, factory: Callable[..., Optimizer], *, replace: bool = False
+) -> Callable[..., Optimizer]:
     """Register *factory* (an :class:`Optimizer` subclass, or a callable taking its options and returning
     one) under *name* in :data:`OPTIMIZERS`, and return it (usable as a class decorator's body).
 
@@ -368,11 +451,14 @@ def register_optimizer(name: str, factory: Callable[..., Optimizer], *, replace:
     symride.design.optimizers.OptimizerError: an optimizer named 'hooke-jeeves' is registered already (pass replace=True to replace it)
     """
     if not (isinstance(name, str) and len(name) <= 40 and _NAME.fullmatch(name)):
-        raise OptimizerError(f"an optimizer name must be lower-case words joined by hyphens (at most 40 "
-                             f"characters), got {name!r:.60}")
+        raise OptimizerError(
+            f"an optimizer name must be lower-case words joined by hyphens (at most 40 characters), got {name!r:.60}"
+        )
     if not callable(factory):
-        raise OptimizerError(f"optimizer {name!r}: the factory must be an Optimizer subclass or a callable "
-                             f"returning one, got {type(factory).__name__}")
+        raise OptimizerError(
+            f"optimizer {name!r}: the factory must be an Optimizer subclass or a callable "
+            f"returning one, got {type(factory).__name__}"
+        )
     if name in OPTIMIZERS and not replace:
         raise OptimizerError(f"an optimizer named {name!r} is registered already (pass replace=True to replace it)")
     OPTIMIZERS[name] = factory
@@ -390,8 +476,7 @@ def get_optimizer(method: str | Optimizer = "hooke-jeeves", **options) -> Optimi
         raise OptimizerError(f"unknown optimizer {method!r:.60} (valid: {', '.join(OPTIMIZERS)})")
     optimizer = factory(**options)
     if not isinstance(optimizer, Optimizer):
-        raise OptimizerError(f"optimizer {method!r}: its factory returned {type(optimizer).__name__}, not an "
-                             f"Optimizer")
+        raise OptimizerError(f"optimizer {method!r}: its factory returned {type(optimizer).__name__}, not an Optimizer")
     return optimizer
 
 

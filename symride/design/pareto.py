@@ -53,20 +53,44 @@ class ParetoFront:
     references: dict
 
     def as_dict(self) -> dict:
-        return json_safe({"problem": self.problem, "constraint": self.constraint, "objective_kind": self.objective_kind,
-                      "points": self.points, "references": self.references})
+        return json_safe(
+            {
+                "problem": self.problem,
+                "constraint": self.constraint,
+                "objective_kind": self.objective_kind,
+                "points": self.points,
+                "references": self.references,
+            }
+        )
 
     def plot(self, ax=None):
         """Objective against the traded constraint's value, the references marked; returns the figure."""
         pts = [(p["value"], p["objective"]) for p in self.points if p["feasible"]]
         refs = {k: (v["value"], v["objective"]) for k, v in self.references.items()}
-        return plotting.plot_pareto(pts, refs, f"{self.problem}: {self.objective_kind} against {self.constraint}",
-                                    self.constraint, self.objective_kind, ax=ax)
+        return plotting.plot_pareto(
+            pts,
+            refs,
+            f"{self.problem}: {self.objective_kind} against {self.constraint}",
+            self.constraint,
+            self.objective_kind,
+            ax=ax,
+        )
 
 
-def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequence[float] | None = None, *,
-                 points: int = 8, objective: str | None = None, method: str = "hooke-jeeves", starts: int = 1,
-                 seed: int = 0, executor=None, options=None, **executor_options) -> ParetoFront:
+def pareto_front(
+    problem: str | Problem,
+    constraint: int | str = 0,
+    limits: Sequence[float] | None = None,
+    *,
+    points: int = 8,
+    objective: str | None = None,
+    method: str = "hooke-jeeves",
+    starts: int = 1,
+    seed: int = 0,
+    executor=None,
+    options=None,
+    **executor_options,
+) -> ParetoFront:
     """The front of the problem's objective against one of its constraints.
 
     Parameters
@@ -90,8 +114,10 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
     """
     p = problem if isinstance(problem, Problem) else load_problem(problem)
     if isinstance(constraint, bool) or not isinstance(constraint, (int, str)):
-        raise ProblemError(f"constraint must be an index or a label prefix of problem {p.name!r}'s constraints "
-                           f"({', '.join(c.label for c in p.constraints)}), got {constraint!r}")
+        raise ProblemError(
+            f"constraint must be an index or a label prefix of problem {p.name!r}'s constraints "
+            f"({', '.join(c.label for c in p.constraints)}), got {constraint!r}"
+        )
     if isinstance(constraint, int):
         if not 0 <= constraint < len(p.constraints):
             raise ProblemError(f"problem {p.name!r} has {len(p.constraints)} constraints; got index {constraint}")
@@ -99,8 +125,10 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
     else:
         matches = [i for i, c in enumerate(p.constraints) if c.label.startswith(constraint)]
         if len(matches) != 1:
-            raise ProblemError(f"constraint {constraint!r} matches {len(matches)} of problem {p.name!r}'s "
-                               f"(valid: {', '.join(c.label for c in p.constraints)})")
+            raise ProblemError(
+                f"constraint {constraint!r} matches {len(matches)} of problem {p.name!r}'s "
+                f"(valid: {', '.join(c.label for c in p.constraints)})"
+            )
         k = matches[0]
     traded = p.constraints[k]
     if traded.max is None:
@@ -109,16 +137,25 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
         try:
             p = replace(p, objective=replace(p.objective, kind=objective))
         except ProblemError as exc:
-            raise ProblemError(f"objective (--objective) of the front of {p.name!r}: {'; '.join(exc.problems)}"
-                               ) from None
+            raise ProblemError(
+                f"objective (--objective) of the front of {p.name!r}: {'; '.join(exc.problems)}"
+            ) from None
     solved: dict = {}
     if limits is None:
         if not (isinstance(points, int) and 2 <= points <= MAX_POINTS):
             raise ProblemError(f"points must be an integer from 2 to {MAX_POINTS}, got {points!r}")
         loose = list(p.constraints)
         loose[k] = replace(traded, max=math.inf)
-        free = optimize(replace(p, constraints=tuple(loose)), method, starts=starts, seed=seed, executor=executor,
-                        options=options, solved=solved, **executor_options)
+        free = optimize(
+            replace(p, constraints=tuple(loose)),
+            method,
+            starts=starts,
+            seed=seed,
+            executor=executor,
+            options=options,
+            solved=solved,
+            **executor_options,
+        )
         solved.update(free.dependencies)
         limits = (np.linspace(0.6, 1.0, points) * free.constraints[k]["value"]).tolist()
     limits = [float(x) for x in limits]
@@ -128,19 +165,41 @@ def pareto_front(problem: str | Problem, constraint: int | str = 0, limits: Sequ
     for limit in limits:
         cons = list(p.constraints)
         cons[k] = replace(traded, max=limit)
-        r = optimize(replace(p, constraints=tuple(cons)), method, starts=starts, seed=seed, executor=executor,
-                     options=options, solved=solved, **executor_options)
+        r = optimize(
+            replace(p, constraints=tuple(cons)),
+            method,
+            starts=starts,
+            seed=seed,
+            executor=executor,
+            options=options,
+            solved=solved,
+            **executor_options,
+        )
         solved.update(r.dependencies)
-        out.append({"limit": limit, "value": r.constraints[k]["value"], "objective": r.objective,
-                    "feasible": r.feasible, "optimum": r.optimum, "status": r.status})
+        out.append(
+            {
+                "limit": limit,
+                "value": r.constraints[k]["value"],
+                "objective": r.objective,
+                "feasible": r.feasible,
+                "optimum": r.optimum,
+                "status": r.status,
+            }
+        )
     equal = {n: d.values[n] for d in solved.values() for n in p.equal if n in d.values}
     ev = ProblemEvaluator(p, equal)
     refs = {}
     set_values = ev.model.values(p.set)
-    for label, values in (("thesis optimum", {n: p.thesis_optimum[n] for n in p.variables if n in p.thesis_optimum}),
-                          (f"set {p.set!r}", {n: set_values[n] for n in p.variables})):
+    for label, values in (
+        ("thesis optimum", {n: p.thesis_optimum[n] for n in p.variables if n in p.thesis_optimum}),
+        (f"set {p.set!r}", {n: set_values[n] for n in p.variables}),
+    ):
         if len(values) == len(p.variables):
             e = ev(values)
-            refs[label] = {"value": e.constraints[k]["value"], "objective": e.objective, "feasible": e.feasible,
-                           "values": values}
+            refs[label] = {
+                "value": e.constraints[k]["value"],
+                "objective": e.objective,
+                "feasible": e.feasible,
+                "values": values,
+            }
     return ParetoFront(p.name, traded.label.split(" <=")[0], p.objective.kind, out, refs)

@@ -54,17 +54,17 @@ from .._io import clip, read_user_file
 from .._names import did_you_mean, valid_name
 from ..analysis.ranges import DESIGN_RANGE, FIGURE_BAND
 from ..criteria import iso2631_1985 as iso85
+from ..criteria.axes import RIDE_AXES, is_rotational
 from ..criteria.table import CRITERIA, RideQuantities, criteria_names
 from ..errors import SymrideError
 from ..excitation.library import excitation_spectrum, get_excitation
 from ..nonlinear.eqlin import gaussian_linearized_model
 from ..nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
-from .optimizers import FEASIBILITY_TOL, PENALTIES
-from .response import DesignResponse, excitation_maximum
 from ..registry import load
 from ..ride import weighted_item
 from ..symbolic.quantities import QUANTITIES
-from ..criteria.axes import RIDE_AXES, is_rotational
+from .optimizers import FEASIBILITY_TOL, PENALTIES
+from .response import DesignResponse, excitation_maximum
 
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
            "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
@@ -250,7 +250,7 @@ def resolve_ref(ref: str, source: str) -> str:
     return str(Path(source).parent.absolute() / ref)
 
 
-def problem_key(problem: "Problem") -> str:
+def problem_key(problem: Problem) -> str:
     """What identifies a problem in a chain of ``[equal]`` dependencies: its file's resolved path (its name
     for a problem not read from a file)."""
     return problem.name if problem.source.startswith("<") else str(Path(problem.source).resolve())

@@ -83,19 +83,29 @@ class DesignResponse:
         maximum infinite: the result is ``inf`` at that mode, flagged unbounded, not a singular solve."""
         lo, hi = float(band[0]), float(band[1])
         g = self.grid[(self.grid >= lo) & (self.grid <= hi)]
-        undamped = [(float(m.frequency_hz), 0.0) for m in self.modes
-                    if lo <= m.frequency_hz <= hi and not m.damping_ratio > UNDAMPED]
+        undamped = [
+            (float(m.frequency_hz), 0.0)
+            for m in self.modes
+            if lo <= m.frequency_hz <= hi and not m.damping_ratio > UNDAMPED
+        ]
 
         def response(f):
             return self.psd(output, f, quantity)
 
         try:
             if not undamped:
-                return band_maximum(response, (lo, hi), grid=g, values=response(g) if g.size else None,
-                                    modes=self.modes, breakpoints=self.breakpoints)
-        except np.linalg.LinAlgError:                      # a mode undamped to rounding: singular at its frequency
-            undamped = [(float(m.frequency_hz), float(m.damping_ratio)) for m in self.modes
-                        if lo <= m.frequency_hz <= hi] or [(lo, 0.0)]
+                return band_maximum(
+                    response,
+                    (lo, hi),
+                    grid=g,
+                    values=response(g) if g.size else None,
+                    modes=self.modes,
+                    breakpoints=self.breakpoints,
+                )
+        except np.linalg.LinAlgError:  # a mode undamped to rounding: singular at its frequency
+            undamped = [
+                (float(m.frequency_hz), float(m.damping_ratio)) for m in self.modes if lo <= m.frequency_hz <= hi
+            ] or [(lo, 0.0)]
             undamped = [min(undamped, key=lambda m: m[1])]
         return BandMaximum(math.inf, undamped[0][0], math.inf, 0, (lo, hi), tuple(undamped), undamped[0])
 
@@ -130,5 +140,10 @@ def excitation_maximum(spectrum, name: str, band: Sequence[float], grid: np.ndar
 
     g = None if grid is None else np.asarray(grid, dtype=float)
     g = None if g is None or not np.any((g >= lo) & (g <= hi)) else g[(g >= lo) & (g <= hi)]
-    return band_maximum(response, (lo, hi), grid=g, values=None if g is None else response(g),
-                        breakpoints=np.asarray(spectrum.breakpoints, dtype=float))
+    return band_maximum(
+        response,
+        (lo, hi),
+        grid=g,
+        values=None if g is None else response(g),
+        breakpoints=np.asarray(spectrum.breakpoints, dtype=float),
+    )

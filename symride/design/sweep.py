@@ -54,19 +54,28 @@ import numpy as np
 from .. import plotting
 from .._io import csv_text, excerpt, write_text_atomic
 from ..criteria.axes import is_rotational
+from ..criteria.table import CRITERIA, check_criteria
 from ..errors import SymrideError
 from ..excitation.library import get_excitation
 from ..excitation.spectrum import PSD
 from ..laws import law_physics
 from ..model import Model
 from ..registry import load
-from ..symbolic.quantities import plain_number
-from ..criteria.table import CRITERIA, check_criteria
 from ..ride import assess_ride
+from ..symbolic.quantities import plain_number
 from .executor import Executor, get_executor
 
-__all__ = ["Variant", "SweepResult", "SweepError", "sweep", "one_at_a_time", "full_grid", "evaluate_design",
-           "gaussian_exceedance", "MAX_DESIGNS"]
+__all__ = [
+    "Variant",
+    "SweepResult",
+    "SweepError",
+    "sweep",
+    "one_at_a_time",
+    "full_grid",
+    "evaluate_design",
+    "gaussian_exceedance",
+    "MAX_DESIGNS",
+]
 
 #: the most designs one sweep evaluates
 MAX_DESIGNS = 10_000
@@ -137,16 +146,18 @@ def full_grid(values: Mapping[str, Sequence[float]]) -> list[Variant]:
     if n > MAX_DESIGNS:
         raise SweepError(f"the grid has {n} designs; a sweep takes at most {MAX_DESIGNS}")
     names = list(vals)
-    return [Variant(", ".join(f"{k} = {x:g}" for k, x in zip(names, combo)), dict(zip(names, combo)))
-            for combo in itertools.product(*vals.values())]
+    return [
+        Variant(", ".join(f"{k} = {x:g}" for k, x in zip(names, combo)), dict(zip(names, combo)))
+        for combo in itertools.product(*vals.values())
+    ]
 
 
 @dataclass(frozen=True)
 class _Task:
-    model: object                 # a Model (serial) or a bundled name / file path (any executor)
+    model: object  # a Model (serial) or a bundled name / file path (any executor)
     set: str
     overrides: Mapping[str, float]
-    excitation: object            # name, path or PSD
+    excitation: object  # name, path or PSD
     method: str
     hours: float
     n_freq: int
@@ -157,8 +168,16 @@ def evaluate_design(task: _Task) -> dict:
     """Metrics and operator spectra of one design (runs on any executor: the task is picklable when its
     model is a name or path)."""
     model = task.model if isinstance(task.model, Model) else load(task.model)
-    r = assess_ride(model, task.excitation, task.set, params=task.overrides, hours=task.hours, n_freq=task.n_freq,
-                    method=task.method, criteria=task.criteria)
+    r = assess_ride(
+        model,
+        task.excitation,
+        task.set,
+        params=task.overrides,
+        hours=task.hours,
+        n_freq=task.n_freq,
+        method=task.method,
+        criteria=task.criteria,
+    )
     m: dict = {}
     spectra = {}
     freqs = np.empty(0)
@@ -166,12 +185,15 @@ def evaluate_design(task: _Task) -> dict:
         m[f"{axis}.peak_psd"] = float(a.peak.value)
         m[f"{axis}.peak_hz"] = float(a.peak.frequency)
         m[f"{axis}.rms"] = a.rms
-        exposure = {} if a.exposure is None else {
-            f"{axis}.exposure_hours": math.nan if a.exposure.hours is None else float(a.exposure.hours)}
-        for name, value in a.criteria.items():           # the table's numeric criteria (None: does not apply)
+        exposure = (
+            {}
+            if a.exposure is None
+            else {f"{axis}.exposure_hours": math.nan if a.exposure.hours is None else float(a.exposure.hours)}
+        )
+        for name, value in a.criteria.items():  # the table's numeric criteria (None: does not apply)
             if CRITERIA[name].numeric and value is not None:
                 m[f"{axis}.{name}"] = value
-            if name == "weighted_rms":                  # where it always was: after the weighted rms
+            if name == "weighted_rms":  # where it always was: after the weighted rms
                 m |= exposure
         m |= exposure
         spectra[axis] = a.psd
@@ -193,8 +215,14 @@ def evaluate_design(task: _Task) -> dict:
         key = mode.coordinate if seen[mode.coordinate] == 1 else f"{mode.coordinate}#{seen[mode.coordinate]}"
         m[f"mode.{key}.hz"] = float(mode.frequency_hz)
         m[f"mode.{key}.zeta"] = float(mode.damping_ratio)
-    return {"metrics": m, "spectra": spectra, "freqs_hz": freqs, "warnings": list(r.warnings),
-            "method": r.method, "excitation": r.excitation}
+    return {
+        "metrics": m,
+        "spectra": spectra,
+        "freqs_hz": freqs,
+        "warnings": list(r.warnings),
+        "method": r.method,
+        "excitation": r.excitation,
+    }
 
 
 def gaussian_exceedance(a: float, sigma: float) -> float:
@@ -263,29 +291,45 @@ class SweepResult:
 
     def table(self) -> list[dict]:
         """One row per design: label, varies, value, the overrides and every metric."""
-        return [{"label": v.label, "varies": v.varies, "value": v.value, "overrides": dict(v.overrides), **m}
-                for v, m in zip(self.variants, self.metrics)]
+        return [
+            {"label": v.label, "varies": v.varies, "value": v.value, "overrides": dict(v.overrides), **m}
+            for v, m in zip(self.variants, self.metrics)
+        ]
 
     def to_csv(self, path: str | Path | None = None) -> str:
         """The table as CSV (one column per metric; overrides as ``NAME=VALUE`` pairs); written atomically
         to *path* when given."""
         names = self.metric_names
-        text = csv_text(["label", "varies", "value", "overrides", *names],
-                        [[v.label, v.varies or "", v.value, " ".join(f"{k}={x!r}" for k, x in v.overrides.items()),
-                          *[_csv_number(m.get(n, math.nan)) for n in names]]
-                         for v, m in zip(self.variants, self.metrics)])
+        text = csv_text(
+            ["label", "varies", "value", "overrides", *names],
+            [
+                [
+                    v.label,
+                    v.varies or "",
+                    v.value,
+                    " ".join(f"{k}={x!r}" for k, x in v.overrides.items()),
+                    *[_csv_number(m.get(n, math.nan)) for n in names],
+                ]
+                for v, m in zip(self.variants, self.metrics)
+            ],
+        )
         if path is not None:
             write_text_atomic(path, text)
         return text
 
     def as_dict(self) -> dict:
         """JSON-ready (NaN and infinities as null, the spectra left out)."""
-        return {"model": self.model, "set": self.set, "excitation": self.excitation, "method": self.method,
-                "base": self.base, "metric_names": self.metric_names,
-                "rows": [{k: _json_value(x) for k, x in row.items()} for row in self.table()],
-                "warnings": self.warnings,
-                "sensitivities": {p: {k: _json_value(x) for k, x in s.items()}
-                                  for p, s in self.sensitivities().items()}}
+        return {
+            "model": self.model,
+            "set": self.set,
+            "excitation": self.excitation,
+            "method": self.method,
+            "base": self.base,
+            "metric_names": self.metric_names,
+            "rows": [{k: _json_value(x) for k, x in row.items()} for row in self.table()],
+            "warnings": self.warnings,
+            "sensitivities": {p: {k: _json_value(x) for k, x in s.items()} for p, s in self.sensitivities().items()},
+        }
 
     def to_json(self, path: str | Path | None = None) -> str:
         text = json.dumps(self.as_dict(), indent=1, allow_nan=False)
@@ -305,8 +349,10 @@ class SweepResult:
         names = list(metrics) if metrics is not None else self.metric_names
         unknown = [n for n in names if n not in self.metric_names]
         if unknown:
-            raise SweepError(f"unknown metric(s) {', '.join(repr(n)[:40] for n in unknown[:5])} "
-                             f"(valid: {', '.join(self.metric_names)})")
+            raise SweepError(
+                f"unknown metric(s) {', '.join(repr(n)[:40] for n in unknown[:5])} "
+                f"(valid: {', '.join(self.metric_names)})"
+            )
         try:
             b = next(i for i, v in enumerate(self.variants) if not v.overrides)
         except StopIteration:
@@ -318,14 +364,16 @@ class SweepResult:
                 continue
             below = max((r for r in rows if r[0] < p0), default=None)
             above = min((r for r in rows if r[0] > p0), default=None)
-            if below is None and above is None:     # varied only at its base value: no slope to take
+            if below is None and above is None:  # varied only at its base value: no slope to take
                 continue
             if below and above:
                 (x1, i1), (x2, i2) = below, above
             else:
                 (x1, i1), (x2, i2) = ((p0, b), above) if above else (below, (p0, b))
-            out[p] = {n: _log_slope(self.metrics[i1].get(n, math.nan), self.metrics[i2].get(n, math.nan), x1, x2)
-                      for n in names}
+            out[p] = {
+                n: _log_slope(self.metrics[i1].get(n, math.nan), self.metrics[i2].get(n, math.nan), x1, x2)
+                for n in names
+            }
         return out
 
     def plot(self, axis: str | None = None, ax=None):
@@ -336,12 +384,19 @@ class SweepResult:
         if axis not in axes:
             raise SweepError(f"unknown axis {axis!r} (valid: {', '.join(axes)})")
         # each design's curve with its peak (peak_hz, peak_psd) in it: the drawn peak is the tabulated one
-        curves = {v.label: plotting.with_peak(self.freqs_hz, s[axis], m.get(f"{axis}.peak_hz", math.nan),
-                                              m.get(f"{axis}.peak_psd", math.nan))
-                  for v, s, m in zip(self.variants, self.spectra, self.metrics)}
+        curves = {
+            v.label: plotting.with_peak(
+                self.freqs_hz, s[axis], m.get(f"{axis}.peak_hz", math.nan), m.get(f"{axis}.peak_psd", math.nan)
+            )
+            for v, s, m in zip(self.variants, self.spectra, self.metrics)
+        }
         unit = "(rad/s^2)^2/Hz" if is_rotational(axis) else "(m/s^2)^2/Hz"
-        return plotting.plot_psd_comparison(curves, f"{self.model}: {axis} acceleration PSD ({self.excitation})",
-                                            ylabel=f"{axis} acceleration PSD ({unit})", ax=ax)
+        return plotting.plot_psd_comparison(
+            curves,
+            f"{self.model}: {axis} acceleration PSD ({self.excitation})",
+            ylabel=f"{axis} acceleration PSD ({unit})",
+            ax=ax,
+        )
 
     def plot_tornado(self, metric: str, ax=None):
         """Bars of ``d ln(metric) / d ln(parameter)`` per parameter, largest on top; returns the figure."""
@@ -367,12 +422,24 @@ def _csv_number(x: float) -> float | None:
     return None if isinstance(x, float) and math.isnan(x) else float(x)
 
 
-def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
-          params: Mapping[str, float] | None = None,
-          vary: Mapping[str, Sequence[float]] | None = None, grid: bool = False,
-          variants: Mapping[str, Mapping[str, float]] | None = None, method: str = "auto", hours: float = 8.0,
-          n_freq: int = 400, executor: str | Executor | None = None, progress: Callable | None = None,
-          criteria: Sequence[str] | None = None, **executor_options) -> SweepResult:
+def sweep(
+    model: str | Model,
+    excitation: str | PSD,
+    set: str = "nominal",
+    /,
+    *,
+    params: Mapping[str, float] | None = None,
+    vary: Mapping[str, Sequence[float]] | None = None,
+    grid: bool = False,
+    variants: Mapping[str, Mapping[str, float]] | None = None,
+    method: str = "auto",
+    hours: float = 8.0,
+    n_freq: int = 400,
+    executor: str | Executor | None = None,
+    progress: Callable | None = None,
+    criteria: Sequence[str] | None = None,
+    **executor_options,
+) -> SweepResult:
     """Evaluate a family of designs of *model* under *excitation*.
 
     Parameters
@@ -408,9 +475,16 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
     >>> bool(r.column("longitudinal.peak_hz")[2] > r.column("longitudinal.peak_hz")[1])
     True
     """
-    chosen = None if criteria is None else tuple(
-        c.name for c in check_criteria(criteria, numeric=True, needs=None if method == "simulate" else "psd",
-                                       what="sweep criterion"))
+    chosen = (
+        None
+        if criteria is None
+        else tuple(
+            c.name
+            for c in check_criteria(
+                criteria, numeric=True, needs=None if method == "simulate" else "psd", what="sweep criterion"
+            )
+        )
+    )
     m = model if isinstance(model, Model) else load(model)
     if params is not None and not isinstance(params, Mapping):
         raise SweepError(f"params must be a mapping of parameter name to value, got {type(params).__name__}")
@@ -431,7 +505,7 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
     if duplicates:
         raise SweepError(f"design labels must be unique, got duplicates: {', '.join(duplicates)}")
     problems = []
-    for d in designs:                                      # validate every design before computing any
+    for d in designs:  # validate every design before computing any
         try:
             m.numeric(set, **common, **d.overrides)
         except (SymrideError, ValueError) as exc:
@@ -439,7 +513,7 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
     if problems:
         raise SweepError(problems)
     ex = get_executor(executor, **executor_options)
-    try:                                                   # the executor is closed whatever fails below
+    try:  # the executor is closed whatever fails below
         ref: object = m
         if ex.name != "serial":
             source = Path(m.spec.source)
@@ -447,17 +521,27 @@ def sweep(model: str | Model, excitation: str | PSD, set: str = "nominal", /, *,
                 raise SweepError(f"model {m.name!r} was not loaded from a file: run it on the serial executor")
             ref = str(source)
         psd = excitation if isinstance(excitation, PSD) else get_excitation(excitation)
-        tasks = [_Task(ref, set, {**common, **d.overrides}, psd, method, float(hours), int(n_freq), chosen)
-                 for d in designs]
+        tasks = [
+            _Task(ref, set, {**common, **d.overrides}, psd, method, float(hours), int(n_freq), chosen) for d in designs
+        ]
         results = ex.map(evaluate_design, tasks, progress)
     finally:
         if not isinstance(executor, Executor):
             ex.close()
     varied = {d.varies for d in designs if d.varies}
     base_values = {**m.values(set), **common}
-    return SweepResult(m.name, set, results[0]["excitation"], results[0]["method"], designs,
-                       [r["metrics"] for r in results], results[0]["freqs_hz"], [r["spectra"] for r in results],
-                       [r["warnings"] for r in results], {p: float(base_values[p]) for p in sorted(varied)})
+    return SweepResult(
+        m.name,
+        set,
+        results[0]["excitation"],
+        results[0]["method"],
+        designs,
+        [r["metrics"] for r in results],
+        results[0]["freqs_hz"],
+        [r["spectra"] for r in results],
+        [r["warnings"] for r in results],
+        {p: float(base_values[p]) for p in sorted(varied)},
+    )
 
 
 def _duplicates(labels: Sequence[str]) -> list[str]:

@@ -49,7 +49,7 @@ MIN_POSITIVE_PSD = 1e-30
 
 _CROSS = re.compile(r"^(Re|Im)\(\s*([A-Za-z][A-Za-z0-9_]*)\s*,\s*([A-Za-z][A-Za-z0-9_]*)\s*\)$")
 _AXIS = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-_SPLIT_COLUMNS = re.compile(r",(?![^(]*\))")   # commas outside parentheses
+_SPLIT_COLUMNS = re.compile(r",(?![^(]*\))")  # commas outside parentheses
 _HEADER_KEYS = {"name", "description", "provenance", "units"}
 
 
@@ -83,8 +83,9 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
     if columns is None:
         raise ExcitationError(f"{where}: no column line (expected 'f, axis1, axis2, ...')")
     if columns[0] != "f":
-        problems.append(f"{where}:{columns_line}: the first column must be 'f' (frequency, Hz), "
-                        f"got {excerpt(columns[0], 30)}")
+        problems.append(
+            f"{where}:{columns_line}: the first column must be 'f' (frequency, Hz), got {excerpt(columns[0], 30)}"
+        )
     axes, cross = [], []
     for c in columns[1:]:
         m = _CROSS.match(c)
@@ -93,16 +94,18 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
         elif _AXIS.match(c):
             axes.append(c)
         else:
-            problems.append(f"{where}:{columns_line}: column {excerpt(c, 30)} is neither an axis name "
-                            "nor Re(a,b)/Im(a,b)")
+            problems.append(
+                f"{where}:{columns_line}: column {excerpt(c, 30)} is neither an axis name nor Re(a,b)/Im(a,b)"
+            )
     if len(set(columns)) != len(columns):
         problems.append(f"{where}:{columns_line}: duplicate column names")
     if not axes:
         problems.append(f"{where}:{columns_line}: no axis column")
     units = None
     if "units" not in header:
-        problems.append(f"{where}: missing '# units:' header line (one unit per column: Hz, then e.g. "
-                        f"{', '.join(PSD_UNITS)})")
+        problems.append(
+            f"{where}: missing '# units:' header line (one unit per column: Hz, then e.g. {', '.join(PSD_UNITS)})"
+        )
     else:
         units = [u.strip() for u in header["units"][-1].split(",")]
         if len(units) != len(columns):
@@ -116,21 +119,26 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
                     if u != "-":
                         problems.append(f"{where}:{units_line}: cross-spectrum column {c} takes unit '-', got {u!r}")
                 elif u not in PSD_UNITS:
-                    problems.append(f"{where}:{units_line}: column {clip(c)}: unknown unit {excerpt(u, 30)} "
-                                    f"(valid: {', '.join(PSD_UNITS)})")
+                    problems.append(
+                        f"{where}:{units_line}: column {clip(c)}: unknown unit {excerpt(u, 30)} "
+                        f"(valid: {', '.join(PSD_UNITS)})"
+                    )
     for _, kind, a, b in cross:
         for axis in (a, b):
             if axis not in axes:
-                problems.append(f"{where}:{columns_line}: cross-spectrum names unknown axis {axis!r} "
-                                f"(axes: {', '.join(axes)})")
+                problems.append(
+                    f"{where}:{columns_line}: cross-spectrum names unknown axis {axis!r} (axes: {', '.join(axes)})"
+                )
         partner = f"{'Im' if kind == 'Re' else 'Re'}({a},{b})"
         if partner not in [c.replace(" ", "") for c, *_ in cross]:
             problems.append(f"{where}:{columns_line}: {kind}({a},{b}) needs its {partner} column")
     data = np.full((len(rows), len(columns)), np.nan)
     for r, (number, cells) in enumerate(rows):
         if len(cells) != len(columns):
-            problems.append(f"{where}:{number}: {len(cells)} values for {len(columns)} columns "
-                            f"({'missing' if len(cells) < len(columns) else 'extra'} column)")
+            problems.append(
+                f"{where}:{number}: {len(cells)} values for {len(columns)} columns "
+                f"({'missing' if len(cells) < len(columns) else 'extra'} column)"
+            )
             continue
         for c, cell in enumerate(cells):
             try:
@@ -145,25 +153,29 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
                 what = "frequency" if c == 0 else "PSD value"
                 problems.append(f"{col}: negative {what} {clip(cell)}")
             elif c == 0 and value > MAX_FREQUENCY:
-                problems.append(f"{col}: frequency {clip(cell)} Hz is above {MAX_FREQUENCY:g} Hz "
-                                f"(valid: 0 to {MAX_FREQUENCY:g} Hz)")
+                problems.append(
+                    f"{col}: frequency {clip(cell)} Hz is above {MAX_FREQUENCY:g} Hz (valid: 0 to {MAX_FREQUENCY:g} Hz)"
+                )
             elif c > 0 and units is not None and value != 0:
                 limit = MAX_PSD / PSD_UNITS[units[c]][0] if units[c] in PSD_UNITS else MAX_PSD
                 if abs(value) > limit:
-                    problems.append(f"{col}: {clip(cell)} is above the largest accepted PSD value {limit:.6g} "
-                                    f"{units[c] if units[c] != '-' else ''}".rstrip()
-                                    + f" (valid: 0, or {MIN_POSITIVE_PSD:g} to {limit:.6g})")
+                    problems.append(
+                        f"{col}: {clip(cell)} is above the largest accepted PSD value {limit:.6g} "
+                        f"{units[c] if units[c] != '-' else ''}".rstrip()
+                        + f" (valid: 0, or {MIN_POSITIVE_PSD:g} to {limit:.6g})"
+                    )
                 elif abs(value) < MIN_POSITIVE_PSD and columns[c] in axes:
-                    problems.append(f"{col}: {clip(cell)} is below the smallest accepted nonzero PSD value "
-                                    f"{MIN_POSITIVE_PSD:g} (write 0 for no power)")
+                    problems.append(
+                        f"{col}: {clip(cell)} is below the smallest accepted nonzero PSD value "
+                        f"{MIN_POSITIVE_PSD:g} (write 0 for no power)"
+                    )
             data[r, c] = value
     if len(rows) < 2:
         problems.append(f"{where}: need at least 2 data rows, got {len(rows)}")
     f = data[:, 0]
     for r in range(1, len(rows)):
         if np.isfinite(f[r]) and np.isfinite(f[r - 1]) and f[r] <= f[r - 1]:
-            problems.append(f"{where}:{rows[r][0]}: frequencies must increase strictly: "
-                            f"{f[r]:g} after {f[r - 1]:g}")
+            problems.append(f"{where}:{rows[r][0]}: frequencies must increase strictly: {f[r]:g} after {f[r - 1]:g}")
     if problems:
         raise ExcitationError(problems)
     idx = {c: i for i, c in enumerate(columns)}
@@ -175,10 +187,15 @@ def parse_psd_text(text: str, source: str = "<string>") -> PSD:
             cross_spectra[(a, b)] = data[:, idx[c]] + 1j * data[:, idx[im]]
     unit_map = dict(zip(columns[1:], units[1:]))
     try:
-        return PSD(f, auto, {a: unit_map[a] for a in axes}, cross_spectra,
-                   name=" ".join(header.get("name", [Path(source).stem])),
-                   description=" ".join(header.get("description", [])),
-                   provenance=" ".join(header.get("provenance", [])))
+        return PSD(
+            f,
+            auto,
+            {a: unit_map[a] for a in axes},
+            cross_spectra,
+            name=" ".join(header.get("name", [Path(source).stem])),
+            description=" ".join(header.get("description", [])),
+            provenance=" ".join(header.get("provenance", [])),
+        )
     except ExcitationError as exc:
         raise ExcitationError([f"{where}: {p}" for p in exc.problems]) from None
 
@@ -209,8 +226,9 @@ def _one_line(text) -> str:
     >>> _one_line("floor\\n1, 2\\r\\n# units: g\\u2028x\\x00")
     'floor 1, 2 # units: g x '
     """
-    return "".join(" " if (c.isspace() and c != " ") or not c.isprintable() else c
-                   for c in " ".join(str(text).splitlines()))
+    return "".join(
+        " " if (c.isspace() and c != " ") or not c.isprintable() else c for c in " ".join(str(text).splitlines())
+    )
 
 
 def write_psd_file(psd: PSD, path: str | Path) -> Path:
@@ -229,7 +247,7 @@ def write_psd_file(psd: PSD, path: str | Path) -> Path:
     if psd.provenance:
         lines.append(f"# provenance: {_one_line(psd.provenance)}")
     cross_cols = []
-    for (a, b) in psd.cross:
+    for a, b in psd.cross:
         cross_cols += [f"Re({a},{b})", f"Im({a},{b})"]
     lines.append("# units: " + ", ".join(["Hz"] + [psd.units[a] for a in psd.axes] + ["-"] * len(cross_cols)))
     lines.append(", ".join(["f"] + psd.axes + cross_cols))

@@ -98,20 +98,28 @@ class ExcitationSource:
     def spectrum(self, **options) -> ExcitationSpectrum:
         """The excitation as a function of frequency (:class:`ExcitationSpectrum`), its options checked once."""
         base = self.psd(None, **options)
-        return ExcitationSpectrum(base.name, base.f_min, base.f_max, self.breakpoints(**options),
-                                  lambda f: self.psd(f, **options).as_acceleration())
+        return ExcitationSpectrum(
+            base.name,
+            base.f_min,
+            base.f_max,
+            self.breakpoints(**options),
+            lambda f: self.psd(f, **options).as_acceleration(),
+        )
 
     def _check_options(self, options):
         unknown = sorted(set(options) - set(self.options))
         if unknown:
-            raise TypeError(f"excitation {self.name!r} takes options {sorted(self.options) or 'none'}; "
-                            f"got {unknown}")
+            raise TypeError(f"excitation {self.name!r} takes options {sorted(self.options) or 'none'}; got {unknown}")
         return {**self.options, **options}
 
     def as_dict(self) -> dict:
         """JSON-ready description (the CLI's ``excitations`` entries)."""
-        return {"name": self.name, "axes": list(self.axes), "description": self.description,
-                "options": dict(self.options)}
+        return {
+            "name": self.name,
+            "axes": list(self.axes),
+            "description": self.description,
+            "options": dict(self.options),
+        }
 
 
 def _grid(freqs_hz):
@@ -135,8 +143,14 @@ class GaussianBounce(ExcitationSource):
         self._check_options(options)
         f = _grid(freqs_hz)
         s = self.s_max * np.exp(-((f - self.f_m) ** 2) / (2 * self.bandwidth**2))
-        return PSD(f, {"z": s}, {"z": "(m/s^2)^2/Hz"}, name=self.name, description=self.description,
-                   provenance="Rakheja (1983) eq. 3.1-3.2 (ISO tractor classes)")
+        return PSD(
+            f,
+            {"z": s},
+            {"z": "(m/s^2)^2/Hz"},
+            name=self.name,
+            description=self.description,
+            provenance="Rakheja (1983) eq. 3.1-3.2 (ISO tractor classes)",
+        )
 
 
 @dataclass
@@ -166,9 +180,14 @@ class SeatTestSpectrum(ExcitationSource):
     def psd(self, freqs_hz=None, **options):
         self._check_options(options)
         f = _grid(freqs_hz)
-        return PSD(f, {"z": self.density(f)}, {"z": "(m/s^2)^2/Hz"}, name=self.name,
-                   description=self.description,
-                   provenance="HVLab HRV toolbox hvtestspectrum.m (ISO 7096 / ISO 5007 classes)")
+        return PSD(
+            f,
+            {"z": self.density(f)},
+            {"z": "(m/s^2)^2/Hz"},
+            name=self.name,
+            description=self.description,
+            provenance="HVLab HRV toolbox hvtestspectrum.m (ISO 7096 / ISO 5007 classes)",
+        )
 
     def check(self, n: int = 20001) -> tuple[float, float]:
         """``(computed rms over rms_band, stated rms)``, m/s^2."""
@@ -203,9 +222,14 @@ class RoadClass(ExcitationSource):
         gd = ROAD_GD_N0[self.road_class] * (np.maximum(n, 1e-12) / n0) ** -2
         inside = (n >= ROAD_N_RANGE[0]) & (n <= ROAD_N_RANGE[1])
         s = np.where(inside, (2 * math.pi * f) ** 4 * gd / v, 0.0)
-        return PSD(f, {"z": s}, {"z": "(m/s^2)^2/Hz"}, name=f"{self.name}@{v * 3.6:.3g}km/h",
-                   description=f"ISO 8608 class {self.road_class} at {v * 3.6:.3g} km/h",
-                   provenance="ISO 8608: Gd(n0) geometric class mean, waviness 2, 0.011-2.83 cycles/m")
+        return PSD(
+            f,
+            {"z": s},
+            {"z": "(m/s^2)^2/Hz"},
+            name=f"{self.name}@{v * 3.6:.3g}km/h",
+            description=f"ISO 8608 class {self.road_class} at {v * 3.6:.3g} km/h",
+            provenance="ISO 8608: Gd(n0) geometric class mean, waviness 2, 0.011-2.83 cycles/m",
+        )
 
     def breakpoints(self, **options) -> np.ndarray:
         """The ends of the class's spatial range at the speed: ``0.011 v`` and ``2.83 v`` Hz."""
@@ -238,24 +262,38 @@ class TerrainSource(ExcitationSource):
         for key, lo, hi in (("wheelbase", 0.0, 50.0), ("track", 0.0, 10.0)):
             v = opts[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo < v <= hi):
-                problems.append(f"{key} must be a number in ({lo:g}, {hi:g}] m{'/s' if key == 'speed' else ''}, "
-                                f"got {v!r}")
+                problems.append(
+                    f"{key} must be a number in ({lo:g}, {hi:g}] m{'/s' if key == 'speed' else ''}, got {v!r}"
+                )
         if opts["coherence"] not in COHERENCE_MODELS:
             problems.append(f"unknown coherence {opts['coherence']!r} (valid: {', '.join(COHERENCE_MODELS)})")
         if problems:
             raise ExcitationError([f"{self.name}: {p}" for p in problems])
-        profile = read_terrain_file(opts["profile"]) if opts["profile"] is not None else \
-            TerrainProfile.iso8608(self.road_class)
+        profile = (
+            read_terrain_file(opts["profile"])
+            if opts["profile"] is not None
+            else TerrainProfile.iso8608(self.road_class)
+        )
         return opts, profile
 
     def psd(self, freqs_hz=None, **options):
         opts, profile = self._settings(options)
         L, B = float(opts["wheelbase"]), float(opts["track"])
-        wheels = [Wheel("zfl", 0.0, -B / 2), Wheel("zfr", 0.0, B / 2), Wheel("zrl", -L, -B / 2),
-                  Wheel("zrr", -L, B / 2)]
+        wheels = [
+            Wheel("zfl", 0.0, -B / 2),
+            Wheel("zfr", 0.0, B / 2),
+            Wheel("zrl", -L, -B / 2),
+            Wheel("zrr", -L, B / 2),
+        ]
         f = _grid(freqs_hz)
-        return wheel_inputs(profile, wheels, float(opts["speed"]), f, coherence=opts["coherence"],
-                            name=f"{self.name}@{opts['speed'] * 3.6:.3g}km/h")
+        return wheel_inputs(
+            profile,
+            wheels,
+            float(opts["speed"]),
+            f,
+            coherence=opts["coherence"],
+            name=f"{self.name}@{opts['speed'] * 3.6:.3g}km/h",
+        )
 
     def breakpoints(self, **options) -> np.ndarray:
         """The profile's tabulated spatial frequencies at the speed, ``n v`` Hz (its interpolation's kinks)."""
@@ -266,14 +304,20 @@ class TerrainSource(ExcitationSource):
         """As :meth:`ExcitationSource.spectrum`, the profile (file) read once."""
         opts, profile = self._settings(options)
         L, B = float(opts["wheelbase"]), float(opts["track"])
-        wheels = [Wheel("zfl", 0.0, -B / 2), Wheel("zfr", 0.0, B / 2), Wheel("zrl", -L, -B / 2),
-                  Wheel("zrr", -L, B / 2)]
+        wheels = [
+            Wheel("zfl", 0.0, -B / 2),
+            Wheel("zfr", 0.0, B / 2),
+            Wheel("zrl", -L, -B / 2),
+            Wheel("zrr", -L, B / 2),
+        ]
         name = f"{self.name}@{opts['speed'] * 3.6:.3g}km/h"
 
         def at(f):
             return wheel_inputs(profile, wheels, float(opts["speed"]), f, coherence=opts["coherence"], name=name)
-        return ExcitationSpectrum(name, float(DEFAULT_FREQS[0]), float(DEFAULT_FREQS[-1]),
-                                  np.asarray(profile.n) * float(opts["speed"]), at)
+
+        return ExcitationSpectrum(
+            name, float(DEFAULT_FREQS[0]), float(DEFAULT_FREQS[-1]), np.asarray(profile.n) * float(opts["speed"]), at
+        )
 
 
 @dataclass
@@ -333,26 +377,50 @@ def register(source: ExcitationSource) -> None:
     EXCITATIONS[source.name] = source
 
 
-register(GaussianBounce("iso_tractor_class1", 6.0, 3.25, 0.33,
-                        "ISO class 1 tractor, seat-attachment bounce (eq. 3.1)"))
-register(GaussianBounce("iso_tractor_class2", 5.5, 2.65, 0.30,
-                        "ISO class 2 tractor, seat-attachment bounce (eq. 3.2)"))
+register(GaussianBounce("iso_tractor_class1", 6.0, 3.25, 0.33, "ISO class 1 tractor, seat-attachment bounce (eq. 3.1)"))
+register(GaussianBounce("iso_tractor_class2", 5.5, 2.65, 0.30, "ISO class 2 tractor, seat-attachment bounce (eq. 3.2)"))
 for _n, _ho, _hf, _lo, _lf, _gp, _rms, _star, _desc in _SEAT_TESTS:
-    register(SeatTestSpectrum(_n, _ho, _hf, _lo, _lf, _gp, _rms, (0.89, 11.22 if _star else 17.78),
-                              f"{_desc}: HP {_ho}-pole {_hf} Hz, LP {_lo}-pole {_lf} Hz",
-                              uncertain=_n == "em7"))
+    register(
+        SeatTestSpectrum(
+            _n,
+            _ho,
+            _hf,
+            _lo,
+            _lf,
+            _gp,
+            _rms,
+            (0.89, 11.22 if _star else 17.78),
+            f"{_desc}: HP {_ho}-pole {_hf} Hz, LP {_lo}-pole {_lf} Hz",
+            uncertain=_n == "em7",
+        )
+    )
 for _c in "ABCDEFGH":
     register(RoadClass(f"iso8608_{_c.lower()}", _c, f"ISO 8608 road class {_c} (option speed, m/s)"))
 for _c in "ABCDEFGH":
-    register(TerrainSource(f"terrain_iso8608_{_c.lower()}", _c,
-                           f"four wheel inputs zfl, zfr, zrl, zrr on ISO 8608 class {_c}: axle delay and "
-                           "track coherence (options speed m/s, wheelbase m, track m, coherence, profile)"))
-register(DataFileSource("silsoe_approx", DATA_DIR / "silsoe_approx.psd",
-                        "approximate Silsoe track cab-floor PSDs, five axes (reconstruction, see file)",
-                        axes=EXCITATION_AXES))
-register(DataFileSource("thesis_fit", DATA_DIR / "thesis_fit.psd",
-                        "Silsoe cab-floor PSDs, five axes, fitted to the thesis' Tables 5.1-5.3 and text "
-                        "(docs/thesis-fit.md)", axes=EXCITATION_AXES))
+    register(
+        TerrainSource(
+            f"terrain_iso8608_{_c.lower()}",
+            _c,
+            f"four wheel inputs zfl, zfr, zrl, zrr on ISO 8608 class {_c}: axle delay and "
+            "track coherence (options speed m/s, wheelbase m, track m, coherence, profile)",
+        )
+    )
+register(
+    DataFileSource(
+        "silsoe_approx",
+        DATA_DIR / "silsoe_approx.psd",
+        "approximate Silsoe track cab-floor PSDs, five axes (reconstruction, see file)",
+        axes=EXCITATION_AXES,
+    )
+)
+register(
+    DataFileSource(
+        "thesis_fit",
+        DATA_DIR / "thesis_fit.psd",
+        "Silsoe cab-floor PSDs, five axes, fitted to the thesis' Tables 5.1-5.3 and text (docs/thesis-fit.md)",
+        axes=EXCITATION_AXES,
+    )
+)
 
 
 def get_excitation(name_or_path: str | Path, freqs_hz=None, **options) -> PSD:

@@ -38,8 +38,17 @@ from .._names import did_you_mean
 from ..analysis import quadrature
 from ..errors import SymrideError
 
-__all__ = ["ExcitationError", "PSD", "PSD_UNITS", "MAX_PSD", "MAX_FREQUENCY", "axis_of_input", "interpolate_auto",
-           "interpolate_coherency", "undriven_inputs"]
+__all__ = [
+    "ExcitationError",
+    "PSD",
+    "PSD_UNITS",
+    "MAX_PSD",
+    "MAX_FREQUENCY",
+    "axis_of_input",
+    "interpolate_auto",
+    "interpolate_coherency",
+    "undriven_inputs",
+]
 
 
 class ExcitationError(SymrideError, ValueError):
@@ -62,7 +71,6 @@ PSD_UNITS: dict[str, tuple[float, str]] = {
     "m^2/Hz": (1.0, "displacement"),
     "rad^2/Hz": (1.0, "displacement"),
 }
-
 
 
 def interpolate_auto(f: np.ndarray, v: np.ndarray, g) -> np.ndarray:
@@ -90,7 +98,6 @@ def interpolate_auto(f: np.ndarray, v: np.ndarray, g) -> np.ndarray:
         t = (np.log(gc) - np.log(f[i - 1])) / (np.log(f[i]) - np.log(f[i - 1]))
         loglog = np.exp(np.log(lo) + t * (np.log(hi) - np.log(lo)))
     return np.where(ok, loglog, out)
-
 
 
 def interpolate_coherency(f: np.ndarray, v: np.ndarray, g) -> np.ndarray:
@@ -127,7 +134,9 @@ def undriven_inputs(excitation: str, axes: Sequence[str], inputs: Sequence[str])
     rule = "an input takes the axis its name gives before a trailing 0 (z0 takes axis z, theta0 axis theta)"
     head = f"{excitation} (axes {', '.join(axes)}) drives none of the inputs {', '.join(inputs)}"
     # named like no axis: no trailing 0 (zr), or not a lowercase axis name before it (z_0, Z0)
-    unnamed = [name for name in inputs if axis_of_input(name) == name or not re.fullmatch(r"[a-z]+", axis_of_input(name))]
+    unnamed = [
+        name for name in inputs if axis_of_input(name) == name or not re.fullmatch(r"[a-z]+", axis_of_input(name))
+    ]
     if not unnamed:
         taken = list(dict.fromkeys(axis_of_input(name) for name in inputs))
         return f"{head}: they take {'axis' if len(taken) == 1 else 'axes'} {', '.join(taken)}, and {rule}"
@@ -211,14 +220,20 @@ class PSD:
             with np.errstate(over="ignore", invalid="ignore"):
                 scaled = v * scale
             if np.all(np.isfinite(v)) and not np.all(np.isfinite(scaled)):
-                problems.append(f"axis {axis!r}: values overflow when converted from {unit} to SI "
-                                f"(largest {np.max(v):.3g})")
+                problems.append(
+                    f"axis {axis!r}: values overflow when converted from {unit} to SI (largest {np.max(v):.3g})"
+                )
             elif np.all(np.isfinite(scaled)) and np.any(scaled > MAX_PSD):
-                problems.append(f"axis {axis!r}: PSD {np.max(v):.3g} {unit} at {f[int(np.argmax(v))]:g} Hz is above "
-                                f"the largest accepted, {MAX_PSD:g} in SI units")
+                problems.append(
+                    f"axis {axis!r}: PSD {np.max(v):.3g} {unit} at {f[int(np.argmax(v))]:g} Hz is above "
+                    f"the largest accepted, {MAX_PSD:g} in SI units"
+                )
             auto[axis] = scaled
-            units[axis] = "(rad/s^2)^2/Hz" if unit == "(rad/s^2)^2/Hz" else \
-                ("(m/s^2)^2/Hz" if quantity == "acceleration" else unit)
+            units[axis] = (
+                "(rad/s^2)^2/Hz"
+                if unit == "(rad/s^2)^2/Hz"
+                else ("(m/s^2)^2/Hz" if quantity == "acceleration" else unit)
+            )
         if len(quantities) > 1:
             problems.append(f"axes mix quantities {sorted(quantities)}: one PSD holds one quantity")
         cross = {}
@@ -296,8 +311,13 @@ class PSD:
             with np.errstate(divide="ignore", invalid="ignore"):
                 coherency = np.where(denominator > 0, v / denominator, 0.0)
             cross[(a, b)] = self._interp_cross(coherency, g, inside, outside) * np.sqrt(auto[a] * auto[b])
-        if not (np.all(np.isfinite(g)) and (g.size < 2 or np.all(np.diff(g) > 0)) and (g.size == 0 or g[0] >= 0)
-                and g.size and g[-1] <= MAX_FREQUENCY):
+        if not (
+            np.all(np.isfinite(g))
+            and (g.size < 2 or np.all(np.diff(g) > 0))
+            and (g.size == 0 or g[0] >= 0)
+            and g.size
+            and g[-1] <= MAX_FREQUENCY
+        ):
             # a grid the constructor would refuse: rebuild, so its error names the problem
             return PSD(g, auto, {a: self.units[a] for a in auto}, cross, self.name, self.description, self.provenance)
         return self._derived(g, auto, cross)
@@ -309,9 +329,16 @@ class PSD:
         more than the interpolation, and a design evaluation interpolates a spectrum tens of thousands of
         times)."""
         out = object.__new__(PSD)
-        for name, value in (("freqs_hz", freqs_hz), ("auto", auto), ("units", dict(self.units)), ("cross", cross),
-                            ("name", self.name), ("description", self.description),
-                            ("provenance", self.provenance), ("quantity", self.quantity)):
+        for name, value in (
+            ("freqs_hz", freqs_hz),
+            ("auto", auto),
+            ("units", dict(self.units)),
+            ("cross", cross),
+            ("name", self.name),
+            ("description", self.description),
+            ("provenance", self.provenance),
+            ("quantity", self.quantity),
+        ):
             object.__setattr__(out, name, value)
         for arr in (freqs_hz, *auto.values(), *cross.values()):
             arr.setflags(write=False)
@@ -358,10 +385,19 @@ class PSD:
         if order == 0:
             return self
         gain = (2 * np.pi * self.freqs_hz) ** (2 * order)
-        units = {a: "(rad/s^2)^2/Hz" if u.startswith("rad") or u.startswith("(rad") else "(m/s^2)^2/Hz"
-                 for a, u in self.units.items()}
-        return PSD(self.freqs_hz, {a: v * gain for a, v in self.auto.items()}, units,
-                   {k: v * gain for k, v in self.cross.items()}, self.name, self.description, self.provenance)
+        units = {
+            a: "(rad/s^2)^2/Hz" if u.startswith("rad") or u.startswith("(rad") else "(m/s^2)^2/Hz"
+            for a, u in self.units.items()
+        }
+        return PSD(
+            self.freqs_hz,
+            {a: v * gain for a, v in self.auto.items()},
+            units,
+            {k: v * gain for k, v in self.cross.items()},
+            self.name,
+            self.description,
+            self.provenance,
+        )
 
     # ---------------------------------------------------------------- models
     def input_matrix(self, inputs: Sequence[str], freqs_hz=None) -> np.ndarray:

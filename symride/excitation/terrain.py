@@ -56,7 +56,7 @@ import numpy as np
 from .._io import excerpt, read_user_file
 from .spectrum import PSD, ExcitationError
 
-special = lazy_loader.load("scipy.special", suppress_warning=True)   # imported on first use
+special = lazy_loader.load("scipy.special", suppress_warning=True)  # imported on first use
 
 __all__ = [
     "TerrainProfile",
@@ -115,12 +115,19 @@ def check_speed(speed, what: str = "speed") -> float:
     ...
     symride.excitation.spectrum.ExcitationError: speed must be a finite number from 0.1 to 30 m/s (0.36 to 108 km/h, an off-road vehicle's range), got nan
     """
-    if isinstance(speed, bool) or not isinstance(speed, (int, float, np.floating, np.integer)) \
-            or not (math.isfinite(speed) and MIN_SPEED <= speed <= MAX_SPEED):
-        raise ExcitationError(f"{what} must be a finite number from {MIN_SPEED:g} to {MAX_SPEED:g} m/s "
-                              f"({MIN_SPEED * 3.6:g} to {MAX_SPEED * 3.6:g} km/h, an off-road vehicle's range), "
-                              f"got {str(speed)[:40]}")
+    if (
+        isinstance(speed, bool)
+        or not isinstance(speed, (int, float, np.floating, np.integer))
+        or not (math.isfinite(speed) and MIN_SPEED <= speed <= MAX_SPEED)
+    ):
+        raise ExcitationError(
+            f"{what} must be a finite number from {MIN_SPEED:g} to {MAX_SPEED:g} m/s "
+            f"({MIN_SPEED * 3.6:g} to {MAX_SPEED * 3.6:g} km/h, an off-road vehicle's range), "
+            f"got {str(speed)[:40]}"
+        )
     return float(speed)
+
+
 #: spatial frequencies a terrain file may hold, cycles/m (wavelengths 10 km to 1 mm)
 TERRAIN_N_RANGE = (1e-4, 1e3)
 #: the largest elevation PSD Gd (m^3) and slope PSD Gs (1/(cycle/m)) a terrain file may hold; positive values
@@ -164,7 +171,9 @@ class TerrainProfile:
         gd = np.asarray(self.gd, dtype=float).reshape(-1)
         problems = []
         if n.size < 2 or n.shape != gd.shape:
-            problems.append(f"needs at least 2 spatial frequencies and one Gd per frequency, got {n.size} and {gd.size}")
+            problems.append(
+                f"needs at least 2 spatial frequencies and one Gd per frequency, got {n.size} and {gd.size}"
+            )
         elif not (np.all(np.isfinite(n)) and np.all(np.isfinite(gd))):
             problems.append("NaN or inf in the data")
         elif n[0] <= 0 or np.any(np.diff(n) <= 0):
@@ -193,12 +202,18 @@ class TerrainProfile:
         """An ISO 8608 class (``"A"`` ... ``"H"``): ``Gd(n0) (n/n0)^-w`` at its geometric mean."""
         key = str(road_class).upper()
         if key not in ISO8608_GD_N0:
-            raise ExcitationError(f"unknown ISO 8608 class {excerpt(str(road_class), 10)} "
-                                  f"(valid: {', '.join(ISO8608_GD_N0)})")
+            raise ExcitationError(
+                f"unknown ISO 8608 class {excerpt(str(road_class), 10)} (valid: {', '.join(ISO8608_GD_N0)})"
+            )
         n = np.geomspace(n_range[0], n_range[1], 400)
-        return cls(n, ISO8608_GD_N0[key] * (n / 0.1) ** -waviness, waviness, f"ISO 8608 class {key}",
-                   f"ISO 8608: Gd(0.1) = {ISO8608_GD_N0[key]:.6g} m^3 (class {key} geometric mean), "
-                   f"waviness {waviness:g}, {n_range[0]:g}-{n_range[1]:g} cycles/m")
+        return cls(
+            n,
+            ISO8608_GD_N0[key] * (n / 0.1) ** -waviness,
+            waviness,
+            f"ISO 8608 class {key}",
+            f"ISO 8608: Gd(0.1) = {ISO8608_GD_N0[key]:.6g} m^3 (class {key} geometric mean), "
+            f"waviness {waviness:g}, {n_range[0]:g}-{n_range[1]:g} cycles/m",
+        )
 
     def elevation(self, n) -> np.ndarray:
         """``Gd`` at spatial frequencies *n* (log-log interpolation; zero outside the data)."""
@@ -288,14 +303,22 @@ def _coherence(model: str | CoherenceModel) -> CoherenceModel:
     if isinstance(model, CoherenceModel):
         return model
     if model not in COHERENCE_MODELS:
-        raise ExcitationError(f"unknown coherence model {excerpt(str(model), 30)} "
-                              f"(valid: {', '.join(COHERENCE_MODELS)})")
+        raise ExcitationError(
+            f"unknown coherence model {excerpt(str(model), 30)} (valid: {', '.join(COHERENCE_MODELS)})"
+        )
     return COHERENCE_MODELS[model]()
 
 
-def wheel_inputs(profile: TerrainProfile, wheels: Sequence[Wheel], speed: float, freqs_hz, *,
-                 coherence: str | CoherenceModel = "isotropic", quantity: str = "acceleration",
-                 name: str = "") -> PSD:
+def wheel_inputs(
+    profile: TerrainProfile,
+    wheels: Sequence[Wheel],
+    speed: float,
+    freqs_hz,
+    *,
+    coherence: str | CoherenceModel = "isotropic",
+    quantity: str = "acceleration",
+    name: str = "",
+) -> PSD:
     """Auto- and cross-spectra of the wheels' vertical inputs at *speed* (see the module notes).
 
     Parameters
@@ -342,15 +365,21 @@ def wheel_inputs(profile: TerrainProfile, wheels: Sequence[Wheel], speed: float,
     auto = {w.axis: G for w in wheels}
     cross = {}
     for i, a in enumerate(wheels):
-        for b in wheels[i + 1:]:
+        for b in wheels[i + 1 :]:
             rho = model.ratio(n, abs(a.y - b.y), profile)
             cross[(a.axis, b.axis)] = rho * G * np.exp(2j * math.pi * f * (a.x - b.x) / speed)
     unit = "(m/s^2)^2/Hz" if quantity == "acceleration" else "m^2/Hz"
     label = name or f"terrain {profile.name} at {speed * 3.6:.3g} km/h"
-    return PSD(f, auto, {w.axis: unit for w in wheels}, cross, name=label,
-               description=f"{profile.name} at {speed * 3.6:.3g} km/h, wheels {', '.join(names)}, coherence "
-                           f"{model.name}: {model.description}",
-               provenance=profile.provenance)
+    return PSD(
+        f,
+        auto,
+        {w.axis: unit for w in wheels},
+        cross,
+        name=label,
+        description=f"{profile.name} at {speed * 3.6:.3g} km/h, wheels {', '.join(names)}, coherence "
+        f"{model.name}: {model.description}",
+        provenance=profile.provenance,
+    )
 
 
 def read_terrain_file(path: str | Path) -> TerrainProfile:
@@ -398,16 +427,18 @@ def parse_terrain_text(text: str, source: str = "<string>") -> TerrainProfile:
             columns_seen = True
             cols = [c.strip() for c in line.split(",")]
             if len(cols) != 2 or cols[0] != "n":
-                problems.append(f"{source}:{number}: the column line must be 'n, Gd' (or 'n, Gs'), "
-                                f"got {excerpt(line, 40)}")
+                problems.append(
+                    f"{source}:{number}: the column line must be 'n, Gd' (or 'n, Gs'), got {excerpt(line, 40)}"
+                )
             continue
         cells = [c.strip() for c in line.split(",")]
         if len(cells) != 2:
             problems.append(f"{source}:{number}: expected 2 numbers, got {len(cells)}")
             continue
         if len(rows) >= TERRAIN_MAX_ROWS:
-            problems.append(f"{source}:{number}: more than {TERRAIN_MAX_ROWS} data rows (valid: 2 to "
-                            f"{TERRAIN_MAX_ROWS})")
+            problems.append(
+                f"{source}:{number}: more than {TERRAIN_MAX_ROWS} data rows (valid: 2 to {TERRAIN_MAX_ROWS})"
+            )
             break
         try:
             n_value, value = float(cells[0]), float(cells[1])
@@ -418,8 +449,10 @@ def parse_terrain_text(text: str, source: str = "<string>") -> TerrainProfile:
         rows.append((n_value, value))
     units = [u.strip() for u in header.get("units", "").split(",")]
     if len(units) != 2 or units[0] not in ("cycle/m", "cycles/m") or units[1] not in TERRAIN_UNITS:
-        problems.append(f"{source}: '# units:' must be 'cycle/m, <unit>' with unit one of "
-                        f"{', '.join(TERRAIN_UNITS)}, got {excerpt(header.get('units', '(none)'), 40)}")
+        problems.append(
+            f"{source}: '# units:' must be 'cycle/m, <unit>' with unit one of "
+            f"{', '.join(TERRAIN_UNITS)}, got {excerpt(header.get('units', '(none)'), 40)}"
+        )
     if not problems and len(rows) < 2:
         problems.append(f"{source}: {len(rows)} data row{'s' if len(rows) != 1 else ''} (valid: at least 2)")
     if problems:
@@ -430,24 +463,24 @@ def parse_terrain_text(text: str, source: str = "<string>") -> TerrainProfile:
         with np.errstate(divide="ignore", invalid="ignore"):
             values = values / (2 * math.pi * n) ** 2
     try:
-        return TerrainProfile(n, values, None, header.get("name", Path(source).stem),
-                              header.get("provenance", f"terrain file {source}"))
+        return TerrainProfile(
+            n, values, None, header.get("name", Path(source).stem), header.get("provenance", f"terrain file {source}")
+        )
     except ExcitationError as exc:
         raise ExcitationError([f"{source}: {p}" for p in exc.problems]) from None
 
 
-def _row_problems(source: str, number: int, cells: list[str], n: float, value: float,
-                  previous: float | None) -> list[str]:
+def _row_problems(
+    source: str, number: int, cells: list[str], n: float, value: float, previous: float | None
+) -> list[str]:
     """What is wrong with one data row ``n, value`` of a terrain file (line *number*), each naming the
     file, line, field and the valid range."""
     out = []
     lo, hi = TERRAIN_N_RANGE
     if not math.isfinite(n) or not (lo <= n <= hi):
-        out.append(f"{source}:{number}: field n: {excerpt(cells[0], 30)} cycles/m is outside {lo:g} to {hi:g} "
-                   "cycles/m")
+        out.append(f"{source}:{number}: field n: {excerpt(cells[0], 30)} cycles/m is outside {lo:g} to {hi:g} cycles/m")
     elif previous is not None and math.isfinite(previous) and n <= previous:
-        out.append(f"{source}:{number}: field n: {n:g} after {previous:g}: spatial frequencies must increase "
-                   "strictly")
+        out.append(f"{source}:{number}: field n: {n:g} after {previous:g}: spatial frequencies must increase strictly")
     valid = f"valid: 0, or {TERRAIN_MIN_VALUE:g} to {TERRAIN_MAX_VALUE:g} in the file's unit"
     if math.isfinite(value) and value < 0:
         out.append(f"{source}:{number}: field Gd/Gs: negative Gd/Gs {excerpt(cells[1], 30)} ({valid})")

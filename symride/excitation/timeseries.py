@@ -33,15 +33,22 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
 import lazy_loader
+import numpy as np
 
 sig = lazy_loader.load("scipy.signal", suppress_warning=True)  # imported on first use (start-up time)
 
 from .spectrum import PSD, ExcitationError
 
-__all__ = ["SineSeries", "TimeHistory", "half_power_spacing", "rms_spectrum", "rms_half_power_spacing", "sine_series",
-           "welch"]
+__all__ = [
+    "SineSeries",
+    "TimeHistory",
+    "half_power_spacing",
+    "rms_spectrum",
+    "rms_half_power_spacing",
+    "sine_series",
+    "welch",
+]
 
 #: ratio of a third-octave band's edges to its centre (the bands of the thesis' rms spectra, Figs. 3.9-3.11)
 THIRD_OCTAVE_HALF = 2 ** (1 / 6)
@@ -142,13 +149,15 @@ def rms_half_power_spacing(freqs_hz, density) -> float:
                 j += step
             k = j + step
             if not (0 <= k < fc.size) or a2[k] > a2[i]:
-                break                               # a shoulder of a higher peak, or the range ends first
+                break  # a shoulder of a higher peak, or the range ends first
             edges.append(float(np.interp(half, [a2[k], a2[j]], [fc[k], fc[j]])))
         if len(edges) == 2:
             widths.append(edges[1] - edges[0])
     if not widths:
-        raise ExcitationError("the rms spectrum has no peak with both half-power points inside "
-                              f"{fc[0]:g}-{fc[-1]:g} Hz (band centres): no spacing follows from App. IV's rule")
+        raise ExcitationError(
+            "the rms spectrum has no peak with both half-power points inside "
+            f"{fc[0]:g}-{fc[-1]:g} Hz (band centres): no spacing follows from App. IV's rule"
+        )
     return min(widths) / 2
 
 
@@ -190,14 +199,15 @@ class SineSeries:
         out = {a: np.zeros(t.size) for a in self.axes}
         chunk = max(1, 2_000_000 // max(w.size, 1))
         for j, axis in enumerate(self.axes):
-            comps = [(amp[:, j, k], self.phases[:, j, k] + shift) for k in range(len(self.axes))
-                     if np.any(amp[:, j, k] != 0)]
+            comps = [
+                (amp[:, j, k], self.phases[:, j, k] + shift) for k in range(len(self.axes)) if np.any(amp[:, j, k] != 0)
+            ]
             for start in range(0, t.size, chunk):
-                tt = t[start:start + chunk, None]
+                tt = t[start : start + chunk, None]
                 acc = np.zeros(tt.shape[0])
                 for a, p in comps:
                     acc += np.cos(tt * w[None, :] + p[None, :]) @ a
-                out[axis][start:start + chunk] = acc
+                out[axis][start : start + chunk] = acc
         return out
 
     def sample(self, fs: float, duration: float, derivative: int = 0) -> TimeHistory:
@@ -216,11 +226,16 @@ class SineSeries:
         n_period = int(round(period * fs)) if period else 0
         w = 2 * math.pi * self.freqs_hz
         k = self.freqs_hz * period if period else None
-        on_grid = bool(period) and abs(period * fs - n_period) < 1e-6 * n_period and \
-            np.all(np.abs(k - np.round(k)) < 1e-6) and np.max(k) < n_period / 2
+        on_grid = (
+            bool(period)
+            and abs(period * fs - n_period) < 1e-6 * n_period
+            and np.all(np.abs(k - np.round(k)) < 1e-6)
+            and np.max(k) < n_period / 2
+        )
         if not on_grid:
-            return TimeHistory(fs, self.evaluate(np.arange(n) / fs, derivative), self._quantity(derivative),
-                               series=self)
+            return TimeHistory(
+                fs, self.evaluate(np.arange(n) / fs, derivative), self._quantity(derivative), series=self
+            )
         kk = np.round(k).astype(int)
         amp = self.amplitudes * (w[:, None, None] ** derivative)
         shift = derivative * math.pi / 2
@@ -292,8 +307,16 @@ class TimeHistory:
         return welch(self, nperseg=nperseg, axes=axes, window=window)
 
 
-def sine_series(psd: PSD, *, f_min: float | None = None, f_max: float | None = None, df: float | None = None,
-                n_sines: int | None = None, axes: Sequence[str] | None = None, seed: int = 0) -> SineSeries:
+def sine_series(
+    psd: PSD,
+    *,
+    f_min: float | None = None,
+    f_max: float | None = None,
+    df: float | None = None,
+    n_sines: int | None = None,
+    axes: Sequence[str] | None = None,
+    seed: int = 0,
+) -> SineSeries:
     """Sine-series representation of *psd* (see the module notes).
 
     Parameters
@@ -328,11 +351,11 @@ def sine_series(psd: PSD, *, f_min: float | None = None, f_max: float | None = N
             raise ExcitationError(f"df must be > 0, got {df}")
         n = max(1, int(round((hi - lo) / df)))
     f = lo + (np.arange(n) + 0.5) * df
-    S = psd.input_matrix([a + "0" for a in axes], f)     # (n, m, m) on the harmonics
+    S = psd.input_matrix([a + "0" for a in axes], f)  # (n, m, m) on the harmonics
     m = len(axes)
     L = np.zeros((n, m, m), dtype=complex)
     coupled = any(a in axes and b in axes for a, b in psd.cross)
-    if not coupled:      # uncorrelated axes: one independent component each
+    if not coupled:  # uncorrelated axes: one independent component each
         idx = np.arange(m)
         L[:, idx, idx] = np.sqrt(np.clip(S[:, idx, idx].real, 0.0, None))
     else:
@@ -340,14 +363,15 @@ def sine_series(psd: PSD, *, f_min: float | None = None, f_max: float | None = N
             vals, vecs = np.linalg.eigh(S[i])
             L[i] = vecs * np.sqrt(np.clip(vals, 0.0, None))[None, :]
     rng = np.random.default_rng(seed)
-    phi = rng.uniform(0.0, 2 * math.pi, size=(n, m))       # one phase per frequency and component
+    phi = rng.uniform(0.0, 2 * math.pi, size=(n, m))  # one phase per frequency and component
     amplitudes = math.sqrt(2 * df) * np.abs(L)
     phases = np.angle(L) + phi[:, None, :]
     return SineSeries(f, amplitudes, phases, axes, psd.quantity, seed)
 
 
-def welch(history: TimeHistory, nperseg: int | None = None, axes: Sequence[str] | None = None,
-          window: str = "hann") -> PSD:
+def welch(
+    history: TimeHistory, nperseg: int | None = None, axes: Sequence[str] | None = None, window: str = "hann"
+) -> PSD:
     """Welch estimates of the auto- and cross-spectra of a time history.
 
     *window* (default Hann), 50 % overlap, mean removed; *nperseg* defaults
@@ -375,14 +399,35 @@ def welch(history: TimeHistory, nperseg: int | None = None, axes: Sequence[str] 
     auto, cross = {}, {}
     f = None
     for a in axes:
-        f, p = sig.welch(history.signals[a], fs=history.fs, window=window, nperseg=nperseg,
-                         noverlap=nperseg // 2, detrend="constant", scaling="density")
+        f, p = sig.welch(
+            history.signals[a],
+            fs=history.fs,
+            window=window,
+            nperseg=nperseg,
+            noverlap=nperseg // 2,
+            detrend="constant",
+            scaling="density",
+        )
         auto[a] = p
     for i, a in enumerate(axes):
-        for b in axes[i + 1:]:
-            _, p = sig.csd(history.signals[a], history.signals[b], fs=history.fs, window=window,
-                           nperseg=nperseg, noverlap=nperseg // 2, detrend="constant", scaling="density")
-            cross[(a, b)] = np.conj(p)      # scipy's csd is E[conj(X_a) X_b]; S_ab = E[X_a conj(X_b)]
+        for b in axes[i + 1 :]:
+            _, p = sig.csd(
+                history.signals[a],
+                history.signals[b],
+                fs=history.fs,
+                window=window,
+                nperseg=nperseg,
+                noverlap=nperseg // 2,
+                detrend="constant",
+                scaling="density",
+            )
+            cross[(a, b)] = np.conj(p)  # scipy's csd is E[conj(X_a) X_b]; S_ab = E[X_a conj(X_b)]
     unit = {"acceleration": "(m/s^2)^2/Hz", "velocity": "(m/s)^2/Hz", "displacement": "m^2/Hz"}[history.quantity]
-    return PSD(f, auto, {a: unit for a in axes}, cross, name=f"welch({history.name})",
-               description=f"Welch estimate, {nperseg} samples per segment")
+    return PSD(
+        f,
+        auto,
+        {a: unit for a in axes},
+        cross,
+        name=f"welch({history.name})",
+        description=f"Welch estimate, {nperseg} samples per segment",
+    )

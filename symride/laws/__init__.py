@@ -23,11 +23,24 @@ from __future__ import annotations
 
 from ..errors import ForceLawError
 from ..symbolic.laws import FORCE_LAWS, ForceLaw
-from .physics import GeneratedPhysics, LawPhysics, first_harmonic, gaussian_expectation
-from .table import LAW_PHYSICS, has_switched_law, law_kinds, law_physics, physics_class, register_law
+
 # the laws beyond the thesis' six, each one module that registers its law when imported
 from . import air_spring, cubic, tabulated  # noqa: F401  (registration)
+from .physics import GeneratedPhysics, LawPhysics, first_harmonic, gaussian_expectation
+from .table import LAW_PHYSICS, has_switched_law, law_kinds, law_physics, physics_class, register_law
 
-__all__ = ["LAW_PHYSICS", "FORCE_LAWS", "ForceLaw", "LawPhysics", "GeneratedPhysics", "register_law", "law_physics",
-           "physics_class", "law_kinds", "has_switched_law", "first_harmonic", "gaussian_expectation",
-           "ForceLawError"]
+__all__ = [
+    "LAW_PHYSICS",
+    "FORCE_LAWS",
+    "ForceLaw",
+    "LawPhysics",
+    "GeneratedPhysics",
+    "register_law",
+    "law_physics",
+    "physics_class",
+    "law_kinds",
+    "has_switched_law",
+    "first_harmonic",
+    "gaussian_expectation",
+    "ForceLawError",
+]

@@ -64,8 +64,12 @@ class AirSpring(ForceLaw):
     """
 
     kind = "air_spring"
-    coefficients = {"p0": ("pressure", "pressure"), "A": ("area", "area"), "V0": ("volume", "volume"),
-                    "n": ("ratio", "ratio")}
+    coefficients = {
+        "p0": ("pressure", "pressure"),
+        "A": ("area", "area"),
+        "V0": ("volume", "volume"),
+        "n": ("ratio", "ratio"),
+    }
 
     def force(self, d, v):
         return self.A * (self.p0 - self.p0 * (self.V0 / (self.V0 + self.A * d)) ** self.n)
@@ -74,10 +78,10 @@ class AirSpring(ForceLaw):
 class StaticState(NamedTuple):
     """An air spring's static equilibrium under a load (:func:`static_state`)."""
 
-    deflection: float     #: from the charged state, m (negative: compressed)
-    pressure: float       #: absolute, Pa (the law's p0)
-    volume: float         #: m^3 (the law's V0)
-    stiffness: float      #: n p A^2 / V, N/m
+    deflection: float  #: from the charged state, m (negative: compressed)
+    pressure: float  #: absolute, Pa (the law's p0)
+    volume: float  #: m^3 (the law's V0)
+    stiffness: float  #: n p A^2 / V, N/m
 
 
 def static_state(load: float, p_ref: float, V_ref: float, A: float, n: float, p_atm: float = P_ATM) -> StaticState:
@@ -90,9 +94,11 @@ def static_state(load: float, p_ref: float, V_ref: float, A: float, n: float, p_
     >>> round(s.pressure), round(s.volume * 1e3, 4), round(s.deflection * 1e3, 3)
     (181325, 1.6545, 65.45)
     """
-    problems = [f"{name} must be a finite number > 0, got {value}" for name, value in
-                (("p_ref", p_ref), ("V_ref", V_ref), ("A", A), ("n", n), ("p_atm", p_atm))
-                if not (math.isfinite(value) and value > 0)]
+    problems = [
+        f"{name} must be a finite number > 0, got {value}"
+        for name, value in (("p_ref", p_ref), ("V_ref", V_ref), ("A", A), ("n", n), ("p_atm", p_atm))
+        if not (math.isfinite(value) and value > 0)
+    ]
     if not math.isfinite(load):
         problems.append(f"load must be finite, got {load}")
     elif not problems and not p_atm + load / A > 0:
@@ -108,8 +114,11 @@ class AirSpringPhysics(GeneratedPhysics):
     """The air spring's numbers: checks, its stiffness at rest, the Gaussian over where the law holds."""
 
     def check(self):
-        return [f"{name} must be > 0, got {self.values[name]}" for name in ("p0", "A", "V0", "n")
-                if not self.values[name] > 0]
+        return [
+            f"{name} must be > 0, got {self.values[name]}"
+            for name in ("p0", "A", "V0", "n")
+            if not self.values[name] > 0
+        ]
 
     @property
     def rest_stiffness(self) -> float:

@@ -39,8 +39,7 @@ class CubicSpring(ForceLaw):
     """
 
     kind = "cubic"
-    coefficients = {"k": ("stiffness", "rotational_stiffness"),
-                    "k3": ("cubic_stiffness", "rotational_cubic_stiffness")}
+    coefficients = {"k": ("stiffness", "rotational_stiffness"), "k3": ("cubic_stiffness", "rotational_cubic_stiffness")}
 
     def force(self, d, v):
         return self.k * d + self.k3 * d**3

@@ -57,9 +57,20 @@ from ..symbolic.laws import ForceLaw
 numba = lazy_loader.load("numba", suppress_warning=True)
 special = lazy_loader.load("scipy.special", suppress_warning=True)
 
-__all__ = ["LawPhysics", "GeneratedPhysics", "HARMONIC_NODES", "GAUSSIAN_NODES", "first_harmonic",
-           "gaussian_expectation", "generated_force", "KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI",
-           "KIND_COMPILED"]
+__all__ = [
+    "LawPhysics",
+    "GeneratedPhysics",
+    "HARMONIC_NODES",
+    "GAUSSIAN_NODES",
+    "first_harmonic",
+    "gaussian_expectation",
+    "generated_force",
+    "KIND_COULOMB",
+    "KIND_ORIFICE",
+    "KIND_STOP",
+    "KIND_SEMI",
+    "KIND_COMPILED",
+]
 
 #: the hand-written kernels' codes (symride.nonlinear.kernels switches on them), and the code of a law whose
 #: compiled force the kernels call (:meth:`LawPhysics.compiled_force`)
@@ -163,8 +174,11 @@ class LawPhysics(abc.ABC):
         self.values = {k: float(v) for k, v in values.items()}
         self.where = where or law.kind
         missing = sorted(set(law.coefficients) - set(self.values))
-        problems = [f"{self.where}: missing coefficients {missing}"] if missing else \
-            [f"{self.where}: {p}" for p in self.check()]
+        problems = (
+            [f"{self.where}: missing coefficients {missing}"]
+            if missing
+            else [f"{self.where}: {p}" for p in self.check()]
+        )
         if problems:
             raise ForceLawError(problems)
 
@@ -257,8 +271,10 @@ def generated_force(law_cls: type[ForceLaw], options: tuple = ()):
     """
     expr, d, v, p = _template(law_cls, options)
     if any(isinstance(f, AppliedUndef) for f in expr.atoms(sp.Function)):
-        raise ForceLawError(f"force law {law_cls.kind!r}: its symbolic force {clip(str(expr), 80)} is an opaque "
-                            "function: its physics must give compiled_force")
+        raise ForceLawError(
+            f"force law {law_cls.kind!r}: its symbolic force {clip(str(expr), 80)} is an opaque "
+            "function: its physics must give compiled_force"
+        )
     return numba.njit(nogil=True, error_model="numpy")(sp.lambdify((d, v, p), expr, modules="math"))
 
 
@@ -431,9 +447,14 @@ class SemiActivePhysics(OrificePhysics):
 
     def check(self):
         form = self.law.options_values.get("form", "orifice")
-        return [] if form == "orifice" else [
-            f"the {form!r} form of the semi-active damper has no numeric physics (the kernels, the harmonic and "
-            "Gaussian linearizations integrate the orifice form c_on |d'| d'); use form = \"orifice\""]
+        return (
+            []
+            if form == "orifice"
+            else [
+                f"the {form!r} form of the semi-active damper has no numeric physics (the kernels, the harmonic and "
+                "Gaussian linearizations integrate the orifice form c_on |d'| d'); use form = \"orifice\""
+            ]
+        )
 
     def kernel_params(self):
         return np.array([self.values["c_on"], self.values["off_fraction"]])

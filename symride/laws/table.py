@@ -7,10 +7,29 @@ from types import MappingProxyType
 
 from .._io import clip
 from ..errors import ForceLawError
-from ..symbolic.laws import (FORCE_LAWS, CoulombFriction, ForceLaw, LimitStop, OrificeDamper, SemiActiveDamper,
-                             Spring, ViscousDamper, _register_symbolic, check_law_class, force_law_class)
-from .physics import (CoulombPhysics, GeneratedPhysics, LawPhysics, LinearSpringPhysics, OrificePhysics,
-                      SemiActivePhysics, StopPhysics, ViscousDamperPhysics)
+from ..symbolic.laws import (
+    FORCE_LAWS,
+    CoulombFriction,
+    ForceLaw,
+    LimitStop,
+    OrificeDamper,
+    SemiActiveDamper,
+    Spring,
+    ViscousDamper,
+    _register_symbolic,
+    check_law_class,
+    force_law_class,
+)
+from .physics import (
+    CoulombPhysics,
+    GeneratedPhysics,
+    LawPhysics,
+    LinearSpringPhysics,
+    OrificePhysics,
+    SemiActivePhysics,
+    StopPhysics,
+    ViscousDamperPhysics,
+)
 
 __all__ = ["LAW_PHYSICS", "register_law", "law_physics", "physics_class", "law_kinds", "has_switched_law"]
 
@@ -66,10 +85,12 @@ def physics_class(kind: str, where: str = "") -> type[LawPhysics]:
     alone, raises :class:`~symride.errors.ForceLawError` naming *where* and the valid kinds."""
     cls = _LAW_PHYSICS.get(kind)
     if cls is None:
-        force_law_class(kind, where)          # an unknown kind: its own message
+        force_law_class(kind, where)  # an unknown kind: its own message
         at = f"{where}: " if where else ""
-        raise ForceLawError(f"{at}force-law kind {clip(repr(kind), 60)} has no numeric physics (register it "
-                            f"with symride.laws.register_law; valid kinds: {', '.join(sorted(_LAW_PHYSICS))})")
+        raise ForceLawError(
+            f"{at}force-law kind {clip(repr(kind), 60)} has no numeric physics (register it "
+            f"with symride.laws.register_law; valid kinds: {', '.join(sorted(_LAW_PHYSICS))})"
+        )
     return cls
 
 
@@ -81,9 +102,14 @@ def law_physics(num, law) -> LawPhysics:
     return physics_class(law.kind, where)(symbolic, law.values, where)
 
 
-for _law, _physics in ((Spring, LinearSpringPhysics), (ViscousDamper, ViscousDamperPhysics),
-                       (CoulombFriction, CoulombPhysics), (OrificeDamper, OrificePhysics), (LimitStop, StopPhysics),
-                       (SemiActiveDamper, SemiActivePhysics)):
+for _law, _physics in (
+    (Spring, LinearSpringPhysics),
+    (ViscousDamper, ViscousDamperPhysics),
+    (CoulombFriction, CoulombPhysics),
+    (OrificeDamper, OrificePhysics),
+    (LimitStop, StopPhysics),
+    (SemiActiveDamper, SemiActivePhysics),
+):
     _LAW_PHYSICS[_law.kind] = _physics
 
 

@@ -56,8 +56,7 @@ from .table import register_law
 interpolate = lazy_loader.load("scipy.interpolate", suppress_warning=True)
 _jit = lazy_loader.load("symride._jit", suppress_warning=True)
 
-__all__ = ["TabulatedLaw", "TabulatedPhysics", "read_force_table", "MIN_ROWS", "MAX_ROWS", "MAX_BYTES",
-           "VARIABLES"]
+__all__ = ["TabulatedLaw", "TabulatedPhysics", "read_force_table", "MIN_ROWS", "MAX_ROWS", "MAX_BYTES", "VARIABLES"]
 
 #: the rows a table needs at least (two make a line: use a spring), and may have at most
 MIN_ROWS = 3
@@ -100,10 +99,12 @@ def read_force_table(text: str, where: str) -> tuple[str, tuple[float, ...], tup
         raise ForceLawError(f"{where}: the table is empty (it needs a header deflection,force or velocity,force)")
     header = [c.strip().lower() for c in rows[0]]
     if len(header) != 2 or header[0] not in VARIABLES or header[1] not in ("force", "torque"):
-        raise ForceLawError(f"{where}: the header must be deflection,force or velocity,force (torque for a "
-                            f"rotational link), got {clip(','.join(rows[0]), 60)}")
+        raise ForceLawError(
+            f"{where}: the header must be deflection,force or velocity,force (torque for a "
+            f"rotational link), got {clip(','.join(rows[0]), 60)}"
+        )
     problems, x, f = [], [], []
-    for i, row in enumerate(rows[1:MAX_ROWS + 2], start=1):
+    for i, row in enumerate(rows[1 : MAX_ROWS + 2], start=1):
         try:
             if len(row) != 2:
                 raise ValueError
@@ -123,8 +124,10 @@ def _table_file(name, source: str) -> Path:
     if not isinstance(name, str) or not name.strip():
         raise ForceLawError(f"table file must be a file name, got {clip(repr(name), 60)}")
     if source.startswith("<"):
-        raise ForceLawError(f"table file {clip(name, 60)!r} needs a model file to be relative to (the model is "
-                            "text without a file: give the table as deflection/velocity and force lists)")
+        raise ForceLawError(
+            f"table file {clip(name, 60)!r} needs a model file to be relative to (the model is "
+            "text without a file: give the table as deflection/velocity and force lists)"
+        )
     folder = Path(source).resolve().parent
     path = (folder / name).resolve()
     if not path.is_relative_to(folder):
@@ -191,17 +194,19 @@ class TabulatedLaw(ForceLaw):
         else:
             given = [k for k in VARIABLES if k in options]
             if len(given) != 1 or "force" not in options:
-                raise ForceLawError(f"{where}: needs file = \"...csv\", or force and one of deflection, velocity")
+                raise ForceLawError(f'{where}: needs file = "...csv", or force and one of deflection, velocity')
             x, f = options[given[0]], options["force"]
             if not (isinstance(x, list) and isinstance(f, list)) or any(
-                    isinstance(a, bool) or not isinstance(a, (int, float)) for a in x + f):
+                isinstance(a, bool) or not isinstance(a, (int, float)) for a in x + f
+            ):
                 raise ForceLawError(f"{where}: {given[0]} and force must be lists of numbers")
             variable = VARIABLES[given[0]]
         return {"x": x, "force": f, "variable": variable, "name": f"F_{link}" if link.isidentifier() else "F_table"}
 
     def force(self, d, v):
-        return sp.Function(self.name if self.name.startswith("F_") else f"F_{self.name}")(d if self.variable == "d"
-                                                                                           else v)
+        return sp.Function(self.name if self.name.startswith("F_") else f"F_{self.name}")(
+            d if self.variable == "d" else v
+        )
 
     def __eq__(self, other):
         return type(self) is type(other) and self.options_values == other.options_values
@@ -231,8 +236,12 @@ def _pchip_force_py(d, v, p):  # pragma: no cover - compiled
     t = (x0 - p[ix + lo]) / h
     t2 = t * t
     t3 = t2 * t
-    return ((2 * t3 - 3 * t2 + 1) * p[jf + lo] + (t3 - 2 * t2 + t) * h * p[js + lo]
-            + (-2 * t3 + 3 * t2) * p[jf + hi] + (t3 - t2) * h * p[js + hi])
+    return (
+        (2 * t3 - 3 * t2 + 1) * p[jf + lo]
+        + (t3 - 2 * t2 + t) * h * p[js + lo]
+        + (-2 * t3 + 3 * t2) * p[jf + hi]
+        + (t3 - t2) * h * p[js + hi]
+    )
 
 
 #: what names the kernel's code (its source's hash): the integrators compiled around it are cached on disk
@@ -270,8 +279,9 @@ class TabulatedPhysics(LawPhysics):
         """``E[f x] / sigma^2`` by 8-point Gauss-Legendre panels at most sigma wide, split at the table's rows,
         within 10 sigma (beyond, the Gaussian weighs less than 1e-22)."""
         sigma = max(float(sigma_d if self.law.variable == "d" else sigma_v), 1e-150)
-        edges = np.unique(np.concatenate([np.arange(-10, 11) * sigma,
-                                          self._x[(self._x > -10 * sigma) & (self._x < 10 * sigma)]]))
+        edges = np.unique(
+            np.concatenate([np.arange(-10, 11) * sigma, self._x[(self._x > -10 * sigma) & (self._x < 10 * sigma)]])
+        )
         t, wt = np.polynomial.legendre.leggauss(8)
         mid, half = (edges[1:] + edges[:-1]) / 2, (edges[1:] - edges[:-1]) / 2
         x = (mid[:, None] + half[:, None] * t[None, :]).ravel()
@@ -289,8 +299,14 @@ class TabulatedPhysics(LawPhysics):
         return self.stiffness_scale
 
     def kernel_params(self):
-        return np.concatenate([[0.0 if self.law.variable == "d" else 1.0, float(self._x.size)], self._x,
-                               np.array(self.law.table_force), self._slopes])
+        return np.concatenate(
+            [
+                [0.0 if self.law.variable == "d" else 1.0, float(self._x.size)],
+                self._x,
+                np.array(self.law.table_force),
+                self._slopes,
+            ]
+        )
 
     def compiled_force(self):
         return _pchip_force()

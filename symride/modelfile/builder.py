@@ -29,12 +29,12 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from .._io import clip, excerpt
-from ..errors import ForceLawError, ModelError, ModelFileError
 from .._names import did_you_mean, name_problem, qualify, valid_qualified_name
+from ..errors import ForceLawError, ModelError, ModelFileError
+from ..laws import FORCE_LAWS
 from ..symbolic.compose import Namespaced, compose_models, namespace_model
 from ..symbolic.dimensions import dimension_of_quantity
 from ..symbolic.elements import Body, Link, Output
-from ..laws import FORCE_LAWS
 from ..symbolic.laws import force_law_class
 from ..symbolic.quantities import QUANTITIES, Coordinate, Parameter, plain_number
 from ..symbolic.system import SymbolicModel

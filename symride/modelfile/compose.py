@@ -38,8 +38,17 @@ from ..symbolic.compose import MAX_COMPOSED_DOF, MAX_COMPOSED_LINKS
 from .builder import ModelBuilder
 from .files import check_keys, read_with_bases, resolve_model_ref
 
-__all__ = ["fill_composition", "composition_size", "CompositionSize", "MAX_COMPOSE_DEPTH", "MAX_SUBMODELS",
-           "MAX_COMPOSED_LEAVES", "MAX_COMPOSED_DOF", "MAX_COMPOSED_LINKS", "COMPOSE_KEYS"]
+__all__ = [
+    "fill_composition",
+    "composition_size",
+    "CompositionSize",
+    "MAX_COMPOSE_DEPTH",
+    "MAX_SUBMODELS",
+    "MAX_COMPOSED_LEAVES",
+    "MAX_COMPOSED_DOF",
+    "MAX_COMPOSED_LINKS",
+    "COMPOSE_KEYS",
+]
 
 #: how deep composed models may nest (a composed model as a sub-model)
 MAX_COMPOSE_DEPTH = 6
@@ -63,8 +72,9 @@ def _strings(value) -> list | None:
     return None
 
 
-def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, source: str,
-                     parse: Callable, chain: tuple) -> bytes:
+def fill_composition(
+    data: Mapping, builder: ModelBuilder, problems: list, source: str, parse: Callable, chain: tuple
+) -> bytes:
     """Add the sub-models, connections and ties of *data* to *builder*.
 
     *parse* is the loader's ``parse_model_text`` (a sub-model may itself be
@@ -79,12 +89,11 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
         problems.append((("submodels",), f"at most {MAX_SUBMODELS} sub-models, got {len(subs)}"))
         subs = subs[:MAX_SUBMODELS]
     if len(chain) >= MAX_COMPOSE_DEPTH:
-        problems.append((("submodels",), f"composed models nest deeper than {MAX_COMPOSE_DEPTH}: "
-                         f"{' -> '.join(chain)}"))
+        problems.append((("submodels",), f"composed models nest deeper than {MAX_COMPOSE_DEPTH}: {' -> '.join(chain)}"))
         return b""
-    if len(chain) <= 1:                         # the outermost file: bound the whole tree before deriving any
+    if len(chain) <= 1:  # the outermost file: bound the whole tree before deriving any
         too_big = _size_problem(data, source)
-        if too_big:                             # alone: the rest of the file's checks would need the sub-models
+        if too_big:  # alone: the rest of the file's checks would need the sub-models
             raise ModelFileError(f"{source}: model {clip(repr(data.get('name')), 40)}: {too_big}")
     digest = b""
     prefixes = []
@@ -93,12 +102,22 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
         loc = ("submodels", name if isinstance(name, str) else i)
         check_keys(entry, _SUB_KEYS, loc, problems)
         if not isinstance(name, str) or not isinstance(entry.get("model"), str):
-            problems.append((loc, "a sub-model needs name = \"prefix\" and model = \"bundled name or path\", "
-                             f"got name {clip(repr(name), 40)}, model {clip(repr(entry.get('model')), 40)}"))
+            problems.append(
+                (
+                    loc,
+                    'a sub-model needs name = "prefix" and model = "bundled name or path", '
+                    f"got name {clip(repr(name), 40)}, model {clip(repr(entry.get('model')), 40)}",
+                )
+            )
             continue
         if "." in name or not name.isidentifier():
-            problems.append((loc + ("name",), f"sub-model name {excerpt(name)} must be a plain name "
-                             "(letters, digits, '_'): it prefixes the names of the sub-model"))
+            problems.append(
+                (
+                    loc + ("name",),
+                    f"sub-model name {excerpt(name)} must be a plain name "
+                    "(letters, digits, '_'): it prefixes the names of the sub-model",
+                )
+            )
             continue
         try:
             path = resolve_model_ref(entry["model"], source, "model")
@@ -107,8 +126,9 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
             continue
         resolved = str(Path(path).resolve())
         if resolved in chain:
-            problems.append((loc + ("model",), f"{entry['model']!r} includes itself: "
-                             f"{' -> '.join(chain + (resolved,))}"))
+            problems.append(
+                (loc + ("model",), f"{entry['model']!r} includes itself: {' -> '.join(chain + (resolved,))}")
+            )
             continue
         try:
             text = read_user_file(path, f"sub-model file (of {source})", ModelError)
@@ -116,7 +136,7 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
         except ModelError as exc:
             for message in exc.problems:
                 problems.append((loc + ("model",), f"sub-model {entry['model']!r}: {message}"))
-            builder.failed_prefixes.add(name)   # its connections are not checked again
+            builder.failed_prefixes.add(name)  # its connections are not checked again
             continue
         builder.submodel(name, spec)
         prefixes.append(name)
@@ -130,9 +150,14 @@ def fill_composition(data: Mapping, builder: ModelBuilder, problems: list, sourc
         check_keys(entry, _CONNECTION_KEYS, loc, problems)
         ins, tos = _strings(entry.get("inputs")), _strings(entry.get("to"))
         if ins is None or tos is None:
-            problems.append((loc, "a connection needs inputs = \"sub.input\" (or an array of them) and to = "
-                             "\"expression\" (or an array, one per input), got inputs "
-                             f"{clip(repr(entry.get('inputs')), 40)}, to {clip(repr(entry.get('to')), 40)}"))
+            problems.append(
+                (
+                    loc,
+                    'a connection needs inputs = "sub.input" (or an array of them) and to = '
+                    '"expression" (or an array, one per input), got inputs '
+                    f"{clip(repr(entry.get('inputs')), 40)}, to {clip(repr(entry.get('to')), 40)}",
+                )
+            )
             continue
         builder.connect(ins, tos, loc=loc)
     _fill_ties(data.get("parameters", {}), prefixes, builder, problems)
@@ -155,7 +180,7 @@ class CompositionSize:
     dof: int = 0
     links: int = 0
 
-    def __add__(self, other: "CompositionSize") -> "CompositionSize":
+    def __add__(self, other: CompositionSize) -> CompositionSize:
         return CompositionSize(self.leaves + other.leaves, self.dof + other.dof, self.links + other.links)
 
 
@@ -200,8 +225,7 @@ def _measure(data: Mapping, source: str, chain: tuple, memo: dict) -> tuple[Comp
     if not isinstance(subs, list):
         return CompositionSize(1, _count(data, "coordinates"), _count(data, "links")), 0, []
     if len(chain) >= MAX_COMPOSE_DEPTH:
-        raise ModelFileError(f"{source}: composed models nest deeper than {MAX_COMPOSE_DEPTH}: "
-                             f"{' -> '.join(chain)}")
+        raise ModelFileError(f"{source}: composed models nest deeper than {MAX_COMPOSE_DEPTH}: {' -> '.join(chain)}")
     total, height, parts = CompositionSize(0, _count(data, "coordinates"), _count(data, "links")), 1, []
     for entry in subs[:MAX_SUBMODELS]:
         if not isinstance(entry, Mapping) or not isinstance(entry.get("model"), str):
@@ -218,12 +242,17 @@ def _measure(data: Mapping, source: str, chain: tuple, memo: dict) -> tuple[Comp
                 sub_data = read_with_bases(read_user_file(path, "sub-model file", ModelError), str(path))[0]
             except ModelError:
                 sub_data = None
-            memo[resolved] = (CompositionSize(), 0) if sub_data is None else \
-                _measure(sub_data, str(path), chain + (resolved,), memo)[:2]
+            memo[resolved] = (
+                (CompositionSize(), 0)
+                if sub_data is None
+                else _measure(sub_data, str(path), chain + (resolved,), memo)[:2]
+            )
         sub_size, sub_height = memo[resolved]
-        if len(chain) + sub_height >= MAX_COMPOSE_DEPTH:        # memoised from a shallower place
-            raise ModelFileError(f"{source}: composed models nest deeper than {MAX_COMPOSE_DEPTH}: "
-                                 f"{' -> '.join(chain + (resolved,))} and {sub_height - 1} more level(s)")
+        if len(chain) + sub_height >= MAX_COMPOSE_DEPTH:  # memoised from a shallower place
+            raise ModelFileError(
+                f"{source}: composed models nest deeper than {MAX_COMPOSE_DEPTH}: "
+                f"{' -> '.join(chain + (resolved,))} and {sub_height - 1} more level(s)"
+            )
         total, height = total + sub_size, max(height, 1 + sub_height)
         parts.append((str(entry.get("name")), entry["model"], sub_size))
     return total, height, parts
@@ -232,21 +261,30 @@ def _measure(data: Mapping, source: str, chain: tuple, memo: dict) -> tuple[Comp
 def _size_problem(data: Mapping, source: str) -> str | None:
     """The message refusing a composed model too large to derive, or None."""
     size, parts = composition_size(data, source)
-    over = [f"{have} {what} (at most {limit}, {const})" for what, have, limit, const in (
-        ("plain models", size.leaves, MAX_COMPOSED_LEAVES, "MAX_COMPOSED_LEAVES"),
-        ("coordinates", size.dof, MAX_COMPOSED_DOF, "MAX_COMPOSED_DOF"),
-        ("links", size.links, MAX_COMPOSED_LINKS, "MAX_COMPOSED_LINKS")) if have > limit]
+    over = [
+        f"{have} {what} (at most {limit}, {const})"
+        for what, have, limit, const in (
+            ("plain models", size.leaves, MAX_COMPOSED_LEAVES, "MAX_COMPOSED_LEAVES"),
+            ("coordinates", size.dof, MAX_COMPOSED_DOF, "MAX_COMPOSED_DOF"),
+            ("links", size.links, MAX_COMPOSED_LINKS, "MAX_COMPOSED_LINKS"),
+        )
+        if have > limit
+    ]
     if not over:
         return None
     groups: dict = {}
     for _, model, s in parts:
         groups.setdefault(model, [0, s])[0] += 1
-    shown = ", ".join(f"{n} x {excerpt(model, 40)} (each {s.leaves} plain models, {s.dof} coordinates, "
-                      f"{s.links} links)" for model, (n, s) in list(groups.items())[:6])
+    shown = ", ".join(
+        f"{n} x {excerpt(model, 40)} (each {s.leaves} plain models, {s.dof} coordinates, {s.links} links)"
+        for model, (n, s) in list(groups.items())[:6]
+    )
     more = f", ... ({len(groups) - 6} more)" if len(groups) > 6 else ""
-    return (f"submodels: the composition expands to {', '.join(over)} over every level of nesting: {shown}{more} "
-            "(the sub-models of each level multiply).  Nothing was derived; the bounds are in "
-            "docs/model-files.md (Composition)")
+    return (
+        f"submodels: the composition expands to {', '.join(over)} over every level of nesting: {shown}{more} "
+        "(the sub-models of each level multiply).  Nothing was derived; the bounds are in "
+        "docs/model-files.md (Composition)"
+    )
 
 
 def _fill_ties(params, prefixes: list, builder: ModelBuilder, problems: list) -> None:
@@ -262,12 +300,21 @@ def _fill_ties(params, prefixes: list, builder: ModelBuilder, problems: list) ->
     for name, entry in ties:
         loc = ("parameters", name)
         if not isinstance(entry, Mapping) or not isinstance(entry.get("derived"), (str, int, float)):
-            problems.append((loc, "a sub-model parameter here is tied to others: "
-                             f"{name} = {{ derived = \"expression\" }}, got {clip(repr(entry), 60)}"))
+            problems.append(
+                (
+                    loc,
+                    "a sub-model parameter here is tied to others: "
+                    f'{name} = {{ derived = "expression" }}, got {clip(repr(entry), 60)}',
+                )
+            )
             continue
         check_keys(entry, _TIE_KEYS, loc, problems)
-        builder.tie(name, entry["derived"], description=str(entry.get("description", "")),
-                    display=entry.get("display") if isinstance(entry.get("display"), str) else None)
+        builder.tie(
+            name,
+            entry["derived"],
+            description=str(entry.get("description", "")),
+            display=entry.get("display") if isinstance(entry.get("display"), str) else None,
+        )
 
 
 def own_parameters(params: Mapping, prefixes: list) -> dict:

@@ -104,19 +104,21 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
     if not isinstance(text, str):
         if isinstance(text, (int, float)) and not isinstance(text, bool):
             return _number(text, where, repr(text))
-        raise ModelFileError(f"{where}: expected an expression string or a number, got {type(text).__name__} "
-                             f"{clip(repr(text), 60)}")
+        raise ModelFileError(
+            f"{where}: expected an expression string or a number, got {type(text).__name__} {clip(repr(text), 60)}"
+        )
     if len(text) > MAX_EXPRESSION_LENGTH:
-        raise ModelFileError(f"{where}: expression longer than {MAX_EXPRESSION_LENGTH} characters "
-                             f"({excerpt(text)})")
+        raise ModelFileError(f"{where}: expression longer than {MAX_EXPRESSION_LENGTH} characters ({excerpt(text)})")
     if not text.strip():
         raise ModelFileError(f"{where}: empty expression")
     if not text.isascii():
         # Python's parser folds lookalike letters (fullwidth, mathematical bold) into ASCII names
         bad = next(ch for ch in text if not ch.isascii())
-        raise ModelFileError(f"{where}: non-ASCII character {bad!r} (U+{ord(bad):04X} "
-                             f"{unicodedata.name(bad, 'unnamed')}) in {excerpt(text)}: names and operators "
-                             "must be ASCII")
+        raise ModelFileError(
+            f"{where}: non-ASCII character {bad!r} (U+{ord(bad):04X} "
+            f"{unicodedata.name(bad, 'unnamed')}) in {excerpt(text)}: names and operators "
+            "must be ASCII"
+        )
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as exc:
@@ -132,39 +134,48 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
             if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
                 raise UnsafeExpressionError(
                     f"{where}: only numbers are allowed as constants, got {clip(repr(node.value), 60)} "
-                    f"in {excerpt(text)}")
+                    f"in {excerpt(text)}"
+                )
             return _number(node.value, where, text)
         dotted = _dotted_name(node)
-        if dotted is not None and "." in dotted and dotted not in symbols and \
-                (not all(_NAME_PART.fullmatch(p) for p in dotted.split(".")) or not any("." in k for k in symbols)):
-            dotted = None     # not a namespaced name of a composed model: attribute access, refused below
+        if (
+            dotted is not None
+            and "." in dotted
+            and dotted not in symbols
+            and (not all(_NAME_PART.fullmatch(p) for p in dotted.split(".")) or not any("." in k for k in symbols))
+        ):
+            dotted = None  # not a namespaced name of a composed model: attribute access, refused below
         if dotted is not None:
             if dotted in symbols:
                 return symbols[dotted]
             if dotted in _CONSTANTS:
                 return _CONSTANTS[dotted]
             hint = did_you_mean(dotted, [*symbols, *_CONSTANTS])
-            raise ModelFileError(f"{where}: unknown name {excerpt(dotted, 40)} in {excerpt(text)}{hint} "
-                                 f"(valid: {', '.join(sorted(symbols))})")
+            raise ModelFileError(
+                f"{where}: unknown name {excerpt(dotted, 40)} in {excerpt(text)}{hint} "
+                f"(valid: {', '.join(sorted(symbols))})"
+            )
         if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
             exponent = _literal(node.right)
             if exponent is None or abs(exponent) > MAX_EXPONENT:
-                raise ModelFileError(f"{where}: the exponent of ** must be a number within "
-                                     f"+-{MAX_EXPONENT}, in {excerpt(text)}")
+                raise ModelFileError(
+                    f"{where}: the exponent of ** must be a number within +-{MAX_EXPONENT}, in {excerpt(text)}"
+                )
             base = build(node.left)
             if base.is_number and abs(exponent) > 1 and abs(float(base)) > MAX_LITERAL:
                 raise ModelFileError(f"{where}: number too large in {excerpt(text)}")
-            return base**build(node.right)
+            return base ** build(node.right)
         if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
             return _BINOPS[type(node.op)](build(node.left), build(node.right))
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             return _UNARY[type(node.op)](build(node.operand))
         if isinstance(node, (ast.BinOp, ast.UnaryOp)):
             raise UnsafeExpressionError(
-                f"{where}: operator {type(node.op).__name__} is not allowed in {excerpt(text)} "
-                "(only + - * / ** are)")
+                f"{where}: operator {type(node.op).__name__} is not allowed in {excerpt(text)} (only + - * / ** are)"
+            )
         raise UnsafeExpressionError(
-            f"{where}: {_describe(node)} is not allowed in {excerpt(text)} (only numbers, names and + - * / ** are)")
+            f"{where}: {_describe(node)} is not allowed in {excerpt(text)} (only numbers, names and + - * / ** are)"
+        )
 
     expr = build(tree)
     if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
@@ -190,8 +201,9 @@ def _number(value, where: str, text: str) -> sp.Expr:
     if isinstance(value, float) and not math.isfinite(value):
         raise ModelFileError(f"{where}: number out of range in {excerpt(text)}")
     if abs(value) > MAX_LITERAL:
-        raise ModelFileError(f"{where}: number {excerpt(str(value), 30)} larger than {MAX_LITERAL:g} "
-                             f"in {excerpt(text)}")
+        raise ModelFileError(
+            f"{where}: number {excerpt(str(value), 30)} larger than {MAX_LITERAL:g} in {excerpt(text)}"
+        )
     return sp.Integer(value) if isinstance(value, int) else sp.Float(value)
 
 

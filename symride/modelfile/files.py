@@ -13,11 +13,19 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .._io import excerpt, read_user_file
-from ..errors import ModelFileError
 from .._names import did_you_mean, valid_name
+from ..errors import ModelFileError
 
-__all__ = ["bundled_dir", "bundled_folders", "read_model_data", "read_with_bases", "resolve_model_ref",
-           "MAX_EXTENDS_DEPTH", "NAMED_ARRAYS", "BUNDLED_SUBFOLDERS"]
+__all__ = [
+    "bundled_dir",
+    "bundled_folders",
+    "read_model_data",
+    "read_with_bases",
+    "resolve_model_ref",
+    "MAX_EXTENDS_DEPTH",
+    "NAMED_ARRAYS",
+    "BUNDLED_SUBFOLDERS",
+]
 
 NAMED_ARRAYS = ("coordinates", "inputs", "bodies", "links", "outputs", "submodels")
 #: folders of bundled models beside the bundled ten, loadable by name: reading variants, parts for
@@ -55,8 +63,13 @@ def check_keys(table: Mapping, allowed, loc: tuple, problems: list) -> None:
     *table* not in *allowed*: every table of a model file is checked this way."""
     for key in table:
         if key not in allowed:
-            problems.append((loc + (str(key),), f"unknown key {excerpt(str(key), 30)}"
-                             f"{did_you_mean(key, allowed)} (valid: {', '.join(sorted(allowed))})"))
+            problems.append(
+                (
+                    loc + (str(key),),
+                    f"unknown key {excerpt(str(key), 30)}"
+                    f"{did_you_mean(key, allowed)} (valid: {', '.join(sorted(allowed))})",
+                )
+            )
 
 
 def resolve_model_ref(ref: str, child_source: str, key: str = "extends") -> Path:
@@ -69,26 +82,34 @@ def resolve_model_ref(ref: str, child_source: str, key: str = "extends") -> Path
     """
     if not (ref.endswith(".toml") or "/" in ref or "\\" in ref):
         if not valid_name(ref):
-            raise ModelFileError(f"{child_source}: {key} {excerpt(ref)}: not a bundled model name "
-                                 f"(valid: {', '.join(_bundled_names())}) nor a .toml path")
+            raise ModelFileError(
+                f"{child_source}: {key} {excerpt(ref)}: not a bundled model name "
+                f"(valid: {', '.join(_bundled_names())}) nor a .toml path"
+            )
         for folder in bundled_folders():
             base = folder / f"{ref}.toml"
             if base.is_file():
                 return base
-        raise ModelFileError(f"{child_source}: {key} {ref!r}: no bundled model of that name"
-                             f"{did_you_mean(ref, _bundled_names())} (valid: {', '.join(_bundled_names())})")
+        raise ModelFileError(
+            f"{child_source}: {key} {ref!r}: no bundled model of that name"
+            f"{did_you_mean(ref, _bundled_names())} (valid: {', '.join(_bundled_names())})"
+        )
     rel = Path(ref.replace("\\", "/"))
     if rel.is_absolute() or ".." in rel.parts:
-        raise ModelFileError(f"{child_source}: {key} {excerpt(ref)}: must be a bundled model name or a path "
-                             "relative to the model file's folder, without '..' or a leading '/'")
+        raise ModelFileError(
+            f"{child_source}: {key} {excerpt(ref)}: must be a bundled model name or a path "
+            "relative to the model file's folder, without '..' or a leading '/'"
+        )
     if child_source.startswith("<"):
-        raise ModelFileError(f"{child_source}: {key} {excerpt(ref)}: a model given as text can only name "
-                             "a bundled model")
+        raise ModelFileError(
+            f"{child_source}: {key} {excerpt(ref)}: a model given as text can only name a bundled model"
+        )
     folder = Path(child_source).parent.resolve()
     base = (folder / rel).resolve()
     if not base.is_relative_to(folder):
-        raise ModelFileError(f"{child_source}: {key} {excerpt(ref)}: resolves to {base}, outside the model "
-                             f"file's folder {folder}")
+        raise ModelFileError(
+            f"{child_source}: {key} {excerpt(ref)}: resolves to {base}, outside the model file's folder {folder}"
+        )
     return base
 
 
@@ -116,7 +137,7 @@ def _merge(base: Mapping, child: Mapping) -> dict:
             if isinstance(base_sources, Mapping) and isinstance(own_sources, Mapping):
                 if base_sources or own_sources:
                     merged_set["sources"] = {**base_sources, **own_sources}
-            else:                                   # a wrong type is reported where it is written
+            else:  # a wrong type is reported where it is written
                 merged_set["sources"] = own_sources if "sources" in entry else base_sources
             sets[name] = merged_set
         else:
@@ -145,8 +166,9 @@ def read_with_bases(text: str, source: str, chain: tuple = ()) -> tuple[dict, by
         raise ModelFileError(f"{source}: extends must name a bundled model or a .toml path, got {ref!r}")
     base_path = resolve_model_ref(ref, source)
     if str(base_path.resolve()) in chain or len(chain) >= MAX_EXTENDS_DEPTH:
-        raise ModelFileError(f"{source}: extends {ref!r} makes a cycle or a chain deeper than "
-                             f"{MAX_EXTENDS_DEPTH}: {' -> '.join(chain)}")
+        raise ModelFileError(
+            f"{source}: extends {ref!r} makes a cycle or a chain deeper than {MAX_EXTENDS_DEPTH}: {' -> '.join(chain)}"
+        )
     base_text = read_user_file(base_path, f"model file (extended by {source})", ModelFileError)
     base_data, base_bytes = read_with_bases(base_text, str(base_path), chain + (str(base_path.resolve()),))
     return _merge(base_data, data), base_bytes + b"\0" + text.encode()

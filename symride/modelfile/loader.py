@@ -26,14 +26,30 @@ from .spec import RIDE_KEYS, RIDE_POINTS, ModelSpec
 
 __all__ = ["load_model_file", "parse_model_text", "read_model_data", "bundled_dir"]
 
-_TOP = {"name", "title", "description", "thesis", "extends", "coordinates", "inputs", "parameters",
-        "bodies", "links", "outputs", "sets", "report", "notes", "ride", *COMPOSE_KEYS}
+_TOP = {
+    "name",
+    "title",
+    "description",
+    "thesis",
+    "extends",
+    "coordinates",
+    "inputs",
+    "parameters",
+    "bodies",
+    "links",
+    "outputs",
+    "sets",
+    "report",
+    "notes",
+    "ride",
+    *COMPOSE_KEYS,
+}
 
 
 _VAR_KEYS = {"name", "quantity", "description", "display"}
 _PARAM_KEYS = {"quantity", "description", "display", "derived", "unit"}
 _BODY_KEYS = {"name", "mass", "translation", "rotation", "description"}
-_LINK_KEYS = {"name", "deflection", "description"}   # and the law table's kinds (link_law_keys)
+_LINK_KEYS = {"name", "deflection", "description"}  # and the law table's kinds (link_law_keys)
 _OUTPUT_KEYS = {"name", "expr", "quantity", "description"}
 _SET_KEYS = {"description", "base", "values", "assumed", "submodels", "sources"}
 _BARE_OR_QUOTED = r"""(?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*')"""
@@ -51,7 +67,7 @@ def _key_parts(text: str) -> tuple:
         return tuple(part.strip().strip("\"'") for part in text.split("."))
     parts = []
     while isinstance(data, dict) and len(data) == 1:
-        (key, data), = data.items()
+        ((key, data),) = data.items()
         parts.append(key)
     return tuple(parts)
 
@@ -91,11 +107,11 @@ class _LineIndex:
             for n in range(1, len(key) + 1):
                 self.index.setdefault(section + key[:n], number)
             # inline tables: parameters.X = {...} or values = {K1 = 1, ...}
-            for inner in re.findall(r"([A-Za-z0-9_]+)\s*=", stripped[match.end():]):
+            for inner in re.findall(r"([A-Za-z0-9_]+)\s*=", stripped[match.end() :]):
                 self.index.setdefault(section + key + (inner,), number)
 
     def line(self, loc: tuple) -> int | None:
-        loc = tuple(re.sub(r"\[\d+\]$", "", str(x)) for x in loc)      # translation[0] is at translation
+        loc = tuple(re.sub(r"\[\d+\]$", "", str(x)) for x in loc)  # translation[0] is at translation
         # a namespaced name (seat.K7) is one part of a location, and two parts of a TOML key
         for n in range(len(loc), 0, -1):
             for key in (tuple(part for x in loc[:n] for part in x.split(".")), loc[:n]):
@@ -139,8 +155,11 @@ def _bad_types(entry: Mapping, kind: str, loc: tuple, problems: list) -> set:
             if not isinstance(items, list):
                 continue
             for i, item in enumerate(items):
-                good = isinstance(item, _EXPR) and not isinstance(item, bool) if key == "translation" else \
-                    isinstance(item, list) and all(isinstance(x, _EXPR) and not isinstance(x, bool) for x in item)
+                good = (
+                    isinstance(item, _EXPR) and not isinstance(item, bool)
+                    if key == "translation"
+                    else isinstance(item, list) and all(isinstance(x, _EXPR) and not isinstance(x, bool) for x in item)
+                )
                 if not good:
                     what = "an expression string" if key == "translation" else "an [inertia, angle] pair of strings"
                     problems.append((loc + (f"{key}[{i}]",), f"must be {what}, got {clip(repr(item), 60)}"))
@@ -148,8 +167,12 @@ def _bad_types(entry: Mapping, kind: str, loc: tuple, problems: list) -> set:
     if kind == "set" and isinstance(entry.get("assumed", {}), Mapping):
         for name, value in entry.get("assumed", {}).items():
             if not isinstance(value, str):
-                problems.append((loc + ("assumed", name), f"must be a string (the reason for the value), "
-                                 f"got {clip(repr(value), 60)}"))
+                problems.append(
+                    (
+                        loc + ("assumed", name),
+                        f"must be a string (the reason for the value), got {clip(repr(value), 60)}",
+                    )
+                )
                 bad.add("assumed")
     return bad
 
@@ -185,8 +208,11 @@ def _entries(data: Mapping, key: str, problems: list) -> list:
 
 def _prefixes(data: Mapping) -> list[str]:
     subs = data.get("submodels", [])
-    return [s["name"] for s in subs if isinstance(s, Mapping) and isinstance(s.get("name"), str)] \
-        if isinstance(subs, list) else []
+    return (
+        [s["name"] for s in subs if isinstance(s, Mapping) and isinstance(s.get("name"), str)]
+        if isinstance(subs, list)
+        else []
+    )
 
 
 def _flatten(values, prefixes: list) -> dict:
@@ -209,8 +235,13 @@ def _named(data: Mapping, kind: str, builder: ModelBuilder, problems: list, requ
         check_keys(entry, _KEYS[kind] | set(link_law_keys()) if kind == "links" else _KEYS[kind], loc, problems)
         missing = [k for k in ("name", *required) if k not in entry]
         if missing:
-            problems.append((loc, f"entry without {' and '.join(missing)} (a{'n' if kind[0] in 'aeiou' else ''} "
-                             f"{_SINGULAR[kind]} needs {' and '.join(('name', *required))})"))
+            problems.append(
+                (
+                    loc,
+                    f"entry without {' and '.join(missing)} (a{'n' if kind[0] in 'aeiou' else ''} "
+                    f"{_SINGULAR[kind]} needs {' and '.join(('name', *required))})",
+                )
+            )
             builder.leave_out(kind, name if isinstance(name, str) else None)
             continue
         if not _name_ok(entry, loc, problems):
@@ -223,8 +254,13 @@ def _named(data: Mapping, kind: str, builder: ModelBuilder, problems: list, requ
         yield name, loc, entry
 
 
-_KEYS = {"coordinates": _VAR_KEYS, "inputs": _VAR_KEYS, "bodies": _BODY_KEYS, "links": _LINK_KEYS,
-         "outputs": _OUTPUT_KEYS}
+_KEYS = {
+    "coordinates": _VAR_KEYS,
+    "inputs": _VAR_KEYS,
+    "bodies": _BODY_KEYS,
+    "links": _LINK_KEYS,
+    "outputs": _OUTPUT_KEYS,
+}
 _KIND = {"coordinates": "variable", "inputs": "variable", "bodies": "body", "links": "link", "outputs": "output"}
 _SINGULAR = {"coordinates": "coordinate", "inputs": "input", "bodies": "body", "links": "link", "outputs": "output"}
 
@@ -257,21 +293,31 @@ def _fill_builder(data: Mapping, builder: ModelBuilder, problems: list) -> None:
                 problems.append((loc, f"missing quantity (valid: {', '.join(sorted(QUANTITIES))})"))
             builder.leave_out("parameters", name)
             continue
-        builder.parameter(name, entry["quantity"], entry.get("description", ""), entry.get("display"),
-                          entry.get("derived"))
+        builder.parameter(
+            name, entry["quantity"], entry.get("description", ""), entry.get("display"), entry.get("derived")
+        )
         if "unit" in entry:
             from_quantity = builder_unit(entry["quantity"])
             if from_quantity is not None and entry["unit"] != from_quantity:
-                problems.append((loc + ("unit",), f"unit {excerpt(entry['unit'], 30)} does not match "
-                                 f"the quantity {entry['quantity']!r} (SI unit {from_quantity!r}); values are SI"))
+                problems.append(
+                    (
+                        loc + ("unit",),
+                        f"unit {excerpt(entry['unit'], 30)} does not match "
+                        f"the quantity {entry['quantity']!r} (SI unit {from_quantity!r}); values are SI",
+                    )
+                )
     for name, _, entry in _named(data, "bodies", builder, problems):
-        builder.body(name, mass=entry.get("mass"), translation=entry.get("translation", []),
-                     rotation=entry.get("rotation", []), description=entry.get("description", ""))
+        builder.body(
+            name,
+            mass=entry.get("mass"),
+            translation=entry.get("translation", []),
+            rotation=entry.get("rotation", []),
+            description=entry.get("description", ""),
+        )
     for name, loc, entry in _named(data, "links", builder, problems, ("deflection",)):
         kinds = link_law_keys()
         laws = {k: v for k, v in entry.items() if k in kinds}
-        bad = [k for k, v in laws.items()
-               if isinstance(v, bool) or not isinstance(v, (str, int, float, Mapping))]
+        bad = [k for k, v in laws.items() if isinstance(v, bool) or not isinstance(v, (str, int, float, Mapping))]
         for k in bad:
             problems.append((loc + (k,), f"must be a coefficient expression or a table, got {clip(repr(laws[k]), 60)}"))
         if bad:
@@ -319,20 +365,27 @@ def _fill_sets(data: Mapping, builder: ModelBuilder, problems: list, prefixes: l
         ok, entry = _usable(entry, "set", loc, problems)
         sources = entry.get("submodels", {})
         if not isinstance(sources, Mapping) or not all(isinstance(v, str) for v in sources.values()):
-            problems.append((loc + ("submodels",), "must be a table of sub-model = \"set name\", "
-                             f"got {clip(repr(sources), 60)}"))
+            problems.append(
+                (loc + ("submodels",), f'must be a table of sub-model = "set name", got {clip(repr(sources), 60)}')
+            )
             ok = False
         elif sources and not prefixes:
-            problems.append((loc + ("submodels",), "only a composed model (with [[submodels]]) "
-                             "takes sets from sub-models"))
+            problems.append(
+                (loc + ("submodels",), "only a composed model (with [[submodels]]) takes sets from sub-models")
+            )
             ok = False
         if not ok:
             builder.leave_out("sets", name)
             continue
-        builder.parameter_set(name, _flatten(entry.get("values", {}), prefixes), base=entry.get("base"),
-                              assumed=_flatten(entry.get("assumed", {}), prefixes),
-                              description=entry.get("description", ""), submodels=sources,
-                              sources=_flatten(entry.get("sources", {}), prefixes))
+        builder.parameter_set(
+            name,
+            _flatten(entry.get("values", {}), prefixes),
+            base=entry.get("base"),
+            assumed=_flatten(entry.get("assumed", {}), prefixes),
+            description=entry.get("description", ""),
+            submodels=sources,
+            sources=_flatten(entry.get("sources", {}), prefixes),
+        )
 
 
 #: keys of a model file's [report] table
@@ -346,15 +399,24 @@ def _report_ok(report, problems: list) -> bool:
     before = len(problems)
     check_keys(report, _REPORT_KEYS, ("report",), problems)
     pairs = report.get("transmissibility", [])
-    if not isinstance(pairs, list) or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p)
-                                              for p in pairs):
-        problems.append((("report", "transmissibility"), "must be an array of [input, output] pairs of names, "
-                         f"got {clip(repr(pairs), 60)}"))
+    if not isinstance(pairs, list) or not all(
+        isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p) for p in pairs
+    ):
+        problems.append(
+            (
+                ("report", "transmissibility"),
+                f"must be an array of [input, output] pairs of names, got {clip(repr(pairs), 60)}",
+            )
+        )
         return False
     amp = report.get("onoff_amplitude", 1.0)
     if isinstance(amp, bool) or not isinstance(amp, (int, float)) or not 0 < amp <= 1000:
-        problems.append((("report", "onoff_amplitude"), "must be a harmonic base acceleration in (0, 1000] m/s^2, "
-                         f"got {clip(repr(amp), 60)}"))
+        problems.append(
+            (
+                ("report", "onoff_amplitude"),
+                f"must be a harmonic base acceleration in (0, 1000] m/s^2, got {clip(repr(amp), 60)}",
+            )
+        )
         return False
     return len(problems) == before
 
@@ -364,7 +426,7 @@ def _ride_ok(ride: Mapping, problems: list) -> bool:
     for part in RIDE_POINTS:
         table = ride.get(part, {})
         if not isinstance(table, Mapping) or not all(isinstance(v, str) for v in table.values()):
-            problems.append((("ride", part), f"must be a table of axis = \"output name\", got {clip(repr(table), 60)}"))
+            problems.append((("ride", part), f'must be a table of axis = "output name", got {clip(repr(table), 60)}'))
             ok = False
     links = ride.get("suspension", [])
     if not isinstance(links, list) or not all(isinstance(x, str) for x in links):
@@ -394,11 +456,13 @@ def parse_model_text(text: str, source: str = "<string>", *, _chain: tuple = ())
     problems: list[tuple[tuple, str]] = []
     name = data.get("name")
     if not isinstance(name, str):
-        problems.append((("name",), f"missing top-level name = \"...\" (a string), got {clip(repr(name), 60)}"))
+        problems.append((("name",), f'missing top-level name = "..." (a string), got {clip(repr(name), 60)}'))
         name = _UNNAMED
-    builder = ModelBuilder(name, title=data.get("title", "") if isinstance(data.get("title", ""), str) else "",
-                           description=data.get("description", "")
-                           if isinstance(data.get("description", ""), str) else "")
+    builder = ModelBuilder(
+        name,
+        title=data.get("title", "") if isinstance(data.get("title", ""), str) else "",
+        description=data.get("description", "") if isinstance(data.get("description", ""), str) else "",
+    )
     builder.source = source
     builder.digest_source = digest_bytes
     if "submodels" in data:
@@ -413,8 +477,10 @@ def parse_model_text(text: str, source: str = "<string>", *, _chain: tuple = ())
         spec = builder.build()
     except ModelError as exc:
         # in the order of the file: each problem at its line (those without one first)
-        found = sorted(((index.line(loc) or 0, loc, message) for loc, message in zip(exc.locations, exc.problems)),
-                       key=lambda item: item[0])
+        found = sorted(
+            ((index.line(loc) or 0, loc, message) for loc, message in zip(exc.locations, exc.problems)),
+            key=lambda item: item[0],
+        )
         err = ModelFileError([f"{source}:{line or '?'}: {message}" for line, _, message in found])
         err.locations = [loc for _, loc, _ in found]
         raise err from None

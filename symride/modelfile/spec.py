@@ -16,8 +16,19 @@ from dataclasses import dataclass, field
 from ..criteria.axes import RIDE_AXIS_NAMES
 from ..symbolic.system import SymbolicModel
 
-__all__ = ["ParameterSet", "ModelSpec", "SourceCell", "parse_source", "source_problem", "RIDE_AXIS_NAMES", "RIDE_POINTS",
-           "RIDE_KEYS", "SOURCE_UNITS", "SOURCE_COLUMNS", "MAX_SOURCE_CELLS"]
+__all__ = [
+    "ParameterSet",
+    "ModelSpec",
+    "SourceCell",
+    "parse_source",
+    "source_problem",
+    "RIDE_AXIS_NAMES",
+    "RIDE_POINTS",
+    "RIDE_KEYS",
+    "SOURCE_UNITS",
+    "SOURCE_COLUMNS",
+    "MAX_SOURCE_CELLS",
+]
 
 #: the [ride] tables of axis = output name: the seat surface under the operator, the floor, and the head
 #: of a biodynamic operator (reported beside the seat-surface assessment)
@@ -27,19 +38,33 @@ RIDE_KEYS = (*RIDE_POINTS, "suspension")
 
 
 #: units a cited cell may print its parameter value in, with their SI factor (the thesis' own spellings)
-SOURCE_UNITS = {"N": 1.0, "N/m": 1.0, "kN/m": 1e3, "KN/m": 1e3, "Ns/m": 1.0, "kNs/m": 1e3, "Ns^2/m^2": 1.0,
-                "N m/rad": 1.0, "kg": 1.0, "m": 1.0}
+SOURCE_UNITS = {
+    "N": 1.0,
+    "N/m": 1.0,
+    "kN/m": 1e3,
+    "KN/m": 1e3,
+    "Ns/m": 1.0,
+    "kNs/m": 1e3,
+    "Ns^2/m^2": 1.0,
+    "N m/rad": 1.0,
+    "kg": 1.0,
+    "m": 1.0,
+}
 #: result columns of the thesis' Tables 5.1-5.3
 SOURCE_COLUMNS = ("BOUNCE", "LONGITUDINAL", "LATERAL", "PITCH", "ROLL")
 #: cells one parameter may cite
 MAX_SOURCE_CELLS = 8
 _NUM = r"[0-9]+(?:\.[0-9]*)?"
 _UNIT = "|".join(re.escape(u) for u in sorted(SOURCE_UNITS, key=len, reverse=True))
-_TABLE_CELL = re.compile(rf"Table ([0-9]+\.[0-9]+), ([A-Za-z][A-Za-z0-9_ ]{{0,19}}?) = ({_NUM}) ({_UNIT}): "
-                         rf"({'|'.join(SOURCE_COLUMNS)}) ({_NUM})")
+_TABLE_CELL = re.compile(
+    rf"Table ([0-9]+\.[0-9]+), ([A-Za-z][A-Za-z0-9_ ]{{0,19}}?) = ({_NUM}) ({_UNIT}): "
+    rf"({'|'.join(SOURCE_COLUMNS)}) ({_NUM})"
+)
 _ANNOTATION = re.compile(rf"Fig\. ([0-9]+\.[0-9]+) annotation, ([A-Za-z][A-Za-z0-9_ ]{{0,19}}?) = ({_NUM}) ({_UNIT})")
-_SOURCE_FORMS = ("'Table 5.1, F_z = 10 N: BOUNCE 24.0' (a table row: its parameter value and unit as printed, "
-                 "the result column and the value printed there) or 'Fig. 5.28 annotation, K_5 = 8 kN/m'")
+_SOURCE_FORMS = (
+    "'Table 5.1, F_z = 10 N: BOUNCE 24.0' (a table row: its parameter value and unit as printed, "
+    "the result column and the value printed there) or 'Fig. 5.28 annotation, K_5 = 8 kN/m'"
+)
 
 
 @dataclass(frozen=True)
@@ -89,17 +114,25 @@ def source_problem(name: str, cells, value: float | None) -> str | None:
     value in the set is *value* (None: not known); None if nothing is.  Every string must cite a cell
     (:func:`parse_source`) and one of them must print the value itself."""
     cells = [cells] if isinstance(cells, str) else cells
-    if not isinstance(cells, list) or not cells or len(cells) > MAX_SOURCE_CELLS \
-            or not all(isinstance(c, str) for c in cells):
-        return (f"sources of {name} must be a cited cell or an array of 1 to {MAX_SOURCE_CELLS} of them "
-                f"({_SOURCE_FORMS})")
+    if (
+        not isinstance(cells, list)
+        or not cells
+        or len(cells) > MAX_SOURCE_CELLS
+        or not all(isinstance(c, str) for c in cells)
+    ):
+        return (
+            f"sources of {name} must be a cited cell or an array of 1 to {MAX_SOURCE_CELLS} of them ({_SOURCE_FORMS})"
+        )
     parsed = [parse_source(c) for c in cells]
     bad = [c for c, p in zip(cells, parsed) if p is None]
     if bad:
         return f"source {bad[0][:80]!r} of {name} names no cell: write {_SOURCE_FORMS}"
     if value is not None and not any(math.isclose(p.value, value, rel_tol=1e-9, abs_tol=1e-12) for p in parsed):
-        return (f"{name} = {value:g}, but no cell it cites prints that value ("
-                + ", ".join(f"{p.where} {p.symbol} = {p.value:g}" for p in parsed) + ")")
+        return (
+            f"{name} = {value:g}, but no cell it cites prints that value ("
+            + ", ".join(f"{p.where} {p.symbol} = {p.value:g}" for p in parsed)
+            + ")"
+        )
     return None
 
 

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numba
 
-from ..errors import SymrideError
 from .._jit import njit
+from ..errors import SymrideError
 
 __all__ = ["ControlLaw", "CONTROL_LAWS", "register_control_law", "control_law", "ControlLawError"]
 

@@ -48,7 +48,7 @@ def stop_k_eq(Ks, travel, U):
     """Dead-zone describing function of limit stops with total free travel *travel*."""
     U = np.asarray(U, dtype=float)
     delta = travel / 2.0
-    if not np.any(U > delta):              # inside the free travel everywhere: no stop contact
+    if not np.any(U > delta):  # inside the free travel everywhere: no stop contact
         return np.zeros(U.shape)
     with np.errstate(divide="ignore", invalid="ignore"):
         r = np.where(U > delta, delta / np.where(U > 0, U, 1.0), 1.0)

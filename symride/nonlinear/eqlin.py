@@ -35,12 +35,12 @@ import numpy as np
 from .. import plotting
 from .._derived import DerivedCache
 from ..analysis import quadrature
+from ..analysis.frequency import QUANTITY_ORDER
 from ..analysis.peaks import BandMaximum, band_maximum
 from ..errors import LinearizationError
 from ..excitation.harmonic import base_acceleration_amplitude
-from ..analysis.frequency import QUANTITY_ORDER
-from ..numeric import NumericModel
 from ..laws import LawPhysics, law_physics
+from ..numeric import NumericModel
 from .describing import C_EQ_MAX
 from .single_link import reference_damping, single_link_terms, solve_single_link
 
@@ -687,7 +687,6 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
     breakpoints), then solves the fixed point again on that round's Kronrod rule, until the coefficients
     change by at most :data:`ROUND_RTOL` between rounds.  Returns ``(c, k, var_d, converged, iterations,
     nodes)``."""
-    L = len(nl.links)
     its, nodes, converged, var_d, edges = 0, 0, False, None, None
     # the base deflections and the input at a set of nodes do not depend on (c, k): a round that integrates on
     # the previous round's panels (the modes move little between rounds; the integration still checks its own

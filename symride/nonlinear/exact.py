@@ -80,8 +80,14 @@ class ExactFrictionResponse:
 
 def _check(m, k, c, F, A, f):
     problems = []
-    for name, value, ok in (("m", m, m > 0), ("k", k, k > 0), ("c", c, c >= 0), ("F", F, F >= 0),
-                            ("A", A, A > 0), ("freq_hz", f, f > 0)):
+    for name, value, ok in (
+        ("m", m, m > 0),
+        ("k", k, k > 0),
+        ("c", c, c >= 0),
+        ("F", F, F >= 0),
+        ("A", A, A > 0),
+        ("freq_hz", f, f > 0),
+    ):
         if not (math.isfinite(value) and ok):
             problems.append(f"{name} = {value!r} out of range (m, k, A, freq_hz > 0; c, F >= 0)")
     if problems:
@@ -128,7 +134,7 @@ def den_hartog(m: float, k: float, c: float, F: float, A: float, freq_hz: float)
         U0 = -(X * sin_ + g[0])
         if not U0 > 0:
             continue
-        psi = math.atan2(sin_, cos_)                     # phi - theta: the reversal's phase
+        psi = math.atan2(sin_, cos_)  # phi - theta: the reversal's phase
         h0 = np.array([X * sin_, X * w * cos_])
         z0 = np.array([-U0, 0.0])
         # z(t) = exp(As t) (z0 - h0 - zF) + h(t) + zF, evaluated through the eigen-decomposition of As
@@ -138,8 +144,8 @@ def den_hartog(m: float, k: float, c: float, F: float, A: float, freq_hz: float)
         u = trans[:, 0].real + X * np.sin(w * t + psi) + zF[0]
         v = trans[:, 1].real + X * w * np.cos(w * t + psi)
         if np.min(v[1:-1]) < -1e-9 * X * w:
-            continue                                     # the velocity reverses early: the mass sticks
-        acc = -(c * v + k * u + F) / m                   # absolute acceleration of the mass, u' > 0
+            continue  # the velocity reverses early: the mass sticks
+        acc = -(c * v + k * u + F) / m  # absolute acceleration of the mass, u' > 0
         # first harmonic of the half-period antisymmetric signal: (4/T) int_0^{T/2} acc e^{-i w t} dt
         fh = abs(2.0 / half * np.trapezoid(acc * np.exp(-1j * w * t), t))
         return ExactFrictionResponse(f, A, "sliding", float(U0), float(np.max(np.abs(acc))) / A, float(fh) / A)

@@ -18,9 +18,18 @@ from ..errors import ParameterError
 __all__ = ["orifice_coefficient"]
 
 
-def orifice_coefficient(*, piston_diameter: float, rod_diameter: float, piston_orifices: int,
-                        piston_orifice_diameter: float, cylinder_orifices: int, cylinder_orifice_diameter: float,
-                        oil_density: float, cd_piston: float, cd_cylinder: float) -> float:
+def orifice_coefficient(
+    *,
+    piston_diameter: float,
+    rod_diameter: float,
+    piston_orifices: int,
+    piston_orifice_diameter: float,
+    cylinder_orifices: int,
+    cylinder_orifice_diameter: float,
+    oil_density: float,
+    cd_piston: float,
+    cd_cylinder: float,
+) -> float:
     """Velocity-squared coefficient ``C_z`` (N s^2/m^2) of a shock absorber, SI inputs (eq. 12).
 
     Parameters
@@ -45,11 +54,17 @@ def orifice_coefficient(*, piston_diameter: float, rod_diameter: float, piston_o
     ...       oil_density=870.0, cd_piston=0.7, cd_cylinder=0.7), 1)
     129.7
     """
-    values = dict(piston_diameter=piston_diameter, rod_diameter=rod_diameter,
-                  piston_orifice_diameter=piston_orifice_diameter,
-                  cylinder_orifice_diameter=cylinder_orifice_diameter, oil_density=oil_density,
-                  cd_piston=cd_piston, cd_cylinder=cd_cylinder, piston_orifices=piston_orifices,
-                  cylinder_orifices=cylinder_orifices)
+    values = dict(
+        piston_diameter=piston_diameter,
+        rod_diameter=rod_diameter,
+        piston_orifice_diameter=piston_orifice_diameter,
+        cylinder_orifice_diameter=cylinder_orifice_diameter,
+        oil_density=oil_density,
+        cd_piston=cd_piston,
+        cd_cylinder=cd_cylinder,
+        piston_orifices=piston_orifices,
+        cylinder_orifices=cylinder_orifices,
+    )
     bad = [f"{k} must be > 0, got {v}" for k, v in values.items() if not (v > 0 and math.isfinite(v))]
     if rod_diameter >= piston_diameter:
         bad.append(f"rod diameter {rod_diameter} must be smaller than the piston diameter {piston_diameter}")

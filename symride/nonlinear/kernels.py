@@ -59,8 +59,8 @@ import numba
 import numpy as np
 from numba import types
 from numba.extending import NativeValue, models, overload, register_model, typeof_impl, unbox
-from .._jit import njit
 
+from .._jit import njit
 from ..laws.physics import KIND_COMPILED, KIND_COULOMB, KIND_ORIFICE, KIND_SEMI, KIND_STOP
 
 #: the law codes the right-hand side knows (the law table's LawPhysics.kernel_code)

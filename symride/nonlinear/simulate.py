@@ -28,19 +28,30 @@ import lazy_loader
 import numpy as np
 
 from ..errors import ForceLawError, SymrideError
+from ..excitation.harmonic import AMPLITUDE_KINDS, base_acceleration_amplitude
 from ..excitation.spectrum import axis_of_input
 from ..excitation.timeseries import SineSeries, TimeHistory
+from ..laws import law_physics
 from ..numeric import NumericModel
 from . import kernels
-from ..laws import law_physics
 from .control import ControlLaw, control_law
-from ..excitation.harmonic import AMPLITUDE_KINDS, base_acceleration_amplitude
 from .eqlin import harmonic_linearization
 
-sfft = lazy_loader.load("scipy.fft", suppress_warning=True)   # imported on first use (start-up time)
+sfft = lazy_loader.load("scipy.fft", suppress_warning=True)  # imported on first use (start-up time)
 
-__all__ = ["SimulationError", "Integrator", "RK4", "DormandPrince", "INTEGRATORS", "Simulator",
-           "SimulationResult", "HarmonicResponse", "MAX_OMEGA_H", "MAX_STEPS_PER_PERIOD", "MAX_RANDOM_STEPS"]
+__all__ = [
+    "SimulationError",
+    "Integrator",
+    "RK4",
+    "DormandPrince",
+    "INTEGRATORS",
+    "Simulator",
+    "SimulationResult",
+    "HarmonicResponse",
+    "MAX_OMEGA_H",
+    "MAX_STEPS_PER_PERIOD",
+    "MAX_RANDOM_STEPS",
+]
 
 #: largest w_max h accepted for the fixed-step RK4 (stability needs < 2.8; accuracy much less)
 MAX_OMEGA_H = 0.5
@@ -72,7 +83,7 @@ def _base_table_fft(t_start, t_end, w, ca, grid, dt_max):
     series periodic in ``1/df``, so one period of ``N = 1/(df dt)`` samples is one inverse FFT per input
     and derivative, tiled and multiplied by the carrier.  Returns the five ``(n, m)`` arrays and the step."""
     f0, df, k = grid
-    N = sfft.next_fast_len(int(math.ceil(1.0 / (df * dt_max))))     # a size the FFT does fast
+    N = sfft.next_fast_len(int(math.ceil(1.0 / (df * dt_max))))  # a size the FFT does fast
     dt = 1.0 / (N * df)
     t0 = t_start - dt
     n = int(math.ceil((t_end - t_start) / dt)) + 3
@@ -80,13 +91,13 @@ def _base_table_fft(t_start, t_end, w, ca, grid, dt_max):
     carrier = np.exp(2j * math.pi * f0 * (t0 + j * dt))[:, None]
     iw = 1j * np.asarray(w, dtype=float)
     m = ca.shape[1]
-    base = ca * np.exp(2j * math.pi * k * df * t0)[:, None]          # (K, m), phases at t0
+    base = ca * np.exp(2j * math.pi * k * df * t0)[:, None]  # (K, m), phases at t0
     spectrum = np.zeros((N, 5 * m), dtype=complex)
     for p, power in enumerate((-2, -1, 0, 1, 2)):
-        spectrum[k, p * m:(p + 1) * m] = base * (iw ** power)[:, None]
-    period = sfft.ifft(spectrum, axis=0, workers=1) * N             # sum_k c_k e^{i 2 pi k j / N}
+        spectrum[k, p * m : (p + 1) * m] = base * (iw**power)[:, None]
+    period = sfft.ifft(spectrum, axis=0, workers=1) * N  # sum_k c_k e^{i 2 pi k j / N}
     values = (period[j % N] * carrier).real
-    return tuple(np.ascontiguousarray(values[:, p * m:(p + 1) * m]) for p in range(5)), dt
+    return tuple(np.ascontiguousarray(values[:, p * m : (p + 1) * m]) for p in range(5)), dt
 
 
 class SimulationError(SymrideError, ValueError):
@@ -121,8 +132,9 @@ class RK4(Integrator):
         dt = float(t[1] - t[0])
         h = dt / self.substeps
         sim.check_step(h)
-        _, ys, *sampled = kernels.rk4(y0, float(t[0]), h, (t.size - 1) * self.substeps, self.substeps,
-                                      *sim._args(w, ca, table))
+        _, ys, *sampled = kernels.rk4(
+            y0, float(t[0]), h, (t.size - 1) * self.substeps, self.substeps, *sim._args(w, ca, table)
+        )
         if not np.all(np.isfinite(ys)):
             raise SimulationError(f"RK4 diverged (step {h:g} s); use a smaller step")
         return ys, (t.size - 1) * self.substeps, tuple(sampled)
@@ -138,8 +150,9 @@ class DormandPrince(Integrator):
 
     def integrate(self, sim, y0, t, w, ca, table=None):
         h0 = float(t[1] - t[0]) if t.size > 1 else 1e-3
-        ys, steps, status = kernels.dopri(y0, np.asarray(t, dtype=float), h0, self.rtol, self.atol,
-                                          self.max_steps, *sim._args(w, ca, table))
+        ys, steps, status = kernels.dopri(
+            y0, np.asarray(t, dtype=float), h0, self.rtol, self.atol, self.max_steps, *sim._args(w, ca, table)
+        )
         if status == 1:
             raise SimulationError(f"Dormand-Prince: more than {self.max_steps} steps")
         if status == 2:
@@ -176,13 +189,12 @@ class SimulationResult:
     laws: list
     on: np.ndarray
     steps: int
-    sim: "Simulator" = field(repr=False)
+    sim: Simulator = field(repr=False)
 
     def output(self, name: str, quantity: str = "acceleration") -> np.ndarray:
         """An output (coordinate, link or named output) as displacement, velocity or acceleration."""
         a, b = self.sim.num.output_rows([name])
-        qsel = {"displacement": (self.q, self.x0), "velocity": (self.qd, self.v0),
-                "acceleration": (self.qdd, self.a0)}
+        qsel = {"displacement": (self.q, self.x0), "velocity": (self.qd, self.v0), "acceleration": (self.qdd, self.a0)}
         if quantity not in qsel:
             raise SimulationError(f"quantity must be displacement, velocity or acceleration, got {quantity!r}")
         q, q0 = qsel[quantity]
@@ -241,18 +253,26 @@ class Simulator:
         self.laws = [f"{l.link}.{l.kind}" for l in laws]
         self._link = np.array([l.link_index for l in laws], dtype=np.int64)
         self._kind = np.array([p.kernel_code for p in physics], dtype=np.int64)
-        bad = [f"{p.where}: kernel code {p.kernel_code!r}" for p in physics if p.kernel_code not in kernels.KERNEL_CODES]
+        bad = [
+            f"{p.where}: kernel code {p.kernel_code!r}" for p in physics if p.kernel_code not in kernels.KERNEL_CODES
+        ]
         if bad:
-            raise ForceLawError([f"{b} is not a kernel of symride.nonlinear.kernels (valid: "
-                                 f"{', '.join(map(str, kernels.KERNEL_CODES))})" for b in bad])
+            raise ForceLawError(
+                [
+                    f"{b} is not a kernel of symride.nonlinear.kernels (valid: "
+                    f"{', '.join(map(str, kernels.KERNEL_CODES))})"
+                    for b in bad
+                ]
+            )
         compiled = [i for i, p in enumerate(physics) if p.kernel_code == kernels.KIND_COMPILED]
         rows = {i: physics[i].kernel_params() for i in compiled}
         self._pc = np.zeros((max(len(laws), 1), max([r.size for r in rows.values()] + [1])))
         for i, r in rows.items():
-            self._pc[i, :r.size] = r
+            self._pc[i, : r.size] = r
         keys = tuple(physics[i].compiled_force_key() for i in compiled)
-        self._custom = kernels.compiled_laws(tuple(physics[i].compiled_force() for i in compiled),
-                                             None if None in keys else keys)
+        self._custom = kernels.compiled_laws(
+            tuple(physics[i].compiled_force() for i in compiled), None if None in keys else keys
+        )
         two = [np.array([compiled.index(i), 0.0]) if i in rows else p.kernel_params() for i, p in enumerate(physics)]
         self._p1 = np.array([t[0] for t in two], dtype=float)
         self._p2 = np.array([t[1] for t in two], dtype=float)
@@ -270,14 +290,36 @@ class Simulator:
         # past its stability limit)
         n = num.M.shape[0]
         state = np.block([[np.zeros((n, n)), np.eye(n)], [-self._Minv @ K_stops, -self._Minv @ num.C]])
-        self.omega_max = float(max(np.sqrt(np.max(np.linalg.eigvals(self._Minv @ K_stops).real.clip(0))),
-                                   np.max(np.abs(np.linalg.eigvals(state)))))
+        self.omega_max = float(
+            max(
+                np.sqrt(np.max(np.linalg.eigvals(self._Minv @ K_stops).real.clip(0))),
+                np.max(np.abs(np.linalg.eigvals(state))),
+            )
+        )
 
     def _args(self, w, ca, table=None):
         C, K, Cf, Kf, G, G0 = self._mats
-        return (self.num.M.shape[0], self._Minv, C, K, Cf, Kf, G, G0, self._link, self._kind, self._p1, self._p2,
-                self._custom, self._pc, np.asarray(w, dtype=float), np.asarray(ca, dtype=complex), self.v_stick, self.law.kernel_argument,
-                table)
+        return (
+            self.num.M.shape[0],
+            self._Minv,
+            C,
+            K,
+            Cf,
+            Kf,
+            G,
+            G0,
+            self._link,
+            self._kind,
+            self._p1,
+            self._p2,
+            self._custom,
+            self._pc,
+            np.asarray(w, dtype=float),
+            np.asarray(ca, dtype=complex),
+            self.v_stick,
+            self.law.kernel_argument,
+            table,
+        )
 
     @staticmethod
     def base_table(t_start, t_end, w, ca):
@@ -285,7 +327,7 @@ class Simulator:
         w = np.asarray(w, dtype=float)
         if w.size <= TABLE_MIN_HARMONICS:
             return None
-        dt = 0.4 / float(np.max(w))                  # quintic Hermite error about 1e-7 of the signal
+        dt = 0.4 / float(np.max(w))  # quintic Hermite error about 1e-7 of the signal
         ca = np.asarray(ca, dtype=complex)
         grid = _uniform_grid(w)
         if grid is not None:
@@ -311,7 +353,8 @@ class Simulator:
                 f"step {h:.3g} s is too large for the fixed-step integrator: the fastest rate of the model "
                 f"(stops engaged) is {self.omega_max:.4g} 1/s ({self.omega_max / (2 * math.pi):.3g} Hz), "
                 f"w h = {self.omega_max * h:.3g} > "
-                f"{MAX_OMEGA_H}; use h <= {MAX_OMEGA_H / self.omega_max:.3g} s")
+                f"{MAX_OMEGA_H}; use h <= {MAX_OMEGA_H / self.omega_max:.3g} s"
+            )
 
     def substeps_for(self, fs: float) -> int:
         """RK4 steps per sample at rate *fs* that keep ``w_max h`` within :data:`MAX_OMEGA_H` (at least 4)."""
@@ -325,8 +368,11 @@ class Simulator:
         ca = np.asarray(ca, dtype=complex)
         x0 = -(ca.real / (w * w)).sum(axis=0)
         v0 = (ca.imag / w).sum(axis=0)
-        follow = np.linalg.solve(self.num.K, self.num.Kf) if np.linalg.matrix_rank(self.num.K) == self.num.K.shape[0] \
+        follow = (
+            np.linalg.solve(self.num.K, self.num.Kf)
+            if np.linalg.matrix_rank(self.num.K) == self.num.K.shape[0]
             else np.linalg.lstsq(self.num.K, self.num.Kf, rcond=None)[0]
+        )
         return np.concatenate([follow @ x0, follow @ v0])
 
     def run(self, t, w, ca, y0=None, integrator: Integrator | None = None) -> SimulationResult:
@@ -352,10 +398,20 @@ class Simulator:
         return SimulationResult(t, ys[:, :n], ys[:, n:], qdd, X0, V0, A0, fe, self.laws, on, steps, self)
 
     # ------------------------------------------------------------- harmonic
-    def harmonic(self, input: str, amplitude: float, freq_hz: float, output: str, *,
-                 samples_per_period: int = 400, tol: float = 1e-3, max_periods: int = 400,
-                 integrator: Integrator | None = None, start: str = "linearized",
-                 amplitude_kind: str = "acceleration") -> HarmonicResponse:
+    def harmonic(
+        self,
+        input: str,
+        amplitude: float,
+        freq_hz: float,
+        output: str,
+        *,
+        samples_per_period: int = 400,
+        tol: float = 1e-3,
+        max_periods: int = 400,
+        integrator: Integrator | None = None,
+        start: str = "linearized",
+        amplitude_kind: str = "acceleration",
+    ) -> HarmonicResponse:
         """Steady-state response to base acceleration ``amplitude sin(2 pi f t)`` on *input*.
 
         With ``amplitude_kind="displacement"``, *amplitude* is the base
@@ -371,13 +427,16 @@ class Simulator:
         if isinstance(start, np.ndarray):
             state = np.asarray(start, dtype=float).reshape(-1)
             if state.shape != (2 * len(self.num.coordinates),) or not np.all(np.isfinite(state)):
-                raise SimulationError(f"a start state must be {2 * len(self.num.coordinates)} finite numbers "
-                                      "(coordinates, then their rates)")
+                raise SimulationError(
+                    f"a start state must be {2 * len(self.num.coordinates)} finite numbers "
+                    "(coordinates, then their rates)"
+                )
         elif start not in ("linearized", "rigid"):
             raise SimulationError(f"start must be 'linearized', 'rigid' or a state array, got {start!r}")
         if input not in self.num.inputs:
-            raise SimulationError(f"model {self.num.name!r} has no input {input!r} "
-                                  f"(valid: {', '.join(self.num.inputs)})")
+            raise SimulationError(
+                f"model {self.num.name!r} has no input {input!r} (valid: {', '.join(self.num.inputs)})"
+            )
         if not (amplitude > 0 and math.isfinite(amplitude)):
             raise SimulationError(f"amplitude must be a finite number > 0, got {amplitude}")
         if not (freq_hz > 0 and math.isfinite(freq_hz)):
@@ -388,7 +447,7 @@ class Simulator:
         self.num.output_rows([output])
         w = np.array([2 * math.pi * freq_hz])
         ca = np.zeros((1, len(self.num.inputs)), dtype=complex)
-        ca[0, self.num.inputs.index(input)] = -1j * amplitude           # a0 = A sin(w t)
+        ca[0, self.num.inputs.index(input)] = -1j * amplitude  # a0 = A sin(w t)
         T = 1.0 / freq_hz
         # at least 4 RK4 steps per sample: switching dampers chatter with coarser steps
         substeps = max(4, int(math.ceil(T / samples_per_period * self.omega_max / MAX_OMEGA_H)))
@@ -398,10 +457,16 @@ class Simulator:
                 f"frequency {freq_hz:.3g} Hz is too low to simulate: one period needs "
                 f"{substeps * samples_per_period:.3g} steps (limit {MAX_STEPS_PER_PERIOD}) for the model's highest "
                 f"natural frequency {self.omega_max / (2 * math.pi):.3g} Hz; use frequencies >= {f_low:.3g} Hz "
-                "or --method eqlin")
+                "or --method eqlin"
+            )
         integrator = integrator or RK4(substeps=substeps)
-        y = state if state is not None else self.rigid_start(w, ca) if start == "rigid" \
+        y = (
+            state
+            if state is not None
+            else self.rigid_start(w, ca)
+            if start == "rigid"
             else self._linearized_start(input, amplitude, freq_hz)
+        )
         history = []
         result = None
         for p in range(max_periods):
@@ -425,8 +490,18 @@ class Simulator:
             peak_on = float(np.max(np.abs(acc[on]))) / amplitude if np.any(on) else None
             peak_off = float(np.max(np.abs(acc[~on]))) / amplitude if np.any(~on) else None
         m = history[-1]
-        return HarmonicResponse(float(freq_hz), float(amplitude), output, float(m[0]), float(m[1]) / amplitude,
-                                peak_on, peak_off, bool(converged), len(history), result)
+        return HarmonicResponse(
+            float(freq_hz),
+            float(amplitude),
+            output,
+            float(m[0]),
+            float(m[1]) / amplitude,
+            peak_on,
+            peak_off,
+            bool(converged),
+            len(history),
+            result,
+        )
 
     def sweep(self, input: str, amplitude: float, freqs_hz, output: str, **options) -> list[HarmonicResponse]:
         """Steady states along a slow frequency sweep, in the order of *freqs_hz*.
@@ -447,16 +522,18 @@ class Simulator:
 
     def _linearized_start(self, input, amplitude, freq_hz):
         # the general (numpy) path: one frequency needs no compiled kernel, so a first simulation compiles none
-        lin = harmonic_linearization(self.num, input, amplitude, [freq_hz], self.num.coordinates, _branches=False,
-                                     _force_general=True)
+        lin = harmonic_linearization(
+            self.num, input, amplitude, [freq_hz], self.num.coordinates, _branches=False, _force_general=True
+        )
         w = 2 * math.pi * freq_hz
-        X = 1j * amplitude / w**2                         # base displacement, a0 = A sin(w t)
+        X = 1j * amplitude / w**2  # base displacement, a0 = A sin(w t)
         qc = lin.H[0] * X
         return np.concatenate([qc.real, (1j * w * qc).real])
 
     # --------------------------------------------------------------- random
-    def random(self, series: SineSeries, duration: float, fs: float, *,
-               integrator: Integrator | None = None) -> SimulationResult:
+    def random(
+        self, series: SineSeries, duration: float, fs: float, *, integrator: Integrator | None = None
+    ) -> SimulationResult:
         """Response to a sine-series base excitation (axes mapped to inputs by name)."""
         if not (duration > 0 and fs > 0 and math.isfinite(duration) and math.isfinite(fs)):
             raise SimulationError(f"need finite duration > 0 and fs > 0, got {duration}, {fs}")
@@ -465,8 +542,10 @@ class Simulator:
         if isinstance(integrator, RK4):
             steps = duration * fs * integrator.substeps
             if steps > MAX_RANDOM_STEPS:
-                raise SimulationError(f"{duration:g} s at fs = {fs:g} Hz needs {steps:.3g} integration steps "
-                                      f"(limit {MAX_RANDOM_STEPS:.3g}): shorten the duration or lower fs")
+                raise SimulationError(
+                    f"{duration:g} s at fs = {fs:g} Hz needs {steps:.3g} integration steps "
+                    f"(limit {MAX_RANDOM_STEPS:.3g}): shorten the duration or lower fs"
+                )
         m = len(self.num.inputs)
         ca = np.zeros((series.freqs_hz.size, m), dtype=complex)
         for j, inp in enumerate(self.num.inputs):

@@ -29,15 +29,22 @@ from typing import NamedTuple
 import numpy as np
 
 from .._derived import DerivedCache
+from .._jit import njit
 from ..analysis.frequency import modal_basis, receptance
 from ..errors import LinearizationError
 from ..numeric import NumericModel
 from .branches import Branch
 from .describing import C_EQ_MAX
-from .._jit import njit
 
-__all__ = ["ROOT_SPAN", "ROOT_GRID", "SingleLinkSolution", "reference_damping", "reference_solutions",
-           "single_link_terms", "solve_single_link"]
+__all__ = [
+    "ROOT_SPAN",
+    "ROOT_GRID",
+    "SingleLinkSolution",
+    "reference_damping",
+    "reference_solutions",
+    "single_link_terms",
+    "solve_single_link",
+]
 
 #: every root of the amplitude equation is looked for between 1/ROOT_SPAN and ROOT_SPAN times the
 #: solved amplitude, on log-spaced amplitudes ROOT_GRID to that span (100 a decade: two roots closer than
@@ -54,12 +61,12 @@ REFERENCES = DerivedCache("reference-system expansions of numeric models, per in
 def reference_damping(num: NumericModel) -> float:
     """The damping put on the nonlinear links of the reference system (regular where the linear part
     alone is undamped), N s/m; computed once per numeric model."""
-    return C_REF.get(num, lambda: 0.2 * math.sqrt(float(np.max(np.diag(num.K)))
-                                                             * float(np.max(np.diag(num.M)))) + 1e-9)
+    return C_REF.get(num, lambda: 0.2 * math.sqrt(float(np.max(np.diag(num.K))) * float(np.max(np.diag(num.M)))) + 1e-9)
 
 
-def reference_solutions(num: NumericModel, g: np.ndarray, g0: float, j_in: int, c_ref: float, w: np.ndarray,
-                        rows: np.ndarray | None = None) -> np.ndarray:
+def reference_solutions(
+    num: NumericModel, g: np.ndarray, g0: float, j_in: int, c_ref: float, w: np.ndarray, rows: np.ndarray | None = None
+) -> np.ndarray:
     """``(n_f, n_rows, 2)``: ``rows Z0^-1 g`` and ``rows Z0^-1 R0`` at every frequency *w* (rad/s).
 
     ``Z0 = K - w^2 M + i w (C + c_ref g g^T)`` is the dynamic stiffness with the reference damping on
@@ -69,10 +76,15 @@ def reference_solutions(num: NumericModel, g: np.ndarray, g0: float, j_in: int, 
     expansion is built once per numeric model and input (:data:`REFERENCES`) and evaluated
     like the model's own frequency responses; the direct solve where the expansion does not hold.
     """
+
     def build():
-        mats = (num.M, num.C + c_ref * np.outer(g, g), num.K,
-                np.stack([np.zeros_like(g), num.Cf[:, j_in] + c_ref * g * g0], axis=1),
-                np.stack([g, num.Kf[:, j_in]], axis=1))
+        mats = (
+            num.M,
+            num.C + c_ref * np.outer(g, g),
+            num.K,
+            np.stack([np.zeros_like(g), num.Cf[:, j_in] + c_ref * g * g0], axis=1),
+            np.stack([g, num.Kf[:, j_in]], axis=1),
+        )
         return [mats, modal_basis(*mats)]
 
     entry = REFERENCES.get(num, build, key=j_in)
@@ -81,7 +93,7 @@ def reference_solutions(num: NumericModel, g: np.ndarray, g0: float, j_in: int, 
     if covering is None:
         H = receptance(*mats, w / (2 * np.pi), method="direct")
         return H if rows is None else np.einsum("ri,fij->frj", rows, H)
-    entry[1] = covering                                 # the range it was checked over, widened
+    entry[1] = covering  # the range it was checked over, widened
     return covering.response(w, rows)
 
 
@@ -111,9 +123,35 @@ def _modulus_sq(U, wq, a_re, a_im, F, Cv, Ks, delta, c_max, c_ref):  # pragma: n
 
 
 @njit(nogil=True, _nrt=False)
-def _single_link_roots(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref, first, stop, u0, ratio, iterations,
-                       idx, amp, stab, c_out, k_out, ug, cu, cf, kg, above_row, ua_s,
-                       ub_s):  # pragma: no cover - compiled
+def _single_link_roots(
+    w,
+    a_re,
+    a_im,
+    numer,
+    F,
+    Cv,
+    Ks,
+    delta,
+    c_max,
+    c_ref,
+    first,
+    stop,
+    u0,
+    ratio,
+    iterations,
+    idx,
+    amp,
+    stab,
+    c_out,
+    k_out,
+    ug,
+    cu,
+    cf,
+    kg,
+    above_row,
+    ua_s,
+    ub_s,
+):  # pragma: no cover - compiled
     """The roots of rho(U) = 1 at frequencies where it has several (a jump), per frequency.
 
     Samples rho > 1 on the amplitudes ``u0 ratio^i`` for i from ``first[q]`` to ``stop[q] - 1``
@@ -132,9 +170,9 @@ def _single_link_roots(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref, fir
     for i in range(ug.size):
         u = u0 * math.exp(lr * i)
         ug[i] = u
-        cu[i] = 8.0 * Cv * u / (3.0 * math.pi)          # c = w cu + cf / w below c_max
+        cu[i] = 8.0 * Cv * u / (3.0 * math.pi)  # c = w cu + cf / w below c_max
         cf[i] = 4.0 * F / (math.pi * u) if F > 0 else 0.0
-        kg[i] = _link_coefficients(u, 1.0, 0.0, 0.0, Ks, delta, c_max)[1]     # the stop's k(U) alone
+        kg[i] = _link_coefficients(u, 1.0, 0.0, 0.0, Ks, delta, c_max)[1]  # the stop's k(U) alone
     count = 0
     for q in range(w.size):
         wq, ar, ai, nq = w[q], a_re[q], a_im[q], numer[q]
@@ -145,7 +183,7 @@ def _single_link_roots(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref, fir
         # negative-index wraparound; 3x faster than signed ones); where there are several, sample again
         # and keep the intervals
         changes = 0
-        prev = -1                               # (no sample yet: the first is no change)
+        prev = -1  # (no sample yet: the first is no change)
         for i in range(i0, i1):
             c = wq * cu[i] + cf[i] * inv_w
             if c > c_max:
@@ -158,7 +196,7 @@ def _single_link_roots(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref, fir
             changes += (above != prev) & (prev >= 0)
             prev = above
         if changes < 2:
-            continue                            # one root (the solver's) or none: no jump here
+            continue  # one root (the solver's) or none: no jump here
         found = 0
         for i in range(i0 + 1, i1):
             if above_row[i] != above_row[i - 1] and found < 4:
@@ -185,8 +223,9 @@ def _single_link_roots(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, c_ref, fir
 
 
 @njit(nogil=True, _nrt=False)
-def _single_link_kernel(w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, U_out, locked,
-                        stick, ok, c_out, k_out):  # pragma: no cover - compiled
+def _single_link_kernel(
+    w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, U_out, locked, stick, ok, c_out, k_out
+):  # pragma: no cover - compiled
     """Per frequency: solve numer / |1 + (i w (c(U) - c_ref) + k(U)) a| = U (bracketed Illinois in log U).
 
     Fills *U_out* (zeros), *locked* and *stick* (False: locked by friction, sticking and slipping
@@ -288,20 +327,31 @@ def single_link_terms(nl) -> tuple[float, float, float, float] | None:
 class SingleLinkSolution(NamedTuple):
     """What :func:`solve_single_link` returns, per frequency (``(n_f,)`` arrays unless stated)."""
 
-    U: np.ndarray               #: deflection amplitude of the link (0 where friction holds it)
-    c: np.ndarray               #: equivalent damping (c_max where friction holds it)
-    k: np.ndarray               #: equivalent stiffness
-    locked: np.ndarray          #: friction locks the link
-    stick_slip: np.ndarray      #: the link sticks and slips within each cycle (rigid response reported)
+    U: np.ndarray  #: deflection amplitude of the link (0 where friction holds it)
+    c: np.ndarray  #: equivalent damping (c_max where friction holds it)
+    k: np.ndarray  #: equivalent stiffness
+    locked: np.ndarray  #: friction locks the link
+    stick_slip: np.ndarray  #: the link sticks and slips within each cycle (rigid response reported)
     converged: np.ndarray
     iterations: int
-    Y: np.ndarray               #: ``(n_f, n_out)`` complex outputs per unit base displacement
-    branches: tuple             #: :class:`~symride.nonlinear.branches.Branch` of the jumps
+    Y: np.ndarray  #: ``(n_f, n_out)`` complex outputs per unit base displacement
+    branches: tuple  #: :class:`~symride.nonlinear.branches.Branch` of the jumps
 
 
-def solve_single_link(num: NumericModel, nl, j_in: int, freqs_hz: np.ndarray, X0: np.ndarray, outputs: list,
-                      rows_q: np.ndarray, rows_q0: np.ndarray, rtol: float, max_iter: int,
-                      branches: bool = True, terms: tuple | None = None) -> SingleLinkSolution:
+def solve_single_link(
+    num: NumericModel,
+    nl,
+    j_in: int,
+    freqs_hz: np.ndarray,
+    X0: np.ndarray,
+    outputs: list,
+    rows_q: np.ndarray,
+    rows_q0: np.ndarray,
+    rtol: float,
+    max_iter: int,
+    branches: bool = True,
+    terms: tuple | None = None,
+) -> SingleLinkSolution:
     """Harmonic linearization of a model with one nonlinear link (*nl*, a ``NonlinearLinks``).
 
     *terms* ``(F, Cv, Ks, delta)`` are the link's laws in the compiled describing function
@@ -321,8 +371,9 @@ def solve_single_link(num: NumericModel, nl, j_in: int, freqs_hz: np.ndarray, X0
     n_f = w.size
     terms = single_link_terms(nl) if terms is None else terms
     if terms is None:
-        raise LinearizationError(f"link {nl.names[0]!r} has laws without terms in the single-link kernel: "
-                                 "the general path linearizes it")
+        raise LinearizationError(
+            f"link {nl.names[0]!r} has laws without terms in the single-link kernel: the general path linearizes it"
+        )
     laws = (*(float(x) for x in terms), C_EQ_MAX)
     a_re, a_im = a_sm.real.copy(), a_sm.imag.copy()
     U, c, k = np.zeros(n_f), np.zeros(n_f), np.zeros(n_f)
@@ -353,14 +404,34 @@ def solve_single_link(num: NumericModel, nl, j_in: int, freqs_hz: np.ndarray, X0
         stop = np.minimum(np.ceil(np.log(hi / u0) / lr) + 1, n_grid).astype(np.uint64)
         idx, ub, st = np.empty(4 * n_f, dtype=np.int64), np.empty(4 * n_f), np.empty(4 * n_f, dtype=bool)
         cb, kb = np.empty(4 * n_f), np.empty(4 * n_f)
-        count = _single_link_roots(w, a_re, a_im, num_sm, *laws, c_ref, first, stop, u0, ratio, 45, idx, ub, st, cb,
-                                   kb, *np.empty((4, n_grid)), np.empty(n_grid, dtype=np.int64), np.empty(4),
-                                   np.empty(4))
+        count = _single_link_roots(
+            w,
+            a_re,
+            a_im,
+            num_sm,
+            *laws,
+            c_ref,
+            first,
+            stop,
+            u0,
+            ratio,
+            45,
+            idx,
+            ub,
+            st,
+            cb,
+            kb,
+            *np.empty((4, n_grid)),
+            np.empty(n_grid, dtype=np.int64),
+            np.empty(4),
+            np.empty(4),
+        )
         if count:
             q = idx[:count]
             Yb = np.abs(outputs_at(q, cb[:count], kb[:count]))
-            found = tuple(Branch(fq, u, s, dict(zip(outputs, y)))   # (lists: no numpy scalar per field)
-                          for fq, u, s, y in zip(freqs_hz[q].tolist(), ub[:count].tolist(),
-                                                 st[:count].tolist(), Yb.tolist()))
+            found = tuple(
+                Branch(fq, u, s, dict(zip(outputs, y)))  # (lists: no numpy scalar per field)
+                for fq, u, s, y in zip(freqs_hz[q].tolist(), ub[:count].tolist(), st[:count].tolist(), Yb.tolist())
+            )
     Y = outputs_at(slice(None), c, k)
     return SingleLinkSolution(U, c, k, locked, stick, ok, iters, Y, found)

@@ -30,11 +30,23 @@ from .cache import ReportCache, page_key
 from .index import index_files
 from .page import PageResult, render_variant, source_label
 from .pdf import combined_html, html_to_pdf, require_chromium
-from .recipe import (RecipeError, ReportRecipe, ReportVariant, check_recipe, load_recipe, plan_variants)
+from .recipe import RecipeError, ReportRecipe, ReportVariant, check_recipe, load_recipe, plan_variants
 
-__all__ = ["ReportRecipe", "RecipeError", "ReportOutputError", "load_recipe", "check_recipe", "render_report",
-           "write_report", "write_atomic", "check_output_folder", "page_names", "source_label", "MARKER",
-           "MAX_JOBS"]
+__all__ = [
+    "ReportRecipe",
+    "RecipeError",
+    "ReportOutputError",
+    "load_recipe",
+    "check_recipe",
+    "render_report",
+    "write_report",
+    "write_atomic",
+    "check_output_folder",
+    "page_names",
+    "source_label",
+    "MARKER",
+    "MAX_JOBS",
+]
 
 #: the most worker processes a report starts
 MAX_JOBS = 64
@@ -54,8 +66,7 @@ def page_names(stems: Sequence[str]) -> list[str]:
     """
     names, used = [], {f"{r}.html" for r in _RESERVED}
     for stem in stems:
-        base = "".join(c if c.isalnum() or c in "_.-" else "_" for c in Path(str(stem)).name).strip("_.-") \
-            or "model"
+        base = "".join(c if c.isalnum() or c in "_.-" else "_" for c in Path(str(stem)).name).strip("_.-") or "model"
         candidate, k = f"{base}.html", 2
         while candidate.lower() in used:
             candidate, k = f"{base}-{k}.html", k + 1
@@ -82,9 +93,14 @@ def _shippable(variant: ReportVariant) -> bool:
     return not source.startswith("<") and Path(source).is_file() and load(source) is variant.base
 
 
-def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *,
-                  progress: Progress | None = None, cache: bool | ReportCache = True,
-                  jobs: int = 1) -> dict[str, str]:
+def render_report(
+    models: Sequence[Model],
+    recipe: ReportRecipe | None = None,
+    *,
+    progress: Progress | None = None,
+    cache: bool | ReportCache = True,
+    jobs: int = 1,
+) -> dict[str, str]:
     """Render every file of the report in memory: file name -> text.
 
     Parameters
@@ -134,8 +150,10 @@ def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *
     todo = [i for i, r in enumerate(results) if r is None]
     remote = [i for i in todo if jobs > 1 and _shippable(variants[i])]
     if len(remote) > 1:
-        tasks = [(variants[i].base.spec.source, dict(variants[i].overrides), variants[i].label, pages[i], recipe)
-                 for i in remote]
+        tasks = [
+            (variants[i].base.spec.source, dict(variants[i].overrides), variants[i].label, pages[i], recipe)
+            for i in remote
+        ]
         with get_executor("processes", workers=min(jobs, len(remote))) as pool:
             for k, data in pool.imap(_worker_task, tasks):
                 finish(remote[k], PageResult(**data), "computed")
@@ -150,7 +168,6 @@ def render_report(models: Sequence[Model], recipe: ReportRecipe | None = None, *
             raise RecipeError(f"report recipe: two variants would write the same file {clash[0]} (rename one)")
         files.update(more)
     return files
-
 
 
 def write_atomic(path: Path, text: str | bytes) -> None:
@@ -175,7 +192,7 @@ def _is_report(folder: Path) -> bool:
     ``symride `` and ends in `` report`` (an empty file someone touched is not one)."""
     try:
         fd, _ = open_regular(folder / MARKER, follow_symlinks=False)
-    except (OSError, ValueError):               # missing, a link, a folder, a FIFO...
+    except (OSError, ValueError):  # missing, a link, a folder, a FIFO...
         return False
     with os.fdopen(fd, "rb") as fh:
         text = fh.read(200)
@@ -197,31 +214,41 @@ def check_output_folder(out_dir: str | Path) -> Path:
     absolute = Path(os.path.abspath(out))
     replace = "the report replaces its folder whole (renaming it), so"
     if out.name in ("", ".", "..") or absolute == Path(absolute.anchor):
-        raise ReportOutputError(f"--out {out_dir}: {replace} it must name a folder of its own, not '.', '..' or "
-                                f"'/' (e.g. --out {out / 'report'})")
+        raise ReportOutputError(
+            f"--out {out_dir}: {replace} it must name a folder of its own, not '.', '..' or "
+            f"'/' (e.g. --out {out / 'report'})"
+        )
     try:
         cwd = Path.cwd()
     except OSError:
         cwd = None
     if cwd is not None and (cwd.is_relative_to(absolute) or cwd.is_relative_to(os.path.realpath(out))):
-        raise ReportOutputError(f"--out {out_dir}: is the current folder or holds it; {replace} write it to a new "
-                                f"sub-folder (e.g. --out {out / 'report'}) or run symride from elsewhere")
+        raise ReportOutputError(
+            f"--out {out_dir}: is the current folder or holds it; {replace} write it to a new "
+            f"sub-folder (e.g. --out {out / 'report'}) or run symride from elsewhere"
+        )
     if out.is_symlink():
-        raise ReportOutputError(f"--out {out_dir}: is a symbolic link (to {os.readlink(out)}); {replace} it never "
-                                "replaces a link: name the folder itself or a new one")
+        raise ReportOutputError(
+            f"--out {out_dir}: is a symbolic link (to {os.readlink(out)}); {replace} it never "
+            "replaces a link: name the folder itself or a new one"
+        )
     if out.exists():
         if not out.is_dir():
             raise ReportOutputError(f"--out {out}: exists and is not a folder (choose a folder for the report)")
         if is_mount_point(out):
-            raise ReportOutputError(f"--out {out}: is a mount point; {replace} it cannot be a mount point: write "
-                                    f"it to a sub-folder (e.g. --out {out / 'report'})")
+            raise ReportOutputError(
+                f"--out {out}: is a mount point; {replace} it cannot be a mount point: write "
+                f"it to a sub-folder (e.g. --out {out / 'report'})"
+            )
         try:
             entries = os.listdir(out)
         except OSError as exc:
             raise ReportOutputError(f"--out {out}: cannot read the folder: {exc.strerror or exc}") from None
         if entries and not _is_report(out):
-            raise ReportOutputError(f"--out {out}: the folder holds files and is not a symride report (no {MARKER} "
-                                    f"file); {replace} choose an empty or new folder")
+            raise ReportOutputError(
+                f"--out {out}: the folder holds files and is not a symride report (no {MARKER} "
+                f"file); {replace} choose an empty or new folder"
+            )
     parent = absolute.parent
     probe = parent
     while not probe.exists():
@@ -231,9 +258,16 @@ def check_output_folder(out_dir: str | Path) -> Path:
     return out
 
 
-def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRecipe | None = None, *,
-                 progress: Progress | None = None, cache: bool | ReportCache = True, jobs: int = 1,
-                 pdf: bool = False) -> Path:
+def write_report(
+    models: Sequence[Model],
+    out_dir: str | Path,
+    recipe: ReportRecipe | None = None,
+    *,
+    progress: Progress | None = None,
+    cache: bool | ReportCache = True,
+    jobs: int = 1,
+    pdf: bool = False,
+) -> Path:
     """Render the report for *models* and write it to *out_dir*; returns the index path.
 
     *progress*, *cache* and *jobs* are those of :func:`render_report`.  With *pdf*, the index and
@@ -273,8 +307,8 @@ def write_report(models: Sequence[Model], out_dir: str | Path, recipe: ReportRec
         *pdf* and no Chromium (checked before anything is computed), or Chromium failed.
     """
     out = check_output_folder(out_dir)
-    clean_stale_temporaries(out)                          # a killed run's temporaries, its old report put back
-    chromium = require_chromium() if pdf else None        # before any work
+    clean_stale_temporaries(out)  # a killed run's temporaries, its old report put back
+    chromium = require_chromium() if pdf else None  # before any work
     pages = render_report(models, recipe, progress=progress, cache=cache, jobs=jobs)
     if pdf:
         order = [n for n in pages if n.endswith(".html") and n != "index.html"]

@@ -43,8 +43,15 @@ from ..criteria.table import CRITERIA
 from .page import PageResult
 from .recipe import ReportRecipe, ReportVariant
 
-__all__ = ["ReportCache", "cache_root", "page_key", "MAX_CACHE_BYTES", "MAX_ENTRY_BYTES", "CACHE_FORMAT",
-           "CACHE_MARKER"]
+__all__ = [
+    "ReportCache",
+    "cache_root",
+    "page_key",
+    "MAX_CACHE_BYTES",
+    "MAX_ENTRY_BYTES",
+    "CACHE_FORMAT",
+    "CACHE_MARKER",
+]
 
 #: the cache folder is pruned to this size, oldest entries first
 MAX_CACHE_BYTES = 1 << 30
@@ -66,11 +73,32 @@ _STALE_SECONDS = 3600
 #: how every entry symride wrote begins (any format): JSON of a dict whose first keys are format and key
 _HEAD = re.compile(rb'\{"format": [0-9]{1,6}, "key": "([0-9a-f]{64})"')
 #: the summary fields the comparison index reads, and their types
-_SUMMARY_TYPES = {"label": str, "model": str, "dof": int, "overrides": dict, "sets": dict, "rides": list,
-                  "page": str, "files": list}
+_SUMMARY_TYPES = {
+    "label": str,
+    "model": str,
+    "dof": int,
+    "overrides": dict,
+    "sets": dict,
+    "rides": list,
+    "page": str,
+    "files": list,
+}
 #: recipe fields that shape a page (title and the variant lists only shape the index)
-_PAGE_FIELDS = ("sets", "freq_min", "freq_max", "n_freq", "excitations", "ride_set", "hours", "ride_method",
-                "nonlinear_amplitude", "nonlinear_sets", "design", "analyses", "criteria")
+_PAGE_FIELDS = (
+    "sets",
+    "freq_min",
+    "freq_max",
+    "n_freq",
+    "excitations",
+    "ride_set",
+    "hours",
+    "ride_method",
+    "nonlinear_amplitude",
+    "nonlinear_sets",
+    "design",
+    "analyses",
+    "criteria",
+)
 
 
 def cache_root() -> Path:
@@ -84,8 +112,11 @@ def _code_digest() -> str:
     """SHA-256 of symride's own source, templates and data files (what a page can depend on)."""
     root = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256(__version__.encode())
-    for path in sorted(p for p in root.rglob("*") if p.is_file() and p.suffix in
-                       (".py", ".html", ".css", ".toml", ".psd", ".csv", ".json")):
+    for path in sorted(
+        p
+        for p in root.rglob("*")
+        if p.is_file() and p.suffix in (".py", ".html", ".css", ".toml", ".psd", ".csv", ".json")
+    ):
         digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
     return digest.hexdigest()
 
@@ -101,11 +132,16 @@ def page_key(variant: ReportVariant, recipe: ReportRecipe, page: str) -> str:
     """The cache key of one variant page: hex SHA-256 of everything the page depends on."""
     fields = recipe.fields()
     content = {
-        "format": CACHE_FORMAT, "code": _code_digest(),
-        "model": variant.model.spec.digest or repr(variant.model.symbolic.M), "name": variant.model.name,
-        "source": variant.model.spec.source if variant.model.spec.source.startswith("<") else
-        Path(variant.model.spec.source).name,
-        "overrides": sorted(variant.overrides.items()), "label": variant.label, "page": page,
+        "format": CACHE_FORMAT,
+        "code": _code_digest(),
+        "model": variant.model.spec.digest or repr(variant.model.symbolic.M),
+        "name": variant.model.name,
+        "source": variant.model.spec.source
+        if variant.model.spec.source.startswith("<")
+        else Path(variant.model.spec.source).name,
+        "overrides": sorted(variant.overrides.items()),
+        "label": variant.label,
+        "page": page,
         "values": {name: sorted(s.values.items()) for name, s in variant.model.parameter_sets.items()},
         "recipe": {k: fields[k] for k in _PAGE_FIELDS},
         "excitations": [_excitation_identity(e) for e in recipe.excitations],
@@ -126,8 +162,13 @@ def _digest(result: dict) -> str:
 
 def _plain_name(name) -> bool:
     """*name* is one plain file name: no folder, no link to a parent, not hidden, no control characters."""
-    return (isinstance(name, str) and 0 < len(name) <= 255 and not name.startswith(".")
-            and not any(c in name for c in "/\\:") and all(c.isprintable() for c in name))
+    return (
+        isinstance(name, str)
+        and 0 < len(name) <= 255
+        and not name.startswith(".")
+        and not any(c in name for c in "/\\:")
+        and all(c.isprintable() for c in name)
+    )
 
 
 def _valid_result(r, page: str | None) -> bool:
@@ -135,17 +176,32 @@ def _valid_result(r, page: str | None) -> bool:
     if not isinstance(r, dict) or set(r) != {"page", "html", "files", "summary", "curves"}:
         return False
     name, files, summary = r["page"], r["files"], r["summary"]
-    if not (_plain_name(name) and name.endswith(".html") and name != "index.html" and (page is None or name == page)
-            and isinstance(r["html"], str) and isinstance(r["curves"], dict) and isinstance(files, dict)
-            and isinstance(summary, dict)):
+    if not (
+        _plain_name(name)
+        and name.endswith(".html")
+        and name != "index.html"
+        and (page is None or name == page)
+        and isinstance(r["html"], str)
+        and isinstance(r["curves"], dict)
+        and isinstance(files, dict)
+        and isinstance(summary, dict)
+    ):
         return False
     stem = name.removesuffix(".html")
-    if not all(_plain_name(f) and isinstance(t, str) and f.startswith((f"{stem}.", f"{stem}-"))
-               and f.endswith((".csv", ".tex")) for f, t in files.items()):
+    if not all(
+        _plain_name(f)
+        and isinstance(t, str)
+        and f.startswith((f"{stem}.", f"{stem}-"))
+        and f.endswith((".csv", ".tex"))
+        for f, t in files.items()
+    ):
         return False
-    return (all(isinstance(summary.get(k), t) for k, t in _SUMMARY_TYPES.items())
-            and isinstance(summary.get("main_set"), (str, type(None)))
-            and summary["page"] == name and summary["files"] == sorted(files))
+    return (
+        all(isinstance(summary.get(k), t) for k, t in _SUMMARY_TYPES.items())
+        and isinstance(summary.get("main_set"), (str, type(None)))
+        and summary["page"] == name
+        and summary["files"] == sorted(files)
+    )
 
 
 def _entry_head(path: Path) -> str | None:
@@ -191,8 +247,12 @@ class ReportCache:
         if not self._real_folder(self.folder):
             return False
         try:
-            return read_user_file(self.folder / CACHE_MARKER, "cache marker", _BadEntry, max_bytes=4096,
-                                  follow_symlinks=False) == _MARKER_TEXT
+            return (
+                read_user_file(
+                    self.folder / CACHE_MARKER, "cache marker", _BadEntry, max_bytes=4096, follow_symlinks=False
+                )
+                == _MARKER_TEXT
+            )
         except _BadEntry:
             return False
 
@@ -201,14 +261,16 @@ class ReportCache:
         with os.scandir(self.folder) as subs:
             for sub in subs:
                 if _MARKER_TEMPORARY.fullmatch(sub.name) and sub.is_file(follow_symlinks=False):
-                    continue                        # an interrupted write of the marker itself
+                    continue  # an interrupted write of the marker itself
                 if not (_SUB.fullmatch(sub.name) and sub.is_dir(follow_symlinks=False)):
                     return False
                 with os.scandir(sub.path) as files:
                     for f in files:
                         m = _ENTRY.fullmatch(f.name)
-                        if not ((m and m.group(1).startswith(sub.name) and _entry_head(Path(f.path)) == m.group(1))
-                                or (_TEMPORARY.fullmatch(f.name) and f.is_file(follow_symlinks=False))):
+                        if not (
+                            (m and m.group(1).startswith(sub.name) and _entry_head(Path(f.path)) == m.group(1))
+                            or (_TEMPORARY.fullmatch(f.name) and f.is_file(follow_symlinks=False))
+                        ):
                             return False
         return True
 
@@ -234,20 +296,25 @@ class ReportCache:
         another format or key, a content digest that does not match, or a
         page or data-file name that is not the page's own.
         """
-        if not isinstance(key, str) or not _KEY.fullmatch(key) or not self._marked() \
-                or not self._real_folder(self.folder / key[:2]):
+        if (
+            not isinstance(key, str)
+            or not _KEY.fullmatch(key)
+            or not self._marked()
+            or not self._real_folder(self.folder / key[:2])
+        ):
             return None
         path = self._path(key)
         try:
-            data = json.loads(read_user_file(path, "report cache entry", _BadEntry, max_bytes=MAX_ENTRY_BYTES,
-                                             follow_symlinks=False))
+            data = json.loads(
+                read_user_file(path, "report cache entry", _BadEntry, max_bytes=MAX_ENTRY_BYTES, follow_symlinks=False)
+            )
             if not isinstance(data, dict) or data.get("format") != CACHE_FORMAT or data.get("key") != key:
                 return None
             r = data.get("result")
             if not _valid_result(r, page) or data.get("digest") != _digest(r):
                 return None
             with contextlib.suppress(OSError, NotImplementedError):
-                os.utime(path, follow_symlinks=False)       # most recently used survives pruning
+                os.utime(path, follow_symlinks=False)  # most recently used survives pruning
             return PageResult(r["page"], r["html"], r["files"], r["summary"], r["curves"])
         except (_BadEntry, ValueError, RecursionError, TypeError, MemoryError):
             return None
@@ -265,8 +332,9 @@ class ReportCache:
             if not self._real_folder(sub):
                 return
             payload = result.as_dict()
-            text = json.dumps({"format": CACHE_FORMAT, "key": key, "digest": _digest(payload), "result": payload},
-                              allow_nan=False)
+            text = json.dumps(
+                {"format": CACHE_FORMAT, "key": key, "digest": _digest(payload), "result": payload}, allow_nan=False
+            )
             if len(text.encode()) > MAX_ENTRY_BYTES:
                 return
             write_text_atomic(self._path(key), text, replace_special=True)
@@ -287,8 +355,11 @@ class ReportCache:
                         if m and m.group(1).startswith(Path(folder).name) and f.is_file(follow_symlinks=False):
                             st = f.stat(follow_symlinks=False)
                             entries.append((st.st_mtime, st.st_size, Path(f.path)))
-                        elif _TEMPORARY.fullmatch(f.name) and f.is_file(follow_symlinks=False) \
-                                and f.stat(follow_symlinks=False).st_mtime < time.time() - _STALE_SECONDS:
+                        elif (
+                            _TEMPORARY.fullmatch(f.name)
+                            and f.is_file(follow_symlinks=False)
+                            and f.stat(follow_symlinks=False).st_mtime < time.time() - _STALE_SECONDS
+                        ):
                             with contextlib.suppress(OSError):
                                 os.unlink(f.path)
         except OSError:
@@ -332,4 +403,4 @@ class ReportCache:
             for sub in subs:
                 if _SUB.fullmatch(sub.name) and sub.is_dir(follow_symlinks=False):
                     with contextlib.suppress(OSError):
-                        os.rmdir(sub.path)          # only an emptied one goes
+                        os.rmdir(sub.path)  # only an emptied one goes

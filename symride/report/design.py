@@ -39,10 +39,21 @@ def design_context(model: Model, excitation: str = "thesis_fit", starts: int = 1
         r = optimize(p, starts=starts, solved=solved)
         solved[name] = r
         ride = assess_ride(model, p.excitation, p.set, hours=p.hours, method=p.method, n_freq=400, params=r.values)
-        problems.append({"problem": p, "result": r, "ride_plot": figure_svg(ride.plot((1.0, 2.5, 4.0, 8.0))),
-                         "convergence_plot": figure_svg(r.plot())})
+        problems.append(
+            {
+                "problem": p,
+                "result": r,
+                "ride_plot": figure_svg(ride.plot((1.0, 2.5, 4.0, 8.0))),
+                "convergence_plot": figure_svg(r.plot()),
+            }
+        )
     if not rows and not problems:
         return None
     trends = [r for r in rows if r["trend"]]
-    return {"excitation": excitation, "rows": rows, "problems": problems,
-            "trends_agree": sum(r["trend"] == "agrees" for r in trends), "trends": len(trends)}
+    return {
+        "excitation": excitation,
+        "rows": rows,
+        "problems": problems,
+        "trends_agree": sum(r["trend"] == "agrees" for r in trends),
+        "trends": len(trends),
+    }

@@ -90,8 +90,11 @@ def _modes_rows(results: Sequence[PageResult]) -> tuple[list[dict], list[str]]:
         cells = {p: _parameter_cell(s["overrides"].get(p)) for p in params}
         cells["dof"] = _cell(s["dof"], text=str(s["dof"]))
         cells["set"] = _cell(None, text=s["main_set"] or "")
-        cells["modes"] = _cell(freqs[0] if freqs else None, text=", ".join(f"{f:.2f}" for f in freqs),
-                               data=" ".join(repr(f) for f in freqs))
+        cells["modes"] = _cell(
+            freqs[0] if freqs else None,
+            text=", ".join(f"{f:.2f}" for f in freqs),
+            data=" ".join(repr(f) for f in freqs),
+        )
         cells["zeta_min"] = _cell(min(zetas) if zetas else None, "1", "max")
         cells["pair"] = _cell(None, text=f"{peak['output']} / {peak['input']}" if peak else "")
         cells["peak_f"] = _cell(peak["f"] if peak else None)
@@ -135,10 +138,22 @@ def _ride_tables(results: Sequence[PageResult], params: list[str]) -> list[dict]
             cells["vdv"] = _cell(rd["vdv_estimate"], "m/s^1.75", "min")
             travel = [v["rms"] for v in rd["relative_displacement"].values() if v["unit"].startswith("m")]
             cells["travel"] = _cell(max(travel) if travel else None, "m", "min")
-            rows.append({"label": r.summary["label"], "page": r.page, "model": r.summary["model"],
-                         "method": rd["method"], "set": rd["parameter_set"], "cells": cells})
-        columns = params + [f"{a}:{k}" for a in axes for k in ("wrms", "exposure")] + \
-            [f"head {a}:wrms" for a in heads] + ["vector_sum", "health", "vdv", "travel"]
+            rows.append(
+                {
+                    "label": r.summary["label"],
+                    "page": r.page,
+                    "model": r.summary["model"],
+                    "method": rd["method"],
+                    "set": rd["parameter_set"],
+                    "cells": cells,
+                }
+            )
+        columns = (
+            params
+            + [f"{a}:{k}" for a in axes for k in ("wrms", "exposure")]
+            + [f"head {a}:wrms" for a in heads]
+            + ["vector_sum", "health", "vdv", "travel"]
+        )
         _mark_best(rows, columns)
         units = {a: next((rd["axes"][a]["unit"] for _, rd in found if a in rd["axes"]), "") for a in axes}
         titles = {f"{a}:wrms": f"{a} weighted rms ({_pretty_unit(units[a])})" for a in axes}
@@ -151,12 +166,23 @@ def _ride_tables(results: Sequence[PageResult], params: list[str]) -> list[dict]
         shown = _shown(rows, columns)
         # the model is in the modes table (and in the CSV); the set where a variant lacks the ride set
         lead = ["method"] + (["set"] if len({row["set"] for row in rows}) > 1 else [])
-        tables.append({"excitation": exc, "axes": axes, "rows": rows, "columns": columns, "titles": titles,
-                       "shown": shown, "lead": lead,
-                       "head": header_rows(["variant", *lead, *shown],
-                                           {"variant": "variant", "method": "method", "set": "set", **titles},
-                                           groups),
-                       "slug": re.sub(r"[^A-Za-z0-9_.-]+", "_", exc).strip("_.-") or "excitation"})
+        tables.append(
+            {
+                "excitation": exc,
+                "axes": axes,
+                "rows": rows,
+                "columns": columns,
+                "titles": titles,
+                "shown": shown,
+                "lead": lead,
+                "head": header_rows(
+                    ["variant", *lead, *shown],
+                    {"variant": "variant", "method": "method", "set": "set", **titles},
+                    groups,
+                ),
+                "slug": re.sub(r"[^A-Za-z0-9_.-]+", "_", exc).strip("_.-") or "excitation",
+            }
+        )
     return tables
 
 
@@ -201,11 +227,20 @@ def _overlays(results: Sequence[PageResult], tables: list[dict]) -> list[str]:
     return figures
 
 
-_COLUMN_TITLES = {"dof": "DOF", "set": "set", "modes": "modes (Hz)", "zeta_min": "lowest damping ratio",
-                  "pair": "main output / input", "peak_f": "peak frequency (Hz)", "peak": "peak |H|",
-                  "peak_method": "peak from",
-                  "vector_sum": "health vector sum (m/s²)", "health": "health caution zone",
-                  "vdv": "estimated VDV (m/s^1.75)", "travel": "largest rms travel (m)"}
+_COLUMN_TITLES = {
+    "dof": "DOF",
+    "set": "set",
+    "modes": "modes (Hz)",
+    "zeta_min": "lowest damping ratio",
+    "pair": "main output / input",
+    "peak_f": "peak frequency (Hz)",
+    "peak": "peak |H|",
+    "peak_method": "peak from",
+    "vector_sum": "health vector sum (m/s²)",
+    "health": "health caution zone",
+    "vdv": "estimated VDV (m/s^1.75)",
+    "travel": "largest rms travel (m)",
+}
 
 
 def column_titles(columns: Sequence[str], own: dict[str, str] | None = None) -> dict[str, str]:
@@ -221,8 +256,9 @@ def column_titles(columns: Sequence[str], own: dict[str, str] | None = None) -> 
     return {c: own.get(c) or _COLUMN_TITLES.get(c) or c for c in columns}
 
 
-def header_rows(columns: Sequence[str], titles: dict[str, str],
-                groups: dict[str, tuple[str, str]] | None = None) -> list[list[dict]]:
+def header_rows(
+    columns: Sequence[str], titles: dict[str, str], groups: dict[str, tuple[str, str]] | None = None
+) -> list[list[dict]]:
     """The heading rows of an index table: one row, or, when some columns are *groups* (column -> (group,
     sub-heading)), a row of group headings over a row of sub-headings (adjacent columns of the same group
     share one heading; the other columns span both rows).  Each cell: ``text``, ``title`` (the whole
@@ -237,8 +273,12 @@ def header_rows(columns: Sequence[str], titles: dict[str, str],
     """
     groups = groups or {}
     if not any(c in groups for c in columns):
-        return [[{"text": titles[c], "title": titles[c], "colspan": 1, "rowspan": 1, "col": k}
-                 for k, c in enumerate(columns)]]
+        return [
+            [
+                {"text": titles[c], "title": titles[c], "colspan": 1, "rowspan": 1, "col": k}
+                for k, c in enumerate(columns)
+            ]
+        ]
     top: list[dict] = []
     sub: list[dict] = []
     for k, c in enumerate(columns):
@@ -256,8 +296,10 @@ def header_rows(columns: Sequence[str], titles: dict[str, str],
 
 def _csv(rows: list[dict], columns: list[str], extra: Sequence[str] = ()) -> str:
     header = ["variant", "model", *extra, *columns]
-    return csv_text(header, [[r["label"], r["model"], *[r[e] for e in extra], *[r["cells"][c]["data"] for c in columns]]
-                             for r in rows])
+    return csv_text(
+        header,
+        [[r["label"], r["model"], *[r[e] for e in extra], *[r["cells"][c]["data"] for c in columns]] for r in rows],
+    )
 
 
 def index_files(results: Sequence[PageResult], recipe: ReportRecipe) -> dict[str, str]:
@@ -268,17 +310,33 @@ def index_files(results: Sequence[PageResult], recipe: ReportRecipe) -> dict[str
     files = {"comparison.csv": _csv(mode_rows, mode_columns)}
     for t in tables:
         files[f"comparison-ride-{t['slug']}.csv"] = _csv(t["rows"], t["columns"], ("method",))
-    report = {"symride_version": __version__, "title": recipe.title, "recipe": recipe.fields(),
-              "variants": [r.summary for r in results], "files": sorted(files) + ["report.json"]}
+    report = {
+        "symride_version": __version__,
+        "title": recipe.title,
+        "recipe": recipe.fields(),
+        "variants": [r.summary for r in results],
+        "files": sorted(files) + ["report.json"],
+    }
     files["report.json"] = json.dumps(json_safe(report), indent=1, allow_nan=False) + "\n"
     files["index.html"] = ENV.get_template("index.html").render(
-        title=recipe.title, version=__version__, css=CSS,
-        modes={"rows": mode_rows, "columns": mode_columns, "lead": ["model"], "shown": mode_columns,
-               "head": header_rows(["variant", "model", *mode_columns],
-                                   {"variant": "variant", "model": "model", **column_titles(mode_columns)})},
+        title=recipe.title,
+        version=__version__,
+        css=CSS,
+        modes={
+            "rows": mode_rows,
+            "columns": mode_columns,
+            "lead": ["model"],
+            "shown": mode_columns,
+            "head": header_rows(
+                ["variant", "model", *mode_columns],
+                {"variant": "variant", "model": "model", **column_titles(mode_columns)},
+            ),
+        },
         tables=tables,
         ride_notes=[r.summary["ride_set_note"] for r in results if r.summary.get("ride_set_note")],
         ride_missing=[r.summary["ride_section_note"] for r in results if r.summary.get("ride_section_note")],
-        overlays=_overlays(results, tables), files=sorted(files), design=[
-            (r.summary["label"], r.page, r.summary["design"]) for r in results if r.summary.get("design")])
+        overlays=_overlays(results, tables),
+        files=sorted(files),
+        design=[(r.summary["label"], r.page, r.summary["design"]) for r in results if r.summary.get("design")],
+    )
     return files

@@ -9,17 +9,23 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.ranges import HARMONIC_RANGE
+from ..excitation.library import get_excitation
 from ..excitation.spectrum import axis_of_input
-from ..model import Model
+from ..excitation.timeseries import sine_series, welch
 from ..laws import has_switched_law
+from ..model import Model
 from ..nonlinear.eqlin import harmonic_linearization
 from ..nonlinear.simulate import SimulationError, Simulator
-from ..excitation.library import get_excitation
-from ..excitation.timeseries import sine_series, welch
 from ..plotting import figure_svg, plot_force_traces, plot_linearized_vs_integrated, plot_psd_comparison
 
-__all__ = ["nonlinear_context", "onoff_natural_frequency", "onoff_amplitude", "ONOFF_RATIOS", "ONOFF_EXCITATION",
-           "IMPROVEMENT_BAND"]
+__all__ = [
+    "nonlinear_context",
+    "onoff_natural_frequency",
+    "onoff_amplitude",
+    "ONOFF_RATIOS",
+    "ONOFF_EXCITATION",
+    "IMPROVEMENT_BAND",
+]
 
 #: frequency ratios of Table 7.1
 ONOFF_RATIOS = (0.25, 0.40, 0.50, 0.75, 1.0, 1.4, 1.75, 2.0, 2.5)
@@ -84,7 +90,7 @@ def nonlinear_context(model: Model, amplitude: float, sets, n_points: int = 8) -
         for f in f_pts:
             try:
                 values.append(sim.harmonic(inp, amplitude, f, out).first_harmonic)
-            except SimulationError as exc:           # a numerical failure is a result: a gap and its reason
+            except SimulationError as exc:  # a numerical failure is a result: a gap and its reason
                 values.append(np.nan)
                 failed.append(f"{f:.3g} Hz ({exc.problems[0]})")
         points[s] = (f_pts, np.array(values))
@@ -92,8 +98,14 @@ def nonlinear_context(model: Model, amplitude: float, sets, n_points: int = 8) -
         message = lin.message + (f"; time integration failed at {', '.join(failed)}" if failed else "")
         bands.append({"set": s, "band": band, "message": message})
     fig = plot_linearized_vs_integrated(curves, points, f"{model.name}: |{out}/{inp}|, {amplitude:g} m/s^2")
-    return {"kind": "eqlin", "input": inp, "output": out, "amplitude": amplitude, "plot": figure_svg(fig),
-            "bands": bands}
+    return {
+        "kind": "eqlin",
+        "input": inp,
+        "output": out,
+        "amplitude": amplitude,
+        "plot": figure_svg(fig),
+        "bands": bands,
+    }
 
 
 def _onoff_context(model: Model, inp: str, out: str, set_name: str | None, amplitude: float) -> dict:
@@ -110,8 +122,13 @@ def _onoff_context(model: Model, inp: str, out: str, set_name: str | None, ampli
         rows.append({"law": law, "on": [x.peak_on for x in res], "off": [x.peak_off for x in res]})
     resp = Simulator(num, "scheme1").harmonic(inp, amplitude, fn, out)
     p = resp.last_period
-    fig = plot_force_traces(p, num.M[k, k] * p.qdd[:, k], num.K[k, k] * (p.q[:, k] - p.x0[:, j]), 0,
-                            f"{model.name}, scheme I, f/fn = 1, {amplitude:g} m/s^2")
+    fig = plot_force_traces(
+        p,
+        num.M[k, k] * p.qdd[:, k],
+        num.K[k, k] * (p.q[:, k] - p.x0[:, j]),
+        0,
+        f"{model.name}, scheme I, f/fn = 1, {amplitude:g} m/s^2",
+    )
     # random input along the input's axis: acceleration PSD of each law (Figs. 7.16-7.17)
     axis = axis_of_input(inp)
     psd = get_excitation(ONOFF_EXCITATION)
@@ -125,9 +142,24 @@ def _onoff_context(model: Model, inp: str, out: str, set_name: str | None, ampli
             curves[law] = (est.freqs_hz[sel], est.auto[out][sel])
             band[law] = est.mean_square(out, *IMPROVEMENT_BAND)
         improvement = {law: 1 - band[law] / band["passive"] for law in ("scheme1", "scheme2")}
-        psd_svg = figure_svg(plot_psd_comparison(curves, f"{model.name}: {out} under {ONOFF_EXCITATION} ({axis}), "
-                                                         "150 s integrated"))
-    return {"kind": "onoff", "input": inp, "output": out, "amplitude": amplitude, "amplitude_source": amplitude_source, "ratios": ONOFF_RATIOS,
-            "rows": rows, "traces": figure_svg(fig), "fn": fn, "fn_coordinate": coordinate, "set": num.set_name,
-            "psd": psd_svg, "improvement": improvement, "excitation": ONOFF_EXCITATION, "axis": axis,
-            "improvement_band": IMPROVEMENT_BAND}
+        psd_svg = figure_svg(
+            plot_psd_comparison(curves, f"{model.name}: {out} under {ONOFF_EXCITATION} ({axis}), 150 s integrated")
+        )
+    return {
+        "kind": "onoff",
+        "input": inp,
+        "output": out,
+        "amplitude": amplitude,
+        "amplitude_source": amplitude_source,
+        "ratios": ONOFF_RATIOS,
+        "rows": rows,
+        "traces": figure_svg(fig),
+        "fn": fn,
+        "fn_coordinate": coordinate,
+        "set": num.set_name,
+        "psd": psd_svg,
+        "improvement": improvement,
+        "excitation": ONOFF_EXCITATION,
+        "axis": axis,
+        "improvement_band": IMPROVEMENT_BAND,
+    }

@@ -15,33 +15,35 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import jinja2
-from markupsafe import Markup, escape
 import numpy as np
 import sympy as sp
+from markupsafe import Markup, escape
 
-from .._io import csv_text, json_safe   # csv_text: every CSV cell neutralised (symride._io.csv_cell)
+from .._io import csv_text, json_safe  # csv_text: every CSV cell neutralised (symride._io.csv_cell)
 from ..criteria import iso2631_1997 as iso97
 from ..criteria.table import CRITERIA
-from ..excitation.library import get_excitation
-from ..excitation.spectrum import axis_of_input, undriven_inputs
 from ..errors import SymrideError
-from ..modelfile.loader import bundled_dir
+from ..excitation.library import EXCITATIONS, get_excitation
+from ..excitation.spectrum import axis_of_input, undriven_inputs
 from ..laws import has_switched_law
+from ..modelfile.loader import bundled_dir
 from ..nonlinear.eqlin import harmonic_linearization, harmonic_maximum
+from ..nonlinear.methods import SPECTRAL_METHODS
 from ..plotting import figure_svg, with_peak
-from ..excitation.library import EXCITATIONS
 from ..ride import assess_ride
 from ..speed import ride_over_speed
 from ..symbolic import printing
 from .design import design_context
-from ..nonlinear.methods import SPECTRAL_METHODS
 from .nonlinear import nonlinear_context
 from .recipe import ReportRecipe, ReportVariant
 
 __all__ = ["PageResult", "render_variant", "source_label", "csv_text", "ENV", "CSS"]
 
-ENV = jinja2.Environment(loader=jinja2.PackageLoader("symride.report", "templates"),
-                         autoescape=jinja2.select_autoescape(["html"]), keep_trailing_newline=True)
+ENV = jinja2.Environment(
+    loader=jinja2.PackageLoader("symride.report", "templates"),
+    autoescape=jinja2.select_autoescape(["html"]),
+    keep_trailing_newline=True,
+)
 #: the style sheet every page embeds
 CSS = (Path(__file__).parent / "templates" / "style.css").read_text(encoding="utf-8")
 #: widths (em of the math font) a display equation may take on screen (a 1280 px desktop page holds about
@@ -64,8 +66,10 @@ def math_fit(markup: str) -> str:
     ''
     """
     width = printing.mathml_width(markup)
-    scales = {name: max(min(1.0, room / width), MIN_MATH_FIT) if width > 0 else 1.0
-              for name, room in (("screen", SCREEN_MATH_EM), ("print", PRINT_MATH_EM))}
+    scales = {
+        name: max(min(1.0, room / width), MIN_MATH_FIT) if width > 0 else 1.0
+        for name, room in (("screen", SCREEN_MATH_EM), ("print", PRINT_MATH_EM))
+    }
     return "; ".join(f"--fit-{k}: {v:.3f}" for k, v in scales.items() if v < 1.0)
 
 
@@ -106,8 +110,13 @@ class PageResult:
 
     def as_dict(self) -> dict:
         """Plain data (what the cache stores)."""
-        return {"page": self.page, "html": self.html, "files": self.files, "summary": self.summary,
-                "curves": self.curves}
+        return {
+            "page": self.page,
+            "html": self.html,
+            "files": self.files,
+            "summary": self.summary,
+            "curves": self.curves,
+        }
 
 
 def _fmt(x: float) -> str:
@@ -141,8 +150,16 @@ def _set_results(model, recipe: ReportRecipe) -> list[dict]:
     results = []
     for set_name in recipe.model_sets(model):
         num = model.numeric(set_name)
-        entry = {"set": set_name, "modes": [], "peaks": [], "plot": None, "matrices": {}, "forced": {},
-                 "curve": None, "headline": None}
+        entry = {
+            "set": set_name,
+            "modes": [],
+            "peaks": [],
+            "plot": None,
+            "matrices": {},
+            "forced": {},
+            "curve": None,
+            "headline": None,
+        }
         if "modes" in recipe.analyses:
             entry["modes"] = list(num.modes())
             entry["matrices"] = {k: [[_fmt(x) for x in row] for row in getattr(num, k)] for k in ("M", "C", "K")}
@@ -152,16 +169,23 @@ def _set_results(model, recipe: ReportRecipe) -> list[dict]:
             for out, inp in pairs:
                 entry["peaks"].append(_peak_entry(response, out, inp))
             # the plotted curves: the recipe's grid with every pair's peak in it (the drawn peak is the number)
-            shown = num.response(np.union1d(freqs, [p["f"] for p in entry["peaks"]
-                                                     if p["f"] > 0 and np.isfinite(p["h"])]), outputs)
+            shown = num.response(
+                np.union1d(freqs, [p["f"] for p in entry["peaks"] if p["f"] > 0 and np.isfinite(p["h"])]), outputs
+            )
             fig = shown.plot(pairs)
             fig.suptitle(f"{model.name} ({set_name})")
             entry["plot"] = figure_svg(fig)
             out, inp = pairs[0]
-            entry["headline"], curve_f, curve = _headline(model, num, pairs[0], freqs, recipe.nonlinear_amplitude,
-                                                          entry["peaks"][0], response)
-            entry["curve"] = {"pair": f"{out} / {inp}", "unit": entry["peaks"][0]["unit"],
-                              "method": entry["headline"]["method"], "f": curve_f.tolist(), "h": curve.tolist()}
+            entry["headline"], curve_f, curve = _headline(
+                model, num, pairs[0], freqs, recipe.nonlinear_amplitude, entry["peaks"][0], response
+            )
+            entry["curve"] = {
+                "pair": f"{out} / {inp}",
+                "unit": entry["peaks"][0]["unit"],
+                "method": entry["headline"]["method"],
+                "f": curve_f.tolist(),
+                "h": curve.tolist(),
+            }
         results.append(entry)
     return results
 
@@ -173,13 +197,23 @@ def _peak_entry(response, out: str, inp: str) -> dict:
     t = response.transmissibility(out, inp)
     i = int(np.argmax(t))
     unit = response.ratio_unit(out, inp)
-    return {"pair": f"{out} / {inp}", "output": out, "input": inp, "f": float(peak.frequency), "h": float(peak.value),
-            "unit": "-" if unit == "1" else unit, "grid_f": float(response.freqs_hz[i]), "grid_h": float(t[i]),
-            "unbounded": peak.unbounded, "warning": peak.warning}
+    return {
+        "pair": f"{out} / {inp}",
+        "output": out,
+        "input": inp,
+        "f": float(peak.frequency),
+        "h": float(peak.value),
+        "unit": "-" if unit == "1" else unit,
+        "grid_f": float(response.freqs_hz[i]),
+        "grid_h": float(t[i]),
+        "unbounded": peak.unbounded,
+        "warning": peak.warning,
+    }
 
 
-def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: float, linear_peak: dict,
-              response) -> tuple[dict, np.ndarray, np.ndarray]:
+def _headline(
+    model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: float, linear_peak: dict, response
+) -> tuple[dict, np.ndarray, np.ndarray]:
     """The peak of the main pair the comparison index shows, and the curve it overlays ``(peak, f, |H|)``.
 
     A linear model: the peak of its transmissibility (*linear_peak*, of the linear *response* on the grid; the
@@ -199,24 +233,38 @@ def _headline(model, num, pair: tuple[str, str], freqs: np.ndarray, amplitude: f
     try:
         lin = harmonic_linearization(num, inp, amplitude, freqs, [out])
     except SymrideError as exc:
-        return {**linear_peak, "method": f"linear links only (equivalent linearization failed: {exc.problems[0]})"}, \
-            *linear
+        return {
+            **linear_peak,
+            "method": f"linear links only (equivalent linearization failed: {exc.problems[0]})",
+        }, *linear
     curve = lin.transmissibility(out)
     usable = lin.converged & np.isfinite(curve)
     if not usable.any():
         return {**linear_peak, "method": f"linear links only (equivalent linearization: {lin.message})"}, *linear
     peak = harmonic_maximum(num, lin, out)
-    upper = harmonic_maximum(num, lin, out, branch="upper")        # a jump's upper stable branch, if above
+    upper = harmonic_maximum(num, lin, out, branch="upper")  # a jump's upper stable branch, if above
     above = upper.value > peak.value * (1 + 1e-9)
     i = int(np.argmax(np.where(usable, curve, -np.inf)))
     method = f"eqlin, {amplitude:g} {unit}" + (" (semi-active damper always on)" if has_switched_law(num) else "")
     if lin.status != "converged":
         method += f" ({lin.message})"
     f, curve = with_peak(freqs, np.where(usable, curve, np.nan), peak.frequency, peak.value)
-    return {**linear_peak, "f": float(peak.frequency), "h": float(peak.value), "grid_f": float(freqs[i]),
-            "grid_h": float(lin.transmissibility(out)[i]), "unbounded": peak.unbounded, "warning": peak.warning,
+    return (
+        {
+            **linear_peak,
+            "f": float(peak.frequency),
+            "h": float(peak.value),
+            "grid_f": float(freqs[i]),
+            "grid_h": float(lin.transmissibility(out)[i]),
+            "unbounded": peak.unbounded,
+            "warning": peak.warning,
             "upper_branch_f": float(upper.frequency) if above else None,
-            "upper_branch_h": float(upper.value) if above else None, "method": method}, f, curve
+            "upper_branch_h": float(upper.value) if above else None,
+            "method": method,
+        },
+        f,
+        curve,
+    )
 
 
 def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
@@ -234,11 +282,18 @@ def _rides(model, recipe: ReportRecipe) -> tuple[list, list]:
         if not axes & inputs:
             not_applicable.append(undriven_inputs(exc, sorted(axes), [c.name for c in sym.inputs]))
             continue
-        ride = assess_ride(model, exc, ride_set, hours=recipe.hours, method=recipe.ride_method,
-                           criteria=recipe.criteria)
-        rides.append({"result": ride, "psd_plot": figure_svg(ride.plot()),
-                      "bands_plot": figure_svg(ride.plot_bands()),
-                      "zone": iso97.health_caution_zone(recipe.hours), "criteria": criteria_rows(ride)})
+        ride = assess_ride(
+            model, exc, ride_set, hours=recipe.hours, method=recipe.ride_method, criteria=recipe.criteria
+        )
+        rides.append(
+            {
+                "result": ride,
+                "psd_plot": figure_svg(ride.plot()),
+                "bands_plot": figure_svg(ride.plot_bands()),
+                "zone": iso97.health_caution_zone(recipe.hours),
+                "criteria": criteria_rows(ride),
+            }
+        )
     return rides, not_applicable
 
 
@@ -264,10 +319,23 @@ def criteria_rows(ride) -> list[dict]:
         else:
             where = [(a, r.criteria[name], c.unit_for(r.rms_unit)) for a, r in ride.axes.items() if name in r.criteria]
         for place, value, unit in where:
-            note = "needs a time history (ride_method simulate)" if value is None and "history" in c.needs \
-                and ride.method != "simulate" else ""
-            rows.append({"name": name, "where": place, "value": value, "text": _cell(value),
-                         "unit": unit if value is not None else "", "title": c.title, "source": c.source, "note": note})
+            note = (
+                "needs a time history (ride_method simulate)"
+                if value is None and "history" in c.needs and ride.method != "simulate"
+                else ""
+            )
+            rows.append(
+                {
+                    "name": name,
+                    "where": place,
+                    "value": value,
+                    "text": _cell(value),
+                    "unit": unit if value is not None else "",
+                    "title": c.title,
+                    "source": c.source,
+                    "note": note,
+                }
+            )
     return rows
 
 
@@ -282,8 +350,14 @@ def _speed_rides(model, recipe: ReportRecipe) -> list:
         source = EXCITATIONS.get(exc)
         if source is None or "speed" not in source.options or not set(source.axes) & inputs:
             continue
-        sweep = ride_over_speed(model, exc, list(recipe.speeds), ride_set, hours=recipe.hours,
-                                method=recipe.ride_method if recipe.ride_method in SPECTRAL_METHODS else "auto")
+        sweep = ride_over_speed(
+            model,
+            exc,
+            list(recipe.speeds),
+            ride_set,
+            hours=recipe.hours,
+            method=recipe.ride_method if recipe.ride_method in SPECTRAL_METHODS else "auto",
+        )
         out.append({"result": sweep, "plot": figure_svg(sweep.plot())})
     return out
 
@@ -298,31 +372,50 @@ def _context(variant: ReportVariant, recipe: ReportRecipe, files: dict[str, str]
     sets += [s for name, s in model.parameter_sets.items() if name not in analysed]
     notes = {k: v for k, v in model.notes.items() if k != "thesis_reference"}
     shown = printing.display_map(sym)
-    nonlinear = nonlinear_context(model, recipe.nonlinear_amplitude, recipe.model_nonlinear_sets(model)) \
-        if "nonlinear" in recipe.analyses else None
+    nonlinear = (
+        nonlinear_context(model, recipe.nonlinear_amplitude, recipe.model_nonlinear_sets(model))
+        if "nonlinear" in recipe.analyses
+        else None
+    )
     # the thesis' rows and the bundled problems are those of the bundled model, not of a variant or a user's file
     own = not variant.overrides and source_label(model.source).startswith("bundled model file")
     wanted = recipe.design and "design" in recipe.analyses
     design = design_context(model) if wanted and own else None
     return {
-        "name": model.name, "label": variant.label, "overrides": dict(variant.overrides),
-        "title": model.title, "description": model.description,
+        "name": model.name,
+        "label": variant.label,
+        "overrides": dict(variant.overrides),
+        "title": model.title,
+        "description": model.description,
         "source": source_label(model.source),
         "thesis": "; ".join(model.notes.get("thesis_reference", [])),
-        "coordinates": sym.coordinates, "inputs": sym.inputs,
+        "coordinates": sym.coordinates,
+        "inputs": sym.inputs,
         "parameters": sym.primary_parameters,
-        "sets": [{"name": s.name, "vals": {k: _fmt(v) for k, v in s.values.items()}, "assumed": s.assumed,
-                  "description": s.description, "sources": {k: "; ".join(c) for k, c in s.sources.items()}}
-                 for s in sets],
+        "sets": [
+            {
+                "name": s.name,
+                "vals": {k: _fmt(v) for k, v in s.values.items()},
+                "assumed": s.assumed,
+                "description": s.description,
+                "sources": {k: "; ".join(c) for k, c in s.sources.items()},
+            }
+            for s in sets
+        ],
         "derived": printing.mathml_derived(sym),
         "equations": printing.mathml_equations(sym),
         "matrices": printing.mathml_matrix_form(sym),
         "coordinate_names": ", ".join(c.name for c in sym.coordinates),
         "input_names": ", ".join(c.name for c in sym.inputs),
-        "nonlinear_laws": [{"name": l.name, "kind": law.kind,
-                            "deflection": printing.mathml(l.deflection.xreplace(shown)),
-                            "force": printing.mathml(law.force(sp.Symbol("d"), sp.Symbol("ddot")).xreplace(shown))}
-                           for l, law in sym.nonlinear_elements],
+        "nonlinear_laws": [
+            {
+                "name": l.name,
+                "kind": law.kind,
+                "deflection": printing.mathml(l.deflection.xreplace(shown)),
+                "force": printing.mathml(law.force(sp.Symbol("d"), sp.Symbol("ddot")).xreplace(shown)),
+            }
+            for l, law in sym.nonlinear_elements
+        ],
         "results": results,
         "rides": rides,
         "speed_rides": _speed_rides(model, recipe),
@@ -342,39 +435,112 @@ def _data_files(stem: str, ctx: dict, model) -> dict[str, str]:
     params = ctx["parameters"]
     files[f"{stem}-parameters.csv"] = csv_text(
         ["parameter", "unit"] + [s["name"] for s in ctx["sets"]],
-        [[p.name, p.unit] + [s["vals"][p.name] for s in ctx["sets"]] for p in params])
+        [[p.name, p.unit] + [s["vals"][p.name] for s in ctx["sets"]] for p in params],
+    )
     if any(r["modes"] for r in ctx["results"]):
         files[f"{stem}-modes.csv"] = csv_text(
             ["set", "mode", "frequency_hz", "damping_ratio", "dominant_coordinate", "kind"],
-            [[r["set"], k, md.frequency_hz, md.damping_ratio, md.coordinate, md.kind]
-             for r in ctx["results"] for k, md in enumerate(r["modes"], 1)])
+            [
+                [r["set"], k, md.frequency_hz, md.damping_ratio, md.coordinate, md.kind]
+                for r in ctx["results"]
+                for k, md in enumerate(r["modes"], 1)
+            ],
+        )
     if any(r["peaks"] for r in ctx["results"]):
         files[f"{stem}-transmissibility.csv"] = csv_text(
-            ["set", "output", "input", "peak_frequency_hz", "peak", "unit", "grid_peak_frequency_hz", "grid_peak",
-             "unbounded"],
-            [[r["set"], p["output"], p["input"], p["f"], p["h"], p["unit"], p["grid_f"], p["grid_h"], p["unbounded"]]
-             for r in ctx["results"] for p in r["peaks"]])
+            [
+                "set",
+                "output",
+                "input",
+                "peak_frequency_hz",
+                "peak",
+                "unit",
+                "grid_peak_frequency_hz",
+                "grid_peak",
+                "unbounded",
+            ],
+            [
+                [r["set"], p["output"], p["input"], p["f"], p["h"], p["unit"], p["grid_f"], p["grid_h"], p["unbounded"]]
+                for r in ctx["results"]
+                for p in r["peaks"]
+            ],
+        )
     if ctx["rides"]:
         files[f"{stem}-ride.csv"] = csv_text(
-            ["excitation", "set", "method", "axis", "output", "rms", "unit", "weighting_1997", "weighted_rms_1997",
-             "seat_value", "allowable_exposure_hours", "exposure_status", "vector_sum_1997", "health"],
-            [[r.excitation, r.parameter_set, r.method, axis, a.output, a.rms, a.rms_unit, a.weighting,
-              a.weighted_rms, a.seat_value, None if a.exposure is None else a.exposure.hours,
-              None if a.exposure is None else a.exposure.status, r.vector_sum, r.health]
-             for r in (rd["result"] for rd in ctx["rides"])
-             for axis, a in [*r.axes.items(), *((f"head {x}", h) for x, h in r.head.items())]])
+            [
+                "excitation",
+                "set",
+                "method",
+                "axis",
+                "output",
+                "rms",
+                "unit",
+                "weighting_1997",
+                "weighted_rms_1997",
+                "seat_value",
+                "allowable_exposure_hours",
+                "exposure_status",
+                "vector_sum_1997",
+                "health",
+            ],
+            [
+                [
+                    r.excitation,
+                    r.parameter_set,
+                    r.method,
+                    axis,
+                    a.output,
+                    a.rms,
+                    a.rms_unit,
+                    a.weighting,
+                    a.weighted_rms,
+                    a.seat_value,
+                    None if a.exposure is None else a.exposure.hours,
+                    None if a.exposure is None else a.exposure.status,
+                    r.vector_sum,
+                    r.health,
+                ]
+                for r in (rd["result"] for rd in ctx["rides"])
+                for axis, a in [*r.axes.items(), *((f"head {x}", h) for x, h in r.head.items())]
+            ],
+        )
         files[f"{stem}-criteria.csv"] = csv_text(
             ["excitation", "set", "method", "criterion", "where", "value", "unit", "source"],
-            [[rd["result"].excitation, rd["result"].parameter_set, rd["result"].method, row["name"], row["where"],
-              "; ".join(row["value"]) if isinstance(row["value"], list) else row["value"], row["unit"], row["source"]]
-             for rd in ctx["rides"] for row in rd["criteria"]])
+            [
+                [
+                    rd["result"].excitation,
+                    rd["result"].parameter_set,
+                    rd["result"].method,
+                    row["name"],
+                    row["where"],
+                    "; ".join(row["value"]) if isinstance(row["value"], list) else row["value"],
+                    row["unit"],
+                    row["source"],
+                ]
+                for rd in ctx["rides"]
+                for row in rd["criteria"]
+            ],
+        )
     if ctx["speed_rides"]:
         files[f"{stem}-speed.csv"] = csv_text(
-            ["excitation", "set", "speed_m_s", "axis", "output", "weighted_rms_1997", "unit", "vector_sum_1997",
-             "health"],
-            [[sr.excitation, sr.parameter_set, v, axis, r.output, r.weighted_rms, r.rms_unit, a.vector_sum, a.health]
-             for sr in (sd["result"] for sd in ctx["speed_rides"]) for v, a in zip(sr.speeds, sr.assessments)
-             for axis, r in [*a.axes.items(), *((f"head {x}", h) for x, h in a.head.items())]])
+            [
+                "excitation",
+                "set",
+                "speed_m_s",
+                "axis",
+                "output",
+                "weighted_rms_1997",
+                "unit",
+                "vector_sum_1997",
+                "health",
+            ],
+            [
+                [sr.excitation, sr.parameter_set, v, axis, r.output, r.weighted_rms, r.rms_unit, a.vector_sum, a.health]
+                for sr in (sd["result"] for sd in ctx["speed_rides"])
+                for v, a in zip(sr.speeds, sr.assessments)
+                for axis, r in [*a.axes.items(), *((f"head {x}", h) for x, h in a.head.items())]
+            ],
+        )
     return files
 
 
@@ -385,13 +551,24 @@ _PEAK_KEYS = ("output", "input", "f", "h", "unit", "grid_f", "grid_h", "unbounde
 
 def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[dict, dict]:
     model = variant.model
-    per_set = {r["set"]: {"modes": [{"frequency_hz": md.frequency_hz, "damping_ratio": md.damping_ratio,
-                                     "coordinate": md.coordinate, "kind": md.kind} for md in r["modes"]],
-                          "peaks": [{k: p[k] for k in _PEAK_KEYS} for p in r["peaks"]],
-                          "headline": None if r.get("headline") is None else
-                          {k: r["headline"].get(k) for k in (*_PEAK_KEYS, "upper_branch_f", "upper_branch_h",
-                                                              "method")}}
-               for r in ctx["results"]}
+    per_set = {
+        r["set"]: {
+            "modes": [
+                {
+                    "frequency_hz": md.frequency_hz,
+                    "damping_ratio": md.damping_ratio,
+                    "coordinate": md.coordinate,
+                    "kind": md.kind,
+                }
+                for md in r["modes"]
+            ],
+            "peaks": [{k: p[k] for k in _PEAK_KEYS} for p in r["peaks"]],
+            "headline": None
+            if r.get("headline") is None
+            else {k: r["headline"].get(k) for k in (*_PEAK_KEYS, "upper_branch_f", "upper_branch_h", "method")},
+        }
+        for r in ctx["results"]
+    }
     rides = []
     for rd in ctx["rides"]:
         d = rd["result"].as_dict()
@@ -401,24 +578,40 @@ def _summary(variant: ReportVariant, ctx: dict, recipe: ReportRecipe) -> tuple[d
         rides.append(d)
     main = recipe.model_ride_set(model)
     main = main if main in per_set else next(iter(per_set), None)
-    summary = {"label": variant.label, "model": model.name, "title": model.title, "dof": model.dof,
-               "overrides": dict(variant.overrides), "source": source_label(model.source),
-               "sets": per_set, "main_set": main, "rides": rides,
-               "rides_not_applicable": ctx["rides_not_applicable"], "ride_set_note": ctx["ride_set_note"],
-               "ride_section_note": ctx["ride_section_note"],
-               "speed_rides": [{"excitation": sd["result"].excitation, "speeds_m_s": list(sd["result"].speeds),
-                                "vector_sum_1997": list(sd["result"].vector_sum),
-                                "weighted_rms_1997": {axis: list(sd["result"].weighted_rms(axis))
-                                                      for axis in sd["result"].axes},
-                                "head_weighted_rms_1997": {axis: list(sd["result"].head_weighted_rms(axis))
-                                                           for axis in sd["result"].assessments[0].head}}
-                               for sd in ctx["speed_rides"]],
-               "design": None if ctx["design"] is None else {"trends_agree": ctx["design"]["trends_agree"],
-                                                            "trends": ctx["design"]["trends"]}}
+    summary = {
+        "label": variant.label,
+        "model": model.name,
+        "title": model.title,
+        "dof": model.dof,
+        "overrides": dict(variant.overrides),
+        "source": source_label(model.source),
+        "sets": per_set,
+        "main_set": main,
+        "rides": rides,
+        "rides_not_applicable": ctx["rides_not_applicable"],
+        "ride_set_note": ctx["ride_set_note"],
+        "ride_section_note": ctx["ride_section_note"],
+        "speed_rides": [
+            {
+                "excitation": sd["result"].excitation,
+                "speeds_m_s": list(sd["result"].speeds),
+                "vector_sum_1997": list(sd["result"].vector_sum),
+                "weighted_rms_1997": {axis: list(sd["result"].weighted_rms(axis)) for axis in sd["result"].axes},
+                "head_weighted_rms_1997": {
+                    axis: list(sd["result"].head_weighted_rms(axis)) for axis in sd["result"].assessments[0].head
+                },
+            }
+            for sd in ctx["speed_rides"]
+        ],
+        "design": None
+        if ctx["design"] is None
+        else {"trends_agree": ctx["design"]["trends_agree"], "trends": ctx["design"]["trends"]},
+    }
     curve = next((r["curve"] for r in ctx["results"] if r["set"] == main), None)
-    ride_curves = {rd["result"].excitation: {axis: _ride_curve(a) for axis, a in rd["result"].axes.items()
-                                             if a.excited}
-                   for rd in ctx["rides"]}
+    ride_curves = {
+        rd["result"].excitation: {axis: _ride_curve(a) for axis, a in rd["result"].axes.items() if a.excited}
+        for rd in ctx["rides"]
+    }
     return json_safe(summary), json_safe({"transmissibility": curve, "ride": ride_curves})
 
 
@@ -431,9 +624,15 @@ def _ride_curve(a) -> dict:
 def render_variant(variant: ReportVariant, recipe: ReportRecipe, page: str) -> PageResult:
     """Compute and render one variant's page, named *page* (``NAME.html``), with its data files."""
     stem = page.removesuffix(".html")
-    names = {"tex": f"{stem}.tex", "parameters": f"{stem}-parameters.csv", "modes": f"{stem}-modes.csv",
-             "transmissibility": f"{stem}-transmissibility.csv", "ride": f"{stem}-ride.csv",
-             "criteria": f"{stem}-criteria.csv", "speed": f"{stem}-speed.csv"}
+    names = {
+        "tex": f"{stem}.tex",
+        "parameters": f"{stem}-parameters.csv",
+        "modes": f"{stem}-modes.csv",
+        "transmissibility": f"{stem}-transmissibility.csv",
+        "ride": f"{stem}-ride.csv",
+        "criteria": f"{stem}-criteria.csv",
+        "speed": f"{stem}-speed.csv",
+    }
     ctx = _context(variant, recipe, names)
     files = _data_files(stem, ctx, variant.model)
     ctx["files"] = {k: v for k, v in names.items() if v in files}

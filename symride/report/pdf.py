@@ -22,11 +22,27 @@ from pathlib import Path
 
 from ..errors import SymrideError
 
-__all__ = ["PDFError", "find_chromium", "require_chromium", "combined_html", "html_to_pdf", "CHROMIUM_FLAGS", "PDF_TIMEOUT"]
+__all__ = [
+    "PDFError",
+    "find_chromium",
+    "require_chromium",
+    "combined_html",
+    "html_to_pdf",
+    "CHROMIUM_FLAGS",
+    "PDF_TIMEOUT",
+]
 
 #: flags of a headless Chromium on a machine without network (no background connections, no sandbox as root)
-CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                  "--disable-background-networking", "--disable-component-update", "--disable-sync")
+CHROMIUM_FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+)
 #: seconds Chromium may take to print
 PDF_TIMEOUT = 600
 
@@ -55,8 +71,10 @@ def require_chromium() -> str:
     """The Chromium executable, or raise :class:`PDFError` saying how to install one."""
     chromium = find_chromium()
     if chromium is None:
-        raise PDFError("--pdf needs Chromium and none was found (Debian: apt-get install chromium; or set "
-                       "SYMRIDE_CHROMIUM to the executable)")
+        raise PDFError(
+            "--pdf needs Chromium and none was found (Debian: apt-get install chromium; or set "
+            "SYMRIDE_CHROMIUM to the executable)"
+        )
     return chromium
 
 
@@ -90,9 +108,11 @@ def combined_html(files: dict[str, str], pages: Sequence[str], title: str) -> st
         parts.append(f'<section class="variant" id="page-{page[:-5]}">{_body(files[page])}</section>')
     text = "\n".join(parts)
     text = re.sub(r'href="([A-Za-z0-9_.-]+)\.html(#[^"]*)?"', lambda m: f'href="#page-{m.group(1)}"', text)
-    return ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-            f'<title>{_escape(title)}</title><style>{css.group(1) if css else ""}{_PRINT_CSS}</style></head>'
-            f"<body>{text}</body></html>")
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>{_escape(title)}</title><style>{css.group(1) if css else ''}{_PRINT_CSS}</style></head>"
+        f"<body>{text}</body></html>"
+    )
 
 
 def _escape(text: str) -> str:
@@ -112,8 +132,14 @@ def html_to_pdf(html: str, chromium: str | None = None) -> bytes:
         page = Path(tmp) / "report.html"
         page.write_text(html, encoding="utf-8")
         out = Path(tmp) / "report.pdf"
-        args = [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={Path(tmp) / 'profile'}", "--no-pdf-header-footer",
-                f"--print-to-pdf={out}", page.as_uri()]
+        args = [
+            chromium,
+            *CHROMIUM_FLAGS,
+            f"--user-data-dir={Path(tmp) / 'profile'}",
+            "--no-pdf-header-footer",
+            f"--print-to-pdf={out}",
+            page.as_uri(),
+        ]
         try:
             proc = subprocess.run(args, capture_output=True, text=True, timeout=PDF_TIMEOUT)
         except subprocess.TimeoutExpired:

@@ -32,9 +32,24 @@ from ..nonlinear.methods import METHODS, method_problem
 from ..registry import bundled_models, load
 from ..symbolic.quantities import valid_name
 
-__all__ = ["ReportRecipe", "RecipeError", "ReportVariant", "VariantSpec", "load_recipe", "check_recipe",
-           "plan_variants", "recipe_models", "is_recipe_file", "ANALYSES", "DEFAULT_SETS", "DEFAULT_RIDE_SET", "RIDE_METHODS", "MAX_RECIPE_BYTES", "MAX_REPORT_FREQS",
-           "MAX_VARIANTS"]
+__all__ = [
+    "ReportRecipe",
+    "RecipeError",
+    "ReportVariant",
+    "VariantSpec",
+    "load_recipe",
+    "check_recipe",
+    "plan_variants",
+    "recipe_models",
+    "is_recipe_file",
+    "ANALYSES",
+    "DEFAULT_SETS",
+    "DEFAULT_RIDE_SET",
+    "RIDE_METHODS",
+    "MAX_RECIPE_BYTES",
+    "MAX_REPORT_FREQS",
+    "MAX_VARIANTS",
+]
 
 
 class RecipeError(SymrideError, ValueError):
@@ -170,8 +185,7 @@ class ReportRecipe:
 
     def __post_init__(self):
         problems = []
-        finite = all(math.isfinite(x) for x in (self.freq_min, self.freq_max, self.hours,
-                                                 self.nonlinear_amplitude))
+        finite = all(math.isfinite(x) for x in (self.freq_min, self.freq_max, self.hours, self.nonlinear_amplitude))
         if not finite:
             problems.append("freq_min, freq_max, hours and nonlinear_amplitude must be finite numbers")
         elif not (0 < self.freq_min < self.freq_max <= 1000):
@@ -188,25 +202,31 @@ class ReportRecipe:
             problems.append(method_problem(self.ride_method, RIDE_METHODS, "ride_method"))
         unknown = [a for a in self.analyses if a not in ANALYSES]
         if unknown:
-            problems.append(f"unknown analyses {', '.join(clip(a) for a in unknown)}{did_you_mean(unknown[0], ANALYSES)}"
-                            f" (valid: {', '.join(ANALYSES)})")
+            problems.append(
+                f"unknown analyses {', '.join(clip(a) for a in unknown)}{did_you_mean(unknown[0], ANALYSES)}"
+                f" (valid: {', '.join(ANALYSES)})"
+            )
         for key, value in self.overrides.items():
             if not _finite_number(value):
                 problems.append(f"overrides: {clip(key)} must be a finite number, got {clip(repr(value))}")
         for key, values in self.vary.items():
             if not values or len(values) > 100 or not all(_finite_number(v) for v in values):
-                problems.append(f"vary: {clip(key)} must be a list of 1 to 100 finite numbers, got "
-                                f"{clip(repr(values), 60)}")
+                problems.append(
+                    f"vary: {clip(key)} must be a list of 1 to 100 finite numbers, got {clip(repr(values), 60)}"
+                )
         if all(1 <= len(v) <= 100 for v in self.vary.values()):
             grid = math.prod(len(v) for v in self.vary.values())
             count = grid * max(len(self.models), 1) + len(self.variants)
             if count > MAX_VARIANTS:
                 problems.append(f"the recipe makes {count} variants, more than {MAX_VARIANTS} pages")
-        if len(self.speeds) > MAX_RECIPE_SPEEDS or not all(_finite_number(v) and MIN_SPEED <= v <= MAX_SPEED
-                                                           for v in self.speeds):
-            problems.append(f"speeds must be 1 to {MAX_RECIPE_SPEEDS} numbers from {MIN_SPEED:g} to {MAX_SPEED:g} "
-                            "m/s, got "
-                            f"{clip(repr(list(self.speeds)), 60)}")
+        if len(self.speeds) > MAX_RECIPE_SPEEDS or not all(
+            _finite_number(v) and MIN_SPEED <= v <= MAX_SPEED for v in self.speeds
+        ):
+            problems.append(
+                f"speeds must be 1 to {MAX_RECIPE_SPEEDS} numbers from {MIN_SPEED:g} to {MAX_SPEED:g} "
+                "m/s, got "
+                f"{clip(repr(list(self.speeds)), 60)}"
+            )
         if self.criteria is not None:
             try:
                 check_criteria(self.criteria, what="criteria name")
@@ -221,8 +241,9 @@ class ReportRecipe:
                 problems.append(f"{where}: name {v.name!r} is used twice")
             for key, value in v.overrides.items():
                 if not _finite_number(value):
-                    problems.append(f"{where}: {v.name}: override {clip(key)} must be a finite number, got "
-                                    f"{clip(repr(value))}")
+                    problems.append(
+                        f"{where}: {v.name}: override {clip(key)} must be a finite number, got {clip(repr(value))}"
+                    )
         if problems:
             raise RecipeError([f"report recipe: {p}" for p in dict.fromkeys(problems)])
 
@@ -253,18 +274,26 @@ class ReportRecipe:
         *label*) has no ``[ride]`` section: it is in no ride table; None otherwise."""
         if "ride" not in self.analyses or not self.excitations or model.spec.ride:
             return None
-        return (f"{label or model.name}: its model has no [ride] section (which outputs are the operator's and "
-                "the floor's), so its ride is not assessed; add one (the model-file reference, [ride])")
+        return (
+            f"{label or model.name}: its model has no [ride] section (which outputs are the operator's and "
+            "the floor's), so its ride is not assessed; add one (the model-file reference, [ride])"
+        )
 
     def ride_set_note(self, model: Model, label: str | None = None) -> str | None:
         """What the index, the page and the CLI say when *model* (the variant *label*) lacks the ride set:
         which set its ride rows use instead; None when it has the ride set or assesses no ride."""
-        if "ride" not in self.analyses or not self.excitations or not model.spec.ride \
-                or self.ride_set in model.parameter_sets:
+        if (
+            "ride" not in self.analyses
+            or not self.excitations
+            or not model.spec.ride
+            or self.ride_set in model.parameter_sets
+        ):
             return None
         used = self.model_ride_set(model)
-        return (f"{label or model.name}: no parameter set {self.ride_set!r} (the recipe's ride_set; its sets: "
-                f"{', '.join(model.parameter_sets)}): its ride is assessed in {used!r}")
+        return (
+            f"{label or model.name}: no parameter set {self.ride_set!r} (the recipe's ride_set; its sets: "
+            f"{', '.join(model.parameter_sets)}): its ride is assessed in {used!r}"
+        )
 
     def model_nonlinear_sets(self, model: Model) -> list[str]:
         """The parameter sets of *model*'s linearized-against-integrated comparison: those of
@@ -280,27 +309,54 @@ class ReportRecipe:
 
     def fields(self) -> dict:
         """The recipe as plain data (what ``report.json`` records)."""
-        return {"title": self.title, "models": list(self.models), "sets": list(self.sets),
-                "freq_min": self.freq_min, "freq_max": self.freq_max, "n_freq": self.n_freq,
-                "excitations": list(self.excitations), "ride_set": self.ride_set, "hours": self.hours,
-                "ride_method": self.ride_method, "nonlinear_amplitude": self.nonlinear_amplitude,
-                "nonlinear_sets": list(self.nonlinear_sets), "design": self.design,
-                "overrides": dict(self.overrides), "vary": {k: list(v) for k, v in self.vary.items()},
-                "variants": [{"name": v.name, "model": v.model, "overrides": dict(v.overrides)}
-                             for v in self.variants],
-                "analyses": list(self.analyses), "speeds": [float(v) for v in self.speeds],
-                "criteria": None if self.criteria is None else list(self.criteria)}
+        return {
+            "title": self.title,
+            "models": list(self.models),
+            "sets": list(self.sets),
+            "freq_min": self.freq_min,
+            "freq_max": self.freq_max,
+            "n_freq": self.n_freq,
+            "excitations": list(self.excitations),
+            "ride_set": self.ride_set,
+            "hours": self.hours,
+            "ride_method": self.ride_method,
+            "nonlinear_amplitude": self.nonlinear_amplitude,
+            "nonlinear_sets": list(self.nonlinear_sets),
+            "design": self.design,
+            "overrides": dict(self.overrides),
+            "vary": {k: list(v) for k, v in self.vary.items()},
+            "variants": [{"name": v.name, "model": v.model, "overrides": dict(v.overrides)} for v in self.variants],
+            "analyses": list(self.analyses),
+            "speeds": [float(v) for v in self.speeds],
+            "criteria": None if self.criteria is None else list(self.criteria),
+        }
 
 
 def _finite_number(value) -> bool:
     return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
 
 
-_RECIPE_TYPES = {"title": (str,), "models": (list, str), "sets": (list, str), "freq_min": (float,),
-                 "freq_max": (float,), "n_freq": (int,), "excitations": (list, str), "ride_set": (str,),
-                 "hours": (float,), "ride_method": (str,), "nonlinear_amplitude": (float,),
-                 "nonlinear_sets": (list, str), "design": (bool,), "overrides": (dict,), "vary": (dict,),
-                 "variants": (list, dict), "analyses": (list, str), "speeds": (tuple,), "criteria": (list, str)}
+_RECIPE_TYPES = {
+    "title": (str,),
+    "models": (list, str),
+    "sets": (list, str),
+    "freq_min": (float,),
+    "freq_max": (float,),
+    "n_freq": (int,),
+    "excitations": (list, str),
+    "ride_set": (str,),
+    "hours": (float,),
+    "ride_method": (str,),
+    "nonlinear_amplitude": (float,),
+    "nonlinear_sets": (list, str),
+    "design": (bool,),
+    "overrides": (dict,),
+    "vary": (dict,),
+    "variants": (list, dict),
+    "analyses": (list, str),
+    "speeds": (tuple,),
+    "criteria": (list, str),
+}
 #: keys only a model file has: a TOML file with one of them is a model, not a recipe
 _MODEL_KEYS = ("name", "coordinates", "extends", "bodies", "links")
 
@@ -340,8 +396,9 @@ def is_recipe_file(path: str | Path) -> bool:
 
 def _clean_numbers(value, at: str, problems: list, *, lists: bool) -> dict | None:
     if not isinstance(value, dict):
-        problems.append(f"{at}: must be a table of parameter = {'[values]' if lists else 'value'}, got "
-                        f"{clip(repr(value), 60)}")
+        problems.append(
+            f"{at}: must be a table of parameter = {'[values]' if lists else 'value'}, got {clip(repr(value), 60)}"
+        )
         return None
     out = {}
     for k, v in value.items():
@@ -384,8 +441,9 @@ def load_recipe(path: str | Path) -> ReportRecipe:
     clean = {}
     for key, value in data.items():
         if key not in _RECIPE_TYPES:
-            problems.append(f"{at(key)}: unknown key{did_you_mean(key, _RECIPE_TYPES)} "
-                            f"(valid: {', '.join(_RECIPE_TYPES)})")
+            problems.append(
+                f"{at(key)}: unknown key{did_you_mean(key, _RECIPE_TYPES)} (valid: {', '.join(_RECIPE_TYPES)})"
+            )
             continue
         kind = _RECIPE_TYPES[key]
         if key in ("overrides", "vary"):
@@ -456,8 +514,9 @@ def _variants(value, path: Path, lines: list[int], problems: list) -> tuple[Vari
         where = f"{path}:{line or '?'}: variants"
         unknown = sorted(set(table) - {"name", "model", "overrides"})
         if unknown:
-            problems.append(f"{where}: unknown key(s) {', '.join(clip(u) for u in unknown)} "
-                            "(valid: name, model, overrides)")
+            problems.append(
+                f"{where}: unknown key(s) {', '.join(clip(u) for u in unknown)} (valid: name, model, overrides)"
+            )
         name, model = table.get("name"), table.get("model")
         if not isinstance(name, str) or not isinstance(model, str):
             problems.append(f"{where}: name and model must be strings, got {clip(repr(name))}, {clip(repr(model))}")
@@ -512,17 +571,28 @@ def check_recipe(recipe: ReportRecipe, models: Sequence[Model]) -> None:
     every = list(models) + [m for _, m, _ in variant_models]
     for model in dict.fromkeys(every):
         if not recipe.model_sets(model):
-            problems.append(f"{at('sets')}sets: model {model.name!r} has none of the recipe's parameter sets "
-                            f"{', '.join(recipe.sets)} (its sets: {', '.join(model.parameter_sets)})")
+            problems.append(
+                f"{at('sets')}sets: model {model.name!r} has none of the recipe's parameter sets "
+                f"{', '.join(recipe.sets)} (its sets: {', '.join(model.parameter_sets)})"
+            )
     valid = sorted({s for m in every for s in m.parameter_sets})
     for name in recipe.sets if recipe.named("sets") else ():
         if every and not any(name in m.parameter_sets for m in every):
-            problems.append(f"{at('sets')}sets: parameter set {name!r} exists in none of the models"
-                            f"{did_you_mean(name, valid)} (their sets: {', '.join(valid)})")
-    if recipe.excitations and "ride" in recipe.analyses and every and recipe.named("ride_set") and \
-            not any(recipe.ride_set in m.parameter_sets for m in every):
-        problems.append(f"{at('ride_set')}ride_set: {recipe.ride_set!r} exists in none of the models"
-                        f"{did_you_mean(recipe.ride_set, valid)} (their sets: {', '.join(valid)})")
+            problems.append(
+                f"{at('sets')}sets: parameter set {name!r} exists in none of the models"
+                f"{did_you_mean(name, valid)} (their sets: {', '.join(valid)})"
+            )
+    if (
+        recipe.excitations
+        and "ride" in recipe.analyses
+        and every
+        and recipe.named("ride_set")
+        and not any(recipe.ride_set in m.parameter_sets for m in every)
+    ):
+        problems.append(
+            f"{at('ride_set')}ride_set: {recipe.ride_set!r} exists in none of the models"
+            f"{did_you_mean(recipe.ride_set, valid)} (their sets: {', '.join(valid)})"
+        )
     for exc in recipe.excitations:
         try:
             get_excitation(exc)
@@ -530,13 +600,16 @@ def check_recipe(recipe: ReportRecipe, models: Sequence[Model]) -> None:
             problems.append(f"{at('excitations')}excitations: {excerpt(exc)}: {err.problems[0]}")
     checks = [(m, f"{at('overrides')}overrides", k) for m in every for k in recipe.overrides]
     checks += [(m, f"{at('vary')}vary", k) for m in models for k in recipe.vary]
-    checks += [(m, f"{where}variants: {spec.name}: overrides", k) for spec, m, where in variant_models
-               for k in spec.overrides]
+    checks += [
+        (m, f"{where}variants: {spec.name}: overrides", k) for spec, m, where in variant_models for k in spec.overrides
+    ]
     for model, what, key in checks:
         primary = [p.name for p in model.symbolic.primary_parameters]
         if key not in primary:
-            problems.append(f"{what}: {clip(key)} is not a parameter of model {model.name!r}"
-                            f"{did_you_mean(key, primary)} (valid: {', '.join(primary)})")
+            problems.append(
+                f"{what}: {clip(key)} is not a parameter of model {model.name!r}"
+                f"{did_you_mean(key, primary)} (valid: {', '.join(primary)})"
+            )
     if problems:
         raise RecipeError([p if recipe.path else f"report recipe: {p}" for p in dict.fromkeys(problems)])
 
@@ -590,9 +663,15 @@ def plan_variants(recipe: ReportRecipe, models: Sequence[Model]) -> list[ReportV
     for model in models:
         for point in grid:
             overrides = {**recipe.overrides, **point}
-            shown = {**model.overrides, **point}          # a model passed as a variant keeps its overrides
-            out.append(ReportVariant(_label(model.name, shown), model.variant(**overrides) if overrides else model,
-                                     {**model.overrides, **overrides}, model))
+            shown = {**model.overrides, **point}  # a model passed as a variant keeps its overrides
+            out.append(
+                ReportVariant(
+                    _label(model.name, shown),
+                    model.variant(**overrides) if overrides else model,
+                    {**model.overrides, **overrides},
+                    model,
+                )
+            )
     for spec, model in zip(recipe.variants, variant_models):
         overrides = {**recipe.overrides, **spec.overrides}
         out.append(ReportVariant(spec.name, model.variant(**overrides) if overrides else model, overrides, model))

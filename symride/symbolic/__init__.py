@@ -4,6 +4,7 @@ This package imports SymPy only (never numpy or python-control); the numeric
 layer builds on it through :mod:`symride.codegen`.
 """
 
+from .compose import Namespaced, compose_models, namespace_model, resolve_connections
 from .elements import Body, Link, Output
 from .laws import (
     FORCE_LAWS,
@@ -17,7 +18,6 @@ from .laws import (
 )
 from .quantities import QUANTITIES, Coordinate, Parameter, Quantity, valid_name
 from .system import SymbolicModel
-from .compose import Namespaced, compose_models, namespace_model, resolve_connections
 
 __all__ = [
     "Body",

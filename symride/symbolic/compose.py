@@ -50,8 +50,15 @@ from .laws import ForceLaw, SemiActiveDamper
 from .quantities import Coordinate, Parameter
 from .system import SymbolicModel
 
-__all__ = ["Namespaced", "namespace_model", "resolve_connections", "compose_models", "namespaced_display",
-           "MAX_COMPOSED_DOF", "MAX_COMPOSED_LINKS"]
+__all__ = [
+    "Namespaced",
+    "namespace_model",
+    "resolve_connections",
+    "compose_models",
+    "namespaced_display",
+    "MAX_COMPOSED_DOF",
+    "MAX_COMPOSED_LINKS",
+]
 
 #: most coordinates (degrees of freedom) of a composed model, its parts' included: Lagrange's equations of
 #: 16 cab5 sub-models (80 coordinates) take about 14 s to derive and build, 32 of them (160) 42 s
@@ -119,27 +126,51 @@ def _rename_law(law: ForceLaw, mapping: Mapping, control: str) -> ForceLaw:
 
 def namespace_model(model: SymbolicModel, prefix: str) -> Namespaced:
     """Every name of *model* under *prefix* (``K7`` -> ``seat.K7``), its expressions renamed to match."""
-    coords = tuple(Coordinate(qualify(prefix, c.name), c.quantity, c.description,
-                              namespaced_display(c.display, c.name, prefix)) for c in model.coordinates)
-    inputs = tuple(Coordinate(qualify(prefix, c.name), c.quantity, c.description,
-                              namespaced_display(c.display, c.name, prefix)) for c in model.inputs)
+    coords = tuple(
+        Coordinate(qualify(prefix, c.name), c.quantity, c.description, namespaced_display(c.display, c.name, prefix))
+        for c in model.coordinates
+    )
+    inputs = tuple(
+        Coordinate(qualify(prefix, c.name), c.quantity, c.description, namespaced_display(c.display, c.name, prefix))
+        for c in model.inputs
+    )
     mapping: dict = {}
     for old, new in zip(model.coordinates + model.inputs, coords + inputs):
         mapping[old.symbol] = new.symbol
     for p in model.parameters:
         mapping[p.symbol] = sp.Symbol(qualify(prefix, p.name), real=True)
-    params = tuple(Parameter(qualify(prefix, p.name), p.quantity, p.description,
-                             namespaced_display(p.display, p.name, prefix),
-                             p.expr.xreplace(mapping) if p.expr is not None else None) for p in model.parameters)
-    bodies = tuple(Body(qualify(prefix, b.name), b.mass.xreplace(mapping) if b.mass is not None else None,
-                        [x.xreplace(mapping) for x in b.translation],
-                        [(i.xreplace(mapping), a.xreplace(mapping)) for i, a in b.rotation], b.description)
-                   for b in model.bodies)
-    links = tuple(Link(qualify(prefix, l.name), l.deflection.xreplace(mapping),
-                       [_rename_law(law, mapping, f"u_{prefix}_{l.name}".replace(".", "_")) for law in l.laws],
-                       l.description) for l in model.links)
-    outputs = tuple(Output(qualify(prefix, o.name), o.expr.xreplace(mapping), o.quantity, o.description)
-                    for o in model.outputs)
+    params = tuple(
+        Parameter(
+            qualify(prefix, p.name),
+            p.quantity,
+            p.description,
+            namespaced_display(p.display, p.name, prefix),
+            p.expr.xreplace(mapping) if p.expr is not None else None,
+        )
+        for p in model.parameters
+    )
+    bodies = tuple(
+        Body(
+            qualify(prefix, b.name),
+            b.mass.xreplace(mapping) if b.mass is not None else None,
+            [x.xreplace(mapping) for x in b.translation],
+            [(i.xreplace(mapping), a.xreplace(mapping)) for i, a in b.rotation],
+            b.description,
+        )
+        for b in model.bodies
+    )
+    links = tuple(
+        Link(
+            qualify(prefix, l.name),
+            l.deflection.xreplace(mapping),
+            [_rename_law(law, mapping, f"u_{prefix}_{l.name}".replace(".", "_")) for law in l.laws],
+            l.description,
+        )
+        for l in model.links
+    )
+    outputs = tuple(
+        Output(qualify(prefix, o.name), o.expr.xreplace(mapping), o.quantity, o.description) for o in model.outputs
+    )
     symbols: dict = {c.name: c.symbol for c in coords + inputs}
     symbols.update({p.name: p.symbol for p in params})
     symbols.update({l.name: l.deflection for l in links})
@@ -176,12 +207,22 @@ def resolve_connections(connections: Mapping[sp.Symbol, sp.Expr]) -> dict[sp.Sym
     return resolved
 
 
-def compose_models(name: str, parts: Sequence[Namespaced], connections: Mapping[sp.Symbol, sp.Expr], *,
-                   coordinates: Sequence[Coordinate] = (), inputs: Sequence[Coordinate] = (),
-                   parameters: Sequence[Parameter] = (), bodies: Sequence[Body] = (),
-                   links: Sequence[Link] = (), outputs: Sequence[Output] = (),
-                   overrides: Mapping[str, Parameter] | None = None,
-                   title: str = "", description: str = "", partial: bool = False) -> SymbolicModel:
+def compose_models(
+    name: str,
+    parts: Sequence[Namespaced],
+    connections: Mapping[sp.Symbol, sp.Expr],
+    *,
+    coordinates: Sequence[Coordinate] = (),
+    inputs: Sequence[Coordinate] = (),
+    parameters: Sequence[Parameter] = (),
+    bodies: Sequence[Body] = (),
+    links: Sequence[Link] = (),
+    outputs: Sequence[Output] = (),
+    overrides: Mapping[str, Parameter] | None = None,
+    title: str = "",
+    description: str = "",
+    partial: bool = False,
+) -> SymbolicModel:
     """One symbolic model from namespaced *parts*, with their connected inputs replaced.
 
     Parameters
@@ -211,9 +252,11 @@ def compose_models(name: str, parts: Sequence[Namespaced], connections: Mapping[
     n_dof = len(coordinates) + sum(len(p.coordinates) for p in parts)
     n_links = len(links) + sum(len(p.links) for p in parts)
     if n_dof > MAX_COMPOSED_DOF or n_links > MAX_COMPOSED_LINKS:
-        err = ModelError(f"model {name!r}: the composition has {n_dof} coordinates and {n_links} links "
-                         f"(at most {MAX_COMPOSED_DOF} and {MAX_COMPOSED_LINKS}, MAX_COMPOSED_DOF and "
-                         f"MAX_COMPOSED_LINKS of symride.symbolic.compose); nothing was derived")
+        err = ModelError(
+            f"model {name!r}: the composition has {n_dof} coordinates and {n_links} links "
+            f"(at most {MAX_COMPOSED_DOF} and {MAX_COMPOSED_LINKS}, MAX_COMPOSED_DOF and "
+            f"MAX_COMPOSED_LINKS of symride.symbolic.compose); nothing was derived"
+        )
         err.locations = [("submodels",)]
         raise err
     try:
@@ -238,9 +281,21 @@ def compose_models(name: str, parts: Sequence[Namespaced], connections: Mapping[
     def sub(expr):
         return sp.expand(expr.xreplace(mapping)) if expr.free_symbols & set(mapping) else expr
 
-    all_bodies = [Body(b.name, b.mass, [sub(x) for x in b.translation], [(i, sub(a)) for i, a in b.rotation],
-                       b.description) for b in all_bodies]
+    all_bodies = [
+        Body(b.name, b.mass, [sub(x) for x in b.translation], [(i, sub(a)) for i, a in b.rotation], b.description)
+        for b in all_bodies
+    ]
     all_links = [Link(l.name, sub(l.deflection), l.laws, l.description) for l in all_links]
     all_outputs = [Output(o.name, sub(o.expr), o.quantity, o.description) for o in all_outputs]
-    return SymbolicModel(name, coords, ins, params, all_bodies, all_links, all_outputs,
-                         title=title, description=description, partial=partial)
+    return SymbolicModel(
+        name,
+        coords,
+        ins,
+        params,
+        all_bodies,
+        all_links,
+        all_outputs,
+        title=title,
+        description=description,
+        partial=partial,
+    )

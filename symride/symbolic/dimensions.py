@@ -42,15 +42,15 @@ def _dims(mass: int = 0, length: int = 0, time: int = 0) -> Dims:
 QUANTITY_DIMENSIONS = {
     "mass": _dims(mass=1),
     "inertia": _dims(mass=1, length=2),
-    "stiffness": _dims(mass=1, time=-2),                     # force / length
+    "stiffness": _dims(mass=1, time=-2),  # force / length
     "rotational_stiffness": _dims(mass=1, length=2, time=-2),  # force length
-    "damping": _dims(mass=1, time=-1),                       # force time / length
+    "damping": _dims(mass=1, time=-1),  # force time / length
     "rotational_damping": _dims(mass=1, length=2, time=-1),
-    "orifice": _dims(mass=1, length=-1),                     # force time^2 / length^2
-    "rotational_orifice": _dims(mass=1, length=2),           # force length time^2
-    "cubic_stiffness": _dims(mass=1, length=-2, time=-2),    # force / length^3
+    "orifice": _dims(mass=1, length=-1),  # force time^2 / length^2
+    "rotational_orifice": _dims(mass=1, length=2),  # force length time^2
+    "cubic_stiffness": _dims(mass=1, length=-2, time=-2),  # force / length^3
     "rotational_cubic_stiffness": _dims(mass=1, length=2, time=-2),
-    "pressure": _dims(mass=1, length=-1, time=-2),           # force / length^2
+    "pressure": _dims(mass=1, length=-1, time=-2),  # force / length^2
     "area": _dims(length=2),
     "volume": _dims(length=3),
     "force": _dims(mass=1, length=1, time=-2),

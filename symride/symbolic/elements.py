@@ -73,18 +73,18 @@ class Body:
         if self.mass is not None:
             object.__setattr__(self, "mass", _as_expr(self.mass, f"body {self.name!r} mass"))
         object.__setattr__(
-            self,
-            "translation",
-            tuple(_as_expr(e, f"body {self.name!r} translation") for e in self.translation),
+            self, "translation", tuple(_as_expr(e, f"body {self.name!r} translation") for e in self.translation)
         )
         rot = []
         for pair in self.rotation:
             if not isinstance(pair, (tuple, list)) or len(pair) != 2:
-                raise TypeError(
-                    f"body {self.name!r}: each rotation entry is (inertia, angle), got {pair!r}"
+                raise TypeError(f"body {self.name!r}: each rotation entry is (inertia, angle), got {pair!r}")
+            rot.append(
+                (
+                    _as_expr(pair[0], f"body {self.name!r} inertia"),
+                    _as_expr(pair[1], f"body {self.name!r} rotation angle"),
                 )
-            rot.append((_as_expr(pair[0], f"body {self.name!r} inertia"),
-                        _as_expr(pair[1], f"body {self.name!r} rotation angle")))
+            )
         object.__setattr__(self, "rotation", tuple(rot))
 
     def kinematic_terms(self) -> list[tuple[sp.Expr, sp.Expr]]:
@@ -100,8 +100,7 @@ class Body:
         its rate.
         """
         return sum(
-            (inertia * sp.expand(x.xreplace(rates)) ** 2 / 2 for inertia, x in self.kinematic_terms()),
-            sp.Integer(0),
+            (inertia * sp.expand(x.xreplace(rates)) ** 2 / 2 for inertia, x in self.kinematic_terms()), sp.Integer(0)
         )
 
 

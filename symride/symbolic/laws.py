@@ -229,10 +229,7 @@ class SemiActiveDamper(ForceLaw):
 
     kind = "semiactive"
     options = ("form",)
-    coefficients = {
-        "c_on": ("orifice", "rotational_orifice"),
-        "off_fraction": ("fraction", "fraction"),
-    }
+    coefficients = {"c_on": ("orifice", "rotational_orifice"), "off_fraction": ("fraction", "fraction")}
 
     def __init__(self, form: str = "orifice", control: str = "u", **coefficients):
         if form not in ("orifice", "viscous"):
@@ -242,8 +239,7 @@ class SemiActiveDamper(ForceLaw):
         super().__init__(**coefficients)
         self.form = form
         if form == "viscous":
-            self.coefficients = {"c_on": ("damping", "rotational_damping"),
-                                 "off_fraction": ("fraction", "fraction")}
+            self.coefficients = {"c_on": ("damping", "rotational_damping"), "off_fraction": ("fraction", "fraction")}
         #: the control variable: 1 while on, off_fraction while off
         self.control_symbol = sp.Symbol(control, real=True)
         self.options_values = {"form": form, "control": control}
@@ -290,7 +286,9 @@ def force_law_class(kind: str, where: str = "") -> type[ForceLaw]:
     cls = _FORCE_LAWS.get(kind)
     if cls is None:
         at = f"{where}: " if where else ""
-        raise ForceLawError(f"{at}unknown force-law kind {clip(repr(kind), 60)} (valid: {', '.join(sorted(_FORCE_LAWS))})")
+        raise ForceLawError(
+            f"{at}unknown force-law kind {clip(repr(kind), 60)} (valid: {', '.join(sorted(_FORCE_LAWS))})"
+        )
     return cls
 
 

@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import importlib
 import re
-from functools import cache
 import xml.dom.minidom
+from functools import cache
 from html.entities import html5
 
 import sympy as sp
@@ -64,9 +64,11 @@ _HYPHEN_MO = re.compile(r"<mo>-</mo>")
 _NEGATIVE_MN = re.compile(r"<mn>-")
 #: Greek names whose letter is drawn as a Latin one (capital Mu is M, omicron is o): printed as the name
 #: itself, so an unsprung mass ``Mu`` never reads as ``M``
-_LOOKALIKE = frozenset(name for name in {*greek_unicode, *(g.capitalize() for g in _SYMPY_LATEX.greek_letters_set),
-                                         "omicron"}
-                       if re.fullmatch(r"\\mathrm\{[A-Za-z]\}|[A-Za-z]", _SYMPY_LATEX.translate(name)))
+_LOOKALIKE = frozenset(
+    name
+    for name in {*greek_unicode, *(g.capitalize() for g in _SYMPY_LATEX.greek_letters_set), "omicron"}
+    if re.fullmatch(r"\\mathrm\{[A-Za-z]\}|[A-Za-z]", _SYMPY_LATEX.translate(name))
+)
 _GREEK = sorted({*_SYMPY_LATEX.greek_letters_set, *greek_unicode} - _LOOKALIKE, key=len, reverse=True)
 
 
@@ -76,11 +78,12 @@ def _greek_run(text: str) -> tuple[str, ...] | None:
     if not text:
         return ()
     for name in _GREEK:
-        if text.startswith(name) or (text[0].isupper() and name.capitalize() not in _LOOKALIKE
-                                     and text.startswith(name.capitalize())):
-            rest = _greek_run(text[len(name):])
+        if text.startswith(name) or (
+            text[0].isupper() and name.capitalize() not in _LOOKALIKE and text.startswith(name.capitalize())
+        ):
+            rest = _greek_run(text[len(name) :])
             if rest is not None:
-                return (text[:len(name)],) + rest
+                return (text[: len(name)],) + rest
     return None
 
 
@@ -91,12 +94,15 @@ def _latex_text(text: str) -> str:
     lower = text.lower()
     if text in _LOOKALIKE:
         return rf"\mathrm{{{text}}}"
-    if text in _SYMPY_LATEX.tex_greek_dictionary or lower in _SYMPY_LATEX.greek_letters_set \
-            or text in _SYMPY_LATEX.other_symbols:
+    if (
+        text in _SYMPY_LATEX.tex_greek_dictionary
+        or lower in _SYMPY_LATEX.greek_letters_set
+        or text in _SYMPY_LATEX.other_symbols
+    ):
         return _SYMPY_LATEX.translate(text)
-    for key in sorted(_SYMPY_LATEX.modifier_dict, key=len, reverse=True):     # zbdot: the rate of zb
+    for key in sorted(_SYMPY_LATEX.modifier_dict, key=len, reverse=True):  # zbdot: the rate of zb
         if lower.endswith(key) and len(text) > len(key):
-            return _SYMPY_LATEX.modifier_dict[key](_latex_text(text[:-len(key)]))
+            return _SYMPY_LATEX.modifier_dict[key](_latex_text(text[: -len(key)]))
     run = _greek_run(text)
     if run:
         return "".join(_SYMPY_LATEX.translate(letter) for letter in run)
@@ -219,7 +225,7 @@ class _DotMathML(MathMLPresentationPrinter):
             node = mover
 
         def row(items):
-            if len(items) == 1 and accent is None:   # SymPy's layout; a dotted symbol's scripts in a row
+            if len(items) == 1 and accent is None:  # SymPy's layout; a dotted symbol's scripts in a row
                 return self._identifier(items[0])
             mrow = self.dom.createElement("mrow")
             for i, item in enumerate(items):
@@ -265,13 +271,13 @@ def _mathml_body(expr: sp.Basic) -> str:
     """Presentation MathML of *expr* without the ``<math>`` wrapper, XML-safe."""
     body = _DotMathML({"mat_delim": "[", "mul_symbol": None}).doprint(expr)
     # numeric character references: valid in HTML and in plain XML alike
-    body = _ENTITY.sub(lambda m: f"&#{ord(html5[m.group(1) + ';'][0])};" if m.group(1) + ";" in html5
-                       else m.group(0), body)
+    body = _ENTITY.sub(
+        lambda m: f"&#{ord(html5[m.group(1) + ';'][0])};" if m.group(1) + ";" in html5 else m.group(0), body
+    )
     # the minus sign, not a hyphen: <mo>-</mo>, and <mn>-1.5</mn> as <mo>&#8722;</mo><mn>1.5</mn>
     body = _NEGATIVE_MN.sub(_MINUS + "<mn>", _HYPHEN_MO.sub(_MINUS, body))
     # SymPy's printer leaves relational operators unescaped (<mo><</mo>)
-    return _RAW_RELATION.sub(lambda m: "<mo>" + m.group(1).replace("<", "&lt;").replace(">", "&gt;") + "</mo>",
-                             body)
+    return _RAW_RELATION.sub(lambda m: "<mo>" + m.group(1).replace("<", "&lt;").replace(">", "&gt;") + "</mo>", body)
 
 
 def _vector(symbols, mapping) -> sp.Matrix:
@@ -288,14 +294,25 @@ def _scalar_terms(model: SymbolicModel, mapping):
     for i in range(model.dof):
         lhs = []
         for mat, syms in ((model.M, model.qdd), (model.C, model.qd), (model.K, model.q)):
-            lhs += [(sp.factor_terms(mat[i, j]).xreplace(mapping), mapping[s]) for j, s in enumerate(syms)
-                    if mat[i, j] != 0]
+            lhs += [
+                (sp.factor_terms(mat[i, j]).xreplace(mapping), mapping[s]) for j, s in enumerate(syms) if mat[i, j] != 0
+            ]
         rhs = []
         for mat, syms in ((model.Cf, model.q0d), (model.Kf, model.q0)):
-            rhs += [(sp.factor_terms(mat[i, j]).xreplace(mapping), mapping[s]) for j, s in enumerate(syms)
-                    if mat[i, j] != 0]
-        nl = list(sp.Add.make_args(sp.expand((-model.nonlinear_forces[i]).xreplace(mapping), mul=False,
-                                             power_exp=False, log=False, multinomial=False)))
+            rhs += [
+                (sp.factor_terms(mat[i, j]).xreplace(mapping), mapping[s]) for j, s in enumerate(syms) if mat[i, j] != 0
+            ]
+        nl = list(
+            sp.Add.make_args(
+                sp.expand(
+                    (-model.nonlinear_forces[i]).xreplace(mapping),
+                    mul=False,
+                    power_exp=False,
+                    log=False,
+                    multinomial=False,
+                )
+            )
+        )
         nl = [t for t in nl if t != 0]
         rows.append((lhs, nl, rhs))
     return rows
@@ -361,10 +378,12 @@ def latex_matrix_form(model: SymbolicModel) -> str:
     """``M q'' + C q' + K q = Cf q0' + Kf q0 (+ Q_nl)`` with every matrix written out."""
     mapping = display_map(model)
     lhs_terms, rhs_terms = _matrix_terms(model, mapping)
-    lhs = " + ".join(latex(mat.xreplace(mapping)) + latex(_vector(v, mapping))
-                     for _, mat, v in lhs_terms)
-    rhs_parts = [latex(mat.xreplace(mapping)) + latex(_vector(v, mapping))
-                 for _, mat, v in rhs_terms if mat.shape[1] and any(e != 0 for e in mat)]
+    lhs = " + ".join(latex(mat.xreplace(mapping)) + latex(_vector(v, mapping)) for _, mat, v in lhs_terms)
+    rhs_parts = [
+        latex(mat.xreplace(mapping)) + latex(_vector(v, mapping))
+        for _, mat, v in rhs_terms
+        if mat.shape[1] and any(e != 0 for e in mat)
+    ]
     if any(e != 0 for e in model.nonlinear_forces):
         rhs_parts.append(latex(model.nonlinear_forces.xreplace(mapping)))
     return lhs + " = " + (" + ".join(rhs_parts) if rhs_parts else "0")
@@ -372,18 +391,25 @@ def latex_matrix_form(model: SymbolicModel) -> str:
 
 def latex_document(model: SymbolicModel) -> str:
     """A LaTeX fragment: the matrix form and the scalar equations (``align*``)."""
-    lines = [f"% symride: equations of motion of {model.name} ({model.title})",
-             "\\begin{equation*}", latex_matrix_form(model), "\\end{equation*}",
-             "\\begin{align*}"]
+    lines = [
+        f"% symride: equations of motion of {model.name} ({model.title})",
+        "\\begin{equation*}",
+        latex_matrix_form(model),
+        "\\end{equation*}",
+        "\\begin{align*}",
+    ]
     eqs = latex_equations(model)
     lines.append(" \\\\\n".join(e.replace(" = ", " &= ", 1) for e in eqs))
     lines.append("\\end{align*}")
     if model.derived_parameters:
         mapping = display_map(model)
         lines.append("\\begin{align*}")
-        lines.append(" \\\\\n".join(
-            f"{latex(p.symbol.xreplace(mapping))} &= {latex(p.expr.xreplace(mapping))}"
-            for p in model.derived_parameters))
+        lines.append(
+            " \\\\\n".join(
+                f"{latex(p.symbol.xreplace(mapping))} &= {latex(p.expr.xreplace(mapping))}"
+                for p in model.derived_parameters
+            )
+        )
         lines.append("\\end{align*}")
     return "\n".join(lines) + "\n"
 
@@ -392,22 +418,25 @@ def mathml_equations(model: SymbolicModel) -> list[str]:
     """One MathML block per coordinate's equation of motion (broken into rows when long:
     :func:`broken_equation`)."""
     mapping = display_map(model)
-    return [f'<math display="block">{broken_equation(_mathml_side(lhs, nl), _mathml_side(rhs))}</math>'
-            for lhs, nl, rhs in _scalar_terms(model, mapping)]
+    return [
+        f'<math display="block">{broken_equation(_mathml_side(lhs, nl), _mathml_side(rhs))}</math>'
+        for lhs, nl, rhs in _scalar_terms(model, mapping)
+    ]
 
 
 def mathml_matrix_form(model: SymbolicModel) -> dict[str, str]:
     """MathML of each matrix (``M``, ``C``, ``K``, ``Cf``, ``Kf``) under its name."""
     mapping = display_map(model)
-    return {name: mathml(getattr(model, name).xreplace(mapping), display=True)
-            for name in ("M", "C", "K", "Cf", "Kf")}
+    return {name: mathml(getattr(model, name).xreplace(mapping), display=True) for name in ("M", "C", "K", "Cf", "Kf")}
 
 
 def mathml_derived(model: SymbolicModel) -> list[str]:
     """MathML of each derived parameter's definition."""
     mapping = display_map(model)
-    return [mathml(sp.Eq(p.symbol.xreplace(mapping), p.expr.xreplace(mapping), evaluate=False), display=True)
-            for p in model.derived_parameters]
+    return [
+        mathml(sp.Eq(p.symbol.xreplace(mapping), p.expr.xreplace(mapping), evaluate=False), display=True)
+        for p in model.derived_parameters
+    ]
 
 
 # ------------------------------------------------------------------ long equations
@@ -420,9 +449,26 @@ def mathml_derived(model: SymbolicModel) -> list[str]:
 MAX_EQUATION_EM = 40.0
 #: estimated advance of an operator's text and its spacing, em (binary and relational operators get
 #: MathML's medium and thick spaces on both sides)
-_OPERATOR_EM = {"+": 1.22, "-": 1.22, "\u2212": 1.22, "=": 1.33, "<": 1.33, ">": 1.33, "\u2264": 1.33,
-                "\u2265": 1.33, "(": 0.39, ")": 0.39, "[": 0.28, "]": 0.28, "{": 0.5, "}": 0.5,
-                "\u2062": 0.0, "\u2061": 0.0, ",": 0.45, " ": 0.25}
+_OPERATOR_EM = {
+    "+": 1.22,
+    "-": 1.22,
+    "\u2212": 1.22,
+    "=": 1.33,
+    "<": 1.33,
+    ">": 1.33,
+    "\u2264": 1.33,
+    "\u2265": 1.33,
+    "(": 0.39,
+    ")": 0.39,
+    "[": 0.28,
+    "]": 0.28,
+    "{": 0.5,
+    "}": 0.5,
+    "\u2062": 0.0,
+    "\u2061": 0.0,
+    ",": 0.45,
+    " ": 0.25,
+}
 #: padding of a table column (MathML Core's mtd: 0.4 em each side, and rounding), em
 _COLUMN_PAD = 1.0
 #: width of a script relative to its base (MathML's scriptsizemultiplier 0.71, and the script's spacing)
@@ -446,8 +492,11 @@ def _em(node) -> float:
         text = _text(node)
         return sum(_OPERATOR_EM.get(ch, 0.78) for ch in text)
     if tag == "mspace":
-        return float(node.getAttribute("width").removesuffix("em") or 0) if node.getAttribute("width").endswith(
-            "em") else 0.0
+        return (
+            float(node.getAttribute("width").removesuffix("em") or 0)
+            if node.getAttribute("width").endswith("em")
+            else 0.0
+        )
     if tag == "mfrac":
         return max((_em(k) for k in kids), default=0.0) + 0.24
     if tag in ("msub", "msup") and len(kids) == 2:

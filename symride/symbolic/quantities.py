@@ -86,11 +86,15 @@ class Quantity:
         if self.rule == "positive" and not value > 0:
             return f"must be > 0 ({what}), got {value}"
         if abs(value) > MAX_MAGNITUDE:
-            return (f"must have magnitude <= {MAX_MAGNITUDE:g} ({what}), got {value:g}: beyond that the "
-                    "matrices mix too many orders of magnitude for double precision")
+            return (
+                f"must have magnitude <= {MAX_MAGNITUDE:g} ({what}), got {value:g}: beyond that the "
+                "matrices mix too many orders of magnitude for double precision"
+            )
         if self.rule == "positive" and value < MIN_POSITIVE:
-            return (f"must be >= {MIN_POSITIVE:g} ({what}), got {value:g}: smaller values put the model's "
-                    "natural frequencies out of numerical reach")
+            return (
+                f"must be >= {MIN_POSITIVE:g} ({what}), got {value:g}: smaller values put the model's "
+                "natural frequencies out of numerical reach"
+            )
         if self.rule == "nonnegative" and not value >= 0:
             return f"must be >= 0 ({what}), got {value}"
         if self.rule == "fraction" and not 0 <= value <= 1:

@@ -24,12 +24,11 @@ from functools import cached_property
 import sympy as sp
 
 from .._io import clip, excerpt
-from .._names import NAME_RULE, did_you_mean
+from .._names import NAME_RULE, did_you_mean, valid_qualified_name
 from ..errors import ModelError
-from .elements import Body, Link, Output
 from .dimensions import DimensionError, describe, dimension_of, dimension_of_quantity
+from .elements import Body, Link, Output
 from .laws import ForceLaw
-from .._names import valid_qualified_name
 from .quantities import QUANTITIES, Coordinate, Parameter, valid_display, valid_name
 
 __all__ = ["SymbolicModel"]
@@ -45,11 +44,11 @@ def _hint(unknown: Iterable[sp.Symbol], valid: Iterable[sp.Symbol]) -> str:
     return did_you_mean(first[0], [str(s) for s in valid]) if first else ""
 
 
-
 def _a(quantity: str) -> str:
     """``"an angle"``, ``"a mass"``: a quantity name with its article."""
     word = quantity.replace("_", " ")
     return ("an " if word[0] in "aeiou" else "a ") + word
+
 
 class SymbolicModel:
     """A suspension model in symbols, validated at construction.
@@ -130,8 +129,12 @@ class SymbolicModel:
         self.parameters = self._sort_parameters(tuple(parameters), problems)
         self._validate(problems, whole=not partial)
         if problems:
-            err = ModelError([f"model {name!r}: {'.'.join(map(str, loc))}: {msg}" if loc
-                              else f"model {name!r}: {msg}" for loc, msg in problems])
+            err = ModelError(
+                [
+                    f"model {name!r}: {'.'.join(map(str, loc))}: {msg}" if loc else f"model {name!r}: {msg}"
+                    for loc, msg in problems
+                ]
+            )
             err.locations = [loc for loc, _ in problems]
             raise err
 
@@ -181,9 +184,11 @@ class SymbolicModel:
         for p in self.parameters:
             if p.name == name:
                 return p
-        raise KeyError(f"model {self.name!r} has no parameter {name!r}"
-                       f"{did_you_mean(name, [p.name for p in self.parameters])} "
-                       f"(valid: {', '.join(p.name for p in self.parameters)})")
+        raise KeyError(
+            f"model {self.name!r} has no parameter {name!r}"
+            f"{did_you_mean(name, [p.name for p in self.parameters])} "
+            f"(valid: {', '.join(p.name for p in self.parameters)})"
+        )
 
     def variable(self, name: str) -> Coordinate:
         """The coordinate or input called *name*."""
@@ -212,43 +217,69 @@ class SymbolicModel:
         for p in pending.values():
             unknown = p.expr.free_symbols - all_names
             if unknown:
-                problems.append((("parameters", p.name), f"derived from unknown symbol(s) "
-                                 f"{_names(unknown)}{_hint(unknown, all_names)} (valid: {_names(all_names)})"))
+                problems.append(
+                    (
+                        ("parameters", p.name),
+                        f"derived from unknown symbol(s) "
+                        f"{_names(unknown)}{_hint(unknown, all_names)} (valid: {_names(all_names)})",
+                    )
+                )
             else:
-                problems.append((("parameters", p.name), "derived parameters depend on each other "
-                                 f"in a cycle: {', '.join(sorted(pending))}"))
+                problems.append(
+                    (
+                        ("parameters", p.name),
+                        f"derived parameters depend on each other in a cycle: {', '.join(sorted(pending))}",
+                    )
+                )
             ordered.append(p)
         return tuple(ordered)
 
     def _validate(self, problems, whole: bool = True):
         add = problems.append
         if not valid_name(self.name):
-            add((("name",), f"model name {excerpt(str(self.name))} is not a valid name ({NAME_RULE}): "
-                 "it names files"))
+            add((("name",), f"model name {excerpt(str(self.name))} is not a valid name ({NAME_RULE}): it names files"))
         if whole and not self.coordinates:
             add(((), "has no coordinates"))
         # names: valid, unique in their namespace
         symbol_names: dict[str, str] = {}
-        for kind, items in (("coordinates", self.coordinates), ("inputs", self.inputs),
-                            ("parameters", self.parameters)):
+        for kind, items in (
+            ("coordinates", self.coordinates),
+            ("inputs", self.inputs),
+            ("parameters", self.parameters),
+        ):
             for item in items:
                 if not valid_qualified_name(item.name):
                     add(((kind, item.name), f"is not a valid name ({NAME_RULE}; sub-model names joined by '.')"))
                 if item.display is not None and not valid_display(item.display):
-                    add(((kind, item.name, "display"), f"display {excerpt(str(item.display))} is not a display "
-                         "name (letters and digits with _subscripts and ^superscripts, e.g. K_s^z)"))
+                    add(
+                        (
+                            (kind, item.name, "display"),
+                            f"display {excerpt(str(item.display))} is not a display "
+                            "name (letters and digits with _subscripts and ^superscripts, e.g. K_s^z)",
+                        )
+                    )
                 if item.name in symbol_names:
                     add(((kind, item.name), f"duplicate name (already one of the {symbol_names[item.name]})"))
                 symbol_names.setdefault(item.name, kind)
         for kind, items in (("coordinates", self.coordinates), ("inputs", self.inputs)):
             for item in items:
                 if item.quantity not in ("translation", "rotation"):
-                    add(((kind, item.name), f"quantity must be 'translation' or 'rotation', got {item.quantity!r}"
-                         f"{did_you_mean(item.quantity, ('translation', 'rotation'))}"))
+                    add(
+                        (
+                            (kind, item.name),
+                            f"quantity must be 'translation' or 'rotation', got {item.quantity!r}"
+                            f"{did_you_mean(item.quantity, ('translation', 'rotation'))}",
+                        )
+                    )
         for p in self.parameters:
             if p.quantity not in QUANTITIES:
-                add((("parameters", p.name), f"unknown quantity {clip(repr(p.quantity), 60)}"
-                     f"{did_you_mean(p.quantity, QUANTITIES)} (valid: {', '.join(sorted(QUANTITIES))})"))
+                add(
+                    (
+                        ("parameters", p.name),
+                        f"unknown quantity {clip(repr(p.quantity), 60)}"
+                        f"{did_you_mean(p.quantity, QUANTITIES)} (valid: {', '.join(sorted(QUANTITIES))})",
+                    )
+                )
         out_names: dict[str, str] = {c.name: "coordinates" for c in self.coordinates}
         for kind, items in (("bodies", self.bodies), ("links", self.links), ("outputs", self.outputs)):
             seen = set()
@@ -260,8 +291,13 @@ class SymbolicModel:
                 seen.add(item.name)
                 if kind != "bodies":
                     if item.name in out_names and out_names[item.name] != kind:
-                        add(((kind, item.name), f"name already used by the {out_names[item.name]}: "
-                             "coordinates, links and outputs share one namespace of outputs"))
+                        add(
+                            (
+                                (kind, item.name),
+                                f"name already used by the {out_names[item.name]}: "
+                                "coordinates, links and outputs share one namespace of outputs",
+                            )
+                        )
                     out_names.setdefault(item.name, kind)
 
         q, q0 = set(self.q), set(self.q0)
@@ -287,15 +323,17 @@ class SymbolicModel:
                     check(body.mass, "mass", ("bodies", body.name, "mass"), "mass")
             for i, x in enumerate(body.translation):
                 n = len(problems)
-                self._check_linear(x, q, params, ("bodies", body.name, f"translation[{i}]"), add,
-                                   inputs=q0, inputs_allowed=False)
+                self._check_linear(
+                    x, q, params, ("bodies", body.name, f"translation[{i}]"), add, inputs=q0, inputs_allowed=False
+                )
                 if len(problems) == n:
                     check(x, "translation", ("bodies", body.name, f"translation[{i}]"), "translation")
             for i, (inertia, angle) in enumerate(body.rotation):
                 n = len(problems)
                 self._check_coefficient(inertia, params, ("bodies", body.name, f"rotation[{i}]"), add)
-                self._check_linear(angle, q, params, ("bodies", body.name, f"rotation[{i}]"), add,
-                                   inputs=q0, inputs_allowed=False)
+                self._check_linear(
+                    angle, q, params, ("bodies", body.name, f"rotation[{i}]"), add, inputs=q0, inputs_allowed=False
+                )
                 if len(problems) == n:
                     check(inertia, "inertia", ("bodies", body.name, f"rotation[{i}]"), "inertia")
                     check(angle, "rotation", ("bodies", body.name, f"rotation[{i}]"), "angle")
@@ -306,9 +344,12 @@ class SymbolicModel:
                 add((("links", link.name), "has no force law"))
             rotational = self.is_rotational(link)
             if len(problems) == n:
-                check(link.deflection, "rotation" if rotational else "translation",
-                      ("links", link.name, "deflection"), f"{'rotational' if rotational else 'translational'} "
-                      "deflection")
+                check(
+                    link.deflection,
+                    "rotation" if rotational else "translation",
+                    ("links", link.name, "deflection"),
+                    f"{'rotational' if rotational else 'translational'} deflection",
+                )
             for law in link.laws:
                 for cname, expr in law.params.items():
                     where = ("links", link.name, law.kind, cname)
@@ -316,8 +357,13 @@ class SymbolicModel:
                     self._check_coefficient(expr, params, where, add)
                     expected = law.coefficients[cname][1 if rotational else 0]
                     if len(problems) == n:
-                        check(expr, expected, where, f"{law.kind} coefficient {cname} on this "
-                              f"{'rotational' if rotational else 'translational'} link")
+                        check(
+                            expr,
+                            expected,
+                            where,
+                            f"{law.kind} coefficient {cname} on this "
+                            f"{'rotational' if rotational else 'translational'} link",
+                        )
         for out in self.outputs:
             n = len(problems)
             self._check_linear(out.expr, q | q0, params, ("outputs", out.name), add)
@@ -327,8 +373,12 @@ class SymbolicModel:
             diag = self.M.diagonal()
             for c, m in zip(self.coordinates, diag):
                 if m == 0:
-                    add((("coordinates", c.name), "has no inertia: no body moves with it, so the mass "
-                         "matrix would be singular"))
+                    add(
+                        (
+                            ("coordinates", c.name),
+                            "has no inertia: no body moves with it, so the mass matrix would be singular",
+                        )
+                    )
 
     def _symbol_dimensions(self) -> dict:
         dims = {}
@@ -366,24 +416,39 @@ class SymbolicModel:
     def _check_coefficient(expr, params, where, add):
         unknown = expr.free_symbols - params
         if unknown:
-            add((where, f"unknown symbol(s) {_names(unknown)}: a coefficient may use parameters only"
-                 f"{_hint(unknown, params)} (valid: {_names(params)})"))
+            add(
+                (
+                    where,
+                    f"unknown symbol(s) {_names(unknown)}: a coefficient may use parameters only"
+                    f"{_hint(unknown, params)} (valid: {_names(params)})",
+                )
+            )
 
     def _check_linear(self, expr, kin, params, where, add, *, inputs=frozenset(), inputs_allowed=True):
         free = expr.free_symbols
         if not inputs_allowed and free & inputs:
             if free & kin:
-                add((where, f"moves with input(s) {_names(free & inputs)} and coordinate(s) "
-                     f"{_names(free & kin)}: a body's motion is either in coordinates or, prescribed, in inputs "
-                     "only (write the motion in absolute coordinates)"))
+                add(
+                    (
+                        where,
+                        f"moves with input(s) {_names(free & inputs)} and coordinate(s) "
+                        f"{_names(free & kin)}: a body's motion is either in coordinates or, prescribed, in inputs "
+                        "only (write the motion in absolute coordinates)",
+                    )
+                )
                 return
             # prescribed motion (inputs only): no equation of its own; in a composed model the
             # inputs become coordinates of another sub-model and the inertia counts there
             kin = inputs
         unknown = free - kin - params
         if unknown:
-            add((where, f"unknown symbol(s) {_names(unknown)}{_hint(unknown, kin | params)} "
-                 f"(valid: {_names(kin)}, parameters {_names(params)})"))
+            add(
+                (
+                    where,
+                    f"unknown symbol(s) {_names(unknown)}{_hint(unknown, kin | params)} "
+                    f"(valid: {_names(kin)}, parameters {_names(params)})",
+                )
+            )
             return
         e = sp.expand(expr)
         rest = e
@@ -398,8 +463,13 @@ class SymbolicModel:
             if rest.free_symbols & kin:
                 add((where, f"is not linear in the coordinates: {expr}"))
             else:
-                add((where, f"has a constant term {rest}: displacements are measured from static "
-                     "equilibrium, so they must vanish when coordinates and inputs do"))
+                add(
+                    (
+                        where,
+                        f"has a constant term {rest}: displacements are measured from static "
+                        "equilibrium, so they must vanish when coordinates and inputs do",
+                    )
+                )
             return
         if not free & kin:
             add((where, f"is identically zero in the coordinates{'' if not inputs_allowed else ' and inputs'}: {expr}"))
@@ -427,16 +497,32 @@ class SymbolicModel:
     @cached_property
     def V(self) -> sp.Expr:
         """Potential energy of the springs in coordinates and inputs."""
-        return sp.expand(sum((law.energy(link.deflection, self.rate(link.deflection))
-                              for link in self.links for law in link.linear_laws
-                              if law.energy_kind == "potential"), sp.Integer(0)))
+        return sp.expand(
+            sum(
+                (
+                    law.energy(link.deflection, self.rate(link.deflection))
+                    for link in self.links
+                    for law in link.linear_laws
+                    if law.energy_kind == "potential"
+                ),
+                sp.Integer(0),
+            )
+        )
 
     @cached_property
     def D(self) -> sp.Expr:
         """Rayleigh dissipation function of the viscous dampers."""
-        return sp.expand(sum((law.energy(link.deflection, self.rate(link.deflection))
-                              for link in self.links for law in link.linear_laws
-                              if law.energy_kind == "dissipation"), sp.Integer(0)))
+        return sp.expand(
+            sum(
+                (
+                    law.energy(link.deflection, self.rate(link.deflection))
+                    for link in self.links
+                    for law in link.linear_laws
+                    if law.energy_kind == "dissipation"
+                ),
+                sp.Integer(0),
+            )
+        )
 
     @cached_property
     def linear_equations(self) -> sp.ImmutableMatrix:
@@ -456,7 +542,7 @@ class SymbolicModel:
             for inertia, x in body.kinematic_terms():
                 coeffs = self.linear_coefficients(x)
                 if not any(s in index for s in coeffs):
-                    continue          # prescribed motion: no equation of its own
+                    continue  # prescribed motion: no equation of its own
                 x_accel = x.xreplace(accel)
                 for qi, dx in coeffs.items():
                     if qi in index:
@@ -490,8 +576,10 @@ class SymbolicModel:
             factors = sp.Mul.make_args(term)
             found = [f for f in factors if f in kin]
             if len(found) != 1:
-                raise ModelError(f"model {self.name!r}: internal error, term {term} of {expr} is not linear in "
-                                 "one coordinate or input")
+                raise ModelError(
+                    f"model {self.name!r}: internal error, term {term} of {expr} is not linear in "
+                    "one coordinate or input"
+                )
             rest = sp.Mul(*[f for f in factors if f is not found[0]])
             out[found[0]] = out.get(found[0], sp.Integer(0)) + rest
         cache[expr] = out
@@ -528,8 +616,10 @@ class SymbolicModel:
                 factors = sp.Mul.make_args(term)
                 found = [f for f in factors if f in kin]
                 if len(found) != 1:
-                    raise ModelError(f"model {self.name!r}: internal error, equation term {term} "
-                                     "is not linear in one kinematic symbol")
+                    raise ModelError(
+                        f"model {self.name!r}: internal error, equation term {term} "
+                        "is not linear in one kinematic symbol"
+                    )
                 rest = [f for f in factors if f is not found[0]]
                 coeffs.setdefault(found[0], []).append(sp.Mul(*rest))
             out.append({sym: sp.Add(*terms) for sym, terms in coeffs.items()})
@@ -571,8 +661,9 @@ class SymbolicModel:
     def G(self) -> sp.ImmutableMatrix:
         """Link geometry: row i is dd_i/dq for link i (in :attr:`links` order)."""
         zero = sp.Integer(0)
-        return sp.ImmutableMatrix([[self.linear_coefficients(l.deflection).get(s, zero) for s in self.q]
-                                   for l in self.links])
+        return sp.ImmutableMatrix(
+            [[self.linear_coefficients(l.deflection).get(s, zero) for s in self.q] for l in self.links]
+        )
 
     @cached_property
     def G0(self) -> sp.ImmutableMatrix:
@@ -580,8 +671,9 @@ class SymbolicModel:
         if not self.inputs:
             return sp.ImmutableMatrix(sp.zeros(len(self.links), 0))
         zero = sp.Integer(0)
-        return sp.ImmutableMatrix([[-self.linear_coefficients(l.deflection).get(s, zero) for s in self.q0]
-                                   for l in self.links])
+        return sp.ImmutableMatrix(
+            [[-self.linear_coefficients(l.deflection).get(s, zero) for s in self.q0] for l in self.links]
+        )
 
     @property
     def nonlinear_elements(self) -> list[tuple[Link, ForceLaw]]:
@@ -616,20 +708,21 @@ class SymbolicModel:
             if expr is None:
                 expr = next((o.expr for o in self.outputs if o.name == name), None)
             if expr is None:
-                raise KeyError(f"model {self.name!r} has no output {name!r} "
-                               f"(valid: {', '.join(self.output_names)})")
+                raise KeyError(f"model {self.name!r} has no output {name!r} (valid: {', '.join(self.output_names)})")
         coeffs = self.linear_coefficients(expr)
         zero = sp.Integer(0)
         a = sp.ImmutableMatrix([[coeffs.get(s, zero) for s in self.q]])
-        b = sp.ImmutableMatrix([[coeffs.get(s, zero) for s in self.q0]]) if self.inputs else \
-            sp.ImmutableMatrix(sp.zeros(1, 0))
+        b = (
+            sp.ImmutableMatrix([[coeffs.get(s, zero) for s in self.q0]])
+            if self.inputs
+            else sp.ImmutableMatrix(sp.zeros(1, 0))
+        )
         return a, b
 
     @property
     def output_names(self) -> list[str]:
         """Everything :meth:`output_rows` accepts: coordinates, links, outputs."""
-        return [c.name for c in self.coordinates] + [l.name for l in self.links] + \
-            [o.name for o in self.outputs]
+        return [c.name for c in self.coordinates] + [l.name for l in self.links] + [o.name for o in self.outputs]
 
     def output_quantity(self, name: str) -> str:
         """``"translation"`` or ``"rotation"`` for an output name."""

@@ -175,8 +175,16 @@ def find_chromium(explicit: str | None = None) -> str | None:
     return default_chromium()
 
 
-def check_page(chromium: str, page: Path, width: int, height: int, work: Path,
-               screenshot: Path | None = None, *, full: bool = False) -> dict:
+def check_page(
+    chromium: str,
+    page: Path,
+    width: int,
+    height: int,
+    work: Path,
+    screenshot: Path | None = None,
+    *,
+    full: bool = False,
+) -> dict:
     """Open an instrumented copy of *page* at *width* x *height*; returns the measurements and problems.
 
     With *full*, no equation or table may scroll inside its own box (what a desktop reader and the paper get).
@@ -191,17 +199,21 @@ def check_page(chromium: str, page: Path, width: int, height: int, work: Path,
     proc = subprocess.run([*args, "--dump-dom", copy.as_uri()], capture_output=True, text=True, timeout=180)
     match = re.search(r'<pre id="symride-check">(.*?)</pre>', proc.stdout, flags=re.S)
     if not match:
-        return {"problems": [f"the checks did not run (Chromium exit {proc.returncode}: "
-                             f"{proc.stderr.strip()[-300:]})"], "math": 0, "figures": 0, "tables": 0}
+        return {
+            "problems": [f"the checks did not run (Chromium exit {proc.returncode}: {proc.stderr.strip()[-300:]})"],
+            "math": 0,
+            "figures": 0,
+            "tables": 0,
+        }
     result = json.loads(html.unescape(match.group(1)))
     if screenshot is not None:
-        subprocess.run([*args, f"--screenshot={screenshot}", page.resolve().as_uri()], capture_output=True,
-                       timeout=180)
+        subprocess.run([*args, f"--screenshot={screenshot}", page.resolve().as_uri()], capture_output=True, timeout=180)
     return result
 
 
-def check_report(folder: str | Path, chromium: str, screenshots: str | Path | None = None,
-                 shoot: tuple[str, ...] | None = None) -> tuple[list, dict]:
+def check_report(
+    folder: str | Path, chromium: str, screenshots: str | Path | None = None, shoot: tuple[str, ...] | None = None
+) -> tuple[list, dict]:
     """Every page of a report folder at every viewport: (problems as ``page @ viewport: problem``, counts).
 
     With *screenshots*, a PNG per page and viewport goes there (only of the pages named in *shoot*, if given).
@@ -274,9 +286,11 @@ def main(argv=None) -> int:
     problems += check_print(args.folder, chromium, args.screenshots)[0]
     for p in problems:
         print(p)
-    print(f"{counts.get('pages', 0)} pages, {counts.get('math', 0)} equations, {counts.get('figures', 0)} figures, "
-          f"{counts.get('tables', 0)} tables at {len(VIEWPORTS)} widths: "
-          f"{'OK' if not problems else f'{len(problems)} problem(s)'}")
+    print(
+        f"{counts.get('pages', 0)} pages, {counts.get('math', 0)} equations, {counts.get('figures', 0)} figures, "
+        f"{counts.get('tables', 0)} tables at {len(VIEWPORTS)} widths: "
+        f"{'OK' if not problems else f'{len(problems)} problem(s)'}"
+    )
     return 1 if problems else 0
 
 
