@@ -9,6 +9,7 @@ keys are those of earlier versions (``weighted_rms_1997``, ``seat_value``,
 from __future__ import annotations
 
 from . import iso2631_1997 as iso97
+from .axes import TRANSLATIONAL_AXES  # the ride axes the health vector sum reads (x, y, z)
 from .table import Criterion, RideQuantities, register_criterion
 
 __all__ = [
@@ -21,10 +22,6 @@ __all__ = [
     "VdvEstimate",
     "translational",
 ]
-
-
-#: the ride axes the health vector sum reads (their ISO directions come with the quantities: x, y, z)
-TRANSLATIONAL_AXES = ("vertical", "longitudinal", "lateral")
 
 
 def translational(q: RideQuantities) -> dict[str, float]:
