@@ -37,15 +37,31 @@ BUNDLED_REPORT_GROUP = "bundled_report"
 @pytest.fixture(scope="session")
 def bundled_report(tmp_path_factory) -> Path:
     """``symride report --quiet`` verbatim (the README's quick start), in a new folder: every bundled model
-    and the comparison index, rendered once per session.  Its pages fill the session's report cache, so a
-    later report of bundled models with the default recipe takes them from there, as a user's re-run does.
-    Tests using it carry ``pytest.mark.xdist_group(BUNDLED_REPORT_GROUP)`` and ``pytest.mark.slow``."""
+    and the comparison index, rendered once per session.  Its pages fill a report cache of its own
+    (``cwd/cache``; :func:`bundled_report_cache` makes it a test's cache, so a later report of bundled models
+    with the default recipe takes them from there, as a user's re-run does; the tests that clear or corrupt
+    the session's cache cannot touch it).  Tests using it carry
+    ``pytest.mark.xdist_group(BUNDLED_REPORT_GROUP)`` and ``pytest.mark.slow``."""
     cwd = tmp_path_factory.mktemp("user")
+    env = {**os.environ, "SYMRIDE_CACHE_DIR": str(cwd / "cache")}
     proc = subprocess.run(
-        [sys.executable, "-m", "symride", "report", "--quiet"], cwd=cwd, capture_output=True, text=True, timeout=900
+        [sys.executable, "-m", "symride", "report", "--quiet"],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=env,
     )
     assert proc.returncode == 0, proc.stderr
     return cwd / "reports" / "output"
+
+
+@pytest.fixture
+def bundled_report_cache(bundled_report, monkeypatch) -> Path:
+    """The bundled report's own report cache, made this test's (``SYMRIDE_CACHE_DIR``): a user's re-run."""
+    cache = bundled_report.parent.parent / "cache"
+    monkeypatch.setenv("SYMRIDE_CACHE_DIR", str(cache))
+    return cache
 
 
 @pytest.fixture(scope="session")

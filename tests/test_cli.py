@@ -506,7 +506,7 @@ def test_ride_with_a_psd_file(capsys, tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.xdist_group(BUNDLED_REPORT_GROUP)
-def test_report_writes_pages(capsys, tmp_path, bundled_report):
+def test_report_writes_pages(capsys, tmp_path, bundled_report_cache):
     """Models on the command line: their pages and the index; after the bundled report (the README's quick
     start), from the report cache."""
     code, out, err = run(capsys, "report", "seat_onoff", "cab5", "--out", str(tmp_path / "r"), "--json")

@@ -22,6 +22,7 @@ from pathlib import Path
 import pytest
 
 from symride.cli import main
+from symride.design.problems import objective_kinds
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = tomllib.loads((ROOT / "models" / "seat_bounce.toml").read_text(encoding="utf-8"))
@@ -500,7 +501,8 @@ def test_i22_scheduler_timeouts_are_bounded(capsys, timeout):
 )
 def test_i22_front_objectives_are_checked(capsys, objective):
     code, _, err = _check(capsys, ["optimize", "--problem", "bounce_seat", "--pareto", "2", f"--objective={objective}"])
-    assert code == 2 and "objective kind must be one of rss_iso, peak_psd, weighted_rms, vdv, seat" in err
+    kinds = ", ".join(objective_kinds())  # the objective kinds and the criteria table's
+    assert code == 2 and f"objective kind must be one of {kinds}" in err and "weighted_rms" in kinds
 
 
 @pytest.mark.parametrize(

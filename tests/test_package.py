@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import ast
 import importlib
+import re
 import subprocess
 import sys
 import zipfile
@@ -260,7 +261,9 @@ def test_a_plain_install_resolves_the_api_from_its_stubs(installed):
     """Run from the installed copy (outside the source tree): the stubs it reads at import are its own (the
     wheel's list of them: tests/test_registry.py)."""
     wheel, site = installed
-    assert {str(stub.relative_to(ROOT)) for stub in STUBS.values()} <= set(zipfile.ZipFile(wheel).namelist())
+    # a wheel with compiled kernels is not pure: its files are under symride-VERSION.data/purelib/
+    names = {re.sub(r"^[^/]+\.data/purelib/", "", n) for n in zipfile.ZipFile(wheel).namelist()}
+    assert {str(stub.relative_to(ROOT)) for stub in STUBS.values()} <= names
     code = (
         "import sys\nsys.path.insert(0, sys.argv[1])\nimport symride\n"
         "assert symride.__file__.startswith(sys.argv[1]), symride.__file__\n"

@@ -63,7 +63,7 @@ CASES = [
 @pytest.mark.parametrize("command", CASES)
 def test_readme_command_runs(command, workdir, request):
     if _is_report(command):
-        request.getfixturevalue("bundled_report")
+        request.getfixturevalue("bundled_report_cache")  # the quick start's report cache: a user's re-run
     scripts = Path(sys.executable).parent
     if not (scripts / "symride").exists():  # pragma: no cover - not installed with a console script
         pytest.skip(f"no installed symride command beside {sys.executable}")

@@ -124,6 +124,19 @@ def _requirement_names(specs: list[str]) -> dict[str, str]:
     return {re.split(r"[<>=!~\[ ;]", s, maxsplit=1)[0].lower().replace("_", "-"): s for s in specs}
 
 
+def test_every_subpackage_is_packaged():
+    """Every folder of the package with an __init__.py is in [tool.setuptools] packages (a new one left out
+    installs as nothing: the plain install fails to import it)."""
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    listed = set(data["tool"]["setuptools"]["packages"])
+    found = {
+        "symride." + p.parent.relative_to(ROOT / "symride").as_posix().replace("/", ".")
+        for p in (ROOT / "symride").rglob("__init__.py")
+        if p.parent != ROOT / "symride"
+    }
+    assert found <= listed, sorted(found - listed)
+
+
 def test_the_build_has_the_dependencies_the_kernel_build_runs():
     """setup.py compiles the shipped kernels by running the package: [build-system] requires every runtime
     dependency, with the same bounds."""

@@ -290,6 +290,23 @@ def register_criterion(criterion: Criterion | type, *, replace: bool = False) ->
     Every problem of its definition is reported at once; a name already in the table is refused unless
     *replace*.  A JSON key another criterion of the same scope uses is refused too (two values would
     share a key).
+
+    Parameters
+    ----------
+    criterion : Criterion or type
+        The criterion, or a :class:`Criterion` subclass (instantiated without arguments).
+    replace : bool
+        Replace a criterion of the same name already in the table (its place in the table is kept).
+
+    Returns
+    -------
+    Criterion
+        The registered instance.
+
+    Raises
+    ------
+    CriterionError
+        Every problem of the definition, or a name or JSON key already taken.
     """
     c = criterion() if isinstance(criterion, type) and issubclass(criterion, Criterion) else criterion
     problems = _criterion_problems(c)
