@@ -178,5 +178,19 @@ COMPILED = DerivedCache("compiled symbolic models", maxsize=256, max_keys=1)
 
 
 def compile_model(symbolic: SymbolicModel) -> CompiledModel:
-    """The :class:`CompiledModel` of *symbolic*, built on first use and kept in :data:`COMPILED`."""
+    """The :class:`CompiledModel` of *symbolic*, built on first use and kept in :data:`COMPILED`.
+
+    Parameters
+    ----------
+    symbolic : SymbolicModel
+        The symbolic model to compile (``Model.symbolic``); its compiled model is kept while it lives
+        (at most 256 at once), so a second call returns the same object.
+
+    Examples
+    --------
+    >>> from symride import load
+    >>> symbolic = load("seat_onoff").symbolic
+    >>> compile_model(symbolic) is compile_model(symbolic)
+    True
+    """
     return COMPILED.get(symbolic, lambda: CompiledModel(symbolic))

@@ -149,6 +149,19 @@ class Model:
     def values(self, set: str | None = None, /, **overrides: float) -> dict[str, float]:
         """Primary parameter values of a set with *overrides* applied.
 
+        Parameters
+        ----------
+        set : str, optional
+            The parameter set (default ``"nominal"``); positional only, so any parameter name can be
+            overridden.
+        **overrides : float
+            Values of primary parameters (SI) replacing the set's, ``name=value``.
+
+        Returns
+        -------
+        dict of str to float
+            The set's values, *overrides* applied.
+
         Raises
         ------
         ParameterError
@@ -192,6 +205,14 @@ class Model:
 
         *set* is positional-only, so any parameter name can be overridden.
 
+        Parameters
+        ----------
+        set : str, optional
+            The parameter set (default ``"nominal"``).
+        **overrides : float
+            Values of primary parameters (SI) replacing the set's, ``name=value``; the numeric model's
+            ``set_name`` then says ``"<set> + overrides"``.
+
         Raises
         ------
         ParameterError, UnknownParameterError, NumericModelError
@@ -209,6 +230,11 @@ class Model:
         :attr:`overrides` accumulate over repeated calls, and its sets say
         what was changed.  Every analysis that takes a model (ride, design,
         reports) then sees the variant's values.
+
+        Parameters
+        ----------
+        **overrides : float
+            Values of primary parameters (SI, finite) set in every parameter set, ``name=value``.
 
         Raises
         ------

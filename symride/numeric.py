@@ -423,6 +423,21 @@ class NumericModel:
         *damping* and *stiffness* map link names to coefficients added as
         ``c g g^T`` to C (``c g g0^T`` to Cf) and ``k g g^T`` to K (``k g g0^T``
         to Kf).  The copy has no nonlinear laws left to ignore.
+
+        Parameters
+        ----------
+        damping : mapping of str to float, optional
+            Link name -> viscous damping added on that link, in N s/m (N m s/rad for a rotational link);
+            default none.
+        stiffness : mapping of str to float, optional
+            Link name -> stiffness added on that link, in N/m (N m/rad for a rotational link); default none.
+        label : str
+            What the copy's ``set_name`` appends in parentheses (default ``"linearized"``).
+
+        Raises
+        ------
+        KeyError
+            A name that is none of the model's links (the valid ones are listed).
         """
         damping, stiffness = dict(damping or {}), dict(stiffness or {})
         names = [l.name for l in self.symbolic.links]

@@ -443,29 +443,44 @@ def assess_ride(model: Model, excitation: str | PSD, set: str | None = None, /, 
     Parameters
     ----------
     model : Model
-    excitation : excitation name, PSD data file path, or PSD
-        (of accelerations, or of displacements or velocities, converted)
-    set : parameter set (default ``"nominal"``)
-    params : parameter values over the set's, ``{name: value}`` (SI); a parameter named as one of
-        this function's keywords (``hours``, ``fs``...) is set here
-    hours : daily exposure for the health evaluation (10 min to 24 h)
-    n_freq : number of log-spaced analysis frequencies of the spectra kept for plots (every rms is
-        integrated on frequencies of its own and does not depend on it; see the module notes)
-    method : ``"auto"`` (default: ``"eqlin"`` when the model has nonlinear laws,
-        ``"linear"`` otherwise), ``"linear"`` (linear links only; the result lists
-        the nonlinear laws it ignored), ``"eqlin"`` (Gaussian statistical
-        linearization of the nonlinear laws) or ``"simulate"`` (time integration
-        of a sine series of the excitation, *duration* seconds (10 to 3600),
-        seeded by *seed*, sampled at *fs* Hz (default 64, or 4 times the top
-        analysis frequency above 20 Hz; the integration step is chosen from the
-        fastest rate of the model's linear parts with the stops engaged), spectra by
-        Welch)
-    excitation_options : options of the excitation (``{"speed": 5.0}`` for a road)
-    criteria : names in the criteria table (:data:`symride.criteria.table.CRITERIA`) to compute (default:
-        every one; those that need a time history are None unless ``method="simulate"``); an unknown name
-        raises :class:`~symride.CriterionError` naming the valid ones, before any work
-    **overrides : parameter values as keywords: deprecated, use *params* (refused on a model with a
-        parameter named as a keyword, see :func:`parameter_values`)
+        The model whose operator's ride is assessed (its ``[ride]`` section names the outputs).
+    excitation : str or PSD
+        An excitation name, a PSD data file path, or a :class:`~symride.excitation.spectrum.PSD`: of
+        accelerations, or of displacements or velocities (converted to accelerations).
+    set : str, optional
+        The parameter set (default ``"nominal"``); positional only.
+    params : mapping of str to float, optional
+        Parameter values over the set's, ``{name: value}`` (SI); a parameter named as one of this
+        function's keywords (``hours``, ``fs``...) is set here.
+    hours : float
+        Daily exposure of the health evaluation, in hours, 10 min to 24 h (default 8).
+    n_freq : int
+        Number of log-spaced analysis frequencies of the spectra kept for plots, 16 to
+        :data:`MAX_RIDE_FREQS` (default 1000); every rms is integrated on frequencies of its own and does
+        not depend on it (see the module notes).
+    excitation_options : mapping, optional
+        Options of the excitation (``{"speed": 5.0}`` for a road); not used when *excitation* is a PSD.
+    method : str
+        ``"auto"`` (default: ``"eqlin"`` when the model has nonlinear laws, ``"linear"`` otherwise),
+        ``"linear"`` (linear links only; the result lists the nonlinear laws it ignored), ``"eqlin"``
+        (Gaussian statistical linearization of the nonlinear laws) or ``"simulate"`` (time integration of
+        a sine series of the excitation, the integration step chosen from the fastest rate of the model's
+        linear parts with the stops engaged; spectra by Welch).
+    seed : int
+        With ``method="simulate"``, the seed of the sine series' random phases, an integer from 0 to
+        2**32 - 1 (default 1).
+    duration : float
+        With ``method="simulate"``, the simulated time, in s, 10 to 3600 (default 300).
+    fs : float, optional
+        With ``method="simulate"``, the sampling rate of the time histories, in Hz, 8 to 2048 (default: 64,
+        or 4 times the top analysis frequency when that lies above 20 Hz).
+    criteria : sequence of str, optional
+        Names in the criteria table (:data:`symride.criteria.table.CRITERIA`) to compute (default: every
+        one; those that need a time history are None unless ``method="simulate"``); an unknown name
+        raises :class:`~symride.CriterionError` naming the valid ones, before any work.
+    **overrides
+        Parameter values as keywords: deprecated, use *params* (refused on a model with a parameter named
+        as a keyword, see :func:`parameter_values`).
     """
     values = parameter_values(model, params, overrides, "assess_ride", RIDE_KEYWORDS)
     selected = check_criteria(criteria)

@@ -78,31 +78,6 @@ METHODS = sorted(
     for name, member in vars(getattr(symride, c)).items()
     if not name.startswith("_") and inspect.isfunction(member)
 )
-#: functions whose signature another branch of issue 24 changes (parameters as a mapping, the law table,
-#: owned caches): their docstrings are completed when those branches merge; strict, so each must then pass
-_PENDING = {
-    "assess_ride": "issue 24 B/D: params= replaces the keywords (seed, duration, fs undocumented today)",
-    "sweep": "issue 24 B/D: params= and the one road to the ride quantities (grid undocumented today)",
-    "compile_model": "issue 24 D: compile_model's cache becomes owned (codegen.py)",
-    "gaussian_linearization": "issue 24 A: the law table owns the Gaussian coefficients (eqlin.py)",
-    "gaussian_linearized_model": "issue 24 A: the law table owns the Gaussian coefficients (eqlin.py)",
-    "harmonic_linearization": "issue 24 A: the law table owns the harmonic coefficients (eqlin.py)",
-    "stochastic_linearization": "issue 24 A: the law table owns the Gaussian coefficients (eqlin.py)",
-    "register_control_law": "issue 24 A: nonlinear/control.py is a compiled-kernel module of the laws branch",
-    "Model.numeric": "issue 24 B/D: parameter values as a mapping (params=)",
-    "Model.values": "issue 24 B/D: parameter values as a mapping (params=)",
-    "Model.variant": "issue 24 B/D: parameter values as a mapping (params=)",
-    "NumericModel.with_link_coefficients": "issue 24 D: with_link_coefficients' caches become owned",
-}
-
-
-def _cases(names: list[str]) -> list:
-    return [
-        pytest.param(n, id=n, marks=pytest.mark.xfail(strict=True, reason=_PENDING[n]))
-        if n in _PENDING
-        else pytest.param(n, id=n)
-        for n in names
-    ]
 
 
 def _check(func, where: str) -> None:
@@ -121,24 +96,22 @@ def _check(func, where: str) -> None:
     )
 
 
-@pytest.mark.parametrize("name", _cases(FUNCTIONS))
+@pytest.mark.parametrize("name", FUNCTIONS)
 def test_function_docstring_matches_its_signature(name):
     _check(getattr(symride, name), f"symride.{name}")
 
 
-@pytest.mark.parametrize("name", _cases(METHODS))
+@pytest.mark.parametrize("name", METHODS)
 def test_method_docstring_matches_its_signature(name):
     cls, method = name.split(".")
     _check(getattr(getattr(symride, cls), method), f"symride.{name}")
 
 
 def test_the_users_methods_are_checked():
-    """The methods issue 24 found missing from the reference (NumericModel's) are among those checked, and
-    every pending case is one of the checked names."""
+    """The methods once missing from the reference (NumericModel's) are among those checked."""
     assert {
         "NumericModel.modes",
         "NumericModel.response",
         "NumericModel.output_psd",
         "NumericModel.state_space",
     } <= set(METHODS)
-    assert set(_PENDING) <= set(FUNCTIONS) | set(METHODS)

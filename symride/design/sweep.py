@@ -444,21 +444,42 @@ def sweep(
 
     Parameters
     ----------
-    model : bundled name, model file path, or Model (a Model runs on the serial executor only unless it
-        was loaded from a file)
-    excitation : excitation name, PSD file path or PSD
-    set : the parameter set the designs start from
-    params : parameter values over the set's, ``{name: value}``, for every design (the base design's
-        values; *vary* and *variants* change them further)
-    vary : parameter -> values: one at a time from the set (the set first, as the base design), or
-        with *grid* every combination
-    variants : name -> overrides, designs of their own (after the *vary* ones)
-    method, hours, n_freq : as :func:`symride.assess_ride`
-    criteria : names of numeric criteria of the criteria table to compute (default: every numeric one
-        the method can compute; those reading a time history take ``method="simulate"``)
-    executor : ``"serial"`` (default), ``"processes"``, ``"dask"`` or an :class:`Executor`; its options
-        (``workers=``, ``scheduler=``, ``client=``) as further keywords
-    progress : called with ``(done, total)`` as designs finish
+    model : str or Model
+        A bundled model name, a model file path, or a :class:`~symride.Model` (which runs on the serial
+        executor only, unless it was loaded from a file: the other executors load that file again).
+    excitation : str or PSD
+        An excitation name, a PSD file path or a :class:`~symride.excitation.spectrum.PSD`.
+    set : str
+        The parameter set the designs start from (default ``"nominal"``); positional only.
+    params : mapping of str to float, optional
+        Parameter values over the set's, ``{name: value}`` (SI), for every design (the base design's
+        values; *vary* and *variants* change them further).
+    vary : mapping of str to sequence of float, optional
+        Parameter -> values (SI, 1 to 1000 finite numbers each): each parameter alone at each of its
+        values, from the set (the set first, as the base design), or with *grid* every combination.
+    grid : bool
+        With *vary*, evaluate every combination of the varied parameters' values (a full grid, no base
+        design) instead of one parameter at a time (default False); it needs *vary*.
+    variants : mapping of str to mapping of str to float, optional
+        Design name -> ``{parameter: value}`` overrides, designs of their own (after the *vary* ones).
+    method : str
+        As :func:`symride.assess_ride` (default ``"auto"``).
+    hours : float
+        Daily exposure, in hours, as :func:`symride.assess_ride` (default 8).
+    n_freq : int
+        Number of analysis frequencies of each design's spectra, as :func:`symride.assess_ride` (default
+        400).
+    executor : str or Executor, optional
+        ``"serial"`` (default), ``"processes"``, ``"dask"`` or an :class:`~symride.design.executor.Executor`
+        (used as it is, and not closed; a named one is closed when the sweep ends).
+    progress : callable, optional
+        Called with ``(done, total)`` as designs finish.
+    criteria : sequence of str, optional
+        Names of numeric criteria of the criteria table to compute (default: every numeric one the method
+        can compute; those reading a time history take ``method="simulate"``).
+    **executor_options
+        Options of the named executor (``workers=``, ``scheduler=``, ``client=``...: its class's
+        parameters); none with an :class:`~symride.design.executor.Executor` instance.
 
     Raises
     ------

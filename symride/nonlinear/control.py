@@ -83,7 +83,29 @@ CONTROL_LAWS: dict[str, ControlLaw] = {}
 
 
 def register_control_law(name: str, function, description: str = "", *, _code: int | None = None) -> ControlLaw:
-    """Add a law to :data:`CONTROL_LAWS` (replacing one of that name)."""
+    """Add a law to :data:`CONTROL_LAWS` (replacing one of that name).
+
+    Parameters
+    ----------
+    name : str
+        The law's name, by which a simulation's *control* chooses it (:func:`control_law`).
+    function : numba-jitted function
+        ``function(v_abs, v_rel, d) -> fraction`` compiled with ``numba.njit``: of the sprung side's
+        absolute velocity, the relative velocity and the relative displacement (SI; see the module notes),
+        a fraction of ``c_on`` (1 on, 0 off, -1 the skyhook force on ``v_abs``).
+    description : str
+        What the law does, kept as the law's ``description`` (default empty).
+
+    Returns
+    -------
+    ControlLaw
+        The registered law.
+
+    Raises
+    ------
+    ControlLawError
+        *function* is not a numba-jitted function.
+    """
     if not isinstance(function, numba.core.registry.CPUDispatcher):
         raise ControlLawError(f"control law {name!r} must be a numba.njit function of (v_abs, v_rel, d)")
     law = ControlLaw(name, function, description, _code)

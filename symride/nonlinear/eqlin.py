@@ -258,16 +258,22 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
     Parameters
     ----------
     num : NumericModel
+        The model whose nonlinear links are linearized.
     input : str
-        Input carrying the excitation.
+        Input carrying the excitation (one of ``num.inputs``).
     amplitude : float or array (one per frequency)
-        Base acceleration amplitude (m/s^2 or rad/s^2), > 0; with
-        ``amplitude_kind="displacement"`` a base displacement amplitude (m or
-        rad), the same at every frequency (the acceleration grows as w^2).
-    freqs_hz : array of frequencies, > 0
-    outputs : outputs to report (default: the coordinates)
-    rtol : relative tolerance on each link amplitude
-    max_iter : iteration limit (bracketing steps per link sweep times sweeps)
+        Base acceleration amplitude (m/s^2 or rad/s^2), > 0; with ``amplitude_kind="displacement"`` a
+        base displacement amplitude (m or rad), the acceleration then ``X w^2`` (growing as w^2).
+    freqs_hz : array_like
+        Frequencies, in Hz, finite and > 0.
+    outputs : sequence of str, optional
+        Outputs to report (default: the coordinates).
+    amplitude_kind : str
+        What *amplitude* is: ``"acceleration"`` (default) or ``"displacement"``.
+    rtol : float
+        Relative tolerance on each link amplitude (default 1e-8).
+    max_iter : int
+        Iteration limit (bracketing steps per link sweep times sweeps; default 200).
 
     With a single nonlinear link the solve runs per frequency in a compiled
     kernel on the Sherman-Morrison form of the deflection; with several, the
@@ -537,6 +543,28 @@ def stochastic_linearization(num: NumericModel, psd, input: str, outputs: Sequen
     *f_max*), each still linearized at the amplitude ``sqrt(2 S(f) df)`` of a harmonic of spacing *df*:
     the response curve of the scheme at that spacing, sampled as finely as wanted (the spacing
     itself: :func:`symride.excitation.timeseries.rms_half_power_spacing`, App. IV's rule).
+
+    Parameters
+    ----------
+    num : NumericModel
+        The model whose nonlinear links are linearized.
+    psd : PSD
+        The excitation (of base accelerations), with an auto-spectrum on *input*'s axis.
+    input : str
+        Input carrying the excitation (one of ``num.inputs``; its axis is its name without the final 0).
+    outputs : sequence of str
+        Outputs whose spectra are computed.
+    f_min, f_max : float
+        Frequency range of the harmonics, in Hz, ``0 < f_min < f_max``.
+    df : float
+        Spacing of the harmonics, in Hz, > 0.
+    quantity : str
+        What the output spectra are of: ``"acceleration"`` (default), ``"velocity"`` or ``"displacement"``.
+    freqs_hz : array_like, optional
+        Frequencies of the responses, in Hz, within *f_min* to *f_max* (default: the harmonics' own, every
+        *df* from ``f_min + df/2``).
+    **kwargs
+        Passed on to :func:`harmonic_linearization` (*rtol*, *max_iter*).
     """
     from_axis = input[:-1] if input.endswith("0") else input
     if from_axis not in psd.auto:
@@ -751,6 +779,27 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
     the linearized model's own panels, refined until the coefficients change
     by at most :data:`ROUND_RTOL` between rounds (a lightly damped linearized
     mode is a peak no plotting grid resolves).
+
+    Parameters
+    ----------
+    num : NumericModel
+        The model whose nonlinear links are linearized.
+    psd : PSD
+        The excitation: the cross-spectra of base accelerations of the model's inputs' axes.
+    outputs : sequence of str
+        Outputs whose spectra are computed (none: only the coefficients, without the full solve).
+    freqs_hz : array_like
+        Frequencies, in Hz, > 0 and increasing (at least 2).
+    rtol : float
+        Tolerance of the fixed point: how far the coefficients may differ from the ones they ask for (in
+        log c, and in k relative to the link's stiffness scale, its stops' stiffness; default 1e-6).
+    max_iter : int
+        Iterations of the Anderson-mixed fixed point before Powell's method takes over (default 200).
+    quantity : str
+        What the output spectra are of: ``"acceleration"`` (default), ``"velocity"`` or ``"displacement"``.
+    spectrum : optional
+        The excitation as a function of frequency, to integrate the variances off the grid (see above;
+        default None: the trapezoidal rule on *freqs_hz*).
     """
     f = np.asarray(freqs_hz, dtype=float).reshape(-1)
     if f.size < 2 or np.any(f <= 0) or np.any(np.diff(f) <= 0):
@@ -783,6 +832,17 @@ def gaussian_linearized_model(num: NumericModel, psd, freqs_hz, **options) -> tu
     """*num* with each nonlinear link's laws replaced by its Gaussian equivalent coefficients under *psd*
     (:func:`gaussian_linearization` on *freqs_hz*, *options* passed on), and the linearization (its
     ``converged`` says whether the coefficients are the fixed point's).
+
+    Parameters
+    ----------
+    num : NumericModel
+        The model whose nonlinear links are linearized.
+    psd : PSD
+        The excitation (base accelerations), as :func:`gaussian_linearization`.
+    freqs_hz : array_like
+        Frequencies, in Hz, > 0 and increasing (at least 2).
+    **options
+        Passed on to :func:`gaussian_linearization` (*rtol*, *max_iter*, *spectrum*).
 
     Examples
     --------
