@@ -475,6 +475,14 @@ class _AbstractPhysics(LawPhysics):
     pass
 
 
+class _UnknownQuantity(ForceLaw):
+    kind = "test_quintic"
+    coefficients = {"k5": ("quintic_stiffness", "quintic_stiffness")}
+
+    def force(self, d, v):
+        return self.k5 * d**5
+
+
 class _Fine(ForceLaw):
     kind = "test_fine_but_bad_physics"
 
@@ -492,8 +500,18 @@ class _Fine(ForceLaw):
         (int, GeneratedPhysics, "must be a ForceLaw subclass"),
         (_Fine, _AbstractPhysics, "_AbstractPhysics does not implement force"),
         (_Fine, dict, "must be a LawPhysics subclass"),
+        (_UnknownQuantity, GeneratedPhysics, "coefficient 'k5': unknown quantity 'quintic_stiffness' .valid: angle"),
     ],
-    ids=["abstract-law", "kind-taken", "twice", "bad-kind", "not-a-law", "abstract-physics", "not-physics"],
+    ids=[
+        "abstract-law",
+        "kind-taken",
+        "twice",
+        "bad-kind",
+        "not-a-law",
+        "abstract-physics",
+        "not-physics",
+        "unknown-quantity",
+    ],
 )
 def test_registration_refuses_and_registers_nothing(law, physics, message):
     before = (dict(FORCE_LAWS), dict(LAW_PHYSICS))

@@ -32,7 +32,7 @@ import sympy as sp
 
 from .._io import clip
 from ..errors import ForceLawError
-from .quantities import valid_name
+from .quantities import QUANTITIES, valid_name
 
 __all__ = [
     "ForceLaw",
@@ -277,6 +277,14 @@ def check_law_class(cls) -> list[str]:
         problems.append(f"{cls.__name__} does not implement {', '.join(sorted(cls.__abstractmethods__))}")
     if cls.linear and cls.energy_kind not in ("potential", "dissipation"):
         problems.append(f"{cls.__name__} is linear: its energy_kind must be 'potential' or 'dissipation'")
+    coefficients = cls.coefficients if isinstance(cls.coefficients, Mapping) else {}
+    for name, kinds in coefficients.items():
+        unknown = [q for q in (kinds if isinstance(kinds, tuple) else (kinds,)) if q not in QUANTITIES]
+        if unknown:  # refused now, not when a model is first built with the law
+            problems.append(
+                f"{cls.__name__} coefficient {clip(repr(name), 40)}: unknown quantity "
+                f"{clip(repr(unknown[0]), 40)} (valid: {', '.join(sorted(QUANTITIES))})"
+            )
     return problems
 
 
