@@ -1,4 +1,4 @@
-"""The ``symride`` command line (SPEC section 7).
+"""The ``symride`` command line (its contract: docs/cli.md).
 
 Every command prints JSON with ``--json`` and readable text otherwise.
 Errors go to stderr as ``symride: error: ...`` with exit status 2 for

@@ -1,4 +1,4 @@
-"""The ``symride`` commands of studies and design: identify, sweep (SPEC section 7; docs/cli.md).
+"""The ``symride`` commands of studies and design: identify, sweep (their contract: docs/cli.md).
 
 Each command imports the modules it uses in its own body (start-up time: ``symride problems --help`` loads
 none of the design layer).

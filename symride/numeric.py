@@ -253,7 +253,7 @@ class NumericModel:
     def frequency_response(self, freqs_hz, outputs: Sequence[str] | None = None) -> np.ndarray:
         """Complex response ``(n_freq, n_out, n_input)``: output displacement per unit input displacement.
 
-        Without *outputs* the outputs are the coordinates (SPEC section 8);
+        Without *outputs* the outputs are the coordinates, in the order of :attr:`coordinates`;
         otherwise any coordinate, link (its deflection) or named output.
         The same numbers are acceleration per unit input acceleration.  The
         array may be a view in which each transfer function ``[:, i, j]``
