@@ -6,11 +6,16 @@ linearization (compiled single-link kernel and the general path) at three amplit
 linearization, and the fixed-step and adaptive simulations of each bundled model with nonlinear laws, two
 with their stops made tight so that the stops' equivalent stiffness is exercised.  Every number must agree
 within 1e-12 of its array's scale, but the adaptive (Dormand-Prince, rtol 1e-7) samples: within
-:data:`DOPRI_RTOL`.  Its accepted steps depend on the last bits of its error estimates, and those on the
-CPU level the kernel was compiled for (the shipped x86-64-v3 kernels contract multiply-adds, a kernel
-compiled on the machine may not): the code before the law table itself, compiled here, gives the bouncing
-and pitching seat's samples 5.6e-9 from those recorded with its shipped kernels, and the law table's the
-same 5.6e-9.
+:data:`DOPRI_RTOL`.  Those samples are only as accurate as the integrator: against a converged run
+(rtol 1e-12) they are off by up to 1.8e-5 of their scale (the longitudinal seat's stick-slip; 7.6e-6 the
+bouncing seat's) as accelerations, the recorded ones and today's alike, and their accepted steps depend on the last bits of
+the right-hand side and the error estimates (the CPU level a kernel was compiled for, the order of the
+generated right-hand side's sums).  The generated right-hand side moved them by 6.2e-6 of their scale, less
+than their own error; a wrong force or a wrong coefficient moves them by far more than 5e-5.  They are the
+coordinate's displacement, recorded with the code before the generated right-hand side (commit af1d948):
+a switching damper's acceleration jumps where it switches, so an acceleration sample at a switching instant
+is either value (the skyhook's sample at 0.8 s: 1.57 or -5.10 m/s^2 as the last bits fall), while the
+displacement is continuous there.
 """
 
 import json
@@ -26,8 +31,8 @@ from symride.nonlinear.simulate import DormandPrince, Simulator
 
 DATA = Path(__file__).parent / "data" / "law_numbers.json"
 MODELS = ["seat_bounce", "seat_lateral", "seat_longitudinal", "seat_onoff", "seat_pitch", "seat_roll"]
-#: the adaptive integrator's samples: well within its own tolerance (see the module notes)
-DOPRI_RTOL = 1e-6
+#: the adaptive integrator's samples: their own accuracy at rtol 1e-7 (see the module notes)
+DOPRI_RTOL = 5e-5
 CASES = [(n, {}) for n in MODELS] + [("seat_bounce", {"dz": 0.012}), ("seat_lateral", {"dy": 0.012})]
 
 
@@ -72,7 +77,7 @@ def nonlinear_numbers(name: str, over: dict) -> dict:
             "rms": [float(np.sqrt(np.mean(res.output(coord) ** 2)))],
             "rms_link": [float(np.sqrt(np.mean(res.output(link, "displacement") ** 2)))],
             "forces": res.forces[::50].ravel().tolist(),
-            "dopri": res2.output(coord)[::20].tolist(),
+            "dopri": res2.output(coord, "displacement")[::20].tolist(),
         }
     return rec
 

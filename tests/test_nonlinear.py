@@ -422,11 +422,11 @@ def test_base_table_by_fft_equals_the_harmonic_sum(f0, inputs):
     ca = rng.normal(size=(f.size, inputs)) + 1j * rng.normal(size=(f.size, inputs))
     grid = _uniform_grid(w)
     assert grid is not None
-    cols, dt = _base_table_fft(1.5, 31.5, w, ca, grid, 0.4 / w.max())
-    assert dt <= 0.4 / w.max()
-    ref = kernels.base_table(1.5 - dt, dt, cols[0].shape[0], w, ca)
-    for got, want in zip(cols, ref):
-        assert_allclose(got, want, rtol=0, atol=1e-11 * np.abs(want).max())
+    table, dt = _base_table_fft(1.5, 31.5, w, ca, grid, 0.4 / w.max())
+    assert dt <= 0.4 / w.max() and table[0, 0, 0] == 1.5 - dt and table[0, 0, 1] == dt
+    ref = kernels.base_table(1.5 - dt, dt, table.shape[1], w, ca)
+    for p, want in enumerate(ref):  # x, v, a, jerk, snap of every input
+        assert_allclose(table[1:, :, p].T, want, rtol=0, atol=1e-11 * np.abs(want).max())
 
 
 def test_base_table_off_a_grid_uses_the_harmonic_sum():

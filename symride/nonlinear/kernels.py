@@ -70,7 +70,7 @@ __all__ = ["KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI", "KIND_COMPI
            "accelerations", "base_motion", "base_table", "compiled_laws"]
 
 
-@njit(nogil=True, error_model="numpy", inline="always")   # typed inside _rhs: no library of its own
+@njit(nogil=True, error_model="numpy", inline="always")   # typed inside the right-hand side: no library
 def base_motion(t, w, ca, x0, v0, a0):  # pragma: no cover - compiled
     """Base displacement, velocity, acceleration of every input at time t.
 
@@ -137,9 +137,9 @@ def _compiled_force_impl(custom, slot, d, v, p):  # pragma: no cover - compiled
         def none(custom, slot, d, v, p):
             return 0.0
         return none
-    if isinstance(custom, LawSetType):
+    if isinstance(custom, KeyedType):
         # a constant of the compiled code, not an argument: the kernel is cached on disk for this set of laws
-        dispatch = _LAW_SETS[custom.law_key]
+        dispatch = _KEYED[custom.code_key]
 
         def constant(custom, slot, d, v, p):
             return dispatch(slot, d, v, p)
@@ -150,37 +150,47 @@ def _compiled_force_impl(custom, slot, d, v, p):  # pragma: no cover - compiled
     return call
 
 
-class LawSet:
-    """A model's compiled laws as the kernels receive them: *key* names the laws' forces (a hash of their
-    sources), and the kernels compiled for it (once, cached on disk per user) call *dispatch* directly."""
+class Keyed:
+    """A jitted function the kernels receive as an argument and compile in as a constant: *key* names its code
+    (a hash of its source), and the kernels compiled for it (once, cached on disk per user, or shipped) call
+    *fn* directly, inlined."""
 
-    def __init__(self, key: str, dispatch):
-        self.key, self.dispatch = key, dispatch
-        _LAW_SETS[key] = dispatch
-
-
-#: LawSet key -> its dispatch function (read when a kernel is compiled for the set)
-_LAW_SETS: dict = {}
+    def __init__(self, key: str, fn):
+        self.key, self.fn = key, fn
+        _KEYED[key] = fn
 
 
-class LawSetType(types.Opaque):
-    """numba's type of a :class:`LawSet`: one per key, so a kernel compiled for it is its own cache entry."""
+class LawSet(Keyed):
+    """A model's compiled laws as the kernels receive them (see :func:`compiled_laws`)."""
 
-    def __init__(self, law_key: str):
-        self.law_key = law_key
-        super().__init__(name=f"LawSet({law_key})")
+
+class ModelRhs(Keyed):
+    """A model's generated right-hand side (:mod:`symride.nonlinear.rhsgen`) as the kernels receive it."""
+
+
+#: Keyed key -> its function (read when a kernel is compiled for it)
+_KEYED: dict = {}
+
+
+class KeyedType(types.Opaque):
+    """numba's type of a :class:`Keyed`: one per key, so a kernel compiled for it is its own cache entry."""
+
+    def __init__(self, key: str):
+        self.code_key = key
+        super().__init__(name=f"Keyed({key})")
 
 
 @typeof_impl.register(LawSet)
-def _typeof_law_set(value, context):
-    return LawSetType(value.key)
+@typeof_impl.register(ModelRhs)
+def _typeof_keyed(value, context):
+    return KeyedType(value.key)
 
 
-register_model(LawSetType)(models.OpaqueModel)
+register_model(KeyedType)(models.OpaqueModel)
 
 
-@unbox(LawSetType)
-def _unbox_law_set(typ, obj, c):  # pragma: no cover - compiled
+@unbox(KeyedType)
+def _unbox_keyed(typ, obj, c):  # pragma: no cover - compiled
     return NativeValue(c.context.get_dummy_value())
 
 
@@ -212,7 +222,7 @@ def compiled_laws(forces: tuple, keys: tuple | None = None):
         fn = _chain(force, fn)
     if keys is None:
         return fn
-    return LawSet(hashlib.sha256("\0".join(keys).encode()).hexdigest()[:32], fn)
+    return LawSet("laws-" + hashlib.sha256("\0".join(keys).encode()).hexdigest()[:32], fn)
 
 
 @njit(nogil=True, error_model="numpy")
@@ -265,42 +275,64 @@ def base_table(t0, dt, n, w, ca):  # pragma: no cover - compiled
     return X, V, A, J, Sn
 
 
-@njit(nogil=True, error_model="numpy")
-def _hermite5(f0, d0, c0, f1, d1, c1, s, dt):  # pragma: no cover - compiled
-    """Quintic Hermite interpolation from values, first and second derivatives at both ends."""
-    s2 = s * s
-    s3 = s2 * s
-    s4 = s3 * s
-    s5 = s4 * s
-    h0 = 1 - 10 * s3 + 15 * s4 - 6 * s5
-    h1 = s - 6 * s3 + 8 * s4 - 3 * s5
-    h2 = 0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5
-    h3 = 0.5 * s3 - s4 + 0.5 * s5
-    h4 = -4 * s3 + 7 * s4 - 3 * s5
-    h5 = 10 * s3 - 15 * s4 + 6 * s5
-    return h0 * f0 + h1 * dt * d0 + h2 * dt * dt * c0 + h3 * dt * dt * c1 + h4 * dt * d1 + h5 * f1
+@njit(nogil=True, error_model="numpy", _nrt=False)
+def tile_periodic(period, f0, t0, dt, table):  # pragma: no cover - compiled
+    """``table[1 + j, i, p] = Re(period[i % N, p m + j] exp(2 pi i f0 (t0 + i dt)))``: one period of N samples
+    of each input's five derivatives (columns ``p m + j``) tiled over the table's rows and multiplied by the
+    carrier, in one pass (the carrier by a phasor recurrence, re-synchronised with exact cos/sin every 256
+    rows)."""
+    N = period.shape[0]
+    m = table.shape[0] - 1
+    n = table.shape[1]
+    sr = math.cos(2 * math.pi * f0 * dt)
+    si = math.sin(2 * math.pi * f0 * dt)
+    cr = 1.0
+    ci = 0.0
+    for i in range(n):
+        if i % 256 == 0:
+            ph = 2 * math.pi * f0 * (t0 + i * dt)
+            cr = math.cos(ph)
+            ci = math.sin(ph)
+        r = i % N
+        for p in range(5):
+            for j in range(m):
+                z = period[r, p * m + j]
+                table[1 + j, i, p] = z.real * cr - z.imag * ci
+        tr = cr * sr - ci * si
+        ci = cr * si + ci * sr
+        cr = tr
 
 
 @njit(nogil=True, error_model="numpy", inline="always")
 def _base_table(t, table, x0, v0, a0):  # pragma: no cover - compiled
-    """Base motion at t from the table (quintic Hermite with the exact derivatives)."""
-    tt0 = table[0, 0, 0]
+    """Base motion at t from the table (quintic Hermite with the exact derivatives; the basis is computed once
+    for the three)."""
     dt = table[0, 0, 1]
-    u = (t - tt0) / dt
+    u = (t - table[0, 0, 0]) * table[0, 0, 2]     # (t - t0) / dt, by the stored 1 / dt: no division
     i = int(u)
     if i < 0:
         i = 0
     if i > table.shape[1] - 3:
         i = table.shape[1] - 3
     s = u - i
+    s2 = s * s
+    s3 = s2 * s
+    r1 = 1.0 - s
+    r2 = r1 * r1
+    h5 = s3 * (10.0 + s * (-15.0 + 6.0 * s))      # the quintic Hermite basis, factored
+    h0 = 1.0 - h5
+    h1 = s * r2 * r1 * (1.0 + 3.0 * s) * dt
+    h2 = 0.5 * s2 * r2 * r1 * dt * dt
+    h3 = 0.5 * s3 * r2 * dt * dt
+    h4 = -s3 * r1 * (4.0 - 3.0 * s) * dt
     for j in range(x0.size):
         r = 1 + j
-        x0[j] = _hermite5(table[r, i, 0], table[r, i, 1], table[r, i, 2], table[r, i + 1, 0], table[r, i + 1, 1],
-                          table[r, i + 1, 2], s, dt)
-        v0[j] = _hermite5(table[r, i, 1], table[r, i, 2], table[r, i, 3], table[r, i + 1, 1], table[r, i + 1, 2],
-                          table[r, i + 1, 3], s, dt)
-        a0[j] = _hermite5(table[r, i, 2], table[r, i, 3], table[r, i, 4], table[r, i + 1, 2], table[r, i + 1, 3],
-                          table[r, i + 1, 4], s, dt)
+        f0, f1, f2, f3, f4 = table[r, i, 0], table[r, i, 1], table[r, i, 2], table[r, i, 3], table[r, i, 4]
+        g0, g1, g2, g3, g4 = (table[r, i + 1, 0], table[r, i + 1, 1], table[r, i + 1, 2], table[r, i + 1, 3],
+                              table[r, i + 1, 4])
+        x0[j] = h0 * f0 + h1 * f1 + h2 * f2 + h3 * g2 + h4 * g1 + h5 * g0
+        v0[j] = h0 * f1 + h1 * f2 + h2 * f3 + h3 * g3 + h4 * g2 + h5 * g1
+        a0[j] = h0 * f2 + h1 * f3 + h2 * f4 + h3 * g4 + h4 * g3 + h5 * g2
 
 
 def base_at(t, w, ca, table, x0, v0, a0):
@@ -324,107 +356,44 @@ def _base_at_impl(t, w, ca, table, x0, v0, a0):  # pragma: no cover - compiled
     return tabulated
 
 
-# No reference counting in the right-hand side (numba's ``_nrt=False``, the flag numba's own string
-# helpers use): it allocates nothing and only reads and writes arrays its caller owns.  With the
-# runtime on, numba increfs the eleven arrays the law loops use on entry and decrefs them after their
-# last use, and LLVM's reference-count pruning cannot pair them across those loops: 22 atomic
-# operations an evaluation, 96 of its 174 ns (measured; Dormand-Prince 60 s of the bounce seat
-# 19 -> 10 ms in the kernel, results identical).
-@njit(nogil=True, error_model="numpy", _nrt=False, inline="always")
-def _rhs(t, y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0,
-         table):
+def call_rhs(gen, t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table):
+    """The model's right-hand side *gen* (a :class:`ModelRhs`) at (t, y) into *out*, its law forces into
+    *forces*, the base motion into x0, v0, a0 (see :mod:`symride.nonlinear.rhsgen` for the arguments)."""
+    raise NotImplementedError  # pragma: no cover - replaced inside compiled code
+
+
+@overload(call_rhs, inline="always")
+def _call_rhs_impl(gen, t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table):
     # pragma: no cover - compiled
-    base_at(t, w, ca, table, x0, v0, a0)
-    L = G.shape[0]
-    # scratch space in the tail of the forces buffer: gen (n), d, dd, vabs (L each), indexed directly
-    # (array slices cost about 40 % of an evaluation here); q = y[:n], q' = y[n:]
-    ne = kind.size
-    ig, idd = ne, ne + n                          # gen at forces[ig + i]; d at [idd + l], dd at [idd + L + l]
-    iv = ne + n + 2 * L                           # vabs at forces[iv + l]
-    m = x0.size
-    for i in range(n):
-        acc = 0.0
-        for j in range(n):
-            acc -= C[i, j] * y[n + j] + K[i, j] * y[j]
-        for j in range(m):
-            acc += Cf[i, j] * v0[j] + Kf[i, j] * x0[j]
-        forces[ig + i] = acc
-    for l in range(L):
-        s1 = 0.0
-        s2 = 0.0
-        for i in range(n):
-            s1 += G[l, i] * y[i]
-            s2 += G[l, i] * y[n + i]
-        forces[iv + l] = s2
-        for j in range(m):
-            s1 -= G0[l, j] * x0[j]
-            s2 -= G0[l, j] * v0[j]
-        forces[idd + l] = s1
-        forces[idd + L + l] = s2
-    # smooth nonlinear laws first, Coulomb last (its stuck force balances the rest)
-    for e in range(ne):
-        l = link[e]
-        dl = forces[idd + l]
-        vl = forces[idd + L + l]
-        f = 0.0
-        if kind[e] == KIND_ORIFICE:
-            f = p1[e] * abs(vl) * vl
-        elif kind[e] == KIND_STOP:
-            half = 0.5 * p2[e]
-            if dl > half:
-                f = p1[e] * (dl - half)
-            elif dl < -half:
-                f = p1[e] * (dl + half)
-        elif kind[e] == KIND_COMPILED:
-            f = compiled_force(custom, int(p1[e]), dl, vl, pc[e])
-        elif kind[e] == KIND_SEMI:
-            va = forces[iv + l]
-            frac = apply_law(law, va, vl, dl)
-            if frac < 0.0:
-                f = p1[e] * abs(va) * va          # skyhook force on the absolute velocity
-            else:
-                f = p1[e] * (p2[e] + (1.0 - p2[e]) * frac) * abs(vl) * vl
-        else:
-            continue
-        forces[e] = f
-        for i in range(n):
-            forces[ig + i] -= G[l, i] * f
-    for e in range(ne):
-        if kind[e] != KIND_COULOMB:
-            continue
-        l = link[e]
-        F = p1[e]
-        vl = forces[idd + L + l]
-        if abs(vl) > v_stick:
-            f = F if vl > 0 else -F
-        else:
-            # force that keeps the link's relative acceleration zero: A - B f = 0
-            A = 0.0
-            B = 0.0
-            for i in range(n):
-                mg = 0.0
-                mgen = 0.0
-                for j in range(n):
-                    mg += Minv[i, j] * G[l, j]
-                    mgen += Minv[i, j] * forces[ig + j]
-                A += G[l, i] * mgen
-                B += G[l, i] * mg
-            for j in range(m):
-                A -= G0[l, j] * a0[j]
-            f = A / B
-            if f > F:
-                f = F
-            elif f < -F:
-                f = -F
-        forces[e] = f
-        for i in range(n):
-            forces[ig + i] -= G[l, i] * f
-    for i in range(n):
-        out[i] = y[n + i]
-        acc = 0.0
-        for j in range(n):
-            acc += Minv[i, j] * forces[ig + j]
-        out[n + i] = acc
+    if not isinstance(gen, KeyedType):
+        return None
+    fn = _KEYED[gen.code_key]   # a constant of the kernel: compiled in, inlined
+
+    def impl(gen, t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table):
+        fn(t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
+    return impl
+
+
+def model_rhs(source) -> ModelRhs:
+    """The generated source (:class:`symride.nonlinear.rhsgen.RhsSource`) as a function the kernels take.
+
+    The source is compiled with no reference counting (numba's ``_nrt=False``, the flag numba's own string
+    helpers use): it allocates nothing and only reads and writes arrays its caller owns (with the runtime on,
+    numba increfs the arrays on entry and decrefs them after their last use: 22 atomic operations an evaluation
+    of the former table-driven right-hand side, 96 of its 174 ns).  It is inlined into each integrator (typed
+    and optimized there); nothing of it is compiled when the integrator comes from a cache.
+    """
+    fn = _RHS_FUNCTIONS.get(source.key)
+    if fn is None:
+        namespace = {"base_at": base_at, "apply_law": apply_law, "compiled_force": compiled_force}
+        exec(compile(source.source, f"<symride rhs {source.key}>", "exec"), namespace)  # noqa: S102 - our own source
+        fn = numba.njit(nogil=True, error_model="numpy", _nrt=False, inline="always")(namespace["rhs"])
+        _RHS_FUNCTIONS[source.key] = fn
+    return ModelRhs(source.key, fn)
+
+
+#: source key -> its jitted function (one per model structure in a process)
+_RHS_FUNCTIONS: dict = {}
 
 
 @njit(nogil=True, error_model="numpy", _nrt=False, inline="always")
@@ -438,13 +407,13 @@ def _record(o, forces, x0, v0, a0, fo, bx, bv, ba):  # pragma: no cover - compil
         ba[o, j] = a0[j]
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
-def _rk4_kernel(y, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law,
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see model_rhs): the caller does
+def _rk4_kernel(y, t0, h, n_steps, every, n, gen, coef, custom, pc, w, ca, v_stick, law,
                 table, ts, ys, qdd, fe, X0, V0, A0, k, tmp, forces, x0, v0, a0):
     # pragma: no cover - compiled
     """Fixed-step RK4 from the state *y* (overwritten) every *every* steps (the first sample is t0), into the
     caller's arrays: times *ts*, states *ys*, q'' *qdd*, element forces *fe*, base *X0*, *V0*, *A0* at the
-    samples; the stages *k* (4 rows as long as y), *tmp*, *forces* (zeros, see :func:`_rhs`), *x0*, *v0*,
+    samples; the stages *k* (4 rows as long as y), *tmp*, *forces* (one per law), *x0*, *v0*,
     *a0* (one per input) are scratch space.
 
     The samples' accelerations, forces and base motion are the first stage of the step that starts there
@@ -472,8 +441,7 @@ def _rk4_kernel(y, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, ki
                 tmp[i] = y[i] + c * k[st - 1, i]
             src = tmp
             tt = t + c
-        _rhs(tt, src, k[st], n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, forces, x0, v0,
-             a0, table)
+        call_rhs(gen, tt, src, k[st], coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
         if st == 0 and (s - 1) % every == 0:     # y is sample (s - 1) // every: record its first stage
             o = (s - 1) // every
             for i in range(n):
@@ -497,28 +465,27 @@ def _rk4_kernel(y, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, ki
                 break
 
 
-def _work(n, m, kind, G):
-    """The right-hand side's scratch space: the forces buffer (zeros, see :func:`_rhs`) and the base motion
+def _work(m, n_laws):
+    """The right-hand side's scratch space: the law forces (one per law, at least one) and the base motion
     x0, v0, a0 of the *m* inputs."""
-    return np.zeros(kind.size + n + 3 * G.shape[0]), np.empty(m), np.empty(m), np.empty(m)
+    return np.zeros(max(n_laws, 1)), np.empty(m), np.empty(m), np.empty(m)
 
 
-def _sampled(n_out, n, m, kind):
+def _sampled(n_out, n, m, n_laws):
     """q'', element forces, base x0, v0, a0 at *n_out* samples (allocated for a kernel to fill)."""
-    return np.empty((n_out, n)), np.empty((n_out, kind.size)), *(np.empty((n_out, m)) for _ in range(3))
+    return np.empty((n_out, n)), np.empty((n_out, n_laws)), *(np.empty((n_out, m)) for _ in range(3))
 
 
-def rk4(y0, t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table):
+def rk4(y0, t0, h, n_steps, every, n, n_laws, gen, coef, custom, pc, w, ca, v_stick, law, table):
     """Fixed-step RK4 every *every* steps (the first sample is t0): (times, states, q'', element forces, base
     x0, v0, a0) at the samples (see :func:`_rk4_kernel`; the arrays are allocated here, not in compiled code:
     each numpy constructor there is one more overload to compile on first use)."""
     n_out = n_steps // every + 1
     m = ca.shape[1]
     ts, ys = np.empty(n_out), np.empty((n_out, y0.size))
-    sampled = _sampled(n_out, n, m, kind)
-    _rk4_kernel(np.array(y0, dtype=float), t0, h, n_steps, every, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1,
-                p2, custom, pc, w, ca, v_stick, law, table, ts, ys, *sampled, np.empty((4, y0.size)), np.empty(y0.size),
-                *_work(n, m, kind, G))
+    sampled = _sampled(n_out, n, m, n_laws)
+    _rk4_kernel(np.array(y0, dtype=float), t0, h, n_steps, every, n, gen, coef, custom, pc, w, ca, v_stick, law, table,
+                ts, ys, *sampled, np.empty((4, y0.size)), np.empty(y0.size), *_work(m, n_laws))
     return (ts, ys, *sampled)
 
 
@@ -549,20 +516,19 @@ _DP_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
 _DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
-def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca,
-                  v_stick, law, table, ys, k, tmp, ynew, forces, x0, v0, a0):
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see model_rhs): the caller does
+def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, gen, coef, custom, pc, w, ca, v_stick, law, table, ys, k, tmp, ynew, dense, forces, x0, v0, a0):
     # pragma: no cover - compiled
     """Dormand-Prince 5(4) with error control from the state *y* (overwritten); outputs by its 4th-order dense
     output into *ys*.
 
     Steps are not cut at the output times (as scipy's RK45 does): the
     continuous extension gives the states in between.  The stages *k* (7 rows as long as y), *tmp*, *ynew*,
-    *forces*, *x0*, *v0*, *a0* are the caller's scratch space.  Returns (steps, status).
+    *dense* (4 rows), *forces*, *x0*, *v0*, *a0* are the caller's scratch space.  Returns (steps, status).
 
     The stages are one loop with one call of the right-hand side, which is inlined (see :func:`_rk4_kernel`).
     """
-    A, c, E, P = _DP_A, _DP_C, _DP_E, _DP_P
+    A, cs, E, P = _DP_A, _DP_C, _DP_E, _DP_P
     size = y.size
     for i in range(size):            # element loops, not row assignment: no shape-checked copy to compile
         ys[0, i] = y[i]
@@ -587,8 +553,7 @@ def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G,
                 for j in range(st):
                     acc += A[st, j] * k[j, i]
                 z[i] = y[i] + hh * acc
-            _rhs(t + c[st] * hh, z, k[st], n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law,
-                 forces, x0, v0, a0, table)
+            call_rhs(gen, t + cs[st] * hh, z, k[st], coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
         first = 1
         err = 0.0
         for i in range(size):
@@ -605,17 +570,16 @@ def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G,
         if err <= 1.0:
             t_new = t + hh
             # dense output at every output time within (t, t_new]
+            if o < t_out.size and t_out[o] <= t_new + 1e-12 * max(1.0, abs(t_new)):
+                # the interpolant's coefficients once for the step (row 1 of P is zero), then each output time
+                for i in range(size):
+                    for j in range(4):
+                        dense[j, i] = hh * (k[0, i] * P[0, j] + k[2, i] * P[2, j] + k[3, i] * P[3, j]
+                                            + k[4, i] * P[4, j] + k[5, i] * P[5, j] + k[6, i] * P[6, j])
             while o < t_out.size and t_out[o] <= t_new + 1e-12 * max(1.0, abs(t_new)):
                 x = (t_out[o] - t) / hh
                 for i in range(size):
-                    acc = 0.0
-                    xp = x
-                    for j in range(4):
-                        q = (k[0, i] * P[0, j] + k[2, i] * P[2, j] + k[3, i] * P[3, j] + k[4, i] * P[4, j]
-                             + k[5, i] * P[5, j] + k[6, i] * P[6, j])          # (row 1 of P is zero)
-                        acc += q * xp
-                        xp *= x
-                    ys[o, i] = y[i] + hh * acc
+                    ys[o, i] = y[i] + x * (dense[0, i] + x * (dense[1, i] + x * (dense[2, i] + x * dense[3, i])))
                 o += 1
             t = t_new
             for i in range(size):
@@ -635,38 +599,35 @@ def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G,
     return steps, 0
 
 
-def dopri(y0, t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick,
-          law, table):
+def dopri(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, gen, coef, custom, pc, w, ca, v_stick, law, table):
     """Dormand-Prince 5(4) with error control; outputs by its 4th-order dense output: (states, steps,
     status), status 0 (done), 1 (more than *max_steps* steps) or 2 (NaN); see :func:`_dopri_kernel`."""
     size = y0.size
     ys = np.empty((t_out.size, size))
-    steps, status = _dopri_kernel(np.array(y0, dtype=float), t_out, h0, rtol, atol, max_steps, n, Minv, C, K, Cf,
-                                  Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table, ys,
-                                  np.empty((7, size)), np.empty(size), np.empty(size),
-                                  *_work(n, ca.shape[1], kind, G))
+    steps, status = _dopri_kernel(np.array(y0, dtype=float), t_out, h0, rtol, atol, max_steps, n, gen, coef, custom,
+                                  pc, w, ca, v_stick, law, table, ys, np.empty((7, size)), np.empty(size),
+                                  np.empty(size), np.empty((4, size)), *_work(ca.shape[1], n_laws))
     return ys, steps, status
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see _rhs): the caller does
-def _accelerations_kernel(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table,
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see model_rhs): the caller does
+def _accelerations_kernel(ts, ys, n, gen, coef, custom, pc, w, ca, v_stick, law, table,
                           qdd, fe, X0, V0, A0, y, out, forces, x0, v0, a0):  # pragma: no cover - compiled
     """q'', element forces, base x0, v0, a0 at the sampled states into the caller's arrays (*y*, *out*,
     *forces*, *x0*, *v0*, *a0* scratch space)."""
     for s in range(ts.size):
         for i in range(y.size):      # a copy, not the row view ys[s]
             y[i] = ys[s, i]
-        _rhs(ts[s], y, out, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, forces,
-             x0, v0, a0, table)
+        call_rhs(gen, ts[s], y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
         for i in range(n):
             qdd[s, i] = out[n + i]
         _record(s, forces, x0, v0, a0, fe, X0, V0, A0)
 
 
-def accelerations(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table):
+def accelerations(ts, ys, n, n_laws, gen, coef, custom, pc, w, ca, v_stick, law, table):
     """(q'', element forces, base x0, v0, a0) at the sampled states."""
     m = ca.shape[1]
-    sampled = _sampled(ts.size, n, m, kind)
-    _accelerations_kernel(ts, ys, n, Minv, C, K, Cf, Kf, G, G0, link, kind, p1, p2, custom, pc, w, ca, v_stick, law, table,
-                          *sampled, np.empty(ys.shape[1]), np.empty(2 * n), *_work(n, m, kind, G))
+    sampled = _sampled(ts.size, n, m, n_laws)
+    _accelerations_kernel(ts, ys, n, gen, coef, custom, pc, w, ca, v_stick, law, table,
+                          *sampled, np.empty(ys.shape[1]), np.empty(2 * n), *_work(m, n_laws))
     return sampled

@@ -33,7 +33,7 @@ from ..excitation.spectrum import axis_of_input
 from ..excitation.timeseries import SineSeries, TimeHistory
 from ..laws import law_physics
 from ..numeric import NumericModel
-from . import kernels
+from . import kernels, rhsgen
 from .control import ControlLaw, control_law
 from .eqlin import harmonic_linearization
 
@@ -79,16 +79,15 @@ def _uniform_grid(w) -> tuple[float, float, np.ndarray] | None:
 
 
 def _base_table_fft(t_start, t_end, w, ca, grid, dt_max):
-    """Base x, v, a, jerk and snap on a grid by inverse FFT: harmonics ``f0 + k df`` are a carrier times a
-    series periodic in ``1/df``, so one period of ``N = 1/(df dt)`` samples is one inverse FFT per input
-    and derivative, tiled and multiplied by the carrier.  Returns the five ``(n, m)`` arrays and the step."""
+    """The base table (see :meth:`Simulator.base_table`) by inverse FFT: harmonics ``f0 + k df`` are a carrier
+    times a series periodic in ``1/df``, so one period of ``N = 1/(df dt)`` samples is one inverse FFT per
+    input and derivative (x, v, a, jerk, snap), tiled and multiplied by the carrier
+    (:func:`~symride.nonlinear.kernels.tile_periodic`).  Returns the table and its step."""
     f0, df, k = grid
     N = sfft.next_fast_len(int(math.ceil(1.0 / (df * dt_max))))  # a size the FFT does fast
     dt = 1.0 / (N * df)
     t0 = t_start - dt
     n = int(math.ceil((t_end - t_start) / dt)) + 3
-    j = np.arange(n)
-    carrier = np.exp(2j * math.pi * f0 * (t0 + j * dt))[:, None]
     iw = 1j * np.asarray(w, dtype=float)
     m = ca.shape[1]
     base = ca * np.exp(2j * math.pi * k * df * t0)[:, None]  # (K, m), phases at t0
@@ -96,8 +95,11 @@ def _base_table_fft(t_start, t_end, w, ca, grid, dt_max):
     for p, power in enumerate((-2, -1, 0, 1, 2)):
         spectrum[k, p * m : (p + 1) * m] = base * (iw**power)[:, None]
     period = sfft.ifft(spectrum, axis=0, workers=1) * N  # sum_k c_k e^{i 2 pi k j / N}
-    values = (period[j % N] * carrier).real
-    return tuple(np.ascontiguousarray(values[:, p * m : (p + 1) * m]) for p in range(5)), dt
+    table = np.empty((1 + m, n, 5))
+    kernels.tile_periodic(period, f0, t0, dt, table)
+    table[0] = 0.0
+    table[0, 0, :3] = t0, dt, 1.0 / dt
+    return table, dt
 
 
 class SimulationError(SymrideError, ValueError):
@@ -279,6 +281,10 @@ class Simulator:
         self._semi = [i for i, p in enumerate(physics) if p.switched]
         self._Minv = np.linalg.inv(num.M)
         self._mats = tuple(np.ascontiguousarray(a, dtype=float) for a in (num.C, num.K, num.Cf, num.Kf, num.G, num.G0))
+        # the model's own right-hand side: its non-zero terms only, the laws inlined (see rhsgen); its values in
+        # a coefficient vector, so every parameter set of the model shares the compiled kernels
+        self.rhs_source = rhsgen.generate(num.M, *self._mats, self._link, self._kind, self._p1, self._p2)
+        self._rhs = kernels.model_rhs(self.rhs_source)
         K_stops = num.K.copy()
         for l, p in zip(laws, physics):
             if p.stiffness_bound:
@@ -298,20 +304,12 @@ class Simulator:
         )
 
     def _args(self, w, ca, table=None):
-        C, K, Cf, Kf, G, G0 = self._mats
+        """The kernels' arguments after the integrator's own (see :mod:`symride.nonlinear.kernels`)."""
         return (
             self.num.M.shape[0],
-            self._Minv,
-            C,
-            K,
-            Cf,
-            Kf,
-            G,
-            G0,
-            self._link,
-            self._kind,
-            self._p1,
-            self._p2,
+            self._kind.size,
+            self._rhs,
+            self.rhs_source.coefficients,
             self._custom,
             self._pc,
             np.asarray(w, dtype=float),
@@ -331,14 +329,12 @@ class Simulator:
         ca = np.asarray(ca, dtype=complex)
         grid = _uniform_grid(w)
         if grid is not None:
-            cols, dt = _base_table_fft(float(t_start), float(t_end), w, ca, grid, dt)
-            n = cols[0].shape[0]
-        else:
-            n = int(math.ceil((t_end - t_start) / dt)) + 3
-            cols = kernels.base_table(float(t_start) - dt, dt, n, w, ca)
+            return _base_table_fft(float(t_start), float(t_end), w, ca, grid, dt)[0]
+        n = int(math.ceil((t_end - t_start) / dt)) + 3
+        cols = kernels.base_table(float(t_start) - dt, dt, n, w, ca)
         m = cols[0].shape[1]
         table = np.zeros((1 + m, n, 5))
-        table[0, 0, 0], table[0, 0, 1] = float(t_start) - dt, dt
+        table[0, 0, :3] = float(t_start) - dt, dt, 1.0 / dt
         for j in range(m):
             for c, col in enumerate(cols):
                 table[1 + j, :, c] = col[:, j]
