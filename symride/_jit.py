@@ -148,8 +148,9 @@ def _foreign(payload, py_func, sig) -> str | None:
         return "not a compiled function"
     if (fndesc.modname, fndesc.qualname) != (py_func.__module__, py_func.__qualname__):
         return f"it holds the code of {fndesc.modname}.{fndesc.qualname}"
-    if tuple(signature.args) != tuple(sig):
-        return f"it holds the code for argument types {signature.args}, not {tuple(sig)}"
+    args = tuple(sig.args) if isinstance(sig, Signature) else tuple(sig)  # an explicit signature, or the types
+    if tuple(signature.args) != args:
+        return f"it holds the code for argument types {signature.args}, not {args}"
     return None
 
 

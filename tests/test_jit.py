@@ -214,7 +214,8 @@ def test_shipped_kernels_need_every_feature_of_their_cpu_level(monkeypatch):
         _jit.runs_shipped_kernels.cache_clear()
 
 
-#: the harmonic simulation command in process, printing its JSON and the symride kernels numba compiled
+#: the harmonic simulation command in process, printing its JSON, the package's kernels numba compiled and the
+#: generated right-hand sides it compiled (the model's own, never shipped: compiled once into the per-user cache)
 _COUNT_COMPILES = textwrap.dedent("""
     import contextlib, io, json, sys
     from numba.core import event
@@ -232,7 +233,8 @@ _COUNT_COMPILES = textwrap.dedent("""
         status = main(["harmonic", "seat_bounce", "--input", "z0", "--output", "z1", "--freqs", "1.5,3",
                        "--amplitude", "2", "--method", "simulate", "--json"])
     print(json.dumps({{"status": status, "result": json.loads(out.getvalue()),
-                      "compiled": sorted(set(m for m in compiled if m.startswith("symride")))}}))
+                      "compiled": sorted(set(m for m in compiled if m.startswith("symride."))),
+                      "generated": sorted(set(m for m in compiled if m.startswith("symride_rhs_")))}}))
 """)
 
 
@@ -322,6 +324,7 @@ def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_
     setup = f"import symride._jit as j, pathlib; j.SHIPPED_DIR = pathlib.Path({str(shipped_usable)!r})"
     shipped = _simulate_in_fresh_cache(tmp_path / "a", setup)
     assert shipped["status"] == 0 and shipped["compiled"] == []
+    assert len(shipped["generated"]) == 1  # the bouncing seat's right-hand side (one sine: the harmonic sum)
     compiled = _simulate_in_fresh_cache(tmp_path / "b", setup, SYMRIDE_SHIPPED_KERNELS="0")
     assert "symride.nonlinear.kernels" in compiled["compiled"]
     # the CPU level's code and this CPU's compile of the same kernels give the same response

@@ -1,6 +1,7 @@
 """The force-law table (symride.laws): registration, the laws added through it, and every layer reading it."""
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -609,23 +610,26 @@ def test_a_changed_table_file_is_another_model(tmp_path):
 
 
 def test_generated_and_table_kernels_are_cached_per_user_never_in_the_package(tmp_path):
-    # a smooth law's generated force and the table's kernel reach the integrators as a LawSet (a kernel
-    # compiled for it is a disk-cache entry of its own); nothing is written into the package
+    # a smooth law's generated force and the table's kernel are named by their sources, so the right-hand side
+    # that calls them is a module and a disk-cache entry of the per-user cache; nothing is written into the
+    # package
     from pathlib import Path
 
-    from symride.nonlinear.kernels import LawSet
+    from symride import _jit
 
     package = Path(symride.__file__).resolve().parent
-    before = {p for p in package.rglob("*") if p.suffix in (".nbi", ".nbc")}
+    before = {p for p in package.rglob("*") if p.suffix in (".nbi", ".nbc", ".py")}
     sims = [
         Simulator(tanh_model().numeric("optimal")),
         Simulator(table_model(tmp_path, linear_table(2e4)).numeric("optimal")),
     ]
     for sim in sims:
-        assert isinstance(sim._custom, LawSet)
+        assert sim._cache_key is not None
         sim.harmonic("z0", 1.0, 3.0, "z1", max_periods=8)
-    assert {p for p in package.rglob("*") if p.suffix in (".nbi", ".nbc")} == before
-    assert sims[0]._custom.key != sims[1]._custom.key
+        module = sys.modules[sim.rhs_function(False).py_func.__module__]
+        assert Path(module.__file__).parent == _jit.cache_dir() / "rhs"
+    assert {p for p in package.rglob("*") if p.suffix in (".nbi", ".nbc", ".py")} == before
+    assert sims[0]._cache_key != sims[1]._cache_key
 
 
 class _OwnKernelPhysics(GeneratedPhysics):
@@ -662,7 +666,7 @@ def test_a_compiled_force_without_a_key_compiles_in_the_process():
         )
     )
     sim = Simulator(model.numeric("optimal"))
-    assert not isinstance(sim._custom, int) and not hasattr(sim._custom, "key")
+    assert sim._cache_key is None  # nothing names its force's code: compiled in this process only
     a = sim.harmonic("z0", 1.0, 3.0, "z1", max_periods=30)
     b = Simulator(ref.numeric("optimal")).harmonic("z0", 1.0, 3.0, "z1", max_periods=30)
     assert a.peak == pytest.approx(b.peak, rel=1e-9)

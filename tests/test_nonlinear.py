@@ -448,8 +448,9 @@ def test_rigid_start_is_the_base_motion_at_t0_carried_rigidly(model):
     m, n = num.Kf.shape[1], num.M.shape[0]
     w = 2 * np.pi * rng.uniform(0.3, 12.0, size=40)
     ca = rng.normal(size=(w.size, m)) + 1j * rng.normal(size=(w.size, m))
-    x0, v0, a0 = (np.zeros(m) for _ in range(3))
-    kernels.base_motion(0.0, w, ca, x0, v0, a0)
+    scratch = np.zeros(kernels.scratch_size(0, m))
+    kernels.base_from_sum(0.0, kernels.base_data(w, ca, None), scratch, 1, m)  # compiled, as the kernels sum
+    x0, v0 = scratch[1 : 1 + m], scratch[1 + m : 1 + 2 * m]
     y0 = sim.rigid_start(w, ca)
     assert_allclose(num.K @ y0[:n], num.Kf @ x0, rtol=1e-10, atol=1e-12 * np.abs(num.Kf).max())
     assert_allclose(num.K @ y0[n:], num.Kf @ v0, rtol=1e-10, atol=1e-12 * np.abs(num.Kf).max())

@@ -70,12 +70,11 @@ def reference_rhs(sim, t, y, x0, v0, a0, frac=1.0):
 
 
 def generated_rhs(sim, t, y, w, ca):
-    out = np.empty(y.size)
-    forces = np.zeros(max(sim._kind.size, 1))
-    x0, v0, a0 = (np.empty(len(sim.num.inputs)) for _ in range(3))
-    n, n_laws, gen, coef, custom, pc, w, ca, v_stick, law, table = sim._args(w, ca, None)
-    sim._rhs.fn(t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
-    return out, forces[:n_laws], x0, v0, a0
+    """The compiled right-hand side at (t, y), through the kernels' acceleration pass: q' and q'', the law
+    forces and the base motion."""
+    qdd, forces, X0, V0, A0 = kernels.accelerations(np.array([t]), y[None, :], *sim._args(w, ca, None))
+    n = sim.num.M.shape[0]
+    return np.concatenate([y[n:], qdd[0]]), forces[0], X0[0], V0[0], A0[0]
 
 
 def two_friction_links():
@@ -146,15 +145,18 @@ def test_a_stuck_link_has_zero_relative_acceleration():
         assert abs(G[l] @ out[n:] - G0[l] @ a0) < 1e-10 * np.max(np.abs(out))  # the sweeps stop at 1e-13 F
 
 
-def test_parameter_sets_share_the_compiled_code():
+@pytest.mark.parametrize("tabulated", [True, False], ids=["tabulated", "harmonic-sum"])
+def test_parameter_sets_share_the_compiled_code(tabulated):
     model = symride.load("seat_bounce")
     a, b = Simulator(model.numeric("optimal")), Simulator(model.numeric("nominal"))
-    assert a.rhs_source.key == b.rhs_source.key and a.rhs_source.source == b.rhs_source.source
-    assert not np.array_equal(a.rhs_source.coefficients, b.rhs_source.coefficients)
+    assert a.rhs_source(tabulated).source == b.rhs_source(tabulated).source
+    assert a.rhs_function(tabulated) is b.rhs_function(tabulated)
+    assert not np.array_equal(a.rhs_source(tabulated).coefficients, b.rhs_source(tabulated).coefficients)
 
 
 def chain(n: int, friction: bool = True):
-    """n masses in a row on springs and dampers, the first on the base, a friction link and stop at each end."""
+    """n masses in a row on springs and dampers, the first on the base, a friction link and a stop on the end
+    links."""
     b = symride.ModelBuilder(f"chain{n}")
     for i in range(n):
         b.coordinate(f"x{i}")
@@ -181,7 +183,7 @@ def chain(n: int, friction: bool = True):
 @pytest.mark.parametrize("friction", [True, False], ids=["with-laws", "linear"])
 def test_terms_grow_with_the_links_not_the_square(friction):
     """A banded chain: the generated code's products grow linearly with its size (O(nnz)), not as n^2."""
-    terms = {n: Simulator(chain(n, friction).numeric()).rhs_source.terms for n in (10, 20, 40)}
+    terms = {n: Simulator(chain(n, friction).numeric()).rhs_source().terms for n in (10, 20, 40)}
     assert terms[40] - terms[20] == 2 * (terms[20] - terms[10])  # a n + b
     if not friction:  # K and C tridiagonal (3n - 2 entries each) over a diagonal M, the base on x0 (2)
         assert terms == {n: 2 * (3 * n - 2) + 2 for n in (10, 20, 40)}
@@ -202,33 +204,34 @@ def test_the_source_is_made_of_indices_and_numbers_only():
     """No text of a model file reaches the generated source: names are the generator's own."""
     model = two_friction_links()
     sim = Simulator(model.numeric())
-    body = sim.rhs_source.source.split("\n", 2)[2]
-    words = set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", body))
+    words = set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", sim.rhs_source().source))
     own = {
-        "base_at",
+        "import",
+        "numpy",
+        "as",
+        "np",
+        "from",
+        "symride",
+        "nonlinear",
+        "kernels",
         "apply_law",
-        "compiled_force",
+        "base_from_sum",
+        "base_from_table",
+        "offset",
+        "PC",
+        "def",
+        "rhs",
         "abs",
         "if",
         "elif",
         "else",
         "frac",
         "t",
-        "w",
-        "ca",
-        "table",
         "y",
         "out",
         "c",
-        "custom",
-        "pc",
-        "v_stick",
-        "law",
-        "forces",
-        "x0",
-        "v0",
-        "a0",
-        "e",
+        "b",
+        "s",
         "old",
         "change",
         "sweep",
@@ -237,12 +240,26 @@ def test_the_source_is_made_of_indices_and_numbers_only():
         "range",
         "max",
         "break",
+        "generated",
+        "right",
+        "hand",
+        "side",
+        "generator",
+        "coordinates",
+        "inputs",
+        "laws",
+        "tabulated",
+        "base",
+        "motion",
     }
     assert {x for x in words if not re.fullmatch(r"(q|u|X|V|d|r|s|f|qa)\d+", x)} <= own
 
 
-def test_the_kernels_refuse_a_right_hand_side_they_do_not_know():
-    with pytest.raises(numba.core.errors.TypingError, match="call_rhs"):
+def test_the_integrators_take_only_a_right_hand_side_of_their_signature():
+    """The integrators are compiled once, for functions of kernels.RHS_SIG: anything else is refused, not
+    compiled for."""
+    wrong = numba.njit(numba.types.void(numba.types.float64))(lambda t: None)
+    with pytest.raises(TypeError, match="compilation disabled"):
         kernels.dopri(
             np.zeros(2),
             np.linspace(0, 1, 3),
@@ -252,13 +269,25 @@ def test_the_kernels_refuse_a_right_hand_side_they_do_not_know():
             10,
             1,
             0,
-            0,
+            wrong,
             np.zeros(1),
-            0,
-            np.zeros((1, 1)),
             np.ones(1),
             np.ones((1, 1), dtype=complex),
-            1e-4,
-            0,
             None,
         )
+
+
+@pytest.mark.parametrize("size", [4, 80], ids=["written-out", "loop"])
+def test_a_large_linear_part_is_a_loop_and_equals_the_written_out_one(size):
+    """Past UNROLL_TERMS products the linear part is a loop over its non-zeros: same numbers."""
+    sim = Simulator(chain(size).numeric())
+    source = sim.rhs_source(False)
+    assert ("for k in range(ROWS[i], ROWS[i + 1])" in source.source) == (size == 80)
+    rng = np.random.default_rng(29)
+    w = np.array([2 * np.pi * 1.7])
+    ca = np.array([[0.8 + 0.3j]])
+    y = rng.normal(size=2 * size) * 0.01
+    out, forces, x0, v0, a0 = generated_rhs(sim, 0.37, y, w, ca)
+    ref, ref_forces = reference_rhs(sim, 0.37, y, x0, v0, a0)
+    np.testing.assert_allclose(out, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
+    np.testing.assert_allclose(forces, ref_forces, rtol=0, atol=1e-12 * np.max(np.abs(ref_forces)))

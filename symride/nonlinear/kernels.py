@@ -1,12 +1,19 @@
-"""Compiled (numba) right-hand side and integrators for the nonlinear seat models.
+"""Compiled (numba) integrators for the nonlinear models, and the compilation of their right-hand sides.
 
-The right-hand side is assembled from the numeric model's arrays (M^-1, C,
-K, Cf, Kf) and the link tables the symbolic model produced (the geometry
+The right-hand side is each model's own (:mod:`symride.nonlinear.rhsgen`):
+generated from the numeric model's arrays and its link tables (the geometry
 rows G, G0 of every link with nonlinear laws and each law's kind and
-coefficients), so it is the same model the linear and linearized paths
-use:
+coefficients), so it is the same model the linear and linearized paths use:
 
     M q'' = -C q' - K q + Cf q0' + Kf q0 - sum_i g_i^T f_i(d_i, d_i')
+
+with only its non-zero terms, M^-1 folded into the constants and the laws
+inlined.  :func:`model_rhs` compiles it (once per model structure and user:
+its module and code go to the per-user cache).  The integrators (:func:`rk4`,
+:func:`dopri`, :func:`accelerations`) take it as a first-class function of the
+signature :data:`RHS_SIG`, so they are compiled once for every model (and
+shipped compiled with the wheel), and a new model compiles only its small
+right-hand side.
 
 Base motion is a sum of harmonics per input, evaluated exactly (acceleration,
 velocity and displacement).  With many harmonics it is tabulated once on a
@@ -25,10 +32,8 @@ force.  So friction locks a link when the drive cannot overcome it.
 
 A law without a hand-written kernel here (the law table's ``KIND_COMPILED``:
 the cubic spring, the air spring, a measured table, a user's law) is called
-through its compiled force ``f(d, v, p)`` (:mod:`symride.laws.physics`), all
-of a model's chained into one dispatch function (:func:`compiled_laws`) that
-the kernels receive; without such laws they receive the integer 0 and are the
-shipped, disk-cached kernels.
+through its compiled force ``f(d, v, p)`` (:mod:`symride.laws.physics`), a
+function the generated right-hand side calls by name.
 
 Semi-active dampers call a control law, a jitted function
 ``law(v_abs, v_rel, d) -> fraction`` giving the damper coefficient as a
@@ -40,60 +45,37 @@ control that steps exactly onto the output times.
 
 What a kernel costs to compile on first use (before numba's disk cache has
 it) shapes the code: the integrators take every array from their Python
-callers (:func:`rk4`, :func:`dopri`, :func:`accelerations`), so no numpy
-constructor is compiled and no reference counting is generated
-(``_nrt=False``); their stages are one loop with one call of the right-hand
-side, which numba inlines (``inline="always"``), so it is typed and optimized
-once, inside the integrator, and not also compiled on its own.  A compiled
-RK4 used to cost its right-hand side's compilation twice (alone, then again
-linked into the integrator) and seven numpy constructors.
+callers, so no numpy constructor is compiled and no reference counting is
+generated (``_nrt=False``), and each is compiled for one signature only
+(:func:`_compiled`).  The right-hand side used to be inlined into each
+integrator: every model structure then compiled three integrators, 3-10 s,
+where now it compiles one function of a few lines, 0.2-0.5 s.
 """
 
 from __future__ import annotations
 
-import functools
 import hashlib
+import importlib.util
 import math
+import sys
 
 import numba
 import numpy as np
 from numba import types
-from numba.extending import NativeValue, models, overload, register_model, typeof_impl, unbox
+from numba.core import cgutils
+from numba.extending import intrinsic, overload
 
+from .. import _jit
+from .._io import write_text_atomic
 from .._jit import njit
 from ..laws.physics import KIND_COMPILED, KIND_COULOMB, KIND_ORIFICE, KIND_SEMI, KIND_STOP
 
 #: the law codes the right-hand side knows (the law table's LawPhysics.kernel_code)
 KERNEL_CODES = (KIND_COULOMB, KIND_ORIFICE, KIND_STOP, KIND_SEMI, KIND_COMPILED)
 
-__all__ = ["KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI", "KIND_COMPILED", "rk4", "dopri",
-           "accelerations", "base_motion", "base_table", "compiled_laws"]
-
-
-@njit(nogil=True, error_model="numpy", inline="always")   # typed inside the right-hand side: no library
-def base_motion(t, w, ca, x0, v0, a0):  # pragma: no cover - compiled
-    """Base displacement, velocity, acceleration of every input at time t.
-
-    ``ca[k, j]`` is the complex amplitude of harmonic k (rad/s ``w[k]``) in the
-    acceleration of input j: ``a_j = Re sum_k ca[k, j] exp(i w_k t)``.
-    """
-    m = ca.shape[1]
-    for j in range(m):
-        x0[j] = 0.0
-        v0[j] = 0.0
-        a0[j] = 0.0
-    for k in range(w.size):
-        wk = w[k]
-        c = math.cos(wk * t)
-        s = math.sin(wk * t)
-        for j in range(m):
-            re = ca[k, j].real
-            im = ca[k, j].imag
-            acc = re * c - im * s                 # Re(ca e^{iwt})
-            vel = (re * s + im * c) / wk          # Re(ca e^{iwt} / (i w))
-            a0[j] += acc
-            v0[j] += vel
-            x0[j] -= acc / (wk * wk)              # Re(ca e^{iwt} / (i w)^2)
+__all__ = ["KIND_COULOMB", "KIND_ORIFICE", "KIND_STOP", "KIND_SEMI", "KIND_COMPILED", "RHS_SIG", "model_rhs", "rk4",
+           "dopri", "accelerations", "base_data", "base_from_sum", "base_from_table", "base_table", "scratch_size",
+           "tile_periodic"]
 
 
 #: built-in control laws by code (passive, skyhook, scheme1, scheme2); see symride.nonlinear.control
@@ -122,107 +104,6 @@ def _apply_law_impl(law, v_abs, v_rel, d):  # pragma: no cover - compiled
     def call(law, v_abs, v_rel, d):
         return law(v_abs, v_rel, d)
     return call
-
-
-def compiled_force(custom, slot, d, v, p):
-    """The force of the compiled law in *slot* (see :func:`compiled_laws`); 0 when *custom* is the integer 0."""
-    raise NotImplementedError  # pragma: no cover - replaced inside compiled code
-
-
-@overload(compiled_force, inline="always")
-def _compiled_force_impl(custom, slot, d, v, p):  # pragma: no cover - compiled
-    # chosen by the type of *custom*: the integer 0 (no compiled laws, the kernels as shipped and cached on
-    # disk) or the dispatch function of the model's compiled laws (a kernel compiled for it in the process)
-    if isinstance(custom, types.Integer):
-        def none(custom, slot, d, v, p):
-            return 0.0
-        return none
-    if isinstance(custom, KeyedType):
-        # a constant of the compiled code, not an argument: the kernel is cached on disk for this set of laws
-        dispatch = _KEYED[custom.code_key]
-
-        def constant(custom, slot, d, v, p):
-            return dispatch(slot, d, v, p)
-        return constant
-
-    def call(custom, slot, d, v, p):
-        return custom(slot, d, v, p)
-    return call
-
-
-class Keyed:
-    """A jitted function the kernels receive as an argument and compile in as a constant: *key* names its code
-    (a hash of its source), and the kernels compiled for it (once, cached on disk per user, or shipped) call
-    *fn* directly, inlined."""
-
-    def __init__(self, key: str, fn):
-        self.key, self.fn = key, fn
-        _KEYED[key] = fn
-
-
-class LawSet(Keyed):
-    """A model's compiled laws as the kernels receive them (see :func:`compiled_laws`)."""
-
-
-class ModelRhs(Keyed):
-    """A model's generated right-hand side (:mod:`symride.nonlinear.rhsgen`) as the kernels receive it."""
-
-
-#: Keyed key -> its function (read when a kernel is compiled for it)
-_KEYED: dict = {}
-
-
-class KeyedType(types.Opaque):
-    """numba's type of a :class:`Keyed`: one per key, so a kernel compiled for it is its own cache entry."""
-
-    def __init__(self, key: str):
-        self.code_key = key
-        super().__init__(name=f"Keyed({key})")
-
-
-@typeof_impl.register(LawSet)
-@typeof_impl.register(ModelRhs)
-def _typeof_keyed(value, context):
-    return KeyedType(value.key)
-
-
-register_model(KeyedType)(models.OpaqueModel)
-
-
-@unbox(KeyedType)
-def _unbox_keyed(typ, obj, c):  # pragma: no cover - compiled
-    return NativeValue(c.context.get_dummy_value())
-
-
-def _no_law(slot, d, v, p):  # pragma: no cover - compiled
-    return 0.0
-
-
-def _chain(force, rest):
-    """``dispatch(slot, d, v, p)``: *force* at slot 0, *rest* at slot - 1 beyond."""
-    def dispatch(slot, d, v, p):  # pragma: no cover - compiled
-        if slot == 0:
-            return force(d, v, p)
-        return rest(slot - 1, d, v, p)
-    return numba.njit(nogil=True, error_model="numpy")(dispatch)
-
-
-@functools.cache
-def compiled_laws(forces: tuple, keys: tuple | None = None):
-    """What the kernels receive for the compiled laws *forces* (numba functions ``f(d, v, p)``, one per
-    slot): the integer 0 when there are none, else the forces chained into one jitted
-    ``dispatch(slot, d, v, p)``.  With *keys* (one string per force naming its code: its source) a
-    :class:`LawSet`: the kernels compile for it once and are cached on disk in the per-user cache
-    (:func:`symride._jit.cache_dir`, never the package); without, the dispatch function itself, for which
-    the kernels compile in the process."""
-    if not forces:
-        return 0
-    fn = numba.njit(nogil=True, error_model="numpy")(_no_law)
-    for force in reversed(forces):
-        fn = _chain(force, fn)
-    if keys is None:
-        return fn
-    return LawSet("laws-" + hashlib.sha256("\0".join(keys).encode()).hexdigest()[:32], fn)
 
 
 @njit(nogil=True, error_model="numpy")
@@ -303,126 +184,208 @@ def tile_periodic(period, f0, t0, dt, table):  # pragma: no cover - compiled
         cr = tr
 
 
-@njit(nogil=True, error_model="numpy", inline="always")
-def _base_table(t, table, x0, v0, a0):  # pragma: no cover - compiled
-    """Base motion at t from the table (quintic Hermite with the exact derivatives; the basis is computed once
-    for the three)."""
-    dt = table[0, 0, 1]
-    u = (t - table[0, 0, 0]) * table[0, 0, 2]     # (t - t0) / dt, by the stored 1 / dt: no division
-    i = int(u)
-    if i < 0:
-        i = 0
-    if i > table.shape[1] - 3:
-        i = table.shape[1] - 3
-    s = u - i
-    s2 = s * s
-    s3 = s2 * s
-    r1 = 1.0 - s
-    r2 = r1 * r1
-    h5 = s3 * (10.0 + s * (-15.0 + 6.0 * s))      # the quintic Hermite basis, factored
-    h0 = 1.0 - h5
-    h1 = s * r2 * r1 * (1.0 + 3.0 * s) * dt
-    h2 = 0.5 * s2 * r2 * r1 * dt * dt
-    h3 = 0.5 * s3 * r2 * dt * dt
-    h4 = -s3 * r1 * (4.0 - 3.0 * s) * dt
-    for j in range(x0.size):
-        r = 1 + j
-        f0, f1, f2, f3, f4 = table[r, i, 0], table[r, i, 1], table[r, i, 2], table[r, i, 3], table[r, i, 4]
-        g0, g1, g2, g3, g4 = (table[r, i + 1, 0], table[r, i + 1, 1], table[r, i + 1, 2], table[r, i + 1, 3],
-                              table[r, i + 1, 4])
-        x0[j] = h0 * f0 + h1 * f1 + h2 * f2 + h3 * g2 + h4 * g1 + h5 * g0
-        v0[j] = h0 * f1 + h1 * f2 + h2 * f3 + h3 * g3 + h4 * g2 + h5 * g1
-        a0[j] = h0 * f2 + h1 * f3 + h2 * f4 + h3 * g4 + h4 * g3 + h5 * g2
+#: the generated right-hand side's signature (see :mod:`symride.nonlinear.rhsgen`):
+#: ``rhs(t, y, out, c, b, s)``, every array a pointer to its first float: the state, its derivative (written),
+#: the coefficients, the base motion (:func:`base_data`) and the scratch (the law forces and the base motion at
+#: t, written; :func:`scratch_size`).  The integrators take it as a first-class function (numba's
+#: FunctionType), so they are compiled once for every model, and the pointers keep the call cheap (arrays
+#: passed by value are seven words or more each: three times the cost of the call)
+_P = types.CPointer(types.float64)
+RHS_SIG = types.void(types.float64, _P, _P, _P, _P, _P)
+RHS_TYPE = types.FunctionType(RHS_SIG)
+_f8, _i8 = types.float64, types.int64
+_A1, _A2 = types.float64[::1], types.float64[:, ::1]
 
 
-def base_at(t, w, ca, table, x0, v0, a0):
-    """Base motion at t into x0, v0, a0: from *table*, or the exact harmonic sum when *table* is None."""
-    raise NotImplementedError  # pragma: no cover - replaced inside compiled code
+@intrinsic
+def ptr(typingctx, arr):  # pragma: no cover - compiled
+    """A pointer to the first element of a C-contiguous float64 array."""
+    def codegen(context, builder, signature, args):
+        return context.make_array(signature.args[0])(context, builder, args[0]).data
+    return _P(arr), codegen
 
 
-@overload(base_at, inline="always")
-def _base_at_impl(t, w, ca, table, x0, v0, a0):  # pragma: no cover - compiled
-    # chosen by the type of *table* when the kernel is compiled, not by a branch inside it: with the
-    # harmonic sum's loop in the same function a table evaluation took 79 ns instead of 19, and the
-    # right-hand side 352 ns instead of 178 (measured; Dormand-Prince 60 s 34 -> 19 ms in the kernel);
-    # each integrator thus compiles once per kind of input it is used with
-    if isinstance(table, types.NoneType):
-        def exact(t, w, ca, table, x0, v0, a0):
-            base_motion(t, w, ca, x0, v0, a0)
-        return exact
-
-    def tabulated(t, w, ca, table, x0, v0, a0):
-        _base_table(t, table, x0, v0, a0)
-    return tabulated
+@intrinsic
+def row(typingctx, arr, i):  # pragma: no cover - compiled
+    """A pointer to row *i* of a C-contiguous 2-D float64 array."""
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        stride = builder.extract_value(ary.strides, 0)
+        base = builder.ptrtoint(ary.data, cgutils.intp_t)
+        return builder.inttoptr(builder.add(base, builder.mul(args[1], stride)), ary.data.type)
+    return _P(arr, i), codegen
 
 
-def call_rhs(gen, t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table):
-    """The model's right-hand side *gen* (a :class:`ModelRhs`) at (t, y) into *out*, its law forces into
-    *forces*, the base motion into x0, v0, a0 (see :mod:`symride.nonlinear.rhsgen` for the arguments)."""
-    raise NotImplementedError  # pragma: no cover - replaced inside compiled code
-
-
-@overload(call_rhs, inline="always")
-def _call_rhs_impl(gen, t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table):
-    # pragma: no cover - compiled
-    if not isinstance(gen, KeyedType):
-        return None
-    fn = _KEYED[gen.code_key]   # a constant of the kernel: compiled in, inlined
-
-    def impl(gen, t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table):
-        fn(t, y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
-    return impl
-
-
-def model_rhs(source) -> ModelRhs:
-    """The generated source (:class:`symride.nonlinear.rhsgen.RhsSource`) as a function the kernels take.
-
-    The source is compiled with no reference counting (numba's ``_nrt=False``, the flag numba's own string
-    helpers use): it allocates nothing and only reads and writes arrays its caller owns (with the runtime on,
-    numba increfs the arrays on entry and decrefs them after their last use: 22 atomic operations an evaluation
-    of the former table-driven right-hand side, 96 of its 174 ns).  It is inlined into each integrator (typed
-    and optimized there); nothing of it is compiled when the integrator comes from a cache.
-    """
-    fn = _RHS_FUNCTIONS.get(source.key)
-    if fn is None:
-        namespace = {"base_at": base_at, "apply_law": apply_law, "compiled_force": compiled_force}
-        exec(compile(source.source, f"<symride rhs {source.key}>", "exec"), namespace)  # noqa: S102 - our own source
-        fn = numba.njit(nogil=True, error_model="numpy", _nrt=False, inline="always")(namespace["rhs"])
-        _RHS_FUNCTIONS[source.key] = fn
-    return ModelRhs(source.key, fn)
-
-
-#: source key -> its jitted function (one per model structure in a process)
-_RHS_FUNCTIONS: dict = {}
+@intrinsic
+def offset(typingctx, p, k):  # pragma: no cover - compiled
+    """The pointer *p* advanced by *k* floats."""
+    def codegen(context, builder, signature, args):
+        return builder.gep(args[0], [args[1]])
+    return _P(p, k), codegen
 
 
 @njit(nogil=True, error_model="numpy", _nrt=False, inline="always")
-def _record(o, forces, x0, v0, a0, fo, bx, bv, ba):  # pragma: no cover - compiled
-    """Store the law forces and base motion of the last right-hand-side evaluation in row o."""
+def base_from_table(t, b, s, o, m):  # pragma: no cover - compiled
+    """Base x0, v0, a0 of the *m* inputs at t into ``s[o:o + 3m]`` from the table *b*
+    (:meth:`symride.nonlinear.simulate.Simulator.base_table`, flat): quintic Hermite with the exact
+    derivatives, the basis computed once for the three, and no division (the table holds 1 / dt)."""
+    dt = b[1]
+    n = int(b[3])
+    u = (t - b[0]) * b[2]
+    i = int(u)
+    if i < 0:
+        i = 0
+    if i > n - 3:
+        i = n - 3
+    x = u - i
+    x2 = x * x
+    x3 = x2 * x
+    r1 = 1.0 - x
+    r2 = r1 * r1
+    h5 = x3 * (10.0 + x * (-15.0 + 6.0 * x))      # the quintic Hermite basis, factored
+    h0 = 1.0 - h5
+    h1 = x * r2 * r1 * (1.0 + 3.0 * x) * dt
+    h2 = 0.5 * x2 * r2 * r1 * dt * dt
+    h3 = 0.5 * x3 * r2 * dt * dt
+    h4 = -x3 * r1 * (4.0 - 3.0 * x) * dt
+    for j in range(m):
+        f = ((1 + j) * n + i) * 5
+        g = f + 5
+        s[o + j] = h0 * b[f] + h1 * b[f + 1] + h2 * b[f + 2] + h3 * b[g + 2] + h4 * b[g + 1] + h5 * b[g]
+        s[o + m + j] = h0 * b[f + 1] + h1 * b[f + 2] + h2 * b[f + 3] + h3 * b[g + 3] + h4 * b[g + 2] + h5 * b[g + 1]
+        s[o + 2 * m + j] = (h0 * b[f + 2] + h1 * b[f + 3] + h2 * b[f + 4] + h3 * b[g + 4] + h4 * b[g + 3]
+                            + h5 * b[g + 2])
+
+
+@njit(nogil=True, error_model="numpy", _nrt=False, inline="always")
+def base_from_sum(t, b, s, o, m):  # pragma: no cover - compiled
+    """Base x0, v0, a0 of the *m* inputs at t into ``s[o:o + 3m]``, the exact sum of the harmonics *b*
+    (:func:`base_data`: their number K, the rad/s, then each (harmonic, input)'s complex acceleration
+    amplitude as two floats): ``a_j = Re sum_k ca[k, j] exp(i w_k t)``."""
+    K = int(b[0])
+    for j in range(m):
+        s[o + j] = 0.0
+        s[o + m + j] = 0.0
+        s[o + 2 * m + j] = 0.0
+    for k in range(K):
+        wk = b[1 + k]
+        c = math.cos(wk * t)
+        sn = math.sin(wk * t)
+        for j in range(m):
+            re = b[1 + K + 2 * (k * m + j)]
+            im = b[2 + K + 2 * (k * m + j)]
+            acc = re * c - im * sn                # Re(ca e^{iwt})
+            s[o + 2 * m + j] += acc
+            s[o + m + j] += (re * sn + im * c) / wk   # Re(ca e^{iwt} / (i w))
+            s[o + j] -= acc / (wk * wk)             # Re(ca e^{iwt} / (i w)^2)
+
+
+def base_data(w, ca, table) -> np.ndarray:
+    """The base motion as the right-hand side reads it: the table flat (its header row holds t0, dt, 1/dt and
+    its number of rows), or the harmonics ``[K, w_1..w_K, Re ca[0, 0], Im ca[0, 0], ...]``."""
+    if table is not None:
+        return np.ascontiguousarray(table, dtype=float).reshape(-1)
+    w = np.asarray(w, dtype=float).reshape(-1)
+    ca = np.ascontiguousarray(ca, dtype=complex)
+    return np.concatenate([[float(w.size)], w, ca.view(float).reshape(-1)])
+
+
+def scratch_size(n_laws: int, m: int) -> int:
+    """The scratch the right-hand side writes: one force per law (at least one slot), then x0, v0, a0."""
+    return max(n_laws, 1) + 3 * m
+
+
+def model_rhs(source, names: dict | None = None, key: str | None = None):
+    """The generated source (:class:`symride.nonlinear.rhsgen.RhsSource`) compiled for :data:`RHS_SIG`.
+
+    *names* are the functions the source calls by name (``law_<slot>``, ``control``).  With *key* (a string
+    naming what *names* are: their sources' hashes) the module is written into the per-user cache
+    (:func:`symride._jit.cache_dir`, never the package), ``rhs_<hash>.py``, and its compiled code cached
+    beside it, so another process loads it instead of compiling; the hash covers the source, *key* and the
+    kernel modules the source calls (:func:`symride._jit.kernel_source_stamp`).  Without *key* (a user's
+    control law, a law with no source to name it) it is compiled in this process only.  One compiled
+    function per hash and process.
+
+    No reference counting in it (numba's ``_nrt=False``, the flag numba's own string helpers use): it
+    allocates nothing and only reads and writes arrays its caller owns (with the runtime on, numba increfs
+    the arrays on entry and decrefs them after their last use: 22 atomic operations an evaluation of the
+    former table-driven right-hand side, 96 of its 174 ns).
+    """
+    names = dict(names or {})
+    digest = hashlib.sha256(
+        "\0".join([source.source, key or "", _jit.kernel_source_stamp()]).encode()
+    ).hexdigest()[:32]
+    memo = (digest, None if key is not None else tuple((k, id(v)) for k, v in sorted(names.items())))
+    fn = _RHS_FUNCTIONS.get(memo)
+    if fn is not None:
+        return fn
+    options = dict(nogil=True, error_model="numpy", _nrt=False)
+    module = _rhs_module(source.source, digest, names) if key is not None else None
+    if module is None:
+        namespace = dict(names)
+        exec(compile(source.source, f"<symride rhs {digest}>", "exec"), namespace)  # noqa: S102 - our own source
+        fn = numba.njit(**options)(namespace["rhs"])
+    else:
+        fn = njit(**options)(module.rhs)
+    fn.compile(RHS_SIG)
+    _RHS_FUNCTIONS[memo] = fn
+    return fn
+
+
+#: (hash, names) -> compiled right-hand side, in this process
+_RHS_FUNCTIONS: dict = {}
+
+
+def _rhs_module(text: str, digest: str, names: dict):
+    """The source as a module file in the per-user cache (written once, atomically), imported with *names* in
+    its namespace; None when the cache folder cannot be written."""
+    folder = _jit.cache_dir() / "rhs"
+    path = folder / f"rhs_{digest}.py"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if not path.is_file() or path.read_text(encoding="utf-8") != text:
+            write_text_atomic(path, text)
+    except OSError:
+        return None
+    name = f"symride_rhs_{digest}"
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    module.__dict__.update(names)
+    sys.modules[name] = module  # numba's cached code names its module: it must be importable by that name
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return module
+
+
+@njit(nogil=True, error_model="numpy", _nrt=False, inline="always")
+def _record(o, scratch, fo, bx, bv, ba):  # pragma: no cover - compiled
+    """Store the law forces and base motion of the last right-hand-side evaluation (in *scratch*) in row o."""
+    L = scratch.size - 3 * bx.shape[1]
+    m = bx.shape[1]
     for e in range(fo.shape[1]):
-        fo[o, e] = forces[e]
-    for j in range(bx.shape[1]):
-        bx[o, j] = x0[j]
-        bv[o, j] = v0[j]
-        ba[o, j] = a0[j]
+        fo[o, e] = scratch[e]
+    for j in range(m):
+        bx[o, j] = scratch[L + j]
+        bv[o, j] = scratch[L + m + j]
+        ba[o, j] = scratch[L + 2 * m + j]
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see model_rhs): the caller does
-def _rk4_kernel(y, t0, h, n_steps, every, n, gen, coef, custom, pc, w, ca, v_stick, law,
-                table, ts, ys, qdd, fe, X0, V0, A0, k, tmp, forces, x0, v0, a0):
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing: the caller does
+def _rk4_kernel(y, t0, h, n_steps, every, n, rhs, coef, base, scratch, ts, ys, qdd, fe, X0, V0, A0, k, tmp):
     # pragma: no cover - compiled
     """Fixed-step RK4 from the state *y* (overwritten) every *every* steps (the first sample is t0), into the
     caller's arrays: times *ts*, states *ys*, q'' *qdd*, element forces *fe*, base *X0*, *V0*, *A0* at the
-    samples; the stages *k* (4 rows as long as y), *tmp*, *forces* (one per law), *x0*, *v0*,
-    *a0* (one per input) are scratch space.
+    samples; the stages *k* (4 rows as long as y), *tmp* and *scratch* (:func:`scratch_size`) are scratch
+    space.
 
     The samples' accelerations, forces and base motion are the first stage of the step that starts there
     (and one more evaluation at the end), so no second pass over the samples is needed: they equal what
     :func:`accelerations` computes from the sampled states, bit for bit.
-
-    The four stages are one loop with one call of the right-hand side, which is inlined (typed and
-    optimized once, in this kernel: compiled on its own as well, and called from four places, it cost
-    twice the compile time).
     """
     ts[0] = t0
     for i in range(y.size):          # element loops, not row assignment: no shape-checked copy to compile
@@ -431,22 +394,23 @@ def _rk4_kernel(y, t0, h, n_steps, every, n, gen, coef, custom, pc, w, ca, v_sti
     out = 1
     s = 1                            # the step being taken (n_steps + 1: the last sample's evaluation)
     st = 0                           # its stage
+    pc, pb, ps = ptr(coef), ptr(base), ptr(scratch)
     while True:
         if st == 0:
-            src = y
+            src = ptr(y)
             tt = t
         else:
             c = h if st == 3 else 0.5 * h
             for i in range(y.size):
                 tmp[i] = y[i] + c * k[st - 1, i]
-            src = tmp
+            src = ptr(tmp)
             tt = t + c
-        call_rhs(gen, tt, src, k[st], coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
+        rhs(tt, src, row(k, st), pc, pb, ps)
         if st == 0 and (s - 1) % every == 0:     # y is sample (s - 1) // every: record its first stage
             o = (s - 1) // every
             for i in range(n):
                 qdd[o, i] = k[0, n + i]
-            _record(o, forces, x0, v0, a0, fe, X0, V0, A0)
+            _record(o, scratch, fe, X0, V0, A0)
         if s > n_steps:
             break
         st += 1
@@ -465,18 +429,25 @@ def _rk4_kernel(y, t0, h, n_steps, every, n, gen, coef, custom, pc, w, ca, v_sti
                 break
 
 
-def _work(m, n_laws):
-    """The right-hand side's scratch space: the law forces (one per law, at least one) and the base motion
-    x0, v0, a0 of the *m* inputs."""
-    return np.zeros(max(n_laws, 1)), np.empty(m), np.empty(m), np.empty(m)
-
-
 def _sampled(n_out, n, m, n_laws):
     """q'', element forces, base x0, v0, a0 at *n_out* samples (allocated for a kernel to fill)."""
     return np.empty((n_out, n)), np.empty((n_out, n_laws)), *(np.empty((n_out, m)) for _ in range(3))
 
 
-def rk4(y0, t0, h, n_steps, every, n, n_laws, gen, coef, custom, pc, w, ca, v_stick, law, table):
+def _compiled(kernel, sig):
+    """*kernel* compiled (or loaded from a cache) for *sig* alone, on first use: called with a right-hand side
+    (a numba function) it then converts it to :data:`RHS_TYPE` instead of compiling for that function."""
+    if not kernel.signatures:
+        kernel.compile(sig)
+        kernel.disable_compile()
+    return kernel
+
+
+_RK4_SIG = types.void(_A1, _f8, _f8, _i8, _i8, _i8, RHS_TYPE, _A1, _A1, _A1, _A1, _A2, _A2, _A2, _A2, _A2, _A2, _A2,
+                      _A1)
+
+
+def rk4(y0, t0, h, n_steps, every, n, n_laws, rhs, coef, w, ca, table):
     """Fixed-step RK4 every *every* steps (the first sample is t0): (times, states, q'', element forces, base
     x0, v0, a0) at the samples (see :func:`_rk4_kernel`; the arrays are allocated here, not in compiled code:
     each numpy constructor there is one more overload to compile on first use)."""
@@ -484,8 +455,10 @@ def rk4(y0, t0, h, n_steps, every, n, n_laws, gen, coef, custom, pc, w, ca, v_st
     m = ca.shape[1]
     ts, ys = np.empty(n_out), np.empty((n_out, y0.size))
     sampled = _sampled(n_out, n, m, n_laws)
-    _rk4_kernel(np.array(y0, dtype=float), t0, h, n_steps, every, n, gen, coef, custom, pc, w, ca, v_stick, law, table,
-                ts, ys, *sampled, np.empty((4, y0.size)), np.empty(y0.size), *_work(m, n_laws))
+    _compiled(_rk4_kernel, _RK4_SIG)(
+        np.array(y0, dtype=float), float(t0), float(h), int(n_steps), int(every), int(n), rhs,
+        np.ascontiguousarray(coef, dtype=float), base_data(w, ca, table), np.zeros(scratch_size(n_laws, m)), ts, ys,
+        *sampled, np.empty((4, y0.size)), np.empty(y0.size))
     return (ts, ys, *sampled)
 
 
@@ -516,19 +489,19 @@ _DP_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
 _DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see model_rhs): the caller does
-def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, gen, coef, custom, pc, w, ca, v_stick, law, table, ys, k, tmp, ynew, dense, forces, x0, v0, a0):
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing: the caller does
+def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch, ys, k, tmp, ynew, dense):
     # pragma: no cover - compiled
     """Dormand-Prince 5(4) with error control from the state *y* (overwritten); outputs by its 4th-order dense
     output into *ys*.
 
     Steps are not cut at the output times (as scipy's RK45 does): the
     continuous extension gives the states in between.  The stages *k* (7 rows as long as y), *tmp*, *ynew*,
-    *dense* (4 rows), *forces*, *x0*, *v0*, *a0* are the caller's scratch space.  Returns (steps, status).
-
-    The stages are one loop with one call of the right-hand side, which is inlined (see :func:`_rk4_kernel`).
+    *dense* (4 rows) and *scratch* (:func:`scratch_size`) are the caller's scratch space.  Returns (steps,
+    status).
     """
     A, cs, E, P = _DP_A, _DP_C, _DP_E, _DP_P
+    pc, pb, ps = ptr(coef), ptr(base), ptr(scratch)
     size = y.size
     for i in range(size):            # element loops, not row assignment: no shape-checked copy to compile
         ys[0, i] = y[i]
@@ -553,7 +526,7 @@ def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, gen, coef, custom, pc,
                 for j in range(st):
                     acc += A[st, j] * k[j, i]
                 z[i] = y[i] + hh * acc
-            call_rhs(gen, t + cs[st] * hh, z, k[st], coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
+            rhs(t + cs[st] * hh, ptr(z), row(k, st), pc, pb, ps)
         first = 1
         err = 0.0
         for i in range(size):
@@ -599,35 +572,46 @@ def _dopri_kernel(y, t_out, h0, rtol, atol, max_steps, n, gen, coef, custom, pc,
     return steps, 0
 
 
-def dopri(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, gen, coef, custom, pc, w, ca, v_stick, law, table):
+_DOPRI_SIG = types.UniTuple(_i8, 2)(_A1, _A1, _f8, _f8, _f8, _i8, RHS_TYPE, _A1, _A1, _A1, _A2, _A2, _A1, _A1, _A2)
+
+
+def dopri(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, ca, table):
     """Dormand-Prince 5(4) with error control; outputs by its 4th-order dense output: (states, steps,
     status), status 0 (done), 1 (more than *max_steps* steps) or 2 (NaN); see :func:`_dopri_kernel`."""
     size = y0.size
+    t_out = np.ascontiguousarray(t_out, dtype=float)
     ys = np.empty((t_out.size, size))
-    steps, status = _dopri_kernel(np.array(y0, dtype=float), t_out, h0, rtol, atol, max_steps, n, gen, coef, custom,
-                                  pc, w, ca, v_stick, law, table, ys, np.empty((7, size)), np.empty(size),
-                                  np.empty(size), np.empty((4, size)), *_work(ca.shape[1], n_laws))
+    steps, status = _compiled(_dopri_kernel, _DOPRI_SIG)(
+        np.array(y0, dtype=float), t_out, float(h0), float(rtol), float(atol), int(max_steps), rhs,
+        np.ascontiguousarray(coef, dtype=float), base_data(w, ca, table), np.zeros(scratch_size(n_laws, ca.shape[1])),
+        ys, np.empty((7, size)), np.empty(size), np.empty(size), np.empty((4, size)))
     return ys, steps, status
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing (see model_rhs): the caller does
-def _accelerations_kernel(ts, ys, n, gen, coef, custom, pc, w, ca, v_stick, law, table,
-                          qdd, fe, X0, V0, A0, y, out, forces, x0, v0, a0):  # pragma: no cover - compiled
+@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing: the caller does
+def _accelerations_kernel(ts, ys, n, rhs, coef, base, scratch, qdd, fe, X0, V0, A0, y, out):
+    # pragma: no cover - compiled
     """q'', element forces, base x0, v0, a0 at the sampled states into the caller's arrays (*y*, *out*,
-    *forces*, *x0*, *v0*, *a0* scratch space)."""
+    *scratch* scratch space)."""
+    pc, pb, ps = ptr(coef), ptr(base), ptr(scratch)
     for s in range(ts.size):
         for i in range(y.size):      # a copy, not the row view ys[s]
             y[i] = ys[s, i]
-        call_rhs(gen, ts[s], y, out, coef, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
+        rhs(ts[s], ptr(y), ptr(out), pc, pb, ps)
         for i in range(n):
             qdd[s, i] = out[n + i]
-        _record(s, forces, x0, v0, a0, fe, X0, V0, A0)
+        _record(s, scratch, fe, X0, V0, A0)
 
 
-def accelerations(ts, ys, n, n_laws, gen, coef, custom, pc, w, ca, v_stick, law, table):
+_ACCELERATIONS_SIG = types.void(_A1, _A2, _i8, RHS_TYPE, _A1, _A1, _A1, _A2, _A2, _A2, _A2, _A2, _A1, _A1)
+
+
+def accelerations(ts, ys, n, n_laws, rhs, coef, w, ca, table):
     """(q'', element forces, base x0, v0, a0) at the sampled states."""
     m = ca.shape[1]
     sampled = _sampled(ts.size, n, m, n_laws)
-    _accelerations_kernel(ts, ys, n, gen, coef, custom, pc, w, ca, v_stick, law, table,
-                          *sampled, np.empty(ys.shape[1]), np.empty(2 * n), *_work(m, n_laws))
+    _compiled(_accelerations_kernel, _ACCELERATIONS_SIG)(
+        np.ascontiguousarray(ts, dtype=float), np.ascontiguousarray(ys, dtype=float), int(n), rhs,
+        np.ascontiguousarray(coef, dtype=float), base_data(w, ca, table), np.zeros(scratch_size(n_laws, m)),
+        *sampled, np.empty(ys.shape[1]), np.empty(2 * n))
     return sampled

@@ -5,35 +5,36 @@ The time-domain equations of a numeric model are
     q'' = -M^-1 C q' - M^-1 K q + M^-1 Cf q0' + M^-1 Kf q0 - sum_e (M^-1 g_e^T) f_e(d_e, d_e')
 
 with ``d_e = g_e q - g0_e q0`` the deflection of the link that carries law ``e``.
-:func:`generate` folds the constant products (``M^-1 C``, ``M^-1 K``, ``M^-1 Cf``,
-``M^-1 Kf``, ``M^-1 g^T`` of every nonlinear link, and ``1 / (g M^-1 g^T)`` for
-the stuck force of Coulomb friction) and writes straight-line Python with one
-term per non-zero entry and every law's force inlined: its cost grows with the
-number of links and non-zero couplings (O(nnz)), not with n^2, and nothing is
-dispatched on a law's kind when the code runs.
+Its cost grows with the number of links and non-zero couplings (O(nnz)), not with n^2, and nothing is
+dispatched on a law's kind when the code runs: :func:`generate` folds the constant products (``M^-1 C``,
+``M^-1 K``, ``M^-1 Cf``, ``M^-1 Kf``, ``M^-1 g^T`` of every nonlinear link, and ``1 / (g M^-1 g^T)`` for the
+stuck force of Coulomb friction) and writes Python with one product per non-zero entry and every law's force
+inlined.  A small model's linear part is written out term by term; a large one's (more than
+:data:`UNROLL_TERMS` products) is one loop over its non-zeros in compressed rows, so that the source, and the
+time numba takes to compile it, stays small (straight-line code of 450 lines, an 80-mass chain, took seconds
+to compile).
 
 What the source depends on is the model's structure only: which entries are
 non-zero (exact zeros of the mass matrix's coupling are kept exact, see
-:func:`_structural`), which are exactly +1 or -1 (written without a product),
-and the laws' kinds.  The values are read from a coefficient vector *c* that
-:func:`generate` returns beside the source, so every parameter set of a model
-(a sweep, an optimisation) shares one compiled kernel; the source's hash is
-the kernel's cache key (:mod:`symride.nonlinear.kernels`).
+:func:`structural_inverse`), which are exactly +1 or -1 (written without a
+product), the laws' kinds, the base motion's kind (tabulated or the exact
+harmonic sum) and a built-in control law's code.  The values are read from a
+coefficient vector *c* that :func:`generate` returns beside the source, so
+every parameter set of a model (a sweep, an optimisation) shares one compiled
+function; the source's hash is its cache key (:func:`symride.nonlinear.kernels.model_rhs`).
 
-The source is made from integers, floats and this module's templates only
-(no name or text of a model file reaches it), and compiled with numba by
-:mod:`symride.nonlinear.kernels`.
+The source is made from integers, floats and this module's templates only (no
+name or text of a model file reaches it), and compiled with numba by
+:func:`symride.nonlinear.kernels.model_rhs`.  It is a module: its one function is::
 
-The generated function is::
+    rhs(t, y, out, c, b, s)
 
-    rhs(t, y, out, c, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table)
-
-*y* the state ``[q, q']``, *out* its derivative (written), *c* the coefficients,
-*custom* and *pc* the compiled laws' dispatch and numbers (see
-:func:`symride.nonlinear.kernels.compiled_laws`), *w*, *ca* the base harmonics
-or *table* their tabulation, *v_stick* the Karnopp band, *law* the
-semi-active dampers' control law, *forces* (one per law, written: the force of
-each), *x0*, *v0*, *a0* the base motion at *t* (written).
+each array a pointer to its first float (:data:`symride.nonlinear.kernels.RHS_SIG`): *y* the state
+``[q, q']``, *out* its derivative (written), *c* the coefficients (then the compiled laws' numbers, a row
+per law from ``PC``), *b* the base motion (:func:`symride.nonlinear.kernels.base_data`), *s* the scratch
+(written: each law's force, then the base x0, v0, a0 at *t*).  A compiled law's force is the function
+``law_<slot>`` and a user's control law the function ``control`` of the module's namespace (given when it is
+compiled).
 """
 
 from __future__ import annotations
@@ -48,19 +49,22 @@ from ..laws.physics import KIND_COMPILED, KIND_COULOMB, KIND_ORIFICE, KIND_SEMI,
 __all__ = ["GENERATOR_VERSION", "RhsSource", "generate", "structural_inverse"]
 
 #: changes whenever the templates change meaning (part of every source, so of every cache key)
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 
 #: most Gauss-Seidel sweeps over several friction links' stuck forces
 MAX_SWEEPS = 100
 
-_ARGS = "t, y, out, c, custom, pc, w, ca, v_stick, law, forces, x0, v0, a0, table"
+_ARGS = "t, y, out, c, b, s"
+#: most products of the linear part written out term by term (beyond: a loop over the non-zeros)
+UNROLL_TERMS = 96
 
 
 class RhsSource:
     """The generated source, its coefficient vector and its key (a hash of the source)."""
 
-    def __init__(self, source: str, coefficients: np.ndarray, n: int, n_laws: int):
+    def __init__(self, source: str, coefficients: np.ndarray, n: int, n_laws: int, terms: int):
         self.source = source
+        self._terms = terms
         self.coefficients = np.ascontiguousarray(coefficients, dtype=float)
         self.n = n
         self.n_laws = n_laws
@@ -68,8 +72,9 @@ class RhsSource:
 
     @property
     def terms(self) -> int:
-        """Number of coefficient products in the source (a measure of its cost per evaluation)."""
-        return self.source.count("c[")
+        """Number of the coefficients the code reads but the stick band and the compiled laws' numbers: one a
+        product, a measure of its cost per evaluation."""
+        return self._terms
 
 
 def _components(M: np.ndarray) -> list[list[int]]:
@@ -153,8 +158,14 @@ def generate(
     kind: Sequence[int],
     p1: Sequence[float],
     p2: Sequence[float],
+    *,
+    tabulated: bool = True,
+    control: int | None = 0,
+    v_stick: float = 1e-4,
+    pc: np.ndarray | None = None,
+    unroll: int | None = None,
 ) -> RhsSource:
-    """The right-hand side of ``M q'' = -C q' - K q + Cf q0' + Kf q0 - sum_e g_e^T f_e`` as source.
+    """The right-hand side of ``M q'' = -C q' - K q + Cf q0' + Kf q0 - sum_e g_e^T f_e`` as module source.
 
     Parameters
     ----------
@@ -168,7 +179,22 @@ def generate(
     kind : sequence of int
         Each law's kernel code (:mod:`symride.laws.physics`).
     p1, p2 : sequences of float
-        Each law's two kernel numbers (a compiled law: its slot in ``p1``).
+        Each law's two kernel numbers (a compiled law: its slot in ``p1``; its force is the function
+        ``law_<slot>(d, v, p)`` of the module's namespace, its numbers ``p`` row ``e`` of *pc*).
+    tabulated : bool
+        The base motion from the table (:func:`~symride.nonlinear.kernels.base_from_table`), else the exact
+        harmonic sum (:func:`~symride.nonlinear.kernels.base_from_sum`).
+    control : int or None
+        The semi-active dampers' control law: a built-in law's code (a constant of the source), or None for
+        the function ``control`` of the module's namespace.
+    v_stick : float
+        The Karnopp stick band of Coulomb friction.
+    pc : (laws, k) array, optional
+        The compiled laws' numbers, a row per law (appended to the coefficients).
+    unroll : int, optional
+        Most products of the linear part written out term by term (default :data:`UNROLL_TERMS`); a larger
+        linear part is a loop over its non-zeros (compressed rows, the indices constants of the module), so
+        the source, and its compile time, stay small for a large model.
 
     Returns
     -------
@@ -176,13 +202,14 @@ def generate(
 
     Examples
     --------
-    A mass on a spring and an orifice damper to the base:
+    A 2 kg mass on an 8 N/m spring and an orifice damper (3 N s^2/m^2) to the base, ``q'' = -4 q + 4 x0 - 0.5 f``
+    with ``f = 3 |r| r``; the first coefficient is the stick band:
 
     >>> import numpy as np
     >>> src = generate(np.eye(1) * 2.0, np.zeros((1, 1)), np.eye(1) * 8.0, np.zeros((1, 1)),
     ...                np.eye(1) * 8.0, np.eye(1), np.eye(1), [0], [KIND_ORIFICE], [3.0], [0.0])
     >>> src.terms, src.coefficients.tolist()
-    (3, [-4.0, 4.0, 3.0])
+    (4, [0.0001, -4.0, 4.0, 3.0, -0.5])
     """
     M = np.asarray(M, dtype=float)
     n = M.shape[0]
@@ -190,22 +217,59 @@ def generate(
     G = np.asarray(G, dtype=float)
     G0 = np.asarray(G0, dtype=float)
     Minv = structural_inverse(M)
-    AK = _structural(Minv, np.asarray(K, dtype=float))
-    AC = _structural(Minv, np.asarray(C, dtype=float))
-    BK = _structural(Minv, np.asarray(Kf, dtype=float))
-    BC = _structural(Minv, np.asarray(Cf, dtype=float))
+    # the linear part: [-M^-1 K, -M^-1 C] on the state, [M^-1 Kf, M^-1 Cf] on the base motion
+    A = np.hstack([-_structural(Minv, np.asarray(K, dtype=float)), -_structural(Minv, np.asarray(C, dtype=float))])
+    B = np.hstack([_structural(Minv, np.asarray(Kf, dtype=float)), _structural(Minv, np.asarray(Cf, dtype=float))])
     w = _Writer()
     q = [f"q{i}" for i in range(n)]
     u = [f"u{i}" for i in range(n)]
-    lines = [
-        f"# symride generated right-hand side, generator {GENERATOR_VERSION}: {n} coordinates, "
-        f"{m} inputs, {len(kind)} laws",
-        f"def rhs({_ARGS}):",
-        "    base_at(t, w, ca, table, x0, v0, a0)",
+    base_names = [f"X{j}" for j in range(m)] + [f"V{j}" for j in range(m)]
+    loop = int(np.count_nonzero(A)) > (UNROLL_TERMS if unroll is None else unroll)
+    pcv = np.zeros((0, 0)) if pc is None else np.ascontiguousarray(pc, dtype=float)
+    width = pcv.shape[1] if pcv.ndim == 2 else 0
+    header = [
+        f"# symride generated right-hand side, generator {GENERATOR_VERSION}: {n} coordinates, {m} inputs, "
+        f"{len(kind)} laws, {'tabulated' if tabulated else 'exact'} base motion",
+        "import numpy as np",
+        "",
+        "from symride.nonlinear.kernels import apply_law, base_from_sum, base_from_table, offset",
+        "",
     ]
+    lines = [f"def rhs({_ARGS}):"]
+    so = max(len(kind), 1)  # the scratch: the law forces, then x0, v0, a0 (kernels.scratch_size)
+    lines.append(f"    base_from_{'table' if tabulated else 'sum'}(t, b, s, {so}, {m})")
     lines += [f"    {q[i]} = y[{i}]" for i in range(n)]
     lines += [f"    {u[i]} = y[{n + i}]" for i in range(n)]
-    lines += [f"    X{j} = x0[{j}]\n    V{j} = v0[{j}]" for j in range(m)]
+    lines += [f"    X{j} = s[{so + j}]\n    V{j} = s[{so + m + j}]" for j in range(m)]
+    stick = w.coef(v_stick)
+    # the linear part of every acceleration, into acc[i]: a local (term by term) or out[n + i] (the loop)
+    if loop:
+        rows, cols = np.nonzero(A)
+        first = len(w.c)
+        w.c.extend(A[rows, cols].tolist())
+        rowptr = np.searchsorted(rows, np.arange(n + 1))
+        header += [
+            f"ROWS = np.array({rowptr.tolist()}, dtype=np.int64)",
+            f"COLS = np.array({cols.tolist()}, dtype=np.int64)",
+            "",
+        ]
+        lines += [
+            f"    for i in range({n}):",
+            "        acc = 0.0",
+            "        for k in range(ROWS[i], ROWS[i + 1]):",
+            f"            acc += c[{first} + k] * y[COLS[k]]",
+            f"        out[{n} + i] = acc",
+        ]
+        acc = [f"out[{n + i}]" for i in range(n)]
+        for i in range(n):
+            base = w.sum([(B[i, j], base_names[j]) for j in range(2 * m)])
+            if base != "0.0":
+                lines.append(f"    {acc[i]} += {base}")
+    else:
+        acc = [f"qa{i}" for i in range(n)]
+        for i in range(n):
+            terms = [(A[i, j], (q + u)[j]) for j in range(2 * n)] + [(B[i, j], base_names[j]) for j in range(2 * m)]
+            lines.append(f"    {acc[i]} = {w.sum(terms)}")
     # the deflection, its rate and (semi-active) the absolute rate of every link a law sits on
     used = sorted(set(int(l) for l in link))
     semi_links = {int(l) for l, k in zip(link, kind) if k == KIND_SEMI}
@@ -216,13 +280,6 @@ def generate(
         lines.append(f"    r{l} = {w.sum(gv)}")
         if l in semi_links:
             lines.append(f"    s{l} = {w.sum([(G[l, i], u[i]) for i in range(n)])}")
-    # the linear part of every acceleration
-    acc = []
-    for i in range(n):
-        terms = [(AK[i, j], q[j]) for j in range(n)] + [(AC[i, j], u[j]) for j in range(n)]
-        terms = [(-v, x) for v, x in terms]
-        terms += [(BK[i, j], f"X{j}") for j in range(m)] + [(BC[i, j], f"V{j}") for j in range(m)]
-        acc.append(terms)
 
     def mg_of(l):
         """M^-1 g^T of link l, structurally zero entries exactly 0."""
@@ -230,6 +287,12 @@ def generate(
         mg[[i for i in range(n) if not np.any((Minv[i] != 0) & (G[l] != 0))]] = 0.0
         return mg
 
+    def apply(e, l, pad="    ", sign=-1.0):
+        """The force f<e> of link l into the accelerations (sign -1: applied; +1: taken out again)."""
+        mg = mg_of(l)
+        return [f"{pad}{acc[i]} += {w.sum([(sign * mg[i], f'f{e}')])}" for i in range(n) if mg[i] != 0.0]
+
+    law = str(int(control)) if control is not None else "control"
     # the smooth laws, in order; their forces enter the accelerations
     for e, k in enumerate(kind):
         k, l = int(k), int(link[e])
@@ -248,11 +311,11 @@ def generate(
                 f"        f{e} = {kk} * (d{l} + {half})",
             ]
         elif k == KIND_COMPILED:
-            lines.append(f"    f{e} = compiled_force(custom, {int(p1[e])}, d{l}, r{l}, pc[{e}])")
+            lines.append(f"    f{e} = law_{int(p1[e])}(d{l}, r{l}, offset(c, PC + {e * width}))")
         elif k == KIND_SEMI:
             cmax, cmin = w.coef(p1[e]), w.coef(p2[e])
             lines += [
-                f"    frac = apply_law(law, s{l}, r{l}, d{l})",
+                f"    frac = apply_law({law}, s{l}, r{l}, d{l})",
                 "    if frac < 0.0:",
                 f"        f{e} = {cmax} * abs(s{l}) * s{l}",
                 "    else:",
@@ -260,60 +323,53 @@ def generate(
             ]
         else:  # pragma: no cover - the simulator refuses unknown kernel codes first
             raise ValueError(f"no generated code for kernel code {k}")
-        lines.append(f"    forces[{e}] = f{e}")
-        mg = mg_of(l)
-        for i in range(n):
-            if mg[i] != 0.0:
-                acc[i].append((-mg[i], f"f{e}"))
+        lines.append(f"    s[{e}] = f{e}")
+        lines += apply(e, l)
     # Coulomb friction last: a stuck link's force is the one that keeps its relative acceleration zero given all
     # the other forces, within the friction limit (Karnopp).  With several friction links their stuck forces
     # depend on each other: projected Gauss-Seidel sweeps (each law in turn, the others' latest forces held)
     # until no force changes by more than 1e-13 of the largest limit (at most MAX_SWEEPS sweeps); one link
     # needs one pass
     coulomb = [e for e, k in enumerate(kind) if k == KIND_COULOMB]
-    if coulomb:
-        lines += [f"    qa{i} = {w.sum(acc[i])}" for i in range(n)]
-        acc = [[(1.0, f"qa{i}")] for i in range(n)]
-        several = len(coulomb) > 1
-        pad = "        " if several else "    "
-        body = []
-        for e in coulomb:
-            l = int(link[e])
-            F = w.coef(p1[e])
-            gm = G[l] @ Minv @ G[l]
-            inv = w.coef(1.0 / gm if gm != 0 else np.inf)
-            rel_text = w.sum([(G[l, i], f"qa{i}") for i in range(n)])
-            base_text = w.sum([(G0[l, j], f"a0[{j}]") for j in range(m)])
-            mg = mg_of(l)
-            if several:  # this law's force of the previous sweep out of the accelerations
-                body += [f"{pad}qa{i} = qa{i} + ({w.sum([(mg[i], f'f{e}')])})" for i in range(n) if mg[i] != 0.0]
-                body.append(f"{pad}old = f{e}")
-            body += [
-                f"{pad}if abs(r{l}) > v_stick:",
-                f"{pad}    f{e} = {F} if r{l} > 0 else -{F}",
-                f"{pad}else:",
-                f"{pad}    f{e} = (({rel_text}) - ({base_text})) * {inv}",
-                f"{pad}    if f{e} > {F}:",
-                f"{pad}        f{e} = {F}",
-                f"{pad}    elif f{e} < -{F}:",
-                f"{pad}        f{e} = -{F}",
-            ]
-            body += [f"{pad}qa{i} = qa{i} + ({w.sum([(-mg[i], f'f{e}')])})" for i in range(n) if mg[i] != 0.0]
-            if several:
-                body.append(f"{pad}change = max(change, abs(f{e} - old))")
+    several = len(coulomb) > 1
+    pad = "        " if several else "    "
+    body = []
+    for e in coulomb:
+        l = int(link[e])
+        F = w.coef(p1[e])
+        gm = G[l] @ Minv @ G[l]
+        inv = w.coef(1.0 / gm if gm != 0 else np.inf)
+        rel_text = w.sum([(G[l, i], acc[i]) for i in range(n)])
+        base_text = w.sum([(G0[l, j], f"s[{so + 2 * m + j}]") for j in range(m)])
+        if several:  # this law's force of the previous sweep out of the accelerations
+            body += apply(e, l, pad, +1.0)
+            body.append(f"{pad}old = f{e}")
+        body += [
+            f"{pad}if abs(r{l}) > {stick}:",
+            f"{pad}    f{e} = {F} if r{l} > 0 else -{F}",
+            f"{pad}else:",
+            f"{pad}    f{e} = (({rel_text}) - ({base_text})) * {inv}",
+            f"{pad}    if f{e} > {F}:",
+            f"{pad}        f{e} = {F}",
+            f"{pad}    elif f{e} < -{F}:",
+            f"{pad}        f{e} = -{F}",
+        ]
+        body += apply(e, l, pad)
         if several:
-            limit = w.coef(1e-13 * max(abs(float(p1[e])) for e in coulomb))
-            lines += [f"    f{e} = 0.0" for e in coulomb]
-            lines += [
-                f"    for sweep in range({MAX_SWEEPS}):",
-                "        change = 0.0",
-                *body,
-                f"        if change <= {limit}:",
-                "            break",
-            ]
-        else:
-            lines += body
-        lines += [f"    forces[{e}] = f{e}" for e in coulomb]
+            body.append(f"{pad}change = max(change, abs(f{e} - old))")
+    if several:
+        limit = w.coef(1e-13 * max(abs(float(p1[e])) for e in coulomb))
+        lines += [f"    f{e} = 0.0" for e in coulomb]
+        lines += [f"    for sweep in range({MAX_SWEEPS}):", "        change = 0.0", *body]
+        lines += [f"        if change <= {limit}:", "            break"]
+    else:
+        lines += body
+    lines += [f"    s[{e}] = f{e}" for e in coulomb]
     lines += [f"    out[{i}] = {u[i]}" for i in range(n)]
-    lines += [f"    out[{n + i}] = {w.sum(acc[i])}" for i in range(n)]
-    return RhsSource("\n".join(lines) + "\n", np.array(w.c, dtype=float), n, len(kind))
+    if not loop:
+        lines += [f"    out[{n + i}] = {acc[i]}" for i in range(n)]
+    # the compiled laws' numbers after the coefficients
+    coefficients = np.concatenate([np.array(w.c, dtype=float), pcv.reshape(-1)])
+    header.append(f"PC = {len(w.c)}")
+    source = "\n".join(header + ["", ""] + lines) + "\n"
+    return RhsSource(source, coefficients, n, len(kind), len(w.c) - 1)

@@ -98,7 +98,7 @@ def _base_table_fft(t_start, t_end, w, ca, grid, dt_max):
     table = np.empty((1 + m, n, 5))
     kernels.tile_periodic(period, f0, t0, dt, table)
     table[0] = 0.0
-    table[0, 0, :3] = t0, dt, 1.0 / dt
+    table[0, 0, :4] = t0, dt, 1.0 / dt, n
     return table, dt
 
 
@@ -271,20 +271,23 @@ class Simulator:
         self._pc = np.zeros((max(len(laws), 1), max([r.size for r in rows.values()] + [1])))
         for i, r in rows.items():
             self._pc[i, : r.size] = r
-        keys = tuple(physics[i].compiled_force_key() for i in compiled)
-        self._custom = kernels.compiled_laws(
-            tuple(physics[i].compiled_force() for i in compiled), None if None in keys else keys
-        )
+        # the compiled laws' forces, called by name from the generated right-hand side; their sources name them
+        # (a law without a key, or a user's control law: compiled in each process, not cached on disk)
+        self._names = {f"law_{slot}": physics[i].compiled_force() for slot, i in enumerate(compiled)}
+        keys = [physics[i].compiled_force_key() for i in compiled]
+        code = self.law.kernel_argument if isinstance(self.law.kernel_argument, int) else None
+        if code is None:
+            self._names["control"] = self.law.kernel_argument
+        self._cache_key = None if None in keys or code is None else "\0".join(["laws", *keys])
+        self._control_code = code
         two = [np.array([compiled.index(i), 0.0]) if i in rows else p.kernel_params() for i, p in enumerate(physics)]
         self._p1 = np.array([t[0] for t in two], dtype=float)
         self._p2 = np.array([t[1] for t in two], dtype=float)
         self._semi = [i for i, p in enumerate(physics) if p.switched]
         self._Minv = np.linalg.inv(num.M)
         self._mats = tuple(np.ascontiguousarray(a, dtype=float) for a in (num.C, num.K, num.Cf, num.Kf, num.G, num.G0))
-        # the model's own right-hand side: its non-zero terms only, the laws inlined (see rhsgen); its values in
-        # a coefficient vector, so every parameter set of the model shares the compiled kernels
-        self.rhs_source = rhsgen.generate(num.M, *self._mats, self._link, self._kind, self._p1, self._p2)
-        self._rhs = kernels.model_rhs(self.rhs_source)
+        self._sources: dict[bool, rhsgen.RhsSource] = {}
+        self._functions: dict = {}
         K_stops = num.K.copy()
         for l, p in zip(laws, physics):
             if p.stiffness_bound:
@@ -303,19 +306,41 @@ class Simulator:
             )
         )
 
+    def rhs_source(self, tabulated: bool = True) -> rhsgen.RhsSource:
+        """The model's own right-hand side (:mod:`symride.nonlinear.rhsgen`): its non-zero terms only, the laws
+        inlined, its values in a coefficient vector (every parameter set of the model shares the compiled
+        code); *tabulated*: the base motion from a table, else the exact harmonic sum."""
+        if tabulated not in self._sources:
+            self._sources[tabulated] = rhsgen.generate(
+                self.num.M,
+                *self._mats,
+                self._link,
+                self._kind,
+                self._p1,
+                self._p2,
+                tabulated=tabulated,
+                control=self._control_code,
+                v_stick=self.v_stick,
+                pc=self._pc,
+            )
+        return self._sources[tabulated]
+
+    def rhs_function(self, tabulated: bool = True):
+        """:meth:`rhs_source` compiled (:func:`symride.nonlinear.kernels.model_rhs`)."""
+        if tabulated not in self._functions:
+            self._functions[tabulated] = kernels.model_rhs(self.rhs_source(tabulated), self._names, self._cache_key)
+        return self._functions[tabulated]
+
     def _args(self, w, ca, table=None):
         """The kernels' arguments after the integrator's own (see :mod:`symride.nonlinear.kernels`)."""
+        source = self.rhs_source(table is not None)
         return (
             self.num.M.shape[0],
             self._kind.size,
-            self._rhs,
-            self.rhs_source.coefficients,
-            self._custom,
-            self._pc,
+            self.rhs_function(table is not None),
+            source.coefficients,
             np.asarray(w, dtype=float),
             np.asarray(ca, dtype=complex),
-            self.v_stick,
-            self.law.kernel_argument,
             table,
         )
 
@@ -334,7 +359,7 @@ class Simulator:
         cols = kernels.base_table(float(t_start) - dt, dt, n, w, ca)
         m = cols[0].shape[1]
         table = np.zeros((1 + m, n, 5))
-        table[0, 0, :3] = float(t_start) - dt, dt, 1.0 / dt
+        table[0, 0, :4] = float(t_start) - dt, dt, 1.0 / dt, n
         for j in range(m):
             for c, col in enumerate(cols):
                 table[1 + j, :, c] = col[:, j]
@@ -358,7 +383,7 @@ class Simulator:
 
     def rigid_start(self, w, ca) -> np.ndarray:
         """Initial state: the model moving rigidly with the base at t = 0."""
-        # the base motion at t = 0 (what kernels.base_motion sums at any t; numpy here, so that kernel is
+        # the base motion at t = 0 (what kernels.base_from_sum sums at any t; numpy here, so that kernel is
         # compiled only inside the right-hand side): x0 = Re sum ca / (i w)^2, v0 = Re sum ca / (i w)
         w = np.asarray(w, dtype=float)[:, None]
         ca = np.asarray(ca, dtype=complex)
