@@ -208,6 +208,7 @@ def cache_dir() -> Path:
 #: a sub-folder of :func:`cache_dir` that numba's locator makes (a source folder's name and its sha1)
 _CACHE_SUBDIR = re.compile(r"[A-Za-z0-9_.-]{1,100}_[0-9a-f]{40}")
 #: the files numba writes there: an index and the compiled code of each entry
+_RHS_FILE = re.compile(r"rhs_[0-9a-f]{32}\.py")
 _CACHE_FILE = re.compile(r"[A-Za-z0-9_.<>-]{1,200}\.(nbi|nbc)")
 
 
@@ -215,8 +216,9 @@ def clear_jit_cache() -> None:
     """Delete every cached compiled kernel in the per-user cache (the shipped kernels are not touched).
 
     Only what symride's numba locator writes is deleted: ``*.nbi`` and ``*.nbc`` files in the real
-    (not linked) sub-folders named ``<source folder>_<sha1>``, then those sub-folders and the cache
-    folder itself when they are left empty.  A link, or any other file or folder a user put there,
+    (not linked) sub-folders named ``<source folder>_<sha1>``, and the generated right-hand sides'
+    modules ``rhs/rhs_<hash>.py``, then those sub-folders and the cache folder itself when they are left
+    empty.  A link, or any other file or folder a user put there,
     is left alone (``NUMBA_CACHE_DIR`` may point at a folder of the user's own).
     """
     root = cache_dir()
@@ -237,6 +239,15 @@ def clear_jit_cache() -> None:
                     os.unlink(entry.path)
         with contextlib.suppress(OSError):
             os.rmdir(sub.path)  # only when empty
+    # the generated right-hand sides' modules (symride.nonlinear.kernels.model_rhs): rhs/rhs_<hash>.py
+    rhs = root / "rhs"
+    if rhs.is_dir() and not rhs.is_symlink():
+        for entry in list(os.scandir(rhs)):
+            if _RHS_FILE.fullmatch(entry.name) and entry.is_file(follow_symlinks=False):
+                with contextlib.suppress(OSError):
+                    os.unlink(entry.path)
+        with contextlib.suppress(OSError):
+            os.rmdir(rhs)
     with contextlib.suppress(OSError):
         os.rmdir(root)
 

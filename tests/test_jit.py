@@ -571,6 +571,9 @@ def _plant_jit_cache(tmp_path: Path) -> tuple[Path, Path]:
     (cache / "mine").mkdir()
     (cache / "mine" / "keep.nbi").write_bytes(b"not in a numba sub-folder")
     (cache / "results.json").write_text("{}")
+    (cache / "rhs").mkdir()
+    (cache / "rhs" / ("rhs_" + "ab" * 16 + ".py")).write_text("# a generated right-hand side")
+    (cache / "rhs" / "rhs_mine.py").write_text("# the user's, not one symride writes")
     outside = tmp_path / "outside_0123456789012345678901234567890123456789"
     outside.mkdir()
     (outside / "precious.nbi").write_bytes(b"outside the cache")
@@ -589,7 +592,18 @@ def test_clear_jit_cache_deletes_only_numba_files_in_its_sub_folders(tmp_path, m
     assert (sub / "notes.txt").read_text() == "the user's"
     assert (cache / "mine" / "keep.nbi").exists() and (cache / "results.json").exists()
     assert (outside / "precious.nbi").exists() and (cache / outside.name).is_symlink()
-    assert left == sorted([sub.name, f"{sub.name}/notes.txt", "mine", "mine/keep.nbi", outside.name, "results.json"])
+    assert left == sorted(
+        [
+            sub.name,
+            f"{sub.name}/notes.txt",
+            "mine",
+            "mine/keep.nbi",
+            outside.name,
+            "results.json",
+            "rhs",
+            "rhs/rhs_mine.py",
+        ]
+    )
 
 
 def test_clear_jit_cache_removes_its_folder_when_only_its_entries_were_there(tmp_path, monkeypatch):
@@ -599,6 +613,7 @@ def test_clear_jit_cache_removes_its_folder_when_only_its_entries_were_there(tmp
     (cache / "mine").rmdir()
     next(cache.glob("analysis_*/notes.txt")).unlink()
     next(p for p in cache.iterdir() if p.is_symlink()).unlink()
+    (cache / "rhs" / "rhs_mine.py").unlink()
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))
     _jit.clear_jit_cache()
     assert not cache.exists() and cache.parent.exists()

@@ -55,9 +55,9 @@ where now it compiles one function of a few lines, 0.2-0.5 s.
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import math
 import sys
+from types import ModuleType as types_module
 
 import numba
 import numpy as np
@@ -350,12 +350,12 @@ def _rhs_module(text: str, digest: str, names: dict):
     name = f"symride_rhs_{digest}"
     if name in sys.modules:
         return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
+    module = types_module(name)
+    module.__file__ = str(path)
     module.__dict__.update(names)
     sys.modules[name] = module  # numba's cached code names its module: it must be importable by that name
-    try:
-        spec.loader.exec_module(module)
+    try:  # compiled from the text written, under the file's name (numba's cache locates the file): no .pyc
+        exec(compile(text, str(path), "exec"), module.__dict__)  # noqa: S102 - our own source
     except BaseException:
         del sys.modules[name]
         raise
