@@ -626,7 +626,7 @@ def test_generated_and_table_kernels_are_cached_per_user_never_in_the_package(tm
     for sim in sims:
         assert sim._cache_key is not None
         sim.harmonic("z0", 1.0, 3.0, "z1", max_periods=8)
-        module = sys.modules[sim.rhs_function(False).py_func.__module__]
+        module = sys.modules[sim.rhs_function(False).dispatcher.py_func.__module__]
         assert Path(module.__file__).parent == _jit.cache_dir() / "rhs"
     assert {p for p in package.rglob("*") if p.suffix in (".nbi", ".nbc", ".py")} == before
     assert sims[0]._cache_key != sims[1]._cache_key

@@ -63,6 +63,7 @@ import numba
 import numpy as np
 from numba import types
 from numba.core import cgutils
+from numba.core.types.function_type import WrapperAddressProtocol
 from numba.extending import intrinsic, overload
 
 from .. import _jit
@@ -328,8 +329,26 @@ def model_rhs(source, names: dict | None = None, key: str | None = None):
     else:
         fn = njit(**options)(module.rhs)
     fn.compile(RHS_SIG)
-    _RHS_FUNCTIONS[memo] = fn
-    return fn
+    rhs = CompiledRhs(fn)
+    _RHS_FUNCTIONS[memo] = rhs
+    return rhs
+
+
+class CompiledRhs(WrapperAddressProtocol):
+    """A compiled right-hand side as the integrators take it: a first-class function of :data:`RHS_SIG` whose
+    address is found once (numba's wrapper-address protocol), not on every call of an integrator (a numba
+    function passed as such is looked up again each time: 0.3-0.4 ms a call)."""
+
+    def __init__(self, dispatcher):
+        self.dispatcher = dispatcher
+        cres = dispatcher.get_compile_result(RHS_SIG)
+        self._address = cres.library.get_pointer_to_function(cres.fndesc.llvm_cfunc_wrapper_name)
+
+    def __wrapper_address__(self) -> int:
+        return self._address
+
+    def signature(self):
+        return RHS_SIG
 
 
 #: (hash, names) -> compiled right-hand side, in this process
@@ -435,12 +454,17 @@ def _sampled(n_out, n, m, n_laws):
 
 
 def _compiled(kernel, sig):
-    """*kernel* compiled (or loaded from a cache) for *sig* alone, on first use: called with a right-hand side
-    (a numba function) it then converts it to :data:`RHS_TYPE` instead of compiling for that function."""
-    if not kernel.signatures:
+    """*kernel* compiled (or loaded from a cache) for *sig* alone, on first use (numba's ``signatures``
+    property costs 0.2 ms: a set says it)."""
+    if kernel not in _READY:
         kernel.compile(sig)
         kernel.disable_compile()
+        _READY.add(kernel)
     return kernel
+
+
+#: the kernels compiled for their signature in this process
+_READY: set = set()
 
 
 _RK4_SIG = types.void(_A1, _f8, _f8, _i8, _i8, _i8, RHS_TYPE, _A1, _A1, _A1, _A1, _A2, _A2, _A2, _A2, _A2, _A2, _A2,
