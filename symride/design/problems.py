@@ -64,7 +64,7 @@ from ..registry import load
 from ..ride import weighted_item
 from ..symbolic.quantities import QUANTITIES
 from .optimizers import FEASIBILITY_TOL, PENALTIES
-from .response import DesignResponse, excitation_maximum
+from .response import DesignResponse, InputSpectrum, MemoInputs, excitation_maximum
 
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
            "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
@@ -618,6 +618,13 @@ class ProblemEvaluator:
         self.evaluations = 0
         floor = self.model.spec.ride.get("floor", {})
         self._check_targets(floor)
+        # what every design reads of the excitation, for the model's inputs alone, kept on the fixed grids
+        inputs = [c.name for c in self.model.symbolic.inputs]
+        self.input_psd = MemoInputs(self.psd, inputs)
+        self.input_spectrum = InputSpectrum(self.spectrum, inputs)
+        o = problem.objective
+        self.rss_boundary = (iso85.boundary_psd(RIDE_AXES[o.axis].criterion if o.axis else "vertical", o.hours,
+                                                self.rss_f) if o.kind == "rss_iso" else None)
         self.limits = []                                 # the upper bound of each constraint (None: no max)
         for c in problem.constraints:
             limit = c.max
@@ -668,7 +675,7 @@ class ProblemEvaluator:
         Gaussian linearization under the problem's excitation, the variances integrated off the grid."""
         if resolve_method(self.problem.method, num) == "linear":
             return num, True
-        lin, g = gaussian_linearized_model(num, self.psd, self.f, spectrum=self.spectrum)
+        lin, g = gaussian_linearized_model(num, self.input_psd, self.f, spectrum=self.input_spectrum)
         return lin, bool(g.converged.all())
 
     def __call__(self, x: Mapping[str, float]) -> Evaluation:
@@ -676,7 +683,7 @@ class ProblemEvaluator:
         values = {**self.fixed, **{k: float(v) for k, v in x.items()}}
         num = self.model.numeric(self.problem.set, **values)
         lin, converged = self.linearize(num)
-        resp = DesignResponse(lin, self.spectrum, self.f)
+        resp = DesignResponse(lin, self.input_spectrum, self.f)
         operator = self.model.spec.ride.get("operator", {})
         p = self.problem
         warnings: list[str] = []
@@ -693,9 +700,8 @@ class ProblemEvaluator:
         converged = converged and integrals[1]
         objective_frequency = None
         if o.kind == "rss_iso":
-            crit = RIDE_AXES[o.axis].criterion if o.axis else "vertical"
-            s = resp.psd(out, self.rss_f)
-            objective = float(math.sqrt(np.sum((s - iso85.boundary_psd(crit, o.hours, self.rss_f)) ** 2)))
+            s = resp.psd(out, self.rss_f, keep=True)
+            objective = float(math.sqrt(np.sum((s - self.rss_boundary) ** 2)))
         elif o.kind == "peak_psd":
             m = peak(out, o.band, "acceleration", f"objective peak_psd({out})")
             objective, objective_frequency = float(m.value), float(m.frequency)

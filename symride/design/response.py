@@ -25,6 +25,7 @@ So a design's numbers do not depend on the analysis grid: a lightly damped mode
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
@@ -33,12 +34,115 @@ from ..analysis import quadrature
 from ..analysis.frequency import scale_to
 from ..analysis.peaks import BandMaximum, band_maximum
 from ..analysis.spectra import output_auto_psd
+from ..excitation.spectrum import PSD, axis_of_input
 from ..ride import ride_mean_squares
 
-__all__ = ["DesignResponse", "excitation_maximum"]
+__all__ = ["DesignResponse", "InputSpectrum", "MemoInputs", "excitation_maximum", "input_axes_psd"]
+
+#: fixed frequency grids whose input matrices an :class:`InputSpectrum` or :class:`MemoInputs` keeps
+MEMO_GRIDS = 8
 
 #: a mode damped at most this (damping ratio) is undamped: its PSD peak is infinite
 UNDAMPED = 1e-12
+
+
+def input_axes_psd(psd: PSD, inputs: Sequence[str]) -> PSD:
+    """*psd* with only the axes *inputs* take (:func:`~symride.excitation.spectrum.axis_of_input`) and their
+    cross-spectra: the same numbers for those inputs (each axis is interpolated on its own, a cross-spectrum
+    from its two axes), without interpolating the others (a five-axis cab-floor spectrum under a one-input
+    seat).  *psd* itself when it holds none of them (its input matrix is then zero either way).
+
+    Examples
+    --------
+    >>> p = PSD([1.0, 2.0], {"z": [1.0, 4.0], "x": [2.0, 2.0]}, {"z": "(m/s^2)^2/Hz", "x": "(m/s^2)^2/Hz"})
+    >>> input_axes_psd(p, ["z0"]).axes, bool(np.all(input_axes_psd(p, ["z0"]).input_matrix(["z0"], [1.5])
+    ...                                            == p.input_matrix(["z0"], [1.5])))
+    (['z'], True)
+    """
+    axes = {axis_of_input(i) for i in inputs}
+    keep = [a for a in psd.axes if a in axes]
+    if not keep or len(keep) == len(psd.axes):
+        return psd
+    return PSD(psd.freqs_hz, {a: psd.auto[a] for a in keep}, {a: psd.units[a] for a in keep},
+               {k: v for k, v in psd.cross.items() if k[0] in axes and k[1] in axes},
+               psd.name, psd.description, psd.provenance)
+
+
+class _Memo:
+    """Input matrices at the last :data:`MEMO_GRIDS` frequency grids asked for with ``keep=True``."""
+
+    def __init__(self):
+        self._grids: OrderedDict = OrderedDict()
+
+    def get(self, key, build):
+        if key in self._grids:
+            self._grids.move_to_end(key)
+            return self._grids[key]
+        value = build()
+        value.setflags(write=False)
+        self._grids[key] = value
+        if len(self._grids) > MEMO_GRIDS:
+            self._grids.popitem(last=False)
+        return value
+
+
+class MemoInputs:
+    """A PSD's input matrices (``input_matrix(inputs, freqs_hz)``, as :meth:`PSD.input_matrix`) at fixed
+    grids, computed once: they do not depend on the design (the Gaussian linearization's first estimate reads
+    the excitation on the evaluator's grid at every design).  Only the axes of *inputs* are kept
+    (:func:`input_axes_psd`).
+
+    Parameters
+    ----------
+    psd : PSD
+        The excitation.
+    inputs : sequence of str
+        The model's inputs.
+    """
+
+    def __init__(self, psd: PSD, inputs: Sequence[str]):
+        self.psd = input_axes_psd(psd, inputs)
+        self._memo = _Memo()
+
+    def input_matrix(self, inputs: Sequence[str], freqs_hz=None) -> np.ndarray:
+        """:meth:`PSD.input_matrix` of the PSD, kept per grid and inputs (read-only)."""
+        if freqs_hz is None:
+            return self.psd.input_matrix(inputs)
+        f = np.ascontiguousarray(freqs_hz, dtype=float)
+        return self._memo.get((tuple(inputs), f.tobytes()), lambda: self.psd.input_matrix(inputs, f))
+
+
+class InputSpectrum:
+    """An excitation as a function of frequency (:func:`~symride.excitation.library.excitation_spectrum`)
+    for one model's inputs: a tabulated one restricted to the axes they take (:func:`input_axes_psd`: the
+    same numbers, the other axes not interpolated), with :meth:`matrix` the input matrix at fixed grids kept.
+
+    It has what the integrations read of an excitation spectrum (``at``, ``breakpoints``, ``name``,
+    ``f_min``, ``f_max``).
+
+    Parameters
+    ----------
+    spectrum : ExcitationSpectrum
+        The excitation.
+    inputs : sequence of str
+        The model's inputs.
+    """
+
+    def __init__(self, spectrum, inputs: Sequence[str]):
+        self.inputs = list(inputs)
+        self.name, self.f_min, self.f_max = spectrum.name, spectrum.f_min, spectrum.f_max
+        self.breakpoints = spectrum.breakpoints
+        data = getattr(spectrum.at, "__self__", None)  # a tabulated spectrum interpolates its PSD (.at)
+        self.at = input_axes_psd(data, self.inputs).at if isinstance(data, PSD) else spectrum.at
+        self._memo = _Memo()
+
+    def matrix(self, f: np.ndarray, keep: bool = False) -> np.ndarray:
+        """``(len(f), m, m)`` input matrix of the model's inputs at *f* (Hz), as
+        ``at(f).input_matrix(inputs)``; with *keep* the grid's is kept (a fixed grid met at every design)."""
+        f = np.ascontiguousarray(f, dtype=float)
+        if not keep:
+            return self.at(f).input_matrix(self.inputs)
+        return self._memo.get(f.tobytes(), lambda: self.at(f).input_matrix(self.inputs))
 
 
 class DesignResponse:
@@ -58,19 +162,28 @@ class DesignResponse:
         self.num, self.spectrum = num, spectrum
         self.grid = np.asarray(grid, dtype=float)
         self.modes = list(num.modes())
+        self.inputs = num.inputs
         self.breakpoints = np.asarray(spectrum.breakpoints, dtype=float)
 
-    def psd(self, output: str, f: np.ndarray, quantity: str = "acceleration") -> np.ndarray:
-        """The auto-spectrum of *output* (*quantity*: ``acceleration`` or ``displacement``) at *f* (Hz)."""
-        return self.psds([output], f, quantity)[:, 0]
+    def psd(self, output: str, f: np.ndarray, quantity: str = "acceleration", keep: bool = False) -> np.ndarray:
+        """The auto-spectrum of *output* (*quantity*: ``acceleration`` or ``displacement``) at *f* (Hz)
+        (*keep*: *f* is a fixed grid, its input matrix is kept when the spectrum is an :class:`InputSpectrum`)."""
+        return self.psds([output], f, quantity, keep)[:, 0]
 
-    def psds(self, outputs: Sequence[str], f: np.ndarray, quantity: str = "acceleration") -> np.ndarray:
-        """``(len(f), len(outputs))`` auto-spectra of *outputs* at *f* (Hz)."""
+    def psds(self, outputs: Sequence[str], f: np.ndarray, quantity: str = "acceleration",
+             keep: bool = False) -> np.ndarray:
+        """``(len(f), len(outputs))`` auto-spectra of *outputs* at *f* (Hz) (*keep* as :meth:`psd`)."""
         f = np.asarray(f, dtype=float)
         H = self.num.frequency_response(f, list(outputs))
         if quantity != "acceleration":
             H = scale_to(H, f, quantity, "acceleration")
-        return output_auto_psd(H, self.spectrum.at(f).input_matrix(self.num.inputs))
+        return output_auto_psd(H, self._inputs(f, keep))
+
+    def _inputs(self, f: np.ndarray, keep: bool) -> np.ndarray:
+        """The input matrix of the model's inputs at *f*."""
+        if isinstance(self.spectrum, InputSpectrum) and self.spectrum.inputs == self.inputs:
+            return self.spectrum.matrix(f, keep)
+        return self.spectrum.at(f).input_matrix(self.inputs)
 
     def input_psd(self, name: str, f: np.ndarray) -> np.ndarray:
         """The excitation's acceleration auto-spectrum of input *name* at *f* (Hz)."""
@@ -98,7 +211,7 @@ class DesignResponse:
                     response,
                     (lo, hi),
                     grid=g,
-                    values=response(g) if g.size else None,
+                    values=self.psd(output, g, quantity, keep=True) if g.size else None,
                     modes=self.modes,
                     breakpoints=self.breakpoints,
                 )

@@ -35,7 +35,7 @@ import numpy as np
 from .. import plotting
 from .._derived import DerivedCache
 from ..analysis import quadrature
-from ..analysis.frequency import QUANTITY_ORDER
+from ..analysis.frequency import QUANTITY_ORDER, modal_basis
 from ..analysis.peaks import BandMaximum, band_maximum
 from ..errors import LinearizationError
 from ..excitation.harmonic import base_acceleration_amplitude
@@ -234,18 +234,35 @@ def _receptance_with(num, G, G0, c, k, w):
     return np.linalg.solve(Z, Kf + 1j * w[:, None, None] * Cf)
 
 
+#: the checked modal expansion of ``Z0^-1 [G^T, Kf + i w Cf]`` of each numeric model (:func:`_base_deflections`)
+BASE_BASES = DerivedCache("modal expansions of the links' base deflections", maxsize=256, max_keys=1)
+
+
 def _base_deflections(num, G, G0, w):
     """``(A, D0)``: the links' mutual receptance ``A = G Z0^-1 G^T`` (n_f, L, L) and their deflections per unit
-    base acceleration ``D0`` (n_f, L, m) in the model without the links' equivalent coefficients, from one
-    batched solve.  With coefficients ``kappa = k + i w c`` added on the links, the push-through identity
+    base acceleration ``D0`` (n_f, L, m) in the model without the links' equivalent coefficients.  With
+    coefficients ``kappa = k + i w c`` added on the links, the push-through identity
     ``G (Z0 + G^T kappa G)^-1 = (I + A kappa)^-1 G Z0^-1`` gives their deflections ``(I + A kappa)^-1 D0``:
-    an L x L solve per frequency instead of the n x n one."""
-    Z = num.K[None] - (w**2)[:, None, None] * num.M[None] + 1j * w[:, None, None] * num.C[None]
-    rhs = np.concatenate([np.broadcast_to(G.T, (w.size, *G.T.shape)),
-                          num.Kf[None] + 1j * w[:, None, None] * num.Cf[None]], axis=2)
-    X = np.linalg.solve(Z, rhs)
-    L = G.shape[0]
-    GX = np.einsum("li,fij->flj", G, X)
+    an L x L solve per frequency instead of the n x n one.
+
+    ``Z0^-1 [G^T, Kf + i w Cf]`` is the receptance of the model with the links' unit forces as further
+    inputs (``Kf`` extended by ``G^T``, ``Cf`` by zeros): its checked modal expansion
+    (:func:`~symride.analysis.frequency.modal_basis`, kept per model in :data:`BASE_BASES`) gives it at every
+    frequency from one real matrix product; a model it does not hold for (defective, a mode without damping)
+    is solved directly, in one batched solve."""
+    n, L = num.M.shape[0], G.shape[0]
+    Cf = np.concatenate([np.zeros((n, L)), num.Cf], axis=1)
+    Kf = np.concatenate([G.T, num.Kf], axis=1)
+    basis = BASE_BASES.get(num, lambda: modal_basis(num.M, num.C, num.K, Cf, Kf), key=G.tobytes())
+    covering = None if basis is None else basis.covering(w, num.M, num.C, num.K, Cf, Kf)
+    if covering is not None:
+        if covering is not basis:  # checked at the new ends: remember the wider range
+            BASE_BASES.replace(num, covering, key=G.tobytes())
+        GX = covering.response(w, G)
+    else:
+        Z = num.K[None] - (w**2)[:, None, None] * num.M[None] + 1j * w[:, None, None] * num.C[None]
+        X = np.linalg.solve(Z, Kf[None] + 1j * w[:, None, None] * Cf[None])
+        GX = np.einsum("li,fij->flj", G, X)
     return GX[:, :, :L], (GX[:, :, L:] - G0[None]) / (-(w**2))[:, None, None]
 
 
