@@ -332,3 +332,155 @@ def test_problem_objectives_are_the_ride_assessments(design_band_case, kind, x):
     expected = {"weighted_rms": v.weighted_rms, "vdv": r.vdv_estimate, "seat": v.seat_value}[kind]
     assert e.objective == pytest.approx(expected, rel=2e-6)
     assert e.constraints[0]["value"] == pytest.approx(r.relative_displacement["spring"][2], rel=2e-6)
+
+
+# ------------------------------------------------------------------ issue 25: the fast objective evaluation
+#: the bounce seat's objective (eq. 6.1) and travel-PSD peak (eq. 6.2) at designs across Table 6.1's box, as the
+#: implementation before issue 25 (commit 3caaab2: a NumericModel spectrum interpolated on all five axes at every
+#: node, the base deflections by batched solves) computed them
+BEFORE_ISSUE_25 = {
+    "thesis": ({"Kc": 12000.0, "Kz": 7167.0, "Fz": 38.0, "Cz": 400.0}, 7.293372528710699, 0.0007764579542177839),
+    "low-corner": ({"Kc": 10000.0, "Kz": 5000.0, "Fz": 0.0, "Cz": 0.0}, 65.65563796233782, 0.006878489305049554),
+    "high-corner": ({"Kc": 30000.0, "Kz": 12000.0, "Fz": 40.0, "Cz": 500.0}, 9.065337919822857, 0.0002231082607448708),
+    "friction-only": ({"Kc": 20000.0, "Kz": 8000.0, "Fz": 25.0, "Cz": 0.0}, 48.03441813504847, 0.003241085830884089),
+    "viscous-only": ({"Kc": 15000.0, "Kz": 6000.0, "Fz": 0.0, "Cz": 250.0}, 42.19298489214338, 0.0038630314017630858),
+    "light": ({"Kc": 25000.0, "Kz": 5500.0, "Fz": 5.0, "Cz": 30.0}, 117.70634621292784, 0.010094365549084649),
+}
+
+
+@pytest.fixture(scope="module")
+def bounce_evaluator():
+    return ProblemEvaluator(load_problem("bounce_seat"))
+
+
+@pytest.mark.parametrize("design", list(BEFORE_ISSUE_25), ids=list(BEFORE_ISSUE_25))
+def test_the_fast_evaluation_gives_the_numbers_it_gave_before(bounce_evaluator, design):
+    x, objective, peak = BEFORE_ISSUE_25[design]
+    e = bounce_evaluator(x)
+    assert e.converged
+    # the linearization is converged to 1e-6 and its integrals to 1e-6: far inside that, the same numbers
+    assert e.objective == pytest.approx(objective, rel=1e-9)
+    assert e.constraints[0]["value"] == pytest.approx(peak, rel=1e-9)
+
+
+def _reference_evaluation(p, x):
+    """The bounce seat's objective and travel peak composed from the public functions alone, on the full
+    five-axis excitation (no InputSpectrum, no kept grids, the peak through DesignResponse.psd)."""
+    ev = ProblemEvaluator(p)
+    num = symride.load(p.model).numeric(p.set, **x)
+    spectrum = excitation_spectrum(p.excitation)
+    lin, g = symride.gaussian_linearized_model(num, symride.get_excitation(p.excitation), ev.f, spectrum=spectrum)
+    resp = DesignResponse(lin, spectrum, ev.f)
+    s = resp.psd("z1", ev.rss_f)
+    from symride.criteria import iso2631_1985 as iso85
+
+    rss = math.sqrt(float(np.sum((s - iso85.boundary_psd("vertical", 4.0, ev.rss_f)) ** 2)))
+    from symride.analysis.peaks import band_maximum
+
+    peak = band_maximum(lambda f: resp.psd("suspension", f, "displacement"), (0.1, 20.0), grid=ev.f,
+                        values=resp.psd("suspension", ev.f, "displacement"), modes=resp.modes,
+                        breakpoints=spectrum.breakpoints)
+    return rss, peak.value, bool(g.converged.all())
+
+
+@pytest.mark.parametrize("design", ["thesis", "friction-only", "light"], ids=["thesis", "friction-only", "light"])
+def test_the_fast_evaluation_equals_the_plain_composition_of_public_functions(bounce_evaluator, design):
+    x = BEFORE_ISSUE_25[design][0]
+    p = load_problem("bounce_seat")
+    assert p.model == "seat_bounce" and symride.load(p.model).spec.ride["operator"]["vertical"] == "z1"
+    rss, peak, converged = _reference_evaluation(p, x)
+    e = bounce_evaluator(x)
+    assert converged and e.converged
+    assert e.objective == pytest.approx(rss, rel=1e-9)
+    assert e.constraints[0]["value"] == pytest.approx(peak, rel=1e-9)
+
+
+ORDERS = {"forward": [0, 1, 2, 3], "reverse": [3, 2, 1, 0], "shuffled": [2, 0, 3, 1]}
+
+
+@pytest.mark.parametrize("order", list(ORDERS), ids=list(ORDERS))
+def test_a_designs_numbers_do_not_depend_on_the_designs_evaluated_before(order):
+    """The kept grids and node values are functions of frequency alone: bit for bit the same numbers in any order."""
+    designs = [BEFORE_ISSUE_25[k][0] for k in ("thesis", "low-corner", "light", "friction-only")]
+    fresh = [_numbers(ProblemEvaluator(load_problem("bounce_seat"))(x)) for x in designs]
+    ev = ProblemEvaluator(load_problem("bounce_seat"))
+    seen = {i: _numbers(ev(designs[i])) for i in ORDERS[order]}
+    assert [seen[i] for i in range(len(designs))] == fresh
+
+
+def _spectra():
+    from symride.design.response import InputSpectrum
+
+    spectrum = excitation_spectrum("thesis_fit")
+    kept = np.geomspace(0.1, 20.0, 50)
+    return spectrum, InputSpectrum(spectrum, ["z0"], kept), kept
+
+
+@pytest.mark.parametrize(
+    "which",
+    ["kept", "not-kept", "mixed", "below-the-data", "one-frequency"],
+    ids=["kept", "not-kept", "mixed", "below-the-data", "one-frequency"],
+)
+def test_the_input_spectrum_is_the_excitations_at_every_frequency(which):
+    spectrum, isp, kept = _spectra()
+    rng = np.random.default_rng(7)
+    f = {"kept": kept[5:20],
+         "not-kept": np.sort(rng.uniform(0.3, 19.0, 40)),
+         "mixed": np.sort(np.concatenate([kept[::3], rng.uniform(0.3, 19.0, 17)])),
+         "below-the-data": np.array([0.11, 0.15, 0.19, 0.25]),       # the data start at 0.2 Hz: zero below
+         "one-frequency": np.array([1.234])}[which]
+    expected = spectrum.at(f).input_matrix(["z0"])
+    got = isp.input_matrix(["z0"], f)
+    assert got.shape == expected.shape == (f.size, 1, 1)
+    np.testing.assert_array_equal(got, expected)
+    np.testing.assert_array_equal(isp.matrix(f, keep=True), expected)
+    if which == "below-the-data":
+        assert np.all(got[:3] == 0) and got[3, 0, 0].real > 0
+
+
+def test_an_input_spectrum_of_several_axes_keeps_their_cross_spectra():
+    from symride.design.response import InputSpectrum, input_axes_psd
+
+    f = np.array([0.5, 1.0, 2.0, 4.0])
+    psd = PSD(f, {"z": [1.0, 2.0, 3.0, 4.0], "x": [2.0, 2.0, 2.0, 2.0], "y": [5.0, 5.0, 5.0, 5.0]},
+              {a: "(m/s^2)^2/Hz" for a in "zxy"}, {("z", "x"): [0.5 + 0.1j, 0.5, 0.5, 0.5j]})
+    spectrum = excitation_spectrum(psd)
+    g = np.array([0.7, 1.5, 3.0])
+    isp = InputSpectrum(spectrum, ["x0", "z0"], f)
+    np.testing.assert_array_equal(isp.input_matrix(["x0", "z0"], g), spectrum.at(g).input_matrix(["x0", "z0"]))
+    assert input_axes_psd(psd, ["x0", "z0"]).axes == ["z", "x"]
+    assert input_axes_psd(psd, ["q0"]) is psd        # none of its axes: itself (the input matrix is zero)
+
+
+def test_kept_input_matrices_are_read_only_and_per_grid():
+    from symride.design.response import MemoInputs
+
+    memo = MemoInputs(symride.get_excitation("thesis_fit"), ["z0"])
+    a, b = memo.input_matrix(["z0"], [1.0, 2.0]), memo.input_matrix(["z0"], [1.0, 3.0])
+    assert memo.input_matrix(["z0"], [1.0, 2.0]) is a and a[1, 0, 0] != b[1, 0, 0]
+    with pytest.raises(ValueError):
+        a[0, 0, 0] = 1.0
+    np.testing.assert_array_equal(a, symride.get_excitation("thesis_fit").input_matrix(["z0"], [1.0, 2.0]))
+
+
+@pytest.mark.parametrize("zeta", [0.3, 0.02, 0.0], ids=["zeta0.3", "zeta0.02", "undamped"])
+def test_the_links_base_deflections_are_the_closed_form(tmp_path, zeta):
+    """A 1-DOF seat, friction F across its spring: the link's receptance is ``1 / Z0`` and its deflection per unit
+    base acceleration ``M / Z0`` in size, ``Z0 = K - w^2 M + i w C`` (the modal expansion, or the direct solve
+    for the undamped seat, whose expansion does not hold)."""
+    from symride.nonlinear import eqlin
+
+    m, fn = 80.0, 1.5
+    k = m * (2 * math.pi * fn) ** 2
+    c = 2 * zeta * math.sqrt(k * m)
+    path = tmp_path / "one_dof.toml"
+    path.write_text(one_dof_model_text({"nominal": {"M": m, "K": k, "C": c, "F": 20.0}}, friction=True))
+    num = symride.load(str(path)).numeric("nominal")
+    nl = eqlin.nonlinear_links(num)
+    w = 2 * np.pi * np.geomspace(0.1, 20.0, 301)
+    A, D0 = eqlin._base_deflections(num, nl.G, nl.G0, w)
+    Z0 = k - w**2 * m + 1j * w * c
+    np.testing.assert_allclose(A[:, 0, 0], 1 / Z0, rtol=1e-9)
+    np.testing.assert_allclose(np.abs(D0[:, 0, 0]), m / np.abs(Z0), rtol=1e-9)
+    basis = eqlin.BASE_BASES.get(num, lambda: None, key=nl.G.tobytes())
+    assert basis is not None and basis.finite == (zeta > 0)          # the undamped seat took the direct solve

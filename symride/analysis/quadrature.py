@@ -326,9 +326,12 @@ def _panel_rule(a: np.ndarray, b: np.ndarray, func):
     """``(K15, |K15 - G7|)`` of each panel ``[a_i, b_i]``: arrays ``(P, k)`` (see :data:`MIN_PANEL`)."""
     half, mid = (b - a) / 2, (b + a) / 2
     x = (mid[:, None] + half[:, None] * _NODES[None, :]).reshape(-1)
-    xu, inverse = np.unique(x, return_inverse=True)  # func sees strictly increasing frequencies
-    yu = np.asarray(func(xu), dtype=float)
-    y = yu.reshape(xu.size, -1)[inverse.reshape(-1)].reshape(a.size, 15, -1)
+    if x.size < 2 or np.all(x[1:] > x[:-1]):  # panels in order (as integrate keeps them): func sees x as it is
+        y = np.asarray(func(x), dtype=float).reshape(a.size, 15, -1)
+    else:
+        xu, inverse = np.unique(x, return_inverse=True)  # func sees strictly increasing frequencies
+        yu = np.asarray(func(xu), dtype=float)
+        y = yu.reshape(xu.size, -1)[inverse.reshape(-1)].reshape(a.size, 15, -1)
     kron = np.einsum("pnk,n->pk", y, _WEIGHTS_K) * half[:, None]
     gauss = np.einsum("pnk,n->pk", y, _WEIGHTS_G) * half[:, None]
     err = np.abs(kron - gauss)

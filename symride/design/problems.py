@@ -50,8 +50,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .._blas import single_thread
 from .._io import clip, read_user_file
 from .._names import did_you_mean, valid_name
+from ..analysis import quadrature
 from ..analysis.ranges import DESIGN_RANGE, FIGURE_BAND
 from ..criteria import iso2631_1985 as iso85
 from ..criteria.axes import RIDE_AXES, is_rotational
@@ -621,7 +623,8 @@ class ProblemEvaluator:
         # what every design reads of the excitation, for the model's inputs alone, kept on the fixed grids
         inputs = [c.name for c in self.model.symbolic.inputs]
         self.input_psd = MemoInputs(self.psd, inputs)
-        self.input_spectrum = InputSpectrum(self.spectrum, inputs)
+        shared = quadrature.resonance_edges(*F_RANGE, (), self.spectrum.breakpoints)  # every design's panels
+        self.input_spectrum = InputSpectrum(self.spectrum, inputs, quadrature.kronrod_rule(shared)[0])
         o = problem.objective
         self.rss_boundary = (iso85.boundary_psd(RIDE_AXES[o.axis].criterion if o.axis else "vertical", o.hours,
                                                 self.rss_f) if o.kind == "rss_iso" else None)
@@ -679,6 +682,11 @@ class ProblemEvaluator:
         return lin, bool(g.converged.all())
 
     def __call__(self, x: Mapping[str, float]) -> Evaluation:
+        """The objective and constraints of the design *x* (design-variable values, SI)."""
+        with single_thread():  # small matrices throughout: one BLAS thread, set once, not per product
+            return self._evaluate(x)
+
+    def _evaluate(self, x: Mapping[str, float]) -> Evaluation:
         self.evaluations += 1
         values = {**self.fixed, **{k: float(v) for k, v in x.items()}}
         num = self.model.numeric(self.problem.set, **values)

@@ -35,6 +35,7 @@ from ..analysis.frequency import scale_to
 from ..analysis.peaks import BandMaximum, band_maximum
 from ..analysis.spectra import output_auto_psd
 from ..excitation.spectrum import PSD, axis_of_input
+from ..numeric import MODAL_BASES
 from ..ride import ride_mean_squares
 
 __all__ = ["DesignResponse", "InputSpectrum", "MemoInputs", "excitation_maximum", "input_axes_psd"]
@@ -128,13 +129,33 @@ class InputSpectrum:
         The model's inputs.
     """
 
-    def __init__(self, spectrum, inputs: Sequence[str]):
+    def __init__(self, spectrum, inputs: Sequence[str], kept: np.ndarray | None = None):
         self.inputs = list(inputs)
         self.name, self.f_min, self.f_max = spectrum.name, spectrum.f_min, spectrum.f_max
         self.breakpoints = spectrum.breakpoints
         data = getattr(spectrum.at, "__self__", None)  # a tabulated spectrum interpolates its PSD (.at)
         self.at = input_axes_psd(data, self.inputs).at if isinstance(data, PSD) else spectrum.at
         self._memo = _Memo()
+        kept = np.unique(np.asarray([] if kept is None else kept, dtype=float))
+        self._kept = kept
+        self._kept_values = self.at(kept).input_matrix(self.inputs) if kept.size else None
+
+    def input_matrix(self, inputs: Sequence[str], f) -> np.ndarray:
+        """``at(f).input_matrix(inputs)``, the values at the frequencies *kept* (given at construction: the
+        Kronrod nodes of the panels between the excitation's breakpoints, which every design's integration
+        shares) read, not interpolated again: a value is a function of its own frequency alone, so the
+        result is the same whichever frequencies were asked before."""
+        f = np.ascontiguousarray(f, dtype=float).reshape(-1)
+        if list(inputs) != self.inputs or self._kept_values is None or f.size == 0:
+            return self.at(f).input_matrix(inputs)
+        i = np.minimum(np.searchsorted(self._kept, f), self._kept.size - 1)
+        hit = self._kept[i] == f
+        if hit.all():
+            return self._kept_values[i]
+        out = np.empty((f.size, *self._kept_values.shape[1:]), dtype=self._kept_values.dtype)
+        out[hit] = self._kept_values[i[hit]]
+        out[~hit] = self.at(f[~hit]).input_matrix(inputs)
+        return out
 
     def matrix(self, f: np.ndarray, keep: bool = False) -> np.ndarray:
         """``(len(f), m, m)`` input matrix of the model's inputs at *f* (Hz), as
@@ -179,6 +200,29 @@ class DesignResponse:
             H = scale_to(H, f, quantity, "acceleration")
         return output_auto_psd(H, self._inputs(f, keep))
 
+    def _psd_function(self, output: str, quantity: str, band: tuple[float, float]):
+        """``f -> psd(output, f, quantity)`` for the frequencies of *band* (Hz): through the model's checked
+        modal expansion, checked over the band once, at every size of ``f`` (the maximum's search calls it
+        with a few frequencies at a time); :meth:`psd` itself when the expansion does not hold there."""
+        num = self.num
+        basis = num.modal_basis()
+        w_band = 2 * np.pi * np.asarray(band, dtype=float)
+        covering = None if basis is None else basis.covering(w_band, num.M, num.C, num.K, num.Cf, num.Kf)
+        if covering is None:
+            return lambda f, keep=False: self.psd(output, f, quantity, keep)
+        if covering is not basis:  # checked over the band: the model's later responses need not check it again
+            MODAL_BASES.replace(num, covering)
+        rows = num.output_rows([output])
+
+        def response(f, keep=False):
+            f = np.asarray(f, dtype=float)
+            H = covering.response(2 * np.pi * f, *rows)
+            if quantity != "acceleration":
+                H = scale_to(H, f, quantity, "acceleration")
+            return output_auto_psd(H, self._inputs(f, keep))[:, 0]
+
+        return response
+
     def _inputs(self, f: np.ndarray, keep: bool) -> np.ndarray:
         """The input matrix of the model's inputs at *f*."""
         if isinstance(self.spectrum, InputSpectrum) and self.spectrum.inputs == self.inputs:
@@ -202,16 +246,14 @@ class DesignResponse:
             if lo <= m.frequency_hz <= hi and not m.damping_ratio > UNDAMPED
         ]
 
-        def response(f):
-            return self.psd(output, f, quantity)
-
+        response = self._psd_function(output, quantity, (lo, hi))
         try:
             if not undamped:
                 return band_maximum(
                     response,
                     (lo, hi),
                     grid=g,
-                    values=self.psd(output, g, quantity, keep=True) if g.size else None,
+                    values=response(g, keep=True) if g.size else None,
                     modes=self.modes,
                     breakpoints=self.breakpoints,
                 )

@@ -649,6 +649,8 @@ def _deflection_psds(A, D0, S_in, w, c, k):
         D = D0 / (1.0 + A[:, :, 0] * kappa)[:, :, None]                                  # per base accel.
     else:
         D = np.linalg.solve(np.eye(L)[None] + A * kappa[:, None, :], D0)
+    if S_in.shape[1] == 1:  # one input: |D|^2 S (the sandwich's one term, without the complex products)
+        return (D.real[:, :, 0] ** 2 + D.imag[:, :, 0] ** 2) * S_in.real[:, :1, 0]
     return np.einsum("flj,fjk,flk->fl", D, S_in, np.conj(D)).real
 
 
@@ -725,6 +727,14 @@ MAX_QUADRATURE_ROUNDS = 8
 ROUND_RTOL = 1e-6
 
 
+def _input_matrix(spectrum, inputs, f):
+    """The input matrix ``(n_f, m, m)`` of *inputs* under *spectrum* (an excitation spectrum) at *f*: its own
+    ``input_matrix(inputs, f)`` when it has one (a design's :class:`~symride.design.response.InputSpectrum`
+    keeps the excitation at the frequencies every design meets), else ``spectrum.at(f).input_matrix(inputs)``."""
+    own = getattr(spectrum, "input_matrix", None)
+    return own(inputs, f) if own is not None else spectrum.at(f).input_matrix(inputs)
+
+
 def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
     """The fixed point with the variances integrated off the grid: each round integrates the deflection and
     rate spectra of the model linearized with the current (c, k) adaptively
@@ -742,8 +752,7 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
         key = fq.tobytes()
         if key not in memo:
             memo.clear()
-            memo[key] = (_base_deflections(num, nl.G, nl.G0, 2 * np.pi * fq),
-                         spectrum.at(fq).input_matrix(num.inputs, fq))
+            memo[key] = (_base_deflections(num, nl.G, nl.G0, 2 * np.pi * fq), _input_matrix(spectrum, num.inputs, fq))
         return memo[key]
 
     for _ in range(MAX_QUADRATURE_ROUNDS):
