@@ -463,8 +463,9 @@ def test_kept_input_matrices_are_read_only_and_per_grid():
     np.testing.assert_array_equal(a, symride.get_excitation("thesis_fit").input_matrix(["z0"], [1.0, 2.0]))
 
 
+@pytest.mark.parametrize("receptance", ["modal", "direct"], ids=["modal", "direct"])
 @pytest.mark.parametrize("zeta", [0.3, 0.02, 0.0], ids=["zeta0.3", "zeta0.02", "undamped"])
-def test_the_links_base_deflections_are_the_closed_form(tmp_path, zeta):
+def test_the_links_base_deflections_are_the_closed_form(tmp_path, zeta, receptance):
     """A 1-DOF seat, friction F across its spring: the link's receptance is ``1 / Z0`` and its deflection per unit
     base acceleration ``M / Z0`` in size, ``Z0 = K - w^2 M + i w C`` (the modal expansion, or the direct solve
     for the undamped seat, whose expansion does not hold)."""
@@ -478,9 +479,19 @@ def test_the_links_base_deflections_are_the_closed_form(tmp_path, zeta):
     num = symride.load(str(path)).numeric("nominal")
     nl = eqlin.nonlinear_links(num)
     w = 2 * np.pi * np.geomspace(0.1, 20.0, 301)
-    A, D0 = eqlin._base_deflections(num, nl.G, nl.G0, w)
+    A, D0 = eqlin._base_deflections(num, nl.G, nl.G0, w, receptance)
     Z0 = k - w**2 * m + 1j * w * c
     np.testing.assert_allclose(A[:, 0, 0], 1 / Z0, rtol=1e-9)
     np.testing.assert_allclose(np.abs(D0[:, 0, 0]), m / np.abs(Z0), rtol=1e-9)
     basis = eqlin.BASE_BASES.get(num, lambda: None, key=nl.G.tobytes())
-    assert basis is not None and basis.finite == (zeta > 0)          # the undamped seat took the direct solve
+    if receptance == "modal":
+        assert basis is not None and basis.finite == (zeta > 0)      # the undamped seat took the direct solve
+    else:
+        assert basis is None                                           # no expansion built
+
+
+def test_an_unknown_receptance_is_refused():
+    num = symride.load("seat_bounce").numeric("optimal")
+    with pytest.raises(symride.errors.LinearizationError, match="receptance must be 'direct' or 'modal'"):
+        symride.gaussian_linearized_model(num, symride.get_excitation("thesis_fit"), np.geomspace(0.1, 20, 50),
+                                          receptance="lu")

@@ -678,7 +678,8 @@ class ProblemEvaluator:
         Gaussian linearization under the problem's excitation, the variances integrated off the grid."""
         if resolve_method(self.problem.method, num) == "linear":
             return num, True
-        lin, g = gaussian_linearized_model(num, self.input_psd, self.f, spectrum=self.input_spectrum)
+        lin, g = gaussian_linearized_model(num, self.input_psd, self.f, spectrum=self.input_spectrum,
+                                           receptance="modal")
         return lin, bool(g.converged.all())
 
     def __call__(self, x: Mapping[str, float]) -> Evaluation:

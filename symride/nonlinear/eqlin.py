@@ -238,7 +238,7 @@ def _receptance_with(num, G, G0, c, k, w):
 BASE_BASES = DerivedCache("modal expansions of the links' base deflections", maxsize=256, max_keys=1)
 
 
-def _base_deflections(num, G, G0, w):
+def _base_deflections(num, G, G0, w, receptance: str = "direct"):
     """``(A, D0)``: the links' mutual receptance ``A = G Z0^-1 G^T`` (n_f, L, L) and their deflections per unit
     base acceleration ``D0`` (n_f, L, m) in the model without the links' equivalent coefficients.  With
     coefficients ``kappa = k + i w c`` added on the links, the push-through identity
@@ -246,14 +246,17 @@ def _base_deflections(num, G, G0, w):
     an L x L solve per frequency instead of the n x n one.
 
     ``Z0^-1 [G^T, Kf + i w Cf]`` is the receptance of the model with the links' unit forces as further
-    inputs (``Kf`` extended by ``G^T``, ``Cf`` by zeros): its checked modal expansion
-    (:func:`~symride.analysis.frequency.modal_basis`, kept per model in :data:`BASE_BASES`) gives it at every
-    frequency from one real matrix product; a model it does not hold for (defective, a mode without damping)
-    is solved directly, in one batched solve."""
+    inputs (``Kf`` extended by ``G^T``, ``Cf`` by zeros).  *receptance* ``"direct"`` solves it in one batched
+    solve; ``"modal"`` evaluates its checked modal expansion (:func:`~symride.analysis.frequency.modal_basis`,
+    kept per model in :data:`BASE_BASES`) from one real matrix product, the same to rounding (a design
+    evaluation's many frequencies), and solves directly a model it does not hold for (defective, a mode
+    without damping)."""
     n, L = num.M.shape[0], G.shape[0]
     Cf = np.concatenate([np.zeros((n, L)), num.Cf], axis=1)
     Kf = np.concatenate([G.T, num.Kf], axis=1)
-    basis = BASE_BASES.get(num, lambda: modal_basis(num.M, num.C, num.K, Cf, Kf), key=G.tobytes())
+    basis = None
+    if receptance == "modal":
+        basis = BASE_BASES.get(num, lambda: modal_basis(num.M, num.C, num.K, Cf, Kf), key=G.tobytes())
     covering = None if basis is None else basis.covering(w, num.M, num.C, num.K, Cf, Kf)
     if covering is not None:
         if covering is not basis:  # checked at the new ends: remember the wider range
@@ -261,8 +264,9 @@ def _base_deflections(num, G, G0, w):
         GX = covering.response(w, G)
     else:
         Z = num.K[None] - (w**2)[:, None, None] * num.M[None] + 1j * w[:, None, None] * num.C[None]
-        X = np.linalg.solve(Z, Kf[None] + 1j * w[:, None, None] * Cf[None])
-        GX = np.einsum("li,fij->flj", G, X)
+        rhs = np.concatenate([np.broadcast_to(G.T, (w.size, *G.T.shape)),
+                              num.Kf[None] + 1j * w[:, None, None] * num.Cf[None]], axis=2)
+        GX = np.einsum("li,fij->flj", G, np.linalg.solve(Z, rhs))
     return GX[:, :, :L], (GX[:, :, L:] - G0[None]) / (-(w**2))[:, None, None]
 
 
@@ -649,18 +653,16 @@ def _deflection_psds(A, D0, S_in, w, c, k):
         D = D0 / (1.0 + A[:, :, 0] * kappa)[:, :, None]                                  # per base accel.
     else:
         D = np.linalg.solve(np.eye(L)[None] + A * kappa[:, None, :], D0)
-    if S_in.shape[1] == 1:  # one input: |D|^2 S (the sandwich's one term, without the complex products)
-        return (D.real[:, :, 0] ** 2 + D.imag[:, :, 0] ** 2) * S_in.real[:, :1, 0]
     return np.einsum("flj,fjk,flk->fl", D, S_in, np.conj(D)).real
 
 
-def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None, base=None):
+def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None, base=None, receptance="direct"):
     """The Gaussian fixed point ``(c, k, var_d, converged, iterations)`` with the deflection and rate variances
     integrated by the rule ``(f, weights)`` (see :func:`gaussian_linearization`), from *start* ``(c, k)``;
     *base* the :func:`_base_deflections` at *f* when already computed."""
     w = 2 * np.pi * f
     L = len(nl.links)
-    A, D0 = _base_deflections(num, nl.G, nl.G0, w) if base is None else base
+    A, D0 = _base_deflections(num, nl.G, nl.G0, w, receptance) if base is None else base
     k_scale = np.maximum(nl.k_ref, 1.0)
     weights_rate = weights * w**2
 
@@ -730,12 +732,12 @@ ROUND_RTOL = 1e-6
 def _input_matrix(spectrum, inputs, f):
     """The input matrix ``(n_f, m, m)`` of *inputs* under *spectrum* (an excitation spectrum) at *f*: its own
     ``input_matrix(inputs, f)`` when it has one (a design's :class:`~symride.design.response.InputSpectrum`
-    keeps the excitation at the frequencies every design meets), else ``spectrum.at(f).input_matrix(inputs)``."""
+    keeps the excitation at the frequencies every design meets), else ``spectrum.at(f)``'s at *f*."""
     own = getattr(spectrum, "input_matrix", None)
-    return own(inputs, f) if own is not None else spectrum.at(f).input_matrix(inputs)
+    return own(inputs, f) if own is not None else spectrum.at(f).input_matrix(inputs, f)
 
 
-def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
+def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter, receptance="direct"):
     """The fixed point with the variances integrated off the grid: each round integrates the deflection and
     rate spectra of the model linearized with the current (c, k) adaptively
     (:func:`~symride.analysis.quadrature.integrate` on panels clustered at its modes and the excitation's
@@ -752,7 +754,8 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
         key = fq.tobytes()
         if key not in memo:
             memo.clear()
-            memo[key] = (_base_deflections(num, nl.G, nl.G0, 2 * np.pi * fq), _input_matrix(spectrum, num.inputs, fq))
+            memo[key] = (_base_deflections(num, nl.G, nl.G0, 2 * np.pi * fq, receptance),
+                         _input_matrix(spectrum, num.inputs, fq))
         return memo[key]
 
     for _ in range(MAX_QUADRATURE_ROUNDS):
@@ -772,7 +775,7 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
         nodes += q.n_nodes
         base, S = at_nodes(fq)
         c_new, k_new, var_d, converged, it = _gaussian_coefficients(
-            num, nl, fq, S, weights, rtol, max_iter, start=(c, k), base=base)
+            num, nl, fq, S, weights, rtol, max_iter, start=(c, k), base=base, receptance=receptance)
         its += it
         change = max(float(np.max(np.abs(c_new - c) / np.maximum(np.abs(c_new), 1e-300), initial=0.0)),
                      float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.k_ref), 1e-300),
@@ -784,7 +787,8 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
 
 
 def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs_hz, *, rtol: float = 1e-6,
-                           max_iter: int = 200, quantity: str = "acceleration", spectrum=None) -> StochasticResult:
+                           max_iter: int = 200, quantity: str = "acceleration", spectrum=None,
+                           receptance: str = "direct") -> StochasticResult:
     """Gaussian statistical linearization under a (multi-axis) random excitation.
 
     Each nonlinear link gets one equivalent coefficient for the whole
@@ -826,6 +830,11 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
     spectrum : optional
         The excitation as a function of frequency, to integrate the variances off the grid (see above;
         default None: the trapezoidal rule on *freqs_hz*).
+    receptance : str
+        How the links' deflections in the model without their coefficients are evaluated (see
+        :func:`_base_deflections`): ``"direct"`` (default) batched solves, ``"modal"`` the model's checked
+        modal expansion (the same to rounding, several times faster on many frequencies; a design problem's
+        evaluations use it).
     """
     f = np.asarray(freqs_hz, dtype=float).reshape(-1)
     if f.size < 2 or np.any(f <= 0) or np.any(np.diff(f) <= 0):
@@ -834,9 +843,13 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
     nl = nonlinear_links(num)
     w = 2 * np.pi * f
     L = len(nl.links)
-    c, k, var_d, converged, it = _gaussian_coefficients(num, nl, f, S_in, _trapezoid_weights(f), rtol, max_iter)
+    if receptance not in ("direct", "modal"):
+        raise LinearizationError(f"receptance must be 'direct' or 'modal', got {receptance!r}")
+    c, k, var_d, converged, it = _gaussian_coefficients(num, nl, f, S_in, _trapezoid_weights(f), rtol, max_iter,
+                                                        receptance=receptance)
     if spectrum is not None and L:
-        c, k, var_d, converged, more, _ = _quadrature_rounds(num, nl, f[0], f[-1], spectrum, c, k, rtol, max_iter)
+        c, k, var_d, converged, more, _ = _quadrature_rounds(num, nl, f[0], f[-1], spectrum, c, k, rtol, max_iter,
+                                                             receptance)
         it += more
     cc, kk = np.broadcast_to(c, (f.size, L)), np.broadcast_to(k, (f.size, L))
     rows_q, rows_q0 = num.output_rows(list(outputs))
@@ -868,7 +881,7 @@ def gaussian_linearized_model(num: NumericModel, psd, freqs_hz, **options) -> tu
     freqs_hz : array_like
         Frequencies, in Hz, > 0 and increasing (at least 2).
     **options
-        Passed on to :func:`gaussian_linearization` (*rtol*, *max_iter*, *spectrum*).
+        Passed on to :func:`gaussian_linearization` (*rtol*, *max_iter*, *spectrum*, *receptance*).
 
     Examples
     --------
