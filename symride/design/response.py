@@ -25,6 +25,7 @@ So a design's numbers do not depend on the analysis grid: a lightly damped mode
 from __future__ import annotations
 
 import math
+import threading
 from collections import OrderedDict
 from collections.abc import Sequence
 
@@ -70,20 +71,24 @@ def input_axes_psd(psd: PSD, inputs: Sequence[str]) -> PSD:
 
 
 class _Memo:
-    """Input matrices at the last :data:`MEMO_GRIDS` frequency grids asked for with ``keep=True``."""
+    """Input matrices at the last :data:`MEMO_GRIDS` frequency grids asked for (read-only arrays; the lookups
+    take a lock, the value is built outside it)."""
 
     def __init__(self):
         self._grids: OrderedDict = OrderedDict()
+        self._lock = threading.Lock()
 
     def get(self, key, build):
-        if key in self._grids:
-            self._grids.move_to_end(key)
-            return self._grids[key]
+        with self._lock:
+            if key in self._grids:
+                self._grids.move_to_end(key)
+                return self._grids[key]
         value = build()
         value.setflags(write=False)
-        self._grids[key] = value
-        if len(self._grids) > MEMO_GRIDS:
-            self._grids.popitem(last=False)
+        with self._lock:
+            value = self._grids.setdefault(key, value)
+            while len(self._grids) > MEMO_GRIDS:
+                self._grids.popitem(last=False)
         return value
 
 
