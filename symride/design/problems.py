@@ -50,8 +50,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .._blas import single_thread
 from .._io import clip, read_user_file
 from .._names import did_you_mean, valid_name
+from ..analysis import quadrature
 from ..analysis.ranges import DESIGN_RANGE, FIGURE_BAND
 from ..criteria import iso2631_1985 as iso85
 from ..criteria.axes import RIDE_AXES, is_rotational
@@ -64,7 +66,7 @@ from ..registry import load
 from ..ride import weighted_item
 from ..symbolic.quantities import QUANTITIES
 from .optimizers import FEASIBILITY_TOL, PENALTIES
-from .response import DesignResponse, excitation_maximum
+from .response import DesignResponse, InputSpectrum, MemoInputs, excitation_maximum
 
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
            "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
@@ -618,6 +620,14 @@ class ProblemEvaluator:
         self.evaluations = 0
         floor = self.model.spec.ride.get("floor", {})
         self._check_targets(floor)
+        # what every design reads of the excitation, for the model's inputs alone, kept on the fixed grids
+        inputs = [c.name for c in self.model.symbolic.inputs]
+        self.input_psd = MemoInputs(self.psd, inputs)
+        shared = quadrature.resonance_edges(*F_RANGE, (), self.spectrum.breakpoints)  # every design's panels
+        self.input_spectrum = InputSpectrum(self.spectrum, inputs, quadrature.kronrod_rule(shared)[0])
+        o = problem.objective
+        self.rss_boundary = (iso85.boundary_psd(RIDE_AXES[o.axis].criterion if o.axis else "vertical", o.hours,
+                                                self.rss_f) if o.kind == "rss_iso" else None)
         self.limits = []                                 # the upper bound of each constraint (None: no max)
         for c in problem.constraints:
             limit = c.max
@@ -668,15 +678,21 @@ class ProblemEvaluator:
         Gaussian linearization under the problem's excitation, the variances integrated off the grid."""
         if resolve_method(self.problem.method, num) == "linear":
             return num, True
-        lin, g = gaussian_linearized_model(num, self.psd, self.f, spectrum=self.spectrum)
+        lin, g = gaussian_linearized_model(num, self.input_psd, self.f, spectrum=self.input_spectrum,
+                                           receptance="modal")
         return lin, bool(g.converged.all())
 
     def __call__(self, x: Mapping[str, float]) -> Evaluation:
+        """The objective and constraints of the design *x* (design-variable values, SI)."""
+        with single_thread():  # small matrices throughout: one BLAS thread, set once, not per product
+            return self._evaluate(x)
+
+    def _evaluate(self, x: Mapping[str, float]) -> Evaluation:
         self.evaluations += 1
         values = {**self.fixed, **{k: float(v) for k, v in x.items()}}
         num = self.model.numeric(self.problem.set, **values)
         lin, converged = self.linearize(num)
-        resp = DesignResponse(lin, self.spectrum, self.f)
+        resp = DesignResponse(lin, self.input_spectrum, self.f)
         operator = self.model.spec.ride.get("operator", {})
         p = self.problem
         warnings: list[str] = []
@@ -693,9 +709,8 @@ class ProblemEvaluator:
         converged = converged and integrals[1]
         objective_frequency = None
         if o.kind == "rss_iso":
-            crit = RIDE_AXES[o.axis].criterion if o.axis else "vertical"
-            s = resp.psd(out, self.rss_f)
-            objective = float(math.sqrt(np.sum((s - iso85.boundary_psd(crit, o.hours, self.rss_f)) ** 2)))
+            s = resp.psd(out, self.rss_f, keep=True)
+            objective = float(math.sqrt(np.sum((s - self.rss_boundary) ** 2)))
         elif o.kind == "peak_psd":
             m = peak(out, o.band, "acceleration", f"objective peak_psd({out})")
             objective, objective_frequency = float(m.value), float(m.frequency)

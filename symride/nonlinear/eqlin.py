@@ -35,7 +35,7 @@ import numpy as np
 from .. import plotting
 from .._derived import DerivedCache
 from ..analysis import quadrature
-from ..analysis.frequency import QUANTITY_ORDER
+from ..analysis.frequency import QUANTITY_ORDER, modal_basis
 from ..analysis.peaks import BandMaximum, band_maximum
 from ..errors import LinearizationError
 from ..excitation.harmonic import base_acceleration_amplitude
@@ -234,18 +234,39 @@ def _receptance_with(num, G, G0, c, k, w):
     return np.linalg.solve(Z, Kf + 1j * w[:, None, None] * Cf)
 
 
-def _base_deflections(num, G, G0, w):
+#: the checked modal expansion of ``Z0^-1 [G^T, Kf + i w Cf]`` of each numeric model (:func:`_base_deflections`)
+BASE_BASES = DerivedCache("modal expansions of the links' base deflections", maxsize=256, max_keys=1)
+
+
+def _base_deflections(num, G, G0, w, receptance: str = "direct"):
     """``(A, D0)``: the links' mutual receptance ``A = G Z0^-1 G^T`` (n_f, L, L) and their deflections per unit
-    base acceleration ``D0`` (n_f, L, m) in the model without the links' equivalent coefficients, from one
-    batched solve.  With coefficients ``kappa = k + i w c`` added on the links, the push-through identity
+    base acceleration ``D0`` (n_f, L, m) in the model without the links' equivalent coefficients.  With
+    coefficients ``kappa = k + i w c`` added on the links, the push-through identity
     ``G (Z0 + G^T kappa G)^-1 = (I + A kappa)^-1 G Z0^-1`` gives their deflections ``(I + A kappa)^-1 D0``:
-    an L x L solve per frequency instead of the n x n one."""
-    Z = num.K[None] - (w**2)[:, None, None] * num.M[None] + 1j * w[:, None, None] * num.C[None]
-    rhs = np.concatenate([np.broadcast_to(G.T, (w.size, *G.T.shape)),
-                          num.Kf[None] + 1j * w[:, None, None] * num.Cf[None]], axis=2)
-    X = np.linalg.solve(Z, rhs)
-    L = G.shape[0]
-    GX = np.einsum("li,fij->flj", G, X)
+    an L x L solve per frequency instead of the n x n one.
+
+    ``Z0^-1 [G^T, Kf + i w Cf]`` is the receptance of the model with the links' unit forces as further
+    inputs (``Kf`` extended by ``G^T``, ``Cf`` by zeros).  *receptance* ``"direct"`` solves it in one batched
+    solve; ``"modal"`` evaluates its checked modal expansion (:func:`~symride.analysis.frequency.modal_basis`,
+    kept per model in :data:`BASE_BASES`) from one real matrix product, the same to rounding (a design
+    evaluation's many frequencies), and solves directly a model it does not hold for (defective, a mode
+    without damping)."""
+    n, L = num.M.shape[0], G.shape[0]
+    Cf = np.concatenate([np.zeros((n, L)), num.Cf], axis=1)
+    Kf = np.concatenate([G.T, num.Kf], axis=1)
+    basis = None
+    if receptance == "modal":
+        basis = BASE_BASES.get(num, lambda: modal_basis(num.M, num.C, num.K, Cf, Kf), key=G.tobytes())
+    covering = None if basis is None else basis.covering(w, num.M, num.C, num.K, Cf, Kf)
+    if covering is not None:
+        if covering is not basis:  # checked at the new ends: remember the wider range
+            BASE_BASES.replace(num, covering, key=G.tobytes())
+        GX = covering.response(w, G)
+    else:
+        Z = num.K[None] - (w**2)[:, None, None] * num.M[None] + 1j * w[:, None, None] * num.C[None]
+        rhs = np.concatenate([np.broadcast_to(G.T, (w.size, *G.T.shape)),
+                              num.Kf[None] + 1j * w[:, None, None] * num.Cf[None]], axis=2)
+        GX = np.einsum("li,fij->flj", G, np.linalg.solve(Z, rhs))
     return GX[:, :, :L], (GX[:, :, L:] - G0[None]) / (-(w**2))[:, None, None]
 
 
@@ -635,13 +656,13 @@ def _deflection_psds(A, D0, S_in, w, c, k):
     return np.einsum("flj,fjk,flk->fl", D, S_in, np.conj(D)).real
 
 
-def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None, base=None):
+def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None, base=None, receptance="direct"):
     """The Gaussian fixed point ``(c, k, var_d, converged, iterations)`` with the deflection and rate variances
     integrated by the rule ``(f, weights)`` (see :func:`gaussian_linearization`), from *start* ``(c, k)``;
     *base* the :func:`_base_deflections` at *f* when already computed."""
     w = 2 * np.pi * f
     L = len(nl.links)
-    A, D0 = _base_deflections(num, nl.G, nl.G0, w) if base is None else base
+    A, D0 = _base_deflections(num, nl.G, nl.G0, w, receptance) if base is None else base
     k_scale = np.maximum(nl.k_ref, 1.0)
     weights_rate = weights * w**2
 
@@ -708,7 +729,15 @@ MAX_QUADRATURE_ROUNDS = 8
 ROUND_RTOL = 1e-6
 
 
-def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
+def _input_matrix(spectrum, inputs, f):
+    """The input matrix ``(n_f, m, m)`` of *inputs* under *spectrum* (an excitation spectrum) at *f*: its own
+    ``input_matrix(inputs, f)`` when it has one (a design's :class:`~symride.design.response.InputSpectrum`
+    keeps the excitation at the frequencies every design meets), else ``spectrum.at(f)``'s at *f*."""
+    own = getattr(spectrum, "input_matrix", None)
+    return own(inputs, f) if own is not None else spectrum.at(f).input_matrix(inputs, f)
+
+
+def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter, receptance="direct"):
     """The fixed point with the variances integrated off the grid: each round integrates the deflection and
     rate spectra of the model linearized with the current (c, k) adaptively
     (:func:`~symride.analysis.quadrature.integrate` on panels clustered at its modes and the excitation's
@@ -725,8 +754,8 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
         key = fq.tobytes()
         if key not in memo:
             memo.clear()
-            memo[key] = (_base_deflections(num, nl.G, nl.G0, 2 * np.pi * fq),
-                         spectrum.at(fq).input_matrix(num.inputs, fq))
+            memo[key] = (_base_deflections(num, nl.G, nl.G0, 2 * np.pi * fq, receptance),
+                         _input_matrix(spectrum, num.inputs, fq))
         return memo[key]
 
     for _ in range(MAX_QUADRATURE_ROUNDS):
@@ -746,7 +775,7 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
         nodes += q.n_nodes
         base, S = at_nodes(fq)
         c_new, k_new, var_d, converged, it = _gaussian_coefficients(
-            num, nl, fq, S, weights, rtol, max_iter, start=(c, k), base=base)
+            num, nl, fq, S, weights, rtol, max_iter, start=(c, k), base=base, receptance=receptance)
         its += it
         change = max(float(np.max(np.abs(c_new - c) / np.maximum(np.abs(c_new), 1e-300), initial=0.0)),
                      float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.k_ref), 1e-300),
@@ -758,7 +787,8 @@ def _quadrature_rounds(num, nl, lo, hi, spectrum, c, k, rtol, max_iter):
 
 
 def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs_hz, *, rtol: float = 1e-6,
-                           max_iter: int = 200, quantity: str = "acceleration", spectrum=None) -> StochasticResult:
+                           max_iter: int = 200, quantity: str = "acceleration", spectrum=None,
+                           receptance: str = "direct") -> StochasticResult:
     """Gaussian statistical linearization under a (multi-axis) random excitation.
 
     Each nonlinear link gets one equivalent coefficient for the whole
@@ -800,6 +830,11 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
     spectrum : optional
         The excitation as a function of frequency, to integrate the variances off the grid (see above;
         default None: the trapezoidal rule on *freqs_hz*).
+    receptance : str
+        How the links' deflections in the model without their coefficients are evaluated (see
+        :func:`_base_deflections`): ``"direct"`` (default) batched solves, ``"modal"`` the model's checked
+        modal expansion (the same to rounding, several times faster on many frequencies; a design problem's
+        evaluations use it).
     """
     f = np.asarray(freqs_hz, dtype=float).reshape(-1)
     if f.size < 2 or np.any(f <= 0) or np.any(np.diff(f) <= 0):
@@ -808,9 +843,13 @@ def gaussian_linearization(num: NumericModel, psd, outputs: Sequence[str], freqs
     nl = nonlinear_links(num)
     w = 2 * np.pi * f
     L = len(nl.links)
-    c, k, var_d, converged, it = _gaussian_coefficients(num, nl, f, S_in, _trapezoid_weights(f), rtol, max_iter)
+    if receptance not in ("direct", "modal"):
+        raise LinearizationError(f"receptance must be 'direct' or 'modal', got {receptance!r}")
+    c, k, var_d, converged, it = _gaussian_coefficients(num, nl, f, S_in, _trapezoid_weights(f), rtol, max_iter,
+                                                        receptance=receptance)
     if spectrum is not None and L:
-        c, k, var_d, converged, more, _ = _quadrature_rounds(num, nl, f[0], f[-1], spectrum, c, k, rtol, max_iter)
+        c, k, var_d, converged, more, _ = _quadrature_rounds(num, nl, f[0], f[-1], spectrum, c, k, rtol, max_iter,
+                                                             receptance)
         it += more
     cc, kk = np.broadcast_to(c, (f.size, L)), np.broadcast_to(k, (f.size, L))
     rows_q, rows_q0 = num.output_rows(list(outputs))
@@ -842,7 +881,7 @@ def gaussian_linearized_model(num: NumericModel, psd, freqs_hz, **options) -> tu
     freqs_hz : array_like
         Frequencies, in Hz, > 0 and increasing (at least 2).
     **options
-        Passed on to :func:`gaussian_linearization` (*rtol*, *max_iter*, *spectrum*).
+        Passed on to :func:`gaussian_linearization` (*rtol*, *max_iter*, *spectrum*, *receptance*).
 
     Examples
     --------
