@@ -22,11 +22,13 @@ Run: python benchmarks/bench_nonlinear.py
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
 import time
 
 import numpy as np
-from _common import best_of, write_result
+from _common import RESULTS, best_of, write_result
 from numba import njit
 from scipy.integrate import odeint, solve_ivp
 
@@ -35,6 +37,7 @@ from symride.excitation.timeseries import sine_series, welch
 from symride.nonlinear.describing import C_EQ_MAX
 from symride.nonlinear.eqlin import NonlinearLinks, gaussian_linearization, harmonic_linearization
 from symride.nonlinear.simulate import RK4, DormandPrince, Simulator
+from symride.nonlinear.single_link import single_link_terms
 
 FS = 256.0
 T_END = 60.0
@@ -185,16 +188,14 @@ def _peer_eqlin(w, X0, M, C, K, Cf, Kf, g, g0, F, Cv, Ks, delta, c_max, rtol, ro
         Y_out[q] = _peer_deflection(b, wq, M, C, K, Cf, Kf, g, g0, F, Cv, Ks, delta, c_max, row)[1]
 
 
-def peer_eqlin(num, amplitude, f, output):
-    """The peer set up for the 2-DOF bounce seat: a function running :func:`_peer_eqlin` and returning
-    (U, locked, |output / base displacement|).  The set-up (arrays of the model, as a hand-written
-    script holds them) is not timed; the function allocates its outputs and runs the kernel."""
+def _peer_args(num, amplitude, f, output):
+    """The 2-DOF bounce seat's arrays as a hand-written script holds them (not timed)."""
     nl = NonlinearLinks(num)
     w = 2 * np.pi * f
     X0 = amplitude / w**2
     row = np.zeros(len(num.coordinates))
     row[num.coordinates.index(output)] = 1.0
-    args = (
+    return (
         w,
         X0,
         num.M,
@@ -204,18 +205,143 @@ def peer_eqlin(num, amplitude, f, output):
         np.ascontiguousarray(num.Kf[:, 0]),
         nl.G[0].copy(),
         float(nl.G0[0, 0]),
-        float(nl.coulomb[0]),
-        float(nl.orifice[0]),
-        float(nl.stop_k[0]),
-        float(nl.stop_travel[0]) / 2,
+        *(float(x) for x in single_link_terms(nl)),  # F, Cv, Ks, delta (half the stops' free travel)
         C_EQ_MAX,
-        1e-8,
+        PEER_RTOL,
         row,
     )
+
+
+#: the peers' tolerance: the secant stops when a step or rho^2 - 1 is within it (symride: rtol 1e-8 in log U)
+PEER_RTOL = 1e-8
+
+
+def peer_eqlin(num, amplitude, f, output):
+    """The Cramer peer set up for the 2-DOF bounce seat: a function running :func:`_peer_eqlin` and returning
+    (U, locked, |output / base displacement|).  The set-up (arrays of the model, as a hand-written
+    script holds them) is not timed; the function allocates its outputs and runs the kernel."""
+    args = _peer_args(num, amplitude, f, output)
 
     def run():
         U, locked, Y = np.zeros(f.size), np.zeros(f.size, dtype=bool), np.zeros(f.size)
         _peer_eqlin(*args, U, locked, Y)
+        return U, locked, Y
+
+    return run
+
+
+@njit(cache=False, error_model="numpy")
+def _peer_coefficient(U, wq, F, Cv, Ks, delta, c_max):
+    """The link's complex coefficient s = k_eq + i w c_eq at amplitude U (the describing functions)."""
+    c = 8.0 * Cv * wq * U / (3.0 * math.pi)
+    if F > 0:
+        c += 4.0 * F / (math.pi * wq * U)
+    c = min(c, c_max)
+    k = 0.0
+    if Ks > 0 and U > delta:
+        r = delta / U
+        k = Ks * (1.0 - (2.0 / math.pi) * (math.asin(r) + r * math.sqrt(1.0 - r * r)))
+    return k + 1j * wq * c
+
+
+@njit(cache=False, error_model="numpy")
+def _peer_solve(Z, B):
+    """Z^-1 B in place (B holds the solution): Gaussian elimination with partial pivoting, complex n x n."""
+    n = Z.shape[0]
+    for j in range(n):
+        p = j
+        for i in range(j + 1, n):
+            if abs(Z[i, j]) > abs(Z[p, j]):
+                p = i
+        if p != j:
+            for c in range(n):
+                Z[j, c], Z[p, c] = Z[p, c], Z[j, c]
+            for c in range(B.shape[1]):
+                B[j, c], B[p, c] = B[p, c], B[j, c]
+        for i in range(j + 1, n):
+            f = Z[i, j] / Z[j, j]
+            for c in range(j, n):
+                Z[i, c] -= f * Z[j, c]
+            for c in range(B.shape[1]):
+                B[i, c] -= f * B[j, c]
+    for j in range(n - 1, -1, -1):
+        for c in range(B.shape[1]):
+            acc = B[j, c]
+            for i in range(j + 1, n):
+                acc -= Z[j, i] * B[i, c]
+            B[j, c] = acc / Z[j, j]
+
+
+@njit(cache=False, error_model="numpy")
+def _peer_rank_one(w, X0, M, C, K, Cf, Kf, g, g0, F, Cv, Ks, delta, c_max, rtol, row, U_out, locked, Y_out):
+    """The reviewer's peer: per frequency the dynamic stiffness without the link's element, Z0 = K - w^2 M +
+    i w C, is solved ONCE (for u = Z0^-1 g and x0 = Z0^-1 (Kf + i w Cf)); then every trial coefficient s =
+    k_eq + i w c_eq is a rank-one (Sherman-Morrison) update: d = d0 / (1 + s h) with d0 = g.x0 - g0 and
+    h = g.u, y = y0 - s d (row.u).  Lock-up, the secant on rho^2 - 1 and the continuation from the previous
+    frequency's amplitude as in :func:`_peer_eqlin`."""
+    n = g.size
+    Z = np.empty((n, n), dtype=np.complex128)
+    B = np.empty((n, 2), dtype=np.complex128)
+    u_prev = X0[0]
+    for q in range(w.size):
+        wq = w[q]
+        w2 = wq * wq
+        for i in range(n):
+            for j in range(n):
+                Z[i, j] = K[i, j] - w2 * M[i, j] + 1j * wq * C[i, j]
+            B[i, 0] = g[i]
+            B[i, 1] = Kf[i] + 1j * wq * Cf[i]
+        _peer_solve(Z, B)
+        h = 0j
+        d0 = -g0 + 0j
+        ry = 0j
+        y0 = 0j
+        for i in range(n):
+            h += g[i] * B[i, 0]
+            d0 += g[i] * B[i, 1]
+            ry += row[i] * B[i, 0]
+            y0 += row[i] * B[i, 1]
+        D2 = (d0.real * d0.real + d0.imag * d0.imag) * X0[q] * X0[q]
+        floor = 400.0 * F / (math.pi * wq * c_max)
+        if F > 0:
+            z = 1.0 + _peer_coefficient(floor, wq, F, Cv, Ks, delta, c_max) * h
+            if D2 < floor * floor * (z.real * z.real + z.imag * z.imag):
+                locked[q] = True
+                U_out[q] = 0.0
+                s = _peer_coefficient(floor * 1e-300, wq, F, Cv, Ks, delta, c_max)
+                Y_out[q] = abs(y0 - s * (d0 / (1.0 + s * h)) * ry)
+                continue
+        a = u_prev
+        z = 1.0 + _peer_coefficient(a, wq, F, Cv, Ks, delta, c_max) * h
+        fa = D2 / (a * a * (z.real * z.real + z.imag * z.imag)) - 1.0
+        b = a * 1.05
+        z = 1.0 + _peer_coefficient(b, wq, F, Cv, Ks, delta, c_max) * h
+        fb = D2 / (b * b * (z.real * z.real + z.imag * z.imag)) - 1.0
+        for _ in range(100):
+            if fb == fa:
+                break
+            xn = b - fb * (b - a) / (fb - fa)
+            if xn <= 0:
+                xn = 0.5 * b
+            a, fa = b, fb
+            b = xn
+            z = 1.0 + _peer_coefficient(b, wq, F, Cv, Ks, delta, c_max) * h
+            fb = D2 / (b * b * (z.real * z.real + z.imag * z.imag)) - 1.0
+            if abs(b - a) <= rtol * b or abs(fb) <= rtol:
+                break
+        u_prev = b
+        U_out[q] = b
+        s = _peer_coefficient(b, wq, F, Cv, Ks, delta, c_max)
+        Y_out[q] = abs(y0 - s * (d0 / (1.0 + s * h)) * ry)
+
+
+def peer_rank_one(num, amplitude, f, output):
+    """The rank-one peer set up like :func:`peer_eqlin` (set-up not timed; the run allocates its outputs)."""
+    args = _peer_args(num, amplitude, f, output)
+
+    def run():
+        U, locked, Y = np.zeros(f.size), np.zeros(f.size, dtype=bool), np.zeros(f.size)
+        _peer_rank_one(*args, U, locked, Y)
         return U, locked, Y
 
     return run
@@ -274,32 +400,27 @@ def seat_rms(sim, t, ys, w, ca):
     return float(np.sqrt(np.mean(qdd[:, 0] ** 2)))
 
 
-def eqlin_vs_peer(num):
-    """Harmonic linearization at 500 frequencies, symride (with and without the root search) and the peer
-    interleaved, and the answers compared."""
-    f = np.geomspace(0.3, 20, 500)
-    lin = harmonic_linearization(num, "z0", 2.0, f, ["z1"])
-    peer = peer_eqlin(num, 2.0, f, "z1")
-    peer()  # compile the peer
-    t_eqlin, t_peer, t_solve = [], [], []
-    for _ in range(5):  # interleaved
-        t_eqlin.append(best_of(lambda: harmonic_linearization(num, "z0", 2.0, f, ["z1"]), repeat=10))
-        t_solve.append(best_of(lambda: harmonic_linearization(num, "z0", 2.0, f, ["z1"], _branches=False), repeat=10))
-        t_peer.append(best_of(peer, repeat=10))
-    t_eqlin, t_solve, t_peer = min(t_eqlin), min(t_solve), min(t_peer)
-    U_p, locked_p, Y_p = peer()
+#: the harmonic linearization's benchmark: the bounce seat (optimal set) under 2 m/s^2 on z0, output z1
+EQLIN_FREQUENCIES = (0.3, 20.0, 500)
+EQLIN_AMPLITUDE = 2.0
+#: rounds of the interleaved timing: each round times one call of every contender (thread CPU time)
+ROUNDS = 400
+
+
+def _thread_seconds(fn) -> float:
+    start = time.thread_time()
+    fn()
+    return time.thread_time() - start
+
+
+def _agreement(lin, U_p, locked_p, Y_p, f) -> dict:
+    """How a peer's (U, locked, |Y|) compares with symride's result *lin*."""
     single = ~lin.multivalued  # where the amplitude equation has one root both must find it
     sliding = single & ~locked_p
-    eqlin_peer = {
-        "symride_s": t_eqlin,
-        "symride_without_branches_s": t_solve,
-        "peer_s": t_peer,
-        "ratio": t_eqlin / t_peer,
-        "ratio_without_branches": t_solve / t_peer,
+    return {
         "lockup_identical": bool(np.array_equal(locked_p, lin.locked[:, 0] | lin.stick_slip[:, 0])),
         "max_rel_diff_U": float(np.max(np.abs(U_p[sliding] / lin.amplitude_U[sliding, 0] - 1))),
         "max_rel_diff_transmissibility": float(np.max(np.abs(Y_p[single] / np.abs(lin.H[single, 0]) - 1))),
-        "multivalued_frequencies": int(np.count_nonzero(lin.multivalued)),
         "peer_on_one_of_the_branches": bool(
             all(
                 any(abs(b.U / U_p[q] - 1) < 1e-6 for b in lin.branches_at(f[q]))
@@ -309,12 +430,110 @@ def eqlin_vs_peer(num):
         ),
     }
 
-    return t_eqlin, t_solve, t_peer, eqlin_peer
+
+def eqlin_vs_peer(num, rounds: int = ROUNDS) -> dict:
+    """Harmonic linearization at 500 frequencies: symride (with and without the root search) and both
+    peers timed in one run, interleaved call by call, thread CPU time, medians; the answers compared."""
+    lo, hi, n = EQLIN_FREQUENCIES
+    f = np.geomspace(lo, hi, n)
+    contenders = {
+        "symride": lambda: harmonic_linearization(num, "z0", EQLIN_AMPLITUDE, f, ["z1"]),
+        "symride_without_branches": lambda: harmonic_linearization(
+            num, "z0", EQLIN_AMPLITUDE, f, ["z1"], _branches=False
+        ),
+        "cramer_peer": peer_eqlin(num, EQLIN_AMPLITUDE, f, "z1"),
+        "rank_one_peer": peer_rank_one(num, EQLIN_AMPLITUDE, f, "z1"),
+    }
+    for fn in contenders.values():  # compile (or load) and warm up
+        fn()
+        fn()
+    times = {k: [] for k in contenders}
+    for _ in range(rounds):
+        for k, fn in contenders.items():
+            times[k].append(_thread_seconds(fn))
+    med = {k: float(np.median(v)) for k, v in times.items()}
+    lin = contenders["symride"]()
+    peers = {}
+    for key, kernel in (("cramer_peer", "_peer_eqlin"), ("rank_one_peer", "_peer_rank_one")):
+        peers[key] = {
+            "seconds": med[key],
+            "symride_over_peer": med["symride"] / med[key],
+            "symride_without_branches_over_peer": med["symride_without_branches"] / med[key],
+            **_agreement(lin, *contenders[key](), f),
+            "settings": {
+                "kernel": f"benchmarks/bench_nonlinear.py:{kernel}",
+                "compiled": "numba njit, error_model numpy, outputs allocated by the call (timed)",
+                "per_frequency_linear_algebra": (
+                    "Cramer's rule on the 2 x 2 dynamic stiffness at every trial amplitude"
+                    if key == "cramer_peer"
+                    else "Z0 = K - w^2 M + i w C solved once (Gaussian elimination, partial pivoting) for "
+                    "Z0^-1 g and Z0^-1 (Kf + i w Cf); each trial a rank-one update d = d0 / (1 + s h)"
+                ),
+                "iteration": "secant on rho^2 - 1 in U, started from the previous frequency's amplitude and 1.05 "
+                "times it (continuation); one root per frequency",
+                "rtol": PEER_RTOL,
+                "lock_up": "rho < 1 at the amplitude where friction's equivalent damping is c_max / 100",
+            },
+        }
+    return {
+        "model": "seat_bounce (optimal), base acceleration 2 m/s^2 on z0, output z1",
+        "frequencies_hz": {"from": lo, "to": hi, "count": n, "spacing": "geometric"},
+        "timing": f"median of {rounds} interleaved rounds (one call of each contender per round), thread CPU time",
+        "symride_s": med["symride"],
+        "symride_without_branches_s": med["symride_without_branches"],
+        "symride_settings": {"rtol": 1e-8, "root_grid": "100 amplitudes a decade, absolute, +-20x the solution"},
+        "multivalued_frequencies": int(np.count_nonzero(lin.multivalued)),
+        # the Cramer peer's numbers under the keys of earlier results
+        "peer_s": med["cramer_peer"],
+        "ratio": med["symride"] / med["cramer_peer"],
+        "ratio_without_branches": med["symride_without_branches"] / med["cramer_peer"],
+        **{k: peers["cramer_peer"][k] for k in ("lockup_identical", "max_rel_diff_U", "max_rel_diff_transmissibility",
+                                                 "peer_on_one_of_the_branches")},
+        "peers": peers,
+    }
+
+
+def print_eqlin(e: dict) -> None:
+    """One paragraph per peer of :func:`eqlin_vs_peer`'s result."""
+    print(
+        f"harmonic linearization, 2-DOF bounce seat, 500 frequencies ({e['timing']}): symride "
+        f"{e['symride_s'] * 1e3:.3f} ms (goal <= 1 ms), without the search for every root of a jump "
+        f"{e['symride_without_branches_s'] * 1e3:.3f} ms; {e['multivalued_frequencies']} multivalued frequencies"
+    )
+    for key, p in e["peers"].items():
+        print(
+            f"  {key}: {p['seconds'] * 1e3:.3f} ms; symride / peer {p['symride_over_peer']:.2f} "
+            f"({p['symride_without_branches_over_peer']:.2f} without the root search); lock-up identical: "
+            f"{p['lockup_identical']}, amplitudes within {p['max_rel_diff_U']:.1e}, transmissibility within "
+            f"{p['max_rel_diff_transmissibility']:.1e} where single-valued; the peer on one of symride's branches "
+            f"where multivalued: {p['peer_on_one_of_the_branches']}"
+        )
+
+
+def main_eqlin() -> None:
+    """Only the harmonic linearization's section (``--only eqlin``): its keys of results/nonlinear.json
+    updated, the others kept."""
+    num = symride.load("seat_bounce").numeric("optimal")
+    e = eqlin_vs_peer(num)
+    print_eqlin(e)
+    path = RESULTS / "nonlinear.json"
+    data = json.loads(path.read_text()) if path.exists() else {}
+    for k in ("benchmark", "python", "machine", "cpus", "numpy"):
+        data.pop(k, None)
+    data["eqlin_500_s"] = e["symride_s"]
+    data["eqlin_vs_secant_peer"] = e
+    data.setdefault("goals", {}).update(EQLIN_GOALS)
+    print(f"written {write_result('nonlinear', data)}")
+
+
+#: goals of the harmonic linearization: <= 1 ms (issue 11), no slower than the rank-one peer (issue 25)
+EQLIN_GOALS = {"eqlin_500_s": 1e-3, "eqlin_vs_secant_peer_ratio": 2.0, "eqlin_vs_rank_one_peer_ratio": 1.0}
 
 
 def main():
     num = symride.load("seat_bounce").numeric("optimal")
-    t_eqlin, t_solve, t_peer, eqlin_peer = eqlin_vs_peer(num)
+    eqlin_peer = eqlin_vs_peer(num)
+    t_eqlin = eqlin_peer["symride_s"]
 
     series = sine_series(
         symride.get_excitation("silsoe_approx"), f_min=0.1, f_max=10.0, n_sines=200, seed=1, axes=["z"]
@@ -437,14 +656,7 @@ def main():
         tb = time.perf_counter() - start
         schemes[name] = {"scheme_a_s": ta, "scheme_b_s": tb}
 
-    print(
-        f"harmonic linearization, 2-DOF bounce seat, 500 frequencies: {t_eqlin * 1e3:.2f} ms (goal <= 1 ms); "
-        f"without the search for every root of a jump {t_solve * 1e3:.2f} ms; the hand-written numba secant "
-        f"peer {t_peer * 1e3:.2f} ms: {t_eqlin / t_peer:.2f}x ({t_solve / t_peer:.2f}x) (goal <= 2x); "
-        f"lock-up identical: {eqlin_peer['lockup_identical']}, amplitudes within "
-        f"{eqlin_peer['max_rel_diff_U']:.1e} where single-valued, the peer on one of symride's branches at the "
-        f"{eqlin_peer['multivalued_frequencies']} multivalued frequencies: {eqlin_peer['peer_on_one_of_the_branches']}"
-    )
+    print_eqlin(eqlin_peer)
     print(f"compile (or load from the on-disk cache): {t_compile:.2f} s")
     for k, v in ours.items():
         print(f"symride {k}: {v[0] * 1e3:.1f} ms for 60 s (setting {v[1]:g}, rms error {v[2]:.1e})")
@@ -468,11 +680,16 @@ def main():
             "speedup": None if peer is None else peer[0] / best_ours,
             "schemes": schemes,
             "compiled_rhs_peers": compiled_peers,
-            "goals": {"eqlin_500_s": 1e-3, "eqlin_vs_secant_peer_ratio": 2.0, "speedup": 50},
+            "goals": {**EQLIN_GOALS, "speedup": 50},
         },
     )
     print(f"written {path}")
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--only", choices=["eqlin"], help="run one section (eqlin: the harmonic linearization against both peers)"
+    )
+    args = parser.parse_args()
+    main_eqlin() if args.only == "eqlin" else main()
