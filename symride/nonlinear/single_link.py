@@ -94,7 +94,46 @@ def reference_solutions(
         H = receptance(*mats, w / (2 * np.pi), method="direct")
         return H if rows is None else np.einsum("ri,fij->frj", rows, H)
     entry[1] = covering  # the range it was checked over, widened
-    return covering.response(w, rows)
+    return modal_rows(covering, w, rows)
+
+
+def modal_rows(basis, w: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+    """``basis.response(w, rows)`` (a :class:`~symride.analysis.frequency.ModalBasis`) evaluated by the
+    compiled :func:`_modal_response`: ``(n_f, n_rows, m)`` complex, equal to it to rounding.
+
+    The expansion's numpy evaluation costs 45 us at 500 frequencies for the two-mode bounce seat, most of
+    it the overhead of its dozen array operations; this loop, 4 us.  (The linear commands keep the numpy
+    one: they do not import numba.)
+    """
+    Q = basis._Q.reshape(basis.n, -1)
+    if rows is not None:
+        Q = np.asarray(rows, dtype=float) @ Q
+    n_rows = Q.shape[0]
+    out = np.empty((w.size, n_rows * basis.m), dtype=complex)
+    _modal_response(np.ascontiguousarray(w, dtype=float), basis._s, basis._r, basis._real,
+                    np.ascontiguousarray(Q.reshape(n_rows * basis.m, -1)), out)
+    return out.reshape(w.size, n_rows, basis.m)
+
+
+@njit(nogil=True, _nrt=False)
+def _modal_response(w, s, r, lam_real, Q, out):  # pragma: no cover - compiled
+    """``out[q, o] = sum_j Q[o, j] X_j(w_q)``: a modal expansion's responses, its resolvents ``X`` those of
+    ``ModalBasis._resolvents``: ``i w g``, ``g`` of the K pairs (``g = 1 / (s - w^2 + i r w)``), ``1 / (i w -
+    l)`` of the real eigenvalues, the coefficients ``Q`` (``(n_out, 2K + R)``) real."""
+    K = s.size
+    for q in range(w.size):
+        wq = w[q]
+        for o in range(out.shape[1]):
+            out[q, o] = 0.0
+        for j in range(K):
+            g = 1.0 / complex(s[j] - wq * wq, r[j] * wq)
+            iwg = complex(-wq * g.imag, wq * g.real)
+            for o in range(out.shape[1]):
+                out[q, o] += Q[o, j] * iwg + Q[o, K + j] * g
+        for j in range(lam_real.size):
+            x = 1.0 / complex(-lam_real[j], wq)
+            for o in range(out.shape[1]):
+                out[q, o] += Q[o, 2 * K + j] * x
 
 
 @njit(nogil=True)
@@ -123,6 +162,77 @@ def _modulus_sq(U, wq, a_re, a_im, F, Cv, Ks, delta, c_max, c_ref):  # pragma: n
 
 
 @njit(nogil=True, _nrt=False)
+def _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_from, i_to, prev, above_row):  # pragma: no cover
+    """Samples rho > 1 (``numer^2 > U^2 |1 + z a|^2``) on grid points *i_from* to *i_to* - 1 (unsigned), each
+    into *above_row*; returns (changes counted from *prev*, the last sample).  *prev* -1: no sample before."""
+    changes = 0
+    for i in range(i_from, i_to):
+        c = wq * cu[i] + cf[i] * inv_w
+        if c > c_max:
+            c = c_max
+        si = wq * (c - c_ref)
+        re = 1.0 + kg[i] * ar - si * ai
+        im = kg[i] * ai + si * ar
+        above = 1 if n2 > ug[i] * ug[i] * (re * re + im * im) else 0
+        above_row[i] = above
+        changes += (above != prev) & (prev >= 0)
+        prev = above
+    return changes, prev
+
+
+@njit(nogil=True, _nrt=False)
+def _monotone_below_stops(wq, ar, ai, F, Cv, c_ref, u_first):  # pragma: no cover - compiled
+    """Whether ``U^2 |1 + z(U) a|^2`` cannot decrease for U >= *u_first* while no stop is engaged (k = 0)
+    and the damping is below its cap: then rho > 1 changes at most once there.
+
+    With friction and orifice alone ``U (1 + z a) = alpha + beta U + gamma U^2`` (``alpha = i a 4F/pi``,
+    ``beta = 1 - i a w c_ref``, ``gamma = i a w^2 8Cv/(3 pi)``), so the derivative of its squared modulus is
+    ``2 (cf D + c1 U + 3 w^2 cu D U^2 + c3 U^3)`` with ``cf = 4F/pi``, ``cu = 8Cv/(3 pi)``, ``c1 = |beta|^2 +
+    2 w^2 cu cf |a|^2``, ``c3 = 2 w^4 cu^2 |a|^2`` and ``D = -Im a - w c_ref |a|^2 = w v^H C v >= 0`` (``v =
+    Z0^-1 g``: the damping of the linear part alone, which a passive model has).  It is >= 0 from *u_first*
+    on when ``cf D + c1 u_first >= 0`` and ``3 w^2 cu D + c3 u_first >= 0`` (each grows with U): true for any
+    passive model, and tested rather than assumed (D is a difference that rounds to either sign where the
+    linear part has no damping).
+    """
+    cfp = 4.0 * F / math.pi
+    cup = 8.0 * Cv / (3.0 * math.pi)
+    a2 = ar * ar + ai * ai
+    D = -ai - wq * c_ref * a2
+    b_re, b_im = 1.0 + ai * wq * c_ref, -ar * wq * c_ref
+    c1 = b_re * b_re + b_im * b_im + 2.0 * wq * wq * cup * cfp * a2
+    c3 = 2.0 * wq**4 * cup * cup * a2
+    return cfp * D + c1 * u_first >= 0.0 and 3.0 * wq * wq * cup * D + c3 * u_first >= 0.0
+
+
+@njit(nogil=True, _nrt=False)
+def _root_bounds(w, U, numer, F, c_max, span, lr, first, stop):  # pragma: no cover - compiled
+    """The amplitude grid of :func:`_single_link_roots` for these frequencies: fills *first* and *stop*
+    (unsigned) and returns ``(u0, n_grid)``.
+
+    Every root (a jump has three) lies within *span* times the solved amplitude *U* (or the linear one,
+    *numer*, where friction holds the link), above the floor of the one-root solver; the grid is the
+    absolute one, ``u0 ratio^i`` with ``u0`` a power of the ratio (``lr = log ratio``): a frequency sees the
+    same amplitudes whatever the other frequencies of the call (anchored at the call's smallest amplitude, a
+    frequency's roots depended on its neighbours: the bounce seat's upper branch came and went at 1.92-1.93 Hz).
+    """
+    lo_min, hi_max = math.inf, 0.0
+    for q in range(w.size):
+        scale = U[q] if U[q] > 0 else numer[q]
+        floor = max(400.0 * F / (math.pi * w[q] * c_max), scale / span)
+        lo, hi = max(floor, 1e-300), max(scale * span, floor * 10)
+        lo_min, hi_max = min(lo_min, lo), max(hi_max, hi)
+    u0 = math.exp(np.floor(math.log(lo_min) / lr) * lr)
+    n_grid = np.ceil(math.log(hi_max / u0) / lr) + 2.0
+    for q in range(w.size):
+        scale = U[q] if U[q] > 0 else numer[q]
+        floor = max(400.0 * F / (math.pi * w[q] * c_max), scale / span)
+        lo, hi = max(floor, 1e-300), max(scale * span, floor * 10)
+        first[q] = max(np.floor(math.log(lo / u0) / lr), 0.0)
+        stop[q] = min(np.ceil(math.log(hi / u0) / lr) + 1.0, n_grid)
+    return u0, n_grid
+
+
+@njit(nogil=True, _nrt=False)
 def _single_link_roots(
     w,
     a_re,
@@ -139,6 +249,7 @@ def _single_link_roots(
     u0,
     ratio,
     iterations,
+    prune,
     idx,
     amp,
     stab,
@@ -160,6 +271,11 @@ def _single_link_roots(
     *k_out* (4 per frequency, allocated by the caller), stable where rho falls through 1 as U grows,
     and returns how many.  *ug*, *cu*, *cf*, *kg* (as long as the grid), *above_row* (as long, integers),
     *ua_s* and *ub_s* (4) are scratch space the caller allocates.
+
+    With *prune*, the grid points below the stops, where rho > 1 changes at most once
+    (:func:`_monotone_below_stops`), are sampled at their two ends only, the rest as before: the same
+    count of changes, from a handful of samples instead of 264 at every frequency without a jump; where
+    it finds several, every point is sampled again as without it (the intervals the same).
     """
     # one grid for every frequency: what depends on U alone (the stop's describing function, with its
     # asin and square root, and the two damping terms over w) is computed once per amplitude, and each
@@ -167,12 +283,16 @@ def _single_link_roots(
     # numer^2 > U^2 |1 + z a|^2 (no square root); the roots are those of log rho.  (No min, max or int
     # here: each is one more overload to compile on first use, 0.02 s apiece.)
     lr = math.log(ratio)
+    n_grid = np.uint64(ug.size)
+    engaged = n_grid  # the first grid point with a stop engaged (k > 0); unsigned, as first and stop
     for i in range(ug.size):
         u = u0 * math.exp(lr * i)
         ug[i] = u
         cu[i] = 8.0 * Cv * u / (3.0 * math.pi)  # c = w cu + cf / w below c_max
         cf[i] = 4.0 * F / (math.pi * u) if F > 0 else 0.0
         kg[i] = _link_coefficients(u, 1.0, 0.0, 0.0, Ks, delta, c_max)[1]  # the stop's k(U) alone
+        if kg[i] > 0 and engaged == n_grid:
+            engaged = np.uint64(i)
     count = 0
     for q in range(w.size):
         wq, ar, ai, nq = w[q], a_re[q], a_im[q], numer[q]
@@ -182,19 +302,24 @@ def _single_link_roots(
         # count the changes of rho > 1 along the grid, branch-free (unsigned indices: numba drops its
         # negative-index wraparound; 3x faster than signed ones); where there are several, sample again
         # and keep the intervals
-        changes = 0
-        prev = -1  # (no sample yet: the first is no change)
-        for i in range(i0, i1):
-            c = wq * cu[i] + cf[i] * inv_w
-            if c > c_max:
-                c = c_max
-            si = wq * (c - c_ref)
-            re = 1.0 + kg[i] * ar - si * ai
-            im = kg[i] * ai + si * ar
-            above = 1 if n2 > ug[i] * ug[i] * (re * re + im * im) else 0
-            above_row[i] = above
-            changes += (above != prev) & (prev >= 0)
-            prev = above
+        full = True
+        if prune and i1 > i0:
+            i_a = engaged if engaged > i0 else i0  # [i0, i_a): no stop engaged; [i_a, i1): engaged
+            if i_a > i1:
+                i_a = i1
+            if (
+                i_a > i0
+                and wq * cu[i_a - np.uint64(1)] + cf[i0] * inv_w <= c_max  # no damping capped below the stops
+                and _monotone_below_stops(wq, ar, ai, F, Cv, c_ref, ug[i0])
+            ):
+                full = False
+                changes, prev = _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i0, i0 + np.uint64(1), -1, above_row)
+                more, prev = _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_a - np.uint64(1), i1, prev, above_row)
+                changes += more
+                if changes >= 2:
+                    full = True  # every point, for the intervals
+        if full:
+            changes, prev = _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i0, i1, -1, above_row)
         if changes < 2:
             continue  # one root (the solver's) or none: no jump here
         found = 0
@@ -220,6 +345,20 @@ def _single_link_roots(
             c_out[count], k_out[count] = _link_coefficients(amp[count], wq, F, Cv, Ks, delta, c_max)
             count += 1
     return count
+
+
+@njit(nogil=True, _nrt=False)
+def _link_outputs(w, P, g0, c_ref, base, idx, c, k, Y):  # pragma: no cover - compiled
+    """``Y[r]``: the outputs per unit base displacement at frequency ``idx[r]`` with the link's coefficients
+    ``c[r]``, ``k[r]``, by the same update: with ``sigma = i w (c - c_ref) + k``, ``a = P[q, 0, 0]``, ``b =
+    P[q, 0, 1]`` (``g^T Z0^-1 g``, ``g^T Z0^-1 R0``), ``y = P[q, 1:, 1] + base + sigma (g0 - b) / (1 + sigma a)
+    P[q, 1:, 0]`` (Z0 is complex symmetric)."""
+    for r in range(idx.size):
+        q = idx[r]
+        sigma = complex(k[r], w[q] * (c[r] - c_ref))
+        factor = sigma * (g0 - P[q, 0, 1]) / (1.0 + sigma * P[q, 0, 0])
+        for o in range(Y.shape[1]):
+            Y[r, o] = (P[q, 1 + o, 1] + base[o]) + factor * P[q, 1 + o, 0]
 
 
 @njit(nogil=True, _nrt=False)
@@ -364,10 +503,9 @@ def solve_single_link(
     w = 2 * np.pi * freqs_hz
     g, g0 = nl.G[0], float(nl.G0[0, j_in])
     c_ref = reference_damping(num)
-    P = reference_solutions(num, g, g0, j_in, c_ref, w, np.vstack([g[None, :], rows_q]))
+    P = np.ascontiguousarray(reference_solutions(num, g, g0, j_in, c_ref, w, np.vstack([g[None, :], rows_q])))
     a_sm = P[:, 0, 0]
     num_sm = np.abs(P[:, 0, 1] - g0) * X0
-    y_g, y_R = P[:, 1:, 0], P[:, 1:, 1] + rows_q0[None, :, j_in]
     n_f = w.size
     terms = single_link_terms(nl) if terms is None else terms
     if terms is None:
@@ -379,59 +517,37 @@ def solve_single_link(
     U, c, k = np.zeros(n_f), np.zeros(n_f), np.zeros(n_f)
     locked, stick, ok = np.zeros(n_f, dtype=bool), np.zeros(n_f, dtype=bool), np.ones(n_f, dtype=bool)
     iters = _single_link_kernel(w, a_re, a_im, num_sm, *laws, rtol, max_iter, c_ref, U, locked, stick, ok, c, k)
-
-    def outputs_at(q, cq, kq):
-        # the same update for the outputs: with sigma = i w (c - c_ref) + k and b = g^T Z0^-1 R0,
-        # y = y_R + sigma (g0 - b) / (1 + sigma a) y_g   (Z0 is complex symmetric)
-        sigma = 1j * w[q] * (cq - c_ref) + kq
-        return y_R[q] + (sigma * (g0 - P[q, 0, 1]) / (1.0 + sigma * a_sm[q]))[:, None] * y_g[q]
-
+    base = np.ascontiguousarray(rows_q0[:, j_in], dtype=float)
+    Y = np.empty((n_f, rows_q.shape[0]), dtype=complex)
+    _link_outputs(w, P, g0, c_ref, base, np.arange(n_f), c, k, Y)
     found = ()
     if branches:
-        # every root (a jump has three): they lie within a few times the solved amplitude (or the
-        # linear one where friction holds the link)
-        scale = np.where(U > 0, U, num_sm)
-        floor = np.maximum(400.0 * laws[0] / (math.pi * w * C_EQ_MAX), scale / ROOT_SPAN)
-        lo, hi = np.maximum(floor, 1e-300), np.maximum(scale * ROOT_SPAN, floor * 10)
-        ratio = (ROOT_SPAN * ROOT_SPAN) ** (1.0 / (ROOT_GRID - 1))
-        lr = math.log(ratio)
-        # the grid is the absolute one, ratio^i: a frequency sees the same amplitudes whatever the other
-        # frequencies of the call (anchored at the call's smallest amplitude, a frequency's roots depended on
-        # its neighbours: the bounce seat's upper branch came and went at 1.92-1.93 Hz)
-        u0 = math.exp(math.floor(math.log(float(lo.min())) / lr) * lr)
-        n_grid = int(math.ceil(math.log(float(hi.max()) / u0) / lr)) + 2
-        first = np.maximum(np.floor(np.log(lo / u0) / lr), 0).astype(np.uint64)
-        stop = np.minimum(np.ceil(np.log(hi / u0) / lr) + 1, n_grid).astype(np.uint64)
-        idx, ub, st = np.empty(4 * n_f, dtype=np.int64), np.empty(4 * n_f), np.empty(4 * n_f, dtype=bool)
-        cb, kb = np.empty(4 * n_f), np.empty(4 * n_f)
-        count = _single_link_roots(
-            w,
-            a_re,
-            a_im,
-            num_sm,
-            *laws,
-            c_ref,
-            first,
-            stop,
-            u0,
-            ratio,
-            45,
-            idx,
-            ub,
-            st,
-            cb,
-            kb,
-            *np.empty((4, n_grid)),
-            np.empty(n_grid, dtype=np.int64),
-            np.empty(4),
-            np.empty(4),
-        )
-        if count:
-            q = idx[:count]
-            Yb = np.abs(outputs_at(q, cb[:count], kb[:count]))
-            found = tuple(
-                Branch(fq, u, s, dict(zip(outputs, y)))  # (lists: no numpy scalar per field)
-                for fq, u, s, y in zip(freqs_hz[q].tolist(), ub[:count].tolist(), st[:count].tolist(), Yb.tolist())
-            )
-    Y = outputs_at(slice(None), c, k)
+        found = _every_root(w, a_re, a_im, num_sm, laws, c_ref, U, P, g0, base, freqs_hz, outputs)
     return SingleLinkSolution(U, c, k, locked, stick, ok, iters, Y, found)
+
+
+def _every_root(w, a_re, a_im, num_sm, laws, c_ref, U, P, g0, base, freqs_hz, outputs, prune=True) -> tuple:
+    """The :class:`~symride.nonlinear.branches.Branch` of every root where there are several (a jump):
+    :func:`_single_link_roots` on the grid of :func:`_root_bounds`, and the outputs at each root."""
+    n_f = w.size
+    ratio = (ROOT_SPAN * ROOT_SPAN) ** (1.0 / (ROOT_GRID - 1))
+    first, stop = np.empty(n_f, dtype=np.uint64), np.empty(n_f, dtype=np.uint64)
+    u0, n_grid = _root_bounds(w, U, num_sm, laws[0], C_EQ_MAX, ROOT_SPAN, math.log(ratio), first, stop)
+    n_grid = int(n_grid)
+    idx, ub, st = np.empty(4 * n_f, dtype=np.int64), np.empty(4 * n_f), np.empty(4 * n_f, dtype=bool)
+    cb, kb = np.empty(4 * n_f), np.empty(4 * n_f)
+    scratch = np.empty((4, n_grid))
+    count = _single_link_roots(
+        w, a_re, a_im, num_sm, *laws, c_ref, first, stop, u0, ratio, 45, prune, idx, ub, st, cb, kb,
+        scratch[0], scratch[1], scratch[2], scratch[3], np.empty(n_grid, dtype=np.int64), np.empty(4), np.empty(4),
+    )  # fmt: skip
+    if not count:
+        return ()
+    Yb = np.empty((count, base.size), dtype=complex)
+    _link_outputs(w, P, g0, c_ref, base, idx[:count], cb[:count], kb[:count], Yb)
+    Yb = np.abs(Yb)
+    q = idx[:count]
+    return tuple(
+        Branch(fq, u, s, dict(zip(outputs, y)))  # (lists: no numpy scalar per field)
+        for fq, u, s, y in zip(freqs_hz[q].tolist(), ub[:count].tolist(), st[:count].tolist(), Yb.tolist())
+    )
