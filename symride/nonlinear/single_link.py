@@ -164,20 +164,22 @@ def _modulus_sq(U, wq, a_re, a_im, F, Cv, Ks, delta, c_max, c_ref):  # pragma: n
 @njit(nogil=True, _nrt=False)
 def _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_from, i_to, prev, above_row):  # pragma: no cover
     """Samples rho > 1 (``numer^2 > U^2 |1 + z a|^2``) on grid points *i_from* to *i_to* - 1 (unsigned), each
-    into *above_row*; returns (changes counted from *prev*, the last sample).  *prev* -1: no sample before."""
-    changes = 0
+    into *above_row*; returns (changes counted from *prev*, the last sample).  *prev* -1: no sample before.
+
+    Two loops without a branch or a carried value, which the compiler vectorizes: the samples, then their
+    changes (one loop carrying the previous sample took 3x as long)."""
+    if i_to <= i_from:
+        return 0, prev
     for i in range(i_from, i_to):
-        c = wq * cu[i] + cf[i] * inv_w
-        if c > c_max:
-            c = c_max
+        c = min(wq * cu[i] + cf[i] * inv_w, c_max)
         si = wq * (c - c_ref)
         re = 1.0 + kg[i] * ar - si * ai
         im = kg[i] * ai + si * ar
-        above = 1 if n2 > ug[i] * ug[i] * (re * re + im * im) else 0
-        above_row[i] = above
-        changes += (above != prev) & (prev >= 0)
-        prev = above
-    return changes, prev
+        above_row[i] = n2 > ug[i] * ug[i] * (re * re + im * im)
+    changes = 1 if prev >= 0 and above_row[i_from] != prev else 0
+    for i in range(i_from + np.uint64(1), i_to):
+        changes += above_row[i] != above_row[i - np.uint64(1)]
+    return changes, above_row[i_to - np.uint64(1)]
 
 
 @njit(nogil=True, _nrt=False)
@@ -230,6 +232,41 @@ def _root_bounds(w, U, numer, F, c_max, span, lr, first, stop):  # pragma: no co
         first[q] = max(np.floor(math.log(lo / u0) / lr), 0.0)
         stop[q] = min(np.ceil(math.log(hi / u0) / lr) + 1.0, n_grid)
     return u0, n_grid
+
+
+@njit(nogil=True, _nrt=False)
+def _refine(ua, ub, wq, ar, ai, n2, F, Cv, Ks, delta, c_max, c_ref, iterations):  # pragma: no cover - compiled
+    """The root of ``h(U) = numer^2 - U^2 |1 + z(U) a|^2`` between grid neighbours *ua* < *ub* (h changes sign
+    between them), to the last bits: Illinois on h (no exponential or logarithm; 6-9 steps where bisection
+    in log U took 45, each one amplitude equation with a stop's arcsine), at most *iterations* steps.
+
+    Bisection's result (the geometric midpoint of a bracket 6e-16 wide) and this one are the same crossing:
+    they agree to 2e-14 on the bundled models (tests/test_single_link.py).
+    """
+    ha = n2 - ua * ua * _modulus_sq(ua, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)
+    hb = n2 - ub * ub * _modulus_sq(ub, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)
+    ta, tb = abs(ha), abs(hb)  # |h| at the ends (ha, hb are halved by the Illinois steps)
+    side = 0
+    for _ in range(iterations):
+        x = (ua * hb - ub * ha) / (hb - ha)
+        if not ua < x < ub:  # rounding at the last bits (or equal values): no point between the ends
+            break
+        hx = n2 - x * x * _modulus_sq(x, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)
+        if hx == 0.0:
+            return x
+        if (hx > 0) == (ha > 0):
+            ua, ha, ta = x, hx, abs(hx)
+            if side == 1:
+                hb *= 0.5
+            side = 1
+        else:
+            ub, hb, tb = x, hx, abs(hx)
+            if side == -1:
+                ha *= 0.5
+            side = -1
+        if ub - ua <= 4e-16 * ub:
+            break
+    return ua if ta < tb else ub  # the end nearer the root
 
 
 @njit(nogil=True, _nrt=False)
@@ -333,14 +370,8 @@ def _single_link_roots(
             above_a = n2 > ua * ua * _modulus_sq(ua, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)
             if above_a == (n2 > ub * ub * _modulus_sq(ub, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)):
                 continue
-            for _ in range(iterations):
-                um = math.sqrt(ua * ub)
-                if (n2 > um * um * _modulus_sq(um, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)) == above_a:
-                    ua = um
-                else:
-                    ub = um
+            amp[count] = _refine(ua, ub, wq, ar, ai, n2, F, Cv, Ks, delta, c_max, c_ref, iterations)
             idx[count] = q
-            amp[count] = math.sqrt(ua * ub)
             stab[count] = above_a
             c_out[count], k_out[count] = _link_coefficients(amp[count], wq, F, Cv, Ks, delta, c_max)
             count += 1
@@ -361,24 +392,38 @@ def _link_outputs(w, P, g0, c_ref, base, idx, c, k, Y):  # pragma: no cover - co
             Y[r, o] = (P[q, 1 + o, 1] + base[o]) + factor * P[q, 1 + o, 0]
 
 
+#: frequencies whose Illinois iterations :func:`_single_link_kernel` interleaves: each iteration is one chain
+#: of an exponential, a division and a logarithm (24 ns of latency); four independent chains overlap (8 ns each)
+LANES = 4
+
+
 @njit(nogil=True, _nrt=False)
 def _single_link_kernel(
-    w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, U_out, locked, stick, ok, c_out, k_out
-):  # pragma: no cover - compiled
+    w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, U_out, locked, stick, ok, c_out, k_out,
+    state, lanes,
+):  # pragma: no cover - compiled  # fmt: skip
     """Per frequency: solve numer / |1 + (i w (c(U) - c_ref) + k(U)) a| = U (bracketed Illinois in log U).
 
     Fills *U_out* (zeros), *locked* and *stick* (False: locked by friction, sticking and slipping
     within each cycle), *ok* (True) and the link's coefficients at the solution *c_out*, *k_out*
     (c_max and 0 where friction holds it; zeros) that the caller allocates (no array is
     allocated in compiled code: each numpy constructor is one more overload to compile on first use,
-    0.45 s of the two kernels' 2.3 s); returns the iteration count.
+    0.45 s of the two kernels' 2.3 s); returns the iteration count.  *state* ``(5, n_f)`` and *lanes*
+    ``(LANES,)`` (integers) are scratch space.
+
+    The brackets are found frequency by frequency; the Illinois iterations of :data:`LANES` frequencies then
+    run interleaved, a frequency taking the next one's place in its lane when it converges: each frequency
+    takes the same steps as alone (the same arithmetic; the updates written as selections, no branch to
+    mispredict), in a quarter of the latency.
     """
     n = w.size
     iters = 0
+    xa, xb, fa_s, fb_s, ln_s = state[0], state[1], state[2], state[3], state[4]
     for q in range(n):
         wq = w[q]
         ar, ai, nq = a_re[q], a_im[q], numer[q]
         n2 = nq * nq
+        ln_s[q] = math.nan  # no iteration here (locked, sticking and slipping)
         # bracket: rho(U) > 1 tested as numer^2 > U^2 |1 + z a|^2 (no square root, no division); the
         # moduli kept for log rho at the ends.  (Direct calls, not a closure: numba types a closure per
         # loop and compiles it far more slowly.)
@@ -412,37 +457,70 @@ def _single_link_kernel(
         ln_n = math.log(max(nq, 1e-300))
         a = math.log(lo)
         b = math.log(hi)
-        fa = ln_n - 0.5 * math.log(max(m_lo, 1e-300)) - a
-        fb = ln_n - 0.5 * math.log(max(m_hi, 1e-300)) - b
-        side = 0
-        u = hi
-        c, k = _link_coefficients(hi, wq, F, Cv, Ks, delta, c_max)
-        converged = False
-        for it in range(max_iter):
+        xa[q], xb[q] = a, b
+        fa_s[q] = ln_n - 0.5 * math.log(max(m_lo, 1e-300)) - a
+        fb_s[q] = ln_n - 0.5 * math.log(max(m_hi, 1e-300)) - b
+        ln_s[q] = ln_n
+        ok[q] = False
+        U_out[q] = hi
+        c_out[q], k_out[q] = _link_coefficients(hi, wq, F, Cv, Ks, delta, c_max)
+    if max_iter <= 0:
+        return iters
+    # the lanes: lanes[l] the frequency q in lane l (-1: none) and, packed above it, its steps taken and the
+    # side of its last step: (steps * 4 + side + 1) << 32 | q; its bracket and values in xa, xb, fa_s, fb_s
+    nxt = 0
+    active = 0
+    for l in range(lanes.size):
+        while nxt < n and math.isnan(ln_s[nxt]):
+            nxt += 1
+        if nxt < n:
+            lanes[l] = (1 << 32) | nxt  # no step yet, side 0
+            nxt += 1
+            active += 1
+        else:
+            lanes[l] = -1
+    while active > 0:
+        for l in range(lanes.size):
+            code = lanes[l]
+            if code < 0:
+                continue
+            q = code & 0xFFFFFFFF
+            packed = code >> 32
+            side = (packed & 3) - 1
+            it = packed >> 2
+            wq, ar, ai = w[q], a_re[q], a_im[q]
+            a, b, fa, fb = xa[q], xb[q], fa_s[q], fb_s[q]
             x = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
             u = math.exp(x)
             c, k = _link_coefficients(u, wq, F, Cv, Ks, delta, c_max)
             si = wq * (c - c_ref)
             re = 1.0 + k * ar - si * ai
             im = k * ai + si * ar
-            fx = ln_n - 0.5 * math.log(max(re * re + im * im, 1e-300)) - x
+            fx = ln_s[q] - 0.5 * math.log(max(re * re + im * im, 1e-300)) - x
             iters += 1
-            if fx > 0:
-                a, fa = x, fx
-                if side == 1:
-                    fb *= 0.5
-                side = 1
+            it += 1
+            pos = fx > 0
+            xa[q] = x if pos else a
+            fa_s[q] = fx if pos else (fa * 0.5 if side == -1 else fa)
+            xb[q] = b if pos else x
+            fb_s[q] = (fb * 0.5 if side == 1 else fb) if pos else fx
+            side = 1 if pos else -1
+            a_new, b_new = xa[q], xb[q]
+            converged = abs(b_new - a_new) <= rtol or abs(fx) <= rtol
+            if converged or it >= max_iter:
+                ok[q] = converged
+                U_out[q] = u
+                c_out[q], k_out[q] = c, k
+                while nxt < n and math.isnan(ln_s[nxt]):
+                    nxt += 1
+                if nxt < n:
+                    lanes[l] = (1 << 32) | nxt
+                    nxt += 1
+                else:
+                    lanes[l] = -1
+                    active -= 1
             else:
-                b, fb = x, fx
-                if side == -1:
-                    fa *= 0.5
-                side = -1
-            if abs(b - a) <= rtol or abs(fx) <= rtol:
-                converged = True
-                break
-        ok[q] = converged
-        U_out[q] = u
-        c_out[q], k_out[q] = c, k
+                lanes[l] = ((it * 4 + side + 1) << 32) | q
     return iters
 
 
@@ -516,7 +594,10 @@ def solve_single_link(
     a_re, a_im = a_sm.real.copy(), a_sm.imag.copy()
     U, c, k = np.zeros(n_f), np.zeros(n_f), np.zeros(n_f)
     locked, stick, ok = np.zeros(n_f, dtype=bool), np.zeros(n_f, dtype=bool), np.ones(n_f, dtype=bool)
-    iters = _single_link_kernel(w, a_re, a_im, num_sm, *laws, rtol, max_iter, c_ref, U, locked, stick, ok, c, k)
+    iters = _single_link_kernel(
+        w, a_re, a_im, num_sm, *laws, rtol, max_iter, c_ref, U, locked, stick, ok, c, k,
+        np.empty((5, n_f)), np.empty(LANES, dtype=np.int64),
+    )  # fmt: skip
     base = np.ascontiguousarray(rows_q0[:, j_in], dtype=float)
     Y = np.empty((n_f, rows_q.shape[0]), dtype=complex)
     _link_outputs(w, P, g0, c_ref, base, np.arange(n_f), c, k, Y)
