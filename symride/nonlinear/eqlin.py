@@ -81,6 +81,9 @@ class NonlinearLinks:
         self.k_ref = np.array([sum(p.stiffness_scale for p in laws) for laws in self.physics], dtype=float)
         self.G = num.G[idx]
         self.G0 = num.G0[idx]
+        #: ``(F, Cv, Ks, delta)`` of the one nonlinear link for the compiled single-link kernel, or None (several
+        #: links, or a law without its terms there: the general path)
+        self.single_link_terms = single_link_terms(self) if len(idx) == 1 else None
 
     def harmonic(self, j: int, w, U) -> tuple[np.ndarray, np.ndarray]:
         """``(c, k)`` of link *j* at amplitudes *U* (frequencies *w*): its laws' describing functions, summed,
@@ -281,23 +284,29 @@ def harmonic_linearization(num: NumericModel, input: str, amplitude: float, freq
 
     A semi-active damper is linearized as its always-on (passive) orifice.
     """
-    if input not in num.inputs:
-        raise LinearizationError(f"model {num.name!r} has no input {input!r} (valid: {', '.join(num.inputs)})")
+    inputs = num.inputs
+    if input not in inputs:
+        raise LinearizationError(f"model {num.name!r} has no input {input!r} (valid: {', '.join(inputs)})")
     f = np.asarray(freqs_hz, dtype=float).reshape(-1)
-    if f.size == 0 or not np.isfinite(f).all() or (f <= 0).any():
+    if f.size == 0 or not (np.isfinite(f) & (f > 0)).all():
         raise LinearizationError("frequencies must be finite and > 0 Hz")
-    amp = base_acceleration_amplitude(amplitude, f, amplitude_kind)
-    if not (np.isfinite(amp) & (amp > 0)).all():
-        raise LinearizationError(f"amplitude must be a finite number > 0, got {amplitude}")
+    if amplitude_kind == "acceleration" and isinstance(amplitude, (int, float)):
+        amp = amp_out = float(amplitude)  # one acceleration at every frequency: checked once
+        if not (math.isfinite(amp) and amp > 0):
+            raise LinearizationError(f"amplitude must be a finite number > 0, got {amplitude}")
+    else:
+        amp = base_acceleration_amplitude(amplitude, f, amplitude_kind)
+        if not (np.isfinite(amp) & (amp > 0)).all():
+            raise LinearizationError(f"amplitude must be a finite number > 0, got {amplitude}")
+        amp_out = float(amp[0]) if (amp == amp[0]).all() else amp.copy()
     outputs = list(outputs) if outputs is not None else num.coordinates
     rows_q, rows_q0 = num.output_rows(outputs)
     nl = nonlinear_links(num)
     w = 2 * np.pi * f
-    j_in = num.inputs.index(input)
+    j_in = inputs.index(input)
     X0 = amp / w**2                                     # base displacement amplitude
-    amp_out = float(amp[0]) if (amp == amp[0]).all() else amp.copy()
     L = len(nl.links)
-    terms = single_link_terms(nl) if L == 1 and not _force_general else None
+    terms = nl.single_link_terms if L == 1 and not _force_general else None
     if terms is not None:
         s = solve_single_link(num, nl, j_in, f, X0, outputs, rows_q, rows_q0, rtol, max_iter, _branches, terms)
         return EqlinResult(f, input, amp_out, outputs, s.Y, nl.names, s.U[:, None], s.c[:, None], s.k[:, None],

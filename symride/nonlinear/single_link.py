@@ -111,32 +111,37 @@ def modal_rows(basis, w: np.ndarray, rows: np.ndarray | None = None) -> np.ndarr
     n_rows = Q.shape[0]
     out = np.empty((w.size, n_rows * basis.m), dtype=complex)
     _modal_response(np.ascontiguousarray(w, dtype=float), basis._s, basis._r, basis._real,
-                    np.ascontiguousarray(Q.reshape(n_rows * basis.m, -1)), out)
+                    np.ascontiguousarray(Q.reshape(n_rows * basis.m, -1)), out, np.empty((Q.shape[1] // basis.m, 2)))
     return out.reshape(w.size, n_rows, basis.m)
 
 
-@njit(nogil=True, _nrt=False)
-def _modal_response(w, s, r, lam_real, Q, out):  # pragma: no cover - compiled
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def _modal_response(w, s, r, lam_real, Q, out, X):  # pragma: no cover - compiled
     """``out[q, o] = sum_j Q[o, j] X_j(w_q)``: a modal expansion's responses, its resolvents ``X`` those of
     ``ModalBasis._resolvents``: ``i w g``, ``g`` of the K pairs (``g = 1 / (s - w^2 + i r w)``), ``1 / (i w -
-    l)`` of the real eigenvalues, the coefficients ``Q`` (``(n_out, 2K + R)``) real."""
+    l)`` of the real eigenvalues, the coefficients ``Q`` (``(n_out, 2K + R)``) real.  *X* ``(2K + R, 2)``:
+    scratch, the resolvents of one frequency (real and imaginary parts), computed once for every output."""
     K = s.size
     for q in range(w.size):
         wq = w[q]
-        for o in range(out.shape[1]):
-            out[q, o] = 0.0
         for j in range(K):
-            g = 1.0 / complex(s[j] - wq * wq, r[j] * wq)
-            iwg = complex(-wq * g.imag, wq * g.real)
-            for o in range(out.shape[1]):
-                out[q, o] += Q[o, j] * iwg + Q[o, K + j] * g
+            dr, di = s[j] - wq * wq, r[j] * wq
+            inv = 1.0 / (dr * dr + di * di)
+            g_re, g_im = dr * inv, -di * inv  # g = 1 / (dr + i di); i w g = -w g_im + i w g_re
+            X[j, 0], X[j, 1] = -wq * g_im, wq * g_re
+            X[K + j, 0], X[K + j, 1] = g_re, g_im
         for j in range(lam_real.size):
-            x = 1.0 / complex(-lam_real[j], wq)
-            for o in range(out.shape[1]):
-                out[q, o] += Q[o, 2 * K + j] * x
+            inv = 1.0 / (lam_real[j] * lam_real[j] + wq * wq)  # 1 / (i w - l) = (-l - i w) / (l^2 + w^2)
+            X[2 * K + j, 0], X[2 * K + j, 1] = -lam_real[j] * inv, -wq * inv
+        for o in range(out.shape[1]):
+            acc_re, acc_im = 0.0, 0.0  # (kept in locals, written once)
+            for j in range(X.shape[0]):
+                acc_re += Q[o, j] * X[j, 0]
+                acc_im += Q[o, j] * X[j, 1]
+            out[q, o] = complex(acc_re, acc_im)
 
 
-@njit(nogil=True)
+@njit(nogil=True, error_model="numpy")
 def _link_coefficients(U, wq, F, Cv, Ks, delta, c_max):  # pragma: no cover - compiled
     """``(c_eq, k_eq)`` of one link at amplitude U > 0: the describing functions for one value."""
     c = 8.0 * Cv * wq * U / (3.0 * math.pi)
@@ -151,7 +156,7 @@ def _link_coefficients(U, wq, F, Cv, Ks, delta, c_max):  # pragma: no cover - co
     return c, k
 
 
-@njit(nogil=True)
+@njit(nogil=True, error_model="numpy")
 def _modulus_sq(U, wq, a_re, a_im, F, Cv, Ks, delta, c_max, c_ref):  # pragma: no cover - compiled
     """``|1 + (i w (c(U) - c_ref) + k(U)) a|^2`` of the single-link amplitude equation (Sherman-Morrison form)."""
     c, k = _link_coefficients(U, wq, F, Cv, Ks, delta, c_max)
@@ -161,7 +166,7 @@ def _modulus_sq(U, wq, a_re, a_im, F, Cv, Ks, delta, c_max, c_ref):  # pragma: n
     return re * re + im * im
 
 
-@njit(nogil=True, _nrt=False)
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_from, i_to, prev, above_row):  # pragma: no cover
     """Samples rho > 1 (``numer^2 > U^2 |1 + z a|^2``) on grid points *i_from* to *i_to* - 1 (unsigned), each
     into *above_row*; returns (changes counted from *prev*, the last sample).  *prev* -1: no sample before.
@@ -182,7 +187,7 @@ def _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_from, i_to, pre
     return changes, above_row[i_to - np.uint64(1)]
 
 
-@njit(nogil=True, _nrt=False)
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def _monotone_below_stops(wq, ar, ai, F, Cv, c_ref, u_first):  # pragma: no cover - compiled
     """Whether ``U^2 |1 + z(U) a|^2`` cannot decrease for U >= *u_first* while no stop is engaged (k = 0)
     and the damping is below its cap: then rho > 1 changes at most once there.
@@ -206,7 +211,7 @@ def _monotone_below_stops(wq, ar, ai, F, Cv, c_ref, u_first):  # pragma: no cove
     return cfp * D + c1 * u_first >= 0.0 and 3.0 * wq * wq * cup * D + c3 * u_first >= 0.0
 
 
-@njit(nogil=True, _nrt=False)
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def _root_bounds(w, U, numer, F, c_max, span, lr, first, stop):  # pragma: no cover - compiled
     """The amplitude grid of :func:`_single_link_roots` for these frequencies: fills *first* and *stop*
     (unsigned) and returns ``(u0, n_grid)``.
@@ -234,7 +239,7 @@ def _root_bounds(w, U, numer, F, c_max, span, lr, first, stop):  # pragma: no co
     return u0, n_grid
 
 
-@njit(nogil=True, _nrt=False)
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def _refine(ua, ub, wq, ar, ai, n2, F, Cv, Ks, delta, c_max, c_ref, iterations):  # pragma: no cover - compiled
     """The root of ``h(U) = numer^2 - U^2 |1 + z(U) a|^2`` between grid neighbours *ua* < *ub* (h changes sign
     between them), to the last bits: Illinois on h (no exponential or logarithm; 6-9 steps where bisection
@@ -269,7 +274,7 @@ def _refine(ua, ub, wq, ar, ai, n2, F, Cv, Ks, delta, c_max, c_ref, iterations):
     return ua if ta < tb else ub  # the end nearer the root
 
 
-@njit(nogil=True, _nrt=False)
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def _single_link_roots(
     w,
     a_re,
@@ -378,7 +383,7 @@ def _single_link_roots(
     return count
 
 
-@njit(nogil=True, _nrt=False)
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def _link_outputs(w, P, g0, c_ref, base, idx, c, k, Y):  # pragma: no cover - compiled
     """``Y[r]``: the outputs per unit base displacement at frequency ``idx[r]`` with the link's coefficients
     ``c[r]``, ``k[r]``, by the same update: with ``sigma = i w (c - c_ref) + k``, ``a = P[q, 0, 0]``, ``b =
@@ -397,7 +402,7 @@ def _link_outputs(w, P, g0, c_ref, base, idx, c, k, Y):  # pragma: no cover - co
 LANES = 4
 
 
-@njit(nogil=True, _nrt=False)
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def _single_link_kernel(
     w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, U_out, locked, stick, ok, c_out, k_out,
     state, lanes,
@@ -437,6 +442,17 @@ def _single_link_kernel(
         floor = max(400.0 * F / (math.pi * wq * c_max), hi * 1e-14)
         lo = hi * 0.25
         m_lo = _modulus_sq(lo, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)
+        if (
+            n2 < lo * lo * m_lo
+            and lo <= delta  # no stop engaged from the floor to lo
+            and 8.0 * Cv * wq * lo / (3.0 * math.pi) + 4.0 * F / (math.pi * wq * floor) <= c_max  # nor the cap
+            and _monotone_below_stops(wq, ar, ai, F, Cv, c_ref, floor)
+        ):
+            # U^2 |1 + z a|^2 cannot decrease from the floor to lo: the search down to the floor finds no
+            # root there if the floor has none (the locked frequencies' five samples, one)
+            m_floor = _modulus_sq(floor, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)
+            if n2 < floor * floor * m_floor:
+                lo, m_lo = floor, m_floor
         while n2 < lo * lo * m_lo and lo > floor * 1.0001:
             lo = max(lo * 0.1, floor)
             m_lo = _modulus_sq(lo, wq, ar, ai, F, Cv, Ks, delta, c_max, c_ref)
@@ -524,6 +540,37 @@ def _single_link_kernel(
     return iters
 
 
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def _single_link_solve(
+    w, X0, P, g0, base, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, span, lr, block, flags, Y, first, stop,
+    bounds, lanes,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Everything :func:`solve_single_link` computes per frequency but the root scan, in one call: the
+    amplitude equation's terms from the reference system *P* (``(n_f, 1 + n_out, 2)``), the solution
+    (:func:`_single_link_kernel`), the outputs *Y* there and, with *span* > 0, the root scan's grid
+    (:func:`_root_bounds`: *first*, *stop*, and ``(u0, n_grid)`` into *bounds*).
+
+    *block* ``(11, n_f)`` zeros: rows U, c, k, a_re, a_im, numer, then scratch; *flags* ``(3, n_f)``
+    booleans: locked, stick-slip, converged (True).  Returns the iteration count.
+    """
+    U, c, k, a_re, a_im, numer = block[0], block[1], block[2], block[3], block[4], block[5]
+    for q in range(w.size):
+        a_re[q], a_im[q] = P[q, 0, 0].real, P[q, 0, 0].imag
+        numer[q] = abs(P[q, 0, 1] - g0) * X0[q]
+    iters = _single_link_kernel(
+        w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, U, flags[0], flags[1], flags[2], c, k,
+        block[6:], lanes,
+    )  # fmt: skip
+    for q in range(w.size):
+        sigma = complex(k[q], w[q] * (c[q] - c_ref))
+        factor = sigma * (g0 - P[q, 0, 1]) / (1.0 + sigma * P[q, 0, 0])
+        for o in range(Y.shape[1]):
+            Y[q, o] = (P[q, 1 + o, 1] + base[o]) + factor * P[q, 1 + o, 0]
+    if span > 0:
+        bounds[0], bounds[1] = _root_bounds(w, U, numer, F, c_max, span, lr, first, stop)
+    return iters
+
+
 def single_link_terms(nl) -> tuple[float, float, float, float] | None:
     """``(F, Cv, Ks, delta)`` of the one nonlinear link of *nl* (a ``NonlinearLinks``) for the compiled
     kernels, the sums of its laws' :meth:`~symride.laws.LawPhysics.single_link_terms`, or None when a law of
@@ -581,9 +628,9 @@ def solve_single_link(
     w = 2 * np.pi * freqs_hz
     g, g0 = nl.G[0], float(nl.G0[0, j_in])
     c_ref = reference_damping(num)
-    P = np.ascontiguousarray(reference_solutions(num, g, g0, j_in, c_ref, w, np.vstack([g[None, :], rows_q])))
-    a_sm = P[:, 0, 0]
-    num_sm = np.abs(P[:, 0, 1] - g0) * X0
+    rows = np.empty((1 + rows_q.shape[0], g.size))
+    rows[0], rows[1:] = g, rows_q
+    P = np.ascontiguousarray(reference_solutions(num, g, g0, j_in, c_ref, w, rows))
     n_f = w.size
     terms = single_link_terms(nl) if terms is None else terms
     if terms is None:
@@ -591,44 +638,44 @@ def solve_single_link(
             f"link {nl.names[0]!r} has laws without terms in the single-link kernel: the general path linearizes it"
         )
     laws = (*(float(x) for x in terms), C_EQ_MAX)
-    a_re, a_im = a_sm.real.copy(), a_sm.imag.copy()
-    U, c, k = np.zeros(n_f), np.zeros(n_f), np.zeros(n_f)
-    locked, stick, ok = np.zeros(n_f, dtype=bool), np.zeros(n_f, dtype=bool), np.ones(n_f, dtype=bool)
-    iters = _single_link_kernel(
-        w, a_re, a_im, num_sm, *laws, rtol, max_iter, c_ref, U, locked, stick, ok, c, k,
-        np.empty((5, n_f)), np.empty(LANES, dtype=np.int64),
-    )  # fmt: skip
+    block = np.zeros((11, n_f))
+    flags = np.zeros((3, n_f), dtype=bool)
+    flags[2] = True
     base = np.ascontiguousarray(rows_q0[:, j_in], dtype=float)
     Y = np.empty((n_f, rows_q.shape[0]), dtype=complex)
-    _link_outputs(w, P, g0, c_ref, base, np.arange(n_f), c, k, Y)
+    first_stop = np.empty((2, n_f), dtype=np.uint64)
+    bounds = np.empty(2)
+    ratio = (ROOT_SPAN * ROOT_SPAN) ** (1.0 / (ROOT_GRID - 1))
+    iters = _single_link_solve(
+        w, X0, P, g0, base, *laws, rtol, max_iter, c_ref, ROOT_SPAN if branches else 0.0, math.log(ratio), block,
+        flags, Y, first_stop[0], first_stop[1], bounds, np.empty(LANES, dtype=np.int64),
+    )  # fmt: skip
+    U, c, k = block[0], block[1], block[2]
     found = ()
     if branches:
-        found = _every_root(w, a_re, a_im, num_sm, laws, c_ref, U, P, g0, base, freqs_hz, outputs)
-    return SingleLinkSolution(U, c, k, locked, stick, ok, iters, Y, found)
+        found = _every_root(w, block, laws, c_ref, first_stop, bounds, ratio, P, g0, base, freqs_hz, outputs)
+    return SingleLinkSolution(U, c, k, flags[0], flags[1], flags[2], iters, Y, found)
 
 
-def _every_root(w, a_re, a_im, num_sm, laws, c_ref, U, P, g0, base, freqs_hz, outputs, prune=True) -> tuple:
+def _every_root(w, block, laws, c_ref, first_stop, bounds, ratio, P, g0, base, freqs_hz, outputs, prune=True):
     """The :class:`~symride.nonlinear.branches.Branch` of every root where there are several (a jump):
-    :func:`_single_link_roots` on the grid of :func:`_root_bounds`, and the outputs at each root."""
+    :func:`_single_link_roots` on the grid :func:`_single_link_solve` set up, and the outputs at each root."""
     n_f = w.size
-    ratio = (ROOT_SPAN * ROOT_SPAN) ** (1.0 / (ROOT_GRID - 1))
-    first, stop = np.empty(n_f, dtype=np.uint64), np.empty(n_f, dtype=np.uint64)
-    u0, n_grid = _root_bounds(w, U, num_sm, laws[0], C_EQ_MAX, ROOT_SPAN, math.log(ratio), first, stop)
-    n_grid = int(n_grid)
-    idx, ub, st = np.empty(4 * n_f, dtype=np.int64), np.empty(4 * n_f), np.empty(4 * n_f, dtype=bool)
-    cb, kb = np.empty(4 * n_f), np.empty(4 * n_f)
+    u0, n_grid = float(bounds[0]), int(bounds[1])
+    idx, st, found = np.empty(4 * n_f, dtype=np.int64), np.empty(4 * n_f, dtype=bool), np.empty((3, 4 * n_f))
     scratch = np.empty((4, n_grid))
     count = _single_link_roots(
-        w, a_re, a_im, num_sm, *laws, c_ref, first, stop, u0, ratio, 45, prune, idx, ub, st, cb, kb,
-        scratch[0], scratch[1], scratch[2], scratch[3], np.empty(n_grid, dtype=np.int64), np.empty(4), np.empty(4),
+        w, block[3], block[4], block[5], *laws, c_ref, first_stop[0], first_stop[1], u0, ratio, 45, prune, idx,
+        found[0], st, found[1], found[2], scratch[0], scratch[1], scratch[2], scratch[3],
+        np.empty(n_grid, dtype=np.int64), np.empty(4), np.empty(4),
     )  # fmt: skip
     if not count:
         return ()
     Yb = np.empty((count, base.size), dtype=complex)
-    _link_outputs(w, P, g0, c_ref, base, idx[:count], cb[:count], kb[:count], Yb)
-    Yb = np.abs(Yb)
+    _link_outputs(w, P, g0, c_ref, base, idx[:count], found[1, :count], found[2, :count], Yb)
     q = idx[:count]
     return tuple(
         Branch(fq, u, s, dict(zip(outputs, y)))  # (lists: no numpy scalar per field)
-        for fq, u, s, y in zip(freqs_hz[q].tolist(), ub[:count].tolist(), st[:count].tolist(), Yb.tolist())
-    )
+        for fq, u, s, y in zip(freqs_hz[q].tolist(), found[0, :count].tolist(), st[:count].tolist(),
+                               np.abs(Yb).tolist())
+    )  # fmt: skip
