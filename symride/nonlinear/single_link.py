@@ -89,12 +89,25 @@ def reference_solutions(
 
     entry = REFERENCES.get(num, build, key=j_in)
     mats, basis = entry
-    covering = basis.covering(w, *mats) if basis is not None and w.size >= 8 else None
+    covering = None
+    if basis is not None and w.size >= 8:
+        w_lo, w_hi = _extent(w)  # (numpy's min and max: 5 us of overhead)
+        inside = basis.finite and basis.checked[0] <= w_lo and w_hi <= basis.checked[1]
+        covering = basis if inside else basis.covering(w, *mats)
     if covering is None:
         H = receptance(*mats, w / (2 * np.pi), method="direct")
         return H if rows is None else np.einsum("ri,fij->frj", rows, H)
     entry[1] = covering  # the range it was checked over, widened
     return modal_rows(covering, w, rows)
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def _extent(w):  # pragma: no cover - compiled
+    """``(min(w), max(w))`` in one pass."""
+    lo, hi = w[0], w[0]
+    for x in w:
+        lo, hi = min(lo, x), max(hi, x)
+    return lo, hi
 
 
 def modal_rows(basis, w: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
