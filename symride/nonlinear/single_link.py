@@ -430,6 +430,8 @@ def _single_link_roots(
                 and _monotone_below_stops(wq, ar, ai, F, Cv, c_ref, ug[i0])
             ):
                 full = False
+                if i1 <= i_a:
+                    continue  # no stop engaged on the grid: one change at most, no jump
                 changes, prev = _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i0, i0 + np.uint64(1), -1, above_row)
                 last, prev = _scan(
                     wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_a - np.uint64(1), i_a, -1, above_row
