@@ -1,10 +1,12 @@
 """Nonlinear seats: equivalent linearization speed, compiled integration vs solve_ivp, schemes A and B.
 
-* harmonic linearization of the 2-DOF bounce seat at 500 frequencies (goal <= 1 ms), against the peer an
-  engineer would hand-write in numba (issue 11, goal 6: within 2x): Cramer's rule on the 2 x 2 dynamic
-  stiffness and the secant method (no exp, log or square root per evaluation) with continuation from the
-  previous frequency, which finds one root per frequency where symride also searches for every root of a
-  jump (timed with and without that search);
+* harmonic linearization of the 2-DOF bounce seat at 500 frequencies (goal <= 1 ms), against the peers an
+  engineer would hand-write in numba, the secant method (no exp, log or square root per evaluation) with
+  continuation from the previous frequency, which finds one root per frequency where symride also searches
+  for every root of a jump (timed with and without that search): Cramer's rule on the 2 x 2 dynamic
+  stiffness per trial (issue 11, goal 6: within 2x) and the independent reviewer's, one solve of the
+  dynamic stiffness per frequency and a rank-one (Sherman-Morrison) update per trial (issue 25, goal 3:
+  no slower); all four timed in one run, call by call interleaved, thread CPU time, medians;
 * 60 s of the 2-DOF bounce seat under a 200-sine input: symride's compiled RK4 and Dormand-Prince
   against scipy.integrate.solve_ivp (RK45) with a Python right-hand side doing the same equations
   (same Karnopp friction, orifice, stops), each at the cheapest setting whose seat-acceleration rms
@@ -17,7 +19,7 @@
 * schemes A (Gaussian linearization) and B (integration + Welch) for the longitudinal and bounce seats
   under silsoe_approx, timed (the thesis: 1.1 s against 170 s on a Cyber 170).
 
-Run: python benchmarks/bench_nonlinear.py
+Run: python benchmarks/bench_nonlinear.py (the harmonic linearization alone: --only eqlin)
 """
 
 from __future__ import annotations
