@@ -187,6 +187,7 @@ def test_each_root_is_the_one_bisection_finds(monkeypatch, name, over, amplitude
     # the roots kernel run as Python (its py_func), so that it calls the spy
     monkeypatch.setattr(single_link, "_single_link_roots", single_link._single_link_roots.py_func)
     monkeypatch.setattr(single_link, "_scan", single_link._scan.py_func)
+    monkeypatch.setattr(single_link, "_sample", single_link._sample.py_func)
     r = harmonic_linearization(num, num.inputs[0], amplitude, f)
     assert len(seen) == len(r.branches) >= 3 * at_least
     for u, b in seen:
@@ -263,6 +264,6 @@ def test_bounds_decide_only_ranges_whose_samples_agree(name, over):
                                             np.uint64(i), np.uint64(j)):  # fmt: skip
                 decided += 1
                 single_link._scan(w[q], 1 / w[q], ar, ai, n2, C_EQ_MAX, c_ref, ug, cu, cf, kg, np.uint64(i),
-                                  np.uint64(j + 1), -1, above)  # fmt: skip
+                                  np.uint64(j + 1), above)  # fmt: skip
                 assert len(set(above[i : j + 1].tolist())) == 1, (f[q], i, j)
     assert decided > 100  # the bounds do decide most ranges

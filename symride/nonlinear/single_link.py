@@ -180,24 +180,28 @@ def _modulus_sq(U, wq, a_re, a_im, F, Cv, Ks, delta, c_max, c_ref):  # pragma: n
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
-def _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_from, i_to, prev, above_row):  # pragma: no cover
-    """Samples rho > 1 (``numer^2 > U^2 |1 + z a|^2``) on grid points *i_from* to *i_to* - 1 (unsigned), each
-    into *above_row*; returns (changes counted from *prev*, the last sample).  *prev* -1: no sample before.
+def _sample(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i):  # pragma: no cover - compiled
+    """rho > 1 at grid point *i*, tested as ``numer^2 > U^2 |1 + z a|^2`` (1 or 0)."""
+    c = min(wq * cu[i] + cf[i] * inv_w, c_max)
+    si = wq * (c - c_ref)
+    re = 1.0 + kg[i] * ar - si * ai
+    im = kg[i] * ai + si * ar
+    return 1 if n2 > ug[i] * ug[i] * (re * re + im * im) else 0
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_from, i_to, above_row):  # pragma: no cover
+    """:func:`_sample` at grid points *i_from* to *i_to* - 1 (unsigned, i_to > i_from), each into *above_row*;
+    returns the changes between consecutive samples.
 
     Two loops without a branch or a carried value, which the compiler vectorizes: the samples, then their
     changes (one loop carrying the previous sample took 3x as long)."""
-    if i_to <= i_from:
-        return 0, prev
     for i in range(i_from, i_to):
-        c = min(wq * cu[i] + cf[i] * inv_w, c_max)
-        si = wq * (c - c_ref)
-        re = 1.0 + kg[i] * ar - si * ai
-        im = kg[i] * ai + si * ar
-        above_row[i] = n2 > ug[i] * ug[i] * (re * re + im * im)
-    changes = 1 if prev >= 0 and above_row[i_from] != prev else 0
+        above_row[i] = _sample(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i)
+    changes = 0
     for i in range(i_from + np.uint64(1), i_to):
         changes += above_row[i] != above_row[i - np.uint64(1)]
-    return changes, above_row[i_to - np.uint64(1)]
+    return changes
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
@@ -220,7 +224,7 @@ def _monotone_below_stops(wq, ar, ai, F, Cv, c_ref, u_first):  # pragma: no cove
     D = -ai - wq * c_ref * a2
     b_re, b_im = 1.0 + ai * wq * c_ref, -ar * wq * c_ref
     c1 = b_re * b_re + b_im * b_im + 2.0 * wq * wq * cup * cfp * a2
-    c3 = 2.0 * wq**4 * cup * cup * a2
+    c3 = 2.0 * (wq * wq) * (wq * wq) * cup * cup * a2
     return cfp * D + c1 * u_first >= 0.0 and 3.0 * wq * wq * cup * D + c3 * u_first >= 0.0
 
 
@@ -275,7 +279,7 @@ def _changes_by_bounds(
         top -= 2
         i, j = stack[top], stack[top + 1]
         if j - i <= np.uint64(8) or top + 4 > stack.size:
-            changes += _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i, j + np.uint64(1), -1, above_row)[0]
+            changes += _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i, j + np.uint64(1), above_row)
         elif not _decided(wq, inv_w, ar, ai, n2, F, Cv, c_max, c_ref, ug, cu, cf, kg, i, j):
             m = i + (j - i) // np.uint64(2)
             stack[top], stack[top + 1] = i, m
@@ -301,14 +305,14 @@ def _root_bounds(w, U, numer, F, c_max, span, lr, first, stop):  # pragma: no co
         floor = max(400.0 * F / (math.pi * w[q] * c_max), scale / span)
         lo, hi = max(floor, 1e-300), max(scale * span, floor * 10)
         lo_min, hi_max = min(lo_min, lo), max(hi_max, hi)
-    u0 = math.exp(np.floor(math.log(lo_min) / lr) * lr)
-    n_grid = np.ceil(math.log(hi_max / u0) / lr) + 2.0
+    u0 = math.exp(math.floor(math.log(lo_min) / lr) * lr)
+    n_grid = math.ceil(math.log(hi_max / u0) / lr) + 2
     for q in range(w.size):
         scale = U[q] if U[q] > 0 else numer[q]
         floor = max(400.0 * F / (math.pi * w[q] * c_max), scale / span)
         lo, hi = max(floor, 1e-300), max(scale * span, floor * 10)
-        first[q] = max(np.floor(math.log(lo / u0) / lr), 0.0)
-        stop[q] = min(np.ceil(math.log(hi / u0) / lr) + 1.0, n_grid)
+        first[q] = max(math.floor(math.log(lo / u0) / lr), 0)
+        stop[q] = min(math.ceil(math.log(hi / u0) / lr) + 1, n_grid)
     return u0, n_grid
 
 
@@ -432,11 +436,11 @@ def _single_link_roots(
                 full = False
                 if i1 <= i_a:
                     continue  # no stop engaged on the grid: one change at most, no jump
-                changes, prev = _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i0, i0 + np.uint64(1), -1, above_row)
-                last, prev = _scan(
-                    wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_a - np.uint64(1), i_a, -1, above_row
+                above_0 = _sample(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i0)
+                above_row[i_a - np.uint64(1)] = _sample(
+                    wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_a - np.uint64(1)
                 )  # fmt: skip
-                changes += prev != above_row[i0]  # below the stops: one change at most, seen at the ends
+                changes = 1 if above_row[i_a - np.uint64(1)] != above_0 else 0  # below the stops: one at most
                 if i1 > i_a:  # with a stop engaged: by bounds, from the last point below
                     changes += _changes_by_bounds(
                         wq, inv_w, ar, ai, n2, F, Cv, c_max, c_ref, ug, cu, cf, kg, i_a - np.uint64(1),
@@ -445,7 +449,7 @@ def _single_link_roots(
                 if changes >= 2:
                     full = True  # every point, for the intervals
         if full:
-            changes, prev = _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i0, i1, -1, above_row)
+            changes = _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i0, i1, above_row) if i1 > i0 else 0
         if changes < 2:
             continue  # one root (the solver's) or none: no jump here
         found = 0
