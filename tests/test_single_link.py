@@ -3,7 +3,7 @@
 The kernels' answers are checked against independent computations: the rank-one (Sherman-Morrison) update
 against the full solve of the dynamic stiffness with the link's element in it, the compiled modal expansion
 against numpy's, the interleaved Illinois iterations against one frequency at a time, the root scan's
-shortcuts (monotone below the stops, bounds above) against sampling every grid point, and each refined root
+shortcut (monotone below the stops) against sampling every grid point, and each refined root
 against the bisection it replaced.
 """
 
@@ -125,8 +125,8 @@ def _every_root_unpruned(monkeypatch):
 @pytest.mark.parametrize("amplitude", [0.3, 2.0, 8.0, 15.0], ids=lambda a: f"A{a}")
 @pytest.mark.parametrize("name, over", MODELS, ids=MODEL_IDS)
 def test_pruned_root_scan_finds_what_sampling_every_point_finds(monkeypatch, name, over, amplitude):
-    # the shortcuts (below the stops: monotone, two samples; above: bounds) count the same changes as the
-    # grid sampled at every point, so the same roots, bit for bit
+    # the shortcut (below the stops: monotone, two samples or none) counts the same changes as the grid
+    # sampled at every point, so the same roots, bit for bit
     num = _num(name, over)
     f = np.geomspace(0.3, 20.0, 400)
     fast = harmonic_linearization(num, num.inputs[0], amplitude, f)
@@ -231,39 +231,3 @@ def test_monotone_below_the_stops_is_refused_where_it_fails(a_re, a_im):
     dips = bool(np.any(np.diff(u * u * m) < 0))
     assert dips
     assert not single_link._monotone_below_stops.py_func(wq, a_re, a_im, F, Cv, c_ref, 1e-5)
-
-
-@pytest.mark.parametrize("name, over", [MODELS[0], MODELS[5], MODELS[2]], ids=[MODEL_IDS[0], MODEL_IDS[5], MODEL_IDS[2]])
-def test_bounds_decide_only_ranges_whose_samples_agree(name, over):
-    # random ranges of the stop region at random frequencies and amplitudes: where _decided says every sample
-    # is the same, sampling every point agrees (hostile: ranges that straddle a root are the common case)
-    num = _num(name, over)
-    nl = nonlinear_links(num)
-    F, Cv, Ks, delta = nl.single_link_terms
-    rng = np.random.default_rng(7)
-    c_ref = reference_damping(num)
-    g, g0 = nl.G[0], float(nl.G0[0, 0])
-    f = rng.uniform(0.5, 8.0, 40)
-    w = 2 * np.pi * f
-    P = reference_solutions(num, g, g0, 0, c_ref, w, g[None, :])
-    ratio = (single_link.ROOT_SPAN**2) ** (1 / (single_link.ROOT_GRID - 1))
-    ug = delta * ratio ** np.arange(-5, 300)
-    cu = 8 * Cv * ug / (3 * math.pi)
-    cf = 4 * F / (math.pi * ug) if F > 0 else np.zeros_like(ug)
-    kg = np.array([single_link._link_coefficients.py_func(x, 1.0, 0.0, 0.0, Ks, delta, C_EQ_MAX)[1] for x in ug])
-    above = np.empty(ug.size, dtype=np.int64)
-    decided = 0
-    for q in range(f.size):
-        ar, ai = P[q, 0, 0].real, P[q, 0, 0].imag
-        root = abs(P[q, 0, 1] - g0) * rng.uniform(0.2, 5.0) * 3.0 / w[q] ** 2 * 40
-        n2 = root * root
-        for _ in range(25):
-            i = int(rng.integers(0, ug.size - 9))
-            j = int(rng.integers(i + 1, min(i + 120, ug.size)))
-            if single_link._decided.py_func(w[q], 1 / w[q], ar, ai, n2, F, Cv, C_EQ_MAX, c_ref, ug, cu, cf, kg,
-                                            np.uint64(i), np.uint64(j)):  # fmt: skip
-                decided += 1
-                single_link._scan(w[q], 1 / w[q], ar, ai, n2, C_EQ_MAX, c_ref, ug, cu, cf, kg, np.uint64(i),
-                                  np.uint64(j + 1), above)  # fmt: skip
-                assert len(set(above[i : j + 1].tolist())) == 1, (f[q], i, j)
-    assert decided > 100  # the bounds do decide most ranges

@@ -229,66 +229,6 @@ def _monotone_below_stops(wq, ar, ai, F, Cv, c_ref, u_first):  # pragma: no cove
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
-def _decided(wq, inv_w, ar, ai, n2, F, Cv, c_max, c_ref, ug, cu, cf, kg, i, j):  # pragma: no cover - compiled
-    """Whether every sample of rho > 1 on grid points *i* to *j* (unsigned, i < j) is the same, from bounds
-    of ``|A|^2 = U^2 |1 + z a|^2`` over ``[ug[i], ug[j]]`` that hold for the samples as computed.
-
-    ``A = U + a (S_r + i S_i)`` with ``S_r = U k(U)`` (increasing: ``(U k)' = Ks (1 - (2/pi)(asin r - r
-    sqrt(1 - r^2))) >= 0``, so within the grid's own ``ug kg`` at the ends) and ``S_i = w (U c - c_ref U) =
-    w^2 cu' U^2 + cf' - w c_ref U`` (a parabola: its ends and vertex) below the damping's cap (False where
-    the cap may be reached).  Intervals of ``Re A`` and ``Im A`` bound ``|A|^2``; decided where ``numer^2``
-    lies outside them by a margin far above the samples' rounding (1e-13 of the terms' squared size).
-    """
-    u_i, u_j = ug[i], ug[j]
-    if wq * cu[j] + cf[i] * inv_w > c_max:
-        return False
-    sr_lo, sr_hi = u_i * kg[i], u_j * kg[j]
-    cup, cfp = 8.0 * Cv / (3.0 * math.pi), 4.0 * F / math.pi
-    s_i = wq * wq * cup * u_i * u_i + cfp - wq * c_ref * u_i
-    s_j = wq * wq * cup * u_j * u_j + cfp - wq * c_ref * u_j
-    si_lo, si_hi = min(s_i, s_j), max(s_i, s_j)
-    if cup > 0:
-        u_v = c_ref / (2.0 * wq * cup)
-        if u_i < u_v < u_j:
-            si_lo = min(si_lo, wq * wq * cup * u_v * u_v + cfp - wq * c_ref * u_v)
-    # Re A = U + ar S_r - ai S_i, Im A = ai S_r + ar S_i: each term's interval
-    re_lo = u_i + min(ar * sr_lo, ar * sr_hi) + min(-ai * si_lo, -ai * si_hi)
-    re_hi = u_j + max(ar * sr_lo, ar * sr_hi) + max(-ai * si_lo, -ai * si_hi)
-    im_lo = min(ai * sr_lo, ai * sr_hi) + min(ar * si_lo, ar * si_hi)
-    im_hi = max(ai * sr_lo, ai * sr_hi) + max(ar * si_lo, ar * si_hi)
-    big_re, big_im = max(abs(re_lo), abs(re_hi)), max(abs(im_lo), abs(im_hi))
-    near_re = 0.0 if re_lo <= 0.0 <= re_hi else min(abs(re_lo), abs(re_hi))
-    near_im = 0.0 if im_lo <= 0.0 <= im_hi else min(abs(im_lo), abs(im_hi))
-    size = u_j + math.sqrt(ar * ar + ai * ai) * (sr_hi + max(abs(si_lo), abs(si_hi)))
-    margin = 1e-13 * size * size
-    return near_re * near_re + near_im * near_im - margin > n2 or big_re * big_re + big_im * big_im + margin < n2
-
-
-@njit(nogil=True, _nrt=False, error_model="numpy")
-def _changes_by_bounds(
-    wq, inv_w, ar, ai, n2, F, Cv, c_max, c_ref, ug, cu, cf, kg, i_from, i_to, above_row, stack
-):  # pragma: no cover - compiled  # fmt: skip
-    """The changes of rho > 1 between consecutive grid points *i_from* to *i_to* (unsigned, inclusive), as
-    :func:`_scan` counts them: ranges whose samples are all the same (:func:`_decided`) have none; the
-    others are halved, down to 8 points sampled one by one.  *stack* (unsigned, 128): scratch."""
-    changes = 0
-    top = 0
-    stack[0], stack[1] = i_from, i_to
-    top = 2
-    while top > 0:
-        top -= 2
-        i, j = stack[top], stack[top + 1]
-        if j - i <= np.uint64(8) or top + 4 > stack.size:
-            changes += _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i, j + np.uint64(1), above_row)
-        elif not _decided(wq, inv_w, ar, ai, n2, F, Cv, c_max, c_ref, ug, cu, cf, kg, i, j):
-            m = i + (j - i) // np.uint64(2)
-            stack[top], stack[top + 1] = i, m
-            stack[top + 2], stack[top + 3] = m, j
-            top += 4
-    return changes
-
-
-@njit(nogil=True, _nrt=False, error_model="numpy")
 def _root_bounds(w, U, numer, F, c_max, span, lr, first, stop):  # pragma: no cover - compiled
     """The amplitude grid of :func:`_single_link_roots` for these frequencies: fills *first* and *stop*
     (unsigned) and returns ``(u0, n_grid)``.
@@ -381,7 +321,6 @@ def _single_link_roots(
     above_row,
     ua_s,
     ub_s,
-    stack,
 ):  # pragma: no cover - compiled
     """The roots of rho(U) = 1 at frequencies where it has several (a jump), per frequency.
 
@@ -390,13 +329,15 @@ def _single_link_roots(
     log U.  Fills (frequency index, U, stable, c_eq, k_eq) into *idx*, *amp*, *stab*, *c_out*,
     *k_out* (4 per frequency, allocated by the caller), stable where rho falls through 1 as U grows,
     and returns how many.  *ug*, *cu*, *cf*, *kg* (as long as the grid), *above_row* (as long, integers),
-    *ua_s* and *ub_s* (4), *stack* (128, unsigned) are scratch space the caller allocates.
+    *ua_s* and *ub_s* (4) are scratch space the caller allocates.
 
     With *prune*, the grid points below the stops, where rho > 1 changes at most once
-    (:func:`_monotone_below_stops`), are sampled at their two ends only, and those with a stop engaged
-    counted by bounds (:func:`_changes_by_bounds`): the same count of changes, from a handful of samples
-    instead of 264 at every frequency without a jump; where it finds several, every point is sampled again
-    as without it (the intervals the same).
+    (:func:`_monotone_below_stops`), are sampled at their two ends only (not at all where no stop is
+    engaged on the frequency's grid), those with a stop engaged one by one: the same count of changes,
+    from a tenth of the samples; where it finds several, every point is sampled again as without it (the
+    intervals the same).  (Counting the engaged points by bounds of ``|U (1 + z a)|^2`` over halved ranges
+    took 875 bounds and 1500 samples for their 28 000 at 500 frequencies, but saved 4 us of 45 and cost a
+    second of compilation on first use.)
     """
     # one grid for every frequency: what depends on U alone (the stop's describing function, with its
     # asin and square root, and the two damping terms over w) is computed once per amplitude, and each
@@ -441,11 +382,8 @@ def _single_link_roots(
                     wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_a - np.uint64(1)
                 )  # fmt: skip
                 changes = 1 if above_row[i_a - np.uint64(1)] != above_0 else 0  # below the stops: one at most
-                if i1 > i_a:  # with a stop engaged: by bounds, from the last point below
-                    changes += _changes_by_bounds(
-                        wq, inv_w, ar, ai, n2, F, Cv, c_max, c_ref, ug, cu, cf, kg, i_a - np.uint64(1),
-                        i1 - np.uint64(1), above_row, stack,
-                    )  # fmt: skip
+                # with a stop engaged: every point, from the last one below
+                changes += _scan(wq, inv_w, ar, ai, n2, c_max, c_ref, ug, cu, cf, kg, i_a - np.uint64(1), i1, above_row)
                 if changes >= 2:
                     full = True  # every point, for the intervals
         if full:
@@ -628,37 +566,6 @@ def _single_link_kernel(
     return iters
 
 
-@njit(nogil=True, _nrt=False, error_model="numpy")
-def _single_link_solve(
-    w, X0, P, g0, base, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, span, lr, block, flags, Y, first, stop,
-    bounds, lanes,
-):  # pragma: no cover - compiled  # fmt: skip
-    """Everything :func:`solve_single_link` computes per frequency but the root scan, in one call: the
-    amplitude equation's terms from the reference system *P* (``(n_f, 1 + n_out, 2)``), the solution
-    (:func:`_single_link_kernel`), the outputs *Y* there and, with *span* > 0, the root scan's grid
-    (:func:`_root_bounds`: *first*, *stop*, and ``(u0, n_grid)`` into *bounds*).
-
-    *block* ``(11, n_f)`` zeros: rows U, c, k, a_re, a_im, numer, then scratch; *flags* ``(3, n_f)``
-    booleans: locked, stick-slip, converged (True).  Returns the iteration count.
-    """
-    U, c, k, a_re, a_im, numer = block[0], block[1], block[2], block[3], block[4], block[5]
-    for q in range(w.size):
-        a_re[q], a_im[q] = P[q, 0, 0].real, P[q, 0, 0].imag
-        numer[q] = abs(P[q, 0, 1] - g0) * X0[q]
-    iters = _single_link_kernel(
-        w, a_re, a_im, numer, F, Cv, Ks, delta, c_max, rtol, max_iter, c_ref, U, flags[0], flags[1], flags[2], c, k,
-        block[6:], lanes,
-    )  # fmt: skip
-    for q in range(w.size):
-        sigma = complex(k[q], w[q] * (c[q] - c_ref))
-        factor = sigma * (g0 - P[q, 0, 1]) / (1.0 + sigma * P[q, 0, 0])
-        for o in range(Y.shape[1]):
-            Y[q, o] = (P[q, 1 + o, 1] + base[o]) + factor * P[q, 1 + o, 0]
-    if span > 0:
-        bounds[0], bounds[1] = _root_bounds(w, U, numer, F, c_max, span, lr, first, stop)
-    return iters
-
-
 def single_link_terms(nl) -> tuple[float, float, float, float] | None:
     """``(F, Cv, Ks, delta)`` of the one nonlinear link of *nl* (a ``NonlinearLinks``) for the compiled
     kernels, the sums of its laws' :meth:`~symride.laws.LawPhysics.single_link_terms`, or None when a law of
@@ -726,18 +633,24 @@ def solve_single_link(
             f"link {nl.names[0]!r} has laws without terms in the single-link kernel: the general path linearizes it"
         )
     laws = (*(float(x) for x in terms), C_EQ_MAX)
-    block = np.zeros((11, n_f))
-    flags = np.zeros((3, n_f), dtype=bool)
+    block = np.zeros((11, n_f))  # U, c, k, a_re, a_im, numer, then the kernel's scratch
+    a_sm = P[:, 0, 0]
+    block[3], block[4] = a_sm.real, a_sm.imag
+    np.multiply(np.abs(P[:, 0, 1] - g0), X0, out=block[5])
+    flags = np.zeros((3, n_f), dtype=bool)  # locked, stick-slip, converged
     flags[2] = True
+    iters = _single_link_kernel(
+        w, block[3], block[4], block[5], *laws, rtol, max_iter, c_ref, block[0], flags[0], flags[1], flags[2],
+        block[1], block[2], block[6:], np.empty(LANES, dtype=np.int64),
+    )  # fmt: skip
     base = np.ascontiguousarray(rows_q0[:, j_in], dtype=float)
     Y = np.empty((n_f, rows_q.shape[0]), dtype=complex)
-    first_stop = np.empty((2, n_f), dtype=np.uint64)
-    bounds = np.empty(2)
+    _link_outputs(w, P, g0, c_ref, base, np.arange(n_f), block[1], block[2], Y)
     ratio = (ROOT_SPAN * ROOT_SPAN) ** (1.0 / (ROOT_GRID - 1))
-    iters = _single_link_solve(
-        w, X0, P, g0, base, *laws, rtol, max_iter, c_ref, ROOT_SPAN if branches else 0.0, math.log(ratio), block,
-        flags, Y, first_stop[0], first_stop[1], bounds, np.empty(LANES, dtype=np.int64),
-    )  # fmt: skip
+    first_stop = np.empty((2, n_f), dtype=np.uint64)
+    bounds = (0.0, 0)
+    if branches:
+        bounds = _root_bounds(w, block[0], block[5], laws[0], C_EQ_MAX, ROOT_SPAN, math.log(ratio), *first_stop)
     U, c, k = block[0], block[1], block[2]
     found = ()
     if branches:
@@ -755,7 +668,7 @@ def _every_root(w, block, laws, c_ref, first_stop, bounds, ratio, P, g0, base, f
     count = _single_link_roots(
         w, block[3], block[4], block[5], *laws, c_ref, first_stop[0], first_stop[1], u0, ratio, 45, prune, idx,
         found[0], st, found[1], found[2], scratch[0], scratch[1], scratch[2], scratch[3],
-        np.empty(n_grid, dtype=np.int64), np.empty(4), np.empty(4), np.empty(128, dtype=np.uint64),
+        np.empty(n_grid, dtype=np.int64), np.empty(4), np.empty(4),
     )  # fmt: skip
     if not count:
         return ()
