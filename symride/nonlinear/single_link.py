@@ -334,7 +334,7 @@ def _single_link_roots(
     With *prune*, the grid points below the stops, where rho > 1 changes at most once
     (:func:`_monotone_below_stops`), are sampled at their two ends only (not at all where no stop is
     engaged on the frequency's grid), those with a stop engaged one by one: the same count of changes,
-    from a tenth of the samples; where it finds several, every point is sampled again as without it (the
+    from a fifth of the samples; where it finds several, every point is sampled again as without it (the
     intervals the same).  (Counting the engaged points by bounds of ``|U (1 + z a)|^2`` over halved ranges
     took 875 bounds and 1500 samples for their 28 000 at 500 frequencies, but saved 4 us of 45 and cost a
     second of compilation on first use.)
