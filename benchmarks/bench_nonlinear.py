@@ -37,7 +37,8 @@ from scipy.integrate import odeint, solve_ivp
 import symride
 from symride.excitation.timeseries import sine_series, welch
 from symride.nonlinear.describing import C_EQ_MAX
-from symride.nonlinear.eqlin import NonlinearLinks, gaussian_linearization, harmonic_linearization
+from symride.nonlinear.eqlin import NonlinearLinks, harmonic_linearization
+from symride.nonlinear.gaussian import gaussian_linearization
 from symride.nonlinear.simulate import RK4, DormandPrince, Simulator
 from symride.nonlinear.single_link import single_link_terms
 
@@ -489,8 +490,15 @@ def eqlin_vs_peer(num, rounds: int = ROUNDS) -> dict:
         "peer_s": med["cramer_peer"],
         "ratio": med["symride"] / med["cramer_peer"],
         "ratio_without_branches": med["symride_without_branches"] / med["cramer_peer"],
-        **{k: peers["cramer_peer"][k] for k in ("lockup_identical", "max_rel_diff_U", "max_rel_diff_transmissibility",
-                                                 "peer_on_one_of_the_branches")},
+        **{
+            k: peers["cramer_peer"][k]
+            for k in (
+                "lockup_identical",
+                "max_rel_diff_U",
+                "max_rel_diff_transmissibility",
+                "peer_on_one_of_the_branches",
+            )
+        },
         "peers": peers,
     }
 

@@ -29,7 +29,7 @@ from symride._io import write_text_atomic
 from symride.design import bundled_problems, load_problem, optimize
 from symride.design.problems import ProblemEvaluator
 from symride.excitation.library import excitation_spectrum, get_excitation
-from symride.nonlinear.eqlin import gaussian_linearized_model
+from symride.nonlinear.gaussian import gaussian_linearized_model
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the input the problems are posed under, and the other plausible one every optimum is re-found under

@@ -82,13 +82,13 @@ from .nonlinear.control import CONTROL_LAWS as CONTROL_LAWS
 from .nonlinear.control import ControlLaw as ControlLaw
 from .nonlinear.control import register_control_law as register_control_law
 from .nonlinear.eqlin import EqlinResult as EqlinResult
-from .nonlinear.eqlin import StochasticResult as StochasticResult
-from .nonlinear.eqlin import gaussian_linearization as gaussian_linearization
-from .nonlinear.eqlin import gaussian_linearized_model as gaussian_linearized_model
 from .nonlinear.eqlin import harmonic_linearization as harmonic_linearization
-from .nonlinear.eqlin import stochastic_linearization as stochastic_linearization
 from .nonlinear.exact import ExactFrictionResponse as ExactFrictionResponse
 from .nonlinear.exact import den_hartog as den_hartog
+from .nonlinear.gaussian import StochasticResult as StochasticResult
+from .nonlinear.gaussian import gaussian_linearization as gaussian_linearization
+from .nonlinear.gaussian import gaussian_linearized_model as gaussian_linearized_model
+from .nonlinear.gaussian import stochastic_linearization as stochastic_linearization
 from .nonlinear.hardware import orifice_coefficient as orifice_coefficient
 from .nonlinear.simulate import INTEGRATORS as INTEGRATORS
 from .nonlinear.simulate import HarmonicResponse as HarmonicResponse

@@ -52,7 +52,7 @@ from .criteria.axes import RIDE_AXES, ROTATIONAL_EXCITATION_AXES
 from .errors import SymrideError
 from .excitation.spectrum import PSD, PSD_UNITS, axis_of_input
 from .excitation.timeseries import rms_half_power_spacing
-from .nonlinear.eqlin import gaussian_linearization, stochastic_linearization
+from .nonlinear.gaussian import gaussian_linearization, stochastic_linearization
 from .nonlinear.methods import IDENTIFY_METHODS, method_problem, resolve_method
 from .registry import load
 from .ride import band_assessment

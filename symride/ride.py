@@ -66,7 +66,7 @@ from .excitation.library import excitation_spectrum
 from .excitation.spectrum import PSD, axis_of_input, interpolate_auto, undriven_inputs
 from .excitation.timeseries import sine_series, welch
 from .model import Model
-from .nonlinear.eqlin import gaussian_linearized_model
+from .nonlinear.gaussian import gaussian_linearized_model
 from .nonlinear.methods import METHODS, method_problem, resolve_method
 from .nonlinear.simulate import Simulator
 
@@ -361,7 +361,7 @@ def _spectra_source(num, psd, f, method, seed, duration, fs=None, spectrum=None)
     """A function (outputs, quantity) -> {output: PSD on f} for the chosen method, and the ignored laws.
 
     With *spectrum* (the excitation as a function of frequency), the Gaussian linearization integrates its
-    variances off the grid (:func:`~symride.nonlinear.eqlin.gaussian_linearization`)."""
+    variances off the grid (:func:`~symride.nonlinear.gaussian.gaussian_linearization`)."""
     if method == "linear":
         S_in = psd.input_matrix(num.inputs, f)
         ignored = [f"{l.link}.{l.kind}" for l in num.nonlinear_laws]

@@ -26,7 +26,8 @@ import numpy as np
 import pytest
 
 import symride
-from symride.nonlinear.eqlin import gaussian_linearization, harmonic_linearization
+from symride.nonlinear.eqlin import harmonic_linearization
+from symride.nonlinear.gaussian import gaussian_linearization
 from symride.nonlinear.simulate import DormandPrince, Simulator
 
 DATA = Path(__file__).parent / "data" / "law_numbers.json"

@@ -26,7 +26,8 @@ from symride.laws import (
 from symride.laws.air_spring import P_ATM, AirSpring, static_state
 from symride.laws.tabulated import MAX_BYTES, MAX_ROWS, TabulatedLaw
 from symride.modelfile.loader import load_model_file, parse_model_text
-from symride.nonlinear.eqlin import NonlinearLinks, gaussian_linearization, harmonic_linearization
+from symride.nonlinear.eqlin import NonlinearLinks, harmonic_linearization
+from symride.nonlinear.gaussian import gaussian_linearization
 from symride.nonlinear.simulate import Simulator
 from symride.report.builder import write_report
 from symride.report.recipe import ReportRecipe

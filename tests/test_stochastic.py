@@ -9,13 +9,8 @@ import symride
 from symride.excitation.library import excitation_spectrum, get_excitation
 from symride.excitation.spectrum import PSD
 from symride.excitation.timeseries import sine_series, welch
-from symride.nonlinear.eqlin import (
-    _base_deflections,
-    _receptance_with,
-    gaussian_linearization,
-    nonlinear_links,
-    stochastic_linearization,
-)
+from symride.nonlinear.eqlin import _base_deflections, _receptance_with, nonlinear_links
+from symride.nonlinear.gaussian import gaussian_linearization, stochastic_linearization
 from symride.nonlinear.simulate import Simulator
 
 SILSOE = get_excitation("silsoe_approx")

@@ -60,7 +60,7 @@ from ..criteria.axes import RIDE_AXES, is_rotational
 from ..criteria.table import CRITERIA, RideQuantities, criteria_names
 from ..errors import SymrideError
 from ..excitation.library import excitation_spectrum, get_excitation
-from ..nonlinear.eqlin import gaussian_linearized_model
+from ..nonlinear.gaussian import gaussian_linearized_model
 from ..nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
 from ..registry import load
 from ..ride import weighted_item
@@ -590,7 +590,7 @@ class ProblemEvaluator:
 
     The model is derived once; each call builds the numeric model, linearizes the nonlinear laws (Gaussian,
     when the method asks for it) with their variances integrated off the grid (adaptive quadrature on the
-    linearized model's own panels: :func:`~symride.nonlinear.eqlin.gaussian_linearization` with
+    linearized model's own panels: :func:`~symride.nonlinear.gaussian.gaussian_linearization` with
     ``spectrum=``), and reads every maximum over frequency as the maximum of the continuous curve and every
     integral on a converged quadrature (:class:`~symride.design.response.DesignResponse`).  The *n_freq*
     log-spaced frequencies over 0.1-20 Hz only seed the maxima and the linearization's first estimate: the
