@@ -76,6 +76,11 @@ REF_RTOL = 1e-10
 #: and the hand-written Dormand-Prince get a sixth of it in steps); scaled with the duration simulated
 EVALUATION_CAP = 2_000_000
 
+#: LSODA's and odeint's limit of steps within one output interval (1/256 s: more means steps under 4e-8 s; with
+#: the default 10 000 numbalsoda's LSODA fails at rtol 1e-5, with millions it can loop without evaluating when
+#: t + h == t)
+MXSTEP = 100_000
+
 # ------------------------------------------------------------------ the peers' data array
 # p[0] evaluations so far, p[1] the cap, then the model's numbers, then the base motion
 I_COUNT, I_CAP, I_M0, I_MS, I_KC, I_CC, I_KZ, I_FZ, I_CZ, I_KS, I_HALF, I_VSTICK, I_T0, I_DT, I_N = range(15)
@@ -242,8 +247,18 @@ _P = np.array([
 ])
 
 
-@njit
-def dopri_peer(y0, t_out, h0, rtol, atol, max_steps, p):  # pragma: no cover - compiled
+def _make_dopri(model):
+    """:func:`dopri_peer` with *model*'s right-hand side inlined."""
+
+    @njit
+    def dopri(y0, t_out, h0, rtol, atol, max_steps, p):  # pragma: no cover - compiled
+        return _dopri(model, y0, t_out, h0, rtol, atol, max_steps, p)
+
+    return dopri
+
+
+@njit(inline="always")
+def _dopri(model, y0, t_out, h0, rtol, atol, max_steps, p):  # pragma: no cover - compiled
     """Dormand-Prince 5(4) with symride's controller (rms error norm over the states, scale atol + rtol
     max(|y|, |y_new|), factor min(10, 0.9 err^-1/5), no growth right after a rejection, first same as last),
     its 4th-order dense output at the output times, and the hand-written right-hand side inlined: the
@@ -274,7 +289,7 @@ def dopri_peer(y0, t_out, h0, rtol, atol, max_steps, p):  # pragma: no cover - c
                 for j in range(st):
                     acc += A[st, j] * k[j, i]
                 z[i] = y[i] + hh * acc
-            a1, a2 = _model_tab(t + c[st] * hh, z[0], z[1], z[2], z[3], p)
+            a1, a2 = model(t + c[st] * hh, z[0], z[1], z[2], z[3], p)
             k[st, 0] = z[2]
             k[st, 1] = z[3]
             k[st, 2] = a1
@@ -322,6 +337,9 @@ def dopri_peer(y0, t_out, h0, rtol, atol, max_steps, p):  # pragma: no cover - c
             rejected = True
     return ys, steps
 
+
+dopri_peer = _make_dopri(_model_tab)
+dopri_peer_exact = _make_dopri(_model_exact)
 
 # ------------------------------------------------------------------ set-up
 
@@ -432,24 +450,26 @@ def numbalsoda_method(pb: Problem, solver: str, cf, exact: bool = False):
     def run(rtol, atol=None):
         p = pb.data_exact() if exact else pb.data_tabulated()
         usol, ok = fn(cf.address, pb.y0, pb.t, data=p, rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
-                      mxstep=pb.cap)
+                      mxstep=MXSTEP)
         info = _counted(p)
         if not ok:
-            raise Skipped(f"numbalsoda {solver} failed")
+            raise Skipped(f"numbalsoda {solver} failed (more than {MXSTEP} steps in one output interval?)")
         p[I_COUNT] = 0.0
         return sampled(pb.t, usol, p), info
 
     return run
 
 
-def dopri_peer_method(pb: Problem):
+def dopri_peer_method(pb: Problem, exact: bool = False):
+    dopri, sampled = (dopri_peer_exact, sampled_exact) if exact else (dopri_peer, sampled_tab)
+
     def run(rtol, atol=None):
-        p = pb.data_tabulated()
-        ys, steps = dopri_peer(pb.y0, pb.t, 1.0 / FS, rtol, rtol * ATOL_PER_RTOL if atol is None else atol,
+        p = pb.data_exact() if exact else pb.data_tabulated()
+        ys, steps = dopri(pb.y0, pb.t, 1.0 / FS, rtol, rtol * ATOL_PER_RTOL if atol is None else atol,
                                pb.cap // 6, p)
         if steps < 0:
             raise Skipped(f"more than {pb.cap // 6} steps")
-        return sampled_tab(pb.t, ys, p), {"steps": int(steps)}
+        return sampled(pb.t, ys, p), {"steps": int(steps)}
 
     return run
 
@@ -458,7 +478,7 @@ def odeint_method(pb: Problem):
     def run(rtol, atol=None):
         p = pb.data_tabulated()
         ys, out = odeint(rhs_tab, pb.y0, pb.t, args=(p,), rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
-                         tfirst=True, mxstep=pb.cap, full_output=True)
+                         tfirst=True, mxstep=MXSTEP, full_output=True)
         info = _counted(p)
         if out["message"] != "Integration successful.":
             raise Skipped(f"odeint: {out['message']}")
@@ -485,8 +505,9 @@ def solve_ivp_method(pb: Problem, method: str, exact: bool = False):
 #: the peers' settings, as recorded in the results file
 SETTINGS = {
     "numbalsoda LSODA": "numbalsoda.lsoda, numba cfunc right-hand side (data array: the model's numbers and the "
-    "base table), t_eval = the 256 Hz samples, rtol, atol = rtol * 1e-3, mxstep default",
-    "numbalsoda DOP853": "numbalsoda.dop853, the same cfunc, t_eval = the 256 Hz samples, rtol, atol = rtol * 1e-3",
+    "base table), t_eval = the 256 Hz samples, rtol, atol = rtol * 1e-3, mxstep 100000 (per output interval)",
+    "numbalsoda DOP853": "numbalsoda.dop853, the same cfunc, t_eval = the 256 Hz samples, rtol, atol = rtol * 1e-3, "
+    "mxstep 100000",
     "numba Dormand-Prince": "a hand-written numba Dormand-Prince 5(4): symride's controller and 4th-order dense "
     "output, the hand-written right-hand side inlined; first step 1/256 s, rtol, atol = rtol * 1e-3",
     "odeint": "scipy.integrate.odeint(tfirst=True, mxstep=100000) calling a numba njit rhs(t, y, p) "
@@ -581,9 +602,10 @@ def main():
         candidates += [
             ("numbalsoda DOP853 rtol 1e-10 (same equations, tabulated base)",
              lambda: numbalsoda_method(pb, "dop853", cf_tab)(REF_RTOL)),
-            ("numbalsoda DOP853 rtol 1e-10, base summed exactly (200 harmonics)",
-             lambda: numbalsoda_method(pb, "dop853", cf_exact, exact=True)(REF_RTOL)),
         ]
+    # the base table's part: symride's scheme (the hand-written Dormand-Prince) with the base summed exactly
+    candidates += [("numba Dormand-Prince rtol 1e-10, base summed exactly (200 harmonics)",
+                    lambda: dopri_peer_method(pb, exact=True)(REF_RTOL))]
     if not args.quick:
         candidates += [("scipy solve_ivp DOP853 rtol 1e-10 (same equations, tabulated base)",
                         lambda: solve_ivp_method(pb, "DOP853")(REF_RTOL))]
