@@ -74,11 +74,11 @@ ATOL_PER_RTOL = 1e-3
 REF_RTOL = 1e-10
 #: right-hand-side evaluations after which a rung is stopped and skipped (a healthy 60 s run needs ~1e5; symride
 #: and the hand-written Dormand-Prince get a sixth of it in steps); scaled with the duration simulated
-EVALUATION_CAP = 2_000_000
+EVALUATION_CAP = 1_000_000
 
 #: LSODA's and odeint's limit of steps within one output interval (1/256 s: more means steps under 4e-8 s; with
 #: the default 10 000 numbalsoda's LSODA fails at rtol 1e-5, with millions it can loop without evaluating when
-#: t + h == t)
+#: t + h == t); numbalsoda's DOP853 counts its mxstep over the whole run: it gets the evaluation cap
 MXSTEP = 100_000
 
 # ------------------------------------------------------------------ the peers' data array
@@ -218,7 +218,7 @@ def _make_rhs(model):
 _model_tab = _make_model(_base_tabulated)
 _model_exact = _make_model(_base_exact)
 rhs_tab, _body_tab, sampled_tab = _make_rhs(_model_tab)
-rhs_exact, _body_exact, sampled_exact = _make_rhs(_model_exact)
+rhs_exact, _, sampled_exact = _make_rhs(_model_exact)
 
 CFUNC_SIG = types.void(types.double, types.CPointer(types.double), types.CPointer(types.double),
                        types.CPointer(types.double))
@@ -426,7 +426,7 @@ def _thread_timed(fn):
 # each: run(rtol) -> (z1'' at the samples, evaluations or steps); raises Skipped past the cap
 
 
-def symride_run(pb: Problem, rtol: float, atol: float | None = None):
+def symride_run(pb: Problem, rtol: float, atol: float | None = None, trial: bool = False):
     integ = DormandPrince(rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
                           max_steps=pb.cap // 6)
     try:
@@ -447,13 +447,13 @@ def numbalsoda_method(pb: Problem, solver: str, cf, exact: bool = False):
     fn = getattr(numbalsoda, solver)
     sampled = sampled_exact if exact else sampled_tab
 
-    def run(rtol, atol=None):
+    def run(rtol, atol=None, trial=False):
         p = pb.data_exact() if exact else pb.data_tabulated()
         usol, ok = fn(cf.address, pb.y0, pb.t, data=p, rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
-                      mxstep=MXSTEP)
+                      mxstep=MXSTEP if solver == "lsoda" else pb.cap)
         info = _counted(p)
         if not ok:
-            raise Skipped(f"numbalsoda {solver} failed (more than {MXSTEP} steps in one output interval?)")
+            raise Skipped(f"numbalsoda {solver} failed")
         p[I_COUNT] = 0.0
         return sampled(pb.t, usol, p), info
 
@@ -463,7 +463,7 @@ def numbalsoda_method(pb: Problem, solver: str, cf, exact: bool = False):
 def dopri_peer_method(pb: Problem, exact: bool = False):
     dopri, sampled = (dopri_peer_exact, sampled_exact) if exact else (dopri_peer, sampled_tab)
 
-    def run(rtol, atol=None):
+    def run(rtol, atol=None, trial=False):
         p = pb.data_exact() if exact else pb.data_tabulated()
         ys, steps = dopri(pb.y0, pb.t, 1.0 / FS, rtol, rtol * ATOL_PER_RTOL if atol is None else atol,
                                pb.cap // 6, p)
@@ -474,10 +474,23 @@ def dopri_peer_method(pb: Problem, exact: bool = False):
     return run
 
 
+def _guarded(rhs, p):
+    """*rhs* raising :class:`Skipped` past the evaluation cap (a Python check per call: for the trial run of a
+    rung only; LSODA behind odeint otherwise went on for minutes past the cap with zero derivatives)."""
+
+    def fun(t, y, p):
+        out = rhs(t, y, p)
+        if p[I_COUNT] > p[I_CAP]:
+            raise Skipped(f"more than {int(p[I_CAP])} evaluations")
+        return out
+
+    return fun
+
+
 def odeint_method(pb: Problem):
-    def run(rtol, atol=None):
+    def run(rtol, atol=None, trial=False):
         p = pb.data_tabulated()
-        ys, out = odeint(rhs_tab, pb.y0, pb.t, args=(p,), rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
+        ys, out = odeint(_guarded(rhs_tab, p) if trial else rhs_tab, pb.y0, pb.t, args=(p,), rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
                          tfirst=True, mxstep=MXSTEP, full_output=True)
         info = _counted(p)
         if out["message"] != "Integration successful.":
@@ -490,9 +503,9 @@ def odeint_method(pb: Problem):
 def solve_ivp_method(pb: Problem, method: str, exact: bool = False):
     rhs, sampled = (rhs_exact, sampled_exact) if exact else (rhs_tab, sampled_tab)
 
-    def run(rtol, atol=None):
+    def run(rtol, atol=None, trial=False):
         p = pb.data_exact() if exact else pb.data_tabulated()
-        sol = solve_ivp(rhs, (pb.t[0], pb.t[-1]), pb.y0, method=method, t_eval=pb.t, args=(p,), rtol=rtol,
+        sol = solve_ivp(_guarded(rhs, p) if trial else rhs, (pb.t[0], pb.t[-1]), pb.y0, method=method, t_eval=pb.t, args=(p,), rtol=rtol,
                         atol=rtol * ATOL_PER_RTOL if atol is None else atol)
         info = _counted(p)
         if sol.status != 0:
@@ -507,7 +520,7 @@ SETTINGS = {
     "numbalsoda LSODA": "numbalsoda.lsoda, numba cfunc right-hand side (data array: the model's numbers and the "
     "base table), t_eval = the 256 Hz samples, rtol, atol = rtol * 1e-3, mxstep 100000 (per output interval)",
     "numbalsoda DOP853": "numbalsoda.dop853, the same cfunc, t_eval = the 256 Hz samples, rtol, atol = rtol * 1e-3, "
-    "mxstep 100000",
+    "mxstep = the evaluation cap (its mxstep counts the whole run)",
     "numba Dormand-Prince": "a hand-written numba Dormand-Prince 5(4): symride's controller and 4th-order dense "
     "output, the hand-written right-hand side inlined; first step 1/256 s, rtol, atol = rtol * 1e-3",
     "odeint": "scipy.integrate.odeint(tfirst=True, mxstep=100000) calling a numba njit rhs(t, y, p) "
@@ -518,11 +531,12 @@ SETTINGS = {
 
 
 def ladder(name, run, ref, rungs, metric):
-    """Every rung of *run*: its errors and (when it passes) its time, the min of two thread-CPU-time runs."""
+    """Every rung of *run*: its errors (a trial run, with the evaluation cap) and, when it passes, its time: the
+    min of two more runs' thread CPU time."""
     rows = []
     for rtol in rungs:
         try:
-            elapsed, (a, info) = _thread_timed(lambda: run(rtol))
+            elapsed, (a, info) = _thread_timed(lambda: run(rtol, trial=True))
         except Skipped as exc:
             print(f"  {name:22s} rtol {rtol:7.0e}: skipped ({exc})")
             rows.append({"rtol": rtol, "skipped": str(exc)})
@@ -530,7 +544,7 @@ def ladder(name, run, ref, rungs, metric):
         err = errors(a, ref)
         passes = err[metric] <= TARGET
         if passes:
-            elapsed = min(elapsed, _thread_timed(lambda: run(rtol))[0])
+            elapsed = min(_thread_timed(lambda: run(rtol))[0] for _ in range(2))
         rows.append({"rtol": rtol, **err, "passes": passes, "seconds": elapsed, **info})
         print(f"  {name:22s} rtol {rtol:7.0e}: rms-value error {err['rms_value']:.2e}, waveform {err['waveform']:.2e}"
               f"{'  passes' if passes else ''}  {elapsed * 1e3:8.1f} ms  {info}")
@@ -566,14 +580,15 @@ def main():
         ("sampled accelerations", lambda: (sampled_tab(pb.t[:3], np.zeros((3, 4)), p),
                                            sampled_exact(pb.t[:3], np.zeros((3, 4)), pb.data_exact()))),
         ("numba Dormand-Prince", lambda: dopri_peer(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, p)),
+        ("numba Dormand-Prince (exact base)",
+         lambda: dopri_peer_exact(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, pb.data_exact())),
     ):
         t0 = time.perf_counter()
         fn()
         compile_s[label] = time.perf_counter() - t0
     t0 = time.perf_counter()
     cf_tab = cfunc(CFUNC_SIG)(_make_cfunc_body(_body_tab))
-    cf_exact = cfunc(CFUNC_SIG)(_make_cfunc_body(_body_exact))
-    compile_s["cfunc right-hand sides (both)"] = time.perf_counter() - t0
+    compile_s["cfunc right-hand side"] = time.perf_counter() - t0
     if numbalsoda is not None:
         for solver in ("lsoda", "dop853"):
             t0 = time.perf_counter()
@@ -625,7 +640,7 @@ def main():
     pb.set_cap(ladder_cap)
 
     # ---------------------------------------------------------- every method on the ladder
-    methods = {"symride Dormand-Prince": lambda rtol, atol=None: symride_run(pb, rtol, atol)}
+    methods = {"symride Dormand-Prince": lambda rtol, atol=None, trial=False: symride_run(pb, rtol, atol)}
     if numbalsoda is not None:
         methods["numbalsoda LSODA"] = numbalsoda_method(pb, "lsoda", cf_tab)
         methods["numbalsoda DOP853"] = numbalsoda_method(pb, "dop853", cf_tab)
