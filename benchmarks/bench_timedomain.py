@@ -36,7 +36,8 @@ symride is driven through its API only (``Simulator(num).run(t, w, ca, y0, Dorma
 benchmark measures whatever implementation is installed.
 
 Run: python benchmarks/bench_timedomain.py [--rounds 7] [--quick] [--metric rms|waveform]
-(``--quick``: 10 s simulated, four rungs, one round, nothing written.)  numbalsoda is optional
+(``--quick``: 10 s simulated, four rungs, one round, nothing written; ``--metric waveform`` writes
+``results/timedomain_waveform.json``.)  numbalsoda is optional
 (``pip install ".[bench]"``); without it those two peers are reported missing.
 """
 
@@ -490,7 +491,8 @@ def _guarded(rhs, p):
 def odeint_method(pb: Problem):
     def run(rtol, atol=None, trial=False):
         p = pb.data_tabulated()
-        ys, out = odeint(_guarded(rhs_tab, p) if trial else rhs_tab, pb.y0, pb.t, args=(p,), rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
+        atol = rtol * ATOL_PER_RTOL if atol is None else atol
+        ys, out = odeint(_guarded(rhs_tab, p) if trial else rhs_tab, pb.y0, pb.t, args=(p,), rtol=rtol, atol=atol,
                          tfirst=True, mxstep=MXSTEP, full_output=True)
         info = _counted(p)
         if out["message"] != "Integration successful.":
@@ -505,8 +507,9 @@ def solve_ivp_method(pb: Problem, method: str, exact: bool = False):
 
     def run(rtol, atol=None, trial=False):
         p = pb.data_exact() if exact else pb.data_tabulated()
-        sol = solve_ivp(_guarded(rhs, p) if trial else rhs, (pb.t[0], pb.t[-1]), pb.y0, method=method, t_eval=pb.t, args=(p,), rtol=rtol,
-                        atol=rtol * ATOL_PER_RTOL if atol is None else atol)
+        atol = rtol * ATOL_PER_RTOL if atol is None else atol
+        sol = solve_ivp(_guarded(rhs, p) if trial else rhs, (pb.t[0], pb.t[-1]), pb.y0, method=method, t_eval=pb.t,
+                        args=(p,), rtol=rtol, atol=atol)
         info = _counted(p)
         if sol.status != 0:
             raise Skipped(f"solve_ivp {method}: {sol.message}")
@@ -634,7 +637,8 @@ def main():
             print(f"  {label}: skipped ({exc})")
             continue
         checks[label] = {**errors(a, ref), "seconds": elapsed, **info}
-        print(f"  {label}: rms-value difference {checks[label]['rms_value']:.1e}, waveform {checks[label]['waveform']:.1e}"
+        c = checks[label]
+        print(f"  {label}: rms-value difference {c['rms_value']:.1e}, waveform {c['waveform']:.1e}"
               f" ({elapsed:.2f} s)")
 
     pb.set_cap(ladder_cap)
@@ -670,8 +674,9 @@ def main():
             ratios = [b / a for a, b in zip(ts, tp)]
             timing[name] = {"rtol": rt, "peer_s": statistics.median(tp), "symride_s": statistics.median(ts),
                             "ratio": statistics.median(ratios), "ratios": ratios}
-            print(f"  {name:22s} at rtol {rt:g}: {timing[name]['peer_s'] * 1e3:8.1f} ms, symride (rtol {sym['rtol']:g}) "
-                  f"{timing[name]['symride_s'] * 1e3:6.1f} ms beside it: {timing[name]['ratio']:.2f}x symride's time")
+            tn = timing[name]
+            print(f"  {name:22s} at rtol {rt:g}: {tn['peer_s'] * 1e3:8.1f} ms, symride (rtol {sym['rtol']:g}) "
+                  f"{tn['symride_s'] * 1e3:6.1f} ms beside it: {tn['ratio']:.2f}x symride's time")
 
     # symride's tolerance for a given error: the loosest rung from which every tighter rung meets it
     sym_rows = [r for r in rows["symride Dormand-Prince"] if "skipped" not in r]
@@ -687,7 +692,7 @@ def main():
     if args.quick:
         print("(quick run: nothing written)")
         return
-    path = write_result("timedomain", {
+    path = write_result("timedomain" if metric == "rms_value" else "timedomain_waveform", {
         "problem": "seat_bounce (optimal), 60 s, 200-sine silsoe_approx base (0.1-10 Hz, seed 1), rigid start; "
         "output z1'' at 256 Hz",
         "metric": metric,
