@@ -15,7 +15,11 @@
   (exact harmonic sum for the base motion), driven by solve_ivp LSODA and RK45 and by odeint, each at
   the loosest rung of the same tolerance ladder within 1e-4 that needs fewer than EVALUATION_CAP
   evaluations (a rung past it is skipped, not charged to the peer), with symride timed again beside each
-  peer.  Compile time is reported separately (numba caches it on disk: the second process loads it);
+  peer.  Compile time is reported separately (numba caches it on disk: the second process loads it).
+  This section's reference (RK4 at 128 steps a sample) is itself 4.8e-5 off the converged one, and its
+  ladder starts at 1e-4: the time domain's measurement against the strongest peers, with a converged
+  reference and one ladder from 1e-2 down, is ``bench_timedomain.py`` (docs/performance.md, sections 1
+  and 4); this one is kept for the Python right-hand side and scipy's RK45;
 * schemes A (Gaussian linearization) and B (integration + Welch) for the longitudinal and bounce seats
   under silsoe_approx, timed (the thesis: 1.1 s against 170 s on a Cyber 170).
 
