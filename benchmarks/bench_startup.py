@@ -1,7 +1,11 @@
 """Start-up time of the command line, and the first (cold-cache) use of the compiled kernels.
 
 Each command runs as a fresh process, as a user runs it; medians of
-interleaved runs.  The peers in the same run: the bare interpreter (the
+interleaved runs, wall time and the child's user CPU time (``os.wait4``: on
+a loaded machine the CPU time is the steadier of the two).  Every command
+that only lists or prints is timed (the listings, ``--version``, ``--help`` of
+each subcommand), and the heavy modules each one left in ``sys.modules``
+are recorded (``tests/test_cli.py`` fails when a listing imports one).  The peers in the same run: the bare interpreter (the
 floor) and importing the whole public API eagerly (what every command paid
 before the imports were made lazy).
 
@@ -16,6 +20,7 @@ tells how fast the machine was (its speed drifts by up to 2x here).
 
 from __future__ import annotations
 
+import argparse
 import os
 import statistics
 import subprocess
@@ -38,11 +43,34 @@ COMMANDS = {
         "import symride\nfor n in symride.__all__: getattr(symride, n)",
     ],
     "symride --version": SYMRIDE + ["--version"],
+    "symride --help": SYMRIDE + ["--help"],
     "symride models": SYMRIDE + ["models"],
+    "symride models --all": SYMRIDE + ["models", "--all"],
+    "symride problems": SYMRIDE + ["problems"],
+    "symride criteria": SYMRIDE + ["criteria"],
     "symride excitations": SYMRIDE + ["excitations"],
+    "symride limits": SYMRIDE + ["limits"],
     "symride show cab5 --json": SYMRIDE + ["show", "cab5", "--json"],
     "symride modes cab5": SYMRIDE + ["modes", "cab5"],
 }
+#: every subcommand's --help (what a user reads before running it)
+SUBCOMMANDS = ("models", "show", "matrices", "modes", "harmonic", "limits", "excitations", "ride", "criteria",
+               "sweep", "identify", "problems", "optimize", "report")
+COMMANDS |= {f"symride {c} --help": SYMRIDE + [c, "--help"] for c in SUBCOMMANDS}
+#: what a listing should not load (the modules tests/test_cli.py checks)
+HEAVY = ("sympy", "numba", "scipy.optimize", "scipy.stats", "scipy.signal", "scipy.linalg", "matplotlib", "control",
+         "distributed")
+#: prints the heavy modules a command left in sys.modules (lazy_loader proxies not counted)
+_MODULES = """
+import io, contextlib, sys
+from symride.cli import main
+try:
+    with contextlib.redirect_stdout(io.StringIO()):
+        main(sys.argv[1:])
+except SystemExit:
+    pass
+print(",".join(m for m in %r if m in sys.modules and type(sys.modules[m]).__name__ != "_LazyModule"))
+""" % (HEAVY,)
 KERNEL = SYMRIDE + [
     "harmonic",
     "seat_bounce",
@@ -87,17 +115,43 @@ print(timer.total)
 
 
 def _time(cmd, env=None) -> float:
+    return _run(cmd, env)[0]
+
+
+def _run(cmd, env=None) -> tuple[float, float]:
+    """Wall and user CPU seconds of *cmd* as a fresh process (its output discarded)."""
     start = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True, env=env)
-    return time.perf_counter() - start
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - start
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        raise subprocess.CalledProcessError(proc.returncode, cmd)
+    return wall, usage.ru_utime
 
 
-def main(repeat: int = 7) -> dict:
+def _loaded(cmd) -> list[str]:
+    """The heavy modules a symride command imports (empty for the peers)."""
+    if cmd[: len(SYMRIDE)] != SYMRIDE:
+        return []
+    out = subprocess.run([PY, "-c", _MODULES, *cmd[len(SYMRIDE) :]], check=True, capture_output=True, text=True)
+    return [m for m in out.stdout.strip().split(",") if m]
+
+
+def main(repeat: int = 5, kernels: bool = True) -> dict:
     samples = {name: [] for name in COMMANDS}
     for _ in range(repeat):  # interleaved
         for name, cmd in COMMANDS.items():
-            samples[name].append(_time(cmd))
-    results = {name: statistics.median(v) for name, v in samples.items()}
+            samples[name].append(_run(cmd))
+    results = {name: statistics.median(w for w, _ in v) for name, v in samples.items()}
+    user = {name: statistics.median(u for _, u in v) for name, v in samples.items()}
+    loaded = {name: _loaded(cmd) for name, cmd in COMMANDS.items()}
+    if not kernels:
+        data = {"median_seconds": results, "median_user_cpu_seconds": user, "heavy_modules": loaded}
+        path = write_result("startup", data)
+        _print(results, user, loaded)
+        print(f"-> {path}")
+        return data
     first = {}
     sympy_s = []
     for name, cmd in (("eqlin", KERNEL), ("simulate", KERNEL_SIMULATE)):
@@ -132,6 +186,8 @@ def main(repeat: int = 7) -> dict:
     cold, warm = first["eqlin"]["cold_cache_s"], first["eqlin"]["warm_cache_s"]
     data = {
         "median_seconds": results,
+        "median_user_cpu_seconds": user,
+        "heavy_modules": loaded,
         "kernel_first_use_cold_cache_s": cold,
         "kernel_use_warm_cache_s": warm,
         "first_use": first,
@@ -141,8 +197,7 @@ def main(repeat: int = 7) -> dict:
         / results["import everything eagerly (peer: old start-up)"],
     }
     path = write_result("startup", data)
-    for name, t in results.items():
-        print(f"{name:<50} {t * 1000:8.0f} ms")
+    _print(results, user, loaded)
     for name, v in first.items():
         print(
             f"harmonic --method {name}, fresh kernel cache (median of 3): {v['cold_cache_s']:.2f} s, of which "
@@ -155,5 +210,15 @@ def main(repeat: int = 7) -> dict:
     return data
 
 
+def _print(results: dict, user: dict, loaded: dict) -> None:
+    print(f"{'command':<50} {'wall':>8} {'user CPU':>9}  heavy modules imported")
+    for name, t in results.items():
+        print(f"{name:<50} {t * 1000:5.0f} ms {user[name] * 1000:6.0f} ms  {', '.join(loaded[name]) or '-'}")
+
+
 if __name__ == "__main__":
-    main()
+    cli = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    cli.add_argument("--repeat", type=int, default=5, help="interleaved rounds (default 5)")
+    cli.add_argument("--no-kernels", action="store_true", help="only the commands, not the kernels' first use")
+    opts = cli.parse_args()
+    main(opts.repeat, kernels=not opts.no_kernels)

@@ -595,7 +595,11 @@ def test_console_script_runs_as_a_process():
     assert mode["damping_ratio"] == 0.0
 
 
-HEAVY = ("sympy", "control", "scipy.signal", "matplotlib", "numba")
+HEAVY = ("sympy", "control", "scipy.signal", "scipy.optimize", "scipy.stats", "scipy.linalg", "matplotlib", "numba",
+         "distributed")
+#: every subcommand: its --help imports none of the heavy libraries
+SUBCOMMANDS = ("models", "show", "matrices", "modes", "harmonic", "limits", "excitations", "ride", "criteria", "sweep",
+               "identify", "problems", "optimize", "report")
 
 
 @pytest.mark.slow
@@ -603,16 +607,25 @@ HEAVY = ("sympy", "control", "scipy.signal", "matplotlib", "numba")
     ("command", "allowed"),
     [
         (["models"], ()),
-        (["excitations"], ("scipy.signal",)),
+        (["models", "--all"], ()),
+        (["excitations"], ()),
+        (["criteria"], ()),
         (["limits", "--hours", "4"], ()),
         (["--version"], ()),
+        (["--help"], ()),
+        # the problems are validated against their models (derived with SymPy); the evaluator's imports bring
+        # numba (symride.nonlinear); neither the optimisers' scipy.optimize nor scipy.stats
+        (["problems"], ("sympy", "numba")),
+        (["show", "cab5", "--json"], ("sympy",)),
         (["modes", "cab5"], ("sympy",)),
         (
             ["harmonic", "cab5", "--input", "z0", "--output", "z2", "--freqs", "0.5:8:50", "--amplitude", "1"],
             ("sympy",),
         ),
+        *((([c, "--help"], ())) for c in SUBCOMMANDS),
     ],
-    ids=["models", "excitations", "limits", "version", "modes", "harmonic-linear"],
+    ids=["models", "models-all", "excitations", "criteria", "limits", "version", "help", "problems", "show", "modes",
+         "harmonic-linear", *(f"{c}-help" for c in SUBCOMMANDS)],
 )
 def test_commands_import_only_what_they_use(command, allowed):
     """Start-up: a command loads only the heavy libraries it needs (timed in benchmarks/bench_startup.py)."""

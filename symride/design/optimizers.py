@@ -41,8 +41,11 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import lazy_loader
 import numpy as np
-from scipy import optimize as so
+
+# imported on first use (0.27 s): `symride problems` imports this module for FEASIBILITY_TOL and PENALTIES
+so = lazy_loader.load("scipy.optimize", suppress_warning=True)
 
 from ..errors import SymrideError
 
