@@ -6,6 +6,8 @@ none of the design layer).
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import shutil
 import sys
 from collections.abc import Sequence
@@ -151,6 +153,37 @@ def _scheduler_timeout(args, options: dict) -> None:
 
 def _design_progress(done: int, total: int) -> None:
     print(f"\rsymride: {done}/{total} designs", end="" if done < total else "\n", file=sys.stderr)
+
+
+class _NoteHandler(logging.Handler):
+    """Prints a log record on stderr as ``symride: note: MESSAGE``."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        print(f"symride: note: {record.getMessage()}", file=sys.stderr, flush=True)
+
+
+def _with_executor_notes(command):
+    """*command* with the dask executor's report of each run (start-up against tasks) as notes on stderr."""
+
+    def run(args) -> None:
+        with _executor_notes():
+            command(args)
+
+    return run
+
+
+@contextlib.contextmanager
+def _executor_notes():
+    """The dask executor's reports (its INFO records) as notes on stderr while the block runs."""
+    logger = logging.getLogger("symride.design.executor")  # by name: the module is imported when a study runs
+    handler, level = _NoteHandler(), logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(level)
 
 
 def cmd_sweep(args) -> None:
@@ -447,7 +480,7 @@ def add_commands(sub) -> None:
     )
     p.add_argument("--csv", metavar="FILE", help="write the table of every metric as CSV")
     _add_json(p)
-    p.set_defaults(func=cmd_sweep)
+    p.set_defaults(func=_with_executor_notes(cmd_sweep))
 
     p = _sub(
         sub,
@@ -558,4 +591,4 @@ def add_commands(sub) -> None:
     )
     p.add_argument("--objective", help="replace the objective's kind for the front (weighted_rms, vdv, ...)")
     _add_json(p)
-    p.set_defaults(func=cmd_optimize)
+    p.set_defaults(func=_with_executor_notes(cmd_optimize))

@@ -1,5 +1,6 @@
 """The local process pool: its workers' BLAS threads (the executors' numbers are tested in test_sweep.py)."""
 
+import math
 import os
 import socket
 import threading
@@ -15,7 +16,11 @@ from symride.design.executor import (
     DaskExecutor,
     ExecutorError,
     ProcessExecutor,
+    RunReport,
+    SerialExecutor,
+    _report,
     dask_timeout,
+    warm_worker,
 )
 
 
@@ -201,3 +206,62 @@ def test_the_cli_names_the_bad_scheduler(responder, monkeypatch, capsys):
     )
     err = capsys.readouterr().err
     assert err.startswith("symride: error: scheduler ") and "internal error" not in err
+
+
+# ---------------------------------------------------------------- issue 25: the cluster's start-up, paid once and reported
+@pytest.mark.parametrize(
+    ("runs", "local", "import_s", "firsts", "median", "startup"),
+    [
+        # two workers, a slow first task each (the model derived, the kernels loaded), then 10 ms tasks;
+        # startup = connect 0.5 + slowest import 2.0 + largest first-task excess (1.2 - 0.01)
+        ([(0, "a", 1.0), (1, "b", 0.8), (2, "a", 0.01), (3, "b", 0.01), (4, "a", 0.01)], 0,
+         {"a": 2.0, "b": 1.5}, {"a": 1.0, "b": 0.8}, 0.01, 0.5 + 2.0 + 0.99),
+        # the first task ran in this process: it is not any worker's first
+        ([(0, "here", 3.0), (1, "a", 0.3), (2, "a", 0.1), (3, "a", 0.1)], 1,
+         {"a": 0.0}, {"a": 0.3}, 0.1, 0.5 + 0.0 + 0.2),
+        # one task per worker: no typical task to compare with, the first tasks count whole
+        ([(0, "a", 0.4), (1, "b", 0.6)], 0, {"a": 0.0, "b": 0.0}, {"a": 0.4, "b": 0.6}, math.nan, 0.5 + 0.6),
+    ],
+    ids=["two-cold-workers", "first-task-here", "one-task-per-worker"],
+)
+def test_the_report_tells_the_start_up_from_the_tasks(runs, local, import_s, firsts, median, startup):
+    r = _report(runs, local, wall=9.0, connect=0.5, import_s=import_s)
+    assert r.first_task_s == firsts and r.workers == len(firsts) and r.tasks == len(runs) and r.local_tasks == local
+    assert (math.isnan(r.median_task_s) and math.isnan(median)) or r.median_task_s == pytest.approx(median, abs=1e-15)
+    assert r.startup_s == pytest.approx(startup, abs=1e-12)
+    assert r.compute_s == pytest.approx(sum(s for _, _, s in runs), abs=1e-12)
+    assert r.as_dict()["startup_s"] == r.startup_s and f"start-up {startup:.2f} s" in r.describe()
+
+
+def test_a_warm_worker_imports_nothing_again():
+    assert warm_worker("symride.design.executor") == 0.0
+    assert warm_worker("json") == 0.0  # imported by the test session already
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+@pytest.mark.slow
+@needs_dask
+def test_a_local_cluster_warms_once_and_reports_it(capsys):
+    """Two worker processes: the first map imports on each and times each worker's first task; the second
+    finds them warm; the results are in task order and equal to the serial ones; the CLI prints the report."""
+    tasks = list(range(12))
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        ex = DaskExecutor(client=client)
+        assert ex.map(_square, tasks) == SerialExecutor().map(_square, tasks)
+        cold = ex.report
+        assert isinstance(cold, RunReport) and cold.tasks == 12 and cold.local_tasks == 1
+        assert cold.connect_s > 0 and len(cold.import_s) == 2 and 1 <= cold.workers <= 2
+        assert all(v > 0 for v in cold.import_s.values())  # this test module imported in each worker once
+        assert ex.map(_square, tasks) == [t * t for t in tasks]
+        warm = ex.report
+        assert warm.connect_s == 0.0 and all(v == 0.0 for v in warm.import_s.values())
+        assert main(["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx", "--json",
+                     "--scheduler", cluster.scheduler_address]) == 0
+        err = capsys.readouterr().err
+        assert "symride: note: dask: 3 tasks on" in err and "start-up" in err and "of compute" in err

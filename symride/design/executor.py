@@ -29,6 +29,34 @@ seconds, or to ``SYMRIDE_DASK_TIMEOUT`` when that is set.
 
 New executors subclass :class:`Executor` and go into :data:`EXECUTORS`.
 
+Start-up on Dask
+----------------
+A worker process pays, before its first task, for importing symride and
+its dependencies (SymPy, numba, scipy: 2-3.4 s on a loaded 2-CPU machine),
+deriving and compiling the model (0.2 s) and loading the numba kernels from
+the per-user cache (0.6-0.9 s), or compiling them when the cache is empty
+(5.7 s with two workers compiling the same kernels at once); a design then
+takes 15-25 ms.  The dask executor pays these once and says how long they
+took:
+
+* the workers import the task function's module once, all at the same time
+  (:func:`warm_worker`, run on every worker; a worker that has it already
+  answers at once, so a worker stays warm across sweeps and commands as
+  long as it lives);
+* meanwhile this process runs the first task itself (``local_first``, on
+  by default): its result is kept, and it loads or compiles the kernels
+  into the per-user cache, which the workers on this machine then load
+  instead of each compiling them again;
+* every task is timed where it runs, and :attr:`DaskExecutor.report` (a
+  :class:`RunReport`, also logged on the ``symride.design.executor`` logger
+  at INFO, which the command line prints) tells the start-up (connecting,
+  the workers' imports, each worker's first task over the median task)
+  from the tasks' own time.
+
+Keep a client (or an :class:`Executor` instance) across calls so that its
+workers stay warm: ``ex = get_executor("dask", client=client)`` and
+``sweep(..., executor=ex)`` is neither closed nor warmed again by the sweep.
+
 A worker process limits its BLAS libraries to ``cpu_count // workers``
 threads (at least one), the rule loky applies to joblib's workers: numpy
 calls BLAS and LAPACK on small matrices inside every design (the
@@ -44,11 +72,18 @@ forks, so the workers do not search again (15 ms each).
 from __future__ import annotations
 
 import asyncio
+import importlib
 import inspect
+import logging
 import math
 import os
 import re
+import socket
+import statistics
+import sys
+import time
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures import TimeoutError as FutureTimeout
 
@@ -68,7 +103,12 @@ __all__ = [
     "DASK_TIMEOUT",
     "DASK_TIMEOUT_ENV",
     "DASK_SCHEMES",
+    "RunReport",
+    "warm_worker",
 ]
+
+#: where the dask executor logs its :class:`RunReport` (INFO)
+log = logging.getLogger(__name__)
 
 #: the most worker processes a local pool starts
 MAX_WORKERS = 64
@@ -275,6 +315,104 @@ def _identity(distributed, address: str, timeout: float) -> dict:
         return pool.submit(asyncio.run, exchange()).result(3 * timeout + 5.0)
 
 
+@dataclass(frozen=True)
+class RunReport:
+    """How long a run of tasks on a cluster took: its start-up against the tasks themselves (seconds).
+
+    Attributes
+    ----------
+    tasks : int
+        Tasks run (``local_tasks`` of them in this process).
+    workers : int
+        Workers that ran tasks.
+    wall_s : float
+        The whole :meth:`Executor.map`, connecting included when it was the executor's first.
+    connect_s : float
+        Connecting to the scheduler and waiting for a worker (0 after the executor's first run).
+    import_s : dict of str to float
+        Per worker, importing the task function's module (0 for a worker that had it: warm).
+    first_task_s : dict of str to float
+        Per worker, its first task (it derives the model and loads the kernels).
+    median_task_s : float
+        The median of the other tasks (NaN with one task per worker).
+    compute_s : float
+        Every task's own time, summed.
+    """
+
+    tasks: int
+    workers: int
+    wall_s: float
+    connect_s: float
+    import_s: dict = field(default_factory=dict)
+    first_task_s: dict = field(default_factory=dict)
+    median_task_s: float = math.nan
+    compute_s: float = 0.0
+    local_tasks: int = 0
+
+    @property
+    def startup_s(self) -> float:
+        """Connecting, the slowest worker's import and its first task's excess over the median task."""
+        typical = 0.0 if math.isnan(self.median_task_s) else self.median_task_s
+        excess = max((t - typical for t in self.first_task_s.values()), default=0.0)
+        return self.connect_s + max(self.import_s.values(), default=0.0) + max(excess, 0.0)
+
+    def describe(self) -> str:
+        """One line: the start-up and its parts against the tasks."""
+        imports = max(self.import_s.values(), default=0.0)
+        firsts = sorted(self.first_task_s.values())
+        first = f"{firsts[0]:.2f}-{firsts[-1]:.2f} s" if len(firsts) > 1 else (f"{firsts[0]:.2f} s" if firsts else "-")
+        median = "-" if math.isnan(self.median_task_s) else f"{self.median_task_s * 1000:.0f} ms"
+        warm = "warm workers" if imports == 0.0 else f"importing symride on the workers {imports:.2f} s"
+        return (f"{self.tasks} tasks on {self.workers} worker(s) in {self.wall_s:.2f} s: start-up "
+                f"{self.startup_s:.2f} s (connecting {self.connect_s:.2f} s, {warm}, each worker's first task "
+                f"{first} against the median {median}), tasks {self.compute_s:.2f} s of compute"
+                + (f", {self.local_tasks} of them in this process" if self.local_tasks else ""))
+
+    def as_dict(self) -> dict:
+        """The report as JSON-ready numbers (``startup_s`` included)."""
+        return {"tasks": self.tasks, "workers": self.workers, "wall_s": self.wall_s, "connect_s": self.connect_s,
+                "import_s": dict(self.import_s), "first_task_s": dict(self.first_task_s),
+                "median_task_s": None if math.isnan(self.median_task_s) else self.median_task_s,
+                "compute_s": self.compute_s, "local_tasks": self.local_tasks, "startup_s": self.startup_s}
+
+
+def warm_worker(module: str) -> float:
+    """Import *module* in this (worker) process: the seconds it took, 0.0 when it was imported already.
+
+    Examples
+    --------
+    >>> warm_worker("symride.design.executor")
+    0.0
+    """
+    if module in sys.modules:
+        return 0.0
+    start = time.perf_counter()
+    importlib.import_module(module)
+    return time.perf_counter() - start
+
+
+def _warm(module: str) -> tuple[str, float]:
+    """:func:`warm_worker` on a worker, with where it ran (the key of :class:`RunReport`'s dictionaries)."""
+    return _where(), warm_worker(module)
+
+
+def _where() -> str:
+    """This process, as ``host:pid`` (the worker a timed task ran on)."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+@dataclass(frozen=True)
+class _Timed:
+    """*fn* timed where it runs: ``(result, where, seconds)``."""
+
+    fn: Callable
+
+    def __call__(self, task):
+        start = time.perf_counter()
+        result = self.fn(task)
+        return result, _where(), time.perf_counter() - start
+
+
 class DaskExecutor(Executor):
     """Tasks on a ``dask.distributed`` cluster: a scheduler address or an existing ``Client``.
 
@@ -287,6 +425,9 @@ class DaskExecutor(Executor):
     timeout : float, optional
         Seconds for the handshake and again for a worker to be there (default ``SYMRIDE_DASK_TIMEOUT`` or
         :data:`DASK_TIMEOUT`).
+    local_first : bool
+        Run the first task of each :meth:`map` in this process while the workers import (default True; see
+        the module notes): its kernels are then compiled once on this machine.
 
     Raises
     ------
@@ -297,7 +438,12 @@ class DaskExecutor(Executor):
 
     name = "dask"
 
-    def __init__(self, scheduler: str | None = None, client=None, timeout: float | None = None):
+    def __init__(self, scheduler: str | None = None, client=None, timeout: float | None = None,
+                 local_first: bool = True):
+        started = time.perf_counter()
+        #: the :class:`RunReport` of the last :meth:`map` (None before the first)
+        self.report: RunReport | None = None
+        self.local_first = bool(local_first)
         if (scheduler is None) == (client is None):
             raise ExecutorError("the dask executor takes a scheduler address or a client (exactly one)")
         wait = dask_timeout(timeout)
@@ -326,6 +472,7 @@ class DaskExecutor(Executor):
             raise ExecutorError(
                 f"scheduler {where} has no worker after {wait:g} s: start one (dask worker {where}) {hint}"
             ) from None
+        self._connect_s = time.perf_counter() - started  # reported by the first map
 
     @staticmethod
     def _check_scheduler(distributed, address: str, wait: float, hint: str) -> None:
@@ -360,17 +507,45 @@ class DaskExecutor(Executor):
             )
 
     def map(self, fn, tasks, progress=None):
-        futures = self.client.map(fn, list(tasks), pure=False)
-        if progress:
-            import distributed  # already imported by __init__
+        """Run ``fn(task)`` for every task; the results in task order; :attr:`report` says where the time went."""
+        import distributed  # already imported by __init__
 
-            for i, _ in enumerate(distributed.as_completed(futures), 1):
-                progress(i, len(futures))
-        return self.client.gather(futures)
+        tasks = list(tasks)
+        started = time.perf_counter()
+        connect, self._connect_s = self._connect_s, 0.0
+        local = 1 if self.local_first and len(tasks) > 1 else 0
+        timed = _Timed(fn)
+        with ThreadPoolExecutor(1) as pool:  # the workers import while this process runs the first task
+            imports = pool.submit(self.client.run, _warm, fn.__module__)
+            first = [timed(t) for t in tasks[:local]]
+            import_s = dict(imports.result().values())
+        if progress and local:
+            progress(1, len(tasks))
+        futures = self.client.map(timed, tasks[local:], pure=False)
+        if progress:
+            for i, _ in enumerate(distributed.as_completed(futures), local + 1):
+                progress(i, len(tasks))
+        runs = first + self.client.gather(futures)
+        self.report = _report(runs, local, connect + time.perf_counter() - started, connect, import_s)
+        log.info("dask: %s", self.report.describe())
+        return [r for r, _, _ in runs]
 
     def close(self):
         if self._own:
             self.client.close()
+
+
+def _report(runs: list, local: int, wall: float, connect: float, import_s: dict) -> RunReport:
+    """The :class:`RunReport` of timed *runs* ``(result, where, seconds)``, the first *local* in this process."""
+    firsts: dict = {}
+    others = []
+    for _, where, seconds in runs[local:]:
+        if where in firsts:
+            others.append(seconds)
+        else:
+            firsts[where] = seconds
+    return RunReport(len(runs), len(firsts), wall, connect, {str(k): float(v) for k, v in import_s.items()}, firsts,
+                     statistics.median(others) if others else math.nan, sum(s for _, _, s in runs), local)
 
 
 #: executor name -> class; extend with your own :class:`Executor` subclass
