@@ -47,6 +47,12 @@ COMMANDS = {
     "symride models": SYMRIDE + ["models"],
     "symride models --all": SYMRIDE + ["models", "--all"],
     "symride problems": SYMRIDE + ["problems"],
+    # what `symride problems` did before the optimisers loaded scipy.optimize on first use
+    "peer: symride problems, scipy.optimize eager (before)": [
+        PY,
+        "-c",
+        "import scipy.optimize, sys\nfrom symride._entry import run\nsys.argv = ['symride', 'problems']\nrun()",
+    ],
     "symride criteria": SYMRIDE + ["criteria"],
     "symride excitations": SYMRIDE + ["excitations"],
     "symride limits": SYMRIDE + ["limits"],

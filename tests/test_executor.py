@@ -265,3 +265,10 @@ def test_a_local_cluster_warms_once_and_reports_it(capsys):
                      "--scheduler", cluster.scheduler_address]) == 0
         err = capsys.readouterr().err
         assert "symride: note: dask: 3 tasks on" in err and "start-up" in err and "of compute" in err
+
+        def lost(x: int) -> int:
+            return x
+
+        lost.__module__ = "symride_not_on_the_workers"  # what a worker without the caller's code meets
+        with pytest.raises(ExecutorError, match="cannot import symride_not_on_the_workers .*ModuleNotFoundError"):
+            ex.map(lost, tasks)

@@ -55,7 +55,7 @@ took:
 
 Keep a client (or an :class:`Executor` instance) across calls so that its
 workers stay warm: ``ex = get_executor("dask", client=client)`` and
-``sweep(..., executor=ex)`` is neither closed nor warmed again by the sweep.
+``sweep(..., executor=ex)`` does not close it, and finds its workers warm the next time.
 
 A worker process limits its BLAS libraries to ``cpu_count // workers``
 threads (at least one), the rule loky applies to joblib's workers: numpy
@@ -337,6 +337,8 @@ class RunReport:
         The median of the other tasks (NaN with one task per worker).
     compute_s : float
         Every task's own time, summed.
+    local_tasks : int
+        Tasks run in this process (the first, with ``local_first``).
     """
 
     tasks: int
@@ -378,6 +380,16 @@ class RunReport:
 
 def warm_worker(module: str) -> float:
     """Import *module* in this (worker) process: the seconds it took, 0.0 when it was imported already.
+
+    Parameters
+    ----------
+    module : str
+        A module's dotted name (a task function's ``__module__``).
+
+    Returns
+    -------
+    float
+        Seconds spent importing it here; 0.0 for a warm process.
 
     Examples
     --------
@@ -507,7 +519,22 @@ class DaskExecutor(Executor):
             )
 
     def map(self, fn, tasks, progress=None):
-        """Run ``fn(task)`` for every task; the results in task order; :attr:`report` says where the time went."""
+        """Run ``fn(task)`` for every task; the results in task order; :attr:`report` says where the time went.
+
+        Parameters
+        ----------
+        fn : callable
+            A picklable function of one task (a module's function: its module is what the workers import).
+        tasks : sequence
+            Picklable tasks.
+        progress : callable, optional
+            Called with ``(done, total)`` after each finished task.
+
+        Raises
+        ------
+        ExecutorError
+            A worker cannot import *fn*'s module (symride missing there).
+        """
         import distributed  # already imported by __init__
 
         tasks = list(tasks)
@@ -515,10 +542,17 @@ class DaskExecutor(Executor):
         connect, self._connect_s = self._connect_s, 0.0
         local = 1 if self.local_first and len(tasks) > 1 else 0
         timed = _Timed(fn)
+        module = getattr(fn, "__module__", None)  # None: a callable object of no module (nothing to import)
         with ThreadPoolExecutor(1) as pool:  # the workers import while this process runs the first task
-            imports = pool.submit(self.client.run, _warm, fn.__module__)
+            imports = pool.submit(self.client.run, _warm, module) if module else None
             first = [timed(t) for t in tasks[:local]]
-            import_s = dict(imports.result().values())
+            try:
+                import_s = dict(imports.result().values()) if imports else {}
+            except Exception as exc:  # distributed re-raises what the worker raised (an ImportError...)
+                raise ExecutorError(
+                    f"a worker of the dask cluster cannot import {module} ({type(exc).__name__}: "
+                    f"{str(exc)[:160]}): every worker needs symride installed, at this version"
+                ) from None
         if progress and local:
             progress(1, len(tasks))
         futures = self.client.map(timed, tasks[local:], pure=False)
