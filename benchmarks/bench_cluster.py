@@ -7,10 +7,10 @@ thread each) on this machine, started, then the same sweep twice on it (the
 first on cold workers, the second on the same, now warm, workers).  Both
 with the per-user kernel cache as it is (warm) and with an empty one
 (``NUMBA_CACHE_DIR`` a fresh folder, for this process and the workers: the
-kernels compile), and the dask executor with ``local_first`` on (the
-default: this process runs the first task while the workers import, so the
-kernels compile once on this machine) and off (every worker compiles its
-own, as before).  Rounds are interleaved; medians.  The executor's own
+kernels compile), and the dask executor as it is by default (every task on
+the workers: each compiles its own kernels from an empty cache) and with
+``local_first=True`` (this process runs the first task while the workers
+import, so the kernels compile once on this machine).  Rounds are interleaved; medians.  The executor's own
 report (:class:`symride.design.executor.RunReport`) of each dask sweep is
 kept: the start-up against the tasks.
 
@@ -44,7 +44,7 @@ SWEEPS = {
     "simulate": {"method": "simulate", "n_freq": 400},
 }
 #: the scenarios of one round: (name, executor, local_first)
-SCENARIOS = (("serial", "serial", None), ("dask", "dask", True), ("dask_no_local_first", "dask", False))
+SCENARIOS = (("serial", "serial", None), ("dask", "dask", False), ("dask_local_first", "dask", True))
 
 
 def _digest(result) -> str:

@@ -252,7 +252,7 @@ def test_a_local_cluster_warms_once_and_reports_it(capsys):
         distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
         distributed.Client(cluster) as client,
     ):
-        ex = DaskExecutor(client=client)
+        ex = DaskExecutor(client=client, local_first=True)
         assert ex.map(_square, tasks) == SerialExecutor().map(_square, tasks)
         cold = ex.report
         assert isinstance(cold, RunReport) and cold.tasks == 12 and cold.local_tasks == 1
@@ -261,6 +261,9 @@ def test_a_local_cluster_warms_once_and_reports_it(capsys):
         assert ex.map(_square, tasks) == [t * t for t in tasks]
         warm = ex.report
         assert warm.connect_s == 0.0 and all(v == 0.0 for v in warm.import_s.values())
+        by_default = DaskExecutor(client=client)  # every task on the workers
+        assert by_default.map(_square, tasks) == [t * t for t in tasks] and by_default.report.local_tasks == 0
+        assert sum(1 for _ in by_default.report.first_task_s) == by_default.report.workers
         assert main(["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx", "--json",
                      "--scheduler", cluster.scheduler_address]) == 0
         err = capsys.readouterr().err

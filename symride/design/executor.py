@@ -32,21 +32,25 @@ New executors subclass :class:`Executor` and go into :data:`EXECUTORS`.
 Start-up on Dask
 ----------------
 A worker process pays, before its first task, for importing symride and
-its dependencies (SymPy, numba, scipy: 2-3.4 s on a loaded 2-CPU machine),
-deriving and compiling the model (0.2 s) and loading the numba kernels from
-the per-user cache (0.6-0.9 s), or compiling them when the cache is empty
-(5.7 s with two workers compiling the same kernels at once); a design then
-takes 15-25 ms.  The dask executor pays these once and says how long they
+its dependencies (SymPy, numba, scipy: 0.6 s on 2 CPUs, 2-5 s when they
+are loaded), deriving and compiling the model (0.2 s) and, at its first
+task, numba's first dispatch and loading the kernels from the per-user
+cache (0.5 s), or compiling them when the cache is empty (10-12 s for the
+integrator's with two workers compiling them at once); a design then takes
+15-60 ms (benchmarks/bench_cluster.py).  The dask executor pays these once and says how long they
 took:
 
 * the workers import the task function's module once, all at the same time
   (:func:`warm_worker`, run on every worker; a worker that has it already
   answers at once, so a worker stays warm across sweeps and commands as
   long as it lives);
-* meanwhile this process runs the first task itself (``local_first``, on
-  by default): its result is kept, and it loads or compiles the kernels
-  into the per-user cache, which the workers on this machine then load
-  instead of each compiling them again;
+* with ``local_first=True`` this process runs the first task itself
+  meanwhile (its result is kept), loading or compiling the kernels into the
+  per-user cache, which the workers on this machine then load instead of
+  each compiling them again.  That saves CPU time, not wall time: the
+  workers wait for it (measured on 2 CPUs, an empty cache: the workers'
+  first tasks 26-28 s -> 6-7 s, the first sweep no shorter), so it is off
+  by default;
 * every task is timed where it runs, and :attr:`DaskExecutor.report` (a
   :class:`RunReport`, also logged on the ``symride.design.executor`` logger
   at INFO, which the command line prints) tells the start-up (connecting,
@@ -438,8 +442,8 @@ class DaskExecutor(Executor):
         Seconds for the handshake and again for a worker to be there (default ``SYMRIDE_DASK_TIMEOUT`` or
         :data:`DASK_TIMEOUT`).
     local_first : bool
-        Run the first task of each :meth:`map` in this process while the workers import (default True; see
-        the module notes): its kernels are then compiled once on this machine.
+        Run the first task of each :meth:`map` in this process while the workers import (default False; see
+        the module notes): its kernels are then compiled once on this machine, while the workers wait.
 
     Raises
     ------
@@ -451,7 +455,7 @@ class DaskExecutor(Executor):
     name = "dask"
 
     def __init__(self, scheduler: str | None = None, client=None, timeout: float | None = None,
-                 local_first: bool = True):
+                 local_first: bool = False):
         started = time.perf_counter()
         #: the :class:`RunReport` of the last :meth:`map` (None before the first)
         self.report: RunReport | None = None
