@@ -39,10 +39,7 @@ import time
 from _common import write_result
 
 GRID = {"Kz": [6000.0 + 6000.0 * i / 7 for i in range(8)], "Cz": [500.0 + 1000.0 * i / 7 for i in range(8)]}
-SWEEPS = {
-    "eqlin": {"method": "auto", "n_freq": 400},
-    "simulate": {"method": "simulate", "n_freq": 400},
-}
+SWEEPS = {"eqlin": {"method": "auto", "n_freq": 400}, "simulate": {"method": "simulate", "n_freq": 400}}
 #: the scenarios of one round: (name, executor, local_first)
 SCENARIOS = (("serial", "serial", None), ("dask", "dask", False), ("dask_local_first", "dask", True))
 

@@ -99,7 +99,8 @@ def before_after(baseline: Path | None, rounds: int, repeat: int) -> dict:
         a, b = out["after"], out["before"]
         out["ratio after / before"] = {k: a[k] / b[k] for k in a if k.endswith((", ms", ", s"))}
         out["objective relative difference"] = {
-            name: abs(a[f"objective {name}"] / b[f"objective {name}"] - 1) for name in DESIGNS}
+            name: abs(a[f"objective {name}"] / b[f"objective {name}"] - 1) for name in DESIGNS
+        }
     return out
 
 
@@ -171,9 +172,10 @@ def main() -> None:
         return
     from _common import write_result
 
-    out = {"timing": "thread CPU time (time.thread_time), medians; processes: wall time",
-           "bounce_seat": before_after(args.baseline.resolve() if args.baseline else None, args.rounds,
-                                       args.repeat)}
+    out = {
+        "timing": "thread CPU time (time.thread_time), medians; processes: wall time",
+        "bounce_seat": before_after(args.baseline.resolve() if args.baseline else None, args.rounds, args.repeat),
+    }
     out.update(peers(["bounce_seat"] if args.quick else ["bounce_seat", "lateral_seat_2", "cab5_roll"]))
     if not args.quick:
         out.update(heavy())

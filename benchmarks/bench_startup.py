@@ -60,12 +60,35 @@ COMMANDS = {
     "symride modes cab5": SYMRIDE + ["modes", "cab5"],
 }
 #: every subcommand's --help (what a user reads before running it)
-SUBCOMMANDS = ("models", "show", "matrices", "modes", "harmonic", "limits", "excitations", "ride", "criteria",
-               "sweep", "identify", "problems", "optimize", "report")
+SUBCOMMANDS = (
+    "models",
+    "show",
+    "matrices",
+    "modes",
+    "harmonic",
+    "limits",
+    "excitations",
+    "ride",
+    "criteria",
+    "sweep",
+    "identify",
+    "problems",
+    "optimize",
+    "report",
+)
 COMMANDS |= {f"symride {c} --help": SYMRIDE + [c, "--help"] for c in SUBCOMMANDS}
 #: what a listing should not load (the modules tests/test_cli.py checks)
-HEAVY = ("sympy", "numba", "scipy.optimize", "scipy.stats", "scipy.signal", "scipy.linalg", "matplotlib", "control",
-         "distributed")
+HEAVY = (
+    "sympy",
+    "numba",
+    "scipy.optimize",
+    "scipy.stats",
+    "scipy.signal",
+    "scipy.linalg",
+    "matplotlib",
+    "control",
+    "distributed",
+)
 #: prints the heavy modules a command left in sys.modules (lazy_loader proxies not counted)
 _MODULES = """
 import io, contextlib, sys
@@ -75,8 +98,8 @@ try:
         main(sys.argv[1:])
 except SystemExit:
     pass
-print(",".join(m for m in %r if m in sys.modules and type(sys.modules[m]).__name__ != "_LazyModule"))
-""" % (HEAVY,)
+print(",".join(m for m in HEAVY if m in sys.modules and type(sys.modules[m]).__name__ != "_LazyModule"))
+""".replace("HEAVY", repr(HEAVY))
 KERNEL = SYMRIDE + [
     "harmonic",
     "seat_bounce",

@@ -221,31 +221,36 @@ _model_exact = _make_model(_base_exact)
 rhs_tab, _body_tab, sampled_tab = _make_rhs(_model_tab)
 rhs_exact, _, sampled_exact = _make_rhs(_model_exact)
 
-CFUNC_SIG = types.void(types.double, types.CPointer(types.double), types.CPointer(types.double),
-                       types.CPointer(types.double))
+CFUNC_SIG = types.void(
+    types.double, types.CPointer(types.double), types.CPointer(types.double), types.CPointer(types.double)
+)
 
 # ------------------------------------------------------------------ a hand-written Dormand-Prince
 #: Dormand-Prince 5(4) (Hairer's DOPRI5): stages, nodes, error weights, dense output (4th order)
-_A = np.array([
-    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
-    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
-    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
-    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
-    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
-])
+_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+        [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+        [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+    ]
+)
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
 _E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
-_P = np.array([
-    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-    [0.0, 0.0, 0.0, 0.0],
-    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
-    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-])
+_P = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
 
 
 def _make_dopri(model):
@@ -316,8 +321,14 @@ def _dopri(model, y0, t_out, h0, rtol, atol, max_steps, p):  # pragma: no cover 
                     acc = 0.0
                     xp = x
                     for j in range(4):
-                        acc += (k[0, i] * P[0, j] + k[2, i] * P[2, j] + k[3, i] * P[3, j] + k[4, i] * P[4, j]
-                                + k[5, i] * P[5, j] + k[6, i] * P[6, j]) * xp
+                        acc += (
+                            k[0, i] * P[0, j]
+                            + k[2, i] * P[2, j]
+                            + k[3, i] * P[3, j]
+                            + k[4, i] * P[4, j]
+                            + k[5, i] * P[5, j]
+                            + k[6, i] * P[6, j]
+                        ) * xp
                         xp *= x
                     ys[o, i] = y[i] + hh * acc
                 o += 1
@@ -371,10 +382,21 @@ class Problem:
             np.testing.assert_allclose(got, want, rtol=1e-14, atol=0)
         assert not np.any(self.num.Cf)
         assert [(l.link, l.kind) for l in self.num.nonlinear_laws] == [
-            ("suspension", "coulomb"), ("suspension", "orifice"), ("suspension", "stop")]
+            ("suspension", "coulomb"),
+            ("suspension", "orifice"),
+            ("suspension", "stop"),
+        ]
         head = np.zeros(OFF)
         head[[I_M0, I_MS, I_KC, I_CC, I_KZ, I_FZ, I_CZ, I_KS]] = [
-            v["M0"], v["Ms"], v["Kc"], v["Cc"], v["Kz"], v["Fz"], v["Cz"], v["Ksz"]]
+            v["M0"],
+            v["Ms"],
+            v["Kc"],
+            v["Cc"],
+            v["Kz"],
+            v["Fz"],
+            v["Cz"],
+            v["Ksz"],
+        ]
         head[I_HALF] = 0.5 * v["dz"]
         head[I_VSTICK] = self.sim.v_stick
         self.head = head
@@ -428,8 +450,7 @@ def _thread_timed(fn):
 
 
 def symride_run(pb: Problem, rtol: float, atol: float | None = None, trial: bool = False):
-    integ = DormandPrince(rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
-                          max_steps=pb.cap // 6)
+    integ = DormandPrince(rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol, max_steps=pb.cap // 6)
     try:
         r = pb.sim.run(pb.t, pb.w, pb.ca, pb.y0, integ)
     except SymrideError as exc:
@@ -450,8 +471,15 @@ def numbalsoda_method(pb: Problem, solver: str, cf, exact: bool = False):
 
     def run(rtol, atol=None, trial=False):
         p = pb.data_exact() if exact else pb.data_tabulated()
-        usol, ok = fn(cf.address, pb.y0, pb.t, data=p, rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol,
-                      mxstep=MXSTEP if solver == "lsoda" else pb.cap)
+        usol, ok = fn(
+            cf.address,
+            pb.y0,
+            pb.t,
+            data=p,
+            rtol=rtol,
+            atol=rtol * ATOL_PER_RTOL if atol is None else atol,
+            mxstep=MXSTEP if solver == "lsoda" else pb.cap,
+        )
         info = _counted(p)
         if not ok:
             raise Skipped(f"numbalsoda {solver} failed")
@@ -466,8 +494,7 @@ def dopri_peer_method(pb: Problem, exact: bool = False):
 
     def run(rtol, atol=None, trial=False):
         p = pb.data_exact() if exact else pb.data_tabulated()
-        ys, steps = dopri(pb.y0, pb.t, 1.0 / FS, rtol, rtol * ATOL_PER_RTOL if atol is None else atol,
-                               pb.cap // 6, p)
+        ys, steps = dopri(pb.y0, pb.t, 1.0 / FS, rtol, rtol * ATOL_PER_RTOL if atol is None else atol, pb.cap // 6, p)
         if steps < 0:
             raise Skipped(f"more than {pb.cap // 6} steps")
         return sampled(pb.t, ys, p), {"steps": int(steps)}
@@ -492,8 +519,17 @@ def odeint_method(pb: Problem):
     def run(rtol, atol=None, trial=False):
         p = pb.data_tabulated()
         atol = rtol * ATOL_PER_RTOL if atol is None else atol
-        ys, out = odeint(_guarded(rhs_tab, p) if trial else rhs_tab, pb.y0, pb.t, args=(p,), rtol=rtol, atol=atol,
-                         tfirst=True, mxstep=MXSTEP, full_output=True)
+        ys, out = odeint(
+            _guarded(rhs_tab, p) if trial else rhs_tab,
+            pb.y0,
+            pb.t,
+            args=(p,),
+            rtol=rtol,
+            atol=atol,
+            tfirst=True,
+            mxstep=MXSTEP,
+            full_output=True,
+        )
         info = _counted(p)
         if out["message"] != "Integration successful.":
             raise Skipped(f"odeint: {out['message']}")
@@ -508,8 +544,16 @@ def solve_ivp_method(pb: Problem, method: str, exact: bool = False):
     def run(rtol, atol=None, trial=False):
         p = pb.data_exact() if exact else pb.data_tabulated()
         atol = rtol * ATOL_PER_RTOL if atol is None else atol
-        sol = solve_ivp(_guarded(rhs, p) if trial else rhs, (pb.t[0], pb.t[-1]), pb.y0, method=method, t_eval=pb.t,
-                        args=(p,), rtol=rtol, atol=atol)
+        sol = solve_ivp(
+            _guarded(rhs, p) if trial else rhs,
+            (pb.t[0], pb.t[-1]),
+            pb.y0,
+            method=method,
+            t_eval=pb.t,
+            args=(p,),
+            rtol=rtol,
+            atol=atol,
+        )
         info = _counted(p)
         if sol.status != 0:
             raise Skipped(f"solve_ivp {method}: {sol.message}")
@@ -549,8 +593,10 @@ def ladder(name, run, ref, rungs, metric):
         if passes:
             elapsed = min(_thread_timed(lambda: run(rtol))[0] for _ in range(2))
         rows.append({"rtol": rtol, **err, "passes": passes, "seconds": elapsed, **info})
-        print(f"  {name:22s} rtol {rtol:7.0e}: rms-value error {err['rms_value']:.2e}, waveform {err['waveform']:.2e}"
-              f"{'  passes' if passes else ''}  {elapsed * 1e3:8.1f} ms  {info}")
+        print(
+            f"  {name:22s} rtol {rtol:7.0e}: rms-value error {err['rms_value']:.2e}, waveform {err['waveform']:.2e}"
+            f"{'  passes' if passes else ''}  {elapsed * 1e3:8.1f} ms  {info}"
+        )
     return rows
 
 
@@ -563,8 +609,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--rounds", type=int, default=7, help="interleaved timing rounds (default 7)")
     ap.add_argument("--quick", action="store_true", help="smoke run: 10 s simulated, 4 rungs, 1 round, no file")
-    ap.add_argument("--metric", choices=("rms_value", "waveform"), default="rms_value",
-                    help="the error a rung must keep within 1e-4 (default: the rms value's, as bench_nonlinear.py)")
+    ap.add_argument(
+        "--metric",
+        choices=("rms_value", "waveform"),
+        default="rms_value",
+        help="the error a rung must keep within 1e-4 (default: the rms value's, as bench_nonlinear.py)",
+    )
     args = ap.parse_args()
     rounds = 1 if args.quick else args.rounds
     rungs = QUICK_LADDER if args.quick else LADDER
@@ -580,11 +630,18 @@ def main():
     for label, fn in (
         ("numba rhs (tabulated base)", lambda: rhs_tab(0.0, pb.y0, p)),
         ("numba rhs (exact base)", lambda: rhs_exact(0.0, pb.y0, pb.data_exact())),
-        ("sampled accelerations", lambda: (sampled_tab(pb.t[:3], np.zeros((3, 4)), p),
-                                           sampled_exact(pb.t[:3], np.zeros((3, 4)), pb.data_exact()))),
+        (
+            "sampled accelerations",
+            lambda: (
+                sampled_tab(pb.t[:3], np.zeros((3, 4)), p),
+                sampled_exact(pb.t[:3], np.zeros((3, 4)), pb.data_exact()),
+            ),
+        ),
         ("numba Dormand-Prince", lambda: dopri_peer(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, p)),
-        ("numba Dormand-Prince (exact base)",
-         lambda: dopri_peer_exact(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, pb.data_exact())),
+        (
+            "numba Dormand-Prince (exact base)",
+            lambda: dopri_peer_exact(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, pb.data_exact()),
+        ),
     ):
         t0 = time.perf_counter()
         fn()
@@ -602,10 +659,13 @@ def main():
     r = pb.sim.run(pb.t, pb.w, pb.ca, pb.y0, DormandPrince(rtol=1e-6, atol=1e-9))
     ys = np.column_stack([r.q, r.qd])
     same = float(np.max(np.abs(sampled_tab(pb.t, ys, pb.data_tabulated()) - r.qdd[:, 0])) / np.max(np.abs(r.qdd[:, 0])))
-    same_exact = float(np.max(np.abs(sampled_exact(pb.t, ys, pb.data_exact()) - r.qdd[:, 0]))
-                       / np.max(np.abs(r.qdd[:, 0])))
-    print(f"the peers' right-hand side vs symride's accelerations at the same states: max relative difference "
-          f"{same:.1e} (tabulated base), {same_exact:.1e} (exact base)")
+    same_exact = float(
+        np.max(np.abs(sampled_exact(pb.t, ys, pb.data_exact()) - r.qdd[:, 0])) / np.max(np.abs(r.qdd[:, 0]))
+    )
+    print(
+        f"the peers' right-hand side vs symride's accelerations at the same states: max relative difference "
+        f"{same:.1e} (tabulated base), {same_exact:.1e} (exact base)"
+    )
     assert same < 1e-10, "the peers' equations are not symride's (has the base table's layout changed?)"
 
     # ---------------------------------------------------------- the converged reference
@@ -614,21 +674,37 @@ def main():
     pb.set_cap(20 * ladder_cap)  # the reference and its checks run tight tolerances: no cap in their way
     t_ref, (ref, ref_info) = _thread_timed(lambda: symride_run(pb, REF_RTOL))
     checks = {}
-    candidates = [("symride Dormand-Prince rtol 1e-11", lambda: symride_run(pb, REF_RTOL / 10)),
-                  ("symride Dormand-Prince rtol 1e-9", lambda: symride_run(pb, REF_RTOL * 10))]
+    candidates = [
+        ("symride Dormand-Prince rtol 1e-11", lambda: symride_run(pb, REF_RTOL / 10)),
+        ("symride Dormand-Prince rtol 1e-9", lambda: symride_run(pb, REF_RTOL * 10)),
+    ]
     if numbalsoda is not None:
         candidates += [
-            ("numbalsoda DOP853 rtol 1e-10 (same equations, tabulated base)",
-             lambda: numbalsoda_method(pb, "dop853", cf_tab)(REF_RTOL)),
+            (
+                "numbalsoda DOP853 rtol 1e-10 (same equations, tabulated base)",
+                lambda: numbalsoda_method(pb, "dop853", cf_tab)(REF_RTOL),
+            )
         ]
     # the base table's part: symride's scheme (the hand-written Dormand-Prince) with the base summed exactly
-    candidates += [("numba Dormand-Prince rtol 1e-10, base summed exactly (200 harmonics)",
-                    lambda: dopri_peer_method(pb, exact=True)(REF_RTOL))]
+    candidates += [
+        (
+            "numba Dormand-Prince rtol 1e-10, base summed exactly (200 harmonics)",
+            lambda: dopri_peer_method(pb, exact=True)(REF_RTOL),
+        )
+    ]
     if not args.quick:
-        candidates += [("scipy solve_ivp DOP853 rtol 1e-10 (same equations, tabulated base)",
-                        lambda: solve_ivp_method(pb, "DOP853")(REF_RTOL))]
-    candidates += [("symride RK4, 128 steps per sample (the old reference)",
-                    lambda: (pb.sim.run(pb.t, pb.w, pb.ca, pb.y0, RK4(128)).qdd[:, 0], {}))]
+        candidates += [
+            (
+                "scipy solve_ivp DOP853 rtol 1e-10 (same equations, tabulated base)",
+                lambda: solve_ivp_method(pb, "DOP853")(REF_RTOL),
+            )
+        ]
+    candidates += [
+        (
+            "symride RK4, 128 steps per sample (the old reference)",
+            lambda: (pb.sim.run(pb.t, pb.w, pb.ca, pb.y0, RK4(128)).qdd[:, 0], {}),
+        )
+    ]
     for label, fn in candidates:
         try:
             elapsed, (a, info) = _thread_timed(fn)
@@ -638,8 +714,7 @@ def main():
             continue
         checks[label] = {**errors(a, ref), "seconds": elapsed, **info}
         c = checks[label]
-        print(f"  {label}: rms-value difference {c['rms_value']:.1e}, waveform {c['waveform']:.1e}"
-              f" ({elapsed:.2f} s)")
+        print(f"  {label}: rms-value difference {c['rms_value']:.1e}, waveform {c['waveform']:.1e} ({elapsed:.2f} s)")
 
     pb.set_cap(ladder_cap)
 
@@ -672,11 +747,18 @@ def main():
                 ts.append(_thread_timed(lambda: symride_run(pb, sym["rtol"]))[0])
                 tp.append(_thread_timed(lambda: run(rt))[0])
             ratios = [b / a for a, b in zip(ts, tp)]
-            timing[name] = {"rtol": rt, "peer_s": statistics.median(tp), "symride_s": statistics.median(ts),
-                            "ratio": statistics.median(ratios), "ratios": ratios}
+            timing[name] = {
+                "rtol": rt,
+                "peer_s": statistics.median(tp),
+                "symride_s": statistics.median(ts),
+                "ratio": statistics.median(ratios),
+                "ratios": ratios,
+            }
             tn = timing[name]
-            print(f"  {name:22s} at rtol {rt:g}: {tn['peer_s'] * 1e3:8.1f} ms, symride (rtol {sym['rtol']:g}) "
-                  f"{tn['symride_s'] * 1e3:6.1f} ms beside it: {tn['ratio']:.2f}x symride's time")
+            print(
+                f"  {name:22s} at rtol {rt:g}: {tn['peer_s'] * 1e3:8.1f} ms, symride (rtol {sym['rtol']:g}) "
+                f"{tn['symride_s'] * 1e3:6.1f} ms beside it: {tn['ratio']:.2f}x symride's time"
+            )
 
     # symride's tolerance for a given error: the loosest rung from which every tighter rung meets it
     sym_rows = [r for r in rows["symride Dormand-Prince"] if "skipped" not in r]
@@ -692,32 +774,43 @@ def main():
     if args.quick:
         print("(quick run: nothing written)")
         return
-    path = write_result("timedomain" if metric == "rms_value" else "timedomain_waveform", {
-        "problem": "seat_bounce (optimal), 60 s, 200-sine silsoe_approx base (0.1-10 Hz, seed 1), rigid start; "
-        "output z1'' at 256 Hz",
-        "metric": metric,
-        "metrics": {"rms_value": "|rms(a) / rms(a_ref) - 1| (bench_nonlinear.py's accuracy)",
-                    "waveform": "rms(a - a_ref) / rms(a_ref)"},
-        "target": TARGET,
-        "ladder": list(rungs),
-        "atol_per_rtol": ATOL_PER_RTOL,
-        "evaluation_cap": EVALUATION_CAP,
-        "base_motion": "the peers: symride's Simulator.base_table (inverse FFT on a grid, x, v, a, jerk, snap), "
-        "quintic Hermite interpolation as symride's kernels; built inside each timed run",
-        "same_equations_max_rel_diff": {"tabulated": same, "exact_base": same_exact},
-        "reference": {"method": f"symride Dormand-Prince rtol {REF_RTOL:g} atol {REF_RTOL * ATOL_PER_RTOL:g}",
-                      "seconds": t_ref, **ref_info, "checks": checks},
-        "compile_s": compile_s,
-        "settings": SETTINGS,
-        "rungs": rows,
-        "cheapest_passing_rung": chosen,
-        f"cheapest_passing_rung_by_{other}": chosen_other,
-        "rounds": rounds,
-        "timing": timing,
-        "symride_rtol_for_error": advice,
-        "goals": {"numbalsoda LSODA ratio (time / symride) at least": 2.0,
-                  "numba Dormand-Prince ratio (time / symride) at least": 1 / 1.2},
-    })
+    path = write_result(
+        "timedomain" if metric == "rms_value" else "timedomain_waveform",
+        {
+            "problem": "seat_bounce (optimal), 60 s, 200-sine silsoe_approx base (0.1-10 Hz, seed 1), rigid start; "
+            "output z1'' at 256 Hz",
+            "metric": metric,
+            "metrics": {
+                "rms_value": "|rms(a) / rms(a_ref) - 1| (bench_nonlinear.py's accuracy)",
+                "waveform": "rms(a - a_ref) / rms(a_ref)",
+            },
+            "target": TARGET,
+            "ladder": list(rungs),
+            "atol_per_rtol": ATOL_PER_RTOL,
+            "evaluation_cap": EVALUATION_CAP,
+            "base_motion": "the peers: symride's Simulator.base_table (inverse FFT on a grid, x, v, a, jerk, snap), "
+            "quintic Hermite interpolation as symride's kernels; built inside each timed run",
+            "same_equations_max_rel_diff": {"tabulated": same, "exact_base": same_exact},
+            "reference": {
+                "method": f"symride Dormand-Prince rtol {REF_RTOL:g} atol {REF_RTOL * ATOL_PER_RTOL:g}",
+                "seconds": t_ref,
+                **ref_info,
+                "checks": checks,
+            },
+            "compile_s": compile_s,
+            "settings": SETTINGS,
+            "rungs": rows,
+            "cheapest_passing_rung": chosen,
+            f"cheapest_passing_rung_by_{other}": chosen_other,
+            "rounds": rounds,
+            "timing": timing,
+            "symride_rtol_for_error": advice,
+            "goals": {
+                "numbalsoda LSODA ratio (time / symride) at least": 2.0,
+                "numba Dormand-Prince ratio (time / symride) at least": 1 / 1.2,
+            },
+        },
+    )
     print(f"written {path}")
 
 

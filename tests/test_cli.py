@@ -595,11 +595,34 @@ def test_console_script_runs_as_a_process():
     assert mode["damping_ratio"] == 0.0
 
 
-HEAVY = ("sympy", "control", "scipy.signal", "scipy.optimize", "scipy.stats", "scipy.linalg", "matplotlib", "numba",
-         "distributed")
+HEAVY = (
+    "sympy",
+    "control",
+    "scipy.signal",
+    "scipy.optimize",
+    "scipy.stats",
+    "scipy.linalg",
+    "matplotlib",
+    "numba",
+    "distributed",
+)
 #: every subcommand: its --help imports none of the heavy libraries
-SUBCOMMANDS = ("models", "show", "matrices", "modes", "harmonic", "limits", "excitations", "ride", "criteria", "sweep",
-               "identify", "problems", "optimize", "report")
+SUBCOMMANDS = (
+    "models",
+    "show",
+    "matrices",
+    "modes",
+    "harmonic",
+    "limits",
+    "excitations",
+    "ride",
+    "criteria",
+    "sweep",
+    "identify",
+    "problems",
+    "optimize",
+    "report",
+)
 
 
 @pytest.mark.slow
@@ -624,8 +647,20 @@ SUBCOMMANDS = ("models", "show", "matrices", "modes", "harmonic", "limits", "exc
         ),
         *((([c, "--help"], ())) for c in SUBCOMMANDS),
     ],
-    ids=["models", "models-all", "excitations", "criteria", "limits", "version", "help", "problems", "show", "modes",
-         "harmonic-linear", *(f"{c}-help" for c in SUBCOMMANDS)],
+    ids=[
+        "models",
+        "models-all",
+        "excitations",
+        "criteria",
+        "limits",
+        "version",
+        "help",
+        "problems",
+        "show",
+        "modes",
+        "harmonic-linear",
+        *(f"{c}-help" for c in SUBCOMMANDS),
+    ],
 )
 def test_commands_import_only_what_they_use(command, allowed):
     """Start-up: a command loads only the heavy libraries it needs (timed in benchmarks/bench_startup.py)."""

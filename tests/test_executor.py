@@ -214,11 +214,23 @@ def test_the_cli_names_the_bad_scheduler(responder, monkeypatch, capsys):
     [
         # two workers, a slow first task each (the model derived, the kernels loaded), then 10 ms tasks;
         # startup = connect 0.5 + slowest import 2.0 + largest first-task excess (1.2 - 0.01)
-        ([(0, "a", 1.0), (1, "b", 0.8), (2, "a", 0.01), (3, "b", 0.01), (4, "a", 0.01)], 0,
-         {"a": 2.0, "b": 1.5}, {"a": 1.0, "b": 0.8}, 0.01, 0.5 + 2.0 + 0.99),
+        (
+            [(0, "a", 1.0), (1, "b", 0.8), (2, "a", 0.01), (3, "b", 0.01), (4, "a", 0.01)],
+            0,
+            {"a": 2.0, "b": 1.5},
+            {"a": 1.0, "b": 0.8},
+            0.01,
+            0.5 + 2.0 + 0.99,
+        ),
         # the first task ran in this process: it is not any worker's first
-        ([(0, "here", 3.0), (1, "a", 0.3), (2, "a", 0.1), (3, "a", 0.1)], 1,
-         {"a": 0.0}, {"a": 0.3}, 0.1, 0.5 + 0.0 + 0.2),
+        (
+            [(0, "here", 3.0), (1, "a", 0.3), (2, "a", 0.1), (3, "a", 0.1)],
+            1,
+            {"a": 0.0},
+            {"a": 0.3},
+            0.1,
+            0.5 + 0.0 + 0.2,
+        ),
         # one task per worker: no typical task to compare with, the first tasks count whole
         ([(0, "a", 0.4), (1, "b", 0.6)], 0, {"a": 0.0, "b": 0.0}, {"a": 0.4, "b": 0.6}, math.nan, 0.5 + 0.6),
     ],
@@ -264,8 +276,22 @@ def test_a_local_cluster_warms_once_and_reports_it(capsys):
         by_default = DaskExecutor(client=client)  # every task on the workers
         assert by_default.map(_square, tasks) == [t * t for t in tasks] and by_default.report.local_tasks == 0
         assert sum(1 for _ in by_default.report.first_task_s) == by_default.report.workers
-        assert main(["sweep", "seat_bounce", "--vary", "Kz=7000,8000", "--excitation", "silsoe_approx", "--json",
-                     "--scheduler", cluster.scheduler_address]) == 0
+        assert (
+            main(
+                [
+                    "sweep",
+                    "seat_bounce",
+                    "--vary",
+                    "Kz=7000,8000",
+                    "--excitation",
+                    "silsoe_approx",
+                    "--json",
+                    "--scheduler",
+                    cluster.scheduler_address,
+                ]
+            )
+            == 0
+        )
         err = capsys.readouterr().err
         assert "symride: note: dask: 3 tasks on" in err and "start-up" in err and "of compute" in err
 

@@ -377,9 +377,14 @@ def _reference_evaluation(p, x):
     rss = math.sqrt(float(np.sum((s - iso85.boundary_psd("vertical", 4.0, ev.rss_f)) ** 2)))
     from symride.analysis.peaks import band_maximum
 
-    peak = band_maximum(lambda f: resp.psd("suspension", f, "displacement"), (0.1, 20.0), grid=ev.f,
-                        values=resp.psd("suspension", ev.f, "displacement"), modes=resp.modes,
-                        breakpoints=spectrum.breakpoints)
+    peak = band_maximum(
+        lambda f: resp.psd("suspension", f, "displacement"),
+        (0.1, 20.0),
+        grid=ev.f,
+        values=resp.psd("suspension", ev.f, "displacement"),
+        modes=resp.modes,
+        breakpoints=spectrum.breakpoints,
+    )
     return rss, peak.value, bool(g.converged.all())
 
 
@@ -424,11 +429,13 @@ def _spectra():
 def test_the_input_spectrum_is_the_excitations_at_every_frequency(which):
     spectrum, isp, kept = _spectra()
     rng = np.random.default_rng(7)
-    f = {"kept": kept[5:20],
-         "not-kept": np.sort(rng.uniform(0.3, 19.0, 40)),
-         "mixed": np.sort(np.concatenate([kept[::3], rng.uniform(0.3, 19.0, 17)])),
-         "below-the-data": np.array([0.11, 0.15, 0.19, 0.25]),       # the data start at 0.2 Hz: zero below
-         "one-frequency": np.array([1.234])}[which]
+    f = {
+        "kept": kept[5:20],
+        "not-kept": np.sort(rng.uniform(0.3, 19.0, 40)),
+        "mixed": np.sort(np.concatenate([kept[::3], rng.uniform(0.3, 19.0, 17)])),
+        "below-the-data": np.array([0.11, 0.15, 0.19, 0.25]),  # the data start at 0.2 Hz: zero below
+        "one-frequency": np.array([1.234]),
+    }[which]
     expected = spectrum.at(f).input_matrix(["z0"])
     got = isp.input_matrix(["z0"], f)
     assert got.shape == expected.shape == (f.size, 1, 1)
@@ -442,14 +449,18 @@ def test_an_input_spectrum_of_several_axes_keeps_their_cross_spectra():
     from symride.design.response import InputSpectrum, input_axes_psd
 
     f = np.array([0.5, 1.0, 2.0, 4.0])
-    psd = PSD(f, {"z": [1.0, 2.0, 3.0, 4.0], "x": [2.0, 2.0, 2.0, 2.0], "y": [5.0, 5.0, 5.0, 5.0]},
-              {a: "(m/s^2)^2/Hz" for a in "zxy"}, {("z", "x"): [0.5 + 0.1j, 0.5, 0.5, 0.5j]})
+    psd = PSD(
+        f,
+        {"z": [1.0, 2.0, 3.0, 4.0], "x": [2.0, 2.0, 2.0, 2.0], "y": [5.0, 5.0, 5.0, 5.0]},
+        {a: "(m/s^2)^2/Hz" for a in "zxy"},
+        {("z", "x"): [0.5 + 0.1j, 0.5, 0.5, 0.5j]},
+    )
     spectrum = excitation_spectrum(psd)
     g = np.array([0.7, 1.5, 3.0])
     isp = InputSpectrum(spectrum, ["x0", "z0"], f)
     np.testing.assert_array_equal(isp.input_matrix(["x0", "z0"], g), spectrum.at(g).input_matrix(["x0", "z0"]))
     assert input_axes_psd(psd, ["x0", "z0"]).axes == ["z", "x"]
-    assert input_axes_psd(psd, ["q0"]) is psd        # none of its axes: itself (the input matrix is zero)
+    assert input_axes_psd(psd, ["q0"]) is psd  # none of its axes: itself (the input matrix is zero)
 
 
 def test_kept_input_matrices_are_read_only_and_per_grid():
@@ -485,13 +496,14 @@ def test_the_links_base_deflections_are_the_closed_form(tmp_path, zeta, receptan
     np.testing.assert_allclose(np.abs(D0[:, 0, 0]), m / np.abs(Z0), rtol=1e-9)
     basis = eqlin.BASE_BASES.get(num, lambda: None, key=nl.G.tobytes())
     if receptance == "modal":
-        assert basis is not None and basis.finite == (zeta > 0)      # the undamped seat took the direct solve
+        assert basis is not None and basis.finite == (zeta > 0)  # the undamped seat took the direct solve
     else:
-        assert basis is None                                           # no expansion built
+        assert basis is None  # no expansion built
 
 
 def test_an_unknown_receptance_is_refused():
     num = symride.load("seat_bounce").numeric("optimal")
     with pytest.raises(symride.errors.LinearizationError, match="receptance must be 'direct' or 'modal'"):
-        symride.gaussian_linearized_model(num, symride.get_excitation("thesis_fit"), np.geomspace(0.1, 20, 50),
-                                          receptance="lu")
+        symride.gaussian_linearized_model(
+            num, symride.get_excitation("thesis_fit"), np.geomspace(0.1, 20, 50), receptance="lu"
+        )

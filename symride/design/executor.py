@@ -87,9 +87,9 @@ import statistics
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures import TimeoutError as FutureTimeout
+from dataclasses import dataclass, field
 
 from .._blas import blas_libraries, limit_blas_threads
 from ..errors import SymrideError
@@ -369,17 +369,27 @@ class RunReport:
         first = f"{firsts[0]:.2f}-{firsts[-1]:.2f} s" if len(firsts) > 1 else (f"{firsts[0]:.2f} s" if firsts else "-")
         median = "-" if math.isnan(self.median_task_s) else f"{self.median_task_s * 1000:.0f} ms"
         warm = "warm workers" if imports == 0.0 else f"importing symride on the workers {imports:.2f} s"
-        return (f"{self.tasks} tasks on {self.workers} worker(s) in {self.wall_s:.2f} s: start-up "
-                f"{self.startup_s:.2f} s (connecting {self.connect_s:.2f} s, {warm}, each worker's first task "
-                f"{first} against the median {median}), tasks {self.compute_s:.2f} s of compute"
-                + (f", {self.local_tasks} of them in this process" if self.local_tasks else ""))
+        return (
+            f"{self.tasks} tasks on {self.workers} worker(s) in {self.wall_s:.2f} s: start-up "
+            f"{self.startup_s:.2f} s (connecting {self.connect_s:.2f} s, {warm}, each worker's first task "
+            f"{first} against the median {median}), tasks {self.compute_s:.2f} s of compute"
+            + (f", {self.local_tasks} of them in this process" if self.local_tasks else "")
+        )
 
     def as_dict(self) -> dict:
         """The report as JSON-ready numbers (``startup_s`` included)."""
-        return {"tasks": self.tasks, "workers": self.workers, "wall_s": self.wall_s, "connect_s": self.connect_s,
-                "import_s": dict(self.import_s), "first_task_s": dict(self.first_task_s),
-                "median_task_s": None if math.isnan(self.median_task_s) else self.median_task_s,
-                "compute_s": self.compute_s, "local_tasks": self.local_tasks, "startup_s": self.startup_s}
+        return {
+            "tasks": self.tasks,
+            "workers": self.workers,
+            "wall_s": self.wall_s,
+            "connect_s": self.connect_s,
+            "import_s": dict(self.import_s),
+            "first_task_s": dict(self.first_task_s),
+            "median_task_s": None if math.isnan(self.median_task_s) else self.median_task_s,
+            "compute_s": self.compute_s,
+            "local_tasks": self.local_tasks,
+            "startup_s": self.startup_s,
+        }
 
 
 def warm_worker(module: str) -> float:
@@ -454,8 +464,9 @@ class DaskExecutor(Executor):
 
     name = "dask"
 
-    def __init__(self, scheduler: str | None = None, client=None, timeout: float | None = None,
-                 local_first: bool = False):
+    def __init__(
+        self, scheduler: str | None = None, client=None, timeout: float | None = None, local_first: bool = False
+    ):
         started = time.perf_counter()
         #: the :class:`RunReport` of the last :meth:`map` (None before the first)
         self.report: RunReport | None = None
@@ -582,8 +593,17 @@ def _report(runs: list, local: int, wall: float, connect: float, import_s: dict)
             others.append(seconds)
         else:
             firsts[where] = seconds
-    return RunReport(len(runs), len(firsts), wall, connect, {str(k): float(v) for k, v in import_s.items()}, firsts,
-                     statistics.median(others) if others else math.nan, sum(s for _, _, s in runs), local)
+    return RunReport(
+        len(runs),
+        len(firsts),
+        wall,
+        connect,
+        {str(k): float(v) for k, v in import_s.items()},
+        firsts,
+        statistics.median(others) if others else math.nan,
+        sum(s for _, _, s in runs),
+        local,
+    )
 
 
 #: executor name -> class; extend with your own :class:`Executor` subclass

@@ -44,10 +44,10 @@ from dataclasses import dataclass, field
 import lazy_loader
 import numpy as np
 
+from ..errors import SymrideError
+
 # imported on first use (0.27 s): `symride problems` imports this module for FEASIBILITY_TOL and PENALTIES
 so = lazy_loader.load("scipy.optimize", suppress_warning=True)
-
-from ..errors import SymrideError
 
 __all__ = [
     "FEASIBILITY_TOL",

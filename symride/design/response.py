@@ -65,9 +65,15 @@ def input_axes_psd(psd: PSD, inputs: Sequence[str]) -> PSD:
     keep = [a for a in psd.axes if a in axes]
     if not keep or len(keep) == len(psd.axes):
         return psd
-    return PSD(psd.freqs_hz, {a: psd.auto[a] for a in keep}, {a: psd.units[a] for a in keep},
-               {k: v for k, v in psd.cross.items() if k[0] in axes and k[1] in axes},
-               psd.name, psd.description, psd.provenance)
+    return PSD(
+        psd.freqs_hz,
+        {a: psd.auto[a] for a in keep},
+        {a: psd.units[a] for a in keep},
+        {k: v for k, v in psd.cross.items() if k[0] in axes and k[1] in axes},
+        psd.name,
+        psd.description,
+        psd.provenance,
+    )
 
 
 class _Memo:
@@ -196,8 +202,9 @@ class DesignResponse:
         (*keep*: *f* is a fixed grid, its input matrix is kept when the spectrum is an :class:`InputSpectrum`)."""
         return self.psds([output], f, quantity, keep)[:, 0]
 
-    def psds(self, outputs: Sequence[str], f: np.ndarray, quantity: str = "acceleration",
-             keep: bool = False) -> np.ndarray:
+    def psds(
+        self, outputs: Sequence[str], f: np.ndarray, quantity: str = "acceleration", keep: bool = False
+    ) -> np.ndarray:
         """``(len(f), len(outputs))`` auto-spectra of *outputs* at *f* (Hz) (*keep* as :meth:`psd`)."""
         f = np.asarray(f, dtype=float)
         H = self.num.frequency_response(f, list(outputs))

@@ -123,8 +123,15 @@ def modal_rows(basis, w: np.ndarray, rows: np.ndarray | None = None) -> np.ndarr
         Q = np.asarray(rows, dtype=float) @ Q
     n_rows = Q.shape[0]
     out = np.empty((w.size, n_rows * basis.m), dtype=complex)
-    _modal_response(np.ascontiguousarray(w, dtype=float), basis._s, basis._r, basis._real,
-                    np.ascontiguousarray(Q.reshape(n_rows * basis.m, -1)), out, np.empty((Q.shape[1] // basis.m, 2)))
+    _modal_response(
+        np.ascontiguousarray(w, dtype=float),
+        basis._s,
+        basis._r,
+        basis._real,
+        np.ascontiguousarray(Q.reshape(n_rows * basis.m, -1)),
+        out,
+        np.empty((Q.shape[1] // basis.m, 2)),
+    )
     return out.reshape(w.size, n_rows, basis.m)
 
 
