@@ -98,7 +98,7 @@ def main():
             f"ratio {t_ours / t_mech:.3f} (goal <= 0.2); load {t_first * 1e3:.1f} ms, "
             f"second load {t_second * 1e6:.1f} us"
         )
-    from bench_psd import chain
+    from _common import chain
 
     chain(10).numeric()  # imports and sympy's caches warm, as in a session
     start = time.perf_counter()

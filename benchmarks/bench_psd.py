@@ -13,32 +13,12 @@ Run: python benchmarks/bench_psd.py
 from __future__ import annotations
 
 import numpy as np
-from _common import best_of, write_result
+from _common import best_of, chain, write_result
 
 import symride
 from symride.analysis.spectra import output_auto_psd, output_psd
 
 N_FREQ = 2000
-
-
-def chain(n: int) -> symride.Model:
-    """n masses in a row, each on a spring and damper to the next, the ends on two base inputs."""
-    b = symride.ModelBuilder(f"chain{n}")
-    for i in range(n):
-        b.coordinate(f"x{i}")
-    b.input("u0")
-    b.input("u1")
-    b.parameter("m", "mass")
-    b.parameter("k", "stiffness")
-    b.parameter("c", "damping")
-    for i in range(n):
-        b.body(f"b{i}", mass="m", translation=[f"x{i}"])
-    b.link("end0", "x0 - u0", spring="k", damper="c")
-    for i in range(1, n):
-        b.link(f"l{i}", f"x{i} - x{i - 1}", spring="k", damper="c")
-    b.link("end1", f"u1 - x{n - 1}", spring="k", damper="c")
-    b.parameter_set("nominal", {"m": 10.0, "k": 4.0e5, "c": 400.0})
-    return symride.Model(b.build())
 
 
 def main():

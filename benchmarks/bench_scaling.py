@@ -26,7 +26,7 @@ import math
 import time
 
 import numpy as np
-from _common import RESULTS, write_result
+from _common import RESULTS, chain, write_result
 
 import symride
 from symride.excitation.timeseries import sine_series
@@ -36,32 +36,6 @@ from symride.nonlinear.simulate import DormandPrince, Simulator
 SIZES = (5, 10, 20, 40, 80)
 FS = 256.0
 T_END = 60.0
-
-
-def chain(n: int) -> symride.Model:
-    b = symride.ModelBuilder(f"chain{n}")
-    for i in range(n):
-        b.coordinate(f"x{i}")
-    b.input("u0")
-    b.input("u1")
-    for p, q in (
-        ("m", "mass"),
-        ("k", "stiffness"),
-        ("c", "damping"),
-        ("F", "force"),
-        ("Ks", "stiffness"),
-        ("s", "length"),
-    ):
-        b.parameter(p, q)
-    for i in range(n):
-        b.body(f"b{i}", mass="m", translation=[f"x{i}"])
-    laws = {"coulomb": "F", "stop": {"Ks": "Ks", "travel": "s"}}
-    b.link("end0", "x0 - u0", spring="k", damper="c", **laws)
-    for i in range(1, n):
-        b.link(f"l{i}", f"x{i} - x{i - 1}", spring="k", damper="c")
-    b.link("end1", f"u1 - x{n - 1}", spring="k", damper="c", **laws)
-    b.parameter_set("nominal", {"m": 10.0, "k": 4.0e5, "c": 400.0, "F": 20.0, "Ks": 1.0e6, "s": 0.01})
-    return symride.Model(b.build())
 
 
 def excitation():
@@ -94,7 +68,7 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     w, ca = excitation()
     t = np.arange(int(T_END * FS) + 1) / FS
-    sims = {n: Simulator(chain(n).numeric()) for n in SIZES}
+    sims = {n: Simulator(chain(n, laws=True).numeric()) for n in SIZES}
     y0 = {n: np.zeros(2 * n) for n in SIZES}
     integrator = DormandPrince(rtol=1e-4, atol=1e-7)
     runs = {}
