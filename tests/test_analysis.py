@@ -652,3 +652,23 @@ def test_two_mode_maximum_against_a_dense_scan(zetas, output, n):
     dense = float(np.max(num.transmissibility(scan, output, "z0")))
     assert peak.value == pytest.approx(dense, rel=1e-6)
     assert peak.sampled <= peak.value
+
+
+@pytest.mark.parametrize("which", ["H", "S", "both"], ids=["H-read-only", "S-read-only", "both-read-only"])
+def test_sandwich_kernels_take_read_only_arrays_without_another_signature(which):
+    """A read-only input (a design's kept input matrices) is another numba type: the wrappers hand the kernels
+    writeable copies, so the one shipped signature serves them (a new one would compile on first use)."""
+    from symride.analysis import kernels as k
+
+    rng = np.random.default_rng(4)
+    H = rng.normal(size=(5, 2, 3)) + 1j * rng.normal(size=(5, 2, 3))
+    A = rng.normal(size=(5, 3, 3)) + 1j * rng.normal(size=(5, 3, 3))
+    S = A @ np.conj(np.swapaxes(A, 1, 2))
+    want_full = H @ S @ np.conj(np.swapaxes(H, 1, 2))
+    want_diag = np.einsum("fii->fi", want_full).real
+    for a in [H] if which == "H" else [S] if which == "S" else [H, S]:
+        a.flags.writeable = False
+    np.testing.assert_allclose(k.hermitian_sandwich(H, S), want_full, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(k.sandwich_diagonal(H, S), want_diag, rtol=1e-12, atol=1e-12)
+    for kernel in (k._sandwich, k._sandwich_diag):
+        assert all(t.mutable for sig in kernel.signatures for t in sig)  # no read-only type compiled

@@ -53,11 +53,19 @@ def hermitian_sandwich(H: np.ndarray, S: np.ndarray) -> np.ndarray:
     >>> hermitian_sandwich(H, S).real.tolist()
     [[[3.0, 3.0], [3.0, 3.0]]]
     """
-    H = np.ascontiguousarray(H, dtype=np.complex128)
-    S = np.ascontiguousarray(S, dtype=np.complex128)
+    H, S = _kernel_arrays(H, S)
     if H.ndim != 3 or S.shape != (H.shape[0], H.shape[2], H.shape[2]):
         raise ValueError(f"shapes do not fit: H {H.shape}, S {S.shape}")
     return _sandwich(H, S)
+
+
+def _kernel_arrays(H, S):
+    """H and S as the kernels' one signature takes them: C-contiguous, complex, writeable (a read-only array,
+    such as a design's kept input matrices, is another numba type: a kernel compiled again, not shipped)."""
+    return (
+        np.require(H, dtype=np.complex128, requirements=["C", "W"]),
+        np.require(S, dtype=np.complex128, requirements=["C", "W"]),
+    )
 
 
 @njit(nogil=True)
@@ -93,8 +101,7 @@ def sandwich_diagonal(H: np.ndarray, S: np.ndarray) -> np.ndarray:
     >>> sandwich_diagonal(H, S).tolist()
     [[3.0, 3.0]]
     """
-    H = np.ascontiguousarray(H, dtype=np.complex128)
-    S = np.ascontiguousarray(S, dtype=np.complex128)
+    H, S = _kernel_arrays(H, S)
     if H.ndim != 3 or S.shape != (H.shape[0], H.shape[2], H.shape[2]):
         raise ValueError(f"shapes do not fit: H {H.shape}, S {S.shape}")
     return _sandwich_diag(H, S)
