@@ -247,3 +247,15 @@ def test_eqlin_ride_does_not_depend_on_n_freq(model, set_name, excitation):
     for axis in coarse.axes:
         assert_allclose(coarse.axes[axis].rms, fine.axes[axis].rms, rtol=1e-5)
         assert_allclose(coarse.axes[axis].weighted_rms, fine.axes[axis].weighted_rms, rtol=1e-5)
+
+
+@pytest.mark.parametrize(
+    "name", ["StochasticResult", "stochastic_linearization", "gaussian_linearization", "gaussian_linearized_model"]
+)
+def test_the_moved_names_still_resolve_from_eqlin(name):
+    """The Gaussian linearization moved to symride.nonlinear.gaussian; the old module path still gives it."""
+    from symride.nonlinear import eqlin, gaussian
+
+    assert getattr(eqlin, name) is getattr(gaussian, name)
+    with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
+        eqlin.nothing_here  # noqa: B018

@@ -27,6 +27,7 @@ The statistical (Gaussian) linearization under random excitation is :mod:`symrid
 
 from __future__ import annotations
 
+import importlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -557,3 +558,15 @@ def _solve_link(j, nl, w, U, c, k, amplitudes, rtol, max_iter):
     converged = done | locked
     Uj = np.where(locked, 0.0, np.exp(x))
     return Uj, locked, converged, it
+
+
+#: the statistical linearization's names, which lived here until it moved to :mod:`symride.nonlinear.gaussian`
+_MOVED = ("StochasticResult", "stochastic_linearization", "gaussian_linearization", "gaussian_linearized_model")
+
+
+def __getattr__(name: str):
+    """``symride.nonlinear.eqlin.gaussian_linearization`` and the other moved names still resolve (the module
+    that now holds them imports this one, so they are looked up on first use, not imported here)."""
+    if name in _MOVED:
+        return getattr(importlib.import_module(".gaussian", __package__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
