@@ -46,15 +46,28 @@ import numpy as np
 
 from ..laws.physics import KIND_COMPILED, KIND_COULOMB, KIND_ORIFICE, KIND_SEMI, KIND_STOP
 
-__all__ = ["GENERATOR_VERSION", "RhsSource", "generate", "structural_inverse"]
+__all__ = ["GENERATOR_VERSION", "MODE_FREE", "RhsSource", "event_slots", "generate", "structural_inverse"]
 
 #: changes whenever the templates change meaning (part of every source, so of every cache key)
 GENERATOR_VERSION = 2
+
+#: the mode that lets a law choose its branch (as the plain right-hand side does) and record the choice
+MODE_FREE = 2.0
+
+
+def event_slots(n_laws: int, m: int) -> int:
+    """Where the event slots start in the scratch of the mode-locked right-hand side: after the law forces and
+    the base motion (``max(n_laws, 1) + 3 m``); then each law's mode, its switching function and the mode it
+    would switch to (three rows of *n_laws*)."""
+    return max(n_laws, 1) + 3 * m
+
 
 #: most Gauss-Seidel sweeps over several friction links' stuck forces
 MAX_SWEEPS = 100
 
 _ARGS = "t, y, out, c, b, s"
+#: the law kinds with modes in the mode-locked right-hand side
+_MODED = (KIND_COULOMB, KIND_ORIFICE, KIND_STOP)
 #: most products of the linear part written out term by term (beyond: a loop over the non-zeros)
 UNROLL_TERMS = 96
 
@@ -164,6 +177,7 @@ def generate(
     v_stick: float = 1e-4,
     pc: np.ndarray | None = None,
     unroll: int | None = None,
+    events: bool = False,
 ) -> RhsSource:
     """The right-hand side of ``M q'' = -C q' - K q + Cf q0' + Kf q0 - sum_e g_e^T f_e`` as module source.
 
@@ -195,6 +209,12 @@ def generate(
         Most products of the linear part written out term by term (default :data:`UNROLL_TERMS`); a larger
         linear part is a loop over its non-zeros (compressed rows, the indices constants of the module), so
         the source, and its compile time, stay small for a large model.
+    events : bool
+        The mode-locked right-hand side of event location (:func:`symride.nonlinear.kernels.dopri_events`):
+        each Coulomb friction, stop and orifice law computes the branch of its mode, read from the scratch
+        (:func:`event_slots`), rather than choosing it, so that the function is smooth within a step; it
+        writes each law's switching function (positive while its mode holds) and the mode it would switch to.
+        A mode of 2 means "choose as the plain right-hand side does, and record the choice" (the start).
 
     Returns
     -------
@@ -229,7 +249,8 @@ def generate(
     width = pcv.shape[1] if pcv.ndim == 2 else 0
     header = [
         f"# symride generated right-hand side, generator {GENERATOR_VERSION}: {n} coordinates, {m} inputs, "
-        f"{len(kind)} laws, {'tabulated' if tabulated else 'exact'} base motion",
+        f"{len(kind)} laws, {'tabulated' if tabulated else 'exact'} base motion"
+        f"{', modes locked (events)' if events else ''}",
         "import numpy as np",
         "",
         "from symride.nonlinear.kernels import apply_law, base_from_sum, base_from_table, offset",
@@ -237,6 +258,8 @@ def generate(
     ]
     lines = [f"def rhs({_ARGS}):"]
     so = max(len(kind), 1)  # the scratch: the law forces, then x0, v0, a0 (kernels.scratch_size)
+    mo = event_slots(len(kind), m)  # events: each law's mode, its switching function, the mode it switches to
+    ph, nx = mo + len(kind), mo + 2 * len(kind)
     lines.append(f"    base_from_{'table' if tabulated else 'sum'}(t, b, s, {so}, {m})")
     lines += [f"    {q[i]} = y[{i}]" for i in range(n)]
     lines += [f"    {u[i]} = y[{n + i}]" for i in range(n)]
@@ -298,8 +321,41 @@ def generate(
         k, l = int(k), int(link[e])
         if k == KIND_COULOMB:
             continue
-        if k == KIND_ORIFICE:
+        if k == KIND_ORIFICE and events:
+            # the sign of the relative velocity locked: C m r^2 (|r| r is not smooth enough at r = 0 for 5th order)
+            lines += [
+                f"    md{e} = s[{mo + e}]",
+                f"    nx{e} = 1.0 if r{l} >= 0.0 else -1.0",
+                f"    if md{e} == {MODE_FREE}:",
+                f"        md{e} = nx{e}",
+                f"        s[{mo + e}] = md{e}",
+                f"    f{e} = {w.coef(p1[e])} * md{e} * r{l} * r{l}",
+                f"    s[{ph + e}] = md{e} * r{l}",
+                f"    s[{nx + e}] = nx{e}",
+            ]
+        elif k == KIND_ORIFICE:
             lines.append(f"    f{e} = {w.coef(p1[e])} * abs(r{l}) * r{l}")
+        elif k == KIND_STOP and events:
+            # the contact locked: free, on the upper or the lower stop; its switching function the clearance
+            half = w.coef(0.5 * float(p2[e]))
+            kk = w.coef(p1[e])
+            lines += [
+                f"    md{e} = s[{mo + e}]",
+                f"    nx{e} = 1.0 if d{l} > {half} else (-1.0 if d{l} < -{half} else 0.0)",
+                f"    if md{e} == {MODE_FREE}:",
+                f"        md{e} = nx{e}",
+                f"        s[{mo + e}] = md{e}",
+                f"    if md{e} > 0.5:",
+                f"        f{e} = {kk} * (d{l} - {half})",
+                f"        s[{ph + e}] = d{l} - {half}",
+                f"    elif md{e} < -0.5:",
+                f"        f{e} = {kk} * (d{l} + {half})",
+                f"        s[{ph + e}] = -(d{l} + {half})",
+                "    else:",
+                f"        f{e} = 0.0",
+                f"        s[{ph + e}] = {half} - abs(d{l})",
+                f"    s[{nx + e}] = nx{e}",
+            ]
         elif k == KIND_STOP:
             half = w.coef(0.5 * float(p2[e]))
             kk = w.coef(p1[e])
@@ -344,19 +400,51 @@ def generate(
         if several:  # this law's force of the previous sweep out of the accelerations
             body += apply(e, l, pad, +1.0)
             body.append(f"{pad}old = f{e}")
-        body += [
-            f"{pad}if abs(r{l}) > {stick}:",
-            f"{pad}    f{e} = {F} if r{l} > 0 else -{F}",
-            f"{pad}else:",
-            f"{pad}    f{e} = (({rel_text}) - ({base_text})) * {inv}",
-            f"{pad}    if f{e} > {F}:",
-            f"{pad}        f{e} = {F}",
-            f"{pad}    elif f{e} < -{F}:",
-            f"{pad}        f{e} = -{F}",
-        ]
+        if events:
+            # the branch locked: sliding at +F or -F, or stuck (the force that keeps the relative acceleration
+            # zero, sg); free (the start): Karnopp's choice, recorded.  The switching function: sliding holds while
+            # the link is outside the stick band or the stuck force is beyond the limit on its side, stuck while
+            # the stuck force is within the limit; a mode that ends switches to stuck if |sg| <= F, else to
+            # sliding with the sign of sg (the side the force drives the link to)
+            body += [
+                f"{pad}sg{e} = (({rel_text}) - ({base_text})) * {inv}",
+                f"{pad}mm{e} = md{e}",
+                f"{pad}if mm{e} == {MODE_FREE}:",
+                f"{pad}    if abs(r{l}) > {stick}:",
+                f"{pad}        mm{e} = 1.0 if r{l} > 0 else -1.0",
+                f"{pad}    elif sg{e} > {F}:",
+                f"{pad}        mm{e} = 1.0",
+                f"{pad}    elif sg{e} < -{F}:",
+                f"{pad}        mm{e} = -1.0",
+                f"{pad}    else:",
+                f"{pad}        mm{e} = 0.0",
+                f"{pad}if mm{e} > 0.5:",
+                f"{pad}    f{e} = {F}",
+                f"{pad}    s[{ph + e}] = max(r{l} - {stick}, sg{e} - {F})",
+                f"{pad}elif mm{e} < -0.5:",
+                f"{pad}    f{e} = -{F}",
+                f"{pad}    s[{ph + e}] = max(-(r{l} + {stick}), -(sg{e} + {F}))",
+                f"{pad}else:",
+                f"{pad}    f{e} = sg{e}",
+                f"{pad}    s[{ph + e}] = {F} - abs(sg{e})",
+                f"{pad}s[{nx + e}] = 0.0 if abs(sg{e}) <= {F} else (1.0 if sg{e} > 0 else -1.0)",
+            ]
+        else:
+            body += [
+                f"{pad}if abs(r{l}) > {stick}:",
+                f"{pad}    f{e} = {F} if r{l} > 0 else -{F}",
+                f"{pad}else:",
+                f"{pad}    f{e} = (({rel_text}) - ({base_text})) * {inv}",
+                f"{pad}    if f{e} > {F}:",
+                f"{pad}        f{e} = {F}",
+                f"{pad}    elif f{e} < -{F}:",
+                f"{pad}        f{e} = -{F}",
+            ]
         body += apply(e, l, pad)
         if several:
             body.append(f"{pad}change = max(change, abs(f{e} - old))")
+    if events:
+        lines += [f"    md{e} = s[{mo + e}]" for e in coulomb]
     if several:
         limit = w.coef(1e-13 * max(abs(float(p1[e])) for e in coulomb))
         lines += [f"    f{e} = 0.0" for e in coulomb]
@@ -365,6 +453,10 @@ def generate(
     else:
         lines += body
     lines += [f"    s[{e}] = f{e}" for e in coulomb]
+    if events:  # the free modes' choice recorded (after the sweeps: each sweep chose afresh)
+        lines += [f"    if md{e} == {MODE_FREE}:\n        s[{mo + e}] = mm{e}" for e in coulomb]
+        # the laws without modes (smooth, or switched by a control law): never a switch
+        lines += [f"    s[{ph + e}] = 1.0" for e, k in enumerate(kind) if int(k) not in _MODED]
     lines += [f"    out[{i}] = {u[i]}" for i in range(n)]
     if not loop:
         lines += [f"    out[{n + i}] = {acc[i]}" for i in range(n)]

@@ -33,7 +33,7 @@ from ..excitation.spectrum import axis_of_input
 from ..excitation.timeseries import SineSeries, TimeHistory
 from ..laws import law_physics
 from ..numeric import NumericModel
-from . import kernels, rhsgen
+from . import events, kernels, rhsgen
 from .control import ControlLaw, control_law
 from .eqlin import harmonic_linearization
 
@@ -143,23 +143,42 @@ class RK4(Integrator):
 
 
 class DormandPrince(Integrator):
-    """Adaptive Dormand-Prince 5(4) with relative and absolute tolerances."""
+    """Adaptive Dormand-Prince 5(4) with relative and absolute tolerances.
+
+    With *events* the switches of the friction, stop and orifice laws are located and the integration
+    restarted at each (:mod:`symride.nonlinear.events`): no step straddles one, so the error control sees smooth
+    pieces and a looser *rtol* meets the same accuracy (the bounce seat's 60 s run: 4-5 times fewer steps for
+    an rms error of 1e-4, ``docs/performance.md``).  After a run with events, :attr:`last_run` holds its
+    bookkeeping (:class:`symride.nonlinear.events.EventRun`: switches, their times and laws, evaluations).
+    """
 
     name = "dopri"
 
-    def __init__(self, rtol: float = 1e-7, atol: float = 1e-10, max_steps: int = 10_000_000):
-        self.rtol, self.atol, self.max_steps = rtol, atol, max_steps
+    def __init__(self, rtol: float = 1e-7, atol: float = 1e-10, max_steps: int = 10_000_000, events: bool = False):
+        if not isinstance(events, bool):
+            raise SimulationError(f"events must be True or False, got {events!r}")
+        self.rtol, self.atol, self.max_steps, self.events = rtol, atol, max_steps, events
+        self.last_run = None
 
     def integrate(self, sim, y0, t, w, ca, table=None):
         h0 = float(t[1] - t[0]) if t.size > 1 else 1e-3
-        ys, steps, status = kernels.dopri(
-            y0, np.asarray(t, dtype=float), h0, self.rtol, self.atol, self.max_steps, *sim._args(w, ca, table)
-        )
+        t = np.asarray(t, dtype=float)
+        if self.events:
+            run = events.dopri_events(
+                y0, t, h0, self.rtol, self.atol, self.max_steps, *sim._args(w, ca, table, events=True)
+            )
+            self.last_run = run
+            self._check(run.status)
+            return run.ys, run.steps, run.sampled
+        ys, steps, status = kernels.dopri(y0, t, h0, self.rtol, self.atol, self.max_steps, *sim._args(w, ca, table))
+        self._check(status)
+        return ys, steps
+
+    def _check(self, status: int) -> None:
         if status == 1:
             raise SimulationError(f"Dormand-Prince: more than {self.max_steps} steps")
         if status == 2:
             raise SimulationError("Dormand-Prince: the solution became NaN")
-        return ys, steps
 
 
 #: name -> integrator class
@@ -286,7 +305,7 @@ class Simulator:
         self._semi = [i for i, p in enumerate(physics) if p.switched]
         self._Minv = np.linalg.inv(num.M)
         self._mats = tuple(np.ascontiguousarray(a, dtype=float) for a in (num.C, num.K, num.Cf, num.Kf, num.G, num.G0))
-        self._sources: dict[bool, rhsgen.RhsSource] = {}
+        self._sources: dict[tuple[bool, bool], rhsgen.RhsSource] = {}
         self._functions: dict = {}
         K_stops = num.K.copy()
         for l, p in zip(laws, physics):
@@ -306,12 +325,14 @@ class Simulator:
             )
         )
 
-    def rhs_source(self, tabulated: bool = True) -> rhsgen.RhsSource:
+    def rhs_source(self, tabulated: bool = True, events: bool = False) -> rhsgen.RhsSource:
         """The model's own right-hand side (:mod:`symride.nonlinear.rhsgen`): its non-zero terms only, the laws
         inlined, its values in a coefficient vector (every parameter set of the model shares the compiled
-        code); *tabulated*: the base motion from a table, else the exact harmonic sum."""
-        if tabulated not in self._sources:
-            self._sources[tabulated] = rhsgen.generate(
+        code); *tabulated*: the base motion from a table, else the exact harmonic sum; *events*: the
+        mode-locked one of event location (:class:`DormandPrince` ``events=True``)."""
+        key = (bool(tabulated), bool(events))
+        if key not in self._sources:
+            self._sources[key] = rhsgen.generate(
                 self.num.M,
                 *self._mats,
                 self._link,
@@ -322,22 +343,25 @@ class Simulator:
                 control=self._control_code,
                 v_stick=self.v_stick,
                 pc=self._pc,
+                events=events,
             )
-        return self._sources[tabulated]
+        return self._sources[key]
 
-    def rhs_function(self, tabulated: bool = True):
+    def rhs_function(self, tabulated: bool = True, events: bool = False):
         """:meth:`rhs_source` compiled (:func:`symride.nonlinear.kernels.model_rhs`)."""
-        if tabulated not in self._functions:
-            self._functions[tabulated] = kernels.model_rhs(self.rhs_source(tabulated), self._names, self._cache_key)
-        return self._functions[tabulated]
+        key = (bool(tabulated), bool(events))
+        if key not in self._functions:
+            self._functions[key] = kernels.model_rhs(self.rhs_source(tabulated, events), self._names, self._cache_key)
+        return self._functions[key]
 
-    def _args(self, w, ca, table=None):
-        """The kernels' arguments after the integrator's own (see :mod:`symride.nonlinear.kernels`)."""
-        source = self.rhs_source(table is not None)
+    def _args(self, w, ca, table=None, events: bool = False):
+        """The kernels' arguments after the integrator's own (see :mod:`symride.nonlinear.kernels`); *events*:
+        with the mode-locked right-hand side (:mod:`symride.nonlinear.events`)."""
+        source = self.rhs_source(table is not None, events)
         return (
             self.num.M.shape[0],
             self._kind.size,
-            self.rhs_function(table is not None),
+            self.rhs_function(table is not None, events),
             source.coefficients,
             np.asarray(w, dtype=float),
             np.asarray(ca, dtype=complex),
