@@ -39,9 +39,10 @@ from numba import types
 
 from .._jit import njit
 from .kernels import _DP_A, _DP_C, _DP_E, _DP_P, RHS_TYPE, _compiled, _sampled, base_data, ptr, row
+from ..laws.physics import KIND_COULOMB, KIND_STOP
 from .rhsgen import MODE_FREE, event_slots
 
-__all__ = ["MAX_STALL", "SWITCH_LOG", "dopri_events", "events_scratch_size"]
+__all__ = ["MAX_STALL", "SWITCH_LOG", "EventRun", "dopri_events", "events_scratch_size", "inner_stages"]
 
 #: switches in a row at one time after which the next step is taken without event location
 MAX_STALL = 8
@@ -80,8 +81,9 @@ def _dense_at(y, dense, x, z):  # pragma: no cover - compiled
 
 
 @njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing: the caller does
-def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch, n, m, n_laws, ys, qdd, fe, X0,
-                   V0, A0, k, tmp, ynew, dense, z, out, phi0, phi1, pending, t_sw, law_sw, t_acc, stats):
+def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch, n, m, n_laws, inner, ys, qdd, fe,
+                   X0, V0, A0, k, tmp, ynew, dense, z, out, phi0, phi1, pending, first_neg, t_sw, law_sw, t_acc,
+                   stats):
     # pragma: no cover - compiled
     """Dormand-Prince 5(4) with event location from the state *y* (overwritten), see the module notes.
 
@@ -126,6 +128,8 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
         hh = target - t if target > 0 else min(h, t_end - t)
         if hh <= 0:
             break
+        for e in range(L):
+            first_neg[e] = 7
         for st in range(1, 7):
             zz = ynew if st == 6 else tmp
             for i in range(size):
@@ -134,6 +138,9 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                     acc += A[st, j] * k[j, i]
                 zz[i] = y[i] + hh * acc
             rhs(t + cs[st] * hh, ptr(zz), row(k, st), pc, pb, ps)
+            for e in range(L):           # the first stage at which each switching function is negative
+                if scratch[ph + e] < 0 and first_neg[e] == 7:
+                    first_neg[e] = st
         evals += 6
         err = 0.0
         for i in range(size):
@@ -163,7 +170,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
             crossed = False
             for e in range(L):
                 phi1[e] = scratch[ph + e]
-                if phi1[e] < 0:
+                if phi1[e] < 0 or (inner[e] > 0 and first_neg[e] < 7):
                     crossed = True
             if crossed:
                 rhs(t, ptr(y), ptr(out), pc, pb, ps)     # and at its start (the modes are the step's)
@@ -173,9 +180,18 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                 best = 2.0
                 tol = LOCATE_TOL * max(1.0, abs(t)) / hh
                 for e in range(L):
-                    if not phi1[e] < 0:
-                        continue
                     xa, xb, fa, fb = 0.0, 1.0, phi0[e], phi1[e]
+                    st = first_neg[e]
+                    if inner[e] > 0 and st < 6:
+                        # negative at an inner stage: a switch and maybe a switch back within the step; the
+                        # bracket ends at that stage's time where the dense output confirms it
+                        _dense_at(y, dense, cs[st], z)
+                        rhs(t + cs[st] * hh, ptr(z), ptr(out), pc, pb, ps)
+                        evals += 1
+                        if scratch[ph + e] < 0:
+                            xb, fb = cs[st], scratch[ph + e]
+                    if not fb < 0:
+                        continue
                     if fa <= 0:
                         xb = 0.0
                     side = 0
@@ -200,6 +216,8 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                     if xb < best:
                         best = xb
                         first_law = e
+                crossed = best <= 1.0            # else an inner stage's state only (off the dense output)
+            if crossed:
                 # the modes just past the switch (at the bracket's far end): a law whose function is negative there
                 # switches to the mode it names, the others keep theirs
                 _dense_at(y, dense, best, z)
@@ -219,6 +237,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                     rhs(t, ptr(y), row(k, 0), pc, pb, ps)
                     evals += 1
                     stall += 1
+                    stats[5] += 1
                     if stall > MAX_STALL:
                         detect = False
                     continue
@@ -267,8 +286,10 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
 
 _A1, _A2, _I1 = types.float64[::1], types.float64[:, ::1], types.int64[::1]
 _f8, _i8 = types.float64, types.int64
-_EVENTS_SIG = types.void(_A1, _A1, _f8, _f8, _f8, _i8, RHS_TYPE, _A1, _A1, _A1, _i8, _i8, _i8, _A2, _A2, _A2, _A2,
-                         _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1, _A1, _A1, _A1, _A1, _I1, _A1, _I1)
+_EVENTS_SIG = types.void(
+    _A1, _A1, _f8, _f8, _f8, _i8, RHS_TYPE, _A1, _A1, _A1, _i8, _i8, _i8, _A1,  # ... inner
+    _A2, _A2, _A2, _A2, _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1,  # ys, qdd, fe, X0, V0, A0, k, tmp, ynew, dense, z, out
+    _A1, _A1, _A1, _I1, _A1, _I1, _A1, _I1)  # phi0, phi1, pending, first_neg, t_sw, law_sw, t_acc, stats
 
 
 class EventRun:
@@ -296,14 +317,30 @@ class EventRun:
     def __init__(self, ys, sampled, stats, t_sw, law_sw, t_acc):
         self.ys = ys
         self.sampled = sampled
-        self.steps, self.switches, self.status, self.evaluations, accepted = (int(v) for v in stats)
+        self.steps, self.switches, self.status, self.evaluations, accepted, self.at_start = (int(v) for v in stats)
         logged = min(self.switches, t_sw.size)
         self.switch_times = t_sw[:logged]
         self.switch_laws = law_sw[:logged]
         self.step_ends = t_acc[: min(accepted, t_acc.size)]
 
 
-def dopri_events(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, ca, table, step_log: int = 0):
+def inner_stages(kinds) -> np.ndarray:
+    """Which laws' switching functions are checked at a step's inner stages as well as at its end (1.0): friction
+    and stops, whose switches can come and go within a step (a short slip, a brief contact).  An orifice's is
+    checked at the end only: its switch (``v = 0``) breaks the second derivative only, and at its root the
+    velocity's sign is rounding, so its inner stages would switch it back and forth."""
+    return np.array([1.0 if int(k) in (KIND_COULOMB, KIND_STOP) else 0.0 for k in kinds] or [0.0])
+
+
+def _inner(inner, n_laws):
+    """Which laws' switching functions are checked at the inner stages too (1.0) or at the step's end only."""
+    if inner is None:
+        return np.zeros(max(n_laws, 1))
+    return np.ascontiguousarray(np.resize(np.asarray(inner, dtype=float), max(n_laws, 1)))
+
+
+def dopri_events(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, ca, table, step_log: int = 0,
+                 inner=None):
     """Dormand-Prince 5(4) with event location (module notes) with the mode-locked right-hand side *rhs*
     (:meth:`symride.nonlinear.simulate.Simulator.rhs_function` ``events=True``): an :class:`EventRun`;
     *step_log*: how many accepted steps' end times to keep."""
@@ -312,14 +349,14 @@ def dopri_events(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, 
     m = ca.shape[1]
     ys = np.empty((t_out.size, size))
     sampled = _sampled(t_out.size, n, m, n_laws)
-    stats = np.zeros(5, dtype=np.int64)
+    stats = np.zeros(6, dtype=np.int64)
     t_sw, law_sw, t_acc = np.empty(SWITCH_LOG), np.full(SWITCH_LOG, -1, dtype=np.int64), np.empty(int(step_log))
     L = max(n_laws, 1)
     _compiled(_events_kernel, _EVENTS_SIG)(
         np.array(y0, dtype=float), t_out, float(h0), float(rtol), float(atol), int(max_steps), rhs,
         np.ascontiguousarray(coef, dtype=float), base_data(w, ca, table), np.zeros(events_scratch_size(n_laws, m)),
-        int(n), int(m), int(n_laws), ys, *sampled, np.empty((7, size)), np.empty(size), np.empty(size),
-        np.empty((4, size)), np.empty(size), np.empty(size), np.empty(L), np.empty(L), np.empty(L), t_sw, law_sw,
-        t_acc, stats)
+        int(n), int(m), int(n_laws), _inner(inner, n_laws), ys, *sampled, np.empty((7, size)), np.empty(size),
+        np.empty(size), np.empty((4, size)), np.empty(size), np.empty(size), np.empty(L), np.empty(L), np.empty(L),
+        np.empty(L, dtype=np.int64), t_sw, law_sw, t_acc, stats)
     return EventRun(ys, sampled, stats, t_sw, law_sw, t_acc)
 

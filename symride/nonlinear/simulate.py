@@ -165,7 +165,8 @@ class DormandPrince(Integrator):
         t = np.asarray(t, dtype=float)
         if self.events:
             run = events.dopri_events(
-                y0, t, h0, self.rtol, self.atol, self.max_steps, *sim._args(w, ca, table, events=True)
+                y0, t, h0, self.rtol, self.atol, self.max_steps, *sim._args(w, ca, table, events=True),
+                inner=events.inner_stages(sim._kind),
             )
             self.last_run = run
             self._check(run.status)
