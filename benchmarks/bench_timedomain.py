@@ -33,7 +33,10 @@ methods by it instead).
   separately and excluded.
 
 symride is driven through its API only (``Simulator(num).run(t, w, ca, y0, DormandPrince(...))``), so the
-benchmark measures whatever implementation is installed.
+benchmark measures whatever implementation is installed.  The baseline every ratio divides by is symride's
+Dormand-Prince with event location (``DormandPrince(events=True)``: the friction, stop and orifice switches
+located and restarted at, :mod:`symride.nonlinear.events`); the same integrator without it is on the ladder
+and timed against the baseline like a peer.
 
 Run: python benchmarks/bench_timedomain.py [--rounds 7] [--quick] [--metric rms|waveform]
 (``--quick``: 10 s simulated, four rungs, one round, nothing written; ``--metric waveform`` writes
@@ -449,13 +452,27 @@ def _thread_timed(fn):
 # each: run(rtol) -> (z1'' at the samples, evaluations or steps); raises Skipped past the cap
 
 
-def symride_run(pb: Problem, rtol: float, atol: float | None = None, trial: bool = False):
-    integ = DormandPrince(rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol, max_steps=pb.cap // 6)
+def symride_run(pb: Problem, rtol: float, atol: float | None = None, trial: bool = False, events: bool = False):
+    """symride's Dormand-Prince through its API; *events*: with event location at the switches
+    (``DormandPrince(events=True)``, :mod:`symride.nonlinear.events`)."""
+    integ = DormandPrince(
+        rtol=rtol, atol=rtol * ATOL_PER_RTOL if atol is None else atol, max_steps=pb.cap // 6, events=events
+    )
     try:
         r = pb.sim.run(pb.t, pb.w, pb.ca, pb.y0, integ)
     except SymrideError as exc:
         raise Skipped(str(exc)) from None
-    return r.qdd[:, 0], {"steps": int(r.steps)}
+    info = {"steps": int(r.steps)}
+    if events:
+        run = integ.last_run
+        info.update(switches=run.switches, evaluations=run.evaluations)
+    return r.qdd[:, 0], info
+
+
+#: the method every peer's time is divided by (the one beside it in each interleaved round)
+SYMRIDE = "symride Dormand-Prince, events"
+#: symride's Dormand-Prince without event location: timed against the baseline like a peer
+SYMRIDE_PLAIN = "symride Dormand-Prince (no events)"
 
 
 def _counted(p):
@@ -564,6 +581,11 @@ def solve_ivp_method(pb: Problem, method: str, exact: bool = False):
 
 #: the peers' settings, as recorded in the results file
 SETTINGS = {
+    SYMRIDE: "symride.nonlinear.simulate.DormandPrince(rtol, atol = rtol * 1e-3, events=True) through "
+    "Simulator.run: the friction, stop and orifice switches located on the dense output and restarted at "
+    "(symride.nonlinear.events); the baseline every ratio divides by",
+    SYMRIDE_PLAIN: "DormandPrince(rtol, atol = rtol * 1e-3) without event location (the integrator before "
+    "issue 25's events), timed against the baseline like a peer",
     "numbalsoda LSODA": "numbalsoda.lsoda, numba cfunc right-hand side (data array: the model's numbers and the "
     "base table), t_eval = the 256 Hz samples, rtol, atol = rtol * 1e-3, mxstep 100000 (per output interval)",
     "numbalsoda DOP853": "numbalsoda.dop853, the same cfunc, t_eval = the 256 Hz samples, rtol, atol = rtol * 1e-3, "
@@ -626,6 +648,9 @@ def main():
     t0 = time.perf_counter()
     symride_run(pb, 1e-3)
     compile_s["symride (first run: compile or load from the disk cache)"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    symride_run(pb, 1e-3, events=True)
+    compile_s["symride with events (first run: compile or load from the disk cache)"] = time.perf_counter() - t0
     p = pb.data_tabulated()
     for label, fn in (
         ("numba rhs (tabulated base)", lambda: rhs_tab(0.0, pb.y0, p)),
@@ -677,6 +702,7 @@ def main():
     candidates = [
         ("symride Dormand-Prince rtol 1e-11", lambda: symride_run(pb, REF_RTOL / 10)),
         ("symride Dormand-Prince rtol 1e-9", lambda: symride_run(pb, REF_RTOL * 10)),
+        ("symride Dormand-Prince with events rtol 1e-10", lambda: symride_run(pb, REF_RTOL, events=True)),
     ]
     if numbalsoda is not None:
         candidates += [
@@ -719,7 +745,10 @@ def main():
     pb.set_cap(ladder_cap)
 
     # ---------------------------------------------------------- every method on the ladder
-    methods = {"symride Dormand-Prince": lambda rtol, atol=None, trial=False: symride_run(pb, rtol, atol)}
+    methods = {
+        SYMRIDE: lambda rtol, atol=None, trial=False: symride_run(pb, rtol, atol, events=True),
+        SYMRIDE_PLAIN: lambda rtol, atol=None, trial=False: symride_run(pb, rtol, atol),
+    }
     if numbalsoda is not None:
         methods["numbalsoda LSODA"] = numbalsoda_method(pb, "lsoda", cf_tab)
         methods["numbalsoda DOP853"] = numbalsoda_method(pb, "dop853", cf_tab)
@@ -733,18 +762,18 @@ def main():
     chosen_other = {name: cheapest(r, other) for name, r in rows.items()}
 
     # ---------------------------------------------------------- interleaved timing at the cheapest rungs
-    sym = chosen["symride Dormand-Prince"]
+    sym = chosen[SYMRIDE]
     timing = {}
     if sym is None:
         print("symride: no rung passes; nothing to time")
     else:
         for name, run in methods.items():
-            if name == "symride Dormand-Prince" or chosen[name] is None:
+            if name == SYMRIDE or chosen[name] is None:
                 continue
             rt = chosen[name]["rtol"]
             ts, tp = [], []
             for _ in range(rounds):
-                ts.append(_thread_timed(lambda: symride_run(pb, sym["rtol"]))[0])
+                ts.append(_thread_timed(lambda: symride_run(pb, sym["rtol"], events=True))[0])
                 tp.append(_thread_timed(lambda: run(rt))[0])
             ratios = [b / a for a, b in zip(ts, tp)]
             timing[name] = {
@@ -761,13 +790,13 @@ def main():
             )
 
     # symride's tolerance for a given error: the loosest rung from which every tighter rung meets it
-    sym_rows = [r for r in rows["symride Dormand-Prince"] if "skipped" not in r]
+    sym_rows = [r for r in rows[SYMRIDE] if "skipped" not in r]
     advice = {}
     for target in (1e-2, 1e-3, 1e-4, 1e-5):
         for m in ("rms_value", "waveform"):
             ok = [r["rtol"] for i, r in enumerate(sym_rows) if all(s[m] <= target for s in sym_rows[i:])]
             advice[f"{m} <= {target:g}"] = ok[0] if ok else None
-    print("symride Dormand-Prince: the loosest rtol from which every tighter rung meets the error:")
+    print(f"{SYMRIDE}: the loosest rtol from which every tighter rung meets the error:")
     for k, v in advice.items():
         print(f"  {k}: {v}")
 

@@ -1,5 +1,8 @@
 """Prototype: Dormand-Prince with event location and restart at the right-hand side's switches (issue 25, goal 1).
 
+The measurement that decided to build :mod:`symride.nonlinear.events` (which supersedes it: the product's
+numbers are ``bench_timedomain.py``'s); kept so the decision can be re-run: ``python proto_events.py [seconds]``.
+
 The bounce seat's hand-written right-hand side of bench_timedomain.py, mode-locked: during a step the friction
 force is one branch (+F, -F or the stuck force), the stop one branch (free, upper, lower) and the orifice one sign,
 so every stage sees a smooth function.  After each accepted step the switching functions (continuous, positive
@@ -166,7 +169,6 @@ def dopri_events(y0, t_out, h0, rtol, atol, max_steps, p, orifice, stats, interi
             stats[1] = events
             stats[2] = evals
             stats[4] = t
-            print(t, h, mf, mst, mo, target, y[0], y[1], y[2], y[3])
             return ys, acc1, -1
         if target > 0:
             hh = target - t

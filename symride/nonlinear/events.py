@@ -24,9 +24,11 @@ The samples (the dense output at the output times) get their accelerations, forc
 one evaluation each in the modes of their step, so a sample in a stuck phase has the stuck force even where
 the relative velocity sits at the band's edge.
 
-A switch whose function changes sign and back within one step is not seen (as by any integrator that checks
-the ends of its steps); a run of more than :data:`MAX_STALL` switches at one time (modes that cannot agree)
-lets the next step straddle instead.  Semi-active dampers and compiled laws have no modes: their switches
+A switch found at the very start of a step (a mode that does not hold where it was chosen: which side of a
+switch a state lies on is rounding there, the orifice's at a rigid start, a velocity at the band's edge) is
+not restarted at: the next step is taken as the plain integrator takes it (every law choosing its branch at
+every evaluation, under error control) and the choices at its end are the modes after it, so no run of
+switches at one time can form.  Semi-active dampers and compiled laws have no modes: their switches
 are left to the error control, as without events.
 """
 
@@ -40,12 +42,10 @@ from numba import types
 from .._jit import njit
 from .kernels import _DP_A, _DP_C, _DP_E, _DP_P, RHS_TYPE, _compiled, _sampled, base_data, ptr, row
 from ..laws.physics import KIND_COULOMB, KIND_STOP
-from .rhsgen import MODE_FREE, event_slots
+from .rhsgen import MODE_FREE, MODE_PLAIN, event_slots
 
-__all__ = ["MAX_STALL", "SWITCH_LOG", "EventRun", "dopri_events", "events_scratch_size", "inner_stages"]
+__all__ = ["SWITCH_LOG", "EventRun", "dopri_events", "events_scratch_size", "inner_stages"]
 
-#: switches in a row at one time after which the next step is taken without event location
-MAX_STALL = 8
 #: most switches whose time and law are kept (more are counted)
 SWITCH_LOG = 100_000
 #: the bracket of a located switch, relative to max(1, |t|)
@@ -116,8 +116,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
     events = 0
     status = 0
     rejected = False
-    detect = True
-    stall = 0
+    plain = False                                    # a step taken as the plain integrator takes it
     target = -1.0                                    # a located switch: the step being re-taken ends there
     first_law = -1
     o = 1
@@ -165,7 +164,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                 dense[j, i] = hh * (k[0, i] * P[0, j] + k[2, i] * P[2, j] + k[3, i] * P[3, j]
                                     + k[4, i] * P[4, j] + k[5, i] * P[5, j] + k[6, i] * P[6, j])
         switch = target > 0
-        if not switch and detect:
+        if not switch and not plain:
             # the switching functions at the step's end: from its last stage's evaluation
             crossed = False
             for e in range(L):
@@ -229,20 +228,23 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                     law_sw[events] = first_law
                 events += 1
                 if best * hh <= LOCATE_TOL * max(1.0, abs(t)):
-                    # at the step's start: switch there, no step
+                    # at the step's start (a mode that does not hold where it was chosen: the switch's side is
+                    # rounding): the next step is taken as the plain integrator takes it, every law choosing its
+                    # branch at every evaluation, and its end's choices are the modes after it
                     if events - 1 < t_sw.size:
                         t_sw[events - 1] = t
                     for e in range(L):
-                        scratch[mo + e] = pending[e]
+                        scratch[mo + e] = MODE_PLAIN
                     rhs(t, ptr(y), row(k, 0), pc, pb, ps)
                     evals += 1
-                    stall += 1
                     stats[5] += 1
-                    if stall > MAX_STALL:
-                        detect = False
+                    plain = True
                     continue
                 target = t + best * hh
                 continue                                 # re-take the step to the switch (its first stage holds)
+        if plain:                                    # the choices at the step's end (its last stage)
+            for e in range(L):
+                pending[e] = scratch[nx + e]
         t_new = t + hh
         while o < t_out.size and t_out[o] <= t_new + 1e-12 * max(1.0, abs(t_new)):
             _dense_at(y, dense, (t_out[o] - t) / hh, z)
@@ -255,7 +257,10 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
         if accepted < t_acc.size:
             t_acc[accepted] = t
         accepted += 1
-        detect = True
+        if plain:                                    # locked in the choices at the end: the last stage holds
+            for e in range(L):
+                scratch[mo + e] = pending[e]
+            plain = False
         if switch:
             if events - 1 < t_sw.size:
                 t_sw[events - 1] = t
@@ -264,9 +269,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
             rhs(t, ptr(y), row(k, 0), pc, pb, ps)        # a fresh first stage in the new modes
             evals += 1
             target = -1.0
-            stall = 0
             continue                                     # the step size: the proposal before the switch
-        stall = 0
         for i in range(size):
             k[0, i] = k[6, i]
         fac = min(10.0, 0.9 * err ** -0.2) if err > 0 else 10.0

@@ -46,13 +46,18 @@ import numpy as np
 
 from ..laws.physics import KIND_COMPILED, KIND_COULOMB, KIND_ORIFICE, KIND_SEMI, KIND_STOP
 
-__all__ = ["GENERATOR_VERSION", "MODE_FREE", "RhsSource", "event_slots", "generate", "structural_inverse"]
+__all__ = [
+    "GENERATOR_VERSION", "MODE_FREE", "MODE_PLAIN", "RhsSource", "event_slots", "generate", "structural_inverse",
+]
 
 #: changes whenever the templates change meaning (part of every source, so of every cache key)
 GENERATOR_VERSION = 2
 
 #: the mode that lets a law choose its branch (as the plain right-hand side does) and record the choice
 MODE_FREE = 2.0
+#: the mode that lets a law choose its branch at every evaluation, as the plain right-hand side does (its
+#: choice written where the next mode goes, its switching function never negative)
+MODE_PLAIN = 3.0
 
 
 def event_slots(n_laws: int, m: int) -> int:
@@ -214,7 +219,9 @@ def generate(
         each Coulomb friction, stop and orifice law computes the branch of its mode, read from the scratch
         (:func:`event_slots`), rather than choosing it, so that the function is smooth within a step; it
         writes each law's switching function (positive while its mode holds) and the mode it would switch to.
-        A mode of 2 means "choose as the plain right-hand side does, and record the choice" (the start).
+        Mode :data:`MODE_FREE` means "choose as the plain right-hand side does, and record the choice" (the
+        start), :data:`MODE_PLAIN` "choose at every evaluation" (a step taken as the plain integrator takes it;
+        the choice is written where the next mode goes).
 
     Returns
     -------
@@ -326,9 +333,10 @@ def generate(
             lines += [
                 f"    md{e} = s[{mo + e}]",
                 f"    nx{e} = 1.0 if r{l} >= 0.0 else -1.0",
-                f"    if md{e} == {MODE_FREE}:",
+                f"    if md{e} >= {MODE_FREE}:",
+                f"        if md{e} == {MODE_FREE}:",
+                f"            s[{mo + e}] = nx{e}",
                 f"        md{e} = nx{e}",
-                f"        s[{mo + e}] = md{e}",
                 f"    f{e} = {w.coef(p1[e])} * md{e} * r{l} * r{l}",
                 f"    s[{ph + e}] = md{e} * r{l}",
                 f"    s[{nx + e}] = nx{e}",
@@ -342,9 +350,10 @@ def generate(
             lines += [
                 f"    md{e} = s[{mo + e}]",
                 f"    nx{e} = 1.0 if d{l} > {half} else (-1.0 if d{l} < -{half} else 0.0)",
-                f"    if md{e} == {MODE_FREE}:",
+                f"    if md{e} >= {MODE_FREE}:",
+                f"        if md{e} == {MODE_FREE}:",
+                f"            s[{mo + e}] = nx{e}",
                 f"        md{e} = nx{e}",
-                f"        s[{mo + e}] = md{e}",
                 f"    if md{e} > 0.5:",
                 f"        f{e} = {kk} * (d{l} - {half})",
                 f"        s[{ph + e}] = d{l} - {half}",
@@ -409,7 +418,7 @@ def generate(
             body += [
                 f"{pad}sg{e} = (({rel_text}) - ({base_text})) * {inv}",
                 f"{pad}mm{e} = md{e}",
-                f"{pad}if mm{e} == {MODE_FREE}:",
+                f"{pad}if mm{e} >= {MODE_FREE}:",
                 f"{pad}    if abs(r{l}) > {stick}:",
                 f"{pad}        mm{e} = 1.0 if r{l} > 0 else -1.0",
                 f"{pad}    elif sg{e} > {F}:",
@@ -427,7 +436,10 @@ def generate(
                 f"{pad}else:",
                 f"{pad}    f{e} = sg{e}",
                 f"{pad}    s[{ph + e}] = {F} - abs(sg{e})",
-                f"{pad}s[{nx + e}] = 0.0 if abs(sg{e}) <= {F} else (1.0 if sg{e} > 0 else -1.0)",
+                f"{pad}if md{e} == {MODE_PLAIN}:",
+                f"{pad}    s[{nx + e}] = mm{e}",
+                f"{pad}else:",
+                f"{pad}    s[{nx + e}] = 0.0 if abs(sg{e}) <= {F} else (1.0 if sg{e} > 0 else -1.0)",
             ]
         else:
             body += [
