@@ -193,14 +193,16 @@ def _rms_error(a, ref):
 
 @pytest.mark.parametrize(
     "name, over",
-    [("seat_bounce", {}), ("seat_bounce", {"dz": 0.012}), ("seat_longitudinal", {}), ("two_friction", {})],
-    ids=["seat_bounce", "seat_bounce-tight-stops", "seat_longitudinal", "two-friction-links"],
+    [("seat_bounce", {}), ("seat_bounce", {"dz": 0.012}), ("seat_longitudinal", {}), ("seat_lateral", {}),
+     ("seat_pitch", {}), ("two_friction", {})],
+    ids=["seat_bounce", "seat_bounce-tight-stops", "seat_longitudinal", "seat_lateral", "seat_pitch",
+         "two-friction-links"],
 )
 def test_events_meet_the_converged_run_more_closely_than_plain(name, over):
-    """Stick-slip, stops hit hard, two coupled friction links, 8 s: at rtol 1e-7 the accelerations with
-    events are within 1e-5 of a converged plain run (rtol 1e-11; the two agree to 1e-8 at that rtol; measured
-    2.3e-7 to 7.7e-6), at least three times closer than the plain run at the same rtol (measured 4.6-78 times),
-    in fewer step attempts."""
+    """Stick-slip, stops hit hard, two coupled friction links, an orifice at rest at the (rigid) start, 8 s:
+    at rtol 1e-7 the accelerations with events are within 1e-5 of a converged plain run (rtol 1e-11; the two
+    agree to 1e-8 at that rtol), at least three times closer than the plain run at the same rtol, in fewer
+    step attempts."""
     num = two_friction_links().numeric() if name == "two_friction" else symride.load(name).numeric(**over)
     ref, got, plain, run = _plain_and_events(num, 1e-7, 8.0)
     assert run.status == 0 and run.switches > 0

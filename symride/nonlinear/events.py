@@ -14,7 +14,7 @@ writes a *switching function*, positive while its mode holds (the relative veloc
 the stuck force past the limit, the stuck force within it, the clearance, the velocity).  After each
 accepted step the switching functions at its end are checked (they come with the last stage's evaluation,
 no extra cost); a negative one is located on the step's 4th-order dense output by the Illinois method
-(a bracket shorter than 1e-12 of the time), the step is re-taken to end there (so the 5th-order solution
+(a bracket shorter than 1e-12 of the time or 1e-3 rtol of the step), the step is re-taken to end there (so the 5th-order solution
 and its error control hold up to the switch), the modes are switched (a friction mode that ends goes to
 stuck while the stuck force is within the limit, else to sliding with its sign; a stop or the orifice by
 the sign of the deflection or the velocity) and the integration restarts with a fresh first stage
@@ -25,7 +25,8 @@ one evaluation each in the modes of their step, so a sample in a stuck phase has
 the relative velocity sits at the band's edge.
 
 A switch found at the very start of a step (a mode that does not hold where it was chosen: which side of a
-switch a state lies on is rounding there, the orifice's at a rigid start, a velocity at the band's edge) is
+switch a state lies on is rounding there, the orifice's at a rigid start, a velocity at the band's edge)
+switches that law there to the mode its function names past the start; a second one at the same start is
 not restarted at: the next step is taken as the plain integrator takes it (every law choosing its branch at
 every evaluation, under error control) and the choices at its end are the modes after it, so no run of
 switches at one time can form.  Semi-active dampers and compiled laws have no modes: their switches
@@ -48,8 +49,10 @@ __all__ = ["SWITCH_LOG", "EventRun", "dopri_events", "events_scratch_size", "inn
 
 #: most switches whose time and law are kept (more are counted)
 SWITCH_LOG = 100_000
-#: the bracket of a located switch, relative to max(1, |t|)
+#: the bracket of a located switch, relative to max(1, |t|) ...
 LOCATE_TOL = 1e-12
+#: ... or to the step times rtol, when that is longer
+LOCATE_RTOL = 1e-3
 
 
 def events_scratch_size(n_laws: int, m: int) -> int:
@@ -117,6 +120,8 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
     status = 0
     rejected = False
     plain = False                                    # a step taken as the plain integrator takes it
+    stall = 0                                        # switches at the start of the step being taken
+    far = 1.0
     target = -1.0                                    # a located switch: the step being re-taken ends there
     first_law = -1
     o = 1
@@ -177,7 +182,9 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                 for e in range(L):
                     phi0[e] = scratch[ph + e]
                 best = 2.0
-                tol = LOCATE_TOL * max(1.0, abs(t)) / hh
+                # the bracket: 1e-12 of the time, or 1e-3 of rtol of the step when that is longer (a switch
+                # located that late moves the state by about the jump of the rate times the delay: 1e-3 of rtol)
+                tol = max(LOCATE_TOL * max(1.0, abs(t)) / hh, LOCATE_RTOL * rtol)
                 for e in range(L):
                     xa, xb, fa, fb = 0.0, 1.0, phi0[e], phi1[e]
                     st = first_neg[e]
@@ -191,6 +198,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                             xb, fb = cs[st], scratch[ph + e]
                     if not fb < 0:
                         continue
+                    xfar = xb                    # where it is negative: past the switch
                     if fa <= 0:
                         xb = 0.0
                     side = 0
@@ -215,6 +223,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                     if xb < best:
                         best = xb
                         first_law = e
+                        far = xfar if fa <= 0 else xb
                 crossed = best <= 1.0            # else an inner stage's state only (off the dense output)
             if crossed:
                 # the modes just past the switch (at the bracket's far end): a law whose function is negative there
@@ -228,17 +237,27 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                     law_sw[events] = first_law
                 events += 1
                 if best * hh <= LOCATE_TOL * max(1.0, abs(t)):
-                    # at the step's start (a mode that does not hold where it was chosen: the switch's side is
-                    # rounding): the next step is taken as the plain integrator takes it, every law choosing its
-                    # branch at every evaluation, and its end's choices are the modes after it
+                    # at the step's start (a mode that does not hold where it was chosen: which side of the switch
+                    # the start lies on is rounding): the law switches there to the mode its function names where
+                    # it is negative; if that does not hold either, the next step is taken as the plain integrator
+                    # takes it, every law choosing its branch at every evaluation, and its end's choices are the
+                    # modes after it
                     if events - 1 < t_sw.size:
                         t_sw[events - 1] = t
-                    for e in range(L):
-                        scratch[mo + e] = MODE_PLAIN
+                    stats[5] += 1
+                    if stall == 0:
+                        _dense_at(y, dense, far, z)
+                        rhs(t + far * hh, ptr(z), ptr(out), pc, pb, ps)
+                        evals += 1
+                        nxt = scratch[nx + first_law] if scratch[ph + first_law] < 0 else scratch[mo + first_law]
+                        scratch[mo + first_law] = nxt
+                        stall = 1
+                    else:
+                        for e in range(L):
+                            scratch[mo + e] = MODE_PLAIN
+                        plain = True
                     rhs(t, ptr(y), row(k, 0), pc, pb, ps)
                     evals += 1
-                    stats[5] += 1
-                    plain = True
                     continue
                 target = t + best * hh
                 continue                                 # re-take the step to the switch (its first stage holds)
@@ -257,6 +276,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
         if accepted < t_acc.size:
             t_acc[accepted] = t
         accepted += 1
+        stall = 0
         if plain:                                    # locked in the choices at the end: the last stage holds
             for e in range(L):
                 scratch[mo + e] = pending[e]
