@@ -69,6 +69,9 @@ except ImportError:  # the optional peer (the bench extra)
 FS = 256.0
 T_END = 60.0
 TARGET = 1e-4
+#: runs whose least thread CPU time charges a passing rung (the cheapest rung's selection: on a loaded machine
+#: two runs let the noise pick a rung with 50 % more steps)
+SELECTION_RUNS = 3
 #: the one tolerance ladder every method runs, loosest first
 LADDER = (1e-2, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6)
 QUICK_LADDER = (1e-2, 1e-3, 1e-4, 1e-5)
@@ -601,7 +604,7 @@ SETTINGS = {
 
 def ladder(name, run, ref, rungs, metric):
     """Every rung of *run*: its errors (a trial run, with the evaluation cap) and, when it passes, its time: the
-    min of two more runs' thread CPU time."""
+    min of :data:`SELECTION_RUNS` more runs' thread CPU time."""
     rows = []
     for rtol in rungs:
         try:
@@ -613,7 +616,7 @@ def ladder(name, run, ref, rungs, metric):
         err = errors(a, ref)
         passes = err[metric] <= TARGET
         if passes:
-            elapsed = min(_thread_timed(lambda: run(rtol))[0] for _ in range(2))
+            elapsed = min(_thread_timed(lambda: run(rtol))[0] for _ in range(SELECTION_RUNS))
         rows.append({"rtol": rtol, **err, "passes": passes, "seconds": elapsed, **info})
         print(
             f"  {name:22s} rtol {rtol:7.0e}: rms-value error {err['rms_value']:.2e}, waveform {err['waveform']:.2e}"
