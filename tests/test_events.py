@@ -11,6 +11,7 @@ the displacement at every time follow from the arcs (:func:`coulomb_free`).
 from __future__ import annotations
 
 import math
+import re
 
 import numba
 import numpy as np
@@ -227,3 +228,15 @@ def test_laws_without_modes_take_the_plain_steps():
 def test_events_must_be_a_bool():
     with pytest.raises(SimulationError, match="events must be True or False, got 'yes'"):
         DormandPrince(events="yes")
+
+
+@pytest.mark.parametrize("name", ["two_friction", "seat_bounce", "seat_onoff"], ids=["two-friction", "bounce", "onoff"])
+def test_the_mode_locked_source_is_made_of_indices_and_numbers_only(name):
+    """No text of a model file reaches the mode-locked source either: beside the plain source's names only the
+    generator's own (modes, switching functions, stuck forces) with law indices."""
+    num = two_friction_links().numeric() if name == "two_friction" else symride.load(name).numeric()
+    source = Simulator(num).rhs_source(events=True).source
+    plain = Simulator(num).rhs_source().source
+    words = set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", source)) - set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", plain))
+    assert {x for x in words if not re.fullmatch(r"(md|mm|nx|sg)\d+", x)} <= {"modes", "locked", "events", "max", "abs"}
+    assert "modes locked (events)" in source.splitlines()[0]
