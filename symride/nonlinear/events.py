@@ -363,10 +363,37 @@ def _inner(inner, n_laws):
 
 
 def dopri_events(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, ca, table, step_log: int = 0,
-                 inner=None):
-    """Dormand-Prince 5(4) with event location (module notes) with the mode-locked right-hand side *rhs*
-    (:meth:`symride.nonlinear.simulate.Simulator.rhs_function` ``events=True``): an :class:`EventRun`;
-    *step_log*: how many accepted steps' end times to keep."""
+                 inner=None) -> EventRun:
+    """Dormand-Prince 5(4) with event location (module notes).
+
+    Parameters
+    ----------
+    y0 : (2n,) array
+        The start state ``[q, q']``.
+    t_out : (N,) array
+        The output times, increasing; the first is the start.
+    h0, rtol, atol : float
+        The first step's size, the relative and absolute tolerances.
+    max_steps : int
+        Most step attempts (then the status is 1).
+    n, n_laws : int
+        Coordinates and nonlinear laws of the model.
+    rhs, coef : compiled right-hand side, array
+        The mode-locked right-hand side and its coefficients
+        (:meth:`symride.nonlinear.simulate.Simulator.rhs_function` and ``rhs_source`` with ``events=True``).
+    w, ca, table
+        The base motion: harmonics (rad/s, complex acceleration amplitudes per input) and their table or None
+        (:func:`symride.nonlinear.kernels.base_data`).
+    step_log : int
+        How many accepted steps' end times to keep (:attr:`EventRun.step_ends`).
+    inner : sequence of float, optional
+        Per law, 1.0 to check its switching function at a step's inner stages as well as at its end
+        (:func:`inner_stages`); default: at the end only.
+
+    Returns
+    -------
+    EventRun
+    """
     size = y0.size
     t_out = np.ascontiguousarray(t_out, dtype=float)
     m = ca.shape[1]
