@@ -112,7 +112,8 @@ WORKLOAD = [
 
 
 def _api_workload() -> None:
-    """The integrators the command line does not choose: Dormand-Prince on one sine and on a sine series."""
+    """The integrators the command line does not choose: Dormand-Prince, without and with event location, on one
+    sine and on a sine series."""
     sim = Simulator(symride.load("seat_bounce").numeric("optimal"))
     t = np.linspace(0.0, 2.0, 201)
     series = sine_series(
@@ -122,6 +123,7 @@ def _api_workload() -> None:
     ca_many = np.sum(series.amplitudes[:, 0, :] * np.exp(1j * series.phases[:, 0, :]), axis=1)[:, None]
     for w, ca in ((np.array([2 * math.pi * 2.0]), np.array([[2.0 + 0j]])), (w_many, ca_many)):
         sim.run(t, w, ca, None, DormandPrince())
+        sim.run(t, w, ca, None, DormandPrince(events=True))
 
 
 def run_workload(out: Path, workload: list[list[str]], api: bool) -> None:
