@@ -333,37 +333,35 @@ def dopri_events(y0, t_out, h0, rtol, atol, max_steps, p, orifice, stats, interi
 
 
 def main():
+    """Per rung: the plain hand-written Dormand-Prince (steps, errors, ms); the prototype with switches checked
+    at the step ends (attempts, switches, evaluations, errors, ms), and with the orifice's sign not a mode."""
     t_end = float(sys.argv[1]) if len(sys.argv) > 1 else 60.0
-    rungs = LADDER
     pb = Problem(t_end)
     pb.set_cap(20 * pb.cap)
     ref, _ = symride_run(pb, REF_RTOL)
     p = pb.data_tabulated()
     stats = np.zeros(5)
-    dopri_events(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, p, True, stats)
+    dopri_events(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, p, True, stats, False)
     dopri_peer(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, p)
-    print(f"{'rtol':>7s} | {'plain steps':>11s} {'rms err':>9s} {'wave':>9s} {'ms':>6s} | "
-          f"{'ev steps':>8s} {'events':>6s} {'evals':>7s} {'rms err':>9s} {'wave':>9s} {'ms':>6s} | end-only detection: steps rms wave")
-    for rtol in rungs:
+    print(f"{'rtol':>7s} | {'plain steps':>11s} {'rms err':>9s} {'wave':>9s} {'ms':>6s} | {'attempts':>8s} "
+          f"{'events':>6s} {'evals':>7s} {'rms err':>9s} {'wave':>9s} {'ms':>6s} | no orifice mode: attempts, rms")
+    for rtol in LADDER:
         atol = rtol * ATOL_PER_RTOL
         t0 = time.thread_time()
         ys, steps = dopri_peer(pb.y0, pb.t, 1 / FS, rtol, atol, 10**7, p)
-        a = sampled_tab(pb.t, ys, p)
+        e0 = errors(sampled_tab(pb.t, ys, p), ref)
         tp = time.thread_time() - t0
-        e0 = errors(a, ref)
         stats[:] = 0
         t0 = time.thread_time()
-        ys2, am, _ = dopri_events(pb.y0, pb.t, 1 / FS, rtol, atol, 10**7, p, True, stats)
-        a2 = am
+        _, acc, _ = dopri_events(pb.y0, pb.t, 1 / FS, rtol, atol, 10**7, p, True, stats, False)
         te = time.thread_time() - t0
-        e1 = errors(a2, ref)
+        e1 = errors(acc, ref)
         st2 = np.zeros(5)
-        ys3, am3, _ = dopri_events(pb.y0, pb.t, 1 / FS, rtol, atol, 10**7, p, True, st2, False)
-        e2 = errors(am3, ref)
-        e3 = errors(sampled_tab(pb.t, ys2, p), ref)
-        print(f"{rtol:7.0e} | {steps:11d} {e0['rms_value']:9.2e} {e0['waveform']:9.2e} {tp*1e3:6.1f} | "
-              f"{int(stats[0]):8d} {int(stats[1]):6d} {int(stats[2]):7d} {e1['rms_value']:9.2e} {e1['waveform']:9.2e}"
-              f" {te*1e3:6.1f} | {int(st2[0]):6d} {e2['rms_value']:9.2e} {e2['waveform']:9.2e} | unlocked samples {e3['rms_value']:9.2e}", flush=True)
+        _, acc2, _ = dopri_events(pb.y0, pb.t, 1 / FS, rtol, atol, 10**7, p, False, st2, False)
+        e2 = errors(acc2, ref)
+        print(f"{rtol:7.0e} | {steps:11d} {e0['rms_value']:9.2e} {e0['waveform']:9.2e} {tp * 1e3:6.1f} | "
+              f"{int(stats[0]):8d} {int(stats[1]):6d} {int(stats[2]):7d} {e1['rms_value']:9.2e} "
+              f"{e1['waveform']:9.2e} {te * 1e3:6.1f} | {int(st2[0]):6d} {e2['rms_value']:9.2e}", flush=True)
 
 
 if __name__ == "__main__":

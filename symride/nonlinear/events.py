@@ -14,11 +14,13 @@ writes a *switching function*, positive while its mode holds (the relative veloc
 the stuck force past the limit, the stuck force within it, the clearance, the velocity).  After each
 accepted step the switching functions at its end are checked (they come with the last stage's evaluation,
 no extra cost); a negative one is located on the step's 4th-order dense output by the Illinois method
-(a bracket shorter than 1e-12 of the time or 1e-3 rtol of the step), the step is re-taken to end there (so the 5th-order solution
-and its error control hold up to the switch), the modes are switched (a friction mode that ends goes to
-stuck while the stuck force is within the limit, else to sliding with its sign; a stop or the orifice by
-the sign of the deflection or the velocity) and the integration restarts with a fresh first stage
-(first same as last dropped).  The step size is the controller's proposal before the switch.
+(a bracket shorter than 1e-12 of the time or 1e-3 rtol of the step), the step is re-taken to end
+there (so the 5th-order solution and its error control hold up to the switch), the modes are switched (a
+friction mode that ends goes to stuck while the stuck force is within the limit, else to sliding with its
+sign; a stop or the orifice by the sign of the deflection or the velocity) and the integration restarts
+with a fresh first stage (first same as last dropped).  Friction's and the stops' functions are checked
+at the step's inner stages too (:func:`inner_stages`), so a short slip or a brief contact inside a step is
+seen.  The step size is the controller's proposal before the switch.
 
 The samples (the dense output at the output times) get their accelerations, forces and base motion from
 one evaluation each in the modes of their step, so a sample in a stuck phase has the stuck force even where
