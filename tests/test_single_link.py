@@ -231,3 +231,55 @@ def test_monotone_below_the_stops_is_refused_where_it_fails(a_re, a_im):
     dips = bool(np.any(np.diff(u * u * m) < 0))
     assert dips
     assert not single_link._monotone_below_stops.py_func(wq, a_re, a_im, F, Cv, c_ref, 1e-5)
+
+
+#: frequency grids (Hz) in the order a session might use them: the reference expansion is built on the first,
+#: checked again and widened by the wider ones, and the plan's folded rows must follow it
+GRID_ORDERS = {
+    "narrow-then-wide": [(0.5, 5.0, 40), (0.1, 30.0, 60), (0.5, 5.0, 40)],
+    "wide-first": [(0.1, 30.0, 60), (0.5, 5.0, 40)],
+    "few-frequencies": [(1.0, 2.0, 3), (0.5, 5.0, 40)],
+}
+
+
+@pytest.mark.parametrize("order", list(GRID_ORDERS), ids=list(GRID_ORDERS))
+@pytest.mark.parametrize("name, over", MODELS[:3], ids=MODEL_IDS[:3])
+def test_the_plans_reference_is_reference_solutions_bit_for_bit(name, over, order):
+    # the plan folds its rows into the reference expansion once; after the expansion is widened (a copy with a
+    # wider checked range) it folds them again: at every step the same numbers as reference_solutions
+    num = _num(name, over)
+    nl = nonlinear_links(num)
+    outputs = num.coordinates[:1]
+    plan = single_link.single_link_plan(num, nl, 0, outputs, nl.single_link_terms)
+    assert single_link.single_link_plan(num, nl, 0, outputs, nl.single_link_terms) is plan  # built once
+    for lo, hi, n in GRID_ORDERS[order]:
+        w = 2 * np.pi * np.geomspace(lo, hi, n)
+        got = plan.reference(num, w)
+        want = reference_solutions(num, plan.g, plan.g0, 0, plan.c_ref, w, plan.rows)
+        assert got.flags.c_contiguous
+        assert_array_equal(got, want)
+
+
+def test_a_plan_for_an_unknown_output_is_refused_and_not_kept():
+    num = _num("seat_bounce", {})
+    with pytest.raises(KeyError, match="no output 'nope'"):
+        harmonic_linearization(num, "z0", 2.0, [1.0, 2.0], ["nope"])
+    assert single_link.PLANS.peek(num, (0, "nope")) is None
+    assert harmonic_linearization(num, "z0", 2.0, [1.0, 2.0], ["z1"]).status == "converged"
+
+
+@pytest.mark.parametrize("outputs", [["z1"], ["z1", "zs"], None], ids=["z1", "z1-zs", "coordinates"])
+def test_each_set_of_outputs_has_its_own_plan_with_the_same_link_answer(outputs):
+    # the outputs select rows only: the link's amplitudes are those of any other choice, bit for bit, and the
+    # outputs those of the general path (its full solve at the solved coefficients) to rounding
+    num = _num("seat_bounce", {})
+    f = np.geomspace(0.3, 20, 120)
+    ref = harmonic_linearization(num, "z0", 2.0, f, ["z1"])
+    got = harmonic_linearization(num, "z0", 2.0, f, outputs)
+    assert_array_equal(got.amplitude_U, ref.amplitude_U)
+    names = outputs or num.coordinates
+    for q in (5, 60, 110):
+        c, k = float(got.c_eq[q, 0]), float(got.k_eq[q, 0])
+        at = num.with_link_coefficients({got.links[0]: c}, {got.links[0]: k})
+        H = at.frequency_response([f[q]], names)[0, :, num.inputs.index("z0")]
+        assert_allclose(np.abs(got.H[q]), np.abs(H), rtol=1e-10, err_msg=f"{f[q]} Hz")

@@ -44,7 +44,7 @@ from ..excitation.harmonic import base_acceleration_amplitude
 from ..laws import LawPhysics, law_physics
 from ..numeric import NumericModel
 from .describing import C_EQ_MAX
-from .single_link import reference_damping, single_link_terms, solve_single_link
+from .single_link import reference_damping, single_link_plan, single_link_terms, solve_single_link
 
 # scipy.optimize only for the direct fixed-point solve, which few linearizations need: loaded on first use
 # (importing it cost 0.26 s of every eqlin command's start)
@@ -342,7 +342,6 @@ def harmonic_linearization(
             raise LinearizationError(f"amplitude must be a finite number > 0, got {amplitude}")
         amp_out = float(amp[0]) if (amp == amp[0]).all() else amp.copy()
     outputs = list(outputs) if outputs is not None else num.coordinates
-    rows_q, rows_q0 = num.output_rows(outputs)
     nl = nonlinear_links(num)
     w = 2 * np.pi * f
     j_in = inputs.index(input)
@@ -350,7 +349,8 @@ def harmonic_linearization(
     L = len(nl.links)
     terms = nl.single_link_terms if L == 1 and not _force_general else None
     if terms is not None:
-        s = solve_single_link(num, nl, j_in, f, X0, outputs, rows_q, rows_q0, rtol, max_iter, _branches, terms)
+        plan = single_link_plan(num, nl, j_in, outputs, terms)
+        s = solve_single_link(num, plan, f, w, X0, rtol, max_iter, _branches)
         return EqlinResult(
             f,
             input,
@@ -368,6 +368,7 @@ def harmonic_linearization(
             s.stick_slip[:, None],
             s.branches,
         )
+    rows_q, rows_q0 = num.output_rows(outputs)
 
     U = np.zeros((f.size, L))
     c = np.zeros((f.size, L))

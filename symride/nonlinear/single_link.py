@@ -39,9 +39,11 @@ from .describing import C_EQ_MAX
 __all__ = [
     "ROOT_SPAN",
     "ROOT_GRID",
+    "SingleLinkPlan",
     "SingleLinkSolution",
     "reference_damping",
     "reference_solutions",
+    "single_link_plan",
     "single_link_terms",
     "solve_single_link",
 ]
@@ -53,6 +55,9 @@ __all__ = [
 #: 10.3977 for 10.40905, converged from 50 a decade on), on the same absolute grid for every frequency
 ROOT_SPAN = 20.0
 ROOT_GRID = 264
+#: the grid's ratio between neighbouring amplitudes, and its logarithm
+RATIO = (ROOT_SPAN * ROOT_SPAN) ** (1.0 / (ROOT_GRID - 1))
+LOG_RATIO = math.log(RATIO)
 #: the reference damping of each numeric model, and its reference system's modal expansion per input
 C_REF = DerivedCache("reference damping of numeric models", max_keys=1)
 REFERENCES = DerivedCache("reference-system expansions of numeric models, per input")
@@ -417,6 +422,22 @@ def _single_link_roots(
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
+def _prepare(P, block, ok):  # pragma: no cover - compiled
+    """The one-root kernel's inputs from the reference solutions *P*: into *block* (``(11, n_f)``) the zeros
+    of ``U``, ``c``, ``k`` (rows 0-2) and ``a = g^T Z0^-1 g`` (rows 3, 4: real and imaginary parts); *ok*
+    all True.  (Row 5, the modulus of the deflection without the link's element, is numpy's: numba's
+    complex ``abs`` rounds differently from numpy's in a third of the last bits.)"""
+    for q in range(P.shape[0]):
+        a = P[q, 0, 0]
+        block[0, q] = 0.0
+        block[1, q] = 0.0
+        block[2, q] = 0.0
+        block[3, q] = a.real
+        block[4, q] = a.imag
+        ok[q] = True
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def _link_outputs(w, P, g0, c_ref, base, idx, c, k, Y):  # pragma: no cover - compiled
     """``Y[r]``: the outputs per unit base displacement at frequency ``idx[r]`` with the link's coefficients
     ``c[r]``, ``k[r]``, by the same update: with ``sigma = i w (c - c_ref) + k``, ``a = P[q, 0, 0]``, ``b =
@@ -604,65 +625,93 @@ class SingleLinkSolution(NamedTuple):
     branches: tuple  #: :class:`~symride.nonlinear.branches.Branch` of the jumps
 
 
+class SingleLinkPlan:
+    """What every harmonic linearization of one numeric model, input and outputs shares, built once
+    (:func:`single_link_plan`): the link's row and base coefficient, the reference damping, the rows the
+    reference system is seen through (the link's, then the outputs'), the outputs' base coefficients, the
+    link's terms in the compiled describing function, and the reference expansion's coefficients folded
+    into those rows (for the expansion it was folded for: refolded when a wider range replaces it).
+
+    It refers to no model (a :class:`~symride._derived.DerivedCache` value must not)."""
+
+    __slots__ = ("g", "g0", "j_in", "c_ref", "rows", "base", "laws", "outputs", "n_out", "_basis", "_Q")
+
+    def __init__(self, num: NumericModel, nl, j_in: int, outputs: list, terms: tuple):
+        rows_q, rows_q0 = num.output_rows(outputs)
+        self.g, self.g0, self.j_in = nl.G[0], float(nl.G0[0, j_in]), j_in
+        self.c_ref = reference_damping(num)
+        self.rows = np.empty((1 + rows_q.shape[0], self.g.size))
+        self.rows[0], self.rows[1:] = self.g, rows_q
+        self.base = np.ascontiguousarray(rows_q0[:, j_in], dtype=float)
+        self.laws = (*(float(x) for x in terms), C_EQ_MAX)
+        self.outputs, self.n_out = list(outputs), rows_q.shape[0]
+        self._basis = self._Q = None
+
+    def reference(self, num: NumericModel, w: np.ndarray) -> np.ndarray:
+        """``(n_f, 1 + n_out, 2)`` complex: :func:`reference_solutions` through :attr:`rows`, C-contiguous."""
+        entry = REFERENCES.peek(num, self.j_in)
+        basis = None if entry is None else entry[1]
+        if basis is None or w.size < 8 or not basis.finite:
+            return np.ascontiguousarray(reference_solutions(num, self.g, self.g0, self.j_in, self.c_ref, w, self.rows))
+        w_lo, w_hi = _extent(w)
+        if not (basis.checked[0] <= w_lo and w_hi <= basis.checked[1]):
+            return np.ascontiguousarray(reference_solutions(num, self.g, self.g0, self.j_in, self.c_ref, w, self.rows))
+        if basis is not self._basis:  # (the expansion a wider check replaced: fold the rows again)
+            Q = self.rows @ basis._Q.reshape(basis.n, -1)
+            self._Q, self._basis = np.ascontiguousarray(Q.reshape(Q.shape[0] * basis.m, -1)), basis
+        out = np.empty((w.size, self.rows.shape[0] * basis.m), dtype=complex)
+        _modal_response(w, basis._s, basis._r, basis._real, self._Q, out, np.empty((self._Q.shape[1], 2)))
+        return out.reshape(w.size, self.rows.shape[0], basis.m)
+
+
+#: the :class:`SingleLinkPlan` of each numeric model, per input and outputs
+PLANS = DerivedCache("single-link plans of numeric models, per input and outputs", max_keys=16)
+
+
+def single_link_plan(num: NumericModel, nl, j_in: int, outputs: list, terms: tuple) -> SingleLinkPlan:
+    """The :class:`SingleLinkPlan` of *num* (its ``NonlinearLinks`` *nl*, one link with *terms*), input
+    *j_in* and *outputs*, built once (kept in :data:`PLANS`; an unknown output raises ``KeyError`` from
+    :meth:`NumericModel.output_rows`, and nothing is kept)."""
+    return PLANS.get(num, lambda: SingleLinkPlan(num, nl, j_in, outputs, terms), key=(j_in, *outputs))
+
+
 def solve_single_link(
     num: NumericModel,
-    nl,
-    j_in: int,
+    plan: SingleLinkPlan,
     freqs_hz: np.ndarray,
+    w: np.ndarray,
     X0: np.ndarray,
-    outputs: list,
-    rows_q: np.ndarray,
-    rows_q0: np.ndarray,
     rtol: float,
     max_iter: int,
     branches: bool = True,
-    terms: tuple | None = None,
 ) -> SingleLinkSolution:
-    """Harmonic linearization of a model with one nonlinear link (*nl*, a ``NonlinearLinks``).
+    """Harmonic linearization of a model with one nonlinear link, by its :class:`SingleLinkPlan` *plan*
+    (:func:`single_link_plan`: the input, the outputs and the link's terms in the compiled describing
+    function).
 
-    *terms* ``(F, Cv, Ks, delta)`` are the link's laws in the compiled describing function
-    (:func:`single_link_terms`, which says whether every law of the link has its terms there).
-
-    *freqs_hz* and *X0* (base displacement amplitude on input *j_in*) per frequency; *rows_q*,
-    *rows_q0* the output rows of *outputs*.  With *branches* False no root scan runs (nor compiles):
-    for a caller that only starts from the solution (the simulator's linearized start).
+    *freqs_hz*, their angular frequencies *w* and *X0* (base displacement amplitude on the plan's input)
+    per frequency.  With *branches* False no root scan runs (nor compiles): for a caller that only starts
+    from the solution (the simulator's linearized start).
     """
-    w = 2 * np.pi * freqs_hz
-    g, g0 = nl.G[0], float(nl.G0[0, j_in])
-    c_ref = reference_damping(num)
-    rows = np.empty((1 + rows_q.shape[0], g.size))
-    rows[0], rows[1:] = g, rows_q
-    P = np.ascontiguousarray(reference_solutions(num, g, g0, j_in, c_ref, w, rows))
+    P = plan.reference(num, w)
     n_f = w.size
-    terms = single_link_terms(nl) if terms is None else terms
-    if terms is None:
-        raise LinearizationError(
-            f"link {nl.names[0]!r} has laws without terms in the single-link kernel: the general path linearizes it"
-        )
-    laws = (*(float(x) for x in terms), C_EQ_MAX)
-    block = np.zeros((11, n_f))  # U, c, k, a_re, a_im, numer, then the kernel's scratch
-    a_sm = P[:, 0, 0]
-    block[3], block[4] = a_sm.real, a_sm.imag
-    np.multiply(np.abs(P[:, 0, 1] - g0), X0, out=block[5])
+    g0, c_ref, laws = plan.g0, plan.c_ref, plan.laws
+    block = np.empty((11, n_f))  # U, c, k, a_re, a_im, numer, then the kernel's scratch
     flags = np.zeros((3, n_f), dtype=bool)  # locked, stick-slip, converged
-    flags[2] = True
+    _prepare(P, block, flags[2])
+    np.multiply(np.abs(P[:, 0, 1] - g0), X0, out=block[5])
     iters = _single_link_kernel(
         w, block[3], block[4], block[5], *laws, rtol, max_iter, c_ref, block[0], flags[0], flags[1], flags[2],
         block[1], block[2], block[6:], np.empty(LANES, dtype=np.int64),
     )  # fmt: skip
-    base = np.ascontiguousarray(rows_q0[:, j_in], dtype=float)
-    Y = np.empty((n_f, rows_q.shape[0]), dtype=complex)
-    _link_outputs(w, P, g0, c_ref, base, np.arange(n_f), block[1], block[2], Y)
-    ratio = (ROOT_SPAN * ROOT_SPAN) ** (1.0 / (ROOT_GRID - 1))
-    first_stop = np.empty((2, n_f), dtype=np.uint64)
-    bounds = (0.0, 0)
-    if branches:
-        bounds = _root_bounds(w, block[0], block[5], laws[0], C_EQ_MAX, ROOT_SPAN, math.log(ratio), *first_stop)
-    U, c, k = block[0], block[1], block[2]
+    Y = np.empty((n_f, plan.n_out), dtype=complex)
+    _link_outputs(w, P, g0, c_ref, plan.base, np.arange(n_f), block[1], block[2], Y)
     found = ()
     if branches:
-        found = _every_root(w, block, laws, c_ref, first_stop, bounds, ratio, P, g0, base, freqs_hz, outputs)
-    return SingleLinkSolution(U, c, k, flags[0], flags[1], flags[2], iters, Y, found)
+        first_stop = np.empty((2, n_f), dtype=np.uint64)
+        bounds = _root_bounds(w, block[0], block[5], laws[0], C_EQ_MAX, ROOT_SPAN, LOG_RATIO, *first_stop)
+        found = _every_root(w, block, laws, c_ref, first_stop, bounds, RATIO, P, g0, plan.base, freqs_hz, plan.outputs)
+    return SingleLinkSolution(block[0], block[1], block[2], flags[0], flags[1], flags[2], iters, Y, found)
 
 
 def _every_root(w, block, laws, c_ref, first_stop, bounds, ratio, P, g0, base, freqs_hz, outputs, prune=True):
