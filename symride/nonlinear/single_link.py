@@ -31,7 +31,6 @@ import numpy as np
 from .._derived import DerivedCache
 from .._jit import njit
 from ..analysis.frequency import modal_basis, receptance
-from ..errors import LinearizationError
 from ..numeric import NumericModel
 from .branches import Branch
 from .describing import C_EQ_MAX
