@@ -9,6 +9,7 @@ against the bisection it replaced.
 
 import functools
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -16,6 +17,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 import symride
 from symride.nonlinear import single_link
+from symride.nonlinear.branches import Branch, Branches
 from symride.nonlinear.describing import C_EQ_MAX
 from symride.nonlinear.eqlin import NonlinearLinks, harmonic_linearization, nonlinear_links
 from symride.nonlinear.single_link import reference_damping, reference_solutions
@@ -283,3 +285,31 @@ def test_each_set_of_outputs_has_its_own_plan_with_the_same_link_answer(outputs)
         at = num.with_link_coefficients({got.links[0]: c}, {got.links[0]: k})
         H = at.frequency_response([f[q]], names)[0, :, num.inputs.index("z0")]
         assert_allclose(np.abs(got.H[q]), np.abs(H), rtol=1e-10, err_msg=f"{f[q]} Hz")
+
+
+def test_jumps_are_flagged_on_an_unsorted_grid_as_on_the_sorted_one():
+    # each frequency's amplitudes do not depend on the others (nor on their order), and neither do the flags
+    num = _num("seat_bounce", {})
+    f = np.geomspace(0.3, 20, 300)
+    order = np.random.default_rng(7).permutation(f.size)
+    ref = harmonic_linearization(num, "z0", 2.0, f, ["z1"])
+    got = harmonic_linearization(num, "z0", 2.0, f[order], ["z1"])
+    assert ref.multivalued.sum() >= 3
+    assert_array_equal(got.multivalued, ref.multivalued[order])
+    assert_array_equal(got.amplitude_U, ref.amplitude_U[order])
+    assert sorted((b.freq_hz, b.U) for b in got.branches) == sorted((b.freq_hz, b.U) for b in ref.branches)
+
+
+def test_branches_are_made_on_first_use_and_equal_their_tuple():
+    num = _num("seat_bounce", {})
+    r = harmonic_linearization(num, "z0", 2.0, np.geomspace(0.3, 20, 300), ["z1", "zs"])
+    b = r.branches
+    assert isinstance(b, Branches) and b._made is None
+    n = len(b)
+    assert n >= 3 and b._made is None and r.multivalued.sum() * 3 == n and b._made is None  # counted, not made
+    made = tuple(b)
+    assert all(isinstance(x, Branch) for x in made) and b == made and b == list(made) and b[0] is made[0]
+    assert set(made[0].transmissibility) == {"z1", "zs"} and isinstance(made[0].U, float)
+    back = pickle.loads(pickle.dumps(b))
+    assert back == made and back is not b
+    assert Branches(np.empty(0), np.empty(0), np.empty(0, bool), np.empty((0, 1)), ["z1"]) == ()

@@ -19,9 +19,12 @@ the lower one (``Simulator.sweep``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["Branch"]
+import numpy as np
+
+__all__ = ["Branch", "Branches"]
 
 
 @dataclass(frozen=True)
@@ -43,3 +46,61 @@ class Branch:
     U: float
     stable: bool
     transmissibility: dict
+
+
+class Branches(Sequence):
+    """The :class:`Branch` of every root at the frequencies with several, held as arrays and made into
+    :class:`Branch` objects on first use (a harmonic linearization whose branches nobody reads, an
+    optimiser's or a sweep's, does not pay for them).  A read-only sequence: equal to the tuple of its
+    branches, its length and frequencies known without making them.
+
+    Parameters
+    ----------
+    freqs_hz, U : (n,) float arrays
+        Frequency and link amplitude of each root.
+    stable : (n,) bool array
+    transmissibility : (n, n_out) float array
+        ``|H|`` of each output on each root.
+    outputs : sequence of str
+    """
+
+    __slots__ = ("freqs_hz", "_U", "_stable", "_T", "_outputs", "_made")
+
+    def __init__(self, freqs_hz, U, stable, transmissibility, outputs):
+        self.freqs_hz = np.asarray(freqs_hz, dtype=float)
+        self._U, self._stable, self._T = U, stable, transmissibility
+        self._outputs = tuple(outputs)
+        self._made: tuple | None = None
+
+    def _all(self) -> tuple:
+        if self._made is None:
+            outs = self._outputs
+            self._made = tuple(
+                Branch(fq, u, s, dict(zip(outs, y)))  # (lists: no numpy scalar per field)
+                for fq, u, s, y in zip(
+                    self.freqs_hz.tolist(), self._U.tolist(), self._stable.tolist(), self._T.tolist()
+                )
+            )
+        return self._made
+
+    def __len__(self) -> int:
+        return self.freqs_hz.size
+
+    def __getitem__(self, i):
+        return self._all()[i]
+
+    def __iter__(self):
+        return iter(self._all())
+
+    def __eq__(self, other) -> bool:
+        if isinstance(other, (Branches, tuple, list)):
+            return len(self) == len(other) and all(a == b for a, b in zip(self, other))
+        return NotImplemented
+
+    __hash__ = None
+
+    def __repr__(self) -> str:
+        return f"Branches({list(self)!r})" if len(self) else "Branches([])"
+
+    def __reduce__(self):
+        return Branches, (self.freqs_hz, self._U, self._stable, self._T, self._outputs)

@@ -143,11 +143,13 @@ class EqlinResult:
         exceeds its friction force (thesis eq. 4.29); the link is rigid.
     converged : (n_f,) bool array
     iterations : int
-    branches : tuple of Branch
+    branches : sequence of Branch
         With one nonlinear link: every root of the amplitude equation at the
         frequencies where it has several (the jump near a friction-softened
         resonance), with its stability; ``H`` holds the root the bracketed
-        solver found.  ``multivalued`` flags those frequencies.
+        solver found.  ``multivalued`` flags those frequencies.  A
+        :class:`~symride.nonlinear.branches.Branches` (equal to the tuple of its
+        :class:`~symride.nonlinear.branches.Branch` objects, made on first use) or ``()``.
     stick_slip : (n_f, L) bool array
         The link sticks and slips within each cycle: the drive exceeds the
         friction force, but no sliding equivalent-linear solution exists (for
@@ -170,15 +172,14 @@ class EqlinResult:
     iterations: int
     model: str = ""
     stick_slip: np.ndarray | None = None
-    branches: tuple = ()
+    branches: Sequence = ()
 
     @property
     def multivalued(self) -> np.ndarray:
         """(n_f,) bool: frequencies where the amplitude equation has several roots (a jump)."""
-        out = np.zeros(self.freqs_hz.size, dtype=bool)
-        for b in self.branches:
-            out[np.searchsorted(self.freqs_hz, b.freq_hz)] = True
-        return out
+        freqs = getattr(self.branches, "freqs_hz", None)  # (Branches: without making its Branch objects)
+        freqs = [b.freq_hz for b in self.branches] if freqs is None else freqs
+        return np.isin(self.freqs_hz, freqs)  # (by value: the grid need not be sorted)
 
     def branches_at(self, freq_hz: float) -> list:
         """The branches (:class:`~symride.nonlinear.branches.Branch`) at one frequency of the result."""

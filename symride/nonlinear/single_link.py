@@ -24,6 +24,7 @@ first use).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -32,7 +33,7 @@ from .._derived import DerivedCache
 from .._jit import njit
 from ..analysis.frequency import modal_basis, receptance
 from ..numeric import NumericModel
-from .branches import Branch
+from .branches import Branches
 from .describing import C_EQ_MAX
 
 __all__ = [
@@ -621,7 +622,7 @@ class SingleLinkSolution(NamedTuple):
     converged: np.ndarray
     iterations: int
     Y: np.ndarray  #: ``(n_f, n_out)`` complex outputs per unit base displacement
-    branches: tuple  #: :class:`~symride.nonlinear.branches.Branch` of the jumps
+    branches: Sequence  #: :class:`~symride.nonlinear.branches.Branches` of the jumps (or ``()``)
 
 
 class SingleLinkPlan:
@@ -714,7 +715,7 @@ def solve_single_link(
 
 
 def _every_root(w, block, laws, c_ref, first_stop, bounds, ratio, P, g0, base, freqs_hz, outputs, prune=True):
-    """The :class:`~symride.nonlinear.branches.Branch` of every root where there are several (a jump):
+    """The :class:`~symride.nonlinear.branches.Branches` of every root where there are several (a jump):
     :func:`_single_link_roots` on the grid :func:`_single_link_solve` set up, and the outputs at each root."""
     n_f = w.size
     u0, n_grid = float(bounds[0]), int(bounds[1])
@@ -729,9 +730,4 @@ def _every_root(w, block, laws, c_ref, first_stop, bounds, ratio, P, g0, base, f
         return ()
     Yb = np.empty((count, base.size), dtype=complex)
     _link_outputs(w, P, g0, c_ref, base, idx[:count], found[1, :count], found[2, :count], Yb)
-    q = idx[:count]
-    return tuple(
-        Branch(fq, u, s, dict(zip(outputs, y)))  # (lists: no numpy scalar per field)
-        for fq, u, s, y in zip(freqs_hz[q].tolist(), found[0, :count].tolist(), st[:count].tolist(),
-                               np.abs(Yb).tolist())
-    )  # fmt: skip
+    return Branches(freqs_hz[idx[:count]], found[0, :count], st[:count], np.abs(Yb), outputs)
