@@ -584,9 +584,18 @@ def test_scheme_a_leaves_linear_models_alone(rows):
 def test_scheme_a_scores_do_not_depend_on_the_grid(excitation):
     """The seats' rows (the nonlinear ones), peaks refined off the grid, the upper branch where a harmonic's
     response jumps; exact ties are flat on any grid.  A peak at the end of an upper branch is found within the
-    branch search's amplitude sampling (about 2 %)."""
+    branch search's amplitude sampling (about 2 %).
+
+    Every one-link seat's row, and of the two-link pitch seat's 34 (the general path, about 1 s a row at
+    700 frequencies: two thirds of this test's time) the 16 that vary its friction and dampers, the laws
+    the linearization acts on."""
     psd = get_excitation(excitation)
-    seats = read_study(TABLE_5_1) + read_study(TABLE_5_2)
+    seats = [
+        d
+        for d in read_study(TABLE_5_1) + read_study(TABLE_5_2)
+        if d.model != "seat_pitch" or d.label.startswith(("F_z", "C_z", "C_theta"))
+    ]
+    assert sum(d.model == "seat_pitch" for d in seats) == 16
     coarse = compare_study(seats, psd, method="scheme_a", n_freq=300)
     fine = compare_study(seats, psd, method="scheme_a", n_freq=700)
     assert coarse.firm_trend_agreement == fine.firm_trend_agreement
