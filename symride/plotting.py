@@ -102,10 +102,24 @@ def _as_typed(plot):
 
 def as_typed(fig: Figure) -> Figure:
     """Turn off math-text parsing on every text of *fig* (also those a caller added, such as a suptitle);
-    returns *fig*."""
+    returns *fig*.
+
+    The walk does not make tick labels: an axis' children are its ticks, made on first request (a log
+    axis' minor ticks by the dozen: ``fig.findobj`` made them all, a third of a report figure's time),
+    so of an axis only its label, its offset text and the ticks it already has are taken; the ticks
+    drawing makes are made under :func:`figure_svg`'s ``text.parse_math`` off."""
     text_class = importlib.import_module("matplotlib.text").Text
-    for text in fig.findobj(text_class):
-        text.set_parse_math(False)
+    axis_class = importlib.import_module("matplotlib.axis").Axis
+    stack = [fig]
+    while stack:
+        artist = stack.pop()
+        if isinstance(artist, text_class):
+            artist.set_parse_math(False)
+        if isinstance(artist, axis_class):
+            made = [t for kind in ("majorTicks", "minorTicks") for t in vars(artist).get(kind, ())]
+            stack.extend([artist.label, artist.offsetText, *made])
+            continue
+        stack.extend(artist.get_children())
     return fig
 
 

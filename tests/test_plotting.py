@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import symride
-from symride.plotting import figure_svg, matplotlib_config_dir, plot_overlay, plot_psd_comparison
+from symride.plotting import as_typed, figure_svg, matplotlib_config_dir, plot_overlay, plot_psd_comparison
 
 
 @pytest.fixture(scope="module")
@@ -92,6 +92,37 @@ def test_a_caller_added_title_is_taken_as_typed_in_svg(cab_response):
     fig = cab_response.plot([("z2", "z0")])
     fig.suptitle(r"mine $\bad$")  # added after the plot function, as the report does
     assert r"mine $\bad$" in figure_svg(fig)
+
+
+@pytest.mark.parametrize(
+    "where", ["tick-labels", "axis-label", "annotation"], ids=["tick-labels", "axis-label", "annotation"]
+)
+def test_texts_a_caller_adds_anywhere_are_taken_as_typed_in_svg(cab_response, where):
+    # the walk skips the ticks an axis has not made yet, not the texts a caller put on an axis
+    fig = cab_response.plot([("z2", "z0")])
+    ax = fig.axes[0]
+    if where == "tick-labels":
+        ax.set_yticks([0.5, 1.0], labels=[r"lo $\bad$", r"hi $x^2$"])
+    elif where == "axis-label":
+        ax.set_ylabel(r"gain $\bad{x}$")
+    else:
+        ax.annotate(r"peak $\bad$", (1.0, 1.0))
+    svg = figure_svg(fig)
+    texts = [t.firstChild.data for t in xml.dom.minidom.parseString(svg).getElementsByTagName("text") if t.firstChild]
+    want = {
+        "tick-labels": [r"lo $\bad$", r"hi $x^2$"],
+        "axis-label": [r"gain $\bad{x}$"],
+        "annotation": [r"peak $\bad$"],
+    }
+    assert set(want[where]) <= set(texts)
+
+
+def test_taking_a_figure_as_typed_makes_no_ticks(cab_response):
+    fig = cab_response.plot([("z2", "z0")])
+    axes = [a for ax in fig.axes for a in (ax.xaxis, ax.yaxis)]
+    before = [len(vars(a).get("minorTicks", ())) for a in axes]
+    as_typed(fig)
+    assert [len(vars(a).get("minorTicks", ())) for a in axes] == before
 
 
 # ---------------------------------------------------------------- issue 22: no matplotlib warning on stderr
