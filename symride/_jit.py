@@ -122,7 +122,13 @@ SHIPPED_FEATURES = frozenset(
     }
 )  # v3
 #: the modules holding compiled code, relative to the package: together they stamp the shipped kernels
-KERNEL_SOURCES = ("analysis/kernels.py", "nonlinear/control.py", "nonlinear/kernels.py", "nonlinear/single_link.py")
+KERNEL_SOURCES = (
+    "analysis/kernels.py",
+    "design/kernels.py",
+    "nonlinear/control.py",
+    "nonlinear/kernels.py",
+    "nonlinear/single_link.py",
+)
 #: set by tools/kernel_cache.py only: the folder the shipped kernels are being built in
 _BUILD_ENV = "_SYMRIDE_KERNEL_CACHE_BUILD"
 #: "0", "false", "no", "off" ignore the shipped kernels (documented in docs/cli.md)

@@ -185,7 +185,7 @@ def resonance_edges(lo: float, hi: float, modes: Iterable = (), breakpoints: Ite
         reach = max(fd * (10 ** (1 / PANELS_PER_DECADE) - 1), h)
         steps = h * 2.0 ** np.arange(0, max(int(math.ceil(math.log2(reach / h))), 0) + 1)
         edges.append(np.concatenate([[fd], fd - steps, fd + steps]))
-    b = np.asarray(list(breakpoints), dtype=float).reshape(-1)
+    b = np.asarray(breakpoints if isinstance(breakpoints, np.ndarray) else list(breakpoints), dtype=float).reshape(-1)
     edges.append(b[np.isfinite(b)])
     e = np.concatenate(edges)
     e = np.unique(np.concatenate([[lo, hi], e[(e > lo) & (e < hi)]]))

@@ -66,6 +66,7 @@ from ..registry import load
 from ..ride import weighted_item
 from ..symbolic.quantities import QUANTITIES
 from .optimizers import FEASIBILITY_TOL, PENALTIES
+from .plan import plan_for
 from .response import DesignResponse, InputSpectrum, MemoInputs, excitation_maximum
 
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
@@ -372,7 +373,6 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
                 if reason:
                     problems.append(f"{w}: {var} bound {b!r} {reason}")
             variables[var] = (float(bounds[0]), float(bounds[1]))
-
     equal = {}
     for par, value in _table(data, "equal", where, problems).items():
         w = where(par)
@@ -389,7 +389,6 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
             equal[par] = float(value)
         else:
             problems.append(f"{w}: {par} must be a number or {{ problem = NAME }}, got {clip(repr(value), 60)}")
-
     obj = data["objective"]
     objective = None
     if not isinstance(obj, Mapping):
@@ -579,10 +578,8 @@ class Evaluation:
         converged linearization."""
         return self.converged and all(c["g"] >= -FEASIBILITY_TOL for c in self.constraints)
 
-    @property
-    def unbounded(self) -> bool:
-        """The objective or a constraint is a maximum that sits on a near-undamped mode (see :attr:`warnings`)."""
-        return bool(self.warnings)
+    unbounded = property(lambda self: bool(self.warnings),
+                         doc="The objective or a constraint is a maximum on a near-undamped mode (:attr:`warnings`).")
 
 
 class ProblemEvaluator:
@@ -594,14 +591,14 @@ class ProblemEvaluator:
     ``spectrum=``), and reads every maximum over frequency as the maximum of the continuous curve and every
     integral on a converged quadrature (:class:`~symride.design.response.DesignResponse`).  The *n_freq*
     log-spaced frequencies over 0.1-20 Hz only seed the maxima and the linearization's first estimate: the
-    numbers do not depend on them.
+    numbers do not depend on them.  :attr:`plan` (:func:`symride.design.plan.plan_for`, None: no plan)
+    evaluates a seat's problem to the same numbers without building those objects.
     """
 
     def __init__(self, problem: Problem, equal_values: Mapping[str, float] | None = None, n_freq: int = 240):
         if isinstance(n_freq, bool) or not isinstance(n_freq, int) or not 16 <= n_freq <= 20_000:
             raise ProblemError(f"n_freq must be an integer from 16 to 20000, got {n_freq!r}")
-        self.problem = problem
-        self.model = load(problem.model)
+        self.problem, self.model = problem, load(problem.model)
         self.psd = get_excitation(problem.excitation)
         self.spectrum = excitation_spectrum(problem.excitation)
         fixed = {}
@@ -635,6 +632,7 @@ class ProblemEvaluator:
                 peak = excitation_maximum(self.spectrum, floor[c.floor_axis or c.target], c.band, self.f).value
                 limit = min(limit if limit is not None else math.inf, c.max_floor_ratio * peak)
             self.limits.append(limit)
+        self.plan = plan_for(self)                       # the fast path of a problem it covers (None: none)
 
     def _check_targets(self, floor: Mapping) -> None:
         """Every axis, output, link and coordinate the problem reads is the model's (a Problem made in Python
@@ -690,6 +688,8 @@ class ProblemEvaluator:
     def _evaluate(self, x: Mapping[str, float]) -> Evaluation:
         self.evaluations += 1
         values = {**self.fixed, **{k: float(v) for k, v in x.items()}}
+        if self.plan is not None and (fast := self.plan(values)) is not None:  # None: a design it cannot take
+            return Evaluation(values, *fast)
         num = self.model.numeric(self.problem.set, **values)
         lin, converged = self.linearize(num)
         resp = DesignResponse(lin, self.input_spectrum, self.f)

@@ -202,17 +202,24 @@ def _deflection_psds(A, D0, S_in, w, c, k):
     return np.einsum("flj,fjk,flk->fl", D, S_in, np.conj(D)).real
 
 
-def _gaussian_coefficients(num, nl, f, S_in, weights, rtol, max_iter, start=None, base=None, receptance="direct"):
+def _gaussian_coefficients(
+    num, nl, f, S_in, weights, rtol, max_iter, start=None, base=None, receptance="direct", slopes=None
+):
     """The Gaussian fixed point ``(c, k, var_d, converged, iterations)`` with the deflection and rate variances
     integrated by the rule ``(f, weights)`` (see :func:`gaussian_linearization`), from *start* ``(c, k)``;
-    *base* the :func:`_base_deflections` at *f* when already computed."""
+    *base* the :func:`_base_deflections` at *f* when already computed.  *slopes* ``(c, k) -> (c_new, k_new,
+    var_d)``, when given, is the map whose fixed point is solved (a design's evaluation plan evaluates it
+    by compiled passes, :mod:`symride.design.plan`; *num*, *S_in* and *base* are then not read)."""
     w = 2 * np.pi * f
     L = len(nl.links)
-    A, D0 = _base_deflections(num, nl.G, nl.G0, w, receptance) if base is None else base
+    if slopes is None:
+        A, D0 = _base_deflections(num, nl.G, nl.G0, w, receptance) if base is None else base
     k_scale = np.maximum(nl.k_ref, 1.0)
     weights_rate = weights * w**2
 
     def expected_slopes(c, k):
+        if slopes is not None:
+            return slopes(c, k)
         """The coefficients the response of the model linearized with (c, k) asks for, and its deflection
         variances."""
         P = _deflection_psds(A, D0, S_in, w, c, k)  # deflection PSDs

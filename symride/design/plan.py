@@ -1,0 +1,292 @@
+"""A design problem's evaluation plan: the general path's numbers, without its objects, for a seat.
+
+:class:`~symride.design.problems.ProblemEvaluator` evaluates any problem through the general path (a
+:class:`~symride.numeric.NumericModel` linearized by
+:func:`~symride.nonlinear.gaussian.gaussian_linearization`, a
+:class:`~symride.design.response.DesignResponse` with its modes, modal expansions and maxima).  For the
+problems a seat poses (one link with nonlinear laws, Gaussian linearization, an objective and constraints
+that read PSDs and their maxima: ``rss_iso``, ``peak_psd``, ``peak_travel_psd``) :func:`plan_for` builds
+once, when the evaluator is made, an :class:`EvaluationPlan` that computes the same numbers with less:
+
+* the excitation's input matrix on the fixed grids (the first estimate's, the rss frequencies, each band's
+  seeds) read once;
+* at every design, the links' base deflections ``A = G Z0^-1 G^T``, ``D0`` and the responses of the
+  linearized model by compiled complex solves per frequency (:mod:`symride.design.kernels`, the same to
+  rounding as the general path's checked modal expansions), the link's deflection spectrum without its
+  coefficients ``q0 = D0 S D0^H`` once per rule, and every variance of the fixed point as one compiled
+  pass ``P = q0 / |1 + A (k + i w c)|^2`` (the push-through identity with one link);
+* the same algorithm otherwise: the first estimate by the trapezoidal rule on the evaluator's grid, the
+  rounds of adaptive quadrature on the linearized model's panels with the same fixed point
+  (:func:`~symride.nonlinear.gaussian._gaussian_coefficients`: Anderson mixing, Powell's method as its
+  fallback), the modes by the same eigen-solve (:func:`~symride.analysis.modes._eigen`), the maxima by
+  :func:`~symride.analysis.peaks.band_maximum` on the same seeds.
+
+A design the plan does not cover as the general path does (a mode that is not an underdamped pair, a
+near-rigid root, a singular dynamic stiffness at a frequency, a model with another number of nonlinear
+links) returns None, and the evaluator takes the general path for it; a problem it does not cover gets
+no plan.  ``tests/test_design_plan.py`` checks the two paths agree.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..analysis import quadrature
+from ..analysis.frequency import QUANTITY_ORDER
+from ..analysis.modes import TRUSTED_FRACTION, UNDAMPED_ZETA, _frequency_scale
+from ..analysis.peaks import band_maximum
+from ..nonlinear.eqlin import NonlinearLinks
+from ..nonlinear.gaussian import MAX_QUADRATURE_ROUNDS, ROUND_RTOL, _gaussian_coefficients, _trapezoid_weights
+from ..nonlinear.methods import resolve_method
+from . import kernels
+from ..excitation.spectrum import PSD, axis_of_input
+from .response import UNDAMPED
+
+__all__ = ["EvaluationPlan", "plan_for", "PLAN_OBJECTIVES", "PLAN_CONSTRAINTS"]
+
+#: the objective and constraint kinds a plan evaluates (the others read integrals or criteria: general path)
+PLAN_OBJECTIVES = ("rss_iso", "peak_psd")
+PLAN_CONSTRAINTS = ("peak_psd", "peak_travel_psd")
+#: the fixed point's tolerance and iterations (gaussian_linearization's defaults, which the evaluator uses)
+_RTOL, _MAX_ITER = 1e-6, 200
+
+
+def plan_for(ev) -> EvaluationPlan | None:
+    """The evaluation plan of the evaluator *ev*'s problem, or None when the general path must evaluate it
+    (see the module notes)."""
+    p = ev.problem
+    if p.objective.kind not in PLAN_OBJECTIVES or any(c.kind not in PLAN_CONSTRAINTS for c in p.constraints):
+        return None
+    num = ev.model.numeric(p.set, **ev.fixed)
+    if resolve_method(p.method, num) != "eqlin" or len(NonlinearLinks(num).links) != 1:
+        return None
+    return EvaluationPlan(ev)
+
+
+def _modes(M, C, K):
+    """The modes ``[(frequency_hz, damping_ratio)]`` of ``(M, C, K)``, sorted by frequency, as
+    :func:`~symride.analysis.modes.compute_modes` gives them (to rounding: one eigen-solve of the state
+    matrix) when every root is an underdamped pair well away from zero; else None (the general path
+    classifies the others: rigid, overdamped, undamped modes)."""
+    n = M.shape[0]
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:] = -np.linalg.solve(M, np.concatenate([K, C], axis=1))
+    lam = np.linalg.eigvals(A)
+    a = np.abs(lam)
+    if not (np.all(np.isfinite(lam)) and np.all(a > TRUSTED_FRACTION * _frequency_scale(M, C, K))
+            and np.all(np.abs(lam.imag) > 1e-9 * a)):
+        return None
+    upper = lam[lam.imag > 0]
+    wn = np.abs(upper)
+    zeta = -upper.real / wn
+    if not np.all(zeta > max(UNDAMPED, UNDAMPED_ZETA)):
+        return None
+    return sorted(zip((wn / (2 * math.pi)).tolist(), (zeta + 0.0).tolist()))
+
+
+class EvaluationPlan:
+    """What every design of one problem shares, laid out once (see the module notes); calling it with a
+    design's parameter values gives ``(objective, constraints, converged, warnings, objective_frequency)`` as
+    the evaluator's general path, or None (that path then evaluates the design)."""
+
+    def __init__(self, ev):
+        self.ev = ev
+        p = ev.problem
+        self.inputs = [c.name for c in ev.model.symbolic.inputs]
+        self.spectrum = ev.input_spectrum
+        self.breakpoints = np.asarray(ev.input_spectrum.breakpoints, dtype=float)
+        self.operator = ev.model.spec.ride.get("operator", {})
+        self.f = ev.f
+        self.w = 2 * np.pi * ev.f
+        self.S_grid = np.ascontiguousarray(ev.input_psd.input_matrix(self.inputs, ev.f), dtype=complex)
+        self.trap = _trapezoid_weights(ev.f)
+        o = p.objective
+        self.objective_output = self.operator[o.axis] if o.axis else (o.output or "")
+        if o.kind == "rss_iso":
+            self.w_rss = 2 * np.pi * ev.rss_f
+            self.S_rss = np.ascontiguousarray(ev.input_spectrum.matrix(ev.rss_f, keep=True), dtype=complex)
+        self.peaks = []  # (output, band, quantity, what, grid in band, its input matrix)
+        if o.kind == "peak_psd":
+            self.peaks.append(self._peak(self.objective_output, o.band, "acceleration",
+                                         f"objective peak_psd({self.objective_output})"))
+        for c in p.constraints:
+            target = self.operator.get(c.target, c.target) if c.kind == "peak_psd" else c.target
+            self.peaks.append(self._peak(target, c.band, "acceleration" if c.kind == "peak_psd" else "displacement",
+                                         f"constraint {c.label}"))
+        data = getattr(self.spectrum.at, "__self__", None)  # a tabulated excitation's PSD (its own .at)
+        axis = axis_of_input(self.inputs[0]) if len(self.inputs) == 1 else None
+        self._auto = (data, axis) if isinstance(data, PSD) and axis in data.auto else None
+
+    def _input_matrix(self, f: np.ndarray) -> np.ndarray:
+        """The input matrix at *f* (increasing, Hz) as ``spectrum.at(f).input_matrix(inputs)`` gives it: for one
+        input on a tabulated excitation its interpolated auto-spectrum alone (:meth:`PSD.at`'s own
+        interpolation), without the PSD object."""
+        if self._auto is None:
+            return np.ascontiguousarray(self.spectrum.matrix(f), dtype=complex)
+        data, axis = self._auto
+        g = data.freqs_hz
+        inside = (f >= g[0] - 1e-12) & (f <= g[-1] + 1e-12)
+        S = np.empty((f.size, 1, 1), dtype=complex)
+        S[:, 0, 0] = data._interp_auto(data.auto[axis], f, inside, "zero", axis)
+        return S
+
+    def _peak(self, output, band, quantity, what):
+        lo, hi = float(band[0]), float(band[1])
+        g = self.f[(self.f >= lo) & (self.f <= hi)]
+        S = np.ascontiguousarray(self.spectrum.matrix(g, keep=True), dtype=complex)
+        return output, (lo, hi), QUANTITY_ORDER[quantity] - QUANTITY_ORDER["acceleration"], what, g, S
+
+    # ------------------------------------------------------------------ the linearization
+    def _base(self, num, g_rows, g0_rows, w):
+        """``(A (n_f,), q0 (n_f,))`` of the one nonlinear link at *w*, or None (a singular dynamic stiffness)."""
+        n, m = num.M.shape[0], num.Kf.shape[1]
+        A = np.empty((w.size, 1, 1), dtype=complex)
+        D0 = np.empty((w.size, 1, m), dtype=complex)
+        ok = kernels.base_terms(num.M, num.C, num.K, num.Cf, num.Kf, g_rows, g0_rows, w,
+                                np.empty((n, n), dtype=complex), np.empty((n, 1 + m), dtype=complex), A, D0)
+        return (A[:, 0, 0].copy(), D0) if ok else None
+
+    def _q0(self, D0, S):
+        q0 = np.empty((D0.shape[0], 1))
+        kernels.quadratic_forms(D0, S, np.ones(D0.shape[0]), q0)
+        return q0[:, 0].copy()
+
+    def _fixed_point(self, nl, A, q0, w, weights, start):
+        weights_rate = weights * w**2
+        out = np.empty(2)
+
+        def slopes(c, k):
+            kernels.link_variances(q0, A, w, weights, weights_rate, float(c[0]), float(k[0]), out)
+            s_d, s_v = np.sqrt(np.maximum(out[:1], 1e-300)), np.sqrt(np.maximum(out[1:], 1e-300))
+            c_new, k_new = nl.gaussian(s_d, s_v)
+            return c_new, k_new, out[:1].copy()
+
+        return _gaussian_coefficients(None, nl, w / (2 * np.pi), None, weights, _RTOL, _MAX_ITER, start=start,
+                                      slopes=slopes)
+
+    def _linearize(self, num, nl):
+        """``(c, k, converged)`` of the link, as :func:`gaussian_linearization` with ``spectrum=`` gives them;
+        None when the plan does not cover the design."""
+        G, G0 = nl.G, nl.G0
+        base = self._base(num, G, G0, self.w)
+        if base is None:
+            return None
+        c, k, _v, converged, _it = self._fixed_point(nl, base[0], self._q0(base[1], self.S_grid), self.w,
+                                                     self.trap, None)
+        lo, hi = float(self.f[0]), float(self.f[-1])
+        memo = {}
+
+        def at_nodes(fq):
+            key = fq.tobytes()
+            if key not in memo:
+                memo.clear()
+                wq = 2 * np.pi * fq
+                b = self._base(num, G, G0, wq)
+                if b is None:
+                    raise _NotCovered
+                S = np.ascontiguousarray(self.spectrum.input_matrix(self.inputs, fq), dtype=complex)
+                memo[key] = (wq, b[0], self._q0(b[1], S))
+            return memo[key]
+
+        edges = None
+        g = G[0]
+        for _ in range(MAX_QUADRATURE_ROUNDS):
+            if edges is None:
+                modes = _modes(num.M, num.C + c[0] * np.outer(g, g), num.K + k[0] * np.outer(g, g))
+                if modes is None:
+                    return None
+                edges = quadrature.resonance_edges(lo, hi, modes, self.breakpoints)
+
+            def integrand(fq, c=float(c[0]), k=float(k[0])):
+                wq, A, q0 = at_nodes(fq)
+                out = np.empty((fq.size, 2))
+                kernels.link_spectra(q0, A, wq, c, k, out)
+                return out
+
+            q = quadrature.integrate(integrand, edges, atol=quadrature.DEFAULT_RTOL * 1e-30)
+            edges = q.edges
+            fq, weights = quadrature.kronrod_rule(q.edges)
+            wq, A, q0 = at_nodes(fq)
+            c_new, k_new, _v, converged, _it = self._fixed_point(nl, A, q0, wq, weights, (c, k))
+            change = max(
+                float(np.max(np.abs(c_new - c) / np.maximum(np.abs(c_new), 1e-300), initial=0.0)),
+                float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.k_ref), 1e-300),
+                             initial=0.0)),
+            )
+            c, k = c_new, k_new
+            if change <= ROUND_RTOL and q.converged:
+                return c, k, converged
+        return c, k, False
+
+    # ------------------------------------------------------------------ the responses
+    def __call__(self, values: dict):
+        try:
+            return self._evaluate(values)
+        except _NotCovered:
+            return None
+
+    def _evaluate(self, values: dict):
+        ev = self.ev
+        num = ev.model.numeric(ev.problem.set, **values)
+        nl = NonlinearLinks(num)
+        if len(nl.links) != 1:
+            return None
+        lin = self._linearize(num, nl)
+        if lin is None:
+            return None
+        c, k, converged = lin
+        g, g0 = nl.G[0], nl.G0[0]
+        M = num.M
+        C, K = num.C + c[0] * np.outer(g, g), num.K + k[0] * np.outer(g, g)
+        Cf, Kf = num.Cf + c[0] * np.outer(g, g0), num.Kf + k[0] * np.outer(g, g0)
+        modes = _modes(M, C, K)
+        if modes is None:
+            return None
+        n, m = M.shape[0], Kf.shape[1]
+        work = (np.empty((n, n), dtype=complex), np.empty((n, m), dtype=complex))
+
+        def psd(rows, w, S, order):
+            H = np.empty((w.size, 1, m), dtype=complex)
+            if not kernels.output_responses(M, C, K, Cf, Kf, rows[0], rows[1], w, *work, H):
+                raise _NotCovered
+            out = np.empty((w.size, 1))
+            kernels.quadratic_forms(H, S, w ** (2.0 * order) if order else np.ones(w.size), out)
+            return out[:, 0]
+
+        p, o = ev.problem, ev.problem.objective
+        objective, objective_frequency, warnings, maxima = None, None, [], []
+        if o.kind == "rss_iso":
+            s = psd(num.output_rows([self.objective_output]), self.w_rss, self.S_rss, 0)
+            objective = float(math.sqrt(np.sum((s - ev.rss_boundary) ** 2)))
+        for output, band, order, what, grid, S_grid in self.peaks:
+            rows = num.output_rows([output])
+
+            def response(f, rows=rows, order=order):
+                f = np.asarray(f, dtype=float)
+                return psd(rows, 2 * np.pi * f, self._input_matrix(f), order)
+
+            mx = band_maximum(response, band, grid=grid,
+                              values=psd(rows, 2 * np.pi * grid, S_grid, order) if grid.size else None,
+                              modes=modes, breakpoints=self.breakpoints)
+            if mx.unbounded:
+                warnings.append(f"{what}: {mx.warning}")
+            maxima.append(mx)
+        if o.kind == "peak_psd":
+            objective, objective_frequency = float(maxima[0].value), float(maxima[0].frequency)
+            maxima = maxima[1:]
+        cons = []
+        for cst, limit, mx in zip(p.constraints, ev.limits, maxima):
+            v = float(mx.value)
+            gval = min(1 - v / limit if limit is not None else math.inf,
+                       v / cst.min - 1 if cst.min is not None else math.inf)
+            cons.append({"label": cst.label, "value": v, "max": limit, "min": cst.min,
+                         "g": -math.inf if math.isnan(v) else gval,
+                         "frequency_hz": float(mx.frequency), "unbounded": mx.unbounded})
+        return objective, cons, converged, tuple(warnings), objective_frequency
+
+
+class _NotCovered(Exception):
+    """A design the plan does not evaluate as the general path would (a singular dynamic stiffness)."""
