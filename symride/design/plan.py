@@ -49,6 +49,8 @@ __all__ = ["EvaluationPlan", "plan_for", "PLAN_OBJECTIVES", "PLAN_CONSTRAINTS"]
 #: the objective and constraint kinds a plan evaluates (the others read integrals or criteria: general path)
 PLAN_OBJECTIVES = ("rss_iso", "peak_psd")
 PLAN_CONSTRAINTS = ("peak_psd", "peak_travel_psd")
+#: roots with ``|Im| <= IMAG_TOL |lambda|`` are real (compute_modes' default)
+IMAG_TOL = 1e-9
 #: the fixed point's tolerance and iterations (gaussian_linearization's defaults, which the evaluator uses)
 _RTOL, _MAX_ITER = 1e-6, 200
 
@@ -66,10 +68,11 @@ def plan_for(ev) -> EvaluationPlan | None:
 
 
 def _modes(M, C, K):
-    """The modes ``[(frequency_hz, damping_ratio)]`` of ``(M, C, K)``, sorted by frequency, as
-    :func:`~symride.analysis.modes.compute_modes` gives them (to rounding: one eigen-solve of the state
-    matrix) when every root is an underdamped pair well away from zero; else None (the general path
-    classifies the others: rigid, overdamped, undamped modes)."""
+    """The modes ``[(frequency_hz, damping_ratio)]`` of ``(M, C, K)`` with a resonance (damping ratio below 1),
+    sorted by frequency, as :func:`~symride.analysis.modes.compute_modes` gives them (to rounding: one
+    eigen-solve of the state matrix), when every root is a damped pair or a negative real root (an
+    overdamped mode: no resonance, which no panel or seed reads), away from zero; else None (the general
+    path classifies the others: rigid and undamped modes, unstable roots)."""
     n = M.shape[0]
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
@@ -77,9 +80,9 @@ def _modes(M, C, K):
     lam = np.linalg.eigvals(A)
     a = np.abs(lam)
     if not (np.all(np.isfinite(lam)) and np.all(a > TRUSTED_FRACTION * _frequency_scale(M, C, K))
-            and np.all(np.abs(lam.imag) > 1e-9 * a)):
+            and np.all(lam.real < 0)):
         return None
-    upper = lam[lam.imag > 0]
+    upper = lam[lam.imag > IMAG_TOL * a]
     wn = np.abs(upper)
     zeta = -upper.real / wn
     if not np.all(zeta > max(UNDAMPED, UNDAMPED_ZETA)):
