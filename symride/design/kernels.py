@@ -8,9 +8,12 @@ checked modal expansion the general path evaluates, to rounding.
 
 from __future__ import annotations
 
+import math
+
 from .._jit import njit
 
-__all__ = ["base_terms", "output_responses", "quadratic_forms", "link_spectra", "link_variances"]
+__all__ = ["base_terms", "base_terms_2", "output_responses", "quadratic_forms", "link_spectra", "gaussian_fixed_point",
+           "LAW_COULOMB", "LAW_ORIFICE", "LAW_STOP"]
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy", inline="always")
@@ -107,6 +110,35 @@ def base_terms(M, C, K, Cf, Kf, G, G0, w, Z, R, A, D0):
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
+def base_terms_2(M, C, K, Cf, Kf, G, G0, w, ar, ai, D0):
+    """:func:`base_terms` of a model with two coordinates and one link (a seat), by Cramer's rule in
+    scalars: ``A = ar + i ai`` (n_f,), ``D0`` (n_f, m)."""
+    m = Kf.shape[1]
+    g0, g1 = G[0, 0], G[0, 1]
+    for f in range(w.size):
+        wf = w[f]
+        w2 = wf * wf
+        z00 = complex(K[0, 0] - w2 * M[0, 0], wf * C[0, 0])
+        z01 = complex(K[0, 1] - w2 * M[0, 1], wf * C[0, 1])
+        z10 = complex(K[1, 0] - w2 * M[1, 0], wf * C[1, 0])
+        z11 = complex(K[1, 1] - w2 * M[1, 1], wf * C[1, 1])
+        det = z00 * z11 - z01 * z10
+        if det.real == 0.0 and det.imag == 0.0:
+            return False
+        inv = _reciprocal(det)
+        # G Z^-1 = [g0, g1] adj(Z) / det
+        h0 = (g0 * z11 - g1 * z10) * inv
+        h1 = (g1 * z00 - g0 * z01) * inv
+        a = h0 * g0 + h1 * g1
+        ar[f] = a.real
+        ai[f] = a.imag
+        for j in range(m):
+            s = h0 * complex(Kf[0, j], wf * Cf[0, j]) + h1 * complex(Kf[1, j], wf * Cf[1, j])
+            D0[f, j] = (s - G0[0, j]) / (-w2)
+    return True
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
 def output_responses(M, C, K, Cf, Kf, rows_q, rows_q0, w, Z, R, H):
     """Outputs ``y = rows_q . q + rows_q0 . q0`` per unit input (n_f, n_out, m) of the model at *w* (rad/s)
     (*Z*, *R* ``(n, m)`` complex work arrays); False when the dynamic stiffness is singular."""
@@ -145,25 +177,146 @@ def quadratic_forms(H, S, scale, out):
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
-def link_spectra(q0, A, w, c, k, out):
-    """The deflection and rate spectra ``out[f] = [P, w^2 P]`` of one link carrying ``(c, k)``:
-    ``P = q0 / |1 + A (k + i w c)|^2`` with ``q0`` its deflection's auto-spectrum without them."""
+def link_spectra(q0, ar, ai, w, c, k, P):
+    """The deflection spectrum ``P[f] = q0 / |1 + A (k + i w c)|^2`` of one link carrying ``(c, k)``, with
+    ``q0`` its deflection's auto-spectrum without them and ``A = ar + i ai`` its receptance (the
+    push-through identity); a loop without a reduction, so that it vectorizes."""
     for f in range(w.size):
-        d = 1.0 + A[f] * complex(k, w[f] * c)
-        p = q0[f] / (d.real * d.real + d.imag * d.imag)
-        out[f, 0] = p
-        out[f, 1] = p * w[f] * w[f]
+        wc = w[f] * c
+        re = 1.0 + ar[f] * k - ai[f] * wc
+        im = ai[f] * k + ar[f] * wc
+        P[f] = q0[f] / (re * re + im * im)
+
+
+#: the laws whose Gaussian linearization :func:`gaussian_fixed_point` evaluates (LawPhysics classes' codes)
+LAW_COULOMB, LAW_ORIFICE, LAW_STOP = 1, 2, 3
+_SQRT_2_PI = math.sqrt(2.0 / math.pi)
+_EPS = 2.220446049250313e-16
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
-def link_variances(q0, A, w, weights, weights_rate, c, k, out):
-    """``out = [weights . P, weights_rate . P]`` (the deflection and rate variances of one link carrying
-    ``(c, k)``, :func:`link_spectra`'s ``P``, integrated by the rule's weights)."""
-    vd, vv = 0.0, 0.0
+def _slopes(q0, ar, ai, w, weights, weights_rate, kinds, params, c, k, c_max, P, out):
+    """The coefficients ``out[0:2]`` the model linearized with ``(c, k)`` asks for, and its deflection
+    variance ``out[2]`` (the map :func:`symride.nonlinear.gaussian._gaussian_coefficients` iterates)."""
+    link_spectra(q0, ar, ai, w, c, k, P)
+    var_d, var_v = 0.0, 0.0
     for f in range(w.size):
-        d = 1.0 + A[f] * complex(k, w[f] * c)
-        p = q0[f] / (d.real * d.real + d.imag * d.imag)
-        vd += weights[f] * p
-        vv += weights_rate[f] * p
-    out[0] = vd
-    out[1] = vv
+        var_d += weights[f] * P[f]
+        var_v += weights_rate[f] * P[f]
+    s_d, s_v = math.sqrt(max(var_d, 1e-300)), math.sqrt(max(var_v, 1e-300))
+    c_new, k_new = 0.0, 0.0
+    for j in range(kinds.size):
+        if kinds[j] == LAW_COULOMB:
+            c_new += params[j, 0] * _SQRT_2_PI / s_v
+        elif kinds[j] == LAW_ORIFICE:
+            c_new += 2 * _SQRT_2_PI * params[j, 0] * s_v
+        else:
+            z = params[j, 1] / 2 / s_d
+            k_new += params[j, 0] * math.erfc(z / math.sqrt(2.0))
+    out[0], out[1], out[2] = min(c_new, c_max), k_new, var_d
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy", inline="always")
+def _log_c(c):
+    return math.log(max(c, 1e-300))
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def _min_norm_solve(dR, d, r, gamma, X):
+    """``gamma[:d]`` = the minimum-norm least-squares solution of ``dR[:, :d] gamma = r`` (*dR* 2 x depth), as
+    ``numpy.linalg.lstsq(..., rcond=None)``: singular values at most ``eps max(2, d)`` of the largest count as
+    zero.  The SVD by one-sided Jacobi rotations of the two columns of ``X = dR^T`` (accurate to the small
+    singular values' own size)."""
+    for i in range(d):
+        X[i, 0], X[i, 1] = dR[0, i], dR[1, i]
+    v00, v01, v10, v11 = 1.0, 0.0, 0.0, 1.0
+    for _sweep in range(8):
+        a = b = g = 0.0
+        for i in range(d):
+            a += X[i, 0] * X[i, 0]
+            b += X[i, 1] * X[i, 1]
+            g += X[i, 0] * X[i, 1]
+        if g == 0.0 or abs(g) <= _EPS * math.sqrt(a * b):
+            break
+        zeta = (b - a) / (2 * g)
+        t = (1.0 if zeta >= 0 else -1.0) / (abs(zeta) + math.sqrt(1 + zeta * zeta))
+        cs = 1 / math.sqrt(1 + t * t)
+        sn = cs * t
+        for i in range(d):
+            x0, x1 = X[i, 0], X[i, 1]
+            X[i, 0], X[i, 1] = cs * x0 - sn * x1, sn * x0 + cs * x1
+        v00, v01, v10, v11 = cs * v00 - sn * v01, sn * v00 + cs * v01, cs * v10 - sn * v11, sn * v10 + cs * v11
+    s0 = s1 = 0.0
+    for i in range(d):
+        s0 += X[i, 0] * X[i, 0]
+        s1 += X[i, 1] * X[i, 1]
+    s0, s1 = math.sqrt(s0), math.sqrt(s1)
+    cut = _EPS * max(2, d) * max(s0, s1)
+    # X = U S V^T -> dR = V S U^T, pinv(dR) r = U S^-1 V^T r; V's columns are (v00, v10) and (v01, v11)
+    p0 = (v00 * r[0] + v10 * r[1]) / s0 if s0 > cut else 0.0
+    p1 = (v01 * r[0] + v11 * r[1]) / s1 if s1 > cut else 0.0
+    for i in range(d):
+        gamma[i] = (X[i, 0] / s0 if s0 > cut else 0.0) * p0 + (X[i, 1] / s1 if s1 > cut else 0.0) * p1
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def gaussian_fixed_point(q0, ar, ai, w, weights, weights_rate, kinds, params, k_scale, rtol, max_iter, start,
+                         c_max, P, dY, dR, X, sl, r, gamma, out):
+    """The Gaussian fixed point of one link, as :func:`symride.nonlinear.gaussian._gaussian_coefficients`
+    iterates it (Anderson mixing of depth ``dY.shape[1]`` in ``(log c, k)``, safeguarded), with the
+    variances of :func:`link_spectra` and the laws *kinds* compiled (:data:`LAW_COULOMB`: ``params[j, 0]``
+    the force; :data:`LAW_ORIFICE`: the coefficient; :data:`LAW_STOP`: stiffness and travel).  From
+    ``start[:2]`` ``(c, k)`` when ``start[2]`` is 1, else from the coefficients the model without them asks
+    for.  Work arrays: *P* (n_f,), *dY*, *dR* (2, depth), *X* (depth, 2), *sl* (3,), *r* (2,), *gamma*
+    (depth,).  ``out`` = ``[c, k, var_d, converged, iterations, best residual, best c, best k]``; not
+    converged in *max_iter* iterations (Powell's method then takes over, in Python) leaves ``out[3] = 0``."""
+    depth = dY.shape[1]
+    if start[2] == 1.0:
+        c, k = start[0], start[1]
+    else:
+        _slopes(q0, ar, ai, w, weights, weights_rate, kinds, params, 0.0, 0.0, c_max, P, sl)
+        c, k = sl[0], sl[1]
+    best_res, best_c, best_k = math.inf, c, k
+    n_hist, have_prev = 0, False
+    py0 = py1 = pr0 = pr1 = 0.0
+    converged = False
+    it = 2
+    while it <= max_iter:
+        _slopes(q0, ar, ai, w, weights, weights_rate, kinds, params, c, k, c_max, P, sl)
+        c_new, k_new = sl[0], sl[1]
+        res_c = abs(_log_c(c_new) - _log_c(c)) if c_new > 1e-12 else 0.0
+        res = max(res_c, abs(k_new - k) / k_scale)
+        if res <= rtol:
+            c, k, converged = c_new, k_new, True
+            break
+        if res < best_res:
+            best_res, best_c, best_k = res, c, k
+        y0, y1 = _log_c(c), k
+        r0, r1 = _log_c(c_new) - y0, k_new - y1
+        if have_prev and math.sqrt(r0 * r0 + r1 * r1) > math.sqrt(pr0 * pr0 + pr1 * pr1):
+            n_hist, have_prev = 0, False
+            n0, n1 = y0 + 0.5 * r0, y1 + 0.5 * r1
+        else:
+            if have_prev:
+                if n_hist == depth:
+                    for j in range(depth - 1):
+                        dY[0, j], dY[1, j] = dY[0, j + 1], dY[1, j + 1]
+                        dR[0, j], dR[1, j] = dR[0, j + 1], dR[1, j + 1]
+                    n_hist -= 1
+                dY[0, n_hist], dY[1, n_hist] = y0 - py0, y1 - py1
+                dR[0, n_hist], dR[1, n_hist] = r0 - pr0, r1 - pr1
+                n_hist += 1
+            py0, py1, pr0, pr1, have_prev = y0, y1, r0, r1, True
+            if n_hist == 0:
+                n0, n1 = y0 + 0.5 * r0, y1 + 0.5 * r1
+            else:
+                r[0], r[1] = r0, r1
+                _min_norm_solve(dR, n_hist, r, gamma, X)
+                n0, n1 = y0 + r0, y1 + r1
+                for j in range(n_hist):
+                    n0 -= (dY[0, j] + dR[0, j]) * gamma[j]
+                    n1 -= (dY[1, j] + dR[1, j]) * gamma[j]
+        c, k = min(math.exp(n0), c_max), max(n1, 0.0)
+        it += 1
+    out[0], out[1], out[2], out[3], out[4] = c, k, sl[2], 1.0 if converged else 0.0, it
+    out[5], out[6], out[7] = best_res, best_c, best_k

@@ -37,8 +37,11 @@ from ..analysis import quadrature
 from ..analysis.frequency import QUANTITY_ORDER
 from ..analysis.modes import TRUSTED_FRACTION, UNDAMPED_ZETA, _frequency_scale
 from ..analysis.peaks import band_maximum
+from ..laws.physics import CoulombPhysics, OrificePhysics, StopPhysics
+from ..nonlinear.describing import C_EQ_MAX
 from ..nonlinear.eqlin import NonlinearLinks
-from ..nonlinear.gaussian import MAX_QUADRATURE_ROUNDS, ROUND_RTOL, _gaussian_coefficients, _trapezoid_weights
+from ..nonlinear.gaussian import (ANDERSON_DEPTH, MAX_QUADRATURE_ROUNDS, ROUND_RTOL, _gaussian_coefficients,
+                                  _trapezoid_weights)
 from ..nonlinear.methods import resolve_method
 from . import kernels
 from ..excitation.spectrum import PSD, axis_of_input
@@ -88,6 +91,25 @@ def _modes(M, C, K):
     if not np.all(zeta > max(UNDAMPED, UNDAMPED_ZETA)):
         return None
     return sorted(zip((wn / (2 * math.pi)).tolist(), (zeta + 0.0).tolist()))
+
+
+def _compiled_laws(nl) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(kinds, params)`` of the one link's laws for :func:`kernels.gaussian_fixed_point`, or None when one
+    of them is not a law it compiles (Coulomb friction, an orifice damper, limit stops)."""
+    kinds, params = [], []
+    for p in nl.physics[0]:
+        if type(p) is CoulombPhysics:
+            kinds.append(kernels.LAW_COULOMB)
+            params.append((p.values["F"], 0.0))
+        elif type(p) is OrificePhysics:
+            kinds.append(kernels.LAW_ORIFICE)
+            params.append((p.values[p.coefficient], 0.0))
+        elif type(p) is StopPhysics:
+            kinds.append(kernels.LAW_STOP)
+            params.append((p.values["Ks"], p.values["travel"]))
+        else:
+            return None
+    return np.array(kinds, dtype=np.int64), np.array(params, dtype=float).reshape(-1, 2)
 
 
 class EvaluationPlan:
@@ -144,13 +166,18 @@ class EvaluationPlan:
 
     # ------------------------------------------------------------------ the linearization
     def _base(self, num, g_rows, g0_rows, w):
-        """``(A (n_f,), q0 (n_f,))`` of the one nonlinear link at *w*, or None (a singular dynamic stiffness)."""
+        """``((Re A, Im A), D0)`` of the one nonlinear link at *w* (``A`` its receptance, ``D0`` (n_f, 1, m) its
+        deflections per unit input, :func:`kernels.base_terms`), or None (a singular dynamic stiffness)."""
         n, m = num.M.shape[0], num.Kf.shape[1]
-        A = np.empty((w.size, 1, 1), dtype=complex)
         D0 = np.empty((w.size, 1, m), dtype=complex)
+        if n == 2:
+            ar, ai = np.empty(w.size), np.empty(w.size)
+            ok = kernels.base_terms_2(num.M, num.C, num.K, num.Cf, num.Kf, g_rows, g0_rows, w, ar, ai, D0[:, 0])
+            return ((ar, ai), D0) if ok else None
+        A = np.empty((w.size, 1, 1), dtype=complex)
         ok = kernels.base_terms(num.M, num.C, num.K, num.Cf, num.Kf, g_rows, g0_rows, w,
                                 np.empty((n, n), dtype=complex), np.empty((n, 1 + m), dtype=complex), A, D0)
-        return (A[:, 0, 0].copy(), D0) if ok else None
+        return ((A[:, 0, 0].real.copy(), A[:, 0, 0].imag.copy()), D0) if ok else None
 
     def _q0(self, D0, S):
         q0 = np.empty((D0.shape[0], 1))
@@ -158,14 +185,28 @@ class EvaluationPlan:
         return q0[:, 0].copy()
 
     def _fixed_point(self, nl, A, q0, w, weights, start):
+        """``(c, k, var_d, converged, iterations)`` of the Gaussian fixed point on the rule ``(w, weights)``:
+        compiled (:func:`kernels.gaussian_fixed_point`) for the laws it knows, else (and when the Anderson
+        mixing has not converged: Powell's method) the general path's iteration on the compiled variances."""
         weights_rate = weights * w**2
-        out = np.empty(2)
+        P = np.empty(w.size)
+        laws = _compiled_laws(nl)
+        if laws is not None:
+            depth = ANDERSON_DEPTH
+            out = np.empty(8)
+            first = np.array([0.0, 0.0, 0.0]) if start is None else np.array([start[0][0], start[1][0], 1.0])
+            kernels.gaussian_fixed_point(q0, *A, w, weights, weights_rate, *laws, float(max(nl.k_ref[0], 1.0)),
+                                         _RTOL, _MAX_ITER, first, C_EQ_MAX, P, np.zeros((2, depth)),
+                                         np.zeros((2, depth)), np.zeros((depth, 2)), np.empty(3), np.empty(2),
+                                         np.empty(depth), out)
+            if out[3] == 1.0:
+                return np.array([out[0]]), np.array([out[1]]), np.array([out[2]]), True, int(out[4])
 
         def slopes(c, k):
-            kernels.link_variances(q0, A, w, weights, weights_rate, float(c[0]), float(k[0]), out)
-            s_d, s_v = np.sqrt(np.maximum(out[:1], 1e-300)), np.sqrt(np.maximum(out[1:], 1e-300))
-            c_new, k_new = nl.gaussian(s_d, s_v)
-            return c_new, k_new, out[:1].copy()
+            kernels.link_spectra(q0, *A, w, float(c[0]), float(k[0]), P)
+            var_d, var_v = np.array([weights @ P]), np.array([weights_rate @ P])
+            c_new, k_new = nl.gaussian(np.sqrt(np.maximum(var_d, 1e-300)), np.sqrt(np.maximum(var_v, 1e-300)))
+            return c_new, k_new, var_d
 
         return _gaussian_coefficients(None, nl, w / (2 * np.pi), None, weights, _RTOL, _MAX_ITER, start=start,
                                       slopes=slopes)
@@ -205,8 +246,11 @@ class EvaluationPlan:
 
             def integrand(fq, c=float(c[0]), k=float(k[0])):
                 wq, A, q0 = at_nodes(fq)
+                P = np.empty(fq.size)
+                kernels.link_spectra(q0, *A, wq, c, k, P)
                 out = np.empty((fq.size, 2))
-                kernels.link_spectra(q0, A, wq, c, k, out)
+                out[:, 0] = P
+                np.multiply(P, wq * wq, out=out[:, 1])
                 return out
 
             q = quadrature.integrate(integrand, edges, atol=quadrature.DEFAULT_RTOL * 1e-30)
