@@ -133,7 +133,10 @@ class EvaluationPlan:
         if o.kind == "rss_iso":
             self.w_rss = 2 * np.pi * ev.rss_f
             self.S_rss = np.ascontiguousarray(ev.input_spectrum.matrix(ev.rss_f, keep=True), dtype=complex)
-        self.peaks = []  # (output, band, quantity, what, grid in band, its input matrix)
+        data = getattr(self.spectrum.at, "__self__", None)  # a tabulated excitation's PSD (its own .at)
+        axis = axis_of_input(self.inputs[0]) if len(self.inputs) == 1 else None
+        self._auto = (data, axis) if isinstance(data, PSD) and axis in data.auto else None
+        self.peaks = []  # (output, band, quantity order, what, fixed seeds in the band, their input matrix)
         if o.kind == "peak_psd":
             self.peaks.append(self._peak(self.objective_output, o.band, "acceleration",
                                          f"objective peak_psd({self.objective_output})"))
@@ -141,9 +144,6 @@ class EvaluationPlan:
             target = self.operator.get(c.target, c.target) if c.kind == "peak_psd" else c.target
             self.peaks.append(self._peak(target, c.band, "acceleration" if c.kind == "peak_psd" else "displacement",
                                          f"constraint {c.label}"))
-        data = getattr(self.spectrum.at, "__self__", None)  # a tabulated excitation's PSD (its own .at)
-        axis = axis_of_input(self.inputs[0]) if len(self.inputs) == 1 else None
-        self._auto = (data, axis) if isinstance(data, PSD) and axis in data.auto else None
 
     def _input_matrix(self, f: np.ndarray) -> np.ndarray:
         """The input matrix at *f* (increasing, Hz) as ``spectrum.at(f).input_matrix(inputs)`` gives it: for one
@@ -159,10 +159,14 @@ class EvaluationPlan:
         return S
 
     def _peak(self, output, band, quantity, what):
+        """A maximum's fixed seeds: the grid in the band and the excitation's breakpoints inside it (the same
+        seeds :func:`band_maximum` takes from its ``grid`` and ``breakpoints``), with their input matrix."""
         lo, hi = float(band[0]), float(band[1])
         g = self.f[(self.f >= lo) & (self.f <= hi)]
-        S = np.ascontiguousarray(self.spectrum.matrix(g, keep=True), dtype=complex)
-        return output, (lo, hi), QUANTITY_ORDER[quantity] - QUANTITY_ORDER["acceleration"], what, g, S
+        b = self.breakpoints[(self.breakpoints > lo) & (self.breakpoints < hi)]
+        g = np.union1d(g, b)
+        return output, (lo, hi), QUANTITY_ORDER[quantity] - QUANTITY_ORDER["acceleration"], what, g, \
+            self._input_matrix(g)
 
     # ------------------------------------------------------------------ the linearization
     def _base(self, num, g_rows, g0_rows, w):
