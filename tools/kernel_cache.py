@@ -59,6 +59,7 @@ import numpy as np  # noqa: E402
 import symride  # noqa: E402
 from symride import _jit  # noqa: E402
 from symride.cli import main as symride_main  # noqa: E402
+from symride.design.problems import ProblemEvaluator, load_problem  # noqa: E402
 from symride.excitation.timeseries import sine_series  # noqa: E402
 from symride.nonlinear.simulate import DormandPrince, Simulator  # noqa: E402
 
@@ -112,7 +113,8 @@ WORKLOAD = [
 
 
 def _api_workload() -> None:
-    """The integrators the command line does not choose: Dormand-Prince on one sine and on a sine series."""
+    """The integrators the command line does not choose: Dormand-Prince on one sine and on a sine series; the
+    design problems' evaluation plan."""
     sim = Simulator(symride.load("seat_bounce").numeric("optimal"))
     t = np.linspace(0.0, 2.0, 201)
     series = sine_series(
@@ -122,6 +124,11 @@ def _api_workload() -> None:
     ca_many = np.sum(series.amplitudes[:, 0, :] * np.exp(1j * series.phases[:, 0, :]), axis=1)[:, None]
     for w, ca in ((np.array([2 * math.pi * 2.0]), np.array([[2.0 + 0j]])), (w_many, ca_many)):
         sim.run(t, w, ca, None, DormandPrince())
+    # the design problems' evaluation plan (the report optimises the bundled problems): its kernels for two
+    # coordinates (Cramer's rule) and for any other number (elimination)
+    for name in ("bounce_seat", "lateral_seat_1"):
+        evaluator = ProblemEvaluator(load_problem(name))
+        evaluator({v: (lo + hi) / 2 for v, (lo, hi) in evaluator.problem.variables.items()})
 
 
 def run_workload(out: Path, workload: list[list[str]], api: bool) -> None:

@@ -126,13 +126,13 @@ class EvaluationPlan:
         self.operator = ev.model.spec.ride.get("operator", {})
         self.f = ev.f
         self.w = 2 * np.pi * ev.f
-        self.S_grid = np.ascontiguousarray(ev.input_psd.input_matrix(self.inputs, ev.f), dtype=complex)
+        self.S_grid = np.array(ev.input_psd.input_matrix(self.inputs, ev.f), dtype=complex)  # writeable copies
         self.trap = _trapezoid_weights(ev.f)
         o = p.objective
         self.objective_output = self.operator[o.axis] if o.axis else (o.output or "")
         if o.kind == "rss_iso":
             self.w_rss = 2 * np.pi * ev.rss_f
-            self.S_rss = np.ascontiguousarray(ev.input_spectrum.matrix(ev.rss_f, keep=True), dtype=complex)
+            self.S_rss = np.array(ev.input_spectrum.matrix(ev.rss_f, keep=True), dtype=complex)
         data = getattr(self.spectrum.at, "__self__", None)  # a tabulated excitation's PSD (its own .at)
         axis = axis_of_input(self.inputs[0]) if len(self.inputs) == 1 else None
         self._auto = (data, axis) if isinstance(data, PSD) and axis in data.auto else None
@@ -150,7 +150,7 @@ class EvaluationPlan:
         input on a tabulated excitation its interpolated auto-spectrum alone (:meth:`PSD.at`'s own
         interpolation), without the PSD object."""
         if self._auto is None:
-            return np.ascontiguousarray(self.spectrum.matrix(f), dtype=complex)
+            return np.array(self.spectrum.matrix(f), dtype=complex)
         data, axis = self._auto
         g = data.freqs_hz
         inside = (f >= g[0] - 1e-12) & (f <= g[-1] + 1e-12)
@@ -235,7 +235,7 @@ class EvaluationPlan:
                 b = self._base(num, G, G0, wq)
                 if b is None:
                     raise _NotCovered
-                S = np.ascontiguousarray(self.spectrum.input_matrix(self.inputs, fq), dtype=complex)
+                S = np.array(self.spectrum.input_matrix(self.inputs, fq), dtype=complex)
                 memo[key] = (wq, b[0], self._q0(b[1], S))
             return memo[key]
 
