@@ -10,8 +10,10 @@ Timings are thread CPU time (``time.thread_time``: the machine is shared), media
 times the objective evaluation and the Hooke-Jeeves optimum of another checkout of symride (``git worktree add
 DIR main``, or ``git archive main | tar -x -C DIR``), each checkout in its own fresh process, the processes
 interleaved (this tree, the baseline, this tree, ...), and records both and their ratio, with the objective
-values and optima the two give (they must agree).  ``--quick`` runs the bounce seat alone (no cab, no lateral
-seat, no processes).
+values and optima the two give (they must agree).  Each process also times its own general path (the evaluator
+with its evaluation plan switched off, ``plan = None``), and the result records how far the plan's numbers are
+from the general path's over the Hooke-Jeeves path and 50 seeded random designs.  ``--quick`` runs the bounce
+seat alone (no cab, no lateral seat, no processes).
 
     python benchmarks/bench_design.py [--baseline DIR] [--rounds 3] [--quick]
 """
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import random
 import statistics
 import subprocess
 import sys
@@ -51,10 +54,14 @@ def worker(repeat: int) -> dict:
     from symride.design.problems import ProblemEvaluator, load_problem
 
     ev = ProblemEvaluator(load_problem("bounce_seat"))
+    general = ProblemEvaluator(load_problem("bounce_seat"))
+    general.plan = None  # the general path (a checkout without evaluation plans ignores the attribute)
     out = {}
     for name, x in DESIGNS.items():
         e = ev(x)  # warm: derivation, compiled functions
+        general(x)
         out[f"evaluation {name}, ms"] = 1e3 * _thread_median(lambda x=x: ev(x), repeat)
+        out[f"evaluation {name}, general path, ms"] = 1e3 * _thread_median(lambda x=x: general(x), repeat // 4)
         out[f"objective {name}"] = e.objective
         out[f"constraints {name}"] = [c["value"] for c in e.constraints]
     optimize("bounce_seat")  # warm
@@ -71,6 +78,56 @@ def worker(repeat: int) -> dict:
     out["hooke-jeeves feasible"] = r.feasible
     out["source"] = str(Path(sys.modules["symride"].__file__).parent.parent)
     return out
+
+
+def plan_agreement(n_random: int = 50, seed: int = 2025) -> dict:
+    """The evaluation plan (symride.design.plan) against the general path it stands in for: the largest relative
+    difference of the objective and of the constraints' values over the Hooke-Jeeves path and *n_random* seeded
+    random designs in the box, and the optimum with the plan switched off (the same path expected)."""
+    from symride.design import optimize, problems
+    from symride.design.problems import ProblemEvaluator, load_problem
+
+    p = load_problem("bounce_seat")
+    fast, general = ProblemEvaluator(p), ProblemEvaluator(p)
+    if getattr(fast, "plan", None) is None:
+        return {}
+    general.plan = None
+    path = []
+    call = ProblemEvaluator.__call__
+
+    def recording(self, x):
+        path.append(dict(x))
+        return call(self, x)
+
+    ProblemEvaluator.__call__ = recording
+    try:
+        with_plan = optimize("bounce_seat")
+    finally:
+        ProblemEvaluator.__call__ = call
+    plan_for = problems.plan_for
+    problems.plan_for = lambda ev: None
+    try:
+        without = optimize("bounce_seat")
+    finally:
+        problems.plan_for = plan_for
+    rng = random.Random(seed)
+    designs = path + [{v: rng.uniform(lo, hi) for v, (lo, hi) in p.variables.items()} for _ in range(n_random)]
+    objective = constraint = 0.0
+    covered = 0
+    for x in designs:
+        a, b = fast(x), general(x)
+        covered += fast.plan({**fast.fixed, **x}) is not None
+        objective = max(objective, abs(a.objective / b.objective - 1))
+        for ca, cb in zip(a.constraints, b.constraints):
+            constraint = max(constraint, abs(ca["value"] / cb["value"] - 1))
+    return {
+        "designs compared (Hooke-Jeeves path, then random)": [len(path), n_random],
+        "designs the plan evaluated (the others fall back)": covered,
+        "max relative difference, objective": objective,
+        "max relative difference, constraints": constraint,
+        "hooke-jeeves with and without the plan: same optimum": dict(with_plan.optimum) == dict(without.optimum),
+        "hooke-jeeves evaluations with and without the plan": [with_plan.evaluations, without.evaluations],
+    }
 
 
 def _run_worker(source: Path, repeat: int) -> dict:
@@ -175,6 +232,7 @@ def main() -> None:
     out = {
         "timing": "thread CPU time (time.thread_time), medians; processes: wall time",
         "bounce_seat": before_after(args.baseline.resolve() if args.baseline else None, args.rounds, args.repeat),
+        "bounce_seat: evaluation plan against the general path": plan_agreement(),
     }
     out.update(peers(["bounce_seat"] if args.quick else ["bounce_seat", "lateral_seat_2", "cab5_roll"]))
     if not args.quick:
