@@ -17,8 +17,13 @@ from symride.design import problems as problems_module
 from symride.design.plan import EvaluationPlan, _modes, plan_for
 from symride.design.problems import ProblemEvaluator, load_problem, problem_from_data
 
-#: relative difference allowed between the plan and the general path (rounding: measured below 1e-12)
+#: relative difference allowed between the plan and the general path: rounding (bounce_seat: below 1e-13 over
+#: its Hooke-Jeeves path and 50 random designs, benchmarks/results/design.json)
 RTOL = 1e-10
+#: ... and for a maximum on a near-undamped mode (the roll isolator's, damping ratio ~2e-4: flagged unbounded),
+#: which grows as 1 / zeta^2, so the rounding of zeta (eps |lambda| absolute, eps / zeta relative) is amplified:
+#: measured up to 6.5e-11
+RTOL_UNBOUNDED = 1e-8
 #: problems the plan covers (one link with nonlinear laws, maxima and rss objectives) and designs per problem
 COVERED = ["bounce_seat", "lateral_seat_1", "lateral_seat_2", "longitudinal_seat", "roll_isolator"]
 DESIGNS = 4
@@ -37,7 +42,8 @@ def _random_designs(p, n, seed):
 
 
 def _assert_same(a, b):
-    assert a.objective == pytest.approx(b.objective, rel=RTOL, abs=0)
+    rtol = RTOL_UNBOUNDED if b.unbounded else RTOL
+    assert a.objective == pytest.approx(b.objective, rel=rtol, abs=0)
     assert a.converged == b.converged
     assert a.warnings == b.warnings
     assert a.feasible == b.feasible
@@ -48,8 +54,8 @@ def _assert_same(a, b):
     for ca, cb in zip(a.constraints, b.constraints):
         assert set(ca) == set(cb)
         assert ca["label"] == cb["label"] and ca["max"] == cb["max"] and ca["min"] == cb["min"]
-        assert ca["value"] == pytest.approx(cb["value"], rel=RTOL, abs=0)
-        assert ca["g"] == pytest.approx(cb["g"], rel=RTOL, abs=1e-12)
+        assert ca["value"] == pytest.approx(cb["value"], rel=rtol, abs=0)
+        assert ca["g"] == pytest.approx(cb["g"], rel=rtol, abs=1e-12)
         assert ca["unbounded"] == cb["unbounded"]
         # the maximum's abscissa: the zoom stops at 1e-4 of its bracket, so it is found to that, not rounding
         assert ca["frequency_hz"] == pytest.approx(cb["frequency_hz"], rel=1e-6)

@@ -13,6 +13,7 @@ import math
 from .._jit import njit
 
 __all__ = ["base_terms", "base_terms_2", "output_responses", "quadratic_forms", "link_spectra", "gaussian_fixed_point",
+           "tabulated_psd",
            "LAW_COULOMB", "LAW_ORIFICE", "LAW_STOP"]
 
 
@@ -320,3 +321,47 @@ def gaussian_fixed_point(q0, ar, ai, w, weights, weights_rate, kinds, params, k_
         it += 1
     out[0], out[1], out[2], out[3], out[4] = c, k, sl[2], 1.0 if converged else 0.0, it
     out[5], out[6], out[7] = best_res, best_c, best_k
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def _loglog(f, g, logf, logv):
+    """The tabulated auto-spectrum ``(g, exp(logv))`` at *f*, as :meth:`symride.excitation.spectrum.PSD.at`
+    interpolates it (``numpy.interp`` in log-log, the frequency clipped to the table; zero outside it)."""
+    n = g.size
+    if not (f >= g[0] - 1e-12 and f <= g[n - 1] + 1e-12):
+        return 0.0
+    x = math.log(min(max(f, g[0]), g[n - 1]))
+    if x >= logf[n - 1]:
+        return math.exp(logv[n - 1])
+    if x <= logf[0]:
+        return math.exp(logv[0])
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if logf[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    slope = (logv[lo + 1] - logv[lo]) / (logf[lo + 1] - logf[lo])
+    return math.exp(slope * (x - logf[lo]) + logv[lo])
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def tabulated_psd(M, C, K, Cf, Kf, rows_q, rows_q0, f, g, logf, logv, power, Z, R, out):
+    """The auto-spectrum ``out[i] = |y|^2 S(f_i) w^power`` of the one output ``y = rows_q . q + rows_q0 . q0``
+    of the model at *f* (Hz) under one input whose acceleration PSD is the table ``(g, exp(logv))``
+    (:func:`_loglog`); *power* 0 for an acceleration, -4 for a displacement.  False when the dynamic
+    stiffness is singular."""
+    n = M.shape[0]
+    for i in range(f.size):
+        wf = 2 * math.pi * f[i]
+        _dynamic_stiffness(M, C, K, wf, Z, n)
+        for r in range(n):
+            R[r, 0] = complex(Kf[r, 0], wf * Cf[r, 0])
+        if not (_solve2(Z, R, 1) if n == 2 else _solve(Z, R, n, 1)):
+            return False
+        y = complex(rows_q0[0, 0], 0.0)
+        for r in range(n):
+            y += rows_q[0, r] * R[r, 0]
+        out[i] = (y.real * y.real + y.imag * y.imag) * _loglog(f[i], g, logf, logv) * wf**power
+    return True

@@ -136,6 +136,10 @@ class EvaluationPlan:
         data = getattr(self.spectrum.at, "__self__", None)  # a tabulated excitation's PSD (its own .at)
         axis = axis_of_input(self.inputs[0]) if len(self.inputs) == 1 else None
         self._auto = (data, axis) if isinstance(data, PSD) and axis in data.auto else None
+        logf, logv = data._log_tables if self._auto is not None else (None, {})
+        #: ``(f, log f, log S)`` of that table when its values are positive (log-log: PSD.at's rule), else None
+        self._table = (np.array(data.freqs_hz, dtype=float), np.array(logf), np.array(logv[axis])) \
+            if self._auto is not None and axis in logv else None
         self.peaks = []  # (output, band, quantity order, what, fixed seeds in the band, their input matrix)
         if o.kind == "peak_psd":
             self.peaks.append(self._peak(self.objective_output, o.band, "acceleration",
@@ -317,7 +321,13 @@ class EvaluationPlan:
 
             def response(f, rows=rows, order=order):
                 f = np.asarray(f, dtype=float)
-                return psd(rows, 2 * np.pi * f, self._input_matrix(f), order)
+                if self._table is None:
+                    return psd(rows, 2 * np.pi * f, self._input_matrix(f), order)
+                out = np.empty(f.size)  # one input on a tabulated excitation: interpolated in the kernel
+                if not kernels.tabulated_psd(M, C, K, Cf, Kf, rows[0], rows[1], f, *self._table, 2 * order,
+                                             work[0], work[1], out):
+                    raise _NotCovered
+                return out
 
             mx = band_maximum(response, band, grid=grid,
                               values=psd(rows, 2 * np.pi * grid, S_grid, order) if grid.size else None,
