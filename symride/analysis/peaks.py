@@ -140,6 +140,7 @@ def band_maximum(
     modes: Iterable = (),
     breakpoints: Iterable[float] = (),
     xtol: float = XTOL,
+    zoom: Callable | None = None,
 ) -> BandMaximum:
     """The maximum of *response* over *band* (Hz), refined around the seeds' maxima and every resonance.
 
@@ -158,6 +159,11 @@ def band_maximum(
         Frequencies where the response may have a kink or a peak of its own (the input spectrum's).
     xtol : float
         The refinement's tolerance in log frequency, as a fraction of each bracket's width.
+    zoom : callable, optional
+        ``zoom(brackets, xtol) -> (points, evaluations)``, the refinement in place of the batched zoom, for a
+        caller that evaluates the response itself (compiled: :mod:`symride.design.plan`): the same contract
+        as the zoom's (``brackets`` of ``(seed, low end, high end)`` points ``(log f, value)``; one largest
+        point ``(log f, value)`` per bracket) and the response evaluations it spent.
 
     Returns
     -------
@@ -232,7 +238,12 @@ def band_maximum(
         logf = np.log(f)
         brackets = [(i, max(i - 1, 0), min(i + 1, f.size - 1)) for i in peaks]
         brackets = [((logf[i], v[i]), (logf[a], v[a]), (logf[b], v[b])) for i, a, b in brackets if b > a]
-        for x, value in _zoom(evaluate, brackets, xtol):
+        if zoom is None:
+            found = _zoom(evaluate, brackets, xtol)
+        else:
+            found, spent = zoom(brackets, xtol)
+            count[0] += spent
+        for x, value in found:
             if value > best_v:
                 best_v, best_f = value, float(math.exp(x))
     near = tuple((fn, zeta) for fn, zeta in modes if zeta < NEAR_UNDAMPED and lo <= fn <= hi)

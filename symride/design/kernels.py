@@ -13,7 +13,7 @@ import math
 from .._jit import njit
 
 __all__ = ["base_terms", "base_terms_2", "output_responses", "quadratic_forms", "link_spectra", "gaussian_fixed_point",
-           "tabulated_psd",
+           "tabulated_psd", "zoom_tabulated",
            "LAW_COULOMB", "LAW_ORIFICE", "LAW_STOP"]
 
 
@@ -365,3 +365,112 @@ def tabulated_psd(M, C, K, Cf, Kf, rows_q, rows_q0, f, g, logf, logv, power, Z, 
             y += rows_q[0, r] * R[r, 0]
         out[i] = (y.real * y.real + y.imag * y.imag) * _loglog(f[i], g, logf, logv) * wf**power
     return True
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def _psd_point(M, C, K, Cf, Kf, rows_q, rows_q0, f, g, logf, logv, power, Z, R):
+    """:func:`tabulated_psd` at one frequency (NaN when the dynamic stiffness is singular there)."""
+    n = M.shape[0]
+    wf = 2 * math.pi * f
+    _dynamic_stiffness(M, C, K, wf, Z, n)
+    for r in range(n):
+        R[r, 0] = complex(Kf[r, 0], wf * Cf[r, 0])
+    if not (_solve2(Z, R, 1) if n == 2 else _solve(Z, R, n, 1)):
+        return math.nan
+    y = complex(rows_q0[0, 0], 0.0)
+    for r in range(n):
+        y += rows_q[0, r] * R[r, 0]
+    return (y.real * y.real + y.imag * y.imag) * _loglog(f, g, logf, logv) * wf**power
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def _insert(px, pv, count, x, v):
+    """Insert ``(x, v)`` into the first *count* points ``(px, pv)``, kept sorted by ``(x, v)`` (as Python sorts
+    pairs); returns the new count."""
+    i = count
+    while i > 0 and (px[i - 1] > x or (px[i - 1] == x and pv[i - 1] > v)):
+        px[i], pv[i] = px[i - 1], pv[i - 1]
+        i -= 1
+    px[i], pv[i] = x, v
+    return count + 1
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def zoom_tabulated(M, C, K, Cf, Kf, rows_q, rows_q0, g, logf, logv, power, brackets, xtol, n_zoom, Z, R, px, pv,
+                   qx, qv, best):
+    """:func:`symride.analysis.peaks._zoom` of the response :func:`tabulated_psd` compiled: the largest point
+    ``best[b] = (log f, value)`` of each bracket ``brackets[b] = ((seed), (low end), (high end))`` of
+    ``(log f, value)`` points, by rounds of *n_zoom* evenly spaced points until a bracket is narrower than
+    *xtol* of its first width, then its parabolic vertex.  Work arrays: *px*, *pv*, *qx*, *qv* (n_b, 64).
+    Returns the number of response evaluations, or -1 when one was not finite (a singular dynamic
+    stiffness)."""
+    nb = brackets.shape[0]
+    count = 0
+    for b in range(nb):
+        # the bracket's points, distinct in log f (a later one replacing an equal one: a dict's rule), sorted
+        m = 0
+        for t in range(3):
+            j = 1 if t == 0 else (0 if t == 1 else 2)  # the low end, the seed, the high end
+            x, v = brackets[b, j, 0], brackets[b, j, 1]
+            found = -1
+            for i in range(m):
+                if qx[b, i] == x:
+                    found = i
+            if found >= 0:
+                qv[b, found] = v
+            else:
+                qx[b, m], qv[b, m] = x, v
+                m += 1
+        n = 0
+        for i in range(m):
+            n = _insert(px[b], pv[b], n, qx[b, i], qv[b, i])
+        lo, hi = brackets[b, 1, 0], brackets[b, 2, 0]
+        width = max(xtol * (hi - lo), 1e-13)
+        for _round in range(200):
+            if not (hi - lo > width):
+                break
+            k = 0
+            for i in range(n):
+                if lo <= px[b, i] <= hi:
+                    k = _insert(qx[b], qv[b], k, px[b, i], pv[b, i])
+            for i in range(1, n_zoom + 1):
+                x = lo + (hi - lo) * (i / (n_zoom + 1))
+                v = _psd_point(M, C, K, Cf, Kf, rows_q, rows_q0, math.exp(x), g, logf, logv, power, Z, R)
+                count += 1
+                if not math.isfinite(v):
+                    return -1
+                k = _insert(qx[b], qv[b], k, x, v)
+            # merge points closer than eps to the previous one (the larger value kept)
+            eps = 1e-9 * (hi - lo)
+            n = 1
+            px[b, 0], pv[b, 0] = qx[b, 0], qv[b, 0]
+            for i in range(1, k):
+                if qx[b, i] - px[b, n - 1] <= eps:
+                    if qv[b, i] > pv[b, n - 1]:
+                        px[b, n - 1], pv[b, n - 1] = qx[b, i], qv[b, i]
+                else:
+                    px[b, n], pv[b, n] = qx[b, i], qv[b, i]
+                    n += 1
+            j = 0
+            for i in range(1, n):
+                if pv[b, i] > pv[b, j]:
+                    j = i
+            lo, hi = px[b, max(j - 1, 0)], px[b, min(j + 1, n - 1)]
+        j = 0
+        for i in range(1, n):
+            if pv[b, i] > pv[b, j]:
+                j = i
+        best[b, 0], best[b, 1] = px[b, j], pv[b, j]
+        if 0 < j < n - 1:
+            x0, y0, x1, y1, x2, y2 = px[b, j - 1], pv[b, j - 1], px[b, j], pv[b, j], px[b, j + 1], pv[b, j + 1]
+            den = (x1 - x0) * (y1 - y2) - (x1 - x2) * (y1 - y0)
+            if den != 0:
+                x = x1 - 0.5 * ((x1 - x0) ** 2 * (y1 - y2) - (x1 - x2) ** 2 * (y1 - y0)) / den
+                if x0 < x < x2 and x != x1:
+                    v = _psd_point(M, C, K, Cf, Kf, rows_q, rows_q0, math.exp(x), g, logf, logv, power, Z, R)
+                    count += 1
+                    if not math.isfinite(v):
+                        return -1
+                    if v > best[b, 1]:
+                        best[b, 0], best[b, 1] = x, v
+    return count

@@ -36,7 +36,7 @@ import numpy as np
 from ..analysis import quadrature
 from ..analysis.frequency import QUANTITY_ORDER
 from ..analysis.modes import TRUSTED_FRACTION, UNDAMPED_ZETA, _frequency_scale
-from ..analysis.peaks import band_maximum
+from ..analysis.peaks import ZOOM_POINTS, band_maximum
 from ..laws.physics import CoulombPhysics, OrificePhysics, StopPhysics
 from ..nonlinear.describing import C_EQ_MAX
 from ..nonlinear.eqlin import NonlinearLinks
@@ -329,9 +329,20 @@ class EvaluationPlan:
                     raise _NotCovered
                 return out
 
+            def zoom(brackets, xtol, rows=rows, order=order):
+                b = np.array([[p for p in bracket] for bracket in brackets], dtype=float).reshape(-1, 3, 2)
+                work_b = [np.empty((b.shape[0], 64)) for _ in range(4)]
+                best = np.empty((b.shape[0], 2))
+                spent = kernels.zoom_tabulated(M, C, K, Cf, Kf, rows[0], rows[1], *self._table, 2 * order, b, xtol,
+                                               ZOOM_POINTS, work[0], work[1], *work_b, best)
+                if spent < 0:
+                    raise _NotCovered
+                return [(float(x), float(v)) for x, v in best], spent
+
             mx = band_maximum(response, band, grid=grid,
                               values=psd(rows, 2 * np.pi * grid, S_grid, order) if grid.size else None,
-                              modes=modes, breakpoints=self.breakpoints)
+                              modes=modes, breakpoints=self.breakpoints,
+                              zoom=zoom if self._table is not None else None)
             if mx.unbounded:
                 warnings.append(f"{what}: {mx.warning}")
             maxima.append(mx)
