@@ -13,7 +13,7 @@ import math
 from .._jit import njit
 
 __all__ = ["base_terms", "base_terms_2", "output_responses", "quadratic_forms", "link_spectra", "gaussian_fixed_point",
-           "tabulated_psd", "zoom_tabulated",
+           "tabulated_psd", "zoom_tabulated", "base_terms_2_tabulated",
            "LAW_COULOMB", "LAW_ORIFICE", "LAW_STOP"]
 
 
@@ -474,3 +474,31 @@ def zoom_tabulated(M, C, K, Cf, Kf, rows_q, rows_q0, g, logf, logv, power, brack
                     if v > best[b, 1]:
                         best[b, 0], best[b, 1] = x, v
     return count
+
+
+@njit(nogil=True, _nrt=False, error_model="numpy")
+def base_terms_2_tabulated(M, C, K, Cf, Kf, G, G0, f, g, logf, logv, ar, ai, q0):
+    """:func:`base_terms_2` of a seat under one input whose acceleration PSD is the table ``(g, exp(logv))``,
+    with the link's deflection spectrum ``q0 = |D0|^2 S`` at once (no input matrix): ``A = ar + i ai``,
+    ``q0`` (n_f,) at *f* (Hz).  False when the dynamic stiffness is singular at a frequency."""
+    g0, g1 = G[0, 0], G[0, 1]
+    for i in range(f.size):
+        wf = 2 * math.pi * f[i]
+        w2 = wf * wf
+        z00 = complex(K[0, 0] - w2 * M[0, 0], wf * C[0, 0])
+        z01 = complex(K[0, 1] - w2 * M[0, 1], wf * C[0, 1])
+        z10 = complex(K[1, 0] - w2 * M[1, 0], wf * C[1, 0])
+        z11 = complex(K[1, 1] - w2 * M[1, 1], wf * C[1, 1])
+        det = z00 * z11 - z01 * z10
+        if det.real == 0.0 and det.imag == 0.0:
+            return False
+        inv = _reciprocal(det)
+        h0 = (g0 * z11 - g1 * z10) * inv
+        h1 = (g1 * z00 - g0 * z01) * inv
+        a = h0 * g0 + h1 * g1
+        ar[i] = a.real
+        ai[i] = a.imag
+        s = h0 * complex(Kf[0, 0], wf * Cf[0, 0]) + h1 * complex(Kf[1, 0], wf * Cf[1, 0])
+        d = (s - G0[0, 0]) / (-w2)
+        q0[i] = (d.real * d.real + d.imag * d.imag) * _loglog(f[i], g, logf, logv)
+    return True

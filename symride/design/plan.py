@@ -187,10 +187,25 @@ class EvaluationPlan:
                                 np.empty((n, n), dtype=complex), np.empty((n, 1 + m), dtype=complex), A, D0)
         return ((A[:, 0, 0].real.copy(), A[:, 0, 0].imag.copy()), D0) if ok else None
 
-    def _q0(self, D0, S):
-        q0 = np.empty((D0.shape[0], 1))
-        kernels.quadratic_forms(D0, S, np.ones(D0.shape[0]), q0)
-        return q0[:, 0].copy()
+    def _link_terms(self, num, G, G0, f, S=None):
+        """``(w, (Re A, Im A), q0)`` of the one nonlinear link at *f* (Hz): its receptance and its deflection's
+        auto-spectrum without its coefficients ``q0 = D0 S D0^H`` (*S* the input matrix at *f*, read from the
+        excitation when None); in one kernel for a seat under a tabulated excitation.  None when the dynamic
+        stiffness is singular at a frequency."""
+        w = 2 * np.pi * f
+        if num.M.shape[0] == 2 and self._table is not None:
+            ar, ai, q0 = np.empty(f.size), np.empty(f.size), np.empty(f.size)
+            ok = kernels.base_terms_2_tabulated(num.M, num.C, num.K, num.Cf, num.Kf, G, G0, f, *self._table,
+                                                ar, ai, q0)
+            return (w, (ar, ai), q0) if ok else None
+        b = self._base(num, G, G0, w)
+        if b is None:
+            return None
+        if S is None:
+            S = np.array(self.spectrum.input_matrix(self.inputs, f), dtype=complex)
+        q0 = np.empty((f.size, 1))
+        kernels.quadratic_forms(b[1], S, np.ones(f.size), q0)
+        return w, b[0], q0[:, 0].copy()
 
     def _fixed_point(self, nl, A, q0, w, weights, start):
         """``(c, k, var_d, converged, iterations)`` of the Gaussian fixed point on the rule ``(w, weights)``:
@@ -223,11 +238,10 @@ class EvaluationPlan:
         """``(c, k, converged)`` of the link, as :func:`gaussian_linearization` with ``spectrum=`` gives them;
         None when the plan does not cover the design."""
         G, G0 = nl.G, nl.G0
-        base = self._base(num, G, G0, self.w)
-        if base is None:
+        first = self._link_terms(num, G, G0, self.f, self.S_grid)
+        if first is None:
             return None
-        c, k, _v, converged, _it = self._fixed_point(nl, base[0], self._q0(base[1], self.S_grid), self.w,
-                                                     self.trap, None)
+        c, k, _v, converged, _it = self._fixed_point(nl, first[1], first[2], first[0], self.trap, None)
         lo, hi = float(self.f[0]), float(self.f[-1])
         memo = {}
 
@@ -235,12 +249,10 @@ class EvaluationPlan:
             key = fq.tobytes()
             if key not in memo:
                 memo.clear()
-                wq = 2 * np.pi * fq
-                b = self._base(num, G, G0, wq)
-                if b is None:
+                terms = self._link_terms(num, G, G0, fq)
+                if terms is None:
                     raise _NotCovered
-                S = np.array(self.spectrum.input_matrix(self.inputs, fq), dtype=complex)
-                memo[key] = (wq, b[0], self._q0(b[1], S))
+                memo[key] = terms
             return memo[key]
 
         edges = None
