@@ -13,7 +13,7 @@ import math
 from .._jit import njit
 
 __all__ = ["base_terms", "base_terms_2", "output_responses", "quadratic_forms", "link_spectra", "gaussian_fixed_point",
-           "tabulated_psd", "zoom_tabulated", "base_terms_2_tabulated",
+           "tabulated_psd", "zoom_tabulated", "base_terms_2_auto",
            "LAW_COULOMB", "LAW_ORIFICE", "LAW_STOP"]
 
 
@@ -477,10 +477,10 @@ def zoom_tabulated(M, C, K, Cf, Kf, rows_q, rows_q0, g, logf, logv, power, brack
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
-def base_terms_2_tabulated(M, C, K, Cf, Kf, G, G0, f, g, logf, logv, ar, ai, q0):
-    """:func:`base_terms_2` of a seat under one input whose acceleration PSD is the table ``(g, exp(logv))``,
+def base_terms_2_auto(M, C, K, Cf, Kf, G, G0, f, S, ar, ai, q0):
+    """:func:`base_terms_2` of a seat under one input whose acceleration auto-spectrum at *f* (Hz) is *S*,
     with the link's deflection spectrum ``q0 = |D0|^2 S`` at once (no input matrix): ``A = ar + i ai``,
-    ``q0`` (n_f,) at *f* (Hz).  False when the dynamic stiffness is singular at a frequency."""
+    ``q0`` (n_f,).  False when the dynamic stiffness is singular at a frequency."""
     g0, g1 = G[0, 0], G[0, 1]
     for i in range(f.size):
         wf = 2 * math.pi * f[i]
@@ -500,5 +500,5 @@ def base_terms_2_tabulated(M, C, K, Cf, Kf, G, G0, f, g, logf, logv, ar, ai, q0)
         ai[i] = a.imag
         s = h0 * complex(Kf[0, 0], wf * Cf[0, 0]) + h1 * complex(Kf[1, 0], wf * Cf[1, 0])
         d = (s - G0[0, 0]) / (-w2)
-        q0[i] = (d.real * d.real + d.imag * d.imag) * _loglog(f[i], g, logf, logv)
+        q0[i] = (d.real * d.real + d.imag * d.imag) * S[i]
     return True

@@ -155,12 +155,16 @@ class EvaluationPlan:
         interpolation), without the PSD object."""
         if self._auto is None:
             return np.array(self.spectrum.matrix(f), dtype=complex)
+        S = np.empty((f.size, 1, 1), dtype=complex)
+        S[:, 0, 0] = self._input_auto(f)
+        return S
+
+    def _input_auto(self, f: np.ndarray) -> np.ndarray:
+        """The one input's auto-spectrum at *f* (increasing, Hz) on a tabulated excitation (:meth:`_input_matrix`)."""
         data, axis = self._auto
         g = data.freqs_hz
         inside = (f >= g[0] - 1e-12) & (f <= g[-1] + 1e-12)
-        S = np.empty((f.size, 1, 1), dtype=complex)
-        S[:, 0, 0] = data._interp_auto(data.auto[axis], f, inside, "zero", axis)
-        return S
+        return data._interp_auto(data.auto[axis], f, inside, "zero", axis)
 
     def _peak(self, output, band, quantity, what):
         """A maximum's fixed seeds: the grid in the band and the excitation's breakpoints inside it (the same
@@ -193,10 +197,10 @@ class EvaluationPlan:
         excitation when None); in one kernel for a seat under a tabulated excitation.  None when the dynamic
         stiffness is singular at a frequency."""
         w = 2 * np.pi * f
-        if num.M.shape[0] == 2 and self._table is not None:
+        if num.M.shape[0] == 2 and self._auto is not None:
             ar, ai, q0 = np.empty(f.size), np.empty(f.size), np.empty(f.size)
-            ok = kernels.base_terms_2_tabulated(num.M, num.C, num.K, num.Cf, num.Kf, G, G0, f, *self._table,
-                                                ar, ai, q0)
+            ok = kernels.base_terms_2_auto(num.M, num.C, num.K, num.Cf, num.Kf, G, G0, f,
+                                           self._input_auto(f) if S is None else S[:, 0, 0].real.copy(), ar, ai, q0)
             return (w, (ar, ai), q0) if ok else None
         b = self._base(num, G, G0, w)
         if b is None:
