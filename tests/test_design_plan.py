@@ -12,7 +12,9 @@ import math
 import numpy as np
 import pytest
 
+from symride.analysis import peaks
 from symride.design import kernels, optimize
+from symride.design import plan as plan_module
 from symride.design import problems as problems_module
 from symride.design.plan import EvaluationPlan, _modes, plan_for
 from symride.design.problems import ProblemEvaluator, load_problem, problem_from_data
@@ -197,3 +199,44 @@ def test_a_singular_dynamic_stiffness_is_reported_not_divided_by():
     ok = kernels.output_responses(M, C, K, np.zeros((2, 1)), np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)),
                                   np.array([1.0]), np.empty((2, 2), complex), np.empty((2, 1), complex), H)
     assert not ok
+
+
+@pytest.mark.parametrize(
+    "design",
+    [{"Kc": 12000.0, "Kz": 7167.0, "Fz": 38.0, "Cz": 400.0}, {"Kc": 30000.0, "Kz": 5000.0, "Fz": 0.0, "Cz": 500.0},
+     {"Kc": 10000.0, "Kz": 12000.0, "Fz": 40.0, "Cz": 0.0}],
+    ids=["thesis design", "no friction", "no damper"],
+)
+def test_compiled_fixed_point_takes_the_general_iteration_s_steps(design, monkeypatch):
+    ev = ProblemEvaluator(load_problem("bounce_seat"))
+    num = ev.model.numeric("optimal", **design)
+    nl = plan_module.NonlinearLinks(num)
+    w, A, q0 = ev.plan._link_terms(num, nl.G, nl.G0, ev.f, ev.plan.S_grid)
+    compiled = ev.plan._fixed_point(nl, A, q0, w, ev.plan.trap, None)
+    monkeypatch.setattr(plan_module, "_compiled_laws", lambda nl: None)  # the general path's iteration
+    general = ev.plan._fixed_point(nl, A, q0, w, ev.plan.trap, None)
+    assert compiled[3] and general[3] and compiled[4] == general[4]  # converged, in as many iterations
+    for a, b in zip(compiled[:3], general[:3]):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=0)
+
+
+def test_band_maximum_takes_a_zoom_and_counts_its_evaluations():
+    fn, z = 1.0, 1e-3
+    def H2(f):
+        return (1 + (2 * z * f / fn) ** 2) / ((1 - (f / fn) ** 2) ** 2 + (2 * z * f / fn) ** 2)
+    g = np.geomspace(0.1, 10, 300)
+    plain = peaks.band_maximum(H2, (0.1, 10), grid=g, values=H2(g), modes=[(fn, z)])
+    seen = []
+
+    def zoom(brackets, xtol):  # the default zoom, run by the caller, which counts its own evaluations
+        def evaluate(f):
+            seen.append(np.size(f))
+            return H2(np.asarray(f))
+        found = peaks._zoom(evaluate, brackets, xtol)
+        return found, sum(seen)
+
+    own = peaks.band_maximum(H2, (0.1, 10), grid=g, values=H2(g), modes=[(fn, z)], zoom=zoom)
+    assert (own.value, own.frequency, own.evaluations) == (plain.value, plain.frequency, plain.evaluations)
+    # the closed form: |T|^2 of base excitation peaks at r^2 = (sqrt(1 + 8 zeta^2) - 1) / (4 zeta^2)
+    r = math.sqrt((math.sqrt(1 + 8 * z * z) - 1) / (4 * z * z))
+    assert own.value == pytest.approx(H2(r * fn), rel=1e-9) and own.frequency == pytest.approx(r * fn, rel=1e-6)
