@@ -8,23 +8,28 @@ problems a seat poses (one link with nonlinear laws, Gaussian linearization, an 
 that read PSDs and their maxima: ``rss_iso``, ``peak_psd``, ``peak_travel_psd``) :func:`plan_for` builds
 once, when the evaluator is made, an :class:`EvaluationPlan` that computes the same numbers with less:
 
-* the excitation's input matrix on the fixed grids (the first estimate's, the rss frequencies, each band's
-  seeds) read once;
-* at every design, the links' base deflections ``A = G Z0^-1 G^T``, ``D0`` and the responses of the
+* the excitation's input matrix on the fixed grids (the first estimate's, the rss frequencies, each
+  maximum's seeds) read once;
+* at every design, the link's base deflections ``A = G Z0^-1 G^T``, ``D0`` and the responses of the
   linearized model by compiled complex solves per frequency (:mod:`symride.design.kernels`, the same to
   rounding as the general path's checked modal expansions), the link's deflection spectrum without its
   coefficients ``q0 = D0 S D0^H`` once per rule, and every variance of the fixed point as one compiled
   pass ``P = q0 / |1 + A (k + i w c)|^2`` (the push-through identity with one link);
+* the Gaussian fixed point compiled for Coulomb friction, orifice dampers and stops
+  (:func:`kernels.gaussian_fixed_point`: the same Anderson mixing, safeguard and residual as
+  :func:`~symride.nonlinear.gaussian._gaussian_coefficients`, which takes over, Powell's method included,
+  for another law or when the mixing does not converge);
+* the maximum's zoom compiled under a one-input tabulated excitation (:func:`kernels.zoom_tabulated`, the
+  zoom of :func:`~symride.analysis.peaks.band_maximum`, which it hands in through ``zoom=``);
 * the same algorithm otherwise: the first estimate by the trapezoidal rule on the evaluator's grid, the
-  rounds of adaptive quadrature on the linearized model's panels with the same fixed point
-  (:func:`~symride.nonlinear.gaussian._gaussian_coefficients`: Anderson mixing, Powell's method as its
-  fallback), the modes by the same eigen-solve (:func:`~symride.analysis.modes._eigen`), the maxima by
-  :func:`~symride.analysis.peaks.band_maximum` on the same seeds.
+  rounds of adaptive quadrature (:func:`~symride.analysis.quadrature.integrate`) on the linearized model's
+  panels, the modes by one eigen-solve of the state matrix, the maxima's seeds by
+  :func:`~symride.analysis.peaks.band_maximum`.
 
-A design the plan does not cover as the general path does (a mode that is not an underdamped pair, a
-near-rigid root, a singular dynamic stiffness at a frequency, a model with another number of nonlinear
-links) returns None, and the evaluator takes the general path for it; a problem it does not cover gets
-no plan.  ``tests/test_design_plan.py`` checks the two paths agree.
+A design the plan does not cover as the general path does (a rigid, undamped or unstable root, a singular
+dynamic stiffness at a frequency, a model with another number of nonlinear links) returns None, and the
+evaluator takes the general path for it; a problem it does not cover gets no plan.
+``tests/test_design_plan.py`` checks the two paths agree.
 """
 
 from __future__ import annotations
@@ -60,7 +65,17 @@ _RTOL, _MAX_ITER = 1e-6, 200
 
 def plan_for(ev) -> EvaluationPlan | None:
     """The evaluation plan of the evaluator *ev*'s problem, or None when the general path must evaluate it
-    (see the module notes)."""
+    (see the module notes).
+
+    Parameters
+    ----------
+    ev : ProblemEvaluator
+        The evaluator (its problem, model, excitation, grids and limits).
+
+    Returns
+    -------
+    EvaluationPlan or None
+    """
     p = ev.problem
     if p.objective.kind not in PLAN_OBJECTIVES or any(c.kind not in PLAN_CONSTRAINTS for c in p.constraints):
         return None
@@ -115,7 +130,13 @@ def _compiled_laws(nl) -> tuple[np.ndarray, np.ndarray] | None:
 class EvaluationPlan:
     """What every design of one problem shares, laid out once (see the module notes); calling it with a
     design's parameter values gives ``(objective, constraints, converged, warnings, objective_frequency)`` as
-    the evaluator's general path, or None (that path then evaluates the design)."""
+    the evaluator's general path, or None (that path then evaluates the design).
+
+    Parameters
+    ----------
+    ev : ProblemEvaluator
+        The evaluator whose problem :func:`plan_for` found covered.
+    """
 
     def __init__(self, ev):
         self.ev = ev
@@ -294,6 +315,13 @@ class EvaluationPlan:
 
     # ------------------------------------------------------------------ the responses
     def __call__(self, values: dict):
+        """The design's ``(objective, constraints, converged, warnings, objective_frequency)``, or None.
+
+        Parameters
+        ----------
+        values : dict
+            Every parameter the design sets (the problem's fixed values and its variables), SI.
+        """
         try:
             return self._evaluate(values)
         except _NotCovered:
