@@ -123,7 +123,11 @@ SHIPPED_FEATURES = frozenset(
 )  # v3
 #: the modules holding compiled code, relative to the package: together they stamp the shipped kernels
 KERNEL_SOURCES = (
-    "analysis/kernels.py", "nonlinear/control.py", "nonlinear/events.py", "nonlinear/kernels.py",
+    "analysis/kernels.py",
+    "design/kernels.py",
+    "nonlinear/control.py",
+    "nonlinear/events.py",
+    "nonlinear/kernels.py",
     "nonlinear/single_link.py",
 )
 #: set by tools/kernel_cache.py only: the folder the shipped kernels are being built in

@@ -44,7 +44,7 @@ from ..excitation.harmonic import base_acceleration_amplitude
 from ..laws import LawPhysics, law_physics
 from ..numeric import NumericModel
 from .describing import C_EQ_MAX
-from .single_link import reference_damping, single_link_terms, solve_single_link
+from .single_link import reference_damping, single_link_plan, single_link_terms, solve_single_link
 
 # scipy.optimize only for the direct fixed-point solve, which few linearizations need: loaded on first use
 # (importing it cost 0.26 s of every eqlin command's start)
@@ -143,11 +143,13 @@ class EqlinResult:
         exceeds its friction force (thesis eq. 4.29); the link is rigid.
     converged : (n_f,) bool array
     iterations : int
-    branches : tuple of Branch
+    branches : sequence of Branch
         With one nonlinear link: every root of the amplitude equation at the
         frequencies where it has several (the jump near a friction-softened
         resonance), with its stability; ``H`` holds the root the bracketed
-        solver found.  ``multivalued`` flags those frequencies.
+        solver found.  ``multivalued`` flags those frequencies.  A
+        :class:`~symride.nonlinear.branches.Branches` (equal to the tuple of its
+        :class:`~symride.nonlinear.branches.Branch` objects, made on first use) or ``()``.
     stick_slip : (n_f, L) bool array
         The link sticks and slips within each cycle: the drive exceeds the
         friction force, but no sliding equivalent-linear solution exists (for
@@ -170,15 +172,14 @@ class EqlinResult:
     iterations: int
     model: str = ""
     stick_slip: np.ndarray | None = None
-    branches: tuple = ()
+    branches: Sequence = ()
 
     @property
     def multivalued(self) -> np.ndarray:
         """(n_f,) bool: frequencies where the amplitude equation has several roots (a jump)."""
-        out = np.zeros(self.freqs_hz.size, dtype=bool)
-        for b in self.branches:
-            out[np.searchsorted(self.freqs_hz, b.freq_hz)] = True
-        return out
+        freqs = getattr(self.branches, "freqs_hz", None)  # (Branches: without making its Branch objects)
+        freqs = [b.freq_hz for b in self.branches] if freqs is None else freqs
+        return np.isin(self.freqs_hz, freqs)  # (by value: the grid need not be sorted)
 
     def branches_at(self, freq_hz: float) -> list:
         """The branches (:class:`~symride.nonlinear.branches.Branch`) at one frequency of the result."""
@@ -342,7 +343,6 @@ def harmonic_linearization(
             raise LinearizationError(f"amplitude must be a finite number > 0, got {amplitude}")
         amp_out = float(amp[0]) if (amp == amp[0]).all() else amp.copy()
     outputs = list(outputs) if outputs is not None else num.coordinates
-    rows_q, rows_q0 = num.output_rows(outputs)
     nl = nonlinear_links(num)
     w = 2 * np.pi * f
     j_in = inputs.index(input)
@@ -350,7 +350,8 @@ def harmonic_linearization(
     L = len(nl.links)
     terms = nl.single_link_terms if L == 1 and not _force_general else None
     if terms is not None:
-        s = solve_single_link(num, nl, j_in, f, X0, outputs, rows_q, rows_q0, rtol, max_iter, _branches, terms)
+        plan = single_link_plan(num, nl, j_in, outputs, terms)
+        s = solve_single_link(num, plan, f, w, X0, rtol, max_iter, _branches)
         return EqlinResult(
             f,
             input,
@@ -368,6 +369,7 @@ def harmonic_linearization(
             s.stick_slip[:, None],
             s.branches,
         )
+    rows_q, rows_q0 = num.output_rows(outputs)
 
     U = np.zeros((f.size, L))
     c = np.zeros((f.size, L))
