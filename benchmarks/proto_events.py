@@ -20,12 +20,33 @@ import sys
 import time
 
 import numpy as np
-from numba import njit
-
 from bench_timedomain import (
-    _A, _C, _E, _P, ATOL_PER_RTOL, FS, I_CC, I_CZ, I_FZ, I_HALF, I_KC, I_KS, I_KZ, I_M0, I_MS, I_VSTICK,
-    LADDER, REF_RTOL, Problem, _base_tabulated, dopri_peer, errors, sampled_tab, symride_run,
+    _A,
+    _C,
+    _E,
+    _P,
+    ATOL_PER_RTOL,
+    FS,
+    I_CC,
+    I_CZ,
+    I_FZ,
+    I_HALF,
+    I_KC,
+    I_KS,
+    I_KZ,
+    I_M0,
+    I_MS,
+    I_VSTICK,
+    LADDER,
+    REF_RTOL,
+    Problem,
+    _base_tabulated,
+    dopri_peer,
+    errors,
+    sampled_tab,
+    symride_run,
 )
+from numba import njit
 
 
 @njit(inline="always")
@@ -161,7 +182,7 @@ def dopri_events(y0, t_out, h0, rtol, atol, max_steps, p, orifice, stats, interi
     _, _, v, d, sg = modal(t, y[0], y[1], y[2], y[3], p, 0, mst, mo)
     mf, mst, mo = start_modes(v, d, sg, p, orifice)
     acc1[0] = modal(t, y[0], y[1], y[2], y[3], p, mf, mst, mo)[0]
-    target = -1.0        # a located switch's time: the step being re-taken ends there
+    target = -1.0  # a located switch's time: the step being re-taken ends there
     nmf, nst, nmo = mf, mst, mo
     while o < t_out.size:
         if steps >= max_steps:
@@ -215,8 +236,14 @@ def dopri_events(y0, t_out, h0, rtol, atol, max_steps, p, orifice, stats, interi
             continue
         for i in range(4):
             for j in range(4):
-                dn[j, i] = hh * (k[0, i] * P[0, j] + k[2, i] * P[2, j] + k[3, i] * P[3, j]
-                                 + k[4, i] * P[4, j] + k[5, i] * P[5, j] + k[6, i] * P[6, j])
+                dn[j, i] = hh * (
+                    k[0, i] * P[0, j]
+                    + k[2, i] * P[2, j]
+                    + k[3, i] * P[3, j]
+                    + k[4, i] * P[4, j]
+                    + k[5, i] * P[5, j]
+                    + k[6, i] * P[6, j]
+                )
         switched = False
         if target > 0:
             # the re-taken step ends at the switch: switch the modes located
@@ -297,7 +324,7 @@ def dopri_events(y0, t_out, h0, rtol, atol, max_steps, p, orifice, stats, interi
                     first = 1
                     continue
                 target = t + xr_best * hh
-                continue   # re-take the step to the switch (k[0] still valid)
+                continue  # re-take the step to the switch (k[0] still valid)
         t_new = t + hh
         while o < t_out.size and t_out[o] <= t_new + 1e-12 * max(1.0, abs(t_new)):
             x = (t_out[o] - t) / hh
@@ -343,8 +370,10 @@ def main():
     stats = np.zeros(5)
     dopri_events(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, p, True, stats, False)
     dopri_peer(pb.y0, pb.t[:3], 1 / FS, 1e-3, 1e-6, 100, p)
-    print(f"{'rtol':>7s} | {'plain steps':>11s} {'rms err':>9s} {'wave':>9s} {'ms':>6s} | {'attempts':>8s} "
-          f"{'events':>6s} {'evals':>7s} {'rms err':>9s} {'wave':>9s} {'ms':>6s} | no orifice mode: attempts, rms")
+    print(
+        f"{'rtol':>7s} | {'plain steps':>11s} {'rms err':>9s} {'wave':>9s} {'ms':>6s} | {'attempts':>8s} "
+        f"{'events':>6s} {'evals':>7s} {'rms err':>9s} {'wave':>9s} {'ms':>6s} | no orifice mode: attempts, rms"
+    )
     for rtol in LADDER:
         atol = rtol * ATOL_PER_RTOL
         t0 = time.thread_time()
@@ -359,9 +388,12 @@ def main():
         st2 = np.zeros(5)
         _, acc2, _ = dopri_events(pb.y0, pb.t, 1 / FS, rtol, atol, 10**7, p, False, st2, False)
         e2 = errors(acc2, ref)
-        print(f"{rtol:7.0e} | {steps:11d} {e0['rms_value']:9.2e} {e0['waveform']:9.2e} {tp * 1e3:6.1f} | "
-              f"{int(stats[0]):8d} {int(stats[1]):6d} {int(stats[2]):7d} {e1['rms_value']:9.2e} "
-              f"{e1['waveform']:9.2e} {te * 1e3:6.1f} | {int(st2[0]):6d} {e2['rms_value']:9.2e}", flush=True)
+        print(
+            f"{rtol:7.0e} | {steps:11d} {e0['rms_value']:9.2e} {e0['waveform']:9.2e} {tp * 1e3:6.1f} | "
+            f"{int(stats[0]):8d} {int(stats[1]):6d} {int(stats[2]):7d} {e1['rms_value']:9.2e} "
+            f"{e1['waveform']:9.2e} {te * 1e3:6.1f} | {int(st2[0]):6d} {e2['rms_value']:9.2e}",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

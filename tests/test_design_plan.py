@@ -164,7 +164,7 @@ def test_an_undamped_design_falls_back_to_the_general_path():
     ids=["zeta 0.25", "zeta 0.02"],
 )
 def test_modes_of_a_one_dof_oscillator_are_its_closed_form(m, c, k, fn, zeta):
-    (f, z), = _modes(np.array([[m]]), np.array([[c]]), np.array([[k]]))
+    ((f, z),) = _modes(np.array([[m]]), np.array([[c]]), np.array([[k]]))
     assert f == pytest.approx(fn, rel=1e-13) and z == pytest.approx(zeta, rel=1e-13)
 
 
@@ -186,8 +186,9 @@ def test_output_responses_equal_a_dense_solve(n):
     rows_q, rows_q0 = rng.normal(size=(3, n)), rng.normal(size=(3, 2))
     w = np.geomspace(0.1, 30, 50)
     H = np.empty((w.size, 3, 2), dtype=complex)
-    assert kernels.output_responses(M, C, K, Cf, Kf, rows_q, rows_q0, w, np.empty((n, n), complex),
-                                    np.empty((n, 2), complex), H)
+    assert kernels.output_responses(
+        M, C, K, Cf, Kf, rows_q, rows_q0, w, np.empty((n, n), complex), np.empty((n, 2), complex), H
+    )
     Z = K[None] - (w**2)[:, None, None] * M[None] + 1j * w[:, None, None] * C[None]
     X = np.linalg.solve(Z, Kf[None] + 1j * w[:, None, None] * Cf[None])
     np.testing.assert_allclose(H, np.einsum("oi,fij->foj", rows_q, X) + rows_q0[None], rtol=1e-12, atol=1e-14)
@@ -196,15 +197,29 @@ def test_output_responses_equal_a_dense_solve(n):
 def test_a_singular_dynamic_stiffness_is_reported_not_divided_by():
     M, C, K = np.eye(2), np.zeros((2, 2)), np.diag([1.0, 4.0])
     H = np.empty((1, 1, 1), dtype=complex)
-    ok = kernels.output_responses(M, C, K, np.zeros((2, 1)), np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)),
-                                  np.array([1.0]), np.empty((2, 2), complex), np.empty((2, 1), complex), H)
+    ok = kernels.output_responses(
+        M,
+        C,
+        K,
+        np.zeros((2, 1)),
+        np.ones((2, 1)),
+        np.ones((1, 2)),
+        np.zeros((1, 1)),
+        np.array([1.0]),
+        np.empty((2, 2), complex),
+        np.empty((2, 1), complex),
+        H,
+    )
     assert not ok
 
 
 @pytest.mark.parametrize(
     "design",
-    [{"Kc": 12000.0, "Kz": 7167.0, "Fz": 38.0, "Cz": 400.0}, {"Kc": 30000.0, "Kz": 5000.0, "Fz": 0.0, "Cz": 500.0},
-     {"Kc": 10000.0, "Kz": 12000.0, "Fz": 40.0, "Cz": 0.0}],
+    [
+        {"Kc": 12000.0, "Kz": 7167.0, "Fz": 38.0, "Cz": 400.0},
+        {"Kc": 30000.0, "Kz": 5000.0, "Fz": 0.0, "Cz": 500.0},
+        {"Kc": 10000.0, "Kz": 12000.0, "Fz": 40.0, "Cz": 0.0},
+    ],
     ids=["thesis design", "no friction", "no damper"],
 )
 def test_compiled_fixed_point_takes_the_general_iteration_s_steps(design, monkeypatch):
@@ -222,8 +237,10 @@ def test_compiled_fixed_point_takes_the_general_iteration_s_steps(design, monkey
 
 def test_band_maximum_takes_a_zoom_and_counts_its_evaluations():
     fn, z = 1.0, 1e-3
+
     def H2(f):
         return (1 + (2 * z * f / fn) ** 2) / ((1 - (f / fn) ** 2) ** 2 + (2 * z * f / fn) ** 2)
+
     g = np.geomspace(0.1, 10, 300)
     plain = peaks.band_maximum(H2, (0.1, 10), grid=g, values=H2(g), modes=[(fn, z)])
     seen = []
@@ -232,6 +249,7 @@ def test_band_maximum_takes_a_zoom_and_counts_its_evaluations():
         def evaluate(f):
             seen.append(np.size(f))
             return H2(np.asarray(f))
+
         found = peaks._zoom(evaluate, brackets, xtol)
         return found, sum(seen)
 

@@ -12,9 +12,20 @@ import math
 
 from .._jit import njit
 
-__all__ = ["base_terms", "base_terms_2", "output_responses", "quadratic_forms", "link_spectra", "gaussian_fixed_point",
-           "tabulated_psd", "zoom_tabulated", "base_terms_2_auto",
-           "LAW_COULOMB", "LAW_ORIFICE", "LAW_STOP"]
+__all__ = [
+    "base_terms",
+    "base_terms_2",
+    "output_responses",
+    "quadratic_forms",
+    "link_spectra",
+    "gaussian_fixed_point",
+    "tabulated_psd",
+    "zoom_tabulated",
+    "base_terms_2_auto",
+    "LAW_COULOMB",
+    "LAW_ORIFICE",
+    "LAW_STOP",
+]
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy", inline="always")
@@ -261,8 +272,29 @@ def _min_norm_solve(dR, d, r, gamma, X):
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
-def gaussian_fixed_point(q0, ar, ai, w, weights, weights_rate, kinds, params, k_scale, rtol, max_iter, start,
-                         c_max, P, dY, dR, X, sl, r, gamma, out):
+def gaussian_fixed_point(
+    q0,
+    ar,
+    ai,
+    w,
+    weights,
+    weights_rate,
+    kinds,
+    params,
+    k_scale,
+    rtol,
+    max_iter,
+    start,
+    c_max,
+    P,
+    dY,
+    dR,
+    X,
+    sl,
+    r,
+    gamma,
+    out,
+):
     """The Gaussian fixed point of one link, as :func:`symride.nonlinear.gaussian._gaussian_coefficients`
     iterates it (Anderson mixing of depth ``dY.shape[1]`` in ``(log c, k)``, safeguarded), with the
     variances of :func:`link_spectra` and the laws *kinds* compiled (:data:`LAW_COULOMB`: ``params[j, 0]``
@@ -396,8 +428,9 @@ def _insert(px, pv, count, x, v):
 
 
 @njit(nogil=True, _nrt=False, error_model="numpy")
-def zoom_tabulated(M, C, K, Cf, Kf, rows_q, rows_q0, g, logf, logv, power, brackets, xtol, n_zoom, Z, R, px, pv,
-                   qx, qv, best):
+def zoom_tabulated(
+    M, C, K, Cf, Kf, rows_q, rows_q0, g, logf, logv, power, brackets, xtol, n_zoom, Z, R, px, pv, qx, qv, best
+):
     """:func:`symride.analysis.peaks._zoom` of the response :func:`tabulated_psd` compiled: the largest point
     ``best[b] = (log f, value)`` of each bracket ``brackets[b] = ((seed), (low end), (high end))`` of
     ``(log f, value)`` points, by rounds of *n_zoom* evenly spaced points until a bracket is narrower than

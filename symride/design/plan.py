@@ -42,14 +42,19 @@ from ..analysis import quadrature
 from ..analysis.frequency import QUANTITY_ORDER
 from ..analysis.modes import TRUSTED_FRACTION, UNDAMPED_ZETA, _frequency_scale
 from ..analysis.peaks import ZOOM_POINTS, band_maximum
+from ..excitation.spectrum import PSD, axis_of_input
 from ..laws.physics import CoulombPhysics, OrificePhysics, StopPhysics
 from ..nonlinear.describing import C_EQ_MAX
 from ..nonlinear.eqlin import NonlinearLinks
-from ..nonlinear.gaussian import (ANDERSON_DEPTH, MAX_QUADRATURE_ROUNDS, ROUND_RTOL, _gaussian_coefficients,
-                                  _trapezoid_weights)
+from ..nonlinear.gaussian import (
+    ANDERSON_DEPTH,
+    MAX_QUADRATURE_ROUNDS,
+    ROUND_RTOL,
+    _gaussian_coefficients,
+    _trapezoid_weights,
+)
 from ..nonlinear.methods import resolve_method
 from . import kernels
-from ..excitation.spectrum import PSD, axis_of_input
 from .response import UNDAMPED
 
 __all__ = ["EvaluationPlan", "plan_for", "PLAN_OBJECTIVES", "PLAN_CONSTRAINTS"]
@@ -97,8 +102,9 @@ def _modes(M, C, K):
     A[n:] = -np.linalg.solve(M, np.concatenate([K, C], axis=1))
     lam = np.linalg.eigvals(A)
     a = np.abs(lam)
-    if not (np.all(np.isfinite(lam)) and np.all(a > TRUSTED_FRACTION * _frequency_scale(M, C, K))
-            and np.all(lam.real < 0)):
+    if not (
+        np.all(np.isfinite(lam)) and np.all(a > TRUSTED_FRACTION * _frequency_scale(M, C, K)) and np.all(lam.real < 0)
+    ):
         return None
     upper = lam[lam.imag > IMAG_TOL * a]
     wn = np.abs(upper)
@@ -159,16 +165,25 @@ class EvaluationPlan:
         self._auto = (data, axis) if isinstance(data, PSD) and axis in data.auto else None
         logf, logv = data._log_tables if self._auto is not None else (None, {})
         #: ``(f, log f, log S)`` of that table when its values are positive (log-log: PSD.at's rule), else None
-        self._table = (np.array(data.freqs_hz, dtype=float), np.array(logf), np.array(logv[axis])) \
-            if self._auto is not None and axis in logv else None
+        self._table = (
+            (np.array(data.freqs_hz, dtype=float), np.array(logf), np.array(logv[axis]))
+            if self._auto is not None and axis in logv
+            else None
+        )
         self.peaks = []  # (output, band, quantity order, what, fixed seeds in the band, their input matrix)
         if o.kind == "peak_psd":
-            self.peaks.append(self._peak(self.objective_output, o.band, "acceleration",
-                                         f"objective peak_psd({self.objective_output})"))
+            self.peaks.append(
+                self._peak(
+                    self.objective_output, o.band, "acceleration", f"objective peak_psd({self.objective_output})"
+                )
+            )
         for c in p.constraints:
             target = self.operator.get(c.target, c.target) if c.kind == "peak_psd" else c.target
-            self.peaks.append(self._peak(target, c.band, "acceleration" if c.kind == "peak_psd" else "displacement",
-                                         f"constraint {c.label}"))
+            self.peaks.append(
+                self._peak(
+                    target, c.band, "acceleration" if c.kind == "peak_psd" else "displacement", f"constraint {c.label}"
+                )
+            )
 
     def _input_matrix(self, f: np.ndarray) -> np.ndarray:
         """The input matrix at *f* (increasing, Hz) as ``spectrum.at(f).input_matrix(inputs)`` gives it: for one
@@ -194,8 +209,14 @@ class EvaluationPlan:
         g = self.f[(self.f >= lo) & (self.f <= hi)]
         b = self.breakpoints[(self.breakpoints > lo) & (self.breakpoints < hi)]
         g = np.union1d(g, b)
-        return output, (lo, hi), QUANTITY_ORDER[quantity] - QUANTITY_ORDER["acceleration"], what, g, \
-            self._input_matrix(g)
+        return (
+            output,
+            (lo, hi),
+            QUANTITY_ORDER[quantity] - QUANTITY_ORDER["acceleration"],
+            what,
+            g,
+            self._input_matrix(g),
+        )
 
     # ------------------------------------------------------------------ the linearization
     def _base(self, num, g_rows, g0_rows, w):
@@ -208,8 +229,20 @@ class EvaluationPlan:
             ok = kernels.base_terms_2(num.M, num.C, num.K, num.Cf, num.Kf, g_rows, g0_rows, w, ar, ai, D0[:, 0])
             return ((ar, ai), D0) if ok else None
         A = np.empty((w.size, 1, 1), dtype=complex)
-        ok = kernels.base_terms(num.M, num.C, num.K, num.Cf, num.Kf, g_rows, g0_rows, w,
-                                np.empty((n, n), dtype=complex), np.empty((n, 1 + m), dtype=complex), A, D0)
+        ok = kernels.base_terms(
+            num.M,
+            num.C,
+            num.K,
+            num.Cf,
+            num.Kf,
+            g_rows,
+            g0_rows,
+            w,
+            np.empty((n, n), dtype=complex),
+            np.empty((n, 1 + m), dtype=complex),
+            A,
+            D0,
+        )
         return ((A[:, 0, 0].real.copy(), A[:, 0, 0].imag.copy()), D0) if ok else None
 
     def _link_terms(self, num, G, G0, f, S=None):
@@ -220,8 +253,20 @@ class EvaluationPlan:
         w = 2 * np.pi * f
         if num.M.shape[0] == 2 and self._auto is not None:
             ar, ai, q0 = np.empty(f.size), np.empty(f.size), np.empty(f.size)
-            ok = kernels.base_terms_2_auto(num.M, num.C, num.K, num.Cf, num.Kf, G, G0, f,
-                                           self._input_auto(f) if S is None else S[:, 0, 0].real.copy(), ar, ai, q0)
+            ok = kernels.base_terms_2_auto(
+                num.M,
+                num.C,
+                num.K,
+                num.Cf,
+                num.Kf,
+                G,
+                G0,
+                f,
+                self._input_auto(f) if S is None else S[:, 0, 0].real.copy(),
+                ar,
+                ai,
+                q0,
+            )
             return (w, (ar, ai), q0) if ok else None
         b = self._base(num, G, G0, w)
         if b is None:
@@ -243,10 +288,27 @@ class EvaluationPlan:
             depth = ANDERSON_DEPTH
             out = np.empty(8)
             first = np.array([0.0, 0.0, 0.0]) if start is None else np.array([start[0][0], start[1][0], 1.0])
-            kernels.gaussian_fixed_point(q0, *A, w, weights, weights_rate, *laws, float(max(nl.k_ref[0], 1.0)),
-                                         _RTOL, _MAX_ITER, first, C_EQ_MAX, P, np.zeros((2, depth)),
-                                         np.zeros((2, depth)), np.zeros((depth, 2)), np.empty(3), np.empty(2),
-                                         np.empty(depth), out)
+            kernels.gaussian_fixed_point(
+                q0,
+                *A,
+                w,
+                weights,
+                weights_rate,
+                *laws,
+                float(max(nl.k_ref[0], 1.0)),
+                _RTOL,
+                _MAX_ITER,
+                first,
+                C_EQ_MAX,
+                P,
+                np.zeros((2, depth)),
+                np.zeros((2, depth)),
+                np.zeros((depth, 2)),
+                np.empty(3),
+                np.empty(2),
+                np.empty(depth),
+                out,
+            )
             if out[3] == 1.0:
                 return np.array([out[0]]), np.array([out[1]]), np.array([out[2]]), True, int(out[4])
 
@@ -256,8 +318,9 @@ class EvaluationPlan:
             c_new, k_new = nl.gaussian(np.sqrt(np.maximum(var_d, 1e-300)), np.sqrt(np.maximum(var_v, 1e-300)))
             return c_new, k_new, var_d
 
-        return _gaussian_coefficients(None, nl, w / (2 * np.pi), None, weights, _RTOL, _MAX_ITER, start=start,
-                                      slopes=slopes)
+        return _gaussian_coefficients(
+            None, nl, w / (2 * np.pi), None, weights, _RTOL, _MAX_ITER, start=start, slopes=slopes
+        )
 
     def _linearize(self, num, nl):
         """``(c, k, converged)`` of the link, as :func:`gaussian_linearization` with ``spectrum=`` gives them;
@@ -305,8 +368,7 @@ class EvaluationPlan:
             c_new, k_new, _v, converged, _it = self._fixed_point(nl, A, q0, wq, weights, (c, k))
             change = max(
                 float(np.max(np.abs(c_new - c) / np.maximum(np.abs(c_new), 1e-300), initial=0.0)),
-                float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.k_ref), 1e-300),
-                             initial=0.0)),
+                float(np.max(np.abs(k_new - k) / np.maximum(np.maximum(np.abs(k_new), nl.k_ref), 1e-300), initial=0.0)),
             )
             c, k = c_new, k_new
             if change <= ROUND_RTOL and q.converged:
@@ -368,8 +430,9 @@ class EvaluationPlan:
                 if self._table is None:
                     return psd(rows, 2 * np.pi * f, self._input_matrix(f), order)
                 out = np.empty(f.size)  # one input on a tabulated excitation: interpolated in the kernel
-                if not kernels.tabulated_psd(M, C, K, Cf, Kf, rows[0], rows[1], f, *self._table, 2 * order,
-                                             work[0], work[1], out):
+                if not kernels.tabulated_psd(
+                    M, C, K, Cf, Kf, rows[0], rows[1], f, *self._table, 2 * order, work[0], work[1], out
+                ):
                     raise _NotCovered
                 return out
 
@@ -377,16 +440,37 @@ class EvaluationPlan:
                 b = np.array([[p for p in bracket] for bracket in brackets], dtype=float).reshape(-1, 3, 2)
                 work_b = [np.empty((b.shape[0], 64)) for _ in range(4)]
                 best = np.empty((b.shape[0], 2))
-                spent = kernels.zoom_tabulated(M, C, K, Cf, Kf, rows[0], rows[1], *self._table, 2 * order, b, xtol,
-                                               ZOOM_POINTS, work[0], work[1], *work_b, best)
+                spent = kernels.zoom_tabulated(
+                    M,
+                    C,
+                    K,
+                    Cf,
+                    Kf,
+                    rows[0],
+                    rows[1],
+                    *self._table,
+                    2 * order,
+                    b,
+                    xtol,
+                    ZOOM_POINTS,
+                    work[0],
+                    work[1],
+                    *work_b,
+                    best,
+                )
                 if spent < 0:
                     raise _NotCovered
                 return [(float(x), float(v)) for x, v in best], spent
 
-            mx = band_maximum(response, band, grid=grid,
-                              values=psd(rows, 2 * np.pi * grid, S_grid, order) if grid.size else None,
-                              modes=modes, breakpoints=self.breakpoints,
-                              zoom=zoom if self._table is not None else None)
+            mx = band_maximum(
+                response,
+                band,
+                grid=grid,
+                values=psd(rows, 2 * np.pi * grid, S_grid, order) if grid.size else None,
+                modes=modes,
+                breakpoints=self.breakpoints,
+                zoom=zoom if self._table is not None else None,
+            )
             if mx.unbounded:
                 warnings.append(f"{what}: {mx.warning}")
             maxima.append(mx)
@@ -396,11 +480,20 @@ class EvaluationPlan:
         cons = []
         for cst, limit, mx in zip(p.constraints, ev.limits, maxima):
             v = float(mx.value)
-            gval = min(1 - v / limit if limit is not None else math.inf,
-                       v / cst.min - 1 if cst.min is not None else math.inf)
-            cons.append({"label": cst.label, "value": v, "max": limit, "min": cst.min,
-                         "g": -math.inf if math.isnan(v) else gval,
-                         "frequency_hz": float(mx.frequency), "unbounded": mx.unbounded})
+            gval = min(
+                1 - v / limit if limit is not None else math.inf, v / cst.min - 1 if cst.min is not None else math.inf
+            )
+            cons.append(
+                {
+                    "label": cst.label,
+                    "value": v,
+                    "max": limit,
+                    "min": cst.min,
+                    "g": -math.inf if math.isnan(v) else gval,
+                    "frequency_hz": float(mx.frequency),
+                    "unbounded": mx.unbounded,
+                }
+            )
         return objective, cons, converged, tuple(warnings), objective_frequency
 
 

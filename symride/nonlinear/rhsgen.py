@@ -46,9 +46,7 @@ import numpy as np
 
 from ..laws.physics import KIND_COMPILED, KIND_COULOMB, KIND_ORIFICE, KIND_SEMI, KIND_STOP
 
-__all__ = [
-    "GENERATOR_VERSION", "MODE_FREE", "MODE_PLAIN", "RhsSource", "event_slots", "generate", "structural_inverse",
-]
+__all__ = ["GENERATOR_VERSION", "MODE_FREE", "MODE_PLAIN", "RhsSource", "event_slots", "generate", "structural_inverse"]
 
 #: changes whenever the templates change meaning (part of every source, so of every cache key)
 GENERATOR_VERSION = 2
