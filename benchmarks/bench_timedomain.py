@@ -684,7 +684,7 @@ def main():
             compile_s[f"numbalsoda {solver} driver (numba)"] = time.perf_counter() - t0
 
     # same equations: the peers' right-hand side against symride's accelerations at its own states
-    r = pb.sim.run(pb.t, pb.w, pb.ca, pb.y0, DormandPrince(rtol=1e-6, atol=1e-9))
+    r = pb.sim.run(pb.t, pb.w, pb.ca, pb.y0, DormandPrince(rtol=1e-6, atol=1e-9, events=False))
     ys = np.column_stack([r.q, r.qd])
     same = float(np.max(np.abs(sampled_tab(pb.t, ys, pb.data_tabulated()) - r.qdd[:, 0])) / np.max(np.abs(r.qdd[:, 0])))
     same_exact = float(

@@ -16,13 +16,12 @@ import re
 import numba
 import numpy as np
 import pytest
+from test_rhsgen import MODELS, _state, generated_rhs, two_friction_links
 
 import symride
 from symride.laws.physics import KIND_COULOMB, KIND_ORIFICE, KIND_STOP
 from symride.nonlinear import events, kernels
 from symride.nonlinear.simulate import DormandPrince, SimulationError, Simulator
-
-from test_rhsgen import MODELS, _state, generated_rhs, two_friction_links
 
 M, K, F = 1.0, (2 * math.pi) ** 2, 0.4  # 1 Hz; the friction's offset F / k = 0.0101 m
 
@@ -44,14 +43,14 @@ def oscillator(v_stick):
 def coulomb_free(x0, vs, t):
     """The switch times and x(t) of the oscillator released from rest at x0 (module notes)."""
     w = math.sqrt(K / M)
-    sigma = -K * x0                               # the force that would hold it: the spring's
+    sigma = -K * x0  # the force that would hold it: the spring's
     mode = 0 if abs(sigma) <= F else (1 if sigma > 0 else -1)
     tc, xc, vc = 0.0, x0, 0.0
     arcs, switches = [], []
     while mode != 0:
-        c = -mode * F / K                         # the centre of the arc: friction force mode * F
+        c = -mode * F / K  # the centre of the arc: friction force mode * F
         R = math.hypot(xc - c, vc / w)
-        psi0 = math.atan2(-vc / w, xc - c)        # x = c + R cos(psi), v = -R w sin(psi)
+        psi0 = math.atan2(-vc / w, xc - c)  # x = c + R cos(psi), v = -R w sin(psi)
         end = (math.pi if mode == -1 else 2 * math.pi) - math.asin(vs / (R * w))
         arcs.append((tc, c, R, psi0))
         tc += (end - psi0) / w
@@ -61,7 +60,7 @@ def coulomb_free(x0, vs, t):
         mode = 0 if abs(sigma) <= F else (1 if sigma > 0 else -1)
     x = np.empty(t.size)
     for i, ti in enumerate(t):
-        if ti >= tc:                              # stuck: the speed held at the band's edge
+        if ti >= tc:  # stuck: the speed held at the band's edge
             x[i] = xc + vc * (ti - tc)
             continue
         t0, c, R, psi0 = [a for a in arcs if a[0] <= ti][-1]
@@ -76,9 +75,18 @@ ZERO_BASE = (np.array([1.0]), np.zeros((1, 1), dtype=complex))
 
 def _run(sim, rtol, step_log=0, **kw):
     w, ca = ZERO_BASE
-    return events.dopri_events(np.array([X0, 0.0]), T, 1 / 256, rtol, rtol * 1e-3, 10**6,
-                               *sim._args(w, ca, None, events=True), step_log=step_log,
-                               inner=events.inner_stages(sim._kind), **kw)
+    return events.dopri_events(
+        np.array([X0, 0.0]),
+        T,
+        1 / 256,
+        rtol,
+        rtol * 1e-3,
+        10**6,
+        *sim._args(w, ca, None, events=True),
+        step_log=step_log,
+        inner=events.inner_stages(sim._kind),
+        **kw,
+    )
 
 
 @pytest.mark.parametrize("v_stick", [1e-3, 1e-4], ids=["band-1e-3", "band-1e-4"])
@@ -126,8 +134,9 @@ def test_error_falls_as_rtol():
     assert 0.85 <= slope <= 1.3, (slope, errs)
     assert errs[-1] < 1e-9
     w, ca = ZERO_BASE
-    plain = [kernels.dopri(np.array([X0, 0.0]), T, 1 / 256, r, r * 1e-3, 10**6, *sim._args(w, ca, None))[1]
-             for r in rtols]
+    plain = [
+        kernels.dopri(np.array([X0, 0.0]), T, 1 / 256, r, r * 1e-3, 10**6, *sim._args(w, ca, None))[1] for r in rtols
+    ]
     assert all(r.steps < 0.7 * p for r, p in zip(runs, plain)), ([r.steps for r in runs], plain)
 
 
@@ -181,10 +190,10 @@ def _plain_and_events(num, rtol, duration, control="passive", reference=True):
     ca = np.zeros((f.size, len(num.inputs)), dtype=complex)
     ca[:, 0] = 2.0 * np.exp(2j * np.pi * rng.uniform(size=f.size)) / np.sqrt(f.size)
     t = np.arange(int(duration * 256) + 1) / 256.0
-    ref = sim.run(t, w, ca, integrator=DormandPrince(rtol=1e-11, atol=1e-14)) if reference else None
+    ref = sim.run(t, w, ca, integrator=DormandPrince(rtol=1e-11, atol=1e-14, events=False)) if reference else None
     integ = DormandPrince(rtol=rtol, atol=rtol * 1e-3, events=True)
     got = sim.run(t, w, ca, integrator=integ)
-    plain = sim.run(t, w, ca, integrator=DormandPrince(rtol=rtol, atol=rtol * 1e-3))
+    plain = sim.run(t, w, ca, integrator=DormandPrince(rtol=rtol, atol=rtol * 1e-3, events=False))
     return ref, got, plain, integ.last_run
 
 
@@ -194,10 +203,22 @@ def _rms_error(a, ref):
 
 @pytest.mark.parametrize(
     "name, over",
-    [("seat_bounce", {}), ("seat_bounce", {"dz": 0.012}), ("seat_longitudinal", {}), ("seat_lateral", {}),
-     ("seat_pitch", {}), ("two_friction", {})],
-    ids=["seat_bounce", "seat_bounce-tight-stops", "seat_longitudinal", "seat_lateral", "seat_pitch",
-         "two-friction-links"],
+    [
+        ("seat_bounce", {}),
+        ("seat_bounce", {"dz": 0.012}),
+        ("seat_longitudinal", {}),
+        ("seat_lateral", {}),
+        ("seat_pitch", {}),
+        ("two_friction", {}),
+    ],
+    ids=[
+        "seat_bounce",
+        "seat_bounce-tight-stops",
+        "seat_longitudinal",
+        "seat_lateral",
+        "seat_pitch",
+        "two-friction-links",
+    ],
 )
 def test_events_meet_the_converged_run_more_closely_than_plain(name, over):
     """Stick-slip, stops hit hard, two coupled friction links, an orifice at rest at the (rigid) start, 8 s:
@@ -223,6 +244,28 @@ def test_laws_without_modes_take_the_plain_steps():
     assert got.steps == plain.steps
     for a, b in ((got.q, plain.q), (got.qdd, plain.qdd), (got.forces, plain.forces)):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.max(np.abs(b)))
+
+
+@pytest.mark.parametrize(
+    "zeroed, watched",
+    [({"Fz": 0.0, "Cz": 0.0, "Ksz": 0.0}, set()), ({"Fz": 0.0}, {"suspension.orifice", "suspension.stop"})],
+    ids=["every-law-zero", "friction-zero"],
+)
+def test_laws_without_force_are_not_watched(zeroed, watched):
+    """A law whose coefficient is zero exerts no force: its switches are not located (it chooses its branch at
+    every evaluation).  With every law zero the run is the plain integrator's, bit for bit; with the friction
+    zero no switch is the friction's."""
+    num = symride.load("seat_bounce").numeric("optimal", **zeroed)
+    sim = Simulator(num)
+    flags = events.inner_stages(sim._kind, sim._p1)
+    assert {law for law, f in zip(sim.laws, flags) if f >= 0} == watched
+    _, got, plain, run = _plain_and_events(num, 1e-6, 4.0, reference=False)
+    if not watched:
+        assert run.switches == 0 and got.steps == plain.steps
+        np.testing.assert_array_equal(got.qdd, plain.qdd)
+    else:
+        friction = sim.laws.index("suspension.coulomb")
+        assert run.switches > 0 and friction not in set(run.switch_laws[: run.switches].tolist())
 
 
 def test_events_must_be_a_bool():

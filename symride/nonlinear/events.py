@@ -43,8 +43,8 @@ import numpy as np
 from numba import types
 
 from .._jit import njit
+from ..laws.physics import KIND_COULOMB, KIND_ORIFICE, KIND_STOP
 from .kernels import _DP_A, _DP_C, _DP_E, _DP_P, RHS_TYPE, _compiled, _sampled, base_data, ptr, row
-from ..laws.physics import KIND_COULOMB, KIND_STOP
 from .rhsgen import MODE_FREE, MODE_PLAIN, event_slots
 
 __all__ = ["SWITCH_LOG", "EventRun", "dopri_events", "events_scratch_size", "inner_stages"]
@@ -85,10 +85,43 @@ def _dense_at(y, dense, x, z):  # pragma: no cover - compiled
         z[i] = y[i] + x * (dense[0, i] + x * (dense[1, i] + x * (dense[2, i] + x * dense[3, i])))
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)   # allocates nothing: the caller does
-def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch, n, m, n_laws, inner, ys, qdd, fe,
-                   X0, V0, A0, k, tmp, ynew, dense, z, out, phi0, phi1, pending, first_neg, t_sw, law_sw, t_acc,
-                   stats):
+@njit(nogil=True, error_model="numpy", _nrt=False)  # allocates nothing: the caller does
+def _events_kernel(
+    y,
+    t_out,
+    h0,
+    rtol,
+    atol,
+    max_steps,
+    rhs,
+    coef,
+    base,
+    scratch,
+    n,
+    m,
+    n_laws,
+    inner,
+    ys,
+    qdd,
+    fe,
+    X0,
+    V0,
+    A0,
+    k,
+    tmp,
+    ynew,
+    dense,
+    z,
+    out,
+    phi0,
+    phi1,
+    pending,
+    first_neg,
+    t_sw,
+    law_sw,
+    t_acc,
+    stats,
+):
     # pragma: no cover - compiled
     """Dormand-Prince 5(4) with event location from the state *y* (overwritten), see the module notes.
 
@@ -106,10 +139,10 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
     ph = mo + L
     nx = mo + 2 * L
     for e in range(L):
-        scratch[mo + e] = MODE_FREE
+        scratch[mo + e] = MODE_PLAIN if inner[e] < 0 else MODE_FREE  # (inner < 0: a law not watched)
     t = t_out[0]
     t_end = t_out[-1]
-    rhs(t, ptr(y), row(k, 0), pc, pb, ps)          # the start: every law chooses its mode and records it
+    rhs(t, ptr(y), row(k, 0), pc, pb, ps)  # the start: every law chooses its mode and records it
     evals = 1
     for i in range(size):
         z[i] = y[i]
@@ -121,10 +154,10 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
     events = 0
     status = 0
     rejected = False
-    plain = False                                    # a step taken as the plain integrator takes it
-    stall = 0                                        # switches at the start of the step being taken
+    plain = False  # a step taken as the plain integrator takes it
+    stall = 0  # switches at the start of the step being taken
     far = 1.0
-    target = -1.0                                    # a located switch: the step being re-taken ends there
+    target = -1.0  # a located switch: the step being re-taken ends there
     first_law = -1
     o = 1
     while o < t_out.size:
@@ -144,7 +177,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                     acc += A[st, j] * k[j, i]
                 zz[i] = y[i] + hh * acc
             rhs(t + cs[st] * hh, ptr(zz), row(k, st), pc, pb, ps)
-            for e in range(L):           # the first stage at which each switching function is negative
+            for e in range(L):  # the first stage at which each switching function is negative
                 if scratch[ph + e] < 0 and first_neg[e] == 7:
                     first_neg[e] = st
         evals += 6
@@ -162,24 +195,30 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
             status = 2
             break
         if err > 1.0:
-            h = hh * max(0.2, 0.9 * err ** -0.2)
+            h = hh * max(0.2, 0.9 * err**-0.2)
             rejected = True
             target = -1.0
             continue
         for i in range(size):
             for j in range(4):
-                dense[j, i] = hh * (k[0, i] * P[0, j] + k[2, i] * P[2, j] + k[3, i] * P[3, j]
-                                    + k[4, i] * P[4, j] + k[5, i] * P[5, j] + k[6, i] * P[6, j])
+                dense[j, i] = hh * (
+                    k[0, i] * P[0, j]
+                    + k[2, i] * P[2, j]
+                    + k[3, i] * P[3, j]
+                    + k[4, i] * P[4, j]
+                    + k[5, i] * P[5, j]
+                    + k[6, i] * P[6, j]
+                )
         switch = target > 0
         if not switch and not plain:
             # the switching functions at the step's end: from its last stage's evaluation
             crossed = False
             for e in range(L):
                 phi1[e] = scratch[ph + e]
-                if phi1[e] < 0 or (inner[e] > 0 and first_neg[e] < 7):
+                if inner[e] >= 0 and (phi1[e] < 0 or (inner[e] > 0 and first_neg[e] < 7)):
                     crossed = True
             if crossed:
-                rhs(t, ptr(y), ptr(out), pc, pb, ps)     # and at its start (the modes are the step's)
+                rhs(t, ptr(y), ptr(out), pc, pb, ps)  # and at its start (the modes are the step's)
                 evals += 1
                 for e in range(L):
                     phi0[e] = scratch[ph + e]
@@ -188,6 +227,8 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                 # located that late moves the state by about the jump of the rate times the delay: 1e-3 of rtol)
                 tol = max(LOCATE_TOL * max(1.0, abs(t)) / hh, LOCATE_RTOL * rtol)
                 for e in range(L):
+                    if inner[e] < 0:
+                        continue
                     xa, xb, fa, fb = 0.0, 1.0, phi0[e], phi1[e]
                     st = first_neg[e]
                     if inner[e] > 0 and st < 6:
@@ -200,11 +241,11 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                             xb, fb = cs[st], scratch[ph + e]
                     if not fb < 0:
                         continue
-                    xfar = xb                    # where it is negative: past the switch
+                    xfar = xb  # where it is negative: past the switch
                     if fa <= 0:
                         xb = 0.0
                     side = 0
-                    while xb - xa > tol and xa < best:   # Illinois on the dense output
+                    while xb - xa > tol and xa < best:  # Illinois on the dense output
                         xm = (xa * fb - xb * fa) / (fb - fa)
                         if not (xa < xm < xb):
                             xm = 0.5 * (xa + xb)
@@ -226,7 +267,7 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                         best = xb
                         first_law = e
                         far = xfar if fa <= 0 else xb
-                crossed = best <= 1.0            # else an inner stage's state only (off the dense output)
+                crossed = best <= 1.0  # else an inner stage's state only (off the dense output)
             if crossed:
                 # the modes just past the switch (at the bracket's far end): a law whose function is negative there
                 # switches to the mode it names, the others keep theirs
@@ -262,8 +303,8 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
                     evals += 1
                     continue
                 target = t + best * hh
-                continue                                 # re-take the step to the switch (its first stage holds)
-        if plain:                                    # the choices at the step's end (its last stage)
+                continue  # re-take the step to the switch (its first stage holds)
+        if plain:  # the choices at the step's end (its last stage)
             for e in range(L):
                 pending[e] = scratch[nx + e]
         t_new = t + hh
@@ -279,23 +320,23 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
             t_acc[accepted] = t
         accepted += 1
         stall = 0
-        if plain:                                    # locked in the choices at the end: the last stage holds
+        if plain:  # locked in the choices at the end: the last stage holds
             for e in range(L):
-                scratch[mo + e] = pending[e]
+                scratch[mo + e] = MODE_PLAIN if inner[e] < 0 else pending[e]
             plain = False
         if switch:
             if events - 1 < t_sw.size:
                 t_sw[events - 1] = t
             for e in range(L):
-                scratch[mo + e] = pending[e]
-            rhs(t, ptr(y), row(k, 0), pc, pb, ps)        # a fresh first stage in the new modes
+                scratch[mo + e] = MODE_PLAIN if inner[e] < 0 else pending[e]
+            rhs(t, ptr(y), row(k, 0), pc, pb, ps)  # a fresh first stage in the new modes
             evals += 1
             target = -1.0
-            continue                                     # the step size: the proposal before the switch
+            continue  # the step size: the proposal before the switch
         for i in range(size):
             k[0, i] = k[6, i]
-        fac = min(10.0, 0.9 * err ** -0.2) if err > 0 else 10.0
-        if rejected:                 # no growth right after a rejection (as scipy does)
+        fac = min(10.0, 0.9 * err**-0.2) if err > 0 else 10.0
+        if rejected:  # no growth right after a rejection (as scipy does)
             fac = min(fac, 1.0)
         rejected = False
         if hh >= h * 0.999:
@@ -312,9 +353,41 @@ def _events_kernel(y, t_out, h0, rtol, atol, max_steps, rhs, coef, base, scratch
 _A1, _A2, _I1 = types.float64[::1], types.float64[:, ::1], types.int64[::1]
 _f8, _i8 = types.float64, types.int64
 _EVENTS_SIG = types.void(
-    _A1, _A1, _f8, _f8, _f8, _i8, RHS_TYPE, _A1, _A1, _A1, _i8, _i8, _i8, _A1,  # ... inner
-    _A2, _A2, _A2, _A2, _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1,  # ys, qdd, fe, X0, V0, A0, k, tmp, ynew, dense, z, out
-    _A1, _A1, _A1, _I1, _A1, _I1, _A1, _I1)  # phi0, phi1, pending, first_neg, t_sw, law_sw, t_acc, stats
+    _A1,
+    _A1,
+    _f8,
+    _f8,
+    _f8,
+    _i8,
+    RHS_TYPE,
+    _A1,
+    _A1,
+    _A1,
+    _i8,
+    _i8,
+    _i8,
+    _A1,  # ... inner
+    _A2,
+    _A2,
+    _A2,
+    _A2,
+    _A2,
+    _A2,
+    _A2,
+    _A1,
+    _A1,
+    _A2,
+    _A1,
+    _A1,  # ys, qdd, fe, X0, V0, A0, k, tmp, ynew, dense, z, out
+    _A1,
+    _A1,
+    _A1,
+    _I1,
+    _A1,
+    _I1,
+    _A1,
+    _I1,
+)  # phi0, phi1, pending, first_neg, t_sw, law_sw, t_acc, stats
 
 
 class EventRun:
@@ -349,12 +422,21 @@ class EventRun:
         self.step_ends = t_acc[: min(accepted, t_acc.size)]
 
 
-def inner_stages(kinds) -> np.ndarray:
+def inner_stages(kinds, forces=None) -> np.ndarray:
     """Which laws' switching functions are checked at a step's inner stages as well as at its end (1.0): friction
     and stops, whose switches can come and go within a step (a short slip, a brief contact).  An orifice's is
-    checked at the end only: its switch (``v = 0``) breaks the second derivative only, and at its root the
-    velocity's sign is rounding, so its inner stages would switch it back and forth."""
-    return np.array([1.0 if int(k) in (KIND_COULOMB, KIND_STOP) else 0.0 for k in kinds] or [0.0])
+    checked at the end only (0.0): its switch (``v = 0``) breaks the second derivative only, and at its root the
+    velocity's sign is rounding, so its inner stages would switch it back and forth.
+
+    With *forces* (each law's force coefficient: friction's F, the orifice's C, the stops' stiffness), a law
+    whose coefficient is zero is not watched at all (-1.0): it exerts no force, so its switches change nothing,
+    and it chooses its branch at every evaluation (a seat with its friction set to zero would otherwise be
+    restarted at every reversal of the link's velocity: up to half as many steps again)."""
+    flags = [1.0 if int(k) in (KIND_COULOMB, KIND_STOP) else 0.0 for k in kinds]
+    if forces is not None:
+        modal = (KIND_COULOMB, KIND_STOP, KIND_ORIFICE)
+        flags = [-1.0 if int(k) in modal and float(c) == 0.0 else f for f, k, c in zip(flags, kinds, forces)]
+    return np.array(flags or [0.0])
 
 
 def _inner(inner, n_laws):
@@ -364,8 +446,9 @@ def _inner(inner, n_laws):
     return np.ascontiguousarray(np.resize(np.asarray(inner, dtype=float), max(n_laws, 1)))
 
 
-def dopri_events(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, ca, table, step_log: int = 0,
-                 inner=None) -> EventRun:
+def dopri_events(
+    y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, ca, table, step_log: int = 0, inner=None
+) -> EventRun:
     """Dormand-Prince 5(4) with event location (module notes).
 
     Parameters
@@ -389,8 +472,9 @@ def dopri_events(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, 
     step_log : int
         How many accepted steps' end times to keep (:attr:`EventRun.step_ends`).
     inner : sequence of float, optional
-        Per law, 1.0 to check its switching function at a step's inner stages as well as at its end
-        (:func:`inner_stages`); default: at the end only.
+        Per law, 1.0 to check its switching function at a step's inner stages as well as at its end, 0.0 at its
+        end only, -1.0 not at all (a law without force: it chooses its branch at every evaluation;
+        :func:`inner_stages`); default: at the end only.
 
     Returns
     -------
@@ -405,10 +489,35 @@ def dopri_events(y0, t_out, h0, rtol, atol, max_steps, n, n_laws, rhs, coef, w, 
     t_sw, law_sw, t_acc = np.empty(SWITCH_LOG), np.full(SWITCH_LOG, -1, dtype=np.int64), np.empty(int(step_log))
     L = max(n_laws, 1)
     _compiled(_events_kernel, _EVENTS_SIG)(
-        np.array(y0, dtype=float), t_out, float(h0), float(rtol), float(atol), int(max_steps), rhs,
-        np.ascontiguousarray(coef, dtype=float), base_data(w, ca, table), np.zeros(events_scratch_size(n_laws, m)),
-        int(n), int(m), int(n_laws), _inner(inner, n_laws), ys, *sampled, np.empty((7, size)), np.empty(size),
-        np.empty(size), np.empty((4, size)), np.empty(size), np.empty(size), np.empty(L), np.empty(L), np.empty(L),
-        np.empty(L, dtype=np.int64), t_sw, law_sw, t_acc, stats)
+        np.array(y0, dtype=float),
+        t_out,
+        float(h0),
+        float(rtol),
+        float(atol),
+        int(max_steps),
+        rhs,
+        np.ascontiguousarray(coef, dtype=float),
+        base_data(w, ca, table),
+        np.zeros(events_scratch_size(n_laws, m)),
+        int(n),
+        int(m),
+        int(n_laws),
+        _inner(inner, n_laws),
+        ys,
+        *sampled,
+        np.empty((7, size)),
+        np.empty(size),
+        np.empty(size),
+        np.empty((4, size)),
+        np.empty(size),
+        np.empty(size),
+        np.empty(L),
+        np.empty(L),
+        np.empty(L),
+        np.empty(L, dtype=np.int64),
+        t_sw,
+        law_sw,
+        t_acc,
+        stats,
+    )
     return EventRun(ys, sampled, stats, t_sw, law_sw, t_acc)
-

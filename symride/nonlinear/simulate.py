@@ -145,16 +145,18 @@ class RK4(Integrator):
 class DormandPrince(Integrator):
     """Adaptive Dormand-Prince 5(4) with relative and absolute tolerances.
 
-    With *events* the switches of the friction, stop and orifice laws are located and the integration
-    restarted at each (:mod:`symride.nonlinear.events`): no step straddles one, so the error control sees smooth
-    pieces and a looser *rtol* meets the same accuracy (the bounce seat's 60 s run: 4-5 times fewer steps for
-    an rms error of 1e-4, ``docs/performance.md``).  After a run with events, :attr:`last_run` holds its
-    bookkeeping (:class:`symride.nonlinear.events.EventRun`: switches, their times and laws, evaluations).
+    With *events* (the default) the switches of the friction, stop and orifice laws are located and the
+    integration restarted at each (:mod:`symride.nonlinear.events`): no step straddles one, so the error control
+    sees smooth pieces and a looser *rtol* meets the same accuracy (the bounce seat's 60 s run: 4-5 times fewer
+    steps for an rms error of 1e-4, ``docs/performance.md``; at the default rtol its samples were 13-49 times
+    closer to a converged run than the plain integrator's in ``tests/test_events.py``).  ``events=False`` is the plain integrator, whose steps straddle the switches.
+    After a run with events, :attr:`last_run` holds its bookkeeping
+    (:class:`symride.nonlinear.events.EventRun`: switches, their times and laws, evaluations).
     """
 
     name = "dopri"
 
-    def __init__(self, rtol: float = 1e-7, atol: float = 1e-10, max_steps: int = 10_000_000, events: bool = False):
+    def __init__(self, rtol: float = 1e-7, atol: float = 1e-10, max_steps: int = 10_000_000, events: bool = True):
         if not isinstance(events, bool):
             raise SimulationError(f"events must be True or False, got {events!r}")
         self.rtol, self.atol, self.max_steps, self.events = rtol, atol, max_steps, events
@@ -165,8 +167,14 @@ class DormandPrince(Integrator):
         t = np.asarray(t, dtype=float)
         if self.events:
             run = events.dopri_events(
-                y0, t, h0, self.rtol, self.atol, self.max_steps, *sim._args(w, ca, table, events=True),
-                inner=events.inner_stages(sim._kind),
+                y0,
+                t,
+                h0,
+                self.rtol,
+                self.atol,
+                self.max_steps,
+                *sim._args(w, ca, table, events=True),
+                inner=events.inner_stages(sim._kind, sim._p1),
             )
             self.last_run = run
             self._check(run.status)
