@@ -35,6 +35,7 @@ def test_every_quantity_has_a_dimension_matching_its_unit():
         "Pa": {"mass": 1, "length": -1, "time": -2},
         "m^2": {"length": 2},
         "m^3": {"length": 3},
+        "m/s^2": {"length": 1, "time": -2},
     }
     for name, q in QUANTITIES.items():
         assert dimension_of_quantity(name) == units[q.unit], name
@@ -103,3 +104,32 @@ def test_wrong_dimensions_are_refused(links, message):
 
 def test_right_dimensions_pass():
     _seat(l=("z1 - z0 + a*th", {"spring": "K", "damper": "C*1.5"}), t=("th", {"spring": "K*a**2"})).build()
+
+
+KINEMATIC_FUNCTIONS = [
+    ("sin-of-angle", lambda th, b: b * sp.sin(th), {"length": 1}),
+    ("sqrt-of-squares", lambda th, b: sp.sqrt(b**2 + (b * sp.cos(th)) ** 2), {"length": 1}),
+    ("asin-of-ratio", lambda th, b: sp.asin(b / (2 * b)), {}),
+    ("atan2-of-lengths", lambda th, b: sp.atan2(b * sp.sin(th), b), {}),
+]
+
+
+@pytest.mark.parametrize("build, expected", [c[1:] for c in KINEMATIC_FUNCTIONS], ids=[c[0] for c in KINEMATIC_FUNCTIONS])
+def test_elementary_functions_of_kinematics(build, expected):
+    th, b = sp.symbols("th b")
+    dims = {th: dimension_of_quantity("angle"), b: dimension_of_quantity("length")}
+    assert dimension_of(build(th, b), dims) == expected
+
+
+BAD_FUNCTIONS = [
+    ("sin-of-length", lambda th, b: sp.sin(b), "takes sin of m"),
+    ("atan2-length-over-angle", lambda th, b: sp.atan2(b, th), "takes atan2 of m"),
+]
+
+
+@pytest.mark.parametrize("build, message", [c[1:] for c in BAD_FUNCTIONS], ids=[c[0] for c in BAD_FUNCTIONS])
+def test_elementary_functions_refuse_dimensioned_arguments(build, message):
+    th, b = sp.symbols("th b")
+    dims = {th: dimension_of_quantity("angle"), b: dimension_of_quantity("length")}
+    with pytest.raises(DimensionError, match=message):
+        dimension_of(build(th, b), dims)

@@ -6,7 +6,9 @@ radian is in SI, so that a lever arm times an angle is a length and
 ``Ke*beta**2`` is a rotational stiffness), written as a mapping of base
 dimension to exponent (``{"mass": 1, "time": -2}`` for a stiffness; a force
 is ``mass length / time^2``).  :func:`dimension_of` walks an expression
-(sums must add like dimensions; products and numeric powers combine them),
+(sums must add like dimensions; products and numeric powers combine them;
+trigonometric and other elementary functions take and give pure numbers or
+angles, ``atan2`` two like quantities),
 so the validation can say "``Kx*0.05`` is a stiffness (N/m) where a damping
 (N s/m) is expected".  The exponents are SymPy numbers, so fractional
 powers stay exact.  (SymPy's own ``sympy.physics.units`` gave the same
@@ -58,6 +60,7 @@ QUANTITY_DIMENSIONS = {
     "length": _dims(length=1),
     "travel": _dims(length=1),
     "angle": {},
+    "acceleration": _dims(length=1, time=-2),  # gravity
     "fraction": {},
     "ratio": {},
     "translation": _dims(length=1),
@@ -141,8 +144,21 @@ def dimension_of(expr: sp.Expr, symbols: Mapping[sp.Symbol, Dims]) -> Dims:
         return {k: v * exp for k, v in base.items() if v * exp != 0}
     if isinstance(expr, (sp.Abs, sp.sign)):
         return dimension_of(expr.args[0], symbols) if isinstance(expr, sp.Abs) else {}
+    if isinstance(expr, _DIMENSIONLESS_FUNCTIONS):
+        arg = dimension_of(expr.args[0], symbols)
+        if arg:
+            raise DimensionError(f"takes {type(expr).__name__} of {describe(arg)} ({expr.args[0]}): its argument must be a pure number or an angle")
+        return {}
+    if isinstance(expr, sp.atan2):
+        y, x = (dimension_of(a, symbols) for a in expr.args)
+        if y != x:
+            raise DimensionError(f"takes atan2 of {describe(y)} ({expr.args[0]}) over {describe(x)} ({expr.args[1]})")
+        return {}
     raise DimensionError(f"cannot tell the dimension of {expr}")
 
+
+#: functions of a dimensionless argument (an angle or a ratio) with a dimensionless value (kinematics)
+_DIMENSIONLESS_FUNCTIONS = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.exp, sp.log, sp.sinh, sp.cosh, sp.tanh)
 
 _UNIT = {"mass": "kg", "length": "m", "time": "s"}
 

@@ -123,6 +123,7 @@ QUANTITIES: dict[str, Quantity] = {
         Quantity("length", "m", "real"),
         Quantity("travel", "m", "positive"),
         Quantity("angle", "rad", "real"),
+        Quantity("acceleration", "m/s^2", "real"),
         Quantity("fraction", "1", "fraction"),
         Quantity("ratio", "1", "real"),
         Quantity("translation", "m", "real"),
