@@ -217,3 +217,118 @@ def test_scissor_tangent_stiffness_is_the_slope_of_the_curve(variant, z):
     h = 1e-5
     slope = -(seat_load(z + h) - seat_load(z - h)) / (2 * h)
     assert K / dz**2 == pytest.approx(slope, rel=1e-6)
+
+
+@pytest.mark.parametrize("variant", VARIANTS + ["height"], ids=VARIANTS + ["height"])
+def test_equilibrium_residual_vanishes_at_the_solved_operating_point(variant):
+    """Newton from the reference configuration: the residual, evaluated independently, is zero there."""
+    model = scissor(variant)
+    eq = solve_equilibrium(model, VALUES)
+    assert eq.converged, eq.message
+    subs = {sp.Symbol(n, real=True): v for n, v in VALUES.items()}
+    subs.update({c.symbol: eq.coordinates[c.name] for c in model.coordinates})
+    residual = [float(r.xreplace(subs)) for r in model.static_residual]
+    weight = (VALUES["ms"] + VALUES["mo"]) * VALUES["g"]
+    assert max(abs(r) for r in residual) < 1e-9 * weight
+    assert "static equilibrium at" in eq.message
+
+
+def test_ride_height_adjustment_by_the_free_length_puts_the_seat_at_mid_travel():
+    """Adjusting the spring's free length for the seat at mid-travel: the closed form of the geometry (1e-10)."""
+    model = scissor("height")
+    mid = 0.5 * (0.12 + 0.36)
+    eq = solve_equilibrium(model, VALUES, target={"z": mid}, adjust=["Lf"])
+    assert eq.converged, eq.message
+    v = VALUES
+    th = math.asin(mid / v["L"])
+    ax, az = v["b"] * math.cos(th), v["b"] * math.sin(th)
+    length = math.hypot(ax - v["xp"], az - v["zp"])
+    dl = v["b"] * (v["xp"] * math.sin(th) - v["zp"] * math.cos(th)) / length
+    weight = (v["ms"] + v["mo"] + v["ma"]) * v["g"]
+    # k (l - Lf) dl/dth + W L cos th = 0
+    assert eq.adjusted["Lf"] == pytest.approx(length + weight * v["L"] * math.cos(th) / (v["k"] * dl), rel=1e-10)
+    assert eq.coordinates["z"] == mid
+
+
+OVERLOADS = [("heavy-operator", {"mo": 2000.0}), ("weak-spring", {"k": 500.0})]
+
+
+@pytest.mark.parametrize("change", [c[1] for c in OVERLOADS], ids=[c[0] for c in OVERLOADS])
+def test_no_equilibrium_within_the_travel_is_a_result_with_a_message(change):
+    """A load the spring cannot carry within the travel: status 'no-equilibrium', the travel named."""
+    model = scissor("angle")
+    eq = solve_equilibrium(model, {**VALUES, **change}, bounds={"th": (0.2, 0.8)})
+    assert eq.status == "no-equilibrium"
+    assert "th in [0.2, 0.8]" in eq.message
+
+
+BAD_CALLS = [
+    ("unknown-parameter", dict(values={**VALUES, "kk": 1.0}), "unknown parameter 'kk'"),
+    ("missing-parameter", dict(values={n: v for n, v in VALUES.items() if n != "k"}), "parameter 'k' has no value"),
+    ("bounds-of-nothing", dict(values=VALUES, bounds={"zz": (0, 1)}), "'zz' is not a coordinate"),
+]
+
+
+@pytest.mark.parametrize("kwargs, message", [c[1:] for c in BAD_CALLS], ids=[c[0] for c in BAD_CALLS])
+def test_equilibrium_refuses_invalid_input(kwargs, message):
+    from symride.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=message):
+        solve_equilibrium(scissor("angle"), kwargs.pop("values"), **kwargs)
+
+
+BAD_PROBLEMS = [
+    ("target-not-a-coordinate", dict(target={"thh": 0.3}, adjust=["mo"]), "target 'thh' is not a coordinate.*did you mean th"),
+    ("adjust-unknown", dict(target={"th": 0.3}, adjust=["m0"]), "adjusted 'm0' is not a primary parameter"),
+    ("unpaired", dict(target={"th": 0.3}, adjust=[]), "1 target.* need as many adjusted parameters, got 0"),
+    ("adjust-without-effect", dict(target={"th": 0.3}, adjust=["c"]), "adjusted parameter c does not enter"),
+]
+
+
+@pytest.mark.parametrize("kwargs, message", [c[1:] for c in BAD_PROBLEMS], ids=[c[0] for c in BAD_PROBLEMS])
+def test_equilibrium_problem_names_what_is_wrong(kwargs, message):
+    with pytest.raises(ModelError, match=message):
+        scissor("angle").equilibrium(**kwargs)
+
+
+# ------------------------------------------------------------- an inclined spring on a sliding mass
+# A mass slides along x; a spring of reference length Lc runs from the fixed origin to the mass at the
+# angle alpha to the slide, with free length Lf, so it carries the tension P = k (Lc - Lf) at x = 0.
+# Its tangent stiffness along the slide is k cos^2(alpha) + (P / Lc) sin^2(alpha).
+INCLINED = [
+    ("flat-unloaded", 0.0, 0.0),
+    ("30deg-tension", math.radians(30), 0.04),
+    ("60deg-compression", math.radians(60), -0.05),
+    ("90deg-tension", math.radians(89.9), 0.03),
+    ("120deg-tension", math.radians(120), 0.02),
+]
+
+
+def inclined_spring(with_input: bool = False) -> MechanicalModel:
+    x, al, Lc, kk, Lff, m = (sp.Symbol(n, real=True) for n in ("x", "alpha", "Lc", "k", "Lf", "m"))
+    inputs = [Coordinate("x0")] if with_input else []
+    anchor = Point("anchor", (sp.Symbol("x0", real=True) if with_input else 0, 0))
+    mass = Point("mass", (Lc * sp.cos(al) + x, Lc * sp.sin(al)))
+    params = [Parameter("alpha", "angle"), Parameter("Lc", "length"), Parameter("k", "stiffness"),
+              Parameter("Lf", "length"), Parameter("m", "mass")]
+    return MechanicalModel(
+        "inclined", [Coordinate("x")], inputs, params, [Body("slider", mass=m, translation=[x])],
+        [DistanceLink("spring", anchor, mass, [Spring(k=kk)], free_length=Lff)],
+    )
+
+
+@pytest.mark.parametrize("alpha, stretch", [c[1:] for c in INCLINED], ids=[c[0] for c in INCLINED])
+def test_tangent_stiffness_of_a_preloaded_inclined_spring_has_the_geometric_term(alpha, stretch):
+    model = inclined_spring(with_input=True)
+    v = {"alpha": alpha, "Lc": 0.25, "k": 15000.0, "Lf": 0.25 - stretch, "m": 10.0}
+    subs = {sp.Symbol(n, real=True): val for n, val in v.items()}
+    tangent = model.tangent()
+    K = float(tangent.K[0, 0].xreplace(subs))
+    P = v["k"] * stretch
+    closed = v["k"] * math.cos(alpha) ** 2 + P / v["Lc"] * math.sin(alpha) ** 2
+    assert K == pytest.approx(closed, rel=1e-12, abs=1e-9 * v["k"])
+    # the anchor moving along the slide deflects the spring as the mass moving back: Kf = K
+    assert float(tangent.Kf[0, 0].xreplace(subs)) == pytest.approx(closed, rel=1e-12, abs=1e-9 * v["k"])
+    # and the preload is a static force on the mass at the reference: P cos(alpha) along the slide
+    at_rest = {**subs, sp.Symbol("x", real=True): 0.0}
+    assert float(model.static_residual[0].xreplace(at_rest)) == pytest.approx(P * math.cos(alpha), rel=1e-12, abs=1e-9)
