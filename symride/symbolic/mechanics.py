@@ -224,9 +224,8 @@ class MechanicalModel:
         self.parameters = SymbolicModel._sort_parameters(tuple(parameters), problems)
         self.reference = self._reference(reference or {}, problems)
         self.points = self._collect_points(tuple(points), problems)
-        self.links = tuple(
-            link.resolved(self.reference) if isinstance(link, DistanceLink) else link for link in self.declared_links
-        )
+        self._unresolved: set[str] = set()
+        self.links = tuple(self._resolve(link, problems) for link in self.declared_links)
         self._validate(problems)
         if problems:
             err = ModelError(
@@ -314,6 +313,17 @@ class MechanicalModel:
                 continue
             ref[names[key].symbol] = value
         return ref
+
+    def _resolve(self, link, problems) -> Link:
+        """A declared link as a :class:`Link` (a distance link between points of different spaces: a problem)."""
+        if not isinstance(link, DistanceLink):
+            return link
+        try:
+            return link.resolved(self.reference)
+        except ValueError as exc:
+            problems.append((("links", link.name), str(exc)))
+            self._unresolved.add(link.name)
+            return Link(link.name, sp.Integer(0), link.laws, link.description)
 
     def _collect_points(self, points, problems) -> tuple[Point, ...]:
         found: dict[str, Point] = {}
@@ -438,7 +448,7 @@ class MechanicalModel:
             if not link.laws:
                 add((base, "has no force law"))
             if isinstance(declared, DistanceLink):
-                ok = not {declared.start.name, declared.end.name} & bad_points
+                ok = not {declared.start.name, declared.end.name} & bad_points and link.name not in self._unresolved
                 if declared.free_length is not None:
                     ok = expr_ok(declared.free_length, params, base + ("free_length",), "length", "free length") and ok
             else:
@@ -493,6 +503,80 @@ class MechanicalModel:
             if _simplified(m) == 0:
                 add((("coordinates", c.name), "has no inertia at the reference configuration: no body moves with it "
                                               "there (a dead point of the mechanism), so the mass matrix is singular"))
+
+    def geometry_problems(
+        self, values: Mapping[str, float], at: Mapping[str, float] | None = None, *, tol: float = 1e-9
+    ) -> list[str]:
+        """Singular geometry at one configuration, for given parameter values (SymPy floats, no numpy).
+
+        Parameters
+        ----------
+        values : mapping of str to float
+            Primary parameter values by name (derived ones are computed).
+        at : mapping of str to float, optional
+            Coordinate name -> value (the reference configuration for those left out).
+        tol : float
+            Relative tolerance of "zero" (against the largest entry).
+
+        Returns
+        -------
+        list of str
+            One sentence per problem (empty when the geometry is regular):
+            a distance link whose points coincide, kinematics with an infinite
+            or undefined derivative, link deflections whose Jacobian has lost
+            rank (a coordinate direction no link resists: a dead point), a
+            singular mass matrix.
+        """
+        subs = {p.symbol: sp.Float(values[p.name]) for p in self.parameters if not p.derived and p.name in values}
+        missing = [p.name for p in self.parameters if not p.derived and p.name not in values]
+        if missing:
+            raise ModelError(f"model {self.name!r}: geometry: parameter(s) without a value: {', '.join(missing)}")
+        for sym, expr in self._derived_substitution.items():
+            subs[sym] = expr.xreplace(subs)
+        config = {s: v.xreplace(subs) for s, v in self.reference.items()}
+        names = {c.name: c.symbol for c in self.coordinates}
+        for key, value in (at or {}).items():
+            if key not in names:
+                raise ModelError(f"model {self.name!r}: geometry: {key!r} is not a coordinate (valid: {', '.join(names)})")
+            config[names[key]] = sp.Float(value)
+        point = {**subs, **config, **{s: sp.Integer(0) for s in self.qd + self.q0d}}
+        where = ", ".join(f"{c.name} = {float(config[c.symbol]):.6g}" for c in self.coordinates)
+        out = []
+
+        def number(expr):
+            v = sp.N(expr.xreplace(point))
+            return complex(v) if v.is_number and v.is_finite is not False else None
+
+        for declared in self.declared_links:
+            if isinstance(declared, DistanceLink):
+                lengths = [number(x) for x in declared.start.position + declared.end.position]
+                length = number(declared.length)
+                scale = max((abs(v) for v in lengths if v is not None), default=1.0) or 1.0
+                if length is not None and abs(length) <= tol * scale:
+                    out.append(f"link {declared.name!r}: its points coincide at {where}: a distance of zero has no direction")
+        J = [[number(e) for e in row] for row in self.link_jacobian.tolist()]
+        flat = [v for row in J for v in row]
+        if any(v is None or v.imag != 0 for v in flat):
+            out.append(f"the link deflections have an infinite or undefined derivative at {where}: the mechanism "
+                       "is at the edge of its geometry (a square root or an inverse sine at its limit)")
+        elif self.links:
+            # "zero" against the scale of the motion: the gradients of every point and body position
+            moving = [x for pt in self.points for x in pt.position] + [x for _, x in self._kinematic_terms]
+            motion = [number(sp.diff(x, s)) for x in moving for s in self.q]
+            scale = max((abs(v) for v in flat + motion if v is not None), default=0.0) or 1.0
+            rank = sp.Matrix([[v.real for v in row] for row in J]).rank(iszerofunc=lambda v: abs(v) <= tol * scale)
+            if rank < self.dof:
+                out.append(f"dead point at {where}: the link deflections' Jacobian has rank {rank} < {self.dof} "
+                           "DOF, so some motion of the coordinates deflects no link to first order")
+        M = [number(e) for e in self.mass_matrix]
+        if any(v is None or v.imag != 0 for v in M):
+            out.append(f"the mass matrix is infinite or undefined at {where}")
+        else:
+            Mm = sp.Matrix(self.dof, self.dof, [v.real for v in M])
+            scale = max(abs(v) for v in Mm) or 1.0
+            if Mm.rank(iszerofunc=lambda v: abs(v) <= tol * scale) < self.dof:
+                out.append(f"the mass matrix is singular at {where}: some motion moves no inertia (a dead point)")
+        return out
 
     # --------------------------------------------------------------- derivation
     @cached_property
