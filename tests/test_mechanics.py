@@ -141,7 +141,7 @@ def lagranges_method(variant: str):
 VARIANTS = ["angle", "angle-cushion"]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def compiled_pair(variant):
     """Our M(q), forcing and LagrangesMethod's, compiled in (state, parameters)."""
     model = scissor(variant)

@@ -51,22 +51,16 @@ import sympy as sp
 from .._io import excerpt
 from .._names import NAME_RULE, did_you_mean, valid_qualified_name
 from ..errors import ModelError
-from .dimensions import DimensionError, describe, dimension_of, dimension_of_quantity
+from .dimensions import DimensionError, dimension_of, dimension_of_quantity
 from .elements import Body, Link, Output
+from .geometry import geometry_problems, reference_geometry_problems
 from .kinematics import DistanceLink, Point, jacobian, nonsmooth_parts, rate_of
 from .quantities import QUANTITIES, Coordinate, Parameter, valid_display, valid_name
-from .system import SymbolicModel, _a, _hint, _names
+from .system import SymbolicModel, _hint, _names
 
 __all__ = ["MechanicalModel", "EquilibriumProblem", "TangentModel"]
 
 _LENGTH = dimension_of_quantity("length")
-_ACCELERATION = dimension_of_quantity("acceleration")
-
-
-def _simplified(expr: sp.Expr) -> sp.Expr:
-    """*expr* expanded and, when it holds trigonometric functions, trigonometrically simplified."""
-    e = sp.expand(expr)
-    return sp.trigsimp(e) if e != 0 and e.has(sp.sin, sp.cos, sp.tan) else e
 
 
 @dataclass(frozen=True)
@@ -485,102 +479,18 @@ class MechanicalModel:
         return self._deflection_kind(link, self._dims()) == "rotation"
 
     def _check_reference_geometry(self, add) -> None:
-        """Singular geometry at the reference configuration, in symbols (every parameter value)."""
-        ref = self.reference
-        for declared, link in zip(self.declared_links, self.links):
-            if isinstance(declared, DistanceLink):
-                squared = sp.expand(declared.length.xreplace(ref) ** 2)
-                if squared == 0:
-                    add((("links", link.name), f"its points {declared.start.name!r} and {declared.end.name!r} "
-                                               "coincide at the reference configuration: a distance of zero has no direction"))
-                    continue
-            grad = [_simplified(sp.diff(link.deflection, s).xreplace(ref)) for s in self.q + self.q0]
-            if link.deflection.free_symbols & set(self.q + self.q0) and all(g == 0 for g in grad):
-                add((("links", link.name), "dead point: the deflection does not change to first order at the "
-                                           "reference configuration (its gradient in the coordinates and inputs is zero)"))
-        diag = self.mass_matrix.xreplace(ref).diagonal()
-        for c, m in zip(self.coordinates, diag):
-            if _simplified(m) == 0:
-                add((("coordinates", c.name), "has no inertia at the reference configuration: no body moves with it "
-                                              "there (a dead point of the mechanism), so the mass matrix is singular"))
+        for where, message in reference_geometry_problems(self):
+            add((where, message))
 
     def geometry_problems(
         self, values: Mapping[str, float], at: Mapping[str, float] | None = None, *, tol: float = 1e-9
     ) -> list[str]:
-        """Singular geometry at one configuration, for given parameter values (SymPy floats, no numpy).
-
-        Parameters
-        ----------
-        values : mapping of str to float
-            Primary parameter values by name (derived ones are computed).
-        at : mapping of str to float, optional
-            Coordinate name -> value (the reference configuration for those left out).
-        tol : float
-            Relative tolerance of "zero" (against the largest entry).
-
-        Returns
-        -------
-        list of str
-            One sentence per problem (empty when the geometry is regular):
-            a distance link whose points coincide, kinematics with an infinite
-            or undefined derivative, link deflections whose Jacobian has lost
-            rank (a coordinate direction no link resists: a dead point), a
-            singular mass matrix.
-        """
-        subs = {p.symbol: sp.Float(values[p.name]) for p in self.parameters if not p.derived and p.name in values}
-        missing = [p.name for p in self.parameters if not p.derived and p.name not in values]
-        if missing:
-            raise ModelError(f"model {self.name!r}: geometry: parameter(s) without a value: {', '.join(missing)}")
-        for sym, expr in self._derived_substitution.items():
-            subs[sym] = expr.xreplace(subs)
-        config = {s: v.xreplace(subs) for s, v in self.reference.items()}
-        names = {c.name: c.symbol for c in self.coordinates}
-        for key, value in (at or {}).items():
-            if key not in names:
-                raise ModelError(f"model {self.name!r}: geometry: {key!r} is not a coordinate (valid: {', '.join(names)})")
-            config[names[key]] = sp.Float(value)
-        point = {**subs, **config, **{s: sp.Integer(0) for s in self.qd + self.q0d}}
-        where = ", ".join(f"{c.name} = {float(config[c.symbol]):.6g}" for c in self.coordinates)
-        out = []
-
-        def number(expr):
-            v = sp.N(expr.xreplace(point))
-            return complex(v) if v.is_number and v.is_finite is not False else None
-
-        for declared in self.declared_links:
-            if isinstance(declared, DistanceLink):
-                lengths = [number(x) for x in declared.start.position + declared.end.position]
-                length = number(declared.length)
-                scale = max((abs(v) for v in lengths if v is not None), default=1.0) or 1.0
-                if length is not None and abs(length) <= tol * scale:
-                    out.append(f"link {declared.name!r}: its points coincide at {where}: a distance of zero has no direction")
-        J = [[number(e) for e in row] for row in self.link_jacobian.tolist()]
-        flat = [v for row in J for v in row]
-        if any(v is None or v.imag != 0 for v in flat):
-            out.append(f"the link deflections have an infinite or undefined derivative at {where}: the mechanism "
-                       "is at the edge of its geometry (a square root or an inverse sine at its limit)")
-        elif self.links:
-            # "zero" against the scale of the motion: the gradients of every point and body position
-            moving = [x for pt in self.points for x in pt.position] + [x for _, x in self._kinematic_terms]
-            motion = [number(sp.diff(x, s)) for x in moving for s in self.q]
-            scale = max((abs(v) for v in flat + motion if v is not None), default=0.0) or 1.0
-            rank = sp.Matrix([[v.real for v in row] for row in J]).rank(iszerofunc=lambda v: abs(v) <= tol * scale)
-            if rank < self.dof:
-                out.append(f"dead point at {where}: the link deflections' Jacobian has rank {rank} < {self.dof} "
-                           "DOF, so some motion of the coordinates deflects no link to first order")
-        M = [number(e) for e in self.mass_matrix]
-        if any(v is None or v.imag != 0 for v in M):
-            out.append(f"the mass matrix is infinite or undefined at {where}")
-        else:
-            Mm = sp.Matrix(self.dof, self.dof, [v.real for v in M])
-            scale = max(abs(v) for v in Mm) or 1.0
-            if Mm.rank(iszerofunc=lambda v: abs(v) <= tol * scale) < self.dof:
-                out.append(f"the mass matrix is singular at {where}: some motion moves no inertia (a dead point)")
-        return out
+        """Singular geometry at one configuration (see :func:`symride.symbolic.geometry.geometry_problems`)."""
+        return geometry_problems(self, values, at, tol=tol)
 
     # --------------------------------------------------------------- derivation
     @cached_property
-    def _kinematic_terms(self) -> list[tuple[sp.Expr, sp.Expr]]:
+    def kinematic_terms(self) -> list[tuple[sp.Expr, sp.Expr]]:
         """``(inertia, displacement)`` of every body that moves with coordinates."""
         q = set(self.q)
         return [(i, x) for b in self.bodies for i, x in b.kinematic_terms() if x.free_symbols & q]
@@ -603,7 +513,7 @@ class MechanicalModel:
     @cached_property
     def kinetic_energy(self) -> sp.Expr:
         """``T = sum I x'^2 / 2`` in coordinates and their rates."""
-        return sp.Add(*[inertia * self.rate(x) ** 2 / 2 for inertia, x in self._kinematic_terms])
+        return sp.Add(*[inertia * self.rate(x) ** 2 / 2 for inertia, x in self.kinematic_terms])
 
     @cached_property
     def gravity_potential(self) -> sp.Expr:
@@ -620,7 +530,7 @@ class MechanicalModel:
     def _inertia_rows(self) -> list[sp.Expr]:
         rates = {c.symbol: c.rate for c in self.coordinates}
         rows = [[] for _ in self.coordinates]
-        for inertia, x in self._kinematic_terms:
+        for inertia, x in self.kinematic_terms:
             grad = [sp.diff(x, s) for s in self.q]
             accel = sp.Add(*[gj * aj for gj, aj in zip(grad, self.qdd)]) + sp.Add(
                 *[rate_of(gj, rates) * vj for gj, vj in zip(grad, self.qd) if gj.free_symbols]
@@ -727,19 +637,19 @@ class MechanicalModel:
         residual = self.static_residual
         if not problems:
             residual = residual.xreplace(fixed)
-            expanded = residual.xreplace(self._derived_substitution)
+            expanded = residual.xreplace(self.derived_substitution)
             for sym in adjusted:
                 if not expanded.has(sym):
                     problems.append(f"adjusted parameter {sym} does not enter the static equilibrium")
         if problems:
             raise ModelError([f"model {self.name!r}: equilibrium: {p}" for p in problems])
         unknowns = tuple(s for s in self.q if s not in fixed) + tuple(adjusted)
-        expanded = residual.xreplace(self._derived_substitution)
+        expanded = residual.xreplace(self.derived_substitution)
         guess = {s: self.reference[s] for s in self.q if s not in fixed}
         return EquilibriumProblem(unknowns, expanded, jacobian(list(expanded), unknowns), fixed, guess)
 
     @cached_property
-    def _derived_substitution(self) -> dict:
+    def derived_substitution(self) -> dict:
         """Derived parameter symbol -> its expression in primary parameters."""
         out: dict = {}
         for p in self.parameters:
