@@ -120,3 +120,46 @@ def test_error_messages_quote_a_short_excerpt():
     with pytest.raises(ModelFileError) as info:
         parse_expression("a+" * 900 + "zz", NAMES)
     assert len(str(info.value)) < 300
+
+
+KINEMATIC = [
+    ("sin", "a*sin(x)", a * sp.sin(x)),
+    ("sqrt-of-squares", "sqrt((a - x)**2 + b**2)", sp.sqrt((a - x) ** 2 + b**2)),
+    ("asin-ratio", "asin(x/a)", sp.asin(x / a)),
+    ("atan2", "atan2(b, a - x)", sp.atan2(b, a - x)),
+    ("nested", "cos(asin(x/a))", sp.cos(sp.asin(x / a))),
+]
+
+
+@pytest.mark.parametrize("text, expected", [c[1:] for c in KINEMATIC], ids=[c[0] for c in KINEMATIC])
+def test_kinematic_functions_when_allowed(text, expected):
+    assert parse_expression(text, NAMES, functions=True) == expected
+
+
+def test_kinematic_functions_are_refused_by_default():
+    with pytest.raises(UnsafeExpressionError, match="a function call is not allowed"):
+        parse_expression("sin(x)", NAMES)
+
+
+HOSTILE_CALLS = [
+    ("import", "__import__('os').system('touch PWNED')", UnsafeExpressionError, "calling an expression is not allowed"),
+    ("eval", "eval('1')", UnsafeExpressionError, r"calling 'eval' is not allowed .*\(the functions allowed: sin, cos"),
+    ("close-name", "sinh(x)", UnsafeExpressionError, "did you mean sin"),
+    ("attribute-call", "sp.sin(x)", UnsafeExpressionError, "calling an expression is not allowed"),
+    ("a-symbol-called", "a(x)", UnsafeExpressionError, "calling 'a' is not allowed"),
+    ("keyword", "sin(x=a)", ModelFileError, "sin takes 1 positional argument"),
+    ("arity", "atan2(a)", ModelFileError, "atan2 takes 2 positional arguments"),
+    ("starred", "sin(*a)", ModelFileError, "sin takes 1 positional argument"),
+    ("string-argument", "sin('x')", UnsafeExpressionError, "only numbers are allowed"),
+    ("not-real", "sqrt(-1)*a", ModelFileError, "is not real"),
+]
+
+
+@pytest.mark.parametrize(
+    "text, error, message", [c[1:] for c in HOSTILE_CALLS], ids=[c[0] for c in HOSTILE_CALLS]
+)
+def test_kinematic_functions_refuse_everything_else(text, error, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(error, match=message):
+        parse_expression(text, NAMES, functions=True)
+    assert not (tmp_path / "PWNED").exists()

@@ -7,9 +7,13 @@ expression itself from a short list of allowed nodes:
 * numbers, and names of known symbols (plus the constant ``pi``),
   including the namespaced names of a composed model's sub-models
   (``cab.z2``: read as the one name ``"cab.z2"``, never as attribute access);
-* ``+ - * / **`` and unary ``+ -``; parentheses.
+* ``+ - * / **`` and unary ``+ -``; parentheses;
+* with ``functions=True`` (the kinematics of a mechanism), calls of the
+  smooth functions of :data:`KINEMATIC_FUNCTIONS` by their plain name
+  (``sin(theta)``, ``sqrt(L**2 - z**2)``, ``atan2(z, x)``), with their exact
+  number of positional arguments.
 
-Anything else (calls, attributes, subscripts, comparisons, lambdas,
+Anything else (other calls, attributes, subscripts, comparisons, lambdas,
 comprehensions, strings...) is refused with :class:`UnsafeExpressionError`
 before any evaluation happens.  :func:`sympy.sympify` and :func:`eval` are
 never used on file text.
@@ -31,7 +35,7 @@ from .._io import clip, excerpt
 from .._names import did_you_mean
 from ..errors import ModelFileError, UnsafeExpressionError
 
-__all__ = ["parse_expression", "MAX_EXPRESSION_LENGTH", "MAX_NODES", "MAX_DEPTH", "MAX_LITERAL", "MAX_EXPONENT"]
+__all__ = ["parse_expression", "KINEMATIC_FUNCTIONS", "MAX_EXPRESSION_LENGTH", "MAX_NODES", "MAX_DEPTH", "MAX_LITERAL", "MAX_EXPONENT"]
 
 #: Longer texts are refused outright (no expression in a model is this long).
 MAX_EXPRESSION_LENGTH = 2000
@@ -51,6 +55,17 @@ _BINOPS = {
 }
 _UNARY = {ast.USub: lambda a: -a, ast.UAdd: lambda a: a}
 _CONSTANTS = {"pi": sp.pi}
+#: name -> (SymPy function, number of arguments): the calls ``functions=True`` allows, smooth where defined
+KINEMATIC_FUNCTIONS = {
+    "sin": (sp.sin, 1),
+    "cos": (sp.cos, 1),
+    "tan": (sp.tan, 1),
+    "asin": (sp.asin, 1),
+    "acos": (sp.acos, 1),
+    "atan": (sp.atan, 1),
+    "atan2": (sp.atan2, 2),
+    "sqrt": (sp.sqrt, 1),
+}
 _NAME_PART = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 _DESCRIBE = {
     ast.Call: "a function call",
@@ -71,7 +86,9 @@ def _describe(node: ast.AST) -> str:
     return _DESCRIBE.get(type(node), f"the construct {type(node).__name__}")
 
 
-def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str = "expression") -> sp.Expr:
+def parse_expression(
+    text: str, symbols: Mapping[str, sp.Symbol], *, where: str = "expression", functions: bool = False
+) -> sp.Expr:
     """Parse *text* into a SymPy expression over *symbols*, executing nothing.
 
     Parameters
@@ -82,6 +99,9 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
         The names the expression may use.
     where : str
         Prefix for error messages (file, line and key).
+    functions : bool
+        Allow calls of :data:`KINEMATIC_FUNCTIONS` (kinematic expressions of a
+        mechanism); any other call is refused all the same.
 
     Raises
     ------
@@ -100,6 +120,9 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
     Traceback (most recent call last):
     ...
     symride.errors.UnsafeExpressionError: expression: a function call is not allowed in "__import__('os')" ...
+    >>> th, L = sp.symbols("th L")
+    >>> parse_expression("L*sin(th) + sqrt(L**2)", {"th": th, "L": L}, functions=True)
+    L*sin(th) + sqrt(L**2)
     """
     if not isinstance(text, str):
         if isinstance(text, (int, float)) and not isinstance(text, bool):
@@ -169,6 +192,8 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
             return _BINOPS[type(node.op)](build(node.left), build(node.right))
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             return _UNARY[type(node.op)](build(node.operand))
+        if functions and isinstance(node, ast.Call):
+            return call(node)
         if isinstance(node, (ast.BinOp, ast.UnaryOp)):
             raise UnsafeExpressionError(
                 f"{where}: operator {type(node.op).__name__} is not allowed in {excerpt(text)} (only + - * / ** are)"
@@ -177,7 +202,25 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], *, where: str 
             f"{where}: {_describe(node)} is not allowed in {excerpt(text)} (only numbers, names and + - * / ** are)"
         )
 
+    def call(node: ast.Call) -> sp.Expr:
+        name = node.func.id if isinstance(node.func, ast.Name) else None
+        if name not in KINEMATIC_FUNCTIONS:
+            called = excerpt(name, 40) if name else "an expression"
+            raise UnsafeExpressionError(
+                f"{where}: calling {called} is not allowed in {excerpt(text)}"
+                f"{did_you_mean(name, KINEMATIC_FUNCTIONS) if name else ''} "
+                f"(the functions allowed: {', '.join(KINEMATIC_FUNCTIONS)})"
+            )
+        fn, arity = KINEMATIC_FUNCTIONS[name]
+        if node.keywords or any(isinstance(a, ast.Starred) for a in node.args) or len(node.args) != arity:
+            raise ModelFileError(
+                f"{where}: {name} takes {arity} positional argument{'s' if arity > 1 else ''}, in {excerpt(text)}"
+            )
+        return fn(*[build(a) for a in node.args])
+
     expr = build(tree)
+    if functions and expr.has(sp.I):
+        raise ModelFileError(f"{where}: {excerpt(text)} is not real (a square root or inverse sine out of its domain)")
     if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
         raise ModelFileError(f"{where}: {excerpt(text)} is infinite or undefined (a division by zero)")
     if expr.is_number and expr.is_finite and abs(float(expr)) > MAX_LITERAL**2:
