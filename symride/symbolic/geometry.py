@@ -30,10 +30,24 @@ if TYPE_CHECKING:
 __all__ = ["geometry_problems", "reference_geometry_problems"]
 
 
-def _simplified(expr: sp.Expr) -> sp.Expr:
-    """*expr* expanded and, when it holds trigonometric functions, trigonometrically simplified."""
+def _is_zero(expr: sp.Expr) -> bool:
+    """Whether *expr* is identically zero in its symbols.
+
+    A value clearly away from zero at one of two fixed sample points (every
+    symbol at a number in (0.3, 1.3)) settles it as nonzero at once; only
+    otherwise is the expression expanded and, with trigonometric functions,
+    simplified (which is slow: seconds for a linkage's mass matrix).
+    """
+    if expr == 0:
+        return True
+    symbols = sorted(expr.free_symbols, key=str)
+    for shift in (0.0, 0.5):
+        point = {s: sp.Float(0.3 + (0.618034 * (i + 1) + shift) % 1.0) for i, s in enumerate(symbols)}
+        value = sp.N(expr.xreplace(point))
+        if value.is_number and value.is_real and abs(value) > 1e-8:
+            return False
     e = sp.expand(expr)
-    return sp.trigsimp(e) if e != 0 and e.has(sp.sin, sp.cos, sp.tan) else e
+    return (sp.trigsimp(e) if e != 0 and e.has(sp.sin, sp.cos, sp.tan) else e) == 0
 
 
 def reference_geometry_problems(model: MechanicalModel) -> list[tuple[tuple, str]]:
@@ -52,13 +66,13 @@ def reference_geometry_problems(model: MechanicalModel) -> list[tuple[tuple, str
                 add((("links", link.name), f"its points {declared.start.name!r} and {declared.end.name!r} "
                                            "coincide at the reference configuration: a distance of zero has no direction"))
                 continue
-        grad = [_simplified(sp.diff(link.deflection, s).xreplace(ref)) for s in model.q + model.q0]
-        if link.deflection.free_symbols & set(model.q + model.q0) and all(g == 0 for g in grad):
+        moving = [s for s in model.q + model.q0 if link.deflection.has(s)]
+        if moving and all(_is_zero(sp.diff(link.deflection, s).xreplace(ref)) for s in moving):
             add((("links", link.name), "dead point: the deflection does not change to first order at the "
                                        "reference configuration (its gradient in the coordinates and inputs is zero)"))
     diag = model.mass_matrix.xreplace(ref).diagonal()
     for c, m in zip(model.coordinates, diag):
-        if _simplified(m) == 0:
+        if _is_zero(m):
             add((("coordinates", c.name), "has no inertia at the reference configuration: no body moves with it "
                                           "there (a dead point of the mechanism), so the mass matrix is singular"))
     return out
