@@ -332,3 +332,26 @@ def test_tangent_stiffness_of_a_preloaded_inclined_spring_has_the_geometric_term
     # and the preload is a static force on the mass at the reference: P cos(alpha) along the slide
     at_rest = {**subs, sp.Symbol("x", real=True): 0.0}
     assert float(model.static_residual[0].xreplace(at_rest)) == pytest.approx(P * math.cos(alpha), rel=1e-12, abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", [4, 5], ids=["seed4", "seed5"])
+@pytest.mark.parametrize("variant", VARIANTS + ["height"], ids=VARIANTS + ["height"])
+def test_power_balance_of_the_equations(variant, seed):
+    """Along the equations' motion (base at rest), d(T + V)/dt = -2 D: the inertia, gravity, spring and
+    damper terms are the energies' own (a derivation error breaks it), at a random state (1e-10)."""
+    model = scissor(variant)
+    state = list(model.q) + list(model.qd)
+    params = [sp.Symbol(n, real=True) for n in NAMES]
+    energy = model.kinetic_energy + model.potential_energy
+    grad_q = [sp.diff(energy, s) for s in model.q]
+    grad_v = [sp.diff(energy, s) for s in model.qd]
+    f = sp.lambdify([state, params], [model.mass_matrix, model.forcing, grad_q, grad_v, model.dissipation], "numpy")
+    rng = np.random.default_rng(seed)
+    p = np.array([VALUES[n] for n in NAMES]) * rng.uniform(0.8, 1.2, len(NAMES))
+    first = rng.uniform(0.2, 1.1) if variant.startswith("angle") else rng.uniform(0.1, 0.4)
+    x = np.concatenate([[first], rng.uniform(-0.05, 0.05, model.dof - 1), rng.normal(0, 2, model.dof)])
+    M, F, gq, gv, D = f(x, p)
+    qdd = np.linalg.solve(np.asarray(M, dtype=float), np.asarray(F, dtype=float).reshape(-1))
+    power = np.dot(np.asarray(gq, dtype=float), x[model.dof:]) + np.dot(np.asarray(gv, dtype=float), qdd)
+    scale = np.abs(np.asarray(gq, dtype=float) * x[model.dof:]).sum() + 2 * abs(D)
+    assert abs(D) > 0 and abs(power + 2 * D) < 1e-10 * scale

@@ -527,6 +527,30 @@ class MechanicalModel:
                 terms.append(-b.mass * sp.Add(*[g * x for g, x in zip(self.gravity, b.translation)]))
         return sp.Add(*terms)
 
+    @cached_property
+    def potential_energy(self) -> sp.Expr:
+        """``V = sum k d^2 / 2 + V_g``: the springs (linear potential laws) on their deflections, and gravity."""
+        return self.gravity_potential + sp.Add(
+            *[
+                law.energy(link.deflection, self.rate(link.deflection))
+                for link in self.links
+                for law in link.linear_laws
+                if law.energy_kind == "potential"
+            ]
+        )
+
+    @cached_property
+    def dissipation(self) -> sp.Expr:
+        """Rayleigh's ``D = sum c d'^2 / 2`` of the viscous dampers (linear dissipative laws)."""
+        return sp.Add(
+            *[
+                law.energy(link.deflection, self.rate(link.deflection))
+                for link in self.links
+                for law in link.linear_laws
+                if law.energy_kind == "dissipation"
+            ]
+        )
+
     def _inertia_rows(self) -> list[sp.Expr]:
         rates = {c.symbol: c.rate for c in self.coordinates}
         rows = [[] for _ in self.coordinates]
