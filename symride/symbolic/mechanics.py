@@ -702,18 +702,25 @@ class MechanicalModel:
         op.update({s: sp.Integer(0) for s in self.qd + self.qdd + self.q0d})
         op.update({s: self.reference[s] for s in self.q0})
         E = list(self.linear_law_equations)
+        zero = sp.Integer(0)
+        # each Jacobian is taken after the operating point's values of the other, independent, symbols
+        # are in (differentiation in one symbol commutes with fixing another): smaller expressions
+        rates = {s: zero for s in self.qd + self.qdd + self.q0d}
+        at_rest = [e.xreplace(rates) for e in E]
+        config = {s: v for s, v in op.items() if s in set(self.q + self.q0)}
+        moving = [e.xreplace({**config, **{s: zero for s in self.qdd}}) for e in E]
 
-        def jac(symbols, sign=1):
+        def jac(rows, symbols, sign=1):
             return sp.ImmutableMatrix(
-                self.dof, len(symbols), [sign * sp.diff(e, s).xreplace(op) for e in E for s in symbols]
+                self.dof, len(symbols), [sign * sp.diff(e, s).xreplace(op) for e in rows for s in symbols]
             )
 
         return TangentModel(
-            M=jac(self.qdd),
-            C=jac(self.qd),
-            K=jac(self.q),
-            Cf=jac(self.q0d, -1),
-            Kf=jac(self.q0, -1),
+            M=self.mass_matrix.xreplace(op),
+            C=jac(moving, self.qd),
+            K=jac(at_rest, self.q),
+            Cf=jac(moving, self.q0d, -1),
+            Kf=jac(at_rest, self.q0, -1),
             G=self.link_jacobian.xreplace(op),
             G0=-self.input_jacobian.xreplace(op),
             at=point,
