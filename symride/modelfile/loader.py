@@ -55,7 +55,7 @@ _SET_KEYS = {"description", "base", "values", "assumed", "submodels", "sources"}
 _BARE_OR_QUOTED = r"""(?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*')"""
 _KEY_LINE = re.compile(rf"^\s*({_BARE_OR_QUOTED}(?:\s*\.\s*{_BARE_OR_QUOTED})*)\s*=")
 #: arrays of tables whose entries are found by their name key
-_NAMED_SECTIONS = ("coordinates", "inputs", "bodies", "links", "outputs", "submodels")
+_NAMED_SECTIONS = ("coordinates", "inputs", "bodies", "links", "outputs", "submodels", "points")
 
 
 def _key_parts(text: str) -> tuple:
