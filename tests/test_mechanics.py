@@ -192,6 +192,18 @@ SCISSOR_1DOF = ["angle", "height"]
 
 
 @pytest.mark.parametrize("z", HEIGHTS, ids=[f"z{h}" for h in HEIGHTS])
+def test_scissor_on_a_cushion_carries_the_same_load(z):
+    """With the operator on a cushion (2 DOF), the target height trades the arm angle for the operator's
+    mass while the cushion coordinate stays free: the seat load is the same closed form, and the cushion
+    is compressed by the operator's weight, zc = -mo g / kc (1e-10)."""
+    model = scissor("angle-cushion")
+    eq = solve_equilibrium(model, VALUES, target={"th": math.asin(z / VALUES["L"])}, adjust=["mo"])
+    assert eq.converged, eq.message
+    assert (VALUES["ms"] + eq.adjusted["mo"]) * VALUES["g"] == pytest.approx(seat_load(z), rel=1e-10)
+    assert eq.coordinates["zc"] == pytest.approx(-eq.adjusted["mo"] * VALUES["g"] / VALUES["kc"], rel=1e-10)
+
+
+@pytest.mark.parametrize("z", HEIGHTS, ids=[f"z{h}" for h in HEIGHTS])
 @pytest.mark.parametrize("variant", SCISSOR_1DOF, ids=SCISSOR_1DOF)
 def test_scissor_load_deflection_curve_by_virtual_work(variant, z):
     """The operator's mass found (adjusted) for the seat at height z matches the closed-form load (1e-10)."""
