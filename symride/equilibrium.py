@@ -112,7 +112,9 @@ def solve_equilibrium(
         Starting coordinates (default: the reference configuration).
     tol : float
         Converged when the largest residual is below ``tol`` times the
-        largest generalized force term at the start (and at least ``tol``).
+        largest residual at the start (and at least ``tol``), or when a full
+        Newton step moves no unknown by more than ``1e-13 (1 + |x|)`` (the
+        residual is then at the rounding level of the forces in it).
     max_iter : int
         Newton iterations at most.
 
@@ -143,7 +145,7 @@ def solve_equilibrium(
         elif guess and name_of[s] in guess:
             start[s] = float(guess[name_of[s]])
         else:
-            start[s] = float(problem.guess[s].xreplace(pvals))
+            start[s] = float(problem.guess[s].xreplace(model.derived_substitution).xreplace(pvals))
     x = np.array([start[s] for s in problem.unknowns], dtype=float)
 
     def r_of(x):
@@ -152,7 +154,10 @@ def solve_equilibrium(
     r = r_of(x)
     scale = max(1.0, float(np.max(np.abs(r))) if r.size else 1.0)
     status, it = "no-equilibrium", 0
-    fixed = {name_of[s]: float(sp.sympify(v).xreplace(pvals)) for s, v in problem.fixed.items()}
+    fixed = {
+        name_of[s]: float(sp.sympify(v).xreplace(model.derived_substitution).xreplace(pvals))
+        for s, v in problem.fixed.items()
+    }
     for it in range(1, max_iter + 1):
         if not np.all(np.isfinite(r)):
             break
@@ -168,6 +173,12 @@ def solve_equilibrium(
             break
         if not np.all(np.isfinite(step)) or np.linalg.cond(J) > 1e14:
             status = "singular"
+            break
+        if np.all(np.abs(step) <= 1e-13 * (1.0 + np.abs(x))):
+            # the Newton step is at rounding level: the residual is as small as the forces' rounding allows
+            x = x + step
+            r = r_of(x)
+            status = "converged"
             break
         norm, t = np.linalg.norm(r), 1.0
         while t > 1e-6:

@@ -367,3 +367,13 @@ def test_power_balance_of_the_equations(variant, seed):
     power = np.dot(np.asarray(gq, dtype=float), x[model.dof:]) + np.dot(np.asarray(gv, dtype=float), qdd)
     scale = np.abs(np.asarray(gq, dtype=float) * x[model.dof:]).sum() + 2 * abs(D)
     assert abs(D) > 0 and abs(power + 2 * D) < 1e-10 * scale
+
+
+@pytest.mark.parametrize("variant", VARIANTS + ["height"], ids=VARIANTS + ["height"])
+def test_equilibrium_started_at_the_solution_stays_there(variant):
+    """From the solved point (forces of kN, a residual at their rounding level), Newton converges at once."""
+    model = scissor(variant)
+    first = solve_equilibrium(model, VALUES)
+    again = solve_equilibrium(model, VALUES, guess=first.coordinates)
+    assert again.converged and again.iterations <= 1, again.message
+    assert again.coordinates == pytest.approx(first.coordinates, rel=1e-12, abs=1e-15)
