@@ -317,22 +317,22 @@ INCLINED = [
 
 
 def inclined_spring(with_input: bool = False) -> MechanicalModel:
-    x, al, Lc, kk, Lff, m = (sp.Symbol(n, real=True) for n in ("x", "alpha", "Lc", "k", "Lf", "m"))
+    x, al, Lc, kk, Lff, m, cd = (sp.Symbol(n, real=True) for n in ("x", "alpha", "Lc", "k", "Lf", "m", "c"))
     inputs = [Coordinate("x0")] if with_input else []
     anchor = Point("anchor", (sp.Symbol("x0", real=True) if with_input else 0, 0))
     mass = Point("mass", (Lc * sp.cos(al) + x, Lc * sp.sin(al)))
     params = [Parameter("alpha", "angle"), Parameter("Lc", "length"), Parameter("k", "stiffness"),
-              Parameter("Lf", "length"), Parameter("m", "mass")]
+              Parameter("Lf", "length"), Parameter("m", "mass"), Parameter("c", "damping")]
     return MechanicalModel(
         "inclined", [Coordinate("x")], inputs, params, [Body("slider", mass=m, translation=[x])],
-        [DistanceLink("spring", anchor, mass, [Spring(k=kk)], free_length=Lff)],
+        [DistanceLink("spring", anchor, mass, [Spring(k=kk), ViscousDamper(c=cd)], free_length=Lff)],
     )
 
 
 @pytest.mark.parametrize("alpha, stretch", [c[1:] for c in INCLINED], ids=[c[0] for c in INCLINED])
 def test_tangent_stiffness_of_a_preloaded_inclined_spring_has_the_geometric_term(alpha, stretch):
     model = inclined_spring(with_input=True)
-    v = {"alpha": alpha, "Lc": 0.25, "k": 15000.0, "Lf": 0.25 - stretch, "m": 10.0}
+    v = {"alpha": alpha, "Lc": 0.25, "k": 15000.0, "Lf": 0.25 - stretch, "m": 10.0, "c": 700.0}
     subs = {sp.Symbol(n, real=True): val for n, val in v.items()}
     tangent = model.tangent()
     K = float(tangent.K[0, 0].xreplace(subs))
@@ -341,6 +341,10 @@ def test_tangent_stiffness_of_a_preloaded_inclined_spring_has_the_geometric_term
     assert K == pytest.approx(closed, rel=1e-12, abs=1e-9 * v["k"])
     # the anchor moving along the slide deflects the spring as the mass moving back: Kf = K
     assert float(tangent.Kf[0, 0].xreplace(subs)) == pytest.approx(closed, rel=1e-12, abs=1e-9 * v["k"])
+    # a damper along the same line has no geometric term at rest: C = Cf = c cos^2(alpha)
+    for name in ("C", "Cf"):
+        assert float(getattr(tangent, name)[0, 0].xreplace(subs)) == pytest.approx(
+            v["c"] * math.cos(alpha) ** 2, rel=1e-12, abs=1e-9 * v["c"])
     # and the preload is a static force on the mass at the reference: P cos(alpha) along the slide
     at_rest = {**subs, sp.Symbol("x", real=True): 0.0}
     assert float(model.static_residual[0].xreplace(at_rest)) == pytest.approx(P * math.cos(alpha), rel=1e-12, abs=1e-9)
