@@ -54,6 +54,8 @@ BAD_FILES = [
     ("gravity-dimension", _replace('gravity = ["0", "-g"]', 'gravity = ["0", "-L"]'), "gravity should be an acceleration"),
     ("reference-unknown", _replace('th = "th0"', 'tth = "th0"'), "reference.tth: is not a coordinate or input"),
     ("ride-not-yet", TEXT + '\n[ride]\noperator = { z = "th" }\n', "a mechanism file has no ride yet"),
+    ("dead-point-with-the-set", _replace("xp = -0.1, zp = 0.25", "xp = 0.0, zp = 0.0"),
+     r"sets\.nominal: link 'spring': dead point at th = 0\.4: its deflection does not change"),
     ("position-not-a-length", _replace('position = ["xp", "zp"]', 'position = ["th", "zp"]'),
      r"points\.P\.position\[0\]: point coordinate should be a translation"),
 ]

@@ -18,7 +18,9 @@ call the smooth functions of :data:`~symride.modelfile.exprparse.KINEMATIC_FUNCT
 :class:`~symride.symbolic.mechanics.MechanicalModel` and its parameter sets).
 The file is data: TOML is parsed by :mod:`tomllib` and every expression by
 the restricted parser; nothing is executed.  Every problem is reported at
-once, each as ``source:line: where: reason``.  Composition, ``[ride]`` and
+once, each as ``source:line: where: reason``; each parameter set's geometry
+is checked at the reference configuration (no coincident mounting points,
+no dead point, a regular mass matrix).  Composition, ``[ride]`` and
 ``[report]`` are not part of mechanism files yet (refused with a message).
 
 SymPy only: this module never imports numpy.
@@ -160,6 +162,11 @@ class MechanismBuilder(ModelBuilder):
             except ModelError as exc:
                 locations = getattr(exc, "locations", None) or [()] * len(exc.problems)
                 problems.extend(zip(locations, (p.split(": ", 2)[-1] for p in exc.problems)))
+            else:
+                if not problems:  # each set's geometry at the reference configuration: no dead point there
+                    for set_name, pset in sets.items():
+                        for message in mechanical.geometry_problems(pset.values):
+                            problems.append((("sets", set_name), f"{message} (with this set's values)"))
         if problems:
             err = ModelError([f"model {self.name!r}: {'.'.join(map(str, loc))}: {msg}" if loc
                               else f"model {self.name!r}: {msg}" for loc, msg in problems])

@@ -98,8 +98,8 @@ def geometry_problems(
     list of str
         One sentence per problem (empty when the geometry is regular):
         a distance link whose points coincide, kinematics with an infinite
-        or undefined derivative, link deflections whose Jacobian has lost
-        rank (a coordinate direction no link resists: a dead point), a
+        or undefined derivative, a link whose deflection does not change to
+        first order, link deflections whose Jacobian has lost rank (a coordinate direction no link resists: a dead point), a
         singular mass matrix.
     """
     subs = {p.symbol: sp.Float(values[p.name]) for p in model.parameters if not p.derived and p.name in values}
@@ -139,6 +139,10 @@ def geometry_problems(
         moving = [x for pt in model.points for x in pt.position] + [x for _, x in model.kinematic_terms]
         motion = [number(sp.diff(x, s)) for x in moving for s in model.q]
         scale = max((abs(v) for v in flat + motion if v is not None), default=0.0) or 1.0
+        for link, row in zip(model.links, J):
+            if link.deflection.free_symbols & set(model.q) and all(abs(v) <= tol * scale for v in row):
+                out.append(f"link {link.name!r}: dead point at {where}: its deflection does not change to first "
+                           "order there (its force does no work on a small motion)")
         rank = sp.Matrix([[v.real for v in row] for row in J]).rank(iszerofunc=lambda v: abs(v) <= tol * scale)
         if rank < model.dof:
             out.append(f"dead point at {where}: the link deflections' Jacobian has rank {rank} < {model.dof} "
