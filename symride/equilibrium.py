@@ -73,8 +73,15 @@ def _parameter_values(model: MechanicalModel, values: Mapping[str, float], adjus
             problems.append(f"unknown parameter {key!r}{did_you_mean(str(key), names)} (valid: {', '.join(names)})")
     for p in primary:
         if p.name not in values:
-            problems.append(f"parameter {p.name!r} has no value" + (" (an adjusted one needs its start)" if p.name in adjust else ""))
-        elif not isinstance(values[p.name], (int, float)) or isinstance(values[p.name], bool) or not np.isfinite(values[p.name]):
+            problems.append(
+                f"parameter {p.name!r} has no value"
+                + (" (an adjusted one needs its start)" if p.name in adjust else "")
+            )
+        elif (
+            not isinstance(values[p.name], (int, float))
+            or isinstance(values[p.name], bool)
+            or not np.isfinite(values[p.name])
+        ):
             problems.append(f"parameter {p.name!r} must be a finite number, got {values[p.name]!r}")
     if problems:
         raise ParameterError([f"model {model.name!r}: equilibrium: {p}" for p in problems])
@@ -208,10 +215,14 @@ def solve_equilibrium(
     elif status == "converged":
         message = f"model {model.name!r}: static equilibrium at {where} after {it} Newton iteration(s)"
     elif status == "singular":
-        message = (f"model {model.name!r}: the equilibrium Jacobian is singular at {where}: a dead point of the "
-                   "mechanism (or an adjusted parameter that does not move the equilibrium)")
+        message = (
+            f"model {model.name!r}: the equilibrium Jacobian is singular at {where}: a dead point of the "
+            "mechanism (or an adjusted parameter that does not move the equilibrium)"
+        )
     else:
-        message = (f"model {model.name!r}: no static equilibrium found within {travel}: Newton stopped at {where} "
-                   f"with a residual force of {res:.3g} after {it} iteration(s) (the load may exceed what the "
-                   "mechanism carries, or the start is too far)")
+        message = (
+            f"model {model.name!r}: no static equilibrium found within {travel}: Newton stopped at {where} "
+            f"with a residual force of {res:.3g} after {it} iteration(s) (the load may exceed what the "
+            "mechanism carries, or the start is too far)"
+        )
     return Equilibrium(status, message, coordinates, adjusted, res, it)

@@ -114,7 +114,9 @@ KINEMATIC_FUNCTIONS = [
 ]
 
 
-@pytest.mark.parametrize("build, expected", [c[1:] for c in KINEMATIC_FUNCTIONS], ids=[c[0] for c in KINEMATIC_FUNCTIONS])
+@pytest.mark.parametrize(
+    "build, expected", [c[1:] for c in KINEMATIC_FUNCTIONS], ids=[c[0] for c in KINEMATIC_FUNCTIONS]
+)
 def test_elementary_functions_of_kinematics(build, expected):
     th, b = sp.symbols("th b")
     dims = {th: dimension_of_quantity("angle"), b: dimension_of_quantity("length")}

@@ -155,9 +155,7 @@ HOSTILE_CALLS = [
 ]
 
 
-@pytest.mark.parametrize(
-    "text, error, message", [c[1:] for c in HOSTILE_CALLS], ids=[c[0] for c in HOSTILE_CALLS]
-)
+@pytest.mark.parametrize("text, error, message", [c[1:] for c in HOSTILE_CALLS], ids=[c[0] for c in HOSTILE_CALLS])
 def test_kinematic_functions_refuse_everything_else(text, error, message, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(error, match=message):

@@ -13,8 +13,14 @@ from symride.symbolic.mechanics import MechanicalModel
 th, x, x0 = (sp.Symbol(n, real=True) for n in ("th", "x", "x0"))
 L, a, k, c, m, J, g, Lf, F = (sp.Symbol(n, real=True) for n in ("L", "a", "k", "c", "m", "J", "g", "Lf", "F"))
 PARAMS = [
-    Parameter("L", "length"), Parameter("a", "length"), Parameter("k", "stiffness"), Parameter("c", "damping"),
-    Parameter("m", "mass"), Parameter("J", "inertia"), Parameter("g", "acceleration"), Parameter("Lf", "length"),
+    Parameter("L", "length"),
+    Parameter("a", "length"),
+    Parameter("k", "stiffness"),
+    Parameter("c", "damping"),
+    Parameter("m", "mass"),
+    Parameter("J", "inertia"),
+    Parameter("g", "acceleration"),
+    Parameter("Lf", "length"),
     Parameter("F", "force"),
 ]
 
@@ -33,8 +39,15 @@ def lever(**kw):
         reference={"th": sp.pi / 4},
     )
     args.update(kw)
-    return MechanicalModel("lever", args.pop("coordinates"), args.pop("inputs"), args.pop("parameters"),
-                           args.pop("bodies"), args.pop("links"), **args)
+    return MechanicalModel(
+        "lever",
+        args.pop("coordinates"),
+        args.pop("inputs"),
+        args.pop("parameters"),
+        args.pop("bodies"),
+        args.pop("links"),
+        **args,
+    )
 
 
 def test_distance_is_the_euclidean_norm():
@@ -77,69 +90,128 @@ def test_nonsmooth_parts_are_found_inside_expressions():
 
 
 BAD = [
-    ("unknown-symbol-with-hint",
-     dict(bodies=[Body("lever", mass=m, translation=[sp.Symbol("LL", real=True) * sp.cos(th)])], gravity=[]),
-     r"bodies\.lever\.translation\[0\]: unknown symbol\(s\) LL; did you mean L or Lf\?"),
-    ("not-smooth",
-     dict(bodies=[Body("lever", mass=m, translation=[L * sp.Abs(sp.sin(th))])], gravity=[]),
-     r"is not smooth in the coordinates \(Abs\(sin\(th\)\)\)"),
-    ("trig-of-a-length",
-     dict(bodies=[Body("lever", mass=m, translation=[L * sp.sin(L)])], gravity=[]),
-     r"translation\[0\]: .*takes sin of m"),
-    ("translation-not-a-length",
-     dict(bodies=[Body("lever", mass=m, translation=[sp.cos(th)])], gravity=[]),
-     r"translation should be a translation \(m\), but cos\(th\)"),
-    ("point-not-a-length",
-     dict(links=[DistanceLink("spring", Point("base", (a, 0)), Point("tip", (th, L)), [Spring(k=k)])]),
-     r"points\.tip\.position\[0\]: point coordinate should be a translation"),
-    ("free-length-not-a-length",
-     dict(links=[DistanceLink("spring", Point("base", (a, 0)), Point("tip", (L * sp.cos(th), L)), [Spring(k=k)],
-                              free_length=k)]),
-     r"links\.spring\.free_length: free length should be a length"),
-    ("law-coefficient-dimension",
-     dict(links=[DistanceLink("spring", Point("base", (a, 0)), Point("tip", (L * sp.cos(th), L)), [Spring(k=c)])]),
-     r"spring coefficient k on this translational link should be a stiffness"),
-    ("deflection-neither-length-nor-angle",
-     dict(links=[Link("spring", k * th, [Spring(k=k)])]),
-     r"deflection: .* is neither a length \(m\) nor an angle"),
-    ("gravity-axes",
-     dict(bodies=[Body("lever", mass=m, translation=[L * sp.sin(th)])]),
-     r"has 1 translation component\(s\) but gravity has 2"),
-    ("gravity-not-an-acceleration",
-     dict(gravity=[0, -L]),
-     r"gravity\.1: gravity should be an acceleration"),
-    ("reference-unknown-coordinate",
-     dict(reference={"tth": 0.3}),
-     r"reference\.tth: is not a coordinate or input; did you mean th\? \(valid: th\)"),
-    ("mixed-motion",
-     dict(inputs=[Coordinate("x0")], bodies=[Body("lever", mass=m, translation=[L * sp.cos(th) + x0, L])],
-          gravity=[]),
-     r"moves with input\(s\) x0 and coordinate\(s\) th"),
-    ("points-of-different-spaces",
-     dict(links=[DistanceLink("spring", Point("base", (a, 0, 0)), Point("tip", (L * sp.cos(th), L)), [Spring(k=k)])]),
-     r"points have different numbers of components"),
-    ("same-name-different-points",
-     dict(links=[DistanceLink("s1", Point("p", (a, 0)), Point("tip", (L * sp.cos(th), L)), [Spring(k=k)]),
-                 DistanceLink("s2", Point("p", (0, a)), Point("tip", (L * sp.cos(th), L)), [Spring(k=k)])]),
-     r"point 'p' differs from the point of that name"),
-    ("coincident-points",
-     dict(links=[DistanceLink("spring", Point("base", (L * sp.cos(sp.pi / 4), L * sp.sin(sp.pi / 4))),
-                              Point("tip", (L * sp.cos(th), L * sp.sin(th))), [Spring(k=k)])]),
-     r"links\.spring: its points 'base' and 'tip' coincide at the reference configuration"),
-    ("dead-point",
-     dict(links=[DistanceLink("spring", Point("base", (0, 0)), Point("tip", (L * sp.cos(th), L * sp.sin(th))),
-                              [Spring(k=k)])]),
-     r"links\.spring: dead point: the deflection does not change to first order"),
-    ("no-inertia-at-reference",
-     dict(bodies=[Body("lever", mass=m, translation=[L * (th - sp.sin(th)), L * (1 - sp.cos(th))])],
-          links=[Link("spring", L * th, [Spring(k=k)])], reference={"th": 0}, gravity=[]),
-     r"coordinates\.th: has no inertia at the reference configuration"),
-    ("not-moving-link",
-     dict(links=[DistanceLink("spring", Point("base", (a, 0)), Point("tip", (L, L)), [Spring(k=k)])]),
-     r"deflection: does not move with the coordinates or inputs"),
-    ("output-not-smooth",
-     dict(outputs=[Output("height", sp.sign(th) * L)]),
-     r"outputs\.height: is not smooth"),
+    (
+        "unknown-symbol-with-hint",
+        dict(bodies=[Body("lever", mass=m, translation=[sp.Symbol("LL", real=True) * sp.cos(th)])], gravity=[]),
+        r"bodies\.lever\.translation\[0\]: unknown symbol\(s\) LL; did you mean L or Lf\?",
+    ),
+    (
+        "not-smooth",
+        dict(bodies=[Body("lever", mass=m, translation=[L * sp.Abs(sp.sin(th))])], gravity=[]),
+        r"is not smooth in the coordinates \(Abs\(sin\(th\)\)\)",
+    ),
+    (
+        "trig-of-a-length",
+        dict(bodies=[Body("lever", mass=m, translation=[L * sp.sin(L)])], gravity=[]),
+        r"translation\[0\]: .*takes sin of m",
+    ),
+    (
+        "translation-not-a-length",
+        dict(bodies=[Body("lever", mass=m, translation=[sp.cos(th)])], gravity=[]),
+        r"translation should be a translation \(m\), but cos\(th\)",
+    ),
+    (
+        "point-not-a-length",
+        dict(links=[DistanceLink("spring", Point("base", (a, 0)), Point("tip", (th, L)), [Spring(k=k)])]),
+        r"points\.tip\.position\[0\]: point coordinate should be a translation",
+    ),
+    (
+        "free-length-not-a-length",
+        dict(
+            links=[
+                DistanceLink(
+                    "spring", Point("base", (a, 0)), Point("tip", (L * sp.cos(th), L)), [Spring(k=k)], free_length=k
+                )
+            ]
+        ),
+        r"links\.spring\.free_length: free length should be a length",
+    ),
+    (
+        "law-coefficient-dimension",
+        dict(links=[DistanceLink("spring", Point("base", (a, 0)), Point("tip", (L * sp.cos(th), L)), [Spring(k=c)])]),
+        r"spring coefficient k on this translational link should be a stiffness",
+    ),
+    (
+        "deflection-neither-length-nor-angle",
+        dict(links=[Link("spring", k * th, [Spring(k=k)])]),
+        r"deflection: .* is neither a length \(m\) nor an angle",
+    ),
+    (
+        "gravity-axes",
+        dict(bodies=[Body("lever", mass=m, translation=[L * sp.sin(th)])]),
+        r"has 1 translation component\(s\) but gravity has 2",
+    ),
+    ("gravity-not-an-acceleration", dict(gravity=[0, -L]), r"gravity\.1: gravity should be an acceleration"),
+    (
+        "reference-unknown-coordinate",
+        dict(reference={"tth": 0.3}),
+        r"reference\.tth: is not a coordinate or input; did you mean th\? \(valid: th\)",
+    ),
+    (
+        "mixed-motion",
+        dict(
+            inputs=[Coordinate("x0")], bodies=[Body("lever", mass=m, translation=[L * sp.cos(th) + x0, L])], gravity=[]
+        ),
+        r"moves with input\(s\) x0 and coordinate\(s\) th",
+    ),
+    (
+        "points-of-different-spaces",
+        dict(
+            links=[DistanceLink("spring", Point("base", (a, 0, 0)), Point("tip", (L * sp.cos(th), L)), [Spring(k=k)])]
+        ),
+        r"points have different numbers of components",
+    ),
+    (
+        "same-name-different-points",
+        dict(
+            links=[
+                DistanceLink("s1", Point("p", (a, 0)), Point("tip", (L * sp.cos(th), L)), [Spring(k=k)]),
+                DistanceLink("s2", Point("p", (0, a)), Point("tip", (L * sp.cos(th), L)), [Spring(k=k)]),
+            ]
+        ),
+        r"point 'p' differs from the point of that name",
+    ),
+    (
+        "coincident-points",
+        dict(
+            links=[
+                DistanceLink(
+                    "spring",
+                    Point("base", (L * sp.cos(sp.pi / 4), L * sp.sin(sp.pi / 4))),
+                    Point("tip", (L * sp.cos(th), L * sp.sin(th))),
+                    [Spring(k=k)],
+                )
+            ]
+        ),
+        r"links\.spring: its points 'base' and 'tip' coincide at the reference configuration",
+    ),
+    (
+        "dead-point",
+        dict(
+            links=[
+                DistanceLink(
+                    "spring", Point("base", (0, 0)), Point("tip", (L * sp.cos(th), L * sp.sin(th))), [Spring(k=k)]
+                )
+            ]
+        ),
+        r"links\.spring: dead point: the deflection does not change to first order",
+    ),
+    (
+        "no-inertia-at-reference",
+        dict(
+            bodies=[Body("lever", mass=m, translation=[L * (th - sp.sin(th)), L * (1 - sp.cos(th))])],
+            links=[Link("spring", L * th, [Spring(k=k)])],
+            reference={"th": 0},
+            gravity=[],
+        ),
+        r"coordinates\.th: has no inertia at the reference configuration",
+    ),
+    (
+        "not-moving-link",
+        dict(links=[DistanceLink("spring", Point("base", (a, 0)), Point("tip", (L, L)), [Spring(k=k)])]),
+        r"deflection: does not move with the coordinates or inputs",
+    ),
+    ("output-not-smooth", dict(outputs=[Output("height", sp.sign(th) * L)]), r"outputs\.height: is not smooth"),
 ]
 
 
@@ -185,10 +257,14 @@ GEOMETRY = [
 def test_geometry_problems_at_a_configuration(at, message):
     """The spring from the fixed point (L, 0) to the tip: its points meet at th = 0, and at th = pi the
     spring lies along the lever (dl/dth = 0): a dead point."""
-    model = lever(links=[DistanceLink("spring", Point("base", (L, 0)), Point("tip", (L * sp.cos(th), L * sp.sin(th))),
-                                      [Spring(k=k)])])
-    problems = model.geometry_problems({"L": 0.4, "a": 0.1, "k": 1e4, "c": 1.0, "m": 2.0, "J": 0.05, "g": 9.81,
-                                        "Lf": 0.3, "F": 10.0}, at)
+    model = lever(
+        links=[
+            DistanceLink("spring", Point("base", (L, 0)), Point("tip", (L * sp.cos(th), L * sp.sin(th))), [Spring(k=k)])
+        ]
+    )
+    problems = model.geometry_problems(
+        {"L": 0.4, "a": 0.1, "k": 1e4, "c": 1.0, "m": 2.0, "J": 0.05, "g": 9.81, "Lf": 0.3, "F": 10.0}, at
+    )
     if message is None:
         assert problems == []
     else:

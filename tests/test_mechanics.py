@@ -47,13 +47,46 @@ def test_linear_models_are_unchanged(linear_pair, matrix):
 NAMES = "L b xp zp e xq zq k Lf c ms mo ma Ja g kc cc th0 h0".split()
 (L, b, xp, zp, e, xq, zq, k, Lf, c, ms, mo, ma, Ja, g, kc, cc, th0, h0) = (sp.Symbol(n, real=True) for n in NAMES)
 QUANTITY = dict(
-    L="length", b="length", xp="length", zp="length", e="length", xq="length", zq="length", k="stiffness",
-    Lf="length", c="damping", ms="mass", mo="mass", ma="mass", Ja="inertia", g="acceleration",
-    kc="stiffness", cc="damping", th0="angle", h0="length",
+    L="length",
+    b="length",
+    xp="length",
+    zp="length",
+    e="length",
+    xq="length",
+    zq="length",
+    k="stiffness",
+    Lf="length",
+    c="damping",
+    ms="mass",
+    mo="mass",
+    ma="mass",
+    Ja="inertia",
+    g="acceleration",
+    kc="stiffness",
+    cc="damping",
+    th0="angle",
+    h0="length",
 )
 VALUES = dict(
-    L=0.5, b=0.35, xp=-0.1, zp=0.25, e=0.3, xq=0.55, zq=0.02, k=20000.0, Lf=0.3, c=900.0, ms=30.0,
-    mo=80.0, ma=4.0, Ja=0.09, g=9.81, kc=60000.0, cc=1200.0, th0=0.4, h0=0.5 * math.sin(0.4),
+    L=0.5,
+    b=0.35,
+    xp=-0.1,
+    zp=0.25,
+    e=0.3,
+    xq=0.55,
+    zq=0.02,
+    k=20000.0,
+    Lf=0.3,
+    c=900.0,
+    ms=30.0,
+    mo=80.0,
+    ma=4.0,
+    Ja=0.09,
+    g=9.81,
+    kc=60000.0,
+    cc=1200.0,
+    th0=0.4,
+    h0=0.5 * math.sin(0.4),
 )
 
 
@@ -88,9 +121,7 @@ def scissor(variant: str) -> MechanicalModel:
     else:
         bodies.append(Body("operator", mass=mo, translation=[0, L * sin]))
     params = [Parameter(n, QUANTITY[n]) for n in NAMES]
-    return MechanicalModel(
-        "scissor", coords, [], params, bodies, links, gravity=[0, -g], reference=reference
-    )
+    return MechanicalModel("scissor", coords, [], params, bodies, links, gravity=[0, -g], reference=reference)
 
 
 def lagranges_method(variant: str):
@@ -290,7 +321,11 @@ def test_equilibrium_refuses_invalid_input(kwargs, message):
 
 
 BAD_PROBLEMS = [
-    ("target-not-a-coordinate", dict(target={"thh": 0.3}, adjust=["mo"]), "target 'thh' is not a coordinate.*did you mean th"),
+    (
+        "target-not-a-coordinate",
+        dict(target={"thh": 0.3}, adjust=["mo"]),
+        "target 'thh' is not a coordinate.*did you mean th",
+    ),
     ("adjust-unknown", dict(target={"th": 0.3}, adjust=["m0"]), "adjusted 'm0' is not a primary parameter"),
     ("unpaired", dict(target={"th": 0.3}, adjust=[]), "1 target.* need as many adjusted parameters, got 0"),
     ("adjust-without-effect", dict(target={"th": 0.3}, adjust=["c"]), "adjusted parameter c does not enter"),
@@ -321,10 +356,20 @@ def inclined_spring(with_input: bool = False) -> MechanicalModel:
     inputs = [Coordinate("x0")] if with_input else []
     anchor = Point("anchor", (sp.Symbol("x0", real=True) if with_input else 0, 0))
     mass = Point("mass", (Lc * sp.cos(al) + x, Lc * sp.sin(al)))
-    params = [Parameter("alpha", "angle"), Parameter("Lc", "length"), Parameter("k", "stiffness"),
-              Parameter("Lf", "length"), Parameter("m", "mass"), Parameter("c", "damping")]
+    params = [
+        Parameter("alpha", "angle"),
+        Parameter("Lc", "length"),
+        Parameter("k", "stiffness"),
+        Parameter("Lf", "length"),
+        Parameter("m", "mass"),
+        Parameter("c", "damping"),
+    ]
     return MechanicalModel(
-        "inclined", [Coordinate("x")], inputs, params, [Body("slider", mass=m, translation=[x])],
+        "inclined",
+        [Coordinate("x")],
+        inputs,
+        params,
+        [Body("slider", mass=m, translation=[x])],
         [DistanceLink("spring", anchor, mass, [Spring(k=kk), ViscousDamper(c=cd)], free_length=Lff)],
     )
 
@@ -344,7 +389,8 @@ def test_tangent_stiffness_of_a_preloaded_inclined_spring_has_the_geometric_term
     # a damper along the same line has no geometric term at rest: C = Cf = c cos^2(alpha)
     for name in ("C", "Cf"):
         assert float(getattr(tangent, name)[0, 0].xreplace(subs)) == pytest.approx(
-            v["c"] * math.cos(alpha) ** 2, rel=1e-12, abs=1e-9 * v["c"])
+            v["c"] * math.cos(alpha) ** 2, rel=1e-12, abs=1e-9 * v["c"]
+        )
     # and the preload is a static force on the mass at the reference: P cos(alpha) along the slide
     at_rest = {**subs, sp.Symbol("x", real=True): 0.0}
     assert float(model.static_residual[0].xreplace(at_rest)) == pytest.approx(P * math.cos(alpha), rel=1e-12, abs=1e-9)
@@ -368,8 +414,8 @@ def test_power_balance_of_the_equations(variant, seed):
     x = np.concatenate([[first], rng.uniform(-0.05, 0.05, model.dof - 1), rng.normal(0, 2, model.dof)])
     M, F, gq, gv, D = f(x, p)
     qdd = np.linalg.solve(np.asarray(M, dtype=float), np.asarray(F, dtype=float).reshape(-1))
-    power = np.dot(np.asarray(gq, dtype=float), x[model.dof:]) + np.dot(np.asarray(gv, dtype=float), qdd)
-    scale = np.abs(np.asarray(gq, dtype=float) * x[model.dof:]).sum() + 2 * abs(D)
+    power = np.dot(np.asarray(gq, dtype=float), x[model.dof :]) + np.dot(np.asarray(gv, dtype=float), qdd)
+    scale = np.abs(np.asarray(gq, dtype=float) * x[model.dof :]).sum() + 2 * abs(D)
     assert abs(D) > 0 and abs(power + 2 * D) < 1e-10 * scale
 
 

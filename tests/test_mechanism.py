@@ -43,21 +43,45 @@ def _replace(old: str, new: str) -> str:
 
 
 BAD_FILES = [
-    ("code-in-a-position", _replace('"b*cos(th)"', '"__import__(\'os\').system(\'touch PWNED\')"'),
-     r"points\.A_b\.position\[0\]: calling an expression is not allowed"),
+    (
+        "code-in-a-position",
+        _replace('"b*cos(th)"', "\"__import__('os').system('touch PWNED')\""),
+        r"points\.A_b\.position\[0\]: calling an expression is not allowed",
+    ),
     ("unknown-function", _replace('"b*cos(th)"', '"b*cosh(th)"'), "calling 'cosh' is not allowed"),
-    ("unknown-point", _replace('to = "A_b"', 'to = "A_c"'), r"links.spring.to: unknown point 'A_c'; did you mean A_b\?"),
-    ("deflection-and-points", _replace('to = "A_b"', 'to = "A_b"\ndeflection = "th"'),
-     "a link has either a deflection or from and to"),
+    (
+        "unknown-point",
+        _replace('to = "A_b"', 'to = "A_c"'),
+        r"links.spring.to: unknown point 'A_c'; did you mean A_b\?",
+    ),
+    (
+        "deflection-and-points",
+        _replace('to = "A_b"', 'to = "A_b"\ndeflection = "th"'),
+        "a link has either a deflection or from and to",
+    ),
     ("unknown-key", _replace('free_length = "Lf"', 'free_lenght = "Lf"'), "free_lenght"),
-    ("gravity-not-an-array", _replace('gravity = ["0", "-g"]', 'gravity = "-g"'), "gravity: must be an array of expressions"),
-    ("gravity-dimension", _replace('gravity = ["0", "-g"]', 'gravity = ["0", "-L"]'), "gravity should be an acceleration"),
+    (
+        "gravity-not-an-array",
+        _replace('gravity = ["0", "-g"]', 'gravity = "-g"'),
+        "gravity: must be an array of expressions",
+    ),
+    (
+        "gravity-dimension",
+        _replace('gravity = ["0", "-g"]', 'gravity = ["0", "-L"]'),
+        "gravity should be an acceleration",
+    ),
     ("reference-unknown", _replace('th = "th0"', 'tth = "th0"'), "reference.tth: is not a coordinate or input"),
     ("ride-not-yet", TEXT + '\n[ride]\noperator = { z = "th" }\n', "a mechanism file has no ride yet"),
-    ("dead-point-with-the-set", _replace("xp = -0.1, zp = 0.25", "xp = 0.0, zp = 0.0"),
-     r"sets\.nominal: link 'spring': dead point at th = 0\.4: its deflection does not change"),
-    ("position-not-a-length", _replace('position = ["xp", "zp"]', 'position = ["th", "zp"]'),
-     r"points\.P\.position\[0\]: point coordinate should be a translation"),
+    (
+        "dead-point-with-the-set",
+        _replace("xp = -0.1, zp = 0.25", "xp = 0.0, zp = 0.0"),
+        r"sets\.nominal: link 'spring': dead point at th = 0\.4: its deflection does not change",
+    ),
+    (
+        "position-not-a-length",
+        _replace('position = ["xp", "zp"]', 'position = ["th", "zp"]'),
+        r"points\.P\.position\[0\]: point coordinate should be a translation",
+    ),
 ]
 
 
@@ -71,8 +95,11 @@ def test_bad_files_are_refused_with_the_place(text, message, tmp_path, monkeypat
 
 
 def test_every_problem_of_a_file_at_its_line():
-    text = _replace('to = "A_b"', 'to = "A_c"').replace('"b*cos(th)"', '"b*cosh(th)"').replace(
-        'gravity = ["0", "-g"]', 'gravity = ["0", "-L"]')
+    text = (
+        _replace('to = "A_b"', 'to = "A_c"')
+        .replace('"b*cos(th)"', '"b*cosh(th)"')
+        .replace('gravity = ["0", "-g"]', 'gravity = ["0", "-L"]')
+    )
     with pytest.raises(ModelFileError) as info:
         parse_mechanism_text(text, "seat.toml")
     problems = info.value.problems

@@ -35,7 +35,15 @@ from .._io import clip, excerpt
 from .._names import did_you_mean
 from ..errors import ModelFileError, UnsafeExpressionError
 
-__all__ = ["parse_expression", "KINEMATIC_FUNCTIONS", "MAX_EXPRESSION_LENGTH", "MAX_NODES", "MAX_DEPTH", "MAX_LITERAL", "MAX_EXPONENT"]
+__all__ = [
+    "parse_expression",
+    "KINEMATIC_FUNCTIONS",
+    "MAX_EXPRESSION_LENGTH",
+    "MAX_NODES",
+    "MAX_DEPTH",
+    "MAX_LITERAL",
+    "MAX_EXPONENT",
+]
 
 #: Longer texts are refused outright (no expression in a model is this long).
 MAX_EXPRESSION_LENGTH = 2000

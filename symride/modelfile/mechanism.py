@@ -88,8 +88,9 @@ class MechanismBuilder(ModelBuilder):
         """Declare a point: one expression per axis."""
         self._points.append((name, list(position), description))
 
-    def distance_link(self, name: str, start: str, end: str, *, free_length=None, description: str = "",
-                      **laws) -> None:
+    def distance_link(
+        self, name: str, start: str, end: str, *, free_length=None, description: str = "", **laws
+    ) -> None:
         """Declare a link between the points *start* and *end* (names), with force laws by kind."""
         self._distance_links.append((name, start, end, free_length, laws, description))
 
@@ -115,8 +116,9 @@ class MechanismBuilder(ModelBuilder):
         kin = {c.name: c.symbol for c in self._coordinates + self._inputs}
         param_syms = {name: sp.Symbol(name, real=True) for name, *_ in self._parameters}
         # left-out declarations still name their symbols, so what uses one is left out, not "unknown"
-        self._unusable = {sp.Symbol(n, real=True) for kind in ("parameters", "coordinates", "inputs")
-                          for n in left.get(kind, ())}
+        self._unusable = {
+            sp.Symbol(n, real=True) for kind in ("parameters", "coordinates", "inputs") for n in left.get(kind, ())
+        }
         for kind, table in (("parameters", param_syms), ("coordinates", kin), ("inputs", kin)):
             for n in left.get(kind, ()):
                 table.setdefault(n, sp.Symbol(n, real=True))
@@ -141,14 +143,23 @@ class MechanismBuilder(ModelBuilder):
             ends = []
             for key, ref in (("from", start), ("to", end)):
                 if ref not in declared:
-                    problems.append((loc + (key,), f"unknown point {clip(repr(ref), 40)}{did_you_mean(str(ref), declared)} "
-                                                   f"(valid: {', '.join(sorted(declared)) or 'no points declared'})"))
+                    problems.append(
+                        (
+                            loc + (key,),
+                            f"unknown point {clip(repr(ref), 40)}{did_you_mean(str(ref), declared)} "
+                            f"(valid: {', '.join(sorted(declared)) or 'no points declared'})",
+                        )
+                    )
                 ends.append(points.get(ref))
             free = self._parse(free_length, param_syms, loc + ("free_length",)) if free_length is not None else None
             built = [self._build_law(kind, value, param_syms, loc + (kind,)) for kind, value in laws.items()]
             if not laws:
                 problems.append((loc, f"has no force law (valid: {', '.join(link_law_keys())})"))
-            if all(p is not None for p in ends) and all(b is not None for b in built) and (free_length is None or free is not None):
+            if (
+                all(p is not None for p in ends)
+                and all(b is not None for b in built)
+                and (free_length is None or free is not None)
+            ):
                 links.append(DistanceLink(name, ends[0], ends[1], built, free, description))
         gravity = [self._parse(g, param_syms, ("gravity", i)) for i, g in enumerate(self._gravity)]
         reference = {k: self._parse(v, param_syms, ("reference", k)) for k, v in self._reference.items()}
@@ -156,9 +167,20 @@ class MechanismBuilder(ModelBuilder):
         mechanical = None
         if not problems and all(g is not None for g in gravity) and all(v is not None for v in reference.values()):
             try:
-                mechanical = MechanicalModel(self.name, self._coordinates, self._inputs, params, bodies, links,
-                                             outputs, points=list(points.values()), gravity=gravity,
-                                             reference=reference, title=self.title, description=self.description)
+                mechanical = MechanicalModel(
+                    self.name,
+                    self._coordinates,
+                    self._inputs,
+                    params,
+                    bodies,
+                    links,
+                    outputs,
+                    points=list(points.values()),
+                    gravity=gravity,
+                    reference=reference,
+                    title=self.title,
+                    description=self.description,
+                )
             except ModelError as exc:
                 locations = getattr(exc, "locations", None) or [()] * len(exc.problems)
                 problems.extend(zip(locations, (p.split(": ", 2)[-1] for p in exc.problems)))
@@ -168,8 +190,12 @@ class MechanismBuilder(ModelBuilder):
                         for message in mechanical.geometry_problems(pset.values):
                             problems.append((("sets", set_name), f"{message} (with this set's values)"))
         if problems:
-            err = ModelError([f"model {self.name!r}: {'.'.join(map(str, loc))}: {msg}" if loc
-                              else f"model {self.name!r}: {msg}" for loc, msg in problems])
+            err = ModelError(
+                [
+                    f"model {self.name!r}: {'.'.join(map(str, loc))}: {msg}" if loc else f"model {self.name!r}: {msg}"
+                    for loc, msg in problems
+                ]
+            )
             err.locations = [loc for loc, _ in problems]
             raise err
         return MechanismSpec(mechanical, sets, dict(self.notes), self.source)
@@ -181,8 +207,13 @@ def _take_mechanism_parts(data: dict, builder: MechanismBuilder, problems: list)
     rest = {k: v for k, v in data.items() if k not in MECHANISM_KEYS}
     for key in _NOT_YET:
         if key in data:
-            problems.append(((key,), f"a mechanism file has no {key} yet (points, distance links, gravity and "
-                                     "reference are what it adds to a model file)"))
+            problems.append(
+                (
+                    (key,),
+                    f"a mechanism file has no {key} yet (points, distance links, gravity and "
+                    "reference are what it adds to a model file)",
+                )
+            )
             rest.pop(key)
     points = data.get("points", [])
     if not isinstance(points, list) or not all(isinstance(p, Mapping) for p in points):
@@ -195,12 +226,14 @@ def _take_mechanism_parts(data: dict, builder: MechanismBuilder, problems: list)
         position = entry.get("position")
         if not isinstance(name, str):
             problems.append((loc, f"a point needs a name (a string), got {clip(repr(name), 40)}"))
-        elif not isinstance(position, list) or not all(isinstance(x, (str, int, float)) and not isinstance(x, bool)
-                                                       for x in position):
+        elif not isinstance(position, list) or not all(
+            isinstance(x, (str, int, float)) and not isinstance(x, bool) for x in position
+        ):
             problems.append((loc + ("position",), f"must be an array of expressions, got {clip(repr(position), 60)}"))
         else:
-            builder.point(name, position, entry.get("description", "") if isinstance(entry.get("description"), str)
-                          else "")
+            builder.point(
+                name, position, entry.get("description", "") if isinstance(entry.get("description"), str) else ""
+            )
     links = data.get("links", [])
     if isinstance(links, list):
         kept = []
@@ -219,19 +252,26 @@ def _take_mechanism_parts(data: dict, builder: MechanismBuilder, problems: list)
                 problems.append((loc, f"a link between points needs {', '.join(missing)} (strings)"))
                 continue
             laws = {k: v for k, v in entry.items() if k in link_law_keys()}
-            builder.distance_link(name, entry["from"], entry["to"], free_length=entry.get("free_length"),
-                                  description=entry.get("description", "") if isinstance(entry.get("description"), str)
-                                  else "", **laws)
+            builder.distance_link(
+                name,
+                entry["from"],
+                entry["to"],
+                free_length=entry.get("free_length"),
+                description=entry.get("description", "") if isinstance(entry.get("description"), str) else "",
+                **laws,
+            )
         rest["links"] = kept
     gravity = data.get("gravity", [])
-    if not isinstance(gravity, list) or not all(isinstance(g, (str, int, float)) and not isinstance(g, bool)
-                                                for g in gravity):
+    if not isinstance(gravity, list) or not all(
+        isinstance(g, (str, int, float)) and not isinstance(g, bool) for g in gravity
+    ):
         problems.append((("gravity",), f"must be an array of expressions, got {clip(repr(gravity), 60)}"))
     else:
         builder.gravity(gravity)
     reference = data.get("reference", {})
-    if not isinstance(reference, Mapping) or not all(isinstance(v, (str, int, float)) and not isinstance(v, bool)
-                                                     for v in reference.values()):
+    if not isinstance(reference, Mapping) or not all(
+        isinstance(v, (str, int, float)) and not isinstance(v, bool) for v in reference.values()
+    ):
         problems.append((("reference",), "must be a table of coordinate = expression"))
     else:
         builder.reference(reference)

@@ -20,8 +20,8 @@ from .laws import (
     Spring,
     ViscousDamper,
 )
-from .quantities import QUANTITIES, Coordinate, Parameter, Quantity, valid_name
 from .mechanics import EquilibriumProblem, MechanicalModel, TangentModel
+from .quantities import QUANTITIES, Coordinate, Parameter, Quantity, valid_name
 from .system import SymbolicModel
 
 __all__ = [

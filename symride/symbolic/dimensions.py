@@ -147,7 +147,9 @@ def dimension_of(expr: sp.Expr, symbols: Mapping[sp.Symbol, Dims]) -> Dims:
     if isinstance(expr, _DIMENSIONLESS_FUNCTIONS):
         arg = dimension_of(expr.args[0], symbols)
         if arg:
-            raise DimensionError(f"takes {type(expr).__name__} of {describe(arg)} ({expr.args[0]}): its argument must be a pure number or an angle")
+            raise DimensionError(
+                f"takes {type(expr).__name__} of {describe(arg)} ({expr.args[0]}): its argument must be a pure number or an angle"
+            )
         return {}
     if isinstance(expr, sp.atan2):
         y, x = (dimension_of(a, symbols) for a in expr.args)
@@ -158,7 +160,19 @@ def dimension_of(expr: sp.Expr, symbols: Mapping[sp.Symbol, Dims]) -> Dims:
 
 
 #: functions of a dimensionless argument (an angle or a ratio) with a dimensionless value (kinematics)
-_DIMENSIONLESS_FUNCTIONS = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.exp, sp.log, sp.sinh, sp.cosh, sp.tanh)
+_DIMENSIONLESS_FUNCTIONS = (
+    sp.sin,
+    sp.cos,
+    sp.tan,
+    sp.asin,
+    sp.acos,
+    sp.atan,
+    sp.exp,
+    sp.log,
+    sp.sinh,
+    sp.cosh,
+    sp.tanh,
+)
 
 _UNIT = {"mass": "kg", "length": "m", "time": "s"}
 

@@ -63,18 +63,33 @@ def reference_geometry_problems(model: MechanicalModel) -> list[tuple[tuple, str
         if isinstance(declared, DistanceLink):
             squared = sp.expand(declared.length.xreplace(ref) ** 2)
             if squared == 0:
-                add((("links", link.name), f"its points {declared.start.name!r} and {declared.end.name!r} "
-                                           "coincide at the reference configuration: a distance of zero has no direction"))
+                add(
+                    (
+                        ("links", link.name),
+                        f"its points {declared.start.name!r} and {declared.end.name!r} "
+                        "coincide at the reference configuration: a distance of zero has no direction",
+                    )
+                )
                 continue
         moving = [s for s in model.q + model.q0 if link.deflection.has(s)]
         if moving and all(_is_zero(sp.diff(link.deflection, s).xreplace(ref)) for s in moving):
-            add((("links", link.name), "dead point: the deflection does not change to first order at the "
-                                       "reference configuration (its gradient in the coordinates and inputs is zero)"))
+            add(
+                (
+                    ("links", link.name),
+                    "dead point: the deflection does not change to first order at the "
+                    "reference configuration (its gradient in the coordinates and inputs is zero)",
+                )
+            )
     diag = model.mass_matrix.xreplace(ref).diagonal()
     for c, m in zip(model.coordinates, diag):
         if _is_zero(m):
-            add((("coordinates", c.name), "has no inertia at the reference configuration: no body moves with it "
-                                          "there (a dead point of the mechanism), so the mass matrix is singular"))
+            add(
+                (
+                    ("coordinates", c.name),
+                    "has no inertia at the reference configuration: no body moves with it "
+                    "there (a dead point of the mechanism), so the mass matrix is singular",
+                )
+            )
     return out
 
 
@@ -128,12 +143,16 @@ def geometry_problems(
             length = number(declared.length)
             scale = max((abs(v) for v in lengths if v is not None), default=1.0) or 1.0
             if length is not None and abs(length) <= tol * scale:
-                out.append(f"link {declared.name!r}: its points coincide at {where}: a distance of zero has no direction")
+                out.append(
+                    f"link {declared.name!r}: its points coincide at {where}: a distance of zero has no direction"
+                )
     J = [[number(e) for e in row] for row in model.link_jacobian.tolist()]
     flat = [v for row in J for v in row]
     if any(v is None or v.imag != 0 for v in flat):
-        out.append(f"the link deflections have an infinite or undefined derivative at {where}: the mechanism "
-                   "is at the edge of its geometry (a square root or an inverse sine at its limit)")
+        out.append(
+            f"the link deflections have an infinite or undefined derivative at {where}: the mechanism "
+            "is at the edge of its geometry (a square root or an inverse sine at its limit)"
+        )
     elif model.links:
         # "zero" against the scale of the motion: the gradients of every point and body position
         moving = [x for pt in model.points for x in pt.position] + [x for _, x in model.kinematic_terms]
@@ -141,12 +160,16 @@ def geometry_problems(
         scale = max((abs(v) for v in flat + motion if v is not None), default=0.0) or 1.0
         for link, row in zip(model.links, J):
             if link.deflection.free_symbols & set(model.q) and all(abs(v) <= tol * scale for v in row):
-                out.append(f"link {link.name!r}: dead point at {where}: its deflection does not change to first "
-                           "order there (its force does no work on a small motion)")
+                out.append(
+                    f"link {link.name!r}: dead point at {where}: its deflection does not change to first "
+                    "order there (its force does no work on a small motion)"
+                )
         rank = sp.Matrix([[v.real for v in row] for row in J]).rank(iszerofunc=lambda v: abs(v) <= tol * scale)
         if rank < model.dof:
-            out.append(f"dead point at {where}: the link deflections' Jacobian has rank {rank} < {model.dof} "
-                       "DOF, so some motion of the coordinates deflects no link to first order")
+            out.append(
+                f"dead point at {where}: the link deflections' Jacobian has rank {rank} < {model.dof} "
+                "DOF, so some motion of the coordinates deflects no link to first order"
+            )
     M = [number(e) for e in model.mass_matrix]
     if any(v is None or v.imag != 0 for v in M):
         out.append(f"the mass matrix is infinite or undefined at {where}")
@@ -156,4 +179,3 @@ def geometry_problems(
         if Mm.rank(iszerofunc=lambda v: abs(v) <= tol * scale) < model.dof:
             out.append(f"the mass matrix is singular at {where}: some motion moves no inertia (a dead point)")
     return out
-

@@ -42,15 +42,7 @@ import sympy as sp
 from .elements import Link, _as_expr
 from .laws import ForceLaw
 
-__all__ = [
-    "Point",
-    "DistanceLink",
-    "NONSMOOTH",
-    "nonsmooth_parts",
-    "distance",
-    "jacobian",
-    "rate_of",
-]
+__all__ = ["Point", "DistanceLink", "NONSMOOTH", "nonsmooth_parts", "distance", "jacobian", "rate_of"]
 
 #: functions a kinematic expression may not contain: their derivatives jump or vanish
 #: nowhere smoothly, so a Lagrange derivation (which differentiates twice) would be wrong
@@ -101,9 +93,7 @@ class Point:
     def __post_init__(self):
         if isinstance(self.position, (str, bytes)) or not isinstance(self.position, Iterable):
             raise TypeError(f"point {self.name!r}: position must be a sequence of expressions, got {self.position!r}")
-        object.__setattr__(
-            self, "position", tuple(_as_expr(e, f"point {self.name!r} position") for e in self.position)
-        )
+        object.__setattr__(self, "position", tuple(_as_expr(e, f"point {self.name!r} position") for e in self.position))
         if not self.position:
             raise TypeError(f"point {self.name!r}: position has no components")
 

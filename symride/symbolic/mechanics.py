@@ -301,8 +301,11 @@ class MechanicalModel:
             unknown = value.free_symbols - params
             if unknown:
                 problems.append(
-                    (where, f"unknown symbol(s) {_names(unknown)}: a reference value may use parameters only"
-                     f"{_hint(unknown, params)} (valid: {_names(params)})")
+                    (
+                        where,
+                        f"unknown symbol(s) {_names(unknown)}: a reference value may use parameters only"
+                        f"{_hint(unknown, params)} (valid: {_names(params)})",
+                    )
                 )
                 continue
             ref[names[key].symbol] = value
@@ -330,7 +333,10 @@ class MechanicalModel:
                 for p in (link.start, link.end):
                     if p.name in found and found[p.name] != p:
                         problems.append(
-                            (("links", link.name), f"point {p.name!r} differs from the point of that name declared before")
+                            (
+                                ("links", link.name),
+                                f"point {p.name!r} differs from the point of that name declared before",
+                            )
                         )
                     found.setdefault(p.name, p)
         return tuple(found.values())
@@ -349,7 +355,11 @@ class MechanicalModel:
         if not self.coordinates:
             add(((), "has no coordinates"))
         seen: dict[str, str] = {}
-        for kind, items in (("coordinates", self.coordinates), ("inputs", self.inputs), ("parameters", self.parameters)):
+        for kind, items in (
+            ("coordinates", self.coordinates),
+            ("inputs", self.inputs),
+            ("parameters", self.parameters),
+        ):
             for item in items:
                 if not valid_qualified_name(item.name):
                     add(((kind, item.name), f"is not a valid name ({NAME_RULE})"))
@@ -361,8 +371,11 @@ class MechanicalModel:
                 quantities = ("translation", "rotation") if kind != "parameters" else tuple(QUANTITIES)
                 if item.quantity not in quantities:
                     add(
-                        ((kind, item.name), f"unknown quantity {excerpt(str(item.quantity))}"
-                         f"{did_you_mean(str(item.quantity), quantities)} (valid: {', '.join(sorted(quantities))})")
+                        (
+                            (kind, item.name),
+                            f"unknown quantity {excerpt(str(item.quantity))}"
+                            f"{did_you_mean(str(item.quantity), quantities)} (valid: {', '.join(sorted(quantities))})",
+                        )
                     )
         for kind, items in (("bodies", self.bodies), ("links", self.links), ("outputs", self.outputs)):
             names: set[str] = set()
@@ -385,8 +398,13 @@ class MechanicalModel:
                 return False
             rough = nonsmooth_parts(expr)
             if rough:
-                add((where, f"is not smooth in the coordinates ({', '.join(map(str, rough))}): kinematics are "
-                            "differentiated twice; write a stop or a switch as a force law"))
+                add(
+                    (
+                        where,
+                        f"is not smooth in the coordinates ({', '.join(map(str, rough))}): kinematics are "
+                        "differentiated twice; write a stop or a switch as a force law",
+                    )
+                )
             if quantity is not None and expr.free_symbols:
                 SymbolicModel._check_dimension(expr, quantity, dims, where, what, add)
             return len(problems) == n
@@ -412,8 +430,13 @@ class MechanicalModel:
                 """A displacement moves with coordinates or, prescribed, with inputs only."""
                 free = x.free_symbols
                 if free & q and free & q0:
-                    add((where, f"moves with input(s) {_names(free & q0)} and coordinate(s) {_names(free & q)}: "
-                                "a body's motion is either in coordinates or, prescribed, in inputs only"))
+                    add(
+                        (
+                            where,
+                            f"moves with input(s) {_names(free & q0)} and coordinate(s) {_names(free & q)}: "
+                            "a body's motion is either in coordinates or, prescribed, in inputs only",
+                        )
+                    )
                     return
                 expr_ok(x, (q0 if free & q0 else q) | params, where, quantity, quantity)
 
@@ -424,16 +447,28 @@ class MechanicalModel:
                 motion_ok(angle, base + (f"rotation[{i}]",), "rotation")
             free = set().union(*(x.free_symbols for x in body.translation)) if body.translation else set()
             if gravity_on and body.mass is not None and free & q and len(body.translation) != len(self.gravity):
-                add((base, f"has {len(body.translation)} translation component(s) but gravity has "
-                           f"{len(self.gravity)}: under gravity a body's translation is its position along every axis"))
+                add(
+                    (
+                        base,
+                        f"has {len(body.translation)} translation component(s) but gravity has "
+                        f"{len(self.gravity)}: under gravity a body's translation is its position along every axis",
+                    )
+                )
         bad_points: set[str] = set()
         npos = {len(p.position) for p in self.points}
         if len(npos) > 1:
-            add((("points",), "points have different numbers of components "
-                              f"({', '.join(f'{p.name}: {len(p.position)}' for p in self.points)})"))
+            add(
+                (
+                    ("points",),
+                    "points have different numbers of components "
+                    f"({', '.join(f'{p.name}: {len(p.position)}' for p in self.points)})",
+                )
+            )
         for p in self.points:
             for i, x in enumerate(p.position):
-                if not expr_ok(x, q | q0 | params, ("points", p.name, f"position[{i}]"), "translation", "point coordinate"):
+                if not expr_ok(
+                    x, q | q0 | params, ("points", p.name, f"position[{i}]"), "translation", "point coordinate"
+                ):
                     bad_points.add(p.name)
         if len(npos) > 1:
             bad_points.update(p.name for p in self.points)
@@ -458,7 +493,10 @@ class MechanicalModel:
                     where = base + (law.kind, cname)
                     if expr_ok(expr, params, where) and expr.free_symbols:
                         SymbolicModel._check_dimension(
-                            expr, law.coefficients[cname][1 if rotational else 0], dims, where,
+                            expr,
+                            law.coefficients[cname][1 if rotational else 0],
+                            dims,
+                            where,
                             f"{law.kind} coefficient {cname} on this {'rotational' if rotational else 'translational'} link",
                             add,
                         )
@@ -645,15 +683,18 @@ class MechanicalModel:
         fixed = {}
         for key, value in target.items():
             if key not in coords:
-                problems.append(f"target {key!r} is not a coordinate{did_you_mean(str(key), coords)} "
-                                f"(valid: {', '.join(coords)})")
+                problems.append(
+                    f"target {key!r} is not a coordinate{did_you_mean(str(key), coords)} (valid: {', '.join(coords)})"
+                )
             else:
                 fixed[coords[key]] = sp.sympify(value)
         adjusted = []
         for key in adjust:
             if key not in primary:
-                problems.append(f"adjusted {key!r} is not a primary parameter{did_you_mean(str(key), primary)} "
-                                f"(valid: {', '.join(primary)})")
+                problems.append(
+                    f"adjusted {key!r} is not a primary parameter{did_you_mean(str(key), primary)} "
+                    f"(valid: {', '.join(primary)})"
+                )
             else:
                 adjusted.append(primary[key])
         if len(adjust) != len(target):
@@ -696,7 +737,9 @@ class MechanicalModel:
         for key, value in (at or {}).items():
             sym = names.get(key, key) if isinstance(key, str) else key
             if sym not in point:
-                raise ModelError(f"model {self.name!r}: tangent: {key!r} is not a coordinate (valid: {', '.join(names)})")
+                raise ModelError(
+                    f"model {self.name!r}: tangent: {key!r} is not a coordinate (valid: {', '.join(names)})"
+                )
             point[sym] = sp.sympify(value)
         op = dict(point)
         op.update({s: sp.Integer(0) for s in self.qd + self.qdd + self.q0d})
