@@ -146,7 +146,7 @@ class NumericModel:
     def _check_mass_matrix(self):
         M = self.M
         scale = max(np.abs(M).max(), 1e-300)
-        if not np.allclose(M, M.T, rtol=0, atol=1e-12 * scale):
+        if np.max(np.abs(M - M.T)) > 1e-12 * scale:  # (np.allclose's rtol=0 test, without its overhead: M is finite)
             raise NumericModelError(f"model {self.name!r}: mass matrix is not symmetric")
         eig = np.linalg.eigvalsh(M)
         if eig.min() <= 1e-12 * scale:

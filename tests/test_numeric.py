@@ -150,3 +150,21 @@ def test_numeric_model_values_must_be_plain_numbers(models, value):
 def test_numeric_overrides_take_real_numbers(models, value):
     num = models["seat_bounce"].numeric("optimal", M0=value)
     assert num.values["M0"] == 85.0 and type(num.values["M0"]) is float
+
+
+@pytest.mark.parametrize(
+    "skew, refused",
+    [(0.0, False), (0.5e-12, False), (2e-12, True), (1e-3, True)],
+    ids=["symmetric", "within-rounding", "just-beyond", "asymmetric"],
+)
+def test_an_asymmetric_mass_matrix_is_refused(skew, refused):
+    # the check is |M - M^T| <= 1e-12 of M's largest entry, entry by entry (what np.allclose(rtol=0) tested)
+    class Fake:
+        name, coordinates = "fake", ["a", "b"]
+        M = np.array([[2.0, 0.5], [0.5 + skew * 2.0, 1.0]])
+
+    if refused:
+        with pytest.raises(NumericModelError, match="mass matrix is not symmetric"):
+            NumericModel._check_mass_matrix(Fake())
+    else:
+        NumericModel._check_mass_matrix(Fake())
