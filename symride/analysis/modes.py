@@ -152,14 +152,18 @@ RIGID_TOL = 1e-13
 def _rates(M, C, K) -> np.ndarray:
     """The model's rates (rad/s), descending: sqrt(K_ii / M_ii), C_ii / M_ii and K_ii / C_ii, merged within
     :data:`SCALE_MERGE`; at least one (1.0 when the diagonals give none)."""
-    m, c, k = np.abs(np.diag(M)), np.abs(np.diag(C)), np.abs(np.diag(K))
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        rates = np.concatenate([np.sqrt(k / m), c / m, k / c])
-    rates = np.sort(rates[np.isfinite(rates) & (rates > 0)])[::-1]
+    # (Python numbers: the diagonals are short, and numpy's dozen calls on them cost more than the loops)
+    rates = []
+    for mi, ci, ki in zip(np.abs(np.diag(M)).tolist(), np.abs(np.diag(C)).tolist(), np.abs(np.diag(K)).tolist()):
+        for num, den, root in ((ki, mi, True), (ci, mi, False), (ki, ci, False)):
+            r = num / den if den > 0 else math.inf if num > 0 else math.nan  # (numpy's x / 0)
+            r = math.sqrt(r) if root else r
+            if math.isfinite(r) and r > 0:
+                rates.append(r)
     out: list[float] = []
-    for r in rates:
+    for r in sorted(rates, reverse=True):
         if not out or r < out[-1] / SCALE_MERGE:
-            out.append(float(r))
+            out.append(r)
     return np.array(out or [1.0])
 
 

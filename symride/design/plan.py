@@ -100,18 +100,20 @@ def _modes(M, C, K):
     A = np.zeros((2 * n, 2 * n))
     A[:n, n:] = np.eye(n)
     A[n:] = -np.linalg.solve(M, np.concatenate([K, C], axis=1))
-    lam = np.linalg.eigvals(A)
-    a = np.abs(lam)
-    if not (
-        np.all(np.isfinite(lam)) and np.all(a > TRUSTED_FRACTION * _frequency_scale(M, C, K)) and np.all(lam.real < 0)
-    ):
-        return None
-    upper = lam[lam.imag > IMAG_TOL * a]
-    wn = np.abs(upper)
-    zeta = -upper.real / wn
-    if not np.all(zeta > max(UNDAMPED, UNDAMPED_ZETA)):
-        return None
-    return sorted(zip((wn / (2 * math.pi)).tolist(), (zeta + 0.0).tolist()))
+    # the few roots as Python numbers (a dozen numpy calls on four values cost 50 us; these loops, 3 us)
+    roots = np.linalg.eigvals(A)
+    floor = TRUSTED_FRACTION * _frequency_scale(M, C, K)
+    least = max(UNDAMPED, UNDAMPED_ZETA)
+    modes = []
+    for z, a in zip(roots.tolist(), np.abs(roots).tolist()):  # (numpy's modulus: Python's rounds differently)
+        if not (math.isfinite(z.real) and math.isfinite(z.imag) and a > floor and z.real < 0):
+            return None
+        if z.imag > IMAG_TOL * a:
+            zeta = -z.real / a
+            if not zeta > least:
+                return None
+            modes.append((a / (2 * math.pi), zeta + 0.0))
+    return sorted(modes)
 
 
 def _compiled_laws(nl) -> tuple[np.ndarray, np.ndarray] | None:
