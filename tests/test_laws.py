@@ -502,7 +502,11 @@ class _Fine(ForceLaw):
         (int, GeneratedPhysics, "must be a ForceLaw subclass"),
         (_Fine, _AbstractPhysics, "_AbstractPhysics does not implement force"),
         (_Fine, dict, "must be a LawPhysics subclass"),
-        (_UnknownQuantity, GeneratedPhysics, "coefficient 'k5': unknown quantity 'quintic_stiffness' .valid: angle"),
+        (
+            _UnknownQuantity,
+            GeneratedPhysics,
+            "coefficient 'k5': unknown quantity 'quintic_stiffness' .valid: acceleration, angle",
+        ),
     ],
     ids=[
         "abstract-law",

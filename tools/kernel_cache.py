@@ -123,7 +123,7 @@ def _api_workload() -> None:
     w_many = 2 * math.pi * series.freqs_hz
     ca_many = np.sum(series.amplitudes[:, 0, :] * np.exp(1j * series.phases[:, 0, :]), axis=1)[:, None]
     for w, ca in ((np.array([2 * math.pi * 2.0]), np.array([[2.0 + 0j]])), (w_many, ca_many)):
-        sim.run(t, w, ca, None, DormandPrince())
+        sim.run(t, w, ca, None, DormandPrince(events=False))  # the plain integrator (an option) and the default
         sim.run(t, w, ca, None, DormandPrince(events=True))
     # the design problems' evaluation plan (the report optimises the bundled problems): its kernels for two
     # coordinates (Cramer's rule) and for any other number (elimination)
