@@ -305,29 +305,27 @@ def _start_progress(done: int, total: int) -> None:
 
 
 def cmd_problems(args) -> None:
-    from .design import problems as _problems
+    from .design import catalog  # the problems' files read as data: no model derived (nor SymPy imported)
 
-    rows = []
-    for name in _problems.bundled_problems():
-        p = _problems.load_problem(name)
-        if args.model and p.model != args.model:
-            continue
-        rows.append(
-            {
-                "name": p.name,
-                "model": p.model,
-                "title": p.title,
-                "thesis": p.thesis,
-                "variables": {k: list(v) for k, v in p.variables.items()},
-                "objective": p.objective.kind,
-                "constraints": [c.label for c in p.constraints],
-                "depends_on": p.depends_on,
-                "thesis_optimum": dict(p.thesis_optimum),
-            }
-        )
+    summaries = catalog.bundled_problem_summaries()
+    rows = [
+        {
+            "name": p.name,
+            "model": p.model,
+            "title": p.title,
+            "thesis": p.thesis,
+            "variables": p.variables,
+            "objective": p.objective,
+            "constraints": p.constraints,
+            "depends_on": p.depends_on,
+            "thesis_optimum": p.thesis_optimum,
+        }
+        for p in summaries
+        if not args.model or p.model == args.model
+    ]
     if args.model and not rows:
         raise CLIError(
-            f"no bundled problem for model {args.model!r} (problems: {', '.join(_problems.bundled_problems())})"
+            f"no bundled problem for model {args.model!r} (problems: {', '.join(p.name for p in summaries)})"
         )
     if args.json:
         _emit({"problems": rows})

@@ -636,9 +636,8 @@ SUBCOMMANDS = (
         (["limits", "--hours", "4"], ()),
         (["--version"], ()),
         (["--help"], ()),
-        # the problems are validated against their models (derived with SymPy); the evaluator's imports bring
-        # numba (symride.nonlinear); neither the optimisers' scipy.optimize nor scipy.stats
-        (["problems"], ("sympy", "numba")),
+        # the problems listed from their files (symride.design.catalog): no model derived
+        (["problems"], ()),
         (["show", "cab5", "--json"], ("sympy",)),
         (["modes", "cab5"], ("sympy",)),
         (

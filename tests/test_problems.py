@@ -11,7 +11,7 @@ from scipy import integrate as si
 
 import symride
 from symride.cli import main
-from symride.design import bundled_problems, load_problem, optimize
+from symride.design import bundled_problems, catalog, load_problem, optimize
 from symride.design.problems import ProblemError, ProblemEvaluator, problem_from_data
 from symride.design.response import DesignResponse
 from symride.excitation.library import excitation_spectrum
@@ -507,3 +507,14 @@ def test_an_unknown_receptance_is_refused():
         symride.gaussian_linearized_model(
             num, symride.get_excitation("thesis_fit"), np.geomspace(0.1, 20, 50), receptance="lu"
         )
+
+
+@pytest.mark.parametrize("name", PROBLEMS, ids=PROBLEMS)
+def test_a_listing_shows_what_the_loaded_problem_holds(name):
+    # symride problems lists from the files (catalog), the loader validates against the model: the same fields
+    summary = {s.name: s for s in catalog.bundled_problem_summaries()}[name]
+    p = load_problem(name)
+    assert summary == catalog.ProblemSummary(
+        p.name, p.model, p.title, p.thesis, {k: list(v) for k, v in p.variables.items()}, p.objective.kind,
+        [c.label for c in p.constraints], p.depends_on, dict(p.thesis_optimum),
+    )  # fmt: skip

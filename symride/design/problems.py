@@ -65,19 +65,29 @@ from ..nonlinear.methods import SPECTRAL_METHODS, method_problem, resolve_method
 from ..registry import load
 from ..ride import weighted_item
 from ..symbolic.quantities import QUANTITIES
+from .catalog import (
+    PROBLEMS_DIR,
+    RIDE_TARGET,
+    SPECTRUM_CONSTRAINTS,
+    bundled_problems,
+    constraint_label,
+    constraint_target,
+    path_like,
+    resolve_ref,
+)
 from .optimizers import FEASIBILITY_TOL, PENALTIES
 from .plan import plan_for
 from .response import DesignResponse, InputSpectrum, MemoInputs, excitation_maximum
 
+# (bundled_problems, PROBLEMS_DIR, path_like and resolve_ref live in .catalog, which lists the problems without
+# their models; they are names of this module too)
 __all__ = ["Problem", "Constraint", "Objective", "ProblemError", "ProblemEvaluator", "Evaluation", "load_problem",
-           "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR"]
+           "bundled_problems", "objective_problems", "OBJECTIVES", "CONSTRAINTS", "PROBLEMS_DIR", "path_like",
+           "resolve_ref"]
 
-#: folder of the bundled problem files
-PROBLEMS_DIR = Path(__file__).parent / "problems"
 #: the objectives and constraints of their own; the criteria table's numeric criteria that read spectra are
 #: objectives and constraints too (:func:`objective_kinds`, :func:`constraint_kinds`)
 SPECTRUM_OBJECTIVES = ("rss_iso", "peak_psd")
-SPECTRUM_CONSTRAINTS = ("peak_psd", "peak_travel_psd", "rms_travel", "natural_frequency")
 
 
 def objective_kinds() -> tuple[str, ...]:
@@ -99,8 +109,6 @@ _TOP_KEYS = {"name", "title", "thesis", "model", "set", "excitation", "method", 
              "constraints", "thesis_optimum", "notes", "hours", "penalty"}
 _TARGET_KEYS = {"kind", "axis", "output", "link", "coordinate", "band", "max", "min", "max_floor_ratio", "hours",
                 "note", "floor"}
-#: the target of a constraint on a criterion of the whole ride (``vector_sum``, ``comfort``)
-RIDE_TARGET = "ride"
 #: the sum of the rss objective runs over frequencies this far apart, Hz
 RSS_SPACING = 0.05
 #: the frequency range (Hz) of a design's spectra (:data:`~symride.analysis.ranges.DESIGN_RANGE`)
@@ -156,12 +164,7 @@ class Constraint:
 
     @property
     def label(self) -> str:
-        bound = " and ".join(x for x in (f">= {self.min:g}" if self.min is not None else "",
-                                         f"<= {self.max:g}" if self.max is not None else "",
-                                         f"<= {self.max_floor_ratio:g} x the floor's"
-                                         + (f" {self.floor_axis}" if self.floor_axis else "")
-                                         if self.max_floor_ratio else "") if x)
-        return f"{self.kind}({self.target}) {bound}"
+        return constraint_label(self.kind, self.target, self.max, self.min, self.max_floor_ratio, self.floor_axis)
 
 
 @dataclass(frozen=True)
@@ -235,24 +238,6 @@ def _line_of(text: str, key: str) -> int | None:
     return None
 
 
-def path_like(ref: str) -> bool:
-    """Whether a model or problem reference is a file path (``.toml``, or with a folder), not a bundled name."""
-    return ref.endswith(".toml") or "/" in ref or "\\" in ref
-
-
-def resolve_ref(ref: str, source: str) -> str:
-    """A file reference of a problem file, relative to that file's folder (bundled names stay as they are).
-
-    Examples
-    --------
-    >>> resolve_ref("seat_bounce", "/work/p/a.toml"), resolve_ref("m.toml", "/work/p/a.toml")
-    ('seat_bounce', '/work/p/m.toml')
-    """
-    if not path_like(ref) or source.startswith("<") or Path(ref).is_absolute():
-        return ref
-    return str(Path(source).parent.absolute() / ref)
-
-
 def problem_key(problem: Problem) -> str:
     """What identifies a problem in a chain of ``[equal]`` dependencies: its file's resolved path (its name
     for a problem not read from a file)."""
@@ -302,17 +287,6 @@ def load_problem(name_or_path: str | Path) -> Problem:
     except tomllib.TOMLDecodeError as exc:
         raise ProblemError(f"{path}: not valid TOML: {exc}") from None
     return problem_from_data(data, str(path), text)
-
-
-def bundled_problems() -> list[str]:
-    """Names of the bundled problems, sorted.
-
-    Examples
-    --------
-    >>> "bounce_seat" in bundled_problems()
-    True
-    """
-    return sorted(p.stem for p in PROBLEMS_DIR.glob("*.toml"))
 
 
 def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> Problem:
@@ -467,7 +441,7 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
                             f"floor = AXIS) by the floor's peak on that axis (the model's floor axes: "
                             f"{', '.join(floor_axes) or 'none'})")
             continue
-        target = c.get("link") or c.get("coordinate") or c.get("output") or c.get("axis")
+        target = constraint_target(c, kind)
         if kind not in SPECTRUM_CONSTRAINTS:             # a criterion of the table: an operator axis or the ride
             found = [m for m in _kind_problems(kind, c.get("axis"), "constraint", constraint_kinds())]
             if c.get("axis") is not None and c["axis"] not in operator:
@@ -479,7 +453,6 @@ def problem_from_data(data: Mapping, source: str = "<data>", text: str = "") -> 
             if found:
                 problems += [f"{w}: {m}" for m in found]
                 continue
-            target = c.get("axis") or RIDE_TARGET
         elif kind in ("peak_travel_psd", "rms_travel"):
             if (c.get("link") or c.get("output")) not in names:
                 problems.append(f"{w}: {kind} reads a link or an output (link = NAME; the model's suspension "
