@@ -311,6 +311,11 @@ def shipped_usable(shipped_built):
     return shipped_built
 
 
+#: the tests of the shipped kernels run on one xdist worker, so the module's build (a wheel build's kernel
+#: compilation, the slowest fixture of the suite) is made once, not once per worker
+SHIPPED_GROUP = pytest.mark.xdist_group("shipped-kernels")
+
+
 def _one(folder: Path, pattern: str) -> Path:
     """The one file of *folder* matching *pattern* (a kernel's file name carries its line number)."""
     found = sorted(folder.glob(pattern))
@@ -318,6 +323,7 @@ def _one(folder: Path, pattern: str) -> Path:
     return found[0]
 
 
+@SHIPPED_GROUP
 @pytest.mark.slow
 def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_path, shipped_usable):
     before = {p: p.stat().st_mtime_ns for p in shipped_usable.rglob("*")}
@@ -334,6 +340,7 @@ def test_fresh_cache_loads_the_shipped_kernels_and_writes_nothing_into_them(tmp_
     assert {p: p.stat().st_mtime_ns for p in shipped_usable.rglob("*")} == before
 
 
+@SHIPPED_GROUP
 @pytest.mark.slow
 def test_unreadable_shipped_kernel_is_skipped_and_compiled(tmp_path, shipped_usable):
     copy = tmp_path / "shipped"
@@ -391,6 +398,7 @@ def _swap(a: Path, b: Path) -> None:
 _EXPECTED = {"skyhook": -1.0, "passive": 1.0, "scheme1": 0.0, "scheme2": 1.0}
 
 
+@SHIPPED_GROUP
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "how, first, second, refused",
@@ -493,6 +501,7 @@ def test_swapped_user_cache_entries_are_discarded_and_rebuilt(tmp_path, first, s
     assert third.stdout.split() == ["6.0", "1.0", "10.0"] and "discarded" not in third.stderr
 
 
+@SHIPPED_GROUP
 @pytest.mark.slow
 def test_swapped_shipped_kernels_of_other_signatures_do_not_crash_a_command(tmp_path, shipped_usable):
     """Two kernels of different argument lists swapped (31 and 35 arguments): the command runs."""

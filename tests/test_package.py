@@ -185,14 +185,15 @@ def test_listing_and_help_commands_load_nothing_heavy(command):
 
 
 def test_listing_the_problems_leaves_the_optimiser_out():
-    """``symride problems`` checks each problem against its model (SymPy), but loads neither the optimiser's
-    scipy.stats (0.2-2 s) nor an executor's dask; the design package imports its modules on first use."""
+    """``symride problems`` reads the problems' files (no model derived: no SymPy, no numba), and loads
+    neither the optimiser's scipy.stats (0.2-2 s) nor an executor's dask; the design package imports its
+    modules on first use."""
     code = (
         "import contextlib, io\nfrom symride.cli import main\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n    main(['problems', '--json'])\n" + LOADED
     )
     got = loaded(run_fresh(code))
-    assert "sympy" in got and not {"scipy.stats", "dask", "distributed", "matplotlib", "jinja2"} & set(got), got
+    assert not {"sympy", "numba", "scipy.stats", "dask", "distributed", "matplotlib", "jinja2"} & set(got), got
 
 
 @pytest.mark.parametrize("order", ["module-first", "function-first", "from-import"], ids=lambda o: o)
