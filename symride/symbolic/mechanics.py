@@ -56,7 +56,7 @@ from .elements import Body, Link, Output
 from .geometry import geometry_problems, reference_geometry_problems
 from .kinematics import DistanceLink, Point, jacobian, nonsmooth_parts, rate_of
 from .quantities import QUANTITIES, Coordinate, Parameter, valid_display, valid_name
-from .system import SymbolicModel, _hint, _names
+from .system import ModelSymbols, SymbolicModel, _hint, _names
 
 __all__ = ["MechanicalModel", "EquilibriumProblem", "TangentModel"]
 
@@ -120,7 +120,7 @@ class TangentModel:
     at: dict
 
 
-class MechanicalModel:
+class MechanicalModel(ModelSymbols):
     """A mechanism in symbols: smooth nonlinear kinematics, gravity, preloads; validated at construction.
 
     Parameters
@@ -247,40 +247,6 @@ class MechanicalModel:
         )
 
     # ------------------------------------------------------------------ symbols
-    @property
-    def q(self) -> tuple[sp.Symbol, ...]:
-        """Coordinate symbols."""
-        return tuple(c.symbol for c in self.coordinates)
-
-    @property
-    def qd(self) -> tuple[sp.Symbol, ...]:
-        """Coordinate rate symbols."""
-        return tuple(c.rate for c in self.coordinates)
-
-    @property
-    def qdd(self) -> tuple[sp.Symbol, ...]:
-        """Coordinate acceleration symbols."""
-        return tuple(c.accel for c in self.coordinates)
-
-    @property
-    def q0(self) -> tuple[sp.Symbol, ...]:
-        """Input symbols."""
-        return tuple(c.symbol for c in self.inputs)
-
-    @property
-    def q0d(self) -> tuple[sp.Symbol, ...]:
-        """Input rate symbols."""
-        return tuple(c.rate for c in self.inputs)
-
-    @property
-    def dof(self) -> int:
-        """Number of degrees of freedom."""
-        return len(self.coordinates)
-
-    @cached_property
-    def _rates(self) -> dict:
-        return {c.symbol: c.rate for c in self.coordinates + self.inputs}
-
     def rate(self, expr: sp.Expr) -> sp.Expr:
         """Time derivative of a smooth expression of coordinates and inputs (chain rule)."""
         return rate_of(expr, self._rates)

@@ -31,7 +31,7 @@ from .elements import Body, Link, Output
 from .laws import ForceLaw
 from .quantities import QUANTITIES, Coordinate, Parameter, valid_display, valid_name
 
-__all__ = ["SymbolicModel"]
+__all__ = ["ModelSymbols", "SymbolicModel"]
 
 
 def _names(symbols: Iterable[sp.Symbol]) -> str:
@@ -50,7 +50,57 @@ def _a(quantity: str) -> str:
     return ("an " if word[0] in "aeiou" else "a ") + word
 
 
-class SymbolicModel:
+class ModelSymbols:
+    """The symbols of a model's coordinates and inputs, its degrees of freedom and its parameters' split:
+    what :class:`SymbolicModel` and :class:`~symride.symbolic.mechanics.MechanicalModel` share (each has
+    ``coordinates``, ``inputs`` and ``parameters``)."""
+
+    @property
+    def q(self) -> tuple[sp.Symbol, ...]:
+        """Coordinate symbols."""
+        return tuple(c.symbol for c in self.coordinates)
+
+    @property
+    def qd(self) -> tuple[sp.Symbol, ...]:
+        """Coordinate rate symbols (named ``"z2'"``)."""
+        return tuple(c.rate for c in self.coordinates)
+
+    @property
+    def qdd(self) -> tuple[sp.Symbol, ...]:
+        """Coordinate acceleration symbols (named ``"z2''"``)."""
+        return tuple(c.accel for c in self.coordinates)
+
+    @property
+    def q0(self) -> tuple[sp.Symbol, ...]:
+        """Input symbols."""
+        return tuple(c.symbol for c in self.inputs)
+
+    @property
+    def q0d(self) -> tuple[sp.Symbol, ...]:
+        """Input rate symbols."""
+        return tuple(c.rate for c in self.inputs)
+
+    @property
+    def primary_parameters(self) -> tuple[Parameter, ...]:
+        """Parameters given values directly (not derived)."""
+        return tuple(p for p in self.parameters if not p.derived)
+
+    @property
+    def derived_parameters(self) -> tuple[Parameter, ...]:
+        """Parameters computed from others, in evaluation order."""
+        return tuple(p for p in self.parameters if p.derived)
+
+    @property
+    def dof(self) -> int:
+        """Number of degrees of freedom."""
+        return len(self.coordinates)
+
+    @cached_property
+    def _rates(self) -> dict:
+        return {c.symbol: c.rate for c in self.coordinates + self.inputs}
+
+
+class SymbolicModel(ModelSymbols):
     """A suspension model in symbols, validated at construction.
 
     Parameters
@@ -139,46 +189,6 @@ class SymbolicModel:
             raise err
 
     # ------------------------------------------------------------------ symbols
-    @property
-    def q(self) -> tuple[sp.Symbol, ...]:
-        """Coordinate symbols."""
-        return tuple(c.symbol for c in self.coordinates)
-
-    @property
-    def qd(self) -> tuple[sp.Symbol, ...]:
-        """Coordinate rate symbols (named ``"z2'"``)."""
-        return tuple(c.rate for c in self.coordinates)
-
-    @property
-    def qdd(self) -> tuple[sp.Symbol, ...]:
-        """Coordinate acceleration symbols (named ``"z2''"``)."""
-        return tuple(c.accel for c in self.coordinates)
-
-    @property
-    def q0(self) -> tuple[sp.Symbol, ...]:
-        """Input symbols."""
-        return tuple(c.symbol for c in self.inputs)
-
-    @property
-    def q0d(self) -> tuple[sp.Symbol, ...]:
-        """Input rate symbols."""
-        return tuple(c.rate for c in self.inputs)
-
-    @property
-    def primary_parameters(self) -> tuple[Parameter, ...]:
-        """Parameters given values directly (not derived)."""
-        return tuple(p for p in self.parameters if not p.derived)
-
-    @property
-    def derived_parameters(self) -> tuple[Parameter, ...]:
-        """Parameters computed from others, in evaluation order."""
-        return tuple(p for p in self.parameters if p.derived)
-
-    @property
-    def dof(self) -> int:
-        """Number of degrees of freedom."""
-        return len(self.coordinates)
-
     def parameter(self, name: str) -> Parameter:
         """The parameter called *name*."""
         for p in self.parameters:
@@ -480,10 +490,6 @@ class SymbolicModel:
         kin = {c.symbol: c for c in self.coordinates + self.inputs}
         used = [kin[s] for s in link.deflection.free_symbols if s in kin]
         return bool(used) and all(c.quantity == "rotation" for c in used)
-
-    @cached_property
-    def _rates(self) -> dict:
-        return {c.symbol: c.rate for c in self.coordinates + self.inputs}
 
     def rate(self, expr: sp.Expr) -> sp.Expr:
         """Time derivative of an expression linear in coordinates and inputs."""
